@@ -1,0 +1,81 @@
+cmake_minimum_required(VERSION 3.18)
+project(kinesphere VERSION 0.1.0 LANGUAGES CXX)
+
+option(KINESPHERE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(KINESPHERE_BUILD_BENCH "Build the benchmarks in bench/" ON)
+option(KINESPHERE_BUILD_PROGRAMS "Build kinesphere-index and kinesphere-query" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+include(GNUInstallDirs)
+find_package(PkgConfig REQUIRED)
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(Qhull CONFIG REQUIRED)
+pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
+pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
+find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
+
+# The SQL schema, compiled into the library (schema/NNN_*.sql, applied in
+# order; PRAGMA user_version = the number of the last one applied).
+file(GLOB KINESPHERE_SCHEMA_FILES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/schema/*.sql)
+list(SORT KINESPHERE_SCHEMA_FILES)
+set(KINESPHERE_SCHEMA_CC ${PROJECT_BINARY_DIR}/generated/schema_sql.cc)
+add_custom_command(
+  OUTPUT ${KINESPHERE_SCHEMA_CC}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${KINESPHERE_SCHEMA_CC}
+          "-DFILES=${KINESPHERE_SCHEMA_FILES}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_schema.cmake
+  DEPENDS ${KINESPHERE_SCHEMA_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_schema.cmake
+  COMMENT "Embedding schema/*.sql")
+
+file(GLOB_RECURSE KINESPHERE_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/*.cc)
+add_library(kinesphere STATIC ${KINESPHERE_SOURCES} ${KINESPHERE_SCHEMA_CC})
+add_library(kinesphere::kinesphere ALIAS kinesphere)
+target_compile_features(kinesphere PUBLIC cxx_std_17)
+target_compile_options(kinesphere PRIVATE -Wall -Wextra)
+target_include_directories(kinesphere
+  PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+         $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
+  PRIVATE ${PROJECT_SOURCE_DIR}/src ${FLANN_INCLUDE_DIR})
+target_link_libraries(kinesphere
+  PRIVATE SQLite::SQLite3 nlohmann_json::nlohmann_json Qhull::qhullcpp
+          Qhull::qhull_r PkgConfig::LZ4 PkgConfig::XXHASH Threads::Threads)
+set_target_properties(kinesphere PROPERTIES EXPORT_NAME kinesphere)
+
+if(KINESPHERE_BUILD_PROGRAMS)
+  add_subdirectory(indexer)
+  add_subdirectory(query)
+endif()
+
+if(KINESPHERE_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(KINESPHERE_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
+install(TARGETS kinesphere EXPORT kinesphereTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/kinesphere DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT kinesphereTargets NAMESPACE kinesphere::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinesphere)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/kinesphereConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/kinesphereConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinesphere)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/kinesphereConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/kinesphereConfig.cmake
+              ${PROJECT_BINARY_DIR}/kinesphereConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinesphere)

@@ -1,0 +1,15 @@
+# Writes OUT: a C++ file defining kinesphere::internal::kSchemaMigrations, one
+# entry per schema file in FILES (already sorted), as raw string literals.
+set(body "// Generated from schema/*.sql by cmake/embed_schema.cmake. Do not edit.\n")
+string(APPEND body "#include \"store/schema_sql.h\"\n\nnamespace kinesphere::internal {\n")
+string(APPEND body "const std::vector<SchemaMigration>& SchemaMigrations() {\n")
+string(APPEND body "  static const std::vector<SchemaMigration> kMigrations = {\n")
+foreach(f IN LISTS FILES)
+  get_filename_component(name ${f} NAME)
+  string(REGEX MATCH "^[0-9]+" num ${name})
+  file(READ ${f} sql)
+  string(APPEND body "    {${num}, \"${name}\", R\"ks_sql(${sql})ks_sql\"},\n")
+endforeach()
+string(APPEND body "  };\n  return kMigrations;\n}\n}  // namespace kinesphere::internal\n")
+file(WRITE ${OUT}.tmp "${body}")
+file(COPY_FILE ${OUT}.tmp ${OUT} ONLY_IF_DIFFERENT)

@@ -1,0 +1,39 @@
+// Reading motion files of any supported format into a Motion.
+#ifndef KINESPHERE_READ_H_
+#define KINESPHERE_READ_H_
+
+#include <optional>
+#include <string>
+
+#include "kinesphere/motion.h"
+#include "kinesphere/status.h"
+
+namespace kinesphere {
+
+struct ReadOptions {
+  // Override the unit / up axis the reader would state, infer or default to.
+  std::optional<Unit> unit;
+  std::optional<UpAxis> up;
+  // ASF skeleton to pair with an AMC file; default: the .asf beside it.
+  std::string asf_path;
+};
+
+// True when `path`'s extension (case-insensitive) is one read_motion reads:
+// .bvh, .c3d, .trc, .amc.
+bool IsMotionFile(const std::string& path);
+
+// Reads the file at `path` by its extension, then applies unit and up-axis
+// inference (see units.h) and `options`' overrides. Errors name the path and,
+// for text, line:column; for binary, the byte offset.
+Result<Motion> ReadMotion(const std::string& path,
+                          const ReadOptions& options = {});
+
+// The same for a file's bytes already in memory; `path` is used for messages
+// and to choose the reader by extension.
+Result<Motion> ReadMotionFromBuffer(const std::string& path,
+                                    std::string_view bytes,
+                                    const ReadOptions& options = {});
+
+}  // namespace kinesphere
+
+#endif  // KINESPHERE_READ_H_

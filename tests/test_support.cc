@@ -1,0 +1,88 @@
+#include "test_support.h"
+
+#include <sys/wait.h>
+
+#include <atomic>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <stdexcept>
+
+namespace kinesphere::testing {
+namespace fs = std::filesystem;
+
+TempDir::TempDir() {
+  static std::atomic<int> counter{0};
+  std::random_device rd;
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    fs::path p = fs::temp_directory_path() /
+                 ("kinesphere-test-" + std::to_string(rd()) + "-" +
+                  std::to_string(counter++));
+    std::error_code ec;
+    if (fs::create_directory(p, ec)) {
+      path_ = p;
+      return;
+    }
+  }
+  throw std::runtime_error("cannot create a temporary directory");
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path_, ec);
+}
+
+std::string FixturePath(const std::string& relative) {
+  return (fs::path(KINESPHERE_FIXTURES_DIR) / relative).string();
+}
+
+std::string SharedMocapDir() {
+  const char* env = std::getenv("KINESPHERE_SHARED_MOCAP");
+  fs::path p = env ? fs::path(env) : fs::path(KINESPHERE_SHARED_MOCAP_DIR);
+  std::error_code ec;
+  if (fs::is_directory(p, ec)) return fs::canonical(p).string();
+  return "";
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error("cannot read " + path);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+void WriteFile(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out << bytes;
+  if (!out) throw std::runtime_error("cannot write " + path);
+}
+
+std::string Quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'')
+      q += "'\\''";
+    else
+      q += c;
+  }
+  return q + "'";
+}
+
+CommandResult RunProgram(const std::string& program, const std::string& args) {
+  TempDir tmp;
+  std::string out = tmp.file("out"), err = tmp.file("err");
+  std::string cmd = Quote(std::string(KINESPHERE_BIN_DIR) + "/" + program) +
+                    " " + args + " >" + Quote(out) + " 2>" + Quote(err) +
+                    " </dev/null";
+  int rc = std::system(cmd.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.out = ReadFile(out);
+  r.err = ReadFile(err);
+  return r;
+}
+
+}  // namespace kinesphere::testing

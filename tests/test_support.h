@@ -1,0 +1,57 @@
+// Helpers shared by the tests: temporary directories, the fixtures and the
+// real data in ../shared/mocap, running the programs.
+#ifndef KINESPHERE_TESTS_TEST_SUPPORT_H_
+#define KINESPHERE_TESTS_TEST_SUPPORT_H_
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+namespace kinesphere::testing {
+
+// A fresh directory under the system temp dir, removed with its contents
+// when the object dies.
+class TempDir {
+ public:
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::filesystem::path& path() const { return path_; }
+  std::string file(const std::string& name) const {
+    return (path_ / name).string();
+  }
+
+ private:
+  std::filesystem::path path_;
+};
+
+std::string FixturePath(const std::string& relative);  // fixtures/<relative>
+// The real data directory (../shared/mocap beside the project), or "" when
+// it is absent.
+std::string SharedMocapDir();
+std::string ReadFile(const std::string& path);
+void WriteFile(const std::string& path, const std::string& bytes);
+
+struct CommandResult {
+  int exit_code = -1;
+  std::string out;  // stdout
+  std::string err;  // stderr
+};
+// Runs build/bin/<program> with `args` (already shell-quoted by Quote where
+// needed), capturing stdout and stderr.
+CommandResult RunProgram(const std::string& program, const std::string& args);
+std::string Quote(const std::string& s);
+
+}  // namespace kinesphere::testing
+
+// Skips the current test, saying why, when ../shared/mocap is absent.
+#define KINESPHERE_REQUIRE_SHARED_MOCAP(dir_var)                        \
+  const std::string dir_var = ::kinesphere::testing::SharedMocapDir();  \
+  if (dir_var.empty())                                                  \
+  GTEST_SKIP() << "../shared/mocap is absent (a user's clone has none): " \
+                  "real-data test skipped"
+
+#endif  // KINESPHERE_TESTS_TEST_SUPPORT_H_
