@@ -17,9 +17,9 @@ TempDir::TempDir() {
   static std::atomic<int> counter{0};
   std::random_device rd;
   for (int attempt = 0; attempt < 100; ++attempt) {
-    fs::path p = fs::temp_directory_path() /
-                 ("kinesphere-test-" + std::to_string(rd()) + "-" +
-                  std::to_string(counter++));
+    fs::path p =
+        fs::temp_directory_path() / ("kinesphere-test-" + std::to_string(rd()) +
+                                     "-" + std::to_string(counter++));
     std::error_code ec;
     if (fs::create_directory(p, ec)) {
       path_ = p;

@@ -48,9 +48,9 @@ std::string Quote(const std::string& s);
 }  // namespace kinesphere::testing
 
 // Skips the current test, saying why, when ../shared/mocap is absent.
-#define KINESPHERE_REQUIRE_SHARED_MOCAP(dir_var)                        \
-  const std::string dir_var = ::kinesphere::testing::SharedMocapDir();  \
-  if (dir_var.empty())                                                  \
+#define KINESPHERE_REQUIRE_SHARED_MOCAP(dir_var)                          \
+  const std::string dir_var = ::kinesphere::testing::SharedMocapDir();    \
+  if (dir_var.empty())                                                    \
   GTEST_SKIP() << "../shared/mocap is absent (a user's clone has none): " \
                   "real-data test skipped"
 

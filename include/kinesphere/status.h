@@ -106,10 +106,10 @@ class Result {
 
 }  // namespace kinesphere
 
-#define KINESPHERE_RETURN_IF_ERROR(expr)         \
-  do {                                           \
-    ::kinesphere::Status _ks_status = (expr);    \
-    if (!_ks_status.ok()) return _ks_status;     \
+#define KINESPHERE_RETURN_IF_ERROR(expr)      \
+  do {                                        \
+    ::kinesphere::Status _ks_status = (expr); \
+    if (!_ks_status.ok()) return _ks_status;  \
   } while (0)
 
 #endif  // KINESPHERE_STATUS_H_

@@ -1,0 +1,16 @@
+find_package(benchmark REQUIRED)
+
+# Every bench/*_bench.cc is one Google Benchmark program (build/bin/<name>).
+file(GLOB KINESPHERE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cc)
+foreach(src IN LISTS KINESPHERE_BENCH_SOURCES)
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} PRIVATE kinesphere benchmark::benchmark)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${FLANN_INCLUDE_DIR})
+endforeach()
+
+# Writes synthetic takes (for fixtures/generated and the whole-program
+# benchmark's archive).
+add_executable(kinesphere-synth synth_main.cc)
+target_link_libraries(kinesphere-synth PRIVATE kinesphere CLI11::CLI11)
+target_include_directories(kinesphere-synth PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -1,0 +1,25 @@
+// Inferring a take's length unit from the performer's size.
+#ifndef KINESPHERE_UNITS_H_
+#define KINESPHERE_UNITS_H_
+
+#include <optional>
+
+#include "kinesphere/motion.h"
+
+namespace kinesphere {
+
+// The performer's height in the motion's own units: the 90th percentile,
+// over (up to 240 evenly sampled) frames, of the body points' extent along
+// the up axis. nullopt when no frame has two present points.
+std::optional<double> PerformerHeight(const Motion& motion);
+
+// The unit in which `height` (file units) is a plausible human height: a
+// person is 1.0 to 2.2 m tall, so the candidate units (mm, cm, m, in, cmu)
+// never overlap there. Picks the unit putting the height nearest to 1.6 m on
+// a log scale; nullopt when that is still outside 0.5 to 3 m (not a person:
+// a robot arm, a face, a prop).
+std::optional<Unit> UnitForHeight(double height);
+
+}  // namespace kinesphere
+
+#endif  // KINESPHERE_UNITS_H_

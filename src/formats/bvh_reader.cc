@@ -1,0 +1,540 @@
+// BVH (Biovision Hierarchy) reader.
+//
+// The whole file is in memory; the hierarchy is parsed without recursion (an
+// explicit stack of open joints), so any depth is fine. Numbers are parsed
+// with std::from_chars. A number may be glued to the next one by its sign
+// ("0.0-7.5" is 0.0 and -7.5), as some exporters write.
+//
+// Points of the resulting Motion: every joint origin (in file order) and
+// every End Site ("<parent>/End"), less a static reference root (see
+// IsReferenceRoot). Positions by forward kinematics: a joint's rotation is
+// the product of its rotation channels in the listed order (Zrotation
+// Xrotation Yrotation = Rz*Rx*Ry, degrees); position channels replace the
+// matching OFFSET component.
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "formats/readers.h"
+#include "formats/text_position.h"
+
+namespace kinesphere::internal {
+namespace {
+
+enum ChannelType : std::uint8_t { kXpos, kYpos, kZpos, kXrot, kYrot, kZrot };
+
+struct Joint {
+  std::string name;
+  int parent = -1;
+  bool end_site = false;
+  std::array<double, 3> offset{0, 0, 0};
+  std::vector<ChannelType> channels;
+  int first_channel = 0;  // index of channels[0] within a frame's values
+  int child_count = 0;
+  bool has_position_channel = false;
+};
+
+using Mat3 = std::array<double, 9>;  // row-major
+
+inline Mat3 Mul(const Mat3& a, const Mat3& b) {
+  Mat3 r;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      r[i * 3 + j] =
+          a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
+  return r;
+}
+
+inline Mat3 AxisRotation(ChannelType axis, double degrees) {
+  const double t = degrees * (M_PI / 180.0);
+  const double c = std::cos(t), s = std::sin(t);
+  switch (axis) {
+    case kXrot:
+      return {1, 0, 0, 0, c, -s, 0, s, c};
+    case kYrot:
+      return {c, 0, s, 0, 1, 0, -s, 0, c};
+    default:
+      return {c, -s, 0, s, c, 0, 0, 0, 1};
+  }
+}
+
+bool IEquals(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(a[i])) !=
+        std::tolower(static_cast<unsigned char>(b[i])))
+      return false;
+  return true;
+}
+
+inline bool IsSpace(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' ||
+         c == '\v';
+}
+inline bool IsBlank(char c) {  // white space within a line
+  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
+
+class BvhParser {
+ public:
+  BvhParser(const std::string& path, std::string_view text)
+      : path_(path), text_(text) {}
+
+  Result<Motion> Parse() {
+    // A UTF-8 byte order mark is tolerated.
+    if (text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
+    KINESPHERE_RETURN_IF_ERROR(ParseHierarchy());
+    KINESPHERE_RETURN_IF_ERROR(ParseMotionHeader());
+    KINESPHERE_RETURN_IF_ERROR(ParseFrames());
+    return BuildMotion();
+  }
+
+ private:
+  Status Error(std::size_t offset, const std::string& what) const {
+    return Status::Corrupt(Where(path_, text_, offset) + ": " + what);
+  }
+
+  void SkipSpace() {
+    while (pos_ < text_.size() && IsSpace(text_[pos_])) ++pos_;
+  }
+
+  // The next white-space separated word; empty at the end of the text.
+  std::string_view Word() {
+    SkipSpace();
+    std::size_t start = pos_;
+    while (pos_ < text_.size() && !IsSpace(text_[pos_])) ++pos_;
+    return text_.substr(start, pos_ - start);
+  }
+
+  // The rest of the current line, trimmed.
+  std::string_view RestOfLine() {
+    while (pos_ < text_.size() && IsBlank(text_[pos_])) ++pos_;
+    std::size_t start = pos_;
+    while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+    std::size_t end = pos_;
+    while (end > start && IsSpace(text_[end - 1])) --end;
+    return text_.substr(start, end - start);
+  }
+
+  static std::string Shown(std::string_view w) {
+    if (w.empty()) return "the end of the file";
+    if (w.size() > 40) w = w.substr(0, 40);
+    return "'" + std::string(w) + "'";
+  }
+
+  // Parses one number starting at pos_ (no leading white space), for use in
+  // both the hierarchy and the frames. On success pos_ is past the number.
+  Status Number(double* out, const char* what) {
+    const char* first = text_.data() + pos_;
+    const char* last = text_.data() + text_.size();
+    const char* p = first;
+    if (p < last && *p == '+') ++p;
+    auto [ptr, ec] = std::from_chars(p, last, *out);
+    if (ec == std::errc::result_out_of_range) {
+      return Error(pos_, std::string("number out of range for ") + what + ": " +
+                             Shown(TokenAt(pos_)));
+    }
+    if (ec != std::errc() ||
+        (ptr < last && !IsSpace(*ptr) && *ptr != '-' && *ptr != '+')) {
+      return Error(pos_, std::string("expected a number (") + what +
+                             "), found " + Shown(TokenAt(pos_)));
+    }
+    if (!std::isfinite(*out)) {
+      return Error(pos_, std::string("expected a finite number (") + what +
+                             "), found " + Shown(TokenAt(pos_)));
+    }
+    pos_ = ptr - text_.data();
+    return Status::Ok();
+  }
+
+  std::string_view TokenAt(std::size_t offset) const {
+    std::size_t e = offset;
+    while (e < text_.size() && !IsSpace(text_[e])) ++e;
+    return text_.substr(offset, e - offset);
+  }
+
+  Status Expect(std::string_view keyword) {
+    std::size_t at = (SkipSpace(), pos_);
+    std::string_view w = Word();
+    if (!IEquals(w, keyword))
+      return Error(
+          at, "expected '" + std::string(keyword) + "', found " + Shown(w));
+    return Status::Ok();
+  }
+
+  Status ParseOffset(Joint* j) {
+    KINESPHERE_RETURN_IF_ERROR(Expect("OFFSET"));
+    for (int i = 0; i < 3; ++i) {
+      SkipSpace();
+      KINESPHERE_RETURN_IF_ERROR(Number(&j->offset[i], "OFFSET"));
+    }
+    return Status::Ok();
+  }
+
+  Status ParseChannels(Joint* j) {
+    SkipSpace();
+    std::size_t at = pos_;
+    double n = 0;
+    KINESPHERE_RETURN_IF_ERROR(Number(&n, "channel count"));
+    if (n < 0 || n > 6 || n != std::floor(n))
+      return Error(at, "expected a channel count from 0 to 6, found " +
+                           Shown(TokenAt(at)));
+    for (int i = 0; i < static_cast<int>(n); ++i) {
+      at = (SkipSpace(), pos_);
+      std::string_view w = Word();
+      ChannelType t;
+      if (IEquals(w, "Xposition"))
+        t = kXpos;
+      else if (IEquals(w, "Yposition"))
+        t = kYpos;
+      else if (IEquals(w, "Zposition"))
+        t = kZpos;
+      else if (IEquals(w, "Xrotation"))
+        t = kXrot;
+      else if (IEquals(w, "Yrotation"))
+        t = kYrot;
+      else if (IEquals(w, "Zrotation"))
+        t = kZrot;
+      else
+        return Error(at,
+                     "expected a channel name (Xposition ... Zrotation), "
+                     "found " +
+                         Shown(w));
+      if (t <= kZpos) j->has_position_channel = true;
+      j->channels.push_back(t);
+    }
+    j->first_channel = channel_count_;
+    channel_count_ += static_cast<int>(n);
+    return Status::Ok();
+  }
+
+  Status ParseHierarchy() {
+    KINESPHERE_RETURN_IF_ERROR(Expect("HIERARCHY"));
+    std::vector<int> open;  // joints whose '}' is still to come
+    for (;;) {
+      std::size_t at = (SkipSpace(), pos_);
+      std::string_view w = Word();
+      bool is_root = IEquals(w, "ROOT");
+      bool is_joint = IEquals(w, "JOINT");
+      bool is_end = IEquals(w, "End");
+      if (w.empty()) return Error(at, "unexpected end of file in HIERARCHY");
+      if (IEquals(w, "MOTION")) {
+        if (!open.empty())
+          return Error(at, "expected '}' closing joint '" +
+                               joints_[open.back()].name + "', found 'MOTION'");
+        if (joints_.empty()) return Error(at, "HIERARCHY has no ROOT");
+        return Status::Ok();
+      }
+      if (w == "}") {
+        if (open.empty()) return Error(at, "unmatched '}'");
+        open.pop_back();
+        continue;
+      }
+      if (!is_root && !is_joint && !is_end)
+        return Error(at,
+                     "expected ROOT, JOINT, End Site, '}' or MOTION, "
+                     "found " +
+                         Shown(w));
+      if (is_root && !open.empty())
+        return Error(at,
+                     "ROOT inside joint '" + joints_[open.back()].name + "'");
+      if (!is_root && open.empty())
+        return Error(at, "expected ROOT, found " + Shown(w));
+      if (!open.empty() && joints_[open.back()].end_site)
+        return Error(at, "End Site '" + joints_[open.back()].name +
+                             "' cannot have children");
+      Joint j;
+      j.parent = open.empty() ? -1 : open.back();
+      std::size_t name_at = pos_;
+      std::string_view name = RestOfLine();
+      // "JOINT Hips {" : the brace may end the name's line.
+      bool brace = false;
+      if (!name.empty() && name.back() == '{') {
+        brace = true;
+        name.remove_suffix(1);
+        while (!name.empty() && IsSpace(name.back())) name.remove_suffix(1);
+      }
+      if (is_end) {
+        j.end_site = true;  // "End Site", possibly followed by a name
+        j.name = joints_[j.parent].name + "/End";
+      } else {
+        if (name.empty())
+          return Error(name_at, "expected a joint name after " + Shown(w));
+        j.name = std::string(name);
+      }
+      if (!brace) KINESPHERE_RETURN_IF_ERROR(Expect("{"));
+      KINESPHERE_RETURN_IF_ERROR(ParseOffset(&j));
+      if (!j.end_site) {
+        at = (SkipSpace(), pos_);
+        if (IEquals(TokenAt(at), "CHANNELS")) {
+          Word();
+          KINESPHERE_RETURN_IF_ERROR(ParseChannels(&j));
+        }
+      }
+      if (j.parent >= 0) ++joints_[j.parent].child_count;
+      joints_.push_back(std::move(j));
+      open.push_back(static_cast<int>(joints_.size()) - 1);
+    }
+  }
+
+  Status ParseMotionHeader() {
+    // "Frames:" N, tolerating "Frames:N" and tabs.
+    std::size_t at = (SkipSpace(), pos_);
+    std::string_view w = Word();
+    if (w.size() > 7 && IEquals(w.substr(0, 7), "Frames:")) {
+      pos_ = at + 7;
+    } else if (!IEquals(w, "Frames:")) {
+      return Error(at, "expected 'Frames:', found " + Shown(w));
+    }
+    SkipSpace();
+    frames_at_ = pos_;
+    double frames = 0;
+    KINESPHERE_RETURN_IF_ERROR(Number(&frames, "frame count"));
+    if (frames < 0 || frames != std::floor(frames))
+      return Error(frames_at_, "expected a whole frame count, found " +
+                                   Shown(TokenAt(frames_at_)));
+    declared_frames_ = frames;
+    at = (SkipSpace(), pos_);
+    KINESPHERE_RETURN_IF_ERROR(Expect("Frame"));
+    at = (SkipSpace(), pos_);
+    w = Word();
+    if (w.size() > 5 && IEquals(w.substr(0, 5), "Time:")) {
+      pos_ = at + 5;
+    } else if (!IEquals(w, "Time:")) {
+      return Error(at, "expected 'Time:', found " + Shown(w));
+    }
+    SkipSpace();
+    at = pos_;
+    KINESPHERE_RETURN_IF_ERROR(Number(&frame_time_, "Frame Time"));
+    if (frame_time_ <= 0)
+      return Error(at,
+                   "Frame Time must be positive, found " + Shown(TokenAt(at)));
+    // The rest of the Frame Time line must be empty.
+    while (pos_ < text_.size() && IsBlank(text_[pos_])) ++pos_;
+    if (pos_ < text_.size() && text_[pos_] != '\n')
+      return Error(pos_,
+                   "unexpected " + Shown(TokenAt(pos_)) + " after Frame Time");
+    return Status::Ok();
+  }
+
+  Status ParseFrames() {
+    const std::size_t C = static_cast<std::size_t>(channel_count_);
+    if (C == 0)
+      return Status::Corrupt(path_ +
+                             ": the HIERARCHY declares no CHANNELS, so the "
+                             "file holds no motion");
+    // Never trust the declared count for allocation: each value takes at
+    // least two bytes of text.
+    const std::size_t remaining = text_.size() - pos_;
+    const double cap = static_cast<double>(remaining / (2 * C) + 1);
+    values_.reserve(static_cast<std::size_t>(std::min(declared_frames_, cap)) *
+                    C);
+    // Line numbers in the data section, counted incrementally.
+    std::size_t line = PositionOf(text_, pos_).line;
+    if (pos_ < text_.size()) {
+      ++pos_;  // the newline ending the Frame Time line
+      ++line;
+    }
+    std::size_t last_line_start = 0, last_line_values = 0;
+    bool truncated = false;
+    while (pos_ < text_.size()) {
+      const char* nl = static_cast<const char*>(
+          std::memchr(text_.data() + pos_, '\n', text_.size() - pos_));
+      const std::size_t eol = nl ? nl - text_.data() : text_.size();
+      std::size_t n = 0;
+      for (;;) {
+        while (pos_ < eol && IsBlank(text_[pos_])) ++pos_;
+        if (pos_ >= eol) break;
+        double v;
+        Status s = Number(&v, "channel value");
+        if (!s.ok()) return s;
+        if (n < C) values_.push_back(v);
+        ++n;
+      }
+      if (n != 0 && n != C) {
+        // A short last line is a truncated file: keep the complete frames.
+        bool last = true;
+        for (std::size_t k = eol; k < text_.size(); ++k)
+          if (!IsSpace(text_[k])) {
+            last = false;
+            break;
+          }
+        if (!last || n > C) {
+          return Status::Corrupt(path_ + ":" + std::to_string(line) +
+                                 ":1: expected " + std::to_string(C) +
+                                 " channel values on frame " +
+                                 std::to_string(values_.size() / C) +
+                                 "'s line, found " + std::to_string(n));
+        }
+        values_.resize(values_.size() - n);
+        truncated = true;
+        last_line_start = line;
+        last_line_values = n;
+      }
+      pos_ = eol + 1;
+      ++line;
+    }
+    data_frames_ = values_.size() / C;
+    if (truncated) {
+      warnings_.push_back(path_ + ":" + std::to_string(last_line_start) +
+                          ": last frame line is incomplete (" +
+                          std::to_string(last_line_values) + " of " +
+                          std::to_string(C) +
+                          " values, file truncated?): it was dropped");
+    }
+    if (static_cast<double>(data_frames_) != declared_frames_) {
+      TextPosition p = PositionOf(text_, frames_at_);
+      char declared[32];
+      std::snprintf(declared, sizeof declared, "%.0f", declared_frames_);
+      warnings_.push_back(path_ + ":" + std::to_string(p.line) +
+                          ": 'Frames:' declares " + declared +
+                          " frames but the file holds " +
+                          std::to_string(data_frames_) +
+                          " complete ones; all complete frames were indexed");
+    }
+    return Status::Ok();
+  }
+
+  // A static reference root: a ROOT with zero OFFSET whose channels never
+  // change and whose only child has position channels of its own (Bandai's
+  // joint_Root, MotionBuilder's Reference). It stays put while the dancer
+  // travels, so it is no body point.
+  bool IsReferenceRoot(int r) const {
+    const Joint& j = joints_[r];
+    if (j.parent != -1 || j.end_site || j.child_count != 1) return false;
+    if (j.offset[0] != 0 || j.offset[1] != 0 || j.offset[2] != 0) return false;
+    int child = -1;
+    for (std::size_t k = r + 1; k < joints_.size(); ++k)
+      if (joints_[k].parent == r) {
+        child = static_cast<int>(k);
+        break;
+      }
+    if (child < 0 || joints_[child].end_site ||
+        !joints_[child].has_position_channel)
+      return false;
+    const std::size_t C = channel_count_;
+    for (std::size_t c = 0; c < j.channels.size(); ++c) {
+      const std::size_t k = j.first_channel + c;
+      for (std::size_t f = 1; f < data_frames_; ++f)
+        if (values_[f * C + k] != values_[k]) return false;
+      // A constant translation away from the origin is still "at rest",
+      // but only a root at the origin is the convention we recognise.
+      if (j.channels[c] <= kZpos && values_.size() > k && values_[k] != 0)
+        return false;
+    }
+    return true;
+  }
+
+  Result<Motion> BuildMotion() {
+    Motion m;
+    m.format = "bvh";
+    double fps = 1.0 / frame_time_;
+    const double rounded = std::round(fps);
+    if (rounded > 0 && std::abs(fps - rounded) <= 5e-4 * rounded) fps = rounded;
+    m.fps = fps;
+    if (data_frames_ >
+        static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      return Status::Corrupt(path_ + ": too many frames");
+    m.frame_count = static_cast<int>(data_frames_);
+    m.unit = Unit::kCentimetre;
+    m.unit_source = Provenance::kDefault;
+    m.up = UpAxis::kY;
+    m.up_source = Provenance::kDefault;
+    m.warnings = std::move(warnings_);
+
+    const std::size_t J = joints_.size();
+    std::vector<bool> dropped(J, false);
+    for (std::size_t r = 0; r < J; ++r) {
+      if (joints_[r].parent == -1 && IsReferenceRoot(static_cast<int>(r))) {
+        dropped[r] = true;
+        m.warnings.push_back(
+            "'" + joints_[r].name +
+            "' is a static reference root (zero OFFSET, constant channels): "
+            "not counted as a body point");
+      }
+    }
+    std::vector<int> point_of(J, -1);
+    for (std::size_t j = 0; j < J; ++j) {
+      if (dropped[j]) continue;
+      point_of[j] = static_cast<int>(m.point_names.size());
+      m.point_names.push_back(joints_[j].name);
+      int parent = joints_[j].parent;
+      int pp = parent >= 0 ? point_of[parent] : -1;
+      m.parents.push_back(pp);
+      if (pp >= 0) m.edges.emplace_back(pp, point_of[j]);
+    }
+    const std::size_t P = m.point_names.size();
+    const std::size_t C = channel_count_;
+    const std::size_t F = data_frames_;
+    m.positions.resize(F * P * 3);
+    std::vector<Mat3> rot(J);
+    std::vector<std::array<double, 3>> pos(J);
+    static const Mat3 kIdentity = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    for (std::size_t f = 0; f < F; ++f) {
+      const double* v = C ? values_.data() + f * C : nullptr;
+      double* out = m.positions.data() + f * P * 3;
+      for (std::size_t j = 0; j < J; ++j) {
+        const Joint& jt = joints_[j];
+        std::array<double, 3> t = jt.offset;
+        Mat3 r = kIdentity;
+        bool rotated = false;
+        for (std::size_t c = 0; c < jt.channels.size(); ++c) {
+          const double x = v[jt.first_channel + c];
+          const ChannelType ct = jt.channels[c];
+          if (ct <= kZpos) {
+            t[ct] = x;
+          } else if (x != 0) {
+            r = rotated ? Mul(r, AxisRotation(ct, x)) : AxisRotation(ct, x);
+            rotated = true;
+          }
+        }
+        if (jt.parent < 0) {
+          pos[j] = t;
+          rot[j] = r;
+        } else {
+          const Mat3& pr = rot[jt.parent];
+          const auto& pt = pos[jt.parent];
+          for (int i = 0; i < 3; ++i)
+            pos[j][i] = pt[i] + pr[i * 3] * t[0] + pr[i * 3 + 1] * t[1] +
+                        pr[i * 3 + 2] * t[2];
+          rot[j] = rotated ? Mul(pr, r) : pr;
+        }
+        if (point_of[j] >= 0) {
+          double* o = out + 3 * point_of[j];
+          o[0] = pos[j][0];
+          o[1] = pos[j][1];
+          o[2] = pos[j][2];
+        }
+      }
+    }
+    return m;
+  }
+
+  const std::string& path_;
+  std::string_view text_;
+  std::size_t pos_ = 0;
+  std::vector<Joint> joints_;
+  int channel_count_ = 0;
+  double declared_frames_ = 0;
+  std::size_t frames_at_ = 0;
+  double frame_time_ = 0;
+  std::vector<double> values_;  // frame-major channel values
+  std::size_t data_frames_ = 0;
+  std::vector<std::string> warnings_;
+};
+
+}  // namespace
+
+Result<Motion> ReadBvh(const std::string& path, std::string_view text) {
+  BvhParser parser(path, text);
+  return parser.Parse();
+}
+
+}  // namespace kinesphere::internal

@@ -1,0 +1,127 @@
+#include "kinesphere/read.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "formats/readers.h"
+#include "kinesphere/units.h"
+
+namespace kinesphere {
+namespace {
+
+std::string LowerExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(c));
+  return ext;
+}
+
+Status ReadWholeFile(const std::string& path, std::string* out) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f)
+    return Status::IOError(path + ": cannot open: " + std::strerror(errno));
+  out->clear();
+  char buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out->append(buf, n);
+  bool failed = std::ferror(f);
+  std::fclose(f);
+  if (failed) return Status::IOError(path + ": read error");
+  return Status::Ok();
+}
+
+// Where the ASF skeleton of an AMC take is: the one named, else <stem>.asf,
+// else <subject>.asf for CMU's <subject>_<take>.amc, else the only .asf in
+// the folder.
+std::string FindAsf(const std::string& amc_path, const ReadOptions& options) {
+  namespace fs = std::filesystem;
+  if (!options.asf_path.empty()) return options.asf_path;
+  fs::path p(amc_path);
+  std::error_code ec;
+  for (std::string ext : {".asf", ".ASF"}) {
+    fs::path c = p;
+    c.replace_extension(ext);
+    if (fs::exists(c, ec)) return c.string();
+    std::string stem = p.stem().string();
+    auto us = stem.find('_');
+    if (us != std::string::npos) {
+      fs::path s = p.parent_path() / (stem.substr(0, us) + ext);
+      if (fs::exists(s, ec)) return s.string();
+    }
+  }
+  std::string only;
+  int count = 0;
+  for (const auto& e : fs::directory_iterator(
+           p.parent_path().empty() ? "." : p.parent_path(), ec)) {
+    std::string ext = e.path().extension().string();
+    for (char& c : ext) c = static_cast<char>(std::tolower(c));
+    if (ext == ".asf") {
+      only = e.path().string();
+      ++count;
+    }
+  }
+  return count == 1 ? only : std::string();
+}
+
+void ApplyUnitAndUp(const std::string& path, const ReadOptions& options,
+                    Motion* m) {
+  if (options.up) {
+    m->up = *options.up;
+    m->up_source = Provenance::kUser;
+  }
+  if (options.unit) {
+    m->unit = *options.unit;
+    m->unit_source = Provenance::kUser;
+    return;
+  }
+  if (m->unit_source == Provenance::kFile) return;
+  std::optional<double> h = PerformerHeight(*m);
+  std::optional<Unit> u = h ? UnitForHeight(*h) : std::nullopt;
+  if (u) {
+    m->unit = *u;
+    m->unit_source = Provenance::kInferred;
+  } else {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "%g", h ? *h : 0.0);
+    m->warnings.push_back(
+        path + ": cannot infer the unit from the body's height (" + buf +
+        " file units is no person's height in mm, cm, "
+        "m, in or cmu); assumed " +
+        std::string(UnitName(m->unit)) + ", use --unit");
+  }
+}
+
+}  // namespace
+
+bool IsMotionFile(const std::string& path) {
+  const std::string ext = LowerExtension(path);
+  return ext == ".bvh";
+}
+
+Result<Motion> ReadMotionFromBuffer(const std::string& path,
+                                    std::string_view bytes,
+                                    const ReadOptions& options) {
+  const std::string ext = LowerExtension(path);
+  Result<Motion> r = Status::Unsupported(
+      path + ": not a motion file this version reads (.bvh)");
+  if (ext == ".bvh") {
+    r = internal::ReadBvh(path, bytes);
+  }
+  if (!r.ok()) return r;
+  ApplyUnitAndUp(path, options, &r.value());
+  return r;
+}
+
+Result<Motion> ReadMotion(const std::string& path, const ReadOptions& options) {
+  std::string bytes;
+  KINESPHERE_RETURN_IF_ERROR(ReadWholeFile(path, &bytes));
+  return ReadMotionFromBuffer(path, bytes, options);
+}
+
+}  // namespace kinesphere

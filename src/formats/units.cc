@@ -1,0 +1,56 @@
+#include "kinesphere/units.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+namespace kinesphere {
+
+std::optional<double> PerformerHeight(const Motion& m) {
+  const int F = m.frame_count;
+  const std::size_t P = m.point_count();
+  if (F == 0 || P == 0) return std::nullopt;
+  const int u = m.up == UpAxis::kY ? 1 : 2;
+  const int samples = std::min(F, 240);
+  std::vector<double> extents;
+  extents.reserve(samples);
+  for (int s = 0; s < samples; ++s) {
+    const int f = static_cast<int>(static_cast<long long>(s) * F / samples);
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    int n = 0;
+    const double* x = m.frame(f);
+    for (std::size_t p = 0; p < P; ++p) {
+      if (!m.is_present(f, p)) continue;
+      lo = std::min(lo, x[3 * p + u]);
+      hi = std::max(hi, x[3 * p + u]);
+      ++n;
+    }
+    if (n >= 2) extents.push_back(hi - lo);
+  }
+  if (extents.empty()) return std::nullopt;
+  std::size_t k = (extents.size() * 9) / 10;
+  if (k >= extents.size()) k = extents.size() - 1;
+  std::nth_element(extents.begin(), extents.begin() + k, extents.end());
+  return extents[k];
+}
+
+std::optional<Unit> UnitForHeight(double height) {
+  if (!(height > 0) || !std::isfinite(height)) return std::nullopt;
+  const Unit candidates[] = {Unit::kMillimetre, Unit::kCentimetre, Unit::kMetre,
+                             Unit::kInch, Unit::kCmu};
+  Unit best = Unit::kMetre;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (Unit c : candidates) {
+    double d = std::abs(std::log(height * MetresPer(c) / 1.6));
+    if (d < best_d) {
+      best_d = d;
+      best = c;
+    }
+  }
+  const double metres = height * MetresPer(best);
+  if (metres < 0.5 || metres > 3.0) return std::nullopt;
+  return best;
+}
+
+}  // namespace kinesphere

@@ -1,0 +1,195 @@
+#include "synth/synth.h"
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+
+namespace kinesphere::synth {
+namespace {
+
+void Append(std::string* out, const char* fmt, double a, double b, double c) {
+  char buf[128];
+  int n = std::snprintf(buf, sizeof buf, fmt, a, b, c);
+  out->append(buf, n);
+}
+
+void Value(std::string* out, double v) {
+  char buf[32];
+  int n = std::snprintf(buf, sizeof buf, "%.4f ", v);
+  out->append(buf, n);
+}
+
+}  // namespace
+
+double SynthTheta(const SynthOptions& o, int f) {
+  return 45.0 + 35.0 * std::sin(2 * M_PI * f / o.period_frames);
+}
+
+std::vector<int> SynthMaxima(const SynthOptions& o) {
+  std::vector<int> r;
+  for (int f = o.period_frames / 4; f < o.frames - 1; f += o.period_frames)
+    if (f > 0) r.push_back(f);
+  return r;
+}
+
+std::vector<int> SynthMinima(const SynthOptions& o) {
+  std::vector<int> r;
+  for (int f = 3 * o.period_frames / 4; f < o.frames - 1; f += o.period_frames)
+    if (f > 0) r.push_back(f);
+  return r;
+}
+
+std::string SynthesizeBvh(const SynthOptions& o) {
+  const double s = o.scale;
+  std::string h = "HIERARCHY\n";
+  std::string indent;
+  const bool wrap = o.z_up || o.reference_root;
+  if (wrap) {
+    h += "ROOT Reference\n{\n\tOFFSET 0 0 0\n\tCHANNELS 3 Zrotation Xrotation "
+         "Yrotation\n\tJOINT Hips\n\t{\n";
+    indent = "\t\t";
+  } else {
+    h += "ROOT Hips\n{\n";
+    indent = "\t";
+  }
+  auto line = [&](int depth, const std::string& text) {
+    h += indent;
+    for (int i = 0; i < depth; ++i) h += '\t';
+    h += text;
+    h += '\n';
+  };
+  auto offset = [&](int depth, double x, double y, double z) {
+    std::string t;
+    Append(&t, "OFFSET %.4f %.4f %.4f", x * s, y * s, z * s);
+    line(depth, t);
+  };
+  const std::string rot3 = "CHANNELS 3 Zrotation Xrotation Yrotation";
+  offset(0, 0, 0, 0);
+  line(0,
+       "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
+       "Yrotation");
+  // Torso: Spine, Neck, Head.
+  line(0, "JOINT Spine");
+  line(0, "{");
+  offset(1, 0, 20, 0);
+  line(1, rot3);
+  for (int e = 0; e < o.extra_joints; ++e) {
+    line(1 + e, "JOINT Extra" + std::to_string(e));
+    line(1 + e, "{");
+    offset(2 + e, 0, 0.5, 0);
+    line(2 + e, rot3);
+  }
+  if (o.extra_joints > 0) {
+    line(1 + o.extra_joints, "End Site");
+    line(1 + o.extra_joints, "{");
+    offset(2 + o.extra_joints, 0, 0.5, 0);
+    line(1 + o.extra_joints, "}");
+    for (int e = o.extra_joints - 1; e >= 0; --e) line(1 + e, "}");
+  }
+  line(1, "JOINT Neck");
+  line(1, "{");
+  offset(2, 0, 25, 0);
+  line(2, rot3);
+  line(2, "JOINT Head");
+  line(2, "{");
+  offset(3, 0, 15, 0);
+  line(3, rot3);
+  line(3, "End Site");
+  line(3, "{");
+  offset(4, 0, 10, 0);
+  line(3, "}");
+  line(2, "}");
+  for (int side = 0; side < 2; ++side) {
+    const std::string n = side == 0 ? "Left" : "Right";
+    const double x = side == 0 ? 15 : -15;
+    line(2, "JOINT " + n + "Arm");
+    line(2, "{");
+    offset(3, x, -5, 0);
+    line(3, rot3);
+    line(3, "JOINT " + n + "ForeArm");
+    line(3, "{");
+    offset(4, 0, -28, 0);
+    line(4, rot3);
+    line(4, "JOINT " + n + "Hand");
+    line(4, "{");
+    offset(5, 0, -25, 0);
+    line(5, rot3);
+    line(5, "End Site");
+    line(5, "{");
+    offset(6, 0, -8, 0);
+    line(5, "}");
+    line(4, "}");
+    line(3, "}");
+    line(2, "}");
+  }
+  line(1, "}");
+  line(0, "}");
+  for (int side = 0; side < 2; ++side) {
+    const std::string n = side == 0 ? "Left" : "Right";
+    const double x = side == 0 ? 10 : -10;
+    line(0, "JOINT " + n + "UpLeg");
+    line(0, "{");
+    offset(1, x, 0, 0);
+    line(1, rot3);
+    line(1, "JOINT " + n + "Leg");
+    line(1, "{");
+    offset(2, 0, -42, 0);
+    line(2, rot3);
+    line(2, "JOINT " + n + "Foot");
+    line(2, "{");
+    offset(3, 0, -40, 0);
+    line(3, rot3);
+    line(3, "End Site");
+    line(3, "{");
+    offset(4, 0, -8, 15);
+    line(3, "}");
+    line(2, "}");
+    line(1, "}");
+    line(0, "}");
+  }
+  if (wrap) h += "\t}\n";
+  h += "}\nMOTION\n";
+  h += "Frames: " + std::to_string(o.frames) + "\n";
+  char ft[64];
+  std::snprintf(ft, sizeof ft, "Frame Time: %.7f\n", 1.0 / o.fps);
+  h += ft;
+
+  std::mt19937 rng(o.seed);
+  std::normal_distribution<double> noise(0.0,
+                                         o.noise_deg > 0 ? o.noise_deg : 1);
+  h.reserve(h.size() + static_cast<std::size_t>(o.frames) *
+                           (6 + 3 * (15 + o.extra_joints) + 3) * 10);
+  for (int f = 0; f < o.frames; ++f) {
+    if (wrap) {
+      Value(&h, 0);
+      Value(&h, o.z_up ? 90 : 0);  // Rx(90) maps the body's y onto z
+      Value(&h, 0);
+    }
+    const double t = static_cast<double>(f) / o.frames;
+    Value(&h, o.travel ? 150 * t * s : 0);
+    Value(&h, 90 * s);
+    Value(&h, o.travel ? -80 * t * s : 0);
+    Value(&h, 0);
+    Value(&h, 0);
+    Value(&h, o.travel ? 120 * t : 0);  // heading about the up axis
+    double theta = SynthTheta(o, f);
+    if (o.noise_deg > 0) theta += noise(rng);
+    // Spine, extras, Neck, Head
+    for (int j = 0; j < 3 + o.extra_joints; ++j) {
+      Value(&h, 0);
+      Value(&h, 0);
+      Value(&h, 0);
+    }
+    for (int side = 0; side < 2; ++side) {
+      Value(&h, side == 0 ? theta : -theta);  // arm abduction about z
+      Value(&h, 0);
+      Value(&h, 0);
+      for (int j = 0; j < 6; ++j) Value(&h, 0);  // forearm, hand
+    }
+    for (int j = 0; j < 6 * 3; ++j) Value(&h, 0);  // legs
+    h.back() = '\n';
+  }
+  return h;
+}
+
+}  // namespace kinesphere::synth
