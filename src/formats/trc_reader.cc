@@ -1,0 +1,456 @@
+// ReadTrc: the TRC marker-trajectory text format (OpenSim, Cortex, Vicon
+// exports).
+//
+// Layout (cells separated by tabs or by commas, detected per file from the
+// key line; runs of spaces are accepted when neither occurs):
+//   1  PathFileType 4 (X/Y/Z) <path>
+//   2  DataRate CameraRate NumFrames NumMarkers Units OrigDataRate ...
+//   3  <the values of line 2, cell by cell>
+//   4  Frame# Time M1 <empty> <empty> M2 <empty> <empty> ...
+//   5  <empty> <empty> X1 Y1 Z1 X2 Y2 Z2 ...
+//   6+ frame time x1 y1 z1 x2 y2 z2 ...      (blank lines are skipped)
+// An empty cell or "NaN" (what OpenSim writes for a gap) is a missing
+// coordinate; a marker with any missing coordinate is missing in that frame.
+// CRLF, trailing delimiters and a missing final newline are accepted.
+//
+// Contract: never throws for bad input; returns Status::Corrupt with
+// "path:line:col: expected ..., found '...'" for anything it cannot read.
+// Positions are left in the file's unit; Units (mm/cm/m/in) => kFile. The
+// up axis is the OpenSim convention (y, kDefault).
+#include <algorithm>
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "formats/readers.h"
+#include "formats/text_position.h"
+
+namespace kinesphere::internal {
+namespace {
+
+struct Cell {
+  std::string_view text;  // trimmed of spaces and tabs (comma files)
+  std::size_t offset;     // byte offset of the trimmed text in the file
+};
+
+struct Line {
+  std::string_view text;  // without the line ending
+  std::size_t offset;     // byte offset of the first character
+  std::size_t number;     // 1-based
+};
+
+std::vector<Line> SplitLines(std::string_view text) {
+  std::vector<Line> lines;
+  std::size_t start = 0;
+  std::size_t number = 1;
+  while (start < text.size()) {
+    std::size_t end = text.find('\n', start);
+    const std::size_t next =
+        end == std::string_view::npos ? text.size() : end + 1;
+    if (end == std::string_view::npos) end = text.size();
+    std::size_t stop = end;
+    if (stop > start && text[stop - 1] == '\r') --stop;
+    lines.push_back({text.substr(start, stop - start), start, number});
+    start = next;
+    ++number;
+  }
+  return lines;
+}
+
+bool IsBlank(char c) { return c == ' ' || c == '\t' || c == '\r'; }
+
+Cell Trim(std::string_view s, std::size_t offset) {
+  std::size_t b = 0;
+  std::size_t e = s.size();
+  while (b < e && IsBlank(s[b])) ++b;
+  while (e > b && IsBlank(s[e - 1])) --e;
+  return {s.substr(b, e - b), offset + b};
+}
+
+// Splits one line into cells. `delim` is '\t' or ','; 0 means runs of
+// whitespace (no empty cells possible then).
+std::vector<Cell> SplitCells(const Line& line, char delim) {
+  std::vector<Cell> cells;
+  const std::string_view s = line.text;
+  if (delim == 0) {
+    std::size_t i = 0;
+    while (i < s.size()) {
+      while (i < s.size() && IsBlank(s[i])) ++i;
+      if (i >= s.size()) break;
+      std::size_t j = i;
+      while (j < s.size() && !IsBlank(s[j])) ++j;
+      cells.push_back({s.substr(i, j - i), line.offset + i});
+      i = j;
+    }
+    return cells;
+  }
+  std::size_t start = 0;
+  while (true) {
+    std::size_t end = s.find(delim, start);
+    if (end == std::string_view::npos) end = s.size();
+    cells.push_back(Trim(s.substr(start, end - start), line.offset + start));
+    if (end == s.size()) break;
+    start = end + 1;
+  }
+  return cells;
+}
+
+bool AllEmpty(const std::vector<Cell>& cells) {
+  return std::all_of(cells.begin(), cells.end(),
+                     [](const Cell& c) { return c.text.empty(); });
+}
+
+bool EqualsIgnoreCase(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(a[i])) !=
+        std::tolower(static_cast<unsigned char>(b[i])))
+      return false;
+  }
+  return true;
+}
+
+bool IsNanText(std::string_view s) {
+  if (!s.empty() && (s[0] == '-' || s[0] == '+')) s.remove_prefix(1);
+  return EqualsIgnoreCase(s, "nan");
+}
+
+// A finite decimal number (leading '+' allowed); nullopt otherwise.
+std::optional<double> ParseNumber(std::string_view s) {
+  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
+  if (s.empty()) return std::nullopt;
+  double v = 0;
+  const char* end = s.data() + s.size();
+  auto [ptr, ec] = std::from_chars(s.data(), end, v);
+  if (ec != std::errc() || ptr != end || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+// Units cell => Unit; nullopt when unknown. Local so the reader does not
+// depend on the rest of the library.
+std::optional<Unit> TrcUnit(std::string_view s) {
+  static constexpr struct {
+    std::string_view name;
+    Unit unit;
+  } kNames[] = {
+      {"mm", Unit::kMillimetre},
+      {"millimeter", Unit::kMillimetre},
+      {"millimeters", Unit::kMillimetre},
+      {"millimetre", Unit::kMillimetre},
+      {"millimetres", Unit::kMillimetre},
+      {"cm", Unit::kCentimetre},
+      {"centimeter", Unit::kCentimetre},
+      {"centimeters", Unit::kCentimetre},
+      {"centimetre", Unit::kCentimetre},
+      {"centimetres", Unit::kCentimetre},
+      {"m", Unit::kMetre},
+      {"meter", Unit::kMetre},
+      {"meters", Unit::kMetre},
+      {"metre", Unit::kMetre},
+      {"metres", Unit::kMetre},
+      {"in", Unit::kInch},
+      {"inch", Unit::kInch},
+      {"inches", Unit::kInch},
+  };
+  for (const auto& n : kNames) {
+    if (EqualsIgnoreCase(s, n.name)) return n.unit;
+  }
+  return std::nullopt;
+}
+
+Status Expected(const std::string& path, std::string_view text,
+                std::size_t offset, const std::string& what,
+                std::string_view found) {
+  // Keep messages short for very long garbage cells.
+  std::string shown(found.substr(0, 40));
+  if (found.size() > 40) shown += "...";
+  return Status::Corrupt(Where(path, text, offset) + ": expected " + what +
+                         ", found '" + shown + "'");
+}
+
+Status ExpectedAtEnd(const std::string& path, std::string_view text,
+                     const Line& line, const std::string& what) {
+  return Status::Corrupt(Where(path, text, line.offset + line.text.size()) +
+                         ": expected " + what + ", found end of line");
+}
+
+}  // namespace
+
+Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
+  // Skip a UTF-8 byte order mark (kept in offsets so columns stay true).
+  std::vector<Line> lines = SplitLines(text);
+  if (!lines.empty() && lines[0].text.substr(0, 3) == "\xEF\xBB\xBF") {
+    lines[0].text.remove_prefix(3);
+    lines[0].offset += 3;
+  }
+  if (lines.empty()) {
+    return Status::Corrupt(path +
+                           ":1:1: expected 'PathFileType', found "
+                           "end of file");
+  }
+
+  // Line 1: PathFileType.
+  {
+    const Cell first = Trim(lines[0].text, lines[0].offset);
+    std::string_view word = first.text.substr(
+        0, std::min(first.text.size(), first.text.find_first_of(" \t,")));
+    if (!EqualsIgnoreCase(word, "PathFileType")) {
+      return Expected(path, text, first.offset, "'PathFileType'", word);
+    }
+  }
+  if (lines.size() < 5) {
+    const Line& last = lines.back();
+    return Status::Corrupt(Where(path, text, text.size()) +
+                           ": expected the 5 TRC header lines, found end of "
+                           "file after line " +
+                           std::to_string(last.number));
+  }
+
+  // The delimiter: tab if the key line has one, else comma, else spaces.
+  const Line& key_line = lines[1];
+  char delim = 0;
+  if (key_line.text.find('\t') != std::string_view::npos) {
+    delim = '\t';
+  } else if (key_line.text.find(',') != std::string_view::npos) {
+    delim = ',';
+  }
+
+  // Lines 2-3: header keys and values.
+  const std::vector<Cell> keys = SplitCells(key_line, delim);
+  const std::vector<Cell> values = SplitCells(lines[2], delim);
+  auto find_key = [&](std::string_view name) -> int {
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (EqualsIgnoreCase(keys[i].text, name)) return static_cast<int>(i);
+    }
+    return -1;
+  };
+  const int data_rate_key = find_key("DataRate");
+  if (data_rate_key < 0) {
+    const std::string_view found =
+        keys.empty() ? std::string_view() : keys[0].text;
+    return Expected(path, text, keys.empty() ? key_line.offset : keys[0].offset,
+                    "the header key 'DataRate'", found);
+  }
+  // The value under key `k`, as a number > 0 (or >= 0 when `allow_zero`).
+  auto header_number = [&](int k, const std::string& what,
+                           bool allow_zero) -> Result<double> {
+    if (static_cast<std::size_t>(k) >= values.size() ||
+        values[k].text.empty()) {
+      const std::size_t off = static_cast<std::size_t>(k) < values.size()
+                                  ? values[k].offset
+                                  : lines[2].offset + lines[2].text.size();
+      return Expected(path, text, off, what, "");
+    }
+    std::optional<double> v = ParseNumber(values[k].text);
+    if (!v || *v < 0 || (!allow_zero && *v == 0)) {
+      return Expected(path, text, values[k].offset, what, values[k].text);
+    }
+    return *v;
+  };
+  Result<double> data_rate =
+      header_number(data_rate_key, "a DataRate > 0", false);
+  if (!data_rate.ok()) return data_rate.status();
+
+  Motion m;
+  m.format = "trc";
+  m.fps = *data_rate;
+  m.up = UpAxis::kY;
+  m.up_source = Provenance::kDefault;
+
+  std::optional<long> stated_frames;
+  std::size_t stated_frames_offset = 0;
+  if (int k = find_key("NumFrames"); k >= 0) {
+    Result<double> n = header_number(k, "a NumFrames >= 0", true);
+    if (!n.ok()) return n.status();
+    if (*n != std::floor(*n) || *n > 1e9) {
+      return Expected(path, text, values[k].offset, "an integer NumFrames",
+                      values[k].text);
+    }
+    stated_frames = static_cast<long>(*n);
+    stated_frames_offset = values[k].offset;
+  }
+  std::optional<long> stated_markers;
+  std::size_t stated_markers_offset = 0;
+  if (int k = find_key("NumMarkers"); k >= 0) {
+    Result<double> n = header_number(k, "a NumMarkers > 0", false);
+    if (!n.ok()) return n.status();
+    if (*n != std::floor(*n) || *n > 1e6) {
+      return Expected(path, text, values[k].offset, "an integer NumMarkers",
+                      values[k].text);
+    }
+    stated_markers = static_cast<long>(*n);
+    stated_markers_offset = values[k].offset;
+  }
+  m.unit = Unit::kMillimetre;
+  m.unit_source = Provenance::kDefault;
+  if (int k = find_key("Units"); k >= 0) {
+    const std::string_view u = static_cast<std::size_t>(k) < values.size()
+                                   ? values[k].text
+                                   : std::string_view();
+    if (std::optional<Unit> unit = TrcUnit(u)) {
+      m.unit = *unit;
+      m.unit_source = Provenance::kFile;
+    } else {
+      m.warnings.push_back(Where(path, text,
+                                 static_cast<std::size_t>(k) < values.size()
+                                     ? values[k].offset
+                                     : lines[2].offset) +
+                           ": unknown Units '" + std::string(u) +
+                           "'; the unit will be inferred from the body size");
+    }
+  } else {
+    m.warnings.push_back(path +
+                         ":2: no Units in the header; the unit will "
+                         "be inferred from the body size");
+  }
+
+  // Line 4: Frame# Time M1 _ _ M2 _ _ ... Names sit at columns 2, 5, 8...
+  const Line& name_line = lines[3];
+  const std::vector<Cell> name_cells = SplitCells(name_line, delim);
+  if (name_cells.empty() || !EqualsIgnoreCase(name_cells[0].text, "Frame#")) {
+    return Expected(
+        path, text,
+        name_cells.empty() ? name_line.offset : name_cells[0].offset,
+        "'Frame#'",
+        name_cells.empty() ? std::string_view() : name_cells[0].text);
+  }
+  if (name_cells.size() < 2 || !EqualsIgnoreCase(name_cells[1].text, "Time")) {
+    if (name_cells.size() < 2) {
+      return ExpectedAtEnd(path, text, name_line, "'Time'");
+    }
+    return Expected(path, text, name_cells[1].offset, "'Time'",
+                    name_cells[1].text);
+  }
+  for (std::size_t i = 2; i < name_cells.size(); ++i) {
+    if (name_cells[i].text.empty()) continue;
+    if (delim != 0 && (i - 2) % 3 != 0) {
+      return Expected(path, text, name_cells[i].offset,
+                      "an empty cell (a marker name spans 3 columns)",
+                      name_cells[i].text);
+    }
+    m.point_names.emplace_back(name_cells[i].text);
+  }
+  if (m.point_names.empty()) {
+    return ExpectedAtEnd(path, text, name_line, "a marker name");
+  }
+  const std::size_t markers = m.point_names.size();
+  if (stated_markers && static_cast<std::size_t>(*stated_markers) != markers) {
+    m.warnings.push_back(
+        Where(path, text, stated_markers_offset) + ": NumMarkers says " +
+        std::to_string(*stated_markers) + " but line 4 names " +
+        std::to_string(markers) + " markers; using " + std::to_string(markers));
+  }
+  // Line 5 (X1 Y1 Z1 ...) only labels the columns; it is not checked.
+
+  // Data rows.
+  const std::size_t want_cells = 2 + 3 * markers;
+  std::vector<std::uint8_t> present;
+  bool any_missing = false;
+  std::size_t padded_rows = 0;
+  std::size_t first_padded_line = 0;
+  std::size_t extra_rows = 0;
+  std::size_t first_extra_line = 0;
+  std::size_t last_data = lines.size();  // index of the last non-blank line
+  for (std::size_t li = lines.size(); li > 5; --li) {
+    if (!AllEmpty(SplitCells(lines[li - 1], delim))) {
+      last_data = li - 1;
+      break;
+    }
+  }
+  for (std::size_t li = 5; li < lines.size(); ++li) {
+    const Line& line = lines[li];
+    std::vector<Cell> cells = SplitCells(line, delim);
+    if (AllEmpty(cells)) continue;
+    // Cells beyond the last marker: empty ones are trailing delimiters.
+    while (cells.size() > want_cells && cells.back().text.empty()) {
+      cells.pop_back();
+    }
+    if (cells.size() > want_cells) {
+      if (extra_rows++ == 0) first_extra_line = line.number;
+      cells.resize(want_cells);
+    }
+    if (cells.size() < want_cells && li == last_data) {
+      m.warnings.push_back(
+          path + ":" + std::to_string(line.number) +
+          ": the last data row is incomplete (" +
+          std::to_string(cells.size() < 2 ? 0 : (cells.size() - 2)) + " of " +
+          std::to_string(3 * markers) +
+          " coordinates, truncated file?); it was dropped");
+      break;
+    }
+    // Frame# and Time must be numbers (Time may be empty in some exports).
+    if (cells[0].text.empty() || !ParseNumber(cells[0].text)) {
+      return Expected(path, text, cells[0].offset, "a frame number",
+                      cells[0].text);
+    }
+    if (cells.size() < 2) {
+      return ExpectedAtEnd(path, text, line, "a time");
+    }
+    if (!cells[1].text.empty() && !ParseNumber(cells[1].text)) {
+      return Expected(path, text, cells[1].offset, "a time", cells[1].text);
+    }
+    if (cells.size() < want_cells) {
+      if (padded_rows++ == 0) first_padded_line = line.number;
+    }
+    for (std::size_t p = 0; p < markers; ++p) {
+      bool ok = true;
+      double xyz[3] = {0, 0, 0};
+      for (int a = 0; a < 3; ++a) {
+        const std::size_t c = 2 + 3 * p + a;
+        if (c >= cells.size() || cells[c].text.empty() ||
+            IsNanText(cells[c].text)) {
+          ok = false;
+          continue;
+        }
+        std::optional<double> v = ParseNumber(cells[c].text);
+        if (!v) {
+          return Expected(path, text, cells[c].offset,
+                          "a number or an empty cell", cells[c].text);
+        }
+        xyz[a] = *v;
+      }
+      if (!ok) {
+        any_missing = true;
+        xyz[0] = xyz[1] = xyz[2] = 0;
+      }
+      m.positions.insert(m.positions.end(), xyz, xyz + 3);
+      present.push_back(ok ? 1 : 0);
+    }
+    ++m.frame_count;
+  }
+  if (any_missing) m.present = std::move(present);
+
+  if (padded_rows > 0) {
+    m.warnings.push_back(
+        path + ":" + std::to_string(first_padded_line) + ": " +
+        std::to_string(padded_rows) + " data row(s) have fewer than " +
+        std::to_string(want_cells) +
+        " cells (first here); the absent markers were read as missing");
+  }
+  if (extra_rows > 0) {
+    m.warnings.push_back(path + ":" + std::to_string(first_extra_line) + ": " +
+                         std::to_string(extra_rows) +
+                         " data row(s) have values beyond the last marker "
+                         "(first here); they were ignored");
+  }
+  if (stated_frames && *stated_frames != m.frame_count) {
+    m.warnings.push_back(Where(path, text, stated_frames_offset) +
+                         ": NumFrames says " + std::to_string(*stated_frames) +
+                         " but the file has " + std::to_string(m.frame_count) +
+                         " complete data rows; read " +
+                         std::to_string(m.frame_count));
+  }
+  if (m.frame_count == 0) {
+    return Status::Corrupt(Where(path, text, text.size()) +
+                           ": expected a data row, found end of file");
+  }
+  return m;
+}
+
+}  // namespace kinesphere::internal
