@@ -101,7 +101,7 @@ void ApplyUnitAndUp(const std::string& path, const ReadOptions& options,
 
 bool IsMotionFile(const std::string& path) {
   const std::string ext = LowerExtension(path);
-  return ext == ".bvh";
+  return ext == ".bvh" || ext == ".c3d" || ext == ".trc" || ext == ".amc";
 }
 
 Result<Motion> ReadMotionFromBuffer(const std::string& path,
@@ -109,9 +109,23 @@ Result<Motion> ReadMotionFromBuffer(const std::string& path,
                                     const ReadOptions& options) {
   const std::string ext = LowerExtension(path);
   Result<Motion> r = Status::Unsupported(
-      path + ": not a motion file this version reads (.bvh)");
+      path + ": not a motion file this version reads (.bvh, .c3d, .trc, .amc)");
   if (ext == ".bvh") {
     r = internal::ReadBvh(path, bytes);
+  } else if (ext == ".c3d") {
+    r = internal::ReadC3d(path, bytes);
+  } else if (ext == ".trc") {
+    r = internal::ReadTrc(path, bytes);
+  } else if (ext == ".amc") {
+    const std::string asf = FindAsf(path, options);
+    if (asf.empty())
+      return Status::NotFound(path +
+                              ": no ASF skeleton found beside this AMC file "
+                              "(looked for <name>.asf, <subject>.asf and a "
+                              "single .asf in the folder); name it with --asf");
+    std::string asf_text;
+    KINESPHERE_RETURN_IF_ERROR(ReadWholeFile(asf, &asf_text));
+    r = internal::ReadAmc(path, bytes, asf, asf_text);
   }
   if (!r.ok()) return r;
   ApplyUnitAndUp(path, options, &r.value());

@@ -1,0 +1,220 @@
+// Pose descriptors: a fixed-length vector that describes a body's pose in one
+// frame independently of where the performer stands, which way they face, how
+// tall they are, the file's length unit and its up axis.
+//
+// Two steps:
+//  1. MapSkeleton: the point names of a Motion (BVH joints or C3D/TRC marker
+//     labels) are mapped once per take onto the canonical body below. Each
+//     canonical joint becomes a list of point indices whose centroid is that
+//     joint (one index for a skeleton joint, several for a virtual joint made
+//     of markers).
+//  2. ComputeDescriptor: one frame's positions -> kDescriptorDim floats.
+//
+// Thread safety: every function here is pure (no shared state); SkeletonMap is
+// a plain value.
+#ifndef KINESPHERE_DESCRIPTOR_H_
+#define KINESPHERE_DESCRIPTOR_H_
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "kinesphere/motion.h"
+#include "kinesphere/status.h"
+
+namespace kinesphere {
+
+// The canonical body: 18 joints. The numeric values are the joints' order in
+// SkeletonMap::points and (minus the pelvis) in the descriptor.
+//  - kPelvis: the hips / root joint (the centre between the hip joints).
+//  - kChest: the upper spine (Spine1/Spine2/Chest; the lowest available spine
+//    joint when no upper one exists).
+//  - kNeck: the base of the neck; for skeletons without a neck joint the
+//    centroid of the two collar (clavicle) joints, else of the two shoulders.
+//  - kHead: the head joint.
+//  - k*Shoulder: the shoulder (gleno-humeral) joint, i.e. the top of the upper
+//    arm - NOT the clavicle (CMU "LeftShoulder" is a clavicle, its "LeftArm"
+//    is the shoulder).
+//  - k*Elbow, k*Wrist: top of the forearm and of the hand.
+//  - k*Hip: the hip joint (top of the thigh: CMU "LeftUpLeg", not
+//    "LHipJoint").
+//  - k*Knee, k*Ankle: top of the shin and of the foot.
+//  - k*Toe: the ball of the foot (toe base); for skeletons without a toe joint
+//    the foot's End Site.
+enum class CanonicalJoint : int {
+  kPelvis = 0,
+  kChest,
+  kNeck,
+  kHead,
+  kLeftShoulder,
+  kLeftElbow,
+  kLeftWrist,
+  kRightShoulder,
+  kRightElbow,
+  kRightWrist,
+  kLeftHip,
+  kLeftKnee,
+  kLeftAnkle,
+  kLeftToe,
+  kRightHip,
+  kRightKnee,
+  kRightAnkle,
+  kRightToe,
+};
+inline constexpr int kCanonicalJointCount = 18;
+
+// "pelvis", "chest", "neck", "head", "l_shoulder", ..., "r_toe".
+std::string_view CanonicalJointName(CanonicalJoint joint);
+// The joint of the other side (kLeftKnee <-> kRightKnee); centre joints map
+// to themselves.
+CanonicalJoint MirrorJoint(CanonicalJoint joint);
+
+// The bones of the canonical body, as (parent, child) pairs: 17 bones
+// pelvis-chest, chest-neck, neck-head, neck-shoulder, shoulder-elbow,
+// elbow-wrist (x2), pelvis-hip, hip-knee, knee-ankle, ankle-toe (x2).
+const std::vector<std::pair<CanonicalJoint, CanonicalJoint>>& CanonicalBones();
+
+// How the points of one take form the canonical body.
+struct SkeletonMap {
+  enum class Source {
+    kSkeleton,  // joint names (BVH, AMC)
+    kMarkers,   // marker labels (C3D, TRC): Plug-in Gait or ISB/AMMR sets
+  };
+  Source source = Source::kSkeleton;
+  // points[j]: indices into Motion::point_names whose centroid is canonical
+  // joint j. Never empty in a map returned by MapSkeleton.
+  std::array<std::vector<int>, kCanonicalJointCount> points;
+
+  // "pelvis=Hips chest=Spine1 ... l_toe=lFoot/End" for logs and --verbose.
+  std::string Describe(const std::vector<std::string>& point_names) const;
+};
+
+// Maps the point names of a take onto the canonical body.
+//
+// Skeleton joint names are normalised first:
+//  - any prefix up to the last ':' or '|' is dropped ("mixamorig:Hips",
+//    "Subject:LASI"), as are the tokens "mixamorig", "joint", "jnt", "bip01"
+//    ("joint_Root", "hips_JNT", "Bip01 L Thigh");
+//  - the side is taken from a separate token l/r/left/right ("Shoulder_L",
+//    "l_arm_JNT", "hand.R", "Bip01 L Thigh"), a CamelCase "Left"/"Right"
+//    prefix or suffix ("LeftUpLeg", "ShoulderLeft"), or a single l/L/r/R
+//    before an upper-case letter ("LHipJoint", "lShldr", "rButtock");
+//  - what is left is lower-cased with non-alphanumerics removed ("UpLeg" ->
+//    "upleg", "handIndex_01" -> "handindex01").
+//  - names ending in "/End" or "_End" are End Sites (or chain ends like
+//    Mixamo's "HeadTop_End"); they are only used as fallbacks (head, toe).
+// Then, per canonical joint, the first synonym (in this order) that some
+// point of the right side has wins:
+//   pelvis:   hips hip pelvis root spinebase waist          (no side)
+//   chest:    chest upperchest spine3 spine2 spine1 chest2 spinemid spine
+//             abdomen ab torso lowerback                     (no side)
+//   neck:     neck neck1 lowerneck; else centroid of the two collars
+//             (collar clavicle clav, or "shoulder" when an arm joint exists),
+//             else of the two canonical shoulders
+//   head:     head; else headtop, head End Site
+//   shoulder: upperarm arm shldr humerus shoulder
+//   elbow:    forearm lowerarm elbow lowarm
+//   wrist:    wrist hand
+//   hip:      upleg upperleg thigh hip femur
+//   knee:     leg lowerleg shin knee calf lowleg
+//   ankle:    ankle foot
+//   toe:      toebase toe toes ball; else "foot" when the ankle came from
+//             "ankle"; else the End Site of the ankle joint
+// This covers CMU (31 joints), Bandai Namco (22, joint_Root), Mixamo,
+// Second Life / Daz (hip, abdomen, lShldr, lThigh ...), OptiTrack Arena,
+// mocapbank, Boxing_Toes, PyMO, the *_JNT rig and Kinect-style names.
+//
+// When the names are not a skeleton, marker labels (prefix up to ':' dropped,
+// upper-cased) are tried; each joint is the centroid of the first complete
+// group:
+//   Vicon Plug-in Gait: pelvis {LASI,RASI,LPSI,RPSI} | {LASI,RASI,SACR} |
+//     {LASI,RASI}; chest {STRN,T10} | {CLAV,T10} | {STRN} | {T10};
+//     neck {C7,CLAV} | {C7} | {CLAV}; head {LFHD,RFHD,LBHD,RBHD} |
+//     {LFHD,RFHD} | {LBHD,RBHD}; l_shoulder {LSHO}; l_elbow {LELB};
+//     l_wrist {LWRA,LWRB} | {LWRA} | {LWRB} | {LWRI}; l_hip {LASI,LPSI} |
+//     {LASI,SACR}; l_knee {LKNE,LKNM} | {LKNE}; l_ankle {LANK,LMED} | {LANK};
+//     l_toe {LTOE}; right side with R.
+//   ISB/AMMR (Rehazenter): pelvis {L_IAS,R_IAS,L_IPS,R_IPS}; chest
+//     {TV10,SXS}; neck {CV7,SJN}; l_shoulder {L_SAA}; l_elbow {L_HLE,L_HME};
+//     l_wrist {L_RSP,L_USP}; l_hip {L_FTC}; l_knee {L_FLE,L_FME}; l_ankle
+//     {L_FAL,L_TAM}; l_toe {L_FM2} | {L_FM1,L_FM5} (this set has no head).
+//
+// Errors: InvalidArgument naming the canonical joints that could not be found
+// (for the skeleton reading and, when some markers matched, for the marker
+// reading), e.g. "cannot map the points onto the canonical body: no joint for
+// l_toe, r_toe (as a skeleton); no markers for head (as Plug-in Gait/ISB
+// markers)".
+Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names);
+
+// Descriptor layout: canonical joints 1..17 (all but the pelvis) in
+// CanonicalJoint order, x y z each.
+inline constexpr int kDescriptorJoints = kCanonicalJointCount - 1;
+inline constexpr int kDescriptorDim = kDescriptorJoints * 3;  // 51
+
+// The body size of one frame in metres: the sum of the lengths of the 17
+// CanonicalBones (about 4.3-4.6 m for an adult). Invariant to translation and
+// rotation, proportional to scale. `frame` holds point_count*3 values in
+// `unit`; `present` is point_count flags or nullptr (all present). Fails when
+// a canonical joint has no present point or the size is not positive.
+Result<double> FrameBodySize(const double* frame, std::size_t point_count,
+                             const std::uint8_t* present,
+                             const SkeletonMap& map, Unit unit);
+
+// A take-wide body size in metres: the median of FrameBodySize over up to
+// `max_samples` evenly spaced frames where it can be measured (robust to gaps,
+// marker wobble and single bad frames). Recommended for ComputeDescriptor so
+// that bone-length noise does not change the scale frame to frame. Fails when
+// no frame can be measured.
+Result<double> TakeBodySize(const Motion& motion, const SkeletonMap& map,
+                            int max_samples = 512);
+
+// The pose descriptor of one frame. Definition:
+//  1. J_j = centroid of the present points of canonical joint j, in metres
+//     (positions * MetresPer(unit)).
+//  2. Convert to y-up: for UpAxis::kZ, (x, y, z) -> (x, z, -y) (a proper
+//     rotation of -90 degrees about x; y-up data is unchanged).
+//  3. Translate: J_j -= J_pelvis.
+//  4. Heading: h = (J_r_hip - J_l_hip) + (J_r_shoulder - J_l_shoulder),
+//     projected onto the floor (x-z plane); if shorter than 1e-9 m, the
+//     hips' vector alone; if that is degenerate too, no rotation. Rotate
+//     every joint about +y so that h points along +x (the performer's right
+//     is +x, up is +y; in a right-handed frame the performer then faces -z).
+//  5. Scale: divide by `body_size_m` (metres); when `body_size_m` <= 0 the
+//     frame's own FrameBodySize is used. Values are dimensionless, typically
+//     |v| < 0.25.
+//  6. Output J_chest, J_neck, ..., J_r_toe (CanonicalJoint order, pelvis
+//     omitted) as x y z floats: kDescriptorDim values.
+// So the plain L2 distance between two descriptors is a body-size-relative
+// joint-position distance (0.01 ~ 4.5 cm summed in quadrature over 17 joints
+// for an adult).
+// `frame`/`present` as in FrameBodySize. Fails (InvalidArgument) when a
+// canonical joint has no present point in this frame or the size is not
+// positive.
+Result<std::vector<float>> ComputeDescriptor(const double* frame,
+                                             std::size_t point_count,
+                                             const std::uint8_t* present,
+                                             const SkeletonMap& map, Unit unit,
+                                             UpAxis up, double body_size_m);
+
+// Convenience: the descriptor of frame `f` of `motion` (its unit, up axis and
+// present mask). Error messages name the frame.
+Result<std::vector<float>> FrameDescriptor(const Motion& motion,
+                                           const SkeletonMap& map, int f,
+                                           double body_size_m);
+
+// The descriptor of the mirror-image pose: left and right joints swapped and
+// x negated. Equals the descriptor of the mirrored motion (world x reflected,
+// left/right labels swapped). MirrorDescriptor(MirrorDescriptor(d)) == d.
+// `d` must have kDescriptorDim values (otherwise it is returned unchanged).
+std::vector<float> MirrorDescriptor(const std::vector<float>& d);
+
+// Plain (not squared) L2 distance; sizes must match (else +infinity).
+float DescriptorDistance(const std::vector<float>& a,
+                         const std::vector<float>& b);
+
+}  // namespace kinesphere
+
+#endif  // KINESPHERE_DESCRIPTOR_H_

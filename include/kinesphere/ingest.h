@@ -1,0 +1,75 @@
+// Indexing: motion files -> volume curve -> key-frames -> catalog.
+#ifndef KINESPHERE_INGEST_H_
+#define KINESPHERE_INGEST_H_
+
+#include <cstdint>
+#include <cstdio>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kinesphere/catalog.h"
+#include "kinesphere/motion.h"
+#include "kinesphere/read.h"
+#include "kinesphere/selection.h"
+#include "kinesphere/status.h"
+#include "kinesphere/volume.h"
+
+namespace kinesphere {
+
+// How one take becomes catalog rows.
+struct TakeOptions {
+  HullKind hull = HullKind::kPrism;
+  // Select every raw extremum (the paper exactly) instead of the
+  // characteristic ones.
+  bool raw = false;
+  SelectionOptions selection;  // the selection's parameters (not `raw`)
+};
+
+// "raw" or "default": how key-frames are selected, as stored in the catalog.
+std::string SelectionName(const TakeOptions& options);
+
+// The catalog rows of one take read into `motion` (path, size, mtime and
+// hash are left for the caller). Pure; thread-safe.
+IndexedTake BuildTake(const Motion& motion, const TakeOptions& options);
+
+struct IngestOptions {
+  std::string db_path = "kinesphere.db";
+  std::vector<std::string> paths;  // files and directories (recursive)
+  int jobs = 0;                    // parsing workers; 0 = all cores
+  ReadOptions read;                // --unit, --up overrides
+  TakeOptions take;
+  bool force = false;  // re-index even unchanged files
+  bool prune = false;  // drop performances whose files are gone
+  // Where to draw the progress bar (a terminal), or nullptr for none.
+  std::FILE* progress = nullptr;
+};
+
+struct IngestReport {
+  int files = 0;      // motion files found under the paths
+  int indexed = 0;    // parsed and written (new or changed)
+  int unchanged = 0;  // same size and mtime, or same content hash
+  int failed = 0;
+  int pruned = 0;
+  std::int64_t frames = 0;  // frames of the indexed files
+  std::int64_t bytes = 0;   // bytes of the indexed files
+  double seconds = 0;
+  // One line per failed file: "path:line:col: reason" (or byte offset).
+  std::vector<std::string> failures;
+  // Warnings of the indexed files, each naming its file.
+  std::vector<std::string> warnings;
+};
+
+// Indexes `options.paths` into the catalog at `options.db_path`. A file that
+// fails is listed in the report and leaves no rows; the others are still
+// indexed. A non-OK Status means nothing could be done: a missing PATH, an
+// unusable database.
+Result<IngestReport> Ingest(const IngestOptions& options);
+
+// "indexed 3, unchanged 0, failed 1, pruned 0: 12,345 frames, 4.2 MB in
+// 0.31 s (39,822 frames/s, 13.5 MB/s)"
+std::string SummaryLine(const IngestReport& report);
+
+}  // namespace kinesphere
+
+#endif  // KINESPHERE_INGEST_H_

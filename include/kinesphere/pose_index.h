@@ -1,0 +1,124 @@
+// PoseIndex: k-nearest-neighbour search over N pose descriptors of dimension
+// D (float), approximate (FLANN randomized k-d forest) or exact (brute
+// force), with a save/load format that refuses to pair an index file with a
+// dataset it was not built from.
+//
+// Ownership: a PoseIndex owns a copy of the descriptors and ids it was built
+// or loaded with. FLANN is an implementation detail (not in this header).
+// Thread safety: after Build/Load, Search and Save may be called from any
+// number of threads at once (FLANN's search is const and allocates per call;
+// no OpenMP is used). Build/Load/move-assignment must not race with anything.
+// Errors are Status values; FLANN exceptions never escape.
+//
+// File format (little-endian, as written by Save):
+//   0  char[8]  "KSPOSEIX"
+//   8  u32      format version (1)
+//   12 u32      index kind (PoseIndexOptions::Kind)
+//   16 u64      N (rows)
+//   24 u64      D (dimension)
+//   32 u64      fingerprint of the dataset (see Fingerprint)
+//   40 u64      payload size in bytes
+//   48 u64      XXH3-64 of the payload
+//   56 u32,u32  trees, branching (build parameters, informational)
+//   64 ...      payload: FLANN's own serialized index (without the dataset);
+//               empty for the exact kind and for N == 0.
+// Load checks magic, version, N, D, fingerprint, payload size and checksum
+// BEFORE FLANN reads anything, so a stale, foreign, truncated or corrupted
+// file is an error naming the file, never garbage results or a crash.
+#ifndef KINESPHERE_POSE_INDEX_H_
+#define KINESPHERE_POSE_INDEX_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "kinesphere/status.h"
+
+namespace kinesphere {
+
+struct PoseIndexOptions {
+  enum class Kind : std::uint32_t {
+    kExact = 0,     // brute force over all rows; exact results
+    kKdForest = 1,  // FLANN randomized k-d trees (default)
+    kKMeans = 2,    // FLANN hierarchical k-means tree
+  };
+  Kind kind = Kind::kKdForest;
+  int trees = 8;       // kKdForest: number of randomized trees
+  int branching = 32;  // kKMeans: branching factor
+  int iterations = 7;  // kKMeans: k-means iterations per level
+  // Default leaves visited per query (FLANN "checks") for approximate kinds;
+  // Search may override it. Higher = more accurate and slower. 128 gives
+  // recall@10 ~0.99 on clustered 51-d data up to 1M rows (see
+  // bench/pose_index_bench.cc).
+  int checks = 128;
+};
+
+struct PoseNeighbor {
+  std::int64_t id = 0;  // the caller's id of the row
+  float distance = 0;   // plain (not squared) Euclidean distance
+};
+
+class PoseIndex {
+ public:
+  PoseIndex();  // empty: N = 0, D = 0; Search returns no neighbours
+  ~PoseIndex();
+  PoseIndex(PoseIndex&&) noexcept;
+  PoseIndex& operator=(PoseIndex&&) noexcept;
+  PoseIndex(const PoseIndex&) = delete;
+  PoseIndex& operator=(const PoseIndex&) = delete;
+
+  // Builds an index over `descriptors` (ids.size() rows of `dim` floats,
+  // row-major) whose row i is reported as ids[i]. N = 0 is allowed (an empty
+  // index). Errors: InvalidArgument for dim <= 0, a size mismatch, or a
+  // non-finite value (naming the row). Note FLANN's k-d build seeds from
+  // std::random_device, so two builds differ slightly: persist with Save
+  // rather than rebuilding when results must be reproducible.
+  static Result<PoseIndex> Build(std::vector<float> descriptors,
+                                 std::vector<std::int64_t> ids, int dim,
+                                 const PoseIndexOptions& options = {});
+
+  // The k nearest rows to `query` (dim() floats), nearest first, distances
+  // plain L2. Fewer than k when N < k. `checks` <= 0 uses options.checks;
+  // ignored by the exact kind. Errors: InvalidArgument for a query of the
+  // wrong size or k <= 0.
+  Result<std::vector<PoseNeighbor>> Search(const std::vector<float>& query,
+                                           int k, int checks = 0) const;
+  // Exact k-NN by brute force regardless of the index kind (ground truth,
+  // or when the caller wants certainty).
+  Result<std::vector<PoseNeighbor>> SearchExact(const std::vector<float>& query,
+                                                int k) const;
+
+  // Writes the index to `path` (via `path`.tmp + rename, so a reader never
+  // sees a half-written file). The dataset itself is NOT stored: the caller
+  // keeps descriptors and ids (e.g. in SQLite) and passes them to Load.
+  // Errors: IOError naming the file.
+  Status Save(const std::string& path) const;
+
+  // Loads an index saved by Save for exactly this dataset. Errors naming
+  // the file: NotFound (no such file), IOError, Corrupt (bad magic,
+  // truncated, checksum mismatch, FLANN refusal), InvalidArgument (the file
+  // was built for a different dataset: N, D or fingerprint differ; rebuild).
+  static Result<PoseIndex> Load(const std::string& path,
+                                std::vector<float> descriptors,
+                                std::vector<std::int64_t> ids, int dim);
+
+  // XXH3-64 over (N, D, the ids as int64 LE, the descriptors as float32 LE).
+  static std::uint64_t Fingerprint(const std::vector<float>& descriptors,
+                                   const std::vector<std::int64_t>& ids,
+                                   int dim);
+
+  std::size_t size() const;  // N
+  int dim() const;           // D
+  std::uint64_t fingerprint() const;
+  const PoseIndexOptions& options() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace kinesphere
+
+#endif  // KINESPHERE_POSE_INDEX_H_

@@ -1,0 +1,91 @@
+// kinesphere-index: index motion files into a Kinesphere catalog.
+//
+// Exit codes: 0 every file indexed (or unchanged), 1 some files failed (the
+// others are indexed), 2 usage or database error (nothing done).
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <iostream>
+
+#include "kinesphere/ingest.h"
+
+int main(int argc, char** argv) {
+  kinesphere::IngestOptions o;
+  std::string unit, up, hull = "prism";
+  CLI::App app{
+      "Index the motion files of a dance archive into a Kinesphere catalog.\n"
+      "For every take it computes the kinesphere volume of each frame (floor "
+      "convex hull area x body height, in litres), finds the frames where the "
+      "volume has a local maximum or minimum (the characteristic frames), and "
+      "stores them with the body points in an SQLite database.\n\n"
+      "Files are found by extension (.bvh), case-insensitively, in the given "
+      "folders recursively. Re-running skips files whose size and mtime are "
+      "unchanged, and files whose content hash is unchanged.",
+      "kinesphere-index"};
+  app.footer(
+      "Examples:\n"
+      "  kinesphere-index --db archive.db ~/dance-archive\n"
+      "  kinesphere-index --db archive.db --prune ~/dance-archive   # drop "
+      "deleted takes\n"
+      "  kinesphere-index --unit m --up z take.bvh\n\n"
+      "Exit status: 0 all indexed, 1 some files failed (listed on stderr as "
+      "path:line:col: reason; the others are indexed), 2 usage or database "
+      "error.");
+  app.add_option("PATH", o.paths, "motion files and folders to index")
+      ->required();
+  app.add_option("--db", o.db_path, "catalog database file (created if absent)")
+      ->capture_default_str();
+  app.add_option("-j,--jobs", o.jobs,
+                 "parallel parsing workers (default: all cores)")
+      ->check(CLI::NonNegativeNumber);
+  app.add_option("--unit", unit,
+                 "length unit of the files, overriding what is stated or "
+                 "inferred from the performer's height: mm, cm, m, in, cmu "
+                 "(CMU's 1/0.45 inch)")
+      ->check(CLI::IsMember({"mm", "cm", "m", "in", "cmu"}));
+  app.add_option("--up", up, "up axis, overriding the format's convention")
+      ->check(CLI::IsMember({"y", "z"}));
+  app.add_option("--hull", hull,
+                 "volume: prism = floor hull area x height (the paper), 3d = "
+                 "3-D convex hull")
+      ->check(CLI::IsMember({"prism", "3d"}))
+      ->capture_default_str();
+  app.add_flag("--raw", o.take.raw,
+               "keep every raw volume extremum as a key-frame (the paper "
+               "exactly)");
+  bool verbose = false;
+  app.add_flag("-v,--verbose", verbose,
+               "print every file's warnings (they are stored either way: "
+               "kinesphere-query summary shows them)");
+  app.add_flag("--force", o.force, "re-index files even when unchanged");
+  app.add_flag("--prune", o.prune,
+               "drop performances whose files no longer exist");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (!unit.empty()) o.read.unit = kinesphere::ParseUnit(unit);
+  if (!up.empty()) o.read.up = kinesphere::ParseUpAxis(up);
+  o.take.hull = *kinesphere::ParseHullKind(hull);
+  if (isatty(STDERR_FILENO)) o.progress = stderr;
+
+  kinesphere::Result<kinesphere::IngestReport> r = kinesphere::Ingest(o);
+  if (!r.ok()) {
+    std::fprintf(stderr, "kinesphere-index: %s\n",
+                 r.status().message().c_str());
+    return 2;
+  }
+  if (verbose)
+    for (const std::string& w : r->warnings)
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& f : r->failures)
+    std::fprintf(stderr, "%s\n", f.c_str());
+  std::string line = kinesphere::SummaryLine(*r);
+  if (!verbose && !r->warnings.empty())
+    line += "; " + std::to_string(r->warnings.size()) +
+            " warnings (-v prints them)";
+  std::printf("%s\n", line.c_str());
+  return r->failed > 0 ? 1 : 0;
+}

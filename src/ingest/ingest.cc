@@ -1,0 +1,422 @@
+#include "kinesphere/ingest.h"
+
+#include <sys/stat.h>
+#include <unistd.h>
+#include <xxhash.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <filesystem>
+#include <limits>
+#include <mutex>
+#include <set>
+#include <thread>
+#include <unordered_map>
+
+#include "kinesphere/keyframes.h"
+#include "kinesphere/selection.h"
+
+namespace kinesphere {
+namespace fs = std::filesystem;
+namespace {
+
+std::string HashHex(std::string_view bytes) {
+  XXH64_hash_t h = XXH3_64bits(bytes.data(), bytes.size());
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+struct FileInfo {
+  std::string path;
+  std::int64_t size = 0;
+  std::int64_t mtime_ns = 0;
+};
+
+Status StatFile(const std::string& path, FileInfo* info) {
+  struct stat st;
+  if (::stat(path.c_str(), &st) != 0)
+    return Status::IOError(path + ": " + std::strerror(errno));
+  info->path = path;
+  info->size = st.st_size;
+  info->mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 +
+                   st.st_mtim.tv_nsec;
+  return Status::Ok();
+}
+
+Status ReadBytes(const std::string& path, std::string* out) {
+  std::FILE* f = std::fopen(path.c_str(), "rb");
+  if (!f)
+    return Status::IOError(path + ": cannot open: " + std::strerror(errno));
+  struct stat st;
+  if (::fstat(fileno(f), &st) == 0 && st.st_size > 0)
+    out->reserve(static_cast<std::size_t>(st.st_size));
+  char buf[1 << 16];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out->append(buf, n);
+  bool failed = std::ferror(f);
+  std::fclose(f);
+  if (failed) return Status::IOError(path + ": read error");
+  return Status::Ok();
+}
+
+std::string Normal(const std::string& p) {
+  std::error_code ec;
+  fs::path a = fs::absolute(p, ec);
+  return (ec ? fs::path(p) : a).lexically_normal().string();
+}
+
+// The motion files named by `paths`, sorted and unique. A named file is
+// taken whatever its extension (ReadMotion then says if it can't read it).
+Status CollectFiles(const std::vector<std::string>& paths,
+                    std::vector<std::string>* files) {
+  std::set<std::string> found;
+  for (const std::string& p : paths) {
+    std::error_code ec;
+    fs::file_status st = fs::status(p, ec);
+    if (ec || !fs::exists(st))
+      return Status::NotFound(p + ": no such file or directory");
+    if (fs::is_directory(st)) {
+      fs::recursive_directory_iterator it(
+          p, fs::directory_options::skip_permission_denied, ec);
+      if (ec) return Status::IOError(p + ": " + ec.message());
+      for (; it != fs::recursive_directory_iterator(); it.increment(ec)) {
+        if (ec) return Status::IOError(p + ": " + ec.message());
+        std::error_code e2;
+        if (it->is_regular_file(e2) && IsMotionFile(it->path().string()))
+          found.insert(Normal(it->path().string()));
+      }
+    } else {
+      found.insert(Normal(p));
+    }
+  }
+  files->assign(found.begin(), found.end());
+  return Status::Ok();
+}
+
+// What one worker made of one file.
+struct Outcome {
+  enum Kind { kIndexed, kUnchanged, kFailed } kind = kFailed;
+  FileInfo info;
+  std::int64_t existing_id = 0;
+  IndexedTake take;
+  std::string failure;
+  std::int64_t frames = 0;
+};
+
+// A bounded queue between the workers and the single writer.
+class OutcomeQueue {
+ public:
+  explicit OutcomeQueue(std::size_t capacity) : capacity_(capacity) {}
+  void Push(Outcome o) {
+    std::unique_lock<std::mutex> l(mu_);
+    not_full_.wait(l, [&] { return q_.size() < capacity_; });
+    q_.push_back(std::move(o));
+    not_empty_.notify_one();
+  }
+  // False once every producer is done and the queue is drained.
+  bool Pop(Outcome* o) {
+    std::unique_lock<std::mutex> l(mu_);
+    not_empty_.wait(l, [&] { return !q_.empty() || producers_ == 0; });
+    if (q_.empty()) return false;
+    *o = std::move(q_.front());
+    q_.pop_front();
+    not_full_.notify_one();
+    return true;
+  }
+  void SetProducers(int n) {
+    std::lock_guard<std::mutex> l(mu_);
+    producers_ = n;
+  }
+  void ProducerDone() {
+    std::lock_guard<std::mutex> l(mu_);
+    --producers_;
+    not_empty_.notify_all();
+  }
+
+ private:
+  std::mutex mu_;
+  std::condition_variable not_full_, not_empty_;
+  std::deque<Outcome> q_;
+  std::size_t capacity_;
+  int producers_ = 0;
+};
+
+bool SettingsMatch(const FileState& s, const IngestOptions& o) {
+  if (s.hull != HullKindName(o.take.hull)) return false;
+  if (s.selection != SelectionName(o.take)) return false;
+  if (o.read.unit
+          ? (s.unit_source != "user" || s.unit != UnitName(*o.read.unit))
+          : s.unit_source == "user")
+    return false;
+  if (o.read.up ? (s.up_source != "user" || s.up != UpAxisName(*o.read.up))
+                : s.up_source == "user")
+    return false;
+  return true;
+}
+
+class Progress {
+ public:
+  Progress(std::FILE* out, int total) : out_(out), total_(total) {
+    start_ = std::chrono::steady_clock::now();
+  }
+  void Update(int done, std::int64_t frames, bool force = false) {
+    if (!out_) return;
+    auto now = std::chrono::steady_clock::now();
+    if (!force && now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    const double t = std::chrono::duration<double>(now - start_).count();
+    const double fps = t > 0 ? frames / t : 0;
+    const int width = 30;
+    const int filled = total_ ? width * done / total_ : width;
+    std::string bar(filled, '#');
+    bar.resize(width, '.');
+    char eta[32] = "--";
+    if (done > 0 && done < total_)
+      std::snprintf(eta, sizeof eta, "%.0fs", t / done * (total_ - done));
+    else if (done == total_)
+      std::snprintf(eta, sizeof eta, "0s");
+    std::fprintf(out_, "\r[%s] %d/%d files  %.0f frames/s  ETA %s   ",
+                 bar.c_str(), done, total_, fps, eta);
+    std::fflush(out_);
+  }
+  void Finish() {
+    if (out_) std::fprintf(out_, "\r\033[K");
+  }
+
+ private:
+  std::FILE* out_;
+  int total_;
+  std::chrono::steady_clock::time_point start_, last_;
+};
+
+std::vector<float> KeyframePoints(const Motion& m, int frame) {
+  const std::size_t P = m.point_count();
+  std::vector<float> pts(3 * P);
+  const double s = MetresPer(m.unit);
+  const double* x = m.frame(frame);
+  for (std::size_t p = 0; p < P; ++p)
+    for (int a = 0; a < 3; ++a)
+      pts[3 * p + a] = m.is_present(frame, p)
+                           ? static_cast<float>(x[3 * p + a] * s)
+                           : std::numeric_limits<float>::quiet_NaN();
+  return pts;
+}
+
+}  // namespace
+
+std::string SelectionName(const TakeOptions& options) {
+  return options.raw ? "raw" : "default";
+}
+
+IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
+  IndexedTake t;
+  PerformanceRecord& p = t.performance;
+  p.format = m.format;
+  p.frames = m.frame_count;
+  p.fps = m.fps;
+  p.points = static_cast<int>(m.point_count());
+  p.unit = std::string(UnitName(m.unit));
+  p.unit_source = std::string(ProvenanceName(m.unit_source));
+  p.up = std::string(UpAxisName(m.up));
+  p.up_source = std::string(ProvenanceName(m.up_source));
+  p.hull = std::string(HullKindName(options.hull));
+  p.selection = SelectionName(options);
+  p.warnings = m.warnings;
+  p.descriptor_note = "pose descriptors are not computed by this version";
+  for (std::size_t i = 0; i < m.point_count(); ++i)
+    t.skeleton.push_back(
+        {m.point_names[i], i < m.parents.size() ? m.parents[i] : -1});
+  t.curve = ComputeVolumeCurve(m, options.hull);
+  p.frames_with_gaps = t.curve.frames_with_gaps;
+  std::vector<Extremum> extrema = FindExtrema(t.curve.volume_l);
+  SelectionOptions sel = options.selection;
+  sel.raw = options.raw;
+  SelectKeyframes(t.curve.volume_l, m.fps, sel, &extrema);
+  for (const Extremum& e : extrema) {
+    KeyframeRecord k;
+    k.frame = e.frame;
+    k.time_s = e.frame / m.fps;
+    k.kind = e.kind;
+    k.volume_l = e.value;
+    k.area_m2 = t.curve.area_m2[e.frame];
+    k.height_m = t.curve.height_m[e.frame];
+    k.prominence_l = e.prominence;
+    k.selected = e.selected;
+    k.points = KeyframePoints(m, e.frame);
+    t.keyframes.push_back(std::move(k));
+  }
+  return t;
+}
+
+Result<IngestReport> Ingest(const IngestOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  if (options.paths.empty())
+    return Status::InvalidArgument(
+        "no PATH given: name the files or folders "
+        "to index");
+  std::vector<std::string> files;
+  KINESPHERE_RETURN_IF_ERROR(CollectFiles(options.paths, &files));
+  Result<std::unique_ptr<Catalog>> opened =
+      Catalog::Open(options.db_path, true);
+  if (!opened.ok()) return opened.status();
+  Catalog& catalog = **opened;
+  Result<std::vector<FileState>> states = catalog.FileStates();
+  if (!states.ok()) return states.status();
+  std::unordered_map<std::string, FileState> known;
+  for (FileState& s : *states) known.emplace(s.path, std::move(s));
+
+  IngestReport report;
+  report.files = static_cast<int>(files.size());
+
+  // Files whose size and mtime match (and settings) are skipped unread.
+  std::vector<FileInfo> todo;
+  for (const std::string& f : files) {
+    FileInfo info;
+    Status st = StatFile(f, &info);
+    if (!st.ok()) {
+      ++report.failed;
+      report.failures.push_back(st.message());
+      continue;
+    }
+    auto it = known.find(f);
+    if (!options.force && it != known.end() && it->second.size == info.size &&
+        it->second.mtime_ns == info.mtime_ns &&
+        SettingsMatch(it->second, options)) {
+      ++report.unchanged;
+      continue;
+    }
+    todo.push_back(std::move(info));
+  }
+
+  int jobs = options.jobs > 0
+                 ? options.jobs
+                 : static_cast<int>(std::thread::hardware_concurrency());
+  jobs =
+      std::max(1, std::min<int>(jobs, std::max<std::size_t>(1, todo.size())));
+  OutcomeQueue queue(2 * static_cast<std::size_t>(jobs));
+  queue.SetProducers(jobs);
+  std::atomic<std::size_t> next{0};
+  auto worker = [&]() {
+    for (;;) {
+      const std::size_t i = next++;
+      if (i >= todo.size()) break;
+      Outcome o;
+      o.info = todo[i];
+      std::string bytes;
+      Status st = ReadBytes(o.info.path, &bytes);
+      if (!st.ok()) {
+        o.failure = st.message();
+        queue.Push(std::move(o));
+        continue;
+      }
+      o.info.size = static_cast<std::int64_t>(bytes.size());
+      const std::string hash = HashHex(bytes);
+      auto it = known.find(o.info.path);
+      if (it != known.end()) o.existing_id = it->second.id;
+      if (!options.force && it != known.end() &&
+          it->second.content_hash == hash &&
+          SettingsMatch(it->second, options)) {
+        o.kind = Outcome::kUnchanged;
+        queue.Push(std::move(o));
+        continue;
+      }
+      Result<Motion> m = ReadMotionFromBuffer(o.info.path, bytes, options.read);
+      if (!m.ok()) {
+        o.failure = m.status().message();
+        queue.Push(std::move(o));
+        continue;
+      }
+      std::string().swap(bytes);
+      o.take = BuildTake(*m, options.take);
+      PerformanceRecord& p = o.take.performance;
+      p.path = o.info.path;
+      p.size = o.info.size;
+      p.mtime_ns = o.info.mtime_ns;
+      p.content_hash = hash;
+      o.frames = m->frame_count;
+      o.kind = Outcome::kIndexed;
+      queue.Push(std::move(o));
+    }
+    queue.ProducerDone();
+  };
+  std::vector<std::thread> threads;
+  for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
+
+  Progress progress(options.progress, static_cast<int>(todo.size()));
+  int done = 0;
+  Status fatal;
+  Outcome o;
+  while (queue.Pop(&o)) {
+    ++done;
+    if (!fatal.ok()) continue;  // drain the workers after a database error
+    switch (o.kind) {
+      case Outcome::kFailed:
+        ++report.failed;
+        report.failures.push_back(o.failure);
+        break;
+      case Outcome::kUnchanged: {
+        Status st = catalog.Touch(o.existing_id, o.info.size, o.info.mtime_ns);
+        if (!st.ok()) fatal = st;
+        ++report.unchanged;
+        break;
+      }
+      case Outcome::kIndexed: {
+        Result<std::int64_t> id = catalog.Put(o.take);
+        if (!id.ok()) {
+          fatal = id.status();
+          break;
+        }
+        ++report.indexed;
+        report.frames += o.frames;
+        report.bytes += o.info.size;
+        for (const std::string& w : o.take.performance.warnings)
+          report.warnings.push_back(
+              w.rfind(o.info.path, 0) == 0 ? w : o.info.path + ": " + w);
+        break;
+      }
+    }
+    progress.Update(done, report.frames);
+  }
+  for (auto& t : threads) t.join();
+  progress.Finish();
+  if (!fatal.ok()) return fatal;
+
+  if (options.prune) {
+    for (const auto& [path, state] : known) {
+      std::error_code ec;
+      if (!fs::exists(path, ec)) {
+        KINESPHERE_RETURN_IF_ERROR(catalog.Remove(state.id));
+        ++report.pruned;
+      }
+    }
+  }
+  report.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
+  return report;
+}
+
+std::string SummaryLine(const IngestReport& r) {
+  char buf[256];
+  const double mb = r.bytes / 1e6;
+  std::snprintf(buf, sizeof buf,
+                "indexed %d, unchanged %d, failed %d, pruned %d: %lld frames, "
+                "%.1f MB in %.2f s (%.0f frames/s, %.1f MB/s)",
+                r.indexed, r.unchanged, r.failed, r.pruned,
+                static_cast<long long>(r.frames), mb, r.seconds,
+                r.seconds > 0 ? r.frames / r.seconds : 0.0,
+                r.seconds > 0 ? mb / r.seconds : 0.0);
+  std::string s = buf;
+  if (r.files > 0 && r.unchanged == r.files)
+    s += "; nothing changed, nothing parsed";
+  return s;
+}
+
+}  // namespace kinesphere

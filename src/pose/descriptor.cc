@@ -1,0 +1,213 @@
+// Pose descriptor (definition in include/kinesphere/descriptor.h).
+#include "kinesphere/descriptor.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace kinesphere {
+namespace {
+
+using J = CanonicalJoint;
+using Vec3 = std::array<double, 3>;
+using Body = std::array<Vec3, kCanonicalJointCount>;
+
+int Idx(J j) { return static_cast<int>(j); }
+
+double Norm(const Vec3& v) {
+  return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+}
+
+Vec3 Sub(const Vec3& a, const Vec3& b) {
+  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
+}
+
+// Centroids of the canonical joints in metres, file axes.
+Status JointPositions(const double* frame, std::size_t point_count,
+                      const std::uint8_t* present, const SkeletonMap& map,
+                      Unit unit, Body* body) {
+  const double scale = MetresPer(unit);
+  for (int j = 0; j < kCanonicalJointCount; ++j) {
+    Vec3 sum = {0, 0, 0};
+    int n = 0;
+    for (int p : map.points[j]) {
+      if (p < 0 || static_cast<std::size_t>(p) >= point_count) {
+        return Status::InvalidArgument(
+            "skeleton map does not fit the frame: point index " +
+            std::to_string(p) + " for " +
+            std::string(CanonicalJointName(static_cast<J>(j))) + " but only " +
+            std::to_string(point_count) + " points");
+      }
+      if (present != nullptr && present[p] == 0) continue;
+      const double* v = frame + static_cast<std::size_t>(p) * 3;
+      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+        continue;
+      for (int a = 0; a < 3; ++a) sum[a] += v[a];
+      ++n;
+    }
+    if (n == 0) {
+      return Status::InvalidArgument(
+          "no present point for canonical joint " +
+          std::string(CanonicalJointName(static_cast<J>(j))));
+    }
+    for (int a = 0; a < 3; ++a) (*body)[j][a] = sum[a] / n * scale;
+  }
+  return Status::Ok();
+}
+
+double BoneSum(const Body& body) {
+  double s = 0;
+  for (const auto& bone : CanonicalBones())
+    s += Norm(Sub(body[Idx(bone.second)], body[Idx(bone.first)]));
+  return s;
+}
+
+}  // namespace
+
+Result<double> FrameBodySize(const double* frame, std::size_t point_count,
+                             const std::uint8_t* present,
+                             const SkeletonMap& map, Unit unit) {
+  Body body;
+  KINESPHERE_RETURN_IF_ERROR(
+      JointPositions(frame, point_count, present, map, unit, &body));
+  const double s = BoneSum(body);
+  if (!(s > 0) || !std::isfinite(s)) {
+    return Status::InvalidArgument(
+        "body size is zero (all canonical joints "
+        "coincide)");
+  }
+  return s;
+}
+
+Result<double> TakeBodySize(const Motion& motion, const SkeletonMap& map,
+                            int max_samples) {
+  if (motion.frame_count <= 0 || motion.point_count() == 0) {
+    return Status::InvalidArgument("cannot measure the body size: no frames");
+  }
+  const int samples = std::max(1, std::min(max_samples, motion.frame_count));
+  std::vector<double> sizes;
+  sizes.reserve(samples);
+  std::vector<std::uint8_t> present_row;
+  for (int k = 0; k < samples; ++k) {
+    const int f = static_cast<int>(static_cast<long long>(k) *
+                                   motion.frame_count / samples);
+    const std::uint8_t* present = nullptr;
+    if (!motion.present.empty()) {
+      present = motion.present.data() +
+                static_cast<std::size_t>(f) * motion.point_count();
+    }
+    Result<double> s = FrameBodySize(motion.frame(f), motion.point_count(),
+                                     present, map, motion.unit);
+    if (s.ok()) sizes.push_back(*s);
+  }
+  if (sizes.empty()) {
+    return Status::InvalidArgument(
+        "cannot measure the body size: no sampled frame has every canonical "
+        "joint");
+  }
+  std::nth_element(sizes.begin(), sizes.begin() + sizes.size() / 2,
+                   sizes.end());
+  return sizes[sizes.size() / 2];
+}
+
+Result<std::vector<float>> ComputeDescriptor(const double* frame,
+                                             std::size_t point_count,
+                                             const std::uint8_t* present,
+                                             const SkeletonMap& map, Unit unit,
+                                             UpAxis up, double body_size_m) {
+  Body body;
+  KINESPHERE_RETURN_IF_ERROR(
+      JointPositions(frame, point_count, present, map, unit, &body));
+  double size = body_size_m;
+  if (!(size > 0)) size = BoneSum(body);
+  if (!(size > 0) || !std::isfinite(size)) {
+    return Status::InvalidArgument(
+        "body size is zero (all canonical joints coincide)");
+  }
+  // y-up.
+  if (up == UpAxis::kZ) {
+    for (Vec3& v : body) v = {v[0], v[2], -v[1]};
+  }
+  // Pelvis-relative.
+  const Vec3 pelvis = body[Idx(J::kPelvis)];
+  for (Vec3& v : body) v = Sub(v, pelvis);
+  // Heading.
+  const Vec3 hips = Sub(body[Idx(J::kRightHip)], body[Idx(J::kLeftHip)]);
+  const Vec3 shoulders =
+      Sub(body[Idx(J::kRightShoulder)], body[Idx(J::kLeftShoulder)]);
+  double hx = hips[0] + shoulders[0];
+  double hz = hips[2] + shoulders[2];
+  if (std::hypot(hx, hz) < 1e-9) {
+    hx = hips[0];
+    hz = hips[2];
+  }
+  const double len = std::hypot(hx, hz);
+  double c = 1, s = 0;  // rotation about +y taking (hx, hz) to (len, 0)
+  if (len >= 1e-9) {
+    c = hx / len;
+    s = hz / len;
+  }
+  // Rotation about y by angle t: x' = x cos t + z sin t, z' = -x sin t +
+  // z cos t. With cos t = hx/len, sin t = hz/len, (hx, hz) -> (len, 0).
+  std::vector<float> out;
+  out.reserve(kDescriptorDim);
+  for (int j = 1; j < kCanonicalJointCount; ++j) {
+    const Vec3& v = body[j];
+    const double x = v[0] * c + v[2] * s;
+    const double z = -v[0] * s + v[2] * c;
+    out.push_back(static_cast<float>(x / size));
+    out.push_back(static_cast<float>(v[1] / size));
+    out.push_back(static_cast<float>(z / size));
+  }
+  return out;
+}
+
+Result<std::vector<float>> FrameDescriptor(const Motion& motion,
+                                           const SkeletonMap& map, int f,
+                                           double body_size_m) {
+  if (f < 0 || f >= motion.frame_count) {
+    return Status::InvalidArgument(
+        "frame " + std::to_string(f) + " out of range (the take has " +
+        std::to_string(motion.frame_count) + " frames)");
+  }
+  const std::uint8_t* present = nullptr;
+  if (!motion.present.empty()) {
+    present = motion.present.data() +
+              static_cast<std::size_t>(f) * motion.point_count();
+  }
+  Result<std::vector<float>> d =
+      ComputeDescriptor(motion.frame(f), motion.point_count(), present, map,
+                        motion.unit, motion.up, body_size_m);
+  if (!d.ok()) return d.status().WithContext("frame " + std::to_string(f));
+  return d;
+}
+
+std::vector<float> MirrorDescriptor(const std::vector<float>& d) {
+  if (d.size() != static_cast<std::size_t>(kDescriptorDim)) return d;
+  std::vector<float> out(d.size());
+  for (int j = 1; j < kCanonicalJointCount; ++j) {
+    const int m = Idx(MirrorJoint(static_cast<J>(j)));
+    const std::size_t src = static_cast<std::size_t>(j - 1) * 3;
+    const std::size_t dst = static_cast<std::size_t>(m - 1) * 3;
+    out[dst + 0] = -d[src + 0];
+    out[dst + 1] = d[src + 1];
+    out[dst + 2] = d[src + 2];
+  }
+  return out;
+}
+
+float DescriptorDistance(const std::vector<float>& a,
+                         const std::vector<float>& b) {
+  if (a.size() != b.size()) return std::numeric_limits<float>::infinity();
+  double s = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double d = static_cast<double>(a[i]) - b[i];
+    s += d * d;
+  }
+  return static_cast<float>(std::sqrt(s));
+}
+
+}  // namespace kinesphere

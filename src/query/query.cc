@@ -1,0 +1,225 @@
+#include "kinesphere/query.h"
+
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
+
+#include "kinesphere/catalog.h"
+
+namespace kinesphere {
+namespace {
+
+using nlohmann::json;
+
+// A JSON number, or null for NaN (no volume).
+json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+std::string Fixed(double v, int decimals) {
+  if (!std::isfinite(v)) return "-";
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
+  return buf;
+}
+
+std::string CsvField(const std::string& s) {
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += c;
+  }
+  return q + "\"";
+}
+
+// Left-aligned text columns, right-aligned numbers.
+void PrintTable(std::ostream& out, const std::vector<std::string>& header,
+                const std::vector<std::vector<std::string>>& rows,
+                const std::vector<bool>& numeric) {
+  std::vector<std::size_t> w(header.size());
+  for (std::size_t c = 0; c < header.size(); ++c) w[c] = header[c].size();
+  for (const auto& r : rows)
+    for (std::size_t c = 0; c < r.size(); ++c)
+      w[c] = std::max(w[c], r[c].size());
+  auto line = [&](const std::vector<std::string>& r) {
+    std::string s;
+    for (std::size_t c = 0; c < r.size(); ++c) {
+      if (c) s += "  ";
+      std::string pad(w[c] - r[c].size(), ' ');
+      s += numeric[c] ? pad + r[c] : r[c] + (c + 1 < r.size() ? pad : "");
+    }
+    out << s << '\n';
+  };
+  line(header);
+  std::vector<std::string> rule;
+  for (std::size_t c = 0; c < header.size(); ++c)
+    rule.push_back(std::string(w[c], '-'));
+  line(rule);
+  for (const auto& r : rows) line(r);
+}
+
+Result<std::unique_ptr<Catalog>> OpenForReading(const std::string& db) {
+  return Catalog::Open(db, /*create=*/false);
+}
+
+}  // namespace
+
+std::optional<OutputFormat> ParseOutputFormat(const std::string& name) {
+  if (name == "table") return OutputFormat::kTable;
+  if (name == "json") return OutputFormat::kJson;
+  if (name == "csv") return OutputFormat::kCsv;
+  return std::nullopt;
+}
+
+Status RunList(const ListOptions& o, std::ostream& out) {
+  Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path);
+  if (!c.ok()) return c.status();
+  Result<std::vector<PerformanceRecord>> list = (*c)->List();
+  if (!list.ok()) return list.status();
+  switch (o.format) {
+    case OutputFormat::kJson: {
+      json arr = json::array();
+      for (const auto& p : *list)
+        arr.push_back({{"id", p.id},
+                       {"path", p.path},
+                       {"frames", p.frames},
+                       {"fps", p.fps},
+                       {"duration_s", p.duration_s()},
+                       {"keyframes", p.selected_keyframes},
+                       {"raw_extrema", p.keyframes}});
+      out << json{{"performances", arr}}.dump(2) << '\n';
+      break;
+    }
+    case OutputFormat::kCsv:
+      out << "id,path,frames,fps,duration_s,keyframes,raw_extrema\n";
+      for (const auto& p : *list)
+        out << p.id << ',' << CsvField(p.path) << ',' << p.frames << ','
+            << Fixed(p.fps, 3) << ',' << Fixed(p.duration_s(), 3) << ','
+            << p.selected_keyframes << ',' << p.keyframes << '\n';
+      break;
+    case OutputFormat::kTable: {
+      if (list->empty()) {
+        out << "The catalog " << o.db_path
+            << " holds no performances yet: index some with "
+               "kinesphere-index.\n";
+        break;
+      }
+      std::vector<std::vector<std::string>> rows;
+      for (const auto& p : *list)
+        rows.push_back({std::to_string(p.id), p.path, std::to_string(p.frames),
+                        Fixed(p.fps, 2), Fixed(p.duration_s(), 2),
+                        std::to_string(p.selected_keyframes)});
+      PrintTable(out,
+                 {"id", "path", "frames", "fps", "duration_s", "keyframes"},
+                 rows, {true, false, true, true, true, true});
+      out << list->size() << " performances\n";
+      break;
+    }
+  }
+  return Status::Ok();
+}
+
+Status RunSummary(const SummaryOptions& o, std::ostream& out) {
+  Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path);
+  if (!c.ok()) return c.status();
+  Catalog& cat = **c;
+  Result<std::vector<PerformanceRecord>> found = cat.Find(o.performance);
+  if (!found.ok()) return found.status();
+  if (found->empty())
+    return Status::NotFound("no performance matches '" + o.performance +
+                            "' (kinesphere-query list shows them)");
+  if (found->size() > 1) {
+    std::string msg = "'" + o.performance + "' is ambiguous; it matches:";
+    for (const auto& p : *found)
+      msg += "\n  " + std::to_string(p.id) + "  " + p.path;
+    return Status::InvalidArgument(msg);
+  }
+  const PerformanceRecord& p = found->front();
+  Result<std::vector<KeyframeRecord>> kfs = cat.Keyframes(p.id, !o.all);
+  if (!kfs.ok()) return kfs.status();
+
+  switch (o.format) {
+    case OutputFormat::kJson: {
+      json perf = {{"id", p.id},
+                   {"path", p.path},
+                   {"format", p.format},
+                   {"frames", p.frames},
+                   {"fps", p.fps},
+                   {"duration_s", p.duration_s()},
+                   {"points", p.points},
+                   {"unit", p.unit},
+                   {"unit_source", p.unit_source},
+                   {"up", p.up},
+                   {"up_source", p.up_source},
+                   {"hull", p.hull},
+                   {"selection", p.selection},
+                   {"frames_with_gaps", p.frames_with_gaps},
+                   {"raw_extrema", p.keyframes},
+                   {"selected_keyframes", p.selected_keyframes},
+                   {"warnings", p.warnings}};
+      json arr = json::array();
+      for (const auto& k : *kfs)
+        arr.push_back({{"id", k.id},
+                       {"frame", k.frame},
+                       {"time_s", k.time_s},
+                       {"kind", std::string(ExtremumKindName(k.kind))},
+                       {"volume_l", Num(k.volume_l)},
+                       {"area_m2", Num(k.area_m2)},
+                       {"height_m", Num(k.height_m)},
+                       {"prominence_l", Num(k.prominence_l)},
+                       {"selected", k.selected}});
+      out << json{{"performance", perf}, {"keyframes", arr}}.dump(2) << '\n';
+      break;
+    }
+    case OutputFormat::kCsv:
+      out << "id,frame,time_s,kind,volume_l,area_m2,height_m,prominence_l,"
+             "selected\n";
+      for (const auto& k : *kfs)
+        out << k.id << ',' << k.frame << ',' << Fixed(k.time_s, 4) << ','
+            << ExtremumKindName(k.kind) << ',' << Fixed(k.volume_l, 3) << ','
+            << Fixed(k.area_m2, 4) << ',' << Fixed(k.height_m, 4) << ','
+            << Fixed(k.prominence_l, 3) << ',' << (k.selected ? 1 : 0) << '\n';
+      break;
+    case OutputFormat::kTable: {
+      out << "performance " << p.id << ": " << p.path << '\n'
+          << "  " << p.format << ", " << p.frames << " frames at "
+          << Fixed(p.fps, 2) << " fps (" << Fixed(p.duration_s(), 2) << " s), "
+          << p.points << " body points\n"
+          << "  unit " << p.unit << " (" << p.unit_source << "), up " << p.up
+          << " (" << p.up_source << "), volume: "
+          << (p.hull == "3d" ? "3-D convex hull" : "floor hull prism") << '\n';
+      if (p.frames_with_gaps > 0)
+        out << "  " << p.frames_with_gaps
+            << " frames had missing points (gaps)\n";
+      for (const auto& w : p.warnings) out << "  warning: " << w << '\n';
+      out << "  " << p.selected_keyframes << " key-frames selected of "
+          << p.keyframes << " raw volume extrema"
+          << (o.all ? "; showing every raw extremum" : "") << "\n\n";
+      std::vector<std::vector<std::string>> rows;
+      for (const auto& k : *kfs) {
+        std::vector<std::string> r = {
+            std::to_string(k.id), std::to_string(k.frame),
+            Fixed(k.time_s, 3),   std::string(ExtremumKindName(k.kind)),
+            Fixed(k.volume_l, 1), Fixed(k.area_m2, 3),
+            Fixed(k.height_m, 3), Fixed(k.prominence_l, 1)};
+        if (o.all) r.push_back(k.selected ? "yes" : "no");
+        rows.push_back(std::move(r));
+      }
+      std::vector<std::string> header = {"id",       "frame",       "time_s",
+                                         "kind",     "volume_l",    "area_m2",
+                                         "height_m", "prominence_l"};
+      std::vector<bool> numeric = {true, true, true, false,
+                                   true, true, true, true};
+      if (o.all) {
+        header.push_back("selected");
+        numeric.push_back(false);
+      }
+      PrintTable(out, header, rows, numeric);
+      break;
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace kinesphere

@@ -1,0 +1,457 @@
+// PoseIndex: FLANN k-d forest / k-means tree or brute force, with a checked
+// file format (see include/kinesphere/pose_index.h).
+#include "kinesphere/pose_index.h"
+
+#include <sys/stat.h>
+#include <xxhash.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <flann/flann.hpp>
+#include <memory>
+#include <queue>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace kinesphere {
+namespace {
+
+using Distance = flann::L2<float>;
+using FlannIndex = flann::NNIndex<Distance>;
+
+constexpr char kMagic[8] = {'K', 'S', 'P', 'O', 'S', 'E', 'I', 'X'};
+constexpr std::uint32_t kVersion = 1;
+constexpr std::size_t kHeaderSize = 64;
+// Below this many rows approximate kinds are searched by brute force (FLANN
+// gains nothing there, and its k-means tree needs more points than branches).
+constexpr std::size_t kMinFlannRows = 256;
+
+struct Header {
+  std::uint32_t kind = 0;
+  std::uint64_t rows = 0;
+  std::uint64_t dim = 0;
+  std::uint64_t fingerprint = 0;
+  std::uint64_t payload_size = 0;
+  std::uint64_t payload_hash = 0;
+  std::uint32_t trees = 0;
+  std::uint32_t branching = 0;
+};
+
+template <typename T>
+void Put(unsigned char* p, T v) {
+  std::memcpy(p, &v, sizeof(T));  // little-endian hosts only (x86-64, arm64)
+}
+template <typename T>
+T Get(const unsigned char* p) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  return v;
+}
+
+void EncodeHeader(const Header& h, unsigned char* out) {
+  std::memset(out, 0, kHeaderSize);
+  std::memcpy(out, kMagic, 8);
+  Put<std::uint32_t>(out + 8, kVersion);
+  Put<std::uint32_t>(out + 12, h.kind);
+  Put<std::uint64_t>(out + 16, h.rows);
+  Put<std::uint64_t>(out + 24, h.dim);
+  Put<std::uint64_t>(out + 32, h.fingerprint);
+  Put<std::uint64_t>(out + 40, h.payload_size);
+  Put<std::uint64_t>(out + 48, h.payload_hash);
+  Put<std::uint32_t>(out + 56, h.trees);
+  Put<std::uint32_t>(out + 60, h.branching);
+}
+
+std::string ErrnoText() { return std::strerror(errno); }
+
+struct FileCloser {
+  void operator()(std::FILE* f) const {
+    if (f) std::fclose(f);
+  }
+};
+using File = std::unique_ptr<std::FILE, FileCloser>;
+
+bool UsesFlann(PoseIndexOptions::Kind kind, std::size_t rows) {
+  return kind != PoseIndexOptions::Kind::kExact && rows >= kMinFlannRows;
+}
+
+// Creates the (unbuilt) FLANN index of `kind` over `data`.
+std::unique_ptr<FlannIndex> MakeFlann(const PoseIndexOptions& o, float* data,
+                                      std::size_t rows, int dim) {
+  flann::Matrix<float> m(data, rows, static_cast<std::size_t>(dim));
+  if (o.kind == PoseIndexOptions::Kind::kKMeans) {
+    return std::make_unique<flann::KMeansIndex<Distance>>(
+        m, flann::KMeansIndexParams(o.branching, o.iterations,
+                                    flann::FLANN_CENTERS_KMEANSPP, 0.2f));
+  }
+  return std::make_unique<flann::KDTreeIndex<Distance>>(
+      m, flann::KDTreeIndexParams(o.trees));
+}
+
+}  // namespace
+
+struct PoseIndex::Impl {
+  PoseIndexOptions options;
+  int dim = 0;
+  std::vector<float> data;
+  std::vector<std::int64_t> ids;
+  std::uint64_t fingerprint = 0;
+  std::unique_ptr<FlannIndex> flann;  // null: brute force
+};
+
+PoseIndex::PoseIndex() : impl_(std::make_unique<Impl>()) {}
+PoseIndex::~PoseIndex() = default;
+PoseIndex::PoseIndex(PoseIndex&&) noexcept = default;
+PoseIndex& PoseIndex::operator=(PoseIndex&&) noexcept = default;
+
+std::size_t PoseIndex::size() const { return impl_ ? impl_->ids.size() : 0; }
+int PoseIndex::dim() const { return impl_ ? impl_->dim : 0; }
+std::uint64_t PoseIndex::fingerprint() const {
+  return impl_ ? impl_->fingerprint : 0;
+}
+const PoseIndexOptions& PoseIndex::options() const { return impl_->options; }
+
+std::uint64_t PoseIndex::Fingerprint(const std::vector<float>& descriptors,
+                                     const std::vector<std::int64_t>& ids,
+                                     int dim) {
+  XXH3_state_t* state = XXH3_createState();
+  XXH3_64bits_reset(state);
+  const std::uint64_t n = ids.size();
+  const std::uint64_t d = dim > 0 ? static_cast<std::uint64_t>(dim) : 0;
+  XXH3_64bits_update(state, &n, sizeof n);
+  XXH3_64bits_update(state, &d, sizeof d);
+  if (!ids.empty())
+    XXH3_64bits_update(state, ids.data(), ids.size() * sizeof(std::int64_t));
+  if (!descriptors.empty())
+    XXH3_64bits_update(state, descriptors.data(),
+                       descriptors.size() * sizeof(float));
+  const std::uint64_t h = XXH3_64bits_digest(state);
+  XXH3_freeState(state);
+  return h;
+}
+
+static Status CheckShape(const std::vector<float>& descriptors,
+                         const std::vector<std::int64_t>& ids, int dim) {
+  if (dim <= 0) {
+    return Status::InvalidArgument(
+        "pose index: dimension must be positive, "
+        "got " +
+        std::to_string(dim));
+  }
+  if (descriptors.size() != ids.size() * static_cast<std::size_t>(dim)) {
+    return Status::InvalidArgument(
+        "pose index: " + std::to_string(descriptors.size()) +
+        " descriptor values do not make " + std::to_string(ids.size()) +
+        " rows of " + std::to_string(dim));
+  }
+  return Status::Ok();
+}
+
+Result<PoseIndex> PoseIndex::Build(std::vector<float> descriptors,
+                                   std::vector<std::int64_t> ids, int dim,
+                                   const PoseIndexOptions& options) {
+  KINESPHERE_RETURN_IF_ERROR(CheckShape(descriptors, ids, dim));
+  if (options.kind != PoseIndexOptions::Kind::kExact &&
+      options.kind != PoseIndexOptions::Kind::kKdForest &&
+      options.kind != PoseIndexOptions::Kind::kKMeans) {
+    return Status::InvalidArgument("pose index: unknown index kind");
+  }
+  if (options.trees <= 0 || options.branching < 2 || options.checks <= 0) {
+    return Status::InvalidArgument(
+        "pose index: trees and checks must be positive, branching >= 2");
+  }
+  for (std::size_t i = 0; i < descriptors.size(); ++i) {
+    if (!std::isfinite(descriptors[i])) {
+      return Status::InvalidArgument(
+          "pose index: row " + std::to_string(i / dim) + " (id " +
+          std::to_string(ids[i / dim]) + ") has a non-finite value");
+    }
+  }
+  PoseIndex index;
+  Impl& impl = *index.impl_;
+  impl.options = options;
+  impl.dim = dim;
+  impl.fingerprint = Fingerprint(descriptors, ids, dim);
+  impl.data = std::move(descriptors);
+  impl.ids = std::move(ids);
+  if (UsesFlann(options.kind, impl.ids.size())) {
+    try {
+      impl.flann = MakeFlann(options, impl.data.data(), impl.ids.size(), dim);
+      impl.flann->buildIndex();
+    } catch (const std::exception& e) {
+      return Status::InvalidArgument(std::string("pose index: FLANN build "
+                                                 "failed: ") +
+                                     e.what());
+    }
+  }
+  return index;
+}
+
+Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
+    const std::vector<float>& query, int k) const {
+  if (k <= 0) {
+    return Status::InvalidArgument("pose search: k must be positive, got " +
+                                   std::to_string(k));
+  }
+  const Impl& impl = *impl_;
+  std::vector<PoseNeighbor> out;
+  if (impl.ids.empty()) return out;
+  if (query.size() != static_cast<std::size_t>(impl.dim)) {
+    return Status::InvalidArgument(
+        "pose search: query has " + std::to_string(query.size()) +
+        " values, the index has dimension " + std::to_string(impl.dim));
+  }
+  const std::size_t n = impl.ids.size();
+  const std::size_t d = static_cast<std::size_t>(impl.dim);
+  const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), n);
+  // Max-heap of (squared distance, row) holding the best kk so far.
+  std::priority_queue<std::pair<float, std::size_t>> heap;
+  const float* q = query.data();
+  for (std::size_t i = 0; i < n; ++i) {
+    const float* row = impl.data.data() + i * d;
+    float s = 0;
+    for (std::size_t a = 0; a < d; ++a) {
+      const float diff = row[a] - q[a];
+      s += diff * diff;
+    }
+    if (heap.size() < kk) {
+      heap.emplace(s, i);
+    } else if (s < heap.top().first) {
+      heap.pop();
+      heap.emplace(s, i);
+    }
+  }
+  out.resize(heap.size());
+  for (std::size_t r = heap.size(); r-- > 0;) {
+    out[r] = {impl.ids[heap.top().second], std::sqrt(heap.top().first)};
+    heap.pop();
+  }
+  return out;
+}
+
+Result<std::vector<PoseNeighbor>> PoseIndex::Search(
+    const std::vector<float>& query, int k, int checks) const {
+  const Impl& impl = *impl_;
+  if (!impl.flann) return SearchExact(query, k);
+  if (k <= 0) {
+    return Status::InvalidArgument("pose search: k must be positive, got " +
+                                   std::to_string(k));
+  }
+  if (query.size() != static_cast<std::size_t>(impl.dim)) {
+    return Status::InvalidArgument(
+        "pose search: query has " + std::to_string(query.size()) +
+        " values, the index has dimension " + std::to_string(impl.dim));
+  }
+  const std::size_t kk =
+      std::min<std::size_t>(static_cast<std::size_t>(k), impl.ids.size());
+  std::vector<std::size_t> idx(kk);
+  std::vector<float> dist(kk);
+  flann::Matrix<float> qm(const_cast<float*>(query.data()), 1,
+                          static_cast<std::size_t>(impl.dim));
+  flann::Matrix<std::size_t> im(idx.data(), 1, kk);
+  flann::Matrix<float> dm(dist.data(), 1, kk);
+  flann::SearchParams params(checks > 0 ? checks : impl.options.checks);
+  params.cores = 1;  // FLANN's multi-core search needs OpenMP: never
+  int found = 0;
+  try {
+    found = impl.flann->knnSearch(qm, im, dm, kk, params);
+  } catch (const std::exception& e) {
+    return Status::InvalidArgument(std::string("pose search: FLANN failed: ") +
+                                   e.what());
+  }
+  std::vector<PoseNeighbor> out;
+  out.reserve(kk);
+  for (std::size_t r = 0; r < kk && static_cast<int>(r) < found; ++r) {
+    if (idx[r] >= impl.ids.size()) continue;  // unfilled slot
+    out.push_back({impl.ids[idx[r]], std::sqrt(std::max(0.0f, dist[r]))});
+  }
+  return out;
+}
+
+Status PoseIndex::Save(const std::string& path) const {
+  const Impl& impl = *impl_;
+  // FLANN's payload into memory first, to checksum it.
+  char* buf = nullptr;
+  std::size_t buf_size = 0;
+  if (impl.flann) {
+    std::FILE* mem = open_memstream(&buf, &buf_size);
+    if (!mem)
+      return Status::IOError(path + ": cannot allocate: " + ErrnoText());
+    try {
+      impl.flann->saveIndex(mem);
+    } catch (const std::exception& e) {
+      std::fclose(mem);
+      std::free(buf);
+      return Status::IOError(
+          path + ": FLANN could not serialize the index: " + e.what());
+    }
+    std::fclose(mem);
+  }
+  std::unique_ptr<char, decltype(&std::free)> payload(buf, &std::free);
+  Header h;
+  h.kind = static_cast<std::uint32_t>(impl.options.kind);
+  h.rows = impl.ids.size();
+  h.dim = static_cast<std::uint64_t>(impl.dim);
+  h.fingerprint = impl.fingerprint;
+  h.payload_size = buf_size;
+  h.payload_hash = XXH3_64bits(buf_size ? buf : "", buf_size);
+  h.trees = static_cast<std::uint32_t>(impl.options.trees);
+  h.branching = static_cast<std::uint32_t>(impl.options.branching);
+  unsigned char head[kHeaderSize];
+  EncodeHeader(h, head);
+
+  const std::string tmp = path + ".tmp";
+  File f(std::fopen(tmp.c_str(), "wb"));
+  if (!f) return Status::IOError(tmp + ": cannot create: " + ErrnoText());
+  bool ok = std::fwrite(head, 1, kHeaderSize, f.get()) == kHeaderSize;
+  if (ok && buf_size) ok = std::fwrite(buf, 1, buf_size, f.get()) == buf_size;
+  ok = (std::fflush(f.get()) == 0) && ok;
+  const std::string err = ErrnoText();
+  if (std::fclose(f.release()) != 0) ok = false;
+  if (!ok) {
+    std::remove(tmp.c_str());
+    return Status::IOError(tmp + ": write failed: " + err);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string e = ErrnoText();
+    std::remove(tmp.c_str());
+    return Status::IOError(path + ": cannot replace: " + e);
+  }
+  return Status::Ok();
+}
+
+Result<PoseIndex> PoseIndex::Load(const std::string& path,
+                                  std::vector<float> descriptors,
+                                  std::vector<std::int64_t> ids, int dim) {
+  Status shape = CheckShape(descriptors, ids, dim);
+  if (!shape.ok()) return shape.WithContext(path);
+  File f(std::fopen(path.c_str(), "rb"));
+  if (!f) {
+    if (errno == ENOENT)
+      return Status::NotFound(path + ": no such pose index file");
+    return Status::IOError(path + ": cannot open: " + ErrnoText());
+  }
+  struct stat st;
+  if (fstat(fileno(f.get()), &st) != 0)
+    return Status::IOError(path + ": cannot stat: " + ErrnoText());
+  const std::uint64_t file_size = static_cast<std::uint64_t>(st.st_size);
+  unsigned char head[kHeaderSize];
+  if (file_size < kHeaderSize ||
+      std::fread(head, 1, kHeaderSize, f.get()) != kHeaderSize) {
+    return Status::Corrupt(path + ": not a pose index (truncated header: " +
+                           std::to_string(file_size) + " bytes)");
+  }
+  if (std::memcmp(head, kMagic, 8) != 0)
+    return Status::Corrupt(path + ": not a pose index (bad magic)");
+  const std::uint32_t version = Get<std::uint32_t>(head + 8);
+  if (version != kVersion) {
+    return Status::Unsupported(path + ": pose index format version " +
+                               std::to_string(version) + ", expected " +
+                               std::to_string(kVersion));
+  }
+  Header h;
+  h.kind = Get<std::uint32_t>(head + 12);
+  h.rows = Get<std::uint64_t>(head + 16);
+  h.dim = Get<std::uint64_t>(head + 24);
+  h.fingerprint = Get<std::uint64_t>(head + 32);
+  h.payload_size = Get<std::uint64_t>(head + 40);
+  h.payload_hash = Get<std::uint64_t>(head + 48);
+  h.trees = Get<std::uint32_t>(head + 56);
+  h.branching = Get<std::uint32_t>(head + 60);
+  if (h.kind > 2)
+    return Status::Corrupt(path + ": unknown index kind " +
+                           std::to_string(h.kind));
+  if (h.rows != ids.size() || h.dim != static_cast<std::uint64_t>(dim)) {
+    return Status::InvalidArgument(
+        path + ": pose index was built for " + std::to_string(h.rows) +
+        " descriptors of dimension " + std::to_string(h.dim) +
+        ", the dataset "
+        "has " +
+        std::to_string(ids.size()) + " of dimension " + std::to_string(dim) +
+        "; rebuild the index");
+  }
+  const std::uint64_t fp = Fingerprint(descriptors, ids, dim);
+  if (fp != h.fingerprint) {
+    return Status::InvalidArgument(
+        path +
+        ": pose index was built for different descriptors "
+        "(fingerprint mismatch); rebuild the index");
+  }
+  if (file_size != kHeaderSize + h.payload_size) {
+    return Status::Corrupt(path + ": pose index is " +
+                           std::to_string(file_size) + " bytes, expected " +
+                           std::to_string(kHeaderSize + h.payload_size) +
+                           " (truncated or extended)");
+  }
+  // Checksum the payload before FLANN sees a byte of it.
+  {
+    XXH3_state_t* state = XXH3_createState();
+    XXH3_64bits_reset(state);
+    std::vector<char> chunk(1 << 20);
+    std::uint64_t left = h.payload_size;
+    bool read_ok = true;
+    while (left > 0) {
+      const std::size_t want =
+          static_cast<std::size_t>(std::min<std::uint64_t>(left, chunk.size()));
+      if (std::fread(chunk.data(), 1, want, f.get()) != want) {
+        read_ok = false;
+        break;
+      }
+      XXH3_64bits_update(state, chunk.data(), want);
+      left -= want;
+    }
+    const std::uint64_t digest = XXH3_64bits_digest(state);
+    XXH3_freeState(state);
+    if (!read_ok)
+      return Status::IOError(path + ": read failed: " + ErrnoText());
+    if (digest != h.payload_hash)
+      return Status::Corrupt(path +
+                             ": pose index is corrupted (checksum "
+                             "mismatch)");
+  }
+  PoseIndexOptions options;
+  options.kind = static_cast<PoseIndexOptions::Kind>(h.kind);
+  if (h.trees > 0 && h.trees < (1u << 16))
+    options.trees = static_cast<int>(h.trees);
+  if (h.branching >= 2 && h.branching < (1u << 16))
+    options.branching = static_cast<int>(h.branching);
+
+  PoseIndex index;
+  Impl& impl = *index.impl_;
+  impl.options = options;
+  impl.dim = dim;
+  impl.fingerprint = fp;
+  impl.data = std::move(descriptors);
+  impl.ids = std::move(ids);
+  const bool wants_flann = UsesFlann(options.kind, impl.ids.size());
+  if (wants_flann != (h.payload_size > 0)) {
+    return Status::Corrupt(path +
+                           ": pose index payload does not match its "
+                           "kind and size");
+  }
+  if (wants_flann) {
+    if (std::fseek(f.get(), static_cast<long>(kHeaderSize), SEEK_SET) != 0)
+      return Status::IOError(path + ": seek failed: " + ErrnoText());
+    try {
+      impl.flann = MakeFlann(options, impl.data.data(), impl.ids.size(), dim);
+      impl.flann->loadIndex(f.get());
+    } catch (const std::exception& e) {
+      return Status::Corrupt(path +
+                             ": FLANN could not load the index: " + e.what());
+    }
+    if (impl.flann->size() != impl.ids.size() ||
+        impl.flann->veclen() != static_cast<std::size_t>(dim)) {
+      return Status::Corrupt(path +
+                             ": FLANN index does not match the "
+                             "dataset's shape");
+    }
+  }
+  return index;
+}
+
+}  // namespace kinesphere

@@ -1,0 +1,499 @@
+#include "kinesphere/catalog.h"
+
+#include <sqlite3.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "store/schema_sql.h"
+
+namespace kinesphere {
+namespace {
+
+// A prepared statement, finalized on destruction.
+class Stmt {
+ public:
+  Stmt(sqlite3* db, const char* sql) : db_(db) {
+    rc_ = sqlite3_prepare_v2(db, sql, -1, &s_, nullptr);
+  }
+  ~Stmt() { sqlite3_finalize(s_); }
+  Stmt(const Stmt&) = delete;
+  Stmt& operator=(const Stmt&) = delete;
+
+  bool ok() const { return rc_ == SQLITE_OK; }
+  Stmt& Bind(int i, std::int64_t v) {
+    sqlite3_bind_int64(s_, i, v);
+    return *this;
+  }
+  Stmt& Bind(int i, int v) { return Bind(i, static_cast<std::int64_t>(v)); }
+  Stmt& Bind(int i, double v) {
+    if (std::isnan(v))
+      sqlite3_bind_null(s_, i);
+    else
+      sqlite3_bind_double(s_, i, v);
+    return *this;
+  }
+  Stmt& Bind(int i, const std::string& v) {
+    sqlite3_bind_text(s_, i, v.data(), static_cast<int>(v.size()),
+                      SQLITE_TRANSIENT);
+    return *this;
+  }
+  Stmt& BindNull(int i) {
+    sqlite3_bind_null(s_, i);
+    return *this;
+  }
+  Stmt& BindBlob(int i, const std::vector<float>& v) {
+    if (v.empty())
+      sqlite3_bind_null(s_, i);
+    else
+      sqlite3_bind_blob(s_, i, v.data(),
+                        static_cast<int>(v.size() * sizeof(float)),
+                        SQLITE_TRANSIENT);
+    return *this;
+  }
+  // SQLITE_ROW, SQLITE_DONE or an error code.
+  int Step() { return rc_ = sqlite3_step(s_); }
+  void Reset() {
+    sqlite3_reset(s_);
+    sqlite3_clear_bindings(s_);
+  }
+  std::int64_t Int(int c) const { return sqlite3_column_int64(s_, c); }
+  double Double(int c) const {
+    return sqlite3_column_type(s_, c) == SQLITE_NULL
+               ? std::nan("")
+               : sqlite3_column_double(s_, c);
+  }
+  bool IsNull(int c) const { return sqlite3_column_type(s_, c) == SQLITE_NULL; }
+  std::string Text(int c) const {
+    const unsigned char* t = sqlite3_column_text(s_, c);
+    return t ? std::string(reinterpret_cast<const char*>(t),
+                           sqlite3_column_bytes(s_, c))
+             : std::string();
+  }
+  std::vector<float> Floats(int c) const {
+    const void* b = sqlite3_column_blob(s_, c);
+    int n = sqlite3_column_bytes(s_, c);
+    std::vector<float> v(n / sizeof(float));
+    if (b && n) std::memcpy(v.data(), b, v.size() * sizeof(float));
+    return v;
+  }
+
+ private:
+  sqlite3* db_;
+  sqlite3_stmt* s_ = nullptr;
+  int rc_;
+};
+
+// little-endian float32 blobs: this build assumes a little-endian host.
+static_assert(sizeof(float) == 4, "float32 blobs");
+
+constexpr const char* kPerformanceColumns =
+    "p.id, p.path, p.size, p.mtime_ns, p.content_hash, p.format, p.frames, "
+    "p.fps, p.points, p.unit, p.unit_source, p.up, p.up_source, p.hull, "
+    "p.selection, p.frames_with_gaps, p.warnings, p.descriptor_note, "
+    "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id), "
+    "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id AND "
+    "k.selected)";
+
+PerformanceRecord ReadPerformance(const Stmt& s) {
+  PerformanceRecord p;
+  p.id = s.Int(0);
+  p.path = s.Text(1);
+  p.size = s.Int(2);
+  p.mtime_ns = s.Int(3);
+  p.content_hash = s.Text(4);
+  p.format = s.Text(5);
+  p.frames = static_cast<int>(s.Int(6));
+  p.fps = s.Double(7);
+  p.points = static_cast<int>(s.Int(8));
+  p.unit = s.Text(9);
+  p.unit_source = s.Text(10);
+  p.up = s.Text(11);
+  p.up_source = s.Text(12);
+  p.hull = s.Text(13);
+  p.selection = s.Text(14);
+  p.frames_with_gaps = static_cast<int>(s.Int(15));
+  nlohmann::json w = nlohmann::json::parse(s.Text(16), nullptr, false);
+  if (w.is_array())
+    for (const auto& x : w)
+      if (x.is_string()) p.warnings.push_back(x.get<std::string>());
+  if (!s.IsNull(17)) p.descriptor_note = s.Text(17);
+  p.keyframes = static_cast<int>(s.Int(18));
+  p.selected_keyframes = static_cast<int>(s.Int(19));
+  return p;
+}
+
+constexpr const char* kKeyframeColumns =
+    "id, performance_id, frame, time_s, kind, volume_l, area_m2, height_m, "
+    "prominence_l, selected, points, descriptor";
+
+KeyframeRecord ReadKeyframe(const Stmt& s) {
+  KeyframeRecord k;
+  k.id = s.Int(0);
+  k.performance_id = s.Int(1);
+  k.frame = static_cast<int>(s.Int(2));
+  k.time_s = s.Double(3);
+  k.kind = s.Text(4) == "min" ? ExtremumKind::kMin : ExtremumKind::kMax;
+  k.volume_l = s.Double(5);
+  k.area_m2 = s.Double(6);
+  k.height_m = s.Double(7);
+  k.prominence_l = s.Double(8);
+  k.selected = s.Int(9) != 0;
+  k.points = s.Floats(10);
+  k.descriptor = s.Floats(11);
+  return k;
+}
+
+}  // namespace
+
+int Catalog::SchemaVersion() {
+  const auto& m = internal::SchemaMigrations();
+  return m.empty() ? 0 : m.back().version;
+}
+
+Catalog::~Catalog() { sqlite3_close_v2(db_); }
+
+Status Catalog::Error(const char* what) const {
+  return Status::Database(path_ + ": " + what + ": " + sqlite3_errmsg(db_));
+}
+
+Status Catalog::Exec(const char* sql) {
+  char* err = nullptr;
+  if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    std::string msg = path_ + ": " + (err ? err : sqlite3_errmsg(db_));
+    sqlite3_free(err);
+    return Status::Database(msg);
+  }
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
+                                               bool create) {
+  std::error_code ec;
+  if (!create && !std::filesystem::exists(path, ec))
+    return Status::NotFound(path +
+                            ": no such catalog (run kinesphere-index first, "
+                            "or give --db)");
+  sqlite3* db = nullptr;
+  int flags = SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0) |
+              SQLITE_OPEN_NOMUTEX;
+  int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
+  if (rc != SQLITE_OK) {
+    std::string msg = path + ": cannot open: " +
+                      (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
+    sqlite3_close_v2(db);
+    return Status::Database(msg);
+  }
+  std::unique_ptr<Catalog> c(new Catalog(db, path));
+  sqlite3_busy_timeout(db, 5000);
+  sqlite3_extended_result_codes(db, 1);
+  // Reading the version is the first access: it tells a non-database file.
+  std::int64_t version = 0;
+  {
+    Stmt s(db, "PRAGMA user_version");
+    if (!s.ok() || s.Step() != SQLITE_ROW)
+      return c->Error("not a Kinesphere catalog");
+    version = s.Int(0);
+  }
+  if (version > SchemaVersion())
+    return Status::Database(
+        path + ": catalog schema version " + std::to_string(version) +
+        " is newer than this build's (" + std::to_string(SchemaVersion()) +
+        "): use a newer kinesphere");
+  if (version == 0) {
+    // A version-0 database must be empty, not someone else's.
+    Stmt s(db, "SELECT count(*) FROM sqlite_master");
+    if (!s.ok() || s.Step() != SQLITE_ROW) return c->Error("cannot inspect");
+    if (s.Int(0) != 0)
+      return Status::Database(path +
+                              ": an SQLite database that is not a Kinesphere "
+                              "catalog (user_version 0, tables present)");
+  }
+  KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA foreign_keys = ON"));
+  {
+    Stmt s(db, "PRAGMA journal_mode = WAL");
+    if (!s.ok() || s.Step() != SQLITE_ROW)
+      return c->Error("cannot switch to WAL mode");
+  }
+  KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA synchronous = NORMAL"));
+  for (const auto& m : internal::SchemaMigrations()) {
+    if (m.version <= version) continue;
+    KINESPHERE_RETURN_IF_ERROR(c->Exec("BEGIN IMMEDIATE"));
+    Status st = c->Exec(m.sql);
+    if (st.ok())
+      st = c->Exec(
+          ("PRAGMA user_version = " + std::to_string(m.version)).c_str());
+    if (!st.ok()) {
+      c->Exec("ROLLBACK");
+      return st.WithContext(std::string("applying schema/") + m.name);
+    }
+    KINESPHERE_RETURN_IF_ERROR(c->Exec("COMMIT"));
+  }
+  return c;
+}
+
+Result<std::vector<FileState>> Catalog::FileStates() {
+  Stmt s(db_,
+         "SELECT id, path, size, mtime_ns, content_hash, unit, unit_source, "
+         "up, up_source, hull, selection FROM performances");
+  if (!s.ok()) return Error("reading file states");
+  std::vector<FileState> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW)
+    out.push_back({s.Int(0), s.Text(1), s.Int(2), s.Int(3), s.Text(4),
+                   s.Text(5), s.Text(6), s.Text(7), s.Text(8), s.Text(9),
+                   s.Text(10)});
+  if (rc != SQLITE_DONE) return Error("reading file states");
+  return out;
+}
+
+Status Catalog::BumpGeneration() {
+  return Exec(
+      "UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = "
+      "'generation'");
+}
+
+Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
+  const PerformanceRecord& p = take.performance;
+  KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
+  auto fail = [&](const char* what) -> Status {
+    Status st = Error(what).WithContext(p.path);
+    Exec("ROLLBACK");
+    return st;
+  };
+  {
+    Stmt del(db_, "DELETE FROM performances WHERE path = ?");
+    if (!del.ok() || (del.Bind(1, p.path), del.Step()) != SQLITE_DONE)
+      return fail("removing the old rows");
+  }
+  std::int64_t id;
+  {
+    Stmt ins(db_,
+             "INSERT INTO performances (path, size, mtime_ns, content_hash, "
+             "format, frames, fps, points, unit, unit_source, up, up_source, "
+             "hull, selection, frames_with_gaps, warnings, descriptor_note) "
+             "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+    if (!ins.ok()) return fail("preparing");
+    nlohmann::json w = p.warnings;
+    ins.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
+    ins.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
+    ins.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
+    ins.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
+    ins.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
+    ins.Bind(16, w.dump());
+    if (p.descriptor_note)
+      ins.Bind(17, *p.descriptor_note);
+    else
+      ins.BindNull(17);
+    if (ins.Step() != SQLITE_DONE) return fail("inserting the performance");
+    id = sqlite3_last_insert_rowid(db_);
+  }
+  {
+    Stmt ins(db_,
+             "INSERT INTO skeleton_points (performance_id, idx, name, parent) "
+             "VALUES (?,?,?,?)");
+    if (!ins.ok()) return fail("preparing");
+    for (std::size_t i = 0; i < take.skeleton.size(); ++i) {
+      ins.Bind(1, id)
+          .Bind(2, static_cast<int>(i))
+          .Bind(3, take.skeleton[i].name);
+      if (take.skeleton[i].parent >= 0)
+        ins.Bind(4, take.skeleton[i].parent);
+      else
+        ins.BindNull(4);
+      if (ins.Step() != SQLITE_DONE) return fail("inserting the skeleton");
+      ins.Reset();
+    }
+  }
+  {
+    Stmt ins(db_,
+             "INSERT INTO volume_curve (performance_id, frame, volume_l, "
+             "area_m2, height_m) VALUES (?,?,?,?,?)");
+    if (!ins.ok()) return fail("preparing");
+    const VolumeCurve& c = take.curve;
+    for (std::size_t f = 0; f < c.volume_l.size(); ++f) {
+      ins.Bind(1, id).Bind(2, static_cast<int>(f)).Bind(3, c.volume_l[f]);
+      ins.Bind(4, c.area_m2[f]).Bind(5, c.height_m[f]);
+      if (ins.Step() != SQLITE_DONE) return fail("inserting the volume curve");
+      ins.Reset();
+    }
+  }
+  {
+    Stmt ins(db_,
+             "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
+             "volume_l, area_m2, height_m, prominence_l, selected, points, "
+             "descriptor) VALUES (?,?,?,?,?,?,?,?,?,?,?)");
+    if (!ins.ok()) return fail("preparing");
+    for (const KeyframeRecord& k : take.keyframes) {
+      ins.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
+      ins.Bind(4, std::string(ExtremumKindName(k.kind)));
+      ins.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
+      ins.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
+      ins.BindBlob(10, k.points).BindBlob(11, k.descriptor);
+      if (ins.Step() != SQLITE_DONE) return fail("inserting a key-frame");
+      ins.Reset();
+    }
+  }
+  if (Status st = BumpGeneration(); !st.ok()) {
+    Exec("ROLLBACK");
+    return st;
+  }
+  KINESPHERE_RETURN_IF_ERROR(Exec("COMMIT"));
+  return id;
+}
+
+Status Catalog::Touch(std::int64_t id, std::int64_t size,
+                      std::int64_t mtime_ns) {
+  Stmt s(db_, "UPDATE performances SET size = ?, mtime_ns = ? WHERE id = ?");
+  if (!s.ok()) return Error("updating a file record");
+  s.Bind(1, size).Bind(2, mtime_ns).Bind(3, id);
+  if (s.Step() != SQLITE_DONE) return Error("updating a file record");
+  return Status::Ok();
+}
+
+Status Catalog::Remove(std::int64_t id) {
+  KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
+  Stmt s(db_, "DELETE FROM performances WHERE id = ?");
+  if (!s.ok() || (s.Bind(1, id), s.Step()) != SQLITE_DONE) {
+    Status st = Error("removing a performance");
+    Exec("ROLLBACK");
+    return st;
+  }
+  if (Status st = BumpGeneration(); !st.ok()) {
+    Exec("ROLLBACK");
+    return st;
+  }
+  return Exec("COMMIT");
+}
+
+Result<std::vector<PerformanceRecord>> Catalog::List() {
+  std::string sql = std::string("SELECT ") + kPerformanceColumns +
+                    " FROM performances p ORDER BY p.path";
+  Stmt s(db_, sql.c_str());
+  if (!s.ok()) return Error("listing performances");
+  std::vector<PerformanceRecord> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(ReadPerformance(s));
+  if (rc != SQLITE_DONE) return Error("listing performances");
+  return out;
+}
+
+Result<PerformanceRecord> Catalog::Get(std::int64_t id) {
+  std::string sql = std::string("SELECT ") + kPerformanceColumns +
+                    " FROM performances p WHERE p.id = ?";
+  Stmt s(db_, sql.c_str());
+  if (!s.ok()) return Error("reading a performance");
+  s.Bind(1, id);
+  int rc = s.Step();
+  if (rc == SQLITE_ROW) return ReadPerformance(s);
+  if (rc == SQLITE_DONE)
+    return Status::NotFound("no performance with id " + std::to_string(id));
+  return Error("reading a performance");
+}
+
+Result<std::vector<PerformanceRecord>> Catalog::Find(const std::string& spec) {
+  Result<std::vector<PerformanceRecord>> all = List();
+  if (!all.ok()) return all.status();
+  std::vector<PerformanceRecord> out;
+  // An id.
+  if (!spec.empty() &&
+      spec.find_first_not_of("0123456789") == std::string::npos &&
+      spec.size() < 19) {
+    std::int64_t id = std::stoll(spec);
+    for (auto& p : *all)
+      if (p.id == id) return std::vector<PerformanceRecord>{p};
+  }
+  // A path, exactly (absolute or relative to the current directory).
+  std::error_code ec;
+  std::string abs =
+      std::filesystem::absolute(spec, ec).lexically_normal().string();
+  for (auto& p : *all)
+    if (p.path == spec || p.path == abs)
+      return std::vector<PerformanceRecord>{p};
+  // A suffix that starts at a path component boundary ("take.bvh",
+  // "noh/take.bvh"); failing that, any suffix of the path ("_pro.bvh").
+  std::vector<PerformanceRecord> loose;
+  for (auto& p : *all) {
+    if (spec.empty() || p.path.size() < spec.size() ||
+        p.path.compare(p.path.size() - spec.size(), spec.size(), spec) != 0)
+      continue;
+    std::size_t before = p.path.size() - spec.size();
+    if (before == 0 || p.path[before - 1] == '/' || spec.front() == '/')
+      out.push_back(p);
+    else
+      loose.push_back(p);
+  }
+  return out.empty() ? loose : out;
+}
+
+Result<std::vector<KeyframeRecord>> Catalog::Keyframes(
+    std::int64_t performance_id, bool selected_only) {
+  std::string sql = std::string("SELECT ") + kKeyframeColumns +
+                    " FROM keyframes WHERE performance_id = ?" +
+                    (selected_only ? " AND selected" : "") + " ORDER BY frame";
+  Stmt s(db_, sql.c_str());
+  if (!s.ok()) return Error("reading key-frames");
+  s.Bind(1, performance_id);
+  std::vector<KeyframeRecord> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(ReadKeyframe(s));
+  if (rc != SQLITE_DONE) return Error("reading key-frames");
+  return out;
+}
+
+Result<KeyframeRecord> Catalog::Keyframe(std::int64_t keyframe_id) {
+  std::string sql = std::string("SELECT ") + kKeyframeColumns +
+                    " FROM keyframes WHERE id = ?";
+  Stmt s(db_, sql.c_str());
+  if (!s.ok()) return Error("reading a key-frame");
+  s.Bind(1, keyframe_id);
+  int rc = s.Step();
+  if (rc == SQLITE_ROW) return ReadKeyframe(s);
+  if (rc == SQLITE_DONE)
+    return Status::NotFound("no key-frame with id " +
+                            std::to_string(keyframe_id));
+  return Error("reading a key-frame");
+}
+
+Result<std::vector<SkeletonPoint>> Catalog::Skeleton(
+    std::int64_t performance_id) {
+  Stmt s(db_,
+         "SELECT name, parent FROM skeleton_points WHERE performance_id = ? "
+         "ORDER BY idx");
+  if (!s.ok()) return Error("reading a skeleton");
+  s.Bind(1, performance_id);
+  std::vector<SkeletonPoint> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW)
+    out.push_back({s.Text(0), s.IsNull(1) ? -1 : static_cast<int>(s.Int(1))});
+  if (rc != SQLITE_DONE) return Error("reading a skeleton");
+  return out;
+}
+
+Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
+  Stmt s(db_,
+         "SELECT volume_l, area_m2, height_m FROM volume_curve WHERE "
+         "performance_id = ? ORDER BY frame");
+  if (!s.ok()) return Error("reading a volume curve");
+  s.Bind(1, performance_id);
+  VolumeCurve c;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    c.volume_l.push_back(s.Double(0));
+    c.area_m2.push_back(s.Double(1));
+    c.height_m.push_back(s.Double(2));
+  }
+  if (rc != SQLITE_DONE) return Error("reading a volume curve");
+  return c;
+}
+
+Result<std::int64_t> Catalog::Generation() {
+  Stmt s(db_,
+         "SELECT CAST(value AS INTEGER) FROM meta WHERE key = 'generation'");
+  if (!s.ok() || s.Step() != SQLITE_ROW) return Error("reading the generation");
+  return s.Int(0);
+}
+
+}  // namespace kinesphere
