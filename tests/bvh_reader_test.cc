@@ -37,7 +37,7 @@ void ExpectPoint(const Motion& m, int frame, const std::string& name, double x,
 }
 
 std::string ErrorOf(const std::string& fixture) {
-  Result<Motion> r = ReadMotion(FixturePath("bvh/" + fixture));
+  Result<Motion> r = ReadMotion(FixturePath("bvh/errors/" + fixture));
   EXPECT_FALSE(r.ok()) << fixture << " should not read";
   return r.ok() ? "" : r.status().message();
 }

@@ -20,6 +20,11 @@ std::optional<double> PerformerHeight(const Motion& motion);
 // a robot arm, a face, a prop).
 std::optional<Unit> UnitForHeight(double height);
 
+// The up axis a standing body suggests: the median over sampled frames of
+// the body points' extent along y and along z; the one at least 1.5 times
+// the other is up. nullopt when neither clearly is (then keep `usual`).
+std::optional<UpAxis> InferUpAxis(const Motion& motion, UpAxis usual);
+
 }  // namespace kinesphere
 
 #endif  // KINESPHERE_UNITS_H_

@@ -74,6 +74,19 @@ void ApplyUnitAndUp(const std::string& path, const ReadOptions& options,
   if (options.up) {
     m->up = *options.up;
     m->up_source = Provenance::kUser;
+  } else if (m->up_source == Provenance::kDefault) {
+    std::optional<UpAxis> up = InferUpAxis(*m, m->up);
+    if (up && *up != m->up) {
+      m->warnings.push_back(path + ": the body is " + "taller along " +
+                            std::string(UpAxisName(*up)) +
+                            " than along the format's usual up "
+                            "axis " +
+                            std::string(UpAxisName(m->up)) + ": read as " +
+                            std::string(UpAxisName(*up)) +
+                            "-up (--up overrides)");
+      m->up = *up;
+      m->up_source = Provenance::kInferred;
+    }
   }
   if (options.unit) {
     m->unit = *options.unit;

@@ -35,6 +35,45 @@ std::optional<double> PerformerHeight(const Motion& m) {
   return extents[k];
 }
 
+std::optional<UpAxis> InferUpAxis(const Motion& m, UpAxis usual) {
+  const int F = m.frame_count;
+  const std::size_t P = m.point_count();
+  if (F == 0 || P < 2) return std::nullopt;
+  const int samples = std::min(F, 240);
+  std::vector<double> ey, ez;
+  for (int s = 0; s < samples; ++s) {
+    const int f = static_cast<int>(static_cast<long long>(s) * F / samples);
+    double lo[3], hi[3];
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::numeric_limits<double>::infinity();
+      hi[a] = -lo[a];
+    }
+    int n = 0;
+    const double* x = m.frame(f);
+    for (std::size_t p = 0; p < P; ++p) {
+      if (!m.is_present(f, p)) continue;
+      for (int a = 1; a < 3; ++a) {
+        lo[a] = std::min(lo[a], x[3 * p + a]);
+        hi[a] = std::max(hi[a], x[3 * p + a]);
+      }
+      ++n;
+    }
+    if (n < 2) continue;
+    ey.push_back(hi[1] - lo[1]);
+    ez.push_back(hi[2] - lo[2]);
+  }
+  if (ey.empty()) return std::nullopt;
+  auto median = [](std::vector<double>& v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const double y = median(ey), z = median(ez);
+  if (y >= 1.5 * z) return UpAxis::kY;
+  if (z >= 1.5 * y) return UpAxis::kZ;
+  (void)usual;
+  return std::nullopt;
+}
+
 std::optional<Unit> UnitForHeight(double height) {
   if (!(height > 0) || !std::isfinite(height)) return std::nullopt;
   const Unit candidates[] = {Unit::kMillimetre, Unit::kCentimetre, Unit::kMetre,
