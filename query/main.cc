@@ -51,6 +51,10 @@ int main(int argc, char** argv) {
                         "every raw volume extremum, not only the selected "
                         "key-frames");
   add_format(summary_cmd);
+  summary_cmd->add_option(
+      "--svg", summary.svg_path,
+      "also write a picture: the volume curve with the key-frames marked and "
+      "a stick figure of the body at each (open it in a browser)");
 
   try {
     app.parse(argc, argv);

@@ -2,11 +2,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
 
 #include "kinesphere/catalog.h"
+#include "kinesphere/summary_svg.h"
 
 namespace kinesphere {
 namespace {
@@ -61,6 +64,42 @@ void PrintTable(std::ostream& out, const std::vector<std::string>& header,
 
 Result<std::unique_ptr<Catalog>> OpenForReading(const std::string& db) {
   return Catalog::Open(db, /*create=*/false);
+}
+
+// The stored points (metres, the file's axes) as the picture wants them:
+// metres, y up.
+Status WriteSummarySvg(const std::string& path, const PerformanceRecord& p,
+                       const VolumeCurve& curve,
+                       const std::vector<SkeletonPoint>& skeleton,
+                       const std::vector<KeyframeRecord>& kfs) {
+  SummaryPicture pic;
+  pic.title = p.path;
+  pic.fps = p.fps;
+  pic.volume_l = curve.volume_l;
+  std::vector<std::pair<int, int>> edges;
+  for (std::size_t i = 0; i < skeleton.size(); ++i)
+    if (skeleton[i].parent >= 0)
+      edges.emplace_back(skeleton[i].parent, static_cast<int>(i));
+  const bool z_up = p.up == "z";
+  for (const KeyframeRecord& k : kfs) {
+    SummaryKeyframe s;
+    s.frame = k.frame;
+    s.time_s = k.time_s;
+    s.kind = k.kind;
+    s.volume_l = k.volume_l;
+    for (std::size_t i = 0; i + 2 < k.points.size(); i += 3) {
+      const double x = k.points[i], y = k.points[i + 1], z = k.points[i + 2];
+      s.points.push_back(z_up ? std::array<double, 3>{x, z, -y}
+                              : std::array<double, 3>{x, y, z});
+    }
+    s.edges = edges;
+    pic.keyframes.push_back(std::move(s));
+  }
+  std::ofstream f(path, std::ios::binary);
+  f << RenderSummarySvg(pic);
+  f.close();
+  if (!f) return Status::IOError(path + ": cannot write the SVG");
+  return Status::Ok();
 }
 
 }  // namespace
@@ -138,6 +177,17 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   const PerformanceRecord& p = found->front();
   Result<std::vector<KeyframeRecord>> kfs = cat.Keyframes(p.id, !o.all);
   if (!kfs.ok()) return kfs.status();
+  Result<VolumeCurve> curve = cat.Curve(p.id);
+  if (!curve.ok()) return curve.status();
+  int no_volume = 0;
+  for (double v : curve->volume_l)
+    if (!std::isfinite(v)) ++no_volume;
+  if (!o.svg_path.empty()) {
+    Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p.id);
+    if (!skel.ok()) return skel.status();
+    KINESPHERE_RETURN_IF_ERROR(
+        WriteSummarySvg(o.svg_path, p, *curve, *skel, *kfs));
+  }
 
   switch (o.format) {
     case OutputFormat::kJson: {
@@ -189,6 +239,9 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
           << "  unit " << p.unit << " (" << p.unit_source << "), up " << p.up
           << " (" << p.up_source << "), volume: "
           << (p.hull == "3d" ? "3-D convex hull" : "floor hull prism") << '\n';
+      if (no_volume > 0)
+        out << "  " << no_volume
+            << " frames have no volume (fewer than 3 points present)\n";
       if (p.frames_with_gaps > 0)
         out << "  " << p.frames_with_gaps
             << " frames had missing points (gaps)\n";
