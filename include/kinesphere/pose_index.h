@@ -49,10 +49,12 @@ struct PoseIndexOptions {
   int branching = 32;  // kKMeans: branching factor
   int iterations = 7;  // kKMeans: k-means iterations per level
   // Default leaves visited per query (FLANN "checks") for approximate kinds;
-  // Search may override it. Higher = more accurate and slower. 128 gives
-  // recall@10 ~0.99 on clustered 51-d data up to 1M rows (see
-  // bench/pose_index_bench.cc).
-  int checks = 128;
+  // Search may override it. Higher = more accurate and slower. Measured at
+  // 1M rows of 51-d clustered data (bench/pose_index_bench.cc): k-d forest,
+  // 256 checks: recall@10 0.996 at ~0.22 ms/query on low-intrinsic-dimension
+  // (pose-like) data, but only 0.43 on full-dimensional isotropic clusters,
+  // which need ~2048 checks (k-means: 0.99 at ~0.67 ms).
+  int checks = 256;
 };
 
 struct PoseNeighbor {

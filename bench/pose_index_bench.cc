@@ -1,0 +1,197 @@
+// PoseIndex benchmark: build time, median / p99 single-query latency and
+// recall@10 against exact search, for synthetic descriptors of the real
+// dimension (kDescriptorDim = 51).
+//
+// Two synthetic distributions (fixed seeds):
+//  - "iso": clustered isotropic Gaussian: 256 centres uniform in
+//    [-0.2, 0.2]^51, sigma 0.02 per axis. Hard for trees: every cluster is
+//    full-dimensional.
+//  - "manifold": clustered, low intrinsic dimension, closer to real poses
+//    (frames of a take lie on a few-dimensional curve/surface): 256 centres,
+//    each point = centre + A_c z, z ~ N(0, I_6), A_c a random 51x6 matrix
+//    with entries N(0, 0.03^2), plus isotropic noise sigma 0.002.
+//
+// Arguments: kind (0 exact, 1 k-d forest, 2 k-means), N, checks, dataset
+// (0 iso, 1 manifold). Counters: build_s (one build, cached across
+// benchmarks of the same kind/N/dataset), p50_us / p99_us (per query, k=10,
+// one thread), recall10 (mean over 200 queries vs brute force).
+//
+// Run: pose_index_bench --benchmark_filter=... (1M cases take minutes:
+// filter them out with --benchmark_filter='-/1000000/' style patterns).
+#include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <random>
+#include <set>
+#include <tuple>
+#include <vector>
+
+#include "kinesphere/pose_index.h"
+
+namespace {
+
+using kinesphere::PoseIndex;
+using kinesphere::PoseIndexOptions;
+
+constexpr int kDim = 51;
+constexpr int kClusters = 256;
+constexpr int kRecallQueries = 200;
+constexpr int kLatencyQueries = 2000;
+
+std::vector<float> Generate(std::size_t n, int dataset, unsigned seed) {
+  // Centres and cluster shapes depend on the dataset only (seed 42), points
+  // on `seed`, so queries come from the same clusters as the data.
+  std::mt19937 crng(42);
+  std::uniform_real_distribution<float> centre(-0.2f, 0.2f);
+  std::normal_distribution<float> shape(0, 0.03f);
+  std::vector<float> centres(static_cast<std::size_t>(kClusters) * kDim);
+  for (float& c : centres) c = centre(crng);
+  constexpr int kLatent = 6;
+  std::vector<float> basis(static_cast<std::size_t>(kClusters) * kDim *
+                           kLatent);
+  for (float& b : basis) b = shape(crng);
+
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> pick(0, kClusters - 1);
+  std::normal_distribution<float> unit(0, 1);
+  std::vector<float> out(n * kDim);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t c = static_cast<std::size_t>(pick(rng));
+    float* row = out.data() + i * kDim;
+    if (dataset == 0) {
+      for (int a = 0; a < kDim; ++a)
+        row[a] = centres[c * kDim + a] + 0.02f * unit(rng);
+    } else {
+      float z[kLatent];
+      for (float& v : z) v = unit(rng);
+      for (int a = 0; a < kDim; ++a) {
+        float s = centres[c * kDim + a] + 0.002f * unit(rng);
+        for (int l = 0; l < kLatent; ++l)
+          s += basis[(c * kDim + a) * kLatent + l] * z[l];
+        row[a] = s;
+      }
+    }
+  }
+  return out;
+}
+
+struct Data {
+  std::vector<float> points;
+  std::vector<std::int64_t> ids;
+  std::vector<float> queries;                 // kLatencyQueries rows
+  std::vector<std::set<std::int64_t>> truth;  // kRecallQueries sets
+};
+
+const Data& GetData(std::size_t n, int dataset) {
+  static std::map<std::pair<std::size_t, int>, std::unique_ptr<Data>> cache;
+  auto& slot = cache[{n, dataset}];
+  if (slot) return *slot;
+  slot = std::make_unique<Data>();
+  slot->points = Generate(n, dataset, 1);
+  slot->ids.resize(n);
+  for (std::size_t i = 0; i < n; ++i)
+    slot->ids[i] = static_cast<std::int64_t>(i);
+  slot->queries = Generate(kLatencyQueries, dataset, 2);
+  PoseIndexOptions exact;
+  exact.kind = PoseIndexOptions::Kind::kExact;
+  auto index = PoseIndex::Build(slot->points, slot->ids, kDim, exact);
+  for (int q = 0; q < kRecallQueries; ++q) {
+    std::vector<float> query(slot->queries.begin() + q * kDim,
+                             slot->queries.begin() + (q + 1) * kDim);
+    auto res = index->SearchExact(query, 10);
+    std::set<std::int64_t> t;
+    for (const auto& nb : *res) t.insert(nb.id);
+    slot->truth.push_back(std::move(t));
+  }
+  return *slot;
+}
+
+struct Built {
+  PoseIndex index;
+  double build_s = 0;
+};
+
+Built& GetIndex(int kind, std::size_t n, int dataset) {
+  static std::map<std::tuple<int, std::size_t, int>, std::unique_ptr<Built>>
+      cache;
+  auto& slot = cache[{kind, n, dataset}];
+  if (slot) return *slot;
+  // Only one large index alive at a time.
+  for (auto it = cache.begin(); it != cache.end();) {
+    if (it->second && std::get<1>(it->first) != n)
+      it = cache.erase(it);
+    else
+      ++it;
+  }
+  const Data& data = GetData(n, dataset);
+  slot = std::make_unique<Built>();
+  PoseIndexOptions o;
+  o.kind = static_cast<PoseIndexOptions::Kind>(kind);
+  const auto t0 = std::chrono::steady_clock::now();
+  auto index = PoseIndex::Build(data.points, data.ids, kDim, o);
+  const auto t1 = std::chrono::steady_clock::now();
+  slot->index = std::move(*index);
+  slot->build_s = std::chrono::duration<double>(t1 - t0).count();
+  return *slot;
+}
+
+void BM_PoseIndex(benchmark::State& state) {
+  const int kind = static_cast<int>(state.range(0));
+  const std::size_t n = static_cast<std::size_t>(state.range(1));
+  const int checks = static_cast<int>(state.range(2));
+  const int dataset = static_cast<int>(state.range(3));
+  const Data& data = GetData(n, dataset);
+  Built& built = GetIndex(kind, n, dataset);
+  std::vector<double> latencies;
+  std::size_t q = 0;
+  std::vector<float> query(kDim);
+  for (auto _ : state) {
+    const float* src = data.queries.data() + (q % kLatencyQueries) * kDim;
+    std::copy(src, src + kDim, query.begin());
+    const auto t0 = std::chrono::steady_clock::now();
+    auto res = built.index.Search(query, 10, checks);
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(res);
+    latencies.push_back(
+        std::chrono::duration<double, std::micro>(t1 - t0).count());
+    ++q;
+  }
+  double hits = 0;
+  for (int i = 0; i < kRecallQueries; ++i) {
+    std::vector<float> qq(data.queries.begin() + i * kDim,
+                          data.queries.begin() + (i + 1) * kDim);
+    auto res = built.index.Search(qq, 10, checks);
+    for (const auto& nb : *res) hits += data.truth[i].count(nb.id);
+  }
+  std::sort(latencies.begin(), latencies.end());
+  state.counters["build_s"] = built.build_s;
+  state.counters["p50_us"] = latencies[latencies.size() / 2];
+  state.counters["p99_us"] = latencies[latencies.size() * 99 / 100];
+  state.counters["recall10"] = hits / (kRecallQueries * 10.0);
+}
+
+void Args(benchmark::internal::Benchmark* b) {
+  for (int dataset : {0, 1}) {
+    for (std::int64_t n : {10000, 100000, 1000000}) {
+      if (n <= 100000) b->Args({0, n, 0, dataset});  // exact baseline
+      for (int kind : {1, 2}) {
+        for (int checks : {64, 128, 256, 512, 1024, 2048, 4096})
+          b->Args({kind, n, checks, dataset});
+      }
+    }
+  }
+}
+
+BENCHMARK(BM_PoseIndex)
+    ->Apply(Args)
+    ->ArgNames({"kind", "n", "checks", "dataset"})
+    ->Iterations(kLatencyQueries)
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

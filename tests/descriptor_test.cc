@@ -1,0 +1,231 @@
+// Pose descriptor invariances on a synthetic skeleton.
+#include "kinesphere/descriptor.h"
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "kinesphere/motion.h"
+#include "test_support.h"
+
+namespace kinesphere {
+namespace {
+
+using J = CanonicalJoint;
+using Pose = std::vector<double>;  // point_count * 3
+
+// A CMU-named skeleton (plus two collars that the map must ignore) in cm,
+// y-up, performer facing +z, left on +x.
+const std::vector<std::string>& Names() {
+  static const std::vector<std::string> names = {
+      "Hips",          "Spine1",   "Neck",         "Head",
+      "LeftShoulder",  "LeftArm",  "LeftForeArm",  "LeftHand",
+      "RightShoulder", "RightArm", "RightForeArm", "RightHand",
+      "LeftUpLeg",     "LeftLeg",  "LeftFoot",     "LeftToeBase",
+      "RightUpLeg",    "RightLeg", "RightFoot",    "RightToeBase"};
+  return names;
+}
+
+// A standing pose with the left arm raised sideways and some noise.
+Pose BasePose(unsigned seed, bool arm_up = true) {
+  const double p[][3] = {{0, 100, 0},
+                         {0, 130, 0},
+                         {0, 150, 2},
+                         {0, 165, 3},
+                         {5, 148, 0},
+                         {18, 145, 0},
+                         {arm_up ? 30 : 20, arm_up ? 165 : 118, 0},
+                         {arm_up ? 38 : 21, arm_up ? 188 : 93, 0},
+                         {-5, 148, 0},
+                         {-18, 145, 0},
+                         {-20, 118, 3},
+                         {-21, 93, 6},
+                         {9, 95, 0},
+                         {10, 52, 4},
+                         {10, 9, 0},
+                         {10, 2, 14},
+                         {-9, 95, 0},
+                         {-12, 52, -2},
+                         {-13, 9, -6},
+                         {-13, 2, 8}};
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> noise(0, 1.5);
+  Pose out;
+  for (const auto& v : p)
+    for (int a = 0; a < 3; ++a) out.push_back(v[a] + noise(rng));
+  return out;
+}
+
+SkeletonMap Map() {
+  Result<SkeletonMap> m = MapSkeleton(Names());
+  EXPECT_TRUE(m.ok()) << m.status().message();
+  return *m;
+}
+
+std::vector<float> Describe(const Pose& pose, Unit unit = Unit::kCentimetre,
+                            UpAxis up = UpAxis::kY, double size = 0) {
+  Result<std::vector<float>> d = ComputeDescriptor(
+      pose.data(), Names().size(), nullptr, Map(), unit, up, size);
+  EXPECT_TRUE(d.ok()) << d.status().message();
+  return d.ok() ? *d : std::vector<float>();
+}
+
+Pose Transform(const Pose& pose, double angle_deg, double scale, double tx,
+               double tz) {
+  const double t = angle_deg * M_PI / 180;
+  Pose out(pose.size());
+  for (std::size_t i = 0; i < pose.size(); i += 3) {
+    const double x = pose[i], y = pose[i + 1], z = pose[i + 2];
+    out[i] = scale * (x * std::cos(t) + z * std::sin(t)) + tx;
+    out[i + 1] = scale * y;
+    out[i + 2] = scale * (-x * std::sin(t) + z * std::cos(t)) + tz;
+  }
+  return out;
+}
+
+TEST(Descriptor, HasFixedLength) {
+  EXPECT_EQ(kDescriptorDim, 51);
+  EXPECT_EQ(Describe(BasePose(1)).size(), 51u);
+}
+
+TEST(Descriptor, InvariantToTranslationRotationAndScale) {
+  const Pose pose = BasePose(2);
+  const std::vector<float> d = Describe(pose);
+  EXPECT_LT(DescriptorDistance(d, Describe(Transform(pose, 0, 1, 300, 0))),
+            1e-5);
+  EXPECT_LT(DescriptorDistance(d, Describe(Transform(pose, 0, 1, -300, 300))),
+            1e-5);
+  EXPECT_LT(DescriptorDistance(d, Describe(Transform(pose, 90, 1, 0, 0))),
+            1e-5);
+  EXPECT_LT(DescriptorDistance(d, Describe(Transform(pose, -137, 1, 40, 9))),
+            1e-5);
+  EXPECT_LT(DescriptorDistance(d, Describe(Transform(pose, 0, 1.1, 0, 0))),
+            1e-5);
+  EXPECT_LT(DescriptorDistance(d, Describe(Transform(pose, 33, 1.1, 300, -50))),
+            1e-5);
+}
+
+TEST(Descriptor, InvariantToUnit) {
+  const Pose cm = BasePose(3);
+  Pose m = cm;
+  for (double& v : m) v /= 100;
+  EXPECT_LT(DescriptorDistance(Describe(cm), Describe(m, Unit::kMetre)), 1e-5);
+  // A take-wide size in metres gives the same result for both units.
+  EXPECT_LT(DescriptorDistance(Describe(cm, Unit::kCentimetre, UpAxis::kY, 4.5),
+                               Describe(m, Unit::kMetre, UpAxis::kY, 4.5)),
+            1e-5);
+}
+
+TEST(Descriptor, ZUpEqualsYUp) {
+  const Pose y_up = BasePose(4);
+  Pose z_up(y_up.size());
+  for (std::size_t i = 0; i < y_up.size(); i += 3) {
+    z_up[i] = y_up[i];
+    z_up[i + 1] = -y_up[i + 2];
+    z_up[i + 2] = y_up[i + 1];
+  }
+  EXPECT_LT(DescriptorDistance(Describe(y_up),
+                               Describe(z_up, Unit::kCentimetre, UpAxis::kZ)),
+            1e-5);
+  // A z-up pose read as y-up is a different (lying) pose.
+  EXPECT_GT(DescriptorDistance(Describe(y_up), Describe(z_up)), 0.05);
+}
+
+TEST(Descriptor, CanonicalFrame) {
+  const std::vector<float> d = Describe(Transform(BasePose(5), 71, 1, 0, 0));
+  auto at = [&](J j, int axis) {
+    return d[(static_cast<int>(j) - 1) * 3 + axis];
+  };
+  EXPECT_GT(at(J::kRightHip, 0), at(J::kLeftHip, 0));
+  EXPECT_GT(at(J::kRightShoulder, 0), at(J::kLeftShoulder, 0));
+  EXPECT_GT(at(J::kHead, 1), 0.05);  // up is +y
+  EXPECT_LT(at(J::kLeftAnkle, 1), -0.1);
+  // Dimensionless: pelvis-to-head ~65 cm over a ~4 m bone sum.
+  EXPECT_LT(at(J::kHead, 1), 0.3);
+}
+
+TEST(Descriptor, DifferentPosesAreFar) {
+  EXPECT_GT(DescriptorDistance(Describe(BasePose(6, true)),
+                               Describe(BasePose(6, false))),
+            0.05);
+  // Noise alone is small compared with that.
+  EXPECT_LT(DescriptorDistance(Describe(BasePose(6)), Describe(BasePose(7))),
+            0.05);
+}
+
+TEST(Descriptor, MirrorOfMirrorIsIdentity) {
+  const std::vector<float> d = Describe(BasePose(8));
+  const std::vector<float> m = MirrorDescriptor(d);
+  EXPECT_GT(DescriptorDistance(d, m), 0.05);  // the pose is asymmetric
+  EXPECT_EQ(MirrorDescriptor(m), d);
+}
+
+TEST(Descriptor, MirrorEqualsDescriptorOfMirroredMotion) {
+  const Pose pose = BasePose(9);
+  // Reflect world x and swap left/right point labels.
+  Pose mirrored(pose.size());
+  const std::vector<std::string>& n = Names();
+  for (std::size_t p = 0; p < n.size(); ++p) {
+    std::string other = n[p];
+    if (other.rfind("Left", 0) == 0)
+      other = "Right" + other.substr(4);
+    else if (other.rfind("Right", 0) == 0)
+      other = "Left" + other.substr(5);
+    std::size_t q = 0;
+    while (n[q] != other) ++q;
+    mirrored[q * 3] = -pose[p * 3];
+    mirrored[q * 3 + 1] = pose[p * 3 + 1];
+    mirrored[q * 3 + 2] = pose[p * 3 + 2];
+  }
+  EXPECT_LT(
+      DescriptorDistance(MirrorDescriptor(Describe(pose)), Describe(mirrored)),
+      1e-5);
+}
+
+TEST(Descriptor, MissingPointIsAnErrorNamingTheJoint) {
+  const Pose pose = BasePose(10);
+  std::vector<std::uint8_t> present(Names().size(), 1);
+  present[7] = 0;  // LeftHand
+  Result<std::vector<float>> d =
+      ComputeDescriptor(pose.data(), Names().size(), present.data(), Map(),
+                        Unit::kCentimetre, UpAxis::kY, 0);
+  ASSERT_FALSE(d.ok());
+  EXPECT_NE(d.status().message().find("l_wrist"), std::string::npos)
+      << d.status().message();
+  // A map that does not fit the frame.
+  Result<std::vector<float>> e = ComputeDescriptor(
+      pose.data(), 5, nullptr, Map(), Unit::kCentimetre, UpAxis::kY, 0);
+  EXPECT_FALSE(e.ok());
+}
+
+TEST(Descriptor, MotionHelpersUseTheTakeWideSize) {
+  Motion m;
+  m.format = "bvh";
+  m.fps = 30;
+  m.point_names = Names();
+  m.unit = Unit::kCentimetre;
+  m.up = UpAxis::kY;
+  for (int f = 0; f < 9; ++f) {
+    const Pose p = Transform(BasePose(20 + f), f * 40, 1, f * 10, 0);
+    m.positions.insert(m.positions.end(), p.begin(), p.end());
+  }
+  m.frame_count = 9;
+  Result<double> size = TakeBodySize(m, Map());
+  ASSERT_TRUE(size.ok()) << size.status().message();
+  EXPECT_GT(*size, 3.0);
+  EXPECT_LT(*size, 5.0);
+  Result<double> f0 =
+      FrameBodySize(m.frame(0), m.point_count(), nullptr, Map(), m.unit);
+  ASSERT_TRUE(f0.ok());
+  EXPECT_NEAR(*f0, *size, 0.2);
+  Result<std::vector<float>> d = FrameDescriptor(m, Map(), 4, *size);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_EQ(d->size(), 51u);
+  Result<std::vector<float>> bad = FrameDescriptor(m, Map(), 9, *size);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("frame 9"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace kinesphere

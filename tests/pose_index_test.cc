@@ -1,0 +1,279 @@
+// PoseIndex: accuracy against brute force, persistence and its failure modes.
+#include "kinesphere/pose_index.h"
+
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <random>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "test_support.h"
+
+namespace kinesphere {
+namespace {
+
+constexpr int kDim = 51;
+
+// Clustered Gaussian data: `clusters` centres in [-0.2, 0.2]^D (always the
+// same centres, seed 42), points with sigma 0.02 around them (descriptor-like
+// scale) drawn with `seed`, so queries and data share the clusters.
+std::vector<float> Clustered(std::size_t n, int dim, unsigned seed,
+                             int clusters = 200) {
+  std::mt19937 crng(42);
+  std::uniform_real_distribution<float> centre(-0.2f, 0.2f);
+  std::vector<float> centres(static_cast<std::size_t>(clusters) * dim);
+  for (float& c : centres) c = centre(crng);
+  std::mt19937 rng(seed);
+  std::normal_distribution<float> noise(0, 0.02f);
+  std::uniform_int_distribution<int> pick(0, clusters - 1);
+  std::vector<float> out(n * dim);
+  for (std::size_t i = 0; i < n; ++i) {
+    const int c = pick(rng);
+    for (int a = 0; a < dim; ++a)
+      out[i * dim + a] =
+          centres[static_cast<std::size_t>(c) * dim + a] + noise(rng);
+  }
+  return out;
+}
+
+std::vector<std::int64_t> Ids(std::size_t n) {
+  std::vector<std::int64_t> ids(n);
+  for (std::size_t i = 0; i < n; ++i)
+    ids[i] = 1000 + 7 * static_cast<std::int64_t>(i);
+  return ids;
+}
+
+std::vector<float> Row(const std::vector<float>& data, std::size_t i) {
+  return std::vector<float>(data.begin() + i * kDim,
+                            data.begin() + (i + 1) * kDim);
+}
+
+double Recall(const PoseIndex& index, const std::vector<float>& queries, int k,
+              int checks = 0) {
+  const std::size_t nq = queries.size() / kDim;
+  double hit = 0;
+  for (std::size_t q = 0; q < nq; ++q) {
+    const std::vector<float> query = Row(queries, q);
+    auto approx = index.Search(query, k, checks);
+    auto exact = index.SearchExact(query, k);
+    EXPECT_TRUE(approx.ok() && exact.ok());
+    std::set<std::int64_t> truth;
+    for (const auto& nb : *exact) truth.insert(nb.id);
+    for (const auto& nb : *approx) hit += truth.count(nb.id);
+  }
+  return hit / (static_cast<double>(nq) * k);
+}
+
+TEST(PoseIndex, KdForestRecallAgainstBruteForce) {
+  const std::size_t n = 20000;
+  Result<PoseIndex> index =
+      PoseIndex::Build(Clustered(n, kDim, 1), Ids(n), kDim);
+  ASSERT_TRUE(index.ok()) << index.status().message();
+  EXPECT_EQ(index->size(), n);
+  EXPECT_EQ(index->dim(), kDim);
+  const std::vector<float> queries = Clustered(200, kDim, 2);
+  const double recall = Recall(*index, queries, 10);  // default checks
+  EXPECT_GT(recall, 0.9) << recall;
+  const double more = Recall(*index, queries, 10, 2048);
+  EXPECT_GT(more, 0.97) << more;
+}
+
+TEST(PoseIndex, KMeansRecallAgainstBruteForce) {
+  const std::size_t n = 20000;
+  PoseIndexOptions o;
+  o.kind = PoseIndexOptions::Kind::kKMeans;
+  Result<PoseIndex> index =
+      PoseIndex::Build(Clustered(n, kDim, 3), Ids(n), kDim, o);
+  ASSERT_TRUE(index.ok()) << index.status().message();
+  const double recall = Recall(*index, Clustered(200, kDim, 4), 10, 1024);
+  EXPECT_GT(recall, 0.9) << recall;
+}
+
+TEST(PoseIndex, DistancesArePlainL2AndSorted) {
+  const std::size_t n = 3000;
+  const std::vector<float> data = Clustered(n, kDim, 5);
+  Result<PoseIndex> index = PoseIndex::Build(data, Ids(n), kDim);
+  ASSERT_TRUE(index.ok());
+  const std::vector<float> q = Clustered(1, kDim, 6);
+  auto res = index->Search(q, 10);
+  ASSERT_TRUE(res.ok());
+  ASSERT_EQ(res->size(), 10u);
+  for (std::size_t r = 0; r < res->size(); ++r) {
+    const std::size_t row = static_cast<std::size_t>(((*res)[r].id - 1000) / 7);
+    double s = 0;
+    for (int a = 0; a < kDim; ++a) {
+      const double d = data[row * kDim + a] - q[a];
+      s += d * d;
+    }
+    EXPECT_NEAR((*res)[r].distance, std::sqrt(s), 1e-4);
+    if (r) EXPECT_LE((*res)[r - 1].distance, (*res)[r].distance);
+  }
+  // A point of the dataset finds itself at distance 0.
+  auto self = index->Search(Row(data, 17), 1);
+  ASSERT_TRUE(self.ok());
+  EXPECT_EQ((*self)[0].id, 1000 + 7 * 17);
+  EXPECT_NEAR((*self)[0].distance, 0, 1e-6);
+}
+
+TEST(PoseIndex, ExactKindMatchesBruteForce) {
+  const std::size_t n = 2000;
+  PoseIndexOptions o;
+  o.kind = PoseIndexOptions::Kind::kExact;
+  Result<PoseIndex> index =
+      PoseIndex::Build(Clustered(n, kDim, 7), Ids(n), kDim, o);
+  ASSERT_TRUE(index.ok());
+  EXPECT_DOUBLE_EQ(Recall(*index, Clustered(20, kDim, 8), 10), 1.0);
+  // k larger than N returns N neighbours.
+  Result<PoseIndex> small =
+      PoseIndex::Build(Clustered(5, kDim, 9), Ids(5), kDim);
+  ASSERT_TRUE(small.ok());
+  auto res = small->Search(Clustered(1, kDim, 10), 10);
+  ASSERT_TRUE(res.ok());
+  EXPECT_EQ(res->size(), 5u);
+}
+
+TEST(PoseIndex, SaveLoadRoundTrip) {
+  testing::TempDir tmp;
+  const std::string path = tmp.file("poses.idx");
+  for (auto kind :
+       {PoseIndexOptions::Kind::kKdForest, PoseIndexOptions::Kind::kKMeans,
+        PoseIndexOptions::Kind::kExact}) {
+    const std::size_t n = 5000;
+    const std::vector<float> data = Clustered(n, kDim, 11);
+    PoseIndexOptions o;
+    o.kind = kind;
+    Result<PoseIndex> built = PoseIndex::Build(data, Ids(n), kDim, o);
+    ASSERT_TRUE(built.ok());
+    ASSERT_TRUE(built->Save(path).ok());
+    Result<PoseIndex> loaded = PoseIndex::Load(path, data, Ids(n), kDim);
+    ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+    EXPECT_EQ(loaded->options().kind, kind);
+    EXPECT_EQ(loaded->fingerprint(), built->fingerprint());
+    const std::vector<float> queries = Clustered(50, kDim, 12);
+    for (std::size_t q = 0; q < 50; ++q) {
+      auto a = built->Search(Row(queries, q), 10);
+      auto b = loaded->Search(Row(queries, q), 10);
+      ASSERT_TRUE(a.ok() && b.ok());
+      ASSERT_EQ(a->size(), b->size());
+      for (std::size_t r = 0; r < a->size(); ++r) {
+        EXPECT_EQ((*a)[r].id, (*b)[r].id);
+        EXPECT_EQ((*a)[r].distance, (*b)[r].distance);
+      }
+    }
+  }
+}
+
+TEST(PoseIndex, FingerprintMismatchIsAnError) {
+  testing::TempDir tmp;
+  const std::string path = tmp.file("poses.idx");
+  const std::size_t n = 3000;
+  std::vector<float> data = Clustered(n, kDim, 13);
+  Result<PoseIndex> built = PoseIndex::Build(data, Ids(n), kDim);
+  ASSERT_TRUE(built.ok());
+  ASSERT_TRUE(built->Save(path).ok());
+
+  std::vector<float> changed = data;
+  changed[1234] += 0.001f;
+  Result<PoseIndex> a = PoseIndex::Load(path, changed, Ids(n), kDim);
+  ASSERT_FALSE(a.ok());
+  EXPECT_EQ(a.status().code(), Status::Code::kInvalidArgument);
+  EXPECT_NE(a.status().message().find(path), std::string::npos);
+  EXPECT_NE(a.status().message().find("fingerprint"), std::string::npos);
+
+  std::vector<std::int64_t> other_ids = Ids(n);
+  std::swap(other_ids[0], other_ids[1]);
+  EXPECT_FALSE(PoseIndex::Load(path, data, other_ids, kDim).ok());
+
+  // Same dimension, different N (FLANN itself would std::terminate or
+  // return garbage here).
+  std::vector<float> fewer(data.begin(), data.end() - kDim);
+  Result<PoseIndex> b = PoseIndex::Load(path, fewer, Ids(n - 1), kDim);
+  ASSERT_FALSE(b.ok());
+  EXPECT_NE(b.status().message().find("rebuild"), std::string::npos);
+  // Different shape.
+  Result<PoseIndex> c = PoseIndex::Load(path, data, Ids(n * kDim / 17), 17);
+  EXPECT_FALSE(c.ok());
+}
+
+TEST(PoseIndex, CorruptOrTruncatedFileNamesTheFile) {
+  testing::TempDir tmp;
+  const std::string path = tmp.file("poses.idx");
+  const std::size_t n = 3000;
+  const std::vector<float> data = Clustered(n, kDim, 14);
+  Result<PoseIndex> built = PoseIndex::Build(data, Ids(n), kDim);
+  ASSERT_TRUE(built.ok());
+  ASSERT_TRUE(built->Save(path).ok());
+  const std::string bytes = testing::ReadFile(path);
+  ASSERT_GT(bytes.size(), 1000u);
+
+  auto expect_corrupt = [&](const std::string& content, const char* what) {
+    testing::WriteFile(path, content);
+    Result<PoseIndex> r = PoseIndex::Load(path, data, Ids(n), kDim);
+    ASSERT_FALSE(r.ok()) << what;
+    EXPECT_EQ(r.status().code(), Status::Code::kCorrupt) << what;
+    EXPECT_NE(r.status().message().find(path), std::string::npos)
+        << what << ": " << r.status().message();
+  };
+  std::string flipped = bytes;
+  flipped[bytes.size() / 2] ^= 0x5a;
+  expect_corrupt(flipped, "flipped payload byte");
+  expect_corrupt(bytes.substr(0, bytes.size() - 100), "truncated payload");
+  expect_corrupt(bytes.substr(0, 30), "truncated header");
+  expect_corrupt("", "empty file");
+  std::string magic = bytes;
+  magic[0] = 'X';
+  expect_corrupt(magic, "bad magic");
+  expect_corrupt(bytes + "trailing", "trailing bytes");
+
+  Result<PoseIndex> missing =
+      PoseIndex::Load(tmp.file("nope.idx"), data, Ids(n), kDim);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_EQ(missing.status().code(), Status::Code::kNotFound);
+  EXPECT_NE(missing.status().message().find("nope.idx"), std::string::npos);
+
+  Status unwritable = built->Save(tmp.file("no/such/dir/poses.idx"));
+  EXPECT_FALSE(unwritable.ok());
+  EXPECT_EQ(unwritable.code(), Status::Code::kIOError);
+}
+
+TEST(PoseIndex, EmptyIndex) {
+  PoseIndex none;
+  EXPECT_EQ(none.size(), 0u);
+  auto r0 = none.Search(std::vector<float>(kDim, 0), 5);
+  ASSERT_TRUE(r0.ok());
+  EXPECT_TRUE(r0->empty());
+
+  Result<PoseIndex> empty = PoseIndex::Build({}, {}, kDim);
+  ASSERT_TRUE(empty.ok()) << empty.status().message();
+  auto r1 = empty->Search(std::vector<float>(kDim, 0), 5);
+  ASSERT_TRUE(r1.ok());
+  EXPECT_TRUE(r1->empty());
+  testing::TempDir tmp;
+  const std::string path = tmp.file("empty.idx");
+  ASSERT_TRUE(empty->Save(path).ok());
+  Result<PoseIndex> loaded = PoseIndex::Load(path, {}, {}, kDim);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  EXPECT_EQ(loaded->size(), 0u);
+}
+
+TEST(PoseIndex, BadInputIsAnError) {
+  EXPECT_FALSE(PoseIndex::Build(std::vector<float>(10), Ids(1), kDim).ok());
+  EXPECT_FALSE(PoseIndex::Build({}, {}, 0).ok());
+  std::vector<float> nan = Clustered(300, kDim, 15);
+  nan[kDim * 3 + 2] = std::nanf("");
+  Result<PoseIndex> r = PoseIndex::Build(nan, Ids(300), kDim);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("row 3"), std::string::npos);
+
+  Result<PoseIndex> index =
+      PoseIndex::Build(Clustered(500, kDim, 16), Ids(500), kDim);
+  ASSERT_TRUE(index.ok());
+  EXPECT_FALSE(index->Search(std::vector<float>(kDim - 1), 5).ok());
+  EXPECT_FALSE(index->Search(std::vector<float>(kDim), 0).ok());
+  EXPECT_FALSE(index->SearchExact(std::vector<float>(kDim + 1), 5).ok());
+}
+
+}  // namespace
+}  // namespace kinesphere
