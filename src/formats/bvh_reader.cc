@@ -2,8 +2,11 @@
 //
 // The whole file is in memory; the hierarchy is parsed without recursion (an
 // explicit stack of open joints), so any depth is fine. Numbers are parsed
-// with std::from_chars. A number may be glued to the next one by its sign
-// ("0.0-7.5" is 0.0 and -7.5), as some exporters write.
+// with std::from_chars (channel values of the usual "-12.3456" form by an
+// exact fast path, FastNumber). A number may be glued to the next one by its
+// sign ("0.0-7.5" is 0.0 and -7.5), as some exporters write. Frames are
+// turned into positions as they are parsed (one pass, no copy of the
+// channel values is kept).
 //
 // Points of the resulting Motion: every joint origin (in file order) and
 // every End Site ("<parent>/End"), less a static reference root (see
@@ -16,6 +19,8 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstddef>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <limits>
@@ -324,18 +329,117 @@ class BvhParser {
     return Status::Ok();
   }
 
+  // The common case of a channel value, "-12.3456": an optional '+', an
+  // optional '-', 1 to 19 digits in all with an optional '.' and at least
+  // one digit after it, whose digits make an integer of at most 2^53 and at
+  // most 22 of them after the point, followed by white space, a sign or the
+  // end. Then mantissa / 10^k is exact in both operands and the division is
+  // correctly rounded, so *out is bit for bit what std::from_chars (also
+  // correctly rounded) gives, and the number needs no further checks: it is
+  // finite and in range. Returns false, leaving pos_ alone, for anything
+  // else; Number() then parses it (or reports it).
+  bool FastNumber(double* out) {
+    static constexpr double kPow10[] = {
+        1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+        1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+    const char* p = text_.data() + pos_;
+    const char* const last = text_.data() + text_.size();
+    if (p < last && *p == '+') ++p;
+    bool negative = false;
+    if (p < last && *p == '-') {
+      negative = true;
+      ++p;
+    }
+    std::uint64_t mantissa = 0;  // wraps harmlessly past 19 digits: rejected
+    const char* const digits = p;
+    while (p < last && static_cast<unsigned char>(*p - '0') < 10)
+      mantissa = mantissa * 10 + static_cast<unsigned>(*p++ - '0');
+    if (p == digits) return false;
+    std::ptrdiff_t count = p - digits, after_point = 0;
+    if (p < last && *p == '.') {
+      const char* const fraction = ++p;
+      while (p < last && static_cast<unsigned char>(*p - '0') < 10)
+        mantissa = mantissa * 10 + static_cast<unsigned>(*p++ - '0');
+      after_point = p - fraction;
+      if (after_point == 0) return false;
+      count += after_point;
+    }
+    if (count > 19 || after_point > 22 || mantissa > (std::uint64_t{1} << 53))
+      return false;
+    if (p < last && !IsSpace(*p) && *p != '-' && *p != '+') return false;
+    double v = static_cast<double>(mantissa);
+    if (after_point) v /= kPow10[after_point];
+    *out = negative ? -v : v;
+    pos_ = p - text_.data();
+    return true;
+  }
+
+  // Forward kinematics of one frame's channel values `v`: the positions of
+  // all joints_, in order, into `out` (3 per joint). `rot` holds a rotation
+  // per joint (scratch).
+  void Kinematics(const double* v, double* out, Mat3* rot) const {
+    static const Mat3 kIdentity = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    const std::size_t J = joints_.size();
+    for (std::size_t j = 0; j < J; ++j) {
+      const Joint& jt = joints_[j];
+      std::array<double, 3> t = jt.offset;
+      Mat3 r = kIdentity;
+      bool rotated = false;
+      for (std::size_t c = 0; c < jt.channels.size(); ++c) {
+        const double x = v[jt.first_channel + c];
+        const ChannelType ct = jt.channels[c];
+        if (ct <= kZpos) {
+          t[ct] = x;
+        } else if (x != 0) {
+          r = rotated ? Mul(r, AxisRotation(ct, x)) : AxisRotation(ct, x);
+          rotated = true;
+        }
+      }
+      double* o = out + 3 * j;
+      if (jt.parent < 0) {
+        o[0] = t[0];
+        o[1] = t[1];
+        o[2] = t[2];
+        rot[j] = r;
+      } else {
+        const Mat3& pr = rot[jt.parent];
+        const double* pt = out + 3 * jt.parent;
+        for (int i = 0; i < 3; ++i)
+          o[i] = pt[i] + pr[i * 3] * t[0] + pr[i * 3 + 1] * t[1] +
+                 pr[i * 3 + 2] * t[2];
+        rot[j] = rotated ? Mul(pr, r) : pr;
+      }
+    }
+  }
+
+  // Parses the frame lines and, frame by frame, computes the positions of
+  // every joint (forward kinematics) into positions_, so that the channel
+  // values of the whole take are never held. What BuildMotion needs of them
+  // besides (IsReferenceRoot) is gathered on the way: the first frame's
+  // values and which root channels ever differ from them.
   Status ParseFrames() {
     const std::size_t C = static_cast<std::size_t>(channel_count_);
     if (C == 0)
       return Status::Corrupt(path_ +
                              ": the HIERARCHY declares no CHANNELS, so the "
                              "file holds no motion");
+    const std::size_t J = joints_.size();
+    const std::size_t J3 = 3 * J;
     // Never trust the declared count for allocation: each value takes at
     // least two bytes of text.
     const std::size_t remaining = text_.size() - pos_;
     const double cap = static_cast<double>(remaining / (2 * C) + 1);
-    values_.reserve(static_cast<std::size_t>(std::min(declared_frames_, cap)) *
-                    C);
+    positions_.reserve(
+        static_cast<std::size_t>(std::min(declared_frames_, cap)) * J3);
+    std::vector<double> frame(C);  // the current line's values
+    first_frame_.assign(C, 0);
+    root_channel_changed_.assign(C, false);
+    std::vector<std::size_t> root_channels;
+    for (const Joint& j : joints_)
+      if (j.parent == -1)
+        for (std::size_t c = 0; c < j.channels.size(); ++c)
+          root_channels.push_back(j.first_channel + c);
+    std::vector<Mat3> rot(J);
     // Line numbers in the data section, counted incrementally.
     std::size_t line = PositionOf(text_, pos_).line;
     if (pos_ < text_.size()) {
@@ -353,12 +457,25 @@ class BvhParser {
         while (pos_ < eol && IsBlank(text_[pos_])) ++pos_;
         if (pos_ >= eol) break;
         double v;
-        Status s = Number(&v, "channel value");
-        if (!s.ok()) return s;
-        if (n < C) values_.push_back(v);
+        if (!FastNumber(&v)) {
+          Status s = Number(&v, "channel value");
+          if (!s.ok()) return s;
+        }
+        if (n < C) frame[n] = v;
         ++n;
       }
-      if (n != 0 && n != C) {
+      if (n == C) {
+        if (data_frames_ == 0) {
+          first_frame_ = frame;
+        } else {
+          for (std::size_t k : root_channels)
+            if (frame[k] != first_frame_[k]) root_channel_changed_[k] = true;
+        }
+        const std::size_t base = positions_.size();
+        positions_.resize(base + J3);
+        Kinematics(frame.data(), positions_.data() + base, rot.data());
+        ++data_frames_;
+      } else if (n != 0) {
         // A short last line is a truncated file: keep the complete frames.
         bool last = true;
         for (std::size_t k = eol; k < text_.size(); ++k)
@@ -367,13 +484,14 @@ class BvhParser {
             break;
           }
         if (!last || n > C) {
-          return Status::Corrupt(path_ + ":" + std::to_string(line) +
-                                 ":1: expected " + std::to_string(C) +
-                                 " channel values on frame " +
-                                 std::to_string(values_.size() / C) +
-                                 "'s line, found " + std::to_string(n));
+          // The frame number counts the line's first C values as a frame
+          // when it has more than C (as this message always has).
+          const std::size_t frame_no = data_frames_ + (n > C ? 1 : 0);
+          return Status::Corrupt(
+              path_ + ":" + std::to_string(line) + ":1: expected " +
+              std::to_string(C) + " channel values on frame " +
+              std::to_string(frame_no) + "'s line, found " + std::to_string(n));
         }
-        values_.resize(values_.size() - n);
         truncated = true;
         last_line_start = line;
         last_line_values = n;
@@ -381,7 +499,6 @@ class BvhParser {
       pos_ = eol + 1;
       ++line;
     }
-    data_frames_ = values_.size() / C;
     if (truncated) {
       warnings_.push_back(path_ + ":" + std::to_string(last_line_start) +
                           ": last frame line is incomplete (" +
@@ -419,14 +536,12 @@ class BvhParser {
     if (child < 0 || joints_[child].end_site ||
         !joints_[child].has_position_channel)
       return false;
-    const std::size_t C = channel_count_;
     for (std::size_t c = 0; c < j.channels.size(); ++c) {
       const std::size_t k = j.first_channel + c;
-      for (std::size_t f = 1; f < data_frames_; ++f)
-        if (values_[f * C + k] != values_[k]) return false;
+      if (root_channel_changed_[k]) return false;
       // A constant translation away from the origin is still "at rest",
       // but only a root at the origin is the convention we recognise.
-      if (j.channels[c] <= kZpos && values_.size() > k && values_[k] != 0)
+      if (j.channels[c] <= kZpos && data_frames_ > 0 && first_frame_[k] != 0)
         return false;
     }
     return true;
@@ -470,50 +585,29 @@ class BvhParser {
       m.parents.push_back(pp);
       if (pp >= 0) m.edges.emplace_back(pp, point_of[j]);
     }
+    // positions_ holds every joint; drop the reference roots' columns.
     const std::size_t P = m.point_names.size();
-    const std::size_t C = channel_count_;
-    const std::size_t F = data_frames_;
-    m.positions.resize(F * P * 3);
-    std::vector<Mat3> rot(J);
-    std::vector<std::array<double, 3>> pos(J);
-    static const Mat3 kIdentity = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-    for (std::size_t f = 0; f < F; ++f) {
-      const double* v = C ? values_.data() + f * C : nullptr;
-      double* out = m.positions.data() + f * P * 3;
-      for (std::size_t j = 0; j < J; ++j) {
-        const Joint& jt = joints_[j];
-        std::array<double, 3> t = jt.offset;
-        Mat3 r = kIdentity;
-        bool rotated = false;
-        for (std::size_t c = 0; c < jt.channels.size(); ++c) {
-          const double x = v[jt.first_channel + c];
-          const ChannelType ct = jt.channels[c];
-          if (ct <= kZpos) {
-            t[ct] = x;
-          } else if (x != 0) {
-            r = rotated ? Mul(r, AxisRotation(ct, x)) : AxisRotation(ct, x);
-            rotated = true;
+    if (P != J) {
+      const std::size_t F = data_frames_;
+      double* x = positions_.data();
+      std::size_t o = 0;
+      for (std::size_t f = 0; f < F; ++f)
+        for (std::size_t j = 0; j < J; ++j)
+          if (point_of[j] >= 0) {
+            const double* q = x + 3 * (f * J + j);
+            x[o] = q[0];
+            x[o + 1] = q[1];
+            x[o + 2] = q[2];
+            o += 3;
           }
-        }
-        if (jt.parent < 0) {
-          pos[j] = t;
-          rot[j] = r;
-        } else {
-          const Mat3& pr = rot[jt.parent];
-          const auto& pt = pos[jt.parent];
-          for (int i = 0; i < 3; ++i)
-            pos[j][i] = pt[i] + pr[i * 3] * t[0] + pr[i * 3 + 1] * t[1] +
-                        pr[i * 3 + 2] * t[2];
-          rot[j] = rotated ? Mul(pr, r) : pr;
-        }
-        if (point_of[j] >= 0) {
-          double* o = out + 3 * point_of[j];
-          o[0] = pos[j][0];
-          o[1] = pos[j][1];
-          o[2] = pos[j][2];
-        }
-      }
+      positions_.resize(o);
     }
+    // The reservation trusted a declared frame count that may have been
+    // too high: give back a large excess.
+    if (positions_.capacity() >
+        positions_.size() + positions_.size() / 4 + 4096)
+      positions_.shrink_to_fit();
+    m.positions = std::move(positions_);
     return m;
   }
 
@@ -525,8 +619,14 @@ class BvhParser {
   double declared_frames_ = 0;
   std::size_t frames_at_ = 0;
   double frame_time_ = 0;
-  std::vector<double> values_;  // frame-major channel values
-  std::size_t data_frames_ = 0;
+  std::size_t data_frames_ = 0;  // complete frame lines
+  // Frame-major positions of every joint (3 per joint), reference roots
+  // included.
+  std::vector<double> positions_;
+  std::vector<double> first_frame_;  // the first frame's channel values
+  // Per channel: whether some frame differs from the first (root channels
+  // only; false for the others).
+  std::vector<bool> root_channel_changed_;
   std::vector<std::string> warnings_;
 };
 
