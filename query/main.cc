@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <iostream>
 
+#include "kinesphere/pose_search.h"
 #include "kinesphere/query.h"
 
 int main(int argc, char** argv) {
@@ -56,6 +57,67 @@ int main(int argc, char** argv) {
       "also write a picture: the volume curve with the key-frames marked and "
       "a stick figure of the body at each (open it in a browser)");
 
+  kinesphere::PoseQueryOptions pose;
+  int frame = -1;
+  double time_s = -1;
+  std::int64_t keyframe = -1;
+  std::string unit, up;
+  CLI::App* pose_cmd = app.add_subcommand(
+      "pose",
+      "find the performances with a characteristic pose like this one: one "
+      "line per performance with its best-matching key-frame");
+  pose_cmd->footer(
+      "The pose is compared by its descriptor: the canonical joints relative "
+      "to the pelvis, turned to face one way and scaled by the body's size, "
+      "so where the dancer stands, which way they face and how tall they are "
+      "do not matter.\n"
+      "  kinesphere-query pose --file my_take.bvh --frame 412\n"
+      "  kinesphere-query pose --keyframe 1733 --exclude-self\n"
+      "  kinesphere-query pose --pose-json pose.json -n 20 --format json\n"
+      "pose.json: {\"unit\": \"cm\", \"up\": \"y\", \"joints\": "
+      "{\"Hips\": [x, y, z], \"LeftArm\": [x, y, z], ...}} (joint names "
+      "as in any supported skeleton)");
+  auto* file_opt = pose_cmd->add_option("--file", pose.file,
+                                        "take the pose from this motion file");
+  pose_cmd->add_option("--frame", frame, "0-based frame of --file")
+      ->needs(file_opt)
+      ->check(CLI::NonNegativeNumber);
+  pose_cmd
+      ->add_option("--time", time_s,
+                   "time of --file in seconds (nearest frame)")
+      ->needs(file_opt)
+      ->check(CLI::NonNegativeNumber);
+  pose_cmd->add_option("--unit", unit, "unit of --file (mm, cm, m, in, cmu)")
+      ->needs(file_opt)
+      ->check(CLI::IsMember({"mm", "cm", "m", "in", "cmu"}));
+  pose_cmd->add_option("--up", up, "up axis of --file (y, z)")
+      ->needs(file_opt)
+      ->check(CLI::IsMember({"y", "z"}));
+  pose_cmd->add_option("--keyframe", keyframe,
+                       "take the pose of this key-frame id (see summary)");
+  pose_cmd->add_option("--pose-json", pose.pose_json,
+                       "take the pose from joint positions in a JSON file");
+  pose_cmd->add_option("-n", pose.n, "how many performances to return")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  pose_cmd->add_flag("--exclude-self", pose.exclude_self,
+                     "leave out the query's own performance");
+  pose_cmd->add_flag("--mirror", pose.mirror,
+                     "also match the left-right mirror image of the pose");
+  pose_cmd->add_flag("--all-extrema", pose.all_extrema,
+                     "search every raw volume extremum, not only the selected "
+                     "key-frames");
+  pose_cmd->add_flag("--exact", pose.exact,
+                     "brute-force scan instead of the FLANN index (for "
+                     "comparison)");
+  pose_cmd
+      ->add_option("--radius", pose.match_radius,
+                   "a performance's key-frames within this distance count "
+                   "as its matches")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  add_format(pose_cmd);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -71,6 +133,16 @@ int main(int argc, char** argv) {
     summary.db_path = db;
     summary.format = fmt;
     st = kinesphere::RunSummary(summary, std::cout);
+  } else if (*pose_cmd) {
+    pose.db_path = db;
+    pose.format = fmt;
+    if (frame >= 0) pose.frame = frame;
+    if (time_s >= 0) pose.time_s = time_s;
+    if (keyframe >= 0) pose.keyframe = keyframe;
+    if (!unit.empty()) pose.unit = kinesphere::ParseUnit(unit);
+    if (!up.empty()) pose.up = kinesphere::ParseUpAxis(up);
+    pose.notes = &std::cerr;
+    st = kinesphere::RunPose(pose, std::cout);
   }
   std::cout.flush();
   if (!st.ok()) {

@@ -110,6 +110,15 @@ class Catalog {
   Result<KeyframeRecord> Keyframe(std::int64_t keyframe_id);
   Result<std::vector<SkeletonPoint>> Skeleton(std::int64_t performance_id);
   Result<VolumeCurve> Curve(std::int64_t performance_id);
+  // The pose descriptors of every key-frame that has one (only selected
+  // ones with `selected_only`), in key-frame id order.
+  struct DescriptorSet {
+    int dim = 0;
+    std::vector<std::int64_t> keyframe_ids;
+    std::vector<std::int64_t> performance_ids;  // parallel to keyframe_ids
+    std::vector<float> values;                  // dim per key-frame
+  };
+  Result<DescriptorSet> Descriptors(bool selected_only);
   // Grows with every Put/Remove; lets derived indexes notice changes.
   Result<std::int64_t> Generation();
 

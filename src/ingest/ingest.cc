@@ -19,6 +19,7 @@
 #include <thread>
 #include <unordered_map>
 
+#include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
 #include "kinesphere/selection.h"
 
@@ -229,7 +230,18 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   p.hull = std::string(HullKindName(options.hull));
   p.selection = SelectionName(options);
   p.warnings = m.warnings;
-  p.descriptor_note = "pose descriptors are not computed by this version";
+  // Pose descriptors need the skeleton mapped onto the canonical body and a
+  // take-wide body size; without them the take still has its key-frames.
+  std::optional<SkeletonMap> map;
+  double body_size = 0;
+  if (Result<SkeletonMap> r = MapSkeleton(m.point_names); !r.ok()) {
+    p.descriptor_note = r.status().message();
+  } else if (Result<double> size = TakeBodySize(m, *r); !size.ok()) {
+    p.descriptor_note = size.status().message();
+  } else {
+    map = std::move(r).value();
+    body_size = *size;
+  }
   for (std::size_t i = 0; i < m.point_count(); ++i)
     t.skeleton.push_back(
         {m.point_names[i], i < m.parents.size() ? m.parents[i] : -1});
@@ -250,6 +262,11 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
     k.prominence_l = e.prominence;
     k.selected = e.selected;
     k.points = KeyframePoints(m, e.frame);
+    if (map) {
+      Result<std::vector<float>> d =
+          FrameDescriptor(m, *map, e.frame, body_size);
+      if (d.ok()) k.descriptor = std::move(d).value();
+    }
     t.keyframes.push_back(std::move(k));
   }
   return t;

@@ -1,0 +1,421 @@
+// Tests of query by pose (src/search/pose_search.cc): sources, errors, the
+// persisted index, invariance, and retrieval quality on the Bandai takes.
+#include "kinesphere/pose_search.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+#include "kinesphere/catalog.h"
+#include "kinesphere/descriptor.h"
+#include "kinesphere/ingest.h"
+#include "kinesphere/pose_index.h"
+#include "synth/synth.h"
+#include "test_support.h"
+
+namespace kinesphere {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+
+// An archive of synthetic takes with different arm-wave periods.
+struct SynthArchive {
+  TempDir dir;
+  std::string db;
+  SynthArchive() {
+    fs::create_directory(dir.path() / "takes");
+    for (int i = 0; i < 4; ++i) {
+      synth::SynthOptions o;
+      o.frames = 240;
+      o.period_frames = 40 + 20 * i;
+      testing::WriteFile(dir.file("takes/take" + std::to_string(i) + ".bvh"),
+                         synth::SynthesizeBvh(o));
+    }
+    db = dir.file("a.db");
+    IngestOptions io;
+    io.db_path = db;
+    io.paths = {dir.file("takes")};
+    Result<IngestReport> r = Ingest(io);
+    EXPECT_TRUE(r.ok()) << r.status().message();
+  }
+};
+
+TEST(PoseSearch, KeyframeQueryFindsItselfFirstAndExcludeSelfDropsIt) {
+  SynthArchive a;
+  auto cat = Catalog::Open(a.db, false);
+  ASSERT_TRUE(cat.ok());
+  auto perfs = (*cat)->List();
+  ASSERT_TRUE(perfs.ok());
+  ASSERT_EQ(perfs->size(), 4u);
+  auto kfs = (*cat)->Keyframes(perfs->front().id, true);
+  ASSERT_TRUE(kfs.ok());
+  ASSERT_FALSE(kfs->empty());
+  ASSERT_FALSE(kfs->front().descriptor.empty());
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.keyframe = kfs->front().id;
+  Result<PoseAnswer> r = FindPose(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->results.size(), 4u);  // one per performance
+  EXPECT_EQ(r->results[0].performance_id, perfs->front().id);
+  EXPECT_NEAR(r->results[0].distance, 0.0, 1e-6);
+  EXPECT_GE(r->results[0].matches, 1);
+  std::set<std::int64_t> seen;
+  for (const auto& m : r->results)
+    EXPECT_TRUE(seen.insert(m.performance_id).second);
+  EXPECT_TRUE(r->index_rebuilt);
+  o.exclude_self = true;
+  r = FindPose(o);
+  ASSERT_TRUE(r.ok());
+  ASSERT_EQ(r->results.size(), 3u);
+  for (const auto& m : r->results)
+    EXPECT_NE(m.performance_id, perfs->front().id);
+  EXPECT_FALSE(r->index_rebuilt) << "rebuilt although nothing changed";
+}
+
+TEST(PoseSearch, IndexIsRebuiltWhenTheArchiveChanges) {
+  SynthArchive a;
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.keyframe = 1;
+  ASSERT_TRUE(FindPose(o).ok());
+  ASSERT_FALSE(FindPose(o)->index_rebuilt);
+  synth::SynthOptions s;
+  s.frames = 200;
+  s.period_frames = 52;
+  testing::WriteFile(a.dir.file("takes/new.bvh"), synth::SynthesizeBvh(s));
+  IngestOptions io;
+  io.db_path = a.db;
+  io.paths = {a.dir.file("takes")};
+  ASSERT_TRUE(Ingest(io).ok());
+  Result<PoseAnswer> r = FindPose(o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_TRUE(r->index_rebuilt);
+  EXPECT_EQ(r->results.size(), 5u);
+}
+
+TEST(PoseSearch, ApproximateAnswersMatchExact) {
+  SynthArchive a;
+  auto cat = Catalog::Open(a.db, false);
+  auto set = (*cat)->Descriptors(true);
+  ASSERT_TRUE(set.ok());
+  for (std::int64_t id : set->keyframe_ids) {
+    PoseQueryOptions o;
+    o.db_path = a.db;
+    o.keyframe = id;
+    Result<PoseAnswer> approx = FindPose(o);
+    o.exact = true;
+    Result<PoseAnswer> exact = FindPose(o);
+    ASSERT_TRUE(approx.ok() && exact.ok());
+    ASSERT_EQ(approx->results.size(), exact->results.size());
+    for (std::size_t i = 0; i < exact->results.size(); ++i) {
+      EXPECT_EQ(approx->results[i].performance_id,
+                exact->results[i].performance_id);
+      EXPECT_NEAR(approx->results[i].distance, exact->results[i].distance,
+                  1e-6);
+    }
+  }
+}
+
+TEST(PoseSearch, FileFrameTimeAndJsonSources) {
+  SynthArchive a;
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.file = a.dir.file("takes/take1.bvh");
+  o.frame = 15;
+  Result<PoseAnswer> byframe = FindPose(o);
+  ASSERT_TRUE(byframe.ok()) << byframe.status().message();
+  ASSERT_TRUE(byframe->query_performance.has_value());
+  o.frame.reset();
+  o.time_s = 15 / 60.0;
+  Result<PoseAnswer> bytime = FindPose(o);
+  ASSERT_TRUE(bytime.ok());
+  EXPECT_EQ(bytime->results[0].keyframe_id, byframe->results[0].keyframe_id);
+
+  // The same pose as joint positions in JSON (metres, z-up, moved).
+  Result<Motion> m = ReadMotion(a.dir.file("takes/take1.bvh"));
+  ASSERT_TRUE(m.ok());
+  nlohmann::json joints = nlohmann::json::object();
+  const double* x = m->frame(15);
+  for (std::size_t p = 0; p < m->point_count(); ++p)
+    joints[m->point_names[p]] = {x[3 * p] / 100 + 3, -x[3 * p + 2] / 100,
+                                 x[3 * p + 1] / 100};
+  testing::WriteFile(
+      a.dir.file("pose.json"),
+      nlohmann::json{{"unit", "m"}, {"up", "z"}, {"joints", joints}}.dump());
+  PoseQueryOptions j;
+  j.db_path = a.db;
+  j.pose_json = a.dir.file("pose.json");
+  Result<PoseAnswer> byjson = FindPose(j);
+  ASSERT_TRUE(byjson.ok()) << byjson.status().message();
+  // Every synthetic take reaches the same extreme poses, so the best
+  // distances tie near 0; single-frame JSON has its own body size.
+  EXPECT_NEAR(byframe->results[0].distance, 0.0, 1e-4);
+  EXPECT_NEAR(byjson->results[0].distance, 0.0, 1e-3);
+}
+
+TEST(PoseSearch, BadInputIsAClearError) {
+  SynthArchive a;
+  auto err = [&](PoseQueryOptions o) {
+    if (o.db_path == PoseQueryOptions().db_path) o.db_path = a.db;
+    Result<PoseAnswer> r = FindPose(o);
+    EXPECT_FALSE(r.ok());
+    return r.ok() ? std::string() : r.status().message();
+  };
+  PoseQueryOptions o;
+  o.keyframe = 99999;
+  EXPECT_EQ(err(o), "no key-frame with id 99999");
+  o = {};
+  o.file = a.dir.file("takes/take0.bvh");
+  o.frame = 240;
+  EXPECT_NE(
+      err(o).find("frame 240 is out of range: the take has frames 0 to 239"),
+      std::string::npos);
+  o = {};
+  o.file = testing::FixturePath("bvh/errors/error_nan.bvh");
+  o.frame = 0;
+  EXPECT_NE(err(o).find("error_nan.bvh:14:3: expected a finite number"),
+            std::string::npos);
+  o = {};
+  testing::WriteFile(a.dir.file("bad_unit.json"),
+                     R"({"unit": "furlong", "joints": {"Hips": [0, 0, 0]}})");
+  o.pose_json = a.dir.file("bad_unit.json");
+  EXPECT_NE(err(o).find("unknown unit 'furlong'"), std::string::npos);
+  testing::WriteFile(
+      a.dir.file("few.json"),
+      R"({"unit": "cm", "joints": {"Hips": [0, 90, 0], "Head": [0, 160, 0]}})");
+  o.pose_json = a.dir.file("few.json");
+  EXPECT_NE(err(o).find(
+                "cannot map the points onto the canonical body: no joint for"),
+            std::string::npos)
+      << err(o);
+  testing::WriteFile(a.dir.file("broken.json"), "{\"unit\": ");
+  o.pose_json = a.dir.file("broken.json");
+  EXPECT_NE(err(o).find("not valid JSON"), std::string::npos);
+  o = {};
+  EXPECT_NE(err(o).find("give exactly one pose"), std::string::npos);
+  // An empty archive: a message, not a crash.
+  TempDir empty;
+  ASSERT_TRUE(Catalog::Open(empty.file("e.db"), true).ok());
+  o = {};
+  o.db_path = empty.file("e.db");
+  o.pose_json = a.dir.file("few.json");
+  testing::WriteFile(a.dir.file("ok.json"), [&] {
+    Result<Motion> m = ReadMotion(a.dir.file("takes/take0.bvh"));
+    nlohmann::json joints;
+    for (std::size_t p = 0; p < m->point_count(); ++p)
+      joints[m->point_names[p]] = {m->frame(0)[3 * p], m->frame(0)[3 * p + 1],
+                                   m->frame(0)[3 * p + 2]};
+    return nlohmann::json{{"unit", "cm"}, {"joints", joints}}.dump();
+  }());
+  o.pose_json = a.dir.file("ok.json");
+  EXPECT_NE(err(o).find("no key-frames with pose descriptors"),
+            std::string::npos)
+      << err(o);
+}
+
+// A Bandai take moved 3 m, turned 90 degrees about the up axis and scaled by
+// 1.1 finds the original at the same frame with distance ~0.
+TEST(PoseSearch, MovedTurnedScaledTakeFindsTheOriginal) {
+  KINESPHERE_REQUIRE_SHARED_MOCAP(shared);
+  const std::string src =
+      shared + "/bandai2/dataset-2_raise-up-both-hands_active_001.bvh";
+  std::string text = testing::ReadFile(src);
+  // joint_Root (static, 6 channels first on every line) is given a constant
+  // translation and yaw; every OFFSET and every position channel is scaled.
+  std::istringstream in(text);
+  std::ostringstream out;
+  std::string line;
+  bool motion = false, after_time = false;
+  std::vector<bool> is_position;  // per channel
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string w;
+    ls >> w;
+    if (!motion) {
+      if (w == "OFFSET") {
+        double x, y, z;
+        ls >> x >> y >> z;
+        out << "OFFSET " << x * 1.1 << ' ' << y * 1.1 << ' ' << z * 1.1 << '\n';
+        continue;
+      }
+      if (w == "CHANNELS") {
+        int n;
+        ls >> n;
+        for (int i = 0; i < n; ++i) {
+          std::string c;
+          ls >> c;
+          is_position.push_back(c.find("position") != std::string::npos);
+        }
+      }
+      if (w == "MOTION") motion = true;
+      out << line << '\n';
+      continue;
+    }
+    if (!after_time) {
+      out << line << '\n';
+      if (w == "Frame") after_time = true;
+      continue;
+    }
+    std::istringstream vs(line);
+    double v;
+    std::size_t c = 0;
+    while (vs >> v) {
+      if (c == 0)
+        v = 300;  // joint_Root Xposition: 3 m
+      else if (c == 5)
+        v = 90;  // joint_Root Yrotation
+      else if (c >= 6 && is_position[c])
+        v *= 1.1;
+      out << v << ' ';
+      ++c;
+    }
+    out << '\n';
+  }
+  TempDir dir;
+  testing::WriteFile(dir.file("original.bvh"), text);
+  testing::WriteFile(dir.file("moved.bvh"), out.str());
+  IngestOptions io;
+  io.db_path = dir.file("a.db");
+  io.paths = {dir.path().string()};
+  Result<IngestReport> rep = Ingest(io);
+  ASSERT_TRUE(rep.ok() && rep->failed == 0) << rep.status().message();
+  auto cat = Catalog::Open(io.db_path, false);
+  auto found = (*cat)->Find("original.bvh");
+  ASSERT_EQ(found->size(), 1u);
+  auto kfs = (*cat)->Keyframes(found->front().id, true);
+  ASSERT_FALSE(kfs->empty());
+  for (const KeyframeRecord& k : *kfs) {
+    PoseQueryOptions o;
+    o.db_path = io.db_path;
+    o.file = dir.file("moved.bvh");
+    o.frame = k.frame;
+    o.exclude_self = true;
+    Result<PoseAnswer> r = FindPose(o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    ASSERT_FALSE(r->results.empty());
+    EXPECT_EQ(r->results[0].path, dir.file("original.bvh"));
+    EXPECT_EQ(r->results[0].frame, k.frame);
+    EXPECT_LT(r->results[0].distance, 1e-4);
+  }
+}
+
+// Retrieval quality on the Bandai takes: the same contents performed in
+// many styles. For each selected key-frame, the best results from another
+// style should show the same content. Reported, and held above a floor.
+TEST(PoseSearch, BandaiSameContentAcrossStyles) {
+  KINESPHERE_REQUIRE_SHARED_MOCAP(shared);
+  TempDir dir;
+  IngestOptions io;
+  io.db_path = dir.file("bandai.db");
+  io.paths = {shared + "/bandai1", shared + "/bandai2"};
+  Result<IngestReport> rep = Ingest(io);
+  ASSERT_TRUE(rep.ok());
+  auto cat = Catalog::Open(io.db_path, false);
+  auto perfs = (*cat)->List();
+  // dataset-N_<content>_<style>_<take>.bvh
+  std::map<std::int64_t, std::pair<std::string, std::string>> label;
+  for (const auto& p : *perfs) {
+    std::string name = fs::path(p.path).stem().string();
+    std::vector<std::string> parts;
+    std::stringstream ss(name);
+    std::string part;
+    while (std::getline(ss, part, '_')) parts.push_back(part);
+    ASSERT_GE(parts.size(), 4u) << name;
+    // Both datasets share contents ("walk", "run"): the content is the name.
+    label[p.id] = {parts[1], parts[2]};
+  }
+  auto set = (*cat)->Descriptors(true);
+  ASSERT_TRUE(set.ok());
+  auto index = PoseIndex::Build(set->values, set->keyframe_ids, set->dim);
+  ASSERT_TRUE(index.ok());
+  std::map<std::int64_t, std::int64_t> perf_of;
+  for (std::size_t i = 0; i < set->keyframe_ids.size(); ++i)
+    perf_of[set->keyframe_ids[i]] = set->performance_ids[i];
+
+  // Queries whose content was performed in some other style.
+  auto answerable = [&](std::int64_t self) {
+    for (const auto& [p, l] : label)
+      if (l.first == label[self].first && l.second != label[self].second)
+        return true;
+    return false;
+  };
+  // Key-frame level: each selected key-frame's nearest key-frames of other
+  // styles, one per performance, through the FLANN index.
+  int queries = 0, hit1 = 0, hit5 = 0;
+  for (std::size_t i = 0; i < set->keyframe_ids.size(); ++i) {
+    const std::int64_t self = set->performance_ids[i];
+    if (!answerable(self)) continue;
+    std::vector<float> q(set->values.begin() + i * set->dim,
+                         set->values.begin() + (i + 1) * set->dim);
+    auto nn = index->Search(q, 300, 2048);
+    ASSERT_TRUE(nn.ok());
+    std::vector<std::int64_t> ranked;
+    std::set<std::int64_t> seen;
+    for (const auto& nb : *nn) {
+      std::int64_t p = perf_of[nb.id];
+      if (label[p].second == label[self].second || !seen.insert(p).second)
+        continue;
+      ranked.push_back(p);
+      if (ranked.size() == 5) break;
+    }
+    ASSERT_FALSE(ranked.empty());
+    ++queries;
+    hit1 += label[ranked[0]].first == label[self].first;
+    for (std::int64_t p : ranked) hit5 += label[p].first == label[self].first;
+  }
+  // Take level: all of a take's key-frames at once; candidates ranked by the
+  // symmetrised mean distance of each key-frame to the other take's nearest.
+  std::map<std::int64_t, std::vector<std::size_t>> rows;
+  for (std::size_t i = 0; i < set->performance_ids.size(); ++i)
+    rows[set->performance_ids[i]].push_back(i);
+  auto dist = [&](std::size_t a, std::size_t b) {
+    double s2 = 0;
+    for (int d = 0; d < set->dim; ++d) {
+      double x = set->values[a * set->dim + d] - set->values[b * set->dim + d];
+      s2 += x * x;
+    }
+    return std::sqrt(s2);
+  };
+  auto directed = [&](std::int64_t A, std::int64_t B) {
+    double sum = 0;
+    for (std::size_t a : rows[A]) {
+      double best = 1e9;
+      for (std::size_t b : rows[B]) best = std::min(best, dist(a, b));
+      sum += best;
+    }
+    return sum / rows[A].size();
+  };
+  int takes = 0, take1 = 0, take5 = 0;
+  for (const auto& [A, ra] : rows) {
+    if (!answerable(A)) continue;
+    std::vector<std::pair<double, std::int64_t>> order;
+    for (const auto& [B, rb] : rows)
+      if (label[B].second != label[A].second)
+        order.push_back({directed(A, B) + directed(B, A), B});
+    std::sort(order.begin(), order.end());
+    ++takes;
+    take1 += label[order[0].second].first == label[A].first;
+    for (std::size_t r = 0; r < 5 && r < order.size(); ++r)
+      take5 += label[order[r].second].first == label[A].first;
+  }
+  const double p1 = double(hit1) / queries, p5 = hit5 / (5.0 * queries);
+  const double t1 = double(take1) / takes, t5 = take5 / (5.0 * takes);
+  std::printf(
+      "Bandai, best other-style result has the same content: %d key-frame "
+      "queries P@1 %.3f P@5 %.3f; %d take queries P@1 %.3f P@5 %.3f\n",
+      queries, p1, p5, takes, t1, t5);
+  EXPECT_GT(p1, 0.5);
+  EXPECT_GT(t1, 0.55);
+}
+
+}  // namespace
+}  // namespace kinesphere
