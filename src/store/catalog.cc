@@ -221,6 +221,21 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
   for (const auto& m : internal::SchemaMigrations()) {
     if (m.version <= version) continue;
     KINESPHERE_RETURN_IF_ERROR(c->Exec("BEGIN IMMEDIATE"));
+    {
+      // Another process may have migrated since the read above: re-read the
+      // version under the write lock.
+      Stmt s(db, "PRAGMA user_version");
+      if (!s.ok() || s.Step() != SQLITE_ROW) {
+        Status st = c->Error("reading the schema version");
+        c->Exec("ROLLBACK");
+        return st;
+      }
+      version = s.Int(0);
+    }
+    if (m.version <= version) {
+      KINESPHERE_RETURN_IF_ERROR(c->Exec("COMMIT"));
+      continue;
+    }
     Status st = c->Exec(m.sql);
     if (st.ok())
       st = c->Exec(
@@ -282,7 +297,9 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     ins.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
     ins.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
     ins.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
-    ins.Bind(16, w.dump());
+    // Warnings may quote file names or joint names that are not UTF-8.
+    ins.Bind(16, w.dump(-1, ' ', false,
+                        nlohmann::json::error_handler_t::replace));
     if (p.descriptor_note)
       ins.Bind(17, *p.descriptor_note);
     else
@@ -487,6 +504,31 @@ Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
   }
   if (rc != SQLITE_DONE) return Error("reading a volume curve");
   return c;
+}
+
+Result<Catalog::DescriptorSet> Catalog::Descriptors(bool selected_only) {
+  std::string sql =
+      std::string("SELECT id, performance_id, descriptor FROM keyframes WHERE "
+                  "descriptor IS NOT NULL") +
+      (selected_only ? " AND selected" : "") + " ORDER BY id";
+  Stmt s(db_, sql.c_str());
+  if (!s.ok()) return Error("reading pose descriptors");
+  DescriptorSet d;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    std::vector<float> v = s.Floats(2);
+    if (d.dim == 0) d.dim = static_cast<int>(v.size());
+    if (static_cast<int>(v.size()) != d.dim)
+      return Status::Database(path_ + ": key-frame " + std::to_string(s.Int(0)) +
+                              " has a pose descriptor of " +
+                              std::to_string(v.size()) + " values, others " +
+                              std::to_string(d.dim));
+    d.keyframe_ids.push_back(s.Int(0));
+    d.performance_ids.push_back(s.Int(1));
+    d.values.insert(d.values.end(), v.begin(), v.end());
+  }
+  if (rc != SQLITE_DONE) return Error("reading pose descriptors");
+  return d;
 }
 
 Result<std::int64_t> Catalog::Generation() {
