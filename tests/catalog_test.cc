@@ -1,0 +1,825 @@
+// Catalog: the SQLite store of indexed performances (src/store/catalog.cc).
+#include "kinesphere/catalog.h"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <limits>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "store/schema_sql.h"
+#include "test_support.h"
+
+namespace kinesphere {
+namespace {
+
+namespace fs = std::filesystem;
+using ::kinesphere::testing::ReadFile;
+using ::kinesphere::testing::TempDir;
+using ::kinesphere::testing::WriteFile;
+
+const double kNaN = std::numeric_limits<double>::quiet_NaN();
+const float kNaNf = std::numeric_limits<float>::quiet_NaN();
+
+// A direct SQLite connection, to look behind the Catalog's back.
+class RawDb {
+ public:
+  explicit RawDb(const std::string& path) {
+    EXPECT_EQ(
+        sqlite3_open_v2(path.c_str(), &db_,
+                        SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr),
+        SQLITE_OK);
+  }
+  ~RawDb() { sqlite3_close_v2(db_); }
+  RawDb(const RawDb&) = delete;
+  RawDb& operator=(const RawDb&) = delete;
+
+  void Exec(const std::string& sql) {
+    char* err = nullptr;
+    int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err);
+    EXPECT_EQ(rc, SQLITE_OK) << sql << ": " << (err ? err : "");
+    sqlite3_free(err);
+  }
+  std::int64_t Int(const std::string& sql) {
+    sqlite3_stmt* s = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK)
+        << sql << ": " << sqlite3_errmsg(db_);
+    std::int64_t v = -1;
+    if (s && sqlite3_step(s) == SQLITE_ROW) v = sqlite3_column_int64(s, 0);
+    sqlite3_finalize(s);
+    return v;
+  }
+  std::string Text(const std::string& sql) {
+    sqlite3_stmt* s = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK)
+        << sql << ": " << sqlite3_errmsg(db_);
+    std::string v;
+    if (s && sqlite3_step(s) == SQLITE_ROW) {
+      const unsigned char* t = sqlite3_column_text(s, 0);
+      if (t) v = reinterpret_cast<const char*>(t);
+    }
+    sqlite3_finalize(s);
+    return v;
+  }
+  // The column's type and bytes of the first row.
+  int Blob(const std::string& sql, std::string* bytes) {
+    sqlite3_stmt* s = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK)
+        << sql << ": " << sqlite3_errmsg(db_);
+    int type = -1;
+    if (s && sqlite3_step(s) == SQLITE_ROW) {
+      type = sqlite3_column_type(s, 0);
+      const void* b = sqlite3_column_blob(s, 0);
+      int n = sqlite3_column_bytes(s, 0);
+      if (b) bytes->assign(static_cast<const char*>(b), n);
+    }
+    sqlite3_finalize(s);
+    return type;
+  }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+std::unique_ptr<Catalog> MustOpen(const std::string& path, bool create = true) {
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(path, create);
+  EXPECT_TRUE(c.ok()) << c.status().message();
+  if (!c.ok()) return nullptr;
+  return std::move(c).value();
+}
+
+// A take of `frames` frames with `points` body points and one max and one
+// min key-frame; frame 1's volume is NaN (a gap).
+IndexedTake MakeTake(const std::string& path, int frames = 6, int points = 3) {
+  IndexedTake t;
+  PerformanceRecord& p = t.performance;
+  p.path = path;
+  p.size = 12345;
+  p.mtime_ns = 1700000000123456789;
+  p.content_hash = "0123456789abcdef";
+  p.format = "bvh";
+  p.frames = frames;
+  p.fps = 60;
+  p.points = points;
+  p.unit = "cm";
+  p.unit_source = "inferred";
+  p.up = "y";
+  p.up_source = "default";
+  p.hull = "prism";
+  p.selection = "default";
+  p.frames_with_gaps = 1;
+  p.warnings = {"frame 1: point 'Head' missing", "say \"hi\", ünïcode"};
+  p.descriptor_note = "no descriptors";
+  for (int i = 0; i < points; ++i)
+    t.skeleton.push_back({"P" + std::to_string(i), i - 1});
+  for (int f = 0; f < frames; ++f) {
+    const bool gap = f == 1;
+    t.curve.volume_l.push_back(gap ? kNaN : 100.0 + f);
+    t.curve.area_m2.push_back(gap ? kNaN : 0.5 + f / 100.0);
+    t.curve.height_m.push_back(gap ? kNaN : 1.6);
+  }
+  t.curve.frames_with_gaps = 1;
+  for (int i = 0; i < 2; ++i) {
+    KeyframeRecord k;
+    k.frame = 2 + i;
+    k.time_s = k.frame / 60.0;
+    k.kind = i == 0 ? ExtremumKind::kMax : ExtremumKind::kMin;
+    k.volume_l = 102.5 - i;
+    k.area_m2 = 0.52;
+    k.height_m = 1.6;
+    k.prominence_l = 3.25;
+    k.selected = i == 0;
+    for (int q = 0; q < points; ++q) {
+      k.points.push_back(0.25f * q);
+      k.points.push_back(q == 1 ? kNaNf : 1.5f);
+      k.points.push_back(-0.125f * (k.frame + q));
+    }
+    if (i == 0) k.descriptor = {1.0f, -2.0f, 0.5f};
+    t.keyframes.push_back(k);
+  }
+  return t;
+}
+
+std::int64_t CountFor(RawDb& raw, const char* table, std::int64_t id) {
+  return raw.Int(std::string("SELECT count(*) FROM ") + table +
+                 " WHERE performance_id = " + std::to_string(id));
+}
+
+TEST(Catalog, CreatesWithSchemaVersionAndWal) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  {
+    auto c = MustOpen(db);
+    ASSERT_TRUE(c);
+    EXPECT_EQ(c->path(), db);
+  }
+  EXPECT_GE(Catalog::SchemaVersion(), 1);
+  RawDb raw(db);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), Catalog::SchemaVersion());
+  EXPECT_EQ(raw.Text("PRAGMA journal_mode"), "wal");
+  for (const char* t :
+       {"performances", "skeleton_points", "volume_curve", "keyframes", "meta"})
+    EXPECT_EQ(raw.Int(std::string("SELECT count(*) FROM sqlite_master WHERE "
+                                  "type = 'table' AND name = '") +
+                      t + "'"),
+              1)
+        << t;
+}
+
+TEST(Catalog, ReopensAnExistingCatalogWithoutCreate) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  std::int64_t id;
+  {
+    auto c = MustOpen(db);
+    ASSERT_TRUE(c);
+    Result<std::int64_t> r = c->Put(MakeTake("/archive/a.bvh"));
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    id = *r;
+  }
+  auto c = MustOpen(db, /*create=*/false);
+  ASSERT_TRUE(c);
+  Result<PerformanceRecord> p = c->Get(id);
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  EXPECT_EQ(p->path, "/archive/a.bvh");
+  RawDb raw(db);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), Catalog::SchemaVersion());
+}
+
+TEST(Catalog, PutGetListRoundTrip) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  const IndexedTake take = MakeTake("/archive/noh/hagoromo.bvh");
+  Result<std::int64_t> id = c->Put(take);
+  ASSERT_TRUE(id.ok()) << id.status().message();
+  EXPECT_GT(*id, 0);
+
+  Result<PerformanceRecord> got = c->Get(*id);
+  ASSERT_TRUE(got.ok()) << got.status().message();
+  const PerformanceRecord& p = *got;
+  const PerformanceRecord& w = take.performance;
+  EXPECT_EQ(p.id, *id);
+  EXPECT_EQ(p.path, w.path);
+  EXPECT_EQ(p.size, w.size);
+  EXPECT_EQ(p.mtime_ns, w.mtime_ns);
+  EXPECT_EQ(p.content_hash, w.content_hash);
+  EXPECT_EQ(p.format, w.format);
+  EXPECT_EQ(p.frames, w.frames);
+  EXPECT_DOUBLE_EQ(p.fps, w.fps);
+  EXPECT_DOUBLE_EQ(p.duration_s(), 6 / 60.0);
+  EXPECT_EQ(p.points, w.points);
+  EXPECT_EQ(p.unit, w.unit);
+  EXPECT_EQ(p.unit_source, w.unit_source);
+  EXPECT_EQ(p.up, w.up);
+  EXPECT_EQ(p.up_source, w.up_source);
+  EXPECT_EQ(p.hull, w.hull);
+  EXPECT_EQ(p.selection, w.selection);
+  EXPECT_EQ(p.frames_with_gaps, w.frames_with_gaps);
+  EXPECT_EQ(p.warnings, w.warnings);
+  EXPECT_EQ(p.descriptor_note, w.descriptor_note);
+  EXPECT_EQ(p.keyframes, 2);
+  EXPECT_EQ(p.selected_keyframes, 1);
+
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok()) << list.status().message();
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ((*list)[0].id, *id);
+  EXPECT_EQ((*list)[0].keyframes, 2);
+  EXPECT_EQ((*list)[0].selected_keyframes, 1);
+  EXPECT_EQ((*list)[0].warnings, w.warnings);
+
+  Result<std::vector<SkeletonPoint>> sk = c->Skeleton(*id);
+  ASSERT_TRUE(sk.ok()) << sk.status().message();
+  ASSERT_EQ(sk->size(), take.skeleton.size());
+  for (std::size_t i = 0; i < sk->size(); ++i) {
+    EXPECT_EQ((*sk)[i].name, take.skeleton[i].name);
+    EXPECT_EQ((*sk)[i].parent, take.skeleton[i].parent) << i;
+  }
+
+  Result<std::vector<FileState>> states = c->FileStates();
+  ASSERT_TRUE(states.ok()) << states.status().message();
+  ASSERT_EQ(states->size(), 1u);
+  const FileState& s = (*states)[0];
+  EXPECT_EQ(s.id, *id);
+  EXPECT_EQ(s.path, w.path);
+  EXPECT_EQ(s.size, w.size);
+  EXPECT_EQ(s.mtime_ns, w.mtime_ns);
+  EXPECT_EQ(s.content_hash, w.content_hash);
+  EXPECT_EQ(s.unit, "cm");
+  EXPECT_EQ(s.unit_source, "inferred");
+  EXPECT_EQ(s.up, "y");
+  EXPECT_EQ(s.up_source, "default");
+  EXPECT_EQ(s.hull, "prism");
+  EXPECT_EQ(s.selection, "default");
+
+  EXPECT_EQ(c->Get(*id + 1000).status().code(), Status::Code::kNotFound);
+}
+
+TEST(Catalog, NullDescriptorNoteAndEmptyWarnings) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  IndexedTake take = MakeTake("/a.bvh");
+  take.performance.descriptor_note.reset();
+  take.performance.warnings.clear();
+  Result<std::int64_t> id = c->Put(take);
+  ASSERT_TRUE(id.ok()) << id.status().message();
+  Result<PerformanceRecord> p = c->Get(*id);
+  ASSERT_TRUE(p.ok());
+  EXPECT_FALSE(p->descriptor_note.has_value());
+  EXPECT_TRUE(p->warnings.empty());
+}
+
+TEST(Catalog, WarningsThatAreNotUtf8AreStored) {
+  // A warning quoting a Latin-1 file or joint name ("dan\xe7a.bvh").
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  IndexedTake take = MakeTake(
+      "/arc/dan\xe7"
+      "a.bvh");
+  take.performance.warnings = {
+      "/arc/dan\xe7"
+      "a.bvh: 3 frames more than "
+      "declared",
+      "plain"};
+  Result<std::int64_t> id = c->Put(take);
+  ASSERT_TRUE(id.ok()) << id.status().message();
+  Result<PerformanceRecord> p = c->Get(*id);
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  EXPECT_EQ(p->path,
+            "/arc/dan\xe7"
+            "a.bvh");
+  ASSERT_EQ(p->warnings.size(), 2u);
+  EXPECT_EQ(p->warnings[0].rfind("/arc/dan", 0), 0u) << p->warnings[0];
+  EXPECT_NE(p->warnings[0].find("a.bvh: 3 frames more than declared"),
+            std::string::npos)
+      << p->warnings[0];
+  EXPECT_EQ(p->warnings[1], "plain");
+}
+
+TEST(Catalog, NanVolumesAreStoredNullAndReadBackNan) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  auto c = MustOpen(db);
+  ASSERT_TRUE(c);
+  const IndexedTake take = MakeTake("/a.bvh");
+  Result<std::int64_t> id = c->Put(take);
+  ASSERT_TRUE(id.ok()) << id.status().message();
+
+  RawDb raw(db);
+  const std::string where =
+      " FROM volume_curve WHERE performance_id = " + std::to_string(*id);
+  EXPECT_EQ(raw.Int("SELECT count(*)" + where), 6);
+  EXPECT_EQ(raw.Int("SELECT count(*)" + where +
+                    " AND frame = 1 AND volume_l IS NULL AND area_m2 IS NULL "
+                    "AND height_m IS NULL"),
+            1);
+  EXPECT_EQ(raw.Int("SELECT count(*)" + where + " AND volume_l IS NULL"), 1);
+
+  Result<VolumeCurve> curve = c->Curve(*id);
+  ASSERT_TRUE(curve.ok()) << curve.status().message();
+  ASSERT_EQ(curve->volume_l.size(), 6u);
+  ASSERT_EQ(curve->area_m2.size(), 6u);
+  ASSERT_EQ(curve->height_m.size(), 6u);
+  for (int f = 0; f < 6; ++f) {
+    if (f == 1) {
+      EXPECT_TRUE(std::isnan(curve->volume_l[f]));
+      EXPECT_TRUE(std::isnan(curve->area_m2[f]));
+      EXPECT_TRUE(std::isnan(curve->height_m[f]));
+    } else {
+      EXPECT_DOUBLE_EQ(curve->volume_l[f], take.curve.volume_l[f]) << f;
+      EXPECT_DOUBLE_EQ(curve->area_m2[f], take.curve.area_m2[f]) << f;
+      EXPECT_DOUBLE_EQ(curve->height_m[f], take.curve.height_m[f]) << f;
+    }
+  }
+}
+
+TEST(Catalog, KeyframesAndPointBlobsRoundTrip) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  auto c = MustOpen(db);
+  ASSERT_TRUE(c);
+  const IndexedTake take = MakeTake("/a.bvh", 6, 4);
+  Result<std::int64_t> id = c->Put(take);
+  ASSERT_TRUE(id.ok()) << id.status().message();
+
+  Result<std::vector<KeyframeRecord>> all = c->Keyframes(*id, false);
+  ASSERT_TRUE(all.ok()) << all.status().message();
+  ASSERT_EQ(all->size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const KeyframeRecord& k = (*all)[i];
+    const KeyframeRecord& w = take.keyframes[i];
+    EXPECT_GT(k.id, 0);
+    EXPECT_EQ(k.performance_id, *id);
+    EXPECT_EQ(k.frame, w.frame);
+    EXPECT_DOUBLE_EQ(k.time_s, w.time_s);
+    EXPECT_EQ(k.kind, w.kind);
+    EXPECT_DOUBLE_EQ(k.volume_l, w.volume_l);
+    EXPECT_DOUBLE_EQ(k.area_m2, w.area_m2);
+    EXPECT_DOUBLE_EQ(k.height_m, w.height_m);
+    EXPECT_DOUBLE_EQ(k.prominence_l, w.prominence_l);
+    EXPECT_EQ(k.selected, w.selected);
+    ASSERT_EQ(k.points.size(), w.points.size());
+    for (std::size_t j = 0; j < k.points.size(); ++j) {
+      if (std::isnan(w.points[j]))
+        EXPECT_TRUE(std::isnan(k.points[j])) << j;
+      else
+        EXPECT_EQ(k.points[j], w.points[j]) << j;
+    }
+    EXPECT_EQ(k.descriptor, w.descriptor);
+
+    Result<KeyframeRecord> one = c->Keyframe(k.id);
+    ASSERT_TRUE(one.ok()) << one.status().message();
+    EXPECT_EQ(one->frame, k.frame);
+    EXPECT_EQ(one->kind, k.kind);
+    EXPECT_EQ(one->points.size(), k.points.size());
+  }
+  Result<std::vector<KeyframeRecord>> sel = c->Keyframes(*id, true);
+  ASSERT_TRUE(sel.ok());
+  ASSERT_EQ(sel->size(), 1u);
+  EXPECT_EQ((*sel)[0].frame, 2);
+  EXPECT_EQ((*sel)[0].kind, ExtremumKind::kMax);
+
+  // The blob is little-endian float32 x, y, z per point; no descriptor is
+  // NULL.
+  RawDb raw(db);
+  std::string bytes;
+  EXPECT_EQ(raw.Blob("SELECT points FROM keyframes WHERE frame = 2 AND "
+                     "performance_id = " +
+                         std::to_string(*id),
+                     &bytes),
+            SQLITE_BLOB);
+  ASSERT_EQ(bytes.size(), 4u * 3 * 4);
+  std::vector<float> decoded(bytes.size() / 4);
+  std::memcpy(decoded.data(), bytes.data(), bytes.size());
+  EXPECT_EQ(decoded[3], 0.25f);         // point 1, x
+  EXPECT_TRUE(std::isnan(decoded[4]));  // point 1, y (missing)
+  EXPECT_EQ(decoded[11], -0.125f * 5);  // point 3, z
+  EXPECT_EQ(raw.Text("SELECT kind FROM keyframes WHERE frame = 3"), "min");
+  EXPECT_EQ(raw.Int("SELECT descriptor IS NULL FROM keyframes WHERE frame = 3"),
+            1);
+
+  EXPECT_EQ(c->Keyframe(999999).status().code(), Status::Code::kNotFound);
+  Result<std::vector<KeyframeRecord>> none = c->Keyframes(*id + 77, false);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->empty());
+}
+
+TEST(Catalog, PutOfTheSamePathReplacesEveryRow) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  auto c = MustOpen(db);
+  ASSERT_TRUE(c);
+  Result<std::int64_t> first = c->Put(MakeTake("/a.bvh", 6, 3));
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  Result<std::int64_t> other = c->Put(MakeTake("/b.bvh", 6, 3));
+  ASSERT_TRUE(other.ok());
+
+  IndexedTake second = MakeTake("/a.bvh", 10, 5);
+  second.keyframes.pop_back();
+  second.performance.content_hash = "fedcba9876543210";
+  Result<std::int64_t> again = c->Put(second);
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_NE(*again, *first);
+
+  RawDb raw(db);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM performances"), 2);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM performances WHERE path = '/a.bvh'"),
+            1);
+  for (const char* t : {"keyframes", "volume_curve", "skeleton_points"})
+    EXPECT_EQ(CountFor(raw, t, *first), 0) << t;
+  EXPECT_EQ(CountFor(raw, "keyframes", *again), 1);
+  EXPECT_EQ(CountFor(raw, "volume_curve", *again), 10);
+  EXPECT_EQ(CountFor(raw, "skeleton_points", *again), 5);
+  // The other performance is untouched.
+  EXPECT_EQ(CountFor(raw, "keyframes", *other), 2);
+  EXPECT_EQ(CountFor(raw, "volume_curve", *other), 6);
+  EXPECT_EQ(CountFor(raw, "skeleton_points", *other), 3);
+  // No orphans anywhere.
+  for (const char* t : {"keyframes", "volume_curve", "skeleton_points"})
+    EXPECT_EQ(raw.Int(std::string("SELECT count(*) FROM ") + t +
+                      " WHERE performance_id NOT IN (SELECT id FROM "
+                      "performances)"),
+              0)
+        << t;
+
+  EXPECT_EQ(c->Get(*first).status().code(), Status::Code::kNotFound);
+  Result<PerformanceRecord> p = c->Get(*again);
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->frames, 10);
+  EXPECT_EQ(p->content_hash, "fedcba9876543210");
+  EXPECT_EQ(p->keyframes, 1);
+}
+
+TEST(Catalog, RemoveCascades) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  auto c = MustOpen(db);
+  ASSERT_TRUE(c);
+  Result<std::int64_t> a = c->Put(MakeTake("/a.bvh"));
+  Result<std::int64_t> b = c->Put(MakeTake("/b.bvh"));
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_TRUE(c->Remove(*a).ok());
+
+  RawDb raw(db);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM performances"), 1);
+  for (const char* t : {"keyframes", "volume_curve", "skeleton_points"}) {
+    EXPECT_EQ(CountFor(raw, t, *a), 0) << t;
+    EXPECT_GT(CountFor(raw, t, *b), 0) << t;
+  }
+  EXPECT_EQ(c->Get(*a).status().code(), Status::Code::kNotFound);
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ((*list)[0].path, "/b.bvh");
+}
+
+TEST(Catalog, GenerationGrowsOnPutAndRemove) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  Result<std::int64_t> g0 = c->Generation();
+  ASSERT_TRUE(g0.ok()) << g0.status().message();
+  Result<std::int64_t> id = c->Put(MakeTake("/a.bvh"));
+  ASSERT_TRUE(id.ok());
+  Result<std::int64_t> g1 = c->Generation();
+  ASSERT_TRUE(g1.ok());
+  EXPECT_GT(*g1, *g0);
+  Result<std::int64_t> id2 = c->Put(MakeTake("/a.bvh"));  // a replacement
+  ASSERT_TRUE(id2.ok());
+  Result<std::int64_t> g2 = c->Generation();
+  ASSERT_TRUE(g2.ok());
+  EXPECT_GT(*g2, *g1);
+  ASSERT_TRUE(c->Remove(*id2).ok());
+  Result<std::int64_t> g3 = c->Generation();
+  ASSERT_TRUE(g3.ok());
+  EXPECT_GT(*g3, *g2);
+}
+
+TEST(Catalog, TouchUpdatesSizeAndMtimeOnly) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  Result<std::int64_t> id = c->Put(MakeTake("/a.bvh"));
+  ASSERT_TRUE(id.ok());
+  ASSERT_TRUE(c->Touch(*id, 777, 42).ok());
+  Result<PerformanceRecord> p = c->Get(*id);
+  ASSERT_TRUE(p.ok());
+  EXPECT_EQ(p->size, 777);
+  EXPECT_EQ(p->mtime_ns, 42);
+  EXPECT_EQ(p->content_hash, "0123456789abcdef");
+  EXPECT_EQ(p->keyframes, 2);
+}
+
+// A catalog holding paths that share file names and suffixes.
+class FindCatalog {
+ public:
+  FindCatalog() {
+    c_ = MustOpen(dir_.file("k.db"));
+    if (!c_) return;
+    for (const char* p :
+         {"/arc/noh/hagoromo_pro.bvh", "/arc/kabuki/hagoromo_pro.bvh",
+          "/arc/noh/take.bvh", "/arc/xnoh/take.bvh", "/arc/solo.bvh",
+          "/arc/b/arc/solo.bvh"}) {
+      Result<std::int64_t> id = c_->Put(MakeTake(p));
+      EXPECT_TRUE(id.ok()) << id.status().message();
+      ids_.push_back(id.ok() ? *id : -1);
+    }
+  }
+  bool ok() const { return c_ && ids_.size() == 6; }
+  std::int64_t id(int i) const { return ids_[i]; }
+  std::vector<std::string> Paths(const std::string& spec) {
+    Result<std::vector<PerformanceRecord>> r = c_->Find(spec);
+    EXPECT_TRUE(r.ok()) << r.status().message();
+    std::vector<std::string> out;
+    if (r.ok())
+      for (const auto& p : *r) out.push_back(p.path);
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+ private:
+  TempDir dir_;
+  std::unique_ptr<Catalog> c_;
+  std::vector<std::int64_t> ids_;
+};
+
+TEST(Catalog, FindById) {
+  FindCatalog f;
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(f.Paths(std::to_string(f.id(4))),
+            std::vector<std::string>{"/arc/solo.bvh"});
+  EXPECT_EQ(f.Paths(std::to_string(f.id(0))),
+            std::vector<std::string>{"/arc/noh/hagoromo_pro.bvh"});
+}
+
+TEST(Catalog, FindByExactPathEvenWhenItIsAlsoASuffixOfAnother) {
+  FindCatalog f;
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(f.Paths("/arc/solo.bvh"),
+            std::vector<std::string>{"/arc/solo.bvh"});
+  EXPECT_EQ(f.Paths("/arc/noh/take.bvh"),
+            std::vector<std::string>{"/arc/noh/take.bvh"});
+}
+
+TEST(Catalog, FindByUniqueFileNameOrPathSuffix) {
+  FindCatalog f;
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(f.Paths("noh/take.bvh"),
+            std::vector<std::string>{"/arc/noh/take.bvh"});
+  EXPECT_EQ(f.Paths("kabuki/hagoromo_pro.bvh"),
+            std::vector<std::string>{"/arc/kabuki/hagoromo_pro.bvh"});
+  EXPECT_EQ(f.Paths("b/arc/solo.bvh"),
+            std::vector<std::string>{"/arc/b/arc/solo.bvh"});
+  // A suffix that does not start at a component boundary, as a last resort.
+  EXPECT_EQ(f.Paths("uki/hagoromo_pro.bvh"),
+            std::vector<std::string>{"/arc/kabuki/hagoromo_pro.bvh"});
+}
+
+TEST(Catalog, FindAmbiguousGivesEveryCandidate) {
+  FindCatalog f;
+  ASSERT_TRUE(f.ok());
+  EXPECT_EQ(f.Paths("hagoromo_pro.bvh"),
+            (std::vector<std::string>{"/arc/kabuki/hagoromo_pro.bvh",
+                                      "/arc/noh/hagoromo_pro.bvh"}));
+  EXPECT_EQ(
+      f.Paths("take.bvh"),
+      (std::vector<std::string>{"/arc/noh/take.bvh", "/arc/xnoh/take.bvh"}));
+  EXPECT_EQ(f.Paths("_pro.bvh"),
+            (std::vector<std::string>{"/arc/kabuki/hagoromo_pro.bvh",
+                                      "/arc/noh/hagoromo_pro.bvh"}));
+}
+
+TEST(Catalog, FindNoneGivesEmpty) {
+  FindCatalog f;
+  ASSERT_TRUE(f.ok());
+  EXPECT_TRUE(f.Paths("nothing.bvh").empty());
+  EXPECT_TRUE(f.Paths("/elsewhere/solo.bvh").empty());
+  EXPECT_TRUE(f.Paths("").empty());
+  EXPECT_TRUE(f.Paths("999999").empty());
+}
+
+TEST(Catalog, OpeningGarbageNamesThePathAndLeavesTheFileAlone) {
+  TempDir dir;
+  const std::string path = dir.file("garbage.db");
+  std::string garbage;
+  for (int i = 0; i < 4096; ++i)
+    garbage += static_cast<char>((i * 131 + 7) & 0xff);
+  WriteFile(path, garbage);
+  for (bool create : {false, true}) {
+    Result<std::unique_ptr<Catalog>> c = Catalog::Open(path, create);
+    ASSERT_FALSE(c.ok()) << "create=" << create;
+    EXPECT_NE(c.status().message().find(path), std::string::npos)
+        << c.status().message();
+  }
+  EXPECT_EQ(ReadFile(path), garbage);
+}
+
+TEST(Catalog, OpeningAShortTextFileFails) {
+  TempDir dir;
+  const std::string path = dir.file("notes.txt");
+  WriteFile(path, "these are my notes, not a database\n");
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(path, true);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find(path), std::string::npos)
+      << c.status().message();
+  EXPECT_EQ(ReadFile(path), "these are my notes, not a database\n");
+}
+
+TEST(Catalog, OpeningAMissingFileWithoutCreateIsNotFound) {
+  TempDir dir;
+  const std::string path = dir.file("missing.db");
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(path, false);
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().code(), Status::Code::kNotFound);
+  EXPECT_NE(c.status().message().find(path), std::string::npos)
+      << c.status().message();
+  EXPECT_FALSE(fs::exists(path));
+}
+
+TEST(Catalog, CreatingInAMissingDirectoryFailsNamingThePath) {
+  TempDir dir;
+  const std::string path = dir.file("no/such/dir/k.db");
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(path, true);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find(path), std::string::npos)
+      << c.status().message();
+}
+
+TEST(Catalog, OpeningADirectoryFailsNamingThePath) {
+  TempDir dir;
+  const std::string path = dir.path().string();
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(path, true);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find(path), std::string::npos)
+      << c.status().message();
+}
+
+// Two processes opening a new catalog at once (two indexers, or a query
+// while the indexer is creating it): one applies the schema while the other
+// has already read user_version 0. The second must notice, not apply the
+// migration again ("table performances already exists").
+TEST(Catalog, ConcurrentCreationAppliesTheSchemaOnce) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  RawDb other(db);
+  // The first opener switches to WAL, then migrates in a transaction.
+  other.Exec("PRAGMA journal_mode = WAL");
+  other.Exec("BEGIN IMMEDIATE");
+  for (const auto& m : internal::SchemaMigrations()) other.Exec(m.sql);
+  other.Exec("PRAGMA user_version = " +
+             std::to_string(Catalog::SchemaVersion()));
+  // Not committed yet: a new connection still sees an empty version-0 file.
+  Result<std::unique_ptr<Catalog>> opened = Status::Database("not run");
+  std::thread opener([&] { opened = Catalog::Open(db, true); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  other.Exec("COMMIT");
+  opener.join();
+  ASSERT_TRUE(opened.ok()) << opened.status().message();
+  Result<std::int64_t> id = (*opened)->Put(MakeTake("/a.bvh"));
+  ASSERT_TRUE(id.ok()) << id.status().message();
+  EXPECT_EQ(other.Int("PRAGMA user_version"), Catalog::SchemaVersion());
+}
+
+TEST(Catalog, RefusesANewerSchemaVersion) {
+  TempDir dir;
+  const std::string path = dir.file("future.db");
+  {
+    RawDb raw(path);
+    raw.Exec("CREATE TABLE performances (id INTEGER PRIMARY KEY)");
+    raw.Exec("PRAGMA user_version = " +
+             std::to_string(Catalog::SchemaVersion() + 1));
+  }
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(path, true);
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find(path), std::string::npos)
+      << c.status().message();
+  EXPECT_NE(c.status().message().find("newer"), std::string::npos)
+      << c.status().message();
+  RawDb raw(path);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), Catalog::SchemaVersion() + 1);
+}
+
+TEST(Catalog, RefusesAForeignSqliteDatabase) {
+  TempDir dir;
+  const std::string path = dir.file("foreign.db");
+  {
+    RawDb raw(path);
+    raw.Exec("CREATE TABLE recipes (name TEXT)");
+    raw.Exec("INSERT INTO recipes VALUES ('soup')");
+  }
+  for (bool create : {false, true}) {
+    Result<std::unique_ptr<Catalog>> c = Catalog::Open(path, create);
+    ASSERT_FALSE(c.ok()) << "create=" << create;
+    EXPECT_NE(c.status().message().find(path), std::string::npos)
+        << c.status().message();
+  }
+  // Nothing of ours was added to it.
+  RawDb raw(path);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), 0);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_master WHERE name = "
+                    "'performances'"),
+            0);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM recipes"), 1);
+  EXPECT_EQ(raw.Text("PRAGMA journal_mode"), "delete");
+}
+
+TEST(Catalog, AnEmptyFileBecomesACatalog) {
+  TempDir dir;
+  const std::string path = dir.file("empty.db");
+  WriteFile(path, "");
+  auto c = MustOpen(path, /*create=*/false);
+  ASSERT_TRUE(c);
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok()) << list.status().message();
+  EXPECT_TRUE(list->empty());
+}
+
+// A Put that fails midway (here: a key-frame without body points violates
+// keyframes.points NOT NULL after the performance, skeleton and curve rows
+// are written) must leave no half performance behind, and must leave a
+// performance it was replacing intact.
+TEST(Catalog, APutThatFailsMidwayLeavesNothingHalfDone) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  auto c = MustOpen(db);
+  ASSERT_TRUE(c);
+  Result<std::int64_t> old = c->Put(MakeTake("/keep.bvh"));
+  ASSERT_TRUE(old.ok());
+  Result<std::int64_t> gen = c->Generation();
+  ASSERT_TRUE(gen.ok());
+
+  for (const char* path : {"/new.bvh", "/keep.bvh"}) {
+    IndexedTake bad = MakeTake(path, 8, 4);
+    bad.keyframes.back().points.clear();
+    Result<std::int64_t> r = c->Put(bad);
+    ASSERT_FALSE(r.ok()) << path;
+    EXPECT_NE(r.status().message().find(path), std::string::npos)
+        << r.status().message();
+  }
+
+  RawDb raw(db);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM performances"), 1);
+  EXPECT_EQ(raw.Int("SELECT id FROM performances WHERE path = '/keep.bvh'"),
+            *old);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM keyframes"), 2);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM volume_curve"), 6);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM skeleton_points"), 3);
+  Result<std::int64_t> gen2 = c->Generation();
+  ASSERT_TRUE(gen2.ok());
+  EXPECT_EQ(*gen2, *gen);
+
+  // The connection is still usable: no transaction was left open.
+  Result<std::int64_t> next = c->Put(MakeTake("/new.bvh"));
+  ASSERT_TRUE(next.ok()) << next.status().message();
+  EXPECT_TRUE(c->Remove(*old).ok());
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ((*list)[0].path, "/new.bvh");
+}
+
+// Another connection holding the write lock: Put waits out the busy timeout
+// (5 s), then fails without writing anything, and works once the lock is
+// released. Also checks that a reader sees the catalog meanwhile (WAL).
+TEST(Catalog, APutBlockedByAnotherWriterFailsCleanly) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  auto c = MustOpen(db);
+  ASSERT_TRUE(c);
+  ASSERT_TRUE(c->Put(MakeTake("/a.bvh")).ok());
+  {
+    RawDb locker(db);
+    locker.Exec("BEGIN IMMEDIATE");
+    locker.Exec("INSERT INTO meta (key, value) VALUES ('x', 'y')");
+    auto reader = MustOpen(db, false);
+    ASSERT_TRUE(reader);
+    Result<std::vector<PerformanceRecord>> list = reader->List();
+    ASSERT_TRUE(list.ok()) << list.status().message();
+    EXPECT_EQ(list->size(), 1u);
+    Result<std::int64_t> r = c->Put(MakeTake("/b.bvh"));
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.status().code(), Status::Code::kDatabase);
+    EXPECT_NE(r.status().message().find(db), std::string::npos)
+        << r.status().message();
+    locker.Exec("ROLLBACK");
+  }
+  Result<std::int64_t> r = c->Put(MakeTake("/b.bvh"));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ(list->size(), 2u);
+}
+
+}  // namespace
+}  // namespace kinesphere

@@ -1,0 +1,674 @@
+// Ingest: motion files -> catalog rows (src/ingest/ingest.cc), on synthetic
+// takes with analytically known volume extrema and on the real data.
+#include "kinesphere/ingest.h"
+
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+#include <sys/stat.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <regex>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "synth/synth.h"
+#include "test_support.h"
+
+namespace kinesphere {
+namespace {
+
+namespace fs = std::filesystem;
+using ::kinesphere::synth::SynthesizeBvh;
+using ::kinesphere::synth::SynthMaxima;
+using ::kinesphere::synth::SynthMinima;
+using ::kinesphere::synth::SynthOptions;
+using ::kinesphere::testing::FixturePath;
+using ::kinesphere::testing::ReadFile;
+using ::kinesphere::testing::TempDir;
+using ::kinesphere::testing::WriteFile;
+
+SynthOptions Synth(int period = 60, std::uint32_t seed = 1) {
+  SynthOptions o;
+  o.frames = 240;
+  o.fps = 60;
+  o.period_frames = period;
+  o.seed = seed;
+  return o;
+}
+
+std::string Canonical(const std::string& p) {
+  return fs::weakly_canonical(p).lexically_normal().string();
+}
+
+// Writes a synthetic take; returns its absolute path.
+std::string WriteTake(const fs::path& dir, const std::string& name,
+                      const SynthOptions& o) {
+  fs::create_directories((dir / name).parent_path());
+  const std::string path = (dir / name).string();
+  WriteFile(path, SynthesizeBvh(o));
+  return Canonical(path);
+}
+
+std::int64_t StatMtimeNs(const std::string& path) {
+  struct stat st;
+  EXPECT_EQ(::stat(path.c_str(), &st), 0) << path;
+  return static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 +
+         st.st_mtim.tv_nsec;
+}
+
+void ShiftMtime(const std::string& path, int seconds) {
+  fs::last_write_time(
+      path, fs::last_write_time(path) + std::chrono::seconds(seconds));
+}
+
+IngestReport MustIngest(const IngestOptions& o) {
+  Result<IngestReport> r = Ingest(o);
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  if (!r.ok()) return {};
+  IngestReport rep = *r;
+  EXPECT_EQ(rep.indexed + rep.unchanged + rep.failed, rep.files)
+      << SummaryLine(rep);
+  return rep;
+}
+
+IngestOptions Options(const std::string& db, std::vector<std::string> paths,
+                      int jobs = 2) {
+  IngestOptions o;
+  o.db_path = db;
+  o.paths = std::move(paths);
+  o.jobs = jobs;
+  return o;
+}
+
+std::unique_ptr<Catalog> OpenDb(const std::string& db) {
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(db, false);
+  EXPECT_TRUE(c.ok()) << c.status().message();
+  return c.ok() ? std::move(c).value() : nullptr;
+}
+
+// The performance stored for `path`, or id 0.
+PerformanceRecord ByPath(Catalog& c, const std::string& path) {
+  Result<std::vector<PerformanceRecord>> list = c.List();
+  EXPECT_TRUE(list.ok());
+  if (list.ok())
+    for (const auto& p : *list)
+      if (p.path == path) return p;
+  return {};
+}
+
+std::int64_t RowsFor(const std::string& db, std::int64_t id) {
+  sqlite3* raw = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr),
+            SQLITE_OK);
+  std::int64_t n = 0;
+  for (const char* t : {"keyframes", "volume_curve", "skeleton_points"}) {
+    std::string sql = std::string("SELECT count(*) FROM ") + t +
+                      " WHERE performance_id = " + std::to_string(id);
+    sqlite3_stmt* s = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(raw, sql.c_str(), -1, &s, nullptr), SQLITE_OK);
+    if (sqlite3_step(s) == SQLITE_ROW) n += sqlite3_column_int64(s, 0);
+    sqlite3_finalize(s);
+  }
+  sqlite3_close_v2(raw);
+  return n;
+}
+
+std::vector<int> FramesOfKind(const std::vector<KeyframeRecord>& ks,
+                              ExtremumKind kind) {
+  std::vector<int> out;
+  for (const auto& k : ks)
+    if (k.kind == kind) out.push_back(k.frame);
+  return out;
+}
+
+bool Contains(const std::vector<int>& haystack,
+              const std::vector<int>& needles) {
+  for (int n : needles)
+    if (std::find(haystack.begin(), haystack.end(), n) == haystack.end())
+      return false;
+  return true;
+}
+
+// Three synthetic takes with different periods.
+struct Archive {
+  TempDir dir;
+  std::string db;
+  std::vector<std::string> files;
+  std::vector<SynthOptions> synth;
+  Archive() {
+    db = dir.file("k.db");
+    fs::create_directories(dir.path() / "takes");
+    const int periods[] = {60, 40, 80};
+    const char* names[] = {"a.bvh", "noh/b.bvh", "noh/deep/c.bvh"};
+    for (int i = 0; i < 3; ++i) {
+      synth.push_back(Synth(periods[i]));
+      files.push_back(WriteTake(dir.path() / "takes", names[i], synth.back()));
+    }
+  }
+  std::string folder() const { return (dir.path() / "takes").string(); }
+};
+
+TEST(Ingest, IndexesAFolderWithTheAnalyticExtrema) {
+  Archive a;
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.files, 3);
+  EXPECT_EQ(r.indexed, 3);
+  EXPECT_EQ(r.unchanged, 0);
+  EXPECT_EQ(r.failed, 0);
+  EXPECT_EQ(r.pruned, 0);
+  EXPECT_TRUE(r.failures.empty());
+  EXPECT_EQ(r.frames, 3 * 240);
+  std::int64_t bytes = 0;
+  for (const auto& f : a.files) bytes += fs::file_size(f);
+  EXPECT_EQ(r.bytes, bytes);
+  EXPECT_NE(SummaryLine(r).find("indexed 3, unchanged 0, failed 0"),
+            std::string::npos)
+      << SummaryLine(r);
+
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 3u);
+  for (std::size_t i = 0; i < a.files.size(); ++i) {
+    SCOPED_TRACE(a.files[i]);
+    PerformanceRecord p = ByPath(*c, a.files[i]);
+    ASSERT_GT(p.id, 0);
+    EXPECT_EQ(p.format, "bvh");
+    EXPECT_EQ(p.frames, 240);
+    EXPECT_NEAR(p.fps, 60, 1e-3);
+    EXPECT_EQ(p.unit, "cm");
+    EXPECT_EQ(p.up, "y");
+    EXPECT_EQ(p.hull, "prism");
+    EXPECT_EQ(p.selection, "default");
+    EXPECT_EQ(p.size, static_cast<std::int64_t>(fs::file_size(a.files[i])));
+    EXPECT_EQ(p.mtime_ns, StatMtimeNs(a.files[i]));
+    EXPECT_EQ(p.content_hash.size(), 16u);
+    Result<VolumeCurve> curve = c->Curve(p.id);
+    ASSERT_TRUE(curve.ok());
+    EXPECT_EQ(curve->volume_l.size(), 240u);
+    Result<std::vector<SkeletonPoint>> sk = c->Skeleton(p.id);
+    ASSERT_TRUE(sk.ok());
+    EXPECT_EQ(static_cast<int>(sk->size()), p.points);
+
+    const std::vector<int> maxima = SynthMaxima(a.synth[i]);
+    const std::vector<int> minima = SynthMinima(a.synth[i]);
+    ASSERT_FALSE(maxima.empty());
+    ASSERT_FALSE(minima.empty());
+    Result<std::vector<KeyframeRecord>> all = c->Keyframes(p.id, false);
+    ASSERT_TRUE(all.ok());
+    EXPECT_TRUE(Contains(FramesOfKind(*all, ExtremumKind::kMax), maxima))
+        << ::testing::PrintToString(FramesOfKind(*all, ExtremumKind::kMax));
+    EXPECT_TRUE(Contains(FramesOfKind(*all, ExtremumKind::kMin), minima))
+        << ::testing::PrintToString(FramesOfKind(*all, ExtremumKind::kMin));
+    EXPECT_EQ(p.keyframes, static_cast<int>(all->size()));
+    Result<std::vector<KeyframeRecord>> sel = c->Keyframes(p.id, true);
+    ASSERT_TRUE(sel.ok());
+    EXPECT_TRUE(Contains(FramesOfKind(*sel, ExtremumKind::kMax), maxima))
+        << ::testing::PrintToString(FramesOfKind(*sel, ExtremumKind::kMax));
+    EXPECT_TRUE(Contains(FramesOfKind(*sel, ExtremumKind::kMin), minima))
+        << ::testing::PrintToString(FramesOfKind(*sel, ExtremumKind::kMin));
+    EXPECT_EQ(p.selected_keyframes, static_cast<int>(sel->size()));
+    for (const auto& k : *all) {
+      EXPECT_DOUBLE_EQ(k.time_s, k.frame / p.fps);
+      EXPECT_NEAR(k.volume_l, curve->volume_l[k.frame], 1e-9);
+      EXPECT_EQ(k.points.size(), 3u * p.points);
+      EXPECT_NEAR(k.height_m, 1.6, 0.01);  // head end at 160 cm
+    }
+  }
+}
+
+TEST(Ingest, ReRunningChangesNothingAndParsesNothing) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  std::int64_t gen0;
+  {
+    auto c = OpenDb(a.db);
+    ASSERT_TRUE(c);
+    gen0 = *c->Generation();
+  }
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.files, 3);
+  EXPECT_EQ(r.indexed, 0);
+  EXPECT_EQ(r.unchanged, 3);
+  EXPECT_EQ(r.failed, 0);
+  EXPECT_EQ(r.frames, 0);
+  EXPECT_NE(SummaryLine(r).find("nothing changed"), std::string::npos)
+      << SummaryLine(r);
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(*c->Generation(), gen0);
+}
+
+TEST(Ingest, TouchedButIdenticalFileIsUnchangedAndItsMtimeUpdated) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  std::int64_t id;
+  {
+    auto c = OpenDb(a.db);
+    ASSERT_TRUE(c);
+    id = ByPath(*c, a.files[1]).id;
+  }
+  ShiftMtime(a.files[1], 10);
+  const std::int64_t mtime = StatMtimeNs(a.files[1]);
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.indexed, 0);
+  EXPECT_EQ(r.unchanged, 3);
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  PerformanceRecord p = ByPath(*c, a.files[1]);
+  EXPECT_EQ(p.id, id);
+  EXPECT_EQ(p.mtime_ns, mtime);
+  // The next run skips it by size and mtime again.
+  IngestReport r2 = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r2.unchanged, 3);
+}
+
+TEST(Ingest, ChangedContentIsReindexedAndTheOldRowsReplaced) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  std::int64_t old_id;
+  {
+    auto c = OpenDb(a.db);
+    ASSERT_TRUE(c);
+    old_id = ByPath(*c, a.files[0]).id;
+    ASSERT_GT(RowsFor(a.db, old_id), 0);
+  }
+  SynthOptions changed = Synth(120);
+  WriteFile(a.files[0], SynthesizeBvh(changed));
+  ShiftMtime(a.files[0], 10);  // whatever the file system's mtime granularity
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.indexed, 1);
+  EXPECT_EQ(r.unchanged, 2);
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  PerformanceRecord p = ByPath(*c, a.files[0]);
+  ASSERT_GT(p.id, 0);
+  EXPECT_NE(p.id, old_id);
+  EXPECT_EQ(c->Get(old_id).status().code(), Status::Code::kNotFound);
+  EXPECT_EQ(RowsFor(a.db, old_id), 0);
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok());
+  EXPECT_EQ(list->size(), 3u);
+  Result<std::vector<KeyframeRecord>> ks = c->Keyframes(p.id, false);
+  ASSERT_TRUE(ks.ok());
+  EXPECT_TRUE(
+      Contains(FramesOfKind(*ks, ExtremumKind::kMax), SynthMaxima(changed)));
+  EXPECT_TRUE(
+      Contains(FramesOfKind(*ks, ExtremumKind::kMin), SynthMinima(changed)));
+  EXPECT_FALSE(Contains(FramesOfKind(*ks, ExtremumKind::kMax), {75}));
+}
+
+TEST(Ingest, ForceReindexesEverything) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  IngestOptions o = Options(a.db, {a.folder()});
+  o.force = true;
+  IngestReport r = MustIngest(o);
+  EXPECT_EQ(r.indexed, 3);
+  EXPECT_EQ(r.unchanged, 0);
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->List()->size(), 3u);
+}
+
+TEST(Ingest, ChangedSettingsReindex) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  IngestOptions raw = Options(a.db, {a.folder()});
+  raw.take.raw = true;
+  IngestReport r = MustIngest(raw);
+  EXPECT_EQ(r.indexed, 3);
+  {
+    auto c = OpenDb(a.db);
+    ASSERT_TRUE(c);
+    PerformanceRecord p = ByPath(*c, a.files[0]);
+    EXPECT_EQ(p.selection, "raw");
+    EXPECT_EQ(p.selected_keyframes, p.keyframes);
+  }
+  EXPECT_EQ(MustIngest(raw).unchanged, 3);
+  IngestOptions hull = Options(a.db, {a.folder()});
+  hull.take.hull = HullKind::k3d;
+  EXPECT_EQ(MustIngest(hull).indexed, 3);
+  IngestOptions unit = Options(a.db, {a.folder()});
+  unit.take.hull = HullKind::k3d;
+  unit.read.unit = Unit::kCentimetre;
+  EXPECT_EQ(MustIngest(unit).indexed, 3);
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  PerformanceRecord p = ByPath(*c, a.files[0]);
+  EXPECT_EQ(p.hull, "3d");
+  EXPECT_EQ(p.unit_source, "user");
+}
+
+TEST(Ingest, PruneDropsDeletedFiles) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  fs::remove(a.files[2]);
+  IngestReport keep = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(keep.files, 2);
+  EXPECT_EQ(keep.pruned, 0);
+  std::int64_t gone_id;
+  {
+    auto c = OpenDb(a.db);
+    ASSERT_TRUE(c);
+    EXPECT_EQ(c->List()->size(), 3u);  // without --prune it stays
+    gone_id = ByPath(*c, a.files[2]).id;
+  }
+  IngestOptions o = Options(a.db, {a.folder()});
+  o.prune = true;
+  IngestReport r = MustIngest(o);
+  EXPECT_EQ(r.pruned, 1);
+  EXPECT_EQ(r.unchanged, 2);
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok());
+  ASSERT_EQ(list->size(), 2u);
+  EXPECT_EQ(ByPath(*c, a.files[2]).id, 0);
+  EXPECT_EQ(RowsFor(a.db, gone_id), 0);
+}
+
+TEST(Ingest, ACorruptFileFailsAloneWithItsPosition) {
+  Archive a;
+  const std::string bad = (fs::path(a.folder()) / "noh" / "bad.bvh").string();
+  fs::copy_file(FixturePath("bvh/errors/error_bad_number.bvh"), bad);
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.files, 4);
+  EXPECT_EQ(r.indexed, 3);
+  EXPECT_EQ(r.failed, 1);
+  ASSERT_EQ(r.failures.size(), 1u);
+  const std::regex line("^" +
+                        std::regex_replace(Canonical(bad),
+                                           std::regex(R"([.^$|()\[\]{}*+?\\])"),
+                                           R"(\$&)") +
+                        R"(:\d+:\d+: .+)");
+  EXPECT_TRUE(std::regex_match(r.failures[0], line)) << r.failures[0];
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->List()->size(), 3u);
+  EXPECT_EQ(ByPath(*c, Canonical(bad)).id, 0);
+  for (const auto& f : a.files) EXPECT_GT(ByPath(*c, f).id, 0) << f;
+  // It is retried (and fails again) on the next run; the others are skipped.
+  IngestReport r2 = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r2.failed, 1);
+  EXPECT_EQ(r2.unchanged, 3);
+}
+
+TEST(Ingest, AMissingPathIsAnError) {
+  TempDir dir;
+  const std::string missing = dir.file("no-such-folder");
+  Result<IngestReport> r = Ingest(Options(dir.file("k.db"), {missing}));
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), Status::Code::kNotFound);
+  EXPECT_NE(r.status().message().find(missing), std::string::npos)
+      << r.status().message();
+  Result<IngestReport> none = Ingest(Options(dir.file("k.db"), {}));
+  EXPECT_FALSE(none.ok());
+}
+
+TEST(Ingest, AnUnusableDatabaseIsAnError) {
+  Archive a;
+  WriteFile(a.db, std::string(2048, 'x'));
+  Result<IngestReport> r = Ingest(Options(a.db, {a.folder()}));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find(a.db), std::string::npos)
+      << r.status().message();
+  EXPECT_EQ(ReadFile(a.db), std::string(2048, 'x'));
+}
+
+TEST(Ingest, FindsExtensionsCaseInsensitivelyAndIgnoresOtherFiles) {
+  TempDir dir;
+  const fs::path takes = dir.path() / "takes";
+  std::vector<std::string> motion = {
+      WriteTake(takes, "UPPER.BVH", Synth()),
+      WriteTake(takes, "Mixed.Bvh", Synth(40)),
+      WriteTake(takes, "folder.bvh/inner.bvh", Synth(80)),
+  };
+  WriteFile((takes / "notes.txt").string(), "not motion\n");
+  WriteFile((takes / "take.bvh.bak").string(), SynthesizeBvh(Synth()));
+  WriteFile((takes / "bvh").string(), SynthesizeBvh(Synth()));
+  WriteFile((takes / "meta.json").string(), "{}");
+  IngestReport r = MustIngest(Options(dir.file("k.db"), {takes.string()}));
+  EXPECT_EQ(r.files, 3);
+  EXPECT_EQ(r.indexed, 3);
+  EXPECT_EQ(r.failed, 0);
+  auto c = OpenDb(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  for (const auto& f : motion) EXPECT_GT(ByPath(*c, f).id, 0) << f;
+}
+
+TEST(Ingest, ANamedFileIsTakenWhateverItsExtensionAndCountedOnce) {
+  TempDir dir;
+  const std::string take = WriteTake(dir.path(), "t/take.bvh", Synth());
+  const std::string notes = dir.file("t/notes.txt");
+  WriteFile(notes, "not motion\n");
+  IngestReport r = MustIngest(
+      Options(dir.file("k.db"),
+              {dir.file("t"), take, dir.file("t/../t/take.bvh"), notes}));
+  EXPECT_EQ(r.files, 2);
+  EXPECT_EQ(r.indexed, 1);
+  EXPECT_EQ(r.failed, 1);
+  ASSERT_EQ(r.failures.size(), 1u);
+  EXPECT_NE(r.failures[0].find("notes.txt"), std::string::npos)
+      << r.failures[0];
+}
+
+// A file name that is not UTF-8 (Latin-1 "dan\xe7a.bvh") in a take with a
+// warning that quotes its path: indexed like any other.
+TEST(Ingest, AFileNameThatIsNotUtf8IsIndexed) {
+  TempDir dir;
+  const fs::path takes = dir.path() / "takes";
+  fs::create_directories(takes);
+  const std::string latin1 = (takes /
+                              "dan\xe7"
+                              "a.bvh")
+                                 .string();
+  fs::copy_file(FixturePath("bvh/frames_more_than_declared.bvh"), latin1);
+  WriteTake(takes, "ok.bvh", Synth());
+  IngestReport r = MustIngest(Options(dir.file("k.db"), {takes.string()}));
+  EXPECT_EQ(r.indexed, 2);
+  EXPECT_EQ(r.failed, 0);
+  auto c = OpenDb(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  PerformanceRecord p = ByPath(*c, Canonical(latin1));
+  EXPECT_GT(p.id, 0);
+  EXPECT_FALSE(p.warnings.empty());
+}
+
+std::map<std::string, std::vector<KeyframeRecord>> AllKeyframes(
+    const std::string& db, std::map<std::string, PerformanceRecord>* perfs) {
+  std::map<std::string, std::vector<KeyframeRecord>> out;
+  auto c = OpenDb(db);
+  if (!c) return out;
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  EXPECT_TRUE(list.ok());
+  if (!list.ok()) return out;
+  for (const auto& p : *list) {
+    out[p.path] = *c->Keyframes(p.id, false);
+    (*perfs)[p.path] = p;
+  }
+  return out;
+}
+
+TEST(Ingest, OneJobAndFourJobsGiveIdenticalCatalogs) {
+  TempDir dir;
+  const fs::path takes = dir.path() / "takes";
+  for (int i = 0; i < 8; ++i) {
+    SynthOptions o = Synth(i % 2 ? 40 : 60, 100 + i);
+    o.noise_deg = i < 4 ? 0 : 1.5;
+    WriteTake(takes, "take" + std::to_string(i) + ".bvh", o);
+  }
+  const std::string db1 = dir.file("one.db"), db4 = dir.file("four.db");
+  EXPECT_EQ(MustIngest(Options(db1, {takes.string()}, 1)).indexed, 8);
+  EXPECT_EQ(MustIngest(Options(db4, {takes.string()}, 4)).indexed, 8);
+  std::map<std::string, PerformanceRecord> p1, p4;
+  auto k1 = AllKeyframes(db1, &p1);
+  auto k4 = AllKeyframes(db4, &p4);
+  ASSERT_EQ(k1.size(), 8u);
+  ASSERT_EQ(k4.size(), 8u);
+  for (const auto& [path, ks] : k1) {
+    SCOPED_TRACE(path);
+    ASSERT_EQ(k4.count(path), 1u);
+    const auto& other = k4[path];
+    EXPECT_EQ(p1[path].content_hash, p4[path].content_hash);
+    EXPECT_EQ(p1[path].selected_keyframes, p4[path].selected_keyframes);
+    ASSERT_EQ(ks.size(), other.size());
+    for (std::size_t i = 0; i < ks.size(); ++i) {
+      EXPECT_EQ(ks[i].frame, other[i].frame);
+      EXPECT_EQ(ks[i].kind, other[i].kind);
+      EXPECT_EQ(ks[i].volume_l, other[i].volume_l);
+      EXPECT_EQ(ks[i].prominence_l, other[i].prominence_l);
+      EXPECT_EQ(ks[i].selected, other[i].selected);
+      EXPECT_EQ(ks[i].points.size(), other[i].points.size());
+      EXPECT_TRUE(std::equal(ks[i].points.begin(), ks[i].points.end(),
+                             other[i].points.begin(), other[i].points.end()));
+    }
+  }
+}
+
+// The volume curve of the only performance in `db`.
+VolumeCurve OnlyCurve(const std::string& db, PerformanceRecord* perf) {
+  auto c = OpenDb(db);
+  if (!c) return {};
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  EXPECT_EQ(list->size(), 1u);
+  if (list->size() != 1) return {};
+  *perf = list->front();
+  return *c->Curve(perf->id);
+}
+
+void ExpectSameCurve(const VolumeCurve& a, const VolumeCurve& b,
+                     double rel_tol) {
+  ASSERT_EQ(a.volume_l.size(), b.volume_l.size());
+  double worst = 0;
+  int worst_frame = -1;
+  for (std::size_t f = 0; f < a.volume_l.size(); ++f) {
+    const double rel =
+        std::abs(a.volume_l[f] - b.volume_l[f]) / std::abs(a.volume_l[f]);
+    if (!(rel <= worst)) {
+      worst = rel;
+      worst_frame = static_cast<int>(f);
+    }
+  }
+  EXPECT_LE(worst, rel_tol)
+      << "at frame " << worst_frame << ": " << a.volume_l[worst_frame] << " vs "
+      << b.volume_l[worst_frame];
+}
+
+TEST(Ingest, ZUpVariantGivesTheSameVolumes) {
+  TempDir dir;
+  const std::string y = WriteTake(dir.path(), "y/take.bvh", Synth());
+  SynthOptions zo = Synth();
+  zo.z_up = true;
+  const std::string z = WriteTake(dir.path(), "z/take.bvh", zo);
+  MustIngest(Options(dir.file("y.db"), {y}));
+  IngestOptions o = Options(dir.file("z.db"), {z});
+  o.read.up = UpAxis::kZ;
+  MustIngest(o);
+  PerformanceRecord py, pz;
+  VolumeCurve cy = OnlyCurve(dir.file("y.db"), &py);
+  VolumeCurve cz = OnlyCurve(dir.file("z.db"), &pz);
+  EXPECT_EQ(py.up, "y");
+  EXPECT_EQ(pz.up, "z");
+  EXPECT_EQ(pz.up_source, "user");
+  ExpectSameCurve(cy, cz, 1e-9);
+  // Without --up the z-up data is recognised by the body's extent.
+  MustIngest(Options(dir.file("zi.db"), {z}));
+  PerformanceRecord pzi;
+  VolumeCurve czi = OnlyCurve(dir.file("zi.db"), &pzi);
+  EXPECT_EQ(pzi.up, "z");
+  EXPECT_EQ(pzi.up_source, "inferred");
+  ExpectSameCurve(cy, czi, 1e-9);
+  std::map<std::string, PerformanceRecord> unused;
+  auto ky = AllKeyframes(dir.file("y.db"), &unused)[y];
+  auto kz = AllKeyframes(dir.file("z.db"), &unused)[z];
+  ASSERT_EQ(ky.size(), kz.size());
+  for (std::size_t i = 0; i < ky.size(); ++i) {
+    EXPECT_EQ(ky[i].frame, kz[i].frame);
+    EXPECT_EQ(ky[i].kind, kz[i].kind);
+  }
+}
+
+TEST(Ingest, UnitVariantsGiveTheSameLitres) {
+  TempDir dir;
+  const std::string cm = WriteTake(dir.path(), "cm/take.bvh", Synth());
+  MustIngest(Options(dir.file("cm.db"), {cm}));
+  PerformanceRecord pcm;
+  VolumeCurve ccm = OnlyCurve(dir.file("cm.db"), &pcm);
+  EXPECT_EQ(pcm.unit, "cm");
+  // The file holds 4 decimals: in mm and m every length of the body is exact;
+  // in inches each one is rounded by about -2e-6 relative (20 cm = 7.8740
+  // in), which is 6e-6 in a volume, so that variant gets a matching bound.
+  struct Variant {
+    const char* unit;
+    double scale;
+    double rel_tol;
+  };
+  for (const Variant v : {Variant{"mm", 10.0, 1e-6}, Variant{"m", 0.01, 1e-6},
+                          Variant{"in", 1 / 2.54, 1e-5}}) {
+    SCOPED_TRACE(v.unit);
+    SynthOptions o = Synth();
+    o.scale = v.scale;
+    const std::string path =
+        WriteTake(dir.path(), std::string(v.unit) + "/take.bvh", o);
+    // Inferred from the performer's height...
+    const std::string inferred = dir.file(std::string(v.unit) + "-inf.db");
+    MustIngest(Options(inferred, {path}));
+    PerformanceRecord p;
+    VolumeCurve c = OnlyCurve(inferred, &p);
+    EXPECT_EQ(p.unit, v.unit);
+    EXPECT_EQ(p.unit_source, "inferred");
+    ExpectSameCurve(ccm, c, v.rel_tol);
+    // ... and stated by the user.
+    const std::string stated = dir.file(std::string(v.unit) + "-user.db");
+    IngestOptions opt = Options(stated, {path});
+    opt.read.unit = ParseUnit(v.unit);
+    MustIngest(opt);
+    VolumeCurve cu = OnlyCurve(stated, &p);
+    EXPECT_EQ(p.unit, v.unit);
+    EXPECT_EQ(p.unit_source, "user");
+    ExpectSameCurve(ccm, cu, v.rel_tol);
+  }
+}
+
+TEST(Ingest, RealDataIndexesEveryBvhFile) {
+  KINESPHERE_REQUIRE_SHARED_MOCAP(shared);
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  IngestReport r = MustIngest(Options(db, {shared}, 0));
+  for (const auto& f : r.failures) ADD_FAILURE() << f;
+  EXPECT_EQ(r.failed, 0);
+  std::set<std::string> bvh;
+  for (const auto& e : fs::recursive_directory_iterator(shared)) {
+    std::string ext = e.path().extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+    if (e.is_regular_file() && ext == ".bvh")
+      bvh.insert(e.path().lexically_normal().string());
+  }
+  EXPECT_EQ(bvh.size(), 193u);
+  auto c = OpenDb(db);
+  ASSERT_TRUE(c);
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok());
+  std::set<std::string> indexed_bvh;
+  for (const auto& p : *list) {
+    if (p.format == "bvh") indexed_bvh.insert(p.path);
+    EXPECT_GT(p.frames, 0) << p.path;
+  }
+  EXPECT_EQ(indexed_bvh, bvh);
+  EXPECT_EQ(r.indexed, static_cast<int>(list->size()));
+  // A second run parses nothing.
+  IngestReport again = MustIngest(Options(db, {shared}, 0));
+  EXPECT_EQ(again.indexed, 0);
+  EXPECT_EQ(again.unchanged, r.files);
+}
+
+}  // namespace
+}  // namespace kinesphere
