@@ -670,5 +670,29 @@ TEST(Ingest, RealDataIndexesEveryBvhFile) {
   EXPECT_EQ(again.unchanged, r.files);
 }
 
+// Regression: a file that was indexed and then became corrupt kept its old
+// rows, so queries showed key-frames of content the file no longer had.
+TEST(Ingest, AFileThatBecomesCorruptLosesItsStaleRows) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  std::int64_t old_id;
+  {
+    auto c = OpenDb(a.db);
+    old_id = ByPath(*c, a.files[0]).id;
+  }
+  ASSERT_NE(old_id, 0);
+  fs::copy_file(testing::FixturePath("bvh/errors/error_bad_number.bvh"),
+                a.files[0], fs::copy_options::overwrite_existing);
+  ShiftMtime(a.files[0], 10);
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.failed, 1);
+  ASSERT_EQ(r.failures.size(), 1u);
+  EXPECT_NE(r.failures[0].find("its earlier index entry was removed"),
+            std::string::npos);
+  auto c = OpenDb(a.db);
+  EXPECT_EQ(ByPath(*c, a.files[0]).id, 0);
+  EXPECT_EQ(RowsFor(a.db, old_id), 0);
+}
+
 }  // namespace
 }  // namespace kinesphere

@@ -486,5 +486,26 @@ TEST(Programs, RealDataSummary) {
   EXPECT_GE(ParseJson(list)["performances"].size(), 193u);
 }
 
+// Regression: JSON output aborted (uncaught nlohmann type_error 316) when a
+// stored path was not UTF-8.
+TEST(Programs, JsonForANameThatIsNotUtf8) {
+  TempDir dir;
+  fs::create_directories(dir.path() / "takes");
+  WriteFile(dir.file("takes/dan\xe7"
+                     "a.bvh"),
+            SynthesizeBvh(Synth()));
+  const std::string db = dir.file("k.db");
+  CommandResult r = Index(db, Quote(dir.file("takes")));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  CommandResult list = Query(db, "list --format json");
+  EXPECT_EQ(list.exit_code, 0) << Describe(list);
+  EXPECT_EQ(ParseJson(list)["performances"].size(), 1u);
+  CommandResult s = Query(db, "summary " +
+                                  Quote("dan\xe7"
+                                        "a.bvh") +
+                                  " --format json");
+  EXPECT_EQ(s.exit_code, 0) << Describe(s);
+}
+
 }  // namespace
 }  // namespace kinesphere

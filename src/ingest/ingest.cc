@@ -376,6 +376,13 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     switch (o.kind) {
       case Outcome::kFailed:
         ++report.failed;
+        // The catalog must not keep describing content the file no longer
+        // has: a file that was indexed and now fails loses its old rows.
+        if (o.existing_id != 0) {
+          Status st = catalog.Remove(o.existing_id);
+          if (!st.ok()) fatal = st;
+          o.failure += " (its earlier index entry was removed)";
+        }
         report.failures.push_back(o.failure);
         break;
       case Outcome::kUnchanged: {

@@ -127,7 +127,9 @@ Status RunList(const ListOptions& o, std::ostream& out) {
                        {"duration_s", p.duration_s()},
                        {"keyframes", p.selected_keyframes},
                        {"raw_extrema", p.keyframes}});
-      out << json{{"performances", arr}}.dump(2) << '\n';
+      out << json{{"performances", arr}}.dump(2, ' ', false,
+                                              json::error_handler_t::replace)
+          << '\n';
       break;
     }
     case OutputFormat::kCsv:
@@ -219,7 +221,9 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
                        {"height_m", Num(k.height_m)},
                        {"prominence_l", Num(k.prominence_l)},
                        {"selected", k.selected}});
-      out << json{{"performance", perf}, {"keyframes", arr}}.dump(2) << '\n';
+      out << json{{"performance", perf}, {"keyframes", arr}}.dump(
+                 2, ' ', false, json::error_handler_t::replace)
+          << '\n';
       break;
     }
     case OutputFormat::kCsv:

@@ -321,7 +321,9 @@ Status RunPose(const PoseQueryOptions& o, std::ostream& out) {
                     {"exact", o.exact},
                     {"match_radius", o.match_radius}};
       if (a->query_performance) query["performance_id"] = *a->query_performance;
-      out << json{{"query", query}, {"results", results}}.dump(2) << '\n';
+      out << json{{"query", query}, {"results", results}}.dump(
+                 2, ' ', false, json::error_handler_t::replace)
+          << '\n';
       break;
     }
     case OutputFormat::kCsv:
