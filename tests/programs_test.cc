@@ -507,5 +507,135 @@ TEST(Programs, JsonForANameThatIsNotUtf8) {
   EXPECT_EQ(s.exit_code, 0) << Describe(s);
 }
 
+TEST(Programs, PoseQueryEndToEnd) {
+  Archive a;
+  a.IndexAll();
+  CommandResult r =
+      Query(a.db(), "pose --file " + Quote(a.path("noh/hagoromo.bvh")) +
+                        " --frame 15 -n 2 --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  json j = ParseJson(r);
+  ASSERT_EQ(j["results"].size(), 2u);
+  for (const auto& res : j["results"]) {
+    EXPECT_TRUE(res["performance"].contains("id"));
+    EXPECT_TRUE(res["performance"].contains("path"));
+    EXPECT_TRUE(res["keyframe"].contains("frame"));
+    EXPECT_TRUE(res["keyframe"].contains("time_s"));
+    EXPECT_GE(res["distance"].get<double>(), 0.0);
+    EXPECT_GE(res["matches"].get<int>(), 0);
+  }
+  EXPECT_NE(r.err.find("pose index rebuilt"), std::string::npos) << Describe(r);
+  // The second query uses the saved index.
+  r = Query(a.db(), "pose --file " + Quote(a.path("noh/hagoromo.bvh")) +
+                        " --time 0.25 --exclude-self --mirror");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_EQ(r.err.find("rebuilt"), std::string::npos) << Describe(r);
+  // The first line names the query; no result row may.
+  EXPECT_EQ(r.out.find(a.path("noh/hagoromo.bvh"), r.out.find('\n')),
+            std::string::npos)
+      << "--exclude-self kept the query's performance:\n"
+      << r.out;
+  r = Query(a.db(), "pose --keyframe 1 --format csv");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_EQ(Lines(r.out)[0],
+            "rank,performance_id,path,keyframe_id,frame,time_s,distance,"
+            "mirrored,matches");
+  // Bad input: exit 2 and one clear line.
+  r = Query(a.db(), "pose --keyframe 424242");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no key-frame with id 424242"), std::string::npos)
+      << Describe(r);
+  r = Query(a.db(),
+            "pose --file " + Quote(a.path("solo.bvh")) + " --frame 100000");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("out of range"), std::string::npos) << Describe(r);
+  r = Query(a.db(), "pose --file " +
+                        Quote(FixturePath("bvh/errors/error_inf.bvh")) +
+                        " --frame 0");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error_inf.bvh:14:5:"), std::string::npos)
+      << Describe(r);
+  r = Query(a.db(), "pose --frame 3");
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+}
+
+TEST(Programs, SummarySvgHasOneMarkerAndFigurePerKeyframe) {
+  Archive a;
+  a.IndexAll();
+  const std::string svg = a.dir().file("h.svg");
+  CommandResult r =
+      Query(a.db(), "summary hagoromo.bvh --format json --svg " + Quote(svg));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const std::size_t keyframes = ParseJson(r)["keyframes"].size();
+  ASSERT_GT(keyframes, 0u);
+  const std::string text = testing::ReadFile(svg);
+  auto count = [&](const std::string& needle) {
+    std::size_t n = 0;
+    for (std::size_t at = text.find(needle); at != std::string::npos;
+         at = text.find(needle, at + 1))
+      ++n;
+    return n;
+  };
+  EXPECT_EQ(count("class=\"kf-marker "), keyframes);
+  EXPECT_EQ(count("class=\"figure "), keyframes);
+  EXPECT_EQ(text.rfind("</svg>"), text.size() - 7)
+      << text.substr(text.size() - 40);
+  r = Query(a.db(), "summary hagoromo.bvh --svg /nonexistent/dir/x.svg");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("/nonexistent/dir/x.svg: cannot write"),
+            std::string::npos)
+      << Describe(r);
+}
+
+// The C3D and TRC files of ../shared/mocap: frames, rate and markers as
+// SOURCES.md lists them (where only fewer frames are in the file, as the
+// reader's notes explain).
+TEST(Programs, RealMarkerFilesSummaries) {
+  KINESPHERE_REQUIRE_SHARED_MOCAP(shared);
+  TempDir dir;
+  const std::string db = dir.file("m.db");
+  CommandResult r =
+      Index(db, Quote(shared + "/c3dio") + " " + Quote(shared + "/ammr") + " " +
+                    Quote(shared + "/pyomeca"));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  struct Want {
+    const char* file;
+    int frames;
+    double fps;
+    int points;
+  };
+  const Want want[] = {
+      {"2014001_C1_01.c3d", 387, 100, 52},
+      {"2014001_ST.c3d", 1, 100, 52},
+      {"Eb015pi.c3d", 450, 50, 26},
+      {"Eb015vi.c3d", 450, 50, 26},
+      {"Eb015si.c3d", 450, 50, 26},
+      {"dec_real.c3d", 89, 50, 36},
+      {"sgi_int.c3d", 89, 50, 36},
+      {"gait-raw.c3d", 142, 50, 27},
+      {"MACsample.c3d", 180, 60, 33},
+      {"evart.c3d", 243, 60, 22},
+      {"Dance.c3d", 499, 65.053, 40},
+      {"giant.c3d", 355, 50, 29},
+      {"phasespace_sample.c3d", 701, 30, 40},
+      {"BKINtechnologies.c3d", 5065, 1000, 2},
+      {"MotionMonitorC3D.c3d", 840, 140, 8},
+      {"Facial-Sing.c3d", 3000, 100, 38},
+      {"sample_34/Basketball.c3d", 774, 120, 64},
+      {"ART-Human_real.c3d", 966, 60, 63},
+      {"markers_analogs.c3d", 580, 100, 51},
+      {"markers.trc", 93, 100, 51},
+  };
+  for (const Want& w : want) {
+    CommandResult s =
+        Query(db, std::string("summary ") + Quote(w.file) + " --format json");
+    ASSERT_EQ(s.exit_code, 0) << w.file << "\n" << Describe(s);
+    json p = ParseJson(s)["performance"];
+    EXPECT_EQ(p["frames"].get<int>(), w.frames) << w.file;
+    EXPECT_NEAR(p["fps"].get<double>(), w.fps, 0.01) << w.file;
+    EXPECT_EQ(p["points"].get<int>(), w.points) << w.file;
+  }
+}
+
 }  // namespace
 }  // namespace kinesphere
