@@ -19,9 +19,11 @@ int main(int argc, char** argv) {
       "convex hull area x body height, in litres), finds the frames where the "
       "volume has a local maximum or minimum (the characteristic frames), and "
       "stores them with the body points in an SQLite database.\n\n"
-      "Files are found by extension (.bvh), case-insensitively, in the given "
-      "folders recursively. Re-running skips files whose size and mtime are "
-      "unchanged, and files whose content hash is unchanged.",
+      "Files are found by extension, case-insensitively, in the given folders "
+      "recursively: .bvh, .c3d, .trc, and .amc (with the ASF skeleton beside "
+      "it: <name>.asf, <subject>.asf, or the folder's only .asf). Re-running "
+      "skips files whose size and mtime are unchanged, and files whose "
+      "content hash is unchanged.",
       "kinesphere-index"};
   app.footer(
       "Examples:\n"
@@ -46,6 +48,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"mm", "cm", "m", "in", "cmu"}));
   app.add_option("--up", up, "up axis, overriding the format's convention")
       ->check(CLI::IsMember({"y", "z"}));
+  app.add_option("--asf", o.read.asf_path,
+                 "ASF skeleton for every .amc file (default: the one beside "
+                 "each)")
+      ->check(CLI::ExistingFile);
   app.add_option("--hull", hull,
                  "volume: prism = floor hull area x height (the paper), 3d = "
                  "3-D convex hull")
