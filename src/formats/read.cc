@@ -12,6 +12,7 @@
 
 #include "formats/readers.h"
 #include "kinesphere/units.h"
+#include "util/file_io.h"
 
 namespace kinesphere {
 namespace {
@@ -20,20 +21,6 @@ std::string LowerExtension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(c));
   return ext;
-}
-
-Status ReadWholeFile(const std::string& path, std::string* out) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f)
-    return Status::IOError(path + ": cannot open: " + std::strerror(errno));
-  out->clear();
-  char buf[1 << 16];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out->append(buf, n);
-  bool failed = std::ferror(f);
-  std::fclose(f);
-  if (failed) return Status::IOError(path + ": read error");
-  return Status::Ok();
 }
 
 // Where the ASF skeleton of an AMC take is: the one named, else <stem>.asf,
@@ -137,7 +124,7 @@ Result<Motion> ReadMotionFromBuffer(const std::string& path,
                               "(looked for <name>.asf, <subject>.asf and a "
                               "single .asf in the folder); name it with --asf");
     std::string asf_text;
-    KINESPHERE_RETURN_IF_ERROR(ReadWholeFile(asf, &asf_text));
+    KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(asf, &asf_text));
     r = internal::ReadAmc(path, bytes, asf, asf_text);
   }
   if (!r.ok()) return r;
@@ -147,7 +134,7 @@ Result<Motion> ReadMotionFromBuffer(const std::string& path,
 
 Result<Motion> ReadMotion(const std::string& path, const ReadOptions& options) {
   std::string bytes;
-  KINESPHERE_RETURN_IF_ERROR(ReadWholeFile(path, &bytes));
+  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &bytes));
   return ReadMotionFromBuffer(path, bytes, options);
 }
 

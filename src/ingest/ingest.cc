@@ -22,6 +22,7 @@
 #include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
 #include "kinesphere/selection.h"
+#include "util/file_io.h"
 
 namespace kinesphere {
 namespace fs = std::filesystem;
@@ -48,22 +49,6 @@ Status StatFile(const std::string& path, FileInfo* info) {
   info->size = st.st_size;
   info->mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 +
                    st.st_mtim.tv_nsec;
-  return Status::Ok();
-}
-
-Status ReadBytes(const std::string& path, std::string* out) {
-  std::FILE* f = std::fopen(path.c_str(), "rb");
-  if (!f)
-    return Status::IOError(path + ": cannot open: " + std::strerror(errno));
-  struct stat st;
-  if (::fstat(fileno(f), &st) == 0 && st.st_size > 0)
-    out->reserve(static_cast<std::size_t>(st.st_size));
-  char buf[1 << 16];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) out->append(buf, n);
-  bool failed = std::ferror(f);
-  std::fclose(f);
-  if (failed) return Status::IOError(path + ": read error");
   return Status::Ok();
 }
 
@@ -327,7 +312,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
       Outcome o;
       o.info = todo[i];
       std::string bytes;
-      Status st = ReadBytes(o.info.path, &bytes);
+      Status st = internal::ReadFileBytes(o.info.path, &bytes);
       if (!st.ok()) {
         o.failure = st.message();
         queue.Push(std::move(o));

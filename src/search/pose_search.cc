@@ -14,10 +14,15 @@
 #include "kinesphere/descriptor.h"
 #include "kinesphere/pose_index.h"
 #include "kinesphere/read.h"
+#include "util/file_io.h"
+#include "util/text_output.h"
 
 namespace kinesphere {
 namespace {
 
+using internal::CsvField;
+using internal::Fixed;
+using internal::PrintTable;
 using nlohmann::json;
 
 struct QueryPose {
@@ -161,12 +166,6 @@ Result<PoseIndex> OpenIndex(const std::string& path,
   // A read-only folder only costs the rebuild next time.
   (void)built->Save(path);
   return built;
-}
-
-std::string Fixed(double v, int d) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", d, v);
-  return buf;
 }
 
 }  // namespace
@@ -331,17 +330,10 @@ Status RunPose(const PoseQueryOptions& o, std::ostream& out) {
              "mirrored,matches\n";
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const PoseMatch& m = a->results[i];
-        std::string path = m.path;
-        if (path.find_first_of(",\"\n") != std::string::npos) {
-          std::string q = "\"";
-          for (char c : path)
-            q += c == '"' ? std::string("\"\"") : std::string(1, c);
-          path = q + "\"";
-        }
-        out << i + 1 << ',' << m.performance_id << ',' << path << ','
-            << m.keyframe_id << ',' << m.frame << ',' << Fixed(m.time_s, 4)
-            << ',' << Fixed(m.distance, 5) << ',' << (m.mirrored ? 1 : 0) << ','
-            << m.matches << '\n';
+        out << i + 1 << ',' << m.performance_id << ',' << CsvField(m.path)
+            << ',' << m.keyframe_id << ',' << m.frame << ','
+            << Fixed(m.time_s, 4) << ',' << Fixed(m.distance, 5) << ','
+            << (m.mirrored ? 1 : 0) << ',' << m.matches << '\n';
       }
       break;
     case OutputFormat::kTable: {
@@ -359,24 +351,8 @@ Status RunPose(const PoseQueryOptions& o, std::ostream& out) {
       const std::vector<std::string> header = {"rank",     "id",     "path",
                                                "keyframe", "frame",  "time_s",
                                                "distance", "matches"};
-      std::vector<std::size_t> w(header.size());
-      for (std::size_t c = 0; c < header.size(); ++c) w[c] = header[c].size();
-      for (const auto& r : rows)
-        for (std::size_t c = 0; c < r.size(); ++c)
-          w[c] = std::max(w[c], r[c].size());
-      auto line = [&](const std::vector<std::string>& r) {
-        for (std::size_t c = 0; c < r.size(); ++c) {
-          std::string pad(w[c] - r[c].size(), ' ');
-          out << (c ? "  " : "") << (c == 2 ? r[c] + pad : pad + r[c]);
-        }
-        out << '\n';
-      };
-      line(header);
-      std::vector<std::string> rule;
-      for (std::size_t c = 0; c < header.size(); ++c)
-        rule.push_back(std::string(w[c], '-'));
-      line(rule);
-      for (const auto& r : rows) line(r);
+      PrintTable(out, header, rows,
+                 {true, true, false, true, true, true, true, true});
       out << "\ndistance: pose descriptor L2 in body-size units (0 = the same "
              "pose; 0.01 is about 4.5 cm over all joints); matches: key-frames "
              "within "

@@ -1,0 +1,25 @@
+// Formatting helpers shared by the query outputs (internal).
+#ifndef KINESPHERE_UTIL_TEXT_OUTPUT_H_
+#define KINESPHERE_UTIL_TEXT_OUTPUT_H_
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace kinesphere::internal {
+
+// `v` with `decimals` digits after the point; "-" for NaN or infinity.
+std::string Fixed(double v, int decimals);
+
+// A CSV field, quoted (RFC 4180) when it holds a comma, quote or newline.
+std::string CsvField(const std::string& s);
+
+// Writes a header, a rule of dashes and the rows, columns two spaces apart;
+// `numeric` columns are right-aligned, the others left-aligned.
+void PrintTable(std::ostream& out, const std::vector<std::string>& header,
+                const std::vector<std::vector<std::string>>& rows,
+                const std::vector<bool>& numeric);
+
+}  // namespace kinesphere::internal
+
+#endif  // KINESPHERE_UTIL_TEXT_OUTPUT_H_
