@@ -35,8 +35,8 @@ Pose BasePose(unsigned seed, bool arm_up = true) {
                          {0, 165, 3},
                          {5, 148, 0},
                          {18, 145, 0},
-                         {arm_up ? 30 : 20, arm_up ? 165 : 118, 0},
-                         {arm_up ? 38 : 21, arm_up ? 188 : 93, 0},
+                         {arm_up ? 30.0 : 20.0, arm_up ? 165.0 : 118.0, 0},
+                         {arm_up ? 38.0 : 21.0, arm_up ? 188.0 : 93.0, 0},
                          {-5, 148, 0},
                          {-18, 145, 0},
                          {-20, 118, 3},
@@ -197,6 +197,53 @@ TEST(Descriptor, MissingPointIsAnErrorNamingTheJoint) {
   Result<std::vector<float>> e = ComputeDescriptor(
       pose.data(), 5, nullptr, Map(), Unit::kCentimetre, UpAxis::kY, 0);
   EXPECT_FALSE(e.ok());
+}
+
+TEST(Descriptor, WeightedAndEstimatedJoints) {
+  // head = (4 * Neck - Spine1) / 3 written as SkeletonMap multiplicities
+  // {Neck x4, -1-Spine1}: the same descriptor as a plain map whose Head point
+  // sits at that position.
+  const Pose pose = BasePose(11);
+  SkeletonMap estimated = Map();
+  const int neck = 2, spine1 = 1, head = 3;
+  estimated.points[static_cast<int>(J::kHead)] = {neck, neck, neck, neck,
+                                                  -1 - spine1};
+  Pose moved = pose;
+  for (int a = 0; a < 3; ++a)
+    moved[head * 3 + a] = (4 * pose[neck * 3 + a] - pose[spine1 * 3 + a]) / 3;
+  EXPECT_LT(
+      DescriptorDistance(Describe(moved),
+                         [&] {
+                           Result<std::vector<float>> d = ComputeDescriptor(
+                               pose.data(), Names().size(), nullptr, estimated,
+                               Unit::kCentimetre, UpAxis::kY, 0);
+                           EXPECT_TRUE(d.ok()) << d.status().message();
+                           return d.ok() ? *d : std::vector<float>();
+                         }()),
+      1e-5);
+  // An estimate needs all its points; a plain centroid uses those present.
+  std::vector<std::uint8_t> present(Names().size(), 1);
+  present[spine1] = 0;
+  SkeletonMap chest_from_two = estimated;
+  chest_from_two.points[static_cast<int>(J::kChest)] = {spine1, neck};
+  Result<std::vector<float>> missing =
+      ComputeDescriptor(pose.data(), Names().size(), present.data(),
+                        chest_from_two, Unit::kCentimetre, UpAxis::kY, 0);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("head (estimated"),
+            std::string::npos)
+      << missing.status().message();
+  chest_from_two.points[static_cast<int>(J::kHead)] = {head};
+  EXPECT_TRUE(ComputeDescriptor(pose.data(), Names().size(), present.data(),
+                                chest_from_two, Unit::kCentimetre, UpAxis::kY,
+                                0)
+                  .ok());
+  // Describe shows the weights.
+  const std::string d = estimated.Describe(Names());
+  EXPECT_NE(d.find("head=(4*Neck-Spine1)/3[estimated]"), std::string::npos)
+      << d;
+  EXPECT_NE(d.find("pelvis=Hips chest=Spine1 neck=Neck "), std::string::npos)
+      << d;
 }
 
 TEST(Descriptor, MotionHelpersUseTheTakeWideSize) {

@@ -81,14 +81,24 @@ const std::vector<std::pair<CanonicalJoint, CanonicalJoint>>& CanonicalBones();
 struct SkeletonMap {
   enum class Source {
     kSkeleton,  // joint names (BVH, AMC)
-    kMarkers,   // marker labels (C3D, TRC): Plug-in Gait or ISB/AMMR sets
+    kMarkers,   // marker labels (C3D, TRC): the marker sets listed below
   };
   Source source = Source::kSkeleton;
   // points[j]: indices into Motion::point_names whose centroid is canonical
-  // joint j. Never empty in a map returned by MapSkeleton.
+  // joint j. Never empty in a map returned by MapSkeleton. Derived and
+  // estimated marker joints are weighted combinations written as integer
+  // multiplicities: an index repeated k times weighs k, an entry -1-i
+  // subtracts point i (weight -1), and the joint is the weighted sum divided
+  // by the net count (e.g. {a, a, b, b, -1-c} = (2a + 2b - c) / 3). A joint
+  // with a negative entry is an estimate (an extrapolation) and needs every
+  // one of its points present in a frame; other joints use the centroid of
+  // their present points.
   std::array<std::vector<int>, kCanonicalJointCount> points;
 
   // "pelvis=Hips chest=Spine1 ... l_toe=lFoot/End" for logs and --verbose.
+  // Weighted joints read "chest=(3*LSHO+3*RSHO+2*LASI+2*RASI+2*SACR)/12";
+  // estimated ones (with a negative weight) end in "[estimated]", e.g.
+  // "head=(6*LSHO+6*RSHO-LASI-RASI-SACR)/9[estimated]".
   std::string Describe(const std::vector<std::string>& point_names) const;
 };
 
@@ -127,26 +137,66 @@ struct SkeletonMap {
 // Second Life / Daz (hip, abdomen, lShldr, lThigh ...), OptiTrack Arena,
 // mocapbank, Boxing_Toes, PyMO, the *_JNT rig and Kinect-style names.
 //
-// When the names are not a skeleton, marker labels (prefix up to ':' dropped,
-// upper-cased) are tried; each joint is the centroid of the first complete
-// group:
-//   Vicon Plug-in Gait: pelvis {LASI,RASI,LPSI,RPSI} | {LASI,RASI,SACR} |
-//     {LASI,RASI}; chest {STRN,T10} | {CLAV,T10} | {STRN} | {T10};
-//     neck {C7,CLAV} | {C7} | {CLAV}; head {LFHD,RFHD,LBHD,RBHD} |
-//     {LFHD,RFHD} | {LBHD,RBHD}; l_shoulder {LSHO}; l_elbow {LELB};
-//     l_wrist {LWRA,LWRB} | {LWRA} | {LWRB} | {LWRI}; l_hip {LASI,LPSI} |
-//     {LASI,SACR}; l_knee {LKNE,LKNM} | {LKNE}; l_ankle {LANK,LMED} | {LANK};
-//     l_toe {LTOE}; right side with R.
-//   ISB/AMMR (Rehazenter): pelvis {L_IAS,R_IAS,L_IPS,R_IPS}; chest
-//     {TV10,SXS}; neck {CV7,SJN}; l_shoulder {L_SAA}; l_elbow {L_HLE,L_HME};
-//     l_wrist {L_RSP,L_USP}; l_hip {L_FTC}; l_knee {L_FLE,L_FME}; l_ankle
-//     {L_FAL,L_TAM}; l_toe {L_FM2} | {L_FM1,L_FM5} (this set has no head).
+// When the names are not a skeleton, marker labels are tried. A label is
+// compared upper-case, without any prefix up to the last ':' or '|'
+// ("Subject:LASI", "Human1:PELV") and without the "#<n>" suffix the C3D reader
+// gives duplicate labels ("RKNE#2" is one more RKNE marker: every marker with a
+// matching label joins the group). A side suffix ("ASIS_L", "ASISl") also
+// reads as the prefixed forms "LASIS" / "L_ASIS". Each joint is the centroid
+// of the first complete group (every label present; "@" = L or R, "%" = Left
+// or Right):
+//   pelvis   {LASI,RASI,LPSI,RPSI} | {LASI,RASI,SACR} | {LASI,RASI,VSAC} |
+//            {L_IAS,R_IAS,L_IPS,R_IPS} | {pLeftASI,pRightASI,pSacrum} |
+//            {LASIS,RASIS,LPSIS,RPSIS} | {PELV} | {LHIP,RHIP} | {LASI,RASI} |
+//            {L_IAS,R_IAS}
+//   chest    {STRN,T10} | {CLAV,T10} | {STRN} | {T10} | {TV10,SXS} |
+//            {pPX,pT8SpinalProcess} | {LTSP,UTSP}
+//   neck     {C7,CLAV} | {C7} | {CLAV} | {CV7,SJN} | {pC7SpinalProcess,pIJ} |
+//            {NECK}
+//   head     {LFHD,RFHD,LBHD,RBHD} | {LFHD,RFHD} | {LBHD,RBHD} |
+//            {pLeftAuricularis,pRightAuricularis,pBackOfHead,pTopOfHead} |
+//            {HEAD}
+//   shoulder {@UAR} | {@SHO} | {@_SAA} | {p%Acromion}
+//   elbow    {@ELB} | {@_HLE,@_HME} | {p%ArmLatEpicondyle,p%ArmMedEpicondyle}
+//            | {@LAR}
+//   wrist    {@WRA,@WRB} | {@WRA} | {@WRB} | {@WRI} | {@_RSP,@_USP} |
+//            {@_RSP,@_UHE} | {@_RSP} | {p%RadialStyloid,p%UlnarStyloid} |
+//            {@HAN}
+//   hip      {@ASI,@PSI} | {@ASI,SACR} | {@ASI,VSAC} | {@_FTC} |
+//            {p%GreaterTrochanter} | {@ULE} | {@HIP} | {@ASI}
+//   knee     {@KNE,@KNM} | {@KNE} | {@_FLE,@_FME} |
+//            {p%KneeLatEpicondyle,p%KneeMedEpicondyle} | {@LLE}
+//   ankle    {@ANK,@MED} | {@ANK} | {@_FAL,@_TAM} |
+//            {p%LatMalleolus,p%MedMalleolus} | {@FOO}
+//   toe      {@TOE} | {@_FM2} | {@_FM1,@_FM5} |
+//            {p%FirstMetatarsal,p%FifthMetatarsal} | {p%Toe} |
+//            ART estimate 11*@FOO - 7*@FOOY - 3*@FOOZ (below)
+// The sets: Vicon Plug-in Gait (full body and its lower-body + arms subsets),
+// Motion Analysis / EVaRT (VSAC sacrum, LHIP/RHIP trochanters), ISB/AMMR
+// (Rehazenter: L_IAS, CV7, SJN, L_SAA, L_HLE ...), Xsens MVN virtual markers
+// (pLeftASI, pC7SpinalProcess, ...) and ART body segments (PELV, LTSP/UTSP,
+// NECK, HEAD, LUAR upper arm, LLAR lower arm, LHAN hand, LULE upper leg, LLLE
+// lower leg, LFOO foot; ART's LSHO is the clavicle segment and is not used;
+// the *Y / *Z axis points of each 6DOF segment are only used for the toe).
+// Joints a set lacks are then derived or estimated (and Describe says so):
+//   neck  = midpoint of the two shoulders (no C7/CLAV/neck markers);
+//   chest = midpoint of neck and pelvis (no STRN/T10/spine markers);
+//   head  = neck + (neck - pelvis) / 3 [estimated] (no head markers): a third
+//           of the pelvis-to-neck trunk vector above the neck (measured on the
+//           Xsens and ART takes with head markers: 0.31-0.37);
+//   toe (ART, which has no toe segment) = the foot origin + 140 mm forwards
+//           and 60 mm down in the foot segment's axes, from its axis points
+//           20 mm along local +y (backwards) and +z (up): FOO + 7 (FOO - FOOY)
+//           - 3 (FOOZ - FOO) [estimated].
+// Sets with no full body (a foot/shank/thigh/pelvis cluster set, one arm,
+// hands only, numbered channels, facial markers) do not map.
 //
 // Errors: InvalidArgument naming the canonical joints that could not be found
-// (for the skeleton reading and, when some markers matched, for the marker
-// reading), e.g. "cannot map the points onto the canonical body: no joint for
-// l_toe, r_toe (as a skeleton); no markers for head (as Plug-in Gait/ISB
-// markers)".
+// by the reading that found the most (both when they tie; the marker reading
+// only when some markers matched), e.g. "cannot map the points onto the
+// canonical body: no joint for pelvis, chest, ..., r_toe (as a skeleton)" or
+// "...: no markers for neck, head, l_shoulder, ... (as markers: Plug-in Gait,
+// Motion Analysis, ISB, Xsens MVN, ART)".
 Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names);
 
 // Descriptor layout: canonical joints 1..17 (all but the pelvis) in
@@ -172,7 +222,8 @@ Result<double> TakeBodySize(const Motion& motion, const SkeletonMap& map,
                             int max_samples = 512);
 
 // The pose descriptor of one frame. Definition:
-//  1. J_j = centroid of the present points of canonical joint j, in metres
+//  1. J_j = centroid of the present points of canonical joint j (the weighted
+//     combination for derived and estimated joints, see SkeletonMap), in metres
 //     (positions * MetresPer(unit)).
 //  2. Convert to y-up: for UpAxis::kZ, (x, y, z) -> (x, z, -y) (a proper
 //     rotation of -90 degrees about x; y-up data is unchanged).

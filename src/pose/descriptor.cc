@@ -25,7 +25,9 @@ Vec3 Sub(const Vec3& a, const Vec3& b) {
   return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
 }
 
-// Centroids of the canonical joints in metres, file axes.
+// Centroids of the canonical joints in metres, file axes. An entry -1-i in
+// SkeletonMap::points subtracts point i (an estimated joint: every one of its
+// points must be present); repeated entries are weights.
 Status JointPositions(const double* frame, std::size_t point_count,
                       const std::uint8_t* present, const SkeletonMap& map,
                       Unit unit, Body* body) {
@@ -33,25 +35,35 @@ Status JointPositions(const double* frame, std::size_t point_count,
   for (int j = 0; j < kCanonicalJointCount; ++j) {
     Vec3 sum = {0, 0, 0};
     int n = 0;
-    for (int p : map.points[j]) {
-      if (p < 0 || static_cast<std::size_t>(p) >= point_count) {
+    bool estimated = false;
+    bool incomplete = false;
+    for (int entry : map.points[j]) {
+      const int p = entry >= 0 ? entry : -1 - entry;
+      const int w = entry >= 0 ? 1 : -1;
+      if (entry < 0) estimated = true;
+      if (static_cast<std::size_t>(p) >= point_count) {
         return Status::InvalidArgument(
             "skeleton map does not fit the frame: point index " +
             std::to_string(p) + " for " +
             std::string(CanonicalJointName(static_cast<J>(j))) + " but only " +
             std::to_string(point_count) + " points");
       }
-      if (present != nullptr && present[p] == 0) continue;
       const double* v = frame + static_cast<std::size_t>(p) * 3;
-      if (!std::isfinite(v[0]) || !std::isfinite(v[1]) || !std::isfinite(v[2]))
+      if ((present != nullptr && present[p] == 0) || !std::isfinite(v[0]) ||
+          !std::isfinite(v[1]) || !std::isfinite(v[2])) {
+        incomplete = true;
         continue;
-      for (int a = 0; a < 3; ++a) sum[a] += v[a];
-      ++n;
+      }
+      for (int a = 0; a < 3; ++a) sum[a] += w * v[a];
+      n += w;
     }
-    if (n == 0) {
+    if (n <= 0 || (estimated && incomplete)) {
       return Status::InvalidArgument(
           "no present point for canonical joint " +
-          std::string(CanonicalJointName(static_cast<J>(j))));
+          std::string(CanonicalJointName(static_cast<J>(j))) +
+          (estimated && incomplete ? " (estimated from points of which some "
+                                     "are missing)"
+                                   : ""));
     }
     for (int a = 0; a < 3; ++a) (*body)[j][a] = sum[a] / n * scale;
   }

@@ -1,7 +1,10 @@
 // MapSkeleton: point names -> canonical body (see descriptor.h for the rules).
 #include <algorithm>
+#include <array>
 #include <cctype>
+#include <cmath>
 #include <cstddef>
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -261,98 +264,315 @@ std::vector<std::string> MapAsSkeleton(const std::vector<std::string>& names,
   return missing;
 }
 
-// Marker groups: for each canonical joint, alternatives tried in order; "@"
-// stands for the side letter ('L'/'R') in sided groups.
+// ---------------------------------------------------------------------------
+// Marker sets. Each canonical joint is a weighted combination of marker
+// positions (weights summing to 1): plain groups are centroids; the derived
+// and estimated joints below are affine combinations of other joints. The
+// combination is stored in SkeletonMap::points as integer multiplicities (see
+// descriptor.h): index i repeated k times adds k*p_i, the entry -1-i repeated k
+// times subtracts k*p_i, and the joint is the sum divided by the net count.
+
+using Weights = std::vector<std::pair<int, double>>;  // (point, weight)
+
+void AddScaled(const Weights& from, double scale, Weights* to) {
+  for (const auto& [i, w] : from) {
+    bool merged = false;
+    for (auto& [j, v] : *to) {
+      if (j == i) {
+        v += scale * w;
+        merged = true;
+        break;
+      }
+    }
+    if (!merged) to->emplace_back(i, scale * w);
+  }
+}
+
+// Integer multiplicities for `w` (weights summing to 1): the smallest
+// denominator up to 2520 that makes every weight an integer.
+std::vector<int> ToPointList(const Weights& w) {
+  for (int d = 1; d <= 2520; ++d) {
+    bool integral = true;
+    for (const auto& [i, v] : w) {
+      const double k = v * d;
+      if (std::abs(k - std::round(k)) > 1e-6) {
+        integral = false;
+        break;
+      }
+    }
+    if (!integral) continue;
+    std::vector<int> out;
+    for (const auto& [i, v] : w) {
+      const long k = std::lround(v * d);
+      for (long n = 0; n < std::abs(k); ++n) out.push_back(k > 0 ? i : -1 - i);
+    }
+    return out;
+  }
+  return {};  // not reached for the combinations built here
+}
+
+// One alternative for a joint: every pattern must match at least one marker;
+// the joint is the centroid of all matched markers (duplicates included),
+// or, when `weights` is set, sum(weights[k] * centroid of pattern k) (an
+// estimate; the weights sum to 1).
+struct MarkerGroup {
+  MarkerGroup(std::initializer_list<std::string_view> p,
+              std::vector<double> w = {})
+      : patterns(p), weights(std::move(w)) {}
+  std::vector<std::string_view> patterns;
+  std::vector<double> weights;
+};
+
+// Alternatives per canonical joint, tried in order; in sided rules "@" stands
+// for the side letter (L/R) and "%" for the side word (LEFT/RIGHT). Labels
+// are compared upper-case, without their "Subject:" prefix and "#2"
+// duplicate suffix. The table is documented in descriptor.h.
 struct MarkerRule {
   J left;
   J right;  // == left for centre joints
-  std::vector<std::vector<std::string_view>> groups;
+  std::vector<MarkerGroup> groups;
 };
 
 const std::vector<MarkerRule>& MarkerRules() {
   static const std::vector<MarkerRule> rules = {
       {J::kPelvis,
        J::kPelvis,
-       {{"LASI", "RASI", "LPSI", "RPSI"},
-        {"LASI", "RASI", "SACR"},
-        {"LASI", "RASI"},
-        {"L_IAS", "R_IAS", "L_IPS", "R_IPS"},
-        {"L_IAS", "R_IAS"}}},
+       {{{"LASI", "RASI", "LPSI", "RPSI"}},
+        {{"LASI", "RASI", "SACR"}},
+        {{"LASI", "RASI", "VSAC"}},
+        {{"L_IAS", "R_IAS", "L_IPS", "R_IPS"}},
+        {{"PLEFTASI", "PRIGHTASI", "PSACRUM"}},
+        {{"LASIS", "RASIS", "LPSIS", "RPSIS"}},
+        {{"PELV"}},
+        {{"LHIP", "RHIP"}},
+        {{"LASI", "RASI"}},
+        {{"L_IAS", "R_IAS"}}}},
       {J::kChest,
        J::kChest,
-       {{"STRN", "T10"}, {"CLAV", "T10"}, {"STRN"}, {"T10"}, {"TV10", "SXS"}}},
-      {J::kNeck, J::kNeck, {{"C7", "CLAV"}, {"C7"}, {"CLAV"}, {"CV7", "SJN"}}},
+       {{{"STRN", "T10"}},
+        {{"CLAV", "T10"}},
+        {{"STRN"}},
+        {{"T10"}},
+        {{"TV10", "SXS"}},
+        {{"PPX", "PT8SPINALPROCESS"}},
+        {{"LTSP", "UTSP"}}}},
+      {J::kNeck,
+       J::kNeck,
+       {{{"C7", "CLAV"}},
+        {{"C7"}},
+        {{"CLAV"}},
+        {{"CV7", "SJN"}},
+        {{"PC7SPINALPROCESS", "PIJ"}},
+        {{"NECK"}}}},
       {J::kHead,
        J::kHead,
-       {{"LFHD", "RFHD", "LBHD", "RBHD"}, {"LFHD", "RFHD"}, {"LBHD", "RBHD"}}},
-      {J::kLeftShoulder, J::kRightShoulder, {{"@SHO"}, {"@_SAA"}}},
-      {J::kLeftElbow, J::kRightElbow, {{"@ELB"}, {"@_HLE", "@_HME"}}},
+       {{{"LFHD", "RFHD", "LBHD", "RBHD"}},
+        {{"LFHD", "RFHD"}},
+        {{"LBHD", "RBHD"}},
+        {{"PLEFTAURICULARIS", "PRIGHTAURICULARIS", "PBACKOFHEAD",
+          "PTOPOFHEAD"}},
+        {{"HEAD"}}}},
+      // ART's "LSHO" is the clavicle segment; its shoulder is "LUAR".
+      {J::kLeftShoulder,
+       J::kRightShoulder,
+       {{{"@UAR"}}, {{"@SHO"}}, {{"@_SAA"}}, {{"P%ACROMION"}}}},
+      {J::kLeftElbow,
+       J::kRightElbow,
+       {{{"@ELB"}},
+        {{"@_HLE", "@_HME"}},
+        {{"P%ARMLATEPICONDYLE", "P%ARMMEDEPICONDYLE"}},
+        {{"@LAR"}}}},
       {J::kLeftWrist,
        J::kRightWrist,
-       {{"@WRA", "@WRB"}, {"@WRA"}, {"@WRB"}, {"@WRI"}, {"@_RSP", "@_USP"}}},
+       {{{"@WRA", "@WRB"}},
+        {{"@WRA"}},
+        {{"@WRB"}},
+        {{"@WRI"}},
+        {{"@_RSP", "@_USP"}},
+        {{"@_RSP", "@_UHE"}},
+        {{"@_RSP"}},
+        {{"P%RADIALSTYLOID", "P%ULNARSTYLOID"}},
+        {{"@HAN"}}}},
       {J::kLeftHip,
        J::kRightHip,
-       {{"@ASI", "@PSI"}, {"@ASI", "SACR"}, {"@_FTC"}}},
+       {{{"@ASI", "@PSI"}},
+        {{"@ASI", "SACR"}},
+        {{"@ASI", "VSAC"}},
+        {{"@_FTC"}},
+        {{"P%GREATERTROCHANTER"}},
+        {{"@ULE"}},
+        {{"@HIP"}},
+        {{"@ASI"}}}},
       {J::kLeftKnee,
        J::kRightKnee,
-       {{"@KNE", "@KNM"}, {"@KNE"}, {"@_FLE", "@_FME"}}},
+       {{{"@KNE", "@KNM"}},
+        {{"@KNE"}},
+        {{"@_FLE", "@_FME"}},
+        {{"P%KNEELATEPICONDYLE", "P%KNEEMEDEPICONDYLE"}},
+        {{"@LLE"}}}},
       {J::kLeftAnkle,
        J::kRightAnkle,
-       {{"@ANK", "@MED"}, {"@ANK"}, {"@_FAL", "@_TAM"}}},
-      {J::kLeftToe, J::kRightToe, {{"@TOE"}, {"@_FM2"}, {"@_FM1", "@_FM5"}}},
+       {{{"@ANK", "@MED"}},
+        {{"@ANK"}},
+        {{"@_FAL", "@_TAM"}},
+        {{"P%LATMALLEOLUS", "P%MEDMALLEOLUS"}},
+        {{"@FOO"}}}},
+      // ART has no toe segment: the ball of the foot is estimated 140 mm
+      // ahead of and 60 mm below the foot segment's origin, along the
+      // segment's axes (its *Y / *Z axis points lie 20 mm from the origin
+      // along local +y, which points backwards, and local +z, up):
+      // FOO + 7 (FOO - FOOY) - 3 (FOOZ - FOO).
+      {J::kLeftToe,
+       J::kRightToe,
+       {{{"@TOE"}},
+        {{"@_FM2"}},
+        {{"@_FM1", "@_FM5"}},
+        {{"P%FIRSTMETATARSAL", "P%FIFTHMETATARSAL"}},
+        {{"P%TOE"}},
+        {{"@FOO", "@FOOY", "@FOOZ"}, {11, -7, -3}}}},
   };
   return rules;
+}
+
+// Trunk-length fraction of the estimated head above the neck (see
+// descriptor.h): head = neck + kHeadFraction * (neck - pelvis).
+constexpr double kHeadFraction = 1.0 / 3.0;
+
+// The lookup keys of a marker label: upper case, without any prefix up to the
+// last ':' or '|' and without a "#<n>" duplicate suffix; a side suffix
+// ("ASIS_L", "ASISl", "ASIS.R") also gives the prefixed forms "LASIS" and
+// "L_ASIS".
+std::vector<std::string> MarkerKeys(const std::string& name) {
+  std::string s = name;
+  std::size_t cut = s.find_last_of(":|");
+  if (cut != std::string::npos) s = s.substr(cut + 1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
+  std::size_t b = 0;
+  while (b < s.size() && s[b] == ' ') ++b;
+  s = s.substr(b);
+  std::size_t hash = s.rfind('#');
+  if (hash != std::string::npos && hash > 0 && hash + 1 < s.size() &&
+      std::all_of(s.begin() + hash + 1, s.end(), [](char c) {
+        return std::isdigit(static_cast<unsigned char>(c));
+      })) {
+    s.resize(hash);
+  }
+  std::string upper = s;
+  for (char& c : upper)
+    c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  std::vector<std::string> keys = {upper};
+  // Side suffixes.
+  char side = 0;
+  std::string stem;
+  if (s.size() >= 4 && (s[s.size() - 2] == '_' || s[s.size() - 2] == '.' ||
+                        s[s.size() - 2] == '-')) {
+    const char c =
+        static_cast<char>(std::toupper(static_cast<unsigned char>(s.back())));
+    if (c == 'L' || c == 'R') {
+      side = c;
+      stem = upper.substr(0, upper.size() - 2);
+    }
+  } else if (s.size() >= 3 && (s.back() == 'l' || s.back() == 'r') &&
+             std::isupper(static_cast<unsigned char>(s[s.size() - 2]))) {
+    side = s.back() == 'l' ? 'L' : 'R';  // "ASISl" (pyomeca)
+    stem = upper.substr(0, upper.size() - 1);
+  }
+  if (side != 0) {
+    keys.push_back(side + stem);
+    keys.push_back(std::string(1, side) + "_" + stem);
+  }
+  return keys;
 }
 
 // Returns the missing joints (empty on success); *matched_any tells whether
 // any joint was found (i.e. the data looks like one of the marker sets).
 std::vector<std::string> MapAsMarkers(const std::vector<std::string>& names,
                                       SkeletonMap* map, bool* matched_any) {
-  std::vector<std::string> labels;
-  labels.reserve(names.size());
-  for (const std::string& n : names) {
-    std::string s = n;
-    std::size_t cut = s.find_last_of(":|");
-    if (cut != std::string::npos) s = s.substr(cut + 1);
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\0')) s.pop_back();
-    std::size_t b = 0;
-    while (b < s.size() && s[b] == ' ') ++b;
-    s = s.substr(b);
-    for (char& c : s)
-      c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-    labels.push_back(s);
-  }
-  auto find = [&](const std::string& label) -> int {
-    for (std::size_t i = 0; i < labels.size(); ++i)
-      if (labels[i] == label) return static_cast<int>(i);
-    return -1;
+  std::vector<std::vector<std::string>> keys;
+  keys.reserve(names.size());
+  for (const std::string& n : names) keys.push_back(MarkerKeys(n));
+  auto find_all = [&](const std::string& key) {
+    std::vector<int> out;
+    for (std::size_t i = 0; i < keys.size(); ++i) {
+      if (std::find(keys[i].begin(), keys[i].end(), key) != keys[i].end())
+        out.push_back(static_cast<int>(i));
+    }
+    return out;
   };
+  std::array<Weights, kCanonicalJointCount> joints;
   *matched_any = false;
   for (const MarkerRule& rule : MarkerRules()) {
     const bool sided = rule.left != rule.right;
     for (char side : {'L', 'R'}) {
       if (!sided && side == 'R') break;
-      for (const auto& group : rule.groups) {
-        std::vector<int> idx;
-        for (std::string_view m : group) {
-          std::string label(m);
-          if (!label.empty() && label[0] == '@') label[0] = side;
-          int i = find(label);
-          if (i < 0) break;
-          idx.push_back(i);
+      for (const MarkerGroup& group : rule.groups) {
+        std::vector<std::vector<int>> found;
+        for (std::string_view m : group.patterns) {
+          std::string label;
+          for (char c : m) {
+            if (c == '@')
+              label += side;
+            else if (c == '%')
+              label += side == 'L' ? "LEFT" : "RIGHT";
+            else
+              label += c;
+          }
+          found.push_back(find_all(label));
+          if (found.back().empty()) break;
         }
-        if (idx.size() == group.size()) {
-          map->points[static_cast<int>(side == 'L' ? rule.left : rule.right)] =
-              std::move(idx);
-          *matched_any = true;
-          break;
+        if (found.empty() || found.size() != group.patterns.size() ||
+            found.back().empty()) {
+          continue;
         }
+        Weights w;
+        if (group.weights.empty()) {
+          std::size_t n = 0;
+          for (const auto& f : found) n += f.size();
+          for (const auto& f : found)
+            for (int i : f) AddScaled({{i, 1.0 / n}}, 1.0, &w);
+        } else {
+          for (std::size_t k = 0; k < found.size(); ++k)
+            for (int i : found[k])
+              AddScaled({{i, group.weights[k] / found[k].size()}}, 1.0, &w);
+        }
+        joints[static_cast<int>(side == 'L' ? rule.left : rule.right)] =
+            std::move(w);
+        *matched_any = true;
+        break;
       }
     }
   }
+  auto& at = joints;
+  auto has = [&](J j) { return !at[static_cast<int>(j)].empty(); };
+  auto get = [&](J j) -> const Weights& { return at[static_cast<int>(j)]; };
+  // Derived joints: neck = the shoulders' midpoint; chest = the midpoint of
+  // neck and pelvis.
+  if (!has(J::kNeck) && has(J::kLeftShoulder) && has(J::kRightShoulder)) {
+    Weights w;
+    AddScaled(get(J::kLeftShoulder), 0.5, &w);
+    AddScaled(get(J::kRightShoulder), 0.5, &w);
+    at[static_cast<int>(J::kNeck)] = w;
+  }
+  if (!has(J::kChest) && has(J::kNeck) && has(J::kPelvis)) {
+    Weights w;
+    AddScaled(get(J::kNeck), 0.5, &w);
+    AddScaled(get(J::kPelvis), 0.5, &w);
+    at[static_cast<int>(J::kChest)] = w;
+  }
+  // Estimated head: above the neck along the trunk.
+  if (!has(J::kHead) && has(J::kNeck) && has(J::kPelvis)) {
+    Weights w;
+    AddScaled(get(J::kNeck), 1 + kHeadFraction, &w);
+    AddScaled(get(J::kPelvis), -kHeadFraction, &w);
+    at[static_cast<int>(J::kHead)] = w;
+  }
   std::vector<std::string> missing;
   for (int j = 0; j < kCanonicalJointCount; ++j) {
-    if (map->points[j].empty()) missing.emplace_back(kJointNames[j]);
+    if (joints[j].empty()) {
+      missing.emplace_back(kJointNames[j]);
+    } else {
+      map->points[j] = ToPointList(joints[j]);
+    }
   }
   return missing;
 }
@@ -434,18 +654,60 @@ const std::vector<std::pair<CanonicalJoint, CanonicalJoint>>& CanonicalBones() {
 
 std::string SkeletonMap::Describe(
     const std::vector<std::string>& point_names) const {
+  auto name = [&](int i) {
+    return (i >= 0 && static_cast<std::size_t>(i) < point_names.size())
+               ? point_names[i]
+               : "#" + std::to_string(i);
+  };
   std::string out;
   for (int j = 0; j < kCanonicalJointCount; ++j) {
     if (j) out += ' ';
     out += kJointNames[j];
     out += '=';
-    for (std::size_t k = 0; k < points[j].size(); ++k) {
-      if (k) out += '+';
-      const int i = points[j][k];
-      out += (i >= 0 && static_cast<std::size_t>(i) < point_names.size())
-                 ? point_names[i]
-                 : "#" + std::to_string(i);
+    const std::vector<int>& list = points[j];
+    bool plain = true;  // distinct, non-negative indices: a centroid
+    bool estimated = false;
+    for (std::size_t k = 0; k < list.size(); ++k) {
+      if (list[k] < 0) estimated = true;
+      for (std::size_t l = 0; l < k; ++l)
+        if (list[l] == list[k]) plain = false;
     }
+    if (plain && !estimated) {
+      for (std::size_t k = 0; k < list.size(); ++k) {
+        if (k) out += '+';
+        out += name(list[k]);
+      }
+      continue;
+    }
+    // A weighted combination: "(6*LSHO+6*RSHO-LASI-RASI-SACR)/9".
+    std::vector<std::pair<int, int>> counts;  // (point, signed multiplicity)
+    int net = 0;
+    for (int p : list) {
+      const int i = p >= 0 ? p : -1 - p;
+      const int w = p >= 0 ? 1 : -1;
+      net += w;
+      auto it = std::find_if(counts.begin(), counts.end(),
+                             [&](const auto& c) { return c.first == i; });
+      if (it == counts.end())
+        counts.emplace_back(i, w);
+      else
+        it->second += w;
+    }
+    out += '(';
+    bool first = true;
+    for (const auto& [i, w] : counts) {
+      if (w == 0) continue;
+      if (w < 0)
+        out += '-';
+      else if (!first)
+        out += '+';
+      if (std::abs(w) != 1) out += std::to_string(std::abs(w)) + "*";
+      out += name(i);
+      first = false;
+    }
+    out += ')';
+    if (net != 1) out += "/" + std::to_string(net);
+    if (estimated) out += "[estimated]";
   }
   return out;
 }
@@ -469,12 +731,20 @@ Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names) {
       MapAsMarkers(point_names, &markers, &matched_any);
   if (missing_markers.empty()) return markers;
 
-  std::string msg =
-      "cannot map the points onto the canonical body: no joint for " +
-      JoinNames(missing_skeleton) + " (as a skeleton)";
-  if (matched_any) {
-    msg += "; no markers for " + JoinNames(missing_markers) +
-           " (as Plug-in Gait/ISB markers)";
+  // Name the missing joints of the reading(s) that found the most.
+  const bool report_markers =
+      matched_any && missing_markers.size() <= missing_skeleton.size();
+  const bool report_skeleton =
+      !report_markers || missing_skeleton.size() <= missing_markers.size();
+  std::string msg = "cannot map the points onto the canonical body: ";
+  if (report_skeleton) {
+    msg += "no joint for " + JoinNames(missing_skeleton) + " (as a skeleton)";
+  }
+  if (report_markers) {
+    if (report_skeleton) msg += "; ";
+    msg += "no markers for " + JoinNames(missing_markers) +
+           " (as markers: Plug-in Gait, Motion Analysis, ISB, Xsens MVN, "
+           "ART)";
   }
   return Status::InvalidArgument(msg);
 }
