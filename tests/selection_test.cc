@@ -189,6 +189,23 @@ TEST(Selection, SameMotionAtDifferentFrameRatesGivesSameKeyframes) {
   for (int c : counts) EXPECT_EQ(c, counts[0]);
 }
 
+// Regression: a take whose unit could not be inferred (SIMI basketball.c3d,
+// metres read as mm) has volumes 10^9 too small; the absolute litre floor of
+// the fill-up then selected nothing at all.
+TEST(Selection, TakeInAWrongUnitStillGetsItsFillUp) {
+  std::vector<double> v;
+  for (int i = 0; i < 400; ++i)
+    v.push_back(1e-7 * (200 + 60 * std::sin(i * 0.05)));
+  std::vector<Extremum> ex = FindExtrema(v);
+  ASSERT_FALSE(ex.empty());
+  SelectKeyframes(v, 100, SelectionOptions(), &ex);
+  const int selected = static_cast<int>(std::count_if(
+      ex.begin(), ex.end(), [](const Extremum& e) { return e.selected; }));
+  EXPECT_GE(selected,
+            static_cast<int>(std::ceil(SelectionOptions().min_keyframes_per_s *
+                                       400 / 100.0)));
+}
+
 TEST(Selection, RateIsCappedOnFastMotion) {
   // 6 Hz oscillation: 12 extrema per second, all equally prominent.
   std::vector<double> v;

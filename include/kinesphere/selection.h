@@ -66,8 +66,11 @@ struct SelectionOptions {
   // kept most prominent first until max_keyframes_per_s is reached (at least
   // one key-frame is always allowed). When fewer than min_keyframes_per_s
   // pass, less prominent candidates are added, most prominent first, down to
-  // min_fill_prominence_l litres (a quiet take keeps its few real events
-  // instead of almost nothing; below that floor there is nothing to add).
+  // min_fill_prominence_l litres, or 5% of the take's volume range when
+  // that is smaller and the range is at least 2% of the largest volume (a
+  // quiet take keeps its few real events instead of almost nothing; a take
+  // in a wrong unit, with litres off by 10^3, still gets its fill-up; sensor
+  // noise on a still body gets none).
   double max_keyframes_per_s = 3.8;
   double min_keyframes_per_s = 0.3;
   double min_fill_prominence_l = 0.2;

@@ -43,6 +43,11 @@ std::vector<double> SmoothCurve(const std::vector<double>& v,
   return out;
 }
 
+// Fill-up candidates need at least this fraction of the take's range, when
+// the range is at least kMotionOfLevel of the largest volume.
+constexpr double kFillFloorOfRange = 0.05;
+constexpr double kMotionOfLevel = 0.02;
+
 void SelectKeyframes(const std::vector<double>& volume_l, double fps,
                      const SelectionOptions& opt,
                      std::vector<Extremum>* extrema) {
@@ -61,7 +66,15 @@ void SelectKeyframes(const std::vector<double>& volume_l, double fps,
   if (!(hi > lo)) return;
   const double threshold =
       std::max(opt.min_relative_prominence * (hi - lo), opt.min_prominence_l);
-  const double floor_l = std::min(opt.min_fill_prominence_l, threshold);
+  // The fill-up floor is relative too where the litres are tiny but the
+  // motion is not (a take whose unit could not be inferred has volumes off
+  // by 10^3 or more); a range that is a sliver of the volume itself is
+  // sensor noise, whatever the unit, and gets no such help.
+  const double relative_floor = (hi - lo) >= kMotionOfLevel * std::abs(hi)
+                                    ? kFillFloorOfRange * (hi - lo)
+                                    : opt.min_fill_prominence_l;
+  const double floor_l =
+      std::min({opt.min_fill_prominence_l, threshold, relative_floor});
 
   const std::vector<double> smooth =
       SmoothCurve(volume_l, opt.smoothing_s * fps);
