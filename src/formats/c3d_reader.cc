@@ -210,21 +210,6 @@ class Params {
   }
 };
 
-std::optional<Unit> ParseC3dUnit(const std::string& raw) {
-  std::string s = Upper(raw);
-  if (s == "MM" || s == "MILLIMETER" || s == "MILLIMETERS" ||
-      s == "MILLIMETRE" || s == "MILLIMETRES")
-    return Unit::kMillimetre;
-  if (s == "CM" || s == "CENTIMETER" || s == "CENTIMETERS" ||
-      s == "CENTIMETRE" || s == "CENTIMETRES")
-    return Unit::kCentimetre;
-  if (s == "M" || s == "METER" || s == "METERS" || s == "METRE" ||
-      s == "METRES")
-    return Unit::kMetre;
-  if (s == "IN" || s == "INCH" || s == "INCHES") return Unit::kInch;
-  return std::nullopt;
-}
-
 // The axis (0 x, 1 y, 2 z) along which the present points spread furthest,
 // as the median over (up to 256 sampled) frames of max - min within a frame;
 // nullopt when fewer than 3 points are present in the sampled frames.
@@ -683,7 +668,7 @@ Result<Motion> C3dReader::Read() {
   motion_.unit = Unit::kMillimetre;
   motion_.unit_source = Provenance::kDefault;
   if (auto u = params_.Strings(raw_, "POINT:UNITS"); u && !u->empty()) {
-    if (auto unit = ParseC3dUnit((*u)[0])) {
+    if (auto unit = ParseUnit((*u)[0])) {
       motion_.unit = *unit;
       motion_.unit_source = Provenance::kFile;
     } else {

@@ -30,6 +30,7 @@
 
 #include "formats/readers.h"
 #include "formats/text_position.h"
+#include "formats/text_util.h"
 
 namespace kinesphere::internal {
 namespace {
@@ -106,62 +107,9 @@ bool AllEmpty(const std::vector<Cell>& cells) {
                      [](const Cell& c) { return c.text.empty(); });
 }
 
-bool EqualsIgnoreCase(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    if (std::tolower(static_cast<unsigned char>(a[i])) !=
-        std::tolower(static_cast<unsigned char>(b[i])))
-      return false;
-  }
-  return true;
-}
-
 bool IsNanText(std::string_view s) {
   if (!s.empty() && (s[0] == '-' || s[0] == '+')) s.remove_prefix(1);
   return EqualsIgnoreCase(s, "nan");
-}
-
-// A finite decimal number (leading '+' allowed); nullopt otherwise.
-std::optional<double> ParseNumber(std::string_view s) {
-  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
-  if (s.empty()) return std::nullopt;
-  double v = 0;
-  const char* end = s.data() + s.size();
-  auto [ptr, ec] = std::from_chars(s.data(), end, v);
-  if (ec != std::errc() || ptr != end || !std::isfinite(v)) return std::nullopt;
-  return v;
-}
-
-// Units cell => Unit; nullopt when unknown. Local so the reader does not
-// depend on the rest of the library.
-std::optional<Unit> TrcUnit(std::string_view s) {
-  static constexpr struct {
-    std::string_view name;
-    Unit unit;
-  } kNames[] = {
-      {"mm", Unit::kMillimetre},
-      {"millimeter", Unit::kMillimetre},
-      {"millimeters", Unit::kMillimetre},
-      {"millimetre", Unit::kMillimetre},
-      {"millimetres", Unit::kMillimetre},
-      {"cm", Unit::kCentimetre},
-      {"centimeter", Unit::kCentimetre},
-      {"centimeters", Unit::kCentimetre},
-      {"centimetre", Unit::kCentimetre},
-      {"centimetres", Unit::kCentimetre},
-      {"m", Unit::kMetre},
-      {"meter", Unit::kMetre},
-      {"meters", Unit::kMetre},
-      {"metre", Unit::kMetre},
-      {"metres", Unit::kMetre},
-      {"in", Unit::kInch},
-      {"inch", Unit::kInch},
-      {"inches", Unit::kInch},
-  };
-  for (const auto& n : kNames) {
-    if (EqualsIgnoreCase(s, n.name)) return n.unit;
-  }
-  return std::nullopt;
 }
 
 Status Expected(const std::string& path, std::string_view text,
@@ -293,7 +241,7 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
     const std::string_view u = static_cast<std::size_t>(k) < values.size()
                                    ? values[k].text
                                    : std::string_view();
-    if (std::optional<Unit> unit = TrcUnit(u)) {
+    if (std::optional<Unit> unit = ParseUnit(u)) {
       m.unit = *unit;
       m.unit_source = Provenance::kFile;
     } else {

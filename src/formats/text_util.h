@@ -1,0 +1,48 @@
+// Small text helpers shared by the text-format readers (internal).
+#ifndef KINESPHERE_FORMATS_TEXT_UTIL_H_
+#define KINESPHERE_FORMATS_TEXT_UTIL_H_
+
+#include <cctype>
+#include <charconv>
+#include <cmath>
+#include <optional>
+#include <string_view>
+
+namespace kinesphere::internal {
+
+inline bool EqualsIgnoreCase(std::string_view a, std::string_view b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (std::tolower(static_cast<unsigned char>(a[i])) !=
+        std::tolower(static_cast<unsigned char>(b[i])))
+      return false;
+  }
+  return true;
+}
+
+// The whole of `s` as a finite decimal number (a leading '+' allowed);
+// nullopt for anything else, NaN and infinities included.
+inline std::optional<double> ParseNumber(std::string_view s) {
+  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
+  if (s.empty()) return std::nullopt;
+  double v = 0;
+  const char* end = s.data() + s.size();
+  auto [ptr, ec] = std::from_chars(s.data(), end, v);
+  if (ec != std::errc() || ptr != end || !std::isfinite(v)) return std::nullopt;
+  return v;
+}
+
+// The whole of `s` as an integer (a leading '+' allowed).
+inline std::optional<long> ParseInteger(std::string_view s) {
+  if (!s.empty() && s[0] == '+') s.remove_prefix(1);
+  if (s.empty()) return std::nullopt;
+  long v = 0;
+  const char* end = s.data() + s.size();
+  auto [ptr, ec] = std::from_chars(s.data(), end, v);
+  if (ec != std::errc() || ptr != end) return std::nullopt;
+  return v;
+}
+
+}  // namespace kinesphere::internal
+
+#endif  // KINESPHERE_FORMATS_TEXT_UTIL_H_
