@@ -256,6 +256,27 @@ Result<std::vector<float>> FrameDescriptor(const Motion& motion,
                                            const SkeletonMap& map, int f,
                                            double body_size_m);
 
+// The canonical joints of one frame, as the descriptor forms them (each the
+// centroid, or documented estimate, of its points), in the frame's own axes
+// and `unit`'s metres. `frame`/`present` as in FrameBodySize. Fails when a
+// canonical joint has no present point.
+Result<std::array<std::array<double, 3>, kCanonicalJointCount>>
+CanonicalJointPositions(const double* frame, std::size_t point_count,
+                        const std::uint8_t* present, const SkeletonMap& map,
+                        Unit unit);
+
+// The rotation about the up axis that turns the performer to face the
+// viewer of a front view (x to the viewer's right, y up, z toward the
+// viewer): returns {cos t, sin t} with which x' = x cos t + z sin t,
+// z' = -x sin t + z cos t, applied to y-up coordinates, puts the performer's
+// left-to-right direction (hips' plus shoulders', as in the descriptor)
+// along -x. `frame`/`present` as in FrameBodySize; the frame's axes are
+// y-up (convert z-up data first). Fails when a hip or shoulder is missing.
+Result<std::array<double, 2>> FrontViewRotation(const double* frame,
+                                                std::size_t point_count,
+                                                const std::uint8_t* present,
+                                                const SkeletonMap& map);
+
 // The descriptor of the mirror-image pose: left and right joints swapped and
 // x negated. Equals the descriptor of the mirrored motion (world x reflected,
 // left/right labels swapped). MirrorDescriptor(MirrorDescriptor(d)) == d.

@@ -177,6 +177,39 @@ Result<std::vector<float>> ComputeDescriptor(const double* frame,
   return out;
 }
 
+Result<std::array<std::array<double, 3>, kCanonicalJointCount>>
+CanonicalJointPositions(const double* frame, std::size_t point_count,
+                        const std::uint8_t* present, const SkeletonMap& map,
+                        Unit unit) {
+  Body body;
+  KINESPHERE_RETURN_IF_ERROR(
+      JointPositions(frame, point_count, present, map, unit, &body));
+  return body;
+}
+
+Result<std::array<double, 2>> FrontViewRotation(const double* frame,
+                                                std::size_t point_count,
+                                                const std::uint8_t* present,
+                                                const SkeletonMap& map) {
+  Body body;
+  KINESPHERE_RETURN_IF_ERROR(
+      JointPositions(frame, point_count, present, map, Unit::kMetre, &body));
+  const Vec3 hips = Sub(body[Idx(J::kRightHip)], body[Idx(J::kLeftHip)]);
+  const Vec3 shoulders =
+      Sub(body[Idx(J::kRightShoulder)], body[Idx(J::kLeftShoulder)]);
+  double hx = hips[0] + shoulders[0];
+  double hz = hips[2] + shoulders[2];
+  if (std::hypot(hx, hz) < 1e-9) {
+    hx = hips[0];
+    hz = hips[2];
+  }
+  const double len = std::hypot(hx, hz);
+  if (len < 1e-9) return std::array<double, 2>{1, 0};
+  // The descriptor's rotation takes left-to-right onto +x (the performer
+  // faces -z, away from the viewer); half a turn more faces the viewer.
+  return std::array<double, 2>{-hx / len, -hz / len};
+}
+
 Result<std::vector<float>> FrameDescriptor(const Motion& motion,
                                            const SkeletonMap& map, int f,
                                            double body_size_m) {

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kinesphere/catalog.h"
+#include "kinesphere/descriptor.h"
 #include "kinesphere/summary_svg.h"
 #include "util/text_output.h"
 
@@ -42,18 +43,52 @@ Status WriteSummarySvg(const std::string& path, const PerformanceRecord& p,
     if (skeleton[i].parent >= 0)
       edges.emplace_back(skeleton[i].parent, static_cast<int>(i));
   const bool z_up = p.up == "z";
+  // Each figure is turned to face the viewer when the skeleton maps onto
+  // the canonical body (else it is drawn in the file's own x-y view).
+  std::vector<std::string> names;
+  for (const SkeletonPoint& sp : skeleton) names.push_back(sp.name);
+  Result<SkeletonMap> map = MapSkeleton(names);
   for (const KeyframeRecord& k : kfs) {
     SummaryKeyframe s;
     s.frame = k.frame;
     s.time_s = k.time_s;
     s.kind = k.kind;
     s.volume_l = k.volume_l;
+    std::vector<double> yup;
+    std::vector<std::uint8_t> present;
     for (std::size_t i = 0; i + 2 < k.points.size(); i += 3) {
       const double x = k.points[i], y = k.points[i + 1], z = k.points[i + 2];
-      s.points.push_back(z_up ? std::array<double, 3>{x, z, -y}
-                              : std::array<double, 3>{x, y, z});
+      const std::array<double, 3> q = z_up ? std::array<double, 3>{x, z, -y}
+                                           : std::array<double, 3>{x, y, z};
+      yup.insert(yup.end(), q.begin(), q.end());
+      present.push_back(std::isfinite(x) && std::isfinite(y) &&
+                        std::isfinite(z));
+    }
+    std::array<double, 2> turn = {1, 0};
+    if (map.ok()) {
+      Result<std::array<double, 2>> r =
+          FrontViewRotation(yup.data(), present.size(), present.data(), *map);
+      if (r.ok()) turn = *r;
     }
     s.edges = edges;
+    // Marker data has no bones: draw the canonical body's virtual joints
+    // and bones over the markers.
+    if (edges.empty() && map.ok()) {
+      auto joints = CanonicalJointPositions(yup.data(), present.size(),
+                                            present.data(), *map, Unit::kMetre);
+      if (joints.ok()) {
+        const int base = static_cast<int>(present.size());
+        for (const auto& j : *joints) yup.insert(yup.end(), j.begin(), j.end());
+        for (const auto& [a, b] : CanonicalBones())
+          s.edges.emplace_back(base + static_cast<int>(a),
+                               base + static_cast<int>(b));
+      }
+    }
+    for (std::size_t i = 0; i + 2 < yup.size(); i += 3) {
+      const double x = yup[i], y = yup[i + 1], z = yup[i + 2];
+      s.points.push_back(
+          {x * turn[0] + z * turn[1], y, -x * turn[1] + z * turn[0]});
+    }
     pic.keyframes.push_back(std::move(s));
   }
   std::ofstream f(path, std::ios::binary);
