@@ -276,3 +276,49 @@ TEST(Descriptor, MotionHelpersUseTheTakeWideSize) {
 
 }  // namespace
 }  // namespace kinesphere
+
+namespace kinesphere {
+namespace {
+
+Pose FaceTheViewer(const Pose& pose) {
+  Result<std::array<double, 2>> r =
+      FrontViewRotation(pose.data(), Names().size(), nullptr, Map());
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  const auto [c, s] = r.ok() ? *r : std::array<double, 2>{1, 0};
+  Pose out(pose.size());
+  for (std::size_t i = 0; i < pose.size(); i += 3) {
+    out[i] = pose[i] * c + pose[i + 2] * s;
+    out[i + 1] = pose[i + 1];
+    out[i + 2] = -pose[i] * s + pose[i + 2] * c;
+  }
+  return out;
+}
+
+TEST(Descriptor, FrontViewRotationTurnsThePerformerToTheViewer) {
+  const Pose pose = BasePose(7);
+  const Pose front = FaceTheViewer(pose);
+  // Facing the viewer: the performer's left is on the viewer's right (+x).
+  EXPECT_GT(front[3 * 5], front[3 * 9]);    // LeftArm right of RightArm
+  EXPECT_GT(front[3 * 12], front[3 * 16]);  // LeftUpLeg right of RightUpLeg
+  // Toes point toward the viewer (+z) relative to the ankles.
+  EXPECT_GT(front[3 * 15 + 2], front[3 * 14 + 2]);
+  for (double angle : {90.0, -137.0, 180.0}) {
+    const Pose turned = FaceTheViewer(Transform(pose, angle, 1, 0, 0));
+    for (std::size_t i = 0; i < pose.size(); ++i)
+      EXPECT_NEAR(turned[i], front[i], 1e-9) << "angle " << angle;
+  }
+}
+
+TEST(Descriptor, CanonicalJointPositionsAreTheMappedPoints) {
+  const Pose pose = BasePose(8);
+  auto joints = CanonicalJointPositions(pose.data(), Names().size(), nullptr,
+                                        Map(), Unit::kCentimetre);
+  ASSERT_TRUE(joints.ok()) << joints.status().message();
+  const auto& pelvis = (*joints)[static_cast<int>(J::kPelvis)];
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(pelvis[a], pose[a] / 100, 1e-12);
+  const auto& head = (*joints)[static_cast<int>(J::kHead)];
+  for (int a = 0; a < 3; ++a) EXPECT_NEAR(head[a], pose[9 + a] / 100, 1e-12);
+}
+
+}  // namespace
+}  // namespace kinesphere
