@@ -694,5 +694,15 @@ TEST(Ingest, AFileThatBecomesCorruptLosesItsStaleRows) {
   EXPECT_EQ(RowsFor(a.db, old_id), 0);
 }
 
+TEST(Ingest, AFolderWithoutMotionFilesSaysSo) {
+  TempDir dir;
+  fs::create_directories(dir.path() / "empty");
+  WriteFile(dir.file("empty/notes.txt"), "not motion");
+  IngestReport r = MustIngest(Options(dir.file("k.db"), {dir.file("empty")}));
+  EXPECT_EQ(r.files, 0);
+  EXPECT_NE(SummaryLine(r).find("no motion files"), std::string::npos)
+      << SummaryLine(r);
+}
+
 }  // namespace
 }  // namespace kinesphere

@@ -425,6 +425,8 @@ std::string SummaryLine(const IngestReport& r) {
   std::string s = buf;
   if (r.files > 0 && r.unchanged == r.files)
     s += "; nothing changed, nothing parsed";
+  if (r.files == 0)
+    s += "; no motion files (.bvh, .c3d, .trc, .amc) under the given paths";
   return s;
 }
 
