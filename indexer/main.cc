@@ -46,8 +46,10 @@ int main(int argc, char** argv) {
                  "inferred from the performer's height: mm, cm, m, in, cmu "
                  "(CMU's 1/0.45 inch)")
       ->check(CLI::IsMember({"mm", "cm", "m", "in", "cmu"}));
-  app.add_option("--up", up, "up axis, overriding the format's convention")
-      ->check(CLI::IsMember({"y", "z"}));
+  app.add_option("--up", up,
+                 "up axis (y, z or x), overriding the format's convention and "
+                 "the inference")
+      ->check(CLI::IsMember({"y", "z", "x"}));
   app.add_option("--asf", o.read.asf_path,
                  "ASF skeleton for every .amc file (default: the one beside "
                  "each)")

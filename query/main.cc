@@ -90,9 +90,9 @@ int main(int argc, char** argv) {
   pose_cmd->add_option("--unit", unit, "unit of --file (mm, cm, m, in, cmu)")
       ->needs(file_opt)
       ->check(CLI::IsMember({"mm", "cm", "m", "in", "cmu"}));
-  pose_cmd->add_option("--up", up, "up axis of --file (y, z)")
+  pose_cmd->add_option("--up", up, "up axis of --file (y, z, x)")
       ->needs(file_opt)
-      ->check(CLI::IsMember({"y", "z"}));
+      ->check(CLI::IsMember({"y", "z", "x"}));
   pose_cmd->add_option("--keyframe", keyframe,
                        "take the pose of this key-frame id (see summary)");
   pose_cmd->add_option("--pose-json", pose.pose_json,

@@ -391,6 +391,19 @@ TEST(C3dReader, YScreenGivesTheUpAxisWhenTheMarkersAgree) {
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->up, UpAxis::kY);
   EXPECT_EQ(r->up_source, Provenance::kFile);
+
+  // "+Z" on x-tall markers (Phoenix writes that): x-up, inferred, warned.
+  for (std::size_t i = 0; i < s.xyz.size(); i += 3)
+    std::swap(s.xyz[i], s.xyz[i + 1]);
+  s.y_screen = "+Z";
+  r = ReadBytes(WriteC3d(s), "phoenix.c3d");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->up, UpAxis::kX);
+  EXPECT_EQ(r->up_source, Provenance::kInferred);
+  EXPECT_TRUE(HasWarning(*r,
+                         "phoenix.c3d: POINT:Y_SCREEN says '+Z' but the "
+                         "markers extend furthest along x; read as x-up"))
+      << AllWarnings(*r);
 }
 
 TEST(C3dReader, HeaderOnlyFileWithoutPointParameters) {
@@ -733,6 +746,8 @@ TEST(C3dReader, EveryRealFileReads) {
   EXPECT_TRUE(HasWarning(dance, "POINT:FRAMES says 500")) << AllWarnings(dance);
   EXPECT_TRUE(HasWarning(dance, "POINT:DATA_START")) << AllWarnings(dance);
   EXPECT_EQ(dance.point_names.front(), "Channel101");
+  EXPECT_EQ(dance.up, UpAxis::kX);  // Phoenix: Y_SCREEN "+Z", bodies along x
+  EXPECT_EQ(read.at("c3dio/sample_13/golfswing.c3d").up, UpAxis::kX);
   const Motion& mm_monitor = read.at("c3dio/sample_24/MotionMonitorC3D.c3d");
   EXPECT_EQ(mm_monitor.point_names[1], "M1");
   const Motion& art = read.at("c3dio/sample_37/ART-Human_real.c3d");

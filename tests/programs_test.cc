@@ -425,7 +425,7 @@ TEST(Programs, BadOptionsExitTwo) {
        {std::string("--bogus ") + Quote(dir.path().string()),
         std::string(""),  // no PATH
         "--unit furlong " + Quote(dir.path().string()),
-        "--up x " + Quote(dir.path().string()),
+        "--up w " + Quote(dir.path().string()),
         "--hull sphere " + Quote(dir.path().string()),
         "--jobs -3 " + Quote(dir.path().string())}) {
     CommandResult r = Index(db, args);

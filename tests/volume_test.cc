@@ -172,17 +172,19 @@ TEST(Volume, ComputeVolumeCurveMatchesPerFrameHullAndBruteForce) {
     bool jumpy, gaps;
     UpAxis up;
   };
-  const Case cases[] = {{31, false, false, UpAxis::kY},
-                        {37, true, false, UpAxis::kY},
-                        {12, false, true, UpAxis::kZ},
-                        {3, false, true, UpAxis::kY},
-                        {60, true, true, UpAxis::kZ}};
+  const Case cases[] = {
+      {31, false, false, UpAxis::kY}, {37, true, false, UpAxis::kY},
+      {12, false, true, UpAxis::kZ},  {3, false, true, UpAxis::kY},
+      {60, true, true, UpAxis::kZ},   {25, true, true, UpAxis::kX}};
   for (const Case& k : cases) {
     const int F = 200;
     const Motion m = RandomMotion(rng, k.points, F, k.jumpy, k.gaps, k.up);
     const VolumeCurve c = ComputeVolumeCurve(m, HullKind::kPrism);
     ASSERT_EQ(c.area_m2.size(), static_cast<std::size_t>(F));
-    const int u = k.up == UpAxis::kY ? 1 : 2, b = k.up == UpAxis::kY ? 2 : 1;
+    // Floor axes (a, b) and up axis u: y-up x-z, z-up x-y, x-up y-z.
+    const int u = k.up == UpAxis::kX ? 0 : k.up == UpAxis::kY ? 1 : 2;
+    const int a = k.up == UpAxis::kX ? 1 : 0;
+    const int b = k.up == UpAxis::kY ? 2 : k.up == UpAxis::kZ ? 1 : 2;
     int gaps = 0;
     for (int f = 0; f < F; ++f) {
       Pts floor;
@@ -194,7 +196,7 @@ TEST(Volume, ComputeVolumeCurveMatchesPerFrameHullAndBruteForce) {
           continue;
         }
         const double* q = m.frame(f) + 3 * p;
-        floor.push_back({q[0] * 0.01, q[b] * 0.01});
+        floor.push_back({q[a] * 0.01, q[b] * 0.01});
         lo = std::min(lo, q[u] * 0.01);
         hi = std::max(hi, q[u] * 0.01);
       }
@@ -213,6 +215,42 @@ TEST(Volume, ComputeVolumeCurveMatchesPerFrameHullAndBruteForce) {
       EXPECT_EQ(c.volume_l[f], 1000.0 * (c.area_m2[f] * (hi - lo)));
     }
     EXPECT_EQ(c.frames_with_gaps, gaps);
+  }
+}
+
+// The same body stored y-up, z-up and x-up (coordinates permuted so the
+// floor and up axes carry the same values) has the same volume curve.
+TEST(Volume, UpAxisOnlyChoosesWhichCoordinateIsUp) {
+  std::mt19937 rng(7);
+  const Motion y = RandomMotion(rng, 20, 50, true, true, UpAxis::kY);
+  for (UpAxis up : {UpAxis::kZ, UpAxis::kX}) {
+    Motion m = y;
+    m.up = up;
+    for (std::size_t i = 0; i + 2 < m.positions.size(); i += 3) {
+      const double x = y.positions[i], h = y.positions[i + 1],
+                   z = y.positions[i + 2];
+      if (up == UpAxis::kZ) {
+        m.positions[i + 1] = z;
+        m.positions[i + 2] = h;
+      } else {
+        m.positions[i] = h;
+        m.positions[i + 1] = x;
+      }
+    }
+    for (HullKind hull : {HullKind::kPrism, HullKind::k3d}) {
+      const VolumeCurve a = ComputeVolumeCurve(y, hull);
+      const VolumeCurve b = ComputeVolumeCurve(m, hull);
+      ASSERT_EQ(a.volume_l.size(), b.volume_l.size());
+      for (std::size_t f = 0; f < a.volume_l.size(); ++f) {
+        if (std::isnan(a.volume_l[f])) {
+          EXPECT_TRUE(std::isnan(b.volume_l[f])) << f;
+          continue;
+        }
+        EXPECT_NEAR(a.volume_l[f], b.volume_l[f], 1e-9 * (1 + a.volume_l[f]))
+            << "frame " << f << " up " << UpAxisName(up);
+        EXPECT_NEAR(a.height_m[f], b.height_m[f], 1e-12) << f;
+      }
+    }
   }
 }
 

@@ -225,8 +225,9 @@ Result<double> TakeBodySize(const Motion& motion, const SkeletonMap& map,
 //  1. J_j = centroid of the present points of canonical joint j (the weighted
 //     combination for derived and estimated joints, see SkeletonMap), in metres
 //     (positions * MetresPer(unit)).
-//  2. Convert to y-up: for UpAxis::kZ, (x, y, z) -> (x, z, -y) (a proper
-//     rotation of -90 degrees about x; y-up data is unchanged).
+//  2. Convert to y-up (ToYUp in motion.h): for UpAxis::kZ, (x, y, z) ->
+//     (x, z, -y); for UpAxis::kX, (x, y, z) -> (-y, x, z) (proper
+//     rotations; y-up data is unchanged).
 //  3. Translate: J_j -= J_pelvis.
 //  4. Heading: h = (J_r_hip - J_l_hip) + (J_r_shoulder - J_l_shoulder),
 //     projected onto the floor (x-z plane); if shorter than 1e-9 m, the

@@ -7,6 +7,7 @@
 #ifndef KINESPHERE_MOTION_H_
 #define KINESPHERE_MOTION_H_
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <optional>
@@ -28,10 +29,27 @@ std::string_view UnitName(Unit unit);
 // nullopt when unknown.
 std::optional<Unit> ParseUnit(std::string_view name);
 
-// The axis normal to the floor plane. Y: the floor is x-z. Z: the floor is x-y.
-enum class UpAxis { kY, kZ };
-std::string_view UpAxisName(UpAxis up);  // "y", "z"
+// The axis normal to the floor plane. Y: the floor is x-z. Z: the floor is
+// x-y. X: the floor is y-z (Phoenix Technologies' C3D exports).
+enum class UpAxis { kY, kZ, kX };
+std::string_view UpAxisName(UpAxis up);  // "y", "z", "x"
 std::optional<UpAxis> ParseUpAxis(std::string_view name);
+// 0, 1, 2 for x, y, z.
+inline int UpIndex(UpAxis up) {
+  return up == UpAxis::kX ? 0 : up == UpAxis::kY ? 1 : 2;
+}
+// `p` in y-up axes, by a proper rotation: z-up (x, y, z) -> (x, z, -y);
+// x-up (x, y, z) -> (-y, x, z); y-up unchanged.
+inline std::array<double, 3> ToYUp(const std::array<double, 3>& p, UpAxis up) {
+  switch (up) {
+    case UpAxis::kZ:
+      return {p[0], p[2], -p[1]};
+    case UpAxis::kX:
+      return {-p[1], p[0], p[2]};
+    default:
+      return p;
+  }
+}
 
 // Where a Motion's unit or up axis came from.
 enum class Provenance {

@@ -760,6 +760,13 @@ Result<Motion> C3dReader::Read() {
       if (tallest && *tallest == axis) {
         motion_.up = axis == 2 ? UpAxis::kZ : UpAxis::kY;
         motion_.up_source = Provenance::kFile;
+      } else if (tallest && *tallest == 0) {
+        // Phoenix writes "+Z" for data whose bodies stand along x.
+        motion_.up = UpAxis::kX;
+        motion_.up_source = Provenance::kInferred;
+        Warn("POINT:Y_SCREEN says '" + (*ys)[0] +
+             "' but the markers extend furthest along x; read as x-up "
+             "(--up overrides)");
       } else {
         const char* names = "xyz";
         Warn("POINT:Y_SCREEN says '" + (*ys)[0] + "' but " +

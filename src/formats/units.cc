@@ -11,7 +11,7 @@ std::optional<double> PerformerHeight(const Motion& m) {
   const int F = m.frame_count;
   const std::size_t P = m.point_count();
   if (F == 0 || P == 0) return std::nullopt;
-  const int u = m.up == UpAxis::kY ? 1 : 2;
+  const int u = UpIndex(m.up);
   const int samples = std::min(F, 240);
   std::vector<double> extents;
   extents.reserve(samples);

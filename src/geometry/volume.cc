@@ -162,8 +162,8 @@ VolumeCurve ComputeVolumeCurve(const Motion& motion, HullKind hull) {
   const int F = motion.frame_count;
   const double m = MetresPer(motion.unit);
   // Floor plane axes (a, b) and the up axis u, in the file's coordinates.
-  const int u = motion.up == UpAxis::kY ? 1 : 2;
-  const int a = 0, b = motion.up == UpAxis::kY ? 2 : 1;
+  const int u = UpIndex(motion.up);
+  const int a = u == 0 ? 1 : 0, b = u == 2 ? 1 : 2;
   VolumeCurve c;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   c.volume_l.assign(F, nan);

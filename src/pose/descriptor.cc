@@ -140,9 +140,7 @@ Result<std::vector<float>> ComputeDescriptor(const double* frame,
         "body size is zero (all canonical joints coincide)");
   }
   // y-up.
-  if (up == UpAxis::kZ) {
-    for (Vec3& v : body) v = {v[0], v[2], -v[1]};
-  }
+  for (Vec3& v : body) v = ToYUp(v, up);
   // Pelvis-relative.
   const Vec3 pelvis = body[Idx(J::kPelvis)];
   for (Vec3& v : body) v = Sub(v, pelvis);

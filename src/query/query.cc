@@ -42,7 +42,7 @@ Status WriteSummarySvg(const std::string& path, const PerformanceRecord& p,
   for (std::size_t i = 0; i < skeleton.size(); ++i)
     if (skeleton[i].parent >= 0)
       edges.emplace_back(skeleton[i].parent, static_cast<int>(i));
-  const bool z_up = p.up == "z";
+  const UpAxis up = ParseUpAxis(p.up).value_or(UpAxis::kY);
   // Each figure is turned to face the viewer when the skeleton maps onto
   // the canonical body (else it is drawn in the file's own x-y view).
   std::vector<std::string> names;
@@ -58,8 +58,7 @@ Status WriteSummarySvg(const std::string& path, const PerformanceRecord& p,
     std::vector<std::uint8_t> present;
     for (std::size_t i = 0; i + 2 < k.points.size(); i += 3) {
       const double x = k.points[i], y = k.points[i + 1], z = k.points[i + 2];
-      const std::array<double, 3> q = z_up ? std::array<double, 3>{x, z, -y}
-                                           : std::array<double, 3>{x, y, z};
+      const std::array<double, 3> q = ToYUp({x, y, z}, up);
       yup.insert(yup.end(), q.begin(), q.end());
       present.push_back(std::isfinite(x) && std::isfinite(y) &&
                         std::isfinite(z));

@@ -131,7 +131,7 @@ Result<QueryPose> FromJson(const std::string& path) {
   std::optional<UpAxis> a = ParseUpAxis(up);
   if (!a)
     return Status::InvalidArgument(path + ": unknown up axis '" + up +
-                                   "' (y or z)");
+                                   "' (y, z or x)");
   m.up = *a;
   for (const auto& [name, v] : j["joints"].items()) {
     if (!v.is_array() || v.size() != 3 || !v[0].is_number() ||

@@ -298,8 +298,8 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     ins.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
     ins.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
     // Warnings may quote file names or joint names that are not UTF-8.
-    ins.Bind(16, w.dump(-1, ' ', false,
-                        nlohmann::json::error_handler_t::replace));
+    ins.Bind(16,
+             w.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
     if (p.descriptor_note)
       ins.Bind(17, *p.descriptor_note);
     else
@@ -508,8 +508,9 @@ Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
 
 Result<Catalog::DescriptorSet> Catalog::Descriptors(bool selected_only) {
   std::string sql =
-      std::string("SELECT id, performance_id, descriptor FROM keyframes WHERE "
-                  "descriptor IS NOT NULL") +
+      std::string(
+          "SELECT id, performance_id, descriptor FROM keyframes WHERE "
+          "descriptor IS NOT NULL") +
       (selected_only ? " AND selected" : "") + " ORDER BY id";
   Stmt s(db_, sql.c_str());
   if (!s.ok()) return Error("reading pose descriptors");
@@ -519,10 +520,10 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(bool selected_only) {
     std::vector<float> v = s.Floats(2);
     if (d.dim == 0) d.dim = static_cast<int>(v.size());
     if (static_cast<int>(v.size()) != d.dim)
-      return Status::Database(path_ + ": key-frame " + std::to_string(s.Int(0)) +
-                              " has a pose descriptor of " +
-                              std::to_string(v.size()) + " values, others " +
-                              std::to_string(d.dim));
+      return Status::Database(
+          path_ + ": key-frame " + std::to_string(s.Int(0)) +
+          " has a pose descriptor of " + std::to_string(v.size()) +
+          " values, others " + std::to_string(d.dim));
     d.keyframe_ids.push_back(s.Int(0));
     d.performance_ids.push_back(s.Int(1));
     d.values.insert(d.values.end(), v.begin(), v.end());

@@ -61,12 +61,15 @@ std::optional<Unit> ParseUnit(std::string_view name) {
   return std::nullopt;
 }
 
-std::string_view UpAxisName(UpAxis up) { return up == UpAxis::kY ? "y" : "z"; }
+std::string_view UpAxisName(UpAxis up) {
+  return up == UpAxis::kY ? "y" : up == UpAxis::kZ ? "z" : "x";
+}
 
 std::optional<UpAxis> ParseUpAxis(std::string_view name) {
   std::string n = Lower(name);
   if (n == "y" || n == "+y") return UpAxis::kY;
   if (n == "z" || n == "+z") return UpAxis::kZ;
+  if (n == "x" || n == "+x") return UpAxis::kX;
   return std::nullopt;
 }
 
