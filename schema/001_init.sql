@@ -5,16 +5,16 @@
 CREATE TABLE performances (
   id            INTEGER PRIMARY KEY,
   path          TEXT    NOT NULL UNIQUE,  -- absolute, lexically normal
-  size          INTEGER NOT NULL,         -- bytes
-  mtime_ns      INTEGER NOT NULL,         -- file modification time, ns
-  content_hash  TEXT    NOT NULL,         -- XXH3-64 of the bytes, 16 hex
+  size          INTEGER NOT NULL,         -- bytes (+ the ASF's, for .amc)
+  mtime_ns      INTEGER NOT NULL,         -- modification time, ns (latest of the file and its ASF)
+  content_hash  TEXT    NOT NULL,         -- XXH3-64 of the bytes, 16 hex (+ 16 for the ASF)
   format        TEXT    NOT NULL,         -- bvh | c3d | trc | amc
   frames        INTEGER NOT NULL,
   fps           REAL    NOT NULL,
   points        INTEGER NOT NULL,         -- body points per frame
   unit          TEXT    NOT NULL,         -- mm | cm | m | in | cmu
   unit_source   TEXT    NOT NULL,         -- file | inferred | default | user
-  up            TEXT    NOT NULL,         -- y | z
+  up            TEXT    NOT NULL,         -- y | z | x
   up_source     TEXT    NOT NULL,
   hull          TEXT    NOT NULL,         -- prism | 3d
   selection     TEXT    NOT NULL,         -- how key-frames were selected

@@ -694,6 +694,51 @@ TEST(Ingest, AFileThatBecomesCorruptLosesItsStaleRows) {
   EXPECT_EQ(RowsFor(a.db, old_id), 0);
 }
 
+// Regression: an AMC take's skeleton lives in its ASF; editing only the ASF
+// (the AMC's size and mtime unchanged) left the old volumes in the catalog.
+TEST(Ingest, AnEditedAsfReindexesItsAmcTake) {
+  TempDir dir;
+  const std::string asf = dir.file("synth_arms.asf");
+  const std::string amc = dir.file("synth_arms.amc");
+  WriteFile(asf, ReadFile(FixturePath("asf_amc/synth_arms.asf")));
+  WriteFile(amc, ReadFile(FixturePath("asf_amc/synth_arms.amc")));
+  const std::string db = dir.file("k.db");
+  IngestReport r = MustIngest(Options(db, {dir.path().string()}));
+  ASSERT_EQ(r.indexed, 1) << SummaryLine(r);
+  double before;
+  {
+    auto c = OpenDb(db);
+    ASSERT_TRUE(c);
+    PerformanceRecord p = ByPath(*c, Canonical(amc));
+    EXPECT_EQ(p.content_hash.size(), 32u);  // the AMC's hash + the ASF's
+    Result<VolumeCurve> v = c->Curve(p.id);
+    ASSERT_TRUE(v.ok()) << v.status().message();
+    before = v->height_m.at(0);
+  }
+  EXPECT_EQ(MustIngest(Options(db, {dir.path().string()})).unchanged, 1);
+
+  // A longer spine, same file size (one digit changed) and a newer mtime.
+  std::string text = ReadFile(asf);
+  const std::string from = "length 3.54330708661417";
+  const std::size_t at = text.find(from);
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, from.size(), "length 5.54330708661417");
+  WriteFile(asf, text);
+  ShiftMtime(asf, 10);
+  const std::int64_t amc_mtime = StatMtimeNs(amc);
+  r = MustIngest(Options(db, {dir.path().string()}));
+  EXPECT_EQ(r.indexed, 1) << SummaryLine(r);
+  EXPECT_EQ(StatMtimeNs(amc), amc_mtime);
+  auto c = OpenDb(db);
+  ASSERT_TRUE(c);
+  PerformanceRecord p = ByPath(*c, Canonical(amc));
+  Result<VolumeCurve> v = c->Curve(p.id);
+  ASSERT_TRUE(v.ok()) << v.status().message();
+  // Two more ASF units of spine (2 / 0.45 in = 11.3 cm) make the body taller.
+  EXPECT_NEAR(v->height_m.at(0) - before, 2 * 0.0254 / 0.45, 1e-6);
+  EXPECT_EQ(MustIngest(Options(db, {dir.path().string()})).unchanged, 1);
+}
+
 TEST(Ingest, AFolderWithoutMotionFilesSaysSo) {
   TempDir dir;
   fs::create_directories(dir.path() / "empty");

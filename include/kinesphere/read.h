@@ -4,6 +4,7 @@
 
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "kinesphere/motion.h"
 #include "kinesphere/status.h"
@@ -21,6 +22,14 @@ struct ReadOptions {
 // True when `path`'s extension (case-insensitive) is one read_motion reads:
 // .bvh, .c3d, .trc, .amc.
 bool IsMotionFile(const std::string& path);
+
+// The other files `path` is read with: for .amc, the ASF skeleton it pairs
+// with (`options.asf_path`, else <name>.asf, else <subject>.asf for CMU's
+// <subject>_<take>.amc, else the only .asf in its folder), none when no ASF
+// is found; nothing for the other formats. The indexer watches these too, so
+// an edited ASF re-indexes its AMC takes.
+std::vector<std::string> CompanionFiles(const std::string& path,
+                                        const ReadOptions& options = {});
 
 // Reads the file at `path` by its extension, then applies unit and up-axis
 // inference (see units.h) and `options`' overrides. Errors name the path and,

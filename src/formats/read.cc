@@ -99,6 +99,14 @@ void ApplyUnitAndUp(const std::string& path, const ReadOptions& options,
 
 }  // namespace
 
+std::vector<std::string> CompanionFiles(const std::string& path,
+                                        const ReadOptions& options) {
+  if (LowerExtension(path) != ".amc") return {};
+  std::string asf = FindAsf(path, options);
+  if (asf.empty()) return {};
+  return {asf};
+}
+
 bool IsMotionFile(const std::string& path) {
   const std::string ext = LowerExtension(path);
   return ext == ".bvh" || ext == ".c3d" || ext == ".trc" || ext == ".amc";

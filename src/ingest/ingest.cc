@@ -41,14 +41,30 @@ struct FileInfo {
   std::int64_t mtime_ns = 0;
 };
 
-Status StatFile(const std::string& path, FileInfo* info) {
+Status StatOne(const std::string& path, std::int64_t* size,
+               std::int64_t* mtime_ns) {
   struct stat st;
   if (::stat(path.c_str(), &st) != 0)
     return Status::IOError(path + ": " + std::strerror(errno));
+  *size = st.st_size;
+  *mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 +
+              st.st_mtim.tv_nsec;
+  return Status::Ok();
+}
+
+// A take's size and mtime cover its companion files (an AMC's ASF): the
+// summed sizes and the latest mtime, so editing either one is noticed.
+// A companion that cannot be stat'ed is left to the reader to report.
+Status StatFile(const std::string& path, const ReadOptions& read,
+                FileInfo* info) {
   info->path = path;
-  info->size = st.st_size;
-  info->mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 +
-                   st.st_mtim.tv_nsec;
+  KINESPHERE_RETURN_IF_ERROR(StatOne(path, &info->size, &info->mtime_ns));
+  for (const std::string& c : CompanionFiles(path, read)) {
+    std::int64_t size = 0, mtime = 0;
+    if (!StatOne(c, &size, &mtime).ok()) continue;
+    info->size += size;
+    info->mtime_ns = std::max(info->mtime_ns, mtime);
+  }
   return Status::Ok();
 }
 
@@ -281,7 +297,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   std::vector<FileInfo> todo;
   for (const std::string& f : files) {
     FileInfo info;
-    Status st = StatFile(f, &info);
+    Status st = StatFile(f, options.read, &info);
     if (!st.ok()) {
       ++report.failed;
       report.failures.push_back(st.message());
@@ -318,8 +334,15 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
         queue.Push(std::move(o));
         continue;
       }
+      // The hash covers the companion files' bytes too (an AMC's ASF).
       o.info.size = static_cast<std::int64_t>(bytes.size());
-      const std::string hash = HashHex(bytes);
+      std::string hash = HashHex(bytes);
+      for (const std::string& c : CompanionFiles(o.info.path, options.read)) {
+        std::string companion;
+        if (!internal::ReadFileBytes(c, &companion).ok()) continue;
+        o.info.size += static_cast<std::int64_t>(companion.size());
+        hash += HashHex(companion);
+      }
       auto it = known.find(o.info.path);
       if (it != known.end()) o.existing_id = it->second.id;
       if (!options.force && it != known.end() &&
