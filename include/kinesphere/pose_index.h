@@ -113,6 +113,10 @@ class PoseIndex {
 
   std::size_t size() const;  // N
   int dim() const;           // D
+  // The N x D descriptors (row-major, row i is ids()[i]) it was built or
+  // loaded with; valid as long as this index is.
+  const std::vector<float>& descriptors() const;
+  const std::vector<std::int64_t>& ids() const;
   std::uint64_t fingerprint() const;
   const PoseIndexOptions& options() const;
 

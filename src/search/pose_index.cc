@@ -111,6 +111,8 @@ PoseIndex& PoseIndex::operator=(PoseIndex&&) noexcept = default;
 
 std::size_t PoseIndex::size() const { return impl_ ? impl_->ids.size() : 0; }
 int PoseIndex::dim() const { return impl_ ? impl_->dim : 0; }
+const std::vector<float>& PoseIndex::descriptors() const { return impl_->data; }
+const std::vector<std::int64_t>& PoseIndex::ids() const { return impl_->ids; }
 std::uint64_t PoseIndex::fingerprint() const {
   return impl_ ? impl_->fingerprint : 0;
 }

@@ -153,14 +153,24 @@ Result<QueryPose> FromJson(const std::string& path) {
 
 // Loads the persisted index when its fingerprint matches the catalog's
 // descriptors, else builds and saves a new one.
-Result<PoseIndex> OpenIndex(const std::string& path,
-                            const Catalog::DescriptorSet& set, bool* rebuilt) {
+// The index takes the descriptors over (`set.values` is left empty); when
+// the saved one does not fit, they are read again for the rebuild, which
+// costs far more than that.
+Result<PoseIndex> OpenIndex(const std::string& path, Catalog& cat,
+                            bool selected_only, Catalog::DescriptorSet& set,
+                            bool* rebuilt) {
   *rebuilt = false;
   Result<PoseIndex> loaded =
-      PoseIndex::Load(path, set.values, set.keyframe_ids, set.dim);
+      PoseIndex::Load(path, std::move(set.values), set.keyframe_ids, set.dim);
   if (loaded.ok()) return loaded;
+  Result<Catalog::DescriptorSet> again = cat.Descriptors(selected_only);
+  if (!again.ok()) return again.status();
+  if (again->keyframe_ids != set.keyframe_ids || again->dim != set.dim)
+    return Status::Database(cat.path() +
+                            ": the catalog changed during the query (an "
+                            "indexer is running?); run the query again");
   Result<PoseIndex> built =
-      PoseIndex::Build(set.values, set.keyframe_ids, set.dim);
+      PoseIndex::Build(std::move(again->values), set.keyframe_ids, set.dim);
   if (!built.ok()) return built.status();
   *rebuilt = true;
   // A read-only folder only costs the rebuild next time.
@@ -218,12 +228,13 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   if (o.exact) {
     PoseIndexOptions linear;
     linear.kind = PoseIndexOptions::Kind::kExact;
-    Result<PoseIndex> idx =
-        PoseIndex::Build(set->values, set->keyframe_ids, set->dim, linear);
+    Result<PoseIndex> idx = PoseIndex::Build(
+        std::move(set->values), set->keyframe_ids, set->dim, linear);
     if (!idx.ok()) return idx.status();
     index = std::move(idx).value();
   } else {
-    Result<PoseIndex> idx = OpenIndex(index_path, *set, &answer.index_rebuilt);
+    Result<PoseIndex> idx =
+        OpenIndex(index_path, cat, !o.all_extrema, *set, &answer.index_rebuilt);
     if (!idx.ok()) return idx.status();
     index = std::move(idx).value();
     if (answer.index_rebuilt && o.notes)
@@ -283,9 +294,10 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     m.distance = b.distance;
     m.mirrored = b.mirrored;
     // Matches: this performance's key-frames within the radius, exactly.
+    const std::vector<float>& values = index.descriptors();
     for (std::size_t row : rows_of_perf[perf]) {
-      std::vector<float> v(set->values.begin() + row * set->dim,
-                           set->values.begin() + (row + 1) * set->dim);
+      std::vector<float> v(values.begin() + row * set->dim,
+                           values.begin() + (row + 1) * set->dim);
       double dist = DescriptorDistance(v, queries[0]);
       if (o.mirror)
         dist = std::min<double>(dist, DescriptorDistance(v, queries[1]));

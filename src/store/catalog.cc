@@ -72,6 +72,8 @@ class Stmt {
                            sqlite3_column_bytes(s_, c))
              : std::string();
   }
+  int Bytes(int c) const { return sqlite3_column_bytes(s_, c); }
+  const void* Blob(int c) const { return sqlite3_column_blob(s_, c); }
   std::vector<float> Floats(int c) const {
     const void* b = sqlite3_column_blob(s_, c);
     int n = sqlite3_column_bytes(s_, c);
@@ -507,26 +509,43 @@ Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
 }
 
 Result<Catalog::DescriptorSet> Catalog::Descriptors(bool selected_only) {
-  std::string sql =
-      std::string(
-          "SELECT id, performance_id, descriptor FROM keyframes WHERE "
-          "descriptor IS NOT NULL") +
-      (selected_only ? " AND selected" : "") + " ORDER BY id";
-  Stmt s(db_, sql.c_str());
-  if (!s.ok()) return Error("reading pose descriptors");
+  const std::string where =
+      std::string(" FROM keyframes WHERE descriptor IS NOT NULL") +
+      (selected_only ? " AND selected" : "");
   DescriptorSet d;
+  // Sized up front: at a million key-frames, growing the vectors row by row
+  // cost as much as reading them.
+  std::size_t rows = 0;
+  {
+    Stmt count(db_,
+               ("SELECT count(*), max(length(descriptor))" + where).c_str());
+    if (!count.ok() || count.Step() != SQLITE_ROW)
+      return Error("counting pose descriptors");
+    rows = static_cast<std::size_t>(count.Int(0));
+    d.keyframe_ids.reserve(rows);
+    d.performance_ids.reserve(rows);
+    d.values.reserve(rows * static_cast<std::size_t>(count.Int(1)) /
+                     sizeof(float));
+  }
+  Stmt s(db_, ("SELECT id, performance_id, descriptor" + where + " ORDER BY id")
+                  .c_str());
+  if (!s.ok()) return Error("reading pose descriptors");
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
-    std::vector<float> v = s.Floats(2);
-    if (d.dim == 0) d.dim = static_cast<int>(v.size());
-    if (static_cast<int>(v.size()) != d.dim)
+    const void* blob = s.Blob(2);  // before Bytes, as SQLite asks
+    const int bytes = s.Bytes(2);
+    const int n = bytes / static_cast<int>(sizeof(float));
+    if (d.dim == 0) d.dim = n;
+    if (n != d.dim || bytes % sizeof(float) != 0)
       return Status::Database(
           path_ + ": key-frame " + std::to_string(s.Int(0)) +
-          " has a pose descriptor of " + std::to_string(v.size()) +
-          " values, others " + std::to_string(d.dim));
+          " has a pose descriptor of " + std::to_string(bytes) +
+          " bytes, others " + std::to_string(d.dim * sizeof(float)));
     d.keyframe_ids.push_back(s.Int(0));
     d.performance_ids.push_back(s.Int(1));
-    d.values.insert(d.values.end(), v.begin(), v.end());
+    const std::size_t at = d.values.size();
+    d.values.resize(at + static_cast<std::size_t>(n));
+    if (bytes > 0) std::memcpy(d.values.data() + at, blob, bytes);
   }
   if (rc != SQLITE_DONE) return Error("reading pose descriptors");
   return d;

@@ -1,0 +1,177 @@
+// Whole-query benchmark of `kinesphere-query pose` (FindPose): what a person
+// waits for, from opening the catalog to the ranked performances, at 10k,
+// 100k and 1M key-frames. pose_index_bench measures the FLANN search alone;
+// this adds reading the descriptors from SQLite, checking the persisted
+// index's fingerprint, loading it, and resolving the results.
+//
+// Each catalog (in a temporary directory, removed at exit) holds N / 1000
+// synthetic performances of 1000 selected key-frames, whose 51-D descriptors
+// are the "manifold" distribution of pose_index_bench (fixed seed), 22 body
+// points each. The first query builds and saves the pose index (counter
+// build_s: the cold query); the timed iterations are warm queries by
+// key-frame id (the index file is loaded, not rebuilt). Counters:
+// descriptors_s (Catalog::Descriptors alone), cold_s, and the per-query
+// wall time as the benchmark's time.
+//
+// Run: pose_query_bench [--benchmark_filter=/100000]  (1M takes minutes to
+// set up).
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "kinesphere/catalog.h"
+#include "kinesphere/pose_search.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace kinesphere;
+
+constexpr int kDim = 51;
+constexpr int kPerTake = 1000;
+
+double Seconds(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
+      .count();
+}
+
+// Clustered, low intrinsic dimension (as pose_index_bench's "manifold").
+void FillDescriptors(std::mt19937& rng, const std::vector<float>& centres,
+                     const std::vector<float>& basis,
+                     std::vector<KeyframeRecord>* ks) {
+  constexpr int kClusters = 256, kLatent = 6;
+  std::uniform_int_distribution<int> pick(0, kClusters - 1);
+  std::normal_distribution<float> unit(0, 1);
+  for (KeyframeRecord& k : *ks) {
+    const std::size_t c = static_cast<std::size_t>(pick(rng));
+    float z[kLatent];
+    for (float& v : z) v = unit(rng);
+    k.descriptor.resize(kDim);
+    for (int a = 0; a < kDim; ++a) {
+      float s = centres[c * kDim + a] + 0.002f * unit(rng);
+      for (int l = 0; l < kLatent; ++l)
+        s += basis[(c * kDim + a) * kLatent + l] * z[l];
+      k.descriptor[a] = s;
+    }
+  }
+}
+
+struct Fixture {
+  fs::path dir;
+  std::string db;
+  double descriptors_s = 0, cold_s = 0;
+};
+
+Fixture& Catalogue(int n) {
+  static std::map<int, std::unique_ptr<Fixture>> made;
+  auto& f = made[n];
+  if (f) return *f;
+  f = std::make_unique<Fixture>();
+  f->dir = fs::temp_directory_path() /
+           ("kinesphere-pose-query-bench-" + std::to_string(n));
+  fs::remove_all(f->dir);
+  fs::create_directories(f->dir);
+  f->db = (f->dir / "k.db").string();
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(f->db, true);
+  if (!c.ok()) {
+    fprintf(stderr, "%s\n", c.status().message().c_str());
+    std::exit(1);
+  }
+  std::mt19937 crng(42), rng(7);
+  std::uniform_real_distribution<float> centre(-0.2f, 0.2f);
+  std::normal_distribution<float> shape(0, 0.03f);
+  std::vector<float> centres(256 * kDim), basis(256 * kDim * 6);
+  for (float& v : centres) v = centre(crng);
+  for (float& v : basis) v = shape(crng);
+  for (int t = 0; t < n / kPerTake; ++t) {
+    IndexedTake take;
+    PerformanceRecord& p = take.performance;
+    p.path = "/synthetic/take_" + std::to_string(t) + ".bvh";
+    p.content_hash = "0000000000000000";
+    p.format = "bvh";
+    p.frames = kPerTake * 2;
+    p.fps = 60;
+    p.points = 22;
+    p.unit = "cm";
+    p.unit_source = p.up_source = "default";
+    p.up = "y";
+    p.hull = "prism";
+    p.selection = "bench";
+    take.skeleton.resize(22);
+    for (int i = 0; i < 22; ++i)
+      take.skeleton[i].name = "p" + std::to_string(i);
+    take.curve.volume_l.assign(p.frames, 100);
+    take.curve.area_m2.assign(p.frames, 0.1);
+    take.curve.height_m.assign(p.frames, 1.0);
+    take.keyframes.resize(kPerTake);
+    for (int i = 0; i < kPerTake; ++i) {
+      KeyframeRecord& k = take.keyframes[i];
+      k.frame = 2 * i + 1;
+      k.time_s = k.frame / p.fps;
+      k.kind = i % 2 ? ExtremumKind::kMin : ExtremumKind::kMax;
+      k.points.assign(66, 0.5f);
+    }
+    FillDescriptors(rng, centres, basis, &take.keyframes);
+    if (!(*c)->Put(take).ok()) std::exit(1);
+  }
+  auto t0 = std::chrono::steady_clock::now();
+  Result<Catalog::DescriptorSet> set = (*c)->Descriptors(true);
+  f->descriptors_s = Seconds(t0);
+  if (!set.ok() || set->keyframe_ids.size() != static_cast<std::size_t>(n))
+    std::exit(1);
+  PoseQueryOptions o;
+  o.db_path = f->db;
+  o.keyframe = 1;
+  t0 = std::chrono::steady_clock::now();
+  Result<PoseAnswer> a = FindPose(o);
+  f->cold_s = Seconds(t0);
+  if (!a.ok() || !a->index_rebuilt) {
+    fprintf(stderr, "cold query failed\n");
+    std::exit(1);
+  }
+  return *f;
+}
+
+void BM_PoseQuery(benchmark::State& state) {
+  const int n = static_cast<int>(state.range(0));
+  Fixture& f = Catalogue(n);
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<std::int64_t> pick(1, n);
+  for (auto _ : state) {
+    PoseQueryOptions o;
+    o.db_path = f.db;
+    o.keyframe = pick(rng);
+    Result<PoseAnswer> a = FindPose(o);
+    if (!a.ok() || a->index_rebuilt || a->results.empty()) {
+      state.SkipWithError("warm query failed or rebuilt the index");
+      break;
+    }
+    benchmark::DoNotOptimize(a->results.front().distance);
+  }
+  state.counters["descriptors_s"] = f.descriptors_s;
+  state.counters["cold_s"] = f.cold_s;
+}
+BENCHMARK(BM_PoseQuery)
+    ->Arg(10000)
+    ->Arg(100000)
+    ->Arg(1000000)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(20);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  for (int n : {10000, 100000, 1000000})
+    fs::remove_all(fs::temp_directory_path() /
+                   ("kinesphere-pose-query-bench-" + std::to_string(n)));
+  return 0;
+}
