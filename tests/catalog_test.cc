@@ -506,6 +506,80 @@ TEST(Catalog, GenerationGrowsOnPutAndRemove) {
   EXPECT_GT(*g3, *g2);
 }
 
+TEST(Catalog, IdIsRandomStableAndGivenToOldCatalogs) {
+  TempDir dir;
+  std::string a_id;
+  {
+    auto a = MustOpen(dir.file("a.db"));
+    ASSERT_TRUE(a);
+    Result<std::string> id = a->Id();
+    ASSERT_TRUE(id.ok()) << id.status().message();
+    EXPECT_EQ(id->size(), 32u);
+    EXPECT_EQ(id->find_first_not_of("0123456789abcdef"), std::string::npos)
+        << *id;
+    a_id = *id;
+  }
+  auto again = MustOpen(dir.file("a.db"), false);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(*again->Id(), a_id);
+  auto b = MustOpen(dir.file("b.db"));
+  ASSERT_TRUE(b);
+  EXPECT_NE(*b->Id(), a_id);
+  // A catalog written before ids existed gets one when next opened.
+  {
+    RawDb raw(dir.file("b.db"));
+    raw.Exec("DELETE FROM meta WHERE key = 'catalog_id'");
+  }
+  b.reset();
+  auto old = MustOpen(dir.file("b.db"), false);
+  ASSERT_TRUE(old);
+  Result<std::string> given = old->Id();
+  ASSERT_TRUE(given.ok());
+  EXPECT_EQ(given->size(), 32u);
+}
+
+TEST(Catalog, PerformancesOfAndOnePerformancesDescriptors) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  Result<std::int64_t> a = c->Put(MakeTake("/a.bvh"));
+  Result<std::int64_t> b = c->Put(MakeTake("/b.bvh"));
+  ASSERT_TRUE(a.ok() && b.ok());
+  Result<Catalog::DescriptorSet> all = c->Descriptors(false);
+  ASSERT_TRUE(all.ok());
+  ASSERT_EQ(all->keyframe_ids.size(), 2u);  // one descriptor per take
+  EXPECT_EQ(all->dim, 3);
+  Result<std::vector<std::int64_t>> perfs =
+      c->PerformancesOf({all->keyframe_ids[1], all->keyframe_ids[0]});
+  ASSERT_TRUE(perfs.ok()) << perfs.status().message();
+  EXPECT_EQ(*perfs, (std::vector<std::int64_t>{*b, *a}));
+  EXPECT_EQ(c->PerformancesOf({999999}).status().code(),
+            Status::Code::kNotFound);
+  Result<Catalog::DescriptorSet> only_b = c->Descriptors(false, *b);
+  ASSERT_TRUE(only_b.ok());
+  ASSERT_EQ(only_b->keyframe_ids.size(), 1u);
+  EXPECT_EQ(only_b->keyframe_ids[0], all->keyframe_ids[1]);
+  EXPECT_EQ(only_b->performance_ids[0], *b);
+  EXPECT_EQ(only_b->values, (std::vector<float>{1.0f, -2.0f, 0.5f}));
+  EXPECT_TRUE(c->Descriptors(false, 424242)->keyframe_ids.empty());
+}
+
+TEST(Catalog, AReadTransactionSeesOneSnapshot) {
+  TempDir dir;
+  auto reader = MustOpen(dir.file("k.db"));
+  auto writer = MustOpen(dir.file("k.db"), false);
+  ASSERT_TRUE(reader && writer);
+  ASSERT_TRUE(writer->Put(MakeTake("/a.bvh")).ok());
+  ASSERT_TRUE(reader->BeginRead().ok());
+  const std::int64_t g = *reader->Generation();
+  ASSERT_TRUE(writer->Put(MakeTake("/b.bvh")).ok());  // WAL: not blocked
+  EXPECT_EQ(*reader->Generation(), g);
+  EXPECT_EQ(reader->List()->size(), 1u);
+  ASSERT_TRUE(reader->EndRead().ok());
+  EXPECT_GT(*reader->Generation(), g);
+  EXPECT_EQ(reader->List()->size(), 2u);
+}
+
 TEST(Catalog, TouchUpdatesSizeAndMtimeOnly) {
   TempDir dir;
   auto c = MustOpen(dir.file("k.db"));

@@ -102,6 +102,25 @@ PerformanceRecord ByPath(Catalog& c, const std::string& path) {
   return {};
 }
 
+// Rows of the per-performance tables, whoever they belong to.
+std::int64_t TotalRows(const std::string& db) {
+  sqlite3* raw = nullptr;
+  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr),
+            SQLITE_OK);
+  std::int64_t n = 0;
+  for (const char* t : {"keyframes", "volume_curve", "skeleton_points"}) {
+    sqlite3_stmt* s = nullptr;
+    EXPECT_EQ(sqlite3_prepare_v2(
+                  raw, (std::string("SELECT count(*) FROM ") + t).c_str(), -1,
+                  &s, nullptr),
+              SQLITE_OK);
+    if (sqlite3_step(s) == SQLITE_ROW) n += sqlite3_column_int64(s, 0);
+    sqlite3_finalize(s);
+  }
+  sqlite3_close_v2(raw);
+  return n;
+}
+
 std::int64_t RowsFor(const std::string& db, std::int64_t id) {
   sqlite3* raw = nullptr;
   EXPECT_EQ(sqlite3_open_v2(db.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr),
@@ -290,12 +309,22 @@ TEST(Ingest, ChangedContentIsReindexedAndTheOldRowsReplaced) {
   ASSERT_TRUE(c);
   PerformanceRecord p = ByPath(*c, a.files[0]);
   ASSERT_GT(p.id, 0);
-  EXPECT_NE(p.id, old_id);
-  EXPECT_EQ(c->Get(old_id).status().code(), Status::Code::kNotFound);
-  EXPECT_EQ(RowsFor(a.db, old_id), 0);
+  // The new rows may reuse the old id (SQLite hands out max(id) + 1, and the
+  // replaced take may have held the largest): what matters is that no row
+  // of the old content is left, under any id.
+  if (p.id != old_id) {
+    EXPECT_EQ(c->Get(old_id).status().code(), Status::Code::kNotFound);
+    EXPECT_EQ(RowsFor(a.db, old_id), 0);
+  }
   Result<std::vector<PerformanceRecord>> list = c->List();
   ASSERT_TRUE(list.ok());
   EXPECT_EQ(list->size(), 3u);
+  std::int64_t listed_rows = 0;
+  for (const PerformanceRecord& q : *list) listed_rows += RowsFor(a.db, q.id);
+  EXPECT_EQ(listed_rows, TotalRows(a.db));
+  Result<VolumeCurve> curve = c->Curve(p.id);
+  ASSERT_TRUE(curve.ok());
+  EXPECT_EQ(curve->volume_l.size(), static_cast<std::size_t>(changed.frames));
   Result<std::vector<KeyframeRecord>> ks = c->Keyframes(p.id, false);
   ASSERT_TRUE(ks.ok());
   EXPECT_TRUE(

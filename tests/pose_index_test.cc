@@ -238,6 +238,66 @@ TEST(PoseIndex, CorruptOrTruncatedFileNamesTheFile) {
   EXPECT_EQ(unwritable.code(), Status::Code::kIOError);
 }
 
+TEST(PoseIndex, LoadStandaloneReadsTheStoredDatasetAndChecksTheTag) {
+  testing::TempDir tmp;
+  const std::string path = tmp.file("poses.idx");
+  const std::size_t n = 4000;
+  const std::vector<float> data = Clustered(n, kDim, 21);
+  std::vector<std::int64_t> ids = Ids(n);
+  for (std::int64_t& id : ids) id = 3 * id + 7;
+  Result<PoseIndex> built = PoseIndex::Build(data, ids, kDim);
+  ASSERT_TRUE(built.ok());
+  ASSERT_TRUE(built->Save(path, 0xfeedULL).ok());
+
+  Result<PoseIndex> loaded = PoseIndex::LoadStandalone(path, 0xfeedULL);
+  ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+  EXPECT_EQ(loaded->size(), n);
+  EXPECT_EQ(loaded->dim(), kDim);
+  EXPECT_EQ(loaded->descriptors(), data);
+  EXPECT_EQ(loaded->ids(), ids);
+  EXPECT_EQ(loaded->fingerprint(), built->fingerprint());
+  const std::vector<float> queries = Clustered(30, kDim, 22);
+  for (std::size_t q = 0; q < 30; ++q) {
+    auto a = built->Search(Row(queries, q), 10);
+    auto b = loaded->Search(Row(queries, q), 10);
+    ASSERT_TRUE(a.ok() && b.ok());
+    ASSERT_EQ(a->size(), b->size());
+    for (std::size_t r = 0; r < a->size(); ++r) {
+      EXPECT_EQ((*a)[r].id, (*b)[r].id);
+      EXPECT_EQ((*a)[r].distance, (*b)[r].distance);
+    }
+  }
+  // The same file still loads against the caller's copy of the dataset.
+  EXPECT_TRUE(PoseIndex::Load(path, data, ids, kDim).ok());
+
+  Result<PoseIndex> other = PoseIndex::LoadStandalone(path, 0xbeefULL);
+  ASSERT_FALSE(other.ok());
+  EXPECT_EQ(other.status().code(), Status::Code::kInvalidArgument);
+  EXPECT_NE(other.status().message().find(path), std::string::npos);
+
+  // One flipped byte anywhere in the stored dataset: corrupt, never used.
+  const std::string bytes = testing::ReadFile(path);
+  for (std::size_t at :
+       {std::size_t{96}, std::size_t{96 + 8 * n + 5}, bytes.size() - 3}) {
+    std::string flipped = bytes;
+    flipped[at] ^= 0x10;
+    testing::WriteFile(path, flipped);
+    Result<PoseIndex> r = PoseIndex::LoadStandalone(path, 0xfeedULL);
+    ASSERT_FALSE(r.ok()) << "byte " << at;
+    EXPECT_EQ(r.status().code(), Status::Code::kCorrupt) << "byte " << at;
+    EXPECT_NE(r.status().message().find(path), std::string::npos);
+  }
+  // A file of format version 1 (before the dataset was stored) is refused
+  // as such, so the caller rebuilds it.
+  std::string v1 = bytes;
+  v1[8] = 1;
+  testing::WriteFile(path, v1);
+  Result<PoseIndex> old = PoseIndex::LoadStandalone(path, 0xfeedULL);
+  ASSERT_FALSE(old.ok());
+  EXPECT_EQ(old.status().code(), Status::Code::kUnsupported);
+  EXPECT_NE(old.status().message().find("version 1"), std::string::npos);
+}
+
 TEST(PoseIndex, EmptyIndex) {
   PoseIndex none;
   EXPECT_EQ(none.size(), 0u);

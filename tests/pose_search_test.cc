@@ -101,6 +101,80 @@ TEST(PoseSearch, IndexIsRebuiltWhenTheArchiveChanges) {
   EXPECT_EQ(r->results.size(), 5u);
 }
 
+// The persisted index carries its own copy of the descriptors, so it must
+// never be taken for another catalog's: one copied over from a catalog at
+// the same generation is rebuilt, not used.
+TEST(PoseSearch, AnIndexFileOfAnotherCatalogIsNotUsed) {
+  SynthArchive a, b;
+  // Different contents in b, same number of Puts.
+  for (int i = 0; i < 4; ++i) {
+    synth::SynthOptions s;
+    s.frames = 240;
+    s.period_frames = 30 + 7 * i;
+    s.seed = 100 + i;
+    testing::WriteFile(b.dir.file("takes/take" + std::to_string(i) + ".bvh"),
+                       synth::SynthesizeBvh(s));
+  }
+  IngestOptions io;
+  io.db_path = b.db;
+  io.paths = {b.dir.file("takes")};
+  ASSERT_TRUE(Ingest(io).ok());
+  {
+    // Bring a to b's generation with as many re-indexes.
+    IngestOptions force;
+    force.db_path = a.db;
+    force.paths = {a.dir.file("takes")};
+    force.force = true;
+    ASSERT_TRUE(Ingest(force).ok());
+  }
+  auto ca = Catalog::Open(a.db, false);
+  auto cb = Catalog::Open(b.db, false);
+  ASSERT_TRUE(ca.ok() && cb.ok());
+  ASSERT_EQ(*(*ca)->Generation(), *(*cb)->Generation());
+
+  PoseQueryOptions o;
+  o.db_path = b.db;
+  o.keyframe = (*cb)->Descriptors(true)->keyframe_ids.at(0);
+  ASSERT_TRUE(FindPose(o).ok());
+  fs::copy_file(b.db + ".poses-selected.idx", a.db + ".poses-selected.idx",
+                fs::copy_options::overwrite_existing);
+  o.db_path = a.db;
+  o.keyframe = (*ca)->Descriptors(true)->keyframe_ids.at(0);
+  Result<PoseAnswer> approx = FindPose(o);
+  ASSERT_TRUE(approx.ok()) << approx.status().message();
+  EXPECT_TRUE(approx->index_rebuilt);
+  o.exact = true;
+  Result<PoseAnswer> exact = FindPose(o);
+  ASSERT_TRUE(exact.ok());
+  ASSERT_EQ(approx->results.size(), exact->results.size());
+  for (std::size_t i = 0; i < exact->results.size(); ++i) {
+    EXPECT_EQ(approx->results[i].keyframe_id, exact->results[i].keyframe_id);
+    EXPECT_EQ(approx->results[i].matches, exact->results[i].matches);
+  }
+  o.exact = false;
+  EXPECT_FALSE(FindPose(o)->index_rebuilt);
+}
+
+TEST(PoseSearch, APrunedTakeIsNeverAnswered) {
+  SynthArchive a;
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.keyframe = 1;
+  ASSERT_EQ(FindPose(o)->results.size(), 4u);
+  fs::remove(a.dir.file("takes/take3.bvh"));
+  IngestOptions io;
+  io.db_path = a.db;
+  io.paths = {a.dir.file("takes")};
+  io.prune = true;
+  ASSERT_TRUE(Ingest(io).ok());
+  Result<PoseAnswer> r = FindPose(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_TRUE(r->index_rebuilt);
+  ASSERT_EQ(r->results.size(), 3u);
+  for (const PoseMatch& m : r->results)
+    EXPECT_EQ(m.path.find("take3"), std::string::npos) << m.path;
+}
+
 TEST(PoseSearch, ApproximateAnswersMatchExact) {
   SynthArchive a;
   auto cat = Catalog::Open(a.db, false);

@@ -111,16 +111,32 @@ class Catalog {
   Result<std::vector<SkeletonPoint>> Skeleton(std::int64_t performance_id);
   Result<VolumeCurve> Curve(std::int64_t performance_id);
   // The pose descriptors of every key-frame that has one (only selected
-  // ones with `selected_only`), in key-frame id order.
+  // ones with `selected_only`; only `performance_id`'s when given), in
+  // key-frame id order.
   struct DescriptorSet {
     int dim = 0;
     std::vector<std::int64_t> keyframe_ids;
     std::vector<std::int64_t> performance_ids;  // parallel to keyframe_ids
     std::vector<float> values;                  // dim per key-frame
   };
-  Result<DescriptorSet> Descriptors(bool selected_only);
+  Result<DescriptorSet> Descriptors(
+      bool selected_only,
+      std::optional<std::int64_t> performance_id = std::nullopt);
+  // The performance of each key-frame id, in order; NotFound for an id
+  // that is not in the catalog.
+  Result<std::vector<std::int64_t>> PerformancesOf(
+      const std::vector<std::int64_t>& keyframe_ids);
   // Grows with every Put/Remove; lets derived indexes notice changes.
   Result<std::int64_t> Generation();
+  // A random 32-hex-digit identity given to the catalog when it is first
+  // opened writable; "" for an old catalog opened from a read-only file.
+  // With Generation, it names one state of one catalog.
+  Result<std::string> Id();
+  // A read transaction: the reads between BeginRead and EndRead see one
+  // snapshot, whatever an indexer commits meanwhile (WAL). Not nestable,
+  // and not to be mixed with Put/Touch/Remove.
+  Status BeginRead();
+  Status EndRead();
 
  private:
   Catalog(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}

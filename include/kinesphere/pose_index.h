@@ -12,25 +12,32 @@
 //
 // File format (little-endian, as written by Save):
 //   0  char[8]  "KSPOSEIX"
-//   8  u32      format version (1)
+//   8  u32      format version (2)
 //   12 u32      index kind (PoseIndexOptions::Kind)
 //   16 u64      N (rows)
 //   24 u64      D (dimension)
 //   32 u64      fingerprint of the dataset (see Fingerprint)
-//   40 u64      payload size in bytes
-//   48 u64      XXH3-64 of the payload
+//   40 u64      body size in bytes (everything after the header)
+//   48 u64      XXH3-64 of the body
 //   56 u32,u32  trees, branching (build parameters, informational)
-//   64 ...      payload: FLANN's own serialized index (without the dataset);
-//               empty for the exact kind and for N == 0.
-// Load checks magic, version, N, D, fingerprint, payload size and checksum
-// BEFORE FLANN reads anything, so a stale, foreign, truncated or corrupted
-// file is an error naming the file, never garbage results or a crash.
+//   64 u64      tag (the caller's name for what the dataset is a snapshot
+//               of; 0 = none)
+//   72 u64      FLANN payload size in bytes
+//   80 ...      zero up to 96
+//   96 ...      body: ids (N x i64), descriptors (N x D x f32, row-major),
+//               FLANN's own serialized index (without the dataset; empty for
+//               the exact kind and for N < 256).
+// Load and LoadStandalone check magic, version, shape, fingerprint or tag,
+// sizes and the body's checksum BEFORE FLANN reads anything, so a stale,
+// foreign, truncated or corrupted file is an error naming the file, never
+// garbage results or a crash.
 #ifndef KINESPHERE_POSE_INDEX_H_
 #define KINESPHERE_POSE_INDEX_H_
 
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -92,19 +99,27 @@ class PoseIndex {
   Result<std::vector<PoseNeighbor>> SearchExact(const std::vector<float>& query,
                                                 int k) const;
 
-  // Writes the index to `path` (via `path`.tmp + rename, so a reader never
-  // sees a half-written file). The dataset itself is NOT stored: the caller
-  // keeps descriptors and ids (e.g. in SQLite) and passes them to Load.
+  // Writes the index and its dataset to `path` (via `path`.tmp + rename, so
+  // a reader never sees a half-written file), labelled with `tag`.
   // Errors: IOError naming the file.
-  Status Save(const std::string& path) const;
+  Status Save(const std::string& path, std::uint64_t tag = 0) const;
 
-  // Loads an index saved by Save for exactly this dataset. Errors naming
-  // the file: NotFound (no such file), IOError, Corrupt (bad magic,
-  // truncated, checksum mismatch, FLANN refusal), InvalidArgument (the file
-  // was built for a different dataset: N, D or fingerprint differ; rebuild).
+  // Loads an index saved by Save for exactly this dataset (which the caller
+  // keeps, e.g. in SQLite; the stored copy is only checksummed). Errors
+  // naming the file: NotFound (no such file), IOError, Unsupported (another
+  // format version), Corrupt (bad magic, truncated, checksum mismatch, FLANN
+  // refusal), InvalidArgument (the file was built for a different dataset:
+  // N, D or fingerprint differ; rebuild).
   static Result<PoseIndex> Load(const std::string& path,
                                 std::vector<float> descriptors,
                                 std::vector<std::int64_t> ids, int dim);
+
+  // Loads an index and the dataset stored with it, without the caller
+  // holding the dataset: `tag` must equal the one it was saved with (else
+  // InvalidArgument: built for something else; rebuild). Other errors as
+  // for Load.
+  static Result<PoseIndex> LoadStandalone(const std::string& path,
+                                          std::uint64_t tag);
 
   // XXH3-64 over (N, D, the ids as int64 LE, the descriptors as float32 LE).
   static std::uint64_t Fingerprint(const std::vector<float>& descriptors,
@@ -122,6 +137,11 @@ class PoseIndex {
 
  private:
   struct Impl;
+  static Result<PoseIndex> ReadFile(const std::string& path,
+                                    std::vector<float>* given_descriptors,
+                                    std::vector<std::int64_t>* given_ids,
+                                    int given_dim,
+                                    std::optional<std::uint64_t> tag);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -4,9 +4,11 @@
 // The pose index (a FLANN randomized k-d forest over every key-frame's pose
 // descriptor, see pose_index.h) is kept beside the catalog as
 // `<db>.poses-selected.idx` (selected key-frames) and `<db>.poses-all.idx`
-// (every raw extremum). Before use its fingerprint is checked against the
-// catalog's descriptors; when they differ (the archive changed) it is
-// rebuilt and saved once, and the answer says so. Results are never stale.
+// (every raw extremum), with its own copy of the descriptors. It is used only
+// when its tag names the catalog's id and current generation; otherwise (the
+// archive changed, the file is another catalog's, damaged or old) it is
+// rebuilt from the catalog and saved once, and the answer says so. Results
+// are never stale. A query reads the catalog in one snapshot.
 #ifndef KINESPHERE_POSE_SEARCH_H_
 #define KINESPHERE_POSE_SEARCH_H_
 

@@ -13,6 +13,7 @@
 #include <exception>
 #include <flann/flann.hpp>
 #include <memory>
+#include <optional>
 #include <queue>
 #include <string>
 #include <utility>
@@ -25,8 +26,8 @@ using Distance = flann::L2<float>;
 using FlannIndex = flann::NNIndex<Distance>;
 
 constexpr char kMagic[8] = {'K', 'S', 'P', 'O', 'S', 'E', 'I', 'X'};
-constexpr std::uint32_t kVersion = 1;
-constexpr std::size_t kHeaderSize = 64;
+constexpr std::uint32_t kVersion = 2;
+constexpr std::size_t kHeaderSize = 96;
 // Below this many rows approximate kinds are searched by brute force (FLANN
 // gains nothing there, and its k-means tree needs more points than branches).
 constexpr std::size_t kMinFlannRows = 256;
@@ -36,10 +37,12 @@ struct Header {
   std::uint64_t rows = 0;
   std::uint64_t dim = 0;
   std::uint64_t fingerprint = 0;
-  std::uint64_t payload_size = 0;
-  std::uint64_t payload_hash = 0;
+  std::uint64_t body_size = 0;
+  std::uint64_t body_hash = 0;
   std::uint32_t trees = 0;
   std::uint32_t branching = 0;
+  std::uint64_t tag = 0;
+  std::uint64_t flann_size = 0;
 };
 
 template <typename T>
@@ -61,10 +64,12 @@ void EncodeHeader(const Header& h, unsigned char* out) {
   Put<std::uint64_t>(out + 16, h.rows);
   Put<std::uint64_t>(out + 24, h.dim);
   Put<std::uint64_t>(out + 32, h.fingerprint);
-  Put<std::uint64_t>(out + 40, h.payload_size);
-  Put<std::uint64_t>(out + 48, h.payload_hash);
+  Put<std::uint64_t>(out + 40, h.body_size);
+  Put<std::uint64_t>(out + 48, h.body_hash);
   Put<std::uint32_t>(out + 56, h.trees);
   Put<std::uint32_t>(out + 60, h.branching);
+  Put<std::uint64_t>(out + 64, h.tag);
+  Put<std::uint64_t>(out + 72, h.flann_size);
 }
 
 std::string ErrnoText() { return std::strerror(errno); }
@@ -275,7 +280,7 @@ Result<std::vector<PoseNeighbor>> PoseIndex::Search(
   return out;
 }
 
-Status PoseIndex::Save(const std::string& path) const {
+Status PoseIndex::Save(const std::string& path, std::uint64_t tag) const {
   const Impl& impl = *impl_;
   // FLANN's payload into memory first, to checksum it.
   char* buf = nullptr;
@@ -295,13 +300,25 @@ Status PoseIndex::Save(const std::string& path) const {
     std::fclose(mem);
   }
   std::unique_ptr<char, decltype(&std::free)> payload(buf, &std::free);
+  const std::size_t ids_bytes = impl.ids.size() * sizeof(std::int64_t);
+  const std::size_t data_bytes = impl.data.size() * sizeof(float);
   Header h;
   h.kind = static_cast<std::uint32_t>(impl.options.kind);
   h.rows = impl.ids.size();
   h.dim = static_cast<std::uint64_t>(impl.dim);
   h.fingerprint = impl.fingerprint;
-  h.payload_size = buf_size;
-  h.payload_hash = XXH3_64bits(buf_size ? buf : "", buf_size);
+  h.body_size = ids_bytes + data_bytes + buf_size;
+  h.flann_size = buf_size;
+  h.tag = tag;
+  {
+    XXH3_state_t* state = XXH3_createState();
+    XXH3_64bits_reset(state);
+    if (ids_bytes) XXH3_64bits_update(state, impl.ids.data(), ids_bytes);
+    if (data_bytes) XXH3_64bits_update(state, impl.data.data(), data_bytes);
+    if (buf_size) XXH3_64bits_update(state, buf, buf_size);
+    h.body_hash = XXH3_64bits_digest(state);
+    XXH3_freeState(state);
+  }
   h.trees = static_cast<std::uint32_t>(impl.options.trees);
   h.branching = static_cast<std::uint32_t>(impl.options.branching);
   unsigned char head[kHeaderSize];
@@ -311,6 +328,10 @@ Status PoseIndex::Save(const std::string& path) const {
   File f(std::fopen(tmp.c_str(), "wb"));
   if (!f) return Status::IOError(tmp + ": cannot create: " + ErrnoText());
   bool ok = std::fwrite(head, 1, kHeaderSize, f.get()) == kHeaderSize;
+  if (ok && ids_bytes)
+    ok = std::fwrite(impl.ids.data(), 1, ids_bytes, f.get()) == ids_bytes;
+  if (ok && data_bytes)
+    ok = std::fwrite(impl.data.data(), 1, data_bytes, f.get()) == data_bytes;
   if (ok && buf_size) ok = std::fwrite(buf, 1, buf_size, f.get()) == buf_size;
   ok = (std::fflush(f.get()) == 0) && ok;
   const std::string err = ErrnoText();
@@ -327,11 +348,21 @@ Status PoseIndex::Save(const std::string& path) const {
   return Status::Ok();
 }
 
-Result<PoseIndex> PoseIndex::Load(const std::string& path,
-                                  std::vector<float> descriptors,
-                                  std::vector<std::int64_t> ids, int dim) {
-  Status shape = CheckShape(descriptors, ids, dim);
-  if (!shape.ok()) return shape.WithContext(path);
+// Reads and checks a file written by Save. With `given` (a dataset the
+// caller holds), the file must have been built from exactly that dataset
+// and the stored copy is only checksummed; without, the stored dataset is
+// read and `tag` must match. Either way nothing reaches FLANN before the
+// whole body's checksum matched.
+Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
+                                      std::vector<float>* given_descriptors,
+                                      std::vector<std::int64_t>* given_ids,
+                                      int given_dim,
+                                      std::optional<std::uint64_t> tag) {
+  const bool given = given_descriptors != nullptr;
+  if (given) {
+    Status shape = CheckShape(*given_descriptors, *given_ids, given_dim);
+    if (!shape.ok()) return shape.WithContext(path);
+  }
   File f(std::fopen(path.c_str(), "rb"));
   if (!f) {
     if (errno == ENOENT)
@@ -343,79 +374,106 @@ Result<PoseIndex> PoseIndex::Load(const std::string& path,
     return Status::IOError(path + ": cannot stat: " + ErrnoText());
   const std::uint64_t file_size = static_cast<std::uint64_t>(st.st_size);
   unsigned char head[kHeaderSize];
-  if (file_size < kHeaderSize ||
-      std::fread(head, 1, kHeaderSize, f.get()) != kHeaderSize) {
+  if (file_size < 12 || std::fread(head, 1, 12, f.get()) != 12)
     return Status::Corrupt(path + ": not a pose index (truncated header: " +
                            std::to_string(file_size) + " bytes)");
-  }
   if (std::memcmp(head, kMagic, 8) != 0)
     return Status::Corrupt(path + ": not a pose index (bad magic)");
   const std::uint32_t version = Get<std::uint32_t>(head + 8);
   if (version != kVersion) {
     return Status::Unsupported(path + ": pose index format version " +
                                std::to_string(version) + ", expected " +
-                               std::to_string(kVersion));
+                               std::to_string(kVersion) + "; rebuild it");
   }
+  if (file_size < kHeaderSize ||
+      std::fread(head + 12, 1, kHeaderSize - 12, f.get()) != kHeaderSize - 12)
+    return Status::Corrupt(path + ": not a pose index (truncated header: " +
+                           std::to_string(file_size) + " bytes)");
   Header h;
   h.kind = Get<std::uint32_t>(head + 12);
   h.rows = Get<std::uint64_t>(head + 16);
   h.dim = Get<std::uint64_t>(head + 24);
   h.fingerprint = Get<std::uint64_t>(head + 32);
-  h.payload_size = Get<std::uint64_t>(head + 40);
-  h.payload_hash = Get<std::uint64_t>(head + 48);
+  h.body_size = Get<std::uint64_t>(head + 40);
+  h.body_hash = Get<std::uint64_t>(head + 48);
   h.trees = Get<std::uint32_t>(head + 56);
   h.branching = Get<std::uint32_t>(head + 60);
+  h.tag = Get<std::uint64_t>(head + 64);
+  h.flann_size = Get<std::uint64_t>(head + 72);
   if (h.kind > 2)
     return Status::Corrupt(path + ": unknown index kind " +
                            std::to_string(h.kind));
-  if (h.rows != ids.size() || h.dim != static_cast<std::uint64_t>(dim)) {
-    return Status::InvalidArgument(
-        path + ": pose index was built for " + std::to_string(h.rows) +
-        " descriptors of dimension " + std::to_string(h.dim) +
-        ", the dataset "
-        "has " +
-        std::to_string(ids.size()) + " of dimension " + std::to_string(dim) +
-        "; rebuild the index");
-  }
-  const std::uint64_t fp = Fingerprint(descriptors, ids, dim);
-  if (fp != h.fingerprint) {
+  if (h.dim == 0 || h.dim > (1u << 16) || h.rows > (std::uint64_t{1} << 40))
+    return Status::Corrupt(path + ": implausible shape " +
+                           std::to_string(h.rows) + " x " +
+                           std::to_string(h.dim));
+  if (given) {
+    if (h.rows != given_ids->size() ||
+        h.dim != static_cast<std::uint64_t>(given_dim)) {
+      return Status::InvalidArgument(
+          path + ": pose index was built for " + std::to_string(h.rows) +
+          " descriptors of dimension " + std::to_string(h.dim) +
+          ", the dataset has " + std::to_string(given_ids->size()) +
+          " of dimension " + std::to_string(given_dim) + "; rebuild the index");
+    }
+    if (Fingerprint(*given_descriptors, *given_ids, given_dim) !=
+        h.fingerprint) {
+      return Status::InvalidArgument(path +
+                                     ": pose index was built for different "
+                                     "descriptors (fingerprint mismatch); "
+                                     "rebuild the index");
+    }
+  } else if (tag && h.tag != *tag) {
     return Status::InvalidArgument(
         path +
-        ": pose index was built for different descriptors "
-        "(fingerprint mismatch); rebuild the index");
+        ": pose index was built for another state of the catalog; "
+        "rebuild the index");
   }
-  if (file_size != kHeaderSize + h.payload_size) {
-    return Status::Corrupt(path + ": pose index is " +
-                           std::to_string(file_size) + " bytes, expected " +
-                           std::to_string(kHeaderSize + h.payload_size) +
-                           " (truncated or extended)");
+  const std::uint64_t ids_bytes = h.rows * sizeof(std::int64_t);
+  const std::uint64_t data_bytes = h.rows * h.dim * sizeof(float);
+  if (h.body_size != ids_bytes + data_bytes + h.flann_size ||
+      file_size != kHeaderSize + h.body_size) {
+    return Status::Corrupt(
+        path + ": pose index is " + std::to_string(file_size) +
+        " bytes, expected " +
+        std::to_string(kHeaderSize + ids_bytes + data_bytes + h.flann_size) +
+        " (truncated or extended)");
   }
-  // Checksum the payload before FLANN sees a byte of it.
-  {
-    XXH3_state_t* state = XXH3_createState();
-    XXH3_64bits_reset(state);
-    std::vector<char> chunk(1 << 20);
-    std::uint64_t left = h.payload_size;
-    bool read_ok = true;
-    while (left > 0) {
-      const std::size_t want =
-          static_cast<std::size_t>(std::min<std::uint64_t>(left, chunk.size()));
-      if (std::fread(chunk.data(), 1, want, f.get()) != want) {
-        read_ok = false;
-        break;
-      }
-      XXH3_64bits_update(state, chunk.data(), want);
-      left -= want;
+  // The stored dataset: into the index's vectors (or a scratch buffer when
+  // the caller gave it), checksummed on the way, then FLANN's payload.
+  std::vector<std::int64_t> ids;
+  std::vector<float> data;
+  XXH3_state_t* state = XXH3_createState();
+  XXH3_64bits_reset(state);
+  bool read_ok = true;
+  auto read_hashed = [&](void* dst, std::uint64_t bytes) {
+    if (bytes && std::fread(dst, 1, bytes, f.get()) != bytes) read_ok = false;
+    if (read_ok && bytes) XXH3_64bits_update(state, dst, bytes);
+  };
+  std::vector<char> chunk(1 << 20);
+  auto skim_hashed = [&](std::uint64_t bytes) {
+    while (read_ok && bytes > 0) {
+      const std::size_t want = static_cast<std::size_t>(
+          std::min<std::uint64_t>(bytes, chunk.size()));
+      read_hashed(chunk.data(), want);
+      bytes -= want;
     }
-    const std::uint64_t digest = XXH3_64bits_digest(state);
-    XXH3_freeState(state);
-    if (!read_ok)
-      return Status::IOError(path + ": read failed: " + ErrnoText());
-    if (digest != h.payload_hash)
-      return Status::Corrupt(path +
-                             ": pose index is corrupted (checksum "
-                             "mismatch)");
+  };
+  if (given) {
+    skim_hashed(ids_bytes + data_bytes);
+  } else {
+    ids.resize(h.rows);
+    data.resize(h.rows * h.dim);
+    read_hashed(ids.data(), ids_bytes);
+    read_hashed(data.data(), data_bytes);
   }
+  skim_hashed(h.flann_size);
+  const std::uint64_t digest = XXH3_64bits_digest(state);
+  XXH3_freeState(state);
+  if (!read_ok) return Status::IOError(path + ": read failed: " + ErrnoText());
+  if (digest != h.body_hash)
+    return Status::Corrupt(path +
+                           ": pose index is corrupted (checksum mismatch)");
   PoseIndexOptions options;
   options.kind = static_cast<PoseIndexOptions::Kind>(h.kind);
   if (h.trees > 0 && h.trees < (1u << 16))
@@ -426,34 +484,47 @@ Result<PoseIndex> PoseIndex::Load(const std::string& path,
   PoseIndex index;
   Impl& impl = *index.impl_;
   impl.options = options;
-  impl.dim = dim;
-  impl.fingerprint = fp;
-  impl.data = std::move(descriptors);
-  impl.ids = std::move(ids);
+  impl.dim = static_cast<int>(h.dim);
+  impl.fingerprint = h.fingerprint;
+  impl.data = given ? std::move(*given_descriptors) : std::move(data);
+  impl.ids = given ? std::move(*given_ids) : std::move(ids);
   const bool wants_flann = UsesFlann(options.kind, impl.ids.size());
-  if (wants_flann != (h.payload_size > 0)) {
+  if (wants_flann != (h.flann_size > 0)) {
     return Status::Corrupt(path +
                            ": pose index payload does not match its "
                            "kind and size");
   }
   if (wants_flann) {
-    if (std::fseek(f.get(), static_cast<long>(kHeaderSize), SEEK_SET) != 0)
+    const long at = static_cast<long>(kHeaderSize + ids_bytes + data_bytes);
+    if (std::fseek(f.get(), at, SEEK_SET) != 0)
       return Status::IOError(path + ": seek failed: " + ErrnoText());
     try {
-      impl.flann = MakeFlann(options, impl.data.data(), impl.ids.size(), dim);
+      impl.flann =
+          MakeFlann(options, impl.data.data(), impl.ids.size(), impl.dim);
       impl.flann->loadIndex(f.get());
     } catch (const std::exception& e) {
       return Status::Corrupt(path +
                              ": FLANN could not load the index: " + e.what());
     }
     if (impl.flann->size() != impl.ids.size() ||
-        impl.flann->veclen() != static_cast<std::size_t>(dim)) {
+        impl.flann->veclen() != static_cast<std::size_t>(impl.dim)) {
       return Status::Corrupt(path +
                              ": FLANN index does not match the "
                              "dataset's shape");
     }
   }
   return index;
+}
+
+Result<PoseIndex> PoseIndex::Load(const std::string& path,
+                                  std::vector<float> descriptors,
+                                  std::vector<std::int64_t> ids, int dim) {
+  return ReadFile(path, &descriptors, &ids, dim, std::nullopt);
+}
+
+Result<PoseIndex> PoseIndex::LoadStandalone(const std::string& path,
+                                            std::uint64_t tag) {
+  return ReadFile(path, nullptr, nullptr, 0, tag);
 }
 
 }  // namespace kinesphere

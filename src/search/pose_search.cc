@@ -1,5 +1,7 @@
 #include "kinesphere/pose_search.h"
 
+#include <xxhash.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -151,32 +153,66 @@ Result<QueryPose> FromJson(const std::string& path) {
   return q;
 }
 
-// Loads the persisted index when its fingerprint matches the catalog's
-// descriptors, else builds and saves a new one.
-// The index takes the descriptors over (`set.values` is left empty); when
-// the saved one does not fit, they are read again for the rebuild, which
-// costs far more than that.
+// The tag naming one state of one catalog's selected (or all) key-frames;
+// 0 when the catalog has no identity (an old one on a read-only file).
+Result<std::uint64_t> IndexTag(Catalog& cat, bool selected_only) {
+  Result<std::string> id = cat.Id();
+  if (!id.ok()) return id.status();
+  if (id->empty()) return std::uint64_t{0};
+  Result<std::int64_t> gen = cat.Generation();
+  if (!gen.ok()) return gen.status();
+  const std::string name =
+      *id + "/" + std::to_string(*gen) + (selected_only ? "/selected" : "/all");
+  const std::uint64_t tag = XXH3_64bits(name.data(), name.size());
+  return tag == 0 ? std::uint64_t{1} : tag;
+}
+
+// The persisted index when it was saved for this state of the catalog (it
+// holds its own copy of the descriptors, so nothing is read from SQLite);
+// else one built from the catalog's descriptors and saved for next time.
+// Without a tag the file is checked against the catalog's descriptors.
 Result<PoseIndex> OpenIndex(const std::string& path, Catalog& cat,
-                            bool selected_only, Catalog::DescriptorSet& set,
+                            bool selected_only, std::uint64_t tag,
                             bool* rebuilt) {
   *rebuilt = false;
-  Result<PoseIndex> loaded =
-      PoseIndex::Load(path, std::move(set.values), set.keyframe_ids, set.dim);
-  if (loaded.ok()) return loaded;
-  Result<Catalog::DescriptorSet> again = cat.Descriptors(selected_only);
-  if (!again.ok()) return again.status();
-  if (again->keyframe_ids != set.keyframe_ids || again->dim != set.dim)
-    return Status::Database(cat.path() +
-                            ": the catalog changed during the query (an "
-                            "indexer is running?); run the query again");
-  Result<PoseIndex> built =
-      PoseIndex::Build(std::move(again->values), set.keyframe_ids, set.dim);
+  if (tag != 0) {
+    Result<PoseIndex> loaded = PoseIndex::LoadStandalone(path, tag);
+    if (loaded.ok()) return loaded;
+  }
+  Result<Catalog::DescriptorSet> set = cat.Descriptors(selected_only);
+  if (!set.ok()) return set.status();
+  if (set->keyframe_ids.empty()) return PoseIndex();
+  if (tag == 0) {
+    Result<PoseIndex> loaded =
+        PoseIndex::Load(path, set->values, set->keyframe_ids, set->dim);
+    if (loaded.ok()) return loaded;
+  }
+  Result<PoseIndex> built = PoseIndex::Build(
+      std::move(set->values), std::move(set->keyframe_ids), set->dim);
   if (!built.ok()) return built.status();
   *rebuilt = true;
   // A read-only folder only costs the rebuild next time.
-  (void)built->Save(path);
+  (void)built->Save(path, tag);
   return built;
 }
+
+// Ends the catalog's read transaction however FindPose returns.
+class ReadScope {
+ public:
+  explicit ReadScope(Catalog& c) : c_(c) {}
+  ~ReadScope() {
+    if (open_) (void)c_.EndRead();
+  }
+  Status Begin() {
+    Status st = c_.BeginRead();
+    open_ = st.ok();
+    return st;
+  }
+
+ private:
+  Catalog& c_;
+  bool open_ = false;
+};
 
 }  // namespace
 
@@ -201,24 +237,10 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
                                           : FromJson(o.pose_json);
   if (!q.ok()) return q.status();
 
-  Result<Catalog::DescriptorSet> set = cat.Descriptors(!o.all_extrema);
-  if (!set.ok()) return set.status();
-  if (set->keyframe_ids.empty())
-    return Status::NotFound(
-        o.db_path + ": the catalog has no key-frames with pose descriptors " +
-        "yet (index some takes whose skeletons map onto the body; "
-        "kinesphere-query summary says why a take has none)");
-  if (static_cast<int>(q->descriptor.size()) != set->dim)
-    return Status::InvalidArgument(
-        "the query descriptor has " + std::to_string(q->descriptor.size()) +
-        " values, the catalog's " + std::to_string(set->dim));
-  std::unordered_map<std::int64_t, std::int64_t> perf_of;
-  std::unordered_map<std::int64_t, std::vector<std::size_t>> rows_of_perf;
-  for (std::size_t i = 0; i < set->keyframe_ids.size(); ++i) {
-    perf_of[set->keyframe_ids[i]] = set->performance_ids[i];
-    rows_of_perf[set->performance_ids[i]].push_back(i);
-  }
-
+  // One snapshot of the catalog for the index, the key-frames and the
+  // performances, even while an indexer writes.
+  ReadScope snapshot(cat);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.Begin());
   PoseAnswer answer;
   answer.query = q->what;
   answer.query_performance = q->performance;
@@ -226,27 +248,59 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
       o.db_path + (o.all_extrema ? ".poses-all.idx" : ".poses-selected.idx");
   PoseIndex index;
   if (o.exact) {
+    Result<Catalog::DescriptorSet> set = cat.Descriptors(!o.all_extrema);
+    if (!set.ok()) return set.status();
     PoseIndexOptions linear;
     linear.kind = PoseIndexOptions::Kind::kExact;
-    Result<PoseIndex> idx = PoseIndex::Build(
-        std::move(set->values), set->keyframe_ids, set->dim, linear);
-    if (!idx.ok()) return idx.status();
-    index = std::move(idx).value();
+    if (!set->keyframe_ids.empty()) {
+      Result<PoseIndex> idx =
+          PoseIndex::Build(std::move(set->values), std::move(set->keyframe_ids),
+                           set->dim, linear);
+      if (!idx.ok()) return idx.status();
+      index = std::move(idx).value();
+    }
   } else {
+    Result<std::uint64_t> tag = IndexTag(cat, !o.all_extrema);
+    if (!tag.ok()) return tag.status();
     Result<PoseIndex> idx =
-        OpenIndex(index_path, cat, !o.all_extrema, *set, &answer.index_rebuilt);
+        OpenIndex(index_path, cat, !o.all_extrema, *tag, &answer.index_rebuilt);
     if (!idx.ok()) return idx.status();
     index = std::move(idx).value();
     if (answer.index_rebuilt && o.notes)
-      *o.notes << "pose index rebuilt: " << set->keyframe_ids.size()
-               << " key-frames -> " << index_path << '\n';
+      *o.notes << "pose index rebuilt: " << index.size() << " key-frames -> "
+               << index_path << '\n';
   }
+  if (index.size() == 0)
+    return Status::NotFound(
+        o.db_path + ": the catalog has no key-frames with pose descriptors " +
+        "yet (index some takes whose skeletons map onto the body; "
+        "kinesphere-query summary says why a take has none)");
+  if (static_cast<int>(q->descriptor.size()) != index.dim())
+    return Status::InvalidArgument(
+        "the query descriptor has " + std::to_string(q->descriptor.size()) +
+        " values, the catalog's " + std::to_string(index.dim()));
+  // Performance of each key-frame met, looked up once.
+  std::unordered_map<std::int64_t, std::int64_t> perf_of;
+  auto performances_of = [&](const std::vector<PoseNeighbor>& nn) -> Status {
+    std::vector<std::int64_t> unknown;
+    for (const PoseNeighbor& nb : nn)
+      if (!perf_of.count(nb.id)) unknown.push_back(nb.id);
+    if (unknown.empty()) return Status::Ok();
+    Result<std::vector<std::int64_t>> perfs = cat.PerformancesOf(unknown);
+    if (!perfs.ok())
+      return Status::Database(
+          index_path + ": the pose index names a key-frame the catalog does " +
+          "not have (" + perfs.status().message() + "); delete the file");
+    for (std::size_t i = 0; i < unknown.size(); ++i)
+      perf_of[unknown[i]] = (*perfs)[i];
+    return Status::Ok();
+  };
   std::vector<std::vector<float>> queries = {q->descriptor};
   if (o.mirror) queries.push_back(MirrorDescriptor(q->descriptor));
 
   // Widen the search until n distinct performances are found (or all
   // key-frames were seen).
-  const std::size_t total = set->keyframe_ids.size();
+  const std::size_t total = index.size();
   std::size_t k = std::min<std::size_t>(total, std::max(100, 20 * o.n));
   struct Best {
     std::int64_t keyframe = 0;
@@ -262,6 +316,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
                   : index.Search(queries[qi], static_cast<int>(k),
                                  std::max<int>(256, 4 * static_cast<int>(k)));
       if (!nn.ok()) return nn.status();
+      KINESPHERE_RETURN_IF_ERROR(performances_of(*nn));
       for (const PoseNeighbor& nb : *nn) {
         const std::int64_t perf = perf_of[nb.id];
         if (o.exclude_self && q->performance && perf == *q->performance)
@@ -294,10 +349,12 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     m.distance = b.distance;
     m.mirrored = b.mirrored;
     // Matches: this performance's key-frames within the radius, exactly.
-    const std::vector<float>& values = index.descriptors();
-    for (std::size_t row : rows_of_perf[perf]) {
-      std::vector<float> v(values.begin() + row * set->dim,
-                           values.begin() + (row + 1) * set->dim);
+    Result<Catalog::DescriptorSet> own = cat.Descriptors(!o.all_extrema, perf);
+    if (!own.ok()) return own.status();
+    const std::size_t dim = static_cast<std::size_t>(index.dim());
+    for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row) {
+      std::vector<float> v(own->values.begin() + row * dim,
+                           own->values.begin() + (row + 1) * dim);
       double dist = DescriptorDistance(v, queries[0]);
       if (o.mirror)
         dist = std::min<double>(dist, DescriptorDistance(v, queries[1]));

@@ -248,7 +248,56 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
     }
     KINESPHERE_RETURN_IF_ERROR(c->Exec("COMMIT"));
   }
+  // A random identity, so that files derived from this catalog (the pose
+  // index) are never taken for another's. Catalogs made before it existed
+  // get one now; a read-only file simply goes without.
+  {
+    Stmt s(db, "SELECT value FROM meta WHERE key = 'catalog_id'");
+    if (!s.ok()) return c->Error("reading the catalog id");
+    const int rc = s.Step();
+    if (rc != SQLITE_ROW && rc != SQLITE_DONE)
+      return c->Error("reading the catalog id");
+    if (rc == SQLITE_DONE)
+      (void)c->Exec(
+          "INSERT OR IGNORE INTO meta (key, value) VALUES ('catalog_id', "
+          "lower(hex(randomblob(16))))");
+  }
   return c;
+}
+
+Result<std::string> Catalog::Id() {
+  Stmt s(db_, "SELECT value FROM meta WHERE key = 'catalog_id'");
+  if (!s.ok()) return Error("reading the catalog id");
+  const int rc = s.Step();
+  if (rc == SQLITE_ROW) return s.Text(0);
+  if (rc == SQLITE_DONE) return std::string();
+  return Error("reading the catalog id");
+}
+
+Status Catalog::BeginRead() {
+  KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN DEFERRED"));
+  // The snapshot starts with the first read, not with BEGIN.
+  return Exec("SELECT 1 FROM meta LIMIT 1");
+}
+
+Status Catalog::EndRead() { return Exec("COMMIT"); }
+
+Result<std::vector<std::int64_t>> Catalog::PerformancesOf(
+    const std::vector<std::int64_t>& keyframe_ids) {
+  Stmt s(db_, "SELECT performance_id FROM keyframes WHERE id = ?");
+  if (!s.ok()) return Error("reading key-frames");
+  std::vector<std::int64_t> out;
+  out.reserve(keyframe_ids.size());
+  for (std::int64_t id : keyframe_ids) {
+    s.Bind(1, id);
+    const int rc = s.Step();
+    if (rc == SQLITE_DONE)
+      return Status::NotFound("no key-frame with id " + std::to_string(id));
+    if (rc != SQLITE_ROW) return Error("reading key-frames");
+    out.push_back(s.Int(0));
+    s.Reset();
+  }
+  return out;
 }
 
 Result<std::vector<FileState>> Catalog::FileStates() {
@@ -508,10 +557,14 @@ Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
   return c;
 }
 
-Result<Catalog::DescriptorSet> Catalog::Descriptors(bool selected_only) {
+Result<Catalog::DescriptorSet> Catalog::Descriptors(
+    bool selected_only, std::optional<std::int64_t> performance_id) {
   const std::string where =
       std::string(" FROM keyframes WHERE descriptor IS NOT NULL") +
-      (selected_only ? " AND selected" : "");
+      (selected_only ? " AND selected" : "") +
+      (performance_id
+           ? " AND performance_id = " + std::to_string(*performance_id)
+           : std::string());
   DescriptorSet d;
   // Sized up front: at a million key-frames, growing the vectors row by row
   // cost as much as reading them.
