@@ -50,6 +50,21 @@ std::vector<float> Row(const std::vector<float>& data, std::size_t i) {
                             data.begin() + (i + 1) * kDim);
 }
 
+// A saved-and-loaded index answers exactly as the one it was saved from.
+void ExpectSameAnswers(const PoseIndex& a, const PoseIndex& b,
+                       const std::vector<float>& queries) {
+  for (std::size_t q = 0; q < queries.size() / kDim; ++q) {
+    auto ra = a.Search(Row(queries, q), 10);
+    auto rb = b.Search(Row(queries, q), 10);
+    ASSERT_TRUE(ra.ok() && rb.ok());
+    ASSERT_EQ(ra->size(), rb->size());
+    for (std::size_t r = 0; r < ra->size(); ++r) {
+      EXPECT_EQ((*ra)[r].id, (*rb)[r].id) << "query " << q << " rank " << r;
+      EXPECT_EQ((*ra)[r].distance, (*rb)[r].distance);
+    }
+  }
+}
+
 double Recall(const PoseIndex& index, const std::vector<float>& queries, int k,
               int checks = 0) {
   const std::size_t nq = queries.size() / kDim;
@@ -151,17 +166,7 @@ TEST(PoseIndex, SaveLoadRoundTrip) {
     ASSERT_TRUE(loaded.ok()) << loaded.status().message();
     EXPECT_EQ(loaded->options().kind, kind);
     EXPECT_EQ(loaded->fingerprint(), built->fingerprint());
-    const std::vector<float> queries = Clustered(50, kDim, 12);
-    for (std::size_t q = 0; q < 50; ++q) {
-      auto a = built->Search(Row(queries, q), 10);
-      auto b = loaded->Search(Row(queries, q), 10);
-      ASSERT_TRUE(a.ok() && b.ok());
-      ASSERT_EQ(a->size(), b->size());
-      for (std::size_t r = 0; r < a->size(); ++r) {
-        EXPECT_EQ((*a)[r].id, (*b)[r].id);
-        EXPECT_EQ((*a)[r].distance, (*b)[r].distance);
-      }
-    }
+    ExpectSameAnswers(*built, *loaded, Clustered(50, kDim, 12));
   }
 }
 
@@ -256,17 +261,7 @@ TEST(PoseIndex, LoadStandaloneReadsTheStoredDatasetAndChecksTheTag) {
   EXPECT_EQ(loaded->descriptors(), data);
   EXPECT_EQ(loaded->ids(), ids);
   EXPECT_EQ(loaded->fingerprint(), built->fingerprint());
-  const std::vector<float> queries = Clustered(30, kDim, 22);
-  for (std::size_t q = 0; q < 30; ++q) {
-    auto a = built->Search(Row(queries, q), 10);
-    auto b = loaded->Search(Row(queries, q), 10);
-    ASSERT_TRUE(a.ok() && b.ok());
-    ASSERT_EQ(a->size(), b->size());
-    for (std::size_t r = 0; r < a->size(); ++r) {
-      EXPECT_EQ((*a)[r].id, (*b)[r].id);
-      EXPECT_EQ((*a)[r].distance, (*b)[r].distance);
-    }
-  }
+  ExpectSameAnswers(*built, *loaded, Clustered(30, kDim, 22));
   // The same file still loads against the caller's copy of the dataset.
   EXPECT_TRUE(PoseIndex::Load(path, data, ids, kDim).ok());
 
