@@ -77,6 +77,18 @@ double BoneSum(const Body& body) {
   return s;
 }
 
+// The heading on the floor (x-z, y-up): (right hip - left hip) + (right
+// shoulder - left shoulder), or the hips alone when that sum vanishes.
+std::array<double, 2> HeadingXZ(const Body& body) {
+  const Vec3 hips = Sub(body[Idx(J::kRightHip)], body[Idx(J::kLeftHip)]);
+  const Vec3 shoulders =
+      Sub(body[Idx(J::kRightShoulder)], body[Idx(J::kLeftShoulder)]);
+  const double hx = hips[0] + shoulders[0];
+  const double hz = hips[2] + shoulders[2];
+  if (std::hypot(hx, hz) < 1e-9) return {hips[0], hips[2]};
+  return {hx, hz};
+}
+
 }  // namespace
 
 Result<double> FrameBodySize(const double* frame, std::size_t point_count,
@@ -145,15 +157,7 @@ Result<std::vector<float>> ComputeDescriptor(const double* frame,
   const Vec3 pelvis = body[Idx(J::kPelvis)];
   for (Vec3& v : body) v = Sub(v, pelvis);
   // Heading.
-  const Vec3 hips = Sub(body[Idx(J::kRightHip)], body[Idx(J::kLeftHip)]);
-  const Vec3 shoulders =
-      Sub(body[Idx(J::kRightShoulder)], body[Idx(J::kLeftShoulder)]);
-  double hx = hips[0] + shoulders[0];
-  double hz = hips[2] + shoulders[2];
-  if (std::hypot(hx, hz) < 1e-9) {
-    hx = hips[0];
-    hz = hips[2];
-  }
+  const auto [hx, hz] = HeadingXZ(body);
   const double len = std::hypot(hx, hz);
   double c = 1, s = 0;  // rotation about +y taking (hx, hz) to (len, 0)
   if (len >= 1e-9) {
@@ -192,15 +196,7 @@ Result<std::array<double, 2>> FrontViewRotation(const double* frame,
   Body body;
   KINESPHERE_RETURN_IF_ERROR(
       JointPositions(frame, point_count, present, map, Unit::kMetre, &body));
-  const Vec3 hips = Sub(body[Idx(J::kRightHip)], body[Idx(J::kLeftHip)]);
-  const Vec3 shoulders =
-      Sub(body[Idx(J::kRightShoulder)], body[Idx(J::kLeftShoulder)]);
-  double hx = hips[0] + shoulders[0];
-  double hz = hips[2] + shoulders[2];
-  if (std::hypot(hx, hz) < 1e-9) {
-    hx = hips[0];
-    hz = hips[2];
-  }
+  const auto [hx, hz] = HeadingXZ(body);
   const double len = std::hypot(hx, hz);
   if (len < 1e-9) return std::array<double, 2>{1, 0};
   // The descriptor's rotation takes left-to-right onto +x (the performer

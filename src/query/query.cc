@@ -18,6 +18,7 @@ namespace {
 
 using internal::CsvField;
 using internal::Fixed;
+using internal::PrintJson;
 using internal::PrintTable;
 using nlohmann::json;
 
@@ -122,9 +123,7 @@ Status RunList(const ListOptions& o, std::ostream& out) {
                        {"duration_s", p.duration_s()},
                        {"keyframes", p.selected_keyframes},
                        {"raw_extrema", p.keyframes}});
-      out << json{{"performances", arr}}.dump(2, ' ', false,
-                                              json::error_handler_t::replace)
-          << '\n';
+      PrintJson(out, json{{"performances", arr}});
       break;
     }
     case OutputFormat::kCsv:
@@ -216,9 +215,7 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
                        {"height_m", Num(k.height_m)},
                        {"prominence_l", Num(k.prominence_l)},
                        {"selected", k.selected}});
-      out << json{{"performance", perf}, {"keyframes", arr}}.dump(
-                 2, ' ', false, json::error_handler_t::replace)
-          << '\n';
+      PrintJson(out, json{{"performance", perf}, {"keyframes", arr}});
       break;
     }
     case OutputFormat::kCsv:

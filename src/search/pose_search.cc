@@ -24,6 +24,7 @@ namespace {
 
 using internal::CsvField;
 using internal::Fixed;
+using internal::PrintJson;
 using internal::PrintTable;
 using nlohmann::json;
 
@@ -389,9 +390,7 @@ Status RunPose(const PoseQueryOptions& o, std::ostream& out) {
                     {"exact", o.exact},
                     {"match_radius", o.match_radius}};
       if (a->query_performance) query["performance_id"] = *a->query_performance;
-      out << json{{"query", query}, {"results", results}}.dump(
-                 2, ' ', false, json::error_handler_t::replace)
-          << '\n';
+      PrintJson(out, json{{"query", query}, {"results", results}});
       break;
     }
     case OutputFormat::kCsv:

@@ -13,6 +13,11 @@ std::string Fixed(double v, int decimals) {
   return buf;
 }
 
+void PrintJson(std::ostream& out, const nlohmann::json& j) {
+  out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
+      << '\n';
+}
+
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";

@@ -2,6 +2,7 @@
 #ifndef KINESPHERE_UTIL_TEXT_OUTPUT_H_
 #define KINESPHERE_UTIL_TEXT_OUTPUT_H_
 
+#include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -19,6 +20,10 @@ std::string CsvField(const std::string& s);
 void PrintTable(std::ostream& out, const std::vector<std::string>& header,
                 const std::vector<std::vector<std::string>>& rows,
                 const std::vector<bool>& numeric);
+
+// Writes `j` indented by 2 with a final newline; text that is not UTF-8
+// (file or joint names) is written with U+FFFD instead of failing.
+void PrintJson(std::ostream& out, const nlohmann::json& j);
 
 }  // namespace kinesphere::internal
 
