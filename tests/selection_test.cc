@@ -259,17 +259,18 @@ TEST(Selection, SmoothCurveKeepsConstantsAndMeans) {
   for (int i = 10; i < 40; ++i) EXPECT_NEAR(s[i], i, 1e-9);  // symmetric kernel
 }
 
-// The targets on the real BVH takes, with the default options: every take
-// gets 0.2-4 key-frames per second of motion, the median is <= 2, and >= 95%
-// of the raw extrema with a prominence of at least 1/4 of their take's range
-// are selected or have a selected key-frame within 0.15 s.
+// The targets on the real takes (BVH, C3D, TRC), with the default options:
+// every take with a volume curve gets 0.2-4 key-frames per second of motion,
+// the median is <= 2, and >= 95% of the raw extrema with a prominence of at
+// least 1/4 of their take's range are selected or have a selected key-frame
+// within 0.15 s.
 TEST(Selection, RealTakesMeetTheTargets) {
   KINESPHERE_REQUIRE_SHARED_MOCAP(dir);
   std::vector<double> rates;
   long big = 0, covered = 0;
   for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
-    if (entry.path().extension() != ".bvh") continue;
     const std::string path = entry.path().string();
+    if (!entry.is_regular_file() || !IsMotionFile(path)) continue;
     Result<Motion> motion = ReadMotion(path);
     ASSERT_TRUE(motion.ok()) << motion.status().message();
     const VolumeCurve curve = ComputeVolumeCurve(*motion);
@@ -303,7 +304,7 @@ TEST(Selection, RealTakesMeetTheTargets) {
       }
     }
   }
-  ASSERT_FALSE(rates.empty()) << "no BVH under " << dir;
+  ASSERT_FALSE(rates.empty()) << "no motion files under " << dir;
   std::sort(rates.begin(), rates.end());
   const double median = rates[rates.size() / 2];
   const double coverage = 100.0 * covered / std::max(1L, big);
