@@ -70,7 +70,9 @@ CREATE TABLE keyframes (
 CREATE INDEX keyframes_by_performance ON keyframes (performance_id, frame);
 
 -- Key/value facts about the catalog. 'generation' grows with every change
--- of performances or key-frames (the pose index checks it).
+-- of performances or key-frames (the pose index checks it); 'catalog_id' is
+-- random, given at first open; 'last_performances_id' and
+-- 'last_keyframes_id' are the largest ids ever used (ids are never reused).
 CREATE TABLE meta (
   key   TEXT PRIMARY KEY,
   value TEXT NOT NULL

@@ -580,6 +580,48 @@ TEST(Catalog, AReadTransactionSeesOneSnapshot) {
   EXPECT_EQ(reader->List()->size(), 2u);
 }
 
+// Regression: SQLite reuses max(id) + 1 once the largest row is gone, so a
+// re-indexed or pruned take's ids came back naming other key-frames.
+TEST(Catalog, IdsAreNeverReused) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  Result<std::int64_t> a = c->Put(MakeTake("/a.bvh"));
+  Result<std::int64_t> b = c->Put(MakeTake("/b.bvh"));
+  ASSERT_TRUE(a.ok() && b.ok());
+  auto max_keyframe = [&]() {
+    std::int64_t m = 0;
+    const std::vector<PerformanceRecord> list = c->List().value();
+    for (const PerformanceRecord& p : list) {
+      const std::vector<KeyframeRecord> ks = c->Keyframes(p.id, false).value();
+      for (const KeyframeRecord& k : ks) m = std::max(m, k.id);
+    }
+    return m;
+  };
+  const std::int64_t b_last_keyframe = max_keyframe();
+  ASSERT_TRUE(c->Remove(*b).ok());
+  Result<std::int64_t> d = c->Put(MakeTake("/d.bvh"));
+  ASSERT_TRUE(d.ok());
+  EXPECT_GT(*d, *b);
+  const std::vector<KeyframeRecord> d_keyframes =
+      c->Keyframes(*d, false).value();
+  ASSERT_FALSE(d_keyframes.empty());
+  for (const KeyframeRecord& k : d_keyframes) EXPECT_GT(k.id, b_last_keyframe);
+  // Replacing the take with the largest id gives it a new one.
+  Result<std::int64_t> d2 = c->Put(MakeTake("/d.bvh"));
+  ASSERT_TRUE(d2.ok());
+  EXPECT_GT(*d2, *d);
+  EXPECT_EQ(c->Get(*d).status().code(), Status::Code::kNotFound);
+  // And across reopening.
+  c.reset();
+  c = MustOpen(dir.file("k.db"), false);
+  ASSERT_TRUE(c);
+  ASSERT_TRUE(c->Remove(*d2).ok());
+  Result<std::int64_t> e = c->Put(MakeTake("/e.bvh"));
+  ASSERT_TRUE(e.ok());
+  EXPECT_GT(*e, *d2);
+}
+
 TEST(Catalog, TouchUpdatesSizeAndMtimeOnly) {
   TempDir dir;
   auto c = MustOpen(dir.file("k.db"));

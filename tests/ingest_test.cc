@@ -309,13 +309,11 @@ TEST(Ingest, ChangedContentIsReindexedAndTheOldRowsReplaced) {
   ASSERT_TRUE(c);
   PerformanceRecord p = ByPath(*c, a.files[0]);
   ASSERT_GT(p.id, 0);
-  // The new rows may reuse the old id (SQLite hands out max(id) + 1, and the
-  // replaced take may have held the largest): what matters is that no row
-  // of the old content is left, under any id.
-  if (p.id != old_id) {
-    EXPECT_EQ(c->Get(old_id).status().code(), Status::Code::kNotFound);
-    EXPECT_EQ(RowsFor(a.db, old_id), 0);
-  }
+  // A new id, even when the replaced take held the largest one (SQLite
+  // alone would hand it out again; that made this test flaky at -j 2).
+  EXPECT_GT(p.id, old_id);
+  EXPECT_EQ(c->Get(old_id).status().code(), Status::Code::kNotFound);
+  EXPECT_EQ(RowsFor(a.db, old_id), 0);
   Result<std::vector<PerformanceRecord>> list = c->List();
   ASSERT_TRUE(list.ok());
   EXPECT_EQ(list->size(), 3u);

@@ -94,7 +94,9 @@ class Catalog {
 
   Result<std::vector<FileState>> FileStates();
   // Replaces any performance with the same path by `take`, in one
-  // transaction. Returns the new performance id.
+  // transaction. Returns the new performance id. Performance and key-frame
+  // ids are never reused, even after Remove or a replacement: an old id
+  // names what it named or nothing.
   Result<std::int64_t> Put(const IndexedTake& take);
   // The file's bytes are unchanged but its size/mtime record is stale.
   Status Touch(std::int64_t id, std::int64_t size, std::int64_t mtime_ns);
@@ -143,6 +145,8 @@ class Catalog {
   Status Exec(const char* sql);
   Status Error(const char* what) const;
   Status BumpGeneration();
+  Status RecordLastIds();
+  Result<std::int64_t> LastId(const char* table);
 
   sqlite3* db_;
   std::string path_;

@@ -315,6 +315,32 @@ Result<std::vector<FileState>> Catalog::FileStates() {
   return out;
 }
 
+// Ids are never handed out twice, so an id a person noted names that
+// key-frame or nothing: meta keeps the largest id ever used per table
+// (SQLite alone would reuse max(id) + 1 after the largest was deleted).
+Status Catalog::RecordLastIds() {
+  for (const char* table : {"performances", "keyframes"}) {
+    const std::string key = std::string("last_") + table + "_id";
+    const std::string sql =
+        "INSERT OR REPLACE INTO meta (key, value) SELECT '" + key +
+        "', max(coalesce((SELECT CAST(value AS INTEGER) FROM meta WHERE key "
+        "= '" +
+        key + "'), 0), coalesce((SELECT max(id) FROM " + table + "), 0))";
+    KINESPHERE_RETURN_IF_ERROR(Exec(sql.c_str()));
+  }
+  return Status::Ok();
+}
+
+Result<std::int64_t> Catalog::LastId(const char* table) {
+  const std::string sql = std::string(
+                              "SELECT CAST(value AS INTEGER) FROM meta WHERE "
+                              "key = 'last_") +
+                          table + "_id'";
+  Stmt s(db_, sql.c_str());
+  if (!s.ok() || s.Step() != SQLITE_ROW) return Error("reading the last id");
+  return s.Int(0);
+}
+
 Status Catalog::BumpGeneration() {
   return Exec(
       "UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = "
@@ -329,20 +355,25 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     Exec("ROLLBACK");
     return st;
   };
+  if (!RecordLastIds().ok()) return fail("recording the last ids");
+  Result<std::int64_t> last_perf = LastId("performances");
+  Result<std::int64_t> last_kf = LastId("keyframes");
+  if (!last_perf.ok() || !last_kf.ok()) return fail("reading the last ids");
   {
     Stmt del(db_, "DELETE FROM performances WHERE path = ?");
     if (!del.ok() || (del.Bind(1, p.path), del.Step()) != SQLITE_DONE)
       return fail("removing the old rows");
   }
-  std::int64_t id;
+  const std::int64_t id = *last_perf + 1;
   {
     Stmt ins(db_,
              "INSERT INTO performances (path, size, mtime_ns, content_hash, "
              "format, frames, fps, points, unit, unit_source, up, up_source, "
-             "hull, selection, frames_with_gaps, warnings, descriptor_note) "
-             "VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+             "hull, selection, frames_with_gaps, warnings, descriptor_note, "
+             "id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     if (!ins.ok()) return fail("preparing");
     nlohmann::json w = p.warnings;
+    ins.Bind(18, id);
     ins.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
     ins.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
     ins.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
@@ -356,7 +387,6 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     else
       ins.BindNull(17);
     if (ins.Step() != SQLITE_DONE) return fail("inserting the performance");
-    id = sqlite3_last_insert_rowid(db_);
   }
   {
     Stmt ins(db_,
@@ -392,9 +422,11 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     Stmt ins(db_,
              "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
              "volume_l, area_m2, height_m, prominence_l, selected, points, "
-             "descriptor) VALUES (?,?,?,?,?,?,?,?,?,?,?)");
+             "descriptor, id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
     if (!ins.ok()) return fail("preparing");
+    std::int64_t kf_id = *last_kf;
     for (const KeyframeRecord& k : take.keyframes) {
+      ins.Bind(12, ++kf_id);
       ins.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
       ins.Bind(4, std::string(ExtremumKindName(k.kind)));
       ins.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
@@ -404,6 +436,7 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
       ins.Reset();
     }
   }
+  if (!RecordLastIds().ok()) return fail("recording the last ids");
   if (Status st = BumpGeneration(); !st.ok()) {
     Exec("ROLLBACK");
     return st;
@@ -423,6 +456,10 @@ Status Catalog::Touch(std::int64_t id, std::int64_t size,
 
 Status Catalog::Remove(std::int64_t id) {
   KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
+  if (Status st = RecordLastIds(); !st.ok()) {
+    Exec("ROLLBACK");
+    return st;
+  }
   Stmt s(db_, "DELETE FROM performances WHERE id = ?");
   if (!s.ok() || (s.Bind(1, id), s.Step()) != SQLITE_DONE) {
     Status st = Error("removing a performance");
