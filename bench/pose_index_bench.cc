@@ -12,9 +12,11 @@
 //    with entries N(0, 0.03^2), plus isotropic noise sigma 0.002.
 //
 // Arguments: kind (0 exact, 1 k-d forest, 2 k-means), N, checks, dataset
-// (0 iso, 1 manifold). Counters: build_s (one build, cached across
-// benchmarks of the same kind/N/dataset), p50_us / p99_us (per query, k=10,
-// one thread), recall10 (mean over 200 queries vs brute force).
+// (0 iso, 1 manifold), trees (k-d forest; 0 = the default). Counters:
+// build_s (one build, cached across benchmarks of the same
+// kind/N/dataset/trees), load_s (Save, then LoadStandalone: what a one-shot
+// query process pays), p50_us / p99_us (per query, k=10, one thread),
+// recall10 (mean over 200 queries vs brute force).
 //
 // Run: pose_index_bench --benchmark_filter=... (1M cases take minutes:
 // filter them out with --benchmark_filter='-/1000000/' style patterns).
@@ -23,6 +25,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <map>
 #include <memory>
 #include <random>
@@ -113,12 +116,14 @@ const Data& GetData(std::size_t n, int dataset) {
 struct Built {
   PoseIndex index;
   double build_s = 0;
+  double load_s = 0;  // Save, then LoadStandalone of the saved file
 };
 
-Built& GetIndex(int kind, std::size_t n, int dataset) {
-  static std::map<std::tuple<int, std::size_t, int>, std::unique_ptr<Built>>
+Built& GetIndex(int kind, std::size_t n, int dataset, int trees) {
+  static std::map<std::tuple<int, std::size_t, int, int>,
+                  std::unique_ptr<Built>>
       cache;
-  auto& slot = cache[{kind, n, dataset}];
+  auto& slot = cache[{kind, n, dataset, trees}];
   if (slot) return *slot;
   // Only one large index alive at a time.
   for (auto it = cache.begin(); it != cache.end();) {
@@ -131,11 +136,24 @@ Built& GetIndex(int kind, std::size_t n, int dataset) {
   slot = std::make_unique<Built>();
   PoseIndexOptions o;
   o.kind = static_cast<PoseIndexOptions::Kind>(kind);
+  if (trees > 0) o.trees = trees;
   const auto t0 = std::chrono::steady_clock::now();
   auto index = PoseIndex::Build(data.points, data.ids, kDim, o);
   const auto t1 = std::chrono::steady_clock::now();
   slot->index = std::move(*index);
   slot->build_s = std::chrono::duration<double>(t1 - t0).count();
+  // What a one-shot query process pays: reading the saved index back.
+  const std::string path =
+      (std::filesystem::temp_directory_path() / "kinesphere-bench-pose.idx")
+          .string();
+  if (slot->index.Save(path, 1).ok()) {
+    const auto t2 = std::chrono::steady_clock::now();
+    auto loaded = PoseIndex::LoadStandalone(path, 1);
+    const auto t3 = std::chrono::steady_clock::now();
+    if (loaded.ok())
+      slot->load_s = std::chrono::duration<double>(t3 - t2).count();
+    std::filesystem::remove(path);
+  }
   return *slot;
 }
 
@@ -144,8 +162,9 @@ void BM_PoseIndex(benchmark::State& state) {
   const std::size_t n = static_cast<std::size_t>(state.range(1));
   const int checks = static_cast<int>(state.range(2));
   const int dataset = static_cast<int>(state.range(3));
+  const int trees = static_cast<int>(state.range(4));
   const Data& data = GetData(n, dataset);
-  Built& built = GetIndex(kind, n, dataset);
+  Built& built = GetIndex(kind, n, dataset, trees);
   std::vector<double> latencies;
   std::size_t q = 0;
   std::vector<float> query(kDim);
@@ -169,6 +188,7 @@ void BM_PoseIndex(benchmark::State& state) {
   }
   std::sort(latencies.begin(), latencies.end());
   state.counters["build_s"] = built.build_s;
+  state.counters["load_s"] = built.load_s;
   state.counters["p50_us"] = latencies[latencies.size() / 2];
   state.counters["p99_us"] = latencies[latencies.size() * 99 / 100];
   state.counters["recall10"] = hits / (kRecallQueries * 10.0);
@@ -177,18 +197,22 @@ void BM_PoseIndex(benchmark::State& state) {
 void Args(benchmark::internal::Benchmark* b) {
   for (int dataset : {0, 1}) {
     for (std::int64_t n : {10000, 100000, 1000000}) {
-      if (n <= 100000) b->Args({0, n, 0, dataset});  // exact baseline
+      if (n <= 100000) b->Args({0, n, 0, dataset, 0});  // exact baseline
       for (int kind : {1, 2}) {
         for (int checks : {64, 128, 256, 512, 1024, 2048, 4096})
-          b->Args({kind, n, checks, dataset});
+          b->Args({kind, n, checks, dataset, 0});
       }
+      // Fewer trees load faster (a one-shot query pays for the load).
+      for (int trees : {2, 8})
+        for (int checks : {256, 512, 1024})
+          b->Args({1, n, checks, dataset, trees});
     }
   }
 }
 
 BENCHMARK(BM_PoseIndex)
     ->Apply(Args)
-    ->ArgNames({"kind", "n", "checks", "dataset"})
+    ->ArgNames({"kind", "n", "checks", "dataset", "trees"})
     ->Iterations(kLatencyQueries)
     ->Unit(benchmark::kMicrosecond);
 

@@ -13,12 +13,13 @@
 // descriptors_s (Catalog::Descriptors alone), cold_s, and the per-query
 // wall time as the benchmark's time.
 //
-// Run: pose_query_bench [--benchmark_filter=/100000]  (1M takes minutes to
-// set up).
+// Run: pose_query_bench [--benchmark_filter=/100000/]  (1M takes minutes to
+// set up). KEEP_TMP=1 keeps the catalogs in $TMPDIR.
 #include <benchmark/benchmark.h>
 
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -170,8 +171,11 @@ BENCHMARK(BM_PoseQuery)
 int main(int argc, char** argv) {
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
-  for (int n : {10000, 100000, 1000000})
-    fs::remove_all(fs::temp_directory_path() /
-                   ("kinesphere-pose-query-bench-" + std::to_string(n)));
+  // KEEP_TMP=1 keeps the catalogs (for profiling kinesphere-query on them).
+  const char* keep = std::getenv("KEEP_TMP");
+  if (keep == nullptr || std::string(keep) != "1")
+    for (int n : {10000, 100000, 1000000})
+      fs::remove_all(fs::temp_directory_path() /
+                     ("kinesphere-pose-query-bench-" + std::to_string(n)));
   return 0;
 }

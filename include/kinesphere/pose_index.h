@@ -52,15 +52,19 @@ struct PoseIndexOptions {
     kKMeans = 2,    // FLANN hierarchical k-means tree
   };
   Kind kind = Kind::kKdForest;
-  int trees = 8;       // kKdForest: number of randomized trees
+  // kKdForest: number of randomized trees. 4, by measurement at 1M rows
+  // (bench/pose_index_bench.cc, 256 checks, pose-like data): 8 trees give
+  // recall@10 0.997 at 0.25 ms but take 11.8 s to build and 3.0 s to load;
+  // 4 trees 0.9945 at 0.20 ms, 5.6 s and 2.0 s. A one-shot query process
+  // pays the load every time.
+  int trees = 4;
   int branching = 32;  // kKMeans: branching factor
   int iterations = 7;  // kKMeans: k-means iterations per level
   // Default leaves visited per query (FLANN "checks") for approximate kinds;
-  // Search may override it. Higher = more accurate and slower. Measured at
-  // 1M rows of 51-d clustered data (bench/pose_index_bench.cc): k-d forest,
-  // 256 checks: recall@10 0.996 at ~0.22 ms/query on low-intrinsic-dimension
-  // (pose-like) data, but only 0.43 on full-dimensional isotropic clusters,
-  // which need ~2048 checks (k-means: 0.99 at ~0.67 ms).
+  // Search may override it. Higher = more accurate and slower. On
+  // full-dimensional isotropic clusters (the hard case) the forest needs far
+  // more: 4 trees, 1024 checks give recall 0.81 (the k-means tree 0.99 at
+  // 2048 checks, ~0.67 ms).
   int checks = 256;
 };
 
