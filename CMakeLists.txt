@@ -28,13 +28,16 @@ file(GLOB KINESPHERE_SCHEMA_FILES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/schema/*.sql)
 list(SORT KINESPHERE_SCHEMA_FILES)
 set(KINESPHERE_SCHEMA_CC ${PROJECT_BINARY_DIR}/generated/schema_sql.cc)
+# The file list goes to the script joined by '|': a ';' would reach the shell.
+string(REPLACE ";" "|" KINESPHERE_SCHEMA_FILE_LIST "${KINESPHERE_SCHEMA_FILES}")
 add_custom_command(
   OUTPUT ${KINESPHERE_SCHEMA_CC}
   COMMAND ${CMAKE_COMMAND} -DOUT=${KINESPHERE_SCHEMA_CC}
-          "-DFILES=${KINESPHERE_SCHEMA_FILES}"
+          "-DFILES=${KINESPHERE_SCHEMA_FILE_LIST}"
           -P ${PROJECT_SOURCE_DIR}/cmake/embed_schema.cmake
   DEPENDS ${KINESPHERE_SCHEMA_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_schema.cmake
-  COMMENT "Embedding schema/*.sql")
+  COMMENT "Embedding schema/*.sql"
+  VERBATIM)
 
 file(GLOB_RECURSE KINESPHERE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/*.cc)

@@ -1,5 +1,7 @@
 # Writes OUT: a C++ file defining kinesphere::internal::kSchemaMigrations, one
-# entry per schema file in FILES (already sorted), as raw string literals.
+# entry per schema file in FILES ('|'-separated, already sorted), as raw
+# string literals.
+string(REPLACE "|" ";" FILES "${FILES}")
 set(body "// Generated from schema/*.sql by cmake/embed_schema.cmake. Do not edit.\n")
 string(APPEND body "#include \"store/schema_sql.h\"\n\nnamespace kinesphere::internal {\n")
 string(APPEND body "const std::vector<SchemaMigration>& SchemaMigrations() {\n")

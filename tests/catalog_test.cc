@@ -57,13 +57,13 @@ class RawDb {
     sqlite3_finalize(s);
     return v;
   }
-  std::string Text(const std::string& sql) {
+  std::string Text(const std::string& sql, int column = 0) {
     sqlite3_stmt* s = nullptr;
     EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK)
         << sql << ": " << sqlite3_errmsg(db_);
     std::string v;
     if (s && sqlite3_step(s) == SQLITE_ROW) {
-      const unsigned char* t = sqlite3_column_text(s, 0);
+      const unsigned char* t = sqlite3_column_text(s, column);
       if (t) v = reinterpret_cast<const char*>(t);
     }
     sqlite3_finalize(s);
@@ -192,6 +192,48 @@ TEST(Catalog, ReopensAnExistingCatalogWithoutCreate) {
   EXPECT_EQ(p->path, "/archive/a.bvh");
   RawDb raw(db);
   EXPECT_EQ(raw.Int("PRAGMA user_version"), Catalog::SchemaVersion());
+}
+
+// A catalog written by a build of schema version 1 (before the key-frame
+// selection index) is brought up to date when opened, its rows intact.
+TEST(Catalog, UpgradesAVersion1Catalog) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  std::int64_t id;
+  {
+    auto c = MustOpen(db);
+    ASSERT_TRUE(c);
+    Result<std::int64_t> r = c->Put(MakeTake("/archive/a.bvh"));
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    id = *r;
+  }
+  ASSERT_GE(Catalog::SchemaVersion(), 2);
+  {
+    RawDb raw(db);
+    raw.Exec("DROP INDEX keyframes_by_selection");
+    raw.Exec("PRAGMA user_version = 1");
+  }
+  auto c = MustOpen(db, /*create=*/false);
+  ASSERT_TRUE(c);
+  RawDb raw(db);
+  EXPECT_EQ(raw.Int("PRAGMA user_version"), Catalog::SchemaVersion());
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_master WHERE type = 'index' "
+                    "AND name = 'keyframes_by_selection'"),
+            1);
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok()) << list.status().message();
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ((*list)[0].id, id);
+  EXPECT_EQ((*list)[0].keyframes, 2);
+  EXPECT_EQ((*list)[0].selected_keyframes, 1);
+  // The counts come from the index, not from the key-frame rows.
+  const std::string plan = raw.Text(
+      "EXPLAIN QUERY PLAN SELECT count(*) FROM keyframes k WHERE "
+      "k.performance_id = 1 AND k.selected",
+      3);  // the plan's "detail" column
+  EXPECT_NE(plan.find("COVERING INDEX keyframes_by_selection"),
+            std::string::npos)
+      << plan;
 }
 
 TEST(Catalog, PutGetListRoundTrip) {
