@@ -31,6 +31,12 @@ bool IsMotionFile(const std::string& path);
 std::vector<std::string> CompanionFiles(const std::string& path,
                                         const ReadOptions& options = {});
 
+// A file a take is read with besides its own (an AMC's ASF), already read.
+struct CompanionFile {
+  std::string path;
+  std::string bytes;
+};
+
 // Reads the file at `path` by its extension, then applies unit and up-axis
 // inference (see units.h) and `options`' overrides. Errors name the path and,
 // for text, line:column; for binary, the byte offset.
@@ -42,6 +48,14 @@ Result<Motion> ReadMotion(const std::string& path,
 Result<Motion> ReadMotionFromBuffer(const std::string& path,
                                     std::string_view bytes,
                                     const ReadOptions& options = {});
+
+// The same for a caller that has already found and read the take's
+// companion files (CompanionFiles(path, options), in that order): nothing
+// is looked for or read again. An .amc without its ASF is NotFound.
+Result<Motion> ReadMotionFromBuffers(
+    const std::string& path, std::string_view bytes,
+    const std::vector<CompanionFile>& companions,
+    const ReadOptions& options = {});
 
 }  // namespace kinesphere
 

@@ -112,9 +112,9 @@ bool IsMotionFile(const std::string& path) {
   return ext == ".bvh" || ext == ".c3d" || ext == ".trc" || ext == ".amc";
 }
 
-Result<Motion> ReadMotionFromBuffer(const std::string& path,
-                                    std::string_view bytes,
-                                    const ReadOptions& options) {
+Result<Motion> ReadMotionFromBuffers(
+    const std::string& path, std::string_view bytes,
+    const std::vector<CompanionFile>& companions, const ReadOptions& options) {
   const std::string ext = LowerExtension(path);
   Result<Motion> r = Status::Unsupported(
       path + ": not a motion file this version reads (.bvh, .c3d, .trc, .amc)");
@@ -125,19 +125,28 @@ Result<Motion> ReadMotionFromBuffer(const std::string& path,
   } else if (ext == ".trc") {
     r = internal::ReadTrc(path, bytes);
   } else if (ext == ".amc") {
-    const std::string asf = FindAsf(path, options);
-    if (asf.empty())
+    if (companions.empty())
       return Status::NotFound(path +
                               ": no ASF skeleton found beside this AMC file "
                               "(looked for <name>.asf, <subject>.asf and a "
                               "single .asf in the folder); name it with --asf");
-    std::string asf_text;
-    KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(asf, &asf_text));
-    r = internal::ReadAmc(path, bytes, asf, asf_text);
+    r = internal::ReadAmc(path, bytes, companions[0].path, companions[0].bytes);
   }
   if (!r.ok()) return r;
   ApplyUnitAndUp(path, options, &r.value());
   return r;
+}
+
+Result<Motion> ReadMotionFromBuffer(const std::string& path,
+                                    std::string_view bytes,
+                                    const ReadOptions& options) {
+  std::vector<CompanionFile> companions;
+  for (std::string& c : CompanionFiles(path, options)) {
+    companions.push_back({std::move(c), {}});
+    KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(
+        companions.back().path, &companions.back().bytes));
+  }
+  return ReadMotionFromBuffers(path, bytes, companions, options);
 }
 
 Result<Motion> ReadMotion(const std::string& path, const ReadOptions& options) {

@@ -39,6 +39,7 @@ struct FileInfo {
   std::string path;
   std::int64_t size = 0;
   std::int64_t mtime_ns = 0;
+  std::vector<std::string> companions;  // CompanionFiles(path), found once
 };
 
 Status StatOne(const std::string& path, std::int64_t* size,
@@ -59,7 +60,8 @@ Status StatFile(const std::string& path, const ReadOptions& read,
                 FileInfo* info) {
   info->path = path;
   KINESPHERE_RETURN_IF_ERROR(StatOne(path, &info->size, &info->mtime_ns));
-  for (const std::string& c : CompanionFiles(path, read)) {
+  info->companions = CompanionFiles(path, read);
+  for (const std::string& c : info->companions) {
     std::int64_t size = 0, mtime = 0;
     if (!StatOne(c, &size, &mtime).ok()) continue;
     info->size += size;
@@ -334,14 +336,23 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
         queue.Push(std::move(o));
         continue;
       }
-      // The hash covers the companion files' bytes too (an AMC's ASF).
+      // The hash covers the companion files' bytes too (an AMC's ASF),
+      // which the reader then takes as they are.
       o.info.size = static_cast<std::int64_t>(bytes.size());
       std::string hash = HashHex(bytes);
-      for (const std::string& c : CompanionFiles(o.info.path, options.read)) {
-        std::string companion;
-        if (!internal::ReadFileBytes(c, &companion).ok()) continue;
-        o.info.size += static_cast<std::int64_t>(companion.size());
-        hash += HashHex(companion);
+      std::vector<CompanionFile> companions;
+      for (const std::string& c : o.info.companions) {
+        companions.push_back({c, {}});
+        st = internal::ReadFileBytes(c, &companions.back().bytes);
+        if (!st.ok()) break;
+        o.info.size +=
+            static_cast<std::int64_t>(companions.back().bytes.size());
+        hash += HashHex(companions.back().bytes);
+      }
+      if (!st.ok()) {
+        o.failure = st.message();
+        queue.Push(std::move(o));
+        continue;
       }
       auto it = known.find(o.info.path);
       if (it != known.end()) o.existing_id = it->second.id;
@@ -352,13 +363,15 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
         queue.Push(std::move(o));
         continue;
       }
-      Result<Motion> m = ReadMotionFromBuffer(o.info.path, bytes, options.read);
+      Result<Motion> m =
+          ReadMotionFromBuffers(o.info.path, bytes, companions, options.read);
       if (!m.ok()) {
         o.failure = m.status().message();
         queue.Push(std::move(o));
         continue;
       }
       std::string().swap(bytes);
+      std::vector<CompanionFile>().swap(companions);
       o.take = BuildTake(*m, options.take);
       PerformanceRecord& p = o.take.performance;
       p.path = o.info.path;
