@@ -251,17 +251,12 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
   // A random identity, so that files derived from this catalog (the pose
   // index) are never taken for another's. Catalogs made before it existed
   // get one now; a read-only file simply goes without.
-  {
-    Stmt s(db, "SELECT value FROM meta WHERE key = 'catalog_id'");
-    if (!s.ok()) return c->Error("reading the catalog id");
-    const int rc = s.Step();
-    if (rc != SQLITE_ROW && rc != SQLITE_DONE)
-      return c->Error("reading the catalog id");
-    if (rc == SQLITE_DONE)
-      (void)c->Exec(
-          "INSERT OR IGNORE INTO meta (key, value) VALUES ('catalog_id', "
-          "lower(hex(randomblob(16))))");
-  }
+  Result<std::string> id = c->Id();
+  if (!id.ok()) return id.status();
+  if (id->empty())
+    (void)c->Exec(
+        "INSERT OR IGNORE INTO meta (key, value) VALUES ('catalog_id', "
+        "lower(hex(randomblob(16))))");
   return c;
 }
 
@@ -499,38 +494,59 @@ Result<PerformanceRecord> Catalog::Get(std::int64_t id) {
 }
 
 Result<std::vector<PerformanceRecord>> Catalog::Find(const std::string& spec) {
-  Result<std::vector<PerformanceRecord>> all = List();
-  if (!all.ok()) return all.status();
-  std::vector<PerformanceRecord> out;
+  // Matched on ids and paths alone; only the candidates are read in full
+  // (List would count every performance's key-frames).
+  struct Entry {
+    std::int64_t id;
+    std::string path;
+  };
+  std::vector<Entry> all;
+  {
+    Stmt s(db_, "SELECT id, path FROM performances ORDER BY path");
+    if (!s.ok()) return Error("listing performances");
+    int rc;
+    while ((rc = s.Step()) == SQLITE_ROW) all.push_back({s.Int(0), s.Text(1)});
+    if (rc != SQLITE_DONE) return Error("listing performances");
+  }
+  auto records = [&](const std::vector<const Entry*>& entries)
+      -> Result<std::vector<PerformanceRecord>> {
+    std::vector<PerformanceRecord> out;
+    for (const Entry* e : entries) {
+      Result<PerformanceRecord> p = Get(e->id);
+      if (!p.ok()) return p.status();
+      out.push_back(std::move(p).value());
+    }
+    return out;
+  };
   // An id.
   if (!spec.empty() &&
       spec.find_first_not_of("0123456789") == std::string::npos &&
       spec.size() < 19) {
     std::int64_t id = std::stoll(spec);
-    for (auto& p : *all)
-      if (p.id == id) return std::vector<PerformanceRecord>{p};
+    for (const Entry& e : all)
+      if (e.id == id) return records({&e});
   }
   // A path, exactly (absolute or relative to the current directory).
   std::error_code ec;
   std::string abs =
       std::filesystem::absolute(spec, ec).lexically_normal().string();
-  for (auto& p : *all)
-    if (p.path == spec || p.path == abs)
-      return std::vector<PerformanceRecord>{p};
+  for (const Entry& e : all)
+    if (e.path == spec || e.path == abs) return records({&e});
   // A suffix that starts at a path component boundary ("take.bvh",
   // "noh/take.bvh"); failing that, any suffix of the path ("_pro.bvh").
-  std::vector<PerformanceRecord> loose;
-  for (auto& p : *all) {
-    if (spec.empty() || p.path.size() < spec.size() ||
-        p.path.compare(p.path.size() - spec.size(), spec.size(), spec) != 0)
+  std::vector<const Entry*> out, loose;
+  for (const Entry& e : all) {
+    const std::string& path = e.path;
+    if (spec.empty() || path.size() < spec.size() ||
+        path.compare(path.size() - spec.size(), spec.size(), spec) != 0)
       continue;
-    std::size_t before = p.path.size() - spec.size();
-    if (before == 0 || p.path[before - 1] == '/' || spec.front() == '/')
-      out.push_back(p);
+    std::size_t before = path.size() - spec.size();
+    if (before == 0 || path[before - 1] == '/' || spec.front() == '/')
+      out.push_back(&e);
     else
-      loose.push_back(p);
+      loose.push_back(&e);
   }
-  return out.empty() ? loose : out;
+  return records(out.empty() ? loose : out);
 }
 
 Result<std::vector<KeyframeRecord>> Catalog::Keyframes(
