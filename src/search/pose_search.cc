@@ -232,16 +232,15 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
   if (!c.ok()) return c.status();
   Catalog& cat = **c;
+  // One snapshot of the catalog for the query pose, the index, the
+  // key-frames and the performances, even while an indexer writes.
+  ReadScope snapshot(cat);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.Begin());
 
   Result<QueryPose> q = o.keyframe        ? FromKeyframe(cat, *o.keyframe)
                         : !o.file.empty() ? FromFile(cat, o)
                                           : FromJson(o.pose_json);
   if (!q.ok()) return q.status();
-
-  // One snapshot of the catalog for the index, the key-frames and the
-  // performances, even while an indexer writes.
-  ReadScope snapshot(cat);
-  KINESPHERE_RETURN_IF_ERROR(snapshot.Begin());
   PoseAnswer answer;
   answer.query = q->what;
   answer.query_performance = q->performance;
