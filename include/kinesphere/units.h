@@ -22,8 +22,9 @@ std::optional<Unit> UnitForHeight(double height);
 
 // The up axis a standing body suggests: the median over sampled frames of
 // the body points' extent along y and along z; the one at least 1.5 times
-// the other is up. nullopt when neither clearly is (then keep `usual`).
-std::optional<UpAxis> InferUpAxis(const Motion& motion, UpAxis usual);
+// the other is up. nullopt when neither clearly is (the caller keeps the
+// format's usual axis).
+std::optional<UpAxis> InferUpAxis(const Motion& motion);
 
 }  // namespace kinesphere
 

@@ -49,7 +49,7 @@
 
 #include "formats/readers.h"
 #include "formats/text_position.h"
-#include "formats/text_util.h"
+#include "util/text_util.h"
 
 namespace kinesphere::internal {
 namespace {
@@ -109,10 +109,6 @@ struct Line {
   std::size_t number;  // 1-based
 };
 
-bool IsSpace(char c) {
-  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
-}
-
 // Non-blank, non-comment lines split on whitespace. A comment is a line
 // whose first non-blank character is '#'.
 std::vector<Line> Tokenize(std::string_view text) {
@@ -128,11 +124,11 @@ std::vector<Line> Tokenize(std::string_view text) {
     line.number = number;
     std::size_t i = start;
     while (i < end) {
-      while (i < end && IsSpace(text[i])) ++i;
+      while (i < end && IsBlank(text[i])) ++i;
       if (i >= end) break;
       if (line.tokens.empty() && text[i] == '#') break;
       std::size_t j = i;
-      while (j < end && !IsSpace(text[j])) ++j;
+      while (j < end && !IsBlank(text[j])) ++j;
       line.tokens.push_back({text.substr(i, j - i), i});
       i = j;
     }

@@ -29,6 +29,7 @@
 
 #include "formats/readers.h"
 #include "formats/text_position.h"
+#include "util/text_util.h"
 
 namespace kinesphere::internal {
 namespace {
@@ -70,21 +71,9 @@ inline Mat3 AxisRotation(ChannelType axis, double degrees) {
   }
 }
 
-bool IEquals(std::string_view a, std::string_view b) {
-  if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (std::tolower(static_cast<unsigned char>(a[i])) !=
-        std::tolower(static_cast<unsigned char>(b[i])))
-      return false;
-  return true;
-}
-
 inline bool IsSpace(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\n' || c == '\f' ||
          c == '\v';
-}
-inline bool IsBlank(char c) {  // white space within a line
-  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
 }
 
 class BvhParser {
@@ -168,7 +157,7 @@ class BvhParser {
   Status Expect(std::string_view keyword) {
     std::size_t at = (SkipSpace(), pos_);
     std::string_view w = Word();
-    if (!IEquals(w, keyword))
+    if (!EqualsIgnoreCase(w, keyword))
       return Error(
           at, "expected '" + std::string(keyword) + "', found " + Shown(w));
     return Status::Ok();
@@ -195,17 +184,17 @@ class BvhParser {
       at = (SkipSpace(), pos_);
       std::string_view w = Word();
       ChannelType t;
-      if (IEquals(w, "Xposition"))
+      if (EqualsIgnoreCase(w, "Xposition"))
         t = kXpos;
-      else if (IEquals(w, "Yposition"))
+      else if (EqualsIgnoreCase(w, "Yposition"))
         t = kYpos;
-      else if (IEquals(w, "Zposition"))
+      else if (EqualsIgnoreCase(w, "Zposition"))
         t = kZpos;
-      else if (IEquals(w, "Xrotation"))
+      else if (EqualsIgnoreCase(w, "Xrotation"))
         t = kXrot;
-      else if (IEquals(w, "Yrotation"))
+      else if (EqualsIgnoreCase(w, "Yrotation"))
         t = kYrot;
-      else if (IEquals(w, "Zrotation"))
+      else if (EqualsIgnoreCase(w, "Zrotation"))
         t = kZrot;
       else
         return Error(at,
@@ -226,11 +215,11 @@ class BvhParser {
     for (;;) {
       std::size_t at = (SkipSpace(), pos_);
       std::string_view w = Word();
-      bool is_root = IEquals(w, "ROOT");
-      bool is_joint = IEquals(w, "JOINT");
-      bool is_end = IEquals(w, "End");
+      bool is_root = EqualsIgnoreCase(w, "ROOT");
+      bool is_joint = EqualsIgnoreCase(w, "JOINT");
+      bool is_end = EqualsIgnoreCase(w, "End");
       if (w.empty()) return Error(at, "unexpected end of file in HIERARCHY");
-      if (IEquals(w, "MOTION")) {
+      if (EqualsIgnoreCase(w, "MOTION")) {
         if (!open.empty())
           return Error(at, "expected '}' closing joint '" +
                                joints_[open.back()].name + "', found 'MOTION'");
@@ -278,7 +267,7 @@ class BvhParser {
       KINESPHERE_RETURN_IF_ERROR(ParseOffset(&j));
       if (!j.end_site) {
         at = (SkipSpace(), pos_);
-        if (IEquals(TokenAt(at), "CHANNELS")) {
+        if (EqualsIgnoreCase(TokenAt(at), "CHANNELS")) {
           Word();
           KINESPHERE_RETURN_IF_ERROR(ParseChannels(&j));
         }
@@ -293,9 +282,9 @@ class BvhParser {
     // "Frames:" N, tolerating "Frames:N" and tabs.
     std::size_t at = (SkipSpace(), pos_);
     std::string_view w = Word();
-    if (w.size() > 7 && IEquals(w.substr(0, 7), "Frames:")) {
+    if (w.size() > 7 && EqualsIgnoreCase(w.substr(0, 7), "Frames:")) {
       pos_ = at + 7;
-    } else if (!IEquals(w, "Frames:")) {
+    } else if (!EqualsIgnoreCase(w, "Frames:")) {
       return Error(at, "expected 'Frames:', found " + Shown(w));
     }
     SkipSpace();
@@ -306,13 +295,12 @@ class BvhParser {
       return Error(frames_at_, "expected a whole frame count, found " +
                                    Shown(TokenAt(frames_at_)));
     declared_frames_ = frames;
-    at = (SkipSpace(), pos_);
     KINESPHERE_RETURN_IF_ERROR(Expect("Frame"));
     at = (SkipSpace(), pos_);
     w = Word();
-    if (w.size() > 5 && IEquals(w.substr(0, 5), "Time:")) {
+    if (w.size() > 5 && EqualsIgnoreCase(w.substr(0, 5), "Time:")) {
       pos_ = at + 5;
-    } else if (!IEquals(w, "Time:")) {
+    } else if (!EqualsIgnoreCase(w, "Time:")) {
       return Error(at, "expected 'Time:', found " + Shown(w));
     }
     SkipSpace();

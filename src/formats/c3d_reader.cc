@@ -640,13 +640,10 @@ Result<Motion> C3dReader::Read() {
          std::to_string(points) + " points; the rest are named Point<n>");
   labels.resize(points);
   std::set<std::string> used_names;
-  int unnamed = 0, renamed = 0;
+  int renamed = 0;
   for (int p = 0; p < points; ++p) {
     std::string name = labels[p];
-    if (name.empty()) {
-      name = "Point" + std::to_string(p + 1);
-      if (p < static_cast<int>(labels.size()) && has_point_group) ++unnamed;
-    }
+    if (name.empty()) name = "Point" + std::to_string(p + 1);
     if (used_names.count(name)) {
       ++renamed;
       for (int k = 2;; ++k) {
@@ -742,7 +739,6 @@ Result<Motion> C3dReader::Read() {
   }
   if (std::find(present.begin(), present.end(), 0) != present.end())
     motion_.present = std::move(present);
-  (void)unnamed;
   // ---- Up axis. POINT:Y_SCREEN names the axis drawn upwards on screen, but
   // writers fill it in by rote (ART writes "+Y" for z-up data, Phoenix "+Z"
   // for x-up data), so it counts only when the markers agree: along the

@@ -13,14 +13,13 @@
 #include "formats/readers.h"
 #include "kinesphere/units.h"
 #include "util/file_io.h"
+#include "util/text_util.h"
 
 namespace kinesphere {
 namespace {
 
 std::string LowerExtension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(c));
-  return ext;
+  return internal::ToLower(std::filesystem::path(path).extension().string());
 }
 
 // Where the ASF skeleton of an AMC take is: the one named, else <stem>.asf,
@@ -46,9 +45,7 @@ std::string FindAsf(const std::string& amc_path, const ReadOptions& options) {
   int count = 0;
   for (const auto& e : fs::directory_iterator(
            p.parent_path().empty() ? "." : p.parent_path(), ec)) {
-    std::string ext = e.path().extension().string();
-    for (char& c : ext) c = static_cast<char>(std::tolower(c));
-    if (ext == ".asf") {
+    if (LowerExtension(e.path().string()) == ".asf") {
       only = e.path().string();
       ++count;
     }
@@ -62,7 +59,7 @@ void ApplyUnitAndUp(const std::string& path, const ReadOptions& options,
     m->up = *options.up;
     m->up_source = Provenance::kUser;
   } else if (m->up_source == Provenance::kDefault) {
-    std::optional<UpAxis> up = InferUpAxis(*m, m->up);
+    std::optional<UpAxis> up = InferUpAxis(*m);
     if (up && *up != m->up) {
       m->warnings.push_back(path + ": the body is " + "taller along " +
                             std::string(UpAxisName(*up)) +

@@ -30,7 +30,7 @@
 
 #include "formats/readers.h"
 #include "formats/text_position.h"
-#include "formats/text_util.h"
+#include "util/text_util.h"
 
 namespace kinesphere::internal {
 namespace {

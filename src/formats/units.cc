@@ -35,7 +35,7 @@ std::optional<double> PerformerHeight(const Motion& m) {
   return extents[k];
 }
 
-std::optional<UpAxis> InferUpAxis(const Motion& m, UpAxis usual) {
+std::optional<UpAxis> InferUpAxis(const Motion& m) {
   const int F = m.frame_count;
   const std::size_t P = m.point_count();
   if (F == 0 || P < 2) return std::nullopt;
@@ -43,8 +43,8 @@ std::optional<UpAxis> InferUpAxis(const Motion& m, UpAxis usual) {
   std::vector<double> ey, ez;
   for (int s = 0; s < samples; ++s) {
     const int f = static_cast<int>(static_cast<long long>(s) * F / samples);
-    double lo[3], hi[3];
-    for (int a = 0; a < 3; ++a) {
+    double lo[3], hi[3];  // [1] y, [2] z
+    for (int a = 1; a < 3; ++a) {
       lo[a] = std::numeric_limits<double>::infinity();
       hi[a] = -lo[a];
     }
@@ -70,7 +70,6 @@ std::optional<UpAxis> InferUpAxis(const Motion& m, UpAxis usual) {
   const double y = median(ey), z = median(ez);
   if (y >= 1.5 * z) return UpAxis::kY;
   if (z >= 1.5 * y) return UpAxis::kZ;
-  (void)usual;
   return std::nullopt;
 }
 

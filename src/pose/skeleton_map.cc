@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "kinesphere/descriptor.h"
+#include "util/text_util.h"
 
 namespace kinesphere {
 namespace {
@@ -23,21 +24,14 @@ constexpr std::string_view kJointNames[kCanonicalJointCount] = {
     "l_wrist", "r_shoulder", "r_elbow", "r_wrist", "l_hip",      "l_knee",
     "l_ankle", "l_toe",      "r_hip",   "r_knee",  "r_ankle",    "r_toe"};
 
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out)
-    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return out;
-}
-
 bool EndsWithNoCase(std::string_view s, std::string_view suffix) {
-  if (s.size() < suffix.size()) return false;
-  return Lower(s.substr(s.size() - suffix.size())) == Lower(suffix);
+  return s.size() >= suffix.size() &&
+         internal::EqualsIgnoreCase(s.substr(s.size() - suffix.size()), suffix);
 }
 
 bool StartsWithNoCase(std::string_view s, std::string_view prefix) {
-  if (s.size() < prefix.size()) return false;
-  return Lower(s.substr(0, prefix.size())) == Lower(prefix);
+  return s.size() >= prefix.size() &&
+         internal::EqualsIgnoreCase(s.substr(0, prefix.size()), prefix);
 }
 
 // Side: 0 none, 'L', 'R'.
@@ -77,7 +71,7 @@ ParsedName ParseJointName(std::string_view name) {
 
   std::vector<std::string> kept;
   for (std::string& t : tokens) {
-    std::string lt = Lower(t);
+    std::string lt = internal::ToLower(t);
     if (lt == "mixamorig" || lt == "joint" || lt == "jnt" || lt == "bip01" ||
         lt == "bip001") {
       continue;

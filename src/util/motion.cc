@@ -4,14 +4,9 @@
 #include <cctype>
 #include <string>
 
+#include "util/text_util.h"
+
 namespace kinesphere {
-namespace {
-std::string Lower(std::string_view s) {
-  std::string out(s);
-  for (char& c : out) c = static_cast<char>(std::tolower(c));
-  return out;
-}
-}  // namespace
 
 double MetresPer(Unit unit) {
   switch (unit) {
@@ -46,7 +41,7 @@ std::string_view UnitName(Unit unit) {
 }
 
 std::optional<Unit> ParseUnit(std::string_view name) {
-  std::string n = Lower(name);
+  std::string n = internal::ToLower(name);
   if (n == "mm" || n == "millimetre" || n == "millimetres" ||
       n == "millimeter" || n == "millimeters")
     return Unit::kMillimetre;
@@ -66,7 +61,7 @@ std::string_view UpAxisName(UpAxis up) {
 }
 
 std::optional<UpAxis> ParseUpAxis(std::string_view name) {
-  std::string n = Lower(name);
+  std::string n = internal::ToLower(name);
   if (n == "y" || n == "+y") return UpAxis::kY;
   if (n == "z" || n == "+z") return UpAxis::kZ;
   if (n == "x" || n == "+x") return UpAxis::kX;

@@ -1,14 +1,28 @@
-// Small text helpers shared by the text-format readers (internal).
-#ifndef KINESPHERE_FORMATS_TEXT_UTIL_H_
-#define KINESPHERE_FORMATS_TEXT_UTIL_H_
+// Small text helpers shared by the readers and the name parsers (internal).
+#ifndef KINESPHERE_UTIL_TEXT_UTIL_H_
+#define KINESPHERE_UTIL_TEXT_UTIL_H_
 
 #include <cctype>
 #include <charconv>
 #include <cmath>
 #include <optional>
+#include <string>
 #include <string_view>
 
 namespace kinesphere::internal {
+
+// `s` with ASCII letters lowered (other bytes as they are).
+inline std::string ToLower(std::string_view s) {
+  std::string out(s);
+  for (char& c : out)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+// White space within a line (not '\n').
+inline bool IsBlank(char c) {
+  return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
+}
 
 inline bool EqualsIgnoreCase(std::string_view a, std::string_view b) {
   if (a.size() != b.size()) return false;
@@ -45,4 +59,4 @@ inline std::optional<long> ParseInteger(std::string_view s) {
 
 }  // namespace kinesphere::internal
 
-#endif  // KINESPHERE_FORMATS_TEXT_UTIL_H_
+#endif  // KINESPHERE_UTIL_TEXT_UTIL_H_
