@@ -147,14 +147,10 @@ class Reporter {
       : path_(path), text_(text) {}
   Status Expected(std::size_t offset, const std::string& what,
                   std::string_view found) const {
-    std::string shown(found.substr(0, 40));
-    if (found.size() > 40) shown += "...";
-    return Status::Corrupt(Where(path_, text_, offset) + ": expected " + what +
-                           ", found '" + shown + "'");
+    return ExpectedAt(path_, text_, offset, what, found);
   }
   Status ExpectedAtEnd(const Line& line, const std::string& what) const {
-    return Status::Corrupt(Where(path_, text_, line.end) + ": expected " +
-                           what + ", found end of line");
+    return ExpectedAtEndOfLine(path_, text_, line.end, what);
   }
   Status ExpectedAtEof(const std::string& what) const {
     return Status::Corrupt(Where(path_, text_, text_.size()) + ": expected " +

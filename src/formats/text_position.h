@@ -6,6 +6,8 @@
 #include <string>
 #include <string_view>
 
+#include "kinesphere/status.h"
+
 namespace kinesphere::internal {
 
 struct TextPosition {
@@ -33,6 +35,25 @@ inline std::string Where(const std::string& path, std::string_view text,
                          std::size_t offset) {
   TextPosition p = PositionOf(text, offset);
   return path + ":" + std::to_string(p.line) + ":" + std::to_string(p.column);
+}
+
+// "path:line:col: expected <what>, found '<found>'" (long garbage cut to 40
+// bytes and "...").
+inline Status ExpectedAt(const std::string& path, std::string_view text,
+                         std::size_t offset, const std::string& what,
+                         std::string_view found) {
+  std::string shown(found.substr(0, 40));
+  if (found.size() > 40) shown += "...";
+  return Status::Corrupt(Where(path, text, offset) + ": expected " + what +
+                         ", found '" + shown + "'");
+}
+
+// The same where a line ends at `offset` (its end, before any '\r\n').
+inline Status ExpectedAtEndOfLine(const std::string& path,
+                                  std::string_view text, std::size_t offset,
+                                  const std::string& what) {
+  return Status::Corrupt(Where(path, text, offset) + ": expected " + what +
+                         ", found end of line");
 }
 
 }  // namespace kinesphere::internal

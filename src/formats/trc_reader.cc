@@ -112,20 +112,9 @@ bool IsNanText(std::string_view s) {
   return EqualsIgnoreCase(s, "nan");
 }
 
-Status Expected(const std::string& path, std::string_view text,
-                std::size_t offset, const std::string& what,
-                std::string_view found) {
-  // Keep messages short for very long garbage cells.
-  std::string shown(found.substr(0, 40));
-  if (found.size() > 40) shown += "...";
-  return Status::Corrupt(Where(path, text, offset) + ": expected " + what +
-                         ", found '" + shown + "'");
-}
-
 Status ExpectedAtEnd(const std::string& path, std::string_view text,
                      const Line& line, const std::string& what) {
-  return Status::Corrupt(Where(path, text, line.offset + line.text.size()) +
-                         ": expected " + what + ", found end of line");
+  return ExpectedAtEndOfLine(path, text, line.offset + line.text.size(), what);
 }
 
 }  // namespace
@@ -149,7 +138,7 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
     std::string_view word = first.text.substr(
         0, std::min(first.text.size(), first.text.find_first_of(" \t,")));
     if (!EqualsIgnoreCase(word, "PathFileType")) {
-      return Expected(path, text, first.offset, "'PathFileType'", word);
+      return ExpectedAt(path, text, first.offset, "'PathFileType'", word);
     }
   }
   if (lines.size() < 5) {
@@ -182,8 +171,9 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
   if (data_rate_key < 0) {
     const std::string_view found =
         keys.empty() ? std::string_view() : keys[0].text;
-    return Expected(path, text, keys.empty() ? key_line.offset : keys[0].offset,
-                    "the header key 'DataRate'", found);
+    return ExpectedAt(path, text,
+                      keys.empty() ? key_line.offset : keys[0].offset,
+                      "the header key 'DataRate'", found);
   }
   // The value under key `k`, as a number > 0 (or >= 0 when `allow_zero`).
   auto header_number = [&](int k, const std::string& what,
@@ -193,11 +183,11 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
       const std::size_t off = static_cast<std::size_t>(k) < values.size()
                                   ? values[k].offset
                                   : lines[2].offset + lines[2].text.size();
-      return Expected(path, text, off, what, "");
+      return ExpectedAt(path, text, off, what, "");
     }
     std::optional<double> v = ParseNumber(values[k].text);
     if (!v || *v < 0 || (!allow_zero && *v == 0)) {
-      return Expected(path, text, values[k].offset, what, values[k].text);
+      return ExpectedAt(path, text, values[k].offset, what, values[k].text);
     }
     return *v;
   };
@@ -217,8 +207,8 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
     Result<double> n = header_number(k, "a NumFrames >= 0", true);
     if (!n.ok()) return n.status();
     if (*n != std::floor(*n) || *n > 1e9) {
-      return Expected(path, text, values[k].offset, "an integer NumFrames",
-                      values[k].text);
+      return ExpectedAt(path, text, values[k].offset, "an integer NumFrames",
+                        values[k].text);
     }
     stated_frames = static_cast<long>(*n);
     stated_frames_offset = values[k].offset;
@@ -229,8 +219,8 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
     Result<double> n = header_number(k, "a NumMarkers > 0", false);
     if (!n.ok()) return n.status();
     if (*n != std::floor(*n) || *n > 1e6) {
-      return Expected(path, text, values[k].offset, "an integer NumMarkers",
-                      values[k].text);
+      return ExpectedAt(path, text, values[k].offset, "an integer NumMarkers",
+                        values[k].text);
     }
     stated_markers = static_cast<long>(*n);
     stated_markers_offset = values[k].offset;
@@ -262,7 +252,7 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
   const Line& name_line = lines[3];
   const std::vector<Cell> name_cells = SplitCells(name_line, delim);
   if (name_cells.empty() || !EqualsIgnoreCase(name_cells[0].text, "Frame#")) {
-    return Expected(
+    return ExpectedAt(
         path, text,
         name_cells.empty() ? name_line.offset : name_cells[0].offset,
         "'Frame#'",
@@ -272,15 +262,15 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
     if (name_cells.size() < 2) {
       return ExpectedAtEnd(path, text, name_line, "'Time'");
     }
-    return Expected(path, text, name_cells[1].offset, "'Time'",
-                    name_cells[1].text);
+    return ExpectedAt(path, text, name_cells[1].offset, "'Time'",
+                      name_cells[1].text);
   }
   for (std::size_t i = 2; i < name_cells.size(); ++i) {
     if (name_cells[i].text.empty()) continue;
     if (delim != 0 && (i - 2) % 3 != 0) {
-      return Expected(path, text, name_cells[i].offset,
-                      "an empty cell (a marker name spans 3 columns)",
-                      name_cells[i].text);
+      return ExpectedAt(path, text, name_cells[i].offset,
+                        "an empty cell (a marker name spans 3 columns)",
+                        name_cells[i].text);
     }
     m.point_names.emplace_back(name_cells[i].text);
   }
@@ -334,14 +324,14 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
     }
     // Frame# and Time must be numbers (Time may be empty in some exports).
     if (cells[0].text.empty() || !ParseNumber(cells[0].text)) {
-      return Expected(path, text, cells[0].offset, "a frame number",
-                      cells[0].text);
+      return ExpectedAt(path, text, cells[0].offset, "a frame number",
+                        cells[0].text);
     }
     if (cells.size() < 2) {
       return ExpectedAtEnd(path, text, line, "a time");
     }
     if (!cells[1].text.empty() && !ParseNumber(cells[1].text)) {
-      return Expected(path, text, cells[1].offset, "a time", cells[1].text);
+      return ExpectedAt(path, text, cells[1].offset, "a time", cells[1].text);
     }
     if (cells.size() < want_cells) {
       if (padded_rows++ == 0) first_padded_line = line.number;
@@ -358,8 +348,8 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
         }
         std::optional<double> v = ParseNumber(cells[c].text);
         if (!v) {
-          return Expected(path, text, cells[c].offset,
-                          "a number or an empty cell", cells[c].text);
+          return ExpectedAt(path, text, cells[c].offset,
+                            "a number or an empty cell", cells[c].text);
         }
         xyz[a] = *v;
       }
