@@ -12,15 +12,10 @@
 namespace kinesphere::internal {
 namespace {
 
+using ::kinesphere::testing::HasWarning;
+
 using ::kinesphere::testing::FixturePath;
 using ::kinesphere::testing::ReadFile;
-
-bool HasWarning(const Motion& m, const std::string& part) {
-  for (const std::string& w : m.warnings) {
-    if (w.find(part) != std::string::npos) return true;
-  }
-  return false;
-}
 
 Result<Motion> ReadChain() {
   const std::string asf = FixturePath("asf_amc/chain.asf");

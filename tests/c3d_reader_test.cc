@@ -19,6 +19,9 @@
 namespace kinesphere::internal {
 namespace {
 
+using ::kinesphere::testing::AllWarnings;
+using ::kinesphere::testing::HasWarning;
+
 using ::kinesphere::testing::FixturePath;
 using ::kinesphere::testing::ReadFile;
 using ::kinesphere::testing::WriteFile;
@@ -268,18 +271,6 @@ Spec BasicSpec() {
 Result<Motion> ReadBytes(const std::string& bytes,
                          const std::string& path = "synthetic.c3d") {
   return ReadC3d(path, bytes);
-}
-
-bool HasWarning(const Motion& m, const std::string& needle) {
-  for (const std::string& w : m.warnings)
-    if (w.find(needle) != std::string::npos) return true;
-  return false;
-}
-
-std::string AllWarnings(const Motion& m) {
-  std::string s;
-  for (const std::string& w : m.warnings) s += w + "\n";
-  return s;
 }
 
 void ExpectBasic(const Spec& s, const Motion& m) {

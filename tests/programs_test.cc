@@ -187,6 +187,8 @@ TEST(Programs, ListAsTableJsonAndCsv) {
     if (p["path"] == a.path("minimal.bvh")) EXPECT_EQ(p["frames"], 3);
   }
   EXPECT_EQ(paths.size(), 4u);
+  EXPECT_EQ(paths.count(a.path("solo.bvh")), 1u);
+  EXPECT_EQ(paths.count(a.path("minimal.bvh")), 1u);
 
   CommandResult csv = Query(a.db(), "list --format csv");
   ASSERT_EQ(csv.exit_code, 0) << Describe(csv);

@@ -61,6 +61,22 @@ TEST(Read, CompanionFilesOfAnAmcAreItsAsf) {
   EXPECT_TRUE(CompanionFiles(dir.file("take.c3d")).empty());
 }
 
+// A damaged file that still reads must give a consistent Motion: one
+// position per point per frame, finite wherever a point is present.
+void ExpectSaneMotion(const Motion& m, const std::string& name) {
+  const std::size_t P = m.point_count();
+  ASSERT_EQ(m.positions.size(), static_cast<std::size_t>(m.frame_count) * P * 3)
+      << name;
+  for (int f = 0; f < m.frame_count; ++f)
+    for (std::size_t p = 0; p < P; ++p) {
+      if (!m.is_present(f, p)) continue;
+      const double* q = m.frame(f) + 3 * p;
+      ASSERT_TRUE(std::isfinite(q[0]) && std::isfinite(q[1]) &&
+                  std::isfinite(q[2]))
+          << name << " frame " << f << " point " << p;
+    }
+}
+
 // Seeded damage to every fixture of every format: bits flipped in the
 // header, bytes overwritten anywhere, the file cut short. Each read either
 // succeeds with finite positions for present points or fails naming the
@@ -105,18 +121,7 @@ TEST(Read, DamagedFilesOfEveryFormatFailCleanly) {
         continue;
       }
       ++read;
-      const std::size_t P = m->point_count();
-      ASSERT_EQ(m->positions.size(),
-                static_cast<std::size_t>(m->frame_count) * P * 3)
-          << name;
-      for (int f = 0; f < m->frame_count; ++f)
-        for (std::size_t p = 0; p < P; ++p) {
-          if (!m->is_present(f, p)) continue;
-          const double* q = m->frame(f) + 3 * p;
-          ASSERT_TRUE(std::isfinite(q[0]) && std::isfinite(q[1]) &&
-                      std::isfinite(q[2]))
-              << name << " frame " << f << " point " << p;
-        }
+      ExpectSaneMotion(*m, name);
     }
   }
   // Both outcomes happen: damage in a channel value's digits can still read.
@@ -146,7 +151,10 @@ TEST(Read, DamagedAsfOrAmcFailsCleanly) {
     o.asf_path = asf_path;
     const std::string name = "/damaged/" + std::to_string(k) + ".amc";
     Result<Motion> m = ReadMotionFromBuffer(name, bad_amc, o);
-    if (m.ok()) continue;
+    if (m.ok()) {
+      ExpectSaneMotion(*m, name);
+      continue;
+    }
     ++failed;
     const std::string& msg = m.status().message();
     EXPECT_TRUE(msg.rfind(name, 0) == 0 || msg.rfind(asf_path, 0) == 0)

@@ -173,6 +173,7 @@ TEST(Selection, RawOptionSelectsAll) {
   for (Extremum& e : ex) e.selected = false;
   SelectionOptions opt;
   opt.raw = true;
+  ASSERT_FALSE(ex.empty());
   SelectKeyframes(v, 60, opt, &ex);
   for (const Extremum& e : ex) EXPECT_TRUE(e.selected);
 }
@@ -186,6 +187,7 @@ TEST(Selection, SameMotionAtDifferentFrameRatesGivesSameKeyframes) {
     counts.push_back(static_cast<int>(std::count_if(
         ex.begin(), ex.end(), [](const Extremum& e) { return e.selected; })));
   }
+  EXPECT_GT(counts[0], 0);
   for (int c : counts) EXPECT_EQ(c, counts[0]);
 }
 
@@ -243,6 +245,8 @@ TEST(Selection, FlatOrEmptyOrNaNCurvesAreSafe) {
   for (int i = 100; i < 130; ++i) gappy[i] = kNaN;
   ex = FindExtrema(gappy);
   SelectKeyframes(gappy, 30, SelectionOptions(), &ex);
+  EXPECT_TRUE(std::any_of(ex.begin(), ex.end(),
+                          [](const Extremum& e) { return e.selected; }));
   for (const Extremum& e : ex) {
     if (e.selected) EXPECT_TRUE(std::isfinite(gappy[e.frame]));
   }

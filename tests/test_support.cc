@@ -85,4 +85,16 @@ CommandResult RunProgram(const std::string& program, const std::string& args) {
   return r;
 }
 
+bool HasWarning(const Motion& m, const std::string& part) {
+  for (const std::string& w : m.warnings)
+    if (w.find(part) != std::string::npos) return true;
+  return false;
+}
+
+std::string AllWarnings(const Motion& m) {
+  std::string s;
+  for (const std::string& w : m.warnings) s += w + "\n";
+  return s;
+}
+
 }  // namespace kinesphere::testing

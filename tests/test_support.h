@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "kinesphere/motion.h"
+
 namespace kinesphere::testing {
 
 // A fresh directory under the system temp dir, removed with its contents
@@ -44,6 +46,11 @@ struct CommandResult {
 // needed), capturing stdout and stderr.
 CommandResult RunProgram(const std::string& program, const std::string& args);
 std::string Quote(const std::string& s);
+
+// Whether one of `m`'s warnings contains `part`; all of them, one a line
+// (for failure messages).
+bool HasWarning(const Motion& m, const std::string& part);
+std::string AllWarnings(const Motion& m);
 
 }  // namespace kinesphere::testing
 

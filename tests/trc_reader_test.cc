@@ -11,15 +11,10 @@
 namespace kinesphere::internal {
 namespace {
 
+using ::kinesphere::testing::HasWarning;
+
 using ::kinesphere::testing::FixturePath;
 using ::kinesphere::testing::ReadFile;
-
-bool HasWarning(const Motion& m, const std::string& part) {
-  for (const std::string& w : m.warnings) {
-    if (w.find(part) != std::string::npos) return true;
-  }
-  return false;
-}
 
 // A header for `markers` markers named A, B, ... with `frames` stated.
 std::string Header(char d, int markers, int frames,
