@@ -97,6 +97,13 @@ struct Motion {
   bool is_present(int f, std::size_t p) const {
     return present.empty() || present[f * point_count() + p] != 0;
   }
+  // Frame f's point_count() presence flags, or nullptr when every point is
+  // present in every frame.
+  const std::uint8_t* present_row(int f) const {
+    return present.empty()
+               ? nullptr
+               : present.data() + static_cast<std::size_t>(f) * point_count();
+  }
 };
 
 }  // namespace kinesphere

@@ -17,6 +17,7 @@
 
 #include "kinesphere/volume.h"
 #include "libqhullcpp/Qhull.h"
+#include "util/vec3.h"
 
 namespace kinesphere {
 namespace {
@@ -28,19 +29,11 @@ class NullBuffer : public std::streambuf {
   std::streamsize xsputn(const char*, std::streamsize n) override { return n; }
 };
 
-using Vec3 = std::array<double, 3>;
-
-Vec3 Sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
-Vec3 Cross(const Vec3& a, const Vec3& b) {
-  return {a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-          a[0] * b[1] - a[1] * b[0]};
-}
-double Dot(const Vec3& a, const Vec3& b) {
-  return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
-}
-double Norm(const Vec3& a) { return std::sqrt(Dot(a, a)); }
+using internal::Cross;
+using internal::Dot;
+using internal::Norm;
+using internal::Sub;
+using internal::Vec3;
 
 // True when the points span 3-D space, with a tolerance relative to the
 // set's extent (so that rounding noise on a plane still counts as flat).

@@ -8,22 +8,18 @@
 #include <string>
 #include <vector>
 
+#include "util/vec3.h"
+
 namespace kinesphere {
 namespace {
 
 using J = CanonicalJoint;
-using Vec3 = std::array<double, 3>;
+using internal::Norm;
+using internal::Sub;
+using internal::Vec3;
 using Body = std::array<Vec3, kCanonicalJointCount>;
 
 int Idx(J j) { return static_cast<int>(j); }
-
-double Norm(const Vec3& v) {
-  return std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-}
-
-Vec3 Sub(const Vec3& a, const Vec3& b) {
-  return {a[0] - b[0], a[1] - b[1], a[2] - b[2]};
-}
 
 // Centroids of the canonical joints in metres, file axes. An entry -1-i in
 // SkeletonMap::points subtracts point i (an estimated joint: every one of its
@@ -114,15 +110,10 @@ Result<double> TakeBodySize(const Motion& motion, const SkeletonMap& map,
   const int samples = std::max(1, std::min(max_samples, motion.frame_count));
   std::vector<double> sizes;
   sizes.reserve(samples);
-  std::vector<std::uint8_t> present_row;
   for (int k = 0; k < samples; ++k) {
     const int f = static_cast<int>(static_cast<long long>(k) *
                                    motion.frame_count / samples);
-    const std::uint8_t* present = nullptr;
-    if (!motion.present.empty()) {
-      present = motion.present.data() +
-                static_cast<std::size_t>(f) * motion.point_count();
-    }
+    const std::uint8_t* present = motion.present_row(f);
     Result<double> s = FrameBodySize(motion.frame(f), motion.point_count(),
                                      present, map, motion.unit);
     if (s.ok()) sizes.push_back(*s);
@@ -212,14 +203,9 @@ Result<std::vector<float>> FrameDescriptor(const Motion& motion,
         "frame " + std::to_string(f) + " out of range (the take has " +
         std::to_string(motion.frame_count) + " frames)");
   }
-  const std::uint8_t* present = nullptr;
-  if (!motion.present.empty()) {
-    present = motion.present.data() +
-              static_cast<std::size_t>(f) * motion.point_count();
-  }
-  Result<std::vector<float>> d =
-      ComputeDescriptor(motion.frame(f), motion.point_count(), present, map,
-                        motion.unit, motion.up, body_size_m);
+  Result<std::vector<float>> d = ComputeDescriptor(
+      motion.frame(f), motion.point_count(), motion.present_row(f), map,
+      motion.unit, motion.up, body_size_m);
   if (!d.ok()) return d.status().WithContext("frame " + std::to_string(f));
   return d;
 }
