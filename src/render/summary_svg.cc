@@ -134,6 +134,8 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
   // ----- Figure layout: one scale for every figure.
   double fy_lo = std::numeric_limits<double>::infinity(), fy_hi = -fy_lo;
   double max_x_extent = 0;
+  std::vector<double> xmids;  // the middle of each figure's x extent
+  xmids.reserve(kfs.size());
   for (const SummaryKeyframe& k : kfs) {
     double xl = std::numeric_limits<double>::infinity(), xh = -xl;
     for (const auto& q : k.points) {
@@ -142,19 +144,18 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
       xl = std::min(xl, q[0]), xh = std::max(xh, q[0]);
     }
     if (xh >= xl) max_x_extent = std::max(max_x_extent, xh - xl);
+    xmids.push_back(xh >= xl ? (xl + xh) / 2 : 0);
   }
   const bool any_points = fy_hi >= fy_lo;
   const double body_h = any_points ? std::max(fy_hi - fy_lo, 1e-3) : 1;
   double scale = kFigureHeight / body_h;  // px per metre
-  const double max_cell = plot_w;
-  if (max_x_extent * scale + 20 > max_cell) {
-    scale = (max_cell - 20) / max_x_extent;
+  if (max_x_extent * scale + 20 > plot_w) {
+    scale = (plot_w - 20) / max_x_extent;
   }
   const double cell_w = std::max(kMinCellWidth, max_x_extent * scale + 20);
   const int per_row = std::max(1, static_cast<int>(plot_w / cell_w));
   const double cell_h = body_h * scale + kCellLabelHeight + 20;
-  const int rows =
-      static_cast<int>((kfs.size() + per_row - 1) / std::max(1, per_row));
+  const int rows = static_cast<int>((kfs.size() + per_row - 1) / per_row);
   const double figures_top = kPlotTop + kPlotHeight + 80;
   const double height = figures_top + (kfs.empty() ? 40 : rows * cell_h + 30);
 
@@ -285,16 +286,11 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
     const double cx = kMarginLeft + (col + 0.5) * cell_w;
     const double top = figures_top + row * cell_h;
     const double ground = top + 10 + body_h * scale;
-    double xl = std::numeric_limits<double>::infinity(), xh = -xl;
-    for (const auto& q : k.points) {
-      if (Finite(q)) xl = std::min(xl, q[0]), xh = std::max(xh, q[0]);
-    }
-    const double xmid = xh >= xl ? (xl + xh) / 2 : 0;
+    const double xmid = xmids[i];
     auto fx = [&](double x) { return cx + (x - xmid) * scale; };
     auto fy = [&](double y) { return ground - (y - fy_lo) * scale; };
     const char* colour = Colour(k.kind);
-    s << "<g class=\"figure " << (k.kind == ExtremumKind::kMax ? "max" : "min")
-      << "\">\n"
+    s << "<g class=\"figure " << ExtremumKindName(k.kind) << "\">\n"
       << "<line x1=\"" << Num(cx - cell_w / 2 + 8) << "\" y1=\"" << Num(ground)
       << "\" x2=\"" << Num(cx + cell_w / 2 - 8) << "\" y2=\"" << Num(ground)
       << "\" stroke=\"#bbb\"/>\n"
@@ -325,7 +321,7 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
     s << "<text x=\"" << Num(cx) << "\" y=\"" << Num(ground + 16)
       << "\" text-anchor=\"middle\">" << buf << "</text>\n";
     std::snprintf(buf, sizeof buf, "%s, %.0f L",
-                  k.kind == ExtremumKind::kMax ? "max" : "min", k.volume_l);
+                  ExtremumKindName(k.kind).data(), k.volume_l);
     s << "<text x=\"" << Num(cx) << "\" y=\"" << Num(ground + 30)
       << "\" text-anchor=\"middle\" font-size=\"11\" fill=\"" << colour << "\">"
       << buf << "</text>\n";
