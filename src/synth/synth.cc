@@ -64,88 +64,58 @@ std::string SynthesizeBvh(const SynthOptions& o) {
     line(depth, t);
   };
   const std::string rot3 = "CHANNELS 3 Zrotation Xrotation Yrotation";
+  // Opens a 3-channel joint at `depth` (its body at depth + 1).
+  auto joint = [&](int depth, const std::string& name, double x, double y,
+                   double z) {
+    line(depth, "JOINT " + name);
+    line(depth, "{");
+    offset(depth + 1, x, y, z);
+    line(depth + 1, rot3);
+  };
+  auto end_site = [&](int depth, double x, double y, double z) {
+    line(depth, "End Site");
+    line(depth, "{");
+    offset(depth + 1, x, y, z);
+    line(depth, "}");
+  };
+  // Closes the joints opened at depths from .. to (innermost first).
+  auto close = [&](int from, int to) {
+    for (int d = from; d >= to; --d) line(d, "}");
+  };
   offset(0, 0, 0, 0);
   line(0,
        "CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation "
        "Yrotation");
   // Torso: Spine, Neck, Head.
-  line(0, "JOINT Spine");
-  line(0, "{");
-  offset(1, 0, 20, 0);
-  line(1, rot3);
-  for (int e = 0; e < o.extra_joints; ++e) {
-    line(1 + e, "JOINT Extra" + std::to_string(e));
-    line(1 + e, "{");
-    offset(2 + e, 0, 0.5, 0);
-    line(2 + e, rot3);
-  }
+  joint(0, "Spine", 0, 20, 0);
+  for (int e = 0; e < o.extra_joints; ++e)
+    joint(1 + e, "Extra" + std::to_string(e), 0, 0.5, 0);
   if (o.extra_joints > 0) {
-    line(1 + o.extra_joints, "End Site");
-    line(1 + o.extra_joints, "{");
-    offset(2 + o.extra_joints, 0, 0.5, 0);
-    line(1 + o.extra_joints, "}");
-    for (int e = o.extra_joints - 1; e >= 0; --e) line(1 + e, "}");
+    end_site(1 + o.extra_joints, 0, 0.5, 0);
+    close(o.extra_joints, 1);
   }
-  line(1, "JOINT Neck");
-  line(1, "{");
-  offset(2, 0, 25, 0);
-  line(2, rot3);
-  line(2, "JOINT Head");
-  line(2, "{");
-  offset(3, 0, 15, 0);
-  line(3, rot3);
-  line(3, "End Site");
-  line(3, "{");
-  offset(4, 0, 10, 0);
-  line(3, "}");
-  line(2, "}");
+  joint(1, "Neck", 0, 25, 0);
+  joint(2, "Head", 0, 15, 0);
+  end_site(3, 0, 10, 0);
+  close(2, 2);
   for (int side = 0; side < 2; ++side) {
     const std::string n = side == 0 ? "Left" : "Right";
     const double x = side == 0 ? 15 : -15;
-    line(2, "JOINT " + n + "Arm");
-    line(2, "{");
-    offset(3, x, -5, 0);
-    line(3, rot3);
-    line(3, "JOINT " + n + "ForeArm");
-    line(3, "{");
-    offset(4, 0, -28, 0);
-    line(4, rot3);
-    line(4, "JOINT " + n + "Hand");
-    line(4, "{");
-    offset(5, 0, -25, 0);
-    line(5, rot3);
-    line(5, "End Site");
-    line(5, "{");
-    offset(6, 0, -8, 0);
-    line(5, "}");
-    line(4, "}");
-    line(3, "}");
-    line(2, "}");
+    joint(2, n + "Arm", x, -5, 0);
+    joint(3, n + "ForeArm", 0, -28, 0);
+    joint(4, n + "Hand", 0, -25, 0);
+    end_site(5, 0, -8, 0);
+    close(4, 2);
   }
-  line(1, "}");
-  line(0, "}");
+  close(1, 0);
   for (int side = 0; side < 2; ++side) {
     const std::string n = side == 0 ? "Left" : "Right";
     const double x = side == 0 ? 10 : -10;
-    line(0, "JOINT " + n + "UpLeg");
-    line(0, "{");
-    offset(1, x, 0, 0);
-    line(1, rot3);
-    line(1, "JOINT " + n + "Leg");
-    line(1, "{");
-    offset(2, 0, -42, 0);
-    line(2, rot3);
-    line(2, "JOINT " + n + "Foot");
-    line(2, "{");
-    offset(3, 0, -40, 0);
-    line(3, rot3);
-    line(3, "End Site");
-    line(3, "{");
-    offset(4, 0, -8, 15);
-    line(3, "}");
-    line(2, "}");
-    line(1, "}");
-    line(0, "}");
+    joint(0, n + "UpLeg", x, 0, 0);
+    joint(1, n + "Leg", 0, -42, 0);
+    joint(2, n + "Foot", 0, -40, 0);
+    end_site(3, 0, -8, 15);
+    close(2, 0);
   }
   if (wrap) h += "\t}\n";
   h += "}\nMOTION\n";
