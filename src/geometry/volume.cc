@@ -18,6 +18,37 @@ inline bool Before(const Point2& a, const Point2& b) {
   return a[0] < b[0] || (a[0] == b[0] && a[1] < b[1]);
 }
 
+// Andrew's monotone chain over u[0..m) (distinct, in Before order, m >= 3;
+// pos(element) is its point) into h (room for 2m): the hull's vertices,
+// counter-clockwise, without collinear ones. Returns how many.
+template <typename T, typename Pos>
+int MonotoneChain(const T* u, int m, T* h, Pos pos) {
+  int k = 0;
+  for (int i = 0; i < m; ++i) {  // lower chain
+    while (k >= 2 && Cross(pos(h[k - 2]), pos(h[k - 1]), pos(u[i])) <= 0) --k;
+    h[k++] = u[i];
+  }
+  for (int i = m - 2, t = k + 1; i >= 0; --i) {  // upper chain
+    while (k >= t && Cross(pos(h[k - 2]), pos(h[k - 1]), pos(u[i])) <= 0) --k;
+    h[k++] = u[i];
+  }
+  return k - 1;
+}
+
+// Shoelace formula over the polygon h[0..n), S = sum_i (x_{i+1} - x_{i-1})
+// z_i / 2 (Hachimura); 0 for fewer than 3 vertices.
+template <typename T, typename Pos>
+double ShoelaceArea(const T* h, std::size_t n, Pos pos) {
+  if (n < 3) return 0.0;
+  double s = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Point2& prev = pos(h[(i + n - 1) % n]);
+    const Point2& next = pos(h[(i + 1) % n]);
+    s += (next[0] - prev[0]) * pos(h[i])[1];
+  }
+  return std::abs(s) / 2.0;
+}
+
 bool AnyNan(const std::vector<Point2>& pts) {
   for (const Point2& p : pts)
     if (std::isnan(p[0]) || std::isnan(p[1])) return true;
@@ -36,42 +67,18 @@ double SortedHullArea(std::vector<Point2>* sorted, std::vector<Point2>* chain) {
   const int m = static_cast<int>(sorted->size());
   if (m < 3) return 0.0;
   chain->resize(2 * static_cast<std::size_t>(m));
-  Point2* h = chain->data();
-  int k = 0;
-  for (int i = 0; i < m; ++i) {  // lower chain
-    while (k >= 2 && Cross(h[k - 2], h[k - 1], u[i]) <= 0) --k;
-    h[k++] = u[i];
-  }
-  for (int i = m - 2, t = k + 1; i >= 0; --i) {  // upper chain
-    while (k >= t && Cross(h[k - 2], h[k - 1], u[i]) <= 0) --k;
-    h[k++] = u[i];
-  }
-  const std::size_t n = k - 1;
-  if (n < 3) return 0.0;
-  double s = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    const Point2& prev = h[(i + n - 1) % n];
-    const Point2& next = h[(i + 1) % n];
-    s += (next[0] - prev[0]) * h[i][1];
-  }
-  return std::abs(s) / 2.0;
+  auto self = [](const Point2& q) -> const Point2& { return q; };
+  const int n = MonotoneChain(u, m, chain->data(), self);
+  return ShoelaceArea(chain->data(), static_cast<std::size_t>(n), self);
 }
 
 // The original index-based computation (ConvexHull2D + shoelace); kept for
 // point sets with NaN coordinates, whose order is not a strict weak
 // ordering, so that they give what they always gave.
 double IndexedHullArea(const std::vector<Point2>& points) {
-  std::vector<int> h = ConvexHull2D(points);
-  if (h.size() < 3) return 0.0;
-  // Shoelace formula, S = sum_i (x_{i+1} - x_{i-1}) z_i / 2 (Hachimura).
-  double s = 0;
-  const std::size_t n = h.size();
-  for (std::size_t i = 0; i < n; ++i) {
-    const auto& prev = points[h[(i + n - 1) % n]];
-    const auto& next = points[h[(i + 1) % n]];
-    s += (next[0] - prev[0]) * points[h[i]][1];
-  }
-  return std::abs(s) / 2.0;
+  const std::vector<int> h = ConvexHull2D(points);
+  return ShoelaceArea(h.data(), h.size(),
+                      [&](int i) -> const Point2& { return points[i]; });
 }
 
 // A frame's floor point and the body point it came from.
@@ -123,30 +130,16 @@ std::vector<int> ConvexHull2D(const std::vector<std::array<double, 2>>& pts) {
   const int n = static_cast<int>(pts.size());
   std::vector<int> idx(n);
   for (int i = 0; i < n; ++i) idx[i] = i;
-  std::sort(idx.begin(), idx.end(), [&](int a, int b) {
-    return pts[a][0] < pts[b][0] ||
-           (pts[a][0] == pts[b][0] && pts[a][1] < pts[b][1]);
-  });
+  std::sort(idx.begin(), idx.end(),
+            [&](int a, int b) { return Before(pts[a], pts[b]); });
   idx.erase(std::unique(idx.begin(), idx.end(),
                         [&](int a, int b) { return pts[a] == pts[b]; }),
             idx.end());
   const int m = static_cast<int>(idx.size());
   if (m < 3) return idx;
   std::vector<int> hull(2 * m);
-  int k = 0;
-  for (int i = 0; i < m; ++i) {  // lower chain
-    while (k >= 2 &&
-           Cross(pts[hull[k - 2]], pts[hull[k - 1]], pts[idx[i]]) <= 0)
-      --k;
-    hull[k++] = idx[i];
-  }
-  for (int i = m - 2, t = k + 1; i >= 0; --i) {  // upper chain
-    while (k >= t &&
-           Cross(pts[hull[k - 2]], pts[hull[k - 1]], pts[idx[i]]) <= 0)
-      --k;
-    hull[k++] = idx[i];
-  }
-  hull.resize(k - 1);
+  hull.resize(MonotoneChain(idx.data(), m, hull.data(),
+                            [&](int i) -> const Point2& { return pts[i]; }));
   return hull;
 }
 
