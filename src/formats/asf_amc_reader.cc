@@ -49,6 +49,7 @@
 
 #include "formats/readers.h"
 #include "formats/text_position.h"
+#include "util/mat3.h"
 #include "util/text_util.h"
 
 namespace kinesphere::internal {
@@ -57,19 +58,9 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kCmuFps = 120.0;
 
-using Mat3 = std::array<double, 9>;  // row-major
 using Vec3 = std::array<double, 3>;
 
 constexpr Mat3 kIdentity = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-
-Mat3 Mul(const Mat3& a, const Mat3& b) {
-  Mat3 r{};
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      r[i * 3 + j] =
-          a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
-  return r;
-}
 
 Vec3 Apply(const Mat3& a, const Vec3& v) {
   return {a[0] * v[0] + a[1] * v[1] + a[2] * v[2],
@@ -79,20 +70,6 @@ Vec3 Apply(const Mat3& a, const Vec3& v) {
 
 Mat3 Transpose(const Mat3& a) {
   return {a[0], a[3], a[6], a[1], a[4], a[7], a[2], a[5], a[8]};
-}
-
-// Active rotation by `radians` about axis 0 (x), 1 (y) or 2 (z).
-Mat3 AxisRotation(int axis, double radians) {
-  const double c = std::cos(radians);
-  const double s = std::sin(radians);
-  switch (axis) {
-    case 0:
-      return {1, 0, 0, 0, c, -s, 0, s, c};
-    case 1:
-      return {c, 0, s, 0, 1, 0, -s, 0, c};
-    default:
-      return {c, -s, 0, s, c, 0, 0, 0, 1};
-  }
 }
 
 // --- Tokens -----------------------------------------------------------

@@ -29,6 +29,7 @@
 
 #include "formats/readers.h"
 #include "formats/text_position.h"
+#include "util/mat3.h"
 #include "util/text_util.h"
 
 namespace kinesphere::internal {
@@ -47,28 +48,9 @@ struct Joint {
   bool has_position_channel = false;
 };
 
-using Mat3 = std::array<double, 9>;  // row-major
-
-inline Mat3 Mul(const Mat3& a, const Mat3& b) {
-  Mat3 r;
-  for (int i = 0; i < 3; ++i)
-    for (int j = 0; j < 3; ++j)
-      r[i * 3 + j] =
-          a[i * 3] * b[j] + a[i * 3 + 1] * b[3 + j] + a[i * 3 + 2] * b[6 + j];
-  return r;
-}
-
-inline Mat3 AxisRotation(ChannelType axis, double degrees) {
-  const double t = degrees * (M_PI / 180.0);
-  const double c = std::cos(t), s = std::sin(t);
-  switch (axis) {
-    case kXrot:
-      return {1, 0, 0, 0, c, -s, 0, s, c};
-    case kYrot:
-      return {c, 0, s, 0, 1, 0, -s, 0, c};
-    default:
-      return {c, -s, 0, s, c, 0, 0, 0, 1};
-  }
+// Rotation by `degrees` about a rotation channel's axis.
+inline Mat3 ChannelRotation(ChannelType axis, double degrees) {
+  return AxisRotation(axis - kXrot, degrees * (M_PI / 180.0));
 }
 
 inline bool IsSpace(char c) {
@@ -379,7 +361,7 @@ class BvhParser {
         if (ct <= kZpos) {
           t[ct] = x;
         } else if (x != 0) {
-          r = rotated ? Mul(r, AxisRotation(ct, x)) : AxisRotation(ct, x);
+          r = rotated ? Mul(r, ChannelRotation(ct, x)) : ChannelRotation(ct, x);
           rotated = true;
         }
       }
