@@ -58,6 +58,7 @@
 #include <utility>
 #include <vector>
 
+#include "formats/point_extent.h"
 #include "formats/readers.h"
 
 namespace kinesphere::internal {
@@ -219,19 +220,9 @@ std::optional<int> TallestAxis(const Motion& m) {
   std::vector<double> extent[3];
   const int step = std::max(1, m.frame_count / 256);
   for (int f = 0; f < m.frame_count; f += step) {
-    double lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
-    std::size_t n = 0;
-    for (std::size_t p = 0; p < P; ++p) {
-      if (!m.is_present(f, p)) continue;
-      const double* x = m.frame(f) + p * 3;
-      for (int a = 0; a < 3; ++a) {
-        lo[a] = n == 0 ? x[a] : std::min(lo[a], x[a]);
-        hi[a] = n == 0 ? x[a] : std::max(hi[a], x[a]);
-      }
-      ++n;
-    }
-    if (n < 3) continue;
-    for (int a = 0; a < 3; ++a) extent[a].push_back(hi[a] - lo[a]);
+    std::array<double, 3> e;
+    if (PresentExtent(m, f, &e) < 3) continue;
+    for (int a = 0; a < 3; ++a) extent[a].push_back(e[a]);
   }
   if (extent[0].empty()) return std::nullopt;
   double median[3];

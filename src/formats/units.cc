@@ -1,9 +1,12 @@
 #include "kinesphere/units.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <vector>
+
+#include "formats/point_extent.h"
 
 namespace kinesphere {
 
@@ -17,16 +20,8 @@ std::optional<double> PerformerHeight(const Motion& m) {
   extents.reserve(samples);
   for (int s = 0; s < samples; ++s) {
     const int f = static_cast<int>(static_cast<long long>(s) * F / samples);
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    int n = 0;
-    const double* x = m.frame(f);
-    for (std::size_t p = 0; p < P; ++p) {
-      if (!m.is_present(f, p)) continue;
-      lo = std::min(lo, x[3 * p + u]);
-      hi = std::max(hi, x[3 * p + u]);
-      ++n;
-    }
-    if (n >= 2) extents.push_back(hi - lo);
+    std::array<double, 3> e;
+    if (internal::PresentExtent(m, f, &e) >= 2) extents.push_back(e[u]);
   }
   if (extents.empty()) return std::nullopt;
   std::size_t k = (extents.size() * 9) / 10;
@@ -43,24 +38,10 @@ std::optional<UpAxis> InferUpAxis(const Motion& m) {
   std::vector<double> ey, ez;
   for (int s = 0; s < samples; ++s) {
     const int f = static_cast<int>(static_cast<long long>(s) * F / samples);
-    double lo[3], hi[3];  // [1] y, [2] z
-    for (int a = 1; a < 3; ++a) {
-      lo[a] = std::numeric_limits<double>::infinity();
-      hi[a] = -lo[a];
-    }
-    int n = 0;
-    const double* x = m.frame(f);
-    for (std::size_t p = 0; p < P; ++p) {
-      if (!m.is_present(f, p)) continue;
-      for (int a = 1; a < 3; ++a) {
-        lo[a] = std::min(lo[a], x[3 * p + a]);
-        hi[a] = std::max(hi[a], x[3 * p + a]);
-      }
-      ++n;
-    }
-    if (n < 2) continue;
-    ey.push_back(hi[1] - lo[1]);
-    ez.push_back(hi[2] - lo[2]);
+    std::array<double, 3> e;
+    if (internal::PresentExtent(m, f, &e) < 2) continue;
+    ey.push_back(e[1]);
+    ez.push_back(e[2]);
   }
   if (ey.empty()) return std::nullopt;
   auto median = [](std::vector<double>& v) {
