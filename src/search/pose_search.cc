@@ -168,6 +168,15 @@ Result<std::uint64_t> IndexTag(Catalog& cat, bool selected_only) {
   return tag == 0 ? std::uint64_t{1} : tag;
 }
 
+// An index of `options`' kind over `set` (taken over); an empty index when
+// the set is empty.
+Result<PoseIndex> BuildIndex(Catalog::DescriptorSet set,
+                             const PoseIndexOptions& options = {}) {
+  if (set.keyframe_ids.empty()) return PoseIndex();
+  return PoseIndex::Build(std::move(set.values), std::move(set.keyframe_ids),
+                          set.dim, options);
+}
+
 // The persisted index when it was saved for this state of the catalog (it
 // holds its own copy of the descriptors, so nothing is read from SQLite);
 // else one built from the catalog's descriptors and saved for next time.
@@ -188,8 +197,7 @@ Result<PoseIndex> OpenIndex(const std::string& path, Catalog& cat,
         PoseIndex::Load(path, set->values, set->keyframe_ids, set->dim);
     if (loaded.ok()) return loaded;
   }
-  Result<PoseIndex> built = PoseIndex::Build(
-      std::move(set->values), std::move(set->keyframe_ids), set->dim);
+  Result<PoseIndex> built = BuildIndex(std::move(*set));
   if (!built.ok()) return built.status();
   *rebuilt = true;
   // A read-only folder only costs the rebuild next time.
@@ -252,13 +260,9 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     if (!set.ok()) return set.status();
     PoseIndexOptions linear;
     linear.kind = PoseIndexOptions::Kind::kExact;
-    if (!set->keyframe_ids.empty()) {
-      Result<PoseIndex> idx =
-          PoseIndex::Build(std::move(set->values), std::move(set->keyframe_ids),
-                           set->dim, linear);
-      if (!idx.ok()) return idx.status();
-      index = std::move(idx).value();
-    }
+    Result<PoseIndex> idx = BuildIndex(std::move(*set), linear);
+    if (!idx.ok()) return idx.status();
+    index = std::move(idx).value();
   } else {
     Result<std::uint64_t> tag = IndexTag(cat, !o.all_extrema);
     if (!tag.ok()) return tag.status();
