@@ -147,6 +147,8 @@ class Catalog {
   Status BumpGeneration();
   Status RecordLastIds();
   Result<std::int64_t> LastId(const char* table);
+  // An integer of the meta table; `what` names the read in errors.
+  Result<std::int64_t> MetaInt(const std::string& key, const char* what);
 
   sqlite3* db_;
   std::string path_;

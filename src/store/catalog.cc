@@ -326,14 +326,17 @@ Status Catalog::RecordLastIds() {
   return Status::Ok();
 }
 
-Result<std::int64_t> Catalog::LastId(const char* table) {
-  const std::string sql = std::string(
-                              "SELECT CAST(value AS INTEGER) FROM meta WHERE "
-                              "key = 'last_") +
-                          table + "_id'";
-  Stmt s(db_, sql.c_str());
-  if (!s.ok() || s.Step() != SQLITE_ROW) return Error("reading the last id");
+Result<std::int64_t> Catalog::MetaInt(const std::string& key,
+                                      const char* what) {
+  Stmt s(db_, "SELECT CAST(value AS INTEGER) FROM meta WHERE key = ?");
+  if (!s.ok()) return Error(what);
+  s.Bind(1, key);
+  if (s.Step() != SQLITE_ROW) return Error(what);
   return s.Int(0);
+}
+
+Result<std::int64_t> Catalog::LastId(const char* table) {
+  return MetaInt(std::string("last_") + table + "_id", "reading the last id");
 }
 
 Status Catalog::BumpGeneration() {
@@ -658,10 +661,7 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
 }
 
 Result<std::int64_t> Catalog::Generation() {
-  Stmt s(db_,
-         "SELECT CAST(value AS INTEGER) FROM meta WHERE key = 'generation'");
-  if (!s.ok() || s.Step() != SQLITE_ROW) return Error("reading the generation");
-  return s.Int(0);
+  return MetaInt("generation", "reading the generation");
 }
 
 }  // namespace kinesphere
