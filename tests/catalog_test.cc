@@ -15,11 +15,16 @@
 #include <thread>
 #include <vector>
 
+#include "raw_db.h"
 #include "store/schema_sql.h"
 #include "test_support.h"
 
 namespace kinesphere {
 namespace {
+
+using ::kinesphere::testing::CountFor;
+using ::kinesphere::testing::kPerformanceTables;
+using ::kinesphere::testing::RawDb;
 
 namespace fs = std::filesystem;
 using ::kinesphere::testing::ReadFile;
@@ -28,66 +33,6 @@ using ::kinesphere::testing::WriteFile;
 
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 const float kNaNf = std::numeric_limits<float>::quiet_NaN();
-
-// A direct SQLite connection, to look behind the Catalog's back.
-class RawDb {
- public:
-  explicit RawDb(const std::string& path) {
-    EXPECT_EQ(
-        sqlite3_open_v2(path.c_str(), &db_,
-                        SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, nullptr),
-        SQLITE_OK);
-  }
-  ~RawDb() { sqlite3_close_v2(db_); }
-  RawDb(const RawDb&) = delete;
-  RawDb& operator=(const RawDb&) = delete;
-
-  void Exec(const std::string& sql) {
-    char* err = nullptr;
-    int rc = sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err);
-    EXPECT_EQ(rc, SQLITE_OK) << sql << ": " << (err ? err : "");
-    sqlite3_free(err);
-  }
-  std::int64_t Int(const std::string& sql) {
-    sqlite3_stmt* s = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK)
-        << sql << ": " << sqlite3_errmsg(db_);
-    std::int64_t v = -1;
-    if (s && sqlite3_step(s) == SQLITE_ROW) v = sqlite3_column_int64(s, 0);
-    sqlite3_finalize(s);
-    return v;
-  }
-  std::string Text(const std::string& sql, int column = 0) {
-    sqlite3_stmt* s = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK)
-        << sql << ": " << sqlite3_errmsg(db_);
-    std::string v;
-    if (s && sqlite3_step(s) == SQLITE_ROW) {
-      const unsigned char* t = sqlite3_column_text(s, column);
-      if (t) v = reinterpret_cast<const char*>(t);
-    }
-    sqlite3_finalize(s);
-    return v;
-  }
-  // The column's type and bytes of the first row.
-  int Blob(const std::string& sql, std::string* bytes) {
-    sqlite3_stmt* s = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(db_, sql.c_str(), -1, &s, nullptr), SQLITE_OK)
-        << sql << ": " << sqlite3_errmsg(db_);
-    int type = -1;
-    if (s && sqlite3_step(s) == SQLITE_ROW) {
-      type = sqlite3_column_type(s, 0);
-      const void* b = sqlite3_column_blob(s, 0);
-      int n = sqlite3_column_bytes(s, 0);
-      if (b) bytes->assign(static_cast<const char*>(b), n);
-    }
-    sqlite3_finalize(s);
-    return type;
-  }
-
- private:
-  sqlite3* db_ = nullptr;
-};
 
 std::unique_ptr<Catalog> MustOpen(const std::string& path, bool create = true) {
   Result<std::unique_ptr<Catalog>> c = Catalog::Open(path, create);
@@ -146,11 +91,6 @@ IndexedTake MakeTake(const std::string& path, int frames = 6, int points = 3) {
     t.keyframes.push_back(k);
   }
   return t;
-}
-
-std::int64_t CountFor(RawDb& raw, const char* table, std::int64_t id) {
-  return raw.Int(std::string("SELECT count(*) FROM ") + table +
-                 " WHERE performance_id = " + std::to_string(id));
 }
 
 TEST(Catalog, CreatesWithSchemaVersionAndWal) {
@@ -478,7 +418,7 @@ TEST(Catalog, PutOfTheSamePathReplacesEveryRow) {
   EXPECT_EQ(raw.Int("SELECT count(*) FROM performances"), 2);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM performances WHERE path = '/a.bvh'"),
             1);
-  for (const char* t : {"keyframes", "volume_curve", "skeleton_points"})
+  for (const char* t : kPerformanceTables)
     EXPECT_EQ(CountFor(raw, t, *first), 0) << t;
   EXPECT_EQ(CountFor(raw, "keyframes", *again), 1);
   EXPECT_EQ(CountFor(raw, "volume_curve", *again), 10);
@@ -488,7 +428,7 @@ TEST(Catalog, PutOfTheSamePathReplacesEveryRow) {
   EXPECT_EQ(CountFor(raw, "volume_curve", *other), 6);
   EXPECT_EQ(CountFor(raw, "skeleton_points", *other), 3);
   // No orphans anywhere.
-  for (const char* t : {"keyframes", "volume_curve", "skeleton_points"})
+  for (const char* t : kPerformanceTables)
     EXPECT_EQ(raw.Int(std::string("SELECT count(*) FROM ") + t +
                       " WHERE performance_id NOT IN (SELECT id FROM "
                       "performances)"),
@@ -515,7 +455,7 @@ TEST(Catalog, RemoveCascades) {
 
   RawDb raw(db);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM performances"), 1);
-  for (const char* t : {"keyframes", "volume_curve", "skeleton_points"}) {
+  for (const char* t : kPerformanceTables) {
     EXPECT_EQ(CountFor(raw, t, *a), 0) << t;
     EXPECT_GT(CountFor(raw, t, *b), 0) << t;
   }

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "raw_db.h"
 #include "synth/synth.h"
 #include "test_support.h"
 
@@ -30,7 +31,9 @@ using ::kinesphere::synth::SynthMinima;
 using ::kinesphere::synth::SynthOptions;
 using ::kinesphere::testing::FixturePath;
 using ::kinesphere::testing::ReadFile;
+using ::kinesphere::testing::RowsFor;
 using ::kinesphere::testing::TempDir;
+using ::kinesphere::testing::TotalRows;
 using ::kinesphere::testing::WriteFile;
 
 SynthOptions Synth(int period = 60, std::uint32_t seed = 1) {
@@ -100,42 +103,6 @@ PerformanceRecord ByPath(Catalog& c, const std::string& path) {
     for (const auto& p : *list)
       if (p.path == path) return p;
   return {};
-}
-
-// Rows of the per-performance tables, whoever they belong to.
-std::int64_t TotalRows(const std::string& db) {
-  sqlite3* raw = nullptr;
-  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr),
-            SQLITE_OK);
-  std::int64_t n = 0;
-  for (const char* t : {"keyframes", "volume_curve", "skeleton_points"}) {
-    sqlite3_stmt* s = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(
-                  raw, (std::string("SELECT count(*) FROM ") + t).c_str(), -1,
-                  &s, nullptr),
-              SQLITE_OK);
-    if (sqlite3_step(s) == SQLITE_ROW) n += sqlite3_column_int64(s, 0);
-    sqlite3_finalize(s);
-  }
-  sqlite3_close_v2(raw);
-  return n;
-}
-
-std::int64_t RowsFor(const std::string& db, std::int64_t id) {
-  sqlite3* raw = nullptr;
-  EXPECT_EQ(sqlite3_open_v2(db.c_str(), &raw, SQLITE_OPEN_READONLY, nullptr),
-            SQLITE_OK);
-  std::int64_t n = 0;
-  for (const char* t : {"keyframes", "volume_curve", "skeleton_points"}) {
-    std::string sql = std::string("SELECT count(*) FROM ") + t +
-                      " WHERE performance_id = " + std::to_string(id);
-    sqlite3_stmt* s = nullptr;
-    EXPECT_EQ(sqlite3_prepare_v2(raw, sql.c_str(), -1, &s, nullptr), SQLITE_OK);
-    if (sqlite3_step(s) == SQLITE_ROW) n += sqlite3_column_int64(s, 0);
-    sqlite3_finalize(s);
-  }
-  sqlite3_close_v2(raw);
-  return n;
 }
 
 std::vector<int> FramesOfKind(const std::vector<KeyframeRecord>& ks,
