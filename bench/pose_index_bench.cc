@@ -2,14 +2,7 @@
 // recall@10 against exact search, for synthetic descriptors of the real
 // dimension (kDescriptorDim = 51).
 //
-// Two synthetic distributions (fixed seeds):
-//  - "iso": clustered isotropic Gaussian: 256 centres uniform in
-//    [-0.2, 0.2]^51, sigma 0.02 per axis. Hard for trees: every cluster is
-//    full-dimensional.
-//  - "manifold": clustered, low intrinsic dimension, closer to real poses
-//    (frames of a take lie on a few-dimensional curve/surface): 256 centres,
-//    each point = centre + A_c z, z ~ N(0, I_6), A_c a random 51x6 matrix
-//    with entries N(0, 0.03^2), plus isotropic noise sigma 0.002.
+// The data: bench/synthetic_descriptors.h ("iso" and "manifold").
 //
 // Arguments: kind (0 exact, 1 k-d forest, 2 k-means), N, checks, dataset
 // (0 iso, 1 manifold), trees (k-d forest; 0 = the default). Counters:
@@ -34,51 +27,21 @@
 #include <vector>
 
 #include "kinesphere/pose_index.h"
+#include "synthetic_descriptors.h"
 
 namespace {
 
 using kinesphere::PoseIndex;
 using kinesphere::PoseIndexOptions;
 
-constexpr int kDim = 51;
-constexpr int kClusters = 256;
+using kinesphere::bench::kDim;
 constexpr int kRecallQueries = 200;
 constexpr int kLatencyQueries = 2000;
 
 std::vector<float> Generate(std::size_t n, int dataset, unsigned seed) {
-  // Centres and cluster shapes depend on the dataset only (seed 42), points
-  // on `seed`, so queries come from the same clusters as the data.
-  std::mt19937 crng(42);
-  std::uniform_real_distribution<float> centre(-0.2f, 0.2f);
-  std::normal_distribution<float> shape(0, 0.03f);
-  std::vector<float> centres(static_cast<std::size_t>(kClusters) * kDim);
-  for (float& c : centres) c = centre(crng);
-  constexpr int kLatent = 6;
-  std::vector<float> basis(static_cast<std::size_t>(kClusters) * kDim *
-                           kLatent);
-  for (float& b : basis) b = shape(crng);
-
   std::mt19937 rng(seed);
-  std::uniform_int_distribution<int> pick(0, kClusters - 1);
-  std::normal_distribution<float> unit(0, 1);
   std::vector<float> out(n * kDim);
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t c = static_cast<std::size_t>(pick(rng));
-    float* row = out.data() + i * kDim;
-    if (dataset == 0) {
-      for (int a = 0; a < kDim; ++a)
-        row[a] = centres[c * kDim + a] + 0.02f * unit(rng);
-    } else {
-      float z[kLatent];
-      for (float& v : z) v = unit(rng);
-      for (int a = 0; a < kDim; ++a) {
-        float s = centres[c * kDim + a] + 0.002f * unit(rng);
-        for (int l = 0; l < kLatent; ++l)
-          s += basis[(c * kDim + a) * kLatent + l] * z[l];
-        row[a] = s;
-      }
-    }
-  }
+  kinesphere::bench::GenerateDescriptors(rng, dataset, n, out.data());
   return out;
 }
 

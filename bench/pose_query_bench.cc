@@ -6,7 +6,7 @@
 //
 // Each catalog (in a temporary directory, removed at exit) holds N / 1000
 // synthetic performances of 1000 selected key-frames, whose 51-D descriptors
-// are the "manifold" distribution of pose_index_bench (fixed seed), 22 body
+// are the "manifold" distribution of synthetic_descriptors.h, 22 body
 // points each. The first query builds and saves the pose index (counter
 // build_s: the cold query); the timed iterations are warm queries by
 // key-frame id (the index file is loaded, not rebuilt). Counters:
@@ -29,39 +29,19 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/pose_search.h"
+#include "synthetic_descriptors.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace kinesphere;
 
-constexpr int kDim = 51;
+using kinesphere::bench::kDim;
 constexpr int kPerTake = 1000;
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0)
       .count();
-}
-
-// Clustered, low intrinsic dimension (as pose_index_bench's "manifold").
-void FillDescriptors(std::mt19937& rng, const std::vector<float>& centres,
-                     const std::vector<float>& basis,
-                     std::vector<KeyframeRecord>* ks) {
-  constexpr int kClusters = 256, kLatent = 6;
-  std::uniform_int_distribution<int> pick(0, kClusters - 1);
-  std::normal_distribution<float> unit(0, 1);
-  for (KeyframeRecord& k : *ks) {
-    const std::size_t c = static_cast<std::size_t>(pick(rng));
-    float z[kLatent];
-    for (float& v : z) v = unit(rng);
-    k.descriptor.resize(kDim);
-    for (int a = 0; a < kDim; ++a) {
-      float s = centres[c * kDim + a] + 0.002f * unit(rng);
-      for (int l = 0; l < kLatent; ++l)
-        s += basis[(c * kDim + a) * kLatent + l] * z[l];
-      k.descriptor[a] = s;
-    }
-  }
 }
 
 struct Fixture {
@@ -85,12 +65,8 @@ Fixture& Catalogue(int n) {
     fprintf(stderr, "%s\n", c.status().message().c_str());
     std::exit(1);
   }
-  std::mt19937 crng(42), rng(7);
-  std::uniform_real_distribution<float> centre(-0.2f, 0.2f);
-  std::normal_distribution<float> shape(0, 0.03f);
-  std::vector<float> centres(256 * kDim), basis(256 * kDim * 6);
-  for (float& v : centres) v = centre(crng);
-  for (float& v : basis) v = shape(crng);
+  std::mt19937 rng(7);
+  std::vector<float> descriptors(static_cast<std::size_t>(kPerTake) * kDim);
   for (int t = 0; t < n / kPerTake; ++t) {
     IndexedTake take;
     PerformanceRecord& p = take.performance;
@@ -119,7 +95,12 @@ Fixture& Catalogue(int n) {
       k.kind = i % 2 ? ExtremumKind::kMin : ExtremumKind::kMax;
       k.points.assign(66, 0.5f);
     }
-    FillDescriptors(rng, centres, basis, &take.keyframes);
+    kinesphere::bench::GenerateDescriptors(rng, /*manifold*/ 1, kPerTake,
+                                           descriptors.data());
+    for (int i = 0; i < kPerTake; ++i)
+      take.keyframes[i].descriptor.assign(
+          descriptors.begin() + static_cast<std::ptrdiff_t>(i) * kDim,
+          descriptors.begin() + static_cast<std::ptrdiff_t>(i + 1) * kDim);
     if (!(*c)->Put(take).ok()) std::exit(1);
   }
   auto t0 = std::chrono::steady_clock::now();
