@@ -192,6 +192,18 @@ TEST(TrcReader, ErrorBadNumFrames) {
               "bad.trc:3:9: expected an integer NumFrames, found '1.5'");
 }
 
+TEST(TrcReader, ErrorBadNumMarkers) {
+  const std::string rows = "1,0,1,2,3\n";
+  std::string zero = Header(',', 1, 1);
+  zero.replace(zero.find("100,100,1,1"), 11, "100,100,1,0");
+  ExpectError(zero + rows,
+              "bad.trc:3:11: expected a NumMarkers > 0, found '0'");
+  std::string half = Header(',', 1, 1);
+  half.replace(half.find("100,100,1,1"), 11, "100,100,1,2.5");
+  ExpectError(half + rows,
+              "bad.trc:3:11: expected an integer NumMarkers, found '2.5'");
+}
+
 TEST(TrcReader, ErrorNameLine) {
   std::string s = Header('\t', 1, 1);
   s.replace(s.find("Frame#"), 6, "Frame");

@@ -201,30 +201,36 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
   m.up = UpAxis::kY;
   m.up_source = Provenance::kDefault;
 
-  std::optional<long> stated_frames;
-  std::size_t stated_frames_offset = 0;
-  if (int k = find_key("NumFrames"); k >= 0) {
-    Result<double> n = header_number(k, "a NumFrames >= 0", true);
+  // An optional whole-number header field: its value and where it stands.
+  struct Count {
+    std::optional<long> value;
+    std::size_t offset = 0;
+  };
+  auto header_count = [&](const char* key, bool allow_zero,
+                          double max) -> Result<Count> {
+    Count c;
+    const int k = find_key(key);
+    if (k < 0) return c;
+    Result<double> n = header_number(
+        k, std::string("a ") + key + (allow_zero ? " >= 0" : " > 0"),
+        allow_zero);
     if (!n.ok()) return n.status();
-    if (*n != std::floor(*n) || *n > 1e9) {
-      return ExpectedAt(path, text, values[k].offset, "an integer NumFrames",
-                        values[k].text);
+    if (*n != std::floor(*n) || *n > max) {
+      return ExpectedAt(path, text, values[k].offset,
+                        std::string("an integer ") + key, values[k].text);
     }
-    stated_frames = static_cast<long>(*n);
-    stated_frames_offset = values[k].offset;
-  }
-  std::optional<long> stated_markers;
-  std::size_t stated_markers_offset = 0;
-  if (int k = find_key("NumMarkers"); k >= 0) {
-    Result<double> n = header_number(k, "a NumMarkers > 0", false);
-    if (!n.ok()) return n.status();
-    if (*n != std::floor(*n) || *n > 1e6) {
-      return ExpectedAt(path, text, values[k].offset, "an integer NumMarkers",
-                        values[k].text);
-    }
-    stated_markers = static_cast<long>(*n);
-    stated_markers_offset = values[k].offset;
-  }
+    c.value = static_cast<long>(*n);
+    c.offset = values[k].offset;
+    return c;
+  };
+  Result<Count> frames_field = header_count("NumFrames", true, 1e9);
+  if (!frames_field.ok()) return frames_field.status();
+  Result<Count> markers_field = header_count("NumMarkers", false, 1e6);
+  if (!markers_field.ok()) return markers_field.status();
+  const std::optional<long> stated_frames = frames_field->value;
+  const std::size_t stated_frames_offset = frames_field->offset;
+  const std::optional<long> stated_markers = markers_field->value;
+  const std::size_t stated_markers_offset = markers_field->offset;
   m.unit = Unit::kMillimetre;
   m.unit_source = Provenance::kDefault;
   if (int k = find_key("Units"); k >= 0) {
