@@ -204,6 +204,32 @@ TEST(BvhReader, EmptyAndGarbageFilesAreErrors) {
             std::string::npos);
 }
 
+TEST(BvhReader, MotionHeaderLabelsGluedOrMisspelled) {
+  const std::string good = testing::ReadFile(FixturePath("bvh/minimal.bvh"));
+  auto with = [&](const std::string& from, const std::string& to) {
+    std::string t = good;
+    t.replace(t.find(from), from.size(), to);
+    return t;
+  };
+  Result<Motion> glued = internal::ReadBvh(
+      "g.bvh", with("Frames: 3\nFrame Time: ", "Frames:3\nFrame Time:"));
+  ASSERT_TRUE(glued.ok()) << glued.status().message();
+  EXPECT_EQ(glued->frame_count, 3);
+  EXPECT_NEAR(glued->fps, 30, 1e-3);
+  Result<Motion> frames = internal::ReadBvh("f.bvh", with("Frames:", "Frame:"));
+  ASSERT_FALSE(frames.ok());
+  EXPECT_NE(frames.status().message().find(
+                "f.bvh:17:1: expected 'Frames:', found 'Frame:'"),
+            std::string::npos)
+      << frames.status().message();
+  Result<Motion> time = internal::ReadBvh("t.bvh", with("Time:", "Tme:"));
+  ASSERT_FALSE(time.ok());
+  EXPECT_NE(time.status().message().find(
+                "t.bvh:18:7: expected 'Time:', found 'Tme:'"),
+            std::string::npos)
+      << time.status().message();
+}
+
 TEST(BvhReader, HundredThousandDeepHierarchyDoesNotOverflowTheStack) {
   const int depth = 100000;
   std::string t =

@@ -260,15 +260,24 @@ class BvhParser {
     }
   }
 
+  // A label such as "Frames:", which the number after it may be glued to
+  // ("Frames:120"); leaves pos_ after the label.
+  Status ExpectLabel(std::string_view label) {
+    const std::size_t at = (SkipSpace(), pos_);
+    std::string_view w = Word();
+    if (w.size() > label.size() &&
+        EqualsIgnoreCase(w.substr(0, label.size()), label)) {
+      pos_ = at + label.size();
+    } else if (!EqualsIgnoreCase(w, label)) {
+      return Error(at,
+                   "expected '" + std::string(label) + "', found " + Shown(w));
+    }
+    return Status::Ok();
+  }
+
   Status ParseMotionHeader() {
     // "Frames:" N, tolerating "Frames:N" and tabs.
-    std::size_t at = (SkipSpace(), pos_);
-    std::string_view w = Word();
-    if (w.size() > 7 && EqualsIgnoreCase(w.substr(0, 7), "Frames:")) {
-      pos_ = at + 7;
-    } else if (!EqualsIgnoreCase(w, "Frames:")) {
-      return Error(at, "expected 'Frames:', found " + Shown(w));
-    }
+    KINESPHERE_RETURN_IF_ERROR(ExpectLabel("Frames:"));
     SkipSpace();
     frames_at_ = pos_;
     double frames = 0;
@@ -278,15 +287,9 @@ class BvhParser {
                                    Shown(TokenAt(frames_at_)));
     declared_frames_ = frames;
     KINESPHERE_RETURN_IF_ERROR(Expect("Frame"));
-    at = (SkipSpace(), pos_);
-    w = Word();
-    if (w.size() > 5 && EqualsIgnoreCase(w.substr(0, 5), "Time:")) {
-      pos_ = at + 5;
-    } else if (!EqualsIgnoreCase(w, "Time:")) {
-      return Error(at, "expected 'Time:', found " + Shown(w));
-    }
+    KINESPHERE_RETURN_IF_ERROR(ExpectLabel("Time:"));
     SkipSpace();
-    at = pos_;
+    const std::size_t at = pos_;
     KINESPHERE_RETURN_IF_ERROR(Number(&frame_time_, "Frame Time"));
     if (frame_time_ <= 0)
       return Error(at,
