@@ -536,10 +536,14 @@ Result<Motion> C3dReader::Read() {
     std::size_t frames = 0;
     std::string from;
   };
+  // Bytes of one frame: 4 words per point (x, y, z, residual) and `an`
+  // analog words, of 4 bytes (float) or 2 (int).
+  auto frame_bytes_of = [&](bool fl, std::size_t an) {
+    return (static_cast<std::size_t>(points) * 4 + an) * (fl ? 4 : 2);
+  };
   auto try_fit = [&](bool fl, std::size_t an) {
     Fit fit;
-    const std::size_t fb =
-        (static_cast<std::size_t>(points) * 4 + an) * (fl ? 4 : 2);
+    const std::size_t fb = frame_bytes_of(fl, an);
     for (const auto& [n, from] : frame_candidates) {
       if (any_declared && n == 0) continue;
       if (fb != 0 && n > data_bytes / fb) continue;
@@ -571,8 +575,7 @@ Result<Motion> C3dReader::Read() {
   const bool fitted = chosen.ok;
   std::size_t frames = chosen.frames;
   const std::string frames_from = chosen.from;
-  const std::size_t frame_bytes =
-      (static_cast<std::size_t>(points) * 4 + analog) * (is_float ? 4 : 2);
+  const std::size_t frame_bytes = frame_bytes_of(is_float, analog);
   std::size_t declared = frame_candidates[0].first;
   if (!fitted) {
     const std::size_t complete = data_bytes / frame_bytes;  // frame_bytes > 0
