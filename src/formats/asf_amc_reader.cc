@@ -151,6 +151,17 @@ Result<double> NumberAt(const Reporter& r, const Line& line, std::size_t i,
   return *v;
 }
 
+// Tokens 1, 2, 3 of `line` as numbers into *v, or an error naming the first
+// that is not one.
+Status Vec3At(const Reporter& r, const Line& line, Vec3* v) {
+  for (int i = 0; i < 3; ++i) {
+    Result<double> n = NumberAt(r, line, 1 + i, "a number");
+    if (!n.ok()) return n.status();
+    (*v)[i] = *n;
+  }
+  return Status::Ok();
+}
+
 // An order string of three distinct letters X/Y/Z (any case) => axis
 // indices, or nullopt.
 std::optional<std::array<int, 3>> ParseOrder(std::string_view s) {
@@ -333,11 +344,7 @@ Status ParseAsf(const std::string& path, std::string_view text, Skeleton* sk) {
                    EqualsIgnoreCase(key.text, "orientation")) {
           const bool pos = EqualsIgnoreCase(key.text, "position");
           Vec3 v{};
-          for (int i = 0; i < 3; ++i) {
-            Result<double> n = NumberAt(r, line, 1 + i, "a number");
-            if (!n.ok()) return n.status();
-            v[i] = *n;
-          }
+          KINESPHERE_RETURN_IF_ERROR(Vec3At(r, line, &v));
           (pos ? sk->root_position : root_orientation) = v;
         }
         break;
@@ -385,11 +392,7 @@ Status ParseAsf(const std::string& path, std::string_view text, Skeleton* sk) {
           bone.name = std::string(line.tokens[1].text);
           bone.name_offset = line.tokens[1].offset;
         } else if (EqualsIgnoreCase(key.text, "direction")) {
-          for (int i = 0; i < 3; ++i) {
-            Result<double> n = NumberAt(r, line, 1 + i, "a number");
-            if (!n.ok()) return n.status();
-            bone.direction[i] = *n;
-          }
+          KINESPHERE_RETURN_IF_ERROR(Vec3At(r, line, &bone.direction));
         } else if (EqualsIgnoreCase(key.text, "length")) {
           Result<double> n = NumberAt(r, line, 1, "a length >= 0");
           if (!n.ok()) return n.status();
@@ -399,11 +402,7 @@ Status ParseAsf(const std::string& path, std::string_view text, Skeleton* sk) {
           }
           bone.length = *n;
         } else if (EqualsIgnoreCase(key.text, "axis")) {
-          for (int i = 0; i < 3; ++i) {
-            Result<double> n = NumberAt(r, line, 1 + i, "a number");
-            if (!n.ok()) return n.status();
-            axis_values[i] = *n;
-          }
+          KINESPHERE_RETURN_IF_ERROR(Vec3At(r, line, &axis_values));
           if (line.tokens.size() < 5) {
             return r.ExpectedAtEnd(line, "an axis order such as XYZ");
           }
