@@ -142,22 +142,11 @@ class NameTable {
   }
   // First joint (not End Site) with this side and base.
   std::optional<int> Find(char side, std::string_view base) const {
-    for (std::size_t i = 0; i < parsed_.size(); ++i) {
-      if (!parsed_[i].end_site && parsed_[i].side == side &&
-          parsed_[i].base == base) {
-        return static_cast<int>(i);
-      }
-    }
-    return std::nullopt;
+    return FindPoint(side, base, false);
   }
+  // First End Site with this side and base.
   std::optional<int> FindEnd(char side, std::string_view base) const {
-    for (std::size_t i = 0; i < parsed_.size(); ++i) {
-      if (parsed_[i].end_site && parsed_[i].side == side &&
-          parsed_[i].base == base) {
-        return static_cast<int>(i);
-      }
-    }
-    return std::nullopt;
+    return FindPoint(side, base, true);
   }
   // First synonym found; `which` receives the synonym's position.
   std::optional<int> FindAny(char side,
@@ -174,6 +163,16 @@ class NameTable {
   const ParsedName& parsed(int i) const { return parsed_[i]; }
 
  private:
+  std::optional<int> FindPoint(char side, std::string_view base,
+                               bool end_site) const {
+    for (std::size_t i = 0; i < parsed_.size(); ++i) {
+      if (parsed_[i].end_site == end_site && parsed_[i].side == side &&
+          parsed_[i].base == base) {
+        return static_cast<int>(i);
+      }
+    }
+    return std::nullopt;
+  }
   std::vector<ParsedName> parsed_;
 };
 
@@ -268,18 +267,19 @@ std::vector<std::string> MapAsSkeleton(const std::vector<std::string>& names,
 
 using Weights = std::vector<std::pair<int, double>>;  // (point, weight)
 
-void AddScaled(const Weights& from, double scale, Weights* to) {
-  for (const auto& [i, w] : from) {
-    bool merged = false;
-    for (auto& [j, v] : *to) {
-      if (j == i) {
-        v += scale * w;
-        merged = true;
-        break;
-      }
+// Adds weight w to point i in *to.
+void AddWeight(int i, double w, Weights* to) {
+  for (auto& [j, v] : *to) {
+    if (j == i) {
+      v += w;
+      return;
     }
-    if (!merged) to->emplace_back(i, scale * w);
   }
+  to->emplace_back(i, w);
+}
+
+void AddScaled(const Weights& from, double scale, Weights* to) {
+  for (const auto& [i, w] : from) AddWeight(i, scale * w, to);
 }
 
 // Integer multiplicities for `w` (weights summing to 1): the smallest
@@ -523,11 +523,11 @@ std::vector<std::string> MapAsMarkers(const std::vector<std::string>& names,
           std::size_t n = 0;
           for (const auto& f : found) n += f.size();
           for (const auto& f : found)
-            for (int i : f) AddScaled({{i, 1.0 / n}}, 1.0, &w);
+            for (int i : f) AddWeight(i, 1.0 / n, &w);
         } else {
           for (std::size_t k = 0; k < found.size(); ++k)
             for (int i : found[k])
-              AddScaled({{i, group.weights[k] / found[k].size()}}, 1.0, &w);
+              AddWeight(i, group.weights[k] / found[k].size(), &w);
         }
         joints[static_cast<int>(side == 'L' ? rule.left : rule.right)] =
             std::move(w);
@@ -536,29 +536,28 @@ std::vector<std::string> MapAsMarkers(const std::vector<std::string>& names,
       }
     }
   }
-  auto& at = joints;
-  auto has = [&](J j) { return !at[static_cast<int>(j)].empty(); };
-  auto get = [&](J j) -> const Weights& { return at[static_cast<int>(j)]; };
+  auto has = [&](J j) { return !joints[static_cast<int>(j)].empty(); };
+  auto get = [&](J j) -> const Weights& { return joints[static_cast<int>(j)]; };
   // Derived joints: neck = the shoulders' midpoint; chest = the midpoint of
   // neck and pelvis.
   if (!has(J::kNeck) && has(J::kLeftShoulder) && has(J::kRightShoulder)) {
     Weights w;
     AddScaled(get(J::kLeftShoulder), 0.5, &w);
     AddScaled(get(J::kRightShoulder), 0.5, &w);
-    at[static_cast<int>(J::kNeck)] = w;
+    joints[static_cast<int>(J::kNeck)] = w;
   }
   if (!has(J::kChest) && has(J::kNeck) && has(J::kPelvis)) {
     Weights w;
     AddScaled(get(J::kNeck), 0.5, &w);
     AddScaled(get(J::kPelvis), 0.5, &w);
-    at[static_cast<int>(J::kChest)] = w;
+    joints[static_cast<int>(J::kChest)] = w;
   }
   // Estimated head: above the neck along the trunk.
   if (!has(J::kHead) && has(J::kNeck) && has(J::kPelvis)) {
     Weights w;
     AddScaled(get(J::kNeck), 1 + kHeadFraction, &w);
     AddScaled(get(J::kPelvis), -kHeadFraction, &w);
-    at[static_cast<int>(J::kHead)] = w;
+    joints[static_cast<int>(J::kHead)] = w;
   }
   std::vector<std::string> missing;
   for (int j = 0; j < kCanonicalJointCount; ++j) {
