@@ -58,10 +58,11 @@ bool SpansThreeDimensions(const std::vector<Vec3>& p) {
   }
   if (best <= eps) return false;
   const Vec3 dir = Sub(p[i1], p[0]);
+  const double dir_len = Norm(dir);
   std::size_t i2 = 0;
   best = 0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    const double d = Norm(Cross(Sub(p[i], p[0]), dir)) / Norm(dir);
+    const double d = Norm(Cross(Sub(p[i], p[0]), dir)) / dir_len;
     if (d > best) best = d, i2 = i;
   }
   if (best <= eps) return false;

@@ -59,9 +59,14 @@ void SelectKeyframes(const std::vector<double>& volume_l, double fps,
   for (Extremum& e : *extrema) e.selected = false;
   if (extrema->empty() || n == 0 || !(fps > 0)) return;
 
+  // The range of the volume, and the frames that have one: the "motion"
+  // the rates below are relative to.
   double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  int finite_frames = 0;
   for (double x : volume_l) {
-    if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x);
+    if (!std::isfinite(x)) continue;
+    lo = std::min(lo, x), hi = std::max(hi, x);
+    ++finite_frames;
   }
   if (!(hi > lo)) return;
   const double threshold =
@@ -118,9 +123,6 @@ void SelectKeyframes(const std::vector<double>& volume_l, double fps,
   std::stable_sort(
       picks.begin(), picks.end(),
       [](const Pick& a, const Pick& b) { return a.prominence > b.prominence; });
-  // Frames with a volume: the "motion" the rates are relative to.
-  int finite_frames = 0;
-  for (double x : volume_l) finite_frames += std::isfinite(x) ? 1 : 0;
   const double seconds = finite_frames / fps;
   const int min_count =
       static_cast<int>(std::ceil(opt.min_keyframes_per_s * seconds));
