@@ -143,54 +143,30 @@ TEST(BvhReader, MovingRootIsKept) {
 }
 
 TEST(BvhReader, ErrorsNamePathLineColumnAndWhatWasExpected) {
-  EXPECT_NE(ErrorOf("error_nan.bvh")
-                .find("error_nan.bvh:14:3: expected a "
-                      "finite number (channel value), "
-                      "found 'nan'"),
-            std::string::npos)
-      << ErrorOf("error_nan.bvh");
-  EXPECT_NE(ErrorOf("error_inf.bvh")
-                .find("error_inf.bvh:14:5: expected a "
-                      "finite number"),
-            std::string::npos)
-      << ErrorOf("error_inf.bvh");
-  EXPECT_NE(
-      ErrorOf("error_out_of_range.bvh").find(":14:3: number out of range"),
-      std::string::npos)
-      << ErrorOf("error_out_of_range.bvh");
-  EXPECT_NE(ErrorOf("error_bad_number.bvh")
-                .find(":14:3: expected a number "
-                      "(channel value), found "
-                      "'1.5x'"),
-            std::string::npos)
-      << ErrorOf("error_bad_number.bvh");
-  EXPECT_NE(ErrorOf("error_short_line.bvh")
-                .find(":14:1: expected 3 channel "
-                      "values on frame 0's line, "
-                      "found 2"),
-            std::string::npos)
-      << ErrorOf("error_short_line.bvh");
-  EXPECT_NE(ErrorOf("error_bad_channel.bvh")
-                .find(":5:34: expected a channel "
-                      "name"),
-            std::string::npos)
-      << ErrorOf("error_bad_channel.bvh");
-  EXPECT_NE(ErrorOf("error_missing_brace.bvh")
-                .find(":10:1: expected '}' "
-                      "closing joint 'Hips', "
-                      "found 'MOTION'"),
-            std::string::npos)
-      << ErrorOf("error_missing_brace.bvh");
-  EXPECT_NE(ErrorOf("error_no_frame_time.bvh")
-                .find(":13:1: expected 'Frame', "
-                      "found '0'"),
-            std::string::npos)
-      << ErrorOf("error_no_frame_time.bvh");
-  EXPECT_NE(ErrorOf("error_zero_frame_time.bvh")
-                .find(":13:13: Frame Time "
-                      "must be positive"),
-            std::string::npos)
-      << ErrorOf("error_zero_frame_time.bvh");
+  const struct {
+    const char* file;
+    const char* part;  // of the message
+  } cases[] = {
+      {"error_nan.bvh",
+       "error_nan.bvh:14:3: expected a finite number (channel value), found "
+       "'nan'"},
+      {"error_inf.bvh", "error_inf.bvh:14:5: expected a finite number"},
+      {"error_out_of_range.bvh", ":14:3: number out of range"},
+      {"error_bad_number.bvh",
+       ":14:3: expected a number (channel value), found '1.5x'"},
+      {"error_short_line.bvh",
+       ":14:1: expected 3 channel values on frame 0's line, found 2"},
+      {"error_bad_channel.bvh", ":5:34: expected a channel name"},
+      {"error_missing_brace.bvh",
+       ":10:1: expected '}' closing joint 'Hips', found 'MOTION'"},
+      {"error_no_frame_time.bvh", ":13:1: expected 'Frame', found '0'"},
+      {"error_zero_frame_time.bvh", ":13:13: Frame Time must be positive"},
+  };
+  for (const auto& c : cases) {
+    const std::string message = ErrorOf(c.file);
+    EXPECT_NE(message.find(c.part), std::string::npos)
+        << c.file << ": " << message;
+  }
 }
 
 TEST(BvhReader, EmptyAndGarbageFilesAreErrors) {
