@@ -672,6 +672,7 @@ TEST(Ingest, AFileThatBecomesCorruptLosesItsStaleRows) {
   std::int64_t old_id;
   {
     auto c = OpenDb(a.db);
+    ASSERT_TRUE(c);
     old_id = ByPath(*c, a.files[0]).id;
   }
   ASSERT_NE(old_id, 0);
@@ -684,6 +685,7 @@ TEST(Ingest, AFileThatBecomesCorruptLosesItsStaleRows) {
   EXPECT_NE(r.failures[0].find("its earlier index entry was removed"),
             std::string::npos);
   auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
   EXPECT_EQ(ByPath(*c, a.files[0]).id, 0);
   EXPECT_EQ(RowsFor(a.db, old_id), 0);
 }
