@@ -698,14 +698,8 @@ TEST(AsfAmcEquivalence, CommittedFixtureMatchesTheGenerator) {
   const AsfAmc pair = ToAsfAmc(Parsed(bvh), ao);
   const std::string asf = FixturePath("asf_amc/synth_arms.asf");
   const std::string amc = FixturePath("asf_amc/synth_arms.amc");
-  if (std::getenv("KINESPHERE_REGENERATE_FIXTURES") != nullptr) {
-    WriteFile(asf, pair.asf);
-    WriteFile(amc, pair.amc);
-  }
-  EXPECT_EQ(ReadFile(asf), pair.asf)
-      << asf << " is stale: KINESPHERE_REGENERATE_FIXTURES=1 rewrites it";
-  EXPECT_EQ(ReadFile(amc), pair.amc)
-      << amc << " is stale: KINESPHERE_REGENERATE_FIXTURES=1 rewrites it";
+  testing::MatchesFixture("asf_amc/synth_arms.asf", pair.asf);
+  testing::MatchesFixture("asf_amc/synth_arms.amc", pair.amc);
   ExpectEquivalent(bvh, {ReadFile(asf), ReadFile(amc)}, ao.units,
                    "fixture synth_arms");
   ExpectAnalyticExtrema(FixtureOptions(), pair);

@@ -618,12 +618,7 @@ TEST(C3dReader, CommittedFixtures) {
     s.analog_spf = 2;
     const std::string bytes = WriteC3d(s);
     const std::string path = FixturePath(std::string("c3d/") + fx.name);
-    if (std::getenv("KINESPHERE_REGENERATE_FIXTURES")) {
-      std::filesystem::create_directories(
-          std::filesystem::path(path).parent_path());
-      WriteFile(path, bytes);
-    }
-    ASSERT_EQ(ReadFile(path), bytes) << path;
+    ASSERT_TRUE(testing::MatchesFixture(std::string("c3d/") + fx.name, bytes));
     Result<Motion> r = ReadC3d(path, ReadFile(path));
     ASSERT_TRUE(r.ok()) << r.status().message();
     ExpectBasic(s, *r);

@@ -47,16 +47,9 @@ std::vector<Generated> GeneratedFixtures() {
 }
 
 TEST(Synth, CommittedFixturesMatchTheGenerator) {
-  const bool regenerate =
-      std::getenv("KINESPHERE_REGENERATE_FIXTURES") != nullptr;
-  for (const Generated& g : GeneratedFixtures()) {
-    const std::string path =
-        testing::FixturePath(std::string("generated/") + g.file);
-    const std::string text = synth::SynthesizeBvh(g.options);
-    if (regenerate) testing::WriteFile(path, text);
-    EXPECT_EQ(testing::ReadFile(path), text)
-        << path << " is stale: KINESPHERE_REGENERATE_FIXTURES=1 rewrites it";
-  }
+  for (const Generated& g : GeneratedFixtures())
+    testing::MatchesFixture(std::string("generated/") + g.file,
+                            synth::SynthesizeBvh(g.options));
 }
 
 TEST(Synth, PipelineFindsTheAnalyticExtrema) {

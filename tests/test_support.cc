@@ -97,4 +97,17 @@ std::string AllWarnings(const Motion& m) {
   return s;
 }
 
+bool MatchesFixture(const std::string& relative, const std::string& bytes) {
+  const std::string path = FixturePath(relative);
+  if (std::getenv("KINESPHERE_REGENERATE_FIXTURES") != nullptr) {
+    std::filesystem::create_directories(
+        std::filesystem::path(path).parent_path());
+    WriteFile(path, bytes);
+  }
+  const bool same = ReadFile(path) == bytes;
+  EXPECT_TRUE(same)
+      << path << " is stale: KINESPHERE_REGENERATE_FIXTURES=1 rewrites it";
+  return same;
+}
+
 }  // namespace kinesphere::testing

@@ -47,6 +47,12 @@ struct CommandResult {
 CommandResult RunProgram(const std::string& program, const std::string& args);
 std::string Quote(const std::string& s);
 
+// Whether the committed fixture fixtures/<relative> holds exactly `bytes`
+// (what the project's generator makes of it), with a failure naming it as
+// stale otherwise. With KINESPHERE_REGENERATE_FIXTURES set it first writes
+// `bytes` there.
+bool MatchesFixture(const std::string& relative, const std::string& bytes);
+
 // Whether one of `m`'s warnings contains `part`; all of them, one a line
 // (for failure messages).
 bool HasWarning(const Motion& m, const std::string& part);
