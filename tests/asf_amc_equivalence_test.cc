@@ -69,7 +69,6 @@ namespace {
 
 using ::kinesphere::testing::FixturePath;
 using ::kinesphere::testing::ReadFile;
-using ::kinesphere::testing::WriteFile;
 
 constexpr double kPi = 3.14159265358979323846;
 

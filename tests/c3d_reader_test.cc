@@ -24,7 +24,6 @@ using ::kinesphere::testing::HasWarning;
 
 using ::kinesphere::testing::FixturePath;
 using ::kinesphere::testing::ReadFile;
-using ::kinesphere::testing::WriteFile;
 
 enum Proc { kIntel = 84, kDec = 85, kMips = 86 };
 
