@@ -105,6 +105,12 @@ PerformanceRecord ByPath(Catalog& c, const std::string& path) {
   return {};
 }
 
+// The performance stored for `path` in the catalog `db`, or id 0.
+PerformanceRecord Stored(const std::string& db, const std::string& path) {
+  auto c = OpenDb(db);
+  return c ? ByPath(*c, path) : PerformanceRecord{};
+}
+
 std::vector<int> FramesOfKind(const std::vector<KeyframeRecord>& ks,
                               ExtremumKind kind) {
   std::vector<int> out;
@@ -235,12 +241,7 @@ TEST(Ingest, ReRunningChangesNothingAndParsesNothing) {
 TEST(Ingest, TouchedButIdenticalFileIsUnchangedAndItsMtimeUpdated) {
   Archive a;
   MustIngest(Options(a.db, {a.folder()}));
-  std::int64_t id;
-  {
-    auto c = OpenDb(a.db);
-    ASSERT_TRUE(c);
-    id = ByPath(*c, a.files[1]).id;
-  }
+  const std::int64_t id = Stored(a.db, a.files[1]).id;
   ShiftMtime(a.files[1], 10);
   const std::int64_t mtime = StatMtimeNs(a.files[1]);
   IngestReport r = MustIngest(Options(a.db, {a.folder()}));
@@ -259,13 +260,8 @@ TEST(Ingest, TouchedButIdenticalFileIsUnchangedAndItsMtimeUpdated) {
 TEST(Ingest, ChangedContentIsReindexedAndTheOldRowsReplaced) {
   Archive a;
   MustIngest(Options(a.db, {a.folder()}));
-  std::int64_t old_id;
-  {
-    auto c = OpenDb(a.db);
-    ASSERT_TRUE(c);
-    old_id = ByPath(*c, a.files[0]).id;
-    ASSERT_GT(RowsFor(a.db, old_id), 0);
-  }
+  const std::int64_t old_id = Stored(a.db, a.files[0]).id;
+  ASSERT_GT(RowsFor(a.db, old_id), 0);
   SynthOptions changed = Synth(120);
   WriteFile(a.files[0], SynthesizeBvh(changed));
   ShiftMtime(a.files[0], 10);  // whatever the file system's mtime granularity
@@ -669,12 +665,7 @@ TEST(Ingest, RealDataIndexesEveryBvhFile) {
 TEST(Ingest, AFileThatBecomesCorruptLosesItsStaleRows) {
   Archive a;
   MustIngest(Options(a.db, {a.folder()}));
-  std::int64_t old_id;
-  {
-    auto c = OpenDb(a.db);
-    ASSERT_TRUE(c);
-    old_id = ByPath(*c, a.files[0]).id;
-  }
+  const std::int64_t old_id = Stored(a.db, a.files[0]).id;
   ASSERT_NE(old_id, 0);
   fs::copy_file(testing::FixturePath("bvh/errors/error_bad_number.bvh"),
                 a.files[0], fs::copy_options::overwrite_existing);
