@@ -69,12 +69,14 @@ void SetFrameCounters(benchmark::State& state, int frames) {
   state.counters["frames"] = frames;
 }
 
-void BM_ReadBvh(benchmark::State& state) {
+// Times read(path, text) on the take, counting its bytes and frames.
+template <typename Read>
+void RunRead(benchmark::State& state, Read read) {
   const std::string& text = TakeText();
   const std::string path = "bench.bvh";
   int frames = 0;
   for (auto _ : state) {
-    Result<Motion> m = internal::ReadBvh(path, text);
+    Result<Motion> m = read(path, text);
     if (!m.ok()) {
       state.SkipWithError(m.status().message().c_str());
       return;
@@ -85,27 +87,21 @@ void BM_ReadBvh(benchmark::State& state) {
   state.SetBytesProcessed(state.iterations() *
                           static_cast<std::int64_t>(text.size()));
   SetFrameCounters(state, frames);
-  state.counters["MB"] = text.size() / 1e6;
+}
+
+void BM_ReadBvh(benchmark::State& state) {
+  RunRead(state, [](const std::string& path, const std::string& text) {
+    return internal::ReadBvh(path, text);
+  });
+  state.counters["MB"] = TakeText().size() / 1e6;
   state.counters["points"] = static_cast<double>(TakeMotion().point_count());
 }
 BENCHMARK(BM_ReadBvh)->Unit(benchmark::kMillisecond);
 
 void BM_ReadMotionFromBuffer(benchmark::State& state) {
-  const std::string& text = TakeText();
-  const std::string path = "bench.bvh";
-  int frames = 0;
-  for (auto _ : state) {
-    Result<Motion> m = ReadMotionFromBuffer(path, text, ReadOptions());
-    if (!m.ok()) {
-      state.SkipWithError(m.status().message().c_str());
-      return;
-    }
-    frames = m->frame_count;
-    benchmark::DoNotOptimize(m->positions.data());
-  }
-  state.SetBytesProcessed(state.iterations() *
-                          static_cast<std::int64_t>(text.size()));
-  SetFrameCounters(state, frames);
+  RunRead(state, [](const std::string& path, const std::string& text) {
+    return ReadMotionFromBuffer(path, text, ReadOptions());
+  });
 }
 BENCHMARK(BM_ReadMotionFromBuffer)->Unit(benchmark::kMillisecond);
 
