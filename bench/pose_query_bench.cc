@@ -81,6 +81,7 @@ Fixture& Catalogue(int n) {
     p.up = "y";
     p.hull = "prism";
     p.selection = "bench";
+    p.descriptor_version = kinesphere::kDescriptorVersion;
     take.skeleton.resize(22);
     for (int i = 0; i < 22; ++i)
       take.skeleton[i].name = "p" + std::to_string(i);
@@ -104,7 +105,8 @@ Fixture& Catalogue(int n) {
     if (!(*c)->Put(take).ok()) std::exit(1);
   }
   auto t0 = std::chrono::steady_clock::now();
-  Result<Catalog::DescriptorSet> set = (*c)->Descriptors(true);
+  Result<Catalog::DescriptorSet> set =
+      (*c)->Descriptors(true, kinesphere::kDescriptorVersion);
   f->descriptors_s = Seconds(t0);
   if (!set.ok() || set->keyframe_ids.size() != static_cast<std::size_t>(n))
     std::exit(1);

@@ -1,12 +1,15 @@
-// Synthetic pose descriptors of the real dimension (51) for the pose
-// benchmarks, with fixed seeds. Two distributions:
+// Synthetic pose descriptors of the real dimension (kDescriptorDim = 153,
+// the context form) for the pose benchmarks, with fixed seeds. Two
+// distributions:
 //  - "iso" (dataset 0): clustered isotropic Gaussian: 256 centres uniform in
-//    [-0.2, 0.2]^51, sigma 0.02 per axis. Hard for trees: every cluster is
+//    [-0.2, 0.2]^D, sigma 0.02 per axis. Hard for trees: every cluster is
 //    full-dimensional.
 //  - "manifold" (dataset 1): clustered, low intrinsic dimension, closer to
 //    real poses (frames of a take lie on a few-dimensional curve/surface):
-//    256 centres, each point = centre + A_c z, z ~ N(0, I_6), A_c a random
-//    51x6 matrix with entries N(0, 0.03^2), plus isotropic noise sigma 0.002.
+//    256 centres, each point = centre + A_c z, z ~ N(0, I_8), A_c a random
+//    D x 8 matrix with entries N(0, 0.03^2), plus isotropic noise sigma
+//    0.002. (Real context descriptors of ../shared/mocap have about 8
+//    principal components holding 90% of their variance.)
 // Centres and cluster shapes depend on nothing (seed 42); the points on the
 // caller's generator, so queries come from the same clusters as the data.
 #ifndef KINESPHERE_BENCH_SYNTHETIC_DESCRIPTORS_H_
@@ -16,11 +19,13 @@
 #include <random>
 #include <vector>
 
+#include "kinesphere/descriptor.h"
+
 namespace kinesphere::bench {
 
-constexpr int kDim = 51;
+constexpr int kDim = kDescriptorDim;
 constexpr int kClusters = 256;
-constexpr int kLatent = 6;
+constexpr int kLatent = 8;
 
 // n rows of kDim floats of `dataset` into out[0 .. n * kDim).
 inline void GenerateDescriptors(std::mt19937& rng, int dataset, std::size_t n,

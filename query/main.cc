@@ -20,7 +20,9 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  kinesphere-query --db archive.db list\n"
       "  kinesphere-query --db archive.db summary hagoromo_pro.bvh\n"
-      "  kinesphere-query --db archive.db summary 12 --all --format json\n\n"
+      "  kinesphere-query --db archive.db summary 12 --all --format json\n"
+      "  kinesphere-query --db archive.db pose --keyframe 1733 --exclude-self\n"
+      "  kinesphere-query --db archive.db similar hagoromo_pro.bvh\n\n"
       "Exit status: 0 answered, 2 usage error, unknown or ambiguous "
       "performance, or database error (the message says which).");
   app.require_subcommand(1);
@@ -57,20 +59,41 @@ int main(int argc, char** argv) {
       "also write a picture: the volume curve with the key-frames marked and "
       "a stick figure of the body at each (open it in a browser)");
 
+  // -n and --radius: short messages instead of CLI11's range text.
+  const CLI::Validator count_check(
+      [](std::string& v) -> std::string {
+        int n = 0;
+        try {
+          std::size_t used = 0;
+          n = std::stoi(v, &used);
+          if (used != v.size()) return "-n must be a whole number";
+        } catch (...) {
+          return "-n must be a whole number";
+        }
+        if (n < 1 || n > kinesphere::kMaxResults)
+          return "-n must be between 1 and " +
+                 std::to_string(kinesphere::kMaxResults);
+        return "";
+      },
+      "1-" + std::to_string(kinesphere::kMaxResults));
+
   kinesphere::PoseQueryOptions pose;
-  int frame = -1;
-  double time_s = -1;
-  std::int64_t keyframe = -1;
+  int frame = 0;
+  double time_s = 0;
+  std::int64_t keyframe = 0;
   std::string unit, up;
   CLI::App* pose_cmd = app.add_subcommand(
       "pose",
       "find the performances with a characteristic pose like this one: one "
       "line per performance with its best-matching key-frame");
   pose_cmd->footer(
-      "The pose is compared by its descriptor: the canonical joints relative "
-      "to the pelvis, turned to face one way and scaled by the body's size, "
-      "so where the dancer stands, which way they face and how tall they are "
-      "do not matter.\n"
+      "The pose is compared by its descriptor: the directions of the body's "
+      "17 bones at that moment and 0.7 s before and after it, turned to face "
+      "one way, so where the dancer stands, which way they face, how tall "
+      "they are and how they lean do not matter much. A pose without time "
+      "around it (--pose-json, a one-frame take) is compared by the bone "
+      "directions alone. Results far beyond what the same movement scores "
+      "across styles are marked 'far'.\n"
       "  kinesphere-query pose --file my_take.bvh --frame 412\n"
       "  kinesphere-query pose --keyframe 1733 --exclude-self\n"
       "  kinesphere-query pose --pose-json pose.json -n 20 --format json\n"
@@ -79,44 +102,91 @@ int main(int argc, char** argv) {
       "as in any supported skeleton)");
   auto* file_opt = pose_cmd->add_option("--file", pose.file,
                                         "take the pose from this motion file");
-  pose_cmd->add_option("--frame", frame, "0-based frame of --file")
-      ->needs(file_opt)
-      ->check(CLI::NonNegativeNumber);
-  pose_cmd
-      ->add_option("--time", time_s,
-                   "time of --file in seconds (nearest frame)")
-      ->needs(file_opt)
-      ->check(CLI::NonNegativeNumber);
+  auto* frame_opt =
+      pose_cmd->add_option("--frame", frame, "0-based frame of --file")
+          ->needs(file_opt);
+  auto* time_opt = pose_cmd
+                       ->add_option("--time", time_s,
+                                    "time of --file in seconds (nearest frame)")
+                       ->needs(file_opt);
   pose_cmd->add_option("--unit", unit, "unit of --file (mm, cm, m, in, cmu)")
       ->needs(file_opt)
       ->check(CLI::IsMember({"mm", "cm", "m", "in", "cmu"}));
   pose_cmd->add_option("--up", up, "up axis of --file (y, z, x)")
       ->needs(file_opt)
       ->check(CLI::IsMember({"y", "z", "x"}));
-  pose_cmd->add_option("--keyframe", keyframe,
-                       "take the pose of this key-frame id (see summary)");
+  auto* keyframe_opt =
+      pose_cmd->add_option("--keyframe", keyframe,
+                           "take the pose of this key-frame id (see summary)");
   pose_cmd->add_option("--pose-json", pose.pose_json,
                        "take the pose from joint positions in a JSON file");
   pose_cmd->add_option("-n", pose.n, "how many performances to return")
-      ->check(CLI::PositiveNumber)
+      ->check(count_check)
       ->capture_default_str();
   pose_cmd->add_flag("--exclude-self", pose.exclude_self,
-                     "leave out the query's own performance");
+                     "leave out the query's own recording (its file, and any "
+                     "byte-identical copy at another path)");
   pose_cmd->add_flag("--mirror", pose.mirror,
                      "also match the left-right mirror image of the pose");
   pose_cmd->add_flag("--all-extrema", pose.all_extrema,
                      "search every raw volume extremum, not only the selected "
                      "key-frames");
   pose_cmd->add_flag("--exact", pose.exact,
-                     "brute-force scan instead of the FLANN index (for "
-                     "comparison)");
+                     "brute-force scan instead of the FLANN index (small "
+                     "catalogs are always scanned exactly)");
   pose_cmd
       ->add_option("--radius", pose.match_radius,
                    "a performance's key-frames within this distance count "
                    "as its matches")
-      ->check(CLI::NonNegativeNumber)
+      ->check(CLI::Validator(
+          [](std::string& v) -> std::string {
+            try {
+              const double r = std::stod(v);
+              if (r >= 0 && r < 1e9) return "";
+            } catch (...) {
+            }
+            return "--radius must be a distance >= 0";
+          },
+          "DISTANCE"))
       ->capture_default_str();
   add_format(pose_cmd);
+
+  kinesphere::SimilarOptions similar;
+  std::string similar_unit, similar_up;
+  CLI::App* similar_cmd = app.add_subcommand(
+      "similar",
+      "other performances of this dance: the performances whose key poses, "
+      "all taken together, are most like this one's");
+  similar_cmd->footer(
+      "Each take is compared by all its selected key-frames at once: the "
+      "score is the mean distance from each key pose to the nearest key pose "
+      "of the other take, both ways (lower is more alike); votes count the "
+      "query's key poses whose nearest pose in the archive is in that take. "
+      "The query's own recording (and byte-identical copies) is left out.\n"
+      "  kinesphere-query similar hagoromo_pro.bvh\n"
+      "  kinesphere-query similar 12 -n 5 --format json\n"
+      "  kinesphere-query similar --file new_take.bvh");
+  auto* similar_perf = similar_cmd->add_option(
+      "PERF", similar.performance,
+      "performance id, path, or a unique file name / path suffix");
+  auto* similar_file = similar_cmd->add_option(
+      "--file", similar.file,
+      "a motion file (need not be in the catalog) instead of PERF");
+  similar_perf->excludes(similar_file);
+  similar_cmd
+      ->add_option("--unit", similar_unit,
+                   "unit of --file (mm, cm, m, in, cmu)")
+      ->needs(similar_file)
+      ->check(CLI::IsMember({"mm", "cm", "m", "in", "cmu"}));
+  similar_cmd->add_option("--up", similar_up, "up axis of --file (y, z, x)")
+      ->needs(similar_file)
+      ->check(CLI::IsMember({"y", "z", "x"}));
+  similar_cmd->add_option("-n", similar.n, "how many performances to return")
+      ->check(count_check)
+      ->capture_default_str();
+  similar_cmd->add_flag("--exact", similar.exact,
+                        "brute-force scans instead of the FLANN index");
+  add_format(similar_cmd);
 
   try {
     app.parse(argc, argv);
@@ -135,14 +205,20 @@ int main(int argc, char** argv) {
     st = kinesphere::RunSummary(summary, std::cout);
   } else if (*pose_cmd) {
     pose.db_path = db;
-    pose.format = fmt;
-    if (frame >= 0) pose.frame = frame;
-    if (time_s >= 0) pose.time_s = time_s;
-    if (keyframe >= 0) pose.keyframe = keyframe;
+    if (*frame_opt) pose.frame = frame;
+    if (*time_opt) pose.time_s = time_s;
+    if (*keyframe_opt) pose.keyframe = keyframe;
     if (!unit.empty()) pose.unit = kinesphere::ParseUnit(unit);
     if (!up.empty()) pose.up = kinesphere::ParseUpAxis(up);
     pose.notes = &std::cerr;
-    st = kinesphere::RunPose(pose, std::cout);
+    st = kinesphere::RunPose(pose, fmt, std::cout);
+  } else if (*similar_cmd) {
+    similar.db_path = db;
+    if (!similar_unit.empty())
+      similar.unit = kinesphere::ParseUnit(similar_unit);
+    if (!similar_up.empty()) similar.up = kinesphere::ParseUpAxis(similar_up);
+    similar.notes = &std::cerr;
+    st = kinesphere::RunSimilar(similar, fmt, std::cout);
   }
   std::cout.flush();
   if (!st.ok()) {

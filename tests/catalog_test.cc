@@ -15,6 +15,7 @@
 #include <thread>
 #include <vector>
 
+#include "kinesphere/descriptor.h"
 #include "raw_db.h"
 #include "store/schema_sql.h"
 #include "test_support.h"
@@ -56,6 +57,7 @@ IndexedTake MakeTake(const std::string& path, int frames = 6, int points = 3) {
   p.points = points;
   p.unit = "cm";
   p.unit_source = "inferred";
+  p.descriptor_version = kDescriptorVersion;
   p.up = "y";
   p.up_source = "default";
   p.hull = "prism";
@@ -151,6 +153,7 @@ TEST(Catalog, UpgradesAVersion1Catalog) {
   {
     RawDb raw(db);
     raw.Exec("DROP INDEX keyframes_by_selection");
+    raw.Exec("ALTER TABLE performances DROP COLUMN descriptor_version");
     raw.Exec("PRAGMA user_version = 1");
   }
   auto c = MustOpen(db, /*create=*/false);
@@ -166,6 +169,8 @@ TEST(Catalog, UpgradesAVersion1Catalog) {
   EXPECT_EQ((*list)[0].id, id);
   EXPECT_EQ((*list)[0].keyframes, 2);
   EXPECT_EQ((*list)[0].selected_keyframes, 1);
+  // Descriptors written before versions were recorded are version 1.
+  EXPECT_EQ((*list)[0].descriptor_version, 1);
   // The counts come from the index, not from the key-frame rows.
   const std::string plan = raw.Text(
       "EXPLAIN QUERY PLAN SELECT count(*) FROM keyframes k WHERE "
@@ -527,7 +532,8 @@ TEST(Catalog, PerformancesOfAndOnePerformancesDescriptors) {
   Result<std::int64_t> a = c->Put(MakeTake("/a.bvh"));
   Result<std::int64_t> b = c->Put(MakeTake("/b.bvh"));
   ASSERT_TRUE(a.ok() && b.ok());
-  Result<Catalog::DescriptorSet> all = c->Descriptors(false);
+  Result<Catalog::DescriptorSet> all =
+      c->Descriptors(false, kDescriptorVersion);
   ASSERT_TRUE(all.ok());
   ASSERT_EQ(all->keyframe_ids.size(), 2u);  // one descriptor per take
   EXPECT_EQ(all->dim, 3);
@@ -537,13 +543,15 @@ TEST(Catalog, PerformancesOfAndOnePerformancesDescriptors) {
   EXPECT_EQ(*perfs, (std::vector<std::int64_t>{*b, *a}));
   EXPECT_EQ(c->PerformancesOf({999999}).status().code(),
             Status::Code::kNotFound);
-  Result<Catalog::DescriptorSet> only_b = c->Descriptors(false, *b);
+  Result<Catalog::DescriptorSet> only_b =
+      c->Descriptors(false, kDescriptorVersion, *b);
   ASSERT_TRUE(only_b.ok());
   ASSERT_EQ(only_b->keyframe_ids.size(), 1u);
   EXPECT_EQ(only_b->keyframe_ids[0], all->keyframe_ids[1]);
   EXPECT_EQ(only_b->performance_ids[0], *b);
   EXPECT_EQ(only_b->values, (std::vector<float>{1.0f, -2.0f, 0.5f}));
-  EXPECT_TRUE(c->Descriptors(false, 424242)->keyframe_ids.empty());
+  EXPECT_TRUE(
+      c->Descriptors(false, kDescriptorVersion, 424242)->keyframe_ids.empty());
 }
 
 TEST(Catalog, AReadTransactionSeesOneSnapshot) {

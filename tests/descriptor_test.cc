@@ -1,4 +1,6 @@
-// Pose descriptor invariances on a synthetic skeleton.
+// Pose descriptor invariances on a synthetic skeleton: version 2 (bone
+// directions with context) and version 1 (joint positions), which old
+// catalogs still hold.
 #include "kinesphere/descriptor.h"
 
 #include <cmath>
@@ -28,7 +30,7 @@ const std::vector<std::string>& Names() {
 }
 
 // A standing pose with the left arm raised sideways and some noise.
-Pose BasePose(unsigned seed, bool arm_up = true) {
+Pose BasePose(unsigned seed, bool arm_up = true, double noise_cm = 1.5) {
   const double p[][3] = {{0, 100, 0},
                          {0, 130, 0},
                          {0, 150, 2},
@@ -50,7 +52,7 @@ Pose BasePose(unsigned seed, bool arm_up = true) {
                          {-13, 9, -6},
                          {-13, 2, 8}};
   std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0, 1.5);
+  std::normal_distribution<double> noise(0, noise_cm);
   Pose out;
   for (const auto& v : p)
     for (int a = 0; a < 3; ++a) out.push_back(v[a] + noise(rng));
@@ -65,11 +67,14 @@ SkeletonMap Map() {
 
 std::vector<float> Describe(const Pose& pose, Unit unit = Unit::kCentimetre,
                             UpAxis up = UpAxis::kY, double size = 0) {
-  Result<std::vector<float>> d = ComputeDescriptor(
+  Result<std::vector<float>> d = ComputeDescriptorV1(
       pose.data(), Names().size(), nullptr, Map(), unit, up, size);
   EXPECT_TRUE(d.ok()) << d.status().message();
   return d.ok() ? *d : std::vector<float>();
 }
+
+// Version 1 with the frame's own body size (for comparisons with version 2).
+std::vector<float> DescribeV1Like(const Pose& pose) { return Describe(pose); }
 
 Pose Transform(const Pose& pose, double angle_deg, double scale, double tx,
                double tz) {
@@ -84,12 +89,12 @@ Pose Transform(const Pose& pose, double angle_deg, double scale, double tx,
   return out;
 }
 
-TEST(Descriptor, HasFixedLength) {
-  EXPECT_EQ(kDescriptorDim, 51);
+TEST(Descriptor, V1HasFixedLength) {
+  EXPECT_EQ(kDescriptorV1Dim, 51);
   EXPECT_EQ(Describe(BasePose(1)).size(), 51u);
 }
 
-TEST(Descriptor, InvariantToTranslationRotationAndScale) {
+TEST(Descriptor, V1InvariantToTranslationRotationAndScale) {
   const Pose pose = BasePose(2);
   const std::vector<float> d = Describe(pose);
   EXPECT_LT(DescriptorDistance(d, Describe(Transform(pose, 0, 1, 300, 0))),
@@ -106,7 +111,7 @@ TEST(Descriptor, InvariantToTranslationRotationAndScale) {
             1e-5);
 }
 
-TEST(Descriptor, InvariantToUnit) {
+TEST(Descriptor, V1InvariantToUnit) {
   const Pose cm = BasePose(3);
   Pose m = cm;
   for (double& v : m) v /= 100;
@@ -117,7 +122,7 @@ TEST(Descriptor, InvariantToUnit) {
             1e-5);
 }
 
-TEST(Descriptor, ZUpEqualsYUp) {
+TEST(Descriptor, V1ZUpEqualsYUp) {
   const Pose y_up = BasePose(4);
   Pose z_up(y_up.size());
   for (std::size_t i = 0; i < y_up.size(); i += 3) {
@@ -132,7 +137,7 @@ TEST(Descriptor, ZUpEqualsYUp) {
   EXPECT_GT(DescriptorDistance(Describe(y_up), Describe(z_up)), 0.05);
 }
 
-TEST(Descriptor, CanonicalFrame) {
+TEST(Descriptor, V1CanonicalFrame) {
   const std::vector<float> d = Describe(Transform(BasePose(5), 71, 1, 0, 0));
   auto at = [&](J j, int axis) {
     return d[(static_cast<int>(j) - 1) * 3 + axis];
@@ -145,7 +150,7 @@ TEST(Descriptor, CanonicalFrame) {
   EXPECT_LT(at(J::kHead, 1), 0.3);
 }
 
-TEST(Descriptor, DifferentPosesAreFar) {
+TEST(Descriptor, V1DifferentPosesAreFar) {
   EXPECT_GT(DescriptorDistance(Describe(BasePose(6, true)),
                                Describe(BasePose(6, false))),
             0.05);
@@ -154,14 +159,14 @@ TEST(Descriptor, DifferentPosesAreFar) {
             0.05);
 }
 
-TEST(Descriptor, MirrorOfMirrorIsIdentity) {
+TEST(Descriptor, V1MirrorOfMirrorIsIdentity) {
   const std::vector<float> d = Describe(BasePose(8));
-  const std::vector<float> m = MirrorDescriptor(d);
+  const std::vector<float> m = MirrorDescriptorV1(d);
   EXPECT_GT(DescriptorDistance(d, m), 0.05);  // the pose is asymmetric
-  EXPECT_EQ(MirrorDescriptor(m), d);
+  EXPECT_EQ(MirrorDescriptorV1(m), d);
 }
 
-TEST(Descriptor, MirrorEqualsDescriptorOfMirroredMotion) {
+TEST(Descriptor, V1MirrorEqualsDescriptorOfMirroredMotion) {
   const Pose pose = BasePose(9);
   // Reflect world x and swap left/right point labels.
   Pose mirrored(pose.size());
@@ -178,28 +183,28 @@ TEST(Descriptor, MirrorEqualsDescriptorOfMirroredMotion) {
     mirrored[q * 3 + 1] = pose[p * 3 + 1];
     mirrored[q * 3 + 2] = pose[p * 3 + 2];
   }
-  EXPECT_LT(
-      DescriptorDistance(MirrorDescriptor(Describe(pose)), Describe(mirrored)),
-      1e-5);
+  EXPECT_LT(DescriptorDistance(MirrorDescriptorV1(Describe(pose)),
+                               Describe(mirrored)),
+            1e-5);
 }
 
-TEST(Descriptor, MissingPointIsAnErrorNamingTheJoint) {
+TEST(Descriptor, V1MissingPointIsAnErrorNamingTheJoint) {
   const Pose pose = BasePose(10);
   std::vector<std::uint8_t> present(Names().size(), 1);
   present[7] = 0;  // LeftHand
   Result<std::vector<float>> d =
-      ComputeDescriptor(pose.data(), Names().size(), present.data(), Map(),
-                        Unit::kCentimetre, UpAxis::kY, 0);
+      ComputeDescriptorV1(pose.data(), Names().size(), present.data(), Map(),
+                          Unit::kCentimetre, UpAxis::kY, 0);
   ASSERT_FALSE(d.ok());
   EXPECT_NE(d.status().message().find("l_wrist"), std::string::npos)
       << d.status().message();
   // A map that does not fit the frame.
-  Result<std::vector<float>> e = ComputeDescriptor(
+  Result<std::vector<float>> e = ComputeDescriptorV1(
       pose.data(), 5, nullptr, Map(), Unit::kCentimetre, UpAxis::kY, 0);
   EXPECT_FALSE(e.ok());
 }
 
-TEST(Descriptor, WeightedAndEstimatedJoints) {
+TEST(Descriptor, V1WeightedAndEstimatedJoints) {
   // head = (4 * Neck - Spine1) / 3 written as SkeletonMap multiplicities
   // {Neck x4, -1-Spine1}: the same descriptor as a plain map whose Head point
   // sits at that position.
@@ -214,7 +219,7 @@ TEST(Descriptor, WeightedAndEstimatedJoints) {
   EXPECT_LT(
       DescriptorDistance(Describe(moved),
                          [&] {
-                           Result<std::vector<float>> d = ComputeDescriptor(
+                           Result<std::vector<float>> d = ComputeDescriptorV1(
                                pose.data(), Names().size(), nullptr, estimated,
                                Unit::kCentimetre, UpAxis::kY, 0);
                            EXPECT_TRUE(d.ok()) << d.status().message();
@@ -227,16 +232,16 @@ TEST(Descriptor, WeightedAndEstimatedJoints) {
   SkeletonMap chest_from_two = estimated;
   chest_from_two.points[static_cast<int>(J::kChest)] = {spine1, neck};
   Result<std::vector<float>> missing =
-      ComputeDescriptor(pose.data(), Names().size(), present.data(),
-                        chest_from_two, Unit::kCentimetre, UpAxis::kY, 0);
+      ComputeDescriptorV1(pose.data(), Names().size(), present.data(),
+                          chest_from_two, Unit::kCentimetre, UpAxis::kY, 0);
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("head (estimated"),
             std::string::npos)
       << missing.status().message();
   chest_from_two.points[static_cast<int>(J::kHead)] = {head};
-  EXPECT_TRUE(ComputeDescriptor(pose.data(), Names().size(), present.data(),
-                                chest_from_two, Unit::kCentimetre, UpAxis::kY,
-                                0)
+  EXPECT_TRUE(ComputeDescriptorV1(pose.data(), Names().size(), present.data(),
+                                  chest_from_two, Unit::kCentimetre, UpAxis::kY,
+                                  0)
                   .ok());
   // Describe shows the weights.
   const std::string d = estimated.Describe(Names());
@@ -246,7 +251,7 @@ TEST(Descriptor, WeightedAndEstimatedJoints) {
       << d;
 }
 
-TEST(Descriptor, MotionHelpersUseTheTakeWideSize) {
+TEST(Descriptor, V1MotionHelpersUseTheTakeWideSize) {
   Motion m;
   m.format = "bvh";
   m.fps = 30;
@@ -266,10 +271,10 @@ TEST(Descriptor, MotionHelpersUseTheTakeWideSize) {
       FrameBodySize(m.frame(0), m.point_count(), nullptr, Map(), m.unit);
   ASSERT_TRUE(f0.ok());
   EXPECT_NEAR(*f0, *size, 0.2);
-  Result<std::vector<float>> d = FrameDescriptor(m, Map(), 4, *size);
+  Result<std::vector<float>> d = FrameDescriptorV1(m, Map(), 4, *size);
   ASSERT_TRUE(d.ok()) << d.status().message();
   EXPECT_EQ(d->size(), 51u);
-  Result<std::vector<float>> bad = FrameDescriptor(m, Map(), 9, *size);
+  Result<std::vector<float>> bad = FrameDescriptorV1(m, Map(), 9, *size);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("frame 9"), std::string::npos);
 }
@@ -318,6 +323,224 @@ TEST(Descriptor, CanonicalJointPositionsAreTheMappedPoints) {
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(pelvis[a], pose[a] / 100, 1e-12);
   const auto& head = (*joints)[static_cast<int>(J::kHead)];
   for (int a = 0; a < 3; ++a) EXPECT_NEAR(head[a], pose[9 + a] / 100, 1e-12);
+}
+
+}  // namespace
+}  // namespace kinesphere
+
+// Version 2.
+namespace kinesphere {
+namespace {
+
+std::vector<float> Pose2(const Pose& pose, Unit unit = Unit::kCentimetre,
+                         UpAxis up = UpAxis::kY) {
+  Result<std::vector<float>> d =
+      PoseDescriptor(pose.data(), Names().size(), nullptr, Map(), unit, up);
+  EXPECT_TRUE(d.ok()) << d.status().message();
+  return d.ok() ? *d : std::vector<float>();
+}
+
+// A take of `frames` frames at `fps`: the base pose with the left arm
+// swinging, turned and moved a little every frame.
+Motion SwingTake(int frames, double fps) {
+  Motion m;
+  m.format = "bvh";
+  m.fps = fps;
+  m.point_names = Names();
+  m.unit = Unit::kCentimetre;
+  m.up = UpAxis::kY;
+  for (int f = 0; f < frames; ++f) {
+    Pose p = BasePose(1);
+    const double a = std::sin(f * 0.3);
+    p[7 * 3 + 1] += 40 * a;  // LeftHand up and down
+    p[6 * 3 + 1] += 20 * a;  // LeftForeArm
+    p = Transform(p, f * 2.0, 1, f * 1.5, 0);
+    m.positions.insert(m.positions.end(), p.begin(), p.end());
+  }
+  m.frame_count = frames;
+  return m;
+}
+
+TEST(Descriptor, Version2HasFixedLengths) {
+  EXPECT_EQ(kDescriptorVersion, 2);
+  EXPECT_EQ(kPoseDim, 51);
+  EXPECT_EQ(kDescriptorDim, 153);
+  EXPECT_EQ(Pose2(BasePose(1)).size(), 51u);
+  Result<std::vector<float>> d = FrameDescriptor(SwingTake(60, 30), Map(), 30);
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  EXPECT_EQ(d->size(), 153u);
+}
+
+TEST(Descriptor, BonesAreWeightedUnitVectors) {
+  const std::vector<float> d = Pose2(BasePose(2));
+  for (int b = 0; b < kBoneCount; ++b) {
+    const double len =
+        std::sqrt(d[3 * b] * d[3 * b] + d[3 * b + 1] * d[3 * b + 1] +
+                  d[3 * b + 2] * d[3 * b + 2]);
+    EXPECT_NEAR(len, b < 3 ? kTrunkBoneWeight : 1.0, 1e-5) << "bone " << b;
+  }
+  // The neck-head bone points up (+y), pelvis-right hip along +x.
+  EXPECT_GT(d[2 * 3 + 1], 0.4);
+  EXPECT_GT(d[13 * 3 + 0], 0.5);
+}
+
+TEST(Descriptor, Version2InvariantToPlaceHeadingScaleUnitAndUpAxis) {
+  const Pose pose = BasePose(3);
+  const std::vector<float> d = Pose2(pose);
+  EXPECT_LT(DescriptorDistance(d, Pose2(Transform(pose, 0, 1, 300, -40))),
+            1e-5);
+  EXPECT_LT(DescriptorDistance(d, Pose2(Transform(pose, 90, 1, 0, 0))), 1e-5);
+  EXPECT_LT(DescriptorDistance(d, Pose2(Transform(pose, -137, 1.1, 40, 9))),
+            1e-5);
+  Pose m = pose;
+  for (double& v : m) v /= 100;
+  EXPECT_LT(DescriptorDistance(d, Pose2(m, Unit::kMetre)), 1e-5);
+  Pose z_up(pose.size());
+  for (std::size_t i = 0; i < pose.size(); i += 3) {
+    z_up[i] = pose[i];
+    z_up[i + 1] = -pose[i + 2];
+    z_up[i + 2] = pose[i + 1];
+  }
+  EXPECT_LT(DescriptorDistance(d, Pose2(z_up, Unit::kCentimetre, UpAxis::kZ)),
+            1e-5);
+  EXPECT_GT(DescriptorDistance(d, Pose2(z_up)), 0.5);  // lying down
+}
+
+// Limb lengths do not change bone directions: the same pose with longer
+// legs and shorter arms has the same descriptor.
+TEST(Descriptor, Version2InvariantToLimbProportions) {
+  const Pose pose = BasePose(4);
+  Pose other = pose;
+  auto scale_chain = [&](const std::vector<int>& chain, double s) {
+    // Each point of the chain keeps its parent's offset times s.
+    Pose out = other;
+    for (std::size_t i = 1; i < chain.size(); ++i)
+      for (int a = 0; a < 3; ++a)
+        out[chain[i] * 3 + a] =
+            out[chain[i - 1] * 3 + a] +
+            s * (other[chain[i] * 3 + a] - other[chain[i - 1] * 3 + a]);
+    other = out;
+  };
+  scale_chain({12, 13, 14, 15}, 1.15);  // left leg
+  scale_chain({16, 17, 18, 19}, 1.15);
+  scale_chain({5, 6, 7}, 0.9);  // left arm from the shoulder
+  scale_chain({9, 10, 11}, 0.9);
+  EXPECT_GT(DescriptorDistance(DescribeV1Like(pose), DescribeV1Like(other)),
+            0.01);
+  EXPECT_LT(DescriptorDistance(Pose2(pose), Pose2(other)), 1e-5);
+}
+
+TEST(Descriptor, DifferentPosesAreFarNoiseIsNear) {
+  EXPECT_GT(
+      DescriptorDistance(Pose2(BasePose(6, true)), Pose2(BasePose(6, false))),
+      1.0);
+  // Half a centimetre of noise on every joint turns the short bones (hip,
+  // neck: about 10 cm) by a few degrees.
+  EXPECT_LT(DescriptorDistance(Pose2(BasePose(6, true, 0.5)),
+                               Pose2(BasePose(7, true, 0.5))),
+            0.35);
+}
+
+TEST(Descriptor, SinglePoseOfTheContextIsThePoseAlone) {
+  const Motion m = SwingTake(90, 30);
+  for (int f : {0, 20, 45, 89}) {
+    Result<std::vector<float>> d = FrameDescriptor(m, Map(), f);
+    ASSERT_TRUE(d.ok()) << d.status().message();
+    const std::vector<float> single = SinglePoseOf(*d);
+    Result<std::vector<float>> alone = PoseDescriptor(
+        m.frame(f), m.point_count(), nullptr, Map(), m.unit, m.up);
+    ASSERT_TRUE(alone.ok());
+    EXPECT_LT(DescriptorDistance(single, *alone), 1e-5) << "frame " << f;
+  }
+}
+
+// The context is 0.7 s either side at any frame rate, clamped at the ends.
+TEST(Descriptor, ContextIsClampedAtTheEndsAndScaledToTheFrameRate) {
+  const Motion m = SwingTake(90, 30);
+  Result<std::vector<float>> first = FrameDescriptor(m, Map(), 0);
+  ASSERT_TRUE(first.ok());
+  // Frame 0's "before" is frame 0 itself.
+  for (int a = 0; a < kPoseDim; ++a)
+    EXPECT_FLOAT_EQ((*first)[a], (*first)[kPoseDim + a]);
+  // At 30 fps the context frames of 45 are 24 and 66: the descriptor of the
+  // held-still pose differs from the swinging one.
+  Result<std::vector<float>> mid = FrameDescriptor(m, Map(), 45);
+  ASSERT_TRUE(mid.ok());
+  Motion still = m;
+  for (int f = 0; f < still.frame_count; ++f)
+    std::copy(m.frame(45), m.frame(45) + m.point_count() * 3,
+              still.positions.begin() + f * m.point_count() * 3);
+  Result<std::vector<float>> held = FrameDescriptor(still, Map(), 45);
+  ASSERT_TRUE(held.ok());
+  EXPECT_GT(DescriptorDistance(*mid, *held), 0.05);
+  // The same motion at 60 fps (every frame twice) gives the same descriptor
+  // at the same moment.
+  Motion fast = m;
+  fast.fps = 60;
+  fast.positions.clear();
+  for (int f = 0; f < m.frame_count; ++f)
+    for (int twice = 0; twice < 2; ++twice)
+      fast.positions.insert(fast.positions.end(), m.frame(f),
+                            m.frame(f) + m.point_count() * 3);
+  fast.frame_count = 2 * m.frame_count;
+  Result<std::vector<float>> d60 = FrameDescriptor(fast, Map(), 90);
+  ASSERT_TRUE(d60.ok());
+  EXPECT_LT(DescriptorDistance(*mid, *d60), 1e-5);
+}
+
+// A context frame with a marker missing is replaced by the nearest frame
+// toward the key-frame that has every joint; a missing joint at the
+// key-frame itself is an error naming the frame.
+TEST(Descriptor, GapsInTheContextUseTheNearestMeasurableFrame) {
+  Motion m = SwingTake(90, 30);
+  const std::size_t P = m.point_count();
+  m.present.assign(m.frame_count * P, 1);
+  for (int f = 63; f <= 70; ++f) m.present[f * P + 7] = 0;  // LeftHand
+  Result<std::vector<float>> gap = FrameDescriptor(m, Map(), 45);
+  ASSERT_TRUE(gap.ok()) << gap.status().message();
+  // Frame 66 is missing; 62 is the nearest measurable frame toward 45.
+  Motion same = m;
+  same.present.clear();
+  std::copy(m.frame(62), m.frame(62) + P * 3,
+            same.positions.begin() + 66 * P * 3);
+  Result<std::vector<float>> expected = FrameDescriptor(same, Map(), 45);
+  ASSERT_TRUE(expected.ok());
+  EXPECT_LT(DescriptorDistance(*gap, *expected), 1e-6);
+  Result<std::vector<float>> bad = FrameDescriptor(m, Map(), 66);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("frame 66"), std::string::npos)
+      << bad.status().message();
+  EXPECT_NE(bad.status().message().find("l_wrist"), std::string::npos);
+}
+
+TEST(Descriptor, Version2MirrorEqualsTheMirroredMotion) {
+  const Pose pose = BasePose(9);
+  Pose mirrored(pose.size());
+  const std::vector<std::string>& n = Names();
+  for (std::size_t p = 0; p < n.size(); ++p) {
+    std::string other = n[p];
+    if (other.rfind("Left", 0) == 0)
+      other = "Right" + other.substr(4);
+    else if (other.rfind("Right", 0) == 0)
+      other = "Left" + other.substr(5);
+    std::size_t q = 0;
+    while (n[q] != other) ++q;
+    mirrored[q * 3] = -pose[p * 3];
+    mirrored[q * 3 + 1] = pose[p * 3 + 1];
+    mirrored[q * 3 + 2] = pose[p * 3 + 2];
+  }
+  const std::vector<float> d = Pose2(pose);
+  EXPECT_GT(DescriptorDistance(d, MirrorDescriptor(d)), 0.5);
+  EXPECT_EQ(MirrorDescriptor(MirrorDescriptor(d)), d);
+  EXPECT_LT(DescriptorDistance(MirrorDescriptor(d), Pose2(mirrored)), 1e-5);
+  // The context form mirrors each of its three parts.
+  Result<std::vector<float>> c = FrameDescriptor(SwingTake(60, 30), Map(), 30);
+  ASSERT_TRUE(c.ok());
+  const std::vector<float> mc = MirrorDescriptor(*c);
+  EXPECT_EQ(MirrorDescriptor(mc), *c);
+  EXPECT_LT(
+      DescriptorDistance(SinglePoseOf(mc), MirrorDescriptor(SinglePoseOf(*c))),
+      1e-5);
 }
 
 }  // namespace

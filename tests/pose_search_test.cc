@@ -60,6 +60,7 @@ TEST(PoseSearch, KeyframeQueryFindsItselfFirstAndExcludeSelfDropsIt) {
   ASSERT_FALSE(kfs->front().descriptor.empty());
   PoseQueryOptions o;
   o.db_path = a.db;
+  o.exact_scan_below = 0;  // exercise the index on a small catalog
   o.keyframe = kfs->front().id;
   Result<PoseAnswer> r = FindPose(o);
   ASSERT_TRUE(r.ok()) << r.status().message();
@@ -84,6 +85,7 @@ TEST(PoseSearch, IndexIsRebuiltWhenTheArchiveChanges) {
   SynthArchive a;
   PoseQueryOptions o;
   o.db_path = a.db;
+  o.exact_scan_below = 0;  // exercise the index on a small catalog
   o.keyframe = 1;
   ASSERT_TRUE(FindPose(o).ok());
   ASSERT_FALSE(FindPose(o)->index_rebuilt);
@@ -134,12 +136,14 @@ TEST(PoseSearch, AnIndexFileOfAnotherCatalogIsNotUsed) {
 
   PoseQueryOptions o;
   o.db_path = b.db;
-  o.keyframe = (*cb)->Descriptors(true)->keyframe_ids.at(0);
+  o.exact_scan_below = 0;  // exercise the index on a small catalog
+  o.keyframe = (*cb)->Descriptors(true, kDescriptorVersion)->keyframe_ids.at(0);
   ASSERT_TRUE(FindPose(o).ok());
-  fs::copy_file(b.db + ".poses-selected.idx", a.db + ".poses-selected.idx",
+  fs::copy_file(b.db + ".poses-selected-context.idx",
+                a.db + ".poses-selected-context.idx",
                 fs::copy_options::overwrite_existing);
   o.db_path = a.db;
-  o.keyframe = (*ca)->Descriptors(true)->keyframe_ids.at(0);
+  o.keyframe = (*ca)->Descriptors(true, kDescriptorVersion)->keyframe_ids.at(0);
   Result<PoseAnswer> approx = FindPose(o);
   ASSERT_TRUE(approx.ok()) << approx.status().message();
   EXPECT_TRUE(approx->index_rebuilt);
@@ -159,6 +163,7 @@ TEST(PoseSearch, APrunedTakeIsNeverAnswered) {
   SynthArchive a;
   PoseQueryOptions o;
   o.db_path = a.db;
+  o.exact_scan_below = 0;  // exercise the index on a small catalog
   o.keyframe = 1;
   ASSERT_EQ(FindPose(o)->results.size(), 4u);
   fs::remove(a.dir.file("takes/take3.bvh"));
@@ -178,11 +183,12 @@ TEST(PoseSearch, APrunedTakeIsNeverAnswered) {
 TEST(PoseSearch, ApproximateAnswersMatchExact) {
   SynthArchive a;
   auto cat = Catalog::Open(a.db, false);
-  auto set = (*cat)->Descriptors(true);
+  auto set = (*cat)->Descriptors(true, kDescriptorVersion);
   ASSERT_TRUE(set.ok());
   for (std::int64_t id : set->keyframe_ids) {
     PoseQueryOptions o;
     o.db_path = a.db;
+    o.exact_scan_below = 0;  // exercise the index on a small catalog
     o.keyframe = id;
     Result<PoseAnswer> approx = FindPose(o);
     o.exact = true;
@@ -206,7 +212,7 @@ TEST(PoseSearch, FileFrameTimeAndJsonSources) {
   o.frame = 15;
   Result<PoseAnswer> byframe = FindPose(o);
   ASSERT_TRUE(byframe.ok()) << byframe.status().message();
-  ASSERT_TRUE(byframe->query_performance.has_value());
+  ASSERT_FALSE(byframe->self.empty());
   o.frame.reset();
   o.time_s = 15 / 60.0;
   Result<PoseAnswer> bytime = FindPose(o);
@@ -407,7 +413,7 @@ TEST(PoseSearch, BandaiSameContentAcrossStyles) {
     // Both datasets share contents ("walk", "run"): the content is the name.
     label[p.id] = {parts[1], parts[2]};
   }
-  auto set = (*cat)->Descriptors(true);
+  auto set = (*cat)->Descriptors(true, kDescriptorVersion);
   ASSERT_TRUE(set.ok());
   auto index = PoseIndex::Build(set->values, set->keyframe_ids, set->dim);
   ASSERT_TRUE(index.ok());

@@ -526,8 +526,10 @@ TEST(Programs, PoseQueryEndToEnd) {
     EXPECT_GE(res["distance"].get<double>(), 0.0);
     EXPECT_GE(res["matches"].get<int>(), 0);
   }
-  EXPECT_NE(r.err.find("pose index rebuilt"), std::string::npos) << Describe(r);
-  // The second query uses the saved index.
+  // A catalog this small is scanned exactly: no index is built or saved.
+  EXPECT_TRUE(j["query"]["exact"].get<bool>()) << r.out;
+  EXPECT_EQ(j["query"]["form"], "context");
+  EXPECT_EQ(r.err.find("pose index rebuilt"), std::string::npos) << Describe(r);
   r = Query(a.db(), "pose --file " + Quote(a.path("noh/hagoromo.bvh")) +
                         " --time 0.25 --exclude-self --mirror");
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
@@ -541,7 +543,7 @@ TEST(Programs, PoseQueryEndToEnd) {
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   EXPECT_EQ(Lines(r.out)[0],
             "rank,performance_id,path,keyframe_id,frame,time_s,distance,"
-            "mirrored,matches");
+            "mirrored,far,matches");
   // Bad input: exit 2 and one clear line.
   r = Query(a.db(), "pose --keyframe 424242");
   EXPECT_EQ(r.exit_code, 2);

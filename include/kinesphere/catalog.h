@@ -9,6 +9,7 @@
 #define KINESPHERE_CATALOG_H_
 
 #include <cstdint>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -36,6 +37,9 @@ struct PerformanceRecord {
   int frames_with_gaps = 0;
   std::vector<std::string> warnings;
   std::optional<std::string> descriptor_note;
+  // The pose descriptor version (descriptor.h) its key-frames were
+  // described with.
+  int descriptor_version = 0;
   int keyframes = 0;           // filled by List(): all raw extrema
   int selected_keyframes = 0;  // filled by List()
   double duration_s() const { return fps > 0 ? frames / fps : 0; }
@@ -75,6 +79,7 @@ struct FileState {
   std::string content_hash;
   // The settings it was indexed with, to tell when options changed.
   std::string unit, unit_source, up, up_source, hull, selection;
+  int descriptor_version = 0;
 };
 
 class Catalog {
@@ -112,9 +117,10 @@ class Catalog {
   Result<KeyframeRecord> Keyframe(std::int64_t keyframe_id);
   Result<std::vector<SkeletonPoint>> Skeleton(std::int64_t performance_id);
   Result<VolumeCurve> Curve(std::int64_t performance_id);
-  // The pose descriptors of every key-frame that has one (only selected
-  // ones with `selected_only`; only `performance_id`'s when given), in
-  // key-frame id order.
+  // The pose descriptors of every key-frame that has one, of performances
+  // described with descriptor `version` (only selected key-frames with
+  // `selected_only`; only `performance_id`'s when given), in key-frame id
+  // order.
   struct DescriptorSet {
     int dim = 0;
     std::vector<std::int64_t> keyframe_ids;
@@ -122,8 +128,15 @@ class Catalog {
     std::vector<float> values;                  // dim per key-frame
   };
   Result<DescriptorSet> Descriptors(
-      bool selected_only,
+      bool selected_only, int version,
       std::optional<std::int64_t> performance_id = std::nullopt);
+  // How many performances with pose descriptors each descriptor version
+  // has.
+  Result<std::map<int, int>> DescriptorVersions();
+  // The performances whose content hash (PerformanceRecord::content_hash)
+  // is `content_hash`: the same recording, wherever its files are.
+  Result<std::vector<std::int64_t>> PerformancesWithHash(
+      const std::string& content_hash);
   // The performance of each key-frame id, in order; NotFound for an id
   // that is not in the catalog.
   Result<std::vector<std::int64_t>> PerformancesOf(

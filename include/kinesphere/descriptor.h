@@ -1,6 +1,7 @@
-// Pose descriptors: a fixed-length vector that describes a body's pose in one
-// frame independently of where the performer stands, which way they face, how
-// tall they are, the file's length unit and its up axis.
+// Pose descriptors: a fixed-length vector that describes a body's pose at one
+// frame (with the moments just before and after it) independently of where
+// the performer stands, which way they face, how tall they are and how long
+// their limbs are, the file's length unit and its up axis.
 //
 // Two steps:
 //  1. MapSkeleton: the point names of a Motion (BVH joints or C3D/TRC marker
@@ -8,7 +9,10 @@
 //     canonical joint becomes a list of point indices whose centroid is that
 //     joint (one index for a skeleton joint, several for a virtual joint made
 //     of markers).
-//  2. ComputeDescriptor: one frame's positions -> kDescriptorDim floats.
+//  2. FrameDescriptor: frame t of a take -> kDescriptorDim floats (the
+//     directions of the canonical bones at t and 0.7 s before and after);
+//     PoseDescriptor: one frame alone -> kPoseDim floats (the single-pose
+//     form, for a pose that has no time around it).
 //
 // Thread safety: every function here is pure (no shared state); SkeletonMap is
 // a plain value.
@@ -199,68 +203,144 @@ struct SkeletonMap {
 // Motion Analysis, ISB, Xsens MVN, ART)".
 Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names);
 
-// Descriptor layout: canonical joints 1..17 (all but the pelvis) in
-// CanonicalJoint order, x y z each.
-inline constexpr int kDescriptorJoints = kCanonicalJointCount - 1;
-inline constexpr int kDescriptorDim = kDescriptorJoints * 3;  // 51
+// ---------------------------------------------------------------------------
+// The pose descriptor, version 2 (kDescriptorVersion).
+//
+// Chosen by measurement (bench/retrieval_bench.cc on the Bandai takes of
+// ../shared/mocap, see bench/README.md): a style that leans or twists the
+// trunk moves every joint position relative to the pelvis (version 1), but
+// only the trunk's own bones when the pose is told by bone directions; and a
+// pose is told apart from a similar one of another movement by where the
+// body comes from and goes to, so the pose is taken with its context in
+// time.
+//
+// Definition, for frame t of a take (frames 0-based):
+//  1. J_j(f) = the canonical joints of frame f (the centroid, or documented
+//     estimate, of their points, see SkeletonMap), in metres, y-up (ToYUp in
+//     motion.h).
+//  2. The heading of frame t: h = (J_r_hip - J_l_hip) + (J_r_shoulder -
+//     J_l_shoulder) of frame t, projected onto the floor (x-z); the hips'
+//     vector alone when that is shorter than 1e-9 m; no rotation when that is
+//     degenerate too. R_t = the rotation about +y that turns h onto +x (the
+//     performer's right is +x, up +y, the performer faces -z).
+//  3. For each of the 17 CanonicalBones b = (parent, child), in that order:
+//     u_b(f) = R_t (J_child(f) - J_parent(f)) / |J_child(f) - J_parent(f)|,
+//     the bone's direction (a unit vector; the zero vector for a bone
+//     shorter than 1e-9 m, e.g. a derived joint that coincides with its
+//     parent). Lengths are dropped: no body-size scale is needed, and limb
+//     proportions (a tall or a small performer) change nothing.
+//  4. Weights: w_b = kTrunkBoneWeight (0.5) for the trunk bones pelvis-chest,
+//     chest-neck and neck-head, where a style's lean lives; 1 for the others.
+//  5. The single-pose form of frame f seen from frame t's heading:
+//     P(f; t) = (w_b u_b(f))_b, x y z per bone: kPoseDim = 51 floats.
+//  6. The context form (what the catalog stores for every key-frame):
+//     D(t) = [P(t - d; t), P(t; t), P(t + d; t)] / sqrt(kContextSamples),
+//     d = max(1, round(kContextOffsetS * fps)) frames: kDescriptorDim = 153
+//     floats. Past the take's ends the context frame is clamped to the first
+//     or last frame (so a key-frame near the start compares its beginning
+//     with the take's first frame). A context frame whose canonical joints
+//     cannot all be formed (markers missing in a gap) is replaced by the
+//     nearest frame between it and t that has them, so a gap never puts
+//     garbage into the vector; frame t itself must have every canonical
+//     joint, else there is no descriptor.
+//  The single-pose form of t is the middle third of D(t) times
+//  sqrt(kContextSamples) (SinglePoseOf): a pose that has no time around it
+//  (--pose-json, a take of one frame) is compared with the middle parts of
+//  the stored descriptors.
+//
+// The distance is plain L2 (DescriptorDistance). Its scale: for the single
+// form, sqrt(sum_b w_b^2 |u_b - u'_b|^2), where |u - u'| = 2 sin(angle / 2)
+// for two bone directions an angle apart: one limb bone turned by 60 degrees
+// is 1.0, by 90 degrees 1.41; the largest possible distance is
+// 2 sqrt(14 + 3 * 0.25) = 7.7. The context form divides by sqrt(3), so its
+// distance is the root mean square of the three single-pose distances: the
+// same pose held still scores the same in both forms. What one content
+// scores across styles, and where "nothing close" begins, is measured in
+// bench/README.md (kNothingCloseDistance in pose_search.h).
+inline constexpr int kDescriptorVersion = 2;
+inline constexpr int kBoneCount = 17;
+inline constexpr int kPoseDim = kBoneCount * 3;  // 51: the single-pose form
+inline constexpr int kContextSamples = 3;
+inline constexpr double kContextOffsetS = 0.7;
+inline constexpr int kDescriptorDim = kContextSamples * kPoseDim;  // 153
+inline constexpr double kTrunkBoneWeight = 0.5;
+
+// The context form D(f) of frame `f` of `motion` (kDescriptorDim floats,
+// definition above). Errors (InvalidArgument) name the frame: out of range,
+// or a canonical joint without a present point at frame f.
+Result<std::vector<float>> FrameDescriptor(const Motion& motion,
+                                           const SkeletonMap& map, int f);
+
+// The single-pose form P(f; f) of one frame (kPoseDim floats): `frame`
+// holds point_count*3 values in `unit` and the axes of `up`; `present` is
+// point_count flags or nullptr (all present). Fails (InvalidArgument) when
+// a canonical joint has no present point.
+Result<std::vector<float>> PoseDescriptor(const double* frame,
+                                          std::size_t point_count,
+                                          const std::uint8_t* present,
+                                          const SkeletonMap& map, Unit unit,
+                                          UpAxis up);
+
+// The single-pose form of a stored context descriptor (its middle third,
+// rescaled); `d` must have kDescriptorDim values (else it is returned
+// unchanged).
+std::vector<float> SinglePoseOf(const std::vector<float>& d);
+
+// The descriptor of the mirror-image pose (left and right swapped, x
+// negated), for either version-2 form (kPoseDim or kDescriptorDim values;
+// other sizes are returned unchanged). Equals the descriptor of the mirrored
+// motion. MirrorDescriptor(MirrorDescriptor(d)) == d.
+std::vector<float> MirrorDescriptor(const std::vector<float>& d);
+
+// Plain (not squared) L2 distance; sizes must match (else +infinity).
+float DescriptorDistance(const std::vector<float>& a,
+                         const std::vector<float>& b);
+
+// ---------------------------------------------------------------------------
+// Version 1 (catalogs indexed by builds before version 2 hold these; a query
+// on such a catalog computes its pose the same way until it is re-indexed).
+//
+//  1. J_j as above, in metres, y-up; translated so that J_pelvis = 0.
+//  2. Rotated about +y by the heading of the frame (as above).
+//  3. Divided by the body size (TakeBodySize, or the frame's own
+//     FrameBodySize when `body_size_m` <= 0).
+//  4. J_chest, J_neck, ..., J_r_toe (pelvis omitted) as x y z: 51 floats.
+// Distance: L2 in body-size units (0.01 ~ 4.5 cm summed in quadrature over
+// the 17 joints for an adult).
+inline constexpr int kDescriptorV1Dim = (kCanonicalJointCount - 1) * 3;
 
 // The body size of one frame in metres: the sum of the lengths of the 17
-// CanonicalBones (about 4.3-4.6 m for an adult). Invariant to translation and
-// rotation, proportional to scale. `frame` holds point_count*3 values in
-// `unit`; `present` is point_count flags or nullptr (all present). Fails when
-// a canonical joint has no present point or the size is not positive.
+// CanonicalBones (about 4.3-4.6 m for an adult). `frame`/`present` as in
+// PoseDescriptor. Fails when a canonical joint has no present point or the
+// size is not positive.
 Result<double> FrameBodySize(const double* frame, std::size_t point_count,
                              const std::uint8_t* present,
                              const SkeletonMap& map, Unit unit);
 
 // A take-wide body size in metres: the median of FrameBodySize over up to
-// `max_samples` evenly spaced frames where it can be measured (robust to gaps,
-// marker wobble and single bad frames). Recommended for ComputeDescriptor so
-// that bone-length noise does not change the scale frame to frame. Fails when
-// no frame can be measured.
+// `max_samples` evenly spaced frames where it can be measured. Fails when no
+// frame can be measured.
 Result<double> TakeBodySize(const Motion& motion, const SkeletonMap& map,
                             int max_samples = 512);
 
-// The pose descriptor of one frame. Definition:
-//  1. J_j = centroid of the present points of canonical joint j (the weighted
-//     combination for derived and estimated joints, see SkeletonMap), in metres
-//     (positions * MetresPer(unit)).
-//  2. Convert to y-up (ToYUp in motion.h): for UpAxis::kZ, (x, y, z) ->
-//     (x, z, -y); for UpAxis::kX, (x, y, z) -> (-y, x, z) (proper
-//     rotations; y-up data is unchanged).
-//  3. Translate: J_j -= J_pelvis.
-//  4. Heading: h = (J_r_hip - J_l_hip) + (J_r_shoulder - J_l_shoulder),
-//     projected onto the floor (x-z plane); if shorter than 1e-9 m, the
-//     hips' vector alone; if that is degenerate too, no rotation. Rotate
-//     every joint about +y so that h points along +x (the performer's right
-//     is +x, up is +y; in a right-handed frame the performer then faces -z).
-//  5. Scale: divide by `body_size_m` (metres); when `body_size_m` <= 0 the
-//     frame's own FrameBodySize is used. Values are dimensionless, typically
-//     |v| < 0.25.
-//  6. Output J_chest, J_neck, ..., J_r_toe (CanonicalJoint order, pelvis
-//     omitted) as x y z floats: kDescriptorDim values.
-// So the plain L2 distance between two descriptors is a body-size-relative
-// joint-position distance (0.01 ~ 4.5 cm summed in quadrature over 17 joints
-// for an adult).
-// `frame`/`present` as in FrameBodySize. Fails (InvalidArgument) when a
-// canonical joint has no present point in this frame or the size is not
-// positive.
-Result<std::vector<float>> ComputeDescriptor(const double* frame,
-                                             std::size_t point_count,
-                                             const std::uint8_t* present,
-                                             const SkeletonMap& map, Unit unit,
-                                             UpAxis up, double body_size_m);
+// The version-1 descriptor of one frame (kDescriptorV1Dim floats).
+Result<std::vector<float>> ComputeDescriptorV1(
+    const double* frame, std::size_t point_count, const std::uint8_t* present,
+    const SkeletonMap& map, Unit unit, UpAxis up, double body_size_m);
+// The same for frame `f` of `motion`; errors name the frame.
+Result<std::vector<float>> FrameDescriptorV1(const Motion& motion,
+                                             const SkeletonMap& map, int f,
+                                             double body_size_m);
+// Version 1's mirror image (left and right joints swapped, x negated);
+// other sizes than kDescriptorV1Dim are returned unchanged.
+std::vector<float> MirrorDescriptorV1(const std::vector<float>& d);
 
-// Convenience: the descriptor of frame `f` of `motion` (its unit, up axis and
-// present mask). Error messages name the frame.
-Result<std::vector<float>> FrameDescriptor(const Motion& motion,
-                                           const SkeletonMap& map, int f,
-                                           double body_size_m);
+// ---------------------------------------------------------------------------
+// For pictures.
 
-// The canonical joints of one frame, as the descriptor forms them (each the
-// centroid, or documented estimate, of its points), in the frame's own axes
-// and `unit`'s metres. `frame`/`present` as in FrameBodySize. Fails when a
-// canonical joint has no present point.
+// The canonical joints of one frame, as the descriptor forms them, in the
+// frame's own axes and `unit`'s metres. `frame`/`present` as in
+// PoseDescriptor. Fails when a canonical joint has no present point.
 Result<std::array<std::array<double, 3>, kCanonicalJointCount>>
 CanonicalJointPositions(const double* frame, std::size_t point_count,
                         const std::uint8_t* present, const SkeletonMap& map,
@@ -271,22 +351,12 @@ CanonicalJointPositions(const double* frame, std::size_t point_count,
 // viewer): returns {cos t, sin t} with which x' = x cos t + z sin t,
 // z' = -x sin t + z cos t, applied to y-up coordinates, puts the performer's
 // left-to-right direction (hips' plus shoulders', as in the descriptor)
-// along -x. `frame`/`present` as in FrameBodySize; the frame's axes are
+// along -x. `frame`/`present` as in PoseDescriptor; the frame's axes are
 // y-up (convert z-up data first). Fails when a hip or shoulder is missing.
 Result<std::array<double, 2>> FrontViewRotation(const double* frame,
                                                 std::size_t point_count,
                                                 const std::uint8_t* present,
                                                 const SkeletonMap& map);
-
-// The descriptor of the mirror-image pose: left and right joints swapped and
-// x negated. Equals the descriptor of the mirrored motion (world x reflected,
-// left/right labels swapped). MirrorDescriptor(MirrorDescriptor(d)) == d.
-// `d` must have kDescriptorDim values (otherwise it is returned unchanged).
-std::vector<float> MirrorDescriptor(const std::vector<float>& d);
-
-// Plain (not squared) L2 distance; sizes must match (else +infinity).
-float DescriptorDistance(const std::vector<float>& a,
-                         const std::vector<float>& b);
 
 }  // namespace kinesphere
 

@@ -51,6 +51,9 @@ struct IngestReport {
   int unchanged = 0;  // same size and mtime, or same content hash
   int failed = 0;
   int pruned = 0;
+  // Of `indexed`: takes re-indexed because their pose descriptors were of
+  // an older version (descriptor.h kDescriptorVersion).
+  int descriptors_upgraded = 0;
   std::int64_t frames = 0;  // frames of the indexed files
   std::int64_t bytes = 0;   // bytes of the indexed files
   double seconds = 0;

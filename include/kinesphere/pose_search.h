@@ -1,14 +1,28 @@
 // Query by pose: which performances of the catalog contain a characteristic
-// pose like a given one, and where.
+// pose like a given one, and where (FindPose); which performances are other
+// performances of the same dance, judged by all their key poses at once
+// (FindSimilar).
 //
-// The pose index (a FLANN randomized k-d forest over every key-frame's pose
-// descriptor, see pose_index.h) is kept beside the catalog as
-// `<db>.poses-selected.idx` (selected key-frames) and `<db>.poses-all.idx`
-// (every raw extremum), with its own copy of the descriptors. It is used only
-// when its tag names the catalog's id and current generation; otherwise (the
-// archive changed, the file is another catalog's, damaged or old) it is
-// rebuilt from the catalog and saved once, and the answer says so. Results
-// are never stale. A query reads the catalog in one snapshot.
+// The descriptors searched are those of the catalog's newest descriptor
+// version (descriptor.h); performances still described with an older one
+// are left out and the answer says so (re-index them). Two forms of version
+// 2 are searched: the context form (a pose with the moments 0.7 s before and
+// after it) when the query pose has time around it (a key-frame, a frame of
+// a take), the single-pose form when it has none (--pose-json, a take of
+// one frame); the answer names the form.
+//
+// Below kExactScanBelow key-frames every query scans all descriptors
+// exactly (that costs less than opening an index). Above, the pose index (a
+// FLANN randomized k-d forest, see pose_index.h) is kept beside the catalog
+// as `<db>.poses-<selected|all>-<form>.idx` with its own copy of the
+// descriptors. It is used only when its tag names the catalog's identity,
+// current state and the form; otherwise (the archive changed, the file is
+// another catalog's, damaged or old) it is rebuilt from the catalog and
+// saved once, and the answer says so. Results are never stale. A query
+// reads the catalog in one snapshot.
+//
+// These functions return plain values; kinesphere::RunPose / RunSimilar
+// (query.h) print them.
 #ifndef KINESPHERE_POSE_SEARCH_H_
 #define KINESPHERE_POSE_SEARCH_H_
 
@@ -16,12 +30,35 @@
 #include <optional>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "kinesphere/motion.h"
-#include "kinesphere/query.h"
 #include "kinesphere/status.h"
 
 namespace kinesphere {
+
+// The largest -n a query takes.
+inline constexpr int kMaxResults = 1000;
+// Catalogs with fewer key-frames than this (in the searched set) are
+// scanned exactly instead of through the index (bench/README.md).
+inline constexpr std::size_t kExactScanBelow = 20000;
+
+// "Nothing close": a best match farther than this (DescriptorDistance of
+// the form searched) is farther than 99% of the best matches that a pose
+// of the Bandai benchmark finds among the same movement performed in other
+// styles (bench/README.md, retrieval_bench). Such results are marked `far`:
+// the archive has no pose like the query's.
+inline constexpr double kNothingCloseContext = 1.10;
+inline constexpr double kNothingCloseSingle = 1.20;
+inline constexpr double kNothingCloseV1 = 0.12;
+
+// Which descriptors answered.
+enum class PoseForm {
+  kContext,  // version 2, the pose with its context in time (153 floats)
+  kSingle,   // version 2, the single-pose form (51)
+  kV1,       // version 1 (an old catalog), joint positions (51)
+};
+std::string_view PoseFormName(PoseForm form);  // "context", "single", "v1"
 
 struct PoseQueryOptions {
   std::string db_path = "kinesphere.db";
@@ -34,15 +71,20 @@ struct PoseQueryOptions {
   std::optional<Unit> unit;  // overrides for --file
   std::optional<UpAxis> up;
 
-  int n = 10;                 // performances to return
-  bool exclude_self = false;  // drop the query's own performance
-  bool mirror = false;        // also match the left-right mirrored pose
-  bool all_extrema = false;   // search every raw extremum, not the selection
-  bool exact = false;         // brute-force scan instead of the index
-  // A performance's key-frames within this distance of the query (body-size
-  // units, see descriptor.h) are counted as its matches.
-  double match_radius = 0.1;
-  OutputFormat format = OutputFormat::kTable;
+  int n = 10;  // performances to return, 1 to kMaxResults
+  // Drop the query's own recording: every performance whose content hash is
+  // the query's (a byte-identical copy at another path, a symlinked path,
+  // the query file itself when it is in the catalog).
+  bool exclude_self = false;
+  bool mirror = false;       // also match the left-right mirrored pose
+  bool all_extrema = false;  // search every raw extremum, not the selection
+  bool exact = false;        // brute-force scan instead of the index
+  // Sets smaller than this are scanned exactly; tests and benchmarks lower
+  // it to exercise the index on small catalogs.
+  std::size_t exact_scan_below = kExactScanBelow;
+  // A performance's key-frames within this distance of the query (units of
+  // the form searched, see descriptor.h) are counted as its matches.
+  double match_radius = 0.5;
   // Where "pose index rebuilt ..." notes go (nullptr: nowhere).
   std::ostream* notes = nullptr;
 };
@@ -53,25 +95,86 @@ struct PoseMatch {
   std::int64_t keyframe_id = 0;
   int frame = 0;
   double time_s = 0;
-  double distance = 0;    // plain L2 between descriptors, body-size units
+  double distance = 0;    // DescriptorDistance of `form`
   bool mirrored = false;  // the best match was with the mirrored pose
+  bool far = false;       // beyond the form's kNothingClose* distance
   int matches = 0;        // key-frames of this performance within the radius
 };
 
 struct PoseAnswer {
   std::string query;  // what the pose was, for people
-  std::optional<std::int64_t> query_performance;
-  std::vector<PoseMatch> results;  // best first, one per performance
+  // The query's own recording (the performances sharing its content hash),
+  // whether or not they were excluded.
+  std::vector<std::int64_t> self;
+  PoseForm form = PoseForm::kContext;
+  int descriptor_version = 0;
+  int searched = 0;    // key-frames searched
+  bool exact = false;  // the answer is exact (a scan, not the index)
   bool index_rebuilt = false;
+  // Things the user should know (performances with old descriptors left
+  // out, re-index advice).
+  std::vector<std::string> notes;
+  std::vector<PoseMatch> results;  // best first, one per performance
 };
 
 // Runs the query. Bad input (unknown key-frame, frame out of range, a file
 // that does not read, JSON with missing joints or an unknown unit, no
-// descriptors in the catalog) is a non-OK Status saying so.
+// descriptors in the catalog, -n out of range) is a non-OK Status saying so.
 Result<PoseAnswer> FindPose(const PoseQueryOptions& options);
 
-// FindPose, then writes the answer to `out` in `options.format`.
-Status RunPose(const PoseQueryOptions& options, std::ostream& out);
+// "Other performances of this dance".
+struct SimilarOptions {
+  std::string db_path = "kinesphere.db";
+  // Exactly one source: a performance of the catalog (id, path or unique
+  // suffix), or a motion file (read, its key-frames found as the indexer
+  // would).
+  std::string performance;
+  std::string file;
+  std::optional<Unit> unit;  // overrides for `file`
+  std::optional<UpAxis> up;
+  int n = 10;          // 1 to kMaxResults
+  bool exact = false;  // brute-force scans instead of the index
+  std::size_t exact_scan_below = kExactScanBelow;  // as in PoseQueryOptions
+  std::ostream* notes = nullptr;
+};
+
+struct MatchedKeyframe {
+  int query_frame = 0;           // a selected key-frame of the query (0-based)
+  std::int64_t keyframe_id = 0;  // its best match in the result
+  int frame = 0;
+  double distance = 0;
+};
+
+struct SimilarMatch {
+  std::int64_t performance_id = 0;
+  std::string path;
+  // The symmetric mean best distance: the mean, over the query's selected
+  // key-frames, of the distance to the nearest key-frame of this
+  // performance, plus the same from this performance to the query, halved.
+  // Lower is more similar; the unit is the descriptor's (context form).
+  double score = 0;
+  // How many of the query's key-frames have their nearest neighbour in the
+  // archive (outside the query's own recording) in this performance.
+  int votes = 0;
+  bool far = false;                      // score beyond kNothingCloseContext
+  std::vector<MatchedKeyframe> matched;  // one per query key-frame
+};
+
+struct SimilarAnswer {
+  std::string query;
+  std::vector<std::int64_t> self;  // the query's recording, excluded
+  int query_keyframes = 0;
+  PoseForm form = PoseForm::kContext;
+  int descriptor_version = 0;
+  bool index_rebuilt = false;
+  std::vector<std::string> notes;
+  std::vector<SimilarMatch> results;  // most similar first
+};
+
+// Ranks the performances by how alike their key poses are to the query's
+// (see SimilarMatch::score). Errors as for FindPose; a query without
+// selected key-frames with descriptors is InvalidArgument saying why.
+Result<SimilarAnswer> FindSimilar(const SimilarOptions& options);
 
 }  // namespace kinesphere
 

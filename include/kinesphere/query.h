@@ -7,6 +7,7 @@
 #include <ostream>
 #include <string>
 
+#include "kinesphere/pose_search.h"
 #include "kinesphere/status.h"
 
 namespace kinesphere {
@@ -33,6 +34,30 @@ Status RunList(const ListOptions& options, std::ostream& out);
 // Writes one performance's key-frame summary to `out`. An unknown or
 // ambiguous performance is kNotFound / kInvalidArgument, listing candidates.
 Status RunSummary(const SummaryOptions& options, std::ostream& out);
+
+// Query by pose (FindPose), written to `out` in `format`.
+Status RunPose(const PoseQueryOptions& options, OutputFormat format,
+               std::ostream& out);
+// Other performances of this dance (FindSimilar), written to `out`.
+Status RunSimilar(const SimilarOptions& options, OutputFormat format,
+                  std::ostream& out);
+
+// The JSON documents of the answers (what --format json prints):
+//   pose:    {"query": {"pose", "form", "descriptor_version", "n",
+//             "exclude_self", "mirror", "all_extrema", "exact",
+//             "match_radius", "searched_keyframes", "self_performances",
+//             "notes"}, "results": [{"performance": {"id", "path"},
+//             "keyframe": {"id", "frame", "time_s"}, "distance",
+//             "mirrored", "far", "matches"}, ..]}
+//   similar: {"query": {"performance" | "file", "keyframes", "form",
+//             "descriptor_version", "n", "self_performances", "notes"},
+//             "results": [{"performance": {"id", "path"}, "score",
+//             "votes", "far", "matched_keyframes": [{"query_frame",
+//             "keyframe_id", "frame", "distance"}, ..]}, ..]}
+std::string PoseAnswerJson(const PoseAnswer& answer,
+                           const PoseQueryOptions& options);
+std::string SimilarAnswerJson(const SimilarAnswer& answer,
+                              const SimilarOptions& options);
 
 }  // namespace kinesphere
 

@@ -2,7 +2,6 @@
 
 #include <sys/stat.h>
 #include <unistd.h>
-#include <xxhash.h>
 
 #include <algorithm>
 #include <atomic>
@@ -22,18 +21,12 @@
 #include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
 #include "kinesphere/selection.h"
+#include "util/content_hash.h"
 #include "util/file_io.h"
 
 namespace kinesphere {
 namespace fs = std::filesystem;
 namespace {
-
-std::string HashHex(std::string_view bytes) {
-  XXH64_hash_t h = XXH3_64bits(bytes.data(), bytes.size());
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
 
 struct FileInfo {
   std::string path;
@@ -155,6 +148,7 @@ class OutcomeQueue {
 bool SettingsMatch(const FileState& s, const IngestOptions& o) {
   if (s.hull != HullKindName(o.take.hull)) return false;
   if (s.selection != SelectionName(o.take)) return false;
+  if (s.descriptor_version != kDescriptorVersion) return false;
   if (o.read.unit
           ? (s.unit_source != "user" || s.unit != UnitName(*o.read.unit))
           : s.unit_source == "user")
@@ -233,18 +227,14 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   p.hull = std::string(HullKindName(options.hull));
   p.selection = SelectionName(options);
   p.warnings = m.warnings;
-  // Pose descriptors need the skeleton mapped onto the canonical body and a
-  // take-wide body size; without them the take still has its key-frames.
+  p.descriptor_version = kDescriptorVersion;
+  // Pose descriptors need the skeleton mapped onto the canonical body;
+  // without it the take still has its key-frames.
   std::optional<SkeletonMap> map;
-  double body_size = 0;
-  if (Result<SkeletonMap> r = MapSkeleton(m.point_names); !r.ok()) {
+  if (Result<SkeletonMap> r = MapSkeleton(m.point_names); !r.ok())
     p.descriptor_note = r.status().message();
-  } else if (Result<double> size = TakeBodySize(m, *r); !size.ok()) {
-    p.descriptor_note = size.status().message();
-  } else {
+  else
     map = std::move(r).value();
-    body_size = *size;
-  }
   for (std::size_t i = 0; i < m.point_count(); ++i)
     t.skeleton.push_back(
         {m.point_names[i], i < m.parents.size() ? m.parents[i] : -1});
@@ -266,12 +256,18 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
     k.selected = e.selected;
     k.points = KeyframePoints(m, e.frame);
     if (map) {
-      Result<std::vector<float>> d =
-          FrameDescriptor(m, *map, e.frame, body_size);
+      Result<std::vector<float>> d = FrameDescriptor(m, *map, e.frame);
       if (d.ok()) k.descriptor = std::move(d).value();
     }
     t.keyframes.push_back(std::move(k));
   }
+  // Every key-frame lacked a canonical joint (markers missing there).
+  if (map && !t.keyframes.empty() &&
+      std::none_of(
+          t.keyframes.begin(), t.keyframes.end(),
+          [](const KeyframeRecord& k) { return !k.descriptor.empty(); }))
+    p.descriptor_note =
+        "no key-frame has every canonical joint present (markers missing)";
   return t;
 }
 
@@ -339,7 +335,6 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
       // The hash covers the companion files' bytes too (an AMC's ASF),
       // which the reader then takes as they are.
       o.info.size = static_cast<std::int64_t>(bytes.size());
-      std::string hash = HashHex(bytes);
       std::vector<CompanionFile> companions;
       for (const std::string& c : o.info.companions) {
         companions.push_back({c, {}});
@@ -347,13 +342,13 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
         if (!st.ok()) break;
         o.info.size +=
             static_cast<std::int64_t>(companions.back().bytes.size());
-        hash += HashHex(companions.back().bytes);
       }
       if (!st.ok()) {
         o.failure = st.message();
         queue.Push(std::move(o));
         continue;
       }
+      const std::string hash = internal::ContentHash(bytes, companions);
       auto it = known.find(o.info.path);
       if (it != known.end()) o.existing_id = it->second.id;
       if (!options.force && it != known.end() &&
@@ -419,6 +414,10 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
           break;
         }
         ++report.indexed;
+        if (auto it = known.find(o.info.path);
+            it != known.end() &&
+            it->second.descriptor_version < kDescriptorVersion)
+          ++report.descriptors_upgraded;
         report.frames += o.frames;
         report.bytes += o.info.size;
         for (const std::string& w : o.take.performance.warnings)
@@ -459,6 +458,10 @@ std::string SummaryLine(const IngestReport& r) {
                 r.seconds > 0 ? r.frames / r.seconds : 0.0,
                 r.seconds > 0 ? mb / r.seconds : 0.0);
   std::string s = buf;
+  if (r.descriptors_upgraded > 0)
+    s += "; " + std::to_string(r.descriptors_upgraded) +
+         " re-indexed for pose descriptor version " +
+         std::to_string(kDescriptorVersion);
   if (r.files > 0 && r.unchanged == r.files)
     s += "; nothing changed, nothing parsed";
   if (r.files == 0)

@@ -85,7 +85,149 @@ std::array<double, 2> HeadingXZ(const Body& body) {
   return {hx, hz};
 }
 
+// The rotation about +y that turns the heading (HeadingXZ) onto +x:
+// x' = x cos t + z sin t, z' = -x sin t + z cos t with cos t = hx / |h|,
+// sin t = hz / |h|; the identity when the heading is degenerate.
+struct Heading {
+  double c = 1, s = 0;
+  Vec3 Turn(const Vec3& v) const {
+    return {v[0] * c + v[2] * s, v[1], -v[0] * s + v[2] * c};
+  }
+};
+
+Heading HeadingOf(const Body& body) {
+  const auto [hx, hz] = HeadingXZ(body);
+  const double len = std::hypot(hx, hz);
+  Heading h;
+  if (len >= 1e-9) {
+    h.c = hx / len;
+    h.s = hz / len;
+  }
+  return h;
+}
+
+// The canonical joints of `frame`, metres, y-up.
+Status YUpBody(const double* frame, std::size_t point_count,
+               const std::uint8_t* present, const SkeletonMap& map, Unit unit,
+               UpAxis up, Body* body) {
+  KINESPHERE_RETURN_IF_ERROR(
+      JointPositions(frame, point_count, present, map, unit, body));
+  for (Vec3& v : *body) v = ToYUp(v, up);
+  return Status::Ok();
+}
+
+// P(f; t) of descriptor.h: the weighted bone directions of `body` turned by
+// `h`, appended to `out` times `scale`.
+void AppendBones(const Body& body, const Heading& h, double scale,
+                 std::vector<float>* out) {
+  int b = 0;
+  for (const auto& [parent, child] : CanonicalBones()) {
+    const Vec3 v = h.Turn(Sub(body[Idx(child)], body[Idx(parent)]));
+    const double len = Norm(v);
+    const double w = (b < 3 ? kTrunkBoneWeight : 1.0) * scale;
+    for (int a = 0; a < 3; ++a)
+      out->push_back(len >= 1e-9 ? static_cast<float>(w * v[a] / len) : 0.f);
+    ++b;
+  }
+}
+
+Status CheckFrame(const Motion& motion, int f) {
+  if (f < 0 || f >= motion.frame_count) {
+    return Status::InvalidArgument(
+        "frame " + std::to_string(f) + " out of range (the take has " +
+        std::to_string(motion.frame_count) + " frames)");
+  }
+  return Status::Ok();
+}
+
+Status MotionBody(const Motion& m, const SkeletonMap& map, int f, Body* body) {
+  return YUpBody(m.frame(f), m.point_count(), m.present_row(f), map, m.unit,
+                 m.up, body);
+}
+
+// For each bone, its mirror image's index in CanonicalBones.
+const std::array<int, kBoneCount>& MirrorBones() {
+  static const std::array<int, kBoneCount> mirror = [] {
+    std::array<int, kBoneCount> m{};
+    const auto& bones = CanonicalBones();
+    for (int b = 0; b < kBoneCount; ++b) {
+      const auto want = std::make_pair(MirrorJoint(bones[b].first),
+                                       MirrorJoint(bones[b].second));
+      for (int o = 0; o < kBoneCount; ++o)
+        if (bones[o] == want) m[b] = o;
+    }
+    return m;
+  }();
+  return mirror;
+}
+
 }  // namespace
+
+Result<std::vector<float>> PoseDescriptor(const double* frame,
+                                          std::size_t point_count,
+                                          const std::uint8_t* present,
+                                          const SkeletonMap& map, Unit unit,
+                                          UpAxis up) {
+  Body body;
+  KINESPHERE_RETURN_IF_ERROR(
+      YUpBody(frame, point_count, present, map, unit, up, &body));
+  std::vector<float> out;
+  out.reserve(kPoseDim);
+  AppendBones(body, HeadingOf(body), 1.0, &out);
+  return out;
+}
+
+Result<std::vector<float>> FrameDescriptor(const Motion& motion,
+                                           const SkeletonMap& map, int f) {
+  KINESPHERE_RETURN_IF_ERROR(CheckFrame(motion, f));
+  Body centre;
+  if (Status st = MotionBody(motion, map, f, &centre); !st.ok())
+    return st.WithContext("frame " + std::to_string(f));
+  const Heading h = HeadingOf(centre);
+  const int d =
+      std::max(1, static_cast<int>(std::lround(kContextOffsetS * motion.fps)));
+  const double scale = 1.0 / std::sqrt(static_cast<double>(kContextSamples));
+  std::vector<float> out;
+  out.reserve(kDescriptorDim);
+  for (int step : {-1, 0, 1}) {
+    if (step == 0) {
+      AppendBones(centre, h, scale, &out);
+      continue;
+    }
+    // Clamped to the take, then walked back toward f past frames that
+    // cannot be measured (f itself can).
+    int g = std::clamp(f + step * d, 0, motion.frame_count - 1);
+    Body body;
+    while (g != f && !MotionBody(motion, map, g, &body).ok()) g -= step;
+    AppendBones(g == f ? centre : body, h, scale, &out);
+  }
+  return out;
+}
+
+std::vector<float> SinglePoseOf(const std::vector<float>& d) {
+  if (d.size() != static_cast<std::size_t>(kDescriptorDim)) return d;
+  const float scale = std::sqrt(static_cast<float>(kContextSamples));
+  std::vector<float> out(d.begin() + kPoseDim, d.begin() + 2 * kPoseDim);
+  for (float& v : out) v *= scale;
+  return out;
+}
+
+std::vector<float> MirrorDescriptor(const std::vector<float>& d) {
+  if (d.size() != static_cast<std::size_t>(kPoseDim) &&
+      d.size() != static_cast<std::size_t>(kDescriptorDim))
+    return d;
+  const std::array<int, kBoneCount>& mirror = MirrorBones();
+  std::vector<float> out(d.size());
+  for (std::size_t base = 0; base < d.size(); base += kPoseDim)
+    for (int b = 0; b < kBoneCount; ++b) {
+      const std::size_t src = base + static_cast<std::size_t>(b) * 3;
+      const std::size_t dst = base + static_cast<std::size_t>(mirror[b]) * 3;
+      out[dst + 0] = -d[src + 0];
+      out[dst + 1] = d[src + 1];
+      out[dst + 2] = d[src + 2];
+    }
+  return out;
+}
 
 Result<double> FrameBodySize(const double* frame, std::size_t point_count,
                              const std::uint8_t* present,
@@ -128,11 +270,9 @@ Result<double> TakeBodySize(const Motion& motion, const SkeletonMap& map,
   return sizes[sizes.size() / 2];
 }
 
-Result<std::vector<float>> ComputeDescriptor(const double* frame,
-                                             std::size_t point_count,
-                                             const std::uint8_t* present,
-                                             const SkeletonMap& map, Unit unit,
-                                             UpAxis up, double body_size_m) {
+Result<std::vector<float>> ComputeDescriptorV1(
+    const double* frame, std::size_t point_count, const std::uint8_t* present,
+    const SkeletonMap& map, Unit unit, UpAxis up, double body_size_m) {
   Body body;
   KINESPHERE_RETURN_IF_ERROR(
       JointPositions(frame, point_count, present, map, unit, &body));
@@ -142,30 +282,15 @@ Result<std::vector<float>> ComputeDescriptor(const double* frame,
     return Status::InvalidArgument(
         "body size is zero (all canonical joints coincide)");
   }
-  // y-up.
   for (Vec3& v : body) v = ToYUp(v, up);
-  // Pelvis-relative.
   const Vec3 pelvis = body[Idx(J::kPelvis)];
   for (Vec3& v : body) v = Sub(v, pelvis);
-  // Heading.
-  const auto [hx, hz] = HeadingXZ(body);
-  const double len = std::hypot(hx, hz);
-  double c = 1, s = 0;  // rotation about +y taking (hx, hz) to (len, 0)
-  if (len >= 1e-9) {
-    c = hx / len;
-    s = hz / len;
-  }
-  // Rotation about y by angle t: x' = x cos t + z sin t, z' = -x sin t +
-  // z cos t. With cos t = hx/len, sin t = hz/len, (hx, hz) -> (len, 0).
+  const Heading h = HeadingOf(body);
   std::vector<float> out;
-  out.reserve(kDescriptorDim);
+  out.reserve(kDescriptorV1Dim);
   for (int j = 1; j < kCanonicalJointCount; ++j) {
-    const Vec3& v = body[j];
-    const double x = v[0] * c + v[2] * s;
-    const double z = -v[0] * s + v[2] * c;
-    out.push_back(static_cast<float>(x / size));
-    out.push_back(static_cast<float>(v[1] / size));
-    out.push_back(static_cast<float>(z / size));
+    const Vec3 v = h.Turn(body[j]);
+    for (int a = 0; a < 3; ++a) out.push_back(static_cast<float>(v[a] / size));
   }
   return out;
 }
@@ -195,23 +320,19 @@ Result<std::array<double, 2>> FrontViewRotation(const double* frame,
   return std::array<double, 2>{-hx / len, -hz / len};
 }
 
-Result<std::vector<float>> FrameDescriptor(const Motion& motion,
-                                           const SkeletonMap& map, int f,
-                                           double body_size_m) {
-  if (f < 0 || f >= motion.frame_count) {
-    return Status::InvalidArgument(
-        "frame " + std::to_string(f) + " out of range (the take has " +
-        std::to_string(motion.frame_count) + " frames)");
-  }
-  Result<std::vector<float>> d = ComputeDescriptor(
+Result<std::vector<float>> FrameDescriptorV1(const Motion& motion,
+                                             const SkeletonMap& map, int f,
+                                             double body_size_m) {
+  KINESPHERE_RETURN_IF_ERROR(CheckFrame(motion, f));
+  Result<std::vector<float>> d = ComputeDescriptorV1(
       motion.frame(f), motion.point_count(), motion.present_row(f), map,
       motion.unit, motion.up, body_size_m);
   if (!d.ok()) return d.status().WithContext("frame " + std::to_string(f));
   return d;
 }
 
-std::vector<float> MirrorDescriptor(const std::vector<float>& d) {
-  if (d.size() != static_cast<std::size_t>(kDescriptorDim)) return d;
+std::vector<float> MirrorDescriptorV1(const std::vector<float>& d) {
+  if (d.size() != static_cast<std::size_t>(kDescriptorV1Dim)) return d;
   std::vector<float> out(d.size());
   for (int j = 1; j < kCanonicalJointCount; ++j) {
     const int m = Idx(MirrorJoint(static_cast<J>(j)));

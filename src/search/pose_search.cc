@@ -1,3 +1,4 @@
+// Query by pose and whole-take similarity (include/kinesphere/pose_search.h).
 #include "kinesphere/pose_search.h"
 
 #include <xxhash.h>
@@ -6,206 +7,198 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
-#include <sstream>
+#include <set>
 #include <unordered_map>
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
+#include "kinesphere/ingest.h"
 #include "kinesphere/pose_index.h"
 #include "kinesphere/read.h"
+#include "util/content_hash.h"
 #include "util/file_io.h"
-#include "util/text_output.h"
 
 namespace kinesphere {
 namespace {
 
-using internal::CsvField;
-using internal::Fixed;
-using internal::PrintJson;
-using internal::PrintTable;
 using nlohmann::json;
+namespace fs = std::filesystem;
 
-struct QueryPose {
-  std::vector<float> descriptor;
-  std::string what;
-  std::optional<std::int64_t> performance;
+// One set of descriptors a query can search.
+struct Space {
+  bool selected = true;  // selected key-frames, or every raw extremum
+  int version = kDescriptorVersion;
+  PoseForm form = PoseForm::kContext;
 };
 
-Result<QueryPose> FromKeyframe(Catalog& cat, std::int64_t id) {
-  Result<KeyframeRecord> k = cat.Keyframe(id);
-  if (!k.ok()) return k.status();
-  Result<PerformanceRecord> p = cat.Get(k->performance_id);
-  if (!p.ok()) return p.status();
-  if (k->descriptor.empty())
-    return Status::InvalidArgument(
-        "key-frame " + std::to_string(id) + " (" + p->path +
-        ") has no pose descriptor: " +
-        p->descriptor_note.value_or("its pose could not be measured"));
-  QueryPose q;
-  q.descriptor = k->descriptor;
-  q.what = "key-frame " + std::to_string(id) + " of " + p->path + " (frame " +
-           std::to_string(k->frame) + ")";
-  q.performance = p->id;
-  return q;
+PoseForm FormFor(int version, bool has_time) {
+  if (version < 2) return PoseForm::kV1;
+  return has_time ? PoseForm::kContext : PoseForm::kSingle;
 }
 
-Result<QueryPose> FromFile(Catalog& cat, const PoseQueryOptions& o) {
-  ReadOptions ro;
-  ro.unit = o.unit;
-  ro.up = o.up;
-  Result<Motion> m = ReadMotion(o.file, ro);
-  if (!m.ok()) return m.status();
-  if (m->frame_count == 0)
-    return Status::InvalidArgument(o.file + ": the take has no frames");
-  int frame = 0;
-  if (o.frame) {
-    frame = *o.frame;
-  } else if (o.time_s) {
-    if (!std::isfinite(*o.time_s) || *o.time_s < 0)
-      return Status::InvalidArgument(
-          "--time must be a non-negative number of "
-          "seconds");
-    frame = static_cast<int>(std::lround(*o.time_s * m->fps));
-    if (frame >= m->frame_count &&
-        *o.time_s <= (m->frame_count - 1) / m->fps + 0.5 / m->fps)
-      frame = m->frame_count - 1;
-  } else {
-    return Status::InvalidArgument("--file needs --frame N or --time S");
+double NothingClose(PoseForm form) {
+  switch (form) {
+    case PoseForm::kContext:
+      return kNothingCloseContext;
+    case PoseForm::kSingle:
+      return kNothingCloseSingle;
+    case PoseForm::kV1:
+      break;
   }
-  if (frame < 0 || frame >= m->frame_count) {
-    char buf[160];
-    std::snprintf(buf, sizeof buf,
-                  ": frame %d is out of range: the take has frames 0 to %d "
-                  "(%.3f s at %.4g fps)",
-                  frame, m->frame_count - 1, m->frame_count / m->fps, m->fps);
-    return Status::InvalidArgument(o.file + buf);
-  }
-  Result<SkeletonMap> map = MapSkeleton(m->point_names);
-  if (!map.ok()) return map.status().WithContext(o.file);
-  Result<double> size = TakeBodySize(*m, *map);
-  if (!size.ok()) return size.status().WithContext(o.file);
-  Result<std::vector<float>> d = FrameDescriptor(*m, *map, frame, *size);
-  if (!d.ok()) return d.status().WithContext(o.file);
-  QueryPose q;
-  q.descriptor = std::move(d).value();
-  char t[64];
-  std::snprintf(t, sizeof t, " frame %d (%.3f s)", frame, frame / m->fps);
-  q.what = o.file + t;
-  // The query's own performance, when the file is in the archive.
-  if (Result<std::vector<PerformanceRecord>> f = cat.Find(o.file);
-      f.ok() && f->size() == 1 &&
-      std::filesystem::path(f->front().path).filename() ==
-          std::filesystem::path(o.file).filename())
-    q.performance = f->front().id;
-  return q;
+  return kNothingCloseV1;
 }
 
-Result<QueryPose> FromJson(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::NotFound(path + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  json j = json::parse(ss.str(), nullptr, false);
-  if (j.is_discarded())
-    return Status::InvalidArgument(path + ": not valid JSON");
-  if (!j.is_object() || !j.contains("joints") || !j["joints"].is_object())
-    return Status::InvalidArgument(
-        path +
-        ": expected {\"unit\": \"cm\", \"up\": \"y\", \"joints\": "
-        "{\"Hips\": [x, y, z], ...}}");
-  Motion m;
-  m.format = "json";
-  m.fps = 1;
-  m.frame_count = 1;
-  std::string unit = j.value("unit", "");
-  if (unit.empty())
-    return Status::InvalidArgument(path +
-                                   ": \"unit\" is missing (mm, cm, m, "
-                                   "in or cmu)");
-  std::optional<Unit> u = ParseUnit(unit);
-  if (!u)
-    return Status::InvalidArgument(path + ": unknown unit '" + unit +
-                                   "' (expected mm, cm, m, in or cmu)");
-  m.unit = *u;
-  std::string up = j.value("up", "y");
-  std::optional<UpAxis> a = ParseUpAxis(up);
-  if (!a)
-    return Status::InvalidArgument(path + ": unknown up axis '" + up +
-                                   "' (y, z or x)");
-  m.up = *a;
-  for (const auto& [name, v] : j["joints"].items()) {
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() ||
-        !v[1].is_number() || !v[2].is_number())
-      return Status::InvalidArgument(path + ": joint '" + name +
-                                     "' must be [x, y, z] numbers");
-    m.point_names.push_back(name);
-    for (int i = 0; i < 3; ++i) m.positions.push_back(v[i].get<double>());
-  }
-  Result<SkeletonMap> map = MapSkeleton(m.point_names);
-  if (!map.ok()) return map.status().WithContext(path);
-  Result<std::vector<float>> d = FrameDescriptor(m, *map, 0, 0);
-  if (!d.ok()) return d.status().WithContext(path);
-  QueryPose q;
-  q.descriptor = std::move(d).value();
-  q.what = "the pose in " + path;
-  return q;
+std::vector<float> Mirror(const std::vector<float>& d, PoseForm form) {
+  return form == PoseForm::kV1 ? MirrorDescriptorV1(d) : MirrorDescriptor(d);
 }
 
-// The tag naming one state of one catalog's selected (or all) key-frames;
-// 0 when the catalog has no identity (an old one on a read-only file).
-Result<std::uint64_t> IndexTag(Catalog& cat, bool selected_only) {
+// `<db>.poses-selected-context.idx` and the like.
+std::string IndexPath(const std::string& db, const Space& s) {
+  return db + ".poses-" + (s.selected ? "selected-" : "all-") +
+         std::string(PoseFormName(s.form)) + ".idx";
+}
+
+// The catalog's descriptors of `s`, in the form of `s`.
+Result<Catalog::DescriptorSet> SpaceDescriptors(
+    Catalog& cat, const Space& s,
+    std::optional<std::int64_t> performance = std::nullopt) {
+  Result<Catalog::DescriptorSet> set =
+      cat.Descriptors(s.selected, s.version, performance);
+  if (!set.ok() || s.form != PoseForm::kSingle) return set;
+  if (set->dim != kDescriptorDim && !set->keyframe_ids.empty())
+    return Status::Database(cat.path() + ": version-2 pose descriptors of " +
+                            std::to_string(set->dim) + " values (expected " +
+                            std::to_string(kDescriptorDim) + ")");
+  Catalog::DescriptorSet single;
+  single.dim = kPoseDim;
+  single.keyframe_ids = std::move(set->keyframe_ids);
+  single.performance_ids = std::move(set->performance_ids);
+  single.values.reserve(single.keyframe_ids.size() * kPoseDim);
+  const float scale = std::sqrt(static_cast<float>(kContextSamples));
+  for (std::size_t r = 0; r < single.keyframe_ids.size(); ++r) {
+    const float* mid = set->values.data() + r * kDescriptorDim + kPoseDim;
+    for (int a = 0; a < kPoseDim; ++a) single.values.push_back(mid[a] * scale);
+  }
+  return single;
+}
+
+// The tag naming one state of one catalog's descriptors of `s`; 0 when the
+// catalog has no identity (an old one on a read-only file).
+Result<std::uint64_t> IndexTag(Catalog& cat, const Space& s) {
   Result<std::string> id = cat.Id();
   if (!id.ok()) return id.status();
   if (id->empty()) return std::uint64_t{0};
   Result<std::int64_t> gen = cat.Generation();
   if (!gen.ok()) return gen.status();
-  const std::string name =
-      *id + "/" + std::to_string(*gen) + (selected_only ? "/selected" : "/all");
+  const std::string name = *id + "/" + std::to_string(*gen) + "/" +
+                           (s.selected ? "selected" : "all") + "/v" +
+                           std::to_string(s.version) + "/" +
+                           std::string(PoseFormName(s.form));
   const std::uint64_t tag = XXH3_64bits(name.data(), name.size());
   return tag == 0 ? std::uint64_t{1} : tag;
 }
 
-// An index of `options`' kind over `set` (taken over); an empty index when
-// the set is empty.
-Result<PoseIndex> BuildIndex(Catalog::DescriptorSet set,
-                             const PoseIndexOptions& options = {}) {
-  if (set.keyframe_ids.empty()) return PoseIndex();
-  return PoseIndex::Build(std::move(set.values), std::move(set.keyframe_ids),
-                          set.dim, options);
-}
+// What a query searches: an index over the space, and (for the exact scan)
+// the catalog's rows with their performances.
+struct Searcher {
+  PoseIndex index;
+  bool exact = false;
+  bool rebuilt = false;
+  std::string path;
+  // Filled for the exact scan only (the rows the index holds, with the
+  // performance of each).
+  std::vector<std::int64_t> performance_of_row;
+};
 
-// The persisted index when it was saved for this state of the catalog (it
-// holds its own copy of the descriptors, so nothing is read from SQLite);
-// else one built from the catalog's descriptors and saved for next time.
-// Without a tag the file is checked against the catalog's descriptors.
-Result<PoseIndex> OpenIndex(const std::string& path, Catalog& cat,
-                            bool selected_only, std::uint64_t tag,
-                            bool* rebuilt) {
-  *rebuilt = false;
-  if (tag != 0) {
-    Result<PoseIndex> loaded = PoseIndex::LoadStandalone(path, tag);
-    if (loaded.ok()) return loaded;
+// The persisted index when it was saved for this state of the catalog;
+// else, for a small set or `exact`, a scan of the catalog's rows; else an
+// index built from the catalog and saved for next time.
+Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
+                              const Space& space, bool exact,
+                              std::size_t exact_scan_below,
+                              std::ostream* notes) {
+  Searcher s;
+  s.path = IndexPath(db_path, space);
+  Result<std::uint64_t> tag = IndexTag(cat, space);
+  if (!tag.ok()) return tag.status();
+  if (!exact && *tag != 0) {
+    Result<PoseIndex> loaded = PoseIndex::LoadStandalone(s.path, *tag);
+    if (loaded.ok()) {
+      s.index = std::move(loaded).value();
+      return s;
+    }
   }
-  Result<Catalog::DescriptorSet> set = cat.Descriptors(selected_only);
+  Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
   if (!set.ok()) return set.status();
-  if (set->keyframe_ids.empty()) return PoseIndex();
-  if (tag == 0) {
-    Result<PoseIndex> loaded =
-        PoseIndex::Load(path, set->values, set->keyframe_ids, set->dim);
-    if (loaded.ok()) return loaded;
+  if (set->keyframe_ids.empty()) return s;
+  PoseIndexOptions options;
+  if (exact || set->keyframe_ids.size() < exact_scan_below) {
+    options.kind = PoseIndexOptions::Kind::kExact;
+    s.exact = true;
+    s.performance_of_row = set->performance_ids;
   }
-  Result<PoseIndex> built = BuildIndex(std::move(*set));
+  Result<PoseIndex> built = PoseIndex::Build(
+      std::move(set->values), std::move(set->keyframe_ids), set->dim, options);
   if (!built.ok()) return built.status();
-  *rebuilt = true;
-  // A read-only folder only costs the rebuild next time.
-  (void)built->Save(path, tag);
-  return built;
+  s.index = std::move(built).value();
+  if (s.exact) return s;
+  s.rebuilt = true;
+  Status saved = s.index.Save(s.path, *tag);
+  if (notes) {
+    *notes << "pose index rebuilt: " << s.index.size() << " key-frames";
+    if (saved.ok())
+      *notes << " -> " << s.path << '\n';
+    else
+      *notes << "; it could not be saved (" << saved.message()
+             << "), so the next query rebuilds it too\n";
+  }
+  return s;
 }
 
-// Ends the catalog's read transaction however FindPose returns.
+// The neighbours of `query`, nearest first.
+Result<std::vector<PoseNeighbor>> Neighbours(const Searcher& s,
+                                             const std::vector<float>& query,
+                                             std::size_t k) {
+  if (s.exact) return s.index.SearchExact(query, static_cast<int>(k));
+  return s.index.Search(query, static_cast<int>(k),
+                        std::max<int>(256, 4 * static_cast<int>(k)));
+}
+
+// The performance of each key-frame met, looked up once.
+class PerformanceOf {
+ public:
+  PerformanceOf(Catalog& cat, const Searcher& s) : cat_(cat), s_(s) {
+    if (s.exact)
+      for (std::size_t r = 0; r < s.performance_of_row.size(); ++r)
+        map_[s.index.ids()[r]] = s.performance_of_row[r];
+  }
+  Status Fill(const std::vector<PoseNeighbor>& nn) {
+    std::vector<std::int64_t> unknown;
+    for (const PoseNeighbor& nb : nn)
+      if (!map_.count(nb.id)) unknown.push_back(nb.id);
+    if (unknown.empty()) return Status::Ok();
+    Result<std::vector<std::int64_t>> perfs = cat_.PerformancesOf(unknown);
+    if (!perfs.ok())
+      return Status::Database(
+          s_.path + ": the pose index names a key-frame the catalog does " +
+          "not have (" + perfs.status().message() + "); delete the file");
+    for (std::size_t i = 0; i < unknown.size(); ++i)
+      map_[unknown[i]] = (*perfs)[i];
+    return Status::Ok();
+  }
+  std::int64_t operator()(std::int64_t keyframe) const {
+    return map_.at(keyframe);
+  }
+
+ private:
+  Catalog& cat_;
+  const Searcher& s_;
+  std::unordered_map<std::int64_t, std::int64_t> map_;
+};
+
+// Ends the catalog's read transaction however the query returns.
 class ReadScope {
  public:
   explicit ReadScope(Catalog& c) : c_(c) {}
@@ -223,7 +216,315 @@ class ReadScope {
   bool open_ = false;
 };
 
+// The descriptor version a query searches: the newest in the catalog.
+// Performances with older descriptors are left out, and `notes` says so.
+Result<int> ChooseVersion(Catalog& cat, std::vector<std::string>* notes) {
+  Result<std::map<int, int>> versions = cat.DescriptorVersions();
+  if (!versions.ok()) return versions.status();
+  if (versions->empty())
+    return Status::NotFound(
+        cat.path() +
+        ": the catalog has no key-frames with pose descriptors yet (index "
+        "some takes whose skeletons map onto the body; kinesphere-query "
+        "summary says why a take has none)");
+  const int version = versions->rbegin()->first;
+  if (version > kDescriptorVersion)
+    return Status::Unsupported(
+        cat.path() + ": its pose descriptors are version " +
+        std::to_string(version) + ", newer than this build's (" +
+        std::to_string(kDescriptorVersion) + "): use a newer kinesphere");
+  int older = 0;
+  for (const auto& [v, count] : *versions)
+    if (v < version) older += count;
+  if (older > 0)
+    notes->push_back(std::to_string(older) +
+                     " performances still have pose descriptors of an older "
+                     "version and were not searched: re-index them "
+                     "(kinesphere-index PATH...)");
+  if (version < kDescriptorVersion)
+    notes->push_back(
+        "this catalog's pose descriptors are version " +
+        std::to_string(version) +
+        " (an older build made them); re-index the archive "
+        "(kinesphere-index PATH...) for version " +
+        std::to_string(kDescriptorVersion) +
+        ", which finds the same movement across styles far more often");
+  return version;
+}
+
+// A motion file read for a query, with its content hash and real path.
+struct QueryTake {
+  Motion motion;
+  std::string hash;
+  std::string real_path;
+};
+
+Result<QueryTake> ReadQueryTake(const std::string& path,
+                                std::optional<Unit> unit,
+                                std::optional<UpAxis> up) {
+  ReadOptions ro;
+  ro.unit = unit;
+  ro.up = up;
+  std::string bytes;
+  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &bytes));
+  std::vector<CompanionFile> companions;
+  for (const std::string& c : CompanionFiles(path, ro)) {
+    companions.push_back({c, {}});
+    KINESPHERE_RETURN_IF_ERROR(
+        internal::ReadFileBytes(c, &companions.back().bytes));
+  }
+  QueryTake t;
+  t.hash = internal::ContentHash(bytes, companions);
+  Result<Motion> m = ReadMotionFromBuffers(path, bytes, companions, ro);
+  if (!m.ok()) return m.status();
+  if (m->frame_count == 0)
+    return Status::InvalidArgument(path + ": the take has no frames");
+  t.motion = std::move(m).value();
+  std::error_code ec;
+  const fs::path real = fs::weakly_canonical(fs::absolute(path, ec), ec);
+  t.real_path = ec ? std::string() : real.string();
+  return t;
+}
+
+// The query's own recording: the performances with its content hash, and
+// the one stored under its real path.
+Result<std::vector<std::int64_t>> SelfOf(Catalog& cat, const std::string& hash,
+                                         const std::string& real_path) {
+  Result<std::vector<std::int64_t>> same = cat.PerformancesWithHash(hash);
+  if (!same.ok()) return same.status();
+  std::set<std::int64_t> self(same->begin(), same->end());
+  if (!real_path.empty()) {
+    Result<std::vector<PerformanceRecord>> at = cat.Find(real_path);
+    if (at.ok() && at->size() == 1 && at->front().path == real_path)
+      self.insert(at->front().id);
+  }
+  return std::vector<std::int64_t>(self.begin(), self.end());
+}
+
+// The descriptor of frame `f` of a take for a search of `version`: the
+// context form when the take has time around the frame, else the single
+// form (version 2); version 1's own.
+Result<std::vector<float>> DescribeFrame(const Motion& m,
+                                         const SkeletonMap& map, int f,
+                                         int version, PoseForm* form) {
+  *form = FormFor(version, m.frame_count > 1);
+  if (*form == PoseForm::kV1) {
+    Result<double> size = TakeBodySize(m, map);
+    if (!size.ok()) return size.status();
+    return FrameDescriptorV1(m, map, f, *size);
+  }
+  if (*form == PoseForm::kSingle)
+    return PoseDescriptor(m.frame(f), m.point_count(), m.present_row(f), map,
+                          m.unit, m.up);
+  return FrameDescriptor(m, map, f);
+}
+
+struct QueryPose {
+  std::vector<float> descriptor;
+  PoseForm form = PoseForm::kContext;
+  std::string what;
+  std::vector<std::int64_t> self;
+};
+
+Result<QueryPose> FromKeyframe(Catalog& cat, std::int64_t id, int version) {
+  Result<KeyframeRecord> k = cat.Keyframe(id);
+  if (!k.ok()) return k.status();
+  Result<PerformanceRecord> p = cat.Get(k->performance_id);
+  if (!p.ok()) return p.status();
+  if (k->descriptor.empty())
+    return Status::InvalidArgument(
+        "key-frame " + std::to_string(id) + " (" + p->path +
+        ") has no pose descriptor: " +
+        p->descriptor_note.value_or("its pose could not be measured"));
+  if (p->descriptor_version != version)
+    return Status::InvalidArgument(
+        "key-frame " + std::to_string(id) + " (" + p->path +
+        ") has a version-" + std::to_string(p->descriptor_version) +
+        " pose descriptor and the catalog is searched with version " +
+        std::to_string(version) + ": re-index that take (kinesphere-index " +
+        p->path + ")");
+  QueryPose q;
+  q.descriptor = k->descriptor;
+  q.form = FormFor(version, true);
+  q.what = "key-frame " + std::to_string(id) + " of " + p->path + " (frame " +
+           std::to_string(k->frame) + ")";
+  Result<std::vector<std::int64_t>> self =
+      SelfOf(cat, p->content_hash, p->path);
+  if (!self.ok()) return self.status();
+  q.self = std::move(self).value();
+  return q;
+}
+
+Result<QueryPose> FromFile(Catalog& cat, const PoseQueryOptions& o,
+                           int version) {
+  Result<QueryTake> t = ReadQueryTake(o.file, o.unit, o.up);
+  if (!t.ok()) return t.status();
+  const Motion& m = t->motion;
+  const double duration = m.frame_count / m.fps;
+  int frame = 0;
+  if (o.frame) {
+    frame = *o.frame;
+  } else if (o.time_s) {
+    const double last_s = (m.frame_count - 1) / m.fps;
+    if (!std::isfinite(*o.time_s) || *o.time_s < 0 ||
+        *o.time_s > last_s + 0.5 / m.fps) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    ": --time %g is out of range: the take lasts %.3f s "
+                    "(frames 0 to %d at %.4g fps)",
+                    *o.time_s, duration, m.frame_count - 1, m.fps);
+      return Status::InvalidArgument(o.file + buf);
+    }
+    frame = std::min(m.frame_count - 1,
+                     static_cast<int>(std::lround(*o.time_s * m.fps)));
+  } else {
+    return Status::InvalidArgument("--file needs --frame N or --time S");
+  }
+  if (frame < 0 || frame >= m.frame_count) {
+    char buf[200];
+    std::snprintf(buf, sizeof buf,
+                  ": frame %d is out of range: the take has frames 0 to %d "
+                  "(%.3f s at %.4g fps)",
+                  frame, m.frame_count - 1, duration, m.fps);
+    return Status::InvalidArgument(o.file + buf);
+  }
+  Result<SkeletonMap> map = MapSkeleton(m.point_names);
+  if (!map.ok()) return map.status().WithContext(o.file);
+  QueryPose q;
+  Result<std::vector<float>> d =
+      DescribeFrame(m, *map, frame, version, &q.form);
+  if (!d.ok()) return d.status().WithContext(o.file);
+  q.descriptor = std::move(d).value();
+  char when[64];
+  std::snprintf(when, sizeof when, " frame %d (%.3f s)", frame, frame / m.fps);
+  q.what = o.file + when;
+  Result<std::vector<std::int64_t>> self = SelfOf(cat, t->hash, t->real_path);
+  if (!self.ok()) return self.status();
+  q.self = std::move(self).value();
+  return q;
+}
+
+// The largest coordinate a pose file may give, in its unit (a kilometre in
+// millimetres is 1e6): anything larger is a typo or an attack, and would
+// overflow the geometry.
+constexpr double kMaxJsonCoordinate = 1e7;
+
+Result<QueryPose> FromJson(const std::string& path, int version) {
+  std::string text;
+  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &text));
+  // Duplicate keys would silently keep one of two values: refuse them.
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  json j = json::parse(
+      text,
+      [&](int, json::parse_event_t event, json& parsed) {
+        if (event == json::parse_event_t::object_start) {
+          keys.emplace_back();
+        } else if (event == json::parse_event_t::object_end) {
+          if (!keys.empty()) keys.pop_back();
+        } else if (event == json::parse_event_t::key && !keys.empty() &&
+                   !keys.back().insert(parsed.get<std::string>()).second &&
+                   duplicate.empty()) {
+          duplicate = parsed.get<std::string>();
+        }
+        return true;
+      },
+      false);
+  if (j.is_discarded())
+    return Status::InvalidArgument(path + ": not valid JSON");
+  if (!duplicate.empty())
+    return Status::InvalidArgument(path + ": the key \"" + duplicate +
+                                   "\" appears twice in one object");
+  if (!j.is_object() || !j.contains("joints") || !j["joints"].is_object())
+    return Status::InvalidArgument(
+        path +
+        ": expected {\"unit\": \"cm\", \"up\": \"y\", \"joints\": "
+        "{\"Hips\": [x, y, z], ...}}");
+  Motion m;
+  m.format = "json";
+  m.fps = 1;
+  m.frame_count = 1;
+  if (!j.contains("unit") || !j["unit"].is_string())
+    return Status::InvalidArgument(path +
+                                   ": \"unit\" is missing (mm, cm, m, "
+                                   "in or cmu)");
+  const std::string unit = j["unit"].get<std::string>();
+  std::optional<Unit> u = ParseUnit(unit);
+  if (!u)
+    return Status::InvalidArgument(path + ": unknown unit '" + unit +
+                                   "' (expected mm, cm, m, in or cmu)");
+  m.unit = *u;
+  std::string up = "y";
+  if (j.contains("up")) {
+    if (!j["up"].is_string())
+      return Status::InvalidArgument(path +
+                                     ": \"up\" must be \"y\", \"z\" "
+                                     "or \"x\"");
+    up = j["up"].get<std::string>();
+  }
+  std::optional<UpAxis> a = ParseUpAxis(up);
+  if (!a)
+    return Status::InvalidArgument(path + ": unknown up axis '" + up +
+                                   "' (y, z or x)");
+  m.up = *a;
+  for (const auto& [name, v] : j["joints"].items()) {
+    if (!v.is_array() || v.size() != 3 || !v[0].is_number() ||
+        !v[1].is_number() || !v[2].is_number())
+      return Status::InvalidArgument(path + ": joint '" + name +
+                                     "' must be [x, y, z] numbers");
+    m.point_names.push_back(name);
+    for (int i = 0; i < 3; ++i) {
+      const double c = v[i].get<double>();
+      if (!std::isfinite(c) || std::fabs(c) > kMaxJsonCoordinate) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      "' has the coordinate %g, beyond any body (at most "
+                      "%g %s from the origin)",
+                      c, kMaxJsonCoordinate, unit.c_str());
+        return Status::InvalidArgument(path + ": joint '" + name + buf);
+      }
+      m.positions.push_back(c);
+    }
+  }
+  Result<SkeletonMap> map = MapSkeleton(m.point_names);
+  if (!map.ok()) return map.status().WithContext(path);
+  QueryPose q;
+  Result<std::vector<float>> d = DescribeFrame(m, *map, 0, version, &q.form);
+  if (!d.ok()) return d.status().WithContext(path);
+  q.descriptor = std::move(d).value();
+  q.what = "the pose in " + path;
+  return q;
+}
+
+Status CheckN(int n) {
+  if (n < 1 || n > kMaxResults)
+    return Status::InvalidArgument("-n must be between 1 and " +
+                                   std::to_string(kMaxResults));
+  return Status::Ok();
+}
+
+double RowDistance(const float* a, const float* b, int dim) {
+  double s = 0;
+  for (int i = 0; i < dim; ++i) {
+    const double d = static_cast<double>(a[i]) - b[i];
+    s += d * d;
+  }
+  return std::sqrt(s);
+}
+
 }  // namespace
+
+std::string_view PoseFormName(PoseForm form) {
+  switch (form) {
+    case PoseForm::kContext:
+      return "context";
+    case PoseForm::kSingle:
+      return "single";
+    case PoseForm::kV1:
+      break;
+  }
+  return "v1";
+}
 
 Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   const int sources =
@@ -236,7 +537,9 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     return Status::InvalidArgument("--frame and --time go with --file");
   if (o.frame && o.time_s)
     return Status::InvalidArgument("give --frame or --time, not both");
-  if (o.n <= 0) return Status::InvalidArgument("-n must be at least 1");
+  KINESPHERE_RETURN_IF_ERROR(CheckN(o.n));
+  if (!(o.match_radius >= 0) || !std::isfinite(o.match_radius))
+    return Status::InvalidArgument("--radius must be a distance >= 0");
   Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
   if (!c.ok()) return c.status();
   Catalog& cat = **c;
@@ -245,67 +548,47 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   ReadScope snapshot(cat);
   KINESPHERE_RETURN_IF_ERROR(snapshot.Begin());
 
-  Result<QueryPose> q = o.keyframe        ? FromKeyframe(cat, *o.keyframe)
-                        : !o.file.empty() ? FromFile(cat, o)
-                                          : FromJson(o.pose_json);
-  if (!q.ok()) return q.status();
   PoseAnswer answer;
+  Result<int> version = ChooseVersion(cat, &answer.notes);
+  if (!version.ok()) return version.status();
+  answer.descriptor_version = *version;
+  Result<QueryPose> q = o.keyframe ? FromKeyframe(cat, *o.keyframe, *version)
+                        : !o.file.empty() ? FromFile(cat, o, *version)
+                                          : FromJson(o.pose_json, *version);
+  if (!q.ok()) return q.status();
   answer.query = q->what;
-  answer.query_performance = q->performance;
-  const std::string index_path =
-      o.db_path + (o.all_extrema ? ".poses-all.idx" : ".poses-selected.idx");
-  PoseIndex index;
-  if (o.exact) {
-    Result<Catalog::DescriptorSet> set = cat.Descriptors(!o.all_extrema);
-    if (!set.ok()) return set.status();
-    PoseIndexOptions linear;
-    linear.kind = PoseIndexOptions::Kind::kExact;
-    Result<PoseIndex> idx = BuildIndex(std::move(*set), linear);
-    if (!idx.ok()) return idx.status();
-    index = std::move(idx).value();
-  } else {
-    Result<std::uint64_t> tag = IndexTag(cat, !o.all_extrema);
-    if (!tag.ok()) return tag.status();
-    Result<PoseIndex> idx =
-        OpenIndex(index_path, cat, !o.all_extrema, *tag, &answer.index_rebuilt);
-    if (!idx.ok()) return idx.status();
-    index = std::move(idx).value();
-    if (answer.index_rebuilt && o.notes)
-      *o.notes << "pose index rebuilt: " << index.size() << " key-frames -> "
-               << index_path << '\n';
-  }
-  if (index.size() == 0)
+  answer.self = q->self;
+  answer.form = q->form;
+  Space space;
+  space.selected = !o.all_extrema;
+  space.version = *version;
+  space.form = q->form;
+  Result<Searcher> searcher =
+      OpenSearcher(o.db_path, cat, space, o.exact, o.exact_scan_below, o.notes);
+  if (!searcher.ok()) return searcher.status();
+  const Searcher& s = *searcher;
+  answer.exact = s.exact;
+  answer.index_rebuilt = s.rebuilt;
+  answer.searched = static_cast<int>(s.index.size());
+  if (s.index.size() == 0)
     return Status::NotFound(
-        o.db_path + ": the catalog has no key-frames with pose descriptors " +
-        "yet (index some takes whose skeletons map onto the body; "
-        "kinesphere-query summary says why a take has none)");
-  if (static_cast<int>(q->descriptor.size()) != index.dim())
+        o.db_path + ": the catalog has no " +
+        (o.all_extrema ? "raw extrema" : "selected key-frames") +
+        " with pose descriptors to search");
+  if (static_cast<int>(q->descriptor.size()) != s.index.dim())
     return Status::InvalidArgument(
         "the query descriptor has " + std::to_string(q->descriptor.size()) +
-        " values, the catalog's " + std::to_string(index.dim()));
-  // Performance of each key-frame met, looked up once.
-  std::unordered_map<std::int64_t, std::int64_t> perf_of;
-  auto performances_of = [&](const std::vector<PoseNeighbor>& nn) -> Status {
-    std::vector<std::int64_t> unknown;
-    for (const PoseNeighbor& nb : nn)
-      if (!perf_of.count(nb.id)) unknown.push_back(nb.id);
-    if (unknown.empty()) return Status::Ok();
-    Result<std::vector<std::int64_t>> perfs = cat.PerformancesOf(unknown);
-    if (!perfs.ok())
-      return Status::Database(
-          index_path + ": the pose index names a key-frame the catalog does " +
-          "not have (" + perfs.status().message() + "); delete the file");
-    for (std::size_t i = 0; i < unknown.size(); ++i)
-      perf_of[unknown[i]] = (*perfs)[i];
-    return Status::Ok();
-  };
+        " values, the catalog's " + std::to_string(s.index.dim()));
+  PerformanceOf perf_of(cat, s);
+  const std::set<std::int64_t> self(q->self.begin(), q->self.end());
   std::vector<std::vector<float>> queries = {q->descriptor};
-  if (o.mirror) queries.push_back(MirrorDescriptor(q->descriptor));
+  if (o.mirror) queries.push_back(Mirror(q->descriptor, q->form));
 
   // Widen the search until n distinct performances are found (or all
   // key-frames were seen).
-  const std::size_t total = index.size();
-  std::size_t k = std::min<std::size_t>(total, std::max(100, 20 * o.n));
+  const std::size_t total = s.index.size();
+  std::size_t k = std::min<std::size_t>(
+      total, std::max<std::size_t>(100, 20 * static_cast<std::size_t>(o.n)));
   struct Best {
     std::int64_t keyframe = 0;
     double distance = 0;
@@ -315,16 +598,12 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   for (;;) {
     best.clear();
     for (std::size_t qi = 0; qi < queries.size(); ++qi) {
-      Result<std::vector<PoseNeighbor>> nn =
-          o.exact ? index.SearchExact(queries[qi], static_cast<int>(k))
-                  : index.Search(queries[qi], static_cast<int>(k),
-                                 std::max<int>(256, 4 * static_cast<int>(k)));
+      Result<std::vector<PoseNeighbor>> nn = Neighbours(s, queries[qi], k);
       if (!nn.ok()) return nn.status();
-      KINESPHERE_RETURN_IF_ERROR(performances_of(*nn));
+      KINESPHERE_RETURN_IF_ERROR(perf_of.Fill(*nn));
       for (const PoseNeighbor& nb : *nn) {
-        const std::int64_t perf = perf_of[nb.id];
-        if (o.exclude_self && q->performance && perf == *q->performance)
-          continue;
+        const std::int64_t perf = perf_of(nb.id);
+        if (o.exclude_self && self.count(perf)) continue;
         auto it = best.find(perf);
         if (it == best.end() || nb.distance < it->second.distance)
           best[perf] = {nb.id, nb.distance, qi == 1};
@@ -339,6 +618,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
            (a.second.distance == b.second.distance && a.first < b.first);
   });
   if (static_cast<int>(ranked.size()) > o.n) ranked.resize(o.n);
+  const double far = NothingClose(q->form);
   for (const auto& [perf, b] : ranked) {
     PoseMatch m;
     m.performance_id = perf;
@@ -352,16 +632,16 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     m.time_s = kf->time_s;
     m.distance = b.distance;
     m.mirrored = b.mirrored;
+    m.far = b.distance > far;
     // Matches: this performance's key-frames within the radius, exactly.
-    Result<Catalog::DescriptorSet> own = cat.Descriptors(!o.all_extrema, perf);
+    Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
     if (!own.ok()) return own.status();
-    const std::size_t dim = static_cast<std::size_t>(index.dim());
+    const int dim = own->dim;
     for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row) {
-      std::vector<float> v(own->values.begin() + row * dim,
-                           own->values.begin() + (row + 1) * dim);
-      double dist = DescriptorDistance(v, queries[0]);
+      const float* v = own->values.data() + row * dim;
+      double dist = RowDistance(v, queries[0].data(), dim);
       if (o.mirror)
-        dist = std::min<double>(dist, DescriptorDistance(v, queries[1]));
+        dist = std::min(dist, RowDistance(v, queries[1].data(), dim));
       if (dist <= o.match_radius) ++m.matches;
     }
     answer.results.push_back(std::move(m));
@@ -369,69 +649,222 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   return answer;
 }
 
-Status RunPose(const PoseQueryOptions& o, std::ostream& out) {
-  Result<PoseAnswer> a = FindPose(o);
-  if (!a.ok()) return a.status();
-  switch (o.format) {
-    case OutputFormat::kJson: {
-      json results = json::array();
-      for (const PoseMatch& m : a->results)
-        results.push_back(
-            {{"performance", {{"id", m.performance_id}, {"path", m.path}}},
-             {"keyframe",
-              {{"id", m.keyframe_id},
-               {"frame", m.frame},
-               {"time_s", m.time_s}}},
-             {"distance", m.distance},
-             {"mirrored", m.mirrored},
-             {"matches", m.matches}});
-      json query = {{"pose", a->query},
-                    {"n", o.n},
-                    {"exclude_self", o.exclude_self},
-                    {"mirror", o.mirror},
-                    {"all_extrema", o.all_extrema},
-                    {"exact", o.exact},
-                    {"match_radius", o.match_radius}};
-      if (a->query_performance) query["performance_id"] = *a->query_performance;
-      PrintJson(out, json{{"query", query}, {"results", results}});
-      break;
+Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
+  if (o.performance.empty() == o.file.empty())
+    return Status::InvalidArgument(
+        "give exactly one query: a performance of the catalog (PERF) or "
+        "--file F");
+  KINESPHERE_RETURN_IF_ERROR(CheckN(o.n));
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
+  if (!c.ok()) return c.status();
+  Catalog& cat = **c;
+  ReadScope snapshot(cat);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.Begin());
+
+  SimilarAnswer answer;
+  Result<int> version = ChooseVersion(cat, &answer.notes);
+  if (!version.ok()) return version.status();
+  answer.descriptor_version = *version;
+  Space space;
+  space.version = *version;
+  space.form = FormFor(*version, true);
+  answer.form = space.form;
+
+  // The query's selected key-frames: (frame, descriptor).
+  std::vector<std::pair<int, std::vector<float>>> query;
+  if (!o.performance.empty()) {
+    Result<std::vector<PerformanceRecord>> found = cat.Find(o.performance);
+    if (!found.ok()) return found.status();
+    if (found->empty())
+      return Status::NotFound("no performance matches '" + o.performance +
+                              "' (kinesphere-query list shows them)");
+    if (found->size() > 1) {
+      std::string msg = "'" + o.performance + "' is ambiguous; it matches:";
+      for (const auto& p : *found)
+        msg += "\n  " + std::to_string(p.id) + "  " + p.path;
+      return Status::InvalidArgument(msg);
     }
-    case OutputFormat::kCsv:
-      out << "rank,performance_id,path,keyframe_id,frame,time_s,distance,"
-             "mirrored,matches\n";
-      for (std::size_t i = 0; i < a->results.size(); ++i) {
-        const PoseMatch& m = a->results[i];
-        out << i + 1 << ',' << m.performance_id << ',' << CsvField(m.path)
-            << ',' << m.keyframe_id << ',' << m.frame << ','
-            << Fixed(m.time_s, 4) << ',' << Fixed(m.distance, 5) << ','
-            << (m.mirrored ? 1 : 0) << ',' << m.matches << '\n';
+    const PerformanceRecord& p = found->front();
+    answer.query = "performance " + std::to_string(p.id) + " (" + p.path + ")";
+    if (p.descriptor_note)
+      return Status::InvalidArgument(
+          answer.query + " has no pose descriptors: " + *p.descriptor_note);
+    if (p.descriptor_version != *version)
+      return Status::InvalidArgument(
+          answer.query + " has version-" +
+          std::to_string(p.descriptor_version) +
+          " pose descriptors and the catalog is searched with version " +
+          std::to_string(*version) + ": re-index it (kinesphere-index " +
+          p.path + ")");
+    Result<std::vector<KeyframeRecord>> kfs = cat.Keyframes(p.id, true);
+    if (!kfs.ok()) return kfs.status();
+    for (KeyframeRecord& k : *kfs)
+      if (!k.descriptor.empty())
+        query.emplace_back(k.frame, std::move(k.descriptor));
+    Result<std::vector<std::int64_t>> self =
+        SelfOf(cat, p.content_hash, p.path);
+    if (!self.ok()) return self.status();
+    answer.self = std::move(self).value();
+  } else {
+    Result<QueryTake> t = ReadQueryTake(o.file, o.unit, o.up);
+    if (!t.ok()) return t.status();
+    answer.query = o.file;
+    Result<SkeletonMap> map = MapSkeleton(t->motion.point_names);
+    if (!map.ok()) return map.status().WithContext(o.file);
+    const IndexedTake take = BuildTake(t->motion, TakeOptions{});
+    for (const KeyframeRecord& k : take.keyframes) {
+      if (!k.selected) continue;
+      PoseForm form;
+      Result<std::vector<float>> d =
+          DescribeFrame(t->motion, *map, k.frame, *version, &form);
+      if (d.ok() && form == space.form)
+        query.emplace_back(k.frame, std::move(d).value());
+    }
+    Result<std::vector<std::int64_t>> self = SelfOf(cat, t->hash, t->real_path);
+    if (!self.ok()) return self.status();
+    answer.self = std::move(self).value();
+  }
+  if (query.empty())
+    return Status::InvalidArgument(
+        answer.query +
+        " has no selected key-frames with pose descriptors to compare (too "
+        "short or too still a take, or its key poses lack canonical joints)");
+  answer.query_keyframes = static_cast<int>(query.size());
+
+  Result<Searcher> searcher =
+      OpenSearcher(o.db_path, cat, space, o.exact, o.exact_scan_below, o.notes);
+  if (!searcher.ok()) return searcher.status();
+  const Searcher& s = *searcher;
+  answer.index_rebuilt = s.rebuilt;
+  if (s.index.size() == 0)
+    return Status::NotFound(o.db_path +
+                            ": the catalog has no selected key-frames with "
+                            "pose descriptors to search");
+  if (static_cast<int>(query.front().second.size()) != s.index.dim())
+    return Status::InvalidArgument("the query descriptors have " +
+                                   std::to_string(query.front().second.size()) +
+                                   " values, the catalog's " +
+                                   std::to_string(s.index.dim()));
+  const std::set<std::int64_t> self(answer.self.begin(), answer.self.end());
+  PerformanceOf perf_of(cat, s);
+
+  // Votes and candidates: each query key-frame's nearest key-frames outside
+  // the query's recording.
+  std::map<std::int64_t, int> votes;
+  std::map<std::int64_t, double> nearest;  // candidate -> best distance met
+  const std::size_t total = s.index.size();
+  for (const auto& [frame, d] : query) {
+    std::size_t k = std::min<std::size_t>(
+        total, std::max<std::size_t>(64, 4 * static_cast<std::size_t>(o.n)));
+    for (;;) {
+      Result<std::vector<PoseNeighbor>> nn = Neighbours(s, d, k);
+      if (!nn.ok()) return nn.status();
+      KINESPHERE_RETURN_IF_ERROR(perf_of.Fill(*nn));
+      bool voted = false;
+      for (const PoseNeighbor& nb : *nn) {
+        const std::int64_t perf = perf_of(nb.id);
+        if (self.count(perf)) continue;
+        if (!voted) {
+          ++votes[perf];
+          voted = true;
+        }
+        auto it = nearest.find(perf);
+        if (it == nearest.end() || nb.distance < it->second)
+          nearest[perf] = nb.distance;
       }
-      break;
-    case OutputFormat::kTable: {
-      out << "poses like " << a->query
-          << (o.mirror ? " (or its mirror image)" : "") << ":\n\n";
-      std::vector<std::vector<std::string>> rows;
-      for (std::size_t i = 0; i < a->results.size(); ++i) {
-        const PoseMatch& m = a->results[i];
-        rows.push_back({std::to_string(i + 1), std::to_string(m.performance_id),
-                        m.path, std::to_string(m.keyframe_id),
-                        std::to_string(m.frame), Fixed(m.time_s, 3),
-                        Fixed(m.distance, 4) + (m.mirrored ? " (m)" : ""),
-                        std::to_string(m.matches)});
-      }
-      const std::vector<std::string> header = {"rank",     "id",     "path",
-                                               "keyframe", "frame",  "time_s",
-                                               "distance", "matches"};
-      PrintTable(out, header, rows,
-                 {true, true, false, true, true, true, true, true});
-      out << "\ndistance: pose descriptor L2 in body-size units (0 = the same "
-             "pose; 0.01 is about 4.5 cm over all joints); matches: key-frames "
-             "within "
-          << Fixed(o.match_radius, 3) << "\n";
-      break;
+      if (voted || k >= total) break;
+      k = std::min(total, k * 4);
     }
   }
-  return Status::Ok();
+  // The exact scan scores every performance; the index the candidates it
+  // met, at most the most-voted and nearest max(50, 4n).
+  std::vector<std::int64_t> candidates;
+  if (s.exact) {
+    std::set<std::int64_t> all(s.performance_of_row.begin(),
+                               s.performance_of_row.end());
+    for (std::int64_t p : all)
+      if (!self.count(p)) candidates.push_back(p);
+  } else {
+    for (const auto& [p, d] : nearest) candidates.push_back(p);
+    std::sort(candidates.begin(), candidates.end(),
+              [&](std::int64_t a, std::int64_t b) {
+                const int va = votes.count(a) ? votes[a] : 0;
+                const int vb = votes.count(b) ? votes[b] : 0;
+                if (va != vb) return va > vb;
+                return nearest[a] < nearest[b];
+              });
+    const std::size_t keep = std::max<std::size_t>(50, 4 * o.n);
+    if (candidates.size() > keep) candidates.resize(keep);
+  }
+  // Rows of each candidate: from the scan's own copy, or the catalog.
+  std::map<std::int64_t, std::vector<std::size_t>> rows_of;
+  if (s.exact)
+    for (std::size_t r = 0; r < s.performance_of_row.size(); ++r)
+      rows_of[s.performance_of_row[r]].push_back(r);
+  const int dim = s.index.dim();
+  std::vector<SimilarMatch> scored;
+  for (std::int64_t perf : candidates) {
+    std::vector<float> values;
+    std::vector<std::int64_t> ids;
+    if (s.exact) {
+      for (std::size_t r : rows_of[perf]) {
+        ids.push_back(s.index.ids()[r]);
+        values.insert(values.end(), s.index.descriptors().begin() + r * dim,
+                      s.index.descriptors().begin() + (r + 1) * dim);
+      }
+    } else {
+      Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
+      if (!own.ok()) return own.status();
+      ids = std::move(own->keyframe_ids);
+      values = std::move(own->values);
+    }
+    if (ids.empty()) continue;
+    SimilarMatch m;
+    m.performance_id = perf;
+    m.votes = votes.count(perf) ? votes[perf] : 0;
+    // Query -> candidate: each query key-frame's nearest.
+    std::vector<double> back(ids.size(), HUGE_VAL);  // candidate -> query
+    double forward = 0;
+    for (const auto& [frame, d] : query) {
+      MatchedKeyframe best;
+      best.query_frame = frame;
+      best.distance = HUGE_VAL;
+      for (std::size_t r = 0; r < ids.size(); ++r) {
+        const double dist = RowDistance(values.data() + r * dim, d.data(), dim);
+        back[r] = std::min(back[r], dist);
+        if (dist < best.distance) {
+          best.distance = dist;
+          best.keyframe_id = ids[r];
+        }
+      }
+      forward += best.distance;
+      m.matched.push_back(best);
+    }
+    double backward = 0;
+    for (double b : back) backward += b;
+    m.score = 0.5 * (forward / query.size() + backward / ids.size());
+    scored.push_back(std::move(m));
+  }
+  std::sort(scored.begin(), scored.end(),
+            [](const SimilarMatch& a, const SimilarMatch& b) {
+              if (a.score != b.score) return a.score < b.score;
+              return a.performance_id < b.performance_id;
+            });
+  if (static_cast<int>(scored.size()) > o.n) scored.resize(o.n);
+  const double far = NothingClose(space.form);
+  for (SimilarMatch& m : scored) {
+    Result<PerformanceRecord> p = cat.Get(m.performance_id);
+    if (!p.ok()) return p.status();
+    m.path = p->path;
+    m.far = m.score > far;
+    for (MatchedKeyframe& mk : m.matched) {
+      Result<KeyframeRecord> kf = cat.Keyframe(mk.keyframe_id);
+      if (!kf.ok()) return kf.status();
+      mk.frame = kf->frame;
+    }
+  }
+  answer.results = std::move(scored);
+  return answer;
 }
 
 }  // namespace kinesphere

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "store/schema_sql.h"
@@ -97,7 +98,7 @@ constexpr const char* kPerformanceColumns =
     "p.selection, p.frames_with_gaps, p.warnings, p.descriptor_note, "
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id), "
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id AND "
-    "k.selected)";
+    "k.selected), p.descriptor_version";
 
 PerformanceRecord ReadPerformance(const Stmt& s) {
   PerformanceRecord p;
@@ -124,6 +125,7 @@ PerformanceRecord ReadPerformance(const Stmt& s) {
   if (!s.IsNull(17)) p.descriptor_note = s.Text(17);
   p.keyframes = static_cast<int>(s.Int(18));
   p.selected_keyframes = static_cast<int>(s.Int(19));
+  p.descriptor_version = static_cast<int>(s.Int(20));
   return p;
 }
 
@@ -298,14 +300,15 @@ Result<std::vector<std::int64_t>> Catalog::PerformancesOf(
 Result<std::vector<FileState>> Catalog::FileStates() {
   Stmt s(db_,
          "SELECT id, path, size, mtime_ns, content_hash, unit, unit_source, "
-         "up, up_source, hull, selection FROM performances");
+         "up, up_source, hull, selection, descriptor_version FROM "
+         "performances");
   if (!s.ok()) return Error("reading file states");
   std::vector<FileState> out;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW)
     out.push_back({s.Int(0), s.Text(1), s.Int(2), s.Int(3), s.Text(4),
                    s.Text(5), s.Text(6), s.Text(7), s.Text(8), s.Text(9),
-                   s.Text(10)});
+                   s.Text(10), static_cast<int>(s.Int(11))});
   if (rc != SQLITE_DONE) return Error("reading file states");
   return out;
 }
@@ -368,10 +371,11 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
              "INSERT INTO performances (path, size, mtime_ns, content_hash, "
              "format, frames, fps, points, unit, unit_source, up, up_source, "
              "hull, selection, frames_with_gaps, warnings, descriptor_note, "
-             "id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+             "id, descriptor_version) VALUES "
+             "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     if (!ins.ok()) return fail("preparing");
     nlohmann::json w = p.warnings;
-    ins.Bind(18, id);
+    ins.Bind(18, id).Bind(19, p.descriptor_version);
     ins.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
     ins.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
     ins.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
@@ -614,12 +618,14 @@ Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
 }
 
 Result<Catalog::DescriptorSet> Catalog::Descriptors(
-    bool selected_only, std::optional<std::int64_t> performance_id) {
+    bool selected_only, int version,
+    std::optional<std::int64_t> performance_id) {
   const std::string where =
-      std::string(" FROM keyframes WHERE descriptor IS NOT NULL") +
-      (selected_only ? " AND selected" : "") +
+      " FROM keyframes k JOIN performances p ON p.id = k.performance_id "
+      "WHERE k.descriptor IS NOT NULL AND p.descriptor_version = " +
+      std::to_string(version) + (selected_only ? " AND k.selected" : "") +
       (performance_id
-           ? " AND performance_id = " + std::to_string(*performance_id)
+           ? " AND k.performance_id = " + std::to_string(*performance_id)
            : std::string());
   DescriptorSet d;
   // Sized up front: at a million key-frames, growing the vectors row by row
@@ -627,7 +633,7 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
   std::size_t rows = 0;
   {
     Stmt count(db_,
-               ("SELECT count(*), max(length(descriptor))" + where).c_str());
+               ("SELECT count(*), max(length(k.descriptor))" + where).c_str());
     if (!count.ok() || count.Step() != SQLITE_ROW)
       return Error("counting pose descriptors");
     rows = static_cast<std::size_t>(count.Int(0));
@@ -636,7 +642,8 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
     d.values.reserve(rows * static_cast<std::size_t>(count.Int(1)) /
                      sizeof(float));
   }
-  Stmt s(db_, ("SELECT id, performance_id, descriptor" + where + " ORDER BY id")
+  Stmt s(db_, ("SELECT k.id, k.performance_id, k.descriptor" + where +
+               " ORDER BY k.id")
                   .c_str());
   if (!s.ok()) return Error("reading pose descriptors");
   int rc;
@@ -658,6 +665,31 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
   }
   if (rc != SQLITE_DONE) return Error("reading pose descriptors");
   return d;
+}
+
+Result<std::map<int, int>> Catalog::DescriptorVersions() {
+  Stmt s(db_,
+         "SELECT descriptor_version, count(*) FROM performances WHERE "
+         "descriptor_note IS NULL GROUP BY descriptor_version");
+  if (!s.ok()) return Error("reading descriptor versions");
+  std::map<int, int> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW)
+    out[static_cast<int>(s.Int(0))] = static_cast<int>(s.Int(1));
+  if (rc != SQLITE_DONE) return Error("reading descriptor versions");
+  return out;
+}
+
+Result<std::vector<std::int64_t>> Catalog::PerformancesWithHash(
+    const std::string& content_hash) {
+  Stmt s(db_, "SELECT id FROM performances WHERE content_hash = ? ORDER BY id");
+  if (!s.ok()) return Error("reading content hashes");
+  s.Bind(1, content_hash);
+  std::vector<std::int64_t> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out.push_back(s.Int(0));
+  if (rc != SQLITE_DONE) return Error("reading content hashes");
+  return out;
 }
 
 Result<std::int64_t> Catalog::Generation() {
