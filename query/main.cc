@@ -134,21 +134,24 @@ int main(int argc, char** argv) {
   pose_cmd->add_flag("--exact", pose.exact,
                      "brute-force scan instead of the FLANN index (small "
                      "catalogs are always scanned exactly)");
-  pose_cmd
-      ->add_option("--radius", pose.match_radius,
-                   "a performance's key-frames within this distance count "
-                   "as its matches")
-      ->check(CLI::Validator(
-          [](std::string& v) -> std::string {
-            try {
-              const double r = std::stod(v);
-              if (r >= 0 && r < 1e9) return "";
-            } catch (...) {
-            }
-            return "--radius must be a distance >= 0";
-          },
-          "DISTANCE"))
-      ->capture_default_str();
+  double radius = 0;
+  auto* radius_opt =
+      pose_cmd
+          ->add_option("--radius", radius,
+                       "a performance's key-frames within this distance count "
+                       "as its matches (default: the median distance of one "
+                       "movement across styles, 1.0 for key-frames and frames "
+                       "of a take, 0.75 for --pose-json)")
+          ->check(CLI::Validator(
+              [](std::string& v) -> std::string {
+                try {
+                  const double r = std::stod(v);
+                  if (r >= 0 && r < 1e9) return "";
+                } catch (...) {
+                }
+                return "--radius must be a distance >= 0";
+              },
+              "DISTANCE"));
   add_format(pose_cmd);
 
   kinesphere::SimilarOptions similar;
@@ -208,6 +211,7 @@ int main(int argc, char** argv) {
     if (*frame_opt) pose.frame = frame;
     if (*time_opt) pose.time_s = time_s;
     if (*keyframe_opt) pose.keyframe = keyframe;
+    if (*radius_opt) pose.match_radius = radius;
     if (!unit.empty()) pose.unit = kinesphere::ParseUnit(unit);
     if (!up.empty()) pose.up = kinesphere::ParseUpAxis(up);
     pose.notes = &std::cerr;

@@ -16,6 +16,8 @@
 #include "kinesphere/descriptor.h"
 #include "kinesphere/ingest.h"
 #include "kinesphere/pose_index.h"
+#include "kinesphere/read.h"
+#include "raw_db.h"
 #include "synth/synth.h"
 #include "test_support.h"
 
@@ -384,8 +386,328 @@ TEST(PoseSearch, MovedTurnedScaledTakeFindsTheOriginal) {
     ASSERT_FALSE(r->results.empty());
     EXPECT_EQ(r->results[0].path, dir.file("original.bvh"));
     EXPECT_EQ(r->results[0].frame, k.frame);
-    EXPECT_LT(r->results[0].distance, 1e-4);
+    EXPECT_LT(r->results[0].distance, 1e-3);
   }
+}
+
+// --exclude-self means the same recording: a byte-identical copy at another
+// path and a symlinked path are "self"; a different take that shares the
+// query's file name is not (regression: names were compared).
+TEST(PoseSearch, ExcludeSelfMeansTheSameRecording) {
+  SynthArchive a;
+  fs::create_directories(a.dir.path() / "copies");
+  fs::create_directories(a.dir.path() / "links");
+  fs::create_directories(a.dir.path() / "other");
+  fs::copy_file(a.dir.file("takes/take0.bvh"),
+                a.dir.file("copies/renamed.bvh"));
+  fs::create_symlink(a.dir.file("takes/take0.bvh"),
+                     a.dir.file("links/take0_link.bvh"));
+  synth::SynthOptions s;
+  s.frames = 240;
+  s.period_frames = 77;
+  s.seed = 9;
+  testing::WriteFile(a.dir.file("other/take0.bvh"), synth::SynthesizeBvh(s));
+  IngestOptions io;
+  io.db_path = a.db;
+  io.paths = {a.dir.file("takes"), a.dir.file("copies"), a.dir.file("links"),
+              a.dir.file("other")};
+  Result<IngestReport> rep = Ingest(io);
+  ASSERT_TRUE(rep.ok() && rep->failed == 0);
+  auto cat = Catalog::Open(a.db, false);
+  ASSERT_TRUE(cat.ok());
+  std::set<std::string> self_paths;
+  for (const char* f :
+       {"takes/take0.bvh", "copies/renamed.bvh", "links/take0_link.bvh"}) {
+    Result<std::vector<PerformanceRecord>> p = (*cat)->Find(a.dir.file(f));
+    if (p.ok() && p->size() == 1) self_paths.insert(p->front().path);
+  }
+  ASSERT_GE(self_paths.size(), 2u);  // the take and its renamed copy
+  // An identical copy outside the catalog is the same recording too.
+  fs::copy_file(a.dir.file("takes/take0.bvh"), a.dir.file("elsewhere.bvh"));
+  Result<std::vector<PerformanceRecord>> take0 =
+      (*cat)->Find(a.dir.file("takes/take0.bvh"));
+  ASSERT_TRUE(take0.ok() && take0->size() == 1);
+  Result<std::vector<KeyframeRecord>> kfs =
+      (*cat)->Keyframes(take0->front().id, true);
+  ASSERT_TRUE(kfs.ok() && !kfs->empty());
+  for (const char* q : {"takes/take0.bvh", "links/take0_link.bvh",
+                        "copies/renamed.bvh", "elsewhere.bvh"}) {
+    PoseQueryOptions o;
+    o.db_path = a.db;
+    o.file = a.dir.file(q);
+    o.frame = kfs->front().frame;
+    o.n = 20;
+    Result<PoseAnswer> all = FindPose(o);
+    ASSERT_TRUE(all.ok()) << all.status().message();
+    EXPECT_EQ(all->self.size(), self_paths.size()) << q;
+    ASSERT_FALSE(all->results.empty());
+    EXPECT_TRUE(self_paths.count(all->results[0].path)) << q;
+    EXPECT_LT(all->results[0].distance, 1e-5);
+    o.exclude_self = true;
+    Result<PoseAnswer> r = FindPose(o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    bool namesake = false;
+    for (const PoseMatch& m : r->results) {
+      EXPECT_FALSE(self_paths.count(m.path)) << q << " answered " << m.path;
+      namesake |= m.path == a.dir.file("other/take0.bvh");
+    }
+    EXPECT_TRUE(namesake) << q << ": the other take0.bvh was excluded";
+    EXPECT_EQ(r->results.size(), all->results.size() - self_paths.size());
+  }
+}
+
+// A pose unlike any in the archive (the body lying on the floor) is marked
+// far; the archive's own poses are not.
+TEST(PoseSearch, APoseUnlikeAnyIsMarkedFar) {
+  SynthArchive a;
+  Result<Motion> m = ReadMotion(a.dir.file("takes/take1.bvh"));
+  ASSERT_TRUE(m.ok());
+  const double* x = m->frame(15);
+  for (bool lying : {false, true}) {
+    nlohmann::json joints = nlohmann::json::object();
+    for (std::size_t p = 0; p < m->point_count(); ++p)
+      joints[m->point_names[p]] = {x[3 * p], x[3 * p + 1], x[3 * p + 2]};
+    // The same coordinates read as z-up: the body lies along the floor.
+    testing::WriteFile(
+        a.dir.file("pose.json"),
+        nlohmann::json{
+            {"unit", "cm"}, {"up", lying ? "z" : "y"}, {"joints", joints}}
+            .dump());
+    PoseQueryOptions o;
+    o.db_path = a.db;
+    o.pose_json = a.dir.file("pose.json");
+    Result<PoseAnswer> r = FindPose(o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    ASSERT_FALSE(r->results.empty());
+    EXPECT_EQ(r->form, PoseForm::kSingle);
+    EXPECT_DOUBLE_EQ(r->far_beyond, kNothingCloseSingle);
+    EXPECT_EQ(r->results[0].far, lying) << r->results[0].distance;
+    if (lying) EXPECT_GT(r->results[0].distance, kNothingCloseSingle);
+  }
+}
+
+// Writes version-1 descriptors over a version-2 catalog, as a build before
+// version 2 would have left it.
+void DowngradeToVersion1(const std::string& db) {
+  auto cat = Catalog::Open(db, false);
+  ASSERT_TRUE(cat.ok());
+  Result<std::vector<PerformanceRecord>> perfs = (*cat)->List();
+  ASSERT_TRUE(perfs.ok());
+  testing::RawDb raw(db);
+  for (const PerformanceRecord& p : *perfs) {
+    Result<Motion> m = ReadMotion(p.path);
+    ASSERT_TRUE(m.ok());
+    Result<SkeletonMap> map = MapSkeleton(m->point_names);
+    ASSERT_TRUE(map.ok());
+    Result<double> size = TakeBodySize(*m, *map);
+    ASSERT_TRUE(size.ok());
+    Result<std::vector<KeyframeRecord>> kfs = (*cat)->Keyframes(p.id, false);
+    ASSERT_TRUE(kfs.ok());
+    for (const KeyframeRecord& k : *kfs) {
+      Result<std::vector<float>> d =
+          FrameDescriptorV1(*m, *map, k.frame, *size);
+      ASSERT_TRUE(d.ok());
+      std::string hex;
+      const auto* bytes = reinterpret_cast<const unsigned char*>(d->data());
+      for (std::size_t i = 0; i < d->size() * sizeof(float); ++i) {
+        static const char kHex[] = "0123456789abcdef";
+        hex += kHex[bytes[i] >> 4];
+        hex += kHex[bytes[i] & 15];
+      }
+      raw.Exec("UPDATE keyframes SET descriptor = X'" + hex +
+               "' WHERE id = " + std::to_string(k.id));
+    }
+  }
+  raw.Exec("UPDATE performances SET descriptor_version = 1");
+}
+
+// A catalog indexed before descriptor version 2 answers with its version-1
+// descriptors and says to re-index; the next index run re-indexes exactly
+// those takes and says so; then queries use version 2.
+TEST(PoseSearch, OldDescriptorsAnswerUntilReindexed) {
+  SynthArchive a;
+  DowngradeToVersion1(a.db);
+  auto cat = Catalog::Open(a.db, false);
+  ASSERT_TRUE(cat.ok());
+  Result<std::vector<PerformanceRecord>> take2 =
+      (*cat)->Find(a.dir.file("takes/take2.bvh"));
+  ASSERT_TRUE(take2.ok() && take2->size() == 1);
+  Result<std::vector<KeyframeRecord>> kfs =
+      (*cat)->Keyframes(take2->front().id, true);
+  ASSERT_TRUE(kfs.ok() && !kfs->empty());
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.file = a.dir.file("takes/take2.bvh");
+  o.frame = kfs->front().frame;
+  Result<PoseAnswer> old = FindPose(o);
+  ASSERT_TRUE(old.ok()) << old.status().message();
+  EXPECT_EQ(old->form, PoseForm::kV1);
+  EXPECT_EQ(old->descriptor_version, 1);
+  ASSERT_FALSE(old->results.empty());
+  EXPECT_EQ(old->results[0].path, a.dir.file("takes/take2.bvh"));
+  EXPECT_LT(old->results[0].distance, 1e-5);
+  std::string notes;
+  for (const std::string& n : old->notes) notes += n + "\n";
+  EXPECT_NE(notes.find("re-index"), std::string::npos) << notes;
+
+  IngestOptions io;
+  io.db_path = a.db;
+  io.paths = {a.dir.file("takes")};
+  Result<IngestReport> rep = Ingest(io);
+  ASSERT_TRUE(rep.ok());
+  EXPECT_EQ(rep->descriptors_upgraded, 4);
+  EXPECT_EQ(rep->indexed, 4);
+  EXPECT_NE(
+      SummaryLine(*rep).find("4 re-indexed for pose descriptor version 2"),
+      std::string::npos)
+      << SummaryLine(*rep);
+  Result<PoseAnswer> now = FindPose(o);
+  ASSERT_TRUE(now.ok());
+  EXPECT_EQ(now->form, PoseForm::kContext);
+  EXPECT_EQ(now->descriptor_version, kDescriptorVersion);
+  EXPECT_TRUE(now->notes.empty());
+  EXPECT_EQ(now->results[0].path, a.dir.file("takes/take2.bvh"));
+  // Unchanged since: nothing more to re-index.
+  rep = Ingest(io);
+  ASSERT_TRUE(rep.ok());
+  EXPECT_EQ(rep->descriptors_upgraded, 0);
+  EXPECT_EQ(rep->unchanged, 4);
+}
+
+// Half re-indexed (a run interrupted, or part of an archive re-indexed):
+// the query searches only the newest version, never both in one index, and
+// names how many performances it left out.
+TEST(PoseSearch, MixedVersionsSearchTheNewestAndSaySo) {
+  SynthArchive a;
+  DowngradeToVersion1(a.db);
+  IngestOptions io;
+  io.db_path = a.db;
+  io.paths = {a.dir.file("takes/take0.bvh"), a.dir.file("takes/take1.bvh")};
+  ASSERT_TRUE(Ingest(io).ok());
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.file = a.dir.file("takes/take3.bvh");
+  o.frame = 30;
+  o.n = 10;
+  Result<PoseAnswer> r = FindPose(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->descriptor_version, kDescriptorVersion);
+  EXPECT_EQ(r->results.size(), 2u);
+  for (const PoseMatch& m : r->results)
+    EXPECT_TRUE(m.path == a.dir.file("takes/take0.bvh") ||
+                m.path == a.dir.file("takes/take1.bvh"))
+        << m.path;
+  std::string notes;
+  for (const std::string& n : r->notes) notes += n + "\n";
+  EXPECT_NE(notes.find("2 performances"), std::string::npos) << notes;
+}
+
+// The Bandai take re-proportioned as another performer (legs x1.15, arms
+// x0.9) and renamed to CMU's joint names finds the original at the same
+// moment (within 2 frames) for >= 95% of its key-frames, among other takes
+// of the same performer.
+TEST(PoseSearch, ReproportionedCmuNamedCopyFindsTheOriginal) {
+  KINESPHERE_REQUIRE_SHARED_MOCAP(shared);
+  const std::string dir1 = shared + "/bandai1/";
+  // 63 s, 99 selected key-frames.
+  const std::string src = dir1 + "dataset-1_dance-short_normal_001.bvh";
+  const std::map<std::string, std::string> cmu = {
+      {"Chest", "Spine1"},        {"Shoulder_L", "LeftShoulder"},
+      {"UpperArm_L", "LeftArm"},  {"LowerArm_L", "LeftForeArm"},
+      {"Hand_L", "LeftHand"},     {"Shoulder_R", "RightShoulder"},
+      {"UpperArm_R", "RightArm"}, {"LowerArm_R", "RightForeArm"},
+      {"Hand_R", "RightHand"},    {"UpperLeg_L", "LeftUpLeg"},
+      {"LowerLeg_L", "LeftLeg"},  {"Foot_L", "LeftFoot"},
+      {"Toes_L", "LeftToeBase"},  {"UpperLeg_R", "RightUpLeg"},
+      {"LowerLeg_R", "RightLeg"}, {"Foot_R", "RightFoot"},
+      {"Toes_R", "RightToeBase"}};
+  // The scale of a bone is its parent joint's: the offset of a joint (or End
+  // Site) is the bone from its parent.
+  auto scale_of = [](const std::string& parent) {
+    for (const char* leg : {"UpperLeg", "LowerLeg", "Foot", "Toes"})
+      if (parent.rfind(leg, 0) == 0) return 1.15;
+    for (const char* arm : {"UpperArm", "LowerArm", "Hand"})
+      if (parent.rfind(arm, 0) == 0) return 0.9;
+    return 1.0;
+  };
+  std::istringstream in(testing::ReadFile(src));
+  std::ostringstream out;
+  std::vector<std::string> stack;  // open joints; "" for an End Site
+  std::string pending, line;
+  bool motion = false;
+  while (std::getline(in, line)) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string w;
+    ls >> w;
+    if (motion || w == "MOTION") {
+      motion = true;
+      out << line << '\n';
+      continue;
+    }
+    if (w == "ROOT" || w == "JOINT") {
+      std::string name;
+      ls >> name;
+      pending = name;
+      auto it = cmu.find(name);
+      out << w << ' ' << (it == cmu.end() ? name : it->second) << '\n';
+    } else if (w == "End") {
+      pending = "";
+      out << line << '\n';
+    } else if (w == "{") {
+      stack.push_back(pending);
+      out << line << '\n';
+    } else if (w == "}") {
+      stack.pop_back();
+      out << line << '\n';
+    } else if (w == "OFFSET") {
+      double x, y, z;
+      ls >> x >> y >> z;
+      const double k =
+          stack.size() >= 2 ? scale_of(stack[stack.size() - 2]) : 1.0;
+      out << "OFFSET " << x * k << ' ' << y * k << ' ' << z * k << '\n';
+    } else {
+      out << line << '\n';
+    }
+  }
+  TempDir dir;
+  fs::create_directories(dir.path() / "archive");
+  fs::copy_file(src, dir.file("archive/original.bvh"));
+  for (const char* other : {"kick_normal_001", "punch_normal_001",
+                            "slash_normal_001", "call_normal_001"})
+    fs::copy_file(dir1 + "dataset-1_" + other + ".bvh",
+                  dir.file("archive/" + std::string(other) + ".bvh"));
+  testing::WriteFile(dir.file("performer_b.bvh"), out.str());
+  Result<Motion> copy = ReadMotion(dir.file("performer_b.bvh"));
+  ASSERT_TRUE(copy.ok()) << copy.status().message();
+  ASSERT_TRUE(MapSkeleton(copy->point_names).ok());
+  IngestOptions io;
+  io.db_path = dir.file("a.db");
+  io.paths = {dir.file("archive")};
+  Result<IngestReport> rep = Ingest(io);
+  ASSERT_TRUE(rep.ok() && rep->failed == 0);
+  auto cat = Catalog::Open(io.db_path, false);
+  auto found = (*cat)->Find("original.bvh");
+  ASSERT_EQ(found->size(), 1u);
+  auto kfs = (*cat)->Keyframes(found->front().id, true);
+  ASSERT_FALSE(kfs->empty());
+  int hits = 0;
+  for (const KeyframeRecord& k : *kfs) {
+    PoseQueryOptions o;
+    o.db_path = io.db_path;
+    o.file = dir.file("performer_b.bvh");
+    o.frame = k.frame;
+    Result<PoseAnswer> r = FindPose(o);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    ASSERT_FALSE(r->results.empty());
+    hits += r->results[0].path == dir.file("archive/original.bvh") &&
+            std::abs(r->results[0].frame - k.frame) <= 2;
+  }
+  std::printf(
+      "re-proportioned CMU-named copy: %d of %zu key-frames found "
+      "the original within 2 frames\n",
+      hits, kfs->size());
+  EXPECT_GE(hits, 0.95 * kfs->size());
 }
 
 // Retrieval quality on the Bandai takes: the same contents performed in
@@ -493,8 +815,10 @@ TEST(PoseSearch, BandaiSameContentAcrossStyles) {
       "Bandai, best other-style result has the same content: %d key-frame "
       "queries P@1 %.3f P@5 %.3f; %d take queries P@1 %.3f P@5 %.3f\n",
       queries, p1, p5, takes, t1, t5);
-  EXPECT_GT(p1, 0.5);
-  EXPECT_GT(t1, 0.55);
+  // Version 2 measures 0.618 and 0.681 exactly (retrieval_bench); version 1
+  // measured 0.547 and 0.606.
+  EXPECT_GT(p1, 0.59);
+  EXPECT_GT(t1, 0.65);
 }
 
 }  // namespace

@@ -44,13 +44,18 @@ inline constexpr int kMaxResults = 1000;
 inline constexpr std::size_t kExactScanBelow = 20000;
 
 // "Nothing close": a best match farther than this (DescriptorDistance of
-// the form searched) is farther than 99% of the best matches that a pose
-// of the Bandai benchmark finds among the same movement performed in other
-// styles (bench/README.md, retrieval_bench). Such results are marked `far`:
-// the archive has no pose like the query's.
-inline constexpr double kNothingCloseContext = 1.10;
-inline constexpr double kNothingCloseSingle = 1.20;
-inline constexpr double kNothingCloseV1 = 0.12;
+// the form searched) is farther than 99% of the distances from a key-frame
+// of the Bandai benchmark to the nearest key-frame of the same movement
+// performed in another style (bench/README.md, retrieval_bench). Such
+// results are marked `far`: the archive has no pose like the query's.
+inline constexpr double kNothingCloseContext = 2.3;
+inline constexpr double kNothingCloseSingle = 2.0;
+inline constexpr double kNothingCloseV1 = 0.19;
+// The default match radius: the median of the same distances (half of the
+// key poses of one movement in another style lie this close).
+inline constexpr double kMatchRadiusContext = 1.0;
+inline constexpr double kMatchRadiusSingle = 0.75;
+inline constexpr double kMatchRadiusV1 = 0.07;
 
 // Which descriptors answered.
 enum class PoseForm {
@@ -83,8 +88,9 @@ struct PoseQueryOptions {
   // it to exercise the index on small catalogs.
   std::size_t exact_scan_below = kExactScanBelow;
   // A performance's key-frames within this distance of the query (units of
-  // the form searched, see descriptor.h) are counted as its matches.
-  double match_radius = 0.5;
+  // the form searched, see descriptor.h) are counted as its matches; unset:
+  // the form's kMatchRadius*.
+  std::optional<double> match_radius;
   // Where "pose index rebuilt ..." notes go (nullptr: nowhere).
   std::ostream* notes = nullptr;
 };
@@ -111,6 +117,8 @@ struct PoseAnswer {
   int searched = 0;    // key-frames searched
   bool exact = false;  // the answer is exact (a scan, not the index)
   bool index_rebuilt = false;
+  double match_radius = 0;  // the radius used
+  double far_beyond = 0;    // the form's kNothingClose* distance
   // Things the user should know (performances with old descriptors left
   // out, re-index advice).
   std::vector<std::string> notes;
@@ -164,6 +172,7 @@ struct SimilarAnswer {
   std::string query;
   std::vector<std::int64_t> self;  // the query's recording, excluded
   int query_keyframes = 0;
+  double far_beyond = 0;  // scores beyond this are `far`
   PoseForm form = PoseForm::kContext;
   int descriptor_version = 0;
   bool index_rebuilt = false;

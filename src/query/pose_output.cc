@@ -34,7 +34,8 @@ json PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
                 {"mirror", o.mirror},
                 {"all_extrema", o.all_extrema},
                 {"exact", a.exact},
-                {"match_radius", o.match_radius},
+                {"match_radius", a.match_radius},
+                {"far_beyond", a.far_beyond},
                 {"searched_keyframes", a.searched},
                 {"self_performances", a.self},
                 {"notes", a.notes}};
@@ -61,6 +62,7 @@ json SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
                 {"form", std::string(PoseFormName(a.form))},
                 {"descriptor_version", a.descriptor_version},
                 {"n", o.n},
+                {"far_beyond", a.far_beyond},
                 {"self_performances", a.self},
                 {"notes", a.notes}};
   if (o.file.empty())
@@ -153,7 +155,8 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
         out << "\nfar: farther than the same movement scores across styles\n";
       out << "\ndistance: bone directions compared (0 = the same pose; 1.0 is "
              "about one limb turned by 60 degrees); matches: key-frames within "
-          << Fixed(o.match_radius, 3) << "\n";
+          << Fixed(a->match_radius, 3) << "; far: beyond "
+          << Fixed(a->far_beyond, 2) << "\n";
       break;
     }
   }

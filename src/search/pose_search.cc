@@ -50,6 +50,18 @@ double NothingClose(PoseForm form) {
   return kNothingCloseV1;
 }
 
+double DefaultRadius(PoseForm form) {
+  switch (form) {
+    case PoseForm::kContext:
+      return kMatchRadiusContext;
+    case PoseForm::kSingle:
+      return kMatchRadiusSingle;
+    case PoseForm::kV1:
+      break;
+  }
+  return kMatchRadiusV1;
+}
+
 std::vector<float> Mirror(const std::vector<float>& d, PoseForm form) {
   return form == PoseForm::kV1 ? MirrorDescriptorV1(d) : MirrorDescriptor(d);
 }
@@ -538,7 +550,8 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   if (o.frame && o.time_s)
     return Status::InvalidArgument("give --frame or --time, not both");
   KINESPHERE_RETURN_IF_ERROR(CheckN(o.n));
-  if (!(o.match_radius >= 0) || !std::isfinite(o.match_radius))
+  if (o.match_radius &&
+      (!(*o.match_radius >= 0) || !std::isfinite(*o.match_radius)))
     return Status::InvalidArgument("--radius must be a distance >= 0");
   Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
   if (!c.ok()) return c.status();
@@ -619,6 +632,9 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   });
   if (static_cast<int>(ranked.size()) > o.n) ranked.resize(o.n);
   const double far = NothingClose(q->form);
+  const double radius = o.match_radius.value_or(DefaultRadius(q->form));
+  answer.match_radius = radius;
+  answer.far_beyond = far;
   for (const auto& [perf, b] : ranked) {
     PoseMatch m;
     m.performance_id = perf;
@@ -642,7 +658,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
       double dist = RowDistance(v, queries[0].data(), dim);
       if (o.mirror)
         dist = std::min(dist, RowDistance(v, queries[1].data(), dim));
-      if (dist <= o.match_radius) ++m.matches;
+      if (dist <= radius) ++m.matches;
     }
     answer.results.push_back(std::move(m));
   }
@@ -852,6 +868,7 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
             });
   if (static_cast<int>(scored.size()) > o.n) scored.resize(o.n);
   const double far = NothingClose(space.form);
+  answer.far_beyond = far;
   for (SimilarMatch& m : scored) {
     Result<PerformanceRecord> p = cat.Get(m.performance_id);
     if (!p.ok()) return p.status();
