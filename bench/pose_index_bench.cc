@@ -1,11 +1,16 @@
 // PoseIndex benchmark: build time, median / p99 single-query latency and
 // recall@10 against exact search, for synthetic descriptors of the real
-// dimension (kDescriptorDim = 51).
+// dimension (kDescriptorDim = 153, the context form of version 2).
 //
-// The data: bench/synthetic_descriptors.h ("iso" and "manifold").
+// The data: bench/synthetic_descriptors.h ("iso" and "manifold"), and
+// "real" (dataset 2): the context descriptors of every frame of every BVH
+// take under ../shared/mocap (KINESPHERE_MOCAP=DIR to point elsewhere;
+// skipped when absent), tiled to N rows, every copy after the first with
+// Gaussian noise of sigma 0.03 per value (a bone turned by about 2-3
+// degrees); queries are frames of the same takes with their own noise.
 //
 // Arguments: kind (0 exact, 1 k-d forest, 2 k-means), N, checks, dataset
-// (0 iso, 1 manifold), trees (k-d forest; 0 = the default). Counters:
+// (0 iso, 1 manifold, 2 real), trees (k-d forest; 0 = the default). Counters:
 // build_s (one build, cached across benchmarks of the same
 // kind/N/dataset/trees), load_s (Save, then LoadStandalone: what a one-shot
 // query process pays), p50_us / p99_us (per query, k=10, one thread),
@@ -18,6 +23,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -26,7 +32,9 @@
 #include <tuple>
 #include <vector>
 
+#include "kinesphere/descriptor.h"
 #include "kinesphere/pose_index.h"
+#include "kinesphere/read.h"
 #include "synthetic_descriptors.h"
 
 namespace {
@@ -38,10 +46,53 @@ using kinesphere::bench::kDim;
 constexpr int kRecallQueries = 200;
 constexpr int kLatencyQueries = 2000;
 
+// The context descriptors of every frame of the BVH takes under the mocap
+// folder (empty when there is none).
+const std::vector<float>& RealFrames() {
+  static const std::vector<float> frames = [] {
+    std::vector<float> out;
+    const char* env = std::getenv("KINESPHERE_MOCAP");
+    const std::filesystem::path root = env ? env : "../shared/mocap";
+    std::error_code ec;
+    std::vector<std::filesystem::path> files;
+    for (std::filesystem::recursive_directory_iterator it(root, ec), end;
+         !ec && it != end; it.increment(ec))
+      if (it->path().extension() == ".bvh") files.push_back(it->path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) {
+      auto m = kinesphere::ReadMotion(f.string());
+      if (!m.ok()) continue;
+      auto map = kinesphere::MapSkeleton(m->point_names);
+      if (!map.ok()) continue;
+      for (int fr = 0; fr < m->frame_count; ++fr) {
+        auto d = kinesphere::FrameDescriptor(*m, *map, fr);
+        if (d.ok()) out.insert(out.end(), d->begin(), d->end());
+      }
+    }
+    return out;
+  }();
+  return frames;
+}
+
 std::vector<float> Generate(std::size_t n, int dataset, unsigned seed) {
   std::mt19937 rng(seed);
   std::vector<float> out(n * kDim);
-  kinesphere::bench::GenerateDescriptors(rng, dataset, n, out.data());
+  if (dataset < 2) {
+    kinesphere::bench::GenerateDescriptors(rng, dataset, n, out.data());
+    return out;
+  }
+  const std::vector<float>& real = RealFrames();
+  const std::size_t rows = real.size() / kDim;
+  std::normal_distribution<float> noise(0, 0.03f);
+  std::uniform_int_distribution<std::size_t> pick(0, rows - 1);
+  for (std::size_t i = 0; i < n; ++i) {
+    // Data (seed 1): every real frame once, then noisy copies; queries:
+    // random frames, all noisy.
+    const bool first = seed == 1 && i < rows;
+    const std::size_t r = seed == 1 ? i % rows : pick(rng);
+    for (int a = 0; a < kDim; ++a)
+      out[i * kDim + a] = real[r * kDim + a] + (first ? 0.f : noise(rng));
+  }
   return out;
 }
 
@@ -123,6 +174,13 @@ Built& GetIndex(int kind, std::size_t n, int dataset, int trees) {
 void BM_PoseIndex(benchmark::State& state) {
   const int kind = static_cast<int>(state.range(0));
   const std::size_t n = static_cast<std::size_t>(state.range(1));
+  if (state.range(3) == 2 && RealFrames().empty()) {
+    state.SkipWithError(
+        "no BVH takes under ../shared/mocap (KINESPHERE_MOCAP)");
+    for (auto _ : state) {
+    }
+    return;
+  }
   const int checks = static_cast<int>(state.range(2));
   const int dataset = static_cast<int>(state.range(3));
   const int trees = static_cast<int>(state.range(4));
@@ -158,7 +216,7 @@ void BM_PoseIndex(benchmark::State& state) {
 }
 
 void Args(benchmark::internal::Benchmark* b) {
-  for (int dataset : {0, 1}) {
+  for (int dataset : {0, 1, 2}) {
     for (std::int64_t n : {10000, 100000, 1000000}) {
       if (n <= 100000) b->Args({0, n, 0, dataset, 0});  // exact baseline
       for (int kind : {1, 2}) {

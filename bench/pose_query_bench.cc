@@ -5,11 +5,12 @@
 // index's fingerprint, loading it, and resolving the results.
 //
 // Each catalog (in a temporary directory, removed at exit) holds N / 1000
-// synthetic performances of 1000 selected key-frames, whose 51-D descriptors
+// synthetic performances of 1000 selected key-frames, whose 153-D descriptors
 // are the "manifold" distribution of synthetic_descriptors.h, 22 body
 // points each. The first query builds and saves the pose index (counter
 // build_s: the cold query); the timed iterations are warm queries by
-// key-frame id (the index file is loaded, not rebuilt). Counters:
+// key-frame id (the index file is loaded, not rebuilt), or exact scans
+// (exact:1) of the catalog's rows, to find where the two cross. Counters:
 // descriptors_s (Catalog::Descriptors alone), cold_s, and the per-query
 // wall time as the benchmark's time.
 //
@@ -113,6 +114,7 @@ Fixture& Catalogue(int n) {
   PoseQueryOptions o;
   o.db_path = f->db;
   o.keyframe = 1;
+  o.exact_scan_below = 0;  // build the index even where FindPose would scan
   t0 = std::chrono::steady_clock::now();
   Result<PoseAnswer> a = FindPose(o);
   f->cold_s = Seconds(t0);
@@ -123,8 +125,11 @@ Fixture& Catalogue(int n) {
   return *f;
 }
 
+// Through the saved index (state.range(1) == 0) or the exact scan of the
+// catalog's rows (1): where they cross is FindPose's kExactScanBelow.
 void BM_PoseQuery(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
+  const bool exact = state.range(1) != 0;
   Fixture& f = Catalogue(n);
   std::mt19937 rng(3);
   std::uniform_int_distribution<std::int64_t> pick(1, n);
@@ -132,6 +137,8 @@ void BM_PoseQuery(benchmark::State& state) {
     PoseQueryOptions o;
     o.db_path = f.db;
     o.keyframe = pick(rng);
+    o.exact = exact;
+    o.exact_scan_below = 0;
     Result<PoseAnswer> a = FindPose(o);
     if (!a.ok() || a->index_rebuilt || a->results.empty()) {
       state.SkipWithError("warm query failed or rebuilt the index");
@@ -143,9 +150,9 @@ void BM_PoseQuery(benchmark::State& state) {
   state.counters["cold_s"] = f.cold_s;
 }
 BENCHMARK(BM_PoseQuery)
-    ->Arg(10000)
-    ->Arg(100000)
-    ->Arg(1000000)
+    ->ArgNames({"n", "exact"})
+    ->ArgsProduct({{5000, 10000, 20000, 50000, 100000}, {0, 1}})
+    ->Args({1000000, 0})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(20);
 
@@ -157,7 +164,7 @@ int main(int argc, char** argv) {
   // KEEP_TMP=1 keeps the catalogs (for profiling kinesphere-query on them).
   const char* keep = std::getenv("KEEP_TMP");
   if (keep == nullptr || std::string(keep) != "1")
-    for (int n : {10000, 100000, 1000000})
+    for (int n : {5000, 10000, 20000, 50000, 100000, 1000000})
       fs::remove_all(fs::temp_directory_path() /
                      ("kinesphere-pose-query-bench-" + std::to_string(n)));
   return 0;

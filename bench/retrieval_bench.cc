@@ -106,7 +106,8 @@ bool Load(const std::string& root, std::vector<Take>* takes,
       Row r;
       r.take = static_cast<int>(takes->size());
       r.frame = k.frame;
-      Result<std::vector<float>> v1 = FrameDescriptorV1(*m, *map, k.frame, *size);
+      Result<std::vector<float>> v1 =
+          FrameDescriptorV1(*m, *map, k.frame, *size);
       Result<std::vector<float>> v2 = FrameDescriptor(*m, *map, k.frame);
       if (!v1.ok() || !v2.ok()) continue;
       r.d[kV1] = *v1;
@@ -242,8 +243,8 @@ int main(int argc, char** argv) {
   std::printf("%zu takes, %zu selected key-frames with descriptors\n\n",
               takes.size(), rows.size());
   for (bool style_out : {true, false}) {
-    std::printf("%s\n\n", style_out ? "leave one style out"
-                                    : "leave one take out");
+    std::printf("%s\n\n",
+                style_out ? "leave one style out" : "leave one take out");
     std::printf(
         "| descriptor | content p@1 | content p@5 | group p@1 | group p@5 | "
         "bye->waving p@1 | d2 content p@1 | take content p@1 | take group "
@@ -255,14 +256,14 @@ int main(int argc, char** argv) {
       std::printf(
           "| %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | "
           "%.3f / %.3f |\n",
-          kFormNames[f], r.c1, r.c5, r.g1, r.g5, r.bye_wave, r.d2c1,
-          r.take_c1, r.take_g1, r.vote_c1, r.vote_g1);
+          kFormNames[f], r.c1, r.c5, r.g1, r.g5, r.bye_wave, r.d2c1, r.take_c1,
+          r.take_g1, r.vote_c1, r.vote_g1);
       reports.push_back(std::move(r));
     }
-    std::printf("\n(%d key-frame queries, %d of them bye, %d dataset-2; %d "
-                "takes)\n\n",
-                reports[0].queries, reports[0].bye, reports[0].d2,
-                reports[0].takes);
+    std::printf(
+        "\n(%d key-frame queries, %d of them bye, %d dataset-2; %d "
+        "takes)\n\n",
+        reports[0].queries, reports[0].bye, reports[0].d2, reports[0].takes);
     if (!style_out) continue;
     std::printf(
         "distance to the nearest key-frame of the same content in another "

@@ -52,20 +52,21 @@ struct PoseIndexOptions {
     kKMeans = 2,    // FLANN hierarchical k-means tree
   };
   Kind kind = Kind::kKdForest;
-  // kKdForest: number of randomized trees. 4, by measurement at 1M rows
-  // (bench/pose_index_bench.cc, 256 checks, pose-like data): 8 trees give
-  // recall@10 0.997 at 0.25 ms but take 11.8 s to build and 3.0 s to load;
-  // 4 trees 0.9945 at 0.20 ms, 5.6 s and 2.0 s. A one-shot query process
-  // pays the load every time.
+  // kKdForest: number of randomized trees. 4, by measurement at 1M rows of
+  // 153-D context descriptors (bench/pose_index_bench.cc, k = 10, 512
+  // checks, descriptors of real frames with noise): 4 trees give recall@10
+  // 0.963 at a median 0.41 ms, built in 43 s and loaded in 9 s; 8 trees
+  // 0.959 at 0.65 ms, 38 s and 11 s; 2 trees 0.948 at 0.34 ms. A one-shot
+  // query process pays the load every time.
   int trees = 4;
   int branching = 32;  // kKMeans: branching factor
   int iterations = 7;  // kKMeans: k-means iterations per level
   // Default leaves visited per query (FLANN "checks") for approximate kinds;
-  // Search may override it. Higher = more accurate and slower. On
-  // full-dimensional isotropic clusters (the hard case) the forest needs far
-  // more: 4 trees, 1024 checks give recall 0.81 (the k-means tree 0.99 at
-  // 2048 checks, ~0.67 ms).
-  int checks = 256;
+  // Search may override it. Higher = more accurate and slower: at 1M rows
+  // (as above) 256 checks give recall@10 0.90, 512 0.963, 1024 0.987 at
+  // 0.88 ms. On full-dimensional isotropic clusters (the hard case) the
+  // forest needs far more.
+  int checks = 512;
 };
 
 struct PoseNeighbor {

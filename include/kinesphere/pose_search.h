@@ -41,7 +41,7 @@ namespace kinesphere {
 inline constexpr int kMaxResults = 1000;
 // Catalogs with fewer key-frames than this (in the searched set) are
 // scanned exactly instead of through the index (bench/README.md).
-inline constexpr std::size_t kExactScanBelow = 20000;
+inline constexpr std::size_t kExactScanBelow = 8000;
 
 // "Nothing close": a best match farther than this (DescriptorDistance of
 // the form searched) is farther than 99% of the distances from a key-frame

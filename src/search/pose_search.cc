@@ -175,7 +175,7 @@ Result<std::vector<PoseNeighbor>> Neighbours(const Searcher& s,
                                              std::size_t k) {
   if (s.exact) return s.index.SearchExact(query, static_cast<int>(k));
   return s.index.Search(query, static_cast<int>(k),
-                        std::max<int>(256, 4 * static_cast<int>(k)));
+                        std::max<int>(512, 4 * static_cast<int>(k)));
 }
 
 // The performance of each key-frame met, looked up once.
