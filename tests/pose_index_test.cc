@@ -1,14 +1,20 @@
 // PoseIndex: accuracy against brute force, persistence and its failure modes.
 #include "kinesphere/pose_index.h"
 
+#include <sys/stat.h>
+#include <xxhash.h>
+
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <random>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "search/kd_forest_format.h"
 #include "test_support.h"
 
 namespace kinesphere {
@@ -161,6 +167,11 @@ TEST(PoseIndex, SaveLoadRoundTrip) {
     o.kind = kind;
     Result<PoseIndex> built = PoseIndex::Build(data, Ids(n), kDim, o);
     ASSERT_TRUE(built.ok());
+    if (kind == PoseIndexOptions::Kind::kKMeans) {
+      // Not saved: FLANN's k-means format could not be checked on reading.
+      EXPECT_EQ(built->Save(path).code(), Status::Code::kUnsupported);
+      continue;
+    }
     ASSERT_TRUE(built->Save(path).ok());
     Result<PoseIndex> loaded = PoseIndex::Load(path, data, Ids(n), kDim);
     ASSERT_TRUE(loaded.ok()) << loaded.status().message();
@@ -328,6 +339,116 @@ TEST(PoseIndex, BadInputIsAnError) {
   EXPECT_FALSE(index->Search(std::vector<float>(kDim - 1), 5).ok());
   EXPECT_FALSE(index->Search(std::vector<float>(kDim), 0).ok());
   EXPECT_FALSE(index->SearchExact(std::vector<float>(kDim + 1), 5).ok());
+}
+
+}  // namespace
+}  // namespace kinesphere
+
+namespace kinesphere {
+namespace {
+
+// The body of a saved file with its checksum fixed up, as a forger would.
+void WriteWithFixedChecksum(const std::string& path, std::string bytes) {
+  constexpr std::size_t kHeader = 96;
+  const std::uint64_t hash =
+      XXH3_64bits(bytes.data() + kHeader, bytes.size() - kHeader);
+  std::memcpy(&bytes[48], &hash, 8);
+  testing::WriteFile(path, bytes);
+}
+
+// Regression (issue 9, fault 10): mutations of the forest's bytes with the
+// checksum fixed up reached FLANN's loader, which crashed (SEGV, abort) or
+// accepted them. Now every such file is refused or, if it is still a valid
+// forest, answers with ids of the dataset. Fixed seed, 400 mutations.
+TEST(PoseIndex, ForgedForestNeverCrashes) {
+  testing::TempDir tmp;
+  const std::string path = tmp.file("poses.idx");
+  const std::size_t n = 2000;
+  Result<PoseIndex> built =
+      PoseIndex::Build(Clustered(n, kDim, 21), Ids(n), kDim);
+  ASSERT_TRUE(built.ok());
+  ASSERT_TRUE(built->Save(path, 7).ok());
+  const std::string good = testing::ReadFile(path);
+  std::uint64_t flann_size;
+  std::memcpy(&flann_size, good.data() + 72, 8);
+  ASSERT_GT(flann_size, 0u);
+  const std::size_t flann_at = good.size() - flann_size;
+  std::mt19937 rng(5);
+  const std::vector<float> queries = Clustered(5, kDim, 22);
+  const std::vector<std::int64_t> ids = Ids(n);
+  const std::set<std::int64_t> known(ids.begin(), ids.end());
+  int refused = 0, accepted = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::string bad = good;
+    const int bytes = 1 + static_cast<int>(rng() % 8);
+    for (int b = 0; b < bytes; ++b) {
+      const std::size_t at = flann_at + rng() % flann_size;
+      bad[at] = static_cast<char>(rng() % 256);
+    }
+    WriteWithFixedChecksum(path, bad);
+    Result<PoseIndex> loaded = PoseIndex::LoadStandalone(path, 7);
+    if (!loaded.ok()) {
+      ++refused;
+      EXPECT_NE(loaded.status().message().find(path), std::string::npos)
+          << loaded.status().message();
+      continue;
+    }
+    ++accepted;  // a mutation of split values, say: still a valid forest
+    for (std::size_t q = 0; q < 5; ++q) {
+      std::vector<float> query(queries.begin() + q * kDim,
+                               queries.begin() + (q + 1) * kDim);
+      Result<std::vector<PoseNeighbor>> nn = loaded->Search(query, 10);
+      ASSERT_TRUE(nn.ok());
+      for (const PoseNeighbor& nb : *nn) EXPECT_TRUE(known.count(nb.id));
+    }
+  }
+  EXPECT_GT(refused, 100);
+  std::printf("forged forests: %d refused, %d still valid and searched\n",
+              refused, accepted);
+}
+
+// The checker names what is wrong: a leaf naming a point past the dataset.
+TEST(PoseIndex, CheckKdForestRefusesAPointOutOfRange) {
+  const std::size_t n = 300;
+  PoseIndexOptions o;
+  Result<PoseIndex> built =
+      PoseIndex::Build(Clustered(n, kDim, 23), Ids(n), kDim, o);
+  ASSERT_TRUE(built.ok());
+  testing::TempDir tmp;
+  ASSERT_TRUE(built->Save(tmp.file("a.idx")).ok());
+  const std::string file = testing::ReadFile(tmp.file("a.idx"));
+  std::uint64_t flann_size;
+  std::memcpy(&flann_size, file.data() + 72, 8);
+  const std::string forest = file.substr(file.size() - flann_size);
+  EXPECT_TRUE(internal::CheckKdForest(forest, n, kDim, o.trees).ok());
+  EXPECT_FALSE(internal::CheckKdForest(forest, n - 1, kDim, o.trees).ok());
+  EXPECT_FALSE(internal::CheckKdForest(forest, n, kDim, o.trees + 1).ok());
+  EXPECT_FALSE(internal::CheckKdForest(forest.substr(0, forest.size() - 1), n,
+                                       kDim, o.trees)
+                   .ok());
+  EXPECT_FALSE(internal::CheckKdForest(forest + '\0', n, kDim, o.trees).ok());
+  // The last node of the last tree is a leaf: point index = the int 9
+  // bytes from the end (divfeat, divval, leaf flag).
+  std::string bad = forest;
+  const std::int32_t far_point = static_cast<std::int32_t>(n + 5);
+  std::memcpy(&bad[bad.size() - 9], &far_point, 4);
+  Status s = internal::CheckKdForest(bad, n, kDim, o.trees);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("a leaf names point 305 of 300"),
+            std::string::npos)
+      << s.message();
+}
+
+// Regression (issue 9, fault 1): a FIFO at the index path hung the query.
+TEST(PoseIndex, AFifoAtTheIndexPathIsRefusedNotWaitedOn) {
+  testing::TempDir tmp;
+  const std::string path = tmp.file("poses.idx");
+  ASSERT_EQ(mkfifo(path.c_str(), 0600), 0);
+  Result<PoseIndex> loaded = PoseIndex::LoadStandalone(path, 1);
+  ASSERT_FALSE(loaded.ok());
+  EXPECT_NE(loaded.status().message().find("not a regular file"),
+            std::string::npos)
+      << loaded.status().message();
 }
 
 }  // namespace

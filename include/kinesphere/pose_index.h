@@ -12,7 +12,7 @@
 //
 // File format (little-endian, as written by Save):
 //   0  char[8]  "KSPOSEIX"
-//   8  u32      format version (2)
+//   8  u32      format version (3)
 //   12 u32      index kind (PoseIndexOptions::Kind)
 //   16 u64      N (rows)
 //   24 u64      D (dimension)
@@ -25,12 +25,18 @@
 //   72 u64      FLANN payload size in bytes
 //   80 ...      zero up to 96
 //   96 ...      body: ids (N x i64), descriptors (N x D x f32, row-major),
-//               FLANN's own serialized index (without the dataset; empty for
-//               the exact kind and for N < 256).
+//               the k-d forest (FLANN's serialisation of its trees,
+//               uncompressed, without the dataset; src/search/
+//               kd_forest_format.h; empty for the exact kind and N < 256).
 // Load and LoadStandalone check magic, version, shape, fingerprint or tag,
-// sizes and the body's checksum BEFORE FLANN reads anything, so a stale,
-// foreign, truncated or corrupted file is an error naming the file, never
-// garbage results or a crash.
+// sizes and the body's checksum, and then parse the forest completely
+// (every node's point and split dimension in range, tree sizes and depths
+// bounded, nothing left over) BEFORE FLANN reads anything, so a stale,
+// foreign, truncated, corrupted or forged file (its checksum is public
+// data, so anyone can fix it up) is an error naming the file, never garbage
+// results, a crash or a hang. Only regular files are opened (a FIFO at the
+// path is refused, not waited on). K-means trees are not saved (FLANN's
+// format for them cannot be checked like this): Save returns Unsupported.
 #ifndef KINESPHERE_POSE_INDEX_H_
 #define KINESPHERE_POSE_INDEX_H_
 
@@ -106,7 +112,7 @@ class PoseIndex {
 
   // Writes the index and its dataset to `path` (via `path`.tmp + rename, so
   // a reader never sees a half-written file), labelled with `tag`.
-  // Errors: IOError naming the file.
+  // Errors: IOError naming the file; Unsupported for a k-means tree.
   Status Save(const std::string& path, std::uint64_t tag = 0) const;
 
   // Loads an index saved by Save for exactly this dataset (which the caller

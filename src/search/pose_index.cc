@@ -2,7 +2,9 @@
 // file format (see include/kinesphere/pose_index.h).
 #include "kinesphere/pose_index.h"
 
+#include <fcntl.h>
 #include <sys/stat.h>
+#include <unistd.h>
 #include <xxhash.h>
 
 #include <algorithm>
@@ -19,6 +21,8 @@
 #include <utility>
 #include <vector>
 
+#include "search/kd_forest_format.h"
+
 namespace kinesphere {
 namespace {
 
@@ -26,7 +30,8 @@ using Distance = flann::L2<float>;
 using FlannIndex = flann::NNIndex<Distance>;
 
 constexpr char kMagic[8] = {'K', 'S', 'P', 'O', 'S', 'E', 'I', 'X'};
-constexpr std::uint32_t kVersion = 2;
+// 3: the k-d forest in our checked format (kd_forest_format.h), not FLANN's.
+constexpr std::uint32_t kVersion = 3;
 constexpr std::size_t kHeaderSize = 96;
 // Below this many rows approximate kinds are searched by brute force (FLANN
 // gains nothing there, and its k-means tree needs more points than branches).
@@ -283,23 +288,23 @@ Result<std::vector<PoseNeighbor>> PoseIndex::Search(
 Status PoseIndex::Save(const std::string& path, std::uint64_t tag) const {
   const Impl& impl = *impl_;
   // FLANN's payload into memory first, to checksum it.
-  char* buf = nullptr;
-  std::size_t buf_size = 0;
+  std::string forest;
   if (impl.flann) {
-    std::FILE* mem = open_memstream(&buf, &buf_size);
-    if (!mem)
-      return Status::IOError(path + ": cannot allocate: " + ErrnoText());
+    if (impl.options.kind != PoseIndexOptions::Kind::kKdForest)
+      return Status::Unsupported(
+          path +
+          ": only k-d forests are saved (a k-means tree could not be "
+          "checked when read back)");
     try {
-      impl.flann->saveIndex(mem);
+      forest =
+          internal::SaveKdForest(static_cast<internal::KdForest&>(*impl.flann));
     } catch (const std::exception& e) {
-      std::fclose(mem);
-      std::free(buf);
       return Status::IOError(
           path + ": FLANN could not serialize the index: " + e.what());
     }
-    std::fclose(mem);
   }
-  std::unique_ptr<char, decltype(&std::free)> payload(buf, &std::free);
+  const char* buf = forest.data();
+  const std::size_t buf_size = forest.size();
   const std::size_t ids_bytes = impl.ids.size() * sizeof(std::int64_t);
   const std::size_t data_bytes = impl.data.size() * sizeof(float);
   Header h;
@@ -363,15 +368,31 @@ Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
     Status shape = CheckShape(*given_descriptors, *given_ids, given_dim);
     if (!shape.ok()) return shape.WithContext(path);
   }
-  File f(std::fopen(path.c_str(), "rb"));
-  if (!f) {
+  // Non-blocking, so that a FIFO at the path cannot hang the open; only a
+  // regular file is read.
+  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) {
     if (errno == ENOENT)
       return Status::NotFound(path + ": no such pose index file");
     return Status::IOError(path + ": cannot open: " + ErrnoText());
   }
   struct stat st;
-  if (fstat(fileno(f.get()), &st) != 0)
-    return Status::IOError(path + ": cannot stat: " + ErrnoText());
+  if (fstat(fd, &st) != 0) {
+    const std::string e = ErrnoText();
+    ::close(fd);
+    return Status::IOError(path + ": cannot stat: " + e);
+  }
+  if (!S_ISREG(st.st_mode)) {
+    ::close(fd);
+    return Status::InvalidArgument(
+        path + ": not a regular file (a pose index is one)");
+  }
+  File f(fdopen(fd, "rb"));
+  if (!f) {
+    const std::string e = ErrnoText();
+    ::close(fd);
+    return Status::IOError(path + ": cannot open: " + e);
+  }
   const std::uint64_t file_size = static_cast<std::uint64_t>(st.st_size);
   unsigned char head[kHeaderSize];
   if (file_size < 12 || std::fread(head, 1, 12, f.get()) != 12)
@@ -467,7 +488,11 @@ Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
     read_hashed(ids.data(), ids_bytes);
     read_hashed(data.data(), data_bytes);
   }
-  skim_hashed(h.flann_size);
+  std::string forest;
+  if (read_ok && h.flann_size > 0) {
+    forest.resize(h.flann_size);
+    read_hashed(forest.data(), h.flann_size);
+  }
   const std::uint64_t digest = XXH3_64bits_digest(state);
   XXH3_freeState(state);
   if (!read_ok) return Status::IOError(path + ": read failed: " + ErrnoText());
@@ -495,16 +520,20 @@ Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
                            "kind and size");
   }
   if (wants_flann) {
-    const long at = static_cast<long>(kHeaderSize + ids_bytes + data_bytes);
-    if (std::fseek(f.get(), at, SEEK_SET) != 0)
-      return Status::IOError(path + ": seek failed: " + ErrnoText());
+    if (options.kind != PoseIndexOptions::Kind::kKdForest)
+      return Status::Unsupported(path + ": only k-d forests are read back");
     try {
       impl.flann =
           MakeFlann(options, impl.data.data(), impl.ids.size(), impl.dim);
-      impl.flann->loadIndex(f.get());
     } catch (const std::exception& e) {
-      return Status::Corrupt(path +
-                             ": FLANN could not load the index: " + e.what());
+      return Status::Corrupt(path + ": FLANN: " + e.what());
+    }
+    Status loaded = internal::LoadKdForest(
+        forest, impl.ids.size(), static_cast<std::size_t>(impl.dim),
+        options.trees, static_cast<internal::KdForest&>(*impl.flann));
+    if (!loaded.ok()) {
+      impl.flann.reset();
+      return loaded.WithContext(path);
     }
     if (impl.flann->size() != impl.ids.size() ||
         impl.flann->veclen() != static_cast<std::size_t>(impl.dim)) {
