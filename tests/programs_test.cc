@@ -509,6 +509,69 @@ TEST(Programs, JsonForANameThatIsNotUtf8) {
   EXPECT_EQ(s.exit_code, 0) << Describe(s);
 }
 
+TEST(Programs, SimilarEndToEnd) {
+  Archive a;
+  a.Write("noh/hagoromo_copy.bvh", Synth(60));  // the same recording
+  a.IndexAll();
+  const std::int64_t id = a.IdOf("noh/hagoromo.bvh");
+  CommandResult r =
+      Query(a.db(), "similar noh/hagoromo.bvh -n 3 --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  json j = ParseJson(r);
+  EXPECT_EQ(j["query"]["performance"]["id"].get<std::int64_t>(), id);
+  EXPECT_EQ(j["query"]["performance"]["path"], a.path("noh/hagoromo.bvh"));
+  EXPECT_EQ(j["query"]["self_performances"].size(), 2u);  // and its copy
+  ASSERT_FALSE(j["results"].empty());
+  EXPECT_LE(j["results"].size(), 3u);
+  double last = 0;
+  for (const auto& res : j["results"]) {
+    const std::string path = res["performance"]["path"];
+    EXPECT_NE(path, a.path("noh/hagoromo.bvh"));
+    EXPECT_NE(path, a.path("noh/hagoromo_copy.bvh"));
+    EXPECT_TRUE(res["performance"].contains("id"));
+    EXPECT_GE(res["score"].get<double>(), last);
+    last = res["score"].get<double>();
+    EXPECT_GE(res["votes"].get<int>(), 0);
+    EXPECT_TRUE(res["far"].is_boolean());
+    ASSERT_FALSE(res["matched_keyframes"].empty());
+    for (const auto& m : res["matched_keyframes"]) {
+      EXPECT_TRUE(m.contains("query_frame"));
+      EXPECT_TRUE(m.contains("frame"));
+      EXPECT_GE(m["distance"].get<double>(), 0.0);
+    }
+  }
+  // A file gives the same ranking as its performance.
+  CommandResult f =
+      Query(a.db(), "similar --file " + Quote(a.path("noh/hagoromo.bvh")) +
+                        " -n 3 --format json");
+  ASSERT_EQ(f.exit_code, 0) << Describe(f);
+  json jf = ParseJson(f);
+  EXPECT_EQ(jf["query"]["file"], a.path("noh/hagoromo.bvh"));
+  ASSERT_EQ(jf["results"].size(), j["results"].size());
+  for (std::size_t i = 0; i < j["results"].size(); ++i)
+    EXPECT_EQ(jf["results"][i]["performance"]["id"],
+              j["results"][i]["performance"]["id"]);
+  CommandResult csv =
+      Query(a.db(), "similar " + std::to_string(id) + " --format csv");
+  ASSERT_EQ(csv.exit_code, 0) << Describe(csv);
+  EXPECT_EQ(Lines(csv.out)[0],
+            "rank,performance_id,path,score,votes,far,matched_keyframes");
+  CommandResult table = Query(a.db(), "similar " + std::to_string(id));
+  ASSERT_EQ(table.exit_code, 0) << Describe(table);
+  EXPECT_NE(table.out.find("score"), std::string::npos) << table.out;
+  // Bad input: exit 2 and one clear line.
+  r = Query(a.db(), "similar no_such_take.bvh");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("no performance matches"), std::string::npos)
+      << Describe(r);
+  r = Query(a.db(), "similar");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("give exactly one query"), std::string::npos)
+      << Describe(r);
+  r = Query(a.db(), "similar " + std::to_string(id) + " -n 0");
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+}
+
 TEST(Programs, PoseQueryEndToEnd) {
   Archive a;
   a.IndexAll();

@@ -169,7 +169,11 @@ struct SimilarMatch {
 };
 
 struct SimilarAnswer {
-  std::string query;
+  std::string query;  // for people
+  // A performance of the catalog as the query: its id and path (0 and ""
+  // for --file).
+  std::int64_t query_id = 0;
+  std::string query_path;
   std::vector<std::int64_t> self;  // the query's recording, excluded
   int query_keyframes = 0;
   double far_beyond = 0;  // scores beyond this are `far`

@@ -66,7 +66,7 @@ json SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
                 {"self_performances", a.self},
                 {"notes", a.notes}};
   if (o.file.empty())
-    query["performance"] = a.query;
+    query["performance"] = {{"id", a.query_id}, {"path", a.query_path}};
   else
     query["file"] = o.file;
   return json{{"query", query}, {"results", results}};

@@ -702,6 +702,8 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
     }
     const PerformanceRecord& p = found->front();
     answer.query = "performance " + std::to_string(p.id) + " (" + p.path + ")";
+    answer.query_id = p.id;
+    answer.query_path = p.path;
     if (p.descriptor_note)
       return Status::InvalidArgument(
           answer.query + " has no pose descriptors: " + *p.descriptor_note);
