@@ -2,8 +2,10 @@
 #ifndef KINESPHERE_READ_H_
 #define KINESPHERE_READ_H_
 
+#include <cstdint>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "kinesphere/motion.h"
@@ -17,7 +19,27 @@ struct ReadOptions {
   std::optional<UpAxis> up;
   // ASF skeleton to pair with an AMC file; default: the .asf beside it.
   std::string asf_path;
+  // The most memory, in bytes, one take may occupy once read (its
+  // positions, presence flags and per-frame values); a file that would make
+  // more fails with a message saying so. 0: TakeMemoryLimit of the bytes
+  // read (the file and its companions).
+  std::uint64_t max_take_bytes = 0;
 };
+
+// Plausible frame rates, in frames per second: a file stating a rate
+// outside [kMinFps, kMaxFps] (0.1 Hz to 100 kHz) fails to read.
+constexpr double kMinFps = 0.1;
+constexpr double kMaxFps = 100000;
+
+// The largest file (motion or companion) ReadMotion reads: 1 GiB.
+constexpr std::uint64_t kMaxMotionFileBytes = std::uint64_t{1} << 30;
+
+// The default memory budget of a take read from `file_bytes` bytes: 16 MiB
+// plus 64 bytes per byte of file, at most 4 GiB. Real takes occupy at most
+// about 3 bytes per byte of file (the worst of ../shared/mocap: 3.1); a
+// small file that declares millions of points or frames it does not hold
+// fails instead of exhausting the memory.
+std::uint64_t TakeMemoryLimit(std::uint64_t file_bytes);
 
 // True when `path`'s extension (case-insensitive) is one read_motion reads:
 // .bvh, .c3d, .trc, .amc.
@@ -39,7 +61,9 @@ struct CompanionFile {
 
 // Reads the file at `path` by its extension, then applies unit and up-axis
 // inference (see units.h) and `options`' overrides. Errors name the path and,
-// for text, line:column; for binary, the byte offset.
+// for text, line:column; for binary, the byte offset. The extension is
+// checked first, and only regular files are read (a FIFO or a device is
+// refused without blocking or reading), at most kMaxMotionFileBytes each.
 Result<Motion> ReadMotion(const std::string& path,
                           const ReadOptions& options = {});
 

@@ -53,6 +53,12 @@ class Status {
   const std::string& message() const { return message_; }
   std::string ToString() const { return ok() ? "OK" : message_; }
 
+  // Returns a copy with the same code and `message` (an OK Status stays OK).
+  Status WithMessage(std::string message) const {
+    if (ok()) return *this;
+    return Status(code_, std::move(message));
+  }
+
   // Returns a copy whose message is `prefix + ": " + message()`.
   Status WithContext(const std::string& prefix) const {
     if (ok()) return *this;

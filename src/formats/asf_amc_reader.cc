@@ -519,7 +519,8 @@ void ChannelMotion(const std::vector<Channel>& dofs, const double* values,
 }  // namespace
 
 Result<Motion> ReadAmc(const std::string& path, std::string_view text,
-                       const std::string& asf_path, std::string_view asf_text) {
+                       const std::string& asf_path, std::string_view asf_text,
+                       const ReadLimits& limits) {
   Skeleton sk;
   KINESPHERE_RETURN_IF_ERROR(ParseAsf(asf_path, asf_text, &sk));
   const Reporter r(path, text);
@@ -587,7 +588,12 @@ Result<Motion> ReadAmc(const std::string& path, std::string_view text,
     total += sk.bones[b].dofs.size();
   }
 
-  // Parse the AMC into per-frame value vectors.
+  // Parse the AMC into per-frame value vectors, as many frames as the
+  // memory budget allows (the values are kept until the kinematics).
+  const std::uint64_t max_take_bytes =
+      limits.For(text.size() + asf_text.size());
+  const std::size_t max_frames = MaxTakeFrames(
+      m.point_names.size(), max_take_bytes, 8.0 * static_cast<double>(total));
   const std::vector<Line> lines = Tokenize(text);
   bool degrees = sk.degrees;
   std::vector<double> values(total, 0.0);  // carried over between frames
@@ -615,12 +621,17 @@ Result<Motion> ReadAmc(const std::string& path, std::string_view text,
     }
     return true;
   };
-  auto finish_frame = [&]() {
+  auto finish_frame = [&]() -> Status {
+    if (frames >= max_frames)
+      return TakeTooLarge(r.At(frame_line) + ":1", m.point_names.size(),
+                          max_frames, max_take_bytes,
+                          text.size() + asf_text.size());
     if (!frame_complete()) {
       if (incomplete_frames++ == 0) first_incomplete_line = frame_line;
     }
     all.insert(all.end(), values.begin(), values.end());
     ++frames;
+    return Status::Ok();
   };
   for (std::size_t li = 0; li < lines.size(); ++li) {
     const Line& line = lines[li];
@@ -635,7 +646,7 @@ Result<Motion> ReadAmc(const std::string& path, std::string_view text,
     }
     if (line.tokens.size() == 1) {
       if (std::optional<long> n = ParseInteger(key.text)) {
-        if (in_frame) finish_frame();
+        if (in_frame) KINESPHERE_RETURN_IF_ERROR(finish_frame());
         if (in_frame && *n != last_number + 1 && gap_warnings++ == 0) {
           m.warnings.push_back(r.At(line.number) + ": frame " +
                                std::to_string(*n) + " follows frame " +
@@ -694,7 +705,7 @@ Result<Motion> ReadAmc(const std::string& path, std::string_view text,
                            ") is incomplete (truncated file?); it was "
                            "dropped");
     } else {
-      finish_frame();
+      KINESPHERE_RETURN_IF_ERROR(finish_frame());
     }
   }
   if (frames == 0) return r.ExpectedAtEof("a frame");

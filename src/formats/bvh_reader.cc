@@ -60,8 +60,9 @@ inline bool IsSpace(char c) {
 
 class BvhParser {
  public:
-  BvhParser(const std::string& path, std::string_view text)
-      : path_(path), text_(text) {}
+  BvhParser(const std::string& path, std::string_view text,
+            std::uint64_t max_take_bytes)
+      : path_(path), text_(text), max_take_bytes_(max_take_bytes) {}
 
   Result<Motion> Parse() {
     // A UTF-8 byte order mark is tolerated.
@@ -101,8 +102,9 @@ class BvhParser {
 
   static std::string Shown(std::string_view w) {
     if (w.empty()) return "the end of the file";
-    if (w.size() > 40) w = w.substr(0, 40);
-    return "'" + std::string(w) + "'";
+    const bool cut = w.size() > 40;
+    if (cut) w = w.substr(0, 40);
+    return "'" + EscapeControl(w) + (cut ? "...'" : "'");
   }
 
   // Parses one number starting at pos_ (no leading white space), for use in
@@ -294,6 +296,9 @@ class BvhParser {
     if (frame_time_ <= 0)
       return Error(at,
                    "Frame Time must be positive, found " + Shown(TokenAt(at)));
+    KINESPHERE_RETURN_IF_ERROR(CheckFrameRate(
+        Where(path_, text_, at), 1.0 / frame_time_,
+        "Frame Time " + Shown(TokenAt(at)) + " (seconds per frame)"));
     // The rest of the Frame Time line must be empty.
     while (pos_ < text_.size() && IsBlank(text_[pos_])) ++pos_;
     if (pos_ < text_.size() && text_[pos_] != '\n')
@@ -399,9 +404,11 @@ class BvhParser {
     const std::size_t J = joints_.size();
     const std::size_t J3 = 3 * J;
     // Never trust the declared count for allocation: each value takes at
-    // least two bytes of text.
+    // least two bytes of text, and the take must fit its memory budget.
     const std::size_t remaining = text_.size() - pos_;
-    const double cap = static_cast<double>(remaining / (2 * C) + 1);
+    const std::size_t max_frames = MaxTakeFrames(J, max_take_bytes_);
+    const double cap =
+        static_cast<double>(std::min(remaining / (2 * C) + 1, max_frames));
     positions_.reserve(
         static_cast<std::size_t>(std::min(declared_frames_, cap)) * J3);
     std::vector<double> frame(C);  // the current line's values
@@ -438,6 +445,9 @@ class BvhParser {
         ++n;
       }
       if (n == C) {
+        if (data_frames_ >= max_frames)
+          return TakeTooLarge(path_ + ":" + std::to_string(line) + ":1", J,
+                              max_frames, max_take_bytes_, text_.size());
         if (data_frames_ == 0) {
           first_frame_ = frame;
         } else {
@@ -586,6 +596,7 @@ class BvhParser {
 
   const std::string& path_;
   std::string_view text_;
+  const std::uint64_t max_take_bytes_;
   std::size_t pos_ = 0;
   std::vector<Joint> joints_;
   int channel_count_ = 0;
@@ -605,8 +616,9 @@ class BvhParser {
 
 }  // namespace
 
-Result<Motion> ReadBvh(const std::string& path, std::string_view text) {
-  BvhParser parser(path, text);
+Result<Motion> ReadBvh(const std::string& path, std::string_view text,
+                       const ReadLimits& limits) {
+  BvhParser parser(path, text, limits.For(text.size()));
   return parser.Parse();
 }
 

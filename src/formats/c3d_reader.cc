@@ -55,6 +55,8 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <unordered_map>
+#include <unordered_set>
 #include <utility>
 #include <vector>
 
@@ -133,6 +135,13 @@ class Bytes {
   std::string_view b_;
   Processor proc_ = Processor::kIntel;
 };
+
+// "%g" of a rate, for messages ("2.4e-41", "120").
+std::string FormatRate(double r) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", r);
+  return buf;
+}
 
 std::string Upper(std::string s) {
   for (char& c : s)
@@ -239,8 +248,9 @@ std::optional<int> TallestAxis(const Motion& m) {
 
 class C3dReader {
  public:
-  C3dReader(const std::string& path, std::string_view bytes)
-      : path_(path), raw_(bytes), b_(bytes) {}
+  C3dReader(const std::string& path, std::string_view bytes,
+            std::uint64_t max_take_bytes)
+      : path_(path), raw_(bytes), b_(bytes), max_take_bytes_(max_take_bytes) {}
 
   Result<Motion> Read();
 
@@ -257,6 +267,7 @@ class C3dReader {
   const std::string& path_;
   std::string_view raw_;
   Bytes b_;
+  const std::uint64_t max_take_bytes_;
   Params params_;
   Motion motion_;
 };
@@ -431,18 +442,21 @@ Result<Motion> C3dReader::Read() {
     points = u;
   }
 
-  // Rate.
+  // Rate: POINT:RATE, else the header's; either must be plausible.
+  auto plausible = [](double r) { return r >= kMinFps && r <= kMaxFps; };
   double rate = 0;
   if (auto r = params_.Number(b_, "POINT:RATE")) rate = *r;
-  if (!(rate > 0) || !std::isfinite(rate)) {
+  if (!plausible(rate)) {
     if (has_point_group)
-      Warn("POINT:RATE absent or invalid; using the header rate " +
-           std::to_string(h_rate) + " Hz");
+      Warn("POINT:RATE absent or implausible; using the header rate " +
+           FormatRate(h_rate) + " Hz");
     rate = h_rate;
   }
-  if (!(rate > 0) || !std::isfinite(rate) || rate > 1e6)
-    return Corrupt(20, "no valid frame rate (header " + std::to_string(h_rate) +
-                           ", POINT:RATE absent or invalid)");
+  if (!plausible(rate))
+    return Corrupt(20, "no plausible frame rate: the header says " +
+                           FormatRate(h_rate) +
+                           " Hz, POINT:RATE is absent or implausible (the "
+                           "plausible range is 0.1 to 100000 Hz)");
   motion_.fps = rate;
 
   // Scale and storage type.
@@ -617,8 +631,17 @@ Result<Motion> C3dReader::Read() {
   }
   if (frames > static_cast<std::size_t>(INT32_MAX / 2))
     return Corrupt(8, "absurd frame count " + std::to_string(frames));
-  // With no bytes per frame nothing bounds `frames` but the uint16 header;
-  // there are no points to store either, so no allocation follows from it.
+  // With no bytes per frame nothing but the budget bounds `frames` (the
+  // per-frame curve still costs memory); the flags of a missing point cost
+  // one byte more per point and frame.
+  {
+    const std::size_t P = static_cast<std::size_t>(points);
+    const std::size_t max_frames =
+        MaxTakeFrames(P, max_take_bytes_, static_cast<double>(P));
+    if (frames > max_frames)
+      return TakeTooLarge(path_ + ": byte " + std::to_string(data_start), P,
+                          max_frames, max_take_bytes_, b_.size());
+  }
 
   // ---- Labels.
   std::vector<std::string> labels;
@@ -633,20 +656,24 @@ Result<Motion> C3dReader::Read() {
     Warn("only " + std::to_string(labels.size()) + " POINT:LABELS for " +
          std::to_string(points) + " points; the rest are named Point<n>");
   labels.resize(points);
-  std::set<std::string> used_names;
+  // A duplicate gets the first "#<k>" (k = 2, 3, ...) not used yet. The
+  // next k to try is kept per label, so n copies of one label cost O(n),
+  // not O(n^2): a name once used stays used, so no smaller k can free up.
+  std::unordered_set<std::string> used_names;
+  std::unordered_map<std::string, int> next_suffix;
+  used_names.reserve(labels.size());
   int renamed = 0;
   for (int p = 0; p < points; ++p) {
     std::string name = labels[p];
     if (name.empty()) name = "Point" + std::to_string(p + 1);
     if (used_names.count(name)) {
       ++renamed;
-      for (int k = 2;; ++k) {
-        std::string candidate = name + "#" + std::to_string(k);
-        if (!used_names.count(candidate)) {
-          name = candidate;
-          break;
-        }
-      }
+      int& k = next_suffix.emplace(name, 2).first->second;
+      std::string candidate;
+      do {
+        candidate = name + "#" + std::to_string(k++);
+      } while (used_names.count(candidate));
+      name = std::move(candidate);
     }
     used_names.insert(name);
     motion_.point_names.push_back(std::move(name));
@@ -772,8 +799,9 @@ Result<Motion> C3dReader::Read() {
 
 }  // namespace
 
-Result<Motion> ReadC3d(const std::string& path, std::string_view bytes) {
-  C3dReader reader(path, bytes);
+Result<Motion> ReadC3d(const std::string& path, std::string_view bytes,
+                       const ReadLimits& limits) {
+  C3dReader reader(path, bytes, limits.For(bytes.size()));
   return reader.Read();
 }
 

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "formats/limits.h"
 #include "formats/readers.h"
 #include "kinesphere/units.h"
 #include "util/file_io.h"
@@ -109,28 +110,48 @@ bool IsMotionFile(const std::string& path) {
   return ext == ".bvh" || ext == ".c3d" || ext == ".trc" || ext == ".amc";
 }
 
+Status NotAMotionFile(const std::string& path) {
+  return Status::Unsupported(
+      internal::EscapeControl(path) +
+      ": not a motion file this version reads (.bvh, .c3d, .trc, .amc)");
+}
+
 Result<Motion> ReadMotionFromBuffers(
     const std::string& path, std::string_view bytes,
     const std::vector<CompanionFile>& companions, const ReadOptions& options) {
   const std::string ext = LowerExtension(path);
-  Result<Motion> r = Status::Unsupported(
-      path + ": not a motion file this version reads (.bvh, .c3d, .trc, .amc)");
+  std::size_t total = bytes.size();
+  for (const CompanionFile& c : companions) total += c.bytes.size();
+  internal::ReadLimits limits;
+  limits.max_take_bytes =
+      options.max_take_bytes ? options.max_take_bytes : TakeMemoryLimit(total);
+  Result<Motion> r = NotAMotionFile(path);
   if (ext == ".bvh") {
-    r = internal::ReadBvh(path, bytes);
+    r = internal::ReadBvh(path, bytes, limits);
   } else if (ext == ".c3d") {
-    r = internal::ReadC3d(path, bytes);
+    r = internal::ReadC3d(path, bytes, limits);
   } else if (ext == ".trc") {
-    r = internal::ReadTrc(path, bytes);
+    r = internal::ReadTrc(path, bytes, limits);
   } else if (ext == ".amc") {
     if (companions.empty())
-      return Status::NotFound(path +
+      return Status::NotFound(internal::EscapeControl(path) +
                               ": no ASF skeleton found beside this AMC file "
                               "(looked for <name>.asf, <subject>.asf and a "
                               "single .asf in the folder); name it with --asf");
-    r = internal::ReadAmc(path, bytes, companions[0].path, companions[0].bytes);
+    r = internal::ReadAmc(path, bytes, companions[0].path, companions[0].bytes,
+                          limits);
   }
-  if (!r.ok()) return r;
-  ApplyUnitAndUp(path, options, &r.value());
+  // Messages quote paths, names and bytes of the file: one line each.
+  if (!r.ok())
+    return r.status().WithMessage(
+        internal::EscapeControl(r.status().message()));
+  Motion& m = r.value();
+  for (std::string& w : m.warnings) w = internal::EscapeControl(w);
+  // Every reader checks its rate where the file states it; this keeps the
+  // promise for any reader.
+  KINESPHERE_RETURN_IF_ERROR(internal::CheckFrameRate(
+      internal::EscapeControl(path), m.fps, "the frame rate"));
+  ApplyUnitAndUp(path, options, &m);
   return r;
 }
 
@@ -140,15 +161,25 @@ Result<Motion> ReadMotionFromBuffer(const std::string& path,
   std::vector<CompanionFile> companions;
   for (std::string& c : CompanionFiles(path, options)) {
     companions.push_back({std::move(c), {}});
-    KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(
-        companions.back().path, &companions.back().bytes));
+    Status st = internal::ReadFileBytes(
+        companions.back().path, &companions.back().bytes, kMaxMotionFileBytes);
+    if (!st.ok()) return st.WithMessage(internal::EscapeControl(st.message()));
   }
   return ReadMotionFromBuffers(path, bytes, companions, options);
 }
 
 Result<Motion> ReadMotion(const std::string& path, const ReadOptions& options) {
+  // The name first: /dev/zero or a FIFO named by mistake is refused before
+  // a byte is read.
+  if (!IsMotionFile(path)) {
+    Status kind = internal::CheckRegularFile(path);
+    if (!kind.ok())
+      return kind.WithMessage(internal::EscapeControl(kind.message()));
+    return NotAMotionFile(path);
+  }
   std::string bytes;
-  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &bytes));
+  Status st = internal::ReadFileBytes(path, &bytes, kMaxMotionFileBytes);
+  if (!st.ok()) return st.WithMessage(internal::EscapeControl(st.message()));
   return ReadMotionFromBuffer(path, bytes, options);
 }
 

@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "kinesphere/status.h"
+#include "util/text_util.h"
 
 namespace kinesphere::internal {
 
@@ -38,11 +39,11 @@ inline std::string Where(const std::string& path, std::string_view text,
 }
 
 // "path:line:col: expected <what>, found '<found>'" (long garbage cut to 40
-// bytes and "...").
+// bytes and "...", control characters escaped).
 inline Status ExpectedAt(const std::string& path, std::string_view text,
                          std::size_t offset, const std::string& what,
                          std::string_view found) {
-  std::string shown(found.substr(0, 40));
+  std::string shown = EscapeControl(found.substr(0, 40));
   if (found.size() > 40) shown += "...";
   return Status::Corrupt(Where(path, text, offset) + ": expected " + what +
                          ", found '" + shown + "'");

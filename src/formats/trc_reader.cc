@@ -119,7 +119,8 @@ Status ExpectedAtEnd(const std::string& path, std::string_view text,
 
 }  // namespace
 
-Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
+Result<Motion> ReadTrc(const std::string& path, std::string_view text,
+                       const ReadLimits& limits) {
   // Skip a UTF-8 byte order mark (kept in offsets so columns stay true).
   std::vector<Line> lines = SplitLines(text);
   if (!lines.empty() && lines[0].text.substr(0, 3) == "\xEF\xBB\xBF") {
@@ -194,6 +195,10 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
   Result<double> data_rate =
       header_number(data_rate_key, "a DataRate > 0", false);
   if (!data_rate.ok()) return data_rate.status();
+
+  KINESPHERE_RETURN_IF_ERROR(CheckFrameRate(
+      Where(path, text, values[data_rate_key].offset), *data_rate,
+      "DataRate " + EscapeControl(values[data_rate_key].text)));
 
   Motion m;
   m.format = "trc";
@@ -292,8 +297,10 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
   }
   // Line 5 (X1 Y1 Z1 ...) only labels the columns; it is not checked.
 
-  // Data rows.
+  // Data rows, as many as the memory budget allows.
   const std::size_t want_cells = 2 + 3 * markers;
+  const std::uint64_t max_take_bytes = limits.For(text.size());
+  const std::size_t max_frames = MaxTakeFrames(markers, max_take_bytes);
   std::vector<std::uint8_t> present;
   bool any_missing = false;
   std::size_t padded_rows = 0;
@@ -342,6 +349,9 @@ Result<Motion> ReadTrc(const std::string& path, std::string_view text) {
     if (cells.size() < want_cells) {
       if (padded_rows++ == 0) first_padded_line = line.number;
     }
+    if (static_cast<std::size_t>(m.frame_count) >= max_frames)
+      return TakeTooLarge(path + ":" + std::to_string(line.number) + ":1",
+                          markers, max_frames, max_take_bytes, text.size());
     for (std::size_t p = 0; p < markers; ++p) {
       bool ok = true;
       double xyz[3] = {0, 0, 0};

@@ -19,6 +19,33 @@ inline std::string ToLower(std::string_view s) {
   return out;
 }
 
+// `s` with every ASCII control character (0x00-0x1f, 0x7f) written as an
+// escape (\n, \r, \t, else \xNN), so that it stays on one line of a
+// message and shows what the bytes were. Other bytes, UTF-8 or not, are
+// kept; applying it twice changes nothing more.
+inline std::string EscapeControl(std::string_view s) {
+  std::string out;
+  out.reserve(s.size());
+  for (char c : s) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) {
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else {
+      static const char kHex[] = "0123456789abcdef";
+      out += "\\x";
+      out += kHex[u >> 4];
+      out += kHex[u & 15];
+    }
+  }
+  return out;
+}
+
 // White space within a line (not '\n').
 inline bool IsBlank(char c) {
   return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v';
