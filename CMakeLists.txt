@@ -4,12 +4,28 @@ project(kinesphere VERSION 0.1.0 LANGUAGES CXX)
 option(KINESPHERE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(KINESPHERE_BUILD_BENCH "Build the benchmarks in bench/" ON)
 option(KINESPHERE_BUILD_PROGRAMS "Build kinesphere-index and kinesphere-query" ON)
+# libFuzzer targets in fuzz/ (clang only); everything is then compiled with
+# AddressSanitizer and UndefinedBehaviorSanitizer. Use its own build folder,
+# e.g. scripts/fuzz.sh's build-fuzz.
+option(KINESPHERE_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/" OFF)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+if(KINESPHERE_BUILD_FUZZERS)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "KINESPHERE_BUILD_FUZZERS needs clang "
+                        "(-DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  set(KINESPHERE_SANITIZERS
+      -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=all
+      -fno-omit-frame-pointer -g)
+  add_compile_options(${KINESPHERE_SANITIZERS})
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 find_package(PkgConfig REQUIRED)
@@ -66,6 +82,10 @@ endif()
 
 if(KINESPHERE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(KINESPHERE_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 install(TARGETS kinesphere EXPORT kinesphereTargets

@@ -1,6 +1,7 @@
 // Tests of the BVH reader (src/formats/bvh_reader.cc) through ReadMotion.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <string>
@@ -121,6 +122,77 @@ TEST(BvhReader, TruncatedFileKeepsCompleteFramesAndHugeCountIsNotAllocated) {
   EXPECT_NE(m.warnings[1].find("declares 1000000000 frames"),
             std::string::npos);
   EXPECT_LT(m.positions.capacity(), 1000u);
+}
+
+// Issue 9, fault 3: 20,000 joints without channels under a one-channel
+// root, 200,000 frames of one value each: a 1.4 MB file whose take would
+// occupy about 100 GB. It used to be allocated (bad_alloc, the whole run
+// aborted); now it fails alone, naming the path, the line and the reason.
+TEST(BvhReader, RegressionChannellessJointsTimesFramesFailOnTheMemoryBudget) {
+  std::string text =
+      "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n";
+  for (int j = 0; j < 20000; ++j)
+    text += "JOINT j" + std::to_string(j) + "\n{\nOFFSET 0 1 0\nCHANNELS 0\n";
+  text += "End Site\n{\nOFFSET 0 1 0\n}\n";
+  for (int j = 0; j < 20000; ++j) text += "}\n";
+  text += "}\nMOTION\nFrames: 200000\nFrame Time: 0.01\n";
+  const std::size_t first_frame_line =
+      static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  for (int f = 0; f < 200000; ++f) text += "0\n";
+  Result<Motion> r = internal::ReadBvh("huge.bvh", text);
+  ASSERT_FALSE(r.ok());
+  const std::string& msg = r.status().message();
+  EXPECT_EQ(msg.rfind("huge.bvh:", 0), 0u) << msg;
+  EXPECT_NE(msg.find("too large for memory: 20002 points"), std::string::npos)
+      << msg;
+  // It stops at the first frame past the budget, not at the end.
+  const std::size_t line = std::stoul(msg.substr(9));
+  EXPECT_GT(line, first_frame_line);
+  EXPECT_LT(line, first_frame_line + 200000);
+}
+
+TEST(BvhReader, AnExplicitMemoryBudgetIsKeptExactly) {
+  const std::string text =
+      "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n"
+      "End Site\n{\nOFFSET 0 1 0\n}\n}\nMOTION\nFrames: 3\n"
+      "Frame Time: 0.01\n1\n2\n3\n";
+  // Two points: 2 * 25 + 64 = 114 bytes a frame.
+  internal::ReadLimits limits;
+  limits.max_take_bytes = 3 * 114;
+  EXPECT_TRUE(internal::ReadBvh("b.bvh", text, limits).ok());
+  limits.max_take_bytes = 3 * 114 - 1;
+  Result<Motion> r = internal::ReadBvh("b.bvh", text, limits);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("b.bvh:16:1: too large for memory"),
+            std::string::npos)
+      << r.status().message();
+}
+
+// Issue 9, fault 7: Frame Time 1e300 (0 fps after the division, which
+// overflowed a float-to-int conversion downstream) and 1e-300 (1e300 fps)
+// were accepted; the plausible range is kMinFps..kMaxFps.
+TEST(BvhReader, RegressionFrameTimeOutsideThePlausibleRateRangeFails) {
+  auto with_frame_time = [](const std::string& t) {
+    return "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n"
+           "End Site\n{\nOFFSET 0 1 0\n}\n}\nMOTION\nFrames: 1\n"
+           "Frame Time: " +
+           t + "\n1\n";
+  };
+  for (const char* t : {"1e300", "1e-300", "11", "0.000009"}) {
+    Result<Motion> r = internal::ReadBvh("rate.bvh", with_frame_time(t));
+    ASSERT_FALSE(r.ok()) << t;
+    EXPECT_NE(r.status().message().find("rate.bvh:13:13: Frame Time '" +
+                                        std::string(t) + "'"),
+              std::string::npos)
+        << r.status().message();
+    EXPECT_NE(r.status().message().find("outside the plausible 0.1 to 100000"),
+              std::string::npos)
+        << r.status().message();
+  }
+  for (const char* t : {"10", "0.00001", "0.0083333"}) {
+    Result<Motion> r = internal::ReadBvh("rate.bvh", with_frame_time(t));
+    EXPECT_TRUE(r.ok()) << t << ": " << r.status().message();
+  }
 }
 
 TEST(BvhReader, StaticReferenceRootIsNoBodyPoint) {

@@ -471,6 +471,51 @@ TEST(C3dReader, ZeroPointDataStartFallsBackToTheHeader) {
   EXPECT_TRUE(HasWarning(*r, "POINT:DATA_START")) << AllWarnings(*r);
 }
 
+// Issue 9, fault 7: a header rate of 2.4e-41 Hz (a denormal float) passed
+// the old "> 0" check; rates outside 0.1 Hz..100 kHz fail the file, with or
+// without POINT:RATE.
+TEST(C3dReader, RegressionImplausibleFrameRatesFail) {
+  for (double rate : {2.4e-41, 0.05, 2e5}) {
+    Spec s = BasicSpec();
+    s.rate = rate;
+    Result<Motion> r = ReadBytes(WriteC3d(s), "rate.c3d");
+    ASSERT_FALSE(r.ok()) << rate;
+    EXPECT_NE(r.status().message().find("rate.c3d: byte 20: no plausible "
+                                        "frame rate"),
+              std::string::npos)
+        << r.status().message();
+    s.point_group = false;  // the header's rate alone
+    r = ReadBytes(WriteC3d(s), "rate.c3d");
+    ASSERT_FALSE(r.ok()) << rate;
+  }
+  Spec s = BasicSpec();
+  s.rate = 0.1;
+  EXPECT_TRUE(ReadBytes(WriteC3d(s)).ok());
+}
+
+// Issue 9, fault 3 for C3D: a header that declares 65,535 frames of 65,535
+// points in a file that holds none of them.
+TEST(C3dReader, RegressionDeclaredPointsTimesFramesBeyondTheBudgetFail) {
+  Spec s = BasicSpec();
+  s.points = 0;
+  s.frames = 0;
+  s.xyz.clear();
+  s.residual.clear();
+  s.labels.clear();
+  s.header_frames = 65535;
+  s.point_frames = 65535;
+  std::string bytes = WriteC3d(s);
+  internal::ReadLimits limits;
+  limits.max_take_bytes = 1000;  // 15 frames of no point
+  Result<Motion> r = ReadC3d("budget.c3d", bytes, limits);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("budget.c3d: byte "), std::string::npos)
+      << r.status().message();
+  EXPECT_NE(r.status().message().find("too large for memory"),
+            std::string::npos)
+      << r.status().message();
+}
+
 TEST(C3dReader, TruncatedFiles) {
   Spec s = BasicSpec();
   s.analog_channels = 40;

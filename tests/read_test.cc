@@ -4,6 +4,7 @@
 #include "kinesphere/read.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <filesystem>
@@ -82,6 +83,47 @@ void ExpectSaneMotion(const Motion& m, const std::string& name) {
 // succeeds with finite positions for present points or fails naming the
 // file. (The same sweep over ../shared/mocap, 1302 damaged files, ran clean
 // under ASan and UBSan.)
+// Issue 9, faults 1 and 2: a FIFO named p.bvh blocked forever, /dev/zero
+// (or a link to it named zero.bvh) was read until memory ran out. The kind
+// is checked before anything is opened, the extension before anything is
+// read.
+TEST(Read, RegressionFifosAndDevicesAreRefusedBeforeAnyRead) {
+  TempDir dir;
+  const std::string fifo = dir.file("p.bvh");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  Result<Motion> r = ReadMotion(fifo);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            fifo + ": is a FIFO (named pipe), not a regular file");
+  r = ReadMotion("/dev/zero");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            "/dev/zero: is a character device, not a regular file");
+  const std::string link = dir.file("zero.bvh");
+  fs::create_symlink("/dev/zero", link);
+  r = ReadMotion(link);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            link + ": is a character device, not a regular file");
+  WriteFile(dir.file("notes.txt"), "x");
+  r = ReadMotion(dir.file("notes.txt"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("not a motion file"), std::string::npos);
+}
+
+// Issue 9, Messages: junk quoted from a file and a path with a newline
+// kept a message from being one line; control characters are escaped.
+TEST(Read, RegressionMessagesEscapeControlCharactersInBytesAndPaths) {
+  Result<Motion> r =
+      ReadMotionFromBuffer("a\nb.bvh", std::string("\x01\x1b[2J\r\tjunk", 11));
+  ASSERT_FALSE(r.ok());
+  const std::string& msg = r.status().message();
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\x1b'), std::string::npos) << msg;
+  EXPECT_EQ(msg.rfind("a\\nb.bvh:1:1:", 0), 0u) << msg;
+  EXPECT_NE(msg.find("found '\\x01\\x1b[2J'"), std::string::npos) << msg;
+}
+
 TEST(Read, DamagedFilesOfEveryFormatFailCleanly) {
   std::vector<std::string> files;
   for (const char* sub : {"bvh", "c3d", "trc", "generated"})

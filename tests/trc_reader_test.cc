@@ -185,6 +185,44 @@ TEST(TrcReader, ErrorBadDataRate) {
               "bad.trc:2:1: expected the header key 'DataRate', found 'Rate'");
 }
 
+// Issue 9, fault 3: 100,000 markers and 100,000 rows of "N<TAB>0" (a 1.7 MB
+// file, every marker missing) would occupy 250 GB; it used to abort the
+// whole run with bad_alloc. Now it fails alone on the memory budget.
+TEST(TrcReader, RegressionManyMarkersTimesRowsFailOnTheMemoryBudget) {
+  const int markers = 100000, rows = 100000;
+  std::string s =
+      "PathFileType\t4\t(X/Y/Z)\tt.trc\nDataRate\tCameraRate\tNumFrames\t"
+      "NumMarkers\tUnits\n100\t100\t" +
+      std::to_string(rows) + "\t" + std::to_string(markers) +
+      "\tmm\nFrame#\tTime";
+  for (int i = 0; i < markers; ++i) s += "\tM" + std::to_string(i) + "\t\t";
+  s += "\n\t\tX1\tY1\tZ1\n";
+  for (int f = 1; f <= rows; ++f) s += std::to_string(f) + "\t0\n";
+  Result<Motion> r = ReadTrc("huge.trc", s);
+  ASSERT_FALSE(r.ok());
+  const std::string& msg = r.status().message();
+  EXPECT_EQ(msg.rfind("huge.trc:", 0), 0u) << msg;
+  EXPECT_NE(msg.find("too large for memory: 100000 points"), std::string::npos)
+      << msg;
+}
+
+// Issue 9, fault 7: a DataRate outside 0.1 Hz..100 kHz fails the file.
+TEST(TrcReader, RegressionDataRateOutsideThePlausibleRangeFails) {
+  for (const char* rate : {"1e300", "0.05", "200000"}) {
+    std::string s = Header('\t', 1, 1);
+    s.replace(s.find("100"), 3, rate);
+    Result<Motion> r = ReadTrc("rate.trc", s + "1\t0\t1\t2\t3\n");
+    ASSERT_FALSE(r.ok()) << rate;
+    EXPECT_NE(r.status().message().find("rate.trc:3:1: DataRate " +
+                                        std::string(rate)),
+              std::string::npos)
+        << r.status().message();
+    EXPECT_NE(r.status().message().find("outside the plausible"),
+              std::string::npos)
+        << r.status().message();
+  }
+}
+
 TEST(TrcReader, ErrorBadNumFrames) {
   std::string s = Header(',', 1, 1);
   s.replace(s.find("100,100,1"), 9, "100,100,1.5");

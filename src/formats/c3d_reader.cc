@@ -55,13 +55,12 @@
 #include <set>
 #include <string>
 #include <string_view>
-#include <unordered_map>
-#include <unordered_set>
 #include <utility>
 #include <vector>
 
 #include "formats/point_extent.h"
 #include "formats/readers.h"
+#include "formats/unique_names.h"
 
 namespace kinesphere::internal {
 namespace {
@@ -656,28 +655,10 @@ Result<Motion> C3dReader::Read() {
     Warn("only " + std::to_string(labels.size()) + " POINT:LABELS for " +
          std::to_string(points) + " points; the rest are named Point<n>");
   labels.resize(points);
-  // A duplicate gets the first "#<k>" (k = 2, 3, ...) not used yet. The
-  // next k to try is kept per label, so n copies of one label cost O(n),
-  // not O(n^2): a name once used stays used, so no smaller k can free up.
-  std::unordered_set<std::string> used_names;
-  std::unordered_map<std::string, int> next_suffix;
-  used_names.reserve(labels.size());
-  int renamed = 0;
-  for (int p = 0; p < points; ++p) {
-    std::string name = labels[p];
-    if (name.empty()) name = "Point" + std::to_string(p + 1);
-    if (used_names.count(name)) {
-      ++renamed;
-      int& k = next_suffix.emplace(name, 2).first->second;
-      std::string candidate;
-      do {
-        candidate = name + "#" + std::to_string(k++);
-      } while (used_names.count(candidate));
-      name = std::move(candidate);
-    }
-    used_names.insert(name);
-    motion_.point_names.push_back(std::move(name));
-  }
+  for (int p = 0; p < points; ++p)
+    if (labels[p].empty()) labels[p] = "Point" + std::to_string(p + 1);
+  const std::size_t renamed = MakeNamesUnique(&labels);
+  motion_.point_names = std::move(labels);
   if (renamed > 0)
     Warn(std::to_string(renamed) +
          " duplicate point label(s) made unique with a \"#<n>\" suffix");
