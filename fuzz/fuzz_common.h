@@ -16,15 +16,19 @@
 
 namespace kinesphere::fuzz {
 
-// Takes small enough for BuildTake to stay fast (points x frames).
+// Takes small enough for BuildTake to stay fast under the sanitizers
+// (points x frames, a frame counted at least once): a 1 kB C3D file may
+// declare 60,000 points, which BuildTake maps in 0.1 s in a release build
+// but not within libFuzzer's timeout here.
 constexpr std::size_t kMaxBuiltValues = 20000;
 
 inline void ReadAndBuild(const std::string& path, std::string_view bytes,
                          const std::vector<CompanionFile>& companions = {}) {
   Result<Motion> m = ReadMotionFromBuffers(path, bytes, companions, {});
   if (!m.ok()) return;
-  if (m->point_count() * static_cast<std::size_t>(m->frame_count) >
-      kMaxBuiltValues)
+  const std::size_t frames =
+      m->frame_count > 0 ? static_cast<std::size_t>(m->frame_count) : 1;
+  if (m->point_count() * frames > kMaxBuiltValues)
     return;
   IndexedTake t = BuildTake(*m, TakeOptions{});
   (void)t;

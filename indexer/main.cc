@@ -31,9 +31,11 @@ int main(int argc, char** argv) {
       "  kinesphere-index --db archive.db --prune ~/dance-archive   # drop "
       "deleted takes\n"
       "  kinesphere-index --unit m --up z take.bvh\n\n"
-      "Exit status: 0 all indexed, 1 some files failed (listed on stderr as "
-      "path:line:col: reason; the others are indexed), 2 usage or database "
-      "error.");
+      "Exit status: 0 all indexed, 1 some files or PATHs failed (listed on "
+      "stderr as path:line:col: reason; the others are indexed), 2 usage or "
+      "database error. Entries of a folder named like motion files that are "
+      "not regular files (FIFOs, devices, dangling links) are named on "
+      "stderr as skipped.");
   app.add_option("PATH", o.paths, "motion files and folders to index")
       ->required();
   app.add_option("--db", o.db_path, "catalog database file (created if absent)")
@@ -90,6 +92,8 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "warning: %s\n", w.c_str());
   for (const std::string& f : r->failures)
     std::fprintf(stderr, "%s\n", f.c_str());
+  for (const std::string& f : r->skipped)
+    std::fprintf(stderr, "skipped: %s\n", f.c_str());
   std::string line = kinesphere::SummaryLine(*r);
   if (!verbose && !r->warnings.empty())
     line += "; " + std::to_string(r->warnings.size()) +

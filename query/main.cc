@@ -198,10 +198,12 @@ int main(int argc, char** argv) {
   if (*list_cmd) {
     list.db_path = db;
     list.format = fmt;
+    list.notes = &std::cerr;
     st = kinesphere::RunList(list, std::cout);
   } else if (*summary_cmd) {
     summary.db_path = db;
     summary.format = fmt;
+    summary.notes = &std::cerr;
     st = kinesphere::RunSummary(summary, std::cout);
   } else if (*pose_cmd) {
     pose.db_path = db;

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/stat.h>
 
 #include <algorithm>
 #include <chrono>
@@ -156,7 +157,14 @@ TEST(Catalog, UpgradesAVersion1Catalog) {
     raw.Exec("ALTER TABLE performances DROP COLUMN descriptor_version");
     raw.Exec("PRAGMA user_version = 1");
   }
-  auto c = MustOpen(db, /*create=*/false);
+  // Reading never upgrades: it says how to.
+  Result<std::unique_ptr<Catalog>> reader = Catalog::Open(db, false);
+  ASSERT_FALSE(reader.ok());
+  EXPECT_NE(reader.status().message().find("schema version 1 is older"),
+            std::string::npos)
+      << reader.status().message();
+  EXPECT_EQ(RawDb(db).Int("PRAGMA user_version"), 1);
+  auto c = MustOpen(db, /*create=*/true);
   ASSERT_TRUE(c);
   RawDb raw(db);
   EXPECT_EQ(raw.Int("PRAGMA user_version"), Catalog::SchemaVersion());
@@ -518,7 +526,7 @@ TEST(Catalog, IdIsRandomStableAndGivenToOldCatalogs) {
     raw.Exec("DELETE FROM meta WHERE key = 'catalog_id'");
   }
   b.reset();
-  auto old = MustOpen(dir.file("b.db"), false);
+  auto old = MustOpen(dir.file("b.db"), true);
   ASSERT_TRUE(old);
   Result<std::string> given = old->Id();
   ASSERT_TRUE(given.ok());
@@ -556,8 +564,8 @@ TEST(Catalog, PerformancesOfAndOnePerformancesDescriptors) {
 
 TEST(Catalog, AReadTransactionSeesOneSnapshot) {
   TempDir dir;
-  auto reader = MustOpen(dir.file("k.db"));
-  auto writer = MustOpen(dir.file("k.db"), false);
+  auto writer = MustOpen(dir.file("k.db"));
+  auto reader = MustOpen(dir.file("k.db"), false);
   ASSERT_TRUE(reader && writer);
   ASSERT_TRUE(writer->Put(MakeTake("/a.bvh")).ok());
   ASSERT_TRUE(reader->BeginRead().ok());
@@ -604,7 +612,7 @@ TEST(Catalog, IdsAreNeverReused) {
   EXPECT_EQ(c->Get(*d).status().code(), Status::Code::kNotFound);
   // And across reopening.
   c.reset();
-  c = MustOpen(dir.file("k.db"), false);
+  c = MustOpen(dir.file("k.db"), true);
   ASSERT_TRUE(c);
   ASSERT_TRUE(c->Remove(*d2).ok());
   Result<std::int64_t> e = c->Put(MakeTake("/e.bvh"));
@@ -840,15 +848,190 @@ TEST(Catalog, RefusesAForeignSqliteDatabase) {
   EXPECT_EQ(raw.Text("PRAGMA journal_mode"), "delete");
 }
 
-TEST(Catalog, AnEmptyFileBecomesACatalog) {
+// Issue 9, Messages: kinesphere-query on a 0-byte file wrote the schema
+// into it. Reading never creates or changes a catalog; the indexer makes
+// an empty file a catalog.
+TEST(Catalog, RegressionReadingAnEmptyFileLeavesItEmpty) {
   TempDir dir;
   const std::string path = dir.file("empty.db");
   WriteFile(path, "");
-  auto c = MustOpen(path, /*create=*/false);
+  Result<std::unique_ptr<Catalog>> r = Catalog::Open(path, false);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find(path + ": an empty file, not a "
+                                             "Kinesphere catalog"),
+            std::string::npos)
+      << r.status().message();
+  EXPECT_EQ(fs::file_size(path), 0u);
+  EXPECT_FALSE(fs::exists(path + "-wal"));
+  auto c = MustOpen(path, /*create=*/true);
   ASSERT_TRUE(c);
   Result<std::vector<PerformanceRecord>> list = c->List();
   ASSERT_TRUE(list.ok()) << list.status().message();
   EXPECT_TRUE(list->empty());
+}
+
+// Opening for reading leaves every byte of a catalog as it was, and the
+// catalog refuses writes.
+TEST(Catalog, ReadingNeverWrites) {
+  TempDir dir;
+  const std::string path = dir.file("k.db");
+  {
+    auto c = MustOpen(path);
+    ASSERT_TRUE(c);
+    ASSERT_TRUE(c->Put(MakeTake("/a.bvh")).ok());
+  }
+  const std::string before = ReadFile(path);
+  auto c = MustOpen(path, false);
+  ASSERT_TRUE(c);
+  EXPECT_FALSE(c->writable());
+  EXPECT_TRUE(c->read_only_note().empty());
+  EXPECT_EQ(c->List()->size(), 1u);
+  EXPECT_FALSE(c->Put(MakeTake("/b.bvh")).ok());
+  c.reset();
+  EXPECT_EQ(ReadFile(path), before);
+}
+
+// Issue 9, fault 11: on a read-only filesystem SQLite cannot make the -shm
+// file of a WAL catalog, and opening read-write failed ("unable to open
+// database file"). Simulated here by a directory where the -shm file
+// would go; the catalog is then read as an immutable file, and says so.
+TEST(Catalog, RegressionACatalogWhoseFolderCannotBeWrittenIsRead) {
+  TempDir dir;
+  const std::string path = dir.file("k.db");
+  {
+    auto c = MustOpen(path);
+    ASSERT_TRUE(c);
+    ASSERT_TRUE(c->Put(MakeTake("/a.bvh")).ok());
+  }
+  ASSERT_FALSE(fs::exists(path + "-shm"));
+  fs::create_directory(path + "-shm");
+  fs::create_directory(path + "-wal");
+  auto c = MustOpen(path, false);
+  ASSERT_TRUE(c);
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok()) << list.status().message();
+  EXPECT_EQ(list->size(), 1u);
+  EXPECT_FALSE(c->writable());
+}
+
+// Issue 9, Messages: --db naming a directory, a FIFO; a damaged catalog
+// says so and how to recover.
+TEST(Catalog, RegressionNonFilesAndDamageAreNamed) {
+  TempDir dir;
+  for (bool create : {false, true}) {
+    Result<std::unique_ptr<Catalog>> r =
+        Catalog::Open(dir.path().string(), create);
+    ASSERT_FALSE(r.ok());
+    EXPECT_EQ(r.status().message(),
+              dir.path().string() +
+                  ": is a directory, not a catalog file (give --db the path "
+                  "of the catalog's file)");
+  }
+  const std::string fifo = dir.file("p.db");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  for (bool create : {false, true}) {
+    Result<std::unique_ptr<Catalog>> r = Catalog::Open(fifo, create);
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.status().message().find("is a FIFO (named pipe)"),
+              std::string::npos)
+        << r.status().message();
+  }
+  // Damage: the catalog's pages overwritten past the header.
+  const std::string path = dir.file("k.db");
+  {
+    auto c = MustOpen(path);
+    ASSERT_TRUE(c);
+    for (int i = 0; i < 20; ++i)
+      ASSERT_TRUE(
+          c->Put(MakeTake("/t" + std::to_string(i) + ".bvh", 200)).ok());
+  }
+  std::string bytes = ReadFile(path);
+  ASSERT_GT(bytes.size(), 8192u);
+  for (std::size_t i = 4096; i < bytes.size(); i += 7) bytes[i] = '\x5a';
+  WriteFile(path, bytes);
+  std::string message;
+  Result<std::unique_ptr<Catalog>> r = Catalog::Open(path, false);
+  if (!r.ok()) {
+    message = r.status().message();
+  } else {
+    Result<std::vector<PerformanceRecord>> list = (*r)->List();
+    ASSERT_FALSE(list.ok());
+    message = list.status().message();
+  }
+  EXPECT_NE(message.find("the catalog is damaged"), std::string::npos)
+      << message;
+  EXPECT_NE(message.find("integrity_check"), std::string::npos) << message;
+  EXPECT_EQ(message.find("not a Kinesphere catalog"), std::string::npos)
+      << message;
+}
+
+// Issue 9, fault 6: the pose index was tagged (catalog id, generation); a
+// restored backup written once more had the same tag with other content.
+// The state token changes with every commit and a restored copy does not
+// repeat it; ids used after the backup are not handed out again.
+TEST(Catalog, RegressionARestoredBackupRepeatsNeitherStateTokenNorIds) {
+  TempDir dir;
+  const std::string path = dir.file("k.db");
+  const std::string backup = dir.file("backup.db");
+  std::string token_after_backup;
+  std::int64_t last_id_after_backup = 0, last_keyframe_after_backup = 0;
+  {
+    auto c = MustOpen(path);
+    ASSERT_TRUE(c);
+    const std::string t0 = *c->StateToken();
+    EXPECT_EQ(t0.size(), 32u);
+    ASSERT_TRUE(c->Put(MakeTake("/a.bvh")).ok());
+    const std::string t1 = *c->StateToken();
+    EXPECT_NE(t1, t0);
+    ASSERT_TRUE(c->Touch(1, 1, 1).ok());
+    EXPECT_NE(*c->StateToken(), t1);
+  }
+  fs::copy_file(path, backup);  // closed: the WAL is checkpointed
+  {
+    auto c = MustOpen(path);
+    ASSERT_TRUE(c);
+    Result<std::int64_t> id = c->Put(MakeTake("/b.bvh"));
+    ASSERT_TRUE(id.ok());
+    last_id_after_backup = *id;
+    last_keyframe_after_backup = c->Keyframes(*id, false)->back().id;
+    token_after_backup = *c->StateToken();
+  }
+  fs::copy_file(backup, path, fs::copy_options::overwrite_existing);
+  auto c = MustOpen(path);
+  ASSERT_TRUE(c);
+  const std::int64_t generation = *c->Generation();
+  Result<std::int64_t> id = c->Put(MakeTake("/c.bvh"));
+  ASSERT_TRUE(id.ok());
+  EXPECT_EQ(*c->Generation(), generation + 1);
+  EXPECT_NE(*c->StateToken(), token_after_backup);
+  EXPECT_GT(*id, last_id_after_backup);
+  EXPECT_GT(c->Keyframes(*id, false)->front().id, last_keyframe_after_backup);
+}
+
+// Issue 9, fault 12: two indexers creating one new catalog raced; the one
+// that read user_version 0 before the other committed then saw tables and
+// called the file "not a Kinesphere catalog". Check and creation are one
+// write transaction.
+TEST(Catalog, RegressionManyProcessesCreatingOneCatalogAllSucceed) {
+  for (int round = 0; round < 5; ++round) {
+    TempDir dir;
+    const std::string db = dir.file("k.db");
+    std::vector<std::thread> threads;
+    std::vector<Status> results(8);
+    for (int i = 0; i < 8; ++i)
+      threads.emplace_back([&, i] {
+        Result<std::unique_ptr<Catalog>> c = Catalog::Open(db, true);
+        results[i] = c.ok() ? Status::Ok() : c.status();
+        if (c.ok())
+          results[i] =
+              (*c)->Put(MakeTake("/t" + std::to_string(i) + ".bvh")).status();
+      });
+    for (std::thread& t : threads) t.join();
+    for (const Status& st : results) EXPECT_TRUE(st.ok()) << st.message();
+    auto c = MustOpen(db, false);
+    ASSERT_TRUE(c);
+    EXPECT_EQ(c->List()->size(), 8u);
+  }
 }
 
 // A Put that fails midway (here: a key-frame without body points violates

@@ -2,15 +2,20 @@
 // takes with analytically known volume extrema and on the real data.
 #include "kinesphere/ingest.h"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <sqlite3.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <future>
 #include <map>
 #include <regex>
 #include <set>
@@ -391,16 +396,172 @@ TEST(Ingest, ACorruptFileFailsAloneWithItsPosition) {
   EXPECT_EQ(r2.unchanged, 3);
 }
 
-TEST(Ingest, AMissingPathIsAnError) {
+// Issue 9, Messages: a missing PATH aborted the whole run and indexed none
+// of the other PATHs. It fails alone.
+TEST(Ingest, RegressionAMissingPathFailsAloneAndTheOthersAreIndexed) {
   TempDir dir;
   const std::string missing = dir.file("no-such-folder");
-  Result<IngestReport> r = Ingest(Options(dir.file("k.db"), {missing}));
-  ASSERT_FALSE(r.ok());
-  EXPECT_EQ(r.status().code(), Status::Code::kNotFound);
-  EXPECT_NE(r.status().message().find(missing), std::string::npos)
-      << r.status().message();
+  const std::string take = WriteTake(dir.path(), "t/take.bvh", Synth());
+  IngestReport r =
+      MustIngest(Options(dir.file("k.db"), {missing, dir.file("t")}));
+  EXPECT_EQ(r.indexed, 1);
+  EXPECT_EQ(r.failed, 1);
+  ASSERT_EQ(r.failures.size(), 1u);
+  EXPECT_EQ(r.failures[0], missing + ": no such file or directory");
+  EXPECT_EQ(Stored(dir.file("k.db"), take).path, take);
   Result<IngestReport> none = Ingest(Options(dir.file("k.db"), {}));
   EXPECT_FALSE(none.ok());
+}
+
+// Issue 9, faults 1 and 2: a FIFO named as a PATH blocked forever, and so
+// did /dev/zero (read until memory ran out); inside a walked folder FIFOs,
+// dangling links and link loops were skipped without a word. The named
+// ones fail with a message, the walked ones are named as skipped, and the
+// other files are indexed. Should the ingest block, the test releases the
+// FIFO and fails instead of hanging.
+TEST(Ingest, RegressionFifosDevicesAndBrokenLinksAreNamedNotRead) {
+  TempDir dir;
+  const fs::path takes = dir.path() / "takes";
+  const std::string take = WriteTake(takes, "take.bvh", Synth());
+  const std::string walked_fifo = (takes / "pipe.bvh").string();
+  const std::string named_fifo = dir.file("named.bvh");
+  ASSERT_EQ(::mkfifo(walked_fifo.c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(named_fifo.c_str(), 0600), 0);
+  fs::create_symlink(takes / "gone.bvh", takes / "dangling.bvh");
+  fs::create_symlink(takes / "loop.bvh", takes / "loop.bvh");
+  fs::create_symlink("/dev/zero", takes / "zero.bvh");
+  fs::create_symlink(takes / "notes.txt", takes / "unrelated");  // not named
+  std::future<Result<IngestReport>> run = std::async(std::launch::async, [&] {
+    return Ingest(
+        Options(dir.file("k.db"), {takes.string(), named_fifo, "/dev/zero"}));
+  });
+  if (run.wait_for(std::chrono::seconds(60)) != std::future_status::ready) {
+    for (const std::string& f : {walked_fifo, named_fifo}) {
+      const int fd = ::open(f.c_str(), O_WRONLY | O_NONBLOCK);
+      if (fd >= 0) ::close(fd);
+    }
+    ADD_FAILURE() << "the ingest blocked on a FIFO";
+  }
+  Result<IngestReport> r = run.get();
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->indexed, 1);
+  EXPECT_EQ(r->failed, 2);
+  EXPECT_EQ(r->failures,
+            (std::vector<std::string>{
+                named_fifo + ": is a FIFO (named pipe), not a regular file",
+                "/dev/zero: is a character device, not a regular file"}));
+  std::vector<std::string> skipped = r->skipped;
+  std::sort(skipped.begin(), skipped.end());
+  const std::string t = takes.string() + "/";
+  EXPECT_EQ(skipped,
+            (std::vector<std::string>{
+                t + "dangling.bvh: a symbolic link to a missing file "
+                    "(dangling link)",
+                t + "loop.bvh: a symbolic link loop (too many levels of "
+                    "symbolic links)",
+                t + "pipe.bvh: is a FIFO (named pipe), not a regular file",
+                t + "zero.bvh: is a character device, not a regular file"}));
+  EXPECT_NE(SummaryLine(*r).find("skipped 4 not regular files"),
+            std::string::npos)
+      << SummaryLine(*r);
+  EXPECT_EQ(Stored(dir.file("k.db"), take).path, take);
+}
+
+// Issue 9, fault 3: a 1.4 MB BVH that expands to ~100 GB aborted the whole
+// run (bad_alloc, exit 134, the queued takes lost). It fails alone on its
+// memory budget, naming the file and the reason.
+TEST(Ingest, RegressionAnExpandingFileFailsAloneOnItsBudget) {
+  TempDir dir;
+  const fs::path takes = dir.path() / "takes";
+  const std::string a = WriteTake(takes, "a.bvh", Synth());
+  const std::string z = WriteTake(takes, "z.bvh", Synth(40));
+  std::string bomb =
+      "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 1 Xposition\n";
+  for (int j = 0; j < 20000; ++j)
+    bomb += "JOINT j" + std::to_string(j) + "\n{\nOFFSET 0 1 0\nCHANNELS 0\n";
+  bomb += "End Site\n{\nOFFSET 0 1 0\n}\n";
+  for (int j = 0; j < 20000; ++j) bomb += "}\n";
+  bomb += "}\nMOTION\nFrames: 200000\nFrame Time: 0.01\n";
+  for (int f = 0; f < 200000; ++f) bomb += "0\n";
+  WriteFile((takes / "m_bomb.bvh").string(), bomb);
+  IngestReport r = MustIngest(Options(dir.file("k.db"), {takes.string()}));
+  EXPECT_EQ(r.indexed, 2);
+  EXPECT_EQ(r.failed, 1);
+  ASSERT_EQ(r.failures.size(), 1u);
+  EXPECT_EQ(
+      r.failures[0].rfind(Canonical((takes / "m_bomb.bvh").string()) + ":", 0),
+      0u)
+      << r.failures[0];
+  EXPECT_NE(r.failures[0].find("too large for memory"), std::string::npos)
+      << r.failures[0];
+}
+
+// Issue 9, fault 3, more generally: no exception may leave a worker. Here a
+// file really exhausts the memory: its budget is lifted
+// (ReadOptions::max_take_bytes) and the process's address space is capped,
+// in a child process, so that reading it throws std::bad_alloc. The child
+// exits 0 only when that file failed alone and the others were indexed;
+// an escaping exception aborts it.
+TEST(Ingest, RegressionAFileThatRunsOutOfMemoryFailsAlone) {
+  TempDir dir;
+  const fs::path takes = dir.path() / "takes";
+  WriteTake(takes, "a.bvh", Synth());
+  WriteTake(takes, "z.bvh", Synth(40));
+  // 100,000 markers x 2,000 rows: 4.8 GB of positions from 1 MB of text.
+  std::string trc =
+      "PathFileType\t4\t(X/Y/Z)\tt.trc\nDataRate\tCameraRate\tNumFrames\t"
+      "NumMarkers\tUnits\n100\t100\t2000\t100000\tmm\nFrame#\tTime";
+  for (int i = 0; i < 100000; ++i) trc += "\tM" + std::to_string(i) + "\t\t";
+  trc += "\n\t\tX1\tY1\tZ1\n";
+  for (int f = 1; f <= 2000; ++f) trc += std::to_string(f) + "\t0\n";
+  WriteFile((takes / "m_huge.trc").string(), trc);
+  IngestOptions o = Options(dir.file("k.db"), {takes.string()});
+  o.read.max_take_bytes = std::uint64_t{1} << 40;
+  ::fflush(nullptr);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // The child: 512 MB more address space than it has now.
+    std::uint64_t vm_kb = 0;
+    std::string status = ReadFile("/proc/self/status");
+    const std::size_t at = status.find("VmSize:");
+    if (at != std::string::npos) vm_kb = std::stoull(status.substr(at + 7));
+    rlimit lim;
+    lim.rlim_cur = lim.rlim_max = (vm_kb << 10) + (std::uint64_t{512} << 20);
+    if (vm_kb == 0 || ::setrlimit(RLIMIT_AS, &lim) != 0) ::_exit(4);
+    Result<IngestReport> r = Ingest(o);
+    if (!r.ok()) ::_exit(5);
+    const bool alone =
+        r->indexed == 2 && r->failed == 1 && r->failures.size() == 1 &&
+        r->failures[0].find("m_huge.trc: out of memory") != std::string::npos;
+    if (!alone) {
+      std::fprintf(stderr, "%s\n", SummaryLine(*r).c_str());
+      for (const std::string& f : r->failures)
+        std::fprintf(stderr, "%s\n", f.c_str());
+    }
+    ::_exit(alone ? 0 : 6);
+  }
+  int wstatus = 0;
+  ASSERT_EQ(::waitpid(child, &wstatus, 0), child);
+  ASSERT_TRUE(WIFEXITED(wstatus))
+      << "the child died of signal " << WTERMSIG(wstatus)
+      << " (an exception escaped?)";
+  EXPECT_EQ(WEXITSTATUS(wstatus), 0);
+}
+
+// Issue 9, Messages: a path with a newline and junk with control
+// characters kept a failure from being one line.
+TEST(Ingest, RegressionFailuresAreOneLineWhateverThePathAndBytes) {
+  TempDir dir;
+  const fs::path takes = dir.path() / "takes";
+  fs::create_directories(takes);
+  WriteFile((takes / "a\nb.bvh").string(), std::string("\x1b[2J\njunk\n"));
+  IngestReport r = MustIngest(Options(dir.file("k.db"), {takes.string()}));
+  ASSERT_EQ(r.failures.size(), 1u);
+  EXPECT_EQ(r.failures[0].find('\n'), std::string::npos) << r.failures[0];
+  EXPECT_EQ(r.failures[0].find('\x1b'), std::string::npos) << r.failures[0];
+  EXPECT_NE(r.failures[0].find("a\\nb.bvh:1:1:"), std::string::npos)
+      << r.failures[0];
 }
 
 TEST(Ingest, AnUnusableDatabaseIsAnError) {

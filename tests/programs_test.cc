@@ -1,6 +1,8 @@
 // Programs: kinesphere-index and kinesphere-query end to end (indexer/main.cc,
 // query/main.cc), run as processes from this build's bin directory.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <filesystem>
@@ -25,6 +27,7 @@ using ::kinesphere::synth::SynthOptions;
 using ::kinesphere::testing::CommandResult;
 using ::kinesphere::testing::FixturePath;
 using ::kinesphere::testing::Quote;
+using ::kinesphere::testing::ReadFile;
 using ::kinesphere::testing::RunProgram;
 using ::kinesphere::testing::TempDir;
 using ::kinesphere::testing::WriteFile;
@@ -46,6 +49,23 @@ std::string Describe(const CommandResult& r) {
   return "exit " + std::to_string(r.exit_code) + "\n--- stdout:\n" + r.out +
          "--- stderr:\n" + r.err;
 }
+
+// Runs the shell command `cmd` (which names the programs itself),
+// capturing stdout and stderr.
+CommandResult RunShell(const std::string& cmd) {
+  TempDir tmp;
+  const std::string out = tmp.file("out"), err = tmp.file("err");
+  const std::string full =
+      "(" + cmd + ") >" + Quote(out) + " 2>" + Quote(err) + " </dev/null";
+  const int rc = std::system(full.c_str());
+  CommandResult r;
+  r.exit_code = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+  r.out = ReadFile(out);
+  r.err = ReadFile(err);
+  return r;
+}
+
+const std::string kBin = KINESPHERE_BIN_DIR;
 
 CommandResult Index(const std::string& db, const std::string& args) {
   return RunProgram("kinesphere-index", "--db " + Quote(db) + " " + args);
@@ -412,12 +432,92 @@ TEST(Programs, AnEmptyCatalogListsNothing) {
   ASSERT_EQ(table.exit_code, 0) << Describe(table);
 }
 
-TEST(Programs, IndexerMissingPathExitsTwo) {
+// Issue 9, Messages: a missing PATH exited 2 and indexed nothing else.
+TEST(Programs, RegressionIndexerMissingPathExitsOneAndIndexesTheRest) {
   TempDir dir;
   const std::string missing = dir.file("nowhere");
-  CommandResult r = Index(dir.file("k.db"), Quote(missing));
+  fs::create_directories(dir.file("t"));
+  WriteFile(dir.file("t/take.bvh"), SynthesizeBvh(SynthOptions{}));
+  CommandResult r =
+      Index(dir.file("k.db"), Quote(missing) + " " + Quote(dir.file("t")));
+  EXPECT_EQ(r.exit_code, 1) << Describe(r);
+  EXPECT_NE(r.err.find(missing + ": no such file or directory"),
+            std::string::npos)
+      << Describe(r);
+  EXPECT_NE(r.out.find("indexed 1,"), std::string::npos) << Describe(r);
+}
+
+// Issue 9, faults 1 and 2, through the program: a FIFO and /dev/zero named
+// as PATHs (the program used to hang, or abort after 1 GB), a FIFO in a
+// walked folder (skipped without a word). `timeout` turns a hang into a
+// failure.
+TEST(Programs, RegressionIndexerRefusesFifosAndDevicesWithAMessage) {
+  TempDir dir;
+  fs::create_directories(dir.file("t"));
+  WriteFile(dir.file("t/take.bvh"), SynthesizeBvh(SynthOptions{}));
+  ASSERT_EQ(::mkfifo(dir.file("t/pipe.bvh").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(dir.file("p.bvh").c_str(), 0600), 0);
+  CommandResult r =
+      RunShell("timeout 60 " + kBin + "/kinesphere-index --db " +
+               Quote(dir.file("k.db")) + " " + Quote(dir.file("p.bvh")) +
+               " /dev/zero " + Quote(dir.file("t")));
+  EXPECT_EQ(r.exit_code, 1) << Describe(r);
+  EXPECT_NE(r.err.find(dir.file("p.bvh") +
+                       ": is a FIFO (named pipe), not a regular file"),
+            std::string::npos)
+      << Describe(r);
+  EXPECT_NE(r.err.find("/dev/zero: is a character device, not a regular file"),
+            std::string::npos)
+      << Describe(r);
+  EXPECT_NE(r.err.find("skipped: " + dir.file("t/pipe.bvh") +
+                       ": is a FIFO (named pipe)"),
+            std::string::npos)
+      << Describe(r);
+  EXPECT_NE(r.out.find("indexed 1,"), std::string::npos) << Describe(r);
+}
+
+// Issue 9, Messages: kinesphere-query on a 0-byte file wrote the schema
+// into it; --db naming a directory said nothing useful.
+TEST(Programs, RegressionQueryNeverWritesAnEmptyFileOrADirectory) {
+  TempDir dir;
+  const std::string empty = dir.file("empty.db");
+  WriteFile(empty, "");
+  for (const char* cmd : {"list", "summary x"}) {
+    CommandResult r = Query(empty, cmd);
+    EXPECT_EQ(r.exit_code, 2) << Describe(r);
+    EXPECT_NE(r.err.find("an empty file, not a Kinesphere catalog"),
+              std::string::npos)
+        << Describe(r);
+    EXPECT_EQ(fs::file_size(empty), 0u);
+  }
+  CommandResult r = Query(dir.path().string(), "list");
   EXPECT_EQ(r.exit_code, 2) << Describe(r);
-  EXPECT_NE(r.err.find(missing), std::string::npos) << Describe(r);
+  EXPECT_NE(r.err.find("is a directory, not a catalog file"), std::string::npos)
+      << Describe(r);
+}
+
+// Issue 9, fault 11: `list` of a valid catalog on a read-only mount failed
+// ("unable to open database file"). The test bind-mounts its folder
+// read-only in a private mount namespace (unshare -m; root only).
+TEST(Programs, RegressionListOfACatalogOnAReadOnlyMount) {
+  TempDir dir;
+  fs::create_directories(dir.file("t"));
+  WriteFile(dir.file("t/take.bvh"), SynthesizeBvh(SynthOptions{}));
+  fs::create_directories(dir.file("data"));
+  ASSERT_EQ(Index(dir.file("data/k.db"), Quote(dir.file("t"))).exit_code, 0);
+  fs::create_directories(dir.file("ro"));
+  // The temporary paths need no quoting inside the sh -c '...'.
+  const std::string mount = "unshare -m sh -c 'mount --bind -o ro " +
+                            dir.file("data") + " " + dir.file("ro") + " && ";
+  const std::string probe =
+      mount + "! touch " + dir.file("ro/x") + "' >/dev/null 2>&1";
+  if (std::system(probe.c_str()) != 0)
+    GTEST_SKIP() << "cannot make a read-only mount here (needs root and "
+                    "unshare -m); fault 11 is covered by Catalog tests";
+  CommandResult r = RunShell(mount + kBin + "/kinesphere-query --db " +
+                             dir.file("ro/k.db") + " list --format csv'");
+  EXPECT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("take.bvh"), std::string::npos) << Describe(r);
 }
 
 TEST(Programs, BadOptionsExitTwo) {

@@ -84,14 +84,33 @@ struct FileState {
 
 class Catalog {
  public:
-  // Opens (with `create`, creating) the database at `path` and brings its
-  // schema up to date. Errors name the path: not a database, from a newer
-  // version, missing (without `create`).
+  // Opens the catalog at `path`.
+  //
+  // With `create`, for writing: creates the file when absent, and checks and
+  // brings its schema up to date in one write transaction, so that two
+  // processes creating one new catalog at once both succeed.
+  //
+  // Without `create`, for reading only: nothing is created, written or
+  // upgraded (an empty file, an SQLite database of another program or an
+  // older schema are errors that say to run kinesphere-index). On read-only
+  // media, where SQLite cannot make its shared-memory file, the file is
+  // opened as immutable and read_only_note() says so.
+  //
+  // Only a regular file (or, with `create`, an absent one) is opened.
+  // Errors name the path and say what it is instead: missing, a directory,
+  // not a database, damaged (with how to recover), from a newer version.
   static Result<std::unique_ptr<Catalog>> Open(const std::string& path,
                                                bool create);
   ~Catalog();
   Catalog(const Catalog&) = delete;
   Catalog& operator=(const Catalog&) = delete;
+
+  // Whether Put/Touch/Remove may be used (Open with `create`).
+  bool writable() const { return writable_; }
+  // Empty, or why the catalog is read as an immutable file ("... is on
+  // read-only media ...": changes another process makes meanwhile are not
+  // seen), for the programs to say.
+  const std::string& read_only_note() const { return read_only_note_; }
 
   const std::string& path() const { return path_; }
   // The schema version (PRAGMA user_version) of this build.
@@ -145,16 +164,56 @@ class Catalog {
   Result<std::int64_t> Generation();
   // A random 32-hex-digit identity given to the catalog when it is first
   // opened writable; "" for an old catalog opened from a read-only file.
-  // With Generation, it names one state of one catalog.
   Result<std::string> Id();
+  // A random 32-hex-digit token written anew with every commit (Put, Touch,
+  // Remove, and the opening that creates the catalog). It names one state
+  // of one catalog: unlike Generation, a restored backup that is written
+  // again cannot repeat a token of the original, so a file derived from a
+  // state (the pose index) is never taken for another's. "" for an old
+  // catalog never written since, opened from a read-only file.
+  Result<std::string> StateToken();
+
   // A read transaction: the reads between BeginRead and EndRead see one
   // snapshot, whatever an indexer commits meanwhile (WAL). Not nestable,
-  // and not to be mixed with Put/Touch/Remove.
+  // and not to be mixed with Put/Touch/Remove. ReadScope does both.
   Status BeginRead();
   Status EndRead();
 
+  // A read transaction for the object's life: every read through the
+  // catalog meanwhile sees one snapshot. Check status() before reading.
+  class ReadScope {
+   public:
+    explicit ReadScope(Catalog& c) : c_(c), status_(c.BeginRead()) {}
+    ~ReadScope() {
+      if (status_.ok()) (void)c_.EndRead();
+    }
+    ReadScope(const ReadScope&) = delete;
+    ReadScope& operator=(const ReadScope&) = delete;
+    const Status& status() const { return status_; }
+
+   private:
+    Catalog& c_;
+    Status status_;
+  };
+
+  // Ids and restores. Performance and key-frame ids are never handed out
+  // twice by one catalog file. A restored backup of the file would, on its
+  // own, hand out again the ids used after the backup was made: to prevent
+  // that, the largest ids ever handed out are also kept in "<path>-ids"
+  // beside the catalog (written with every Put; never needed for reading),
+  // and Put starts above both. Restoring the catalog file alone therefore
+  // keeps ids unique; restoring or deleting "<path>-ids" as well, or moving
+  // the restored file elsewhere, lets ids used after the backup come back.
+  static std::string IdsFilePath(const std::string& catalog_path);
+
  private:
-  Catalog(sqlite3* db, std::string path) : db_(db), path_(std::move(path)) {}
+  Catalog(sqlite3* db, std::string path, bool writable);
+  // Checks the version (and, at version 0, that the file holds no tables)
+  // in the current transaction; `*version` gets it.
+  Status CheckSchema(std::int64_t* version);
+  // The write transaction of Open: check, migrate, identity, token.
+  Status BringUpToDate();
+  Status NewStateToken();
   Status Exec(const char* sql);
   Status Error(const char* what) const;
   Status BumpGeneration();
@@ -162,9 +221,13 @@ class Catalog {
   Result<std::int64_t> LastId(const char* table);
   // An integer of the meta table; `what` names the read in errors.
   Result<std::int64_t> MetaInt(const std::string& key, const char* what);
+  Result<std::string> MetaText(const char* key, const char* what);
 
   sqlite3* db_;
   std::string path_;
+  std::string shown_;  // path_ for messages (control characters escaped)
+  bool writable_ = false;
+  std::string read_only_note_;
 };
 
 }  // namespace kinesphere

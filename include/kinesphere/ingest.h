@@ -46,7 +46,8 @@ struct IngestOptions {
 };
 
 struct IngestReport {
-  int files = 0;      // motion files found under the paths
+  int files = 0;  // motion files found under the paths, and named PATHs
+                  // that failed
   int indexed = 0;    // parsed and written (new or changed)
   int unchanged = 0;  // same size and mtime, or same content hash
   int failed = 0;
@@ -57,16 +58,26 @@ struct IngestReport {
   std::int64_t frames = 0;  // frames of the indexed files
   std::int64_t bytes = 0;   // bytes of the indexed files
   double seconds = 0;
-  // One line per failed file: "path:line:col: reason" (or byte offset).
+  // One line per failed file: "path:line:col: reason" (or byte offset),
+  // including each named PATH that is missing or not a regular file or
+  // folder (the other PATHs are still indexed).
   std::vector<std::string> failures;
+  // One line per entry of a walked folder that has a motion file's name
+  // but is not a regular file, so was not read: "path: is a FIFO (named
+  // pipe), not a regular file", "path: a symbolic link loop (...)",
+  // "path: a symbolic link to a missing file (dangling link)". Not
+  // failures: nothing was there to index.
+  std::vector<std::string> skipped;
   // Warnings of the indexed files, each naming its file.
   std::vector<std::string> warnings;
 };
 
 // Indexes `options.paths` into the catalog at `options.db_path`. A file that
-// fails is listed in the report and leaves no rows; the others are still
-// indexed. A non-OK Status means nothing could be done: a missing PATH, an
-// unusable database.
+// fails for any reason (unreadable, malformed, too large for its memory
+// budget, even out of memory) is listed in the report and leaves no rows;
+// the others are still indexed. So is a PATH that is missing or is not a
+// regular file or folder (a FIFO or a device is never opened). A non-OK
+// Status means nothing could be done: an unusable database or folder.
 Result<IngestReport> Ingest(const IngestOptions& options);
 
 // "indexed 3, unchanged 0, failed 1, pruned 0: 12,345 frames, 4.2 MB in

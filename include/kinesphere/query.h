@@ -18,6 +18,9 @@ std::optional<OutputFormat> ParseOutputFormat(const std::string& name);
 struct ListOptions {
   std::string db_path = "kinesphere.db";
   OutputFormat format = OutputFormat::kTable;
+  // Where to say how the catalog was opened when it matters (read as an
+  // immutable file on read-only media), or nullptr.
+  std::ostream* notes = nullptr;
 };
 
 struct SummaryOptions {
@@ -26,9 +29,14 @@ struct SummaryOptions {
   std::string performance;
   bool all = false;  // every raw extremum, not only the selected key-frames
   OutputFormat format = OutputFormat::kTable;
-  std::string svg_path;  // also write the summary picture here
+  std::string svg_path;           // also write the summary picture here
+  std::ostream* notes = nullptr;  // as ListOptions::notes
 };
 
+// Both open the catalog for reading only (they never create or change it)
+// and read it in one read transaction: one snapshot, whatever an indexer
+// commits meanwhile.
+//
 // Writes the catalog's performances to `out`.
 Status RunList(const ListOptions& options, std::ostream& out);
 // Writes one performance's key-frame summary to `out`. An unknown or

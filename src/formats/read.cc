@@ -110,11 +110,15 @@ bool IsMotionFile(const std::string& path) {
   return ext == ".bvh" || ext == ".c3d" || ext == ".trc" || ext == ".amc";
 }
 
+namespace internal {
+
 Status NotAMotionFile(const std::string& path) {
   return Status::Unsupported(
-      internal::EscapeControl(path) +
+      EscapeControl(path) +
       ": not a motion file this version reads (.bvh, .c3d, .trc, .amc)");
 }
+
+}  // namespace internal
 
 Result<Motion> ReadMotionFromBuffers(
     const std::string& path, std::string_view bytes,
@@ -125,7 +129,7 @@ Result<Motion> ReadMotionFromBuffers(
   internal::ReadLimits limits;
   limits.max_take_bytes =
       options.max_take_bytes ? options.max_take_bytes : TakeMemoryLimit(total);
-  Result<Motion> r = NotAMotionFile(path);
+  Result<Motion> r = internal::NotAMotionFile(path);
   if (ext == ".bvh") {
     r = internal::ReadBvh(path, bytes, limits);
   } else if (ext == ".c3d") {
@@ -175,7 +179,7 @@ Result<Motion> ReadMotion(const std::string& path, const ReadOptions& options) {
     Status kind = internal::CheckRegularFile(path);
     if (!kind.ok())
       return kind.WithMessage(internal::EscapeControl(kind.message()));
-    return NotAMotionFile(path);
+    return internal::NotAMotionFile(path);
   }
   std::string bytes;
   Status st = internal::ReadFileBytes(path, &bytes, kMaxMotionFileBytes);

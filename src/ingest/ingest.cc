@@ -14,15 +14,18 @@
 #include <filesystem>
 #include <limits>
 #include <mutex>
+#include <new>
 #include <set>
 #include <thread>
 #include <unordered_map>
 
+#include "formats/readers.h"
 #include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
 #include "kinesphere/selection.h"
 #include "util/content_hash.h"
 #include "util/file_io.h"
+#include "util/text_util.h"
 
 namespace kinesphere {
 namespace fs = std::filesystem;
@@ -69,29 +72,59 @@ std::string Normal(const std::string& p) {
   return (ec ? fs::path(p) : a).lexically_normal().string();
 }
 
-// The motion files named by `paths`, sorted and unique. A named file is
-// taken whatever its extension (ReadMotion then says if it can't read it).
+// Whether a walked entry that is not a regular file should be named: it
+// (or, for a symbolic link, what it names) has a motion file's extension.
+bool LooksLikeMotionFile(const fs::directory_entry& e) {
+  if (IsMotionFile(e.path().string())) return true;
+  std::error_code ec;
+  if (!e.is_symlink(ec)) return false;
+  const fs::path target = fs::read_symlink(e.path(), ec);
+  return !ec && IsMotionFile(target.string());
+}
+
+// The motion files named by `paths`, sorted and unique, in `files`. A named
+// file is taken whatever its extension (ReadMotion then says if it can't
+// read it). A named path that is missing or not a regular file or folder
+// goes to `failures`; an entry of a walked folder with a motion file's
+// name that is not a regular file (a FIFO, a device, a dangling link, a
+// link loop) goes to `skipped`. Only an unreadable folder is an error.
 Status CollectFiles(const std::vector<std::string>& paths,
-                    std::vector<std::string>* files) {
+                    std::vector<std::string>* files,
+                    std::vector<std::string>* failures,
+                    std::vector<std::string>* skipped) {
   std::set<std::string> found;
   for (const std::string& p : paths) {
+    const std::string shown = internal::EscapeControl(p);
     std::error_code ec;
     fs::file_status st = fs::status(p, ec);
-    if (ec || !fs::exists(st))
-      return Status::NotFound(p + ": no such file or directory");
-    if (fs::is_directory(st)) {
+    if (!ec && fs::is_directory(st)) {
       fs::recursive_directory_iterator it(
           p, fs::directory_options::skip_permission_denied, ec);
-      if (ec) return Status::IOError(p + ": " + ec.message());
+      if (ec) return Status::IOError(shown + ": " + ec.message());
       for (; it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        if (ec) return Status::IOError(p + ": " + ec.message());
+        if (ec) return Status::IOError(shown + ": " + ec.message());
         std::error_code e2;
-        if (it->is_regular_file(e2) && IsMotionFile(it->path().string()))
-          found.insert(Normal(it->path().string()));
+        const std::string path = it->path().string();
+        if (it->is_regular_file(e2)) {
+          if (IsMotionFile(path)) found.insert(Normal(path));
+        } else if (!it->is_directory(e2) && LooksLikeMotionFile(*it)) {
+          Status kind = internal::CheckRegularFile(path);
+          if (!kind.ok())
+            skipped->push_back(internal::EscapeControl(kind.message()));
+        }
       }
-    } else {
-      found.insert(Normal(p));
+      continue;
     }
+    if (Status kind = internal::CheckRegularFile(p); !kind.ok()) {
+      failures->push_back(internal::EscapeControl(kind.message()));
+      continue;
+    }
+    if (!IsMotionFile(p)) {
+      // Refused by name before a byte is read.
+      failures->push_back(internal::NotAMotionFile(p).message());
+      continue;
+    }
+    found.insert(Normal(p));
   }
   files->assign(found.begin(), found.end());
   return Status::Ok();
@@ -277,8 +310,9 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     return Status::InvalidArgument(
         "no PATH given: name the files or folders "
         "to index");
-  std::vector<std::string> files;
-  KINESPHERE_RETURN_IF_ERROR(CollectFiles(options.paths, &files));
+  std::vector<std::string> files, failures, skipped;
+  KINESPHERE_RETURN_IF_ERROR(
+      CollectFiles(options.paths, &files, &failures, &skipped));
   Result<std::unique_ptr<Catalog>> opened =
       Catalog::Open(options.db_path, true);
   if (!opened.ok()) return opened.status();
@@ -289,7 +323,11 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   for (FileState& s : *states) known.emplace(s.path, std::move(s));
 
   IngestReport report;
-  report.files = static_cast<int>(files.size());
+  // A named PATH that failed counts as a file, and as failed.
+  report.files = static_cast<int>(files.size() + failures.size());
+  report.failed = static_cast<int>(failures.size());
+  report.failures = std::move(failures);
+  report.skipped = std::move(skipped);
 
   // Files whose size and mtime match (and settings) are skipped unread.
   std::vector<FileInfo> todo;
@@ -319,62 +357,84 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   OutcomeQueue queue(2 * static_cast<std::size_t>(jobs));
   queue.SetProducers(jobs);
   std::atomic<std::size_t> next{0};
+  // What one file makes; `o` is filled in (kind kFailed and `failure` when
+  // it fails).
+  auto process = [&](Outcome& o) {
+    std::string bytes;
+    Status st = internal::ReadFileBytes(o.info.path, &bytes);
+    if (!st.ok()) {
+      o.failure = internal::EscapeControl(st.message());
+      return;
+    }
+    // The hash covers the companion files' bytes too (an AMC's ASF),
+    // which the reader then takes as they are.
+    o.info.size = static_cast<std::int64_t>(bytes.size());
+    std::vector<CompanionFile> companions;
+    for (const std::string& c : o.info.companions) {
+      companions.push_back({c, {}});
+      st = internal::ReadFileBytes(c, &companions.back().bytes);
+      if (!st.ok()) break;
+      o.info.size += static_cast<std::int64_t>(companions.back().bytes.size());
+    }
+    if (!st.ok()) {
+      o.failure = internal::EscapeControl(st.message());
+      return;
+    }
+    const std::string hash = internal::ContentHash(bytes, companions);
+    auto it = known.find(o.info.path);
+    if (it != known.end()) o.existing_id = it->second.id;
+    if (!options.force && it != known.end() &&
+        it->second.content_hash == hash && SettingsMatch(it->second, options)) {
+      o.kind = Outcome::kUnchanged;
+      return;
+    }
+    Result<Motion> m =
+        ReadMotionFromBuffers(o.info.path, bytes, companions, options.read);
+    if (!m.ok()) {
+      o.failure = m.status().message();
+      return;
+    }
+    std::string().swap(bytes);
+    std::vector<CompanionFile>().swap(companions);
+    o.take = BuildTake(*m, options.take);
+    PerformanceRecord& p = o.take.performance;
+    p.path = o.info.path;
+    p.size = o.info.size;
+    p.mtime_ns = o.info.mtime_ns;
+    p.content_hash = hash;
+    o.frames = m->frame_count;
+    o.kind = Outcome::kIndexed;
+  };
   auto worker = [&]() {
     for (;;) {
       const std::size_t i = next++;
       if (i >= todo.size()) break;
       Outcome o;
-      o.info = todo[i];
-      std::string bytes;
-      Status st = internal::ReadFileBytes(o.info.path, &bytes);
-      if (!st.ok()) {
-        o.failure = st.message();
-        queue.Push(std::move(o));
-        continue;
+      // No exception leaves a worker: a file that fails in any way,
+      // running out of memory included, fails alone.
+      try {
+        o.info = todo[i];
+        process(o);
+      } catch (const std::bad_alloc&) {
+        o = Outcome();
+        o.failure = internal::EscapeControl(todo[i].path) +
+                    ": out of memory while reading or indexing it; the "
+                    "other files are indexed";
+      } catch (const std::exception& e) {
+        o = Outcome();
+        o.failure = internal::EscapeControl(todo[i].path) +
+                    ": internal error while indexing it: " +
+                    internal::EscapeControl(e.what());
+      } catch (...) {
+        o = Outcome();
+        o.failure = internal::EscapeControl(todo[i].path) +
+                    ": internal error while indexing it";
       }
-      // The hash covers the companion files' bytes too (an AMC's ASF),
-      // which the reader then takes as they are.
-      o.info.size = static_cast<std::int64_t>(bytes.size());
-      std::vector<CompanionFile> companions;
-      for (const std::string& c : o.info.companions) {
-        companions.push_back({c, {}});
-        st = internal::ReadFileBytes(c, &companions.back().bytes);
-        if (!st.ok()) break;
-        o.info.size +=
-            static_cast<std::int64_t>(companions.back().bytes.size());
+      if (o.info.path.empty()) {  // an exception reset it
+        o.info = todo[i];
+        auto it = known.find(o.info.path);
+        if (it != known.end()) o.existing_id = it->second.id;
       }
-      if (!st.ok()) {
-        o.failure = st.message();
-        queue.Push(std::move(o));
-        continue;
-      }
-      const std::string hash = internal::ContentHash(bytes, companions);
-      auto it = known.find(o.info.path);
-      if (it != known.end()) o.existing_id = it->second.id;
-      if (!options.force && it != known.end() &&
-          it->second.content_hash == hash &&
-          SettingsMatch(it->second, options)) {
-        o.kind = Outcome::kUnchanged;
-        queue.Push(std::move(o));
-        continue;
-      }
-      Result<Motion> m =
-          ReadMotionFromBuffers(o.info.path, bytes, companions, options.read);
-      if (!m.ok()) {
-        o.failure = m.status().message();
-        queue.Push(std::move(o));
-        continue;
-      }
-      std::string().swap(bytes);
-      std::vector<CompanionFile>().swap(companions);
-      o.take = BuildTake(*m, options.take);
-      PerformanceRecord& p = o.take.performance;
-      p.path = o.info.path;
-      p.size = o.info.size;
-      p.mtime_ns = o.info.mtime_ns;
-      p.content_hash = hash;
-      o.frames = m->frame_count;
-      o.kind = Outcome::kIndexed;
       queue.Push(std::move(o));
     }
     queue.ProducerDone();
@@ -389,42 +449,52 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   while (queue.Pop(&o)) {
     ++done;
     if (!fatal.ok()) continue;  // drain the workers after a database error
-    switch (o.kind) {
-      case Outcome::kFailed:
-        ++report.failed;
-        // The catalog must not keep describing content the file no longer
-        // has: a file that was indexed and now fails loses its old rows.
-        if (o.existing_id != 0) {
-          Status st = catalog.Remove(o.existing_id);
+    // The writer too lets no exception out (the workers must be joined):
+    // one here ends the run with a message instead of an abort.
+    try {
+      switch (o.kind) {
+        case Outcome::kFailed:
+          ++report.failed;
+          // The catalog must not keep describing content the file no longer
+          // has: a file that was indexed and now fails loses its old rows.
+          if (o.existing_id != 0) {
+            Status st = catalog.Remove(o.existing_id);
+            if (!st.ok()) fatal = st;
+            o.failure += " (its earlier index entry was removed)";
+          }
+          report.failures.push_back(o.failure);
+          break;
+        case Outcome::kUnchanged: {
+          Status st =
+              catalog.Touch(o.existing_id, o.info.size, o.info.mtime_ns);
           if (!st.ok()) fatal = st;
-          o.failure += " (its earlier index entry was removed)";
-        }
-        report.failures.push_back(o.failure);
-        break;
-      case Outcome::kUnchanged: {
-        Status st = catalog.Touch(o.existing_id, o.info.size, o.info.mtime_ns);
-        if (!st.ok()) fatal = st;
-        ++report.unchanged;
-        break;
-      }
-      case Outcome::kIndexed: {
-        Result<std::int64_t> id = catalog.Put(o.take);
-        if (!id.ok()) {
-          fatal = id.status();
+          ++report.unchanged;
           break;
         }
-        ++report.indexed;
-        if (auto it = known.find(o.info.path);
-            it != known.end() &&
-            it->second.descriptor_version < kDescriptorVersion)
-          ++report.descriptors_upgraded;
-        report.frames += o.frames;
-        report.bytes += o.info.size;
-        for (const std::string& w : o.take.performance.warnings)
-          report.warnings.push_back(
-              w.rfind(o.info.path, 0) == 0 ? w : o.info.path + ": " + w);
-        break;
+        case Outcome::kIndexed: {
+          Result<std::int64_t> id = catalog.Put(o.take);
+          if (!id.ok()) {
+            fatal = id.status();
+            break;
+          }
+          ++report.indexed;
+          if (auto it = known.find(o.info.path);
+              it != known.end() &&
+              it->second.descriptor_version < kDescriptorVersion)
+            ++report.descriptors_upgraded;
+          report.frames += o.frames;
+          report.bytes += o.info.size;
+          for (const std::string& w : o.take.performance.warnings)
+            report.warnings.push_back(
+                w.rfind(o.info.path, 0) == 0 ? w : o.info.path + ": " + w);
+          break;
+        }
       }
+    } catch (const std::exception& e) {
+      fatal = Status::IOError(internal::EscapeControl(o.info.path) +
+                              ": internal error while writing it to the "
+                              "catalog: " +
+                              e.what());
     }
     progress.Update(done, report.frames);
   }
@@ -462,6 +532,8 @@ std::string SummaryLine(const IngestReport& r) {
     s += "; " + std::to_string(r.descriptors_upgraded) +
          " re-indexed for pose descriptor version " +
          std::to_string(kDescriptorVersion);
+  if (!r.skipped.empty())
+    s += "; skipped " + std::to_string(r.skipped.size()) + " not regular files";
   if (r.files > 0 && r.unchanged == r.files)
     s += "; nothing changed, nothing parsed";
   if (r.files == 0)

@@ -11,6 +11,7 @@
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
 #include "kinesphere/summary_svg.h"
+#include "util/file_io.h"
 #include "util/text_output.h"
 
 namespace kinesphere {
@@ -25,8 +26,14 @@ using nlohmann::json;
 // A JSON number, or null for NaN (no volume).
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
 
-Result<std::unique_ptr<Catalog>> OpenForReading(const std::string& db) {
-  return Catalog::Open(db, /*create=*/false);
+// Opens the catalog for reading only (never creating or changing it); says
+// on `notes` when it is read as an immutable file.
+Result<std::unique_ptr<Catalog>> OpenForReading(const std::string& db,
+                                                std::ostream* notes) {
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(db, /*create=*/false);
+  if (c.ok() && notes && !(*c)->read_only_note().empty())
+    *notes << "note: " << (*c)->read_only_note() << '\n';
+  return c;
 }
 
 // The stored points (metres, the file's axes) as the picture wants them:
@@ -91,6 +98,8 @@ Status WriteSummarySvg(const std::string& path, const PerformanceRecord& p,
     }
     pic.keyframes.push_back(std::move(s));
   }
+  // A FIFO there would block the write until someone reads it.
+  KINESPHERE_RETURN_IF_ERROR(internal::CheckRegularOrAbsent(path));
   std::ofstream f(path, std::ios::binary);
   f << RenderSummarySvg(pic);
   f.close();
@@ -108,8 +117,10 @@ std::optional<OutputFormat> ParseOutputFormat(const std::string& name) {
 }
 
 Status RunList(const ListOptions& o, std::ostream& out) {
-  Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path);
+  Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path, o.notes);
   if (!c.ok()) return c.status();
+  Catalog::ReadScope snapshot(**c);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.status());
   Result<std::vector<PerformanceRecord>> list = (*c)->List();
   if (!list.ok()) return list.status();
   switch (o.format) {
@@ -156,9 +167,13 @@ Status RunList(const ListOptions& o, std::ostream& out) {
 }
 
 Status RunSummary(const SummaryOptions& o, std::ostream& out) {
-  Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path);
+  Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path, o.notes);
   if (!c.ok()) return c.status();
   Catalog& cat = **c;
+  // One snapshot: a take re-indexed meanwhile is seen before or after,
+  // never half (a header with 3 key-frames and none listed).
+  Catalog::ReadScope snapshot(cat);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.status());
   Result<std::vector<PerformanceRecord>> found = cat.Find(o.performance);
   if (!found.ok()) return found.status();
   if (found->empty())

@@ -1,14 +1,21 @@
 #include "kinesphere/catalog.h"
 
 #include <sqlite3.h>
+#include <sys/stat.h>
 
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 
 #include "store/schema_sql.h"
+#include "util/file_io.h"
+#include "util/text_util.h"
 
 namespace kinesphere {
 namespace {
@@ -157,118 +164,276 @@ int Catalog::SchemaVersion() {
   return m.empty() ? 0 : m.back().version;
 }
 
+Catalog::Catalog(sqlite3* db, std::string path, bool writable)
+    : db_(db),
+      path_(std::move(path)),
+      shown_(internal::EscapeControl(path_)),
+      writable_(writable) {}
+
 Catalog::~Catalog() { sqlite3_close_v2(db_); }
 
+namespace {
+
+// What to do about a damaged catalog, appended to its errors.
+constexpr const char* kRecovery =
+    ": the catalog is damaged; check it with sqlite3 FILE 'PRAGMA "
+    "integrity_check', then restore it from a backup or index the archive "
+    "into a new catalog (kinesphere-index --db NEW.db PATH...)";
+
+bool IsDamage(int rc) {
+  return (rc & 0xff) == SQLITE_CORRUPT || (rc & 0xff) == SQLITE_NOTADB;
+}
+
+// Whether the file starts like an SQLite database (so that "not a
+// database" means damaged rather than some other kind of file).
+bool HasSqliteMagic(const std::string& path) {
+  std::string head;
+  if (!internal::ReadFileBytes(path, &head, 1 << 20).ok()) return false;
+  return head.compare(0, 16, std::string("SQLite format 3\0", 16)) == 0;
+}
+
+// "file:" URI of `path` for sqlite3_open_v2 with SQLITE_OPEN_URI.
+std::string FileUri(const std::string& path) {
+  std::string uri = "file:";
+  const std::string abs =
+      std::filesystem::absolute(path).lexically_normal().string();
+  for (unsigned char c : abs) {
+    if (std::isalnum(c) || c == '/' || c == '-' || c == '_' || c == '.' ||
+        c == '~') {
+      uri += static_cast<char>(c);
+    } else {
+      char buf[4];
+      std::snprintf(buf, sizeof buf, "%%%02X", c);
+      uri += buf;
+    }
+  }
+  return uri;
+}
+
+}  // namespace
+
 Status Catalog::Error(const char* what) const {
-  return Status::Database(path_ + ": " + what + ": " + sqlite3_errmsg(db_));
+  const int rc = sqlite3_extended_errcode(db_);
+  std::string msg = shown_ + ": " + what + ": " + sqlite3_errmsg(db_);
+  if (IsDamage(rc)) {
+    std::string advice = kRecovery;
+    advice.replace(advice.find("FILE"), 4, shown_);
+    msg += advice;
+  }
+  return Status::Database(msg);
 }
 
 Status Catalog::Exec(const char* sql) {
   char* err = nullptr;
   if (sqlite3_exec(db_, sql, nullptr, nullptr, &err) != SQLITE_OK) {
-    std::string msg = path_ + ": " + (err ? err : sqlite3_errmsg(db_));
+    std::string msg = shown_ + ": " + (err ? err : sqlite3_errmsg(db_));
     sqlite3_free(err);
+    if (IsDamage(sqlite3_extended_errcode(db_))) {
+      std::string advice = kRecovery;
+      advice.replace(advice.find("FILE"), 4, shown_);
+      msg += advice;
+    }
     return Status::Database(msg);
   }
   return Status::Ok();
 }
 
-Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
-                                               bool create) {
-  std::error_code ec;
-  if (!create && !std::filesystem::exists(path, ec))
-    return Status::NotFound(path +
-                            ": no such catalog (run kinesphere-index first, "
-                            "or give --db)");
-  sqlite3* db = nullptr;
-  int flags = SQLITE_OPEN_READWRITE | (create ? SQLITE_OPEN_CREATE : 0) |
-              SQLITE_OPEN_NOMUTEX;
-  int rc = sqlite3_open_v2(path.c_str(), &db, flags, nullptr);
-  if (rc != SQLITE_OK) {
-    std::string msg = path + ": cannot open: " +
-                      (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
-    sqlite3_close_v2(db);
-    return Status::Database(msg);
-  }
-  std::unique_ptr<Catalog> c(new Catalog(db, path));
-  sqlite3_busy_timeout(db, 5000);
-  sqlite3_extended_result_codes(db, 1);
-  // Reading the version is the first access: it tells a non-database file.
-  std::int64_t version = 0;
+Status Catalog::CheckSchema(std::int64_t* version) {
   {
-    Stmt s(db, "PRAGMA user_version");
-    if (!s.ok() || s.Step() != SQLITE_ROW)
-      return c->Error("not a Kinesphere catalog");
-    version = s.Int(0);
+    Stmt s(db_, "PRAGMA user_version");
+    if (!s.ok() || s.Step() != SQLITE_ROW) {
+      const int rc = sqlite3_extended_errcode(db_);
+      if ((rc & 0xff) == SQLITE_NOTADB && !HasSqliteMagic(path_))
+        return Status::Database(shown_ +
+                                ": not an SQLite database, so not a "
+                                "Kinesphere catalog");
+      return Error("reading the schema version");
+    }
+    *version = s.Int(0);
   }
-  if (version > SchemaVersion())
+  if (*version > SchemaVersion())
     return Status::Database(
-        path + ": catalog schema version " + std::to_string(version) +
+        shown_ + ": catalog schema version " + std::to_string(*version) +
         " is newer than this build's (" + std::to_string(SchemaVersion()) +
         "): use a newer kinesphere");
-  if (version == 0) {
+  if (*version == 0) {
     // A version-0 database must be empty, not someone else's.
-    Stmt s(db, "SELECT count(*) FROM sqlite_master");
-    if (!s.ok() || s.Step() != SQLITE_ROW) return c->Error("cannot inspect");
+    Stmt s(db_, "SELECT count(*) FROM sqlite_master");
+    if (!s.ok() || s.Step() != SQLITE_ROW) return Error("reading the schema");
     if (s.Int(0) != 0)
-      return Status::Database(path +
+      return Status::Database(shown_ +
                               ": an SQLite database that is not a Kinesphere "
                               "catalog (user_version 0, tables present)");
   }
+  return Status::Ok();
+}
+
+Status Catalog::NewStateToken() {
+  return Exec(
+      "INSERT OR REPLACE INTO meta (key, value) VALUES ('state_token', "
+      "lower(hex(randomblob(16))))");
+}
+
+Status Catalog::BringUpToDate() {
+  KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
+  auto fail = [&](Status st) {
+    (void)Exec("ROLLBACK");
+    return st;
+  };
+  // Checked again under the write lock: another process may have created
+  // or migrated the catalog since.
+  std::int64_t version = 0;
+  if (Status st = CheckSchema(&version); !st.ok()) return fail(st);
+  const bool created = version == 0;
+  for (const auto& m : internal::SchemaMigrations()) {
+    if (m.version <= version) continue;
+    Status st = Exec(m.sql);
+    if (st.ok())
+      st = Exec(("PRAGMA user_version = " + std::to_string(m.version)).c_str());
+    if (!st.ok())
+      return fail(st.WithContext(std::string("applying schema/") + m.name));
+  }
+  // A random identity, so that files derived from this catalog (the pose
+  // index) are never taken for another's; catalogs made before it existed
+  // get one now. Likewise the state token.
+  Status st = Exec(
+      "INSERT OR IGNORE INTO meta (key, value) VALUES ('catalog_id', "
+      "lower(hex(randomblob(16))))");
+  if (st.ok())
+    st = created ? NewStateToken()
+                 : Exec(
+                       "INSERT OR IGNORE INTO meta (key, value) VALUES "
+                       "('state_token', lower(hex(randomblob(16))))");
+  if (!st.ok()) return fail(st);
+  return Exec("COMMIT");
+}
+
+Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
+                                               bool create) {
+  const std::string shown = internal::EscapeControl(path);
+  // Only regular files: SQLite would block on a FIFO, and a directory or a
+  // device deserves a clear word.
+  struct stat st;
+  const bool exists = ::stat(path.c_str(), &st) == 0;
+  if (!exists && (errno == ENOENT && !create))
+    return Status::NotFound(shown +
+                            ": no such catalog (run kinesphere-index first, "
+                            "or give --db)");
+  if (exists && S_ISDIR(st.st_mode))
+    return Status::InvalidArgument(
+        shown +
+        ": is a directory, not a catalog file (give --db the path of "
+        "the catalog's file)");
+  {
+    Status kind = create ? internal::CheckRegularOrAbsent(path)
+                         : internal::CheckRegularFile(path);
+    if (!kind.ok())
+      return kind.WithMessage(internal::EscapeControl(kind.message()) +
+                              " (a catalog is an SQLite file)");
+  }
+  if (!create && st.st_size == 0)
+    return Status::InvalidArgument(
+        shown +
+        ": an empty file, not a Kinesphere catalog (kinesphere-index --db " +
+        shown + " PATH... makes one; read commands never write)");
+
+  auto open = [&](const std::string& name, int flags) -> Result<sqlite3*> {
+    sqlite3* db = nullptr;
+    const int rc = sqlite3_open_v2(name.c_str(), &db, flags, nullptr);
+    if (rc != SQLITE_OK) {
+      std::string msg = shown + ": cannot open: " +
+                        (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
+      sqlite3_close_v2(db);
+      return Status::Database(msg);
+    }
+    sqlite3_busy_timeout(db, 5000);
+    sqlite3_extended_result_codes(db, 1);
+    return db;
+  };
+  const int flags = (create ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
+                            : SQLITE_OPEN_READONLY) |
+                    SQLITE_OPEN_NOMUTEX;
+  Result<sqlite3*> db = open(path, flags);
+  if (!db.ok()) return db.status();
+  std::unique_ptr<Catalog> c(new Catalog(*db, path, create));
+
+  // Reading the version is the first access: it tells a non-database file,
+  // and, reading, whether SQLite can use the file where it is. Version and
+  // tables are read in one snapshot.
+  std::int64_t version = 0;
+  int rc = SQLITE_OK;  // SQLite's code when the check fails
+  auto check = [&]() -> Status {
+    KINESPHERE_RETURN_IF_ERROR(c->Exec("BEGIN DEFERRED"));
+    Status st = c->CheckSchema(&version);
+    rc = sqlite3_extended_errcode(c->db_) & 0xff;
+    (void)c->Exec("COMMIT");
+    return st;
+  };
+  Status checked = check();
+  if (!checked.ok() && !create) {
+    if (rc == SQLITE_CANTOPEN || rc == SQLITE_READONLY || rc == SQLITE_IOERR) {
+      // Read-only media: no -shm file can be made beside a WAL catalog.
+      // Immutable: SQLite reads the file as it is, without locks.
+      Result<sqlite3*> imm =
+          open(FileUri(path) + "?immutable=1",
+               SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX);
+      if (!imm.ok()) return checked;
+      c.reset(new Catalog(*imm, path, false));
+      c->read_only_note_ =
+          shown +
+          ": read as an immutable file (it is on read-only media, or its "
+          "folder cannot be written): changes another process makes "
+          "meanwhile are not seen (" +
+          checked.message() + ")";
+      checked = check();
+    }
+  }
+  if (!checked.ok()) return checked;
+
+  if (!create) {
+    if (version == 0)
+      return Status::InvalidArgument(
+          shown +
+          ": an empty SQLite database, not a Kinesphere catalog yet "
+          "(kinesphere-index --db " +
+          shown + " PATH... makes one; read commands never write)");
+    if (version < SchemaVersion())
+      return Status::Database(
+          shown + ": catalog schema version " + std::to_string(version) +
+          " is older than this build's (" + std::to_string(SchemaVersion()) +
+          "); read commands never change a catalog: run kinesphere-index "
+          "--db " +
+          shown + " PATH... to upgrade it");
+    return c;
+  }
+
   KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA foreign_keys = ON"));
   {
-    Stmt s(db, "PRAGMA journal_mode = WAL");
+    Stmt s(c->db_, "PRAGMA journal_mode = WAL");
     if (!s.ok() || s.Step() != SQLITE_ROW)
       return c->Error("cannot switch to WAL mode");
   }
   KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA synchronous = NORMAL"));
-  for (const auto& m : internal::SchemaMigrations()) {
-    if (m.version <= version) continue;
-    KINESPHERE_RETURN_IF_ERROR(c->Exec("BEGIN IMMEDIATE"));
-    {
-      // Another process may have migrated since the read above: re-read the
-      // version under the write lock.
-      Stmt s(db, "PRAGMA user_version");
-      if (!s.ok() || s.Step() != SQLITE_ROW) {
-        Status st = c->Error("reading the schema version");
-        c->Exec("ROLLBACK");
-        return st;
-      }
-      version = s.Int(0);
-    }
-    if (m.version <= version) {
-      KINESPHERE_RETURN_IF_ERROR(c->Exec("COMMIT"));
-      continue;
-    }
-    Status st = c->Exec(m.sql);
-    if (st.ok())
-      st = c->Exec(
-          ("PRAGMA user_version = " + std::to_string(m.version)).c_str());
-    if (!st.ok()) {
-      c->Exec("ROLLBACK");
-      return st.WithContext(std::string("applying schema/") + m.name);
-    }
-    KINESPHERE_RETURN_IF_ERROR(c->Exec("COMMIT"));
-  }
-  // A random identity, so that files derived from this catalog (the pose
-  // index) are never taken for another's. Catalogs made before it existed
-  // get one now; a read-only file simply goes without.
-  Result<std::string> id = c->Id();
-  if (!id.ok()) return id.status();
-  if (id->empty())
-    (void)c->Exec(
-        "INSERT OR IGNORE INTO meta (key, value) VALUES ('catalog_id', "
-        "lower(hex(randomblob(16))))");
+  KINESPHERE_RETURN_IF_ERROR(c->BringUpToDate());
   return c;
 }
 
-Result<std::string> Catalog::Id() {
-  Stmt s(db_, "SELECT value FROM meta WHERE key = 'catalog_id'");
-  if (!s.ok()) return Error("reading the catalog id");
+Result<std::string> Catalog::MetaText(const char* key, const char* what) {
+  Stmt s(db_, "SELECT value FROM meta WHERE key = ?");
+  if (!s.ok()) return Error(what);
+  s.Bind(1, std::string(key));
   const int rc = s.Step();
   if (rc == SQLITE_ROW) return s.Text(0);
   if (rc == SQLITE_DONE) return std::string();
-  return Error("reading the catalog id");
+  return Error(what);
+}
+
+Result<std::string> Catalog::Id() {
+  return MetaText("catalog_id", "reading the catalog id");
+}
+
+Result<std::string> Catalog::StateToken() {
+  return MetaText("state_token", "reading the state token");
 }
 
 Status Catalog::BeginRead() {
@@ -343,10 +508,60 @@ Result<std::int64_t> Catalog::LastId(const char* table) {
 }
 
 Status Catalog::BumpGeneration() {
-  return Exec(
-      "UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = "
-      "'generation'");
+  KINESPHERE_RETURN_IF_ERROR(
+      Exec("UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = "
+           "'generation'"));
+  return NewStateToken();
 }
+
+std::string Catalog::IdsFilePath(const std::string& catalog_path) {
+  return catalog_path + "-ids";
+}
+
+namespace {
+
+// The ids file: "kinesphere last ids\nperformances N\nkeyframes M\n". One
+// that is absent, not a regular file or not of this form counts as 0s.
+void ReadIdsFile(const std::string& path, std::int64_t* perf,
+                 std::int64_t* kf) {
+  *perf = *kf = 0;
+  std::string text;
+  if (!internal::ReadFileBytes(path, &text, 4096).ok()) return;
+  long long p = 0, k = 0;
+  if (std::sscanf(text.c_str(),
+                  "kinesphere last ids\nperformances %lld\nkeyframes %lld", &p,
+                  &k) == 2 &&
+      p >= 0 && k >= 0) {
+    *perf = p;
+    *kf = k;
+  }
+}
+
+// Replaces the ids file (a new file renamed over it).
+Status WriteIdsFile(const std::string& path, std::int64_t perf,
+                    std::int64_t kf) {
+  const std::string tmp = path + ".tmp";
+  const std::string text = "kinesphere last ids\nperformances " +
+                           std::to_string(perf) + "\nkeyframes " +
+                           std::to_string(kf) + "\n";
+  std::FILE* f = std::fopen(tmp.c_str(), "wb");
+  if (!f)
+    return Status::IOError(
+        internal::EscapeControl(tmp) +
+        ": cannot record the last ids: " + std::strerror(errno));
+  const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
+  const bool closed = std::fclose(f) == 0;
+  if (!wrote || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int err = errno;
+    std::remove(tmp.c_str());
+    return Status::IOError(
+        internal::EscapeControl(path) +
+        ": cannot record the last ids: " + std::strerror(err));
+  }
+  return Status::Ok();
+}
+
+}  // namespace
 
 Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
   const PerformanceRecord& p = take.performance;
@@ -360,6 +575,12 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
   Result<std::int64_t> last_perf = LastId("performances");
   Result<std::int64_t> last_kf = LastId("keyframes");
   if (!last_perf.ok() || !last_kf.ok()) return fail("reading the last ids");
+  // Ids handed out by this file before it was restored from a backup are
+  // in the ids file beside it (see IdsFilePath).
+  std::int64_t file_perf = 0, file_kf = 0;
+  ReadIdsFile(IdsFilePath(path_), &file_perf, &file_kf);
+  *last_perf = std::max(*last_perf, file_perf);
+  *last_kf = std::max(*last_kf, file_kf);
   {
     Stmt del(db_, "DELETE FROM performances WHERE path = ?");
     if (!del.ok() || (del.Bind(1, p.path), del.Step()) != SQLITE_DONE)
@@ -443,17 +664,37 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     Exec("ROLLBACK");
     return st;
   }
+  // Written under the write lock, before the commit: should the commit
+  // fail, the ids are merely skipped.
+  const std::int64_t last_kf_now =
+      *last_kf + static_cast<std::int64_t>(take.keyframes.size());
+  if (Status st =
+          WriteIdsFile(IdsFilePath(path_), id, std::max(last_kf_now, file_kf));
+      !st.ok()) {
+    Exec("ROLLBACK");
+    return st.WithContext(shown_);
+  }
   KINESPHERE_RETURN_IF_ERROR(Exec("COMMIT"));
   return id;
 }
 
 Status Catalog::Touch(std::int64_t id, std::int64_t size,
                       std::int64_t mtime_ns) {
-  Stmt s(db_, "UPDATE performances SET size = ?, mtime_ns = ? WHERE id = ?");
-  if (!s.ok()) return Error("updating a file record");
-  s.Bind(1, size).Bind(2, mtime_ns).Bind(3, id);
-  if (s.Step() != SQLITE_DONE) return Error("updating a file record");
-  return Status::Ok();
+  KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
+  {
+    Stmt s(db_, "UPDATE performances SET size = ?, mtime_ns = ? WHERE id = ?");
+    if (!s.ok() || (s.Bind(1, size).Bind(2, mtime_ns).Bind(3, id),
+                    s.Step() != SQLITE_DONE)) {
+      Status st = Error("updating a file record");
+      Exec("ROLLBACK");
+      return st;
+    }
+  }
+  if (Status st = NewStateToken(); !st.ok()) {
+    Exec("ROLLBACK");
+    return st;
+  }
+  return Exec("COMMIT");
 }
 
 Status Catalog::Remove(std::int64_t id) {
