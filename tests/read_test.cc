@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "kinesphere/ingest.h"
 #include "test_support.h"
 
 namespace kinesphere {
@@ -203,6 +204,40 @@ TEST(Read, DamagedAsfOrAmcFailsCleanly) {
         << "error names neither file: " << msg;
   }
   EXPECT_GT(failed, 0);
+}
+
+// Every input the fuzz targets found (fixtures/fuzz/, see its README.md)
+// is read, and indexed when it reads, as the targets do, with the outcome
+// its .expect file states.
+TEST(Read, FuzzFoundInputsReadOrFailCleanly) {
+  int inputs = 0;
+  for (const auto& e : fs::recursive_directory_iterator(FixturePath("fuzz"))) {
+    const std::string path = e.path().string();
+    if (!e.is_regular_file() || !IsMotionFile(path)) continue;
+    ++inputs;
+    const std::string expect_path = path + ".expect";
+    ASSERT_TRUE(fs::exists(expect_path)) << "no " << expect_path;
+    std::string expect = ReadFile(expect_path);
+    while (!expect.empty() && expect.back() == '\n') expect.pop_back();
+    Result<Motion> m = ReadMotion(path);
+    if (expect == "reads") {
+      ASSERT_TRUE(m.ok()) << path << ": " << m.status().message();
+      ExpectSaneMotion(*m, path);
+      IndexedTake t = BuildTake(*m, TakeOptions{});
+      EXPECT_EQ(t.curve.volume_l.size(),
+                static_cast<std::size_t>(m->frame_count))
+          << path;
+    } else {
+      ASSERT_EQ(expect.rfind("fails: ", 0), 0u)
+          << expect_path << ": " << expect;
+      ASSERT_FALSE(m.ok()) << path << " should not read";
+      EXPECT_NE(m.status().message().find(expect.substr(7)), std::string::npos)
+          << path << ": " << m.status().message();
+      EXPECT_EQ(m.status().message().rfind(path, 0), 0u)
+          << m.status().message();
+    }
+  }
+  EXPECT_GT(inputs, 0) << "no fuzz-found inputs in " << FixturePath("fuzz");
 }
 
 }  // namespace
