@@ -4,6 +4,7 @@
 #include "kinesphere/read.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <cmath>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "kinesphere/ingest.h"
 #include "test_support.h"
 
 namespace kinesphere {
@@ -82,6 +84,47 @@ void ExpectSaneMotion(const Motion& m, const std::string& name) {
 // succeeds with finite positions for present points or fails naming the
 // file. (The same sweep over ../shared/mocap, 1302 damaged files, ran clean
 // under ASan and UBSan.)
+// Issue 9, faults 1 and 2: a FIFO named p.bvh blocked forever, /dev/zero
+// (or a link to it named zero.bvh) was read until memory ran out. The kind
+// is checked before anything is opened, the extension before anything is
+// read.
+TEST(Read, RegressionFifosAndDevicesAreRefusedBeforeAnyRead) {
+  TempDir dir;
+  const std::string fifo = dir.file("p.bvh");
+  ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+  Result<Motion> r = ReadMotion(fifo);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            fifo + ": is a FIFO (named pipe), not a regular file");
+  r = ReadMotion("/dev/zero");
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            "/dev/zero: is a character device, not a regular file");
+  const std::string link = dir.file("zero.bvh");
+  fs::create_symlink("/dev/zero", link);
+  r = ReadMotion(link);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message(),
+            link + ": is a character device, not a regular file");
+  WriteFile(dir.file("notes.txt"), "x");
+  r = ReadMotion(dir.file("notes.txt"));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("not a motion file"), std::string::npos);
+}
+
+// Issue 9, Messages: junk quoted from a file and a path with a newline
+// kept a message from being one line; control characters are escaped.
+TEST(Read, RegressionMessagesEscapeControlCharactersInBytesAndPaths) {
+  Result<Motion> r =
+      ReadMotionFromBuffer("a\nb.bvh", std::string("\x01\x1b[2J\r\tjunk", 11));
+  ASSERT_FALSE(r.ok());
+  const std::string& msg = r.status().message();
+  EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  EXPECT_EQ(msg.find('\x1b'), std::string::npos) << msg;
+  EXPECT_EQ(msg.rfind("a\\nb.bvh:1:1:", 0), 0u) << msg;
+  EXPECT_NE(msg.find("found '\\x01\\x1b[2J'"), std::string::npos) << msg;
+}
+
 TEST(Read, DamagedFilesOfEveryFormatFailCleanly) {
   std::vector<std::string> files;
   for (const char* sub : {"bvh", "c3d", "trc", "generated"})
@@ -161,6 +204,40 @@ TEST(Read, DamagedAsfOrAmcFailsCleanly) {
         << "error names neither file: " << msg;
   }
   EXPECT_GT(failed, 0);
+}
+
+// Every input the fuzz targets found (fixtures/fuzz/, see its README.md)
+// is read, and indexed when it reads, as the targets do, with the outcome
+// its .expect file states.
+TEST(Read, FuzzFoundInputsReadOrFailCleanly) {
+  int inputs = 0;
+  for (const auto& e : fs::recursive_directory_iterator(FixturePath("fuzz"))) {
+    const std::string path = e.path().string();
+    if (!e.is_regular_file() || !IsMotionFile(path)) continue;
+    ++inputs;
+    const std::string expect_path = path + ".expect";
+    ASSERT_TRUE(fs::exists(expect_path)) << "no " << expect_path;
+    std::string expect = ReadFile(expect_path);
+    while (!expect.empty() && expect.back() == '\n') expect.pop_back();
+    Result<Motion> m = ReadMotion(path);
+    if (expect == "reads") {
+      ASSERT_TRUE(m.ok()) << path << ": " << m.status().message();
+      ExpectSaneMotion(*m, path);
+      IndexedTake t = BuildTake(*m, TakeOptions{});
+      EXPECT_EQ(t.curve.volume_l.size(),
+                static_cast<std::size_t>(m->frame_count))
+          << path;
+    } else {
+      ASSERT_EQ(expect.rfind("fails: ", 0), 0u)
+          << expect_path << ": " << expect;
+      ASSERT_FALSE(m.ok()) << path << " should not read";
+      EXPECT_NE(m.status().message().find(expect.substr(7)), std::string::npos)
+          << path << ": " << m.status().message();
+      EXPECT_EQ(m.status().message().rfind(path, 0), 0u)
+          << m.status().message();
+    }
+  }
+  EXPECT_GT(inputs, 0) << "no fuzz-found inputs in " << FixturePath("fuzz");
 }
 
 }  // namespace
