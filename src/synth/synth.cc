@@ -19,6 +19,62 @@ void Value(std::string* out, double v) {
   out->append(buf, n);
 }
 
+// Dance channel `c` at `t` seconds: a sum of three sines of incommensurate
+// frequencies, in [-1, 1].
+class DanceWaves {
+ public:
+  static constexpr int kChannels = 15;
+  explicit DanceWaves(std::uint32_t seed) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> phase(0, 2 * M_PI);
+    for (auto& c : phase_)
+      for (double& p : c) p = phase(rng);
+  }
+  double operator()(int c, double t) const {
+    static constexpr double kBase[3] = {0.13, 0.29, 0.61};  // Hz
+    static constexpr double kAmp[3] = {1.0, 0.6, 0.35};
+    const double m = 1 + 0.07 * c;
+    double v = 0;
+    for (int k = 0; k < 3; ++k)
+      v += kAmp[k] * std::sin(2 * M_PI * kBase[k] * m * t + phase_[c][k]);
+    return v / (kAmp[0] + kAmp[1] + kAmp[2]);
+  }
+
+ private:
+  double phase_[kChannels][3];
+};
+
+void Values(std::string* out, double a, double b, double c) {
+  Value(out, a);
+  Value(out, b);
+  Value(out, c);
+}
+
+// One frame of the dance (SynthOptions::dance), after any wrapping root's
+// channels: the Hips' 6 channels, then 3 (Z X Y) per joint in file order.
+void DanceFrame(const SynthOptions& o, const DanceWaves& w, int f,
+                std::string* h) {
+  const double t = f / o.fps;
+  const double s = o.scale;
+  Values(h, o.travel ? 10 * t * s : 0, (90 + 3 * w(9, t)) * s, 0);
+  Values(h, 5 * w(10, t), 0, o.travel ? 6 * t : 0);
+  Values(h, 8 * w(5, t), 12 * w(6, t), 20 * w(7, t));  // Spine
+  for (int e = 0; e < o.extra_joints; ++e) Values(h, 0, 0, 0);
+  Values(h, 0, 0, 0);             // Neck
+  Values(h, 0, 10 * w(8, t), 0);  // Head
+  for (int side = 0; side < 2; ++side) {
+    const double sign = side == 0 ? 1 : -1;
+    Values(h, sign * (45 + 40 * w(side * 3, t)), 35 * w(side * 3 + 1, t), 0);
+    Values(h, 0, -(45 + 45 * w(side * 3 + 2, t)), 0);  // ForeArm
+    Values(h, 0, 0, 0);                                // Hand
+  }
+  for (int side = 0; side < 2; ++side) {
+    Values(h, 0, 25 * w(11 + side, t), 0);          // UpLeg
+    Values(h, 0, -(25 + 25 * w(13 + side, t)), 0);  // Leg
+    Values(h, 0, 0, 0);                             // Foot
+  }
+}
+
 }  // namespace
 
 double SynthTheta(const SynthOptions& o, int f) {
@@ -127,6 +183,7 @@ std::string SynthesizeBvh(const SynthOptions& o) {
   std::mt19937 rng(o.seed);
   std::normal_distribution<double> noise(0.0,
                                          o.noise_deg > 0 ? o.noise_deg : 1);
+  const DanceWaves waves(o.seed);
   h.reserve(h.size() + static_cast<std::size_t>(o.frames) *
                            (6 + 3 * (15 + o.extra_joints) + 3) * 10);
   for (int f = 0; f < o.frames; ++f) {
@@ -134,6 +191,11 @@ std::string SynthesizeBvh(const SynthOptions& o) {
       Value(&h, 0);
       Value(&h, o.z_up ? 90 : 0);  // Rx(90) maps the body's y onto z
       Value(&h, 0);
+    }
+    if (o.dance) {
+      DanceFrame(o, waves, f, &h);
+      h.back() = '\n';
+      continue;
     }
     const double t = static_cast<double>(f) / o.frames;
     Value(&h, o.travel ? 150 * t * s : 0);

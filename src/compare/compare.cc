@@ -1,0 +1,331 @@
+#include "kinesphere/compare.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+#include <utility>
+
+#include "compare/dtw.h"
+#include "compare/features.h"
+
+namespace kinesphere {
+namespace {
+
+using internal::AlignSequences;
+using internal::DtwCost;
+using internal::DtwOptions;
+using internal::DtwPath;
+using internal::DtwSequence;
+using internal::FeatureTrack;
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// "a".."z", "aa".."az", "ba", ...: the n-th (0-based) pair label.
+std::string PairLabel(int n) {
+  std::string s;
+  for (++n; n > 0; n = (n - 1) / 26)
+    s.insert(s.begin(), static_cast<char>('a' + (n - 1) % 26));
+  return s;
+}
+
+// The RMS L2 distance of a track's samples to their mean pose.
+double PoseSpread(const FeatureTrack& t) {
+  if (t.n == 0 || t.dim == 0) return 0;
+  std::vector<double> mean(t.dim, 0);
+  for (int k = 0; k < t.n; ++k)
+    for (int d = 0; d < t.dim; ++d)
+      mean[d] += t.pose[static_cast<std::size_t>(k) * t.dim + d];
+  for (double& m : mean) m /= t.n;
+  double s = 0;
+  for (int k = 0; k < t.n; ++k)
+    for (int d = 0; d < t.dim; ++d) {
+      const double e =
+          t.pose[static_cast<std::size_t>(k) * t.dim + d] - mean[d];
+      s += e * e;
+    }
+  return std::sqrt(s / t.n);
+}
+
+double L2(const float* p, const float* q, int dim) {
+  double s = 0;
+  for (int d = 0; d < dim; ++d) s += (p[d] - q[d]) * double(p[d] - q[d]);
+  return std::sqrt(s);
+}
+
+struct Prepared {
+  std::vector<std::vector<float>> pose;  // per frame, gaps filled
+  FeatureTrack track;
+  internal::StillEnds still;
+};
+
+Result<Prepared> Prepare(const CompareInput& in, const CompareParams& p) {
+  const Motion& m = in.motion;
+  if (m.frame_count < 2)
+    return Status::InvalidArgument("the take has " +
+                                   std::to_string(m.frame_count) +
+                                   " frame(s); a comparison needs at least 2");
+  if (!(m.fps > 0))
+    return Status::InvalidArgument("the take has no frame rate");
+  if (static_cast<int>(in.volume_l.size()) != m.frame_count)
+    return Status::InvalidArgument(
+        "the volume curve has " + std::to_string(in.volume_l.size()) +
+        " values for " + std::to_string(m.frame_count) + " frames");
+  for (const CompareKeyframe& k : in.keyframes)
+    if (k.frame < 0 || k.frame >= m.frame_count)
+      return Status::InvalidArgument("key-frame at frame " +
+                                     std::to_string(k.frame) +
+                                     " is outside the take's " +
+                                     std::to_string(m.frame_count) + " frames");
+  Result<std::vector<std::vector<float>>> pose = internal::FramePoseFeatures(m);
+  if (!pose.ok()) return pose.status();
+  Prepared out;
+  out.pose = internal::FillPoseGaps(std::move(pose).value());
+  out.track = internal::ResampleTake(out.pose, in.volume_l, m.fps, p.rate_hz);
+  if (out.track.n < 2)
+    return Status::InvalidArgument(
+        "the take lasts " + std::to_string((m.frame_count - 1) / m.fps) +
+        " s, less than 2 samples at " + std::to_string(p.rate_hz) + " Hz");
+  out.still = internal::FindStillEnds(out.track, p.still_fraction,
+                                      p.max_still_share, p.still_smooth_s);
+  return out;
+}
+
+DtwSequence ToSequence(FeatureTrack t) {
+  DtwSequence s;
+  s.n = t.n;
+  s.dim = t.dim;
+  s.pose = std::move(t.pose);
+  s.volume = std::move(t.volume);
+  return s;
+}
+
+// Least-squares segmentation of the points (x, y) into at most `max_k`
+// pieces of at least `min_len` points each: the breakpoints (point indices,
+// first 0, last n - 1) of the fewest pieces whose RMS residual is at most
+// `tol` (else of `max_k` pieces).
+std::vector<int> Segment(const std::vector<double>& x,
+                         const std::vector<double>& y, int max_k, int min_len,
+                         double tol) {
+  const int n = static_cast<int>(x.size());
+  std::vector<double> sx(n + 1, 0), sy(n + 1, 0), sxx(n + 1, 0), sxy(n + 1, 0),
+      syy(n + 1, 0);
+  for (int i = 0; i < n; ++i) {
+    sx[i + 1] = sx[i] + x[i];
+    sy[i + 1] = sy[i] + y[i];
+    sxx[i + 1] = sxx[i] + x[i] * x[i];
+    sxy[i + 1] = sxy[i] + x[i] * y[i];
+    syy[i + 1] = syy[i] + y[i] * y[i];
+  }
+  // Residual sum of squares of the line through points s..e (inclusive).
+  auto sse = [&](int s, int e) {
+    const double c = e - s + 1;
+    const double mx = (sx[e + 1] - sx[s]) / c, my = (sy[e + 1] - sy[s]) / c;
+    const double vxx = (sxx[e + 1] - sxx[s]) - c * mx * mx;
+    const double vxy = (sxy[e + 1] - sxy[s]) - c * mx * my;
+    const double vyy = (syy[e + 1] - syy[s]) - c * my * my;
+    return std::max(0.0, vxx > 1e-12 ? vyy - vxy * vxy / vxx : vyy);
+  };
+  const double kInf = std::numeric_limits<double>::infinity();
+  min_len = std::max(2, std::min(min_len, n));
+  max_k = std::max(1, std::min(max_k, n / min_len));
+  // best[k][e]: the least SSE of points 0..e in k+1 pieces; from[k][e]: the
+  // first point of its last piece.
+  std::vector<std::vector<double>> best(max_k, std::vector<double>(n, kInf));
+  std::vector<std::vector<int>> from(max_k, std::vector<int>(n, 0));
+  for (int e = min_len - 1; e < n; ++e) best[0][e] = sse(0, e);
+  for (int k = 1; k < max_k; ++k)
+    for (int e = (k + 1) * min_len - 1; e < n; ++e)
+      for (int s = k * min_len; s + min_len - 1 <= e; ++s) {
+        if (best[k - 1][s - 1] == kInf) continue;
+        const double v = best[k - 1][s - 1] + sse(s, e);
+        if (v < best[k][e]) {
+          best[k][e] = v;
+          from[k][e] = s;
+        }
+      }
+  int k = 0;
+  while (k + 1 < max_k && std::sqrt(best[k][n - 1] / n) > tol) ++k;
+  std::vector<int> cuts = {n - 1};
+  for (int e = n - 1; k > 0; --k) {
+    const int s = from[k][e];
+    cuts.push_back(s);
+    e = s - 1;
+  }
+  cuts.push_back(0);
+  std::reverse(cuts.begin(), cuts.end());
+  // Adjacent pieces share their boundary: piece s..e then e..next.
+  cuts.erase(std::unique(cuts.begin(), cuts.end()), cuts.end());
+  return cuts;
+}
+
+}  // namespace
+
+double AlignedTime(const Comparison& c, double a_s) {
+  if (c.warp.empty()) return a_s;
+  const double u = a_s * c.rate_hz;
+  if (u <= 0) return c.warp.front();
+  const int last = static_cast<int>(c.warp.size()) - 1;
+  if (u >= last) return c.warp.back();
+  const int k = static_cast<int>(u);
+  return c.warp[k] + (u - k) * (c.warp[k + 1] - c.warp[k]);
+}
+
+Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
+                                const CompareParams& p) {
+  if (!(p.rate_hz > 0) || p.band_radius < 1 || p.max_segments < 1)
+    return Status::InvalidArgument(
+        "comparison parameters: rate_hz must be > 0, band_radius and "
+        "max_segments >= 1");
+  Result<Prepared> pa = Prepare(a, p);
+  if (!pa.ok()) return pa.status().WithContext("A");
+  Result<Prepared> pb = Prepare(b, p);
+  if (!pb.ok()) return pb.status().WithContext("B");
+  if (pa->track.dim != pb->track.dim)
+    return Status::InvalidArgument(
+        "the two takes' pose features differ in "
+        "length");
+  Comparison c;
+  c.rate_hz = p.rate_hz;
+  c.duration_a_s = (a.motion.frame_count - 1) / a.motion.fps;
+  c.duration_b_s = (b.motion.frame_count - 1) / b.motion.fps;
+  const int n = pa->track.n, m = pb->track.n, dim = pa->track.dim;
+  c.a_still_lead_s = pa->still.lead / p.rate_hz;
+  c.a_still_tail_s = pa->still.tail / p.rate_hz;
+  c.b_still_lead_s = pb->still.lead / p.rate_hz;
+  c.b_still_tail_s = pb->still.tail / p.rate_hz;
+
+  DtwCost cost;
+  cost.pose_scale =
+      std::max(0.5 * (PoseSpread(pa->track) + PoseSpread(pb->track)), 1e-9);
+  cost.volume_scale = 1;
+  cost.volume_weight =
+      (pa->track.has_volume && pb->track.has_volume) ? p.volume_weight : 0;
+  DtwOptions opt;
+  opt.a_lead = pa->still.lead;
+  opt.a_tail = pa->still.tail;
+  opt.b_lead = pb->still.lead;
+  opt.b_tail = pb->still.tail;
+  opt.radius = p.band_radius;
+  const DtwSequence sa = ToSequence(std::move(pa->track));
+  const DtwSequence sb = ToSequence(std::move(pb->track));
+  const DtwPath path = AlignSequences(sa, sb, cost, opt);
+  c.dtw_cells = path.window_cells;
+  c.dtw_window_bytes = path.largest_window;
+  c.dtw_levels = path.levels;
+
+  // Path figures and the warp.
+  const int i0 = path.cells.front().first, i1 = path.cells.back().first;
+  const int j0 = path.cells.front().second, j1 = path.cells.back().second;
+  std::vector<double> sum(n, 0);
+  std::vector<int> count(n, 0);
+  double dist = 0;
+  c.path.reserve(path.cells.size());
+  for (const auto& [i, j] : path.cells) {
+    c.path.emplace_back(i / p.rate_hz, j / p.rate_hz);
+    sum[i] += j;
+    ++count[i];
+    dist += L2(&sa.pose[static_cast<std::size_t>(i) * dim],
+               &sb.pose[static_cast<std::size_t>(j) * dim], dim);
+  }
+  c.cost = dist / path.cells.size();
+  c.dtw_cost = path.total / ((i1 - i0 + 1) + (j1 - j0 + 1));
+  c.tempo_ratio = i1 > i0 ? double(j1 - j0) / (i1 - i0) : 1;
+  const double b_end = (m - 1) / p.rate_hz;
+  c.warp.assign(n, 0);
+  for (int i = 0; i < n; ++i) {
+    double bj;
+    if (i < i0)
+      bj = sum[i0] / count[i0] - (i0 - i);
+    else if (i > i1)
+      bj = sum[i1] / count[i1] + (i - i1);
+    else
+      bj = sum[i] / count[i];
+    c.warp[i] = std::clamp(bj / p.rate_hz, 0.0, b_end);
+  }
+
+  // Tempo segments over the aligned part of A.
+  if (i1 > i0) {
+    const int points = std::min(i1 - i0 + 1, 400);
+    std::vector<double> x(points), y(points);
+    for (int k = 0; k < points; ++k) {
+      const int i = i0 + static_cast<int>(std::lround(double(k) * (i1 - i0) /
+                                                      std::max(1, points - 1)));
+      x[k] = i / p.rate_hz;
+      y[k] = c.warp[i];
+    }
+    // Pieces of at least 1 s (or a tenth of the aligned part), fit to
+    // within 1.5 samples RMS.
+    const double step_s = (x.back() - x.front()) / std::max(1, points - 1);
+    const double min_s = std::min(1.0, 0.1 * (x.back() - x.front()));
+    const int min_len =
+        step_s > 0 ? static_cast<int>(std::ceil(min_s / step_s)) + 1 : 2;
+    const std::vector<int> cuts =
+        Segment(x, y, p.max_segments, min_len, 1.5 / p.rate_hz);
+    for (std::size_t s = 0; s + 1 < cuts.size(); ++s) {
+      TempoSegment seg;
+      seg.a_from_s = x[cuts[s]];
+      seg.a_to_s = x[cuts[s + 1]];
+      seg.b_from_s = y[cuts[s]];
+      seg.b_to_s = y[cuts[s + 1]];
+      seg.tempo_ratio =
+          seg.a_to_s > seg.a_from_s
+              ? (seg.b_to_s - seg.b_from_s) / (seg.a_to_s - seg.a_from_s)
+              : 1;
+      c.segments.push_back(seg);
+    }
+  }
+
+  // Key-frame pairs: same kind, within the window of the aligned time,
+  // closest first, each at most once.
+  std::vector<CompareKeyframe> ka = a.keyframes, kb = b.keyframes;
+  auto by_time = [](const CompareKeyframe& x, const CompareKeyframe& y) {
+    return x.time_s < y.time_s;
+  };
+  std::stable_sort(ka.begin(), ka.end(), by_time);
+  std::stable_sort(kb.begin(), kb.end(), by_time);
+  std::vector<double> aligned(ka.size());
+  struct Candidate {
+    double gap;
+    int ia, ib;
+  };
+  std::vector<Candidate> cand;
+  for (std::size_t ia = 0; ia < ka.size(); ++ia) {
+    aligned[ia] = AlignedTime(c, ka[ia].time_s);
+    for (std::size_t ib = 0; ib < kb.size(); ++ib) {
+      const double gap = std::abs(kb[ib].time_s - aligned[ia]);
+      if (kb[ib].kind == ka[ia].kind && gap <= p.match_window_s)
+        cand.push_back({gap, static_cast<int>(ia), static_cast<int>(ib)});
+    }
+  }
+  std::stable_sort(
+      cand.begin(), cand.end(),
+      [](const Candidate& x, const Candidate& y) { return x.gap < y.gap; });
+  std::vector<int> partner(ka.size(), -1);
+  std::vector<bool> used(kb.size(), false);
+  for (const Candidate& cd : cand)
+    if (partner[cd.ia] < 0 && !used[cd.ib]) {
+      partner[cd.ia] = cd.ib;
+      used[cd.ib] = true;
+    }
+  for (std::size_t ia = 0; ia < ka.size(); ++ia) {
+    KeyframePair pr;
+    pr.a = ka[ia];
+    pr.b_aligned_time_s = aligned[ia];
+    pr.distance = kNaN;
+    if (partner[ia] >= 0) {
+      pr.b = kb[partner[ia]];
+      pr.label = PairLabel(c.matched++);
+      pr.distance =
+          L2(pa->pose[pr.a.frame].data(), pb->pose[pr.b->frame].data(), dim);
+    }
+    c.pairs.push_back(std::move(pr));
+  }
+  for (std::size_t ib = 0; ib < kb.size(); ++ib)
+    if (!used[ib]) c.unmatched_b.push_back(kb[ib]);
+  const std::size_t total = ka.size() + kb.size();
+  c.matched_share = total > 0 ? 2.0 * c.matched / total : 1;
+  return c;
+}
+
+}  // namespace kinesphere

@@ -1,0 +1,156 @@
+// ComparePerformances: the two takes resolved in the catalog and read again
+// from their files, which must be what was indexed.
+#include <xxhash.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "kinesphere/compare.h"
+#include "kinesphere/read.h"
+#include "util/file_io.h"
+
+namespace kinesphere {
+namespace {
+
+// The indexer's content hash of a file's bytes (XXH3-64, 16 hex digits).
+std::string HashHex(const std::string& bytes) {
+  const XXH64_hash_t h = XXH3_64bits(bytes.data(), bytes.size());
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+Result<PerformanceRecord> Resolve(Catalog& catalog, const std::string& spec) {
+  Result<std::vector<PerformanceRecord>> found = catalog.Find(spec);
+  if (!found.ok()) return found.status();
+  if (found->empty())
+    return Status::NotFound("no performance matches '" + spec +
+                            "' (kinesphere-query list shows them)");
+  if (found->size() > 1) {
+    std::string msg = "'" + spec + "' is ambiguous; it matches:";
+    for (const auto& p : *found)
+      msg += "\n  " + std::to_string(p.id) + "  " + p.path;
+    return Status::InvalidArgument(msg);
+  }
+  return found->front();
+}
+
+Status ReadBytes(const std::string& path, std::string* out) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec))
+    return Status::NotFound(path +
+                            ": the file is gone since it was indexed "
+                            "(re-run kinesphere-index, with --prune to drop "
+                            "it)");
+  return internal::ReadFileBytes(path, out);
+}
+
+// The take as it was indexed, read again.
+Result<Motion> Reread(const PerformanceRecord& p) {
+  std::string bytes;
+  KINESPHERE_RETURN_IF_ERROR(ReadBytes(p.path, &bytes));
+  ReadOptions read;
+  if (p.unit_source == "user") read.unit = ParseUnit(p.unit);
+  if (p.up_source == "user") read.up = ParseUpAxis(p.up);
+  std::string hash = HashHex(bytes);
+  std::vector<CompanionFile> companions;
+  for (const std::string& c : CompanionFiles(p.path, read)) {
+    companions.push_back({c, {}});
+    KINESPHERE_RETURN_IF_ERROR(ReadBytes(c, &companions.back().bytes));
+    hash += HashHex(companions.back().bytes);
+  }
+  if (hash != p.content_hash)
+    return Status::InvalidArgument(
+        p.path + ": the file has changed since it was indexed (content hash " +
+        hash + ", catalog " + p.content_hash +
+        "); re-run kinesphere-index to compare what it holds now");
+  Result<Motion> m = ReadMotionFromBuffers(p.path, bytes, companions, read);
+  if (!m.ok()) return m.status();
+  if (m->frame_count != p.frames)
+    return Status::InvalidArgument(
+        p.path + ": reads as " + std::to_string(m->frame_count) +
+        " frames but was indexed with " + std::to_string(p.frames) +
+        " (an indexer of another version?); re-run kinesphere-index --force");
+  return m;
+}
+
+struct Loaded {
+  PerformanceRecord record;
+  VolumeCurve curve;
+  std::vector<SkeletonPoint> skeleton;
+  std::vector<KeyframeRecord> keyframes;
+  CompareInput input;
+};
+
+Result<Loaded> Load(Catalog& catalog, const std::string& spec) {
+  Result<PerformanceRecord> rec = Resolve(catalog, spec);
+  if (!rec.ok()) return rec.status();
+  Loaded l;
+  l.record = std::move(rec).value();
+  const PerformanceRecord& p = l.record;
+  if (p.descriptor_note)
+    return Status::InvalidArgument(
+        p.path + ": the take has no pose descriptors (" + *p.descriptor_note +
+        "), so its poses cannot be compared");
+  if (p.frames < 2)
+    return Status::InvalidArgument(p.path + ": the take has " +
+                                   std::to_string(p.frames) +
+                                   " frame(s); a comparison needs at least 2");
+  Result<VolumeCurve> curve = catalog.Curve(p.id);
+  if (!curve.ok()) return curve.status();
+  l.curve = std::move(curve).value();
+  Result<std::vector<SkeletonPoint>> skel = catalog.Skeleton(p.id);
+  if (!skel.ok()) return skel.status();
+  l.skeleton = std::move(skel).value();
+  Result<std::vector<KeyframeRecord>> kfs = catalog.Keyframes(p.id, true);
+  if (!kfs.ok()) return kfs.status();
+  l.keyframes = std::move(kfs).value();
+  Result<Motion> m = Reread(p);
+  if (!m.ok()) return m.status();
+  l.input.motion = std::move(m).value();
+  l.input.volume_l = l.curve.volume_l;
+  for (const KeyframeRecord& k : l.keyframes)
+    l.input.keyframes.push_back({k.id, k.frame, k.time_s, k.kind, k.volume_l});
+  return l;
+}
+
+}  // namespace
+
+Result<PerformanceComparison> ComparePerformances(Catalog& catalog,
+                                                  const std::string& spec_a,
+                                                  const std::string& spec_b,
+                                                  const CompareParams& params) {
+  KINESPHERE_RETURN_IF_ERROR(catalog.BeginRead());
+  Result<Loaded> a = Load(catalog, spec_a);
+  Result<Loaded> b = a.ok() ? Load(catalog, spec_b) : a.status();
+  KINESPHERE_RETURN_IF_ERROR(catalog.EndRead());
+  if (!a.ok()) return a.status();
+  if (!b.ok()) return b.status();
+  Result<Comparison> c = CompareTakes(a->input, b->input, params);
+  if (!c.ok()) {
+    // CompareTakes names the take "A" or "B"; say which file that is.
+    const std::string& msg = c.status().message();
+    const bool is_b = msg.rfind("B: ", 0) == 0;
+    const std::string& path = is_b ? b->record.path : a->record.path;
+    return Status::InvalidArgument(
+        path + ": " +
+        (msg.size() > 3 && (msg[0] == 'A' || msg[0] == 'B') && msg[1] == ':'
+             ? msg.substr(3)
+             : msg));
+  }
+  PerformanceComparison out;
+  out.a = std::move(a->record);
+  out.b = std::move(b->record);
+  out.curve_a = std::move(a->curve);
+  out.curve_b = std::move(b->curve);
+  out.skeleton_a = std::move(a->skeleton);
+  out.skeleton_b = std::move(b->skeleton);
+  out.keyframes_a = std::move(a->keyframes);
+  out.keyframes_b = std::move(b->keyframes);
+  out.comparison = std::move(c).value();
+  return out;
+}
+
+}  // namespace kinesphere
