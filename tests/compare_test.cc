@@ -1,0 +1,332 @@
+// Tests of the comparison of two performances (src/compare/compare.cc,
+// load.cc): identity, recovered time warps of the project's own rewritten
+// copies (other frame rate, moved / turned / scaled), the Bandai styles, and
+// the errors.
+#include "kinesphere/compare.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "kinesphere/catalog.h"
+#include "kinesphere/ingest.h"
+#include "kinesphere/read.h"
+#include "kinesphere/volume.h"
+#include "synth/synth.h"
+#include "test_support.h"
+
+namespace kinesphere {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::TempDir;
+
+// The synthetic dance: `seconds` long at `fps`.
+std::string DanceBvh(double seconds, double fps, std::uint32_t seed = 7) {
+  synth::SynthOptions o;
+  o.dance = true;
+  o.fps = fps;
+  o.frames = static_cast<int>(seconds * fps) + 1;
+  o.seed = seed;
+  return synth::SynthesizeBvh(o);
+}
+
+std::string Rewrite(const std::string& bvh, const synth::RewriteOptions& o) {
+  std::string error;
+  std::string out = synth::RewriteBvh(bvh, o, &error);
+  EXPECT_FALSE(out.empty()) << error;
+  return out;
+}
+
+// Takes written into a temporary folder and indexed into one catalog.
+struct Archive {
+  TempDir dir;
+  std::string db;
+  explicit Archive(const std::map<std::string, std::string>& files) {
+    fs::create_directory(dir.path() / "takes");
+    for (const auto& [name, bytes] : files)
+      testing::WriteFile(dir.file("takes/" + name), bytes);
+    db = dir.file("a.db");
+    IngestOptions io;
+    io.db_path = db;
+    io.paths = {dir.file("takes")};
+    io.jobs = 1;
+    Result<IngestReport> r = Ingest(io);
+    EXPECT_TRUE(r.ok()) << r.status().message();
+    if (r.ok()) EXPECT_EQ(r->failed, 0) << r->failures.front();
+  }
+  std::string path(const std::string& name) const {
+    return dir.file("takes/" + name);
+  }
+  Result<PerformanceComparison> Compare(const std::string& a,
+                                        const std::string& b,
+                                        const CompareParams& p = {}) {
+    Result<std::unique_ptr<Catalog>> c = Catalog::Open(db, false);
+    if (!c.ok()) return c.status();
+    return ComparePerformances(**c, a, b, p);
+  }
+};
+
+// The recovered warp at every key-frame of A is within 2 samples at 30 Hz
+// of the true one, and every key-frame of A that has a counterpart in B (a
+// selected key-frame of the same kind within 2 samples of its true time)
+// is paired with it; most have one.
+void ExpectRecovers(const PerformanceComparison& pc,
+                    const synth::WarpKnots& knots) {
+  const Comparison& c = pc.comparison;
+  const double tol = 2.0 / 30;
+  ASSERT_FALSE(c.pairs.empty());
+  int with_counterpart = 0;
+  for (const KeyframePair& p : c.pairs) {
+    const double truth = synth::CopyTime(knots, p.a.time_s);
+    EXPECT_NEAR(p.b_aligned_time_s, truth, tol)
+        << "key-frame of A at " << p.a.time_s << " s";
+    const KeyframeRecord* counterpart = nullptr;
+    for (const KeyframeRecord& k : pc.keyframes_b)
+      if (k.kind == p.a.kind && std::abs(k.time_s - truth) <= tol &&
+          (!counterpart ||
+           std::abs(k.time_s - truth) < std::abs(counterpart->time_s - truth)))
+        counterpart = &k;
+    if (!counterpart) continue;
+    ++with_counterpart;
+    ASSERT_TRUE(p.b.has_value()) << "key-frame of A at " << p.a.time_s
+                                 << " s has no partner; its counterpart is at "
+                                 << counterpart->time_s << " s";
+    EXPECT_EQ(p.b->id, counterpart->id)
+        << "key-frame of A at " << p.a.time_s << " s paired with B's at "
+        << p.b->time_s << " s instead of " << counterpart->time_s << " s";
+  }
+  EXPECT_GE(with_counterpart, 0.8 * c.pairs.size())
+      << with_counterpart << " of " << c.pairs.size()
+      << " key-frames of A have a counterpart in B";
+}
+
+// The first half played 1.3x slower, the second 0.8x (copy time per source
+// time), for a source of `seconds`.
+synth::WarpKnots SlowThenFast(double seconds) {
+  const double h = seconds / 2;
+  return {{0, 0}, {1.3 * h, h}, {1.3 * h + 0.8 * h, seconds}};
+}
+
+void ExpectTwoTempoSegments(const Comparison& c) {
+  ASSERT_GE(c.segments.size(), 2u);
+  EXPECT_LE(c.segments.size(), 3u);
+  EXPECT_NEAR(c.segments.front().tempo_ratio, 1.3, 0.05);
+  EXPECT_NEAR(c.segments.back().tempo_ratio, 0.8, 0.05);
+}
+
+TEST(Compare, TakeAgainstItselfIsTheIdentity) {
+  Archive a({{"dance.bvh", DanceBvh(30, 60)}});
+  Result<PerformanceComparison> r =
+      a.Compare(a.path("dance.bvh"), a.path("dance.bvh"));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const Comparison& c = r->comparison;
+  ASSERT_GE(c.pairs.size(), 10u);
+  for (const KeyframePair& p : c.pairs) {
+    ASSERT_TRUE(p.b.has_value()) << p.a.time_s;
+    EXPECT_EQ(p.b->id, p.a.id);
+    EXPECT_EQ(p.distance, 0.0);
+    EXPECT_NEAR(p.b_aligned_time_s, p.a.time_s, 1e-9);
+  }
+  EXPECT_TRUE(c.unmatched_b.empty());
+  EXPECT_EQ(c.matched_share, 1.0);
+  EXPECT_EQ(c.cost, 0.0);
+  EXPECT_NEAR(c.tempo_ratio, 1.0, 1e-12);
+  ASSERT_EQ(c.segments.size(), 1u);
+  EXPECT_NEAR(c.segments[0].tempo_ratio, 1.0, 1e-9);
+  for (const auto& [ta, tb] : c.path) EXPECT_EQ(ta, tb);
+  EXPECT_EQ(c.pairs.front().label, "a");
+  EXPECT_EQ(c.pairs[1].label, "b");
+}
+
+TEST(Compare, RecoversTheWarpOfATimeWarpedCopy) {
+  const std::string src = DanceBvh(40, 60);
+  synth::RewriteOptions o;
+  o.knots = SlowThenFast(40);
+  Archive a({{"a.bvh", src}, {"b.bvh", Rewrite(src, o)}});
+  Result<PerformanceComparison> r = a.Compare(a.path("a.bvh"), a.path("b.bvh"));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ExpectRecovers(*r, o.knots);
+  ExpectTwoTempoSegments(r->comparison);
+  EXPECT_NEAR(r->comparison.tempo_ratio, 1.05, 0.02);
+}
+
+TEST(Compare, RecoversTheWarpAcrossFrameRatesAndPlacement) {
+  const std::string src = DanceBvh(40, 120, 11);
+  synth::RewriteOptions o;
+  o.knots = SlowThenFast(40);
+  o.fps = 60;
+  o.scale = 1.25;
+  o.yaw_deg = 70;
+  o.offset = {150, 0, -80};
+  Archive a({{"a120.bvh", src}, {"b60.bvh", Rewrite(src, o)}});
+  Result<PerformanceComparison> r =
+      a.Compare(a.path("a120.bvh"), a.path("b60.bvh"));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ExpectRecovers(*r, o.knots);
+  ExpectTwoTempoSegments(r->comparison);
+  // And the other way round: a 60 fps source against a 120 fps copy.
+  const std::string src60 = DanceBvh(40, 60, 11);
+  o.fps = 120;
+  Archive b({{"a60.bvh", src60}, {"b120.bvh", Rewrite(src60, o)}});
+  r = b.Compare(b.path("a60.bvh"), b.path("b120.bvh"));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ExpectRecovers(*r, o.knots);
+  ExpectTwoTempoSegments(r->comparison);
+}
+
+// A long still lead-in and tail on one take only: they are left out of the
+// alignment instead of being forced onto the other's first and last moments.
+TEST(Compare, StillEndsOfOneTakeAreNotForcedOntoTheOther) {
+  const std::string src = DanceBvh(30, 60, 5);
+  synth::RewriteOptions o;
+  // 4 s holding the first frame, the take, then 5 s holding the last.
+  o.knots = {{0, 0}, {4, 0}, {34, 30}, {39, 30}};
+  Archive a({{"a.bvh", src}, {"b.bvh", Rewrite(src, o)}});
+  Result<PerformanceComparison> r = a.Compare(a.path("a.bvh"), a.path("b.bvh"));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const Comparison& c = r->comparison;
+  EXPECT_GT(c.b_still_lead_s, 3.0);
+  EXPECT_GT(c.b_still_tail_s, 4.0);
+  ExpectRecovers(*r, o.knots);
+  ASSERT_FALSE(c.segments.empty());
+  for (const TempoSegment& s : c.segments)
+    EXPECT_NEAR(s.tempo_ratio, 1.0, 0.05) << s.a_from_s << ".." << s.a_to_s;
+}
+
+// Bandai dataset 2: 10 contents x 7 styles. For every take A, every other
+// style and every other content: A against the same content in that style
+// has a lower mean pose distance than against the other content in that
+// style, for most such triples.
+TEST(Compare, BandaiSameContentAlignsCloserThanOtherContent) {
+  KINESPHERE_REQUIRE_SHARED_MOCAP(shared);
+  struct Take {
+    std::string content, style;
+    CompareInput input;
+  };
+  std::vector<Take> takes;
+  for (const auto& e : fs::directory_iterator(shared + "/bandai2")) {
+    const std::string name = e.path().filename().string();
+    // dataset-2_<content>_<style>_001.bvh
+    const std::size_t a = name.find('_'), c = name.rfind('_');
+    const std::size_t b = name.rfind('_', c - 1);
+    if (e.path().extension() != ".bvh" || a == b) continue;
+    Result<Motion> m = ReadMotion(e.path().string());
+    ASSERT_TRUE(m.ok()) << m.status().message();
+    Take t{name.substr(a + 1, b - a - 1), name.substr(b + 1, c - b - 1), {}};
+    t.input.volume_l = ComputeVolumeCurve(*m).volume_l;
+    t.input.motion = std::move(m).value();
+    takes.push_back(std::move(t));
+  }
+  ASSERT_EQ(takes.size(), 70u);
+  std::map<std::pair<int, int>, double> cost;
+  auto cost_of = [&](int i, int j) {
+    auto it = cost.find({i, j});
+    if (it != cost.end()) return it->second;
+    Result<Comparison> r = CompareTakes(takes[i].input, takes[j].input);
+    EXPECT_TRUE(r.ok()) << r.status().message();
+    return cost[{i, j}] = r.ok() ? r->cost : 0;
+  };
+  int triples = 0, closer = 0, firsts = 0, rankings = 0;
+  for (int i = 0; i < static_cast<int>(takes.size()); ++i) {
+    std::map<std::string, std::map<std::string, int>> by_style;  // style ->
+    for (int j = 0; j < static_cast<int>(takes.size()); ++j)     // content
+      if (takes[j].style != takes[i].style)
+        by_style[takes[j].style][takes[j].content] = j;
+    for (const auto& [style, contents] : by_style) {
+      const auto same = contents.find(takes[i].content);
+      ASSERT_NE(same, contents.end());
+      const double d_same = cost_of(i, same->second);
+      bool first = true;
+      for (const auto& [content, j] : contents) {
+        if (content == takes[i].content) continue;
+        ++triples;
+        if (d_same < cost_of(i, j))
+          ++closer;
+        else
+          first = false;
+      }
+      ++rankings;
+      firsts += first;
+    }
+  }
+  const double share = double(closer) / triples;
+  std::printf(
+      "Bandai dataset 2: same content closer than another content in %d of "
+      "%d (A, other style, other content) triples (%.1f%%); the same "
+      "content is the closest of the style in %d of %d (%.1f%%)\n",
+      closer, triples, 100 * share, firsts, rankings,
+      100.0 * firsts / rankings);
+  EXPECT_GE(share, 0.8);
+}
+
+// The errors of ComparePerformances, each naming what and where.
+TEST(Compare, ErrorsSayWhatAndWhere) {
+  const std::string dance = DanceBvh(10, 30);
+  std::string one_frame;
+  {
+    synth::SynthOptions o;
+    o.frames = 1;
+    one_frame = synth::SynthesizeBvh(o);
+  }
+  // A skeleton that does not map onto the canonical body: every joint
+  // renamed J0, J1, ...
+  std::string unmapped;
+  {
+    std::istringstream in(dance);
+    int n = 0;
+    for (std::string line; std::getline(in, line);) {
+      for (const char* w : {"ROOT ", "JOINT "}) {
+        const std::size_t at = line.find(w);
+        if (at != std::string::npos)
+          line =
+              line.substr(0, at + std::strlen(w)) + "J" + std::to_string(n++);
+      }
+      unmapped += line + '\n';
+    }
+  }
+  Archive a({{"dance.bvh", dance},
+             {"dance2.bvh", dance},
+             {"one.bvh", one_frame},
+             {"odd.bvh", unmapped},
+             {"gone.bvh", dance},
+             {"edited.bvh", dance}});
+  auto error = [&](const std::string& x, const std::string& y) {
+    Result<PerformanceComparison> r = a.Compare(x, y);
+    EXPECT_FALSE(r.ok()) << x << " vs " << y;
+    return r.ok() ? std::string() : r.status().message();
+  };
+  const std::string ok = a.path("dance.bvh");
+  EXPECT_NE(error(ok, "nosuch.bvh").find("no performance matches 'nosuch.bvh'"),
+            std::string::npos);
+  EXPECT_NE(error("ne.bvh", ok).find("'ne.bvh' is ambiguous"),
+            std::string::npos);
+  EXPECT_NE(error(ok, "one.bvh").find("1 frame(s)"), std::string::npos)
+      << error(ok, "one.bvh");
+  const std::string odd = error("odd.bvh", ok);
+  EXPECT_NE(odd.find(a.path("odd.bvh")), std::string::npos) << odd;
+  EXPECT_NE(odd.find("no pose descriptors"), std::string::npos) << odd;
+  fs::remove(a.path("gone.bvh"));
+  const std::string gone = error(ok, "gone.bvh");
+  EXPECT_NE(gone.find(a.path("gone.bvh") + ": the file is gone"),
+            std::string::npos)
+      << gone;
+  testing::WriteFile(a.path("edited.bvh"), DanceBvh(10, 30, 99));
+  const std::string edited = error("edited.bvh", ok);
+  EXPECT_NE(edited.find(a.path("edited.bvh") + ": the file has changed"),
+            std::string::npos)
+      << edited;
+  EXPECT_TRUE(a.Compare(ok, "dance2.bvh").ok());
+}
+
+}  // namespace
+}  // namespace kinesphere
