@@ -22,7 +22,8 @@ int main(int argc, char** argv) {
       "  kinesphere-query --db archive.db summary hagoromo_pro.bvh\n"
       "  kinesphere-query --db archive.db summary 12 --all --format json\n"
       "  kinesphere-query --db archive.db pose --keyframe 1733 --exclude-self\n"
-      "  kinesphere-query --db archive.db similar hagoromo_pro.bvh\n\n"
+      "  kinesphere-query --db archive.db similar hagoromo_pro.bvh\n"
+      "  kinesphere-query --db archive.db compare 12 31 --svg 12_vs_31.svg\n\n"
       "Exit status: 0 answered, 2 usage error, unknown or ambiguous "
       "performance, or database error (the message says which).");
   app.require_subcommand(1);
@@ -188,6 +189,48 @@ int main(int argc, char** argv) {
                         "brute-force scans instead of the FLANN index");
   add_format(similar_cmd);
 
+  kinesphere::CompareQueryOptions compare;
+  CLI::App* compare_cmd = app.add_subcommand(
+      "compare",
+      "compare two performances of one dance: B's time aligned onto A's, "
+      "the tempo of B against A, and A's key-frames paired with B's "
+      "(labelled a, b, c...) with their pose distance");
+  compare_cmd->footer(
+      "Both files are read again from where they were indexed (a file gone "
+      "or changed since is an error). B is aligned onto A by dynamic time "
+      "warping at 30 Hz over the poses (bone directions, without time "
+      "context) and the volume curves normalised per take; a still start "
+      "or end of one take is left out rather than forced onto the other's. "
+      "A key-frame of A is paired with the key-frame of B of the same kind "
+      "(max/min) nearest its aligned time, within --window seconds; each "
+      "key-frame of B is paired at most once. tempo_ratio is seconds of B "
+      "per second of A (1.3: B is 1.3x slower).\n"
+      "  kinesphere-query compare hagoromo_pro.bvh hagoromo_student.bvh\n"
+      "  kinesphere-query compare 12 31 --format json\n"
+      "  kinesphere-query compare 12 31 --svg pro_vs_student.svg");
+  compare_cmd
+      ->add_option("A", compare.a,
+                   "the reference performance (id, path, or a unique file "
+                   "name / path suffix)")
+      ->required();
+  compare_cmd
+      ->add_option("B", compare.b,
+                   "the performance compared with it (its time is aligned "
+                   "onto A's)")
+      ->required();
+  compare_cmd
+      ->add_option("--window", compare.params.match_window_s,
+                   "seconds of B around a key-frame's aligned time in which "
+                   "its partner may lie")
+      ->check(CLI::PositiveNumber)
+      ->capture_default_str();
+  add_format(compare_cmd);
+  compare_cmd->add_option(
+      "--svg", compare.svg_path,
+      "also write a picture: both volume curves, B's also on A's time axis, "
+      "lines joining aligned moments, and the stick figures of each pair "
+      "(A above B)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -219,6 +262,9 @@ int main(int argc, char** argv) {
     if (!similar_up.empty()) similar.up = kinesphere::ParseUpAxis(similar_up);
     similar.notes = &std::cerr;
     st = kinesphere::RunSimilar(similar, fmt, std::cout);
+  } else if (*compare_cmd) {
+    compare.db_path = db;
+    st = kinesphere::RunCompare(compare, fmt, std::cout);
   }
   std::cout.flush();
   if (!st.ok()) {

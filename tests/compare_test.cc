@@ -229,7 +229,10 @@ TEST(Compare, BandaiSameContentAlignsCloserThanOtherContent) {
   }
   ASSERT_EQ(takes.size(), 70u);
   std::map<std::pair<int, int>, double> cost;
+  // The alignment is symmetric (symmetric steps, still ends on both
+  // sides), so each unordered pair is compared once.
   auto cost_of = [&](int i, int j) {
+    if (j < i) std::swap(i, j);
     auto it = cost.find({i, j});
     if (it != cost.end()) return it->second;
     Result<Comparison> r = CompareTakes(takes[i].input, takes[j].input);

@@ -110,4 +110,90 @@ bool MatchesFixture(const std::string& relative, const std::string& bytes) {
   return same;
 }
 
+bool WellFormedXml(const std::string& x, std::string* why) {
+  std::vector<std::string> stack;
+  size_t i = 0;
+  auto fail = [&](const std::string& m) {
+    *why = m + " at " + std::to_string(i);
+    return false;
+  };
+  auto check_amp = [&](size_t from, size_t to) {
+    for (size_t j = from; j < to; ++j) {
+      if (x[j] == '<') return false;
+      if (x[j] != '&') continue;
+      bool ok = false;
+      for (const char* e : {"&amp;", "&lt;", "&gt;", "&quot;", "&apos;"}) {
+        ok |= x.compare(j, std::string(e).size(), e) == 0;
+      }
+      if (!ok) return false;
+    }
+    return true;
+  };
+  bool root_seen = false;
+  while (i < x.size()) {
+    const size_t lt = x.find('<', i);
+    if (lt == std::string::npos) {
+      if (!check_amp(i, x.size())) return fail("bad text");
+      break;
+    }
+    if (!check_amp(i, lt)) return fail("bad text");
+    if (stack.empty() && root_seen && x.find_first_not_of(" \n\t", lt) != lt) {
+      return fail("content after root");
+    }
+    i = lt;
+    if (x.compare(i, 5, "<?xml") == 0) {
+      const size_t e = x.find("?>", i);
+      if (e == std::string::npos) return fail("unclosed declaration");
+      i = e + 2;
+      continue;
+    }
+    const size_t gt = x.find('>', i);
+    if (gt == std::string::npos) return fail("unclosed tag");
+    std::string tag = x.substr(i + 1, gt - i - 1);
+    i = gt + 1;
+    if (!tag.empty() && tag[0] == '/') {
+      if (stack.empty() || stack.back() != tag.substr(1)) {
+        return fail("mismatched </" + tag.substr(1) + ">");
+      }
+      stack.pop_back();
+      continue;
+    }
+    const bool self_closing = !tag.empty() && tag.back() == '/';
+    if (self_closing) tag.pop_back();
+    const size_t sp = tag.find_first_of(" \n\t");
+    const std::string name = tag.substr(0, sp);
+    if (name.empty()) return fail("empty tag name");
+    // Attributes: name="value" pairs.
+    size_t j = sp == std::string::npos ? tag.size() : sp;
+    while (j < tag.size()) {
+      j = tag.find_first_not_of(" \n\t", j);
+      if (j == std::string::npos) break;
+      const size_t eq = tag.find('=', j);
+      if (eq == std::string::npos || eq + 1 >= tag.size() ||
+          tag[eq + 1] != '"') {
+        return fail("unquoted attribute in <" + name + ">");
+      }
+      const size_t close = tag.find('"', eq + 2);
+      if (close == std::string::npos) return fail("unclosed attribute");
+      for (size_t k = eq + 2; k < close; ++k) {
+        if (tag[k] == '<') return fail("'<' in attribute");
+        if (tag[k] == '&' && tag.compare(k, 5, "&amp;") != 0 &&
+            tag.compare(k, 4, "&lt;") != 0 && tag.compare(k, 4, "&gt;") != 0 &&
+            tag.compare(k, 6, "&quot;") != 0) {
+          return fail("bad '&' in attribute");
+        }
+      }
+      j = close + 1;
+    }
+    if (stack.empty() && root_seen) return fail("second root");
+    root_seen = true;
+    if (!self_closing) stack.push_back(name);
+  }
+  if (!stack.empty()) {
+    *why = "unclosed <" + stack.back() + ">";
+    return false;
+  }
+  return root_seen;
+}
+
 }  // namespace kinesphere::testing

@@ -58,6 +58,11 @@ bool MatchesFixture(const std::string& relative, const std::string& bytes);
 bool HasWarning(const Motion& m, const std::string& part);
 std::string AllWarnings(const Motion& m);
 
+// A minimal XML well-formedness check (for the SVG pictures): tags balance
+// and nest, attributes are quoted, '&' only starts a known entity, no '<'
+// inside text or attributes; *why says what is wrong.
+bool WellFormedXml(const std::string& xml, std::string* why);
+
 }  // namespace kinesphere::testing
 
 // Skips the current test, saying why, when ../shared/mocap is absent.

@@ -19,7 +19,10 @@
 //     `max_still_share` of the take).
 //  3. Open-ended DTW: cost of a pair (i, j) = (|pose_a - pose_b| / s_pose +
 //     w |z_a - z_b|) / (1 + w), w = `volume_weight`, s_pose the mean of the
-//     two takes' RMS pose spread (distance to the take's mean pose). The
+//     two takes' RMS pose spread (distance to the take's mean pose), with
+//     symmetric steps (diagonal 2c, horizontal and vertical c plus
+//     `step_penalty`, so one take's stretch is not collapsed onto a single
+//     moment of the other merely because the two are unlike there). The
 //     path may begin anywhere within A's still lead paired with B's first
 //     sample, or within B's still lead paired with A's first, and end
 //     likewise within the still tails: a still lead-in or tail is never
@@ -58,6 +61,9 @@ struct CompareParams {
   double rate_hz = 30;   // the internal rate of the alignment, > 0
   int band_radius = 16;  // samples at rate_hz round the coarse path, >= 1
   double volume_weight = 0.5;
+  // Added to the cost of each step that advances only one take (a moment of
+  // one held against several of the other), in cell-cost units; see 3.
+  double step_penalty = 0.3;
   double still_fraction = 0.1;
   double max_still_share = 0.25;
   double still_smooth_s = 0.5;
@@ -65,7 +71,10 @@ struct CompareParams {
   // kind nearest to its aligned time, if no farther than this (seconds of
   // B's time), each key-frame of B at most once (closest pairs first).
   double match_window_s = 0.5;
-  // The warp is summarised by at most this many tempo segments.
+  // The warp is summarised by at most this many tempo segments: the fewest
+  // pieces, each at least 1 s and a tenth of the aligned part of A long,
+  // whose least-squares lines fit the warp to within 0.1 s RMS (optimal
+  // breakpoints by dynamic programming over up to 400 points of the warp).
   int max_segments = 6;
 };
 

@@ -7,6 +7,7 @@
 #include <ostream>
 #include <string>
 
+#include "kinesphere/compare.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/status.h"
 
@@ -58,6 +59,31 @@ std::string PoseAnswerJson(const PoseAnswer& answer,
                            const PoseQueryOptions& options);
 std::string SimilarAnswerJson(const SimilarAnswer& answer,
                               const SimilarOptions& options);
+
+// Comparing two performances of one dance (ComparePerformances in
+// compare.h): the alignment, the tempo segments and the paired key-frames.
+struct CompareQueryOptions {
+  std::string db_path = "kinesphere.db";
+  std::string a, b;  // PERF: an id, a path, or a unique file-name suffix
+  CompareParams params;
+  std::string svg_path;  // also write the comparison picture here
+};
+Status RunCompare(const CompareQueryOptions& options, OutputFormat format,
+                  std::ostream& out);
+// The JSON document of a comparison (what --format json prints):
+//   {"a": {performance}, "b": {performance},
+//    "alignment": {"cost", "tempo_ratio", "segments": [{"a_from_s",
+//                  "a_to_s", "b_from_s", "b_to_s", "tempo_ratio"}, ..]},
+//    "pairs": [{"label", "a": {keyframe}, "b": {keyframe} | null,
+//               "b_aligned_time_s", "distance", "volume_a_l",
+//               "volume_b_l"}, ..],
+//    "unmatched_b": [{keyframe}, ..]}
+// performance: {"id", "path", "frames", "fps", "duration_s", "keyframes"};
+// keyframe: {"id", "frame", "time_s", "kind", "volume_l"}. "cost" is the
+// mean pose distance along the alignment; "tempo_ratio" seconds of B per
+// second of A; an unmatched pair has "label", "b", "distance" and
+// "volume_b_l" null.
+std::string CompareAnswerJson(const PerformanceComparison& comparison);
 
 }  // namespace kinesphere
 

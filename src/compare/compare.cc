@@ -201,6 +201,7 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
   cost.volume_scale = 1;
   cost.volume_weight =
       (pa->track.has_volume && pb->track.has_volume) ? p.volume_weight : 0;
+  cost.step_penalty = std::max(0.0, p.step_penalty);
   DtwOptions opt;
   opt.a_lead = pa->still.lead;
   opt.a_tail = pa->still.tail;
@@ -229,7 +230,12 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
                &sb.pose[static_cast<std::size_t>(j) * dim], dim);
   }
   c.cost = dist / path.cells.size();
-  c.dtw_cost = path.total / ((i1 - i0 + 1) + (j1 - j0 + 1));
+  int off_diagonal = 0;
+  for (std::size_t k = 1; k < path.cells.size(); ++k)
+    off_diagonal += path.cells[k].first == path.cells[k - 1].first ||
+                    path.cells[k].second == path.cells[k - 1].second;
+  c.dtw_cost = (path.total - off_diagonal * cost.step_penalty) /
+               ((i1 - i0 + 1) + (j1 - j0 + 1));
   c.tempo_ratio = i1 > i0 ? double(j1 - j0) / (i1 - i0) : 1;
   const double b_end = (m - 1) / p.rate_hz;
   c.warp.assign(n, 0);
@@ -254,14 +260,14 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
       x[k] = i / p.rate_hz;
       y[k] = c.warp[i];
     }
-    // Pieces of at least 1 s (or a tenth of the aligned part), fit to
-    // within 1.5 samples RMS.
+    // Pieces of at least 1 s and a tenth of the aligned part, as few as fit
+    // the warp to within 0.1 s (or 1.5 samples) RMS.
     const double step_s = (x.back() - x.front()) / std::max(1, points - 1);
-    const double min_s = std::min(1.0, 0.1 * (x.back() - x.front()));
+    const double min_s = std::max(1.0, 0.1 * (x.back() - x.front()));
     const int min_len =
         step_s > 0 ? static_cast<int>(std::ceil(min_s / step_s)) + 1 : 2;
     const std::vector<int> cuts =
-        Segment(x, y, p.max_segments, min_len, 1.5 / p.rate_hz);
+        Segment(x, y, p.max_segments, min_len, std::max(0.1, 1.5 / p.rate_hz));
     for (std::size_t s = 0; s + 1 < cuts.size(); ++s) {
       TempoSegment seg;
       seg.a_from_s = x[cuts[s]];

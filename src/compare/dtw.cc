@@ -111,11 +111,11 @@ DtwPath AlignInWindow(const DtwSequence& a, const DtwSequence& b,
         if (v < d) d = v, s = kDiag;
       }
       if (i > 0) {
-        const double v = from_prev(j) + c;
+        const double v = from_prev(j) + c + cost.step_penalty;
         if (v < d) d = v, s = kUp;
       }
       if (j > lo) {
-        const double v = cur[j - 1] + c;
+        const double v = cur[j - 1] + c + cost.step_penalty;
         if (v < d) d = v, s = kLeft;
       }
       if ((j == 0 && i <= o.a_lead) || (i == 0 && j <= o.b_lead)) {

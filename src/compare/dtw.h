@@ -7,8 +7,12 @@
 //             / (1 + volume_weight)
 // (L2 over the pose values). Steps (symmetric, weights as in Sakoe-Chiba's
 // "symmetric2"): from (i-1, j-1) adding 2c, from (i-1, j) or (i, j-1) adding
-// c; a path's first cell adds 2c. So a path's total weight is (its A
-// samples + its B samples), and total / weight is its mean cost per sample.
+// c + step_penalty; a path's first cell adds 2c. So a path's total weight
+// is (its A samples + its B samples) whatever its shape, and (total -
+// penalties) / weight is its mean cost per sample. The penalty keeps a path
+// from collapsing a stretch of one take onto a single moment of the other
+// when the two are merely unlike (it must then pay for every sample held),
+// while a real hold or a real tempo change still pays off.
 //
 // Open ends: the path may start at (i, 0) for i <= a_lead or (0, j) for
 // j <= b_lead, and end at (n-1, j) for j >= m-1-b_tail or (i, m-1) for
@@ -47,6 +51,7 @@ struct DtwCost {
   double pose_scale = 1;    // > 0
   double volume_scale = 1;  // > 0
   double volume_weight = 0.5;
+  double step_penalty = 0;  // added per horizontal or vertical step, >= 0
 };
 
 struct DtwOptions {

@@ -25,12 +25,12 @@ Result<std::vector<std::vector<float>>> FramePoseFeatures(
     const Motion& motion) {
   Result<SkeletonMap> map = MapSkeleton(motion.point_names);
   if (!map.ok()) return map.status();
-  Result<double> size = TakeBodySize(motion, *map);
-  if (!size.ok()) return size.status();
   std::vector<std::vector<float>> out(motion.frame_count);
   int measured = 0;
   for (int f = 0; f < motion.frame_count; ++f) {
-    Result<std::vector<float>> d = FrameDescriptor(motion, *map, f, *size);
+    Result<std::vector<float>> d =
+        PoseDescriptor(motion.frame(f), motion.point_count(),
+                       motion.present_row(f), *map, motion.unit, motion.up);
     if (!d.ok()) continue;
     out[f] = std::move(d).value();
     ++measured;

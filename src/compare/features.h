@@ -19,10 +19,12 @@ namespace kinesphere::internal {
 // (no time context), so that tempo does not leak into the alignment cost.
 // Everything downstream only takes L2 distances between these vectors and
 // normalises them by their spread within each take, so the feature's
-// absolute scale does not matter. Today: the v1 pose descriptor
-// (descriptor.h, 51 floats, body-size units), scaled by the take's median
-// body size. Fails (InvalidArgument) when the skeleton does not map onto the
-// canonical body or no frame can be measured.
+// absolute scale does not matter. Today: the single-pose form of the
+// version-2 pose descriptor, P(f; f) (PoseDescriptor in descriptor.h: 17
+// unit bone directions in the frame's own heading, trunk bones weighted
+// 0.5; 51 floats), so distances are in that descriptor's units. Fails
+// (InvalidArgument) when the skeleton does not map onto the canonical body
+// or no frame can be measured.
 Result<std::vector<std::vector<float>>> FramePoseFeatures(const Motion& motion);
 
 // One take at the comparison's rate: sample k is at k / rate_hz seconds.

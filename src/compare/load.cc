@@ -1,7 +1,5 @@
 // ComparePerformances: the two takes resolved in the catalog and read again
 // from their files, which must be what was indexed.
-#include <xxhash.h>
-
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -9,18 +7,11 @@
 
 #include "kinesphere/compare.h"
 #include "kinesphere/read.h"
+#include "util/content_hash.h"
 #include "util/file_io.h"
 
 namespace kinesphere {
 namespace {
-
-// The indexer's content hash of a file's bytes (XXH3-64, 16 hex digits).
-std::string HashHex(const std::string& bytes) {
-  const XXH64_hash_t h = XXH3_64bits(bytes.data(), bytes.size());
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
 
 Result<PerformanceRecord> Resolve(Catalog& catalog, const std::string& spec) {
   Result<std::vector<PerformanceRecord>> found = catalog.Find(spec);
@@ -54,13 +45,12 @@ Result<Motion> Reread(const PerformanceRecord& p) {
   ReadOptions read;
   if (p.unit_source == "user") read.unit = ParseUnit(p.unit);
   if (p.up_source == "user") read.up = ParseUpAxis(p.up);
-  std::string hash = HashHex(bytes);
   std::vector<CompanionFile> companions;
   for (const std::string& c : CompanionFiles(p.path, read)) {
     companions.push_back({c, {}});
     KINESPHERE_RETURN_IF_ERROR(ReadBytes(c, &companions.back().bytes));
-    hash += HashHex(companions.back().bytes);
   }
+  const std::string hash = internal::ContentHash(bytes, companions);
   if (hash != p.content_hash)
     return Status::InvalidArgument(
         p.path + ": the file has changed since it was indexed (content hash " +

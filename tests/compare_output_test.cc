@@ -1,0 +1,183 @@
+// Tests of the compare command's presentation (src/query/compare_output.cc)
+// through kinesphere-query: table, JSON shape, CSV, --svg, and bad input
+// exiting 2.
+#include <gtest/gtest.h>
+
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <string>
+
+#include "synth/synth.h"
+#include "test_support.h"
+
+namespace kinesphere {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using testing::CommandResult;
+using testing::Quote;
+using testing::RunProgram;
+using testing::TempDir;
+
+std::string Describe(const CommandResult& r) {
+  return "exit " + std::to_string(r.exit_code) + "\n--- stdout:\n" + r.out +
+         "--- stderr:\n" + r.err;
+}
+
+std::set<std::string> Keys(const json& j) {
+  std::set<std::string> k;
+  for (auto it = j.begin(); it != j.end(); ++it) k.insert(it.key());
+  return k;
+}
+
+// Two dances, the second a 1.2x slower copy of the first, and the inputs
+// every error needs, indexed.
+struct CompareArchive {
+  TempDir dir;
+  std::string db = dir.file("a.db");
+  CompareArchive() {
+    synth::SynthOptions o;
+    o.dance = true;
+    o.fps = 30;
+    o.frames = 601;
+    const std::string dance = synth::SynthesizeBvh(o);
+    synth::RewriteOptions r;
+    r.knots = {{0, 0}, {24, 20}};
+    std::string error;
+    const std::string slow = synth::RewriteBvh(dance, r, &error);
+    EXPECT_FALSE(slow.empty()) << error;
+    synth::SynthOptions one;
+    one.frames = 1;
+    // Joints renamed J0, J1, ...: no canonical body, no descriptors.
+    std::string unmapped;
+    std::istringstream in(dance);
+    int n = 0;
+    for (std::string line; std::getline(in, line);) {
+      for (const char* w : {"ROOT ", "JOINT "}) {
+        const std::size_t at = line.find(w);
+        if (at != std::string::npos)
+          line =
+              line.substr(0, at + std::strlen(w)) + "J" + std::to_string(n++);
+      }
+      unmapped += line + '\n';
+    }
+    fs::create_directories(dir.path() / "takes" / "x");
+    testing::WriteFile(path("master.bvh"), dance);
+    testing::WriteFile(path("student.bvh"), slow);
+    testing::WriteFile(path("x/student.bvh"), slow);
+    testing::WriteFile(path("one.bvh"), synth::SynthesizeBvh(one));
+    testing::WriteFile(path("odd.bvh"), unmapped);
+    testing::WriteFile(path("gone.bvh"), dance);
+    CommandResult ix =
+        RunProgram("kinesphere-index",
+                   "--db " + Quote(db) + " " + Quote(dir.file("takes")));
+    EXPECT_EQ(ix.exit_code, 0) << Describe(ix);
+    fs::remove(path("gone.bvh"));
+  }
+  std::string path(const std::string& name) const {
+    return dir.file("takes/" + name);
+  }
+  CommandResult Compare(const std::string& args) const {
+    return RunProgram("kinesphere-query",
+                      "--db " + Quote(db) + " compare " + args);
+  }
+};
+
+TEST(CompareOutput, JsonHasTheIssuesShape) {
+  CompareArchive a;
+  CommandResult r = a.Compare(Quote(a.path("master.bvh")) + " " +
+                              Quote(a.path("student.bvh")) + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const json j = json::parse(r.out);
+  EXPECT_EQ(Keys(j), (std::set<std::string>{"a", "b", "alignment", "pairs",
+                                            "unmatched_b"}));
+  const std::set<std::string> perf = {"id",  "path",       "frames",
+                                      "fps", "duration_s", "keyframes"};
+  EXPECT_EQ(Keys(j["a"]), perf);
+  EXPECT_EQ(Keys(j["b"]), perf);
+  EXPECT_EQ(j["a"]["path"], a.path("master.bvh"));
+  EXPECT_EQ(Keys(j["alignment"]),
+            (std::set<std::string>{"cost", "tempo_ratio", "segments"}));
+  EXPECT_NEAR(j["alignment"]["tempo_ratio"].get<double>(), 1.2, 0.03);
+  ASSERT_FALSE(j["alignment"]["segments"].empty());
+  for (const json& s : j["alignment"]["segments"]) {
+    EXPECT_EQ(Keys(s), (std::set<std::string>{"a_from_s", "a_to_s", "b_from_s",
+                                              "b_to_s", "tempo_ratio"}));
+    EXPECT_NEAR(s["tempo_ratio"].get<double>(), 1.2, 0.05);
+  }
+  ASSERT_GE(j["pairs"].size(), 5u);
+  const std::set<std::string> kf = {"id", "frame", "time_s", "kind",
+                                    "volume_l"};
+  int matched = 0;
+  for (const json& p : j["pairs"]) {
+    EXPECT_EQ(Keys(p),
+              (std::set<std::string>{"label", "a", "b", "b_aligned_time_s",
+                                     "distance", "volume_a_l", "volume_b_l"}));
+    EXPECT_EQ(Keys(p["a"]), kf);
+    if (p["b"].is_null()) {
+      EXPECT_TRUE(p["label"].is_null());
+      EXPECT_TRUE(p["distance"].is_null());
+      continue;
+    }
+    EXPECT_EQ(Keys(p["b"]), kf);
+    EXPECT_EQ(p["b"]["kind"], p["a"]["kind"]);
+    EXPECT_EQ(p["label"], std::string(1, static_cast<char>('a' + matched)));
+    EXPECT_EQ(p["volume_b_l"], p["b"]["volume_l"]);
+    ++matched;
+  }
+  EXPECT_GE(matched, 5);
+  for (const json& k : j["unmatched_b"]) EXPECT_EQ(Keys(k), kf);
+}
+
+TEST(CompareOutput, TableCsvAndSvg) {
+  CompareArchive a;
+  const std::string svg = a.dir.file("cmp.svg");
+  CommandResult t = a.Compare("master.bvh x/student.bvh --svg " + Quote(svg));
+  ASSERT_EQ(t.exit_code, 0) << Describe(t);
+  EXPECT_NE(t.out.find("B takes 1.2"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("pair  kind"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("\na "), std::string::npos) << t.out;
+  const std::string picture = testing::ReadFile(svg);
+  std::string why;
+  EXPECT_TRUE(testing::WellFormedXml(picture, &why)) << why;
+  EXPECT_NE(picture.find("class=\"curve-b-warped\""), std::string::npos);
+
+  CommandResult c = a.Compare("master.bvh x/student.bvh --format csv");
+  ASSERT_EQ(c.exit_code, 0) << Describe(c);
+  std::istringstream lines(c.out);
+  std::string header;
+  std::getline(lines, header);
+  EXPECT_EQ(header,
+            "label,kind,a_id,a_frame,a_time_s,a_volume_l,b_aligned_time_s,"
+            "b_id,b_frame,b_time_s,b_volume_l,distance");
+  int rows = 0;
+  for (std::string l; std::getline(lines, l); ++rows)
+    EXPECT_EQ(std::count(l.begin(), l.end(), ','), 11) << l;
+  EXPECT_GE(rows, 5);
+}
+
+TEST(CompareOutput, BadInputIsOneClearLineAndExitTwo) {
+  CompareArchive a;
+  auto expect_error = [&](const std::string& args, const std::string& part) {
+    CommandResult r = a.Compare(args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
+    EXPECT_NE(r.err.find(part), std::string::npos) << args << "\n"
+                                                   << Describe(r);
+    EXPECT_TRUE(r.out.empty()) << Describe(r);
+  };
+  expect_error("master.bvh nosuch.bvh", "no performance matches 'nosuch.bvh'");
+  expect_error("master.bvh student.bvh", "'student.bvh' is ambiguous");
+  expect_error("odd.bvh master.bvh", "has no pose descriptors");
+  expect_error("master.bvh one.bvh", "1 frame(s)");
+  expect_error("master.bvh gone.bvh",
+               a.path("gone.bvh") + ": the file is gone");
+  expect_error("master.bvh", "B is required");
+  expect_error("master.bvh x/student.bvh --window -1", "--window");
+}
+
+}  // namespace
+}  // namespace kinesphere
