@@ -39,7 +39,10 @@ int main(int argc, char** argv) {
                  "still joints inside the torso");
   app.add_option("--noise", o.noise_deg,
                  "Gaussian noise on the arm angle, degrees");
-  app.add_option("--seed", o.seed, "noise seed");
+  app.add_option("--seed", o.seed, "noise seed (and the dance's phases)");
+  app.add_flag("--dance", o.dance,
+               "the non-periodic dance (every limb moving) instead of the "
+               "arm wave");
   CLI11_PARSE(app, argc, argv);
   o.scale = unit == "mm"   ? 10
             : unit == "m"  ? 0.01

@@ -79,15 +79,19 @@ struct Archive {
 // The recovered warp at every key-frame of A is within 2 samples at 30 Hz
 // of the true one, and every key-frame of A that has a counterpart in B (a
 // selected key-frame of the same kind within 2 samples of its true time)
-// is paired with it; most have one.
+// is paired with it; at least `coverage` of them have one. (The selection
+// works in seconds and key-frames per second, so a time-warped copy of a
+// real take selects a partly different set: there fewer have one.)
 void ExpectRecovers(const PerformanceComparison& pc,
-                    const synth::WarpKnots& knots) {
+                    const synth::WarpKnots& knots, double coverage = 0.9) {
   const Comparison& c = pc.comparison;
   const double tol = 2.0 / 30;
   ASSERT_FALSE(c.pairs.empty());
   int with_counterpart = 0;
+  double worst = 0;
   for (const KeyframePair& p : c.pairs) {
     const double truth = synth::CopyTime(knots, p.a.time_s);
+    worst = std::max(worst, std::abs(p.b_aligned_time_s - truth));
     EXPECT_NEAR(p.b_aligned_time_s, truth, tol)
         << "key-frame of A at " << p.a.time_s << " s";
     const KeyframeRecord* counterpart = nullptr;
@@ -105,7 +109,11 @@ void ExpectRecovers(const PerformanceComparison& pc,
         << "key-frame of A at " << p.a.time_s << " s paired with B's at "
         << p.b->time_s << " s instead of " << counterpart->time_s << " s";
   }
-  EXPECT_GE(with_counterpart, 0.8 * c.pairs.size())
+  std::printf(
+      "warp error at A's %zu key-frames: at most %.2f frames at 30 Hz; %d "
+      "have a counterpart in B\n",
+      c.pairs.size(), worst * 30, with_counterpart);
+  EXPECT_GE(with_counterpart, coverage * c.pairs.size())
       << with_counterpart << " of " << c.pairs.size()
       << " key-frames of A have a counterpart in B";
 }
@@ -181,6 +189,32 @@ TEST(Compare, RecoversTheWarpAcrossFrameRatesAndPlacement) {
   r = b.Compare(b.path("a60.bvh"), b.path("b120.bvh"));
   ASSERT_TRUE(r.ok()) << r.status().message();
   ExpectRecovers(*r, o.knots);
+  ExpectTwoTempoSegments(r->comparison);
+}
+
+// The same on a real take: a Bandai dance, its copy warped, at 60 fps
+// instead of 30, moved, turned and scaled.
+TEST(Compare, RecoversTheWarpOfARealDanceCopy) {
+  KINESPHERE_REQUIRE_SHARED_MOCAP(shared);
+  const std::string src = testing::ReadFile(
+      shared + "/bandai1/dataset-1_dance-short_normal_001.bvh");
+  Result<Motion> m = ReadMotionFromBuffer("dance.bvh", src);
+  ASSERT_TRUE(m.ok()) << m.status().message();
+  synth::RewriteOptions o;
+  o.knots = SlowThenFast((m->frame_count - 1) / m->fps);
+  o.fps = 60;
+  o.scale = 0.9;
+  o.yaw_deg = -135;
+  o.offset = {-200, 0, 350};
+  Archive a({{"a.bvh", src}, {"b.bvh", Rewrite(src, o)}});
+  Result<PerformanceComparison> r = a.Compare(a.path("a.bvh"), a.path("b.bvh"));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  // Both start with a long still part (A 9 s, B 11.7 s): the tempo is
+  // told over the moving part.
+  const Comparison& c = r->comparison;
+  EXPECT_GT(c.a_still_lead_s, 8);
+  EXPECT_NEAR(c.moving_from_s, c.a_still_lead_s, 0.5);
+  ExpectRecovers(*r, o.knots, 0.3);
   ExpectTwoTempoSegments(r->comparison);
 }
 

@@ -72,7 +72,7 @@ struct CompareParams {
   // B's time), each key-frame of B at most once (closest pairs first).
   double match_window_s = 0.5;
   // The warp is summarised by at most this many tempo segments: the fewest
-  // pieces, each at least 1 s and a tenth of the aligned part of A long,
+  // pieces, each at least 1 s and a tenth of the moving part of A long,
   // whose least-squares lines fit the warp to within 0.1 s RMS (optimal
   // breakpoints by dynamic programming over up to 400 points of the warp).
   int max_segments = 6;
@@ -119,10 +119,17 @@ struct Comparison {
   double cost = 0;
   // The mean DTW cell cost (dimensionless) along the alignment.
   double dtw_cost = 0;
-  // Of the aligned part: (B's last - first aligned time) / (A's last -
-  // first): seconds of B per second of A.
+  // The moving part of A: its aligned times outside the still ends of
+  // both takes (A's own, and those whose warp falls in B's still ends),
+  // where a still pose held against a still pose leaves the warp
+  // arbitrary. The whole aligned part when that leaves under 3 samples.
+  double moving_from_s = 0, moving_to_s = 0;
+  // Over the moving part: (B's time at its end - at its start) / (its
+  // length): seconds of B per second of A.
   double tempo_ratio = 1;
-  std::vector<TempoSegment> segments;  // in A's time order, contiguous
+  // The moving part cut where the tempo changes: in A's time order,
+  // contiguous.
+  std::vector<TempoSegment> segments;
   // The alignment at rate_hz: (A time, B time) per path cell, in order.
   std::vector<std::pair<double, double>> path;
   // The warp: warp[k] is the B time (s) of A's time k / rate_hz, for every

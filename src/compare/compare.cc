@@ -236,7 +236,6 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
                     path.cells[k].second == path.cells[k - 1].second;
   c.dtw_cost = (path.total - off_diagonal * cost.step_penalty) /
                ((i1 - i0 + 1) + (j1 - j0 + 1));
-  c.tempo_ratio = i1 > i0 ? double(j1 - j0) / (i1 - i0) : 1;
   const double b_end = (m - 1) / p.rate_hz;
   c.warp.assign(n, 0);
   for (int i = 0; i < n; ++i) {
@@ -250,12 +249,26 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
     c.warp[i] = std::clamp(bj / p.rate_hz, 0.0, b_end);
   }
 
-  // Tempo segments over the aligned part of A.
-  if (i1 > i0) {
-    const int points = std::min(i1 - i0 + 1, 400);
+  // The moving part: A's aligned samples outside both takes' still ends
+  // (where a still pose against a still pose leaves the warp arbitrary).
+  int lo = std::max(i0, pa->still.lead);
+  int hi = std::min(i1, n - 1 - pa->still.tail);
+  const double b_lo = pb->still.lead / p.rate_hz;
+  const double b_hi = (m - 1 - pb->still.tail) / p.rate_hz;
+  while (lo < hi && c.warp[lo] < b_lo) ++lo;
+  while (hi > lo && c.warp[hi] > b_hi) --hi;
+  if (hi - lo < 2) lo = i0, hi = i1;
+  c.moving_from_s = lo / p.rate_hz;
+  c.moving_to_s = hi / p.rate_hz;
+  c.tempo_ratio =
+      hi > lo ? (c.warp[hi] - c.warp[lo]) * p.rate_hz / (hi - lo) : 1;
+
+  // Tempo segments over the moving part.
+  if (hi > lo) {
+    const int points = std::min(hi - lo + 1, 400);
     std::vector<double> x(points), y(points);
     for (int k = 0; k < points; ++k) {
-      const int i = i0 + static_cast<int>(std::lround(double(k) * (i1 - i0) /
+      const int i = lo + static_cast<int>(std::lround(double(k) * (hi - lo) /
                                                       std::max(1, points - 1)));
       x[k] = i / p.rate_hz;
       y[k] = c.warp[i];

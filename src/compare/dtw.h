@@ -27,7 +27,7 @@
 // `radius` samples on every side, is the window searched at this level.
 // Within a window the search is exact. Memory: one byte per window cell
 // (the step taken) plus O(n + m); a level's window is about
-// (n + m) * (2 * radius + 2) cells, the coarsest level at most
+// (n + m) * (4 * radius + 4) cells, the coarsest level at most
 // max_full_cells. Time: one cost evaluation per window cell.
 //
 // Pure function of its inputs; thread-safe.

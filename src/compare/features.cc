@@ -75,7 +75,7 @@ FeatureTrack ResampleTake(const std::vector<std::vector<float>>& raw_pose,
   t.dim = frames > 0 ? static_cast<int>(pose.front().size()) : 0;
   t.n =
       frames > 0
-          ? static_cast<int>(std::floor((frames - 1) / fps * rate_hz + 1e-9)) +
+          ? static_cast<int>(std::floor((frames - 1) / fps * rate_hz + 1e-3)) +
                 1
           : 0;
   // The volume: NaN frames filled linearly (carried at the ends), then the
