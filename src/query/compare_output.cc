@@ -235,7 +235,9 @@ Status RunCompare(const CompareQueryOptions& o, OutputFormat format,
       take("B", pc.b, c.duration_b_s, c.b_still_lead_s, c.b_still_tail_s);
       out << "\nalignment: mean pose distance " << Fixed(c.cost, 3)
           << "; B takes " << Fixed(c.tempo_ratio, 3)
-          << " s per second of A overall\n";
+          << " s per second of A over A's moving part ("
+          << Fixed(c.moving_from_s, 2) << "-" << Fixed(c.moving_to_s, 2)
+          << " s)\n";
       std::vector<std::vector<std::string>> seg_rows;
       for (const TempoSegment& s : c.segments)
         seg_rows.push_back({Fixed(s.a_from_s, 2), Fixed(s.a_to_s, 2),
