@@ -4,11 +4,14 @@
 //   kinesphere-synth -o take.bvh --frames 240 --fps 60 --period 60
 //   kinesphere-synth --archive DIR --takes 200 --frames 600 --fps 120
 //   --extra-joints 15
+//   kinesphere-synth --rewrite take.bvh --warp 0:0,13:10,21:20 --copy-fps 60
+//   --yaw 90 -o copy.bvh     (a time-warped, resampled, turned copy)
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
 #include "synth/synth.h"
 
@@ -43,7 +46,50 @@ int main(int argc, char** argv) {
   app.add_flag("--dance", o.dance,
                "the non-periodic dance (every limb moving) instead of the "
                "arm wave");
+  std::string rewrite, warp;
+  kinesphere::synth::RewriteOptions ro;
+  app.add_option("--rewrite", rewrite,
+                 "instead: write a copy of this BVH file (with --output)");
+  app.add_option("--warp", warp,
+                 "the copy's time warp: copy_s:source_s knots, e.g. "
+                 "0:0,13:10,21:20 (first 10 s 1.3x slower, then 0.8x)");
+  app.add_option("--copy-fps", ro.fps,
+                 "the copy's frame rate (0: the source's)");
+  app.add_option("--scale", ro.scale, "scale the copy's offsets and positions");
+  app.add_option("--yaw", ro.yaw_deg, "turn the copy's root, degrees about +y");
   CLI11_PARSE(app, argc, argv);
+  if (!rewrite.empty()) {
+    if (out.empty()) {
+      std::cerr << "--rewrite needs --output\n";
+      return 2;
+    }
+    std::stringstream knots(warp);
+    for (std::string k; std::getline(knots, k, ',');) {
+      double c = 0, src = 0;
+      if (std::sscanf(k.c_str(), "%lf:%lf", &c, &src) != 2) {
+        std::cerr << "--warp: '" << k << "' is not copy_s:source_s\n";
+        return 2;
+      }
+      ro.knots.emplace_back(c, src);
+    }
+    std::ifstream in(rewrite, std::ios::binary);
+    std::stringstream text;
+    text << in.rdbuf();
+    if (!in) {
+      std::cerr << rewrite << ": cannot read\n";
+      return 1;
+    }
+    std::string error;
+    const std::string copy =
+        kinesphere::synth::RewriteBvh(text.str(), ro, &error);
+    if (copy.empty()) {
+      std::cerr << rewrite << ": " << error << "\n";
+      return 1;
+    }
+    std::ofstream f(out, std::ios::binary);
+    f << copy;
+    return f ? 0 : 1;
+  }
   o.scale = unit == "mm"   ? 10
             : unit == "m"  ? 0.01
             : unit == "in" ? 1 / 2.54

@@ -88,6 +88,7 @@ struct CompareKeyframe {
 
 // One take as the comparison reads it.
 struct CompareInput {
+  std::string name;  // names the take in error messages ("A" / "B" if empty)
   Motion motion;
   std::vector<double> volume_l;  // one per frame of `motion`, NaN = none
   std::vector<CompareKeyframe> keyframes;  // its selected key-frames
@@ -155,10 +156,10 @@ struct Comparison {
 double AlignedTime(const Comparison& c, double a_s);
 
 // Compares two takes (see the top of this file). Errors (InvalidArgument,
-// naming "A" or "B"): a take with fewer than 2 frames or less than 2 samples
-// at rate_hz, a skeleton that does not map onto the canonical body, no
-// frame whose pose can be measured, a volume curve whose length is not the
-// frame count.
+// prefixed with the take's name): a take with fewer than 2 frames or less than
+// 2 samples at rate_hz, a skeleton that does not map onto the canonical body,
+// no frame whose pose can be measured, a volume curve whose length is not the
+// frame count, a key-frame outside the take; parameters out of range.
 Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
                                 const CompareParams& params = {});
 

@@ -173,14 +173,17 @@ double AlignedTime(const Comparison& c, double a_s) {
 
 Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
                                 const CompareParams& p) {
-  if (!(p.rate_hz > 0) || p.band_radius < 1 || p.max_segments < 1)
+  if (!(p.rate_hz > 0) || p.band_radius < 1 || p.max_segments < 1 ||
+      !(p.match_window_s >= 0) || !(p.step_penalty >= 0) ||
+      !(p.volume_weight >= 0))
     return Status::InvalidArgument(
         "comparison parameters: rate_hz must be > 0, band_radius and "
-        "max_segments >= 1");
+        "max_segments >= 1, match_window_s, step_penalty and volume_weight "
+        ">= 0");
   Result<Prepared> pa = Prepare(a, p);
-  if (!pa.ok()) return pa.status().WithContext("A");
+  if (!pa.ok()) return pa.status().WithContext(a.name.empty() ? "A" : a.name);
   Result<Prepared> pb = Prepare(b, p);
-  if (!pb.ok()) return pb.status().WithContext("B");
+  if (!pb.ok()) return pb.status().WithContext(b.name.empty() ? "B" : b.name);
   if (pa->track.dim != pb->track.dim)
     return Status::InvalidArgument(
         "the two takes' pose features differ in "

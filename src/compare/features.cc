@@ -73,11 +73,10 @@ FeatureTrack ResampleTake(const std::vector<std::vector<float>>& raw_pose,
   FeatureTrack t;
   t.rate_hz = rate_hz;
   t.dim = frames > 0 ? static_cast<int>(pose.front().size()) : 0;
-  t.n =
-      frames > 0
-          ? static_cast<int>(std::floor((frames - 1) / fps * rate_hz + 1e-3)) +
-                1
-          : 0;
+  t.n = frames > 0 ? static_cast<int>(std::floor(
+                         (frames - 1) / fps * rate_hz * (1 + 2e-6) + 1e-3)) +
+                         1
+                   : 0;
   // The volume: NaN frames filled linearly (carried at the ends), then the
   // robust z-score.
   std::vector<double> v(frames, std::numeric_limits<double>::quiet_NaN());

@@ -45,9 +45,9 @@ struct FeatureTrack {
 // whose pose is unknown take their nearest known frame's); `volume_l`: its
 // volume curve (NaN = no volume; filled by linear interpolation). Sample
 // k takes the linear interpolation of the two frames around k / rate_hz.
-// Samples: floor((frames - 1) / fps * rate_hz + 0.001) + 1 (a rounded
-// frame time does not lose the last sample). `pose` must have at
-// least one measured frame.
+// Samples: floor((frames - 1) / fps * rate_hz * (1 + 2e-6) + 0.001) + 1 (a
+// rounded frame time does not lose the last sample). `pose` must have at least
+// one measured frame.
 FeatureTrack ResampleTake(const std::vector<std::vector<float>>& pose,
                           const std::vector<double>& volume_l, double fps,
                           double rate_hz);

@@ -100,6 +100,7 @@ Result<Loaded> Load(Catalog& catalog, const std::string& spec) {
   Result<Motion> m = Reread(p);
   if (!m.ok()) return m.status();
   l.input.motion = std::move(m).value();
+  l.input.name = p.path;
   l.input.volume_l = l.curve.volume_l;
   for (const KeyframeRecord& k : l.keyframes)
     l.input.keyframes.push_back({k.id, k.frame, k.time_s, k.kind, k.volume_l});
@@ -119,17 +120,7 @@ Result<PerformanceComparison> ComparePerformances(Catalog& catalog,
   if (!a.ok()) return a.status();
   if (!b.ok()) return b.status();
   Result<Comparison> c = CompareTakes(a->input, b->input, params);
-  if (!c.ok()) {
-    // CompareTakes names the take "A" or "B"; say which file that is.
-    const std::string& msg = c.status().message();
-    const bool is_b = msg.rfind("B: ", 0) == 0;
-    const std::string& path = is_b ? b->record.path : a->record.path;
-    return Status::InvalidArgument(
-        path + ": " +
-        (msg.size() > 3 && (msg[0] == 'A' || msg[0] == 'B') && msg[1] == ':'
-             ? msg.substr(3)
-             : msg));
-  }
+  if (!c.ok()) return c.status();
   PerformanceComparison out;
   out.a = std::move(a->record);
   out.b = std::move(b->record);

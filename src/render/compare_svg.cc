@@ -330,7 +330,7 @@ std::string RenderCompareSvg(const ComparePicture& p) {
   // ----- Lines joining aligned moments, every second of A (about 60 at
   // most), then the pairs.
   {
-    const double y_from = pa.top + kPanelHeight + 22;
+    const double y_from = pa.top + kPanelHeight + 40;  // below the axis label
     const double y_to = pb.top - 4;
     const double every = std::max(1.0, NiceStep(dur_a, 60));
     s << "<g class=\"warp-lines\" stroke=\"#bbb\" stroke-width=\"0.8\">\n";

@@ -211,8 +211,9 @@ std::string RewriteBvh(const std::string& source, const RewriteOptions& o,
   const double src_fps = 1.0 / frame_time;
   const double fps = o.fps > 0 ? o.fps : src_fps;
   const double duration = CopyTime(o.knots, (n - 1) / src_fps);
-  // (A rounded "Frame Time" must not lose the last frame.)
-  const int count = static_cast<int>(std::floor(duration * fps + 1e-3)) + 1;
+  // (A "Frame Time" rounded to 7 digits must not lose the last frame.)
+  const int count =
+      static_cast<int>(std::floor(duration * fps * (1 + 2e-6) + 1e-3)) + 1;
   out += "Frames: " + std::to_string(count) + "\n";
   char ft[64];
   std::snprintf(ft, sizeof ft, "Frame Time: %.7f\n", 1.0 / fps);
