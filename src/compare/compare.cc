@@ -186,8 +186,7 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
   if (!pb.ok()) return pb.status().WithContext(b.name.empty() ? "B" : b.name);
   if (pa->track.dim != pb->track.dim)
     return Status::InvalidArgument(
-        "the two takes' pose features differ in "
-        "length");
+        "the two takes' pose features differ in length");
   Comparison c;
   c.rate_hz = p.rate_hz;
   c.duration_a_s = (a.motion.frame_count - 1) / a.motion.fps;
