@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -180,6 +181,119 @@ TEST(PoseSearch, APrunedTakeIsNeverAnswered) {
   ASSERT_EQ(r->results.size(), 3u);
   for (const PoseMatch& m : r->results)
     EXPECT_EQ(m.path.find("take3"), std::string::npos) << m.path;
+}
+
+// Regression (issue 9, fault 6): the index tag was (catalog id,
+// generation). A restored backup has the original's id, and after one new
+// Put its generation, with other content: the saved index of the
+// original's later state was trusted and answered with another take at
+// distance 0. The tag now holds the random token of the last commit.
+TEST(PoseSearch, ARestoredBackupNeverMeetsAStaleIndex) {
+  SynthArchive a;
+  fs::copy_file(a.db, a.dir.file("backup.db"));
+  auto add = [&](const std::string& name, int period, unsigned seed) {
+    synth::SynthOptions s;
+    s.frames = 240;
+    s.period_frames = period;
+    s.seed = seed;
+    testing::WriteFile(a.dir.file("takes/" + name), synth::SynthesizeBvh(s));
+    IngestOptions io;
+    io.db_path = a.db;
+    io.paths = {a.dir.file("takes/" + name)};
+    ASSERT_TRUE(Ingest(io).ok());
+  };
+  add("later.bvh", 33, 51);
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.exact_scan_below = 0;
+  o.keyframe = 1;
+  Result<PoseAnswer> before = FindPose(o);
+  ASSERT_TRUE(before.ok()) << before.status().message();
+  EXPECT_TRUE(before->index_rebuilt);  // saved for the state with later.bvh
+  const std::int64_t gen = *(*Catalog::Open(a.db, false))->Generation();
+  // Restore the backup (WAL files go with the database they belong to),
+  // then write something else to reach the same generation.
+  for (const char* ext : {"", "-wal", "-shm"}) fs::remove(a.db + ext);
+  fs::copy_file(a.dir.file("backup.db"), a.db);
+  fs::remove(a.dir.file("takes/later.bvh"));
+  add("other.bvh", 71, 52);
+  ASSERT_EQ(*(*Catalog::Open(a.db, false))->Generation(), gen);
+  Result<PoseAnswer> after = FindPose(o);
+  ASSERT_TRUE(after.ok()) << after.status().message();
+  EXPECT_TRUE(after->index_rebuilt) << "the index of another state was used";
+  o.exact = true;
+  Result<PoseAnswer> exact = FindPose(o);
+  ASSERT_TRUE(exact.ok());
+  ASSERT_EQ(after->results.size(), exact->results.size());
+  for (std::size_t i = 0; i < exact->results.size(); ++i) {
+    EXPECT_EQ(after->results[i].path, exact->results[i].path);
+    EXPECT_NEAR(after->results[i].distance, exact->results[i].distance, 1e-5);
+  }
+}
+
+// Regressions (issue 9, faults 8 and 9, and messages): --time was converted
+// with lround before any check (1e300 answered for frame 0, 143165580.53
+// for frame 120, nan was "needs --frame N or --time S"); -n >= 107374183
+// overflowed 20 * n; --keyframe -5 said "give exactly one pose"; a 1e308
+// coordinate said "body size is zero"; duplicate JSON keys were accepted.
+TEST(PoseSearch, OutOfRangeTimesCountsAndValuesAreRefused) {
+  SynthArchive a;
+  auto err = [&](PoseQueryOptions o) {
+    o.db_path = a.db;
+    Result<PoseAnswer> r = FindPose(o);
+    EXPECT_FALSE(r.ok()) << "answered for frame "
+                         << (r.ok() && !r->results.empty() ? r->results[0].frame
+                                                           : -1);
+    return r.ok() ? std::string() : r.status().message();
+  };
+  for (double t : {1e300, 143165580.53, -0.5, 4.0 + 1.0 / 60,
+                   std::numeric_limits<double>::quiet_NaN(),
+                   std::numeric_limits<double>::infinity()}) {
+    PoseQueryOptions o;
+    o.file = a.dir.file("takes/take0.bvh");
+    o.time_s = t;
+    EXPECT_NE(err(o).find("is out of range: the take lasts 4.000 s"),
+              std::string::npos)
+        << t;
+  }
+  {
+    PoseQueryOptions o;  // the last frame's time is in range
+    o.db_path = a.db;
+    o.file = a.dir.file("takes/take0.bvh");
+    o.time_s = 239 / 60.0;
+    EXPECT_TRUE(FindPose(o).ok());
+  }
+  for (int n :
+       {0, -1, kMaxResults + 1, 107374183, std::numeric_limits<int>::max()}) {
+    PoseQueryOptions o;
+    o.keyframe = 1;
+    o.n = n;
+    EXPECT_EQ(err(o), "-n must be between 1 and 1000") << n;
+  }
+  {
+    PoseQueryOptions o;
+    o.keyframe = -5;
+    EXPECT_EQ(err(o), "no key-frame with id -5");
+  }
+  Result<Motion> m = ReadMotion(a.dir.file("takes/take0.bvh"));
+  ASSERT_TRUE(m.ok());
+  nlohmann::json joints = nlohmann::json::object();
+  for (std::size_t p = 0; p < m->point_count(); ++p)
+    joints[m->point_names[p]] = {m->frame(0)[3 * p], m->frame(0)[3 * p + 1],
+                                 m->frame(0)[3 * p + 2]};
+  joints[m->point_names[0]] = {1e308, 0, 0};
+  testing::WriteFile(
+      a.dir.file("huge.json"),
+      nlohmann::json{{"unit", "cm"}, {"up", "y"}, {"joints", joints}}.dump());
+  PoseQueryOptions o;
+  o.pose_json = a.dir.file("huge.json");
+  EXPECT_NE(err(o).find("beyond any body"), std::string::npos) << err(o);
+  testing::WriteFile(a.dir.file("twice.json"),
+                     R"({"unit": "cm", "unit": "m", "up": "y", "joints": {}})");
+  o.pose_json = a.dir.file("twice.json");
+  EXPECT_NE(err(o).find("twice.json: the key \"unit\" appears twice"),
+            std::string::npos)
+      << err(o);
 }
 
 TEST(PoseSearch, ApproximateAnswersMatchExact) {

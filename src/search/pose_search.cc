@@ -96,16 +96,22 @@ Result<Catalog::DescriptorSet> SpaceDescriptors(
   return single;
 }
 
-// The tag naming one state of one catalog's descriptors of `s`; 0 when the
-// catalog has no identity (an old one on a read-only file).
+// The tag naming one state of one catalog's descriptors of `s`: its id and
+// the random token of its last commit (a restored backup written again
+// gets a new token, so it never meets an index of the original's later
+// state), with the generation for good measure. 0 when the catalog has no
+// identity or token (an old one on a read-only file): no index file is
+// then used or saved.
 Result<std::uint64_t> IndexTag(Catalog& cat, const Space& s) {
   Result<std::string> id = cat.Id();
   if (!id.ok()) return id.status();
-  if (id->empty()) return std::uint64_t{0};
+  Result<std::string> token = cat.StateToken();
+  if (!token.ok()) return token.status();
+  if (id->empty() || token->empty()) return std::uint64_t{0};
   Result<std::int64_t> gen = cat.Generation();
   if (!gen.ok()) return gen.status();
-  const std::string name = *id + "/" + std::to_string(*gen) + "/" +
-                           (s.selected ? "selected" : "all") + "/v" +
+  const std::string name = *id + "/" + *token + "/" + std::to_string(*gen) +
+                           "/" + (s.selected ? "selected" : "all") + "/v" +
                            std::to_string(s.version) + "/" +
                            std::string(PoseFormName(s.form));
   const std::uint64_t tag = XXH3_64bits(name.data(), name.size());
@@ -157,6 +163,14 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
   s.index = std::move(built).value();
   if (s.exact) return s;
   s.rebuilt = true;
+  if (*tag == 0) {
+    if (notes)
+      *notes << "pose index built in memory: " << s.index.size()
+             << " key-frames (" << cat.path()
+             << " has no state token to name a saved index by; any "
+                "kinesphere-index run on it gives one)\n";
+    return s;
+  }
   Status saved = s.index.Save(s.path, *tag);
   if (notes) {
     *notes << "pose index rebuilt: " << s.index.size() << " key-frames";
@@ -208,24 +222,6 @@ class PerformanceOf {
   Catalog& cat_;
   const Searcher& s_;
   std::unordered_map<std::int64_t, std::int64_t> map_;
-};
-
-// Ends the catalog's read transaction however the query returns.
-class ReadScope {
- public:
-  explicit ReadScope(Catalog& c) : c_(c) {}
-  ~ReadScope() {
-    if (open_) (void)c_.EndRead();
-  }
-  Status Begin() {
-    Status st = c_.BeginRead();
-    open_ = st.ok();
-    return st;
-  }
-
- private:
-  Catalog& c_;
-  bool open_ = false;
 };
 
 // The descriptor version a query searches: the newest in the catalog.
@@ -558,8 +554,8 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   Catalog& cat = **c;
   // One snapshot of the catalog for the query pose, the index, the
   // key-frames and the performances, even while an indexer writes.
-  ReadScope snapshot(cat);
-  KINESPHERE_RETURN_IF_ERROR(snapshot.Begin());
+  Catalog::ReadScope snapshot(cat);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.status());
 
   PoseAnswer answer;
   Result<int> version = ChooseVersion(cat, &answer.notes);
@@ -674,8 +670,8 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
   if (!c.ok()) return c.status();
   Catalog& cat = **c;
-  ReadScope snapshot(cat);
-  KINESPHERE_RETURN_IF_ERROR(snapshot.Begin());
+  Catalog::ReadScope snapshot(cat);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.status());
 
   SimilarAnswer answer;
   Result<int> version = ChooseVersion(cat, &answer.notes);
