@@ -17,6 +17,7 @@
 #include "kinesphere/ingest.h"
 #include "kinesphere/pose_index.h"
 #include "kinesphere/read.h"
+#include "search/pose_json.h"
 #include "util/content_hash.h"
 #include "util/file_io.h"
 
@@ -412,92 +413,15 @@ Result<QueryPose> FromFile(Catalog& cat, const PoseQueryOptions& o,
   return q;
 }
 
-// The largest coordinate a pose file may give, in its unit (a kilometre in
-// millimetres is 1e6): anything larger is a typo or an attack, and would
-// overflow the geometry.
-constexpr double kMaxJsonCoordinate = 1e7;
-
 Result<QueryPose> FromJson(const std::string& path, int version) {
   std::string text;
   KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &text));
-  // Duplicate keys would silently keep one of two values: refuse them.
-  std::vector<std::set<std::string>> keys;
-  std::string duplicate;
-  json j = json::parse(
-      text,
-      [&](int, json::parse_event_t event, json& parsed) {
-        if (event == json::parse_event_t::object_start) {
-          keys.emplace_back();
-        } else if (event == json::parse_event_t::object_end) {
-          if (!keys.empty()) keys.pop_back();
-        } else if (event == json::parse_event_t::key && !keys.empty() &&
-                   !keys.back().insert(parsed.get<std::string>()).second &&
-                   duplicate.empty()) {
-          duplicate = parsed.get<std::string>();
-        }
-        return true;
-      },
-      false);
-  if (j.is_discarded())
-    return Status::InvalidArgument(path + ": not valid JSON");
-  if (!duplicate.empty())
-    return Status::InvalidArgument(path + ": the key \"" + duplicate +
-                                   "\" appears twice in one object");
-  if (!j.is_object() || !j.contains("joints") || !j["joints"].is_object())
-    return Status::InvalidArgument(
-        path +
-        ": expected {\"unit\": \"cm\", \"up\": \"y\", \"joints\": "
-        "{\"Hips\": [x, y, z], ...}}");
-  Motion m;
-  m.format = "json";
-  m.fps = 1;
-  m.frame_count = 1;
-  if (!j.contains("unit") || !j["unit"].is_string())
-    return Status::InvalidArgument(path +
-                                   ": \"unit\" is missing (mm, cm, m, "
-                                   "in or cmu)");
-  const std::string unit = j["unit"].get<std::string>();
-  std::optional<Unit> u = ParseUnit(unit);
-  if (!u)
-    return Status::InvalidArgument(path + ": unknown unit '" + unit +
-                                   "' (expected mm, cm, m, in or cmu)");
-  m.unit = *u;
-  std::string up = "y";
-  if (j.contains("up")) {
-    if (!j["up"].is_string())
-      return Status::InvalidArgument(path +
-                                     ": \"up\" must be \"y\", \"z\" "
-                                     "or \"x\"");
-    up = j["up"].get<std::string>();
-  }
-  std::optional<UpAxis> a = ParseUpAxis(up);
-  if (!a)
-    return Status::InvalidArgument(path + ": unknown up axis '" + up +
-                                   "' (y, z or x)");
-  m.up = *a;
-  for (const auto& [name, v] : j["joints"].items()) {
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() ||
-        !v[1].is_number() || !v[2].is_number())
-      return Status::InvalidArgument(path + ": joint '" + name +
-                                     "' must be [x, y, z] numbers");
-    m.point_names.push_back(name);
-    for (int i = 0; i < 3; ++i) {
-      const double c = v[i].get<double>();
-      if (!std::isfinite(c) || std::fabs(c) > kMaxJsonCoordinate) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf,
-                      "' has the coordinate %g, beyond any body (at most "
-                      "%g %s from the origin)",
-                      c, kMaxJsonCoordinate, unit.c_str());
-        return Status::InvalidArgument(path + ": joint '" + name + buf);
-      }
-      m.positions.push_back(c);
-    }
-  }
-  Result<SkeletonMap> map = MapSkeleton(m.point_names);
+  Result<Motion> m = internal::ParsePoseJson(text, path);
+  if (!m.ok()) return m.status();
+  Result<SkeletonMap> map = MapSkeleton(m->point_names);
   if (!map.ok()) return map.status().WithContext(path);
   QueryPose q;
-  Result<std::vector<float>> d = DescribeFrame(m, *map, 0, version, &q.form);
+  Result<std::vector<float>> d = DescribeFrame(*m, *map, 0, version, &q.form);
   if (!d.ok()) return d.status().WithContext(path);
   q.descriptor = std::move(d).value();
   q.what = "the pose in " + path;
