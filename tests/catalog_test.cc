@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 #include <sqlite3.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <chrono>
@@ -1010,28 +1012,45 @@ TEST(Catalog, RegressionARestoredBackupRepeatsNeitherStateTokenNorIds) {
 
 // Issue 9, fault 12: two indexers creating one new catalog raced; the one
 // that read user_version 0 before the other committed then saw tables and
-// called the file "not a Kinesphere catalog". Check and creation are one
-// write transaction.
+// called the file "not a Kinesphere catalog" (3 of 23 runs). Check and
+// creation are one write transaction. Many processes (forked, started
+// together) create one catalog, over many rounds; every one must succeed.
 TEST(Catalog, RegressionManyProcessesCreatingOneCatalogAllSucceed) {
-  for (int round = 0; round < 5; ++round) {
+  constexpr int kRounds = 30, kProcesses = 6;
+  int failures = 0;
+  std::string first;
+  for (int round = 0; round < kRounds; ++round) {
     TempDir dir;
     const std::string db = dir.file("k.db");
-    std::vector<std::thread> threads;
-    std::vector<Status> results(8);
-    for (int i = 0; i < 8; ++i)
-      threads.emplace_back([&, i] {
+    const std::string go = dir.file("go");
+    std::vector<pid_t> children;
+    for (int i = 0; i < kProcesses; ++i) {
+      const pid_t pid = ::fork();
+      ASSERT_GE(pid, 0);
+      if (pid == 0) {
+        while (!fs::exists(go)) std::this_thread::yield();
         Result<std::unique_ptr<Catalog>> c = Catalog::Open(db, true);
-        results[i] = c.ok() ? Status::Ok() : c.status();
-        if (c.ok())
-          results[i] =
-              (*c)->Put(MakeTake("/t" + std::to_string(i) + ".bvh")).status();
-      });
-    for (std::thread& t : threads) t.join();
-    for (const Status& st : results) EXPECT_TRUE(st.ok()) << st.message();
-    auto c = MustOpen(db, false);
-    ASSERT_TRUE(c);
-    EXPECT_EQ(c->List()->size(), 8u);
+        if (!c.ok()) {
+          WriteFile(dir.file("error" + std::to_string(i)),
+                    c.status().message());
+          ::_exit(1);
+        }
+        ::_exit(0);
+      }
+      children.push_back(pid);
+    }
+    WriteFile(go, "");
+    for (pid_t pid : children) {
+      int status = 0;
+      ASSERT_EQ(::waitpid(pid, &status, 0), pid);
+      if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) ++failures;
+    }
+    for (int i = 0; i < kProcesses && first.empty(); ++i)
+      if (fs::exists(dir.file("error" + std::to_string(i))))
+        first = ReadFile(dir.file("error" + std::to_string(i)));
   }
+  EXPECT_EQ(failures, 0) << failures << " of " << kRounds * kProcesses
+                         << " openings failed, e.g.: " << first;
 }
 
 // A Put that fails midway (here: a key-frame without body points violates

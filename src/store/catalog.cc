@@ -6,12 +6,14 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "store/schema_sql.h"
 #include "util/file_io.h"
@@ -408,10 +410,17 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
   }
 
   KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA foreign_keys = ON"));
-  {
+  // Switching the journal mode needs the file to itself, and SQLite answers
+  // "database is locked" at once, without its busy handler, while another
+  // process holds a lock (two indexers creating one catalog): retry for as
+  // long as the busy timeout.
+  for (int attempt = 0;; ++attempt) {
     Stmt s(c->db_, "PRAGMA journal_mode = WAL");
-    if (!s.ok() || s.Step() != SQLITE_ROW)
+    const int step = s.ok() ? s.Step() : SQLITE_ERROR;
+    if (step == SQLITE_ROW) break;
+    if ((step & 0xff) != SQLITE_BUSY || attempt >= 500)
       return c->Error("cannot switch to WAL mode");
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA synchronous = NORMAL"));
   KINESPHERE_RETURN_IF_ERROR(c->BringUpToDate());
