@@ -142,6 +142,25 @@ TEST(AsfAmcReader, IncompleteLastFrameIsDropped) {
   EXPECT_TRUE(HasWarning(*r, "t.amc:7: the last frame (3) is incomplete"));
 }
 
+// Issue 9, fault 3 for ASF/AMC: the frames kept are bounded by the take's
+// memory budget (ReadLimits; by default proportional to both files' bytes).
+TEST(AsfAmcReader, RegressionFramesBeyondTheMemoryBudgetFail) {
+  std::string amc;
+  for (int f = 1; f <= 10; ++f)
+    amc += std::to_string(f) + "\nroot 0 0 0 0 0 0\na 0\n";
+  ReadLimits limits;
+  limits.max_take_bytes = 1;
+  Result<Motion> r = ReadAmc("t.amc", amc, "t.asf", kAsf, limits);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().message().rfind("t.amc:1:1: too large for memory", 0),
+            0u)
+      << r.status().message();
+  limits.max_take_bytes = 1 << 20;
+  r = ReadAmc("t.amc", amc, "t.asf", kAsf, limits);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->frame_count, 10);
+}
+
 TEST(AsfAmcReader, MissingBoneLinesKeepPreviousValues) {
   const std::string amc =
       "1\nroot 0 0 0 0 0 0\na 1.5707963267948966\n2\nroot 1 0 0 0 0 0\n"
