@@ -431,9 +431,12 @@ TEST(Ingest, RegressionFifosDevicesAndBrokenLinksAreNamedNotRead) {
   fs::create_symlink(takes / "loop.bvh", takes / "loop.bvh");
   fs::create_symlink("/dev/zero", takes / "zero.bvh");
   fs::create_symlink(takes / "notes.txt", takes / "unrelated");  // not named
+  // A self-looping link named on the command line said "no such file".
+  const std::string named_loop = dir.file("self.bvh");
+  fs::create_symlink(named_loop, named_loop);
   std::future<Result<IngestReport>> run = std::async(std::launch::async, [&] {
-    return Ingest(
-        Options(dir.file("k.db"), {takes.string(), named_fifo, "/dev/zero"}));
+    return Ingest(Options(dir.file("k.db"), {takes.string(), named_fifo,
+                                             "/dev/zero", named_loop}));
   });
   if (run.wait_for(std::chrono::seconds(60)) != std::future_status::ready) {
     for (const std::string& f : {walked_fifo, named_fifo}) {
@@ -445,11 +448,13 @@ TEST(Ingest, RegressionFifosDevicesAndBrokenLinksAreNamedNotRead) {
   Result<IngestReport> r = run.get();
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(r->indexed, 1);
-  EXPECT_EQ(r->failed, 2);
+  EXPECT_EQ(r->failed, 3);
   EXPECT_EQ(r->failures,
             (std::vector<std::string>{
                 named_fifo + ": is a FIFO (named pipe), not a regular file",
-                "/dev/zero: is a character device, not a regular file"}));
+                "/dev/zero: is a character device, not a regular file",
+                named_loop + ": a symbolic link loop (too many levels of "
+                             "symbolic links)"}));
   std::vector<std::string> skipped = r->skipped;
   std::sort(skipped.begin(), skipped.end());
   const std::string t = takes.string() + "/";
