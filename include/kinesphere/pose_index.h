@@ -12,7 +12,7 @@
 //
 // File format (little-endian, as written by Save):
 //   0  char[8]  "KSPOSEIX"
-//   8  u32      format version (2)
+//   8  u32      format version (3)
 //   12 u32      index kind (PoseIndexOptions::Kind)
 //   16 u64      N (rows)
 //   24 u64      D (dimension)
@@ -25,12 +25,18 @@
 //   72 u64      FLANN payload size in bytes
 //   80 ...      zero up to 96
 //   96 ...      body: ids (N x i64), descriptors (N x D x f32, row-major),
-//               FLANN's own serialized index (without the dataset; empty for
-//               the exact kind and for N < 256).
+//               the k-d forest (FLANN's serialisation of its trees,
+//               uncompressed, without the dataset; src/search/
+//               kd_forest_format.h; empty for the exact kind and N < 256).
 // Load and LoadStandalone check magic, version, shape, fingerprint or tag,
-// sizes and the body's checksum BEFORE FLANN reads anything, so a stale,
-// foreign, truncated or corrupted file is an error naming the file, never
-// garbage results or a crash.
+// sizes and the body's checksum, and then parse the forest completely
+// (every node's point and split dimension in range, tree sizes and depths
+// bounded, nothing left over) BEFORE FLANN reads anything, so a stale,
+// foreign, truncated, corrupted or forged file (its checksum is public
+// data, so anyone can fix it up) is an error naming the file, never garbage
+// results, a crash or a hang. Only regular files are opened (a FIFO at the
+// path is refused, not waited on). K-means trees are not saved (FLANN's
+// format for them cannot be checked like this): Save returns Unsupported.
 #ifndef KINESPHERE_POSE_INDEX_H_
 #define KINESPHERE_POSE_INDEX_H_
 
@@ -52,20 +58,21 @@ struct PoseIndexOptions {
     kKMeans = 2,    // FLANN hierarchical k-means tree
   };
   Kind kind = Kind::kKdForest;
-  // kKdForest: number of randomized trees. 4, by measurement at 1M rows
-  // (bench/pose_index_bench.cc, 256 checks, pose-like data): 8 trees give
-  // recall@10 0.997 at 0.25 ms but take 11.8 s to build and 3.0 s to load;
-  // 4 trees 0.9945 at 0.20 ms, 5.6 s and 2.0 s. A one-shot query process
-  // pays the load every time.
+  // kKdForest: number of randomized trees. 4, by measurement at 1M rows of
+  // 153-D context descriptors (bench/pose_index_bench.cc, k = 10, 512
+  // checks, descriptors of real frames with noise): 4 trees give recall@10
+  // 0.963 at a median 0.41 ms, built in 43 s and loaded in 9 s; 8 trees
+  // 0.959 at 0.65 ms, 38 s and 11 s; 2 trees 0.948 at 0.34 ms. A one-shot
+  // query process pays the load every time.
   int trees = 4;
   int branching = 32;  // kKMeans: branching factor
   int iterations = 7;  // kKMeans: k-means iterations per level
   // Default leaves visited per query (FLANN "checks") for approximate kinds;
-  // Search may override it. Higher = more accurate and slower. On
-  // full-dimensional isotropic clusters (the hard case) the forest needs far
-  // more: 4 trees, 1024 checks give recall 0.81 (the k-means tree 0.99 at
-  // 2048 checks, ~0.67 ms).
-  int checks = 256;
+  // Search may override it. Higher = more accurate and slower: at 1M rows
+  // (as above) 256 checks give recall@10 0.90, 512 0.963, 1024 0.987 at
+  // 0.88 ms. On full-dimensional isotropic clusters (the hard case) the
+  // forest needs far more.
+  int checks = 512;
 };
 
 struct PoseNeighbor {
@@ -105,7 +112,7 @@ class PoseIndex {
 
   // Writes the index and its dataset to `path` (via `path`.tmp + rename, so
   // a reader never sees a half-written file), labelled with `tag`.
-  // Errors: IOError naming the file.
+  // Errors: IOError naming the file; Unsupported for a k-means tree.
   Status Save(const std::string& path, std::uint64_t tag = 0) const;
 
   // Loads an index saved by Save for exactly this dataset (which the caller
