@@ -4,12 +4,13 @@
 #   scripts/fuzz.sh [SECONDS] [TARGET...]
 #
 # SECONDS: how long each target runs (default 60). TARGET: bvh, c3d, trc,
-# asf_amc (default: all). JOBS=N runs N targets at once (default 1).
+# asf_amc, pose_json, pose_index (default: all). JOBS=N runs N targets at once (default 1).
 # BUILD=dir is the build folder (default build-fuzz; configured with clang
 # and -DKINESPHERE_BUILD_FUZZERS=ON when absent).
 #
 # Each target starts from a seed corpus of the project's fixtures (and the
-# regression inputs in fixtures/fuzz/) and keeps what it learns in
+# regression inputs in fixtures/fuzz/; for pose_json and pose_index, inputs
+# made by fuzz/make_seeds with the project's code) and keeps what it learns in
 # $BUILD/corpus/<target>; crashing inputs land in $BUILD/artifacts/<target>/
 # and should become regression fixtures in fixtures/fuzz/<target>/ (see
 # fixtures/fuzz/README.md). The last lines of each log (exec count, result)
@@ -20,7 +21,8 @@ ROOT=$PWD
 SECONDS_EACH=${1:-60}
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(bvh c3d trc asf_amc)
+[ ${#TARGETS[@]} -eq 0 ] &&
+  TARGETS=(bvh c3d trc asf_amc pose_json pose_index)
 JOBS=${JOBS:-1}
 BUILD=${BUILD:-build-fuzz}
 
@@ -32,7 +34,7 @@ if [ ! -f "$BUILD/CMakeCache.txt" ]; then
 fi
 names=()
 for t in "${TARGETS[@]}"; do names+=("${t}_fuzzer"); done
-cmake --build "$BUILD" -j"$JOBS" --target "${names[@]}"
+cmake --build "$BUILD" -j"$JOBS" --target "${names[@]}" make_seeds
 
 # The seed corpus: fixtures by extension; ASF+AMC pairs joined by the
 # separator asf_amc_fuzzer splits on.
@@ -47,6 +49,8 @@ seed() {
         { cat "$asf"; printf '\n#--AMC--\n'; cat "$amc"; } \
           >"$dir/seed_$(basename "${amc%.amc}")"
       done ;;
+    pose_index) "$BUILD/fuzz/make_seeds" index "$dir" ;;
+    pose_json) "$BUILD/fuzz/make_seeds" pose-json "$dir" ;;
     *)
       find fixtures -name "*.$t" -not -path 'fixtures/fuzz/*' \
         -exec cp {} "$dir/" \; ;;
