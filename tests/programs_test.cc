@@ -476,6 +476,29 @@ TEST(Programs, RegressionIndexerRefusesFifosAndDevicesWithAMessage) {
   EXPECT_NE(r.out.find("indexed 1,"), std::string::npos) << Describe(r);
 }
 
+// Issue 9, fault 1, for the query: `pose --file FIFO` and `pose --pose-json
+// FIFO` never returned; both read through the regular-file-only reader.
+TEST(Programs, RegressionPoseRefusesFifosForFileAndPoseJson) {
+  TempDir dir;
+  fs::create_directories(dir.file("t"));
+  WriteFile(dir.file("t/take.bvh"), SynthesizeBvh(SynthOptions{}));
+  ASSERT_EQ(Index(dir.file("k.db"), Quote(dir.file("t"))).exit_code, 0);
+  ASSERT_EQ(::mkfifo(dir.file("p.bvh").c_str(), 0600), 0);
+  ASSERT_EQ(::mkfifo(dir.file("p.json").c_str(), 0600), 0);
+  for (const std::string& args :
+       {"pose --file " + Quote(dir.file("p.bvh")) + " --frame 0",
+        "pose --pose-json " + Quote(dir.file("p.json"))}) {
+    CommandResult r =
+        RunShell("timeout 60 " + kBin + "/kinesphere-query --db " +
+                 Quote(dir.file("k.db")) + " " + args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
+    EXPECT_NE(r.err.find("is a FIFO (named pipe), not a regular file"),
+              std::string::npos)
+        << args << "\n"
+        << Describe(r);
+  }
+}
+
 // Issue 9, Messages: kinesphere-query on a 0-byte file wrote the schema
 // into it; --db naming a directory said nothing useful.
 TEST(Programs, RegressionQueryNeverWritesAnEmptyFileOrADirectory) {
@@ -518,6 +541,10 @@ TEST(Programs, RegressionListOfACatalogOnAReadOnlyMount) {
                              dir.file("ro/k.db") + " list --format csv'");
   EXPECT_EQ(r.exit_code, 0) << Describe(r);
   EXPECT_NE(r.out.find("take.bvh"), std::string::npos) << Describe(r);
+  EXPECT_NE(r.err.find("note: " + dir.file("ro/k.db") +
+                       ": read as an immutable file"),
+            std::string::npos)
+      << Describe(r);
 }
 
 TEST(Programs, BadOptionsExitTwo) {
