@@ -78,6 +78,9 @@ struct Spec {
   std::vector<std::string> labels;  // written raw (may contain NULs)
   int label_len = 4;
   int labels_in_first = -1;  // > 0: LABELS holds that many, LABELS2 the rest
+  // > 0: LABELS is a 3-dimensional array (label_len x labels_grid x rest),
+  // to hold more than 255 labels in one parameter.
+  int labels_grid = 0;
   bool has_units = true;
   std::string units = "mm  ";
   std::string y_screen;  // "" = no X/Y_SCREEN
@@ -176,6 +179,17 @@ std::string WriteC3d(const Spec& s) {
                                    labels.end());
         w.Strings(1, "LABELS", a, s.label_len);
         w.Strings(1, "LABELS2", b, s.label_len);
+      } else if (s.labels_grid > 0) {
+        std::string d;
+        for (const std::string& l : labels) {
+          std::string t = l.substr(0, s.label_len);
+          t.resize(s.label_len, ' ');
+          d += t;
+        }
+        w.Param(1, "LABELS", -1,
+                {s.label_len, s.labels_grid,
+                 static_cast<int>(labels.size()) / s.labels_grid},
+                d);
       } else if (!labels.empty()) {
         w.Strings(1, "LABELS", labels, s.label_len);
       }
@@ -334,6 +348,30 @@ TEST(C3dReader, PaddedStringsLabels2DuplicatesAndNumericLabels) {
   EXPECT_EQ(r->unit, Unit::kMillimetre);
   EXPECT_EQ(r->unit_source, Provenance::kFile);
   EXPECT_TRUE(HasWarning(*r, "duplicate")) << AllWarnings(*r);
+}
+
+// Issue 9, fault 4, end to end: POINT:LABELS all "A" for POINT:USED
+// 65,025 (the issue's 66 kB file took about 3 minutes; the look-ups are
+// counted in UniqueNames.RegressionSixtyFiveThousandCopiesTakeLinearLookups).
+TEST(C3dReader, SixtyFiveThousandDuplicateLabelsAreNumberedInOrder) {
+  Spec s;
+  s.points = 65025;
+  s.frames = 1;
+  s.label_len = 1;
+  s.labels_grid = 255;
+  s.labels.assign(s.points, "A");
+  for (int p = 0; p < s.points; ++p) {
+    s.xyz.insert(s.xyz.end(), {1.0 * (p % 100), 2.0 * (p / 100), 100.0});
+    s.residual.push_back(1);
+  }
+  Result<Motion> r = ReadBytes(WriteC3d(s));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->point_names.size(), 65025u);
+  EXPECT_EQ(r->point_names[0], "A");
+  EXPECT_EQ(r->point_names[1], "A#2");
+  EXPECT_EQ(r->point_names[65024], "A#65025");
+  EXPECT_TRUE(HasWarning(*r, "65024 duplicate point label(s)"))
+      << AllWarnings(*r);
 }
 
 TEST(C3dReader, UnitsInMetresAndMissingUnits) {
