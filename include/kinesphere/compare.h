@@ -25,16 +25,19 @@
 //     moment of the other merely because the two are unlike there). The
 //     path may begin anywhere within A's still lead paired with B's first
 //     sample, or within B's still lead paired with A's first, and end
-//     likewise within the still tails: a still lead-in or tail is never
-//     forced onto the other take's first or last moment. Samples left out
-//     are not compared.
+//     likewise within the still tails: a still lead-in or tail (as found in
+//     2) is not forced onto the other take's first or last moment. Samples
+//     left out are not compared.
 //  4. Memory bound: coarse to fine (FastDTW): both sequences are halved
 //     until the full matrix has at most 2^22 cells (4 MiB), aligned there,
 //     and at each finer level only a window of `band_radius` samples round
 //     the projected path is searched. Memory is one byte per window cell,
 //     at most about (n_a + n_b) * (4 * band_radius + 4) bytes per level plus
-//     O(n_a + n_b) (n = samples at `rate_hz`): linear in the takes' length,
-//     about 5 MB for two 10-minute takes. Time is linear too.
+//     O(n_a + n_b) (n = samples at `rate_hz`): linear in the takes' length;
+//     the largest level measured 1.3 MB for two 10-minute takes
+//     (bench/compare_bench.cc). Besides, the per-frame pose features hold 51
+//     floats per frame of each take (about 15 MB for 10 minutes at 120 fps).
+//     Time is linear too.
 //  5. The warp: for each A sample on the path, the mean B time of the cells
 //     pairing it. Before the path's first and after its last A sample (a
 //     still part left out) the warp continues at slope 1, clamped to B's
