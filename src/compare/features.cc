@@ -9,14 +9,15 @@
 namespace kinesphere::internal {
 namespace {
 
-// The q-quantile (0..1) of `v` (reordered), by linear interpolation.
+// The q-quantile (0..1) of `v` (reordered), by linear interpolation; O(n).
 double Quantile(std::vector<double> v, double q) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
   const double x = q * (v.size() - 1);
   const std::size_t i = static_cast<std::size_t>(x);
-  if (i + 1 >= v.size()) return v.back();
-  return v[i] + (x - i) * (v[i + 1] - v[i]);
+  std::nth_element(v.begin(), v.begin() + i, v.end());
+  if (i + 1 >= v.size()) return v[i];
+  const double next = *std::min_element(v.begin() + i + 1, v.end());
+  return v[i] + (x - i) * (next - v[i]);
 }
 
 }  // namespace
