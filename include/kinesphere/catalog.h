@@ -131,6 +131,10 @@ class Catalog {
   // Resolves what a person typed: an id, a path, or a unique file-name or
   // path suffix. Returns every candidate (none: empty; several: ambiguous).
   Result<std::vector<PerformanceRecord>> Find(const std::string& spec);
+  // The one performance `spec` names: NotFound "no performance matches
+  // 'spec' ..." or InvalidArgument "'spec' is ambiguous; it matches:" with
+  // one line per candidate (id and path).
+  Result<PerformanceRecord> FindOne(const std::string& spec);
   Result<std::vector<KeyframeRecord>> Keyframes(std::int64_t performance_id,
                                                 bool selected_only);
   Result<KeyframeRecord> Keyframe(std::int64_t keyframe_id);

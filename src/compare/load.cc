@@ -14,18 +14,7 @@ namespace kinesphere {
 namespace {
 
 Result<PerformanceRecord> Resolve(Catalog& catalog, const std::string& spec) {
-  Result<std::vector<PerformanceRecord>> found = catalog.Find(spec);
-  if (!found.ok()) return found.status();
-  if (found->empty())
-    return Status::NotFound("no performance matches '" + spec +
-                            "' (kinesphere-query list shows them)");
-  if (found->size() > 1) {
-    std::string msg = "'" + spec + "' is ambiguous; it matches:";
-    for (const auto& p : *found)
-      msg += "\n  " + std::to_string(p.id) + "  " + p.path;
-    return Status::InvalidArgument(msg);
-  }
-  return found->front();
+  return catalog.FindOne(spec);
 }
 
 Status ReadBytes(const std::string& path, std::string* out) {

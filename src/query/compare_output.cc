@@ -243,11 +243,12 @@ Status RunCompare(const CompareQueryOptions& o, OutputFormat format,
         seg_rows.push_back({Fixed(s.a_from_s, 2), Fixed(s.a_to_s, 2),
                             Fixed(s.b_from_s, 2), Fixed(s.b_to_s, 2),
                             Fixed(s.tempo_ratio, 3),
-                            s.tempo_ratio > 1.05   ? "B slower"
-                            : s.tempo_ratio < 0.95 ? "B faster"
-                                                   : "same tempo"});
+                            s.tempo_ratio > 1.05   ? "slower"
+                            : s.tempo_ratio < 0.95 ? "faster"
+                                                   : "the same tempo"});
       PrintTable(
-          out, {"a_from_s", "a_to_s", "b_from_s", "b_to_s", "tempo_ratio", ""},
+          out,
+          {"a_from_s", "a_to_s", "b_from_s", "b_to_s", "tempo_ratio", "B is"},
           seg_rows, {true, true, true, true, true, false});
       out << "\nkey-frames: " << c.matched << " of " << c.pairs.size()
           << " of A paired with B's (" << c.unmatched_b.size()

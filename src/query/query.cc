@@ -174,18 +174,9 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   // never half (a header with 3 key-frames and none listed).
   Catalog::ReadScope snapshot(cat);
   KINESPHERE_RETURN_IF_ERROR(snapshot.status());
-  Result<std::vector<PerformanceRecord>> found = cat.Find(o.performance);
+  Result<PerformanceRecord> found = cat.FindOne(o.performance);
   if (!found.ok()) return found.status();
-  if (found->empty())
-    return Status::NotFound("no performance matches '" + o.performance +
-                            "' (kinesphere-query list shows them)");
-  if (found->size() > 1) {
-    std::string msg = "'" + o.performance + "' is ambiguous; it matches:";
-    for (const auto& p : *found)
-      msg += "\n  " + std::to_string(p.id) + "  " + p.path;
-    return Status::InvalidArgument(msg);
-  }
-  const PerformanceRecord& p = found->front();
+  const PerformanceRecord& p = *found;
   Result<std::vector<KeyframeRecord>> kfs = cat.Keyframes(p.id, !o.all);
   if (!kfs.ok()) return kfs.status();
   Result<VolumeCurve> curve = cat.Curve(p.id);

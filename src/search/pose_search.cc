@@ -609,18 +609,9 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   // The query's selected key-frames: (frame, descriptor).
   std::vector<std::pair<int, std::vector<float>>> query;
   if (!o.performance.empty()) {
-    Result<std::vector<PerformanceRecord>> found = cat.Find(o.performance);
+    Result<PerformanceRecord> found = cat.FindOne(o.performance);
     if (!found.ok()) return found.status();
-    if (found->empty())
-      return Status::NotFound("no performance matches '" + o.performance +
-                              "' (kinesphere-query list shows them)");
-    if (found->size() > 1) {
-      std::string msg = "'" + o.performance + "' is ambiguous; it matches:";
-      for (const auto& p : *found)
-        msg += "\n  " + std::to_string(p.id) + "  " + p.path;
-      return Status::InvalidArgument(msg);
-    }
-    const PerformanceRecord& p = found->front();
+    const PerformanceRecord& p = *found;
     answer.query = "performance " + std::to_string(p.id) + " (" + p.path + ")";
     answer.query_id = p.id;
     answer.query_path = p.path;

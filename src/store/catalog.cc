@@ -750,6 +750,21 @@ Result<PerformanceRecord> Catalog::Get(std::int64_t id) {
   return Error("reading a performance");
 }
 
+Result<PerformanceRecord> Catalog::FindOne(const std::string& spec) {
+  Result<std::vector<PerformanceRecord>> found = Find(spec);
+  if (!found.ok()) return found.status();
+  if (found->empty())
+    return Status::NotFound("no performance matches '" + spec +
+                            "' (kinesphere-query list shows them)");
+  if (found->size() > 1) {
+    std::string msg = "'" + spec + "' is ambiguous; it matches:";
+    for (const auto& p : *found)
+      msg += "\n  " + std::to_string(p.id) + "  " + p.path;
+    return Status::InvalidArgument(msg);
+  }
+  return std::move(found->front());
+}
+
 Result<std::vector<PerformanceRecord>> Catalog::Find(const std::string& spec) {
   // Matched on ids and paths alone; only the candidates are read in full
   // (List would count every performance's key-frames).
