@@ -28,8 +28,7 @@ inline void ReadAndBuild(const std::string& path, std::string_view bytes,
   if (!m.ok()) return;
   const std::size_t frames =
       m->frame_count > 0 ? static_cast<std::size_t>(m->frame_count) : 1;
-  if (m->point_count() * frames > kMaxBuiltValues)
-    return;
+  if (m->point_count() * frames > kMaxBuiltValues) return;
   IndexedTake t = BuildTake(*m, TakeOptions{});
   (void)t;
 }

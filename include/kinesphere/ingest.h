@@ -46,8 +46,8 @@ struct IngestOptions {
 };
 
 struct IngestReport {
-  int files = 0;  // motion files found under the paths, and named PATHs
-                  // that failed
+  int files = 0;      // motion files found under the paths, and named PATHs
+                      // that failed
   int indexed = 0;    // parsed and written (new or changed)
   int unchanged = 0;  // same size and mtime, or same content hash
   int failed = 0;
