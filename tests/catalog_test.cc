@@ -427,14 +427,12 @@ TEST(Catalog, PutOfTheSamePathReplacesEveryRow) {
   second.performance.content_hash = "fedcba9876543210";
   Result<std::int64_t> again = c->Put(second);
   ASSERT_TRUE(again.ok()) << again.status().message();
-  EXPECT_NE(*again, *first);
+  EXPECT_EQ(*again, *first);  // the path keeps its id
 
   RawDb raw(db);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM performances"), 2);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM performances WHERE path = '/a.bvh'"),
             1);
-  for (const char* t : kPerformanceTables)
-    EXPECT_EQ(CountFor(raw, t, *first), 0) << t;
   EXPECT_EQ(CountFor(raw, "keyframes", *again), 1);
   EXPECT_EQ(CountFor(raw, "volume_curve", *again), 10);
   EXPECT_EQ(CountFor(raw, "skeleton_points", *again), 5);
@@ -450,7 +448,6 @@ TEST(Catalog, PutOfTheSamePathReplacesEveryRow) {
               0)
         << t;
 
-  EXPECT_EQ(c->Get(*first).status().code(), Status::Code::kNotFound);
   Result<PerformanceRecord> p = c->Get(*again);
   ASSERT_TRUE(p.ok());
   EXPECT_EQ(p->frames, 10);
@@ -607,11 +604,14 @@ TEST(Catalog, IdsAreNeverReused) {
       c->Keyframes(*d, false).value();
   ASSERT_FALSE(d_keyframes.empty());
   for (const KeyframeRecord& k : d_keyframes) EXPECT_GT(k.id, b_last_keyframe);
-  // Replacing the take with the largest id gives it a new one.
+  // Replacing a take keeps its performance id and gives its key-frames new
+  // ones.
+  const std::int64_t d_last_keyframe = max_keyframe();
   Result<std::int64_t> d2 = c->Put(MakeTake("/d.bvh"));
   ASSERT_TRUE(d2.ok());
-  EXPECT_GT(*d2, *d);
-  EXPECT_EQ(c->Get(*d).status().code(), Status::Code::kNotFound);
+  EXPECT_EQ(*d2, *d);
+  for (const KeyframeRecord& k : c->Keyframes(*d2, false).value())
+    EXPECT_GT(k.id, d_last_keyframe);
   // And across reopening.
   c.reset();
   c = MustOpen(dir.file("k.db"), true);

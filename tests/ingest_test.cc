@@ -267,6 +267,19 @@ TEST(Ingest, ChangedContentIsReindexedAndTheOldRowsReplaced) {
   MustIngest(Options(a.db, {a.folder()}));
   const std::int64_t old_id = Stored(a.db, a.files[0]).id;
   ASSERT_GT(RowsFor(a.db, old_id), 0);
+  std::int64_t old_max_keyframe = 0;
+  {
+    auto c = OpenDb(a.db);
+    ASSERT_TRUE(c);
+    Result<std::vector<PerformanceRecord>> list = c->List();
+    ASSERT_TRUE(list.ok());
+    for (const PerformanceRecord& q : *list) {
+      Result<std::vector<KeyframeRecord>> ks = c->Keyframes(q.id, false);
+      ASSERT_TRUE(ks.ok());
+      for (const KeyframeRecord& k : *ks)
+        old_max_keyframe = std::max(old_max_keyframe, k.id);
+    }
+  }
   SynthOptions changed = Synth(120);
   WriteFile(a.files[0], SynthesizeBvh(changed));
   ShiftMtime(a.files[0], 10);  // whatever the file system's mtime granularity
@@ -276,12 +289,8 @@ TEST(Ingest, ChangedContentIsReindexedAndTheOldRowsReplaced) {
   auto c = OpenDb(a.db);
   ASSERT_TRUE(c);
   PerformanceRecord p = ByPath(*c, a.files[0]);
-  ASSERT_GT(p.id, 0);
-  // A new id, even when the replaced take held the largest one (SQLite
-  // alone would hand it out again; that made this test flaky at -j 2).
-  EXPECT_GT(p.id, old_id);
-  EXPECT_EQ(c->Get(old_id).status().code(), Status::Code::kNotFound);
-  EXPECT_EQ(RowsFor(a.db, old_id), 0);
+  // The performance keeps its id (issue 11); its rows are the new take's.
+  EXPECT_EQ(p.id, old_id);
   Result<std::vector<PerformanceRecord>> list = c->List();
   ASSERT_TRUE(list.ok());
   EXPECT_EQ(list->size(), 3u);
@@ -298,6 +307,73 @@ TEST(Ingest, ChangedContentIsReindexedAndTheOldRowsReplaced) {
   EXPECT_TRUE(
       Contains(FramesOfKind(*ks, ExtremumKind::kMin), SynthMinima(changed)));
   EXPECT_FALSE(Contains(FramesOfKind(*ks, ExtremumKind::kMax), {75}));
+  // Key-frame ids are new, never reused.
+  for (const KeyframeRecord& k : *ks) EXPECT_GT(k.id, old_max_keyframe);
+}
+
+// Issue 11: a performance keeps its id for as long as its path is in the
+// catalog: across --force, other options and a descriptor-version
+// re-index (a --force run used to renumber every take).
+TEST(Ingest, IdsAreStableAcrossReindexing) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  std::map<std::string, std::int64_t> ids;
+  for (const std::string& f : a.files) ids[f] = Stored(a.db, f).id;
+  auto same_ids = [&](const char* when) {
+    for (const std::string& f : a.files)
+      EXPECT_EQ(Stored(a.db, f).id, ids[f]) << f << " after " << when;
+  };
+  IngestOptions force = Options(a.db, {a.folder()});
+  force.force = true;
+  EXPECT_EQ(MustIngest(force).indexed, 3);
+  same_ids("--force");
+  IngestOptions unit = Options(a.db, {a.folder()});
+  unit.read.unit = Unit::kMetre;
+  EXPECT_EQ(MustIngest(unit).indexed, 3);
+  same_ids("--unit m");
+  EXPECT_EQ(MustIngest(Options(a.db, {a.folder()})).indexed, 3);
+  same_ids("no unit again");
+  {
+    testing::RawDb raw(a.db);
+    raw.Exec("UPDATE performances SET descriptor_version = 1");
+  }
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.descriptors_upgraded, 3);
+  same_ids("a descriptor-version re-index");
+  // A new take gets an id never given before.
+  const std::string d = WriteTake(a.dir.path() / "takes", "d.bvh", Synth(50));
+  MustIngest(Options(a.db, {a.folder()}));
+  for (const auto& [f, id] : ids) EXPECT_GT(Stored(a.db, d).id, id);
+}
+
+// Issue 11: a file that disappears while a file with its content appears at
+// another path is a move: the new path takes over the id, the old entry is
+// gone, and the summary line says so.
+TEST(Ingest, AMovedFileKeepsItsId) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  const std::int64_t id = Stored(a.db, a.files[1]).id;
+  const std::string moved = (a.dir.path() / "takes" / "moved_b.bvh").string();
+  fs::rename(a.files[1], moved);
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.indexed, 1);
+  ASSERT_EQ(r.moved.size(), 1u);
+  EXPECT_EQ(r.moved[0], a.files[1] + " -> " + moved);
+  EXPECT_NE(SummaryLine(r).find("1 moved, keeping its id (" + a.files[1] +
+                                " -> " + moved + ")"),
+            std::string::npos)
+      << SummaryLine(r);
+  EXPECT_EQ(Stored(a.db, moved).id, id);
+  EXPECT_EQ(Stored(a.db, a.files[1]).id, 0);  // no entry at the old path
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->List()->size(), 3u);
+  // A copy whose original is still there is not a move.
+  const std::string copy = (a.dir.path() / "takes" / "copy_a.bvh").string();
+  fs::copy_file(a.files[0], copy);
+  r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_TRUE(r.moved.empty());
+  EXPECT_NE(Stored(a.db, copy).id, Stored(a.db, a.files[0]).id);
 }
 
 TEST(Ingest, ForceReindexesEverything) {

@@ -65,6 +65,9 @@ struct SkeletonPoint {
 // Everything the catalog stores of one performance, as the ingest builds it.
 struct IndexedTake {
   PerformanceRecord performance;  // id, keyframes counts ignored
+  // The id of a performance this take replaces at another path (a file
+  // moved: same content, old path gone); 0 for none. See Catalog::Put.
+  std::int64_t moved_from_id = 0;
   std::vector<SkeletonPoint> skeleton;
   VolumeCurve curve;
   std::vector<KeyframeRecord> keyframes;  // ids ignored
@@ -117,10 +120,16 @@ class Catalog {
   static int SchemaVersion();
 
   Result<std::vector<FileState>> FileStates();
-  // Replaces any performance with the same path by `take`, in one
-  // transaction. Returns the new performance id. Performance and key-frame
-  // ids are never reused, even after Remove or a replacement: an old id
-  // names what it named or nothing.
+  // Replaces any performance with the same path (and, when
+  // take.moved_from_id is set, that performance) by `take`, in one
+  // transaction, and returns its id. Ids:
+  //  - A performance keeps its id for as long as its path is in the
+  //    catalog, however often it is re-indexed (new content, other options,
+  //    a new descriptor version); a moved file takes over the id of the
+  //    performance it replaces. Otherwise it gets an id never given before.
+  //  - Key-frame ids are new with every Put of a take (its key-frames may
+  //    differ), and never reused: an old key-frame id names the pose it
+  //    named or nothing.
   Result<std::int64_t> Put(const IndexedTake& take);
   // The file's bytes are unchanged but its size/mtime record is stale.
   Status Touch(std::int64_t id, std::int64_t size, std::int64_t mtime_ns);

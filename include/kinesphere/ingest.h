@@ -52,6 +52,9 @@ struct IngestReport {
   int unchanged = 0;  // same size and mtime, or same content hash
   int failed = 0;
   int pruned = 0;
+  // Files found at a new path with the content of a performance whose file
+  // is gone: they kept its id ("old path -> new path").
+  std::vector<std::string> moved;
   // Of `indexed`: takes re-indexed because their pose descriptors were of
   // an older version (descriptor.h kDescriptorVersion).
   int descriptors_upgraded = 0;

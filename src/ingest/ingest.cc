@@ -321,6 +321,23 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   if (!states.ok()) return states.status();
   std::unordered_map<std::string, FileState> known;
   for (FileState& s : *states) known.emplace(s.path, std::move(s));
+  // Moves: a new path whose content is a known performance's whose file is
+  // gone takes over its id. Each gone performance is taken over once.
+  std::unordered_multimap<std::string, const FileState*> by_hash;
+  for (const auto& [path, state] : known)
+    by_hash.emplace(state.content_hash, &state);
+  std::set<std::int64_t> taken_over;
+  auto moved_from = [&](const std::string& path,
+                        const std::string& hash) -> const FileState* {
+    if (known.count(path)) return nullptr;
+    auto [lo, hi] = by_hash.equal_range(hash);
+    for (auto it = lo; it != hi; ++it) {
+      std::error_code ec;
+      const FileState* s = it->second;
+      if (!taken_over.count(s->id) && !fs::exists(s->path, ec) && !ec) return s;
+    }
+    return nullptr;
+  };
 
   IngestReport report;
   // A named PATH that failed counts as a file, and as failed.
@@ -472,6 +489,12 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
           break;
         }
         case Outcome::kIndexed: {
+          if (const FileState* from =
+                  moved_from(o.info.path, o.take.performance.content_hash)) {
+            o.take.moved_from_id = from->id;
+            taken_over.insert(from->id);
+            report.moved.push_back(from->path + " -> " + o.info.path);
+          }
           Result<std::int64_t> id = catalog.Put(o.take);
           if (!id.ok()) {
             fatal = id.status();
@@ -505,7 +528,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   if (options.prune) {
     for (const auto& [path, state] : known) {
       std::error_code ec;
-      if (!fs::exists(path, ec)) {
+      if (!taken_over.count(state.id) && !fs::exists(path, ec)) {
         KINESPHERE_RETURN_IF_ERROR(catalog.Remove(state.id));
         ++report.pruned;
       }
@@ -532,6 +555,13 @@ std::string SummaryLine(const IngestReport& r) {
     s += "; " + std::to_string(r.descriptors_upgraded) +
          " re-indexed for pose descriptor version " +
          std::to_string(kDescriptorVersion);
+  if (!r.moved.empty()) {
+    s += "; " + std::to_string(r.moved.size()) + " moved, keeping " +
+         (r.moved.size() == 1 ? "its id (" : "their ids (");
+    for (std::size_t i = 0; i < r.moved.size() && i < 3; ++i)
+      s += (i ? ", " : "") + r.moved[i];
+    s += r.moved.size() > 3 ? ", ...)" : ")";
+  }
   if (!r.skipped.empty())
     s += "; skipped " + std::to_string(r.skipped.size()) + " not regular files";
   if (r.files > 0 && r.unchanged == r.files)

@@ -590,12 +590,25 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
   ReadIdsFile(IdsFilePath(path_), &file_perf, &file_kf);
   *last_perf = std::max(*last_perf, file_perf);
   *last_kf = std::max(*last_kf, file_kf);
+  // The id this path (or the performance it moved from) already has.
+  std::int64_t id = take.moved_from_id;
+  if (id == 0) {
+    Stmt find(db_, "SELECT id FROM performances WHERE path = ?");
+    if (!find.ok()) return fail("looking up the path");
+    find.Bind(1, p.path);
+    const int rc = find.Step();
+    if (rc == SQLITE_ROW)
+      id = find.Int(0);
+    else if (rc != SQLITE_DONE)
+      return fail("looking up the path");
+  }
   {
-    Stmt del(db_, "DELETE FROM performances WHERE path = ?");
-    if (!del.ok() || (del.Bind(1, p.path), del.Step()) != SQLITE_DONE)
+    Stmt del(db_, "DELETE FROM performances WHERE path = ? OR id = ?");
+    if (!del.ok() ||
+        (del.Bind(1, p.path).Bind(2, id), del.Step()) != SQLITE_DONE)
       return fail("removing the old rows");
   }
-  const std::int64_t id = *last_perf + 1;
+  if (id == 0) id = *last_perf + 1;
   {
     Stmt ins(db_,
              "INSERT INTO performances (path, size, mtime_ns, content_hash, "
