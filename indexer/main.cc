@@ -30,14 +30,16 @@ int main(int argc, char** argv) {
       "  kinesphere-index --db archive.db ~/dance-archive\n"
       "  kinesphere-index --db archive.db --prune ~/dance-archive   # drop "
       "deleted takes\n"
-      "  kinesphere-index --unit m --up z take.bvh\n\n"
+      "  kinesphere-index --unit m --up z take.bvh\n"
+      "  kinesphere-index --db archive.db --prune --dry-run ~/dance-archive\n"
+      "  kinesphere-index --db archive.db --remove 12 hagoromo_old.bvh\n\n"
       "Exit status: 0 all indexed, 1 some files or PATHs failed (listed on "
       "stderr as path:line:col: reason; the others are indexed), 2 usage or "
       "database error. Entries of a folder named like motion files that are "
       "not regular files (FIFOs, devices, dangling links) are named on "
       "stderr as skipped.");
-  app.add_option("PATH", o.paths, "motion files and folders to index")
-      ->required();
+  auto* path_opt =
+      app.add_option("PATH", o.paths, "motion files and folders to index");
   app.add_option("--db", o.db_path, "catalog database file (created if absent)")
       ->capture_default_str();
   app.add_option("-j,--jobs", o.jobs,
@@ -70,11 +72,39 @@ int main(int argc, char** argv) {
                "kinesphere-query summary shows them)");
   app.add_flag("--force", o.force, "re-index files even when unchanged");
   app.add_flag("--prune", o.prune,
-               "drop performances whose files no longer exist");
+               "drop performances whose files no longer exist, among those "
+               "under the PATHs given (others are left alone)");
+  app.add_flag("--dry-run", o.dry_run,
+               "print what would be indexed, re-indexed, moved and pruned, "
+               "and change nothing");
+  std::vector<std::string> remove;
+  auto* remove_opt = app.add_option(
+      "--remove", remove,
+      "remove these performances (ids, paths or unique file names) from the "
+      "catalog, touching no file; no PATH then");
+  remove_opt->excludes(path_opt);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
+  }
+  if (!remove.empty()) {
+    kinesphere::Result<std::vector<std::string>> removed =
+        kinesphere::RemovePerformances(o.db_path, remove);
+    if (!removed.ok()) {
+      std::fprintf(stderr, "kinesphere-index: %s\n",
+                   removed.status().message().c_str());
+      return 2;
+    }
+    for (const std::string& r : *removed)
+      std::printf("removed %s\n", r.c_str());
+    return 0;
+  }
+  if (o.paths.empty()) {
+    std::fprintf(stderr,
+                 "kinesphere-index: give the PATHs to index (or --remove "
+                 "PERF...)\nRun with --help for more information.\n");
+    return 2;
   }
   if (!unit.empty()) o.read.unit = kinesphere::ParseUnit(unit);
   if (!up.empty()) o.read.up = kinesphere::ParseUpAxis(up);
@@ -94,6 +124,7 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", f.c_str());
   for (const std::string& f : r->skipped)
     std::fprintf(stderr, "skipped: %s\n", f.c_str());
+  for (const std::string& step : r->plan) std::printf("%s\n", step.c_str());
   std::string line = kinesphere::SummaryLine(*r);
   if (!verbose && !r->warnings.empty())
     line += "; " + std::to_string(r->warnings.size()) +

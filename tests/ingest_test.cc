@@ -418,6 +418,100 @@ TEST(Ingest, ChangedSettingsReindex) {
   EXPECT_EQ(p.unit_source, "user");
 }
 
+// Issue 11: --prune touches only the performances under the PATHs given
+// (it dropped the takes of another, unmounted drive).
+TEST(Ingest, PruneOnlyTouchesThePathsGiven) {
+  Archive a;
+  TempDir other;
+  const std::string far = WriteTake(other.path(), "drive2/x.bvh", Synth(50));
+  MustIngest(Options(a.db, {a.folder(), far}));
+  fs::remove_all(other.path() / "drive2");  // the other drive is unmounted
+  fs::remove(a.files[2]);
+  IngestOptions o = Options(a.db, {a.folder()});
+  o.prune = true;
+  IngestReport r = MustIngest(o);
+  EXPECT_EQ(r.pruned, 1);
+  EXPECT_EQ(Stored(a.db, a.files[2]).id, 0);
+  EXPECT_NE(Stored(a.db, far).id, 0) << "pruned outside the PATHs given";
+  // Named as a file PATH, it is in scope.
+  o = Options(a.db, {a.folder(), far});
+  o.prune = true;
+  EXPECT_EQ(MustIngest(o).pruned, 1);
+  EXPECT_EQ(Stored(a.db, far).id, 0);
+}
+
+// Issue 11: --dry-run says what would happen and changes nothing.
+TEST(Ingest, DryRunChangesNothing) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  const std::string moved = (a.dir.path() / "takes" / "b_moved.bvh").string();
+  fs::rename(a.files[1], moved);
+  fs::remove(a.files[2]);
+  WriteFile(a.files[0], SynthesizeBvh(Synth(120)));
+  ShiftMtime(a.files[0], 10);
+  const std::string added =
+      WriteTake(a.dir.path() / "takes", "new.bvh", Synth(70));
+  const std::string before = ReadFile(a.db);
+  IngestOptions o = Options(a.db, {a.folder()});
+  o.prune = true;
+  o.dry_run = true;
+  IngestReport r = MustIngest(o);
+  EXPECT_TRUE(r.dry_run);
+  EXPECT_EQ(r.plan,
+            (std::vector<std::string>{
+                "index " + added + " (new)",
+                "move " + a.files[1] + " -> " + moved, "prune " + a.files[2],
+                "re-index " + a.files[0] + " (content changed)"}));
+  EXPECT_NE(SummaryLine(r).find("nothing was changed"), std::string::npos);
+  EXPECT_EQ(ReadFile(a.db), before);
+  EXPECT_NE(Stored(a.db, a.files[2]).id, 0);
+  // A dry run on a catalog that does not exist creates none.
+  IngestOptions fresh = Options(a.dir.file("none.db"), {a.folder()});
+  fresh.dry_run = true;
+  EXPECT_EQ(MustIngest(fresh).indexed, 3);
+  EXPECT_FALSE(fs::exists(a.dir.file("none.db")));
+}
+
+// Issue 11: a file reached through a symbolic link is stored by its real
+// path, so a linked copy is indexed once.
+TEST(Ingest, ASymlinkedFileIsIndexedOnce) {
+  Archive a;
+  fs::create_directories(a.dir.path() / "links");
+  fs::create_symlink(a.files[0], a.dir.path() / "links" / "alias.bvh");
+  fs::create_directory_symlink(a.dir.path() / "takes" / "noh",
+                               a.dir.path() / "links" / "noh_link");
+  IngestReport r = MustIngest(
+      Options(a.db, {a.folder(), (a.dir.path() / "links").string()}));
+  EXPECT_EQ(r.indexed, 3);
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->List()->size(), 3u);
+}
+
+// Issue 11: --remove takes entries out without touching files; every name
+// is resolved first, so one unknown name removes nothing.
+TEST(Ingest, RemovePerformancesResolvesAllFirst) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  const std::int64_t id = Stored(a.db, a.files[0]).id;
+  Result<std::vector<std::string>> bad =
+      RemovePerformances(a.db, {std::to_string(id), "no_such.bvh"});
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("no performance matches"),
+            std::string::npos);
+  EXPECT_EQ(Stored(a.db, a.files[0]).id, id);
+  Result<std::vector<std::string>> ok =
+      RemovePerformances(a.db, {std::to_string(id), "c.bvh"});
+  ASSERT_TRUE(ok.ok()) << ok.status().message();
+  EXPECT_EQ(ok->size(), 2u);
+  EXPECT_EQ(Stored(a.db, a.files[0]).id, 0);
+  EXPECT_EQ(Stored(a.db, a.files[2]).id, 0);
+  EXPECT_TRUE(fs::exists(a.files[0]));  // files untouched
+  // Indexing again brings them back with new ids.
+  MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_GT(Stored(a.db, a.files[0]).id, id);
+}
+
 TEST(Ingest, PruneDropsDeletedFiles) {
   Archive a;
   MustIngest(Options(a.db, {a.folder()}));

@@ -40,7 +40,13 @@ struct IngestOptions {
   ReadOptions read;                // --unit, --up overrides
   TakeOptions take;
   bool force = false;  // re-index even unchanged files
-  bool prune = false;  // drop performances whose files are gone
+  // Drop performances whose files are gone, among those under the PATHs
+  // given (a folder: everything below it; a file: that file). Others, on
+  // an unmounted drive say, are left alone.
+  bool prune = false;
+  // Say what would be indexed, re-indexed, moved and pruned, and change
+  // nothing (files are hashed, not parsed; the catalog is only read).
+  bool dry_run = false;
   // Where to draw the progress bar (a terminal), or nullptr for none.
   std::FILE* progress = nullptr;
 };
@@ -55,6 +61,11 @@ struct IngestReport {
   // Files found at a new path with the content of a performance whose file
   // is gone: they kept its id ("old path -> new path").
   std::vector<std::string> moved;
+  // With dry_run: what a run would do, one line each ("index PATH (new)",
+  // "re-index PATH (changed)", "move OLD -> NEW", "prune PATH"), and
+  // nothing was changed.
+  bool dry_run = false;
+  std::vector<std::string> plan;
   // Of `indexed`: takes re-indexed because their pose descriptors were of
   // an older version (descriptor.h kDescriptorVersion).
   int descriptors_upgraded = 0;
@@ -86,6 +97,13 @@ Result<IngestReport> Ingest(const IngestOptions& options);
 // "indexed 3, unchanged 0, failed 1, pruned 0: 12,345 frames, 4.2 MB in
 // 0.31 s (39,822 frames/s, 13.5 MB/s)"
 std::string SummaryLine(const IngestReport& report);
+
+// Removes the performances `specs` name (ids, paths or unique suffixes, as
+// kinesphere-query takes them) from the catalog at `db_path`, touching no
+// file. All are resolved first: an unknown or ambiguous one is an error and
+// nothing is removed. Returns "ID PATH" of each removed performance.
+Result<std::vector<std::string>> RemovePerformances(
+    const std::string& db_path, const std::vector<std::string>& specs);
 
 }  // namespace kinesphere
 

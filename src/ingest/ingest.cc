@@ -66,11 +66,40 @@ Status StatFile(const std::string& path, const ReadOptions& read,
   return Status::Ok();
 }
 
+// The path stored for a file: absolute, with symbolic links resolved, so
+// that one recording reached through a link is one performance.
 std::string Normal(const std::string& p) {
   std::error_code ec;
+  fs::path c = fs::canonical(p, ec);
+  if (!ec) return c.string();
   fs::path a = fs::absolute(p, ec);
   return (ec ? fs::path(p) : a).lexically_normal().string();
 }
+
+// Whether `path` (as stored) lies under one of the PATHs given: a folder's
+// tree, or the file itself.
+class Scope {
+ public:
+  explicit Scope(const std::vector<std::string>& paths) {
+    for (const std::string& p : paths) {
+      std::error_code ec;
+      const bool dir = fs::is_directory(p, ec);
+      std::string n = Normal(p);
+      if (dir && (n.empty() || n.back() != '/')) n += '/';
+      (dir ? dirs_ : files_).push_back(n);
+    }
+  }
+  bool Contains(const std::string& path) const {
+    for (const std::string& f : files_)
+      if (path == f) return true;
+    for (const std::string& d : dirs_)
+      if (path.compare(0, d.size(), d) == 0) return true;
+    return false;
+  }
+
+ private:
+  std::vector<std::string> dirs_, files_;
+};
 
 // Whether a walked entry that is not a regular file should be named: it
 // (or, for a symbolic link, what it names) has a motion file's extension.
@@ -304,6 +333,81 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   return t;
 }
 
+// What Ingest would do with `todo` (the files whose size, mtime or
+// settings differ from the catalog's), hashing them but parsing nothing.
+Result<IngestReport> DryRun(
+    const IngestOptions& options, const std::vector<FileInfo>& todo,
+    const std::unordered_map<std::string, FileState>& known,
+    IngestReport report) {
+  report.dry_run = true;
+  std::unordered_multimap<std::string, const FileState*> by_hash;
+  for (const auto& [path, state] : known)
+    by_hash.emplace(state.content_hash, &state);
+  std::set<std::int64_t> taken_over;
+  for (const FileInfo& info : todo) {
+    std::string bytes;
+    Status st = internal::ReadFileBytes(info.path, &bytes);
+    std::vector<CompanionFile> companions;
+    for (const std::string& c : info.companions) {
+      if (!st.ok()) break;
+      companions.push_back({c, {}});
+      st = internal::ReadFileBytes(c, &companions.back().bytes);
+    }
+    if (!st.ok()) {
+      ++report.failed;
+      report.failures.push_back(internal::EscapeControl(st.message()));
+      continue;
+    }
+    const std::string hash = internal::ContentHash(bytes, companions);
+    auto it = known.find(info.path);
+    if (it == known.end()) {
+      const FileState* from = nullptr;
+      auto [lo, hi] = by_hash.equal_range(hash);
+      for (auto h = lo; h != hi && !from; ++h) {
+        std::error_code ec;
+        if (!taken_over.count(h->second->id) &&
+            !fs::exists(h->second->path, ec) && !ec)
+          from = h->second;
+      }
+      if (from) {
+        taken_over.insert(from->id);
+        report.moved.push_back(from->path + " -> " + info.path);
+        report.plan.push_back("move " + from->path + " -> " + info.path);
+      } else {
+        report.plan.push_back("index " + info.path + " (new)");
+      }
+      ++report.indexed;
+      continue;
+    }
+    const bool settings = SettingsMatch(it->second, options);
+    if (!options.force && it->second.content_hash == hash && settings) {
+      ++report.unchanged;
+      continue;
+    }
+    report.plan.push_back("re-index " + info.path +
+                          (options.force ? " (--force)"
+                           : it->second.content_hash != hash
+                               ? " (content changed)"
+                           : it->second.descriptor_version < kDescriptorVersion
+                               ? " (older pose descriptors)"
+                               : " (indexed with other options)"));
+    ++report.indexed;
+  }
+  if (options.prune) {
+    const Scope scope(options.paths);
+    for (const auto& [path, state] : known) {
+      std::error_code ec;
+      if (!taken_over.count(state.id) && scope.Contains(path) &&
+          !fs::exists(path, ec)) {
+        report.plan.push_back("prune " + path);
+        ++report.pruned;
+      }
+    }
+  }
+  std::sort(report.plan.begin(), report.plan.end());
+  return report;
+}
+
 Result<IngestReport> Ingest(const IngestOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (options.paths.empty())
@@ -313,14 +417,21 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   std::vector<std::string> files, failures, skipped;
   KINESPHERE_RETURN_IF_ERROR(
       CollectFiles(options.paths, &files, &failures, &skipped));
-  Result<std::unique_ptr<Catalog>> opened =
-      Catalog::Open(options.db_path, true);
-  if (!opened.ok()) return opened.status();
-  Catalog& catalog = **opened;
-  Result<std::vector<FileState>> states = catalog.FileStates();
-  if (!states.ok()) return states.status();
+  // A dry run only reads the catalog, and an absent one is empty.
+  std::unique_ptr<Catalog> opened;
+  std::error_code db_ec;
+  if (!options.dry_run || fs::exists(options.db_path, db_ec)) {
+    Result<std::unique_ptr<Catalog>> c =
+        Catalog::Open(options.db_path, !options.dry_run);
+    if (!c.ok()) return c.status();
+    opened = std::move(c).value();
+  }
   std::unordered_map<std::string, FileState> known;
-  for (FileState& s : *states) known.emplace(s.path, std::move(s));
+  if (opened) {
+    Result<std::vector<FileState>> states = opened->FileStates();
+    if (!states.ok()) return states.status();
+    for (FileState& s : *states) known.emplace(s.path, std::move(s));
+  }
   // Moves: a new path whose content is a known performance's whose file is
   // gone takes over its id. Each gone performance is taken over once.
   std::unordered_multimap<std::string, const FileState*> by_hash;
@@ -365,6 +476,8 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     }
     todo.push_back(std::move(info));
   }
+  if (options.dry_run) return DryRun(options, todo, known, std::move(report));
+  Catalog& catalog = *opened;
 
   int jobs = options.jobs > 0
                  ? options.jobs
@@ -526,9 +639,11 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   if (!fatal.ok()) return fatal;
 
   if (options.prune) {
+    const Scope scope(options.paths);
     for (const auto& [path, state] : known) {
       std::error_code ec;
-      if (!taken_over.count(state.id) && !fs::exists(path, ec)) {
+      if (!taken_over.count(state.id) && scope.Contains(path) &&
+          !fs::exists(path, ec)) {
         KINESPHERE_RETURN_IF_ERROR(catalog.Remove(state.id));
         ++report.pruned;
       }
@@ -541,6 +656,15 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
 }
 
 std::string SummaryLine(const IngestReport& r) {
+  if (r.dry_run) {
+    std::string s = "dry run: would index or re-index " +
+                    std::to_string(r.indexed) + " (" +
+                    std::to_string(r.moved.size()) + " of them moved), prune " +
+                    std::to_string(r.pruned) + "; unchanged " +
+                    std::to_string(r.unchanged) + ", failed " +
+                    std::to_string(r.failed) + "; nothing was changed";
+    return s;
+  }
   char buf[256];
   const double mb = r.bytes / 1e6;
   std::snprintf(buf, sizeof buf,
@@ -569,6 +693,32 @@ std::string SummaryLine(const IngestReport& r) {
   if (r.files == 0)
     s += "; no motion files (.bvh, .c3d, .trc, .amc) under the given paths";
   return s;
+}
+
+Result<std::vector<std::string>> RemovePerformances(
+    const std::string& db_path, const std::vector<std::string>& specs) {
+  if (specs.empty())
+    return Status::InvalidArgument("--remove needs the performances to remove");
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(db_path, false);
+  if (!c.ok()) return c.status();
+  std::vector<PerformanceRecord> found;
+  for (const std::string& spec : specs) {
+    Result<PerformanceRecord> p = (*c)->FindOne(spec);
+    if (!p.ok()) return p.status();
+    found.push_back(std::move(p).value());
+  }
+  c->reset();
+  // Writable now that every spec resolved.
+  Result<std::unique_ptr<Catalog>> w = Catalog::Open(db_path, true);
+  if (!w.ok()) return w.status();
+  std::vector<std::string> removed;
+  std::set<std::int64_t> done;
+  for (const PerformanceRecord& p : found) {
+    if (!done.insert(p.id).second) continue;
+    KINESPHERE_RETURN_IF_ERROR((*w)->Remove(p.id));
+    removed.push_back(std::to_string(p.id) + " " + p.path);
+  }
+  return removed;
 }
 
 }  // namespace kinesphere
