@@ -296,6 +296,55 @@ TEST(PoseSearch, OutOfRangeTimesCountsAndValuesAreRefused) {
       << err(o);
 }
 
+// Issue 11: copies of one recording (the same content at two paths) answer
+// once, naming the other paths, and do not take the place of another
+// recording in the n results.
+TEST(PoseSearch, CopiesOfOneRecordingAnswerOnce) {
+  SynthArchive a;
+  fs::create_directories(a.dir.path() / "copies");
+  fs::copy_file(a.dir.file("takes/take1.bvh"), a.dir.file("copies/t1.bvh"));
+  IngestOptions io;
+  io.db_path = a.db;
+  io.paths = {a.dir.file("takes"), a.dir.file("copies")};
+  ASSERT_TRUE(Ingest(io).ok());
+  auto cat = Catalog::Open(a.db, false);
+  ASSERT_TRUE(cat.ok());
+  Result<PerformanceRecord> take0 =
+      (*cat)->FindOne(a.dir.file("takes/take0.bvh"));
+  ASSERT_TRUE(take0.ok());
+  Result<std::vector<KeyframeRecord>> kfs = (*cat)->Keyframes(take0->id, true);
+  ASSERT_TRUE(kfs.ok() && !kfs->empty());
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.keyframe = kfs->front().id;
+  o.n = 4;
+  Result<PoseAnswer> r = FindPose(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->results.size(), 4u);  // take0..3, one each
+  int with_copy = 0;
+  for (const PoseMatch& m : r->results) {
+    EXPECT_NE(m.path, a.dir.file("copies/t1.bvh"));
+    if (m.path == a.dir.file("takes/take1.bvh")) {
+      EXPECT_EQ(m.same_recording,
+                std::vector<std::string>{a.dir.file("copies/t1.bvh")});
+      ++with_copy;
+    }
+  }
+  EXPECT_EQ(with_copy, 1);
+  SimilarOptions so;
+  so.db_path = a.db;
+  so.performance = std::to_string(take0->id);
+  so.n = 3;
+  Result<SimilarAnswer> sim = FindSimilar(so);
+  ASSERT_TRUE(sim.ok()) << sim.status().message();
+  ASSERT_EQ(sim->results.size(), 3u);
+  std::set<std::string> paths;
+  for (const SimilarMatch& m : sim->results) paths.insert(m.path);
+  EXPECT_EQ(paths, (std::set<std::string>{a.dir.file("takes/take1.bvh"),
+                                          a.dir.file("takes/take2.bvh"),
+                                          a.dir.file("takes/take3.bvh")}));
+}
+
 TEST(PoseSearch, ApproximateAnswersMatchExact) {
   SynthArchive a;
   auto cat = Catalog::Open(a.db, false);
@@ -566,7 +615,9 @@ TEST(PoseSearch, ExcludeSelfMeansTheSameRecording) {
       namesake |= m.path == a.dir.file("other/take0.bvh");
     }
     EXPECT_TRUE(namesake) << q << ": the other take0.bvh was excluded";
-    EXPECT_EQ(r->results.size(), all->results.size() - self_paths.size());
+    // Without --exclude-self the recording answers once, naming its copies.
+    EXPECT_EQ(all->results[0].same_recording.size(), self_paths.size() - 1);
+    EXPECT_EQ(r->results.size(), all->results.size() - 1);
   }
 }
 

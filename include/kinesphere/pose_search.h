@@ -105,6 +105,9 @@ struct PoseMatch {
   bool mirrored = false;  // the best match was with the mirrored pose
   bool far = false;       // beyond the form's kNothingClose* distance
   int matches = 0;        // key-frames of this performance within the radius
+  // Other performances of the same recording (byte-identical content at
+  // other paths): answered once, here, by their paths.
+  std::vector<std::string> same_recording;
 };
 
 struct PoseAnswer {
@@ -164,8 +167,9 @@ struct SimilarMatch {
   // How many of the query's key-frames have their nearest neighbour in the
   // archive (outside the query's own recording) in this performance.
   int votes = 0;
-  bool far = false;                      // score beyond kNothingCloseContext
-  std::vector<MatchedKeyframe> matched;  // one per query key-frame
+  bool far = false;                         // score beyond kNothingCloseContext
+  std::vector<MatchedKeyframe> matched;     // one per query key-frame
+  std::vector<std::string> same_recording;  // as in PoseMatch
 };
 
 struct SimilarAnswer {

@@ -15,6 +15,16 @@ using internal::PrintJson;
 using internal::PrintTable;
 using nlohmann::json;
 
+// A result's path for people, with how many copies of the same recording
+// it stands for.
+std::string ShownPath(const std::string& path,
+                      const std::vector<std::string>& same_recording) {
+  if (same_recording.empty()) return path;
+  return path + " (+" + std::to_string(same_recording.size()) +
+         (same_recording.size() == 1 ? " identical copy)"
+                                     : " identical copies)");
+}
+
 json PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
   json results = json::array();
   for (const PoseMatch& m : a.results)
@@ -25,7 +35,8 @@ json PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
          {"distance", m.distance},
          {"mirrored", m.mirrored},
          {"far", m.far},
-         {"matches", m.matches}});
+         {"matches", m.matches},
+         {"same_recording", m.same_recording}});
   json query = {{"pose", a.query},
                 {"form", std::string(PoseFormName(a.form))},
                 {"descriptor_version", a.descriptor_version},
@@ -56,7 +67,8 @@ json SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
          {"score", m.score},
          {"votes", m.votes},
          {"far", m.far},
-         {"matched_keyframes", matched}});
+         {"matched_keyframes", matched},
+         {"same_recording", m.same_recording}});
   }
   json query = {{"keyframes", a.query_keyframes},
                 {"form", std::string(PoseFormName(a.form))},
@@ -137,8 +149,9 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
         const PoseMatch& m = a->results[i];
         any_far |= m.far;
         rows.push_back({std::to_string(i + 1), std::to_string(m.performance_id),
-                        m.path, std::to_string(m.keyframe_id),
-                        std::to_string(m.frame), Fixed(m.time_s, 3),
+                        ShownPath(m.path, m.same_recording),
+                        std::to_string(m.keyframe_id), std::to_string(m.frame),
+                        Fixed(m.time_s, 3),
                         Fixed(m.distance, 3) + (m.mirrored ? " (m)" : "") +
                             (m.far ? " far" : ""),
                         std::to_string(m.matches)});
@@ -189,7 +202,8 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const SimilarMatch& m = a->results[i];
         rows.push_back({std::to_string(i + 1), std::to_string(m.performance_id),
-                        m.path, Fixed(m.score, 3) + (m.far ? " far" : ""),
+                        ShownPath(m.path, m.same_recording),
+                        Fixed(m.score, 3) + (m.far ? " far" : ""),
                         std::to_string(m.votes) + "/" +
                             std::to_string(a->query_keyframes)});
       }

@@ -550,16 +550,24 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     return a.second.distance < b.second.distance ||
            (a.second.distance == b.second.distance && a.first < b.first);
   });
-  if (static_cast<int>(ranked.size()) > o.n) ranked.resize(o.n);
   const double far = NothingClose(q->form);
   const double radius = o.match_radius.value_or(DefaultRadius(q->form));
   answer.match_radius = radius;
   answer.far_beyond = far;
+  // One result per recording: copies of one content answer once.
+  std::map<std::string, std::size_t> result_of_hash;
   for (const auto& [perf, b] : ranked) {
-    PoseMatch m;
-    m.performance_id = perf;
     Result<PerformanceRecord> p = cat.Get(perf);
     if (!p.ok()) return p.status();
+    if (auto seen = result_of_hash.find(p->content_hash);
+        seen != result_of_hash.end()) {
+      answer.results[seen->second].same_recording.push_back(p->path);
+      continue;
+    }
+    if (static_cast<int>(answer.results.size()) >= o.n) continue;
+    result_of_hash[p->content_hash] = answer.results.size();
+    PoseMatch m;
+    m.performance_id = perf;
     m.path = p->path;
     Result<KeyframeRecord> kf = cat.Keyframe(b.keyframe);
     if (!kf.ok()) return kf.status();
@@ -779,12 +787,20 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
               if (a.score != b.score) return a.score < b.score;
               return a.performance_id < b.performance_id;
             });
-  if (static_cast<int>(scored.size()) > o.n) scored.resize(o.n);
   const double far = NothingClose(space.form);
   answer.far_beyond = far;
+  // One result per recording: copies of one content answer once.
+  std::map<std::string, std::size_t> result_of_hash;
   for (SimilarMatch& m : scored) {
     Result<PerformanceRecord> p = cat.Get(m.performance_id);
     if (!p.ok()) return p.status();
+    if (auto seen = result_of_hash.find(p->content_hash);
+        seen != result_of_hash.end()) {
+      answer.results[seen->second].same_recording.push_back(p->path);
+      continue;
+    }
+    if (static_cast<int>(answer.results.size()) >= o.n) continue;
+    result_of_hash[p->content_hash] = answer.results.size();
     m.path = p->path;
     m.far = m.score > far;
     for (MatchedKeyframe& mk : m.matched) {
@@ -792,8 +808,8 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
       if (!kf.ok()) return kf.status();
       mk.frame = kf->frame;
     }
+    answer.results.push_back(std::move(m));
   }
-  answer.results = std::move(scored);
   return answer;
 }
 
