@@ -61,6 +61,9 @@ add_library(kinesphere STATIC ${KINESPHERE_SOURCES} ${KINESPHERE_SCHEMA_CC})
 add_library(kinesphere::kinesphere ALIAS kinesphere)
 target_compile_features(kinesphere PUBLIC cxx_std_17)
 target_compile_options(kinesphere PRIVATE -Wall -Wextra)
+# Version() (include/kinesphere/version.h) and the programs' --version.
+target_compile_definitions(kinesphere PRIVATE
+  KINESPHERE_VERSION="${PROJECT_VERSION}")
 target_include_directories(kinesphere
   PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
          $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>

@@ -9,6 +9,7 @@
 #include <iostream>
 
 #include "kinesphere/ingest.h"
+#include "kinesphere/version.h"
 
 int main(int argc, char** argv) {
   kinesphere::IngestOptions o;
@@ -36,10 +37,14 @@ int main(int argc, char** argv) {
       "database error. Entries of a folder named like motion files that are "
       "not regular files (FIFOs, devices, dangling links) are named on "
       "stderr as skipped.");
+  app.set_version_flag(
+      "--version", "kinesphere-index " + std::string(kinesphere::Version()));
   app.add_option("PATH", o.paths, "motion files and folders to index")
       ->required();
-  app.add_option("--db", o.db_path, "catalog database file (created if absent)")
-      ->capture_default_str();
+  app.add_option("--db", o.db_path,
+                 "catalog database file, created if absent (default: "
+                 "$KINESPHERE_DB, else kinesphere.db)")
+      ->envname("KINESPHERE_DB");
   app.add_option("-j,--jobs", o.jobs,
                  "parallel parsing workers (default: all cores)")
       ->check(CLI::NonNegativeNumber);

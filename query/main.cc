@@ -4,10 +4,32 @@
 // performance) or database error.
 #include <CLI/CLI.hpp>
 #include <cstdio>
+#include <cstring>
 #include <iostream>
+#include <set>
+#include <string>
 
 #include "kinesphere/pose_search.h"
 #include "kinesphere/query.h"
+#include "kinesphere/version.h"
+
+namespace {
+
+// The first argument that is neither an option nor the value of --db: what
+// the person meant as the subcommand, or "" for none.
+std::string FirstWord(int argc, char** argv) {
+  for (int i = 1; i < argc; ++i) {
+    const char* a = argv[i];
+    if (std::strcmp(a, "--db") == 0) {
+      ++i;
+      continue;
+    }
+    if (a[0] != '-') return a;
+  }
+  return "";
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -23,13 +45,30 @@ int main(int argc, char** argv) {
       "  kinesphere-query --db archive.db summary 12 --all --format json\n"
       "  kinesphere-query --db archive.db pose --keyframe 1733 --exclude-self\n"
       "  kinesphere-query --db archive.db similar hagoromo_pro.bvh\n"
-      "  kinesphere-query --db archive.db compare 12 31 --svg 12_vs_31.svg\n\n"
+      "  kinesphere-query --db archive.db compare 12 31 --svg 12_vs_31.svg\n"
+      "  kinesphere-query info take.bvh          # a file, no catalog needed\n"
+      "  kinesphere-query pose-of 1733 > pose.json\n\n"
+      "--db may also come after the subcommand; without it the catalog is "
+      "$KINESPHERE_DB, else kinesphere.db.\n"
       "Exit status: 0 answered, 2 usage error, unknown or ambiguous "
       "performance, or database error (the message says which).");
   app.require_subcommand(1);
-  std::string db = "kinesphere.db", format = "table";
-  app.add_option("--db", db, "catalog database file")->capture_default_str();
+  app.set_version_flag(
+      "--version", "kinesphere-query " + std::string(kinesphere::Version()));
+  std::string db = "kinesphere.db", sub_db, format = "table";
+  // --db before or after the subcommand (after wins); $KINESPHERE_DB when
+  // given neither.
+  app.add_option("--db", db,
+                 "catalog database file (default: $KINESPHERE_DB, else "
+                 "kinesphere.db); may also follow the subcommand")
+      ->envname("KINESPHERE_DB");
+  auto add_db = [&](CLI::App* a) {
+    a->add_option("--db", sub_db,
+                  "catalog database file (as before the "
+                  "subcommand)");
+  };
   auto add_format = [&](CLI::App* sub) {
+    add_db(sub);
     sub->add_option("--format", format, "output: table, json or csv")
         ->check(CLI::IsMember({"table", "json", "csv"}))
         ->capture_default_str();
@@ -234,11 +273,82 @@ int main(int argc, char** argv) {
       "lines joining aligned moments, and the stick figures of each pair "
       "(A above B)");
 
+  kinesphere::InfoOptions info;
+  std::string info_unit, info_up;
+  CLI::App* info_cmd = app.add_subcommand(
+      "info",
+      "describe a motion file (no catalog needed) or a catalog performance: "
+      "format, frames, fps, unit and up axis and why, the points and their "
+      "parents, how they map onto the canonical body, key-frames, why there "
+      "are no pose descriptors, warnings");
+  info_cmd->footer(
+      "A path to an existing file is read as a motion file and the catalog "
+      "is not opened; anything else is a performance of the catalog (id, "
+      "path, or a unique file name / path suffix).\n"
+      "  kinesphere-query info take.bvh\n"
+      "  kinesphere-query info take.bvh --unit m --format json\n"
+      "  kinesphere-query info 12 --format csv   # the points");
+  info_cmd
+      ->add_option("FILE|PERF", info.target,
+                   "a motion file, or a performance of the catalog")
+      ->required();
+  info_cmd
+      ->add_option("--unit", info_unit,
+                   "unit of FILE, as kinesphere-index --unit (mm, cm, m, in, "
+                   "cmu)")
+      ->check(CLI::IsMember({"mm", "cm", "m", "in", "cmu"}));
+  info_cmd->add_option("--up", info_up, "up axis of FILE (y, z, x)")
+      ->check(CLI::IsMember({"y", "z", "x"}));
+  info_cmd->add_option("--asf", info.read.asf_path,
+                       "ASF skeleton of an .amc FILE (default: the one beside "
+                       "it)");
+  add_format(info_cmd);
+
+  kinesphere::PoseOfOptions pose_of;
+  std::string pose_of_format = "json";
+  CLI::App* pose_of_cmd = app.add_subcommand(
+      "pose-of",
+      "write a key-frame's body points in the --pose-json format (metres, "
+      "the file's up axis), to keep or to search with: pose --pose-json "
+      "finds that key-frame at distance 0");
+  pose_of_cmd->footer(
+      "  kinesphere-query pose-of 1733 > pose.json\n"
+      "  kinesphere-query pose --pose-json pose.json\n"
+      "Points missing at that frame (gaps) are left out.");
+  pose_of_cmd
+      ->add_option("KEYFRAME", pose_of.keyframe, "key-frame id (see summary)")
+      ->required();
+  add_db(pose_of_cmd);
+  pose_of_cmd
+      ->add_option("--format", pose_of_format,
+                   "output: json (the --pose-json format), table or csv "
+                   "(one line per point)")
+      ->check(CLI::IsMember({"table", "json", "csv"}))
+      ->capture_default_str();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
+    // CLI11 says "A subcommand is required" for a misspelt one: name it.
+    const std::string word = FirstWord(argc, argv);
+    if (e.get_exit_code() != 0 && !word.empty()) {
+      std::set<std::string> names;
+      for (const CLI::App* sub : app.get_subcommands({}))
+        names.insert(sub->get_name());
+      if (!names.count(word)) {
+        std::string list;
+        for (const std::string& n : names)
+          list += (list.empty() ? "" : ", ") + n;
+        std::fprintf(stderr,
+                     "kinesphere-query: unknown subcommand '%s' (expected "
+                     "one of: %s; --help describes them)\n",
+                     word.c_str(), list.c_str());
+        return 2;
+      }
+    }
     return app.exit(e) == 0 ? 0 : 2;
   }
+  if (!sub_db.empty()) db = sub_db;
   const kinesphere::OutputFormat fmt = *kinesphere::ParseOutputFormat(format);
   kinesphere::Status st;
   if (*list_cmd) {
@@ -271,6 +381,16 @@ int main(int argc, char** argv) {
   } else if (*compare_cmd) {
     compare.db_path = db;
     st = kinesphere::RunCompare(compare, fmt, std::cout);
+  } else if (*info_cmd) {
+    info.db_path = db;
+    info.format = fmt;
+    if (!info_unit.empty()) info.read.unit = kinesphere::ParseUnit(info_unit);
+    if (!info_up.empty()) info.read.up = kinesphere::ParseUpAxis(info_up);
+    st = kinesphere::RunInfo(info, std::cout);
+  } else if (*pose_of_cmd) {
+    pose_of.db_path = db;
+    pose_of.format = *kinesphere::ParseOutputFormat(pose_of_format);
+    st = kinesphere::RunPoseOf(pose_of, std::cout);
   }
   std::cout.flush();
   if (!st.ok()) {

@@ -201,9 +201,18 @@ TEST(BvhReader, StaticReferenceRootIsNoBodyPoint) {
   EXPECT_EQ(m.point_names[0], "Hips");
   EXPECT_EQ(m.parents[0], -1);
   ExpectPoint(m, 1, "Hips", 310, 90, -400);
-  ASSERT_FALSE(m.warnings.empty());
-  EXPECT_NE(m.warnings[0].find("'joint_Root' is a static reference root"),
+  ASSERT_FALSE(m.notes.empty());
+  EXPECT_NE(m.notes[0].find("'joint_Root' is a static reference root"),
             std::string::npos);
+}
+
+// Every Bandai Namco take has such a root: it was a warning on each, counted
+// in the indexer's summary line. It is a note now (shown by info).
+TEST(BvhReader, RegressionStaticReferenceRootIsANoteNotAWarning) {
+  Motion m = MustRead("reference_root.bvh");
+  for (const std::string& w : m.warnings)
+    EXPECT_EQ(w.find("reference root"), std::string::npos) << w;
+  ASSERT_EQ(m.notes.size(), 1u);
 }
 
 TEST(BvhReader, MovingRootIsKept) {

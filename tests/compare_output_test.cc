@@ -96,7 +96,7 @@ TEST(CompareOutput, JsonHasTheIssuesShape) {
   EXPECT_EQ(Keys(j), (std::set<std::string>{"a", "b", "alignment", "pairs",
                                             "unmatched_b"}));
   const std::set<std::string> perf = {"id",  "path",       "frames",
-                                      "fps", "duration_s", "keyframes"};
+                                      "fps", "duration_s", "keyframe_count"};
   EXPECT_EQ(Keys(j["a"]), perf);
   EXPECT_EQ(Keys(j["b"]), perf);
   EXPECT_EQ(j["a"]["path"], a.path("master.bvh"));

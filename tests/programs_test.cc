@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "kinesphere/version.h"
 #include "synth/synth.h"
 #include "test_support.h"
 
@@ -79,6 +80,12 @@ json ParseJson(const CommandResult& r) {
   json j = json::parse(r.out, nullptr, /*allow_exceptions=*/false);
   EXPECT_FALSE(j.is_discarded()) << Describe(r);
   return j;
+}
+
+std::set<std::string> Keys(const json& j) {
+  std::set<std::string> k;
+  for (auto it = j.begin(); it != j.end(); ++it) k.insert(it.key());
+  return k;
 }
 
 std::vector<std::string> Lines(const std::string& s) {
@@ -195,14 +202,15 @@ TEST(Programs, ListAsTableJsonAndCsv) {
     ASSERT_TRUE(p.contains("frames") && p["frames"].is_number_integer()) << p;
     ASSERT_TRUE(p.contains("fps") && p["fps"].is_number()) << p;
     ASSERT_TRUE(p.contains("duration_s") && p["duration_s"].is_number()) << p;
-    ASSERT_TRUE(p.contains("keyframes") && p["keyframes"].is_number_integer())
+    ASSERT_TRUE(p.contains("keyframe_count") &&
+                p["keyframe_count"].is_number_integer())
         << p;
     paths.insert(p["path"].get<std::string>());
     if (p["path"] == a.path("solo.bvh")) {
       EXPECT_EQ(p["frames"], 240);
       EXPECT_NEAR(p["fps"].get<double>(), 60, 1e-3);
       EXPECT_NEAR(p["duration_s"].get<double>(), 4, 1e-3);
-      EXPECT_GE(p["keyframes"].get<int>(), 5);  // 3 maxima, 2 minima
+      EXPECT_GE(p["keyframe_count"].get<int>(), 5);  // 3 maxima, 2 minima
     }
     if (p["path"] == a.path("minimal.bvh")) EXPECT_EQ(p["frames"], 3);
   }
@@ -214,7 +222,8 @@ TEST(Programs, ListAsTableJsonAndCsv) {
   ASSERT_EQ(csv.exit_code, 0) << Describe(csv);
   std::vector<std::string> rows = Lines(csv.out);
   ASSERT_EQ(rows.size(), 5u) << csv.out;
-  EXPECT_EQ(rows[0].rfind("id,path,frames,fps,duration_s,keyframes", 0), 0u)
+  EXPECT_EQ(rows[0].rfind("id,path,frames,fps,duration_s,keyframe_count", 0),
+            0u)
       << rows[0];
   std::set<std::string> csv_paths;
   for (std::size_t i = 1; i < rows.size(); ++i) {
@@ -250,7 +259,9 @@ TEST(Programs, SummaryByFileNameIdAndPathSuffix) {
   EXPECT_NE(table.out.find("240 frames"), std::string::npos) << table.out;
   CommandResult csv = Query(a.db(), "summary hagoromo.bvh --format csv");
   ASSERT_EQ(csv.exit_code, 0) << Describe(csv);
-  EXPECT_EQ(csv.out.rfind("id,frame,time_s,kind,volume_l", 0), 0u) << csv.out;
+  EXPECT_EQ(csv.out.rfind("performance_id,id,frame,time_s,kind,volume_l", 0),
+            0u)
+      << csv.out;
 }
 
 TEST(Programs, CsvQuotesPathsWithCommas) {
@@ -281,15 +292,15 @@ TEST(Programs, SummaryJsonShape) {
   ASSERT_TRUE(j.contains("keyframes")) << j;
   const json& p = j["performance"];
   for (const char* k : {"id", "path", "format", "frames", "fps", "duration_s",
-                        "points", "unit", "up", "warnings"})
+                        "point_count", "unit", "up", "warnings"})
     EXPECT_TRUE(p.contains(k)) << k << " missing in " << p;
   EXPECT_TRUE(p["id"].is_number_integer());
   EXPECT_EQ(p["format"], "bvh");
   EXPECT_EQ(p["frames"], 240);
   EXPECT_NEAR(p["fps"].get<double>(), 60, 1e-3);
   EXPECT_NEAR(p["duration_s"].get<double>(), 4, 1e-3);
-  ASSERT_TRUE(p["points"].is_number_integer());
-  EXPECT_GE(p["points"].get<int>(), 16);  // 16 joints and their end sites
+  ASSERT_TRUE(p["point_count"].is_number_integer());
+  EXPECT_GE(p["point_count"].get<int>(), 16);  // 16 joints and their end sites
   EXPECT_EQ(p["unit"], "cm");
   EXPECT_EQ(p["up"], "y");
   EXPECT_TRUE(p["warnings"].is_array());
@@ -336,7 +347,7 @@ TEST(Programs, SummaryAllListsAtLeastAsMany) {
     json js = ParseJson(sel), ja = ParseJson(all);
     EXPECT_GE(ja["keyframes"].size(), js["keyframes"].size());
     EXPECT_EQ(ja["keyframes"].size(),
-              ja["performance"]["raw_extrema"].get<std::size_t>());
+              ja["performance"]["raw_extrema_count"].get<std::size_t>());
     std::set<int> all_frames;
     for (const auto& k : ja["keyframes"])
       all_frames.insert(k["frame"].get<int>());
@@ -658,7 +669,7 @@ TEST(Programs, SimilarEndToEnd) {
     EXPECT_TRUE(res["performance"].contains("id"));
     EXPECT_GE(res["score"].get<double>(), last);
     last = res["score"].get<double>();
-    EXPECT_GE(res["votes"].get<int>(), 0);
+    EXPECT_GE(res["vote_count"].get<int>(), 0);
     EXPECT_TRUE(res["far"].is_boolean());
     ASSERT_FALSE(res["matched_keyframes"].empty());
     for (const auto& m : res["matched_keyframes"]) {
@@ -714,7 +725,7 @@ TEST(Programs, PoseQueryEndToEnd) {
     EXPECT_TRUE(res["keyframe"].contains("frame"));
     EXPECT_TRUE(res["keyframe"].contains("time_s"));
     EXPECT_GE(res["distance"].get<double>(), 0.0);
-    EXPECT_GE(res["matches"].get<int>(), 0);
+    EXPECT_GE(res["match_count"].get<int>(), 0);
   }
   // A catalog this small is scanned exactly: no index is built or saved.
   EXPECT_TRUE(j["query"]["exact"].get<bool>()) << r.out;
@@ -733,7 +744,7 @@ TEST(Programs, PoseQueryEndToEnd) {
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   EXPECT_EQ(Lines(r.out)[0],
             "rank,performance_id,path,keyframe_id,frame,time_s,distance,"
-            "mirrored,far,matches");
+            "mirrored,far,match_count");
   // Bad input: exit 2 and one clear line.
   r = Query(a.db(), "pose --keyframe 424242");
   EXPECT_EQ(r.exit_code, 2);
@@ -827,8 +838,272 @@ TEST(Programs, RealMarkerFilesSummaries) {
     json p = ParseJson(s)["performance"];
     EXPECT_EQ(p["frames"].get<int>(), w.frames) << w.file;
     EXPECT_NEAR(p["fps"].get<double>(), w.fps, 0.01) << w.file;
-    EXPECT_EQ(p["points"].get<int>(), w.points) << w.file;
+    EXPECT_EQ(p["point_count"].get<int>(), w.points) << w.file;
   }
+}
+
+TEST(Programs, VersionOnEveryProgram) {
+  for (const char* program : {"kinesphere-index", "kinesphere-query"}) {
+    CommandResult r = RunProgram(program, "--version");
+    EXPECT_EQ(r.exit_code, 0) << program << "\n" << Describe(r);
+    EXPECT_EQ(r.out + r.err,
+              std::string(program) + " " + std::string(Version()) + "\n")
+        << Describe(r);
+  }
+  EXPECT_FALSE(Version().empty());
+}
+
+// "kinesphere-query help" said "A subcommand is required".
+TEST(Programs, RegressionAnUnknownSubcommandIsNamed) {
+  TempDir dir;
+  for (const std::string args :
+       {"help", "--db x.db frobnicate --format json"}) {
+    CommandResult r = RunProgram("kinesphere-query", args);
+    EXPECT_EQ(r.exit_code, 2) << Describe(r);
+    const std::string word = args == "help" ? "help" : "frobnicate";
+    EXPECT_NE(r.err.find("unknown subcommand '" + word + "'"),
+              std::string::npos)
+        << Describe(r);
+    EXPECT_NE(r.err.find("summary"), std::string::npos) << Describe(r);
+  }
+  // No word at all still says a subcommand is needed.
+  CommandResult r = RunProgram("kinesphere-query", "--db x.db");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err.find("unknown subcommand"), std::string::npos) << Describe(r);
+}
+
+// CLI11's own range text was 392 characters long.
+TEST(Programs, RegressionCountAndRadiusGetShortMessages) {
+  Archive a;
+  a.IndexAll();
+  for (const std::string args :
+       {std::string("pose --keyframe 1 -n 0"), std::string("similar 1 -n 0"),
+        std::string("pose --keyframe 1 --radius -1")}) {
+    CommandResult r = Query(a.db(), args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
+    EXPECT_LT(r.err.size(), 120u) << args << "\n" << Describe(r);
+    EXPECT_NE(r.err.find(args.find("radius") != std::string::npos ? "--radius"
+                                                                  : "-n"),
+              std::string::npos)
+        << Describe(r);
+  }
+}
+
+TEST(Programs, DbAfterTheSubcommandAndFromTheEnvironment) {
+  Archive a;
+  a.IndexAll();
+  CommandResult before = Query(a.db(), "list --format csv");
+  ASSERT_EQ(before.exit_code, 0) << Describe(before);
+  CommandResult after = RunProgram(
+      "kinesphere-query", "list --db " + Quote(a.db()) + " --format csv");
+  ASSERT_EQ(after.exit_code, 0) << Describe(after);
+  EXPECT_EQ(after.out, before.out);
+  CommandResult env =
+      RunShell("cd " + Quote(a.dir().path().string()) +
+               " && KINESPHERE_DB=" + Quote(a.db()) + " " +
+               Quote(kBin + "/kinesphere-query") + " list --format csv");
+  ASSERT_EQ(env.exit_code, 0) << Describe(env);
+  EXPECT_EQ(env.out, before.out);
+  // --db wins over the environment.
+  CommandResult both = RunShell("KINESPHERE_DB=/nonexistent/k.db " +
+                                Quote(kBin + "/kinesphere-query") + " --db " +
+                                Quote(a.db()) + " list --format csv");
+  ASSERT_EQ(both.exit_code, 0) << Describe(both);
+  EXPECT_EQ(both.out, before.out);
+  // The indexer reads it too.
+  const std::string other = a.dir().file("env.db");
+  CommandResult index =
+      RunShell("KINESPHERE_DB=" + Quote(other) + " " +
+               Quote(kBin + "/kinesphere-index") + " " + Quote(a.folder()));
+  ASSERT_EQ(index.exit_code, 0) << Describe(index);
+  EXPECT_TRUE(fs::exists(other));
+}
+
+TEST(Programs, InfoOfAFileNeedsNoCatalog) {
+  TempDir dir;
+  const std::string take = dir.file("take.bvh");
+  WriteFile(take, SynthesizeBvh(Synth(60)));
+  const std::string db = dir.file("absent.db");
+  CommandResult r = Query(db, "info " + Quote(take) + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_FALSE(fs::exists(db)) << "info of a file opened or made a catalog";
+  json j = ParseJson(r);
+  EXPECT_EQ(j["source"], "file");
+  EXPECT_EQ(j["format"], "bvh");
+  EXPECT_EQ(j["frames"].get<int>(), 240);
+  EXPECT_NEAR(j["fps"].get<double>(), 60, 1e-9);
+  EXPECT_EQ(j["unit"]["source"], "inferred");
+  EXPECT_NE(j["unit"]["why"].get<std::string>().find("performer"),
+            std::string::npos)
+      << j["unit"];
+  ASSERT_TRUE(j["up"].contains("why"));
+  ASSERT_TRUE(j["performer_height_m"].is_number());
+  EXPECT_GT(j["performer_height_m"].get<double>(), 1.0);
+  EXPECT_LT(j["performer_height_m"].get<double>(), 2.2);
+  ASSERT_GT(j["point_count"].get<int>(), 10);
+  ASSERT_EQ(j["points"].size(), j["point_count"].get<std::size_t>());
+  EXPECT_TRUE(j["points"][0]["parent"].is_null());  // the root
+  EXPECT_TRUE(j["points"][1]["parent"].is_string());
+  ASSERT_TRUE(j["mapping"].is_object()) << j;
+  EXPECT_EQ(j["mapping"]["source"], "skeleton");
+  EXPECT_EQ(j["mapping"]["joints"].size(), 18u);
+  EXPECT_TRUE(j["descriptor_note"].is_null());
+  EXPECT_GT(j["keyframe_count"].get<int>(), 0);
+  EXPECT_EQ(j["descriptor_count"], j["keyframe_count"]);
+
+  // A forced unit is kept, with why, and an implausible one warned about.
+  r = Query(db, "info " + Quote(take) + " --unit mm --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  j = ParseJson(r);
+  EXPECT_EQ(j["unit"]["name"], "mm");
+  EXPECT_EQ(j["unit"]["source"], "user");
+  ASSERT_EQ(j["warnings"].size(), 1u) << j["warnings"];
+  EXPECT_NE(j["warnings"][0].get<std::string>().find("with --unit mm"),
+            std::string::npos);
+
+  r = Query(db, "info " + Quote(take));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  for (const char* want :
+       {"format:", "unit:", "up:", "canonical body", "pelvis", "parent"})
+    EXPECT_NE(r.out.find(want), std::string::npos) << want << "\n" << r.out;
+  r = Query(db, "info " + Quote(take) + " --format csv");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_EQ(Lines(r.out)[0], "index,name,parent,canonical");
+  EXPECT_EQ(Lines(r.out).size(), 1 + j["point_count"].get<std::size_t>());
+
+  // A file that cannot be read is its error, with the place.
+  r = Query(db, "info " + Quote(FixturePath("bvh/errors/error_inf.bvh")));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("error_inf.bvh:14:5:"), std::string::npos)
+      << Describe(r);
+  EXPECT_FALSE(fs::exists(db));
+}
+
+TEST(Programs, InfoSaysWhyThereAreNoDescriptors) {
+  TempDir dir;
+  const std::string trc = dir.file("three.trc");
+  fs::copy_file(FixturePath("trc/three_markers_tab.trc"), trc);
+  CommandResult r =
+      RunProgram("kinesphere-query", "info " + Quote(trc) + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  json j = ParseJson(r);
+  EXPECT_TRUE(j["mapping"].is_null());
+  EXPECT_NE(j["mapping_error"].get<std::string>().find("canonical body"),
+            std::string::npos);
+  EXPECT_EQ(j["descriptor_count"].get<int>(), 0);
+  EXPECT_NE(j["descriptor_note"].get<std::string>().find("canonical body"),
+            std::string::npos)
+      << j;
+  EXPECT_EQ(j["unit"]["source"], "file");
+  // The same from the catalog, and summary says it too.
+  const std::string db = dir.file("k.db");
+  ASSERT_EQ(Index(db, Quote(trc)).exit_code, 0);
+  r = Query(db, "info three.trc --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  json c = ParseJson(r);
+  EXPECT_EQ(c["source"], "catalog");
+  EXPECT_EQ(c["descriptor_note"], j["descriptor_note"]);
+  EXPECT_EQ(c["points"], j["points"]);
+  EXPECT_EQ(c["unit"]["name"], j["unit"]["name"]);
+  r = Query(db, "summary three.trc");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("no pose descriptors"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("canonical body"), std::string::npos) << r.out;
+  r = Query(db, "summary three.trc --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_EQ(ParseJson(r)["performance"]["descriptor_note"],
+            j["descriptor_note"]);
+  // An unknown PERF that is no file either: the catalog's answer.
+  r = Query(db, "info nothing_like_this.bvh");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("nothing_like_this.bvh"), std::string::npos)
+      << Describe(r);
+}
+
+TEST(Programs, InfoOfAPerformanceMatchesInfoOfItsFile) {
+  Archive a;
+  a.IndexAll();
+  CommandResult f = Query(
+      a.db(), "info " + Quote(a.path("noh/hagoromo.bvh")) + " --format json");
+  ASSERT_EQ(f.exit_code, 0) << Describe(f);
+  const std::int64_t id = a.IdOf("noh/hagoromo.bvh");
+  CommandResult c =
+      Query(a.db(), "info " + std::to_string(id) + " --format json");
+  ASSERT_EQ(c.exit_code, 0) << Describe(c);
+  json jf = ParseJson(f), jc = ParseJson(c);
+  EXPECT_EQ(jc["source"], "catalog");
+  EXPECT_EQ(jc["id"].get<std::int64_t>(), id);
+  for (const char* key :
+       {"path", "format", "frames", "points", "mapping", "keyframe_count",
+        "raw_extrema_count", "descriptor_count"})
+    EXPECT_EQ(jc[key], jf[key]) << key;
+  EXPECT_EQ(jc["unit"]["name"], jf["unit"]["name"]);
+  EXPECT_EQ(jc["unit"]["source"], jf["unit"]["source"]);
+  EXPECT_NEAR(jc["performer_height_m"].get<double>(),
+              jf["performer_height_m"].get<double>(), 0.1);
+}
+
+// Export a key pose, search with it: the same key-frame at distance 0. The
+// noisy take's key poses all differ (0.5 degree noise), so the key-frame
+// found is the one exported, not one of its repeats.
+TEST(Programs, PoseOfRoundTripsThroughPoseJsonAtDistanceZero) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  fs::create_directories(dir.path() / "takes");
+  fs::copy_file(FixturePath("generated/arms_wave_noisy_120fps.bvh"),
+                dir.path() / "takes" / "noisy.bvh");
+  WriteFile(dir.file("takes/synth.bvh"), SynthesizeBvh(Synth(60)));
+  ASSERT_EQ(Index(db, Quote(dir.file("takes"))).exit_code, 0);
+  CommandResult s = Query(db, "summary noisy.bvh --format json");
+  ASSERT_EQ(s.exit_code, 0) << Describe(s);
+  const json kfs = ParseJson(s)["keyframes"];
+  ASSERT_GE(kfs.size(), 4u);
+  for (const auto& k : kfs) {
+    const std::int64_t kf = k["id"].get<std::int64_t>();
+    CommandResult e = Query(db, "pose-of " + std::to_string(kf));
+    ASSERT_EQ(e.exit_code, 0) << Describe(e);
+    json pose = ParseJson(e);
+    EXPECT_EQ(Keys(pose), (std::set<std::string>{"unit", "up", "joints"}));
+    EXPECT_EQ(pose["unit"], "m");
+    EXPECT_EQ(pose["up"], "y");
+    ASSERT_TRUE(pose["joints"].is_object());
+    EXPECT_GT(pose["joints"].size(), 10u);
+    const std::string file = dir.file("pose_" + std::to_string(kf) + ".json");
+    WriteFile(file, e.out);
+    CommandResult q =
+        Query(db, "pose --pose-json " + Quote(file) + " -n 2 --format json");
+    ASSERT_EQ(q.exit_code, 0) << Describe(q);
+    json j = ParseJson(q);
+    EXPECT_EQ(j["query"]["form"], "single");
+    ASSERT_EQ(j["results"].size(), 2u);
+    EXPECT_EQ(j["results"][0]["keyframe"]["id"].get<std::int64_t>(), kf)
+        << q.out;
+    EXPECT_NEAR(j["results"][0]["distance"].get<double>(), 0.0, 1e-4) << q.out;
+  }
+  CommandResult csv = Query(db, "pose-of 1 --format csv");
+  ASSERT_EQ(csv.exit_code, 0) << Describe(csv);
+  EXPECT_EQ(Lines(csv.out)[0], "name,x_m,y_m,z_m");
+  CommandResult bad = Query(db, "pose-of 424242");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("424242"), std::string::npos) << Describe(bad);
+}
+
+TEST(Programs, RealDataInfoOfABandaiTake) {
+  KINESPHERE_REQUIRE_SHARED_MOCAP(shared);
+  const std::string take = shared + "/bandai1/dataset-1_bow_active_001.bvh";
+  if (!fs::exists(take)) GTEST_SKIP() << take << " is absent";
+  CommandResult r =
+      RunProgram("kinesphere-query", "info " + Quote(take) + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  json j = ParseJson(r);
+  // Its static reference root is a note, not a warning.
+  ASSERT_EQ(j["notes"].size(), 1u) << j["notes"];
+  EXPECT_NE(j["notes"][0].get<std::string>().find("joint_Root"),
+            std::string::npos);
+  for (const auto& w : j["warnings"])
+    EXPECT_EQ(w.get<std::string>().find("reference root"), std::string::npos);
+  EXPECT_EQ(j["mapping"]["source"], "skeleton");
+  EXPECT_GT(j["descriptor_count"].get<int>(), 0);
 }
 
 }  // namespace

@@ -69,7 +69,7 @@ TEST(Query, RegressionSummaryIsOneSnapshotWhileTheTakeIsReindexed) {
       problem = st.message();
     } else {
       json j = json::parse(out.str());
-      const int said = j["performance"]["selected_keyframes"].get<int>();
+      const int said = j["performance"]["keyframe_count"].get<int>();
       const std::size_t listed = j["keyframes"].size();
       if (said != static_cast<int>(listed) || listed == 0)
         problem = "the header says " + std::to_string(said) +

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "kinesphere/ingest.h"
+#include "synth/synth.h"
 #include "test_support.h"
 
 namespace kinesphere {
@@ -238,6 +239,36 @@ TEST(Read, FuzzFoundInputsReadOrFailCleanly) {
     }
   }
   EXPECT_GT(inputs, 0) << "no fuzz-found inputs in " << FixturePath("fuzz");
+}
+
+// A forced --unit is kept, but one that makes the performer shorter than
+// 0.5 m or taller than 3 m is a warning (it silently made 1.7 cm people).
+TEST(ReadMotion, RegressionAForcedUnitThatMakesNoPersonIsAWarning) {
+  TempDir dir;
+  const std::string path = dir.file("take.bvh");
+  synth::SynthOptions o;
+  o.frames = 30;
+  WriteFile(path, synth::SynthesizeBvh(o));  // 160 cm tall
+  auto warned = [&](std::optional<Unit> unit) {
+    ReadOptions r;
+    r.unit = unit;
+    Result<Motion> m = ReadMotion(path, r);
+    EXPECT_TRUE(m.ok()) << m.status().message();
+    int n = 0;
+    for (const std::string& w : m->warnings)
+      if (w.find("no person's height") != std::string::npos) {
+        EXPECT_EQ(w.rfind(path, 0), 0u) << w;
+        EXPECT_NE(w.find("--unit " + std::string(UnitName(*unit))),
+                  std::string::npos)
+            << w;
+        ++n;
+      }
+    return n;
+  };
+  EXPECT_EQ(warned(Unit::kCentimetre), 0);
+  EXPECT_EQ(warned(Unit::kInch), 1);        // 4.1 m
+  EXPECT_EQ(warned(Unit::kMillimetre), 1);  // 0.16 m
+  EXPECT_EQ(warned(Unit::kMetre), 1);       // 160 m
 }
 
 }  // namespace

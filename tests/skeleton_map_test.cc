@@ -243,6 +243,17 @@ TEST(SkeletonMap, LowerBodyAndArmsSetDerivesNeckChestAndEstimatesHead) {
       << d;
   EXPECT_EQ(d.find("[estimated]", d.find("[estimated]") + 1), std::string::npos)
       << d;
+  // DescribeJoint is one joint's part of Describe.
+  EXPECT_EQ(map->DescribeJoint(J::kHead, labels),
+            "(6*LSHO+6*RSHO-LASI-RASI-SACR)/9[estimated]");
+  EXPECT_EQ(map->DescribeJoint(J::kPelvis, labels), "LASI+RASI+SACR");
+  std::string joined;
+  for (int j = 0; j < kCanonicalJointCount; ++j) {
+    const auto joint = static_cast<J>(j);
+    joined += (j ? " " : "") + std::string(CanonicalJointName(joint)) + "=" +
+              map->DescribeJoint(joint, labels);
+  }
+  EXPECT_EQ(joined, d);
 
   // The estimate: a third of the trunk above the neck; the chest halfway.
   std::vector<double> frame(labels.size() * 3, 0.0);

@@ -104,6 +104,10 @@ struct SkeletonMap {
   // estimated ones (with a negative weight) end in "[estimated]", e.g.
   // "head=(6*LSHO+6*RSHO-LASI-RASI-SACR)/9[estimated]".
   std::string Describe(const std::vector<std::string>& point_names) const;
+  // One joint's part of Describe, without "name=": "Hips",
+  // "(3*LSHO+3*RSHO+2*LASI+2*RASI+2*SACR)/12", "...[estimated]".
+  std::string DescribeJoint(CanonicalJoint joint,
+                            const std::vector<std::string>& point_names) const;
 };
 
 // Maps the point names of a take onto the canonical body.

@@ -89,6 +89,11 @@ struct Motion {
   // that disagreed with the data, a dropped reference root, ...), each one
   // self-contained and naming where it applies.
   std::vector<std::string> warnings;
+  // Facts about how the file was read that are no problem (a static
+  // reference root left out of the body points, as every Bandai Namco take
+  // has): shown by kinesphere-query info, neither stored nor counted as
+  // warnings.
+  std::vector<std::string> notes;
 
   std::size_t point_count() const { return point_names.size(); }
   const double* frame(int f) const {

@@ -9,6 +9,7 @@
 
 #include "kinesphere/compare.h"
 #include "kinesphere/pose_search.h"
+#include "kinesphere/read.h"
 #include "kinesphere/status.h"
 
 namespace kinesphere {
@@ -54,14 +55,14 @@ Status RunSimilar(const SimilarOptions& options, OutputFormat format,
 // The JSON documents of the answers (what --format json prints):
 //   pose:    {"query": {"pose", "form", "descriptor_version", "n",
 //             "exclude_self", "mirror", "all_extrema", "exact",
-//             "match_radius", "searched_keyframes", "self_performances",
+//             "match_radius", "searched_keyframe_count", "self_performances",
 //             "notes"}, "results": [{"performance": {"id", "path"},
 //             "keyframe": {"id", "frame", "time_s"}, "distance",
-//             "mirrored", "far", "matches"}, ..]}
-//   similar: {"query": {"performance" | "file", "keyframes", "form",
+//             "mirrored", "far", "match_count"}, ..]}
+//   similar: {"query": {"performance" | "file", "keyframe_count", "form",
 //             "descriptor_version", "n", "self_performances", "notes"},
 //             "results": [{"performance": {"id", "path"}, "score",
-//             "votes", "far", "matched_keyframes": [{"query_frame",
+//             "vote_count", "far", "matched_keyframes": [{"query_frame",
 //             "keyframe_id", "frame", "distance"}, ..]}, ..]}
 std::string PoseAnswerJson(const PoseAnswer& answer,
                            const PoseQueryOptions& options);
@@ -86,12 +87,58 @@ Status RunCompare(const CompareQueryOptions& options, OutputFormat format,
 //               "b_aligned_time_s", "distance", "volume_a_l",
 //               "volume_b_l"}, ..],
 //    "unmatched_b": [{keyframe}, ..]}
-// performance: {"id", "path", "frames", "fps", "duration_s", "keyframes"};
+// performance: {"id", "path", "frames", "fps", "duration_s",
+// "keyframe_count"};
 // keyframe: {"id", "frame", "time_s", "kind", "volume_l"}. "cost" is the
 // mean pose distance along the alignment; "tempo_ratio" seconds of B per
 // second of A; an unmatched pair has "label", "b", "distance" and
 // "volume_b_l" null.
 std::string CompareAnswerJson(const PerformanceComparison& comparison);
+
+// Describing one take, like ffprobe for motion.
+struct InfoOptions {
+  // A path naming an existing file is read as a motion file (with `read`),
+  // and the catalog is not opened at all; anything else is a performance
+  // of the catalog at `db_path` (an id, a path, or a unique suffix).
+  std::string target;
+  std::string db_path = "kinesphere.db";
+  ReadOptions read;  // --unit, --up, --asf of a file
+  OutputFormat format = OutputFormat::kTable;
+};
+// Writes what is known of the take to `out`: format, frames, fps,
+// duration; unit and up axis, each with where it came from and why; the
+// performer's height; the points with their parents; the mapping onto the
+// canonical body (SkeletonMap::Describe) or why there is none; the
+// key-frames (for a file: as kinesphere-index would select them); why there
+// are no pose descriptors, when there are none; warnings and notes.
+//   json: {"source": "file" | "catalog", "id" (catalog only), "path",
+//          "format", "frames", "fps", "duration_s", "unit": {"name",
+//          "source", "why"}, "up": {...}, "performer_height_m",
+//          "point_count", "points": [{"index", "name", "parent"}, ..],
+//          "mapping": {"source": "skeleton" | "markers", "joints":
+//          {canonical joint: description}} | null, "mapping_error",
+//          "keyframe_count", "raw_extrema_count", "descriptor_count",
+//          "descriptor_note", "warnings": [..], "notes": [..]}
+//          ("parent": a name or null; absent facts are null.)
+//   csv:   the points: index,name,parent,canonical
+//   table: the facts, then the points.
+// Errors: the file's read error (path:line:col), or the catalog's.
+Status RunInfo(const InfoOptions& options, std::ostream& out);
+
+// Exporting one key-frame's pose.
+struct PoseOfOptions {
+  std::string db_path = "kinesphere.db";
+  std::int64_t keyframe = 0;
+  OutputFormat format = OutputFormat::kJson;
+};
+// Writes key-frame `keyframe`'s body points: as JSON in exactly the
+// --pose-json format (search/pose_json.h), {"unit": "m", "up": the file's
+// up axis, "joints": {point name: [x, y, z], ..}} with the stored points
+// (metres, the file's axes), so that `pose --pose-json` of it finds this
+// key-frame at distance 0 (single-pose form); as CSV (name,x_m,y_m,z_m) or
+// a table, one line per point. Points missing at that frame are left out.
+// An unknown id is NotFound.
+Status RunPoseOf(const PoseOfOptions& options, std::ostream& out);
 
 }  // namespace kinesphere
 

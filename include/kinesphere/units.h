@@ -20,6 +20,12 @@ std::optional<double> PerformerHeight(const Motion& motion);
 // a robot arm, a face, a prop).
 std::optional<Unit> UnitForHeight(double height);
 
+// The heights, in metres, outside which a take is no person: UnitForHeight
+// gives up there, and a unit forced with --unit that puts the performer
+// there is a warning.
+inline constexpr double kMinPersonHeightM = 0.5;
+inline constexpr double kMaxPersonHeightM = 3.0;
+
 // The up axis a standing body suggests: the median over sampled frames of
 // the body points' extent along y and along z; the one at least 1.5 times
 // the other is up. nullopt when neither clearly is (the caller keeps the

@@ -552,7 +552,7 @@ class BvhParser {
     for (std::size_t r = 0; r < J; ++r) {
       if (joints_[r].parent == -1 && IsReferenceRoot(static_cast<int>(r))) {
         dropped[r] = true;
-        m.warnings.push_back(
+        m.notes.push_back(
             "'" + joints_[r].name +
             "' is a static reference root (zero OFFSET, constant channels): "
             "not counted as a body point");

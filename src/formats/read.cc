@@ -76,6 +76,19 @@ void ApplyUnitAndUp(const std::string& path, const ReadOptions& options,
   if (options.unit) {
     m->unit = *options.unit;
     m->unit_source = Provenance::kUser;
+    // A forced unit is kept, but one that makes no person is worth saying.
+    if (std::optional<double> h = PerformerHeight(*m)) {
+      const double metres = *h * MetresPer(m->unit);
+      if (metres < kMinPersonHeightM || metres > kMaxPersonHeightM) {
+        char buf[160];
+        std::snprintf(buf, sizeof buf,
+                      ": with --unit %s the performer is %.3g m tall, no "
+                      "person's height (%.1f to %.0f m): is the unit right?",
+                      std::string(UnitName(m->unit)).c_str(), metres,
+                      kMinPersonHeightM, kMaxPersonHeightM);
+        m->warnings.push_back(path + buf);
+      }
+    }
     return;
   }
   if (m->unit_source == Provenance::kFile) return;
@@ -151,6 +164,7 @@ Result<Motion> ReadMotionFromBuffers(
         internal::EscapeControl(r.status().message()));
   Motion& m = r.value();
   for (std::string& w : m.warnings) w = internal::EscapeControl(w);
+  for (std::string& w : m.notes) w = internal::EscapeControl(w);
   // Every reader checks its rate where the file states it; this keeps the
   // promise for any reader.
   KINESPHERE_RETURN_IF_ERROR(internal::CheckFrameRate(

@@ -68,7 +68,8 @@ std::optional<Unit> UnitForHeight(double height) {
     }
   }
   const double metres = height * MetresPer(best);
-  if (metres < 0.5 || metres > 3.0) return std::nullopt;
+  if (metres < kMinPersonHeightM || metres > kMaxPersonHeightM)
+    return std::nullopt;
   return best;
 }
 

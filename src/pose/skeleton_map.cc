@@ -645,19 +645,16 @@ const std::vector<std::pair<CanonicalJoint, CanonicalJoint>>& CanonicalBones() {
   return bones;
 }
 
-std::string SkeletonMap::Describe(
-    const std::vector<std::string>& point_names) const {
+std::string SkeletonMap::DescribeJoint(
+    CanonicalJoint joint, const std::vector<std::string>& point_names) const {
   auto name = [&](int i) {
     return (i >= 0 && static_cast<std::size_t>(i) < point_names.size())
                ? point_names[i]
                : "#" + std::to_string(i);
   };
   std::string out;
-  for (int j = 0; j < kCanonicalJointCount; ++j) {
-    if (j) out += ' ';
-    out += kJointNames[j];
-    out += '=';
-    const std::vector<int>& list = points[j];
+  {
+    const std::vector<int>& list = points[static_cast<int>(joint)];
     bool plain = true;  // distinct, non-negative indices: a centroid
     bool estimated = false;
     for (std::size_t k = 0; k < list.size(); ++k) {
@@ -670,7 +667,7 @@ std::string SkeletonMap::Describe(
         if (k) out += '+';
         out += name(list[k]);
       }
-      continue;
+      return out;
     }
     // A weighted combination: "(6*LSHO+6*RSHO-LASI-RASI-SACR)/9".
     std::vector<std::pair<int, int>> counts;  // (point, signed multiplicity)
@@ -701,6 +698,18 @@ std::string SkeletonMap::Describe(
     out += ')';
     if (net != 1) out += "/" + std::to_string(net);
     if (estimated) out += "[estimated]";
+  }
+  return out;
+}
+
+std::string SkeletonMap::Describe(
+    const std::vector<std::string>& point_names) const {
+  std::string out;
+  for (int j = 0; j < kCanonicalJointCount; ++j) {
+    if (j) out += ' ';
+    out += kJointNames[j];
+    out += '=';
+    out += DescribeJoint(static_cast<CanonicalJoint>(j), point_names);
   }
   return out;
 }

@@ -29,7 +29,7 @@ json PerformanceJson(const PerformanceRecord& p) {
           {"frames", p.frames},
           {"fps", p.fps},
           {"duration_s", p.duration_s()},
-          {"keyframes", p.selected_keyframes}};
+          {"keyframe_count", p.selected_keyframes}};
 }
 
 json KeyframeJson(const CompareKeyframe& k) {

@@ -25,7 +25,7 @@ json PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
          {"distance", m.distance},
          {"mirrored", m.mirrored},
          {"far", m.far},
-         {"matches", m.matches}});
+         {"match_count", m.matches}});
   json query = {{"pose", a.query},
                 {"form", std::string(PoseFormName(a.form))},
                 {"descriptor_version", a.descriptor_version},
@@ -36,7 +36,7 @@ json PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
                 {"exact", a.exact},
                 {"match_radius", a.match_radius},
                 {"far_beyond", a.far_beyond},
-                {"searched_keyframes", a.searched},
+                {"searched_keyframe_count", a.searched},
                 {"self_performances", a.self},
                 {"notes", a.notes}};
   return json{{"query", query}, {"results", results}};
@@ -54,11 +54,11 @@ json SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
     results.push_back(
         {{"performance", {{"id", m.performance_id}, {"path", m.path}}},
          {"score", m.score},
-         {"votes", m.votes},
+         {"vote_count", m.votes},
          {"far", m.far},
          {"matched_keyframes", matched}});
   }
-  json query = {{"keyframes", a.query_keyframes},
+  json query = {{"keyframe_count", a.query_keyframes},
                 {"form", std::string(PoseFormName(a.form))},
                 {"descriptor_version", a.descriptor_version},
                 {"n", o.n},
@@ -115,7 +115,7 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
       break;
     case OutputFormat::kCsv:
       out << "rank,performance_id,path,keyframe_id,frame,time_s,distance,"
-             "mirrored,far,matches\n";
+             "mirrored,far,match_count\n";
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const PoseMatch& m = a->results[i];
         out << i + 1 << ',' << m.performance_id << ',' << CsvField(m.path)

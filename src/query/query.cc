@@ -132,13 +132,14 @@ Status RunList(const ListOptions& o, std::ostream& out) {
                        {"frames", p.frames},
                        {"fps", p.fps},
                        {"duration_s", p.duration_s()},
-                       {"keyframes", p.selected_keyframes},
-                       {"raw_extrema", p.keyframes}});
+                       {"keyframe_count", p.selected_keyframes},
+                       {"raw_extrema_count", p.keyframes}});
       PrintJson(out, json{{"performances", arr}});
       break;
     }
     case OutputFormat::kCsv:
-      out << "id,path,frames,fps,duration_s,keyframes,raw_extrema\n";
+      out << "id,path,frames,fps,duration_s,keyframe_count,"
+             "raw_extrema_count\n";
       for (const auto& p : *list)
         out << p.id << ',' << CsvField(p.path) << ',' << p.frames << ','
             << Fixed(p.fps, 3) << ',' << Fixed(p.duration_s(), 3) << ','
@@ -181,6 +182,18 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   if (!kfs.ok()) return kfs.status();
   Result<VolumeCurve> curve = cat.Curve(p.id);
   if (!curve.ok()) return curve.status();
+  // Why the take cannot be searched by pose, when it cannot.
+  Result<std::vector<KeyframeRecord>> selected =
+      o.all ? cat.Keyframes(p.id, true) : kfs;
+  if (!selected.ok()) return selected.status();
+  int with_descriptor = 0;
+  for (const auto& k : *selected)
+    if (!k.descriptor.empty()) ++with_descriptor;
+  std::optional<std::string> no_descriptors;
+  if (with_descriptor == 0)
+    no_descriptors = p.descriptor_note.value_or(
+        selected->empty() ? "the take has no key-frames"
+                          : "no key-frame's pose could be measured");
   int no_volume = 0;
   for (double v : curve->volume_l)
     if (!std::isfinite(v)) ++no_volume;
@@ -199,7 +212,7 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
                    {"frames", p.frames},
                    {"fps", p.fps},
                    {"duration_s", p.duration_s()},
-                   {"points", p.points},
+                   {"point_count", p.points},
                    {"unit", p.unit},
                    {"unit_source", p.unit_source},
                    {"up", p.up},
@@ -207,8 +220,11 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
                    {"hull", p.hull},
                    {"selection", p.selection},
                    {"frames_with_gaps", p.frames_with_gaps},
-                   {"raw_extrema", p.keyframes},
-                   {"selected_keyframes", p.selected_keyframes},
+                   {"raw_extrema_count", p.keyframes},
+                   {"keyframe_count", p.selected_keyframes},
+                   {"descriptor_count", with_descriptor},
+                   {"descriptor_note",
+                    no_descriptors ? json(*no_descriptors) : json(nullptr)},
                    {"warnings", p.warnings}};
       json arr = json::array();
       for (const auto& k : *kfs)
@@ -225,13 +241,14 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
       break;
     }
     case OutputFormat::kCsv:
-      out << "id,frame,time_s,kind,volume_l,area_m2,height_m,prominence_l,"
-             "selected\n";
+      out << "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
+             "prominence_l,selected\n";
       for (const auto& k : *kfs)
-        out << k.id << ',' << k.frame << ',' << Fixed(k.time_s, 4) << ','
-            << ExtremumKindName(k.kind) << ',' << Fixed(k.volume_l, 3) << ','
-            << Fixed(k.area_m2, 4) << ',' << Fixed(k.height_m, 4) << ','
-            << Fixed(k.prominence_l, 3) << ',' << (k.selected ? 1 : 0) << '\n';
+        out << p.id << ',' << k.id << ',' << k.frame << ','
+            << Fixed(k.time_s, 4) << ',' << ExtremumKindName(k.kind) << ','
+            << Fixed(k.volume_l, 3) << ',' << Fixed(k.area_m2, 4) << ','
+            << Fixed(k.height_m, 4) << ',' << Fixed(k.prominence_l, 3) << ','
+            << (k.selected ? 1 : 0) << '\n';
       break;
     case OutputFormat::kTable: {
       out << "performance " << p.id << ": " << p.path << '\n'
@@ -247,6 +264,10 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
       if (p.frames_with_gaps > 0)
         out << "  " << p.frames_with_gaps
             << " frames had missing points (gaps)\n";
+      if (no_descriptors)
+        out << "  no pose descriptors (pose and similar cannot use this "
+               "take): "
+            << *no_descriptors << '\n';
       for (const auto& w : p.warnings) out << "  warning: " << w << '\n';
       out << "  " << p.selected_keyframes << " key-frames selected of "
           << p.keyframes << " raw volume extrema"

@@ -15,8 +15,15 @@ std::string Fixed(double v, int decimals);
 // A CSV field, quoted (RFC 4180) when it holds a comma, quote or newline.
 std::string CsvField(const std::string& s);
 
-// Writes a header, a rule of dashes and the rows, columns two spaces apart;
-// `numeric` columns are right-aligned, the others left-aligned.
+// The columns `s` takes in a terminal: 2 for each East Asian wide or
+// fullwidth character (CJK, Hangul, kana, fullwidth forms, most emoji), 0 for
+// combining marks and zero-width characters, 1 for any other character and
+// for each byte that is not valid UTF-8.
+std::size_t DisplayWidth(const std::string& s);
+
+// Writes a header, a rule of dashes and the rows, columns two spaces apart
+// and lined up by DisplayWidth (not bytes); `numeric` columns are
+// right-aligned, the others left-aligned.
 void PrintTable(std::ostream& out, const std::vector<std::string>& header,
                 const std::vector<std::vector<std::string>>& rows,
                 const std::vector<bool>& numeric);

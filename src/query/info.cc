@@ -1,0 +1,401 @@
+// kinesphere-query info: one take described, from its file or the catalog.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "kinesphere/catalog.h"
+#include "kinesphere/descriptor.h"
+#include "kinesphere/ingest.h"
+#include "kinesphere/query.h"
+#include "kinesphere/read.h"
+#include "kinesphere/units.h"
+#include "util/file_io.h"
+#include "util/text_output.h"
+
+namespace kinesphere {
+namespace {
+
+namespace fs = std::filesystem;
+using internal::CsvField;
+using internal::Fixed;
+using internal::PrintJson;
+using internal::PrintTable;
+using nlohmann::json;
+
+// A unit or an up axis, with where it came from and why.
+struct Fact {
+  std::string name, source, why;
+};
+
+// Everything info says of one take.
+struct Info {
+  bool from_file = true;
+  std::int64_t id = 0;  // catalog only
+  std::string path, format;
+  int frames = 0;
+  double fps = 0;
+  Fact unit, up;
+  std::optional<double> height_m;
+  std::vector<std::string> names;
+  std::vector<int> parents;
+  std::optional<SkeletonMap> map;
+  std::string mapping_error;
+  int keyframes = 0, raw_extrema = 0, descriptors = 0;
+  int frames_with_gaps = 0;
+  std::optional<std::string> descriptor_note;
+  std::vector<std::string> warnings, notes;
+  double duration_s() const { return fps > 0 ? frames / fps : 0; }
+};
+
+std::string Format(const char* fmt, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, fmt, v);
+  return buf;
+}
+
+// Why the unit is what it is. `height_units`: the performer's height in
+// file units when known (a file), `height_m` in metres.
+std::string WhyUnit(const std::string& source, const std::string& format,
+                    const std::string& unit, std::optional<double> height_units,
+                    std::optional<double> height_m) {
+  const std::string tall =
+      height_m
+          ? "the performer is " +
+                (height_units
+                     ? Format("%.4g", *height_units) + " file units tall, " +
+                           Format("%.2f", *height_m) + " m in " + unit
+                     : "about " + Format("%.2f", *height_m) + " m tall in " +
+                           unit)
+          : std::string("the performer's height is unknown");
+  if (source == "file") {
+    const char* where = format == "c3d"   ? " (POINT:UNITS)"
+                        : format == "trc" ? " (the Units header)"
+                        : format == "amc"
+                            ? " (the ASF's length 0.45: CMU units)"
+                            : "";
+    return std::string("stated in the file") + where + "; " + tall;
+  }
+  if (source == "inferred")
+    return tall +
+           ": the only unit (mm, cm, m, in, cmu) giving a person's "
+           "height";
+  if (source == "user") return "given with --unit; " + tall;
+  return "the format's convention: nothing stated, and the performer's "
+         "height fits no unit (see the warnings); " +
+         tall;
+}
+
+std::string WhyUp(const std::string& source) {
+  if (source == "file")
+    return "stated in the file (POINT:Y_SCREEN), and the "
+           "body is tallest along it";
+  if (source == "inferred")
+    return "the body is clearly taller along it than along the format's "
+           "usual up axis";
+  if (source == "user") return "given with --up";
+  return "the format's usual up axis; the body is not clearly taller along "
+         "another";
+}
+
+// The 90th percentile of the finite values, or nullopt.
+std::optional<double> Percentile90(std::vector<double> v) {
+  v.erase(std::remove_if(v.begin(), v.end(),
+                         [](double x) { return !std::isfinite(x); }),
+          v.end());
+  if (v.empty()) return std::nullopt;
+  const std::size_t k = (v.size() - 1) * 9 / 10;
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+void MapPoints(Info* info) {
+  Result<SkeletonMap> map = MapSkeleton(info->names);
+  if (map.ok())
+    info->map = std::move(map).value();
+  else
+    info->mapping_error = map.status().message();
+}
+
+Result<Info> FromFile(const InfoOptions& o) {
+  Result<Motion> m = ReadMotion(o.target, o.read);
+  if (!m.ok()) return m.status();
+  Info info;
+  info.from_file = true;
+  std::error_code ec;
+  const fs::path abs = fs::absolute(o.target, ec);
+  info.path = (ec ? fs::path(o.target) : abs).lexically_normal().string();
+  info.format = m->format;
+  info.frames = m->frame_count;
+  info.fps = m->fps;
+  info.names = m->point_names;
+  info.parents = m->parents;
+  info.warnings = m->warnings;
+  info.notes = m->notes;
+  const std::optional<double> h = PerformerHeight(*m);
+  if (h) info.height_m = *h * MetresPer(m->unit);
+  const std::string unit(UnitName(m->unit));
+  info.unit = {unit, std::string(ProvenanceName(m->unit_source)), ""};
+  info.unit.why =
+      WhyUnit(info.unit.source, info.format, unit, h, info.height_m);
+  info.up = {std::string(UpAxisName(m->up)),
+             std::string(ProvenanceName(m->up_source)), ""};
+  info.up.why = WhyUp(info.up.source);
+  MapPoints(&info);
+  // What kinesphere-index would store, with its default options.
+  const IndexedTake take = BuildTake(*m, TakeOptions());
+  for (const KeyframeRecord& k : take.keyframes) {
+    ++info.raw_extrema;
+    if (!k.selected) continue;
+    ++info.keyframes;
+    if (!k.descriptor.empty()) ++info.descriptors;
+  }
+  info.frames_with_gaps = take.performance.frames_with_gaps;
+  info.descriptor_note = take.performance.descriptor_note;
+  return info;
+}
+
+Result<Info> FromCatalog(const InfoOptions& o) {
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
+  if (!c.ok())
+    return c.status().WithMessage("'" + o.target +
+                                  "' is no file, so it was looked up as a "
+                                  "performance of the catalog: " +
+                                  c.status().message());
+  Catalog& cat = **c;
+  Catalog::ReadScope snapshot(cat);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.status());
+  Result<PerformanceRecord> p = cat.FindOne(o.target);
+  if (!p.ok()) return p.status();
+  Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p->id);
+  if (!skel.ok()) return skel.status();
+  Result<std::vector<KeyframeRecord>> kfs = cat.Keyframes(p->id, false);
+  if (!kfs.ok()) return kfs.status();
+  Result<VolumeCurve> curve = cat.Curve(p->id);
+  if (!curve.ok()) return curve.status();
+  Info info;
+  info.from_file = false;
+  info.id = p->id;
+  info.path = p->path;
+  info.format = p->format;
+  info.frames = p->frames;
+  info.fps = p->fps;
+  for (const SkeletonPoint& s : *skel) {
+    info.names.push_back(s.name);
+    info.parents.push_back(s.parent);
+  }
+  if (std::none_of(info.parents.begin(), info.parents.end(),
+                   [](int q) { return q >= 0; }))
+    info.parents.clear();  // marker data
+  info.warnings = p->warnings;
+  info.height_m = Percentile90(curve->height_m);
+  info.unit = {p->unit, p->unit_source, ""};
+  info.unit.why =
+      WhyUnit(p->unit_source, p->format, p->unit, std::nullopt, info.height_m);
+  info.up = {p->up, p->up_source, WhyUp(p->up_source)};
+  MapPoints(&info);
+  for (const KeyframeRecord& k : *kfs) {
+    ++info.raw_extrema;
+    if (!k.selected) continue;
+    ++info.keyframes;
+    if (!k.descriptor.empty()) ++info.descriptors;
+  }
+  info.frames_with_gaps = p->frames_with_gaps;
+  info.descriptor_note = p->descriptor_note;
+  return info;
+}
+
+// Why there are no pose descriptors, or nullopt when some key-frame has
+// one.
+std::optional<std::string> NoDescriptorReason(const Info& info) {
+  if (info.descriptors > 0) return std::nullopt;
+  if (info.descriptor_note) return info.descriptor_note;
+  if (info.keyframes == 0) return std::string("the take has no key-frames");
+  return std::string("no key-frame's pose could be measured");
+}
+
+// The canonical joints point `p` takes part in ("l_knee", "pelvis+l_hip").
+std::string CanonicalOf(const Info& info, int p) {
+  if (!info.map) return "";
+  std::string out;
+  for (int j = 0; j < kCanonicalJointCount; ++j) {
+    const std::vector<int>& list = info.map->points[j];
+    if (std::any_of(list.begin(), list.end(),
+                    [&](int q) { return q == p || -1 - q == p; })) {
+      if (!out.empty()) out += '+';
+      out += CanonicalJointName(static_cast<CanonicalJoint>(j));
+    }
+  }
+  return out;
+}
+
+std::string ParentName(const Info& info, std::size_t i) {
+  if (i >= info.parents.size()) return "";
+  const int q = info.parents[i];
+  return q >= 0 && static_cast<std::size_t>(q) < info.names.size()
+             ? info.names[q]
+             : "";
+}
+
+json FactJson(const Fact& f) {
+  return {{"name", f.name}, {"source", f.source}, {"why", f.why}};
+}
+
+void WriteJson(const Info& info, std::ostream& out) {
+  json points = json::array();
+  for (std::size_t i = 0; i < info.names.size(); ++i) {
+    const std::string parent = ParentName(info, i);
+    points.push_back({{"index", i},
+                      {"name", info.names[i]},
+                      {"parent", parent.empty() ? json(nullptr) : json(parent)},
+                      {"canonical", CanonicalOf(info, static_cast<int>(i))}});
+  }
+  json mapping = nullptr;
+  if (info.map) {
+    json joints = json::object();
+    for (int j = 0; j < kCanonicalJointCount; ++j) {
+      const auto joint = static_cast<CanonicalJoint>(j);
+      joints[std::string(CanonicalJointName(joint))] =
+          info.map->DescribeJoint(joint, info.names);
+    }
+    mapping = {{"source", info.map->source == SkeletonMap::Source::kSkeleton
+                              ? "skeleton"
+                              : "markers"},
+               {"joints", joints}};
+  }
+  const std::optional<std::string> no_descriptors = NoDescriptorReason(info);
+  json j = {
+      {"source", info.from_file ? "file" : "catalog"},
+      {"id", info.from_file ? json(nullptr) : json(info.id)},
+      {"path", info.path},
+      {"format", info.format},
+      {"frames", info.frames},
+      {"fps", info.fps},
+      {"duration_s", info.duration_s()},
+      {"unit", FactJson(info.unit)},
+      {"up", FactJson(info.up)},
+      {"performer_height_m",
+       info.height_m ? json(*info.height_m) : json(nullptr)},
+      {"point_count", info.names.size()},
+      {"points", points},
+      {"mapping", mapping},
+      {"mapping_error", info.map ? json(nullptr) : json(info.mapping_error)},
+      {"keyframe_count", info.keyframes},
+      {"raw_extrema_count", info.raw_extrema},
+      {"descriptor_count", info.descriptors},
+      {"descriptor_note",
+       no_descriptors ? json(*no_descriptors) : json(nullptr)},
+      {"frames_with_gaps", info.frames_with_gaps},
+      {"warnings", info.warnings},
+      {"notes", info.notes}};
+  PrintJson(out, j);
+}
+
+void WriteCsv(const Info& info, std::ostream& out) {
+  out << "index,name,parent,canonical\n";
+  for (std::size_t i = 0; i < info.names.size(); ++i)
+    out << i << ',' << CsvField(info.names[i]) << ','
+        << CsvField(ParentName(info, i)) << ','
+        << CanonicalOf(info, static_cast<int>(i)) << '\n';
+}
+
+void WriteTable(const Info& info, std::ostream& out) {
+  if (info.from_file)
+    out << "file " << info.path << '\n';
+  else
+    out << "performance " << info.id << ": " << info.path << '\n';
+  std::vector<std::vector<std::string>> facts;
+  facts.push_back({"format", info.format});
+  facts.push_back({"frames", std::to_string(info.frames) + " at " +
+                                 Fixed(info.fps, 2) + " fps (" +
+                                 Fixed(info.duration_s(), 2) + " s)"});
+  facts.push_back({"unit", info.unit.name + " (" + info.unit.source +
+                               "): " + info.unit.why});
+  facts.push_back(
+      {"up", info.up.name + " (" + info.up.source + "): " + info.up.why});
+  facts.push_back(
+      {"height", info.height_m ? Fixed(*info.height_m, 2) + " m" : "-"});
+  facts.push_back(
+      {"points", std::to_string(info.names.size()) +
+                     (info.parents.empty() ? " markers" : " skeleton joints")});
+  if (info.frames_with_gaps > 0)
+    facts.push_back({"gaps", std::to_string(info.frames_with_gaps) +
+                                 " frames have missing points"});
+  facts.push_back(
+      {"key-frames",
+       std::to_string(info.keyframes) + " selected of " +
+           std::to_string(info.raw_extrema) + " raw volume extrema" +
+           (info.from_file ? " (as kinesphere-index would select them)" : "")});
+  const std::optional<std::string> no_descriptors = NoDescriptorReason(info);
+  // The mapping's error is said once, below.
+  std::string descriptors;
+  if (!no_descriptors)
+    descriptors = std::to_string(info.descriptors) + " of " +
+                  std::to_string(info.keyframes) +
+                  " key-frames have a pose descriptor";
+  else if (!info.map && *no_descriptors == info.mapping_error)
+    descriptors = "none: the points do not map onto the canonical body (below)";
+  else
+    descriptors = "none: " + *no_descriptors;
+  facts.push_back({"descriptors", descriptors});
+  for (const auto& f : facts) {
+    std::string label = f[0] + ":";
+    label.resize(13, ' ');
+    out << "  " << label << f[1] << '\n';
+  }
+  for (const std::string& n : info.notes) out << "  note: " << n << '\n';
+  for (const std::string& w : info.warnings) out << "  warning: " << w << '\n';
+  out << '\n';
+  if (info.map) {
+    out << "canonical body (from the "
+        << (info.map->source == SkeletonMap::Source::kSkeleton
+                ? "skeleton's joint names"
+                : "marker labels")
+        << "):\n";
+    std::vector<std::vector<std::string>> rows;
+    for (int j = 0; j < kCanonicalJointCount; ++j) {
+      const auto joint = static_cast<CanonicalJoint>(j);
+      rows.push_back({std::string(CanonicalJointName(joint)),
+                      info.map->DescribeJoint(joint, info.names)});
+    }
+    PrintTable(out, {"joint", "from"}, rows, {false, false});
+  } else {
+    out << "canonical body: none, so no pose descriptors: "
+        << info.mapping_error << '\n';
+  }
+  out << '\n';
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t i = 0; i < info.names.size(); ++i)
+    rows.push_back({std::to_string(i), info.names[i], ParentName(info, i),
+                    CanonicalOf(info, static_cast<int>(i))});
+  PrintTable(out, {"index", "point", "parent", "canonical"}, rows,
+             {true, false, false, false});
+}
+
+}  // namespace
+
+Status RunInfo(const InfoOptions& o, std::ostream& out) {
+  // A file is read without the catalog; anything else names a performance.
+  std::error_code ec;
+  const bool is_file = !o.target.empty() && fs::exists(o.target, ec) &&
+                       !fs::is_directory(o.target, ec);
+  Result<Info> info = is_file ? FromFile(o) : FromCatalog(o);
+  if (!info.ok()) return info.status();
+  switch (o.format) {
+    case OutputFormat::kJson:
+      WriteJson(*info, out);
+      break;
+    case OutputFormat::kCsv:
+      WriteCsv(*info, out);
+      break;
+    case OutputFormat::kTable:
+      WriteTable(*info, out);
+      break;
+  }
+  return Status::Ok();
+}
+
+}  // namespace kinesphere

@@ -1,0 +1,78 @@
+// kinesphere-query pose-of: one key-frame's body points, in the --pose-json
+// format.
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "kinesphere/catalog.h"
+#include "kinesphere/query.h"
+#include "util/text_output.h"
+
+namespace kinesphere {
+
+using internal::CsvField;
+using internal::Fixed;
+using internal::PrintJson;
+using internal::PrintTable;
+using nlohmann::json;
+
+Status RunPoseOf(const PoseOfOptions& o, std::ostream& out) {
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
+  if (!c.ok()) return c.status();
+  Catalog& cat = **c;
+  Catalog::ReadScope snapshot(cat);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.status());
+  Result<KeyframeRecord> k = cat.Keyframe(o.keyframe);
+  if (!k.ok()) return k.status();
+  Result<PerformanceRecord> p = cat.Get(k->performance_id);
+  if (!p.ok()) return p.status();
+  Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p->id);
+  if (!skel.ok()) return skel.status();
+  if (k->points.size() != 3 * skel->size())
+    return Status::Corrupt(
+        cat.path() + ": key-frame " + std::to_string(o.keyframe) + " has " +
+        std::to_string(k->points.size() / 3) +
+        " points but its performance has " + std::to_string(skel->size()));
+  // The stored points: float metres in the file's axes; a missing point is
+  // NaN and is left out (JSON has no NaN).
+  struct Joint {
+    std::string name;
+    double x, y, z;
+  };
+  std::vector<Joint> joints;
+  for (std::size_t i = 0; i < skel->size(); ++i) {
+    const double x = k->points[3 * i], y = k->points[3 * i + 1],
+                 z = k->points[3 * i + 2];
+    if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z))
+      joints.push_back({(*skel)[i].name, x, y, z});
+  }
+  switch (o.format) {
+    case OutputFormat::kJson: {
+      json j = json::object();
+      for (const Joint& p : joints) j[p.name] = {p.x, p.y, p.z};
+      PrintJson(out, json{{"unit", "m"}, {"up", p->up}, {"joints", j}});
+      break;
+    }
+    case OutputFormat::kCsv:
+      out << "name,x_m,y_m,z_m\n";
+      for (const Joint& p : joints)
+        out << CsvField(p.name) << ',' << Fixed(p.x, 6) << ',' << Fixed(p.y, 6)
+            << ',' << Fixed(p.z, 6) << '\n';
+      break;
+    case OutputFormat::kTable: {
+      out << "key-frame " << k->id << ": frame " << k->frame << " ("
+          << Fixed(k->time_s, 3) << " s) of performance " << p->id << " "
+          << p->path << "; metres, up " << p->up << '\n';
+      std::vector<std::vector<std::string>> rows;
+      for (const Joint& p : joints)
+        rows.push_back({p.name, Fixed(p.x, 4), Fixed(p.y, 4), Fixed(p.z, 4)});
+      PrintTable(out, {"point", "x", "y", "z"}, rows,
+                 {false, true, true, true});
+      break;
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace kinesphere
