@@ -1013,6 +1013,9 @@ TEST(Programs, InfoSaysWhyThereAreNoDescriptors) {
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   EXPECT_EQ(ParseJson(r)["performance"]["descriptor_note"],
             j["descriptor_note"]);
+  r = Query(db, "info " + Quote(dir.path().string()));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("is a folder"), std::string::npos) << Describe(r);
   // An unknown PERF that is no file either: the catalog's answer.
   r = Query(db, "info nothing_like_this.bvh");
   EXPECT_EQ(r.exit_code, 2);

@@ -380,6 +380,11 @@ void WriteTable(const Info& info, std::ostream& out) {
 Status RunInfo(const InfoOptions& o, std::ostream& out) {
   // A file is read without the catalog; anything else names a performance.
   std::error_code ec;
+  if (!o.target.empty() && fs::is_directory(o.target, ec))
+    return Status::InvalidArgument(
+        o.target +
+        ": is a folder; info describes one motion file or one performance "
+        "of the catalog");
   const bool is_file = !o.target.empty() && fs::exists(o.target, ec) &&
                        !fs::is_directory(o.target, ec);
   Result<Info> info = is_file ? FromFile(o) : FromCatalog(o);

@@ -13,7 +13,6 @@ namespace kinesphere {
 
 using internal::CsvField;
 using internal::Fixed;
-using internal::PrintJson;
 using internal::PrintTable;
 using nlohmann::json;
 
@@ -49,9 +48,19 @@ Status RunPoseOf(const PoseOfOptions& o, std::ostream& out) {
   }
   switch (o.format) {
     case OutputFormat::kJson: {
-      json j = json::object();
-      for (const Joint& p : joints) j[p.name] = {p.x, p.y, p.z};
-      PrintJson(out, json{{"unit", "m"}, {"up", p->up}, {"joints", j}});
+      // One joint a line, in the skeleton's order (a json object would
+      // sort them by name and spread each over five lines).
+      const auto text = [](const json& v) {
+        return v.dump(-1, ' ', false, json::error_handler_t::replace);
+      };
+      out << "{\n  \"unit\": \"m\",\n  \"up\": " << text(p->up)
+          << ",\n  \"joints\": {";
+      for (std::size_t i = 0; i < joints.size(); ++i) {
+        const Joint& q = joints[i];
+        out << (i ? ",\n    " : "\n    ") << text(q.name) << ": [" << text(q.x)
+            << ", " << text(q.y) << ", " << text(q.z) << "]";
+      }
+      out << (joints.empty() ? "}\n}\n" : "\n  }\n}\n");
       break;
     }
     case OutputFormat::kCsv:
