@@ -594,7 +594,8 @@ TEST(Programs, HelpExitsZeroAndNamesTheOptions) {
   CommandResult query = RunProgram("kinesphere-query", "--help");
   EXPECT_EQ(query.exit_code, 0) << Describe(query);
   const std::string qh = query.out + query.err;
-  for (const char* opt : {"--db", "list", "summary"})
+  for (const char* opt : {"--db", "list", "summary", "info", "pose-of",
+                          "--version", "KINESPHERE_DB"})
     EXPECT_NE(qh.find(opt), std::string::npos) << opt << "\n" << qh;
 
   CommandResult sub = RunProgram("kinesphere-query", "summary --help");
@@ -932,11 +933,12 @@ TEST(Programs, InfoOfAFileNeedsNoCatalog) {
   EXPECT_EQ(j["format"], "bvh");
   EXPECT_EQ(j["frames"].get<int>(), 240);
   EXPECT_NEAR(j["fps"].get<double>(), 60, 1e-9);
-  EXPECT_EQ(j["unit"]["source"], "inferred");
-  EXPECT_NE(j["unit"]["why"].get<std::string>().find("performer"),
+  EXPECT_EQ(j["unit_source"], "inferred");
+  EXPECT_NE(j["unit_why"].get<std::string>().find("performer"),
             std::string::npos)
-      << j["unit"];
-  ASSERT_TRUE(j["up"].contains("why"));
+      << j["unit_why"];
+  ASSERT_TRUE(j["up_why"].is_string());
+  EXPECT_EQ(j["up"], "y");
   ASSERT_TRUE(j["performer_height_m"].is_number());
   EXPECT_GT(j["performer_height_m"].get<double>(), 1.0);
   EXPECT_LT(j["performer_height_m"].get<double>(), 2.2);
@@ -955,8 +957,8 @@ TEST(Programs, InfoOfAFileNeedsNoCatalog) {
   r = Query(db, "info " + Quote(take) + " --unit mm --format json");
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   j = ParseJson(r);
-  EXPECT_EQ(j["unit"]["name"], "mm");
-  EXPECT_EQ(j["unit"]["source"], "user");
+  EXPECT_EQ(j["unit"], "mm");
+  EXPECT_EQ(j["unit_source"], "user");
   ASSERT_EQ(j["warnings"].size(), 1u) << j["warnings"];
   EXPECT_NE(j["warnings"][0].get<std::string>().find("with --unit mm"),
             std::string::npos);
@@ -994,7 +996,7 @@ TEST(Programs, InfoSaysWhyThereAreNoDescriptors) {
   EXPECT_NE(j["descriptor_note"].get<std::string>().find("canonical body"),
             std::string::npos)
       << j;
-  EXPECT_EQ(j["unit"]["source"], "file");
+  EXPECT_EQ(j["unit_source"], "file");
   // The same from the catalog, and summary says it too.
   const std::string db = dir.file("k.db");
   ASSERT_EQ(Index(db, Quote(trc)).exit_code, 0);
@@ -1004,7 +1006,7 @@ TEST(Programs, InfoSaysWhyThereAreNoDescriptors) {
   EXPECT_EQ(c["source"], "catalog");
   EXPECT_EQ(c["descriptor_note"], j["descriptor_note"]);
   EXPECT_EQ(c["points"], j["points"]);
-  EXPECT_EQ(c["unit"]["name"], j["unit"]["name"]);
+  EXPECT_EQ(c["unit"], j["unit"]);
   r = Query(db, "summary three.trc");
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   EXPECT_NE(r.out.find("no pose descriptors"), std::string::npos) << r.out;
@@ -1040,10 +1042,37 @@ TEST(Programs, InfoOfAPerformanceMatchesInfoOfItsFile) {
        {"path", "format", "frames", "points", "mapping", "keyframe_count",
         "raw_extrema_count", "descriptor_count"})
     EXPECT_EQ(jc[key], jf[key]) << key;
-  EXPECT_EQ(jc["unit"]["name"], jf["unit"]["name"]);
-  EXPECT_EQ(jc["unit"]["source"], jf["unit"]["source"]);
+  EXPECT_EQ(jc["unit"], jf["unit"]);
+  EXPECT_EQ(jc["unit_source"], jf["unit_source"]);
   EXPECT_NEAR(jc["performer_height_m"].get<double>(),
               jf["performer_height_m"].get<double>(), 0.1);
+
+  // A name means one thing in every command: `list` had "keyframes" as a
+  // count where `summary` has an array.
+  CommandResult sm =
+      Query(a.db(), "summary " + std::to_string(id) + " --format json");
+  CommandResult ls = Query(a.db(), "list --format json");
+  ASSERT_EQ(sm.exit_code, 0) << Describe(sm);
+  ASSERT_EQ(ls.exit_code, 0) << Describe(ls);
+  const json summary = ParseJson(sm), list = ParseJson(ls);
+  std::vector<const json*> docs = {&jc, &summary, &summary["performance"],
+                                   &list["performances"][0]};
+  for (const json* x : docs)
+    for (const json* y : docs)
+      for (auto it = x->begin(); it != x->end(); ++it)
+        if (y->contains(it.key()) && !it.value().is_null() &&
+            !(*y)[it.key()].is_null()) {
+          const json& other = (*y)[it.key()];
+          EXPECT_EQ(it.value().is_number(), other.is_number()) << it.key();
+          EXPECT_EQ(it.value().is_array(), other.is_array()) << it.key();
+          EXPECT_EQ(it.value().is_object(), other.is_object()) << it.key();
+        }
+  for (const json* x : docs)
+    for (auto it = x->begin(); it != x->end(); ++it)
+      if (it.value().is_number_integer() && it.key() != "id" &&
+          it.key() != "frames" && it.key() != "frames_with_gaps")
+        EXPECT_NE(it.key().find("_count"), std::string::npos)
+            << it.key() << " is a count not named *_count";
 }
 
 // Export a key pose, search with it: the same key-frame at distance 0. The

@@ -112,8 +112,8 @@ struct InfoOptions {
 // key-frames (for a file: as kinesphere-index would select them); why there
 // are no pose descriptors, when there are none; warnings and notes.
 //   json: {"source": "file" | "catalog", "id" (catalog only), "path",
-//          "format", "frames", "fps", "duration_s", "unit": {"name",
-//          "source", "why"}, "up": {...}, "performer_height_m",
+//          "format", "frames", "fps", "duration_s", "unit", "unit_source",
+//          "unit_why", "up", "up_source", "up_why", "performer_height_m",
 //          "point_count", "points": [{"index", "name", "parent"}, ..],
 //          "mapping": {"source": "skeleton" | "markers", "joints":
 //          {canonical joint: description}} | null, "mapping_error",

@@ -240,10 +240,6 @@ std::string ParentName(const Info& info, std::size_t i) {
              : "";
 }
 
-json FactJson(const Fact& f) {
-  return {{"name", f.name}, {"source", f.source}, {"why", f.why}};
-}
-
 void WriteJson(const Info& info, std::ostream& out) {
   json points = json::array();
   for (std::size_t i = 0; i < info.names.size(); ++i) {
@@ -275,8 +271,12 @@ void WriteJson(const Info& info, std::ostream& out) {
       {"frames", info.frames},
       {"fps", info.fps},
       {"duration_s", info.duration_s()},
-      {"unit", FactJson(info.unit)},
-      {"up", FactJson(info.up)},
+      {"unit", info.unit.name},
+      {"unit_source", info.unit.source},
+      {"unit_why", info.unit.why},
+      {"up", info.up.name},
+      {"up_source", info.up.source},
+      {"up_why", info.up.why},
       {"performer_height_m",
        info.height_m ? json(*info.height_m) : json(nullptr)},
       {"point_count", info.names.size()},
