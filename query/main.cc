@@ -106,12 +106,12 @@ int main(int argc, char** argv) {
         try {
           std::size_t used = 0;
           n = std::stoi(v, &used);
-          if (used != v.size()) return "-n must be a whole number";
+          if (used != v.size()) return "must be a whole number";
         } catch (...) {
-          return "-n must be a whole number";
+          return "must be a whole number";
         }
         if (n < 1 || n > kinesphere::kMaxResults)
-          return "-n must be between 1 and " +
+          return "must be between 1 and " +
                  std::to_string(kinesphere::kMaxResults);
         return "";
       },
@@ -189,7 +189,7 @@ int main(int argc, char** argv) {
                   if (r >= 0 && r < 1e9) return "";
                 } catch (...) {
                 }
-                return "--radius must be a distance >= 0";
+                return "must be a distance >= 0";
               },
               "DISTANCE"));
   add_format(pose_cmd);

@@ -877,16 +877,16 @@ TEST(Programs, RegressionAnUnknownSubcommandIsNamed) {
 TEST(Programs, RegressionCountAndRadiusGetShortMessages) {
   Archive a;
   a.IndexAll();
-  for (const std::string args :
-       {std::string("pose --keyframe 1 -n 0"), std::string("similar 1 -n 0"),
-        std::string("pose --keyframe 1 --radius -1")}) {
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"pose --keyframe 1 -n 0", "-n: must be between 1 and 1000"},
+      {"similar 1 -n 0", "-n: must be between 1 and 1000"},
+      {"similar 1 -n 2x", "-n: must be a whole number"},
+      {"pose --keyframe 1 --radius -1", "--radius: must be a distance >= 0"}};
+  for (const auto& [args, message] : cases) {
     CommandResult r = Query(a.db(), args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
-    EXPECT_LT(r.err.size(), 120u) << args << "\n" << Describe(r);
-    EXPECT_NE(r.err.find(args.find("radius") != std::string::npos ? "--radius"
-                                                                  : "-n"),
-              std::string::npos)
-        << Describe(r);
+    EXPECT_EQ(Lines(r.err).at(0), message) << args << "\n" << Describe(r);
+    EXPECT_LT(r.err.size(), 100u) << args << "\n" << Describe(r);
   }
 }
 
