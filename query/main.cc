@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
       "Examples:\n"
       "  kinesphere-query --db archive.db list\n"
       "  kinesphere-query --db archive.db summary hagoromo_pro.bvh\n"
-      "  kinesphere-query --db archive.db summary 12 --all --format json\n\n"
+      "  kinesphere-query --db archive.db summary 12 --all --format json\n"
+      "  kinesphere-query --db archive.db summary 12 --svg 12.svg --max 40\n\n"
       "Exit status: 0 answered, 2 usage error, unknown or ambiguous "
       "performance, or database error (the message says which).");
   app.require_subcommand(1);
@@ -52,10 +53,21 @@ int main(int argc, char** argv) {
                         "every raw volume extremum, not only the selected "
                         "key-frames");
   add_format(summary_cmd);
-  summary_cmd->add_option(
+  CLI::Option* svg_opt = summary_cmd->add_option(
       "--svg", summary.svg_path,
-      "also write a picture: the volume curve with the key-frames marked and "
-      "a stick figure of the body at each (open it in a browser)");
+      "also write a picture (open it in a browser): the volume curve with "
+      "the key-frames marked and numbered, and at each the body from the "
+      "front and from the side on its floor hull, with its key-frame id");
+  summary_cmd
+      ->add_option("--max", summary.svg_max_keyframes,
+                   "draw at most N key-frames in the --svg picture, the most "
+                   "prominent, in time order (the others are grey dots on the "
+                   "curve); the default keeps the picture of a long take "
+                   "readable; 0 draws all. The table lists every key-frame "
+                   "either way")
+      ->check(CLI::NonNegativeNumber)
+      ->needs(svg_opt)
+      ->capture_default_str();
 
   kinesphere::PoseQueryOptions pose;
   int frame = -1;

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "kinesphere/status.h"
+#include "kinesphere/summary_svg.h"
 
 namespace kinesphere {
 
@@ -26,6 +27,9 @@ struct SummaryOptions {
   bool all = false;  // every raw extremum, not only the selected key-frames
   OutputFormat format = OutputFormat::kTable;
   std::string svg_path;  // also write the summary picture here
+  // At most this many key-frames (the most prominent) get a figure in the
+  // picture; <= 0: all. The table, JSON and CSV list every key-frame.
+  int svg_max_keyframes = kDefaultSummaryMaxKeyframes;
 };
 
 // Writes the catalog's performances to `out`.

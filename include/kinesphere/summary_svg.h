@@ -1,11 +1,13 @@
-// A one-page SVG summary of a take: its volume curve with the selected
-// key-frames marked, and a stick figure of the body at each key-frame.
+// A one-page SVG summary of a take: its volume curve with the key-frames
+// marked, and the body at each key-frame seen from the front and from the
+// side, standing on its floor hull.
 //
 // Pure function of its input; thread-safe.
 #ifndef KINESPHERE_SUMMARY_SVG_H_
 #define KINESPHERE_SUMMARY_SVG_H_
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -14,17 +16,31 @@
 
 namespace kinesphere {
 
+// How many key-frames a picture draws unless told otherwise: 24 figures are
+// five rows of a page, and 24 numbered markers stay apart on the curve of a
+// 10-minute take.
+inline constexpr int kDefaultSummaryMaxKeyframes = 24;
+
 struct SummaryKeyframe {
-  int frame = 0;      // 0-based frame of the take
-  double time_s = 0;  // its time, seconds from the first frame
+  std::int64_t id = 0;  // the catalog's key-frame id (`pose --keyframe`);
+                        // 0 = none (not shown)
+  int frame = 0;        // 0-based frame of the take
+  double time_s = 0;    // its time, seconds from the first frame
   ExtremumKind kind = ExtremumKind::kMax;
-  double volume_l = 0;  // the volume there, litres
-  // The body at that frame, metres: x to the right of the picture, y up,
-  // z toward the viewer (the figure is drawn from the front: x across, y up).
+  double volume_l = 0;      // the volume there, litres
+  double area_m2 = 0;       // the floor hull's area there, m^2 (NaN: none)
+  double height_m = 0;      // the body's height there, metres (NaN: none)
+  double prominence_l = 0;  // litres; decides which key-frames a picture
+                            // with max_keyframes keeps (NaN counts least)
+  // The body points at that frame, the ones whose floor hull the volume
+  // measures; metres, y up, turned so that the performer faces the viewer
+  // of the front view: x to the viewer's right, z toward the viewer.
   // Points with a non-finite coordinate are missing and not drawn.
   std::vector<std::array<double, 3>> points;
-  // Bones: pairs of indices into `points`. Out-of-range pairs are ignored.
-  std::vector<std::pair<int, int>> edges;
+  // Joints derived from the points (a marker set's canonical body), same
+  // axes; drawn with SummaryPicture::joint_bones, not part of the floor
+  // hull. Non-finite = missing.
+  std::vector<std::array<double, 3>> joints;
 };
 
 struct SummaryPicture {
@@ -33,22 +49,51 @@ struct SummaryPicture {
   // The volume curve, litres, one entry per frame; NaN = no volume at that
   // frame (the line is broken there).
   std::vector<double> volume_l;
-  // The selected key-frames, in any order (drawn in time order).
+  // The key-frames, in any order (drawn in time order).
   std::vector<SummaryKeyframe> keyframes;
+  // At most this many key-frames get a marker and a figure: the most
+  // prominent ones (ties: the earlier), drawn in time order; the others are
+  // small grey dots on the curve. <= 0: all.
+  int max_keyframes = kDefaultSummaryMaxKeyframes;
+
+  // How a body is drawn. Out-of-range pairs are ignored.
+  std::vector<std::pair<int, int>> bones;        // indices into `points`
+  std::vector<std::pair<int, int>> joint_bones;  // indices into `joints`
+  bool markers = false;  // the points are markers: drawn as dots
+  // Point names (the dots' tooltips); empty or one per point.
+  std::vector<std::string> point_names;
+  // Shown above the figures when not empty, e.g. why the skeleton is
+  // unknown. When there are neither bones nor joint_bones, the points are
+  // joined by a nearest-neighbour tree (the same for every key-frame: the
+  // shortest connections by their median length over the key-frames).
+  std::string body_note;
 };
 
-// A standalone SVG document (UTF-8, no external resources):
-//  * top: the volume curve, seconds on x and litres on y, with axes, ticks
-//    at 1-2-5 steps and labels; each key-frame marked on the curve by a
-//    triangle (up, red: maximum; down, blue: minimum; class
-//    "kf-marker max" / "kf-marker min"), numbered 1.. in time order (numbers
-//    thinned out where they would overlap), and a legend;
-//  * below: one stick figure per key-frame (class "figure max" /
-//    "figure min"), seen from the front (x across, y up), all at the same
-//    scale, in rows that wrap to the page width, each labelled with its
-//    number, time and kind.
-// Text (the title) is XML-escaped. The width is fixed (1200 px); the height
-// grows with the number of figure rows.
+// A standalone SVG document (UTF-8, no external resources, 1200 px wide;
+// the height grows with the number of figure rows):
+//  * a header: the title (its end, when too long for the page), the take's
+//    frames, rate and duration, how many key-frames there are and how many
+//    are drawn, and a legend;
+//  * the volume curve, seconds on x and litres on y, with axes, ticks at
+//    1-2-5 steps and labels; each drawn key-frame marked by a triangle just
+//    outside the curve (above it, red: maximum; below it, blue: minimum;
+//    class "kf-marker max" / "kf-marker min"), numbered 1.. in time order
+//    (class "kf-label": placed clear of the curve, the markers and each
+//    other, the most prominent first; a number that finds no free place is
+//    left out, the figure still has it); the key-frames not drawn are grey
+//    dots on the curve (class "kf-other");
+//  * one cell per drawn key-frame (class "figure max" / "figure min"), in
+//    rows that wrap to the page width, all at one scale with a scale bar:
+//    the body from the front and from the performer's right side (bones
+//    behind the body's middle lighter), both seen from 15 degrees above,
+//    standing on the shaded floor hull of its points (the convex hull the
+//    volume measures, at the height of the lowest point of all drawn
+//    key-frames); under it the number, the key-frame id, the frame, the
+//    time, the kind and the volume.
+// Every text from the input (title, point names, body note) is sanitized
+// (invalid UTF-8 and control characters replaced) and XML-escaped, and no
+// two texts overlap (their widths are bounded with DejaVu Sans Bold's
+// metrics).
 std::string RenderSummarySvg(const SummaryPicture& p);
 
 }  // namespace kinesphere

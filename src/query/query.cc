@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
@@ -29,32 +30,73 @@ Result<std::unique_ptr<Catalog>> OpenForReading(const std::string& db) {
   return Catalog::Open(db, /*create=*/false);
 }
 
-// The stored points (metres, the file's axes) as the picture wants them:
-// metres, y up.
-Status WriteSummarySvg(const std::string& path, const PerformanceRecord& p,
-                       const VolumeCurve& curve,
-                       const std::vector<SkeletonPoint>& skeleton,
-                       const std::vector<KeyframeRecord>& kfs) {
+// The canonical joints of one frame (y-up metres) that can be formed from
+// the points present: each joint on its own, so that a frame missing some
+// markers still shows the rest of the body. Missing joints are NaN.
+std::vector<std::array<double, 3>> PartialJoints(
+    const std::vector<double>& yup, const std::vector<std::uint8_t>& present,
+    const SkeletonMap& map) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::array<double, 3>> joints(kCanonicalJointCount,
+                                            {nan, nan, nan});
+  for (int j = 0; j < kCanonicalJointCount; ++j) {
+    SkeletonMap one = map;
+    one.points.fill(map.points[j]);  // every joint is joint j
+    auto r = CanonicalJointPositions(yup.data(), present.size(),
+                                     present.data(), one, Unit::kMetre);
+    if (r.ok()) joints[j] = (*r)[j];
+  }
+  return joints;
+}
+
+// The picture of a performance: its stored points (metres, the file's axes)
+// turned y-up and, where the skeleton maps, to face the viewer of the front
+// view; a skeleton's bones, or for marker data the canonical body's bones
+// over the markers, or (markers that do not map) a note saying the skeleton
+// is unknown.
+SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
+                                const VolumeCurve& curve,
+                                const std::vector<SkeletonPoint>& skeleton,
+                                const std::vector<KeyframeRecord>& kfs,
+                                int max_keyframes) {
   SummaryPicture pic;
   pic.title = p.path;
   pic.fps = p.fps;
   pic.volume_l = curve.volume_l;
-  std::vector<std::pair<int, int>> edges;
-  for (std::size_t i = 0; i < skeleton.size(); ++i)
-    if (skeleton[i].parent >= 0)
-      edges.emplace_back(skeleton[i].parent, static_cast<int>(i));
-  const UpAxis up = ParseUpAxis(p.up).value_or(UpAxis::kY);
-  // Each figure is turned to face the viewer when the skeleton maps onto
-  // the canonical body (else it is drawn in the file's own x-y view).
+  pic.max_keyframes = max_keyframes;
   std::vector<std::string> names;
-  for (const SkeletonPoint& sp : skeleton) names.push_back(sp.name);
+  for (std::size_t i = 0; i < skeleton.size(); ++i) {
+    names.push_back(skeleton[i].name);
+    if (skeleton[i].parent >= 0)
+      pic.bones.emplace_back(skeleton[i].parent, static_cast<int>(i));
+  }
+  pic.markers = pic.bones.empty();
+  if (pic.markers) pic.point_names = names;
+  const UpAxis up = ParseUpAxis(p.up).value_or(UpAxis::kY);
   Result<SkeletonMap> map = MapSkeleton(names);
+  if (map.ok() && pic.markers) {
+    for (const auto& [a, b] : CanonicalBones())
+      pic.joint_bones.emplace_back(static_cast<int>(a), static_cast<int>(b));
+  } else if (!map.ok() && pic.markers) {
+    pic.body_note = "Skeleton unknown: " + map.status().message() +
+                    ". The markers are joined to their nearest neighbours, "
+                    "seen along the file's axes (the facing is unknown).";
+  } else if (!map.ok()) {
+    pic.body_note = "The joints do not map onto the canonical body (" +
+                    map.status().message() +
+                    "), so the figures are seen along the file's axes, not "
+                    "turned to face the viewer.";
+  }
   for (const KeyframeRecord& k : kfs) {
     SummaryKeyframe s;
+    s.id = k.id;
     s.frame = k.frame;
     s.time_s = k.time_s;
     s.kind = k.kind;
     s.volume_l = k.volume_l;
+    s.area_m2 = k.area_m2;
+    s.height_m = k.height_m;
+    s.prominence_l = k.prominence_l;
     std::vector<double> yup;
     std::vector<std::uint8_t> present;
     for (std::size_t i = 0; i + 2 < k.points.size(); i += 3) {
@@ -70,27 +112,21 @@ Status WriteSummarySvg(const std::string& path, const PerformanceRecord& p,
           FrontViewRotation(yup.data(), present.size(), present.data(), *map);
       if (r.ok()) turn = *r;
     }
-    s.edges = edges;
-    // Marker data has no bones: draw the canonical body's virtual joints
-    // and bones over the markers.
-    if (edges.empty() && map.ok()) {
-      auto joints = CanonicalJointPositions(yup.data(), present.size(),
-                                            present.data(), *map, Unit::kMetre);
-      if (joints.ok()) {
-        const int base = static_cast<int>(present.size());
-        for (const auto& j : *joints) yup.insert(yup.end(), j.begin(), j.end());
-        for (const auto& [a, b] : CanonicalBones())
-          s.edges.emplace_back(base + static_cast<int>(a),
-                               base + static_cast<int>(b));
-      }
-    }
-    for (std::size_t i = 0; i + 2 < yup.size(); i += 3) {
-      const double x = yup[i], y = yup[i + 1], z = yup[i + 2];
-      s.points.push_back(
-          {x * turn[0] + z * turn[1], y, -x * turn[1] + z * turn[0]});
-    }
+    const auto turned = [&](double x, double y,
+                            double z) -> std::array<double, 3> {
+      return {x * turn[0] + z * turn[1], y, -x * turn[1] + z * turn[0]};
+    };
+    for (std::size_t i = 0; i + 2 < yup.size(); i += 3)
+      s.points.push_back(turned(yup[i], yup[i + 1], yup[i + 2]));
+    if (map.ok() && pic.markers)
+      for (const auto& j : PartialJoints(yup, present, *map))
+        s.joints.push_back(turned(j[0], j[1], j[2]));
     pic.keyframes.push_back(std::move(s));
   }
+  return pic;
+}
+
+Status WriteSummarySvg(const std::string& path, const SummaryPicture& pic) {
   std::ofstream f(path, std::ios::binary);
   f << RenderSummarySvg(pic);
   f.close();
@@ -181,8 +217,9 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   if (!o.svg_path.empty()) {
     Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p.id);
     if (!skel.ok()) return skel.status();
-    KINESPHERE_RETURN_IF_ERROR(
-        WriteSummarySvg(o.svg_path, p, *curve, *skel, *kfs));
+    KINESPHERE_RETURN_IF_ERROR(WriteSummarySvg(
+        o.svg_path,
+        SummaryPictureOf(p, *curve, *skel, *kfs, o.svg_max_keyframes)));
   }
 
   switch (o.format) {
