@@ -1,6 +1,7 @@
 #include "test_support.h"
 
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cstdio>
@@ -83,6 +84,46 @@ CommandResult RunProgram(const std::string& program, const std::string& args) {
   r.out = ReadFile(out);
   r.err = ReadFile(err);
   return r;
+}
+
+std::string ChromiumPath() {
+  for (const char* p : {"/usr/bin/chromium", "/usr/bin/chromium-browser",
+                        "/usr/bin/google-chrome"}) {
+    if (::access(p, X_OK) == 0) return p;
+  }
+  return "";
+}
+
+std::string ChromiumDumpDom(const std::string& url, std::string* err,
+                            int timeout_s, const std::string& screenshot) {
+  const std::string chromium = ChromiumPath();
+  if (chromium.empty()) {
+    *err = "chromium is not installed";
+    return "";
+  }
+  TempDir tmp;
+  // Its own profile in the temp dir; --no-sandbox because tests may run as
+  // root; no GPU, no first-run work.
+  const std::string flags =
+      " --headless --no-sandbox --disable-gpu --no-first-run "
+      "--disable-extensions --disable-dev-shm-usage --user-data-dir=" +
+      Quote(tmp.file("profile")) + " --window-size=1400,900 ";
+  const std::string out = tmp.file("dom"), log = tmp.file("log");
+  std::string cmd = "timeout " + std::to_string(timeout_s) + " " +
+                    Quote(chromium) + flags + "--dump-dom " + Quote(url) +
+                    " >" + Quote(out) + " 2>" + Quote(log) + " </dev/null";
+  int rc = std::system(cmd.c_str());
+  if (!WIFEXITED(rc) || WEXITSTATUS(rc) != 0) {
+    *err = "chromium failed (" + std::to_string(rc) + "): " + ReadFile(log);
+    return "";
+  }
+  if (!screenshot.empty()) {
+    cmd = "timeout " + std::to_string(timeout_s) + " " + Quote(chromium) +
+          flags + "--screenshot=" + Quote(screenshot) + " " + Quote(url) +
+          " >/dev/null 2>&1 </dev/null";
+    (void)std::system(cmd.c_str());
+  }
+  return ReadFile(out);
 }
 
 bool HasWarning(const Motion& m, const std::string& part) {

@@ -47,6 +47,16 @@ struct CommandResult {
 CommandResult RunProgram(const std::string& program, const std::string& args);
 std::string Quote(const std::string& s);
 
+// Headless Chromium (Debian's `chromium`): its path, or "" when it is not
+// installed. ChromiumDumpDom loads `url` (file:// or http://127.0.0.1)
+// with scripts on, waits for it (at most `timeout_s`) and returns the DOM
+// as serialised after the page's scripts ran ("" on failure, with `err`
+// saying why). With `screenshot` set it also writes a 1400x900 PNG there.
+std::string ChromiumPath();
+std::string ChromiumDumpDom(const std::string& url, std::string* err,
+                            int timeout_s = 60,
+                            const std::string& screenshot = "");
+
 // Whether the committed fixture fixtures/<relative> holds exactly `bytes`
 // (what the project's generator makes of it), with a failure naming it as
 // stale otherwise. With KINESPHERE_REGENERATE_FIXTURES set it first writes

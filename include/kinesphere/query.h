@@ -7,6 +7,8 @@
 #include <ostream>
 #include <string>
 
+#include "kinesphere/catalog.h"
+#include "kinesphere/pose_search.h"
 #include "kinesphere/status.h"
 #include "kinesphere/summary_svg.h"
 
@@ -37,6 +39,62 @@ Status RunList(const ListOptions& options, std::ostream& out);
 // Writes one performance's key-frame summary to `out`. An unknown or
 // ambiguous performance is kNotFound / kInvalidArgument, listing candidates.
 Status RunSummary(const SummaryOptions& options, std::ostream& out);
+
+// Query by pose (FindPose), written to `out` in `format`.
+Status RunPose(const PoseQueryOptions& options, OutputFormat format,
+               std::ostream& out);
+// Other performances of this dance (FindSimilar), written to `out`.
+Status RunSimilar(const SimilarOptions& options, OutputFormat format,
+                  std::ostream& out);
+
+// The pieces of `list` and `summary`, for other front ends (kinesphere-serve)
+// to give the same answers. Each JSON document is exactly what
+// `--format json` prints (two-space indent, a final newline).
+//
+// What a person typed (an id, a path, a unique suffix) as one performance:
+// NotFound when nothing matches, InvalidArgument listing the candidates
+// when several do.
+Result<PerformanceRecord> ResolvePerformance(Catalog& catalog,
+                                             const std::string& spec);
+// Everything the summary of one performance shows.
+struct PerformanceSummary {
+  PerformanceRecord performance;
+  std::vector<KeyframeRecord> keyframes;  // selected ones, or all with `all`
+  VolumeCurve curve;
+  std::vector<SkeletonPoint> skeleton;
+};
+Result<PerformanceSummary> LoadSummary(Catalog& catalog,
+                                       const PerformanceRecord& performance,
+                                       bool all);
+//   list:    {"performances": [{"id", "path", "frames", "fps", "duration_s",
+//             "keyframes", "raw_extrema"}, ..]}
+std::string ListJson(const std::vector<PerformanceRecord>& performances);
+//   summary: {"performance": {..}, "keyframes": [..]} (README.md)
+std::string SummaryJson(const PerformanceSummary& summary);
+// The picture `summary --svg` writes (RenderSummarySvg), at most
+// `max_keyframes` key-frames drawn (<= 0: all).
+std::string SummarySvg(const PerformanceSummary& summary, int max_keyframes);
+// The small picture of one key-frame (RenderFigureSvg); NotFound for an
+// unknown id.
+Result<std::string> KeyframeFigureSvg(Catalog& catalog,
+                                      std::int64_t keyframe_id);
+
+// The JSON documents of the answers (what --format json prints):
+//   pose:    {"query": {"pose", "form", "descriptor_version", "n",
+//             "exclude_self", "mirror", "all_extrema", "exact",
+//             "match_radius", "searched_keyframes", "self_performances",
+//             "notes"}, "results": [{"performance": {"id", "path"},
+//             "keyframe": {"id", "frame", "time_s"}, "distance",
+//             "mirrored", "far", "matches"}, ..]}
+//   similar: {"query": {"performance" | "file", "keyframes", "form",
+//             "descriptor_version", "n", "self_performances", "notes"},
+//             "results": [{"performance": {"id", "path"}, "score",
+//             "votes", "far", "matched_keyframes": [{"query_frame",
+//             "keyframe_id", "frame", "distance"}, ..]}, ..]}
+std::string PoseAnswerJson(const PoseAnswer& answer,
+                           const PoseQueryOptions& options);
+std::string SimilarAnswerJson(const SimilarAnswer& answer,
+                              const SimilarOptions& options);
 
 }  // namespace kinesphere
 

@@ -96,6 +96,14 @@ struct SummaryPicture {
 // metrics).
 std::string RenderSummarySvg(const SummaryPicture& p);
 
+// The body at the picture's first key-frame (in time order) alone, as an
+// inline <svg class="pose-figure max|min"> element (no XML declaration, so
+// that it can be put in an HTML page): the front and the side view on the
+// floor hull as in RenderSummarySvg, the body `height_px` tall, no text but
+// its <title> (key-frame id, kind, frame, time, and the body note). The
+// picture's curve and max_keyframes are ignored.
+std::string RenderFigureSvg(const SummaryPicture& p, double height_px = 120);
+
 }  // namespace kinesphere
 
 #endif  // KINESPHERE_SUMMARY_SVG_H_

@@ -42,8 +42,8 @@ std::vector<std::array<double, 3>> PartialJoints(
   for (int j = 0; j < kCanonicalJointCount; ++j) {
     SkeletonMap one = map;
     one.points.fill(map.points[j]);  // every joint is joint j
-    auto r = CanonicalJointPositions(yup.data(), present.size(),
-                                     present.data(), one, Unit::kMetre);
+    auto r = CanonicalJointPositions(yup.data(), present.size(), present.data(),
+                                     one, Unit::kMetre);
     if (r.ok()) joints[j] = (*r)[j];
   }
   return joints;
@@ -149,19 +149,9 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   Result<std::vector<PerformanceRecord>> list = (*c)->List();
   if (!list.ok()) return list.status();
   switch (o.format) {
-    case OutputFormat::kJson: {
-      json arr = json::array();
-      for (const auto& p : *list)
-        arr.push_back({{"id", p.id},
-                       {"path", p.path},
-                       {"frames", p.frames},
-                       {"fps", p.fps},
-                       {"duration_s", p.duration_s()},
-                       {"keyframes", p.selected_keyframes},
-                       {"raw_extrema", p.keyframes}});
-      PrintJson(out, json{{"performances", arr}});
+    case OutputFormat::kJson:
+      out << ListJson(*list);
       break;
-    }
     case OutputFormat::kCsv:
       out << "id,path,frames,fps,duration_s,keyframes,raw_extrema\n";
       for (const auto& p : *list)
@@ -191,70 +181,127 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   return Status::Ok();
 }
 
-Status RunSummary(const SummaryOptions& o, std::ostream& out) {
-  Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path);
-  if (!c.ok()) return c.status();
-  Catalog& cat = **c;
-  Result<std::vector<PerformanceRecord>> found = cat.Find(o.performance);
+Result<PerformanceRecord> ResolvePerformance(Catalog& cat,
+                                             const std::string& spec) {
+  Result<std::vector<PerformanceRecord>> found = cat.Find(spec);
   if (!found.ok()) return found.status();
   if (found->empty())
-    return Status::NotFound("no performance matches '" + o.performance +
+    return Status::NotFound("no performance matches '" + spec +
                             "' (kinesphere-query list shows them)");
   if (found->size() > 1) {
-    std::string msg = "'" + o.performance + "' is ambiguous; it matches:";
+    std::string msg = "'" + spec + "' is ambiguous; it matches:";
     for (const auto& p : *found)
       msg += "\n  " + std::to_string(p.id) + "  " + p.path;
     return Status::InvalidArgument(msg);
   }
-  const PerformanceRecord& p = found->front();
-  Result<std::vector<KeyframeRecord>> kfs = cat.Keyframes(p.id, !o.all);
+  return found->front();
+}
+
+Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
+                                       bool all) {
+  PerformanceSummary s;
+  s.performance = p;
+  Result<std::vector<KeyframeRecord>> kfs = cat.Keyframes(p.id, !all);
   if (!kfs.ok()) return kfs.status();
+  s.keyframes = std::move(kfs).value();
   Result<VolumeCurve> curve = cat.Curve(p.id);
   if (!curve.ok()) return curve.status();
-  int no_volume = 0;
-  for (double v : curve->volume_l)
-    if (!std::isfinite(v)) ++no_volume;
-  if (!o.svg_path.empty()) {
-    Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p.id);
-    if (!skel.ok()) return skel.status();
-    KINESPHERE_RETURN_IF_ERROR(WriteSummarySvg(
-        o.svg_path,
-        SummaryPictureOf(p, *curve, *skel, *kfs, o.svg_max_keyframes)));
-  }
+  s.curve = std::move(curve).value();
+  Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p.id);
+  if (!skel.ok()) return skel.status();
+  s.skeleton = std::move(skel).value();
+  return s;
+}
 
-  switch (o.format) {
-    case OutputFormat::kJson: {
-      json perf = {{"id", p.id},
+std::string ListJson(const std::vector<PerformanceRecord>& list) {
+  json arr = json::array();
+  for (const auto& p : list)
+    arr.push_back({{"id", p.id},
                    {"path", p.path},
-                   {"format", p.format},
                    {"frames", p.frames},
                    {"fps", p.fps},
                    {"duration_s", p.duration_s()},
-                   {"points", p.points},
-                   {"unit", p.unit},
-                   {"unit_source", p.unit_source},
-                   {"up", p.up},
-                   {"up_source", p.up_source},
-                   {"hull", p.hull},
-                   {"selection", p.selection},
-                   {"frames_with_gaps", p.frames_with_gaps},
-                   {"raw_extrema", p.keyframes},
-                   {"selected_keyframes", p.selected_keyframes},
-                   {"warnings", p.warnings}};
-      json arr = json::array();
-      for (const auto& k : *kfs)
-        arr.push_back({{"id", k.id},
-                       {"frame", k.frame},
-                       {"time_s", k.time_s},
-                       {"kind", std::string(ExtremumKindName(k.kind))},
-                       {"volume_l", Num(k.volume_l)},
-                       {"area_m2", Num(k.area_m2)},
-                       {"height_m", Num(k.height_m)},
-                       {"prominence_l", Num(k.prominence_l)},
-                       {"selected", k.selected}});
-      PrintJson(out, json{{"performance", perf}, {"keyframes", arr}});
+                   {"keyframes", p.selected_keyframes},
+                   {"raw_extrema", p.keyframes}});
+  std::ostringstream out;
+  PrintJson(out, json{{"performances", arr}});
+  return out.str();
+}
+
+std::string SummaryJson(const PerformanceSummary& s) {
+  const PerformanceRecord& p = s.performance;
+  json perf = {{"id", p.id},
+               {"path", p.path},
+               {"format", p.format},
+               {"frames", p.frames},
+               {"fps", p.fps},
+               {"duration_s", p.duration_s()},
+               {"points", p.points},
+               {"unit", p.unit},
+               {"unit_source", p.unit_source},
+               {"up", p.up},
+               {"up_source", p.up_source},
+               {"hull", p.hull},
+               {"selection", p.selection},
+               {"frames_with_gaps", p.frames_with_gaps},
+               {"raw_extrema", p.keyframes},
+               {"selected_keyframes", p.selected_keyframes},
+               {"warnings", p.warnings}};
+  json arr = json::array();
+  for (const auto& k : s.keyframes)
+    arr.push_back({{"id", k.id},
+                   {"frame", k.frame},
+                   {"time_s", k.time_s},
+                   {"kind", std::string(ExtremumKindName(k.kind))},
+                   {"volume_l", Num(k.volume_l)},
+                   {"area_m2", Num(k.area_m2)},
+                   {"height_m", Num(k.height_m)},
+                   {"prominence_l", Num(k.prominence_l)},
+                   {"selected", k.selected}});
+  std::ostringstream out;
+  PrintJson(out, json{{"performance", perf}, {"keyframes", arr}});
+  return out.str();
+}
+
+std::string SummarySvg(const PerformanceSummary& s, int max_keyframes) {
+  return RenderSummarySvg(SummaryPictureOf(s.performance, s.curve, s.skeleton,
+                                           s.keyframes, max_keyframes));
+}
+
+Result<std::string> KeyframeFigureSvg(Catalog& cat, std::int64_t keyframe_id) {
+  Result<KeyframeRecord> k = cat.Keyframe(keyframe_id);
+  if (!k.ok()) return k.status();
+  Result<PerformanceRecord> p = cat.Get(k->performance_id);
+  if (!p.ok()) return p.status();
+  Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p->id);
+  if (!skel.ok()) return skel.status();
+  return RenderFigureSvg(
+      SummaryPictureOf(*p, VolumeCurve{}, *skel, {*k}, /*max_keyframes=*/0));
+}
+
+Status RunSummary(const SummaryOptions& o, std::ostream& out) {
+  Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path);
+  if (!c.ok()) return c.status();
+  Catalog& cat = **c;
+  Result<PerformanceRecord> found = ResolvePerformance(cat, o.performance);
+  if (!found.ok()) return found.status();
+  Result<PerformanceSummary> summary = LoadSummary(cat, *found, o.all);
+  if (!summary.ok()) return summary.status();
+  const PerformanceRecord& p = summary->performance;
+  const std::vector<KeyframeRecord>* kfs = &summary->keyframes;
+  const VolumeCurve* curve = &summary->curve;
+  int no_volume = 0;
+  for (double v : curve->volume_l)
+    if (!std::isfinite(v)) ++no_volume;
+  if (!o.svg_path.empty())
+    KINESPHERE_RETURN_IF_ERROR(WriteSummarySvg(
+        o.svg_path, SummaryPictureOf(p, *curve, summary->skeleton, *kfs,
+                                     o.svg_max_keyframes)));
+
+  switch (o.format) {
+    case OutputFormat::kJson:
+      out << SummaryJson(*summary);
       break;
-    }
     case OutputFormat::kCsv:
       out << "id,frame,time_s,kind,volume_l,area_m2,height_m,prominence_l,"
              "selected\n";

@@ -271,7 +271,8 @@ std::vector<std::pair<int, int>> NeighbourTree(
     }
   }
   std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
-    return x.d < y.d || (x.d == y.d && (x.a < y.a || (x.a == y.a && x.b < y.b)));
+    return x.d < y.d ||
+           (x.d == y.d && (x.a < y.a || (x.a == y.a && x.b < y.b)));
   });
   std::vector<int> root(n);
   std::iota(root.begin(), root.end(), 0);
@@ -369,6 +370,101 @@ double BarMetres(double scale, double max_px) {
     m /= (i % 3 == 0) ? 2 : (i % 3 == 1) ? 2.5 : 2;
   }
   return m;
+}
+
+// Where a figure's views go: one scale for all figures of a page, the
+// extent of each view, the top of the views (the highest point's u).
+struct ViewFrame {
+  double scale;  // px per metre
+  double h_lo[2];
+  double view_w[2];
+  double u_hi;
+};
+
+// The front and the side view of figure `f`, side by side from x = vx0,
+// their highest point at y = top.
+void DrawViews(std::ostringstream& s, const SummaryPicture& p, const Figure& f,
+               ExtremumKind kind, const std::vector<std::pair<int, int>>& tree,
+               double vx0, double top, const ViewFrame& vf) {
+  const double scale = vf.scale;
+  const double* h_lo = vf.h_lo;
+  const double* view_w = vf.view_w;
+  const double base = top + vf.u_hi * scale;  // screen y of u = 0
+  const char* colour = Colour(kind);
+  const bool joined = !p.bones.empty() || !p.joint_bones.empty();
+  for (int v = 0; v < 2; ++v) {
+    const double origin =
+        (v == 0 ? vx0 : vx0 + view_w[0] + kViewGap) - h_lo[v] * scale;
+    const auto screen = [&](const P3& q, double* sx, double* sy,
+                            double* depth) {
+      double h, u;
+      View::Project(v, q, &h, &u, depth);
+      *sx = origin + h * scale;
+      *sy = base - u * scale;
+    };
+    s << "<g class=\"" << (v == 0 ? "front" : "side") << "\">\n";
+    if (f.hull.size() >= 3) {
+      s << "<polygon class=\"floor-hull\" points=\"";
+      for (const P3& q : f.hull) {
+        double sx, sy, d;
+        screen(q, &sx, &sy, &d);
+        s << Num(sx) << "," << Num(sy) << " ";
+      }
+      s << "\" fill=\"#d9d9d9\" stroke=\"#aaa\" stroke-width=\"1\"/>\n";
+    }
+    struct Seg {
+      double depth, x1, y1, x2, y2, width;
+    };
+    std::vector<Seg> segs;
+    const auto add = [&](const std::vector<P3>& pts,
+                         const std::vector<std::pair<int, int>>& edges,
+                         double width) {
+      const int np = static_cast<int>(pts.size());
+      for (const auto& [a, b] : edges) {
+        if (a < 0 || b < 0 || a >= np || b >= np) continue;
+        if (!Finite(pts[a]) || !Finite(pts[b])) continue;
+        Seg g;
+        double da, db;
+        screen(pts[a], &g.x1, &g.y1, &da);
+        screen(pts[b], &g.x2, &g.y2, &db);
+        g.depth = (da + db) / 2;
+        g.width = width;
+        segs.push_back(g);
+      }
+    };
+    add(f.points, p.bones, 2);
+    add(f.joints, p.joint_bones, 2.2);
+    add(f.points, tree, 1.2);
+    std::stable_sort(segs.begin(), segs.end(), [](const Seg& a, const Seg& b) {
+      return a.depth < b.depth;
+    });
+    s << "<g stroke=\"" << colour << "\" stroke-linecap=\"round\">\n";
+    for (const Seg& g : segs) {
+      s << "<line x1=\"" << Num(g.x1) << "\" y1=\"" << Num(g.y1) << "\" x2=\""
+        << Num(g.x2) << "\" y2=\"" << Num(g.y2) << "\" stroke-width=\""
+        << g.width << "\"";
+      if (g.depth < -0.03) s << " stroke-opacity=\"0.4\"";
+      s << "/>\n";
+    }
+    s << "</g>\n";
+    if (p.markers) {
+      const char* dot = joined ? "#777" : colour;
+      for (std::size_t q = 0; q < f.points.size(); ++q) {
+        if (!Finite(f.points[q])) continue;
+        double sx, sy, d;
+        screen(f.points[q], &sx, &sy, &d);
+        s << "<circle cx=\"" << Num(sx) << "\" cy=\"" << Num(sy)
+          << "\" r=\"1.6\" fill=\"" << dot << "\"";
+        if (v == 0 && q < p.point_names.size()) {
+          s << "><title>" << EscapeXml(SanitizeText(p.point_names[q]))
+            << "</title></circle>\n";
+        } else {
+          s << "/>\n";
+        }
+      }
+    }
+    s << "</g>\n";
+  }
 }
 
 }  // namespace
@@ -505,8 +601,8 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
     char buf[160];
     if (hidden > 0) {
       std::snprintf(buf, sizeof buf,
-                    "The %zu most prominent of the %zu key-frames", drawn.size(),
-                    kfs.size());
+                    "The %zu most prominent of the %zu key-frames",
+                    drawn.size(), kfs.size());
     } else {
       std::snprintf(buf, sizeof buf, "The %zu key-frames", drawn.size());
     }
@@ -524,8 +620,9 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
   const double heading_top = plot_bottom + 62;
   double figures_top = heading_top + kLinePx * heading_lines.size() +
                        kLinePx * note_lines.size() + 10;
-  const double height =
-      drawn.empty() ? plot_bottom + 70 : figures_top + rows * (cell_h + kCellGap) + 20;
+  const double height = drawn.empty()
+                            ? plot_bottom + 70
+                            : figures_top + rows * (cell_h + kCellGap) + 20;
 
   s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth
@@ -537,8 +634,7 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
   page.Text(kMarginLeft, 28, shown_title, 16, Anchor::kStart,
             "font-weight=\"bold\"");
   s << "</g>\n";
-  page.Text(kMarginLeft, facts_y, facts, 12, Anchor::kStart,
-            "fill=\"#555\"");
+  page.Text(kMarginLeft, facts_y, facts, 12, Anchor::kStart, "fill=\"#555\"");
   {
     s << "<g class=\"legend\">\n";
     double x = kWidth - kMarginRight - legend_w;
@@ -584,8 +680,8 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
       << "\" x2=\"" << kMarginLeft << "\" y2=\"" << Num(t.at) << "\"/>\n";
   }
   for (const Tick& t : tticks) {
-    s << "<line x1=\"" << Num(t.at) << "\" y1=\"" << Num(plot_top)
-      << "\" x2=\"" << Num(t.at) << "\" y2=\"" << Num(plot_bottom)
+    s << "<line x1=\"" << Num(t.at) << "\" y1=\"" << Num(plot_top) << "\" x2=\""
+      << Num(t.at) << "\" y2=\"" << Num(plot_bottom)
       << "\" stroke=\"#f0f0f0\"/>\n"
       << "<line x1=\"" << Num(t.at) << "\" y1=\"" << Num(plot_bottom)
       << "\" x2=\"" << Num(t.at) << "\" y2=\"" << Num(plot_bottom + 5)
@@ -665,10 +761,10 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
           {x - kMarkerHalf, base, x + kMarkerHalf, base + kMarkerHeight});
     }
     char tip[200];
-    std::snprintf(tip, sizeof tip, "#%zu, id %lld: %s at frame %d, %.2f s, %.1f L",
-                  j + 1, static_cast<long long>(k.id),
-                  ExtremumKindName(k.kind).data(), k.frame, k.time_s,
-                  k.volume_l);
+    std::snprintf(tip, sizeof tip,
+                  "#%zu, id %lld: %s at frame %d, %.2f s, %.1f L", j + 1,
+                  static_cast<long long>(k.id), ExtremumKindName(k.kind).data(),
+                  k.frame, k.time_s, k.volume_l);
     s << "<polygon class=\"kf-marker " << (is_max ? "max" : "min")
       << "\" points=\"" << Triangle(x, base, k.kind) << "\" fill=\""
       << Colour(k.kind) << "\"><title>" << tip << "</title></polygon>\n";
@@ -684,11 +780,10 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
       const double v = drawn[j]->prominence_l;
       return std::isfinite(v) ? v : -std::numeric_limits<double>::infinity();
     };
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) {
-                       return prom(a) > prom(b);
-                     });
-    const double lh = (kSvgAscent + kSvgDescent) * kLabelPx;
+    std::stable_sort(
+        order.begin(), order.end(),
+        [&](std::size_t a, std::size_t b) { return prom(a) > prom(b); });
+    const double lh = (kSvgAscent + kSvgDescent) * kLabelPx + 2;  // + gap
     for (std::size_t j : order) {
       const SummaryKeyframe& k = *drawn[j];
       const bool is_max = k.kind == ExtremumKind::kMax;
@@ -704,12 +799,11 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
           baseline = bottom - kSvgDescent * kLabelPx;
         } else {
           const double top =
-              std::max(m.y1, env.Bottom(x - w / 2, x + w / 2)) + 1 +
-              level * lh;
+              std::max(m.y1, env.Bottom(x - w / 2, x + w / 2)) + 1 + level * lh;
           baseline = top + kSvgAscent * kLabelPx;
         }
         Box b = Page::TextBox(x, baseline, label, kLabelPx, Anchor::kMiddle);
-        b.x0 -= 1, b.x1 += 1;
+        b.x0 -= 1, b.x1 += 1, b.y0 -= 1, b.y1 += 1;  // + rounding, halo
         if (b.y0 < plot_top + 1 || b.y1 > plot_bottom - 1 ||
             b.x0 < kMarginLeft || b.x1 > kMarginLeft + plot_w) {
           continue;
@@ -739,9 +833,9 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
                 i == 0 ? "class=\"figures-heading\"" : "");
     }
     for (const std::string& line : note_lines) {
-      page.Text(kMarginLeft, y, line, 12, Anchor::kStart,
-                std::string("class=\"body-note\" fill=\"") + kNoteColour +
-                    "\"");
+      page.Text(
+          kMarginLeft, y, line, 12, Anchor::kStart,
+          std::string("class=\"body-note\" fill=\"") + kNoteColour + "\"");
       y += kLinePx;
     }
     // The scale bar, right-aligned on the heading's first line.
@@ -750,15 +844,14 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
     s << "<line class=\"scale-bar\" x1=\"" << Num(bx1 - bar_px) << "\" y1=\""
       << Num(heading_top - 4) << "\" x2=\"" << Num(bx1) << "\" y2=\""
       << Num(heading_top - 4) << "\" stroke=\"#000\" stroke-width=\"2\"/>\n";
-    page.Text(kWidth - kMarginRight, heading_top, bar_label, 12,
-              Anchor::kEnd);
+    page.Text(kWidth - kMarginRight, heading_top, bar_label, 12, Anchor::kEnd);
   }
   std::vector<std::pair<int, int>> tree;
   const bool joined = !p.bones.empty() || !p.joint_bones.empty();
   if (!joined) tree = NeighbourTree(drawn);
   const double grid_gap =
-      per_row > 1 ? std::min(3 * kCellGap, (kUsableWidth - per_row * cell_w) /
-                                               (per_row - 1))
+      per_row > 1 ? std::min(3 * kCellGap,
+                             (kUsableWidth - per_row * cell_w) / (per_row - 1))
                   : 0;
   for (std::size_t i = 0; i < drawn.size(); ++i) {
     const SummaryKeyframe& k = *drawn[i];
@@ -767,7 +860,6 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
     const int col = static_cast<int>(i) % per_row;
     const double x0 = kMarginLeft + col * (cell_w + grid_gap);
     const double y0 = figures_top + row * (cell_h + kCellGap);
-    const double base = y0 + kCellPad + u_hi * scale;  // screen y of u = 0
     const char* colour = Colour(k.kind);
     char tip[240];
     std::snprintf(tip, sizeof tip,
@@ -783,90 +875,69 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
       << "\" rx=\"4\" fill=\"#fafafa\" stroke=\"#e8e8e8\"/>\n";
     const double views_px = view_w[0] + kViewGap + view_w[1];
     const double vx0 = x0 + (cell_w - views_px) / 2;
-    for (int v = 0; v < 2; ++v) {
-      const double origin =
-          (v == 0 ? vx0 : vx0 + view_w[0] + kViewGap) - h_lo[v] * scale;
-      const auto screen = [&](const P3& q, double* sx, double* sy,
-                              double* depth) {
-        double h, u;
-        View::Project(v, q, &h, &u, depth);
-        *sx = origin + h * scale;
-        *sy = base - u * scale;
-      };
-      s << "<g class=\"" << (v == 0 ? "front" : "side") << "\">\n";
-      if (f.hull.size() >= 3) {
-        s << "<polygon class=\"floor-hull\" points=\"";
-        for (const P3& q : f.hull) {
-          double sx, sy, d;
-          screen(q, &sx, &sy, &d);
-          s << Num(sx) << "," << Num(sy) << " ";
-        }
-        s << "\" fill=\"#d9d9d9\" stroke=\"#aaa\" stroke-width=\"1\"/>\n";
-      }
-      struct Seg {
-        double depth, x1, y1, x2, y2, width;
-      };
-      std::vector<Seg> segs;
-      const auto add = [&](const std::vector<P3>& pts,
-                           const std::vector<std::pair<int, int>>& edges,
-                           double width) {
-        const int np = static_cast<int>(pts.size());
-        for (const auto& [a, b] : edges) {
-          if (a < 0 || b < 0 || a >= np || b >= np) continue;
-          if (!Finite(pts[a]) || !Finite(pts[b])) continue;
-          Seg g;
-          double da, db;
-          screen(pts[a], &g.x1, &g.y1, &da);
-          screen(pts[b], &g.x2, &g.y2, &db);
-          g.depth = (da + db) / 2;
-          g.width = width;
-          segs.push_back(g);
-        }
-      };
-      add(f.points, p.bones, 2);
-      add(f.joints, p.joint_bones, 2.2);
-      add(f.points, tree, 1.2);
-      std::stable_sort(segs.begin(), segs.end(),
-                       [](const Seg& a, const Seg& b) {
-                         return a.depth < b.depth;
-                       });
-      s << "<g stroke=\"" << colour << "\" stroke-linecap=\"round\">\n";
-      for (const Seg& g : segs) {
-        s << "<line x1=\"" << Num(g.x1) << "\" y1=\"" << Num(g.y1)
-          << "\" x2=\"" << Num(g.x2) << "\" y2=\"" << Num(g.y2)
-          << "\" stroke-width=\"" << g.width << "\"";
-        if (g.depth < -0.03) s << " stroke-opacity=\"0.4\"";
-        s << "/>\n";
-      }
-      s << "</g>\n";
-      if (p.markers) {
-        const char* dot = joined ? "#777" : colour;
-        for (std::size_t q = 0; q < f.points.size(); ++q) {
-          if (!Finite(f.points[q])) continue;
-          double sx, sy, d;
-          screen(f.points[q], &sx, &sy, &d);
-          s << "<circle cx=\"" << Num(sx) << "\" cy=\"" << Num(sy)
-            << "\" r=\"1.6\" fill=\"" << dot << "\"";
-          if (v == 0 && q < p.point_names.size()) {
-            s << "><title>" << EscapeXml(SanitizeText(p.point_names[q]))
-              << "</title></circle>\n";
-          } else {
-            s << "/>\n";
-          }
-        }
-      }
-      s << "</g>\n";
-    }
+    DrawViews(s, p, f, k.kind, tree, vx0, y0 + kCellPad,
+              {scale, {h_lo[0], h_lo[1]}, {view_w[0], view_w[1]}, u_hi});
     const double cx = x0 + cell_w / 2;
     const double ty = y0 + kCellPad + figure_px + 8 + kSvgAscent * 12;
-    page.Text(cx, ty, lines[i][0], 12, Anchor::kMiddle,
-              "font-weight=\"bold\"");
+    page.Text(cx, ty, lines[i][0], 12, Anchor::kMiddle, "font-weight=\"bold\"");
     page.Text(cx, ty + kLinePx, lines[i][1], 11, Anchor::kMiddle,
               "fill=\"#333\"");
     page.Text(cx, ty + 2 * kLinePx, lines[i][2], 11, Anchor::kMiddle,
               std::string("fill=\"") + colour + "\"");
     s << "</g>\n";
   }
+  s << "</svg>\n";
+  return s.str();
+}
+
+std::string RenderFigureSvg(const SummaryPicture& p, double height_px) {
+  const Chosen chosen = Choose(p);
+  std::ostringstream s;
+  if (chosen.all.empty()) {
+    s << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"pose-figure\" "
+         "width=\"40\" height=\"40\" viewBox=\"0 0 40 40\"></svg>\n";
+    return s.str();
+  }
+  const SummaryKeyframe& k = chosen.all.front();
+  double floor = std::numeric_limits<double>::infinity();
+  for (const std::vector<P3>* set : {&k.points, &k.joints}) {
+    for (const P3& q : *set) {
+      if (Finite(q)) floor = std::min(floor, q[1]);
+    }
+  }
+  if (!std::isfinite(floor)) floor = 0;
+  const Figure f = Prepare(k, floor);
+  ViewFrame vf{};
+  double u_lo = 0, u_hi = 0;
+  for (int v = 0; v < 2; ++v) {
+    vf.h_lo[v] = f.any ? f.h_lo[v] : 0;
+    const double w = f.any ? f.h_hi[v] - f.h_lo[v] : 0;
+    vf.view_w[v] = w;
+    if (f.any)
+      u_lo = std::min(u_lo, f.u_lo[v]), u_hi = std::max(u_hi, f.u_hi[v]);
+  }
+  const double body_h = std::max(u_hi - u_lo, 1e-3);
+  vf.scale = std::max(height_px, 10.0) / body_h;
+  vf.u_hi = u_hi;
+  for (int v = 0; v < 2; ++v)
+    vf.view_w[v] = std::max(20.0, vf.view_w[v] * vf.scale);
+  const double pad = 4;
+  const double w = vf.view_w[0] + kViewGap + vf.view_w[1] + 2 * pad;
+  const double h = body_h * vf.scale + 2 * pad;
+  std::vector<const SummaryKeyframe*> one = {&k};
+  std::vector<std::pair<int, int>> tree;
+  if (p.bones.empty() && p.joint_bones.empty()) tree = NeighbourTree(one);
+  char tip[200];
+  std::snprintf(tip, sizeof tip, "key-frame id %lld: %s at frame %d, %.3f s",
+                static_cast<long long>(k.id), ExtremumKindName(k.kind).data(),
+                k.frame, k.time_s);
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"pose-figure "
+    << ExtremumKindName(k.kind) << "\" width=\"" << Num(w) << "\" height=\""
+    << Num(h) << "\" viewBox=\"0 0 " << Num(w) << " " << Num(h)
+    << "\" role=\"img\">\n<title>" << tip;
+  if (!p.body_note.empty()) s << ". " << EscapeXml(SanitizeText(p.body_note));
+  s << "</title>\n";
+  DrawViews(s, p, f, k.kind, tree, pad, pad, vf);
   s << "</svg>\n";
   return s.str();
 }
