@@ -21,6 +21,8 @@ find_package(Qhull CONFIG REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
+# cpp-httplib (Debian's libcpp-httplib-dev) for kinesphere-serve.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # The SQL schema, compiled into the library (schema/NNN_*.sql, applied in
 # order; PRAGMA user_version = the number of the last one applied).
@@ -41,6 +43,10 @@ add_custom_command(
 
 file(GLOB_RECURSE KINESPHERE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/*.cc)
+# The web server is its own library, so that only it links cpp-httplib.
+list(FILTER KINESPHERE_SOURCES EXCLUDE REGEX "/src/serve/")
+file(GLOB KINESPHERE_SERVE_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/serve/*.cc)
 add_library(kinesphere STATIC ${KINESPHERE_SOURCES} ${KINESPHERE_SCHEMA_CC})
 add_library(kinesphere::kinesphere ALIAS kinesphere)
 target_compile_features(kinesphere PUBLIC cxx_std_17)
@@ -54,9 +60,16 @@ target_link_libraries(kinesphere
           Qhull::qhull_r PkgConfig::LZ4 PkgConfig::XXHASH Threads::Threads)
 set_target_properties(kinesphere PROPERTIES EXPORT_NAME kinesphere)
 
+add_library(kinesphere_serve STATIC ${KINESPHERE_SERVE_SOURCES})
+target_compile_options(kinesphere_serve PRIVATE -Wall -Wextra)
+target_include_directories(kinesphere_serve PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(kinesphere_serve PUBLIC kinesphere PkgConfig::HTTPLIB
+                      Threads::Threads)
+
 if(KINESPHERE_BUILD_PROGRAMS)
   add_subdirectory(indexer)
   add_subdirectory(query)
+  add_subdirectory(serve)
 endif()
 
 if(KINESPHERE_BUILD_TESTS)

@@ -1,0 +1,286 @@
+// HTML pages of kinesphere-serve (serve/pages.h).
+#include "serve/pages.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <sstream>
+
+#include "kinesphere/keyframes.h"
+#include "render/svg_text.h"
+#include "util/text_output.h"
+
+namespace kinesphere::internal {
+namespace {
+
+constexpr const char* kStyle = R"(
+body { font-family: DejaVu Sans, Verdana, sans-serif; margin: 1.2em 2em;
+       color: #222; }
+h1 { font-size: 1.35em; word-break: break-all; }
+table { border-collapse: collapse; margin: 0.8em 0; }
+th, td { padding: 0.25em 0.7em; border-bottom: 1px solid #e4e4e4;
+         text-align: left; }
+td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
+th a { color: inherit; }
+nav { margin-bottom: 1em; }
+nav a { margin-right: 1.2em; }
+.facts { color: #555; }
+.note { color: #a04000; }
+.results { display: flex; flex-wrap: wrap; gap: 12px; }
+.result, .query { border: 1px solid #e4e4e4; border-radius: 4px;
+                  padding: 6px 10px; background: #fafafa; }
+.result p, .query p { margin: 0.2em 0; font-size: 0.9em; }
+.far { opacity: 0.6; }
+form { margin: 0.8em 0; }
+.picture svg { max-width: 100%; height: auto; }
+)";
+
+std::string Head(const std::string& title) {
+  return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta "
+         "charset=\"utf-8\">\n<meta name=\"viewport\" "
+         "content=\"width=device-width, initial-scale=1\">\n<title>" +
+         Html(title) + " \xE2\x80\x94 Kinesphere</title>\n<style>" + kStyle +
+         "</style>\n</head>\n<body>\n<nav><a href=\"/\">Archive</a></nav>\n";
+}
+
+constexpr const char* kTail = "</body>\n</html>\n";
+
+std::string Lower(std::string s) {
+  for (char& c : s)
+    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string PerfLink(std::int64_t id, const std::string& path) {
+  return "<a href=\"/performances/" + std::to_string(id) + "\">" + Html(path) +
+         "</a>";
+}
+
+std::string Checked(bool b) { return b ? " checked" : ""; }
+
+}  // namespace
+
+std::string Html(std::string_view s) { return EscapeXml(SanitizeText(s)); }
+
+std::vector<PerformanceRecord> ArchiveRows(std::vector<PerformanceRecord> all,
+                                           const ArchiveView& v) {
+  std::vector<PerformanceRecord> rows;
+  const std::string f = Lower(v.filter);
+  for (PerformanceRecord& p : all) {
+    if (f.empty() || Lower(p.path).find(f) != std::string::npos ||
+        Lower(p.format).find(f) != std::string::npos)
+      rows.push_back(std::move(p));
+  }
+  const auto key_less = [&](const PerformanceRecord& a,
+                            const PerformanceRecord& b) {
+    if (v.sort == "path") return a.path < b.path;
+    if (v.sort == "format") return a.format < b.format;
+    if (v.sort == "frames") return a.frames < b.frames;
+    if (v.sort == "fps") return a.fps < b.fps;
+    if (v.sort == "duration") return a.duration_s() < b.duration_s();
+    if (v.sort == "keyframes")
+      return a.selected_keyframes < b.selected_keyframes;
+    return a.id < b.id;
+  };
+  std::stable_sort(rows.begin(), rows.end(),
+                   [&](const PerformanceRecord& a, const PerformanceRecord& b) {
+                     return v.descending ? key_less(b, a) : key_less(a, b);
+                   });
+  return rows;
+}
+
+std::string ArchivePage(const std::string& db_name,
+                        const std::vector<PerformanceRecord>& all,
+                        const ArchiveView& v) {
+  const std::vector<PerformanceRecord> rows = ArchiveRows(all, v);
+  std::ostringstream s;
+  s << Head("Archive") << "<h1>Archive " << Html(db_name) << "</h1>\n"
+    << "<p class=\"facts\">" << all.size() << " performances";
+  if (!v.filter.empty()) s << ", " << rows.size() << " matching";
+  s << ".</p>\n<form method=\"get\" action=\"/\"><label>Filter on path and "
+       "format: <input type=\"search\" name=\"q\" value=\""
+    << Html(v.filter) << "\"></label> <input type=\"hidden\" name=\"sort\" "
+    << "value=\"" << Html(v.sort) << "\"><button>Filter</button></form>\n";
+  // Sort links: a column's link sorts by it, ascending, or descending when
+  // it is already the ascending sort.
+  const auto header = [&](const char* key, const char* label, bool num) {
+    const bool current = v.sort == key;
+    std::string href = std::string("/?sort=") + key;
+    if (current && !v.descending) href += "&amp;desc=1";
+    if (!v.filter.empty()) {
+      std::string q;
+      for (unsigned char c : v.filter) {
+        if (std::isalnum(c) || c == '-' || c == '_' || c == '.') {
+          q += static_cast<char>(c);
+        } else {
+          char buf[4];
+          std::snprintf(buf, sizeof buf, "%%%02X", c);
+          q += buf;
+        }
+      }
+      href += "&amp;q=" + q;
+    }
+    std::string arrow;
+    if (current) arrow = v.descending ? " \xE2\x96\xBC" : " \xE2\x96\xB2";
+    return std::string("<th") + (num ? " class=\"num\"" : "") + "><a href=\"" +
+           href + "\">" + label + arrow + "</a></th>";
+  };
+  s << "<table class=\"archive\">\n<thead><tr>" << header("id", "id", true)
+    << header("path", "path", false) << header("format", "format", false)
+    << header("frames", "frames", true) << header("fps", "fps", true)
+    << header("duration", "duration (s)", true)
+    << header("keyframes", "key-frames", true) << "</tr></thead>\n<tbody>\n";
+  for (const PerformanceRecord& p : rows) {
+    s << "<tr class=\"performance\"><td class=\"num\">" << p.id << "</td><td>"
+      << PerfLink(p.id, p.path) << "</td><td>" << Html(p.format)
+      << "</td><td class=\"num\">" << p.frames << "</td><td class=\"num\">"
+      << Fixed(p.fps, 2) << "</td><td class=\"num\">"
+      << Fixed(p.duration_s(), 2) << "</td><td class=\"num\">"
+      << p.selected_keyframes << "</td></tr>\n";
+  }
+  s << "</tbody>\n</table>\n"
+    << "<p class=\"facts\">JSON: <a href=\"/api/performances\">"
+       "/api/performances</a></p>\n"
+    << kTail;
+  return s.str();
+}
+
+std::string PerformancePage(const PerformanceSummary& sum,
+                            const std::string& svg, int max) {
+  const PerformanceRecord& p = sum.performance;
+  std::ostringstream s;
+  const std::string id = std::to_string(p.id);
+  s << Head(p.path) << "<h1>" << Html(p.path) << "</h1>\n<p class=\"facts\">"
+    << "performance " << id << ": " << Html(p.format) << ", " << p.frames
+    << " frames at " << Fixed(p.fps, 2) << " fps (" << Fixed(p.duration_s(), 2)
+    << " s), " << p.points << " body points; unit " << Html(p.unit) << " ("
+    << Html(p.unit_source) << "), up " << Html(p.up) << "; "
+    << p.selected_keyframes << " key-frames selected of " << p.keyframes
+    << " raw volume extrema.</p>\n";
+  for (const std::string& w : p.warnings)
+    s << "<p class=\"note\">warning: " << Html(w) << "</p>\n";
+  s << "<p><a class=\"similar-performances\" href=\"/performances/" << id
+    << "/similar\">Other performances of this dance</a> \xC2\xB7 JSON: <a "
+       "href=\"/api/performances/"
+    << id << "\">summary</a> \xC2\xB7 <a href=\"/api/performances/" << id
+    << "/svg?max=" << max << "\">picture (SVG)</a></p>\n"
+    << "<form method=\"get\"><label>Figures drawn (0: all): <input "
+       "type=\"number\" name=\"max\" min=\"0\" max=\"1000\" value=\""
+    << max << "\"></label> <button>Draw</button></form>\n"
+    << "<div class=\"picture\">\n";
+  // The SVG document without its XML declaration, inline.
+  const std::size_t at = svg.find("<svg");
+  s << (at == std::string::npos ? svg : svg.substr(at)) << "</div>\n";
+  s << "<h2>Key-frames</h2>\n<table class=\"keyframes\">\n<thead><tr><th "
+       "class=\"num\">id</th><th class=\"num\">frame</th><th "
+       "class=\"num\">time (s)</th><th>kind</th><th class=\"num\">volume "
+       "(L)</th><th class=\"num\">floor hull (m\xC2\xB2)</th><th "
+       "class=\"num\">height (m)</th><th class=\"num\">prominence "
+       "(L)</th><th></th></tr></thead>\n<tbody>\n";
+  for (const KeyframeRecord& k : sum.keyframes) {
+    s << "<tr class=\"keyframe\"><td class=\"num\">" << k.id
+      << "</td><td class=\"num\">" << k.frame << "</td><td class=\"num\">"
+      << Fixed(k.time_s, 3) << "</td><td>" << ExtremumKindName(k.kind)
+      << "</td><td class=\"num\">" << Fixed(k.volume_l, 1)
+      << "</td><td class=\"num\">" << Fixed(k.area_m2, 3)
+      << "</td><td class=\"num\">" << Fixed(k.height_m, 3)
+      << "</td><td class=\"num\">" << Fixed(k.prominence_l, 1)
+      << "</td><td><a href=\"/keyframes/" << k.id
+      << "/similar\">similar poses</a></td></tr>\n";
+  }
+  s << "</tbody>\n</table>\n" << kTail;
+  return s.str();
+}
+
+std::string KeyframeSimilarPage(const KeyframeRecord& q,
+                                const PerformanceRecord& qp,
+                                const std::string& query_svg,
+                                const PoseAnswer& a,
+                                const std::vector<PoseResultView>& results,
+                                const PoseQueryOptions& o, int max_n) {
+  std::ostringstream s;
+  const std::string id = std::to_string(q.id);
+  s << Head("Poses like key-frame " + id) << "<h1>Poses like key-frame " << id
+    << "</h1>\n";
+  for (const std::string& n : a.notes)
+    s << "<p class=\"note\">" << Html(n) << "</p>\n";
+  s << "<form method=\"get\"><label>results <input type=\"number\" "
+       "name=\"n\" min=\"1\" max=\""
+    << max_n << "\" value=\"" << o.n
+    << "\"></label> <label><input type=\"checkbox\" name=\"mirror\" "
+       "value=\"1\""
+    << Checked(o.mirror)
+    << "> also the mirror image</label> <label><input type=\"checkbox\" "
+       "name=\"exclude_self\" value=\"1\""
+    << Checked(o.exclude_self)
+    << "> leave out this recording</label> <button>Search</button></form>\n"
+    << "<div class=\"results\">\n<div class=\"query\">" << query_svg
+    << "<p><b>query</b>: key-frame " << id << "</p><p>"
+    << PerfLink(qp.id, qp.path) << "</p><p>frame " << q.frame << ", "
+    << Fixed(q.time_s, 2) << " s, " << ExtremumKindName(q.kind)
+    << "</p></div>\n";
+  int rank = 0;
+  for (const PoseResultView& r : results) {
+    const PoseMatch& m = r.match;
+    s << "<div class=\"result" << (m.far ? " far" : "") << "\">" << r.figure_svg
+      << "<p><b>" << ++rank << ".</b> distance " << Fixed(m.distance, 3)
+      << (m.mirrored ? " (mirrored)" : "")
+      << (m.far ? " (far: nothing close)" : "") << "</p><p>"
+      << PerfLink(m.performance_id, m.path)
+      << "</p><p>key-frame <a href=\"/keyframes/" << m.keyframe_id
+      << "/similar\">" << m.keyframe_id << "</a>, frame " << m.frame << ", "
+      << Fixed(m.time_s, 2) << " s; " << m.matches
+      << " close key-frames</p></div>\n";
+  }
+  s << "</div>\n<p class=\"facts\">" << a.searched
+    << " key-frames searched (form " << PoseFormName(a.form)
+    << (a.exact ? ", exact scan" : ", index")
+    << "). JSON: <a "
+       "href=\"/api/keyframes/"
+    << id << "/similar?n=" << o.n << "&amp;mirror=" << (o.mirror ? 1 : 0)
+    << "&amp;exclude_self=" << (o.exclude_self ? 1 : 0)
+    << "\">this answer</a></p>\n"
+    << kTail;
+  return s.str();
+}
+
+std::string PerformanceSimilarPage(const PerformanceRecord& q,
+                                   const SimilarAnswer& a,
+                                   const SimilarOptions& o, int max_n) {
+  std::ostringstream s;
+  const std::string id = std::to_string(q.id);
+  s << Head("Performances like " + q.path)
+    << "<h1>Other performances of this dance</h1>\n<p>like "
+    << PerfLink(q.id, q.path) << ", judged by its " << a.query_keyframes
+    << " key poses</p>\n";
+  for (const std::string& n : a.notes)
+    s << "<p class=\"note\">" << Html(n) << "</p>\n";
+  s << "<form method=\"get\"><label>results <input type=\"number\" "
+       "name=\"n\" min=\"1\" max=\""
+    << max_n << "\" value=\"" << o.n
+    << "\"></label> <button>Search</button></form>\n"
+    << "<table class=\"similar\">\n<thead><tr><th class=\"num\">rank</th>"
+       "<th>performance</th><th class=\"num\">score</th><th "
+       "class=\"num\">votes</th><th></th></tr></thead>\n<tbody>\n";
+  int rank = 0;
+  for (const SimilarMatch& m : a.results) {
+    s << "<tr class=\"similar-performance" << (m.far ? " far" : "")
+      << "\"><td class=\"num\">" << ++rank << "</td><td>"
+      << PerfLink(m.performance_id, m.path) << "</td><td class=\"num\">"
+      << Fixed(m.score, 3) << "</td><td class=\"num\">" << m.votes
+      << "</td><td>" << (m.far ? "far: nothing close" : "") << "</td></tr>\n";
+  }
+  s << "</tbody>\n</table>\n<p class=\"facts\">Lower scores are more alike. "
+       "JSON: <a href=\"/api/performances/"
+    << id << "/similar?n=" << o.n << "\">this answer</a></p>\n"
+    << kTail;
+  return s.str();
+}
+
+std::string ErrorPage(int http_status, const std::string& message) {
+  return Head("Error " + std::to_string(http_status)) + "<h1>" +
+         std::to_string(http_status) + "</h1>\n<p class=\"error\">" +
+         Html(message) + "</p>\n" + kTail;
+}
+
+}  // namespace kinesphere::internal
