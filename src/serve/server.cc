@@ -487,6 +487,13 @@ Result<std::unique_ptr<Server>> Server::Start(const ServeOptions& o) {
   impl->http.set_keep_alive_timeout(o.io_timeout_s);
   impl->http.set_keep_alive_max_count(1000);
   impl->http.set_payload_max_length(o.max_body_bytes);
+  // SO_REUSEADDR only (a restart binds at once), not cpp-httplib's
+  // SO_REUSEPORT, which would let a second server share a port in use.
+  impl->http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR,
+               reinterpret_cast<const void*>(&yes), sizeof yes);
+  });
   impl->Routes();
   if (o.port == 0) {
     impl->port = impl->http.bind_to_any_port(o.host);
