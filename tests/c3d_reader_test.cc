@@ -78,6 +78,9 @@ struct Spec {
   std::vector<std::string> labels;  // written raw (may contain NULs)
   int label_len = 4;
   int labels_in_first = -1;  // > 0: LABELS holds that many, LABELS2 the rest
+  // > 0: LABELS is a 3-dimensional array (label_len x labels_grid x rest),
+  // to hold more than 255 labels in one parameter.
+  int labels_grid = 0;
   bool has_units = true;
   std::string units = "mm  ";
   std::string y_screen;  // "" = no X/Y_SCREEN
@@ -176,6 +179,17 @@ std::string WriteC3d(const Spec& s) {
                                    labels.end());
         w.Strings(1, "LABELS", a, s.label_len);
         w.Strings(1, "LABELS2", b, s.label_len);
+      } else if (s.labels_grid > 0) {
+        std::string d;
+        for (const std::string& l : labels) {
+          std::string t = l.substr(0, s.label_len);
+          t.resize(s.label_len, ' ');
+          d += t;
+        }
+        w.Param(1, "LABELS", -1,
+                {s.label_len, s.labels_grid,
+                 static_cast<int>(labels.size()) / s.labels_grid},
+                d);
       } else if (!labels.empty()) {
         w.Strings(1, "LABELS", labels, s.label_len);
       }
@@ -336,6 +350,30 @@ TEST(C3dReader, PaddedStringsLabels2DuplicatesAndNumericLabels) {
   EXPECT_TRUE(HasWarning(*r, "duplicate")) << AllWarnings(*r);
 }
 
+// Issue 9, fault 4, end to end: POINT:LABELS all "A" for POINT:USED
+// 65,025 (the issue's 66 kB file took about 3 minutes; the look-ups are
+// counted in UniqueNames.RegressionSixtyFiveThousandCopiesTakeLinearLookups).
+TEST(C3dReader, SixtyFiveThousandDuplicateLabelsAreNumberedInOrder) {
+  Spec s;
+  s.points = 65025;
+  s.frames = 1;
+  s.label_len = 1;
+  s.labels_grid = 255;
+  s.labels.assign(s.points, "A");
+  for (int p = 0; p < s.points; ++p) {
+    s.xyz.insert(s.xyz.end(), {1.0 * (p % 100), 2.0 * (p / 100), 100.0});
+    s.residual.push_back(1);
+  }
+  Result<Motion> r = ReadBytes(WriteC3d(s));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->point_names.size(), 65025u);
+  EXPECT_EQ(r->point_names[0], "A");
+  EXPECT_EQ(r->point_names[1], "A#2");
+  EXPECT_EQ(r->point_names[65024], "A#65025");
+  EXPECT_TRUE(HasWarning(*r, "65024 duplicate point label(s)"))
+      << AllWarnings(*r);
+}
+
 TEST(C3dReader, UnitsInMetresAndMissingUnits) {
   Spec s = BasicSpec();
   s.is_float = true;
@@ -469,6 +507,51 @@ TEST(C3dReader, ZeroPointDataStartFallsBackToTheHeader) {
   ASSERT_TRUE(r.ok()) << r.status().message();
   ExpectBasic(s, *r);
   EXPECT_TRUE(HasWarning(*r, "POINT:DATA_START")) << AllWarnings(*r);
+}
+
+// Issue 9, fault 7: a header rate of 2.4e-41 Hz (a denormal float) passed
+// the old "> 0" check; rates outside 0.1 Hz..100 kHz fail the file, with or
+// without POINT:RATE.
+TEST(C3dReader, RegressionImplausibleFrameRatesFail) {
+  for (double rate : {2.4e-41, 0.05, 2e5}) {
+    Spec s = BasicSpec();
+    s.rate = rate;
+    Result<Motion> r = ReadBytes(WriteC3d(s), "rate.c3d");
+    ASSERT_FALSE(r.ok()) << rate;
+    EXPECT_NE(r.status().message().find("rate.c3d: byte 20: no plausible "
+                                        "frame rate"),
+              std::string::npos)
+        << r.status().message();
+    s.point_group = false;  // the header's rate alone
+    r = ReadBytes(WriteC3d(s), "rate.c3d");
+    ASSERT_FALSE(r.ok()) << rate;
+  }
+  Spec s = BasicSpec();
+  s.rate = 0.1;
+  EXPECT_TRUE(ReadBytes(WriteC3d(s)).ok());
+}
+
+// Issue 9, fault 3 for C3D: a header that declares 65,535 frames of 65,535
+// points in a file that holds none of them.
+TEST(C3dReader, RegressionDeclaredPointsTimesFramesBeyondTheBudgetFail) {
+  Spec s = BasicSpec();
+  s.points = 0;
+  s.frames = 0;
+  s.xyz.clear();
+  s.residual.clear();
+  s.labels.clear();
+  s.header_frames = 65535;
+  s.point_frames = 65535;
+  std::string bytes = WriteC3d(s);
+  internal::ReadLimits limits;
+  limits.max_take_bytes = 1000;  // 15 frames of no point
+  Result<Motion> r = ReadC3d("budget.c3d", bytes, limits);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("budget.c3d: byte "), std::string::npos)
+      << r.status().message();
+  EXPECT_NE(r.status().message().find("too large for memory"),
+            std::string::npos)
+      << r.status().message();
 }
 
 TEST(C3dReader, TruncatedFiles) {

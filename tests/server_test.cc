@@ -59,14 +59,14 @@ struct Archive {
     ASSERT_EQ(r->failed, 0);
   }
   std::vector<PerformanceRecord> List() {
-    auto c = Catalog::OpenReadOnly(db);
+    auto c = Catalog::Open(db, false);
     EXPECT_TRUE(c.ok()) << c.status().message();
     auto l = (*c)->List();
     EXPECT_TRUE(l.ok());
     return *l;
   }
   std::int64_t SomeKeyframe(std::int64_t perf) {
-    auto c = Catalog::OpenReadOnly(db);
+    auto c = Catalog::Open(db, false);
     auto k = (*c)->Keyframes(perf, true);
     EXPECT_TRUE(k.ok() && !k->empty());
     return k->empty() ? 0 : (*k)[k->size() / 2].id;

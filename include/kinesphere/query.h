@@ -8,6 +8,7 @@
 #include <string>
 
 #include "kinesphere/catalog.h"
+#include "kinesphere/compare.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/status.h"
 #include "kinesphere/summary_svg.h"
@@ -20,6 +21,9 @@ std::optional<OutputFormat> ParseOutputFormat(const std::string& name);
 struct ListOptions {
   std::string db_path = "kinesphere.db";
   OutputFormat format = OutputFormat::kTable;
+  // Where to say how the catalog was opened when it matters (read as an
+  // immutable file on read-only media), or nullptr.
+  std::ostream* notes = nullptr;
 };
 
 struct SummaryOptions {
@@ -28,12 +32,17 @@ struct SummaryOptions {
   std::string performance;
   bool all = false;  // every raw extremum, not only the selected key-frames
   OutputFormat format = OutputFormat::kTable;
-  std::string svg_path;  // also write the summary picture here
+  std::string svg_path;           // also write the summary picture here
+  std::ostream* notes = nullptr;  // as ListOptions::notes
   // At most this many key-frames (the most prominent) get a figure in the
   // picture; <= 0: all. The table, JSON and CSV list every key-frame.
   int svg_max_keyframes = kDefaultSummaryMaxKeyframes;
 };
 
+// Both open the catalog for reading only (they never create or change it)
+// and read it in one read transaction: one snapshot, whatever an indexer
+// commits meanwhile.
+//
 // Writes the catalog's performances to `out`.
 Status RunList(const ListOptions& options, std::ostream& out);
 // Writes one performance's key-frame summary to `out`. An unknown or
@@ -95,6 +104,31 @@ std::string PoseAnswerJson(const PoseAnswer& answer,
                            const PoseQueryOptions& options);
 std::string SimilarAnswerJson(const SimilarAnswer& answer,
                               const SimilarOptions& options);
+
+// Comparing two performances of one dance (ComparePerformances in
+// compare.h): the alignment, the tempo segments and the paired key-frames.
+struct CompareQueryOptions {
+  std::string db_path = "kinesphere.db";
+  std::string a, b;  // PERF: an id, a path, or a unique file-name suffix
+  CompareParams params;
+  std::string svg_path;  // also write the comparison picture here
+};
+Status RunCompare(const CompareQueryOptions& options, OutputFormat format,
+                  std::ostream& out);
+// The JSON document of a comparison (what --format json prints):
+//   {"a": {performance}, "b": {performance},
+//    "alignment": {"cost", "tempo_ratio", "segments": [{"a_from_s",
+//                  "a_to_s", "b_from_s", "b_to_s", "tempo_ratio"}, ..]},
+//    "pairs": [{"label", "a": {keyframe}, "b": {keyframe} | null,
+//               "b_aligned_time_s", "distance", "volume_a_l",
+//               "volume_b_l"}, ..],
+//    "unmatched_b": [{keyframe}, ..]}
+// performance: {"id", "path", "frames", "fps", "duration_s", "keyframes"};
+// keyframe: {"id", "frame", "time_s", "kind", "volume_l"}. "cost" is the
+// mean pose distance along the alignment; "tempo_ratio" seconds of B per
+// second of A; an unmatched pair has "label", "b", "distance" and
+// "volume_b_l" null.
+std::string CompareAnswerJson(const PerformanceComparison& comparison);
 
 }  // namespace kinesphere
 

@@ -1,7 +1,7 @@
 // kinesphere-serve: the catalog in a web browser. A small HTTP server
 // (cpp-httplib) over one catalog, read-only: it opens the database with
-// Catalog::OpenReadOnly (one connection per worker thread) and never writes
-// it or any other file.
+// Catalog::Open without create, which only reads (one connection per worker
+// thread), and never writes it or any other file.
 //
 // Pages (plain HTML, no script; every string from the catalog escaped):
 //   /                             the archive: every performance, sortable

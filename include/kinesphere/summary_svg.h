@@ -41,6 +41,11 @@ struct SummaryKeyframe {
   // axes; drawn with SummaryPicture::joint_bones, not part of the floor
   // hull. Non-finite = missing.
   std::vector<std::array<double, 3>> joints;
+  // Bones of this key-frame's own body (pairs of indices into `points`),
+  // for pictures that mix the bodies of several takes (compare_svg.h);
+  // RenderSummarySvg draws these as well as SummaryPicture::bones.
+  // Out-of-range pairs are ignored.
+  std::vector<std::pair<int, int>> edges;
 };
 
 struct SummaryPicture {

@@ -294,7 +294,8 @@ std::vector<std::pair<int, int>> NeighbourTree(
 // its floor hull, and the extent of each view.
 struct Figure {
   std::vector<P3> points, joints;
-  std::vector<P3> hull;  // floor polygon, counter-clockwise
+  std::vector<std::pair<int, int>> edges;  // the key-frame's own bones
+  std::vector<P3> hull;                    // floor polygon, counter-clockwise
   // Per view: h extent and u extent, metres.
   double h_lo[2], h_hi[2], u_lo[2], u_hi[2];
   bool any = false;
@@ -320,6 +321,7 @@ Figure Prepare(const SummaryKeyframe& k, double floor) {
   };
   for (const P3& q : k.points) f.points.push_back(rel(q));
   for (const P3& q : k.joints) f.joints.push_back(rel(q));
+  f.edges = k.edges;
   std::vector<std::array<double, 2>> floor_pts;
   for (const P3& q : f.points) {
     if (Finite(q)) floor_pts.push_back({q[0], q[2]});
@@ -391,7 +393,8 @@ void DrawViews(std::ostringstream& s, const SummaryPicture& p, const Figure& f,
   const double* view_w = vf.view_w;
   const double base = top + vf.u_hi * scale;  // screen y of u = 0
   const char* colour = Colour(kind);
-  const bool joined = !p.bones.empty() || !p.joint_bones.empty();
+  const bool joined =
+      !p.bones.empty() || !p.joint_bones.empty() || !f.edges.empty();
   for (int v = 0; v < 2; ++v) {
     const double origin =
         (v == 0 ? vx0 : vx0 + view_w[0] + kViewGap) - h_lo[v] * scale;
@@ -433,6 +436,7 @@ void DrawViews(std::ostringstream& s, const SummaryPicture& p, const Figure& f,
       }
     };
     add(f.points, p.bones, 2);
+    add(f.points, f.edges, 2);
     add(f.joints, p.joint_bones, 2.2);
     add(f.points, tree, 1.2);
     std::stable_sort(segs.begin(), segs.end(), [](const Seg& a, const Seg& b) {
@@ -847,7 +851,8 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
     page.Text(kWidth - kMarginRight, heading_top, bar_label, 12, Anchor::kEnd);
   }
   std::vector<std::pair<int, int>> tree;
-  const bool joined = !p.bones.empty() || !p.joint_bones.empty();
+  bool joined = !p.bones.empty() || !p.joint_bones.empty();
+  for (const SummaryKeyframe* k : drawn) joined = joined || !k->edges.empty();
   if (!joined) tree = NeighbourTree(drawn);
   const double grid_gap =
       per_row > 1 ? std::min(3 * kCellGap,
@@ -926,7 +931,8 @@ std::string RenderFigureSvg(const SummaryPicture& p, double height_px) {
   const double h = body_h * vf.scale + 2 * pad;
   std::vector<const SummaryKeyframe*> one = {&k};
   std::vector<std::pair<int, int>> tree;
-  if (p.bones.empty() && p.joint_bones.empty()) tree = NeighbourTree(one);
+  if (p.bones.empty() && p.joint_bones.empty() && k.edges.empty())
+    tree = NeighbourTree(one);
   char tip[200];
   std::snprintf(tip, sizeof tip, "key-frame id %lld: %s at frame %d, %.3f s",
                 static_cast<long long>(k.id), ExtremumKindName(k.kind).data(),

@@ -19,6 +19,7 @@
 #include "kinesphere/ingest.h"
 #include "kinesphere/pose_index.h"
 #include "kinesphere/read.h"
+#include "search/pose_json.h"
 #include "util/content_hash.h"
 #include "util/file_io.h"
 
@@ -98,16 +99,22 @@ Result<Catalog::DescriptorSet> SpaceDescriptors(
   return single;
 }
 
-// The tag naming one state of one catalog's descriptors of `s`; 0 when the
-// catalog has no identity (an old one on a read-only file).
+// The tag naming one state of one catalog's descriptors of `s`: its id and
+// the random token of its last commit (a restored backup written again
+// gets a new token, so it never meets an index of the original's later
+// state), with the generation for good measure. 0 when the catalog has no
+// identity or token (an old one on a read-only file): no index file is
+// then used or saved.
 Result<std::uint64_t> IndexTag(Catalog& cat, const Space& s) {
   Result<std::string> id = cat.Id();
   if (!id.ok()) return id.status();
-  if (id->empty()) return std::uint64_t{0};
+  Result<std::string> token = cat.StateToken();
+  if (!token.ok()) return token.status();
+  if (id->empty() || token->empty()) return std::uint64_t{0};
   Result<std::int64_t> gen = cat.Generation();
   if (!gen.ok()) return gen.status();
-  const std::string name = *id + "/" + std::to_string(*gen) + "/" +
-                           (s.selected ? "selected" : "all") + "/v" +
+  const std::string name = *id + "/" + *token + "/" + std::to_string(*gen) +
+                           "/" + (s.selected ? "selected" : "all") + "/v" +
                            std::to_string(s.version) + "/" +
                            std::string(PoseFormName(s.form));
   const std::uint64_t tag = XXH3_64bits(name.data(), name.size());
@@ -165,6 +172,14 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
              << " key-frames\n";
     return s;
   }
+  if (*tag == 0) {
+    if (notes)
+      *notes << "pose index built in memory: " << s.index.size()
+             << " key-frames (" << cat.path()
+             << " has no state token to name a saved index by; any "
+                "kinesphere-index run on it gives one)\n";
+    return s;
+  }
   Status saved = s.index.Save(s.path, *tag);
   if (notes) {
     *notes << "pose index rebuilt: " << s.index.size() << " key-frames";
@@ -209,6 +224,8 @@ Result<std::shared_ptr<const Searcher>> GetSearcher(
   }
   Result<std::string> id = cat.Id();
   if (!id.ok()) return id.status();
+  Result<std::string> token = cat.StateToken();
+  if (!token.ok()) return token.status();
   Result<std::int64_t> gen = cat.Generation();
   if (!gen.ok()) return gen.status();
   const std::string slot = std::string(space.selected ? "selected" : "all") +
@@ -216,7 +233,7 @@ Result<std::shared_ptr<const Searcher>> GetSearcher(
                            std::string(PoseFormName(space.form)) +
                            (exact ? "/exact" : "") + "/" +
                            std::to_string(exact_scan_below);
-  const std::string state = *id + "/" + std::to_string(*gen);
+  const std::string state = *id + "/" + *token + "/" + std::to_string(*gen);
   PoseIndexCache::Impl& c = cache->impl();
   const auto cached = [&]() -> std::shared_ptr<const Searcher> {
     std::lock_guard<std::mutex> lock(c.mu);
@@ -277,24 +294,6 @@ class PerformanceOf {
   Catalog& cat_;
   const Searcher& s_;
   std::unordered_map<std::int64_t, std::int64_t> map_;
-};
-
-// Ends the catalog's read transaction however the query returns.
-class ReadScope {
- public:
-  explicit ReadScope(Catalog& c) : c_(c) {}
-  ~ReadScope() {
-    if (open_) (void)c_.EndRead();
-  }
-  Status Begin() {
-    Status st = c_.BeginRead();
-    open_ = st.ok();
-    return st;
-  }
-
- private:
-  Catalog& c_;
-  bool open_ = false;
 };
 
 // The descriptor version a query searches: the newest in the catalog.
@@ -485,92 +484,15 @@ Result<QueryPose> FromFile(Catalog& cat, const PoseQueryOptions& o,
   return q;
 }
 
-// The largest coordinate a pose file may give, in its unit (a kilometre in
-// millimetres is 1e6): anything larger is a typo or an attack, and would
-// overflow the geometry.
-constexpr double kMaxJsonCoordinate = 1e7;
-
 Result<QueryPose> FromJson(const std::string& path, int version) {
   std::string text;
   KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &text));
-  // Duplicate keys would silently keep one of two values: refuse them.
-  std::vector<std::set<std::string>> keys;
-  std::string duplicate;
-  json j = json::parse(
-      text,
-      [&](int, json::parse_event_t event, json& parsed) {
-        if (event == json::parse_event_t::object_start) {
-          keys.emplace_back();
-        } else if (event == json::parse_event_t::object_end) {
-          if (!keys.empty()) keys.pop_back();
-        } else if (event == json::parse_event_t::key && !keys.empty() &&
-                   !keys.back().insert(parsed.get<std::string>()).second &&
-                   duplicate.empty()) {
-          duplicate = parsed.get<std::string>();
-        }
-        return true;
-      },
-      false);
-  if (j.is_discarded())
-    return Status::InvalidArgument(path + ": not valid JSON");
-  if (!duplicate.empty())
-    return Status::InvalidArgument(path + ": the key \"" + duplicate +
-                                   "\" appears twice in one object");
-  if (!j.is_object() || !j.contains("joints") || !j["joints"].is_object())
-    return Status::InvalidArgument(
-        path +
-        ": expected {\"unit\": \"cm\", \"up\": \"y\", \"joints\": "
-        "{\"Hips\": [x, y, z], ...}}");
-  Motion m;
-  m.format = "json";
-  m.fps = 1;
-  m.frame_count = 1;
-  if (!j.contains("unit") || !j["unit"].is_string())
-    return Status::InvalidArgument(path +
-                                   ": \"unit\" is missing (mm, cm, m, "
-                                   "in or cmu)");
-  const std::string unit = j["unit"].get<std::string>();
-  std::optional<Unit> u = ParseUnit(unit);
-  if (!u)
-    return Status::InvalidArgument(path + ": unknown unit '" + unit +
-                                   "' (expected mm, cm, m, in or cmu)");
-  m.unit = *u;
-  std::string up = "y";
-  if (j.contains("up")) {
-    if (!j["up"].is_string())
-      return Status::InvalidArgument(path +
-                                     ": \"up\" must be \"y\", \"z\" "
-                                     "or \"x\"");
-    up = j["up"].get<std::string>();
-  }
-  std::optional<UpAxis> a = ParseUpAxis(up);
-  if (!a)
-    return Status::InvalidArgument(path + ": unknown up axis '" + up +
-                                   "' (y, z or x)");
-  m.up = *a;
-  for (const auto& [name, v] : j["joints"].items()) {
-    if (!v.is_array() || v.size() != 3 || !v[0].is_number() ||
-        !v[1].is_number() || !v[2].is_number())
-      return Status::InvalidArgument(path + ": joint '" + name +
-                                     "' must be [x, y, z] numbers");
-    m.point_names.push_back(name);
-    for (int i = 0; i < 3; ++i) {
-      const double c = v[i].get<double>();
-      if (!std::isfinite(c) || std::fabs(c) > kMaxJsonCoordinate) {
-        char buf[160];
-        std::snprintf(buf, sizeof buf,
-                      "' has the coordinate %g, beyond any body (at most "
-                      "%g %s from the origin)",
-                      c, kMaxJsonCoordinate, unit.c_str());
-        return Status::InvalidArgument(path + ": joint '" + name + buf);
-      }
-      m.positions.push_back(c);
-    }
-  }
-  Result<SkeletonMap> map = MapSkeleton(m.point_names);
+  Result<Motion> m = internal::ParsePoseJson(text, path);
+  if (!m.ok()) return m.status();
+  Result<SkeletonMap> map = MapSkeleton(m->point_names);
   if (!map.ok()) return map.status().WithContext(path);
   QueryPose q;
-  Result<std::vector<float>> d = DescribeFrame(m, *map, 0, version, &q.form);
+  Result<std::vector<float>> d = DescribeFrame(*m, *map, 0, version, &q.form);
   if (!d.ok()) return d.status().WithContext(path);
   q.descriptor = std::move(d).value();
   q.what = "the pose in " + path;
@@ -631,8 +553,8 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   Catalog& cat = o.catalog ? *o.catalog : *owned;
   // One snapshot of the catalog for the query pose, the index, the
   // key-frames and the performances, even while an indexer writes.
-  ReadScope snapshot(cat);
-  KINESPHERE_RETURN_IF_ERROR(snapshot.Begin());
+  Catalog::ReadScope snapshot(cat);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.status());
 
   PoseAnswer answer;
   Result<int> version = ChooseVersion(cat, &answer.notes);
@@ -752,8 +674,8 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
     owned = std::move(c).value();
   }
   Catalog& cat = o.catalog ? *o.catalog : *owned;
-  ReadScope snapshot(cat);
-  KINESPHERE_RETURN_IF_ERROR(snapshot.Begin());
+  Catalog::ReadScope snapshot(cat);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.status());
 
   SimilarAnswer answer;
   Result<int> version = ChooseVersion(cat, &answer.notes);

@@ -51,7 +51,8 @@ class Lease {
         return Status::Ok();
       }
     }
-    Result<std::unique_ptr<Catalog>> c = Catalog::OpenReadOnly(s_->o.db_path);
+    Result<std::unique_ptr<Catalog>> c =
+        Catalog::Open(s_->o.db_path, /*create=*/false);
     if (!c.ok()) return c.status();
     c_ = std::move(c).value();
     return Status::Ok();
@@ -62,24 +63,6 @@ class Lease {
  private:
   Server::Impl* s_;
   std::unique_ptr<Catalog> c_;
-};
-
-// The reads of one page in one snapshot of the catalog.
-class Snapshot {
- public:
-  explicit Snapshot(Catalog& c) : c_(c) {}
-  ~Snapshot() {
-    if (open_) (void)c_.EndRead();
-  }
-  Status Begin() {
-    Status st = c_.BeginRead();
-    open_ = st.ok();
-    return st;
-  }
-
- private:
-  Catalog& c_;
-  bool open_ = false;
 };
 
 int HttpStatus(const Status& st) {
@@ -254,8 +237,8 @@ void Server::Impl::Routes() {
 
   const auto summary_of = [](Catalog& cat, std::int64_t id,
                              bool all) -> Result<PerformanceSummary> {
-    Snapshot snap(cat);
-    KINESPHERE_RETURN_IF_ERROR(snap.Begin());
+    Catalog::ReadScope snap(cat);
+    KINESPHERE_RETURN_IF_ERROR(snap.status());
     Result<PerformanceRecord> p = cat.Get(id);
     if (!p.ok()) return p.status();
     return LoadSummary(cat, *p, all);
@@ -308,8 +291,8 @@ void Server::Impl::Routes() {
       o.catalog = &cat;
       Result<PoseAnswer> a = FindPose(o);
       if (!a.ok()) return a.status();
-      Snapshot snap(cat);
-      KINESPHERE_RETURN_IF_ERROR(snap.Begin());
+      Catalog::ReadScope snap(cat);
+      KINESPHERE_RETURN_IF_ERROR(snap.status());
       Result<KeyframeRecord> q = cat.Keyframe(*id);
       if (!q.ok()) return q.status();
       Result<PerformanceRecord> qp = cat.Get(q->performance_id);
@@ -474,7 +457,8 @@ Result<std::unique_ptr<Server>> Server::Start(const ServeOptions& o) {
   auto impl = std::make_unique<Impl>();
   impl->o = o;
   {
-    Result<std::unique_ptr<Catalog>> c = Catalog::OpenReadOnly(o.db_path);
+    Result<std::unique_ptr<Catalog>> c =
+        Catalog::Open(o.db_path, /*create=*/false);
     if (!c.ok()) return c.status();
     impl->pool.push_back(std::move(c).value());
   }
