@@ -126,6 +126,12 @@ TEST(Server, EveryPageAndApiAnswers) {
       {"/api/performances/" + id, "application/json", "\"keyframes\""},
       {"/api/performances/" + id + "?all=1", "application/json",
        "\"selected\": false"},
+      {"/compare", "text/html", "<select name=\"b\">"},
+      {"/compare?a=" + id, "text/html", "selected"},
+      {"/compare?a=" + id + "&b=" + std::to_string(perfs[1].id), "text/html",
+       "class=\"pair\""},
+      {"/api/compare?a=" + id + "&b=" + std::to_string(perfs[1].id),
+       "application/json", "\"alignment\""},
       {"/api/performances/" + id + "/svg", "image/svg+xml", "<svg"},
       {"/api/keyframes/" + kf + "/similar", "application/json", "\"results\""},
       {"/api/performances/" + id + "/similar", "application/json", "\"score\""},
@@ -165,6 +171,8 @@ TEST(Server, ApiJsonIsTheQueryCommandsJson) {
        "pose --keyframe " + kf + " -n 3 --mirror --exclude-self --format json"},
       {"/api/performances/" + id + "/similar?n=2",
        "similar " + id + " -n 2 --format json"},
+      {"/api/compare?a=" + id + "&b=" + std::to_string(perfs[2].id),
+       "compare " + id + " " + std::to_string(perfs[2].id) + " --format json"},
   };
   for (const Pair& p : pairs) {
     const testing::CommandResult cli =
@@ -195,7 +203,8 @@ TEST(Server, AFileNamedLikeAScriptShowsAsText) {
   for (const std::string& target : std::vector<std::string>{
            "/", "/?q=%3Cscript", "/performances/" + id,
            "/keyframes/" + kf + "/similar", "/performances/" + id + "/similar",
-           "/api/performances/" + id + "/svg"}) {
+           "/api/performances/" + id + "/svg", "/compare",
+           "/compare?a=" + id + "&b=" + id}) {
     const Got g = Get(*s, target);
     ASSERT_EQ(g.status, 200) << target << ": " << g.body;
     EXPECT_EQ(g.body.find("<script"), std::string::npos) << target;
@@ -237,6 +246,11 @@ TEST(Server, MalformedParametersAre400MissingIds404) {
       {"/nothing", 404},
       {"/../../../../etc/passwd", 404},
       {"/api/performances/1/../../../a.db", 404},
+      {"/compare?a=x&b=1", 400},
+      {"/compare?a=" + id + "&b=0", 400},
+      {"/api/compare?a=" + id, 400},
+      {"/api/compare?a=" + id + "&b=987654321", 404},
+      {"/compare?a=../a.db&b=" + id, 400},
       {"/" + std::string(3000, 'a'), 414},
   };
   for (const auto& [target, want] : cases) {

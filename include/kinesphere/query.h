@@ -129,6 +129,8 @@ Status RunCompare(const CompareQueryOptions& options, OutputFormat format,
 // second of A; an unmatched pair has "label", "b", "distance" and
 // "volume_b_l" null.
 std::string CompareAnswerJson(const PerformanceComparison& comparison);
+// The picture `compare --svg` writes (RenderCompareSvg).
+std::string CompareSvg(const PerformanceComparison& comparison);
 
 }  // namespace kinesphere
 

@@ -97,8 +97,7 @@ const KeyframeRecord* FindRecord(const std::vector<KeyframeRecord>& kfs,
   return nullptr;
 }
 
-Status WriteCompareSvg(const std::string& path,
-                       const PerformanceComparison& pc) {
+ComparePicture ComparePictureOf(const PerformanceComparison& pc) {
   const Comparison& c = pc.comparison;
   ComparePicture pic;
   auto take = [](const PerformanceRecord& p, const VolumeCurve& curve,
@@ -134,6 +133,12 @@ Status WriteCompareSvg(const std::string& path,
     cp.distance = pr.distance;
     pic.pairs.push_back(std::move(cp));
   }
+  return pic;
+}
+
+Status WriteCompareSvg(const std::string& path,
+                       const PerformanceComparison& pc) {
+  const ComparePicture pic = ComparePictureOf(pc);
   std::ofstream f(path, std::ios::binary);
   f << RenderCompareSvg(pic);
   f.close();
@@ -147,6 +152,10 @@ std::string Or(const std::optional<CompareKeyframe>& k,
 }
 
 }  // namespace
+
+std::string CompareSvg(const PerformanceComparison& comparison) {
+  return RenderCompareSvg(ComparePictureOf(comparison));
+}
 
 std::string CompareAnswerJson(const PerformanceComparison& pc) {
   const Comparison& c = pc.comparison;

@@ -160,7 +160,10 @@ std::string PerformancePage(const PerformanceSummary& sum,
   for (const std::string& w : p.warnings)
     s << "<p class=\"note\">warning: " << Html(w) << "</p>\n";
   s << "<p><a class=\"similar-performances\" href=\"/performances/" << id
-    << "/similar\">Other performances of this dance</a> \xC2\xB7 JSON: <a "
+    << "/similar\">Other performances of this dance</a> \xC2\xB7 <a "
+       "href=\"/compare?a="
+    << id
+    << "\">Compare with another take</a> \xC2\xB7 JSON: <a "
        "href=\"/api/performances/"
     << id << "\">summary</a> \xC2\xB7 <a href=\"/api/performances/" << id
     << "/svg?max=" << max << "\">picture (SVG)</a></p>\n"
@@ -268,12 +271,82 @@ std::string PerformanceSimilarPage(const PerformanceRecord& q,
       << "\"><td class=\"num\">" << ++rank << "</td><td>"
       << PerfLink(m.performance_id, m.path) << "</td><td class=\"num\">"
       << Fixed(m.score, 3) << "</td><td class=\"num\">" << m.votes
-      << "</td><td>" << (m.far ? "far: nothing close" : "") << "</td></tr>\n";
+      << "</td><td><a class=\"compare\" href=\"/compare?a=" << q.id
+      << "&amp;b=" << m.performance_id << "\">compare</a>"
+      << (m.far ? " (far: nothing close)" : "") << "</td></tr>\n";
   }
   s << "</tbody>\n</table>\n<p class=\"facts\">Lower scores are more alike. "
        "JSON: <a href=\"/api/performances/"
     << id << "/similar?n=" << o.n << "\">this answer</a></p>\n"
     << kTail;
+  return s.str();
+}
+
+std::string ComparePage(const PerformanceComparison& pc,
+                        const std::string& svg) {
+  const Comparison& c = pc.comparison;
+  std::ostringstream s;
+  const std::string a = std::to_string(pc.a.id), b = std::to_string(pc.b.id);
+  s << Head("Compare " + a + " and " + b)
+    << "<h1>Comparing two performances</h1>\n"
+    << "<p>A: " << PerfLink(pc.a.id, pc.a.path)
+    << "<br>B: " << PerfLink(pc.b.id, pc.b.path)
+    << "</p>\n<p class=\"facts\">B takes " << Fixed(c.tempo_ratio, 2)
+    << " s per second of A over the moving part; " << c.matched
+    << " key-frames paired (" << Fixed(100 * c.matched_share, 0)
+    << "%); mean pose distance along the alignment " << Fixed(c.cost, 3)
+    << ". JSON: <a href=\"/api/compare?a=" << a << "&amp;b=" << b
+    << "\">this comparison</a> \xC2\xB7 <a href=\"/compare?a=" << b
+    << "&amp;b=" << a << "\">swap A and B</a></p>\n<div class=\"picture\">";
+  const std::size_t at = svg.find("<svg");
+  s << (at == std::string::npos ? svg : svg.substr(at)) << "</div>\n";
+  s << "<h2>Tempo</h2>\n<table class=\"segments\"><thead><tr><th "
+       "class=\"num\">A from (s)</th><th class=\"num\">A to</th><th "
+       "class=\"num\">B from</th><th class=\"num\">B to</th><th "
+       "class=\"num\">s of B per s of A</th></tr></thead><tbody>\n";
+  for (const TempoSegment& g : c.segments)
+    s << "<tr><td class=\"num\">" << Fixed(g.a_from_s, 2)
+      << "</td><td class=\"num\">" << Fixed(g.a_to_s, 2)
+      << "</td><td class=\"num\">" << Fixed(g.b_from_s, 2)
+      << "</td><td class=\"num\">" << Fixed(g.b_to_s, 2)
+      << "</td><td class=\"num\">" << Fixed(g.tempo_ratio, 2) << "</td></tr>\n";
+  s << "</tbody></table>\n<h2>Key-frames of A and their partners in B</h2>\n"
+    << "<table class=\"pairs\"><thead><tr><th>pair</th><th>kind</th><th "
+       "class=\"num\">A key-frame</th><th class=\"num\">A time "
+       "(s)</th><th class=\"num\">B key-frame</th><th class=\"num\">B "
+       "time (s)</th><th class=\"num\">distance</th></tr></thead><tbody>\n";
+  const auto kf = [](const CompareKeyframe& k) {
+    return "<a href=\"/keyframes/" + std::to_string(k.id) + "/similar\">" +
+           std::to_string(k.id) + "</a>";
+  };
+  for (const KeyframePair& p : c.pairs) {
+    s << "<tr class=\"pair\"><td>" << Html(p.label) << "</td><td>"
+      << ExtremumKindName(p.a.kind) << "</td><td class=\"num\">" << kf(p.a)
+      << "</td><td class=\"num\">" << Fixed(p.a.time_s, 2)
+      << "</td><td class=\"num\">" << (p.b ? kf(*p.b) : "")
+      << "</td><td class=\"num\">" << (p.b ? Fixed(p.b->time_s, 2) : "")
+      << "</td><td class=\"num\">" << (p.b ? Fixed(p.distance, 3) : "")
+      << "</td></tr>\n";
+  }
+  s << "</tbody></table>\n" << kTail;
+  return s.str();
+}
+
+std::string CompareFormPage(const std::vector<PerformanceRecord>& all,
+                            std::int64_t a) {
+  std::ostringstream s;
+  s << Head("Compare") << "<h1>Compare two performances</h1>\n"
+    << "<form method=\"get\" action=\"/compare\">";
+  for (const char* which : {"a", "b"}) {
+    s << "<p><label>" << (which[0] == 'a' ? "A" : "B") << ": <select name=\""
+      << which << "\">";
+    for (const PerformanceRecord& p : all)
+      s << "<option value=\"" << p.id << "\""
+        << (which[0] == 'a' && p.id == a ? " selected" : "") << ">" << p.id
+        << "  " << Html(p.path) << "</option>";
+    s << "</select></label></p>\n";
+  }
+  s << "<button>Compare</button></form>\n" << kTail;
   return s.str();
 }
 

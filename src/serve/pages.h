@@ -54,6 +54,14 @@ std::string PerformanceSimilarPage(const PerformanceRecord& query,
                                    const SimilarAnswer& answer,
                                    const SimilarOptions& options, int max_n);
 
+// The comparison of two performances; `svg` is CompareSvg's picture.
+std::string ComparePage(const PerformanceComparison& comparison,
+                        const std::string& svg);
+// The form that asks which two performances to compare (`a` preselected
+// as A when not 0).
+std::string CompareFormPage(const std::vector<PerformanceRecord>& all,
+                            std::int64_t a);
+
 // An error page: the HTTP status and what was wrong.
 std::string ErrorPage(int http_status, const std::string& message);
 

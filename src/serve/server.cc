@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kinesphere/catalog.h"
+#include "kinesphere/compare.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/query.h"
 #include "kinesphere/serve.h"
@@ -331,6 +332,66 @@ void Server::Impl::Routes() {
                if (!a.ok()) return a.status();
                Send(res, internal::PerformanceSimilarPage(*p, *a, o, max_n),
                     kHtml);
+               return Status::Ok();
+             });
+           });
+
+  // /compare?a=ID&b=ID (ids only): the comparison; without both, the form.
+  const auto compare_ids = [](const httplib::Request& req, std::int64_t* a,
+                              std::int64_t* b) -> Status {
+    for (auto [name, out] :
+         {std::pair<const char*, std::int64_t*>{"a", a}, {"b", b}}) {
+      *out = 0;
+      if (!req.has_param(name)) continue;
+      const std::string v = req.get_param_value(name);
+      const auto [end, ec] =
+          std::from_chars(v.data(), v.data() + v.size(), *out);
+      if (v.empty() || ec != std::errc() || end != v.data() + v.size() ||
+          *out < 1)
+        return Status::InvalidArgument(std::string(name) +
+                                       " must be a performance id (a whole "
+                                       "number from 1)");
+    }
+    return Status::Ok();
+  };
+  const auto comparison = [](Catalog& cat, std::int64_t a,
+                             std::int64_t b) -> Result<PerformanceComparison> {
+    for (std::int64_t id : {a, b}) {
+      Result<PerformanceRecord> p = cat.Get(id);
+      if (!p.ok()) return p.status();
+    }
+    return ComparePerformances(cat, std::to_string(a), std::to_string(b));
+  };
+  http.Get("/compare", [s, compare_ids, comparison](const httplib::Request& req,
+                                                    httplib::Response& res) {
+    std::int64_t a = 0, b = 0;
+    Status st = compare_ids(req, &a, &b);
+    if (!st.ok()) return Fail(req, res, st);
+    WithCatalog(s, req, res, [&](Catalog& cat) -> Status {
+      if (a == 0 || b == 0) {
+        Result<std::vector<PerformanceRecord>> list = cat.List();
+        if (!list.ok()) return list.status();
+        Send(res, internal::CompareFormPage(*list, a), kHtml);
+        return Status::Ok();
+      }
+      Result<PerformanceComparison> pc = comparison(cat, a, b);
+      if (!pc.ok()) return pc.status();
+      Send(res, internal::ComparePage(*pc, CompareSvg(*pc)), kHtml);
+      return Status::Ok();
+    });
+  });
+  http.Get("/api/compare",
+           [s, compare_ids, comparison](const httplib::Request& req,
+                                        httplib::Response& res) {
+             std::int64_t a = 0, b = 0;
+             Status st = compare_ids(req, &a, &b);
+             if (st.ok() && (a == 0 || b == 0))
+               st = Status::InvalidArgument("give a=ID and b=ID");
+             if (!st.ok()) return Fail(req, res, st);
+             WithCatalog(s, req, res, [&](Catalog& cat) -> Status {
+               Result<PerformanceComparison> pc = comparison(cat, a, b);
+               if (!pc.ok()) return pc.status();
+               Send(res, CompareAnswerJson(*pc), kJson);
                return Status::Ok();
              });
            });
