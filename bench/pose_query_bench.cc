@@ -30,6 +30,7 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/pose_search.h"
+#include "synthetic_catalog.h"
 #include "synthetic_descriptors.h"
 
 namespace {
@@ -66,44 +67,11 @@ Fixture& Catalogue(int n) {
     fprintf(stderr, "%s\n", c.status().message().c_str());
     std::exit(1);
   }
-  std::mt19937 rng(7);
-  std::vector<float> descriptors(static_cast<std::size_t>(kPerTake) * kDim);
-  for (int t = 0; t < n / kPerTake; ++t) {
-    IndexedTake take;
-    PerformanceRecord& p = take.performance;
-    p.path = "/synthetic/take_" + std::to_string(t) + ".bvh";
-    p.content_hash = "0000000000000000";
-    p.format = "bvh";
-    p.frames = kPerTake * 2;
-    p.fps = 60;
-    p.points = 22;
-    p.unit = "cm";
-    p.unit_source = p.up_source = "default";
-    p.up = "y";
-    p.hull = "prism";
-    p.selection = "bench";
-    p.descriptor_version = kinesphere::kDescriptorVersion;
-    take.skeleton.resize(22);
-    for (int i = 0; i < 22; ++i)
-      take.skeleton[i].name = "p" + std::to_string(i);
-    take.curve.volume_l.assign(p.frames, 100);
-    take.curve.area_m2.assign(p.frames, 0.1);
-    take.curve.height_m.assign(p.frames, 1.0);
-    take.keyframes.resize(kPerTake);
-    for (int i = 0; i < kPerTake; ++i) {
-      KeyframeRecord& k = take.keyframes[i];
-      k.frame = 2 * i + 1;
-      k.time_s = k.frame / p.fps;
-      k.kind = i % 2 ? ExtremumKind::kMin : ExtremumKind::kMax;
-      k.points.assign(66, 0.5f);
-    }
-    kinesphere::bench::GenerateDescriptors(rng, /*manifold*/ 1, kPerTake,
-                                           descriptors.data());
-    for (int i = 0; i < kPerTake; ++i)
-      take.keyframes[i].descriptor.assign(
-          descriptors.begin() + static_cast<std::ptrdiff_t>(i) * kDim,
-          descriptors.begin() + static_cast<std::ptrdiff_t>(i + 1) * kDim);
-    if (!(*c)->Put(take).ok()) std::exit(1);
+  Status written =
+      kinesphere::bench::WriteSyntheticTakes(**c, n / kPerTake, kPerTake, 7);
+  if (!written.ok()) {
+    fprintf(stderr, "%s\n", written.message().c_str());
+    std::exit(1);
   }
   auto t0 = std::chrono::steady_clock::now();
   Result<Catalog::DescriptorSet> set =

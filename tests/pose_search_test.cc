@@ -17,6 +17,7 @@
 #include "kinesphere/descriptor.h"
 #include "kinesphere/ingest.h"
 #include "kinesphere/pose_index.h"
+#include "kinesphere/query.h"
 #include "kinesphere/read.h"
 #include "raw_db.h"
 #include "synth/synth.h"
@@ -933,6 +934,79 @@ TEST(PoseSearch, BandaiSameContentAcrossStyles) {
   // measured 0.547 and 0.606.
   EXPECT_GT(p1, 0.59);
   EXPECT_GT(t1, 0.65);
+}
+
+// PoseIndexCache (kinesphere-serve): the index kept in memory answers as
+// the index file does, writes nothing, and is made once per catalog state.
+TEST(PoseSearch, InMemoryIndexAnswersAsTheIndexFileAndFollowsTheCatalog) {
+  SynthArchive a;
+  auto cat = Catalog::Open(a.db, false);
+  ASSERT_TRUE(cat.ok());
+  auto perfs = (*cat)->List();
+  ASSERT_TRUE(perfs.ok());
+  auto kfs = (*cat)->Keyframes(perfs->front().id, true);
+  ASSERT_TRUE(kfs.ok() && !kfs->empty());
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.keyframe = kfs->front().id;
+  o.n = 4;
+  o.mirror = true;
+  o.exact_scan_below = 0;  // the k-d forest, not the scan
+  Result<PoseAnswer> from_file = FindPose(o);
+  ASSERT_TRUE(from_file.ok()) << from_file.status().message();
+  ASSERT_FALSE(from_file->exact);
+  const auto files_before = [&] {
+    std::set<std::string> names;
+    for (const auto& e : fs::directory_iterator(a.dir.path()))
+      names.insert(e.path().filename().string());
+    return names;
+  }();
+  PoseIndexCache cache;
+  o.index_cache = &cache;
+  o.catalog = cat->get();
+  Result<PoseAnswer> in_memory = FindPose(o);
+  ASSERT_TRUE(in_memory.ok()) << in_memory.status().message();
+  EXPECT_EQ(PoseAnswerJson(*in_memory, o), PoseAnswerJson(*from_file, o));
+  EXPECT_EQ(cache.made(), 1);
+  ASSERT_TRUE(FindPose(o).ok());
+  EXPECT_EQ(cache.made(), 1);  // same state: the same index
+  SimilarOptions so;
+  so.db_path = a.db;
+  so.performance = std::to_string(perfs->front().id);
+  so.exact_scan_below = 0;
+  Result<SimilarAnswer> sim_file = FindSimilar(so);
+  ASSERT_TRUE(sim_file.ok()) << sim_file.status().message();
+  so.index_cache = &cache;
+  so.catalog = cat->get();
+  Result<SimilarAnswer> sim_mem = FindSimilar(so);
+  ASSERT_TRUE(sim_mem.ok()) << sim_mem.status().message();
+  EXPECT_EQ(SimilarAnswerJson(*sim_mem, so), SimilarAnswerJson(*sim_file, so));
+  EXPECT_EQ(cache.made(), 1);  // similar searches the same set
+  std::set<std::string> files_after;
+  for (const auto& e : fs::directory_iterator(a.dir.path()))
+    files_after.insert(e.path().filename().string());
+  EXPECT_EQ(files_after, files_before);  // the cache saved nothing
+  // The catalog changes: the next query makes the index anew and sees it.
+  cat->reset();
+  synth::SynthOptions so2;
+  so2.frames = 240;
+  so2.period_frames = 45;
+  testing::WriteFile(a.dir.file("takes/new.bvh"), synth::SynthesizeBvh(so2));
+  IngestOptions io;
+  io.db_path = a.db;
+  io.paths = {a.dir.file("takes")};
+  ASSERT_TRUE(Ingest(io).ok());
+  auto reopened = Catalog::Open(a.db, false);
+  ASSERT_TRUE(reopened.ok());
+  o.catalog = reopened->get();
+  o.n = 10;
+  Result<PoseAnswer> after = FindPose(o);
+  ASSERT_TRUE(after.ok()) << after.status().message();
+  EXPECT_EQ(cache.made(), 2);  // made anew for the new state
+  bool seen = false;
+  for (const PoseMatch& m : after->results)
+    seen = seen || m.path.find("new.bvh") != std::string::npos;
+  EXPECT_TRUE(seen);
 }
 
 }  // namespace

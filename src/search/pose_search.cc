@@ -128,9 +128,20 @@ struct Searcher {
   bool exact = false;
   bool rebuilt = false;
   std::string path;
-  // Filled for the exact scan only (the rows the index holds, with the
-  // performance of each).
+  // The performance of each row the index holds, when known: for the
+  // exact scan, and for indexes kept in memory (PoseIndexCache); empty for
+  // an index loaded from its file for one query. With them, the maps below
+  // answer without the catalog.
   std::vector<std::int64_t> performance_of_row;
+  std::unordered_map<std::int64_t, std::int64_t> performance_of_keyframe;
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> rows_of;
+
+  void MapRows() {
+    for (std::size_t r = 0; r < performance_of_row.size(); ++r) {
+      performance_of_keyframe[index.ids()[r]] = performance_of_row[r];
+      rows_of[performance_of_row[r]].push_back(r);
+    }
+  }
 };
 
 // The persisted index when it was saved for this state of the catalog;
@@ -148,7 +159,17 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
     Result<PoseIndex> loaded = PoseIndex::LoadStandalone(s.path, *tag);
     if (loaded.ok()) {
       s.index = std::move(loaded).value();
-      return s;
+      if (save) return s;
+      // Kept in memory: learn each row's performance once (the rows are
+      // the catalog's, in key-frame id order, as the tag guarantees).
+      Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
+      if (!set.ok()) return set.status();
+      if (set->keyframe_ids == s.index.ids()) {
+        s.performance_of_row = std::move(set->performance_ids);
+        s.MapRows();
+        return s;
+      }
+      s.index = PoseIndex();  // not this state after all: build it
     }
   }
   Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
@@ -158,12 +179,13 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
   if (exact || set->keyframe_ids.size() < exact_scan_below) {
     options.kind = PoseIndexOptions::Kind::kExact;
     s.exact = true;
-    s.performance_of_row = set->performance_ids;
   }
+  if (s.exact || !save) s.performance_of_row = set->performance_ids;
   Result<PoseIndex> built = PoseIndex::Build(
       std::move(set->values), std::move(set->keyframe_ids), set->dim, options);
   if (!built.ok()) return built.status();
   s.index = std::move(built).value();
+  s.MapRows();
   if (s.exact) return s;
   s.rebuilt = true;
   if (!save) {
@@ -195,12 +217,16 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
 }  // namespace
 
 struct PoseIndexCache::Impl {
-  struct Slot {
+  // The searchers of the last few catalog states of one searched set, the
+  // newest last: queries that started in an older snapshot while an
+  // indexer commits still find theirs.
+  static constexpr std::size_t kStates = 3;
+  struct Made {
     std::string state;  // what the searcher was made from
     std::shared_ptr<const Searcher> searcher;
   };
   std::mutex mu;  // guards slots
-  std::map<std::string, Slot> slots;
+  std::map<std::string, std::vector<Made>> slots;
   std::mutex make_mu;  // one index made at a time
   std::atomic<int> made{0};
 };
@@ -237,9 +263,8 @@ Result<std::shared_ptr<const Searcher>> GetSearcher(
   PoseIndexCache::Impl& c = cache->impl();
   const auto cached = [&]() -> std::shared_ptr<const Searcher> {
     std::lock_guard<std::mutex> lock(c.mu);
-    auto it = c.slots.find(slot);
-    if (it != c.slots.end() && it->second.state == state)
-      return it->second.searcher;
+    for (const auto& m : c.slots[slot])
+      if (m.state == state) return m.searcher;
     return nullptr;
   };
   if (auto s = cached()) return s;
@@ -251,7 +276,9 @@ Result<std::shared_ptr<const Searcher>> GetSearcher(
   auto shared = std::make_shared<const Searcher>(std::move(s).value());
   ++c.made;
   std::lock_guard<std::mutex> lock(c.mu);
-  c.slots[slot] = {state, shared};
+  std::vector<PoseIndexCache::Impl::Made>& made = c.slots[slot];
+  made.push_back({state, shared});
+  if (made.size() > PoseIndexCache::Impl::kStates) made.erase(made.begin());
   return std::shared_ptr<const Searcher>(shared);
 }
 
@@ -267,15 +294,12 @@ Result<std::vector<PoseNeighbor>> Neighbours(const Searcher& s,
 // The performance of each key-frame met, looked up once.
 class PerformanceOf {
  public:
-  PerformanceOf(Catalog& cat, const Searcher& s) : cat_(cat), s_(s) {
-    if (s.exact)
-      for (std::size_t r = 0; r < s.performance_of_row.size(); ++r)
-        map_[s.index.ids()[r]] = s.performance_of_row[r];
-  }
+  PerformanceOf(Catalog& cat, const Searcher& s) : cat_(cat), s_(s) {}
   Status Fill(const std::vector<PoseNeighbor>& nn) {
     std::vector<std::int64_t> unknown;
     for (const PoseNeighbor& nb : nn)
-      if (!map_.count(nb.id)) unknown.push_back(nb.id);
+      if (!s_.performance_of_keyframe.count(nb.id) && !map_.count(nb.id))
+        unknown.push_back(nb.id);
     if (unknown.empty()) return Status::Ok();
     Result<std::vector<std::int64_t>> perfs = cat_.PerformancesOf(unknown);
     if (!perfs.ok())
@@ -287,7 +311,9 @@ class PerformanceOf {
     return Status::Ok();
   }
   std::int64_t operator()(std::int64_t keyframe) const {
-    return map_.at(keyframe);
+    auto it = s_.performance_of_keyframe.find(keyframe);
+    return it != s_.performance_of_keyframe.end() ? it->second
+                                                  : map_.at(keyframe);
   }
 
  private:
@@ -515,6 +541,26 @@ double RowDistance(const float* a, const float* b, int dim) {
   return std::sqrt(s);
 }
 
+// Whether RowDistance(a, b, dim) <= radius, stopping as soon as the partial
+// sum says no (the same answer, most rows being far).
+bool RowWithin(const float* a, const float* b, int dim, double radius) {
+  const double limit = radius * radius * (1 + 1e-9);  // beyond rounding
+  double s = 0;
+  int i = 0;
+  for (; i + 8 <= dim; i += 8) {
+    for (int j = i; j < i + 8; ++j) {
+      const double d = static_cast<double>(a[j]) - b[j];
+      s += d * d;
+    }
+    if (s > limit) return false;
+  }
+  for (; i < dim; ++i) {
+    const double d = static_cast<double>(a[i]) - b[i];
+    s += d * d;
+  }
+  return std::sqrt(s) <= radius;
+}
+
 }  // namespace
 
 std::string_view PoseFormName(PoseForm form) {
@@ -645,16 +691,23 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     m.distance = b.distance;
     m.mirrored = b.mirrored;
     m.far = b.distance > far;
-    // Matches: this performance's key-frames within the radius, exactly.
-    Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
-    if (!own.ok()) return own.status();
-    const int dim = own->dim;
-    for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row) {
-      const float* v = own->values.data() + row * dim;
-      double dist = RowDistance(v, queries[0].data(), dim);
-      if (o.mirror)
-        dist = std::min(dist, RowDistance(v, queries[1].data(), dim));
-      if (dist <= radius) ++m.matches;
+    // Matches: this performance's key-frames within the radius, exactly
+    // (from the searcher's rows when it knows them, else the catalog's).
+    const auto count = [&](const float* v, int dim) {
+      if (RowWithin(v, queries[0].data(), dim, radius) ||
+          (o.mirror && RowWithin(v, queries[1].data(), dim, radius)))
+        ++m.matches;
+    };
+    auto rows = s.rows_of.find(perf);
+    if (rows != s.rows_of.end()) {
+      const int dim = s.index.dim();
+      for (std::size_t r : rows->second)
+        count(s.index.descriptors().data() + r * dim, dim);
+    } else {
+      Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
+      if (!own.ok()) return own.status();
+      for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row)
+        count(own->values.data() + row * own->dim, own->dim);
     }
     answer.results.push_back(std::move(m));
   }
@@ -815,18 +868,16 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
     const std::size_t keep = std::max<std::size_t>(50, 4 * o.n);
     if (candidates.size() > keep) candidates.resize(keep);
   }
-  // Rows of each candidate: from the scan's own copy, or the catalog.
-  std::map<std::int64_t, std::vector<std::size_t>> rows_of;
-  if (s.exact)
-    for (std::size_t r = 0; r < s.performance_of_row.size(); ++r)
-      rows_of[s.performance_of_row[r]].push_back(r);
+  // Rows of each candidate: from the searcher's copy when it knows them,
+  // or the catalog.
   const int dim = s.index.dim();
   std::vector<SimilarMatch> scored;
   for (std::int64_t perf : candidates) {
     std::vector<float> values;
     std::vector<std::int64_t> ids;
-    if (s.exact) {
-      for (std::size_t r : rows_of[perf]) {
+    auto rows = s.rows_of.find(perf);
+    if (rows != s.rows_of.end()) {
+      for (std::size_t r : rows->second) {
         ids.push_back(s.index.ids()[r]);
         values.insert(values.end(), s.index.descriptors().begin() + r * dim,
                       s.index.descriptors().begin() + (r + 1) * dim);

@@ -1,5 +1,6 @@
 // kinesphere-serve's HTTP server (include/kinesphere/serve.h).
 #include <httplib.h>
+#include <netinet/tcp.h>
 
 #include <charconv>
 #include <chrono>
@@ -534,9 +535,14 @@ Result<std::unique_ptr<Server>> Server::Start(const ServeOptions& o) {
   impl->http.set_payload_max_length(o.max_body_bytes);
   // SO_REUSEADDR only (a restart binds at once), not cpp-httplib's
   // SO_REUSEPORT, which would let a second server share a port in use.
+  // TCP_NODELAY: an answer written in pieces is not held back waiting for
+  // the client's delayed ACK (40 ms per request on a keep-alive connection).
+  impl->http.set_tcp_nodelay(true);
   impl->http.set_socket_options([](socket_t sock) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR,
+               reinterpret_cast<const void*>(&yes), sizeof yes);
+    setsockopt(sock, IPPROTO_TCP, TCP_NODELAY,
                reinterpret_cast<const void*>(&yes), sizeof yes);
   });
   impl->Routes();

@@ -1,0 +1,214 @@
+// Load benchmark of kinesphere-serve (kinesphere::Server), loopback only:
+// 1 and 8 concurrent clients (keep-alive connections) ask for similar poses
+// (/api/keyframes/{random id}/similar?n=10) on a catalog of 100k synthetic
+// key-frames (bench/synthetic_catalog.h: 100 takes of 1000), served by 8
+// worker threads with the pose index in memory.
+//
+//   steady:    a fixed number of requests; counters p50_ms, p99_ms, max_ms,
+//              rps, errors (non-200 answers or failed connections).
+//   reindex:   the same while an indexer re-indexes the archive: passes
+//              of 10 changed takes written again (one commit each, so the
+//              catalog's state changes with every commit), 2 s apart;
+//              every request must still be answered (errors = 0), each
+//              with the state it read (the index is made anew for a new
+//              state, so the slowest answers wait for that); commits
+//              counts the writes.
+//
+// Bounded: 2000 requests per run (split among the clients), loopback, one
+// catalog in a temporary directory removed at exit (KEEP_TMP=1 keeps it).
+// Target (issue 12): p50
+// <= 5 ms per similar-pose request.
+//
+// Run: serve_bench [--benchmark_filter=steady]
+#include <benchmark/benchmark.h>
+#include <httplib.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <memory>
+#include <random>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "kinesphere/catalog.h"
+#include "kinesphere/serve.h"
+#include "synthetic_catalog.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace kinesphere;
+
+constexpr int kTakes = 100;
+constexpr int kPerTake = 1000;
+
+struct Fixture {
+  fs::path dir;
+  std::string db;
+  std::int64_t max_keyframe = 0;
+  ~Fixture() {
+    if (std::getenv("KEEP_TMP") == nullptr && !dir.empty()) {
+      std::error_code ec;
+      fs::remove_all(dir, ec);
+    }
+  }
+};
+
+Fixture& Catalogue() {
+  static Fixture f;
+  if (!f.db.empty()) return f;
+  f.dir = fs::temp_directory_path() / "kinesphere-serve-bench";
+  fs::remove_all(f.dir);
+  fs::create_directories(f.dir);
+  f.db = (f.dir / "k.db").string();
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(f.db, true);
+  Status st = c.ok() ? bench::WriteSyntheticTakes(**c, kTakes, kPerTake, 7)
+                     : c.status();
+  if (!st.ok()) {
+    std::fprintf(stderr, "%s\n", st.message().c_str());
+    std::exit(1);
+  }
+  f.max_keyframe = static_cast<std::int64_t>(kTakes) * kPerTake;
+  return f;
+}
+
+double Ms(std::chrono::steady_clock::duration d) {
+  return std::chrono::duration<double, std::milli>(d).count();
+}
+
+void RunLoad(benchmark::State& state, bool reindex) {
+  const int kClients = static_cast<int>(state.range(0));
+  const int kRequestsPerClient = 2000 / kClients;
+  Fixture& f = Catalogue();
+  ServeOptions o;
+  o.db_path = f.db;
+  o.port = 0;
+  o.threads = 8;
+  Result<std::unique_ptr<Server>> server = Server::Start(o);
+  if (!server.ok()) {
+    state.SkipWithError(server.status().message().c_str());
+    return;
+  }
+  const int port = (*server)->port();
+  // One request first: the index is made (counter index_s).
+  httplib::Client warm("127.0.0.1", port);
+  warm.set_read_timeout(300, 0);
+  const auto t_index = std::chrono::steady_clock::now();
+  auto first = warm.Get(
+      ("/api/keyframes/" + std::to_string(f.max_keyframe) + "/similar?n=10")
+          .c_str());
+  const double index_s = Ms(std::chrono::steady_clock::now() - t_index) / 1000;
+  if (!first || first->status != 200) {
+    state.SkipWithError("the first request failed");
+    return;
+  }
+  std::vector<double> latencies;
+  int errors = 0, commits = 0;
+  double wall_s = 0;
+  for (auto _ : state) {
+    std::atomic<bool> done{false};
+    std::atomic<int> written{0};
+    std::thread indexer;
+    if (reindex) {
+      // The indexer: changed takes of the first half written again, 5 at
+      // a time, until the clients are done (each commit a new catalog
+      // state).
+      indexer = std::thread([&] {
+        Result<std::unique_ptr<Catalog>> c = Catalog::Open(f.db, true);
+        if (!c.ok()) return;
+        unsigned seed = 100;
+        for (int pass = 0; !done.load(); ++pass) {
+          // One pass re-indexes 10 changed files, one commit each, as
+          // kinesphere-index does; then the archive rests for 2 s.
+          for (int t = 0; t < 10; ++t) {
+            if (!bench::WriteSyntheticTakes(**c, 1, kPerTake, seed++,
+                                            (pass * 10 + t) % (kTakes / 2))
+                     .ok())
+              return;
+            ++written;
+          }
+          for (int i = 0; i < 20 && !done.load(); ++i)
+            std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
+      });
+    }
+    std::vector<std::vector<double>> per(kClients);
+    std::atomic<int> failed{0};
+    const auto t0 = std::chrono::steady_clock::now();
+    std::vector<std::thread> clients;
+    for (int c = 0; c < kClients; ++c) {
+      clients.emplace_back([&, c] {
+        httplib::Client cl("127.0.0.1", port);
+        cl.set_keep_alive(true);
+        cl.set_tcp_nodelay(true);
+        cl.set_read_timeout(300, 0);
+        std::mt19937 rng(c + 1);
+        for (int i = 0; i < kRequestsPerClient; ++i) {
+          // Replaced takes get new key-frame ids (ids are never reused), so
+          // the queries are key-frames of the takes the indexer leaves
+          // alone (the second half); every answer must be a 200.
+          std::uniform_int_distribution<std::int64_t> pick(
+              f.max_keyframe / 2 + 1, f.max_keyframe);
+          const std::string target =
+              "/api/keyframes/" + std::to_string(pick(rng)) + "/similar?n=10";
+          const auto t = std::chrono::steady_clock::now();
+          auto r = cl.Get(target.c_str());
+          per[c].push_back(Ms(std::chrono::steady_clock::now() - t));
+          if (!r || r->status != 200) ++failed;
+        }
+      });
+    }
+    for (auto& t : clients) t.join();
+    wall_s = Ms(std::chrono::steady_clock::now() - t0) / 1000;
+    done = true;
+    if (indexer.joinable()) indexer.join();
+    for (auto& v : per) latencies.insert(latencies.end(), v.begin(), v.end());
+    errors += failed.load();
+    commits += written.load();
+  }
+  std::sort(latencies.begin(), latencies.end());
+  const auto q = [&](double p) {
+    return latencies.empty()
+               ? 0.0
+               : latencies[std::min(
+                     latencies.size() - 1,
+                     static_cast<std::size_t>(p * latencies.size()))];
+  };
+  state.counters["p50_ms"] = q(0.50);
+  state.counters["p99_ms"] = q(0.99);
+  state.counters["max_ms"] = latencies.empty() ? 0 : latencies.back();
+  state.counters["rps"] = latencies.size() / std::max(wall_s, 1e-9);
+  state.counters["errors"] = errors;
+  state.counters["index_s"] = index_s;
+  state.counters["indexes_made"] = (*server)->indexes_made();
+  if (reindex) state.counters["commits"] = commits;
+  (*server)->Stop();
+}
+
+void BM_ServeSimilarPoses_steady(benchmark::State& state) {
+  RunLoad(state, false);
+}
+void BM_ServeSimilarPoses_reindex(benchmark::State& state) {
+  RunLoad(state, true);
+}
+
+BENCHMARK(BM_ServeSimilarPoses_steady)
+    ->Arg(1)
+    ->Arg(8)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_ServeSimilarPoses_reindex)
+    ->Arg(8)
+    ->Iterations(1)
+    ->UseRealTime()
+    ->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
