@@ -60,12 +60,8 @@ Status RunSimilar(const SimilarOptions& options, OutputFormat format,
 // to give the same answers. Each JSON document is exactly what
 // `--format json` prints (two-space indent, a final newline).
 //
-// What a person typed (an id, a path, a unique suffix) as one performance:
-// NotFound when nothing matches, InvalidArgument listing the candidates
-// when several do.
-Result<PerformanceRecord> ResolvePerformance(Catalog& catalog,
-                                             const std::string& spec);
-// Everything the summary of one performance shows.
+// Everything the summary of one performance shows (Catalog::FindOne
+// resolves what a person typed).
 struct PerformanceSummary {
   PerformanceRecord performance;
   std::vector<KeyframeRecord> keyframes;  // selected ones, or all with `all`

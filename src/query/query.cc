@@ -192,22 +192,6 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   return Status::Ok();
 }
 
-Result<PerformanceRecord> ResolvePerformance(Catalog& cat,
-                                             const std::string& spec) {
-  Result<std::vector<PerformanceRecord>> found = cat.Find(spec);
-  if (!found.ok()) return found.status();
-  if (found->empty())
-    return Status::NotFound("no performance matches '" + spec +
-                            "' (kinesphere-query list shows them)");
-  if (found->size() > 1) {
-    std::string msg = "'" + spec + "' is ambiguous; it matches:";
-    for (const auto& p : *found)
-      msg += "\n  " + std::to_string(p.id) + "  " + p.path;
-    return Status::InvalidArgument(msg);
-  }
-  return found->front();
-}
-
 Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
                                        bool all) {
   PerformanceSummary s;
@@ -298,7 +282,7 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   // never half (a header with 3 key-frames and none listed).
   Catalog::ReadScope snapshot(cat);
   KINESPHERE_RETURN_IF_ERROR(snapshot.status());
-  Result<PerformanceRecord> found = ResolvePerformance(cat, o.performance);
+  Result<PerformanceRecord> found = cat.FindOne(o.performance);
   if (!found.ok()) return found.status();
   Result<PerformanceSummary> summary = LoadSummary(cat, *found, o.all);
   if (!summary.ok()) return summary.status();
