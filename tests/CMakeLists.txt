@@ -19,7 +19,7 @@ foreach(src IN LISTS KINESPHERE_TEST_SOURCES)
   target_link_libraries(${name} PRIVATE kinesphere_test_support GTest::gtest_main
                         nlohmann_json::nlohmann_json SQLite::SQLite3)
   target_include_directories(${name} PRIVATE ${FLANN_INCLUDE_DIR})
-  if(name STREQUAL "server_test")
+  if(name STREQUAL "server_test" OR name STREQUAL "pages_test")
     target_link_libraries(${name} PRIVATE kinesphere_serve)
   endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)

@@ -2,6 +2,7 @@
 #include <httplib.h>
 #include <netinet/tcp.h>
 
+#include <atomic>
 #include <charconv>
 #include <chrono>
 #include <cstdio>
@@ -29,6 +30,7 @@ struct Server::Impl {
   std::vector<std::unique_ptr<Catalog>> pool;  // idle connections
   std::mutex stop_mu;
   bool stopped = false;
+  std::atomic<bool> finished{false};  // the accept loop has returned
 
   void Routes();
 };
@@ -557,7 +559,10 @@ Result<std::unique_ptr<Server>> Server::Start(const ServeOptions& o) {
     impl->port = o.port;
   }
   Impl* raw = impl.get();
-  impl->thread = std::thread([raw] { raw->http.listen_after_bind(); });
+  impl->thread = std::thread([raw] {
+    raw->http.listen_after_bind();
+    raw->finished = true;
+  });
   // Until the accept loop runs, stop() could not end it.
   for (int i = 0; i < 5000 && !impl->http.is_running(); ++i)
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
@@ -577,7 +582,12 @@ void Server::Stop() {
   std::lock_guard<std::mutex> lock(impl_->stop_mu);
   if (impl_->stopped) return;
   impl_->stopped = true;
-  impl_->http.stop();  // Start made sure the accept loop runs
+  // stop() ends a running accept loop only: repeat it until the loop (which
+  // may be just starting) has returned.
+  while (impl_->thread.joinable() && !impl_->finished) {
+    impl_->http.stop();
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
   if (impl_->thread.joinable()) impl_->thread.join();
 }
 
