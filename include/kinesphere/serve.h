@@ -15,6 +15,8 @@
 //   /keyframes/{id}/similar       poses like this one, each result a stick
 //                                 figure (?n=&mirror=&exclude_self=)
 //   /performances/{id}/similar    other performances of this dance (?n=)
+//   /compare?a=ID&b=ID            the comparison of two performances
+//                                 (without both ids: a form)
 // JSON, each the same document as the matching kinesphere-query command
 // with --format json (the same library function writes both):
 //   /api/performances             = list
@@ -24,13 +26,16 @@
 //   /api/keyframes/{id}/similar   = pose --keyframe ID (?n=&mirror=
 //                                   &exclude_self=)
 //   /api/performances/{id}/similar = similar ID (?n=)
+//   /api/compare?a=ID&b=ID         = compare A B
 //
 // Ids are the only thing in a URL that names data; no parameter is ever a
 // file path. A malformed parameter is 400 with a message, an unknown id or
 // page 404, a URL longer than max_url_bytes 414, a request body larger than
 // max_body_bytes 413; only GET and HEAD are served. The pose index is kept
 // in memory (PoseIndexCache) and follows the catalog: the first query after
-// an indexer commits sees the new state.
+// an indexer commits sees the new state. Work per request is bounded by the
+// caps (n at most max_n, the picture at most 1000 figures); there is no
+// other time limit on computing an answer.
 #ifndef KINESPHERE_SERVE_H_
 #define KINESPHERE_SERVE_H_
 
