@@ -27,6 +27,7 @@
 #define KINESPHERE_POSE_SEARCH_H_
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <ostream>
 #include <string>
@@ -36,6 +37,34 @@
 #include "kinesphere/status.h"
 
 namespace kinesphere {
+
+class Catalog;
+
+// The pose indexes a long-running process (kinesphere-serve) keeps in
+// memory between queries, one per searched set (selected key-frames or all
+// extrema, descriptor version, form, exact or not). A query through the
+// cache uses the cached index when it was made for the catalog's current
+// identity and generation, as read in the query's own snapshot; otherwise
+// it makes it from that snapshot (loading the index file beside the catalog
+// when its tag names exactly that state, else building it) and keeps it.
+// Nothing is ever written, and results are never stale. Thread-safe: any
+// number of queries at once; one index is made at a time, and queries that
+// need it wait for it.
+class PoseIndexCache {
+ public:
+  PoseIndexCache();
+  ~PoseIndexCache();
+  PoseIndexCache(const PoseIndexCache&) = delete;
+  PoseIndexCache& operator=(const PoseIndexCache&) = delete;
+  // How many indexes were made (built or loaded) so far.
+  int made() const;
+
+  struct Impl;  // src/search/pose_search.cc
+  Impl& impl() { return *impl_; }
+
+ private:
+  std::unique_ptr<Impl> impl_;
+};
 
 // The largest -n a query takes.
 inline constexpr int kMaxResults = 1000;
@@ -93,6 +122,12 @@ struct PoseQueryOptions {
   std::optional<double> match_radius;
   // Where "pose index rebuilt ..." notes go (nullptr: nowhere).
   std::ostream* notes = nullptr;
+  // An open catalog to read instead of opening db_path (the caller keeps it
+  // open and uses it from one thread at a time; a read-only one will do).
+  Catalog* catalog = nullptr;
+  // Indexes kept in memory here instead of files beside the catalog (see
+  // PoseIndexCache); nullptr: the files.
+  PoseIndexCache* index_cache = nullptr;
 };
 
 struct PoseMatch {
@@ -147,6 +182,8 @@ struct SimilarOptions {
   bool exact = false;  // brute-force scans instead of the index
   std::size_t exact_scan_below = kExactScanBelow;  // as in PoseQueryOptions
   std::ostream* notes = nullptr;
+  Catalog* catalog = nullptr;             // as in PoseQueryOptions
+  PoseIndexCache* index_cache = nullptr;  // as in PoseQueryOptions
 };
 
 struct MatchedKeyframe {

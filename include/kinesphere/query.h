@@ -7,10 +7,12 @@
 #include <ostream>
 #include <string>
 
+#include "kinesphere/catalog.h"
 #include "kinesphere/compare.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/read.h"
 #include "kinesphere/status.h"
+#include "kinesphere/summary_svg.h"
 
 namespace kinesphere {
 
@@ -33,6 +35,9 @@ struct SummaryOptions {
   OutputFormat format = OutputFormat::kTable;
   std::string svg_path;           // also write the summary picture here
   std::ostream* notes = nullptr;  // as ListOptions::notes
+  // At most this many key-frames (the most prominent) get a figure in the
+  // picture; <= 0: all. The table, JSON and CSV list every key-frame.
+  int svg_max_keyframes = kDefaultSummaryMaxKeyframes;
 };
 
 // Both open the catalog for reading only (they never create or change it)
@@ -51,6 +56,37 @@ Status RunPose(const PoseQueryOptions& options, OutputFormat format,
 // Other performances of this dance (FindSimilar), written to `out`.
 Status RunSimilar(const SimilarOptions& options, OutputFormat format,
                   std::ostream& out);
+
+// The pieces of `list` and `summary`, for other front ends (kinesphere-serve)
+// to give the same answers. Each JSON document is exactly what
+// `--format json` prints (two-space indent, a final newline).
+//
+// Everything the summary of one performance shows (Catalog::FindOne
+// resolves what a person typed).
+struct PerformanceSummary {
+  PerformanceRecord performance;
+  std::vector<KeyframeRecord> keyframes;  // selected ones, or all with `all`
+  VolumeCurve curve;
+  std::vector<SkeletonPoint> skeleton;
+  int descriptor_count = 0;  // selected key-frames with a pose descriptor
+  // When there are none: why (the take cannot be searched by pose).
+  std::optional<std::string> no_descriptors;
+};
+Result<PerformanceSummary> LoadSummary(Catalog& catalog,
+                                       const PerformanceRecord& performance,
+                                       bool all);
+//   list:    {"performances": [{"id", "path", "frames", "fps", "duration_s",
+//             "keyframe_count", "raw_extrema_count"}, ..]}
+std::string ListJson(const std::vector<PerformanceRecord>& performances);
+//   summary: {"performance": {..}, "keyframes": [..]} (README.md)
+std::string SummaryJson(const PerformanceSummary& summary);
+// The picture `summary --svg` writes (RenderSummarySvg), at most
+// `max_keyframes` key-frames drawn (<= 0: all).
+std::string SummarySvg(const PerformanceSummary& summary, int max_keyframes);
+// The small picture of one key-frame (RenderFigureSvg); NotFound for an
+// unknown id.
+Result<std::string> KeyframeFigureSvg(Catalog& catalog,
+                                      std::int64_t keyframe_id);
 
 // The JSON documents of the answers (what --format json prints):
 //   pose:    {"query": {"pose", "form", "descriptor_version", "n",
@@ -94,6 +130,8 @@ Status RunCompare(const CompareQueryOptions& options, OutputFormat format,
 // second of A; an unmatched pair has "label", "b", "distance" and
 // "volume_b_l" null.
 std::string CompareAnswerJson(const PerformanceComparison& comparison);
+// The picture `compare --svg` writes (RenderCompareSvg).
+std::string CompareSvg(const PerformanceComparison& comparison);
 
 // Describing one take, like ffprobe for motion.
 struct InfoOptions {

@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
@@ -36,32 +37,73 @@ Result<std::unique_ptr<Catalog>> OpenForReading(const std::string& db,
   return c;
 }
 
-// The stored points (metres, the file's axes) as the picture wants them:
-// metres, y up.
-Status WriteSummarySvg(const std::string& path, const PerformanceRecord& p,
-                       const VolumeCurve& curve,
-                       const std::vector<SkeletonPoint>& skeleton,
-                       const std::vector<KeyframeRecord>& kfs) {
+// The canonical joints of one frame (y-up metres) that can be formed from
+// the points present: each joint on its own, so that a frame missing some
+// markers still shows the rest of the body. Missing joints are NaN.
+std::vector<std::array<double, 3>> PartialJoints(
+    const std::vector<double>& yup, const std::vector<std::uint8_t>& present,
+    const SkeletonMap& map) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  std::vector<std::array<double, 3>> joints(kCanonicalJointCount,
+                                            {nan, nan, nan});
+  for (int j = 0; j < kCanonicalJointCount; ++j) {
+    SkeletonMap one = map;
+    one.points.fill(map.points[j]);  // every joint is joint j
+    auto r = CanonicalJointPositions(yup.data(), present.size(), present.data(),
+                                     one, Unit::kMetre);
+    if (r.ok()) joints[j] = (*r)[j];
+  }
+  return joints;
+}
+
+// The picture of a performance: its stored points (metres, the file's axes)
+// turned y-up and, where the skeleton maps, to face the viewer of the front
+// view; a skeleton's bones, or for marker data the canonical body's bones
+// over the markers, or (markers that do not map) a note saying the skeleton
+// is unknown.
+SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
+                                const VolumeCurve& curve,
+                                const std::vector<SkeletonPoint>& skeleton,
+                                const std::vector<KeyframeRecord>& kfs,
+                                int max_keyframes) {
   SummaryPicture pic;
   pic.title = p.path;
   pic.fps = p.fps;
   pic.volume_l = curve.volume_l;
-  std::vector<std::pair<int, int>> edges;
-  for (std::size_t i = 0; i < skeleton.size(); ++i)
-    if (skeleton[i].parent >= 0)
-      edges.emplace_back(skeleton[i].parent, static_cast<int>(i));
-  const UpAxis up = ParseUpAxis(p.up).value_or(UpAxis::kY);
-  // Each figure is turned to face the viewer when the skeleton maps onto
-  // the canonical body (else it is drawn in the file's own x-y view).
+  pic.max_keyframes = max_keyframes;
   std::vector<std::string> names;
-  for (const SkeletonPoint& sp : skeleton) names.push_back(sp.name);
+  for (std::size_t i = 0; i < skeleton.size(); ++i) {
+    names.push_back(skeleton[i].name);
+    if (skeleton[i].parent >= 0)
+      pic.bones.emplace_back(skeleton[i].parent, static_cast<int>(i));
+  }
+  pic.markers = pic.bones.empty();
+  if (pic.markers) pic.point_names = names;
+  const UpAxis up = ParseUpAxis(p.up).value_or(UpAxis::kY);
   Result<SkeletonMap> map = MapSkeleton(names);
+  if (map.ok() && pic.markers) {
+    for (const auto& [a, b] : CanonicalBones())
+      pic.joint_bones.emplace_back(static_cast<int>(a), static_cast<int>(b));
+  } else if (!map.ok() && pic.markers) {
+    pic.body_note = "Skeleton unknown: " + map.status().message() +
+                    ". The markers are joined to their nearest neighbours, "
+                    "seen along the file's axes (the facing is unknown).";
+  } else if (!map.ok()) {
+    pic.body_note = "The joints do not map onto the canonical body (" +
+                    map.status().message() +
+                    "), so the figures are seen along the file's axes, not "
+                    "turned to face the viewer.";
+  }
   for (const KeyframeRecord& k : kfs) {
     SummaryKeyframe s;
+    s.id = k.id;
     s.frame = k.frame;
     s.time_s = k.time_s;
     s.kind = k.kind;
     s.volume_l = k.volume_l;
+    s.area_m2 = k.area_m2;
+    s.height_m = k.height_m;
+    s.prominence_l = k.prominence_l;
     std::vector<double> yup;
     std::vector<std::uint8_t> present;
     for (std::size_t i = 0; i + 2 < k.points.size(); i += 3) {
@@ -77,27 +119,21 @@ Status WriteSummarySvg(const std::string& path, const PerformanceRecord& p,
           FrontViewRotation(yup.data(), present.size(), present.data(), *map);
       if (r.ok()) turn = *r;
     }
-    s.edges = edges;
-    // Marker data has no bones: draw the canonical body's virtual joints
-    // and bones over the markers.
-    if (edges.empty() && map.ok()) {
-      auto joints = CanonicalJointPositions(yup.data(), present.size(),
-                                            present.data(), *map, Unit::kMetre);
-      if (joints.ok()) {
-        const int base = static_cast<int>(present.size());
-        for (const auto& j : *joints) yup.insert(yup.end(), j.begin(), j.end());
-        for (const auto& [a, b] : CanonicalBones())
-          s.edges.emplace_back(base + static_cast<int>(a),
-                               base + static_cast<int>(b));
-      }
-    }
-    for (std::size_t i = 0; i + 2 < yup.size(); i += 3) {
-      const double x = yup[i], y = yup[i + 1], z = yup[i + 2];
-      s.points.push_back(
-          {x * turn[0] + z * turn[1], y, -x * turn[1] + z * turn[0]});
-    }
+    const auto turned = [&](double x, double y,
+                            double z) -> std::array<double, 3> {
+      return {x * turn[0] + z * turn[1], y, -x * turn[1] + z * turn[0]};
+    };
+    for (std::size_t i = 0; i + 2 < yup.size(); i += 3)
+      s.points.push_back(turned(yup[i], yup[i + 1], yup[i + 2]));
+    if (map.ok() && pic.markers)
+      for (const auto& j : PartialJoints(yup, present, *map))
+        s.joints.push_back(turned(j[0], j[1], j[2]));
     pic.keyframes.push_back(std::move(s));
   }
+  return pic;
+}
+
+Status WriteSummarySvg(const std::string& path, const SummaryPicture& pic) {
   // A FIFO there would block the write until someone reads it.
   KINESPHERE_RETURN_IF_ERROR(internal::CheckRegularOrAbsent(path));
   std::ofstream f(path, std::ios::binary);
@@ -124,19 +160,9 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   Result<std::vector<PerformanceRecord>> list = (*c)->List();
   if (!list.ok()) return list.status();
   switch (o.format) {
-    case OutputFormat::kJson: {
-      json arr = json::array();
-      for (const auto& p : *list)
-        arr.push_back({{"id", p.id},
-                       {"path", p.path},
-                       {"frames", p.frames},
-                       {"fps", p.fps},
-                       {"duration_s", p.duration_s()},
-                       {"keyframe_count", p.selected_keyframes},
-                       {"raw_extrema_count", p.keyframes}});
-      PrintJson(out, json{{"performances", arr}});
+    case OutputFormat::kJson:
+      out << ListJson(*list);
       break;
-    }
     case OutputFormat::kCsv:
       out << "id,path,frames,fps,duration_s,keyframe_count,"
              "raw_extrema_count\n";
@@ -167,6 +193,102 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   return Status::Ok();
 }
 
+Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
+                                       bool all) {
+  PerformanceSummary s;
+  s.performance = p;
+  Result<std::vector<KeyframeRecord>> kfs = cat.Keyframes(p.id, !all);
+  if (!kfs.ok()) return kfs.status();
+  s.keyframes = std::move(kfs).value();
+  Result<VolumeCurve> curve = cat.Curve(p.id);
+  if (!curve.ok()) return curve.status();
+  s.curve = std::move(curve).value();
+  Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p.id);
+  if (!skel.ok()) return skel.status();
+  s.skeleton = std::move(skel).value();
+  // Why the take cannot be searched by pose, when it cannot.
+  int selected = 0;
+  for (const KeyframeRecord& k : s.keyframes) {
+    if (!k.selected) continue;
+    ++selected;
+    if (!k.descriptor.empty()) ++s.descriptor_count;
+  }
+  if (s.descriptor_count == 0)
+    s.no_descriptors = p.descriptor_note.value_or(
+        selected == 0 ? "the take has no key-frames"
+                      : "no key-frame's pose could be measured");
+  return s;
+}
+
+std::string ListJson(const std::vector<PerformanceRecord>& list) {
+  json arr = json::array();
+  for (const auto& p : list)
+    arr.push_back({{"id", p.id},
+                   {"path", p.path},
+                   {"frames", p.frames},
+                   {"fps", p.fps},
+                   {"duration_s", p.duration_s()},
+                   {"keyframe_count", p.selected_keyframes},
+                   {"raw_extrema_count", p.keyframes}});
+  std::ostringstream out;
+  PrintJson(out, json{{"performances", arr}});
+  return out.str();
+}
+
+std::string SummaryJson(const PerformanceSummary& s) {
+  const PerformanceRecord& p = s.performance;
+  json perf = {{"id", p.id},
+               {"path", p.path},
+               {"format", p.format},
+               {"frames", p.frames},
+               {"fps", p.fps},
+               {"duration_s", p.duration_s()},
+               {"point_count", p.points},
+               {"unit", p.unit},
+               {"unit_source", p.unit_source},
+               {"up", p.up},
+               {"up_source", p.up_source},
+               {"hull", p.hull},
+               {"selection", p.selection},
+               {"frames_with_gaps", p.frames_with_gaps},
+               {"raw_extrema_count", p.keyframes},
+               {"keyframe_count", p.selected_keyframes},
+               {"descriptor_count", s.descriptor_count},
+               {"descriptor_note",
+                s.no_descriptors ? json(*s.no_descriptors) : json(nullptr)},
+               {"warnings", p.warnings}};
+  json arr = json::array();
+  for (const auto& k : s.keyframes)
+    arr.push_back({{"id", k.id},
+                   {"frame", k.frame},
+                   {"time_s", k.time_s},
+                   {"kind", std::string(ExtremumKindName(k.kind))},
+                   {"volume_l", Num(k.volume_l)},
+                   {"area_m2", Num(k.area_m2)},
+                   {"height_m", Num(k.height_m)},
+                   {"prominence_l", Num(k.prominence_l)},
+                   {"selected", k.selected}});
+  std::ostringstream out;
+  PrintJson(out, json{{"performance", perf}, {"keyframes", arr}});
+  return out.str();
+}
+
+std::string SummarySvg(const PerformanceSummary& s, int max_keyframes) {
+  return RenderSummarySvg(SummaryPictureOf(s.performance, s.curve, s.skeleton,
+                                           s.keyframes, max_keyframes));
+}
+
+Result<std::string> KeyframeFigureSvg(Catalog& cat, std::int64_t keyframe_id) {
+  Result<KeyframeRecord> k = cat.Keyframe(keyframe_id);
+  if (!k.ok()) return k.status();
+  Result<PerformanceRecord> p = cat.Get(k->performance_id);
+  if (!p.ok()) return p.status();
+  Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p->id);
+  if (!skel.ok()) return skel.status();
+  return RenderFigureSvg(
+      SummaryPictureOf(*p, VolumeCurve{}, *skel, {*k}, /*max_keyframes=*/0));
+}
+
 Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path, o.notes);
   if (!c.ok()) return c.status();
@@ -177,69 +299,23 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   KINESPHERE_RETURN_IF_ERROR(snapshot.status());
   Result<PerformanceRecord> found = cat.FindOne(o.performance);
   if (!found.ok()) return found.status();
-  const PerformanceRecord& p = *found;
-  Result<std::vector<KeyframeRecord>> kfs = cat.Keyframes(p.id, !o.all);
-  if (!kfs.ok()) return kfs.status();
-  Result<VolumeCurve> curve = cat.Curve(p.id);
-  if (!curve.ok()) return curve.status();
-  // Why the take cannot be searched by pose, when it cannot.
-  Result<std::vector<KeyframeRecord>> selected =
-      o.all ? cat.Keyframes(p.id, true) : kfs;
-  if (!selected.ok()) return selected.status();
-  int with_descriptor = 0;
-  for (const auto& k : *selected)
-    if (!k.descriptor.empty()) ++with_descriptor;
-  std::optional<std::string> no_descriptors;
-  if (with_descriptor == 0)
-    no_descriptors = p.descriptor_note.value_or(
-        selected->empty() ? "the take has no key-frames"
-                          : "no key-frame's pose could be measured");
+  Result<PerformanceSummary> summary = LoadSummary(cat, *found, o.all);
+  if (!summary.ok()) return summary.status();
+  const PerformanceRecord& p = summary->performance;
+  const std::vector<KeyframeRecord>* kfs = &summary->keyframes;
+  const VolumeCurve* curve = &summary->curve;
   int no_volume = 0;
   for (double v : curve->volume_l)
     if (!std::isfinite(v)) ++no_volume;
-  if (!o.svg_path.empty()) {
-    Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p.id);
-    if (!skel.ok()) return skel.status();
-    KINESPHERE_RETURN_IF_ERROR(
-        WriteSummarySvg(o.svg_path, p, *curve, *skel, *kfs));
-  }
+  if (!o.svg_path.empty())
+    KINESPHERE_RETURN_IF_ERROR(WriteSummarySvg(
+        o.svg_path, SummaryPictureOf(p, *curve, summary->skeleton, *kfs,
+                                     o.svg_max_keyframes)));
 
   switch (o.format) {
-    case OutputFormat::kJson: {
-      json perf = {{"id", p.id},
-                   {"path", p.path},
-                   {"format", p.format},
-                   {"frames", p.frames},
-                   {"fps", p.fps},
-                   {"duration_s", p.duration_s()},
-                   {"point_count", p.points},
-                   {"unit", p.unit},
-                   {"unit_source", p.unit_source},
-                   {"up", p.up},
-                   {"up_source", p.up_source},
-                   {"hull", p.hull},
-                   {"selection", p.selection},
-                   {"frames_with_gaps", p.frames_with_gaps},
-                   {"raw_extrema_count", p.keyframes},
-                   {"keyframe_count", p.selected_keyframes},
-                   {"descriptor_count", with_descriptor},
-                   {"descriptor_note",
-                    no_descriptors ? json(*no_descriptors) : json(nullptr)},
-                   {"warnings", p.warnings}};
-      json arr = json::array();
-      for (const auto& k : *kfs)
-        arr.push_back({{"id", k.id},
-                       {"frame", k.frame},
-                       {"time_s", k.time_s},
-                       {"kind", std::string(ExtremumKindName(k.kind))},
-                       {"volume_l", Num(k.volume_l)},
-                       {"area_m2", Num(k.area_m2)},
-                       {"height_m", Num(k.height_m)},
-                       {"prominence_l", Num(k.prominence_l)},
-                       {"selected", k.selected}});
-      PrintJson(out, json{{"performance", perf}, {"keyframes", arr}});
+    case OutputFormat::kJson:
+      out << SummaryJson(*summary);
       break;
-    }
     case OutputFormat::kCsv:
       out << "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
              "prominence_l,selected\n";
@@ -264,10 +340,10 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
       if (p.frames_with_gaps > 0)
         out << "  " << p.frames_with_gaps
             << " frames had missing points (gaps)\n";
-      if (no_descriptors)
+      if (summary->no_descriptors)
         out << "  no pose descriptors (pose and similar cannot use this "
                "take): "
-            << *no_descriptors << '\n';
+            << *summary->no_descriptors << '\n';
       for (const auto& w : p.warnings) out << "  warning: " << w << '\n';
       out << "  " << p.selected_keyframes << " key-frames selected of "
           << p.keyframes << " raw volume extrema"

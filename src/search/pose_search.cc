@@ -4,10 +4,12 @@
 #include <xxhash.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <unordered_map>
@@ -126,18 +128,29 @@ struct Searcher {
   bool exact = false;
   bool rebuilt = false;
   std::string path;
-  // Filled for the exact scan only (the rows the index holds, with the
-  // performance of each).
+  // The performance of each row the index holds, when known: for the
+  // exact scan, and for indexes kept in memory (PoseIndexCache); empty for
+  // an index loaded from its file for one query. With them, the maps below
+  // answer without the catalog.
   std::vector<std::int64_t> performance_of_row;
+  std::unordered_map<std::int64_t, std::int64_t> performance_of_keyframe;
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> rows_of;
+
+  void MapRows() {
+    for (std::size_t r = 0; r < performance_of_row.size(); ++r) {
+      performance_of_keyframe[index.ids()[r]] = performance_of_row[r];
+      rows_of[performance_of_row[r]].push_back(r);
+    }
+  }
 };
 
 // The persisted index when it was saved for this state of the catalog;
 // else, for a small set or `exact`, a scan of the catalog's rows; else an
-// index built from the catalog and saved for next time.
+// index built from the catalog and (with `save`) saved for next time.
 Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
                               const Space& space, bool exact,
-                              std::size_t exact_scan_below,
-                              std::ostream* notes) {
+                              std::size_t exact_scan_below, std::ostream* notes,
+                              bool save = true) {
   Searcher s;
   s.path = IndexPath(db_path, space);
   Result<std::uint64_t> tag = IndexTag(cat, space);
@@ -146,7 +159,17 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
     Result<PoseIndex> loaded = PoseIndex::LoadStandalone(s.path, *tag);
     if (loaded.ok()) {
       s.index = std::move(loaded).value();
-      return s;
+      if (save) return s;
+      // Kept in memory: learn each row's performance once (the rows are
+      // the catalog's, in key-frame id order, as the tag guarantees).
+      Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
+      if (!set.ok()) return set.status();
+      if (set->keyframe_ids == s.index.ids()) {
+        s.performance_of_row = std::move(set->performance_ids);
+        s.MapRows();
+        return s;
+      }
+      s.index = PoseIndex();  // not this state after all: build it
     }
   }
   Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
@@ -156,14 +179,21 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
   if (exact || set->keyframe_ids.size() < exact_scan_below) {
     options.kind = PoseIndexOptions::Kind::kExact;
     s.exact = true;
-    s.performance_of_row = set->performance_ids;
   }
+  if (s.exact || !save) s.performance_of_row = set->performance_ids;
   Result<PoseIndex> built = PoseIndex::Build(
       std::move(set->values), std::move(set->keyframe_ids), set->dim, options);
   if (!built.ok()) return built.status();
   s.index = std::move(built).value();
+  s.MapRows();
   if (s.exact) return s;
   s.rebuilt = true;
+  if (!save) {
+    if (notes)
+      *notes << "pose index built in memory: " << s.index.size()
+             << " key-frames\n";
+    return s;
+  }
   if (*tag == 0) {
     if (notes)
       *notes << "pose index built in memory: " << s.index.size()
@@ -184,6 +214,74 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
   return s;
 }
 
+}  // namespace
+
+struct PoseIndexCache::Impl {
+  // The searchers of the last few catalog states of one searched set, the
+  // newest last: queries that started in an older snapshot while an
+  // indexer commits still find theirs.
+  static constexpr std::size_t kStates = 3;
+  struct Made {
+    std::string state;  // what the searcher was made from
+    std::shared_ptr<const Searcher> searcher;
+  };
+  std::mutex mu;  // guards slots
+  std::map<std::string, std::vector<Made>> slots;
+  std::mutex make_mu;  // one index made at a time
+  std::atomic<int> made{0};
+};
+
+PoseIndexCache::PoseIndexCache() : impl_(std::make_unique<Impl>()) {}
+PoseIndexCache::~PoseIndexCache() = default;
+int PoseIndexCache::made() const { return impl_->made.load(); }
+
+namespace {
+
+// The searcher of `space` for the catalog's snapshot: from `cache` when
+// given (made once per catalog state, never saved), else from the files.
+Result<std::shared_ptr<const Searcher>> GetSearcher(
+    const std::string& db_path, Catalog& cat, const Space& space, bool exact,
+    std::size_t exact_scan_below, std::ostream* notes, PoseIndexCache* cache) {
+  if (cache == nullptr) {
+    Result<Searcher> s =
+        OpenSearcher(db_path, cat, space, exact, exact_scan_below, notes);
+    if (!s.ok()) return s.status();
+    return std::make_shared<const Searcher>(std::move(s).value());
+  }
+  Result<std::string> id = cat.Id();
+  if (!id.ok()) return id.status();
+  Result<std::string> token = cat.StateToken();
+  if (!token.ok()) return token.status();
+  Result<std::int64_t> gen = cat.Generation();
+  if (!gen.ok()) return gen.status();
+  const std::string slot = std::string(space.selected ? "selected" : "all") +
+                           "/v" + std::to_string(space.version) + "/" +
+                           std::string(PoseFormName(space.form)) +
+                           (exact ? "/exact" : "") + "/" +
+                           std::to_string(exact_scan_below);
+  const std::string state = *id + "/" + *token + "/" + std::to_string(*gen);
+  PoseIndexCache::Impl& c = cache->impl();
+  const auto cached = [&]() -> std::shared_ptr<const Searcher> {
+    std::lock_guard<std::mutex> lock(c.mu);
+    for (const auto& m : c.slots[slot])
+      if (m.state == state) return m.searcher;
+    return nullptr;
+  };
+  if (auto s = cached()) return s;
+  std::lock_guard<std::mutex> making(c.make_mu);
+  if (auto s = cached()) return s;  // made while this query waited
+  Result<Searcher> s = OpenSearcher(db_path, cat, space, exact,
+                                    exact_scan_below, notes, /*save=*/false);
+  if (!s.ok()) return s.status();
+  auto shared = std::make_shared<const Searcher>(std::move(s).value());
+  ++c.made;
+  std::lock_guard<std::mutex> lock(c.mu);
+  std::vector<PoseIndexCache::Impl::Made>& made = c.slots[slot];
+  made.push_back({state, shared});
+  if (made.size() > PoseIndexCache::Impl::kStates) made.erase(made.begin());
+  return std::shared_ptr<const Searcher>(shared);
+}
+
 // The neighbours of `query`, nearest first.
 Result<std::vector<PoseNeighbor>> Neighbours(const Searcher& s,
                                              const std::vector<float>& query,
@@ -196,15 +294,12 @@ Result<std::vector<PoseNeighbor>> Neighbours(const Searcher& s,
 // The performance of each key-frame met, looked up once.
 class PerformanceOf {
  public:
-  PerformanceOf(Catalog& cat, const Searcher& s) : cat_(cat), s_(s) {
-    if (s.exact)
-      for (std::size_t r = 0; r < s.performance_of_row.size(); ++r)
-        map_[s.index.ids()[r]] = s.performance_of_row[r];
-  }
+  PerformanceOf(Catalog& cat, const Searcher& s) : cat_(cat), s_(s) {}
   Status Fill(const std::vector<PoseNeighbor>& nn) {
     std::vector<std::int64_t> unknown;
     for (const PoseNeighbor& nb : nn)
-      if (!map_.count(nb.id)) unknown.push_back(nb.id);
+      if (!s_.performance_of_keyframe.count(nb.id) && !map_.count(nb.id))
+        unknown.push_back(nb.id);
     if (unknown.empty()) return Status::Ok();
     Result<std::vector<std::int64_t>> perfs = cat_.PerformancesOf(unknown);
     if (!perfs.ok())
@@ -216,7 +311,9 @@ class PerformanceOf {
     return Status::Ok();
   }
   std::int64_t operator()(std::int64_t keyframe) const {
-    return map_.at(keyframe);
+    auto it = s_.performance_of_keyframe.find(keyframe);
+    return it != s_.performance_of_keyframe.end() ? it->second
+                                                  : map_.at(keyframe);
   }
 
  private:
@@ -444,6 +541,26 @@ double RowDistance(const float* a, const float* b, int dim) {
   return std::sqrt(s);
 }
 
+// Whether RowDistance(a, b, dim) <= radius, stopping as soon as the partial
+// sum says no (the same answer, most rows being far).
+bool RowWithin(const float* a, const float* b, int dim, double radius) {
+  const double limit = radius * radius * (1 + 1e-9);  // beyond rounding
+  double s = 0;
+  int i = 0;
+  for (; i + 8 <= dim; i += 8) {
+    for (int j = i; j < i + 8; ++j) {
+      const double d = static_cast<double>(a[j]) - b[j];
+      s += d * d;
+    }
+    if (s > limit) return false;
+  }
+  for (; i < dim; ++i) {
+    const double d = static_cast<double>(a[i]) - b[i];
+    s += d * d;
+  }
+  return std::sqrt(s) <= radius;
+}
+
 }  // namespace
 
 std::string_view PoseFormName(PoseForm form) {
@@ -473,9 +590,13 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   if (o.match_radius &&
       (!(*o.match_radius >= 0) || !std::isfinite(*o.match_radius)))
     return Status::InvalidArgument("--radius must be a distance >= 0");
-  Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
-  if (!c.ok()) return c.status();
-  Catalog& cat = **c;
+  std::unique_ptr<Catalog> owned;
+  if (o.catalog == nullptr) {
+    Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
+    if (!c.ok()) return c.status();
+    owned = std::move(c).value();
+  }
+  Catalog& cat = o.catalog ? *o.catalog : *owned;
   // One snapshot of the catalog for the query pose, the index, the
   // key-frames and the performances, even while an indexer writes.
   Catalog::ReadScope snapshot(cat);
@@ -496,16 +617,17 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   space.selected = !o.all_extrema;
   space.version = *version;
   space.form = q->form;
-  Result<Searcher> searcher =
-      OpenSearcher(o.db_path, cat, space, o.exact, o.exact_scan_below, o.notes);
+  Result<std::shared_ptr<const Searcher>> searcher =
+      GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below, o.notes,
+                  o.index_cache);
   if (!searcher.ok()) return searcher.status();
-  const Searcher& s = *searcher;
+  const Searcher& s = **searcher;
   answer.exact = s.exact;
   answer.index_rebuilt = s.rebuilt;
   answer.searched = static_cast<int>(s.index.size());
   if (s.index.size() == 0)
     return Status::NotFound(
-        o.db_path + ": the catalog has no " +
+        cat.path() + ": the catalog has no " +
         (o.all_extrema ? "raw extrema" : "selected key-frames") +
         " with pose descriptors to search");
   if (static_cast<int>(q->descriptor.size()) != s.index.dim())
@@ -577,16 +699,23 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     m.distance = b.distance;
     m.mirrored = b.mirrored;
     m.far = b.distance > far;
-    // Matches: this performance's key-frames within the radius, exactly.
-    Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
-    if (!own.ok()) return own.status();
-    const int dim = own->dim;
-    for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row) {
-      const float* v = own->values.data() + row * dim;
-      double dist = RowDistance(v, queries[0].data(), dim);
-      if (o.mirror)
-        dist = std::min(dist, RowDistance(v, queries[1].data(), dim));
-      if (dist <= radius) ++m.matches;
+    // Matches: this performance's key-frames within the radius, exactly
+    // (from the searcher's rows when it knows them, else the catalog's).
+    const auto count = [&](const float* v, int dim) {
+      if (RowWithin(v, queries[0].data(), dim, radius) ||
+          (o.mirror && RowWithin(v, queries[1].data(), dim, radius)))
+        ++m.matches;
+    };
+    auto rows = s.rows_of.find(perf);
+    if (rows != s.rows_of.end()) {
+      const int dim = s.index.dim();
+      for (std::size_t r : rows->second)
+        count(s.index.descriptors().data() + r * dim, dim);
+    } else {
+      Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
+      if (!own.ok()) return own.status();
+      for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row)
+        count(own->values.data() + row * own->dim, own->dim);
     }
     answer.results.push_back(std::move(m));
   }
@@ -599,9 +728,13 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
         "give exactly one query: a performance of the catalog (PERF) or "
         "--file F");
   KINESPHERE_RETURN_IF_ERROR(CheckN(o.n));
-  Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
-  if (!c.ok()) return c.status();
-  Catalog& cat = **c;
+  std::unique_ptr<Catalog> owned;
+  if (o.catalog == nullptr) {
+    Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
+    if (!c.ok()) return c.status();
+    owned = std::move(c).value();
+  }
+  Catalog& cat = o.catalog ? *o.catalog : *owned;
   Catalog::ReadScope snapshot(cat);
   KINESPHERE_RETURN_IF_ERROR(snapshot.status());
 
@@ -668,13 +801,14 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
         "short or too still a take, or its key poses lack canonical joints)");
   answer.query_keyframes = static_cast<int>(query.size());
 
-  Result<Searcher> searcher =
-      OpenSearcher(o.db_path, cat, space, o.exact, o.exact_scan_below, o.notes);
+  Result<std::shared_ptr<const Searcher>> searcher =
+      GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below, o.notes,
+                  o.index_cache);
   if (!searcher.ok()) return searcher.status();
-  const Searcher& s = *searcher;
+  const Searcher& s = **searcher;
   answer.index_rebuilt = s.rebuilt;
   if (s.index.size() == 0)
-    return Status::NotFound(o.db_path +
+    return Status::NotFound(cat.path() +
                             ": the catalog has no selected key-frames with "
                             "pose descriptors to search");
   if (static_cast<int>(query.front().second.size()) != s.index.dim())
@@ -733,18 +867,16 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
     const std::size_t keep = std::max<std::size_t>(50, 4 * o.n);
     if (candidates.size() > keep) candidates.resize(keep);
   }
-  // Rows of each candidate: from the scan's own copy, or the catalog.
-  std::map<std::int64_t, std::vector<std::size_t>> rows_of;
-  if (s.exact)
-    for (std::size_t r = 0; r < s.performance_of_row.size(); ++r)
-      rows_of[s.performance_of_row[r]].push_back(r);
+  // Rows of each candidate: from the searcher's copy when it knows them,
+  // or the catalog.
   const int dim = s.index.dim();
   std::vector<SimilarMatch> scored;
   for (std::int64_t perf : candidates) {
     std::vector<float> values;
     std::vector<std::int64_t> ids;
-    if (s.exact) {
-      for (std::size_t r : rows_of[perf]) {
+    auto rows = s.rows_of.find(perf);
+    if (rows != s.rows_of.end()) {
+      for (std::size_t r : rows->second) {
         ids.push_back(s.index.ids()[r]);
         values.insert(values.end(), s.index.descriptors().begin() + r * dim,
                       s.index.descriptors().begin() + (r + 1) * dim);
