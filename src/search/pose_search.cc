@@ -677,8 +677,13 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   answer.match_radius = radius;
   answer.far_beyond = far;
   // One result per recording: copies of one content answer once.
+  // Copies have the same descriptors, so the same distance: once n results
+  // are in, only ties can still be copies.
   std::map<std::string, std::size_t> result_of_hash;
   for (const auto& [perf, b] : ranked) {
+    if (static_cast<int>(answer.results.size()) >= o.n &&
+        b.distance > answer.results.back().distance + 1e-6)
+      break;
     Result<PerformanceRecord> p = cat.Get(perf);
     if (!p.ok()) return p.status();
     if (auto seen = result_of_hash.find(p->content_hash);
@@ -924,6 +929,9 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   // One result per recording: copies of one content answer once.
   std::map<std::string, std::size_t> result_of_hash;
   for (SimilarMatch& m : scored) {
+    if (static_cast<int>(answer.results.size()) >= o.n &&
+        m.score > answer.results.back().score + 1e-6)
+      break;
     Result<PerformanceRecord> p = cat.Get(m.performance_id);
     if (!p.ok()) return p.status();
     if (auto seen = result_of_hash.find(p->content_hash);
