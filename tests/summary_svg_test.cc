@@ -22,93 +22,7 @@
 namespace kinesphere {
 namespace {
 
-// Minimal XML well-formedness check: tags balance and nest, attributes are
-// quoted, '&' only starts a known entity, no '<' inside text or attributes.
-bool WellFormed(const std::string& x, std::string* why) {
-  std::vector<std::string> stack;
-  size_t i = 0;
-  auto fail = [&](const std::string& m) {
-    *why = m + " at " + std::to_string(i);
-    return false;
-  };
-  auto check_amp = [&](size_t from, size_t to) {
-    for (size_t j = from; j < to; ++j) {
-      if (x[j] == '<') return false;
-      if (x[j] != '&') continue;
-      bool ok = false;
-      for (const char* e : {"&amp;", "&lt;", "&gt;", "&quot;", "&apos;"}) {
-        ok |= x.compare(j, std::string(e).size(), e) == 0;
-      }
-      if (!ok) return false;
-    }
-    return true;
-  };
-  bool root_seen = false;
-  while (i < x.size()) {
-    const size_t lt = x.find('<', i);
-    if (lt == std::string::npos) {
-      if (!check_amp(i, x.size())) return fail("bad text");
-      break;
-    }
-    if (!check_amp(i, lt)) return fail("bad text");
-    if (stack.empty() && root_seen && x.find_first_not_of(" \n\t", lt) != lt) {
-      return fail("content after root");
-    }
-    i = lt;
-    if (x.compare(i, 5, "<?xml") == 0) {
-      const size_t e = x.find("?>", i);
-      if (e == std::string::npos) return fail("unclosed declaration");
-      i = e + 2;
-      continue;
-    }
-    const size_t gt = x.find('>', i);
-    if (gt == std::string::npos) return fail("unclosed tag");
-    std::string tag = x.substr(i + 1, gt - i - 1);
-    i = gt + 1;
-    if (!tag.empty() && tag[0] == '/') {
-      if (stack.empty() || stack.back() != tag.substr(1)) {
-        return fail("mismatched </" + tag.substr(1) + ">");
-      }
-      stack.pop_back();
-      continue;
-    }
-    const bool self_closing = !tag.empty() && tag.back() == '/';
-    if (self_closing) tag.pop_back();
-    const size_t sp = tag.find_first_of(" \n\t");
-    const std::string name = tag.substr(0, sp);
-    if (name.empty()) return fail("empty tag name");
-    // Attributes: name="value" pairs.
-    size_t j = sp == std::string::npos ? tag.size() : sp;
-    while (j < tag.size()) {
-      j = tag.find_first_not_of(" \n\t", j);
-      if (j == std::string::npos) break;
-      const size_t eq = tag.find('=', j);
-      if (eq == std::string::npos || eq + 1 >= tag.size() ||
-          tag[eq + 1] != '"') {
-        return fail("unquoted attribute in <" + name + ">");
-      }
-      const size_t close = tag.find('"', eq + 2);
-      if (close == std::string::npos) return fail("unclosed attribute");
-      for (size_t k = eq + 2; k < close; ++k) {
-        if (tag[k] == '<') return fail("'<' in attribute");
-        if (tag[k] == '&' && tag.compare(k, 5, "&amp;") != 0 &&
-            tag.compare(k, 4, "&lt;") != 0 && tag.compare(k, 4, "&gt;") != 0 &&
-            tag.compare(k, 6, "&quot;") != 0) {
-          return fail("bad '&' in attribute");
-        }
-      }
-      j = close + 1;
-    }
-    if (stack.empty() && root_seen) return fail("second root");
-    root_seen = true;
-    if (!self_closing) stack.push_back(name);
-  }
-  if (!stack.empty()) {
-    *why = "unclosed <" + stack.back() + ">";
-    return false;
-  }
-  return root_seen;
-}
+using ::kinesphere::testing::WellFormedXml;
 
 int Count(const std::string& hay, const std::string& needle) {
   int n = 0;
@@ -349,7 +263,7 @@ TEST(SummarySvg, TwoSecondTakeIsWellFormedWithOneMarkerAndFigurePerKeyframe) {
   const std::string svg = RenderSummarySvg(p);
   Dump("summary_2s.svg", svg);
   std::string why;
-  EXPECT_TRUE(WellFormed(svg, &why)) << why;
+  EXPECT_TRUE(WellFormedXml(svg, &why)) << why;
   EXPECT_EQ(Count(svg, "class=\"kf-marker max\"") +
                 Count(svg, "class=\"kf-marker min\""),
             6);
@@ -471,7 +385,7 @@ TEST(SummarySvg, NoTextOverlapsFromOneSecondToTenMinutes) {
     std::snprintf(name, sizeof name, "summary_%gs_max%d.svg", c.seconds, c.max);
     Dump(name, svg);
     std::string why;
-    EXPECT_TRUE(WellFormed(svg, &why)) << name << ": " << why;
+    EXPECT_TRUE(WellFormedXml(svg, &why)) << name << ": " << why;
     EXPECT_EQ(Overlaps(svg), "") << name;
     EXPECT_GT(Count(svg, "class=\"kf-label\""), 0) << name;
   }
@@ -563,7 +477,7 @@ TEST(SummarySvg, MarkersWithoutSkeletonAreJoinedAndTheNoteSaysSo) {
     p.point_names.push_back("M<" + std::to_string(i) + ">");
   const std::string svg = RenderSummarySvg(p);
   std::string why;
-  EXPECT_TRUE(WellFormed(svg, &why)) << why;
+  EXPECT_TRUE(WellFormedXml(svg, &why)) << why;
   EXPECT_NE(svg.find("class=\"body-note\""), std::string::npos);
   EXPECT_NE(svg.find("Skeleton unknown: &lt;no map&gt; &amp; so on"),
             std::string::npos);
@@ -584,7 +498,7 @@ TEST(SummarySvg, HostileTextIsSanitizedAndEscapedEverywhere) {
   p.body_note = "</text><script>x</script>";
   const std::string svg = RenderSummarySvg(p);
   std::string why;
-  EXPECT_TRUE(WellFormed(svg, &why)) << why;
+  EXPECT_TRUE(WellFormedXml(svg, &why)) << why;
   EXPECT_EQ(svg.find("<script"), std::string::npos);
   EXPECT_NE(svg.find("&lt;script&gt;alert(1)&lt;/script&gt;.bvh"),
             std::string::npos);
@@ -599,7 +513,7 @@ TEST(SummarySvg, NaNBreaksTheCurve) {
   p.volume_l = {nan, 1, 2, 3, nan, nan, 4, 5, nan, 6, 7, nan};
   const std::string svg = RenderSummarySvg(p);
   std::string why;
-  EXPECT_TRUE(WellFormed(svg, &why)) << why;
+  EXPECT_TRUE(WellFormedXml(svg, &why)) << why;
   EXPECT_EQ(svg.find("nan"), std::string::npos);
   EXPECT_EQ(svg.find("inf"), std::string::npos);
   const size_t d = svg.find("class=\"volume-curve\"");
@@ -613,7 +527,7 @@ TEST(SummarySvg, NaNBreaksTheCurve) {
 
 TEST(SummarySvg, EmptyAndDegenerateInputsStillGiveADocument) {
   std::string why;
-  EXPECT_TRUE(WellFormed(RenderSummarySvg(SummaryPicture()), &why)) << why;
+  EXPECT_TRUE(WellFormedXml(RenderSummarySvg(SummaryPicture()), &why)) << why;
 
   SummaryPicture p;
   p.fps = 30;
@@ -626,7 +540,7 @@ TEST(SummarySvg, EmptyAndDegenerateInputsStillGiveADocument) {
   missing.points = {{0, 0, 0}, {std::nan(""), 1, 0}, {0, 1.7, 0}};
   p.keyframes.push_back(missing);
   const std::string svg = RenderSummarySvg(p);
-  EXPECT_TRUE(WellFormed(svg, &why)) << why;
+  EXPECT_TRUE(WellFormedXml(svg, &why)) << why;
   EXPECT_EQ(Count(svg, "class=\"figure "), 2);
   EXPECT_EQ(Count(svg, "class=\"kf-marker "), 2);
   EXPECT_EQ(svg.find("nan"), std::string::npos);
@@ -634,10 +548,10 @@ TEST(SummarySvg, EmptyAndDegenerateInputsStillGiveADocument) {
 
 TEST(SummarySvg, CheckerRejectsBrokenXml) {
   std::string why;
-  EXPECT_FALSE(WellFormed("<svg><g></svg>", &why));
-  EXPECT_FALSE(WellFormed("<svg a=b/>", &why));
-  EXPECT_FALSE(WellFormed("<svg>a & b</svg>", &why));
-  EXPECT_TRUE(WellFormed("<svg><g a=\"1\"/>x &amp; y</svg>", &why)) << why;
+  EXPECT_FALSE(WellFormedXml("<svg><g></svg>", &why));
+  EXPECT_FALSE(WellFormedXml("<svg a=b/>", &why));
+  EXPECT_FALSE(WellFormedXml("<svg>a & b</svg>", &why));
+  EXPECT_TRUE(WellFormedXml("<svg><g a=\"1\"/>x &amp; y</svg>", &why)) << why;
 }
 
 }  // namespace
