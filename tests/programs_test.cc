@@ -648,6 +648,41 @@ TEST(Programs, JsonForANameThatIsNotUtf8) {
   EXPECT_EQ(s.exit_code, 0) << Describe(s);
 }
 
+// Issue 11: byte-identical content at two paths is flagged: list shows the
+// copies, summary names them.
+TEST(Programs, ListAndSummaryFlagCopies) {
+  Archive a;
+  a.Write("kabuki/hagoromo_again.bvh", Synth(60));  // = noh/hagoromo.bvh
+  a.IndexAll();
+  const std::int64_t orig = a.IdOf("noh/hagoromo.bvh");
+  const std::int64_t copy = a.IdOf("kabuki/hagoromo_again.bvh");
+  CommandResult r = Query(a.db(), "list --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  for (const auto& p : ParseJson(r)["performances"]) {
+    const std::int64_t id = p["id"].get<std::int64_t>();
+    if (id == orig)
+      EXPECT_EQ(p["copies"], json::array({copy}));
+    else if (id == copy)
+      EXPECT_EQ(p["copies"], json::array({orig}));
+    else
+      EXPECT_TRUE(p["copies"].empty()) << p.dump();
+  }
+  r = Query(a.db(), "list");
+  EXPECT_NE(r.out.find("2 are byte-identical copies"), std::string::npos)
+      << r.out;
+  r = Query(a.db(), "summary " + std::to_string(orig) + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  json c = ParseJson(r)["performance"]["copies"];
+  ASSERT_EQ(c.size(), 1u);
+  EXPECT_EQ(c[0]["id"].get<std::int64_t>(), copy);
+  EXPECT_EQ(c[0]["path"], a.path("kabuki/hagoromo_again.bvh"));
+  r = Query(a.db(), "summary " + std::to_string(orig));
+  EXPECT_NE(r.out.find("the same recording (byte-identical) as performance " +
+                       std::to_string(copy)),
+            std::string::npos)
+      << r.out;
+}
+
 TEST(Programs, SimilarEndToEnd) {
   Archive a;
   a.Write("noh/hagoromo_copy.bvh", Synth(60));  // the same recording

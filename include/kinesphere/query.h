@@ -69,6 +69,9 @@ struct PerformanceSummary {
   VolumeCurve curve;
   std::vector<SkeletonPoint> skeleton;
   int descriptor_count = 0;  // selected key-frames with a pose descriptor
+  // Other performances of the same recording (byte-identical content at
+  // other paths): (id, path).
+  std::vector<std::pair<std::int64_t, std::string>> copies;
   // When there are none: why (the take cannot be searched by pose).
   std::optional<std::string> no_descriptors;
 };
@@ -76,7 +79,8 @@ Result<PerformanceSummary> LoadSummary(Catalog& catalog,
                                        const PerformanceRecord& performance,
                                        bool all);
 //   list:    {"performances": [{"id", "path", "frames", "fps", "duration_s",
-//             "keyframe_count", "raw_extrema_count"}, ..]}
+//             "keyframe_count", "raw_extrema_count", "copies": [ids of
+//             the other performances of the same content]}, ..]}
 std::string ListJson(const std::vector<PerformanceRecord>& performances);
 //   summary: {"performance": {..}, "keyframes": [..]} (README.md)
 std::string SummaryJson(const PerformanceSummary& summary);

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
@@ -23,6 +24,18 @@ using internal::Fixed;
 using internal::PrintJson;
 using internal::PrintTable;
 using nlohmann::json;
+
+// For each performance, the other performances with its content hash.
+std::map<std::int64_t, std::vector<std::int64_t>> CopiesOf(
+    const std::vector<PerformanceRecord>& list) {
+  std::map<std::string, std::vector<std::int64_t>> by_hash;
+  for (const auto& p : list) by_hash[p.content_hash].push_back(p.id);
+  std::map<std::int64_t, std::vector<std::int64_t>> copies;
+  for (const auto& p : list)
+    for (std::int64_t other : by_hash[p.content_hash])
+      if (other != p.id) copies[p.id].push_back(other);
+  return copies;
+}
 
 // A JSON number, or null for NaN (no volume).
 json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
@@ -179,14 +192,27 @@ Status RunList(const ListOptions& o, std::ostream& out) {
         break;
       }
       std::vector<std::vector<std::string>> rows;
-      for (const auto& p : *list)
+      std::map<std::int64_t, std::vector<std::int64_t>> copies =
+          CopiesOf(*list);
+      int with_copies = 0;
+      for (const auto& p : *list) {
+        std::string same;
+        for (std::int64_t c : copies[p.id])
+          same += (same.empty() ? "" : ",") + std::to_string(c);
+        with_copies += !same.empty();
         rows.push_back({std::to_string(p.id), p.path, std::to_string(p.frames),
                         Fixed(p.fps, 2), Fixed(p.duration_s(), 2),
-                        std::to_string(p.selected_keyframes)});
+                        std::to_string(p.selected_keyframes), same});
+      }
       PrintTable(out,
-                 {"id", "path", "frames", "fps", "duration_s", "keyframes"},
-                 rows, {true, false, true, true, true, true});
-      out << list->size() << " performances\n";
+                 {"id", "path", "frames", "fps", "duration_s", "keyframes",
+                  "same recording as"},
+                 rows, {true, false, true, true, true, true, false});
+      out << list->size() << " performances";
+      if (with_copies > 0)
+        out << "; " << with_copies
+            << " are byte-identical copies of another (same recording as)";
+      out << '\n';
       break;
     }
   }
@@ -206,6 +232,15 @@ Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
   Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p.id);
   if (!skel.ok()) return skel.status();
   s.skeleton = std::move(skel).value();
+  Result<std::vector<std::int64_t>> same =
+      cat.PerformancesWithHash(p.content_hash);
+  if (!same.ok()) return same.status();
+  for (std::int64_t id : *same) {
+    if (id == p.id) continue;
+    Result<PerformanceRecord> other = cat.Get(id);
+    if (!other.ok()) return other.status();
+    s.copies.push_back({other->id, other->path});
+  }
   // Why the take cannot be searched by pose, when it cannot.
   int selected = 0;
   for (const KeyframeRecord& k : s.keyframes) {
@@ -222,6 +257,7 @@ Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
 
 std::string ListJson(const std::vector<PerformanceRecord>& list) {
   json arr = json::array();
+  std::map<std::int64_t, std::vector<std::int64_t>> copies = CopiesOf(list);
   for (const auto& p : list)
     arr.push_back({{"id", p.id},
                    {"path", p.path},
@@ -229,7 +265,8 @@ std::string ListJson(const std::vector<PerformanceRecord>& list) {
                    {"fps", p.fps},
                    {"duration_s", p.duration_s()},
                    {"keyframe_count", p.selected_keyframes},
-                   {"raw_extrema_count", p.keyframes}});
+                   {"raw_extrema_count", p.keyframes},
+                   {"copies", copies[p.id]}});
   std::ostringstream out;
   PrintJson(out, json{{"performances", arr}});
   return out.str();
@@ -254,6 +291,13 @@ std::string SummaryJson(const PerformanceSummary& s) {
                {"raw_extrema_count", p.keyframes},
                {"keyframe_count", p.selected_keyframes},
                {"descriptor_count", s.descriptor_count},
+               {"copies",
+                [&] {
+                  json c = json::array();
+                  for (const auto& [id, path] : s.copies)
+                    c.push_back({{"id", id}, {"path", path}});
+                  return c;
+                }()},
                {"descriptor_note",
                 s.no_descriptors ? json(*s.no_descriptors) : json(nullptr)},
                {"warnings", p.warnings}};
@@ -340,6 +384,9 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
       if (p.frames_with_gaps > 0)
         out << "  " << p.frames_with_gaps
             << " frames had missing points (gaps)\n";
+      for (const auto& [id, path] : summary->copies)
+        out << "  the same recording (byte-identical) as performance " << id
+            << ": " << path << '\n';
       if (summary->no_descriptors)
         out << "  no pose descriptors (pose and similar cannot use this "
                "take): "
