@@ -13,10 +13,6 @@
 namespace kinesphere {
 namespace {
 
-Result<PerformanceRecord> Resolve(Catalog& catalog, const std::string& spec) {
-  return catalog.FindOne(spec);
-}
-
 Status ReadBytes(const std::string& path, std::string* out) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec))
@@ -64,7 +60,7 @@ struct Loaded {
 };
 
 Result<Loaded> Load(Catalog& catalog, const std::string& spec) {
-  Result<PerformanceRecord> rec = Resolve(catalog, spec);
+  Result<PerformanceRecord> rec = catalog.FindOne(spec);
   if (!rec.ok()) return rec.status();
   Loaded l;
   l.record = std::move(rec).value();
