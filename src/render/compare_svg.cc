@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "render/svg_text.h"
+
 namespace kinesphere {
 namespace {
 
@@ -25,30 +27,10 @@ constexpr const char* kColourB = "#e6550d";
 constexpr const char* kMaxColour = "#d62728";
 constexpr const char* kMinColour = "#1f77b4";
 
+// Catalog strings (paths, labels) as XML text: sanitized (invalid UTF-8,
+// control characters), then escaped, as the summary picture does.
 std::string Escape(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      case '\'':
-        out += "&apos;";
-        break;
-      default:
-        out += static_cast<unsigned char>(c) < 0x20 ? ' ' : c;
-    }
-  }
-  return out;
+  return internal::EscapeXml(internal::SanitizeText(s));
 }
 
 std::string Num(double x) {
