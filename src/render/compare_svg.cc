@@ -14,6 +14,9 @@
 namespace kinesphere {
 namespace {
 
+using internal::NiceStep;
+using internal::TickLabel;
+
 constexpr double kWidth = 1200;
 constexpr double kLeft = 80;
 constexpr double kRight = 30;
@@ -36,23 +39,6 @@ std::string Escape(const std::string& s) {
 std::string Num(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f", x);
-  return buf;
-}
-
-double NiceStep(double range, int target) {
-  if (!(range > 0)) return 1;
-  const double raw = range / target;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double f = raw / mag;
-  return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * mag;
-}
-
-std::string TickLabel(double value, double step) {
-  const int decimals =
-      std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals,
-                std::fabs(value) < step * 1e-6 ? 0.0 : value);
   return buf;
 }
 

@@ -23,6 +23,9 @@
 namespace kinesphere {
 namespace {
 
+using internal::NiceStep;
+using internal::TickLabel;
+
 using internal::EscapeXml;
 using internal::FitText;
 using internal::kSvgAscent;
@@ -59,24 +62,6 @@ constexpr const char* kNoteColour = "#a04000";
 std::string Num(double x) {
   char buf[32];
   std::snprintf(buf, sizeof buf, "%.1f", std::fabs(x) < 0.05 ? 0.0 : x);
-  return buf;
-}
-
-// A 1-2-5 step giving about `target` intervals over `range`.
-double NiceStep(double range, int target) {
-  if (!(range > 0)) return 1;
-  const double raw = range / target;
-  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
-  const double f = raw / mag;
-  return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * mag;
-}
-
-std::string TickLabel(double value, double step) {
-  const int decimals =
-      std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals,
-                std::fabs(value) < step * 1e-6 ? 0.0 : value);
   return buf;
 }
 

@@ -1,7 +1,10 @@
 // Text in SVG pictures (render/svg_text.h).
 #include "render/svg_text.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <cstdio>
 
 namespace kinesphere::internal {
 namespace {
@@ -84,6 +87,23 @@ std::string SanitizeText(std::string_view s) {
     }
   }
   return out;
+}
+
+double NiceStep(double range, int target) {
+  if (!(range > 0)) return 1;
+  const double raw = range / target;
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / mag;
+  return (f < 1.5 ? 1 : f < 3.5 ? 2 : f < 7.5 ? 5 : 10) * mag;
+}
+
+std::string TickLabel(double value, double step) {
+  const int decimals =
+      std::max(0, static_cast<int>(-std::floor(std::log10(step) + 1e-9)));
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", decimals,
+                std::fabs(value) < step * 1e-6 ? 0.0 : value);
+  return buf;
 }
 
 std::string EscapeXml(std::string_view s) {

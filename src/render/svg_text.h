@@ -32,6 +32,12 @@ std::string SanitizeText(std::string_view s);
 // and as a double-quoted attribute value.
 std::string EscapeXml(std::string_view s);
 
+// Axis ticks: a 1-2-5 step giving about `target` intervals over `range`
+// (1 for an empty range), and a tick value written with as many decimals
+// as the step needs (-0 written as 0).
+double NiceStep(double range, int target);
+std::string TickLabel(double value, double step);
+
 // An upper bound on the advance width in px of sanitized text `s` set at
 // `font_px`: DejaVu Sans Bold's widths for printable ASCII, 1 em for any
 // other character (the widest of the usual Latin, Greek, Cyrillic and CJK
