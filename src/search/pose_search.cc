@@ -525,6 +525,17 @@ Result<QueryPose> FromJson(const std::string& path, int version) {
   return q;
 }
 
+// The catalog a query reads: the caller's (a server's open connection), or
+// `db_path` opened read-only into `*owned`.
+Result<Catalog*> UseCatalog(Catalog* given, const std::string& db_path,
+                            std::unique_ptr<Catalog>* owned) {
+  if (given) return given;
+  Result<std::unique_ptr<Catalog>> c = Catalog::Open(db_path, false);
+  if (!c.ok()) return c.status();
+  *owned = std::move(c).value();
+  return owned->get();
+}
+
 Status CheckN(int n) {
   if (n < 1 || n > kMaxResults)
     return Status::InvalidArgument("-n must be between 1 and " +
@@ -591,12 +602,9 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
       (!(*o.match_radius >= 0) || !std::isfinite(*o.match_radius)))
     return Status::InvalidArgument("--radius must be a distance >= 0");
   std::unique_ptr<Catalog> owned;
-  if (o.catalog == nullptr) {
-    Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
-    if (!c.ok()) return c.status();
-    owned = std::move(c).value();
-  }
-  Catalog& cat = o.catalog ? *o.catalog : *owned;
+  Result<Catalog*> used = UseCatalog(o.catalog, o.db_path, &owned);
+  if (!used.ok()) return used.status();
+  Catalog& cat = **used;
   // One snapshot of the catalog for the query pose, the index, the
   // key-frames and the performances, even while an indexer writes.
   Catalog::ReadScope snapshot(cat);
@@ -734,12 +742,9 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
         "--file F");
   KINESPHERE_RETURN_IF_ERROR(CheckN(o.n));
   std::unique_ptr<Catalog> owned;
-  if (o.catalog == nullptr) {
-    Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
-    if (!c.ok()) return c.status();
-    owned = std::move(c).value();
-  }
-  Catalog& cat = o.catalog ? *o.catalog : *owned;
+  Result<Catalog*> used = UseCatalog(o.catalog, o.db_path, &owned);
+  if (!used.ok()) return used.status();
+  Catalog& cat = **used;
   Catalog::ReadScope snapshot(cat);
   KINESPHERE_RETURN_IF_ERROR(snapshot.status());
 
