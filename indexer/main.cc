@@ -33,7 +33,17 @@ int main(int argc, char** argv) {
       "deleted takes\n"
       "  kinesphere-index --unit m --up z take.bvh\n"
       "  kinesphere-index --db archive.db --prune --dry-run ~/dance-archive\n"
-      "  kinesphere-index --db archive.db --remove 12 hagoromo_old.bvh\n\n"
+      "  kinesphere-index --db archive.db --remove 12 hagoromo_old.bvh\n"
+      "  kinesphere-index --db archive.db --metadata notes.csv ~/archive\n\n"
+      "Metadata: a kinesphere.csv in a folder (or --metadata FILE) describes "
+      "its takes, e.g.\n"
+      "  path,performer,piece,style,tags\n"
+      "  noh/*.bvh,,,Noh,\n"
+      "  noh/hagoromo_1.bvh,Kanze,Hagoromo,,solo;mask\n"
+      "Paths are relative to the manifest (or absolute); a folder or a glob "
+      "(* ? ** [..]) names many takes, and later rows override earlier ones. "
+      "It is read on every run; bad rows are warnings naming the line. "
+      "kinesphere-query list --where style=Noh --tag solo filters by it.\n\n"
       "Exit status: 0 all indexed, 1 some files or PATHs failed (listed on "
       "stderr as path:line:col: reason; the others are indexed), 2 usage or "
       "database error. Entries of a folder named like motion files that are "
@@ -71,6 +81,12 @@ int main(int argc, char** argv) {
   app.add_flag("--raw", o.take.raw,
                "keep every raw volume extremum as a key-frame (the paper "
                "exactly)");
+  app.add_option("--metadata", o.metadata,
+                 "a manifest (CSV with a header: path, then any columns such "
+                 "as performer, piece, choreographer, date, style, tags, "
+                 "notes) to read after the kinesphere.csv files found in and "
+                 "above the folders; repeatable")
+      ->check(CLI::ExistingFile);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose,
                "print every file's warnings (they are stored either way: "
@@ -125,6 +141,8 @@ int main(int argc, char** argv) {
   if (verbose)
     for (const std::string& w : r->warnings)
       std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& w : r->manifest_warnings)
+    std::fprintf(stderr, "warning: %s\n", w.c_str());
   for (const std::string& f : r->failures)
     std::fprintf(stderr, "%s\n", f.c_str());
   for (const std::string& f : r->skipped)

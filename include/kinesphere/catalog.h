@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "kinesphere/keyframes.h"
+#include "kinesphere/metadata.h"
 #include "kinesphere/status.h"
 #include "kinesphere/volume.h"
 
@@ -42,6 +43,7 @@ struct PerformanceRecord {
   int descriptor_version = 0;
   int keyframes = 0;           // filled by List(): all raw extrema
   int selected_keyframes = 0;  // filled by List()
+  Metadata metadata;           // filled by List() (manifests, metadata.h)
   double duration_s() const { return fps > 0 ? frames / fps : 0; }
 };
 
@@ -56,6 +58,24 @@ struct KeyframeRecord {
   std::vector<float> points;      // 3 per body point, metres, NaN = missing
   std::vector<float> descriptor;  // empty when none
 };
+
+// One stored metadata value of a performance, with where it came from.
+struct MetadataEntry {
+  std::string value;
+  std::string source;   // the manifest, absolute
+  int source_line = 0;  // 1-based
+  // The performance's path when the value was applied: a file that has
+  // moved since keeps the value even when the manifest no longer names it.
+  std::string applied_path;
+  bool operator==(const MetadataEntry& o) const {
+    return value == o.value && source == o.source &&
+           source_line == o.source_line && applied_path == o.applied_path;
+  }
+  bool operator!=(const MetadataEntry& o) const { return !(*this == o); }
+};
+// performance id -> key -> entry.
+using MetadataEntries =
+    std::map<std::int64_t, std::map<std::string, MetadataEntry>>;
 
 struct SkeletonPoint {
   std::string name;
@@ -173,6 +193,17 @@ class Catalog {
   // that is not in the catalog.
   Result<std::vector<std::int64_t>> PerformancesOf(
       const std::vector<std::int64_t>& keyframe_ids);
+  // Metadata (metadata.h). A performance keeps its metadata through Put (it
+  // keeps its id); Remove deletes it. Changing metadata changes neither the
+  // generation nor the state token: no derived index depends on it.
+  Result<Metadata> MetadataOf(std::int64_t performance_id);
+  Result<std::map<std::int64_t, Metadata>> AllMetadata();
+  Result<MetadataEntries> AllMetadataEntries();
+  // For each performance in `entries`, replaces all of its metadata by its
+  // entries there (an empty map clears it), in one transaction. Entries of
+  // ids that are not in the catalog are ignored.
+  Status ReplaceMetadata(const MetadataEntries& entries);
+
   // Grows with every Put/Remove; lets derived indexes notice changes.
   Result<std::int64_t> Generation();
   // A random 32-hex-digit identity given to the catalog when it is first

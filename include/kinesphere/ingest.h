@@ -47,6 +47,9 @@ struct IngestOptions {
   // Say what would be indexed, re-indexed, moved and pruned, and change
   // nothing (files are hashed, not parsed; the catalog is only read).
   bool dry_run = false;
+  // Manifests to read after the kinesphere.csv files of the folders (they
+  // win where both give a value; metadata.h).
+  std::vector<std::string> metadata;
   // Where to draw the progress bar (a terminal), or nullptr for none.
   std::FILE* progress = nullptr;
 };
@@ -84,6 +87,14 @@ struct IngestReport {
   std::vector<std::string> skipped;
   // Warnings of the indexed files, each naming its file.
   std::vector<std::string> warnings;
+  // Metadata (metadata.h): the manifests read, the performances whose
+  // metadata changed (with dry_run: would change), and how many takes have
+  // any. Manifest problems never fail a run: each is a warning naming
+  // "manifest:line".
+  int manifests = 0;
+  int metadata_changed = 0;
+  int takes_with_metadata = 0;
+  std::vector<std::string> manifest_warnings;
 };
 
 // Indexes `options.paths` into the catalog at `options.db_path`. A file that

@@ -13,6 +13,7 @@
 #include <deque>
 #include <filesystem>
 #include <limits>
+#include <map>
 #include <mutex>
 #include <new>
 #include <set>
@@ -20,6 +21,7 @@
 #include <unordered_map>
 
 #include "formats/readers.h"
+#include "ingest/manifests.h"
 #include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
 #include "kinesphere/selection.h"
@@ -120,7 +122,8 @@ bool LooksLikeMotionFile(const fs::directory_entry& e) {
 Status CollectFiles(const std::vector<std::string>& paths,
                     std::vector<std::string>* files,
                     std::vector<std::string>* failures,
-                    std::vector<std::string>* skipped) {
+                    std::vector<std::string>* skipped,
+                    std::vector<std::string>* manifests) {
   std::set<std::string> found;
   for (const std::string& p : paths) {
     const std::string shown = internal::EscapeControl(p);
@@ -135,7 +138,10 @@ Status CollectFiles(const std::vector<std::string>& paths,
         std::error_code e2;
         const std::string path = it->path().string();
         if (it->is_regular_file(e2)) {
-          if (IsMotionFile(path)) found.insert(Normal(path));
+          if (IsMotionFile(path))
+            found.insert(Normal(path));
+          else if (it->path().filename() == "kinesphere.csv")
+            manifests->push_back(path);
         } else if (!it->is_directory(e2) && LooksLikeMotionFile(*it)) {
           Status kind = internal::CheckRegularFile(path);
           if (!kind.ok())
@@ -335,9 +341,58 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
 
 // What Ingest would do with `todo` (the files whose size, mtime or
 // settings differ from the catalog's), hashing them but parsing nothing.
+// Reads the manifests of this run (kinesphere.csv files the walk found and
+// above the PATHs, and --metadata) and brings the metadata of `takes` in
+// line with them; with dry_run (or no catalog yet) only counts and warns.
+// Unreadable manifests are warnings too.
+Status ApplyManifests(
+    const IngestOptions& options, const std::vector<std::string>& walked,
+    Catalog* catalog,
+    const std::vector<std::pair<std::int64_t, std::string>>& takes,
+    IngestReport* report) {
+  std::vector<Manifest> read;
+  for (const std::string& path :
+       internal::FindManifests(options.paths, walked, options.metadata)) {
+    Result<Manifest> m = ReadManifest(path);
+    if (!m.ok()) {
+      report->manifest_warnings.push_back(
+          internal::EscapeControl(m.status().message()) +
+          " (the manifest is not used)");
+      continue;
+    }
+    read.push_back(std::move(m).value());
+  }
+  MetadataEntries current;
+  if (catalog) {
+    Result<MetadataEntries> c = catalog->AllMetadataEntries();
+    if (!c.ok()) return c.status();
+    current = std::move(c).value();
+  }
+  const Scope scope(options.paths);
+  const internal::MetadataPlan plan = internal::PlanMetadata(
+      read, takes, current, [&](const std::string& source) {
+        std::error_code ec;
+        return scope.Contains(source) && !fs::exists(source, ec) && !ec;
+      });
+  report->manifests = static_cast<int>(read.size());
+  report->metadata_changed = static_cast<int>(plan.changes.size());
+  report->takes_with_metadata = plan.takes_with_metadata;
+  report->manifest_warnings.insert(report->manifest_warnings.end(),
+                                   plan.warnings.begin(), plan.warnings.end());
+  if (options.dry_run || !catalog) {
+    std::map<std::int64_t, std::string> path_of(takes.begin(), takes.end());
+    for (const auto& [id, keys] : plan.changes)
+      report->plan.push_back("metadata " + path_of[id] + " (" +
+                             std::to_string(keys.size()) + " values)");
+    return Status::Ok();
+  }
+  return catalog->ReplaceMetadata(plan.changes);
+}
+
 Result<IngestReport> DryRun(
     const IngestOptions& options, const std::vector<FileInfo>& todo,
     const std::unordered_map<std::string, FileState>& known,
+    const std::vector<std::string>& manifests, Catalog* catalog,
     IngestReport report) {
   report.dry_run = true;
   std::unordered_multimap<std::string, const FileState*> by_hash;
@@ -404,6 +459,12 @@ Result<IngestReport> DryRun(
       }
     }
   }
+  std::vector<std::pair<std::int64_t, std::string>> takes;
+  for (const auto& [path, state] : known) takes.emplace_back(state.id, path);
+  for (const FileInfo& info : todo)
+    if (!known.count(info.path)) takes.emplace_back(0, info.path);
+  KINESPHERE_RETURN_IF_ERROR(
+      ApplyManifests(options, manifests, catalog, takes, &report));
   std::sort(report.plan.begin(), report.plan.end());
   return report;
 }
@@ -414,9 +475,9 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     return Status::InvalidArgument(
         "no PATH given: name the files or folders "
         "to index");
-  std::vector<std::string> files, failures, skipped;
+  std::vector<std::string> files, failures, skipped, manifests;
   KINESPHERE_RETURN_IF_ERROR(
-      CollectFiles(options.paths, &files, &failures, &skipped));
+      CollectFiles(options.paths, &files, &failures, &skipped, &manifests));
   // A dry run only reads the catalog, and an absent one is empty.
   std::unique_ptr<Catalog> opened;
   std::error_code db_ec;
@@ -476,7 +537,9 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     }
     todo.push_back(std::move(info));
   }
-  if (options.dry_run) return DryRun(options, todo, known, std::move(report));
+  if (options.dry_run)
+    return DryRun(options, todo, known, manifests, opened.get(),
+                  std::move(report));
   Catalog& catalog = *opened;
 
   int jobs = options.jobs > 0
@@ -649,6 +712,14 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
       }
     }
   }
+  {
+    Result<std::vector<FileState>> states = catalog.FileStates();
+    if (!states.ok()) return states.status();
+    std::vector<std::pair<std::int64_t, std::string>> takes;
+    for (const FileState& s : *states) takes.emplace_back(s.id, s.path);
+    KINESPHERE_RETURN_IF_ERROR(
+        ApplyManifests(options, manifests, &catalog, takes, &report));
+  }
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();
@@ -657,13 +728,16 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
 
 std::string SummaryLine(const IngestReport& r) {
   if (r.dry_run) {
-    std::string s = "dry run: would index or re-index " +
-                    std::to_string(r.indexed) + " (" +
-                    std::to_string(r.moved.size()) + " of them moved), prune " +
-                    std::to_string(r.pruned) + "; unchanged " +
-                    std::to_string(r.unchanged) + ", failed " +
-                    std::to_string(r.failed) + "; nothing was changed";
-    return s;
+    std::string s =
+        "dry run: would index or re-index " + std::to_string(r.indexed) + " (" +
+        std::to_string(r.moved.size()) + " of them moved), prune " +
+        std::to_string(r.pruned) + "; unchanged " +
+        std::to_string(r.unchanged) + ", failed " + std::to_string(r.failed);
+    if (r.manifests > 0)
+      s += "; metadata from " + std::to_string(r.manifests) +
+           (r.manifests == 1 ? " manifest" : " manifests") + ": " +
+           std::to_string(r.metadata_changed) + " takes would change";
+    return s + "; nothing was changed";
   }
   char buf[256];
   const double mb = r.bytes / 1e6;
@@ -675,6 +749,15 @@ std::string SummaryLine(const IngestReport& r) {
                 r.seconds > 0 ? r.frames / r.seconds : 0.0,
                 r.seconds > 0 ? mb / r.seconds : 0.0);
   std::string s = buf;
+  if (r.manifests > 0)
+    s += "; metadata from " + std::to_string(r.manifests) +
+         (r.manifests == 1 ? " manifest" : " manifests") + ": " +
+         std::to_string(r.takes_with_metadata) + " takes described, " +
+         std::to_string(r.metadata_changed) + " changed";
+  if (!r.manifest_warnings.empty())
+    s += " (" + std::to_string(r.manifest_warnings.size()) +
+         (r.manifest_warnings.size() == 1 ? " manifest warning)"
+                                          : " manifest warnings)");
   if (r.descriptors_upgraded > 0)
     s += "; " + std::to_string(r.descriptors_upgraded) +
          " re-indexed for pose descriptor version " +

@@ -603,6 +603,17 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
       return fail("looking up the path");
   }
   {
+    // The metadata of a performance this one replaces under another id (a
+    // move onto a path that had its own entry) goes with it.
+    Stmt del(db_,
+             "DELETE FROM performance_metadata WHERE performance_id IN "
+             "(SELECT id FROM performances WHERE (path = ? OR id = ?) AND "
+             "id != ?)");
+    if (!del.ok() || (del.Bind(1, p.path).Bind(2, id).Bind(3, id),
+                      del.Step()) != SQLITE_DONE)
+      return fail("removing the old metadata");
+  }
+  {
     Stmt del(db_, "DELETE FROM performances WHERE path = ? OR id = ?");
     if (!del.ok() ||
         (del.Bind(1, p.path).Bind(2, id), del.Step()) != SQLITE_DONE)
@@ -725,11 +736,15 @@ Status Catalog::Remove(std::int64_t id) {
     Exec("ROLLBACK");
     return st;
   }
-  Stmt s(db_, "DELETE FROM performances WHERE id = ?");
-  if (!s.ok() || (s.Bind(1, id), s.Step()) != SQLITE_DONE) {
-    Status st = Error("removing a performance");
-    Exec("ROLLBACK");
-    return st;
+  for (const char* sql : {"DELETE FROM performance_metadata WHERE "
+                          "performance_id = ?",
+                          "DELETE FROM performances WHERE id = ?"}) {
+    Stmt s(db_, sql);
+    if (!s.ok() || (s.Bind(1, id), s.Step()) != SQLITE_DONE) {
+      Status st = Error("removing a performance");
+      Exec("ROLLBACK");
+      return st;
+    }
   }
   if (Status st = BumpGeneration(); !st.ok()) {
     Exec("ROLLBACK");
@@ -747,6 +762,11 @@ Result<std::vector<PerformanceRecord>> Catalog::List() {
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) out.push_back(ReadPerformance(s));
   if (rc != SQLITE_DONE) return Error("listing performances");
+  Result<std::map<std::int64_t, Metadata>> meta = AllMetadata();
+  if (!meta.ok()) return meta.status();
+  for (PerformanceRecord& p : out)
+    if (auto it = meta->find(p.id); it != meta->end())
+      p.metadata = std::move(it->second);
   return out;
 }
 
@@ -972,6 +992,75 @@ Result<std::vector<std::int64_t>> Catalog::PerformancesWithHash(
 
 Result<std::int64_t> Catalog::Generation() {
   return MetaInt("generation", "reading the generation");
+}
+
+Result<Metadata> Catalog::MetadataOf(std::int64_t performance_id) {
+  Stmt s(db_,
+         "SELECT key, value FROM performance_metadata WHERE performance_id "
+         "= ?");
+  if (!s.ok()) return Error("reading metadata");
+  s.Bind(1, performance_id);
+  Metadata out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out[s.Text(0)] = s.Text(1);
+  if (rc != SQLITE_DONE) return Error("reading metadata");
+  return out;
+}
+
+Result<std::map<std::int64_t, Metadata>> Catalog::AllMetadata() {
+  Stmt s(db_, "SELECT performance_id, key, value FROM performance_metadata");
+  if (!s.ok()) return Error("reading metadata");
+  std::map<std::int64_t, Metadata> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) out[s.Int(0)][s.Text(1)] = s.Text(2);
+  if (rc != SQLITE_DONE) return Error("reading metadata");
+  return out;
+}
+
+Result<MetadataEntries> Catalog::AllMetadataEntries() {
+  Stmt s(db_,
+         "SELECT performance_id, key, value, source, source_line, "
+         "applied_path FROM performance_metadata");
+  if (!s.ok()) return Error("reading metadata");
+  MetadataEntries out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    MetadataEntry& e = out[s.Int(0)][s.Text(1)];
+    e.value = s.Text(2);
+    e.source = s.Text(3);
+    e.source_line = static_cast<int>(s.Int(4));
+    e.applied_path = s.Text(5);
+  }
+  if (rc != SQLITE_DONE) return Error("reading metadata");
+  return out;
+}
+
+Status Catalog::ReplaceMetadata(const MetadataEntries& entries) {
+  if (entries.empty()) return Status::Ok();
+  KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
+  auto fail = [&](const char* what) {
+    Status st = Error(what);
+    Exec("ROLLBACK");
+    return st;
+  };
+  Stmt del(db_, "DELETE FROM performance_metadata WHERE performance_id = ?");
+  Stmt ins(db_,
+           "INSERT INTO performance_metadata (performance_id, key, value, "
+           "source, source_line, applied_path) SELECT ?, ?, ?, ?, ?, ? "
+           "WHERE EXISTS (SELECT 1 FROM performances WHERE id = ?1)");
+  if (!del.ok() || !ins.ok()) return fail("preparing to write metadata");
+  for (const auto& [id, keys] : entries) {
+    del.Reset();
+    if ((del.Bind(1, id), del.Step()) != SQLITE_DONE)
+      return fail("removing old metadata");
+    for (const auto& [key, e] : keys) {
+      ins.Reset();
+      ins.Bind(1, id).Bind(2, key).Bind(3, e.value).Bind(4, e.source);
+      ins.Bind(5, e.source_line).Bind(6, e.applied_path);
+      if (ins.Step() != SQLITE_DONE) return fail("writing metadata");
+    }
+  }
+  return Exec("COMMIT");
 }
 
 }  // namespace kinesphere
