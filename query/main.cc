@@ -75,12 +75,31 @@ int main(int argc, char** argv) {
         ->capture_default_str();
   };
 
+  std::vector<std::string> where, tags;
+  auto add_filter = [&](CLI::App* sub) {
+    sub->add_option("--where", where,
+                    "only takes whose metadata (a manifest column, or path "
+                    "or format) has KEY=VALUE (ignoring case) or KEY~TEXT "
+                    "(TEXT anywhere in it); repeatable, all must hold")
+        ->type_name("KEY=VALUE|KEY~TEXT");
+    sub->add_option("--tag", tags,
+                    "only takes with this tag (the manifest's tags column); "
+                    "repeatable, all must be there")
+        ->type_name("TAG");
+  };
+
   kinesphere::ListOptions list;
   CLI::App* list_cmd = app.add_subcommand(
       "list",
       "list the performances: id, path, frames, fps, duration, "
-      "key-frames");
+      "key-frames, and their metadata (performer, piece, style, tags, ...)");
   add_format(list_cmd);
+  add_filter(list_cmd);
+  list_cmd->footer(
+      "Examples:\n"
+      "  kinesphere-query list --where style=Noh\n"
+      "  kinesphere-query list --where performer~kanze --tag solo\n"
+      "  kinesphere-query list --where path~/2019/ --format csv");
 
   kinesphere::SummaryOptions summary;
   CLI::App* summary_cmd = app.add_subcommand(
@@ -205,6 +224,7 @@ int main(int argc, char** argv) {
               },
               "DISTANCE"));
   add_format(pose_cmd);
+  add_filter(pose_cmd);
 
   kinesphere::SimilarOptions similar;
   std::string similar_unit, similar_up;
@@ -242,6 +262,7 @@ int main(int argc, char** argv) {
   similar_cmd->add_flag("--exact", similar.exact,
                         "brute-force scans instead of the FLANN index");
   add_format(similar_cmd);
+  add_filter(similar_cmd);
 
   kinesphere::CompareQueryOptions compare;
   CLI::App* compare_cmd = app.add_subcommand(
@@ -361,6 +382,14 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   if (!sub_db.empty()) db = sub_db;
+  kinesphere::Result<kinesphere::MetadataFilter> filter =
+      kinesphere::MakeFilter(where, tags);
+  if (!filter.ok()) {
+    std::fprintf(stderr, "kinesphere-query: %s\n",
+                 filter.status().message().c_str());
+    return 2;
+  }
+  list.filter = pose.filter = similar.filter = *filter;
   const kinesphere::OutputFormat fmt = *kinesphere::ParseOutputFormat(format);
   kinesphere::Status st;
   if (*list_cmd) {

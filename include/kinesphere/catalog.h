@@ -156,6 +156,15 @@ class Catalog {
   Status Remove(std::int64_t id);
 
   Result<std::vector<PerformanceRecord>> List();
+  // What a filter (metadata.h) needs of every performance, without List's
+  // key-frame counts.
+  struct PerformanceBrief {
+    std::int64_t id = 0;
+    std::string path, format, content_hash;
+    int descriptor_version = 0;
+    bool has_descriptors = false;  // descriptor_note is NULL
+  };
+  Result<std::vector<PerformanceBrief>> Briefs();
   Result<PerformanceRecord> Get(std::int64_t id);
   // Resolves what a person typed: an id, a path, or a unique file-name or
   // path suffix. Returns every candidate (none: empty; several: ambiguous).

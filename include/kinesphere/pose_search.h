@@ -33,6 +33,7 @@
 #include <string>
 #include <vector>
 
+#include "kinesphere/metadata.h"
 #include "kinesphere/motion.h"
 #include "kinesphere/status.h"
 
@@ -71,6 +72,9 @@ inline constexpr int kMaxResults = 1000;
 // Catalogs with fewer key-frames than this (in the searched set) are
 // scanned exactly instead of through the index (bench/README.md).
 inline constexpr std::size_t kExactScanBelow = 8000;
+// A metadata filter keeping fewer than 1/kPrefilterBelow of the searchable
+// performances is answered by an exact scan of theirs (bench/README.md).
+inline constexpr std::size_t kPrefilterBelow = 8;
 
 // "Nothing close": a best match farther than this (DescriptorDistance of
 // the form searched) is farther than 99% of the distances from a key-frame
@@ -120,6 +124,12 @@ struct PoseQueryOptions {
   // the form searched, see descriptor.h) are counted as its matches; unset:
   // the form's kMatchRadius*.
   std::optional<double> match_radius;
+  // Only performances that pass (--where, --tag): the n best of those,
+  // not the n best filtered afterwards. A filter keeping fewer than
+  // 1/kPrefilterBelow of the searchable performances scans their
+  // key-frames exactly (no index is opened); a wider one searches the
+  // index, skipping the others.
+  MetadataFilter filter;
   // Where "pose index rebuilt ..." notes go (nullptr: nowhere).
   std::ostream* notes = nullptr;
   // An open catalog to read instead of opening db_path (the caller keeps it
@@ -160,6 +170,10 @@ struct PoseAnswer {
   // Things the user should know (performances with old descriptors left
   // out, re-index advice).
   std::vector<std::string> notes;
+  // With a filter: what it is (MetadataFilter::Describe) and how many
+  // searchable performances pass it.
+  std::string filter;
+  int filter_performances = 0;
   std::vector<PoseMatch> results;  // best first, one per performance
 };
 
@@ -181,6 +195,7 @@ struct SimilarOptions {
   int n = 10;          // 1 to kMaxResults
   bool exact = false;  // brute-force scans instead of the index
   std::size_t exact_scan_below = kExactScanBelow;  // as in PoseQueryOptions
+  MetadataFilter filter;                           // as in PoseQueryOptions
   std::ostream* notes = nullptr;
   Catalog* catalog = nullptr;             // as in PoseQueryOptions
   PoseIndexCache* index_cache = nullptr;  // as in PoseQueryOptions
@@ -222,6 +237,8 @@ struct SimilarAnswer {
   int descriptor_version = 0;
   bool index_rebuilt = false;
   std::vector<std::string> notes;
+  std::string filter;  // as in PoseAnswer
+  int filter_performances = 0;
   std::vector<SimilarMatch> results;  // most similar first
 };
 

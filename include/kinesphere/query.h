@@ -3,12 +3,16 @@
 #ifndef KINESPHERE_QUERY_H_
 #define KINESPHERE_QUERY_H_
 
+#include <cstdint>
+#include <map>
 #include <optional>
+#include <vector>
 #include <ostream>
 #include <string>
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/compare.h"
+#include "kinesphere/metadata.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/read.h"
 #include "kinesphere/status.h"
@@ -22,6 +26,8 @@ std::optional<OutputFormat> ParseOutputFormat(const std::string& name);
 struct ListOptions {
   std::string db_path = "kinesphere.db";
   OutputFormat format = OutputFormat::kTable;
+  // Only the performances that pass (--where, --tag; metadata.h).
+  MetadataFilter filter;
   // Where to say how the catalog was opened when it matters (read as an
   // immutable file on read-only media), or nullptr.
   std::ostream* notes = nullptr;
@@ -80,8 +86,14 @@ Result<PerformanceSummary> LoadSummary(Catalog& catalog,
                                        bool all);
 //   list:    {"performances": [{"id", "path", "frames", "fps", "duration_s",
 //             "keyframe_count", "raw_extrema_count", "copies": [ids of
-//             the other performances of the same content]}, ..]}
+//             the other performances of the same content], "metadata":
+//             {column: text, "tags": [tag, ..]}}, ..]}
 std::string ListJson(const std::vector<PerformanceRecord>& performances);
+// The same, with the copies of each performance given (when `performances`
+// is a filtered part of the catalog, copies are among all of it).
+std::string ListJson(
+    const std::vector<PerformanceRecord>& performances,
+    const std::map<std::int64_t, std::vector<std::int64_t>>& copies);
 //   summary: {"performance": {..}, "keyframes": [..]} (README.md)
 std::string SummaryJson(const PerformanceSummary& summary);
 // The picture `summary --svg` writes (RenderSummarySvg), at most

@@ -9,6 +9,14 @@
 namespace kinesphere {
 namespace {
 
+// "filter": what --where/--tag kept, or null; "filter_performance_count":
+// how many searchable performances passed it.
+void AddFilter(nlohmann::json* query, const std::string& filter, int kept) {
+  (*query)["filter"] =
+      filter.empty() ? nlohmann::json(nullptr) : nlohmann::json(filter);
+  if (!filter.empty()) (*query)["filter_performance_count"] = kept;
+}
+
 using internal::CsvField;
 using internal::Fixed;
 using internal::PrintJson;
@@ -50,6 +58,7 @@ json PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
                 {"searched_keyframe_count", a.searched},
                 {"self_performances", a.self},
                 {"notes", a.notes}};
+  AddFilter(&query, a.filter, a.filter_performances);
   return json{{"query", query}, {"results", results}};
 }
 
@@ -77,6 +86,7 @@ json SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
                 {"far_beyond", a.far_beyond},
                 {"self_performances", a.self},
                 {"notes", a.notes}};
+  AddFilter(&query, a.filter, a.filter_performances);
   if (o.file.empty())
     query["performance"] = {{"id", a.query_id}, {"path", a.query_path}};
   else
@@ -142,7 +152,11 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
       out << "poses like " << a->query
           << (o.mirror ? " (or its mirror image)" : "") << "\ncompared by "
           << FormText(a->form) << ", over " << a->searched << " key-frames"
-          << (a->exact ? " (exact scan)" : "") << ":\n\n";
+          << (a->exact ? " (exact scan)" : "");
+      if (!a->filter.empty())
+        out << ", keeping the " << a->filter_performances
+            << " performances that match " << a->filter;
+      out << ":\n\n";
       std::vector<std::vector<std::string>> rows;
       bool any_far = false;
       for (std::size_t i = 0; i < a->results.size(); ++i) {
@@ -197,7 +211,11 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
       PrintNotes(out, a->notes);
       out << "performances like " << a->query << ", by its "
           << a->query_keyframes << " key poses (" << FormText(a->form)
-          << "):\n\n";
+          << ")";
+      if (!a->filter.empty())
+        out << ", among the " << a->filter_performances
+            << " performances that match " << a->filter;
+      out << ":\n\n";
       std::vector<std::vector<std::string>> rows;
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const SimilarMatch& m = a->results[i];

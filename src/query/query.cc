@@ -15,6 +15,7 @@
 #include "kinesphere/summary_svg.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
+#include "util/text_util.h"
 
 namespace kinesphere {
 namespace {
@@ -35,6 +36,28 @@ std::map<std::int64_t, std::vector<std::int64_t>> CopiesOf(
     for (std::int64_t other : by_hash[p.content_hash])
       if (other != p.id) copies[p.id].push_back(other);
   return copies;
+}
+
+// Metadata as JSON: each column's text; tags as an array.
+json MetadataJson(const Metadata& m) {
+  json j = json::object();
+  for (const auto& [key, value] : m)
+    j[key] = key == "tags" ? json(SplitTags(value)) : json(value);
+  return j;
+}
+
+// The metadata columns the takes of `list` have, in the usual order.
+std::vector<std::string> MetadataColumns(
+    const std::vector<PerformanceRecord>& list) {
+  std::vector<std::string> keys;
+  for (const auto& p : list)
+    for (const auto& [key, value] : p.metadata) keys.push_back(key);
+  return OrderMetadataKeys(std::move(keys));
+}
+
+std::string MetadataValue(const Metadata& m, const std::string& key) {
+  auto it = m.find(key);
+  return it == m.end() ? std::string() : it->second;
 }
 
 // A JSON number, or null for NaN (no volume).
@@ -170,45 +193,86 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   if (!c.ok()) return c.status();
   Catalog::ReadScope snapshot(**c);
   KINESPHERE_RETURN_IF_ERROR(snapshot.status());
-  Result<std::vector<PerformanceRecord>> list = (*c)->List();
-  if (!list.ok()) return list.status();
+  Result<std::vector<PerformanceRecord>> all = (*c)->List();
+  if (!all.ok()) return all.status();
+  // Copies are named among all performances, whatever the filter keeps.
+  const std::map<std::int64_t, std::vector<std::int64_t>> copies =
+      CopiesOf(*all);
+  std::vector<PerformanceRecord> kept;
+  for (PerformanceRecord& p : *all)
+    if (o.filter.Matches(p.metadata, p.path, p.format))
+      kept.push_back(std::move(p));
+  const std::size_t total = all->size();
+  const std::vector<PerformanceRecord>* list = &kept;
+  const std::vector<std::string> columns = MetadataColumns(*list);
   switch (o.format) {
     case OutputFormat::kJson:
-      out << ListJson(*list);
+      out << ListJson(*list, copies);
       break;
     case OutputFormat::kCsv:
       out << "id,path,frames,fps,duration_s,keyframe_count,"
-             "raw_extrema_count\n";
-      for (const auto& p : *list)
+             "raw_extrema_count";
+      for (const std::string& k : columns) out << ',' << CsvField(k);
+      out << '\n';
+      for (const auto& p : *list) {
         out << p.id << ',' << CsvField(p.path) << ',' << p.frames << ','
             << Fixed(p.fps, 3) << ',' << Fixed(p.duration_s(), 3) << ','
-            << p.selected_keyframes << ',' << p.keyframes << '\n';
+            << p.selected_keyframes << ',' << p.keyframes;
+        for (const std::string& k : columns)
+          out << ',' << CsvField(MetadataValue(p.metadata, k));
+        out << '\n';
+      }
       break;
     case OutputFormat::kTable: {
-      if (list->empty()) {
+      if (total == 0) {
         out << "The catalog " << o.db_path
             << " holds no performances yet: index some with "
                "kinesphere-index.\n";
         break;
       }
+      if (list->empty()) {
+        out << "No performance matches " << o.filter.Describe() << " (of "
+            << total
+            << " in the catalog; list without --where/--tag shows them "
+               "all, with their metadata).\n";
+        break;
+      }
       std::vector<std::vector<std::string>> rows;
-      std::map<std::int64_t, std::vector<std::int64_t>> copies =
-          CopiesOf(*list);
       int with_copies = 0;
+      // Notes are long: the table leaves them to summary and the formats.
+      std::vector<std::string> shown;
+      for (const std::string& k : columns)
+        if (k != "notes") shown.push_back(k);
       for (const auto& p : *list) {
         std::string same;
-        for (std::int64_t c : copies[p.id])
-          same += (same.empty() ? "" : ",") + std::to_string(c);
+        if (auto it = copies.find(p.id); it != copies.end())
+          for (std::int64_t c : it->second)
+            same += (same.empty() ? "" : ",") + std::to_string(c);
         with_copies += !same.empty();
-        rows.push_back({std::to_string(p.id), p.path, std::to_string(p.frames),
-                        Fixed(p.fps, 2), Fixed(p.duration_s(), 2),
-                        std::to_string(p.selected_keyframes), same});
+        std::vector<std::string> row = {
+            std::to_string(p.id),     p.path,
+            std::to_string(p.frames), Fixed(p.fps, 2),
+            Fixed(p.duration_s(), 2), std::to_string(p.selected_keyframes),
+            same};
+        for (const std::string& k : shown)
+          row.push_back(
+              internal::FitWidth(MetadataValue(p.metadata, k), 24));
+        rows.push_back(std::move(row));
       }
-      PrintTable(out,
-                 {"id", "path", "frames", "fps", "duration_s", "keyframes",
-                  "same recording as"},
-                 rows, {true, false, true, true, true, true, false});
+      std::vector<std::string> header = {"id",         "path",
+                                         "frames",     "fps",
+                                         "duration_s", "keyframes",
+                                         "same recording as"};
+      std::vector<bool> numeric = {true, true, true, true, true, true, false};
+      numeric[1] = false;
+      for (const std::string& k : shown) {
+        header.push_back(k);
+        numeric.push_back(false);
+      }
+      PrintTable(out, header, rows, numeric);
       out << list->size() << " performances";
+      if (!o.filter.empty())
+        out << " of " << total << " (" << o.filter.Describe() << ")";
       if (with_copies > 0)
         out << "; " << with_copies
             << " are byte-identical copies of another (same recording as)";
@@ -223,6 +287,9 @@ Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
                                        bool all) {
   PerformanceSummary s;
   s.performance = p;
+  Result<Metadata> meta = cat.MetadataOf(p.id);
+  if (!meta.ok()) return meta.status();
+  s.performance.metadata = std::move(meta).value();
   Result<std::vector<KeyframeRecord>> kfs = cat.Keyframes(p.id, !all);
   if (!kfs.ok()) return kfs.status();
   s.keyframes = std::move(kfs).value();
@@ -256,9 +323,15 @@ Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
 }
 
 std::string ListJson(const std::vector<PerformanceRecord>& list) {
+  return ListJson(list, CopiesOf(list));
+}
+
+std::string ListJson(
+    const std::vector<PerformanceRecord>& list,
+    const std::map<std::int64_t, std::vector<std::int64_t>>& copies) {
   json arr = json::array();
-  std::map<std::int64_t, std::vector<std::int64_t>> copies = CopiesOf(list);
-  for (const auto& p : list)
+  for (const auto& p : list) {
+    auto c = copies.find(p.id);
     arr.push_back({{"id", p.id},
                    {"path", p.path},
                    {"frames", p.frames},
@@ -266,7 +339,10 @@ std::string ListJson(const std::vector<PerformanceRecord>& list) {
                    {"duration_s", p.duration_s()},
                    {"keyframe_count", p.selected_keyframes},
                    {"raw_extrema_count", p.keyframes},
-                   {"copies", copies[p.id]}});
+                   {"copies", c == copies.end() ? std::vector<std::int64_t>()
+                                                : c->second},
+                   {"metadata", MetadataJson(p.metadata)}});
+  }
   std::ostringstream out;
   PrintJson(out, json{{"performances", arr}});
   return out.str();
@@ -300,7 +376,8 @@ std::string SummaryJson(const PerformanceSummary& s) {
                 }()},
                {"descriptor_note",
                 s.no_descriptors ? json(*s.no_descriptors) : json(nullptr)},
-               {"warnings", p.warnings}};
+               {"warnings", p.warnings},
+               {"metadata", MetadataJson(p.metadata)}};
   json arr = json::array();
   for (const auto& k : s.keyframes)
     arr.push_back({{"id", k.id},
@@ -361,15 +438,27 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
       out << SummaryJson(*summary);
       break;
     case OutputFormat::kCsv:
+    {
+      // The take's metadata repeats on every row (after the key-frame's
+      // columns), so that the rows of several summaries can be joined.
+      const std::vector<std::string> columns =
+          MetadataColumns({summary->performance});
       out << "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
-             "prominence_l,selected\n";
-      for (const auto& k : *kfs)
+             "prominence_l,selected";
+      for (const std::string& key : columns) out << ',' << CsvField(key);
+      out << '\n';
+      for (const auto& k : *kfs) {
         out << p.id << ',' << k.id << ',' << k.frame << ','
             << Fixed(k.time_s, 4) << ',' << ExtremumKindName(k.kind) << ','
             << Fixed(k.volume_l, 3) << ',' << Fixed(k.area_m2, 4) << ','
             << Fixed(k.height_m, 4) << ',' << Fixed(k.prominence_l, 3) << ','
-            << (k.selected ? 1 : 0) << '\n';
+            << (k.selected ? 1 : 0);
+        for (const std::string& key : columns)
+          out << ',' << CsvField(MetadataValue(p.metadata, key));
+        out << '\n';
+      }
       break;
+    }
     case OutputFormat::kTable: {
       out << "performance " << p.id << ": " << p.path << '\n'
           << "  " << p.format << ", " << p.frames << " frames at "
@@ -384,6 +473,15 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
       if (p.frames_with_gaps > 0)
         out << "  " << p.frames_with_gaps
             << " frames had missing points (gaps)\n";
+      for (const std::string& key : MetadataColumns({p})) {
+        std::string value = MetadataValue(p.metadata, key);
+        if (key == "tags") {
+          value.clear();
+          for (const std::string& t : SplitTags(p.metadata.at(key)))
+            value += (value.empty() ? "" : ", ") + t;
+        }
+        out << "  " << key << ": " << internal::EscapeControl(value) << '\n';
+      }
       for (const auto& [id, path] : summary->copies)
         out << "  the same recording (byte-identical) as performance " << id
             << ": " << path << '\n';

@@ -282,6 +282,72 @@ Result<std::shared_ptr<const Searcher>> GetSearcher(
   return std::shared_ptr<const Searcher>(shared);
 }
 
+// The searchable performances (with descriptors of `version`) and those
+// of them that pass a metadata filter.
+struct Allowed {
+  std::set<std::int64_t> ids;
+  std::size_t searchable = 0;
+  std::string filter;  // MetadataFilter::Describe
+  // Whether an exact scan of the allowed performances' key-frames beats
+  // the index (see kPrefilterBelow).
+  bool prefilter() const { return ids.size() * kPrefilterBelow < searchable; }
+};
+
+// nullopt without a filter.
+Result<std::optional<Allowed>> AllowedBy(Catalog& cat,
+                                         const MetadataFilter& filter,
+                                         int version) {
+  if (filter.empty()) return std::optional<Allowed>();
+  Result<std::vector<Catalog::PerformanceBrief>> briefs = cat.Briefs();
+  if (!briefs.ok()) return briefs.status();
+  Result<std::map<std::int64_t, Metadata>> meta = cat.AllMetadata();
+  if (!meta.ok()) return meta.status();
+  static const Metadata kNone;
+  Allowed a;
+  a.filter = filter.Describe();
+  for (const Catalog::PerformanceBrief& b : *briefs) {
+    if (!b.has_descriptors || b.descriptor_version != version) continue;
+    ++a.searchable;
+    auto m = meta->find(b.id);
+    if (filter.Matches(m == meta->end() ? kNone : m->second, b.path, b.format))
+      a.ids.insert(b.id);
+  }
+  return std::optional<Allowed>(std::move(a));
+}
+
+// An exact scan over the key-frames of `performances` only, read from the
+// catalog (no index file is opened).
+Result<std::shared_ptr<const Searcher>> PrefilteredSearcher(
+    Catalog& cat, const Space& space,
+    const std::set<std::int64_t>& performances) {
+  Searcher s;
+  s.exact = true;
+  std::vector<float> values;
+  std::vector<std::int64_t> ids;
+  int dim = 0;
+  for (std::int64_t perf : performances) {
+    Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
+    if (!own.ok()) return own.status();
+    if (own->keyframe_ids.empty()) continue;
+    dim = own->dim;
+    values.insert(values.end(), own->values.begin(), own->values.end());
+    ids.insert(ids.end(), own->keyframe_ids.begin(), own->keyframe_ids.end());
+    s.performance_of_row.insert(s.performance_of_row.end(),
+                                own->performance_ids.begin(),
+                                own->performance_ids.end());
+  }
+  if (!ids.empty()) {
+    PoseIndexOptions options;
+    options.kind = PoseIndexOptions::Kind::kExact;
+    Result<PoseIndex> built =
+        PoseIndex::Build(std::move(values), std::move(ids), dim, options);
+    if (!built.ok()) return built.status();
+    s.index = std::move(built).value();
+  }
+  s.MapRows();
+  return std::make_shared<const Searcher>(std::move(s));
+}
+
 // The neighbours of `query`, nearest first.
 Result<std::vector<PoseNeighbor>> Neighbours(const Searcher& s,
                                              const std::vector<float>& query,
@@ -625,14 +691,35 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   space.selected = !o.all_extrema;
   space.version = *version;
   space.form = q->form;
+  Result<std::optional<Allowed>> allowed =
+      AllowedBy(cat, o.filter, *version);
+  if (!allowed.ok()) return allowed.status();
+  if (*allowed) {
+    answer.filter = (*allowed)->filter;
+    answer.filter_performances = static_cast<int>((*allowed)->ids.size());
+    if ((*allowed)->ids.empty()) {
+      answer.notes.push_back("no searchable performance matches " +
+                             answer.filter + " (of " +
+                             std::to_string((*allowed)->searchable) + ")");
+      return answer;
+    }
+  }
   Result<std::shared_ptr<const Searcher>> searcher =
-      GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below, o.notes,
-                  o.index_cache);
+      *allowed && (*allowed)->prefilter()
+          ? PrefilteredSearcher(cat, space, (*allowed)->ids)
+          : GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below,
+                        o.notes, o.index_cache);
   if (!searcher.ok()) return searcher.status();
   const Searcher& s = **searcher;
+  const std::set<std::int64_t>* only = *allowed ? &(*allowed)->ids : nullptr;
   answer.exact = s.exact;
   answer.index_rebuilt = s.rebuilt;
   answer.searched = static_cast<int>(s.index.size());
+  if (s.index.size() == 0 && only) {
+    answer.notes.push_back("the performances that match " + answer.filter +
+                           " have no key-frames with pose descriptors");
+    return answer;
+  }
   if (s.index.size() == 0)
     return Status::NotFound(
         cat.path() + ": the catalog has no " +
@@ -667,6 +754,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
       for (const PoseNeighbor& nb : *nn) {
         const std::int64_t perf = perf_of(nb.id);
         if (o.exclude_self && self.count(perf)) continue;
+        if (only && !only->count(perf)) continue;
         auto it = best.find(perf);
         if (it == best.end() || nb.distance < it->second.distance)
           best[perf] = {nb.id, nb.distance, qi == 1};
@@ -811,12 +899,33 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
         "short or too still a take, or its key poses lack canonical joints)");
   answer.query_keyframes = static_cast<int>(query.size());
 
+  Result<std::optional<Allowed>> allowed =
+      AllowedBy(cat, o.filter, *version);
+  if (!allowed.ok()) return allowed.status();
+  if (*allowed) {
+    answer.filter = (*allowed)->filter;
+    answer.filter_performances = static_cast<int>((*allowed)->ids.size());
+    if ((*allowed)->ids.empty()) {
+      answer.notes.push_back("no searchable performance matches " +
+                             answer.filter + " (of " +
+                             std::to_string((*allowed)->searchable) + ")");
+      return answer;
+    }
+  }
   Result<std::shared_ptr<const Searcher>> searcher =
-      GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below, o.notes,
-                  o.index_cache);
+      *allowed && (*allowed)->prefilter()
+          ? PrefilteredSearcher(cat, space, (*allowed)->ids)
+          : GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below,
+                        o.notes, o.index_cache);
   if (!searcher.ok()) return searcher.status();
   const Searcher& s = **searcher;
+  const std::set<std::int64_t>* only = *allowed ? &(*allowed)->ids : nullptr;
   answer.index_rebuilt = s.rebuilt;
+  if (s.index.size() == 0 && only) {
+    answer.notes.push_back("the performances that match " + answer.filter +
+                           " have no key-frames with pose descriptors");
+    return answer;
+  }
   if (s.index.size() == 0)
     return Status::NotFound(cat.path() +
                             ": the catalog has no selected key-frames with "
@@ -845,6 +954,7 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
       for (const PoseNeighbor& nb : *nn) {
         const std::int64_t perf = perf_of(nb.id);
         if (self.count(perf)) continue;
+        if (only && !only->count(perf)) continue;
         if (!voted) {
           ++votes[perf];
           voted = true;
@@ -864,7 +974,7 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
     std::set<std::int64_t> all(s.performance_of_row.begin(),
                                s.performance_of_row.end());
     for (std::int64_t p : all)
-      if (!self.count(p)) candidates.push_back(p);
+      if (!self.count(p) && (!only || only->count(p))) candidates.push_back(p);
   } else {
     for (const auto& [p, d] : nearest) candidates.push_back(p);
     std::sort(candidates.begin(), candidates.end(),

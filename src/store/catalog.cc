@@ -994,6 +994,27 @@ Result<std::int64_t> Catalog::Generation() {
   return MetaInt("generation", "reading the generation");
 }
 
+Result<std::vector<Catalog::PerformanceBrief>> Catalog::Briefs() {
+  Stmt s(db_,
+         "SELECT id, path, format, content_hash, descriptor_version, "
+         "descriptor_note IS NULL FROM performances ORDER BY id");
+  if (!s.ok()) return Error("listing performances");
+  std::vector<PerformanceBrief> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    PerformanceBrief b;
+    b.id = s.Int(0);
+    b.path = s.Text(1);
+    b.format = s.Text(2);
+    b.content_hash = s.Text(3);
+    b.descriptor_version = static_cast<int>(s.Int(4));
+    b.has_descriptors = s.Int(5) != 0;
+    out.push_back(std::move(b));
+  }
+  if (rc != SQLITE_DONE) return Error("listing performances");
+  return out;
+}
+
 Result<Metadata> Catalog::MetadataOf(std::int64_t performance_id) {
   Stmt s(db_,
          "SELECT key, value FROM performance_metadata WHERE performance_id "

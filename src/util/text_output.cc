@@ -113,6 +113,25 @@ std::size_t DisplayWidth(const std::string& s) {
   return w;
 }
 
+std::string FitWidth(const std::string& text, std::size_t width) {
+  std::string s = text;
+  for (char& c : s)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) c = ' ';
+  if (DisplayWidth(s) <= width) return s;
+  std::string out;
+  std::size_t w = 0;
+  for (std::size_t i = 0; i < s.size();) {
+    const std::size_t start = i;
+    DecodeUtf8(s, &i);
+    const std::string cp = s.substr(start, i - start);
+    const std::size_t cw = DisplayWidth(cp);
+    if (w + cw + 1 > width) break;
+    out += cp;
+    w += cw;
+  }
+  return out + "\u2026";
+}
+
 // Left-aligned text columns, right-aligned numbers.
 void PrintTable(std::ostream& out, const std::vector<std::string>& header,
                 const std::vector<std::vector<std::string>>& rows,

@@ -21,6 +21,9 @@ std::string CsvField(const std::string& s);
 // for each byte that is not valid UTF-8.
 std::size_t DisplayWidth(const std::string& s);
 
+// `s` cut to at most `width` display columns, ending in "…" when cut;
+// control characters (a newline in a note) shown as one space each.
+std::string FitWidth(const std::string& s, std::size_t width);
 // Writes a header, a rule of dashes and the rows, columns two spaces apart
 // and lined up by DisplayWidth (not bytes); `numeric` columns are
 // right-aligned, the others left-aligned.
