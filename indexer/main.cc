@@ -85,7 +85,9 @@ int main(int argc, char** argv) {
                  "a manifest (CSV with a header: path, then any columns such "
                  "as performer, piece, choreographer, date, style, tags, "
                  "notes) to read after the kinesphere.csv files found in and "
-                 "above the folders; repeatable")
+                 "above the folders; it wins where both give a value, also "
+                 "in later runs that do not give it (give it again after "
+                 "editing it); repeatable")
       ->check(CLI::ExistingFile);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose,

@@ -155,6 +155,7 @@ TEST(Catalog, UpgradesAVersion1Catalog) {
   ASSERT_GE(Catalog::SchemaVersion(), 2);
   {
     RawDb raw(db);
+    raw.Exec("DROP TABLE performance_metadata");
     raw.Exec("DROP INDEX keyframes_by_selection");
     raw.Exec("ALTER TABLE performances DROP COLUMN descriptor_version");
     raw.Exec("PRAGMA user_version = 1");
@@ -189,6 +190,85 @@ TEST(Catalog, UpgradesAVersion1Catalog) {
   EXPECT_NE(plan.find("COVERING INDEX keyframes_by_selection"),
             std::string::npos)
       << plan;
+}
+
+// A catalog of schema version 3 (before metadata) is brought up to date
+// when opened writable: its rows and ids intact, no metadata yet, and
+// metadata can then be stored.
+TEST(Catalog, UpgradesAVersion3CatalogForMetadata) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  std::int64_t id;
+  {
+    auto c = MustOpen(db);
+    ASSERT_TRUE(c);
+    Result<std::int64_t> r = c->Put(MakeTake("/archive/a.bvh"));
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    id = *r;
+  }
+  {
+    RawDb raw(db);
+    raw.Exec("DROP TABLE performance_metadata");
+    raw.Exec("PRAGMA user_version = 3");
+  }
+  auto c = MustOpen(db, /*create=*/true);
+  ASSERT_TRUE(c);
+  EXPECT_GE(RawDb(db).Int("PRAGMA user_version"), 4);
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok()) << list.status().message();
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_EQ((*list)[0].id, id);
+  EXPECT_TRUE((*list)[0].metadata.empty());
+  MetadataEntries e;
+  e[id]["style"] = {"Noh", "/archive/kinesphere.csv", 2, "/archive/a.bvh"};
+  ASSERT_TRUE(c->ReplaceMetadata(e).ok());
+  EXPECT_EQ(c->MetadataOf(id)->at("style"), "Noh");
+}
+
+// Metadata belongs to the performance id: a re-indexed take (Put of the
+// same path) keeps it, Remove deletes it, and ids not in the catalog are
+// ignored.
+TEST(Catalog, MetadataSurvivesReindexingAndGoesWithRemove) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  const std::int64_t a = *c->Put(MakeTake("/archive/a.bvh"));
+  const std::int64_t b = *c->Put(MakeTake("/archive/b.bvh"));
+  MetadataEntries e;
+  e[a]["performer"] = {"Kanze", "/archive/kinesphere.csv", 2,
+                       "/archive/a.bvh"};
+  e[a]["tags"] = {"solo;mask", "/archive/kinesphere.csv", 2,
+                  "/archive/a.bvh"};
+  e[b]["performer"] = {"Sato", "/archive/kinesphere.csv", 3, "/archive/b.bvh"};
+  e[999]["performer"] = {"Nobody", "/archive/kinesphere.csv", 4, "/x.bvh"};
+  ASSERT_TRUE(c->ReplaceMetadata(e).ok());
+  const std::int64_t generation = *c->Generation();
+  EXPECT_EQ(c->AllMetadata()->size(), 2u);  // not 999
+  EXPECT_EQ(*c->Generation(), generation);  // no index depends on it
+  ASSERT_EQ(*c->Put(MakeTake("/archive/a.bvh")), a);
+  Result<Metadata> m = c->MetadataOf(a);
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->at("performer"), "Kanze");
+  EXPECT_EQ(m->at("tags"), "solo;mask");
+  Result<MetadataEntries> all = c->AllMetadataEntries();
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all->at(a).at("tags").source_line, 2);
+  EXPECT_EQ(all->at(b).at("performer").applied_path, "/archive/b.bvh");
+  ASSERT_TRUE(c->Remove(a).ok());
+  EXPECT_TRUE(c->MetadataOf(a)->empty());
+  EXPECT_EQ(c->MetadataOf(b)->at("performer"), "Sato");
+  // A performance replaced under another id (a move onto a path that had
+  // its own entry) takes its metadata away with it.
+  IndexedTake onto = MakeTake("/archive/b.bvh");
+  const std::int64_t c_id = *c->Put(MakeTake("/archive/c.bvh"));
+  onto.moved_from_id = c_id;
+  ASSERT_EQ(*c->Put(onto), c_id);
+  EXPECT_TRUE(c->MetadataOf(b)->empty());
+  // Clearing is replacing by nothing.
+  MetadataEntries clear;
+  clear[c_id];
+  ASSERT_TRUE(c->ReplaceMetadata(clear).ok());
+  EXPECT_TRUE(c->AllMetadata()->empty());
 }
 
 TEST(Catalog, PutGetListRoundTrip) {

@@ -376,6 +376,114 @@ TEST(Ingest, AMovedFileKeepsItsId) {
   EXPECT_NE(Stored(a.db, copy).id, Stored(a.db, a.files[0]).id);
 }
 
+// The manifest of the archive (issue 11): a glob row, a file row that
+// overrides it, a bad line and a row that matches nothing.
+constexpr const char* kManifest =
+    "path,performer,piece,style,tags\n"
+    "noh/**/*.bvh,,,Noh,\n"
+    "noh/b.bvh,Kanze,Hagoromo,,solo;mask\n"
+    "\"broken,line\n"
+    "missing.bvh,Nobody,,,\n";
+
+std::string Joined(const std::vector<std::string>& lines) {
+  std::string s;
+  for (const std::string& l : lines) s += l + "\n";
+  return s;
+}
+
+TEST(Ingest, AManifestDescribesTheTakesAndWarnsNamingItsLines) {
+  Archive a;
+  const std::string manifest = (a.dir.path() / "takes" / "kinesphere.csv").string();
+  WriteFile(manifest, kManifest);
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.failed, 0);  // a manifest never fails the run
+  EXPECT_EQ(r.manifests, 1);
+  EXPECT_EQ(r.takes_with_metadata, 2);
+  const std::string w = Joined(r.manifest_warnings);
+  ASSERT_EQ(r.manifest_warnings.size(), 2u) << w;
+  EXPECT_NE(w.find(Canonical(manifest) + ":4: a quoted field is never closed"),
+            std::string::npos)
+      << w;
+  EXPECT_NE(w.find(Canonical(manifest) + ":5: 'missing.bvh' matches no take"),
+            std::string::npos)
+      << w;
+  EXPECT_NE(SummaryLine(r).find("metadata from 1 manifest: 2 takes described"),
+            std::string::npos)
+      << SummaryLine(r);
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  const std::int64_t b = Stored(a.db, a.files[1]).id;
+  EXPECT_EQ(*c->MetadataOf(b), (Metadata{{"performer", "Kanze"},
+                                         {"piece", "Hagoromo"},
+                                         {"style", "Noh"},
+                                         {"tags", "solo;mask"}}));
+  EXPECT_EQ(*c->MetadataOf(Stored(a.db, a.files[2]).id),
+            (Metadata{{"style", "Noh"}}));
+  EXPECT_TRUE(c->MetadataOf(Stored(a.db, a.files[0]).id)->empty());
+
+  // Re-indexing with --force keeps ids and metadata.
+  IngestOptions force = Options(a.db, {a.folder()});
+  force.force = true;
+  r = MustIngest(force);
+  EXPECT_EQ(r.indexed, 3);
+  EXPECT_EQ(r.metadata_changed, 0);
+  EXPECT_EQ(Stored(a.db, a.files[1]).id, b);
+  EXPECT_EQ(c->MetadataOf(b)->at("performer"), "Kanze");
+
+  // An edited manifest is read again, though no take changed.
+  WriteFile(manifest,
+            "path,performer,style\nnoh/**/*.bvh,,Noh\nnoh/b.bvh,Umewaka,\n");
+  r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.indexed, 0);
+  EXPECT_EQ(r.metadata_changed, 1);
+  EXPECT_TRUE(r.manifest_warnings.empty()) << Joined(r.manifest_warnings);
+  EXPECT_EQ(*c->MetadataOf(b),
+            (Metadata{{"performer", "Umewaka"}, {"style", "Noh"}}));
+
+  // A moved take keeps its id and its metadata.
+  const std::string moved = (a.dir.path() / "takes" / "b_moved.bvh").string();
+  fs::rename(a.files[1], moved);
+  r = MustIngest(Options(a.db, {a.folder()}));
+  ASSERT_EQ(r.moved.size(), 1u);
+  EXPECT_EQ(Stored(a.db, moved).id, b);
+  EXPECT_EQ(c->MetadataOf(b)->at("performer"), "Umewaka");
+  ASSERT_EQ(r.manifest_warnings.size(), 1u);  // the old row is stale
+  EXPECT_NE(r.manifest_warnings[0].find(":3: 'noh/b.bvh' matches no take"),
+            std::string::npos);
+
+  // A dry run reports and changes nothing.
+  WriteFile(manifest, "path,style\n*.bvh,Folk\n");
+  IngestOptions dry = Options(a.db, {a.folder()});
+  dry.dry_run = true;
+  r = MustIngest(dry);
+  EXPECT_EQ(r.metadata_changed, 3);
+  EXPECT_NE(Joined(r.plan).find("metadata " + Canonical(moved)),
+            std::string::npos)
+      << Joined(r.plan);
+  EXPECT_EQ(c->MetadataOf(b)->at("performer"), "Umewaka");
+}
+
+TEST(Ingest, AGivenManifestWithAbsolutePathsWinsOverTheFolders) {
+  Archive a;
+  WriteFile((a.dir.path() / "takes" / "kinesphere.csv").string(),
+            "path,style\n*.bvh,Noh\n");
+  const std::string extra = a.dir.file("extra.csv");
+  WriteFile(extra, "path,style,date\n" + a.files[0] + ",Folk,1998-05-01\n");
+  IngestOptions o = Options(a.db, {a.folder()});
+  o.metadata = {extra};
+  IngestReport r = MustIngest(o);
+  EXPECT_EQ(r.manifests, 2);
+  EXPECT_TRUE(r.manifest_warnings.empty()) << Joined(r.manifest_warnings);
+  auto c = OpenDb(a.db);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(*c->MetadataOf(Stored(a.db, a.files[0]).id),
+            (Metadata{{"date", "1998-05-01"}, {"style", "Folk"}}));
+  // A run without --metadata keeps what extra.csv gave.
+  r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.metadata_changed, 0);
+  EXPECT_EQ(c->MetadataOf(Stored(a.db, a.files[0]).id)->at("style"), "Folk");
+}
+
 TEST(Ingest, ForceReindexesEverything) {
   Archive a;
   MustIngest(Options(a.db, {a.folder()}));

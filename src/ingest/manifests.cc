@@ -185,11 +185,14 @@ MetadataPlan PlanMetadata(
     auto cur_it = current.find(id);
     const auto& cur = cur_it == current.end() ? kNone : cur_it->second;
     std::map<std::string, MetadataEntry> next;
+    std::set<std::string> sticky;  // from a manifest not read this run
     for (const auto& [key, e] : cur) {
       const bool from_now = read.count(e.source) || vanished(e.source);
+      if (!from_now) sticky.insert(key);
       if (!from_now || e.applied_path != path) next[key] = e;
     }
-    for (auto& [key, e] : desired[i]) next[key] = e;
+    for (auto& [key, e] : desired[i])
+      if (!sticky.count(key)) next[key] = e;
     if (next != cur) plan.changes[id] = next;
     if (!next.empty()) ++plan.takes_with_metadata;
   }

@@ -35,9 +35,12 @@ struct MetadataPlan {
 // metadata of `performances` ((id, stored path); id 0 for a take not yet in
 // the catalog, as in a dry run: it is matched and counted, never changed).
 // `current` is the stored metadata. An entry that came from a manifest read
-// now, or from one that `vanished` says is gone, is dropped when no row
-// gives its key any more, unless its take has moved since it was applied
-// (the moved file keeps it); entries from other manifests are kept.
+// now, or from one that `vanished` says is gone, is replaced by what the
+// rows give now, or dropped when no row gives its key any more, unless its
+// take has moved since it was applied (the moved file keeps it until a row
+// names its new path). An entry from a manifest not read this run (an
+// earlier --metadata FILE) is kept, even where a manifest read now gives
+// the key: the manifest given by hand keeps winning over the folders'.
 MetadataPlan PlanMetadata(
     const std::vector<Manifest>& manifests,
     const std::vector<std::pair<std::int64_t, std::string>>& performances,
