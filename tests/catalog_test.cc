@@ -235,10 +235,8 @@ TEST(Catalog, MetadataSurvivesReindexingAndGoesWithRemove) {
   const std::int64_t a = *c->Put(MakeTake("/archive/a.bvh"));
   const std::int64_t b = *c->Put(MakeTake("/archive/b.bvh"));
   MetadataEntries e;
-  e[a]["performer"] = {"Kanze", "/archive/kinesphere.csv", 2,
-                       "/archive/a.bvh"};
-  e[a]["tags"] = {"solo;mask", "/archive/kinesphere.csv", 2,
-                  "/archive/a.bvh"};
+  e[a]["performer"] = {"Kanze", "/archive/kinesphere.csv", 2, "/archive/a.bvh"};
+  e[a]["tags"] = {"solo;mask", "/archive/kinesphere.csv", 2, "/archive/a.bvh"};
   e[b]["performer"] = {"Sato", "/archive/kinesphere.csv", 3, "/archive/b.bvh"};
   e[999]["performer"] = {"Nobody", "/archive/kinesphere.csv", 4, "/x.bvh"};
   ASSERT_TRUE(c->ReplaceMetadata(e).ok());

@@ -393,7 +393,8 @@ std::string Joined(const std::vector<std::string>& lines) {
 
 TEST(Ingest, AManifestDescribesTheTakesAndWarnsNamingItsLines) {
   Archive a;
-  const std::string manifest = (a.dir.path() / "takes" / "kinesphere.csv").string();
+  const std::string manifest =
+      (a.dir.path() / "takes" / "kinesphere.csv").string();
   WriteFile(manifest, kManifest);
   IngestReport r = MustIngest(Options(a.db, {a.folder()}));
   EXPECT_EQ(r.failed, 0);  // a manifest never fails the run

@@ -43,14 +43,13 @@ std::string Value(const MetadataPlan& p, std::int64_t id,
 }
 
 TEST(PlanMetadata, GlobsFoldersAndLaterRowsOverride) {
-  const MetadataPlan p = PlanMetadata(
-      {Make("path,style,performer\n"
-            "noh/*.bvh,Noh,Ensemble\n"
-            "noh/a.bvh,,Kanze\n"
-            "folk,Folk,\n"
-            "/elsewhere/e.bvh,Ballet,\n"
-            "noh/**/*.bvh,,Deep\n")},
-      Takes(), {}, kNothingVanished);
+  const MetadataPlan p = PlanMetadata({Make("path,style,performer\n"
+                                            "noh/*.bvh,Noh,Ensemble\n"
+                                            "noh/a.bvh,,Kanze\n"
+                                            "folk,Folk,\n"
+                                            "/elsewhere/e.bvh,Ballet,\n"
+                                            "noh/**/*.bvh,,Deep\n")},
+                                      Takes(), {}, kNothingVanished);
   EXPECT_TRUE(p.warnings.empty());
   EXPECT_EQ(Value(p, 1, "style"), "Noh");
   EXPECT_EQ(Value(p, 1, "performer"), "Deep");  // line 6 is later
@@ -87,14 +86,15 @@ TEST(PlanMetadata, UnchangedManifestChangesNothingAndARemovedRowDrops) {
   EXPECT_TRUE(
       PlanMetadata({m}, Takes(), stored, kNothingVanished).changes.empty());
   // The piece cell emptied: the piece goes, the style stays.
-  MetadataPlan edited = PlanMetadata({Make("path,style,piece\nnoh/a.bvh,Noh,\n")},
-                                     Takes(), stored, kNothingVanished);
+  MetadataPlan edited =
+      PlanMetadata({Make("path,style,piece\nnoh/a.bvh,Noh,\n")}, Takes(),
+                   stored, kNothingVanished);
   ASSERT_EQ(edited.changes.size(), 1u);
   EXPECT_EQ(edited.changes.at(1).count("piece"), 0u);
   EXPECT_EQ(edited.changes.at(1).at("style").value, "Noh");
   // The row deleted: all of it goes.
-  MetadataPlan removed = PlanMetadata({Make("path,style\n")}, Takes(), stored,
-                                      kNothingVanished);
+  MetadataPlan removed =
+      PlanMetadata({Make("path,style\n")}, Takes(), stored, kNothingVanished);
   ASSERT_EQ(removed.changes.size(), 1u);
   EXPECT_TRUE(removed.changes.at(1).empty());
 }
@@ -107,7 +107,7 @@ TEST(PlanMetadata, AMovedTakeKeepsItsMetadataUntilARowNamesIt) {
   auto takes = Takes();
   takes[0].second = "/archive/noh/renamed.bvh";
   MetadataPlan p = PlanMetadata({m}, takes, stored, kNothingVanished);
-  EXPECT_TRUE(p.changes.empty());  // kept as it was
+  EXPECT_TRUE(p.changes.empty());    // kept as it was
   ASSERT_EQ(p.warnings.size(), 1u);  // and the stale row is named
   EXPECT_NE(p.warnings[0].find(":2: 'noh/a.bvh'"), std::string::npos);
   // Once the manifest names the new path, its row applies.
@@ -120,8 +120,8 @@ TEST(PlanMetadata, AMovedTakeKeepsItsMetadataUntilARowNamesIt) {
 }
 
 TEST(PlanMetadata, OtherManifestsAreKeptAndAVanishedOneDrops) {
-  const Manifest other = Make("path,piece\n/archive/noh/a.bvh,Hagoromo\n",
-                              "/notes/extra.csv");
+  const Manifest other =
+      Make("path,piece\n/archive/noh/a.bvh,Hagoromo\n", "/notes/extra.csv");
   const MetadataEntries stored =
       PlanMetadata({other}, Takes(), {}, kNothingVanished).changes;
   // A run that reads only the archive's own manifest keeps extra.csv's.
@@ -144,8 +144,8 @@ TEST(PlanMetadata, OtherManifestsAreKeptAndAVanishedOneDrops) {
 
 TEST(PlanMetadata, ATakeNotYetInTheCatalogIsCountedNotChanged) {
   const MetadataPlan p =
-      PlanMetadata({Make("path,style\nnew.bvh,Noh\n")}, {{0, "/archive/new.bvh"}},
-                   {}, kNothingVanished);
+      PlanMetadata({Make("path,style\nnew.bvh,Noh\n")},
+                   {{0, "/archive/new.bvh"}}, {}, kNothingVanished);
   EXPECT_TRUE(p.changes.empty());
   EXPECT_EQ(p.takes_with_metadata, 1);
   EXPECT_TRUE(p.warnings.empty());
@@ -159,11 +159,11 @@ TEST(FindManifests, FoldersAboveThenWalkedThenGivenLast) {
   WriteFile((root / "archive" / "noh" / "kinesphere.csv").string(), "path\n");
   WriteFile((root / "archive" / "kinesphere.csv").string(), "path\n");
   WriteFile((root / "extra.csv").string(), "path\n");
-  const std::vector<std::string> found = FindManifests(
-      {(root / "archive").string()},
-      {(root / "archive" / "noh" / "kinesphere.csv").string(),
-       (root / "archive" / "kinesphere.csv").string()},
-      {(root / "extra.csv").string()});
+  const std::vector<std::string> found =
+      FindManifests({(root / "archive").string()},
+                    {(root / "archive" / "noh" / "kinesphere.csv").string(),
+                     (root / "archive" / "kinesphere.csv").string()},
+                    {(root / "extra.csv").string()});
   EXPECT_EQ(found, (std::vector<std::string>{
                        (root / "kinesphere.csv").string(),
                        (root / "archive" / "kinesphere.csv").string(),

@@ -32,9 +32,8 @@ TEST(ParseManifest, ReadsQuotedFieldsCrlfAndABom) {
       "\r\n"
       "./noh\\b.bvh,  Sato  ,,,\r\n");
   EXPECT_TRUE(m.warnings.empty()) << AllWarnings(m);
-  ASSERT_EQ(m.columns,
-            (std::vector<std::string>{"path", "performer", "piece", "tags",
-                                      "notes"}));
+  ASSERT_EQ(m.columns, (std::vector<std::string>{"path", "performer", "piece",
+                                                 "tags", "notes"}));
   ASSERT_EQ(m.rows.size(), 2u);
   EXPECT_EQ(m.rows[0].line, 2);
   EXPECT_EQ(m.rows[0].pattern, "noh/a.bvh");
@@ -139,9 +138,8 @@ TEST(GlobMatch, StarStaysInAFolderAndDoubleStarCrossesThem) {
 }
 
 TEST(MetadataFilter, WhereIgnoresCaseSubstringAndTagsMustAllBeThere) {
-  const Metadata m = {{"performer", "Kanze Hisao"},
-                      {"style", "Noh"},
-                      {"tags", "solo;Mask"}};
+  const Metadata m = {
+      {"performer", "Kanze Hisao"}, {"style", "Noh"}, {"tags", "solo;Mask"}};
   auto filter = [](std::vector<std::string> where,
                    std::vector<std::string> tags) {
     Result<MetadataFilter> f = MakeFilter(where, tags);
@@ -153,10 +151,10 @@ TEST(MetadataFilter, WhereIgnoresCaseSubstringAndTagsMustAllBeThere) {
   EXPECT_TRUE(filter({"style=noh"}, {}).Matches(m, path, "bvh"));
   EXPECT_FALSE(filter({"style=no"}, {}).Matches(m, path, "bvh"));
   EXPECT_TRUE(filter({"Performer~hisao"}, {}).Matches(m, path, "bvh"));
-  EXPECT_TRUE(filter({"style=Noh", "performer~kanze"}, {}).Matches(m, path,
-                                                                   "bvh"));
-  EXPECT_FALSE(filter({"style=Noh", "performer~sato"}, {}).Matches(m, path,
-                                                                   "bvh"));
+  EXPECT_TRUE(
+      filter({"style=Noh", "performer~kanze"}, {}).Matches(m, path, "bvh"));
+  EXPECT_FALSE(
+      filter({"style=Noh", "performer~sato"}, {}).Matches(m, path, "bvh"));
   EXPECT_FALSE(filter({"piece~x"}, {}).Matches(m, path, "bvh"));  // absent
   EXPECT_TRUE(filter({}, {"mask"}).Matches(m, path, "bvh"));
   EXPECT_TRUE(filter({}, {"MASK", "solo"}).Matches(m, path, "bvh"));
@@ -182,9 +180,9 @@ TEST(MetadataFilter, ABadWhereSaysWhatToWrite) {
 TEST(NormalKey, LowersTrimsAndJoinsWords) {
   EXPECT_EQ(NormalKey("  Date of  Birth "), "date_of_birth");
   EXPECT_EQ(NormalKey("PATH"), "path");
-  EXPECT_EQ(OrderMetadataKeys({"zeta", "tags", "alpha", "performer", "date"}),
-            (std::vector<std::string>{"performer", "date", "tags", "alpha",
-                                      "zeta"}));
+  EXPECT_EQ(
+      OrderMetadataKeys({"zeta", "tags", "alpha", "performer", "date"}),
+      (std::vector<std::string>{"performer", "date", "tags", "alpha", "zeta"}));
 }
 
 }  // namespace

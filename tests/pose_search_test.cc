@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -1058,6 +1059,142 @@ TEST(PoseSearch, InMemoryIndexAnswersAsTheIndexFileAndFollowsTheCatalog) {
   for (const PoseMatch& m : after->results)
     seen = seen || m.path.find("new.bvh") != std::string::npos;
   EXPECT_TRUE(seen);
+}
+
+}  // namespace
+}  // namespace kinesphere
+
+namespace kinesphere {
+namespace {
+
+// Twenty takes; a manifest tags ten "even" and two "rare" (issue 11).
+struct TaggedArchive {
+  TempDir dir;
+  std::string db;
+  std::map<std::int64_t, int> number_of;  // performance id -> take number
+  TaggedArchive() {
+    fs::create_directory(dir.path() / "takes");
+    std::string manifest = "path,style,tags\n";
+    for (int i = 0; i < 20; ++i) {
+      synth::SynthOptions o;
+      o.frames = 240;
+      o.period_frames = 30 + 5 * i;
+      o.seed = 100 + i;
+      char name[16];
+      std::snprintf(name, sizeof name, "t%02d.bvh", i);
+      testing::WriteFile(dir.file(std::string("takes/") + name),
+                         synth::SynthesizeBvh(o));
+      manifest += std::string(name) + "," + (i % 2 ? "Folk" : "Noh") + "," +
+                  (i % 2 == 0 ? "even" : "") +
+                  (i == 3 || i == 16 ? ";rare" : "") + "\n";
+    }
+    testing::WriteFile(dir.file("takes/kinesphere.csv"), manifest);
+    db = dir.file("a.db");
+    IngestOptions io;
+    io.db_path = db;
+    io.paths = {dir.file("takes")};
+    Result<IngestReport> r = Ingest(io);
+    EXPECT_TRUE(r.ok()) << r.status().message();
+    EXPECT_EQ(r->takes_with_metadata, 20);
+    auto cat = Catalog::Open(db, false);
+    EXPECT_TRUE(cat.ok()) << cat.status().message();
+    Result<std::vector<PerformanceRecord>> list = (*cat)->List();
+    EXPECT_TRUE(list.ok()) << list.status().message();
+    for (const PerformanceRecord& p : *list)
+      number_of[p.id] = std::stoi(fs::path(p.path).stem().string().substr(1));
+  }
+};
+
+MetadataFilter Filter(std::vector<std::string> where,
+                      std::vector<std::string> tags) {
+  Result<MetadataFilter> f = MakeFilter(where, tags);
+  EXPECT_TRUE(f.ok());
+  return *f;
+}
+
+// A filtered search returns the n best of the takes that pass, exactly n
+// when more than n pass: the same as the unfiltered exact answer with the
+// others removed, through the index (a wide filter), an exact scan and
+// the pre-filtered scan (a selective one).
+TEST(PoseSearch, AFilteredSearchReturnsTheNBestThatPass) {
+  TaggedArchive a;
+  auto cat = Catalog::Open(a.db, false);
+  auto set = (*cat)->Descriptors(true, kDescriptorVersion);
+  ASSERT_TRUE(set.ok());
+  ASSERT_GT(set->keyframe_ids.size(), 100u);
+  int checked = 0;
+  for (std::size_t q = 0; q < set->keyframe_ids.size(); q += 17) {
+    PoseQueryOptions all;
+    all.db_path = a.db;
+    all.keyframe = set->keyframe_ids[q];
+    all.exact = true;
+    all.n = 20;
+    Result<PoseAnswer> truth = FindPose(all);
+    ASSERT_TRUE(truth.ok()) << truth.status().message();
+    ASSERT_EQ(truth->results.size(), 20u);
+    struct Case {
+      MetadataFilter filter;
+      std::function<bool(int)> passes;
+      int n;
+      bool exact;
+    };
+    const std::vector<Case> cases = {
+        {Filter({}, {"even"}), [](int i) { return i % 2 == 0; }, 5, false},
+        {Filter({}, {"even"}), [](int i) { return i % 2 == 0; }, 5, true},
+        {Filter({"style=folk"}, {}), [](int i) { return i % 2 == 1; }, 7,
+         false},
+        {Filter({}, {"rare"}), [](int i) { return i == 3 || i == 16; }, 1,
+         false},
+        {Filter({"style=Noh"}, {"rare"}), [](int i) { return i == 16; }, 3,
+         false},
+    };
+    for (const Case& c : cases) {
+      PoseQueryOptions o = all;
+      o.exact = c.exact;
+      o.exact_scan_below = 0;  // the index where the filter is wide
+      o.n = c.n;
+      o.filter = c.filter;
+      Result<PoseAnswer> r = FindPose(o);
+      ASSERT_TRUE(r.ok()) << r.status().message();
+      std::vector<std::int64_t> want;
+      for (const PoseMatch& m : truth->results)
+        if (c.passes(a.number_of[m.performance_id]) &&
+            static_cast<int>(want.size()) < c.n)
+          want.push_back(m.performance_id);
+      std::vector<std::int64_t> got;
+      for (const PoseMatch& m : r->results) got.push_back(m.performance_id);
+      EXPECT_EQ(got, want) << c.filter.Describe() << " query "
+                           << all.keyframe.value();
+      EXPECT_EQ(r->filter, c.filter.Describe());
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 30);
+}
+
+TEST(PoseSearch, AFilteredSimilarKeepsOnlyThePassingTakes) {
+  TaggedArchive a;
+  SimilarOptions o;
+  o.db_path = a.db;
+  o.performance = "t04.bvh";
+  o.n = 3;
+  o.filter = Filter({}, {"even"});
+  Result<SimilarAnswer> r = FindSimilar(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->results.size(), 3u);
+  for (const SimilarMatch& m : r->results) {
+    EXPECT_EQ(a.number_of[m.performance_id] % 2, 0);
+    EXPECT_NE(a.number_of[m.performance_id], 4);  // not itself
+  }
+  EXPECT_EQ(r->filter_performances, 10);
+  o.filter = Filter({"style=ballet"}, {});
+  r = FindSimilar(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_TRUE(r->results.empty());
+  ASSERT_FALSE(r->notes.empty());
+  EXPECT_NE(r->notes.back().find("no searchable performance matches "
+                                 "style=ballet (of 20)"),
+            std::string::npos);
 }
 
 }  // namespace

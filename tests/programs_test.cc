@@ -683,6 +683,93 @@ TEST(Programs, ListAndSummaryFlagCopies) {
       << r.out;
 }
 
+// Metadata from a manifest, end to end (issue 11): warnings naming the
+// manifest's lines on stderr, list and summary in every format, and the
+// --where / --tag filters on list, pose and similar.
+TEST(Programs, ManifestMetadataIsListedAndFilters) {
+  Archive a;
+  WriteFile(a.dir().file("takes/kinesphere.csv"),
+            "path,performer,piece,style,tags,notes\n"
+            "noh/*.bvh,,,Noh,\n"
+            "noh/hagoromo.bvh,\u89b3\u4e16 \u5bff\u592b,Hagoromo,,solo;mask,"
+            "\"long, quoted\"\n"
+            "kabuki/,Ichikawa,Shakkyo,Kabuki,solo\n"
+            "nothing_here.bvh,X,,,\n");
+  CommandResult r = Index(a.db(), Quote(a.folder()));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);  // a manifest never fails it
+  EXPECT_NE(r.err.find("kinesphere.csv:5: 'nothing_here.bvh' matches no take"),
+            std::string::npos)
+      << r.err;
+  EXPECT_NE(r.out.find("metadata from 1 manifest: 2 takes described"),
+            std::string::npos)
+      << r.out;
+  const std::int64_t noh = a.IdOf("noh/hagoromo.bvh");
+  const std::int64_t kabuki = a.IdOf("kabuki/shakkyo.bvh");
+
+  r = Query(a.db(), "list --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  for (const auto& p : ParseJson(r)["performances"]) {
+    if (p["id"] == noh) {
+      EXPECT_EQ(p["metadata"]["performer"], "\u89b3\u4e16 \u5bff\u592b");
+      EXPECT_EQ(p["metadata"]["tags"], json::array({"solo", "mask"}));
+      EXPECT_EQ(p["metadata"]["notes"], "long, quoted");
+    } else if (p["id"] != kabuki) {
+      EXPECT_TRUE(p["metadata"].empty()) << p.dump();
+    }
+  }
+  r = Query(a.db(), "list --tag solo --where style=noh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find(a.path("noh/hagoromo.bvh")), std::string::npos);
+  EXPECT_EQ(r.out.find(a.path("kabuki/shakkyo.bvh")), std::string::npos);
+  EXPECT_NE(r.out.find("Hagoromo"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("(style=noh, tag solo)"), std::string::npos) << r.out;
+  r = Query(a.db(), "list --where performer~ichi --format csv");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_EQ(r.out,
+            "id,path,frames,fps,duration_s,keyframe_count,raw_extrema_count,"
+            "performer,piece,style,tags\n" +
+                std::to_string(kabuki) + "," + a.path("kabuki/shakkyo.bvh") +
+                ",240,60.000,4.000,12,12,Ichikawa,Shakkyo,Kabuki,solo\n");
+  r = Query(a.db(), "list --where style=ballet");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("No performance matches style=ballet"),
+            std::string::npos);
+  r = Query(a.db(), "list --where style");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("KEY=VALUE"), std::string::npos) << r.err;
+
+  r = Query(a.db(), "summary " + std::to_string(noh));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("  piece: Hagoromo\n"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("  tags: solo, mask\n"), std::string::npos) << r.out;
+  r = Query(a.db(), "summary " + std::to_string(noh) + " --format json");
+  EXPECT_EQ(ParseJson(r)["performance"]["metadata"]["style"], "Noh");
+  r = Query(a.db(), "summary " + std::to_string(kabuki) + " --format csv");
+  EXPECT_EQ(r.out.substr(0, r.out.find('\n')),
+            "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
+            "prominence_l,selected,performer,piece,style,tags");
+  EXPECT_NE(r.out.find(",Ichikawa,Shakkyo,Kabuki,solo\n"), std::string::npos);
+
+  r = Query(a.db(), "pose --keyframe " +
+                        std::to_string(ParseJson(Query(
+                            a.db(), "summary " + std::to_string(noh) +
+                                        " --format json"))["keyframes"][0]["id"]
+                                           .get<std::int64_t>()) +
+                        " --tag solo --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  json j = ParseJson(r);
+  EXPECT_EQ(j["query"]["filter"], "tag solo");
+  EXPECT_EQ(j["query"]["filter_performance_count"], 2);
+  ASSERT_EQ(j["results"].size(), 2u);
+  for (const auto& m : j["results"])
+    EXPECT_TRUE(m["performance"]["id"] == noh ||
+                m["performance"]["id"] == kabuki);
+  r = Query(a.db(), "similar " + std::to_string(noh) + " --where style=kabuki");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find(a.path("kabuki/shakkyo.bvh")), std::string::npos);
+  EXPECT_EQ(r.out.find(a.path("solo.bvh")), std::string::npos) << r.out;
+}
+
 TEST(Programs, SimilarEndToEnd) {
   Archive a;
   a.Write("noh/hagoromo_copy.bvh", Synth(60));  // the same recording

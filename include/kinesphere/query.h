@@ -6,9 +6,9 @@
 #include <cstdint>
 #include <map>
 #include <optional>
-#include <vector>
 #include <ostream>
 #include <string>
+#include <vector>
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/compare.h"

@@ -210,8 +210,7 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
     case OutputFormat::kTable: {
       PrintNotes(out, a->notes);
       out << "performances like " << a->query << ", by its "
-          << a->query_keyframes << " key poses (" << FormText(a->form)
-          << ")";
+          << a->query_keyframes << " key poses (" << FormText(a->form) << ")";
       if (!a->filter.empty())
         out << ", among the " << a->filter_performances
             << " performances that match " << a->filter;

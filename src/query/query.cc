@@ -249,20 +249,20 @@ Status RunList(const ListOptions& o, std::ostream& out) {
           for (std::int64_t c : it->second)
             same += (same.empty() ? "" : ",") + std::to_string(c);
         with_copies += !same.empty();
-        std::vector<std::string> row = {
-            std::to_string(p.id),     p.path,
-            std::to_string(p.frames), Fixed(p.fps, 2),
-            Fixed(p.duration_s(), 2), std::to_string(p.selected_keyframes),
-            same};
+        std::vector<std::string> row = {std::to_string(p.id),
+                                        p.path,
+                                        std::to_string(p.frames),
+                                        Fixed(p.fps, 2),
+                                        Fixed(p.duration_s(), 2),
+                                        std::to_string(p.selected_keyframes),
+                                        same};
         for (const std::string& k : shown)
-          row.push_back(
-              internal::FitWidth(MetadataValue(p.metadata, k), 24));
+          row.push_back(internal::FitWidth(MetadataValue(p.metadata, k), 24));
         rows.push_back(std::move(row));
       }
-      std::vector<std::string> header = {"id",         "path",
-                                         "frames",     "fps",
-                                         "duration_s", "keyframes",
-                                         "same recording as"};
+      std::vector<std::string> header = {
+          "id",         "path",      "frames",           "fps",
+          "duration_s", "keyframes", "same recording as"};
       std::vector<bool> numeric = {true, true, true, true, true, true, false};
       numeric[1] = false;
       for (const std::string& k : shown) {
@@ -437,8 +437,7 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
     case OutputFormat::kJson:
       out << SummaryJson(*summary);
       break;
-    case OutputFormat::kCsv:
-    {
+    case OutputFormat::kCsv: {
       // The take's metadata repeats on every row (after the key-frame's
       // columns), so that the rows of several summaries can be joined.
       const std::vector<std::string> columns =

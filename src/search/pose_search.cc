@@ -691,8 +691,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   space.selected = !o.all_extrema;
   space.version = *version;
   space.form = q->form;
-  Result<std::optional<Allowed>> allowed =
-      AllowedBy(cat, o.filter, *version);
+  Result<std::optional<Allowed>> allowed = AllowedBy(cat, o.filter, *version);
   if (!allowed.ok()) return allowed.status();
   if (*allowed) {
     answer.filter = (*allowed)->filter;
@@ -899,8 +898,7 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
         "short or too still a take, or its key poses lack canonical joints)");
   answer.query_keyframes = static_cast<int>(query.size());
 
-  Result<std::optional<Allowed>> allowed =
-      AllowedBy(cat, o.filter, *version);
+  Result<std::optional<Allowed>> allowed = AllowedBy(cat, o.filter, *version);
   if (!allowed.ok()) return allowed.status();
   if (*allowed) {
     answer.filter = (*allowed)->filter;
