@@ -7,6 +7,7 @@
 #ifndef KINESPHERE_BENCH_SYNTHETIC_CATALOG_H_
 #define KINESPHERE_BENCH_SYNTHETIC_CATALOG_H_
 
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -25,7 +26,11 @@ inline Status WriteSyntheticTakes(Catalog& c, int takes, int per_take,
     IndexedTake take;
     PerformanceRecord& p = take.performance;
     p.path = "/synthetic/take_" + std::to_string(t) + ".bvh";
-    p.content_hash = "0000000000000000";
+    // Each take its own recording (one hash for all would make every take
+    // a copy of one recording, and queries answer once per recording).
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%016x", static_cast<unsigned>(t));
+    p.content_hash = hash;
     p.format = "bvh";
     p.frames = per_take * 2;
     p.fps = 60;
