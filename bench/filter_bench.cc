@@ -128,7 +128,8 @@ void BM_FilteredPose(benchmark::State& state, const char* tag) {
 
 int main(int argc, char** argv) {
   for (int i = 1; i < argc; ++i)
-    if (std::strncmp(argv[i], "--takes=", 8) == 0) g_takes = std::atoi(argv[i] + 8);
+    if (std::strncmp(argv[i], "--takes=", 8) == 0)
+      g_takes = std::atoi(argv[i] + 8);
   benchmark::Initialize(&argc, argv);
   for (const char* tag : {"", "p1", "p10", "p50"})
     benchmark::RegisterBenchmark(

@@ -74,6 +74,35 @@ TEST(Pages, ArchivePageEscapesPathsAndTheFilterAndLinksById) {
             std::string::npos);
 }
 
+TEST(Pages, ArchiveShowsFiltersAndSortsByMetadataEscaped) {
+  std::vector<PerformanceRecord> all = {Perf(1, "/a/x.bvh", 10, 1),
+                                        Perf(2, "/a/y.bvh", 10, 1),
+                                        Perf(3, "/a/z.bvh", 10, 1)};
+  all[0].metadata = {{"performer", "Sato"}, {"notes", "long"}};
+  all[1].metadata = {{"performer", "<script>alert(1)</script>"},
+                     {"style", "Noh"}};
+  ArchiveView v;
+  const std::string page = ArchivePage("a.db", all, v);
+  EXPECT_EQ(page.find("<script"), std::string::npos);
+  EXPECT_NE(page.find("&lt;script&gt;alert(1)&lt;/script&gt;"),
+            std::string::npos);
+  EXPECT_NE(page.find("href=\"/?sort=meta.performer\">performer</a>"),
+            std::string::npos);
+  EXPECT_NE(page.find(">style</a>"), std::string::npos);
+  EXPECT_EQ(page.find(">notes</a>"), std::string::npos);  // summary page's
+  v.filter = "noh";
+  std::vector<PerformanceRecord> rows = ArchiveRows(all, v);
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].id, 2);
+  v.filter.clear();
+  v.sort = "meta.performer";
+  rows = ArchiveRows(all, v);
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_EQ(rows[0].id, 2);  // '<' sorts before 'S'
+  EXPECT_EQ(rows[1].id, 1);
+  EXPECT_EQ(rows[2].id, 3);  // without a performer: last
+}
+
 TEST(Pages, ErrorPageEscapesTheMessage) {
   const std::string page = ErrorPage(404, "no such page: /<img src=x>");
   EXPECT_NE(page.find("<h1>404</h1>"), std::string::npos);

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "kinesphere/keyframes.h"
+#include "kinesphere/metadata.h"
 #include "render/svg_text.h"
 #include "util/text_output.h"
 
@@ -33,6 +34,12 @@ nav a { margin-right: 1.2em; }
 .far { opacity: 0.6; }
 form { margin: 0.8em 0; }
 .picture svg { max-width: 100%; height: auto; }
+td.meta { max-width: 16em; overflow: hidden; text-overflow: ellipsis;
+          white-space: nowrap; }
+dl.metadata { display: grid; grid-template-columns: max-content auto;
+              gap: 0.15em 1em; margin: 0.6em 0; }
+dl.metadata dt { color: #555; }
+dl.metadata dd { margin: 0; }
 )";
 
 std::string Head(const std::string& title) {
@@ -67,9 +74,11 @@ std::vector<PerformanceRecord> ArchiveRows(std::vector<PerformanceRecord> all,
   std::vector<PerformanceRecord> rows;
   const std::string f = Lower(v.filter);
   for (PerformanceRecord& p : all) {
-    if (f.empty() || Lower(p.path).find(f) != std::string::npos ||
-        Lower(p.format).find(f) != std::string::npos)
-      rows.push_back(std::move(p));
+    bool in = f.empty() || Lower(p.path).find(f) != std::string::npos ||
+              Lower(p.format).find(f) != std::string::npos;
+    for (const auto& [key, value] : p.metadata)
+      in = in || Lower(value).find(f) != std::string::npos;
+    if (in) rows.push_back(std::move(p));
   }
   const auto key_less = [&](const PerformanceRecord& a,
                             const PerformanceRecord& b) {
@@ -80,6 +89,14 @@ std::vector<PerformanceRecord> ArchiveRows(std::vector<PerformanceRecord> all,
     if (v.sort == "duration") return a.duration_s() < b.duration_s();
     if (v.sort == "keyframes")
       return a.selected_keyframes < b.selected_keyframes;
+    if (v.sort.rfind("meta.", 0) == 0) {
+      const std::string key = v.sort.substr(5);
+      auto x = a.metadata.find(key), y = b.metadata.find(key);
+      // Takes without the value last.
+      if (x == a.metadata.end() || y == b.metadata.end())
+        return x != a.metadata.end() && y == b.metadata.end();
+      return x->second < y->second;
+    }
     return a.id < b.id;
   };
   std::stable_sort(rows.begin(), rows.end(),
@@ -97,8 +114,8 @@ std::string ArchivePage(const std::string& db_name,
   s << Head("Archive") << "<h1>Archive " << Html(db_name) << "</h1>\n"
     << "<p class=\"facts\">" << all.size() << " performances";
   if (!v.filter.empty()) s << ", " << rows.size() << " matching";
-  s << ".</p>\n<form method=\"get\" action=\"/\"><label>Filter on path and "
-       "format: <input type=\"search\" name=\"q\" value=\""
+  s << ".</p>\n<form method=\"get\" action=\"/\"><label>Filter on path, "
+       "format and metadata: <input type=\"search\" name=\"q\" value=\""
     << Html(v.filter) << "\"></label> <input type=\"hidden\" name=\"sort\" "
     << "value=\"" << Html(v.sort) << "\"><button>Filter</button></form>\n";
   // Sort links: a column's link sorts by it, ascending, or descending when
@@ -129,14 +146,29 @@ std::string ArchivePage(const std::string& db_name,
     << header("path", "path", false) << header("format", "format", false)
     << header("frames", "frames", true) << header("fps", "fps", true)
     << header("duration", "duration (s)", true)
-    << header("keyframes", "key-frames", true) << "</tr></thead>\n<tbody>\n";
+    << header("keyframes", "key-frames", true);
+  // The metadata columns the archive has (notes are on the summary page).
+  std::vector<std::string> keys;
+  for (const PerformanceRecord& p : all)
+    for (const auto& [key, value] : p.metadata)
+      if (key != "notes") keys.push_back(key);
+  keys = OrderMetadataKeys(std::move(keys));
+  for (const std::string& key : keys)
+    s << header(("meta." + key).c_str(), Html(key).c_str(), false);
+  s << "</tr></thead>\n<tbody>\n";
   for (const PerformanceRecord& p : rows) {
     s << "<tr class=\"performance\"><td class=\"num\">" << p.id << "</td><td>"
       << PerfLink(p.id, p.path) << "</td><td>" << Html(p.format)
       << "</td><td class=\"num\">" << p.frames << "</td><td class=\"num\">"
       << Fixed(p.fps, 2) << "</td><td class=\"num\">"
       << Fixed(p.duration_s(), 2) << "</td><td class=\"num\">"
-      << p.selected_keyframes << "</td></tr>\n";
+      << p.selected_keyframes << "</td>";
+    for (const std::string& key : keys) {
+      auto it = p.metadata.find(key);
+      s << "<td class=\"meta\">"
+        << (it == p.metadata.end() ? "" : Html(it->second)) << "</td>";
+    }
+    s << "</tr>\n";
   }
   s << "</tbody>\n</table>\n"
     << "<p class=\"facts\">JSON: <a href=\"/api/performances\">"
@@ -157,6 +189,15 @@ std::string PerformancePage(const PerformanceSummary& sum,
     << Html(p.unit_source) << "), up " << Html(p.up) << "; "
     << p.selected_keyframes << " key-frames selected of " << p.keyframes
     << " raw volume extrema.</p>\n";
+  if (!p.metadata.empty()) {
+    s << "<dl class=\"metadata\">\n";
+    std::vector<std::string> keys;
+    for (const auto& [key, value] : p.metadata) keys.push_back(key);
+    for (const std::string& key : OrderMetadataKeys(keys))
+      s << "<dt>" << Html(key) << "</dt><dd>" << Html(p.metadata.at(key))
+        << "</dd>\n";
+    s << "</dl>\n";
+  }
   for (const std::string& w : p.warnings)
     s << "<p class=\"note\">warning: " << Html(w) << "</p>\n";
   s << "<p><a class=\"similar-performances\" href=\"/performances/" << id

@@ -220,11 +220,14 @@ void Server::Impl::Routes() {
     if (req.has_param("sort")) view.sort = req.get_param_value("sort");
     static const char* kSorts[] = {"id",  "path",     "format",   "frames",
                                    "fps", "duration", "keyframes"};
-    if (std::find(std::begin(kSorts), std::end(kSorts), view.sort) ==
-        std::end(kSorts)) {
+    // meta.KEY sorts by a metadata column.
+    const bool by_metadata = view.sort.rfind("meta.", 0) == 0 &&
+                             view.sort.size() > 5 && view.sort.size() <= 64;
+    if (!by_metadata && std::find(std::begin(kSorts), std::end(kSorts),
+                                  view.sort) == std::end(kSorts)) {
       Fail(req, res, 400,
            "sort must be one of id, path, format, frames, fps, duration, "
-           "keyframes");
+           "keyframes, or meta.KEY for a metadata column");
       return;
     }
     Result<bool> desc = BoolParam(req, "desc");
