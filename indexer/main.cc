@@ -88,7 +88,8 @@ int main(int argc, char** argv) {
                  "above the folders; it wins where both give a value, also "
                  "in later runs that do not give it (give it again after "
                  "editing it); repeatable")
-      ->check(CLI::ExistingFile);
+      ->check(CLI::ExistingFile)
+      ->allow_extra_args(false);  // one FILE per --metadata: PATHs follow
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose,
                "print every file's warnings (they are stored either way: "

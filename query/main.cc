@@ -81,11 +81,13 @@ int main(int argc, char** argv) {
                     "only takes whose metadata (a manifest column, or path "
                     "or format) has KEY=VALUE (ignoring case) or KEY~TEXT "
                     "(TEXT anywhere in it); repeatable, all must hold")
-        ->type_name("KEY=VALUE|KEY~TEXT");
+        ->type_name("KEY=VALUE|KEY~TEXT")
+        ->allow_extra_args(false);
     sub->add_option("--tag", tags,
                     "only takes with this tag (the manifest's tags column); "
                     "repeatable, all must be there")
-        ->type_name("TAG");
+        ->type_name("TAG")
+        ->allow_extra_args(false);
   };
 
   kinesphere::ListOptions list;

@@ -770,6 +770,27 @@ TEST(Programs, ManifestMetadataIsListedAndFilters) {
   EXPECT_EQ(r.out.find(a.path("solo.bvh")), std::string::npos) << r.out;
 }
 
+// Regression: --metadata, --where and --tag took every following word as
+// one more value, so `--metadata m.csv FOLDER` read the folder as a
+// manifest and `similar --where k=v PERF` lost its PERF.
+TEST(Programs, RegressionMetadataAndFilterOptionsTakeOneValueEach) {
+  Archive a;
+  const std::string manifest = a.dir().file("extra.csv");
+  WriteFile(manifest, "path,style\n" + a.path("solo.bvh") + ",Solo dance\n");
+  CommandResult r =
+      Index(a.db(), "--metadata " + Quote(manifest) + " " + Quote(a.folder()));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("indexed 4"), std::string::npos) << r.out;
+  r = Query(a.db(), "similar --where style~solo --tag x noh/hagoromo.bvh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("no searchable performance matches style~solo, tag x"),
+            std::string::npos)
+      << r.out;
+  r = Query(a.db(), "similar --where style~solo noh/hagoromo.bvh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find(a.path("solo.bvh")), std::string::npos) << r.out;
+}
+
 TEST(Programs, SimilarEndToEnd) {
   Archive a;
   a.Write("noh/hagoromo_copy.bvh", Synth(60));  // the same recording
