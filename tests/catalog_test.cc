@@ -11,15 +11,22 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <limits>
+#include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
 #include "kinesphere/descriptor.h"
+#include "kinesphere/ingest.h"
+#include "kinesphere/pose_search.h"
+#include "kinesphere/query.h"
 #include "raw_db.h"
+#include "store/blob_codec.h"
 #include "store/schema_sql.h"
 #include "test_support.h"
 
@@ -31,6 +38,7 @@ using ::kinesphere::testing::kPerformanceTables;
 using ::kinesphere::testing::RawDb;
 
 namespace fs = std::filesystem;
+using ::kinesphere::testing::FixturePath;
 using ::kinesphere::testing::ReadFile;
 using ::kinesphere::testing::TempDir;
 using ::kinesphere::testing::WriteFile;
@@ -98,6 +106,109 @@ IndexedTake MakeTake(const std::string& path, int frames = 6, int points = 3) {
   return t;
 }
 
+// SQL literals for WriteOldCatalog.
+std::string SqlReal(double v) {
+  if (std::isnan(v)) return "NULL";
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+std::string SqlText(const std::string& v) {
+  std::string out = "'";
+  for (char ch : v) out += ch == '\'' ? std::string("''") : std::string(1, ch);
+  return out + "'";
+}
+// Little-endian float32, as schemas 1 to 4 stored points and descriptors;
+// NULL when empty.
+std::string SqlFloats(const std::vector<float>& v) {
+  if (v.empty()) return "NULL";
+  static const char kHex[] = "0123456789abcdef";
+  std::string hex = "X'";
+  const auto* b = reinterpret_cast<const unsigned char*>(v.data());
+  for (std::size_t i = 0; i < v.size() * sizeof(float); ++i) {
+    hex += kHex[b[i] >> 4];
+    hex += kHex[b[i] & 15];
+  }
+  return hex + "'";
+}
+
+// A catalog as a build of schema `version` (1 to 4, before compact storage)
+// wrote it: the schema files up to `version`, then per take (with its
+// performance id, and the ids of its key-frames in order) one row per
+// frame of the volume curve and every key-frame's points and descriptor as
+// float32 blobs.
+struct OldTake {
+  IndexedTake take;
+  std::int64_t id = 0;
+  std::vector<std::int64_t> keyframe_ids;
+};
+void WriteOldCatalog(const std::string& db, int version,
+                     const std::vector<OldTake>& takes) {
+  RawDb raw(db);
+  raw.Exec("PRAGMA journal_mode = WAL");
+  raw.Exec("BEGIN");
+  for (const auto& m : internal::SchemaMigrations())
+    if (m.version <= version) raw.Exec(m.sql);
+  raw.Exec("PRAGMA user_version = " + std::to_string(version));
+  std::int64_t last_kf = 0, last_perf = 0;
+  for (const OldTake& o : takes) {
+    const PerformanceRecord& p = o.take.performance;
+    std::string warnings = "[";
+    for (const std::string& w : p.warnings)
+      warnings += (warnings.size() > 1 ? "," : "") + nlohmann::json(w).dump();
+    warnings += "]";
+    raw.Exec(
+        "INSERT INTO performances (id, path, size, mtime_ns, content_hash, "
+        "format, frames, fps, points, unit, unit_source, up, up_source, hull, "
+        "selection, frames_with_gaps, warnings, descriptor_note" +
+        std::string(version >= 3 ? ", descriptor_version" : "") + ") VALUES (" +
+        std::to_string(o.id) + "," + SqlText(p.path) + "," +
+        std::to_string(p.size) + "," + std::to_string(p.mtime_ns) + "," +
+        SqlText(p.content_hash) + "," + SqlText(p.format) + "," +
+        std::to_string(p.frames) + "," + SqlReal(p.fps) + "," +
+        std::to_string(p.points) + "," + SqlText(p.unit) + "," +
+        SqlText(p.unit_source) + "," + SqlText(p.up) + "," +
+        SqlText(p.up_source) + "," + SqlText(p.hull) + "," +
+        SqlText(p.selection) + "," + std::to_string(p.frames_with_gaps) + "," +
+        SqlText(warnings) + "," +
+        (p.descriptor_note ? SqlText(*p.descriptor_note) : "NULL") +
+        (version >= 3 ? "," + std::to_string(p.descriptor_version) : "") + ")");
+    for (std::size_t i = 0; i < o.take.skeleton.size(); ++i)
+      raw.Exec("INSERT INTO skeleton_points VALUES (" + std::to_string(o.id) +
+               "," + std::to_string(i) + "," +
+               SqlText(o.take.skeleton[i].name) + "," +
+               (o.take.skeleton[i].parent >= 0
+                    ? std::to_string(o.take.skeleton[i].parent)
+                    : "NULL") +
+               ")");
+    const VolumeCurve& c = o.take.curve;
+    for (std::size_t f = 0; f < c.volume_l.size(); ++f)
+      raw.Exec("INSERT INTO volume_curve VALUES (" + std::to_string(o.id) +
+               "," + std::to_string(f) + "," + SqlReal(c.volume_l[f]) + "," +
+               SqlReal(c.area_m2[f]) + "," + SqlReal(c.height_m[f]) + ")");
+    for (std::size_t i = 0; i < o.take.keyframes.size(); ++i) {
+      const KeyframeRecord& k = o.take.keyframes[i];
+      raw.Exec(
+          "INSERT INTO keyframes (id, performance_id, frame, time_s, kind, "
+          "volume_l, area_m2, height_m, prominence_l, selected, points, "
+          "descriptor) VALUES (" +
+          std::to_string(o.keyframe_ids[i]) + "," + std::to_string(o.id) + "," +
+          std::to_string(k.frame) + "," + SqlReal(k.time_s) + "," +
+          SqlText(std::string(ExtremumKindName(k.kind))) + "," +
+          SqlReal(k.volume_l) + "," + SqlReal(k.area_m2) + "," +
+          SqlReal(k.height_m) + "," + SqlReal(k.prominence_l) + "," +
+          (k.selected ? "1" : "0") + "," + SqlFloats(k.points) + "," +
+          SqlFloats(k.descriptor) + ")");
+      last_kf = std::max(last_kf, o.keyframe_ids[i]);
+    }
+    last_perf = std::max(last_perf, o.id);
+  }
+  raw.Exec("INSERT INTO meta VALUES ('last_performances_id', '" +
+           std::to_string(last_perf) + "'), ('last_keyframes_id', '" +
+           std::to_string(last_kf) + "')");
+  raw.Exec("COMMIT");
+}
+
 TEST(Catalog, CreatesWithSchemaVersionAndWal) {
   TempDir dir;
   const std::string db = dir.file("k.db");
@@ -111,7 +222,7 @@ TEST(Catalog, CreatesWithSchemaVersionAndWal) {
   EXPECT_EQ(raw.Int("PRAGMA user_version"), Catalog::SchemaVersion());
   EXPECT_EQ(raw.Text("PRAGMA journal_mode"), "wal");
   for (const char* t :
-       {"performances", "skeleton_points", "volume_curve", "keyframes", "meta"})
+       {"performances", "skeleton_points", "curves", "keyframes", "meta"})
     EXPECT_EQ(raw.Int(std::string("SELECT count(*) FROM sqlite_master WHERE "
                                   "type = 'table' AND name = '") +
                       t + "'"),
@@ -144,21 +255,9 @@ TEST(Catalog, ReopensAnExistingCatalogWithoutCreate) {
 TEST(Catalog, UpgradesAVersion1Catalog) {
   TempDir dir;
   const std::string db = dir.file("k.db");
-  std::int64_t id;
-  {
-    auto c = MustOpen(db);
-    ASSERT_TRUE(c);
-    Result<std::int64_t> r = c->Put(MakeTake("/archive/a.bvh"));
-    ASSERT_TRUE(r.ok()) << r.status().message();
-    id = *r;
-  }
+  const std::int64_t id = 7;
+  WriteOldCatalog(db, 1, {{MakeTake("/archive/a.bvh"), id, {11, 12}}});
   ASSERT_GE(Catalog::SchemaVersion(), 2);
-  {
-    RawDb raw(db);
-    raw.Exec("DROP INDEX keyframes_by_selection");
-    raw.Exec("ALTER TABLE performances DROP COLUMN descriptor_version");
-    raw.Exec("PRAGMA user_version = 1");
-  }
   // Reading never upgrades: it says how to.
   Result<std::unique_ptr<Catalog>> reader = Catalog::Open(db, false);
   ASSERT_FALSE(reader.ok());
@@ -304,7 +403,7 @@ TEST(Catalog, WarningsThatAreNotUtf8AreStored) {
   EXPECT_EQ(p->warnings[1], "plain");
 }
 
-TEST(Catalog, NanVolumesAreStoredNullAndReadBackNan) {
+TEST(Catalog, NanVolumesAreStoredNanAndReadBackNan) {
   TempDir dir;
   const std::string db = dir.file("k.db");
   auto c = MustOpen(db);
@@ -313,15 +412,21 @@ TEST(Catalog, NanVolumesAreStoredNullAndReadBackNan) {
   Result<std::int64_t> id = c->Put(take);
   ASSERT_TRUE(id.ok()) << id.status().message();
 
+  // One row per take: float32 volume, area, height per frame, NaN in gaps.
   RawDb raw(db);
-  const std::string where =
-      " FROM volume_curve WHERE performance_id = " + std::to_string(*id);
-  EXPECT_EQ(raw.Int("SELECT count(*)" + where), 6);
-  EXPECT_EQ(raw.Int("SELECT count(*)" + where +
-                    " AND frame = 1 AND volume_l IS NULL AND area_m2 IS NULL "
-                    "AND height_m IS NULL"),
-            1);
-  EXPECT_EQ(raw.Int("SELECT count(*)" + where + " AND volume_l IS NULL"), 1);
+  EXPECT_EQ(CountFor(raw, "curves", *id), 1);
+  std::string bytes;
+  ASSERT_EQ(raw.Blob("SELECT curve FROM curves WHERE performance_id = " +
+                         std::to_string(*id),
+                     &bytes),
+            SQLITE_BLOB);
+  ASSERT_EQ(bytes.size(), 6u * 12);
+  std::vector<float> f32(bytes.size() / 4);
+  std::memcpy(f32.data(), bytes.data(), bytes.size());
+  for (int a = 0; a < 3; ++a) EXPECT_TRUE(std::isnan(f32[3 + a])) << a;
+  EXPECT_EQ(f32[0], 100.0f);
+  EXPECT_EQ(f32[6 + 1], 0.52f);
+  EXPECT_EQ(f32[15 + 2], 1.6f);
 
   Result<VolumeCurve> curve = c->Curve(*id);
   ASSERT_TRUE(curve.ok()) << curve.status().message();
@@ -334,9 +439,10 @@ TEST(Catalog, NanVolumesAreStoredNullAndReadBackNan) {
       EXPECT_TRUE(std::isnan(curve->area_m2[f]));
       EXPECT_TRUE(std::isnan(curve->height_m[f]));
     } else {
-      EXPECT_DOUBLE_EQ(curve->volume_l[f], take.curve.volume_l[f]) << f;
-      EXPECT_DOUBLE_EQ(curve->area_m2[f], take.curve.area_m2[f]) << f;
-      EXPECT_DOUBLE_EQ(curve->height_m[f], take.curve.height_m[f]) << f;
+      // float32: within a relative 6e-8.
+      EXPECT_EQ(curve->volume_l[f], float(take.curve.volume_l[f])) << f;
+      EXPECT_EQ(curve->area_m2[f], float(take.curve.area_m2[f])) << f;
+      EXPECT_EQ(curve->height_m[f], float(take.curve.height_m[f])) << f;
     }
   }
 }
@@ -366,14 +472,22 @@ TEST(Catalog, KeyframesAndPointBlobsRoundTrip) {
     EXPECT_DOUBLE_EQ(k.height_m, w.height_m);
     EXPECT_DOUBLE_EQ(k.prominence_l, w.prominence_l);
     EXPECT_EQ(k.selected, w.selected);
-    ASSERT_EQ(k.points.size(), w.points.size());
-    for (std::size_t j = 0; j < k.points.size(); ++j) {
-      if (std::isnan(w.points[j]))
-        EXPECT_TRUE(std::isnan(k.points[j])) << j;
-      else
-        EXPECT_EQ(k.points[j], w.points[j]) << j;
+    // Only selected key-frames keep their points (int16 about their centre,
+    // within 1/65534 of half their range along each axis).
+    if (!w.selected) {
+      EXPECT_TRUE(k.points.empty());
+    } else {
+      ASSERT_EQ(k.points.size(), w.points.size());
+      for (std::size_t j = 0; j < k.points.size(); ++j) {
+        if (std::isnan(w.points[j]))
+          EXPECT_TRUE(std::isnan(k.points[j])) << j;
+        else
+          EXPECT_NEAR(k.points[j], w.points[j], 1e-5) << j;
+      }
     }
-    EXPECT_EQ(k.descriptor, w.descriptor);
+    ASSERT_EQ(k.descriptor.size(), w.descriptor.size());
+    for (std::size_t j = 0; j < k.descriptor.size(); ++j)
+      EXPECT_NEAR(k.descriptor[j], w.descriptor[j], 2.0 / 65534) << j;
 
     Result<KeyframeRecord> one = c->Keyframe(k.id);
     ASSERT_TRUE(one.ok()) << one.status().message();
@@ -387,8 +501,9 @@ TEST(Catalog, KeyframesAndPointBlobsRoundTrip) {
   EXPECT_EQ((*sel)[0].frame, 2);
   EXPECT_EQ((*sel)[0].kind, ExtremumKind::kMax);
 
-  // The blob is little-endian float32 x, y, z per point; no descriptor is
-  // NULL.
+  // The blob (blob_codec.h): float32 centre and step per axis, then int16
+  // per coordinate, -32768 for a missing one. An unselected raw extremum's
+  // blob is empty; no descriptor is NULL.
   RawDb raw(db);
   std::string bytes;
   EXPECT_EQ(raw.Blob("SELECT points FROM keyframes WHERE frame = 2 AND "
@@ -396,12 +511,16 @@ TEST(Catalog, KeyframesAndPointBlobsRoundTrip) {
                          std::to_string(*id),
                      &bytes),
             SQLITE_BLOB);
-  ASSERT_EQ(bytes.size(), 4u * 3 * 4);
-  std::vector<float> decoded(bytes.size() / 4);
-  std::memcpy(decoded.data(), bytes.data(), bytes.size());
-  EXPECT_EQ(decoded[3], 0.25f);         // point 1, x
-  EXPECT_TRUE(std::isnan(decoded[4]));  // point 1, y (missing)
-  EXPECT_EQ(decoded[11], -0.125f * 5);  // point 3, z
+  ASSERT_EQ(bytes.size(), 24u + 4 * 3 * 2);
+  float head[6];
+  std::memcpy(head, bytes.data(), sizeof head);
+  EXPECT_EQ(head[0], 0.375f);  // x from 0 to 0.75
+  std::int16_t q[12];
+  std::memcpy(q, bytes.data() + 24, sizeof q);
+  EXPECT_EQ(q[0], -32767);  // point 0, x: the lowest
+  EXPECT_EQ(q[4], -32768);  // point 1, y (missing)
+  EXPECT_EQ(q[9], 32767);   // point 3, x: the highest
+  EXPECT_EQ(raw.Int("SELECT length(points) FROM keyframes WHERE frame = 3"), 0);
   EXPECT_EQ(raw.Text("SELECT kind FROM keyframes WHERE frame = 3"), "min");
   EXPECT_EQ(raw.Int("SELECT descriptor IS NULL FROM keyframes WHERE frame = 3"),
             1);
@@ -434,11 +553,13 @@ TEST(Catalog, PutOfTheSamePathReplacesEveryRow) {
   EXPECT_EQ(raw.Int("SELECT count(*) FROM performances WHERE path = '/a.bvh'"),
             1);
   EXPECT_EQ(CountFor(raw, "keyframes", *again), 1);
-  EXPECT_EQ(CountFor(raw, "volume_curve", *again), 10);
+  EXPECT_EQ(CountFor(raw, "curves", *again), 1);
+  EXPECT_EQ(c->Curve(*again)->volume_l.size(), 10u);
   EXPECT_EQ(CountFor(raw, "skeleton_points", *again), 5);
   // The other performance is untouched.
   EXPECT_EQ(CountFor(raw, "keyframes", *other), 2);
-  EXPECT_EQ(CountFor(raw, "volume_curve", *other), 6);
+  EXPECT_EQ(CountFor(raw, "curves", *other), 1);
+  EXPECT_EQ(c->Curve(*other)->volume_l.size(), 6u);
   EXPECT_EQ(CountFor(raw, "skeleton_points", *other), 3);
   // No orphans anywhere.
   for (const char* t : kPerformanceTables)
@@ -556,7 +677,11 @@ TEST(Catalog, PerformancesOfAndOnePerformancesDescriptors) {
   ASSERT_EQ(only_b->keyframe_ids.size(), 1u);
   EXPECT_EQ(only_b->keyframe_ids[0], all->keyframe_ids[1]);
   EXPECT_EQ(only_b->performance_ids[0], *b);
-  EXPECT_EQ(only_b->values, (std::vector<float>{1.0f, -2.0f, 0.5f}));
+  // int16 with a float32 scale: within max |v| / 65534.
+  ASSERT_EQ(only_b->values.size(), 3u);
+  EXPECT_FLOAT_EQ(only_b->values[1], -2.0f);
+  EXPECT_NEAR(only_b->values[0], 1.0f, 2.0 / 65534);
+  EXPECT_NEAR(only_b->values[2], 0.5f, 2.0 / 65534);
   EXPECT_TRUE(
       c->Descriptors(false, kDescriptorVersion, 424242)->keyframe_ids.empty());
 }
@@ -792,6 +917,7 @@ TEST(Catalog, ConcurrentCreationAppliesTheSchemaOnce) {
   // The first opener switches to WAL, then migrates in a transaction.
   other.Exec("PRAGMA journal_mode = WAL");
   other.Exec("BEGIN IMMEDIATE");
+  ASSERT_TRUE(internal::RegisterCodecFunctions(other.handle()).ok());
   for (const auto& m : internal::SchemaMigrations()) other.Exec(m.sql);
   other.Exec("PRAGMA user_version = " +
              std::to_string(Catalog::SchemaVersion()));
@@ -1081,7 +1207,7 @@ TEST(Catalog, APutThatFailsMidwayLeavesNothingHalfDone) {
   EXPECT_EQ(raw.Int("SELECT id FROM performances WHERE path = '/keep.bvh'"),
             *old);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM keyframes"), 2);
-  EXPECT_EQ(raw.Int("SELECT count(*) FROM volume_curve"), 6);
+  EXPECT_EQ(raw.Int("SELECT count(*) FROM curves"), 1);
   EXPECT_EQ(raw.Int("SELECT count(*) FROM skeleton_points"), 3);
   Result<std::int64_t> gen2 = c->Generation();
   ASSERT_TRUE(gen2.ok());
@@ -1127,6 +1253,142 @@ TEST(Catalog, APutBlockedByAnotherWriterFailsCleanly) {
   Result<std::vector<PerformanceRecord>> list = c->List();
   ASSERT_TRUE(list.ok());
   EXPECT_EQ(list->size(), 2u);
+}
+
+// Issue 13: a catalog written by schema 3 (one row per frame of the volume
+// curve, float32 points of every raw extremum and float32 descriptors) is
+// migrated in place by the first writable opening (schema 5: one curve blob
+// per take, points of the selected key-frames only, int16 descriptors), is
+// vacuumed, and then answers every query exactly as a catalog indexed by
+// this build: summary (all extrema, JSON and SVG), list, info, pose over all
+// extrema, pose-of of a selected key-frame and of a raw extremum (its
+// points read from the file), compare.
+TEST(Catalog, RegressionASchema3CatalogMigratesInPlaceAndAnswersTheSame) {
+  TempDir dir;
+  fs::create_directories(dir.path() / "takes");
+  for (const char* f :
+       {"generated/arms_wave_noisy_120fps.bvh", "generated/arms_wave_60fps.bvh",
+        "generated/arms_wave_zup_mm.bvh", "asf_amc/synth_arms.asf",
+        "asf_amc/synth_arms.amc"})
+    fs::copy_file(FixturePath(f),
+                  dir.path() / "takes" / fs::path(f).filename());
+  IngestOptions io;
+  io.db_path = dir.file("new.db");
+  io.paths = {dir.file("takes")};
+  io.jobs = 1;
+  Result<IngestReport> r = Ingest(io);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->indexed, 4);
+
+  // The same takes as schema 3 stored them, with the same ids.
+  const std::string old_db = dir.file("old.db");
+  std::vector<OldTake> old;
+  std::int64_t unselected = 0, selected = 0, frames = 0;
+  {
+    auto fresh = MustOpen(io.db_path, false);
+    ASSERT_TRUE(fresh);
+    Result<std::vector<PerformanceRecord>> list = fresh->List();
+    ASSERT_TRUE(list.ok());
+    for (const PerformanceRecord& p : *list) {
+      Result<Motion> m = RereadTake(p);
+      ASSERT_TRUE(m.ok()) << m.status().message();
+      OldTake o;
+      o.take = BuildTake(*m, io.take);
+      o.take.performance = p;
+      o.id = p.id;
+      Result<std::vector<KeyframeRecord>> kfs = fresh->Keyframes(p.id, false);
+      ASSERT_TRUE(kfs.ok());
+      ASSERT_EQ(kfs->size(), o.take.keyframes.size());
+      for (const KeyframeRecord& k : *kfs) {
+        o.keyframe_ids.push_back(k.id);
+        std::int64_t& pick = k.selected ? selected : unselected;
+        if (pick == 0 && !p.descriptor_note) pick = k.id;
+      }
+      frames += p.frames;
+      old.push_back(std::move(o));
+    }
+  }
+  ASSERT_GT(unselected, 0);
+  WriteOldCatalog(old_db, 3, old);
+  {
+    RawDb raw(old_db);
+    raw.Exec("PRAGMA wal_checkpoint(TRUNCATE)");
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM volume_curve"), frames);
+  }
+  const auto size_of = [](const std::string& f) {
+    return static_cast<std::int64_t>(fs::file_size(f));
+  };
+  const std::int64_t before = size_of(old_db);
+  // Reading never migrates.
+  EXPECT_FALSE(Catalog::Open(old_db, false).ok());
+  {
+    auto migrated = MustOpen(old_db, true);
+    ASSERT_TRUE(migrated);
+  }
+  {
+    RawDb raw(old_db);
+    EXPECT_EQ(raw.Int("PRAGMA user_version"), Catalog::SchemaVersion());
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_master WHERE name = "
+                      "'volume_curve'"),
+              0);
+    EXPECT_EQ(raw.Int("SELECT count(*) FROM curves"), 4);
+    // Vacuumed: no free pages left, and the file shrank.
+    EXPECT_EQ(raw.Int("PRAGMA freelist_count"), 0);
+    raw.Exec("PRAGMA wal_checkpoint(TRUNCATE)");
+  }
+  EXPECT_LT(size_of(old_db), before);
+
+  // Every answer, from both catalogs.
+  const auto answers = [&](const std::string& db) {
+    std::ostringstream out;
+    ListOptions lo;
+    lo.db_path = db;
+    lo.format = OutputFormat::kJson;
+    EXPECT_TRUE(RunList(lo, out).ok());
+    for (const OldTake& o : old) {
+      SummaryOptions so;
+      so.db_path = db;
+      so.performance = std::to_string(o.id);
+      so.all = true;
+      so.format = OutputFormat::kJson;
+      so.svg_path = db + ".svg";
+      so.svg_max_keyframes = 0;
+      Status st = RunSummary(so, out);
+      EXPECT_TRUE(st.ok()) << st.message();
+      out << ReadFile(so.svg_path);
+      InfoOptions in;
+      in.db_path = db;
+      in.target = std::to_string(o.id);
+      in.format = OutputFormat::kJson;
+      st = RunInfo(in, out);
+      EXPECT_TRUE(st.ok()) << st.message();
+    }
+    for (std::int64_t kf : {selected, unselected}) {
+      PoseOfOptions po;
+      po.db_path = db;
+      po.keyframe = kf;
+      Status st = RunPoseOf(po, out);
+      EXPECT_TRUE(st.ok()) << st.message();
+      PoseQueryOptions q;
+      q.db_path = db;
+      q.keyframe = kf;
+      q.all_extrema = true;
+      q.n = 10;
+      st = RunPose(q, OutputFormat::kJson, out);
+      EXPECT_TRUE(st.ok()) << st.message();
+    }
+    CompareQueryOptions co;
+    co.db_path = db;
+    co.a = std::to_string(old[0].id);
+    co.b = std::to_string(old[1].id);
+    Status st = RunCompare(co, OutputFormat::kJson, out);
+    EXPECT_TRUE(st.ok()) << st.message();
+    return out.str();
+  };
+  const std::string want = answers(io.db_path);
+  const std::string got = answers(old_db);
+  EXPECT_GT(want.size(), 10000u);
+  EXPECT_EQ(got, want);
 }
 
 }  // namespace

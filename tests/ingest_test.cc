@@ -212,9 +212,15 @@ TEST(Ingest, IndexesAFolderWithTheAnalyticExtrema) {
     EXPECT_TRUE(Contains(FramesOfKind(*sel, ExtremumKind::kMin), minima))
         << ::testing::PrintToString(FramesOfKind(*sel, ExtremumKind::kMin));
     EXPECT_EQ(p.selected_keyframes, static_cast<int>(sel->size()));
-    for (const auto& k : *all) {
+    // The catalog keeps the points of selected key-frames; the others are
+    // read from the file.
+    std::vector<KeyframeRecord> filled = *all;
+    ASSERT_TRUE(FillKeyframePoints(p, &filled).ok());
+    for (const auto& k : filled) {
       EXPECT_DOUBLE_EQ(k.time_s, k.frame / p.fps);
-      EXPECT_NEAR(k.volume_l, curve->volume_l[k.frame], 1e-9);
+      // The curve is stored as float32.
+      EXPECT_NEAR(k.volume_l, curve->volume_l[k.frame],
+                  1e-7 * std::abs(k.volume_l));
       EXPECT_EQ(k.points.size(), 3u * p.points);
       EXPECT_NEAR(k.height_m, 1.6, 0.01);  // head end at 160 cm
     }

@@ -20,6 +20,7 @@
 #include "kinesphere/query.h"
 #include "kinesphere/read.h"
 #include "raw_db.h"
+#include "store/blob_codec.h"
 #include "synth/synth.h"
 #include "test_support.h"
 
@@ -606,7 +607,9 @@ TEST(PoseSearch, ExcludeSelfMeansTheSameRecording) {
     EXPECT_EQ(all->self.size(), self_paths.size()) << q;
     ASSERT_FALSE(all->results.empty());
     EXPECT_TRUE(self_paths.count(all->results[0].path)) << q;
-    EXPECT_LT(all->results[0].distance, 1e-5);
+    // The catalog stores descriptors as int16 (blob_codec.h): a fresh
+    // descriptor of the same frame is within about 1e-4 of the stored one.
+    EXPECT_LT(all->results[0].distance, 2e-4);
     o.exclude_self = true;
     Result<PoseAnswer> r = FindPose(o);
     ASSERT_TRUE(r.ok()) << r.status().message();
@@ -674,8 +677,9 @@ void DowngradeToVersion1(const std::string& db) {
           FrameDescriptorV1(*m, *map, k.frame, *size);
       ASSERT_TRUE(d.ok());
       std::string hex;
-      const auto* bytes = reinterpret_cast<const unsigned char*>(d->data());
-      for (std::size_t i = 0; i < d->size() * sizeof(float); ++i) {
+      const std::string packed = internal::PackDescriptor(d->data(), d->size());
+      const auto* bytes = reinterpret_cast<const unsigned char*>(packed.data());
+      for (std::size_t i = 0; i < packed.size(); ++i) {
         static const char kHex[] = "0123456789abcdef";
         hex += kHex[bytes[i] >> 4];
         hex += kHex[bytes[i] & 15];
@@ -710,8 +714,14 @@ TEST(PoseSearch, OldDescriptorsAnswerUntilReindexed) {
   EXPECT_EQ(old->form, PoseForm::kV1);
   EXPECT_EQ(old->descriptor_version, 1);
   ASSERT_FALSE(old->results.empty());
-  EXPECT_EQ(old->results[0].path, a.dir.file("takes/take2.bvh"));
-  EXPECT_LT(old->results[0].distance, 1e-5);
+  // The synthetic takes reach the same pose there: with int16 descriptors
+  // (blob_codec.h) they tie, and take2 is among the best.
+  bool found = false;
+  for (const auto& m : old->results)
+    found |= m.path == a.dir.file("takes/take2.bvh") &&
+             m.distance <= old->results[0].distance + 1e-9;
+  EXPECT_TRUE(found);
+  EXPECT_LT(old->results[0].distance, 2e-4);  // int16 descriptors
   std::string notes;
   for (const std::string& n : old->notes) notes += n + "\n";
   EXPECT_NE(notes.find("re-index"), std::string::npos) << notes;

@@ -1145,7 +1145,9 @@ TEST(Programs, PoseOfRoundTripsThroughPoseJsonAtDistanceZero) {
     ASSERT_EQ(j["results"].size(), 2u);
     EXPECT_EQ(j["results"][0]["keyframe"]["id"].get<std::int64_t>(), kf)
         << q.out;
-    EXPECT_NEAR(j["results"][0]["distance"].get<double>(), 0.0, 1e-4) << q.out;
+    // Distance 0 but for the catalog's quantization of the stored points
+    // and descriptors (blob_codec.h): a few 1e-4.
+    EXPECT_NEAR(j["results"][0]["distance"].get<double>(), 0.0, 1e-3) << q.out;
   }
   CommandResult csv = Query(db, "pose-of 1 --format csv");
   ASSERT_EQ(csv.exit_code, 0) << Describe(csv);

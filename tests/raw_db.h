@@ -26,6 +26,7 @@ class RawDb {
   }
   ~RawDb() { sqlite3_close_v2(db_); }
   RawDb(const RawDb&) = delete;
+  sqlite3* handle() { return db_; }
   RawDb& operator=(const RawDb&) = delete;
 
   void Exec(const std::string& sql) {
@@ -76,8 +77,8 @@ class RawDb {
 };
 
 // The tables whose rows belong to one performance.
-inline constexpr const char* kPerformanceTables[] = {
-    "keyframes", "volume_curve", "skeleton_points"};
+inline constexpr const char* kPerformanceTables[] = {"keyframes", "curves",
+                                                     "skeleton_points"};
 
 inline std::int64_t CountFor(RawDb& raw, const char* table, std::int64_t id) {
   return raw.Int(std::string("SELECT count(*) FROM ") + table +

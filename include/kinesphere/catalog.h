@@ -53,8 +53,15 @@ struct KeyframeRecord {
   ExtremumKind kind = ExtremumKind::kMax;
   double volume_l = 0, area_m2 = 0, height_m = 0, prominence_l = 0;
   bool selected = true;
-  std::vector<float> points;      // 3 per body point, metres, NaN = missing
-  std::vector<float> descriptor;  // empty when none
+  // 3 per body point (skeleton order), metres, the file's axes, NaN =
+  // missing. Put stores them for selected key-frames only (int16 about the
+  // points' centre: within 1/65534 of their largest distance from it, 15 um
+  // for a body 2 m tall); read back, an unselected raw extremum has none
+  // (empty): FillKeyframePoints (ingest.h) reads them from the take's file.
+  std::vector<float> points;
+  // Empty when none. Stored as int16 with a float32 scale: read back, each
+  // component is within max|component| / 65534 of what was Put.
+  std::vector<float> descriptor;
 };
 
 struct SkeletonPoint {
@@ -130,6 +137,10 @@ class Catalog {
   //  - Key-frame ids are new with every Put of a take (its key-frames may
   //    differ), and never reused: an old key-frame id names the pose it
   //    named or nothing.
+  // Storage (schema/005_compact_storage.sql): the curve is one blob of
+  // float32 per take; key-frame points and descriptors are quantized as
+  // KeyframeRecord says, and every key-frame must have its points (an
+  // InvalidArgument otherwise).
   Result<std::int64_t> Put(const IndexedTake& take);
   // The file's bytes are unchanged but its size/mtime record is stale.
   Status Touch(std::int64_t id, std::int64_t size, std::int64_t mtime_ns);
@@ -148,6 +159,8 @@ class Catalog {
                                                 bool selected_only);
   Result<KeyframeRecord> Keyframe(std::int64_t keyframe_id);
   Result<std::vector<SkeletonPoint>> Skeleton(std::int64_t performance_id);
+  // The volume curve as stored (float32: each value within a relative 6e-8
+  // of what was Put); frames_with_gaps is left 0 (see PerformanceRecord).
   Result<VolumeCurve> Curve(std::int64_t performance_id);
   // The pose descriptors of every key-frame that has one, of performances
   // described with descriptor `version` (only selected key-frames with

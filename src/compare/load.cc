@@ -1,55 +1,13 @@
 // ComparePerformances: the two takes resolved in the catalog and read again
 // from their files, which must be what was indexed.
-#include <cstdio>
-#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "kinesphere/compare.h"
-#include "kinesphere/read.h"
-#include "util/content_hash.h"
-#include "util/file_io.h"
+#include "kinesphere/ingest.h"
 
 namespace kinesphere {
 namespace {
-
-Status ReadBytes(const std::string& path, std::string* out) {
-  std::error_code ec;
-  if (!std::filesystem::exists(path, ec))
-    return Status::NotFound(path +
-                            ": the file is gone since it was indexed "
-                            "(re-run kinesphere-index, with --prune to drop "
-                            "it)");
-  return internal::ReadFileBytes(path, out);
-}
-
-// The take as it was indexed, read again.
-Result<Motion> Reread(const PerformanceRecord& p) {
-  std::string bytes;
-  KINESPHERE_RETURN_IF_ERROR(ReadBytes(p.path, &bytes));
-  ReadOptions read;
-  if (p.unit_source == "user") read.unit = ParseUnit(p.unit);
-  if (p.up_source == "user") read.up = ParseUpAxis(p.up);
-  std::vector<CompanionFile> companions;
-  for (const std::string& c : CompanionFiles(p.path, read)) {
-    companions.push_back({c, {}});
-    KINESPHERE_RETURN_IF_ERROR(ReadBytes(c, &companions.back().bytes));
-  }
-  const std::string hash = internal::ContentHash(bytes, companions);
-  if (hash != p.content_hash)
-    return Status::InvalidArgument(
-        p.path + ": the file has changed since it was indexed (content hash " +
-        hash + ", catalog " + p.content_hash +
-        "); re-run kinesphere-index to compare what it holds now");
-  Result<Motion> m = ReadMotionFromBuffers(p.path, bytes, companions, read);
-  if (!m.ok()) return m.status();
-  if (m->frame_count != p.frames)
-    return Status::InvalidArgument(
-        p.path + ": reads as " + std::to_string(m->frame_count) +
-        " frames but was indexed with " + std::to_string(p.frames) +
-        " (an indexer of another version?); re-run kinesphere-index --force");
-  return m;
-}
 
 struct Loaded {
   PerformanceRecord record;
@@ -82,7 +40,7 @@ Result<Loaded> Load(Catalog& catalog, const std::string& spec) {
   Result<std::vector<KeyframeRecord>> kfs = catalog.Keyframes(p.id, true);
   if (!kfs.ok()) return kfs.status();
   l.keyframes = std::move(kfs).value();
-  Result<Motion> m = Reread(p);
+  Result<Motion> m = RereadTake(p);
   if (!m.ok()) return m.status();
   l.input.motion = std::move(m).value();
   l.input.name = p.path;

@@ -256,6 +256,8 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
+}  // namespace
+
 std::vector<float> KeyframePoints(const Motion& m, int frame) {
   const std::size_t P = m.point_count();
   std::vector<float> pts(3 * P);
@@ -269,7 +271,61 @@ std::vector<float> KeyframePoints(const Motion& m, int frame) {
   return pts;
 }
 
+namespace {
+
+Status ReadIndexedBytes(const std::string& path, std::string* out) {
+  std::error_code ec;
+  if (!fs::exists(path, ec))
+    return Status::NotFound(internal::EscapeControl(path) +
+                            ": the file is gone since it was indexed "
+                            "(re-run kinesphere-index, with --prune to drop "
+                            "it)");
+  return internal::ReadFileBytes(path, out);
+}
+
 }  // namespace
+
+Result<Motion> RereadTake(const PerformanceRecord& p) {
+  std::string bytes;
+  KINESPHERE_RETURN_IF_ERROR(ReadIndexedBytes(p.path, &bytes));
+  ReadOptions read;
+  if (p.unit_source == "user") read.unit = ParseUnit(p.unit);
+  if (p.up_source == "user") read.up = ParseUpAxis(p.up);
+  std::vector<CompanionFile> companions;
+  for (const std::string& c : CompanionFiles(p.path, read)) {
+    companions.push_back({c, {}});
+    KINESPHERE_RETURN_IF_ERROR(ReadIndexedBytes(c, &companions.back().bytes));
+  }
+  const std::string hash = internal::ContentHash(bytes, companions);
+  if (hash != p.content_hash)
+    return Status::InvalidArgument(
+        internal::EscapeControl(p.path) +
+        ": the file has changed since it was indexed (content hash " + hash +
+        ", catalog " + p.content_hash +
+        "); re-run kinesphere-index to use what it holds now");
+  Result<Motion> m = ReadMotionFromBuffers(p.path, bytes, companions, read);
+  if (!m.ok()) return m.status();
+  if (m->frame_count != p.frames)
+    return Status::InvalidArgument(
+        internal::EscapeControl(p.path) + ": reads as " +
+        std::to_string(m->frame_count) + " frames but was indexed with " +
+        std::to_string(p.frames) +
+        " (an indexer of another version?); re-run kinesphere-index --force");
+  return m;
+}
+
+Status FillKeyframePoints(const PerformanceRecord& p,
+                          std::vector<KeyframeRecord>* keyframes) {
+  if (std::none_of(keyframes->begin(), keyframes->end(),
+                   [](const KeyframeRecord& k) { return k.points.empty(); }))
+    return Status::Ok();
+  Result<Motion> m = RereadTake(p);
+  if (!m.ok()) return m.status();
+  for (KeyframeRecord& k : *keyframes)
+    if (k.points.empty() && k.frame >= 0 && k.frame < m->frame_count)
+      k.points = KeyframePoints(*m, k.frame);
+  return Status::Ok();
+}
 
 std::string SelectionName(const TakeOptions& options) {
   return options.raw ? "raw" : "default";

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "kinesphere/catalog.h"
+#include "kinesphere/ingest.h"
 #include "kinesphere/query.h"
 #include "util/text_output.h"
 
@@ -28,10 +29,18 @@ Status RunPoseOf(const PoseOfOptions& o, std::ostream& out) {
   if (!p.ok()) return p.status();
   Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p->id);
   if (!skel.ok()) return skel.status();
-  if (k->points.size() != 3 * skel->size())
+  // An unselected raw extremum's points are not stored: read from the file.
+  std::vector<KeyframeRecord> one = {std::move(k).value()};
+  if (Status st = FillKeyframePoints(*p, &one); !st.ok())
+    return st.WithMessage("key-frame " + std::to_string(o.keyframe) +
+                          " is a raw extremum whose body points are not "
+                          "stored but read from its file: " +
+                          st.message());
+  const KeyframeRecord* kf = &one.front();
+  if (kf->points.size() != 3 * skel->size())
     return Status::Corrupt(
         cat.path() + ": key-frame " + std::to_string(o.keyframe) + " has " +
-        std::to_string(k->points.size() / 3) +
+        std::to_string(kf->points.size() / 3) +
         " points but its performance has " + std::to_string(skel->size()));
   // The stored points: float metres in the file's axes; a missing point is
   // NaN and is left out (JSON has no NaN).
@@ -41,8 +50,8 @@ Status RunPoseOf(const PoseOfOptions& o, std::ostream& out) {
   };
   std::vector<Joint> joints;
   for (std::size_t i = 0; i < skel->size(); ++i) {
-    const double x = k->points[3 * i], y = k->points[3 * i + 1],
-                 z = k->points[3 * i + 2];
+    const double x = kf->points[3 * i], y = kf->points[3 * i + 1],
+                 z = kf->points[3 * i + 2];
     if (std::isfinite(x) && std::isfinite(y) && std::isfinite(z))
       joints.push_back({(*skel)[i].name, x, y, z});
   }
@@ -70,8 +79,8 @@ Status RunPoseOf(const PoseOfOptions& o, std::ostream& out) {
             << ',' << Fixed(p.z, 6) << '\n';
       break;
     case OutputFormat::kTable: {
-      out << "key-frame " << k->id << ": frame " << k->frame << " ("
-          << Fixed(k->time_s, 3) << " s) of performance " << p->id << " "
+      out << "key-frame " << kf->id << ": frame " << kf->frame << " ("
+          << Fixed(kf->time_s, 3) << " s) of performance " << p->id << " "
           << p->path << "; metres, up " << p->up << '\n';
       std::vector<std::vector<std::string>> rows;
       for (const Joint& p : joints)

@@ -1,5 +1,6 @@
 #include "kinesphere/query.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -12,6 +13,7 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
+#include "kinesphere/ingest.h"
 #include "kinesphere/summary_svg.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
@@ -77,8 +79,21 @@ std::vector<std::array<double, 3>> PartialJoints(
 SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
                                 const VolumeCurve& curve,
                                 const std::vector<SkeletonPoint>& skeleton,
-                                const std::vector<KeyframeRecord>& kfs,
+                                const std::vector<KeyframeRecord>& stored,
                                 int max_keyframes) {
+  // The catalog keeps the points of selected key-frames only; the raw
+  // extrema's are read from the take's file (once, and only when asked to
+  // draw them).
+  std::vector<KeyframeRecord> filled;
+  const std::vector<KeyframeRecord>* use = &stored;
+  Status reread;
+  if (std::any_of(stored.begin(), stored.end(),
+                  [](const KeyframeRecord& k) { return k.points.empty(); })) {
+    filled = stored;
+    reread = FillKeyframePoints(p, &filled);
+    use = &filled;
+  }
+  const std::vector<KeyframeRecord>& kfs = *use;
   SummaryPicture pic;
   pic.title = p.path;
   pic.fps = p.fps;
@@ -143,6 +158,12 @@ SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
         s.joints.push_back(turned(j[0], j[1], j[2]));
     pic.keyframes.push_back(std::move(s));
   }
+  if (!reread.ok())
+    pic.body_note +=
+        std::string(pic.body_note.empty() ? "" : " ") +
+        "The raw extrema are drawn without their figures: their body points "
+        "are not stored in the catalog but read from the take's file, and " +
+        reread.message();
   return pic;
 }
 

@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "store/blob_codec.h"
 #include "store/schema_sql.h"
 #include "util/file_io.h"
 #include "util/text_util.h"
@@ -54,12 +55,12 @@ class Stmt {
     sqlite3_bind_null(s_, i);
     return *this;
   }
-  Stmt& BindBlob(int i, const std::vector<float>& v) {
-    if (v.empty())
+  // A blob of `v`'s bytes; NULL when `null_if_empty` and `v` is empty.
+  Stmt& BindBytes(int i, const std::string& v, bool null_if_empty) {
+    if (v.empty() && null_if_empty)
       sqlite3_bind_null(s_, i);
     else
-      sqlite3_bind_blob(s_, i, v.data(),
-                        static_cast<int>(v.size() * sizeof(float)),
+      sqlite3_bind_blob(s_, i, v.data(), static_cast<int>(v.size()),
                         SQLITE_TRANSIENT);
     return *this;
   }
@@ -84,13 +85,6 @@ class Stmt {
   }
   int Bytes(int c) const { return sqlite3_column_bytes(s_, c); }
   const void* Blob(int c) const { return sqlite3_column_blob(s_, c); }
-  std::vector<float> Floats(int c) const {
-    const void* b = sqlite3_column_blob(s_, c);
-    int n = sqlite3_column_bytes(s_, c);
-    std::vector<float> v(n / sizeof(float));
-    if (b && n) std::memcpy(v.data(), b, v.size() * sizeof(float));
-    return v;
-  }
 
  private:
   sqlite3* db_;
@@ -154,8 +148,16 @@ KeyframeRecord ReadKeyframe(const Stmt& s) {
   k.height_m = s.Double(7);
   k.prominence_l = s.Double(8);
   k.selected = s.Int(9) != 0;
-  k.points = s.Floats(10);
-  k.descriptor = s.Floats(11);
+  {
+    const void* b = s.Blob(10);  // before Bytes, as SQLite asks
+    (void)internal::UnpackPoints(b, b ? s.Bytes(10) : 0, &k.points);
+  }
+  const void* d = s.Blob(11);
+  const int dim = d ? internal::PackedDescriptorDim(s.Bytes(11)) : -1;
+  if (dim > 0) {
+    k.descriptor.resize(dim);
+    internal::UnpackDescriptor(d, s.Bytes(11), k.descriptor.data());
+  }
   return k;
 }
 
@@ -276,6 +278,15 @@ Status Catalog::NewStateToken() {
       "lower(hex(randomblob(16))))");
 }
 
+namespace {
+
+// The first schema version whose migration frees much space (the per-frame
+// curve rows, the raw extrema's points): opening an older catalog for
+// writing vacuums it after migrating.
+constexpr std::int64_t kCompactVersion = 5;
+
+}  // namespace
+
 Status Catalog::BringUpToDate() {
   KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
   auto fail = [&](Status st) {
@@ -307,7 +318,15 @@ Status Catalog::BringUpToDate() {
                        "INSERT OR IGNORE INTO meta (key, value) VALUES "
                        "('state_token', lower(hex(randomblob(16))))");
   if (!st.ok()) return fail(st);
-  return Exec("COMMIT");
+  KINESPHERE_RETURN_IF_ERROR(Exec("COMMIT"));
+  // Give the pages the compacting migration freed back to the file system.
+  // Best effort: VACUUM needs the database to itself for a moment, and
+  // should another connection be reading, the free pages are simply reused
+  // by later writes.
+  if (!created && version < kCompactVersion &&
+      SchemaVersion() >= kCompactVersion)
+    (void)Exec("VACUUM");
+  return Status::Ok();
 }
 
 Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
@@ -423,6 +442,8 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA synchronous = NORMAL"));
+  if (Status st = internal::RegisterCodecFunctions(c->db_); !st.ok())
+    return st.WithContext(shown);
   KINESPHERE_RETURN_IF_ERROR(c->BringUpToDate());
   return c;
 }
@@ -651,17 +672,10 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     }
   }
   {
-    Stmt ins(db_,
-             "INSERT INTO volume_curve (performance_id, frame, volume_l, "
-             "area_m2, height_m) VALUES (?,?,?,?,?)");
+    Stmt ins(db_, "INSERT INTO curves (performance_id, curve) VALUES (?,?)");
     if (!ins.ok()) return fail("preparing");
-    const VolumeCurve& c = take.curve;
-    for (std::size_t f = 0; f < c.volume_l.size(); ++f) {
-      ins.Bind(1, id).Bind(2, static_cast<int>(f)).Bind(3, c.volume_l[f]);
-      ins.Bind(4, c.area_m2[f]).Bind(5, c.height_m[f]);
-      if (ins.Step() != SQLITE_DONE) return fail("inserting the volume curve");
-      ins.Reset();
-    }
+    ins.Bind(1, id).BindBytes(2, internal::PackCurve(take.curve), false);
+    if (ins.Step() != SQLITE_DONE) return fail("inserting the volume curve");
   }
   {
     Stmt ins(db_,
@@ -671,12 +685,28 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     if (!ins.ok()) return fail("preparing");
     std::int64_t kf_id = *last_kf;
     for (const KeyframeRecord& k : take.keyframes) {
+      // A key-frame without points would read as one whose points are not
+      // stored: refused, as the NOT NULL of schema 1 refused it.
+      if (k.points.empty()) {
+        Status st = Status::InvalidArgument(
+            internal::EscapeControl(p.path) + ": key-frame at frame " +
+            std::to_string(k.frame) + " has no body points");
+        Exec("ROLLBACK");
+        return st;
+      }
       ins.Bind(12, ++kf_id);
       ins.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
       ins.Bind(4, std::string(ExtremumKindName(k.kind)));
       ins.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
       ins.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
-      ins.BindBlob(10, k.points).BindBlob(11, k.descriptor);
+      // Only selected key-frames keep their points (blob_codec.h).
+      ins.BindBytes(10,
+                    k.selected ? internal::PackPoints(k.points) : std::string(),
+                    false);
+      ins.BindBytes(
+          11,
+          internal::PackDescriptor(k.descriptor.data(), k.descriptor.size()),
+          true);
       if (ins.Step() != SQLITE_DONE) return fail("inserting a key-frame");
       ins.Reset();
     }
@@ -879,19 +909,19 @@ Result<std::vector<SkeletonPoint>> Catalog::Skeleton(
 }
 
 Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
-  Stmt s(db_,
-         "SELECT volume_l, area_m2, height_m FROM volume_curve WHERE "
-         "performance_id = ? ORDER BY frame");
+  Stmt s(db_, "SELECT curve FROM curves WHERE performance_id = ?");
   if (!s.ok()) return Error("reading a volume curve");
   s.Bind(1, performance_id);
   VolumeCurve c;
-  int rc;
-  while ((rc = s.Step()) == SQLITE_ROW) {
-    c.volume_l.push_back(s.Double(0));
-    c.area_m2.push_back(s.Double(1));
-    c.height_m.push_back(s.Double(2));
-  }
-  if (rc != SQLITE_DONE) return Error("reading a volume curve");
+  const int rc = s.Step();
+  if (rc == SQLITE_DONE) return c;  // no such performance: no frames
+  if (rc != SQLITE_ROW) return Error("reading a volume curve");
+  const void* b = s.Blob(0);
+  Status st = internal::UnpackCurve(b, b ? s.Bytes(0) : 0, &c);
+  if (!st.ok())
+    return Status::Database(shown_ + ": performance " +
+                            std::to_string(performance_id) + ": " +
+                            st.message());
   return c;
 }
 
@@ -917,8 +947,8 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
     rows = static_cast<std::size_t>(count.Int(0));
     d.keyframe_ids.reserve(rows);
     d.performance_ids.reserve(rows);
-    d.values.reserve(rows * static_cast<std::size_t>(count.Int(1)) /
-                     sizeof(float));
+    const int dim = internal::PackedDescriptorDim(count.Int(1));
+    d.values.reserve(rows * static_cast<std::size_t>(std::max(dim, 0)));
   }
   Stmt s(db_, ("SELECT k.id, k.performance_id, k.descriptor" + where +
                " ORDER BY k.id")
@@ -928,18 +958,18 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
   while ((rc = s.Step()) == SQLITE_ROW) {
     const void* blob = s.Blob(2);  // before Bytes, as SQLite asks
     const int bytes = s.Bytes(2);
-    const int n = bytes / static_cast<int>(sizeof(float));
+    const int n = internal::PackedDescriptorDim(bytes);
     if (d.dim == 0) d.dim = n;
-    if (n != d.dim || bytes % sizeof(float) != 0)
+    if (n != d.dim || n <= 0)
       return Status::Database(
           path_ + ": key-frame " + std::to_string(s.Int(0)) +
           " has a pose descriptor of " + std::to_string(bytes) +
-          " bytes, others " + std::to_string(d.dim * sizeof(float)));
+          " bytes, others " + std::to_string(4 + 2 * d.dim));
     d.keyframe_ids.push_back(s.Int(0));
     d.performance_ids.push_back(s.Int(1));
     const std::size_t at = d.values.size();
     d.values.resize(at + static_cast<std::size_t>(n));
-    if (bytes > 0) std::memcpy(d.values.data() + at, blob, bytes);
+    internal::UnpackDescriptor(blob, bytes, d.values.data() + at);
   }
   if (rc != SQLITE_DONE) return Error("reading pose descriptors");
   return d;
