@@ -2,6 +2,7 @@
 //
 // Exit codes: 0 every file indexed (or unchanged), 1 some files failed (the
 // others are indexed), 2 usage or database error (nothing done).
+#include <malloc.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
@@ -12,6 +13,16 @@
 #include "kinesphere/version.h"
 
 int main(int argc, char** argv) {
+  // Each worker allocates and frees a take's buffers (the file's bytes, the
+  // positions: megabytes) once per file. With glibc's defaults, blocks that
+  // large are mmap'ed and unmapped again, or trimmed off the heap, so every
+  // file pays its page faults and zeroing anew; keeping them in the heap
+  // lets the next file reuse the pages (peak memory is unchanged: still
+  // what the largest takes in flight need).
+#ifdef M_MMAP_THRESHOLD
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   kinesphere::IngestOptions o;
   std::string unit, up, hull = "prism";
   CLI::App app{

@@ -142,6 +142,13 @@ class Catalog {
   // KeyframeRecord says, and every key-frame must have its points (an
   // InvalidArgument otherwise).
   Result<std::int64_t> Put(const IndexedTake& take);
+  // Put of every take of `takes` (distinct paths) in one transaction: all
+  // or none. The ids are in `takes`' order; the generation grows by the
+  // number of takes. The indexer's single writer uses it to commit what its
+  // workers made meanwhile at once (one commit, one ids file, statements
+  // prepared once).
+  Result<std::vector<std::int64_t>> PutBatch(
+      const std::vector<const IndexedTake*>& takes);
   // The file's bytes are unchanged but its size/mtime record is stale.
   Status Touch(std::int64_t id, std::int64_t size, std::int64_t mtime_ns);
   Status Remove(std::int64_t id);
@@ -242,7 +249,7 @@ class Catalog {
   Status NewStateToken();
   Status Exec(const char* sql);
   Status Error(const char* what) const;
-  Status BumpGeneration();
+  Status BumpGeneration(std::int64_t steps = 1);
   Status RecordLastIds();
   Result<std::int64_t> LastId(const char* table);
   // An integer of the meta table; `what` names the read in errors.

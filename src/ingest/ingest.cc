@@ -179,15 +179,22 @@ class OutcomeQueue {
     q_.push_back(std::move(o));
     not_empty_.notify_one();
   }
-  // False once every producer is done and the queue is drained.
-  bool Pop(Outcome* o) {
+  enum class Popped { kOne, kTimeout, kDone };
+  // kDone once every producer is done and the queue is drained; kTimeout
+  // when `deadline` passes first.
+  Popped Pop(Outcome* o, std::chrono::steady_clock::time_point deadline =
+                             std::chrono::steady_clock::time_point::max()) {
     std::unique_lock<std::mutex> l(mu_);
-    not_empty_.wait(l, [&] { return !q_.empty() || producers_ == 0; });
-    if (q_.empty()) return false;
+    const auto ready = [&] { return !q_.empty() || producers_ == 0; };
+    if (deadline == std::chrono::steady_clock::time_point::max())
+      not_empty_.wait(l, ready);
+    else if (!not_empty_.wait_until(l, deadline, ready))
+      return Popped::kTimeout;
+    if (q_.empty()) return Popped::kDone;
     *o = std::move(q_.front());
     q_.pop_front();
     not_full_.notify_one();
-    return true;
+    return Popped::kOne;
   }
   void SetProducers(int n) {
     std::lock_guard<std::mutex> l(mu_);
@@ -631,13 +638,59 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   Progress progress(options.progress, static_cast<int>(todo.size()));
   int done = 0;
   Status fatal;
+  // The single writer commits the takes the workers finished meanwhile in
+  // one transaction (Catalog::PutBatch): per take, a commit, the ids file
+  // and preparing the statements cost as much as its rows. A batch is
+  // written when it holds kBatchTakes takes or kBatchFrames frames, when
+  // the oldest waited kBatchWait, or before any other kind of outcome (a
+  // failure's Remove, a Touch), so the catalog changes in the files' order
+  // of completion and a crash loses at most one batch (never half a take).
+  constexpr std::size_t kBatchTakes = 64;
+  constexpr std::int64_t kBatchFrames = 1 << 20;
+  constexpr auto kBatchWait = std::chrono::milliseconds(250);
+  std::vector<Outcome> batch;
+  std::int64_t batch_frames = 0;
+  auto batch_deadline = std::chrono::steady_clock::time_point::max();
+  const auto flush = [&] {
+    if (batch.empty()) return;
+    std::vector<const IndexedTake*> takes;
+    for (const Outcome& b : batch) takes.push_back(&b.take);
+    Result<std::vector<std::int64_t>> ids = catalog.PutBatch(takes);
+    if (!ids.ok()) {
+      fatal = ids.status();
+    } else {
+      for (Outcome& b : batch) {
+        ++report.indexed;
+        if (auto it = known.find(b.info.path);
+            it != known.end() &&
+            it->second.descriptor_version < kDescriptorVersion)
+          ++report.descriptors_upgraded;
+        report.frames += b.frames;
+        report.bytes += b.info.size;
+        for (const std::string& w : b.take.performance.warnings)
+          report.warnings.push_back(
+              w.rfind(b.info.path, 0) == 0 ? w : b.info.path + ": " + w);
+      }
+    }
+    batch.clear();
+    batch_frames = 0;
+    batch_deadline = std::chrono::steady_clock::time_point::max();
+  };
   Outcome o;
-  while (queue.Pop(&o)) {
-    ++done;
-    if (!fatal.ok()) continue;  // drain the workers after a database error
+  for (;;) {
+    const OutcomeQueue::Popped got = queue.Pop(&o, batch_deadline);
+    if (got == OutcomeQueue::Popped::kDone) break;
     // The writer too lets no exception out (the workers must be joined):
     // one here ends the run with a message instead of an abort.
     try {
+      if (got == OutcomeQueue::Popped::kTimeout) {
+        if (fatal.ok()) flush();
+        continue;
+      }
+      ++done;
+      if (!fatal.ok()) continue;  // drain the workers after a database error
+      if (o.kind != Outcome::kIndexed) flush();
+      if (!fatal.ok()) continue;
       switch (o.kind) {
         case Outcome::kFailed:
           ++report.failed;
@@ -664,21 +717,13 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
             taken_over.insert(from->id);
             report.moved.push_back(from->path + " -> " + o.info.path);
           }
-          Result<std::int64_t> id = catalog.Put(o.take);
-          if (!id.ok()) {
-            fatal = id.status();
-            break;
-          }
-          ++report.indexed;
-          if (auto it = known.find(o.info.path);
-              it != known.end() &&
-              it->second.descriptor_version < kDescriptorVersion)
-            ++report.descriptors_upgraded;
-          report.frames += o.frames;
-          report.bytes += o.info.size;
-          for (const std::string& w : o.take.performance.warnings)
-            report.warnings.push_back(
-                w.rfind(o.info.path, 0) == 0 ? w : o.info.path + ": " + w);
+          if (batch.empty())
+            batch_deadline = std::chrono::steady_clock::now() + kBatchWait;
+          batch_frames += o.frames;
+          batch.push_back(std::move(o));
+          o = Outcome();
+          if (batch.size() >= kBatchTakes || batch_frames >= kBatchFrames)
+            flush();
           break;
         }
       }
@@ -687,8 +732,18 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
                               ": internal error while writing it to the "
                               "catalog: " +
                               e.what());
+      batch.clear();
     }
     progress.Update(done, report.frames);
+  }
+  if (fatal.ok()) {
+    try {
+      flush();
+    } catch (const std::exception& e) {
+      fatal = Status::IOError(
+          std::string("internal error while writing to the catalog: ") +
+          e.what());
+    }
   }
   for (auto& t : threads) t.join();
   progress.Finish();

@@ -537,10 +537,11 @@ Result<std::int64_t> Catalog::LastId(const char* table) {
   return MetaInt(std::string("last_") + table + "_id", "reading the last id");
 }
 
-Status Catalog::BumpGeneration() {
+Status Catalog::BumpGeneration(std::int64_t steps) {
   KINESPHERE_RETURN_IF_ERROR(
-      Exec("UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = "
-           "'generation'"));
+      Exec(("UPDATE meta SET value = CAST(value AS INTEGER) + " +
+            std::to_string(steps) + " WHERE key = 'generation'")
+               .c_str()));
   return NewStateToken();
 }
 
@@ -594,10 +595,19 @@ Status WriteIdsFile(const std::string& path, std::int64_t perf,
 }  // namespace
 
 Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
-  const PerformanceRecord& p = take.performance;
+  Result<std::vector<std::int64_t>> ids = PutBatch({&take});
+  if (!ids.ok()) return ids.status();
+  return ids->front();
+}
+
+Result<std::vector<std::int64_t>> Catalog::PutBatch(
+    const std::vector<const IndexedTake*>& takes) {
+  std::vector<std::int64_t> ids;
+  if (takes.empty()) return ids;
   KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
+  const std::string* failing = &takes.front()->performance.path;
   auto fail = [&](const char* what) -> Status {
-    Status st = Error(what).WithContext(p.path);
+    Status st = Error(what).WithContext(*failing);
     Exec("ROLLBACK");
     return st;
   };
@@ -609,84 +619,35 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
   // in the ids file beside it (see IdsFilePath).
   std::int64_t file_perf = 0, file_kf = 0;
   ReadIdsFile(IdsFilePath(path_), &file_perf, &file_kf);
-  *last_perf = std::max(*last_perf, file_perf);
-  *last_kf = std::max(*last_kf, file_kf);
-  // The id this path (or the performance it moved from) already has.
-  std::int64_t id = take.moved_from_id;
-  if (id == 0) {
-    Stmt find(db_, "SELECT id FROM performances WHERE path = ?");
-    if (!find.ok()) return fail("looking up the path");
-    find.Bind(1, p.path);
-    const int rc = find.Step();
-    if (rc == SQLITE_ROW)
-      id = find.Int(0);
-    else if (rc != SQLITE_DONE)
-      return fail("looking up the path");
-  }
-  {
-    Stmt del(db_, "DELETE FROM performances WHERE path = ? OR id = ?");
-    if (!del.ok() ||
-        (del.Bind(1, p.path).Bind(2, id), del.Step()) != SQLITE_DONE)
-      return fail("removing the old rows");
-  }
-  if (id == 0) id = *last_perf + 1;
-  {
-    Stmt ins(db_,
-             "INSERT INTO performances (path, size, mtime_ns, content_hash, "
-             "format, frames, fps, points, unit, unit_source, up, up_source, "
-             "hull, selection, frames_with_gaps, warnings, descriptor_note, "
-             "id, descriptor_version) VALUES "
-             "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-    if (!ins.ok()) return fail("preparing");
-    nlohmann::json w = p.warnings;
-    ins.Bind(18, id).Bind(19, p.descriptor_version);
-    ins.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
-    ins.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
-    ins.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
-    ins.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
-    ins.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
-    // Warnings may quote file names or joint names that are not UTF-8.
-    ins.Bind(16,
-             w.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-    if (p.descriptor_note)
-      ins.Bind(17, *p.descriptor_note);
-    else
-      ins.BindNull(17);
-    if (ins.Step() != SQLITE_DONE) return fail("inserting the performance");
-  }
-  {
-    Stmt ins(db_,
-             "INSERT INTO skeleton_points (performance_id, idx, name, parent) "
-             "VALUES (?,?,?,?)");
-    if (!ins.ok()) return fail("preparing");
-    for (std::size_t i = 0; i < take.skeleton.size(); ++i) {
-      ins.Bind(1, id)
-          .Bind(2, static_cast<int>(i))
-          .Bind(3, take.skeleton[i].name);
-      if (take.skeleton[i].parent >= 0)
-        ins.Bind(4, take.skeleton[i].parent);
-      else
-        ins.BindNull(4);
-      if (ins.Step() != SQLITE_DONE) return fail("inserting the skeleton");
-      ins.Reset();
-    }
-  }
-  {
-    Stmt ins(db_, "INSERT INTO curves (performance_id, curve) VALUES (?,?)");
-    if (!ins.ok()) return fail("preparing");
-    ins.Bind(1, id).BindBytes(2, internal::PackCurve(take.curve), false);
-    if (ins.Step() != SQLITE_DONE) return fail("inserting the volume curve");
-  }
-  {
-    Stmt ins(db_,
-             "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
-             "volume_l, area_m2, height_m, prominence_l, selected, points, "
-             "descriptor, id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
-    if (!ins.ok()) return fail("preparing");
-    std::int64_t kf_id = *last_kf;
-    for (const KeyframeRecord& k : take.keyframes) {
-      // A key-frame without points would read as one whose points are not
-      // stored: refused, as the NOT NULL of schema 1 refused it.
+  std::int64_t next_perf = std::max(*last_perf, file_perf);
+  std::int64_t next_kf = std::max(*last_kf, file_kf);
+  // Prepared once for the whole batch.
+  Stmt find(db_, "SELECT id FROM performances WHERE path = ?");
+  Stmt del(db_, "DELETE FROM performances WHERE path = ? OR id = ?");
+  Stmt perf(db_,
+            "INSERT INTO performances (path, size, mtime_ns, content_hash, "
+            "format, frames, fps, points, unit, unit_source, up, up_source, "
+            "hull, selection, frames_with_gaps, warnings, descriptor_note, "
+            "id, descriptor_version) VALUES "
+            "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+  Stmt skel(db_,
+            "INSERT INTO skeleton_points (performance_id, idx, name, parent) "
+            "VALUES (?,?,?,?)");
+  Stmt curve(db_, "INSERT INTO curves (performance_id, curve) VALUES (?,?)");
+  Stmt kfs(db_,
+           "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
+           "volume_l, area_m2, height_m, prominence_l, selected, points, "
+           "descriptor, id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
+  if (!find.ok() || !del.ok() || !perf.ok() || !skel.ok() || !curve.ok() ||
+      !kfs.ok())
+    return fail("preparing");
+  std::int64_t keyframes = 0;
+  for (const IndexedTake* take : takes) {
+    const PerformanceRecord& p = take->performance;
+    failing = &p.path;
+    // A key-frame without points would read as one whose points are not
+    // stored: refused, as the NOT NULL of schema 1 refused it.
+    for (const KeyframeRecord& k : take->keyframes)
       if (k.points.empty()) {
         Status st = Status::InvalidArgument(
             internal::EscapeControl(p.path) + ": key-frame at frame " +
@@ -694,40 +655,92 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
         Exec("ROLLBACK");
         return st;
       }
-      ins.Bind(12, ++kf_id);
-      ins.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
-      ins.Bind(4, std::string(ExtremumKindName(k.kind)));
-      ins.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
-      ins.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
+    // The id this path (or the performance it moved from) already has.
+    std::int64_t id = take->moved_from_id;
+    if (id == 0) {
+      find.Bind(1, p.path);
+      const int rc = find.Step();
+      if (rc == SQLITE_ROW)
+        id = find.Int(0);
+      else if (rc != SQLITE_DONE)
+        return fail("looking up the path");
+      find.Reset();
+    }
+    del.Bind(1, p.path).Bind(2, id);
+    if (del.Step() != SQLITE_DONE) return fail("removing the old rows");
+    del.Reset();
+    if (id == 0) id = ++next_perf;
+    next_perf = std::max(next_perf, id);
+    {
+      nlohmann::json w = p.warnings;
+      perf.Bind(18, id).Bind(19, p.descriptor_version);
+      perf.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
+      perf.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
+      perf.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
+      perf.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
+      perf.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
+      // Warnings may quote file names or joint names that are not UTF-8.
+      perf.Bind(
+          16, w.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+      if (p.descriptor_note)
+        perf.Bind(17, *p.descriptor_note);
+      else
+        perf.BindNull(17);
+      if (perf.Step() != SQLITE_DONE) return fail("inserting the performance");
+      perf.Reset();
+    }
+    for (std::size_t i = 0; i < take->skeleton.size(); ++i) {
+      skel.Bind(1, id)
+          .Bind(2, static_cast<int>(i))
+          .Bind(3, take->skeleton[i].name);
+      if (take->skeleton[i].parent >= 0)
+        skel.Bind(4, take->skeleton[i].parent);
+      else
+        skel.BindNull(4);
+      if (skel.Step() != SQLITE_DONE) return fail("inserting the skeleton");
+      skel.Reset();
+    }
+    curve.Bind(1, id).BindBytes(2, internal::PackCurve(take->curve), false);
+    if (curve.Step() != SQLITE_DONE) return fail("inserting the volume curve");
+    curve.Reset();
+    for (const KeyframeRecord& k : take->keyframes) {
+      kfs.Bind(12, ++next_kf);
+      kfs.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
+      kfs.Bind(4, std::string(ExtremumKindName(k.kind)));
+      kfs.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
+      kfs.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
       // Only selected key-frames keep their points (blob_codec.h).
-      ins.BindBytes(10,
+      kfs.BindBytes(10,
                     k.selected ? internal::PackPoints(k.points) : std::string(),
                     false);
-      ins.BindBytes(
+      kfs.BindBytes(
           11,
           internal::PackDescriptor(k.descriptor.data(), k.descriptor.size()),
           true);
-      if (ins.Step() != SQLITE_DONE) return fail("inserting a key-frame");
-      ins.Reset();
+      if (kfs.Step() != SQLITE_DONE) return fail("inserting a key-frame");
+      kfs.Reset();
     }
+    keyframes += static_cast<std::int64_t>(take->keyframes.size());
+    ids.push_back(id);
   }
+  failing = &takes.back()->performance.path;
   if (!RecordLastIds().ok()) return fail("recording the last ids");
-  if (Status st = BumpGeneration(); !st.ok()) {
+  // One step of the generation per take, as if each were Put alone.
+  if (Status st = BumpGeneration(static_cast<std::int64_t>(takes.size()));
+      !st.ok()) {
     Exec("ROLLBACK");
     return st;
   }
   // Written under the write lock, before the commit: should the commit
   // fail, the ids are merely skipped.
-  const std::int64_t last_kf_now =
-      *last_kf + static_cast<std::int64_t>(take.keyframes.size());
-  if (Status st =
-          WriteIdsFile(IdsFilePath(path_), id, std::max(last_kf_now, file_kf));
+  if (Status st = WriteIdsFile(IdsFilePath(path_), next_perf,
+                               std::max(next_kf, file_kf));
       !st.ok()) {
     Exec("ROLLBACK");
     return st.WithContext(shown_);
   }
   KINESPHERE_RETURN_IF_ERROR(Exec("COMMIT"));
-  return id;
+  return ids;
 }
 
 Status Catalog::Touch(std::int64_t id, std::int64_t size,
