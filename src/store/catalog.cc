@@ -429,6 +429,11 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
   }
 
   KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA foreign_keys = ON"));
+  // 8 KiB pages for a new file (an existing one keeps its own): the curve
+  // blobs of a take (12 bytes a frame) then mostly fit a page instead of
+  // half-filling an overflow page, and the catalog of ../shared/mocap is
+  // 3% smaller. Only takes effect before the first table is created.
+  KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA page_size = 8192"));
   // Switching the journal mode needs the file to itself, and SQLite answers
   // "database is locked" at once, without its busy handler, while another
   // process holds a lock (two indexers creating one catalog): retry for as
