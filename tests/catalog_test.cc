@@ -1391,5 +1391,53 @@ TEST(Catalog, RegressionASchema3CatalogMigratesInPlaceAndAnswersTheSame) {
   EXPECT_EQ(got, want);
 }
 
+// The indexer's writer commits several takes at once: ids in order, the
+// generation one step per take, and a batch with a bad take writes none.
+TEST(Catalog, PutBatchWritesEveryTakeInOneTransactionOrNone) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  Result<std::int64_t> gen = c->Generation();
+  ASSERT_TRUE(gen.ok());
+  const IndexedTake a = MakeTake("/a.bvh"), b = MakeTake("/b.bvh", 8, 4),
+                    d = MakeTake("/d.bvh");
+  Result<std::vector<std::int64_t>> ids = c->PutBatch({&a, &b, &d});
+  ASSERT_TRUE(ids.ok()) << ids.status().message();
+  ASSERT_EQ(ids->size(), 3u);
+  EXPECT_LT((*ids)[0], (*ids)[1]);
+  EXPECT_LT((*ids)[1], (*ids)[2]);
+  EXPECT_EQ(c->Get((*ids)[1])->path, "/b.bvh");
+  EXPECT_EQ(c->Curve((*ids)[1])->volume_l.size(), 8u);
+  EXPECT_EQ(*c->Generation(), *gen + 3);
+  IndexedTake bad = MakeTake("/e.bvh");
+  bad.keyframes.front().points.clear();
+  const IndexedTake f = MakeTake("/f.bvh");
+  Result<std::vector<std::int64_t>> failed = c->PutBatch({&f, &bad});
+  ASSERT_FALSE(failed.ok());
+  EXPECT_NE(failed.status().message().find("/e.bvh"), std::string::npos)
+      << failed.status().message();
+  EXPECT_EQ(c->List()->size(), 3u);  // /f.bvh is not there either
+  EXPECT_EQ(*c->Generation(), *gen + 3);
+}
+
+// The ids file recorded the id of the last Put, so re-indexing an old path
+// wrote a smaller number than ids already handed out (a restored backup
+// could then have handed those out again): it records the largest.
+TEST(Catalog, RegressionTheIdsFileKeepsTheLargestPerformanceId) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  auto c = MustOpen(db);
+  ASSERT_TRUE(c);
+  Result<std::int64_t> a = c->Put(MakeTake("/a.bvh"));
+  Result<std::int64_t> b = c->Put(MakeTake("/b.bvh"));
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_LT(*a, *b);
+  ASSERT_TRUE(c->Put(MakeTake("/a.bvh")).ok());  // keeps id *a
+  const std::string ids = ReadFile(Catalog::IdsFilePath(db));
+  EXPECT_NE(ids.find("performances " + std::to_string(*b) + "\n"),
+            std::string::npos)
+      << ids;
+}
+
 }  // namespace
 }  // namespace kinesphere
