@@ -55,8 +55,15 @@ struct KeyframeRecord {
   ExtremumKind kind = ExtremumKind::kMax;
   double volume_l = 0, area_m2 = 0, height_m = 0, prominence_l = 0;
   bool selected = true;
-  std::vector<float> points;      // 3 per body point, metres, NaN = missing
-  std::vector<float> descriptor;  // empty when none
+  // 3 per body point (skeleton order), metres, the file's axes, NaN =
+  // missing. Put stores them for selected key-frames only (int16 about the
+  // points' centre: within 1/65534 of their largest distance from it, 15 um
+  // for a body 2 m tall); read back, an unselected raw extremum has none
+  // (empty): FillKeyframePoints (ingest.h) reads them from the take's file.
+  std::vector<float> points;
+  // Empty when none. Stored as int16 with a float32 scale: read back, each
+  // component is within max|component| / 65534 of what was Put.
+  std::vector<float> descriptor;
 };
 
 // One stored metadata value of a performance, with where it came from.
@@ -150,7 +157,18 @@ class Catalog {
   //  - Key-frame ids are new with every Put of a take (its key-frames may
   //    differ), and never reused: an old key-frame id names the pose it
   //    named or nothing.
+  // Storage (schema/005_compact_storage.sql): the curve is one blob of
+  // float32 per take; key-frame points and descriptors are quantized as
+  // KeyframeRecord says, and every key-frame must have its points (an
+  // InvalidArgument otherwise).
   Result<std::int64_t> Put(const IndexedTake& take);
+  // Put of every take of `takes` (distinct paths) in one transaction: all
+  // or none. The ids are in `takes`' order; the generation grows by the
+  // number of takes. The indexer's single writer uses it to commit what its
+  // workers made meanwhile at once (one commit, one ids file, statements
+  // prepared once).
+  Result<std::vector<std::int64_t>> PutBatch(
+      const std::vector<const IndexedTake*>& takes);
   // The file's bytes are unchanged but its size/mtime record is stale.
   Status Touch(std::int64_t id, std::int64_t size, std::int64_t mtime_ns);
   Status Remove(std::int64_t id);
@@ -177,6 +195,8 @@ class Catalog {
                                                 bool selected_only);
   Result<KeyframeRecord> Keyframe(std::int64_t keyframe_id);
   Result<std::vector<SkeletonPoint>> Skeleton(std::int64_t performance_id);
+  // The volume curve as stored (float32: each value within a relative 6e-8
+  // of what was Put); frames_with_gaps is left 0 (see PerformanceRecord).
   Result<VolumeCurve> Curve(std::int64_t performance_id);
   // The pose descriptors of every key-frame that has one, of performances
   // described with descriptor `version` (only selected key-frames with
@@ -269,7 +289,7 @@ class Catalog {
   Status NewStateToken();
   Status Exec(const char* sql);
   Status Error(const char* what) const;
-  Status BumpGeneration();
+  Status BumpGeneration(std::int64_t steps = 1);
   Status RecordLastIds();
   Result<std::int64_t> LastId(const char* table);
   // An integer of the meta table; `what` names the read in errors.

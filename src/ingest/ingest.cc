@@ -185,15 +185,22 @@ class OutcomeQueue {
     q_.push_back(std::move(o));
     not_empty_.notify_one();
   }
-  // False once every producer is done and the queue is drained.
-  bool Pop(Outcome* o) {
+  enum class Popped { kOne, kTimeout, kDone };
+  // kDone once every producer is done and the queue is drained; kTimeout
+  // when `deadline` passes first.
+  Popped Pop(Outcome* o, std::chrono::steady_clock::time_point deadline =
+                             std::chrono::steady_clock::time_point::max()) {
     std::unique_lock<std::mutex> l(mu_);
-    not_empty_.wait(l, [&] { return !q_.empty() || producers_ == 0; });
-    if (q_.empty()) return false;
+    const auto ready = [&] { return !q_.empty() || producers_ == 0; };
+    if (deadline == std::chrono::steady_clock::time_point::max())
+      not_empty_.wait(l, ready);
+    else if (!not_empty_.wait_until(l, deadline, ready))
+      return Popped::kTimeout;
+    if (q_.empty()) return Popped::kDone;
     *o = std::move(q_.front());
     q_.pop_front();
     not_full_.notify_one();
-    return true;
+    return Popped::kOne;
   }
   void SetProducers(int n) {
     std::lock_guard<std::mutex> l(mu_);
@@ -262,6 +269,8 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
+}  // namespace
+
 std::vector<float> KeyframePoints(const Motion& m, int frame) {
   const std::size_t P = m.point_count();
   std::vector<float> pts(3 * P);
@@ -275,7 +284,61 @@ std::vector<float> KeyframePoints(const Motion& m, int frame) {
   return pts;
 }
 
+namespace {
+
+Status ReadIndexedBytes(const std::string& path, std::string* out) {
+  std::error_code ec;
+  if (!fs::exists(path, ec))
+    return Status::NotFound(internal::EscapeControl(path) +
+                            ": the file is gone since it was indexed "
+                            "(re-run kinesphere-index, with --prune to drop "
+                            "it)");
+  return internal::ReadFileBytes(path, out);
+}
+
 }  // namespace
+
+Result<Motion> RereadTake(const PerformanceRecord& p) {
+  std::string bytes;
+  KINESPHERE_RETURN_IF_ERROR(ReadIndexedBytes(p.path, &bytes));
+  ReadOptions read;
+  if (p.unit_source == "user") read.unit = ParseUnit(p.unit);
+  if (p.up_source == "user") read.up = ParseUpAxis(p.up);
+  std::vector<CompanionFile> companions;
+  for (const std::string& c : CompanionFiles(p.path, read)) {
+    companions.push_back({c, {}});
+    KINESPHERE_RETURN_IF_ERROR(ReadIndexedBytes(c, &companions.back().bytes));
+  }
+  const std::string hash = internal::ContentHash(bytes, companions);
+  if (hash != p.content_hash)
+    return Status::InvalidArgument(
+        internal::EscapeControl(p.path) +
+        ": the file has changed since it was indexed (content hash " + hash +
+        ", catalog " + p.content_hash +
+        "); re-run kinesphere-index to use what it holds now");
+  Result<Motion> m = ReadMotionFromBuffers(p.path, bytes, companions, read);
+  if (!m.ok()) return m.status();
+  if (m->frame_count != p.frames)
+    return Status::InvalidArgument(
+        internal::EscapeControl(p.path) + ": reads as " +
+        std::to_string(m->frame_count) + " frames but was indexed with " +
+        std::to_string(p.frames) +
+        " (an indexer of another version?); re-run kinesphere-index --force");
+  return m;
+}
+
+Status FillKeyframePoints(const PerformanceRecord& p,
+                          std::vector<KeyframeRecord>* keyframes) {
+  if (std::none_of(keyframes->begin(), keyframes->end(),
+                   [](const KeyframeRecord& k) { return k.points.empty(); }))
+    return Status::Ok();
+  Result<Motion> m = RereadTake(p);
+  if (!m.ok()) return m.status();
+  for (KeyframeRecord& k : *keyframes)
+    if (k.points.empty() && k.frame >= 0 && k.frame < m->frame_count)
+      k.points = KeyframePoints(*m, k.frame);
+  return Status::Ok();
+}
 
 std::string SelectionName(const TakeOptions& options) {
   return options.raw ? "raw" : "default";
@@ -638,13 +701,59 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   Progress progress(options.progress, static_cast<int>(todo.size()));
   int done = 0;
   Status fatal;
+  // The single writer commits the takes the workers finished meanwhile in
+  // one transaction (Catalog::PutBatch): per take, a commit, the ids file
+  // and preparing the statements cost as much as its rows. A batch is
+  // written when it holds kBatchTakes takes or kBatchFrames frames, when
+  // the oldest waited kBatchWait, or before any other kind of outcome (a
+  // failure's Remove, a Touch), so the catalog changes in the files' order
+  // of completion and a crash loses at most one batch (never half a take).
+  constexpr std::size_t kBatchTakes = 64;
+  constexpr std::int64_t kBatchFrames = 1 << 20;
+  constexpr auto kBatchWait = std::chrono::milliseconds(250);
+  std::vector<Outcome> batch;
+  std::int64_t batch_frames = 0;
+  auto batch_deadline = std::chrono::steady_clock::time_point::max();
+  const auto flush = [&] {
+    if (batch.empty()) return;
+    std::vector<const IndexedTake*> takes;
+    for (const Outcome& b : batch) takes.push_back(&b.take);
+    Result<std::vector<std::int64_t>> ids = catalog.PutBatch(takes);
+    if (!ids.ok()) {
+      fatal = ids.status();
+    } else {
+      for (Outcome& b : batch) {
+        ++report.indexed;
+        if (auto it = known.find(b.info.path);
+            it != known.end() &&
+            it->second.descriptor_version < kDescriptorVersion)
+          ++report.descriptors_upgraded;
+        report.frames += b.frames;
+        report.bytes += b.info.size;
+        for (const std::string& w : b.take.performance.warnings)
+          report.warnings.push_back(
+              w.rfind(b.info.path, 0) == 0 ? w : b.info.path + ": " + w);
+      }
+    }
+    batch.clear();
+    batch_frames = 0;
+    batch_deadline = std::chrono::steady_clock::time_point::max();
+  };
   Outcome o;
-  while (queue.Pop(&o)) {
-    ++done;
-    if (!fatal.ok()) continue;  // drain the workers after a database error
+  for (;;) {
+    const OutcomeQueue::Popped got = queue.Pop(&o, batch_deadline);
+    if (got == OutcomeQueue::Popped::kDone) break;
     // The writer too lets no exception out (the workers must be joined):
     // one here ends the run with a message instead of an abort.
     try {
+      if (got == OutcomeQueue::Popped::kTimeout) {
+        if (fatal.ok()) flush();
+        continue;
+      }
+      ++done;
+      if (!fatal.ok()) continue;  // drain the workers after a database error
+      if (o.kind != Outcome::kIndexed) flush();
+      if (!fatal.ok()) continue;
       switch (o.kind) {
         case Outcome::kFailed:
           ++report.failed;
@@ -671,21 +780,13 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
             taken_over.insert(from->id);
             report.moved.push_back(from->path + " -> " + o.info.path);
           }
-          Result<std::int64_t> id = catalog.Put(o.take);
-          if (!id.ok()) {
-            fatal = id.status();
-            break;
-          }
-          ++report.indexed;
-          if (auto it = known.find(o.info.path);
-              it != known.end() &&
-              it->second.descriptor_version < kDescriptorVersion)
-            ++report.descriptors_upgraded;
-          report.frames += o.frames;
-          report.bytes += o.info.size;
-          for (const std::string& w : o.take.performance.warnings)
-            report.warnings.push_back(
-                w.rfind(o.info.path, 0) == 0 ? w : o.info.path + ": " + w);
+          if (batch.empty())
+            batch_deadline = std::chrono::steady_clock::now() + kBatchWait;
+          batch_frames += o.frames;
+          batch.push_back(std::move(o));
+          o = Outcome();
+          if (batch.size() >= kBatchTakes || batch_frames >= kBatchFrames)
+            flush();
           break;
         }
       }
@@ -694,8 +795,18 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
                               ": internal error while writing it to the "
                               "catalog: " +
                               e.what());
+      batch.clear();
     }
     progress.Update(done, report.frames);
+  }
+  if (fatal.ok()) {
+    try {
+      flush();
+    } catch (const std::exception& e) {
+      fatal = Status::IOError(
+          std::string("internal error while writing to the catalog: ") +
+          e.what());
+    }
   }
   for (auto& t : threads) t.join();
   progress.Finish();

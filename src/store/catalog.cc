@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include "store/blob_codec.h"
 #include "store/schema_sql.h"
 #include "util/file_io.h"
 #include "util/text_util.h"
@@ -54,12 +55,12 @@ class Stmt {
     sqlite3_bind_null(s_, i);
     return *this;
   }
-  Stmt& BindBlob(int i, const std::vector<float>& v) {
-    if (v.empty())
+  // A blob of `v`'s bytes; NULL when `null_if_empty` and `v` is empty.
+  Stmt& BindBytes(int i, const std::string& v, bool null_if_empty) {
+    if (v.empty() && null_if_empty)
       sqlite3_bind_null(s_, i);
     else
-      sqlite3_bind_blob(s_, i, v.data(),
-                        static_cast<int>(v.size() * sizeof(float)),
+      sqlite3_bind_blob(s_, i, v.data(), static_cast<int>(v.size()),
                         SQLITE_TRANSIENT);
     return *this;
   }
@@ -84,13 +85,6 @@ class Stmt {
   }
   int Bytes(int c) const { return sqlite3_column_bytes(s_, c); }
   const void* Blob(int c) const { return sqlite3_column_blob(s_, c); }
-  std::vector<float> Floats(int c) const {
-    const void* b = sqlite3_column_blob(s_, c);
-    int n = sqlite3_column_bytes(s_, c);
-    std::vector<float> v(n / sizeof(float));
-    if (b && n) std::memcpy(v.data(), b, v.size() * sizeof(float));
-    return v;
-  }
 
  private:
   sqlite3* db_;
@@ -154,8 +148,16 @@ KeyframeRecord ReadKeyframe(const Stmt& s) {
   k.height_m = s.Double(7);
   k.prominence_l = s.Double(8);
   k.selected = s.Int(9) != 0;
-  k.points = s.Floats(10);
-  k.descriptor = s.Floats(11);
+  {
+    const void* b = s.Blob(10);  // before Bytes, as SQLite asks
+    (void)internal::UnpackPoints(b, b ? s.Bytes(10) : 0, &k.points);
+  }
+  const void* d = s.Blob(11);
+  const int dim = d ? internal::PackedDescriptorDim(s.Bytes(11)) : -1;
+  if (dim > 0) {
+    k.descriptor.resize(dim);
+    internal::UnpackDescriptor(d, s.Bytes(11), k.descriptor.data());
+  }
   return k;
 }
 
@@ -276,6 +278,15 @@ Status Catalog::NewStateToken() {
       "lower(hex(randomblob(16))))");
 }
 
+namespace {
+
+// The first schema version whose migration frees much space (the per-frame
+// curve rows, the raw extrema's points): opening an older catalog for
+// writing vacuums it after migrating.
+constexpr std::int64_t kCompactVersion = 5;
+
+}  // namespace
+
 Status Catalog::BringUpToDate() {
   KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
   auto fail = [&](Status st) {
@@ -307,7 +318,15 @@ Status Catalog::BringUpToDate() {
                        "INSERT OR IGNORE INTO meta (key, value) VALUES "
                        "('state_token', lower(hex(randomblob(16))))");
   if (!st.ok()) return fail(st);
-  return Exec("COMMIT");
+  KINESPHERE_RETURN_IF_ERROR(Exec("COMMIT"));
+  // Give the pages the compacting migration freed back to the file system.
+  // Best effort: VACUUM needs the database to itself for a moment, and
+  // should another connection be reading, the free pages are simply reused
+  // by later writes.
+  if (!created && version < kCompactVersion &&
+      SchemaVersion() >= kCompactVersion)
+    (void)Exec("VACUUM");
+  return Status::Ok();
 }
 
 Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
@@ -410,6 +429,11 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
   }
 
   KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA foreign_keys = ON"));
+  // 8 KiB pages for a new file (an existing one keeps its own): the curve
+  // blobs of a take (12 bytes a frame) then mostly fit a page instead of
+  // half-filling an overflow page, and the catalog of ../shared/mocap is
+  // 3% smaller. Only takes effect before the first table is created.
+  KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA page_size = 8192"));
   // Switching the journal mode needs the file to itself, and SQLite answers
   // "database is locked" at once, without its busy handler, while another
   // process holds a lock (two indexers creating one catalog): retry for as
@@ -423,6 +447,8 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
   KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA synchronous = NORMAL"));
+  if (Status st = internal::RegisterCodecFunctions(c->db_); !st.ok())
+    return st.WithContext(shown);
   KINESPHERE_RETURN_IF_ERROR(c->BringUpToDate());
   return c;
 }
@@ -516,10 +542,11 @@ Result<std::int64_t> Catalog::LastId(const char* table) {
   return MetaInt(std::string("last_") + table + "_id", "reading the last id");
 }
 
-Status Catalog::BumpGeneration() {
+Status Catalog::BumpGeneration(std::int64_t steps) {
   KINESPHERE_RETURN_IF_ERROR(
-      Exec("UPDATE meta SET value = CAST(value AS INTEGER) + 1 WHERE key = "
-           "'generation'"));
+      Exec(("UPDATE meta SET value = CAST(value AS INTEGER) + " +
+            std::to_string(steps) + " WHERE key = 'generation'")
+               .c_str()));
   return NewStateToken();
 }
 
@@ -573,10 +600,19 @@ Status WriteIdsFile(const std::string& path, std::int64_t perf,
 }  // namespace
 
 Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
-  const PerformanceRecord& p = take.performance;
+  Result<std::vector<std::int64_t>> ids = PutBatch({&take});
+  if (!ids.ok()) return ids.status();
+  return ids->front();
+}
+
+Result<std::vector<std::int64_t>> Catalog::PutBatch(
+    const std::vector<const IndexedTake*>& takes) {
+  std::vector<std::int64_t> ids;
+  if (takes.empty()) return ids;
   KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
+  const std::string* failing = &takes.front()->performance.path;
   auto fail = [&](const char* what) -> Status {
-    Status st = Error(what).WithContext(p.path);
+    Status st = Error(what).WithContext(*failing);
     Exec("ROLLBACK");
     return st;
   };
@@ -588,127 +624,137 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
   // in the ids file beside it (see IdsFilePath).
   std::int64_t file_perf = 0, file_kf = 0;
   ReadIdsFile(IdsFilePath(path_), &file_perf, &file_kf);
-  *last_perf = std::max(*last_perf, file_perf);
-  *last_kf = std::max(*last_kf, file_kf);
-  // The id this path (or the performance it moved from) already has.
-  std::int64_t id = take.moved_from_id;
-  if (id == 0) {
-    Stmt find(db_, "SELECT id FROM performances WHERE path = ?");
-    if (!find.ok()) return fail("looking up the path");
-    find.Bind(1, p.path);
-    const int rc = find.Step();
-    if (rc == SQLITE_ROW)
-      id = find.Int(0);
-    else if (rc != SQLITE_DONE)
-      return fail("looking up the path");
-  }
-  {
-    // The metadata of a performance this one replaces under another id (a
-    // move onto a path that had its own entry) goes with it.
-    Stmt del(db_,
-             "DELETE FROM performance_metadata WHERE performance_id IN "
-             "(SELECT id FROM performances WHERE (path = ? OR id = ?) AND "
-             "id != ?)");
-    if (!del.ok() || (del.Bind(1, p.path).Bind(2, id).Bind(3, id),
-                      del.Step()) != SQLITE_DONE)
-      return fail("removing the old metadata");
-  }
-  {
-    Stmt del(db_, "DELETE FROM performances WHERE path = ? OR id = ?");
-    if (!del.ok() ||
-        (del.Bind(1, p.path).Bind(2, id), del.Step()) != SQLITE_DONE)
-      return fail("removing the old rows");
-  }
-  if (id == 0) id = *last_perf + 1;
-  {
-    Stmt ins(db_,
-             "INSERT INTO performances (path, size, mtime_ns, content_hash, "
-             "format, frames, fps, points, unit, unit_source, up, up_source, "
-             "hull, selection, frames_with_gaps, warnings, descriptor_note, "
-             "id, descriptor_version) VALUES "
-             "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-    if (!ins.ok()) return fail("preparing");
-    nlohmann::json w = p.warnings;
-    ins.Bind(18, id).Bind(19, p.descriptor_version);
-    ins.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
-    ins.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
-    ins.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
-    ins.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
-    ins.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
-    // Warnings may quote file names or joint names that are not UTF-8.
-    ins.Bind(16,
-             w.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-    if (p.descriptor_note)
-      ins.Bind(17, *p.descriptor_note);
-    else
-      ins.BindNull(17);
-    if (ins.Step() != SQLITE_DONE) return fail("inserting the performance");
-  }
-  {
-    Stmt ins(db_,
-             "INSERT INTO skeleton_points (performance_id, idx, name, parent) "
-             "VALUES (?,?,?,?)");
-    if (!ins.ok()) return fail("preparing");
-    for (std::size_t i = 0; i < take.skeleton.size(); ++i) {
-      ins.Bind(1, id)
-          .Bind(2, static_cast<int>(i))
-          .Bind(3, take.skeleton[i].name);
-      if (take.skeleton[i].parent >= 0)
-        ins.Bind(4, take.skeleton[i].parent);
+  std::int64_t next_perf = std::max(*last_perf, file_perf);
+  std::int64_t next_kf = std::max(*last_kf, file_kf);
+  // Prepared once for the whole batch.
+  Stmt find(db_, "SELECT id FROM performances WHERE path = ?");
+  Stmt del(db_, "DELETE FROM performances WHERE path = ? OR id = ?");
+  // The metadata of a performance a take replaces under another id (a move
+  // onto a path that had its own entry) goes with it.
+  Stmt del_meta(db_,
+                "DELETE FROM performance_metadata WHERE performance_id IN "
+                "(SELECT id FROM performances WHERE (path = ? OR id = ?) AND "
+                "id != ?)");
+  Stmt perf(db_,
+            "INSERT INTO performances (path, size, mtime_ns, content_hash, "
+            "format, frames, fps, points, unit, unit_source, up, up_source, "
+            "hull, selection, frames_with_gaps, warnings, descriptor_note, "
+            "id, descriptor_version) VALUES "
+            "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+  Stmt skel(db_,
+            "INSERT INTO skeleton_points (performance_id, idx, name, parent) "
+            "VALUES (?,?,?,?)");
+  Stmt curve(db_, "INSERT INTO curves (performance_id, curve) VALUES (?,?)");
+  Stmt kfs(db_,
+           "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
+           "volume_l, area_m2, height_m, prominence_l, selected, points, "
+           "descriptor, id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
+  if (!find.ok() || !del.ok() || !del_meta.ok() || !perf.ok() || !skel.ok() ||
+      !curve.ok() || !kfs.ok())
+    return fail("preparing");
+  std::int64_t keyframes = 0;
+  for (const IndexedTake* take : takes) {
+    const PerformanceRecord& p = take->performance;
+    failing = &p.path;
+    // A key-frame without points would read as one whose points are not
+    // stored: refused, as the NOT NULL of schema 1 refused it.
+    for (const KeyframeRecord& k : take->keyframes)
+      if (k.points.empty()) {
+        Status st = Status::InvalidArgument(
+            internal::EscapeControl(p.path) + ": key-frame at frame " +
+            std::to_string(k.frame) + " has no body points");
+        Exec("ROLLBACK");
+        return st;
+      }
+    // The id this path (or the performance it moved from) already has.
+    std::int64_t id = take->moved_from_id;
+    if (id == 0) {
+      find.Bind(1, p.path);
+      const int rc = find.Step();
+      if (rc == SQLITE_ROW)
+        id = find.Int(0);
+      else if (rc != SQLITE_DONE)
+        return fail("looking up the path");
+      find.Reset();
+    }
+    del_meta.Bind(1, p.path).Bind(2, id).Bind(3, id);
+    if (del_meta.Step() != SQLITE_DONE) return fail("removing old metadata");
+    del_meta.Reset();
+    del.Bind(1, p.path).Bind(2, id);
+    if (del.Step() != SQLITE_DONE) return fail("removing the old rows");
+    del.Reset();
+    if (id == 0) id = ++next_perf;
+    next_perf = std::max(next_perf, id);
+    {
+      nlohmann::json w = p.warnings;
+      perf.Bind(18, id).Bind(19, p.descriptor_version);
+      perf.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
+      perf.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
+      perf.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
+      perf.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
+      perf.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
+      // Warnings may quote file names or joint names that are not UTF-8.
+      perf.Bind(
+          16, w.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+      if (p.descriptor_note)
+        perf.Bind(17, *p.descriptor_note);
       else
-        ins.BindNull(4);
-      if (ins.Step() != SQLITE_DONE) return fail("inserting the skeleton");
-      ins.Reset();
+        perf.BindNull(17);
+      if (perf.Step() != SQLITE_DONE) return fail("inserting the performance");
+      perf.Reset();
     }
-  }
-  {
-    Stmt ins(db_,
-             "INSERT INTO volume_curve (performance_id, frame, volume_l, "
-             "area_m2, height_m) VALUES (?,?,?,?,?)");
-    if (!ins.ok()) return fail("preparing");
-    const VolumeCurve& c = take.curve;
-    for (std::size_t f = 0; f < c.volume_l.size(); ++f) {
-      ins.Bind(1, id).Bind(2, static_cast<int>(f)).Bind(3, c.volume_l[f]);
-      ins.Bind(4, c.area_m2[f]).Bind(5, c.height_m[f]);
-      if (ins.Step() != SQLITE_DONE) return fail("inserting the volume curve");
-      ins.Reset();
+    for (std::size_t i = 0; i < take->skeleton.size(); ++i) {
+      skel.Bind(1, id)
+          .Bind(2, static_cast<int>(i))
+          .Bind(3, take->skeleton[i].name);
+      if (take->skeleton[i].parent >= 0)
+        skel.Bind(4, take->skeleton[i].parent);
+      else
+        skel.BindNull(4);
+      if (skel.Step() != SQLITE_DONE) return fail("inserting the skeleton");
+      skel.Reset();
     }
-  }
-  {
-    Stmt ins(db_,
-             "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
-             "volume_l, area_m2, height_m, prominence_l, selected, points, "
-             "descriptor, id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
-    if (!ins.ok()) return fail("preparing");
-    std::int64_t kf_id = *last_kf;
-    for (const KeyframeRecord& k : take.keyframes) {
-      ins.Bind(12, ++kf_id);
-      ins.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
-      ins.Bind(4, std::string(ExtremumKindName(k.kind)));
-      ins.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
-      ins.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
-      ins.BindBlob(10, k.points).BindBlob(11, k.descriptor);
-      if (ins.Step() != SQLITE_DONE) return fail("inserting a key-frame");
-      ins.Reset();
+    curve.Bind(1, id).BindBytes(2, internal::PackCurve(take->curve), false);
+    if (curve.Step() != SQLITE_DONE) return fail("inserting the volume curve");
+    curve.Reset();
+    for (const KeyframeRecord& k : take->keyframes) {
+      kfs.Bind(12, ++next_kf);
+      kfs.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
+      kfs.Bind(4, std::string(ExtremumKindName(k.kind)));
+      kfs.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
+      kfs.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
+      // Only selected key-frames keep their points (blob_codec.h).
+      kfs.BindBytes(10,
+                    k.selected ? internal::PackPoints(k.points) : std::string(),
+                    false);
+      kfs.BindBytes(
+          11,
+          internal::PackDescriptor(k.descriptor.data(), k.descriptor.size()),
+          true);
+      if (kfs.Step() != SQLITE_DONE) return fail("inserting a key-frame");
+      kfs.Reset();
     }
+    keyframes += static_cast<std::int64_t>(take->keyframes.size());
+    ids.push_back(id);
   }
+  failing = &takes.back()->performance.path;
   if (!RecordLastIds().ok()) return fail("recording the last ids");
-  if (Status st = BumpGeneration(); !st.ok()) {
+  // One step of the generation per take, as if each were Put alone.
+  if (Status st = BumpGeneration(static_cast<std::int64_t>(takes.size()));
+      !st.ok()) {
     Exec("ROLLBACK");
     return st;
   }
   // Written under the write lock, before the commit: should the commit
   // fail, the ids are merely skipped.
-  const std::int64_t last_kf_now =
-      *last_kf + static_cast<std::int64_t>(take.keyframes.size());
-  if (Status st =
-          WriteIdsFile(IdsFilePath(path_), id, std::max(last_kf_now, file_kf));
+  if (Status st = WriteIdsFile(IdsFilePath(path_), next_perf,
+                               std::max(next_kf, file_kf));
       !st.ok()) {
     Exec("ROLLBACK");
     return st.WithContext(shown_);
   }
   KINESPHERE_RETURN_IF_ERROR(Exec("COMMIT"));
-  return id;
+  return ids;
 }
 
 Status Catalog::Touch(std::int64_t id, std::int64_t size,
@@ -899,19 +945,19 @@ Result<std::vector<SkeletonPoint>> Catalog::Skeleton(
 }
 
 Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
-  Stmt s(db_,
-         "SELECT volume_l, area_m2, height_m FROM volume_curve WHERE "
-         "performance_id = ? ORDER BY frame");
+  Stmt s(db_, "SELECT curve FROM curves WHERE performance_id = ?");
   if (!s.ok()) return Error("reading a volume curve");
   s.Bind(1, performance_id);
   VolumeCurve c;
-  int rc;
-  while ((rc = s.Step()) == SQLITE_ROW) {
-    c.volume_l.push_back(s.Double(0));
-    c.area_m2.push_back(s.Double(1));
-    c.height_m.push_back(s.Double(2));
-  }
-  if (rc != SQLITE_DONE) return Error("reading a volume curve");
+  const int rc = s.Step();
+  if (rc == SQLITE_DONE) return c;  // no such performance: no frames
+  if (rc != SQLITE_ROW) return Error("reading a volume curve");
+  const void* b = s.Blob(0);
+  Status st = internal::UnpackCurve(b, b ? s.Bytes(0) : 0, &c);
+  if (!st.ok())
+    return Status::Database(shown_ + ": performance " +
+                            std::to_string(performance_id) + ": " +
+                            st.message());
   return c;
 }
 
@@ -937,8 +983,8 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
     rows = static_cast<std::size_t>(count.Int(0));
     d.keyframe_ids.reserve(rows);
     d.performance_ids.reserve(rows);
-    d.values.reserve(rows * static_cast<std::size_t>(count.Int(1)) /
-                     sizeof(float));
+    const int dim = internal::PackedDescriptorDim(count.Int(1));
+    d.values.reserve(rows * static_cast<std::size_t>(std::max(dim, 0)));
   }
   Stmt s(db_, ("SELECT k.id, k.performance_id, k.descriptor" + where +
                " ORDER BY k.id")
@@ -948,18 +994,18 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
   while ((rc = s.Step()) == SQLITE_ROW) {
     const void* blob = s.Blob(2);  // before Bytes, as SQLite asks
     const int bytes = s.Bytes(2);
-    const int n = bytes / static_cast<int>(sizeof(float));
+    const int n = internal::PackedDescriptorDim(bytes);
     if (d.dim == 0) d.dim = n;
-    if (n != d.dim || bytes % sizeof(float) != 0)
+    if (n != d.dim || n <= 0)
       return Status::Database(
           path_ + ": key-frame " + std::to_string(s.Int(0)) +
           " has a pose descriptor of " + std::to_string(bytes) +
-          " bytes, others " + std::to_string(d.dim * sizeof(float)));
+          " bytes, others " + std::to_string(4 + 2 * d.dim));
     d.keyframe_ids.push_back(s.Int(0));
     d.performance_ids.push_back(s.Int(1));
     const std::size_t at = d.values.size();
     d.values.resize(at + static_cast<std::size_t>(n));
-    if (bytes > 0) std::memcpy(d.values.data() + at, blob, bytes);
+    internal::UnpackDescriptor(blob, bytes, d.values.data() + at);
   }
   if (rc != SQLITE_DONE) return Error("reading pose descriptors");
   return d;
