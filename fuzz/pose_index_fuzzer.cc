@@ -1,12 +1,14 @@
 // libFuzzer target: one input is a pose index file (PoseIndex::Save's
-// format, include/kinesphere/pose_index.h). As an attacker would, the
+// format 4, include/kinesphere/pose_index.h). As an attacker would, the
 // target fixes up what is public before loading it: the magic and version,
-// the body size and its XXH3 checksum, the dataset's fingerprint, and it
-// passes the tag the file names, so that the forest itself is what is
-// tested. A file that loads is searched.
+// the block table's hashes, its checksum and the header's checksum, and it
+// passes the tag the file names, so that the sections themselves are what
+// is tested. A file that loads is searched (lazily checked), verified, and
+// searched again.
 #include <unistd.h>
 #include <xxhash.h>
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -19,7 +21,7 @@
 
 namespace {
 
-constexpr std::size_t kHeader = 96;
+constexpr std::size_t kBlock = 4096;
 
 std::uint64_t U64(const std::string& b, std::size_t at) {
   std::uint64_t v;
@@ -43,35 +45,40 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
                                       std::size_t size) {
   std::string b(reinterpret_cast<const char*>(data), size);
-  if (b.size() >= kHeader) {
+  if (b.size() >= kBlock) {
     std::memcpy(&b[0], "KSPOSEIX", 8);
-    const std::uint32_t version = 3;
+    const std::uint32_t version = 4;
     std::memcpy(&b[8], &version, 4);
-    const std::uint64_t n = U64(b, 16), d = U64(b, 24);
-    const std::size_t body = b.size() - kHeader;
-    SetU64(b, 40, body);
-    // The fingerprint of the stored dataset, when the sizes allow it.
-    if (n < (1u << 20) && d > 0 && d < 4096 && n * 8 + n * d * 4 <= body) {
-      std::vector<std::int64_t> ids(n);
-      std::vector<float> desc(n * d);
-      if (n) std::memcpy(ids.data(), b.data() + kHeader, n * 8);
-      if (n) std::memcpy(desc.data(), b.data() + kHeader + n * 8, n * d * 4);
-      SetU64(
-          b, 32,
-          kinesphere::PoseIndex::Fingerprint(desc, ids, static_cast<int>(d)));
+    // The block table where the header says, when it fits the input.
+    const std::uint64_t table = U64(b, 96);
+    if (table >= kBlock && table <= b.size()) {
+      const std::uint64_t blocks = (table - kBlock + kBlock - 1) / kBlock;
+      if (blocks <= (b.size() - table) / 8) {
+        for (std::uint64_t i = 0; i < blocks; ++i) {
+          const std::uint64_t at = kBlock + i * kBlock;
+          SetU64(b, table + 8 * i,
+                 XXH3_64bits(b.data() + at,
+                             std::min<std::uint64_t>(kBlock, table - at)));
+        }
+        SetU64(b, 104, XXH3_64bits(b.data() + table, blocks * 8));
+      }
     }
-    SetU64(b, 48, XXH3_64bits(b.data() + kHeader, body));
+    std::string head = b.substr(0, kBlock);
+    std::memset(&head[120], 0, 8);
+    SetU64(b, 120, XXH3_64bits(head.data(), kBlock));
   }
   {
     std::ofstream f(g_path, std::ios::binary | std::ios::trunc);
     f.write(b.data(), static_cast<std::streamsize>(b.size()));
   }
-  const std::uint64_t tag = b.size() >= kHeader ? U64(b, 64) : 0;
+  const std::uint64_t tag = b.size() >= kBlock ? U64(b, 48) : 0;
   kinesphere::Result<kinesphere::PoseIndex> idx =
       kinesphere::PoseIndex::LoadStandalone(g_path, tag);
   if (!idx.ok() || idx->dim() <= 0 || idx->dim() > 4096) return 0;
   std::vector<float> q(static_cast<std::size_t>(idx->dim()), 0.5f);
   (void)idx->Search(q, 3);
-  (void)idx->Search(q, 3, 64);
+  (void)idx->Search(q, 300, 64);
+  (void)idx->SearchExact(q, 3);
+  if (idx->Verify().ok()) (void)idx->Search(q, 3);
   return 0;
 }

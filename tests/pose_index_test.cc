@@ -4,6 +4,7 @@
 #include <sys/stat.h>
 #include <xxhash.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -14,7 +15,6 @@
 #include <string>
 #include <vector>
 
-#include "search/kd_forest_format.h"
 #include "test_support.h"
 
 namespace kinesphere {
@@ -269,8 +269,12 @@ TEST(PoseIndex, LoadStandaloneReadsTheStoredDatasetAndChecksTheTag) {
   ASSERT_TRUE(loaded.ok()) << loaded.status().message();
   EXPECT_EQ(loaded->size(), n);
   EXPECT_EQ(loaded->dim(), kDim);
-  EXPECT_EQ(loaded->descriptors(), data);
-  EXPECT_EQ(loaded->ids(), ids);
+  EXPECT_TRUE(loaded->mapped());
+  EXPECT_TRUE(loaded->Verify().ok());
+  EXPECT_EQ(std::vector<float>(loaded->descriptors(),
+                               loaded->descriptors() + n * kDim),
+            data);
+  EXPECT_EQ(std::vector<std::int64_t>(loaded->ids(), loaded->ids() + n), ids);
   EXPECT_EQ(loaded->fingerprint(), built->fingerprint());
   ExpectSameAnswers(*built, *loaded, Clustered(30, kDim, 22));
   // The same file still loads against the caller's copy of the dataset.
@@ -281,10 +285,9 @@ TEST(PoseIndex, LoadStandaloneReadsTheStoredDatasetAndChecksTheTag) {
   EXPECT_EQ(other.status().code(), Status::Code::kInvalidArgument);
   EXPECT_NE(other.status().message().find(path), std::string::npos);
 
-  // One flipped byte anywhere in the stored dataset: corrupt, never used.
+  // One flipped byte in the header or the block table: refused at load.
   const std::string bytes = testing::ReadFile(path);
-  for (std::size_t at :
-       {std::size_t{96}, std::size_t{96 + 8 * n + 5}, bytes.size() - 3}) {
+  for (std::size_t at : {std::size_t{20}, std::size_t{200}, bytes.size() - 3}) {
     std::string flipped = bytes;
     flipped[at] ^= 0x10;
     testing::WriteFile(path, flipped);
@@ -293,8 +296,23 @@ TEST(PoseIndex, LoadStandaloneReadsTheStoredDatasetAndChecksTheTag) {
     EXPECT_EQ(r.status().code(), Status::Code::kCorrupt) << "byte " << at;
     EXPECT_NE(r.status().message().find(path), std::string::npos);
   }
-  // A file of format version 1 (before the dataset was stored) is refused
-  // as such, so the caller rebuilds it.
+  // In the stored ids or descriptors: found when read, never used.
+  for (std::size_t at : {std::size_t{4096}, std::size_t{4096 + 8 * n + 5}}) {
+    std::string flipped = bytes;
+    flipped[at] ^= 0x10;
+    testing::WriteFile(path, flipped);
+    Result<PoseIndex> r = PoseIndex::LoadStandalone(path, 0xfeedULL);
+    ASSERT_TRUE(r.ok()) << "byte " << at << ": " << r.status().message();
+    EXPECT_EQ(r->Verify().code(), Status::Code::kCorrupt) << "byte " << at;
+    Result<std::vector<PoseNeighbor>> all =
+        r->SearchExact(Row(data, 0), 3);  // reads every row
+    ASSERT_FALSE(all.ok()) << "byte " << at;
+    EXPECT_EQ(all.status().code(), Status::Code::kCorrupt);
+    EXPECT_EQ(r->Save(tmp.file("copy.idx")).code(), Status::Code::kCorrupt);
+  }
+  // A file of format version 1 (before the dataset was stored), or 3 (the
+  // forest in FLANN's serialisation), is refused as such, so the caller
+  // rebuilds it.
   std::string v1 = bytes;
   v1[8] = 1;
   testing::WriteFile(path, v1);
@@ -302,6 +320,12 @@ TEST(PoseIndex, LoadStandaloneReadsTheStoredDatasetAndChecksTheTag) {
   ASSERT_FALSE(old.ok());
   EXPECT_EQ(old.status().code(), Status::Code::kUnsupported);
   EXPECT_NE(old.status().message().find("version 1"), std::string::npos);
+  v1[8] = 3;
+  testing::WriteFile(path, v1);
+  old = PoseIndex::LoadStandalone(path, 0xfeedULL);
+  ASSERT_FALSE(old.ok());
+  EXPECT_EQ(old.status().code(), Status::Code::kUnsupported);
+  EXPECT_NE(old.status().message().find("version 3"), std::string::npos);
 }
 
 TEST(PoseIndex, EmptyIndex) {
@@ -347,19 +371,39 @@ TEST(PoseIndex, BadInputIsAnError) {
 namespace kinesphere {
 namespace {
 
-// The body of a saved file with its checksum fixed up, as a forger would.
-void WriteWithFixedChecksum(const std::string& path, std::string bytes) {
-  constexpr std::size_t kHeader = 96;
-  const std::uint64_t hash =
-      XXH3_64bits(bytes.data() + kHeader, bytes.size() - kHeader);
-  std::memcpy(&bytes[48], &hash, 8);
-  testing::WriteFile(path, bytes);
+constexpr std::size_t kBlock = 4096;
+
+std::uint64_t U64At(const std::string& b, std::size_t at) {
+  std::uint64_t v;
+  std::memcpy(&v, b.data() + at, 8);
+  return v;
 }
 
-// Regression (issue 9, fault 10): mutations of the forest's bytes with the
-// checksum fixed up reached FLANN's loader, which crashed (SEGV, abort) or
-// accepted them. Now every such file is refused or, if it is still a valid
-// forest, answers with ids of the dataset. Fixed seed, 400 mutations.
+// A saved file with every checksum fixed up after a change, as a forger
+// would: the block table, its hash and the header's hash.
+std::string FixChecksums(std::string bytes) {
+  const std::size_t table = U64At(bytes, 96);
+  const std::size_t blocks = (table - kBlock + kBlock - 1) / kBlock;
+  for (std::size_t b = 0; b < blocks; ++b) {
+    const std::size_t at = kBlock + b * kBlock;
+    const std::uint64_t h =
+        XXH3_64bits(bytes.data() + at, std::min(kBlock, table - at));
+    std::memcpy(&bytes[table + 8 * b], &h, 8);
+  }
+  const std::uint64_t th = XXH3_64bits(bytes.data() + table, blocks * 8);
+  std::memcpy(&bytes[104], &th, 8);
+  std::string head = bytes.substr(0, kBlock);
+  std::memset(&head[120], 0, 8);
+  const std::uint64_t hh = XXH3_64bits(head.data(), kBlock);
+  std::memcpy(&bytes[120], &hh, 8);
+  return bytes;
+}
+
+// Regression (issue 9, fault 10), for format 4: mutations of the forest's
+// nodes with every checksum fixed up. The file maps (its header is valid);
+// each search then either answers with ids of the dataset or says the
+// index is corrupt, and Verify refuses any tree that is not a full binary
+// tree over the points. Never a crash or a hang. Fixed seed, 400 mutations.
 TEST(PoseIndex, ForgedForestNeverCrashes) {
   testing::TempDir tmp;
   const std::string path = tmp.file("poses.idx");
@@ -369,74 +413,107 @@ TEST(PoseIndex, ForgedForestNeverCrashes) {
   ASSERT_TRUE(built.ok());
   ASSERT_TRUE(built->Save(path, 7).ok());
   const std::string good = testing::ReadFile(path);
-  std::uint64_t flann_size;
-  std::memcpy(&flann_size, good.data() + 72, 8);
-  ASSERT_GT(flann_size, 0u);
-  const std::size_t flann_at = good.size() - flann_size;
+  const std::size_t nodes_at = U64At(good, 88);
+  const std::size_t nodes_end = U64At(good, 96);
+  ASSERT_GT(nodes_end, nodes_at);
   std::mt19937 rng(5);
   const std::vector<float> queries = Clustered(5, kDim, 22);
   const std::vector<std::int64_t> ids = Ids(n);
   const std::set<std::int64_t> known(ids.begin(), ids.end());
-  int refused = 0, accepted = 0;
+  int refused = 0, searched = 0;
   for (int trial = 0; trial < 400; ++trial) {
     std::string bad = good;
     const int bytes = 1 + static_cast<int>(rng() % 8);
     for (int b = 0; b < bytes; ++b) {
-      const std::size_t at = flann_at + rng() % flann_size;
+      const std::size_t at = nodes_at + rng() % (nodes_end - nodes_at);
       bad[at] = static_cast<char>(rng() % 256);
     }
-    WriteWithFixedChecksum(path, bad);
+    testing::WriteFile(path, FixChecksums(bad));
     Result<PoseIndex> loaded = PoseIndex::LoadStandalone(path, 7);
-    if (!loaded.ok()) {
-      ++refused;
-      EXPECT_NE(loaded.status().message().find(path), std::string::npos)
-          << loaded.status().message();
-      continue;
-    }
-    ++accepted;  // a mutation of split values, say: still a valid forest
+    ASSERT_TRUE(loaded.ok()) << loaded.status().message();
     for (std::size_t q = 0; q < 5; ++q) {
-      std::vector<float> query(queries.begin() + q * kDim,
-                               queries.begin() + (q + 1) * kDim);
-      Result<std::vector<PoseNeighbor>> nn = loaded->Search(query, 10);
-      ASSERT_TRUE(nn.ok());
+      Result<std::vector<PoseNeighbor>> nn =
+          loaded->Search(Row(queries, q), 10, 64 + 300 * (q % 2));
+      if (!nn.ok()) {
+        EXPECT_EQ(nn.status().code(), Status::Code::kCorrupt);
+        continue;
+      }
+      ++searched;
       for (const PoseNeighbor& nb : *nn) EXPECT_TRUE(known.count(nb.id));
     }
+    if (!loaded->Verify().ok()) ++refused;
   }
   EXPECT_GT(refused, 100);
-  std::printf("forged forests: %d refused, %d still valid and searched\n",
-              refused, accepted);
+  EXPECT_GT(searched, 0);
+  std::printf("forged forests: %d refused by Verify, %d searches answered\n",
+              refused, searched);
 }
 
-// The checker names what is wrong: a leaf naming a point past the dataset.
-TEST(PoseIndex, CheckKdForestRefusesAPointOutOfRange) {
-  const std::size_t n = 300;
-  PoseIndexOptions o;
-  Result<PoseIndex> built =
-      PoseIndex::Build(Clustered(n, kDim, 23), Ids(n), kDim, o);
-  ASSERT_TRUE(built.ok());
+// Item 4 of issue 13: a truncated file, or one byte flipped anywhere (no
+// checksum fixed up), is always found: at load (header, sizes, block
+// table) or, for the blocks a load does not read, by Verify and by every
+// search that reads them, which otherwise answers as the intact file.
+TEST(PoseIndex, TruncatedOrFlippedFileIsAlwaysDetected) {
   testing::TempDir tmp;
-  ASSERT_TRUE(built->Save(tmp.file("a.idx")).ok());
-  const std::string file = testing::ReadFile(tmp.file("a.idx"));
-  std::uint64_t flann_size;
-  std::memcpy(&flann_size, file.data() + 72, 8);
-  const std::string forest = file.substr(file.size() - flann_size);
-  EXPECT_TRUE(internal::CheckKdForest(forest, n, kDim, o.trees).ok());
-  EXPECT_FALSE(internal::CheckKdForest(forest, n - 1, kDim, o.trees).ok());
-  EXPECT_FALSE(internal::CheckKdForest(forest, n, kDim, o.trees + 1).ok());
-  EXPECT_FALSE(internal::CheckKdForest(forest.substr(0, forest.size() - 1), n,
-                                       kDim, o.trees)
-                   .ok());
-  EXPECT_FALSE(internal::CheckKdForest(forest + '\0', n, kDim, o.trees).ok());
-  // The last node of the last tree is a leaf: point index = the int 9
-  // bytes from the end (divfeat, divval, leaf flag).
-  std::string bad = forest;
-  const std::int32_t far_point = static_cast<std::int32_t>(n + 5);
-  std::memcpy(&bad[bad.size() - 9], &far_point, 4);
-  Status s = internal::CheckKdForest(bad, n, kDim, o.trees);
-  ASSERT_FALSE(s.ok());
-  EXPECT_NE(s.message().find("a leaf names point 305 of 300"),
-            std::string::npos)
-      << s.message();
+  const std::string path = tmp.file("poses.idx");
+  const std::size_t n = 3000;
+  const std::vector<float> data = Clustered(n, kDim, 31);
+  Result<PoseIndex> built = PoseIndex::Build(data, Ids(n), kDim);
+  ASSERT_TRUE(built.ok());
+  ASSERT_TRUE(built->Save(path, 9).ok());
+  const std::string good = testing::ReadFile(path);
+  const std::vector<float> queries = Clustered(4, kDim, 32);
+  std::vector<std::vector<PoseNeighbor>> want;
+  for (std::size_t q = 0; q < 4; ++q)
+    want.push_back(*built->Search(Row(queries, q), 10));
+  std::mt19937 rng(11);
+  for (int trial = 0; trial < 60; ++trial) {
+    const std::size_t keep = rng() % good.size();
+    testing::WriteFile(path, good.substr(0, keep));
+    Result<PoseIndex> r = PoseIndex::LoadStandalone(path, 9);
+    ASSERT_FALSE(r.ok()) << keep << " bytes";
+    EXPECT_EQ(r.status().code(), Status::Code::kCorrupt) << keep << " bytes";
+    EXPECT_NE(r.status().message().find(path), std::string::npos);
+  }
+  int at_load = 0, by_search = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    // Half in the header and the block table, half anywhere.
+    std::size_t at = rng() % good.size();
+    if (trial % 4 == 0) at = rng() % kBlock;
+    if (trial % 4 == 1)
+      at = U64At(good, 96) + rng() % (good.size() - U64At(good, 96));
+    std::string bad = good;
+    bad[at] = static_cast<char>(bad[at] ^ (1 + rng() % 255));
+    testing::WriteFile(path, bad);
+    Result<PoseIndex> r = PoseIndex::LoadStandalone(path, 9);
+    if (!r.ok()) {
+      ++at_load;
+      EXPECT_TRUE(r.status().code() == Status::Code::kCorrupt ||
+                  r.status().code() == Status::Code::kUnsupported ||
+                  r.status().code() == Status::Code::kInvalidArgument)
+          << r.status().message();
+      continue;
+    }
+    ASSERT_GE(at, kBlock) << "a flipped header byte loaded";
+    for (std::size_t q = 0; q < 4; ++q) {
+      Result<std::vector<PoseNeighbor>> nn = r->Search(Row(queries, q), 10);
+      if (!nn.ok()) {
+        ++by_search;
+        EXPECT_EQ(nn.status().code(), Status::Code::kCorrupt);
+        continue;
+      }
+      ASSERT_EQ(nn->size(), want[q].size());
+      for (std::size_t i = 0; i < nn->size(); ++i) {
+        EXPECT_EQ((*nn)[i].id, want[q][i].id) << "byte " << at;
+        EXPECT_EQ((*nn)[i].distance, want[q][i].distance) << "byte " << at;
+      }
+    }
+    EXPECT_EQ(r->Verify().code(), Status::Code::kCorrupt) << "byte " << at;
+  }
+  EXPECT_GT(at_load, 100);
+  EXPECT_GT(by_search, 0);
+  std::printf("flipped bytes: %d found at load, %d searches found one\n",
+              at_load, by_search);
 }
 
 // Regression (issue 9, fault 1): a FIFO at the index path hung the query.

@@ -1,42 +1,59 @@
 // PoseIndex: k-nearest-neighbour search over N pose descriptors of dimension
-// D (float), approximate (FLANN randomized k-d forest) or exact (brute
-// force), with a save/load format that refuses to pair an index file with a
-// dataset it was not built from.
+// D (float), approximate (a randomized k-d forest that FLANN builds, or a
+// FLANN k-means tree) or exact (brute force), with a save/load format that
+// refuses to pair an index file with a dataset it was not built from, and
+// that a loading process uses where it lies (memory-mapped), so that a warm
+// query reads only the pages its search touches.
 //
-// Ownership: a PoseIndex owns a copy of the descriptors and ids it was built
-// or loaded with. FLANN is an implementation detail (not in this header).
-// Thread safety: after Build/Load, Search and Save may be called from any
-// number of threads at once (FLANN's search is const and allocates per call;
-// no OpenMP is used). Build/Load/move-assignment must not race with anything.
+// Ownership: a built PoseIndex owns a copy of the descriptors and ids; a
+// loaded one maps its file read-only (the mapping lives as long as the
+// index; the file may be replaced by rename meanwhile, as Save does, but
+// must not be truncated in place). FLANN is an implementation detail (not
+// in this header); its k-d trees are searched as flat arrays
+// (src/search/kd_forest_format.h), the same search FLANN does.
+// Thread safety: after Build/Load, Search, SearchExact, Verify and Save may
+// be called from any number of threads at once (the search is const and
+// allocates per call; a mapped file's block checks are atomic; no OpenMP).
+// Build/Load/move-assignment must not race with anything.
 // Errors are Status values; FLANN exceptions never escape.
 //
-// File format (little-endian, as written by Save):
-//   0  char[8]  "KSPOSEIX"
-//   8  u32      format version (3)
-//   12 u32      index kind (PoseIndexOptions::Kind)
-//   16 u64      N (rows)
-//   24 u64      D (dimension)
-//   32 u64      fingerprint of the dataset (see Fingerprint)
-//   40 u64      body size in bytes (everything after the header)
-//   48 u64      XXH3-64 of the body
-//   56 u32,u32  trees, branching (build parameters, informational)
-//   64 u64      tag (the caller's name for what the dataset is a snapshot
-//               of; 0 = none)
-//   72 u64      FLANN payload size in bytes
-//   80 ...      zero up to 96
-//   96 ...      body: ids (N x i64), descriptors (N x D x f32, row-major),
-//               the k-d forest (FLANN's serialisation of its trees,
-//               uncompressed, without the dataset; src/search/
-//               kd_forest_format.h; empty for the exact kind and N < 256).
-// Load and LoadStandalone check magic, version, shape, fingerprint or tag,
-// sizes and the body's checksum, and then parse the forest completely
-// (every node's point and split dimension in range, tree sizes and depths
-// bounded, nothing left over) BEFORE FLANN reads anything, so a stale,
-// foreign, truncated, corrupted or forged file (its checksum is public
-// data, so anyone can fix it up) is an error naming the file, never garbage
-// results, a crash or a hang. Only regular files are opened (a FIFO at the
-// path is refused, not waited on). K-means trees are not saved (FLANN's
-// format for them cannot be checked like this): Save returns Unsupported.
+// File format 4 (little-endian, as written by Save):
+//   0    char[8]  "KSPOSEIX"
+//   8    u32      format version (4)
+//   12   u32      index kind (PoseIndexOptions::Kind)
+//   16   u64      N (rows)
+//   24   u64      D (dimension)
+//   32   u64      fingerprint of the dataset (see Fingerprint)
+//   40   u64      file size in bytes
+//   48   u64      tag (the caller's name for what the dataset is a snapshot
+//                 of; 0 = none)
+//   56   u32,u32  trees T (0: no forest, for the exact kind and N < 256),
+//                 branching (informational)
+//   64   u64      block size B (4096)
+//   72   u64      ids offset (B): N x i64
+//   80   u64      descriptors offset (64-aligned): N x D x f32, row-major
+//   88   u64      nodes offset (64-aligned): the T trees' nodes, 12 bytes
+//                 each (kd_forest_format.h), tree after tree
+//   96   u64      block table offset (8-aligned): one XXH3-64 per B bytes
+//                 of everything from B up to the table (the last block
+//                 shorter)
+//   104  u64      XXH3-64 of the block table
+//   120  u64      XXH3-64 of bytes 0..B-1 with this field zero
+//   128  u64[T+1] tree t is nodes [start[t], start[t+1]), each 2N - 1 long
+//   ...  zero up to B
+// Every offset is a function of (N, D, T), so Load recomputes them rather
+// than trusting them. Load and LoadStandalone check magic, version (another
+// is Unsupported: rebuild), the header's checksum, shape, tag or
+// fingerprint, sections and the file's size (a truncated or extended file
+// is Corrupt) and the block table's checksum: nothing larger than the
+// header and the table is read at load. Each block is then checked against
+// its hash the first time a search reads it, and each tree node as the
+// search reaches it (in range, after its parent), so a stale, foreign,
+// truncated, corrupted or forged file (every checksum is public data, so
+// anyone can fix them up) is an error naming the file or a Corrupt status
+// from Search, never garbage results, a crash or a hang. Only regular files
+// are opened (a FIFO at the path is refused, not waited on). K-means trees
+// are not saved: Save returns Unsupported.
 #ifndef KINESPHERE_POSE_INDEX_H_
 #define KINESPHERE_POSE_INDEX_H_
 
@@ -111,24 +128,29 @@ class PoseIndex {
                                                 int k) const;
 
   // Writes the index and its dataset to `path` (via `path`.tmp + rename, so
-  // a reader never sees a half-written file), labelled with `tag`.
-  // Errors: IOError naming the file; Unsupported for a k-means tree.
+  // a reader never sees a half-written file), labelled with `tag`. A mapped
+  // index is verified first (Verify). Errors: IOError naming the file;
+  // Unsupported for a k-means tree; Corrupt from Verify.
   Status Save(const std::string& path, std::uint64_t tag = 0) const;
 
   // Loads an index saved by Save for exactly this dataset (which the caller
-  // keeps, e.g. in SQLite; the stored copy is only checksummed). Errors
-  // naming the file: NotFound (no such file), IOError, Unsupported (another
-  // format version), Corrupt (bad magic, truncated, checksum mismatch, FLANN
-  // refusal), InvalidArgument (the file was built for a different dataset:
-  // N, D or fingerprint differ; rebuild).
+  // keeps, e.g. in SQLite, and which is searched instead of the stored
+  // copy); the whole file is verified (Verify), as it is paired with data it
+  // does not hold. Errors naming the file: NotFound (no such file), IOError,
+  // Unsupported (another format version), Corrupt (bad magic, truncated,
+  // checksum mismatch, a malformed tree), InvalidArgument (the file was
+  // built for a different dataset: N, D or fingerprint differ; rebuild).
   static Result<PoseIndex> Load(const std::string& path,
                                 std::vector<float> descriptors,
                                 std::vector<std::int64_t> ids, int dim);
 
-  // Loads an index and the dataset stored with it, without the caller
+  // Maps an index and the dataset stored with it, without the caller
   // holding the dataset: `tag` must equal the one it was saved with (else
-  // InvalidArgument: built for something else; rebuild). Other errors as
-  // for Load.
+  // InvalidArgument: built for something else; rebuild). Only the header
+  // and the block table are read and checked here; the rest is checked as
+  // searches read it (Search and SearchExact then return Corrupt for a bad
+  // block or node: rebuild), or all at once by Verify. Other errors as for
+  // Load.
   static Result<PoseIndex> LoadStandalone(const std::string& path,
                                           std::uint64_t tag);
 
@@ -137,12 +159,22 @@ class PoseIndex {
                                    const std::vector<std::int64_t>& ids,
                                    int dim);
 
+  // Checks a mapped file completely: every block against its checksum and
+  // every tree (each a full binary tree over the N points, in range). After
+  // Verify returned OK, Search and SearchExact no longer fail with Corrupt
+  // and descriptors() / ids() are the bytes Save wrote. OK at once for a
+  // built index. Errors: Corrupt saying what (the caller adds the path).
+  Status Verify() const;
+
   std::size_t size() const;  // N
   int dim() const;           // D
-  // The N x D descriptors (row-major, row i is ids()[i]) it was built or
-  // loaded with; valid as long as this index is.
-  const std::vector<float>& descriptors() const;
-  const std::vector<std::int64_t>& ids() const;
+  // The N x D descriptors (row-major, row i is ids()[i]) and N ids it was
+  // built or loaded with; valid as long as this index is. For an index
+  // mapped by LoadStandalone they are the file's bytes, checked only where a
+  // search read them until Verify returned OK.
+  const float* descriptors() const;
+  const std::int64_t* ids() const;
+  bool mapped() const;  // loaded from a file (Load, LoadStandalone)
   std::uint64_t fingerprint() const;
   const PoseIndexOptions& options() const;
 

@@ -1,8 +1,10 @@
-// PoseIndex: FLANN k-d forest / k-means tree or brute force, with a checked
-// file format (see include/kinesphere/pose_index.h).
+// PoseIndex: a FLANN-built k-d forest (searched as flat arrays, in memory or
+// in a memory-mapped file), a FLANN k-means tree, or brute force
+// (include/kinesphere/pose_index.h).
 #include "kinesphere/pose_index.h"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <xxhash.h>
@@ -28,27 +30,20 @@ namespace {
 
 using Distance = flann::L2<float>;
 using FlannIndex = flann::NNIndex<Distance>;
+using internal::CheckedBytes;
+using internal::KdNode;
 
 constexpr char kMagic[8] = {'K', 'S', 'P', 'O', 'S', 'E', 'I', 'X'};
-// 3: the k-d forest in our checked format (kd_forest_format.h), not FLANN's.
-constexpr std::uint32_t kVersion = 3;
-constexpr std::size_t kHeaderSize = 96;
+// 3: the k-d forest in FLANN's serialisation, checked, then loaded by FLANN.
+// 4: flat arrays used where they are mapped, block checksums.
+constexpr std::uint32_t kVersion = 4;
+constexpr std::uint64_t kBlock = 4096;  // the header; the checksummed blocks
+constexpr std::uint64_t kTreesAt = 128;
+constexpr std::uint32_t kMaxSavedTrees = (kBlock - kTreesAt) / 8 - 1;
+constexpr std::uint64_t kMaxRows = std::uint64_t{1} << 31;
 // Below this many rows approximate kinds are searched by brute force (FLANN
 // gains nothing there, and its k-means tree needs more points than branches).
 constexpr std::size_t kMinFlannRows = 256;
-
-struct Header {
-  std::uint32_t kind = 0;
-  std::uint64_t rows = 0;
-  std::uint64_t dim = 0;
-  std::uint64_t fingerprint = 0;
-  std::uint64_t body_size = 0;
-  std::uint64_t body_hash = 0;
-  std::uint32_t trees = 0;
-  std::uint32_t branching = 0;
-  std::uint64_t tag = 0;
-  std::uint64_t flann_size = 0;
-};
 
 template <typename T>
 void Put(unsigned char* p, T v) {
@@ -61,20 +56,67 @@ T Get(const unsigned char* p) {
   return v;
 }
 
+std::uint64_t Align(std::uint64_t at, std::uint64_t to) {
+  return (at + to - 1) / to * to;
+}
+
+// Where each section of a file of this shape lies (pose_index.h).
+struct Layout {
+  std::uint64_t ids = 0, data = 0, nodes = 0, table = 0, blocks = 0, size = 0;
+};
+Layout MakeLayout(std::uint64_t rows, std::uint64_t dim, std::uint64_t nodes) {
+  Layout l;
+  l.ids = kBlock;
+  l.data = Align(l.ids + rows * sizeof(std::int64_t), 64);
+  l.nodes = Align(l.data + rows * dim * sizeof(float), 64);
+  l.table = Align(l.nodes + nodes * sizeof(KdNode), 8);
+  l.blocks = (l.table - kBlock + kBlock - 1) / kBlock;
+  l.size = l.table + l.blocks * 8;
+  return l;
+}
+
+struct Header {
+  std::uint32_t kind = 0;
+  std::uint64_t rows = 0;
+  std::uint64_t dim = 0;
+  std::uint64_t fingerprint = 0;
+  std::uint64_t file_size = 0;
+  std::uint64_t tag = 0;
+  std::uint32_t trees = 0;
+  std::uint32_t branching = 0;
+  Layout layout;
+  std::uint64_t table_hash = 0;
+  std::vector<std::uint64_t> tree_start;  // trees + 1, or empty
+};
+
+std::uint64_t HeaderHash(const unsigned char* page) {
+  unsigned char copy[kBlock];
+  std::memcpy(copy, page, kBlock);
+  std::memset(copy + 120, 0, 8);
+  return XXH3_64bits(copy, kBlock);
+}
+
 void EncodeHeader(const Header& h, unsigned char* out) {
-  std::memset(out, 0, kHeaderSize);
+  std::memset(out, 0, kBlock);
   std::memcpy(out, kMagic, 8);
   Put<std::uint32_t>(out + 8, kVersion);
   Put<std::uint32_t>(out + 12, h.kind);
   Put<std::uint64_t>(out + 16, h.rows);
   Put<std::uint64_t>(out + 24, h.dim);
   Put<std::uint64_t>(out + 32, h.fingerprint);
-  Put<std::uint64_t>(out + 40, h.body_size);
-  Put<std::uint64_t>(out + 48, h.body_hash);
+  Put<std::uint64_t>(out + 40, h.file_size);
+  Put<std::uint64_t>(out + 48, h.tag);
   Put<std::uint32_t>(out + 56, h.trees);
   Put<std::uint32_t>(out + 60, h.branching);
-  Put<std::uint64_t>(out + 64, h.tag);
-  Put<std::uint64_t>(out + 72, h.flann_size);
+  Put<std::uint64_t>(out + 64, kBlock);
+  Put<std::uint64_t>(out + 72, h.layout.ids);
+  Put<std::uint64_t>(out + 80, h.layout.data);
+  Put<std::uint64_t>(out + 88, h.layout.nodes);
+  Put<std::uint64_t>(out + 96, h.layout.table);
+  Put<std::uint64_t>(out + 104, h.table_hash);
+  for (std::size_t t = 0; t < h.tree_start.size(); ++t)
+    Put<std::uint64_t>(out + kTreesAt + 8 * t, h.tree_start[t]);
+  Put<std::uint64_t>(out + 120, HeaderHash(out));
 }
 
 std::string ErrnoText() { return std::strerror(errno); }
@@ -86,21 +128,63 @@ struct FileCloser {
 };
 using File = std::unique_ptr<std::FILE, FileCloser>;
 
-bool UsesFlann(PoseIndexOptions::Kind kind, std::size_t rows) {
-  return kind != PoseIndexOptions::Kind::kExact && rows >= kMinFlannRows;
-}
-
-// Creates the (unbuilt) FLANN index of `kind` over `data`.
-std::unique_ptr<FlannIndex> MakeFlann(const PoseIndexOptions& o, float* data,
-                                      std::size_t rows, int dim) {
-  flann::Matrix<float> m(data, rows, static_cast<std::size_t>(dim));
-  if (o.kind == PoseIndexOptions::Kind::kKMeans) {
-    return std::make_unique<flann::KMeansIndex<Distance>>(
-        m, flann::KMeansIndexParams(o.branching, o.iterations,
-                                    flann::FLANN_CENTERS_KMEANSPP, 0.2f));
+// A read-only mapping of a whole file.
+struct Mapping {
+  void* addr = MAP_FAILED;
+  std::size_t size = 0;
+  ~Mapping() {
+    if (addr != MAP_FAILED) ::munmap(addr, size);
   }
-  return std::make_unique<flann::KDTreeIndex<Distance>>(
-      m, flann::KDTreeIndexParams(o.trees));
+  const unsigned char* bytes() const {
+    return static_cast<const unsigned char*>(addr);
+  }
+};
+
+// The body (after the header) written in blocks of kBlock bytes, each
+// hashed for the block table.
+class BodyWriter {
+ public:
+  explicit BodyWriter(std::FILE* f) : f_(f), buf_(kBlock) {}
+  void Put(const void* p, std::uint64_t n) {
+    const unsigned char* c = static_cast<const unsigned char*>(p);
+    while (n > 0 && ok_) {
+      const std::size_t take =
+          static_cast<std::size_t>(std::min<std::uint64_t>(n, kBlock - fill_));
+      std::memcpy(buf_.data() + fill_, c, take);
+      fill_ += take;
+      c += take;
+      n -= take;
+      at_ += take;
+      if (fill_ == kBlock) Flush();
+    }
+  }
+  void PadTo(std::uint64_t offset) {
+    static const unsigned char zeros[64] = {};
+    while (at_ < offset && ok_)
+      Put(zeros, std::min<std::uint64_t>(sizeof zeros, offset - at_));
+  }
+  void Finish() {
+    if (fill_ > 0) Flush();
+  }
+  bool ok() const { return ok_; }
+  const std::vector<std::uint64_t>& hashes() const { return hashes_; }
+
+ private:
+  void Flush() {
+    hashes_.push_back(XXH3_64bits(buf_.data(), fill_));
+    if (std::fwrite(buf_.data(), 1, fill_, f_) != fill_) ok_ = false;
+    fill_ = 0;
+  }
+  std::FILE* f_;
+  std::vector<unsigned char> buf_;
+  std::size_t fill_ = 0;
+  std::uint64_t at_ = kBlock;  // file offset of the next byte
+  bool ok_ = true;
+  std::vector<std::uint64_t> hashes_;
+};
+
+bool UsesForest(PoseIndexOptions::Kind kind, std::size_t rows) {
+  return kind != PoseIndexOptions::Kind::kExact && rows >= kMinFlannRows;
 }
 
 }  // namespace
@@ -108,10 +192,30 @@ std::unique_ptr<FlannIndex> MakeFlann(const PoseIndexOptions& o, float* data,
 struct PoseIndex::Impl {
   PoseIndexOptions options;
   int dim = 0;
-  std::vector<float> data;
-  std::vector<std::int64_t> ids;
+  std::size_t rows = 0;
   std::uint64_t fingerprint = 0;
-  std::unique_ptr<FlannIndex> flann;  // null: brute force
+  // Built in memory (or given to Load): owned here.
+  std::vector<float> own_data;
+  std::vector<std::int64_t> own_ids;
+  internal::FlatKdForest own_forest;
+  // Loaded: the mapped file, checked block by block as it is read.
+  std::unique_ptr<Mapping> map;
+  std::unique_ptr<CheckedBytes> checked;
+  std::vector<std::uint64_t> tree_start;  // of a mapped forest
+  // What is searched, in either.
+  const float* data = nullptr;
+  const std::int64_t* ids = nullptr;
+  const CheckedBytes* data_checked = nullptr;  // data and ids, when mapped
+  internal::KdForestView forest;               // trees = 0: none
+  std::unique_ptr<flann::KMeansIndex<Distance>> kmeans;  // kKMeans, built
+
+  // Row i's id, or nothing when its bytes do not match their checksum.
+  bool Id(std::size_t i, std::int64_t* id) const {
+    if (data_checked && !data_checked->Check(ids + i, sizeof(std::int64_t)))
+      return false;
+    *id = ids[i];
+    return true;
+  }
 };
 
 PoseIndex::PoseIndex() : impl_(std::make_unique<Impl>()) {}
@@ -119,14 +223,15 @@ PoseIndex::~PoseIndex() = default;
 PoseIndex::PoseIndex(PoseIndex&&) noexcept = default;
 PoseIndex& PoseIndex::operator=(PoseIndex&&) noexcept = default;
 
-std::size_t PoseIndex::size() const { return impl_ ? impl_->ids.size() : 0; }
+std::size_t PoseIndex::size() const { return impl_ ? impl_->rows : 0; }
 int PoseIndex::dim() const { return impl_ ? impl_->dim : 0; }
-const std::vector<float>& PoseIndex::descriptors() const { return impl_->data; }
-const std::vector<std::int64_t>& PoseIndex::ids() const { return impl_->ids; }
+const float* PoseIndex::descriptors() const { return impl_->data; }
+const std::int64_t* PoseIndex::ids() const { return impl_->ids; }
 std::uint64_t PoseIndex::fingerprint() const {
   return impl_ ? impl_->fingerprint : 0;
 }
 const PoseIndexOptions& PoseIndex::options() const { return impl_->options; }
+bool PoseIndex::mapped() const { return impl_ && impl_->map != nullptr; }
 
 std::uint64_t PoseIndex::Fingerprint(const std::vector<float>& descriptors,
                                      const std::vector<std::int64_t>& ids,
@@ -161,6 +266,10 @@ static Status CheckShape(const std::vector<float>& descriptors,
         " descriptor values do not make " + std::to_string(ids.size()) +
         " rows of " + std::to_string(dim));
   }
+  if (ids.size() >= kMaxRows) {
+    return Status::InvalidArgument("pose index: " + std::to_string(ids.size()) +
+                                   " rows, at most 2^31 - 1 are indexed");
+  }
   return Status::Ok();
 }
 
@@ -188,19 +297,42 @@ Result<PoseIndex> PoseIndex::Build(std::vector<float> descriptors,
   Impl& impl = *index.impl_;
   impl.options = options;
   impl.dim = dim;
+  impl.rows = ids.size();
   impl.fingerprint = Fingerprint(descriptors, ids, dim);
-  impl.data = std::move(descriptors);
-  impl.ids = std::move(ids);
-  if (UsesFlann(options.kind, impl.ids.size())) {
-    try {
-      impl.flann = MakeFlann(options, impl.data.data(), impl.ids.size(), dim);
-      impl.flann->buildIndex();
-    } catch (const std::exception& e) {
-      return Status::InvalidArgument(std::string("pose index: FLANN build "
-                                                 "failed: ") +
-                                     e.what());
+  impl.own_data = std::move(descriptors);
+  impl.own_ids = std::move(ids);
+  impl.data = impl.own_data.data();
+  impl.ids = impl.own_ids.data();
+  if (!UsesForest(options.kind, impl.rows)) return index;
+  flann::Matrix<float> m(impl.own_data.data(), impl.rows,
+                         static_cast<std::size_t>(dim));
+  try {
+    if (options.kind == PoseIndexOptions::Kind::kKMeans) {
+      impl.kmeans = std::make_unique<flann::KMeansIndex<Distance>>(
+          m, flann::KMeansIndexParams(options.branching, options.iterations,
+                                      flann::FLANN_CENTERS_KMEANSPP, 0.2f));
+      impl.kmeans->buildIndex();
+      return index;
     }
+    // FLANN builds the trees; they are searched flat (kd_forest_format.h).
+    internal::KdForest built(m, flann::KDTreeIndexParams(options.trees));
+    built.buildIndex();
+    Result<internal::FlatKdForest> flat = internal::FlattenKdForest(
+        built, impl.rows, static_cast<std::size_t>(dim));
+    if (!flat.ok()) return flat.status();
+    impl.own_forest = std::move(flat).value();
+  } catch (const std::exception& e) {
+    return Status::InvalidArgument(std::string("pose index: FLANN build "
+                                               "failed: ") +
+                                   e.what());
   }
+  internal::KdForestView& v = impl.forest;
+  v.nodes = impl.own_forest.nodes.data();
+  v.tree_start = impl.own_forest.tree_start.data();
+  v.trees = static_cast<int>(impl.own_forest.tree_start.size()) - 1;
+  v.data = impl.data;
+  v.rows = impl.rows;
+  v.dim = static_cast<std::size_t>(dim);
   return index;
 }
 
@@ -212,20 +344,25 @@ Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
   }
   const Impl& impl = *impl_;
   std::vector<PoseNeighbor> out;
-  if (impl.ids.empty()) return out;
+  if (impl.rows == 0) return out;
   if (query.size() != static_cast<std::size_t>(impl.dim)) {
     return Status::InvalidArgument(
         "pose search: query has " + std::to_string(query.size()) +
         " values, the index has dimension " + std::to_string(impl.dim));
   }
-  const std::size_t n = impl.ids.size();
+  const std::size_t n = impl.rows;
   const std::size_t d = static_cast<std::size_t>(impl.dim);
+  if (impl.data_checked &&
+      (!impl.data_checked->Check(impl.data, n * d * sizeof(float)) ||
+       !impl.data_checked->Check(impl.ids, n * sizeof(std::int64_t))))
+    return Status::Corrupt(
+        "pose index: the stored descriptors do not match their checksums");
   const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), n);
   // Max-heap of (squared distance, row) holding the best kk so far.
   std::priority_queue<std::pair<float, std::size_t>> heap;
   const float* q = query.data();
   for (std::size_t i = 0; i < n; ++i) {
-    const float* row = impl.data.data() + i * d;
+    const float* row = impl.data + i * d;
     float s = 0;
     for (std::size_t a = 0; a < d; ++a) {
       const float diff = row[a] - q[a];
@@ -249,7 +386,7 @@ Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
 Result<std::vector<PoseNeighbor>> PoseIndex::Search(
     const std::vector<float>& query, int k, int checks) const {
   const Impl& impl = *impl_;
-  if (!impl.flann) return SearchExact(query, k);
+  if (impl.forest.trees == 0 && !impl.kmeans) return SearchExact(query, k);
   if (k <= 0) {
     return Status::InvalidArgument("pose search: k must be positive, got " +
                                    std::to_string(k));
@@ -260,87 +397,113 @@ Result<std::vector<PoseNeighbor>> PoseIndex::Search(
         " values, the index has dimension " + std::to_string(impl.dim));
   }
   const std::size_t kk =
-      std::min<std::size_t>(static_cast<std::size_t>(k), impl.ids.size());
-  std::vector<std::size_t> idx(kk);
-  std::vector<float> dist(kk);
-  flann::Matrix<float> qm(const_cast<float*>(query.data()), 1,
-                          static_cast<std::size_t>(impl.dim));
-  flann::Matrix<std::size_t> im(idx.data(), 1, kk);
-  flann::Matrix<float> dm(dist.data(), 1, kk);
-  flann::SearchParams params(checks > 0 ? checks : impl.options.checks);
-  params.cores = 1;  // FLANN's multi-core search needs OpenMP: never
-  int found = 0;
-  try {
-    found = impl.flann->knnSearch(qm, im, dm, kk, params);
-  } catch (const std::exception& e) {
-    return Status::InvalidArgument(std::string("pose search: FLANN failed: ") +
-                                   e.what());
+      std::min<std::size_t>(static_cast<std::size_t>(k), impl.rows);
+  const int leaves = checks > 0 ? checks : impl.options.checks;
+  std::vector<std::pair<float, std::size_t>> found;
+  if (impl.kmeans) {
+    std::vector<std::size_t> idx(kk);
+    std::vector<float> dist(kk);
+    flann::Matrix<float> qm(const_cast<float*>(query.data()), 1,
+                            static_cast<std::size_t>(impl.dim));
+    flann::Matrix<std::size_t> im(idx.data(), 1, kk);
+    flann::Matrix<float> dm(dist.data(), 1, kk);
+    flann::SearchParams params(leaves);
+    params.cores = 1;  // FLANN's multi-core search needs OpenMP: never
+    int n = 0;
+    try {
+      n = impl.kmeans->knnSearch(qm, im, dm, kk, params);
+    } catch (const std::exception& e) {
+      return Status::InvalidArgument(
+          std::string("pose search: FLANN failed: ") + e.what());
+    }
+    for (std::size_t r = 0; r < kk && static_cast<int>(r) < n; ++r)
+      if (idx[r] < impl.rows) found.emplace_back(dist[r], idx[r]);
+  } else {
+    KINESPHERE_RETURN_IF_ERROR(internal::SearchKdForest(
+        impl.forest, query.data(), kk, leaves, &found));
   }
   std::vector<PoseNeighbor> out;
-  out.reserve(kk);
-  for (std::size_t r = 0; r < kk && static_cast<int>(r) < found; ++r) {
-    if (idx[r] >= impl.ids.size()) continue;  // unfilled slot
-    out.push_back({impl.ids[idx[r]], std::sqrt(std::max(0.0f, dist[r]))});
+  out.reserve(found.size());
+  for (const auto& [dist, row] : found) {
+    std::int64_t id;
+    if (!impl.Id(row, &id))
+      return Status::Corrupt(
+          "pose index: the stored ids do not match their checksums");
+    out.push_back({id, std::sqrt(std::max(0.0f, dist))});
   }
   return out;
 }
 
+Status PoseIndex::Verify() const {
+  const Impl& impl = *impl_;
+  if (impl.checked && !impl.checked->CheckAll())
+    return Status::Corrupt("pose index: a block does not match its checksum");
+  if (impl.forest.trees > 0)
+    KINESPHERE_RETURN_IF_ERROR(internal::CheckKdForest(impl.forest));
+  return Status::Ok();
+}
+
 Status PoseIndex::Save(const std::string& path, std::uint64_t tag) const {
   const Impl& impl = *impl_;
-  // FLANN's payload into memory first, to checksum it.
-  std::string forest;
-  if (impl.flann) {
-    if (impl.options.kind != PoseIndexOptions::Kind::kKdForest)
-      return Status::Unsupported(
-          path +
-          ": only k-d forests are saved (a k-means tree could not be "
-          "checked when read back)");
-    try {
-      forest =
-          internal::SaveKdForest(static_cast<internal::KdForest&>(*impl.flann));
-    } catch (const std::exception& e) {
-      return Status::IOError(
-          path + ": FLANN could not serialize the index: " + e.what());
-    }
+  if (impl.kmeans)
+    return Status::Unsupported(
+        path +
+        ": only k-d forests are saved (a k-means tree could not be "
+        "checked when read back)");
+  if (impl.data_checked) {
+    // Every byte written must be one that was checked.
+    Status ok = Verify();
+    if (!ok.ok()) return ok.WithContext(path);
   }
-  const char* buf = forest.data();
-  const std::size_t buf_size = forest.size();
-  const std::size_t ids_bytes = impl.ids.size() * sizeof(std::int64_t);
-  const std::size_t data_bytes = impl.data.size() * sizeof(float);
+  const internal::KdForestView& f = impl.forest;
+  if (f.trees > static_cast<int>(kMaxSavedTrees))
+    return Status::Unsupported(path + ": at most " +
+                               std::to_string(kMaxSavedTrees) +
+                               " trees are saved");
   Header h;
   h.kind = static_cast<std::uint32_t>(impl.options.kind);
-  h.rows = impl.ids.size();
+  h.rows = impl.rows;
   h.dim = static_cast<std::uint64_t>(impl.dim);
   h.fingerprint = impl.fingerprint;
-  h.body_size = ids_bytes + data_bytes + buf_size;
-  h.flann_size = buf_size;
   h.tag = tag;
-  {
-    XXH3_state_t* state = XXH3_createState();
-    XXH3_64bits_reset(state);
-    if (ids_bytes) XXH3_64bits_update(state, impl.ids.data(), ids_bytes);
-    if (data_bytes) XXH3_64bits_update(state, impl.data.data(), data_bytes);
-    if (buf_size) XXH3_64bits_update(state, buf, buf_size);
-    h.body_hash = XXH3_64bits_digest(state);
-    XXH3_freeState(state);
-  }
-  h.trees = static_cast<std::uint32_t>(impl.options.trees);
+  h.trees = static_cast<std::uint32_t>(f.trees);
   h.branching = static_cast<std::uint32_t>(impl.options.branching);
-  unsigned char head[kHeaderSize];
-  EncodeHeader(h, head);
+  if (f.trees > 0)
+    h.tree_start.assign(f.tree_start, f.tree_start + f.trees + 1);
+  const std::uint64_t node_count = f.trees > 0 ? f.tree_start[f.trees] : 0;
+  h.layout = MakeLayout(h.rows, h.dim, node_count);
+  h.file_size = h.layout.size;
 
   const std::string tmp = path + ".tmp";
-  File f(std::fopen(tmp.c_str(), "wb"));
-  if (!f) return Status::IOError(tmp + ": cannot create: " + ErrnoText());
-  bool ok = std::fwrite(head, 1, kHeaderSize, f.get()) == kHeaderSize;
-  if (ok && ids_bytes)
-    ok = std::fwrite(impl.ids.data(), 1, ids_bytes, f.get()) == ids_bytes;
-  if (ok && data_bytes)
-    ok = std::fwrite(impl.data.data(), 1, data_bytes, f.get()) == data_bytes;
-  if (ok && buf_size) ok = std::fwrite(buf, 1, buf_size, f.get()) == buf_size;
-  ok = (std::fflush(f.get()) == 0) && ok;
+  File file(std::fopen(tmp.c_str(), "wb"));
+  if (!file) return Status::IOError(tmp + ": cannot create: " + ErrnoText());
+  std::vector<unsigned char> head(kBlock, 0);
+  bool ok = std::fwrite(head.data(), 1, kBlock, file.get()) == kBlock;
+  BodyWriter body(file.get());
+  if (ok) {
+    body.Put(impl.ids, h.rows * sizeof(std::int64_t));
+    body.PadTo(h.layout.data);
+    body.Put(impl.data, h.rows * h.dim * sizeof(float));
+    body.PadTo(h.layout.nodes);
+    body.Put(f.nodes, node_count * sizeof(KdNode));
+    body.PadTo(h.layout.table);
+    body.Finish();
+    ok = body.ok() && body.hashes().size() == h.layout.blocks;
+  }
+  if (ok && h.layout.blocks > 0) {
+    const std::vector<std::uint64_t>& hashes = body.hashes();
+    ok = std::fwrite(hashes.data(), 8, hashes.size(), file.get()) ==
+         hashes.size();
+    h.table_hash = XXH3_64bits(hashes.data(), hashes.size() * 8);
+  } else {
+    h.table_hash = XXH3_64bits(nullptr, 0);
+  }
+  EncodeHeader(h, head.data());
+  ok = ok && std::fseek(file.get(), 0, SEEK_SET) == 0 &&
+       std::fwrite(head.data(), 1, kBlock, file.get()) == kBlock;
+  ok = (std::fflush(file.get()) == 0) && ok;
   const std::string err = ErrnoText();
-  if (std::fclose(f.release()) != 0) ok = false;
+  if (std::fclose(file.release()) != 0) ok = false;
   if (!ok) {
     std::remove(tmp.c_str());
     return Status::IOError(tmp + ": write failed: " + err);
@@ -353,11 +516,12 @@ Status PoseIndex::Save(const std::string& path, std::uint64_t tag) const {
   return Status::Ok();
 }
 
-// Reads and checks a file written by Save. With `given` (a dataset the
-// caller holds), the file must have been built from exactly that dataset
-// and the stored copy is only checksummed; without, the stored dataset is
-// read and `tag` must match. Either way nothing reaches FLANN before the
-// whole body's checksum matched.
+// Maps and checks a file written by Save: the header by its checksum, the
+// layout against the shape, the block table by its checksum; the blocks
+// themselves are checked as they are read (CheckedBytes). With `given` (a
+// dataset the caller holds), the file must have been built from exactly
+// that dataset, which is then searched instead of the stored copy; without,
+// `tag` must match.
 Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
                                       std::vector<float>* given_descriptors,
                                       std::vector<std::int64_t>* given_ids,
@@ -376,58 +540,68 @@ Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
       return Status::NotFound(path + ": no such pose index file");
     return Status::IOError(path + ": cannot open: " + ErrnoText());
   }
+  struct FdCloser {
+    int fd;
+    ~FdCloser() { ::close(fd); }
+  } closer{fd};
   struct stat st;
-  if (fstat(fd, &st) != 0) {
-    const std::string e = ErrnoText();
-    ::close(fd);
-    return Status::IOError(path + ": cannot stat: " + e);
-  }
-  if (!S_ISREG(st.st_mode)) {
-    ::close(fd);
+  if (fstat(fd, &st) != 0)
+    return Status::IOError(path + ": cannot stat: " + ErrnoText());
+  if (!S_ISREG(st.st_mode))
     return Status::InvalidArgument(
         path + ": not a regular file (a pose index is one)");
-  }
-  File f(fdopen(fd, "rb"));
-  if (!f) {
-    const std::string e = ErrnoText();
-    ::close(fd);
-    return Status::IOError(path + ": cannot open: " + e);
-  }
   const std::uint64_t file_size = static_cast<std::uint64_t>(st.st_size);
-  unsigned char head[kHeaderSize];
-  if (file_size < 12 || std::fread(head, 1, 12, f.get()) != 12)
+  std::vector<unsigned char> head(kBlock);
+  auto read_at = [&](std::size_t n) {
+    std::size_t got = 0;
+    while (got < n) {
+      const ssize_t r =
+          ::pread(fd, head.data() + got, n - got, static_cast<off_t>(got));
+      if (r < 0 && errno == EINTR) continue;
+      if (r <= 0) return false;
+      got += static_cast<std::size_t>(r);
+    }
+    return true;
+  };
+  if (file_size < 12 || !read_at(12))
     return Status::Corrupt(path + ": not a pose index (truncated header: " +
                            std::to_string(file_size) + " bytes)");
-  if (std::memcmp(head, kMagic, 8) != 0)
+  if (std::memcmp(head.data(), kMagic, 8) != 0)
     return Status::Corrupt(path + ": not a pose index (bad magic)");
-  const std::uint32_t version = Get<std::uint32_t>(head + 8);
+  const std::uint32_t version = Get<std::uint32_t>(head.data() + 8);
   if (version != kVersion) {
     return Status::Unsupported(path + ": pose index format version " +
                                std::to_string(version) + ", expected " +
                                std::to_string(kVersion) + "; rebuild it");
   }
-  if (file_size < kHeaderSize ||
-      std::fread(head + 12, 1, kHeaderSize - 12, f.get()) != kHeaderSize - 12)
+  if (file_size < kBlock || !read_at(kBlock))
     return Status::Corrupt(path + ": not a pose index (truncated header: " +
                            std::to_string(file_size) + " bytes)");
+  const unsigned char* p = head.data();
+  if (Get<std::uint64_t>(p + 120) != HeaderHash(p))
+    return Status::Corrupt(path +
+                           ": pose index header is corrupted (checksum "
+                           "mismatch)");
   Header h;
-  h.kind = Get<std::uint32_t>(head + 12);
-  h.rows = Get<std::uint64_t>(head + 16);
-  h.dim = Get<std::uint64_t>(head + 24);
-  h.fingerprint = Get<std::uint64_t>(head + 32);
-  h.body_size = Get<std::uint64_t>(head + 40);
-  h.body_hash = Get<std::uint64_t>(head + 48);
-  h.trees = Get<std::uint32_t>(head + 56);
-  h.branching = Get<std::uint32_t>(head + 60);
-  h.tag = Get<std::uint64_t>(head + 64);
-  h.flann_size = Get<std::uint64_t>(head + 72);
+  h.kind = Get<std::uint32_t>(p + 12);
+  h.rows = Get<std::uint64_t>(p + 16);
+  h.dim = Get<std::uint64_t>(p + 24);
+  h.fingerprint = Get<std::uint64_t>(p + 32);
+  h.file_size = Get<std::uint64_t>(p + 40);
+  h.tag = Get<std::uint64_t>(p + 48);
+  h.trees = Get<std::uint32_t>(p + 56);
+  h.branching = Get<std::uint32_t>(p + 60);
+  const std::uint64_t block = Get<std::uint64_t>(p + 64);
+  h.table_hash = Get<std::uint64_t>(p + 104);
+  // The header's checksum is public: everything it says is checked anyway.
   if (h.kind > 2)
     return Status::Corrupt(path + ": unknown index kind " +
                            std::to_string(h.kind));
-  if (h.dim == 0 || h.dim > (1u << 16) || h.rows > (std::uint64_t{1} << 40))
-    return Status::Corrupt(path + ": implausible shape " +
-                           std::to_string(h.rows) + " x " +
-                           std::to_string(h.dim));
+  if (h.dim == 0 || h.dim > (1u << 16) || h.rows >= kMaxRows ||
+      block != kBlock || h.trees > kMaxSavedTrees)
+    return Status::Corrupt(
+        path + ": implausible shape " + std::to_string(h.rows) + " x " +
+        std::to_string(h.dim) + " (" + std::to_string(h.trees) + " trees)");
   if (given) {
     if (h.rows != given_ids->size() ||
         h.dim != static_cast<std::uint64_t>(given_dim)) {
@@ -450,97 +624,88 @@ Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
         ": pose index was built for another state of the catalog; "
         "rebuild the index");
   }
-  const std::uint64_t ids_bytes = h.rows * sizeof(std::int64_t);
-  const std::uint64_t data_bytes = h.rows * h.dim * sizeof(float);
-  if (h.body_size != ids_bytes + data_bytes + h.flann_size ||
-      file_size != kHeaderSize + h.body_size) {
-    return Status::Corrupt(
-        path + ": pose index is " + std::to_string(file_size) +
-        " bytes, expected " +
-        std::to_string(kHeaderSize + ids_bytes + data_bytes + h.flann_size) +
-        " (truncated or extended)");
-  }
-  // The stored dataset: into the index's vectors (or a scratch buffer when
-  // the caller gave it), checksummed on the way, then FLANN's payload.
-  std::vector<std::int64_t> ids;
-  std::vector<float> data;
-  XXH3_state_t* state = XXH3_createState();
-  XXH3_64bits_reset(state);
-  bool read_ok = true;
-  auto read_hashed = [&](void* dst, std::uint64_t bytes) {
-    if (bytes && std::fread(dst, 1, bytes, f.get()) != bytes) read_ok = false;
-    if (read_ok && bytes) XXH3_64bits_update(state, dst, bytes);
-  };
-  std::vector<char> chunk(1 << 20);
-  auto skim_hashed = [&](std::uint64_t bytes) {
-    while (read_ok && bytes > 0) {
-      const std::size_t want = static_cast<std::size_t>(
-          std::min<std::uint64_t>(bytes, chunk.size()));
-      read_hashed(chunk.data(), want);
-      bytes -= want;
-    }
-  };
-  if (given) {
-    skim_hashed(ids_bytes + data_bytes);
-  } else {
-    ids.resize(h.rows);
-    data.resize(h.rows * h.dim);
-    read_hashed(ids.data(), ids_bytes);
-    read_hashed(data.data(), data_bytes);
-  }
-  std::string forest;
-  if (read_ok && h.flann_size > 0) {
-    forest.resize(h.flann_size);
-    read_hashed(forest.data(), h.flann_size);
-  }
-  const std::uint64_t digest = XXH3_64bits_digest(state);
-  XXH3_freeState(state);
-  if (!read_ok) return Status::IOError(path + ": read failed: " + ErrnoText());
-  if (digest != h.body_hash)
-    return Status::Corrupt(path +
-                           ": pose index is corrupted (checksum mismatch)");
-  PoseIndexOptions options;
-  options.kind = static_cast<PoseIndexOptions::Kind>(h.kind);
-  if (h.trees > 0 && h.trees < (1u << 16))
-    options.trees = static_cast<int>(h.trees);
-  if (h.branching >= 2 && h.branching < (1u << 16))
-    options.branching = static_cast<int>(h.branching);
-
-  PoseIndex index;
-  Impl& impl = *index.impl_;
-  impl.options = options;
-  impl.dim = static_cast<int>(h.dim);
-  impl.fingerprint = h.fingerprint;
-  impl.data = given ? std::move(*given_descriptors) : std::move(data);
-  impl.ids = given ? std::move(*given_ids) : std::move(ids);
-  const bool wants_flann = UsesFlann(options.kind, impl.ids.size());
-  if (wants_flann != (h.flann_size > 0)) {
+  const auto kind = static_cast<PoseIndexOptions::Kind>(h.kind);
+  if (kind == PoseIndexOptions::Kind::kKMeans)
+    return Status::Corrupt(path + ": a k-means tree (never saved)");
+  const std::uint64_t per_tree = h.rows == 0 ? 0 : 2 * h.rows - 1;
+  if ((h.trees > 0) != UsesForest(kind, h.rows))
     return Status::Corrupt(path +
                            ": pose index payload does not match its "
                            "kind and size");
+  for (std::uint32_t t = 0; t <= h.trees && h.trees > 0; ++t) {
+    h.tree_start.push_back(Get<std::uint64_t>(p + kTreesAt + 8 * t));
+    if (h.tree_start.back() != t * per_tree)
+      return Status::Corrupt(path + ": tree " + std::to_string(t) +
+                             " is not a tree over the " +
+                             std::to_string(h.rows) + " points");
   }
-  if (wants_flann) {
-    if (options.kind != PoseIndexOptions::Kind::kKdForest)
-      return Status::Unsupported(path + ": only k-d forests are read back");
-    try {
-      impl.flann =
-          MakeFlann(options, impl.data.data(), impl.ids.size(), impl.dim);
-    } catch (const std::exception& e) {
-      return Status::Corrupt(path + ": FLANN: " + e.what());
-    }
-    Status loaded = internal::LoadKdForest(
-        forest, impl.ids.size(), static_cast<std::size_t>(impl.dim),
-        options.trees, static_cast<internal::KdForest&>(*impl.flann));
-    if (!loaded.ok()) {
-      impl.flann.reset();
-      return loaded.WithContext(path);
-    }
-    if (impl.flann->size() != impl.ids.size() ||
-        impl.flann->veclen() != static_cast<std::size_t>(impl.dim)) {
-      return Status::Corrupt(path +
-                             ": FLANN index does not match the "
-                             "dataset's shape");
-    }
+  const std::uint64_t node_count = h.trees > 0 ? h.tree_start.back() : 0;
+  h.layout = MakeLayout(h.rows, h.dim, node_count);
+  if (Get<std::uint64_t>(p + 72) != h.layout.ids ||
+      Get<std::uint64_t>(p + 80) != h.layout.data ||
+      Get<std::uint64_t>(p + 88) != h.layout.nodes ||
+      Get<std::uint64_t>(p + 96) != h.layout.table ||
+      h.file_size != h.layout.size)
+    return Status::Corrupt(path +
+                           ": pose index sections do not match its shape");
+  if (file_size != h.layout.size) {
+    return Status::Corrupt(path + ": pose index is " +
+                           std::to_string(file_size) + " bytes, expected " +
+                           std::to_string(h.layout.size) +
+                           " (truncated or extended)");
+  }
+  auto map = std::make_unique<Mapping>();
+  map->size = static_cast<std::size_t>(file_size);
+  map->addr = ::mmap(nullptr, map->size, PROT_READ, MAP_SHARED, fd, 0);
+  if (map->addr == MAP_FAILED)
+    return Status::IOError(path + ": cannot map: " + ErrnoText());
+  const unsigned char* base = map->bytes();
+  const auto* hashes =
+      reinterpret_cast<const std::uint64_t*>(base + h.layout.table);
+  if (XXH3_64bits(hashes, h.layout.blocks * 8) != h.table_hash)
+    return Status::Corrupt(path +
+                           ": pose index block table is corrupted "
+                           "(checksum mismatch)");
+
+  PoseIndex index;
+  Impl& impl = *index.impl_;
+  impl.options.kind = kind;
+  if (h.trees > 0) impl.options.trees = static_cast<int>(h.trees);
+  if (h.branching >= 2 && h.branching < (1u << 16))
+    impl.options.branching = static_cast<int>(h.branching);
+  impl.dim = static_cast<int>(h.dim);
+  impl.rows = h.rows;
+  impl.fingerprint = h.fingerprint;
+  impl.checked = std::make_unique<CheckedBytes>(
+      base + kBlock, h.layout.table - kBlock, hashes, kBlock);
+  impl.tree_start = std::move(h.tree_start);
+  if (given) {
+    impl.own_data = std::move(*given_descriptors);
+    impl.own_ids = std::move(*given_ids);
+    impl.data = impl.own_data.data();
+    impl.ids = impl.own_ids.data();
+  } else {
+    impl.data = reinterpret_cast<const float*>(base + h.layout.data);
+    impl.ids = reinterpret_cast<const std::int64_t*>(base + h.layout.ids);
+    impl.data_checked = impl.checked.get();
+  }
+  internal::KdForestView& v = impl.forest;
+  if (h.trees > 0) {
+    v.nodes = reinterpret_cast<const KdNode*>(base + h.layout.nodes);
+    v.tree_start = impl.tree_start.data();
+    v.trees = static_cast<int>(h.trees);
+    v.data = impl.data;
+    v.rows = impl.rows;
+    v.dim = static_cast<std::size_t>(impl.dim);
+    v.node_bytes = impl.checked.get();
+    v.data_bytes = impl.data_checked;
+  }
+  impl.map = std::move(map);
+  if (given) {
+    // The caller's dataset replaces the stored copy: the whole file must be
+    // what was written for it.
+    Status ok = index.Verify();
+    if (!ok.ok()) return ok.WithContext(path);
   }
   return index;
 }

@@ -127,6 +127,10 @@ struct Searcher {
   PoseIndex index;
   bool exact = false;
   bool rebuilt = false;
+  // Mapped from its file for one query and not verified as a whole: a
+  // search may still find a corrupted block or node (Status kCorrupt), and
+  // the query then rebuilds the index (RetryOnFault).
+  bool lazily_checked = false;
   std::string path;
   // The performance of each row the index holds, when known: for the
   // exact scan, and for indexes kept in memory (PoseIndexCache); empty for
@@ -144,32 +148,44 @@ struct Searcher {
   }
 };
 
-// The persisted index when it was saved for this state of the catalog;
-// else, for a small set or `exact`, a scan of the catalog's rows; else an
-// index built from the catalog and (with `save`) saved for next time.
+// The persisted index when it was saved for this state of the catalog
+// (unless `use_file` is false: it was found corrupted); else, for a small
+// set or `exact`, a scan of the catalog's rows; else an index built from
+// the catalog and (with `save`) saved for next time.
 Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
                               const Space& space, bool exact,
                               std::size_t exact_scan_below, std::ostream* notes,
-                              bool save = true) {
+                              bool save = true, bool use_file = true) {
   Searcher s;
   s.path = IndexPath(db_path, space);
   Result<std::uint64_t> tag = IndexTag(cat, space);
   if (!tag.ok()) return tag.status();
-  if (!exact && *tag != 0) {
+  if (!exact && *tag != 0 && use_file) {
     Result<PoseIndex> loaded = PoseIndex::LoadStandalone(s.path, *tag);
     if (loaded.ok()) {
       s.index = std::move(loaded).value();
-      if (save) return s;
-      // Kept in memory: learn each row's performance once (the rows are
-      // the catalog's, in key-frame id order, as the tag guarantees).
+      if (save) {
+        // One query: only what its search reads is read (and checked).
+        s.lazily_checked = true;
+        return s;
+      }
+      // Kept in memory: checked completely once, then each row's
+      // performance learnt (the rows are the catalog's, in key-frame id
+      // order, as the tag guarantees).
+      Status verified = s.index.Verify();
       Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
       if (!set.ok()) return set.status();
-      if (set->keyframe_ids == s.index.ids()) {
+      if (verified.ok() && set->keyframe_ids.size() == s.index.size() &&
+          std::equal(set->keyframe_ids.begin(), set->keyframe_ids.end(),
+                     s.index.ids())) {
         s.performance_of_row = std::move(set->performance_ids);
         s.MapRows();
         return s;
       }
-      s.index = PoseIndex();  // not this state after all: build it
+      // Corrupted, or not this state after all: build it.
+      if (notes && !verified.ok())
+        *notes << s.path << ": " << verified.message() << "; rebuilding\n";
+      s.index = PoseIndex();
     }
   }
   Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
@@ -239,12 +255,14 @@ namespace {
 
 // The searcher of `space` for the catalog's snapshot: from `cache` when
 // given (made once per catalog state, never saved), else from the files.
+// `use_file` false: not from the index file (it was found corrupted).
 Result<std::shared_ptr<const Searcher>> GetSearcher(
     const std::string& db_path, Catalog& cat, const Space& space, bool exact,
-    std::size_t exact_scan_below, std::ostream* notes, PoseIndexCache* cache) {
+    std::size_t exact_scan_below, std::ostream* notes, PoseIndexCache* cache,
+    bool use_file = true) {
   if (cache == nullptr) {
-    Result<Searcher> s =
-        OpenSearcher(db_path, cat, space, exact, exact_scan_below, notes);
+    Result<Searcher> s = OpenSearcher(db_path, cat, space, exact,
+                                      exact_scan_below, notes, true, use_file);
     if (!s.ok()) return s.status();
     return std::make_shared<const Searcher>(std::move(s).value());
   }
@@ -282,13 +300,40 @@ Result<std::shared_ptr<const Searcher>> GetSearcher(
   return std::shared_ptr<const Searcher>(shared);
 }
 
-// The neighbours of `query`, nearest first.
+// The neighbours of `query`, nearest first. A corrupted index file is
+// kCorrupt naming it (only for a lazily checked searcher).
 Result<std::vector<PoseNeighbor>> Neighbours(const Searcher& s,
                                              const std::vector<float>& query,
                                              std::size_t k) {
-  if (s.exact) return s.index.SearchExact(query, static_cast<int>(k));
-  return s.index.Search(query, static_cast<int>(k),
-                        std::max<int>(512, 4 * static_cast<int>(k)));
+  Result<std::vector<PoseNeighbor>> nn =
+      s.exact ? s.index.SearchExact(query, static_cast<int>(k))
+              : s.index.Search(query, static_cast<int>(k),
+                               std::max<int>(512, 4 * static_cast<int>(k)));
+  if (!nn.ok() && nn.status().code() == Status::Code::kCorrupt)
+    return nn.status().WithContext(s.path);
+  return nn;
+}
+
+// Runs `rank` (a query's search and ranking, Status) over the searcher of
+// `space`; when the searcher was mapped from its file and the search found
+// the file corrupted, says so in `notes`, rebuilds the index from the
+// catalog (saving it over the bad file) and runs `rank` again.
+template <typename Rank>
+Status RetryOnFault(Catalog& cat, const Space& space, bool exact,
+                    std::size_t exact_scan_below, std::ostream* notes,
+                    PoseIndexCache* cache, Rank rank) {
+  Result<std::shared_ptr<const Searcher>> searcher = GetSearcher(
+      cat.path(), cat, space, exact, exact_scan_below, notes, cache);
+  if (!searcher.ok()) return searcher.status();
+  Status ranked = rank(**searcher);
+  if (ranked.ok() || ranked.code() != Status::Code::kCorrupt ||
+      !(*searcher)->lazily_checked)
+    return ranked;
+  if (notes) *notes << ranked.message() << "; rebuilding it\n";
+  searcher = GetSearcher(cat.path(), cat, space, exact, exact_scan_below, notes,
+                         cache, /*use_file=*/false);
+  if (!searcher.ok()) return searcher.status();
+  return rank(**searcher);
 }
 
 // The performance of each key-frame met, looked up once.
@@ -625,113 +670,114 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   space.selected = !o.all_extrema;
   space.version = *version;
   space.form = q->form;
-  Result<std::shared_ptr<const Searcher>> searcher =
-      GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below, o.notes,
-                  o.index_cache);
-  if (!searcher.ok()) return searcher.status();
-  const Searcher& s = **searcher;
-  answer.exact = s.exact;
-  answer.index_rebuilt = s.rebuilt;
-  answer.searched = static_cast<int>(s.index.size());
-  if (s.index.size() == 0)
-    return Status::NotFound(
-        cat.path() + ": the catalog has no " +
-        (o.all_extrema ? "raw extrema" : "selected key-frames") +
-        " with pose descriptors to search");
-  if (static_cast<int>(q->descriptor.size()) != s.index.dim())
-    return Status::InvalidArgument(
-        "the query descriptor has " + std::to_string(q->descriptor.size()) +
-        " values, the catalog's " + std::to_string(s.index.dim()));
-  PerformanceOf perf_of(cat, s);
-  const std::set<std::int64_t> self(q->self.begin(), q->self.end());
-  std::vector<std::vector<float>> queries = {q->descriptor};
-  if (o.mirror) queries.push_back(Mirror(q->descriptor, q->form));
+  const auto rank = [&](const Searcher& s) -> Status {
+    answer.results.clear();
+    answer.exact = s.exact;
+    answer.index_rebuilt = s.rebuilt;
+    answer.searched = static_cast<int>(s.index.size());
+    if (s.index.size() == 0)
+      return Status::NotFound(
+          cat.path() + ": the catalog has no " +
+          (o.all_extrema ? "raw extrema" : "selected key-frames") +
+          " with pose descriptors to search");
+    if (static_cast<int>(q->descriptor.size()) != s.index.dim())
+      return Status::InvalidArgument(
+          "the query descriptor has " + std::to_string(q->descriptor.size()) +
+          " values, the catalog's " + std::to_string(s.index.dim()));
+    PerformanceOf perf_of(cat, s);
+    const std::set<std::int64_t> self(q->self.begin(), q->self.end());
+    std::vector<std::vector<float>> queries = {q->descriptor};
+    if (o.mirror) queries.push_back(Mirror(q->descriptor, q->form));
 
-  // Widen the search until n distinct performances are found (or all
-  // key-frames were seen).
-  const std::size_t total = s.index.size();
-  std::size_t k = std::min<std::size_t>(
-      total, std::max<std::size_t>(100, 20 * static_cast<std::size_t>(o.n)));
-  struct Best {
-    std::int64_t keyframe = 0;
-    double distance = 0;
-    bool mirrored = false;
-  };
-  std::map<std::int64_t, Best> best;  // per performance
-  for (;;) {
-    best.clear();
-    for (std::size_t qi = 0; qi < queries.size(); ++qi) {
-      Result<std::vector<PoseNeighbor>> nn = Neighbours(s, queries[qi], k);
-      if (!nn.ok()) return nn.status();
-      KINESPHERE_RETURN_IF_ERROR(perf_of.Fill(*nn));
-      for (const PoseNeighbor& nb : *nn) {
-        const std::int64_t perf = perf_of(nb.id);
-        if (o.exclude_self && self.count(perf)) continue;
-        auto it = best.find(perf);
-        if (it == best.end() || nb.distance < it->second.distance)
-          best[perf] = {nb.id, nb.distance, qi == 1};
-      }
-    }
-    if (static_cast<int>(best.size()) >= o.n || k >= total) break;
-    k = std::min(total, k * 4);
-  }
-  std::vector<std::pair<std::int64_t, Best>> ranked(best.begin(), best.end());
-  std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
-    return a.second.distance < b.second.distance ||
-           (a.second.distance == b.second.distance && a.first < b.first);
-  });
-  const double far = NothingClose(q->form);
-  const double radius = o.match_radius.value_or(DefaultRadius(q->form));
-  answer.match_radius = radius;
-  answer.far_beyond = far;
-  // One result per recording: copies of one content answer once.
-  // Copies have the same descriptors, so the same distance: once n results
-  // are in, only ties can still be copies.
-  std::map<std::string, std::size_t> result_of_hash;
-  for (const auto& [perf, b] : ranked) {
-    if (static_cast<int>(answer.results.size()) >= o.n &&
-        b.distance > answer.results.back().distance + 1e-6)
-      break;
-    Result<PerformanceRecord> p = cat.Get(perf);
-    if (!p.ok()) return p.status();
-    if (auto seen = result_of_hash.find(p->content_hash);
-        seen != result_of_hash.end()) {
-      answer.results[seen->second].same_recording.push_back(p->path);
-      continue;
-    }
-    if (static_cast<int>(answer.results.size()) >= o.n) continue;
-    result_of_hash[p->content_hash] = answer.results.size();
-    PoseMatch m;
-    m.performance_id = perf;
-    m.path = p->path;
-    Result<KeyframeRecord> kf = cat.Keyframe(b.keyframe);
-    if (!kf.ok()) return kf.status();
-    m.keyframe_id = b.keyframe;
-    m.frame = kf->frame;
-    m.time_s = kf->time_s;
-    m.distance = b.distance;
-    m.mirrored = b.mirrored;
-    m.far = b.distance > far;
-    // Matches: this performance's key-frames within the radius, exactly
-    // (from the searcher's rows when it knows them, else the catalog's).
-    const auto count = [&](const float* v, int dim) {
-      if (RowWithin(v, queries[0].data(), dim, radius) ||
-          (o.mirror && RowWithin(v, queries[1].data(), dim, radius)))
-        ++m.matches;
+    // Widen the search until n distinct performances are found (or all
+    // key-frames were seen).
+    const std::size_t total = s.index.size();
+    std::size_t k = std::min<std::size_t>(
+        total, std::max<std::size_t>(100, 20 * static_cast<std::size_t>(o.n)));
+    struct Best {
+      std::int64_t keyframe = 0;
+      double distance = 0;
+      bool mirrored = false;
     };
-    auto rows = s.rows_of.find(perf);
-    if (rows != s.rows_of.end()) {
-      const int dim = s.index.dim();
-      for (std::size_t r : rows->second)
-        count(s.index.descriptors().data() + r * dim, dim);
-    } else {
-      Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
-      if (!own.ok()) return own.status();
-      for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row)
-        count(own->values.data() + row * own->dim, own->dim);
+    std::map<std::int64_t, Best> best;  // per performance
+    for (;;) {
+      best.clear();
+      for (std::size_t qi = 0; qi < queries.size(); ++qi) {
+        Result<std::vector<PoseNeighbor>> nn = Neighbours(s, queries[qi], k);
+        if (!nn.ok()) return nn.status();
+        KINESPHERE_RETURN_IF_ERROR(perf_of.Fill(*nn));
+        for (const PoseNeighbor& nb : *nn) {
+          const std::int64_t perf = perf_of(nb.id);
+          if (o.exclude_self && self.count(perf)) continue;
+          auto it = best.find(perf);
+          if (it == best.end() || nb.distance < it->second.distance)
+            best[perf] = {nb.id, nb.distance, qi == 1};
+        }
+      }
+      if (static_cast<int>(best.size()) >= o.n || k >= total) break;
+      k = std::min(total, k * 4);
     }
-    answer.results.push_back(std::move(m));
-  }
+    std::vector<std::pair<std::int64_t, Best>> ranked(best.begin(), best.end());
+    std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
+      return a.second.distance < b.second.distance ||
+             (a.second.distance == b.second.distance && a.first < b.first);
+    });
+    const double far = NothingClose(q->form);
+    const double radius = o.match_radius.value_or(DefaultRadius(q->form));
+    answer.match_radius = radius;
+    answer.far_beyond = far;
+    // One result per recording: copies of one content answer once.
+    // Copies have the same descriptors, so the same distance: once n results
+    // are in, only ties can still be copies.
+    std::map<std::string, std::size_t> result_of_hash;
+    for (const auto& [perf, b] : ranked) {
+      if (static_cast<int>(answer.results.size()) >= o.n &&
+          b.distance > answer.results.back().distance + 1e-6)
+        break;
+      Result<PerformanceRecord> p = cat.Get(perf);
+      if (!p.ok()) return p.status();
+      if (auto seen = result_of_hash.find(p->content_hash);
+          seen != result_of_hash.end()) {
+        answer.results[seen->second].same_recording.push_back(p->path);
+        continue;
+      }
+      if (static_cast<int>(answer.results.size()) >= o.n) continue;
+      result_of_hash[p->content_hash] = answer.results.size();
+      PoseMatch m;
+      m.performance_id = perf;
+      m.path = p->path;
+      Result<KeyframeRecord> kf = cat.Keyframe(b.keyframe);
+      if (!kf.ok()) return kf.status();
+      m.keyframe_id = b.keyframe;
+      m.frame = kf->frame;
+      m.time_s = kf->time_s;
+      m.distance = b.distance;
+      m.mirrored = b.mirrored;
+      m.far = b.distance > far;
+      // Matches: this performance's key-frames within the radius, exactly
+      // (from the searcher's rows when it knows them, else the catalog's).
+      const auto count = [&](const float* v, int dim) {
+        if (RowWithin(v, queries[0].data(), dim, radius) ||
+            (o.mirror && RowWithin(v, queries[1].data(), dim, radius)))
+          ++m.matches;
+      };
+      auto rows = s.rows_of.find(perf);
+      if (rows != s.rows_of.end()) {
+        const int dim = s.index.dim();
+        for (std::size_t r : rows->second)
+          count(s.index.descriptors() + r * dim, dim);
+      } else {
+        Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
+        if (!own.ok()) return own.status();
+        for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row)
+          count(own->values.data() + row * own->dim, own->dim);
+      }
+      answer.results.push_back(std::move(m));
+    }
+    return Status::Ok();
+  };
+  KINESPHERE_RETURN_IF_ERROR(RetryOnFault(
+      cat, space, o.exact, o.exact_scan_below, o.notes, o.index_cache, rank));
   return answer;
 }
 
@@ -811,150 +857,152 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
         "short or too still a take, or its key poses lack canonical joints)");
   answer.query_keyframes = static_cast<int>(query.size());
 
-  Result<std::shared_ptr<const Searcher>> searcher =
-      GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below, o.notes,
-                  o.index_cache);
-  if (!searcher.ok()) return searcher.status();
-  const Searcher& s = **searcher;
-  answer.index_rebuilt = s.rebuilt;
-  if (s.index.size() == 0)
-    return Status::NotFound(cat.path() +
-                            ": the catalog has no selected key-frames with "
-                            "pose descriptors to search");
-  if (static_cast<int>(query.front().second.size()) != s.index.dim())
-    return Status::InvalidArgument("the query descriptors have " +
-                                   std::to_string(query.front().second.size()) +
-                                   " values, the catalog's " +
-                                   std::to_string(s.index.dim()));
-  const std::set<std::int64_t> self(answer.self.begin(), answer.self.end());
-  PerformanceOf perf_of(cat, s);
+  const auto rank = [&](const Searcher& s) -> Status {
+    answer.results.clear();
+    answer.index_rebuilt = s.rebuilt;
+    if (s.index.size() == 0)
+      return Status::NotFound(cat.path() +
+                              ": the catalog has no selected key-frames with "
+                              "pose descriptors to search");
+    if (static_cast<int>(query.front().second.size()) != s.index.dim())
+      return Status::InvalidArgument(
+          "the query descriptors have " +
+          std::to_string(query.front().second.size()) +
+          " values, the catalog's " + std::to_string(s.index.dim()));
+    const std::set<std::int64_t> self(answer.self.begin(), answer.self.end());
+    PerformanceOf perf_of(cat, s);
 
-  // Votes and candidates: each query key-frame's nearest key-frames outside
-  // the query's recording.
-  std::map<std::int64_t, int> votes;
-  std::map<std::int64_t, double> nearest;  // candidate -> best distance met
-  const std::size_t total = s.index.size();
-  for (const auto& [frame, d] : query) {
-    std::size_t k = std::min<std::size_t>(
-        total, std::max<std::size_t>(64, 4 * static_cast<std::size_t>(o.n)));
-    for (;;) {
-      Result<std::vector<PoseNeighbor>> nn = Neighbours(s, d, k);
-      if (!nn.ok()) return nn.status();
-      KINESPHERE_RETURN_IF_ERROR(perf_of.Fill(*nn));
-      bool voted = false;
-      for (const PoseNeighbor& nb : *nn) {
-        const std::int64_t perf = perf_of(nb.id);
-        if (self.count(perf)) continue;
-        if (!voted) {
-          ++votes[perf];
-          voted = true;
-        }
-        auto it = nearest.find(perf);
-        if (it == nearest.end() || nb.distance < it->second)
-          nearest[perf] = nb.distance;
-      }
-      if (voted || k >= total) break;
-      k = std::min(total, k * 4);
-    }
-  }
-  // The exact scan scores every performance; the index the candidates it
-  // met, at most the most-voted and nearest max(50, 4n).
-  std::vector<std::int64_t> candidates;
-  if (s.exact) {
-    std::set<std::int64_t> all(s.performance_of_row.begin(),
-                               s.performance_of_row.end());
-    for (std::int64_t p : all)
-      if (!self.count(p)) candidates.push_back(p);
-  } else {
-    for (const auto& [p, d] : nearest) candidates.push_back(p);
-    std::sort(candidates.begin(), candidates.end(),
-              [&](std::int64_t a, std::int64_t b) {
-                const int va = votes.count(a) ? votes[a] : 0;
-                const int vb = votes.count(b) ? votes[b] : 0;
-                if (va != vb) return va > vb;
-                return nearest[a] < nearest[b];
-              });
-    const std::size_t keep = std::max<std::size_t>(50, 4 * o.n);
-    if (candidates.size() > keep) candidates.resize(keep);
-  }
-  // Rows of each candidate: from the searcher's copy when it knows them,
-  // or the catalog.
-  const int dim = s.index.dim();
-  std::vector<SimilarMatch> scored;
-  for (std::int64_t perf : candidates) {
-    std::vector<float> values;
-    std::vector<std::int64_t> ids;
-    auto rows = s.rows_of.find(perf);
-    if (rows != s.rows_of.end()) {
-      for (std::size_t r : rows->second) {
-        ids.push_back(s.index.ids()[r]);
-        values.insert(values.end(), s.index.descriptors().begin() + r * dim,
-                      s.index.descriptors().begin() + (r + 1) * dim);
-      }
-    } else {
-      Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
-      if (!own.ok()) return own.status();
-      ids = std::move(own->keyframe_ids);
-      values = std::move(own->values);
-    }
-    if (ids.empty()) continue;
-    SimilarMatch m;
-    m.performance_id = perf;
-    m.votes = votes.count(perf) ? votes[perf] : 0;
-    // Query -> candidate: each query key-frame's nearest.
-    std::vector<double> back(ids.size(), HUGE_VAL);  // candidate -> query
-    double forward = 0;
+    // Votes and candidates: each query key-frame's nearest key-frames outside
+    // the query's recording.
+    std::map<std::int64_t, int> votes;
+    std::map<std::int64_t, double> nearest;  // candidate -> best distance met
+    const std::size_t total = s.index.size();
     for (const auto& [frame, d] : query) {
-      MatchedKeyframe best;
-      best.query_frame = frame;
-      best.distance = HUGE_VAL;
-      for (std::size_t r = 0; r < ids.size(); ++r) {
-        const double dist = RowDistance(values.data() + r * dim, d.data(), dim);
-        back[r] = std::min(back[r], dist);
-        if (dist < best.distance) {
-          best.distance = dist;
-          best.keyframe_id = ids[r];
+      std::size_t k = std::min<std::size_t>(
+          total, std::max<std::size_t>(64, 4 * static_cast<std::size_t>(o.n)));
+      for (;;) {
+        Result<std::vector<PoseNeighbor>> nn = Neighbours(s, d, k);
+        if (!nn.ok()) return nn.status();
+        KINESPHERE_RETURN_IF_ERROR(perf_of.Fill(*nn));
+        bool voted = false;
+        for (const PoseNeighbor& nb : *nn) {
+          const std::int64_t perf = perf_of(nb.id);
+          if (self.count(perf)) continue;
+          if (!voted) {
+            ++votes[perf];
+            voted = true;
+          }
+          auto it = nearest.find(perf);
+          if (it == nearest.end() || nb.distance < it->second)
+            nearest[perf] = nb.distance;
         }
+        if (voted || k >= total) break;
+        k = std::min(total, k * 4);
       }
-      forward += best.distance;
-      m.matched.push_back(best);
     }
-    double backward = 0;
-    for (double b : back) backward += b;
-    m.score = 0.5 * (forward / query.size() + backward / ids.size());
-    scored.push_back(std::move(m));
-  }
-  std::sort(scored.begin(), scored.end(),
-            [](const SimilarMatch& a, const SimilarMatch& b) {
-              if (a.score != b.score) return a.score < b.score;
-              return a.performance_id < b.performance_id;
-            });
-  const double far = NothingClose(space.form);
-  answer.far_beyond = far;
-  // One result per recording: copies of one content answer once.
-  std::map<std::string, std::size_t> result_of_hash;
-  for (SimilarMatch& m : scored) {
-    if (static_cast<int>(answer.results.size()) >= o.n &&
-        m.score > answer.results.back().score + 1e-6)
-      break;
-    Result<PerformanceRecord> p = cat.Get(m.performance_id);
-    if (!p.ok()) return p.status();
-    if (auto seen = result_of_hash.find(p->content_hash);
-        seen != result_of_hash.end()) {
-      answer.results[seen->second].same_recording.push_back(p->path);
-      continue;
+    // The exact scan scores every performance; the index the candidates it
+    // met, at most the most-voted and nearest max(50, 4n).
+    std::vector<std::int64_t> candidates;
+    if (s.exact) {
+      std::set<std::int64_t> all(s.performance_of_row.begin(),
+                                 s.performance_of_row.end());
+      for (std::int64_t p : all)
+        if (!self.count(p)) candidates.push_back(p);
+    } else {
+      for (const auto& [p, d] : nearest) candidates.push_back(p);
+      std::sort(candidates.begin(), candidates.end(),
+                [&](std::int64_t a, std::int64_t b) {
+                  const int va = votes.count(a) ? votes[a] : 0;
+                  const int vb = votes.count(b) ? votes[b] : 0;
+                  if (va != vb) return va > vb;
+                  return nearest[a] < nearest[b];
+                });
+      const std::size_t keep = std::max<std::size_t>(50, 4 * o.n);
+      if (candidates.size() > keep) candidates.resize(keep);
     }
-    if (static_cast<int>(answer.results.size()) >= o.n) continue;
-    result_of_hash[p->content_hash] = answer.results.size();
-    m.path = p->path;
-    m.far = m.score > far;
-    for (MatchedKeyframe& mk : m.matched) {
-      Result<KeyframeRecord> kf = cat.Keyframe(mk.keyframe_id);
-      if (!kf.ok()) return kf.status();
-      mk.frame = kf->frame;
+    // Rows of each candidate: from the searcher's copy when it knows them,
+    // or the catalog.
+    const int dim = s.index.dim();
+    std::vector<SimilarMatch> scored;
+    for (std::int64_t perf : candidates) {
+      std::vector<float> values;
+      std::vector<std::int64_t> ids;
+      auto rows = s.rows_of.find(perf);
+      if (rows != s.rows_of.end()) {
+        for (std::size_t r : rows->second) {
+          ids.push_back(s.index.ids()[r]);
+          values.insert(values.end(), s.index.descriptors() + r * dim,
+                        s.index.descriptors() + (r + 1) * dim);
+        }
+      } else {
+        Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
+        if (!own.ok()) return own.status();
+        ids = std::move(own->keyframe_ids);
+        values = std::move(own->values);
+      }
+      if (ids.empty()) continue;
+      SimilarMatch m;
+      m.performance_id = perf;
+      m.votes = votes.count(perf) ? votes[perf] : 0;
+      // Query -> candidate: each query key-frame's nearest.
+      std::vector<double> back(ids.size(), HUGE_VAL);  // candidate -> query
+      double forward = 0;
+      for (const auto& [frame, d] : query) {
+        MatchedKeyframe best;
+        best.query_frame = frame;
+        best.distance = HUGE_VAL;
+        for (std::size_t r = 0; r < ids.size(); ++r) {
+          const double dist =
+              RowDistance(values.data() + r * dim, d.data(), dim);
+          back[r] = std::min(back[r], dist);
+          if (dist < best.distance) {
+            best.distance = dist;
+            best.keyframe_id = ids[r];
+          }
+        }
+        forward += best.distance;
+        m.matched.push_back(best);
+      }
+      double backward = 0;
+      for (double b : back) backward += b;
+      m.score = 0.5 * (forward / query.size() + backward / ids.size());
+      scored.push_back(std::move(m));
     }
-    answer.results.push_back(std::move(m));
-  }
+    std::sort(scored.begin(), scored.end(),
+              [](const SimilarMatch& a, const SimilarMatch& b) {
+                if (a.score != b.score) return a.score < b.score;
+                return a.performance_id < b.performance_id;
+              });
+    const double far = NothingClose(space.form);
+    answer.far_beyond = far;
+    // One result per recording: copies of one content answer once.
+    std::map<std::string, std::size_t> result_of_hash;
+    for (SimilarMatch& m : scored) {
+      if (static_cast<int>(answer.results.size()) >= o.n &&
+          m.score > answer.results.back().score + 1e-6)
+        break;
+      Result<PerformanceRecord> p = cat.Get(m.performance_id);
+      if (!p.ok()) return p.status();
+      if (auto seen = result_of_hash.find(p->content_hash);
+          seen != result_of_hash.end()) {
+        answer.results[seen->second].same_recording.push_back(p->path);
+        continue;
+      }
+      if (static_cast<int>(answer.results.size()) >= o.n) continue;
+      result_of_hash[p->content_hash] = answer.results.size();
+      m.path = p->path;
+      m.far = m.score > far;
+      for (MatchedKeyframe& mk : m.matched) {
+        Result<KeyframeRecord> kf = cat.Keyframe(mk.keyframe_id);
+        if (!kf.ok()) return kf.status();
+        mk.frame = kf->frame;
+      }
+      answer.results.push_back(std::move(m));
+    }
+    return Status::Ok();
+  };
+  KINESPHERE_RETURN_IF_ERROR(RetryOnFault(
+      cat, space, o.exact, o.exact_scan_below, o.notes, o.index_cache, rank));
   return answer;
 }
 
