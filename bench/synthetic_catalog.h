@@ -1,12 +1,14 @@
 // A synthetic catalog for the benchmarks: `n / per_take` performances of
 // `per_take` selected key-frames each, 22 body points, whose 153-D pose
 // descriptors are the "manifold" distribution of synthetic_descriptors.h
-// (seeded, so the same for the same arguments). `first_take` numbers the
+// (seeded, so the same for the same arguments), each take its own content
+// hash (its own recording). `first_take` numbers the
 // paths (/synthetic/take_<t>.bvh): writing a take again with the same
 // number replaces it, as re-indexing a changed file does.
 #ifndef KINESPHERE_BENCH_SYNTHETIC_CATALOG_H_
 #define KINESPHERE_BENCH_SYNTHETIC_CATALOG_H_
 
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -25,7 +27,11 @@ inline Status WriteSyntheticTakes(Catalog& c, int takes, int per_take,
     IndexedTake take;
     PerformanceRecord& p = take.performance;
     p.path = "/synthetic/take_" + std::to_string(t) + ".bvh";
-    p.content_hash = "0000000000000000";
+    // One recording per take (the same hash would make them all copies of
+    // one, which a query answers once and `similar` leaves out as self).
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%016x", static_cast<unsigned>(t));
+    p.content_hash = hash;
     p.format = "bvh";
     p.frames = per_take * 2;
     p.fps = 60;

@@ -21,7 +21,8 @@
 
 namespace {
 
-constexpr std::size_t kBlock = 4096;
+constexpr std::size_t kHeader = 4096;  // the header
+constexpr std::size_t kBlock = 1024;   // the checksummed blocks
 
 std::uint64_t U64(const std::string& b, std::size_t at) {
   std::uint64_t v;
@@ -45,17 +46,17 @@ extern "C" int LLVMFuzzerInitialize(int*, char***) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
                                       std::size_t size) {
   std::string b(reinterpret_cast<const char*>(data), size);
-  if (b.size() >= kBlock) {
+  if (b.size() >= kHeader) {
     std::memcpy(&b[0], "KSPOSEIX", 8);
     const std::uint32_t version = 4;
     std::memcpy(&b[8], &version, 4);
     // The block table where the header says, when it fits the input.
     const std::uint64_t table = U64(b, 96);
-    if (table >= kBlock && table <= b.size()) {
-      const std::uint64_t blocks = (table - kBlock + kBlock - 1) / kBlock;
+    if (table >= kHeader && table <= b.size()) {
+      const std::uint64_t blocks = (table - kHeader + kBlock - 1) / kBlock;
       if (blocks <= (b.size() - table) / 8) {
         for (std::uint64_t i = 0; i < blocks; ++i) {
-          const std::uint64_t at = kBlock + i * kBlock;
+          const std::uint64_t at = kHeader + i * kBlock;
           SetU64(b, table + 8 * i,
                  XXH3_64bits(b.data() + at,
                              std::min<std::uint64_t>(kBlock, table - at)));
@@ -63,15 +64,15 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data,
         SetU64(b, 104, XXH3_64bits(b.data() + table, blocks * 8));
       }
     }
-    std::string head = b.substr(0, kBlock);
+    std::string head = b.substr(0, kHeader);
     std::memset(&head[120], 0, 8);
-    SetU64(b, 120, XXH3_64bits(head.data(), kBlock));
+    SetU64(b, 120, XXH3_64bits(head.data(), kHeader));
   }
   {
     std::ofstream f(g_path, std::ios::binary | std::ios::trunc);
     f.write(b.data(), static_cast<std::streamsize>(b.size()));
   }
-  const std::uint64_t tag = b.size() >= kBlock ? U64(b, 48) : 0;
+  const std::uint64_t tag = b.size() >= kHeader ? U64(b, 48) : 0;
   kinesphere::Result<kinesphere::PoseIndex> idx =
       kinesphere::PoseIndex::LoadStandalone(g_path, tag);
   if (!idx.ok() || idx->dim() <= 0 || idx->dim() > 4096) return 0;

@@ -371,7 +371,8 @@ TEST(PoseIndex, BadInputIsAnError) {
 namespace kinesphere {
 namespace {
 
-constexpr std::size_t kBlock = 4096;
+constexpr std::size_t kHeader = 4096;  // the header
+constexpr std::size_t kBlock = 1024;   // the checksummed blocks
 
 std::uint64_t U64At(const std::string& b, std::size_t at) {
   std::uint64_t v;
@@ -383,18 +384,18 @@ std::uint64_t U64At(const std::string& b, std::size_t at) {
 // would: the block table, its hash and the header's hash.
 std::string FixChecksums(std::string bytes) {
   const std::size_t table = U64At(bytes, 96);
-  const std::size_t blocks = (table - kBlock + kBlock - 1) / kBlock;
+  const std::size_t blocks = (table - kHeader + kBlock - 1) / kBlock;
   for (std::size_t b = 0; b < blocks; ++b) {
-    const std::size_t at = kBlock + b * kBlock;
+    const std::size_t at = kHeader + b * kBlock;
     const std::uint64_t h =
         XXH3_64bits(bytes.data() + at, std::min(kBlock, table - at));
     std::memcpy(&bytes[table + 8 * b], &h, 8);
   }
   const std::uint64_t th = XXH3_64bits(bytes.data() + table, blocks * 8);
   std::memcpy(&bytes[104], &th, 8);
-  std::string head = bytes.substr(0, kBlock);
+  std::string head = bytes.substr(0, kHeader);
   std::memset(&head[120], 0, 8);
-  const std::uint64_t hh = XXH3_64bits(head.data(), kBlock);
+  const std::uint64_t hh = XXH3_64bits(head.data(), kHeader);
   std::memcpy(&bytes[120], &hh, 8);
   return bytes;
 }
@@ -479,7 +480,7 @@ TEST(PoseIndex, TruncatedOrFlippedFileIsAlwaysDetected) {
   for (int trial = 0; trial < 300; ++trial) {
     // Half in the header and the block table, half anywhere.
     std::size_t at = rng() % good.size();
-    if (trial % 4 == 0) at = rng() % kBlock;
+    if (trial % 4 == 0) at = rng() % kHeader;
     if (trial % 4 == 1)
       at = U64At(good, 96) + rng() % (good.size() - U64At(good, 96));
     std::string bad = good;
@@ -494,7 +495,7 @@ TEST(PoseIndex, TruncatedOrFlippedFileIsAlwaysDetected) {
           << r.status().message();
       continue;
     }
-    ASSERT_GE(at, kBlock) << "a flipped header byte loaded";
+    ASSERT_GE(at, kHeader) << "a flipped header byte loaded";
     for (std::size_t q = 0; q < 4; ++q) {
       Result<std::vector<PoseNeighbor>> nn = r->Search(Row(queries, q), 10);
       if (!nn.ok()) {

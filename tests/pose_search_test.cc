@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <limits>
 #include <map>
@@ -161,6 +162,68 @@ TEST(PoseSearch, AnIndexFileOfAnotherCatalogIsNotUsed) {
   }
   o.exact = false;
   EXPECT_FALSE(FindPose(o)->index_rebuilt);
+}
+
+// Issue 13, item 4: the index file is mapped and checked as it is read; a
+// damaged one (a flipped byte in the header or in the stored descriptors,
+// a truncation) is found at load or by the search, and the query rebuilds
+// it and answers as before, never crashes or answers from bad bytes.
+TEST(PoseSearch, ACorruptedOrTruncatedIndexFileIsRebuilt) {
+  SynthArchive a;
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.exact_scan_below = 0;  // the index file, not the scan
+  o.keyframe = 1;
+  Result<PoseAnswer> first = FindPose(o);
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  SimilarOptions so;
+  so.db_path = a.db;
+  so.performance = "1";
+  so.exact_scan_below = 0;
+  Result<SimilarAnswer> sim_first = FindSimilar(so);
+  ASSERT_TRUE(sim_first.ok()) << sim_first.status().message();
+  const std::string path = a.db + ".poses-selected-context.idx";
+  const std::string good = testing::ReadFile(path);
+  ASSERT_GT(good.size(), 4096u);
+  std::uint64_t data_at;
+  std::memcpy(&data_at, good.data() + 80, 8);
+  std::map<std::string, std::string> damaged;
+  damaged["header byte"] = good;
+  damaged["header byte"][20] ^= 0x04;
+  damaged["descriptor byte"] = good;
+  damaged["descriptor byte"][data_at + 10] ^= 0x40;
+  damaged["truncated end"] = good.substr(0, good.size() - 5);
+  damaged["truncated header"] = good.substr(0, 100);
+  for (const auto& [what, bytes] : damaged) {
+    testing::WriteFile(path, bytes);
+    std::ostringstream notes;
+    o.notes = &notes;
+    Result<PoseAnswer> r = FindPose(o);
+    ASSERT_TRUE(r.ok()) << what << ": " << r.status().message();
+    EXPECT_TRUE(r->index_rebuilt) << what;
+    ASSERT_EQ(r->results.size(), first->results.size()) << what;
+    for (std::size_t i = 0; i < r->results.size(); ++i) {
+      EXPECT_EQ(r->results[i].keyframe_id, first->results[i].keyframe_id);
+      EXPECT_EQ(r->results[i].distance, first->results[i].distance);
+      EXPECT_EQ(r->results[i].matches, first->results[i].matches);
+    }
+    if (what == "descriptor byte")  // found by the search, not the load
+      EXPECT_NE(notes.str().find(path + ": "), std::string::npos)
+          << notes.str();
+    o.notes = nullptr;
+    EXPECT_FALSE(FindPose(o)->index_rebuilt) << what << ": not saved again";
+
+    testing::WriteFile(path, bytes);
+    Result<SimilarAnswer> sr = FindSimilar(so);
+    ASSERT_TRUE(sr.ok()) << what << ": " << sr.status().message();
+    EXPECT_TRUE(sr->index_rebuilt) << what;
+    ASSERT_EQ(sr->results.size(), sim_first->results.size()) << what;
+    for (std::size_t i = 0; i < sr->results.size(); ++i) {
+      EXPECT_EQ(sr->results[i].performance_id,
+                sim_first->results[i].performance_id);
+      EXPECT_EQ(sr->results[i].score, sim_first->results[i].score);
+    }
+  }
 }
 
 TEST(PoseSearch, APrunedTakeIsNeverAnswered) {

@@ -29,18 +29,18 @@
 //                 of; 0 = none)
 //   56   u32,u32  trees T (0: no forest, for the exact kind and N < 256),
 //                 branching (informational)
-//   64   u64      block size B (4096)
-//   72   u64      ids offset (B): N x i64
+//   64   u64      block size B (1024)
+//   72   u64      ids offset (4096, the header's size): N x i64
 //   80   u64      descriptors offset (64-aligned): N x D x f32, row-major
 //   88   u64      nodes offset (64-aligned): the T trees' nodes, 12 bytes
 //                 each (kd_forest_format.h), tree after tree
 //   96   u64      block table offset (8-aligned): one XXH3-64 per B bytes
-//                 of everything from B up to the table (the last block
+//                 of everything from 4096 up to the table (the last block
 //                 shorter)
 //   104  u64      XXH3-64 of the block table
-//   120  u64      XXH3-64 of bytes 0..B-1 with this field zero
+//   120  u64      XXH3-64 of bytes 0..4095 with this field zero
 //   128  u64[T+1] tree t is nodes [start[t], start[t+1]), each 2N - 1 long
-//   ...  zero up to B
+//   ...  zero up to 4096
 // Every offset is a function of (N, D, T), so Load recomputes them rather
 // than trusting them. Load and LoadStandalone check magic, version (another
 // is Unsupported: rebuild), the header's checksum, shape, tag or

@@ -37,9 +37,13 @@ constexpr char kMagic[8] = {'K', 'S', 'P', 'O', 'S', 'E', 'I', 'X'};
 // 3: the k-d forest in FLANN's serialisation, checked, then loaded by FLANN.
 // 4: flat arrays used where they are mapped, block checksums.
 constexpr std::uint32_t kVersion = 4;
-constexpr std::uint64_t kBlock = 4096;  // the header; the checksummed blocks
+constexpr std::uint64_t kHeader = 4096;  // the header's size
+// The checksummed blocks: small, as a search reads one row (612 bytes for
+// 153 floats) here and one node there, and checks all of each block it
+// touches; the table (8 bytes a KiB) is checked whole at load.
+constexpr std::uint64_t kBlock = 1024;
 constexpr std::uint64_t kTreesAt = 128;
-constexpr std::uint32_t kMaxSavedTrees = (kBlock - kTreesAt) / 8 - 1;
+constexpr std::uint32_t kMaxSavedTrees = (kHeader - kTreesAt) / 8 - 1;
 constexpr std::uint64_t kMaxRows = std::uint64_t{1} << 31;
 // Below this many rows approximate kinds are searched by brute force (FLANN
 // gains nothing there, and its k-means tree needs more points than branches).
@@ -66,11 +70,11 @@ struct Layout {
 };
 Layout MakeLayout(std::uint64_t rows, std::uint64_t dim, std::uint64_t nodes) {
   Layout l;
-  l.ids = kBlock;
+  l.ids = kHeader;
   l.data = Align(l.ids + rows * sizeof(std::int64_t), 64);
   l.nodes = Align(l.data + rows * dim * sizeof(float), 64);
   l.table = Align(l.nodes + nodes * sizeof(KdNode), 8);
-  l.blocks = (l.table - kBlock + kBlock - 1) / kBlock;
+  l.blocks = (l.table - kHeader + kBlock - 1) / kBlock;
   l.size = l.table + l.blocks * 8;
   return l;
 }
@@ -90,14 +94,14 @@ struct Header {
 };
 
 std::uint64_t HeaderHash(const unsigned char* page) {
-  unsigned char copy[kBlock];
-  std::memcpy(copy, page, kBlock);
+  unsigned char copy[kHeader];
+  std::memcpy(copy, page, kHeader);
   std::memset(copy + 120, 0, 8);
-  return XXH3_64bits(copy, kBlock);
+  return XXH3_64bits(copy, kHeader);
 }
 
 void EncodeHeader(const Header& h, unsigned char* out) {
-  std::memset(out, 0, kBlock);
+  std::memset(out, 0, kHeader);
   std::memcpy(out, kMagic, 8);
   Put<std::uint32_t>(out + 8, kVersion);
   Put<std::uint32_t>(out + 12, h.kind);
@@ -178,7 +182,7 @@ class BodyWriter {
   std::FILE* f_;
   std::vector<unsigned char> buf_;
   std::size_t fill_ = 0;
-  std::uint64_t at_ = kBlock;  // file offset of the next byte
+  std::uint64_t at_ = kHeader;  // file offset of the next byte
   bool ok_ = true;
   std::vector<std::uint64_t> hashes_;
 };
@@ -477,8 +481,8 @@ Status PoseIndex::Save(const std::string& path, std::uint64_t tag) const {
   const std::string tmp = path + ".tmp";
   File file(std::fopen(tmp.c_str(), "wb"));
   if (!file) return Status::IOError(tmp + ": cannot create: " + ErrnoText());
-  std::vector<unsigned char> head(kBlock, 0);
-  bool ok = std::fwrite(head.data(), 1, kBlock, file.get()) == kBlock;
+  std::vector<unsigned char> head(kHeader, 0);
+  bool ok = std::fwrite(head.data(), 1, kHeader, file.get()) == kHeader;
   BodyWriter body(file.get());
   if (ok) {
     body.Put(impl.ids, h.rows * sizeof(std::int64_t));
@@ -500,7 +504,7 @@ Status PoseIndex::Save(const std::string& path, std::uint64_t tag) const {
   }
   EncodeHeader(h, head.data());
   ok = ok && std::fseek(file.get(), 0, SEEK_SET) == 0 &&
-       std::fwrite(head.data(), 1, kBlock, file.get()) == kBlock;
+       std::fwrite(head.data(), 1, kHeader, file.get()) == kHeader;
   ok = (std::fflush(file.get()) == 0) && ok;
   const std::string err = ErrnoText();
   if (std::fclose(file.release()) != 0) ok = false;
@@ -551,7 +555,7 @@ Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
     return Status::InvalidArgument(
         path + ": not a regular file (a pose index is one)");
   const std::uint64_t file_size = static_cast<std::uint64_t>(st.st_size);
-  std::vector<unsigned char> head(kBlock);
+  std::vector<unsigned char> head(kHeader);
   auto read_at = [&](std::size_t n) {
     std::size_t got = 0;
     while (got < n) {
@@ -574,7 +578,7 @@ Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
                                std::to_string(version) + ", expected " +
                                std::to_string(kVersion) + "; rebuild it");
   }
-  if (file_size < kBlock || !read_at(kBlock))
+  if (file_size < kHeader || !read_at(kHeader))
     return Status::Corrupt(path + ": not a pose index (truncated header: " +
                            std::to_string(file_size) + " bytes)");
   const unsigned char* p = head.data();
@@ -677,7 +681,7 @@ Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
   impl.rows = h.rows;
   impl.fingerprint = h.fingerprint;
   impl.checked = std::make_unique<CheckedBytes>(
-      base + kBlock, h.layout.table - kBlock, hashes, kBlock);
+      base + kHeader, h.layout.table - kHeader, hashes, kBlock);
   impl.tree_start = std::move(h.tree_start);
   if (given) {
     impl.own_data = std::move(*given_descriptors);
