@@ -78,9 +78,9 @@ struct PoseIndexOptions {
   // kKdForest: number of randomized trees. 4, by measurement at 1M rows of
   // 153-D context descriptors (bench/pose_index_bench.cc, k = 10, 512
   // checks, descriptors of real frames with noise): 4 trees give recall@10
-  // 0.963 at a median 0.41 ms, built in 43 s and loaded in 9 s; 8 trees
-  // 0.959 at 0.65 ms, 38 s and 11 s; 2 trees 0.948 at 0.34 ms. A one-shot
-  // query process pays the load every time.
+  // 0.963 at a median 0.41 ms, built in 43 s; 8 trees 0.959 at 0.65 ms,
+  // 38 s; 2 trees 0.948 at 0.34 ms. (Loading took 9 s / 11 s in format 3;
+  // format 4 is mapped, and a query reads only what its search touches.)
   int trees = 4;
   int branching = 32;  // kKMeans: branching factor
   int iterations = 7;  // kKMeans: k-means iterations per level
