@@ -38,6 +38,10 @@
 #   WORK=DIR               catalogs (default: a temporary folder, removed on
 #                          exit unless KEEP_TMP=1)
 #   OUT=DIR                logs (default: WORK)
+#   QUERIES_ONLY=1         keep WORK's catalogs and their ingest logs from an
+#                          earlier run (and the pose index, if present):
+#                          measure the queries again (after a change of
+#                          the query code, or on a quieter machine)
 set -euo pipefail
 
 BUILD=${1:-build}
@@ -83,17 +87,23 @@ fi
 OUT=${OUT:-$WORK}
 mkdir -p "$OUT" "$ARCHIVES"
 
-# Seconds and peak RSS (MB) of one run: "wall user+sys rss_mb".
-timed() {  # timed LOG CMD...
-  local log=$1
-  shift
-  /usr/bin/time -v -o "$log.time" "$@" </dev/null >"$log.out" 2>"$log.err"
+# Seconds and peak RSS (MB) of a run, from its /usr/bin/time -v log:
+# "wall user+sys rss_mb".
+timed_log() {  # timed_log LOG
   awk -F': ' '
     /Elapsed \(wall clock\)/ { n = split($2, p, ":"); w = 0;
                                for (i = 1; i <= n; i++) w = w * 60 + p[i] }
     /User time/ { u = $2 } /System time/ { s = $2 }
     /Maximum resident set size/ { r = $2 / 1024 }
-    END { printf "%.2f %.2f %.0f\n", w, u + s, r }' "$log.time"
+    END { printf "%.2f %.2f %.0f\n", w, u + s, r }' "$1.time"
+}
+
+# One run: LOG.out, LOG.err, LOG.time, and timed_log's line.
+timed() {  # timed LOG CMD...
+  local log=$1
+  shift
+  /usr/bin/time -v -o "$log.time" "$@" </dev/null >"$log.out" 2>"$log.err"
+  timed_log "$log"
 }
 
 # hyperfine's mean and standard deviation: "mean±sd" in seconds.
@@ -123,9 +133,17 @@ for N in $SIZES; do
   fi
   LOG=$OUT/scale-$N
   : >"$LOG.txt"
+  CAT=$WORK/scale-$N.db
   best_wall="" best=""
+  if [[ ${QUERIES_ONLY:-0} == 1 ]]; then
+    [[ -f $CAT && -f $LOG-ingest.time ]] ||
+      { echo "scale_bench.sh: QUERIES_ONLY=1 but no $CAT or $LOG-ingest.time" >&2; exit 2; }
+    best=$(timed_log "$LOG-ingest")
+    summary_line=$(cat "$LOG-ingest.out" "$LOG-ingest.err" | grep -E "^indexed " | tail -1 || true)
+    echo "ingest (an earlier run): wall CPU RSS = $best; $summary_line" >>"$LOG.txt"
+  fi
   for r in $(seq 1 "$INGEST_REPEATS"); do
-    CAT=$WORK/scale-$N.db
+    [[ ${QUERIES_ONLY:-0} == 1 ]] && break
     rm -f "$CAT" "$CAT"-* "$CAT".*
     sync
     res=$(timed "$LOG-ingest" "$INDEX" --db "$CAT" -j "$JOBS" "$ARCH")
@@ -154,7 +172,12 @@ for N in $SIZES; do
     python3 -c 'import json,sys; print(json.load(sys.stdin)["keyframes"][0]["id"])')
   echo "middle: performance $MID ($TAKE), key-frame $KF; $KEYS selected key-frames" >>"$LOG.txt"
 
-  cold=$(timed "$LOG-cold" "$QUERY" --db "$CAT" pose --keyframe "$KF")
+  if [[ ${QUERIES_ONLY:-0} == 1 && -f $LOG-cold.time ]] &&
+    [[ -f $CAT.poses-selected-context.idx || $KEYS -lt 8000 ]]; then
+    cold=$(timed_log "$LOG-cold")  # the index was built by that run
+  else
+    cold=$(timed "$LOG-cold" "$QUERY" --db "$CAT" pose --keyframe "$KF")
+  fi
   COLD=${cold%% *}
   IDX_MB=$(awk -v b="$(stat -c %s "$CAT.poses-selected-context.idx" 2>/dev/null || echo 0)" \
     'BEGIN { printf "%.1f", b / 1e6 }')

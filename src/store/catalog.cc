@@ -779,8 +779,35 @@ Result<PerformanceRecord> Catalog::FindOne(const std::string& spec) {
 }
 
 Result<std::vector<PerformanceRecord>> Catalog::Find(const std::string& spec) {
-  // Matched on ids and paths alone; only the candidates are read in full
-  // (List would count every performance's key-frames).
+  // An id, then a path exactly (absolute or relative to the current
+  // directory): one indexed lookup each (the rowid; path is UNIQUE), so
+  // that they cost the same at any archive size.
+  if (!spec.empty() &&
+      spec.find_first_not_of("0123456789") == std::string::npos &&
+      spec.size() < 19) {
+    Result<PerformanceRecord> p = Get(std::stoll(spec));
+    if (p.ok()) return std::vector<PerformanceRecord>{std::move(p).value()};
+    if (p.status().code() != Status::Code::kNotFound) return p.status();
+  }
+  std::error_code ec;
+  const std::string abs =
+      std::filesystem::absolute(spec, ec).lexically_normal().string();
+  {
+    Stmt s(db_,
+           "SELECT id FROM performances WHERE path = ? OR path = ? ORDER BY "
+           "path LIMIT 1");
+    if (!s.ok()) return Error("finding a performance");
+    s.Bind(1, spec).Bind(2, abs);
+    const int rc = s.Step();
+    if (rc == SQLITE_ROW) {
+      Result<PerformanceRecord> p = Get(s.Int(0));
+      if (!p.ok()) return p.status();
+      return std::vector<PerformanceRecord>{std::move(p).value()};
+    }
+    if (rc != SQLITE_DONE) return Error("finding a performance");
+  }
+  // Else matched on ids and paths alone; only the candidates are read in
+  // full (List would count every performance's key-frames).
   struct Entry {
     std::int64_t id;
     std::string path;
@@ -803,20 +830,6 @@ Result<std::vector<PerformanceRecord>> Catalog::Find(const std::string& spec) {
     }
     return out;
   };
-  // An id.
-  if (!spec.empty() &&
-      spec.find_first_not_of("0123456789") == std::string::npos &&
-      spec.size() < 19) {
-    std::int64_t id = std::stoll(spec);
-    for (const Entry& e : all)
-      if (e.id == id) return records({&e});
-  }
-  // A path, exactly (absolute or relative to the current directory).
-  std::error_code ec;
-  std::string abs =
-      std::filesystem::absolute(spec, ec).lexically_normal().string();
-  for (const Entry& e : all)
-    if (e.path == spec || e.path == abs) return records({&e});
   // A suffix that starts at a path component boundary ("take.bvh",
   // "noh/take.bvh"); failing that, any suffix of the path ("_pro.bvh").
   std::vector<const Entry*> out, loose;
