@@ -22,6 +22,7 @@
 // Run: serve_bench [--benchmark_filter=steady]
 #include <benchmark/benchmark.h>
 #include <httplib.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -62,7 +63,10 @@ struct Fixture {
 Fixture& Catalogue() {
   static Fixture f;
   if (!f.db.empty()) return f;
-  f.dir = fs::temp_directory_path() / "kinesphere-serve-bench";
+  // Named by the process, so that two runs at once (several people share
+  // this machine) do not remove each other's catalog.
+  f.dir = fs::temp_directory_path() /
+          ("kinesphere-serve-bench-" + std::to_string(::getpid()));
   fs::remove_all(f.dir);
   fs::create_directories(f.dir);
   f.db = (f.dir / "k.db").string();
@@ -74,6 +78,8 @@ Fixture& Catalogue() {
     std::exit(1);
   }
   f.max_keyframe = static_cast<std::int64_t>(kTakes) * kPerTake;
+  if (std::getenv("KEEP_TMP") != nullptr)
+    std::fprintf(stderr, "catalog: %s (kept)\n", f.db.c_str());
   return f;
 }
 
@@ -204,6 +210,7 @@ BENCHMARK(BM_ServeSimilarPoses_steady)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ServeSimilarPoses_reindex)
+    ->Arg(1)
     ->Arg(8)
     ->Iterations(1)
     ->UseRealTime()

@@ -7,6 +7,7 @@
 #ifndef KINESPHERE_BENCH_SYNTHETIC_CATALOG_H_
 #define KINESPHERE_BENCH_SYNTHETIC_CATALOG_H_
 
+#include <cstdio>
 #include <random>
 #include <string>
 #include <vector>
@@ -25,7 +26,12 @@ inline Status WriteSyntheticTakes(Catalog& c, int takes, int per_take,
     IndexedTake take;
     PerformanceRecord& p = take.performance;
     p.path = "/synthetic/take_" + std::to_string(t) + ".bvh";
-    p.content_hash = "0000000000000000";
+    // Each take its own recording (as distinct files are): one content
+    // hash shared by all would make every take a copy of every other, and
+    // pose/similar would fold them all into one result.
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%08x%08x", seed, static_cast<unsigned>(t));
+    p.content_hash = hash;
     p.format = "bvh";
     p.frames = per_take * 2;
     p.fps = 60;
