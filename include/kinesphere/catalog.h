@@ -23,6 +23,10 @@ struct sqlite3;
 
 namespace kinesphere {
 
+namespace internal {
+class StatementCache;  // src/store/catalog.cc
+}
+
 struct PerformanceRecord {
   std::int64_t id = 0;
   std::string path;  // absolute
@@ -40,8 +44,8 @@ struct PerformanceRecord {
   // The pose descriptor version (descriptor.h) its key-frames were
   // described with.
   int descriptor_version = 0;
-  int keyframes = 0;           // filled by List(): all raw extrema
-  int selected_keyframes = 0;  // filled by List()
+  int keyframes = 0;           // filled by List(), Get(): all raw extrema
+  int selected_keyframes = 0;  // filled by List(), Get()
   double duration_s() const { return fps > 0 ? frames / fps : 0; }
 };
 
@@ -137,6 +141,12 @@ class Catalog {
 
   Result<std::vector<PerformanceRecord>> List();
   Result<PerformanceRecord> Get(std::int64_t id);
+  // The same record without the key-frame counts (keyframes and
+  // selected_keyframes are 0), which cost most of a Get: for searches that
+  // need the path, content hash and descriptor fields of many results.
+  Result<PerformanceRecord> GetWithoutCounts(std::int64_t id);
+  // The id of the performance stored at exactly `path`; 0 for none.
+  Result<std::int64_t> IdOfPath(const std::string& path);
   // Resolves what a person typed: an id, a path, or a unique file-name or
   // path suffix. Returns every candidate (none: empty; several: ambiguous).
   Result<std::vector<PerformanceRecord>> Find(const std::string& spec);
@@ -173,6 +183,30 @@ class Catalog {
   // that is not in the catalog.
   Result<std::vector<std::int64_t>> PerformancesOf(
       const std::vector<std::int64_t>& keyframe_ids);
+  // What tells cheaply whether a performance's key-frames differ between
+  // two states of the catalog (for indexes kept in memory that follow it):
+  // Put gives all of a take's key-frames ids never handed out before, and
+  // key-frames are never changed in place, so equal stamps mean the same
+  // key-frames. One per performance, in id order.
+  struct KeyframeStamp {
+    std::int64_t performance_id = 0;
+    std::int64_t first_keyframe_id = 0;  // 0 when it has none
+    std::int64_t last_keyframe_id = 0;
+    std::int64_t keyframe_count = 0;
+    int descriptor_version = 0;
+    std::string content_hash;
+    std::string indexed_at;
+    bool operator==(const KeyframeStamp& o) const {
+      return performance_id == o.performance_id &&
+             first_keyframe_id == o.first_keyframe_id &&
+             last_keyframe_id == o.last_keyframe_id &&
+             keyframe_count == o.keyframe_count &&
+             descriptor_version == o.descriptor_version &&
+             content_hash == o.content_hash && indexed_at == o.indexed_at;
+    }
+    bool operator!=(const KeyframeStamp& o) const { return !(*this == o); }
+  };
+  Result<std::vector<KeyframeStamp>> KeyframeStamps();
   // Grows with every Put/Remove; lets derived indexes notice changes.
   Result<std::int64_t> Generation();
   // A random 32-hex-digit identity given to the catalog when it is first
@@ -228,6 +262,10 @@ class Catalog {
   Status BringUpToDate();
   Status NewStateToken();
   Status Exec(const char* sql);
+  Result<PerformanceRecord> GetPerformance(std::int64_t id, bool counts);
+  // Steps `sql` (no parameters) to its end through the statement cache;
+  // `what` names it in errors.
+  Status Run(const char* sql, const char* what);
   Status Error(const char* what) const;
   Status BumpGeneration();
   Status RecordLastIds();
@@ -237,6 +275,8 @@ class Catalog {
   Result<std::string> MetaText(const char* key, const char* what);
 
   sqlite3* db_;
+  // This connection's prepared statements, reused (catalog.cc).
+  std::unique_ptr<internal::StatementCache> stmts_;
   std::string path_;
   std::string shown_;  // path_ for messages (control characters escaped)
   bool writable_ = false;

@@ -110,6 +110,22 @@ class PoseIndex {
   Result<std::vector<PoseNeighbor>> SearchExact(const std::vector<float>& query,
                                                 int k) const;
 
+  // The same searches by row (0 to size() - 1, the row of ids()[row]) with
+  // squared distances, in the same order: for callers that keep facts per
+  // row. Search's distances are the square roots of these.
+  struct RowHit {
+    std::size_t row = 0;
+    float squared = 0;
+  };
+  Result<std::vector<RowHit>> SearchRows(const std::vector<float>& query,
+                                         int k, int checks = 0) const;
+  Result<std::vector<RowHit>> SearchExactRows(const std::vector<float>& query,
+                                              int k) const;
+  // SearchExact's distance of two rows of `dim` floats, squared (a float
+  // sum in index order: the exact search's ties and bits).
+  static float SquaredDistance(const float* a, const float* b,
+                               std::size_t dim);
+
   // Writes the index and its dataset to `path` (via `path`.tmp + rename, so
   // a reader never sees a half-written file), labelled with `tag`.
   // Errors: IOError naming the file; Unsupported for a k-means tree.
@@ -153,6 +169,7 @@ class PoseIndex {
                                     std::vector<std::int64_t>* given_ids,
                                     int given_dim,
                                     std::optional<std::uint64_t> tag);
+  Status CheckQuery(const std::vector<float>& query, int k) const;
   std::unique_ptr<Impl> impl_;
 };
 

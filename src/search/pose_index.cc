@@ -204,20 +204,26 @@ Result<PoseIndex> PoseIndex::Build(std::vector<float> descriptors,
   return index;
 }
 
-Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
-    const std::vector<float>& query, int k) const {
+Status PoseIndex::CheckQuery(const std::vector<float>& query, int k) const {
   if (k <= 0) {
     return Status::InvalidArgument("pose search: k must be positive, got " +
                                    std::to_string(k));
   }
-  const Impl& impl = *impl_;
-  std::vector<PoseNeighbor> out;
-  if (impl.ids.empty()) return out;
-  if (query.size() != static_cast<std::size_t>(impl.dim)) {
+  if (!impl_->ids.empty() &&
+      query.size() != static_cast<std::size_t>(impl_->dim)) {
     return Status::InvalidArgument(
         "pose search: query has " + std::to_string(query.size()) +
-        " values, the index has dimension " + std::to_string(impl.dim));
+        " values, the index has dimension " + std::to_string(impl_->dim));
   }
+  return Status::Ok();
+}
+
+Result<std::vector<PoseIndex::RowHit>> PoseIndex::SearchExactRows(
+    const std::vector<float>& query, int k) const {
+  KINESPHERE_RETURN_IF_ERROR(CheckQuery(query, k));
+  const Impl& impl = *impl_;
+  std::vector<RowHit> out;
+  if (impl.ids.empty()) return out;
   const std::size_t n = impl.ids.size();
   const std::size_t d = static_cast<std::size_t>(impl.dim);
   const std::size_t kk = std::min<std::size_t>(static_cast<std::size_t>(k), n);
@@ -225,12 +231,7 @@ Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
   std::priority_queue<std::pair<float, std::size_t>> heap;
   const float* q = query.data();
   for (std::size_t i = 0; i < n; ++i) {
-    const float* row = impl.data.data() + i * d;
-    float s = 0;
-    for (std::size_t a = 0; a < d; ++a) {
-      const float diff = row[a] - q[a];
-      s += diff * diff;
-    }
+    const float s = SquaredDistance(impl.data.data() + i * d, q, d);
     if (heap.size() < kk) {
       heap.emplace(s, i);
     } else if (s < heap.top().first) {
@@ -240,25 +241,38 @@ Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
   }
   out.resize(heap.size());
   for (std::size_t r = heap.size(); r-- > 0;) {
-    out[r] = {impl.ids[heap.top().second], std::sqrt(heap.top().first)};
+    out[r] = {heap.top().second, heap.top().first};
     heap.pop();
   }
   return out;
 }
 
-Result<std::vector<PoseNeighbor>> PoseIndex::Search(
+float PoseIndex::SquaredDistance(const float* row, const float* q,
+                                 std::size_t d) {
+  float s = 0;
+  for (std::size_t a = 0; a < d; ++a) {
+    const float diff = row[a] - q[a];
+    s += diff * diff;
+  }
+  return s;
+}
+
+Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
+    const std::vector<float>& query, int k) const {
+  Result<std::vector<RowHit>> rows = SearchExactRows(query, k);
+  if (!rows.ok()) return rows.status();
+  std::vector<PoseNeighbor> out;
+  out.reserve(rows->size());
+  for (const RowHit& h : *rows)
+    out.push_back({impl_->ids[h.row], std::sqrt(h.squared)});
+  return out;
+}
+
+Result<std::vector<PoseIndex::RowHit>> PoseIndex::SearchRows(
     const std::vector<float>& query, int k, int checks) const {
   const Impl& impl = *impl_;
-  if (!impl.flann) return SearchExact(query, k);
-  if (k <= 0) {
-    return Status::InvalidArgument("pose search: k must be positive, got " +
-                                   std::to_string(k));
-  }
-  if (query.size() != static_cast<std::size_t>(impl.dim)) {
-    return Status::InvalidArgument(
-        "pose search: query has " + std::to_string(query.size()) +
-        " values, the index has dimension " + std::to_string(impl.dim));
-  }
+  if (!impl.flann) return SearchExactRows(query, k);
+  KINESPHERE_RETURN_IF_ERROR(CheckQuery(query, k));
   const std::size_t kk =
       std::min<std::size_t>(static_cast<std::size_t>(k), impl.ids.size());
   std::vector<std::size_t> idx(kk);
@@ -276,12 +290,24 @@ Result<std::vector<PoseNeighbor>> PoseIndex::Search(
     return Status::InvalidArgument(std::string("pose search: FLANN failed: ") +
                                    e.what());
   }
-  std::vector<PoseNeighbor> out;
+  std::vector<RowHit> out;
   out.reserve(kk);
   for (std::size_t r = 0; r < kk && static_cast<int>(r) < found; ++r) {
     if (idx[r] >= impl.ids.size()) continue;  // unfilled slot
-    out.push_back({impl.ids[idx[r]], std::sqrt(std::max(0.0f, dist[r]))});
+    out.push_back({idx[r], std::max(0.0f, dist[r])});
   }
+  return out;
+}
+
+Result<std::vector<PoseNeighbor>> PoseIndex::Search(
+    const std::vector<float>& query, int k, int checks) const {
+  if (!impl_->flann) return SearchExact(query, k);
+  Result<std::vector<RowHit>> rows = SearchRows(query, k, checks);
+  if (!rows.ok()) return rows.status();
+  std::vector<PoseNeighbor> out;
+  out.reserve(rows->size());
+  for (const RowHit& h : *rows)
+    out.push_back({impl_->ids[h.row], std::sqrt(h.squared)});
   return out;
 }
 

@@ -20,6 +20,7 @@
 #include "kinesphere/pose_index.h"
 #include "kinesphere/read.h"
 #include "search/pose_json.h"
+#include "search/searcher.h"
 #include "util/content_hash.h"
 #include "util/file_io.h"
 
@@ -28,13 +29,10 @@ namespace {
 
 using nlohmann::json;
 namespace fs = std::filesystem;
-
-// One set of descriptors a query can search.
-struct Space {
-  bool selected = true;  // selected key-frames, or every raw extremum
-  int version = kDescriptorVersion;
-  PoseForm form = PoseForm::kContext;
-};
+using internal::Hit;
+using internal::Searcher;
+using internal::Space;
+using internal::SpaceDescriptors;
 
 PoseForm FormFor(int version, bool has_time) {
   if (version < 2) return PoseForm::kV1;
@@ -69,251 +67,28 @@ std::vector<float> Mirror(const std::vector<float>& d, PoseForm form) {
   return form == PoseForm::kV1 ? MirrorDescriptorV1(d) : MirrorDescriptor(d);
 }
 
-// `<db>.poses-selected-context.idx` and the like.
-std::string IndexPath(const std::string& db, const Space& s) {
-  return db + ".poses-" + (s.selected ? "selected-" : "all-") +
-         std::string(PoseFormName(s.form)) + ".idx";
-}
-
-// The catalog's descriptors of `s`, in the form of `s`.
-Result<Catalog::DescriptorSet> SpaceDescriptors(
-    Catalog& cat, const Space& s,
-    std::optional<std::int64_t> performance = std::nullopt) {
-  Result<Catalog::DescriptorSet> set =
-      cat.Descriptors(s.selected, s.version, performance);
-  if (!set.ok() || s.form != PoseForm::kSingle) return set;
-  if (set->dim != kDescriptorDim && !set->keyframe_ids.empty())
-    return Status::Database(cat.path() + ": version-2 pose descriptors of " +
-                            std::to_string(set->dim) + " values (expected " +
-                            std::to_string(kDescriptorDim) + ")");
-  Catalog::DescriptorSet single;
-  single.dim = kPoseDim;
-  single.keyframe_ids = std::move(set->keyframe_ids);
-  single.performance_ids = std::move(set->performance_ids);
-  single.values.reserve(single.keyframe_ids.size() * kPoseDim);
-  const float scale = std::sqrt(static_cast<float>(kContextSamples));
-  for (std::size_t r = 0; r < single.keyframe_ids.size(); ++r) {
-    const float* mid = set->values.data() + r * kDescriptorDim + kPoseDim;
-    for (int a = 0; a < kPoseDim; ++a) single.values.push_back(mid[a] * scale);
-  }
-  return single;
-}
-
-// The tag naming one state of one catalog's descriptors of `s`: its id and
-// the random token of its last commit (a restored backup written again
-// gets a new token, so it never meets an index of the original's later
-// state), with the generation for good measure. 0 when the catalog has no
-// identity or token (an old one on a read-only file): no index file is
-// then used or saved.
-Result<std::uint64_t> IndexTag(Catalog& cat, const Space& s) {
-  Result<std::string> id = cat.Id();
-  if (!id.ok()) return id.status();
-  Result<std::string> token = cat.StateToken();
-  if (!token.ok()) return token.status();
-  if (id->empty() || token->empty()) return std::uint64_t{0};
-  Result<std::int64_t> gen = cat.Generation();
-  if (!gen.ok()) return gen.status();
-  const std::string name = *id + "/" + *token + "/" + std::to_string(*gen) +
-                           "/" + (s.selected ? "selected" : "all") + "/v" +
-                           std::to_string(s.version) + "/" +
-                           std::string(PoseFormName(s.form));
-  const std::uint64_t tag = XXH3_64bits(name.data(), name.size());
-  return tag == 0 ? std::uint64_t{1} : tag;
-}
-
-// What a query searches: an index over the space, and (for the exact scan)
-// the catalog's rows with their performances.
-struct Searcher {
-  PoseIndex index;
-  bool exact = false;
-  bool rebuilt = false;
-  std::string path;
-  // The performance of each row the index holds, when known: for the
-  // exact scan, and for indexes kept in memory (PoseIndexCache); empty for
-  // an index loaded from its file for one query. With them, the maps below
-  // answer without the catalog.
-  std::vector<std::int64_t> performance_of_row;
-  std::unordered_map<std::int64_t, std::int64_t> performance_of_keyframe;
-  std::unordered_map<std::int64_t, std::vector<std::size_t>> rows_of;
-
-  void MapRows() {
-    for (std::size_t r = 0; r < performance_of_row.size(); ++r) {
-      performance_of_keyframe[index.ids()[r]] = performance_of_row[r];
-      rows_of[performance_of_row[r]].push_back(r);
-    }
-  }
-};
-
-// The persisted index when it was saved for this state of the catalog;
-// else, for a small set or `exact`, a scan of the catalog's rows; else an
-// index built from the catalog and (with `save`) saved for next time.
-Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
-                              const Space& space, bool exact,
-                              std::size_t exact_scan_below, std::ostream* notes,
-                              bool save = true) {
-  Searcher s;
-  s.path = IndexPath(db_path, space);
-  Result<std::uint64_t> tag = IndexTag(cat, space);
-  if (!tag.ok()) return tag.status();
-  if (!exact && *tag != 0) {
-    Result<PoseIndex> loaded = PoseIndex::LoadStandalone(s.path, *tag);
-    if (loaded.ok()) {
-      s.index = std::move(loaded).value();
-      if (save) return s;
-      // Kept in memory: learn each row's performance once (the rows are
-      // the catalog's, in key-frame id order, as the tag guarantees).
-      Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
-      if (!set.ok()) return set.status();
-      if (set->keyframe_ids == s.index.ids()) {
-        s.performance_of_row = std::move(set->performance_ids);
-        s.MapRows();
-        return s;
-      }
-      s.index = PoseIndex();  // not this state after all: build it
-    }
-  }
-  Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
-  if (!set.ok()) return set.status();
-  if (set->keyframe_ids.empty()) return s;
-  PoseIndexOptions options;
-  if (exact || set->keyframe_ids.size() < exact_scan_below) {
-    options.kind = PoseIndexOptions::Kind::kExact;
-    s.exact = true;
-  }
-  if (s.exact || !save) s.performance_of_row = set->performance_ids;
-  Result<PoseIndex> built = PoseIndex::Build(
-      std::move(set->values), std::move(set->keyframe_ids), set->dim, options);
-  if (!built.ok()) return built.status();
-  s.index = std::move(built).value();
-  s.MapRows();
-  if (s.exact) return s;
-  s.rebuilt = true;
-  if (!save) {
-    if (notes)
-      *notes << "pose index built in memory: " << s.index.size()
-             << " key-frames\n";
-    return s;
-  }
-  if (*tag == 0) {
-    if (notes)
-      *notes << "pose index built in memory: " << s.index.size()
-             << " key-frames (" << cat.path()
-             << " has no state token to name a saved index by; any "
-                "kinesphere-index run on it gives one)\n";
-    return s;
-  }
-  Status saved = s.index.Save(s.path, *tag);
-  if (notes) {
-    *notes << "pose index rebuilt: " << s.index.size() << " key-frames";
-    if (saved.ok())
-      *notes << " -> " << s.path << '\n';
-    else
-      *notes << "; it could not be saved (" << saved.message()
-             << "), so the next query rebuilds it too\n";
-  }
-  return s;
-}
-
-}  // namespace
-
-struct PoseIndexCache::Impl {
-  // The searchers of the last few catalog states of one searched set, the
-  // newest last: queries that started in an older snapshot while an
-  // indexer commits still find theirs.
-  static constexpr std::size_t kStates = 3;
-  struct Made {
-    std::string state;  // what the searcher was made from
-    std::shared_ptr<const Searcher> searcher;
-  };
-  std::mutex mu;  // guards slots
-  std::map<std::string, std::vector<Made>> slots;
-  std::mutex make_mu;  // one index made at a time
-  std::atomic<int> made{0};
-};
-
-PoseIndexCache::PoseIndexCache() : impl_(std::make_unique<Impl>()) {}
-PoseIndexCache::~PoseIndexCache() = default;
-int PoseIndexCache::made() const { return impl_->made.load(); }
-
-namespace {
-
-// The searcher of `space` for the catalog's snapshot: from `cache` when
-// given (made once per catalog state, never saved), else from the files.
-Result<std::shared_ptr<const Searcher>> GetSearcher(
-    const std::string& db_path, Catalog& cat, const Space& space, bool exact,
-    std::size_t exact_scan_below, std::ostream* notes, PoseIndexCache* cache) {
-  if (cache == nullptr) {
-    Result<Searcher> s =
-        OpenSearcher(db_path, cat, space, exact, exact_scan_below, notes);
-    if (!s.ok()) return s.status();
-    return std::make_shared<const Searcher>(std::move(s).value());
-  }
-  Result<std::string> id = cat.Id();
-  if (!id.ok()) return id.status();
-  Result<std::string> token = cat.StateToken();
-  if (!token.ok()) return token.status();
-  Result<std::int64_t> gen = cat.Generation();
-  if (!gen.ok()) return gen.status();
-  const std::string slot = std::string(space.selected ? "selected" : "all") +
-                           "/v" + std::to_string(space.version) + "/" +
-                           std::string(PoseFormName(space.form)) +
-                           (exact ? "/exact" : "") + "/" +
-                           std::to_string(exact_scan_below);
-  const std::string state = *id + "/" + *token + "/" + std::to_string(*gen);
-  PoseIndexCache::Impl& c = cache->impl();
-  const auto cached = [&]() -> std::shared_ptr<const Searcher> {
-    std::lock_guard<std::mutex> lock(c.mu);
-    for (const auto& m : c.slots[slot])
-      if (m.state == state) return m.searcher;
-    return nullptr;
-  };
-  if (auto s = cached()) return s;
-  std::lock_guard<std::mutex> making(c.make_mu);
-  if (auto s = cached()) return s;  // made while this query waited
-  Result<Searcher> s = OpenSearcher(db_path, cat, space, exact,
-                                    exact_scan_below, notes, /*save=*/false);
-  if (!s.ok()) return s.status();
-  auto shared = std::make_shared<const Searcher>(std::move(s).value());
-  ++c.made;
-  std::lock_guard<std::mutex> lock(c.mu);
-  std::vector<PoseIndexCache::Impl::Made>& made = c.slots[slot];
-  made.push_back({state, shared});
-  if (made.size() > PoseIndexCache::Impl::kStates) made.erase(made.begin());
-  return std::shared_ptr<const Searcher>(shared);
-}
-
-// The neighbours of `query`, nearest first.
-Result<std::vector<PoseNeighbor>> Neighbours(const Searcher& s,
-                                             const std::vector<float>& query,
-                                             std::size_t k) {
-  if (s.exact) return s.index.SearchExact(query, static_cast<int>(k));
-  return s.index.Search(query, static_cast<int>(k),
-                        std::max<int>(512, 4 * static_cast<int>(k)));
-}
-
-// The performance of each key-frame met, looked up once.
+// The performance of each hit the searcher does not know (an index file
+// loaded for one query), from the catalog, each key-frame looked up once.
 class PerformanceOf {
  public:
   PerformanceOf(Catalog& cat, const Searcher& s) : cat_(cat), s_(s) {}
-  Status Fill(const std::vector<PoseNeighbor>& nn) {
+  Status Fill(std::vector<Hit>* hits) {
     std::vector<std::int64_t> unknown;
-    for (const PoseNeighbor& nb : nn)
-      if (!s_.performance_of_keyframe.count(nb.id) && !map_.count(nb.id))
-        unknown.push_back(nb.id);
-    if (unknown.empty()) return Status::Ok();
-    Result<std::vector<std::int64_t>> perfs = cat_.PerformancesOf(unknown);
-    if (!perfs.ok())
-      return Status::Database(
-          s_.path + ": the pose index names a key-frame the catalog does " +
-          "not have (" + perfs.status().message() + "); delete the file");
-    for (std::size_t i = 0; i < unknown.size(); ++i)
-      map_[unknown[i]] = (*perfs)[i];
+    for (const Hit& h : *hits)
+      if (h.performance == 0 && !map_.count(h.keyframe))
+        unknown.push_back(h.keyframe);
+    if (!unknown.empty()) {
+      Result<std::vector<std::int64_t>> perfs = cat_.PerformancesOf(unknown);
+      if (!perfs.ok())
+        return Status::Database(
+            s_.path + ": the pose index names a key-frame the catalog does " +
+            "not have (" + perfs.status().message() + "); delete the file");
+      for (std::size_t i = 0; i < unknown.size(); ++i)
+        map_[unknown[i]] = (*perfs)[i];
+    }
+    for (Hit& h : *hits)
+      if (h.performance == 0) h.performance = map_.at(h.keyframe);
     return Status::Ok();
-  }
-  std::int64_t operator()(std::int64_t keyframe) const {
-    auto it = s_.performance_of_keyframe.find(keyframe);
-    return it != s_.performance_of_keyframe.end() ? it->second
-                                                  : map_.at(keyframe);
   }
 
  private:
@@ -324,8 +99,9 @@ class PerformanceOf {
 
 // The descriptor version a query searches: the newest in the catalog.
 // Performances with older descriptors are left out, and `notes` says so.
-Result<int> ChooseVersion(Catalog& cat, std::vector<std::string>* notes) {
-  Result<std::map<int, int>> versions = cat.DescriptorVersions();
+Result<int> ChooseVersion(Catalog& cat, PoseIndexCache* cache,
+                          std::vector<std::string>* notes) {
+  Result<std::map<int, int>> versions = internal::DescriptorVersions(cat, cache);
   if (!versions.ok()) return versions.status();
   if (versions->empty())
     return Status::NotFound(
@@ -400,9 +176,9 @@ Result<std::vector<std::int64_t>> SelfOf(Catalog& cat, const std::string& hash,
   if (!same.ok()) return same.status();
   std::set<std::int64_t> self(same->begin(), same->end());
   if (!real_path.empty()) {
-    Result<std::vector<PerformanceRecord>> at = cat.Find(real_path);
-    if (at.ok() && at->size() == 1 && at->front().path == real_path)
-      self.insert(at->front().id);
+    Result<std::int64_t> at = cat.IdOfPath(real_path);
+    if (!at.ok()) return at.status();
+    if (*at != 0) self.insert(*at);
   }
   return std::vector<std::int64_t>(self.begin(), self.end());
 }
@@ -435,7 +211,7 @@ struct QueryPose {
 Result<QueryPose> FromKeyframe(Catalog& cat, std::int64_t id, int version) {
   Result<KeyframeRecord> k = cat.Keyframe(id);
   if (!k.ok()) return k.status();
-  Result<PerformanceRecord> p = cat.Get(k->performance_id);
+  Result<PerformanceRecord> p = cat.GetWithoutCounts(k->performance_id);
   if (!p.ok()) return p.status();
   if (k->descriptor.empty())
     return Status::InvalidArgument(
@@ -552,24 +328,11 @@ double RowDistance(const float* a, const float* b, int dim) {
   return std::sqrt(s);
 }
 
-// Whether RowDistance(a, b, dim) <= radius, stopping as soon as the partial
-// sum says no (the same answer, most rows being far).
+// Whether RowDistance(a, b, dim) <= radius: exactly that answer, for less
+// (most rows are far, and a quick float sum rules them out).
 bool RowWithin(const float* a, const float* b, int dim, double radius) {
-  const double limit = radius * radius * (1 + 1e-9);  // beyond rounding
-  double s = 0;
-  int i = 0;
-  for (; i + 8 <= dim; i += 8) {
-    for (int j = i; j < i + 8; ++j) {
-      const double d = static_cast<double>(a[j]) - b[j];
-      s += d * d;
-    }
-    if (s > limit) return false;
-  }
-  for (; i < dim; ++i) {
-    const double d = static_cast<double>(a[i]) - b[i];
-    s += d * d;
-  }
-  return std::sqrt(s) <= radius;
+  if (internal::SurelyFartherThan(a, b, dim, radius * radius)) return false;
+  return RowDistance(a, b, dim) <= radius;
 }
 
 }  // namespace
@@ -611,7 +374,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   KINESPHERE_RETURN_IF_ERROR(snapshot.status());
 
   PoseAnswer answer;
-  Result<int> version = ChooseVersion(cat, &answer.notes);
+  Result<int> version = ChooseVersion(cat, o.index_cache, &answer.notes);
   if (!version.ok()) return version.status();
   answer.descriptor_version = *version;
   Result<QueryPose> q = o.keyframe ? FromKeyframe(cat, *o.keyframe, *version)
@@ -626,22 +389,22 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   space.version = *version;
   space.form = q->form;
   Result<std::shared_ptr<const Searcher>> searcher =
-      GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below, o.notes,
-                  o.index_cache);
+      internal::GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below,
+                            o.notes, o.index_cache);
   if (!searcher.ok()) return searcher.status();
   const Searcher& s = **searcher;
   answer.exact = s.exact;
   answer.index_rebuilt = s.rebuilt;
-  answer.searched = static_cast<int>(s.index.size());
-  if (s.index.size() == 0)
+  answer.searched = static_cast<int>(s.size());
+  if (s.size() == 0)
     return Status::NotFound(
         cat.path() + ": the catalog has no " +
         (o.all_extrema ? "raw extrema" : "selected key-frames") +
         " with pose descriptors to search");
-  if (static_cast<int>(q->descriptor.size()) != s.index.dim())
+  if (static_cast<int>(q->descriptor.size()) != s.dim())
     return Status::InvalidArgument(
         "the query descriptor has " + std::to_string(q->descriptor.size()) +
-        " values, the catalog's " + std::to_string(s.index.dim()));
+        " values, the catalog's " + std::to_string(s.dim()));
   PerformanceOf perf_of(cat, s);
   const std::set<std::int64_t> self(q->self.begin(), q->self.end());
   std::vector<std::vector<float>> queries = {q->descriptor};
@@ -649,7 +412,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
 
   // Widen the search until n distinct performances are found (or all
   // key-frames were seen).
-  const std::size_t total = s.index.size();
+  const std::size_t total = s.size();
   std::size_t k = std::min<std::size_t>(
       total, std::max<std::size_t>(100, 20 * static_cast<std::size_t>(o.n)));
   struct Best {
@@ -661,15 +424,15 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   for (;;) {
     best.clear();
     for (std::size_t qi = 0; qi < queries.size(); ++qi) {
-      Result<std::vector<PoseNeighbor>> nn = Neighbours(s, queries[qi], k);
+      Result<std::vector<Hit>> nn = s.Neighbours(queries[qi], k);
       if (!nn.ok()) return nn.status();
-      KINESPHERE_RETURN_IF_ERROR(perf_of.Fill(*nn));
-      for (const PoseNeighbor& nb : *nn) {
-        const std::int64_t perf = perf_of(nb.id);
+      KINESPHERE_RETURN_IF_ERROR(perf_of.Fill(&*nn));
+      for (const Hit& nb : *nn) {
+        const std::int64_t perf = nb.performance;
         if (o.exclude_self && self.count(perf)) continue;
         auto it = best.find(perf);
         if (it == best.end() || nb.distance < it->second.distance)
-          best[perf] = {nb.id, nb.distance, qi == 1};
+          best[perf] = {nb.keyframe, nb.distance, qi == 1};
       }
     }
     if (static_cast<int>(best.size()) >= o.n || k >= total) break;
@@ -692,7 +455,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     if (static_cast<int>(answer.results.size()) >= o.n &&
         b.distance > answer.results.back().distance + 1e-6)
       break;
-    Result<PerformanceRecord> p = cat.Get(perf);
+    Result<PerformanceRecord> p = cat.GetWithoutCounts(perf);
     if (!p.ok()) return p.status();
     if (auto seen = result_of_hash.find(p->content_hash);
         seen != result_of_hash.end()) {
@@ -719,12 +482,10 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
           (o.mirror && RowWithin(v, queries[1].data(), dim, radius)))
         ++m.matches;
     };
-    auto rows = s.rows_of.find(perf);
-    if (rows != s.rows_of.end()) {
-      const int dim = s.index.dim();
-      for (std::size_t r : rows->second)
-        count(s.index.descriptors().data() + r * dim, dim);
-    } else {
+    const int dim = s.dim();
+    if (!s.ForEachRow(perf, [&](const float* v, std::int64_t) {
+          count(v, dim);
+        })) {
       Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
       if (!own.ok()) return own.status();
       for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row)
@@ -749,7 +510,7 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   KINESPHERE_RETURN_IF_ERROR(snapshot.status());
 
   SimilarAnswer answer;
-  Result<int> version = ChooseVersion(cat, &answer.notes);
+  Result<int> version = ChooseVersion(cat, o.index_cache, &answer.notes);
   if (!version.ok()) return version.status();
   answer.descriptor_version = *version;
   Space space;
@@ -812,20 +573,20 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   answer.query_keyframes = static_cast<int>(query.size());
 
   Result<std::shared_ptr<const Searcher>> searcher =
-      GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below, o.notes,
-                  o.index_cache);
+      internal::GetSearcher(cat.path(), cat, space, o.exact, o.exact_scan_below,
+                            o.notes, o.index_cache);
   if (!searcher.ok()) return searcher.status();
   const Searcher& s = **searcher;
   answer.index_rebuilt = s.rebuilt;
-  if (s.index.size() == 0)
+  if (s.size() == 0)
     return Status::NotFound(cat.path() +
                             ": the catalog has no selected key-frames with "
                             "pose descriptors to search");
-  if (static_cast<int>(query.front().second.size()) != s.index.dim())
+  if (static_cast<int>(query.front().second.size()) != s.dim())
     return Status::InvalidArgument("the query descriptors have " +
                                    std::to_string(query.front().second.size()) +
                                    " values, the catalog's " +
-                                   std::to_string(s.index.dim()));
+                                   std::to_string(s.dim()));
   const std::set<std::int64_t> self(answer.self.begin(), answer.self.end());
   PerformanceOf perf_of(cat, s);
 
@@ -833,17 +594,17 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   // the query's recording.
   std::map<std::int64_t, int> votes;
   std::map<std::int64_t, double> nearest;  // candidate -> best distance met
-  const std::size_t total = s.index.size();
+  const std::size_t total = s.size();
   for (const auto& [frame, d] : query) {
     std::size_t k = std::min<std::size_t>(
         total, std::max<std::size_t>(64, 4 * static_cast<std::size_t>(o.n)));
     for (;;) {
-      Result<std::vector<PoseNeighbor>> nn = Neighbours(s, d, k);
+      Result<std::vector<Hit>> nn = s.Neighbours(d, k);
       if (!nn.ok()) return nn.status();
-      KINESPHERE_RETURN_IF_ERROR(perf_of.Fill(*nn));
+      KINESPHERE_RETURN_IF_ERROR(perf_of.Fill(&*nn));
       bool voted = false;
-      for (const PoseNeighbor& nb : *nn) {
-        const std::int64_t perf = perf_of(nb.id);
+      for (const Hit& nb : *nn) {
+        const std::int64_t perf = nb.performance;
         if (self.count(perf)) continue;
         if (!voted) {
           ++votes[perf];
@@ -861,8 +622,7 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   // met, at most the most-voted and nearest max(50, 4n).
   std::vector<std::int64_t> candidates;
   if (s.exact) {
-    std::set<std::int64_t> all(s.performance_of_row.begin(),
-                               s.performance_of_row.end());
+    const std::set<std::int64_t> all = s.Performances();
     for (std::int64_t p : all)
       if (!self.count(p)) candidates.push_back(p);
   } else {
@@ -879,19 +639,15 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   }
   // Rows of each candidate: from the searcher's copy when it knows them,
   // or the catalog.
-  const int dim = s.index.dim();
+  const int dim = s.dim();
   std::vector<SimilarMatch> scored;
   for (std::int64_t perf : candidates) {
     std::vector<float> values;
     std::vector<std::int64_t> ids;
-    auto rows = s.rows_of.find(perf);
-    if (rows != s.rows_of.end()) {
-      for (std::size_t r : rows->second) {
-        ids.push_back(s.index.ids()[r]);
-        values.insert(values.end(), s.index.descriptors().begin() + r * dim,
-                      s.index.descriptors().begin() + (r + 1) * dim);
-      }
-    } else {
+    if (!s.ForEachRow(perf, [&](const float* v, std::int64_t id) {
+          ids.push_back(id);
+          values.insert(values.end(), v, v + dim);
+        })) {
       Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
       if (!own.ok()) return own.status();
       ids = std::move(own->keyframe_ids);
@@ -937,7 +693,7 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
     if (static_cast<int>(answer.results.size()) >= o.n &&
         m.score > answer.results.back().score + 1e-6)
       break;
-    Result<PerformanceRecord> p = cat.Get(m.performance_id);
+    Result<PerformanceRecord> p = cat.GetWithoutCounts(m.performance_id);
     if (!p.ok()) return p.status();
     if (auto seen = result_of_hash.find(p->content_hash);
         seen != result_of_hash.end()) {

@@ -14,21 +14,96 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
+#include <string_view>
+#include <unordered_map>
 
 #include "store/schema_sql.h"
 #include "util/file_io.h"
 #include "util/text_util.h"
 
 namespace kinesphere {
+
+namespace internal {
+
+// The prepared statements of one connection, kept for its life and reused
+// (reset, bindings cleared) instead of being parsed again for every call:
+// a read of one row through a statement prepared anew cost ~5 times the
+// read itself. One idle statement per SQL text; a statement in use when the
+// same text is asked for again (a nested read) is not shared: the second
+// user gets one of its own, finalized after use. At most kMax texts are
+// kept (SQL with values written into it is not cached at all).
+class StatementCache {
+ public:
+  static constexpr std::size_t kMax = 64;
+  ~StatementCache() {
+    for (auto& [sql, e] : entries_) sqlite3_finalize(e.idle);
+  }
+  // A statement of `sql`, ready to bind and step; *rc is SQLite's code.
+  // *slot is where Give puts it back (nullptr: not kept).
+  sqlite3_stmt* Take(sqlite3* db, const char* sql, sqlite3_stmt*** slot,
+                     int* rc) {
+    *slot = nullptr;
+    sqlite3_stmt* s = nullptr;
+    auto it = entries_.find(std::string_view(sql));
+    if (it != entries_.end()) {
+      if (it->second.idle != nullptr) {
+        std::swap(s, it->second.idle);
+        *slot = &it->second.idle;
+        *rc = SQLITE_OK;
+        return s;
+      }
+      // In use further up the stack: one of its own.
+      *rc = sqlite3_prepare_v2(db, sql, -1, &s, nullptr);
+      return s;
+    }
+    *rc = sqlite3_prepare_v3(db, sql, -1, SQLITE_PREPARE_PERSISTENT, &s,
+                             nullptr);
+    if (*rc == SQLITE_OK && entries_.size() < kMax) {
+      auto text = std::make_unique<std::string>(sql);
+      const std::string_view key(*text);
+      Entry& e = entries_[key];
+      e.sql = std::move(text);
+      *slot = &e.idle;
+    }
+    return s;
+  }
+  // Back from its user: reset (which ends its hold on the snapshot when no
+  // transaction is open) and kept in `slot`, or finalized.
+  static void Give(sqlite3_stmt** slot, sqlite3_stmt* s) {
+    if (slot == nullptr || s == nullptr) {
+      sqlite3_finalize(s);
+      return;
+    }
+    sqlite3_reset(s);
+    sqlite3_clear_bindings(s);
+    *slot = s;
+  }
+
+ private:
+  struct Entry {
+    std::unique_ptr<std::string> sql;  // what the key views
+    sqlite3_stmt* idle = nullptr;      // nullptr while in use
+  };
+  std::unordered_map<std::string_view, Entry> entries_;
+};
+
+}  // namespace internal
+
 namespace {
 
-// A prepared statement, finalized on destruction.
+// A prepared statement: from the connection's cache when one is given
+// (and given back to it on destruction), else prepared for this use and
+// finalized on destruction.
 class Stmt {
  public:
-  Stmt(sqlite3* db, const char* sql) : db_(db) {
-    rc_ = sqlite3_prepare_v2(db, sql, -1, &s_, nullptr);
+  Stmt(sqlite3* db, internal::StatementCache* cache, const char* sql)
+      : db_(db) {
+    if (cache)
+      s_ = cache->Take(db, sql, &slot_, &rc_);
+    else
+      rc_ = sqlite3_prepare_v2(db, sql, -1, &s_, nullptr);
   }
-  ~Stmt() { sqlite3_finalize(s_); }
+  ~Stmt() { internal::StatementCache::Give(slot_, s_); }
   Stmt(const Stmt&) = delete;
   Stmt& operator=(const Stmt&) = delete;
 
@@ -94,6 +169,7 @@ class Stmt {
 
  private:
   sqlite3* db_;
+  sqlite3_stmt** slot_ = nullptr;  // the cache's place for it, if any
   sqlite3_stmt* s_ = nullptr;
   int rc_;
 };
@@ -101,13 +177,20 @@ class Stmt {
 // little-endian float32 blobs: this build assumes a little-endian host.
 static_assert(sizeof(float) == 4, "float32 blobs");
 
+#define KINESPHERE_PERFORMANCE_ROW                                           \
+  "p.id, p.path, p.size, p.mtime_ns, p.content_hash, p.format, p.frames, "  \
+  "p.fps, p.points, p.unit, p.unit_source, p.up, p.up_source, p.hull, "     \
+  "p.selection, p.frames_with_gaps, p.warnings, p.descriptor_note, "
 constexpr const char* kPerformanceColumns =
-    "p.id, p.path, p.size, p.mtime_ns, p.content_hash, p.format, p.frames, "
-    "p.fps, p.points, p.unit, p.unit_source, p.up, p.up_source, p.hull, "
-    "p.selection, p.frames_with_gaps, p.warnings, p.descriptor_note, "
+    KINESPHERE_PERFORMANCE_ROW
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id), "
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id AND "
     "k.selected), p.descriptor_version";
+// The same without the two counts (each visits every key-frame entry of
+// the performance in the index), which read 0.
+constexpr const char* kPerformanceRowColumns =
+    KINESPHERE_PERFORMANCE_ROW "0, 0, p.descriptor_version";
+#undef KINESPHERE_PERFORMANCE_ROW
 
 PerformanceRecord ReadPerformance(const Stmt& s) {
   PerformanceRecord p;
@@ -127,10 +210,13 @@ PerformanceRecord ReadPerformance(const Stmt& s) {
   p.hull = s.Text(13);
   p.selection = s.Text(14);
   p.frames_with_gaps = static_cast<int>(s.Int(15));
-  nlohmann::json w = nlohmann::json::parse(s.Text(16), nullptr, false);
-  if (w.is_array())
-    for (const auto& x : w)
-      if (x.is_string()) p.warnings.push_back(x.get<std::string>());
+  const std::string warnings = s.Text(16);
+  if (warnings != "[]") {  // most takes have none: no parse
+    nlohmann::json w = nlohmann::json::parse(warnings, nullptr, false);
+    if (w.is_array())
+      for (const auto& x : w)
+        if (x.is_string()) p.warnings.push_back(x.get<std::string>());
+  }
   if (!s.IsNull(17)) p.descriptor_note = s.Text(17);
   p.keyframes = static_cast<int>(s.Int(18));
   p.selected_keyframes = static_cast<int>(s.Int(19));
@@ -168,11 +254,15 @@ int Catalog::SchemaVersion() {
 
 Catalog::Catalog(sqlite3* db, std::string path, bool writable)
     : db_(db),
+      stmts_(std::make_unique<internal::StatementCache>()),
       path_(std::move(path)),
       shown_(internal::EscapeControl(path_)),
       writable_(writable) {}
 
-Catalog::~Catalog() { sqlite3_close_v2(db_); }
+Catalog::~Catalog() {
+  stmts_.reset();  // finalized before the connection closes
+  sqlite3_close_v2(db_);
+}
 
 namespace {
 
@@ -242,7 +332,7 @@ Status Catalog::Exec(const char* sql) {
 
 Status Catalog::CheckSchema(std::int64_t* version) {
   {
-    Stmt s(db_, "PRAGMA user_version");
+    Stmt s(db_, nullptr, "PRAGMA user_version");
     if (!s.ok() || s.Step() != SQLITE_ROW) {
       const int rc = sqlite3_extended_errcode(db_);
       if ((rc & 0xff) == SQLITE_NOTADB && !HasSqliteMagic(path_))
@@ -260,7 +350,7 @@ Status Catalog::CheckSchema(std::int64_t* version) {
         "): use a newer kinesphere");
   if (*version == 0) {
     // A version-0 database must be empty, not someone else's.
-    Stmt s(db_, "SELECT count(*) FROM sqlite_master");
+    Stmt s(db_, nullptr, "SELECT count(*) FROM sqlite_master");
     if (!s.ok() || s.Step() != SQLITE_ROW) return Error("reading the schema");
     if (s.Int(0) != 0)
       return Status::Database(shown_ +
@@ -415,7 +505,7 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
   // process holds a lock (two indexers creating one catalog): retry for as
   // long as the busy timeout.
   for (int attempt = 0;; ++attempt) {
-    Stmt s(c->db_, "PRAGMA journal_mode = WAL");
+    Stmt s(c->db_, nullptr, "PRAGMA journal_mode = WAL");
     const int step = s.ok() ? s.Step() : SQLITE_ERROR;
     if (step == SQLITE_ROW) break;
     if ((step & 0xff) != SQLITE_BUSY || attempt >= 500)
@@ -428,7 +518,7 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
 }
 
 Result<std::string> Catalog::MetaText(const char* key, const char* what) {
-  Stmt s(db_, "SELECT value FROM meta WHERE key = ?");
+  Stmt s(db_, stmts_.get(), "SELECT value FROM meta WHERE key = ?");
   if (!s.ok()) return Error(what);
   s.Bind(1, std::string(key));
   const int rc = s.Step();
@@ -445,17 +535,29 @@ Result<std::string> Catalog::StateToken() {
   return MetaText("state_token", "reading the state token");
 }
 
-Status Catalog::BeginRead() {
-  KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN DEFERRED"));
-  // The snapshot starts with the first read, not with BEGIN.
-  return Exec("SELECT 1 FROM meta LIMIT 1");
+Status Catalog::Run(const char* sql, const char* what) {
+  Stmt s(db_, stmts_.get(), sql);
+  if (!s.ok()) return Error(what);
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+  }
+  if (rc != SQLITE_DONE) return Error(what);
+  return Status::Ok();
 }
 
-Status Catalog::EndRead() { return Exec("COMMIT"); }
+Status Catalog::BeginRead() {
+  KINESPHERE_RETURN_IF_ERROR(Run("BEGIN DEFERRED", "starting a read"));
+  // The snapshot starts with the first read, not with BEGIN.
+  Status st = Run("SELECT 1 FROM meta LIMIT 1", "starting a read");
+  if (!st.ok()) (void)Run("COMMIT", "ending a read");
+  return st;
+}
+
+Status Catalog::EndRead() { return Run("COMMIT", "ending a read"); }
 
 Result<std::vector<std::int64_t>> Catalog::PerformancesOf(
     const std::vector<std::int64_t>& keyframe_ids) {
-  Stmt s(db_, "SELECT performance_id FROM keyframes WHERE id = ?");
+  Stmt s(db_, stmts_.get(), "SELECT performance_id FROM keyframes WHERE id = ?");
   if (!s.ok()) return Error("reading key-frames");
   std::vector<std::int64_t> out;
   out.reserve(keyframe_ids.size());
@@ -472,7 +574,7 @@ Result<std::vector<std::int64_t>> Catalog::PerformancesOf(
 }
 
 Result<std::vector<FileState>> Catalog::FileStates() {
-  Stmt s(db_,
+  Stmt s(db_, stmts_.get(),
          "SELECT id, path, size, mtime_ns, content_hash, unit, unit_source, "
          "up, up_source, hull, selection, descriptor_version FROM "
          "performances");
@@ -505,7 +607,7 @@ Status Catalog::RecordLastIds() {
 
 Result<std::int64_t> Catalog::MetaInt(const std::string& key,
                                       const char* what) {
-  Stmt s(db_, "SELECT CAST(value AS INTEGER) FROM meta WHERE key = ?");
+  Stmt s(db_, stmts_.get(), "SELECT CAST(value AS INTEGER) FROM meta WHERE key = ?");
   if (!s.ok()) return Error(what);
   s.Bind(1, key);
   if (s.Step() != SQLITE_ROW) return Error(what);
@@ -593,7 +695,7 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
   // The id this path (or the performance it moved from) already has.
   std::int64_t id = take.moved_from_id;
   if (id == 0) {
-    Stmt find(db_, "SELECT id FROM performances WHERE path = ?");
+    Stmt find(db_, stmts_.get(), "SELECT id FROM performances WHERE path = ?");
     if (!find.ok()) return fail("looking up the path");
     find.Bind(1, p.path);
     const int rc = find.Step();
@@ -603,14 +705,14 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
       return fail("looking up the path");
   }
   {
-    Stmt del(db_, "DELETE FROM performances WHERE path = ? OR id = ?");
+    Stmt del(db_, stmts_.get(), "DELETE FROM performances WHERE path = ? OR id = ?");
     if (!del.ok() ||
         (del.Bind(1, p.path).Bind(2, id), del.Step()) != SQLITE_DONE)
       return fail("removing the old rows");
   }
   if (id == 0) id = *last_perf + 1;
   {
-    Stmt ins(db_,
+    Stmt ins(db_, stmts_.get(),
              "INSERT INTO performances (path, size, mtime_ns, content_hash, "
              "format, frames, fps, points, unit, unit_source, up, up_source, "
              "hull, selection, frames_with_gaps, warnings, descriptor_note, "
@@ -634,7 +736,7 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     if (ins.Step() != SQLITE_DONE) return fail("inserting the performance");
   }
   {
-    Stmt ins(db_,
+    Stmt ins(db_, stmts_.get(),
              "INSERT INTO skeleton_points (performance_id, idx, name, parent) "
              "VALUES (?,?,?,?)");
     if (!ins.ok()) return fail("preparing");
@@ -651,7 +753,7 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     }
   }
   {
-    Stmt ins(db_,
+    Stmt ins(db_, stmts_.get(),
              "INSERT INTO volume_curve (performance_id, frame, volume_l, "
              "area_m2, height_m) VALUES (?,?,?,?,?)");
     if (!ins.ok()) return fail("preparing");
@@ -664,7 +766,7 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
     }
   }
   {
-    Stmt ins(db_,
+    Stmt ins(db_, stmts_.get(),
              "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
              "volume_l, area_m2, height_m, prominence_l, selected, points, "
              "descriptor, id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
@@ -704,7 +806,7 @@ Status Catalog::Touch(std::int64_t id, std::int64_t size,
                       std::int64_t mtime_ns) {
   KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
   {
-    Stmt s(db_, "UPDATE performances SET size = ?, mtime_ns = ? WHERE id = ?");
+    Stmt s(db_, stmts_.get(), "UPDATE performances SET size = ?, mtime_ns = ? WHERE id = ?");
     if (!s.ok() || (s.Bind(1, size).Bind(2, mtime_ns).Bind(3, id),
                     s.Step() != SQLITE_DONE)) {
       Status st = Error("updating a file record");
@@ -725,7 +827,7 @@ Status Catalog::Remove(std::int64_t id) {
     Exec("ROLLBACK");
     return st;
   }
-  Stmt s(db_, "DELETE FROM performances WHERE id = ?");
+  Stmt s(db_, stmts_.get(), "DELETE FROM performances WHERE id = ?");
   if (!s.ok() || (s.Bind(1, id), s.Step()) != SQLITE_DONE) {
     Status st = Error("removing a performance");
     Exec("ROLLBACK");
@@ -741,7 +843,7 @@ Status Catalog::Remove(std::int64_t id) {
 Result<std::vector<PerformanceRecord>> Catalog::List() {
   std::string sql = std::string("SELECT ") + kPerformanceColumns +
                     " FROM performances p ORDER BY p.path";
-  Stmt s(db_, sql.c_str());
+  Stmt s(db_, stmts_.get(), sql.c_str());
   if (!s.ok()) return Error("listing performances");
   std::vector<PerformanceRecord> out;
   int rc;
@@ -751,9 +853,22 @@ Result<std::vector<PerformanceRecord>> Catalog::List() {
 }
 
 Result<PerformanceRecord> Catalog::Get(std::int64_t id) {
-  std::string sql = std::string("SELECT ") + kPerformanceColumns +
-                    " FROM performances p WHERE p.id = ?";
-  Stmt s(db_, sql.c_str());
+  return GetPerformance(id, true);
+}
+
+Result<PerformanceRecord> Catalog::GetWithoutCounts(std::int64_t id) {
+  return GetPerformance(id, false);
+}
+
+Result<PerformanceRecord> Catalog::GetPerformance(std::int64_t id,
+                                                  bool counts) {
+  static const std::string kCounted = std::string("SELECT ") +
+                                      kPerformanceColumns +
+                                      " FROM performances p WHERE p.id = ?";
+  static const std::string kUncounted =
+      std::string("SELECT ") + kPerformanceRowColumns +
+      " FROM performances p WHERE p.id = ?";
+  Stmt s(db_, stmts_.get(), (counts ? kCounted : kUncounted).c_str());
   if (!s.ok()) return Error("reading a performance");
   s.Bind(1, id);
   int rc = s.Step();
@@ -761,6 +876,16 @@ Result<PerformanceRecord> Catalog::Get(std::int64_t id) {
   if (rc == SQLITE_DONE)
     return Status::NotFound("no performance with id " + std::to_string(id));
   return Error("reading a performance");
+}
+
+Result<std::int64_t> Catalog::IdOfPath(const std::string& path) {
+  Stmt s(db_, stmts_.get(), "SELECT id FROM performances WHERE path = ?");
+  if (!s.ok()) return Error("looking up a path");
+  s.Bind(1, path);
+  const int rc = s.Step();
+  if (rc == SQLITE_ROW) return s.Int(0);
+  if (rc == SQLITE_DONE) return std::int64_t{0};
+  return Error("looking up a path");
 }
 
 Result<PerformanceRecord> Catalog::FindOne(const std::string& spec) {
@@ -787,7 +912,7 @@ Result<std::vector<PerformanceRecord>> Catalog::Find(const std::string& spec) {
   };
   std::vector<Entry> all;
   {
-    Stmt s(db_, "SELECT id, path FROM performances ORDER BY path");
+    Stmt s(db_, stmts_.get(), "SELECT id, path FROM performances ORDER BY path");
     if (!s.ok()) return Error("listing performances");
     int rc;
     while ((rc = s.Step()) == SQLITE_ROW) all.push_back({s.Int(0), s.Text(1)});
@@ -839,7 +964,7 @@ Result<std::vector<KeyframeRecord>> Catalog::Keyframes(
   std::string sql = std::string("SELECT ") + kKeyframeColumns +
                     " FROM keyframes WHERE performance_id = ?" +
                     (selected_only ? " AND selected" : "") + " ORDER BY frame";
-  Stmt s(db_, sql.c_str());
+  Stmt s(db_, stmts_.get(), sql.c_str());
   if (!s.ok()) return Error("reading key-frames");
   s.Bind(1, performance_id);
   std::vector<KeyframeRecord> out;
@@ -852,7 +977,7 @@ Result<std::vector<KeyframeRecord>> Catalog::Keyframes(
 Result<KeyframeRecord> Catalog::Keyframe(std::int64_t keyframe_id) {
   std::string sql = std::string("SELECT ") + kKeyframeColumns +
                     " FROM keyframes WHERE id = ?";
-  Stmt s(db_, sql.c_str());
+  Stmt s(db_, stmts_.get(), sql.c_str());
   if (!s.ok()) return Error("reading a key-frame");
   s.Bind(1, keyframe_id);
   int rc = s.Step();
@@ -865,7 +990,7 @@ Result<KeyframeRecord> Catalog::Keyframe(std::int64_t keyframe_id) {
 
 Result<std::vector<SkeletonPoint>> Catalog::Skeleton(
     std::int64_t performance_id) {
-  Stmt s(db_,
+  Stmt s(db_, stmts_.get(),
          "SELECT name, parent FROM skeleton_points WHERE performance_id = ? "
          "ORDER BY idx");
   if (!s.ok()) return Error("reading a skeleton");
@@ -879,7 +1004,7 @@ Result<std::vector<SkeletonPoint>> Catalog::Skeleton(
 }
 
 Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
-  Stmt s(db_,
+  Stmt s(db_, stmts_.get(),
          "SELECT volume_l, area_m2, height_m FROM volume_curve WHERE "
          "performance_id = ? ORDER BY frame");
   if (!s.ok()) return Error("reading a volume curve");
@@ -898,32 +1023,39 @@ Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
 Result<Catalog::DescriptorSet> Catalog::Descriptors(
     bool selected_only, int version,
     std::optional<std::int64_t> performance_id) {
+  // Bound values, not written into the SQL: the statements are the
+  // connection's, prepared once.
   const std::string where =
-      " FROM keyframes k JOIN performances p ON p.id = k.performance_id "
-      "WHERE k.descriptor IS NOT NULL AND p.descriptor_version = " +
-      std::to_string(version) + (selected_only ? " AND k.selected" : "") +
-      (performance_id
-           ? " AND k.performance_id = " + std::to_string(*performance_id)
-           : std::string());
+      std::string(
+          " FROM keyframes k JOIN performances p ON p.id = k.performance_id "
+          "WHERE k.descriptor IS NOT NULL AND p.descriptor_version = ?1") +
+      (selected_only ? " AND k.selected" : "") +
+      (performance_id ? " AND k.performance_id = ?2" : "");
+  const auto bind = [&](Stmt& st) {
+    st.Bind(1, version);
+    if (performance_id) st.Bind(2, *performance_id);
+  };
   DescriptorSet d;
   // Sized up front: at a million key-frames, growing the vectors row by row
   // cost as much as reading them.
   std::size_t rows = 0;
   {
-    Stmt count(db_,
-               ("SELECT count(*), max(length(k.descriptor))" + where).c_str());
-    if (!count.ok() || count.Step() != SQLITE_ROW)
-      return Error("counting pose descriptors");
+    const std::string sql = "SELECT count(*), max(length(k.descriptor))" + where;
+    Stmt count(db_, stmts_.get(), sql.c_str());
+    if (!count.ok()) return Error("counting pose descriptors");
+    bind(count);
+    if (count.Step() != SQLITE_ROW) return Error("counting pose descriptors");
     rows = static_cast<std::size_t>(count.Int(0));
     d.keyframe_ids.reserve(rows);
     d.performance_ids.reserve(rows);
     d.values.reserve(rows * static_cast<std::size_t>(count.Int(1)) /
                      sizeof(float));
   }
-  Stmt s(db_, ("SELECT k.id, k.performance_id, k.descriptor" + where +
-               " ORDER BY k.id")
-                  .c_str());
+  const std::string sql =
+      "SELECT k.id, k.performance_id, k.descriptor" + where + " ORDER BY k.id";
+  Stmt s(db_, stmts_.get(), sql.c_str());
   if (!s.ok()) return Error("reading pose descriptors");
+  bind(s);
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
     const void* blob = s.Blob(2);  // before Bytes, as SQLite asks
@@ -946,7 +1078,7 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
 }
 
 Result<std::map<int, int>> Catalog::DescriptorVersions() {
-  Stmt s(db_,
+  Stmt s(db_, stmts_.get(),
          "SELECT descriptor_version, count(*) FROM performances WHERE "
          "descriptor_note IS NULL GROUP BY descriptor_version");
   if (!s.ok()) return Error("reading descriptor versions");
@@ -960,13 +1092,39 @@ Result<std::map<int, int>> Catalog::DescriptorVersions() {
 
 Result<std::vector<std::int64_t>> Catalog::PerformancesWithHash(
     const std::string& content_hash) {
-  Stmt s(db_, "SELECT id FROM performances WHERE content_hash = ? ORDER BY id");
+  Stmt s(db_, stmts_.get(), "SELECT id FROM performances WHERE content_hash = ? ORDER BY id");
   if (!s.ok()) return Error("reading content hashes");
   s.Bind(1, content_hash);
   std::vector<std::int64_t> out;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) out.push_back(s.Int(0));
   if (rc != SQLITE_DONE) return Error("reading content hashes");
+  return out;
+}
+
+Result<std::vector<Catalog::KeyframeStamp>> Catalog::KeyframeStamps() {
+  // The key-frame ids come from the covering index on (performance_id,
+  // selected): no key-frame row is read.
+  Stmt s(db_, stmts_.get(),
+         "SELECT p.id, min(k.id), max(k.id), count(k.id), "
+         "p.descriptor_version, p.content_hash, p.indexed_at FROM "
+         "performances p LEFT JOIN keyframes k ON k.performance_id = p.id "
+         "GROUP BY p.id ORDER BY p.id");
+  if (!s.ok()) return Error("reading key-frame stamps");
+  std::vector<KeyframeStamp> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    KeyframeStamp k;
+    k.performance_id = s.Int(0);
+    k.first_keyframe_id = s.Int(1);  // NULL reads 0
+    k.last_keyframe_id = s.Int(2);
+    k.keyframe_count = s.Int(3);
+    k.descriptor_version = static_cast<int>(s.Int(4));
+    k.content_hash = s.Text(5);
+    k.indexed_at = s.Text(6);
+    out.push_back(std::move(k));
+  }
+  if (rc != SQLITE_DONE) return Error("reading key-frame stamps");
   return out;
 }
 

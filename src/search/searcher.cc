@@ -1,0 +1,576 @@
+// Searchers of query by pose, and the in-memory PoseIndexCache
+// (src/search/searcher.h).
+#include "search/searcher.h"
+
+#include <xxhash.h>
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <functional>
+#include <mutex>
+#include <queue>
+#include <thread>
+#include <tuple>
+#include <utility>
+
+#ifdef __linux__
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+#endif
+
+namespace kinesphere {
+namespace internal {
+
+Result<Catalog::DescriptorSet> SpaceDescriptors(
+    Catalog& cat, const Space& s, std::optional<std::int64_t> performance) {
+  Result<Catalog::DescriptorSet> set =
+      cat.Descriptors(s.selected, s.version, performance);
+  if (!set.ok() || s.form != PoseForm::kSingle) return set;
+  if (set->dim != kDescriptorDim && !set->keyframe_ids.empty())
+    return Status::Database(cat.path() + ": version-2 pose descriptors of " +
+                            std::to_string(set->dim) + " values (expected " +
+                            std::to_string(kDescriptorDim) + ")");
+  Catalog::DescriptorSet single;
+  single.dim = kPoseDim;
+  single.keyframe_ids = std::move(set->keyframe_ids);
+  single.performance_ids = std::move(set->performance_ids);
+  single.values.reserve(single.keyframe_ids.size() * kPoseDim);
+  const float scale = std::sqrt(static_cast<float>(kContextSamples));
+  for (std::size_t r = 0; r < single.keyframe_ids.size(); ++r) {
+    const float* mid = set->values.data() + r * kDescriptorDim + kPoseDim;
+    for (int a = 0; a < kPoseDim; ++a) single.values.push_back(mid[a] * scale);
+  }
+  return single;
+}
+
+namespace {
+
+// `<db>.poses-selected-context.idx` and the like.
+std::string IndexPath(const std::string& db, const Space& s) {
+  return db + ".poses-" + (s.selected ? "selected-" : "all-") +
+         std::string(PoseFormName(s.form)) + ".idx";
+}
+
+// The tag naming one state of one catalog's descriptors of `s`: its id and
+// the random token of its last commit (a restored backup written again
+// gets a new token, so it never meets an index of the original's later
+// state), with the generation for good measure. 0 when the catalog has no
+// identity or token (an old one on a read-only file): no index file is
+// then used or saved.
+Result<std::uint64_t> IndexTag(Catalog& cat, const Space& s) {
+  Result<std::string> id = cat.Id();
+  if (!id.ok()) return id.status();
+  Result<std::string> token = cat.StateToken();
+  if (!token.ok()) return token.status();
+  if (id->empty() || token->empty()) return std::uint64_t{0};
+  Result<std::int64_t> gen = cat.Generation();
+  if (!gen.ok()) return gen.status();
+  const std::string name = *id + "/" + *token + "/" + std::to_string(*gen) +
+                           "/" + (s.selected ? "selected" : "all") + "/v" +
+                           std::to_string(s.version) + "/" +
+                           std::string(PoseFormName(s.form));
+  const std::uint64_t tag = XXH3_64bits(name.data(), name.size());
+  return tag == 0 ? std::uint64_t{1} : tag;
+}
+
+// The persisted index when it was saved for this state of the catalog;
+// else, for a small set or `exact`, a scan of the catalog's rows; else an
+// index built from the catalog and (with `save`) saved for next time.
+// Without `save` (kept in memory) the rows' performances are always known.
+Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
+                              const Space& space, bool exact,
+                              std::size_t exact_scan_below, std::ostream* notes,
+                              bool save, IndexedRows* rows) {
+  Searcher s;
+  s.path = IndexPath(db_path, space);
+  Result<std::uint64_t> tag = IndexTag(cat, space);
+  if (!tag.ok()) return tag.status();
+  if (!exact && *tag != 0) {
+    Result<PoseIndex> loaded = PoseIndex::LoadStandalone(s.path, *tag);
+    if (loaded.ok()) {
+      rows->index = std::move(loaded).value();
+      if (save) return s;
+      // Kept in memory: learn each row's performance once (the rows are
+      // the catalog's, in key-frame id order, as the tag guarantees).
+      Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
+      if (!set.ok()) return set.status();
+      if (set->keyframe_ids == rows->index.ids()) {
+        rows->performance_of_row = std::move(set->performance_ids);
+        rows->MapRows();
+        return s;
+      }
+      rows->index = PoseIndex();  // not this state after all: build it
+    }
+  }
+  Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
+  if (!set.ok()) return set.status();
+  if (set->keyframe_ids.empty()) return s;
+  PoseIndexOptions options;
+  if (exact || set->keyframe_ids.size() < exact_scan_below) {
+    options.kind = PoseIndexOptions::Kind::kExact;
+    s.exact = true;
+  }
+  if (s.exact || !save) rows->performance_of_row = set->performance_ids;
+  Result<PoseIndex> built = PoseIndex::Build(
+      std::move(set->values), std::move(set->keyframe_ids), set->dim, options);
+  if (!built.ok()) return built.status();
+  rows->index = std::move(built).value();
+  rows->MapRows();
+  if (s.exact) return s;
+  s.rebuilt = true;
+  if (!save) {
+    if (notes)
+      *notes << "pose index built in memory: " << rows->index.size()
+             << " key-frames\n";
+    return s;
+  }
+  if (*tag == 0) {
+    if (notes)
+      *notes << "pose index built in memory: " << rows->index.size()
+             << " key-frames (" << cat.path()
+             << " has no state token to name a saved index by; any "
+                "kinesphere-index run on it gives one)\n";
+    return s;
+  }
+  Status saved = rows->index.Save(s.path, *tag);
+  if (notes) {
+    *notes << "pose index rebuilt: " << rows->index.size() << " key-frames";
+    if (saved.ok())
+      *notes << " -> " << s.path << '\n';
+    else
+      *notes << "; it could not be saved (" << saved.message()
+             << "), so the next query rebuilds it too\n";
+  }
+  return s;
+}
+
+// A candidate neighbour: ordered by squared distance, then key-frame id
+// (the order of an exact scan of rows in key-frame id order).
+struct Candidate {
+  float squared;
+  std::int64_t keyframe;
+  std::int64_t performance;
+  bool operator<(const Candidate& o) const {
+    return squared < o.squared ||
+           (squared == o.squared && keyframe < o.keyframe);
+  }
+};
+
+}  // namespace
+
+Result<std::vector<Hit>> Searcher::Neighbours(const std::vector<float>& query,
+                                              std::size_t k) const {
+  std::vector<Candidate> found;
+  if (k == 0 || !base) return std::vector<Hit>();
+  const PoseIndex& index = base->index;
+  const std::size_t total = index.size();
+  if (total > dead_rows) {
+    // Asked for more while some rows are dead, until k live ones are in.
+    std::size_t kk = std::min(total, dead_rows == 0 ? k : 2 * k);
+    for (;;) {
+      const int ki = static_cast<int>(kk);
+      Result<std::vector<PoseIndex::RowHit>> nn =
+          exact ? index.SearchExactRows(query, ki)
+                : index.SearchRows(query, ki, std::max<int>(512, 4 * ki));
+      if (!nn.ok()) return nn.status();
+      found.clear();
+      for (const PoseIndex::RowHit& h : *nn) {
+        const std::int64_t perf = base->performance_of_row.empty()
+                                      ? 0
+                                      : base->performance_of_row[h.row];
+        if (dead_rows != 0 && dead.count(perf)) continue;
+        found.push_back({h.squared, index.ids()[h.row], perf});
+        if (found.size() == k) break;
+      }
+      if (found.size() >= k || kk >= total) break;
+      kk = std::min(total, 2 * kk);
+    }
+  }
+  if (changed_rows != 0) {
+    // The changed rows, exactly; a row farther than the k-th best so far
+    // is ruled out early.
+    std::priority_queue<Candidate> best(found.begin(), found.end());
+    const int d = dim();
+    for (const auto& [perf, rows] : changed) {
+      for (std::size_t i = 0; i < rows->keyframe_ids.size(); ++i) {
+        const float* v = rows->values.data() + i * d;
+        if (best.size() == k &&
+            SurelyFartherThan(v, query.data(), d, best.top().squared))
+          continue;
+        const Candidate c{PoseIndex::SquaredDistance(v, query.data(), d),
+                          rows->keyframe_ids[i], perf};
+        if (best.size() < k) {
+          best.push(c);
+        } else if (c < best.top()) {
+          best.pop();
+          best.push(c);
+        }
+      }
+    }
+    found.resize(best.size());
+    for (std::size_t r = best.size(); r-- > 0;) {
+      found[r] = best.top();
+      best.pop();
+    }
+  }
+  std::vector<Hit> out;
+  out.reserve(found.size());
+  for (const Candidate& c : found)
+    out.push_back({c.keyframe, c.performance, std::sqrt(c.squared)});
+  return out;
+}
+
+std::set<std::int64_t> Searcher::Performances() const {
+  std::set<std::int64_t> all;
+  if (!base) return all;
+  for (std::int64_t p : base->performance_of_row)
+    if (dead_rows == 0 || !dead.count(p)) all.insert(p);
+  for (const auto& [perf, rows] : changed)
+    if (!rows->keyframe_ids.empty()) all.insert(perf);
+  return all;
+}
+
+}  // namespace internal
+
+// ----- The cache.
+
+struct PoseIndexCache::Impl {
+  using Searcher = internal::Searcher;
+  using IndexedRows = internal::IndexedRows;
+  // The searchers of the last few catalog states of one searched set, the
+  // newest last (queries that started in an older snapshot while an
+  // indexer commits still find theirs), and the base the next state is
+  // made from.
+  static constexpr std::size_t kStates = 3;
+  struct Made {
+    std::string state;  // what the searcher was made for
+    std::shared_ptr<const Searcher> searcher;
+  };
+  struct Slot {
+    std::vector<Made> made;
+    std::shared_ptr<const IndexedRows> base;
+    bool exact = false;  // the base is a scan
+  };
+  std::mutex mu;  // guards slots, versions, building
+  std::map<std::string, Slot> slots;
+  std::vector<std::pair<std::string, std::map<int, int>>> versions;
+  std::mutex make_mu;  // one searcher made at a time
+  std::atomic<int> made{0};
+  std::atomic<int> bases{0};
+  std::thread builder;    // the background rebuild, one at a time
+  bool building = false;  // it runs (cleared by it, under mu, at its end)
+
+  ~Impl() {
+    if (builder.joinable()) builder.join();
+  }
+};
+
+PoseIndexCache::PoseIndexCache() : impl_(std::make_unique<Impl>()) {}
+PoseIndexCache::~PoseIndexCache() = default;
+int PoseIndexCache::made() const { return impl_->made.load(); }
+int PoseIndexCache::bases_built() const { return impl_->bases.load(); }
+void PoseIndexCache::WaitForRebuild() {
+  // The builder is started under make_mu only.
+  std::lock_guard<std::mutex> making(impl_->make_mu);
+  if (impl_->builder.joinable()) impl_->builder.join();
+}
+
+namespace internal {
+namespace {
+
+// A new base's searcher is made from the changes once they are this large
+// (rows left out plus rows scanned beside the index): at least kRebuildRows,
+// or 1/kRebuildShare of the base. Below it, the changed rows cost a
+// request less than the pruned scan of this many rows (bench/README.md).
+constexpr std::size_t kRebuildRows = 2000;
+constexpr std::size_t kRebuildShare = 8;
+
+// Reads the current rows of one performance; nullptr when it cannot (the
+// rebuild in the background has no catalog).
+using ReadRows = std::function<Result<std::shared_ptr<const ChangedRows>>(
+    const Catalog::KeyframeStamp&)>;
+
+// The searcher of the state with `stamps` made from `base`: rows of
+// performances whose stamps differ from the base's are dead, and their
+// current rows come from `known` (when it has them for the same stamp) or
+// `read`.
+Result<std::shared_ptr<const Searcher>> Derive(
+    const std::shared_ptr<const IndexedRows>& base, bool exact,
+    const std::string& path, std::shared_ptr<const StampMap> stamps,
+    const std::map<std::int64_t, std::shared_ptr<const ChangedRows>>* known,
+    const ReadRows& read) {
+  auto s = std::make_shared<Searcher>();
+  s->base = base;
+  s->exact = exact;
+  s->path = path;
+  s->stamps = stamps;
+  for (const auto& [perf, rows] : base->rows_of) {
+    auto now = stamps->find(perf);
+    auto then = base->stamps.find(perf);
+    if (now == stamps->end() || then == base->stamps.end() ||
+        now->second != then->second) {
+      s->dead.insert(perf);
+      s->dead_rows += rows.size();
+    }
+  }
+  for (const auto& [perf, stamp] : *stamps) {
+    auto then = base->stamps.find(perf);
+    if (then != base->stamps.end() && then->second == stamp) continue;
+    std::shared_ptr<const ChangedRows> rows;
+    if (known) {
+      auto k = known->find(perf);
+      if (k != known->end() && k->second->stamp == stamp) rows = k->second;
+    }
+    if (!rows) {
+      if (!read) return Status::NotFound("rows not in memory");
+      Result<std::shared_ptr<const ChangedRows>> got = read(stamp);
+      if (!got.ok()) return got.status();
+      rows = std::move(got).value();
+    }
+    s->changed_rows += rows->keyframe_ids.size();
+    s->changed.emplace(perf, std::move(rows));
+  }
+  return std::shared_ptr<const Searcher>(std::move(s));
+}
+
+// A new base from the rows of `s` (all in memory), in key-frame id order
+// as one built from the catalog.
+Result<std::shared_ptr<const IndexedRows>> RebuildBase(const Searcher& s,
+                                                       bool exact_kind) {
+  struct Row {
+    std::int64_t id, perf;
+    const float* v;
+  };
+  std::vector<Row> rows;
+  rows.reserve(s.size());
+  const IndexedRows& b = *s.base;
+  const int d = s.dim();
+  for (std::size_t r = 0; r < b.index.size(); ++r) {
+    const std::int64_t perf = b.performance_of_row[r];
+    if (s.dead_rows != 0 && s.dead.count(perf)) continue;
+    rows.push_back(
+        {b.index.ids()[r], perf, b.index.descriptors().data() + r * d});
+  }
+  for (const auto& [perf, c] : s.changed)
+    for (std::size_t i = 0; i < c->keyframe_ids.size(); ++i)
+      rows.push_back({c->keyframe_ids[i], perf, c->values.data() + i * d});
+  std::sort(rows.begin(), rows.end(),
+            [](const Row& x, const Row& y) { return x.id < y.id; });
+  std::vector<float> values;
+  values.reserve(rows.size() * d);
+  std::vector<std::int64_t> ids;
+  ids.reserve(rows.size());
+  auto made = std::make_shared<IndexedRows>();
+  made->performance_of_row.reserve(rows.size());
+  for (const Row& r : rows) {
+    values.insert(values.end(), r.v, r.v + d);
+    ids.push_back(r.id);
+    made->performance_of_row.push_back(r.perf);
+  }
+  PoseIndexOptions options;
+  if (exact_kind) options.kind = PoseIndexOptions::Kind::kExact;
+  Result<PoseIndex> built =
+      PoseIndex::Build(std::move(values), std::move(ids), d, options);
+  if (!built.ok()) return built.status();
+  made->index = std::move(built).value();
+  made->MapRows();
+  made->catalog_id = b.catalog_id;
+  made->stamps = *s.stamps;
+  return std::shared_ptr<const IndexedRows>(std::move(made));
+}
+
+// Puts `base` in `slot` and makes the slot's searchers from it where their
+// changed rows are in memory (they are, for states after the base's).
+void Install(PoseIndexCache::Impl::Slot& slot,
+             std::shared_ptr<const IndexedRows> base, bool exact) {
+  slot.base = base;
+  slot.exact = exact;
+  for (PoseIndexCache::Impl::Made& m : slot.made) {
+    const Searcher& old = *m.searcher;
+    Result<std::shared_ptr<const Searcher>> again =
+        Derive(base, exact, old.path, old.stamps, &old.changed, nullptr);
+    if (again.ok()) m.searcher = std::move(again).value();
+  }
+}
+
+// The catalog's identity and state, as a cache key.
+Result<std::pair<std::string, std::string>> StateOf(Catalog& cat) {
+  Result<std::string> id = cat.Id();
+  if (!id.ok()) return id.status();
+  Result<std::string> token = cat.StateToken();
+  if (!token.ok()) return token.status();
+  Result<std::int64_t> gen = cat.Generation();
+  if (!gen.ok()) return gen.status();
+  return std::make_pair(*id, *id + "/" + *token + "/" + std::to_string(*gen));
+}
+
+#ifdef __linux__
+// The background rebuild gives way to the requests (Linux: per thread).
+void Yielding() {
+  (void)setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 10);
+}
+#else
+void Yielding() {}
+#endif
+
+}  // namespace
+
+Result<std::map<int, int>> DescriptorVersions(Catalog& cat,
+                                              PoseIndexCache* cache) {
+  if (cache == nullptr) return cat.DescriptorVersions();
+  Result<std::pair<std::string, std::string>> state = StateOf(cat);
+  if (!state.ok()) return state.status();
+  PoseIndexCache::Impl& c = cache->impl();
+  {
+    std::lock_guard<std::mutex> lock(c.mu);
+    for (const auto& [s, v] : c.versions)
+      if (s == state->second) return v;
+  }
+  Result<std::map<int, int>> v = cat.DescriptorVersions();
+  if (!v.ok()) return v.status();
+  std::lock_guard<std::mutex> lock(c.mu);
+  c.versions.emplace_back(state->second, *v);
+  if (c.versions.size() > PoseIndexCache::Impl::kStates)
+    c.versions.erase(c.versions.begin());
+  return v;
+}
+
+Result<std::shared_ptr<const Searcher>> GetSearcher(
+    const std::string& db_path, Catalog& cat, const Space& space, bool exact,
+    std::size_t exact_scan_below, std::ostream* notes, PoseIndexCache* cache) {
+  if (cache == nullptr) {
+    auto rows = std::make_shared<IndexedRows>();
+    Result<Searcher> s = OpenSearcher(
+        db_path, cat, space, exact, exact_scan_below, notes, true, rows.get());
+    if (!s.ok()) return s.status();
+    s->base = std::move(rows);
+    return std::make_shared<const Searcher>(std::move(s).value());
+  }
+  Result<std::pair<std::string, std::string>> st = StateOf(cat);
+  if (!st.ok()) return st.status();
+  const std::string& catalog_id = st->first;
+  const std::string& state = st->second;
+  const std::string slot_name =
+      std::string(space.selected ? "selected" : "all") + "/v" +
+      std::to_string(space.version) + "/" +
+      std::string(PoseFormName(space.form)) + (exact ? "/exact" : "") + "/" +
+      std::to_string(exact_scan_below);
+  PoseIndexCache::Impl& c = cache->impl();
+  const auto cached = [&]() -> std::shared_ptr<const Searcher> {
+    std::lock_guard<std::mutex> lock(c.mu);
+    for (const auto& m : c.slots[slot_name].made)
+      if (m.state == state) return m.searcher;
+    return nullptr;
+  };
+  if (auto s = cached()) return s;
+  std::lock_guard<std::mutex> making(c.make_mu);
+  if (auto s = cached()) return s;  // made while this query waited
+
+  std::shared_ptr<const IndexedRows> base;
+  bool base_exact = false;
+  std::shared_ptr<const Searcher> newest;
+  {
+    std::lock_guard<std::mutex> lock(c.mu);
+    PoseIndexCache::Impl::Slot& slot = c.slots[slot_name];
+    base = slot.base;
+    base_exact = slot.exact;
+    if (!slot.made.empty()) newest = slot.made.back().searcher;
+  }
+  Result<std::vector<Catalog::KeyframeStamp>> stamp_list = cat.KeyframeStamps();
+  if (!stamp_list.ok()) return stamp_list.status();
+  auto stamps = std::make_shared<StampMap>();
+  for (Catalog::KeyframeStamp& k : *stamp_list)
+    stamps->emplace(k.performance_id, std::move(k));
+
+  std::shared_ptr<const Searcher> made;
+  bool derived = false;
+  if (base && base->catalog_id == catalog_id && base->index.size() > 0) {
+    const ReadRows read = [&](const Catalog::KeyframeStamp& k)
+        -> Result<std::shared_ptr<const ChangedRows>> {
+      Result<Catalog::DescriptorSet> set =
+          SpaceDescriptors(cat, space, k.performance_id);
+      if (!set.ok()) return set.status();
+      if (!set->keyframe_ids.empty() && set->dim != base->index.dim())
+        return Status::Database(
+            cat.path() + ": performance " + std::to_string(k.performance_id) +
+            " has pose descriptors of " + std::to_string(set->dim) +
+            " values, others " + std::to_string(base->index.dim()));
+      auto rows = std::make_shared<ChangedRows>();
+      rows->stamp = k;
+      rows->keyframe_ids = std::move(set->keyframe_ids);
+      rows->values = std::move(set->values);
+      return std::shared_ptr<const ChangedRows>(std::move(rows));
+    };
+    Result<std::shared_ptr<const Searcher>> d =
+        Derive(base, base_exact, IndexPath(db_path, space), stamps,
+               newest ? &newest->changed : nullptr, read);
+    if (!d.ok()) return d.status();
+    made = std::move(d).value();
+    derived = true;
+  } else {
+    auto rows = std::make_shared<IndexedRows>();
+    Result<Searcher> s = OpenSearcher(
+        db_path, cat, space, exact, exact_scan_below, notes, false, rows.get());
+    if (!s.ok()) return s.status();
+    rows->catalog_id = catalog_id;
+    rows->stamps = *stamps;
+    s->stamps = stamps;
+    s->base = rows;
+    base = rows;
+    base_exact = s->exact;
+    made = std::make_shared<const Searcher>(std::move(s).value());
+  }
+  ++c.made;
+
+  // A new base when the changes have grown: a scan's at once (a copy of
+  // the rows), an index's in the background (it takes seconds at 100k
+  // rows; requests meanwhile are answered from the old one and the
+  // changes, which are exact).
+  const std::size_t changes = made->dead_rows + made->changed_rows;
+  const bool exact_kind = exact || made->size() < exact_scan_below;
+  bool rebuild =
+      derived && made->size() > 0 &&
+      (changes > std::max(kRebuildRows, base->index.size() / kRebuildShare) ||
+       (exact_kind != base_exact && changes > 0));
+  std::lock_guard<std::mutex> lock(c.mu);
+  PoseIndexCache::Impl::Slot& slot = c.slots[slot_name];
+  if (!derived) {
+    slot.base = base;
+    slot.exact = base_exact;
+  }
+  slot.made.push_back({state, made});
+  if (slot.made.size() > PoseIndexCache::Impl::kStates)
+    slot.made.erase(slot.made.begin());
+  if (rebuild && exact_kind) {
+    Result<std::shared_ptr<const IndexedRows>> b = RebuildBase(*made, true);
+    if (b.ok()) {
+      ++c.bases;
+      Install(slot, std::move(b).value(), true);
+      return slot.made.back().searcher;
+    }
+  } else if (rebuild && !c.building) {
+    c.building = true;
+    // The last one is done (it cleared the flag and needs mu no more).
+    if (c.builder.joinable()) c.builder.join();
+    PoseIndexCache::Impl* impl = &c;
+    c.builder = std::thread([impl, made, slot_name] {
+      Yielding();
+      Result<std::shared_ptr<const IndexedRows>> b = RebuildBase(*made, false);
+      std::lock_guard<std::mutex> lock(impl->mu);
+      impl->building = false;
+      PoseIndexCache::Impl::Slot& s = impl->slots[slot_name];
+      // Only over the base it was made from (a new catalog at the path may
+      // have replaced it meanwhile).
+      if (b.ok() && s.base == made->base) {
+        ++impl->bases;
+        Install(s, std::move(b).value(), false);
+      }
+    });
+  }
+  return made;
+}
+
+}  // namespace internal
+}  // namespace kinesphere

@@ -1,0 +1,171 @@
+// What a pose query searches for one state of the catalog (pose_search.cc):
+// the rows of one searched set (selected key-frames or all extrema, one
+// descriptor version and form) and an index over them.
+//
+// A one-shot query makes its searcher from the index file beside the
+// catalog, or builds it. A long-running process (PoseIndexCache, for
+// kinesphere-serve) makes one per catalog state it meets: the first from
+// the catalog; every later one from the last base index and the changes
+// since, found by comparing per-performance stamps (Catalog::KeyframeStamps):
+// the base rows of a changed or removed performance are left out of its
+// answers and the changed performances' current rows are scanned exactly
+// beside the index. Answers therefore follow every commit at once (never
+// stale); when the changes grow past a share of the base, a new base is
+// built from the rows in memory, in the background, and used from then on.
+#ifndef KINESPHERE_SEARCH_SEARCHER_H_
+#define KINESPHERE_SEARCH_SEARCHER_H_
+
+#include <cstdint>
+#include <map>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <set>
+#include <string>
+#include <unordered_map>
+#include <unordered_set>
+#include <vector>
+
+#include "kinesphere/catalog.h"
+#include "kinesphere/descriptor.h"
+#include "kinesphere/pose_index.h"
+#include "kinesphere/pose_search.h"
+
+namespace kinesphere::internal {
+
+// One set of descriptors a query can search.
+struct Space {
+  bool selected = true;  // selected key-frames, or every raw extremum
+  int version = kDescriptorVersion;
+  PoseForm form = PoseForm::kContext;
+};
+
+// The catalog's descriptors of `s`, in the form of `s` (one performance's
+// when given).
+Result<Catalog::DescriptorSet> SpaceDescriptors(
+    Catalog& cat, const Space& s,
+    std::optional<std::int64_t> performance = std::nullopt);
+
+using StampMap = std::unordered_map<std::int64_t, Catalog::KeyframeStamp>;
+
+// The rows an index was made over, and what is known of them. Immutable
+// once made; shared by the searchers of several states.
+struct IndexedRows {
+  PoseIndex index;
+  // The performance of each row, when known: for the exact scan and for
+  // indexes kept in memory; empty for an index file loaded for one query.
+  std::vector<std::int64_t> performance_of_row;
+  std::unordered_map<std::int64_t, std::vector<std::size_t>> rows_of;
+  // Kept in memory only: the catalog and the stamps of the state the rows
+  // are of.
+  std::string catalog_id;
+  StampMap stamps;
+
+  void MapRows() {
+    for (std::size_t r = 0; r < performance_of_row.size(); ++r)
+      rows_of[performance_of_row[r]].push_back(r);
+  }
+};
+
+// One performance's rows in a later state than the base's.
+struct ChangedRows {
+  Catalog::KeyframeStamp stamp;
+  std::vector<std::int64_t> keyframe_ids;  // ascending
+  std::vector<float> values;               // dim per key-frame
+};
+
+// A neighbour of a query.
+struct Hit {
+  std::int64_t keyframe = 0;
+  std::int64_t performance = 0;  // 0: not known here (ask the catalog)
+  float distance = 0;
+};
+
+struct Searcher {
+  std::shared_ptr<const IndexedRows> base;
+  bool exact = false;    // the answers are exact (a scan)
+  bool rebuilt = false;  // the index was built (not loaded) for this query
+  std::string path;      // the index file's
+  // Since the base (indexes kept in memory only): the performances whose
+  // base rows are no longer the catalog's, and the current rows of every
+  // performance whose stamp differs from the base's.
+  std::unordered_set<std::int64_t> dead;
+  std::size_t dead_rows = 0;
+  std::map<std::int64_t, std::shared_ptr<const ChangedRows>> changed;
+  std::size_t changed_rows = 0;
+  std::shared_ptr<const StampMap> stamps;  // this state's
+
+  std::size_t size() const {
+    return base ? base->index.size() - dead_rows + changed_rows : 0;
+  }
+  int dim() const { return base ? base->index.dim() : 0; }
+
+  // The k nearest rows to `query`, nearest first: from the base index
+  // without its dead rows (widened until k remain), merged with an exact
+  // scan of the changed rows.
+  Result<std::vector<Hit>> Neighbours(const std::vector<float>& query,
+                                      std::size_t k) const;
+
+  // Calls fn(row values, key-frame id) for each row of `performance`;
+  // false when this searcher does not know them (read the catalog).
+  template <typename F>
+  bool ForEachRow(std::int64_t performance, F fn) const {
+    const int d = dim();
+    if (auto c = changed.find(performance); c != changed.end()) {
+      const ChangedRows& r = *c->second;
+      for (std::size_t i = 0; i < r.keyframe_ids.size(); ++i)
+        fn(r.values.data() + i * d, r.keyframe_ids[i]);
+      return true;
+    }
+    if (dead.count(performance)) return true;  // it has none now
+    auto rows = base->rows_of.find(performance);
+    if (rows == base->rows_of.end()) return false;
+    for (std::size_t r : rows->second)
+      fn(base->index.descriptors().data() + r * d, base->index.ids()[r]);
+    return true;
+  }
+
+  // Every performance with rows (when the rows' performances are known).
+  std::set<std::int64_t> Performances() const;
+};
+
+// The searcher of `space` for the catalog's snapshot: from `cache` when
+// given (made once per catalog state, never saved; see above), else from
+// the index file beside the catalog, or built (and saved).
+Result<std::shared_ptr<const Searcher>> GetSearcher(
+    const std::string& db_path, Catalog& cat, const Space& space, bool exact,
+    std::size_t exact_scan_below, std::ostream* notes, PoseIndexCache* cache);
+
+// The catalog's descriptor versions (Catalog::DescriptorVersions), read
+// once per catalog state when `cache` is given.
+Result<std::map<int, int>> DescriptorVersions(Catalog& cat,
+                                              PoseIndexCache* cache);
+
+// Whether the squared distance of `a` and `b` (dim floats) is surely above
+// `limit_squared`, quickly: a float sum over 4 lanes, checked every 16
+// values, that passes the limit by a margin of 1e-4: far beyond its
+// relative error (at most ~50 x 2^-24 for 153 values) and that of the
+// exact computations it stands in for (a float sum in order, ~160 x 2^-24;
+// a double sum), so that a row it rules out they rule out too. False when
+// unsure.
+inline bool SurelyFartherThan(const float* a, const float* b, int dim,
+                              double limit_squared) {
+  typedef float V4 __attribute__((vector_size(16)));
+  const float reject = static_cast<float>(limit_squared * (1 + 1e-4));
+  V4 acc = {0, 0, 0, 0};
+  for (int i = 0; i + 16 <= dim; i += 16) {
+    for (int j = i; j < i + 16; j += 4) {
+      V4 x, y;
+      __builtin_memcpy(&x, a + j, sizeof x);
+      __builtin_memcpy(&y, b + j, sizeof y);
+      const V4 d = x - y;
+      acc += d * d;
+    }
+    if ((acc[0] + acc[1]) + (acc[2] + acc[3]) > reject) return true;
+  }
+  return false;
+}
+
+}  // namespace kinesphere::internal
+
+#endif  // KINESPHERE_SEARCH_SEARCHER_H_
