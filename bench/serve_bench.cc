@@ -22,6 +22,7 @@
 // Run: serve_bench [--benchmark_filter=steady]
 #include <benchmark/benchmark.h>
 #include <httplib.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -83,6 +84,14 @@ Fixture& Catalogue() {
   return f;
 }
 
+// User and system CPU time of the whole process so far.
+double CpuSeconds() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec +
+         (u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e6;
+}
+
 double Ms(std::chrono::steady_clock::duration d) {
   return std::chrono::duration<double, std::milli>(d).count();
 }
@@ -115,7 +124,7 @@ void RunLoad(benchmark::State& state, bool reindex) {
   }
   std::vector<double> latencies;
   int errors = 0, commits = 0;
-  double wall_s = 0;
+  double wall_s = 0, cpu_s = 0;
   for (auto _ : state) {
     std::atomic<bool> done{false};
     std::atomic<int> written{0};
@@ -145,6 +154,7 @@ void RunLoad(benchmark::State& state, bool reindex) {
     }
     std::vector<std::vector<double>> per(kClients);
     std::atomic<int> failed{0};
+    const double cpu0 = CpuSeconds();
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::thread> clients;
     for (int c = 0; c < kClients; ++c) {
@@ -171,6 +181,7 @@ void RunLoad(benchmark::State& state, bool reindex) {
     }
     for (auto& t : clients) t.join();
     wall_s = Ms(std::chrono::steady_clock::now() - t0) / 1000;
+    cpu_s += CpuSeconds() - cpu0;
     done = true;
     if (indexer.joinable()) indexer.join();
     for (auto& v : per) latencies.insert(latencies.end(), v.begin(), v.end());
@@ -190,6 +201,12 @@ void RunLoad(benchmark::State& state, bool reindex) {
   state.counters["max_ms"] = latencies.empty() ? 0 : latencies.back();
   state.counters["rps"] = latencies.size() / std::max(wall_s, 1e-9);
   state.counters["errors"] = errors;
+  // The whole process's CPU (server, clients and, re-indexing, the indexer
+  // and background index builds) per request: with 2 cores, p50 <= 5 ms at
+  // 8 clients needs about 1.2 ms or less.
+  state.counters["cpu_ms_per_req"] =
+      latencies.empty() ? 0 : 1000 * cpu_s / latencies.size();
+  state.counters["bases_built"] = (*server)->index_bases_built();
   state.counters["index_s"] = index_s;
   state.counters["indexes_made"] = (*server)->indexes_made();
   if (reindex) state.counters["commits"] = commits;

@@ -78,9 +78,12 @@ class Server {
   void Wait();
   // Stops accepting, finishes the requests in progress, joins the threads.
   void Stop();
-  // How many pose indexes the server has made so far (one per searched set
-  // and catalog state; tests use it to see the index follow the catalog).
+  // How many pose searchers the server has made so far (one per searched
+  // set and catalog state; tests use it to see the index follow the
+  // catalog), and how many of them were new bases built from the changes
+  // (PoseIndexCache::bases_built).
   int indexes_made() const;
+  int index_bases_built() const;
 
   struct Impl;
 

@@ -8,6 +8,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "search/fast_l2.h"
+
 namespace kinesphere::internal {
 namespace {
 

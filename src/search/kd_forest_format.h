@@ -6,8 +6,8 @@
 // dimension out of range, a vector length of 2^60 or a tree without end
 // reach FLANN as they are (heap overflows at load, SEGV at search). So the
 // forest is written with our own archive, FLANN's serialisation of
-// KDTreeIndex<L2<float>> (FLANN 1.9) uncompressed, and CheckKdForest parses
-// those bytes by that grammar first:
+// KDTreeIndex<FastL2> (FLANN 1.9; the distance is not in it) uncompressed, and
+// CheckKdForest parses those bytes by that grammar first:
 //
 //   IndexHeader: signature[24] version[16] data_type:i32 index_type:i32
 //                rows:u64 cols:u64 compression:u64 first_block_size:u64
@@ -33,15 +33,14 @@
 #include "kinesphere/status.h"
 
 namespace flann {
-template <class T>
-struct L2;
 template <typename Distance>
 class KDTreeIndex;
 }  // namespace flann
 
 namespace kinesphere::internal {
 
-using KdForest = flann::KDTreeIndex<flann::L2<float>>;
+struct FastL2;  // search/fast_l2.h
+using KdForest = flann::KDTreeIndex<FastL2>;
 
 // Deeper trees are refused (FLANN searches recursively). FLANN's forests
 // over real descriptors are far shallower (about 40 levels at 1M rows).

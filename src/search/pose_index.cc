@@ -21,12 +21,13 @@
 #include <utility>
 #include <vector>
 
+#include "search/fast_l2.h"
 #include "search/kd_forest_format.h"
 
 namespace kinesphere {
 namespace {
 
-using Distance = flann::L2<float>;
+using Distance = internal::FastL2;
 using FlannIndex = flann::NNIndex<Distance>;
 
 constexpr char kMagic[8] = {'K', 'S', 'P', 'O', 'S', 'E', 'I', 'X'};

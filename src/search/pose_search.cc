@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <set>
 #include <unordered_map>
 
@@ -101,7 +103,8 @@ class PerformanceOf {
 // Performances with older descriptors are left out, and `notes` says so.
 Result<int> ChooseVersion(Catalog& cat, PoseIndexCache* cache,
                           std::vector<std::string>* notes) {
-  Result<std::map<int, int>> versions = internal::DescriptorVersions(cat, cache);
+  Result<std::map<int, int>> versions =
+      internal::DescriptorVersions(cat, cache);
   if (!versions.ok()) return versions.status();
   if (versions->empty())
     return Status::NotFound(
@@ -328,11 +331,22 @@ double RowDistance(const float* a, const float* b, int dim) {
   return std::sqrt(s);
 }
 
-// Whether RowDistance(a, b, dim) <= radius: exactly that answer, for less
-// (most rows are far, and a quick float sum rules them out).
-bool RowWithin(const float* a, const float* b, int dim, double radius) {
-  if (internal::SurelyFartherThan(a, b, dim, radius * radius)) return false;
-  return RowDistance(a, b, dim) <= radius;
+// How many of `rows` (dim floats each) lie within `radius` of any of the
+// queries: exactly those whose RowDistance is <= radius. Most rows are
+// far, and a quick float sum rules them out first.
+int CountWithin(const std::vector<const float*>& rows,
+                const std::vector<std::vector<float>>& queries, int dim,
+                double radius) {
+  std::vector<char> within(rows.size(), 0);
+  std::vector<std::uint32_t> maybe;
+  for (const std::vector<float>& q : queries) {
+    internal::RowsNotSurelyFarther(q.data(), dim, radius * radius, rows.data(),
+                                   rows.size(), &maybe);
+    for (std::uint32_t i : maybe)
+      if (!within[i] && RowDistance(rows[i], q.data(), dim) <= radius)
+        within[i] = 1;
+  }
+  return static_cast<int>(std::count(within.begin(), within.end(), 1));
 }
 
 }  // namespace
@@ -451,6 +465,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   // Copies have the same descriptors, so the same distance: once n results
   // are in, only ties can still be copies.
   std::map<std::string, std::size_t> result_of_hash;
+  std::vector<const float*> rows;  // of one result
   for (const auto& [perf, b] : ranked) {
     if (static_cast<int>(answer.results.size()) >= o.n &&
         b.distance > answer.results.back().distance + 1e-6)
@@ -477,20 +492,19 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     m.far = b.distance > far;
     // Matches: this performance's key-frames within the radius, exactly
     // (from the searcher's rows when it knows them, else the catalog's).
-    const auto count = [&](const float* v, int dim) {
-      if (RowWithin(v, queries[0].data(), dim, radius) ||
-          (o.mirror && RowWithin(v, queries[1].data(), dim, radius)))
-        ++m.matches;
-    };
-    const int dim = s.dim();
-    if (!s.ForEachRow(perf, [&](const float* v, std::int64_t) {
-          count(v, dim);
-        })) {
-      Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
-      if (!own.ok()) return own.status();
+    rows.clear();
+    int dim = s.dim();
+    std::optional<Catalog::DescriptorSet> own;
+    if (!s.ForEachRow(
+            perf, [&](const float* v, std::int64_t) { rows.push_back(v); })) {
+      Result<Catalog::DescriptorSet> read = SpaceDescriptors(cat, space, perf);
+      if (!read.ok()) return read.status();
+      own = std::move(read).value();
+      dim = own->dim;
       for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row)
-        count(own->values.data() + row * own->dim, own->dim);
+        rows.push_back(own->values.data() + row * dim);
     }
+    m.matches = CountWithin(rows, queries, dim, radius);
     answer.results.push_back(std::move(m));
   }
   return answer;

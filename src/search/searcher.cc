@@ -160,6 +160,104 @@ struct Candidate {
 
 }  // namespace
 
+namespace {
+
+inline bool SurelyFartherSse(const float* a, const float* b, int dim,
+                             float reject) {
+  typedef float V4 __attribute__((vector_size(16)));
+  V4 acc = {0, 0, 0, 0};
+  for (int i = 0; i + 16 <= dim; i += 16) {
+    V4 x0, x1, x2, x3, y0, y1, y2, y3;
+    __builtin_memcpy(&x0, a + i, sizeof x0);
+    __builtin_memcpy(&x1, a + i + 4, sizeof x1);
+    __builtin_memcpy(&x2, a + i + 8, sizeof x2);
+    __builtin_memcpy(&x3, a + i + 12, sizeof x3);
+    __builtin_memcpy(&y0, b + i, sizeof y0);
+    __builtin_memcpy(&y1, b + i + 4, sizeof y1);
+    __builtin_memcpy(&y2, b + i + 8, sizeof y2);
+    __builtin_memcpy(&y3, b + i + 12, sizeof y3);
+    const V4 d0 = x0 - y0, d1 = x1 - y1, d2 = x2 - y2, d3 = x3 - y3;
+    acc += (d0 * d0 + d1 * d1) + (d2 * d2 + d3 * d3);
+    if ((acc[0] + acc[2]) + (acc[1] + acc[3]) > reject) return true;
+  }
+  return false;
+}
+
+void BatchSse(const float* q, int dim, float reject, const float* const* rows,
+              std::size_t n, std::vector<std::uint32_t>* maybe) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!SurelyFartherSse(rows[i], q, dim, reject))
+      maybe->push_back(static_cast<std::uint32_t>(i));
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#define KINESPHERE_AVX2 1
+// The same with 8 lanes, for processors that have AVX2 (chosen at run
+// time: the build itself targets plain x86-64).
+__attribute__((target("avx2"))) inline bool SurelyFartherAvx2(const float* a,
+                                                              const float* b,
+                                                              int dim,
+                                                              float reject) {
+  typedef float V8 __attribute__((vector_size(32)));
+  typedef float V4 __attribute__((vector_size(16)));
+  V8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (int i = 0; i + 16 <= dim; i += 16) {
+    V8 x0, x1, y0, y1;
+    __builtin_memcpy(&x0, a + i, sizeof x0);
+    __builtin_memcpy(&x1, a + i + 8, sizeof x1);
+    __builtin_memcpy(&y0, b + i, sizeof y0);
+    __builtin_memcpy(&y1, b + i + 8, sizeof y1);
+    const V8 d0 = x0 - y0, d1 = x1 - y1;
+    acc += d0 * d0 + d1 * d1;
+    V4 lo, hi;
+    __builtin_memcpy(&lo, &acc, sizeof lo);
+    __builtin_memcpy(&hi, reinterpret_cast<const char*>(&acc) + sizeof lo,
+                     sizeof hi);
+    const V4 h = lo + hi;
+    if ((h[0] + h[2]) + (h[1] + h[3]) > reject) return true;
+  }
+  return false;
+}
+
+__attribute__((target("avx2"))) void BatchAvx2(
+    const float* q, int dim, float reject, const float* const* rows,
+    std::size_t n, std::vector<std::uint32_t>* maybe) {
+  for (std::size_t i = 0; i < n; ++i)
+    if (!SurelyFartherAvx2(rows[i], q, dim, reject))
+      maybe->push_back(static_cast<std::uint32_t>(i));
+}
+
+bool HasAvx2() {
+  static const bool avx2 = __builtin_cpu_supports("avx2");
+  return avx2;
+}
+#endif
+
+float Reject(double limit_squared) {
+  return static_cast<float>(limit_squared * (1 + 1e-4));
+}
+
+}  // namespace
+
+bool SurelyFartherThan(const float* a, const float* b, int dim,
+                       double limit_squared) {
+#ifdef KINESPHERE_AVX2
+  if (HasAvx2()) return SurelyFartherAvx2(a, b, dim, Reject(limit_squared));
+#endif
+  return SurelyFartherSse(a, b, dim, Reject(limit_squared));
+}
+
+void RowsNotSurelyFarther(const float* q, int dim, double limit_squared,
+                          const float* const* rows, std::size_t n,
+                          std::vector<std::uint32_t>* maybe) {
+  maybe->clear();
+#ifdef KINESPHERE_AVX2
+  if (HasAvx2())
+    return BatchAvx2(q, dim, Reject(limit_squared), rows, n, maybe);
+#endif
+  BatchSse(q, dim, Reject(limit_squared), rows, n, maybe);
+}
+
 Result<std::vector<Hit>> Searcher::Neighbours(const std::vector<float>& query,
                                               std::size_t k) const {
   std::vector<Candidate> found;

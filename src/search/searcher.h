@@ -142,29 +142,19 @@ Result<std::map<int, int>> DescriptorVersions(Catalog& cat,
                                               PoseIndexCache* cache);
 
 // Whether the squared distance of `a` and `b` (dim floats) is surely above
-// `limit_squared`, quickly: a float sum over 4 lanes, checked every 16
-// values, that passes the limit by a margin of 1e-4: far beyond its
-// relative error (at most ~50 x 2^-24 for 153 values) and that of the
-// exact computations it stands in for (a float sum in order, ~160 x 2^-24;
-// a double sum), so that a row it rules out they rule out too. False when
-// unsure.
-inline bool SurelyFartherThan(const float* a, const float* b, int dim,
-                              double limit_squared) {
-  typedef float V4 __attribute__((vector_size(16)));
-  const float reject = static_cast<float>(limit_squared * (1 + 1e-4));
-  V4 acc = {0, 0, 0, 0};
-  for (int i = 0; i + 16 <= dim; i += 16) {
-    for (int j = i; j < i + 16; j += 4) {
-      V4 x, y;
-      __builtin_memcpy(&x, a + j, sizeof x);
-      __builtin_memcpy(&y, b + j, sizeof y);
-      const V4 d = x - y;
-      acc += d * d;
-    }
-    if ((acc[0] + acc[1]) + (acc[2] + acc[3]) > reject) return true;
-  }
-  return false;
-}
+// `limit_squared`, quickly: a float sum over vector lanes (8 with AVX2,
+// else 4), checked every 16 values, that passes the limit by a margin of
+// 1e-4: far beyond its relative error (at most ~50 x 2^-24 for 153 values)
+// and that of the exact computations it stands in for (a float sum in
+// order, ~160 x 2^-24; a double sum), so that a row it rules out they rule
+// out too. False when unsure.
+bool SurelyFartherThan(const float* a, const float* b, int dim,
+                       double limit_squared);
+// The same for n rows at once: `maybe` gets the indices (into rows) of
+// those not surely farther from `q`, in order.
+void RowsNotSurelyFarther(const float* q, int dim, double limit_squared,
+                          const float* const* rows, std::size_t n,
+                          std::vector<std::uint32_t>* maybe);
 
 }  // namespace kinesphere::internal
 

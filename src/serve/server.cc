@@ -592,6 +592,7 @@ void Server::Stop() {
 }
 
 int Server::indexes_made() const { return impl_->cache.made(); }
+int Server::index_bases_built() const { return impl_->cache.bases_built(); }
 
 Status Serve(const ServeOptions& options, std::ostream& out) {
   Result<std::unique_ptr<Server>> s = Server::Start(options);
