@@ -1129,5 +1129,90 @@ TEST(Catalog, APutBlockedByAnotherWriterFailsCleanly) {
   EXPECT_EQ(list->size(), 2u);
 }
 
+// Reads go through the connection's cached prepared statements: reads
+// nested in another's loop work, again on the kept statements; a statement
+// is reset when given back (no read transaction is kept open: a writer's
+// commit is seen by the next read); and the light reads agree with the
+// full ones.
+TEST(Catalog, CachedStatementsNestReadAfreshAndAgree) {
+  TempDir dir;
+  const std::string db = dir.file("c.db");
+  auto w = MustOpen(db);
+  ASSERT_NE(w, nullptr);
+  Result<std::int64_t> a = w->Put(MakeTake("/archive/a.bvh"));
+  Result<std::int64_t> b = w->Put(MakeTake("/archive/b.bvh"));
+  ASSERT_TRUE(a.ok() && b.ok());
+  auto r = MustOpen(db, false);
+  ASSERT_NE(r, nullptr);
+  // Find reads each candidate with Get inside its own listing; twice, so
+  // that the second runs on the kept statements.
+  for (int round = 0; round < 2; ++round) {
+    Result<std::vector<PerformanceRecord>> found = r->Find("a.bvh");
+    ASSERT_TRUE(found.ok()) << found.status().message();
+    ASSERT_EQ(found->size(), 1u);
+    EXPECT_EQ(found->front().id, *a);
+    EXPECT_EQ(found->front().keyframes, 2);
+  }
+  Result<PerformanceRecord> full = r->Get(*b);
+  Result<PerformanceRecord> light = r->GetWithoutCounts(*b);
+  ASSERT_TRUE(full.ok() && light.ok());
+  EXPECT_EQ(light->path, full->path);
+  EXPECT_EQ(light->content_hash, full->content_hash);
+  EXPECT_EQ(light->warnings, full->warnings);
+  EXPECT_EQ(light->descriptor_note, full->descriptor_note);
+  EXPECT_EQ(light->descriptor_version, full->descriptor_version);
+  EXPECT_EQ(full->keyframes, 2);
+  EXPECT_EQ(light->keyframes, 0);
+  EXPECT_EQ(r->GetWithoutCounts(*b + 100).status().code(),
+            Status::Code::kNotFound);
+  EXPECT_EQ(*r->IdOfPath("/archive/b.bvh"), *b);
+  EXPECT_EQ(*r->IdOfPath("/archive/none.bvh"), 0);
+  EXPECT_EQ(*r->IdOfPath("b.bvh"), 0);  // exactly the path, no suffixes
+  // A commit after those reads is seen at once.
+  const std::int64_t before = *r->Generation();
+  ASSERT_TRUE(w->Put(MakeTake("/archive/c.bvh")).ok());
+  EXPECT_EQ(*r->Generation(), before + 1);
+  EXPECT_EQ(r->List()->size(), 3u);
+  {
+    Catalog::ReadScope snap(*r);
+    ASSERT_TRUE(snap.status().ok());
+    ASSERT_TRUE(w->Put(MakeTake("/archive/d.bvh")).ok());
+    EXPECT_EQ(r->List()->size(), 3u);  // the snapshot holds
+  }
+  EXPECT_EQ(r->List()->size(), 4u);
+}
+
+// KeyframeStamps changes for a performance exactly when its key-frames do.
+TEST(Catalog, KeyframeStampsChangeWithTheKeyframes) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("c.db"));
+  ASSERT_NE(c, nullptr);
+  Result<std::int64_t> a = c->Put(MakeTake("/archive/a.bvh"));
+  Result<std::int64_t> b = c->Put(MakeTake("/archive/b.bvh"));
+  ASSERT_TRUE(a.ok() && b.ok());
+  const auto stamps = [&] {
+    Result<std::vector<Catalog::KeyframeStamp>> s = c->KeyframeStamps();
+    EXPECT_TRUE(s.ok()) << s.status().message();
+    return s.ok() ? *s : std::vector<Catalog::KeyframeStamp>();
+  };
+  const std::vector<Catalog::KeyframeStamp> first = stamps();
+  ASSERT_EQ(first.size(), 2u);
+  EXPECT_EQ(first[0].performance_id, *a);
+  EXPECT_EQ(first[0].keyframe_count, 2);
+  EXPECT_LT(first[0].first_keyframe_id, first[0].last_keyframe_id);
+  EXPECT_LT(first[0].last_keyframe_id, first[1].first_keyframe_id);
+  ASSERT_TRUE(c->Touch(*a, 1, 2).ok());  // the file record only
+  EXPECT_EQ(stamps(), first);
+  ASSERT_TRUE(c->Put(MakeTake("/archive/a.bvh")).ok());  // re-indexed
+  const std::vector<Catalog::KeyframeStamp> second = stamps();
+  ASSERT_EQ(second.size(), 2u);
+  EXPECT_EQ(second[0].performance_id, *a);  // the same id, new key-frames
+  EXPECT_NE(second[0], first[0]);
+  EXPECT_GT(second[0].first_keyframe_id, first[1].last_keyframe_id);
+  EXPECT_EQ(second[1], first[1]);
+  ASSERT_TRUE(c->Remove(*b).ok());
+  ASSERT_EQ(stamps().size(), 1u);
+}
+
 }  // namespace
 }  // namespace kinesphere

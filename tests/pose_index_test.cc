@@ -14,7 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "search/fast_l2.h"
 #include "search/kd_forest_format.h"
+#include "search/searcher.h"
 #include "test_support.h"
 
 namespace kinesphere {
@@ -449,6 +451,58 @@ TEST(PoseIndex, AFifoAtTheIndexPathIsRefusedNotWaitedOn) {
   EXPECT_NE(loaded.status().message().find("not a regular file"),
             std::string::npos)
       << loaded.status().message();
+}
+
+// The quick float bound (search/searcher.h) never rules out a row the exact
+// computations keep, whatever the lane count: rows at, just inside and
+// just outside the limit, and far ones; and the k-d forest's distance
+// (search/fast_l2.h) is the squared distance.
+TEST(PoseIndex, QuickBoundsNeverRuleOutACloseRow) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> unit(0, 0.1f);
+  std::uniform_real_distribution<double> scale(0.5, 1.5);
+  int ruled_out = 0;
+  for (int dim : {3, 16, 51, 153}) {
+    for (int t = 0; t < 2000; ++t) {
+      std::vector<float> a(dim), b(dim);
+      for (int i = 0; i < dim; ++i) {
+        a[i] = unit(rng);
+        b[i] = unit(rng);
+      }
+      const float seq = PoseIndex::SquaredDistance(a.data(), b.data(), dim);
+      double exact = 0;
+      for (int i = 0; i < dim; ++i) {
+        const double d = static_cast<double>(a[i]) - b[i];
+        exact += d * d;
+      }
+      EXPECT_NEAR(internal::SquaredL2(a.data(), b.data(), dim), exact,
+                  1e-5 * exact);
+      internal::FastL2 l2;
+      EXPECT_FLOAT_EQ(l2(a.data(), b.data(), dim),
+                      internal::SquaredL2(a.data(), b.data(), dim));
+      // Limits around the distance, from far below to far above.
+      for (double limit :
+           {exact * scale(rng), exact, exact * (1 - 1e-7), exact * (1 + 1e-7),
+            static_cast<double>(seq), exact * 1e-3, exact * 10}) {
+        const bool out =
+            internal::SurelyFartherThan(a.data(), b.data(), dim, limit);
+        ruled_out += out;
+        if (out) {
+          EXPECT_GT(exact, limit) << dim << " " << t;
+          EXPECT_GT(seq, limit) << dim << " " << t;
+        }
+        const float* rows[] = {a.data(), b.data(), a.data()};
+        std::vector<std::uint32_t> maybe;
+        internal::RowsNotSurelyFarther(b.data(), dim, limit, rows, 3, &maybe);
+        ASSERT_GE(maybe.size(), 1u);  // b itself, at 0
+        EXPECT_EQ(maybe.size() == 1, out);
+        internal::BlockRowsNotSurelyFarther(b.data(), dim, limit, a.data(), 1,
+                                            &maybe);
+        EXPECT_EQ(maybe.empty(), out);
+      }
+    }
+  }
+  EXPECT_GT(ruled_out, 1000);  // it does rule out the far ones
 }
 
 }  // namespace

@@ -1060,5 +1060,152 @@ TEST(PoseSearch, InMemoryIndexAnswersAsTheIndexFileAndFollowsTheCatalog) {
   EXPECT_TRUE(seen);
 }
 
+// The in-memory searchers of kinesphere-serve follow every commit from the
+// last base index and the changed performances' rows (src/search/
+// searcher.h): after each kind of change (a take added, a take changed and
+// re-indexed, a take removed, a record touched) every answer through the
+// cache is the one a fresh query of that state gives, byte for byte, with
+// and without a new base made from the changes, and one searcher is made
+// per state.
+TEST(PoseSearch, InMemorySearchersAnswerEveryCommitAsAFreshQuery) {
+  SynthArchive a;
+  PoseIndexCache derived;     // never a new base: the changes beside it
+  PoseIndexCache rebuilt(0);  // a new base past 1/8 of the rows changed
+  const auto ingest = [&](const std::vector<std::string>& paths) {
+    IngestOptions io;
+    io.db_path = a.db;
+    io.paths = paths;
+    Result<IngestReport> r = Ingest(io);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+  };
+  int states = 0;
+  const auto check = [&](const std::string& step) {
+    SCOPED_TRACE(step);
+    ++states;
+    auto cat = Catalog::Open(a.db, false);
+    ASSERT_TRUE(cat.ok());
+    auto perfs = (*cat)->List();
+    ASSERT_TRUE(perfs.ok());
+    for (const PerformanceRecord& p : *perfs) {
+      auto kfs = (*cat)->Keyframes(p.id, true);
+      ASSERT_TRUE(kfs.ok() && !kfs->empty());
+      for (bool mirror : {false, true}) {
+        PoseQueryOptions o;
+        o.db_path = a.db;
+        o.keyframe = (*kfs)[kfs->size() / 2].id;
+        o.n = 10;
+        o.mirror = mirror;
+        Result<PoseAnswer> fresh = FindPose(o);
+        ASSERT_TRUE(fresh.ok()) << fresh.status().message();
+        o.catalog = cat->get();
+        for (PoseIndexCache* cache : {&derived, &rebuilt}) {
+          o.index_cache = cache;
+          Result<PoseAnswer> kept = FindPose(o);
+          ASSERT_TRUE(kept.ok()) << kept.status().message();
+          EXPECT_EQ(PoseAnswerJson(*kept, o), PoseAnswerJson(*fresh, o));
+        }
+      }
+      SimilarOptions so;
+      so.db_path = a.db;
+      so.performance = std::to_string(p.id);
+      Result<SimilarAnswer> fresh = FindSimilar(so);
+      ASSERT_TRUE(fresh.ok()) << fresh.status().message();
+      so.catalog = cat->get();
+      for (PoseIndexCache* cache : {&derived, &rebuilt}) {
+        so.index_cache = cache;
+        Result<SimilarAnswer> kept = FindSimilar(so);
+        ASSERT_TRUE(kept.ok()) << kept.status().message();
+        EXPECT_EQ(SimilarAnswerJson(*kept, so), SimilarAnswerJson(*fresh, so));
+      }
+    }
+    EXPECT_EQ(derived.made(), states);  // one searcher per state
+    EXPECT_EQ(rebuilt.made(), states);
+  };
+  check("first state");
+  EXPECT_EQ(derived.bases_built(), 0);
+  synth::SynthOptions so;
+  so.frames = 300;
+  so.period_frames = 50;
+  testing::WriteFile(a.dir.file("takes/added.bvh"), synth::SynthesizeBvh(so));
+  ingest({a.dir.file("takes/added.bvh")});
+  check("a take added");
+  so.period_frames = 35;  // take1 changes: re-indexed, new key-frames
+  testing::WriteFile(a.dir.file("takes/take1.bvh"), synth::SynthesizeBvh(so));
+  ingest({a.dir.file("takes")});
+  check("a take changed");
+  Result<std::vector<std::string>> removed =
+      RemovePerformances(a.db, {a.dir.file("takes/take2.bvh")});
+  ASSERT_TRUE(removed.ok()) << removed.status().message();
+  check("a take removed");
+  {
+    auto w = Catalog::Open(a.db, true);
+    ASSERT_TRUE(w.ok());
+    auto perfs = (*w)->List();
+    ASSERT_TRUE(perfs.ok() && !perfs->empty());
+    ASSERT_TRUE((*w)->Touch(perfs->front().id, 1, 2).ok());
+  }
+  check("a record touched (a new state token, the same rows)");
+  EXPECT_EQ(derived.bases_built(), 0);
+  EXPECT_GE(rebuilt.bases_built(), 2);  // at least: added, changed
+}
+
+// The same through the k-d forest's slot (exact_scan_below = 0): the base
+// index with the changes beside it, and the new base built in the
+// background, answer the state's own rows: a removed take never, an added
+// one at once, the best matches those of an exact scan.
+TEST(PoseSearch, InMemoryIndexWithChangesFollowsCommits) {
+  SynthArchive a;
+  PoseIndexCache cache(0);  // new bases (in the background) past 1/8
+  const auto answers = [&](const std::string& step) {
+    SCOPED_TRACE(step);
+    auto cat = Catalog::Open(a.db, false);
+    ASSERT_TRUE(cat.ok());
+    auto set = (*cat)->Descriptors(true, kDescriptorVersion);
+    ASSERT_TRUE(set.ok());
+    for (std::size_t i = 0; i < set->keyframe_ids.size(); i += 3) {
+      PoseQueryOptions o;
+      o.db_path = a.db;
+      o.keyframe = set->keyframe_ids[i];
+      o.n = 10;
+      o.exact = true;
+      Result<PoseAnswer> exact = FindPose(o);
+      o.exact = false;
+      o.exact_scan_below = 0;
+      o.catalog = cat->get();
+      o.index_cache = &cache;
+      Result<PoseAnswer> kept = FindPose(o);
+      ASSERT_TRUE(exact.ok() && kept.ok());
+      EXPECT_FALSE(kept->exact);
+      EXPECT_EQ(kept->searched, exact->searched);
+      ASSERT_EQ(kept->results.size(), exact->results.size());
+      for (std::size_t r = 0; r < exact->results.size(); ++r) {
+        EXPECT_EQ(kept->results[r].performance_id,
+                  exact->results[r].performance_id);
+        EXPECT_NEAR(kept->results[r].distance, exact->results[r].distance,
+                    1e-5);
+        EXPECT_EQ(kept->results[r].matches, exact->results[r].matches);
+      }
+    }
+  };
+  answers("first state");
+  synth::SynthOptions so;
+  so.frames = 300;
+  so.period_frames = 50;
+  testing::WriteFile(a.dir.file("takes/added.bvh"), synth::SynthesizeBvh(so));
+  IngestOptions io;
+  io.db_path = a.db;
+  io.paths = {a.dir.file("takes")};
+  ASSERT_TRUE(Ingest(io).ok());
+  answers("a take added, before its new base");
+  cache.WaitForRebuild();
+  EXPECT_EQ(cache.bases_built(), 1);
+  answers("a take added, the new base");
+  ASSERT_TRUE(RemovePerformances(a.db, {a.dir.file("takes/take0.bvh")}).ok());
+  answers("a take removed");
+  cache.WaitForRebuild();
+  answers("a take removed, the new base");
+  EXPECT_EQ(cache.bases_built(), 2);
+}
+
 }  // namespace
 }  // namespace kinesphere

@@ -57,7 +57,11 @@ class Catalog;
 // that need it wait for it.
 class PoseIndexCache {
  public:
-  PoseIndexCache();
+  // A new base is built once the changes since the last (rows left out of
+  // it plus rows scanned beside it) pass max(min_rebuild_rows, 1/8 of its
+  // rows).
+  static constexpr std::size_t kMinRebuildRows = 2000;
+  explicit PoseIndexCache(std::size_t min_rebuild_rows = kMinRebuildRows);
   ~PoseIndexCache();
   PoseIndexCache(const PoseIndexCache&) = delete;
   PoseIndexCache& operator=(const PoseIndexCache&) = delete;

@@ -183,10 +183,12 @@ inline bool SurelyFartherSse(const float* a, const float* b, int dim,
   return false;
 }
 
+// Rows given by pointers, or (rows == nullptr) consecutive from `block`.
 void BatchSse(const float* q, int dim, float reject, const float* const* rows,
-              std::size_t n, std::vector<std::uint32_t>* maybe) {
+              const float* block, std::size_t n,
+              std::vector<std::uint32_t>* maybe) {
   for (std::size_t i = 0; i < n; ++i)
-    if (!SurelyFartherSse(rows[i], q, dim, reject))
+    if (!SurelyFartherSse(rows ? rows[i] : block + i * dim, q, dim, reject))
       maybe->push_back(static_cast<std::uint32_t>(i));
 }
 
@@ -221,9 +223,9 @@ __attribute__((target("avx2"))) inline bool SurelyFartherAvx2(const float* a,
 
 __attribute__((target("avx2"))) void BatchAvx2(
     const float* q, int dim, float reject, const float* const* rows,
-    std::size_t n, std::vector<std::uint32_t>* maybe) {
+    const float* block, std::size_t n, std::vector<std::uint32_t>* maybe) {
   for (std::size_t i = 0; i < n; ++i)
-    if (!SurelyFartherAvx2(rows[i], q, dim, reject))
+    if (!SurelyFartherAvx2(rows ? rows[i] : block + i * dim, q, dim, reject))
       maybe->push_back(static_cast<std::uint32_t>(i));
 }
 
@@ -253,9 +255,20 @@ void RowsNotSurelyFarther(const float* q, int dim, double limit_squared,
   maybe->clear();
 #ifdef KINESPHERE_AVX2
   if (HasAvx2())
-    return BatchAvx2(q, dim, Reject(limit_squared), rows, n, maybe);
+    return BatchAvx2(q, dim, Reject(limit_squared), rows, nullptr, n, maybe);
 #endif
-  BatchSse(q, dim, Reject(limit_squared), rows, n, maybe);
+  BatchSse(q, dim, Reject(limit_squared), rows, nullptr, n, maybe);
+}
+
+void BlockRowsNotSurelyFarther(const float* q, int dim, double limit_squared,
+                               const float* block, std::size_t n,
+                               std::vector<std::uint32_t>* maybe) {
+  maybe->clear();
+#ifdef KINESPHERE_AVX2
+  if (HasAvx2())
+    return BatchAvx2(q, dim, Reject(limit_squared), nullptr, block, n, maybe);
+#endif
+  BatchSse(q, dim, Reject(limit_squared), nullptr, block, n, maybe);
 }
 
 Result<std::vector<Hit>> Searcher::Neighbours(const std::vector<float>& query,
@@ -291,21 +304,31 @@ Result<std::vector<Hit>> Searcher::Neighbours(const std::vector<float>& query,
     // is ruled out early.
     std::priority_queue<Candidate> best(found.begin(), found.end());
     const int d = dim();
-    for (const auto& [perf, rows] : changed) {
-      for (std::size_t i = 0; i < rows->keyframe_ids.size(); ++i) {
-        const float* v = rows->values.data() + i * d;
-        if (best.size() == k &&
-            SurelyFartherThan(v, query.data(), d, best.top().squared))
-          continue;
-        const Candidate c{PoseIndex::SquaredDistance(v, query.data(), d),
-                          rows->keyframe_ids[i], perf};
-        if (best.size() < k) {
-          best.push(c);
-        } else if (c < best.top()) {
-          best.pop();
-          best.push(c);
-        }
+    std::vector<std::uint32_t> maybe;
+    const auto consider = [&](const float* v, std::int64_t keyframe,
+                              std::int64_t perf) {
+      const Candidate c{PoseIndex::SquaredDistance(v, query.data(), d),
+                        keyframe, perf};
+      if (best.size() < k) {
+        best.push(c);
+      } else if (c < best.top()) {
+        best.pop();
+        best.push(c);
       }
+    };
+    for (const auto& [perf, rows] : changed) {
+      const std::size_t n = rows->keyframe_ids.size();
+      if (best.size() < k) {
+        for (std::size_t i = 0; i < n; ++i)
+          consider(rows->values.data() + i * d, rows->keyframe_ids[i], perf);
+        continue;
+      }
+      // The k-th best at the start of the block bounds it (it only gets
+      // better meanwhile).
+      BlockRowsNotSurelyFarther(query.data(), d, best.top().squared,
+                                rows->values.data(), n, &maybe);
+      for (std::uint32_t i : maybe)
+        consider(rows->values.data() + i * d, rows->keyframe_ids[i], perf);
     }
     found.resize(best.size());
     for (std::size_t r = best.size(); r-- > 0;) {
@@ -357,6 +380,7 @@ struct PoseIndexCache::Impl {
   std::mutex make_mu;  // one searcher made at a time
   std::atomic<int> made{0};
   std::atomic<int> bases{0};
+  std::size_t min_rebuild_rows = PoseIndexCache::kMinRebuildRows;
   std::thread builder;    // the background rebuild, one at a time
   bool building = false;  // it runs (cleared by it, under mu, at its end)
 
@@ -365,7 +389,10 @@ struct PoseIndexCache::Impl {
   }
 };
 
-PoseIndexCache::PoseIndexCache() : impl_(std::make_unique<Impl>()) {}
+PoseIndexCache::PoseIndexCache(std::size_t min_rebuild_rows)
+    : impl_(std::make_unique<Impl>()) {
+  impl_->min_rebuild_rows = min_rebuild_rows;
+}
 PoseIndexCache::~PoseIndexCache() = default;
 int PoseIndexCache::made() const { return impl_->made.load(); }
 int PoseIndexCache::bases_built() const { return impl_->bases.load(); }
@@ -378,11 +405,9 @@ void PoseIndexCache::WaitForRebuild() {
 namespace internal {
 namespace {
 
-// A new base's searcher is made from the changes once they are this large
-// (rows left out plus rows scanned beside the index): at least kRebuildRows,
-// or 1/kRebuildShare of the base. Below it, the changed rows cost a
-// request less than the pruned scan of this many rows (bench/README.md).
-constexpr std::size_t kRebuildRows = 2000;
+// A new base is made from the changes once they are this large (rows left
+// out plus rows scanned beside the index): at least the cache's
+// min_rebuild_rows, and 1/kRebuildShare of the base (bench/README.md).
 constexpr std::size_t kRebuildShare = 8;
 
 // Reads the current rows of one performance; nullptr when it cannot (the
@@ -628,10 +653,10 @@ Result<std::shared_ptr<const Searcher>> GetSearcher(
   // changes, which are exact).
   const std::size_t changes = made->dead_rows + made->changed_rows;
   const bool exact_kind = exact || made->size() < exact_scan_below;
-  bool rebuild =
-      derived && made->size() > 0 &&
-      (changes > std::max(kRebuildRows, base->index.size() / kRebuildShare) ||
-       (exact_kind != base_exact && changes > 0));
+  bool rebuild = derived && made->size() > 0 &&
+                 (changes > std::max(c.min_rebuild_rows,
+                                     base->index.size() / kRebuildShare) ||
+                  (exact_kind != base_exact && changes > 0));
   std::lock_guard<std::mutex> lock(c.mu);
   PoseIndexCache::Impl::Slot& slot = c.slots[slot_name];
   if (!derived) {

@@ -155,6 +155,10 @@ bool SurelyFartherThan(const float* a, const float* b, int dim,
 void RowsNotSurelyFarther(const float* q, int dim, double limit_squared,
                           const float* const* rows, std::size_t n,
                           std::vector<std::uint32_t>* maybe);
+// The same for n consecutive rows from `block`.
+void BlockRowsNotSurelyFarther(const float* q, int dim, double limit_squared,
+                               const float* block, std::size_t n,
+                               std::vector<std::uint32_t>* maybe);
 
 }  // namespace kinesphere::internal
 
