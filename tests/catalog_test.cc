@@ -157,6 +157,7 @@ TEST(Catalog, UpgradesAVersion1Catalog) {
     RawDb raw(db);
     raw.Exec("DROP INDEX keyframes_by_selection");
     raw.Exec("ALTER TABLE performances DROP COLUMN descriptor_version");
+    raw.Exec("DROP INDEX performances_by_content_hash");  // 006
     raw.Exec("PRAGMA user_version = 1");
   }
   // Reading never upgrades: it says how to.
@@ -173,6 +174,12 @@ TEST(Catalog, UpgradesAVersion1Catalog) {
   EXPECT_EQ(raw.Int("SELECT count(*) FROM sqlite_master WHERE type = 'index' "
                     "AND name = 'keyframes_by_selection'"),
             1);
+  // 006: the query's own recording is found through an index.
+  EXPECT_NE(raw.Text("EXPLAIN QUERY PLAN SELECT id FROM performances WHERE "
+                     "content_hash = 'x' ORDER BY id",
+                     3)
+                .find("performances_by_content_hash"),
+            std::string::npos);
   Result<std::vector<PerformanceRecord>> list = c->List();
   ASSERT_TRUE(list.ok()) << list.status().message();
   ASSERT_EQ(list->size(), 1u);
