@@ -4,6 +4,7 @@
 
 #include "kinesphere/pose_search.h"
 #include "kinesphere/query.h"
+#include "util/json_writer.h"
 #include "util/text_output.h"
 
 namespace kinesphere {
@@ -11,9 +12,7 @@ namespace {
 
 using internal::CsvField;
 using internal::Fixed;
-using internal::PrintJson;
 using internal::PrintTable;
-using nlohmann::json;
 
 // A result's path for people, with how many copies of the same recording
 // it stands for.
@@ -25,69 +24,97 @@ std::string ShownPath(const std::string& path,
                                      : " identical copies)");
 }
 
-json PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
-  json results = json::array();
-  for (const PoseMatch& m : a.results)
-    results.push_back(
-        {{"performance", {{"id", m.performance_id}, {"path", m.path}}},
-         {"keyframe",
-          {{"id", m.keyframe_id}, {"frame", m.frame}, {"time_s", m.time_s}}},
-         {"distance", m.distance},
-         {"mirrored", m.mirrored},
-         {"far", m.far},
-         {"match_count", m.matches},
-         {"same_recording", m.same_recording}});
-  json query = {{"pose", a.query},
-                {"form", std::string(PoseFormName(a.form))},
-                {"descriptor_version", a.descriptor_version},
-                {"n", o.n},
-                {"exclude_self", o.exclude_self},
-                {"mirror", o.mirror},
-                {"all_extrema", o.all_extrema},
-                {"exact", a.exact},
-                {"match_radius", a.match_radius},
-                {"far_beyond", a.far_beyond},
-                {"searched_keyframe_count", a.searched},
-                {"self_performances", a.self},
-                {"notes", a.notes}};
-  return json{{"query", query}, {"results", results}};
-}
-
-json SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
-  json results = json::array();
-  for (const SimilarMatch& m : a.results) {
-    json matched = json::array();
-    for (const MatchedKeyframe& k : m.matched)
-      matched.push_back({{"query_frame", k.query_frame},
-                         {"keyframe_id", k.keyframe_id},
-                         {"frame", k.frame},
-                         {"distance", k.distance}});
-    results.push_back(
-        {{"performance", {{"id", m.performance_id}, {"path", m.path}}},
-         {"score", m.score},
-         {"vote_count", m.votes},
-         {"far", m.far},
-         {"matched_keyframes", matched},
-         {"same_recording", m.same_recording}});
+// The JSON documents of pose and similar, written directly (they are made
+// for every request of kinesphere-serve); keys in ascending order, as
+// nlohmann's objects keep them, so the text is what dumping the same
+// document with PrintJson gives (tests/text_output_test.cc).
+std::string PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
+  internal::JsonWriter w;
+  w.BeginObject();
+  w.Key("query").BeginObject();
+  w.Key("all_extrema").Bool(o.all_extrema);
+  w.Key("descriptor_version").Int(a.descriptor_version);
+  w.Key("exact").Bool(a.exact);
+  w.Key("exclude_self").Bool(o.exclude_self);
+  w.Key("far_beyond").Double(a.far_beyond);
+  w.Key("form").String(std::string(PoseFormName(a.form)));
+  w.Key("match_radius").Double(a.match_radius);
+  w.Key("mirror").Bool(o.mirror);
+  w.Key("n").Int(o.n);
+  w.Key("notes").Strings(a.notes);
+  w.Key("pose").String(a.query);
+  w.Key("searched_keyframe_count").Int(a.searched);
+  w.Key("self_performances").Ints(a.self);
+  w.EndObject();
+  w.Key("results").BeginArray();
+  for (const PoseMatch& m : a.results) {
+    w.BeginObject();
+    w.Key("distance").Double(m.distance);
+    w.Key("far").Bool(m.far);
+    w.Key("keyframe").BeginObject();
+    w.Key("frame").Int(m.frame);
+    w.Key("id").Int(m.keyframe_id);
+    w.Key("time_s").Double(m.time_s);
+    w.EndObject();
+    w.Key("match_count").Int(m.matches);
+    w.Key("mirrored").Bool(m.mirrored);
+    w.Key("performance").BeginObject();
+    w.Key("id").Int(m.performance_id);
+    w.Key("path").String(m.path);
+    w.EndObject();
+    w.Key("same_recording").Strings(m.same_recording);
+    w.EndObject();
   }
-  json query = {{"keyframe_count", a.query_keyframes},
-                {"form", std::string(PoseFormName(a.form))},
-                {"descriptor_version", a.descriptor_version},
-                {"n", o.n},
-                {"far_beyond", a.far_beyond},
-                {"self_performances", a.self},
-                {"notes", a.notes}};
-  if (o.file.empty())
-    query["performance"] = {{"id", a.query_id}, {"path", a.query_path}};
-  else
-    query["file"] = o.file;
-  return json{{"query", query}, {"results", results}};
+  w.EndArray();
+  w.EndObject();
+  return w.Take();
 }
 
-std::string Dump(const json& j) {
-  std::ostringstream out;
-  PrintJson(out, j);
-  return out.str();
+std::string SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
+  internal::JsonWriter w;
+  w.BeginObject();
+  w.Key("query").BeginObject();
+  w.Key("descriptor_version").Int(a.descriptor_version);
+  w.Key("far_beyond").Double(a.far_beyond);
+  if (!o.file.empty()) w.Key("file").String(o.file);
+  w.Key("form").String(std::string(PoseFormName(a.form)));
+  w.Key("keyframe_count").Int(a.query_keyframes);
+  w.Key("n").Int(o.n);
+  w.Key("notes").Strings(a.notes);
+  if (o.file.empty()) {
+    w.Key("performance").BeginObject();
+    w.Key("id").Int(a.query_id);
+    w.Key("path").String(a.query_path);
+    w.EndObject();
+  }
+  w.Key("self_performances").Ints(a.self);
+  w.EndObject();
+  w.Key("results").BeginArray();
+  for (const SimilarMatch& m : a.results) {
+    w.BeginObject();
+    w.Key("far").Bool(m.far);
+    w.Key("matched_keyframes").BeginArray();
+    for (const MatchedKeyframe& k : m.matched) {
+      w.BeginObject();
+      w.Key("distance").Double(k.distance);
+      w.Key("frame").Int(k.frame);
+      w.Key("keyframe_id").Int(k.keyframe_id);
+      w.Key("query_frame").Int(k.query_frame);
+      w.EndObject();
+    }
+    w.EndArray();
+    w.Key("performance").BeginObject();
+    w.Key("id").Int(m.performance_id);
+    w.Key("path").String(m.path);
+    w.EndObject();
+    w.Key("same_recording").Strings(m.same_recording);
+    w.Key("score").Double(m.score);
+    w.Key("vote_count").Int(m.votes);
+    w.EndObject();
+  }
+  w.EndArray();
+  w.EndObject();
+  return w.Take();
 }
 
 void PrintNotes(std::ostream& out, const std::vector<std::string>& notes) {
@@ -110,11 +137,11 @@ const char* FormText(PoseForm form) {
 }  // namespace
 
 std::string PoseAnswerJson(const PoseAnswer& a, const PoseQueryOptions& o) {
-  return Dump(PoseJson(a, o));
+  return PoseJson(a, o);
 }
 
 std::string SimilarAnswerJson(const SimilarAnswer& a, const SimilarOptions& o) {
-  return Dump(SimilarJson(a, o));
+  return SimilarJson(a, o);
 }
 
 Status RunPose(const PoseQueryOptions& o, OutputFormat format,
@@ -123,7 +150,7 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
   if (!a.ok()) return a.status();
   switch (format) {
     case OutputFormat::kJson:
-      PrintJson(out, PoseJson(*a, o));
+      out << PoseJson(*a, o);
       break;
     case OutputFormat::kCsv:
       out << "rank,performance_id,path,keyframe_id,frame,time_s,distance,"
@@ -182,7 +209,7 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
   if (!a.ok()) return a.status();
   switch (format) {
     case OutputFormat::kJson:
-      PrintJson(out, SimilarJson(*a, o));
+      out << SimilarJson(*a, o);
       break;
     case OutputFormat::kCsv:
       out << "rank,performance_id,path,score,votes,far,matched_keyframes\n";
