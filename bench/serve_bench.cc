@@ -20,6 +20,8 @@
 // <= 5 ms per similar-pose request.
 //
 // Run: serve_bench [--benchmark_filter=steady]
+// SERVE_BENCH_FLOOR=1 serve_bench --benchmark_filter=steady: the floor (a
+// 404 URL: HTTP, clients and kernel only).
 #include <benchmark/benchmark.h>
 #include <httplib.h>
 #include <sys/resource.h>
@@ -99,6 +101,9 @@ double Ms(std::chrono::steady_clock::duration d) {
 void RunLoad(benchmark::State& state, bool reindex) {
   const int kClients = static_cast<int>(state.range(0));
   const int kRequestsPerClient = 2000 / kClients;
+  // SERVE_BENCH_FLOOR=1: the same load on a URL that is a 404 at once
+  // (the HTTP round trip, clients and kernel without the search).
+  const bool floor = std::getenv("SERVE_BENCH_FLOOR") != nullptr;
   Fixture& f = Catalogue();
   ServeOptions o;
   o.db_path = f.db;
@@ -171,11 +176,13 @@ void RunLoad(benchmark::State& state, bool reindex) {
           std::uniform_int_distribution<std::int64_t> pick(
               f.max_keyframe / 2 + 1, f.max_keyframe);
           const std::string target =
-              "/api/keyframes/" + std::to_string(pick(rng)) + "/similar?n=10";
+              floor ? "/api/nothing/" + std::to_string(pick(rng))
+                    : "/api/keyframes/" + std::to_string(pick(rng)) +
+                          "/similar?n=10";
           const auto t = std::chrono::steady_clock::now();
           auto r = cl.Get(target.c_str());
           per[c].push_back(Ms(std::chrono::steady_clock::now() - t));
-          if (!r || r->status != 200) ++failed;
+          if (!r || r->status != (floor ? 404 : 200)) ++failed;
         }
       });
     }
