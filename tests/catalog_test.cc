@@ -1205,7 +1205,6 @@ TEST(Catalog, KeyframeStampsChangeWithTheKeyframes) {
   const std::vector<Catalog::KeyframeStamp> first = stamps();
   ASSERT_EQ(first.size(), 2u);
   EXPECT_EQ(first[0].performance_id, *a);
-  EXPECT_EQ(first[0].keyframe_count, 2);
   EXPECT_LT(first[0].first_keyframe_id, first[0].last_keyframe_id);
   EXPECT_LT(first[0].last_keyframe_id, first[1].first_keyframe_id);
   ASSERT_TRUE(c->Touch(*a, 1, 2).ok());  // the file record only

@@ -185,14 +185,15 @@ class Catalog {
       const std::vector<std::int64_t>& keyframe_ids);
   // What tells cheaply whether a performance's key-frames differ between
   // two states of the catalog (for indexes kept in memory that follow it):
-  // Put gives all of a take's key-frames ids never handed out before, and
-  // key-frames are never changed in place, so equal stamps mean the same
-  // key-frames. One per performance, in id order.
+  // Put gives all of a take's key-frames ids never handed out before (one
+  // range), and key-frames are never changed in place, so equal stamps mean
+  // the same key-frames (the content hash and indexing time guard against
+  // ids handed out again after a restore of both the catalog and its ids
+  // file). One per performance, in id order.
   struct KeyframeStamp {
     std::int64_t performance_id = 0;
     std::int64_t first_keyframe_id = 0;  // 0 when it has none
     std::int64_t last_keyframe_id = 0;
-    std::int64_t keyframe_count = 0;
     int descriptor_version = 0;
     std::string content_hash;
     std::string indexed_at;
@@ -200,7 +201,6 @@ class Catalog {
       return performance_id == o.performance_id &&
              first_keyframe_id == o.first_keyframe_id &&
              last_keyframe_id == o.last_keyframe_id &&
-             keyframe_count == o.keyframe_count &&
              descriptor_version == o.descriptor_version &&
              content_hash == o.content_hash && indexed_at == o.indexed_at;
     }

@@ -1037,9 +1037,9 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
   };
   DescriptorSet d;
   // Sized up front: at a million key-frames, growing the vectors row by row
-  // cost as much as reading them.
+  // cost as much as reading them (one performance's are few: not counted).
   std::size_t rows = 0;
-  {
+  if (!performance_id) {
     const std::string sql = "SELECT count(*), max(length(k.descriptor))" + where;
     Stmt count(db_, stmts_.get(), sql.c_str());
     if (!count.ok()) return Error("counting pose descriptors");
@@ -1103,25 +1103,35 @@ Result<std::vector<std::int64_t>> Catalog::PerformancesWithHash(
 }
 
 Result<std::vector<Catalog::KeyframeStamp>> Catalog::KeyframeStamps() {
-  // The key-frame ids come from the covering index on (performance_id,
-  // selected): no key-frame row is read.
+  // The smallest and largest key-frame id of each performance, found in the
+  // index on (performance_id, selected), which holds the ids in order
+  // within each (performance, selected) pair: four lookups a performance
+  // (0.2 ms for 100 performances of 1000 key-frames, where counting their
+  // key-frames through the same index took 43 ms).
   Stmt s(db_, stmts_.get(),
-         "SELECT p.id, min(k.id), max(k.id), count(k.id), "
-         "p.descriptor_version, p.content_hash, p.indexed_at FROM "
-         "performances p LEFT JOIN keyframes k ON k.performance_id = p.id "
-         "GROUP BY p.id ORDER BY p.id");
+         "SELECT p.id, p.descriptor_version, p.content_hash, p.indexed_at, "
+         "(SELECT min(id) FROM keyframes WHERE performance_id = p.id AND "
+         "selected = 0), (SELECT min(id) FROM keyframes WHERE performance_id "
+         "= p.id AND selected = 1), (SELECT max(id) FROM keyframes WHERE "
+         "performance_id = p.id AND selected = 0), (SELECT max(id) FROM "
+         "keyframes WHERE performance_id = p.id AND selected = 1) FROM "
+         "performances p ORDER BY p.id");
   if (!s.ok()) return Error("reading key-frame stamps");
   std::vector<KeyframeStamp> out;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW) {
     KeyframeStamp k;
     k.performance_id = s.Int(0);
-    k.first_keyframe_id = s.Int(1);  // NULL reads 0
-    k.last_keyframe_id = s.Int(2);
-    k.keyframe_count = s.Int(3);
-    k.descriptor_version = static_cast<int>(s.Int(4));
-    k.content_hash = s.Text(5);
-    k.indexed_at = s.Text(6);
+    k.descriptor_version = static_cast<int>(s.Int(1));
+    k.content_hash = s.Text(2);
+    k.indexed_at = s.Text(3);
+    const auto least = [&](int a, int b) -> std::int64_t {
+      if (s.IsNull(a)) return s.Int(b);  // NULL reads 0
+      if (s.IsNull(b)) return s.Int(a);
+      return std::min(s.Int(a), s.Int(b));
+    };
+    k.first_keyframe_id = least(4, 5);
+    k.last_keyframe_id = std::max(s.Int(6), s.Int(7));
     out.push_back(std::move(k));
   }
   if (rc != SQLITE_DONE) return Error("reading key-frame stamps");
