@@ -10,9 +10,12 @@
 //              of 10 changed takes written again (one commit each, so the
 //              catalog's state changes with every commit), 2 s apart;
 //              every request must still be answered (errors = 0), each
-//              with the state it read (the index is made anew for a new
-//              state, so the slowest answers wait for that); commits
-//              counts the writes.
+//              with the state it read (a new state's searcher is the last
+//              index with the changed takes' rows beside it; bases_built
+//              counts the new indexes built from the changes in the
+//              background); commits counts the writes.
+//   cpu_ms_per_req: the process's CPU (server, clients, indexer) per
+//              request.
 //
 // Bounded: 2000 requests per run (split among the clients), loopback, one
 // catalog in a temporary directory removed at exit (KEEP_TMP=1 keeps it).
