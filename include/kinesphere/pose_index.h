@@ -117,14 +117,13 @@ class PoseIndex {
     std::size_t row = 0;
     float squared = 0;
   };
-  Result<std::vector<RowHit>> SearchRows(const std::vector<float>& query,
-                                         int k, int checks = 0) const;
+  Result<std::vector<RowHit>> SearchRows(const std::vector<float>& query, int k,
+                                         int checks = 0) const;
   Result<std::vector<RowHit>> SearchExactRows(const std::vector<float>& query,
                                               int k) const;
   // SearchExact's distance of two rows of `dim` floats, squared (a float
   // sum in index order: the exact search's ties and bits).
-  static float SquaredDistance(const float* a, const float* b,
-                               std::size_t dim);
+  static float SquaredDistance(const float* a, const float* b, std::size_t dim);
 
   // Writes the index and its dataset to `path` (via `path`.tmp + rename, so
   // a reader never sees a half-written file), labelled with `tag`.
@@ -170,6 +169,9 @@ class PoseIndex {
                                     int given_dim,
                                     std::optional<std::uint64_t> tag);
   Status CheckQuery(const std::vector<float>& query, int k) const;
+  // Rows as the caller's ids with plain distances.
+  Result<std::vector<PoseNeighbor>> Neighbors(
+      Result<std::vector<RowHit>> rows) const;
   std::unique_ptr<Impl> impl_;
 };
 

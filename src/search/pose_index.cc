@@ -258,15 +258,19 @@ float PoseIndex::SquaredDistance(const float* row, const float* q,
   return s;
 }
 
-Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
-    const std::vector<float>& query, int k) const {
-  Result<std::vector<RowHit>> rows = SearchExactRows(query, k);
+Result<std::vector<PoseNeighbor>> PoseIndex::Neighbors(
+    Result<std::vector<RowHit>> rows) const {
   if (!rows.ok()) return rows.status();
   std::vector<PoseNeighbor> out;
   out.reserve(rows->size());
   for (const RowHit& h : *rows)
     out.push_back({impl_->ids[h.row], std::sqrt(h.squared)});
   return out;
+}
+
+Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
+    const std::vector<float>& query, int k) const {
+  return Neighbors(SearchExactRows(query, k));
 }
 
 Result<std::vector<PoseIndex::RowHit>> PoseIndex::SearchRows(
@@ -303,13 +307,7 @@ Result<std::vector<PoseIndex::RowHit>> PoseIndex::SearchRows(
 Result<std::vector<PoseNeighbor>> PoseIndex::Search(
     const std::vector<float>& query, int k, int checks) const {
   if (!impl_->flann) return SearchExact(query, k);
-  Result<std::vector<RowHit>> rows = SearchRows(query, k, checks);
-  if (!rows.ok()) return rows.status();
-  std::vector<PoseNeighbor> out;
-  out.reserve(rows->size());
-  for (const RowHit& h : *rows)
-    out.push_back({impl_->ids[h.row], std::sqrt(h.squared)});
-  return out;
+  return Neighbors(SearchRows(query, k, checks));
 }
 
 Status PoseIndex::Save(const std::string& path, std::uint64_t tag) const {

@@ -249,26 +249,32 @@ bool SurelyFartherThan(const float* a, const float* b, int dim,
   return SurelyFartherSse(a, b, dim, Reject(limit_squared));
 }
 
-void RowsNotSurelyFarther(const float* q, int dim, double limit_squared,
-                          const float* const* rows, std::size_t n,
-                          std::vector<std::uint32_t>* maybe) {
+namespace {
+
+// Rows by pointer, or (rows == nullptr) n consecutive ones from `block`.
+void NotSurelyFarther(const float* q, int dim, double limit_squared,
+                      const float* const* rows, const float* block,
+                      std::size_t n, std::vector<std::uint32_t>* maybe) {
   maybe->clear();
 #ifdef KINESPHERE_AVX2
   if (HasAvx2())
-    return BatchAvx2(q, dim, Reject(limit_squared), rows, nullptr, n, maybe);
+    return BatchAvx2(q, dim, Reject(limit_squared), rows, block, n, maybe);
 #endif
-  BatchSse(q, dim, Reject(limit_squared), rows, nullptr, n, maybe);
+  BatchSse(q, dim, Reject(limit_squared), rows, block, n, maybe);
+}
+
+}  // namespace
+
+void RowsNotSurelyFarther(const float* q, int dim, double limit_squared,
+                          const float* const* rows, std::size_t n,
+                          std::vector<std::uint32_t>* maybe) {
+  NotSurelyFarther(q, dim, limit_squared, rows, nullptr, n, maybe);
 }
 
 void BlockRowsNotSurelyFarther(const float* q, int dim, double limit_squared,
                                const float* block, std::size_t n,
                                std::vector<std::uint32_t>* maybe) {
-  maybe->clear();
-#ifdef KINESPHERE_AVX2
-  if (HasAvx2())
-    return BatchAvx2(q, dim, Reject(limit_squared), nullptr, block, n, maybe);
-#endif
-  BatchSse(q, dim, Reject(limit_squared), nullptr, block, n, maybe);
+  NotSurelyFarther(q, dim, limit_squared, nullptr, block, n, maybe);
 }
 
 Result<std::vector<Hit>> Searcher::Neighbours(const std::vector<float>& query,
