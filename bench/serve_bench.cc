@@ -10,9 +10,12 @@
 //              of 10 changed takes written again (one commit each, so the
 //              catalog's state changes with every commit), 2 s apart;
 //              every request must still be answered (errors = 0), each
-//              with the state it read (the index is made anew for a new
-//              state, so the slowest answers wait for that); commits
-//              counts the writes.
+//              with the state it read (a new state's searcher is the last
+//              index with the changed takes' rows beside it; bases_built
+//              counts the new indexes built from the changes in the
+//              background); commits counts the writes.
+//   cpu_ms_per_req: the process's CPU (server, clients, indexer) per
+//              request.
 //
 // Bounded: 2000 requests per run (split among the clients), loopback, one
 // catalog in a temporary directory removed at exit (KEEP_TMP=1 keeps it).
@@ -20,8 +23,12 @@
 // <= 5 ms per similar-pose request.
 //
 // Run: serve_bench [--benchmark_filter=steady]
+// SERVE_BENCH_FLOOR=1 serve_bench --benchmark_filter=steady: the floor (a
+// 404 URL: HTTP, clients and kernel only).
 #include <benchmark/benchmark.h>
 #include <httplib.h>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
@@ -62,7 +69,10 @@ struct Fixture {
 Fixture& Catalogue() {
   static Fixture f;
   if (!f.db.empty()) return f;
-  f.dir = fs::temp_directory_path() / "kinesphere-serve-bench";
+  // Named by the process, so that two runs at once (several people share
+  // this machine) do not remove each other's catalog.
+  f.dir = fs::temp_directory_path() /
+          ("kinesphere-serve-bench-" + std::to_string(::getpid()));
   fs::remove_all(f.dir);
   fs::create_directories(f.dir);
   f.db = (f.dir / "k.db").string();
@@ -74,7 +84,17 @@ Fixture& Catalogue() {
     std::exit(1);
   }
   f.max_keyframe = static_cast<std::int64_t>(kTakes) * kPerTake;
+  if (std::getenv("KEEP_TMP") != nullptr)
+    std::fprintf(stderr, "catalog: %s (kept)\n", f.db.c_str());
   return f;
+}
+
+// User and system CPU time of the whole process so far.
+double CpuSeconds() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec +
+         (u.ru_utime.tv_usec + u.ru_stime.tv_usec) / 1e6;
 }
 
 double Ms(std::chrono::steady_clock::duration d) {
@@ -84,6 +104,9 @@ double Ms(std::chrono::steady_clock::duration d) {
 void RunLoad(benchmark::State& state, bool reindex) {
   const int kClients = static_cast<int>(state.range(0));
   const int kRequestsPerClient = 2000 / kClients;
+  // SERVE_BENCH_FLOOR=1: the same load on a URL that is a 404 at once
+  // (the HTTP round trip, clients and kernel without the search).
+  const bool floor = std::getenv("SERVE_BENCH_FLOOR") != nullptr;
   Fixture& f = Catalogue();
   ServeOptions o;
   o.db_path = f.db;
@@ -109,7 +132,7 @@ void RunLoad(benchmark::State& state, bool reindex) {
   }
   std::vector<double> latencies;
   int errors = 0, commits = 0;
-  double wall_s = 0;
+  double wall_s = 0, cpu_s = 0;
   for (auto _ : state) {
     std::atomic<bool> done{false};
     std::atomic<int> written{0};
@@ -139,6 +162,7 @@ void RunLoad(benchmark::State& state, bool reindex) {
     }
     std::vector<std::vector<double>> per(kClients);
     std::atomic<int> failed{0};
+    const double cpu0 = CpuSeconds();
     const auto t0 = std::chrono::steady_clock::now();
     std::vector<std::thread> clients;
     for (int c = 0; c < kClients; ++c) {
@@ -155,16 +179,19 @@ void RunLoad(benchmark::State& state, bool reindex) {
           std::uniform_int_distribution<std::int64_t> pick(
               f.max_keyframe / 2 + 1, f.max_keyframe);
           const std::string target =
-              "/api/keyframes/" + std::to_string(pick(rng)) + "/similar?n=10";
+              floor ? "/api/nothing/" + std::to_string(pick(rng))
+                    : "/api/keyframes/" + std::to_string(pick(rng)) +
+                          "/similar?n=10";
           const auto t = std::chrono::steady_clock::now();
           auto r = cl.Get(target.c_str());
           per[c].push_back(Ms(std::chrono::steady_clock::now() - t));
-          if (!r || r->status != 200) ++failed;
+          if (!r || r->status != (floor ? 404 : 200)) ++failed;
         }
       });
     }
     for (auto& t : clients) t.join();
     wall_s = Ms(std::chrono::steady_clock::now() - t0) / 1000;
+    cpu_s += CpuSeconds() - cpu0;
     done = true;
     if (indexer.joinable()) indexer.join();
     for (auto& v : per) latencies.insert(latencies.end(), v.begin(), v.end());
@@ -184,6 +211,12 @@ void RunLoad(benchmark::State& state, bool reindex) {
   state.counters["max_ms"] = latencies.empty() ? 0 : latencies.back();
   state.counters["rps"] = latencies.size() / std::max(wall_s, 1e-9);
   state.counters["errors"] = errors;
+  // The whole process's CPU (server, clients and, re-indexing, the indexer
+  // and background index builds) per request: with 2 cores, p50 <= 5 ms at
+  // 8 clients needs about 1.2 ms or less.
+  state.counters["cpu_ms_per_req"] =
+      latencies.empty() ? 0 : 1000 * cpu_s / latencies.size();
+  state.counters["bases_built"] = (*server)->index_bases_built();
   state.counters["index_s"] = index_s;
   state.counters["indexes_made"] = (*server)->indexes_made();
   if (reindex) state.counters["commits"] = commits;
@@ -204,6 +237,7 @@ BENCHMARK(BM_ServeSimilarPoses_steady)
     ->UseRealTime()
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ServeSimilarPoses_reindex)
+    ->Arg(1)
     ->Arg(8)
     ->Iterations(1)
     ->UseRealTime()

@@ -340,20 +340,36 @@ Result<PoseIndex> PoseIndex::Build(std::vector<float> descriptors,
   return index;
 }
 
-Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
-    const std::vector<float>& query, int k) const {
+Status PoseIndex::CheckQuery(const std::vector<float>& query, int k) const {
   if (k <= 0) {
     return Status::InvalidArgument("pose search: k must be positive, got " +
                                    std::to_string(k));
   }
-  const Impl& impl = *impl_;
-  std::vector<PoseNeighbor> out;
-  if (impl.rows == 0) return out;
-  if (query.size() != static_cast<std::size_t>(impl.dim)) {
+  if (impl_->rows != 0 &&
+      query.size() != static_cast<std::size_t>(impl_->dim)) {
     return Status::InvalidArgument(
         "pose search: query has " + std::to_string(query.size()) +
-        " values, the index has dimension " + std::to_string(impl.dim));
+        " values, the index has dimension " + std::to_string(impl_->dim));
   }
+  return Status::Ok();
+}
+
+float PoseIndex::SquaredDistance(const float* row, const float* q,
+                                 std::size_t d) {
+  float s = 0;
+  for (std::size_t a = 0; a < d; ++a) {
+    const float diff = row[a] - q[a];
+    s += diff * diff;
+  }
+  return s;
+}
+
+Result<std::vector<PoseIndex::RowHit>> PoseIndex::SearchExactRows(
+    const std::vector<float>& query, int k) const {
+  KINESPHERE_RETURN_IF_ERROR(CheckQuery(query, k));
+  const Impl& impl = *impl_;
+  std::vector<RowHit> out;
+  if (impl.rows == 0) return out;
   const std::size_t n = impl.rows;
   const std::size_t d = static_cast<std::size_t>(impl.dim);
   if (impl.data_checked &&
@@ -366,12 +382,7 @@ Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
   std::priority_queue<std::pair<float, std::size_t>> heap;
   const float* q = query.data();
   for (std::size_t i = 0; i < n; ++i) {
-    const float* row = impl.data + i * d;
-    float s = 0;
-    for (std::size_t a = 0; a < d; ++a) {
-      const float diff = row[a] - q[a];
-      s += diff * diff;
-    }
+    const float s = SquaredDistance(impl.data + i * d, q, d);
     if (heap.size() < kk) {
       heap.emplace(s, i);
     } else if (s < heap.top().first) {
@@ -381,25 +392,17 @@ Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
   }
   out.resize(heap.size());
   for (std::size_t r = heap.size(); r-- > 0;) {
-    out[r] = {impl.ids[heap.top().second], std::sqrt(heap.top().first)};
+    out[r] = {heap.top().second, heap.top().first};
     heap.pop();
   }
   return out;
 }
 
-Result<std::vector<PoseNeighbor>> PoseIndex::Search(
+Result<std::vector<PoseIndex::RowHit>> PoseIndex::SearchRows(
     const std::vector<float>& query, int k, int checks) const {
   const Impl& impl = *impl_;
-  if (impl.forest.trees == 0 && !impl.kmeans) return SearchExact(query, k);
-  if (k <= 0) {
-    return Status::InvalidArgument("pose search: k must be positive, got " +
-                                   std::to_string(k));
-  }
-  if (query.size() != static_cast<std::size_t>(impl.dim)) {
-    return Status::InvalidArgument(
-        "pose search: query has " + std::to_string(query.size()) +
-        " values, the index has dimension " + std::to_string(impl.dim));
-  }
+  if (impl.forest.trees == 0 && !impl.kmeans) return SearchExactRows(query, k);
+  KINESPHERE_RETURN_IF_ERROR(CheckQuery(query, k));
   const std::size_t kk =
       std::min<std::size_t>(static_cast<std::size_t>(k), impl.rows);
   const int leaves = checks > 0 ? checks : impl.options.checks;
@@ -426,16 +429,38 @@ Result<std::vector<PoseNeighbor>> PoseIndex::Search(
     KINESPHERE_RETURN_IF_ERROR(internal::SearchKdForest(
         impl.forest, query.data(), kk, leaves, &found));
   }
-  std::vector<PoseNeighbor> out;
+  std::vector<RowHit> out;
   out.reserve(found.size());
   for (const auto& [dist, row] : found) {
+    // A mapped row's id is checked here, so that ids()[row] of every row
+    // returned is what Save wrote.
     std::int64_t id;
     if (!impl.Id(row, &id))
       return Status::Corrupt(
           "pose index: the stored ids do not match their checksums");
-    out.push_back({id, std::sqrt(std::max(0.0f, dist))});
+    out.push_back({row, std::max(0.0f, dist)});
   }
   return out;
+}
+
+Result<std::vector<PoseNeighbor>> PoseIndex::Neighbors(
+    Result<std::vector<RowHit>> rows) const {
+  if (!rows.ok()) return rows.status();
+  std::vector<PoseNeighbor> out;
+  out.reserve(rows->size());
+  for (const RowHit& h : *rows)
+    out.push_back({impl_->ids[h.row], std::sqrt(h.squared)});
+  return out;
+}
+
+Result<std::vector<PoseNeighbor>> PoseIndex::SearchExact(
+    const std::vector<float>& query, int k) const {
+  return Neighbors(SearchExactRows(query, k));
+}
+
+Result<std::vector<PoseNeighbor>> PoseIndex::Search(
+    const std::vector<float>& query, int k, int checks) const {
+  return Neighbors(SearchRows(query, k, checks));
 }
 
 Status PoseIndex::Verify() const {
