@@ -27,10 +27,12 @@ inline Status WriteSyntheticTakes(Catalog& c, int takes, int per_take,
     IndexedTake take;
     PerformanceRecord& p = take.performance;
     p.path = "/synthetic/take_" + std::to_string(t) + ".bvh";
-    // One recording per take (the same hash would make them all copies of
-    // one, which a query answers once and `similar` leaves out as self).
+    // Each take its own recording (as distinct files are): one content
+    // hash shared by all would make every take a copy of every other, and
+    // pose/similar would fold them all into one result.
     char hash[17];
-    std::snprintf(hash, sizeof hash, "%016x", static_cast<unsigned>(t));
+    std::snprintf(hash, sizeof hash, "%08x%08x", seed,
+                  static_cast<unsigned>(t));
     p.content_hash = hash;
     p.format = "bvh";
     p.frames = per_take * 2;
