@@ -442,20 +442,32 @@ Status RetryOnFault(Catalog& cat, const Space& space, bool exact,
 }
 
 // A query's metadata filter (nullopt without one): which performances pass,
-// said in `*text`, `*kept` and, when none passes, `notes`.
+// said in the answer's `filter`, `filter_performances` and, when none
+// passes, `notes` (PoseAnswer or SimilarAnswer).
+template <typename Answer>
 Result<std::optional<Allowed>> FilterFor(Catalog& cat,
                                          const MetadataFilter& filter,
-                                         int version, std::string* text,
-                                         int* kept,
-                                         std::vector<std::string>* notes) {
+                                         int version, Answer* answer) {
   Result<std::optional<Allowed>> allowed = AllowedBy(cat, filter, version);
   if (!allowed.ok() || !*allowed) return allowed;
-  *text = (*allowed)->filter;
-  *kept = static_cast<int>((*allowed)->ids.size());
+  answer->filter = (*allowed)->filter;
+  answer->filter_performances = static_cast<int>((*allowed)->ids.size());
   if ((*allowed)->ids.empty())
-    notes->push_back("no searchable performance matches " + *text + " (of " +
-                     std::to_string((*allowed)->searchable) + ")");
+    answer->notes.push_back("no searchable performance matches " +
+                            answer->filter + " (of " +
+                            std::to_string((*allowed)->searchable) + ")");
   return allowed;
+}
+
+// The passing performances of a filter, or nullptr without one.
+const std::set<std::int64_t>* OnlyOf(const std::optional<Allowed>& allowed) {
+  return allowed ? &allowed->ids : nullptr;
+}
+
+// The note of a filter whose passing performances have no rows to search.
+std::string NothingToSearchNote(const std::string& filter) {
+  return "the performances that match " + filter +
+         " have no key-frames with pose descriptors";
 }
 
 // Runs `rank` over what a query searches: an exact scan of the passing
@@ -529,19 +541,17 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   space.version = *version;
   space.form = q->form;
   Result<std::optional<Allowed>> allowed =
-      FilterFor(cat, o.filter, *version, &answer.filter,
-                &answer.filter_performances, &answer.notes);
+      FilterFor(cat, o.filter, *version, &answer);
   if (!allowed.ok()) return allowed.status();
   if (*allowed && (*allowed)->ids.empty()) return answer;
-  const std::set<std::int64_t>* only = *allowed ? &(*allowed)->ids : nullptr;
+  const std::set<std::int64_t>* only = OnlyOf(*allowed);
   const auto rank = [&](const Searcher& s) -> Status {
     answer.results.clear();
     answer.exact = s.exact;
     answer.index_rebuilt = s.rebuilt;
     answer.searched = static_cast<int>(s.size());
     if (s.size() == 0 && only) {
-      answer.notes.push_back("the performances that match " + answer.filter +
-                             " have no key-frames with pose descriptors");
+      answer.notes.push_back(NothingToSearchNote(answer.filter));
       return Status::Ok();
     }
     if (s.size() == 0)
@@ -728,17 +738,15 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   answer.query_keyframes = static_cast<int>(query.size());
 
   Result<std::optional<Allowed>> allowed =
-      FilterFor(cat, o.filter, *version, &answer.filter,
-                &answer.filter_performances, &answer.notes);
+      FilterFor(cat, o.filter, *version, &answer);
   if (!allowed.ok()) return allowed.status();
   if (*allowed && (*allowed)->ids.empty()) return answer;
-  const std::set<std::int64_t>* only = *allowed ? &(*allowed)->ids : nullptr;
+  const std::set<std::int64_t>* only = OnlyOf(*allowed);
   const auto rank = [&](const Searcher& s) -> Status {
     answer.results.clear();
     answer.index_rebuilt = s.rebuilt;
     if (s.size() == 0 && only) {
-      answer.notes.push_back("the performances that match " + answer.filter +
-                             " have no key-frames with pose descriptors");
+      answer.notes.push_back(NothingToSearchNote(answer.filter));
       return Status::Ok();
     }
     if (s.size() == 0)
