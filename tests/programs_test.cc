@@ -786,6 +786,14 @@ TEST(Programs, RegressionMetadataAndFilterOptionsTakeOneValueEach) {
   EXPECT_NE(r.out.find("no searchable performance matches style~solo, tag x"),
             std::string::npos)
       << r.out;
+  EXPECT_EQ(r.out.find("score:"), std::string::npos) << r.out;  // no table
+  r = Query(a.db(), "pose --file " + Quote(a.path("solo.bvh")) +
+                        " --time 1 --where style=ballet");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("no searchable performance matches style=ballet"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(r.out.find("far: beyond"), std::string::npos) << r.out;
   r = Query(a.db(), "similar --where style~solo noh/hagoromo.bvh");
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   EXPECT_NE(r.out.find(a.path("solo.bvh")), std::string::npos) << r.out;

@@ -180,6 +180,8 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
       break;
     case OutputFormat::kTable: {
       PrintNotes(out, a->notes);
+      // A filter that left nothing to search: the note says why.
+      if (!a->filter.empty() && a->searched == 0) break;
       out << "poses like " << a->query
           << (o.mirror ? " (or its mirror image)" : "") << "\ncompared by "
           << FormText(a->form) << ", over " << a->searched << " key-frames"
@@ -240,6 +242,9 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
       break;
     case OutputFormat::kTable: {
       PrintNotes(out, a->notes);
+      if (!a->filter.empty() && a->results.empty() &&
+          a->filter_performances == 0)
+        break;  // a filter nothing passes: the note says so
       out << "performances like " << a->query << ", by its "
           << a->query_keyframes << " key poses (" << FormText(a->form) << ")";
       if (!a->filter.empty())
