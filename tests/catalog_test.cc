@@ -1463,16 +1463,23 @@ TEST(Catalog, RegressionASchema3CatalogMigratesInPlaceAndAnswersTheSame) {
   EXPECT_EQ(got, want);
 }
 
+EncodedTake MustEncode(IndexedTake t) {
+  Result<EncodedTake> e = Catalog::Encode(std::move(t));
+  EXPECT_TRUE(e.ok()) << e.status().message();
+  return e.ok() ? std::move(e).value() : EncodedTake();
+}
+
 // The indexer's writer commits several takes at once: ids in order, the
-// generation one step per take, and a batch with a bad take writes none.
+// generation one step per take, and a batch that fails part way writes none.
 TEST(Catalog, PutBatchWritesEveryTakeInOneTransactionOrNone) {
   TempDir dir;
   auto c = MustOpen(dir.file("k.db"));
   ASSERT_TRUE(c);
   Result<std::int64_t> gen = c->Generation();
   ASSERT_TRUE(gen.ok());
-  const IndexedTake a = MakeTake("/a.bvh"), b = MakeTake("/b.bvh", 8, 4),
-                    d = MakeTake("/d.bvh");
+  const EncodedTake a = MustEncode(MakeTake("/a.bvh")),
+                    b = MustEncode(MakeTake("/b.bvh", 8, 4)),
+                    d = MustEncode(MakeTake("/d.bvh"));
   Result<std::vector<std::int64_t>> ids = c->PutBatch({&a, &b, &d});
   ASSERT_TRUE(ids.ok()) << ids.status().message();
   ASSERT_EQ(ids->size(), 3u);
@@ -1481,15 +1488,66 @@ TEST(Catalog, PutBatchWritesEveryTakeInOneTransactionOrNone) {
   EXPECT_EQ(c->Get((*ids)[1])->path, "/b.bvh");
   EXPECT_EQ(c->Curve((*ids)[1])->volume_l.size(), 8u);
   EXPECT_EQ(*c->Generation(), *gen + 3);
-  IndexedTake bad = MakeTake("/e.bvh");
-  bad.keyframes.front().points.clear();
-  const IndexedTake f = MakeTake("/f.bvh");
-  Result<std::vector<std::int64_t>> failed = c->PutBatch({&f, &bad});
+  // The database refuses the second take of a batch (a trigger stands in
+  // for a full disk): the first is not there either.
+  {
+    RawDb raw(dir.file("k.db"));
+    raw.Exec(
+        "CREATE TRIGGER refuse BEFORE INSERT ON performances WHEN "
+        "NEW.path = '/e.bvh' BEGIN SELECT RAISE(ABORT, 'refused'); END");
+  }
+  const EncodedTake f = MustEncode(MakeTake("/f.bvh")),
+                    e = MustEncode(MakeTake("/e.bvh"));
+  Result<std::vector<std::int64_t>> failed = c->PutBatch({&f, &e});
   ASSERT_FALSE(failed.ok());
   EXPECT_NE(failed.status().message().find("/e.bvh"), std::string::npos)
       << failed.status().message();
   EXPECT_EQ(c->List()->size(), 3u);  // /f.bvh is not there either
   EXPECT_EQ(*c->Generation(), *gen + 3);
+}
+
+// The indexer's catalog checkpoints on a thread of its own: every take is
+// there after the close, and the close leaves no WAL behind.
+TEST(Catalog, CheckpointInBackgroundKeepsEveryTakeAndClosesWithoutAWal) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  {
+    auto c = MustOpen(db);
+    ASSERT_TRUE(c);
+    c->CheckpointInBackground();
+    c->CheckpointInBackground();  // once is enough; twice is harmless
+    for (int b = 0; b < 8; ++b) {
+      std::vector<EncodedTake> takes;
+      for (int t = 0; t < 16; ++t)
+        takes.push_back(MustEncode(MakeTake(
+            "/t" + std::to_string(b) + "_" + std::to_string(t) + ".bvh", 2000,
+            20)));
+      std::vector<const EncodedTake*> ptrs;
+      for (const EncodedTake& t : takes) ptrs.push_back(&t);
+      ASSERT_TRUE(c->PutBatch(ptrs).ok());
+    }
+  }
+  EXPECT_FALSE(std::filesystem::exists(db + "-wal"));
+  auto c = MustOpen(db, /*create=*/false);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->List()->size(), 128u);
+}
+
+// Encoding is where a take without points is refused, before any write.
+TEST(Catalog, EncodeRefusesAKeyframeWithoutPointsNamingTheFrame) {
+  IndexedTake bad = MakeTake("/e.bvh");
+  bad.keyframes.front().points.clear();
+  Result<EncodedTake> e = Catalog::Encode(bad);
+  ASSERT_FALSE(e.ok());
+  EXPECT_NE(e.status().message().find("/e.bvh: key-frame at frame " +
+                                      std::to_string(bad.keyframes[0].frame)),
+            std::string::npos)
+      << e.status().message();
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  EXPECT_FALSE(c->Put(bad).ok());
+  EXPECT_TRUE(c->List()->empty());
 }
 
 // The ids file recorded the id of the last Put, so re-indexing an old path

@@ -25,8 +25,9 @@ struct sqlite3;
 namespace kinesphere {
 
 namespace internal {
-class StatementCache;  // src/store/catalog.cc
-}
+class StatementCache;          // src/store/catalog.cc
+class BackgroundCheckpointer;  // src/store/checkpointer.h
+}  // namespace internal
 
 struct PerformanceRecord {
   std::int64_t id = 0;
@@ -104,6 +105,21 @@ struct IndexedTake {
   std::vector<KeyframeRecord> keyframes;  // ids ignored
 };
 
+// A take as Put stores it: the CPU part of a Put (quantizing the points
+// and descriptors, the curve blob, the warnings' JSON) done before any
+// database is touched, so that many threads can encode while one writes
+// (Catalog::Encode). Holds no reference to anything.
+struct EncodedTake {
+  // The take, with every key-frame's points and descriptor moved into the
+  // blobs below (empty vectors here).
+  IndexedTake take;
+  std::string warnings_json;
+  std::string curve;
+  // Per key-frame of take.keyframes: its points (empty for an unselected
+  // key-frame: only selected ones keep them) and its descriptor.
+  std::vector<std::string> points, descriptors;
+};
+
 // What the indexer needs to decide whether a file changed.
 struct FileState {
   std::int64_t id = 0;
@@ -166,13 +182,25 @@ class Catalog {
   // KeyframeRecord says, and every key-frame must have its points (an
   // InvalidArgument otherwise).
   Result<std::int64_t> Put(const IndexedTake& take);
+  // `take` encoded for Put/PutBatch. Pure and thread-safe (static: no
+  // catalog needed). InvalidArgument, naming the path and frame, for a
+  // key-frame without points.
+  static Result<EncodedTake> Encode(IndexedTake take);
   // Put of every take of `takes` (distinct paths) in one transaction: all
   // or none. The ids are in `takes`' order; the generation grows by the
   // number of takes. The indexer's single writer uses it to commit what its
-  // workers made meanwhile at once (one commit, one ids file, statements
-  // prepared once).
+  // workers made (and encoded) meanwhile at once: one commit, one ids file,
+  // statements prepared once, and no work in the writer but the rows.
   Result<std::vector<std::int64_t>> PutBatch(
-      const std::vector<const IndexedTake*>& takes);
+      const std::vector<const EncodedTake*>& takes);
+  // For a long run of writes (the indexer): the WAL checkpoints (copying
+  // committed pages into the catalog file, with its fsyncs) run on a
+  // thread and connection of their own after every commit that leaves 256
+  // pages or more in the WAL (2 MB of a new catalog's 8 KiB pages), instead of inside this connection's commits and
+  // its close (store/checkpointer.h). Durability is unchanged. Writable
+  // catalogs only; a no-op when the second connection cannot be opened.
+  // Not thread-safe with this catalog's other calls (like them all).
+  void CheckpointInBackground();
   // The file's bytes are unchanged but its size/mtime record is stale.
   Status Touch(std::int64_t id, std::int64_t size, std::int64_t mtime_ns);
   Status Remove(std::int64_t id);
@@ -337,6 +365,7 @@ class Catalog {
   sqlite3* db_;
   // This connection's prepared statements, reused (catalog.cc).
   std::unique_ptr<internal::StatementCache> stmts_;
+  std::unique_ptr<internal::BackgroundCheckpointer> checkpointer_;
   std::string path_;
   std::string shown_;  // path_ for messages (control characters escaped)
   bool writable_ = false;

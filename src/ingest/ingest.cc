@@ -170,7 +170,7 @@ struct Outcome {
   enum Kind { kIndexed, kUnchanged, kFailed } kind = kFailed;
   FileInfo info;
   std::int64_t existing_id = 0;
-  IndexedTake take;
+  EncodedTake take;  // encoded by the worker: the writer only inserts
   std::string failure;
   std::int64_t frames = 0;
 };
@@ -604,6 +604,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     return DryRun(options, todo, known, manifests, opened.get(),
                   std::move(report));
   Catalog& catalog = *opened;
+  catalog.CheckpointInBackground();
 
   int jobs = options.jobs > 0
                  ? options.jobs
@@ -652,13 +653,19 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     }
     std::string().swap(bytes);
     std::vector<CompanionFile>().swap(companions);
-    o.take = BuildTake(*m, options.take);
-    PerformanceRecord& p = o.take.performance;
+    IndexedTake take = BuildTake(*m, options.take);
+    PerformanceRecord& p = take.performance;
     p.path = o.info.path;
     p.size = o.info.size;
     p.mtime_ns = o.info.mtime_ns;
     p.content_hash = hash;
     o.frames = m->frame_count;
+    Result<EncodedTake> encoded = Catalog::Encode(std::move(take));
+    if (!encoded.ok()) {
+      o.failure = encoded.status().message();
+      return;
+    }
+    o.take = std::move(encoded).value();
     o.kind = Outcome::kIndexed;
   };
   auto worker = [&]() {
@@ -716,7 +723,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   auto batch_deadline = std::chrono::steady_clock::time_point::max();
   const auto flush = [&] {
     if (batch.empty()) return;
-    std::vector<const IndexedTake*> takes;
+    std::vector<const EncodedTake*> takes;
     for (const Outcome& b : batch) takes.push_back(&b.take);
     Result<std::vector<std::int64_t>> ids = catalog.PutBatch(takes);
     if (!ids.ok()) {
@@ -730,7 +737,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
           ++report.descriptors_upgraded;
         report.frames += b.frames;
         report.bytes += b.info.size;
-        for (const std::string& w : b.take.performance.warnings)
+        for (const std::string& w : b.take.take.performance.warnings)
           report.warnings.push_back(
               w.rfind(b.info.path, 0) == 0 ? w : b.info.path + ": " + w);
       }
@@ -774,9 +781,9 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
           break;
         }
         case Outcome::kIndexed: {
-          if (const FileState* from =
-                  moved_from(o.info.path, o.take.performance.content_hash)) {
-            o.take.moved_from_id = from->id;
+          if (const FileState* from = moved_from(
+                  o.info.path, o.take.take.performance.content_hash)) {
+            o.take.take.moved_from_id = from->id;
             taken_over.insert(from->id);
             report.moved.push_back(from->path + " -> " + o.info.path);
           }

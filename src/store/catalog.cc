@@ -13,11 +13,13 @@
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <stdexcept>
 #include <string_view>
 #include <thread>
 #include <unordered_map>
 
 #include "store/blob_codec.h"
+#include "store/checkpointer.h"
 #include "store/schema_sql.h"
 #include "util/file_io.h"
 #include "util/text_util.h"
@@ -139,6 +141,15 @@ class Stmt {
     else
       sqlite3_bind_blob(s_, i, v.data(), static_cast<int>(v.size()),
                         SQLITE_TRANSIENT);
+    return *this;
+  }
+  // BindBytes without the copy: `v` must outlive the next Step.
+  Stmt& BindKeptBytes(int i, const std::string& v, bool null_if_empty) {
+    if (v.empty() && null_if_empty)
+      sqlite3_bind_null(s_, i);
+    else
+      sqlite3_bind_blob(s_, i, v.data(), static_cast<int>(v.size()),
+                        SQLITE_STATIC);
     return *this;
   }
   // SQLITE_ROW, SQLITE_DONE or an error code.
@@ -263,8 +274,18 @@ Catalog::Catalog(sqlite3* db, std::string path, bool writable)
       writable_(writable) {}
 
 Catalog::~Catalog() {
+  // Its connection closes first, so that this close deletes the WAL.
+  checkpointer_.reset();
   stmts_.reset();  // finalized before the connection closes
   sqlite3_close_v2(db_);
+}
+
+void Catalog::CheckpointInBackground() {
+  // 2 MB of 8 KiB pages: a few checkpoints for an archive like
+  // ../shared/mocap (a 5 MB catalog), one per 2 MB for a large one.
+  constexpr int kPages = 256;
+  if (writable_ && !checkpointer_)
+    checkpointer_ = internal::BackgroundCheckpointer::Start(db_, path_, kPages);
 }
 
 namespace {
@@ -621,15 +642,18 @@ Result<std::vector<FileState>> Catalog::FileStates() {
 // key-frame or nothing: meta keeps the largest id ever used per table
 // (SQLite alone would reuse max(id) + 1 after the largest was deleted).
 Status Catalog::RecordLastIds() {
-  for (const char* table : {"performances", "keyframes"}) {
-    const std::string key = std::string("last_") + table + "_id";
-    const std::string sql =
-        "INSERT OR REPLACE INTO meta (key, value) SELECT '" + key +
-        "', max(coalesce((SELECT CAST(value AS INTEGER) FROM meta WHERE key "
-        "= '" +
-        key + "'), 0), coalesce((SELECT max(id) FROM " + table + "), 0))";
-    KINESPHERE_RETURN_IF_ERROR(Exec(sql.c_str()));
-  }
+  // Constant statements, so that the connection's cache keeps them.
+  static constexpr const char* kRecord[] = {
+      "INSERT OR REPLACE INTO meta (key, value) SELECT "
+      "'last_performances_id', max(coalesce((SELECT CAST(value AS INTEGER) "
+      "FROM meta WHERE key = 'last_performances_id'), 0), coalesce((SELECT "
+      "max(id) FROM performances), 0))",
+      "INSERT OR REPLACE INTO meta (key, value) SELECT "
+      "'last_keyframes_id', max(coalesce((SELECT CAST(value AS INTEGER) FROM "
+      "meta WHERE key = 'last_keyframes_id'), 0), coalesce((SELECT max(id) "
+      "FROM keyframes), 0))"};
+  for (const char* sql : kRecord)
+    KINESPHERE_RETURN_IF_ERROR(Run(sql, "recording the last ids"));
   return Status::Ok();
 }
 
@@ -704,18 +728,50 @@ Status WriteIdsFile(const std::string& path, std::int64_t perf,
 
 }  // namespace
 
+Result<EncodedTake> Catalog::Encode(IndexedTake take) {
+  const PerformanceRecord& p = take.performance;
+  EncodedTake e;
+  // A key-frame without points would read as one whose points are not
+  // stored: refused, as the NOT NULL of schema 1 refused it.
+  for (const KeyframeRecord& k : take.keyframes)
+    if (k.points.empty())
+      return Status::InvalidArgument(
+          internal::EscapeControl(p.path) + ": key-frame at frame " +
+          std::to_string(k.frame) + " has no body points");
+  // Warnings may quote file names or joint names that are not UTF-8.
+  const nlohmann::json w = p.warnings;
+  e.warnings_json =
+      w.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+  e.curve = internal::PackCurve(take.curve);
+  e.points.reserve(take.keyframes.size());
+  e.descriptors.reserve(take.keyframes.size());
+  for (KeyframeRecord& k : take.keyframes) {
+    // Only selected key-frames keep their points (blob_codec.h).
+    e.points.push_back(k.selected ? internal::PackPoints(k.points)
+                                  : std::string());
+    e.descriptors.push_back(
+        internal::PackDescriptor(k.descriptor.data(), k.descriptor.size()));
+    std::vector<float>().swap(k.points);
+    std::vector<float>().swap(k.descriptor);
+  }
+  e.take = std::move(take);
+  return e;
+}
+
 Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
-  Result<std::vector<std::int64_t>> ids = PutBatch({&take});
+  Result<EncodedTake> e = Encode(take);
+  if (!e.ok()) return e.status();
+  Result<std::vector<std::int64_t>> ids = PutBatch({&*e});
   if (!ids.ok()) return ids.status();
   return ids->front();
 }
 
 Result<std::vector<std::int64_t>> Catalog::PutBatch(
-    const std::vector<const IndexedTake*>& takes) {
+    const std::vector<const EncodedTake*>& takes) {
   std::vector<std::int64_t> ids;
   if (takes.empty()) return ids;
   KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
-  const std::string* failing = &takes.front()->performance.path;
+  const std::string* failing = &takes.front()->take.performance.path;
   auto fail = [&](const char* what) -> Status {
     Status st = Error(what).WithContext(*failing);
     Exec("ROLLBACK");
@@ -733,13 +789,9 @@ Result<std::vector<std::int64_t>> Catalog::PutBatch(
   std::int64_t next_kf = std::max(*last_kf, file_kf);
   // Prepared once for the whole batch.
   Stmt find(db_, "SELECT id FROM performances WHERE path = ?");
-  Stmt del(db_, "DELETE FROM performances WHERE path = ? OR id = ?");
-  // The metadata of a performance a take replaces under another id (a move
-  // onto a path that had its own entry) goes with it.
+  Stmt del(db_, "DELETE FROM performances WHERE id = ?");
   Stmt del_meta(db_,
-                "DELETE FROM performance_metadata WHERE performance_id IN "
-                "(SELECT id FROM performances WHERE (path = ? OR id = ?) AND "
-                "id != ?)");
+                "DELETE FROM performance_metadata WHERE performance_id = ?");
   Stmt perf(db_,
             "INSERT INTO performances (path, size, mtime_ns, content_hash, "
             "format, frames, fps, points, unit, unit_source, up, up_source, "
@@ -758,56 +810,56 @@ Result<std::vector<std::int64_t>> Catalog::PutBatch(
       !curve.ok() || !kfs.ok())
     return fail("preparing");
   std::int64_t keyframes = 0;
-  for (const IndexedTake* take : takes) {
+  for (const EncodedTake* encoded : takes) {
+    const IndexedTake* take = &encoded->take;
     const PerformanceRecord& p = take->performance;
     failing = &p.path;
-    // A key-frame without points would read as one whose points are not
-    // stored: refused, as the NOT NULL of schema 1 refused it.
-    for (const KeyframeRecord& k : take->keyframes)
-      if (k.points.empty()) {
-        Status st = Status::InvalidArgument(
-            internal::EscapeControl(p.path) + ": key-frame at frame " +
-            std::to_string(k.frame) + " has no body points");
-        Exec("ROLLBACK");
-        return st;
-      }
-    // The id this path (or the performance it moved from) already has.
-    std::int64_t id = take->moved_from_id;
-    if (id == 0) {
-      find.Bind(1, p.path);
-      const int rc = find.Step();
-      if (rc == SQLITE_ROW)
-        id = find.Int(0);
-      else if (rc != SQLITE_DONE)
-        return fail("looking up the path");
-      find.Reset();
+    if (encoded->points.size() != take->keyframes.size() ||
+        encoded->descriptors.size() != take->keyframes.size()) {
+      Exec("ROLLBACK");
+      throw std::invalid_argument(
+          "Catalog::PutBatch: a take not made by Catalog::Encode");
     }
-    del_meta.Bind(1, p.path).Bind(2, id).Bind(3, id);
-    if (del_meta.Step() != SQLITE_DONE) return fail("removing old metadata");
-    del_meta.Reset();
-    del.Bind(1, p.path).Bind(2, id);
-    if (del.Step() != SQLITE_DONE) return fail("removing the old rows");
-    del.Reset();
+    // The id of the entry at this path, if any, and the id the take gets:
+    // that one, or that of the performance it moved from.
+    std::int64_t path_id = 0;
+    find.Bind(1, p.path);
+    if (const int rc = find.Step(); rc == SQLITE_ROW)
+      path_id = find.Int(0);
+    else if (rc != SQLITE_DONE)
+      return fail("looking up the path");
+    find.Reset();
+    std::int64_t id = take->moved_from_id != 0 ? take->moved_from_id : path_id;
+    // A move onto a path that had its own entry: that performance goes,
+    // with its metadata. The take's own old rows go (its metadata stays).
+    if (path_id != 0 && path_id != id) {
+      del_meta.Bind(1, path_id);
+      if (del_meta.Step() != SQLITE_DONE) return fail("removing old metadata");
+      del_meta.Reset();
+      del.Bind(1, path_id);
+      if (del.Step() != SQLITE_DONE) return fail("removing the old rows");
+      del.Reset();
+    }
+    if (id != 0) {
+      del.Bind(1, id);
+      if (del.Step() != SQLITE_DONE) return fail("removing the old rows");
+      del.Reset();
+    }
     if (id == 0) id = ++next_perf;
     next_perf = std::max(next_perf, id);
-    {
-      nlohmann::json w = p.warnings;
-      perf.Bind(18, id).Bind(19, p.descriptor_version);
-      perf.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
-      perf.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
-      perf.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
-      perf.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
-      perf.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
-      // Warnings may quote file names or joint names that are not UTF-8.
-      perf.Bind(
-          16, w.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
-      if (p.descriptor_note)
-        perf.Bind(17, *p.descriptor_note);
-      else
-        perf.BindNull(17);
-      if (perf.Step() != SQLITE_DONE) return fail("inserting the performance");
-      perf.Reset();
-    }
+    perf.Bind(18, id).Bind(19, p.descriptor_version);
+    perf.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
+    perf.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
+    perf.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
+    perf.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
+    perf.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
+    perf.Bind(16, encoded->warnings_json);
+    if (p.descriptor_note)
+      perf.Bind(17, *p.descriptor_note);
+    else
+      perf.BindNull(17);
+    if (perf.Step() != SQLITE_DONE) return fail("inserting the performance");
+    perf.Reset();
     for (std::size_t i = 0; i < take->skeleton.size(); ++i) {
       skel.Bind(1, id)
           .Bind(2, static_cast<int>(i))
@@ -819,31 +871,41 @@ Result<std::vector<std::int64_t>> Catalog::PutBatch(
       if (skel.Step() != SQLITE_DONE) return fail("inserting the skeleton");
       skel.Reset();
     }
-    curve.Bind(1, id).BindBytes(2, internal::PackCurve(take->curve), false);
+    curve.Bind(1, id).BindKeptBytes(2, encoded->curve, false);
     if (curve.Step() != SQLITE_DONE) return fail("inserting the volume curve");
     curve.Reset();
-    for (const KeyframeRecord& k : take->keyframes) {
+    static const std::string kMax(ExtremumKindName(ExtremumKind::kMax)),
+        kMin(ExtremumKindName(ExtremumKind::kMin));
+    for (std::size_t i = 0; i < take->keyframes.size(); ++i) {
+      const KeyframeRecord& k = take->keyframes[i];
       kfs.Bind(12, ++next_kf);
       kfs.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
-      kfs.Bind(4, std::string(ExtremumKindName(k.kind)));
+      kfs.Bind(4, k.kind == ExtremumKind::kMax ? kMax : kMin);
       kfs.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
       kfs.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
-      // Only selected key-frames keep their points (blob_codec.h).
-      kfs.BindBytes(10,
-                    k.selected ? internal::PackPoints(k.points) : std::string(),
-                    false);
-      kfs.BindBytes(
-          11,
-          internal::PackDescriptor(k.descriptor.data(), k.descriptor.size()),
-          true);
+      kfs.BindKeptBytes(10, encoded->points[i], false);
+      kfs.BindKeptBytes(11, encoded->descriptors[i], true);
       if (kfs.Step() != SQLITE_DONE) return fail("inserting a key-frame");
       kfs.Reset();
     }
     keyframes += static_cast<std::int64_t>(take->keyframes.size());
     ids.push_back(id);
   }
-  failing = &takes.back()->performance.path;
-  if (!RecordLastIds().ok()) return fail("recording the last ids");
+  failing = &takes.back()->take.performance.path;
+  // The largest ids handed out, which no later Put may hand out again:
+  // next_perf and next_kf started above the recorded ones.
+  {
+    Stmt record(db_, stmts_.get(),
+                "INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)");
+    if (!record.ok()) return fail("recording the last ids");
+    for (const auto& [key, value] : {std::pair<const char*, std::int64_t>{
+                                         "last_performances_id", next_perf},
+                                     {"last_keyframes_id", next_kf}}) {
+      record.Bind(1, std::string(key)).Bind(2, std::to_string(value));
+      if (record.Step() != SQLITE_DONE) return fail("recording the last ids");
+      record.Reset();
+    }
+  }
   // One step of the generation per take, as if each were Put alone.
   if (Status st = BumpGeneration(static_cast<std::int64_t>(takes.size()));
       !st.ok()) {
