@@ -69,7 +69,8 @@ int main(int argc, char** argv) {
                  "$KINESPHERE_DB, else kinesphere.db)")
       ->envname("KINESPHERE_DB");
   app.add_option("-j,--jobs", o.jobs,
-                 "parallel parsing workers (default: all cores)")
+                 "threads, each reading, indexing or writing to the catalog in "
+                 "turn; -j1 does all on one thread (default: all cores)")
       ->check(CLI::NonNegativeNumber);
   app.add_option("--unit", unit,
                  "length unit of the files, overriding what is stated or "

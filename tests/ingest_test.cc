@@ -15,6 +15,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
+#include <fstream>
 #include <future>
 #include <map>
 #include <regex>
@@ -972,6 +973,55 @@ TEST(Ingest, OneJobAndFourJobsGiveIdenticalCatalogs) {
                              other[i].points.begin(), other[i].points.end()));
     }
   }
+}
+
+// The workers write in turn (no writer thread): with more takes than a
+// batch and than may wait, and failures, touches and changes among them,
+// every outcome reaches the catalog once, in one batch or another.
+TEST(Ingest, WorkersWritingInTurnLoseNothing) {
+  TempDir dir;
+  const fs::path takes = dir.path() / "takes";
+  std::vector<std::string> files;
+  for (int i = 0; i < 300; ++i)
+    files.push_back(WriteTake(takes, "t" + std::to_string(i) + ".bvh",
+                              Synth(12 + i % 7, 7 + i)));
+  for (int i = 0; i < 300; i += 50) {  // 6 that cannot be read
+    std::ofstream(files[i], std::ios::trunc) << "HIERARCHY\nROOT x {\n";
+  }
+  const std::string db = dir.file("k.db");
+  IngestOptions o = Options(db, {takes.string()}, 4);
+  Result<IngestReport> first = Ingest(o);
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  EXPECT_EQ(first->indexed, 294);
+  EXPECT_EQ(first->failed, 6);
+  auto c = OpenDb(db);
+  ASSERT_TRUE(c);
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_EQ(list->size(), 294u);
+  std::set<std::int64_t> ids;
+  for (const PerformanceRecord& p : *list) ids.insert(p.id);
+  EXPECT_EQ(ids.size(), 294u);
+  const std::int64_t generation = *c->Generation();
+  c.reset();
+  // Again, with 20 touched and 20 changed (one of them now unreadable).
+  for (int i = 1; i <= 20; ++i) ShiftMtime(files[i], 10);
+  for (int i = 101; i <= 120; ++i) {
+    SynthOptions changed = Synth(30, 900 + i);
+    changed.frames = 120;
+    WriteTake(takes, "t" + std::to_string(i) + ".bvh", changed);
+  }
+  std::ofstream(files[121], std::ios::trunc) << "not a BVH";
+  Result<IngestReport> second = Ingest(o);
+  ASSERT_TRUE(second.ok()) << second.status().message();
+  EXPECT_EQ(second->indexed, 20);
+  EXPECT_EQ(second->unchanged, 273);  // 253 skipped by size+mtime, 20 hashed
+  EXPECT_EQ(second->failed, 7);  // the 6, and t121, whose rows went
+  c = OpenDb(db);
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->List()->size(), 293u);
+  EXPECT_GE(*c->Generation(), generation + 20);
+  EXPECT_EQ(ByPath(*c, files[121]).id, 0);
+  EXPECT_EQ(ByPath(*c, files[110]).frames, 120);
 }
 
 // The volume curve of the only performance in `db`.

@@ -188,18 +188,19 @@ class Catalog {
   static Result<EncodedTake> Encode(IndexedTake take);
   // Put of every take of `takes` (distinct paths) in one transaction: all
   // or none. The ids are in `takes`' order; the generation grows by the
-  // number of takes. The indexer's single writer uses it to commit what its
-  // workers made (and encoded) meanwhile at once: one commit, one ids file,
-  // statements prepared once, and no work in the writer but the rows.
+  // number of takes. The indexer's workers use it, one at a time, to
+  // commit the takes finished meanwhile (encoded in parallel) at once: one
+  // commit, one ids file, statements prepared once, no work but the rows.
   Result<std::vector<std::int64_t>> PutBatch(
       const std::vector<const EncodedTake*>& takes);
   // For a long run of writes (the indexer): the WAL checkpoints (copying
   // committed pages into the catalog file, with its fsyncs) run on a
   // thread and connection of their own after every commit that leaves 256
-  // pages or more in the WAL (2 MB of a new catalog's 8 KiB pages), instead of inside this connection's commits and
-  // its close (store/checkpointer.h). Durability is unchanged. Writable
-  // catalogs only; a no-op when the second connection cannot be opened.
-  // Not thread-safe with this catalog's other calls (like them all).
+  // pages or more in the WAL (2 MB of a new catalog's 8 KiB pages), instead of
+  // inside this connection's commits and its close (store/checkpointer.h).
+  // Durability is unchanged. Writable catalogs only; a no-op when the second
+  // connection cannot be opened. Not thread-safe with this catalog's other
+  // calls (like them all).
   void CheckpointInBackground();
   // The file's bytes are unchanged but its size/mtime record is stale.
   Status Touch(std::int64_t id, std::int64_t size, std::int64_t mtime_ns);

@@ -57,8 +57,8 @@ Status FillKeyframePoints(const PerformanceRecord& p,
 struct IngestOptions {
   std::string db_path = "kinesphere.db";
   std::vector<std::string> paths;  // files and directories (recursive)
-  int jobs = 0;                    // parsing workers; 0 = all cores
-  ReadOptions read;                // --unit, --up overrides
+  int jobs = 0;      // threads (reading, indexing, writing in turn); 0 = cores
+  ReadOptions read;  // --unit, --up overrides
   TakeOptions take;
   bool force = false;  // re-index even unchanged files
   // Drop performances whose files are gone, among those under the PATHs

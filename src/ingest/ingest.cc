@@ -170,54 +170,9 @@ struct Outcome {
   enum Kind { kIndexed, kUnchanged, kFailed } kind = kFailed;
   FileInfo info;
   std::int64_t existing_id = 0;
-  EncodedTake take;  // encoded by the worker: the writer only inserts
+  EncodedTake take;  // encoded by the worker that read it
   std::string failure;
   std::int64_t frames = 0;
-};
-
-// A bounded queue between the workers and the single writer.
-class OutcomeQueue {
- public:
-  explicit OutcomeQueue(std::size_t capacity) : capacity_(capacity) {}
-  void Push(Outcome o) {
-    std::unique_lock<std::mutex> l(mu_);
-    not_full_.wait(l, [&] { return q_.size() < capacity_; });
-    q_.push_back(std::move(o));
-    not_empty_.notify_one();
-  }
-  enum class Popped { kOne, kTimeout, kDone };
-  // kDone once every producer is done and the queue is drained; kTimeout
-  // when `deadline` passes first.
-  Popped Pop(Outcome* o, std::chrono::steady_clock::time_point deadline =
-                             std::chrono::steady_clock::time_point::max()) {
-    std::unique_lock<std::mutex> l(mu_);
-    const auto ready = [&] { return !q_.empty() || producers_ == 0; };
-    if (deadline == std::chrono::steady_clock::time_point::max())
-      not_empty_.wait(l, ready);
-    else if (!not_empty_.wait_until(l, deadline, ready))
-      return Popped::kTimeout;
-    if (q_.empty()) return Popped::kDone;
-    *o = std::move(q_.front());
-    q_.pop_front();
-    not_full_.notify_one();
-    return Popped::kOne;
-  }
-  void SetProducers(int n) {
-    std::lock_guard<std::mutex> l(mu_);
-    producers_ = n;
-  }
-  void ProducerDone() {
-    std::lock_guard<std::mutex> l(mu_);
-    --producers_;
-    not_empty_.notify_all();
-  }
-
- private:
-  std::mutex mu_;
-  std::condition_variable not_full_, not_empty_;
-  std::deque<Outcome> q_;
-  std::size_t capacity_;
-  int producers_ = 0;
 };
 
 bool SettingsMatch(const FileState& s, const IngestOptions& o) {
@@ -611,8 +566,6 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
                  : static_cast<int>(std::thread::hardware_concurrency());
   jobs =
       std::max(1, std::min<int>(jobs, std::max<std::size_t>(1, todo.size())));
-  OutcomeQueue queue(2 * static_cast<std::size_t>(jobs));
-  queue.SetProducers(jobs);
   std::atomic<std::size_t> next{0};
   // What one file makes; `o` is filled in (kind kFailed and `failure` when
   // it fails).
@@ -668,8 +621,143 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     o.take = std::move(encoded).value();
     o.kind = Outcome::kIndexed;
   };
-  auto worker = [&]() {
+  // Writing. There is no writer thread: a worker that finishes a file
+  // adds its outcome to `pending` and, when a batch is ready and no other
+  // worker is writing, writes what is pending itself (Catalog::PutBatch,
+  // one transaction: per take, a commit, the ids file and preparing the
+  // statements cost as much as its rows), then reads on. So -jN runs N
+  // threads, each reading, indexing or writing, and no more threads than
+  // cores compete by default; -j1 does everything on one thread.
+  //  - A batch is ready when it holds kBatchTakes takes or kBatchFrames
+  //    frames, when its oldest waited kBatchWait, or once every file has
+  //    been handed out (then the last takes are written as they come, and
+  //    little is left to write when the last worker ends).
+  //  - Outcomes are written in the order they were added, and a batch is
+  //    written before any other kind of outcome (a failure's Remove, a
+  //    Touch): the catalog changes in the files' order of completion, and
+  //    a crash loses at most one batch (never half a take).
+  //  - With kMaxPending outcomes waiting, a worker waits for its turn to
+  //    write instead of reading on, so memory stays bounded when writing is
+  //    slower than reading.
+  constexpr std::size_t kBatchTakes = 64;
+  constexpr std::int64_t kBatchFrames = 1 << 20;
+  constexpr auto kBatchWait = std::chrono::milliseconds(250);
+  constexpr std::size_t kMaxPending = 4 * kBatchTakes;
+  std::mutex pending_mu;  // guards the three below
+  std::deque<Outcome> pending;
+  std::int64_t pending_frames = 0;
+  std::chrono::steady_clock::time_point oldest;
+  // Held while writing; guards everything the writing changes (the report,
+  // the catalog, taken_over, the batch, progress).
+  std::mutex write_mu;
+  Progress progress(options.progress, static_cast<int>(todo.size()));
+  int done = 0;
+  Status fatal;
+  std::atomic<bool> stop{false};  // after a database error: no more files
+  std::vector<Outcome> batch;
+  std::int64_t batch_frames = 0;
+  const auto flush = [&] {
+    if (batch.empty()) return;
+    std::vector<const EncodedTake*> takes;
+    for (const Outcome& b : batch) takes.push_back(&b.take);
+    Result<std::vector<std::int64_t>> ids = catalog.PutBatch(takes);
+    if (!ids.ok()) {
+      fatal = ids.status();
+    } else {
+      for (Outcome& b : batch) {
+        ++report.indexed;
+        if (auto it = known.find(b.info.path);
+            it != known.end() &&
+            it->second.descriptor_version < kDescriptorVersion)
+          ++report.descriptors_upgraded;
+        report.frames += b.frames;
+        report.bytes += b.info.size;
+        for (const std::string& w : b.take.take.performance.warnings)
+          report.warnings.push_back(
+              w.rfind(b.info.path, 0) == 0 ? w : b.info.path + ": " + w);
+      }
+    }
+    batch.clear();
+    batch_frames = 0;
+  };
+  // One outcome, in order.
+  const auto write_one = [&](Outcome& o) {
+    ++done;
+    if (!fatal.ok()) return;  // drain the workers after a database error
+    if (o.kind != Outcome::kIndexed) flush();
+    if (!fatal.ok()) return;
+    switch (o.kind) {
+      case Outcome::kFailed:
+        ++report.failed;
+        // The catalog must not keep describing content the file no longer
+        // has: a file that was indexed and now fails loses its old rows.
+        if (o.existing_id != 0) {
+          Status st = catalog.Remove(o.existing_id);
+          if (!st.ok()) fatal = st;
+          o.failure += " (its earlier index entry was removed)";
+        }
+        report.failures.push_back(o.failure);
+        break;
+      case Outcome::kUnchanged: {
+        Status st = catalog.Touch(o.existing_id, o.info.size, o.info.mtime_ns);
+        if (!st.ok()) fatal = st;
+        ++report.unchanged;
+        break;
+      }
+      case Outcome::kIndexed: {
+        if (const FileState* from =
+                moved_from(o.info.path, o.take.take.performance.content_hash)) {
+          o.take.take.moved_from_id = from->id;
+          taken_over.insert(from->id);
+          report.moved.push_back(from->path + " -> " + o.info.path);
+        }
+        batch_frames += o.frames;
+        batch.push_back(std::move(o));
+        if (batch.size() >= kBatchTakes || batch_frames >= kBatchFrames)
+          flush();
+        break;
+      }
+    }
+  };
+  // pending_mu held.
+  const auto ready = [&](bool all) {
+    return !pending.empty() &&
+           (all || pending.size() >= kBatchTakes ||
+            pending_frames >= kBatchFrames || next.load() >= todo.size() ||
+            std::chrono::steady_clock::now() - oldest >= kBatchWait);
+  };
+  // Writes what is pending for as long as it is ready (all of it with
+  // `all`). write_mu held. Lets no exception out: one here ends the run
+  // with a message instead of an abort.
+  const auto write_pending = [&](bool all) {
     for (;;) {
+      std::deque<Outcome> mine;
+      {
+        std::lock_guard<std::mutex> l(pending_mu);
+        if (!ready(all)) return;
+        mine.swap(pending);
+        pending_frames = 0;
+      }
+      std::string writing;  // for the message, should writing throw
+      try {
+        for (Outcome& o : mine) {
+          writing = o.info.path;
+          write_one(o);
+        }
+        writing.clear();
+        if (fatal.ok()) flush();
+      } catch (const std::exception& e) {
+        fatal = Status::IOError(
+            (writing.empty() ? "" : internal::EscapeControl(writing) + ": ") +
+            "internal error while writing to the catalog: " + e.what());
+        batch.clear();
+      }
+      if (!fatal.ok()) stop = true;
+      progress.Update(done, report.frames);
+    }
+  };
+  auto worker = [&]() {
+    while (!stop) {
       const std::size_t i = next++;
       if (i >= todo.size()) break;
       Outcome o;
@@ -698,124 +786,34 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
         auto it = known.find(o.info.path);
         if (it != known.end()) o.existing_id = it->second.id;
       }
-      queue.Push(std::move(o));
+      bool may_write, must_write;
+      {
+        std::lock_guard<std::mutex> l(pending_mu);
+        if (pending.empty()) oldest = std::chrono::steady_clock::now();
+        pending_frames += o.frames;
+        pending.push_back(std::move(o));
+        may_write = ready(false);
+        must_write = pending.size() >= kMaxPending;
+      }
+      if (!may_write) continue;
+      std::unique_lock<std::mutex> w(write_mu, std::defer_lock);
+      if (must_write)
+        w.lock();
+      else if (!w.try_lock())
+        continue;  // the worker writing now writes this one too, or the next
+      write_pending(false);
     }
-    queue.ProducerDone();
+    // Nothing more to read: what is pending is written now, by this worker
+    // or (writing is under way) by the one writing.
+    std::lock_guard<std::mutex> w(write_mu);
+    write_pending(true);
   };
-  std::vector<std::thread> threads;
-  for (int j = 0; j < jobs; ++j) threads.emplace_back(worker);
-
-  Progress progress(options.progress, static_cast<int>(todo.size()));
-  int done = 0;
-  Status fatal;
-  // The single writer commits the takes the workers finished meanwhile in
-  // one transaction (Catalog::PutBatch): per take, a commit, the ids file
-  // and preparing the statements cost as much as its rows. A batch is
-  // written when it holds kBatchTakes takes or kBatchFrames frames, when
-  // the oldest waited kBatchWait, or before any other kind of outcome (a
-  // failure's Remove, a Touch), so the catalog changes in the files' order
-  // of completion and a crash loses at most one batch (never half a take).
-  constexpr std::size_t kBatchTakes = 64;
-  constexpr std::int64_t kBatchFrames = 1 << 20;
-  constexpr auto kBatchWait = std::chrono::milliseconds(250);
-  std::vector<Outcome> batch;
-  std::int64_t batch_frames = 0;
-  auto batch_deadline = std::chrono::steady_clock::time_point::max();
-  const auto flush = [&] {
-    if (batch.empty()) return;
-    std::vector<const EncodedTake*> takes;
-    for (const Outcome& b : batch) takes.push_back(&b.take);
-    Result<std::vector<std::int64_t>> ids = catalog.PutBatch(takes);
-    if (!ids.ok()) {
-      fatal = ids.status();
-    } else {
-      for (Outcome& b : batch) {
-        ++report.indexed;
-        if (auto it = known.find(b.info.path);
-            it != known.end() &&
-            it->second.descriptor_version < kDescriptorVersion)
-          ++report.descriptors_upgraded;
-        report.frames += b.frames;
-        report.bytes += b.info.size;
-        for (const std::string& w : b.take.take.performance.warnings)
-          report.warnings.push_back(
-              w.rfind(b.info.path, 0) == 0 ? w : b.info.path + ": " + w);
-      }
-    }
-    batch.clear();
-    batch_frames = 0;
-    batch_deadline = std::chrono::steady_clock::time_point::max();
-  };
-  Outcome o;
-  for (;;) {
-    const OutcomeQueue::Popped got = queue.Pop(&o, batch_deadline);
-    if (got == OutcomeQueue::Popped::kDone) break;
-    // The writer too lets no exception out (the workers must be joined):
-    // one here ends the run with a message instead of an abort.
-    try {
-      if (got == OutcomeQueue::Popped::kTimeout) {
-        if (fatal.ok()) flush();
-        continue;
-      }
-      ++done;
-      if (!fatal.ok()) continue;  // drain the workers after a database error
-      if (o.kind != Outcome::kIndexed) flush();
-      if (!fatal.ok()) continue;
-      switch (o.kind) {
-        case Outcome::kFailed:
-          ++report.failed;
-          // The catalog must not keep describing content the file no longer
-          // has: a file that was indexed and now fails loses its old rows.
-          if (o.existing_id != 0) {
-            Status st = catalog.Remove(o.existing_id);
-            if (!st.ok()) fatal = st;
-            o.failure += " (its earlier index entry was removed)";
-          }
-          report.failures.push_back(o.failure);
-          break;
-        case Outcome::kUnchanged: {
-          Status st =
-              catalog.Touch(o.existing_id, o.info.size, o.info.mtime_ns);
-          if (!st.ok()) fatal = st;
-          ++report.unchanged;
-          break;
-        }
-        case Outcome::kIndexed: {
-          if (const FileState* from = moved_from(
-                  o.info.path, o.take.take.performance.content_hash)) {
-            o.take.take.moved_from_id = from->id;
-            taken_over.insert(from->id);
-            report.moved.push_back(from->path + " -> " + o.info.path);
-          }
-          if (batch.empty())
-            batch_deadline = std::chrono::steady_clock::now() + kBatchWait;
-          batch_frames += o.frames;
-          batch.push_back(std::move(o));
-          o = Outcome();
-          if (batch.size() >= kBatchTakes || batch_frames >= kBatchFrames)
-            flush();
-          break;
-        }
-      }
-    } catch (const std::exception& e) {
-      fatal = Status::IOError(internal::EscapeControl(o.info.path) +
-                              ": internal error while writing it to the "
-                              "catalog: " +
-                              e.what());
-      batch.clear();
-    }
-    progress.Update(done, report.frames);
+  {
+    std::vector<std::thread> threads;
+    for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+    worker();  // this thread is one of the jobs
+    for (auto& t : threads) t.join();
   }
-  if (fatal.ok()) {
-    try {
-      flush();
-    } catch (const std::exception& e) {
-      fatal = Status::IOError(
-          std::string("internal error while writing to the catalog: ") +
-          e.what());
-    }
-  }
-  for (auto& t : threads) t.join();
   progress.Finish();
   if (!fatal.ok()) return fatal;
 

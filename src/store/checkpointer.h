@@ -1,5 +1,5 @@
 // WAL checkpoints on a thread of their own, for a connection that writes a
-// lot (the indexer's single writer).
+// lot (the indexer's, written by its workers in turn).
 //
 // In WAL mode every commit appends pages to "<db>-wal"; a checkpoint copies
 // them into the database file and fsyncs it. SQLite's own automatic
