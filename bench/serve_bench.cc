@@ -43,6 +43,7 @@
 #include <vector>
 
 #include "kinesphere/catalog.h"
+#include "kinesphere/pose_search.h"
 #include "kinesphere/serve.h"
 #include "synthetic_catalog.h"
 
@@ -230,6 +231,59 @@ void BM_ServeSimilarPoses_reindex(benchmark::State& state) {
   RunLoad(state, true);
 }
 
+// What the speed costs in answers: for 200 key-frames of the catalog
+// (fixed seed), FindPose as the server calls it (n = 10, the in-memory
+// index) against the exact scan. agree10: the share of the exact answer's
+// 10 performances that the index's answer has; same_order: the share of
+// queries whose 10 performances come in the exact order; ms_per_query: the
+// index's, one thread.
+void BM_ServeAgreement(benchmark::State& state) {
+  Fixture& f = Catalogue();
+  PoseIndexCache cache;
+  Result<std::unique_ptr<Catalog>> cat = Catalog::Open(f.db, false);
+  if (!cat.ok()) {
+    state.SkipWithError(cat.status().message().c_str());
+    return;
+  }
+  constexpr int kQueries = 200;
+  std::mt19937 rng(17);
+  std::uniform_int_distribution<std::int64_t> pick(1, f.max_keyframe);
+  std::vector<std::int64_t> ids;
+  for (int i = 0; i < kQueries; ++i) ids.push_back(pick(rng));
+  const auto answer = [&](std::int64_t id, bool exact) {
+    PoseQueryOptions o;
+    o.catalog = cat->get();
+    o.keyframe = id;
+    o.n = 10;
+    o.exact = exact;
+    o.index_cache = &cache;
+    std::vector<std::int64_t> perfs;
+    Result<PoseAnswer> a = FindPose(o);
+    if (a.ok())
+      for (const PoseMatch& m : a->results) perfs.push_back(m.performance_id);
+    return perfs;
+  };
+  answer(ids.front(), false);  // the index is made
+  double agree = 0, same = 0, seconds = 0;
+  for (auto _ : state) {
+    for (std::int64_t id : ids) {
+      const auto t = std::chrono::steady_clock::now();
+      const std::vector<std::int64_t> got = answer(id, false);
+      seconds += Ms(std::chrono::steady_clock::now() - t) / 1000;
+      const std::vector<std::int64_t> want = answer(id, true);
+      int common = 0;
+      for (std::int64_t p : want)
+        common += std::count(got.begin(), got.end(), p) > 0;
+      agree += want.empty() ? 1.0 : common / static_cast<double>(want.size());
+      same += got == want;
+    }
+  }
+  state.counters["agree10"] = agree / kQueries;
+  state.counters["same_order"] = same / kQueries;
+  state.counters["ms_per_query"] = 1000 * seconds / kQueries;
+}
+
+BENCHMARK(BM_ServeAgreement)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_ServeSimilarPoses_steady)
     ->Arg(1)
     ->Arg(8)

@@ -566,6 +566,16 @@ TEST(Catalog, KeyframesAndPointBlobsRoundTrip) {
     EXPECT_EQ(one->frame, k.frame);
     EXPECT_EQ(one->kind, k.kind);
     EXPECT_EQ(one->points.size(), k.points.size());
+    Result<KeyframeRecord> light = c->KeyframeWithoutBlobs(k.id);
+    ASSERT_TRUE(light.ok()) << light.status().message();
+    EXPECT_EQ(light->performance_id, *id);
+    EXPECT_EQ(light->frame, k.frame);
+    EXPECT_DOUBLE_EQ(light->time_s, k.time_s);
+    EXPECT_EQ(light->kind, k.kind);
+    EXPECT_EQ(light->selected, k.selected);
+    EXPECT_DOUBLE_EQ(light->volume_l, k.volume_l);
+    EXPECT_TRUE(light->points.empty());
+    EXPECT_TRUE(light->descriptor.empty());
   }
   Result<std::vector<KeyframeRecord>> sel = c->Keyframes(*id, true);
   ASSERT_TRUE(sel.ok());
@@ -598,6 +608,8 @@ TEST(Catalog, KeyframesAndPointBlobsRoundTrip) {
             1);
 
   EXPECT_EQ(c->Keyframe(999999).status().code(), Status::Code::kNotFound);
+  EXPECT_EQ(c->KeyframeWithoutBlobs(999999).status().code(),
+            Status::Code::kNotFound);
   Result<std::vector<KeyframeRecord>> none = c->Keyframes(*id + 77, false);
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->empty());

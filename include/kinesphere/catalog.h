@@ -233,6 +233,9 @@ class Catalog {
   Result<std::vector<KeyframeRecord>> Keyframes(std::int64_t performance_id,
                                                 bool selected_only);
   Result<KeyframeRecord> Keyframe(std::int64_t keyframe_id);
+  // Keyframe without reading its points and descriptor (both left empty):
+  // what a search result names (frame, time, kind, volumes).
+  Result<KeyframeRecord> KeyframeWithoutBlobs(std::int64_t keyframe_id);
   Result<std::vector<SkeletonPoint>> Skeleton(std::int64_t performance_id);
   // The volume curve as stored (float32: each value within a relative 6e-8
   // of what was Put); frames_with_gaps is left 0 (see PerformanceRecord).

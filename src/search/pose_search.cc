@@ -627,7 +627,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
       PoseMatch m;
       m.performance_id = perf;
       m.path = p->path;
-      Result<KeyframeRecord> kf = cat.Keyframe(b.keyframe);
+      Result<KeyframeRecord> kf = cat.KeyframeWithoutBlobs(b.keyframe);
       if (!kf.ok()) return kf.status();
       m.keyframe_id = b.keyframe;
       m.frame = kf->frame;
@@ -814,40 +814,53 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
     // or the catalog.
     const int dim = s.dim();
     std::vector<SimilarMatch> scored;
+    std::vector<const float*> rows;
+    std::vector<std::int64_t> ids;
     for (std::int64_t perf : candidates) {
-      std::vector<float> values;
-      std::vector<std::int64_t> ids;
+      // Where the rows lie (the searcher's mapped or in-memory copy), not
+      // copied; else read from the catalog.
+      rows.clear();
+      ids.clear();
+      std::optional<Catalog::DescriptorSet> own;
       if (!s.ForEachRow(perf, [&](const float* v, std::int64_t id) {
             ids.push_back(id);
-            values.insert(values.end(), v, v + dim);
+            rows.push_back(v);
           })) {
-        Result<Catalog::DescriptorSet> own = SpaceDescriptors(cat, space, perf);
-        if (!own.ok()) return own.status();
-        ids = std::move(own->keyframe_ids);
-        values = std::move(own->values);
+        Result<Catalog::DescriptorSet> read =
+            SpaceDescriptors(cat, space, perf);
+        if (!read.ok()) return read.status();
+        own = std::move(read).value();
+        ids = own->keyframe_ids;
+        for (std::size_t r = 0; r < ids.size(); ++r)
+          rows.push_back(own->values.data() + r * dim);
       }
       if (ids.empty()) continue;
       SimilarMatch m;
       m.performance_id = perf;
       m.votes = votes.count(perf) ? votes[perf] : 0;
-      // Query -> candidate: each query key-frame's nearest.
-      std::vector<double> back(ids.size(), HUGE_VAL);  // candidate -> query
-      double forward = 0;
-      for (const auto& [frame, d] : query) {
-        MatchedKeyframe best;
-        best.query_frame = frame;
-        best.distance = HUGE_VAL;
-        for (std::size_t r = 0; r < ids.size(); ++r) {
+      // Query -> candidate: each query key-frame's nearest (the first of
+      // equals); candidate -> query: each row's nearest query key-frame.
+      // Row by row, so that each row is read once for all the queries.
+      std::vector<double> back(ids.size(), HUGE_VAL);
+      std::vector<MatchedKeyframe> best(query.size());
+      for (std::size_t qi = 0; qi < query.size(); ++qi) {
+        best[qi].query_frame = query[qi].first;
+        best[qi].distance = HUGE_VAL;
+      }
+      for (std::size_t r = 0; r < ids.size(); ++r)
+        for (std::size_t qi = 0; qi < query.size(); ++qi) {
           const double dist =
-              RowDistance(values.data() + r * dim, d.data(), dim);
+              RowDistance(rows[r], query[qi].second.data(), dim);
           back[r] = std::min(back[r], dist);
-          if (dist < best.distance) {
-            best.distance = dist;
-            best.keyframe_id = ids[r];
+          if (dist < best[qi].distance) {
+            best[qi].distance = dist;
+            best[qi].keyframe_id = ids[r];
           }
         }
-        forward += best.distance;
-        m.matched.push_back(best);
+      double forward = 0;
+      for (MatchedKeyframe& b : best) {
+        forward += b.distance;
+        m.matched.push_back(b);
       }
       double backward = 0;
       for (double b : back) backward += b;
@@ -879,7 +892,7 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
       m.path = p->path;
       m.far = m.score > far;
       for (MatchedKeyframe& mk : m.matched) {
-        Result<KeyframeRecord> kf = cat.Keyframe(mk.keyframe_id);
+        Result<KeyframeRecord> kf = cat.KeyframeWithoutBlobs(mk.keyframe_id);
         if (!kf.ok()) return kf.status();
         mk.frame = kf->frame;
       }

@@ -236,9 +236,17 @@ __attribute__((target("avx2"))) inline bool SurelyFartherAvx2(const float* a,
 __attribute__((target("avx2"))) void BatchAvx2(
     const float* q, int dim, float reject, const float* const* rows,
     const float* block, std::size_t n, std::vector<std::uint32_t>* maybe) {
-  for (std::size_t i = 0; i < n; ++i)
+  // Rows by pointer are scattered: each is fetched a few rows ahead, its
+  // first two cache lines (most rows are ruled out within them).
+  constexpr std::size_t kAhead = 6;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (rows && i + kAhead < n) {
+      __builtin_prefetch(rows[i + kAhead]);
+      __builtin_prefetch(reinterpret_cast<const char*>(rows[i + kAhead]) + 64);
+    }
     if (!SurelyFartherAvx2(rows ? rows[i] : block + i * dim, q, dim, reject))
       maybe->push_back(static_cast<std::uint32_t>(i));
+  }
 }
 
 bool HasAvx2() {

@@ -1134,6 +1134,21 @@ Result<KeyframeRecord> Catalog::Keyframe(std::int64_t keyframe_id) {
   return Error("reading a key-frame");
 }
 
+Result<KeyframeRecord> Catalog::KeyframeWithoutBlobs(std::int64_t keyframe_id) {
+  Stmt s(db_, stmts_.get(),
+         "SELECT id, performance_id, frame, time_s, kind, volume_l, area_m2, "
+         "height_m, prominence_l, selected, NULL, NULL FROM keyframes WHERE id "
+         "= ?");
+  if (!s.ok()) return Error("reading a key-frame");
+  s.Bind(1, keyframe_id);
+  const int rc = s.Step();
+  if (rc == SQLITE_ROW) return ReadKeyframe(s);
+  if (rc == SQLITE_DONE)
+    return Status::NotFound("no key-frame with id " +
+                            std::to_string(keyframe_id));
+  return Error("reading a key-frame");
+}
+
 Result<std::vector<SkeletonPoint>> Catalog::Skeleton(
     std::int64_t performance_id) {
   Stmt s(db_, stmts_.get(),
