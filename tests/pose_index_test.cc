@@ -329,6 +329,53 @@ TEST(PoseIndex, LoadStandaloneReadsTheStoredDatasetAndChecksTheTag) {
   EXPECT_NE(old.status().message().find("version 3"), std::string::npos);
 }
 
+// A take's rows by its key-frame id range (similar and pose read the rows
+// of candidates from a mapped file this way): the range, checked blocks,
+// and ids that do not ascend refused.
+TEST(PoseIndex, RowsWithIdsFindsARangeAndChecksItsBlocks) {
+  testing::TempDir tmp;
+  const std::string path = tmp.file("poses.idx");
+  const std::size_t n = 4000;
+  const std::vector<float> data = Clustered(n, kDim, 31);
+  const std::vector<std::int64_t> ids = Ids(n);  // 1000 + 7 i
+  Result<PoseIndex> built = PoseIndex::Build(data, ids, kDim);
+  ASSERT_TRUE(built.ok());
+  using Range = std::pair<std::size_t, std::size_t>;
+  const auto rows = [](const PoseIndex& index, std::int64_t a, std::int64_t b) {
+    Result<Range> r = index.RowsWithIds(a, b);
+    EXPECT_TRUE(r.ok()) << r.status().message();
+    return r.ok() ? *r : Range{999999, 999999};
+  };
+  EXPECT_EQ(rows(*built, 1000 + 7 * 100, 1000 + 7 * 199), Range(100, 200));
+  EXPECT_EQ(rows(*built, 1003, 1010), Range(1, 2));
+  EXPECT_EQ(rows(*built, 1, 999).first, rows(*built, 1, 999).second);
+  EXPECT_EQ(rows(*built, 1000 + 7 * 3999, 1 << 30), Range(3999, 4000));
+  ASSERT_TRUE(built->Save(path, 5).ok());
+  {
+    Result<PoseIndex> loaded = PoseIndex::LoadStandalone(path, 5);
+    ASSERT_TRUE(loaded.ok()) << loaded.status().message();
+    EXPECT_EQ(rows(*loaded, 1000 + 7 * 100, 1000 + 7 * 199), Range(100, 200));
+  }
+  // One flipped byte in row 150's descriptor: the range holding it is
+  // Corrupt, another range is read.
+  std::string bytes = testing::ReadFile(path);
+  bytes[4096 + 8 * n + 150 * kDim * sizeof(float) + 5] ^= 0x10;
+  testing::WriteFile(path, bytes);
+  Result<PoseIndex> flipped = PoseIndex::LoadStandalone(path, 5);
+  ASSERT_TRUE(flipped.ok()) << flipped.status().message();
+  Result<Range> bad = flipped->RowsWithIds(1000 + 7 * 100, 1000 + 7 * 199);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_EQ(bad.status().code(), Status::Code::kCorrupt);
+  EXPECT_EQ(rows(*flipped, 1000 + 7 * 3000, 1000 + 7 * 3099),
+            Range(3000, 3100));
+  // Ids that do not ascend: Unsupported (the caller reads the catalog).
+  std::vector<std::int64_t> down(ids.rbegin(), ids.rend());
+  Result<PoseIndex> reversed = PoseIndex::Build(data, down, kDim);
+  ASSERT_TRUE(reversed.ok());
+  EXPECT_EQ(reversed->RowsWithIds(1000, 2000).status().code(),
+            Status::Code::kUnsupported);
+}
+
 TEST(PoseIndex, EmptyIndex) {
   PoseIndex none;
   EXPECT_EQ(none.size(), 0u);

@@ -228,6 +228,52 @@ TEST(PoseSearch, ACorruptedOrTruncatedIndexFileIsRebuilt) {
   }
 }
 
+// similar and pose read a candidate's rows from the mapped index file
+// (by the take's key-frame id range) instead of the catalog: the scores
+// and match counts are the same as from the exact scan's own rows.
+TEST(PoseSearch, RowsReadFromTheIndexFileScoreAsTheCatalogsRows) {
+  SynthArchive a;
+  SimilarOptions file;
+  file.db_path = a.db;
+  file.performance = "1";
+  file.n = 50;
+  file.exact_scan_below = 0;  // the index file
+  SimilarOptions scan = file;
+  scan.exact = true;
+  Result<SimilarAnswer> f = FindSimilar(file), e = FindSimilar(scan);
+  ASSERT_TRUE(f.ok() && e.ok());
+  ASSERT_FALSE(f->results.empty());
+  std::map<std::int64_t, double> exact_score;
+  for (const SimilarMatch& m : e->results)
+    exact_score[m.performance_id] = m.score;
+  int compared = 0;
+  for (const SimilarMatch& m : f->results) {
+    if (!exact_score.count(m.performance_id)) continue;
+    EXPECT_EQ(m.score, exact_score[m.performance_id]) << m.performance_id;
+    ++compared;
+  }
+  EXPECT_GT(compared, 0);
+  PoseQueryOptions pf;
+  pf.db_path = a.db;
+  pf.keyframe = 1;
+  pf.n = 50;
+  pf.exact_scan_below = 0;
+  PoseQueryOptions pe = pf;
+  pe.exact = true;
+  Result<PoseAnswer> pfa = FindPose(pf), pea = FindPose(pe);
+  ASSERT_TRUE(pfa.ok() && pea.ok());
+  std::map<std::int64_t, int> exact_matches;
+  for (const PoseMatch& m : pea->results)
+    exact_matches[m.performance_id] = m.matches;
+  compared = 0;
+  for (const PoseMatch& m : pfa->results) {
+    if (!exact_matches.count(m.performance_id)) continue;
+    EXPECT_EQ(m.matches, exact_matches[m.performance_id]) << m.performance_id;
+    ++compared;
+  }
+  EXPECT_GT(compared, 0);
+}
+
 TEST(PoseSearch, APrunedTakeIsNeverAnswered) {
   SynthArchive a;
   PoseQueryOptions o;

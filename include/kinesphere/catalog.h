@@ -233,6 +233,10 @@ class Catalog {
   Result<std::vector<KeyframeRecord>> Keyframes(std::int64_t performance_id,
                                                 bool selected_only);
   Result<KeyframeRecord> Keyframe(std::int64_t keyframe_id);
+  // The smallest and largest key-frame id of a performance ({0, 0} when it
+  // has none): its key-frames, and no other's, have ids in that range.
+  Result<std::pair<std::int64_t, std::int64_t>> KeyframeIdRange(
+      std::int64_t performance_id);
   // Keyframe without reading its points and descriptor (both left empty):
   // what a search result names (frame, time, kind, volumes).
   Result<KeyframeRecord> KeyframeWithoutBlobs(std::int64_t keyframe_id);

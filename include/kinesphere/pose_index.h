@@ -190,6 +190,15 @@ class PoseIndex {
   const float* descriptors() const;
   const std::int64_t* ids() const;
   bool mapped() const;  // loaded from a file (Load, LoadStandalone)
+  // The rows whose ids lie in [first_id, last_id], as [begin, end) (begin
+  // == end for none): one take's key-frames, whose ids a Put hands out as
+  // one block. For a mapped index those rows' ids and descriptors are
+  // checked against their blocks' checksums, and the first call checks
+  // that the ids ascend (every index built from Catalog::Descriptors,
+  // which reads them by id); Corrupt for a bad block, Unsupported when the
+  // ids do not ascend (ask the catalog instead). Thread-safe.
+  Result<std::pair<std::size_t, std::size_t>> RowsWithIds(
+      std::int64_t first_id, std::int64_t last_id) const;
   std::uint64_t fingerprint() const;
   const PoseIndexOptions& options() const;
 

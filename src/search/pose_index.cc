@@ -17,6 +17,7 @@
 #include <exception>
 #include <flann/flann.hpp>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <queue>
 #include <string>
@@ -211,6 +212,9 @@ struct PoseIndex::Impl {
   const std::int64_t* ids = nullptr;
   const CheckedBytes* data_checked = nullptr;  // data and ids, when mapped
   internal::KdForestView forest;               // trees = 0: none
+  // Whether ids ascend (RowsWithIds), found once.
+  mutable std::once_flag ascending_once;
+  mutable int ascending = 0;
   std::unique_ptr<flann::KMeansIndex<Distance>> kmeans;  // kKMeans, built
 
   // Row i's id, or nothing when its bytes do not match their checksum.
@@ -236,6 +240,34 @@ std::uint64_t PoseIndex::fingerprint() const {
 }
 const PoseIndexOptions& PoseIndex::options() const { return impl_->options; }
 bool PoseIndex::mapped() const { return impl_ && impl_->map != nullptr; }
+
+Result<std::pair<std::size_t, std::size_t>> PoseIndex::RowsWithIds(
+    std::int64_t first_id, std::int64_t last_id) const {
+  const Impl& impl = *impl_;
+  const std::size_t n = impl.rows;
+  std::call_once(impl.ascending_once, [&] {
+    bool ok = !impl.data_checked ||
+              impl.data_checked->Check(impl.ids, n * sizeof(std::int64_t));
+    for (std::size_t i = 1; ok && i < n; ++i)
+      ok = impl.ids[i - 1] < impl.ids[i];
+    impl.ascending = ok ? 1 : 0;
+  });
+  if (!impl.ascending)
+    return Status::Unsupported(
+        "pose index: the ids do not ascend (or their blocks do not match "
+        "their checksums)");
+  const std::int64_t* b = std::lower_bound(impl.ids, impl.ids + n, first_id);
+  const std::int64_t* e = std::upper_bound(b, impl.ids + n, last_id);
+  const std::size_t begin = static_cast<std::size_t>(b - impl.ids);
+  const std::size_t end = static_cast<std::size_t>(e - impl.ids);
+  if (impl.data_checked && end > begin &&
+      !impl.data_checked->Check(
+          impl.data + begin * static_cast<std::size_t>(impl.dim),
+          (end - begin) * static_cast<std::size_t>(impl.dim) * sizeof(float)))
+    return Status::Corrupt(
+        "pose index: a block of descriptors does not match its checksum");
+  return std::make_pair(begin, end);
+}
 
 std::uint64_t PoseIndex::Fingerprint(const std::vector<float>& descriptors,
                                      const std::vector<std::int64_t>& ids,

@@ -418,6 +418,31 @@ Result<std::shared_ptr<const Searcher>> PrefilteredSearcher(
   return std::make_shared<const Searcher>(std::move(s));
 }
 
+// Calls fn(row, key-frame id) for each row of `perf` that `s` holds, in
+// ascending id order: the searcher's own when it maps rows to
+// performances, else (an index file loaded for one query, of this very
+// state) the file's rows in the take's key-frame id range, checked as they
+// are read (Corrupt names the file: RetryOnFault rebuilds it). false when
+// neither knows them: read the catalog.
+template <typename F>
+Result<bool> RowsOf(Catalog& cat, const Searcher& s, std::int64_t perf, F fn) {
+  if (s.ForEachRow(perf, fn)) return true;
+  if (!s.base || s.exact || !s.changed.empty() || !s.dead.empty()) return false;
+  Result<std::pair<std::int64_t, std::int64_t>> ids = cat.KeyframeIdRange(perf);
+  if (!ids.ok()) return ids.status();
+  if (ids->first == 0) return false;
+  const PoseIndex& index = s.base->index;
+  Result<std::pair<std::size_t, std::size_t>> rows =
+      index.RowsWithIds(ids->first, ids->second);
+  if (!rows.ok() && rows.status().code() == Status::Code::kUnsupported)
+    return false;
+  if (!rows.ok()) return rows.status().WithContext(s.path);
+  const std::size_t dim = static_cast<std::size_t>(index.dim());
+  for (std::size_t r = rows->first; r < rows->second; ++r)
+    fn(index.descriptors() + r * dim, index.ids()[r]);
+  return true;
+}
+
 // Runs `rank` (a query's search and ranking, Status) over the searcher of
 // `space`; when the searcher was mapped from its file and the search found
 // the file corrupted, says so in `notes`, rebuilds the index from the
@@ -640,8 +665,11 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
       rows.clear();
       int dim = s.dim();
       std::optional<Catalog::DescriptorSet> own;
-      if (!s.ForEachRow(
-              perf, [&](const float* v, std::int64_t) { rows.push_back(v); })) {
+      Result<bool> known =
+          RowsOf(cat, s, perf,
+                 [&](const float* v, std::int64_t) { rows.push_back(v); });
+      if (!known.ok()) return known.status();
+      if (!*known) {
         Result<Catalog::DescriptorSet> read =
             SpaceDescriptors(cat, space, perf);
         if (!read.ok()) return read.status();
@@ -822,10 +850,13 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
       rows.clear();
       ids.clear();
       std::optional<Catalog::DescriptorSet> own;
-      if (!s.ForEachRow(perf, [&](const float* v, std::int64_t id) {
+      Result<bool> known =
+          RowsOf(cat, s, perf, [&](const float* v, std::int64_t id) {
             ids.push_back(id);
             rows.push_back(v);
-          })) {
+          });
+      if (!known.ok()) return known.status();
+      if (!*known) {
         Result<Catalog::DescriptorSet> read =
             SpaceDescriptors(cat, space, perf);
         if (!read.ok()) return read.status();

@@ -1134,6 +1134,17 @@ Result<KeyframeRecord> Catalog::Keyframe(std::int64_t keyframe_id) {
   return Error("reading a key-frame");
 }
 
+Result<std::pair<std::int64_t, std::int64_t>> Catalog::KeyframeIdRange(
+    std::int64_t performance_id) {
+  Stmt s(db_, stmts_.get(),
+         "SELECT coalesce(min(id), 0), coalesce(max(id), 0) FROM keyframes "
+         "WHERE performance_id = ?");
+  if (!s.ok()) return Error("reading key-frame ids");
+  s.Bind(1, performance_id);
+  if (s.Step() != SQLITE_ROW) return Error("reading key-frame ids");
+  return std::make_pair(s.Int(0), s.Int(1));
+}
+
 Result<KeyframeRecord> Catalog::KeyframeWithoutBlobs(std::int64_t keyframe_id) {
   Stmt s(db_, stmts_.get(),
          "SELECT id, performance_id, frame, time_s, kind, volume_l, area_m2, "
