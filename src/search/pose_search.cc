@@ -418,29 +418,47 @@ Result<std::shared_ptr<const Searcher>> PrefilteredSearcher(
   return std::make_shared<const Searcher>(std::move(s));
 }
 
-// Calls fn(row, key-frame id) for each row of `perf` that `s` holds, in
-// ascending id order: the searcher's own when it maps rows to
-// performances, else (an index file loaded for one query, of this very
-// state) the file's rows in the take's key-frame id range, checked as they
-// are read (Corrupt names the file: RetryOnFault rebuilds it). false when
-// neither knows them: read the catalog.
-template <typename F>
-Result<bool> RowsOf(Catalog& cat, const Searcher& s, std::int64_t perf, F fn) {
-  if (s.ForEachRow(perf, fn)) return true;
-  if (!s.base || s.exact || !s.changed.empty() || !s.dead.empty()) return false;
-  Result<std::pair<std::int64_t, std::int64_t>> ids = cat.KeyframeIdRange(perf);
-  if (!ids.ok()) return ids.status();
-  if (ids->first == 0) return false;
-  const PoseIndex& index = s.base->index;
-  Result<std::pair<std::size_t, std::size_t>> rows =
-      index.RowsWithIds(ids->first, ids->second);
-  if (!rows.ok() && rows.status().code() == Status::Code::kUnsupported)
-    return false;
-  if (!rows.ok()) return rows.status().WithContext(s.path);
-  const std::size_t dim = static_cast<std::size_t>(index.dim());
-  for (std::size_t r = rows->first; r < rows->second; ++r)
-    fn(index.descriptors() + r * dim, index.ids()[r]);
-  return true;
+// The rows of `perf` (pointers, ascending key-frame ids) and their ids:
+// the searcher's own when it maps rows to performances, else (an index
+// file loaded for one query, of this very state) the file's rows in the
+// take's key-frame id range, checked as they are read (Corrupt names the
+// file: RetryOnFault rebuilds it), else read from the catalog into `*own`,
+// which the pointers then point into.
+Status RowsOf(Catalog& cat, const Space& space, const Searcher& s,
+              std::int64_t perf, std::vector<const float*>* rows,
+              std::vector<std::int64_t>* ids,
+              std::optional<Catalog::DescriptorSet>* own) {
+  rows->clear();
+  ids->clear();
+  own->reset();
+  const auto add = [&](const float* v, std::int64_t id) {
+    rows->push_back(v);
+    ids->push_back(id);
+  };
+  if (s.ForEachRow(perf, add)) return Status::Ok();
+  if (s.base && !s.exact && s.changed.empty() && s.dead.empty()) {
+    Result<std::pair<std::int64_t, std::int64_t>> range =
+        cat.KeyframeIdRange(perf);
+    if (!range.ok()) return range.status();
+    const PoseIndex& index = s.base->index;
+    Result<std::pair<std::size_t, std::size_t>> found =
+        range->first == 0 ? Status::Unsupported("no key-frames")
+                          : index.RowsWithIds(range->first, range->second);
+    if (found.ok()) {
+      const std::size_t dim = static_cast<std::size_t>(index.dim());
+      for (std::size_t r = found->first; r < found->second; ++r)
+        add(index.descriptors() + r * dim, index.ids()[r]);
+      return Status::Ok();
+    }
+    if (found.status().code() != Status::Code::kUnsupported)
+      return found.status().WithContext(s.path);
+  }
+  Result<Catalog::DescriptorSet> read = SpaceDescriptors(cat, space, perf);
+  if (!read.ok()) return read.status();
+  *own = std::move(read).value();
+  for (std::size_t r = 0; r < (*own)->keyframe_ids.size(); ++r)
+    add((*own)->values.data() + r * (*own)->dim, (*own)->keyframe_ids[r]);
+  return Status::Ok();
 }
 
 // Runs `rank` (a query's search and ranking, Status) over the searcher of
@@ -636,6 +654,8 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     // are in, only ties can still be copies.
     std::map<std::string, std::size_t> result_of_hash;
     std::vector<const float*> rows;  // of one result
+    std::vector<std::int64_t> row_ids;
+    std::optional<Catalog::DescriptorSet> own;
     for (const auto& [perf, b] : ranked) {
       if (static_cast<int>(answer.results.size()) >= o.n &&
           b.distance > answer.results.back().distance + 1e-6)
@@ -662,22 +682,9 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
       m.far = b.distance > far;
       // Matches: this performance's key-frames within the radius, exactly
       // (from the searcher's rows when it knows them, else the catalog's).
-      rows.clear();
-      int dim = s.dim();
-      std::optional<Catalog::DescriptorSet> own;
-      Result<bool> known =
-          RowsOf(cat, s, perf,
-                 [&](const float* v, std::int64_t) { rows.push_back(v); });
-      if (!known.ok()) return known.status();
-      if (!*known) {
-        Result<Catalog::DescriptorSet> read =
-            SpaceDescriptors(cat, space, perf);
-        if (!read.ok()) return read.status();
-        own = std::move(read).value();
-        dim = own->dim;
-        for (std::size_t row = 0; row < own->keyframe_ids.size(); ++row)
-          rows.push_back(own->values.data() + row * dim);
-      }
+      KINESPHERE_RETURN_IF_ERROR(
+          RowsOf(cat, space, s, perf, &rows, &row_ids, &own));
+      const int dim = own ? own->dim : s.dim();
       m.matches = CountWithin(rows, queries, dim, radius);
       answer.results.push_back(std::move(m));
     }
@@ -838,33 +845,15 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
       const std::size_t keep = std::max<std::size_t>(50, 4 * o.n);
       if (candidates.size() > keep) candidates.resize(keep);
     }
-    // Rows of each candidate: from the searcher's copy when it knows them,
-    // or the catalog.
+    // Each candidate's rows where they lie (RowsOf), not copied.
     const int dim = s.dim();
     std::vector<SimilarMatch> scored;
     std::vector<const float*> rows;
     std::vector<std::int64_t> ids;
+    std::optional<Catalog::DescriptorSet> own;
     for (std::int64_t perf : candidates) {
-      // Where the rows lie (the searcher's mapped or in-memory copy), not
-      // copied; else read from the catalog.
-      rows.clear();
-      ids.clear();
-      std::optional<Catalog::DescriptorSet> own;
-      Result<bool> known =
-          RowsOf(cat, s, perf, [&](const float* v, std::int64_t id) {
-            ids.push_back(id);
-            rows.push_back(v);
-          });
-      if (!known.ok()) return known.status();
-      if (!*known) {
-        Result<Catalog::DescriptorSet> read =
-            SpaceDescriptors(cat, space, perf);
-        if (!read.ok()) return read.status();
-        own = std::move(read).value();
-        ids = own->keyframe_ids;
-        for (std::size_t r = 0; r < ids.size(); ++r)
-          rows.push_back(own->values.data() + r * dim);
-      }
+      KINESPHERE_RETURN_IF_ERROR(
+          RowsOf(cat, space, s, perf, &rows, &ids, &own));
       if (ids.empty()) continue;
       SimilarMatch m;
       m.performance_id = perf;
