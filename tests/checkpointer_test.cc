@@ -18,7 +18,13 @@ namespace {
 using kinesphere::testing::RawDb;
 using kinesphere::testing::TempDir;
 
-// A WAL database with one table, `rows` rows of 1 KiB written per commit.
+// `db` in WAL mode with one table, t (b BLOB).
+void MakeWalTable(RawDb& db) {
+  db.Exec("PRAGMA journal_mode = WAL");
+  db.Exec("CREATE TABLE t (b BLOB)");
+}
+
+// `commits` commits of `rows` rows of 1 KiB into t.
 void WriteCommits(RawDb& db, int commits, int rows) {
   for (int c = 0; c < commits; ++c) {
     db.Exec("BEGIN");
@@ -49,8 +55,7 @@ TEST(BackgroundCheckpointer, CopiesCommittedPagesIntoTheFileWhileOpen) {
   TempDir dir;
   const std::string path = dir.file("c.db");
   RawDb db(path);
-  db.Exec("PRAGMA journal_mode = WAL");
-  db.Exec("CREATE TABLE t (b BLOB)");
+  MakeWalTable(db);
   const std::uintmax_t before = SizeOf(path);
   {
     std::unique_ptr<BackgroundCheckpointer> c =
@@ -69,8 +74,7 @@ TEST(BackgroundCheckpointer, SmallCommitsWaitForTheThreshold) {
   TempDir dir;
   const std::string path = dir.file("c.db");
   RawDb db(path);
-  db.Exec("PRAGMA journal_mode = WAL");
-  db.Exec("CREATE TABLE t (b BLOB)");
+  MakeWalTable(db);
   std::unique_ptr<BackgroundCheckpointer> c =
       BackgroundCheckpointer::Start(db.handle(), path, 1000000);
   ASSERT_TRUE(c);
@@ -86,8 +90,7 @@ TEST(BackgroundCheckpointer, AfterItTheWriterClosesWithoutAWal) {
   const std::string path = dir.file("c.db");
   {
     RawDb db(path);
-    db.Exec("PRAGMA journal_mode = WAL");
-    db.Exec("CREATE TABLE t (b BLOB)");
+    MakeWalTable(db);
     {
       std::unique_ptr<BackgroundCheckpointer> c =
           BackgroundCheckpointer::Start(db.handle(), path, 16);
