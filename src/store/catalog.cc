@@ -135,21 +135,14 @@ class Stmt {
     return *this;
   }
   // A blob of `v`'s bytes; NULL when `null_if_empty` and `v` is empty.
-  Stmt& BindBytes(int i, const std::string& v, bool null_if_empty) {
+  // `kept`: not copied, so `v` must outlive the next Step.
+  Stmt& BindBytes(int i, const std::string& v, bool null_if_empty,
+                  bool kept = false) {
     if (v.empty() && null_if_empty)
       sqlite3_bind_null(s_, i);
     else
       sqlite3_bind_blob(s_, i, v.data(), static_cast<int>(v.size()),
-                        SQLITE_TRANSIENT);
-    return *this;
-  }
-  // BindBytes without the copy: `v` must outlive the next Step.
-  Stmt& BindKeptBytes(int i, const std::string& v, bool null_if_empty) {
-    if (v.empty() && null_if_empty)
-      sqlite3_bind_null(s_, i);
-    else
-      sqlite3_bind_blob(s_, i, v.data(), static_cast<int>(v.size()),
-                        SQLITE_STATIC);
+                        kept ? SQLITE_STATIC : SQLITE_TRANSIENT);
     return *this;
   }
   // SQLITE_ROW, SQLITE_DONE or an error code.
@@ -871,7 +864,7 @@ Result<std::vector<std::int64_t>> Catalog::PutBatch(
       if (skel.Step() != SQLITE_DONE) return fail("inserting the skeleton");
       skel.Reset();
     }
-    curve.Bind(1, id).BindKeptBytes(2, encoded->curve, false);
+    curve.Bind(1, id).BindBytes(2, encoded->curve, false, /*kept=*/true);
     if (curve.Step() != SQLITE_DONE) return fail("inserting the volume curve");
     curve.Reset();
     static const std::string kMax(ExtremumKindName(ExtremumKind::kMax)),
@@ -883,8 +876,8 @@ Result<std::vector<std::int64_t>> Catalog::PutBatch(
       kfs.Bind(4, k.kind == ExtremumKind::kMax ? kMax : kMin);
       kfs.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
       kfs.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
-      kfs.BindKeptBytes(10, encoded->points[i], false);
-      kfs.BindKeptBytes(11, encoded->descriptors[i], true);
+      kfs.BindBytes(10, encoded->points[i], false, /*kept=*/true);
+      kfs.BindBytes(11, encoded->descriptors[i], true, /*kept=*/true);
       if (kfs.Step() != SQLITE_DONE) return fail("inserting a key-frame");
       kfs.Reset();
     }
