@@ -610,6 +610,13 @@ TEST(Catalog, KeyframesAndPointBlobsRoundTrip) {
   EXPECT_EQ(c->Keyframe(999999).status().code(), Status::Code::kNotFound);
   EXPECT_EQ(c->KeyframeWithoutBlobs(999999).status().code(),
             Status::Code::kNotFound);
+  // The id range covers the selected and the unselected key-frames.
+  Result<std::pair<std::int64_t, std::int64_t>> range = c->KeyframeIdRange(*id);
+  ASSERT_TRUE(range.ok()) << range.status().message();
+  EXPECT_EQ(range->first, std::min((*all)[0].id, (*all)[1].id));
+  EXPECT_EQ(range->second, std::max((*all)[0].id, (*all)[1].id));
+  EXPECT_EQ(*c->KeyframeIdRange(*id + 77),
+            std::make_pair(std::int64_t{0}, std::int64_t{0}));
   Result<std::vector<KeyframeRecord>> none = c->Keyframes(*id + 77, false);
   ASSERT_TRUE(none.ok());
   EXPECT_TRUE(none->empty());

@@ -16,7 +16,9 @@
 #include <stdexcept>
 #include <string_view>
 #include <thread>
+#include <tuple>
 #include <unordered_map>
+#include <utility>
 
 #include "store/blob_codec.h"
 #include "store/checkpointer.h"
@@ -1127,17 +1129,6 @@ Result<KeyframeRecord> Catalog::Keyframe(std::int64_t keyframe_id) {
   return Error("reading a key-frame");
 }
 
-Result<std::pair<std::int64_t, std::int64_t>> Catalog::KeyframeIdRange(
-    std::int64_t performance_id) {
-  Stmt s(db_, stmts_.get(),
-         "SELECT coalesce(min(id), 0), coalesce(max(id), 0) FROM keyframes "
-         "WHERE performance_id = ?");
-  if (!s.ok()) return Error("reading key-frame ids");
-  s.Bind(1, performance_id);
-  if (s.Step() != SQLITE_ROW) return Error("reading key-frame ids");
-  return std::make_pair(s.Int(0), s.Int(1));
-}
-
 Result<KeyframeRecord> Catalog::KeyframeWithoutBlobs(std::int64_t keyframe_id) {
   Stmt s(db_, stmts_.get(),
          "SELECT id, performance_id, frame, time_s, kind, volume_l, area_m2, "
@@ -1270,20 +1261,52 @@ Result<std::vector<std::int64_t>> Catalog::PerformancesWithHash(
   return out;
 }
 
+namespace {
+
+// The smallest and largest key-frame id of performance p, found in the
+// index on (performance_id, selected), which holds the ids in order within
+// each (performance, selected) pair: four lookups a performance (0.2 ms for
+// 100 performances of 1000 key-frames, where counting their key-frames
+// through the same index took 43 ms). Four columns; read by IdRange.
+constexpr const char* kKeyframeIdRange =
+    "(SELECT min(id) FROM keyframes WHERE performance_id = p.id AND "
+    "selected = 0), (SELECT min(id) FROM keyframes WHERE performance_id = "
+    "p.id AND selected = 1), (SELECT max(id) FROM keyframes WHERE "
+    "performance_id = p.id AND selected = 0), (SELECT max(id) FROM "
+    "keyframes WHERE performance_id = p.id AND selected = 1)";
+
+// {first, last} from the four columns of kKeyframeIdRange at
+// `c`; {0, 0} for a performance without key-frames.
+std::pair<std::int64_t, std::int64_t> IdRange(const Stmt& s, int c) {
+  const std::int64_t first = s.IsNull(c) ? s.Int(c + 1)  // NULL reads 0
+                             : s.IsNull(c + 1)
+                                 ? s.Int(c)
+                                 : std::min(s.Int(c), s.Int(c + 1));
+  return {first, std::max(s.Int(c + 2), s.Int(c + 3))};
+}
+
+}  // namespace
+
+Result<std::pair<std::int64_t, std::int64_t>> Catalog::KeyframeIdRange(
+    std::int64_t performance_id) {
+  static const std::string sql = std::string("SELECT ") + kKeyframeIdRange +
+                                 " FROM performances p WHERE p.id = ?";
+  Stmt s(db_, stmts_.get(), sql.c_str());
+  if (!s.ok()) return Error("reading key-frame ids");
+  s.Bind(1, performance_id);
+  const int rc = s.Step();
+  if (rc == SQLITE_DONE)
+    return std::make_pair(std::int64_t{0}, std::int64_t{0});
+  if (rc != SQLITE_ROW) return Error("reading key-frame ids");
+  return IdRange(s, 0);
+}
+
 Result<std::vector<Catalog::KeyframeStamp>> Catalog::KeyframeStamps() {
-  // The smallest and largest key-frame id of each performance, found in the
-  // index on (performance_id, selected), which holds the ids in order
-  // within each (performance, selected) pair: four lookups a performance
-  // (0.2 ms for 100 performances of 1000 key-frames, where counting their
-  // key-frames through the same index took 43 ms).
-  Stmt s(db_, stmts_.get(),
-         "SELECT p.id, p.descriptor_version, p.content_hash, p.indexed_at, "
-         "(SELECT min(id) FROM keyframes WHERE performance_id = p.id AND "
-         "selected = 0), (SELECT min(id) FROM keyframes WHERE performance_id "
-         "= p.id AND selected = 1), (SELECT max(id) FROM keyframes WHERE "
-         "performance_id = p.id AND selected = 0), (SELECT max(id) FROM "
-         "keyframes WHERE performance_id = p.id AND selected = 1) FROM "
-         "performances p ORDER BY p.id");
+  static const std::string sql =
+      std::string(
+          "SELECT p.id, p.descriptor_version, p.content_hash, p.indexed_at, ") +
+      kKeyframeIdRange + " FROM performances p ORDER BY p.id";
+  Stmt s(db_, stmts_.get(), sql.c_str());
   if (!s.ok()) return Error("reading key-frame stamps");
   std::vector<KeyframeStamp> out;
   int rc;
@@ -1293,13 +1316,7 @@ Result<std::vector<Catalog::KeyframeStamp>> Catalog::KeyframeStamps() {
     k.descriptor_version = static_cast<int>(s.Int(1));
     k.content_hash = s.Text(2);
     k.indexed_at = s.Text(3);
-    const auto least = [&](int a, int b) -> std::int64_t {
-      if (s.IsNull(a)) return s.Int(b);  // NULL reads 0
-      if (s.IsNull(b)) return s.Int(a);
-      return std::min(s.Int(a), s.Int(b));
-    };
-    k.first_keyframe_id = least(4, 5);
-    k.last_keyframe_id = std::max(s.Int(6), s.Int(7));
+    std::tie(k.first_keyframe_id, k.last_keyframe_id) = IdRange(s, 4);
     out.push_back(std::move(k));
   }
   if (rc != SQLITE_DONE) return Error("reading key-frame stamps");
