@@ -274,6 +274,53 @@ TEST(PoseSearch, RowsReadFromTheIndexFileScoreAsTheCatalogsRows) {
   EXPECT_GT(compared, 0);
 }
 
+// Regression (issue 12, serve_bench): match counting of an index kept in
+// memory rules rows out by their sketch (row_sketch.h) before reading
+// them; the counts are those of the index file's rows, read in full, at
+// every radius, also a radius equal to a result's own distance (a row on
+// the boundary counts).
+TEST(PoseSearch, MatchCountsFromTheSketchAreTheRowsOwn) {
+  SynthArchive a;
+  auto cat = Catalog::Open(a.db, false);
+  ASSERT_TRUE(cat.ok());
+  auto kfs = (*cat)->Keyframes((*cat)->List()->front().id, true);
+  ASSERT_TRUE(kfs.ok());
+  ASSERT_GE(kfs->size(), 4u);
+  PoseIndexCache cache;
+  int compared = 0, counted = 0;
+  for (const KeyframeRecord& k : *kfs) {
+    PoseQueryOptions file;
+    file.db_path = a.db;
+    file.keyframe = k.id;
+    file.n = 50;
+    file.exact_scan_below = 0;
+    Result<PoseAnswer> first = FindPose(file);
+    ASSERT_TRUE(first.ok()) << first.status().message();
+    std::vector<double> radii = {0.05, 0.3, 1.0, 3.0};
+    for (const PoseMatch& m : first->results) radii.push_back(m.distance);
+    for (double radius : radii) {
+      file.match_radius = radius;
+      PoseQueryOptions kept = file;
+      kept.index_cache = &cache;
+      Result<PoseAnswer> f = FindPose(file), c = FindPose(kept);
+      ASSERT_TRUE(f.ok() && c.ok());
+      std::map<std::int64_t, int> from_file;
+      for (const PoseMatch& m : f->results)
+        from_file[m.performance_id] = m.matches;
+      for (const PoseMatch& m : c->results) {
+        if (!from_file.count(m.performance_id)) continue;
+        EXPECT_EQ(m.matches, from_file[m.performance_id])
+            << "key-frame " << k.id << " radius " << radius << " performance "
+            << m.performance_id;
+        ++compared;
+        counted += m.matches;
+      }
+    }
+  }
+  EXPECT_GT(compared, 100);
+  EXPECT_GT(counted, 0);
+}
+
 TEST(PoseSearch, APrunedTakeIsNeverAnswered) {
   SynthArchive a;
   PoseQueryOptions o;

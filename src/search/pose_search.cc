@@ -22,6 +22,7 @@
 #include "kinesphere/pose_index.h"
 #include "kinesphere/read.h"
 #include "search/pose_json.h"
+#include "search/row_sketch.h"
 #include "search/searcher.h"
 #include "util/content_hash.h"
 #include "util/file_io.h"
@@ -33,6 +34,7 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 using internal::Hit;
 using internal::IndexedRows;
+using internal::RowSketch;
 using internal::Searcher;
 using internal::Space;
 using internal::SpaceDescriptors;
@@ -334,18 +336,31 @@ double RowDistance(const float* a, const float* b, int dim) {
 
 // How many of `rows` (dim floats each) lie within `radius` of any of the
 // queries: exactly those whose RowDistance is <= radius. Most rows are
-// far, and a quick float sum rules them out first.
-int CountWithin(const std::vector<const float*>& rows,
+// far: their sketches rule them out first when `sketch` is given (rows[i]
+// is then the sketch's row sketched[i]), else a quick float sum.
+int CountWithin(const std::vector<const float*>& rows, const RowSketch* sketch,
+                const std::vector<std::uint32_t>& sketched,
                 const std::vector<std::vector<float>>& queries, int dim,
                 double radius) {
   std::vector<char> within(rows.size(), 0);
-  std::vector<std::uint32_t> maybe;
+  std::vector<std::uint32_t> near, maybe;
+  std::vector<const float*> near_rows;
   for (const std::vector<float>& q : queries) {
-    internal::RowsNotSurelyFarther(q.data(), dim, radius * radius, rows.data(),
-                                   rows.size(), &maybe);
-    for (std::uint32_t i : maybe)
+    const std::vector<const float*>* scanned = &rows;
+    if (sketch) {
+      sketch->NotSurelyFarther(sketch->Prepare(q.data()), radius * radius,
+                               sketched.data(), sketched.size(), &near);
+      near_rows.clear();
+      for (std::uint32_t i : near) near_rows.push_back(rows[i]);
+      scanned = &near_rows;
+    }
+    internal::RowsNotSurelyFarther(q.data(), dim, radius * radius,
+                                   scanned->data(), scanned->size(), &maybe);
+    for (std::uint32_t m : maybe) {
+      const std::uint32_t i = sketch ? near[m] : m;
       if (!within[i] && RowDistance(rows[i], q.data(), dim) <= radius)
         within[i] = 1;
+    }
   }
   return static_cast<int>(std::count(within.begin(), within.end(), 1));
 }
@@ -427,15 +442,28 @@ Result<std::shared_ptr<const Searcher>> PrefilteredSearcher(
 Status RowsOf(Catalog& cat, const Space& space, const Searcher& s,
               std::int64_t perf, std::vector<const float*>* rows,
               std::vector<std::int64_t>* ids,
-              std::optional<Catalog::DescriptorSet>* own) {
+              std::optional<Catalog::DescriptorSet>* own,
+              std::vector<std::uint32_t>* base_rows = nullptr) {
   rows->clear();
   ids->clear();
   own->reset();
+  if (base_rows) base_rows->clear();
   const auto add = [&](const float* v, std::int64_t id) {
     rows->push_back(v);
     ids->push_back(id);
   };
-  if (s.ForEachRow(perf, add)) return Status::Ok();
+  bool all_base = true;
+  const auto add_row = [&](const float* v, std::int64_t id, std::size_t r) {
+    add(v, id);
+    if (r == Searcher::kNotBase) all_base = false;
+    if (base_rows && all_base)
+      base_rows->push_back(static_cast<std::uint32_t>(r));
+  };
+  if (s.ForEachRow(perf, add_row)) {
+    if (base_rows && !all_base) base_rows->clear();
+    return Status::Ok();
+  }
+  if (base_rows) base_rows->clear();
   if (s.base && !s.exact && s.changed.empty() && s.dead.empty()) {
     Result<std::pair<std::int64_t, std::int64_t>> range =
         cat.KeyframeIdRange(perf);
@@ -655,6 +683,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     std::map<std::string, std::size_t> result_of_hash;
     std::vector<const float*> rows;  // of one result
     std::vector<std::int64_t> row_ids;
+    std::vector<std::uint32_t> base_rows;
     std::optional<Catalog::DescriptorSet> own;
     for (const auto& [perf, b] : ranked) {
       if (static_cast<int>(answer.results.size()) >= o.n &&
@@ -683,9 +712,14 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
       // Matches: this performance's key-frames within the radius, exactly
       // (from the searcher's rows when it knows them, else the catalog's).
       KINESPHERE_RETURN_IF_ERROR(
-          RowsOf(cat, space, s, perf, &rows, &row_ids, &own));
+          RowsOf(cat, space, s, perf, &rows, &row_ids, &own, &base_rows));
       const int dim = own ? own->dim : s.dim();
-      m.matches = CountWithin(rows, queries, dim, radius);
+      const RowSketch* sketch = !rows.empty() &&
+                                        base_rows.size() == rows.size() &&
+                                        s.base->sketch.dims() > 0
+                                    ? &s.base->sketch
+                                    : nullptr;
+      m.matches = CountWithin(rows, sketch, base_rows, queries, dim, radius);
       answer.results.push_back(std::move(m));
     }
     return Status::Ok();

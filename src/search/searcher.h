@@ -30,6 +30,7 @@
 #include "kinesphere/descriptor.h"
 #include "kinesphere/pose_index.h"
 #include "kinesphere/pose_search.h"
+#include "search/row_sketch.h"
 
 namespace kinesphere::internal {
 
@@ -60,10 +61,16 @@ struct IndexedRows {
   // are of.
   std::string catalog_id;
   StampMap stamps;
+  // Of the index's rows when their performances are known: match counting
+  // reads it, 64 bytes a row, instead of the rows.
+  RowSketch sketch;
 
+  // Fills rows_of and the sketch from performance_of_row and the index.
   void MapRows() {
     for (std::size_t r = 0; r < performance_of_row.size(); ++r)
       rows_of[performance_of_row[r]].push_back(r);
+    if (!performance_of_row.empty())
+      sketch.Make(index.descriptors(), index.size(), index.dim());
   }
 };
 
@@ -112,22 +119,25 @@ struct Searcher {
   Result<std::vector<Hit>> Neighbours(const std::vector<float>& query,
                                       std::size_t k) const;
 
-  // Calls fn(row values, key-frame id) for each row of `performance`;
-  // false when this searcher does not know them (read the catalog).
+  // Calls fn(row values, key-frame id, base row) for each row of
+  // `performance` (base row: its row in base->index, or kNotBase for a
+  // changed row); false when this searcher does not know them (read the
+  // catalog).
+  static constexpr std::size_t kNotBase = static_cast<std::size_t>(-1);
   template <typename F>
   bool ForEachRow(std::int64_t performance, F fn) const {
     const int d = dim();
     if (auto c = changed.find(performance); c != changed.end()) {
       const ChangedRows& r = *c->second;
       for (std::size_t i = 0; i < r.keyframe_ids.size(); ++i)
-        fn(r.values.data() + i * d, r.keyframe_ids[i]);
+        fn(r.values.data() + i * d, r.keyframe_ids[i], kNotBase);
       return true;
     }
     if (dead.count(performance)) return true;  // it has none now
     auto rows = base->rows_of.find(performance);
     if (rows == base->rows_of.end()) return false;
     for (std::size_t r : rows->second)
-      fn(base->index.descriptors() + r * d, base->index.ids()[r]);
+      fn(base->index.descriptors() + r * d, base->index.ids()[r], r);
     return true;
   }
 
