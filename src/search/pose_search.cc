@@ -334,31 +334,36 @@ double RowDistance(const float* a, const float* b, int dim) {
   return std::sqrt(s);
 }
 
-// How many of `rows` (dim floats each) lie within `radius` of any of the
-// queries: exactly those whose RowDistance is <= radius. Most rows are
-// far: their sketches rule them out first when `sketch` is given (rows[i]
-// is then the sketch's row sketched[i]), else a quick float sum.
-int CountWithin(const std::vector<const float*>& rows, const RowSketch* sketch,
-                const std::vector<std::uint32_t>& sketched,
+// How many of n rows (row(i): dim floats) lie within `radius` of any of
+// the queries: exactly those whose RowDistance is <= radius. Most rows are
+// far: their sketches rule them out first when `sketch` is given (row i is
+// the sketch's row which[i]), then a quick float sum.
+template <typename Row>
+int CountWithin(std::size_t n, Row row, const RowSketch* sketch,
+                const std::uint32_t* which,
                 const std::vector<std::vector<float>>& queries, int dim,
                 double radius) {
-  std::vector<char> within(rows.size(), 0);
+  std::vector<char> within(n, 0);
   std::vector<std::uint32_t> near, maybe;
-  std::vector<const float*> near_rows;
+  std::vector<const float*> scanned;
   for (const std::vector<float>& q : queries) {
-    const std::vector<const float*>* scanned = &rows;
+    scanned.clear();
     if (sketch) {
       sketch->NotSurelyFarther(sketch->Prepare(q.data()), radius * radius,
-                               sketched.data(), sketched.size(), &near);
-      near_rows.clear();
-      for (std::uint32_t i : near) near_rows.push_back(rows[i]);
-      scanned = &near_rows;
+                               which, n, &near);
+      for (std::uint32_t i : near) scanned.push_back(row(i));
+    } else {
+      near.resize(n);
+      for (std::size_t i = 0; i < n; ++i) {
+        near[i] = static_cast<std::uint32_t>(i);
+        scanned.push_back(row(i));
+      }
     }
     internal::RowsNotSurelyFarther(q.data(), dim, radius * radius,
-                                   scanned->data(), scanned->size(), &maybe);
+                                   scanned.data(), scanned.size(), &maybe);
     for (std::uint32_t m : maybe) {
-      const std::uint32_t i = sketch ? near[m] : m;
-      if (!within[i] && RowDistance(rows[i], q.data(), dim) <= radius)
+      const std::uint32_t i = near[m];
+      if (!within[i] && RowDistance(scanned[m], q.data(), dim) <= radius)
         within[i] = 1;
     }
   }
@@ -442,28 +447,15 @@ Result<std::shared_ptr<const Searcher>> PrefilteredSearcher(
 Status RowsOf(Catalog& cat, const Space& space, const Searcher& s,
               std::int64_t perf, std::vector<const float*>* rows,
               std::vector<std::int64_t>* ids,
-              std::optional<Catalog::DescriptorSet>* own,
-              std::vector<std::uint32_t>* base_rows = nullptr) {
+              std::optional<Catalog::DescriptorSet>* own) {
   rows->clear();
   ids->clear();
   own->reset();
-  if (base_rows) base_rows->clear();
   const auto add = [&](const float* v, std::int64_t id) {
     rows->push_back(v);
     ids->push_back(id);
   };
-  bool all_base = true;
-  const auto add_row = [&](const float* v, std::int64_t id, std::size_t r) {
-    add(v, id);
-    if (r == Searcher::kNotBase) all_base = false;
-    if (base_rows && all_base)
-      base_rows->push_back(static_cast<std::uint32_t>(r));
-  };
-  if (s.ForEachRow(perf, add_row)) {
-    if (base_rows && !all_base) base_rows->clear();
-    return Status::Ok();
-  }
-  if (base_rows) base_rows->clear();
+  if (s.ForEachRow(perf, add)) return Status::Ok();
   if (s.base && !s.exact && s.changed.empty() && s.dead.empty()) {
     Result<std::pair<std::int64_t, std::int64_t>> range =
         cat.KeyframeIdRange(perf);
@@ -683,7 +675,6 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
     std::map<std::string, std::size_t> result_of_hash;
     std::vector<const float*> rows;  // of one result
     std::vector<std::int64_t> row_ids;
-    std::vector<std::uint32_t> base_rows;
     std::optional<Catalog::DescriptorSet> own;
     for (const auto& [perf, b] : ranked) {
       if (static_cast<int>(answer.results.size()) >= o.n &&
@@ -710,16 +701,23 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
       m.mirrored = b.mirrored;
       m.far = b.distance > far;
       // Matches: this performance's key-frames within the radius, exactly
-      // (from the searcher's rows when it knows them, else the catalog's).
-      KINESPHERE_RETURN_IF_ERROR(
-          RowsOf(cat, space, s, perf, &rows, &row_ids, &own, &base_rows));
-      const int dim = own ? own->dim : s.dim();
-      const RowSketch* sketch = !rows.empty() &&
-                                        base_rows.size() == rows.size() &&
-                                        s.base->sketch.dims() > 0
-                                    ? &s.base->sketch
-                                    : nullptr;
-      m.matches = CountWithin(rows, sketch, base_rows, queries, dim, radius);
+      // (from the searcher's rows, by their sketch, when it knows them,
+      // else the catalog's).
+      if (const std::vector<std::uint32_t>* which = s.BaseRows(perf);
+          which && s.base->sketch.dims() > 0) {
+        const float* data = s.base->index.descriptors();
+        const std::size_t d = static_cast<std::size_t>(s.dim());
+        m.matches = CountWithin(
+            which->size(),
+            [&](std::size_t i) { return data + (*which)[i] * d; },
+            &s.base->sketch, which->data(), queries, s.dim(), radius);
+      } else {
+        KINESPHERE_RETURN_IF_ERROR(
+            RowsOf(cat, space, s, perf, &rows, &row_ids, &own));
+        m.matches = CountWithin(
+            rows.size(), [&](std::size_t i) { return rows[i]; }, nullptr,
+            nullptr, queries, own ? own->dim : s.dim(), radius);
+      }
       answer.results.push_back(std::move(m));
     }
     return Status::Ok();

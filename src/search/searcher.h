@@ -56,7 +56,7 @@ struct IndexedRows {
   // The performance of each row, when known: for the exact scan and for
   // indexes kept in memory; empty for an index file loaded for one query.
   std::vector<std::int64_t> performance_of_row;
-  std::unordered_map<std::int64_t, std::vector<std::size_t>> rows_of;
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> rows_of;
   // Kept in memory only: the catalog and the stamps of the state the rows
   // are of.
   std::string catalog_id;
@@ -68,7 +68,7 @@ struct IndexedRows {
   // Fills rows_of and the sketch from performance_of_row and the index.
   void MapRows() {
     for (std::size_t r = 0; r < performance_of_row.size(); ++r)
-      rows_of[performance_of_row[r]].push_back(r);
+      rows_of[performance_of_row[r]].push_back(static_cast<std::uint32_t>(r));
     if (!performance_of_row.empty())
       sketch.Make(index.descriptors(), index.size(), index.dim());
   }
@@ -119,26 +119,33 @@ struct Searcher {
   Result<std::vector<Hit>> Neighbours(const std::vector<float>& query,
                                       std::size_t k) const;
 
-  // Calls fn(row values, key-frame id, base row) for each row of
-  // `performance` (base row: its row in base->index, or kNotBase for a
-  // changed row); false when this searcher does not know them (read the
-  // catalog).
-  static constexpr std::size_t kNotBase = static_cast<std::size_t>(-1);
+  // Calls fn(row values, key-frame id) for each row of `performance`;
+  // false when this searcher does not know them (read the catalog).
   template <typename F>
   bool ForEachRow(std::int64_t performance, F fn) const {
     const int d = dim();
     if (auto c = changed.find(performance); c != changed.end()) {
       const ChangedRows& r = *c->second;
       for (std::size_t i = 0; i < r.keyframe_ids.size(); ++i)
-        fn(r.values.data() + i * d, r.keyframe_ids[i], kNotBase);
+        fn(r.values.data() + i * d, r.keyframe_ids[i]);
       return true;
     }
     if (dead.count(performance)) return true;  // it has none now
     auto rows = base->rows_of.find(performance);
     if (rows == base->rows_of.end()) return false;
     for (std::size_t r : rows->second)
-      fn(base->index.descriptors() + r * d, base->index.ids()[r], r);
+      fn(base->index.descriptors() + r * d, base->index.ids()[r]);
     return true;
+  }
+
+  // The base rows of `performance` when they are all its rows in this
+  // state (it is neither changed nor dead, and the base knows it), else
+  // nullptr.
+  const std::vector<std::uint32_t>* BaseRows(std::int64_t performance) const {
+    if (!base || changed.count(performance) || dead.count(performance))
+      return nullptr;
+    auto rows = base->rows_of.find(performance);
+    return rows == base->rows_of.end() ? nullptr : &rows->second;
   }
 
   // Every performance with rows (when the rows' performances are known).
