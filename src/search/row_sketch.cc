@@ -129,29 +129,52 @@ inline float BoundSse2(const std::uint8_t* c, const float* q, const float* low,
   return _mm_cvtss_f32(_mm_add_ss(h, _mm_shuffle_ps(h, h, 1)));
 }
 
+// The squared terms of dimensions [j, j + 8) of the bound, added to acc.
+__attribute__((target("avx2"))) inline __m256 TermsAvx2(
+    __m256 acc, const std::uint8_t* c, const float* q, const float* low,
+    const float* step, const float* slack, int j) {
+  const __m256 sign = _mm256_set1_ps(-0.0f);
+  const __m128i u = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(c + j));
+  const __m256 code = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(u));
+  const __m256 back = _mm256_add_ps(
+      _mm256_mul_ps(code, _mm256_loadu_ps(step + j)), _mm256_loadu_ps(low + j));
+  __m256 d =
+      _mm256_andnot_ps(sign, _mm256_sub_ps(_mm256_loadu_ps(q + j), back));
+  d = _mm256_max_ps(_mm256_sub_ps(d, _mm256_loadu_ps(slack + j)),
+                    _mm256_setzero_ps());
+  return _mm256_add_ps(acc, _mm256_mul_ps(d, d));
+}
+
+__attribute__((target("avx2"))) inline float SumAvx2(__m256 acc) {
+  const __m128 h =
+      _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps(acc, 1));
+  const __m128 h2 = _mm_add_ps(h, _mm_movehl_ps(h, h));
+  return _mm_cvtss_f32(_mm_add_ss(h2, _mm_shuffle_ps(h2, h2, 1)));
+}
+
 __attribute__((target("avx2"))) inline float BoundAvx2(const std::uint8_t* c,
                                                        const float* q,
                                                        const float* low,
                                                        const float* step,
                                                        const float* slack) {
-  const __m256 sign = _mm256_set1_ps(-0.0f);
   __m256 acc = _mm256_setzero_ps();
-  for (int j = 0; j < RowSketch::kDims; j += 8) {
-    const __m128i u = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(c + j));
-    const __m256 code = _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(u));
-    const __m256 back =
-        _mm256_add_ps(_mm256_mul_ps(code, _mm256_loadu_ps(step + j)),
-                      _mm256_loadu_ps(low + j));
-    __m256 d =
-        _mm256_andnot_ps(sign, _mm256_sub_ps(_mm256_loadu_ps(q + j), back));
-    d = _mm256_max_ps(_mm256_sub_ps(d, _mm256_loadu_ps(slack + j)),
-                      _mm256_setzero_ps());
-    acc = _mm256_add_ps(acc, _mm256_mul_ps(d, d));
-  }
-  const __m128 h =
-      _mm_add_ps(_mm256_castps256_ps128(acc), _mm256_extractf128_ps(acc, 1));
-  const __m128 h2 = _mm_add_ps(h, _mm_movehl_ps(h, h));
-  return _mm_cvtss_f32(_mm_add_ss(h2, _mm_shuffle_ps(h2, h2, 1)));
+  for (int j = 0; j < RowSketch::kDims; j += 8)
+    acc = TermsAvx2(acc, c, q, low, step, slack, j);
+  return SumAvx2(acc);
+}
+
+// Whether BoundAvx2 > reject, looking at the first half first: its terms
+// alone rule most far rows out (all terms are >= 0).
+__attribute__((target("avx2"))) inline bool AboveAvx2(
+    const std::uint8_t* c, const float* q, const float* low, const float* step,
+    const float* slack, float reject) {
+  __m256 acc = _mm256_setzero_ps();
+  for (int j = 0; j < RowSketch::kDims / 2; j += 8)
+    acc = TermsAvx2(acc, c, q, low, step, slack, j);
+  if (SumAvx2(acc) > reject) return true;
+  for (int j = RowSketch::kDims / 2; j < RowSketch::kDims; j += 8)
+    acc = TermsAvx2(acc, c, q, low, step, slack, j);
+  return SumAvx2(acc) > reject;
 }
 
 __attribute__((target("avx2"))) void BatchAvx2(
@@ -161,8 +184,8 @@ __attribute__((target("avx2"))) void BatchAvx2(
   constexpr std::size_t kAhead = 8;
   for (std::size_t i = 0; i < n; ++i) {
     if (i + kAhead < n) __builtin_prefetch(s.row(which[i + kAhead]));
-    if (!(BoundAvx2(s.row(which[i]), q, s.low().data(), s.step().data(),
-                    s.slack().data()) > reject))
+    if (!AboveAvx2(s.row(which[i]), q, s.low().data(), s.step().data(),
+                   s.slack().data(), reject))
       maybe->push_back(static_cast<std::uint32_t>(i));
   }
 }
