@@ -431,7 +431,7 @@ Result<std::shared_ptr<const Searcher>> PrefilteredSearcher(
     if (!built.ok()) return built.status();
     rows->index = std::move(built).value();
   }
-  rows->MapRows();
+  rows->MapRows(/*kept=*/false);
   Searcher s;
   s.exact = true;
   s.base = std::move(rows);

@@ -107,7 +107,7 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
           std::equal(set->keyframe_ids.begin(), set->keyframe_ids.end(),
                      rows->index.ids())) {
         rows->performance_of_row = std::move(set->performance_ids);
-        rows->MapRows();
+        rows->MapRows(/*kept=*/true);
         return s;
       }
       // Corrupted, or not this state after all: build it.
@@ -129,7 +129,7 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
       std::move(set->values), std::move(set->keyframe_ids), set->dim, options);
   if (!built.ok()) return built.status();
   rows->index = std::move(built).value();
-  rows->MapRows();
+  rows->MapRows(/*kept=*/!save);
   if (s.exact) return s;
   s.rebuilt = true;
   if (!save) {
@@ -525,7 +525,7 @@ Result<std::shared_ptr<const IndexedRows>> RebuildBase(const Searcher& s,
       PoseIndex::Build(std::move(values), std::move(ids), d, options);
   if (!built.ok()) return built.status();
   made->index = std::move(built).value();
-  made->MapRows();
+  made->MapRows(/*kept=*/true);
   made->catalog_id = b.catalog_id;
   made->stamps = *s.stamps;
   return std::shared_ptr<const IndexedRows>(std::move(made));

@@ -61,15 +61,16 @@ struct IndexedRows {
   // are of.
   std::string catalog_id;
   StampMap stamps;
-  // Of the index's rows when their performances are known: match counting
-  // reads it, 64 bytes a row, instead of the rows.
+  // Of the index's rows, for rows kept in memory (made once, 64 bytes a
+  // row, 0.05 s per 100k rows): match counting reads it instead of the
+  // rows. Empty for rows of one query.
   RowSketch sketch;
 
-  // Fills rows_of and the sketch from performance_of_row and the index.
-  void MapRows() {
+  // Fills rows_of from performance_of_row, and the sketch when `kept`.
+  void MapRows(bool kept) {
     for (std::size_t r = 0; r < performance_of_row.size(); ++r)
       rows_of[performance_of_row[r]].push_back(static_cast<std::uint32_t>(r));
-    if (!performance_of_row.empty())
+    if (kept && !performance_of_row.empty())
       sketch.Make(index.descriptors(), index.size(), index.dim());
   }
 };
