@@ -319,21 +319,33 @@ void Server::Impl::Routes() {
     });
   });
 
+  // The page's and the API's options of `similar` (the same parameters).
+  const auto similar_options = [s, max_n](const httplib::Request& req,
+                                          std::int64_t* id_out,
+                                          SimilarOptions* o) -> Status {
+    Result<std::int64_t> id = IdOf(req, "performance");
+    if (!id.ok()) return id.status();
+    *id_out = *id;
+    Result<int> n = IntParam(req, "n", 10, 1, max_n);
+    if (!n.ok()) return n.status();
+    o->db_path = s->o.db_path;
+    o->performance = std::to_string(*id);
+    o->n = *n;
+    o->index_cache = &s->cache;
+    return Status::Ok();
+  };
+
   http.Get(R"(/performances/(\d{1,20})/similar)",
-           [s, max_n](const httplib::Request& req, httplib::Response& res) {
-             Result<std::int64_t> id = IdOf(req, "performance");
-             if (!id.ok()) return Fail(req, res, id.status());
-             Result<int> n = IntParam(req, "n", 10, 1, max_n);
-             if (!n.ok()) return Fail(req, res, n.status());
+           [s, similar_options, max_n](const httplib::Request& req,
+                                       httplib::Response& res) {
+             std::int64_t id = 0;
+             SimilarOptions o;
+             Status st = similar_options(req, &id, &o);
+             if (!st.ok()) return Fail(req, res, st);
              WithCatalog(s, req, res, [&](Catalog& cat) -> Status {
-               Result<PerformanceRecord> p = cat.Get(*id);
+               Result<PerformanceRecord> p = cat.Get(id);
                if (!p.ok()) return p.status();
-               SimilarOptions o;
-               o.db_path = s->o.db_path;
-               o.performance = std::to_string(*id);
-               o.n = *n;
                o.catalog = &cat;
-               o.index_cache = &s->cache;
                Result<SimilarAnswer> a = FindSimilar(o);
                if (!a.ok()) return a.status();
                Send(res, internal::PerformanceSimilarPage(*p, *a, o, max_n),
@@ -464,18 +476,14 @@ void Server::Impl::Routes() {
       });
 
   http.Get(R"(/api/performances/(\d{1,20})/similar)",
-           [s, max_n](const httplib::Request& req, httplib::Response& res) {
-             Result<std::int64_t> id = IdOf(req, "performance");
-             if (!id.ok()) return Fail(req, res, id.status());
-             Result<int> n = IntParam(req, "n", 10, 1, max_n);
-             if (!n.ok()) return Fail(req, res, n.status());
+           [s, similar_options](const httplib::Request& req,
+                                httplib::Response& res) {
+             std::int64_t id = 0;
+             SimilarOptions o;
+             Status st = similar_options(req, &id, &o);
+             if (!st.ok()) return Fail(req, res, st);
              WithCatalog(s, req, res, [&](Catalog& cat) -> Status {
-               SimilarOptions o;
-               o.db_path = s->o.db_path;
-               o.performance = std::to_string(*id);
-               o.n = *n;
                o.catalog = &cat;
-               o.index_cache = &s->cache;
                Result<SimilarAnswer> a = FindSimilar(o);
                if (!a.ok()) return a.status();
                Send(res, SimilarAnswerJson(*a, o), kJson);
