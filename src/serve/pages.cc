@@ -274,7 +274,8 @@ std::string KeyframeSimilarPage(const KeyframeRecord& q,
       << "</p><p>key-frame <a href=\"/keyframes/" << m.keyframe_id
       << "/similar\">" << m.keyframe_id << "</a>, frame " << m.frame << ", "
       << Fixed(m.time_s, 2) << " s; " << m.matches
-      << " close key-frames</p></div>\n";
+      << (m.matches == 1 ? " close key-frame" : " close key-frames")
+      << "</p></div>\n";
   }
   s << "</div>\n<p class=\"facts\">" << a.searched
     << " key-frames searched (form " << PoseFormName(a.form)
