@@ -11,6 +11,9 @@
 // over these arrays, step by step (the same branch heap, the same result
 // sets, the same float arithmetic), so it returns what FLANN returns for the
 // same trees; tests/kd_forest_test.cc checks that against FLANN itself.
+// Beside each descent it walks ahead from the branches likely popped next
+// and prefetches their leaves' rows (memory latency, not arithmetic, is
+// most of a search); the walk reads but decides nothing.
 //
 // The arrays may come from a file nobody checked completely: every node is
 // checked as the search reaches it (a child after its parent and inside its
