@@ -190,6 +190,74 @@ TEST(Server, ApiJsonIsTheQueryCommandsJson) {
             testing::ReadFile(svg));
 }
 
+// ?where= and ?tag= are the CLI's --where and --tag: the same documents,
+// and a malformed term is a 400 saying what is expected.
+TEST(Server, FilteredApiIsTheFilteredQueryCommands) {
+  Archive a;
+  testing::WriteFile(a.dir.file("takes/kinesphere.csv"),
+                     "path,style,tags\n"
+                     "take0.bvh,Noh,solo;mask\n"
+                     "take1.bvh,Noh,solo\n"
+                     "take2.bvh,folk,group\n");
+  a.Index(a.dir.file("takes"));  // reads the manifest
+  auto s = StartOn(a.db);
+  ASSERT_NE(s, nullptr);
+  const auto perfs = a.List();
+  const std::string id = std::to_string(perfs[0].id);
+  const std::string kf = std::to_string(a.SomeKeyframe(perfs[0].id));
+  const std::string db = "--db " + Quote(a.db) + " ";
+  struct Pair {
+    std::string target, args;
+  };
+  const std::vector<Pair> pairs = {
+      {"/api/performances?where=style=Noh",
+       "list --where style=Noh --format json"},
+      {"/api/performances?tag=solo&tag=mask",
+       "list --tag solo --tag mask --format json"},
+      {"/api/performances?where=style~o&where=path~take2",
+       "list --where style~o --where path~take2 --format json"},
+      {"/api/keyframes/" + kf + "/similar?tag=solo&n=3",
+       "pose --keyframe " + kf + " --tag solo -n 3 --format json"},
+      {"/api/performances/" + id + "/similar?where=style=Noh&n=2",
+       "similar " + id + " --where style=Noh -n 2 --format json"},
+  };
+  for (const Pair& p : pairs) {
+    const testing::CommandResult cli =
+        RunProgram("kinesphere-query", db + p.args);
+    ASSERT_EQ(cli.exit_code, 0) << p.args << ": " << cli.err;
+    const Got g = Get(*s, p.target);
+    ASSERT_EQ(g.status, 200) << p.target << ": " << g.body;
+    EXPECT_EQ(g.body, cli.out) << p.target << " vs " << p.args;
+  }
+  EXPECT_NE(Get(*s, "/api/performances?where=style=Noh").body,
+            Get(*s, "/api/performances").body);
+  // As a browser's form sends them ('=' encoded).
+  EXPECT_EQ(Get(*s, "/api/performances?where=style%3DNoh").body,
+            Get(*s, "/api/performances?where=style=Noh").body);
+  // The pages take them too, say so, and keep them in their form and links.
+  for (const std::string page :
+       {"/keyframes/" + kf + "/similar?tag=solo&where=style~n",
+        "/performances/" + id + "/similar?tag=solo&where=style~n"}) {
+    const Got g = Get(*s, page);
+    ASSERT_EQ(g.status, 200) << page;
+    EXPECT_NE(g.body.find("only the performances that match"),
+              std::string::npos)
+        << page;
+    EXPECT_NE(
+        g.body.find("<input type=\"hidden\" name=\"tag\" value=\"solo\">"),
+        std::string::npos)
+        << page;
+    EXPECT_NE(g.body.find("&amp;where=style~n&amp;tag=solo"), std::string::npos)
+        << page;
+  }
+  const Got bad = Get(*s, "/api/performances?where=style");
+  EXPECT_EQ(bad.status, 400);
+  EXPECT_NE(bad.body.find("KEY=VALUE"), std::string::npos) << bad.body;
+  std::string many = "/api/performances?tag=a";
+  for (int i = 0; i < 40; ++i) many += "&tag=a";
+  EXPECT_EQ(Get(*s, many).status, 400);
+}
+
 TEST(Server, AFileNamedLikeAScriptShowsAsText) {
   Archive a;
   auto s = StartOn(a.db);

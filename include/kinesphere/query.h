@@ -94,6 +94,10 @@ std::string ListJson(const std::vector<PerformanceRecord>& performances);
 std::string ListJson(
     const std::vector<PerformanceRecord>& performances,
     const std::map<std::int64_t, std::vector<std::int64_t>>& copies);
+// `list --where/--tag --format json`: the performances of `all` (the whole
+// catalog) that pass `filter`, their copies among all of it.
+std::string ListJson(const std::vector<PerformanceRecord>& all,
+                     const MetadataFilter& filter);
 //   summary: {"performance": {..}, "keyframes": [..]} (README.md)
 std::string SummaryJson(const PerformanceSummary& summary);
 // The picture `summary --svg` writes (RenderSummarySvg), at most

@@ -220,15 +220,14 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   const std::map<std::int64_t, std::vector<std::int64_t>> copies =
       CopiesOf(*all);
   std::vector<PerformanceRecord> kept;
-  for (PerformanceRecord& p : *all)
-    if (o.filter.Matches(p.metadata, p.path, p.format))
-      kept.push_back(std::move(p));
+  for (const PerformanceRecord& p : *all)
+    if (o.filter.Matches(p.metadata, p.path, p.format)) kept.push_back(p);
   const std::size_t total = all->size();
   const std::vector<PerformanceRecord>* list = &kept;
   const std::vector<std::string> columns = MetadataColumns(*list);
   switch (o.format) {
     case OutputFormat::kJson:
-      out << ListJson(*list, copies);
+      out << ListJson(*all, o.filter);
       break;
     case OutputFormat::kCsv:
       out << "id,path,frames,fps,duration_s,keyframe_count,"
@@ -345,6 +344,14 @@ Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
 
 std::string ListJson(const std::vector<PerformanceRecord>& list) {
   return ListJson(list, CopiesOf(list));
+}
+
+std::string ListJson(const std::vector<PerformanceRecord>& all,
+                     const MetadataFilter& filter) {
+  std::vector<PerformanceRecord> kept;
+  for (const PerformanceRecord& p : all)
+    if (filter.Matches(p.metadata, p.path, p.format)) kept.push_back(p);
+  return ListJson(kept, CopiesOf(all));
 }
 
 std::string ListJson(

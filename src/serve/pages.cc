@@ -5,6 +5,8 @@
 #include <cctype>
 #include <cmath>
 #include <sstream>
+#include <string_view>
+#include <utility>
 
 #include "kinesphere/keyframes.h"
 #include "kinesphere/metadata.h"
@@ -64,6 +66,54 @@ std::string PerfLink(std::int64_t id, const std::string& path) {
 }
 
 std::string Checked(bool b) { return b ? " checked" : ""; }
+
+// A filter as the query parameters that give it: ("where", "KEY=VALUE" or
+// "KEY~TEXT") and ("tag", TAG), in order.
+std::vector<std::pair<std::string, std::string>> FilterTerms(
+    const MetadataFilter& f) {
+  std::vector<std::pair<std::string, std::string>> terms;
+  for (const MetadataFilter::Condition& c : f.where)
+    terms.emplace_back("where", c.key + (c.substring ? "~" : "=") + c.value);
+  for (const std::string& t : f.tags) terms.emplace_back("tag", t);
+  return terms;
+}
+
+std::string UrlEncode(std::string_view v) {
+  static const char kHex[] = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char c : v) {
+    if (std::isalnum(c) || c == '-' || c == '_' || c == '.' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      out += '%';
+      out += kHex[c >> 4];
+      out += kHex[c & 15];
+    }
+  }
+  return out;
+}
+
+// The filter's hidden form fields (so that a new search keeps it), and
+// what it keeps, for a page of answers.
+std::string FilterFields(const MetadataFilter& f) {
+  std::string out;
+  for (const auto& [name, value] : FilterTerms(f))
+    out += "<input type=\"hidden\" name=\"" + name + "\" value=\"" +
+           Html(value) + "\">";
+  return out;
+}
+std::string FilterNote(const std::string& described, int performances) {
+  if (described.empty()) return "";
+  return "<p class=\"note\">only the performances that match " +
+         Html(described) + " (" + std::to_string(performances) + ")</p>\n";
+}
+// "&amp;where=..&amp;tag=.." for a link.
+std::string FilterQuery(const MetadataFilter& f) {
+  std::string out;
+  for (const auto& [name, value] : FilterTerms(f))
+    out += "&amp;" + name + "=" + UrlEncode(value);
+  return out;
+}
 
 }  // namespace
 
@@ -248,7 +298,9 @@ std::string KeyframeSimilarPage(const KeyframeRecord& q,
     << "</h1>\n";
   for (const std::string& n : a.notes)
     s << "<p class=\"note\">" << Html(n) << "</p>\n";
-  s << "<form method=\"get\"><label>results <input type=\"number\" "
+  s << FilterNote(a.filter, a.filter_performances) << "<form method=\"get\">"
+    << FilterFields(o.filter)
+    << "<label>results <input type=\"number\" "
        "name=\"n\" min=\"1\" max=\""
     << max_n << "\" value=\"" << o.n
     << "\"></label> <label><input type=\"checkbox\" name=\"mirror\" "
@@ -283,7 +335,7 @@ std::string KeyframeSimilarPage(const KeyframeRecord& q,
     << "). JSON: <a "
        "href=\"/api/keyframes/"
     << id << "/similar?n=" << o.n << "&amp;mirror=" << (o.mirror ? 1 : 0)
-    << "&amp;exclude_self=" << (o.exclude_self ? 1 : 0)
+    << "&amp;exclude_self=" << (o.exclude_self ? 1 : 0) << FilterQuery(o.filter)
     << "\">this answer</a></p>\n"
     << kTail;
   return s.str();
@@ -300,7 +352,9 @@ std::string PerformanceSimilarPage(const PerformanceRecord& q,
     << " key poses</p>\n";
   for (const std::string& n : a.notes)
     s << "<p class=\"note\">" << Html(n) << "</p>\n";
-  s << "<form method=\"get\"><label>results <input type=\"number\" "
+  s << FilterNote(a.filter, a.filter_performances) << "<form method=\"get\">"
+    << FilterFields(o.filter)
+    << "<label>results <input type=\"number\" "
        "name=\"n\" min=\"1\" max=\""
     << max_n << "\" value=\"" << o.n
     << "\"></label> <button>Search</button></form>\n"
@@ -319,7 +373,8 @@ std::string PerformanceSimilarPage(const PerformanceRecord& q,
   }
   s << "</tbody>\n</table>\n<p class=\"facts\">Lower scores are more alike. "
        "JSON: <a href=\"/api/performances/"
-    << id << "/similar?n=" << o.n << "\">this answer</a></p>\n"
+    << id << "/similar?n=" << o.n << FilterQuery(o.filter)
+    << "\">this answer</a></p>\n"
     << kTail;
   return s.str();
 }

@@ -12,6 +12,7 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/compare.h"
+#include "kinesphere/metadata.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/query.h"
 #include "kinesphere/serve.h"
@@ -129,6 +130,9 @@ void Send(httplib::Response& res, const std::string& body, const char* type) {
 
 constexpr const char* kHtml = "text/html; charset=utf-8";
 constexpr const char* kJson = "application/json";
+// The request's size and URL length are capped already; this bounds the
+// work of one filter too.
+constexpr std::size_t kMaxFilterTerms = 32;
 
 // The id in the URL (the route admits digits only); an id too large for
 // the catalog names nothing.
@@ -165,6 +169,42 @@ Result<bool> BoolParam(const httplib::Request& req, const char* name) {
     return false;
   return Status::InvalidArgument(std::string(name) +
                                  " must be 1 or 0 (true or false)");
+}
+
+// Every value of query parameter `name`, in order, as typed: the value is
+// all after the first '=' (cpp-httplib's own parsing keeps only the last
+// '='-separated piece, so "where=style=Noh" would lose "style").
+std::vector<std::string> RawParams(const httplib::Request& req,
+                                   const std::string& name) {
+  std::vector<std::string> values;
+  const std::size_t q = req.target.find('?');
+  if (q == std::string::npos) return values;
+  const std::string query = req.target.substr(q + 1);
+  std::size_t at = 0;
+  while (at <= query.size()) {
+    std::size_t end = query.find('&', at);
+    if (end == std::string::npos) end = query.size();
+    const std::string piece = query.substr(at, end - at);
+    const std::size_t eq = piece.find('=');
+    if (httplib::detail::decode_url(piece.substr(0, eq), true) == name)
+      values.push_back(
+          eq == std::string::npos
+              ? std::string()
+              : httplib::detail::decode_url(piece.substr(eq + 1), true));
+    at = end + 1;
+  }
+  return values;
+}
+
+// ?where=KEY=VALUE|KEY~TEXT and ?tag=TAG, each repeatable, all must hold:
+// the CLI's --where and --tag.
+Result<MetadataFilter> FilterParam(const httplib::Request& req) {
+  const std::vector<std::string> where = RawParams(req, "where");
+  const std::vector<std::string> tags = RawParams(req, "tag");
+  if (where.size() + tags.size() > kMaxFilterTerms)
+    return Status::InvalidArgument(
+        "at most " + std::to_string(kMaxFilterTerms) + " where and tag terms");
+  return MakeFilter(where, tags);
 }
 
 // Runs `body` with a connection; turns a non-OK Status into the error
@@ -273,6 +313,9 @@ void Server::Impl::Routes() {
                                        PoseQueryOptions* o) -> Status {
     Result<int> n = IntParam(req, "n", 10, 1, max_n);
     if (!n.ok()) return n.status();
+    Result<MetadataFilter> filter = FilterParam(req);
+    if (!filter.ok()) return filter.status();
+    o->filter = *std::move(filter);
     Result<bool> mirror = BoolParam(req, "mirror");
     if (!mirror.ok()) return mirror.status();
     Result<bool> exclude = BoolParam(req, "exclude_self");
@@ -328,6 +371,9 @@ void Server::Impl::Routes() {
     *id_out = *id;
     Result<int> n = IntParam(req, "n", 10, 1, max_n);
     if (!n.ok()) return n.status();
+    Result<MetadataFilter> filter = FilterParam(req);
+    if (!filter.ok()) return filter.status();
+    o->filter = *std::move(filter);
     o->db_path = s->o.db_path;
     o->performance = std::to_string(*id);
     o->n = *n;
@@ -417,10 +463,12 @@ void Server::Impl::Routes() {
   // ----- JSON (and the picture).
   http.Get("/api/performances",
            [s](const httplib::Request& req, httplib::Response& res) {
+             Result<MetadataFilter> filter = FilterParam(req);
+             if (!filter.ok()) return Fail(req, res, filter.status());
              WithCatalog(s, req, res, [&](Catalog& cat) -> Status {
                Result<std::vector<PerformanceRecord>> list = cat.List();
                if (!list.ok()) return list.status();
-               Send(res, ListJson(*list), kJson);
+               Send(res, ListJson(*list, *filter), kJson);
                return Status::Ok();
              });
            });
