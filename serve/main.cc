@@ -23,6 +23,14 @@ int main(int argc, char** argv) {
       "  kinesphere-serve --db archive.db            # http://127.0.0.1:8080/\n"
       "  kinesphere-serve --db archive.db --host 0.0.0.0 --port 9000 "
       "--threads 8\n\n"
+      "Pages: / (the archive), /performances/ID, /keyframes/ID/similar,\n"
+      "/performances/ID/similar, /compare?a=ID&b=ID. JSON (the documents of\n"
+      "kinesphere-query ... --format json): /api/performances,\n"
+      "/api/performances/ID, /api/performances/ID/svg,\n"
+      "/api/keyframes/ID/similar?n=&mirror=&exclude_self=,\n"
+      "/api/performances/ID/similar?n=, /api/compare?a=&b=. The list and the\n"
+      "similar answers take where=KEY=VALUE, where=KEY~TEXT and tag=TAG\n"
+      "(repeatable), as --where and --tag: /api/performances?tag=solo\n\n"
       "Exit status: 2 usage error, missing or unusable catalog, or an "
       "address that cannot be bound.");
   kinesphere::ServeOptions o;
