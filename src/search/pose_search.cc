@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <nlohmann/json.hpp>
@@ -34,6 +35,7 @@ using nlohmann::json;
 namespace fs = std::filesystem;
 using internal::Hit;
 using internal::IndexedRows;
+using internal::RowDistance;
 using internal::RowSketch;
 using internal::Searcher;
 using internal::Space;
@@ -323,15 +325,6 @@ Status CheckN(int n) {
     return Status::InvalidArgument("-n must be between 1 and " +
                                    std::to_string(kMaxResults));
   return Status::Ok();
-}
-
-double RowDistance(const float* a, const float* b, int dim) {
-  double s = 0;
-  for (int i = 0; i < dim; ++i) {
-    const double d = static_cast<double>(a[i]) - b[i];
-    s += d * d;
-  }
-  return std::sqrt(s);
 }
 
 // How many of n rows (row(i): dim floats) lie within `radius` of any of
@@ -882,6 +875,7 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
     std::vector<SimilarMatch> scored;
     std::vector<const float*> rows;
     std::vector<std::int64_t> ids;
+    std::vector<float> fast;
     std::optional<Catalog::DescriptorSet> own;
     for (std::int64_t perf : candidates) {
       KINESPHERE_RETURN_IF_ERROR(
@@ -893,22 +887,9 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
       // Query -> candidate: each query key-frame's nearest (the first of
       // equals); candidate -> query: each row's nearest query key-frame.
       // Row by row, so that each row is read once for all the queries.
-      std::vector<double> back(ids.size(), HUGE_VAL);
-      std::vector<MatchedKeyframe> best(query.size());
-      for (std::size_t qi = 0; qi < query.size(); ++qi) {
-        best[qi].query_frame = query[qi].first;
-        best[qi].distance = HUGE_VAL;
-      }
-      for (std::size_t r = 0; r < ids.size(); ++r)
-        for (std::size_t qi = 0; qi < query.size(); ++qi) {
-          const double dist =
-              RowDistance(rows[r], query[qi].second.data(), dim);
-          back[r] = std::min(back[r], dist);
-          if (dist < best[qi].distance) {
-            best[qi].distance = dist;
-            best[qi].keyframe_id = ids[r];
-          }
-        }
+      std::vector<double> back;
+      std::vector<MatchedKeyframe> best;
+      internal::NearestBothWays(rows, ids, query, dim, &fast, &best, &back);
       double forward = 0;
       for (MatchedKeyframe& b : best) {
         forward += b.distance;

@@ -8,6 +8,7 @@
 #include <atomic>
 #include <cmath>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <queue>
 #include <thread>
@@ -260,6 +261,121 @@ float Reject(double limit_squared) {
 }
 
 }  // namespace
+
+namespace {
+
+float FastSquaredSse(const float* a, const float* b, int dim) {
+  typedef float V4 __attribute__((vector_size(16)));
+  V4 acc = {0, 0, 0, 0};
+  int i = 0;
+  for (; i + 4 <= dim; i += 4) {
+    V4 x, y;
+    __builtin_memcpy(&x, a + i, sizeof x);
+    __builtin_memcpy(&y, b + i, sizeof y);
+    const V4 d = x - y;
+    acc += d * d;
+  }
+  float sum = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+  for (; i < dim; ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
+  return sum;
+}
+
+#ifdef KINESPHERE_AVX2
+__attribute__((target("avx2"))) float FastSquaredAvx2(const float* a,
+                                                      const float* b, int dim) {
+  typedef float V8 __attribute__((vector_size(32)));
+  V8 acc0 = {}, acc1 = {};
+  int i = 0;
+  for (; i + 16 <= dim; i += 16) {
+    V8 x0, x1, y0, y1;
+    __builtin_memcpy(&x0, a + i, sizeof x0);
+    __builtin_memcpy(&x1, a + i + 8, sizeof x1);
+    __builtin_memcpy(&y0, b + i, sizeof y0);
+    __builtin_memcpy(&y1, b + i + 8, sizeof y1);
+    const V8 d0 = x0 - y0, d1 = x1 - y1;
+    acc0 += d0 * d0;
+    acc1 += d1 * d1;
+  }
+  if (i + 8 <= dim) {
+    V8 x, y;
+    __builtin_memcpy(&x, a + i, sizeof x);
+    __builtin_memcpy(&y, b + i, sizeof y);
+    const V8 d = x - y;
+    acc0 += d * d;
+    i += 8;
+  }
+  typedef float V4 __attribute__((vector_size(16)));
+  const V8 acc = acc0 + acc1;
+  V4 lo, hi;
+  __builtin_memcpy(&lo, &acc, sizeof lo);
+  __builtin_memcpy(&hi, reinterpret_cast<const char*>(&acc) + sizeof lo,
+                   sizeof hi);
+  const V4 h = lo + hi;
+  float sum = (h[0] + h[2]) + (h[1] + h[3]);
+  for (; i < dim; ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
+  return sum;
+}
+#endif
+
+}  // namespace
+
+float FastSquaredDistance(const float* a, const float* b, int dim) {
+#ifdef KINESPHERE_AVX2
+  if (HasAvx2()) return FastSquaredAvx2(a, b, dim);
+#endif
+  return FastSquaredSse(a, b, dim);
+}
+
+double RowDistance(const float* a, const float* b, int dim) {
+  double s = 0;
+  for (int i = 0; i < dim; ++i) {
+    const double d = static_cast<double>(a[i]) - b[i];
+    s += d * d;
+  }
+  return std::sqrt(s);
+}
+
+void NearestBothWays(
+    const std::vector<const float*>& rows, const std::vector<std::int64_t>& ids,
+    const std::vector<std::pair<int, std::vector<float>>>& query, int dim,
+    std::vector<float>* fast, std::vector<MatchedKeyframe>* best,
+    std::vector<double>* back) {
+  const std::size_t nr = rows.size(), nq = query.size();
+  fast->resize(nr * nq);
+  for (std::size_t r = 0; r < nr; ++r)
+    for (std::size_t qi = 0; qi < nq; ++qi)
+      (*fast)[r * nq + qi] =
+          FastSquaredDistance(rows[r], query[qi].second.data(), dim);
+  const auto within = [](float f, float least) {
+    return f <= least * (1 + kFastDistanceMargin) + 1e-30;
+  };
+  best->assign(nq, MatchedKeyframe());
+  for (std::size_t qi = 0; qi < nq; ++qi) {
+    MatchedKeyframe& b = (*best)[qi];
+    b.query_frame = query[qi].first;
+    b.distance = HUGE_VAL;
+    float least = std::numeric_limits<float>::infinity();
+    for (std::size_t r = 0; r < nr; ++r)
+      least = std::min(least, (*fast)[r * nq + qi]);
+    for (std::size_t r = 0; r < nr; ++r) {
+      if (!within((*fast)[r * nq + qi], least)) continue;
+      const double dist = RowDistance(rows[r], query[qi].second.data(), dim);
+      if (dist < b.distance) {
+        b.distance = dist;
+        b.keyframe_id = ids[r];
+      }
+    }
+  }
+  back->assign(nr, HUGE_VAL);
+  for (std::size_t r = 0; r < nr; ++r) {
+    const float* f = fast->data() + r * nq;
+    const float least = *std::min_element(f, f + nq);
+    for (std::size_t qi = 0; qi < nq; ++qi)
+      if (within(f[qi], least))
+        (*back)[r] = std::min(
+            (*back)[r], RowDistance(rows[r], query[qi].second.data(), dim));
+  }
+}
 
 bool SurelyFartherThan(const float* a, const float* b, int dim,
                        double limit_squared) {

@@ -24,6 +24,7 @@
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
+#include <utility>
 #include <vector>
 
 #include "kinesphere/catalog.h"
@@ -182,6 +183,33 @@ bool SurelyFartherThan(const float* a, const float* b, int dim,
 void RowsNotSurelyFarther(const float* q, int dim, double limit_squared,
                           const float* const* rows, std::size_t n,
                           std::vector<std::uint32_t>* maybe);
+// The squared distance of `a` and `b` (dim floats) as a float sum in
+// vector lanes (8 with AVX2, else 4), in no particular order: within a
+// relative 1e-5 of the exact value (n non-negative terms summed in any
+// order err by at most (n - 1) x 2^-24 relatively; 153 values: 9e-6).
+// For ranking candidates quickly before an exact computation.
+float FastSquaredDistance(const float* a, const float* b, int dim);
+// The relative margin by which FastSquaredDistance values are compared so
+// that the exact order is kept: ten times its error.
+inline constexpr double kFastDistanceMargin = 1e-4;
+
+// The plain distance of two rows of dim floats, summed in double in
+// order: what match counts and similar's scores are made of.
+double RowDistance(const float* a, const float* b, int dim);
+
+// For each query key-frame (query[i].second, dim floats) its nearest of
+// `rows` (the first of equals, in row order; ids[r] is row r's key-frame)
+// and for each row its nearest query key-frame, by RowDistance: exactly
+// what comparing every pair by RowDistance gives. Every pair is compared
+// by FastSquaredDistance first (several times quicker), and RowDistance
+// computed only for the pairs within its margin of a minimum, which the
+// exact minima always are. rows and query not empty; `fast` is scratch.
+void NearestBothWays(
+    const std::vector<const float*>& rows, const std::vector<std::int64_t>& ids,
+    const std::vector<std::pair<int, std::vector<float>>>& query, int dim,
+    std::vector<float>* fast, std::vector<MatchedKeyframe>* best,
+    std::vector<double>* back);
+
 // The same for n consecutive rows from `block`.
 void BlockRowsNotSurelyFarther(const float* q, int dim, double limit_squared,
                                const float* block, std::size_t n,
