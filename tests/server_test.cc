@@ -101,6 +101,23 @@ Got Get(const Server& s, const std::string& target) {
   return g;
 }
 
+// An API target and the kinesphere-query arguments (after --db) whose
+// output it must equal, byte for byte.
+struct ApiAndCommand {
+  std::string target, args;
+};
+void ExpectTheCommandsJson(const Server& s, const std::string& db,
+                           const std::vector<ApiAndCommand>& pairs) {
+  for (const ApiAndCommand& p : pairs) {
+    const testing::CommandResult cli =
+        RunProgram("kinesphere-query", db + p.args);
+    ASSERT_EQ(cli.exit_code, 0) << p.args << ": " << cli.err;
+    const Got g = Get(s, p.target);
+    ASSERT_EQ(g.status, 200) << p.target << ": " << g.body;
+    EXPECT_EQ(g.body, cli.out) << p.target << " vs " << p.args;
+  }
+}
+
 TEST(Server, EveryPageAndApiAnswers) {
   Archive a;
   auto s = StartOn(a.db);
@@ -157,10 +174,7 @@ TEST(Server, ApiJsonIsTheQueryCommandsJson) {
   const std::string kf = std::to_string(a.SomeKeyframe(perfs[1].id));
   const std::string db = "--db " + Quote(a.db) + " ";
   const std::string svg = a.dir.file("cli.svg");
-  struct Pair {
-    std::string target, args;
-  };
-  const std::vector<Pair> pairs = {
+  const std::vector<ApiAndCommand> pairs = {
       {"/api/performances", "list --format json"},
       {"/api/performances/" + id, "summary " + id + " --format json"},
       {"/api/performances/" + id + "?all=1",
@@ -174,14 +188,7 @@ TEST(Server, ApiJsonIsTheQueryCommandsJson) {
       {"/api/compare?a=" + id + "&b=" + std::to_string(perfs[2].id),
        "compare " + id + " " + std::to_string(perfs[2].id) + " --format json"},
   };
-  for (const Pair& p : pairs) {
-    const testing::CommandResult cli =
-        RunProgram("kinesphere-query", db + p.args);
-    ASSERT_EQ(cli.exit_code, 0) << p.args << ": " << cli.err;
-    const Got g = Get(*s, p.target);
-    ASSERT_EQ(g.status, 200) << p.target << ": " << g.body;
-    EXPECT_EQ(g.body, cli.out) << p.target << " vs " << p.args;
-  }
+  ExpectTheCommandsJson(*s, db, pairs);
   const testing::CommandResult cli =
       RunProgram("kinesphere-query",
                  db + "summary " + id + " --svg " + Quote(svg) + " --max 3");
@@ -206,10 +213,7 @@ TEST(Server, FilteredApiIsTheFilteredQueryCommands) {
   const std::string id = std::to_string(perfs[0].id);
   const std::string kf = std::to_string(a.SomeKeyframe(perfs[0].id));
   const std::string db = "--db " + Quote(a.db) + " ";
-  struct Pair {
-    std::string target, args;
-  };
-  const std::vector<Pair> pairs = {
+  const std::vector<ApiAndCommand> pairs = {
       {"/api/performances?where=style=Noh",
        "list --where style=Noh --format json"},
       {"/api/performances?tag=solo&tag=mask",
@@ -221,14 +225,7 @@ TEST(Server, FilteredApiIsTheFilteredQueryCommands) {
       {"/api/performances/" + id + "/similar?where=style=Noh&n=2",
        "similar " + id + " --where style=Noh -n 2 --format json"},
   };
-  for (const Pair& p : pairs) {
-    const testing::CommandResult cli =
-        RunProgram("kinesphere-query", db + p.args);
-    ASSERT_EQ(cli.exit_code, 0) << p.args << ": " << cli.err;
-    const Got g = Get(*s, p.target);
-    ASSERT_EQ(g.status, 200) << p.target << ": " << g.body;
-    EXPECT_EQ(g.body, cli.out) << p.target << " vs " << p.args;
-  }
+  ExpectTheCommandsJson(*s, db, pairs);
   EXPECT_NE(Get(*s, "/api/performances?where=style=Noh").body,
             Get(*s, "/api/performances").body);
   // As a browser's form sends them ('=' encoded).

@@ -207,29 +207,37 @@ void BatchSse(const float* q, int dim, float reject, const float* const* rows,
 
 #if defined(__x86_64__) && defined(__GNUC__)
 #define KINESPHERE_AVX2 1
+typedef float V8 __attribute__((vector_size(32)));
+// a[0..8) - b[0..8).
+__attribute__((target("avx2"))) inline V8 Diff8(const float* a,
+                                                const float* b) {
+  V8 x, y;
+  __builtin_memcpy(&x, a, sizeof x);
+  __builtin_memcpy(&y, b, sizeof y);
+  return x - y;
+}
+
+// The sum of 8 lanes.
+__attribute__((target("avx2"))) inline float LaneSum(V8 acc) {
+  typedef float V4 __attribute__((vector_size(16)));
+  V4 lo, hi;
+  __builtin_memcpy(&lo, &acc, sizeof lo);
+  __builtin_memcpy(&hi, reinterpret_cast<const char*>(&acc) + sizeof lo,
+                   sizeof hi);
+  const V4 h = lo + hi;
+  return (h[0] + h[2]) + (h[1] + h[3]);
+}
 // The same with 8 lanes, for processors that have AVX2 (chosen at run
 // time: the build itself targets plain x86-64).
 __attribute__((target("avx2"))) inline bool SurelyFartherAvx2(const float* a,
                                                               const float* b,
                                                               int dim,
                                                               float reject) {
-  typedef float V8 __attribute__((vector_size(32)));
-  typedef float V4 __attribute__((vector_size(16)));
   V8 acc = {0, 0, 0, 0, 0, 0, 0, 0};
   for (int i = 0; i + 16 <= dim; i += 16) {
-    V8 x0, x1, y0, y1;
-    __builtin_memcpy(&x0, a + i, sizeof x0);
-    __builtin_memcpy(&x1, a + i + 8, sizeof x1);
-    __builtin_memcpy(&y0, b + i, sizeof y0);
-    __builtin_memcpy(&y1, b + i + 8, sizeof y1);
-    const V8 d0 = x0 - y0, d1 = x1 - y1;
+    const V8 d0 = Diff8(a + i, b + i), d1 = Diff8(a + i + 8, b + i + 8);
     acc += d0 * d0 + d1 * d1;
-    V4 lo, hi;
-    __builtin_memcpy(&lo, &acc, sizeof lo);
-    __builtin_memcpy(&hi, reinterpret_cast<const char*>(&acc) + sizeof lo,
-                     sizeof hi);
-    const V4 h = lo + hi;
-    if ((h[0] + h[2]) + (h[1] + h[3]) > reject) return true;
+    if (LaneSum(acc) > reject) return true;
   }
   return false;
 }
@@ -283,35 +291,19 @@ float FastSquaredSse(const float* a, const float* b, int dim) {
 #ifdef KINESPHERE_AVX2
 __attribute__((target("avx2"))) float FastSquaredAvx2(const float* a,
                                                       const float* b, int dim) {
-  typedef float V8 __attribute__((vector_size(32)));
   V8 acc0 = {}, acc1 = {};
   int i = 0;
   for (; i + 16 <= dim; i += 16) {
-    V8 x0, x1, y0, y1;
-    __builtin_memcpy(&x0, a + i, sizeof x0);
-    __builtin_memcpy(&x1, a + i + 8, sizeof x1);
-    __builtin_memcpy(&y0, b + i, sizeof y0);
-    __builtin_memcpy(&y1, b + i + 8, sizeof y1);
-    const V8 d0 = x0 - y0, d1 = x1 - y1;
+    const V8 d0 = Diff8(a + i, b + i), d1 = Diff8(a + i + 8, b + i + 8);
     acc0 += d0 * d0;
     acc1 += d1 * d1;
   }
   if (i + 8 <= dim) {
-    V8 x, y;
-    __builtin_memcpy(&x, a + i, sizeof x);
-    __builtin_memcpy(&y, b + i, sizeof y);
-    const V8 d = x - y;
+    const V8 d = Diff8(a + i, b + i);
     acc0 += d * d;
     i += 8;
   }
-  typedef float V4 __attribute__((vector_size(16)));
-  const V8 acc = acc0 + acc1;
-  V4 lo, hi;
-  __builtin_memcpy(&lo, &acc, sizeof lo);
-  __builtin_memcpy(&hi, reinterpret_cast<const char*>(&acc) + sizeof lo,
-                   sizeof hi);
-  const V4 h = lo + hi;
-  float sum = (h[0] + h[2]) + (h[1] + h[3]);
+  float sum = LaneSum(acc0 + acc1);
   for (; i < dim; ++i) sum += (a[i] - b[i]) * (a[i] - b[i]);
   return sum;
 }
