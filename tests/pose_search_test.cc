@@ -1510,5 +1510,61 @@ TEST(PoseSearch, AFilteredSimilarKeepsOnlyThePassingTakes) {
             std::string::npos);
 }
 
+// Regression (the server's filters): with an index cache, the takes'
+// briefs are read once per catalog state, so a filtered query must still
+// see a take added since, a take removed since, and a manifest edited
+// since (metadata is read per query: editing it leaves the state alone).
+TEST(PoseSearch, AFilteredQueryWithTheCacheFollowsTheCatalog) {
+  TaggedArchive a;
+  PoseIndexCache cache;
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.keyframe = 1;
+  o.n = 50;
+  o.index_cache = &cache;
+  o.filter = Filter({"path~t"}, {});
+  Result<PoseAnswer> r = FindPose(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->filter_performances, 20);
+  o.filter = Filter({}, {"even"});
+  EXPECT_EQ(FindPose(o)->filter_performances, 10);
+
+  synth::SynthOptions so;
+  so.frames = 240;
+  so.period_frames = 77;
+  so.seed = 999;
+  testing::WriteFile(a.dir.file("takes/t20.bvh"), synth::SynthesizeBvh(so));
+  std::string manifest = testing::ReadFile(a.dir.file("takes/kinesphere.csv"));
+  manifest += "t20.bvh,Noh,even\n";
+  testing::WriteFile(a.dir.file("takes/kinesphere.csv"), manifest);
+  fs::remove(a.dir.file("takes/t02.bvh"));
+  IngestOptions io;
+  io.db_path = a.db;
+  io.paths = {a.dir.file("takes")};
+  io.prune = true;
+  ASSERT_TRUE(Ingest(io).ok());
+  o.keyframe.reset();
+  o.file = a.dir.file("takes/t20.bvh");
+  o.frame = 10;
+  o.filter = Filter({"path~t"}, {});
+  r = FindPose(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->filter_performances, 20);  // t20 in, t02 out
+  o.filter = Filter({}, {"even"});
+  r = FindPose(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->filter_performances, 10);  // t20 even, t02 gone
+  for (const PoseMatch& m : r->results)
+    EXPECT_EQ(m.path.find("t02.bvh"), std::string::npos);
+
+  // Only the manifest changes: every take is "even" now.
+  manifest = "path,tags\n*.bvh,even\n";
+  testing::WriteFile(a.dir.file("takes/kinesphere.csv"), manifest);
+  ASSERT_TRUE(Ingest(io).ok());
+  r = FindPose(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->filter_performances, 20);
+}
+
 }  // namespace
 }  // namespace kinesphere

@@ -377,16 +377,17 @@ struct Allowed {
 // nullopt without a filter.
 Result<std::optional<Allowed>> AllowedBy(Catalog& cat,
                                          const MetadataFilter& filter,
-                                         int version) {
+                                         int version, PoseIndexCache* cache) {
   if (filter.empty()) return std::optional<Allowed>();
-  Result<std::vector<Catalog::PerformanceBrief>> briefs = cat.Briefs();
+  Result<std::shared_ptr<const internal::Briefs>> briefs =
+      internal::BriefsOf(cat, cache);
   if (!briefs.ok()) return briefs.status();
   Result<std::map<std::int64_t, Metadata>> meta = cat.AllMetadata();
   if (!meta.ok()) return meta.status();
   static const Metadata kNone;
   Allowed a;
   a.filter = filter.Describe();
-  for (const Catalog::PerformanceBrief& b : *briefs) {
+  for (const Catalog::PerformanceBrief& b : **briefs) {
     if (!b.has_descriptors || b.descriptor_version != version) continue;
     ++a.searchable;
     auto m = meta->find(b.id);
@@ -503,8 +504,10 @@ Status RetryOnFault(Catalog& cat, const Space& space, bool exact,
 template <typename Answer>
 Result<std::optional<Allowed>> FilterFor(Catalog& cat,
                                          const MetadataFilter& filter,
-                                         int version, Answer* answer) {
-  Result<std::optional<Allowed>> allowed = AllowedBy(cat, filter, version);
+                                         int version, PoseIndexCache* cache,
+                                         Answer* answer) {
+  Result<std::optional<Allowed>> allowed =
+      AllowedBy(cat, filter, version, cache);
   if (!allowed.ok() || !*allowed) return allowed;
   answer->filter = (*allowed)->filter;
   answer->filter_performances = static_cast<int>((*allowed)->ids.size());
@@ -597,7 +600,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   space.version = *version;
   space.form = q->form;
   Result<std::optional<Allowed>> allowed =
-      FilterFor(cat, o.filter, *version, &answer);
+      FilterFor(cat, o.filter, *version, o.index_cache, &answer);
   if (!allowed.ok()) return allowed.status();
   if (*allowed && (*allowed)->ids.empty()) return answer;
   const std::set<std::int64_t>* only = OnlyOf(*allowed);
@@ -798,7 +801,7 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   answer.query_keyframes = static_cast<int>(query.size());
 
   Result<std::optional<Allowed>> allowed =
-      FilterFor(cat, o.filter, *version, &answer);
+      FilterFor(cat, o.filter, *version, o.index_cache, &answer);
   if (!allowed.ok()) return allowed.status();
   if (*allowed && (*allowed)->ids.empty()) return answer;
   const std::set<std::int64_t>* only = OnlyOf(*allowed);

@@ -510,9 +510,11 @@ struct PoseIndexCache::Impl {
     std::shared_ptr<const IndexedRows> base;
     bool exact = false;  // the base is a scan
   };
-  std::mutex mu;  // guards slots, versions, building
+  std::mutex mu;  // guards slots, versions, briefs, building
   std::map<std::string, Slot> slots;
   std::vector<std::pair<std::string, std::map<int, int>>> versions;
+  std::vector<std::pair<std::string, std::shared_ptr<const internal::Briefs>>>
+      briefs;          // the last kStates states
   std::mutex make_mu;  // one searcher made at a time
   std::atomic<int> made{0};
   std::atomic<int> bases{0};
@@ -693,6 +695,31 @@ Result<std::map<int, int>> DescriptorVersions(Catalog& cat,
   if (c.versions.size() > PoseIndexCache::Impl::kStates)
     c.versions.erase(c.versions.begin());
   return v;
+}
+
+Result<std::shared_ptr<const Briefs>> BriefsOf(Catalog& cat,
+                                               PoseIndexCache* cache) {
+  const auto read = [&]() -> Result<std::shared_ptr<const Briefs>> {
+    Result<Briefs> b = cat.Briefs();
+    if (!b.ok()) return b.status();
+    return std::make_shared<const Briefs>(std::move(b).value());
+  };
+  if (cache == nullptr) return read();
+  Result<std::pair<std::string, std::string>> state = StateOf(cat);
+  if (!state.ok()) return state.status();
+  PoseIndexCache::Impl& c = cache->impl();
+  {
+    std::lock_guard<std::mutex> lock(c.mu);
+    for (const auto& [s, b] : c.briefs)
+      if (s == state->second) return b;
+  }
+  Result<std::shared_ptr<const Briefs>> b = read();
+  if (!b.ok()) return b.status();
+  std::lock_guard<std::mutex> lock(c.mu);
+  c.briefs.emplace_back(state->second, *b);
+  if (c.briefs.size() > PoseIndexCache::Impl::kStates)
+    c.briefs.erase(c.briefs.begin());
+  return b;
 }
 
 Result<std::shared_ptr<const Searcher>> GetSearcher(

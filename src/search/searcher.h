@@ -169,6 +169,13 @@ Result<std::shared_ptr<const Searcher>> GetSearcher(
 Result<std::map<int, int>> DescriptorVersions(Catalog& cat,
                                               PoseIndexCache* cache);
 
+// The catalog's performance briefs (Catalog::Briefs), read once per
+// catalog state when `cache` is given: they change only with a Put, Remove
+// or Touch, each of which gives the catalog a new state token.
+using Briefs = std::vector<Catalog::PerformanceBrief>;
+Result<std::shared_ptr<const Briefs>> BriefsOf(Catalog& cat,
+                                               PoseIndexCache* cache);
+
 // Whether the squared distance of `a` and `b` (dim floats) is surely above
 // `limit_squared`, quickly: a float sum over vector lanes (8 with AVX2,
 // else 4), checked every 16 values, that passes the limit by a margin of
