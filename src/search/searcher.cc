@@ -677,49 +677,52 @@ void Yielding() {}
 
 }  // namespace
 
-Result<std::map<int, int>> DescriptorVersions(Catalog& cat,
-                                              PoseIndexCache* cache) {
-  if (cache == nullptr) return cat.DescriptorVersions();
-  Result<std::pair<std::string, std::string>> state = StateOf(cat);
-  if (!state.ok()) return state.status();
-  PoseIndexCache::Impl& c = cache->impl();
-  {
-    std::lock_guard<std::mutex> lock(c.mu);
-    for (const auto& [s, v] : c.versions)
-      if (s == state->second) return v;
-  }
-  Result<std::map<int, int>> v = cat.DescriptorVersions();
-  if (!v.ok()) return v.status();
-  std::lock_guard<std::mutex> lock(c.mu);
-  c.versions.emplace_back(state->second, *v);
-  if (c.versions.size() > PoseIndexCache::Impl::kStates)
-    c.versions.erase(c.versions.begin());
-  return v;
-}
+namespace {
 
-Result<std::shared_ptr<const Briefs>> BriefsOf(Catalog& cat,
-                                               PoseIndexCache* cache) {
-  const auto read = [&]() -> Result<std::shared_ptr<const Briefs>> {
-    Result<Briefs> b = cat.Briefs();
-    if (!b.ok()) return b.status();
-    return std::make_shared<const Briefs>(std::move(b).value());
-  };
+// What `read` gives for the catalog's state, read once per state when
+// `cache` is given and kept for the last kStates states in (cache->*kept).
+template <typename T, typename Read>
+Result<T> OncePerState(
+    Catalog& cat, PoseIndexCache* cache,
+    std::vector<std::pair<std::string, T>> PoseIndexCache::Impl::*kept,
+    Read read) {
   if (cache == nullptr) return read();
   Result<std::pair<std::string, std::string>> state = StateOf(cat);
   if (!state.ok()) return state.status();
   PoseIndexCache::Impl& c = cache->impl();
+  std::vector<std::pair<std::string, T>>& states = c.*kept;
   {
     std::lock_guard<std::mutex> lock(c.mu);
-    for (const auto& [s, b] : c.briefs)
-      if (s == state->second) return b;
+    for (const auto& [s, v] : states)
+      if (s == state->second) return v;
   }
-  Result<std::shared_ptr<const Briefs>> b = read();
-  if (!b.ok()) return b.status();
+  Result<T> v = read();
+  if (!v.ok()) return v.status();
   std::lock_guard<std::mutex> lock(c.mu);
-  c.briefs.emplace_back(state->second, *b);
-  if (c.briefs.size() > PoseIndexCache::Impl::kStates)
-    c.briefs.erase(c.briefs.begin());
-  return b;
+  states.emplace_back(state->second, *v);
+  if (states.size() > PoseIndexCache::Impl::kStates)
+    states.erase(states.begin());
+  return v;
+}
+
+}  // namespace
+
+Result<std::map<int, int>> DescriptorVersions(Catalog& cat,
+                                              PoseIndexCache* cache) {
+  return OncePerState<std::map<int, int>>(
+      cat, cache, &PoseIndexCache::Impl::versions,
+      [&] { return cat.DescriptorVersions(); });
+}
+
+Result<std::shared_ptr<const Briefs>> BriefsOf(Catalog& cat,
+                                               PoseIndexCache* cache) {
+  return OncePerState<std::shared_ptr<const Briefs>>(
+      cat, cache, &PoseIndexCache::Impl::briefs,
+      [&]() -> Result<std::shared_ptr<const Briefs>> {
+        Result<Briefs> b = cat.Briefs();
+        if (!b.ok()) return b.status();
+        return std::make_shared<const Briefs>(std::move(b).value());
+      });
 }
 
 Result<std::shared_ptr<const Searcher>> GetSearcher(
