@@ -93,6 +93,8 @@ struct MetadataFilter {
     std::string key;    // normalised; "path" and "format" are the take's own
     std::string value;  // compared ignoring ASCII case
     bool substring = false;  // KEY~TEXT: `value` anywhere in the value
+    // "KEY=VALUE" or "KEY~TEXT": what ParseWhere reads back as this.
+    std::string Text() const { return key + (substring ? "~" : "=") + value; }
   };
   std::vector<Condition> where;
   std::vector<std::string> tags;  // each must be one of the take's tags

@@ -484,9 +484,7 @@ bool MetadataFilter::Matches(const Metadata& metadata, const std::string& path,
 
 std::string MetadataFilter::Describe() const {
   std::string out;
-  for (const Condition& c : where)
-    out +=
-        (out.empty() ? "" : ", ") + c.key + (c.substring ? "~" : "=") + c.value;
+  for (const Condition& c : where) out += (out.empty() ? "" : ", ") + c.Text();
   for (const std::string& t : tags)
     out += (out.empty() ? "tag " : ", tag ") + t;
   return out;

@@ -73,11 +73,13 @@ std::vector<std::pair<std::string, std::string>> FilterTerms(
     const MetadataFilter& f) {
   std::vector<std::pair<std::string, std::string>> terms;
   for (const MetadataFilter::Condition& c : f.where)
-    terms.emplace_back("where", c.key + (c.substring ? "~" : "=") + c.value);
+    terms.emplace_back("where", c.Text());
   for (const std::string& t : f.tags) terms.emplace_back("tag", t);
   return terms;
 }
 
+// A query parameter's value: RFC 3986's unreserved characters as they are,
+// every other byte %XX.
 std::string UrlEncode(std::string_view v) {
   static const char kHex[] = "0123456789ABCDEF";
   std::string out;
@@ -174,19 +176,7 @@ std::string ArchivePage(const std::string& db_name,
     const bool current = v.sort == key;
     std::string href = std::string("/?sort=") + key;
     if (current && !v.descending) href += "&amp;desc=1";
-    if (!v.filter.empty()) {
-      std::string q;
-      for (unsigned char c : v.filter) {
-        if (std::isalnum(c) || c == '-' || c == '_' || c == '.') {
-          q += static_cast<char>(c);
-        } else {
-          char buf[4];
-          std::snprintf(buf, sizeof buf, "%%%02X", c);
-          q += buf;
-        }
-      }
-      href += "&amp;q=" + q;
-    }
+    if (!v.filter.empty()) href += "&amp;q=" + UrlEncode(v.filter);
     std::string arrow;
     if (current) arrow = v.descending ? " \xE2\x96\xBC" : " \xE2\x96\xB2";
     return std::string("<th") + (num ? " class=\"num\"" : "") + "><a href=\"" +
