@@ -40,6 +40,15 @@ std::map<std::int64_t, std::vector<std::int64_t>> CopiesOf(
   return copies;
 }
 
+// The performances of `all` that pass `filter`, in order.
+std::vector<PerformanceRecord> Passing(
+    const std::vector<PerformanceRecord>& all, const MetadataFilter& filter) {
+  std::vector<PerformanceRecord> kept;
+  for (const PerformanceRecord& p : all)
+    if (filter.Matches(p.metadata, p.path, p.format)) kept.push_back(p);
+  return kept;
+}
+
 // Metadata as JSON: each column's text; tags as an array.
 json MetadataJson(const Metadata& m) {
   json j = json::object();
@@ -219,15 +228,13 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   // Copies are named among all performances, whatever the filter keeps.
   const std::map<std::int64_t, std::vector<std::int64_t>> copies =
       CopiesOf(*all);
-  std::vector<PerformanceRecord> kept;
-  for (const PerformanceRecord& p : *all)
-    if (o.filter.Matches(p.metadata, p.path, p.format)) kept.push_back(p);
+  const std::vector<PerformanceRecord> kept = Passing(*all, o.filter);
   const std::size_t total = all->size();
   const std::vector<PerformanceRecord>* list = &kept;
   const std::vector<std::string> columns = MetadataColumns(*list);
   switch (o.format) {
     case OutputFormat::kJson:
-      out << ListJson(*all, o.filter);
+      out << ListJson(*list, copies);
       break;
     case OutputFormat::kCsv:
       out << "id,path,frames,fps,duration_s,keyframe_count,"
@@ -348,10 +355,7 @@ std::string ListJson(const std::vector<PerformanceRecord>& list) {
 
 std::string ListJson(const std::vector<PerformanceRecord>& all,
                      const MetadataFilter& filter) {
-  std::vector<PerformanceRecord> kept;
-  for (const PerformanceRecord& p : all)
-    if (filter.Matches(p.metadata, p.path, p.format)) kept.push_back(p);
-  return ListJson(kept, CopiesOf(all));
+  return ListJson(Passing(all, filter), CopiesOf(all));
 }
 
 std::string ListJson(
