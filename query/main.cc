@@ -97,11 +97,21 @@ int main(int argc, char** argv) {
       "key-frames, and their metadata (performer, piece, style, tags, ...)");
   add_format(list_cmd);
   add_filter(list_cmd);
+  list_cmd
+      ->add_option("--copies-of", list.copies_of,
+                   "only this performance and its byte-identical copies "
+                   "(its copy group: the same recording at other paths)")
+      ->type_name("PERF");
   list_cmd->footer(
+      "Takes with byte-identical content at several paths (a calibration "
+      "take copied into every session folder) form a copy group, named by "
+      "its smallest id: the copies column says how many others there are "
+      "and which group; --copies-of lists one group's paths.\n"
       "Examples:\n"
       "  kinesphere-query list --where style=Noh\n"
       "  kinesphere-query list --where performer~kanze --tag solo\n"
-      "  kinesphere-query list --where path~/2019/ --format csv");
+      "  kinesphere-query list --where path~/2019/ --format csv\n"
+      "  kinesphere-query list --copies-of 12");
 
   kinesphere::SummaryOptions summary;
   CLI::App* summary_cmd = app.add_subcommand(

@@ -649,26 +649,37 @@ TEST(Programs, JsonForANameThatIsNotUtf8) {
 }
 
 // Issue 11: byte-identical content at two paths is flagged: list shows the
-// copies, summary names them.
+// copy group, summary names the copies (issue 19: by group and count, the
+// paths with --copies-of).
 TEST(Programs, ListAndSummaryFlagCopies) {
   Archive a;
   a.Write("kabuki/hagoromo_again.bvh", Synth(60));  // = noh/hagoromo.bvh
   a.IndexAll();
   const std::int64_t orig = a.IdOf("noh/hagoromo.bvh");
   const std::int64_t copy = a.IdOf("kabuki/hagoromo_again.bvh");
+  const std::int64_t group = std::min(orig, copy);
   CommandResult r = Query(a.db(), "list --format json");
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   for (const auto& p : ParseJson(r)["performances"]) {
     const std::int64_t id = p["id"].get<std::int64_t>();
-    if (id == orig)
-      EXPECT_EQ(p["copies"], json::array({copy}));
-    else if (id == copy)
-      EXPECT_EQ(p["copies"], json::array({orig}));
-    else
-      EXPECT_TRUE(p["copies"].empty()) << p.dump();
+    if (id == orig || id == copy) {
+      EXPECT_EQ(p["copy_group"], group) << p.dump();
+      EXPECT_EQ(p["copy_count"], 1) << p.dump();
+    } else {
+      EXPECT_TRUE(p["copy_group"].is_null()) << p.dump();
+      EXPECT_EQ(p["copy_count"], 0) << p.dump();
+    }
   }
   r = Query(a.db(), "list");
-  EXPECT_NE(r.out.find("2 are byte-identical copies"), std::string::npos)
+  EXPECT_NE(r.out.find("2 of them in 1 copy group"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("1 (group " + std::to_string(group) + ")"),
+            std::string::npos)
+      << r.out;
+  r = Query(a.db(), "list --copies-of noh/hagoromo.bvh --format csv");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_EQ(Lines(r.out).size(), 3u) << r.out;
+  EXPECT_NE(r.out.find(a.path("kabuki/hagoromo_again.bvh")), std::string::npos)
       << r.out;
   r = Query(a.db(), "summary " + std::to_string(orig) + " --format json");
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
@@ -681,6 +692,64 @@ TEST(Programs, ListAndSummaryFlagCopies) {
                        std::to_string(copy)),
             std::string::npos)
       << r.out;
+}
+
+// Issue 19, polish: compare said 3.98 s of a take list and summary gave as
+// 4.00 s ((frames - 1) / fps against frames / fps), rates were "60.00" in
+// the tables and "60" in the picture, and one take was "1 performances",
+// "1 frames".
+TEST(Programs, RegressionOneDurationOneRateAndSingulars) {
+  Archive a;
+  a.IndexAll();
+  const std::string take = "240 frames at 60 fps (4.00 s)";
+  CommandResult r = Query(a.db(), "summary solo.bvh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find(take), std::string::npos) << r.out;
+  r = Query(a.db(), "compare noh/hagoromo.bvh solo.bvh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find(take + ", "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("3.98"), std::string::npos) << r.out;
+  for (const std::string& target :
+       {a.path("solo.bvh"), std::string("solo.bvh")}) {
+    r = Query(a.db(), "info " + Quote(target));
+    ASSERT_EQ(r.exit_code, 0) << Describe(r);
+    EXPECT_NE(r.out.find("240 at 60 fps (4.00 s)"), std::string::npos) << r.out;
+  }
+  r = Query(a.db(), "list");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  for (const std::string& line : Lines(r.out))
+    if (line.find(a.path("solo.bvh")) != std::string::npos)
+      EXPECT_TRUE(std::regex_search(line, std::regex(" 240 +60 +4\\.00 ")))
+          << line;
+  const std::string svg = a.dir().file("solo.svg");
+  r = Query(a.db(), "summary solo.bvh --svg " + Quote(svg));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(ReadFile(svg).find(take), std::string::npos);
+
+  // One take of one frame.
+  TempDir one;
+  std::string bvh = ReadFile(FixturePath("bvh/minimal.bvh"));
+  bvh = bvh.substr(0, bvh.find("Frames: 3")) +
+        "Frames: 1\nFrame Time: 0.0333333\n0 90 0 0 0 0 0 0 0\n";
+  WriteFile(one.file("one.bvh"), bvh);
+  const std::string db = one.file("k.db");
+  r = Index(db, Quote(one.file("one.bvh")));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  r = Query(db, "list");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_EQ(Lines(r.out).back(), "1 performance") << r.out;
+  r = Query(db, "summary one.bvh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("bvh, 1 frame at 30 fps (0.03 s), 3 body points"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("0 key-frames selected of 0 raw volume extrema"),
+            std::string::npos)
+      << r.out;
+  r = Query(db, "info one.bvh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("1 at 30 fps (0.03 s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3 skeleton joints"), std::string::npos) << r.out;
 }
 
 // Metadata from a manifest, end to end (issue 11): warnings naming the

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -134,6 +135,118 @@ TEST(Query, CompareIsOneSnapshotWhileTheTakesAreReindexed) {
   EXPECT_GT(puts.load(), 0);
   EXPECT_EQ(failed, 0) << failed << " of " << runs
                        << " comparisons failed, e.g.: " << first_problem;
+}
+
+// A catalog of `copies` takes with one content (a calibration take copied
+// into every session folder) and one take of its own; returns the ids.
+std::vector<std::int64_t> PutCopies(const std::string& db, int copies) {
+  synth::SynthOptions so;
+  so.frames = 120;
+  so.fps = 60;
+  so.period_frames = 30;
+  Result<Motion> m =
+      ReadMotionFromBuffer("/archive/cal.bvh", synth::SynthesizeBvh(so));
+  EXPECT_TRUE(m.ok()) << m.status().message();
+  IndexedTake take = BuildTake(*m, TakeOptions{});
+  Result<std::unique_ptr<Catalog>> cat = Catalog::Open(db, true);
+  EXPECT_TRUE(cat.ok()) << cat.status().message();
+  std::vector<std::int64_t> ids;
+  for (int i = 0; i <= copies; ++i) {
+    take.performance.path =
+        i == copies
+            ? "/archive/own.bvh"
+            : "/archive/session_" + std::to_string(1000 + i) + "/cal.bvh";
+    take.performance.content_hash =
+        i == copies ? "00000000000000ff" : "0123456789abcdef";
+    Result<std::int64_t> id = (*cat)->Put(take);
+    EXPECT_TRUE(id.ok()) << id.status().message();
+    ids.push_back(id.ok() ? *id : 0);
+  }
+  return ids;
+}
+
+// Issue 19, point 12: N byte-identical takes each listed the N - 1 others
+// as copies (at N = 2,000 `list --format json` was 54 MB and took 324 MB).
+// Copies are named by their group and counted: each entry of list is the
+// same size whatever N is, summary names at most kMaxCopiesNamed of them,
+// and --copies-of lists one group.
+TEST(Query, RegressionIdenticalCopiesAreNamedByGroupAndCounted) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  const int n = kMaxCopiesNamed + 10;
+  const std::vector<std::int64_t> ids = PutCopies(db, n);
+  const std::int64_t group = *std::min_element(ids.begin(), ids.end() - 1);
+  ListOptions lo;
+  lo.db_path = db;
+  lo.format = OutputFormat::kJson;
+  std::ostringstream out;
+  ASSERT_TRUE(RunList(lo, out).ok());
+  const json list = json::parse(out.str());
+  ASSERT_EQ(list["performances"].size(), static_cast<std::size_t>(n + 1));
+  for (const json& p : list["performances"]) {
+    EXPECT_FALSE(p.contains("copies")) << "no list of the others: " << p;
+    if (p["path"] == "/archive/own.bvh") {
+      EXPECT_TRUE(p["copy_group"].is_null()) << p;
+      EXPECT_EQ(p["copy_count"], 0) << p;
+    } else {
+      EXPECT_EQ(p["copy_group"], group) << p;
+      EXPECT_EQ(p["copy_count"], n - 1) << p;
+    }
+  }
+  // The same answer in the table: one short cell per take.
+  lo.format = OutputFormat::kTable;
+  std::ostringstream table;
+  ASSERT_TRUE(RunList(lo, table).ok());
+  EXPECT_NE(table.str().find(std::to_string(n - 1) + " (group " +
+                             std::to_string(group) + ")"),
+            std::string::npos)
+      << table.str();
+  EXPECT_NE(table.str().find(std::to_string(n) + " of them in 1 copy group"),
+            std::string::npos)
+      << table.str();
+
+  // summary: a bounded list, the count and the group.
+  SummaryOptions so;
+  so.db_path = db;
+  so.performance = std::to_string(ids[3]);
+  so.format = OutputFormat::kJson;
+  std::ostringstream sum;
+  ASSERT_TRUE(RunSummary(so, sum).ok());
+  const json perf = json::parse(sum.str())["performance"];
+  EXPECT_EQ(perf["copies"].size(), static_cast<std::size_t>(kMaxCopiesNamed));
+  EXPECT_EQ(perf["copy_count"], n - 1);
+  EXPECT_EQ(perf["copy_group"], group);
+  for (const json& c : perf["copies"]) EXPECT_NE(c["id"], ids[3]) << c;
+  so.format = OutputFormat::kTable;
+  std::ostringstream sum_table;
+  ASSERT_TRUE(RunSummary(so, sum_table).ok());
+  EXPECT_NE(sum_table.str().find(
+                "... and " + std::to_string(n - 1 - kMaxCopiesNamed) +
+                " more copies (copy group " + std::to_string(group) + ", " +
+                std::to_string(n) + " performances; "),
+            std::string::npos)
+      << sum_table.str();
+
+  // --copies-of: the group's paths, on request.
+  lo.format = OutputFormat::kJson;
+  lo.copies_of = "/archive/session_1007/cal.bvh";
+  std::ostringstream of;
+  ASSERT_TRUE(RunList(lo, of).ok());
+  const json group_list = json::parse(of.str());
+  EXPECT_EQ(group_list["performances"].size(), static_cast<std::size_t>(n));
+  for (const json& p : group_list["performances"])
+    EXPECT_NE(p["path"], "/archive/own.bvh");
+  lo.copies_of = "own.bvh";
+  std::ostringstream own;
+  ASSERT_TRUE(RunList(lo, own).ok());
+  EXPECT_EQ(json::parse(own.str())["performances"].size(), 1u);
+  lo.copies_of = "nosuch.bvh";
+  std::ostringstream none;
+  Status st = RunList(lo, none);
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("--copies-of: no performance matches"),
+            std::string::npos)
+      << st.message();
 }
 
 }  // namespace

@@ -29,6 +29,34 @@ TEST(TextOutput, DisplayWidthCountsColumnsNotBytes) {
   EXPECT_EQ(DisplayWidth("a\xE7\xBE"), 3u);                 // cut short
 }
 
+// Issue 19, polish: "1 performances", "1 frames at 30.00 fps".
+TEST(TextOutput, CountSaysOneInTheSingular) {
+  EXPECT_EQ(Count(1, "performance"), "1 performance");
+  EXPECT_EQ(Count(0, "performance"), "0 performances");
+  EXPECT_EQ(Count(2, "frame"), "2 frames");
+  EXPECT_EQ(Count(1, "copy", "copies"), "1 copy");
+  EXPECT_EQ(Count(7, "copy", "copies"), "7 copies");
+  EXPECT_EQ(Count(-1, "frame"), "-1 frames");
+}
+
+// One rate and one duration for one take everywhere: frames / fps
+// seconds (compare said (frames - 1) / fps: 32.48 s where list said
+// 32.50 s), the rate without trailing zeros.
+TEST(TextOutput, FpsAndDurationAreWrittenOneWay) {
+  EXPECT_EQ(FpsText(30), "30");
+  EXPECT_EQ(FpsText(120.0), "120");
+  EXPECT_EQ(FpsText(29.97), "29.97");
+  EXPECT_EQ(FpsText(107.5268783569336), "107.527");
+  EXPECT_EQ(FpsText(25.000001907348633), "25");
+  EXPECT_EQ(FpsText(1000), "1000");
+  EXPECT_EQ(FpsText(0.5), "0.5");
+  EXPECT_EQ(FpsText(std::numeric_limits<double>::quiet_NaN()), "-");
+  EXPECT_EQ(DurationText(3250, 100), "32.50");
+  EXPECT_EQ(DurationText(128, 30), "4.27");
+  EXPECT_EQ(DurationText(1, 100), "0.01");
+  EXPECT_EQ(DurationText(10, 0), "-");
+}
+
 // Columns after a CJK path were shifted left by a third of its bytes.
 TEST(TextOutput, RegressionPrintTableLinesUpWideCharacters) {
   std::ostringstream out;

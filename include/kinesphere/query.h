@@ -28,6 +28,9 @@ struct ListOptions {
   OutputFormat format = OutputFormat::kTable;
   // Only the performances that pass (--where, --tag; metadata.h).
   MetadataFilter filter;
+  // When not empty (--copies-of PERF): only the performances whose content
+  // is byte-identical to this one's (it included), i.e. its copy group.
+  std::string copies_of;
   // Where to say how the catalog was opened when it matters (read as an
   // immutable file on read-only media), or nullptr.
   std::ostream* notes = nullptr;
@@ -67,6 +70,23 @@ Status RunSimilar(const SimilarOptions& options, OutputFormat format,
 // to give the same answers. Each JSON document is exactly what
 // `--format json` prints (two-space indent, a final newline).
 //
+// Performances with byte-identical content (the same recording at several
+// paths: a calibration take copied into every session folder) form a copy
+// group, named by its smallest performance id. Answers name a performance's
+// group and count its copies; they list the copies' paths only on request
+// (`list --copies-of PERF`) or at most kMaxCopiesNamed of them (summary),
+// so that N copies cost O(N), not O(N^2), in any answer.
+struct CopyGroup {
+  std::int64_t id = 0;  // the smallest performance id of the group
+  int count = 0;        // performances in the group (>= 2)
+};
+// Performance id -> its copy group, for each performance of `all` (the
+// whole catalog) that has copies; O(N) time and memory.
+std::map<std::int64_t, CopyGroup> CopyGroupsOf(
+    const std::vector<PerformanceRecord>& all);
+// How many of a performance's copies `summary` names.
+inline constexpr int kMaxCopiesNamed = 20;
+
 // Everything the summary of one performance shows (Catalog::FindOne
 // resolves what a person typed).
 struct PerformanceSummary {
@@ -76,8 +96,12 @@ struct PerformanceSummary {
   std::vector<SkeletonPoint> skeleton;
   int descriptor_count = 0;  // selected key-frames with a pose descriptor
   // Other performances of the same recording (byte-identical content at
-  // other paths): (id, path).
+  // other paths): (id, path), the kMaxCopiesNamed smallest ids.
   std::vector<std::pair<std::int64_t, std::string>> copies;
+  int copy_count = 0;  // how many other performances there are in all
+  // The copy group's id (the smallest of the performance's and its
+  // copies' ids), when it has copies.
+  std::optional<std::int64_t> copy_group;
   // When there are none: why (the take cannot be searched by pose).
   std::optional<std::string> no_descriptors;
 };
@@ -85,15 +109,15 @@ Result<PerformanceSummary> LoadSummary(Catalog& catalog,
                                        const PerformanceRecord& performance,
                                        bool all);
 //   list:    {"performances": [{"id", "path", "frames", "fps", "duration_s",
-//             "keyframe_count", "raw_extrema_count", "copies": [ids of
-//             the other performances of the same content], "metadata":
-//             {column: text, "tags": [tag, ..]}}, ..]}
+//             "keyframe_count", "raw_extrema_count", "copy_group": the
+//             CopyGroup id or null, "copy_count": how many other
+//             performances have the same content, "metadata": {column:
+//             text, "tags": [tag, ..]}}, ..]}
 std::string ListJson(const std::vector<PerformanceRecord>& performances);
-// The same, with the copies of each performance given (when `performances`
-// is a filtered part of the catalog, copies are among all of it).
-std::string ListJson(
-    const std::vector<PerformanceRecord>& performances,
-    const std::map<std::int64_t, std::vector<std::int64_t>>& copies);
+// The same, with the copy groups given (CopyGroupsOf the whole catalog,
+// when `performances` is a filtered part of it).
+std::string ListJson(const std::vector<PerformanceRecord>& performances,
+                     const std::map<std::int64_t, CopyGroup>& groups);
 // `list --where/--tag --format json`: the performances of `all` (the whole
 // catalog) that pass `filter`, their copies among all of it.
 std::string ListJson(const std::vector<PerformanceRecord>& all,

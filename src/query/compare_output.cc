@@ -15,8 +15,11 @@
 namespace kinesphere {
 namespace {
 
+using internal::Count;
 using internal::CsvField;
+using internal::DurationText;
 using internal::Fixed;
+using internal::FpsText;
 using internal::PrintJson;
 using internal::PrintTable;
 using nlohmann::json;
@@ -230,18 +233,20 @@ Status RunCompare(const CompareQueryOptions& o, OutputFormat format,
             << Fixed(k.volume_l, 3) << ",\n";
       break;
     case OutputFormat::kTable: {
-      auto take = [&](const char* which, const PerformanceRecord& p, double dur,
+      // The take's duration as list and summary give it (frames / fps).
+      auto take = [&](const char* which, const PerformanceRecord& p,
                       double lead, double tail) {
-        out << which << ": " << p.id << "  " << p.path << "\n   " << p.frames
-            << " frames at " << Fixed(p.fps, 2) << " fps (" << Fixed(dur, 2)
-            << " s), " << p.selected_keyframes << " key-frames";
+        out << which << ": " << p.id << "  " << p.path << "\n   "
+            << Count(p.frames, "frame") << " at " << FpsText(p.fps) << " fps ("
+            << DurationText(p.frames, p.fps) << " s), "
+            << Count(p.selected_keyframes, "key-frame");
         if (lead > 0 || tail > 0)
           out << "; still " << Fixed(lead, 2) << " s at the start, "
               << Fixed(tail, 2) << " s at the end (left out when unmatched)";
         out << '\n';
       };
-      take("A", pc.a, c.duration_a_s, c.a_still_lead_s, c.a_still_tail_s);
-      take("B", pc.b, c.duration_b_s, c.b_still_lead_s, c.b_still_tail_s);
+      take("A", pc.a, c.a_still_lead_s, c.a_still_tail_s);
+      take("B", pc.b, c.b_still_lead_s, c.b_still_tail_s);
       out << "\nalignment: mean pose distance " << Fixed(c.cost, 3)
           << "; B takes " << Fixed(c.tempo_ratio, 3)
           << " s per second of A over A's moving part ("

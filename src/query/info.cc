@@ -20,8 +20,11 @@ namespace kinesphere {
 namespace {
 
 namespace fs = std::filesystem;
+using internal::Count;
 using internal::CsvField;
+using internal::DurationText;
 using internal::Fixed;
+using internal::FpsText;
 using internal::PrintJson;
 using internal::PrintTable;
 using nlohmann::json;
@@ -310,8 +313,8 @@ void WriteTable(const Info& info, std::ostream& out) {
   std::vector<std::vector<std::string>> facts;
   facts.push_back({"format", info.format});
   facts.push_back({"frames", std::to_string(info.frames) + " at " +
-                                 Fixed(info.fps, 2) + " fps (" +
-                                 Fixed(info.duration_s(), 2) + " s)"});
+                                 FpsText(info.fps) + " fps (" +
+                                 DurationText(info.frames, info.fps) + " s)"});
   facts.push_back({"unit", info.unit.name + " (" + info.unit.source +
                                "): " + info.unit.why});
   facts.push_back(
@@ -319,23 +322,27 @@ void WriteTable(const Info& info, std::ostream& out) {
   facts.push_back(
       {"height", info.height_m ? Fixed(*info.height_m, 2) + " m" : "-"});
   facts.push_back(
-      {"points", std::to_string(info.names.size()) +
-                     (info.parents.empty() ? " markers" : " skeleton joints")});
+      {"points", Count(static_cast<long long>(info.names.size()),
+                       info.parents.empty() ? "marker" : "skeleton joint")});
   if (info.frames_with_gaps > 0)
-    facts.push_back({"gaps", std::to_string(info.frames_with_gaps) +
-                                 " frames have missing points"});
+    facts.push_back(
+        {"gaps", Count(info.frames_with_gaps, "frame") +
+                     (info.frames_with_gaps == 1 ? " has" : " have") +
+                     " missing points"});
   facts.push_back(
       {"key-frames",
        std::to_string(info.keyframes) + " selected of " +
-           std::to_string(info.raw_extrema) + " raw volume extrema" +
+           Count(info.raw_extrema, "raw volume extremum",
+                 "raw volume extrema") +
            (info.from_file ? " (as kinesphere-index would select them)" : "")});
   const std::optional<std::string> no_descriptors = NoDescriptorReason(info);
   // The mapping's error is said once, below.
   std::string descriptors;
   if (!no_descriptors)
     descriptors = std::to_string(info.descriptors) + " of " +
-                  std::to_string(info.keyframes) +
-                  " key-frames have a pose descriptor";
+                  Count(info.keyframes, "key-frame") +
+                  (info.descriptors == 1 ? " has" : " have") +
+                  " a pose descriptor";
   else if (!info.map && *no_descriptors == info.mapping_error)
     descriptors = "none: the points do not map onto the canonical body (below)";
   else

@@ -22,6 +22,7 @@ void AddFilter(internal::JsonWriter& w, const std::string& filter, int kept) {
   w.Key("filter_performance_count").Int(kept);
 }
 
+using internal::Count;
 using internal::CsvField;
 using internal::Fixed;
 using internal::PrintTable;
@@ -184,11 +185,12 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
       if (!a->filter.empty() && a->searched == 0) break;
       out << "poses like " << a->query
           << (o.mirror ? " (or its mirror image)" : "") << "\ncompared by "
-          << FormText(a->form) << ", over " << a->searched << " key-frames"
+          << FormText(a->form) << ", over " << Count(a->searched, "key-frame")
           << (a->exact ? " (exact scan)" : "");
       if (!a->filter.empty())
-        out << ", keeping the " << a->filter_performances
-            << " performances that match " << a->filter;
+        out << ", keeping the " << Count(a->filter_performances, "performance")
+            << " that match" << (a->filter_performances == 1 ? "es " : " ")
+            << a->filter;
       out << ":\n\n";
       std::vector<std::vector<std::string>> rows;
       bool any_far = false;
@@ -246,10 +248,12 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
           a->filter_performances == 0)
         break;  // a filter nothing passes: the note says so
       out << "performances like " << a->query << ", by its "
-          << a->query_keyframes << " key poses (" << FormText(a->form) << ")";
+          << Count(a->query_keyframes, "key pose") << " (" << FormText(a->form)
+          << ")";
       if (!a->filter.empty())
-        out << ", among the " << a->filter_performances
-            << " performances that match " << a->filter;
+        out << ", among the " << Count(a->filter_performances, "performance")
+            << " that match" << (a->filter_performances == 1 ? "es " : " ")
+            << a->filter;
       out << ":\n\n";
       std::vector<std::vector<std::string>> rows;
       for (std::size_t i = 0; i < a->results.size(); ++i) {

@@ -8,7 +8,10 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
+#include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "kinesphere/catalog.h"
@@ -22,23 +25,14 @@
 namespace kinesphere {
 namespace {
 
+using internal::Count;
 using internal::CsvField;
+using internal::DurationText;
 using internal::Fixed;
+using internal::FpsText;
 using internal::PrintJson;
 using internal::PrintTable;
 using nlohmann::json;
-
-// For each performance, the other performances with its content hash.
-std::map<std::int64_t, std::vector<std::int64_t>> CopiesOf(
-    const std::vector<PerformanceRecord>& list) {
-  std::map<std::string, std::vector<std::int64_t>> by_hash;
-  for (const auto& p : list) by_hash[p.content_hash].push_back(p.id);
-  std::map<std::int64_t, std::vector<std::int64_t>> copies;
-  for (const auto& p : list)
-    for (std::int64_t other : by_hash[p.content_hash])
-      if (other != p.id) copies[p.id].push_back(other);
-  return copies;
-}
 
 // The performances of `all` that pass `filter`, in order.
 std::vector<PerformanceRecord> Passing(
@@ -225,16 +219,29 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   KINESPHERE_RETURN_IF_ERROR(snapshot.status());
   Result<std::vector<PerformanceRecord>> all = (*c)->List();
   if (!all.ok()) return all.status();
-  // Copies are named among all performances, whatever the filter keeps.
-  const std::map<std::int64_t, std::vector<std::int64_t>> copies =
-      CopiesOf(*all);
-  const std::vector<PerformanceRecord> kept = Passing(*all, o.filter);
+  // Copies are counted among all performances, whatever the filter keeps.
+  const std::map<std::int64_t, CopyGroup> groups = CopyGroupsOf(*all);
+  std::vector<PerformanceRecord> kept = Passing(*all, o.filter);
+  std::string copies_of;  // "performance 12 and its copies", for the table
+  if (!o.copies_of.empty()) {
+    Result<PerformanceRecord> of = (*c)->FindOne(o.copies_of);
+    if (!of.ok())
+      return of.status().WithMessage("--copies-of: " + of.status().message());
+    kept.erase(std::remove_if(kept.begin(), kept.end(),
+                              [&](const PerformanceRecord& p) {
+                                return p.id != of->id &&
+                                       (of->content_hash.empty() ||
+                                        p.content_hash != of->content_hash);
+                              }),
+               kept.end());
+    copies_of = "performance " + std::to_string(of->id) + " and its copies";
+  }
   const std::size_t total = all->size();
   const std::vector<PerformanceRecord>* list = &kept;
   const std::vector<std::string> columns = MetadataColumns(*list);
   switch (o.format) {
     case OutputFormat::kJson:
-      out << ListJson(*list, copies);
+      out << ListJson(*list, groups);
       break;
     case OutputFormat::kCsv:
       out << "id,path,frames,fps,duration_s,keyframe_count,"
@@ -266,43 +273,50 @@ Status RunList(const ListOptions& o, std::ostream& out) {
       }
       std::vector<std::vector<std::string>> rows;
       int with_copies = 0;
+      std::set<std::int64_t> shown_groups;
       // Notes are long: the table leaves them to summary and the formats.
       std::vector<std::string> shown;
       for (const std::string& k : columns)
         if (k != "notes") shown.push_back(k);
       for (const auto& p : *list) {
-        std::string same;
-        if (auto it = copies.find(p.id); it != copies.end())
-          for (std::int64_t c : it->second)
-            same += (same.empty() ? "" : ",") + std::to_string(c);
-        with_copies += !same.empty();
+        std::string copies;
+        if (auto it = groups.find(p.id); it != groups.end()) {
+          copies = std::to_string(it->second.count - 1) + " (group " +
+                   std::to_string(it->second.id) + ")";
+          ++with_copies;
+          shown_groups.insert(it->second.id);
+        }
         std::vector<std::string> row = {std::to_string(p.id),
                                         p.path,
                                         std::to_string(p.frames),
-                                        Fixed(p.fps, 2),
-                                        Fixed(p.duration_s(), 2),
+                                        FpsText(p.fps),
+                                        DurationText(p.frames, p.fps),
                                         std::to_string(p.selected_keyframes),
-                                        same};
+                                        copies};
         for (const std::string& k : shown)
           row.push_back(internal::FitWidth(MetadataValue(p.metadata, k), 24));
         rows.push_back(std::move(row));
       }
       std::vector<std::string> header = {
-          "id",         "path",      "frames",           "fps",
-          "duration_s", "keyframes", "same recording as"};
-      std::vector<bool> numeric = {true, true, true, true, true, true, false};
-      numeric[1] = false;
+          "id", "path", "frames", "fps", "duration_s", "keyframes", "copies"};
+      std::vector<bool> numeric = {true, false, true, true, true, true, false};
       for (const std::string& k : shown) {
         header.push_back(k);
         numeric.push_back(false);
       }
       PrintTable(out, header, rows, numeric);
-      out << list->size() << " performances";
-      if (!o.filter.empty())
-        out << " of " << total << " (" << o.filter.Describe() << ")";
+      out << Count(static_cast<long long>(list->size()), "performance");
+      if (!o.filter.empty() || !copies_of.empty()) {
+        std::string which = copies_of;
+        if (!o.filter.empty())
+          which += (which.empty() ? "" : ", ") + o.filter.Describe();
+        out << " of " << total << " (" << which << ")";
+      }
       if (with_copies > 0)
-        out << "; " << with_copies
-            << " are byte-identical copies of another (same recording as)";
+        out << "; " << with_copies << " of them in "
+            << Count(static_cast<long long>(shown_groups.size()), "copy group")
+            << " (the same recording at several paths; list --copies-of ID "
+               "lists one group)";
       out << '\n';
       break;
     }
@@ -327,11 +341,18 @@ Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
   if (!skel.ok()) return skel.status();
   s.skeleton = std::move(skel).value();
   Result<std::vector<std::int64_t>> same =
-      cat.PerformancesWithHash(p.content_hash);
+      p.content_hash.empty() ? std::vector<std::int64_t>{}
+                             : cat.PerformancesWithHash(p.content_hash);
   if (!same.ok()) return same.status();
-  for (std::int64_t id : *same) {
-    if (id == p.id) continue;
-    Result<PerformanceRecord> other = cat.Get(id);
+  std::vector<std::int64_t> others;
+  for (std::int64_t id : *same)
+    if (id != p.id) others.push_back(id);
+  std::sort(others.begin(), others.end());
+  s.copy_count = static_cast<int>(others.size());
+  if (!others.empty()) s.copy_group = std::min(p.id, others.front());
+  // A bounded answer: the first few by id (list --copies-of names all).
+  for (std::size_t i = 0; i < others.size() && i < kMaxCopiesNamed; ++i) {
+    Result<PerformanceRecord> other = cat.GetWithoutCounts(others[i]);
     if (!other.ok()) return other.status();
     s.copies.push_back({other->id, other->path});
   }
@@ -349,21 +370,40 @@ Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
   return s;
 }
 
+std::map<std::int64_t, CopyGroup> CopyGroupsOf(
+    const std::vector<PerformanceRecord>& all) {
+  std::unordered_map<std::string_view, CopyGroup> by_hash;
+  by_hash.reserve(all.size());
+  for (const PerformanceRecord& p : all) {
+    if (p.content_hash.empty()) continue;  // no content to compare
+    CopyGroup& g = by_hash[p.content_hash];
+    if (g.count == 0 || p.id < g.id) g.id = p.id;
+    ++g.count;
+  }
+  std::map<std::int64_t, CopyGroup> groups;
+  for (const PerformanceRecord& p : all) {
+    if (p.content_hash.empty()) continue;
+    const CopyGroup& g = by_hash.at(p.content_hash);
+    if (g.count > 1) groups.emplace(p.id, g);
+  }
+  return groups;
+}
+
 std::string ListJson(const std::vector<PerformanceRecord>& list) {
-  return ListJson(list, CopiesOf(list));
+  return ListJson(list, CopyGroupsOf(list));
 }
 
 std::string ListJson(const std::vector<PerformanceRecord>& all,
                      const MetadataFilter& filter) {
-  return ListJson(Passing(all, filter), CopiesOf(all));
+  return ListJson(Passing(all, filter), CopyGroupsOf(all));
 }
 
-std::string ListJson(
-    const std::vector<PerformanceRecord>& list,
-    const std::map<std::int64_t, std::vector<std::int64_t>>& copies) {
+std::string ListJson(const std::vector<PerformanceRecord>& list,
+                     const std::map<std::int64_t, CopyGroup>& groups) {
   json arr = json::array();
   for (const auto& p : list) {
-    auto c = copies.find(p.id);
+    auto g = groups.find(p.id);
+    const bool copied = g != groups.end();
     arr.push_back({{"id", p.id},
                    {"path", p.path},
                    {"frames", p.frames},
@@ -371,8 +411,8 @@ std::string ListJson(
                    {"duration_s", p.duration_s()},
                    {"keyframe_count", p.selected_keyframes},
                    {"raw_extrema_count", p.keyframes},
-                   {"copies", c == copies.end() ? std::vector<std::int64_t>()
-                                                : c->second},
+                   {"copy_group", copied ? json(g->second.id) : json(nullptr)},
+                   {"copy_count", copied ? g->second.count - 1 : 0},
                    {"metadata", MetadataJson(p.metadata)}});
   }
   std::ostringstream out;
@@ -382,34 +422,37 @@ std::string ListJson(
 
 std::string SummaryJson(const PerformanceSummary& s) {
   const PerformanceRecord& p = s.performance;
-  json perf = {{"id", p.id},
-               {"path", p.path},
-               {"format", p.format},
-               {"frames", p.frames},
-               {"fps", p.fps},
-               {"duration_s", p.duration_s()},
-               {"point_count", p.points},
-               {"unit", p.unit},
-               {"unit_source", p.unit_source},
-               {"up", p.up},
-               {"up_source", p.up_source},
-               {"hull", p.hull},
-               {"selection", p.selection},
-               {"frames_with_gaps", p.frames_with_gaps},
-               {"raw_extrema_count", p.keyframes},
-               {"keyframe_count", p.selected_keyframes},
-               {"descriptor_count", s.descriptor_count},
-               {"copies",
-                [&] {
-                  json c = json::array();
-                  for (const auto& [id, path] : s.copies)
-                    c.push_back({{"id", id}, {"path", path}});
-                  return c;
-                }()},
-               {"descriptor_note",
-                s.no_descriptors ? json(*s.no_descriptors) : json(nullptr)},
-               {"warnings", p.warnings},
-               {"metadata", MetadataJson(p.metadata)}};
+  json perf = {
+      {"id", p.id},
+      {"path", p.path},
+      {"format", p.format},
+      {"frames", p.frames},
+      {"fps", p.fps},
+      {"duration_s", p.duration_s()},
+      {"point_count", p.points},
+      {"unit", p.unit},
+      {"unit_source", p.unit_source},
+      {"up", p.up},
+      {"up_source", p.up_source},
+      {"hull", p.hull},
+      {"selection", p.selection},
+      {"frames_with_gaps", p.frames_with_gaps},
+      {"raw_extrema_count", p.keyframes},
+      {"keyframe_count", p.selected_keyframes},
+      {"descriptor_count", s.descriptor_count},
+      {"copies",
+       [&] {
+         json c = json::array();
+         for (const auto& [id, path] : s.copies)
+           c.push_back({{"id", id}, {"path", path}});
+         return c;
+       }()},
+      {"copy_count", s.copy_count},
+      {"copy_group", s.copy_group ? json(*s.copy_group) : json(nullptr)},
+      {"descriptor_note",
+       s.no_descriptors ? json(*s.no_descriptors) : json(nullptr)},
+      {"warnings", p.warnings},
+      {"metadata", MetadataJson(p.metadata)}};
   json arr = json::array();
   for (const auto& k : s.keyframes)
     arr.push_back({{"id", k.id},
@@ -492,18 +535,19 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
     }
     case OutputFormat::kTable: {
       out << "performance " << p.id << ": " << p.path << '\n'
-          << "  " << p.format << ", " << p.frames << " frames at "
-          << Fixed(p.fps, 2) << " fps (" << Fixed(p.duration_s(), 2) << " s), "
-          << p.points << " body points\n"
+          << "  " << p.format << ", " << Count(p.frames, "frame") << " at "
+          << FpsText(p.fps) << " fps (" << DurationText(p.frames, p.fps)
+          << " s), " << Count(p.points, "body point") << "\n"
           << "  unit " << p.unit << " (" << p.unit_source << "), up " << p.up
           << " (" << p.up_source << "), volume: "
           << (p.hull == "3d" ? "3-D convex hull" : "floor hull prism") << '\n';
       if (no_volume > 0)
-        out << "  " << no_volume
-            << " frames have no volume (fewer than 3 points present)\n";
+        out << "  " << Count(no_volume, "frame")
+            << (no_volume == 1 ? " has" : " have")
+            << " no volume (fewer than 3 points present)\n";
       if (p.frames_with_gaps > 0)
-        out << "  " << p.frames_with_gaps
-            << " frames had missing points (gaps)\n";
+        out << "  " << Count(p.frames_with_gaps, "frame")
+            << " had missing points (gaps)\n";
       for (const std::string& key : MetadataColumns({p})) {
         std::string value = MetadataValue(p.metadata, key);
         if (key == "tags") {
@@ -516,13 +560,22 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
       for (const auto& [id, path] : summary->copies)
         out << "  the same recording (byte-identical) as performance " << id
             << ": " << path << '\n';
+      if (summary->copy_count > static_cast<int>(summary->copies.size()))
+        out << "  ... and "
+            << Count(summary->copy_count -
+                         static_cast<long long>(summary->copies.size()),
+                     "more copy", "more copies")
+            << " (copy group " << *summary->copy_group << ", "
+            << summary->copy_count + 1
+            << " performances; kinesphere-query list --copies-of " << p.id
+            << " lists them all)\n";
       if (summary->no_descriptors)
         out << "  no pose descriptors (pose and similar cannot use this "
                "take): "
             << *summary->no_descriptors << '\n';
       for (const auto& w : p.warnings) out << "  warning: " << w << '\n';
-      out << "  " << p.selected_keyframes << " key-frames selected of "
-          << p.keyframes << " raw volume extrema"
+      out << "  " << Count(p.selected_keyframes, "key-frame") << " selected of "
+          << Count(p.keyframes, "raw volume extremum", "raw volume extrema")
           << (o.all ? "; showing every raw extremum" : "") << "\n\n";
       std::vector<std::vector<std::string>> rows;
       for (const auto& k : *kfs) {

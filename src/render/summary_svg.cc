@@ -19,6 +19,7 @@
 
 #include "kinesphere/volume.h"
 #include "render/svg_text.h"
+#include "util/text_output.h"
 
 namespace kinesphere {
 namespace {
@@ -476,10 +477,10 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
   std::string facts;
   {
     char buf[200];
-    std::snprintf(buf, sizeof buf, "%d frames at %.6g fps (%.2f s), %zu %s", n,
-                  p.fps, n / fps, kfs.size(),
-                  kfs.size() == 1 ? "key-frame" : "key-frames");
-    facts = buf;
+    // As the tables say it (util/text_output.h).
+    facts = internal::Count(n, "frame") + " at " + internal::FpsText(p.fps) +
+            " fps (" + internal::DurationText(n, p.fps) + " s), " +
+            internal::Count(static_cast<long long>(kfs.size()), "key-frame");
     if (hidden > 0) {
       std::snprintf(buf, sizeof buf, "; the %zu most prominent are drawn",
                     chosen.drawn.size());

@@ -14,6 +14,31 @@ std::string Fixed(double v, int decimals) {
   return buf;
 }
 
+std::string Count(long long n, std::string_view singular,
+                  std::string_view plural) {
+  std::string out = std::to_string(n) + ' ';
+  if (n == 1)
+    out += singular;
+  else if (!plural.empty())
+    out += plural;
+  else
+    (out += singular) += 's';
+  return out;
+}
+
+std::string FpsText(double fps) {
+  std::string s = Fixed(fps, 3);
+  if (s.find('.') == std::string::npos) return s;
+  while (s.back() == '0') s.pop_back();
+  if (s.back() == '.') s.pop_back();
+  return s == "-0" ? "0" : s;
+}
+
+std::string DurationText(long long frames, double fps) {
+  if (!(fps > 0) || !std::isfinite(fps)) return "-";
+  return Fixed(static_cast<double>(frames) / fps, 2);
+}
+
 void PrintJson(std::ostream& out, const nlohmann::json& j) {
   out << j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace)
       << '\n';

@@ -5,12 +5,28 @@
 #include <nlohmann/json.hpp>
 #include <ostream>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace kinesphere::internal {
 
 // `v` with `decimals` digits after the point; "-" for NaN or infinity.
 std::string Fixed(double v, int decimals);
+
+// "1 frame", "0 frames", "2 frames": `n` and the word, singular for 1 only;
+// `plural` for a word that does not take an "s" ("copy", "copies").
+std::string Count(long long n, std::string_view singular,
+                  std::string_view plural = {});
+
+// The frame rate people read, the same in every table and picture: at
+// most 3 decimals, trailing zeros dropped ("30", "29.97", "107.527"; "-"
+// for NaN or infinity).
+std::string FpsText(double fps);
+// A take's duration, the same in every table and picture: frames / fps
+// seconds (each frame lasts 1/fps) with 2 decimals, "32.50" ("-" without
+// a rate). Units are the caller's: a table column says duration_s, text
+// adds " s".
+std::string DurationText(long long frames, double fps);
 
 // A CSV field, quoted (RFC 4180) when it holds a comma, quote or newline.
 std::string CsvField(const std::string& s);
