@@ -2,7 +2,15 @@
 #include "kinesphere/metadata.h"
 
 #include <gtest/gtest.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <new>
 #include <string>
 #include <vector>
 
@@ -102,6 +110,227 @@ TEST(ParseManifest, RepeatedColumnKeepsTheFirst) {
   ASSERT_EQ(m.warnings.size(), 1u);
   EXPECT_NE(m.warnings[0].find("column 'style' appears twice"),
             std::string::npos);
+}
+
+// Runs `work` in a child process whose CPU time is capped at `cpu_s`
+// seconds and whose address space may grow by at most `mb` MiB: a guard
+// against work quadratic or exponential in its input, or memory many times
+// it, with a margin of a thousand or more over what the bounded code needs
+// (which bench/README.md measures); it is not a timing. The child exits 0
+// when `work` returns true.
+::testing::AssertionResult Bounded(const std::function<bool()>& work, int cpu_s,
+                                   int mb) {
+  std::fflush(nullptr);
+  const pid_t child = ::fork();
+  if (child < 0) return ::testing::AssertionFailure() << "fork failed";
+  if (child == 0) {
+    std::uint64_t vm_kb = 0;
+    const std::string status =
+        ::kinesphere::testing::ReadFile("/proc/self/status");
+    const std::size_t at = status.find("VmSize:");
+    if (at != std::string::npos) vm_kb = std::stoull(status.substr(at + 7));
+    rlimit as;
+    as.rlim_cur = as.rlim_max =
+        (vm_kb << 10) + (static_cast<std::uint64_t>(mb) << 20);
+    rlimit cpu;
+    cpu.rlim_cur = cpu_s;
+    cpu.rlim_max = cpu_s + 1;
+    if (vm_kb == 0 || ::setrlimit(RLIMIT_AS, &as) != 0 ||
+        ::setrlimit(RLIMIT_CPU, &cpu) != 0)
+      ::_exit(4);
+    bool ok = false;
+    try {
+      ok = work();
+    } catch (const std::bad_alloc&) {
+      ::_exit(5);
+    }
+    ::_exit(ok ? 0 : 6);
+  }
+  int ws = 0;
+  if (::waitpid(child, &ws, 0) != child)
+    return ::testing::AssertionFailure() << "waitpid failed";
+  if (WIFSIGNALED(ws) && WTERMSIG(ws) == SIGXCPU)
+    return ::testing::AssertionFailure()
+           << "used more than " << cpu_s << " s of CPU (quadratic?)";
+  if (WIFSIGNALED(ws))
+    return ::testing::AssertionFailure() << "died of signal " << WTERMSIG(ws);
+  if (WEXITSTATUS(ws) == 5)
+    return ::testing::AssertionFailure()
+           << "needed more than " << mb << " MiB of memory";
+  if (WEXITSTATUS(ws) != 0)
+    return ::testing::AssertionFailure()
+           << "the work's result was wrong (exit " << WEXITSTATUS(ws) << ")";
+  return ::testing::AssertionSuccess();
+}
+
+// Issue 19, point 13: a manifest line of megabytes of commas made every
+// empty field a string before the field count was checked (32 bytes of
+// memory per byte of the file). A row keeps no more cells than the header
+// has; a header keeps at most kMaxManifestColumns.
+TEST(ParseManifest, RegressionALineOfMillionsOfCommasKeepsFewCells) {
+  const std::string commas(32 << 20, ',');
+  EXPECT_TRUE(Bounded(
+      [&] {
+        const Manifest m = Parse("path,style\na.bvh,Noh" + commas + "\n");
+        return m.rows.size() == 1 && m.rows[0].values.at("style") == "Noh" &&
+               m.warnings.empty();
+      },
+      20, 128));
+  EXPECT_TRUE(Bounded(
+      [&] {
+        const Manifest m = Parse("path,style" + commas + "\na.bvh,Noh\n");
+        return m.rows.size() == 1 && m.warnings.size() == 1 &&
+               m.warnings[0].find(
+                   "m.csv:1: the header has 33554434 columns, "
+                   "more than 1000; only the first 1000 are "
+                   "read") != std::string::npos;
+      },
+      20, 128));
+  // The count is still said when the extra fields hold text.
+  const Manifest m = Parse("path,style\na.bvh,Noh,,,,x\n");
+  ASSERT_EQ(m.warnings.size(), 1u) << AllWarnings(m);
+  EXPECT_NE(m.warnings[0].find("m.csv:2: 6 fields where the header has 2"),
+            std::string::npos)
+      << AllWarnings(m);
+}
+
+// A quoted field never closed was read again from every later line: a
+// manifest of lines `a","` took time quadratic in its length (1.2 MB:
+// about 10^11 steps), and made one warning per line.
+TEST(ParseManifest, RegressionUnclosedQuotesAreReadOnce) {
+  std::string text = "path,style\n\"\n";
+  for (int i = 0; i < 200000; ++i) text += "a\",\"\n";
+  EXPECT_TRUE(Bounded(
+      [&] {
+        const Manifest m = Parse(text);
+        return m.warnings.size() == kMaxManifestWarnings + 1;
+      },
+      20, 256));
+  // What is read is what the quadratic reading read (the same rows and
+  // warnings on the old code).
+  Manifest m = Parse("path,style\n\"\na\",\"\na\",\"\na\",\"\nb.bvh,Noh\n");
+  ASSERT_EQ(m.rows.size(), 1u) << AllWarnings(m);
+  EXPECT_EQ(m.rows[0].pattern, "b.bvh");
+  EXPECT_EQ(m.rows[0].line, 6);
+  ASSERT_EQ(m.warnings.size(), 4u) << AllWarnings(m);
+  for (int i = 0; i < 4; ++i)
+    EXPECT_EQ(m.warnings[i].find("m.csv:" + std::to_string(i + 2) +
+                                 ": a quoted field is never closed"),
+              0u)
+        << AllWarnings(m);
+  m = Parse(
+      "path,style\n\"a.bvh,Noh\nb.bvh,Folk\nc.bvh,\"Kabuki\nd.bvh,Noh\n"
+      "\"e.bvh\",Noh\n\"f.bvh\n");
+  std::vector<std::string> patterns;
+  for (const ManifestRow& r : m.rows) patterns.push_back(r.pattern);
+  EXPECT_EQ(patterns,
+            (std::vector<std::string>{"a.bvh,Noh\nb.bvh,Folk\nc.bvh,Kabuki",
+                                      "d.bvh", "e.bvh"}))
+      << AllWarnings(m);
+  ASSERT_EQ(m.warnings.size(), 1u) << AllWarnings(m);
+  EXPECT_EQ(m.warnings[0].find("m.csv:7: a quoted field is never closed"), 0u)
+      << AllWarnings(m);
+}
+
+// Whether a quote opens a quoted field was decided by trimming the cell so
+// far, again for each quote: a cell of blanks, a letter and many quotes
+// took time quadratic in its length.
+TEST(ParseManifest, RegressionBlanksBeforeManyQuotesAreLookedAtOnce) {
+  const std::string cell =
+      std::string(400000, ' ') + "x" + std::string(400000, '"');
+  EXPECT_TRUE(Bounded(
+      [&] {
+        const Manifest m = Parse("path,notes\na.bvh," + cell + "\n");
+        return m.rows.size() == 1 && m.warnings.size() == 1;  // too long
+      },
+      20, 256));
+  const Manifest m = Parse("path,notes\na.bvh,  x\"\"y\n");
+  ASSERT_EQ(m.rows.size(), 1u) << AllWarnings(m);
+  EXPECT_EQ(m.rows[0].values.at("notes"), "x\"\"y");
+}
+
+// One warning per bad line: a file of a million bad lines made a million
+// messages, each longer than its line.
+TEST(ParseManifest, RegressionWarningsAreCappedAndCounted) {
+  std::string text = "path,style\n";
+  for (int i = 0; i < 5000; ++i) text += ",Noh\n";  // no path
+  const Manifest m = Parse(text);
+  ASSERT_EQ(m.warnings.size(), kMaxManifestWarnings + 1);
+  EXPECT_NE(m.warnings[0].find("m.csv:2: no path"), std::string::npos);
+  EXPECT_EQ(m.warnings.back(),
+            "m.csv: 4900 more warnings like these are not shown (the first "
+            "100 are)");
+}
+
+// A value of megabytes was copied to every take a glob row names; a path
+// longer than any path can be matched nothing, at a cost.
+TEST(ParseManifest, RegressionLongValuesAndPathsAreLeftOutWithAWarning) {
+  const std::string big(kMaxManifestCellBytes + 1, 'n');
+  Manifest m =
+      Parse("path,style,notes\na.bvh,Noh," + big + "\nb.bvh,Folk,ok\n");
+  ASSERT_EQ(m.rows.size(), 2u) << AllWarnings(m);
+  EXPECT_EQ(m.rows[0].values.count("notes"), 0u);
+  EXPECT_EQ(m.rows[0].values.at("style"), "Noh");
+  EXPECT_EQ(m.rows[1].values.at("notes"), "ok");
+  ASSERT_EQ(m.warnings.size(), 1u) << AllWarnings(m);
+  EXPECT_NE(m.warnings[0].find("m.csv:2: column 3 (notes) holds 65537 bytes, "
+                               "more than the 65536-byte limit; the value is "
+                               "ignored"),
+            std::string::npos)
+      << AllWarnings(m);
+  m = Parse("path,style\n\"" + big + "\",Noh\n" +
+            std::string(kMaxManifestPathBytes + 1, 'p') + ",Noh\nc.bvh,Noh\n");
+  ASSERT_EQ(m.rows.size(), 1u) << AllWarnings(m);
+  EXPECT_EQ(m.rows[0].pattern, "c.bvh");
+  ASSERT_EQ(m.warnings.size(), 2u) << AllWarnings(m);
+  EXPECT_NE(m.warnings[0].find("m.csv:2: column 1 (path) holds 65537 bytes"),
+            std::string::npos)
+      << AllWarnings(m);
+  EXPECT_NE(m.warnings[1].find("m.csv:3: a path of 4097 bytes, longer than "
+                               "any path can be (4096); the row is ignored"),
+            std::string::npos)
+      << AllWarnings(m);
+}
+
+// Tags were told apart by comparing each with every one before it: a cell
+// of 200,000 tags took 2 x 10^10 comparisons, when the manifest was read
+// and again for every take a --tag filter looked at.
+TEST(SplitTags, RegressionManyTagsAreSplitInLinearTime) {
+  std::string cell;
+  for (int i = 0; i < 200000; ++i) cell += "t" + std::to_string(i) + ";";
+  cell += "T7;solo";
+  EXPECT_TRUE(Bounded(
+      [&] {
+        const std::vector<std::string> tags = SplitTags(cell);
+        const Metadata meta = {{"tags", cell}};
+        Result<MetadataFilter> f = MakeFilter({"tags=t199999"}, {"solo", "t5"});
+        return tags.size() == 200001 && tags.back() == "solo" && f.ok() &&
+               f->Matches(meta, "/a.bvh", "bvh");
+      },
+      20, 512));
+  EXPECT_EQ(SplitTags(" a; B ;;b;A;c "),
+            (std::vector<std::string>{"a", "B", "c"}));
+}
+
+// `**` tried every split of the path for each `**` in turn: exponential in
+// their number (30 of them against 40 folders: about 10^19 tries).
+TEST(GlobMatch, RegressionManyDoubleStarsAreMatchedInPolynomialTime) {
+  std::string pattern, path;
+  for (int i = 0; i < 30; ++i) pattern += "**/";
+  for (int i = 0; i < 40; ++i) path += "a/";
+  EXPECT_TRUE(Bounded(
+      [&] {
+        return !GlobMatch(pattern + "x.bvh", path + "y.bvh") &&
+               GlobMatch(pattern + "y.bvh", path + "y.bvh");
+      },
+      20, 256));
+  EXPECT_TRUE(GlobMatch("a/**/**/b/*.bvh", "a/x/y/b/t.bvh"));
+  EXPECT_TRUE(GlobMatch("a/**/**/b/*.bvh", "a/b/t.bvh"));
+  EXPECT_FALSE(GlobMatch("a/**/b", "a/b/c"));
+  EXPECT_TRUE(GlobMatch("[]x]y", "]y"));
+  EXPECT_TRUE(GlobMatch("[!]x]y", "zx]y"));  // the class is "[!]"
+  EXPECT_TRUE(GlobMatch("a[b", "a[b"));
+  EXPECT_FALSE(GlobMatch("a/**", "b/c"));
 }
 
 TEST(ReadManifest, ResolvesTheFolderAndNamesAnUnreadableFile) {

@@ -20,10 +20,19 @@
 // a repeated row, text that is not UTF-8 and a malformed line are warnings
 // naming "manifest:line", and the rest is used.
 //
+// Reading is bounded by what is kept, whatever the file holds: time linear
+// in its bytes (an unclosed quote is not re-read from every later line),
+// no more cells per row than the header has (a line of a million commas
+// makes no million strings), at most kMaxManifestColumns columns, values
+// of at most kMaxManifestCellBytes, paths of at most kMaxManifestPathBytes
+// (longer ones are warnings and left out), and at most
+// kMaxManifestWarnings warnings kept (then one saying how many more).
+//
 // Pure functions; thread-safe.
 #ifndef KINESPHERE_METADATA_H_
 #define KINESPHERE_METADATA_H_
 
+#include <cstddef>
 #include <map>
 #include <string>
 #include <string_view>
@@ -32,6 +41,12 @@
 #include "kinesphere/status.h"
 
 namespace kinesphere {
+
+// The bounds of a manifest (see above).
+inline constexpr std::size_t kMaxManifestColumns = 1000;
+inline constexpr std::size_t kMaxManifestCellBytes = 64 * 1024;
+inline constexpr std::size_t kMaxManifestPathBytes = 4096;  // PATH_MAX
+inline constexpr std::size_t kMaxManifestWarnings = 100;
 
 // Column name (normalised, see NormalKey) -> value (trimmed, never empty).
 // `tags` is kept as the tags joined by ";" (NormalTags).

@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <functional>
 #include <set>
+#include <unordered_set>
 
 #include "util/file_io.h"
 #include "util/text_util.h"
@@ -62,87 +64,145 @@ bool ContainsIgnoreCase(std::string_view hay, std::string_view needle) {
   return false;
 }
 
-// One record of CSV: its cells and the line it starts on.
+// One record of CSV: its cells (at most the number asked for), the line
+// it starts on, and what there was beyond the cells kept.
 struct Record {
   int line = 0;
   std::vector<std::string> cells;
+  std::size_t fields = 0;   // fields in the record, kept or not
+  bool extra_text = false;  // a field beyond the cells kept holds text
+  // Cells whose value was longer than kMaxManifestCellBytes (left empty in
+  // `cells`): (0-based index, bytes).
+  std::vector<std::pair<std::size_t, std::size_t>> too_long;
 };
 
-// RFC 4180 records of `text` (LF or CRLF). A quoted field that is never
-// closed is a warning: the line it opened on is dropped and parsing starts
-// again on the next.
-std::vector<Record> SplitRecords(std::string_view text,
-                                 const std::string& shown,
-                                 std::vector<std::string>* warnings) {
-  std::vector<Record> out;
-  std::size_t i = 0;
-  int line = 1;
-  while (i < text.size()) {
-    Record r;
-    r.line = line;
-    const std::size_t record_start = i;
-    const int record_line = line;
+// Reads the RFC 4180 records of `text` (LF or CRLF) one at a time, in time
+// linear in the text and memory bounded by what is kept: no more cells
+// than asked for, no cell over kMaxManifestCellBytes. A quoted field that
+// is never closed is a warning: the line it opened on is dropped and
+// reading starts again on the next.
+class RecordReader {
+ public:
+  RecordReader(std::string_view text,
+               std::function<void(int, std::string)> warn)
+      : text_(text), warn_(std::move(warn)) {}
+
+  // The next record, keeping at most `max_cells` cells; false at the end.
+  bool Next(std::size_t max_cells, Record* r) {
+    while (i_ < text_.size()) {
+      if (ReadOne(max_cells, r)) return true;
+    }
+    return false;
+  }
+
+ private:
+  // Reads one record from i_; false (after the warning) when a quoted
+  // field opened in it is never closed.
+  bool ReadOne(std::size_t max_cells, Record* r) {
+    const std::string_view t = text_;
+    const std::size_t record_start = i_;
+    const int record_line = line_;
+    *r = Record();
+    r->line = line_;
     std::string cell;
-    bool quoted = false, was_quoted = false, ended = false, broken = false;
-    while (i < text.size()) {
-      const char c = text[i];
+    std::size_t cell_bytes = 0;  // the cell's length, kept or not
+    bool cell_has_text = false;  // a byte that is not blank appended
+    bool quoted = false, was_quoted = false, unclosed = false;
+    auto add = [&](char c) {
+      ++cell_bytes;
+      if (!internal::IsBlank(c) && c != '\n') cell_has_text = true;
+      if (r->cells.size() < max_cells && cell_bytes <= kMaxManifestCellBytes)
+        cell += c;
+    };
+    auto end_cell = [&] {
+      if (r->cells.size() < max_cells) {
+        if (cell_bytes > kMaxManifestCellBytes) {
+          r->too_long.emplace_back(r->cells.size(), cell_bytes);
+          r->cells.emplace_back();
+        } else {
+          r->cells.push_back(was_quoted ? std::move(cell)
+                                        : std::string(Trim(cell)));
+        }
+      } else if (cell_has_text) {
+        r->extra_text = true;
+      }
+      ++r->fields;
+      cell.clear();
+      cell_bytes = 0;
+      cell_has_text = was_quoted = false;
+    };
+    while (i_ < t.size()) {
+      const char c = t[i_];
       if (quoted) {
         if (c == '"') {
-          if (i + 1 < text.size() && text[i + 1] == '"') {
-            cell += '"';
-            i += 2;
+          if (i_ + 1 < t.size() && t[i_ + 1] == '"') {
+            add('"');
+            i_ += 2;
             continue;
           }
           quoted = false;
-          ++i;
+          ++i_;
           continue;
         }
-        if (c == '\n') ++line;
-        cell += c;
-        ++i;
+        ++i_;
+        if (c == '\n') {
+          ++line_;
+          // Every line from eof_quoted_from_ on was entered inside a quoted
+          // field by a scan that reached the end still inside it: so would
+          // this one.
+          if (i_ >= eof_quoted_from_) {
+            unclosed = true;
+            break;
+          }
+        }
+        add(c);
         continue;
       }
-      if (c == '"' && Trim(cell).empty() && !was_quoted) {
+      if (c == '"' && !cell_has_text && !was_quoted) {
         cell.clear();
+        cell_bytes = 0;
         quoted = was_quoted = true;
-        ++i;
+        ++i_;
         continue;
       }
       if (c == ',') {
-        r.cells.push_back(was_quoted ? cell : std::string(Trim(cell)));
-        cell.clear();
-        was_quoted = false;
-        ++i;
+        end_cell();
+        ++i_;
         continue;
       }
-      if (c == '\n' ||
-          (c == '\r' && i + 1 < text.size() && text[i + 1] == '\n')) {
-        i += c == '\r' ? 2 : 1;
-        ++line;
-        ended = true;
+      if (c == '\n' || (c == '\r' && i_ + 1 < t.size() && t[i_ + 1] == '\n')) {
+        i_ += c == '\r' ? 2 : 1;
+        ++line_;
         break;
       }
-      cell += c;
-      ++i;
+      add(c);
+      ++i_;
     }
-    if (quoted) {
+    if (quoted || unclosed) {
       // Never closed: the line it opened on is ignored, and reading goes
-      // on from the next.
-      warnings->push_back(shown + ":" + std::to_string(record_line) +
-                          ": a quoted field is never closed (a stray \"?); "
-                          "the line is ignored");
-      const std::size_t eol = text.find('\n', record_start);
-      i = eol == std::string_view::npos ? text.size() : eol + 1;
-      line = record_line + 1;
-      broken = true;
+      // on from the next. (From the next line's start on, a quoted field
+      // would run to the end as well.)
+      warn_(record_line,
+            "a quoted field is never closed (a stray \"?); the line is "
+            "ignored");
+      const std::size_t eol = t.find('\n', record_start);
+      i_ = eol == std::string_view::npos ? t.size() : eol + 1;
+      if (!unclosed) eof_quoted_from_ = std::min(eof_quoted_from_, i_);
+      line_ = record_line + 1;
+      return false;
     }
-    if (broken) continue;
-    r.cells.push_back(was_quoted ? cell : std::string(Trim(cell)));
-    (void)ended;
-    out.push_back(std::move(r));
+    end_cell();
+    return true;
   }
-  return out;
-}
+
+  std::string_view text_;
+  std::function<void(int, std::string)> warn_;
+  std::size_t i_ = 0;
+  int line_ = 1;
+  // The start of the first line after one whose quoted field ran to the
+  // end of the text unclosed (npos: none yet).
+  std::size_t eof_quoted_from_ = std::string_view::npos;
+};
 
 bool BlankRecord(const Record& r) {
   for (const std::string& c : r.cells)
@@ -160,7 +220,9 @@ std::string NormalPattern(std::string_view cell) {
   return out;
 }
 
-// Glob match of one '/'-free pattern segment against one name segment.
+// Glob match of one '/'-free pattern segment against one name segment:
+// O(|p| x |s|) steps at most (one backtracking point, the last `*`), each
+// at most a class's length; patterns are at most kMaxManifestPathBytes.
 bool MatchSegment(std::string_view p, std::string_view s) {
   std::size_t pi = 0, si = 0, star_p = std::string_view::npos, star_s = 0;
   while (si < s.size()) {
@@ -219,20 +281,41 @@ std::vector<std::string_view> Segments(std::string_view s) {
   return out;
 }
 
-bool MatchSegments(const std::vector<std::string_view>& p, std::size_t pi,
-                   const std::vector<std::string_view>& s, std::size_t si) {
-  while (pi < p.size()) {
-    if (p[pi] == "**") {
-      if (pi + 1 == p.size()) return true;
-      for (std::size_t k = si; k < s.size(); ++k)
-        if (MatchSegments(p, pi + 1, s, k)) return true;
-      return false;
-    }
-    if (si >= s.size() || !MatchSegment(p[pi], s[si])) return false;
-    ++pi;
-    ++si;
+// Whether the segments p[pi..] match s[si..]; `**` matches any number of
+// segments (as the last segment, also none). Dynamic programming over
+// (pi, si): at most |p| x |s| segment matches, however many `**` there
+// are (trying every split for each `**` in turn was exponential in them).
+bool MatchSegments(const std::vector<std::string_view>& p,
+                   const std::vector<std::string_view>& s) {
+  const std::size_t np = p.size(), ns = s.size();
+  if (std::find(p.begin(), p.end(), "**") == p.end()) {
+    // Without `**`: segment by segment.
+    if (np != ns) return false;
+    for (std::size_t i = 0; i < np; ++i)
+      if (!MatchSegment(p[i], s[i])) return false;
+    return true;
   }
-  return si == s.size();
+  // next[si]: whether p[pi + 1..] matches s[si..]; here[si] for p[pi..].
+  std::vector<char> next(ns + 1, 0), here(ns + 1, 0);
+  next[ns] = 1;  // no pattern left matches no segments left
+  for (std::size_t pi = np; pi-- > 0;) {
+    if (p[pi] == "**") {
+      if (pi + 1 == np) {
+        std::fill(here.begin(), here.end(), 1);
+      } else {
+        // Some k >= si, k < ns, with p[pi + 1..] matching s[k..].
+        here[ns] = 0;
+        for (std::size_t si = ns; si-- > 0;)
+          here[si] = next[si] || here[si + 1];
+      }
+    } else {
+      here[ns] = 0;
+      for (std::size_t si = 0; si < ns; ++si)
+        here[si] = next[si + 1] && MatchSegment(p[pi], s[si]);
+    }
+    std::swap(here, next);
+  }
+  return next[0] != 0;
 }
 
 }  // namespace
@@ -269,15 +352,15 @@ std::string NormalKey(std::string_view column) {
 
 std::vector<std::string> SplitTags(std::string_view cell) {
   std::vector<std::string> out;
+  // Seen tags in lower case: linear in the cell, however many tags it has
+  // (comparing each with all before it was quadratic).
+  std::unordered_set<std::string> seen;
   std::size_t start = 0;
   while (start <= cell.size()) {
     std::size_t end = cell.find(';', start);
     if (end == std::string_view::npos) end = cell.size();
     std::string_view t = Trim(cell.substr(start, end - start));
-    if (!t.empty() &&
-        std::none_of(out.begin(), out.end(), [&](const std::string& o) {
-          return internal::EqualsIgnoreCase(o, t);
-        }))
+    if (!t.empty() && seen.insert(internal::ToLower(t)).second)
       out.emplace_back(t);
     start = end + 1;
   }
@@ -296,8 +379,22 @@ Manifest ParseManifest(std::string_view text, const std::string& shown,
   Manifest m;
   m.path = shown;
   m.folder = folder;
+  // At most kMaxManifestWarnings are kept (a file of a million bad lines
+  // would otherwise make a million messages); the rest are counted.
+  std::size_t unshown = 0;
   auto warn = [&](int line, const std::string& what) {
+    if (m.warnings.size() >= kMaxManifestWarnings) {
+      ++unshown;
+      return;
+    }
     m.warnings.push_back(shown + ":" + std::to_string(line) + ": " + what);
+  };
+  auto finish = [&] {
+    if (unshown > 0)
+      m.warnings.push_back(shown + ": " + std::to_string(unshown) +
+                           " more warnings like these are not shown (the "
+                           "first " +
+                           std::to_string(kMaxManifestWarnings) + " are)");
   };
   if (text.size() >= 2 && ((text[0] == '\xff' && text[1] == '\xfe') ||
                            (text[0] == '\xfe' && text[1] == '\xff'))) {
@@ -314,14 +411,29 @@ Manifest ParseManifest(std::string_view text, const std::string& shown,
     return m;
   }
   if (text.rfind("\xef\xbb\xbf", 0) == 0) text.remove_prefix(3);
-  std::vector<Record> records = SplitRecords(text, shown, &m.warnings);
-  std::size_t r = 0;
-  while (r < records.size() && BlankRecord(records[r])) ++r;
-  if (r == records.size()) {
+  RecordReader reader(
+      text, [&](int line, std::string what) { warn(line, std::move(what)); });
+  Record header;
+  bool any = false;
+  while ((any = reader.Next(kMaxManifestColumns, &header)) &&
+         BlankRecord(header)) {
+  }
+  if (!any) {
     m.warnings.push_back(shown + ": empty: no header row, no rows");
+    finish();
     return m;
   }
-  const Record& header = records[r++];
+  if (header.fields > kMaxManifestColumns)
+    warn(header.line, "the header has " + std::to_string(header.fields) +
+                          " columns, more than " +
+                          std::to_string(kMaxManifestColumns) +
+                          "; only the first " +
+                          std::to_string(kMaxManifestColumns) + " are read");
+  for (const auto& [c, bytes] : header.too_long)
+    warn(header.line, "column " + std::to_string(c + 1) + "'s name is " +
+                          std::to_string(bytes) + " bytes long, more than " +
+                          std::to_string(kMaxManifestCellBytes) +
+                          "; the column is ignored");
   int path_col = -1;
   std::set<std::string> seen_columns;
   std::vector<int> use;  // per header cell: index into columns, or -1
@@ -352,12 +464,15 @@ Manifest ParseManifest(std::string_view text, const std::string& shown,
          "the header has no 'path' column (the first row must name the "
          "columns, one of them path): the manifest is ignored");
     m.columns.clear();
+    finish();
     return m;
   }
   std::map<std::string, int> line_of_pattern;
-  for (; r < records.size(); ++r) {
-    const Record& rec = records[r];
-    if (BlankRecord(rec)) continue;
+  // A row keeps no more cells than the header has (a line of a million
+  // commas makes no million strings); the fields beyond are only counted.
+  const std::size_t width = header.cells.size();
+  for (Record rec; reader.Next(width, &rec);) {
+    if (BlankRecord(rec) && !rec.extra_text && rec.too_long.empty()) continue;
     bool bad_text = false;
     for (std::size_t c = 0; c < rec.cells.size() && !bad_text; ++c) {
       const std::size_t bad = FirstInvalidUtf8(rec.cells[c]);
@@ -373,23 +488,37 @@ Manifest ParseManifest(std::string_view text, const std::string& shown,
       bad_text = true;
     }
     if (bad_text) continue;
-    if (rec.cells.size() > header.cells.size()) {
-      bool extra_text = false;
-      for (std::size_t c = header.cells.size(); c < rec.cells.size(); ++c)
-        if (!Trim(rec.cells[c]).empty()) extra_text = true;
-      if (extra_text)
-        warn(rec.line, std::to_string(rec.cells.size()) +
-                           " fields where the header has " +
-                           std::to_string(header.cells.size()) +
-                           " (an unquoted comma?); the extra fields are "
-                           "ignored");
+    if (rec.fields > header.fields && rec.extra_text)
+      warn(rec.line, std::to_string(rec.fields) +
+                         " fields where the header has " +
+                         std::to_string(header.fields) +
+                         " (an unquoted comma?); the extra fields are "
+                         "ignored");
+    bool long_path = false;
+    for (const auto& [c, bytes] : rec.too_long) {
+      if (static_cast<int>(c) == path_col) long_path = true;
+      warn(rec.line,
+           "column " + std::to_string(c + 1) +
+               (use[c] >= 0 ? " (" + m.columns[use[c]] + ")" : std::string()) +
+               " holds " + std::to_string(bytes) + " bytes, more than the " +
+               std::to_string(kMaxManifestCellBytes) + "-byte limit; " +
+               (static_cast<int>(c) == path_col ? "the row is ignored"
+                                                : "the value is ignored"));
     }
+    if (long_path) continue;
     const std::string pattern =
         static_cast<std::size_t>(path_col) < rec.cells.size()
             ? NormalPattern(rec.cells[path_col])
             : std::string();
     if (pattern.empty()) {
       warn(rec.line, "no path; the row is ignored");
+      continue;
+    }
+    if (pattern.size() > kMaxManifestPathBytes) {
+      warn(rec.line, "a path of " + std::to_string(pattern.size()) +
+                         " bytes, longer than any path can be (" +
+                         std::to_string(kMaxManifestPathBytes) +
+                         "); the row is ignored");
       continue;
     }
     ManifestRow row;
@@ -412,6 +541,7 @@ Manifest ParseManifest(std::string_view text, const std::string& shown,
     }
     m.rows.push_back(std::move(row));
   }
+  finish();
   return m;
 }
 
@@ -442,7 +572,7 @@ bool GlobMatch(std::string_view pattern, std::string_view path) {
       return false;
     return path.size() == pattern.size() || path[pattern.size()] == '/';
   }
-  return MatchSegments(Segments(pattern), 0, Segments(path), 0);
+  return MatchSegments(Segments(pattern), Segments(path));
 }
 
 bool MetadataFilter::Matches(const Metadata& metadata, const std::string& path,
