@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <iostream>
 
@@ -114,26 +115,45 @@ int main(int argc, char** argv) {
                "print what would be indexed, re-indexed, moved and pruned, "
                "and change nothing");
   std::vector<std::string> remove;
-  auto* remove_opt = app.add_option(
-      "--remove", remove,
-      "remove these performances (ids, paths or unique file names) from the "
-      "catalog, touching no file; no PATH then");
-  remove_opt->excludes(path_opt);
+  auto* remove_opt =
+      app.add_option("--remove", remove,
+                     "remove these performances from the catalog, touching no "
+                     "file: ids, paths, or whole file names or trailing path "
+                     "components (noh/take.bvh), never part of a name; with "
+                     "--dry-run, say what would be removed. Names after -- "
+                     "are performances too (--remove -- -odd-name.bvh). A "
+                     "removed take comes back the next time its folder is "
+                     "indexed unless a .kinesphereignore names it")
+          ->expected(0, -1);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (!remove.empty()) {
+  if (remove_opt->count() > 0) {
+    // PATHs given with --remove (after --, say) are performances too. A
+    // --remove given no value reads as one empty value.
+    remove.erase(std::remove(remove.begin(), remove.end(), std::string()),
+                 remove.end());
+    remove.insert(remove.end(), o.paths.begin(), o.paths.end());
     kinesphere::Result<std::vector<std::string>> removed =
-        kinesphere::RemovePerformances(o.db_path, remove);
+        kinesphere::RemovePerformances(o.db_path, remove, o.dry_run);
     if (!removed.ok()) {
       std::fprintf(stderr, "kinesphere-index: %s\n",
                    removed.status().message().c_str());
       return 2;
     }
     for (const std::string& r : *removed)
-      std::printf("removed %s\n", r.c_str());
+      std::printf("%s %s\n", o.dry_run ? "would remove" : "removed", r.c_str());
+    const std::size_t n = removed->size();
+    if (o.dry_run)
+      std::printf("dry run: would remove %zu %s; nothing was changed\n", n,
+                  n == 1 ? "performance" : "performances");
+    else
+      std::printf(
+          "removed %zu %s (a removed take comes back the next time its "
+          "folder is indexed, unless a .kinesphereignore names it)\n",
+          n, n == 1 ? "performance" : "performances");
     return 0;
   }
   if (o.paths.empty()) {
@@ -162,6 +182,9 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "%s\n", f.c_str());
   for (const std::string& f : r->skipped)
     std::fprintf(stderr, "skipped: %s\n", f.c_str());
+  if (verbose && !o.dry_run)
+    for (const std::string& f : r->ignored)
+      std::fprintf(stderr, "ignored: %s\n", f.c_str());
   for (const std::string& step : r->plan) std::printf("%s\n", step.c_str());
   std::string line = kinesphere::SummaryLine(*r);
   if (!verbose && !r->warnings.empty())

@@ -362,6 +362,91 @@ TEST(Catalog, MetadataSurvivesReindexingAndGoesWithRemove) {
   EXPECT_TRUE(c->AllMetadata()->empty());
 }
 
+// Issue 19.4: a take whose file no longer reads keeps its record, id and
+// metadata, loses its key-frames, curve and skeleton (nothing is answered
+// from content the file no longer has), and a Put of its path brings it
+// back under the same id.
+TEST(Catalog, MarkUnreadableKeepsTheRecordAndDropsTheContent) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  auto c = MustOpen(db);
+  ASSERT_TRUE(c);
+  const std::int64_t id = *c->Put(MakeTake("/archive/a.bvh"));
+  const std::int64_t other = *c->Put(MakeTake("/archive/b.bvh"));
+  MetadataEntries e;
+  e[id]["performer"] = {"Kanze", "/archive/kinesphere.csv", 2,
+                        "/archive/a.bvh"};
+  ASSERT_TRUE(c->ReplaceMetadata(e).ok());
+  const std::int64_t generation = *c->Generation();
+  ASSERT_TRUE(c->MarkUnreadable(id, "/archive/a.bvh:9:1: junk").ok());
+  Result<PerformanceRecord> p = c->Get(id);
+  ASSERT_TRUE(p.ok()) << p.status().message();
+  EXPECT_TRUE(p->unreadable());
+  EXPECT_EQ(p->unreadable_reason, "/archive/a.bvh:9:1: junk");
+  EXPECT_EQ(p->keyframes, 0);
+  EXPECT_EQ(p->path, "/archive/a.bvh");
+  EXPECT_EQ(c->MetadataOf(id)->at("performer"), "Kanze");
+  RawDb raw(db, /*read_only=*/true);
+  for (const char* t : kPerformanceTables) EXPECT_EQ(CountFor(raw, t, id), 0);
+  EXPECT_GT(CountFor(raw, "keyframes", other), 0);
+  EXPECT_GT(*c->Generation(), generation);
+  for (const Catalog::PerformanceBrief& b : *c->Briefs())
+    if (b.id == id) EXPECT_FALSE(b.has_descriptors);
+  Result<std::vector<FileState>> states = c->FileStates();
+  for (const FileState& s : *states) EXPECT_EQ(s.unreadable, s.id == id);
+  // Failing again for the same reason changes nothing (no new generation,
+  // the first failure's time kept).
+  const std::int64_t marked = *c->Generation();
+  ASSERT_TRUE(c->MarkUnreadable(id, "/archive/a.bvh:9:1: junk").ok());
+  EXPECT_EQ(*c->Generation(), marked);
+  ASSERT_TRUE(c->MarkUnreadable(id, "/archive/a.bvh:10:1: more junk").ok());
+  EXPECT_EQ(c->Get(id)->unreadable_since, p->unreadable_since);
+  EXPECT_EQ(c->Get(id)->unreadable_reason, "/archive/a.bvh:10:1: more junk");
+  // Readable again: the same id, its content back, its metadata kept.
+  ASSERT_EQ(*c->Put(MakeTake("/archive/a.bvh")), id);
+  EXPECT_FALSE(c->Get(id)->unreadable());
+  EXPECT_GT(c->Get(id)->keyframes, 0);
+  EXPECT_EQ(c->MetadataOf(id)->at("performer"), "Kanze");
+}
+
+// Schema 7 (issue 19.3): the manifests that gave a catalog its values are
+// remembered, a --metadata FILE (not named kinesphere.csv) keeping its rank
+// over the folders' manifests.
+TEST(Catalog, UpgradesAVersion4CatalogRememberingItsManifests) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  WriteOldCatalog(db, 4, {{MakeTake("/archive/a.bvh"), 5, {21, 22}}});
+  {
+    RawDb raw(db);
+    raw.Exec(
+        "INSERT INTO performance_metadata VALUES "
+        "(5, 'style', 'Noh', '/archive/kinesphere.csv', 2, '/archive/a.bvh'),"
+        "(5, 'performer', 'Kanze', '/notes/n1.csv', 3, '/archive/a.bvh')");
+  }
+  auto c = MustOpen(db, /*create=*/true);
+  ASSERT_TRUE(c);
+  Result<std::vector<ManifestRecord>> m = c->Manifests();
+  ASSERT_TRUE(m.ok()) << m.status().message();
+  ASSERT_EQ(m->size(), 2u);
+  EXPECT_EQ((*m)[0].path, "/archive/kinesphere.csv");
+  EXPECT_EQ((*m)[0].given, 0);
+  EXPECT_EQ((*m)[1].path, "/notes/n1.csv");
+  EXPECT_EQ((*m)[1].given, 1);
+  EXPECT_FALSE(c->Get(5)->unreadable());
+  // Remembering and forgetting, with the metadata, in one transaction.
+  MetadataEntries clear;
+  clear[5];
+  ASSERT_TRUE(c->UpdateMetadata(clear, {{"/notes/n2.csv", "abc", 2, ""}},
+                                {"/notes/n1.csv"})
+                  .ok());
+  m = c->Manifests();
+  ASSERT_EQ(m->size(), 2u);
+  EXPECT_EQ((*m)[1].path, "/notes/n2.csv");
+  EXPECT_EQ((*m)[1].content_hash, "abc");
+  EXPECT_FALSE((*m)[1].read_at.empty());
+  EXPECT_TRUE(c->MetadataOf(5)->empty());
+}
+
 TEST(Catalog, PutGetListRoundTrip) {
   TempDir dir;
   auto c = MustOpen(dir.file("k.db"));

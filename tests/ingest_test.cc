@@ -573,11 +573,11 @@ TEST(Ingest, DryRunChangesNothing) {
   o.dry_run = true;
   IngestReport r = MustIngest(o);
   EXPECT_TRUE(r.dry_run);
-  EXPECT_EQ(r.plan,
-            (std::vector<std::string>{
-                "index " + added + " (new)",
-                "move " + a.files[1] + " -> " + moved, "prune " + a.files[2],
-                "re-index " + a.files[0] + " (content changed)"}));
+  EXPECT_EQ(r.plan, (std::vector<std::string>{
+                        "index " + added + " (new)",
+                        "move " + a.files[1] + " -> " + moved,
+                        "prune " + a.files[2] + " (file gone)",
+                        "re-index " + a.files[0] + " (content changed)"}));
   EXPECT_NE(SummaryLine(r).find("nothing was changed"), std::string::npos);
   EXPECT_EQ(ReadFile(a.db), before);
   EXPECT_NE(Stored(a.db, a.files[2]).id, 0);
@@ -613,7 +613,7 @@ TEST(Ingest, RemovePerformancesResolvesAllFirst) {
   Result<std::vector<std::string>> bad =
       RemovePerformances(a.db, {std::to_string(id), "no_such.bvh"});
   ASSERT_FALSE(bad.ok());
-  EXPECT_NE(bad.status().message().find("no performance matches"),
+  EXPECT_NE(bad.status().message().find("no performance is named"),
             std::string::npos);
   EXPECT_EQ(Stored(a.db, a.files[0]).id, id);
   Result<std::vector<std::string>> ok =
@@ -752,8 +752,7 @@ TEST(Ingest, RegressionFifosDevicesAndBrokenLinksAreNamedNotRead) {
                     "symbolic links)",
                 t + "pipe.bvh: is a FIFO (named pipe), not a regular file",
                 t + "zero.bvh: is a character device, not a regular file"}));
-  EXPECT_NE(SummaryLine(*r).find("skipped 4 not regular files"),
-            std::string::npos)
+  EXPECT_NE(SummaryLine(*r).find("skipped 4 (named above)"), std::string::npos)
       << SummaryLine(*r);
   EXPECT_EQ(Stored(dir.file("k.db"), take).path, take);
 }
@@ -1015,12 +1014,15 @@ TEST(Ingest, WorkersWritingInTurnLoseNothing) {
   ASSERT_TRUE(second.ok()) << second.status().message();
   EXPECT_EQ(second->indexed, 20);
   EXPECT_EQ(second->unchanged, 273);  // 253 skipped by size+mtime, 20 hashed
-  EXPECT_EQ(second->failed, 7);  // the 6, and t121, whose rows went
+  EXPECT_EQ(second->failed, 7);       // the 6, and t121, kept as unreadable
+  EXPECT_EQ(second->unreadable, 1);
   c = OpenDb(db);
   ASSERT_TRUE(c);
-  EXPECT_EQ(c->List()->size(), 293u);
+  EXPECT_EQ(c->List()->size(), 294u);
   EXPECT_GE(*c->Generation(), generation + 20);
-  EXPECT_EQ(ByPath(*c, files[121]).id, 0);
+  const PerformanceRecord t121 = ByPath(*c, files[121]);
+  EXPECT_TRUE(t121.unreadable());
+  EXPECT_EQ(t121.keyframes, 0);
   EXPECT_EQ(ByPath(*c, files[110]).frames, 120);
 }
 
@@ -1173,12 +1175,18 @@ TEST(Ingest, AFileThatBecomesCorruptLosesItsStaleRows) {
   ShiftMtime(a.files[0], 10);
   IngestReport r = MustIngest(Options(a.db, {a.folder()}));
   EXPECT_EQ(r.failed, 1);
+  EXPECT_EQ(r.unreadable, 1);
   ASSERT_EQ(r.failures.size(), 1u);
-  EXPECT_NE(r.failures[0].find("its earlier index entry was removed"),
-            std::string::npos);
+  EXPECT_NE(r.failures[0].find("keeps its id and metadata, marked unreadable"),
+            std::string::npos)
+      << r.failures[0];
   auto c = OpenDb(a.db);
   ASSERT_TRUE(c);
-  EXPECT_EQ(ByPath(*c, a.files[0]).id, 0);
+  // The stale rows are gone (nothing answers from content the file no
+  // longer has); the performance itself stays (UnreadableTakeKeeps...).
+  const PerformanceRecord p = ByPath(*c, a.files[0]);
+  EXPECT_EQ(p.id, old_id);
+  EXPECT_TRUE(p.unreadable());
   EXPECT_EQ(RowsFor(a.db, old_id), 0);
 }
 
@@ -1235,6 +1243,191 @@ TEST(Ingest, AFolderWithoutMotionFilesSaysSo) {
   EXPECT_EQ(r.files, 0);
   EXPECT_NE(SummaryLine(r).find("no motion files"), std::string::npos)
       << SummaryLine(r);
+}
+
+// ------------------------------------------------------------- Issue 19
+
+// Regression (issue 19.1): `--dry-run --remove 101` removed 101. A dry run
+// of a removal says what it would remove and changes nothing.
+TEST(Ingest, RegressionDryRunOfRemoveChangesNothing) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  const std::int64_t id = Stored(a.db, a.files[0]).id;
+  const std::string before = ReadFile(a.db);
+  Result<std::vector<std::string>> r =
+      RemovePerformances(a.db, {std::to_string(id)}, /*dry_run=*/true);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(*r,
+            (std::vector<std::string>{std::to_string(id) + " " + a.files[0]}));
+  EXPECT_EQ(ReadFile(a.db), before);
+  EXPECT_EQ(Stored(a.db, a.files[0]).id, id);
+}
+
+// Regression (issue 19.2): `--remove oxing_Toes.bvh` removed Boxing_Toes.bvh.
+// A name matches whole path components only; part of one names nothing,
+// and the error says what it is part of.
+TEST(Ingest, RegressionRemoveMatchesWholeNamesOnly) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  const std::int64_t c_id = Stored(a.db, a.files[2]).id;
+  for (const std::string part : {"eep/c.bvh", ".bvh", "h/b.bvh"}) {
+    Result<std::vector<std::string>> bad = RemovePerformances(a.db, {part});
+    ASSERT_FALSE(bad.ok()) << part;
+    EXPECT_EQ(bad.status().code(), Status::Code::kNotFound);
+    EXPECT_NE(bad.status().message().find("is only part of the name of"),
+              std::string::npos)
+        << bad.status().message();
+    EXPECT_NE(bad.status().message().find("Nothing was removed"),
+              std::string::npos);
+  }
+  EXPECT_EQ(Stored(a.db, a.files[2]).id, c_id);
+  Result<std::vector<std::string>> ok =
+      RemovePerformances(a.db, {"deep/c.bvh", "noh/b.bvh"});
+  ASSERT_TRUE(ok.ok()) << ok.status().message();
+  EXPECT_EQ(ok->size(), 2u);
+  EXPECT_EQ(Stored(a.db, a.files[2]).id, 0);
+  EXPECT_EQ(Stored(a.db, a.files[1]).id, 0);
+  EXPECT_NE(Stored(a.db, a.files[0]).id, 0);
+}
+
+// Issue 19.2: a removed take came back on the next run. A .kinesphereignore
+// keeps it out; the report (and a dry run) say what it kept out.
+TEST(Ingest, KinesphereIgnoreKeepsARemovedTakeOut) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  ASSERT_TRUE(RemovePerformances(a.db, {"c.bvh"}).ok());
+  WriteFile(a.folder() + "/.kinesphereignore", "# calibration\nc.bvh\n");
+  IngestOptions dry = Options(a.db, {a.folder()});
+  dry.dry_run = true;
+  IngestReport plan = MustIngest(dry);
+  EXPECT_EQ(plan.indexed, 0) << SummaryLine(plan);
+  EXPECT_NE(std::find(plan.plan.begin(), plan.plan.end(),
+                      "ignore " + a.files[2] + " (" + a.folder() +
+                          "/.kinesphereignore:2)"),
+            plan.plan.end())
+      << ::testing::PrintToString(plan.plan);
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.indexed, 0);
+  EXPECT_EQ(r.files, 2);
+  ASSERT_EQ(r.ignored.size(), 1u);
+  EXPECT_NE(SummaryLine(r).find("ignored 1 by .kinesphereignore"),
+            std::string::npos)
+      << SummaryLine(r);
+  EXPECT_EQ(Stored(a.db, a.files[2]).id, 0);
+  // A file named on the command line is indexed whatever the ignore files
+  // say: the person asked for it.
+  EXPECT_EQ(MustIngest(Options(a.db, {a.files[2]})).indexed, 1);
+}
+
+// Issue 19.2: takes still in the catalog that an ignore file now keeps out
+// are counted, and --prune drops them (a dry run first says so).
+TEST(Ingest, PruneDropsTakesAnIgnoreFileKeepsOut) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  WriteFile(a.folder() + "/noh/.kinesphereignore", "deep/\n");
+  IngestReport kept = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(kept.ignored_in_catalog, 1);
+  EXPECT_NE(Stored(a.db, a.files[2]).id, 0);
+  IngestOptions o = Options(a.db, {a.folder()});
+  o.prune = true;
+  o.dry_run = true;
+  IngestReport plan = MustIngest(o);
+  EXPECT_NE(std::find(plan.plan.begin(), plan.plan.end(),
+                      "prune " + a.files[2] + " (ignored)"),
+            plan.plan.end())
+      << ::testing::PrintToString(plan.plan);
+  EXPECT_NE(Stored(a.db, a.files[2]).id, 0);
+  o.dry_run = false;
+  EXPECT_EQ(MustIngest(o).pruned, 1);
+  EXPECT_EQ(Stored(a.db, a.files[2]).id, 0);
+  EXPECT_NE(Stored(a.db, a.files[1]).id, 0);
+}
+
+// Regression (issue 19.4): one junk line appended to a take dropped it, and
+// the restored file came back under a new id without its metadata. A take
+// that stops reading keeps its id, metadata and place, marked unreadable,
+// with no key-frames to search; restored, it gets its content back under
+// the same id.
+TEST(Ingest, RegressionAnUnreadableTakeKeepsItsIdAndMetadata) {
+  Archive a;
+  WriteFile(a.folder() + "/kinesphere.csv", "path,performer\na.bvh,Kanze\n");
+  MustIngest(Options(a.db, {a.folder()}));
+  const PerformanceRecord before = Stored(a.db, a.files[0]);
+  ASSERT_NE(before.id, 0);
+  const std::string good = ReadFile(a.files[0]);
+  const auto mtime = fs::last_write_time(a.files[0]);
+  WriteFile(a.files[0], good + "junk line\n");
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.failed, 1);
+  EXPECT_EQ(r.unreadable, 1);
+  EXPECT_NE(SummaryLine(r).find("kept, marked unreadable"), std::string::npos)
+      << SummaryLine(r);
+  {
+    auto c = OpenDb(a.db);
+    ASSERT_TRUE(c);
+    const PerformanceRecord p = ByPath(*c, a.files[0]);
+    EXPECT_EQ(p.id, before.id);
+    EXPECT_TRUE(p.unreadable());
+    EXPECT_NE(p.unreadable_reason.find("junk"), std::string::npos)
+        << p.unreadable_reason;
+    EXPECT_EQ(p.metadata.at("performer"), "Kanze");
+    EXPECT_EQ(p.keyframes, 0);
+    Result<Catalog::DescriptorSet> d =
+        c->Descriptors(false, before.descriptor_version, before.id);
+    ASSERT_TRUE(d.ok());
+    EXPECT_TRUE(d->keyframe_ids.empty());
+  }
+  // Still failing: still one take, still the first failure's time.
+  IngestReport again = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(again.unreadable, 1);
+  const std::string since = Stored(a.db, a.files[0]).unreadable_since;
+  // The identical file restored with its old size and mtime (cp -p).
+  WriteFile(a.files[0], good);
+  fs::last_write_time(a.files[0], mtime);
+  IngestReport back = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(back.indexed, 1) << SummaryLine(back);
+  const PerformanceRecord after = Stored(a.db, a.files[0]);
+  EXPECT_EQ(after.id, before.id);
+  EXPECT_FALSE(after.unreadable());
+  EXPECT_EQ(after.keyframes, before.keyframes);
+  EXPECT_EQ(after.metadata.at("performer"), "Kanze");
+  EXPECT_FALSE(since.empty());
+}
+
+// Regression (issue 19.5): a symbolic link to a folder inside a walked
+// folder was skipped without a word. It is followed, once per real folder;
+// a loop and a folder reached twice are named, not walked again; --prune
+// sees the takes behind the link.
+TEST(Ingest, RegressionSymlinkedFoldersAreWalkedOnce) {
+  TempDir dir;
+  const fs::path data = dir.path() / "data" / "noh";
+  const std::string take = WriteTake(data, "hagoromo.bvh", Synth(60));
+  const std::string gone = WriteTake(data, "gone.bvh", Synth(40));
+  const fs::path arch = dir.path() / "arch";
+  fs::create_directories(arch);
+  fs::create_directory_symlink(data, arch / "noh");
+  fs::create_directory_symlink(data, arch / "noh_again");
+  fs::create_directory_symlink(arch, arch / "loop");
+  const std::string db = dir.file("k.db");
+  Result<IngestReport> r = Ingest(Options(db, {arch.string()}));
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->indexed, 2) << SummaryLine(*r);
+  std::vector<std::string> skipped = r->skipped;
+  std::sort(skipped.begin(), skipped.end());
+  const std::string a = arch.string() + "/";
+  EXPECT_EQ(skipped,
+            (std::vector<std::string>{
+                a + "loop: a symbolic link to " + Canonical(arch.string()) +
+                    ", a folder that holds it (a loop); not walked again",
+                a + "noh_again: a symbolic link to the folder " +
+                    Canonical(data.string()) +
+                    ", already walked; its takes are indexed once"}));
+  EXPECT_EQ(Stored(db, take).path, take);  // stored by its real path
+  fs::remove(gone);
+  IngestOptions prune = Options(db, {arch.string()});
+  prune.prune = true;
+  EXPECT_EQ(MustIngest(prune).pruned, 1);
+  EXPECT_NE(Stored(db, take).id, 0);
 }
 
 }  // namespace

@@ -49,6 +49,14 @@ struct PerformanceRecord {
   int keyframes = 0;           // filled by List(), Get(): all raw extrema
   int selected_keyframes = 0;  // filled by List(), Get()
   Metadata metadata;           // filled by List() (manifests, metadata.h)
+  // A take that was indexed and whose file then failed to read: since when
+  // (ISO 8601 UTC, the first failed run) and why (the reader's located
+  // message). It keeps its id, metadata and the fields above as last
+  // indexed, but no key-frames, curve or skeleton (MarkUnreadable).
+  // Empty: readable.
+  std::string unreadable_since;
+  std::string unreadable_reason;
+  bool unreadable() const { return !unreadable_since.empty(); }
   double duration_s() const { return fps > 0 ? frames / fps : 0; }
 };
 
@@ -130,6 +138,18 @@ struct FileState {
   // The settings it was indexed with, to tell when options changed.
   std::string unit, unit_source, up, up_source, hull, selection;
   int descriptor_version = 0;
+  bool unreadable = false;  // PerformanceRecord::unreadable(): read it again
+};
+
+// A manifest the catalog remembers (metadata.h: re-read on every run while
+// it exists).
+struct ManifestRecord {
+  std::string path;          // absolute, links resolved
+  std::string content_hash;  // of its bytes when last read; "" unknown
+  // 0: a folder's kinesphere.csv; > 0: a --metadata FILE, larger when given
+  // more recently.
+  std::int64_t given = 0;
+  std::string read_at;  // ISO 8601 UTC, when last read (set by the catalog)
 };
 
 class Catalog {
@@ -205,6 +225,13 @@ class Catalog {
   // The file's bytes are unchanged but its size/mtime record is stale.
   Status Touch(std::int64_t id, std::int64_t size, std::int64_t mtime_ns);
   Status Remove(std::int64_t id);
+  // The file of performance `id` no longer reads (`reason`, the reader's
+  // message): keeps the performance (id, path, metadata, the record as last
+  // indexed), drops its key-frames, curve and skeleton so that nothing is
+  // answered from content the file no longer has, and marks it unreadable
+  // (since now, unless it already was). Put of the take's path later replaces
+  // it under the same id. A no-op when it is already unreadable for `reason`.
+  Status MarkUnreadable(std::int64_t id, const std::string& reason);
 
   Result<std::vector<PerformanceRecord>> List();
   // What a filter (metadata.h) needs of every performance, without List's
@@ -223,13 +250,24 @@ class Catalog {
   Result<PerformanceRecord> GetWithoutCounts(std::int64_t id);
   // The id of the performance stored at exactly `path`; 0 for none.
   Result<std::int64_t> IdOfPath(const std::string& path);
+  // How a name that is neither an id nor a stored path matches paths.
+  enum class NameMatch {
+    // Whole trailing path components ("take.bvh", "noh/take.bvh") and,
+    // failing that, any suffix ("_pro.bvh"): for looking takes up.
+    kAnySuffix,
+    // Whole trailing path components only: for changing the catalog
+    // (--remove), where "oxing.bvh" must not name "Boxing.bvh".
+    kWholeComponents,
+  };
   // Resolves what a person typed: an id, a path, or a unique file-name or
   // path suffix. Returns every candidate (none: empty; several: ambiguous).
-  Result<std::vector<PerformanceRecord>> Find(const std::string& spec);
+  Result<std::vector<PerformanceRecord>> Find(
+      const std::string& spec, NameMatch match = NameMatch::kAnySuffix);
   // The one performance `spec` names: NotFound "no performance matches
   // 'spec' ..." or InvalidArgument "'spec' is ambiguous; it matches:" with
   // one line per candidate (id and path).
-  Result<PerformanceRecord> FindOne(const std::string& spec);
+  Result<PerformanceRecord> FindOne(const std::string& spec,
+                                    NameMatch match = NameMatch::kAnySuffix);
   Result<std::vector<KeyframeRecord>> Keyframes(std::int64_t performance_id,
                                                 bool selected_only);
   Result<KeyframeRecord> Keyframe(std::int64_t keyframe_id);
@@ -278,6 +316,15 @@ class Catalog {
   // entries there (an empty map clears it), in one transaction. Entries of
   // ids that are not in the catalog are ignored.
   Status ReplaceMetadata(const MetadataEntries& entries);
+  // The manifests remembered, by path.
+  Result<std::vector<ManifestRecord>> Manifests();
+  // In one transaction: ReplaceMetadata(changes), then remembers
+  // `remember` (replacing records of the same path; read_at is now) and
+  // forgets the manifests at `forget` (their values stay unless `changes`
+  // drops them).
+  Status UpdateMetadata(const MetadataEntries& changes,
+                        const std::vector<ManifestRecord>& remember,
+                        const std::vector<std::string>& forget);
 
   // What tells cheaply whether a performance's key-frames differ between
   // two states of the catalog (for indexes kept in memory that follow it):
@@ -359,6 +406,8 @@ class Catalog {
   Status NewStateToken();
   Status Exec(const char* sql);
   Result<PerformanceRecord> GetPerformance(std::int64_t id, bool counts);
+  // ReplaceMetadata's writes, inside the caller's transaction.
+  Status WriteMetadata(const MetadataEntries& entries);
   // Steps `sql` (no parameters) to its end through the statement cache;
   // `what` names it in errors.
   Status Run(const char* sql, const char* what);

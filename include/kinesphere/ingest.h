@@ -81,7 +81,11 @@ struct IngestReport {
   int indexed = 0;    // parsed and written (new or changed)
   int unchanged = 0;  // same size and mtime, or same content hash
   int failed = 0;
-  int pruned = 0;
+  // Of `failed`: takes of the catalog whose files no longer read. They
+  // keep their ids and metadata, marked unreadable (Catalog::
+  // MarkUnreadable), and come back under the same id once they read.
+  int unreadable = 0;
+  int pruned = 0;  // performances dropped (--prune): file gone, or ignored
   // Files found at a new path with the content of a performance whose file
   // is gone: they kept its id ("old path -> new path").
   std::vector<std::string> moved;
@@ -106,6 +110,12 @@ struct IngestReport {
   // "path: a symbolic link to a missing file (dangling link)". Not
   // failures: nothing was there to index.
   std::vector<std::string> skipped;
+  // Motion files and folders of walked folders that a .kinesphereignore
+  // kept out: "path (FILE:LINE)" (a folder's path ends in '/'). Never read.
+  std::vector<std::string> ignored;
+  // Performances of the catalog under the PATHs that a .kinesphereignore
+  // keeps out now, left in the catalog because --prune was not given.
+  int ignored_in_catalog = 0;
   // Warnings of the indexed files, each naming its file.
   std::vector<std::string> warnings;
   // Metadata (metadata.h): the manifests read, the performances whose
@@ -130,12 +140,16 @@ Result<IngestReport> Ingest(const IngestOptions& options);
 // 0.31 s (39,822 frames/s, 13.5 MB/s)"
 std::string SummaryLine(const IngestReport& report);
 
-// Removes the performances `specs` name (ids, paths or unique suffixes, as
-// kinesphere-query takes them) from the catalog at `db_path`, touching no
-// file. All are resolved first: an unknown or ambiguous one is an error and
-// nothing is removed. Returns "ID PATH" of each removed performance.
+// Removes the performances `specs` name from the catalog at `db_path`,
+// touching no file. A spec is an id, a path (absolute, or relative to the
+// current folder), or a whole file name or whole trailing path components
+// ("hagoromo.bvh", "noh/hagoromo.bvh"), never a part of a name. All are
+// resolved first: an unknown or ambiguous one is an error and nothing is
+// removed. With `dry_run`, nothing is removed (the catalog is only read).
+// Returns "ID PATH" of each performance removed (or that would be).
 Result<std::vector<std::string>> RemovePerformances(
-    const std::string& db_path, const std::vector<std::string>& specs);
+    const std::string& db_path, const std::vector<std::string>& specs,
+    bool dry_run = false);
 
 }  // namespace kinesphere
 

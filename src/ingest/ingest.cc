@@ -21,6 +21,7 @@
 
 #include "formats/readers.h"
 #include "ingest/manifests.h"
+#include "ingest/walk.h"
 #include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
 #include "kinesphere/selection.h"
@@ -67,28 +68,21 @@ Status StatFile(const std::string& path, const ReadOptions& read,
   return Status::Ok();
 }
 
-// The path stored for a file: absolute, with symbolic links resolved, so
-// that one recording reached through a link is one performance.
-std::string Normal(const std::string& p) {
-  std::error_code ec;
-  fs::path c = fs::canonical(p, ec);
-  if (!ec) return c.string();
-  fs::path a = fs::absolute(p, ec);
-  return (ec ? fs::path(p) : a).lexically_normal().string();
-}
-
 // Whether `path` (as stored) lies under one of the PATHs given: a folder's
-// tree, or the file itself.
+// tree (with the real folders its symbolic links led the walk to), or the
+// file itself.
 class Scope {
  public:
-  explicit Scope(const std::vector<std::string>& paths) {
+  Scope(const std::vector<std::string>& paths,
+        const std::vector<std::string>& walked_folders) {
     for (const std::string& p : paths) {
       std::error_code ec;
       const bool dir = fs::is_directory(p, ec);
-      std::string n = Normal(p);
+      std::string n = internal::StoredPath(p);
       if (dir && (n.empty() || n.back() != '/')) n += '/';
       (dir ? dirs_ : files_).push_back(n);
     }
+    dirs_.insert(dirs_.end(), walked_folders.begin(), walked_folders.end());
   }
   bool Contains(const std::string& path) const {
     for (const std::string& f : files_)
@@ -102,66 +96,61 @@ class Scope {
   std::vector<std::string> dirs_, files_;
 };
 
-// Whether a walked entry that is not a regular file should be named: it
-// (or, for a symbolic link, what it names) has a motion file's extension.
-bool LooksLikeMotionFile(const fs::directory_entry& e) {
-  if (IsMotionFile(e.path().string())) return true;
-  std::error_code ec;
-  if (!e.is_symlink(ec)) return false;
-  const fs::path target = fs::read_symlink(e.path(), ec);
-  return !ec && IsMotionFile(target.string());
-}
-
-// The motion files named by `paths`, sorted and unique, in `files`. A named
-// file is taken whatever its extension (ReadMotion then says if it can't
-// read it). A named path that is missing or not a regular file or folder
-// goes to `failures`; an entry of a walked folder with a motion file's
-// name that is not a regular file (a FIFO, a device, a dangling link, a
-// link loop) goes to `skipped`. Only an unreadable folder is an error.
-Status CollectFiles(const std::vector<std::string>& paths,
-                    std::vector<std::string>* files,
-                    std::vector<std::string>* failures,
-                    std::vector<std::string>* skipped,
-                    std::vector<std::string>* manifests) {
-  std::set<std::string> found;
-  for (const std::string& p : paths) {
-    const std::string shown = internal::EscapeControl(p);
-    std::error_code ec;
-    fs::file_status st = fs::status(p, ec);
-    if (!ec && fs::is_directory(st)) {
-      fs::recursive_directory_iterator it(
-          p, fs::directory_options::skip_permission_denied, ec);
-      if (ec) return Status::IOError(shown + ": " + ec.message());
-      for (; it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        if (ec) return Status::IOError(shown + ": " + ec.message());
-        std::error_code e2;
-        const std::string path = it->path().string();
-        if (it->is_regular_file(e2)) {
-          if (IsMotionFile(path))
-            found.insert(Normal(path));
-          else if (it->path().filename() == "kinesphere.csv")
-            manifests->push_back(path);
-        } else if (!it->is_directory(e2) && LooksLikeMotionFile(*it)) {
-          Status kind = internal::CheckRegularFile(path);
-          if (!kind.ok())
-            skipped->push_back(internal::EscapeControl(kind.message()));
-        }
-      }
-      continue;
-    }
-    if (Status kind = internal::CheckRegularFile(p); !kind.ok()) {
-      failures->push_back(internal::EscapeControl(kind.message()));
-      continue;
-    }
-    if (!IsMotionFile(p)) {
-      // Refused by name before a byte is read.
-      failures->push_back(internal::NotAMotionFile(p).message());
-      continue;
-    }
-    found.insert(Normal(p));
+// The takes a .kinesphereignore keeps out (WalkResult::ignored_paths).
+class Ignored {
+ public:
+  explicit Ignored(const internal::WalkResult& walk) {
+    for (const std::string& p : walk.ignored_paths)
+      (!p.empty() && p.back() == '/' ? folders_ : files_).insert(p);
   }
-  files->assign(found.begin(), found.end());
-  return Status::Ok();
+  bool Contains(const std::string& path) const {
+    if (files_.count(path)) return true;
+    if (folders_.empty()) return false;
+    for (std::size_t slash = path.find('/'); slash != std::string::npos;
+         slash = path.find('/', slash + 1))
+      if (folders_.count(path.substr(0, slash + 1))) return true;
+    return false;
+  }
+  bool empty() const { return files_.empty() && folders_.empty(); }
+
+ private:
+  std::set<std::string> files_, folders_;
+};
+
+// A performance a run drops, and why ("file gone", "ignored").
+struct PruneStep {
+  const FileState* state = nullptr;
+  std::string why;
+};
+
+// With `prune`: the performances under `scope` whose files are gone (and
+// that no moved file took over) or that a .kinesphereignore now keeps out,
+// counted in report->pruned. Without: none, and the ignored ones still in
+// the catalog are counted in report->ignored_in_catalog. The one rule for
+// the dry run and the run.
+std::vector<PruneStep> PruneSteps(
+    const std::unordered_map<std::string, FileState>& known, const Scope& scope,
+    const Ignored& ignored, const std::set<std::int64_t>& taken_over,
+    bool prune, IngestReport* report) {
+  std::vector<PruneStep> steps;
+  for (const auto& [path, state] : known) {
+    if (taken_over.count(state.id) || !scope.Contains(path)) continue;
+    std::error_code ec;
+    const bool gone = !fs::exists(path, ec) && !ec;
+    const bool kept_out = !gone && ignored.Contains(path);
+    if (!gone && !kept_out) continue;
+    if (!prune) {
+      if (kept_out) ++report->ignored_in_catalog;
+      continue;
+    }
+    steps.push_back({&state, gone ? "file gone" : "ignored"});
+  }
+  std::sort(steps.begin(), steps.end(),
+            [](const PruneStep& a, const PruneStep& b) {
+              return a.state->path < b.state->path;
+            });
+  report->pruned += static_cast<int>(steps.size());
+  return steps;
 }
 
 // What one worker made of one file.
@@ -364,7 +353,7 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
 // Unreadable manifests are warnings too.
 Status ApplyManifests(
     const IngestOptions& options, const std::vector<std::string>& walked,
-    Catalog* catalog,
+    const Scope& scope, Catalog* catalog,
     const std::vector<std::pair<std::int64_t, std::string>>& takes,
     IngestReport* report) {
   std::vector<Manifest> read;
@@ -385,7 +374,6 @@ Status ApplyManifests(
     if (!c.ok()) return c.status();
     current = std::move(c).value();
   }
-  const Scope scope(options.paths);
   const internal::MetadataPlan plan = internal::PlanMetadata(
       read, takes, current, [&](const std::string& source) {
         std::error_code ec;
@@ -409,8 +397,8 @@ Status ApplyManifests(
 Result<IngestReport> DryRun(
     const IngestOptions& options, const std::vector<FileInfo>& todo,
     const std::unordered_map<std::string, FileState>& known,
-    const std::vector<std::string>& manifests, Catalog* catalog,
-    IngestReport report) {
+    const internal::WalkResult& walk, const Scope& scope,
+    const Ignored& ignored, Catalog* catalog, IngestReport report) {
   report.dry_run = true;
   std::unordered_multimap<std::string, const FileState*> by_hash;
   for (const auto& [path, state] : known)
@@ -452,12 +440,14 @@ Result<IngestReport> DryRun(
       continue;
     }
     const bool settings = SettingsMatch(it->second, options);
-    if (!options.force && it->second.content_hash == hash && settings) {
+    if (!options.force && !it->second.unreadable &&
+        it->second.content_hash == hash && settings) {
       ++report.unchanged;
       continue;
     }
     report.plan.push_back("re-index " + info.path +
-                          (options.force ? " (--force)"
+                          (options.force           ? " (--force)"
+                           : it->second.unreadable ? " (unreadable last time)"
                            : it->second.content_hash != hash
                                ? " (content changed)"
                            : it->second.descriptor_version < kDescriptorVersion
@@ -465,23 +455,17 @@ Result<IngestReport> DryRun(
                                : " (indexed with other options)"));
     ++report.indexed;
   }
-  if (options.prune) {
-    const Scope scope(options.paths);
-    for (const auto& [path, state] : known) {
-      std::error_code ec;
-      if (!taken_over.count(state.id) && scope.Contains(path) &&
-          !fs::exists(path, ec)) {
-        report.plan.push_back("prune " + path);
-        ++report.pruned;
-      }
-    }
-  }
+  for (const PruneStep& step :
+       PruneSteps(known, scope, ignored, taken_over, options.prune, &report))
+    report.plan.push_back("prune " + step.state->path + " (" + step.why + ")");
+  for (const std::string& i : walk.ignored)
+    report.plan.push_back("ignore " + i);
   std::vector<std::pair<std::int64_t, std::string>> takes;
   for (const auto& [path, state] : known) takes.emplace_back(state.id, path);
   for (const FileInfo& info : todo)
     if (!known.count(info.path)) takes.emplace_back(0, info.path);
   KINESPHERE_RETURN_IF_ERROR(
-      ApplyManifests(options, manifests, catalog, takes, &report));
+      ApplyManifests(options, walk.manifests, scope, catalog, takes, &report));
   std::sort(report.plan.begin(), report.plan.end());
   return report;
 }
@@ -492,9 +476,10 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     return Status::InvalidArgument(
         "no PATH given: name the files or folders "
         "to index");
-  std::vector<std::string> files, failures, skipped, manifests;
-  KINESPHERE_RETURN_IF_ERROR(
-      CollectFiles(options.paths, &files, &failures, &skipped, &manifests));
+  internal::WalkResult walk;
+  KINESPHERE_RETURN_IF_ERROR(internal::Walk(options.paths, &walk));
+  const Scope scope(options.paths, walk.folders);
+  const Ignored ignored(walk);
   // A dry run only reads the catalog, and an absent one is empty.
   std::unique_ptr<Catalog> opened;
   std::error_code db_ec;
@@ -530,14 +515,15 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
 
   IngestReport report;
   // A named PATH that failed counts as a file, and as failed.
-  report.files = static_cast<int>(files.size() + failures.size());
-  report.failed = static_cast<int>(failures.size());
-  report.failures = std::move(failures);
-  report.skipped = std::move(skipped);
+  report.files = static_cast<int>(walk.files.size() + walk.failures.size());
+  report.failed = static_cast<int>(walk.failures.size());
+  report.failures = walk.failures;
+  report.skipped = walk.skipped;
+  report.ignored = walk.ignored;
 
   // Files whose size and mtime match (and settings) are skipped unread.
   std::vector<FileInfo> todo;
-  for (const std::string& f : files) {
+  for (const std::string& f : walk.files) {
     FileInfo info;
     Status st = StatFile(f, options.read, &info);
     if (!st.ok()) {
@@ -546,8 +532,8 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
       continue;
     }
     auto it = known.find(f);
-    if (!options.force && it != known.end() && it->second.size == info.size &&
-        it->second.mtime_ns == info.mtime_ns &&
+    if (!options.force && it != known.end() && !it->second.unreadable &&
+        it->second.size == info.size && it->second.mtime_ns == info.mtime_ns &&
         SettingsMatch(it->second, options)) {
       ++report.unchanged;
       continue;
@@ -555,7 +541,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     todo.push_back(std::move(info));
   }
   if (options.dry_run)
-    return DryRun(options, todo, known, manifests, opened.get(),
+    return DryRun(options, todo, known, walk, scope, ignored, opened.get(),
                   std::move(report));
   Catalog& catalog = *opened;
   catalog.CheckpointInBackground();
@@ -592,7 +578,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     const std::string hash = internal::ContentHash(bytes, companions);
     auto it = known.find(o.info.path);
     if (it != known.end()) o.existing_id = it->second.id;
-    if (!options.force && it != known.end() &&
+    if (!options.force && it != known.end() && !it->second.unreadable &&
         it->second.content_hash == hash && SettingsMatch(it->second, options)) {
       o.kind = Outcome::kUnchanged;
       return;
@@ -689,11 +675,17 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
       case Outcome::kFailed:
         ++report.failed;
         // The catalog must not keep describing content the file no longer
-        // has: a file that was indexed and now fails loses its old rows.
+        // has, nor lose what a person gave the take: a file that was
+        // indexed and now fails keeps its id and metadata, marked
+        // unreadable, without its key-frames.
         if (o.existing_id != 0) {
-          Status st = catalog.Remove(o.existing_id);
+          Status st = catalog.MarkUnreadable(o.existing_id, o.failure);
           if (!st.ok()) fatal = st;
-          o.failure += " (its earlier index entry was removed)";
+          ++report.unreadable;
+          o.failure +=
+              " (performance " + std::to_string(o.existing_id) +
+              " keeps its id and metadata, marked unreadable; its key-frames "
+              "are not searched until the file reads again)";
         }
         report.failures.push_back(o.failure);
         break;
@@ -816,24 +808,16 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   progress.Finish();
   if (!fatal.ok()) return fatal;
 
-  if (options.prune) {
-    const Scope scope(options.paths);
-    for (const auto& [path, state] : known) {
-      std::error_code ec;
-      if (!taken_over.count(state.id) && scope.Contains(path) &&
-          !fs::exists(path, ec)) {
-        KINESPHERE_RETURN_IF_ERROR(catalog.Remove(state.id));
-        ++report.pruned;
-      }
-    }
-  }
+  for (const PruneStep& step :
+       PruneSteps(known, scope, ignored, taken_over, options.prune, &report))
+    KINESPHERE_RETURN_IF_ERROR(catalog.Remove(step.state->id));
   {
     Result<std::vector<FileState>> states = catalog.FileStates();
     if (!states.ok()) return states.status();
     std::vector<std::pair<std::int64_t, std::string>> takes;
     for (const FileState& s : *states) takes.emplace_back(s.id, s.path);
-    KINESPHERE_RETURN_IF_ERROR(
-        ApplyManifests(options, manifests, &catalog, takes, &report));
+    KINESPHERE_RETURN_IF_ERROR(ApplyManifests(options, walk.manifests, scope,
+                                              &catalog, takes, &report));
   }
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
@@ -864,6 +848,11 @@ std::string SummaryLine(const IngestReport& r) {
                 r.seconds > 0 ? r.frames / r.seconds : 0.0,
                 r.seconds > 0 ? mb / r.seconds : 0.0);
   std::string s = buf;
+  if (r.unreadable > 0)
+    s += "; " + std::to_string(r.unreadable) +
+         (r.unreadable == 1 ? " take that no longer reads is"
+                            : " takes that no longer read are") +
+         " kept, marked unreadable (kinesphere-query list --unreadable)";
   if (r.manifests > 0)
     s += "; metadata from " + std::to_string(r.manifests) +
          (r.manifests == 1 ? " manifest" : " manifests") + ": " +
@@ -885,7 +874,14 @@ std::string SummaryLine(const IngestReport& r) {
     s += r.moved.size() > 3 ? ", ...)" : ")";
   }
   if (!r.skipped.empty())
-    s += "; skipped " + std::to_string(r.skipped.size()) + " not regular files";
+    s += "; skipped " + std::to_string(r.skipped.size()) + " (named above)";
+  if (!r.ignored.empty())
+    s += "; ignored " + std::to_string(r.ignored.size()) +
+         " by .kinesphereignore";
+  if (r.ignored_in_catalog > 0)
+    s += "; " + std::to_string(r.ignored_in_catalog) +
+         (r.ignored_in_catalog == 1 ? " take" : " takes") +
+         " in the catalog now ignored (--prune drops them)";
   if (r.files > 0 && r.unchanged == r.files)
     s += "; nothing changed, nothing parsed";
   if (r.files == 0)
@@ -894,28 +890,54 @@ std::string SummaryLine(const IngestReport& r) {
 }
 
 Result<std::vector<std::string>> RemovePerformances(
-    const std::string& db_path, const std::vector<std::string>& specs) {
+    const std::string& db_path, const std::vector<std::string>& specs,
+    bool dry_run) {
   if (specs.empty())
     return Status::InvalidArgument("--remove needs the performances to remove");
   Result<std::unique_ptr<Catalog>> c = Catalog::Open(db_path, false);
   if (!c.ok()) return c.status();
   std::vector<PerformanceRecord> found;
   for (const std::string& spec : specs) {
-    Result<PerformanceRecord> p = (*c)->FindOne(spec);
-    if (!p.ok()) return p.status();
+    Result<PerformanceRecord> p =
+        (*c)->FindOne(spec, Catalog::NameMatch::kWholeComponents);
+    if (!p.ok()) {
+      if (p.status().code() != Status::Code::kNotFound) return p.status();
+      // Part of a name names nothing here; say what it would have.
+      Result<std::vector<PerformanceRecord>> loose = (*c)->Find(spec);
+      std::string msg = "no performance is named '" +
+                        internal::EscapeControl(spec) +
+                        "' (an id, a path, or a whole file name or trailing "
+                        "path components such as noh/take.bvh)";
+      if (loose.ok() && !loose->empty()) {
+        msg += "; '" + internal::EscapeControl(spec) +
+               "' is only part of the name of:";
+        for (std::size_t i = 0; i < loose->size() && i < 10; ++i)
+          msg += "\n  " + std::to_string((*loose)[i].id) + "  " +
+                 internal::EscapeControl((*loose)[i].path);
+        if (loose->size() > 10)
+          msg += "\n  ... and " + std::to_string(loose->size() - 10) + " more";
+      } else {
+        msg += "; kinesphere-query list shows them";
+      }
+      return Status::NotFound(msg + "\nNothing was removed.");
+    }
     found.push_back(std::move(p).value());
   }
+  std::vector<std::string> removed;
+  std::set<std::int64_t> done;
+  std::vector<std::int64_t> ids;
+  for (const PerformanceRecord& p : found) {
+    if (!done.insert(p.id).second) continue;
+    ids.push_back(p.id);
+    removed.push_back(std::to_string(p.id) + " " +
+                      internal::EscapeControl(p.path));
+  }
   c->reset();
+  if (dry_run) return removed;
   // Writable now that every spec resolved.
   Result<std::unique_ptr<Catalog>> w = Catalog::Open(db_path, true);
   if (!w.ok()) return w.status();
-  std::vector<std::string> removed;
-  std::set<std::int64_t> done;
-  for (const PerformanceRecord& p : found) {
-    if (!done.insert(p.id).second) continue;
-    KINESPHERE_RETURN_IF_ERROR((*w)->Remove(p.id));
-    removed.push_back(std::to_string(p.id) + " " + p.path);
-  }
+  for (std::int64_t id : ids) KINESPHERE_RETURN_IF_ERROR((*w)->Remove(id));
   return removed;
 }
 

@@ -186,11 +186,12 @@ static_assert(sizeof(float) == 4, "float32 blobs");
 constexpr const char* kPerformanceColumns = KINESPHERE_PERFORMANCE_ROW
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id), "
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id AND "
-    "k.selected), p.descriptor_version";
+    "k.selected), p.descriptor_version, p.unreadable_since, "
+    "p.unreadable_reason";
 // The same without the two counts (each visits every key-frame entry of
 // the performance in the index), which read 0.
-constexpr const char* kPerformanceRowColumns =
-    KINESPHERE_PERFORMANCE_ROW "0, 0, p.descriptor_version";
+constexpr const char* kPerformanceRowColumns = KINESPHERE_PERFORMANCE_ROW
+    "0, 0, p.descriptor_version, p.unreadable_since, p.unreadable_reason";
 #undef KINESPHERE_PERFORMANCE_ROW
 
 PerformanceRecord ReadPerformance(const Stmt& s) {
@@ -222,6 +223,10 @@ PerformanceRecord ReadPerformance(const Stmt& s) {
   p.keyframes = static_cast<int>(s.Int(18));
   p.selected_keyframes = static_cast<int>(s.Int(19));
   p.descriptor_version = static_cast<int>(s.Int(20));
+  if (!s.IsNull(21)) {
+    p.unreadable_since = s.Text(21);
+    p.unreadable_reason = s.Text(22);
+  }
   return p;
 }
 
@@ -620,15 +625,15 @@ Result<std::vector<std::int64_t>> Catalog::PerformancesOf(
 Result<std::vector<FileState>> Catalog::FileStates() {
   Stmt s(db_, stmts_.get(),
          "SELECT id, path, size, mtime_ns, content_hash, unit, unit_source, "
-         "up, up_source, hull, selection, descriptor_version FROM "
-         "performances");
+         "up, up_source, hull, selection, descriptor_version, "
+         "unreadable_since IS NOT NULL FROM performances");
   if (!s.ok()) return Error("reading file states");
   std::vector<FileState> out;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW)
     out.push_back({s.Int(0), s.Text(1), s.Int(2), s.Int(3), s.Text(4),
                    s.Text(5), s.Text(6), s.Text(7), s.Text(8), s.Text(9),
-                   s.Text(10), static_cast<int>(s.Int(11))});
+                   s.Text(10), static_cast<int>(s.Int(11)), s.Int(12) != 0});
   if (rc != SQLITE_DONE) return Error("reading file states");
   return out;
 }
@@ -962,6 +967,53 @@ Status Catalog::Remove(std::int64_t id) {
   return Exec("COMMIT");
 }
 
+Status Catalog::MarkUnreadable(std::int64_t id, const std::string& reason) {
+  KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
+  auto fail = [&](const char* what) {
+    Status st = Error(what);
+    Exec("ROLLBACK");
+    return st;
+  };
+  {
+    Stmt s(db_, stmts_.get(),
+           "SELECT unreadable_reason IS ? FROM performances WHERE id = ?");
+    if (!s.ok()) return fail("marking a performance unreadable");
+    s.Bind(1, reason).Bind(2, id);
+    const int rc = s.Step();
+    if (rc == SQLITE_DONE || (rc == SQLITE_ROW && s.Int(0) != 0)) {
+      s.Reset();
+      return Exec("COMMIT");  // gone, or already marked so
+    }
+    if (rc != SQLITE_ROW) return fail("marking a performance unreadable");
+  }
+  if (Status st = RecordLastIds(); !st.ok()) {
+    Exec("ROLLBACK");
+    return st;
+  }
+  {
+    Stmt s(db_, stmts_.get(),
+           "UPDATE performances SET unreadable_since = coalesce("
+           "unreadable_since, strftime('%Y-%m-%dT%H:%M:%SZ', 'now')), "
+           "unreadable_reason = ?, descriptor_note = 'the file no longer "
+           "reads (see unreadable_reason)' WHERE id = ?");
+    if (!s.ok() || (s.Bind(1, reason).Bind(2, id), s.Step()) != SQLITE_DONE)
+      return fail("marking a performance unreadable");
+  }
+  for (const char* sql :
+       {"DELETE FROM keyframes WHERE performance_id = ?",
+        "DELETE FROM curves WHERE performance_id = ?",
+        "DELETE FROM skeleton_points WHERE performance_id = ?"}) {
+    Stmt s(db_, stmts_.get(), sql);
+    if (!s.ok() || (s.Bind(1, id), s.Step()) != SQLITE_DONE)
+      return fail("dropping an unreadable take's key-frames");
+  }
+  if (Status st = BumpGeneration(); !st.ok()) {
+    Exec("ROLLBACK");
+    return st;
+  }
+  return Exec("COMMIT");
+}
+
 Result<std::vector<PerformanceRecord>> Catalog::List() {
   std::string sql = std::string("SELECT ") + kPerformanceColumns +
                     " FROM performances p ORDER BY p.path";
@@ -1015,8 +1067,9 @@ Result<std::int64_t> Catalog::IdOfPath(const std::string& path) {
   return Error("looking up a path");
 }
 
-Result<PerformanceRecord> Catalog::FindOne(const std::string& spec) {
-  Result<std::vector<PerformanceRecord>> found = Find(spec);
+Result<PerformanceRecord> Catalog::FindOne(const std::string& spec,
+                                           NameMatch match) {
+  Result<std::vector<PerformanceRecord>> found = Find(spec, match);
   if (!found.ok()) return found.status();
   if (found->empty())
     return Status::NotFound("no performance matches '" + spec +
@@ -1030,7 +1083,8 @@ Result<PerformanceRecord> Catalog::FindOne(const std::string& spec) {
   return std::move(found->front());
 }
 
-Result<std::vector<PerformanceRecord>> Catalog::Find(const std::string& spec) {
+Result<std::vector<PerformanceRecord>> Catalog::Find(const std::string& spec,
+                                                     NameMatch match) {
   // An id, then a path exactly (absolute or relative to the current
   // directory): one indexed lookup each (the rowid; path is UNIQUE), so
   // that they cost the same at any archive size.
@@ -1097,7 +1151,8 @@ Result<std::vector<PerformanceRecord>> Catalog::Find(const std::string& spec) {
     else
       loose.push_back(&e);
   }
-  return records(out.empty() ? loose : out);
+  if (out.empty() && match == NameMatch::kAnySuffix) return records(loose);
+  return records(out);
 }
 
 Result<std::vector<KeyframeRecord>> Catalog::Keyframes(
@@ -1389,14 +1444,64 @@ Result<MetadataEntries> Catalog::AllMetadataEntries() {
   return out;
 }
 
-Status Catalog::ReplaceMetadata(const MetadataEntries& entries) {
-  if (entries.empty()) return Status::Ok();
+Result<std::vector<ManifestRecord>> Catalog::Manifests() {
+  Stmt s(db_, stmts_.get(),
+         "SELECT path, content_hash, given, read_at FROM manifests ORDER BY "
+         "path");
+  if (!s.ok()) return Error("reading the manifests remembered");
+  std::vector<ManifestRecord> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW)
+    out.push_back({s.Text(0), s.Text(1), s.Int(2), s.Text(3)});
+  if (rc != SQLITE_DONE) return Error("reading the manifests remembered");
+  return out;
+}
+
+Status Catalog::UpdateMetadata(const MetadataEntries& changes,
+                               const std::vector<ManifestRecord>& remember,
+                               const std::vector<std::string>& forget) {
+  if (changes.empty() && remember.empty() && forget.empty())
+    return Status::Ok();
   KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
   auto fail = [&](const char* what) {
     Status st = Error(what);
     Exec("ROLLBACK");
     return st;
   };
+  if (Status st = WriteMetadata(changes); !st.ok()) {
+    Exec("ROLLBACK");
+    return st;
+  }
+  Stmt put(db_,
+           "INSERT OR REPLACE INTO manifests (path, content_hash, given, "
+           "read_at) VALUES (?, ?, ?, strftime('%Y-%m-%dT%H:%M:%SZ', 'now'))");
+  Stmt del(db_, "DELETE FROM manifests WHERE path = ?");
+  if (!put.ok() || !del.ok()) return fail("preparing to remember manifests");
+  for (const ManifestRecord& m : remember) {
+    put.Reset();
+    put.Bind(1, m.path).Bind(2, m.content_hash).Bind(3, m.given);
+    if (put.Step() != SQLITE_DONE) return fail("remembering a manifest");
+  }
+  for (const std::string& path : forget) {
+    del.Reset();
+    if ((del.Bind(1, path), del.Step()) != SQLITE_DONE)
+      return fail("forgetting a manifest");
+  }
+  return Exec("COMMIT");
+}
+
+Status Catalog::ReplaceMetadata(const MetadataEntries& entries) {
+  if (entries.empty()) return Status::Ok();
+  KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN IMMEDIATE"));
+  if (Status st = WriteMetadata(entries); !st.ok()) {
+    Exec("ROLLBACK");
+    return st;
+  }
+  return Exec("COMMIT");
+}
+
+Status Catalog::WriteMetadata(const MetadataEntries& entries) {
+  auto fail = [&](const char* what) { return Error(what); };
   Stmt del(db_, "DELETE FROM performance_metadata WHERE performance_id = ?");
   Stmt ins(db_,
            "INSERT INTO performance_metadata (performance_id, key, value, "
@@ -1414,7 +1519,7 @@ Status Catalog::ReplaceMetadata(const MetadataEntries& entries) {
       if (ins.Step() != SQLITE_DONE) return fail("writing metadata");
     }
   }
-  return Exec("COMMIT");
+  return Status::Ok();
 }
 
 }  // namespace kinesphere
