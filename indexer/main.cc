@@ -46,7 +46,9 @@ int main(int argc, char** argv) {
       "  kinesphere-index --unit m --up z take.bvh\n"
       "  kinesphere-index --db archive.db --prune --dry-run ~/dance-archive\n"
       "  kinesphere-index --db archive.db --remove 12 hagoromo_old.bvh\n"
-      "  kinesphere-index --db archive.db --metadata notes.csv ~/archive\n\n"
+      "  kinesphere-index --db archive.db --metadata notes.csv ~/archive\n"
+      "  kinesphere-index --db archive.db --metadata archive_v2.csv   # "
+      "apply a newer export\n\n"
       "Metadata: a kinesphere.csv in a folder (or --metadata FILE) describes "
       "its takes, e.g.\n"
       "  path,performer,piece,style,tags\n"
@@ -54,13 +56,24 @@ int main(int argc, char** argv) {
       "  noh/hagoromo_1.bvh,Kanze,Hagoromo,,solo;mask\n"
       "Paths are relative to the manifest (or absolute); a folder or a glob "
       "(* ? ** [..]) names many takes, and later rows override earlier ones. "
-      "It is read on every run; bad rows are warnings naming the line. "
-      "kinesphere-query list --where style=Noh --tag solo filters by it.\n\n"
+      "Every manifest read is remembered and read again on every run while "
+      "it exists; where two give a take's value, the deeper folder's wins, "
+      "a --metadata file wins over the folders', and the one given last "
+      "wins among --metadata files (each value not applied is named once, "
+      "with why). The values of a manifest that is gone are kept and "
+      "reported until --metadata-forget FILE. Bad rows are warnings naming "
+      "the line. kinesphere-query list --where style=Noh --tag solo filters "
+      "by it.\n\n"
+      "Keeping takes out: a .kinesphereignore in a folder lists names and "
+      "globs to leave out, as .gitignore does (calibration.bvh, raw/, "
+      "sessions/*/warmup.c3d, !keep.bvh).\n\n"
       "Exit status: 0 all indexed, 1 some files or PATHs failed (listed on "
       "stderr as path:line:col: reason; the others are indexed), 2 usage or "
-      "database error. Entries of a folder named like motion files that are "
-      "not regular files (FIFOs, devices, dangling links) are named on "
-      "stderr as skipped.");
+      "database error. Nothing is skipped silently: entries of a folder "
+      "named like motion files that are not regular files (FIFOs, devices, "
+      "dangling links), links to folders already walked and link loops are "
+      "named on stderr as skipped. A take that was indexed and no longer "
+      "reads keeps its id and metadata, marked unreadable.");
   app.set_version_flag(
       "--version", "kinesphere-index " + std::string(kinesphere::Version()));
   auto* path_opt =
@@ -98,11 +111,19 @@ int main(int argc, char** argv) {
                  "a manifest (CSV with a header: path, then any columns such "
                  "as performer, piece, choreographer, date, style, tags, "
                  "notes) to read after the kinesphere.csv files found in and "
-                 "above the folders; it wins where both give a value, also "
-                 "in later runs that do not give it (give it again after "
-                 "editing it); repeatable")
+                 "above the folders; it wins where both give a value, and "
+                 "the one given last wins among --metadata files. The "
+                 "catalog remembers it and reads it again on every run while "
+                 "it exists (edit it and re-run: the new values apply). "
+                 "Repeatable; without PATHs, only the manifests are applied")
       ->check(CLI::ExistingFile)
       ->allow_extra_args(false);  // one FILE per --metadata: PATHs follow
+  app.add_option("--metadata-forget", o.metadata_forget,
+                 "stop reading this remembered manifest and drop the values "
+                 "it gave (those another manifest gives stay); for a "
+                 "manifest deleted or replaced, whose values are otherwise "
+                 "kept. Repeatable")
+      ->allow_extra_args(false);
   bool verbose = false;
   app.add_flag("-v,--verbose", verbose,
                "print every file's warnings (they are stored either way: "
@@ -156,10 +177,11 @@ int main(int argc, char** argv) {
           n, n == 1 ? "performance" : "performances");
     return 0;
   }
-  if (o.paths.empty()) {
+  if (o.paths.empty() && o.metadata.empty() && o.metadata_forget.empty()) {
     std::fprintf(stderr,
                  "kinesphere-index: give the PATHs to index (or --remove "
-                 "PERF...)\nRun with --help for more information.\n");
+                 "PERF..., or --metadata CSV to apply a manifest)\nRun with "
+                 "--help for more information.\n");
     return 2;
   }
   if (!unit.empty()) o.read.unit = kinesphere::ParseUnit(unit);
@@ -173,11 +195,16 @@ int main(int argc, char** argv) {
                  r.status().message().c_str());
     return 2;
   }
-  if (verbose)
+  if (verbose) {
+    for (const std::string& w : r->stored_warnings)
+      std::fprintf(stderr, "warning: %s\n", w.c_str());
     for (const std::string& w : r->warnings)
       std::fprintf(stderr, "warning: %s\n", w.c_str());
+  }
   for (const std::string& w : r->manifest_warnings)
     std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& n : r->metadata_notes)
+    std::fprintf(stderr, "note: %s\n", n.c_str());
   for (const std::string& f : r->failures)
     std::fprintf(stderr, "%s\n", f.c_str());
   for (const std::string& f : r->skipped)
@@ -186,10 +213,6 @@ int main(int argc, char** argv) {
     for (const std::string& f : r->ignored)
       std::fprintf(stderr, "ignored: %s\n", f.c_str());
   for (const std::string& step : r->plan) std::printf("%s\n", step.c_str());
-  std::string line = kinesphere::SummaryLine(*r);
-  if (!verbose && !r->warnings.empty())
-    line += "; " + std::to_string(r->warnings.size()) +
-            " warnings (-v prints them)";
-  std::printf("%s\n", line.c_str());
+  std::printf("%s\n", kinesphere::SummaryLine(*r).c_str());
   return r->failed > 0 ? 1 : 0;
 }

@@ -1430,5 +1430,74 @@ TEST(Ingest, RegressionSymlinkedFoldersAreWalkedOnce) {
   EXPECT_NE(Stored(db, take).id, 0);
 }
 
+// Regression (issue 19.3): `--metadata n1.csv`, then `--metadata n2.csv`
+// giving another performer reported "0 changed" and kept n1's, even after
+// n1.csv was deleted. The catalog remembers both and re-reads them; the
+// one given last wins; an edit is seen without giving the file again; a
+// deleted manifest's values are kept and reported until forgotten.
+TEST(Ingest, RegressionANewerManifestOverridesAnOlderOne) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  const std::string n1 = a.dir.file("n1.csv"), n2 = a.dir.file("n2.csv");
+  WriteFile(n1, "path,performer\n" + a.files[0] + ",First Name\n");
+  WriteFile(n2, "path,performer\n" + a.files[0] + ",Second Name\n");
+  IngestOptions o = Options(a.db, {a.folder()});
+  o.metadata = {n1};
+  EXPECT_EQ(MustIngest(o).metadata_changed, 1);
+  o.metadata = {n2};
+  IngestReport r = MustIngest(o);
+  EXPECT_EQ(r.metadata_changed, 1) << SummaryLine(r);
+  EXPECT_EQ(Stored(a.db, a.files[0]).metadata.at("performer"), "Second Name");
+  ASSERT_EQ(r.metadata_notes.size(), 1u);
+  EXPECT_NE(r.metadata_notes[0].find("performer 'First Name' is not applied"),
+            std::string::npos)
+      << r.metadata_notes[0];
+  // Given again, n1 is the more recent.
+  o.metadata = {n1};
+  EXPECT_EQ(MustIngest(o).metadata_changed, 1);
+  EXPECT_EQ(Stored(a.db, a.files[0]).metadata.at("performer"), "First Name");
+  // An edit of a remembered manifest applies on a plain run.
+  WriteFile(n1, "path,performer\n" + a.files[0] + ",Edited Name\n");
+  r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.metadata_changed, 1);
+  EXPECT_EQ(r.manifests_edited, 1);
+  EXPECT_EQ(Stored(a.db, a.files[0]).metadata.at("performer"), "Edited Name");
+  // n1 deleted: its value is kept and reported, n2 does not take over.
+  fs::remove(n1);
+  r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.metadata_changed, 0);
+  EXPECT_EQ(r.values_from_gone, 1);
+  EXPECT_NE(SummaryLine(r).find("1 value from manifests no longer present"),
+            std::string::npos)
+      << SummaryLine(r);
+  EXPECT_EQ(Stored(a.db, a.files[0]).metadata.at("performer"), "Edited Name");
+  // Forgotten (with no PATH: only the manifests): n2's value applies.
+  IngestOptions forget = Options(a.db, {});
+  forget.metadata_forget = {n1};
+  r = MustIngest(forget);
+  EXPECT_TRUE(r.metadata_only);
+  EXPECT_EQ(r.metadata_changed, 1);
+  EXPECT_EQ(Stored(a.db, a.files[0]).metadata.at("performer"), "Second Name");
+}
+
+// Regression (issue 19.9): "30 warnings (-v prints them)", but -v on an
+// unchanged archive printed nothing, as nothing was parsed. The warnings
+// stored with unchanged takes are in the report.
+TEST(Ingest, RegressionWarningsOfUnchangedTakesAreReported) {
+  TempDir dir;
+  WriteFile(dir.file("more.bvh"),
+            ReadFile(FixturePath("bvh/frames_more_than_declared.bvh")));
+  const std::string db = dir.file("k.db");
+  IngestReport first = MustIngest(Options(db, {dir.path().string()}));
+  ASSERT_FALSE(first.warnings.empty()) << SummaryLine(first);
+  IngestReport again = MustIngest(Options(db, {dir.path().string()}));
+  EXPECT_EQ(again.unchanged, 1);
+  EXPECT_TRUE(again.warnings.empty());
+  EXPECT_EQ(again.stored_warnings.size(), first.warnings.size());
+  EXPECT_NE(SummaryLine(again).find("stored from earlier runs"),
+            std::string::npos)
+      << SummaryLine(again);
+}
+
 }  // namespace
 }  // namespace kinesphere

@@ -18,13 +18,25 @@ using ::kinesphere::testing::WriteFile;
 
 const std::string kSource = "/archive/kinesphere.csv";
 
-Manifest Make(const std::string& text, const std::string& path = kSource) {
-  Manifest m = ParseManifest(text, path, fs::path(path).parent_path());
-  m.path = path;
-  return m;
+// A manifest read this run; `given` as ManifestSource::given.
+ManifestSource Make(const std::string& text, const std::string& path = kSource,
+                    std::int64_t given = 0) {
+  ManifestSource src;
+  src.path = path;
+  src.given = given;
+  src.present = true;
+  src.manifest = ParseManifest(text, path, fs::path(path).parent_path());
+  src.manifest.path = path;
+  return src;
 }
 
-const auto kNothingVanished = [](const std::string&) { return false; };
+// A remembered manifest that is gone.
+ManifestSource Gone(const std::string& path, std::int64_t given = 0) {
+  ManifestSource src;
+  src.path = path;
+  src.given = given;
+  return src;
+}
 
 std::vector<std::pair<std::int64_t, std::string>> Takes() {
   return {{1, "/archive/noh/a.bvh"},
@@ -49,7 +61,7 @@ TEST(PlanMetadata, GlobsFoldersAndLaterRowsOverride) {
                                             "folk,Folk,\n"
                                             "/elsewhere/e.bvh,Ballet,\n"
                                             "noh/**/*.bvh,,Deep\n")},
-                                      Takes(), {}, kNothingVanished);
+                                      Takes(), {});
   EXPECT_TRUE(p.warnings.empty());
   EXPECT_EQ(Value(p, 1, "style"), "Noh");
   EXPECT_EQ(Value(p, 1, "performer"), "Deep");  // line 6 is later
@@ -68,7 +80,7 @@ TEST(PlanMetadata, GlobsFoldersAndLaterRowsOverride) {
 TEST(PlanMetadata, ARowMatchingNothingIsAWarningNamingItsLine) {
   const MetadataPlan p = PlanMetadata(
       {Make("path,style\nnoh/a.bvh,Noh\nnoh/missing.bvh,Noh\nballet/*,X\n")},
-      Takes(), {}, kNothingVanished);
+      Takes(), {});
   ASSERT_EQ(p.warnings.size(), 2u);
   EXPECT_NE(p.warnings[0].find(kSource + ":3: 'noh/missing.bvh' matches no "
                                          "take"),
@@ -79,73 +91,101 @@ TEST(PlanMetadata, ARowMatchingNothingIsAWarningNamingItsLine) {
 }
 
 TEST(PlanMetadata, UnchangedManifestChangesNothingAndARemovedRowDrops) {
-  const Manifest m = Make("path,style,piece\nnoh/a.bvh,Noh,Hagoromo\n");
-  MetadataPlan first = PlanMetadata({m}, Takes(), {}, kNothingVanished);
+  const ManifestSource m = Make("path,style,piece\nnoh/a.bvh,Noh,Hagoromo\n");
+  MetadataPlan first = PlanMetadata({m}, Takes(), {});
   ASSERT_EQ(first.changes.size(), 1u);
   const MetadataEntries stored = first.changes;
-  EXPECT_TRUE(
-      PlanMetadata({m}, Takes(), stored, kNothingVanished).changes.empty());
+  EXPECT_TRUE(PlanMetadata({m}, Takes(), stored).changes.empty());
   // The piece cell emptied: the piece goes, the style stays.
-  MetadataPlan edited =
-      PlanMetadata({Make("path,style,piece\nnoh/a.bvh,Noh,\n")}, Takes(),
-                   stored, kNothingVanished);
+  MetadataPlan edited = PlanMetadata(
+      {Make("path,style,piece\nnoh/a.bvh,Noh,\n")}, Takes(), stored);
   ASSERT_EQ(edited.changes.size(), 1u);
   EXPECT_EQ(edited.changes.at(1).count("piece"), 0u);
   EXPECT_EQ(edited.changes.at(1).at("style").value, "Noh");
   // The row deleted: all of it goes.
-  MetadataPlan removed =
-      PlanMetadata({Make("path,style\n")}, Takes(), stored, kNothingVanished);
+  MetadataPlan removed = PlanMetadata({Make("path,style\n")}, Takes(), stored);
   ASSERT_EQ(removed.changes.size(), 1u);
   EXPECT_TRUE(removed.changes.at(1).empty());
 }
 
 TEST(PlanMetadata, AMovedTakeKeepsItsMetadataUntilARowNamesIt) {
-  const Manifest m = Make("path,style\nnoh/a.bvh,Noh\n");
-  const MetadataEntries stored =
-      PlanMetadata({m}, Takes(), {}, kNothingVanished).changes;
+  const ManifestSource m = Make("path,style\nnoh/a.bvh,Noh\n");
+  const MetadataEntries stored = PlanMetadata({m}, Takes(), {}).changes;
   // Performance 1 now lives at another path (a move kept its id).
   auto takes = Takes();
   takes[0].second = "/archive/noh/renamed.bvh";
-  MetadataPlan p = PlanMetadata({m}, takes, stored, kNothingVanished);
+  MetadataPlan p = PlanMetadata({m}, takes, stored);
   EXPECT_TRUE(p.changes.empty());    // kept as it was
   ASSERT_EQ(p.warnings.size(), 1u);  // and the stale row is named
   EXPECT_NE(p.warnings[0].find(":2: 'noh/a.bvh'"), std::string::npos);
   // Once the manifest names the new path, its row applies.
-  p = PlanMetadata({Make("path,style\nnoh/renamed.bvh,Folk\n")}, takes, stored,
-                   kNothingVanished);
+  p = PlanMetadata({Make("path,style\nnoh/renamed.bvh,Folk\n")}, takes, stored);
   ASSERT_EQ(p.changes.size(), 1u);
   EXPECT_EQ(p.changes.at(1).at("style").value, "Folk");
   EXPECT_EQ(p.changes.at(1).at("style").applied_path,
             "/archive/noh/renamed.bvh");
 }
 
-TEST(PlanMetadata, OtherManifestsAreKeptAndAVanishedOneDrops) {
-  const Manifest other =
-      Make("path,piece\n/archive/noh/a.bvh,Hagoromo\n", "/notes/extra.csv");
+// Regression (issue 19.3): a newer --metadata file never overrode an older
+// one ("sticky"). The one given more recently wins, over the folders' too;
+// each value not applied is named once with why; a manifest that is gone
+// keeps its values (and says so) until forgotten.
+TEST(PlanMetadata, RegressionTheManifestGivenLastWinsAndAGoneOneIsKept) {
+  const ManifestSource folder = Make("path,style\nnoh/a.bvh,Noh\n");
+  const ManifestSource n1 = Make(
+      "path,performer\n/archive/noh/a.bvh,First Name\n", "/notes/n1.csv", 1);
+  const ManifestSource n2 =
+      Make("path,performer,style\n/archive/noh/a.bvh,Second Name,Kabuki\n",
+           "/notes/n2.csv", 2);
   const MetadataEntries stored =
-      PlanMetadata({other}, Takes(), {}, kNothingVanished).changes;
-  // A run that reads only the archive's own manifest keeps extra.csv's.
-  MetadataPlan p = PlanMetadata({Make("path,style\nnoh/a.bvh,Noh\n")}, Takes(),
-                                stored, kNothingVanished);
+      PlanMetadata({folder, n1}, Takes(), {}).changes;
+  EXPECT_EQ(stored.at(1).at("performer").value, "First Name");
+  MetadataPlan p = PlanMetadata({folder, n1, n2}, Takes(), stored);
   ASSERT_EQ(p.changes.size(), 1u);
-  EXPECT_EQ(p.changes.at(1).at("piece").value, "Hagoromo");
-  EXPECT_EQ(p.changes.at(1).at("style").value, "Noh");
-  // ... and where both give a key, the manifest given by hand keeps it.
-  p = PlanMetadata({Make("path,piece\nnoh/a.bvh,Other\n")}, Takes(), stored,
-                   kNothingVanished);
+  EXPECT_EQ(p.changes.at(1).at("performer").value, "Second Name");
+  EXPECT_EQ(p.changes.at(1).at("performer").source, "/notes/n2.csv");
+  EXPECT_EQ(p.changes.at(1).at("style").value, "Kabuki");
+  ASSERT_EQ(p.overridden.size(), 2u);
+  EXPECT_EQ(p.overridden[0],
+            "/archive/kinesphere.csv:2: style 'Noh' is not applied to "
+            "/archive/noh/a.bvh: /notes/n2.csv:2 gives 'Kabuki' (a "
+            "--metadata file wins over the folders' kinesphere.csv)");
+  EXPECT_EQ(p.overridden[1],
+            "/notes/n1.csv:2: performer 'First Name' is not applied to "
+            "/archive/noh/a.bvh: /notes/n2.csv:2 gives 'Second Name' (given "
+            "with --metadata more recently)");
+  const MetadataEntries now = p.changes;
+  // n2 deleted: its values are kept, and counted as such.
+  p = PlanMetadata({folder, n1, Gone("/notes/n2.csv", 2)}, Takes(), now);
   EXPECT_TRUE(p.changes.empty());
-  // A manifest that is gone from a folder being indexed takes its values.
-  p = PlanMetadata({}, Takes(), stored, [](const std::string& source) {
-    return source == "/notes/extra.csv";
-  });
+  EXPECT_EQ(p.kept_from_gone.at("/notes/n2.csv"), 2);
+  // n2 forgotten: the others' values come back.
+  p = PlanMetadata({folder, n1}, Takes(), now);
+  ASSERT_EQ(p.changes.size(), 1u);
+  EXPECT_EQ(p.changes.at(1).at("performer").value, "First Name");
+  EXPECT_EQ(p.changes.at(1).at("style").value, "Noh");
+  EXPECT_TRUE(p.kept_from_gone.empty());
+  // A manifest not among the sources at all gives nothing.
+  p = PlanMetadata({}, Takes(), now);
   ASSERT_EQ(p.changes.size(), 1u);
   EXPECT_TRUE(p.changes.at(1).empty());
 }
 
+TEST(PlanMetadata, SortByPrecedenceFoldersByDepthThenGivenByRecency) {
+  std::vector<ManifestSource> s = {
+      Gone("/n/late.csv", 7), Gone("/a/b/kinesphere.csv"),
+      Gone("/n/early.csv", 3), Gone("/a/kinesphere.csv")};
+  SortByPrecedence(&s);
+  std::vector<std::string> order;
+  for (const ManifestSource& m : s) order.push_back(m.path);
+  EXPECT_EQ(order, (std::vector<std::string>{"/a/kinesphere.csv",
+                                             "/a/b/kinesphere.csv",
+                                             "/n/early.csv", "/n/late.csv"}));
+}
+
 TEST(PlanMetadata, ATakeNotYetInTheCatalogIsCountedNotChanged) {
-  const MetadataPlan p =
-      PlanMetadata({Make("path,style\nnew.bvh,Noh\n")},
-                   {{0, "/archive/new.bvh"}}, {}, kNothingVanished);
+  const MetadataPlan p = PlanMetadata({Make("path,style\nnew.bvh,Noh\n")},
+                                      {{0, "/archive/new.bvh"}}, {});
   EXPECT_TRUE(p.changes.empty());
   EXPECT_EQ(p.takes_with_metadata, 1);
   EXPECT_TRUE(p.warnings.empty());

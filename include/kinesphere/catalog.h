@@ -234,6 +234,8 @@ class Catalog {
   Status MarkUnreadable(std::int64_t id, const std::string& reason);
 
   Result<std::vector<PerformanceRecord>> List();
+  // The warnings stored with each performance that has any, by path.
+  Result<std::map<std::string, std::vector<std::string>>> StoredWarnings();
   // What a filter (metadata.h) needs of every performance, without List's
   // key-frame counts.
   struct PerformanceBrief {

@@ -69,8 +69,13 @@ struct IngestOptions {
   // nothing (files are hashed, not parsed; the catalog is only read).
   bool dry_run = false;
   // Manifests to read after the kinesphere.csv files of the folders (they
-  // win where both give a value; metadata.h).
+  // win where both give a value, the one given last winning among them;
+  // metadata.h). The catalog remembers them and reads them again on
+  // every later run while they exist.
   std::vector<std::string> metadata;
+  // Remembered manifests to forget: no longer read, and the values they
+  // gave dropped (where no other manifest gives the key).
+  std::vector<std::string> metadata_forget;
   // Where to draw the progress bar (a terminal), or nullptr for none.
   std::FILE* progress = nullptr;
 };
@@ -94,6 +99,8 @@ struct IngestReport {
   // nothing was changed.
   bool dry_run = false;
   std::vector<std::string> plan;
+  // A run with manifests only (no PATH): just the metadata stage.
+  bool metadata_only = false;
   // Of `indexed`: takes re-indexed because their pose descriptors were of
   // an older version (descriptor.h kDescriptorVersion).
   int descriptors_upgraded = 0;
@@ -116,16 +123,26 @@ struct IngestReport {
   // Performances of the catalog under the PATHs that a .kinesphereignore
   // keeps out now, left in the catalog because --prune was not given.
   int ignored_in_catalog = 0;
-  // Warnings of the indexed files, each naming its file.
+  // Warnings of the files indexed this run, each naming its file.
   std::vector<std::string> warnings;
+  // Warnings stored with the takes found unchanged (not parsed this run),
+  // each naming its file: what the reader said when they were indexed.
+  std::vector<std::string> stored_warnings;
   // Metadata (metadata.h): the manifests read, the performances whose
   // metadata changed (with dry_run: would change), and how many takes have
   // any. Manifest problems never fail a run: each is a warning naming
   // "manifest:line".
-  int manifests = 0;
+  int manifests = 0;         // read this run (found, given or remembered)
+  int manifests_edited = 0;  // of those, changed since the catalog read them
   int metadata_changed = 0;
   int takes_with_metadata = 0;
   std::vector<std::string> manifest_warnings;
+  // Said once per run, whether or not anything changed: values not applied
+  // because another manifest wins ("A:LINE: KEY 'v' is not applied to ...:
+  // B:LINE gives 'w' (why)"), the values kept from manifests no longer
+  // present, manifests forgotten.
+  std::vector<std::string> metadata_notes;
+  int values_from_gone = 0;
 };
 
 // Indexes `options.paths` into the catalog at `options.db_path`. A file that
@@ -136,8 +153,10 @@ struct IngestReport {
 // Status means nothing could be done: an unusable database or folder.
 Result<IngestReport> Ingest(const IngestOptions& options);
 
-// "indexed 3, unchanged 0, failed 1, pruned 0: 12,345 frames, 4.2 MB in
-// 0.31 s (39,822 frames/s, 13.5 MB/s)"
+// "indexed 3, unchanged 0, failed 1, pruned 0: 12345 frames, 4.2 MB in
+// 0.31 s (39822 frames/s, 13.5 MB/s)", then what else the run did (moves,
+// metadata, skipped and ignored entries, warnings: "; 27 warnings (24
+// stored from earlier runs; -v prints them all)").
 std::string SummaryLine(const IngestReport& report);
 
 // Removes the performances `specs` name from the catalog at `db_path`,

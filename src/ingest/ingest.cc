@@ -345,45 +345,127 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   return t;
 }
 
-// What Ingest would do with `todo` (the files whose size, mtime or
-// settings differ from the catalog's), hashing them but parsing nothing.
-// Reads the manifests of this run (kinesphere.csv files the walk found and
-// above the PATHs, and --metadata) and brings the metadata of `takes` in
-// line with them; with dry_run (or no catalog yet) only counts and warns.
-// Unreadable manifests are warnings too.
+// Reads the manifest at `path` (ReadManifest) and the hash of its bytes.
+Result<Manifest> ReadManifestHashed(const std::string& path,
+                                    std::string* hash) {
+  const std::string shown = internal::EscapeControl(path);
+  KINESPHERE_RETURN_IF_ERROR(internal::CheckRegularFile(path));
+  std::string bytes;
+  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &bytes));
+  *hash = internal::HashHex(bytes);
+  Manifest m =
+      ParseManifest(bytes, shown, fs::path(path).parent_path().string());
+  m.path = path;
+  return m;
+}
+
+// The metadata stage: the manifests of this run (kinesphere.csv files the
+// walk found and above the PATHs, --metadata) and those the catalog
+// remembers, read while they exist, bring the metadata of `takes` in line
+// (PlanMetadata's rules); with dry_run (or no catalog yet) it only counts,
+// warns and plans. Unreadable manifests are warnings too. The catalog then
+// remembers every manifest read, and forgets --metadata-forget's.
 Status ApplyManifests(
     const IngestOptions& options, const std::vector<std::string>& walked,
-    const Scope& scope, Catalog* catalog,
+    Catalog* catalog,
     const std::vector<std::pair<std::int64_t, std::string>>& takes,
     IngestReport* report) {
-  std::vector<Manifest> read;
-  for (const std::string& path :
-       internal::FindManifests(options.paths, walked, options.metadata)) {
-    Result<Manifest> m = ReadManifest(path);
-    if (!m.ok()) {
+  std::vector<ManifestRecord> remembered;
+  if (catalog) {
+    Result<std::vector<ManifestRecord>> r = catalog->Manifests();
+    if (!r.ok()) return r.status();
+    remembered = std::move(r).value();
+  }
+  std::int64_t last_given = 0;
+  std::map<std::string, internal::ManifestSource> by_path;
+  std::map<std::string, std::string> old_hash;
+  for (const ManifestRecord& r : remembered) {
+    last_given = std::max(last_given, r.given);
+    by_path[r.path] = {r.path, r.given, false, {}};
+    old_hash[r.path] = r.content_hash;
+  }
+  for (const std::string& m :
+       internal::FindManifests(options.paths, walked, {}))
+    by_path.try_emplace(m, internal::ManifestSource{m, 0, false, {}});
+  for (const std::string& g : options.metadata) {
+    const std::string m = internal::ManifestPath(g);
+    internal::ManifestSource& src = by_path[m];
+    src.path = m;
+    src.given = ++last_given;  // given now: the most recent
+  }
+  std::vector<std::string> forget;
+  for (const std::string& f : options.metadata_forget) {
+    const std::string m = internal::ManifestPath(f);
+    if (!old_hash.count(m)) {
+      std::string known;
+      for (const ManifestRecord& r : remembered)
+        known += "\n  " + internal::EscapeControl(r.path);
       report->manifest_warnings.push_back(
-          internal::EscapeControl(m.status().message()) +
-          " (the manifest is not used)");
+          "--metadata-forget " + internal::EscapeControl(f) +
+          ": not a manifest the catalog remembers" +
+          (known.empty() ? " (it remembers none)" : "; it remembers:" + known));
       continue;
     }
-    read.push_back(std::move(m).value());
+    forget.push_back(m);
+    by_path.erase(m);
   }
+  std::vector<internal::ManifestSource> sources;
+  std::vector<ManifestRecord> remember;
+  for (auto& [path, src] : by_path) {
+    std::error_code ec;
+    if (fs::exists(path, ec)) {
+      std::string hash;
+      Result<Manifest> m = ReadManifestHashed(path, &hash);
+      if (m.ok()) {
+        src.present = true;
+        src.manifest = std::move(m).value();
+        remember.push_back({path, hash, src.given, ""});
+        if (auto it = old_hash.find(path);
+            it != old_hash.end() && !it->second.empty() && it->second != hash)
+          ++report->manifests_edited;
+      } else {
+        report->manifest_warnings.push_back(
+            internal::EscapeControl(m.status().message()) +
+            " (the manifest is not read; the values it gave are kept)");
+      }
+    }
+    sources.push_back(std::move(src));
+  }
+  internal::SortByPrecedence(&sources);
   MetadataEntries current;
   if (catalog) {
     Result<MetadataEntries> c = catalog->AllMetadataEntries();
     if (!c.ok()) return c.status();
     current = std::move(c).value();
   }
-  const internal::MetadataPlan plan = internal::PlanMetadata(
-      read, takes, current, [&](const std::string& source) {
-        std::error_code ec;
-        return scope.Contains(source) && !fs::exists(source, ec) && !ec;
-      });
-  report->manifests = static_cast<int>(read.size());
+  const internal::MetadataPlan plan =
+      internal::PlanMetadata(sources, takes, current);
+  report->manifests = static_cast<int>(remember.size());
   report->metadata_changed = static_cast<int>(plan.changes.size());
   report->takes_with_metadata = plan.takes_with_metadata;
   report->manifest_warnings.insert(report->manifest_warnings.end(),
                                    plan.warnings.begin(), plan.warnings.end());
+  report->metadata_notes.insert(report->metadata_notes.end(),
+                                plan.overridden.begin(), plan.overridden.end());
+  if (!plan.kept_from_gone.empty()) {
+    int values = 0;
+    std::string which;
+    for (const auto& [path, n] : plan.kept_from_gone) {
+      values += n;
+      which += (which.empty() ? "" : ", ") + internal::EscapeControl(path) +
+               " (" + std::to_string(n) + ")";
+    }
+    report->values_from_gone = values;
+    report->metadata_notes.push_back(
+        std::to_string(values) + (values == 1 ? " value" : " values") +
+        " from manifests no longer present, kept: " + which +
+        "; kinesphere-index --metadata-forget FILE drops them");
+  }
+  for (const std::string& f : forget)
+    report->metadata_notes.push_back(
+        (options.dry_run ? "would forget " : "forgot ") +
+        internal::EscapeControl(f) +
+        (options.dry_run ? "" : " (its values are dropped)"));
   if (options.dry_run || !catalog) {
     std::map<std::int64_t, std::string> path_of(takes.begin(), takes.end());
     for (const auto& [id, keys] : plan.changes)
@@ -391,7 +473,7 @@ Status ApplyManifests(
                              std::to_string(keys.size()) + " values)");
     return Status::Ok();
   }
-  return catalog->ReplaceMetadata(plan.changes);
+  return catalog->UpdateMetadata(plan.changes, remember, forget);
 }
 
 Result<IngestReport> DryRun(
@@ -465,17 +547,67 @@ Result<IngestReport> DryRun(
   for (const FileInfo& info : todo)
     if (!known.count(info.path)) takes.emplace_back(0, info.path);
   KINESPHERE_RETURN_IF_ERROR(
-      ApplyManifests(options, walk.manifests, scope, catalog, takes, &report));
+      ApplyManifests(options, walk.manifests, catalog, takes, &report));
   std::sort(report.plan.begin(), report.plan.end());
+  return report;
+}
+
+// The warnings stored with the takes at `paths` (found unchanged, so not
+// parsed), each naming its file, into report->stored_warnings.
+Status AddStoredWarnings(Catalog& catalog,
+                         const std::vector<std::string>& paths,
+                         IngestReport* report) {
+  if (paths.empty()) return Status::Ok();
+  Result<std::map<std::string, std::vector<std::string>>> stored =
+      catalog.StoredWarnings();
+  if (!stored.ok()) return stored.status();
+  std::vector<std::string> sorted = paths;
+  std::sort(sorted.begin(), sorted.end());
+  for (const std::string& path : sorted) {
+    auto it = stored->find(path);
+    if (it == stored->end()) continue;
+    for (const std::string& w : it->second)
+      report->stored_warnings.push_back(
+          w.rfind(path, 0) == 0 ? w : internal::EscapeControl(path) + ": " + w);
+  }
+  return Status::Ok();
+}
+
+// A run with manifests (--metadata, --metadata-forget) and no PATH: only
+// the metadata stage, over the whole catalog, which must exist.
+Result<IngestReport> MetadataOnly(const IngestOptions& options,
+                                  std::chrono::steady_clock::time_point start) {
+  Result<std::unique_ptr<Catalog>> c =
+      Catalog::Open(options.db_path, /*create=*/false);
+  if (!c.ok()) return c.status();
+  if (!options.dry_run) {
+    c->reset();
+    c = Catalog::Open(options.db_path, /*create=*/true);
+    if (!c.ok()) return c.status();
+  }
+  IngestReport report;
+  report.dry_run = options.dry_run;
+  report.metadata_only = true;
+  Result<std::vector<FileState>> states = (*c)->FileStates();
+  if (!states.ok()) return states.status();
+  std::vector<std::pair<std::int64_t, std::string>> takes;
+  for (const FileState& s : *states) takes.emplace_back(s.id, s.path);
+  KINESPHERE_RETURN_IF_ERROR(
+      ApplyManifests(options, {}, c->get(), takes, &report));
+  report.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
   return report;
 }
 
 Result<IngestReport> Ingest(const IngestOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (options.paths.empty())
+  if (options.paths.empty() && options.metadata.empty() &&
+      options.metadata_forget.empty())
     return Status::InvalidArgument(
         "no PATH given: name the files or folders "
         "to index");
+  if (options.paths.empty()) return MetadataOnly(options, start);
   internal::WalkResult walk;
   KINESPHERE_RETURN_IF_ERROR(internal::Walk(options.paths, &walk));
   const Scope scope(options.paths, walk.folders);
@@ -523,6 +655,9 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
 
   // Files whose size and mtime match (and settings) are skipped unread.
   std::vector<FileInfo> todo;
+  // The files not parsed because unchanged: their stored warnings are the
+  // report's (stored_warnings).
+  std::vector<std::string> unchanged_paths;
   for (const std::string& f : walk.files) {
     FileInfo info;
     Status st = StatFile(f, options.read, &info);
@@ -536,6 +671,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
         it->second.size == info.size && it->second.mtime_ns == info.mtime_ns &&
         SettingsMatch(it->second, options)) {
       ++report.unchanged;
+      unchanged_paths.push_back(f);
       continue;
     }
     todo.push_back(std::move(info));
@@ -693,6 +829,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
         Status st = catalog.Touch(o.existing_id, o.info.size, o.info.mtime_ns);
         if (!st.ok()) fatal = st;
         ++report.unchanged;
+        unchanged_paths.push_back(o.info.path);
         break;
       }
       case Outcome::kIndexed: {
@@ -816,35 +953,83 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     if (!states.ok()) return states.status();
     std::vector<std::pair<std::int64_t, std::string>> takes;
     for (const FileState& s : *states) takes.emplace_back(s.id, s.path);
-    KINESPHERE_RETURN_IF_ERROR(ApplyManifests(options, walk.manifests, scope,
-                                              &catalog, takes, &report));
+    KINESPHERE_RETURN_IF_ERROR(
+        ApplyManifests(options, walk.manifests, &catalog, takes, &report));
   }
+  KINESPHERE_RETURN_IF_ERROR(
+      AddStoredWarnings(catalog, unchanged_paths, &report));
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();
   return report;
 }
 
+namespace {
+
+// "1 take", "2 takes".
+std::string Count(std::int64_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+// "; metadata from 2 manifests (1 edited): 3 takes described, 1 changed"
+// and what goes with it.
+std::string MetadataPart(const IngestReport& r) {
+  std::string s;
+  if (r.manifests > 0) {
+    s += "; metadata from " + Count(r.manifests, "manifest", "manifests");
+    if (r.manifests_edited > 0)
+      s += " (" + std::to_string(r.manifests_edited) + " edited)";
+    s += ": " + Count(r.takes_with_metadata, "take", "takes") + " described, " +
+         std::to_string(r.metadata_changed) +
+         (r.dry_run ? " would change" : " changed");
+  }
+  if (!r.manifest_warnings.empty())
+    s += " (" +
+         Count(static_cast<std::int64_t>(r.manifest_warnings.size()),
+               "manifest warning", "manifest warnings") +
+         ")";
+  if (r.values_from_gone > 0)
+    s += "; " + Count(r.values_from_gone, "value", "values") +
+         " from manifests no longer present kept (--metadata-forget FILE "
+         "drops them)";
+  return s;
+}
+
+}  // namespace
+
 std::string SummaryLine(const IngestReport& r) {
+  std::string walk;
+  if (!r.skipped.empty())
+    walk += "; skipped " + std::to_string(r.skipped.size()) + " (named above)";
+  if (!r.ignored.empty())
+    walk += "; ignored " + std::to_string(r.ignored.size()) +
+            " by .kinesphereignore";
+  if (r.ignored_in_catalog > 0)
+    walk += "; " + Count(r.ignored_in_catalog, "take", "takes") +
+            " in the catalog now ignored (--prune drops them)";
+  if (r.metadata_only) {
+    // MetadataPart without its leading "; ", or what stands for it.
+    std::string m = MetadataPart(r);
+    m = r.manifests > 0 ? m.substr(2) : "no manifest read" + m;
+    return (r.dry_run ? "dry run: " : "") + m +
+           (r.dry_run ? "; nothing was changed" : "");
+  }
   if (r.dry_run) {
     std::string s =
         "dry run: would index or re-index " + std::to_string(r.indexed) + " (" +
         std::to_string(r.moved.size()) + " of them moved), prune " +
         std::to_string(r.pruned) + "; unchanged " +
         std::to_string(r.unchanged) + ", failed " + std::to_string(r.failed);
-    if (r.manifests > 0)
-      s += "; metadata from " + std::to_string(r.manifests) +
-           (r.manifests == 1 ? " manifest" : " manifests") + ": " +
-           std::to_string(r.metadata_changed) + " takes would change";
-    return s + "; nothing was changed";
+    return s + walk + MetadataPart(r) + "; nothing was changed";
   }
   char buf[256];
   const double mb = r.bytes / 1e6;
   std::snprintf(buf, sizeof buf,
-                "indexed %d, unchanged %d, failed %d, pruned %d: %lld frames, "
+                "indexed %d, unchanged %d, failed %d, pruned %d: %lld %s, "
                 "%.1f MB in %.2f s (%.0f frames/s, %.1f MB/s)",
                 r.indexed, r.unchanged, r.failed, r.pruned,
-                static_cast<long long>(r.frames), mb, r.seconds,
+                static_cast<long long>(r.frames),
+                r.frames == 1 ? "frame" : "frames", mb, r.seconds,
                 r.seconds > 0 ? r.frames / r.seconds : 0.0,
                 r.seconds > 0 ? mb / r.seconds : 0.0);
   std::string s = buf;
@@ -853,15 +1038,7 @@ std::string SummaryLine(const IngestReport& r) {
          (r.unreadable == 1 ? " take that no longer reads is"
                             : " takes that no longer read are") +
          " kept, marked unreadable (kinesphere-query list --unreadable)";
-  if (r.manifests > 0)
-    s += "; metadata from " + std::to_string(r.manifests) +
-         (r.manifests == 1 ? " manifest" : " manifests") + ": " +
-         std::to_string(r.takes_with_metadata) + " takes described, " +
-         std::to_string(r.metadata_changed) + " changed";
-  if (!r.manifest_warnings.empty())
-    s += " (" + std::to_string(r.manifest_warnings.size()) +
-         (r.manifest_warnings.size() == 1 ? " manifest warning)"
-                                          : " manifest warnings)");
+  s += MetadataPart(r);
   if (r.descriptors_upgraded > 0)
     s += "; " + std::to_string(r.descriptors_upgraded) +
          " re-indexed for pose descriptor version " +
@@ -873,17 +1050,21 @@ std::string SummaryLine(const IngestReport& r) {
       s += (i ? ", " : "") + r.moved[i];
     s += r.moved.size() > 3 ? ", ...)" : ")";
   }
-  if (!r.skipped.empty())
-    s += "; skipped " + std::to_string(r.skipped.size()) + " (named above)";
-  if (!r.ignored.empty())
-    s += "; ignored " + std::to_string(r.ignored.size()) +
-         " by .kinesphereignore";
-  if (r.ignored_in_catalog > 0)
-    s += "; " + std::to_string(r.ignored_in_catalog) +
-         (r.ignored_in_catalog == 1 ? " take" : " takes") +
-         " in the catalog now ignored (--prune drops them)";
+  s += walk;
+  const std::size_t warnings = r.warnings.size() + r.stored_warnings.size();
+  if (warnings > 0) {
+    s += "; " +
+         Count(static_cast<std::int64_t>(warnings), "warning", "warnings");
+    if (!r.stored_warnings.empty())
+      s += " (" + std::to_string(r.stored_warnings.size()) +
+           " stored from earlier runs; -v prints them all)";
+    else
+      s += " (-v prints them)";
+  }
   if (r.files > 0 && r.unchanged == r.files)
-    s += "; nothing changed, nothing parsed";
+    s += r.metadata_changed == 0 && r.pruned == 0
+             ? "; nothing changed, nothing parsed"
+             : "; no motion file changed, nothing parsed";
   if (r.files == 0)
     s += "; no motion files (.bvh, .c3d, .trc, .amc) under the given paths";
   return s;

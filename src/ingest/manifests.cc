@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <set>
+#include <tuple>
 
 #include "util/text_util.h"
 
@@ -89,11 +91,52 @@ std::vector<std::string> FindManifests(const std::vector<std::string>& paths,
   return out;
 }
 
+std::string ManifestPath(const std::string& path) {
+  std::error_code ec;
+  return Canonical(fs::absolute(path, ec));
+}
+
+void SortByPrecedence(std::vector<ManifestSource>* sources) {
+  std::stable_sort(sources->begin(), sources->end(),
+                   [](const ManifestSource& a, const ManifestSource& b) {
+                     if ((a.given > 0) != (b.given > 0)) return b.given > 0;
+                     if (a.given != b.given) return a.given < b.given;
+                     if (Depth(a.path) != Depth(b.path))
+                       return Depth(a.path) < Depth(b.path);
+                     return a.path < b.path;
+                   });
+}
+
+namespace {
+
+// Why `winner` (later in precedence order) wins over `loser`.
+std::string WhyItWins(const ManifestSource& winner,
+                      const ManifestSource& loser) {
+  std::string why;
+  if (winner.given > 0 && loser.given == 0)
+    why = "a --metadata file wins over the folders' kinesphere.csv";
+  else if (winner.given > 0)
+    why = "given with --metadata more recently";
+  else if (Depth(winner.path) > Depth(loser.path))
+    why = "the manifest of a deeper folder wins";
+  else
+    why = "it comes later in path order";
+  if (!winner.present) why += "; it is no longer present, its values kept";
+  return why;
+}
+
+// A stored or planned value with the index of the source that gave it.
+struct Given {
+  MetadataEntry entry;
+  std::size_t source = 0;
+};
+
+}  // namespace
+
 MetadataPlan PlanMetadata(
-    const std::vector<Manifest>& manifests,
+    const std::vector<ManifestSource>& sources,
     const std::vector<std::pair<std::int64_t, std::string>>& performances,
-    const MetadataEntries& current,
-    const std::function<bool(const std::string& source)>& vanished) {
+    const MetadataEntries& current) {
   MetadataPlan plan;
   // Paths in sorted order, for the takes below a folder or a glob's fixed
   // prefix.
@@ -111,12 +154,61 @@ MetadataPlan PlanMetadata(
          ++it)
       if (it->first == dir || HasPrefixDir(it->first, dir)) visit(*it);
   };
+  static const std::map<std::string, MetadataEntry> kNone;
+  auto stored =
+      [&](std::size_t take) -> const std::map<std::string, MetadataEntry>& {
+    const std::int64_t id = performances[take].first;
+    auto it = id == 0 ? current.end() : current.find(id);
+    return it == current.end() ? kNone : it->second;
+  };
 
-  std::vector<std::map<std::string, MetadataEntry>> desired(
-      performances.size());
-  std::set<std::string> read;
-  for (const Manifest& m : manifests) {
-    read.insert(m.path);
+  // The stored values of each source: (take, key, entry).
+  std::map<
+      std::string,
+      std::vector<std::tuple<std::size_t, std::string, const MetadataEntry*>>>
+      by_source;
+  for (std::size_t t = 0; t < performances.size(); ++t)
+    for (const auto& [key, e] : stored(t))
+      by_source[e.source].emplace_back(t, key, &e);
+  static const std::vector<
+      std::tuple<std::size_t, std::string, const MetadataEntry*>>
+      kNoValues;
+  auto values_of = [&](const std::string& source) -> const auto& {
+    auto it = by_source.find(source);
+    return it == by_source.end() ? kNoValues : it->second;
+  };
+
+  std::vector<std::map<std::string, Given>> desired(performances.size());
+  // Overridden values: (loser source, line, key, value, winner source,
+  // line, value) -> takes, first take.
+  struct Lost {
+    int takes = 0;
+    std::string first;
+  };
+  std::map<std::tuple<std::size_t, int, std::string, std::string, std::size_t,
+                      int, std::string>,
+           Lost>
+      lost;
+  auto give = [&](std::size_t take, const std::string& key, MetadataEntry e,
+                  std::size_t source) {
+    auto [it, fresh] = desired[take].try_emplace(key);
+    if (!fresh && it->second.source != source &&
+        it->second.entry.value != e.value) {
+      Lost& l = lost[{it->second.source, it->second.entry.source_line, key,
+                      it->second.entry.value, source, e.source_line, e.value}];
+      if (l.takes++ == 0) l.first = performances[take].second;
+    }
+    it->second = {std::move(e), source};
+  };
+
+  for (std::size_t si = 0; si < sources.size(); ++si) {
+    const ManifestSource& src = sources[si];
+    if (!src.present) {
+      // Gone: what it gave stands for it.
+      for (const auto& [t, key, e] : values_of(src.path)) give(t, key, *e, si);
+      continue;
+    }
+    const Manifest& m = src.manifest;
     // This manifest's warnings in line order: its own, and rows that match
     // nothing.
     std::vector<std::pair<int, std::string>> warnings;
@@ -130,6 +222,7 @@ MetadataPlan PlanMetadata(
       if (colon != std::string::npos) line = std::atoi(w.c_str() + colon + 1);
       warnings.emplace_back(line, w);
     }
+    std::set<std::pair<std::size_t, std::string>> by_rows;
     for (const ManifestRow& row : m.rows) {
       const std::string abs =
           row.pattern[0] == '/'
@@ -139,11 +232,8 @@ MetadataPlan PlanMetadata(
       auto apply = [&](const std::pair<std::string, std::size_t>& take) {
         matched = true;
         for (const auto& [key, value] : row.values) {
-          MetadataEntry& e = desired[take.second][key];
-          e.value = value;
-          e.source = m.path;
-          e.source_line = row.line;
-          e.applied_path = take.first;
+          by_rows.emplace(take.second, key);
+          give(take.second, key, {value, src.path, row.line, take.first}, si);
         }
       };
       if (!HasGlob(abs)) {
@@ -169,31 +259,42 @@ MetadataPlan PlanMetadata(
                 "' matches no take in the catalog (a misspelt path, a file "
                 "that failed to index, or one not under the PATHs indexed)");
     }
+    // A take that moved since this manifest described it keeps what it
+    // gave, until a row names the new path.
+    for (const auto& [t, key, e] : values_of(src.path))
+      if (e->applied_path != performances[t].second && !by_rows.count({t, key}))
+        give(t, key, *e, si);
     std::stable_sort(
         warnings.begin(), warnings.end(),
         [](const auto& a, const auto& b) { return a.first < b.first; });
     for (auto& [line, w] : warnings) plan.warnings.push_back(std::move(w));
   }
 
+  for (const auto& [k, l] : lost) {
+    const auto& [loser, loser_line, key, loser_value, winner, winner_line,
+                 winner_value] = k;
+    plan.overridden.push_back(
+        EscapeControl(sources[loser].path) + ":" + std::to_string(loser_line) +
+        ": " + key + " '" + EscapeControl(loser_value) +
+        "' is not applied to " +
+        (l.takes == 1 ? EscapeControl(l.first)
+                      : std::to_string(l.takes) + " takes (" +
+                            EscapeControl(l.first) + ", ...)") +
+        ": " + EscapeControl(sources[winner].path) + ":" +
+        std::to_string(winner_line) + " gives '" + EscapeControl(winner_value) +
+        "' (" + WhyItWins(sources[winner], sources[loser]) + ")");
+  }
+
   for (std::size_t i = 0; i < performances.size(); ++i) {
-    const auto& [id, path] = performances[i];
-    if (id == 0) {
+    for (const auto& [key, g] : desired[i])
+      if (!sources[g.source].present) ++plan.kept_from_gone[g.entry.source];
+    if (performances[i].first == 0) {
       if (!desired[i].empty()) ++plan.takes_with_metadata;
       continue;
     }
-    static const std::map<std::string, MetadataEntry> kNone;
-    auto cur_it = current.find(id);
-    const auto& cur = cur_it == current.end() ? kNone : cur_it->second;
     std::map<std::string, MetadataEntry> next;
-    std::set<std::string> sticky;  // from a manifest not read this run
-    for (const auto& [key, e] : cur) {
-      const bool from_now = read.count(e.source) || vanished(e.source);
-      if (!from_now) sticky.insert(key);
-      if (!from_now || e.applied_path != path) next[key] = e;
-    }
-    for (auto& [key, e] : desired[i])
-      if (!sticky.count(key)) next[key] = e;
-    if (next != cur) plan.changes[id] = next;
+    for (auto& [key, g] : desired[i]) next[key] = g.entry;
+    if (next != stored(i)) plan.changes[performances[i].first] = next;
     if (!next.empty()) ++plan.takes_with_metadata;
   }
   return plan;

@@ -4,7 +4,7 @@
 #define KINESPHERE_INGEST_MANIFESTS_H_
 
 #include <cstdint>
-#include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -23,29 +23,60 @@ std::vector<std::string> FindManifests(const std::vector<std::string>& paths,
                                        const std::vector<std::string>& walked,
                                        const std::vector<std::string>& given);
 
+// The absolute path, links resolved, by which a manifest is remembered
+// (as FindManifests gives them); a missing file is made absolute only.
+std::string ManifestPath(const std::string& path);
+
+// One manifest as a run sees it.
+struct ManifestSource {
+  std::string path;  // ManifestPath
+  // 0: a folder's kinesphere.csv; > 0: a --metadata FILE, larger when
+  // given more recently (ManifestRecord::given).
+  std::int64_t given = 0;
+  // Read this run; `manifest` holds it. Otherwise it is gone (or could not
+  // be read): the values it gave, as stored, stand for it.
+  bool present = false;
+  Manifest manifest;
+};
+
+// The order in which manifests' values win, lowest first: the folders'
+// kinesphere.csv (a shallower folder first, then by path), then the
+// --metadata files, the one given longest ago first.
+void SortByPrecedence(std::vector<ManifestSource>* sources);
+
 struct MetadataPlan {
   // Per performance whose metadata changes: all of its new metadata.
   MetadataEntries changes;
   int takes_with_metadata = 0;  // of the performances given, after the plan
   // "manifest:line: ...", the manifests' own and rows matching no take.
   std::vector<std::string> warnings;
+  // Values not applied because another manifest gives the key another
+  // value and wins, once each (a row's value for all the takes it lost):
+  // "LOSER:LINE: KEY 'v' is not applied to N takes: WINNER:LINE gives 'w'
+  // (why it wins)".
+  std::vector<std::string> overridden;
+  // Per manifest no longer present (or not readable now): how many values
+  // of the plan's metadata are still the ones it gave.
+  std::map<std::string, int> kept_from_gone;
 };
 
-// What `manifests` (read this run, lowest precedence first) make of the
-// metadata of `performances` ((id, stored path); id 0 for a take not yet in
-// the catalog, as in a dry run: it is matched and counted, never changed).
-// `current` is the stored metadata. An entry that came from a manifest read
-// now, or from one that `vanished` says is gone, is replaced by what the
-// rows give now, or dropped when no row gives its key any more, unless its
-// take has moved since it was applied (the moved file keeps it until a row
-// names its new path). An entry from a manifest not read this run (an
-// earlier --metadata FILE) is kept, even where a manifest read now gives
-// the key: the manifest given by hand keeps winning over the folders'.
+// What `sources` (SortByPrecedence order) make of the metadata of
+// `performances` ((id, stored path); id 0 for a take not yet in the
+// catalog, as in a dry run: it is matched and counted, never changed).
+// `current` is the stored metadata. The rules (README, "Metadata"):
+//  - each key of a take gets the value of the last source that gives it
+//    one; within a manifest, later rows win;
+//  - a present manifest gives what its rows say now, and also keeps what
+//    it gave a take that has moved since (the moved file keeps it until a
+//    row names its new path);
+//  - a source that is not present gives the values it gave before, as
+//    stored;
+//  - a stored value from a manifest not among `sources` (forgotten) is
+//    dropped.
 MetadataPlan PlanMetadata(
-    const std::vector<Manifest>& manifests,
+    const std::vector<ManifestSource>& sources,
     const std::vector<std::pair<std::int64_t, std::string>>& performances,
-    const MetadataEntries& current,
-    const std::function<bool(const std::string& source)>& vanished);
+    const MetadataEntries& current);
 
 }  // namespace kinesphere::internal
 

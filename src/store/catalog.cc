@@ -1014,6 +1014,24 @@ Status Catalog::MarkUnreadable(std::int64_t id, const std::string& reason) {
   return Exec("COMMIT");
 }
 
+Result<std::map<std::string, std::vector<std::string>>>
+Catalog::StoredWarnings() {
+  Stmt s(db_, stmts_.get(),
+         "SELECT path, warnings FROM performances WHERE warnings != '[]'");
+  if (!s.ok()) return Error("reading warnings");
+  std::map<std::string, std::vector<std::string>> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    nlohmann::json w = nlohmann::json::parse(s.Text(1), nullptr, false);
+    std::vector<std::string>& v = out[s.Text(0)];
+    if (w.is_array())
+      for (const auto& x : w)
+        if (x.is_string()) v.push_back(x.get<std::string>());
+  }
+  if (rc != SQLITE_DONE) return Error("reading warnings");
+  return out;
+}
+
 Result<std::vector<PerformanceRecord>> Catalog::List() {
   std::string sql = std::string("SELECT ") + kPerformanceColumns +
                     " FROM performances p ORDER BY p.path";
