@@ -69,8 +69,13 @@ struct IngestOptions {
   // nothing (files are hashed, not parsed; the catalog is only read).
   bool dry_run = false;
   // Manifests to read after the kinesphere.csv files of the folders (they
-  // win where both give a value; metadata.h).
+  // win where both give a value, the one given last winning among them;
+  // metadata.h). The catalog remembers them and reads them again on
+  // every later run while they exist.
   std::vector<std::string> metadata;
+  // Remembered manifests to forget: no longer read, and the values they
+  // gave dropped (where no other manifest gives the key).
+  std::vector<std::string> metadata_forget;
   // Where to draw the progress bar (a terminal), or nullptr for none.
   std::FILE* progress = nullptr;
 };
@@ -81,7 +86,11 @@ struct IngestReport {
   int indexed = 0;    // parsed and written (new or changed)
   int unchanged = 0;  // same size and mtime, or same content hash
   int failed = 0;
-  int pruned = 0;
+  // Of `failed`: takes of the catalog whose files no longer read. They
+  // keep their ids and metadata, marked unreadable (Catalog::
+  // MarkUnreadable), and come back under the same id once they read.
+  int unreadable = 0;
+  int pruned = 0;  // performances dropped (--prune): file gone, or ignored
   // Files found at a new path with the content of a performance whose file
   // is gone: they kept its id ("old path -> new path").
   std::vector<std::string> moved;
@@ -90,6 +99,8 @@ struct IngestReport {
   // nothing was changed.
   bool dry_run = false;
   std::vector<std::string> plan;
+  // A run with manifests only (no PATH): just the metadata stage.
+  bool metadata_only = false;
   // Of `indexed`: takes re-indexed because their pose descriptors were of
   // an older version (descriptor.h kDescriptorVersion).
   int descriptors_upgraded = 0;
@@ -106,16 +117,32 @@ struct IngestReport {
   // "path: a symbolic link to a missing file (dangling link)". Not
   // failures: nothing was there to index.
   std::vector<std::string> skipped;
-  // Warnings of the indexed files, each naming its file.
+  // Motion files and folders of walked folders that a .kinesphereignore
+  // kept out: "path (FILE:LINE)" (a folder's path ends in '/'). Never read.
+  std::vector<std::string> ignored;
+  // Performances of the catalog under the PATHs that a .kinesphereignore
+  // keeps out now, left in the catalog because --prune was not given.
+  int ignored_in_catalog = 0;
+  // Warnings of the files indexed this run, each naming its file.
   std::vector<std::string> warnings;
+  // Warnings stored with the takes found unchanged (not parsed this run),
+  // each naming its file: what the reader said when they were indexed.
+  std::vector<std::string> stored_warnings;
   // Metadata (metadata.h): the manifests read, the performances whose
   // metadata changed (with dry_run: would change), and how many takes have
   // any. Manifest problems never fail a run: each is a warning naming
   // "manifest:line".
-  int manifests = 0;
+  int manifests = 0;         // read this run (found, given or remembered)
+  int manifests_edited = 0;  // of those, changed since the catalog read them
   int metadata_changed = 0;
   int takes_with_metadata = 0;
   std::vector<std::string> manifest_warnings;
+  // Said once per run, whether or not anything changed: values not applied
+  // because another manifest wins ("A:LINE: KEY 'v' is not applied to ...:
+  // B:LINE gives 'w' (why)"), the values kept from manifests no longer
+  // present, manifests forgotten.
+  std::vector<std::string> metadata_notes;
+  int values_from_gone = 0;
 };
 
 // Indexes `options.paths` into the catalog at `options.db_path`. A file that
@@ -126,16 +153,22 @@ struct IngestReport {
 // Status means nothing could be done: an unusable database or folder.
 Result<IngestReport> Ingest(const IngestOptions& options);
 
-// "indexed 3, unchanged 0, failed 1, pruned 0: 12,345 frames, 4.2 MB in
-// 0.31 s (39,822 frames/s, 13.5 MB/s)"
+// "indexed 3, unchanged 0, failed 1, pruned 0: 12345 frames, 4.2 MB in
+// 0.31 s (39822 frames/s, 13.5 MB/s)", then what else the run did (moves,
+// metadata, skipped and ignored entries, warnings: "; 27 warnings (24
+// stored from earlier runs; -v prints them all)").
 std::string SummaryLine(const IngestReport& report);
 
-// Removes the performances `specs` name (ids, paths or unique suffixes, as
-// kinesphere-query takes them) from the catalog at `db_path`, touching no
-// file. All are resolved first: an unknown or ambiguous one is an error and
-// nothing is removed. Returns "ID PATH" of each removed performance.
+// Removes the performances `specs` name from the catalog at `db_path`,
+// touching no file. A spec is an id, a path (absolute, or relative to the
+// current folder), or a whole file name or whole trailing path components
+// ("hagoromo.bvh", "noh/hagoromo.bvh"), never a part of a name. All are
+// resolved first: an unknown or ambiguous one is an error and nothing is
+// removed. With `dry_run`, nothing is removed (the catalog is only read).
+// Returns "ID PATH" of each performance removed (or that would be).
 Result<std::vector<std::string>> RemovePerformances(
-    const std::string& db_path, const std::vector<std::string>& specs);
+    const std::string& db_path, const std::vector<std::string>& specs,
+    bool dry_run = false);
 
 }  // namespace kinesphere
 
