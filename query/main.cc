@@ -102,6 +102,11 @@ int main(int argc, char** argv) {
                    "only this performance and its byte-identical copies "
                    "(its copy group: the same recording at other paths)")
       ->type_name("PERF");
+  list_cmd->add_flag("--unreadable", list.unreadable_only,
+                     "only the takes whose files no longer read: kept with "
+                     "their ids and metadata, without key-frames, until the "
+                     "file reads again (the table's status column says "
+                     "since when; summary ID says why)");
   list_cmd->footer(
       "Takes with byte-identical content at several paths (a calibration "
       "take copied into every session folder) form a copy group, named by "

@@ -173,6 +173,64 @@ TEST(Programs, IndexerPrunes) {
   EXPECT_EQ(j["performances"].size(), 3u);
 }
 
+// Issue 19.1 and 19.2 through the program: a dry run of --remove says what
+// it would remove and changes nothing; names after -- are performances.
+TEST(Programs, IndexerRemoveDryRunAndDoubleDash) {
+  Archive a;
+  a.IndexAll();
+  const std::int64_t id = a.IdOf("solo.bvh");
+  const std::string before = ReadFile(a.db());
+  CommandResult dry = Index(a.db(), "--dry-run --remove " + std::to_string(id));
+  ASSERT_EQ(dry.exit_code, 0) << Describe(dry);
+  EXPECT_NE(dry.out.find("would remove " + std::to_string(id) + " " +
+                         a.path("solo.bvh")),
+            std::string::npos)
+      << Describe(dry);
+  EXPECT_NE(dry.out.find("nothing was changed"), std::string::npos);
+  EXPECT_EQ(ReadFile(a.db()), before);
+  CommandResult part = Index(a.db(), "--remove olo.bvh");
+  EXPECT_EQ(part.exit_code, 2) << Describe(part);
+  EXPECT_NE(part.err.find("is only part of the name of"), std::string::npos)
+      << Describe(part);
+  CommandResult r = Index(a.db(), "--remove -- " + std::to_string(id));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("removed " + std::to_string(id)), std::string::npos)
+      << Describe(r);
+  EXPECT_NE(r.out.find(".kinesphereignore"), std::string::npos);
+  EXPECT_EQ(
+      ParseJson(Query(a.db(), "list --format json"))["performances"].size(),
+      3u);
+}
+
+// Issue 19.4 through the programs: list --unreadable and the status column.
+TEST(Programs, ListShowsTakesWhoseFilesNoLongerRead) {
+  Archive a;
+  a.IndexAll();
+  const std::int64_t id = a.IdOf("solo.bvh");
+  WriteFile(a.path("solo.bvh"), ReadFile(a.path("solo.bvh")) + "junk\n");
+  CommandResult r = Index(a.db(), Quote(a.folder()));
+  EXPECT_EQ(r.exit_code, 1) << Describe(r);
+  EXPECT_NE(r.out.find("1 take that no longer reads is kept"),
+            std::string::npos)
+      << Describe(r);
+  CommandResult only = Query(a.db(), "list --unreadable");
+  ASSERT_EQ(only.exit_code, 0) << Describe(only);
+  EXPECT_NE(only.out.find("unreadable since"), std::string::npos)
+      << Describe(only);
+  EXPECT_NE(only.out.find("1 performance of 4"), std::string::npos)
+      << Describe(only);
+  json j = ParseJson(Query(a.db(), "list --format json --unreadable"));
+  ASSERT_EQ(j["performances"].size(), 1u);
+  EXPECT_EQ(j["performances"][0]["id"], id);
+  EXPECT_NE(
+      j["performances"][0]["unreadable"]["reason"].get<std::string>().find(
+          "junk"),
+      std::string::npos);
+  CommandResult summary = Query(a.db(), "summary " + std::to_string(id));
+  EXPECT_NE(summary.out.find("UNREADABLE since"), std::string::npos)
+      << Describe(summary);
+}
+
 TEST(Programs, ListAsTableJsonAndCsv) {
   Archive a;
   a.IndexAll();
@@ -796,9 +854,10 @@ TEST(Programs, ManifestMetadataIsListedAndFilters) {
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   EXPECT_EQ(r.out,
             "id,path,frames,fps,duration_s,keyframe_count,raw_extrema_count,"
+            "unreadable_since,"
             "performer,piece,style,tags\n" +
                 std::to_string(kabuki) + "," + a.path("kabuki/shakkyo.bvh") +
-                ",240,60.000,4.000,12,12,Ichikawa,Shakkyo,Kabuki,solo\n");
+                ",240,60.000,4.000,12,12,,Ichikawa,Shakkyo,Kabuki,solo\n");
   r = Query(a.db(), "list --where style=ballet");
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   EXPECT_NE(r.out.find("No performance matches style=ballet"),

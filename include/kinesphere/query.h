@@ -31,6 +31,9 @@ struct ListOptions {
   // When not empty (--copies-of PERF): only the performances whose content
   // is byte-identical to this one's (it included), i.e. its copy group.
   std::string copies_of;
+  // Only the takes whose files no longer read (--unreadable): kept with
+  // their ids and metadata, without key-frames (Catalog::MarkUnreadable).
+  bool unreadable_only = false;
   // Where to say how the catalog was opened when it matters (read as an
   // immutable file on read-only media), or nullptr.
   std::ostream* notes = nullptr;

@@ -236,6 +236,17 @@ Status RunList(const ListOptions& o, std::ostream& out) {
                kept.end());
     copies_of = "performance " + std::to_string(of->id) + " and its copies";
   }
+  if (o.unreadable_only) {
+    kept.erase(std::remove_if(
+                   kept.begin(), kept.end(),
+                   [](const PerformanceRecord& p) { return !p.unreadable(); }),
+               kept.end());
+    copies_of += std::string(copies_of.empty() ? "" : ", ") +
+                 "those whose files no longer read";
+  }
+  const int unreadable = static_cast<int>(
+      std::count_if(kept.begin(), kept.end(),
+                    [](const PerformanceRecord& p) { return p.unreadable(); }));
   const std::size_t total = all->size();
   const std::vector<PerformanceRecord>* list = &kept;
   const std::vector<std::string> columns = MetadataColumns(*list);
@@ -245,13 +256,14 @@ Status RunList(const ListOptions& o, std::ostream& out) {
       break;
     case OutputFormat::kCsv:
       out << "id,path,frames,fps,duration_s,keyframe_count,"
-             "raw_extrema_count";
+             "raw_extrema_count,unreadable_since";
       for (const std::string& k : columns) out << ',' << CsvField(k);
       out << '\n';
       for (const auto& p : *list) {
         out << p.id << ',' << CsvField(p.path) << ',' << p.frames << ','
             << Fixed(p.fps, 3) << ',' << Fixed(p.duration_s(), 3) << ','
-            << p.selected_keyframes << ',' << p.keyframes;
+            << p.selected_keyframes << ',' << p.keyframes << ','
+            << p.unreadable_since;
         for (const std::string& k : columns)
           out << ',' << CsvField(MetadataValue(p.metadata, k));
         out << '\n';
@@ -262,6 +274,11 @@ Status RunList(const ListOptions& o, std::ostream& out) {
         out << "The catalog " << o.db_path
             << " holds no performances yet: index some with "
                "kinesphere-index.\n";
+        break;
+      }
+      if (list->empty() && o.unreadable_only && o.filter.empty()) {
+        out << "No take of the catalog is unreadable (of " << total
+            << ": every file read when last indexed).\n";
         break;
       }
       if (list->empty()) {
@@ -293,6 +310,10 @@ Status RunList(const ListOptions& o, std::ostream& out) {
                                         DurationText(p.frames, p.fps),
                                         std::to_string(p.selected_keyframes),
                                         copies};
+        if (unreadable > 0)
+          row.push_back(p.unreadable() ? "unreadable since " +
+                                             p.unreadable_since.substr(0, 10)
+                                       : "ok");
         for (const std::string& k : shown)
           row.push_back(internal::FitWidth(MetadataValue(p.metadata, k), 24));
         rows.push_back(std::move(row));
@@ -300,6 +321,10 @@ Status RunList(const ListOptions& o, std::ostream& out) {
       std::vector<std::string> header = {
           "id", "path", "frames", "fps", "duration_s", "keyframes", "copies"};
       std::vector<bool> numeric = {true, false, true, true, true, true, false};
+      if (unreadable > 0) {
+        header.push_back("status");
+        numeric.push_back(false);
+      }
       for (const std::string& k : shown) {
         header.push_back(k);
         numeric.push_back(false);
@@ -317,6 +342,12 @@ Status RunList(const ListOptions& o, std::ostream& out) {
             << Count(static_cast<long long>(shown_groups.size()), "copy group")
             << " (the same recording at several paths; list --copies-of ID "
                "lists one group)";
+      if (unreadable > 0)
+        out << "; " << unreadable
+            << (unreadable == 1 ? " whose file no longer reads"
+                                : " whose files no longer read")
+            << " (kept with id and metadata, no key-frames until it reads "
+               "again; summary ID says why)";
       out << '\n';
       break;
     }
@@ -404,16 +435,20 @@ std::string ListJson(const std::vector<PerformanceRecord>& list,
   for (const auto& p : list) {
     auto g = groups.find(p.id);
     const bool copied = g != groups.end();
-    arr.push_back({{"id", p.id},
-                   {"path", p.path},
-                   {"frames", p.frames},
-                   {"fps", p.fps},
-                   {"duration_s", p.duration_s()},
-                   {"keyframe_count", p.selected_keyframes},
-                   {"raw_extrema_count", p.keyframes},
-                   {"copy_group", copied ? json(g->second.id) : json(nullptr)},
-                   {"copy_count", copied ? g->second.count - 1 : 0},
-                   {"metadata", MetadataJson(p.metadata)}});
+    arr.push_back(
+        {{"id", p.id},
+         {"path", p.path},
+         {"frames", p.frames},
+         {"fps", p.fps},
+         {"duration_s", p.duration_s()},
+         {"keyframe_count", p.selected_keyframes},
+         {"raw_extrema_count", p.keyframes},
+         {"copy_group", copied ? json(g->second.id) : json(nullptr)},
+         {"copy_count", copied ? g->second.count - 1 : 0},
+         {"metadata", MetadataJson(p.metadata)},
+         {"unreadable", p.unreadable() ? json{{"since", p.unreadable_since},
+                                              {"reason", p.unreadable_reason}}
+                                       : json(nullptr)}});
   }
   std::ostringstream out;
   PrintJson(out, json{{"performances", arr}});
@@ -452,7 +487,10 @@ std::string SummaryJson(const PerformanceSummary& s) {
       {"descriptor_note",
        s.no_descriptors ? json(*s.no_descriptors) : json(nullptr)},
       {"warnings", p.warnings},
-      {"metadata", MetadataJson(p.metadata)}};
+      {"metadata", MetadataJson(p.metadata)},
+      {"unreadable", p.unreadable() ? json{{"since", p.unreadable_since},
+                                           {"reason", p.unreadable_reason}}
+                                    : json(nullptr)}};
   json arr = json::array();
   for (const auto& k : s.keyframes)
     arr.push_back({{"id", k.id},
@@ -503,6 +541,16 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   int no_volume = 0;
   for (double v : curve->volume_l)
     if (!std::isfinite(v)) ++no_volume;
+  if (!o.svg_path.empty() && p.unreadable())
+    return Status::NotFound(
+        "performance " + std::to_string(p.id) + " (" +
+        internal::EscapeControl(p.path) +
+        ") has no picture: its file no "
+        "longer reads (since " +
+        p.unreadable_since + ": " +
+        internal::EscapeControl(p.unreadable_reason) +
+        "), so its curve and key-frames were dropped; restore or fix the "
+        "file and re-run kinesphere-index");
   if (!o.svg_path.empty())
     KINESPHERE_RETURN_IF_ERROR(WriteSummarySvg(
         o.svg_path, SummaryPictureOf(p, *curve, summary->skeleton, *kfs,
@@ -569,10 +617,18 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
             << summary->copy_count + 1
             << " performances; kinesphere-query list --copies-of " << p.id
             << " lists them all)\n";
-      if (summary->no_descriptors)
+      if (p.unreadable()) {
+        out << "  UNREADABLE since " << p.unreadable_since
+            << ": the file no longer reads, so its key-frames and curve "
+               "were dropped (its id and metadata are kept; the next "
+               "kinesphere-index after the file is restored or fixed gives "
+               "them back):\n    "
+            << internal::EscapeControl(p.unreadable_reason) << '\n';
+      } else if (summary->no_descriptors) {
         out << "  no pose descriptors (pose and similar cannot use this "
                "take): "
             << *summary->no_descriptors << '\n';
+      }
       for (const auto& w : p.warnings) out << "  warning: " << w << '\n';
       out << "  " << Count(p.selected_keyframes, "key-frame") << " selected of "
           << Count(p.keyframes, "raw volume extremum", "raw volume extrema")
