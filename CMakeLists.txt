@@ -85,6 +85,9 @@ target_include_directories(kinesphere_serve PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(kinesphere_serve PUBLIC kinesphere PkgConfig::HTTPLIB
                       Threads::Threads)
 
+# The programs' command-line errors (cli/cli_errors.h); its test needs it too.
+add_subdirectory(cli)
+
 if(KINESPHERE_BUILD_PROGRAMS)
   add_subdirectory(indexer)
   add_subdirectory(query)

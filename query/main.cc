@@ -4,32 +4,13 @@
 // performance) or database error.
 #include <CLI/CLI.hpp>
 #include <cstdio>
-#include <cstring>
 #include <iostream>
-#include <set>
 #include <string>
 
+#include "cli/cli_errors.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/query.h"
 #include "kinesphere/version.h"
-
-namespace {
-
-// The first argument that is neither an option nor the value of --db: what
-// the person meant as the subcommand, or "" for none.
-std::string FirstWord(int argc, char** argv) {
-  for (int i = 1; i < argc; ++i) {
-    const char* a = argv[i];
-    if (std::strcmp(a, "--db") == 0) {
-      ++i;
-      continue;
-    }
-    if (a[0] != '-') return a;
-  }
-  return "";
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -143,27 +124,13 @@ int main(int argc, char** argv) {
                    "curve); the default keeps the picture of a long take "
                    "readable; 0 draws all. The table lists every key-frame "
                    "either way")
-      ->check(CLI::NonNegativeNumber)
+      ->check(kinesphere::cli::WholeNumber(0, 100000))
       ->needs(svg_opt)
       ->capture_default_str();
 
-  // -n and --radius: short messages instead of CLI11's range text.
-  const CLI::Validator count_check(
-      [](std::string& v) -> std::string {
-        int n = 0;
-        try {
-          std::size_t used = 0;
-          n = std::stoi(v, &used);
-          if (used != v.size()) return "must be a whole number";
-        } catch (...) {
-          return "must be a whole number";
-        }
-        if (n < 1 || n > kinesphere::kMaxResults)
-          return "must be between 1 and " +
-                 std::to_string(kinesphere::kMaxResults);
-        return "";
-      },
-      "1-" + std::to_string(kinesphere::kMaxResults));
+  // -n: a short message instead of CLI11's range text.
+  const CLI::Validator count_check =
+      kinesphere::cli::WholeNumber(1, kinesphere::kMaxResults);
 
   kinesphere::PoseQueryOptions pose;
   int frame = 0;
@@ -314,7 +281,7 @@ int main(int argc, char** argv) {
       ->add_option("--window", compare.params.match_window_s,
                    "seconds of B around a key-frame's aligned time in which "
                    "its partner may lie")
-      ->check(CLI::PositiveNumber)
+      ->check(kinesphere::cli::PositiveNumber())
       ->capture_default_str();
   add_format(compare_cmd);
   compare_cmd->add_option(
@@ -379,24 +346,9 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    // CLI11 says "A subcommand is required" for a misspelt one: name it.
-    const std::string word = FirstWord(argc, argv);
-    if (e.get_exit_code() != 0 && !word.empty()) {
-      std::set<std::string> names;
-      for (const CLI::App* sub : app.get_subcommands({}))
-        names.insert(sub->get_name());
-      if (!names.count(word)) {
-        std::string list;
-        for (const std::string& n : names)
-          list += (list.empty() ? "" : ", ") + n;
-        std::fprintf(stderr,
-                     "kinesphere-query: unknown subcommand '%s' (expected "
-                     "one of: %s; --help describes them)\n",
-                     word.c_str(), list.c_str());
-        return 2;
-      }
-    }
-    return app.exit(e) == 0 ? 0 : 2;
+    // In the program's voice: "kinesphere-query: --keyframe: 'abc' is not a
+    // whole number", "unknown subcommand 'lst' (did you mean 'list'? ...)".
+    return kinesphere::cli::ReportParseError(app, e, argc, argv);
   }
   if (!sub_db.empty()) db = sub_db;
   kinesphere::Result<kinesphere::MetadataFilter> filter =

@@ -1157,16 +1157,52 @@ TEST(Programs, RegressionCountAndRadiusGetShortMessages) {
   Archive a;
   a.IndexAll();
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"pose --keyframe 1 -n 0", "-n: must be between 1 and 1000"},
-      {"similar 1 -n 0", "-n: must be between 1 and 1000"},
-      {"similar 1 -n 2x", "-n: must be a whole number"},
-      {"pose --keyframe 1 --radius -1", "--radius: must be a distance >= 0"}};
+      {"pose --keyframe 1 -n 0",
+       "kinesphere-query: -n: must be between 1 and 1000"},
+      {"similar 1 -n 0", "kinesphere-query: -n: must be between 1 and 1000"},
+      {"similar 1 -n 2x", "kinesphere-query: -n: '2x' is not a whole number"},
+      {"pose --keyframe 1 --radius -1",
+       "kinesphere-query: --radius: must be a distance >= 0"}};
   for (const auto& [args, message] : cases) {
     CommandResult r = Query(a.db(), args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
     EXPECT_EQ(Lines(r.err).at(0), message) << args << "\n" << Describe(r);
     EXPECT_LT(r.err.size(), 100u) << args << "\n" << Describe(r);
   }
+}
+
+// Issue 19, polish: CLI11's own messages ("Could not convert: --keyframe =
+// abc", then "Run with --help for more information.") had neither the
+// program's name nor its voice; a misspelt subcommand named no other.
+TEST(Programs, RegressionParseErrorsInTheProgramsVoice) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"pose --keyframe abc",
+       "kinesphere-query: --keyframe: 'abc' is not a whole number\n"},
+      {"list --format xml",
+       "kinesphere-query: --format: 'xml' is not one of table, json, csv\n"},
+      {"summary 3 --svg x.svg --max x",
+       "kinesphere-query: --max: 'x' is not a whole number\n"},
+      {"compare 1 2 --window -1",
+       "kinesphere-query: --window: must be above 0\n"},
+      {"summary",
+       "kinesphere-query: summary: PERF is required "
+       "(kinesphere-query summary --help)\n"},
+      {"lst",
+       "kinesphere-query: unknown subcommand 'lst' (did you mean "
+       "'list'? one of: list, summary, pose, similar, compare, info, "
+       "pose-of; kinesphere-query --help describes them)\n"},
+      {"list --formt json",
+       "kinesphere-query: list: unknown option '--formt' (did you mean "
+       "'--format'? kinesphere-query list --help lists the options)\n"}};
+  for (const auto& [args, message] : cases) {
+    CommandResult r = Query(db, args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
+    EXPECT_EQ(r.err, message) << args << "\n" << Describe(r);
+    EXPECT_TRUE(r.out.empty()) << args << "\n" << Describe(r);
+  }
+  EXPECT_FALSE(fs::exists(db));
 }
 
 TEST(Programs, DbAfterTheSubcommandAndFromTheEnvironment) {
