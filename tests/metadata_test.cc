@@ -397,6 +397,48 @@ TEST(MetadataFilter, WhereIgnoresCaseSubstringAndTagsMustAllBeThere) {
             "style=Noh, performer~kanze, tag solo");
 }
 
+// Issue 19, polish: a KEY no take has matched nothing, silently.
+TEST(MetadataFilter, RegressionAKeyNoTakeHasIsSaidWithTheNearestColumn) {
+  auto check = [](std::vector<std::string> where, std::vector<std::string> tags,
+                  std::vector<std::string> columns) {
+    Result<MetadataFilter> f = MakeFilter(where, tags);
+    EXPECT_TRUE(f.ok()) << f.status().message();
+    return CheckFilterColumns(*f, columns);
+  };
+  const std::vector<std::string> cols = {"style", "performer", "tags"};
+  EXPECT_TRUE(
+      check({"style=Noh", "path~x", "format=bvh"}, {"solo"}, cols).ok());
+  Status st = check({"style=Noh", "Performr=x"}, {}, cols);
+  EXPECT_EQ(st.code(), Status::Code::kInvalidArgument);
+  EXPECT_EQ(st.message(),
+            "--where performr=x: no take has a column 'performr' (did you "
+            "mean 'performer'?); the columns are performer, style, tags, and "
+            "path and format");
+  st = check({"zzz=1"}, {}, cols);
+  EXPECT_EQ(st.message(),
+            "--where zzz=1: no take has a column 'zzz'; the columns are "
+            "performer, style, tags, and path and format");
+  st = check({}, {"solo"}, {"style"});
+  EXPECT_EQ(st.message(),
+            "--tag solo: no take has tags (no manifest gives a tags column); "
+            "the columns are style, and path and format");
+  st = check({"style=Noh"}, {}, {});
+  EXPECT_EQ(st.message(),
+            "--where style=Noh: no take has a column 'style'; no take has "
+            "metadata yet (a manifest gives it: see kinesphere-index "
+            "--help); the keys there are path and format");
+  // The server names its parameters its own way; many columns are cut.
+  std::vector<std::string> many;
+  for (int i = 0; i < 40; ++i) many.push_back("c" + std::to_string(100 + i));
+  Result<MetadataFilter> f = MakeFilter({"x=1"}, {});
+  st = CheckFilterColumns(*f, many, "where=", "tag=");
+  EXPECT_EQ(st.message().rfind("where=x=1: no take has a column 'x'", 0), 0u)
+      << st.message();
+  EXPECT_NE(st.message().find("c129, and 10 more, and path and format"),
+            std::string::npos)
+      << st.message();
+}
+
 TEST(MetadataFilter, ABadWhereSaysWhatToWrite) {
   for (const char* bad : {"style", "=Noh", "style=", "  ~  "}) {
     Result<MetadataFilter> f = MakeFilter({bad}, {});

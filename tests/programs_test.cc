@@ -752,6 +752,50 @@ TEST(Programs, ListAndSummaryFlagCopies) {
       << r.out;
 }
 
+// Issue 19, polish: `--where performr=Kanze` (a KEY no take has) listed
+// nothing and said nothing of the typo, in list, pose and similar alike.
+TEST(Programs, RegressionAWhereKeyNoTakeHasIsSaidWithTheColumns) {
+  Archive a;
+  WriteFile(a.dir().file("takes/kinesphere.csv"),
+            "path,performer,style,tags\n"
+            "noh/,Kanze,Noh,solo\n");
+  CommandResult r = Index(a.db(), Quote(a.folder()));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const std::string columns =
+      "; the columns are performer, style, tags, and path and format\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"list --where performr=Kanze",
+       "kinesphere-query: --where performr=Kanze: no take has a column "
+       "'performr' (did you mean 'performer'?)" +
+           columns},
+      {"list --where piece~x --format json",
+       "kinesphere-query: --where piece~x: no take has a column 'piece'" +
+           columns},
+      {"pose --keyframe 1 --where stlye=Noh",
+       "kinesphere-query: --where stlye=Noh: no take has a column 'stlye' "
+       "(did you mean 'style'?)" +
+           columns},
+      {"similar solo.bvh --where pth~noh",
+       "kinesphere-query: --where pth~noh: no take has a column 'pth' (did "
+       "you mean 'path'?)" +
+           columns}};
+  for (const auto& [args, message] : cases) {
+    r = Query(a.db(), args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
+    EXPECT_EQ(r.err, message) << args << "\n" << Describe(r);
+    EXPECT_TRUE(r.out.empty()) << args << "\n" << Describe(r);
+  }
+  // A column that is there but holds no such value is no error.
+  r = Query(a.db(), "list --where style=Kabuki");
+  EXPECT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("No performance matches style=Kabuki"),
+            std::string::npos)
+      << r.out;
+  r = Query(a.db(), "list --where path~nowhere --format json");
+  EXPECT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_TRUE(ParseJson(r)["performances"].empty());
+}
+
 // Issue 19, polish: compare said 3.98 s of a take list and summary gave as
 // 4.00 s ((frames - 1) / fps against frames / fps), rates were "60.00" in
 // the tables and "60" in the picture, and one take was "1 performances",

@@ -123,6 +123,19 @@ struct MetadataFilter {
   std::string Describe() const;
 };
 
+// Whether every --where KEY and --tag of `filter` can hold for some take:
+// `columns` are the metadata keys the catalog's takes have (path and format
+// always exist; `tags` must be there for --tag). OK, or InvalidArgument for
+// the first that none has, in a person's words, naming the nearest column
+// and the columns there are: "--where performr=x: no take has a column
+// 'performr' (did you mean 'performer'?); the columns are performer,
+// piece, style, tags, and path and format". `where_name` and `tag_name`
+// name the options as the front end calls them ("--where", "--tag").
+Status CheckFilterColumns(const MetadataFilter& filter,
+                          const std::vector<std::string>& columns,
+                          std::string_view where_name = "--where",
+                          std::string_view tag_name = "--tag");
+
 // Parses what --where takes: "KEY=VALUE" or "KEY~TEXT" (KEY normalised).
 // InvalidArgument, with the expected form, for anything else.
 Result<MetadataFilter::Condition> ParseWhere(const std::string& text);

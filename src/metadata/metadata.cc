@@ -7,6 +7,7 @@
 #include <unordered_set>
 
 #include "util/file_io.h"
+#include "util/nearest_name.h"
 #include "util/text_util.h"
 
 namespace kinesphere {
@@ -618,6 +619,51 @@ std::string MetadataFilter::Describe() const {
   for (const std::string& t : tags)
     out += (out.empty() ? "tag " : ", tag ") + t;
   return out;
+}
+
+Status CheckFilterColumns(const MetadataFilter& filter,
+                          const std::vector<std::string>& columns,
+                          std::string_view where_name,
+                          std::string_view tag_name) {
+  const std::set<std::string> have(columns.begin(), columns.end());
+  // "the columns are performer, piece, style, tags, and path and format",
+  // at most 30 of them named.
+  auto there_are = [&] {
+    const std::vector<std::string> ordered = OrderMetadataKeys(columns);
+    if (ordered.empty())
+      return std::string(
+          "no take has metadata yet (a manifest gives it: see "
+          "kinesphere-index --help); the keys there are path and format");
+    std::string out = "the columns are ";
+    for (std::size_t i = 0; i < ordered.size() && i < 30; ++i)
+      out += internal::EscapeControl(ordered[i]) + ", ";
+    if (ordered.size() > 30)
+      out += "and " + std::to_string(ordered.size() - 30) + " more, ";
+    return out + "and path and format";
+  };
+  // "--where performr=x", or "where=performr=x" for a URL's parameter.
+  auto named = [](std::string_view option, const std::string& value) {
+    return std::string(option) +
+           (!option.empty() && option.back() == '=' ? "" : " ") +
+           internal::EscapeControl(value);
+  };
+  for (const MetadataFilter::Condition& c : filter.where) {
+    if (c.key == "path" || c.key == "format" || have.count(c.key)) continue;
+    std::vector<std::string> candidates(columns);
+    candidates.push_back("path");
+    candidates.push_back("format");
+    const std::string near = internal::NearestName(c.key, candidates);
+    return Status::InvalidArgument(
+        named(where_name, c.Text()) + ": no take has a column '" +
+        internal::EscapeControl(c.key) + "'" +
+        (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; " +
+        there_are());
+  }
+  if (!filter.tags.empty() && !have.count("tags"))
+    return Status::InvalidArgument(
+        named(tag_name, filter.tags.front()) +
+        ": no take has tags (no manifest gives a tags column); " + there_are());
+  return Status::Ok();
 }
 
 Result<MetadataFilter::Condition> ParseWhere(const std::string& text) {

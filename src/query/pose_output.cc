@@ -1,7 +1,11 @@
 // Presentation of query-by-pose and similar answers: table, JSON, CSV.
+#include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "kinesphere/catalog.h"
+#include "kinesphere/metadata.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/query.h"
 #include "util/json_writer.h"
@@ -149,6 +153,27 @@ const char* FormText(PoseForm form) {
   return "joint positions (version-1 descriptors)";
 }
 
+// A filter that passed no performance: InvalidArgument when that is
+// because a --where KEY (or --tag) names a column no take has
+// (CheckFilterColumns), else OK (the answer says nothing matched).
+// `catalog` is the query's own when it brought one, else `db` is opened.
+Status CheckEmptyFilter(Catalog* catalog, const std::string& db,
+                        const MetadataFilter& filter) {
+  std::unique_ptr<Catalog> opened;
+  if (catalog == nullptr) {
+    Result<std::unique_ptr<Catalog>> c = Catalog::Open(db, /*create=*/false);
+    if (!c.ok()) return Status::Ok();  // the answer stands as it is
+    opened = std::move(c).value();
+    catalog = opened.get();
+  }
+  Result<std::map<std::int64_t, Metadata>> all = catalog->AllMetadata();
+  if (!all.ok()) return Status::Ok();
+  std::vector<std::string> keys;
+  for (const auto& [id, m] : *all)
+    for (const auto& [key, value] : m) keys.push_back(key);
+  return CheckFilterColumns(filter, OrderMetadataKeys(std::move(keys)));
+}
+
 }  // namespace
 
 std::string PoseAnswerJson(const PoseAnswer& a, const PoseQueryOptions& o) {
@@ -163,6 +188,9 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
                std::ostream& out) {
   Result<PoseAnswer> a = FindPose(o);
   if (!a.ok()) return a.status();
+  if (!o.filter.empty() && a->filter_performances == 0)
+    KINESPHERE_RETURN_IF_ERROR(
+        CheckEmptyFilter(o.catalog, o.db_path, o.filter));
   switch (format) {
     case OutputFormat::kJson:
       out << PoseJson(*a, o);
@@ -229,6 +257,9 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
                   std::ostream& out) {
   Result<SimilarAnswer> a = FindSimilar(o);
   if (!a.ok()) return a.status();
+  if (!o.filter.empty() && a->filter_performances == 0)
+    KINESPHERE_RETURN_IF_ERROR(
+        CheckEmptyFilter(o.catalog, o.db_path, o.filter));
   switch (format) {
     case OutputFormat::kJson:
       out << SimilarJson(*a, o);

@@ -222,6 +222,10 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   // Copies are counted among all performances, whatever the filter keeps.
   const std::map<std::int64_t, CopyGroup> groups = CopyGroupsOf(*all);
   std::vector<PerformanceRecord> kept = Passing(*all, o.filter);
+  // Nothing passes: a KEY no take has (a typo) is said, with the columns.
+  if (kept.empty() && !o.filter.empty() && !all->empty())
+    KINESPHERE_RETURN_IF_ERROR(
+        CheckFilterColumns(o.filter, MetadataColumns(*all)));
   std::string copies_of;  // "performance 12 and its copies", for the table
   if (!o.copies_of.empty()) {
     Result<PerformanceRecord> of = (*c)->FindOne(o.copies_of);
