@@ -116,7 +116,8 @@ int main(int argc, char** argv) {
       "--svg", summary.svg_path,
       "also write a picture (open it in a browser): the volume curve with "
       "the key-frames marked and numbered, and at each the body from the "
-      "front and from the side on its floor hull, with its key-frame id");
+      "front and from the side on its floor hull, with its key-frame id; "
+      "'-' writes only the picture, to standard output");
   summary_cmd
       ->add_option("--max", summary.svg_max_keyframes,
                    "draw at most N key-frames in the --svg picture, the most "
@@ -288,7 +289,7 @@ int main(int argc, char** argv) {
       "--svg", compare.svg_path,
       "also write a picture: both volume curves, B's also on A's time axis, "
       "lines joining aligned moments, and the stick figures of each pair "
-      "(A above B)");
+      "(A above B); '-' writes only the picture, to standard output");
 
   kinesphere::InfoOptions info;
   std::string info_unit, info_up;
@@ -350,6 +351,16 @@ int main(int argc, char** argv) {
     // whole number", "unknown subcommand 'lst' (did you mean 'list'? ...)".
     return kinesphere::cli::ReportParseError(app, e, argc, argv);
   }
+  // --svg -: the picture is the output; a --format would have nowhere to go.
+  for (CLI::App* cmd : {summary_cmd, compare_cmd})
+    if (*cmd && cmd->get_option("--svg")->as<std::string>() == "-" &&
+        cmd->get_option("--format")->count() > 0) {
+      std::fprintf(stderr,
+                   "kinesphere-query: --svg - writes the picture to standard "
+                   "output, so --format has nowhere to go (give --svg FILE to "
+                   "have both)\n");
+      return 2;
+    }
   if (!sub_db.empty()) db = sub_db;
   kinesphere::Result<kinesphere::MetadataFilter> filter =
       kinesphere::MakeFilter(where, tags);

@@ -752,6 +752,105 @@ TEST(Programs, ListAndSummaryFlagCopies) {
       << r.out;
 }
 
+// Issue 19, polish: `info PATH` of a missing file said "no performance
+// matches" (it looked the path up in the catalog), where pose --file says
+// "no such file or directory".
+TEST(Programs, RegressionInfoOfAMissingFileSaysSo) {
+  Archive a;
+  a.IndexAll();
+  const std::string missing = a.dir().file("nowhere/take.bvh");
+  CommandResult r = Query(a.db(), "info " + Quote(missing));
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  EXPECT_EQ(r.err, "kinesphere-query: " + missing +
+                       ": no such file or directory, and no performance of "
+                       "the catalog " +
+                       a.db() + " matches it\n")
+      << Describe(r);
+  // Without a catalog: what pose --file says.
+  r = Query(a.dir().file("none.db"), "info " + Quote(missing));
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  EXPECT_EQ(r.err,
+            "kinesphere-query: " + missing + ": no such file or directory\n")
+      << Describe(r);
+  CommandResult pose =
+      Query(a.db(), "pose --file " + Quote(missing) + " --frame 0");
+  EXPECT_EQ(pose.err,
+            "kinesphere-query: " + missing + ": no such file or directory\n")
+      << Describe(pose);
+  // A name of the catalog is still found there; an id that is none says so.
+  r = Query(a.db(), "info solo.bvh");
+  EXPECT_EQ(r.exit_code, 0) << Describe(r);
+  r = Query(a.db(), "info 98765");
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  EXPECT_NE(r.err.find("no performance matches '98765'"), std::string::npos)
+      << Describe(r);
+}
+
+// Issue 19, polish: an ambiguous name listed every candidate (".bvh" of
+// an archive: hundreds of lines).
+TEST(Programs, RegressionAnAmbiguousNameListsAScreenful) {
+  Archive a;
+  for (int i = 0; i < 25; ++i) {
+    const std::string folder = "s" + std::to_string(10 + i);
+    fs::create_directories(fs::path(a.folder()) / folder);
+    a.Write(folder + "/same.bvh", Synth(40 + i));
+  }
+  a.IndexAll();
+  CommandResult r = Query(a.db(), "summary same.bvh");
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  const std::vector<std::string> lines = Lines(r.err);
+  ASSERT_EQ(lines.size(), 22u) << Describe(r);
+  EXPECT_EQ(lines[0],
+            "kinesphere-query: 'same.bvh' is ambiguous; it matches 25 "
+            "performances:");
+  EXPECT_NE(lines[1].find(a.path("s10/same.bvh")), std::string::npos)
+      << Describe(r);
+  EXPECT_EQ(lines.back().rfind("  ... and 5 more (give more of the path", 0),
+            0u)
+      << Describe(r);
+  r = Query(a.db(), "summary s12/same.bvh");
+  EXPECT_EQ(r.exit_code, 0) << Describe(r);
+}
+
+// Issue 19, polish: `--svg -` wrote a file named "-"; a failed write said
+// "cannot write the SVG" and not why.
+TEST(Programs, RegressionSvgDashIsStandardOutputAndAFailedWriteSaysWhy) {
+  Archive a;
+  a.IndexAll();
+  const std::string file = a.dir().file("solo.svg");
+  for (const std::string& cmd :
+       {std::string("summary solo.bvh"),
+        std::string("compare noh/hagoromo.bvh solo.bvh")}) {
+    CommandResult to_file =
+        RunShell("cd " + Quote(a.dir().path().string()) + " && " +
+                 Quote(kBin + "/kinesphere-query") + " --db " + Quote(a.db()) +
+                 " " + cmd + " --svg " + Quote(file));
+    ASSERT_EQ(to_file.exit_code, 0) << Describe(to_file);
+    CommandResult dash =
+        RunShell("cd " + Quote(a.dir().path().string()) + " && " +
+                 Quote(kBin + "/kinesphere-query") + " --db " + Quote(a.db()) +
+                 " " + cmd + " --svg -");
+    ASSERT_EQ(dash.exit_code, 0) << Describe(dash);
+    EXPECT_FALSE(fs::exists(a.dir().path() / "-")) << cmd;
+    EXPECT_EQ(dash.out, ReadFile(file)) << cmd;  // only the picture
+    std::string why;
+    EXPECT_TRUE(testing::WellFormedXml(dash.out, &why)) << cmd << ": " << why;
+    CommandResult both = Query(a.db(), cmd + " --svg - --format json");
+    EXPECT_EQ(both.exit_code, 2) << Describe(both);
+    EXPECT_NE(both.err.find("--svg - writes the picture to standard output"),
+              std::string::npos)
+        << Describe(both);
+    const std::string nowhere = a.dir().file("no/such/folder/x.svg");
+    CommandResult failed = Query(a.db(), cmd + " --svg " + Quote(nowhere));
+    EXPECT_EQ(failed.exit_code, 2) << Describe(failed);
+    EXPECT_EQ(failed.err, "kinesphere-query: " + nowhere +
+                              ": cannot write the SVG: No such file or "
+                              "directory (there is no folder " +
+                              a.dir().file("no/such/folder") + ")\n")
+        << Describe(failed);
+  }
+}
+
 // Issue 19, polish: `--where performr=Kanze` (a KEY no take has) listed
 // nothing and said nothing of the typo, in list, pose and similar alike.
 TEST(Programs, RegressionAWhereKeyNoTakeHasIsSaidWithTheColumns) {

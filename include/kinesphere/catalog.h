@@ -266,8 +266,9 @@ class Catalog {
   Result<std::vector<PerformanceRecord>> Find(
       const std::string& spec, NameMatch match = NameMatch::kAnySuffix);
   // The one performance `spec` names: NotFound "no performance matches
-  // 'spec' ..." or InvalidArgument "'spec' is ambiguous; it matches:" with
-  // one line per candidate (id and path).
+  // 'spec' ..." or InvalidArgument "'spec' is ambiguous; it matches N
+  // performances:" with one line per candidate (id and path), at most 20,
+  // then how many more there are.
   Result<PerformanceRecord> FindOne(const std::string& spec,
                                     NameMatch match = NameMatch::kAnySuffix);
   Result<std::vector<KeyframeRecord>> Keyframes(std::int64_t performance_id,

@@ -45,7 +45,9 @@ struct SummaryOptions {
   std::string performance;
   bool all = false;  // every raw extremum, not only the selected key-frames
   OutputFormat format = OutputFormat::kTable;
-  std::string svg_path;           // also write the summary picture here
+  // Also write the summary picture here; "-": write only the picture, to
+  // `out` (no table, JSON or CSV). A failed write says why (errno).
+  std::string svg_path;
   std::ostream* notes = nullptr;  // as ListOptions::notes
   // At most this many key-frames (the most prominent) get a figure in the
   // picture; <= 0: all. The table, JSON and CSV list every key-frame.
@@ -158,7 +160,9 @@ struct CompareQueryOptions {
   std::string db_path = "kinesphere.db";
   std::string a, b;  // PERF: an id, a path, or a unique file-name suffix
   CompareParams params;
-  std::string svg_path;  // also write the comparison picture here
+  // Also write the comparison picture here; "-": only the picture, to
+  // `out` (as SummaryOptions::svg_path).
+  std::string svg_path;
 };
 Status RunCompare(const CompareQueryOptions& options, OutputFormat format,
                   std::ostream& out);

@@ -1,7 +1,6 @@
 // Presentation of a comparison of two performances: table, JSON, CSV and
 // the picture (RunCompare, CompareAnswerJson in query.h).
 #include <cmath>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -10,6 +9,7 @@
 #include "kinesphere/compare_svg.h"
 #include "kinesphere/descriptor.h"
 #include "kinesphere/query.h"
+#include "util/file_io.h"
 #include "util/text_output.h"
 
 namespace kinesphere {
@@ -139,16 +139,6 @@ ComparePicture ComparePictureOf(const PerformanceComparison& pc) {
   return pic;
 }
 
-Status WriteCompareSvg(const std::string& path,
-                       const PerformanceComparison& pc) {
-  const ComparePicture pic = ComparePictureOf(pc);
-  std::ofstream f(path, std::ios::binary);
-  f << RenderCompareSvg(pic);
-  f.close();
-  if (!f) return Status::IOError(path + ": cannot write the SVG");
-  return Status::Ok();
-}
-
 std::string Or(const std::optional<CompareKeyframe>& k,
                std::string (*field)(const CompareKeyframe&)) {
   return k ? field(*k) : std::string();
@@ -203,8 +193,16 @@ Status RunCompare(const CompareQueryOptions& o, OutputFormat format,
   if (!r.ok()) return r.status();
   const PerformanceComparison& pc = *r;
   const Comparison& c = pc.comparison;
-  if (!o.svg_path.empty())
-    KINESPHERE_RETURN_IF_ERROR(WriteCompareSvg(o.svg_path, pc));
+  if (!o.svg_path.empty()) {
+    const std::string svg = RenderCompareSvg(ComparePictureOf(pc));
+    // "-": the picture is the answer, on `out`.
+    if (o.svg_path == "-") {
+      out << svg;
+      return Status::Ok();
+    }
+    KINESPHERE_RETURN_IF_ERROR(
+        internal::WriteFileBytes(o.svg_path, svg, "SVG"));
+  }
 
   auto frame = [](const CompareKeyframe& k) { return std::to_string(k.frame); };
   auto id = [](const CompareKeyframe& k) { return std::to_string(k.id); };

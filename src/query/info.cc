@@ -15,6 +15,7 @@
 #include "kinesphere/units.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
+#include "util/text_util.h"
 
 namespace kinesphere {
 namespace {
@@ -161,8 +162,10 @@ Result<Info> FromFile(const InfoOptions& o) {
   return info;
 }
 
-Result<Info> FromCatalog(const InfoOptions& o) {
+// `*opened` says whether the catalog could be opened.
+Result<Info> FromCatalog(const InfoOptions& o, bool* opened) {
   Result<std::unique_ptr<Catalog>> c = Catalog::Open(o.db_path, false);
+  *opened = c.ok();
   if (!c.ok())
     return c.status().WithMessage("'" + o.target +
                                   "' is no file, so it was looked up as a "
@@ -382,6 +385,17 @@ void WriteTable(const Info& info, std::ostream& out) {
              {true, false, false, false});
 }
 
+// Whether `target` reads as a file's path rather than a performance id or
+// name: it names a folder, or ends in a motion file's extension.
+bool LooksLikeAPath(const std::string& target) {
+  if (target.find('/') != std::string::npos) return true;
+  const std::size_t dot = target.rfind('.');
+  if (dot == std::string::npos) return false;
+  const std::string ext = internal::ToLower(target.substr(dot));
+  return ext == ".bvh" || ext == ".c3d" || ext == ".trc" || ext == ".amc" ||
+         ext == ".asf";
+}
+
 }  // namespace
 
 Status RunInfo(const InfoOptions& o, std::ostream& out) {
@@ -394,7 +408,19 @@ Status RunInfo(const InfoOptions& o, std::ostream& out) {
         "of the catalog");
   const bool is_file = !o.target.empty() && fs::exists(o.target, ec) &&
                        !fs::is_directory(o.target, ec);
-  Result<Info> info = is_file ? FromFile(o) : FromCatalog(o);
+  bool opened = false;
+  Result<Info> info = is_file ? FromFile(o) : FromCatalog(o, &opened);
+  // A path to a file that is not there (or a dangling link), which no
+  // performance of the catalog matches either: say what pose --file says.
+  if (!info.ok() && !is_file && LooksLikeAPath(o.target) &&
+      (!opened || info.status().code() == Status::Code::kNotFound)) {
+    const Status file = internal::CheckRegularFile(o.target);
+    if (!file.ok())
+      return Status::NotFound(file.message() +
+                              (opened ? ", and no performance of the catalog " +
+                                            o.db_path + " matches it"
+                                      : std::string()));
+  }
   if (!info.ok()) return info.status();
   switch (o.format) {
     case OutputFormat::kJson:

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -191,16 +190,6 @@ SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
         "are not stored in the catalog but read from the take's file, and " +
         reread.message();
   return pic;
-}
-
-Status WriteSummarySvg(const std::string& path, const SummaryPicture& pic) {
-  // A FIFO there would block the write until someone reads it.
-  KINESPHERE_RETURN_IF_ERROR(internal::CheckRegularOrAbsent(path));
-  std::ofstream f(path, std::ios::binary);
-  f << RenderSummarySvg(pic);
-  f.close();
-  if (!f) return Status::IOError(path + ": cannot write the SVG");
-  return Status::Ok();
 }
 
 }  // namespace
@@ -555,10 +544,17 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
         internal::EscapeControl(p.unreadable_reason) +
         "), so its curve and key-frames were dropped; restore or fix the "
         "file and re-run kinesphere-index");
-  if (!o.svg_path.empty())
-    KINESPHERE_RETURN_IF_ERROR(WriteSummarySvg(
-        o.svg_path, SummaryPictureOf(p, *curve, summary->skeleton, *kfs,
-                                     o.svg_max_keyframes)));
+  if (!o.svg_path.empty()) {
+    const std::string svg = RenderSummarySvg(SummaryPictureOf(
+        p, *curve, summary->skeleton, *kfs, o.svg_max_keyframes));
+    // "-": the picture is the answer, on `out`.
+    if (o.svg_path == "-") {
+      out << svg;
+      return Status::Ok();
+    }
+    KINESPHERE_RETURN_IF_ERROR(
+        internal::WriteFileBytes(o.svg_path, svg, "SVG"));
+  }
 
   switch (o.format) {
     case OutputFormat::kJson:

@@ -1093,9 +1093,16 @@ Result<PerformanceRecord> Catalog::FindOne(const std::string& spec,
     return Status::NotFound("no performance matches '" + spec +
                             "' (kinesphere-query list shows them)");
   if (found->size() > 1) {
-    std::string msg = "'" + spec + "' is ambiguous; it matches:";
-    for (const auto& p : *found)
-      msg += "\n  " + std::to_string(p.id) + "  " + p.path;
+    // At most a screenful of candidates, and how many more there are.
+    constexpr std::size_t kShown = 20;
+    std::string msg = "'" + spec + "' is ambiguous; it matches " +
+                      std::to_string(found->size()) + " performances:";
+    for (std::size_t i = 0; i < found->size() && i < kShown; ++i)
+      msg += "\n  " + std::to_string((*found)[i].id) + "  " + (*found)[i].path;
+    if (found->size() > kShown)
+      msg += "\n  ... and " + std::to_string(found->size() - kShown) +
+             " more (give more of the path, e.g. its folder, or the id; "
+             "kinesphere-query list --where path~TEXT lists them)";
     return Status::InvalidArgument(msg);
   }
   return std::move(found->front());

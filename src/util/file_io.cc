@@ -137,4 +137,32 @@ Status ReadFileBytes(const std::string& path, std::string* out,
   return Status::Ok();
 }
 
+Status WriteFileBytes(const std::string& path, const std::string& bytes,
+                      const std::string& what) {
+  KINESPHERE_RETURN_IF_ERROR(CheckRegularOrAbsent(path));
+  const std::string cannot = path + ": cannot write the " + what + ": ";
+  UniqueFd fd(
+      ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0666));
+  if (!fd) {
+    const int err = errno;
+    std::string why = Why(err);
+    const std::size_t slash = path.rfind('/');
+    const std::string folder =
+        slash == std::string::npos ? "." : path.substr(0, slash);
+    struct stat st;
+    if (err == ENOENT && !folder.empty() && ::stat(folder.c_str(), &st) != 0)
+      why += " (there is no folder " + folder + ")";
+    return Status::IOError(cannot + why);
+  }
+  for (std::size_t done = 0; done < bytes.size();) {
+    const ssize_t n =
+        ::write(fd.get(), bytes.data() + done, bytes.size() - done);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) return Status::IOError(cannot + Why(n < 0 ? errno : EIO));
+    done += static_cast<std::size_t>(n);
+  }
+  if (::close(fd.release()) != 0) return Status::IOError(cannot + Why(errno));
+  return Status::Ok();
+}
+
 }  // namespace kinesphere::internal

@@ -75,6 +75,14 @@ constexpr std::uint64_t kMaxReadBytes = std::uint64_t{1} << 30;
 Status ReadFileBytes(const std::string& path, std::string* out,
                      std::uint64_t max_bytes = kMaxReadBytes);
 
+// Writes `bytes` to the file at `path`, created or replaced (refused, as
+// CheckRegularOrAbsent says, when it is not a regular file). `what` names
+// the contents for the message: IOError "path: cannot write the SVG: No
+// such file or directory (there is no folder /x)", with the system's
+// reason (errno) of the step that failed (open, write or close).
+Status WriteFileBytes(const std::string& path, const std::string& bytes,
+                      const std::string& what);
+
 }  // namespace kinesphere::internal
 
 #endif  // KINESPHERE_UTIL_FILE_IO_H_
