@@ -835,7 +835,10 @@ TEST(Programs, RegressionSvgDashIsStandardOutputAndAFailedWriteSaysWhy) {
     EXPECT_EQ(dash.out, ReadFile(file)) << cmd;  // only the picture
     std::string why;
     EXPECT_TRUE(testing::WellFormedXml(dash.out, &why)) << cmd << ": " << why;
-    CommandResult both = Query(a.db(), cmd + " --svg - --format json");
+    CommandResult both =
+        RunShell("cd " + Quote(a.dir().path().string()) + " && " +
+                 Quote(kBin + "/kinesphere-query") + " --db " + Quote(a.db()) +
+                 " " + cmd + " --svg - --format json");
     EXPECT_EQ(both.exit_code, 2) << Describe(both);
     EXPECT_NE(both.err.find("--svg - writes the picture to standard output"),
               std::string::npos)
