@@ -1050,7 +1050,9 @@ TEST(Programs, ManifestMetadataIsListedAndFilters) {
 TEST(Programs, RegressionMetadataAndFilterOptionsTakeOneValueEach) {
   Archive a;
   const std::string manifest = a.dir().file("extra.csv");
-  WriteFile(manifest, "path,style\n" + a.path("solo.bvh") + ",Solo dance\n");
+  // (A tags column, so that --tag x names a column some take has.)
+  WriteFile(manifest,
+            "path,style,tags\n" + a.path("solo.bvh") + ",Solo dance,solo\n");
   CommandResult r =
       Index(a.db(), "--metadata " + Quote(manifest) + " " + Quote(a.folder()));
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
