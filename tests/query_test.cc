@@ -17,7 +17,7 @@
 #include "kinesphere/read.h"
 #include "synth/synth.h"
 #include "test_support.h"
-#include "util/content_hash.h"
+#include "take/content_hash.h"
 
 namespace kinesphere {
 namespace {

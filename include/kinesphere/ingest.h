@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "kinesphere/catalog.h"
+#include "kinesphere/take.h"
 #include "kinesphere/motion.h"
 #include "kinesphere/read.h"
 #include "kinesphere/selection.h"
@@ -16,43 +17,6 @@
 #include "kinesphere/volume.h"
 
 namespace kinesphere {
-
-// How one take becomes catalog rows.
-struct TakeOptions {
-  HullKind hull = HullKind::kPrism;
-  // Select every raw extremum (the paper exactly) instead of the
-  // characteristic ones.
-  bool raw = false;
-  SelectionOptions selection;  // the selection's parameters (not `raw`)
-};
-
-// "raw" or "default": how key-frames are selected, as stored in the catalog.
-std::string SelectionName(const TakeOptions& options);
-
-// The catalog rows of one take read into `motion` (path, size, mtime and
-// hash are left for the caller). Pure; thread-safe.
-IndexedTake BuildTake(const Motion& motion, const TakeOptions& options);
-
-// The take of performance `p` read again from its file (and companion
-// files) with the settings it was indexed with. Errors: the file is gone
-// (NotFound), its content hash differs from the catalog's, or it reads as
-// another number of frames (InvalidArgument, saying to re-run
-// kinesphere-index). Thread-safe.
-Result<Motion> RereadTake(const PerformanceRecord& p);
-
-// The body points of one frame as BuildTake stores them: 3 floats per point
-// (x, y, z), metres, the file's axes, NaN for a missing point.
-std::vector<float> KeyframePoints(const Motion& motion, int frame);
-
-// Gives every key-frame of `keyframes` (all of performance `p`) whose
-// points are not stored in the catalog (KeyframeRecord::points empty: an
-// unselected raw extremum) its points, read from the take's file
-// (RereadTake, once). Without such key-frames, nothing is read. The
-// returned Status is RereadTake's when the file cannot give them (the
-// key-frames are then left without points); callers that can go on without
-// the points (a picture) say so, others fail.
-Status FillKeyframePoints(const PerformanceRecord& p,
-                          std::vector<KeyframeRecord>* keyframes);
 
 struct IngestOptions {
   std::string db_path = "kinesphere.db";

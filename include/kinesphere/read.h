@@ -44,6 +44,10 @@ std::uint64_t TakeMemoryLimit(std::uint64_t file_bytes);
 // True when `path`'s extension (case-insensitive) is one read_motion reads:
 // .bvh, .c3d, .trc, .amc.
 bool IsMotionFile(const std::string& path);
+// The error for a file whose name is not a motion file's (!IsMotionFile),
+// refused before a byte is read: Unsupported "path: not a motion file this
+// version reads (.bvh, .c3d, .trc, .amc)".
+Status NotAMotionFile(const std::string& path);
 
 // The other files `path` is read with: for .amc, the ASF skeleton it pairs
 // with (`options.asf_path`, else <name>.asf, else <subject>.asf for CMU's

@@ -4,7 +4,7 @@
 #include <vector>
 
 #include "kinesphere/compare.h"
-#include "kinesphere/ingest.h"
+#include "kinesphere/take.h"
 
 namespace kinesphere {
 namespace {

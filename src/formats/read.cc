@@ -123,15 +123,11 @@ bool IsMotionFile(const std::string& path) {
   return ext == ".bvh" || ext == ".c3d" || ext == ".trc" || ext == ".amc";
 }
 
-namespace internal {
-
 Status NotAMotionFile(const std::string& path) {
   return Status::Unsupported(
-      EscapeControl(path) +
+      internal::EscapeControl(path) +
       ": not a motion file this version reads (.bvh, .c3d, .trc, .amc)");
 }
-
-}  // namespace internal
 
 Result<Motion> ReadMotionFromBuffers(
     const std::string& path, std::string_view bytes,
@@ -142,7 +138,7 @@ Result<Motion> ReadMotionFromBuffers(
   internal::ReadLimits limits;
   limits.max_take_bytes =
       options.max_take_bytes ? options.max_take_bytes : TakeMemoryLimit(total);
-  Result<Motion> r = internal::NotAMotionFile(path);
+  Result<Motion> r = NotAMotionFile(path);
   if (ext == ".bvh") {
     r = internal::ReadBvh(path, bytes, limits);
   } else if (ext == ".c3d") {
@@ -193,7 +189,7 @@ Result<Motion> ReadMotion(const std::string& path, const ReadOptions& options) {
     Status kind = internal::CheckRegularFile(path);
     if (!kind.ok())
       return kind.WithMessage(internal::EscapeControl(kind.message()));
-    return internal::NotAMotionFile(path);
+    return NotAMotionFile(path);
   }
   std::string bytes;
   Status st = internal::ReadFileBytes(path, &bytes, kMaxMotionFileBytes);

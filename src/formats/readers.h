@@ -24,10 +24,6 @@
 
 namespace kinesphere::internal {
 
-// Unsupported "path: not a motion file this version reads (.bvh, .c3d,
-// .trc, .amc)", the path's control characters escaped.
-Status NotAMotionFile(const std::string& path);
-
 Result<Motion> ReadBvh(const std::string& path, std::string_view text,
                        const ReadLimits& limits = {});
 Result<Motion> ReadC3d(const std::string& path, std::string_view bytes,

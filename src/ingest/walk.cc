@@ -9,7 +9,6 @@
 #include <set>
 #include <utility>
 
-#include "formats/readers.h"
 #include "kinesphere/metadata.h"
 #include "kinesphere/read.h"
 #include "util/file_io.h"

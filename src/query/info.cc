@@ -9,7 +9,7 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
-#include "kinesphere/ingest.h"
+#include "kinesphere/take.h"
 #include "kinesphere/query.h"
 #include "kinesphere/read.h"
 #include "kinesphere/units.h"

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "kinesphere/catalog.h"
-#include "kinesphere/ingest.h"
+#include "kinesphere/take.h"
 #include "kinesphere/query.h"
 #include "util/text_output.h"
 

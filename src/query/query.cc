@@ -16,7 +16,7 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
-#include "kinesphere/ingest.h"
+#include "kinesphere/take.h"
 #include "kinesphere/summary_svg.h"
 #include "util/file_io.h"
 #include "util/text_output.h"

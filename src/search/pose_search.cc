@@ -19,13 +19,12 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
-#include "kinesphere/ingest.h"
 #include "kinesphere/pose_index.h"
 #include "kinesphere/read.h"
+#include "kinesphere/take.h"
 #include "search/pose_json.h"
 #include "search/row_sketch.h"
 #include "search/searcher.h"
-#include "util/content_hash.h"
 #include "util/file_io.h"
 
 namespace kinesphere {
@@ -155,17 +154,12 @@ Result<QueryTake> ReadQueryTake(const std::string& path,
   ReadOptions ro;
   ro.unit = unit;
   ro.up = up;
-  std::string bytes;
-  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &bytes));
-  std::vector<CompanionFile> companions;
-  for (const std::string& c : CompanionFiles(path, ro)) {
-    companions.push_back({c, {}});
-    KINESPHERE_RETURN_IF_ERROR(
-        internal::ReadFileBytes(c, &companions.back().bytes));
-  }
+  Result<TakeFiles> files = ReadTakeFiles(path, CompanionFiles(path, ro));
+  if (!files.ok()) return files.status();
   QueryTake t;
-  t.hash = internal::ContentHash(bytes, companions);
-  Result<Motion> m = ReadMotionFromBuffers(path, bytes, companions, ro);
+  t.hash = files->content_hash;
+  Result<Motion> m =
+      ReadMotionFromBuffers(path, files->bytes, files->companions, ro);
   if (!m.ok()) return m.status();
   if (m->frame_count == 0)
     return Status::InvalidArgument(path + ": the take has no frames");

@@ -1,6 +1,7 @@
-// The content hash the catalog stores for a take (internal).
-#ifndef KINESPHERE_UTIL_CONTENT_HASH_H_
-#define KINESPHERE_UTIL_CONTENT_HASH_H_
+// The content hash the catalog stores for a take (internal to the take
+// module; ReadTakeFiles computes it).
+#ifndef KINESPHERE_TAKE_CONTENT_HASH_H_
+#define KINESPHERE_TAKE_CONTENT_HASH_H_
 
 #include <string>
 #include <string_view>
@@ -21,4 +22,4 @@ std::string ContentHash(std::string_view bytes,
 
 }  // namespace kinesphere::internal
 
-#endif  // KINESPHERE_UTIL_CONTENT_HASH_H_
+#endif  // KINESPHERE_TAKE_CONTENT_HASH_H_

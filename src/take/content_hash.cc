@@ -1,4 +1,4 @@
-#include "util/content_hash.h"
+#include "take/content_hash.h"
 
 #include <xxhash.h>
 
