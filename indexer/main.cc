@@ -7,11 +7,56 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
+#include <optional>
+#include <string>
 
 #include "kinesphere/ingest.h"
 #include "kinesphere/version.h"
+
+namespace {
+
+// The progress bar on a terminal: files, frames/s and ETA, redrawn at most
+// every 100 ms, and cleared at the end.
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::FILE* out) : out_(out) {}
+  void Update(int done, int total, std::int64_t frames) {
+    const auto now = std::chrono::steady_clock::now();
+    if (done < total && now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    const double t = std::chrono::duration<double>(now - start_).count();
+    const double fps = t > 0 ? frames / t : 0;
+    const int width = 30;
+    const int filled = total ? width * done / total : width;
+    std::string bar(filled, '#');
+    bar.resize(width, '.');
+    char eta[32] = "--";
+    if (done > 0 && done < total)
+      std::snprintf(eta, sizeof eta, "%.0fs", t / done * (total - done));
+    else if (done == total)
+      std::snprintf(eta, sizeof eta, "0s");
+    std::fprintf(out_, "\r[%s] %d/%d files  %.0f frames/s  ETA %s   ",
+                 bar.c_str(), done, total, fps, eta);
+    std::fflush(out_);
+    drawn_ = true;
+  }
+  ~ProgressBar() {
+    if (drawn_) std::fprintf(out_, "\r\033[K");
+  }
+
+ private:
+  std::FILE* out_;
+  const std::chrono::steady_clock::time_point start_ =
+      std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_;
+  bool drawn_ = false;
+};
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // Each worker allocates and frees a take's buffers (the file's bytes, the
@@ -187,9 +232,16 @@ int main(int argc, char** argv) {
   if (!unit.empty()) o.read.unit = kinesphere::ParseUnit(unit);
   if (!up.empty()) o.read.up = kinesphere::ParseUpAxis(up);
   o.take.hull = *kinesphere::ParseHullKind(hull);
-  if (isatty(STDERR_FILENO)) o.progress = stderr;
+  std::optional<ProgressBar> bar;
+  if (isatty(STDERR_FILENO)) {
+    bar.emplace(stderr);
+    o.progress = [&bar](int done, int total, std::int64_t frames) {
+      bar->Update(done, total, frames);
+    };
+  }
 
   kinesphere::Result<kinesphere::IngestReport> r = kinesphere::Ingest(o);
+  bar.reset();  // cleared before anything else is printed
   if (!r.ok()) {
     std::fprintf(stderr, "kinesphere-index: %s\n",
                  r.status().message().c_str());

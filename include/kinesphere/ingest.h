@@ -3,17 +3,17 @@
 #define KINESPHERE_INGEST_H_
 
 #include <cstdint>
-#include <cstdio>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "kinesphere/catalog.h"
-#include "kinesphere/take.h"
 #include "kinesphere/motion.h"
 #include "kinesphere/read.h"
 #include "kinesphere/selection.h"
 #include "kinesphere/status.h"
+#include "kinesphere/take.h"
 #include "kinesphere/volume.h"
 
 namespace kinesphere {
@@ -40,8 +40,12 @@ struct IngestOptions {
   // Remembered manifests to forget: no longer read, and the values they
   // gave dropped (where no other manifest gives the key).
   std::vector<std::string> metadata_forget;
-  // Where to draw the progress bar (a terminal), or nullptr for none.
-  std::FILE* progress = nullptr;
+  // Called as files are written (from the thread writing, one call at a
+  // time): files done, files to read in all, frames indexed so far. The
+  // indexer draws its terminal progress bar with it. Empty: none.
+  using Progress =
+      std::function<void(int done, int total, std::int64_t frames)>;
+  Progress progress;
 };
 
 struct IngestReport {

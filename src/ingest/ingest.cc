@@ -1,418 +1,42 @@
 #include "kinesphere/ingest.h"
 
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <chrono>
-#include <cmath>
-#include <cstring>
-#include <deque>
 #include <filesystem>
-#include <limits>
 #include <map>
-#include <mutex>
 #include <new>
 #include <set>
 #include <thread>
-#include <unordered_map>
 
+#include "ingest/batch_writer.h"
 #include "ingest/manifests.h"
+#include "ingest/plan.h"
 #include "ingest/walk.h"
 #include "kinesphere/descriptor.h"
-#include "kinesphere/keyframes.h"
-#include "kinesphere/selection.h"
-#include "take/content_hash.h"
-#include "util/file_io.h"
 #include "util/text_util.h"
 
 namespace kinesphere {
 namespace fs = std::filesystem;
+using internal::ApplyManifests;
+using internal::BatchWriter;
+using internal::DryRun;
+using internal::EscapeControl;
+using internal::FileInfo;
+using internal::FilePlan;
+using internal::Ignored;
+using internal::KnownStates;
+using internal::Moves;
+using internal::Outcome;
+using internal::PlanFiles;
+using internal::PruneStep;
+using internal::PruneSteps;
+using internal::Scope;
+using internal::SettingsMatch;
+using internal::Walk;
+using internal::WalkResult;
+
 namespace {
-
-struct FileInfo {
-  std::string path;
-  std::int64_t size = 0;
-  std::int64_t mtime_ns = 0;
-  std::vector<std::string> companions;  // CompanionFiles(path), found once
-};
-
-Status StatOne(const std::string& path, std::int64_t* size,
-               std::int64_t* mtime_ns) {
-  struct stat st;
-  if (::stat(path.c_str(), &st) != 0)
-    return Status::IOError(path + ": " + std::strerror(errno));
-  *size = st.st_size;
-  *mtime_ns = static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1000000000 +
-              st.st_mtim.tv_nsec;
-  return Status::Ok();
-}
-
-// A take's size and mtime cover its companion files (an AMC's ASF): the
-// summed sizes and the latest mtime, so editing either one is noticed.
-// A companion that cannot be stat'ed is left to the reader to report.
-Status StatFile(const std::string& path, const ReadOptions& read,
-                FileInfo* info) {
-  info->path = path;
-  KINESPHERE_RETURN_IF_ERROR(StatOne(path, &info->size, &info->mtime_ns));
-  info->companions = CompanionFiles(path, read);
-  for (const std::string& c : info->companions) {
-    std::int64_t size = 0, mtime = 0;
-    if (!StatOne(c, &size, &mtime).ok()) continue;
-    info->size += size;
-    info->mtime_ns = std::max(info->mtime_ns, mtime);
-  }
-  return Status::Ok();
-}
-
-// Whether `path` (as stored) lies under one of the PATHs given: a folder's
-// tree (with the real folders its symbolic links led the walk to), or the
-// file itself.
-class Scope {
- public:
-  Scope(const std::vector<std::string>& paths,
-        const std::vector<std::string>& walked_folders) {
-    for (const std::string& p : paths) {
-      std::error_code ec;
-      const bool dir = fs::is_directory(p, ec);
-      std::string n = internal::StoredPath(p);
-      if (dir && (n.empty() || n.back() != '/')) n += '/';
-      (dir ? dirs_ : files_).push_back(n);
-    }
-    dirs_.insert(dirs_.end(), walked_folders.begin(), walked_folders.end());
-  }
-  bool Contains(const std::string& path) const {
-    for (const std::string& f : files_)
-      if (path == f) return true;
-    for (const std::string& d : dirs_)
-      if (path.compare(0, d.size(), d) == 0) return true;
-    return false;
-  }
-
- private:
-  std::vector<std::string> dirs_, files_;
-};
-
-// The takes a .kinesphereignore keeps out (WalkResult::ignored_paths).
-class Ignored {
- public:
-  explicit Ignored(const internal::WalkResult& walk) {
-    for (const std::string& p : walk.ignored_paths)
-      (!p.empty() && p.back() == '/' ? folders_ : files_).insert(p);
-  }
-  bool Contains(const std::string& path) const {
-    if (files_.count(path)) return true;
-    if (folders_.empty()) return false;
-    for (std::size_t slash = path.find('/'); slash != std::string::npos;
-         slash = path.find('/', slash + 1))
-      if (folders_.count(path.substr(0, slash + 1))) return true;
-    return false;
-  }
-  bool empty() const { return files_.empty() && folders_.empty(); }
-
- private:
-  std::set<std::string> files_, folders_;
-};
-
-// A performance a run drops, and why ("file gone", "ignored").
-struct PruneStep {
-  const FileState* state = nullptr;
-  std::string why;
-};
-
-// With `prune`: the performances under `scope` whose files are gone (and
-// that no moved file took over) or that a .kinesphereignore now keeps out,
-// counted in report->pruned. Without: none, and the ignored ones still in
-// the catalog are counted in report->ignored_in_catalog. The one rule for
-// the dry run and the run.
-std::vector<PruneStep> PruneSteps(
-    const std::unordered_map<std::string, FileState>& known, const Scope& scope,
-    const Ignored& ignored, const std::set<std::int64_t>& taken_over,
-    bool prune, IngestReport* report) {
-  std::vector<PruneStep> steps;
-  for (const auto& [path, state] : known) {
-    if (taken_over.count(state.id) || !scope.Contains(path)) continue;
-    std::error_code ec;
-    const bool gone = !fs::exists(path, ec) && !ec;
-    const bool kept_out = !gone && ignored.Contains(path);
-    if (!gone && !kept_out) continue;
-    if (!prune) {
-      if (kept_out) ++report->ignored_in_catalog;
-      continue;
-    }
-    steps.push_back({&state, gone ? "file gone" : "ignored"});
-  }
-  std::sort(steps.begin(), steps.end(),
-            [](const PruneStep& a, const PruneStep& b) {
-              return a.state->path < b.state->path;
-            });
-  report->pruned += static_cast<int>(steps.size());
-  return steps;
-}
-
-// What one worker made of one file.
-struct Outcome {
-  enum Kind { kIndexed, kUnchanged, kFailed } kind = kFailed;
-  FileInfo info;
-  std::int64_t existing_id = 0;
-  EncodedTake take;  // encoded by the worker that read it
-  std::string failure;
-  std::int64_t frames = 0;
-};
-
-bool SettingsMatch(const FileState& s, const IngestOptions& o) {
-  if (s.hull != HullKindName(o.take.hull)) return false;
-  if (s.selection != SelectionName(o.take)) return false;
-  if (s.descriptor_version != kDescriptorVersion) return false;
-  if (o.read.unit
-          ? (s.unit_source != "user" || s.unit != UnitName(*o.read.unit))
-          : s.unit_source == "user")
-    return false;
-  if (o.read.up ? (s.up_source != "user" || s.up != UpAxisName(*o.read.up))
-                : s.up_source == "user")
-    return false;
-  return true;
-}
-
-class Progress {
- public:
-  Progress(std::FILE* out, int total) : out_(out), total_(total) {
-    start_ = std::chrono::steady_clock::now();
-  }
-  void Update(int done, std::int64_t frames, bool force = false) {
-    if (!out_) return;
-    auto now = std::chrono::steady_clock::now();
-    if (!force && now - last_ < std::chrono::milliseconds(100)) return;
-    last_ = now;
-    const double t = std::chrono::duration<double>(now - start_).count();
-    const double fps = t > 0 ? frames / t : 0;
-    const int width = 30;
-    const int filled = total_ ? width * done / total_ : width;
-    std::string bar(filled, '#');
-    bar.resize(width, '.');
-    char eta[32] = "--";
-    if (done > 0 && done < total_)
-      std::snprintf(eta, sizeof eta, "%.0fs", t / done * (total_ - done));
-    else if (done == total_)
-      std::snprintf(eta, sizeof eta, "0s");
-    std::fprintf(out_, "\r[%s] %d/%d files  %.0f frames/s  ETA %s   ",
-                 bar.c_str(), done, total_, fps, eta);
-    std::fflush(out_);
-  }
-  void Finish() {
-    if (out_) std::fprintf(out_, "\r\033[K");
-  }
-
- private:
-  std::FILE* out_;
-  int total_;
-  std::chrono::steady_clock::time_point start_, last_;
-};
-
-}  // namespace
-
-// Reads the manifest at `path` (ReadManifest) and the hash of its bytes.
-Result<Manifest> ReadManifestHashed(const std::string& path,
-                                    std::string* hash) {
-  const std::string shown = internal::EscapeControl(path);
-  KINESPHERE_RETURN_IF_ERROR(internal::CheckRegularFile(path));
-  std::string bytes;
-  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &bytes));
-  *hash = internal::HashHex(bytes);
-  Manifest m =
-      ParseManifest(bytes, shown, fs::path(path).parent_path().string());
-  m.path = path;
-  return m;
-}
-
-// The metadata stage: the manifests of this run (kinesphere.csv files the
-// walk found and above the PATHs, --metadata) and those the catalog
-// remembers, read while they exist, bring the metadata of `takes` in line
-// (PlanMetadata's rules); with dry_run (or no catalog yet) it only counts,
-// warns and plans. Unreadable manifests are warnings too. The catalog then
-// remembers every manifest read, and forgets --metadata-forget's.
-Status ApplyManifests(
-    const IngestOptions& options, const std::vector<std::string>& walked,
-    Catalog* catalog,
-    const std::vector<std::pair<std::int64_t, std::string>>& takes,
-    IngestReport* report) {
-  std::vector<ManifestRecord> remembered;
-  if (catalog) {
-    Result<std::vector<ManifestRecord>> r = catalog->Manifests();
-    if (!r.ok()) return r.status();
-    remembered = std::move(r).value();
-  }
-  std::int64_t last_given = 0;
-  std::map<std::string, internal::ManifestSource> by_path;
-  std::map<std::string, std::string> old_hash;
-  for (const ManifestRecord& r : remembered) {
-    last_given = std::max(last_given, r.given);
-    by_path[r.path] = {r.path, r.given, false, {}};
-    old_hash[r.path] = r.content_hash;
-  }
-  for (const std::string& m :
-       internal::FindManifests(options.paths, walked, {}))
-    by_path.try_emplace(m, internal::ManifestSource{m, 0, false, {}});
-  for (const std::string& g : options.metadata) {
-    const std::string m = internal::ManifestPath(g);
-    internal::ManifestSource& src = by_path[m];
-    src.path = m;
-    src.given = ++last_given;  // given now: the most recent
-  }
-  std::vector<std::string> forget;
-  for (const std::string& f : options.metadata_forget) {
-    const std::string m = internal::ManifestPath(f);
-    if (!old_hash.count(m)) {
-      std::string known;
-      for (const ManifestRecord& r : remembered)
-        known += "\n  " + internal::EscapeControl(r.path);
-      report->manifest_warnings.push_back(
-          "--metadata-forget " + internal::EscapeControl(f) +
-          ": not a manifest the catalog remembers" +
-          (known.empty() ? " (it remembers none)" : "; it remembers:" + known));
-      continue;
-    }
-    forget.push_back(m);
-    by_path.erase(m);
-  }
-  std::vector<internal::ManifestSource> sources;
-  std::vector<ManifestRecord> remember;
-  for (auto& [path, src] : by_path) {
-    std::error_code ec;
-    if (fs::exists(path, ec)) {
-      std::string hash;
-      Result<Manifest> m = ReadManifestHashed(path, &hash);
-      if (m.ok()) {
-        src.present = true;
-        src.manifest = std::move(m).value();
-        remember.push_back({path, hash, src.given, ""});
-        if (auto it = old_hash.find(path);
-            it != old_hash.end() && !it->second.empty() && it->second != hash)
-          ++report->manifests_edited;
-      } else {
-        report->manifest_warnings.push_back(
-            internal::EscapeControl(m.status().message()) +
-            " (the manifest is not read; the values it gave are kept)");
-      }
-    }
-    sources.push_back(std::move(src));
-  }
-  internal::SortByPrecedence(&sources);
-  MetadataEntries current;
-  if (catalog) {
-    Result<MetadataEntries> c = catalog->AllMetadataEntries();
-    if (!c.ok()) return c.status();
-    current = std::move(c).value();
-  }
-  const internal::MetadataPlan plan =
-      internal::PlanMetadata(sources, takes, current);
-  report->manifests = static_cast<int>(remember.size());
-  report->metadata_changed = static_cast<int>(plan.changes.size());
-  report->takes_with_metadata = plan.takes_with_metadata;
-  report->manifest_warnings.insert(report->manifest_warnings.end(),
-                                   plan.warnings.begin(), plan.warnings.end());
-  report->metadata_notes.insert(report->metadata_notes.end(),
-                                plan.overridden.begin(), plan.overridden.end());
-  if (!plan.kept_from_gone.empty()) {
-    int values = 0;
-    std::string which;
-    for (const auto& [path, n] : plan.kept_from_gone) {
-      values += n;
-      which += (which.empty() ? "" : ", ") + internal::EscapeControl(path) +
-               " (" + std::to_string(n) + ")";
-    }
-    report->values_from_gone = values;
-    report->metadata_notes.push_back(
-        std::to_string(values) + (values == 1 ? " value" : " values") +
-        " from manifests no longer present, kept: " + which +
-        "; kinesphere-index --metadata-forget FILE drops them");
-  }
-  for (const std::string& f : forget)
-    report->metadata_notes.push_back(
-        (options.dry_run ? "would forget " : "forgot ") +
-        internal::EscapeControl(f) +
-        (options.dry_run ? "" : " (its values are dropped)"));
-  if (options.dry_run || !catalog) {
-    std::map<std::int64_t, std::string> path_of(takes.begin(), takes.end());
-    for (const auto& [id, keys] : plan.changes)
-      report->plan.push_back("metadata " + path_of[id] + " (" +
-                             std::to_string(keys.size()) + " values)");
-    return Status::Ok();
-  }
-  return catalog->UpdateMetadata(plan.changes, remember, forget);
-}
-
-Result<IngestReport> DryRun(
-    const IngestOptions& options, const std::vector<FileInfo>& todo,
-    const std::unordered_map<std::string, FileState>& known,
-    const internal::WalkResult& walk, const Scope& scope,
-    const Ignored& ignored, Catalog* catalog, IngestReport report) {
-  report.dry_run = true;
-  std::unordered_multimap<std::string, const FileState*> by_hash;
-  for (const auto& [path, state] : known)
-    by_hash.emplace(state.content_hash, &state);
-  std::set<std::int64_t> taken_over;
-  for (const FileInfo& info : todo) {
-    Result<TakeFiles> files = ReadTakeFiles(info.path, info.companions);
-    if (!files.ok()) {
-      ++report.failed;
-      report.failures.push_back(
-          internal::EscapeControl(files.status().message()));
-      continue;
-    }
-    const std::string& hash = files->content_hash;
-    auto it = known.find(info.path);
-    if (it == known.end()) {
-      const FileState* from = nullptr;
-      auto [lo, hi] = by_hash.equal_range(hash);
-      for (auto h = lo; h != hi && !from; ++h) {
-        std::error_code ec;
-        if (!taken_over.count(h->second->id) &&
-            !fs::exists(h->second->path, ec) && !ec)
-          from = h->second;
-      }
-      if (from) {
-        taken_over.insert(from->id);
-        report.moved.push_back(from->path + " -> " + info.path);
-        report.plan.push_back("move " + from->path + " -> " + info.path);
-      } else {
-        report.plan.push_back("index " + info.path + " (new)");
-      }
-      ++report.indexed;
-      continue;
-    }
-    const bool settings = SettingsMatch(it->second, options);
-    if (!options.force && !it->second.unreadable &&
-        it->second.content_hash == hash && settings) {
-      ++report.unchanged;
-      continue;
-    }
-    report.plan.push_back("re-index " + info.path +
-                          (options.force           ? " (--force)"
-                           : it->second.unreadable ? " (unreadable last time)"
-                           : it->second.content_hash != hash
-                               ? " (content changed)"
-                           : it->second.descriptor_version < kDescriptorVersion
-                               ? " (older pose descriptors)"
-                               : " (indexed with other options)"));
-    ++report.indexed;
-  }
-  for (const PruneStep& step :
-       PruneSteps(known, scope, ignored, taken_over, options.prune, &report))
-    report.plan.push_back("prune " + step.state->path + " (" + step.why + ")");
-  for (const std::string& i : walk.ignored)
-    report.plan.push_back("ignore " + i);
-  std::vector<std::pair<std::int64_t, std::string>> takes;
-  for (const auto& [path, state] : known) takes.emplace_back(state.id, path);
-  for (const FileInfo& info : todo)
-    if (!known.count(info.path)) takes.emplace_back(0, info.path);
-  KINESPHERE_RETURN_IF_ERROR(
-      ApplyManifests(options, walk.manifests, catalog, takes, &report));
-  std::sort(report.plan.begin(), report.plan.end());
-  return report;
-}
 
 // The warnings stored with the takes at `paths` (found unchanged, so not
 // parsed), each naming its file, into report->stored_warnings.
@@ -462,51 +86,140 @@ Result<IngestReport> MetadataOnly(const IngestOptions& options,
   return report;
 }
 
+// What one file makes: `o.info` in, the rest filled in (kind kFailed and
+// `failure` when it fails). Throws only what the reader or the allocator
+// throws (the worker catches it).
+void ProcessFile(const IngestOptions& options, const KnownStates& known,
+                 Outcome& o) {
+  // The hash covers the companion files' bytes too (an AMC's ASF), which
+  // the reader then takes as they are.
+  Result<TakeFiles> files = ReadTakeFiles(o.info.path, o.info.companions);
+  if (!files.ok()) {
+    o.failure = EscapeControl(files.status().message());
+    return;
+  }
+  o.info.size = files->size;
+  const std::string hash = files->content_hash;
+  auto it = known.find(o.info.path);
+  if (it != known.end()) o.existing_id = it->second.id;
+  if (!options.force && it != known.end() && !it->second.unreadable &&
+      it->second.content_hash == hash && SettingsMatch(it->second, options)) {
+    o.kind = Outcome::kUnchanged;
+    return;
+  }
+  Result<Motion> m = ReadMotionFromBuffers(o.info.path, files->bytes,
+                                           files->companions, options.read);
+  if (!m.ok()) {
+    o.failure = m.status().message();
+    return;
+  }
+  files = TakeFiles();  // the bytes are the take now
+  IndexedTake take = BuildTake(*m, options.take);
+  PerformanceRecord& p = take.performance;
+  p.path = o.info.path;
+  p.size = o.info.size;
+  p.mtime_ns = o.info.mtime_ns;
+  p.content_hash = hash;
+  o.frames = m->frame_count;
+  Result<EncodedTake> encoded = Catalog::Encode(std::move(take));
+  if (!encoded.ok()) {
+    o.failure = encoded.status().message();
+    return;
+  }
+  o.take = std::move(encoded).value();
+  o.kind = Outcome::kIndexed;
+}
+
+// ProcessFile, letting no exception out: a file that fails in any way,
+// running out of memory included, fails alone.
+Outcome ProcessSafely(const IngestOptions& options, const KnownStates& known,
+                      const FileInfo& info) {
+  Outcome o;
+  try {
+    o.info = info;
+    ProcessFile(options, known, o);
+    return o;
+  } catch (const std::bad_alloc&) {
+    o = Outcome();
+    o.failure = EscapeControl(info.path) +
+                ": out of memory while reading or indexing it; the other "
+                "files are indexed";
+  } catch (const std::exception& e) {
+    o = Outcome();
+    o.failure =
+        EscapeControl(info.path) +
+        ": internal error while indexing it: " + EscapeControl(e.what());
+  } catch (...) {
+    o = Outcome();
+    o.failure = EscapeControl(info.path) + ": internal error while indexing it";
+  }
+  o.info = info;
+  if (auto it = known.find(info.path); it != known.end())
+    o.existing_id = it->second.id;
+  return o;
+}
+
+// Reads and indexes `todo` on `jobs` threads (this one among them), each
+// writing in turn (BatchWriter).
+Status IndexFiles(const IngestOptions& options, const KnownStates& known,
+                  const std::vector<FileInfo>& todo, Catalog& catalog,
+                  Moves& moves, IngestReport* report,
+                  std::vector<std::string>* unchanged) {
+  int jobs = options.jobs > 0
+                 ? options.jobs
+                 : static_cast<int>(std::thread::hardware_concurrency());
+  jobs =
+      std::max(1, std::min<int>(jobs, std::max<std::size_t>(1, todo.size())));
+  std::atomic<std::size_t> next{0};
+  BatchWriter writer(
+      catalog, known, moves, report, unchanged, todo.size(),
+      [&] { return next.load() >= todo.size(); }, options.progress);
+  auto worker = [&]() {
+    while (!writer.stopped()) {
+      const std::size_t i = next++;
+      if (i >= todo.size()) break;
+      writer.Add(ProcessSafely(options, known, todo[i]));
+    }
+    writer.Drain();
+  };
+  std::vector<std::thread> threads;
+  for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
+  worker();  // this thread is one of the jobs
+  for (auto& t : threads) t.join();
+  return writer.fatal();
+}
+
+// The catalog a run uses: writable, or (a dry run) read-only, or none
+// (a dry run before there is a catalog).
+Result<std::unique_ptr<Catalog>> OpenFor(const IngestOptions& options) {
+  std::error_code ec;
+  if (options.dry_run && !fs::exists(options.db_path, ec))
+    return std::unique_ptr<Catalog>();
+  return Catalog::Open(options.db_path, !options.dry_run);
+}
+
+}  // namespace
+
 Result<IngestReport> Ingest(const IngestOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   if (options.paths.empty() && options.metadata.empty() &&
       options.metadata_forget.empty())
     return Status::InvalidArgument(
-        "no PATH given: name the files or folders "
-        "to index");
+        "no PATH given: name the files or folders to index");
   if (options.paths.empty()) return MetadataOnly(options, start);
-  internal::WalkResult walk;
-  KINESPHERE_RETURN_IF_ERROR(internal::Walk(options.paths, &walk));
+  // 1. Walk.
+  WalkResult walk;
+  KINESPHERE_RETURN_IF_ERROR(Walk(options.paths, &walk));
   const Scope scope(options.paths, walk.folders);
   const Ignored ignored(walk);
-  // A dry run only reads the catalog, and an absent one is empty.
-  std::unique_ptr<Catalog> opened;
-  std::error_code db_ec;
-  if (!options.dry_run || fs::exists(options.db_path, db_ec)) {
-    Result<std::unique_ptr<Catalog>> c =
-        Catalog::Open(options.db_path, !options.dry_run);
-    if (!c.ok()) return c.status();
-    opened = std::move(c).value();
-  }
-  std::unordered_map<std::string, FileState> known;
-  if (opened) {
-    Result<std::vector<FileState>> states = opened->FileStates();
+  Result<std::unique_ptr<Catalog>> opened = OpenFor(options);
+  if (!opened.ok()) return opened.status();
+  KnownStates known;
+  if (*opened) {
+    Result<std::vector<FileState>> states = (*opened)->FileStates();
     if (!states.ok()) return states.status();
     for (FileState& s : *states) known.emplace(s.path, std::move(s));
   }
-  // Moves: a new path whose content is a known performance's whose file is
-  // gone takes over its id. Each gone performance is taken over once.
-  std::unordered_multimap<std::string, const FileState*> by_hash;
-  for (const auto& [path, state] : known)
-    by_hash.emplace(state.content_hash, &state);
-  std::set<std::int64_t> taken_over;
-  auto moved_from = [&](const std::string& path,
-                        const std::string& hash) -> const FileState* {
-    if (known.count(path)) return nullptr;
-    auto [lo, hi] = by_hash.equal_range(hash);
-    for (auto it = lo; it != hi; ++it) {
-      std::error_code ec;
-      const FileState* s = it->second;
-      if (!taken_over.count(s->id) && !fs::exists(s->path, ec) && !ec) return s;
-    }
-    return nullptr;
-  };
-
   IngestReport report;
   // A named PATH that failed counts as a file, and as failed.
   report.files = static_cast<int>(walk.files.size() + walk.failures.size());
@@ -514,288 +227,21 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   report.failures = walk.failures;
   report.skipped = walk.skipped;
   report.ignored = walk.ignored;
-
-  // Files whose size and mtime match (and settings) are skipped unread.
-  std::vector<FileInfo> todo;
-  // The files not parsed because unchanged: their stored warnings are the
-  // report's (stored_warnings).
-  std::vector<std::string> unchanged_paths;
-  for (const std::string& f : walk.files) {
-    FileInfo info;
-    Status st = StatFile(f, options.read, &info);
-    if (!st.ok()) {
-      ++report.failed;
-      report.failures.push_back(st.message());
-      continue;
-    }
-    auto it = known.find(f);
-    if (!options.force && it != known.end() && !it->second.unreadable &&
-        it->second.size == info.size && it->second.mtime_ns == info.mtime_ns &&
-        SettingsMatch(it->second, options)) {
-      ++report.unchanged;
-      unchanged_paths.push_back(f);
-      continue;
-    }
-    todo.push_back(std::move(info));
-  }
+  // 2. Plan: files whose size and mtime match (and settings) are skipped
+  // unread; a dry run says what the rest would do.
+  FilePlan plan = PlanFiles(walk.files, known, options, &report);
   if (options.dry_run)
-    return DryRun(options, todo, known, walk, scope, ignored, opened.get(),
-                  std::move(report));
-  Catalog& catalog = *opened;
+    return DryRun(options, plan.todo, known, walk, scope, ignored,
+                  opened->get(), std::move(report));
+  Catalog& catalog = **opened;
   catalog.CheckpointInBackground();
-
-  int jobs = options.jobs > 0
-                 ? options.jobs
-                 : static_cast<int>(std::thread::hardware_concurrency());
-  jobs =
-      std::max(1, std::min<int>(jobs, std::max<std::size_t>(1, todo.size())));
-  std::atomic<std::size_t> next{0};
-  // What one file makes; `o` is filled in (kind kFailed and `failure` when
-  // it fails).
-  auto process = [&](Outcome& o) {
-    // The hash covers the companion files' bytes too (an AMC's ASF),
-    // which the reader then takes as they are.
-    Result<TakeFiles> files = ReadTakeFiles(o.info.path, o.info.companions);
-    if (!files.ok()) {
-      o.failure = internal::EscapeControl(files.status().message());
-      return;
-    }
-    o.info.size = files->size;
-    const std::string hash = files->content_hash;
-    auto it = known.find(o.info.path);
-    if (it != known.end()) o.existing_id = it->second.id;
-    if (!options.force && it != known.end() && !it->second.unreadable &&
-        it->second.content_hash == hash && SettingsMatch(it->second, options)) {
-      o.kind = Outcome::kUnchanged;
-      return;
-    }
-    Result<Motion> m = ReadMotionFromBuffers(o.info.path, files->bytes,
-                                             files->companions, options.read);
-    if (!m.ok()) {
-      o.failure = m.status().message();
-      return;
-    }
-    files = TakeFiles();  // the bytes are the take now
-    IndexedTake take = BuildTake(*m, options.take);
-    PerformanceRecord& p = take.performance;
-    p.path = o.info.path;
-    p.size = o.info.size;
-    p.mtime_ns = o.info.mtime_ns;
-    p.content_hash = hash;
-    o.frames = m->frame_count;
-    Result<EncodedTake> encoded = Catalog::Encode(std::move(take));
-    if (!encoded.ok()) {
-      o.failure = encoded.status().message();
-      return;
-    }
-    o.take = std::move(encoded).value();
-    o.kind = Outcome::kIndexed;
-  };
-  // Writing. There is no writer thread: a worker that finishes a file
-  // adds its outcome to `pending` and, when a batch is ready and no other
-  // worker is writing, writes what is pending itself (Catalog::PutBatch,
-  // one transaction: per take, a commit, the ids file and preparing the
-  // statements cost as much as its rows), then reads on. So -jN runs N
-  // threads, each reading, indexing or writing, and no more threads than
-  // cores compete by default; -j1 does everything on one thread.
-  //  - A batch is ready when it holds kBatchTakes takes or kBatchFrames
-  //    frames, when its oldest waited kBatchWait, or once every file has
-  //    been handed out (then the last takes are written as they come, and
-  //    little is left to write when the last worker ends).
-  //  - Outcomes are written in the order they were added, and a batch is
-  //    written before any other kind of outcome (a failure's Remove, a
-  //    Touch): the catalog changes in the files' order of completion, and
-  //    a crash loses at most one batch (never half a take).
-  //  - With kMaxPending outcomes waiting, a worker waits for its turn to
-  //    write instead of reading on, so memory stays bounded when writing is
-  //    slower than reading.
-  constexpr std::size_t kBatchTakes = 64;
-  constexpr std::int64_t kBatchFrames = 1 << 20;
-  constexpr auto kBatchWait = std::chrono::milliseconds(250);
-  constexpr std::size_t kMaxPending = 4 * kBatchTakes;
-  std::mutex pending_mu;  // guards the three below
-  std::deque<Outcome> pending;
-  std::int64_t pending_frames = 0;
-  std::chrono::steady_clock::time_point oldest;
-  // Held while writing; guards everything the writing changes (the report,
-  // the catalog, taken_over, the batch, progress).
-  std::mutex write_mu;
-  Progress progress(options.progress, static_cast<int>(todo.size()));
-  int done = 0;
-  Status fatal;
-  std::atomic<bool> stop{false};  // after a database error: no more files
-  std::vector<Outcome> batch;
-  std::int64_t batch_frames = 0;
-  const auto flush = [&] {
-    if (batch.empty()) return;
-    std::vector<const EncodedTake*> takes;
-    for (const Outcome& b : batch) takes.push_back(&b.take);
-    Result<std::vector<std::int64_t>> ids = catalog.PutBatch(takes);
-    if (!ids.ok()) {
-      fatal = ids.status();
-    } else {
-      for (Outcome& b : batch) {
-        ++report.indexed;
-        if (auto it = known.find(b.info.path);
-            it != known.end() &&
-            it->second.descriptor_version < kDescriptorVersion)
-          ++report.descriptors_upgraded;
-        report.frames += b.frames;
-        report.bytes += b.info.size;
-        for (const std::string& w : b.take.take.performance.warnings)
-          report.warnings.push_back(
-              w.rfind(b.info.path, 0) == 0 ? w : b.info.path + ": " + w);
-      }
-    }
-    batch.clear();
-    batch_frames = 0;
-  };
-  // One outcome, in order.
-  const auto write_one = [&](Outcome& o) {
-    ++done;
-    if (!fatal.ok()) return;  // drain the workers after a database error
-    if (o.kind != Outcome::kIndexed) flush();
-    if (!fatal.ok()) return;
-    switch (o.kind) {
-      case Outcome::kFailed:
-        ++report.failed;
-        // The catalog must not keep describing content the file no longer
-        // has, nor lose what a person gave the take: a file that was
-        // indexed and now fails keeps its id and metadata, marked
-        // unreadable, without its key-frames.
-        if (o.existing_id != 0) {
-          Status st = catalog.MarkUnreadable(o.existing_id, o.failure);
-          if (!st.ok()) fatal = st;
-          ++report.unreadable;
-          o.failure +=
-              " (performance " + std::to_string(o.existing_id) +
-              " keeps its id and metadata, marked unreadable; its key-frames "
-              "are not searched until the file reads again)";
-        }
-        report.failures.push_back(o.failure);
-        break;
-      case Outcome::kUnchanged: {
-        Status st = catalog.Touch(o.existing_id, o.info.size, o.info.mtime_ns);
-        if (!st.ok()) fatal = st;
-        ++report.unchanged;
-        unchanged_paths.push_back(o.info.path);
-        break;
-      }
-      case Outcome::kIndexed: {
-        if (const FileState* from =
-                moved_from(o.info.path, o.take.take.performance.content_hash)) {
-          o.take.take.moved_from_id = from->id;
-          taken_over.insert(from->id);
-          report.moved.push_back(from->path + " -> " + o.info.path);
-        }
-        batch_frames += o.frames;
-        batch.push_back(std::move(o));
-        if (batch.size() >= kBatchTakes || batch_frames >= kBatchFrames)
-          flush();
-        break;
-      }
-    }
-  };
-  // pending_mu held.
-  const auto ready = [&](bool all) {
-    return !pending.empty() &&
-           (all || pending.size() >= kBatchTakes ||
-            pending_frames >= kBatchFrames || next.load() >= todo.size() ||
-            std::chrono::steady_clock::now() - oldest >= kBatchWait);
-  };
-  // Writes what is pending for as long as it is ready (all of it with
-  // `all`). write_mu held. Lets no exception out: one here ends the run
-  // with a message instead of an abort.
-  const auto write_pending = [&](bool all) {
-    for (;;) {
-      std::deque<Outcome> mine;
-      {
-        std::lock_guard<std::mutex> l(pending_mu);
-        if (!ready(all)) return;
-        mine.swap(pending);
-        pending_frames = 0;
-      }
-      std::string writing;  // for the message, should writing throw
-      try {
-        for (Outcome& o : mine) {
-          writing = o.info.path;
-          write_one(o);
-        }
-        writing.clear();
-        if (fatal.ok()) flush();
-      } catch (const std::exception& e) {
-        fatal = Status::IOError(
-            (writing.empty() ? "" : internal::EscapeControl(writing) + ": ") +
-            "internal error while writing to the catalog: " + e.what());
-        batch.clear();
-      }
-      if (!fatal.ok()) stop = true;
-      progress.Update(done, report.frames);
-    }
-  };
-  auto worker = [&]() {
-    while (!stop) {
-      const std::size_t i = next++;
-      if (i >= todo.size()) break;
-      Outcome o;
-      // No exception leaves a worker: a file that fails in any way,
-      // running out of memory included, fails alone.
-      try {
-        o.info = todo[i];
-        process(o);
-      } catch (const std::bad_alloc&) {
-        o = Outcome();
-        o.failure = internal::EscapeControl(todo[i].path) +
-                    ": out of memory while reading or indexing it; the "
-                    "other files are indexed";
-      } catch (const std::exception& e) {
-        o = Outcome();
-        o.failure = internal::EscapeControl(todo[i].path) +
-                    ": internal error while indexing it: " +
-                    internal::EscapeControl(e.what());
-      } catch (...) {
-        o = Outcome();
-        o.failure = internal::EscapeControl(todo[i].path) +
-                    ": internal error while indexing it";
-      }
-      if (o.info.path.empty()) {  // an exception reset it
-        o.info = todo[i];
-        auto it = known.find(o.info.path);
-        if (it != known.end()) o.existing_id = it->second.id;
-      }
-      bool may_write, must_write;
-      {
-        std::lock_guard<std::mutex> l(pending_mu);
-        if (pending.empty()) oldest = std::chrono::steady_clock::now();
-        pending_frames += o.frames;
-        pending.push_back(std::move(o));
-        may_write = ready(false);
-        must_write = pending.size() >= kMaxPending;
-      }
-      if (!may_write) continue;
-      std::unique_lock<std::mutex> w(write_mu, std::defer_lock);
-      if (must_write)
-        w.lock();
-      else if (!w.try_lock())
-        continue;  // the worker writing now writes this one too, or the next
-      write_pending(false);
-    }
-    // Nothing more to read: what is pending is written now, by this worker
-    // or (writing is under way) by the one writing.
-    std::lock_guard<std::mutex> w(write_mu);
-    write_pending(true);
-  };
-  {
-    std::vector<std::thread> threads;
-    for (int j = 1; j < jobs; ++j) threads.emplace_back(worker);
-    worker();  // this thread is one of the jobs
-    for (auto& t : threads) t.join();
-  }
-  progress.Finish();
-  if (!fatal.ok()) return fatal;
-
-  for (const PruneStep& step :
-       PruneSteps(known, scope, ignored, taken_over, options.prune, &report))
+  // 3. Read, index and write.
+  Moves moves(known);
+  KINESPHERE_RETURN_IF_ERROR(IndexFiles(options, known, plan.todo, catalog,
+                                        moves, &report, &plan.unchanged));
+  // 4. Prune, then metadata, over the catalog as it is now.
+  for (const PruneStep& step : PruneSteps(
+           known, scope, ignored, moves.taken_over(), options.prune, &report))
     KINESPHERE_RETURN_IF_ERROR(catalog.Remove(step.state->id));
   {
     Result<std::vector<FileState>> states = catalog.FileStates();
@@ -806,7 +252,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
         ApplyManifests(options, walk.manifests, &catalog, takes, &report));
   }
   KINESPHERE_RETURN_IF_ERROR(
-      AddStoredWarnings(catalog, unchanged_paths, &report));
+      AddStoredWarnings(catalog, plan.unchanged, &report));
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();

@@ -7,6 +7,8 @@
 #include <set>
 #include <tuple>
 
+#include "take/content_hash.h"
+#include "util/file_io.h"
 #include "util/text_util.h"
 
 namespace kinesphere::internal {
@@ -298,6 +300,132 @@ MetadataPlan PlanMetadata(
     if (!next.empty()) ++plan.takes_with_metadata;
   }
   return plan;
+}
+
+namespace {
+
+// Reads the manifest at `path` (ReadManifest) and the hash of its bytes.
+Result<Manifest> ReadManifestHashed(const std::string& path,
+                                    std::string* hash) {
+  const std::string shown = EscapeControl(path);
+  KINESPHERE_RETURN_IF_ERROR(CheckRegularFile(path));
+  std::string bytes;
+  KINESPHERE_RETURN_IF_ERROR(ReadFileBytes(path, &bytes));
+  *hash = HashHex(bytes);
+  Manifest m =
+      ParseManifest(bytes, shown, fs::path(path).parent_path().string());
+  m.path = path;
+  return m;
+}
+
+}  // namespace
+
+Status ApplyManifests(
+    const IngestOptions& options, const std::vector<std::string>& walked,
+    Catalog* catalog,
+    const std::vector<std::pair<std::int64_t, std::string>>& takes,
+    IngestReport* report) {
+  std::vector<ManifestRecord> remembered;
+  if (catalog) {
+    Result<std::vector<ManifestRecord>> r = catalog->Manifests();
+    if (!r.ok()) return r.status();
+    remembered = std::move(r).value();
+  }
+  std::int64_t last_given = 0;
+  std::map<std::string, ManifestSource> by_path;
+  std::map<std::string, std::string> old_hash;
+  for (const ManifestRecord& r : remembered) {
+    last_given = std::max(last_given, r.given);
+    by_path[r.path] = {r.path, r.given, false, {}};
+    old_hash[r.path] = r.content_hash;
+  }
+  for (const std::string& m : FindManifests(options.paths, walked, {}))
+    by_path.try_emplace(m, ManifestSource{m, 0, false, {}});
+  for (const std::string& g : options.metadata) {
+    const std::string m = ManifestPath(g);
+    ManifestSource& src = by_path[m];
+    src.path = m;
+    src.given = ++last_given;  // given now: the most recent
+  }
+  std::vector<std::string> forget;
+  for (const std::string& f : options.metadata_forget) {
+    const std::string m = ManifestPath(f);
+    if (!old_hash.count(m)) {
+      std::string known;
+      for (const ManifestRecord& r : remembered)
+        known += "\n  " + EscapeControl(r.path);
+      report->manifest_warnings.push_back(
+          "--metadata-forget " + EscapeControl(f) +
+          ": not a manifest the catalog remembers" +
+          (known.empty() ? " (it remembers none)" : "; it remembers:" + known));
+      continue;
+    }
+    forget.push_back(m);
+    by_path.erase(m);
+  }
+  std::vector<ManifestSource> sources;
+  std::vector<ManifestRecord> remember;
+  for (auto& [path, src] : by_path) {
+    std::error_code ec;
+    if (fs::exists(path, ec)) {
+      std::string hash;
+      Result<Manifest> m = ReadManifestHashed(path, &hash);
+      if (m.ok()) {
+        src.present = true;
+        src.manifest = std::move(m).value();
+        remember.push_back({path, hash, src.given, ""});
+        if (auto it = old_hash.find(path);
+            it != old_hash.end() && !it->second.empty() && it->second != hash)
+          ++report->manifests_edited;
+      } else {
+        report->manifest_warnings.push_back(
+            EscapeControl(m.status().message()) +
+            " (the manifest is not read; the values it gave are kept)");
+      }
+    }
+    sources.push_back(std::move(src));
+  }
+  SortByPrecedence(&sources);
+  MetadataEntries current;
+  if (catalog) {
+    Result<MetadataEntries> c = catalog->AllMetadataEntries();
+    if (!c.ok()) return c.status();
+    current = std::move(c).value();
+  }
+  const MetadataPlan plan = PlanMetadata(sources, takes, current);
+  report->manifests = static_cast<int>(remember.size());
+  report->metadata_changed = static_cast<int>(plan.changes.size());
+  report->takes_with_metadata = plan.takes_with_metadata;
+  report->manifest_warnings.insert(report->manifest_warnings.end(),
+                                   plan.warnings.begin(), plan.warnings.end());
+  report->metadata_notes.insert(report->metadata_notes.end(),
+                                plan.overridden.begin(), plan.overridden.end());
+  if (!plan.kept_from_gone.empty()) {
+    int values = 0;
+    std::string which;
+    for (const auto& [path, n] : plan.kept_from_gone) {
+      values += n;
+      which += (which.empty() ? "" : ", ") + EscapeControl(path) + " (" +
+               std::to_string(n) + ")";
+    }
+    report->values_from_gone = values;
+    report->metadata_notes.push_back(
+        std::to_string(values) + (values == 1 ? " value" : " values") +
+        " from manifests no longer present, kept: " + which +
+        "; kinesphere-index --metadata-forget FILE drops them");
+  }
+  for (const std::string& f : forget)
+    report->metadata_notes.push_back(
+        (options.dry_run ? "would forget " : "forgot ") + EscapeControl(f) +
+        (options.dry_run ? "" : " (its values are dropped)"));
+  if (options.dry_run || !catalog) {
+    std::map<std::int64_t, std::string> path_of(takes.begin(), takes.end());
+    for (const auto& [id, keys] : plan.changes)
+      report->plan.push_back("metadata " + path_of[id] + " (" +
+                             std::to_string(keys.size()) + " values)");
+    return Status::Ok();
+  }
+  return catalog->UpdateMetadata(plan.changes, remember, forget);
 }
 
 }  // namespace kinesphere::internal

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "kinesphere/catalog.h"
+#include "kinesphere/ingest.h"
 #include "kinesphere/metadata.h"
 
 namespace kinesphere::internal {
@@ -77,6 +78,20 @@ MetadataPlan PlanMetadata(
     const std::vector<ManifestSource>& sources,
     const std::vector<std::pair<std::int64_t, std::string>>& performances,
     const MetadataEntries& current);
+
+// The metadata stage of a run: the manifests of this run (kinesphere.csv
+// files the walk found, `walked`, and above the PATHs; --metadata) and those
+// the catalog remembers, read while they exist, bring the metadata of
+// `takes` ((id, stored path); id 0 for a take not yet in the catalog) in
+// line, by PlanMetadata's rules. With options.dry_run (or a null `catalog`:
+// none yet) it only counts, warns and plans (report->plan). Then the
+// catalog remembers every manifest read, and forgets --metadata-forget's.
+// Unreadable manifests are warnings, never failures.
+Status ApplyManifests(
+    const IngestOptions& options, const std::vector<std::string>& walked,
+    Catalog* catalog,
+    const std::vector<std::pair<std::int64_t, std::string>>& takes,
+    IngestReport* report);
 
 }  // namespace kinesphere::internal
 
