@@ -6,6 +6,12 @@
 // a front and a side view. Every text goes through Page::Text, which records
 // its box; the layout keeps the boxes apart by construction (rows, cells
 // sized to their texts) or by search (the numbers on the curve).
+//
+// RenderSummarySvg lays the sections out first (LayOut*: the header, the
+// plot's ranges, the figure grid, the figures' heading), since the page's
+// height and the plot's place depend on all of them, then writes them in
+// order (Write*). The stick figures' views, and RenderFigureSvg that draws
+// one alone, are in render/figure_svg.cc.
 #include "kinesphere/summary_svg.h"
 
 #include <algorithm>
@@ -18,6 +24,7 @@
 #include <vector>
 
 #include "kinesphere/volume.h"
+#include "render/figure_svg.h"
 #include "render/svg_text.h"
 #include "util/text_output.h"
 
@@ -36,7 +43,16 @@ using internal::SanitizeText;
 using internal::TextWidth;
 using internal::WrapText;
 
-using P3 = std::array<double, 3>;
+using internal::DrawViews;
+using internal::InTimeOrder;
+using internal::KindColour;
+using internal::kViewGap;
+using internal::LowestPoint;
+using internal::NeighbourTree;
+using internal::PrepareStickFigure;
+using internal::StickFigure;
+using internal::SvgNum;
+using internal::ViewFrame;
 
 constexpr double kWidth = 1200;
 constexpr double kMarginLeft = 80;
@@ -52,27 +68,9 @@ constexpr double kLabelPx = 11;       // numbers on the curve
 constexpr double kFigurePx = 150;     // the tallest figure's height
 constexpr double kCellPad = 8;
 constexpr double kCellGap = 8;
-constexpr double kViewGap = 14;  // between the front and the side view
-constexpr double kLinePx = 15;   // line pitch of the cell labels
-constexpr double kElevation = 15 * M_PI / 180;  // the views look down by this
-constexpr const char* kMaxColour = "#d62728";
-constexpr const char* kMinColour = "#1f77b4";
+constexpr double kLinePx = 15;  // line pitch of the cell labels
 constexpr const char* kOtherColour = "#999";
 constexpr const char* kNoteColour = "#a04000";
-
-std::string Num(double x) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.1f", std::fabs(x) < 0.05 ? 0.0 : x);
-  return buf;
-}
-
-const char* Colour(ExtremumKind k) {
-  return k == ExtremumKind::kMax ? kMaxColour : kMinColour;
-}
-
-bool Finite(const P3& q) {
-  return std::isfinite(q[0]) && std::isfinite(q[1]) && std::isfinite(q[2]);
-}
 
 struct Box {
   double x0 = 0, y0 = 0, x1 = 0, y1 = 0;
@@ -102,7 +100,7 @@ class Page {
   // are further attributes (fill, class, weight).
   void Text(double x, double y, const std::string& text, double px, Anchor a,
             const std::string& attrs = "") {
-    out << "<text x=\"" << Num(x) << "\" y=\"" << Num(y) << "\"";
+    out << "<text x=\"" << SvgNum(x) << "\" y=\"" << SvgNum(y) << "\"";
     if (px != 12) out << " font-size=\"" << px << "\"";
     if (a == Anchor::kMiddle) out << " text-anchor=\"middle\"";
     if (a == Anchor::kEnd) out << " text-anchor=\"end\"";
@@ -125,8 +123,9 @@ class Page {
 // Triangle pointing up (max) or down (min) with its base on y = base.
 std::string Triangle(double x, double base, ExtremumKind k) {
   const double d = k == ExtremumKind::kMax ? -1 : 1;  // apex direction
-  return Num(x - kMarkerHalf) + "," + Num(base) + " " + Num(x + kMarkerHalf) +
-         "," + Num(base) + " " + Num(x) + "," + Num(base + d * kMarkerHeight);
+  return SvgNum(x - kMarkerHalf) + "," + SvgNum(base) + " " +
+         SvgNum(x + kMarkerHalf) + "," + SvgNum(base) + " " + SvgNum(x) + "," +
+         SvgNum(base + d * kMarkerHeight);
 }
 
 // The picture's key-frames in time order, and which of them are drawn.
@@ -137,11 +136,7 @@ struct Chosen {
 
 Chosen Choose(const SummaryPicture& p) {
   Chosen c;
-  c.all = p.keyframes;
-  std::stable_sort(c.all.begin(), c.all.end(),
-                   [](const SummaryKeyframe& a, const SummaryKeyframe& b) {
-                     return a.time_s < b.time_s;
-                   });
+  c.all = InTimeOrder(p.keyframes);
   std::vector<int> order(c.all.size());
   std::iota(order.begin(), order.end(), 0);
   const auto prom = [&](int i) {
@@ -204,134 +199,6 @@ struct Envelope {
   }
 };
 
-// ----- Figures.
-
-// One view of the body: screen-horizontal h and screen-up u in metres,
-// relative to the key-frame's floor centre, and a depth (larger = nearer).
-struct View {
-  static void Project(int view, const P3& q, double* h, double* u,
-                      double* depth) {
-    const double ce = std::cos(kElevation), se = std::sin(kElevation);
-    if (view == 0) {  // front: the viewer at +z, looking down
-      *h = q[0];
-      *u = q[1] * ce - q[2] * se;
-      *depth = q[2];
-    } else {  // the performer's right side: the viewer at -x
-      *h = q[2];
-      *u = q[1] * ce + q[0] * se;
-      *depth = -q[0];
-    }
-  }
-};
-
-// The nearest-neighbour tree of the points (Kruskal on the median distance
-// of each pair over up to 15 of the key-frames).
-std::vector<std::pair<int, int>> NeighbourTree(
-    const std::vector<const SummaryKeyframe*>& kfs) {
-  std::size_t n = 0;
-  for (const SummaryKeyframe* k : kfs) n = std::max(n, k->points.size());
-  if (n < 2 || n > 400) return {};
-  std::vector<const SummaryKeyframe*> sample;
-  const std::size_t step = std::max<std::size_t>(1, (kfs.size() + 14) / 15);
-  for (std::size_t i = 0; i < kfs.size(); i += step) sample.push_back(kfs[i]);
-  struct Pair {
-    double d;
-    int a, b;
-  };
-  std::vector<Pair> pairs;
-  std::vector<double> ds;
-  for (std::size_t a = 0; a < n; ++a) {
-    for (std::size_t b = a + 1; b < n; ++b) {
-      ds.clear();
-      for (const SummaryKeyframe* k : sample) {
-        if (b >= k->points.size()) continue;
-        const P3& p = k->points[a];
-        const P3& q = k->points[b];
-        if (!Finite(p) || !Finite(q)) continue;
-        ds.push_back(std::hypot(p[0] - q[0], p[1] - q[1], p[2] - q[2]));
-      }
-      if (ds.empty()) continue;
-      std::nth_element(ds.begin(), ds.begin() + ds.size() / 2, ds.end());
-      pairs.push_back(
-          {ds[ds.size() / 2], static_cast<int>(a), static_cast<int>(b)});
-    }
-  }
-  std::sort(pairs.begin(), pairs.end(), [](const Pair& x, const Pair& y) {
-    return x.d < y.d ||
-           (x.d == y.d && (x.a < y.a || (x.a == y.a && x.b < y.b)));
-  });
-  std::vector<int> root(n);
-  std::iota(root.begin(), root.end(), 0);
-  const auto find = [&](int i) {
-    while (root[i] != i) i = root[i] = root[root[i]];
-    return i;
-  };
-  std::vector<std::pair<int, int>> tree;
-  for (const Pair& e : pairs) {
-    const int ra = find(e.a), rb = find(e.b);
-    if (ra == rb) continue;
-    root[ra] = rb;
-    tree.emplace_back(e.a, e.b);
-  }
-  return tree;
-}
-
-// A key-frame made ready to draw: its points relative to its floor centre,
-// its floor hull, and the extent of each view.
-struct Figure {
-  std::vector<P3> points, joints;
-  std::vector<std::pair<int, int>> edges;  // the key-frame's own bones
-  std::vector<P3> hull;                    // floor polygon, counter-clockwise
-  // Per view: h extent and u extent, metres.
-  double h_lo[2], h_hi[2], u_lo[2], u_hi[2];
-  bool any = false;
-};
-
-Figure Prepare(const SummaryKeyframe& k, double floor) {
-  Figure f;
-  double xl = std::numeric_limits<double>::infinity(), xh = -xl;
-  double zl = xl, zh = -xl;
-  const auto extend = [&](const std::vector<P3>& v) {
-    for (const P3& q : v) {
-      if (!Finite(q)) continue;
-      xl = std::min(xl, q[0]), xh = std::max(xh, q[0]);
-      zl = std::min(zl, q[2]), zh = std::max(zh, q[2]);
-    }
-  };
-  extend(k.points);
-  if (!(xh >= xl)) extend(k.joints);
-  const double cx = xh >= xl ? (xl + xh) / 2 : 0;
-  const double cz = zh >= zl ? (zl + zh) / 2 : 0;
-  const auto rel = [&](const P3& q) -> P3 {
-    return {q[0] - cx, q[1] - floor, q[2] - cz};
-  };
-  for (const P3& q : k.points) f.points.push_back(rel(q));
-  for (const P3& q : k.joints) f.joints.push_back(rel(q));
-  f.edges = k.edges;
-  std::vector<std::array<double, 2>> floor_pts;
-  for (const P3& q : f.points) {
-    if (Finite(q)) floor_pts.push_back({q[0], q[2]});
-  }
-  for (int i : ConvexHull2D(floor_pts)) {
-    f.hull.push_back({floor_pts[i][0], 0, floor_pts[i][1]});
-  }
-  for (int v = 0; v < 2; ++v) {
-    f.h_lo[v] = f.u_lo[v] = std::numeric_limits<double>::infinity();
-    f.h_hi[v] = f.u_hi[v] = -std::numeric_limits<double>::infinity();
-    for (const std::vector<P3>* set : {&f.points, &f.joints, &f.hull}) {
-      for (const P3& q : *set) {
-        if (!Finite(q)) continue;
-        double h, u, d;
-        View::Project(v, q, &h, &u, &d);
-        f.h_lo[v] = std::min(f.h_lo[v], h), f.h_hi[v] = std::max(f.h_hi[v], h);
-        f.u_lo[v] = std::min(f.u_lo[v], u), f.u_hi[v] = std::max(f.u_hi[v], u);
-        f.any = true;
-      }
-    }
-  }
-  return f;
-}
-
 // The three lines under a figure.
 std::array<std::string, 3> CellLines(const SummaryKeyframe& k, int number) {
   char buf[3][128];
@@ -360,154 +227,123 @@ double BarMetres(double scale, double max_px) {
   return m;
 }
 
-// Where a figure's views go: one scale for all figures of a page, the
-// extent of each view, the top of the views (the highest point's u).
-struct ViewFrame {
-  double scale;  // px per metre
-  double h_lo[2];
-  double view_w[2];
-  double u_hi;
+// ----- Header: title, facts, legend.
+
+struct LegendItem {
+  const char* what;  // "max", "min" or "other"
+  std::string text;
 };
 
-// The front and the side view of figure `f`, side by side from x = vx0,
-// their highest point at y = top.
-void DrawViews(std::ostringstream& s, const SummaryPicture& p, const Figure& f,
-               ExtremumKind kind, const std::vector<std::pair<int, int>>& tree,
-               double vx0, double top, const ViewFrame& vf) {
-  const double scale = vf.scale;
-  const double* h_lo = vf.h_lo;
-  const double* view_w = vf.view_w;
-  const double base = top + vf.u_hi * scale;  // screen y of u = 0
-  const char* colour = Colour(kind);
-  const bool joined =
-      !p.bones.empty() || !p.joint_bones.empty() || !f.edges.empty();
-  for (int v = 0; v < 2; ++v) {
-    const double origin =
-        (v == 0 ? vx0 : vx0 + view_w[0] + kViewGap) - h_lo[v] * scale;
-    const auto screen = [&](const P3& q, double* sx, double* sy,
-                            double* depth) {
-      double h, u;
-      View::Project(v, q, &h, &u, depth);
-      *sx = origin + h * scale;
-      *sy = base - u * scale;
-    };
-    s << "<g class=\"" << (v == 0 ? "front" : "side") << "\">\n";
-    if (f.hull.size() >= 3) {
-      s << "<polygon class=\"floor-hull\" points=\"";
-      for (const P3& q : f.hull) {
-        double sx, sy, d;
-        screen(q, &sx, &sy, &d);
-        s << Num(sx) << "," << Num(sy) << " ";
-      }
-      s << "\" fill=\"#d9d9d9\" stroke=\"#aaa\" stroke-width=\"1\"/>\n";
-    }
-    struct Seg {
-      double depth, x1, y1, x2, y2, width;
-    };
-    std::vector<Seg> segs;
-    const auto add = [&](const std::vector<P3>& pts,
-                         const std::vector<std::pair<int, int>>& edges,
-                         double width) {
-      const int np = static_cast<int>(pts.size());
-      for (const auto& [a, b] : edges) {
-        if (a < 0 || b < 0 || a >= np || b >= np) continue;
-        if (!Finite(pts[a]) || !Finite(pts[b])) continue;
-        Seg g;
-        double da, db;
-        screen(pts[a], &g.x1, &g.y1, &da);
-        screen(pts[b], &g.x2, &g.y2, &db);
-        g.depth = (da + db) / 2;
-        g.width = width;
-        segs.push_back(g);
-      }
-    };
-    add(f.points, p.bones, 2);
-    add(f.points, f.edges, 2);
-    add(f.joints, p.joint_bones, 2.2);
-    add(f.points, tree, 1.2);
-    std::stable_sort(segs.begin(), segs.end(), [](const Seg& a, const Seg& b) {
-      return a.depth < b.depth;
-    });
-    s << "<g stroke=\"" << colour << "\" stroke-linecap=\"round\">\n";
-    for (const Seg& g : segs) {
-      s << "<line x1=\"" << Num(g.x1) << "\" y1=\"" << Num(g.y1) << "\" x2=\""
-        << Num(g.x2) << "\" y2=\"" << Num(g.y2) << "\" stroke-width=\""
-        << g.width << "\"";
-      if (g.depth < -0.03) s << " stroke-opacity=\"0.4\"";
-      s << "/>\n";
-    }
-    s << "</g>\n";
-    if (p.markers) {
-      const char* dot = joined ? "#777" : colour;
-      for (std::size_t q = 0; q < f.points.size(); ++q) {
-        if (!Finite(f.points[q])) continue;
-        double sx, sy, d;
-        screen(f.points[q], &sx, &sy, &d);
-        s << "<circle cx=\"" << Num(sx) << "\" cy=\"" << Num(sy)
-          << "\" r=\"1.6\" fill=\"" << dot << "\"";
-        if (v == 0 && q < p.point_names.size()) {
-          s << "><title>" << EscapeXml(SanitizeText(p.point_names[q]))
-            << "</title></circle>\n";
-        } else {
-          s << "/>\n";
-        }
-      }
-    }
-    s << "</g>\n";
-  }
-}
-
-}  // namespace
-
-std::string RenderSummarySvg(const SummaryPicture& p) {
-  const Chosen chosen = Choose(p);
-  const std::vector<SummaryKeyframe>& kfs = chosen.all;
-  std::vector<bool> is_drawn(kfs.size(), false);
-  for (int i : chosen.drawn) is_drawn[i] = true;
-  const double fps = p.fps > 0 ? p.fps : 1;
-  const int n = static_cast<int>(p.volume_l.size());
-  const std::size_t hidden = kfs.size() - chosen.drawn.size();
-  Page page;
-  std::ostringstream& s = page.out;
-
-  // ----- Header: title, facts, legend.
-  const std::string title = SanitizeText(p.title);
-  const std::string shown_title =
-      FitText(title, 16, kUsableWidth, /*keep_end=*/true);
+// The header's texts, and where they put the plot.
+struct HeaderLayout {
+  std::string title;        // sanitized: the tooltip
+  std::string shown_title;  // its end, as much as fits the page
   std::string facts;
+  std::vector<LegendItem> legend;
+  double legend_w = 0;
+  double legend_y = 0;  // beside the facts when there is room, else below
+  double plot_top = 0;
+  double plot_bottom = 0;
+};
+
+constexpr double kFactsY = 50;
+
+HeaderLayout LayOutHeader(const SummaryPicture& p, const Chosen& chosen) {
+  HeaderLayout h;
+  const int n = static_cast<int>(p.volume_l.size());
+  const std::size_t hidden = chosen.all.size() - chosen.drawn.size();
+  h.title = SanitizeText(p.title);
+  h.shown_title = FitText(h.title, 16, kUsableWidth, /*keep_end=*/true);
   {
     char buf[200];
     // As the tables say it (util/text_output.h).
-    facts = internal::Count(n, "frame") + " at " + internal::FpsText(p.fps) +
-            " fps (" + internal::DurationText(n, p.fps) + " s), " +
-            internal::Count(static_cast<long long>(kfs.size()), "key-frame");
+    h.facts =
+        internal::Count(n, "frame") + " at " + internal::FpsText(p.fps) +
+        " fps (" + internal::DurationText(n, p.fps) + " s), " +
+        internal::Count(static_cast<long long>(chosen.all.size()), "key-frame");
     if (hidden > 0) {
       std::snprintf(buf, sizeof buf, "; the %zu most prominent are drawn",
                     chosen.drawn.size());
-      facts += buf;
+      h.facts += buf;
     }
   }
-  struct LegendItem {
-    const char* what;
-    std::string text;
-  };
-  std::vector<LegendItem> legend = {{"max", "maximum of volume"},
-                                    {"min", "minimum of volume"}};
-  if (hidden > 0) legend.push_back({"other", "key-frame not drawn"});
-  double legend_w = 0;
-  for (const LegendItem& it : legend) {
-    legend_w += 16 + TextWidth(it.text, 12) + 18;
+  h.legend = {{"max", "maximum of volume"}, {"min", "minimum of volume"}};
+  if (hidden > 0) h.legend.push_back({"other", "key-frame not drawn"});
+  for (const LegendItem& it : h.legend) {
+    h.legend_w += 16 + TextWidth(it.text, 12) + 18;
   }
-  legend_w -= 18;
-  const double facts_y = 50;
+  h.legend_w -= 18;
   const bool legend_beside =
-      kMarginLeft + TextWidth(facts, 12) + 24 + legend_w <=
+      kMarginLeft + TextWidth(h.facts, 12) + 24 + h.legend_w <=
       kWidth - kMarginRight;
-  const double legend_y = legend_beside ? facts_y : facts_y + 20;
-  const double plot_top = legend_y + 22;
-  const double plot_bottom = plot_top + kPlotHeight;
+  h.legend_y = legend_beside ? kFactsY : kFactsY + 20;
+  h.plot_top = h.legend_y + 22;
+  h.plot_bottom = h.plot_top + kPlotHeight;
+  return h;
+}
 
-  // ----- Curve ranges.
+// The document's start (its height is known once every section is laid
+// out), then the title, the facts and the legend.
+void WriteHeader(Page& page, const HeaderLayout& h, double height) {
+  std::ostringstream& s = page.out;
+  s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+    << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth
+    << "\" height=\"" << SvgNum(height) << "\" viewBox=\"0 0 " << kWidth << " "
+    << SvgNum(height) << "\" font-family=\"" << kSvgFontFamily
+    << "\" font-size=\"12\">\n"
+    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
+  s << "<g class=\"title\"><title>" << EscapeXml(h.title) << "</title>\n";
+  page.Text(kMarginLeft, 28, h.shown_title, 16, Anchor::kStart,
+            "font-weight=\"bold\"");
+  s << "</g>\n";
+  page.Text(kMarginLeft, kFactsY, h.facts, 12, Anchor::kStart, "fill=\"#555\"");
+  s << "<g class=\"legend\">\n";
+  double x = kWidth - kMarginRight - h.legend_w;
+  for (const LegendItem& it : h.legend) {
+    const std::string what = it.what;
+    if (what == "other") {
+      s << "<circle cx=\"" << SvgNum(x + 6) << "\" cy=\""
+        << SvgNum(h.legend_y - 4) << "\" r=\"3\" fill=\"" << kOtherColour
+        << "\"/>\n";
+    } else {
+      const ExtremumKind k =
+          what == "max" ? ExtremumKind::kMax : ExtremumKind::kMin;
+      const double base =
+          k == ExtremumKind::kMax ? h.legend_y + 1 : h.legend_y - 9;
+      s << "<polygon points=\"" << Triangle(x + 6, base, k) << "\" fill=\""
+        << KindColour(k) << "\"/>\n";
+    }
+    page.Text(x + 16, h.legend_y, it.text, 12, Anchor::kStart);
+    x += 16 + TextWidth(it.text, 12) + 18;
+  }
+  s << "</g>\n";
+}
+
+// ----- Curve ranges: the plot's litres and seconds on the page.
+struct Plot {
+  double top = 0, bottom = 0;
+  double fps = 1;     // of the curve, > 0
+  double vlo = 0;     // the lowest volume (no negative ticks when >= 0)
+  double dom_lo = 0;  // litres at the bottom of the plot
+  double dom_hi = 0;  // and at its top
+  double litre_px = 0;
+  double ystep = 0;  // between volume ticks
+  double x1 = 1;     // seconds at the right end
+  double xstep = 0;  // between time ticks
+  double width = kUsableWidth;
+
+  double px(double t) const { return kMarginLeft + t / x1 * width; }
+  double py(double v) const { return bottom - (v - dom_lo) * litre_px; }
+};
+
+Plot LayOutPlot(const SummaryPicture& p,
+                const std::vector<SummaryKeyframe>& kfs,
+                const HeaderLayout& h) {
+  Plot plot;
+  plot.top = h.plot_top;
+  plot.bottom = h.plot_bottom;
+  plot.fps = p.fps > 0 ? p.fps : 1;
+  const int n = static_cast<int>(p.volume_l.size());
   double vlo = std::numeric_limits<double>::infinity(), vhi = -vlo;
   for (double v : p.volume_l) {
     if (std::isfinite(v)) vlo = std::min(vlo, v), vhi = std::max(vhi, v);
@@ -519,166 +355,57 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
   }
   if (!(vhi >= vlo)) vlo = 0, vhi = 1;
   if (vhi - vlo < 1e-9) vlo -= 1, vhi += 1;
+  plot.vlo = vlo;
   // [vlo, vhi] fills the plot less kPlotPad at either end.
-  const double litre_px = (kPlotHeight - 2 * kPlotPad) / (vhi - vlo);
-  const double dom_lo = vlo - kPlotPad / litre_px;
-  const double dom_hi = vhi + kPlotPad / litre_px;
-  const double ystep = NiceStep(dom_hi - dom_lo, 6);
-  double duration = n > 1 ? (n - 1) / fps : 0;
+  plot.litre_px = (kPlotHeight - 2 * kPlotPad) / (vhi - vlo);
+  plot.dom_lo = vlo - kPlotPad / plot.litre_px;
+  plot.dom_hi = vhi + kPlotPad / plot.litre_px;
+  plot.ystep = NiceStep(plot.dom_hi - plot.dom_lo, 6);
+  double duration = n > 1 ? (n - 1) / plot.fps : 0;
   for (const SummaryKeyframe& k : kfs) duration = std::max(duration, k.time_s);
   if (!(duration > 0)) duration = 1;
-  const double xstep = NiceStep(duration, 10);
-  const double x1 = std::ceil(duration / xstep - 1e-9) * xstep;
-  const double plot_w = kUsableWidth;
-  auto px = [&](double t) { return kMarginLeft + t / x1 * plot_w; };
-  auto py = [&](double v) { return plot_bottom - (v - dom_lo) * litre_px; };
+  plot.xstep = NiceStep(duration, 10);
+  plot.x1 = std::ceil(duration / plot.xstep - 1e-9) * plot.xstep;
+  return plot;
+}
 
-  // ----- Figure layout: one scale for every figure.
-  std::vector<const SummaryKeyframe*> drawn;
-  for (int i : chosen.drawn) drawn.push_back(&kfs[i]);
-  double floor = std::numeric_limits<double>::infinity();
-  for (const SummaryKeyframe* k : drawn) {
-    for (const std::vector<P3>* set : {&k->points, &k->joints}) {
-      for (const P3& q : *set) {
-        if (Finite(q)) floor = std::min(floor, q[1]);
-      }
-    }
-  }
-  if (!std::isfinite(floor)) floor = 0;
-  std::vector<Figure> figs;
-  double h_lo[2] = {0, 0}, h_hi[2] = {0, 0}, u_lo = 0, u_hi = 0;
-  for (const SummaryKeyframe* k : drawn) {
-    figs.push_back(Prepare(*k, floor));
-    const Figure& f = figs.back();
-    if (!f.any) continue;
-    for (int v = 0; v < 2; ++v) {
-      h_lo[v] = std::min(h_lo[v], f.h_lo[v]);
-      h_hi[v] = std::max(h_hi[v], f.h_hi[v]);
-      u_lo = std::min(u_lo, f.u_lo[v]);
-      u_hi = std::max(u_hi, f.u_hi[v]);
-    }
-  }
-  const double body_h = std::max(u_hi - u_lo, 1e-3);
-  double scale = kFigurePx / body_h;  // px per metre
-  const double views_w = (h_hi[0] - h_lo[0]) + (h_hi[1] - h_lo[1]);
-  const double max_views_px = kUsableWidth - 2 * kCellPad - kViewGap;
-  if (views_w * scale > max_views_px) scale = max_views_px / views_w;
-  const double view_w[2] = {std::max(20.0, (h_hi[0] - h_lo[0]) * scale),
-                            std::max(20.0, (h_hi[1] - h_lo[1]) * scale)};
-  std::vector<std::array<std::string, 3>> lines;
-  double label_w = 0;
-  for (std::size_t i = 0; i < drawn.size(); ++i) {
-    lines.push_back(CellLines(*drawn[i], static_cast<int>(i) + 1));
-    label_w = std::max({label_w, TextWidth(lines.back()[0], 12),
-                        TextWidth(lines.back()[1], 11),
-                        TextWidth(lines.back()[2], 11)});
-  }
-  const double cell_w = std::min(
-      kUsableWidth,
-      std::max(view_w[0] + kViewGap + view_w[1], label_w) + 2 * kCellPad);
-  const int per_row = std::max(
-      1, static_cast<int>((kUsableWidth + kCellGap) / (cell_w + kCellGap)));
-  const double figure_px = body_h * scale;
-  const double cell_h = kCellPad + figure_px + 8 + 3 * kLinePx + kCellPad;
-  const int rows = static_cast<int>((drawn.size() + per_row - 1) / per_row);
-
-  // Figures heading: wrapped text, then the scale bar and the body note.
-  const double bar_m = BarMetres(scale, 120);
-  char bar_label[32];
-  std::snprintf(bar_label, sizeof bar_label, "%g m", bar_m);
-  std::string heading;
-  {
-    char buf[160];
-    if (hidden > 0) {
-      std::snprintf(buf, sizeof buf,
-                    "The %zu most prominent of the %zu key-frames",
-                    drawn.size(), kfs.size());
-    } else {
-      std::snprintf(buf, sizeof buf, "The %zu key-frames", drawn.size());
-    }
-    heading = std::string(buf) +
-              " in time order, from the front and from the performer's "
-              "right, seen from 15\xC2\xB0 above, standing on the floor "
-              "hull whose area the volume measures (shaded). Bones behind "
-              "the body's middle are lighter.";
-  }
-  const double bar_space = 60 + TextWidth(bar_label, 12) + 8;
-  const std::vector<std::string> heading_lines =
-      WrapText(heading, 12, kUsableWidth - bar_space);
-  const std::vector<std::string> note_lines =
-      WrapText(SanitizeText(p.body_note), 12, kUsableWidth);
-  const double heading_top = plot_bottom + 62;
-  double figures_top = heading_top + kLinePx * heading_lines.size() +
-                       kLinePx * note_lines.size() + 10;
-  const double height = drawn.empty()
-                            ? plot_bottom + 70
-                            : figures_top + rows * (cell_h + kCellGap) + 20;
-
-  s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
-    << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth
-    << "\" height=\"" << Num(height) << "\" viewBox=\"0 0 " << kWidth << " "
-    << Num(height) << "\" font-family=\"" << kSvgFontFamily
-    << "\" font-size=\"12\">\n"
-    << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-  s << "<g class=\"title\"><title>" << EscapeXml(title) << "</title>\n";
-  page.Text(kMarginLeft, 28, shown_title, 16, Anchor::kStart,
-            "font-weight=\"bold\"");
-  s << "</g>\n";
-  page.Text(kMarginLeft, facts_y, facts, 12, Anchor::kStart, "fill=\"#555\"");
-  {
-    s << "<g class=\"legend\">\n";
-    double x = kWidth - kMarginRight - legend_w;
-    for (const LegendItem& it : legend) {
-      const std::string what = it.what;
-      if (what == "other") {
-        s << "<circle cx=\"" << Num(x + 6) << "\" cy=\"" << Num(legend_y - 4)
-          << "\" r=\"3\" fill=\"" << kOtherColour << "\"/>\n";
-      } else {
-        const ExtremumKind k =
-            what == "max" ? ExtremumKind::kMax : ExtremumKind::kMin;
-        const double base =
-            k == ExtremumKind::kMax ? legend_y + 1 : legend_y - 9;
-        s << "<polygon points=\"" << Triangle(x + 6, base, k) << "\" fill=\""
-          << Colour(k) << "\"/>\n";
-      }
-      page.Text(x + 16, legend_y, it.text, 12, Anchor::kStart);
-      x += 16 + TextWidth(it.text, 12) + 18;
-    }
-    s << "</g>\n";
-  }
-
-  // ----- Axes, grid, ticks.
+// ----- Axes, grid, ticks.
+void WriteAxes(Page& page, const Plot& plot) {
+  std::ostringstream& s = page.out;
+  const double plot_top = plot.top, plot_bottom = plot.bottom;
+  const double plot_w = plot.width;
+  const double ystep = plot.ystep, xstep = plot.xstep;
   struct Tick {
     double at;
     std::string label;
   };
   std::vector<Tick> vticks, tticks;
-  for (double v = std::ceil(dom_lo / ystep - 1e-9) * ystep;
-       v <= dom_hi + ystep * 1e-6; v += ystep) {
-    if (v < -ystep * 1e-6 && vlo >= 0) continue;  // no negative litres
-    vticks.push_back({py(v), TickLabel(v, ystep)});
+  for (double v = std::ceil(plot.dom_lo / ystep - 1e-9) * ystep;
+       v <= plot.dom_hi + ystep * 1e-6; v += ystep) {
+    if (v < -ystep * 1e-6 && plot.vlo >= 0) continue;  // no negative litres
+    vticks.push_back({plot.py(v), TickLabel(v, ystep)});
   }
-  for (double t = 0; t <= x1 + xstep * 1e-6; t += xstep) {
-    tticks.push_back({px(t), TickLabel(t, xstep)});
+  for (double t = 0; t <= plot.x1 + xstep * 1e-6; t += xstep) {
+    tticks.push_back({plot.px(t), TickLabel(t, xstep)});
   }
   s << "<g class=\"axes\" stroke=\"#000\" stroke-width=\"1\">\n";
   for (const Tick& t : vticks) {
-    s << "<line x1=\"" << kMarginLeft << "\" y1=\"" << Num(t.at) << "\" x2=\""
-      << Num(kMarginLeft + plot_w) << "\" y2=\"" << Num(t.at)
-      << "\" stroke=\"#e5e5e5\"/>\n"
-      << "<line x1=\"" << kMarginLeft - 5 << "\" y1=\"" << Num(t.at)
-      << "\" x2=\"" << kMarginLeft << "\" y2=\"" << Num(t.at) << "\"/>\n";
+    s << "<line x1=\"" << kMarginLeft << "\" y1=\"" << SvgNum(t.at)
+      << "\" x2=\"" << SvgNum(kMarginLeft + plot_w) << "\" y2=\""
+      << SvgNum(t.at) << "\" stroke=\"#e5e5e5\"/>\n"
+      << "<line x1=\"" << kMarginLeft - 5 << "\" y1=\"" << SvgNum(t.at)
+      << "\" x2=\"" << kMarginLeft << "\" y2=\"" << SvgNum(t.at) << "\"/>\n";
   }
   for (const Tick& t : tticks) {
-    s << "<line x1=\"" << Num(t.at) << "\" y1=\"" << Num(plot_top) << "\" x2=\""
-      << Num(t.at) << "\" y2=\"" << Num(plot_bottom)
+    s << "<line x1=\"" << SvgNum(t.at) << "\" y1=\"" << SvgNum(plot_top)
+      << "\" x2=\"" << SvgNum(t.at) << "\" y2=\"" << SvgNum(plot_bottom)
       << "\" stroke=\"#f0f0f0\"/>\n"
-      << "<line x1=\"" << Num(t.at) << "\" y1=\"" << Num(plot_bottom)
-      << "\" x2=\"" << Num(t.at) << "\" y2=\"" << Num(plot_bottom + 5)
+      << "<line x1=\"" << SvgNum(t.at) << "\" y1=\"" << SvgNum(plot_bottom)
+      << "\" x2=\"" << SvgNum(t.at) << "\" y2=\"" << SvgNum(plot_bottom + 5)
       << "\"/>\n";
   }
-  s << "<rect x=\"" << kMarginLeft << "\" y=\"" << Num(plot_top)
-    << "\" width=\"" << Num(plot_w) << "\" height=\"" << kPlotHeight
+  s << "<rect x=\"" << kMarginLeft << "\" y=\"" << SvgNum(plot_top)
+    << "\" width=\"" << SvgNum(plot_w) << "\" height=\"" << kPlotHeight
     << "\" fill=\"none\"/>\n"
     << "</g>\n";
   for (const Tick& t : vticks) {
@@ -690,14 +417,19 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
   page.Text(kMarginLeft + plot_w / 2, plot_bottom + 40, "time (s)", 12,
             Anchor::kMiddle);
   // The rotated axis title: written by hand, its box is the rotated one.
-  s << "<text transform=\"rotate(-90 22 " << Num(plot_top + kPlotHeight / 2)
-    << ")\" x=\"22\" y=\"" << Num(plot_top + kPlotHeight / 2)
+  s << "<text transform=\"rotate(-90 22 " << SvgNum(plot_top + kPlotHeight / 2)
+    << ")\" x=\"22\" y=\"" << SvgNum(plot_top + kPlotHeight / 2)
     << "\" text-anchor=\"middle\">volume (L)</text>\n";
+}
 
-  // ----- The curve, broken at NaN.
+// ----- The curve, broken at NaN; returns where it runs, for the markers
+// and numbers to keep clear of.
+Envelope WriteCurve(Page& page, const SummaryPicture& p, const Plot& plot) {
+  std::ostringstream& s = page.out;
+  const int n = static_cast<int>(p.volume_l.size());
   Envelope env;
   env.left = kMarginLeft;
-  env.top.assign(static_cast<std::size_t>(plot_w) + 1,
+  env.top.assign(static_cast<std::size_t>(plot.width) + 1,
                  std::numeric_limits<double>::infinity());
   env.bottom.assign(env.top.size(), -std::numeric_limits<double>::infinity());
   s << "<path class=\"volume-curve\" fill=\"none\" stroke=\"#333\" "
@@ -710,8 +442,8 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
       pen_down = false;
       continue;
     }
-    const double x = px(i / fps), y = py(v);
-    s << (pen_down ? "L" : "M") << Num(x) << " " << Num(y) << " ";
+    const double x = plot.px(i / plot.fps), y = plot.py(v);
+    s << (pen_down ? "L" : "M") << SvgNum(x) << " " << SvgNum(y) << " ";
     if (pen_down) {
       env.AddSegment(last_x, last_y, x, y);
     } else {
@@ -721,32 +453,46 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
     pen_down = true;
   }
   s << "\"/>\n";
+  return env;
+}
 
-  // ----- Key-frames not drawn: grey dots on the curve.
+// ----- Key-frames not drawn: grey dots on the curve.
+void WriteUndrawn(Page& page, const Chosen& chosen, const Plot& plot) {
+  const std::vector<SummaryKeyframe>& kfs = chosen.all;
+  std::vector<bool> is_drawn(kfs.size(), false);
+  for (int i : chosen.drawn) is_drawn[i] = true;
   for (std::size_t i = 0; i < kfs.size(); ++i) {
     if (is_drawn[i] || !std::isfinite(kfs[i].volume_l)) continue;
-    s << "<circle class=\"kf-other\" cx=\"" << Num(px(kfs[i].time_s))
-      << "\" cy=\"" << Num(py(kfs[i].volume_l)) << "\" r=\"2.2\" fill=\""
-      << kOtherColour << "\"/>\n";
+    page.out << "<circle class=\"kf-other\" cx=\""
+             << SvgNum(plot.px(kfs[i].time_s)) << "\" cy=\""
+             << SvgNum(plot.py(kfs[i].volume_l)) << "\" r=\"2.2\" fill=\""
+             << kOtherColour << "\"/>\n";
   }
+}
 
-  // ----- Markers: just outside the curve (above a maximum, below a
-  // minimum), clear of the line over the triangle's width.
+// ----- Markers: just outside the curve (above a maximum, below a
+// minimum), clear of the line over the triangle's width. Returns their
+// boxes, one per drawn key-frame.
+std::vector<Box> WriteMarkers(Page& page,
+                              const std::vector<const SummaryKeyframe*>& drawn,
+                              const Plot& plot, const Envelope& env) {
+  std::ostringstream& s = page.out;
   std::vector<Box> marker_boxes;
   for (std::size_t j = 0; j < drawn.size(); ++j) {
     const SummaryKeyframe& k = *drawn[j];
     const bool is_max = k.kind == ExtremumKind::kMax;
-    const double x = px(k.time_s);
-    const double y = std::isfinite(k.volume_l) ? py(k.volume_l) : plot_bottom;
+    const double x = plot.px(k.time_s);
+    const double y =
+        std::isfinite(k.volume_l) ? plot.py(k.volume_l) : plot.bottom;
     double base;
     if (is_max) {
       base = std::min(y, env.Top(x - kMarkerHalf, x + kMarkerHalf)) - 1;
-      base = std::max(base, plot_top + kMarkerHeight + 1);
+      base = std::max(base, plot.top + kMarkerHeight + 1);
       marker_boxes.push_back(
           {x - kMarkerHalf, base - kMarkerHeight, x + kMarkerHalf, base});
     } else {
       base = std::max(y, env.Bottom(x - kMarkerHalf, x + kMarkerHalf)) + 1;
-      base = std::min(base, plot_bottom - kMarkerHeight - 1);
+      base = std::min(base, plot.bottom - kMarkerHeight - 1);
       marker_boxes.push_back(
           {x - kMarkerHalf, base, x + kMarkerHalf, base + kMarkerHeight});
     }
@@ -757,101 +503,209 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
                   k.frame, k.time_s, k.volume_l);
     s << "<polygon class=\"kf-marker " << (is_max ? "max" : "min")
       << "\" points=\"" << Triangle(x, base, k.kind) << "\" fill=\""
-      << Colour(k.kind) << "\"><title>" << tip << "</title></polygon>\n";
+      << KindColour(k.kind) << "\"><title>" << tip << "</title></polygon>\n";
   }
+  return marker_boxes;
+}
 
-  // ----- Numbers, most prominent first: the first free place of up to
-  // three rows beyond the marker, clear of the curve, the markers and every
-  // number placed before.
-  {
-    std::vector<std::size_t> order(drawn.size());
-    std::iota(order.begin(), order.end(), 0);
-    const auto prom = [&](std::size_t j) {
-      const double v = drawn[j]->prominence_l;
-      return std::isfinite(v) ? v : -std::numeric_limits<double>::infinity();
-    };
-    std::stable_sort(
-        order.begin(), order.end(),
-        [&](std::size_t a, std::size_t b) { return prom(a) > prom(b); });
-    const double lh = (kSvgAscent + kSvgDescent) * kLabelPx + 2;  // + gap
-    for (std::size_t j : order) {
-      const SummaryKeyframe& k = *drawn[j];
-      const bool is_max = k.kind == ExtremumKind::kMax;
-      const std::string label = std::to_string(j + 1);
-      const double w = TextWidth(label, kLabelPx) + 2;  // + halo
-      const double x = px(k.time_s);
-      const Box& m = marker_boxes[j];
-      for (int level = 0; level < 3; ++level) {
-        double baseline;
-        if (is_max) {
-          const double bottom =
-              std::min(m.y0, env.Top(x - w / 2, x + w / 2)) - 1 - level * lh;
-          baseline = bottom - kSvgDescent * kLabelPx;
-        } else {
-          const double top =
-              std::max(m.y1, env.Bottom(x - w / 2, x + w / 2)) + 1 + level * lh;
-          baseline = top + kSvgAscent * kLabelPx;
-        }
-        Box b = Page::TextBox(x, baseline, label, kLabelPx, Anchor::kMiddle);
-        b.x0 -= 1, b.x1 += 1, b.y0 -= 1, b.y1 += 1;  // + rounding, halo
-        if (b.y0 < plot_top + 1 || b.y1 > plot_bottom - 1 ||
-            b.x0 < kMarginLeft || b.x1 > kMarginLeft + plot_w) {
-          continue;
-        }
-        bool free = page.Free(b);
-        for (std::size_t o = 0; free && o < marker_boxes.size(); ++o) {
-          free = !marker_boxes[o].Hits(b);
-        }
-        if (!free) continue;
-        char attrs[160];
-        std::snprintf(attrs, sizeof attrs,
-                      "class=\"kf-label\" font-weight=\"bold\" fill=\"%s\" "
-                      "stroke=\"white\" stroke-width=\"3\" "
-                      "paint-order=\"stroke\"",
-                      Colour(k.kind));
-        page.Text(x, baseline, label, kLabelPx, Anchor::kMiddle, attrs);
-        break;
+// ----- Numbers, most prominent first: the first free place of up to
+// three rows beyond the marker, clear of the curve, the markers and every
+// number placed before.
+void WriteNumbers(Page& page, const std::vector<const SummaryKeyframe*>& drawn,
+                  const Plot& plot, const Envelope& env,
+                  const std::vector<Box>& marker_boxes) {
+  std::vector<std::size_t> order(drawn.size());
+  std::iota(order.begin(), order.end(), 0);
+  const auto prom = [&](std::size_t j) {
+    const double v = drawn[j]->prominence_l;
+    return std::isfinite(v) ? v : -std::numeric_limits<double>::infinity();
+  };
+  std::stable_sort(
+      order.begin(), order.end(),
+      [&](std::size_t a, std::size_t b) { return prom(a) > prom(b); });
+  const double lh = (kSvgAscent + kSvgDescent) * kLabelPx + 2;  // + gap
+  for (std::size_t j : order) {
+    const SummaryKeyframe& k = *drawn[j];
+    const bool is_max = k.kind == ExtremumKind::kMax;
+    const std::string label = std::to_string(j + 1);
+    const double w = TextWidth(label, kLabelPx) + 2;  // + halo
+    const double x = plot.px(k.time_s);
+    const Box& m = marker_boxes[j];
+    for (int level = 0; level < 3; ++level) {
+      double baseline;
+      if (is_max) {
+        const double bottom =
+            std::min(m.y0, env.Top(x - w / 2, x + w / 2)) - 1 - level * lh;
+        baseline = bottom - kSvgDescent * kLabelPx;
+      } else {
+        const double top =
+            std::max(m.y1, env.Bottom(x - w / 2, x + w / 2)) + 1 + level * lh;
+        baseline = top + kSvgAscent * kLabelPx;
       }
+      Box b = Page::TextBox(x, baseline, label, kLabelPx, Anchor::kMiddle);
+      b.x0 -= 1, b.x1 += 1, b.y0 -= 1, b.y1 += 1;  // + rounding, halo
+      if (b.y0 < plot.top + 1 || b.y1 > plot.bottom - 1 || b.x0 < kMarginLeft ||
+          b.x1 > kMarginLeft + plot.width) {
+        continue;
+      }
+      bool free = page.Free(b);
+      for (std::size_t o = 0; free && o < marker_boxes.size(); ++o) {
+        free = !marker_boxes[o].Hits(b);
+      }
+      if (!free) continue;
+      char attrs[160];
+      std::snprintf(attrs, sizeof attrs,
+                    "class=\"kf-label\" font-weight=\"bold\" fill=\"%s\" "
+                    "stroke=\"white\" stroke-width=\"3\" "
+                    "paint-order=\"stroke\"",
+                    KindColour(k.kind));
+      page.Text(x, baseline, label, kLabelPx, Anchor::kMiddle, attrs);
+      break;
     }
   }
+}
 
-  // ----- Figures.
-  if (!drawn.empty()) {
-    double y = heading_top;
-    for (std::size_t i = 0; i < heading_lines.size(); ++i, y += kLinePx) {
-      page.Text(kMarginLeft, y, heading_lines[i], 12, Anchor::kStart,
-                i == 0 ? "class=\"figures-heading\"" : "");
+// ----- Figure layout: one scale for every figure, cells as wide as their
+// views or their labels.
+struct FigureGrid {
+  std::vector<const SummaryKeyframe*> drawn;      // time order
+  std::vector<StickFigure> figs;                  // one per drawn
+  std::vector<std::array<std::string, 3>> lines;  // the labels of each
+  double h_lo[2] = {0, 0};  // the views' extents over every figure, metres
+  double u_hi = 0;
+  double scale = 0;  // px per metre
+  double view_w[2] = {0, 0};
+  double figure_px = 0;  // the body's height on the page
+  double cell_w = 0, cell_h = 0;
+  int per_row = 1, rows = 0;
+};
+
+FigureGrid LayOutFigures(const Chosen& chosen) {
+  FigureGrid g;
+  for (int i : chosen.drawn) g.drawn.push_back(&chosen.all[i]);
+  const double floor = LowestPoint(g.drawn);
+  double h_hi[2] = {0, 0}, u_lo = 0;
+  for (const SummaryKeyframe* k : g.drawn) {
+    g.figs.push_back(PrepareStickFigure(*k, floor));
+    const StickFigure& f = g.figs.back();
+    if (!f.any) continue;
+    for (int v = 0; v < 2; ++v) {
+      g.h_lo[v] = std::min(g.h_lo[v], f.h_lo[v]);
+      h_hi[v] = std::max(h_hi[v], f.h_hi[v]);
+      u_lo = std::min(u_lo, f.u_lo[v]);
+      g.u_hi = std::max(g.u_hi, f.u_hi[v]);
     }
-    for (const std::string& line : note_lines) {
-      page.Text(
-          kMarginLeft, y, line, 12, Anchor::kStart,
-          std::string("class=\"body-note\" fill=\"") + kNoteColour + "\"");
-      y += kLinePx;
-    }
-    // The scale bar, right-aligned on the heading's first line.
-    const double bar_px = bar_m * scale;
-    const double bx1 = kWidth - kMarginRight - TextWidth(bar_label, 12) - 6;
-    s << "<line class=\"scale-bar\" x1=\"" << Num(bx1 - bar_px) << "\" y1=\""
-      << Num(heading_top - 4) << "\" x2=\"" << Num(bx1) << "\" y2=\""
-      << Num(heading_top - 4) << "\" stroke=\"#000\" stroke-width=\"2\"/>\n";
-    page.Text(kWidth - kMarginRight, heading_top, bar_label, 12, Anchor::kEnd);
   }
+  const double body_h = std::max(g.u_hi - u_lo, 1e-3);
+  g.scale = kFigurePx / body_h;
+  const double views_w = (h_hi[0] - g.h_lo[0]) + (h_hi[1] - g.h_lo[1]);
+  const double max_views_px = kUsableWidth - 2 * kCellPad - kViewGap;
+  if (views_w * g.scale > max_views_px) g.scale = max_views_px / views_w;
+  for (int v = 0; v < 2; ++v)
+    g.view_w[v] = std::max(20.0, (h_hi[v] - g.h_lo[v]) * g.scale);
+  double label_w = 0;
+  for (std::size_t i = 0; i < g.drawn.size(); ++i) {
+    g.lines.push_back(CellLines(*g.drawn[i], static_cast<int>(i) + 1));
+    label_w = std::max({label_w, TextWidth(g.lines.back()[0], 12),
+                        TextWidth(g.lines.back()[1], 11),
+                        TextWidth(g.lines.back()[2], 11)});
+  }
+  g.cell_w = std::min(
+      kUsableWidth,
+      std::max(g.view_w[0] + kViewGap + g.view_w[1], label_w) + 2 * kCellPad);
+  g.per_row = std::max(
+      1, static_cast<int>((kUsableWidth + kCellGap) / (g.cell_w + kCellGap)));
+  g.figure_px = body_h * g.scale;
+  g.cell_h = kCellPad + g.figure_px + 8 + 3 * kLinePx + kCellPad;
+  g.rows = static_cast<int>((g.drawn.size() + g.per_row - 1) / g.per_row);
+  return g;
+}
+
+// ----- The figures' heading: wrapped text, then the scale bar and the
+// body note.
+struct FiguresHeading {
+  double bar_m = 0;  // the scale bar's length, metres
+  std::string bar_label;
+  std::vector<std::string> lines, note_lines;
+  double top = 0;          // the baseline of its first line
+  double figures_top = 0;  // the top of the first row of cells
+};
+
+FiguresHeading LayOutFiguresHeading(const SummaryPicture& p,
+                                    const Chosen& chosen, const FigureGrid& g,
+                                    double plot_bottom) {
+  FiguresHeading h;
+  h.bar_m = BarMetres(g.scale, 120);
+  char bar_label[32];
+  std::snprintf(bar_label, sizeof bar_label, "%g m", h.bar_m);
+  h.bar_label = bar_label;
+  std::string heading;
+  {
+    char buf[160];
+    if (chosen.all.size() > g.drawn.size()) {
+      std::snprintf(buf, sizeof buf,
+                    "The %zu most prominent of the %zu key-frames",
+                    g.drawn.size(), chosen.all.size());
+    } else {
+      std::snprintf(buf, sizeof buf, "The %zu key-frames", g.drawn.size());
+    }
+    heading = std::string(buf) +
+              " in time order, from the front and from the performer's "
+              "right, seen from 15\xC2\xB0 above, standing on the floor "
+              "hull whose area the volume measures (shaded). Bones behind "
+              "the body's middle are lighter.";
+  }
+  const double bar_space = 60 + TextWidth(h.bar_label, 12) + 8;
+  h.lines = WrapText(heading, 12, kUsableWidth - bar_space);
+  h.note_lines = WrapText(SanitizeText(p.body_note), 12, kUsableWidth);
+  h.top = plot_bottom + 62;
+  h.figures_top =
+      h.top + kLinePx * h.lines.size() + kLinePx * h.note_lines.size() + 10;
+  return h;
+}
+
+void WriteFiguresHeading(Page& page, const FiguresHeading& h, double scale) {
+  double y = h.top;
+  for (std::size_t i = 0; i < h.lines.size(); ++i, y += kLinePx) {
+    page.Text(kMarginLeft, y, h.lines[i], 12, Anchor::kStart,
+              i == 0 ? "class=\"figures-heading\"" : "");
+  }
+  for (const std::string& line : h.note_lines) {
+    page.Text(kMarginLeft, y, line, 12, Anchor::kStart,
+              std::string("class=\"body-note\" fill=\"") + kNoteColour + "\"");
+    y += kLinePx;
+  }
+  // The scale bar, right-aligned on the heading's first line.
+  const double bar_px = h.bar_m * scale;
+  const double bx1 = kWidth - kMarginRight - TextWidth(h.bar_label, 12) - 6;
+  page.out << "<line class=\"scale-bar\" x1=\"" << SvgNum(bx1 - bar_px)
+           << "\" y1=\"" << SvgNum(h.top - 4) << "\" x2=\"" << SvgNum(bx1)
+           << "\" y2=\"" << SvgNum(h.top - 4)
+           << "\" stroke=\"#000\" stroke-width=\"2\"/>\n";
+  page.Text(kWidth - kMarginRight, h.top, h.bar_label, 12, Anchor::kEnd);
+}
+
+// ----- Figures: one cell per drawn key-frame, in rows.
+void WriteFigures(Page& page, const SummaryPicture& p, const FigureGrid& g,
+                  double figures_top) {
+  std::ostringstream& s = page.out;
   std::vector<std::pair<int, int>> tree;
   bool joined = !p.bones.empty() || !p.joint_bones.empty();
-  for (const SummaryKeyframe* k : drawn) joined = joined || !k->edges.empty();
-  if (!joined) tree = NeighbourTree(drawn);
+  for (const SummaryKeyframe* k : g.drawn) joined = joined || !k->edges.empty();
+  if (!joined) tree = NeighbourTree(g.drawn);
+  const int per_row = g.per_row;
+  const double cell_w = g.cell_w, cell_h = g.cell_h;
   const double grid_gap =
       per_row > 1 ? std::min(3 * kCellGap,
                              (kUsableWidth - per_row * cell_w) / (per_row - 1))
                   : 0;
-  for (std::size_t i = 0; i < drawn.size(); ++i) {
-    const SummaryKeyframe& k = *drawn[i];
-    const Figure& f = figs[i];
+  for (std::size_t i = 0; i < g.drawn.size(); ++i) {
+    const SummaryKeyframe& k = *g.drawn[i];
     const int row = static_cast<int>(i) / per_row;
     const int col = static_cast<int>(i) % per_row;
     const double x0 = kMarginLeft + col * (cell_w + grid_gap);
     const double y0 = figures_top + row * (cell_h + kCellGap);
-    const char* colour = Colour(k.kind);
+    const char* colour = KindColour(k.kind);
     char tip[240];
     std::snprintf(tip, sizeof tip,
                   "#%zu, key-frame id %lld: %s at frame %d, %.3f s; "
@@ -861,77 +715,53 @@ std::string RenderSummarySvg(const SummaryPicture& p) {
                   k.volume_l, k.area_m2, k.height_m);
     s << "<g class=\"figure " << ExtremumKindName(k.kind) << "\">\n<title>"
       << tip << "</title>\n"
-      << "<rect x=\"" << Num(x0) << "\" y=\"" << Num(y0) << "\" width=\""
-      << Num(cell_w) << "\" height=\"" << Num(cell_h)
+      << "<rect x=\"" << SvgNum(x0) << "\" y=\"" << SvgNum(y0) << "\" width=\""
+      << SvgNum(cell_w) << "\" height=\"" << SvgNum(cell_h)
       << "\" rx=\"4\" fill=\"#fafafa\" stroke=\"#e8e8e8\"/>\n";
-    const double views_px = view_w[0] + kViewGap + view_w[1];
+    const double views_px = g.view_w[0] + kViewGap + g.view_w[1];
     const double vx0 = x0 + (cell_w - views_px) / 2;
-    DrawViews(s, p, f, k.kind, tree, vx0, y0 + kCellPad,
-              {scale, {h_lo[0], h_lo[1]}, {view_w[0], view_w[1]}, u_hi});
+    DrawViews(
+        s, p, g.figs[i], k.kind, tree, vx0, y0 + kCellPad,
+        {g.scale, {g.h_lo[0], g.h_lo[1]}, {g.view_w[0], g.view_w[1]}, g.u_hi});
     const double cx = x0 + cell_w / 2;
-    const double ty = y0 + kCellPad + figure_px + 8 + kSvgAscent * 12;
-    page.Text(cx, ty, lines[i][0], 12, Anchor::kMiddle, "font-weight=\"bold\"");
-    page.Text(cx, ty + kLinePx, lines[i][1], 11, Anchor::kMiddle,
+    const double ty = y0 + kCellPad + g.figure_px + 8 + kSvgAscent * 12;
+    page.Text(cx, ty, g.lines[i][0], 12, Anchor::kMiddle,
+              "font-weight=\"bold\"");
+    page.Text(cx, ty + kLinePx, g.lines[i][1], 11, Anchor::kMiddle,
               "fill=\"#333\"");
-    page.Text(cx, ty + 2 * kLinePx, lines[i][2], 11, Anchor::kMiddle,
+    page.Text(cx, ty + 2 * kLinePx, g.lines[i][2], 11, Anchor::kMiddle,
               std::string("fill=\"") + colour + "\"");
     s << "</g>\n";
   }
-  s << "</svg>\n";
-  return s.str();
 }
 
-std::string RenderFigureSvg(const SummaryPicture& p, double height_px) {
+}  // namespace
+
+std::string RenderSummarySvg(const SummaryPicture& p) {
   const Chosen chosen = Choose(p);
-  std::ostringstream s;
-  if (chosen.all.empty()) {
-    s << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"pose-figure\" "
-         "width=\"40\" height=\"40\" viewBox=\"0 0 40 40\"></svg>\n";
-    return s.str();
-  }
-  const SummaryKeyframe& k = chosen.all.front();
-  double floor = std::numeric_limits<double>::infinity();
-  for (const std::vector<P3>* set : {&k.points, &k.joints}) {
-    for (const P3& q : *set) {
-      if (Finite(q)) floor = std::min(floor, q[1]);
-    }
-  }
-  if (!std::isfinite(floor)) floor = 0;
-  const Figure f = Prepare(k, floor);
-  ViewFrame vf{};
-  double u_lo = 0, u_hi = 0;
-  for (int v = 0; v < 2; ++v) {
-    vf.h_lo[v] = f.any ? f.h_lo[v] : 0;
-    const double w = f.any ? f.h_hi[v] - f.h_lo[v] : 0;
-    vf.view_w[v] = w;
-    if (f.any)
-      u_lo = std::min(u_lo, f.u_lo[v]), u_hi = std::max(u_hi, f.u_hi[v]);
-  }
-  const double body_h = std::max(u_hi - u_lo, 1e-3);
-  vf.scale = std::max(height_px, 10.0) / body_h;
-  vf.u_hi = u_hi;
-  for (int v = 0; v < 2; ++v)
-    vf.view_w[v] = std::max(20.0, vf.view_w[v] * vf.scale);
-  const double pad = 4;
-  const double w = vf.view_w[0] + kViewGap + vf.view_w[1] + 2 * pad;
-  const double h = body_h * vf.scale + 2 * pad;
-  std::vector<const SummaryKeyframe*> one = {&k};
-  std::vector<std::pair<int, int>> tree;
-  if (p.bones.empty() && p.joint_bones.empty() && k.edges.empty())
-    tree = NeighbourTree(one);
-  char tip[200];
-  std::snprintf(tip, sizeof tip, "key-frame id %lld: %s at frame %d, %.3f s",
-                static_cast<long long>(k.id), ExtremumKindName(k.kind).data(),
-                k.frame, k.time_s);
-  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"pose-figure "
-    << ExtremumKindName(k.kind) << "\" width=\"" << Num(w) << "\" height=\""
-    << Num(h) << "\" viewBox=\"0 0 " << Num(w) << " " << Num(h)
-    << "\" role=\"img\">\n<title>" << tip;
-  if (!p.body_note.empty()) s << ". " << EscapeXml(SanitizeText(p.body_note));
-  s << "</title>\n";
-  DrawViews(s, p, f, k.kind, tree, pad, pad, vf);
-  s << "</svg>\n";
-  return s.str();
+  const HeaderLayout header = LayOutHeader(p, chosen);
+  const Plot plot = LayOutPlot(p, chosen.all, header);
+  const FigureGrid grid = LayOutFigures(chosen);
+  const FiguresHeading heading =
+      LayOutFiguresHeading(p, chosen, grid, plot.bottom);
+  const double height =
+      grid.drawn.empty()
+          ? plot.bottom + 70
+          : heading.figures_top + grid.rows * (grid.cell_h + kCellGap) + 20;
+
+  // The sections in the order their texts claim their places (the numbers
+  // keep clear of every text placed before them).
+  Page page;
+  WriteHeader(page, header, height);
+  WriteAxes(page, plot);
+  const Envelope env = WriteCurve(page, p, plot);
+  WriteUndrawn(page, chosen, plot);
+  const std::vector<Box> markers = WriteMarkers(page, grid.drawn, plot, env);
+  WriteNumbers(page, grid.drawn, plot, env, markers);
+  if (!grid.drawn.empty()) WriteFiguresHeading(page, heading, grid.scale);
+  WriteFigures(page, p, grid, heading.figures_top);
+  page.out << "</svg>\n";
+  return page.out.str();
 }
 
 }  // namespace kinesphere
