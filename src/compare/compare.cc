@@ -159,20 +159,7 @@ std::vector<int> Segment(const std::vector<double>& x,
   return cuts;
 }
 
-}  // namespace
-
-double AlignedTime(const Comparison& c, double a_s) {
-  if (c.warp.empty()) return a_s;
-  const double u = a_s * c.rate_hz;
-  if (u <= 0) return c.warp.front();
-  const int last = static_cast<int>(c.warp.size()) - 1;
-  if (u >= last) return c.warp.back();
-  const int k = static_cast<int>(u);
-  return c.warp[k] + (u - k) * (c.warp[k + 1] - c.warp[k]);
-}
-
-Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
-                                const CompareParams& p) {
+Status CheckParams(const CompareParams& p) {
   if (!(p.rate_hz > 0) || p.band_radius < 1 || p.max_segments < 1 ||
       !(p.match_window_s >= 0) || !(p.step_penalty >= 0) ||
       !(p.volume_weight >= 0))
@@ -180,23 +167,20 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
         "comparison parameters: rate_hz must be > 0, band_radius and "
         "max_segments >= 1, match_window_s, step_penalty and volume_weight "
         ">= 0");
-  Result<Prepared> pa = Prepare(a, p);
-  if (!pa.ok()) return pa.status().WithContext(a.name.empty() ? "A" : a.name);
-  Result<Prepared> pb = Prepare(b, p);
-  if (!pb.ok()) return pb.status().WithContext(b.name.empty() ? "B" : b.name);
-  if (pa->track.dim != pb->track.dim)
-    return Status::InvalidArgument(
-        "the two takes' pose features differ in length");
-  Comparison c;
-  c.rate_hz = p.rate_hz;
-  c.duration_a_s = (a.motion.frame_count - 1) / a.motion.fps;
-  c.duration_b_s = (b.motion.frame_count - 1) / b.motion.fps;
-  const int n = pa->track.n, m = pb->track.n, dim = pa->track.dim;
-  c.a_still_lead_s = pa->still.lead / p.rate_hz;
-  c.a_still_tail_s = pa->still.tail / p.rate_hz;
-  c.b_still_lead_s = pb->still.lead / p.rate_hz;
-  c.b_still_tail_s = pb->still.tail / p.rate_hz;
+  return Status::Ok();
+}
 
+// The two takes' sequences and the path that aligns them.
+struct Alignment {
+  DtwSequence a, b;
+  DtwPath path;
+  double step_penalty = 0;  // the cost of a step that holds one take still
+};
+
+// Aligns the prepared takes, whose tracks it moves into the sequences: the
+// cost of a cell scales the poses by their spread and counts the volumes
+// only when both takes have them; the still ends are left out.
+Alignment Align(Prepared* pa, Prepared* pb, const CompareParams& p) {
   DtwCost cost;
   cost.pose_scale =
       std::max(0.5 * (PoseSpread(pa->track) + PoseSpread(pb->track)), 1e-9);
@@ -210,36 +194,42 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
   opt.b_lead = pb->still.lead;
   opt.b_tail = pb->still.tail;
   opt.radius = p.band_radius;
-  const DtwSequence sa = ToSequence(std::move(pa->track));
-  const DtwSequence sb = ToSequence(std::move(pb->track));
-  const DtwPath path = AlignSequences(sa, sb, cost, opt);
-  c.dtw_cells = path.window_cells;
-  c.dtw_window_bytes = path.largest_window;
-  c.dtw_levels = path.levels;
+  Alignment al;
+  al.step_penalty = cost.step_penalty;
+  al.a = ToSequence(std::move(pa->track));
+  al.b = ToSequence(std::move(pb->track));
+  al.path = AlignSequences(al.a, al.b, cost, opt);
+  return al;
+}
 
-  // Path figures and the warp.
+// Path figures and the warp: the path in seconds, the mean pose distance
+// along it, the DTW cost per step, and for each sample of A the mean B
+// sample aligned with it (continued at slope 1 beyond the path's ends).
+void ReadPath(const DtwPath& path, const DtwSequence& sa, const DtwSequence& sb,
+              double step_penalty, double rate_hz, Comparison* c) {
+  const int n = sa.n, m = sb.n, dim = sa.dim;
   const int i0 = path.cells.front().first, i1 = path.cells.back().first;
   const int j0 = path.cells.front().second, j1 = path.cells.back().second;
   std::vector<double> sum(n, 0);
   std::vector<int> count(n, 0);
   double dist = 0;
-  c.path.reserve(path.cells.size());
+  c->path.reserve(path.cells.size());
   for (const auto& [i, j] : path.cells) {
-    c.path.emplace_back(i / p.rate_hz, j / p.rate_hz);
+    c->path.emplace_back(i / rate_hz, j / rate_hz);
     sum[i] += j;
     ++count[i];
     dist += L2(&sa.pose[static_cast<std::size_t>(i) * dim],
                &sb.pose[static_cast<std::size_t>(j) * dim], dim);
   }
-  c.cost = dist / path.cells.size();
+  c->cost = dist / path.cells.size();
   int off_diagonal = 0;
   for (std::size_t k = 1; k < path.cells.size(); ++k)
     off_diagonal += path.cells[k].first == path.cells[k - 1].first ||
                     path.cells[k].second == path.cells[k - 1].second;
-  c.dtw_cost = (path.total - off_diagonal * cost.step_penalty) /
-               ((i1 - i0 + 1) + (j1 - j0 + 1));
-  const double b_end = (m - 1) / p.rate_hz;
-  c.warp.assign(n, 0);
+  c->dtw_cost = (path.total - off_diagonal * step_penalty) /
+                ((i1 - i0 + 1) + (j1 - j0 + 1));
+  const double b_end = (m - 1) / rate_hz;
+  c->warp.assign(n, 0);
   for (int i = 0; i < n; ++i) {
     double bj;
     if (i < i0)
@@ -248,57 +238,70 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
       bj = sum[i1] / count[i1] + (i - i1);
     else
       bj = sum[i] / count[i];
-    c.warp[i] = std::clamp(bj / p.rate_hz, 0.0, b_end);
+    c->warp[i] = std::clamp(bj / rate_hz, 0.0, b_end);
   }
+}
 
-  // The moving part: A's aligned samples outside both takes' still ends
-  // (where a still pose against a still pose leaves the warp arbitrary).
-  int lo = std::max(i0, pa->still.lead);
-  int hi = std::min(i1, n - 1 - pa->still.tail);
-  const double b_lo = pb->still.lead / p.rate_hz;
-  const double b_hi = (m - 1 - pb->still.tail) / p.rate_hz;
-  while (lo < hi && c.warp[lo] < b_lo) ++lo;
-  while (hi > lo && c.warp[hi] > b_hi) --hi;
+// The moving part: A's aligned samples outside both takes' still ends
+// (where a still pose against a still pose leaves the warp arbitrary), and
+// the tempo over it. Returns its first and last sample of A.
+std::pair<int, int> FindMovingPart(const DtwPath& path,
+                                   const internal::StillEnds& still_a,
+                                   const internal::StillEnds& still_b, int n,
+                                   int m, double rate_hz, Comparison* c) {
+  const int i0 = path.cells.front().first, i1 = path.cells.back().first;
+  int lo = std::max(i0, still_a.lead);
+  int hi = std::min(i1, n - 1 - still_a.tail);
+  const double b_lo = still_b.lead / rate_hz;
+  const double b_hi = (m - 1 - still_b.tail) / rate_hz;
+  while (lo < hi && c->warp[lo] < b_lo) ++lo;
+  while (hi > lo && c->warp[hi] > b_hi) --hi;
   if (hi - lo < 2) lo = i0, hi = i1;
-  c.moving_from_s = lo / p.rate_hz;
-  c.moving_to_s = hi / p.rate_hz;
-  c.tempo_ratio =
-      hi > lo ? (c.warp[hi] - c.warp[lo]) * p.rate_hz / (hi - lo) : 1;
+  c->moving_from_s = lo / rate_hz;
+  c->moving_to_s = hi / rate_hz;
+  c->tempo_ratio =
+      hi > lo ? (c->warp[hi] - c->warp[lo]) * rate_hz / (hi - lo) : 1;
+  return {lo, hi};
+}
 
-  // Tempo segments over the moving part.
-  if (hi > lo) {
-    const int points = std::min(hi - lo + 1, 400);
-    std::vector<double> x(points), y(points);
-    for (int k = 0; k < points; ++k) {
-      const int i = lo + static_cast<int>(std::lround(double(k) * (hi - lo) /
-                                                      std::max(1, points - 1)));
-      x[k] = i / p.rate_hz;
-      y[k] = c.warp[i];
-    }
-    // Pieces of at least 1 s and a tenth of the aligned part, as few as fit
-    // the warp to within 0.1 s (or 1.5 samples) RMS.
-    const double step_s = (x.back() - x.front()) / std::max(1, points - 1);
-    const double min_s = std::max(1.0, 0.1 * (x.back() - x.front()));
-    const int min_len =
-        step_s > 0 ? static_cast<int>(std::ceil(min_s / step_s)) + 1 : 2;
-    const std::vector<int> cuts =
-        Segment(x, y, p.max_segments, min_len, std::max(0.1, 1.5 / p.rate_hz));
-    for (std::size_t s = 0; s + 1 < cuts.size(); ++s) {
-      TempoSegment seg;
-      seg.a_from_s = x[cuts[s]];
-      seg.a_to_s = x[cuts[s + 1]];
-      seg.b_from_s = y[cuts[s]];
-      seg.b_to_s = y[cuts[s + 1]];
-      seg.tempo_ratio =
-          seg.a_to_s > seg.a_from_s
-              ? (seg.b_to_s - seg.b_from_s) / (seg.a_to_s - seg.a_from_s)
-              : 1;
-      c.segments.push_back(seg);
-    }
+// Tempo segments over the moving part, samples lo..hi of A (lo < hi).
+void SegmentTempo(int lo, int hi, int max_segments, double rate_hz,
+                  Comparison* c) {
+  const int points = std::min(hi - lo + 1, 400);
+  std::vector<double> x(points), y(points);
+  for (int k = 0; k < points; ++k) {
+    const int i = lo + static_cast<int>(std::lround(double(k) * (hi - lo) /
+                                                    std::max(1, points - 1)));
+    x[k] = i / rate_hz;
+    y[k] = c->warp[i];
   }
+  // Pieces of at least 1 s and a tenth of the aligned part, as few as fit
+  // the warp to within 0.1 s (or 1.5 samples) RMS.
+  const double step_s = (x.back() - x.front()) / std::max(1, points - 1);
+  const double min_s = std::max(1.0, 0.1 * (x.back() - x.front()));
+  const int min_len =
+      step_s > 0 ? static_cast<int>(std::ceil(min_s / step_s)) + 1 : 2;
+  const std::vector<int> cuts =
+      Segment(x, y, max_segments, min_len, std::max(0.1, 1.5 / rate_hz));
+  for (std::size_t s = 0; s + 1 < cuts.size(); ++s) {
+    TempoSegment seg;
+    seg.a_from_s = x[cuts[s]];
+    seg.a_to_s = x[cuts[s + 1]];
+    seg.b_from_s = y[cuts[s]];
+    seg.b_to_s = y[cuts[s + 1]];
+    seg.tempo_ratio =
+        seg.a_to_s > seg.a_from_s
+            ? (seg.b_to_s - seg.b_from_s) / (seg.a_to_s - seg.a_from_s)
+            : 1;
+    c->segments.push_back(seg);
+  }
+}
 
-  // Key-frame pairs: same kind, within the window of the aligned time,
-  // closest first, each at most once.
+// Key-frame pairs: same kind, within the window of the aligned time,
+// closest first, each at most once (c->warp is set).
+void PairKeyframes(const CompareInput& a, const CompareInput& b,
+                   const Prepared& pa, const Prepared& pb, int dim,
+                   double match_window_s, Comparison* c) {
   std::vector<CompareKeyframe> ka = a.keyframes, kb = b.keyframes;
   auto by_time = [](const CompareKeyframe& x, const CompareKeyframe& y) {
     return x.time_s < y.time_s;
@@ -312,10 +315,10 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
   };
   std::vector<Candidate> cand;
   for (std::size_t ia = 0; ia < ka.size(); ++ia) {
-    aligned[ia] = AlignedTime(c, ka[ia].time_s);
+    aligned[ia] = AlignedTime(*c, ka[ia].time_s);
     for (std::size_t ib = 0; ib < kb.size(); ++ib) {
       const double gap = std::abs(kb[ib].time_s - aligned[ia]);
-      if (kb[ib].kind == ka[ia].kind && gap <= p.match_window_s)
+      if (kb[ib].kind == ka[ia].kind && gap <= match_window_s)
         cand.push_back({gap, static_cast<int>(ia), static_cast<int>(ib)});
     }
   }
@@ -336,16 +339,60 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
     pr.distance = kNaN;
     if (partner[ia] >= 0) {
       pr.b = kb[partner[ia]];
-      pr.label = PairLabel(c.matched++);
+      pr.label = PairLabel(c->matched++);
       pr.distance =
-          L2(pa->pose[pr.a.frame].data(), pb->pose[pr.b->frame].data(), dim);
+          L2(pa.pose[pr.a.frame].data(), pb.pose[pr.b->frame].data(), dim);
     }
-    c.pairs.push_back(std::move(pr));
+    c->pairs.push_back(std::move(pr));
   }
   for (std::size_t ib = 0; ib < kb.size(); ++ib)
-    if (!used[ib]) c.unmatched_b.push_back(kb[ib]);
+    if (!used[ib]) c->unmatched_b.push_back(kb[ib]);
   const std::size_t total = ka.size() + kb.size();
-  c.matched_share = total > 0 ? 2.0 * c.matched / total : 1;
+  c->matched_share = total > 0 ? 2.0 * c->matched / total : 1;
+}
+
+}  // namespace
+
+double AlignedTime(const Comparison& c, double a_s) {
+  if (c.warp.empty()) return a_s;
+  const double u = a_s * c.rate_hz;
+  if (u <= 0) return c.warp.front();
+  const int last = static_cast<int>(c.warp.size()) - 1;
+  if (u >= last) return c.warp.back();
+  const int k = static_cast<int>(u);
+  return c.warp[k] + (u - k) * (c.warp[k + 1] - c.warp[k]);
+}
+
+Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
+                                const CompareParams& p) {
+  KINESPHERE_RETURN_IF_ERROR(CheckParams(p));
+  Result<Prepared> pa = Prepare(a, p);
+  if (!pa.ok()) return pa.status().WithContext(a.name.empty() ? "A" : a.name);
+  Result<Prepared> pb = Prepare(b, p);
+  if (!pb.ok()) return pb.status().WithContext(b.name.empty() ? "B" : b.name);
+  if (pa->track.dim != pb->track.dim)
+    return Status::InvalidArgument(
+        "the two takes' pose features differ in length");
+  Comparison c;
+  c.rate_hz = p.rate_hz;
+  c.duration_a_s = (a.motion.frame_count - 1) / a.motion.fps;
+  c.duration_b_s = (b.motion.frame_count - 1) / b.motion.fps;
+  const int n = pa->track.n, m = pb->track.n, dim = pa->track.dim;
+  c.a_still_lead_s = pa->still.lead / p.rate_hz;
+  c.a_still_tail_s = pa->still.tail / p.rate_hz;
+  c.b_still_lead_s = pb->still.lead / p.rate_hz;
+  c.b_still_tail_s = pb->still.tail / p.rate_hz;
+
+  const Alignment al = Align(&pa.value(), &pb.value(), p);
+  const DtwPath& path = al.path;
+  c.dtw_cells = path.window_cells;
+  c.dtw_window_bytes = path.largest_window;
+  c.dtw_levels = path.levels;
+  ReadPath(path, al.a, al.b, al.step_penalty, p.rate_hz, &c);
+  const auto [lo, hi] =
+      FindMovingPart(path, pa->still, pb->still, n, m, p.rate_hz, &c);
+  if (hi > lo) SegmentTempo(lo, hi, p.max_segments, p.rate_hz, &c);
+  PairKeyframes(a, b, *pa, *pb, dim, p.match_window_s, &c);
   return c;
 }
 

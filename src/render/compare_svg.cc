@@ -171,12 +171,19 @@ void Markers(std::ostringstream& s, const Panel& p,
   }
 }
 
-}  // namespace
+// Both panels' frames: one volume scale for both, each on its own take's
+// time.
+struct Panels {
+  Panel a, b;
+  double dur_a = 1;  // A's duration, seconds (1 when it has none)
+  double xstep_a = 1, xstep_b = 1, ystep = 1;
+};
 
-std::string RenderCompareSvg(const ComparePicture& p) {
-  const double dur_a = p.a.fps > 0 && p.a.volume_l.size() > 1
-                           ? (p.a.volume_l.size() - 1) / p.a.fps
-                           : 1;
+Panels LayOutPanels(const ComparePicture& p) {
+  Panels ps;
+  ps.dur_a = p.a.fps > 0 && p.a.volume_l.size() > 1
+                 ? (p.a.volume_l.size() - 1) / p.a.fps
+                 : 1;
   const double dur_b = p.b.fps > 0 && p.b.volume_l.size() > 1
                            ? (p.b.volume_l.size() - 1) / p.b.fps
                            : 1;
@@ -187,17 +194,36 @@ std::string RenderCompareSvg(const ComparePicture& p) {
       if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
   if (!(hi >= lo)) lo = 0, hi = 1;
   if (hi - lo < 1e-9) lo -= 1, hi += 1;
-  const double ystep = NiceStep(hi - lo, 5);
-  Panel pa, pb;
+  ps.ystep = NiceStep(hi - lo, 5);
+  Panel& pa = ps.a;
+  Panel& pb = ps.b;
   pa.top = kTopA;
   pb.top = kTopA + kPanelHeight + kGap;
-  pa.y0 = pb.y0 = std::floor(lo / ystep) * ystep;
-  pa.y1 = pb.y1 = std::ceil(hi / ystep) * ystep;
-  const double xstep_a = NiceStep(dur_a, 10), xstep_b = NiceStep(dur_b, 10);
-  pa.x1 = std::max(xstep_a, std::ceil(dur_a / xstep_a - 1e-9) * xstep_a);
-  pb.x1 = std::max(xstep_b, std::ceil(dur_b / xstep_b - 1e-9) * xstep_b);
+  pa.y0 = pb.y0 = std::floor(lo / ps.ystep) * ps.ystep;
+  pa.y1 = pb.y1 = std::ceil(hi / ps.ystep) * ps.ystep;
+  ps.xstep_a = NiceStep(ps.dur_a, 10);
+  ps.xstep_b = NiceStep(dur_b, 10);
+  pa.x1 = std::max(ps.xstep_a,
+                   std::ceil(ps.dur_a / ps.xstep_a - 1e-9) * ps.xstep_a);
+  pb.x1 =
+      std::max(ps.xstep_b, std::ceil(dur_b / ps.xstep_b - 1e-9) * ps.xstep_b);
+  return ps;
+}
 
-  // Figures: one scale for all, from their height and width.
+// The pairs' figures: one scale for all, from their height and width, in
+// columns that wrap to the page width.
+struct PairGrid {
+  double fy_lo = 0;  // the lowest point of every figure: their ground
+  double scale = 0;  // px per metre
+  std::vector<std::array<double, 2>> mids;  // per pair, A's and B's x middle
+  double cell_w = 0, cell_h = 0, fig_h = 0;
+  int per_row = 1;
+  double top = 0;     // of the first row
+  double height = 0;  // of the page
+};
+
+PairGrid LayOutPairs(const ComparePicture& p, const Panels& ps) {
+  PairGrid g;
   double fy_lo = std::numeric_limits<double>::infinity(), fy_hi = -fy_lo;
   double max_w = 0;
   auto extent = [&](const SummaryKeyframe& k, double* mid) {
@@ -210,26 +236,31 @@ std::string RenderCompareSvg(const ComparePicture& p) {
     if (xh >= xl) max_w = std::max(max_w, xh - xl);
     *mid = xh >= xl ? (xl + xh) / 2 : 0;
   };
-  std::vector<std::array<double, 2>> mids(p.pairs.size());
+  g.mids.resize(p.pairs.size());
   for (std::size_t i = 0; i < p.pairs.size(); ++i) {
-    extent(p.pairs[i].a, &mids[i][0]);
-    extent(p.pairs[i].b, &mids[i][1]);
+    extent(p.pairs[i].a, &g.mids[i][0]);
+    extent(p.pairs[i].b, &g.mids[i][1]);
   }
+  g.fy_lo = fy_lo;
   // Each take's figures stand on their own ground: one body height.
   const double body_h = fy_hi >= fy_lo ? std::max(fy_hi - fy_lo, 1e-3) : 1;
   const double plot_w = kWidth - kLeft - kRight;
-  double scale = kFigureHeight / body_h;
-  if (max_w * scale + 16 > plot_w) scale = (plot_w - 16) / max_w;
-  const double cell_w = std::max(kMinCellWidth, max_w * scale + 16);
-  const int per_row = std::max(1, static_cast<int>(plot_w / cell_w));
-  const double fig_h = body_h * scale;
-  const double cell_h = 22 + fig_h + 14 + fig_h + 48;
-  const int rows = static_cast<int>((p.pairs.size() + per_row - 1) / per_row);
-  const double figures_top = pb.top + kPanelHeight + 80;
-  const double height =
-      figures_top + (p.pairs.empty() ? 30 : rows * cell_h + 20);
+  g.scale = kFigureHeight / body_h;
+  if (max_w * g.scale + 16 > plot_w) g.scale = (plot_w - 16) / max_w;
+  g.cell_w = std::max(kMinCellWidth, max_w * g.scale + 16);
+  g.per_row = std::max(1, static_cast<int>(plot_w / g.cell_w));
+  g.fig_h = body_h * g.scale;
+  g.cell_h = 22 + g.fig_h + 14 + g.fig_h + 48;
+  const int rows =
+      static_cast<int>((p.pairs.size() + g.per_row - 1) / g.per_row);
+  g.top = ps.b.top + kPanelHeight + 80;
+  g.height = g.top + (p.pairs.empty() ? 30 : rows * g.cell_h + 20);
+  return g;
+}
 
-  std::ostringstream s;
+// The document's start, both titles and the subtitle.
+void WriteHeader(std::ostringstream& s, const ComparePicture& p,
+                 double height) {
   s << "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
     << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" << kWidth
     << "\" height=\"" << Num(height) << "\" viewBox=\"0 0 " << kWidth << " "
@@ -241,135 +272,138 @@ std::string RenderCompareSvg(const ComparePicture& p) {
     << "<text class=\"title\" x=\"" << kLeft
     << "\" y=\"44\" font-size=\"15\" font-weight=\"bold\" fill=\"" << kColourB
     << "\">" << Escape(p.b.title) << "</text>\n";
-  {
-    char buf[200];
-    std::snprintf(buf, sizeof buf,
-                  "B takes %.3f s per second of A; mean pose distance %.3f; "
-                  "%zu pairs of key-frames",
-                  p.tempo_ratio, p.cost, p.pairs.size());
-    s << "<text x=\"" << kLeft << "\" y=\"64\" fill=\"#555\">" << buf
-      << "</text>\n";
-  }
+  char buf[200];
+  std::snprintf(buf, sizeof buf,
+                "B takes %.3f s per second of A; mean pose distance %.3f; "
+                "%zu pairs of key-frames",
+                p.tempo_ratio, p.cost, p.pairs.size());
+  s << "<text x=\"" << kLeft << "\" y=\"64\" fill=\"#555\">" << buf
+    << "</text>\n";
+}
 
-  // ----- Top panel: A, and B through the warp, on A's time.
-  Axes(s, pa, xstep_a, ystep, "time of A (s)");
-  {
-    std::vector<std::pair<double, double>> curve_a, warped;
-    for (std::size_t f = 0; f < p.a.volume_l.size(); ++f)
-      curve_a.emplace_back(f / p.a.fps, p.a.volume_l[f]);
-    for (const auto& [ta, tb] : p.warp) {
-      (void)tb;
-      warped.emplace_back(ta, CurveAt(p.b, Warp(p.warp, ta)));
-    }
-    warped.erase(std::unique(warped.begin(), warped.end(),
-                             [](const auto& x, const auto& y) {
-                               return x.first == y.first;
-                             }),
-                 warped.end());
-    Curve(s, pa, curve_a, "curve-a", kColourA, "");
-    Curve(s, pa, warped, "curve-b-warped", kColourB,
-          "stroke-dasharray=\"5 3\"");
-    std::vector<std::pair<double, double>> curve_b;
-    for (std::size_t f = 0; f < p.b.volume_l.size(); ++f)
-      curve_b.emplace_back(f / p.b.fps, p.b.volume_l[f]);
-    Axes(s, pb, xstep_b, ystep, "time of B (s)");
-    Curve(s, pb, curve_b, "curve-b", kColourB, "");
+// Top panel: A, and B through the warp, on A's time; then B's panel.
+void WritePanels(std::ostringstream& s, const ComparePicture& p,
+                 const Panels& ps) {
+  Axes(s, ps.a, ps.xstep_a, ps.ystep, "time of A (s)");
+  std::vector<std::pair<double, double>> curve_a, warped;
+  for (std::size_t f = 0; f < p.a.volume_l.size(); ++f)
+    curve_a.emplace_back(f / p.a.fps, p.a.volume_l[f]);
+  for (const auto& [ta, tb] : p.warp) {
+    (void)tb;
+    warped.emplace_back(ta, CurveAt(p.b, Warp(p.warp, ta)));
   }
-  // Legend.
-  {
-    const double lx = kLeft, ly = pa.top - 12;
-    s << "<g class=\"legend\"><line x1=\"" << lx << "\" y1=\"" << ly - 4
-      << "\" x2=\"" << lx + 24 << "\" y2=\"" << ly - 4 << "\" stroke=\""
-      << kColourA << "\" stroke-width=\"2\"/><text x=\"" << lx + 30 << "\" y=\""
-      << ly << "\">A</text><line x1=\"" << lx + 50 << "\" y1=\"" << ly - 4
-      << "\" x2=\"" << lx + 74 << "\" y2=\"" << ly - 4 << "\" stroke=\""
-      << kColourB
-      << "\" stroke-width=\"2\" stroke-dasharray=\"5 3\"/><text x=\"" << lx + 80
-      << "\" y=\"" << ly
-      << "\">B on A's time (through the warp)</text><polygon points=\""
-      << Triangle(lx + 300, ly - 4, ExtremumKind::kMax, 5) << "\" fill=\""
-      << kMaxColour << "\"/><text x=\"" << lx + 310 << "\" y=\"" << ly
-      << "\">max</text><polygon points=\""
-      << Triangle(lx + 350, ly - 4, ExtremumKind::kMin, 5) << "\" fill=\""
-      << kMinColour << "\"/><text x=\"" << lx + 360 << "\" y=\"" << ly
-      << "\">min (hollow: unpaired)</text></g>\n";
-  }
+  warped.erase(std::unique(warped.begin(), warped.end(),
+                           [](const auto& x, const auto& y) {
+                             return x.first == y.first;
+                           }),
+               warped.end());
+  Curve(s, ps.a, curve_a, "curve-a", kColourA, "");
+  Curve(s, ps.a, warped, "curve-b-warped", kColourB,
+        "stroke-dasharray=\"5 3\"");
+  std::vector<std::pair<double, double>> curve_b;
+  for (std::size_t f = 0; f < p.b.volume_l.size(); ++f)
+    curve_b.emplace_back(f / p.b.fps, p.b.volume_l[f]);
+  Axes(s, ps.b, ps.xstep_b, ps.ystep, "time of B (s)");
+  Curve(s, ps.b, curve_b, "curve-b", kColourB, "");
+}
 
-  // ----- Lines joining aligned moments, every second of A (about 60 at
-  // most), then the pairs.
-  {
-    const double y_from = pa.top + kPanelHeight + 40;  // below the axis label
-    const double y_to = pb.top - 4;
-    const double every = std::max(1.0, NiceStep(dur_a, 60));
-    s << "<g class=\"warp-lines\" stroke=\"#bbb\" stroke-width=\"0.8\">\n";
-    for (double t = 0; t <= dur_a + 1e-9 && !p.warp.empty(); t += every)
-      s << "<line class=\"warp-line\" x1=\"" << Num(pa.px(t)) << "\" y1=\""
-        << Num(y_from) << "\" x2=\"" << Num(pb.px(Warp(p.warp, t)))
-        << "\" y2=\"" << Num(y_to) << "\"/>\n";
-    s << "</g>\n";
-    for (const ComparePair& pr : p.pairs)
-      s << "<line class=\"pair-line\" x1=\"" << Num(pa.px(pr.a.time_s))
-        << "\" y1=\"" << Num(y_from) << "\" x2=\"" << Num(pb.px(pr.b.time_s))
-        << "\" y2=\"" << Num(y_to) << "\" stroke=\"" << KindColour(pr.a.kind)
-        << "\" stroke-width=\"1.6\"/>\n";
-  }
-  std::vector<std::pair<double, std::string>> la, lb;
-  for (const ComparePair& pr : p.pairs) {
-    la.emplace_back(pr.a.time_s, pr.label);
-    lb.emplace_back(pr.b.time_s, pr.label);
-  }
-  Markers(s, pa, p.a, la, "a");
-  Markers(s, pb, p.b, lb, "b");
+void WriteLegend(std::ostringstream& s, const Panel& pa) {
+  const double lx = kLeft, ly = pa.top - 12;
+  s << "<g class=\"legend\"><line x1=\"" << lx << "\" y1=\"" << ly - 4
+    << "\" x2=\"" << lx + 24 << "\" y2=\"" << ly - 4 << "\" stroke=\""
+    << kColourA << "\" stroke-width=\"2\"/><text x=\"" << lx + 30 << "\" y=\""
+    << ly << "\">A</text><line x1=\"" << lx + 50 << "\" y1=\"" << ly - 4
+    << "\" x2=\"" << lx + 74 << "\" y2=\"" << ly - 4 << "\" stroke=\""
+    << kColourB << "\" stroke-width=\"2\" stroke-dasharray=\"5 3\"/><text x=\""
+    << lx + 80 << "\" y=\"" << ly
+    << "\">B on A's time (through the warp)</text><polygon points=\""
+    << Triangle(lx + 300, ly - 4, ExtremumKind::kMax, 5) << "\" fill=\""
+    << kMaxColour << "\"/><text x=\"" << lx + 310 << "\" y=\"" << ly
+    << "\">max</text><polygon points=\""
+    << Triangle(lx + 350, ly - 4, ExtremumKind::kMin, 5) << "\" fill=\""
+    << kMinColour << "\"/><text x=\"" << lx + 360 << "\" y=\"" << ly
+    << "\">min (hollow: unpaired)</text></g>\n";
+}
 
-  // ----- The pairs' figures: A above B.
+// Lines joining aligned moments, every second of A (about 60 at most),
+// then the pairs.
+void WriteWarpLines(std::ostringstream& s, const ComparePicture& p,
+                    const Panels& ps) {
+  const Panel& pa = ps.a;
+  const Panel& pb = ps.b;
+  const double y_from = pa.top + kPanelHeight + 40;  // below the axis label
+  const double y_to = pb.top - 4;
+  const double every = std::max(1.0, NiceStep(ps.dur_a, 60));
+  s << "<g class=\"warp-lines\" stroke=\"#bbb\" stroke-width=\"0.8\">\n";
+  for (double t = 0; t <= ps.dur_a + 1e-9 && !p.warp.empty(); t += every)
+    s << "<line class=\"warp-line\" x1=\"" << Num(pa.px(t)) << "\" y1=\""
+      << Num(y_from) << "\" x2=\"" << Num(pb.px(Warp(p.warp, t))) << "\" y2=\""
+      << Num(y_to) << "\"/>\n";
+  s << "</g>\n";
+  for (const ComparePair& pr : p.pairs)
+    s << "<line class=\"pair-line\" x1=\"" << Num(pa.px(pr.a.time_s))
+      << "\" y1=\"" << Num(y_from) << "\" x2=\"" << Num(pb.px(pr.b.time_s))
+      << "\" y2=\"" << Num(y_to) << "\" stroke=\"" << KindColour(pr.a.kind)
+      << "\" stroke-width=\"1.6\"/>\n";
+}
+
+// One take's stick figure of a pair, seen from the front (w: 0 A, 1 B),
+// standing on its ground line at y = ground, centred on cx.
+void WriteFigure(std::ostringstream& s, const SummaryKeyframe& k, int w,
+                 double cx, double ground, double xmid, const PairGrid& g) {
+  auto fx = [&](double x) { return cx + (x - xmid) * g.scale; };
+  auto fy = [&](double y) { return ground - (y - g.fy_lo) * g.scale; };
+  const char* colour = w == 0 ? kColourA : kColourB;
+  s << "<g class=\"figure " << (w == 0 ? "a" : "b") << "\">\n<line x1=\""
+    << Num(cx - g.cell_w / 2 + 8) << "\" y1=\"" << Num(ground) << "\" x2=\""
+    << Num(cx + g.cell_w / 2 - 8) << "\" y2=\"" << Num(ground)
+    << "\" stroke=\"#ccc\"/>\n<g stroke=\"" << colour
+    << "\" stroke-width=\"2\" stroke-linecap=\"round\">\n";
+  const int np = static_cast<int>(k.points.size());
+  for (const auto& [e0, e1] : k.edges) {
+    if (e0 < 0 || e1 < 0 || e0 >= np || e1 >= np) continue;
+    const auto& q0 = k.points[e0];
+    const auto& q1 = k.points[e1];
+    if (!Finite(q0) || !Finite(q1)) continue;
+    s << "<line x1=\"" << Num(fx(q0[0])) << "\" y1=\"" << Num(fy(q0[1]))
+      << "\" x2=\"" << Num(fx(q1[0])) << "\" y2=\"" << Num(fy(q1[1]))
+      << "\"/>\n";
+  }
+  s << "</g>\n";
+  if (k.edges.empty())
+    for (const auto& q : k.points)
+      if (Finite(q))
+        s << "<circle cx=\"" << Num(fx(q[0])) << "\" cy=\"" << Num(fy(q[1]))
+          << "\" r=\"1.8\" fill=\"" << colour << "\"/>\n";
+  s << "</g>\n";
+}
+
+// The pairs' figures: A above B, with the pair's letter, both times and
+// the pose distance.
+void WritePairFigures(std::ostringstream& s, const ComparePicture& p,
+                      const PairGrid& g) {
   if (!p.pairs.empty())
-    s << "<text x=\"" << kLeft << "\" y=\"" << Num(figures_top - 16)
+    s << "<text x=\"" << kLeft << "\" y=\"" << Num(g.top - 16)
       << "\" font-weight=\"bold\">Paired key-frames, seen from the front "
          "(A above, B below; one scale)</text>\n";
   for (std::size_t i = 0; i < p.pairs.size(); ++i) {
     const ComparePair& pr = p.pairs[i];
-    const int row = static_cast<int>(i) / per_row;
-    const int col = static_cast<int>(i) % per_row;
-    const double cx = kLeft + (col + 0.5) * cell_w;
-    const double top = figures_top + row * cell_h;
+    const int row = static_cast<int>(i) / g.per_row;
+    const int col = static_cast<int>(i) % g.per_row;
+    const double cx = kLeft + (col + 0.5) * g.cell_w;
+    const double top = g.top + row * g.cell_h;
     s << "<text x=\"" << Num(cx) << "\" y=\"" << Num(top + 12)
       << "\" text-anchor=\"middle\" font-weight=\"bold\" font-size=\"14\" "
          "fill=\""
       << KindColour(pr.a.kind) << "\">" << Escape(pr.label) << "</text>\n";
     for (int w = 0; w < 2; ++w) {
-      const SummaryKeyframe& k = w == 0 ? pr.a : pr.b;
-      const double ground = top + 22 + fig_h + w * (fig_h + 14);
-      const double xmid = mids[i][w];
-      auto fx = [&](double x) { return cx + (x - xmid) * scale; };
-      auto fy = [&](double y) { return ground - (y - fy_lo) * scale; };
-      const char* colour = w == 0 ? kColourA : kColourB;
-      s << "<g class=\"figure " << (w == 0 ? "a" : "b") << "\">\n<line x1=\""
-        << Num(cx - cell_w / 2 + 8) << "\" y1=\"" << Num(ground) << "\" x2=\""
-        << Num(cx + cell_w / 2 - 8) << "\" y2=\"" << Num(ground)
-        << "\" stroke=\"#ccc\"/>\n<g stroke=\"" << colour
-        << "\" stroke-width=\"2\" stroke-linecap=\"round\">\n";
-      const int np = static_cast<int>(k.points.size());
-      for (const auto& [e0, e1] : k.edges) {
-        if (e0 < 0 || e1 < 0 || e0 >= np || e1 >= np) continue;
-        const auto& q0 = k.points[e0];
-        const auto& q1 = k.points[e1];
-        if (!Finite(q0) || !Finite(q1)) continue;
-        s << "<line x1=\"" << Num(fx(q0[0])) << "\" y1=\"" << Num(fy(q0[1]))
-          << "\" x2=\"" << Num(fx(q1[0])) << "\" y2=\"" << Num(fy(q1[1]))
-          << "\"/>\n";
-      }
-      s << "</g>\n";
-      if (k.edges.empty())
-        for (const auto& q : k.points)
-          if (Finite(q))
-            s << "<circle cx=\"" << Num(fx(q[0])) << "\" cy=\"" << Num(fy(q[1]))
-              << "\" r=\"1.8\" fill=\"" << colour << "\"/>\n";
-      s << "</g>\n";
+      const double ground = top + 22 + g.fig_h + w * (g.fig_h + 14);
+      WriteFigure(s, w == 0 ? pr.a : pr.b, w, cx, ground, g.mids[i][w], g);
     }
     char buf[96];
     std::snprintf(buf, sizeof buf, "A %.2f s / B %.2f s", pr.a.time_s,
                   pr.b.time_s);
-    const double below = top + 22 + 2 * fig_h + 14;
+    const double below = top + 22 + 2 * g.fig_h + 14;
     s << "<text x=\"" << Num(cx) << "\" y=\"" << Num(below + 16)
       << "\" text-anchor=\"middle\" font-size=\"11\">" << buf << "</text>\n";
     std::snprintf(buf, sizeof buf, "%s, distance %.2f",
@@ -378,6 +412,26 @@ std::string RenderCompareSvg(const ComparePicture& p) {
       << "\" text-anchor=\"middle\" font-size=\"11\" fill=\""
       << KindColour(pr.a.kind) << "\">" << buf << "</text>\n";
   }
+}
+
+}  // namespace
+
+std::string RenderCompareSvg(const ComparePicture& p) {
+  const Panels panels = LayOutPanels(p);
+  const PairGrid grid = LayOutPairs(p, panels);
+  std::ostringstream s;
+  WriteHeader(s, p, grid.height);
+  WritePanels(s, p, panels);
+  WriteLegend(s, panels.a);
+  WriteWarpLines(s, p, panels);
+  std::vector<std::pair<double, std::string>> la, lb;
+  for (const ComparePair& pr : p.pairs) {
+    la.emplace_back(pr.a.time_s, pr.label);
+    lb.emplace_back(pr.b.time_s, pr.label);
+  }
+  Markers(s, panels.a, p.a, la, "a");
+  Markers(s, panels.b, p.b, lb, "b");
+  WritePairFigures(s, p, grid);
   s << "</svg>\n";
   return s.str();
 }
