@@ -11,6 +11,7 @@
 #include <string_view>
 #include <vector>
 
+#include "util/file_io.h"
 #include "util/nearest_name.h"
 #include "util/text_util.h"
 
@@ -301,6 +302,15 @@ CLI::Validator PositiveNumber(bool or_zero) {
         return "";
       },
       or_zero ? "NUMBER >= 0" : "NUMBER > 0");
+}
+
+CLI::Validator ExistingFile() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        Status kind = internal::CheckRegularFile(v);
+        return kind.ok() ? std::string() : kind.message();
+      },
+      "FILE");
 }
 
 }  // namespace kinesphere::cli

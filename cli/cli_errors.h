@@ -57,6 +57,11 @@ CLI::Validator WholeNumber(long long min, long long max);
 // is not a number", "--window: must be above 0".
 CLI::Validator PositiveNumber(bool or_zero = false);
 
+// A regular file that exists (after following links): "--metadata:
+// notes.csv: no such file or directory", "...: is a FIFO (named pipe), not
+// a regular file".
+CLI::Validator ExistingFile();
+
 }  // namespace kinesphere::cli
 
 #endif  // KINESPHERE_CLI_CLI_ERRORS_H_

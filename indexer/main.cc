@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 
+#include "cli/cli_errors.h"
 #include "kinesphere/ingest.h"
 #include "kinesphere/version.h"
 
@@ -130,7 +131,7 @@ int main(int argc, char** argv) {
   app.add_option("-j,--jobs", o.jobs,
                  "threads, each reading, indexing or writing to the catalog in "
                  "turn; -j1 does all on one thread (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kinesphere::cli::WholeNumber(0, 4096));
   app.add_option("--unit", unit,
                  "length unit of the files, overriding what is stated or "
                  "inferred from the performer's height: mm, cm, m, in, cmu "
@@ -143,7 +144,7 @@ int main(int argc, char** argv) {
   app.add_option("--asf", o.read.asf_path,
                  "ASF skeleton for every .amc file (default: the one beside "
                  "each)")
-      ->check(CLI::ExistingFile);
+      ->check(kinesphere::cli::ExistingFile());
   app.add_option("--hull", hull,
                  "volume: prism = floor hull area x height (the paper), 3d = "
                  "3-D convex hull")
@@ -161,7 +162,7 @@ int main(int argc, char** argv) {
                  "catalog remembers it and reads it again on every run while "
                  "it exists (edit it and re-run: the new values apply). "
                  "Repeatable; without PATHs, only the manifests are applied")
-      ->check(CLI::ExistingFile)
+      ->check(kinesphere::cli::ExistingFile())
       ->allow_extra_args(false);  // one FILE per --metadata: PATHs follow
   app.add_option("--metadata-forget", o.metadata_forget,
                  "stop reading this remembered manifest and drop the values "
@@ -194,7 +195,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return kinesphere::cli::ReportParseError(app, e, argc, argv);
   }
   if (remove_opt->count() > 0) {
     // PATHs given with --remove (after --, say) are performances too. A

@@ -131,5 +131,27 @@ TEST(CliErrors, HelpAndVersionAreNoErrors) {
   }
 }
 
+// An option naming a file says what is there instead, as the programs'
+// own errors do ("no such file or directory", not CLI11's "File does not
+// exist").
+TEST(CliErrors, ExistingFileSaysWhatIsThere) {
+  CLI::App app{"test", "kinesphere-index"};
+  std::string manifest;
+  app.add_option("--metadata", manifest)->check(ExistingFile());
+  auto error = [&](const std::string& path) -> std::string {
+    const char* argv[] = {"kinesphere-index", "--metadata", path.c_str()};
+    try {
+      app.parse(3, argv);
+    } catch (const CLI::ParseError& e) {
+      return DescribeParseError(app, e, 3, argv);
+    }
+    return "parsed";
+  };
+  EXPECT_EQ(error("/no/such/notes.csv"),
+            "--metadata: /no/such/notes.csv: no such file or directory");
+  EXPECT_EQ(error("/"), "--metadata: /: is a directory, not a regular file");
+  EXPECT_EQ(error("/etc/passwd"), "parsed");
+}
+
 }  // namespace
 }  // namespace kinesphere::cli

@@ -202,6 +202,26 @@ TEST(Programs, IndexerRemoveDryRunAndDoubleDash) {
       3u);
 }
 
+// Issue 19, polish: kinesphere-index says command-line errors in its own
+// voice, in one line, exit status 2.
+TEST(Programs, IndexerSaysCommandLineErrorsInItsVoice) {
+  Archive a;
+  for (const auto& [args, said] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"-j abc x",
+            "kinesphere-index: --jobs: 'abc' is not a whole number"},
+           {"--unit parsec x",
+            "kinesphere-index: --unit: 'parsec' is not one of mm, cm, m, in, "
+            "cmu"},
+           {"--metadata /no/such.csv x",
+            "kinesphere-index: --metadata: /no/such.csv: no such file or "
+            "directory"}}) {
+    CommandResult r = Index(a.db(), args);
+    EXPECT_EQ(r.exit_code, 2) << Describe(r);
+    EXPECT_EQ(r.err, said + "\n") << Describe(r);
+  }
+}
+
 // Issue 19.4 through the programs: list --unreadable and the status column.
 TEST(Programs, ListShowsTakesWhoseFilesNoLongerRead) {
   Archive a;
