@@ -459,22 +459,7 @@ class BvhParser {
         Kinematics(frame.data(), positions_.data() + base, rot.data());
         ++data_frames_;
       } else if (n != 0) {
-        // A short last line is a truncated file: keep the complete frames.
-        bool last = true;
-        for (std::size_t k = eol; k < text_.size(); ++k)
-          if (!IsSpace(text_[k])) {
-            last = false;
-            break;
-          }
-        if (!last || n > C) {
-          // The frame number counts the line's first C values as a frame
-          // when it has more than C (as this message always has).
-          const std::size_t frame_no = data_frames_ + (n > C ? 1 : 0);
-          return Status::Corrupt(
-              path_ + ":" + std::to_string(line) + ":1: expected " +
-              std::to_string(C) + " channel values on frame " +
-              std::to_string(frame_no) + "'s line, found " + std::to_string(n));
-        }
+        KINESPHERE_RETURN_IF_ERROR(CheckShortLine(eol, line, n));
         truncated = true;
         last_line_start = line;
         last_line_values = n;
@@ -489,17 +474,45 @@ class BvhParser {
                           std::to_string(C) +
                           " values, file truncated?): it was dropped");
     }
-    if (static_cast<double>(data_frames_) != declared_frames_) {
-      TextPosition p = PositionOf(text_, frames_at_);
-      char declared[32];
-      std::snprintf(declared, sizeof declared, "%.0f", declared_frames_);
-      warnings_.push_back(path_ + ":" + std::to_string(p.line) +
-                          ": 'Frames:' declares " + declared +
-                          " frames but the file holds " +
-                          std::to_string(data_frames_) +
-                          " complete ones; all complete frames were indexed");
+    WarnOfFrameCount();
+    return Status::Ok();
+  }
+
+  // A frame line of `n` values, not channel_count_, ending at `eol` (line
+  // number `line`): OK when it is the last line and short, a truncated
+  // file whose complete frames are kept; else Corrupt.
+  Status CheckShortLine(std::size_t eol, std::size_t line,
+                        std::size_t n) const {
+    const std::size_t C = static_cast<std::size_t>(channel_count_);
+    bool last = true;
+    for (std::size_t k = eol; k < text_.size(); ++k)
+      if (!IsSpace(text_[k])) {
+        last = false;
+        break;
+      }
+    if (!last || n > C) {
+      // The frame number counts the line's first C values as a frame
+      // when it has more than C (as this message always has).
+      const std::size_t frame_no = data_frames_ + (n > C ? 1 : 0);
+      return Status::Corrupt(
+          path_ + ":" + std::to_string(line) + ":1: expected " +
+          std::to_string(C) + " channel values on frame " +
+          std::to_string(frame_no) + "'s line, found " + std::to_string(n));
     }
     return Status::Ok();
+  }
+
+  // A warning when the frames read are not the 'Frames:' count.
+  void WarnOfFrameCount() {
+    if (static_cast<double>(data_frames_) == declared_frames_) return;
+    TextPosition p = PositionOf(text_, frames_at_);
+    char declared[32];
+    std::snprintf(declared, sizeof declared, "%.0f", declared_frames_);
+    warnings_.push_back(path_ + ":" + std::to_string(p.line) +
+                        ": 'Frames:' declares " + declared +
+                        " frames but the file holds " +
+                        std::to_string(data_frames_) +
+                        " complete ones; all complete frames were indexed");
   }
 
   // A static reference root: a ROOT with zero OFFSET whose channels never
