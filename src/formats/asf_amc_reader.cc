@@ -188,8 +188,7 @@ class AmcFrames {
             const std::string& asf_path, std::size_t asf_bytes,
             const ReadLimits& limits, const Skeleton& sk,
             const PointOrder& points, const ChannelLayout& layout, Motion* m)
-      : path_(path),
-        text_(text),
+      : text_(text),
         asf_path_(asf_path),
         file_bytes_(text.size() + asf_bytes),
         r_(path, text),
@@ -219,7 +218,6 @@ class AmcFrames {
   Status ReadBoneLine(const Line& line);
   Status Finish();
 
-  const std::string& path_;
   std::string_view text_;
   const std::string& asf_path_;
   const std::size_t file_bytes_;  // both files'
