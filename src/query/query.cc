@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -193,16 +192,6 @@ SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
   return pic;
 }
 
-Status WriteSummarySvg(const std::string& path, const SummaryPicture& pic) {
-  // A FIFO there would block the write until someone reads it.
-  KINESPHERE_RETURN_IF_ERROR(internal::CheckRegularOrAbsent(path));
-  std::ofstream f(path, std::ios::binary);
-  f << RenderSummarySvg(pic);
-  f.close();
-  if (!f) return Status::IOError(path + ": cannot write the SVG");
-  return Status::Ok();
-}
-
 }  // namespace
 
 std::optional<OutputFormat> ParseOutputFormat(const std::string& name) {
@@ -222,6 +211,10 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   // Copies are counted among all performances, whatever the filter keeps.
   const std::map<std::int64_t, CopyGroup> groups = CopyGroupsOf(*all);
   std::vector<PerformanceRecord> kept = Passing(*all, o.filter);
+  // Nothing passes: a KEY no take has (a typo) is said, with the columns.
+  if (kept.empty() && !o.filter.empty() && !all->empty())
+    KINESPHERE_RETURN_IF_ERROR(
+        CheckFilterColumns(o.filter, MetadataColumns(*all)));
   std::string copies_of;  // "performance 12 and its copies", for the table
   if (!o.copies_of.empty()) {
     Result<PerformanceRecord> of = (*c)->FindOne(o.copies_of);
@@ -551,10 +544,17 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
         internal::EscapeControl(p.unreadable_reason) +
         "), so its curve and key-frames were dropped; restore or fix the "
         "file and re-run kinesphere-index");
-  if (!o.svg_path.empty())
-    KINESPHERE_RETURN_IF_ERROR(WriteSummarySvg(
-        o.svg_path, SummaryPictureOf(p, *curve, summary->skeleton, *kfs,
-                                     o.svg_max_keyframes)));
+  if (!o.svg_path.empty()) {
+    const std::string svg = RenderSummarySvg(SummaryPictureOf(
+        p, *curve, summary->skeleton, *kfs, o.svg_max_keyframes));
+    // "-": the picture is the answer, on `out`.
+    if (o.svg_path == "-") {
+      out << svg;
+      return Status::Ok();
+    }
+    KINESPHERE_RETURN_IF_ERROR(
+        internal::WriteFileBytes(o.svg_path, svg, "SVG"));
+  }
 
   switch (o.format) {
     case OutputFormat::kJson:
