@@ -25,8 +25,9 @@ struct sqlite3;
 namespace kinesphere {
 
 namespace internal {
-class StatementCache;          // src/store/catalog.cc
+class StatementCache;          // src/store/sqlite_stmt.h
 class BackgroundCheckpointer;  // src/store/checkpointer.h
+class WriteTransaction;        // src/store/write_transaction.h
 }  // namespace internal
 
 struct PerformanceRecord {
@@ -403,6 +404,7 @@ class Catalog {
   static std::string IdsFilePath(const std::string& catalog_path);
 
  private:
+  friend class internal::WriteTransaction;  // Exec
   Catalog(sqlite3* db, std::string path, bool writable);
   // Checks the version (and, at version 0, that the file holds no tables)
   // in the current transaction; `*version` gets it.

@@ -14,7 +14,7 @@
 
 namespace kinesphere {
 
-class Status {
+class [[nodiscard]] Status {
  public:
   enum class Code {
     kOk = 0,
@@ -74,7 +74,7 @@ class Status {
 // Either a value or a failed Status. Accessing value() of a failed Result is
 // programmer misuse and throws std::logic_error.
 template <typename T>
-class Result {
+class [[nodiscard]] Result {
  public:
   Result(T value) : value_(std::move(value)) {}  // NOLINT: implicit by design
   Result(Status status) : status_(std::move(status)) {  // NOLINT
