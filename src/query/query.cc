@@ -15,8 +15,8 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
-#include "kinesphere/take.h"
 #include "kinesphere/summary_svg.h"
+#include "kinesphere/take.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
 #include "util/text_util.h"
@@ -284,6 +284,10 @@ Status RunList(const ListOptions& o, std::ostream& out) {
       std::vector<std::vector<std::string>> rows;
       int with_copies = 0;
       std::set<std::int64_t> shown_groups;
+      // The copies column only when a listed take has copies.
+      const bool any_copies =
+          std::any_of(list->begin(), list->end(),
+                      [&](const auto& p) { return groups.count(p.id) > 0; });
       // Notes are long: the table leaves them to summary and the formats.
       std::vector<std::string> shown;
       for (const std::string& k : columns)
@@ -301,8 +305,8 @@ Status RunList(const ListOptions& o, std::ostream& out) {
                                         std::to_string(p.frames),
                                         FpsText(p.fps),
                                         DurationText(p.frames, p.fps),
-                                        std::to_string(p.selected_keyframes),
-                                        copies};
+                                        std::to_string(p.selected_keyframes)};
+        if (any_copies) row.push_back(copies);
         if (unreadable > 0)
           row.push_back(p.unreadable() ? "unreadable since " +
                                              p.unreadable_since.substr(0, 10)
@@ -311,9 +315,13 @@ Status RunList(const ListOptions& o, std::ostream& out) {
           row.push_back(internal::FitWidth(MetadataValue(p.metadata, k), 24));
         rows.push_back(std::move(row));
       }
-      std::vector<std::string> header = {
-          "id", "path", "frames", "fps", "duration_s", "keyframes", "copies"};
-      std::vector<bool> numeric = {true, false, true, true, true, true, false};
+      std::vector<std::string> header = {"id",  "path",       "frames",
+                                         "fps", "duration_s", "keyframes"};
+      std::vector<bool> numeric = {true, false, true, true, true, true};
+      if (any_copies) {
+        header.push_back("copies");
+        numeric.push_back(false);
+      }
       if (unreadable > 0) {
         header.push_back("status");
         numeric.push_back(false);
