@@ -242,6 +242,8 @@ TEST(Programs, ListAsTableJsonAndCsv) {
   for (const char* col :
        {"id", "path", "frames", "fps", "duration_s", "keyframes"})
     EXPECT_NE(lines[0].find(col), std::string::npos) << lines[0];
+  // No take has a copy: no copies column.
+  EXPECT_EQ(lines[0].find("copies"), std::string::npos) << lines[0];
   EXPECT_NE(table.out.find("4 performances"), std::string::npos) << table.out;
   for (const char* n :
        {"noh/hagoromo.bvh", "kabuki/shakkyo.bvh", "solo.bvh", "minimal.bvh"})
