@@ -935,6 +935,29 @@ TEST(PoseSearch, MixedVersionsSearchTheNewestAndSaySo) {
   EXPECT_NE(notes.find("2 performances"), std::string::npos) << notes;
 }
 
+// Issue 19, polish: one take left out was "1 performances still have".
+TEST(PoseSearch, RegressionOneTakeLeftOutIsSaidInTheSingular) {
+  SynthArchive a;
+  DowngradeToVersion1(a.db);
+  IngestOptions io;
+  io.db_path = a.db;
+  io.paths = {a.dir.file("takes/take0.bvh"), a.dir.file("takes/take1.bvh"),
+              a.dir.file("takes/take2.bvh")};
+  ASSERT_TRUE(Ingest(io).ok());
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.file = a.dir.file("takes/take3.bvh");
+  o.frame = 30;
+  Result<PoseAnswer> r = FindPose(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  std::string notes;
+  for (const std::string& n : r->notes) notes += n + "\n";
+  EXPECT_NE(notes.find("1 performance still has pose descriptors of an older "
+                       "version and was not searched: re-index it"),
+            std::string::npos)
+      << notes;
+}
+
 // The Bandai take re-proportioned as another performer (legs x1.15, arms
 // x0.9) and renamed to CMU's joint names finds the original at the same
 // moment (within 2 frames) for >= 95% of its key-frames, among other takes

@@ -26,6 +26,7 @@
 #include "search/row_sketch.h"
 #include "search/searcher.h"
 #include "util/file_io.h"
+#include "util/text_output.h"
 
 namespace kinesphere {
 namespace {
@@ -126,10 +127,13 @@ Result<int> ChooseVersion(Catalog& cat, PoseIndexCache* cache,
   for (const auto& [v, count] : *versions)
     if (v < version) older += count;
   if (older > 0)
-    notes->push_back(std::to_string(older) +
-                     " performances still have pose descriptors of an older "
-                     "version and were not searched: re-index them "
-                     "(kinesphere-index PATH...)");
+    notes->push_back(
+        internal::Count(older, "performance") +
+        (older == 1 ? " still has pose descriptors of an older version and "
+                      "was not searched: re-index it"
+                    : " still have pose descriptors of an older version and "
+                      "were not searched: re-index them") +
+        " (kinesphere-index PATH...)");
   if (version < kDescriptorVersion)
     notes->push_back(
         "this catalog's pose descriptors are version " +
