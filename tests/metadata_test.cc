@@ -258,8 +258,8 @@ TEST(ParseManifest, RegressionWarningsAreCappedAndCounted) {
   ASSERT_EQ(m.warnings.size(), kMaxManifestWarnings + 1);
   EXPECT_NE(m.warnings[0].find("m.csv:2: no path"), std::string::npos);
   EXPECT_EQ(m.warnings.back(),
-            "m.csv: 4900 more warnings like these are not shown (the first "
-            "100 are)");
+            "m.csv:5001: 4900 more warnings, up to this line, are not shown "
+            "(the first 100 are)");
 }
 
 // A value of megabytes was copied to every take a glob row names; a path

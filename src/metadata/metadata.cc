@@ -383,19 +383,24 @@ Manifest ParseManifest(std::string_view text, const std::string& shown,
   // At most kMaxManifestWarnings are kept (a file of a million bad lines
   // would otherwise make a million messages); the rest are counted.
   std::size_t unshown = 0;
+  int last_unshown = 0;
   auto warn = [&](int line, const std::string& what) {
     if (m.warnings.size() >= kMaxManifestWarnings) {
       ++unshown;
+      last_unshown = std::max(last_unshown, line);
       return;
     }
     m.warnings.push_back(shown + ":" + std::to_string(line) + ": " + what);
   };
+  // The count names the line of the last warning not shown, so that it
+  // sorts after the others where warnings are ordered by line.
   auto finish = [&] {
     if (unshown > 0)
-      m.warnings.push_back(shown + ": " + std::to_string(unshown) +
-                           " more warnings like these are not shown (the "
-                           "first " +
-                           std::to_string(kMaxManifestWarnings) + " are)");
+      m.warnings.push_back(
+          shown + ":" + std::to_string(last_unshown) + ": " +
+          std::to_string(unshown) +
+          " more warnings, up to this line, are not shown (the first " +
+          std::to_string(kMaxManifestWarnings) + " are)");
   };
   if (text.size() >= 2 && ((text[0] == '\xff' && text[1] == '\xfe') ||
                            (text[0] == '\xfe' && text[1] == '\xff'))) {
