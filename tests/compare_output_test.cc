@@ -3,6 +3,7 @@
 // exiting 2.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -10,6 +11,9 @@
 #include <sstream>
 #include <string>
 
+#include "kinesphere/compare.h"
+#include "kinesphere/descriptor.h"
+#include "kinesphere/query.h"
 #include "synth/synth.h"
 #include "test_support.h"
 
@@ -177,6 +181,107 @@ TEST(CompareOutput, BadInputIsOneClearLineAndExitTwo) {
                a.path("gone.bvh") + ": the file is gone");
   expect_error("master.bvh", "B is required");
   expect_error("master.bvh x/student.bvh --window -1", "--window");
+}
+
+// The figure of one take of a pair, its <g class="figure a|b"> element.
+std::string FigureElement(const std::string& svg, char which) {
+  const std::string open = std::string("<g class=\"figure ") + which + "\">";
+  const std::size_t from = svg.find(open);
+  if (from == std::string::npos) return "";
+  // The figure's group holds one inner group (its bones): it ends at the
+  // second "</g>" after it.
+  std::size_t end = svg.find("</g>", from);
+  end = svg.find("</g>", end + 4);
+  return svg.substr(from, end + 4 - from);
+}
+
+int Occurrences(const std::string& text, const std::string& part) {
+  int n = 0;
+  for (std::size_t at = text.find(part); at != std::string::npos;
+       at = text.find(part, at + 1))
+    ++n;
+  return n;
+}
+
+// A key-frame of marker data missing one marker (LTOE, the left toe's only
+// marker) still shows the rest of the body in the comparison: its 16 other
+// canonical bones, as the summary draws them. (The comparison drew no
+// joints at all when any marker was missing, only the markers as dots.)
+TEST(CompareOutput, RegressionAFigureMissingAMarkerStillHasItsOtherJoints) {
+  // Plug-in Gait, metres, y up, the performer facing +z.
+  const std::vector<std::pair<std::string, std::array<float, 3>>> markers = {
+      {"LFHD", {0.05f, 1.70f, 0.08f}},   {"RFHD", {-0.05f, 1.70f, 0.08f}},
+      {"LBHD", {0.05f, 1.70f, -0.06f}},  {"RBHD", {-0.05f, 1.70f, -0.06f}},
+      {"C7", {0, 1.50f, -0.06f}},        {"T10", {0, 1.30f, -0.10f}},
+      {"CLAV", {0, 1.45f, 0.06f}},       {"STRN", {0, 1.30f, 0.10f}},
+      {"RBAK", {-0.08f, 1.35f, -0.10f}}, {"LSHO", {0.18f, 1.45f, 0}},
+      {"LELB", {0.22f, 1.15f, 0}},       {"LWRA", {0.24f, 0.90f, 0.02f}},
+      {"LWRB", {0.22f, 0.90f, -0.02f}},  {"LFIN", {0.25f, 0.82f, 0}},
+      {"RSHO", {-0.18f, 1.45f, 0}},      {"RELB", {-0.22f, 1.15f, 0}},
+      {"RWRA", {-0.24f, 0.90f, 0.02f}},  {"RWRB", {-0.22f, 0.90f, -0.02f}},
+      {"RFIN", {-0.25f, 0.82f, 0}},      {"LASI", {0.12f, 1.00f, 0.08f}},
+      {"RASI", {-0.12f, 1.00f, 0.08f}},  {"LPSI", {0.05f, 1.02f, -0.10f}},
+      {"RPSI", {-0.05f, 1.02f, -0.10f}}, {"LTHI", {0.14f, 0.75f, 0.02f}},
+      {"LKNE", {0.12f, 0.50f, 0}},       {"LTIB", {0.12f, 0.30f, 0.02f}},
+      {"LANK", {0.12f, 0.08f, 0}},       {"LHEE", {0.12f, 0.05f, -0.06f}},
+      {"LTOE", {0.12f, 0.04f, 0.12f}},   {"RTHI", {-0.14f, 0.75f, 0.02f}},
+      {"RKNE", {-0.12f, 0.50f, 0}},      {"RTIB", {-0.12f, 0.30f, 0.02f}},
+      {"RANK", {-0.12f, 0.08f, 0}},      {"RHEE", {-0.12f, 0.05f, -0.06f}},
+      {"RTOE", {-0.12f, 0.04f, 0.12f}}};
+  PerformanceComparison pc;
+  pc.a.id = 1;
+  pc.b.id = 2;
+  for (PerformanceRecord* p : {&pc.a, &pc.b}) {
+    p->path = "/takes/" + std::to_string(p->id) + ".c3d";
+    p->up = "y";
+    p->fps = 30;
+    p->frames = 30;
+  }
+  pc.curve_a.volume_l.assign(30, 500);
+  pc.curve_b.volume_l.assign(30, 500);
+  KeyframeRecord ka, kb;
+  ka.id = 10;
+  kb.id = 20;
+  for (KeyframeRecord* k : {&ka, &kb}) {
+    k->frame = 15;
+    k->time_s = 0.5;
+    k->kind = ExtremumKind::kMax;
+    k->volume_l = 500;
+  }
+  const float nan = std::nanf("");
+  for (const auto& [name, q] : markers) {
+    pc.skeleton_a.push_back({name, -1});
+    kb.points.insert(kb.points.end(), q.begin(), q.end());
+    if (name == "LTOE")
+      ka.points.insert(ka.points.end(), {nan, nan, nan});
+    else
+      ka.points.insert(ka.points.end(), q.begin(), q.end());
+  }
+  pc.skeleton_b = pc.skeleton_a;
+  pc.keyframes_a = {ka};
+  pc.keyframes_b = {kb};
+  KeyframePair pair;
+  pair.label = "a";
+  pair.a = {ka.id, ka.frame, ka.time_s, ka.kind, ka.volume_l};
+  pair.b = CompareKeyframe{kb.id, kb.frame, kb.time_s, kb.kind, kb.volume_l};
+  pair.b_aligned_time_s = 0.5;
+  pair.distance = 0.1;
+  pc.comparison.pairs = {pair};
+  pc.comparison.matched = 1;
+  pc.comparison.path = {{0, 0}, {1, 1}};
+  pc.comparison.duration_a_s = pc.comparison.duration_b_s = 29.0 / 30;
+
+  const std::string svg = CompareSvg(pc);
+  std::string why;
+  ASSERT_TRUE(testing::WellFormedXml(svg, &why)) << why;
+  const std::string a = FigureElement(svg, 'a'), b = FigureElement(svg, 'b');
+  ASSERT_FALSE(a.empty()) << svg;
+  ASSERT_FALSE(b.empty()) << svg;
+  const int bones = static_cast<int>(CanonicalBones().size());  // 17
+  // One <line> is the figure's ground; the others are bones.
+  EXPECT_EQ(Occurrences(b, "<line"), 1 + bones) << b;
+  EXPECT_EQ(Occurrences(a, "<line"), 1 + bones - 1) << a;  // not ankle-toe
+  EXPECT_EQ(Occurrences(a, "<circle"), 0) << a;
 }
 
 }  // namespace

@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
-#include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -17,6 +16,7 @@
 #include "kinesphere/descriptor.h"
 #include "kinesphere/summary_svg.h"
 #include "kinesphere/take.h"
+#include "query/figures.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
 #include "util/text_util.h"
@@ -29,6 +29,7 @@ using internal::CsvField;
 using internal::DurationText;
 using internal::Fixed;
 using internal::FpsText;
+using internal::JsonNumber;
 using internal::PrintJson;
 using internal::PrintTable;
 using nlohmann::json;
@@ -64,9 +65,6 @@ std::string MetadataValue(const Metadata& m, const std::string& key) {
   return it == m.end() ? std::string() : it->second;
 }
 
-// A JSON number, or null for NaN (no volume).
-json Num(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
-
 // Opens the catalog for reading only (never creating or changing it); says
 // on `notes` when it is read as an immutable file.
 Result<std::unique_ptr<Catalog>> OpenForReading(const std::string& db,
@@ -75,25 +73,6 @@ Result<std::unique_ptr<Catalog>> OpenForReading(const std::string& db,
   if (c.ok() && notes && !(*c)->read_only_note().empty())
     *notes << "note: " << (*c)->read_only_note() << '\n';
   return c;
-}
-
-// The canonical joints of one frame (y-up metres) that can be formed from
-// the points present: each joint on its own, so that a frame missing some
-// markers still shows the rest of the body. Missing joints are NaN.
-std::vector<std::array<double, 3>> PartialJoints(
-    const std::vector<double>& yup, const std::vector<std::uint8_t>& present,
-    const SkeletonMap& map) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  std::vector<std::array<double, 3>> joints(kCanonicalJointCount,
-                                            {nan, nan, nan});
-  for (int j = 0; j < kCanonicalJointCount; ++j) {
-    SkeletonMap one = map;
-    one.points.fill(map.points[j]);  // every joint is joint j
-    auto r = CanonicalJointPositions(yup.data(), present.size(), present.data(),
-                                     one, Unit::kMetre);
-    if (r.ok()) joints[j] = (*r)[j];
-  }
-  return joints;
 }
 
 // The picture of a performance: its stored points (metres, the file's axes)
@@ -124,26 +103,20 @@ SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
   pic.fps = p.fps;
   pic.volume_l = curve.volume_l;
   pic.max_keyframes = max_keyframes;
-  std::vector<std::string> names;
-  for (std::size_t i = 0; i < skeleton.size(); ++i) {
-    names.push_back(skeleton[i].name);
-    if (skeleton[i].parent >= 0)
-      pic.bones.emplace_back(skeleton[i].parent, static_cast<int>(i));
-  }
-  pic.markers = pic.bones.empty();
-  if (pic.markers) pic.point_names = names;
-  const UpAxis up = ParseUpAxis(p.up).value_or(UpAxis::kY);
-  Result<SkeletonMap> map = MapSkeleton(names);
-  if (map.ok() && pic.markers) {
+  const internal::FigureBody body = internal::FigureBodyOf(skeleton, p.up);
+  pic.bones = body.bones;
+  pic.markers = body.markers;
+  if (pic.markers) pic.point_names = body.point_names;
+  if (body.map && pic.markers) {
     for (const auto& [a, b] : CanonicalBones())
       pic.joint_bones.emplace_back(static_cast<int>(a), static_cast<int>(b));
-  } else if (!map.ok() && pic.markers) {
-    pic.body_note = "Skeleton unknown: " + map.status().message() +
+  } else if (!body.map && pic.markers) {
+    pic.body_note = "Skeleton unknown: " + body.unmapped_why +
                     ". The markers are joined to their nearest neighbours, "
                     "seen along the file's axes (the facing is unknown).";
-  } else if (!map.ok()) {
+  } else if (!body.map) {
     pic.body_note = "The joints do not map onto the canonical body (" +
-                    map.status().message() +
+                    body.unmapped_why +
                     "), so the figures are seen along the file's axes, not "
                     "turned to face the viewer.";
   }
@@ -157,30 +130,9 @@ SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
     s.area_m2 = k.area_m2;
     s.height_m = k.height_m;
     s.prominence_l = k.prominence_l;
-    std::vector<double> yup;
-    std::vector<std::uint8_t> present;
-    for (std::size_t i = 0; i + 2 < k.points.size(); i += 3) {
-      const double x = k.points[i], y = k.points[i + 1], z = k.points[i + 2];
-      const std::array<double, 3> q = ToYUp({x, y, z}, up);
-      yup.insert(yup.end(), q.begin(), q.end());
-      present.push_back(std::isfinite(x) && std::isfinite(y) &&
-                        std::isfinite(z));
-    }
-    std::array<double, 2> turn = {1, 0};
-    if (map.ok()) {
-      Result<std::array<double, 2>> r =
-          FrontViewRotation(yup.data(), present.size(), present.data(), *map);
-      if (r.ok()) turn = *r;
-    }
-    const auto turned = [&](double x, double y,
-                            double z) -> std::array<double, 3> {
-      return {x * turn[0] + z * turn[1], y, -x * turn[1] + z * turn[0]};
-    };
-    for (std::size_t i = 0; i + 2 < yup.size(); i += 3)
-      s.points.push_back(turned(yup[i], yup[i + 1], yup[i + 2]));
-    if (map.ok() && pic.markers)
-      for (const auto& j : PartialJoints(yup, present, *map))
-        s.joints.push_back(turned(j[0], j[1], j[2]));
+    internal::Figure figure = internal::FigureOf(body, k.points);
+    s.points = std::move(figure.points);
+    s.joints = std::move(figure.joints);
     pic.keyframes.push_back(std::move(s));
   }
   if (!reread.ok())
@@ -201,23 +153,27 @@ std::optional<OutputFormat> ParseOutputFormat(const std::string& name) {
   return std::nullopt;
 }
 
-Status RunList(const ListOptions& o, std::ostream& out) {
-  Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path, o.notes);
-  if (!c.ok()) return c.status();
-  Catalog::ReadScope snapshot(**c);
-  KINESPHERE_RETURN_IF_ERROR(snapshot.status());
-  Result<std::vector<PerformanceRecord>> all = (*c)->List();
-  if (!all.ok()) return all.status();
-  // Copies are counted among all performances, whatever the filter keeps.
-  const std::map<std::int64_t, CopyGroup> groups = CopyGroupsOf(*all);
-  std::vector<PerformanceRecord> kept = Passing(*all, o.filter);
+namespace {
+
+// The performances `list` shows of `all` (the whole catalog): those that
+// pass the filter, then --copies-of's group, then --unreadable's.
+struct Listed {
+  std::vector<PerformanceRecord> kept;
+  // What --copies-of and --unreadable kept, for the table ("performance
+  // 12 and its copies, those whose files no longer read"); empty: all.
+  std::string which;
+};
+Result<Listed> SelectListed(Catalog& cat, const ListOptions& o,
+                            const std::vector<PerformanceRecord>& all) {
+  Listed l;
+  l.kept = Passing(all, o.filter);
   // Nothing passes: a KEY no take has (a typo) is said, with the columns.
-  if (kept.empty() && !o.filter.empty() && !all->empty())
+  if (l.kept.empty() && !o.filter.empty() && !all.empty())
     KINESPHERE_RETURN_IF_ERROR(
-        CheckFilterColumns(o.filter, MetadataColumns(*all)));
-  std::string copies_of;  // "performance 12 and its copies", for the table
+        CheckFilterColumns(o.filter, MetadataColumns(all)));
+  std::vector<PerformanceRecord>& kept = l.kept;
   if (!o.copies_of.empty()) {
-    Result<PerformanceRecord> of = (*c)->FindOne(o.copies_of);
+    Result<PerformanceRecord> of = cat.FindOne(o.copies_of);
     if (!of.ok())
       return of.status().WithMessage("--copies-of: " + of.status().message());
     kept.erase(std::remove_if(kept.begin(), kept.end(),
@@ -227,131 +183,154 @@ Status RunList(const ListOptions& o, std::ostream& out) {
                                         p.content_hash != of->content_hash);
                               }),
                kept.end());
-    copies_of = "performance " + std::to_string(of->id) + " and its copies";
+    l.which = "performance " + std::to_string(of->id) + " and its copies";
   }
   if (o.unreadable_only) {
     kept.erase(std::remove_if(
                    kept.begin(), kept.end(),
                    [](const PerformanceRecord& p) { return !p.unreadable(); }),
                kept.end());
-    copies_of += std::string(copies_of.empty() ? "" : ", ") +
-                 "those whose files no longer read";
+    l.which += std::string(l.which.empty() ? "" : ", ") +
+               "those whose files no longer read";
   }
+  return l;
+}
+
+void WriteListCsv(const std::vector<PerformanceRecord>& list,
+                  std::ostream& out) {
+  const std::vector<std::string> columns = MetadataColumns(list);
+  out << "id,path,frames,fps,duration_s,keyframe_count,"
+         "raw_extrema_count,unreadable_since";
+  for (const std::string& k : columns) out << ',' << CsvField(k);
+  out << '\n';
+  for (const auto& p : list) {
+    out << p.id << ',' << CsvField(p.path) << ',' << p.frames << ','
+        << Fixed(p.fps, 3) << ',' << Fixed(p.duration_s(), 3) << ','
+        << p.selected_keyframes << ',' << p.keyframes << ','
+        << p.unreadable_since;
+    for (const std::string& k : columns)
+      out << ',' << CsvField(MetadataValue(p.metadata, k));
+    out << '\n';
+  }
+}
+
+// The list as a table, then a line of how many it lists of `total`, and of
+// their copies and unreadable files. `listed.kept` is not empty.
+void WriteListTable(const ListOptions& o, const Listed& listed,
+                    std::size_t total,
+                    const std::map<std::int64_t, CopyGroup>& groups,
+                    std::ostream& out) {
+  const std::vector<PerformanceRecord>* list = &listed.kept;
   const int unreadable = static_cast<int>(
-      std::count_if(kept.begin(), kept.end(),
+      std::count_if(list->begin(), list->end(),
                     [](const PerformanceRecord& p) { return p.unreadable(); }));
+  std::vector<std::vector<std::string>> rows;
+  int with_copies = 0;
+  std::set<std::int64_t> shown_groups;
+  // The copies column only when a listed take has copies.
+  const bool any_copies =
+      std::any_of(list->begin(), list->end(),
+                  [&](const auto& p) { return groups.count(p.id) > 0; });
+  // Notes are long: the table leaves them to summary and the formats.
+  std::vector<std::string> shown;
+  for (const std::string& k : MetadataColumns(*list))
+    if (k != "notes") shown.push_back(k);
+  for (const auto& p : *list) {
+    std::string copies;
+    if (auto it = groups.find(p.id); it != groups.end()) {
+      copies = std::to_string(it->second.count - 1) + " (group " +
+               std::to_string(it->second.id) + ")";
+      ++with_copies;
+      shown_groups.insert(it->second.id);
+    }
+    std::vector<std::string> row = {
+        std::to_string(p.id),          p.path,
+        std::to_string(p.frames),      FpsText(p.fps),
+        DurationText(p.frames, p.fps), std::to_string(p.selected_keyframes)};
+    if (any_copies) row.push_back(copies);
+    if (unreadable > 0)
+      row.push_back(p.unreadable()
+                        ? "unreadable since " + p.unreadable_since.substr(0, 10)
+                        : "ok");
+    for (const std::string& k : shown)
+      row.push_back(internal::FitWidth(MetadataValue(p.metadata, k), 24));
+    rows.push_back(std::move(row));
+  }
+  std::vector<std::string> header = {"id",  "path",       "frames",
+                                     "fps", "duration_s", "keyframes"};
+  std::vector<bool> numeric = {true, false, true, true, true, true};
+  if (any_copies) {
+    header.push_back("copies");
+    numeric.push_back(false);
+  }
+  if (unreadable > 0) {
+    header.push_back("status");
+    numeric.push_back(false);
+  }
+  for (const std::string& k : shown) {
+    header.push_back(k);
+    numeric.push_back(false);
+  }
+  PrintTable(out, header, rows, numeric);
+  out << Count(static_cast<long long>(list->size()), "performance");
+  if (!o.filter.empty() || !listed.which.empty()) {
+    std::string which = listed.which;
+    if (!o.filter.empty())
+      which += (which.empty() ? "" : ", ") + o.filter.Describe();
+    out << " of " << total << " (" << which << ")";
+  }
+  if (with_copies > 0)
+    out << "; " << with_copies << " of them in "
+        << Count(static_cast<long long>(shown_groups.size()), "copy group")
+        << " (the same recording at several paths; list --copies-of ID "
+           "lists one group)";
+  if (unreadable > 0)
+    out << "; " << unreadable
+        << (unreadable == 1 ? " whose file no longer reads"
+                            : " whose files no longer read")
+        << " (kept with id and metadata, no key-frames until it reads "
+           "again; summary ID says why)";
+  out << '\n';
+}
+
+}  // namespace
+
+Status RunList(const ListOptions& o, std::ostream& out) {
+  Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path, o.notes);
+  if (!c.ok()) return c.status();
+  Catalog::ReadScope snapshot(**c);
+  KINESPHERE_RETURN_IF_ERROR(snapshot.status());
+  Result<std::vector<PerformanceRecord>> all = (*c)->List();
+  if (!all.ok()) return all.status();
+  // Copies are counted among all performances, whatever the filter keeps.
+  const std::map<std::int64_t, CopyGroup> groups = CopyGroupsOf(*all);
+  Result<Listed> listed = SelectListed(**c, o, *all);
+  if (!listed.ok()) return listed.status();
+  const std::vector<PerformanceRecord>& list = listed->kept;
   const std::size_t total = all->size();
-  const std::vector<PerformanceRecord>* list = &kept;
-  const std::vector<std::string> columns = MetadataColumns(*list);
   switch (o.format) {
     case OutputFormat::kJson:
-      out << ListJson(*list, groups);
+      out << ListJson(list, groups);
       break;
     case OutputFormat::kCsv:
-      out << "id,path,frames,fps,duration_s,keyframe_count,"
-             "raw_extrema_count,unreadable_since";
-      for (const std::string& k : columns) out << ',' << CsvField(k);
-      out << '\n';
-      for (const auto& p : *list) {
-        out << p.id << ',' << CsvField(p.path) << ',' << p.frames << ','
-            << Fixed(p.fps, 3) << ',' << Fixed(p.duration_s(), 3) << ','
-            << p.selected_keyframes << ',' << p.keyframes << ','
-            << p.unreadable_since;
-        for (const std::string& k : columns)
-          out << ',' << CsvField(MetadataValue(p.metadata, k));
-        out << '\n';
-      }
+      WriteListCsv(list, out);
       break;
-    case OutputFormat::kTable: {
-      if (total == 0) {
+    case OutputFormat::kTable:
+      if (total == 0)
         out << "The catalog " << o.db_path
             << " holds no performances yet: index some with "
                "kinesphere-index.\n";
-        break;
-      }
-      if (list->empty() && o.unreadable_only && o.filter.empty()) {
+      else if (list.empty() && o.unreadable_only && o.filter.empty())
         out << "No take of the catalog is unreadable (of " << total
             << ": every file read when last indexed).\n";
-        break;
-      }
-      if (list->empty()) {
+      else if (list.empty())
         out << "No performance matches " << o.filter.Describe() << " (of "
             << total
             << " in the catalog; list without --where/--tag shows them "
                "all, with their metadata).\n";
-        break;
-      }
-      std::vector<std::vector<std::string>> rows;
-      int with_copies = 0;
-      std::set<std::int64_t> shown_groups;
-      // The copies column only when a listed take has copies.
-      const bool any_copies =
-          std::any_of(list->begin(), list->end(),
-                      [&](const auto& p) { return groups.count(p.id) > 0; });
-      // Notes are long: the table leaves them to summary and the formats.
-      std::vector<std::string> shown;
-      for (const std::string& k : columns)
-        if (k != "notes") shown.push_back(k);
-      for (const auto& p : *list) {
-        std::string copies;
-        if (auto it = groups.find(p.id); it != groups.end()) {
-          copies = std::to_string(it->second.count - 1) + " (group " +
-                   std::to_string(it->second.id) + ")";
-          ++with_copies;
-          shown_groups.insert(it->second.id);
-        }
-        std::vector<std::string> row = {std::to_string(p.id),
-                                        p.path,
-                                        std::to_string(p.frames),
-                                        FpsText(p.fps),
-                                        DurationText(p.frames, p.fps),
-                                        std::to_string(p.selected_keyframes)};
-        if (any_copies) row.push_back(copies);
-        if (unreadable > 0)
-          row.push_back(p.unreadable() ? "unreadable since " +
-                                             p.unreadable_since.substr(0, 10)
-                                       : "ok");
-        for (const std::string& k : shown)
-          row.push_back(internal::FitWidth(MetadataValue(p.metadata, k), 24));
-        rows.push_back(std::move(row));
-      }
-      std::vector<std::string> header = {"id",  "path",       "frames",
-                                         "fps", "duration_s", "keyframes"};
-      std::vector<bool> numeric = {true, false, true, true, true, true};
-      if (any_copies) {
-        header.push_back("copies");
-        numeric.push_back(false);
-      }
-      if (unreadable > 0) {
-        header.push_back("status");
-        numeric.push_back(false);
-      }
-      for (const std::string& k : shown) {
-        header.push_back(k);
-        numeric.push_back(false);
-      }
-      PrintTable(out, header, rows, numeric);
-      out << Count(static_cast<long long>(list->size()), "performance");
-      if (!o.filter.empty() || !copies_of.empty()) {
-        std::string which = copies_of;
-        if (!o.filter.empty())
-          which += (which.empty() ? "" : ", ") + o.filter.Describe();
-        out << " of " << total << " (" << which << ")";
-      }
-      if (with_copies > 0)
-        out << "; " << with_copies << " of them in "
-            << Count(static_cast<long long>(shown_groups.size()), "copy group")
-            << " (the same recording at several paths; list --copies-of ID "
-               "lists one group)";
-      if (unreadable > 0)
-        out << "; " << unreadable
-            << (unreadable == 1 ? " whose file no longer reads"
-                                : " whose files no longer read")
-            << " (kept with id and metadata, no key-frames until it reads "
-               "again; summary ID says why)";
-      out << '\n';
+      else
+        WriteListTable(o, *listed, total, groups, out);
       break;
-    }
   }
   return Status::Ok();
 }
@@ -498,10 +477,10 @@ std::string SummaryJson(const PerformanceSummary& s) {
                    {"frame", k.frame},
                    {"time_s", k.time_s},
                    {"kind", std::string(ExtremumKindName(k.kind))},
-                   {"volume_l", Num(k.volume_l)},
-                   {"area_m2", Num(k.area_m2)},
-                   {"height_m", Num(k.height_m)},
-                   {"prominence_l", Num(k.prominence_l)},
+                   {"volume_l", JsonNumber(k.volume_l)},
+                   {"area_m2", JsonNumber(k.area_m2)},
+                   {"height_m", JsonNumber(k.height_m)},
+                   {"prominence_l", JsonNumber(k.prominence_l)},
                    {"selected", k.selected}});
   std::ostringstream out;
   PrintJson(out, json{{"performance", perf}, {"keyframes", arr}});
@@ -524,6 +503,138 @@ Result<std::string> KeyframeFigureSvg(Catalog& cat, std::int64_t keyframe_id) {
       SummaryPictureOf(*p, VolumeCurve{}, *skel, {*k}, /*max_keyframes=*/0));
 }
 
+namespace {
+
+// The take's metadata repeats on every row (after the key-frame's
+// columns), so that the rows of several summaries can be joined.
+void WriteSummaryCsv(const PerformanceSummary& s, std::ostream& out) {
+  const PerformanceRecord& p = s.performance;
+  const std::vector<std::string> columns = MetadataColumns({p});
+  out << "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
+         "prominence_l,selected";
+  for (const std::string& key : columns) out << ',' << CsvField(key);
+  out << '\n';
+  for (const auto& k : s.keyframes) {
+    out << p.id << ',' << k.id << ',' << k.frame << ',' << Fixed(k.time_s, 4)
+        << ',' << ExtremumKindName(k.kind) << ',' << Fixed(k.volume_l, 3) << ','
+        << Fixed(k.area_m2, 4) << ',' << Fixed(k.height_m, 4) << ','
+        << Fixed(k.prominence_l, 3) << ',' << (k.selected ? 1 : 0);
+    for (const std::string& key : columns)
+      out << ',' << CsvField(MetadataValue(p.metadata, key));
+    out << '\n';
+  }
+}
+
+// The table's facts above the key-frames: the take, its metadata, copies,
+// why it cannot be searched or drawn, warnings, key-frame counts.
+void WriteSummaryFacts(const PerformanceSummary& s, bool all,
+                       std::ostream& out) {
+  const PerformanceRecord& p = s.performance;
+  int no_volume = 0;
+  for (double v : s.curve.volume_l)
+    if (!std::isfinite(v)) ++no_volume;
+  out << "performance " << p.id << ": " << p.path << '\n'
+      << "  " << p.format << ", " << Count(p.frames, "frame") << " at "
+      << FpsText(p.fps) << " fps (" << DurationText(p.frames, p.fps) << " s), "
+      << Count(p.points, "body point") << "\n"
+      << "  unit " << p.unit << " (" << p.unit_source << "), up " << p.up
+      << " (" << p.up_source << "), volume: "
+      << (p.hull == "3d" ? "3-D convex hull" : "floor hull prism") << '\n';
+  if (no_volume > 0)
+    out << "  " << Count(no_volume, "frame")
+        << (no_volume == 1 ? " has" : " have")
+        << " no volume (fewer than 3 points present)\n";
+  if (p.frames_with_gaps > 0)
+    out << "  " << Count(p.frames_with_gaps, "frame")
+        << " had missing points (gaps)\n";
+  for (const std::string& key : MetadataColumns({p})) {
+    std::string value = MetadataValue(p.metadata, key);
+    if (key == "tags") {
+      value.clear();
+      for (const std::string& t : SplitTags(p.metadata.at(key)))
+        value += (value.empty() ? "" : ", ") + t;
+    }
+    out << "  " << key << ": " << internal::EscapeControl(value) << '\n';
+  }
+  for (const auto& [id, path] : s.copies)
+    out << "  the same recording (byte-identical) as performance " << id << ": "
+        << path << '\n';
+  if (s.copy_count > static_cast<int>(s.copies.size()))
+    out << "  ... and "
+        << Count(s.copy_count - static_cast<long long>(s.copies.size()),
+                 "more copy", "more copies")
+        << " (copy group " << *s.copy_group << ", " << s.copy_count + 1
+        << " performances; kinesphere-query list --copies-of " << p.id
+        << " lists them all)\n";
+  if (p.unreadable()) {
+    out << "  UNREADABLE since " << p.unreadable_since
+        << ": the file no longer reads, so its key-frames and curve "
+           "were dropped (its id and metadata are kept; the next "
+           "kinesphere-index after the file is restored or fixed gives "
+           "them back):\n    "
+        << internal::EscapeControl(p.unreadable_reason) << '\n';
+  } else if (s.no_descriptors) {
+    out << "  no pose descriptors (pose and similar cannot use this "
+           "take): "
+        << *s.no_descriptors << '\n';
+  }
+  for (const auto& w : p.warnings) out << "  warning: " << w << '\n';
+  out << "  " << Count(p.selected_keyframes, "key-frame") << " selected of "
+      << Count(p.keyframes, "raw volume extremum", "raw volume extrema")
+      << (all ? "; showing every raw extremum" : "") << "\n\n";
+}
+
+// The facts, then one row per key-frame (with `all`, whether selected).
+void WriteSummaryTable(const PerformanceSummary& s, bool all,
+                       std::ostream& out) {
+  WriteSummaryFacts(s, all, out);
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& k : s.keyframes) {
+    std::vector<std::string> r = {
+        std::to_string(k.id), std::to_string(k.frame),
+        Fixed(k.time_s, 3),   std::string(ExtremumKindName(k.kind)),
+        Fixed(k.volume_l, 1), Fixed(k.area_m2, 3),
+        Fixed(k.height_m, 3), Fixed(k.prominence_l, 1)};
+    if (all) r.push_back(k.selected ? "yes" : "no");
+    rows.push_back(std::move(r));
+  }
+  std::vector<std::string> header = {"id",       "frame",       "time_s",
+                                     "kind",     "volume_l",    "area_m2",
+                                     "height_m", "prominence_l"};
+  std::vector<bool> numeric = {true, true, true, false, true, true, true, true};
+  if (all) {
+    header.push_back("selected");
+    numeric.push_back(false);
+  }
+  PrintTable(out, header, rows, numeric);
+}
+
+// --svg: the picture, to its file, or with "-" to `out`; an unreadable
+// take has none (NotFound, saying why).
+Status WriteSummaryPicture(const SummaryOptions& o, const PerformanceSummary& s,
+                           std::ostream& out) {
+  const PerformanceRecord& p = s.performance;
+  if (p.unreadable())
+    return Status::NotFound(
+        "performance " + std::to_string(p.id) + " (" +
+        internal::EscapeControl(p.path) +
+        ") has no picture: its file no "
+        "longer reads (since " +
+        p.unreadable_since + ": " +
+        internal::EscapeControl(p.unreadable_reason) +
+        "), so its curve and key-frames were dropped; restore or fix the "
+        "file and re-run kinesphere-index");
+  const std::string svg = SummarySvg(s, o.svg_max_keyframes);
+  // "-": the picture is the answer, on `out`.
+  if (o.svg_path == "-") {
+    out << svg;
+    return Status::Ok();
+  }
+  return internal::WriteFileBytes(o.svg_path, svg, "SVG");
+}
+
+}  // namespace
+
 Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   Result<std::unique_ptr<Catalog>> c = OpenForReading(o.db_path, o.notes);
   if (!c.ok()) return c.status();
@@ -536,133 +647,20 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   if (!found.ok()) return found.status();
   Result<PerformanceSummary> summary = LoadSummary(cat, *found, o.all);
   if (!summary.ok()) return summary.status();
-  const PerformanceRecord& p = summary->performance;
-  const std::vector<KeyframeRecord>* kfs = &summary->keyframes;
-  const VolumeCurve* curve = &summary->curve;
-  int no_volume = 0;
-  for (double v : curve->volume_l)
-    if (!std::isfinite(v)) ++no_volume;
-  if (!o.svg_path.empty() && p.unreadable())
-    return Status::NotFound(
-        "performance " + std::to_string(p.id) + " (" +
-        internal::EscapeControl(p.path) +
-        ") has no picture: its file no "
-        "longer reads (since " +
-        p.unreadable_since + ": " +
-        internal::EscapeControl(p.unreadable_reason) +
-        "), so its curve and key-frames were dropped; restore or fix the "
-        "file and re-run kinesphere-index");
   if (!o.svg_path.empty()) {
-    const std::string svg = RenderSummarySvg(SummaryPictureOf(
-        p, *curve, summary->skeleton, *kfs, o.svg_max_keyframes));
-    // "-": the picture is the answer, on `out`.
-    if (o.svg_path == "-") {
-      out << svg;
-      return Status::Ok();
-    }
-    KINESPHERE_RETURN_IF_ERROR(
-        internal::WriteFileBytes(o.svg_path, svg, "SVG"));
+    KINESPHERE_RETURN_IF_ERROR(WriteSummaryPicture(o, *summary, out));
+    if (o.svg_path == "-") return Status::Ok();  // the picture was the answer
   }
-
   switch (o.format) {
     case OutputFormat::kJson:
       out << SummaryJson(*summary);
       break;
-    case OutputFormat::kCsv: {
-      // The take's metadata repeats on every row (after the key-frame's
-      // columns), so that the rows of several summaries can be joined.
-      const std::vector<std::string> columns =
-          MetadataColumns({summary->performance});
-      out << "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
-             "prominence_l,selected";
-      for (const std::string& key : columns) out << ',' << CsvField(key);
-      out << '\n';
-      for (const auto& k : *kfs) {
-        out << p.id << ',' << k.id << ',' << k.frame << ','
-            << Fixed(k.time_s, 4) << ',' << ExtremumKindName(k.kind) << ','
-            << Fixed(k.volume_l, 3) << ',' << Fixed(k.area_m2, 4) << ','
-            << Fixed(k.height_m, 4) << ',' << Fixed(k.prominence_l, 3) << ','
-            << (k.selected ? 1 : 0);
-        for (const std::string& key : columns)
-          out << ',' << CsvField(MetadataValue(p.metadata, key));
-        out << '\n';
-      }
+    case OutputFormat::kCsv:
+      WriteSummaryCsv(*summary, out);
       break;
-    }
-    case OutputFormat::kTable: {
-      out << "performance " << p.id << ": " << p.path << '\n'
-          << "  " << p.format << ", " << Count(p.frames, "frame") << " at "
-          << FpsText(p.fps) << " fps (" << DurationText(p.frames, p.fps)
-          << " s), " << Count(p.points, "body point") << "\n"
-          << "  unit " << p.unit << " (" << p.unit_source << "), up " << p.up
-          << " (" << p.up_source << "), volume: "
-          << (p.hull == "3d" ? "3-D convex hull" : "floor hull prism") << '\n';
-      if (no_volume > 0)
-        out << "  " << Count(no_volume, "frame")
-            << (no_volume == 1 ? " has" : " have")
-            << " no volume (fewer than 3 points present)\n";
-      if (p.frames_with_gaps > 0)
-        out << "  " << Count(p.frames_with_gaps, "frame")
-            << " had missing points (gaps)\n";
-      for (const std::string& key : MetadataColumns({p})) {
-        std::string value = MetadataValue(p.metadata, key);
-        if (key == "tags") {
-          value.clear();
-          for (const std::string& t : SplitTags(p.metadata.at(key)))
-            value += (value.empty() ? "" : ", ") + t;
-        }
-        out << "  " << key << ": " << internal::EscapeControl(value) << '\n';
-      }
-      for (const auto& [id, path] : summary->copies)
-        out << "  the same recording (byte-identical) as performance " << id
-            << ": " << path << '\n';
-      if (summary->copy_count > static_cast<int>(summary->copies.size()))
-        out << "  ... and "
-            << Count(summary->copy_count -
-                         static_cast<long long>(summary->copies.size()),
-                     "more copy", "more copies")
-            << " (copy group " << *summary->copy_group << ", "
-            << summary->copy_count + 1
-            << " performances; kinesphere-query list --copies-of " << p.id
-            << " lists them all)\n";
-      if (p.unreadable()) {
-        out << "  UNREADABLE since " << p.unreadable_since
-            << ": the file no longer reads, so its key-frames and curve "
-               "were dropped (its id and metadata are kept; the next "
-               "kinesphere-index after the file is restored or fixed gives "
-               "them back):\n    "
-            << internal::EscapeControl(p.unreadable_reason) << '\n';
-      } else if (summary->no_descriptors) {
-        out << "  no pose descriptors (pose and similar cannot use this "
-               "take): "
-            << *summary->no_descriptors << '\n';
-      }
-      for (const auto& w : p.warnings) out << "  warning: " << w << '\n';
-      out << "  " << Count(p.selected_keyframes, "key-frame") << " selected of "
-          << Count(p.keyframes, "raw volume extremum", "raw volume extrema")
-          << (o.all ? "; showing every raw extremum" : "") << "\n\n";
-      std::vector<std::vector<std::string>> rows;
-      for (const auto& k : *kfs) {
-        std::vector<std::string> r = {
-            std::to_string(k.id), std::to_string(k.frame),
-            Fixed(k.time_s, 3),   std::string(ExtremumKindName(k.kind)),
-            Fixed(k.volume_l, 1), Fixed(k.area_m2, 3),
-            Fixed(k.height_m, 3), Fixed(k.prominence_l, 1)};
-        if (o.all) r.push_back(k.selected ? "yes" : "no");
-        rows.push_back(std::move(r));
-      }
-      std::vector<std::string> header = {"id",       "frame",       "time_s",
-                                         "kind",     "volume_l",    "area_m2",
-                                         "height_m", "prominence_l"};
-      std::vector<bool> numeric = {true, true, true, false,
-                                   true, true, true, true};
-      if (o.all) {
-        header.push_back("selected");
-        numeric.push_back(false);
-      }
-      PrintTable(out, header, rows, numeric);
+    case OutputFormat::kTable:
+      WriteSummaryTable(*summary, o.all, out);
       break;
-    }
   }
   return Status::Ok();
 }

@@ -44,6 +44,10 @@ void PrintJson(std::ostream& out, const nlohmann::json& j) {
       << '\n';
 }
 
+nlohmann::json JsonNumber(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
 std::string CsvField(const std::string& s) {
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";

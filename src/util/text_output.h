@@ -50,6 +50,8 @@ void PrintTable(std::ostream& out, const std::vector<std::string>& header,
 // Writes `j` indented by 2 with a final newline; text that is not UTF-8
 // (file or joint names) is written with U+FFFD instead of failing.
 void PrintJson(std::ostream& out, const nlohmann::json& j);
+// `v` as a JSON number, or null for NaN or infinity (no volume there).
+nlohmann::json JsonNumber(double v);
 
 }  // namespace kinesphere::internal
 
