@@ -793,6 +793,36 @@ TEST(Catalog, AReadTransactionSeesOneSnapshot) {
   EXPECT_EQ(reader->List()->size(), 2u);
 }
 
+// Regression (issue 19, 8): a web request holds one snapshot around calls
+// that open their own (FindPose); BEGIN inside a transaction failed, so the
+// server read the catalog twice and a commit in between could 404 an id
+// the search had just returned.
+TEST(Catalog, ReadScopesNestInOneSnapshot) {
+  TempDir dir;
+  auto writer = MustOpen(dir.file("k.db"));
+  auto reader = MustOpen(dir.file("k.db"), false);
+  ASSERT_TRUE(reader && writer);
+  ASSERT_TRUE(writer->Put(MakeTake("/a.bvh")).ok());
+  {
+    Catalog::ReadScope outer(*reader);
+    ASSERT_TRUE(outer.status().ok()) << outer.status().message();
+    const std::int64_t g = *reader->Generation();
+    {
+      Catalog::ReadScope inner(*reader);
+      ASSERT_TRUE(inner.status().ok()) << inner.status().message();
+      ASSERT_TRUE(writer->Put(MakeTake("/b.bvh")).ok());
+      EXPECT_EQ(*reader->Generation(), g);
+    }
+    // The inner scope's end does not end the snapshot.
+    EXPECT_EQ(*reader->Generation(), g);
+    EXPECT_EQ(reader->List()->size(), 1u);
+  }
+  EXPECT_EQ(reader->List()->size(), 2u);
+  // And a scope after them begins a new transaction.
+  Catalog::ReadScope again(*reader);
+  EXPECT_TRUE(again.status().ok()) << again.status().message();
+}
+
 // Regression: SQLite reuses max(id) + 1 once the largest row is gone, so a
 // re-indexed or pruned take's ids came back naming other key-frames.
 TEST(Catalog, IdsAreNeverReused) {

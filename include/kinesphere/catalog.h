@@ -317,8 +317,11 @@ class Catalog {
   Result<std::string> StateToken();
 
   // A read transaction: the reads between BeginRead and EndRead see one
-  // snapshot, whatever an indexer commits meanwhile (WAL). Not nestable,
-  // and not to be mixed with Put/Touch/Remove. ReadScope does both.
+  // snapshot, whatever an indexer commits meanwhile (WAL). Nestable: only
+  // the outermost pair begins and ends the transaction, so that a caller
+  // holding one (a web request) can call functions that open their own
+  // and all of it reads one snapshot. Not to be mixed with
+  // Put/Touch/Remove. ReadScope does both.
   Status BeginRead();
   Status EndRead();
 
@@ -378,6 +381,7 @@ class Catalog {
   std::string shown_;  // path_ for messages (control characters escaped)
   bool writable_ = false;
   std::string read_only_note_;
+  int read_depth_ = 0;  // BeginRead calls not yet ended
 };
 
 }  // namespace kinesphere

@@ -589,14 +589,29 @@ Status Catalog::Run(const char* sql, const char* what) {
 }
 
 Status Catalog::BeginRead() {
+  if (read_depth_ > 0) {  // inside the caller's snapshot
+    ++read_depth_;
+    return Status::Ok();
+  }
   KINESPHERE_RETURN_IF_ERROR(Run("BEGIN DEFERRED", "starting a read"));
   // The snapshot starts with the first read, not with BEGIN.
   Status st = Run("SELECT 1 FROM meta LIMIT 1", "starting a read");
-  if (!st.ok()) (void)Run("COMMIT", "ending a read");
+  if (!st.ok()) {
+    (void)Run("COMMIT", "ending a read");
+    return st;
+  }
+  read_depth_ = 1;
   return st;
 }
 
-Status Catalog::EndRead() { return Run("COMMIT", "ending a read"); }
+Status Catalog::EndRead() {
+  if (read_depth_ > 1) {
+    --read_depth_;
+    return Status::Ok();
+  }
+  read_depth_ = 0;
+  return Run("COMMIT", "ending a read");
+}
 
 Result<std::vector<std::int64_t>> Catalog::PerformancesOf(
     const std::vector<std::int64_t>& keyframe_ids) {
