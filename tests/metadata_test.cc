@@ -4,9 +4,11 @@
 #include <gtest/gtest.h>
 
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "test_support.h"
+#include "util/text_search.h"
 
 namespace kinesphere {
 namespace {
@@ -166,6 +168,37 @@ TEST(MetadataFilter, WhereIgnoresCaseSubstringAndTagsMustAllBeThere) {
   EXPECT_FALSE(filter({"format=c3d"}, {}).Matches(m, path, "bvh"));
   EXPECT_EQ(filter({"style=Noh", "performer~kanze"}, {"solo"}).Describe(),
             "style=Noh, performer~kanze, tag solo");
+}
+
+// Regression (issue 24, 4): KEY~TEXT was a naive scan, len(value) *
+// len(TEXT) character comparisons: a long value of one repeated character
+// and a TEXT of that character plus another (32 such terms fit in one
+// server URL). The search is Knuth-Morris-Pratt now, counted here.
+TEST(MetadataFilter, SubstringTermsCostTimeLinearInTheirLengths) {
+  const std::string value(200000, 'a');
+  const std::string text = std::string(2000, 'a') + "b";
+  std::size_t steps = 0;
+  EXPECT_FALSE(internal::ContainsIgnoreCase(value, text, &steps));
+  EXPECT_LE(steps, 2 * (value.size() + text.size()));  // naive: 4e8
+  EXPECT_TRUE(internal::ContainsIgnoreCase(value + "AB", text, &steps));
+  EXPECT_LE(steps, 2 * (value.size() + 2 + text.size()));
+  // And through the filter: the same answers as before.
+  Result<MetadataFilter> f = MakeFilter({"notes~" + text}, {});
+  ASSERT_TRUE(f.ok());
+  EXPECT_FALSE(f->Matches({{"notes", value}}, "/a.bvh", "bvh"));
+  EXPECT_TRUE(f->Matches({{"notes", "x" + value + "aB"}}, "/a.bvh", "bvh"));
+  for (const auto& [hay, needle, want] :
+       std::vector<std::tuple<std::string, std::string, bool>>{
+           {"abcabcabd", "abcabd", true},
+           {"ABCABCABD", "cabd", true},
+           {"aabaabaaa", "aabaaa", true},
+           {"aabaabaab", "aabaaa", false},
+           {"", "", true},
+           {"abc", "", true},
+           {"ab", "abc", false},
+           {"Kanze Hisao", "HISAO", true}})
+    EXPECT_EQ(internal::ContainsIgnoreCase(hay, needle), want)
+        << hay << " / " << needle;
 }
 
 TEST(MetadataFilter, ABadWhereSaysWhatToWrite) {

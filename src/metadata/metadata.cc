@@ -5,6 +5,7 @@
 #include <set>
 
 #include "util/file_io.h"
+#include "util/text_search.h"
 #include "util/text_util.h"
 
 namespace kinesphere {
@@ -51,15 +52,6 @@ std::size_t FirstInvalidUtf8(std::string_view s) {
     i += extra + 1;
   }
   return std::string_view::npos;
-}
-
-bool ContainsIgnoreCase(std::string_view hay, std::string_view needle) {
-  if (needle.empty()) return true;
-  if (needle.size() > hay.size()) return false;
-  for (std::size_t i = 0; i + needle.size() <= hay.size(); ++i)
-    if (internal::EqualsIgnoreCase(hay.substr(i, needle.size()), needle))
-      return true;
-  return false;
 }
 
 // One record of CSV: its cells and the line it starts on.
@@ -458,7 +450,8 @@ bool MetadataFilter::Matches(const Metadata& metadata, const std::string& path,
       if (it == metadata.end()) return false;
       have = it->second;
     }
-    if (c.substring ? !ContainsIgnoreCase(have, c.value)
+    // KEY~TEXT in linear time (a naive scan cost len(value) * len(TEXT)).
+    if (c.substring ? !internal::ContainsIgnoreCase(have, c.value)
                     : !internal::EqualsIgnoreCase(have, c.value)) {
       // A tags value also matches KEY=VALUE by one of its tags.
       if (c.key != "tags" || c.substring) return false;
