@@ -37,8 +37,10 @@ find_package(Qhull CONFIG REQUIRED)
 pkg_check_modules(LZ4 REQUIRED IMPORTED_TARGET liblz4)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash)
 find_path(FLANN_INCLUDE_DIR flann/flann.hpp REQUIRED)
-# cpp-httplib (Debian's libcpp-httplib-dev) for kinesphere-serve.
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+# libmicrohttpd (Debian's libmicrohttpd-dev) for kinesphere-serve: an epoll
+# loop that holds idle and slow connections without a thread each, with
+# per-connection timeouts, a per-client limit and a bounded request head.
+pkg_check_modules(MHD REQUIRED IMPORTED_TARGET libmicrohttpd)
 
 # The SQL schema, compiled into the library (schema/NNN_*.sql, applied in
 # order; PRAGMA user_version = the number of the last one applied).
@@ -59,7 +61,7 @@ add_custom_command(
 
 file(GLOB_RECURSE KINESPHERE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/*.cc)
-# The web server is its own library, so that only it links cpp-httplib.
+# The web server is its own library, so that only it links libmicrohttpd.
 list(FILTER KINESPHERE_SOURCES EXCLUDE REGEX "/src/serve/")
 file(GLOB KINESPHERE_SERVE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/serve/*.cc)
@@ -82,8 +84,8 @@ set_target_properties(kinesphere PROPERTIES EXPORT_NAME kinesphere)
 add_library(kinesphere_serve STATIC ${KINESPHERE_SERVE_SOURCES})
 target_compile_options(kinesphere_serve PRIVATE -Wall -Wextra)
 target_include_directories(kinesphere_serve PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(kinesphere_serve PUBLIC kinesphere PkgConfig::HTTPLIB
-                      Threads::Threads)
+target_link_libraries(kinesphere_serve PUBLIC kinesphere
+                      PRIVATE PkgConfig::MHD Threads::Threads)
 
 if(KINESPHERE_BUILD_PROGRAMS)
   add_subdirectory(indexer)

@@ -26,7 +26,6 @@
 // SERVE_BENCH_FLOOR=1 serve_bench --benchmark_filter=steady: the floor (a
 // 404 URL: HTTP, clients and kernel only).
 #include <benchmark/benchmark.h>
-#include <httplib.h>
 #include <sys/resource.h>
 #include <unistd.h>
 
@@ -45,6 +44,7 @@
 #include "kinesphere/catalog.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/serve.h"
+#include "loopback_http.h"
 #include "synthetic_catalog.h"
 
 namespace {
@@ -120,14 +120,12 @@ void RunLoad(benchmark::State& state, bool reindex) {
   }
   const int port = (*server)->port();
   // One request first: the index is made (counter index_s).
-  httplib::Client warm("127.0.0.1", port);
-  warm.set_read_timeout(300, 0);
+  testing::HttpConnection warm(port, "127.0.0.1", 300);
   const auto t_index = std::chrono::steady_clock::now();
-  auto first = warm.Get(
-      ("/api/keyframes/" + std::to_string(f.max_keyframe) + "/similar?n=10")
-          .c_str());
+  const testing::HttpReply first = warm.Get(
+      "/api/keyframes/" + std::to_string(f.max_keyframe) + "/similar?n=10");
   const double index_s = Ms(std::chrono::steady_clock::now() - t_index) / 1000;
-  if (!first || first->status != 200) {
+  if (first.status != 200) {
     state.SkipWithError("the first request failed");
     return;
   }
@@ -168,10 +166,7 @@ void RunLoad(benchmark::State& state, bool reindex) {
     std::vector<std::thread> clients;
     for (int c = 0; c < kClients; ++c) {
       clients.emplace_back([&, c] {
-        httplib::Client cl("127.0.0.1", port);
-        cl.set_keep_alive(true);
-        cl.set_tcp_nodelay(true);
-        cl.set_read_timeout(300, 0);
+        testing::HttpConnection cl(port, "127.0.0.1", 300);
         std::mt19937 rng(c + 1);
         for (int i = 0; i < kRequestsPerClient; ++i) {
           // Replaced takes get new key-frame ids (ids are never reused), so
@@ -184,9 +179,9 @@ void RunLoad(benchmark::State& state, bool reindex) {
                     : "/api/keyframes/" + std::to_string(pick(rng)) +
                           "/similar?n=10";
           const auto t = std::chrono::steady_clock::now();
-          auto r = cl.Get(target.c_str());
+          const testing::HttpReply r = cl.Get(target);
           per[c].push_back(Ms(std::chrono::steady_clock::now() - t));
-          if (!r || r->status != (floor ? 404 : 200)) ++failed;
+          if (r.status != (floor ? 404 : 200)) ++failed;
         }
       });
     }

@@ -6,7 +6,7 @@ packages=(
   build-essential cmake pkg-config
   libsqlite3-dev libflann-dev liblz4-dev libcli11-dev nlohmann-json3-dev
   libqhull-dev libxxhash-dev libgtest-dev libbenchmark-dev
-  libcpp-httplib-dev  # kinesphere-serve
+  libmicrohttpd-dev   # kinesphere-serve
   chromium            # the render and browser tests (they skip without it)
 )
 missing=()

@@ -1,14 +1,39 @@
 // kinesphere-serve: browse and search a Kinesphere catalog in a web browser.
 //
-// Exit codes: 2 usage error, missing or unusable catalog, or an address
-// that cannot be bound (the message says which). While it serves it does
-// not exit; stop it with Ctrl-C (it writes nothing, so there is nothing to
-// lose).
+// Exit codes: 2 usage error, missing or unusable catalog, a bad token file,
+// or an address that cannot be bound (the message says which). While it
+// serves it does not exit; stop it with Ctrl-C (it writes nothing, so there
+// is nothing to lose).
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cstdio>
 #include <iostream>
+#include <string>
 
 #include "kinesphere/serve.h"
+#include "kinesphere/version.h"
+
+namespace {
+
+// A whole number from lo to hi, said in the program's voice:
+// "--port: 'abc' is not a whole number", "... is not from 0 to 65535".
+CLI::Validator WholeNumber(long lo, long hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& s) -> std::string {
+        long v = 0;
+        const auto [end, ec] =
+            std::from_chars(s.data(), s.data() + s.size(), v);
+        if (s.empty() || ec != std::errc() || end != s.data() + s.size())
+          return "'" + s + "' is not a whole number";
+        if (v < lo || v > hi)
+          return "'" + s + "' is not from " + std::to_string(lo) + " to " +
+                 std::to_string(hi);
+        return "";
+      },
+      "");
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -16,43 +41,112 @@ int main(int argc, char** argv) {
       "browser: the archive, each performance's summary picture and "
       "key-frames, poses like a key-frame and performances like a "
       "performance, and the same answers as JSON under /api/. Read-only: "
-      "it never writes the catalog or any other file.",
+      "it never writes the catalog or any other file.\n\n"
+      "Who can see the archive: by default only this machine (127.0.0.1). "
+      "Beyond it (--host 0.0.0.0 or an address of the network) you must "
+      "choose: --token-file FILE (every visitor needs the secret in FILE; "
+      "browsers get in through one-time links the server prints) or "
+      "--public (anyone who can reach the port). Pages are answered only "
+      "for this server's own names (IP addresses, localhost, --host, and "
+      "--allow-host NAME), so that no other web site can read them through "
+      "a visitor's browser.",
       "kinesphere-serve"};
   app.footer(
       "Examples:\n"
       "  kinesphere-serve --db archive.db            # http://127.0.0.1:8080/\n"
-      "  kinesphere-serve --db archive.db --host 0.0.0.0 --port 9000 "
-      "--threads 8\n\n"
-      "Pages: / (the archive), /performances/ID, /keyframes/ID/similar,\n"
-      "/performances/ID/similar, /compare?a=ID&b=ID. JSON (the documents of\n"
-      "kinesphere-query ... --format json): /api/performances,\n"
-      "/api/performances/ID, /api/performances/ID/svg,\n"
+      "  kinesphere-serve --db archive.db --host 0.0.0.0 --token-file "
+      "~/.kinesphere-token\n"
+      "  kinesphere-serve --db archive.db --host 0.0.0.0 --public --port 9000\n"
+      "  head -c 24 /dev/urandom | base64 > ~/.kinesphere-token; chmod 600 "
+      "~/.kinesphere-token\n\n"
+      "Pages: / (the archive; ?q= ?sort= ?where= ?tag=), /performances/ID,\n"
+      "/keyframes/ID/similar, /performances/ID/similar, /compare?a=ID&b=ID.\n"
+      "JSON (the documents of kinesphere-query ... --format json):\n"
+      "/api/performances, /api/performances/ID, /api/performances/ID/svg,\n"
       "/api/keyframes/ID/similar?n=&mirror=&exclude_self=,\n"
       "/api/performances/ID/similar?n=, /api/compare?a=&b=. The list and the\n"
       "similar answers take where=KEY=VALUE, where=KEY~TEXT and tag=TAG\n"
-      "(repeatable), as --where and --tag: /api/performances?tag=solo\n\n"
-      "Exit status: 2 usage error, missing or unusable catalog, or an "
-      "address that cannot be bound.");
+      "(repeatable), as --where and --tag: /api/performances?tag=solo.\n"
+      "A parameter a page does not take is an error (400) naming it.\n\n"
+      "Bounds: a connection silent for 5 s is closed, a request's head must "
+      "arrive within 10 s and fit in 16 KiB, at most --per-client "
+      "connections per client address; comparisons and similar "
+      "performances run on their own --heavy-threads, each bounded "
+      "(--max-compare-frames, --max-query-keyframes); a full queue is a "
+      "503.\n\n"
+      "Behind a TLS reverse proxy (nginx) with its own authentication, "
+      "keep the default 127.0.0.1 and see the README's recipe; the pages "
+      "work under a path prefix.\n\n"
+      "Exit status: 2 usage error, missing or unusable catalog, bad token "
+      "file, or an address that cannot be bound.");
+  app.set_version_flag(
+      "--version", "kinesphere-serve " + std::string(kinesphere::Version()));
   kinesphere::ServeOptions o;
-  app.add_option("--db", o.db_path, "the catalog")->capture_default_str();
+  app.add_option("--db", o.db_path,
+                 "the catalog (default: $KINESPHERE_DB, else kinesphere.db)")
+      ->envname("KINESPHERE_DB");
   app.add_option("--host", o.host,
-                 "the address to listen on (0.0.0.0: every network of this "
-                 "machine; anyone who can reach it can browse the archive)")
+                 "the address to listen on: 127.0.0.1 (this machine), "
+                 "0.0.0.0 or :: (every network of this machine), or one "
+                 "address; beyond loopback, --token-file or --public is "
+                 "needed")
       ->capture_default_str();
   app.add_option("--port", o.port, "the TCP port (0: any free one)")
-      ->check(CLI::Range(0, 65535))
+      ->check(WholeNumber(0, 65535))
       ->capture_default_str();
   app.add_option("--threads", o.threads,
-                 "requests served at once (one read-only database connection "
-                 "each)")
-      ->check(CLI::Range(1, 256))
+                 "ordinary requests served at once (one read-only database "
+                 "connection each)")
+      ->check(WholeNumber(1, 256))
+      ->capture_default_str();
+  app.add_option("--heavy-threads", o.heavy_threads,
+                 "comparisons and similar performances served at once, apart "
+                 "from the others (0: a quarter of --threads, at least 1)")
+      ->check(WholeNumber(0, 64))
       ->capture_default_str();
   app.add_option("--max-n", o.max_n, "the most results a request may ask")
-      ->check(CLI::Range(1, 1000))
+      ->check(WholeNumber(1, 1000))
+      ->capture_default_str();
+  app.add_option("--allow-host", o.allowed_hosts,
+                 "a host name the server also answers for (a name in the "
+                 "URL visitors use, e.g. archive.example.edu); repeatable")
+      ->allow_extra_args(false);
+  app.add_option("--token-file", o.token_file,
+                 "a file holding the secret every request must carry (its "
+                 "first line, at least 16 characters, readable by you "
+                 "alone): 'Authorization: Bearer TOKEN', or the cookie a "
+                 "one-time link sets");
+  app.add_flag("--public", o.open_to_network,
+               "with a network --host and no --token-file: anyone who can "
+               "reach the port may browse the archive");
+  app.add_option("--per-client", o.per_client_connections,
+                 "connections one client address may hold at once")
+      ->check(WholeNumber(1, 1024))
+      ->capture_default_str();
+  app.add_option("--max-query-keyframes", o.max_query_keyframes,
+                 "similar performances: at most this many of the query's "
+                 "key poses are compared (spread over its time)")
+      ->check(WholeNumber(1, 100000))
+      ->capture_default_str();
+  app.add_option("--max-compare-frames", o.max_compare_frames,
+                 "comparisons: takes of at most this many frames (each is "
+                 "read again from its file)")
+      ->check(WholeNumber(2, 1000000000))
       ->capture_default_str();
   bool quiet = false;
-  app.add_flag("-q,--quiet", quiet, "no line per request on stderr");
-  CLI11_PARSE(app, argc, argv);
+  app.add_flag("-q,--quiet", quiet,
+               "no line per request on stderr (by default one per request, "
+               "in the common log format with the duration in seconds)");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
+    std::fprintf(stderr,
+                 "kinesphere-serve: %s\nRun kinesphere-serve --help for the "
+                 "options.\n",
+                 e.what());
+    return 2;
+  }
   if (!quiet) o.log = &std::cerr;
   const kinesphere::Status st = kinesphere::Serve(o, std::cout);
   if (!st.ok()) {

@@ -19,7 +19,8 @@ foreach(src IN LISTS KINESPHERE_TEST_SOURCES)
   target_link_libraries(${name} PRIVATE kinesphere_test_support GTest::gtest_main
                         nlohmann_json::nlohmann_json SQLite::SQLite3)
   target_include_directories(${name} PRIVATE ${FLANN_INCLUDE_DIR})
-  if(name STREQUAL "server_test" OR name STREQUAL "pages_test")
+  # The server's tests (server_test, pages_test, serve_*_test).
+  if(name MATCHES "^(server|pages|serve_.+)_test$")
     target_link_libraries(${name} PRIVATE kinesphere_serve)
   endif()
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)

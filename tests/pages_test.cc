@@ -1,9 +1,11 @@
 // Tests of kinesphere-serve's HTML pages (src/serve/pages.cc) on their own:
-// escaping, the archive's sorting and filtering, the links that carry ids.
+// escaping in every context (text, attribute, URL), the links relative to
+// the page, what a take without pose descriptors offers.
 #include "serve/pages.h"
 
 #include <gtest/gtest.h>
 
+#include <regex>
 #include <string>
 #include <vector>
 
@@ -22,10 +24,8 @@ PerformanceRecord Perf(std::int64_t id, const std::string& path, int frames,
   return p;
 }
 
-std::vector<std::int64_t> Ids(const std::vector<PerformanceRecord>& rows) {
-  std::vector<std::int64_t> ids;
-  for (const auto& p : rows) ids.push_back(p.id);
-  return ids;
+ArchiveRows Rows(std::vector<PerformanceRecord> all, const ArchiveView& v) {
+  return ArchiveOf(std::move(all), v);
 }
 
 TEST(Pages, HtmlEscapesMarkupAndReplacesBrokenText) {
@@ -36,75 +36,103 @@ TEST(Pages, HtmlEscapesMarkupAndReplacesBrokenText) {
       "b\xff");
   EXPECT_EQ(broken.find('\x01'), std::string::npos);
   EXPECT_EQ(broken.find('\xff'), std::string::npos);
+  EXPECT_EQ(UrlEncode("a b&c=d~e/\"<"), "a%20b%26c%3Dd~e%2F%22%3C");
 }
 
-TEST(Pages, ArchiveSortsByEachColumnAndFiltersOnPath) {
-  const std::vector<PerformanceRecord> all = {
-      Perf(1, "/a/Walk.bvh", 300, 5), Perf(2, "/b/dance.bvh", 100, 9),
-      Perf(3, "/c/DANCE_2.bvh", 200, 1)};
-  ArchiveView v;
-  EXPECT_EQ(Ids(ArchiveRows(all, v)), (std::vector<std::int64_t>{1, 2, 3}));
-  v.sort = "frames";
-  EXPECT_EQ(Ids(ArchiveRows(all, v)), (std::vector<std::int64_t>{2, 3, 1}));
-  v.descending = true;
-  EXPECT_EQ(Ids(ArchiveRows(all, v)), (std::vector<std::int64_t>{1, 3, 2}));
-  v.sort = "keyframes";
-  EXPECT_EQ(Ids(ArchiveRows(all, v)), (std::vector<std::int64_t>{2, 1, 3}));
-  v.filter = "dance";  // case-insensitive
-  EXPECT_EQ(Ids(ArchiveRows(all, v)), (std::vector<std::int64_t>{2, 3}));
-  v.filter = "nothing";
-  EXPECT_TRUE(ArchiveRows(all, v).empty());
+TEST(Pages, RootLeadsBackFromEachPage) {
+  EXPECT_EQ(RootOf("/"), "");
+  EXPECT_EQ(RootOf("/compare"), "");
+  EXPECT_EQ(RootOf("/performances/12"), "../");
+  EXPECT_EQ(RootOf("/keyframes/5/similar"), "../../");
 }
 
-TEST(Pages, ArchivePageEscapesPathsAndTheFilterAndLinksById) {
+TEST(Pages, ArchivePageEscapesPathsAndTheFilterAndLinksRelatively) {
   const std::vector<PerformanceRecord> all = {
       Perf(7, "/x/<script>alert(1)</script>.bvh", 10, 1)};
   ArchiveView v;
-  v.filter = "\"><script>";
-  const std::string page = ArchivePage("a<b>.db", all, v);
+  v.text = "\"><script>";
+  const std::string page = ArchivePage({}, "a<b>.db", Rows(all, v), v);
   EXPECT_EQ(page.find("<script"), std::string::npos);
   EXPECT_NE(page.find("value=\"&quot;&gt;&lt;script&gt;\""), std::string::npos);
   EXPECT_NE(page.find("a&lt;b&gt;.db"), std::string::npos);
   // The filter keeps nothing here, and the sort links carry it percent-
   // encoded.
   EXPECT_NE(page.find("q=%22%3E%3Cscript%3E"), std::string::npos);
-  v.filter.clear();
-  const std::string listed = ArchivePage("a.db", all, v);
-  EXPECT_NE(listed.find("<a href=\"/performances/7\">/x/&lt;script&gt;"),
+  v.text.clear();
+  const std::string listed = ArchivePage({}, "a.db", Rows(all, v), v);
+  EXPECT_NE(listed.find("<a href=\"performances/7\">/x/&lt;script&gt;"),
             std::string::npos);
+  EXPECT_EQ(listed.find("href=\"/"), std::string::npos)
+      << "an absolute link breaks behind a proxy's prefix";
 }
 
-TEST(Pages, ArchiveShowsFiltersAndSortsByMetadataEscaped) {
-  std::vector<PerformanceRecord> all = {Perf(1, "/a/x.bvh", 10, 1),
-                                        Perf(2, "/a/y.bvh", 10, 1),
-                                        Perf(3, "/a/z.bvh", 10, 1)};
-  all[0].metadata = {{"performer", "Sato"}, {"notes", "long"}};
-  all[1].metadata = {{"performer", "<script>alert(1)</script>"},
-                     {"style", "Noh"}};
+// Regression (issue 24, 5): a manifest's column name went raw into the sort
+// link's href, so a name like `x"><meta http-equiv=refresh ...>` injected a
+// redirect the CSP does not block. Every context is escaped now.
+TEST(Pages, HostileColumnNamesValuesAndTagsStayText) {
+  std::vector<PerformanceRecord> all = {Perf(1, "/a/x.bvh", 10, 1)};
+  const std::string evil_key =
+      "x\"><meta http-equiv=\"refresh\" content=\"0;url=//evil.example\">";
+  all[0].metadata = {{evil_key, "<base href=\"//evil.example/\">"},
+                     {"tags", "<b>;\"><img src=x>"}};
   ArchiveView v;
-  const std::string page = ArchivePage("a.db", all, v);
-  EXPECT_EQ(page.find("<script"), std::string::npos);
-  EXPECT_NE(page.find("&lt;script&gt;alert(1)&lt;/script&gt;"),
+  Result<MetadataFilter> f = MakeFilter({}, {"<b>"});
+  ASSERT_TRUE(f.ok());
+  v.filter = *f;
+  const std::string page = ArchivePage({}, "a.db", Rows(all, v), v);
+  for (const char* bad : {"<meta http-equiv", "<base", "<img", "<b>"})
+    EXPECT_EQ(page.find(bad), std::string::npos) << bad;
+  // The column's sort link is percent-encoded; its label is text.
+  EXPECT_NE(page.find("?sort=meta.x%22%3E%3Cmeta"), std::string::npos);
+  EXPECT_NE(page.find("x&quot;&gt;&lt;meta http-equiv"), std::string::npos);
+}
+
+TEST(Pages, ATakeWithoutDescriptorsSaysWhyAndOffersNoSearch) {
+  PerformanceSummary s;
+  s.performance = Perf(3, "/a/Dance.c3d", 100, 2);
+  KeyframeRecord k;
+  k.id = 41;
+  s.keyframes = {k};
+  Searchability no;
+  no.searchable = false;
+  no.why = "Kinesphere did not recognise a human body among its points.";
+  no.detail = "cannot map the points onto the canonical body: no joint for x";
+  const std::string page =
+      PerformancePage({"../"}, s, no, "<svg></svg>", 24, 1);
+  EXPECT_NE(page.find("cannot be searched by pose or compared"),
             std::string::npos);
-  EXPECT_NE(page.find("href=\"/?sort=meta.performer\">performer</a>"),
+  EXPECT_NE(page.find("did not recognise a human body"), std::string::npos);
+  EXPECT_NE(page.find("no joint for x"), std::string::npos);
+  EXPECT_EQ(page.find(">similar poses</a>"), std::string::npos);
+  EXPECT_EQ(page.find("/similar"), std::string::npos);
+  EXPECT_EQ(page.find("compare?a="), std::string::npos);
+  // Searchable: the links, relative to /performances/3.
+  s.keyframes[0].descriptor = {1.0f};
+  const std::string yes =
+      PerformancePage({"../"}, s, Searchability{}, "<svg></svg>", 24, 1);
+  EXPECT_NE(yes.find("href=\"../keyframes/41/similar\">similar poses"),
             std::string::npos);
-  EXPECT_NE(page.find(">style</a>"), std::string::npos);
-  EXPECT_EQ(page.find(">notes</a>"), std::string::npos);  // summary page's
-  v.filter = "noh";
-  std::vector<PerformanceRecord> rows = ArchiveRows(all, v);
-  ASSERT_EQ(rows.size(), 1u);
-  EXPECT_EQ(rows[0].id, 2);
-  v.filter.clear();
-  v.sort = "meta.performer";
-  rows = ArchiveRows(all, v);
-  ASSERT_EQ(rows.size(), 3u);
-  EXPECT_EQ(rows[0].id, 2);  // '<' sorts before 'S'
-  EXPECT_EQ(rows[1].id, 1);
-  EXPECT_EQ(rows[2].id, 3);  // without a performer: last
+  EXPECT_NE(yes.find("href=\"3/similar\""), std::string::npos);
+  EXPECT_NE(yes.find("href=\"../compare?a=3\""), std::string::npos);
+}
+
+TEST(Pages, CountsAreWrittenInTheSingularForOne) {
+  EXPECT_EQ(Count(1, "performance", "performances"), "1 performance");
+  EXPECT_EQ(Count(0, "performance", "performances"), "0 performances");
+  PerformanceSummary s;
+  s.performance = Perf(3, "/a/one.bvh", 1, 1);
+  s.performance.points = 1;
+  s.performance.keyframes = 1;
+  const std::string page =
+      PerformancePage({"../"}, s, Searchability{}, "<svg></svg>", 24, 1);
+  EXPECT_NE(page.find("1 frame at"), std::string::npos);
+  EXPECT_NE(page.find("1 body point;"), std::string::npos);
+  EXPECT_NE(page.find("1 key-frame selected of 1 raw volume extremum"),
+            std::string::npos);
 }
 
 TEST(Pages, ErrorPageEscapesTheMessage) {
-  const std::string page = ErrorPage(404, "no such page: /<img src=x>");
+  const std::string page = ErrorPage({}, 404, "no such page: /<img src=x>");
   EXPECT_NE(page.find("<h1>404</h1>"), std::string::npos);
   EXPECT_NE(page.find("/&lt;img src=x&gt;"), std::string::npos);
   EXPECT_EQ(page.find("<img"), std::string::npos);

@@ -4,7 +4,6 @@
 // read-only-ness, and (when Chromium is installed) the rendered pages.
 // Set KINESPHERE_SCREENSHOT_DIR to keep the browser's screenshots.
 #include <gtest/gtest.h>
-#include <httplib.h>
 
 #include <atomic>
 #include <cstdlib>
@@ -16,6 +15,7 @@
 #include "kinesphere/catalog.h"
 #include "kinesphere/ingest.h"
 #include "kinesphere/serve.h"
+#include "loopback_http.h"
 #include "synth/synth.h"
 #include "test_support.h"
 
@@ -88,16 +88,13 @@ struct Got {
   std::string body, type;
 };
 
-Got Get(const Server& s, const std::string& target) {
-  httplib::Client c("127.0.0.1", s.port());
-  c.set_connection_timeout(5, 0);
-  c.set_read_timeout(20, 0);
+Got Get(const Server& s, const std::string& target,
+        const testing::Headers& headers = {}) {
+  const testing::HttpReply r = testing::HttpGet(s.port(), target, headers);
   Got g;
-  if (auto r = c.Get(target.c_str())) {
-    g.status = r->status;
-    g.body = r->body;
-    g.type = r->get_header_value("Content-Type");
-  }
+  g.status = r.status;
+  g.body = r.body;
+  g.type = r.Header("content-type");
   return g;
 }
 
@@ -329,10 +326,8 @@ TEST(Server, MalformedParametersAre400MissingIds404) {
   EXPECT_NE(Get(*s, "/api/keyframes/" + kf + "/similar?n=abc")
                 .body.find("n must be a whole number from 1 to 100"),
             std::string::npos);
-  httplib::Client c("127.0.0.1", s->port());
-  auto post = c.Post("/", "x", "text/plain");
-  ASSERT_TRUE(post);
-  EXPECT_EQ(post->status, 405);
+  testing::HttpConnection c(s->port());
+  EXPECT_EQ(c.Request("DELETE", "/").status, 405);
   // Still serving after all that.
   EXPECT_EQ(Get(*s, "/").status, 200);
 }
@@ -413,11 +408,10 @@ TEST(Server, ConcurrentClientsAllGetAnswers) {
   std::vector<std::thread> clients;
   for (int c = 0; c < 8; ++c) {
     clients.emplace_back([&, c] {
-      httplib::Client cl("127.0.0.1", s->port());
-      cl.set_read_timeout(20, 0);
+      testing::HttpConnection cl(s->port());
       for (int i = 0; i < 10; ++i) {
-        auto r = cl.Get(targets[(c + i) % targets.size()].c_str());
-        (r && r->status == 200 ? ok : bad)++;
+        const testing::HttpReply r = cl.Get(targets[(c + i) % targets.size()]);
+        (r.status == 200 ? ok : bad)++;
       }
     });
   }

@@ -211,6 +211,12 @@ struct SimilarOptions {
   bool exact = false;  // brute-force scans instead of the index
   std::size_t exact_scan_below = kExactScanBelow;  // as in PoseQueryOptions
   MetadataFilter filter;                           // as in PoseQueryOptions
+  // At most this many of the query's selected key-frames are compared (0:
+  // all of them): a query with more is represented by this many, spread
+  // evenly over its time, and a note says so. A long take (an hour of
+  // dance has thousands of key poses) otherwise costs seconds to minutes;
+  // kinesphere-serve bounds its work per request with it.
+  int max_query_keyframes = 0;
   std::ostream* notes = nullptr;
   Catalog* catalog = nullptr;             // as in PoseQueryOptions
   PoseIndexCache* index_cache = nullptr;  // as in PoseQueryOptions

@@ -9,6 +9,8 @@
 #include <string_view>
 #include <vector>
 
+#include "util/xml_text.h"  // SanitizeText, EscapeXml
+
 namespace kinesphere::internal {
 
 // The font the pictures ask for (the SVG `font-family`); the metrics below
@@ -21,16 +23,6 @@ inline constexpr const char* kSvgFontFamily =
 // hhea ascender 0.928 and descender 0.236, rounded up).
 inline constexpr double kSvgAscent = 0.93;
 inline constexpr double kSvgDescent = 0.24;
-
-// `s` as valid UTF-8 that XML 1.0 accepts: every byte that is not part of a
-// well-formed UTF-8 sequence (and every surrogate, U+FFFE, U+FFFF) becomes
-// U+FFFD, every control character (tab and newline included) a space. Not
-// yet escaped.
-std::string SanitizeText(std::string_view s);
-
-// `s` (sanitized) with & < > " ' written as entities: safe as element text
-// and as a double-quoted attribute value.
-std::string EscapeXml(std::string_view s);
 
 // Axis ticks: a 1-2-5 step giving about `target` intervals over `range`
 // (1 for an empty range), and a tick value written with as many decimals

@@ -798,6 +798,20 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
         answer.query +
         " has no selected key-frames with pose descriptors to compare (too "
         "short or too still a take, or its key poses lack canonical joints)");
+  if (o.max_query_keyframes > 0 &&
+      query.size() > static_cast<std::size_t>(o.max_query_keyframes)) {
+    const std::size_t m = static_cast<std::size_t>(o.max_query_keyframes);
+    std::vector<std::pair<int, std::vector<float>>> sample;
+    sample.reserve(m);
+    for (std::size_t i = 0; i < m; ++i)
+      sample.push_back(std::move(query[i * query.size() / m]));
+    answer.notes.push_back(
+        "the query's " + std::to_string(query.size()) +
+        " key poses were sampled to " + std::to_string(m) +
+        ", evenly over its time (a bound on the work of one request; "
+        "kinesphere-query similar compares them all)");
+    query = std::move(sample);
+  }
   answer.query_keyframes = static_cast<int>(query.size());
 
   Result<std::optional<Allowed>> allowed =

@@ -10,8 +10,8 @@
 
 #include "kinesphere/keyframes.h"
 #include "kinesphere/metadata.h"
-#include "render/svg_text.h"
 #include "util/text_output.h"
+#include "util/xml_text.h"
 
 namespace kinesphere::internal {
 namespace {
@@ -34,6 +34,8 @@ nav a { margin-right: 1.2em; }
                   padding: 6px 10px; background: #fafafa; }
 .result p, .query p { margin: 0.2em 0; font-size: 0.9em; }
 .far { opacity: 0.6; }
+.no-descriptors { border-left: 4px solid #a04000; padding: 0.2em 0.8em;
+                  background: #fff6ee; margin: 0.8em 0; }
 form { margin: 0.8em 0; }
 .picture svg { max-width: 100%; height: auto; }
 td.meta { max-width: 16em; overflow: hidden; text-overflow: ellipsis;
@@ -44,25 +46,26 @@ dl.metadata dt { color: #555; }
 dl.metadata dd { margin: 0; }
 )";
 
-std::string Head(const std::string& title) {
+// The archive's address from the page.
+std::string Home(const PageContext& c) {
+  return c.root.empty() ? "./" : c.root;
+}
+
+std::string Head(const PageContext& c, const std::string& title) {
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta "
          "charset=\"utf-8\">\n<meta name=\"viewport\" "
          "content=\"width=device-width, initial-scale=1\">\n<title>" +
          Html(title) + " \xE2\x80\x94 Kinesphere</title>\n<style>" + kStyle +
-         "</style>\n</head>\n<body>\n<nav><a href=\"/\">Archive</a></nav>\n";
+         "</style>\n</head>\n<body>\n<nav><a href=\"" + Home(c) +
+         "\">Archive</a></nav>\n";
 }
 
 constexpr const char* kTail = "</body>\n</html>\n";
 
-std::string Lower(std::string s) {
-  for (char& c : s)
-    c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-std::string PerfLink(std::int64_t id, const std::string& path) {
-  return "<a href=\"/performances/" + std::to_string(id) + "\">" + Html(path) +
-         "</a>";
+std::string PerfLink(const PageContext& c, std::int64_t id,
+                     const std::string& path) {
+  return "<a href=\"" + c.root + "performances/" + std::to_string(id) + "\">" +
+         Html(path) + "</a>";
 }
 
 std::string Checked(bool b) { return b ? " checked" : ""; }
@@ -78,8 +81,33 @@ std::vector<std::pair<std::string, std::string>> FilterTerms(
   return terms;
 }
 
-// A query parameter's value: RFC 3986's unreserved characters as they are,
-// every other byte %XX.
+// The filter's hidden form fields (so that a new search keeps it), and
+// what it keeps, for a page of answers.
+std::string FilterFields(const MetadataFilter& f) {
+  std::string out;
+  for (const auto& [name, value] : FilterTerms(f))
+    out += "<input type=\"hidden\" name=\"" + name + "\" value=\"" +
+           Html(value) + "\">";
+  return out;
+}
+std::string FilterNote(const std::string& described, int performances) {
+  if (described.empty()) return "";
+  return "<p class=\"note\">only the performances that match " +
+         Html(described) + " (" +
+         Count(performances, "performance", "performances") + ")</p>\n";
+}
+// "&amp;where=..&amp;tag=.." for a link.
+std::string FilterQuery(const MetadataFilter& f) {
+  std::string out;
+  for (const auto& [name, value] : FilterTerms(f))
+    out += "&amp;" + name + "=" + UrlEncode(value);
+  return out;
+}
+
+}  // namespace
+
+std::string Html(std::string_view s) { return EscapeXml(SanitizeText(s)); }
+
 std::string UrlEncode(std::string_view v) {
   static const char kHex[] = "0123456789ABCDEF";
   std::string out;
@@ -95,140 +123,105 @@ std::string UrlEncode(std::string_view v) {
   return out;
 }
 
-// The filter's hidden form fields (so that a new search keeps it), and
-// what it keeps, for a page of answers.
-std::string FilterFields(const MetadataFilter& f) {
-  std::string out;
-  for (const auto& [name, value] : FilterTerms(f))
-    out += "<input type=\"hidden\" name=\"" + name + "\" value=\"" +
-           Html(value) + "\">";
-  return out;
-}
-std::string FilterNote(const std::string& described, int performances) {
-  if (described.empty()) return "";
-  return "<p class=\"note\">only the performances that match " +
-         Html(described) + " (" + std::to_string(performances) + ")</p>\n";
-}
-// "&amp;where=..&amp;tag=.." for a link.
-std::string FilterQuery(const MetadataFilter& f) {
-  std::string out;
-  for (const auto& [name, value] : FilterTerms(f))
-    out += "&amp;" + name + "=" + UrlEncode(value);
-  return out;
+std::string RootOf(std::string_view path) {
+  std::string root;
+  for (std::size_t i = 1; i < path.size(); ++i)
+    if (path[i] == '/') root += "../";
+  return root;
 }
 
-}  // namespace
-
-std::string Html(std::string_view s) { return EscapeXml(SanitizeText(s)); }
-
-std::vector<PerformanceRecord> ArchiveRows(std::vector<PerformanceRecord> all,
-                                           const ArchiveView& v) {
-  std::vector<PerformanceRecord> rows;
-  const std::string f = Lower(v.filter);
-  for (PerformanceRecord& p : all) {
-    bool in = f.empty() || Lower(p.path).find(f) != std::string::npos ||
-              Lower(p.format).find(f) != std::string::npos;
-    for (const auto& [key, value] : p.metadata)
-      in = in || Lower(value).find(f) != std::string::npos;
-    if (in) rows.push_back(std::move(p));
-  }
-  const auto key_less = [&](const PerformanceRecord& a,
-                            const PerformanceRecord& b) {
-    if (v.sort == "path") return a.path < b.path;
-    if (v.sort == "format") return a.format < b.format;
-    if (v.sort == "frames") return a.frames < b.frames;
-    if (v.sort == "fps") return a.fps < b.fps;
-    if (v.sort == "duration") return a.duration_s() < b.duration_s();
-    if (v.sort == "keyframes")
-      return a.selected_keyframes < b.selected_keyframes;
-    if (v.sort.rfind("meta.", 0) == 0) {
-      const std::string key = v.sort.substr(5);
-      auto x = a.metadata.find(key), y = b.metadata.find(key);
-      // Takes without the value last.
-      if (x == a.metadata.end() || y == b.metadata.end())
-        return x != a.metadata.end() && y == b.metadata.end();
-      return x->second < y->second;
-    }
-    return a.id < b.id;
-  };
-  std::stable_sort(rows.begin(), rows.end(),
-                   [&](const PerformanceRecord& a, const PerformanceRecord& b) {
-                     return v.descending ? key_less(b, a) : key_less(a, b);
-                   });
-  return rows;
+std::string Count(long long n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
 }
 
-std::string ArchivePage(const std::string& db_name,
-                        const std::vector<PerformanceRecord>& all,
-                        const ArchiveView& v) {
-  const std::vector<PerformanceRecord> rows = ArchiveRows(all, v);
+std::string ArchivePage(const PageContext& c, const std::string& db_name,
+                        const ArchiveRows& a, const ArchiveView& v) {
   std::ostringstream s;
-  s << Head("Archive") << "<h1>Archive " << Html(db_name) << "</h1>\n"
-    << "<p class=\"facts\">" << all.size() << " performances";
-  if (!v.filter.empty()) s << ", " << rows.size() << " matching";
-  s << ".</p>\n<form method=\"get\" action=\"/\"><label>Filter on path, "
-       "format and metadata: <input type=\"search\" name=\"q\" value=\""
-    << Html(v.filter) << "\"></label> <input type=\"hidden\" name=\"sort\" "
-    << "value=\"" << Html(v.sort) << "\"><button>Filter</button></form>\n";
+  const bool narrowed = !v.text.empty() || !v.filter.empty();
+  s << Head(c, "Archive") << "<h1>Archive " << Html(db_name) << "</h1>\n"
+    << "<p class=\"facts\">"
+    << Count(static_cast<long long>(a.total), "performance", "performances");
+  if (narrowed) s << ", " << a.rows.size() << " matching";
+  s << ".</p>\n";
+  if (!v.filter.empty())
+    s << "<p class=\"note\">only the performances that match "
+      << Html(v.filter.Describe()) << "</p>\n";
+  // The form keeps the sort and the where/tag terms of the view.
+  s << "<form method=\"get\" action=\"" << Home(c)
+    << "\"><label>Filter on path, format and metadata: <input "
+       "type=\"search\" name=\"q\" maxlength=\""
+    << kMaxArchiveText << "\" value=\"" << Html(v.text)
+    << "\"></label> <input type=\"hidden\" name=\"sort\" value=\""
+    << Html(v.sort) << "\">" << FilterFields(v.filter)
+    << "<button>Filter</button></form>\n";
+  // What a link keeps of the view besides its sort.
+  std::string keep;
+  if (!v.text.empty()) keep += "&amp;q=" + UrlEncode(v.text);
+  keep += FilterQuery(v.filter);
   // Sort links: a column's link sorts by it, ascending, or descending when
   // it is already the ascending sort.
-  const auto header = [&](const char* key, const char* label, bool num) {
+  const auto header = [&](const std::string& key, const std::string& label,
+                          bool num) {
     const bool current = v.sort == key;
-    std::string href = std::string("/?sort=") + key;
+    std::string href = Home(c) + "?sort=" + UrlEncode(key);
     if (current && !v.descending) href += "&amp;desc=1";
-    if (!v.filter.empty()) href += "&amp;q=" + UrlEncode(v.filter);
+    href += keep;
     std::string arrow;
     if (current) arrow = v.descending ? " \xE2\x96\xBC" : " \xE2\x96\xB2";
     return std::string("<th") + (num ? " class=\"num\"" : "") + "><a href=\"" +
-           href + "\">" + label + arrow + "</a></th>";
+           href + "\">" + Html(label) + arrow + "</a></th>";
   };
   s << "<table class=\"archive\">\n<thead><tr>" << header("id", "id", true)
     << header("path", "path", false) << header("format", "format", false)
     << header("frames", "frames", true) << header("fps", "fps", true)
     << header("duration", "duration (s)", true)
     << header("keyframes", "key-frames", true);
-  // The metadata columns the archive has (notes are on the summary page).
-  std::vector<std::string> keys;
-  for (const PerformanceRecord& p : all)
-    for (const auto& [key, value] : p.metadata)
-      if (key != "notes") keys.push_back(key);
-  keys = OrderMetadataKeys(std::move(keys));
-  for (const std::string& key : keys)
-    s << header(("meta." + key).c_str(), Html(key).c_str(), false);
+  for (const std::string& key : a.columns)
+    s << header("meta." + key, key, false);
   s << "</tr></thead>\n<tbody>\n";
-  for (const PerformanceRecord& p : rows) {
+  for (const PerformanceRecord& p : a.rows) {
     s << "<tr class=\"performance\"><td class=\"num\">" << p.id << "</td><td>"
-      << PerfLink(p.id, p.path) << "</td><td>" << Html(p.format)
+      << PerfLink(c, p.id, p.path) << "</td><td>" << Html(p.format)
       << "</td><td class=\"num\">" << p.frames << "</td><td class=\"num\">"
       << Fixed(p.fps, 2) << "</td><td class=\"num\">"
       << Fixed(p.duration_s(), 2) << "</td><td class=\"num\">"
       << p.selected_keyframes << "</td>";
-    for (const std::string& key : keys) {
+    for (const std::string& key : a.columns) {
       auto it = p.metadata.find(key);
       s << "<td class=\"meta\">"
         << (it == p.metadata.end() ? "" : Html(it->second)) << "</td>";
     }
     s << "</tr>\n";
   }
-  s << "</tbody>\n</table>\n"
-    << "<p class=\"facts\">JSON: <a href=\"/api/performances\">"
-       "/api/performances</a></p>\n"
-    << kTail;
+  s << "</tbody>\n</table>\n";
+  if (a.rows.empty())
+    s << "<p class=\"note\">"
+      << (a.total == 0 ? "The catalog holds no performances yet: index some "
+                         "with kinesphere-index."
+                       : "No performance matches this filter.")
+      << "</p>\n";
+  s << "<p class=\"facts\">JSON: <a href=\"" << c.root << "api/performances";
+  const std::string filter_query = FilterQuery(v.filter);
+  if (!filter_query.empty()) s << "?" << filter_query.substr(5);  // "&amp;"
+  s << "\">the list</a></p>\n" << kTail;
   return s.str();
 }
 
-std::string PerformancePage(const PerformanceSummary& sum,
-                            const std::string& svg, int max) {
+std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
+                            const Searchability& search, const std::string& svg,
+                            int asked, int drawn) {
   const PerformanceRecord& p = sum.performance;
   std::ostringstream s;
   const std::string id = std::to_string(p.id);
-  s << Head(p.path) << "<h1>" << Html(p.path) << "</h1>\n<p class=\"facts\">"
-    << "performance " << id << ": " << Html(p.format) << ", " << p.frames
-    << " frames at " << Fixed(p.fps, 2) << " fps (" << Fixed(p.duration_s(), 2)
-    << " s), " << p.points << " body points; unit " << Html(p.unit) << " ("
-    << Html(p.unit_source) << "), up " << Html(p.up) << "; "
-    << p.selected_keyframes << " key-frames selected of " << p.keyframes
-    << " raw volume extrema.</p>\n";
+  s << Head(c, p.path) << "<h1>" << Html(p.path) << "</h1>\n<p class=\"facts\">"
+    << "performance " << id << ": " << Html(p.format) << ", "
+    << Count(p.frames, "frame", "frames") << " at " << Fixed(p.fps, 2)
+    << " fps (" << Fixed(p.duration_s(), 2) << " s), "
+    << Count(p.points, "body point", "body points") << "; unit " << Html(p.unit)
+    << " (" << Html(p.unit_source) << "), up " << Html(p.up) << "; "
+    << Count(p.selected_keyframes, "key-frame", "key-frames") << " selected of "
+    << Count(p.keyframes, "raw volume extremum", "raw volume extrema")
+    << ".</p>\n";
   if (!p.metadata.empty()) {
     s << "<dl class=\"metadata\">\n";
     std::vector<std::string> keys;
@@ -240,18 +233,36 @@ std::string PerformancePage(const PerformanceSummary& sum,
   }
   for (const std::string& w : p.warnings)
     s << "<p class=\"note\">warning: " << Html(w) << "</p>\n";
-  s << "<p><a class=\"similar-performances\" href=\"/performances/" << id
-    << "/similar\">Other performances of this dance</a> \xC2\xB7 <a "
-       "href=\"/compare?a="
-    << id
-    << "\">Compare with another take</a> \xC2\xB7 JSON: <a "
-       "href=\"/api/performances/"
-    << id << "\">summary</a> \xC2\xB7 <a href=\"/api/performances/" << id
-    << "/svg?max=" << max << "\">picture (SVG)</a></p>\n"
-    << "<form method=\"get\"><label>Figures drawn (0: all): <input "
-       "type=\"number\" name=\"max\" min=\"0\" max=\"1000\" value=\""
-    << max << "\"></label> <button>Draw</button></form>\n"
-    << "<div class=\"picture\">\n";
+  if (!search.searchable) {
+    s << "<div class=\"no-descriptors\"><p><b>This take cannot be searched "
+         "by pose or compared.</b> "
+      << Html(search.why) << "</p>";
+    if (!search.detail.empty())
+      s << "<p class=\"facts\">The indexer's reason: " << Html(search.detail)
+        << "</p>";
+    s << "<p class=\"facts\">Its volume curve and key-frames are shown "
+         "below; similar poses, other performances of this dance and "
+         "comparisons need pose descriptors.</p></div>\n";
+  }
+  s << "<p>";
+  if (search.searchable)
+    s << "<a class=\"similar-performances\" href=\"" << id
+      << "/similar\">Other performances of this dance</a> \xC2\xB7 <a "
+         "class=\"compare\" href=\""
+      << c.root << "compare?a=" << id
+      << "\">Compare with another take</a> \xC2\xB7 ";
+  s << "JSON: <a href=\"" << c.root << "api/performances/" << id
+    << "\">summary</a> \xC2\xB7 <a href=\"" << c.root << "api/performances/"
+    << id << "/svg?max=" << asked << "\">picture (SVG)</a></p>\n"
+    << "<form method=\"get\"><label>Figures drawn (0: all, at most "
+    << kMaxPageFigures << "): <input type=\"number\" name=\"max\" min=\"0\" "
+    << "max=\"" << kMaxPageFigures << "\" value=\"" << asked
+    << "\"></label> <button>Draw</button></form>\n";
+  if (asked == 0 && drawn < p.selected_keyframes)
+    s << "<p class=\"note\">" << drawn << " of the " << p.selected_keyframes
+      << " key-frames drawn: the server draws at most " << kMaxPageFigures
+      << " (kinesphere-query summary --svg --max 0 draws them all)</p>\n";
+  s << "<div class=\"picture\">\n";
   // The SVG document without its XML declaration, inline.
   const std::size_t at = svg.find("<svg");
   s << (at == std::string::npos ? svg : svg.substr(at)) << "</div>\n";
@@ -268,15 +279,19 @@ std::string PerformancePage(const PerformanceSummary& sum,
       << "</td><td class=\"num\">" << Fixed(k.volume_l, 1)
       << "</td><td class=\"num\">" << Fixed(k.area_m2, 3)
       << "</td><td class=\"num\">" << Fixed(k.height_m, 3)
-      << "</td><td class=\"num\">" << Fixed(k.prominence_l, 1)
-      << "</td><td><a href=\"/keyframes/" << k.id
-      << "/similar\">similar poses</a></td></tr>\n";
+      << "</td><td class=\"num\">" << Fixed(k.prominence_l, 1) << "</td><td>";
+    if (search.searchable && !k.descriptor.empty())
+      s << "<a href=\"" << c.root << "keyframes/" << k.id
+        << "/similar\">similar poses</a>";
+    else if (search.searchable)
+      s << "<span class=\"facts\">no pose here (markers missing)</span>";
+    s << "</td></tr>\n";
   }
   s << "</tbody>\n</table>\n" << kTail;
   return s.str();
 }
 
-std::string KeyframeSimilarPage(const KeyframeRecord& q,
+std::string KeyframeSimilarPage(const PageContext& c, const KeyframeRecord& q,
                                 const PerformanceRecord& qp,
                                 const std::string& query_svg,
                                 const PoseAnswer& a,
@@ -284,8 +299,8 @@ std::string KeyframeSimilarPage(const KeyframeRecord& q,
                                 const PoseQueryOptions& o, int max_n) {
   std::ostringstream s;
   const std::string id = std::to_string(q.id);
-  s << Head("Poses like key-frame " + id) << "<h1>Poses like key-frame " << id
-    << "</h1>\n";
+  s << Head(c, "Poses like key-frame " + id) << "<h1>Poses like key-frame "
+    << id << "</h1>\n";
   for (const std::string& n : a.notes)
     s << "<p class=\"note\">" << Html(n) << "</p>\n";
   s << FilterNote(a.filter, a.filter_performances) << "<form method=\"get\">"
@@ -302,7 +317,7 @@ std::string KeyframeSimilarPage(const KeyframeRecord& q,
     << "> leave out this recording</label> <button>Search</button></form>\n"
     << "<div class=\"results\">\n<div class=\"query\">" << query_svg
     << "<p><b>query</b>: key-frame " << id << "</p><p>"
-    << PerfLink(qp.id, qp.path) << "</p><p>frame " << q.frame << ", "
+    << PerfLink(c, qp.id, qp.path) << "</p><p>frame " << q.frame << ", "
     << Fixed(q.time_s, 2) << " s, " << ExtremumKindName(q.kind)
     << "</p></div>\n";
   int rank = 0;
@@ -312,34 +327,36 @@ std::string KeyframeSimilarPage(const KeyframeRecord& q,
       << "<p><b>" << ++rank << ".</b> distance " << Fixed(m.distance, 3)
       << (m.mirrored ? " (mirrored)" : "")
       << (m.far ? " (far: nothing close)" : "") << "</p><p>"
-      << PerfLink(m.performance_id, m.path)
-      << "</p><p>key-frame <a href=\"/keyframes/" << m.keyframe_id
-      << "/similar\">" << m.keyframe_id << "</a>, frame " << m.frame << ", "
-      << Fixed(m.time_s, 2) << " s; " << m.matches
-      << (m.matches == 1 ? " close key-frame" : " close key-frames")
+      << PerfLink(c, m.performance_id, m.path) << "</p><p>key-frame <a href=\""
+      << c.root << "keyframes/" << m.keyframe_id << "/similar\">"
+      << m.keyframe_id << "</a>, frame " << m.frame << ", "
+      << Fixed(m.time_s, 2) << " s; "
+      << Count(m.matches, "close key-frame", "close key-frames")
       << "</p></div>\n";
   }
-  s << "</div>\n<p class=\"facts\">" << a.searched
-    << " key-frames searched (form " << PoseFormName(a.form)
-    << (a.exact ? ", exact scan" : ", index")
-    << "). JSON: <a "
-       "href=\"/api/keyframes/"
-    << id << "/similar?n=" << o.n << "&amp;mirror=" << (o.mirror ? 1 : 0)
+  if (results.empty())
+    s << "<p class=\"note\">No pose of the archive was found "
+      << (a.filter.empty() ? "" : "among the performances that match ")
+      << Html(a.filter) << ".</p>\n";
+  s << "</div>\n<p class=\"facts\">"
+    << Count(a.searched, "key-frame", "key-frames") << " searched (form "
+    << PoseFormName(a.form) << (a.exact ? ", exact scan" : ", index")
+    << "). JSON: <a href=\"" << c.root << "api/keyframes/" << id
+    << "/similar?n=" << o.n << "&amp;mirror=" << (o.mirror ? 1 : 0)
     << "&amp;exclude_self=" << (o.exclude_self ? 1 : 0) << FilterQuery(o.filter)
     << "\">this answer</a></p>\n"
     << kTail;
   return s.str();
 }
 
-std::string PerformanceSimilarPage(const PerformanceRecord& q,
-                                   const SimilarAnswer& a,
+std::string PerformanceSimilarPage(const PageContext& c, const SimilarAnswer& a,
                                    const SimilarOptions& o, int max_n) {
   std::ostringstream s;
-  const std::string id = std::to_string(q.id);
-  s << Head("Performances like " + q.path)
+  const std::string id = std::to_string(a.query_id);
+  s << Head(c, "Performances like " + a.query_path)
     << "<h1>Other performances of this dance</h1>\n<p>like "
-    << PerfLink(q.id, q.path) << ", judged by its " << a.query_keyframes
-    << " key poses</p>\n";
+    << PerfLink(c, a.query_id, a.query_path) << ", judged by its "
+    << Count(a.query_keyframes, "key pose", "key poses") << "</p>\n";
   for (const std::string& n : a.notes)
     s << "<p class=\"note\">" << Html(n) << "</p>\n";
   s << FilterNote(a.filter, a.filter_performances) << "<form method=\"get\">"
@@ -355,43 +372,46 @@ std::string PerformanceSimilarPage(const PerformanceRecord& q,
   for (const SimilarMatch& m : a.results) {
     s << "<tr class=\"similar-performance" << (m.far ? " far" : "")
       << "\"><td class=\"num\">" << ++rank << "</td><td>"
-      << PerfLink(m.performance_id, m.path) << "</td><td class=\"num\">"
+      << PerfLink(c, m.performance_id, m.path) << "</td><td class=\"num\">"
       << Fixed(m.score, 3) << "</td><td class=\"num\">" << m.votes
-      << "</td><td><a class=\"compare\" href=\"/compare?a=" << q.id
-      << "&amp;b=" << m.performance_id << "\">compare</a>"
-      << (m.far ? " (far: nothing close)" : "") << "</td></tr>\n";
+      << "</td><td><a class=\"compare\" href=\"" << c.root
+      << "compare?a=" << a.query_id << "&amp;b=" << m.performance_id
+      << "\">compare</a>" << (m.far ? " (far: nothing close)" : "")
+      << "</td></tr>\n";
   }
   s << "</tbody>\n</table>\n<p class=\"facts\">Lower scores are more alike. "
-       "JSON: <a href=\"/api/performances/"
-    << id << "/similar?n=" << o.n << FilterQuery(o.filter)
-    << "\">this answer</a></p>\n"
+       "JSON: <a href=\""
+    << c.root << "api/performances/" << id << "/similar?n=" << o.n
+    << FilterQuery(o.filter) << "\">this answer</a></p>\n"
     << kTail;
   return s.str();
 }
 
-std::string ComparePage(const PerformanceComparison& pc,
+std::string ComparePage(const PageContext& c, const PerformanceComparison& pc,
                         const std::string& svg) {
-  const Comparison& c = pc.comparison;
+  const Comparison& cmp = pc.comparison;
   std::ostringstream s;
   const std::string a = std::to_string(pc.a.id), b = std::to_string(pc.b.id);
-  s << Head("Compare " + a + " and " + b)
+  s << Head(c, "Compare " + a + " and " + b)
     << "<h1>Comparing two performances</h1>\n"
-    << "<p>A: " << PerfLink(pc.a.id, pc.a.path)
-    << "<br>B: " << PerfLink(pc.b.id, pc.b.path)
-    << "</p>\n<p class=\"facts\">B takes " << Fixed(c.tempo_ratio, 2)
-    << " s per second of A over the moving part; " << c.matched
-    << " key-frames paired (" << Fixed(100 * c.matched_share, 0)
-    << "%); mean pose distance along the alignment " << Fixed(c.cost, 3)
-    << ". JSON: <a href=\"/api/compare?a=" << a << "&amp;b=" << b
-    << "\">this comparison</a> \xC2\xB7 <a href=\"/compare?a=" << b
-    << "&amp;b=" << a << "\">swap A and B</a></p>\n<div class=\"picture\">";
+    << "<p>A: " << PerfLink(c, pc.a.id, pc.a.path)
+    << "<br>B: " << PerfLink(c, pc.b.id, pc.b.path)
+    << "</p>\n<p class=\"facts\">B takes " << Fixed(cmp.tempo_ratio, 2)
+    << " s per second of A over the moving part; "
+    << Count(cmp.matched, "key-frame", "key-frames") << " paired ("
+    << Fixed(100 * cmp.matched_share, 0)
+    << "%); mean pose distance along the alignment " << Fixed(cmp.cost, 3)
+    << ". JSON: <a href=\"" << c.root << "api/compare?a=" << a << "&amp;b=" << b
+    << "\">this comparison</a> \xC2\xB7 <a href=\"" << c.root
+    << "compare?a=" << b << "&amp;b=" << a
+    << "\">swap A and B</a></p>\n<div class=\"picture\">";
   const std::size_t at = svg.find("<svg");
   s << (at == std::string::npos ? svg : svg.substr(at)) << "</div>\n";
   s << "<h2>Tempo</h2>\n<table class=\"segments\"><thead><tr><th "
        "class=\"num\">A from (s)</th><th class=\"num\">A to</th><th "
        "class=\"num\">B from</th><th class=\"num\">B to</th><th "
        "class=\"num\">s of B per s of A</th></tr></thead><tbody>\n";
-  for (const TempoSegment& g : c.segments)
+  for (const TempoSegment& g : cmp.segments)
     s << "<tr><td class=\"num\">" << Fixed(g.a_from_s, 2)
       << "</td><td class=\"num\">" << Fixed(g.a_to_s, 2)
       << "</td><td class=\"num\">" << Fixed(g.b_from_s, 2)
@@ -402,11 +422,11 @@ std::string ComparePage(const PerformanceComparison& pc,
        "class=\"num\">A key-frame</th><th class=\"num\">A time "
        "(s)</th><th class=\"num\">B key-frame</th><th class=\"num\">B "
        "time (s)</th><th class=\"num\">distance</th></tr></thead><tbody>\n";
-  const auto kf = [](const CompareKeyframe& k) {
-    return "<a href=\"/keyframes/" + std::to_string(k.id) + "/similar\">" +
-           std::to_string(k.id) + "</a>";
+  const auto kf = [&](const CompareKeyframe& k) {
+    return "<a href=\"" + c.root + "keyframes/" + std::to_string(k.id) +
+           "/similar\">" + std::to_string(k.id) + "</a>";
   };
-  for (const KeyframePair& p : c.pairs) {
+  for (const KeyframePair& p : cmp.pairs) {
     s << "<tr class=\"pair\"><td>" << Html(p.label) << "</td><td>"
       << ExtremumKindName(p.a.kind) << "</td><td class=\"num\">" << kf(p.a)
       << "</td><td class=\"num\">" << Fixed(p.a.time_s, 2)
@@ -419,15 +439,29 @@ std::string ComparePage(const PerformanceComparison& pc,
   return s.str();
 }
 
-std::string CompareFormPage(const std::vector<PerformanceRecord>& all,
-                            std::int64_t a) {
+std::string CompareFormPage(const PageContext& c,
+                            const std::vector<PerformanceRecord>& comparable,
+                            int left_out, std::int64_t a) {
   std::ostringstream s;
-  s << Head("Compare") << "<h1>Compare two performances</h1>\n"
-    << "<form method=\"get\" action=\"/compare\">";
+  s << Head(c, "Compare") << "<h1>Compare two performances</h1>\n";
+  if (left_out > 0)
+    s << "<p class=\"note\">"
+      << Count(left_out, "take without pose descriptors is",
+               "takes without pose descriptors are")
+      << " not listed: they cannot be compared (their summary pages say "
+         "why).</p>\n";
+  if (comparable.size() < 2) {
+    s << "<p class=\"note\">The archive has "
+      << (comparable.empty() ? "no take" : "only one take")
+      << " that can be compared.</p>\n"
+      << kTail;
+    return s.str();
+  }
+  s << "<form method=\"get\" action=\"" << c.root << "compare\">";
   for (const char* which : {"a", "b"}) {
     s << "<p><label>" << (which[0] == 'a' ? "A" : "B") << ": <select name=\""
       << which << "\">";
-    for (const PerformanceRecord& p : all)
+    for (const PerformanceRecord& p : comparable)
       s << "<option value=\"" << p.id << "\""
         << (which[0] == 'a' && p.id == a ? " selected" : "") << ">" << p.id
         << "  " << Html(p.path) << "</option>";
@@ -437,8 +471,9 @@ std::string CompareFormPage(const std::vector<PerformanceRecord>& all,
   return s.str();
 }
 
-std::string ErrorPage(int http_status, const std::string& message) {
-  return Head("Error " + std::to_string(http_status)) + "<h1>" +
+std::string ErrorPage(const PageContext& c, int http_status,
+                      const std::string& message) {
+  return Head(c, "Error " + std::to_string(http_status)) + "<h1>" +
          std::to_string(http_status) + "</h1>\n<p class=\"error\">" +
          Html(message) + "</p>\n" + kTail;
 }

@@ -1,7 +1,14 @@
 // The HTML pages of kinesphere-serve (include/kinesphere/serve.h): plain
-// HTML5 with inline SVG figures and a little CSS, no script. Every string
-// from the catalog or the request (paths, formats, warnings, notes, the
-// filter text) is sanitized and escaped here; URLs carry only numbers.
+// HTML5 with inline SVG figures and a little CSS, no script. These
+// functions only write HTML from plain values (the rows, answers and
+// pictures are made by serve/handlers.cc); every string from the catalog
+// or the request is sanitized and escaped for where it goes: element text
+// and attribute values through Html, URL query values through UrlEncode
+// first (column names included).
+//
+// Links are relative to the page (`PageContext::root` leads from the page
+// back to the site's root), so that the pages work unchanged behind a
+// reverse proxy that serves them under a path prefix.
 //
 // Pure functions; thread-safe.
 #ifndef KINESPHERE_SERVE_PAGES_H_
@@ -14,56 +21,80 @@
 #include "kinesphere/catalog.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/query.h"
+#include "serve/archive.h"
 
 namespace kinesphere::internal {
 
 // `s` safe as HTML text and as a double-quoted attribute value.
 std::string Html(std::string_view s);
+// A query parameter's value: RFC 3986's unreserved characters as they are,
+// every other byte %XX.
+std::string UrlEncode(std::string_view v);
 
-// How the archive page is sorted and filtered.
-struct ArchiveView {
-  std::string filter;       // case-insensitive, on path and format
-  std::string sort = "id";  // id, path, format, frames, fps, duration,
-                            // keyframes
-  bool descending = false;
+// The most figures the server draws in one picture (?max=0 asks for all:
+// this many at most).
+inline constexpr int kMaxPageFigures = 1000;
+
+struct PageContext {
+  // From the page to the site's root: "" for /, "../" for
+  // /performances/1, "../../" for /keyframes/5/similar (RootOf).
+  std::string root;
 };
-// The performances matching the view, sorted (used by the page).
-std::vector<PerformanceRecord> ArchiveRows(
-    std::vector<PerformanceRecord> performances, const ArchiveView& view);
-std::string ArchivePage(const std::string& db_name,
-                        const std::vector<PerformanceRecord>& all,
-                        const ArchiveView& view);
+// The root of the page at `path` (its '/'s after the first, as "../").
+std::string RootOf(std::string_view path);
 
-// The summary page; `svg` is SummarySvg's picture drawn with `max`.
-std::string PerformancePage(const PerformanceSummary& summary,
-                            const std::string& svg, int max);
+// Whether a take's poses can be searched and compared, and when not, why,
+// in words a person reads (PoseSearchability in handlers.h).
+struct Searchability {
+  bool searchable = true;
+  std::string why;     // a sentence for people
+  std::string detail;  // the catalog's own reason, when there is one
+};
+
+std::string ArchivePage(const PageContext& c, const std::string& db_name,
+                        const ArchiveRows& rows, const ArchiveView& view);
+
+// The summary page; `svg` is SummarySvg's picture drawn with `drawn`
+// figures at most (`asked` is what ?max= asked: 0 all, capped).
+std::string PerformancePage(const PageContext& c,
+                            const PerformanceSummary& summary,
+                            const Searchability& search, const std::string& svg,
+                            int asked, int drawn);
 
 // One result of a pose query with its figure (RenderFigureSvg).
 struct PoseResultView {
   PoseMatch match;
   std::string figure_svg;
 };
-std::string KeyframeSimilarPage(const KeyframeRecord& query,
+std::string KeyframeSimilarPage(const PageContext& c,
+                                const KeyframeRecord& query,
                                 const PerformanceRecord& query_performance,
                                 const std::string& query_svg,
                                 const PoseAnswer& answer,
                                 const std::vector<PoseResultView>& results,
                                 const PoseQueryOptions& options, int max_n);
 
-std::string PerformanceSimilarPage(const PerformanceRecord& query,
+std::string PerformanceSimilarPage(const PageContext& c,
                                    const SimilarAnswer& answer,
                                    const SimilarOptions& options, int max_n);
 
 // The comparison of two performances; `svg` is CompareSvg's picture.
-std::string ComparePage(const PerformanceComparison& comparison,
+std::string ComparePage(const PageContext& c,
+                        const PerformanceComparison& comparison,
                         const std::string& svg);
 // The form that asks which two performances to compare (`a` preselected
-// as A when not 0).
-std::string CompareFormPage(const std::vector<PerformanceRecord>& all,
-                            std::int64_t a);
+// as A when not 0): the takes that can be compared; `left_out` more that
+// cannot (no pose descriptors) are counted, not listed.
+std::string CompareFormPage(const PageContext& c,
+                            const std::vector<PerformanceRecord>& comparable,
+                            int left_out, std::int64_t a);
 
 // An error page: the HTTP status and what was wrong.
-std::string ErrorPage(int http_status, const std::string& message);
+std::string ErrorPage(const PageContext& c, int http_status,
+                      const std::string& message);
+
+// "1 performance", "2 performances": `n` and the word, plural when n != 1.
+std::string Count(long long n, const char* one, const char* many);
 
 }  // namespace kinesphere::internal
 

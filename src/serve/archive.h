@@ -1,0 +1,50 @@
+// The archive page's rows (kinesphere-serve's `/`): the performances a
+// view keeps, in its order, as plain values for the page to write.
+//
+// Pure functions; thread-safe.
+#ifndef KINESPHERE_SERVE_ARCHIVE_H_
+#define KINESPHERE_SERVE_ARCHIVE_H_
+
+#include <string>
+#include <vector>
+
+#include "kinesphere/catalog.h"
+#include "kinesphere/metadata.h"
+#include "kinesphere/status.h"
+
+namespace kinesphere::internal {
+
+// How the archive page is filtered and sorted.
+struct ArchiveView {
+  // ?q=: case-insensitive, anywhere in the path, the format or a metadata
+  // value (at most kMaxArchiveText bytes).
+  std::string text;
+  // ?where= and ?tag=, as the API and the CLI take them.
+  MetadataFilter filter;
+  // id, path, format, frames, fps, duration, keyframes, or meta.KEY.
+  std::string sort = "id";
+  bool descending = false;
+};
+
+inline constexpr std::size_t kMaxArchiveText = 200;
+
+// InvalidArgument, listing what may be given, for a sort the page does not
+// have.
+Status CheckArchiveSort(const std::string& sort);
+
+struct ArchiveRows {
+  std::size_t total = 0;                // performances in the catalog
+  std::vector<PerformanceRecord> rows;  // those the view keeps, sorted
+  // The metadata columns of the whole archive (notes left out: long),
+  // in the usual order (OrderMetadataKeys).
+  std::vector<std::string> columns;
+};
+
+// `all` (the whole catalog, List's order) as `view` shows it. Sorting is
+// stable; takes without the metadata value sorted on come last.
+ArchiveRows ArchiveOf(std::vector<PerformanceRecord> all,
+                      const ArchiveView& view);
+
+}  // namespace kinesphere::internal
+
+#endif  // KINESPHERE_SERVE_ARCHIVE_H_

@@ -1,0 +1,464 @@
+// kinesphere-serve's routes (serve/handlers.h).
+//
+//   route                          page / API twin    shared answer
+//   /                              ServeArchivePage   AllPerformances
+//   /api/performances              ServeListApi       AllPerformances
+//   /performances/#                ServeSummaryPage   SummaryOf
+//   /api/performances/#            ServeSummaryApi    SummaryOf
+//   /api/performances/#/svg        ServeSummarySvg    SummaryOf
+//   /keyframes/#/similar           ServePosePage      PosesLike
+//   /api/keyframes/#/similar       ServePoseApi       PosesLike
+//   /performances/#/similar        ServeSimilarPage   PerformancesLike
+//   /api/performances/#/similar    ServeSimilarApi    PerformancesLike
+//   /compare                       ServeComparePage   ComparisonOf
+//   /api/compare                   ServeCompareApi    ComparisonOf
+#include "serve/handlers.h"
+
+#include <algorithm>
+#include <optional>
+
+#include "kinesphere/compare.h"
+#include "kinesphere/query.h"
+#include "kinesphere/summary_svg.h"
+#include "serve/archive.h"
+#include "util/json_writer.h"
+
+namespace kinesphere::internal {
+namespace {
+
+constexpr const char* kHtml = "text/html; charset=utf-8";
+constexpr const char* kJson = "application/json";
+constexpr const char* kSvg = "image/svg+xml; charset=utf-8";
+
+// A shared answer, or how it failed (an HTTP status and a message).
+template <typename T>
+struct Outcome {
+  std::optional<T> value;
+  int status = 200;
+  std::string message;
+
+  Outcome(T v) : value(std::move(v)) {}  // NOLINT: implicit by design
+  Outcome(const Status& st) : status(HttpStatusOf(st)), message(st.message()) {}
+  Outcome(int s, std::string m) : status(s), message(std::move(m)) {}
+  Outcome(Result<T> r) {  // NOLINT
+    if (r.ok()) {
+      value = std::move(r).value();
+    } else {
+      status = HttpStatusOf(r.status());
+      message = r.status().message();
+    }
+  }
+  bool ok() const { return value.has_value(); }
+};
+
+HttpResponse Reply(std::string body, const char* type) {
+  HttpResponse r;
+  r.content_type = type;
+  r.body = std::move(body);
+  AddCommonHeaders(&r);
+  return r;
+}
+
+HttpResponse Fail(const RouteContext& c, const Status& st) {
+  return ErrorResponse(c.request, HttpStatusOf(st), st.message());
+}
+template <typename T>
+HttpResponse Fail(const RouteContext& c, const Outcome<T>& o) {
+  return ErrorResponse(c.request, o.status, o.message);
+}
+
+// ----- The shared answers.
+
+Result<std::vector<PerformanceRecord>> AllPerformances(RouteContext& c) {
+  return c.catalog.List();
+}
+
+struct SummaryView {
+  PerformanceSummary summary;
+  Searchability search;
+};
+
+Outcome<SummaryView> SummaryOf(RouteContext& c, bool all) {
+  Result<PerformanceRecord> p = c.catalog.Get(c.id);
+  if (!p.ok()) return p.status();
+  Result<PerformanceSummary> sum = LoadSummary(c.catalog, *p, all);
+  if (!sum.ok()) return sum.status();
+  Result<std::map<int, int>> versions = c.catalog.DescriptorVersions();
+  if (!versions.ok()) return versions.status();
+  const int searched = versions->empty() ? 0 : versions->rbegin()->first;
+  SummaryView v{std::move(sum).value(), {}};
+  v.search = PoseSearchability(v.summary, searched);
+  return v;
+}
+
+Outcome<PoseQueryOptions> PoseOptionsOf(RouteContext& c) {
+  PoseQueryOptions o;
+  Result<int> n = IntParam(c.params, "n", 10, 1, c.settings.max_n);
+  if (!n.ok()) return n.status();
+  Result<MetadataFilter> filter = FilterParam(c.params);
+  if (!filter.ok()) return filter.status();
+  Result<bool> mirror = BoolParam(c.params, "mirror");
+  if (!mirror.ok()) return mirror.status();
+  Result<bool> exclude = BoolParam(c.params, "exclude_self");
+  if (!exclude.ok()) return exclude.status();
+  o.filter = *std::move(filter);
+  o.keyframe = c.id;
+  o.n = *n;
+  o.mirror = *mirror;
+  o.exclude_self = *exclude;
+  o.catalog = &c.catalog;
+  o.index_cache = c.cache;
+  return o;
+}
+
+Outcome<PoseAnswer> PosesLike(const PoseQueryOptions& o) { return FindPose(o); }
+
+Outcome<SimilarOptions> SimilarOptionsOf(RouteContext& c) {
+  SimilarOptions o;
+  Result<int> n = IntParam(c.params, "n", 10, 1, c.settings.max_n);
+  if (!n.ok()) return n.status();
+  Result<MetadataFilter> filter = FilterParam(c.params);
+  if (!filter.ok()) return filter.status();
+  // The id as the performance: checked first, so that an unknown one is a
+  // 404 (an id FindOne could otherwise read as a path suffix).
+  Result<PerformanceRecord> p = c.catalog.GetWithoutCounts(c.id);
+  if (!p.ok()) return p.status();
+  o.filter = *std::move(filter);
+  o.performance = std::to_string(c.id);
+  o.n = *n;
+  o.max_query_keyframes = c.settings.max_query_keyframes;
+  o.catalog = &c.catalog;
+  o.index_cache = c.cache;
+  return o;
+}
+
+Outcome<SimilarAnswer> PerformancesLike(const SimilarOptions& o) {
+  return FindSimilar(o);
+}
+
+// ?a=ID&b=ID: both, or (the page only) none or one for the form.
+struct CompareIds {
+  std::int64_t a = 0, b = 0;
+};
+Outcome<CompareIds> CompareIdsOf(RouteContext& c) {
+  CompareIds ids;
+  Result<std::int64_t> a = PerformanceIdParam(c.params, "a");
+  if (!a.ok()) return a.status();
+  Result<std::int64_t> b = PerformanceIdParam(c.params, "b");
+  if (!b.ok()) return b.status();
+  ids.a = *a;
+  ids.b = *b;
+  return ids;
+}
+
+Outcome<PerformanceComparison> ComparisonOf(RouteContext& c,
+                                            const CompareIds& ids) {
+  for (std::int64_t id : {ids.a, ids.b}) {
+    Result<PerformanceRecord> p = c.catalog.GetWithoutCounts(id);
+    if (!p.ok()) return p.status();
+    if (p->frames > c.settings.max_compare_frames)
+      return {413, p->path + " has " + std::to_string(p->frames) +
+                       " frames; the server compares takes of at most " +
+                       std::to_string(c.settings.max_compare_frames) +
+                       " frames (reading a take again costs memory in "
+                       "proportion): use kinesphere-query compare " +
+                       std::to_string(ids.a) + " " + std::to_string(ids.b)};
+  }
+  return ComparePerformances(c.catalog, std::to_string(ids.a),
+                             std::to_string(ids.b));
+}
+
+// ----- The routes.
+
+HttpResponse ServeArchivePage(RouteContext& c) {
+  ArchiveView view;
+  view.text = c.params.Value("q");
+  if (view.text.size() > kMaxArchiveText)
+    return Fail(
+        c, Status::InvalidArgument("q must be at most " +
+                                   std::to_string(kMaxArchiveText) + " bytes"));
+  if (c.params.Has("sort")) view.sort = c.params.Value("sort");
+  if (Status st = CheckArchiveSort(view.sort); !st.ok()) return Fail(c, st);
+  Result<bool> desc = BoolParam(c.params, "desc");
+  if (!desc.ok()) return Fail(c, desc.status());
+  view.descending = *desc;
+  Result<MetadataFilter> filter = FilterParam(c.params);
+  if (!filter.ok()) return Fail(c, filter.status());
+  view.filter = *std::move(filter);
+  Result<std::vector<PerformanceRecord>> all = AllPerformances(c);
+  if (!all.ok()) return Fail(c, all.status());
+  return Reply(ArchivePage(c.page, c.settings.db_name,
+                           ArchiveOf(std::move(all).value(), view), view),
+               kHtml);
+}
+
+HttpResponse ServeListApi(RouteContext& c) {
+  Result<MetadataFilter> filter = FilterParam(c.params);
+  if (!filter.ok()) return Fail(c, filter.status());
+  Result<std::vector<PerformanceRecord>> all = AllPerformances(c);
+  if (!all.ok()) return Fail(c, all.status());
+  return Reply(ListJson(*all, *filter), kJson);
+}
+
+// ?max=N figures (0: all, at most kMaxPageFigures): what was asked, and
+// what is drawn.
+Result<std::pair<int, int>> FiguresParam(const QueryParams& q) {
+  Result<int> max =
+      IntParam(q, "max", kDefaultSummaryMaxKeyframes, 0, kMaxPageFigures);
+  if (!max.ok()) return max.status();
+  return std::pair<int, int>{*max, *max == 0 ? kMaxPageFigures : *max};
+}
+
+HttpResponse ServeSummaryPage(RouteContext& c) {
+  Result<std::pair<int, int>> max = FiguresParam(c.params);
+  if (!max.ok()) return Fail(c, max.status());
+  Outcome<SummaryView> v = SummaryOf(c, false);
+  if (!v.ok()) return Fail(c, v);
+  const int drawn =
+      std::min(max->second, v.value->summary.performance.selected_keyframes);
+  return Reply(PerformancePage(c.page, v.value->summary, v.value->search,
+                               SummarySvg(v.value->summary, max->second),
+                               max->first, drawn),
+               kHtml);
+}
+
+HttpResponse ServeSummaryApi(RouteContext& c) {
+  Result<bool> all = BoolParam(c.params, "all");
+  if (!all.ok()) return Fail(c, all.status());
+  Outcome<SummaryView> v = SummaryOf(c, *all);
+  if (!v.ok()) return Fail(c, v);
+  return Reply(SummaryJson(v.value->summary), kJson);
+}
+
+HttpResponse ServeSummarySvg(RouteContext& c) {
+  Result<std::pair<int, int>> max = FiguresParam(c.params);
+  if (!max.ok()) return Fail(c, max.status());
+  Result<bool> all = BoolParam(c.params, "all");
+  if (!all.ok()) return Fail(c, all.status());
+  Outcome<SummaryView> v = SummaryOf(c, *all);
+  if (!v.ok()) return Fail(c, v);
+  return Reply(SummarySvg(v.value->summary, max->second), kSvg);
+}
+
+HttpResponse ServePosePage(RouteContext& c) {
+  Outcome<PoseQueryOptions> o = PoseOptionsOf(c);
+  if (!o.ok()) return Fail(c, o);
+  Outcome<PoseAnswer> a = PosesLike(*o.value);
+  if (!a.ok()) return Fail(c, a);
+  if (c.settings.after_pose_search) c.settings.after_pose_search();
+  // In the same snapshot as the search: every id it returned is there.
+  Result<KeyframeRecord> q = c.catalog.KeyframeWithoutBlobs(c.id);
+  if (!q.ok()) return Fail(c, q.status());
+  Result<PerformanceRecord> qp = c.catalog.GetWithoutCounts(q->performance_id);
+  if (!qp.ok()) return Fail(c, qp.status());
+  Result<std::string> qsvg = KeyframeFigureSvg(c.catalog, c.id);
+  if (!qsvg.ok()) return Fail(c, qsvg.status());
+  std::vector<PoseResultView> results;
+  for (const PoseMatch& m : a.value->results) {
+    Result<std::string> fig = KeyframeFigureSvg(c.catalog, m.keyframe_id);
+    if (!fig.ok()) return Fail(c, fig.status());
+    results.push_back({m, *fig});
+  }
+  return Reply(KeyframeSimilarPage(c.page, *q, *qp, *qsvg, *a.value, results,
+                                   *o.value, c.settings.max_n),
+               kHtml);
+}
+
+HttpResponse ServePoseApi(RouteContext& c) {
+  Outcome<PoseQueryOptions> o = PoseOptionsOf(c);
+  if (!o.ok()) return Fail(c, o);
+  Outcome<PoseAnswer> a = PosesLike(*o.value);
+  if (!a.ok()) return Fail(c, a);
+  return Reply(PoseAnswerJson(*a.value, *o.value), kJson);
+}
+
+HttpResponse ServeSimilarPage(RouteContext& c) {
+  Outcome<SimilarOptions> o = SimilarOptionsOf(c);
+  if (!o.ok()) return Fail(c, o);
+  Outcome<SimilarAnswer> a = PerformancesLike(*o.value);
+  if (!a.ok()) return Fail(c, a);
+  return Reply(
+      PerformanceSimilarPage(c.page, *a.value, *o.value, c.settings.max_n),
+      kHtml);
+}
+
+HttpResponse ServeSimilarApi(RouteContext& c) {
+  Outcome<SimilarOptions> o = SimilarOptionsOf(c);
+  if (!o.ok()) return Fail(c, o);
+  Outcome<SimilarAnswer> a = PerformancesLike(*o.value);
+  if (!a.ok()) return Fail(c, a);
+  return Reply(SimilarAnswerJson(*a.value, *o.value), kJson);
+}
+
+HttpResponse ServeComparePage(RouteContext& c) {
+  Outcome<CompareIds> ids = CompareIdsOf(c);
+  if (!ids.ok()) return Fail(c, ids);
+  if (ids.value->a == 0 || ids.value->b == 0) {
+    // The form: the takes that can be compared (they have descriptors).
+    Result<std::vector<PerformanceRecord>> all = AllPerformances(c);
+    if (!all.ok()) return Fail(c, all.status());
+    std::vector<PerformanceRecord> comparable;
+    int left_out = 0;
+    for (PerformanceRecord& p : *all) {
+      if (p.descriptor_note)
+        ++left_out;
+      else
+        comparable.push_back(std::move(p));
+    }
+    return Reply(CompareFormPage(c.page, comparable, left_out, ids.value->a),
+                 kHtml);
+  }
+  Outcome<PerformanceComparison> pc = ComparisonOf(c, *ids.value);
+  if (!pc.ok()) return Fail(c, pc);
+  return Reply(ComparePage(c.page, *pc.value, CompareSvg(*pc.value)), kHtml);
+}
+
+HttpResponse ServeCompareApi(RouteContext& c) {
+  Outcome<CompareIds> ids = CompareIdsOf(c);
+  if (!ids.ok()) return Fail(c, ids);
+  if (ids.value->a == 0 || ids.value->b == 0)
+    return Fail(c, Status::InvalidArgument("give a=ID and b=ID"));
+  Outcome<PerformanceComparison> pc = ComparisonOf(c, *ids.value);
+  if (!pc.ok()) return Fail(c, pc);
+  return Reply(CompareAnswerJson(*pc.value), kJson);
+}
+
+constexpr Route kRoutes[] = {
+    {"/", nullptr, "q sort desc where tag", Work::kCheap, &ServeArchivePage},
+    {"/api/performances", nullptr, "where tag", Work::kCheap, &ServeListApi},
+    {"/performances/#", "performance", "max", Work::kCheap, &ServeSummaryPage},
+    {"/api/performances/#", "performance", "all", Work::kCheap,
+     &ServeSummaryApi},
+    {"/api/performances/#/svg", "performance", "max all", Work::kCheap,
+     &ServeSummarySvg},
+    {"/keyframes/#/similar", "key-frame", "n mirror exclude_self where tag",
+     Work::kCheap, &ServePosePage},
+    {"/api/keyframes/#/similar", "key-frame", "n mirror exclude_self where tag",
+     Work::kCheap, &ServePoseApi},
+    {"/performances/#/similar", "performance", "n where tag", Work::kHeavy,
+     &ServeSimilarPage},
+    {"/api/performances/#/similar", "performance", "n where tag", Work::kHeavy,
+     &ServeSimilarApi},
+    {"/compare", nullptr, "a b", Work::kHeavy, &ServeComparePage},
+    {"/api/compare", nullptr, "a b", Work::kHeavy, &ServeCompareApi},
+};
+
+// Whether `path` has the segments of `pattern` ('#': 1 to 20 digits).
+bool Matches(std::string_view pattern, std::string_view path,
+             std::string_view* id) {
+  std::size_t i = 0, j = 0;
+  while (i < pattern.size() && j < path.size()) {
+    if (pattern[i] == '#') {
+      const std::size_t start = j;
+      while (j < path.size() && path[j] >= '0' && path[j] <= '9') ++j;
+      if (j == start || j - start > 20) return false;
+      *id = path.substr(start, j - start);
+      ++i;
+      continue;
+    }
+    if (pattern[i] != path[j]) return false;
+    ++i;
+    ++j;
+  }
+  return i == pattern.size() && j == path.size();
+}
+
+}  // namespace
+
+const Route* FindRoute(std::string_view path, std::string_view* id) {
+  for (const Route& r : kRoutes) {
+    std::string_view digits;
+    if (Matches(r.pattern, path, &digits)) {
+      *id = digits;
+      return &r;
+    }
+  }
+  return nullptr;
+}
+
+bool IsApiPath(std::string_view path) { return path.rfind("/api/", 0) == 0; }
+
+int HttpStatusOf(const Status& st) {
+  switch (st.code()) {
+    case Status::Code::kNotFound:
+      return 404;
+    case Status::Code::kInvalidArgument:
+      return 400;
+    default:
+      return 500;
+  }
+}
+
+void AddCommonHeaders(HttpResponse* r) {
+  r->headers.emplace_back("X-Content-Type-Options", "nosniff");
+  r->headers.emplace_back("Cache-Control", "no-store");
+  r->headers.emplace_back("Referrer-Policy", "no-referrer");
+  // No script runs on these pages, whatever a string in them says, and no
+  // injected <base> or form can send them elsewhere.
+  r->headers.emplace_back(
+      "Content-Security-Policy",
+      "default-src 'none'; style-src 'unsafe-inline'; img-src 'self'; "
+      "form-action 'self'; frame-ancestors 'none'; base-uri 'none'");
+}
+
+HttpResponse ErrorResponse(const HttpRequest& req, int status,
+                           const std::string& message) {
+  HttpResponse r;
+  r.status = status;
+  if (IsApiPath(req.path)) {
+    JsonWriter j;
+    j.BeginObject().Key("error").String(message).Key("status").Int(status);
+    j.EndObject();
+    r.content_type = kJson;
+    r.body = j.Take();
+  } else {
+    r.content_type = kHtml;
+    r.body = ErrorPage(PageContext{RootOf(req.path)}, status, message);
+  }
+  AddCommonHeaders(&r);
+  return r;
+}
+
+Searchability PoseSearchability(const PerformanceSummary& s,
+                                int searched_version) {
+  Searchability out;
+  const PerformanceRecord& p = s.performance;
+  if (s.no_descriptors) {
+    out.searchable = false;
+    const std::string& note = *s.no_descriptors;
+    out.detail = note;
+    if (note.rfind("cannot map the points onto the canonical body", 0) == 0) {
+      out.why =
+          "Kinesphere did not recognise a human body among its points: "
+          "searching and comparing poses needs the joints of a body "
+          "(pelvis, chest, neck, head, shoulders, elbows, wrists, hips, "
+          "knees, ankles and toes), named as a skeleton's joints or as "
+          "markers of a known set (Plug-in Gait, Motion Analysis, ISB, Xsens "
+          "MVN, ART).";
+    } else if (note.find("markers missing") != std::string::npos) {
+      out.why =
+          "At every key-frame some of the body's markers are missing, so no "
+          "key pose could be measured.";
+    } else if (note == "the take has no key-frames") {
+      out.why =
+          "The take has no key-frames: its volume never rises and falls "
+          "enough (too short, or too still).";
+      out.detail.clear();
+    } else {
+      out.why = "None of its key poses could be measured.";
+    }
+    return out;
+  }
+  if (searched_version != 0 && p.descriptor_version != searched_version) {
+    out.searchable = false;
+    out.why = "It was indexed with an older pose description (version " +
+              std::to_string(p.descriptor_version) +
+              ") than the archive is searched with (version " +
+              std::to_string(searched_version) +
+              "): index it again (kinesphere-index " + p.path +
+              ") to search its poses.";
+  }
+  return out;
+}
+
+}  // namespace kinesphere::internal

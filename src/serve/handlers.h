@@ -1,0 +1,76 @@
+// kinesphere-serve's routes: one named handler per page and API, each
+// page and its API twin calling one function that returns the answer
+// (serve/handlers.cc). A handler gets the request's parsed parameters and
+// its catalog connection, inside the one read snapshot the request holds
+// (Catalog::ReadScope, nested by the functions it calls), and returns the
+// whole response: the page or document, or the error in the page's or the
+// API's form.
+#ifndef KINESPHERE_SERVE_HANDLERS_H_
+#define KINESPHERE_SERVE_HANDLERS_H_
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include "kinesphere/catalog.h"
+#include "kinesphere/pose_search.h"
+#include "kinesphere/status.h"
+#include "serve/http_server.h"
+#include "serve/pages.h"
+#include "serve/params.h"
+
+namespace kinesphere::internal {
+
+// The bounds on one request's work (issue 24), and what the pages show.
+struct ServeSettings {
+  std::string db_name;  // the catalog's file name, for the archive's title
+  int max_n = 100;      // the most results a request may ask
+  // `similar` compares at most this many of the query's key-frames
+  // (SimilarOptions::max_query_keyframes).
+  int max_query_keyframes = 200;
+  // A comparison reads both takes again from their files: each at most
+  // this many frames (the memory it costs grows with them).
+  std::int64_t max_compare_frames = 200000;
+  std::function<void()> after_pose_search;  // ServeOptions' (tests)
+};
+
+struct RouteContext {
+  const HttpRequest& request;
+  const QueryParams& params;
+  std::int64_t id = 0;  // the id in the path (0: none)
+  PageContext page;
+  const ServeSettings& settings;
+  PoseIndexCache* cache = nullptr;
+  Catalog& catalog;
+};
+
+struct Route {
+  const char* pattern;  // "/performances/#/similar": '#' is an id
+  const char* what;     // what the id names ("performance", "key-frame")
+  const char* params;   // the parameters it takes, space-separated
+  Work work;            // kCheap or kHeavy
+  HttpResponse (*serve)(RouteContext& c);
+};
+
+// The route of `path`, with its id's digits in `*id` (nullptr for none).
+const Route* FindRoute(std::string_view path, std::string_view* id);
+
+bool IsApiPath(std::string_view path);
+// The HTTP status of a Status: NotFound 404, InvalidArgument 400, else 500.
+int HttpStatusOf(const Status& st);
+// An error as the API's JSON ({"error": ..., "status": N}) or as a page.
+HttpResponse ErrorResponse(const HttpRequest& r, int status,
+                           const std::string& message);
+// The headers every answer carries (no sniffing, no caching, the CSP).
+void AddCommonHeaders(HttpResponse* r);
+
+// Whether a take's poses can be searched (and compared), and why not, in
+// words a person reads: no descriptors (from the summary's reason), or
+// descriptors of an older version than the catalog's searched one.
+Searchability PoseSearchability(const PerformanceSummary& summary,
+                                int searched_version);
+
+}  // namespace kinesphere::internal
+
+#endif  // KINESPHERE_SERVE_HANDLERS_H_

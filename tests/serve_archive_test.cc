@@ -1,0 +1,98 @@
+// Tests of the archive page's rows (src/serve/archive.cc): sorting by each
+// column and by metadata, the free-text filter, and where/tag as the API
+// applies them.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "serve/archive.h"
+
+namespace kinesphere::internal {
+namespace {
+
+PerformanceRecord Perf(std::int64_t id, const std::string& path, int frames,
+                       int keyframes) {
+  PerformanceRecord p;
+  p.id = id;
+  p.path = path;
+  p.format = "bvh";
+  p.frames = frames;
+  p.fps = 30;
+  p.selected_keyframes = keyframes;
+  return p;
+}
+
+std::vector<std::int64_t> Ids(const ArchiveRows& a) {
+  std::vector<std::int64_t> ids;
+  for (const auto& p : a.rows) ids.push_back(p.id);
+  return ids;
+}
+
+TEST(ArchiveOf, SortsByEachColumnAndFiltersOnPath) {
+  const std::vector<PerformanceRecord> all = {
+      Perf(1, "/a/Walk.bvh", 300, 5), Perf(2, "/b/dance.bvh", 100, 9),
+      Perf(3, "/c/DANCE_2.bvh", 200, 1)};
+  ArchiveView v;
+  EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{1, 2, 3}));
+  v.sort = "frames";
+  EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{2, 3, 1}));
+  v.descending = true;
+  EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{1, 3, 2}));
+  v.sort = "keyframes";
+  EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{2, 1, 3}));
+  v.text = "dance";  // case-insensitive
+  EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{2, 3}));
+  EXPECT_EQ(ArchiveOf(all, v).total, 3u);
+  v.text = "nothing";
+  EXPECT_TRUE(ArchiveOf(all, v).rows.empty());
+}
+
+TEST(ArchiveOf, SortsByMetadataWithTakesWithoutItLastEitherWay) {
+  std::vector<PerformanceRecord> all = {Perf(1, "/a/x.bvh", 10, 1),
+                                        Perf(2, "/a/y.bvh", 10, 1),
+                                        Perf(3, "/a/z.bvh", 10, 1)};
+  all[0].metadata = {{"performer", "Sato"}, {"notes", "long"}};
+  all[1].metadata = {{"performer", "<Abe>"}, {"style", "Noh"}};
+  ArchiveView v;
+  v.sort = "meta.performer";
+  EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{2, 1, 3}));
+  v.descending = true;
+  EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{1, 2, 3}));
+  // The columns: notes left out (the summary page shows them).
+  EXPECT_EQ(ArchiveOf(all, v).columns,
+            (std::vector<std::string>{"performer", "style"}));
+  v = ArchiveView{};
+  v.text = "noh";  // metadata values too
+  EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{2}));
+}
+
+// Regression (issue 19, 6): the page ignored ?where= and ?tag=.
+TEST(ArchiveOf, AppliesWhereAndTagAsTheApiDoes) {
+  std::vector<PerformanceRecord> all = {Perf(1, "/a/x.bvh", 10, 1),
+                                        Perf(2, "/a/y.bvh", 10, 1),
+                                        Perf(3, "/a/z.bvh", 10, 1)};
+  all[0].metadata = {{"style", "Noh"}, {"tags", "solo;mask"}};
+  all[1].metadata = {{"style", "noh"}, {"tags", "group"}};
+  all[2].metadata = {{"style", "folk"}, {"tags", "solo"}};
+  ArchiveView v;
+  Result<MetadataFilter> f = MakeFilter({"style=noh"}, {"solo"});
+  ASSERT_TRUE(f.ok());
+  v.filter = *f;
+  EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{1}));
+  f = MakeFilter({"path~y"}, {});
+  v.filter = *f;
+  EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{2}));
+}
+
+TEST(CheckArchiveSort, NamesWhatMayBeGiven) {
+  EXPECT_TRUE(CheckArchiveSort("duration").ok());
+  EXPECT_TRUE(CheckArchiveSort("meta.performer").ok());
+  const Status bad = CheckArchiveSort("bogus");
+  EXPECT_EQ(bad.code(), Status::Code::kInvalidArgument);
+  EXPECT_NE(bad.message().find("meta.KEY"), std::string::npos);
+  EXPECT_FALSE(CheckArchiveSort("meta.").ok());
+}
+
+}  // namespace
+}  // namespace kinesphere::internal
