@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <iostream>
 #include <string>
+#include <vector>
 
 #include "kinesphere/serve.h"
 #include "kinesphere/version.h"
@@ -31,6 +32,25 @@ CLI::Validator WholeNumber(long lo, long hi) {
         return "";
       },
       "");
+}
+
+// CLI11's messages in the program's words: what was wrong, and where to
+// look.
+std::string UsageMessage(const CLI::ParseError& e,
+                         const std::vector<std::string>& extras) {
+  std::string m = e.what();
+  if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr && !extras.empty()) {
+    const std::string& word = extras.front();
+    m = word.rfind("-", 0) == 0
+            ? "unknown option " + word
+            : "'" + word +
+                  "': kinesphere-serve takes no arguments; the catalog is "
+                  "--db FILE";
+  } else if (const std::size_t at = m.find(": 1 required");
+             at != std::string::npos) {
+    m = m.substr(0, at) + ": give a value";  // "--port: give a value"
+  }
+  return m + " (kinesphere-serve --help lists the options)";
 }
 
 }  // namespace
@@ -141,10 +161,8 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    std::fprintf(stderr,
-                 "kinesphere-serve: %s\nRun kinesphere-serve --help for the "
-                 "options.\n",
-                 e.what());
+    std::fprintf(stderr, "kinesphere-serve: %s\n",
+                 UsageMessage(e, app.remaining()).c_str());
     return 2;
   }
   if (!quiet) o.log = &std::cerr;

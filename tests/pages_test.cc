@@ -98,7 +98,7 @@ TEST(Pages, ATakeWithoutDescriptorsSaysWhyAndOffersNoSearch) {
   no.why = "Kinesphere did not recognise a human body among its points.";
   no.detail = "cannot map the points onto the canonical body: no joint for x";
   const std::string page =
-      PerformancePage({"../"}, s, no, "<svg></svg>", 24, 1);
+      PerformancePage({"../"}, s, no, "<svg></svg>", {24, 1, 1000});
   EXPECT_NE(page.find("cannot be searched by pose or compared"),
             std::string::npos);
   EXPECT_NE(page.find("did not recognise a human body"), std::string::npos);
@@ -108,8 +108,8 @@ TEST(Pages, ATakeWithoutDescriptorsSaysWhyAndOffersNoSearch) {
   EXPECT_EQ(page.find("compare?a="), std::string::npos);
   // Searchable: the links, relative to /performances/3.
   s.keyframes[0].descriptor = {1.0f};
-  const std::string yes =
-      PerformancePage({"../"}, s, Searchability{}, "<svg></svg>", 24, 1);
+  const std::string yes = PerformancePage({"../"}, s, Searchability{},
+                                          "<svg></svg>", {24, 1, 1000});
   EXPECT_NE(yes.find("href=\"../keyframes/41/similar\">similar poses"),
             std::string::npos);
   EXPECT_NE(yes.find("href=\"3/similar\""), std::string::npos);
@@ -123,8 +123,8 @@ TEST(Pages, CountsAreWrittenInTheSingularForOne) {
   s.performance = Perf(3, "/a/one.bvh", 1, 1);
   s.performance.points = 1;
   s.performance.keyframes = 1;
-  const std::string page =
-      PerformancePage({"../"}, s, Searchability{}, "<svg></svg>", 24, 1);
+  const std::string page = PerformancePage({"../"}, s, Searchability{},
+                                           "<svg></svg>", {24, 1, 1000});
   EXPECT_NE(page.find("1 frame at"), std::string::npos);
   EXPECT_NE(page.find("1 body point;"), std::string::npos);
   EXPECT_NE(page.find("1 key-frame selected of 1 raw volume extremum"),

@@ -4,11 +4,16 @@
 // read-only-ness, and (when Chromium is installed) the rendered pages.
 // Set KINESPHERE_SCREENSHOT_DIR to keep the browser's screenshots.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <atomic>
 #include <cstdlib>
+#include <deque>
 #include <filesystem>
+#include <map>
+#include <regex>
 #include <set>
+#include <sstream>
 #include <thread>
 #include <vector>
 
@@ -16,6 +21,7 @@
 #include "kinesphere/ingest.h"
 #include "kinesphere/serve.h"
 #include "loopback_http.h"
+#include "serve_process.h"
 #include "synth/synth.h"
 #include "test_support.h"
 
@@ -72,6 +78,13 @@ struct Archive {
     return k->empty() ? 0 : (*k)[k->size() / 2].id;
   }
 };
+
+std::unique_ptr<Server> StartWith(ServeOptions o) {
+  o.port = 0;  // ephemeral
+  Result<std::unique_ptr<Server>> s = Server::Start(o);
+  EXPECT_TRUE(s.ok()) << s.status().message();
+  return s.ok() ? std::move(s).value() : nullptr;
+}
 
 std::unique_ptr<Server> StartOn(const std::string& db, int threads = 4) {
   ServeOptions o;
@@ -492,6 +505,549 @@ TEST(Server, BrowserShowsTheListThePictureAndTheFigures) {
     ++figures;
   EXPECT_EQ(figures, 4);  // the query and three results
   EXPECT_NE(similar.find("distance"), std::string::npos);
+}
+
+// ----- Issue 19 (a server no client can stop) and 24 (safe on a network).
+
+// A synthetic take whose joints are named so that no body maps onto them:
+// indexed, with key-frames, without pose descriptors.
+std::string UnmappableBvh() {
+  synth::SynthOptions o;
+  o.frames = 240;
+  o.period_frames = 48;
+  std::string bvh = synth::SynthesizeBvh(o);
+  std::string out;
+  int n = 0;
+  std::istringstream in(bvh);
+  for (std::string line; std::getline(in, line);) {
+    const std::size_t at = line.find_first_not_of('\t');
+    if (at != std::string::npos && (line.compare(at, 6, "JOINT ") == 0 ||
+                                    line.compare(at, 5, "ROOT ") == 0))
+      line =
+          line.substr(0, line.find(' ', at) + 1) + "seg" + std::to_string(++n);
+    out += line + "\n";
+  }
+  return out;
+}
+
+// The href and form action values of a page (&amp; unescaped).
+std::vector<std::string> Links(const std::string& html) {
+  std::vector<std::string> out;
+  static const std::regex link("(?:href|action)=\"([^\"]*)\"");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), link);
+       it != std::sregex_iterator(); ++it) {
+    std::string v = (*it)[1];
+    for (std::size_t at; (at = v.find("&amp;")) != std::string::npos;)
+      v.replace(at, 5, "&");
+    out.push_back(v);
+  }
+  return out;
+}
+
+// `href` as the browser resolves it on the page at `target`.
+std::string Resolve(const std::string& target, const std::string& href) {
+  const std::string path = target.substr(0, target.find('?'));
+  if (!href.empty() && href[0] == '?') return path + href;
+  std::string joined = !href.empty() && href[0] == '/'
+                           ? href
+                           : path.substr(0, path.rfind('/') + 1) + href;
+  const std::size_t q = joined.find('?');
+  const std::string query = q == std::string::npos ? "" : joined.substr(q);
+  std::vector<std::string> parts;
+  std::stringstream ss(joined.substr(0, q));
+  for (std::string seg; std::getline(ss, seg, '/');) {
+    if (seg == "..") {
+      if (!parts.empty()) parts.pop_back();
+    } else if (!seg.empty() && seg != ".") {
+      parts.push_back(seg);
+    }
+  }
+  std::string out;
+  for (const std::string& p : parts) out += "/" + p;
+  const bool dir = joined.substr(0, q).back() == '/';
+  if (out.empty() || dir) out += "/";
+  return out + query;
+}
+
+// Follows every link of every page from `start` (at most `limit` pages),
+// calling `check` on each answer; returns the targets visited.
+std::set<std::string> Crawl(
+    const Server& s, const std::string& start, std::size_t limit,
+    const std::function<void(const std::string&, const Got&)>& check) {
+  std::set<std::string> seen = {start};
+  std::deque<std::string> todo = {start};
+  while (!todo.empty() && seen.size() <= limit) {
+    const std::string t = todo.front();
+    todo.pop_front();
+    const Got g = Get(s, t);
+    check(t, g);
+    if (g.type.rfind("text/html", 0) != 0) continue;
+    for (const std::string& href : Links(g.body)) {
+      EXPECT_NE(href.rfind("/", 0), 0u)
+          << t << " links " << href
+          << " from the root: it breaks behind a proxy's prefix";
+      const std::string next = Resolve(t, href);
+      if (seen.insert(next).second) todo.push_back(next);
+    }
+  }
+  return seen;
+}
+
+// Regression (issue 19, 6): the archive page ignored ?where= and ?tag=
+// (it listed every take) while the API applied them.
+TEST(Server, TheArchivePageTakesWhereAndTagAsTheApiDoes) {
+  Archive a;
+  testing::WriteFile(a.dir.file("takes/kinesphere.csv"),
+                     "path,style,tags\n"
+                     "take0.bvh,Noh,solo;mask\n"
+                     "take1.bvh,Noh,solo\n"
+                     "take2.bvh,folk,group\n");
+  a.Index(a.dir.file("takes"));
+  auto s = StartOn(a.db);
+  ASSERT_NE(s, nullptr);
+  const Got solo = Get(*s, "/?tag=solo");
+  ASSERT_EQ(solo.status, 200) << solo.body;
+  EXPECT_NE(solo.body.find("take0.bvh"), std::string::npos);
+  EXPECT_NE(solo.body.find("take1.bvh"), std::string::npos);
+  EXPECT_EQ(solo.body.find("take2.bvh"), std::string::npos);
+  EXPECT_NE(solo.body.find("only the performances that match tag solo"),
+            std::string::npos);
+  // The sort links and the form keep the filter.
+  EXPECT_NE(solo.body.find("?sort=path&amp;tag=solo"), std::string::npos);
+  EXPECT_NE(solo.body.find("<input type=\"hidden\" name=\"tag\" "
+                           "value=\"solo\">"),
+            std::string::npos);
+  const Got folk = Get(*s, "/?where=style=folk&sort=path");
+  ASSERT_EQ(folk.status, 200);
+  EXPECT_NE(folk.body.find("take2.bvh"), std::string::npos);
+  EXPECT_EQ(folk.body.find("take0.bvh"), std::string::npos);
+  // The rows are the API's.
+  int rows = 0;
+  for (std::size_t at = solo.body.find("class=\"performance\"");
+       at != std::string::npos;
+       at = solo.body.find("class=\"performance\"", at + 1))
+    ++rows;
+  const Got api = Get(*s, "/api/performances?tag=solo");
+  int listed = 0;
+  for (std::size_t at = api.body.find("\"path\":"); at != std::string::npos;
+       at = api.body.find("\"path\":", at + 1))
+    ++listed;
+  EXPECT_EQ(rows, listed);
+  EXPECT_EQ(Get(*s, "/?where=style").status, 400);
+}
+
+// Regression (issue 19, 6): a parameter a page does not take was ignored
+// (a typo like ?mirorr=1 gave an answer without the mirror); now a 400
+// naming it, on every page and API.
+TEST(Server, AParameterAPageDoesNotTakeIs400NamingIt) {
+  Archive a;
+  auto s = StartOn(a.db);
+  ASSERT_NE(s, nullptr);
+  const auto perfs = a.List();
+  const std::string id = std::to_string(perfs[0].id);
+  const std::string kf = std::to_string(a.SomeKeyframe(perfs[0].id));
+  for (const std::string& t : std::vector<std::string>{
+           "/", "/api/performances", "/performances/" + id,
+           "/api/performances/" + id, "/api/performances/" + id + "/svg",
+           "/keyframes/" + kf + "/similar", "/api/keyframes/" + kf + "/similar",
+           "/performances/" + id + "/similar",
+           "/api/performances/" + id + "/similar", "/compare",
+           "/api/compare"}) {
+    const Got g = Get(*s, t + "?mirorr=1");
+    EXPECT_EQ(g.status, 400) << t;
+    EXPECT_NE(g.body.find("unknown parameter"), std::string::npos) << t;
+    EXPECT_NE(g.body.find("mirorr"), std::string::npos) << t;
+  }
+  EXPECT_EQ(Get(*s, "/api/keyframes/" + kf + "/similar?n=2&n=3").status, 400);
+}
+
+// Regression (issue 19, 7): a take without pose descriptors offered
+// "similar poses" on every key-frame, "Other performances of this dance"
+// and "Compare", all ending on a 400. Every link of every page answers.
+TEST(Server, EveryLinkOnEveryPageAnswers) {
+  Archive a;
+  const std::string odd = a.dir.file("takes/no_body.bvh");
+  testing::WriteFile(odd, UnmappableBvh());
+  a.Index(a.dir.file("takes"));
+  auto s = StartOn(a.db);
+  ASSERT_NE(s, nullptr);
+  int pages = 0;
+  const std::set<std::string> seen =
+      Crawl(*s, "/", 400, [&](const std::string& t, const Got& g) {
+        ++pages;
+        EXPECT_EQ(g.status, 200) << t << ": " << g.body.substr(0, 300);
+      });
+  EXPECT_GT(pages, 20);
+  // The crawl met the take without descriptors, and its page says why.
+  std::int64_t odd_id = 0;
+  for (const auto& p : a.List())
+    if (p.path == odd) odd_id = p.id;
+  ASSERT_NE(odd_id, 0);
+  const std::string page = "/performances/" + std::to_string(odd_id);
+  EXPECT_EQ(seen.count(page), 1u);
+  const Got g = Get(*s, page);
+  EXPECT_NE(g.body.find("This take cannot be searched by pose or compared"),
+            std::string::npos);
+  EXPECT_NE(g.body.find("did not recognise a human body"), std::string::npos);
+  EXPECT_EQ(g.body.find(">similar poses</a>"), std::string::npos);
+  EXPECT_EQ(g.body.find("class=\"similar-performances\""), std::string::npos);
+  // The comparison form lists only takes that can be compared.
+  const Got form = Get(*s, "/compare");
+  EXPECT_EQ(form.body.find("no_body.bvh"), std::string::npos);
+  EXPECT_NE(form.body.find("1 take without pose descriptors is not listed"),
+            std::string::npos);
+}
+
+// The same with a real take: c3dio's Dance.c3d has labels no marker set
+// maps (issue 19, 7).
+TEST(Server, ARealTakeWithoutDescriptorsSaysWhy) {
+  KINESPHERE_REQUIRE_SHARED_MOCAP(mocap);
+  const std::string dance = mocap + "/c3dio/sample_13/Dance.c3d";
+  if (!fs::exists(dance)) GTEST_SKIP() << dance << " is absent";
+  TempDir dir;
+  IngestOptions io;
+  io.db_path = dir.file("d.db");
+  io.paths = {dance};
+  io.jobs = 1;
+  ASSERT_TRUE(Ingest(io).ok());
+  auto s = StartOn(io.db_path);
+  ASSERT_NE(s, nullptr);
+  const Got g = Get(*s, "/performances/1");
+  ASSERT_EQ(g.status, 200) << g.body;
+  EXPECT_NE(g.body.find("did not recognise a human body"), std::string::npos);
+  EXPECT_EQ(g.body.find(">similar poses</a>"), std::string::npos);
+  Crawl(*s, "/performances/1", 50, [](const std::string& t, const Got& got) {
+    EXPECT_EQ(got.status, 200) << t;
+  });
+}
+
+// Regression (issue 19, 8): the similar-poses page read one snapshot in
+// FindPose and another for its figures, so an indexer commit in between
+// turned ids the search had just returned into a 404. The hook commits
+// there: every take re-indexed with new content (new key-frame ids).
+TEST(Server, ASimilarPosesPageReadsOneSnapshot) {
+  Archive a;
+  const auto perfs = a.List();
+  const std::int64_t kf = a.SomeKeyframe(perfs[0].id);
+  std::atomic<int> commits{0};
+  ServeOptions o;
+  o.db_path = a.db;
+  o.after_pose_search = [&] {
+    if (commits.fetch_add(1) != 0) return;
+    for (int i = 0; i < 4; ++i) {
+      synth::SynthOptions so;
+      so.frames = 300;
+      so.period_frames = 44 + 12 * i;
+      testing::WriteFile(
+          i == 3 ? a.hostile_path
+                 : a.dir.file("takes/take" + std::to_string(i) + ".bvh"),
+          synth::SynthesizeBvh(so));
+    }
+    a.Index(a.dir.file("takes"));
+  };
+  auto s = StartWith(o);
+  ASSERT_NE(s, nullptr);
+  const std::string page = "/keyframes/" + std::to_string(kf) + "/similar?n=3";
+  const Got g = Get(*s, page);
+  ASSERT_EQ(commits.load(), 1);
+  ASSERT_EQ(g.status, 200) << g.body;
+  int figures = 0;
+  for (std::size_t at = g.body.find("class=\"pose-figure");
+       at != std::string::npos; at = g.body.find("class=\"pose-figure", at + 1))
+    ++figures;
+  EXPECT_EQ(figures, 4);  // the query and three results
+  // The commit happened: that key-frame is gone in the new state.
+  EXPECT_EQ(Get(*s, page).status, 404);
+}
+
+// Regression (issue 19, 13): a backup moved over the catalog, or the
+// catalog deleted, while the server ran: it kept answering from the file
+// it had opened (stale), or, through SQLite's write-ahead log of the old
+// file, read the old file's changes into the new one.
+TEST(Server, ACatalogMovedOverOrDeletedIsSeenAtOnce) {
+  Archive a;
+  auto s = StartOn(a.db);
+  ASSERT_NE(s, nullptr);
+  const auto count = [&](const Got& g) {
+    int n = 0;
+    for (std::size_t at = g.body.find("\"path\":"); at != std::string::npos;
+         at = g.body.find("\"path\":", at + 1))
+      ++n;
+    return n;
+  };
+  EXPECT_EQ(count(Get(*s, "/api/performances")), 4);
+  // An indexer adds a take while the server reads: the log has frames.
+  synth::SynthOptions so;
+  so.period_frames = 52;
+  testing::WriteFile(a.dir.file("added.bvh"), synth::SynthesizeBvh(so));
+  a.Index(a.dir.file("added.bvh"));
+  EXPECT_EQ(count(Get(*s, "/api/performances")), 5);
+  ASSERT_TRUE(fs::exists(a.db + "-wal"));
+  // "A restored backup": another catalog of one take, moved over it.
+  TempDir other;
+  synth::SynthOptions one;
+  one.period_frames = 36;
+  testing::WriteFile(other.file("restored.bvh"), synth::SynthesizeBvh(one));
+  IngestOptions io;
+  io.db_path = other.file("b.db");
+  io.paths = {other.file("restored.bvh")};
+  io.jobs = 1;
+  ASSERT_TRUE(Ingest(io).ok());
+  fs::rename(other.file("b.db"), a.db);
+  // The old file's log beside the new file: refused, saying what to do.
+  const Got refused = Get(*s, "/api/performances");
+  EXPECT_EQ(refused.status, 503) << refused.body;
+  EXPECT_NE(refused.body.find("-wal"), std::string::npos) << refused.body;
+  const Got page = Get(*s, "/");
+  EXPECT_EQ(page.status, 503);
+  EXPECT_NE(page.body.find("replaced"), std::string::npos);
+  fs::remove(a.db + "-wal");
+  fs::remove(a.db + "-shm");
+  const Got restored = Get(*s, "/api/performances");
+  ASSERT_EQ(restored.status, 200) << restored.body;
+  EXPECT_EQ(count(restored), 1);
+  EXPECT_NE(restored.body.find("restored.bvh"), std::string::npos);
+  EXPECT_EQ(s->catalog_files_changed(), 1);
+  // Deleted: the server says it lost its catalog, pages and APIs alike.
+  const std::string kept = other.file("kept.db");
+  fs::copy_file(a.db, kept);
+  fs::remove(a.db);
+  for (const char* t : {"/", "/api/performances"}) {
+    const Got gone = Get(*s, t);
+    EXPECT_EQ(gone.status, 503) << t;
+    EXPECT_NE(gone.body.find("the catalog is gone"), std::string::npos) << t;
+  }
+  // And answers again once a catalog is there.
+  fs::copy_file(kept, a.db);
+  EXPECT_EQ(count(Get(*s, "/api/performances")), 1);
+}
+
+// Issue 19, 13: the server under a small descriptor limit, flooded with
+// connections from many addresses: it keeps a reserve for its catalog
+// connections, lets a new client in, and is well after.
+TEST(Server, ItsFileDescriptorsExhaustedAndRecovered) {
+  Archive a;
+  testing::ServeProcess p;
+  ASSERT_TRUE(p.Start(std::string(KINESPHERE_BIN_DIR) + "/kinesphere-serve",
+                      {"--db", a.db, "--port", "0", "--threads", "2", "-q"},
+                      /*max_fds=*/64))
+      << p.output();
+  EXPECT_EQ(testing::HttpGet(p.port(), "/api/performances").status, 200);
+  std::vector<int> flood;
+  for (int i = 0; i < 150; ++i) {
+    const int fd = testing::ConnectFrom("127.0.2." + std::to_string(2 + i % 60),
+                                        p.port(), 0.5);
+    if (fd >= 0) flood.push_back(fd);
+  }
+  EXPECT_GT(flood.size(), 64u) << "the flood did not pass the limit";
+  const testing::HttpReply during =
+      testing::HttpGet(p.port(), "/api/performances", {}, "127.0.0.1", 10);
+  EXPECT_EQ(during.status, 200) << during.error;
+  const testing::HttpReply page =
+      testing::HttpGet(p.port(), "/performances/1", {}, "127.0.0.1", 10);
+  EXPECT_EQ(page.status, 200) << page.error;
+  for (int fd : flood) ::close(fd);
+  EXPECT_EQ(testing::HttpGet(p.port(), "/").status, 200);
+  EXPECT_TRUE(p.alive()) << p.output();
+}
+
+// Regression (issue 24, 1): any Host header was answered (DNS rebinding).
+TEST(Server, OnlyItsOwnHostNamesAreAnswered) {
+  Archive a;
+  ServeOptions o;
+  o.db_path = a.db;
+  o.allowed_hosts = {"archive.example.edu"};
+  auto s = StartWith(o);
+  ASSERT_NE(s, nullptr);
+  for (const char* t : {"/", "/api/performances", "/performances/1"}) {
+    const Got evil = Get(*s, t, {{"Host", "evil.example:8080"}});
+    EXPECT_EQ(evil.status, 421) << t;
+    EXPECT_EQ(evil.body.find("take0.bvh"), std::string::npos) << t;
+    EXPECT_NE(evil.body.find("--allow-host"), std::string::npos) << t;
+  }
+  for (const char* host :
+       {"localhost:1234", "127.0.0.1", "[::1]:8080", "archive.example.edu"})
+    EXPECT_EQ(Get(*s, "/api/performances", {{"Host", host}}).status, 200)
+        << host;
+  // HTTP/1.1 needs a Host; HTTP/1.0 may go without.
+  testing::HttpConnection c(s->port());
+  testing::SendAll(c.fd(), "GET / HTTP/1.1\r\n\r\n");
+  EXPECT_EQ(c.ReadReply().status, 400);
+  testing::HttpConnection old(s->port());
+  testing::SendAll(old.fd(), "GET /api/performances HTTP/1.0\r\n\r\n");
+  EXPECT_EQ(old.ReadReply().status, 200);
+}
+
+// Regression (issue 24, 2): beyond loopback anyone could browse. With a
+// token every request needs it; browsers get a cookie through one-time
+// links.
+TEST(Server, WithATokenEveryRequestNeedsItAndALinkWorksOnce) {
+  Archive a;
+  const std::string token_file = a.dir.file("token");
+  testing::WriteFile(token_file, "s3cret-token-0123456789\n");
+  ::chmod(token_file.c_str(), 0600);
+  std::ostringstream notices;
+  ServeOptions o;
+  o.db_path = a.db;
+  o.token_file = token_file;
+  o.notices = &notices;
+  auto s = StartWith(o);
+  ASSERT_NE(s, nullptr);
+  const Got none = Get(*s, "/api/performances");
+  EXPECT_EQ(none.status, 401);
+  EXPECT_EQ(none.body.find("take0"), std::string::npos);
+  EXPECT_EQ(
+      Get(*s, "/", {{"Authorization", "Bearer wrong-wrong-wrong"}}).status,
+      401);
+  EXPECT_EQ(Get(*s, "/api/performances",
+                {{"Authorization", "Bearer s3cret-token-0123456789"}})
+                .status,
+            200);
+  // The one-time link: a cookie and a redirect to the archive.
+  const std::string link = s->login_link();
+  ASSERT_EQ(link.rfind(s->url() + "login?once=", 0), 0u) << link;
+  const std::string target = "/" + link.substr(s->url().size());
+  const testing::HttpReply in = testing::HttpGet(s->port(), target);
+  EXPECT_EQ(in.status, 303);
+  EXPECT_EQ(in.Header("location"), "./");
+  const std::string cookie = in.Header("set-cookie");
+  EXPECT_NE(cookie.find("HttpOnly"), std::string::npos);
+  EXPECT_NE(cookie.find("SameSite=Strict"), std::string::npos);
+  const std::string pair = cookie.substr(0, cookie.find(';'));
+  EXPECT_EQ(Get(*s, "/", {{"Cookie", pair}}).status, 200);
+  EXPECT_EQ(Get(*s, "/api/performances", {{"Cookie", pair + "x"}}).status, 401);
+  // Used up; the next link is printed for the operator.
+  EXPECT_EQ(testing::HttpGet(s->port(), target).status, 403);
+  EXPECT_NE(s->login_link(), link);
+  EXPECT_NE(notices.str().find(s->login_link()), std::string::npos)
+      << notices.str();
+  // A network address without a choice does not start.
+  ServeOptions wide;
+  wide.db_path = a.db;
+  wide.host = "0.0.0.0";
+  wide.port = 0;
+  const Result<std::unique_ptr<Server>> refused = Server::Start(wide);
+  ASSERT_FALSE(refused.ok());
+  EXPECT_NE(refused.status().message().find("--public"), std::string::npos);
+}
+
+// Regression (issue 24, 3): the raw request target went to the log.
+TEST(Server, TheLogIsOneEscapedCommonFormatLinePerRequest) {
+  Archive a;
+  std::ostringstream log;
+  ServeOptions o;
+  o.db_path = a.db;
+  o.log = &log;
+  auto s = StartWith(o);
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(Get(*s, "/api/performances").status, 200);
+  testing::HttpConnection c(s->port());
+  testing::SendAll(c.fd(),
+                   "GET /\x1b[2J\x1b]0;owned\x07?q=\b HTTP/1.1\r\nHost: "
+                   "127.0.0.1\r\n\r\n");
+  c.ReadReply();
+  c.Close();
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const std::string text = log.str();
+  for (char ch : text)
+    if (ch != '\n') {
+      EXPECT_GE(static_cast<unsigned char>(ch), 0x20) << text;
+      EXPECT_LT(static_cast<unsigned char>(ch), 0x7f) << text;
+    }
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string l; std::getline(in, l);) lines.push_back(l);
+  ASSERT_EQ(lines.size(), 2u) << text;
+  EXPECT_TRUE(std::regex_match(
+      lines[0], std::regex("127\\.0\\.0\\.1 - - \\[[0-9]{2}/[A-Z][a-z]{2}/"
+                           "[0-9]{4}:[0-9:]{8} \\+0000\\] \"GET "
+                           "/api/performances HTTP/1\\.1\" 200 [0-9]+ "
+                           "[0-9]+\\.[0-9]{4}")))
+      << lines[0];
+  EXPECT_NE(lines[1].find("/\\x1b[2J\\x1b]0;owned\\x07?q=\\x08"),
+            std::string::npos)
+      << lines[1];
+}
+
+// Regression (issue 24, 5): a manifest's column name went raw into a link;
+// a scan of every page with hostile names, values and tags.
+TEST(Server, HostileManifestTextStaysTextOnEveryPage) {
+  Archive a;
+  testing::WriteFile(
+      a.dir.file("takes/kinesphere.csv"),
+      "path,\"x\"\"><meta http-equiv=refresh content=0;url=//evil.example>\","
+      "performer,tags\n"
+      "take0.bvh,\"<base href=//evil.example/>\",\"<img src=x onerror=1>\","
+      "\"<b>;\"\"><script>alert(1)</script>\"\n");
+  a.Index(a.dir.file("takes"));
+  auto s = StartOn(a.db);
+  ASSERT_NE(s, nullptr);
+  int pages = 0;
+  Crawl(*s, "/", 200, [&](const std::string& t, const Got& g) {
+    ++pages;
+    EXPECT_EQ(g.status, 200) << t;
+    if (g.type.rfind("text/html", 0) != 0) return;
+    for (const char* bad : {"<meta http-equiv", "<base", "<img", "<script"})
+      EXPECT_EQ(g.body.find(bad), std::string::npos) << t << ": " << bad;
+  });
+  EXPECT_GT(pages, 10);
+  const testing::HttpReply r = testing::HttpGet(s->port(), "/");
+  EXPECT_NE(r.Header("content-security-policy").find("base-uri 'none'"),
+            std::string::npos);
+  const Got tagged = Get(*s, "/?tag=%3Cb%3E");
+  EXPECT_EQ(tagged.status, 200);
+  EXPECT_EQ(tagged.body.find("<b>"), std::string::npos);
+}
+
+// Regression (issue 24, 6): ?max=0 drew every key-frame past the cap of
+// figures; a comparison of long takes and `similar` of a long take had no
+// bound. Each request has its budget, said in the answer.
+TEST(Server, EveryRequestHasABudget) {
+  Archive a;
+  const auto perfs = a.List();
+  ServeOptions o;
+  o.db_path = a.db;
+  o.max_figures = 2;
+  o.max_compare_frames = 100;  // the takes have 240
+  o.max_query_keyframes = 2;
+  auto s = StartWith(o);
+  ASSERT_NE(s, nullptr);
+  const std::string id = std::to_string(perfs[0].id);
+  ASSERT_GT(perfs[0].selected_keyframes, 2);
+  const auto figures = [](const std::string& svg) {
+    int n = 0;
+    for (std::size_t at = svg.find("class=\"figure "); at != std::string::npos;
+         at = svg.find("class=\"figure ", at + 1))
+      ++n;
+    return n;
+  };
+  const Got all = Get(*s, "/api/performances/" + id + "/svg?max=0");
+  ASSERT_EQ(all.status, 200);
+  EXPECT_EQ(figures(all.body), 2);
+  const Got page = Get(*s, "/performances/" + id + "?max=0");
+  EXPECT_NE(page.body.find("the server draws at most 2"), std::string::npos);
+  const std::string b = std::to_string(perfs[1].id);
+  for (const std::string& t :
+       std::vector<std::string>{"/api/compare?a=" + id + "&b=" + b,
+                                "/compare?a=" + id + "&b=" + b}) {
+    const Got c = Get(*s, t);
+    EXPECT_EQ(c.status, 413) << t;
+    EXPECT_NE(c.body.find("at most 100 frames"), std::string::npos) << c.body;
+  }
+  const Got similar = Get(*s, "/api/performances/" + id + "/similar");
+  ASSERT_EQ(similar.status, 200) << similar.body;
+  EXPECT_NE(similar.body.find("\"keyframe_count\": 2"), std::string::npos);
+  EXPECT_NE(similar.body.find("were sampled to 2"), std::string::npos);
+}
+
+TEST(Server, AnIpv6AddressIsWrittenInBrackets) {
+  Archive a;
+  ServeOptions o;
+  o.db_path = a.db;
+  o.host = "::1";
+  auto s = StartWith(o);
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->url(), "http://[::1]:" + std::to_string(s->port()) + "/");
 }
 
 }  // namespace

@@ -96,9 +96,12 @@ struct ServeOptions {
 
   // Work per request: `similar` compares at most this many of the query's
   // key-frames (spread over its time); a comparison takes at most this many
-  // frames per take.
+  // frames per take; a picture draws at most max_figures figures.
   int max_query_keyframes = 200;
   std::int64_t max_compare_frames = 200000;
+  // The most key-frames one summary picture draws (?max=0 asks for all:
+  // this many, 1 to 1000).
+  int max_figures = 1000;
 
   // One line per request in the common log format (serve/access.h);
   // nullptr: none.

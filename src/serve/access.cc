@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
+#include <vector>
 
 #include "util/text_util.h"
 
@@ -93,6 +95,16 @@ bool IsLoopback(std::string_view host) {
   if (inet_pton(AF_INET, h.c_str(), &a4) == 1)
     return (ntohl(a4.s_addr) >> 24) == 127;
   return false;
+}
+
+Status CheckExposure(const std::string& host, bool has_token, bool is_public) {
+  if (IsLoopback(host) || has_token || is_public) return Status::Ok();
+  return Status::InvalidArgument(
+      "--host " + host +
+      " serves the archive beyond this machine: say who may see it, with "
+      "--token-file FILE (every visitor needs the secret in FILE: a "
+      "one-time link or an Authorization header) or --public (anyone who "
+      "can reach the port)");
 }
 
 Result<std::string> ReadTokenFile(const std::string& path) {

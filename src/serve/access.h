@@ -46,6 +46,11 @@ bool IsWildcard(std::string_view host);
 // Whether `host` is a loopback address or `localhost`.
 bool IsLoopback(std::string_view host);
 
+// Who may see the archive must be chosen beyond loopback: a `host` that is
+// not a loopback address needs a token or an explicit public (--public);
+// InvalidArgument saying so otherwise.
+Status CheckExposure(const std::string& host, bool has_token, bool is_public);
+
 // Reads the token file: its first line, trimmed. InvalidArgument when it
 // is shorter than 16 bytes or readable by every user of the machine
 // (saying how to make a good one); NotFound / IOError naming it.

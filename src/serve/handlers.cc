@@ -200,26 +200,31 @@ HttpResponse ServeListApi(RouteContext& c) {
   return Reply(ListJson(*all, *filter), kJson);
 }
 
-// ?max=N figures (0: all, at most kMaxPageFigures): what was asked, and
-// what is drawn.
-Result<std::pair<int, int>> FiguresParam(const QueryParams& q) {
+// ?max=N figures: 0 all, at most the server's cap either way (a picture
+// of every key-frame of a long take is hundreds of megabytes).
+Result<Figures> FiguresParam(const RouteContext& c) {
   Result<int> max =
-      IntParam(q, "max", kDefaultSummaryMaxKeyframes, 0, kMaxPageFigures);
+      IntParam(c.params, "max", kDefaultSummaryMaxKeyframes, 0,
+               std::max(c.settings.max_figures, kDefaultSummaryMaxKeyframes));
   if (!max.ok()) return max.status();
-  return std::pair<int, int>{*max, *max == 0 ? kMaxPageFigures : *max};
+  Figures f;
+  f.cap = c.settings.max_figures;
+  f.asked = *max;
+  f.drawn = *max == 0 ? f.cap : std::min(*max, f.cap);
+  return f;
 }
 
 HttpResponse ServeSummaryPage(RouteContext& c) {
-  Result<std::pair<int, int>> max = FiguresParam(c.params);
-  if (!max.ok()) return Fail(c, max.status());
+  Result<Figures> f = FiguresParam(c);
+  if (!f.ok()) return Fail(c, f.status());
   Outcome<SummaryView> v = SummaryOf(c, false);
   if (!v.ok()) return Fail(c, v);
-  const int drawn =
-      std::min(max->second, v.value->summary.performance.selected_keyframes);
-  return Reply(PerformancePage(c.page, v.value->summary, v.value->search,
-                               SummarySvg(v.value->summary, max->second),
-                               max->first, drawn),
-               kHtml);
+  const std::string svg = SummarySvg(v.value->summary, f->drawn);
+  f->drawn =
+      std::min(f->drawn, v.value->summary.performance.selected_keyframes);
+  return Reply(
+      PerformancePage(c.page, v.value->summary, v.value->search, svg, *f),
+      kHtml);
 }
 
 HttpResponse ServeSummaryApi(RouteContext& c) {
@@ -231,13 +236,13 @@ HttpResponse ServeSummaryApi(RouteContext& c) {
 }
 
 HttpResponse ServeSummarySvg(RouteContext& c) {
-  Result<std::pair<int, int>> max = FiguresParam(c.params);
-  if (!max.ok()) return Fail(c, max.status());
+  Result<Figures> f = FiguresParam(c);
+  if (!f.ok()) return Fail(c, f.status());
   Result<bool> all = BoolParam(c.params, "all");
   if (!all.ok()) return Fail(c, all.status());
   Outcome<SummaryView> v = SummaryOf(c, *all);
   if (!v.ok()) return Fail(c, v);
-  return Reply(SummarySvg(v.value->summary, max->second), kSvg);
+  return Reply(SummarySvg(v.value->summary, f->drawn), kSvg);
 }
 
 HttpResponse ServePosePage(RouteContext& c) {

@@ -32,6 +32,8 @@ struct ServeSettings {
   // A comparison reads both takes again from their files: each at most
   // this many frames (the memory it costs grows with them).
   std::int64_t max_compare_frames = 200000;
+  // The most figures one picture draws (?max=0 asks for all: this many).
+  int max_figures = 1000;
   std::function<void()> after_pose_search;  // ServeOptions' (tests)
 };
 

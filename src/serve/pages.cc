@@ -209,7 +209,7 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
 
 std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
                             const Searchability& search, const std::string& svg,
-                            int asked, int drawn) {
+                            const Figures& f) {
   const PerformanceRecord& p = sum.performance;
   std::ostringstream s;
   const std::string id = std::to_string(p.id);
@@ -253,14 +253,14 @@ std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
       << "\">Compare with another take</a> \xC2\xB7 ";
   s << "JSON: <a href=\"" << c.root << "api/performances/" << id
     << "\">summary</a> \xC2\xB7 <a href=\"" << c.root << "api/performances/"
-    << id << "/svg?max=" << asked << "\">picture (SVG)</a></p>\n"
-    << "<form method=\"get\"><label>Figures drawn (0: all, at most "
-    << kMaxPageFigures << "): <input type=\"number\" name=\"max\" min=\"0\" "
-    << "max=\"" << kMaxPageFigures << "\" value=\"" << asked
+    << id << "/svg?max=" << f.asked << "\">picture (SVG)</a></p>\n"
+    << "<form method=\"get\"><label>Figures drawn (0: all, at most " << f.cap
+    << "): <input type=\"number\" name=\"max\" min=\"0\" "
+    << "max=\"" << f.cap << "\" value=\"" << f.asked
     << "\"></label> <button>Draw</button></form>\n";
-  if (asked == 0 && drawn < p.selected_keyframes)
-    s << "<p class=\"note\">" << drawn << " of the " << p.selected_keyframes
-      << " key-frames drawn: the server draws at most " << kMaxPageFigures
+  if (f.drawn < p.selected_keyframes && (f.asked == 0 || f.asked > f.cap))
+    s << "<p class=\"note\">" << f.drawn << " of the " << p.selected_keyframes
+      << " key-frames drawn: the server draws at most " << f.cap
       << " (kinesphere-query summary --svg --max 0 draws them all)</p>\n";
   s << "<div class=\"picture\">\n";
   // The SVG document without its XML declaration, inline.

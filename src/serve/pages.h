@@ -31,10 +31,6 @@ std::string Html(std::string_view s);
 // every other byte %XX.
 std::string UrlEncode(std::string_view v);
 
-// The most figures the server draws in one picture (?max=0 asks for all:
-// this many at most).
-inline constexpr int kMaxPageFigures = 1000;
-
 struct PageContext {
   // From the page to the site's root: "" for /, "../" for
   // /performances/1, "../../" for /keyframes/5/similar (RootOf).
@@ -54,12 +50,16 @@ struct Searchability {
 std::string ArchivePage(const PageContext& c, const std::string& db_name,
                         const ArchiveRows& rows, const ArchiveView& view);
 
-// The summary page; `svg` is SummarySvg's picture drawn with `drawn`
-// figures at most (`asked` is what ?max= asked: 0 all, capped).
+// The summary page; `svg` is SummarySvg's picture with `drawn` figures
+// (`asked` is what ?max= asked, 0 for all; the server draws at most
+// `cap`).
+struct Figures {
+  int asked = 24, drawn = 24, cap = 1000;
+};
 std::string PerformancePage(const PageContext& c,
                             const PerformanceSummary& summary,
                             const Searchability& search, const std::string& svg,
-                            int asked, int drawn);
+                            const Figures& figures);
 
 // One result of a pose query with its figure (RenderFigureSvg).
 struct PoseResultView {

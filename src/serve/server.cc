@@ -200,17 +200,12 @@ Result<std::unique_ptr<Server>> Server::Start(const ServeOptions& o) {
   if (o.host.empty()) return Status::InvalidArgument("--host is empty");
   if (o.per_client_connections < 1 || o.idle_timeout_s < 1 ||
       o.head_deadline_s < 1 || o.max_head_bytes < 1024 ||
-      o.max_query_keyframes < 1 || o.max_compare_frames < 2)
+      o.max_query_keyframes < 1 || o.max_compare_frames < 2 ||
+      o.max_figures < 1 || o.max_figures > 1000)
     return Status::InvalidArgument(
         "a connection or work bound is out of range");
-  if (!internal::IsLoopback(o.host) && o.token_file.empty() &&
-      !o.open_to_network)
-    return Status::InvalidArgument(
-        "--host " + o.host +
-        " serves the archive beyond this machine: say who may see it, with "
-        "--token-file FILE (every visitor needs the secret in FILE: a "
-        "one-time link or an Authorization header) or --public (anyone who "
-        "can reach the port)");
+  KINESPHERE_RETURN_IF_ERROR(internal::CheckExposure(
+      o.host, !o.token_file.empty(), o.open_to_network));
   std::string token;
   if (!o.token_file.empty()) {
     Result<std::string> t = internal::ReadTokenFile(o.token_file);
@@ -230,6 +225,7 @@ Result<std::unique_ptr<Server>> Server::Start(const ServeOptions& o) {
   impl->settings.max_n = o.max_n;
   impl->settings.max_query_keyframes = o.max_query_keyframes;
   impl->settings.max_compare_frames = o.max_compare_frames;
+  impl->settings.max_figures = o.max_figures;
   impl->settings.after_pose_search = o.after_pose_search;
 
   internal::HttpOptions h;
