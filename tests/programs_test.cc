@@ -173,6 +173,64 @@ TEST(Programs, IndexerPrunes) {
   EXPECT_EQ(j["performances"].size(), 3u);
 }
 
+// Issue 19.1 and 19.2 through the program: a dry run of --remove says what
+// it would remove and changes nothing; names after -- are performances.
+TEST(Programs, IndexerRemoveDryRunAndDoubleDash) {
+  Archive a;
+  a.IndexAll();
+  const std::int64_t id = a.IdOf("solo.bvh");
+  const std::string before = ReadFile(a.db());
+  CommandResult dry = Index(a.db(), "--dry-run --remove " + std::to_string(id));
+  ASSERT_EQ(dry.exit_code, 0) << Describe(dry);
+  EXPECT_NE(dry.out.find("would remove " + std::to_string(id) + " " +
+                         a.path("solo.bvh")),
+            std::string::npos)
+      << Describe(dry);
+  EXPECT_NE(dry.out.find("nothing was changed"), std::string::npos);
+  EXPECT_EQ(ReadFile(a.db()), before);
+  CommandResult part = Index(a.db(), "--remove olo.bvh");
+  EXPECT_EQ(part.exit_code, 2) << Describe(part);
+  EXPECT_NE(part.err.find("is only part of the name of"), std::string::npos)
+      << Describe(part);
+  CommandResult r = Index(a.db(), "--remove -- " + std::to_string(id));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("removed " + std::to_string(id)), std::string::npos)
+      << Describe(r);
+  EXPECT_NE(r.out.find(".kinesphereignore"), std::string::npos);
+  EXPECT_EQ(
+      ParseJson(Query(a.db(), "list --format json"))["performances"].size(),
+      3u);
+}
+
+// Issue 19.4 through the programs: list --unreadable and the status column.
+TEST(Programs, ListShowsTakesWhoseFilesNoLongerRead) {
+  Archive a;
+  a.IndexAll();
+  const std::int64_t id = a.IdOf("solo.bvh");
+  WriteFile(a.path("solo.bvh"), ReadFile(a.path("solo.bvh")) + "junk\n");
+  CommandResult r = Index(a.db(), Quote(a.folder()));
+  EXPECT_EQ(r.exit_code, 1) << Describe(r);
+  EXPECT_NE(r.out.find("1 take that no longer reads is kept"),
+            std::string::npos)
+      << Describe(r);
+  CommandResult only = Query(a.db(), "list --unreadable");
+  ASSERT_EQ(only.exit_code, 0) << Describe(only);
+  EXPECT_NE(only.out.find("unreadable since"), std::string::npos)
+      << Describe(only);
+  EXPECT_NE(only.out.find("1 performance of 4"), std::string::npos)
+      << Describe(only);
+  json j = ParseJson(Query(a.db(), "list --format json --unreadable"));
+  ASSERT_EQ(j["performances"].size(), 1u);
+  EXPECT_EQ(j["performances"][0]["id"], id);
+  EXPECT_NE(
+      j["performances"][0]["unreadable"]["reason"].get<std::string>().find(
+          "junk"),
+      std::string::npos);
+  CommandResult summary = Query(a.db(), "summary " + std::to_string(id));
+  EXPECT_NE(summary.out.find("UNREADABLE since"), std::string::npos)
+      << Describe(summary);
+}
+
 TEST(Programs, ListAsTableJsonAndCsv) {
   Archive a;
   a.IndexAll();
@@ -649,26 +707,37 @@ TEST(Programs, JsonForANameThatIsNotUtf8) {
 }
 
 // Issue 11: byte-identical content at two paths is flagged: list shows the
-// copies, summary names them.
+// copy group, summary names the copies (issue 19: by group and count, the
+// paths with --copies-of).
 TEST(Programs, ListAndSummaryFlagCopies) {
   Archive a;
   a.Write("kabuki/hagoromo_again.bvh", Synth(60));  // = noh/hagoromo.bvh
   a.IndexAll();
   const std::int64_t orig = a.IdOf("noh/hagoromo.bvh");
   const std::int64_t copy = a.IdOf("kabuki/hagoromo_again.bvh");
+  const std::int64_t group = std::min(orig, copy);
   CommandResult r = Query(a.db(), "list --format json");
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   for (const auto& p : ParseJson(r)["performances"]) {
     const std::int64_t id = p["id"].get<std::int64_t>();
-    if (id == orig)
-      EXPECT_EQ(p["copies"], json::array({copy}));
-    else if (id == copy)
-      EXPECT_EQ(p["copies"], json::array({orig}));
-    else
-      EXPECT_TRUE(p["copies"].empty()) << p.dump();
+    if (id == orig || id == copy) {
+      EXPECT_EQ(p["copy_group"], group) << p.dump();
+      EXPECT_EQ(p["copy_count"], 1) << p.dump();
+    } else {
+      EXPECT_TRUE(p["copy_group"].is_null()) << p.dump();
+      EXPECT_EQ(p["copy_count"], 0) << p.dump();
+    }
   }
   r = Query(a.db(), "list");
-  EXPECT_NE(r.out.find("2 are byte-identical copies"), std::string::npos)
+  EXPECT_NE(r.out.find("2 of them in 1 copy group"), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("1 (group " + std::to_string(group) + ")"),
+            std::string::npos)
+      << r.out;
+  r = Query(a.db(), "list --copies-of noh/hagoromo.bvh --format csv");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_EQ(Lines(r.out).size(), 3u) << r.out;
+  EXPECT_NE(r.out.find(a.path("kabuki/hagoromo_again.bvh")), std::string::npos)
       << r.out;
   r = Query(a.db(), "summary " + std::to_string(orig) + " --format json");
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
@@ -681,6 +750,64 @@ TEST(Programs, ListAndSummaryFlagCopies) {
                        std::to_string(copy)),
             std::string::npos)
       << r.out;
+}
+
+// Issue 19, polish: compare said 3.98 s of a take list and summary gave as
+// 4.00 s ((frames - 1) / fps against frames / fps), rates were "60.00" in
+// the tables and "60" in the picture, and one take was "1 performances",
+// "1 frames".
+TEST(Programs, RegressionOneDurationOneRateAndSingulars) {
+  Archive a;
+  a.IndexAll();
+  const std::string take = "240 frames at 60 fps (4.00 s)";
+  CommandResult r = Query(a.db(), "summary solo.bvh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find(take), std::string::npos) << r.out;
+  r = Query(a.db(), "compare noh/hagoromo.bvh solo.bvh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find(take + ", "), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("3.98"), std::string::npos) << r.out;
+  for (const std::string& target :
+       {a.path("solo.bvh"), std::string("solo.bvh")}) {
+    r = Query(a.db(), "info " + Quote(target));
+    ASSERT_EQ(r.exit_code, 0) << Describe(r);
+    EXPECT_NE(r.out.find("240 at 60 fps (4.00 s)"), std::string::npos) << r.out;
+  }
+  r = Query(a.db(), "list");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  for (const std::string& line : Lines(r.out))
+    if (line.find(a.path("solo.bvh")) != std::string::npos)
+      EXPECT_TRUE(std::regex_search(line, std::regex(" 240 +60 +4\\.00 ")))
+          << line;
+  const std::string svg = a.dir().file("solo.svg");
+  r = Query(a.db(), "summary solo.bvh --svg " + Quote(svg));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(ReadFile(svg).find(take), std::string::npos);
+
+  // One take of one frame.
+  TempDir one;
+  std::string bvh = ReadFile(FixturePath("bvh/minimal.bvh"));
+  bvh = bvh.substr(0, bvh.find("Frames: 3")) +
+        "Frames: 1\nFrame Time: 0.0333333\n0 90 0 0 0 0 0 0 0\n";
+  WriteFile(one.file("one.bvh"), bvh);
+  const std::string db = one.file("k.db");
+  r = Index(db, Quote(one.file("one.bvh")));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  r = Query(db, "list");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_EQ(Lines(r.out).back(), "1 performance") << r.out;
+  r = Query(db, "summary one.bvh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("bvh, 1 frame at 30 fps (0.03 s), 3 body points"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("0 key-frames selected of 0 raw volume extrema"),
+            std::string::npos)
+      << r.out;
+  r = Query(db, "info one.bvh");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("1 at 30 fps (0.03 s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("3 skeleton joints"), std::string::npos) << r.out;
 }
 
 // Metadata from a manifest, end to end (issue 11): warnings naming the
@@ -727,9 +854,10 @@ TEST(Programs, ManifestMetadataIsListedAndFilters) {
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   EXPECT_EQ(r.out,
             "id,path,frames,fps,duration_s,keyframe_count,raw_extrema_count,"
+            "unreadable_since,"
             "performer,piece,style,tags\n" +
                 std::to_string(kabuki) + "," + a.path("kabuki/shakkyo.bvh") +
-                ",240,60.000,4.000,12,12,Ichikawa,Shakkyo,Kabuki,solo\n");
+                ",240,60.000,4.000,12,12,,Ichikawa,Shakkyo,Kabuki,solo\n");
   r = Query(a.db(), "list --where style=ballet");
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   EXPECT_NE(r.out.find("No performance matches style=ballet"),

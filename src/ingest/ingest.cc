@@ -21,6 +21,7 @@
 
 #include "formats/readers.h"
 #include "ingest/manifests.h"
+#include "ingest/walk.h"
 #include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
 #include "kinesphere/selection.h"
@@ -67,28 +68,21 @@ Status StatFile(const std::string& path, const ReadOptions& read,
   return Status::Ok();
 }
 
-// The path stored for a file: absolute, with symbolic links resolved, so
-// that one recording reached through a link is one performance.
-std::string Normal(const std::string& p) {
-  std::error_code ec;
-  fs::path c = fs::canonical(p, ec);
-  if (!ec) return c.string();
-  fs::path a = fs::absolute(p, ec);
-  return (ec ? fs::path(p) : a).lexically_normal().string();
-}
-
 // Whether `path` (as stored) lies under one of the PATHs given: a folder's
-// tree, or the file itself.
+// tree (with the real folders its symbolic links led the walk to), or the
+// file itself.
 class Scope {
  public:
-  explicit Scope(const std::vector<std::string>& paths) {
+  Scope(const std::vector<std::string>& paths,
+        const std::vector<std::string>& walked_folders) {
     for (const std::string& p : paths) {
       std::error_code ec;
       const bool dir = fs::is_directory(p, ec);
-      std::string n = Normal(p);
+      std::string n = internal::StoredPath(p);
       if (dir && (n.empty() || n.back() != '/')) n += '/';
       (dir ? dirs_ : files_).push_back(n);
     }
+    dirs_.insert(dirs_.end(), walked_folders.begin(), walked_folders.end());
   }
   bool Contains(const std::string& path) const {
     for (const std::string& f : files_)
@@ -102,66 +96,61 @@ class Scope {
   std::vector<std::string> dirs_, files_;
 };
 
-// Whether a walked entry that is not a regular file should be named: it
-// (or, for a symbolic link, what it names) has a motion file's extension.
-bool LooksLikeMotionFile(const fs::directory_entry& e) {
-  if (IsMotionFile(e.path().string())) return true;
-  std::error_code ec;
-  if (!e.is_symlink(ec)) return false;
-  const fs::path target = fs::read_symlink(e.path(), ec);
-  return !ec && IsMotionFile(target.string());
-}
-
-// The motion files named by `paths`, sorted and unique, in `files`. A named
-// file is taken whatever its extension (ReadMotion then says if it can't
-// read it). A named path that is missing or not a regular file or folder
-// goes to `failures`; an entry of a walked folder with a motion file's
-// name that is not a regular file (a FIFO, a device, a dangling link, a
-// link loop) goes to `skipped`. Only an unreadable folder is an error.
-Status CollectFiles(const std::vector<std::string>& paths,
-                    std::vector<std::string>* files,
-                    std::vector<std::string>* failures,
-                    std::vector<std::string>* skipped,
-                    std::vector<std::string>* manifests) {
-  std::set<std::string> found;
-  for (const std::string& p : paths) {
-    const std::string shown = internal::EscapeControl(p);
-    std::error_code ec;
-    fs::file_status st = fs::status(p, ec);
-    if (!ec && fs::is_directory(st)) {
-      fs::recursive_directory_iterator it(
-          p, fs::directory_options::skip_permission_denied, ec);
-      if (ec) return Status::IOError(shown + ": " + ec.message());
-      for (; it != fs::recursive_directory_iterator(); it.increment(ec)) {
-        if (ec) return Status::IOError(shown + ": " + ec.message());
-        std::error_code e2;
-        const std::string path = it->path().string();
-        if (it->is_regular_file(e2)) {
-          if (IsMotionFile(path))
-            found.insert(Normal(path));
-          else if (it->path().filename() == "kinesphere.csv")
-            manifests->push_back(path);
-        } else if (!it->is_directory(e2) && LooksLikeMotionFile(*it)) {
-          Status kind = internal::CheckRegularFile(path);
-          if (!kind.ok())
-            skipped->push_back(internal::EscapeControl(kind.message()));
-        }
-      }
-      continue;
-    }
-    if (Status kind = internal::CheckRegularFile(p); !kind.ok()) {
-      failures->push_back(internal::EscapeControl(kind.message()));
-      continue;
-    }
-    if (!IsMotionFile(p)) {
-      // Refused by name before a byte is read.
-      failures->push_back(internal::NotAMotionFile(p).message());
-      continue;
-    }
-    found.insert(Normal(p));
+// The takes a .kinesphereignore keeps out (WalkResult::ignored_paths).
+class Ignored {
+ public:
+  explicit Ignored(const internal::WalkResult& walk) {
+    for (const std::string& p : walk.ignored_paths)
+      (!p.empty() && p.back() == '/' ? folders_ : files_).insert(p);
   }
-  files->assign(found.begin(), found.end());
-  return Status::Ok();
+  bool Contains(const std::string& path) const {
+    if (files_.count(path)) return true;
+    if (folders_.empty()) return false;
+    for (std::size_t slash = path.find('/'); slash != std::string::npos;
+         slash = path.find('/', slash + 1))
+      if (folders_.count(path.substr(0, slash + 1))) return true;
+    return false;
+  }
+  bool empty() const { return files_.empty() && folders_.empty(); }
+
+ private:
+  std::set<std::string> files_, folders_;
+};
+
+// A performance a run drops, and why ("file gone", "ignored").
+struct PruneStep {
+  const FileState* state = nullptr;
+  std::string why;
+};
+
+// With `prune`: the performances under `scope` whose files are gone (and
+// that no moved file took over) or that a .kinesphereignore now keeps out,
+// counted in report->pruned. Without: none, and the ignored ones still in
+// the catalog are counted in report->ignored_in_catalog. The one rule for
+// the dry run and the run.
+std::vector<PruneStep> PruneSteps(
+    const std::unordered_map<std::string, FileState>& known, const Scope& scope,
+    const Ignored& ignored, const std::set<std::int64_t>& taken_over,
+    bool prune, IngestReport* report) {
+  std::vector<PruneStep> steps;
+  for (const auto& [path, state] : known) {
+    if (taken_over.count(state.id) || !scope.Contains(path)) continue;
+    std::error_code ec;
+    const bool gone = !fs::exists(path, ec) && !ec;
+    const bool kept_out = !gone && ignored.Contains(path);
+    if (!gone && !kept_out) continue;
+    if (!prune) {
+      if (kept_out) ++report->ignored_in_catalog;
+      continue;
+    }
+    steps.push_back({&state, gone ? "file gone" : "ignored"});
+  }
+  std::sort(steps.begin(), steps.end(),
+            [](const PruneStep& a, const PruneStep& b) {
+              return a.state->path < b.state->path;
+            });
+  report->pruned += static_cast<int>(steps.size());
+  return steps;
 }
 
 // What one worker made of one file.
@@ -356,46 +345,127 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   return t;
 }
 
-// What Ingest would do with `todo` (the files whose size, mtime or
-// settings differ from the catalog's), hashing them but parsing nothing.
-// Reads the manifests of this run (kinesphere.csv files the walk found and
-// above the PATHs, and --metadata) and brings the metadata of `takes` in
-// line with them; with dry_run (or no catalog yet) only counts and warns.
-// Unreadable manifests are warnings too.
+// Reads the manifest at `path` (ReadManifest) and the hash of its bytes.
+Result<Manifest> ReadManifestHashed(const std::string& path,
+                                    std::string* hash) {
+  const std::string shown = internal::EscapeControl(path);
+  KINESPHERE_RETURN_IF_ERROR(internal::CheckRegularFile(path));
+  std::string bytes;
+  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &bytes));
+  *hash = internal::HashHex(bytes);
+  Manifest m =
+      ParseManifest(bytes, shown, fs::path(path).parent_path().string());
+  m.path = path;
+  return m;
+}
+
+// The metadata stage: the manifests of this run (kinesphere.csv files the
+// walk found and above the PATHs, --metadata) and those the catalog
+// remembers, read while they exist, bring the metadata of `takes` in line
+// (PlanMetadata's rules); with dry_run (or no catalog yet) it only counts,
+// warns and plans. Unreadable manifests are warnings too. The catalog then
+// remembers every manifest read, and forgets --metadata-forget's.
 Status ApplyManifests(
     const IngestOptions& options, const std::vector<std::string>& walked,
     Catalog* catalog,
     const std::vector<std::pair<std::int64_t, std::string>>& takes,
     IngestReport* report) {
-  std::vector<Manifest> read;
-  for (const std::string& path :
-       internal::FindManifests(options.paths, walked, options.metadata)) {
-    Result<Manifest> m = ReadManifest(path);
-    if (!m.ok()) {
+  std::vector<ManifestRecord> remembered;
+  if (catalog) {
+    Result<std::vector<ManifestRecord>> r = catalog->Manifests();
+    if (!r.ok()) return r.status();
+    remembered = std::move(r).value();
+  }
+  std::int64_t last_given = 0;
+  std::map<std::string, internal::ManifestSource> by_path;
+  std::map<std::string, std::string> old_hash;
+  for (const ManifestRecord& r : remembered) {
+    last_given = std::max(last_given, r.given);
+    by_path[r.path] = {r.path, r.given, false, {}};
+    old_hash[r.path] = r.content_hash;
+  }
+  for (const std::string& m :
+       internal::FindManifests(options.paths, walked, {}))
+    by_path.try_emplace(m, internal::ManifestSource{m, 0, false, {}});
+  for (const std::string& g : options.metadata) {
+    const std::string m = internal::ManifestPath(g);
+    internal::ManifestSource& src = by_path[m];
+    src.path = m;
+    src.given = ++last_given;  // given now: the most recent
+  }
+  std::vector<std::string> forget;
+  for (const std::string& f : options.metadata_forget) {
+    const std::string m = internal::ManifestPath(f);
+    if (!old_hash.count(m)) {
+      std::string known;
+      for (const ManifestRecord& r : remembered)
+        known += "\n  " + internal::EscapeControl(r.path);
       report->manifest_warnings.push_back(
-          internal::EscapeControl(m.status().message()) +
-          " (the manifest is not used)");
+          "--metadata-forget " + internal::EscapeControl(f) +
+          ": not a manifest the catalog remembers" +
+          (known.empty() ? " (it remembers none)" : "; it remembers:" + known));
       continue;
     }
-    read.push_back(std::move(m).value());
+    forget.push_back(m);
+    by_path.erase(m);
   }
+  std::vector<internal::ManifestSource> sources;
+  std::vector<ManifestRecord> remember;
+  for (auto& [path, src] : by_path) {
+    std::error_code ec;
+    if (fs::exists(path, ec)) {
+      std::string hash;
+      Result<Manifest> m = ReadManifestHashed(path, &hash);
+      if (m.ok()) {
+        src.present = true;
+        src.manifest = std::move(m).value();
+        remember.push_back({path, hash, src.given, ""});
+        if (auto it = old_hash.find(path);
+            it != old_hash.end() && !it->second.empty() && it->second != hash)
+          ++report->manifests_edited;
+      } else {
+        report->manifest_warnings.push_back(
+            internal::EscapeControl(m.status().message()) +
+            " (the manifest is not read; the values it gave are kept)");
+      }
+    }
+    sources.push_back(std::move(src));
+  }
+  internal::SortByPrecedence(&sources);
   MetadataEntries current;
   if (catalog) {
     Result<MetadataEntries> c = catalog->AllMetadataEntries();
     if (!c.ok()) return c.status();
     current = std::move(c).value();
   }
-  const Scope scope(options.paths);
-  const internal::MetadataPlan plan = internal::PlanMetadata(
-      read, takes, current, [&](const std::string& source) {
-        std::error_code ec;
-        return scope.Contains(source) && !fs::exists(source, ec) && !ec;
-      });
-  report->manifests = static_cast<int>(read.size());
+  const internal::MetadataPlan plan =
+      internal::PlanMetadata(sources, takes, current);
+  report->manifests = static_cast<int>(remember.size());
   report->metadata_changed = static_cast<int>(plan.changes.size());
   report->takes_with_metadata = plan.takes_with_metadata;
   report->manifest_warnings.insert(report->manifest_warnings.end(),
                                    plan.warnings.begin(), plan.warnings.end());
+  report->metadata_notes.insert(report->metadata_notes.end(),
+                                plan.overridden.begin(), plan.overridden.end());
+  if (!plan.kept_from_gone.empty()) {
+    int values = 0;
+    std::string which;
+    for (const auto& [path, n] : plan.kept_from_gone) {
+      values += n;
+      which += (which.empty() ? "" : ", ") + internal::EscapeControl(path) +
+               " (" + std::to_string(n) + ")";
+    }
+    report->values_from_gone = values;
+    report->metadata_notes.push_back(
+        std::to_string(values) + (values == 1 ? " value" : " values") +
+        " from manifests no longer present, kept: " + which +
+        "; kinesphere-index --metadata-forget FILE drops them");
+  }
+  for (const std::string& f : forget)
+    report->metadata_notes.push_back(
+        (options.dry_run ? "would forget " : "forgot ") +
+        internal::EscapeControl(f) +
+        (options.dry_run ? "" : " (its values are dropped)"));
   if (options.dry_run || !catalog) {
     std::map<std::int64_t, std::string> path_of(takes.begin(), takes.end());
     for (const auto& [id, keys] : plan.changes)
@@ -403,14 +473,14 @@ Status ApplyManifests(
                              std::to_string(keys.size()) + " values)");
     return Status::Ok();
   }
-  return catalog->ReplaceMetadata(plan.changes);
+  return catalog->UpdateMetadata(plan.changes, remember, forget);
 }
 
 Result<IngestReport> DryRun(
     const IngestOptions& options, const std::vector<FileInfo>& todo,
     const std::unordered_map<std::string, FileState>& known,
-    const std::vector<std::string>& manifests, Catalog* catalog,
-    IngestReport report) {
+    const internal::WalkResult& walk, const Scope& scope,
+    const Ignored& ignored, Catalog* catalog, IngestReport report) {
   report.dry_run = true;
   std::unordered_multimap<std::string, const FileState*> by_hash;
   for (const auto& [path, state] : known)
@@ -452,12 +522,14 @@ Result<IngestReport> DryRun(
       continue;
     }
     const bool settings = SettingsMatch(it->second, options);
-    if (!options.force && it->second.content_hash == hash && settings) {
+    if (!options.force && !it->second.unreadable &&
+        it->second.content_hash == hash && settings) {
       ++report.unchanged;
       continue;
     }
     report.plan.push_back("re-index " + info.path +
-                          (options.force ? " (--force)"
+                          (options.force           ? " (--force)"
+                           : it->second.unreadable ? " (unreadable last time)"
                            : it->second.content_hash != hash
                                ? " (content changed)"
                            : it->second.descriptor_version < kDescriptorVersion
@@ -465,36 +537,81 @@ Result<IngestReport> DryRun(
                                : " (indexed with other options)"));
     ++report.indexed;
   }
-  if (options.prune) {
-    const Scope scope(options.paths);
-    for (const auto& [path, state] : known) {
-      std::error_code ec;
-      if (!taken_over.count(state.id) && scope.Contains(path) &&
-          !fs::exists(path, ec)) {
-        report.plan.push_back("prune " + path);
-        ++report.pruned;
-      }
-    }
-  }
+  for (const PruneStep& step :
+       PruneSteps(known, scope, ignored, taken_over, options.prune, &report))
+    report.plan.push_back("prune " + step.state->path + " (" + step.why + ")");
+  for (const std::string& i : walk.ignored)
+    report.plan.push_back("ignore " + i);
   std::vector<std::pair<std::int64_t, std::string>> takes;
   for (const auto& [path, state] : known) takes.emplace_back(state.id, path);
   for (const FileInfo& info : todo)
     if (!known.count(info.path)) takes.emplace_back(0, info.path);
   KINESPHERE_RETURN_IF_ERROR(
-      ApplyManifests(options, manifests, catalog, takes, &report));
+      ApplyManifests(options, walk.manifests, catalog, takes, &report));
   std::sort(report.plan.begin(), report.plan.end());
+  return report;
+}
+
+// The warnings stored with the takes at `paths` (found unchanged, so not
+// parsed), each naming its file, into report->stored_warnings.
+Status AddStoredWarnings(Catalog& catalog,
+                         const std::vector<std::string>& paths,
+                         IngestReport* report) {
+  if (paths.empty()) return Status::Ok();
+  Result<std::map<std::string, std::vector<std::string>>> stored =
+      catalog.StoredWarnings();
+  if (!stored.ok()) return stored.status();
+  std::vector<std::string> sorted = paths;
+  std::sort(sorted.begin(), sorted.end());
+  for (const std::string& path : sorted) {
+    auto it = stored->find(path);
+    if (it == stored->end()) continue;
+    for (const std::string& w : it->second)
+      report->stored_warnings.push_back(
+          w.rfind(path, 0) == 0 ? w : internal::EscapeControl(path) + ": " + w);
+  }
+  return Status::Ok();
+}
+
+// A run with manifests (--metadata, --metadata-forget) and no PATH: only
+// the metadata stage, over the whole catalog, which must exist.
+Result<IngestReport> MetadataOnly(const IngestOptions& options,
+                                  std::chrono::steady_clock::time_point start) {
+  Result<std::unique_ptr<Catalog>> c =
+      Catalog::Open(options.db_path, /*create=*/false);
+  if (!c.ok()) return c.status();
+  if (!options.dry_run) {
+    c->reset();
+    c = Catalog::Open(options.db_path, /*create=*/true);
+    if (!c.ok()) return c.status();
+  }
+  IngestReport report;
+  report.dry_run = options.dry_run;
+  report.metadata_only = true;
+  Result<std::vector<FileState>> states = (*c)->FileStates();
+  if (!states.ok()) return states.status();
+  std::vector<std::pair<std::int64_t, std::string>> takes;
+  for (const FileState& s : *states) takes.emplace_back(s.id, s.path);
+  KINESPHERE_RETURN_IF_ERROR(
+      ApplyManifests(options, {}, c->get(), takes, &report));
+  report.seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+          .count();
   return report;
 }
 
 Result<IngestReport> Ingest(const IngestOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  if (options.paths.empty())
+  if (options.paths.empty() && options.metadata.empty() &&
+      options.metadata_forget.empty())
     return Status::InvalidArgument(
         "no PATH given: name the files or folders "
         "to index");
-  std::vector<std::string> files, failures, skipped, manifests;
-  KINESPHERE_RETURN_IF_ERROR(
-      CollectFiles(options.paths, &files, &failures, &skipped, &manifests));
+  if (options.paths.empty()) return MetadataOnly(options, start);
+  internal::WalkResult walk;
+  KINESPHERE_RETURN_IF_ERROR(internal::Walk(options.paths, &walk));
+  const Scope scope(options.paths, walk.folders);
+  const Ignored ignored(walk);
   // A dry run only reads the catalog, and an absent one is empty.
   std::unique_ptr<Catalog> opened;
   std::error_code db_ec;
@@ -530,14 +647,18 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
 
   IngestReport report;
   // A named PATH that failed counts as a file, and as failed.
-  report.files = static_cast<int>(files.size() + failures.size());
-  report.failed = static_cast<int>(failures.size());
-  report.failures = std::move(failures);
-  report.skipped = std::move(skipped);
+  report.files = static_cast<int>(walk.files.size() + walk.failures.size());
+  report.failed = static_cast<int>(walk.failures.size());
+  report.failures = walk.failures;
+  report.skipped = walk.skipped;
+  report.ignored = walk.ignored;
 
   // Files whose size and mtime match (and settings) are skipped unread.
   std::vector<FileInfo> todo;
-  for (const std::string& f : files) {
+  // The files not parsed because unchanged: their stored warnings are the
+  // report's (stored_warnings).
+  std::vector<std::string> unchanged_paths;
+  for (const std::string& f : walk.files) {
     FileInfo info;
     Status st = StatFile(f, options.read, &info);
     if (!st.ok()) {
@@ -546,16 +667,17 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
       continue;
     }
     auto it = known.find(f);
-    if (!options.force && it != known.end() && it->second.size == info.size &&
-        it->second.mtime_ns == info.mtime_ns &&
+    if (!options.force && it != known.end() && !it->second.unreadable &&
+        it->second.size == info.size && it->second.mtime_ns == info.mtime_ns &&
         SettingsMatch(it->second, options)) {
       ++report.unchanged;
+      unchanged_paths.push_back(f);
       continue;
     }
     todo.push_back(std::move(info));
   }
   if (options.dry_run)
-    return DryRun(options, todo, known, manifests, opened.get(),
+    return DryRun(options, todo, known, walk, scope, ignored, opened.get(),
                   std::move(report));
   Catalog& catalog = *opened;
   catalog.CheckpointInBackground();
@@ -592,7 +714,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
     const std::string hash = internal::ContentHash(bytes, companions);
     auto it = known.find(o.info.path);
     if (it != known.end()) o.existing_id = it->second.id;
-    if (!options.force && it != known.end() &&
+    if (!options.force && it != known.end() && !it->second.unreadable &&
         it->second.content_hash == hash && SettingsMatch(it->second, options)) {
       o.kind = Outcome::kUnchanged;
       return;
@@ -689,11 +811,17 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
       case Outcome::kFailed:
         ++report.failed;
         // The catalog must not keep describing content the file no longer
-        // has: a file that was indexed and now fails loses its old rows.
+        // has, nor lose what a person gave the take: a file that was
+        // indexed and now fails keeps its id and metadata, marked
+        // unreadable, without its key-frames.
         if (o.existing_id != 0) {
-          Status st = catalog.Remove(o.existing_id);
+          Status st = catalog.MarkUnreadable(o.existing_id, o.failure);
           if (!st.ok()) fatal = st;
-          o.failure += " (its earlier index entry was removed)";
+          ++report.unreadable;
+          o.failure +=
+              " (performance " + std::to_string(o.existing_id) +
+              " keeps its id and metadata, marked unreadable; its key-frames "
+              "are not searched until the file reads again)";
         }
         report.failures.push_back(o.failure);
         break;
@@ -701,6 +829,7 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
         Status st = catalog.Touch(o.existing_id, o.info.size, o.info.mtime_ns);
         if (!st.ok()) fatal = st;
         ++report.unchanged;
+        unchanged_paths.push_back(o.info.path);
         break;
       }
       case Outcome::kIndexed: {
@@ -816,63 +945,100 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   progress.Finish();
   if (!fatal.ok()) return fatal;
 
-  if (options.prune) {
-    const Scope scope(options.paths);
-    for (const auto& [path, state] : known) {
-      std::error_code ec;
-      if (!taken_over.count(state.id) && scope.Contains(path) &&
-          !fs::exists(path, ec)) {
-        KINESPHERE_RETURN_IF_ERROR(catalog.Remove(state.id));
-        ++report.pruned;
-      }
-    }
-  }
+  for (const PruneStep& step :
+       PruneSteps(known, scope, ignored, taken_over, options.prune, &report))
+    KINESPHERE_RETURN_IF_ERROR(catalog.Remove(step.state->id));
   {
     Result<std::vector<FileState>> states = catalog.FileStates();
     if (!states.ok()) return states.status();
     std::vector<std::pair<std::int64_t, std::string>> takes;
     for (const FileState& s : *states) takes.emplace_back(s.id, s.path);
     KINESPHERE_RETURN_IF_ERROR(
-        ApplyManifests(options, manifests, &catalog, takes, &report));
+        ApplyManifests(options, walk.manifests, &catalog, takes, &report));
   }
+  KINESPHERE_RETURN_IF_ERROR(
+      AddStoredWarnings(catalog, unchanged_paths, &report));
   report.seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
           .count();
   return report;
 }
 
+namespace {
+
+// "1 take", "2 takes".
+std::string Count(std::int64_t n, const char* one, const char* many) {
+  return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
+// "; metadata from 2 manifests (1 edited): 3 takes described, 1 changed"
+// and what goes with it.
+std::string MetadataPart(const IngestReport& r) {
+  std::string s;
+  if (r.manifests > 0) {
+    s += "; metadata from " + Count(r.manifests, "manifest", "manifests");
+    if (r.manifests_edited > 0)
+      s += " (" + std::to_string(r.manifests_edited) + " edited)";
+    s += ": " + Count(r.takes_with_metadata, "take", "takes") + " described, " +
+         std::to_string(r.metadata_changed) +
+         (r.dry_run ? " would change" : " changed");
+  }
+  if (!r.manifest_warnings.empty())
+    s += " (" +
+         Count(static_cast<std::int64_t>(r.manifest_warnings.size()),
+               "manifest warning", "manifest warnings") +
+         ")";
+  if (r.values_from_gone > 0)
+    s += "; " + Count(r.values_from_gone, "value", "values") +
+         " from manifests no longer present kept (--metadata-forget FILE "
+         "drops them)";
+  return s;
+}
+
+}  // namespace
+
 std::string SummaryLine(const IngestReport& r) {
+  std::string walk;
+  if (!r.skipped.empty())
+    walk += "; skipped " + std::to_string(r.skipped.size()) + " (named above)";
+  if (!r.ignored.empty())
+    walk += "; ignored " + std::to_string(r.ignored.size()) +
+            " by .kinesphereignore";
+  if (r.ignored_in_catalog > 0)
+    walk += "; " + Count(r.ignored_in_catalog, "take", "takes") +
+            " in the catalog now ignored (--prune drops them)";
+  if (r.metadata_only) {
+    // MetadataPart without its leading "; ", or what stands for it.
+    std::string m = MetadataPart(r);
+    m = r.manifests > 0 ? m.substr(2) : "no manifest read" + m;
+    return (r.dry_run ? "dry run: " : "") + m +
+           (r.dry_run ? "; nothing was changed" : "");
+  }
   if (r.dry_run) {
     std::string s =
         "dry run: would index or re-index " + std::to_string(r.indexed) + " (" +
         std::to_string(r.moved.size()) + " of them moved), prune " +
         std::to_string(r.pruned) + "; unchanged " +
         std::to_string(r.unchanged) + ", failed " + std::to_string(r.failed);
-    if (r.manifests > 0)
-      s += "; metadata from " + std::to_string(r.manifests) +
-           (r.manifests == 1 ? " manifest" : " manifests") + ": " +
-           std::to_string(r.metadata_changed) + " takes would change";
-    return s + "; nothing was changed";
+    return s + walk + MetadataPart(r) + "; nothing was changed";
   }
   char buf[256];
   const double mb = r.bytes / 1e6;
   std::snprintf(buf, sizeof buf,
-                "indexed %d, unchanged %d, failed %d, pruned %d: %lld frames, "
+                "indexed %d, unchanged %d, failed %d, pruned %d: %lld %s, "
                 "%.1f MB in %.2f s (%.0f frames/s, %.1f MB/s)",
                 r.indexed, r.unchanged, r.failed, r.pruned,
-                static_cast<long long>(r.frames), mb, r.seconds,
+                static_cast<long long>(r.frames),
+                r.frames == 1 ? "frame" : "frames", mb, r.seconds,
                 r.seconds > 0 ? r.frames / r.seconds : 0.0,
                 r.seconds > 0 ? mb / r.seconds : 0.0);
   std::string s = buf;
-  if (r.manifests > 0)
-    s += "; metadata from " + std::to_string(r.manifests) +
-         (r.manifests == 1 ? " manifest" : " manifests") + ": " +
-         std::to_string(r.takes_with_metadata) + " takes described, " +
-         std::to_string(r.metadata_changed) + " changed";
-  if (!r.manifest_warnings.empty())
-    s += " (" + std::to_string(r.manifest_warnings.size()) +
-         (r.manifest_warnings.size() == 1 ? " manifest warning)"
-                                          : " manifest warnings)");
+  if (r.unreadable > 0)
+    s += "; " + std::to_string(r.unreadable) +
+         (r.unreadable == 1 ? " take that no longer reads is"
+                            : " takes that no longer read are") +
+         " kept, marked unreadable (kinesphere-query list --unreadable)";
+  s += MetadataPart(r);
   if (r.descriptors_upgraded > 0)
     s += "; " + std::to_string(r.descriptors_upgraded) +
          " re-indexed for pose descriptor version " +
@@ -884,38 +1050,75 @@ std::string SummaryLine(const IngestReport& r) {
       s += (i ? ", " : "") + r.moved[i];
     s += r.moved.size() > 3 ? ", ...)" : ")";
   }
-  if (!r.skipped.empty())
-    s += "; skipped " + std::to_string(r.skipped.size()) + " not regular files";
+  s += walk;
+  const std::size_t warnings = r.warnings.size() + r.stored_warnings.size();
+  if (warnings > 0) {
+    s += "; " +
+         Count(static_cast<std::int64_t>(warnings), "warning", "warnings");
+    if (!r.stored_warnings.empty())
+      s += " (" + std::to_string(r.stored_warnings.size()) +
+           " stored from earlier runs; -v prints them all)";
+    else
+      s += " (-v prints them)";
+  }
   if (r.files > 0 && r.unchanged == r.files)
-    s += "; nothing changed, nothing parsed";
+    s += r.metadata_changed == 0 && r.pruned == 0
+             ? "; nothing changed, nothing parsed"
+             : "; no motion file changed, nothing parsed";
   if (r.files == 0)
     s += "; no motion files (.bvh, .c3d, .trc, .amc) under the given paths";
   return s;
 }
 
 Result<std::vector<std::string>> RemovePerformances(
-    const std::string& db_path, const std::vector<std::string>& specs) {
+    const std::string& db_path, const std::vector<std::string>& specs,
+    bool dry_run) {
   if (specs.empty())
     return Status::InvalidArgument("--remove needs the performances to remove");
   Result<std::unique_ptr<Catalog>> c = Catalog::Open(db_path, false);
   if (!c.ok()) return c.status();
   std::vector<PerformanceRecord> found;
   for (const std::string& spec : specs) {
-    Result<PerformanceRecord> p = (*c)->FindOne(spec);
-    if (!p.ok()) return p.status();
+    Result<PerformanceRecord> p =
+        (*c)->FindOne(spec, Catalog::NameMatch::kWholeComponents);
+    if (!p.ok()) {
+      if (p.status().code() != Status::Code::kNotFound) return p.status();
+      // Part of a name names nothing here; say what it would have.
+      Result<std::vector<PerformanceRecord>> loose = (*c)->Find(spec);
+      std::string msg = "no performance is named '" +
+                        internal::EscapeControl(spec) +
+                        "' (an id, a path, or a whole file name or trailing "
+                        "path components such as noh/take.bvh)";
+      if (loose.ok() && !loose->empty()) {
+        msg += "; '" + internal::EscapeControl(spec) +
+               "' is only part of the name of:";
+        for (std::size_t i = 0; i < loose->size() && i < 10; ++i)
+          msg += "\n  " + std::to_string((*loose)[i].id) + "  " +
+                 internal::EscapeControl((*loose)[i].path);
+        if (loose->size() > 10)
+          msg += "\n  ... and " + std::to_string(loose->size() - 10) + " more";
+      } else {
+        msg += "; kinesphere-query list shows them";
+      }
+      return Status::NotFound(msg + "\nNothing was removed.");
+    }
     found.push_back(std::move(p).value());
   }
+  std::vector<std::string> removed;
+  std::set<std::int64_t> done;
+  std::vector<std::int64_t> ids;
+  for (const PerformanceRecord& p : found) {
+    if (!done.insert(p.id).second) continue;
+    ids.push_back(p.id);
+    removed.push_back(std::to_string(p.id) + " " +
+                      internal::EscapeControl(p.path));
+  }
   c->reset();
+  if (dry_run) return removed;
   // Writable now that every spec resolved.
   Result<std::unique_ptr<Catalog>> w = Catalog::Open(db_path, true);
   if (!w.ok()) return w.status();
-  std::vector<std::string> removed;
-  std::set<std::int64_t> done;
-  for (const PerformanceRecord& p : found) {
-    if (!done.insert(p.id).second) continue;
-    KINESPHERE_RETURN_IF_ERROR((*w)->Remove(p.id));
-    removed.push_back(std::to_string(p.id) + " " + p.path);
-  }
+  for (std::int64_t id : ids) KINESPHERE_RETURN_IF_ERROR((*w)->Remove(id));
   return removed;
 }
 

@@ -8,7 +8,10 @@
 #include <limits>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
+#include <string_view>
+#include <unordered_map>
 #include <vector>
 
 #include "kinesphere/catalog.h"
@@ -22,23 +25,14 @@
 namespace kinesphere {
 namespace {
 
+using internal::Count;
 using internal::CsvField;
+using internal::DurationText;
 using internal::Fixed;
+using internal::FpsText;
 using internal::PrintJson;
 using internal::PrintTable;
 using nlohmann::json;
-
-// For each performance, the other performances with its content hash.
-std::map<std::int64_t, std::vector<std::int64_t>> CopiesOf(
-    const std::vector<PerformanceRecord>& list) {
-  std::map<std::string, std::vector<std::int64_t>> by_hash;
-  for (const auto& p : list) by_hash[p.content_hash].push_back(p.id);
-  std::map<std::int64_t, std::vector<std::int64_t>> copies;
-  for (const auto& p : list)
-    for (std::int64_t other : by_hash[p.content_hash])
-      if (other != p.id) copies[p.id].push_back(other);
-  return copies;
-}
 
 // The performances of `all` that pass `filter`, in order.
 std::vector<PerformanceRecord> Passing(
@@ -225,26 +219,51 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   KINESPHERE_RETURN_IF_ERROR(snapshot.status());
   Result<std::vector<PerformanceRecord>> all = (*c)->List();
   if (!all.ok()) return all.status();
-  // Copies are named among all performances, whatever the filter keeps.
-  const std::map<std::int64_t, std::vector<std::int64_t>> copies =
-      CopiesOf(*all);
-  const std::vector<PerformanceRecord> kept = Passing(*all, o.filter);
+  // Copies are counted among all performances, whatever the filter keeps.
+  const std::map<std::int64_t, CopyGroup> groups = CopyGroupsOf(*all);
+  std::vector<PerformanceRecord> kept = Passing(*all, o.filter);
+  std::string copies_of;  // "performance 12 and its copies", for the table
+  if (!o.copies_of.empty()) {
+    Result<PerformanceRecord> of = (*c)->FindOne(o.copies_of);
+    if (!of.ok())
+      return of.status().WithMessage("--copies-of: " + of.status().message());
+    kept.erase(std::remove_if(kept.begin(), kept.end(),
+                              [&](const PerformanceRecord& p) {
+                                return p.id != of->id &&
+                                       (of->content_hash.empty() ||
+                                        p.content_hash != of->content_hash);
+                              }),
+               kept.end());
+    copies_of = "performance " + std::to_string(of->id) + " and its copies";
+  }
+  if (o.unreadable_only) {
+    kept.erase(std::remove_if(
+                   kept.begin(), kept.end(),
+                   [](const PerformanceRecord& p) { return !p.unreadable(); }),
+               kept.end());
+    copies_of += std::string(copies_of.empty() ? "" : ", ") +
+                 "those whose files no longer read";
+  }
+  const int unreadable = static_cast<int>(
+      std::count_if(kept.begin(), kept.end(),
+                    [](const PerformanceRecord& p) { return p.unreadable(); }));
   const std::size_t total = all->size();
   const std::vector<PerformanceRecord>* list = &kept;
   const std::vector<std::string> columns = MetadataColumns(*list);
   switch (o.format) {
     case OutputFormat::kJson:
-      out << ListJson(*list, copies);
+      out << ListJson(*list, groups);
       break;
     case OutputFormat::kCsv:
       out << "id,path,frames,fps,duration_s,keyframe_count,"
-             "raw_extrema_count";
+             "raw_extrema_count,unreadable_since";
       for (const std::string& k : columns) out << ',' << CsvField(k);
       out << '\n';
       for (const auto& p : *list) {
         out << p.id << ',' << CsvField(p.path) << ',' << p.frames << ','
             << Fixed(p.fps, 3) << ',' << Fixed(p.duration_s(), 3) << ','
-            << p.selected_keyframes << ',' << p.keyframes;
+            << p.selected_keyframes << ',' << p.keyframes << ','
+            << p.unreadable_since;
         for (const std::string& k : columns)
           out << ',' << CsvField(MetadataValue(p.metadata, k));
         out << '\n';
@@ -257,6 +276,11 @@ Status RunList(const ListOptions& o, std::ostream& out) {
                "kinesphere-index.\n";
         break;
       }
+      if (list->empty() && o.unreadable_only && o.filter.empty()) {
+        out << "No take of the catalog is unreadable (of " << total
+            << ": every file read when last indexed).\n";
+        break;
+      }
       if (list->empty()) {
         out << "No performance matches " << o.filter.Describe() << " (of "
             << total
@@ -266,43 +290,64 @@ Status RunList(const ListOptions& o, std::ostream& out) {
       }
       std::vector<std::vector<std::string>> rows;
       int with_copies = 0;
+      std::set<std::int64_t> shown_groups;
       // Notes are long: the table leaves them to summary and the formats.
       std::vector<std::string> shown;
       for (const std::string& k : columns)
         if (k != "notes") shown.push_back(k);
       for (const auto& p : *list) {
-        std::string same;
-        if (auto it = copies.find(p.id); it != copies.end())
-          for (std::int64_t c : it->second)
-            same += (same.empty() ? "" : ",") + std::to_string(c);
-        with_copies += !same.empty();
+        std::string copies;
+        if (auto it = groups.find(p.id); it != groups.end()) {
+          copies = std::to_string(it->second.count - 1) + " (group " +
+                   std::to_string(it->second.id) + ")";
+          ++with_copies;
+          shown_groups.insert(it->second.id);
+        }
         std::vector<std::string> row = {std::to_string(p.id),
                                         p.path,
                                         std::to_string(p.frames),
-                                        Fixed(p.fps, 2),
-                                        Fixed(p.duration_s(), 2),
+                                        FpsText(p.fps),
+                                        DurationText(p.frames, p.fps),
                                         std::to_string(p.selected_keyframes),
-                                        same};
+                                        copies};
+        if (unreadable > 0)
+          row.push_back(p.unreadable() ? "unreadable since " +
+                                             p.unreadable_since.substr(0, 10)
+                                       : "ok");
         for (const std::string& k : shown)
           row.push_back(internal::FitWidth(MetadataValue(p.metadata, k), 24));
         rows.push_back(std::move(row));
       }
       std::vector<std::string> header = {
-          "id",         "path",      "frames",           "fps",
-          "duration_s", "keyframes", "same recording as"};
-      std::vector<bool> numeric = {true, true, true, true, true, true, false};
-      numeric[1] = false;
+          "id", "path", "frames", "fps", "duration_s", "keyframes", "copies"};
+      std::vector<bool> numeric = {true, false, true, true, true, true, false};
+      if (unreadable > 0) {
+        header.push_back("status");
+        numeric.push_back(false);
+      }
       for (const std::string& k : shown) {
         header.push_back(k);
         numeric.push_back(false);
       }
       PrintTable(out, header, rows, numeric);
-      out << list->size() << " performances";
-      if (!o.filter.empty())
-        out << " of " << total << " (" << o.filter.Describe() << ")";
+      out << Count(static_cast<long long>(list->size()), "performance");
+      if (!o.filter.empty() || !copies_of.empty()) {
+        std::string which = copies_of;
+        if (!o.filter.empty())
+          which += (which.empty() ? "" : ", ") + o.filter.Describe();
+        out << " of " << total << " (" << which << ")";
+      }
       if (with_copies > 0)
-        out << "; " << with_copies
-            << " are byte-identical copies of another (same recording as)";
+        out << "; " << with_copies << " of them in "
+            << Count(static_cast<long long>(shown_groups.size()), "copy group")
+            << " (the same recording at several paths; list --copies-of ID "
+               "lists one group)";
+      if (unreadable > 0)
+        out << "; " << unreadable
+            << (unreadable == 1 ? " whose file no longer reads"
+                                : " whose files no longer read")
+            << " (kept with id and metadata, no key-frames until it reads "
+               "again; summary ID says why)";
       out << '\n';
       break;
     }
@@ -327,11 +372,18 @@ Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
   if (!skel.ok()) return skel.status();
   s.skeleton = std::move(skel).value();
   Result<std::vector<std::int64_t>> same =
-      cat.PerformancesWithHash(p.content_hash);
+      p.content_hash.empty() ? std::vector<std::int64_t>{}
+                             : cat.PerformancesWithHash(p.content_hash);
   if (!same.ok()) return same.status();
-  for (std::int64_t id : *same) {
-    if (id == p.id) continue;
-    Result<PerformanceRecord> other = cat.Get(id);
+  std::vector<std::int64_t> others;
+  for (std::int64_t id : *same)
+    if (id != p.id) others.push_back(id);
+  std::sort(others.begin(), others.end());
+  s.copy_count = static_cast<int>(others.size());
+  if (!others.empty()) s.copy_group = std::min(p.id, others.front());
+  // A bounded answer: the first few by id (list --copies-of names all).
+  for (std::size_t i = 0; i < others.size() && i < kMaxCopiesNamed; ++i) {
+    Result<PerformanceRecord> other = cat.GetWithoutCounts(others[i]);
     if (!other.ok()) return other.status();
     s.copies.push_back({other->id, other->path});
   }
@@ -349,31 +401,54 @@ Result<PerformanceSummary> LoadSummary(Catalog& cat, const PerformanceRecord& p,
   return s;
 }
 
+std::map<std::int64_t, CopyGroup> CopyGroupsOf(
+    const std::vector<PerformanceRecord>& all) {
+  std::unordered_map<std::string_view, CopyGroup> by_hash;
+  by_hash.reserve(all.size());
+  for (const PerformanceRecord& p : all) {
+    if (p.content_hash.empty()) continue;  // no content to compare
+    CopyGroup& g = by_hash[p.content_hash];
+    if (g.count == 0 || p.id < g.id) g.id = p.id;
+    ++g.count;
+  }
+  std::map<std::int64_t, CopyGroup> groups;
+  for (const PerformanceRecord& p : all) {
+    if (p.content_hash.empty()) continue;
+    const CopyGroup& g = by_hash.at(p.content_hash);
+    if (g.count > 1) groups.emplace(p.id, g);
+  }
+  return groups;
+}
+
 std::string ListJson(const std::vector<PerformanceRecord>& list) {
-  return ListJson(list, CopiesOf(list));
+  return ListJson(list, CopyGroupsOf(list));
 }
 
 std::string ListJson(const std::vector<PerformanceRecord>& all,
                      const MetadataFilter& filter) {
-  return ListJson(Passing(all, filter), CopiesOf(all));
+  return ListJson(Passing(all, filter), CopyGroupsOf(all));
 }
 
-std::string ListJson(
-    const std::vector<PerformanceRecord>& list,
-    const std::map<std::int64_t, std::vector<std::int64_t>>& copies) {
+std::string ListJson(const std::vector<PerformanceRecord>& list,
+                     const std::map<std::int64_t, CopyGroup>& groups) {
   json arr = json::array();
   for (const auto& p : list) {
-    auto c = copies.find(p.id);
-    arr.push_back({{"id", p.id},
-                   {"path", p.path},
-                   {"frames", p.frames},
-                   {"fps", p.fps},
-                   {"duration_s", p.duration_s()},
-                   {"keyframe_count", p.selected_keyframes},
-                   {"raw_extrema_count", p.keyframes},
-                   {"copies", c == copies.end() ? std::vector<std::int64_t>()
-                                                : c->second},
-                   {"metadata", MetadataJson(p.metadata)}});
+    auto g = groups.find(p.id);
+    const bool copied = g != groups.end();
+    arr.push_back(
+        {{"id", p.id},
+         {"path", p.path},
+         {"frames", p.frames},
+         {"fps", p.fps},
+         {"duration_s", p.duration_s()},
+         {"keyframe_count", p.selected_keyframes},
+         {"raw_extrema_count", p.keyframes},
+         {"copy_group", copied ? json(g->second.id) : json(nullptr)},
+         {"copy_count", copied ? g->second.count - 1 : 0},
+         {"metadata", MetadataJson(p.metadata)},
+         {"unreadable", p.unreadable() ? json{{"since", p.unreadable_since},
+                                              {"reason", p.unreadable_reason}}
+                                       : json(nullptr)}});
   }
   std::ostringstream out;
   PrintJson(out, json{{"performances", arr}});
@@ -382,34 +457,40 @@ std::string ListJson(
 
 std::string SummaryJson(const PerformanceSummary& s) {
   const PerformanceRecord& p = s.performance;
-  json perf = {{"id", p.id},
-               {"path", p.path},
-               {"format", p.format},
-               {"frames", p.frames},
-               {"fps", p.fps},
-               {"duration_s", p.duration_s()},
-               {"point_count", p.points},
-               {"unit", p.unit},
-               {"unit_source", p.unit_source},
-               {"up", p.up},
-               {"up_source", p.up_source},
-               {"hull", p.hull},
-               {"selection", p.selection},
-               {"frames_with_gaps", p.frames_with_gaps},
-               {"raw_extrema_count", p.keyframes},
-               {"keyframe_count", p.selected_keyframes},
-               {"descriptor_count", s.descriptor_count},
-               {"copies",
-                [&] {
-                  json c = json::array();
-                  for (const auto& [id, path] : s.copies)
-                    c.push_back({{"id", id}, {"path", path}});
-                  return c;
-                }()},
-               {"descriptor_note",
-                s.no_descriptors ? json(*s.no_descriptors) : json(nullptr)},
-               {"warnings", p.warnings},
-               {"metadata", MetadataJson(p.metadata)}};
+  json perf = {
+      {"id", p.id},
+      {"path", p.path},
+      {"format", p.format},
+      {"frames", p.frames},
+      {"fps", p.fps},
+      {"duration_s", p.duration_s()},
+      {"point_count", p.points},
+      {"unit", p.unit},
+      {"unit_source", p.unit_source},
+      {"up", p.up},
+      {"up_source", p.up_source},
+      {"hull", p.hull},
+      {"selection", p.selection},
+      {"frames_with_gaps", p.frames_with_gaps},
+      {"raw_extrema_count", p.keyframes},
+      {"keyframe_count", p.selected_keyframes},
+      {"descriptor_count", s.descriptor_count},
+      {"copies",
+       [&] {
+         json c = json::array();
+         for (const auto& [id, path] : s.copies)
+           c.push_back({{"id", id}, {"path", path}});
+         return c;
+       }()},
+      {"copy_count", s.copy_count},
+      {"copy_group", s.copy_group ? json(*s.copy_group) : json(nullptr)},
+      {"descriptor_note",
+       s.no_descriptors ? json(*s.no_descriptors) : json(nullptr)},
+      {"warnings", p.warnings},
+      {"metadata", MetadataJson(p.metadata)},
+      {"unreadable", p.unreadable() ? json{{"since", p.unreadable_since},
+                                           {"reason", p.unreadable_reason}}
+                                    : json(nullptr)}};
   json arr = json::array();
   for (const auto& k : s.keyframes)
     arr.push_back({{"id", k.id},
@@ -460,6 +541,16 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
   int no_volume = 0;
   for (double v : curve->volume_l)
     if (!std::isfinite(v)) ++no_volume;
+  if (!o.svg_path.empty() && p.unreadable())
+    return Status::NotFound(
+        "performance " + std::to_string(p.id) + " (" +
+        internal::EscapeControl(p.path) +
+        ") has no picture: its file no "
+        "longer reads (since " +
+        p.unreadable_since + ": " +
+        internal::EscapeControl(p.unreadable_reason) +
+        "), so its curve and key-frames were dropped; restore or fix the "
+        "file and re-run kinesphere-index");
   if (!o.svg_path.empty())
     KINESPHERE_RETURN_IF_ERROR(WriteSummarySvg(
         o.svg_path, SummaryPictureOf(p, *curve, summary->skeleton, *kfs,
@@ -492,18 +583,19 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
     }
     case OutputFormat::kTable: {
       out << "performance " << p.id << ": " << p.path << '\n'
-          << "  " << p.format << ", " << p.frames << " frames at "
-          << Fixed(p.fps, 2) << " fps (" << Fixed(p.duration_s(), 2) << " s), "
-          << p.points << " body points\n"
+          << "  " << p.format << ", " << Count(p.frames, "frame") << " at "
+          << FpsText(p.fps) << " fps (" << DurationText(p.frames, p.fps)
+          << " s), " << Count(p.points, "body point") << "\n"
           << "  unit " << p.unit << " (" << p.unit_source << "), up " << p.up
           << " (" << p.up_source << "), volume: "
           << (p.hull == "3d" ? "3-D convex hull" : "floor hull prism") << '\n';
       if (no_volume > 0)
-        out << "  " << no_volume
-            << " frames have no volume (fewer than 3 points present)\n";
+        out << "  " << Count(no_volume, "frame")
+            << (no_volume == 1 ? " has" : " have")
+            << " no volume (fewer than 3 points present)\n";
       if (p.frames_with_gaps > 0)
-        out << "  " << p.frames_with_gaps
-            << " frames had missing points (gaps)\n";
+        out << "  " << Count(p.frames_with_gaps, "frame")
+            << " had missing points (gaps)\n";
       for (const std::string& key : MetadataColumns({p})) {
         std::string value = MetadataValue(p.metadata, key);
         if (key == "tags") {
@@ -516,13 +608,30 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
       for (const auto& [id, path] : summary->copies)
         out << "  the same recording (byte-identical) as performance " << id
             << ": " << path << '\n';
-      if (summary->no_descriptors)
+      if (summary->copy_count > static_cast<int>(summary->copies.size()))
+        out << "  ... and "
+            << Count(summary->copy_count -
+                         static_cast<long long>(summary->copies.size()),
+                     "more copy", "more copies")
+            << " (copy group " << *summary->copy_group << ", "
+            << summary->copy_count + 1
+            << " performances; kinesphere-query list --copies-of " << p.id
+            << " lists them all)\n";
+      if (p.unreadable()) {
+        out << "  UNREADABLE since " << p.unreadable_since
+            << ": the file no longer reads, so its key-frames and curve "
+               "were dropped (its id and metadata are kept; the next "
+               "kinesphere-index after the file is restored or fixed gives "
+               "them back):\n    "
+            << internal::EscapeControl(p.unreadable_reason) << '\n';
+      } else if (summary->no_descriptors) {
         out << "  no pose descriptors (pose and similar cannot use this "
                "take): "
             << *summary->no_descriptors << '\n';
+      }
       for (const auto& w : p.warnings) out << "  warning: " << w << '\n';
-      out << "  " << p.selected_keyframes << " key-frames selected of "
-          << p.keyframes << " raw volume extrema"
+      out << "  " << Count(p.selected_keyframes, "key-frame") << " selected of "
+          << Count(p.keyframes, "raw volume extremum", "raw volume extrema")
           << (o.all ? "; showing every raw extremum" : "") << "\n\n";
       std::vector<std::vector<std::string>> rows;
       for (const auto& k : *kfs) {
