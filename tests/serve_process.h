@@ -35,6 +35,13 @@ class ServeProcess {
   bool Start(const std::string& program, const std::vector<std::string>& args,
              int max_fds = 0, const std::vector<std::string>& env = {},
              double timeout_s = 20) {
+    if (!Spawn(program, args, max_fds, env)) return false;
+    return WaitForUrl(timeout_s);
+  }
+
+  // Runs it and returns at once (a program that prints no URL).
+  bool Spawn(const std::string& program, const std::vector<std::string>& args,
+             int max_fds = 0, const std::vector<std::string>& env = {}) {
     int out[2], err[2];
     if (pipe2(out, O_CLOEXEC) != 0 || pipe2(err, O_CLOEXEC) != 0) return false;
     pid_ = fork();
@@ -58,6 +65,11 @@ class ServeProcess {
     ::close(err[1]);
     out_fd_ = out[0];
     err_fd_ = err[0];
+    return pid_ > 0;
+  }
+
+ private:
+  bool WaitForUrl(double timeout_s) {
     const auto end =
         std::chrono::steady_clock::now() +
         std::chrono::milliseconds(static_cast<int>(timeout_s * 1000));
@@ -89,6 +101,7 @@ class ServeProcess {
     return false;
   }
 
+ public:
   int port() const { return port_; }
   pid_t pid() const { return pid_; }
   // What it wrote so far (stdout, then stderr), reading what is waiting.

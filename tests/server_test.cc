@@ -4,7 +4,10 @@
 // read-only-ness, and (when Chromium is installed) the rendered pages.
 // Set KINESPHERE_SCREENSHOT_DIR to keep the browser's screenshots.
 #include <gtest/gtest.h>
+#include <arpa/inet.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <cstdlib>
@@ -1048,6 +1051,114 @@ TEST(Server, AnIpv6AddressIsWrittenInBrackets) {
   auto s = StartWith(o);
   ASSERT_NE(s, nullptr);
   EXPECT_EQ(s->url(), "http://[::1]:" + std::to_string(s->port()) + "/");
+}
+
+
+// The README's recipe (issue 24, 2): kinesphere-serve on loopback behind
+// nginx with TLS and its own password, under the prefix /kinesphere/. The
+// pages' relative links work there; without the password nginx answers
+// 401. Skipped when nginx, openssl or curl is not installed.
+TEST(Server, BehindTheReadmesNginxRecipeWithAPathPrefix) {
+  for (const char* tool : {"/usr/sbin/nginx", "/usr/bin/openssl", "/usr/bin/curl"})
+    if (::access(tool, X_OK) != 0)
+      GTEST_SKIP() << tool
+                   << " is not installed (apt-get install nginx-light "
+                      "openssl curl): the proxy recipe's test is skipped";
+  Archive a;
+  auto s = StartOn(a.db);
+  ASSERT_NE(s, nullptr);
+  TempDir dir;
+  const auto sh = [](const std::string& cmd) {
+    return std::system(("{ " + cmd + "; } >/dev/null 2>&1").c_str());
+  };
+  ASSERT_EQ(sh("openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj "
+               "/CN=localhost -keyout " + Quote(dir.file("key.pem")) +
+               " -out " + Quote(dir.file("cert.pem"))),
+            0);
+  ASSERT_EQ(sh("printf 'archivist:%s\\n' \"$(openssl passwd -apr1 "
+               "s3cret)\" > " + Quote(dir.file("htpasswd"))),
+            0);
+  // A free port for nginx (bound and released: nginx takes it at once).
+  int port = 0;
+  {
+    const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in sa{};
+    sa.sin_family = AF_INET;
+    inet_pton(AF_INET, "127.0.0.1", &sa.sin_addr);
+    socklen_t len = sizeof sa;
+    ::bind(fd, reinterpret_cast<sockaddr*>(&sa), sizeof sa);
+    getsockname(fd, reinterpret_cast<sockaddr*>(&sa), &len);
+    port = ntohs(sa.sin_port);
+    ::close(fd);
+  }
+  // The recipe's server block (README: "Behind a reverse proxy"), with the
+  // paths of this test's folder.
+  const std::string d = dir.path().string();
+  testing::WriteFile(
+      dir.file("nginx.conf"),
+      "daemon off; master_process off; pid " + d + "/nginx.pid;\n"
+      "error_log " + d + "/error.log;\nevents {}\nhttp {\n"
+      "  access_log " + d + "/access.log;\n"
+      "  client_body_temp_path " + d + "/body; proxy_temp_path " + d +
+          "/proxy;\n"
+      "  fastcgi_temp_path " + d + "/f; uwsgi_temp_path " + d +
+          "/u; scgi_temp_path " + d + "/s;\n"
+      "  server {\n"
+      "    listen 127.0.0.1:" + std::to_string(port) + " ssl;\n"
+      "    ssl_certificate " + d + "/cert.pem;\n"
+      "    ssl_certificate_key " + d + "/key.pem;\n"
+      "    location /kinesphere/ {\n"
+      "      auth_basic \"Dance archive\";\n"
+      "      auth_basic_user_file " + d + "/htpasswd;\n"
+      "      proxy_pass http://127.0.0.1:" + std::to_string(s->port()) + "/;\n"
+      "      proxy_set_header Authorization \"\";\n"
+      "      client_max_body_size 1k;\n"
+      "    }\n"
+      "  }\n}\n");
+  testing::ServeProcess nginx;
+  ASSERT_TRUE(nginx.Spawn("/usr/sbin/nginx", {"-c", dir.file("nginx.conf"),
+                                              "-p", d, "-e",
+                                              d + "/error.log"}));
+  const auto curl = [&](const std::string& args, const std::string& path) {
+    const std::string out = dir.file("curl.out");
+    std::string cmd = "curl -sk -o " + Quote(out) + " -w '%{http_code}' " +
+                      args + " " +
+                      Quote("https://127.0.0.1:" + std::to_string(port) + path);
+    std::string code;
+    if (FILE* p = popen(cmd.c_str(), "r")) {
+      char buf[16] = "";
+      if (fgets(buf, sizeof buf, p)) code = buf;
+      pclose(p);
+    }
+    return std::make_pair(code, testing::ReadFile(out));
+  };
+  std::pair<std::string, std::string> home;
+  for (int i = 0; i < 50; ++i) {  // until nginx listens
+    home = curl("-u archivist:s3cret", "/kinesphere/");
+    if (home.first == "200") break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_EQ(home.first, "200") << testing::ReadFile(dir.file("error.log"));
+  EXPECT_NE(home.second.find("class=\"performance\""), std::string::npos);
+  EXPECT_EQ(curl("", "/kinesphere/").first, "401");
+  EXPECT_EQ(curl("-u archivist:wrong", "/kinesphere/").first, "401");
+  // The page's links, followed as a browser would, stay under the prefix.
+  int followed = 0;
+  for (const std::string& href : Links(home.second)) {
+    if (href.rfind("performances/", 0) != 0 || followed >= 2) continue;
+    const auto got = curl("-u archivist:s3cret", "/kinesphere/" + href);
+    EXPECT_EQ(got.first, "200") << href;
+    for (const std::string& inner : Links(got.second))
+      if (inner.rfind("../keyframes/", 0) == 0) {
+        const std::string t = Resolve("/kinesphere/" + href, inner);
+        EXPECT_EQ(t.rfind("/kinesphere/keyframes/", 0), 0u) << t;
+        EXPECT_EQ(curl("-u archivist:s3cret", t).first, "200") << t;
+        break;
+      }
+    ++followed;
+  }
+  EXPECT_EQ(followed, 2);
+  nginx.Stop();
 }
 
 }  // namespace
