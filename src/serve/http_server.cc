@@ -22,6 +22,7 @@
 #include <microhttpd.h>
 #include <netdb.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/resource.h>
 #include <sys/socket.h>
 #include <unistd.h>
@@ -209,6 +210,9 @@ struct HttpServer::Impl {
         const MHD_ConnectionInfo* fd =
             MHD_get_connection_info(mc, MHD_CONNECTION_INFO_CONNECTION_FD);
         c->fd = fd ? fd->connect_fd : -1;
+        // An answer is not held back waiting for the client's delayed ACK.
+        int yes = 1;
+        setsockopt(c->fd, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);
         std::lock_guard<std::mutex> lock(s->watch_mu);
         s->conns.insert(c.get());
         *socket_context = c.release();
@@ -603,7 +607,7 @@ Result<std::unique_ptr<HttpServer>> HttpServer::Start(const HttpOptions& o,
       [raw](Conn* c) { raw->Run(c); });
 
   unsigned flags = MHD_USE_EPOLL_INTERNAL_THREAD | MHD_ALLOW_SUSPEND_RESUME |
-                   MHD_USE_ERROR_LOG;
+                   MHD_USE_ERROR_LOG | MHD_USE_TURBO;
   if (family == AF_INET6) flags |= MHD_USE_IPv6;
   impl->daemon = MHD_start_daemon(
       flags, 0, nullptr, nullptr, &Impl::Access, raw,
