@@ -1130,7 +1130,12 @@ TEST(Server, BehindTheReadmesNginxRecipeWithAPathPrefix) {
       if (fgets(buf, sizeof buf, p)) code = buf;
       pclose(p);
     }
-    return std::make_pair(code, testing::ReadFile(out));
+    std::string body;
+    if (fs::exists(out)) {
+      body = testing::ReadFile(out);
+      fs::remove(out);
+    }
+    return std::make_pair(code, body);
   };
   std::pair<std::string, std::string> home;
   for (int i = 0; i < 50; ++i) {  // until nginx listens
