@@ -7,11 +7,57 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <iostream>
+#include <optional>
+#include <string>
 
+#include "cli/cli_errors.h"
 #include "kinesphere/ingest.h"
 #include "kinesphere/version.h"
+
+namespace {
+
+// The progress bar on a terminal: files, frames/s and ETA, redrawn at most
+// every 100 ms, and cleared at the end.
+class ProgressBar {
+ public:
+  explicit ProgressBar(std::FILE* out) : out_(out) {}
+  void Update(int done, int total, std::int64_t frames) {
+    const auto now = std::chrono::steady_clock::now();
+    if (done < total && now - last_ < std::chrono::milliseconds(100)) return;
+    last_ = now;
+    const double t = std::chrono::duration<double>(now - start_).count();
+    const double fps = t > 0 ? frames / t : 0;
+    const int width = 30;
+    const int filled = total ? width * done / total : width;
+    std::string bar(filled, '#');
+    bar.resize(width, '.');
+    char eta[32] = "--";
+    if (done > 0 && done < total)
+      std::snprintf(eta, sizeof eta, "%.0fs", t / done * (total - done));
+    else if (done == total)
+      std::snprintf(eta, sizeof eta, "0s");
+    std::fprintf(out_, "\r[%s] %d/%d files  %.0f frames/s  ETA %s   ",
+                 bar.c_str(), done, total, fps, eta);
+    std::fflush(out_);
+    drawn_ = true;
+  }
+  ~ProgressBar() {
+    if (drawn_) std::fprintf(out_, "\r\033[K");
+  }
+
+ private:
+  std::FILE* out_;
+  const std::chrono::steady_clock::time_point start_ =
+      std::chrono::steady_clock::now();
+  std::chrono::steady_clock::time_point last_;
+  bool drawn_ = false;
+};
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // Each worker allocates and frees a take's buffers (the file's bytes, the
@@ -85,7 +131,7 @@ int main(int argc, char** argv) {
   app.add_option("-j,--jobs", o.jobs,
                  "threads, each reading, indexing or writing to the catalog in "
                  "turn; -j1 does all on one thread (default: all cores)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(kinesphere::cli::WholeNumber(0, 4096));
   app.add_option("--unit", unit,
                  "length unit of the files, overriding what is stated or "
                  "inferred from the performer's height: mm, cm, m, in, cmu "
@@ -98,7 +144,7 @@ int main(int argc, char** argv) {
   app.add_option("--asf", o.read.asf_path,
                  "ASF skeleton for every .amc file (default: the one beside "
                  "each)")
-      ->check(CLI::ExistingFile);
+      ->check(kinesphere::cli::ExistingFile());
   app.add_option("--hull", hull,
                  "volume: prism = floor hull area x height (the paper), 3d = "
                  "3-D convex hull")
@@ -116,7 +162,7 @@ int main(int argc, char** argv) {
                  "catalog remembers it and reads it again on every run while "
                  "it exists (edit it and re-run: the new values apply). "
                  "Repeatable; without PATHs, only the manifests are applied")
-      ->check(CLI::ExistingFile)
+      ->check(kinesphere::cli::ExistingFile())
       ->allow_extra_args(false);  // one FILE per --metadata: PATHs follow
   app.add_option("--metadata-forget", o.metadata_forget,
                  "stop reading this remembered manifest and drop the values "
@@ -149,7 +195,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return kinesphere::cli::ReportParseError(app, e, argc, argv);
   }
   if (remove_opt->count() > 0) {
     // PATHs given with --remove (after --, say) are performances too. A
@@ -187,9 +233,16 @@ int main(int argc, char** argv) {
   if (!unit.empty()) o.read.unit = kinesphere::ParseUnit(unit);
   if (!up.empty()) o.read.up = kinesphere::ParseUpAxis(up);
   o.take.hull = *kinesphere::ParseHullKind(hull);
-  if (isatty(STDERR_FILENO)) o.progress = stderr;
+  std::optional<ProgressBar> bar;
+  if (isatty(STDERR_FILENO)) {
+    bar.emplace(stderr);
+    o.progress = [&bar](int done, int total, std::int64_t frames) {
+      bar->Update(done, total, frames);
+    };
+  }
 
   kinesphere::Result<kinesphere::IngestReport> r = kinesphere::Ingest(o);
+  bar.reset();  // cleared before anything else is printed
   if (!r.ok()) {
     std::fprintf(stderr, "kinesphere-index: %s\n",
                  r.status().message().c_str());

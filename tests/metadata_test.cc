@@ -260,8 +260,8 @@ TEST(ParseManifest, RegressionWarningsAreCappedAndCounted) {
   ASSERT_EQ(m.warnings.size(), kMaxManifestWarnings + 1);
   EXPECT_NE(m.warnings[0].find("m.csv:2: no path"), std::string::npos);
   EXPECT_EQ(m.warnings.back(),
-            "m.csv: 4900 more warnings like these are not shown (the first "
-            "100 are)");
+            "m.csv:5001: 4900 more warnings, up to this line, are not shown "
+            "(the first 100 are)");
 }
 
 // A value of megabytes was copied to every take a glob row names; a path
@@ -428,6 +428,48 @@ TEST(MetadataFilter, SubstringTermsCostTimeLinearInTheirLengths) {
            {"Kanze Hisao", "HISAO", true}})
     EXPECT_EQ(internal::ContainsIgnoreCase(hay, needle), want)
         << hay << " / " << needle;
+}
+
+// Issue 19, polish: a KEY no take has matched nothing, silently.
+TEST(MetadataFilter, RegressionAKeyNoTakeHasIsSaidWithTheNearestColumn) {
+  auto check = [](std::vector<std::string> where, std::vector<std::string> tags,
+                  std::vector<std::string> columns) {
+    Result<MetadataFilter> f = MakeFilter(where, tags);
+    EXPECT_TRUE(f.ok()) << f.status().message();
+    return CheckFilterColumns(*f, columns);
+  };
+  const std::vector<std::string> cols = {"style", "performer", "tags"};
+  EXPECT_TRUE(
+      check({"style=Noh", "path~x", "format=bvh"}, {"solo"}, cols).ok());
+  Status st = check({"style=Noh", "Performr=x"}, {}, cols);
+  EXPECT_EQ(st.code(), Status::Code::kInvalidArgument);
+  EXPECT_EQ(st.message(),
+            "--where performr=x: no take has a column 'performr' (did you "
+            "mean 'performer'?); the columns are performer, style, tags, and "
+            "path and format");
+  st = check({"zzz=1"}, {}, cols);
+  EXPECT_EQ(st.message(),
+            "--where zzz=1: no take has a column 'zzz'; the columns are "
+            "performer, style, tags, and path and format");
+  st = check({}, {"solo"}, {"style"});
+  EXPECT_EQ(st.message(),
+            "--tag solo: no take has tags (no manifest gives a tags column); "
+            "the columns are style, and path and format");
+  st = check({"style=Noh"}, {}, {});
+  EXPECT_EQ(st.message(),
+            "--where style=Noh: no take has a column 'style'; no take has "
+            "metadata yet (a manifest gives it: see kinesphere-index "
+            "--help); the keys there are path and format");
+  // The server names its parameters its own way; many columns are cut.
+  std::vector<std::string> many;
+  for (int i = 0; i < 40; ++i) many.push_back("c" + std::to_string(100 + i));
+  Result<MetadataFilter> f = MakeFilter({"x=1"}, {});
+  st = CheckFilterColumns(*f, many, "where=", "tag=");
+  EXPECT_EQ(st.message().rfind("where=x=1: no take has a column 'x'", 0), 0u)
+      << st.message();
+  EXPECT_NE(st.message().find("c129, and 10 more, and path and format"),
+            std::string::npos)
+      << st.message();
 }
 
 TEST(MetadataFilter, ABadWhereSaysWhatToWrite) {

@@ -202,6 +202,26 @@ TEST(Programs, IndexerRemoveDryRunAndDoubleDash) {
       3u);
 }
 
+// Issue 19, polish: kinesphere-index says command-line errors in its own
+// voice, in one line, exit status 2.
+TEST(Programs, IndexerSaysCommandLineErrorsInItsVoice) {
+  Archive a;
+  for (const auto& [args, said] :
+       std::vector<std::pair<std::string, std::string>>{
+           {"-j abc x",
+            "kinesphere-index: --jobs: 'abc' is not a whole number"},
+           {"--unit parsec x",
+            "kinesphere-index: --unit: 'parsec' is not one of mm, cm, m, in, "
+            "cmu"},
+           {"--metadata /no/such.csv x",
+            "kinesphere-index: --metadata: /no/such.csv: no such file or "
+            "directory"}}) {
+    CommandResult r = Index(a.db(), args);
+    EXPECT_EQ(r.exit_code, 2) << Describe(r);
+    EXPECT_EQ(r.err, said + "\n") << Describe(r);
+  }
+}
+
 // Issue 19.4 through the programs: list --unreadable and the status column.
 TEST(Programs, ListShowsTakesWhoseFilesNoLongerRead) {
   Archive a;
@@ -242,6 +262,8 @@ TEST(Programs, ListAsTableJsonAndCsv) {
   for (const char* col :
        {"id", "path", "frames", "fps", "duration_s", "keyframes"})
     EXPECT_NE(lines[0].find(col), std::string::npos) << lines[0];
+  // No take has a copy: no copies column.
+  EXPECT_EQ(lines[0].find("copies"), std::string::npos) << lines[0];
   EXPECT_NE(table.out.find("4 performances"), std::string::npos) << table.out;
   for (const char* n :
        {"noh/hagoromo.bvh", "kabuki/shakkyo.bvh", "solo.bvh", "minimal.bvh"})
@@ -752,6 +774,152 @@ TEST(Programs, ListAndSummaryFlagCopies) {
       << r.out;
 }
 
+// Issue 19, polish: `info PATH` of a missing file said "no performance
+// matches" (it looked the path up in the catalog), where pose --file says
+// "no such file or directory".
+TEST(Programs, RegressionInfoOfAMissingFileSaysSo) {
+  Archive a;
+  a.IndexAll();
+  const std::string missing = a.dir().file("nowhere/take.bvh");
+  CommandResult r = Query(a.db(), "info " + Quote(missing));
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  EXPECT_EQ(r.err, "kinesphere-query: " + missing +
+                       ": no such file or directory, and no performance of "
+                       "the catalog " +
+                       a.db() + " matches it\n")
+      << Describe(r);
+  // Without a catalog: what pose --file says.
+  r = Query(a.dir().file("none.db"), "info " + Quote(missing));
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  EXPECT_EQ(r.err,
+            "kinesphere-query: " + missing + ": no such file or directory\n")
+      << Describe(r);
+  CommandResult pose =
+      Query(a.db(), "pose --file " + Quote(missing) + " --frame 0");
+  EXPECT_EQ(pose.err,
+            "kinesphere-query: " + missing + ": no such file or directory\n")
+      << Describe(pose);
+  // A name of the catalog is still found there; an id that is none says so.
+  r = Query(a.db(), "info solo.bvh");
+  EXPECT_EQ(r.exit_code, 0) << Describe(r);
+  r = Query(a.db(), "info 98765");
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  EXPECT_NE(r.err.find("no performance matches '98765'"), std::string::npos)
+      << Describe(r);
+}
+
+// Issue 19, polish: an ambiguous name listed every candidate (".bvh" of
+// an archive: hundreds of lines).
+TEST(Programs, RegressionAnAmbiguousNameListsAScreenful) {
+  Archive a;
+  for (int i = 0; i < 25; ++i) {
+    const std::string folder = "s" + std::to_string(10 + i);
+    fs::create_directories(fs::path(a.folder()) / folder);
+    a.Write(folder + "/same.bvh", Synth(40 + i));
+  }
+  a.IndexAll();
+  CommandResult r = Query(a.db(), "summary same.bvh");
+  EXPECT_EQ(r.exit_code, 2) << Describe(r);
+  const std::vector<std::string> lines = Lines(r.err);
+  ASSERT_EQ(lines.size(), 22u) << Describe(r);
+  EXPECT_EQ(lines[0],
+            "kinesphere-query: 'same.bvh' is ambiguous; it matches 25 "
+            "performances:");
+  EXPECT_NE(lines[1].find(a.path("s10/same.bvh")), std::string::npos)
+      << Describe(r);
+  EXPECT_EQ(lines.back().rfind("  ... and 5 more (give more of the path", 0),
+            0u)
+      << Describe(r);
+  r = Query(a.db(), "summary s12/same.bvh");
+  EXPECT_EQ(r.exit_code, 0) << Describe(r);
+}
+
+// Issue 19, polish: `--svg -` wrote a file named "-"; a failed write said
+// "cannot write the SVG" and not why.
+TEST(Programs, RegressionSvgDashIsStandardOutputAndAFailedWriteSaysWhy) {
+  Archive a;
+  a.IndexAll();
+  const std::string file = a.dir().file("solo.svg");
+  for (const std::string& cmd :
+       {std::string("summary solo.bvh"),
+        std::string("compare noh/hagoromo.bvh solo.bvh")}) {
+    CommandResult to_file =
+        RunShell("cd " + Quote(a.dir().path().string()) + " && " +
+                 Quote(kBin + "/kinesphere-query") + " --db " + Quote(a.db()) +
+                 " " + cmd + " --svg " + Quote(file));
+    ASSERT_EQ(to_file.exit_code, 0) << Describe(to_file);
+    CommandResult dash =
+        RunShell("cd " + Quote(a.dir().path().string()) + " && " +
+                 Quote(kBin + "/kinesphere-query") + " --db " + Quote(a.db()) +
+                 " " + cmd + " --svg -");
+    ASSERT_EQ(dash.exit_code, 0) << Describe(dash);
+    EXPECT_FALSE(fs::exists(a.dir().path() / "-")) << cmd;
+    EXPECT_EQ(dash.out, ReadFile(file)) << cmd;  // only the picture
+    std::string why;
+    EXPECT_TRUE(testing::WellFormedXml(dash.out, &why)) << cmd << ": " << why;
+    CommandResult both =
+        RunShell("cd " + Quote(a.dir().path().string()) + " && " +
+                 Quote(kBin + "/kinesphere-query") + " --db " + Quote(a.db()) +
+                 " " + cmd + " --svg - --format json");
+    EXPECT_EQ(both.exit_code, 2) << Describe(both);
+    EXPECT_NE(both.err.find("--svg - writes the picture to standard output"),
+              std::string::npos)
+        << Describe(both);
+    const std::string nowhere = a.dir().file("no/such/folder/x.svg");
+    CommandResult failed = Query(a.db(), cmd + " --svg " + Quote(nowhere));
+    EXPECT_EQ(failed.exit_code, 2) << Describe(failed);
+    EXPECT_EQ(failed.err, "kinesphere-query: " + nowhere +
+                              ": cannot write the SVG: No such file or "
+                              "directory (there is no folder " +
+                              a.dir().file("no/such/folder") + ")\n")
+        << Describe(failed);
+  }
+}
+
+// Issue 19, polish: `--where performr=Kanze` (a KEY no take has) listed
+// nothing and said nothing of the typo, in list, pose and similar alike.
+TEST(Programs, RegressionAWhereKeyNoTakeHasIsSaidWithTheColumns) {
+  Archive a;
+  WriteFile(a.dir().file("takes/kinesphere.csv"),
+            "path,performer,style,tags\n"
+            "noh/,Kanze,Noh,solo\n");
+  CommandResult r = Index(a.db(), Quote(a.folder()));
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const std::string columns =
+      "; the columns are performer, style, tags, and path and format\n";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"list --where performr=Kanze",
+       "kinesphere-query: --where performr=Kanze: no take has a column "
+       "'performr' (did you mean 'performer'?)" +
+           columns},
+      {"list --where piece~x --format json",
+       "kinesphere-query: --where piece~x: no take has a column 'piece'" +
+           columns},
+      {"pose --keyframe 1 --where stlye=Noh",
+       "kinesphere-query: --where stlye=Noh: no take has a column 'stlye' "
+       "(did you mean 'style'?)" +
+           columns},
+      {"similar solo.bvh --where pth~noh",
+       "kinesphere-query: --where pth~noh: no take has a column 'pth' (did "
+       "you mean 'path'?)" +
+           columns}};
+  for (const auto& [args, message] : cases) {
+    r = Query(a.db(), args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
+    EXPECT_EQ(r.err, message) << args << "\n" << Describe(r);
+    EXPECT_TRUE(r.out.empty()) << args << "\n" << Describe(r);
+  }
+  // A column that is there but holds no such value is no error.
+  r = Query(a.db(), "list --where style=Kabuki");
+  EXPECT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_NE(r.out.find("No performance matches style=Kabuki"),
+            std::string::npos)
+      << r.out;
+  r = Query(a.db(), "list --where path~nowhere --format json");
+  EXPECT_EQ(r.exit_code, 0) << Describe(r);
+  EXPECT_TRUE(ParseJson(r)["performances"].empty());
+}
+
 // Issue 19, polish: compare said 3.98 s of a take list and summary gave as
 // 4.00 s ((frames - 1) / fps against frames / fps), rates were "60.00" in
 // the tables and "60" in the picture, and one take was "1 performances",
@@ -904,7 +1072,9 @@ TEST(Programs, ManifestMetadataIsListedAndFilters) {
 TEST(Programs, RegressionMetadataAndFilterOptionsTakeOneValueEach) {
   Archive a;
   const std::string manifest = a.dir().file("extra.csv");
-  WriteFile(manifest, "path,style\n" + a.path("solo.bvh") + ",Solo dance\n");
+  // (A tags column, so that --tag x names a column some take has.)
+  WriteFile(manifest,
+            "path,style,tags\n" + a.path("solo.bvh") + ",Solo dance,solo\n");
   CommandResult r =
       Index(a.db(), "--metadata " + Quote(manifest) + " " + Quote(a.folder()));
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
@@ -1157,16 +1327,52 @@ TEST(Programs, RegressionCountAndRadiusGetShortMessages) {
   Archive a;
   a.IndexAll();
   const std::vector<std::pair<std::string, std::string>> cases = {
-      {"pose --keyframe 1 -n 0", "-n: must be between 1 and 1000"},
-      {"similar 1 -n 0", "-n: must be between 1 and 1000"},
-      {"similar 1 -n 2x", "-n: must be a whole number"},
-      {"pose --keyframe 1 --radius -1", "--radius: must be a distance >= 0"}};
+      {"pose --keyframe 1 -n 0",
+       "kinesphere-query: -n: must be between 1 and 1000"},
+      {"similar 1 -n 0", "kinesphere-query: -n: must be between 1 and 1000"},
+      {"similar 1 -n 2x", "kinesphere-query: -n: '2x' is not a whole number"},
+      {"pose --keyframe 1 --radius -1",
+       "kinesphere-query: --radius: must be a distance >= 0"}};
   for (const auto& [args, message] : cases) {
     CommandResult r = Query(a.db(), args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
     EXPECT_EQ(Lines(r.err).at(0), message) << args << "\n" << Describe(r);
     EXPECT_LT(r.err.size(), 100u) << args << "\n" << Describe(r);
   }
+}
+
+// Issue 19, polish: CLI11's own messages ("Could not convert: --keyframe =
+// abc", then "Run with --help for more information.") had neither the
+// program's name nor its voice; a misspelt subcommand named no other.
+TEST(Programs, RegressionParseErrorsInTheProgramsVoice) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"pose --keyframe abc",
+       "kinesphere-query: --keyframe: 'abc' is not a whole number\n"},
+      {"list --format xml",
+       "kinesphere-query: --format: 'xml' is not one of table, json, csv\n"},
+      {"summary 3 --svg x.svg --max x",
+       "kinesphere-query: --max: 'x' is not a whole number\n"},
+      {"compare 1 2 --window -1",
+       "kinesphere-query: --window: must be above 0\n"},
+      {"summary",
+       "kinesphere-query: summary: PERF is required "
+       "(kinesphere-query summary --help)\n"},
+      {"lst",
+       "kinesphere-query: unknown subcommand 'lst' (did you mean "
+       "'list'? one of: list, summary, pose, similar, compare, info, "
+       "pose-of; kinesphere-query --help describes them)\n"},
+      {"list --formt json",
+       "kinesphere-query: list: unknown option '--formt' (did you mean "
+       "'--format'? kinesphere-query list --help lists the options)\n"}};
+  for (const auto& [args, message] : cases) {
+    CommandResult r = Query(db, args);
+    EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
+    EXPECT_EQ(r.err, message) << args << "\n" << Describe(r);
+    EXPECT_TRUE(r.out.empty()) << args << "\n" << Describe(r);
+  }
+  EXPECT_FALSE(fs::exists(db));
 }
 
 TEST(Programs, DbAfterTheSubcommandAndFromTheEnvironment) {

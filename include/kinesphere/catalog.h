@@ -25,8 +25,9 @@ struct sqlite3;
 namespace kinesphere {
 
 namespace internal {
-class StatementCache;          // src/store/catalog.cc
+class StatementCache;          // src/store/sqlite_stmt.h
 class BackgroundCheckpointer;  // src/store/checkpointer.h
+class WriteTransaction;        // src/store/write_transaction.h
 }  // namespace internal
 
 struct PerformanceRecord {
@@ -266,8 +267,9 @@ class Catalog {
   Result<std::vector<PerformanceRecord>> Find(
       const std::string& spec, NameMatch match = NameMatch::kAnySuffix);
   // The one performance `spec` names: NotFound "no performance matches
-  // 'spec' ..." or InvalidArgument "'spec' is ambiguous; it matches:" with
-  // one line per candidate (id and path).
+  // 'spec' ..." or InvalidArgument "'spec' is ambiguous; it matches N
+  // performances:" with one line per candidate (id and path), at most 20,
+  // then how many more there are.
   Result<PerformanceRecord> FindOne(const std::string& spec,
                                     NameMatch match = NameMatch::kAnySuffix);
   Result<std::vector<KeyframeRecord>> Keyframes(std::int64_t performance_id,
@@ -402,6 +404,7 @@ class Catalog {
   static std::string IdsFilePath(const std::string& catalog_path);
 
  private:
+  friend class internal::WriteTransaction;  // Exec
   Catalog(sqlite3* db, std::string path, bool writable);
   // Checks the version (and, at version 0, that the file holds no tables)
   // in the current transaction; `*version` gets it.

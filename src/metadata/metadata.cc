@@ -7,6 +7,7 @@
 #include <unordered_set>
 
 #include "util/file_io.h"
+#include "util/nearest_name.h"
 #include "util/text_search.h"
 #include "util/text_util.h"
 
@@ -374,19 +375,24 @@ Manifest ParseManifest(std::string_view text, const std::string& shown,
   // At most kMaxManifestWarnings are kept (a file of a million bad lines
   // would otherwise make a million messages); the rest are counted.
   std::size_t unshown = 0;
+  int last_unshown = 0;
   auto warn = [&](int line, const std::string& what) {
     if (m.warnings.size() >= kMaxManifestWarnings) {
       ++unshown;
+      last_unshown = std::max(last_unshown, line);
       return;
     }
     m.warnings.push_back(shown + ":" + std::to_string(line) + ": " + what);
   };
+  // The count names the line of the last warning not shown, so that it
+  // sorts after the others where warnings are ordered by line.
   auto finish = [&] {
     if (unshown > 0)
-      m.warnings.push_back(shown + ": " + std::to_string(unshown) +
-                           " more warnings like these are not shown (the "
-                           "first " +
-                           std::to_string(kMaxManifestWarnings) + " are)");
+      m.warnings.push_back(
+          shown + ":" + std::to_string(last_unshown) + ": " +
+          std::to_string(unshown) +
+          " more warnings, up to this line, are not shown (the first " +
+          std::to_string(kMaxManifestWarnings) + " are)");
   };
   if (text.size() >= 2 && ((text[0] == '\xff' && text[1] == '\xfe') ||
                            (text[0] == '\xfe' && text[1] == '\xff'))) {
@@ -611,6 +617,51 @@ std::string MetadataFilter::Describe() const {
   for (const std::string& t : tags)
     out += (out.empty() ? "tag " : ", tag ") + t;
   return out;
+}
+
+Status CheckFilterColumns(const MetadataFilter& filter,
+                          const std::vector<std::string>& columns,
+                          std::string_view where_name,
+                          std::string_view tag_name) {
+  const std::set<std::string> have(columns.begin(), columns.end());
+  // "the columns are performer, piece, style, tags, and path and format",
+  // at most 30 of them named.
+  auto there_are = [&] {
+    const std::vector<std::string> ordered = OrderMetadataKeys(columns);
+    if (ordered.empty())
+      return std::string(
+          "no take has metadata yet (a manifest gives it: see "
+          "kinesphere-index --help); the keys there are path and format");
+    std::string out = "the columns are ";
+    for (std::size_t i = 0; i < ordered.size() && i < 30; ++i)
+      out += internal::EscapeControl(ordered[i]) + ", ";
+    if (ordered.size() > 30)
+      out += "and " + std::to_string(ordered.size() - 30) + " more, ";
+    return out + "and path and format";
+  };
+  // "--where performr=x", or "where=performr=x" for a URL's parameter.
+  auto named = [](std::string_view option, const std::string& value) {
+    return std::string(option) +
+           (!option.empty() && option.back() == '=' ? "" : " ") +
+           internal::EscapeControl(value);
+  };
+  for (const MetadataFilter::Condition& c : filter.where) {
+    if (c.key == "path" || c.key == "format" || have.count(c.key)) continue;
+    std::vector<std::string> candidates(columns);
+    candidates.push_back("path");
+    candidates.push_back("format");
+    const std::string near = internal::NearestName(c.key, candidates);
+    return Status::InvalidArgument(
+        named(where_name, c.Text()) + ": no take has a column '" +
+        internal::EscapeControl(c.key) + "'" +
+        (near.empty() ? "" : " (did you mean '" + near + "'?)") + "; " +
+        there_are());
+  }
+  if (!filter.tags.empty() && !have.count("tags"))
+    return Status::InvalidArgument(
+        named(tag_name, filter.tags.front()) +
+        ": no take has tags (no manifest gives a tags column); " + there_are());
+  return Status::Ok();
 }
 
 Result<MetadataFilter::Condition> ParseWhere(const std::string& text) {

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
 #include <iostream>
 #include <limits>
 #include <map>
@@ -16,8 +15,8 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
-#include "kinesphere/ingest.h"
 #include "kinesphere/summary_svg.h"
+#include "kinesphere/take.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
 #include "util/text_util.h"
@@ -193,16 +192,6 @@ SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
   return pic;
 }
 
-Status WriteSummarySvg(const std::string& path, const SummaryPicture& pic) {
-  // A FIFO there would block the write until someone reads it.
-  KINESPHERE_RETURN_IF_ERROR(internal::CheckRegularOrAbsent(path));
-  std::ofstream f(path, std::ios::binary);
-  f << RenderSummarySvg(pic);
-  f.close();
-  if (!f) return Status::IOError(path + ": cannot write the SVG");
-  return Status::Ok();
-}
-
 }  // namespace
 
 std::optional<OutputFormat> ParseOutputFormat(const std::string& name) {
@@ -222,6 +211,10 @@ Status RunList(const ListOptions& o, std::ostream& out) {
   // Copies are counted among all performances, whatever the filter keeps.
   const std::map<std::int64_t, CopyGroup> groups = CopyGroupsOf(*all);
   std::vector<PerformanceRecord> kept = Passing(*all, o.filter);
+  // Nothing passes: a KEY no take has (a typo) is said, with the columns.
+  if (kept.empty() && !o.filter.empty() && !all->empty())
+    KINESPHERE_RETURN_IF_ERROR(
+        CheckFilterColumns(o.filter, MetadataColumns(*all)));
   std::string copies_of;  // "performance 12 and its copies", for the table
   if (!o.copies_of.empty()) {
     Result<PerformanceRecord> of = (*c)->FindOne(o.copies_of);
@@ -291,6 +284,10 @@ Status RunList(const ListOptions& o, std::ostream& out) {
       std::vector<std::vector<std::string>> rows;
       int with_copies = 0;
       std::set<std::int64_t> shown_groups;
+      // The copies column only when a listed take has copies.
+      const bool any_copies =
+          std::any_of(list->begin(), list->end(),
+                      [&](const auto& p) { return groups.count(p.id) > 0; });
       // Notes are long: the table leaves them to summary and the formats.
       std::vector<std::string> shown;
       for (const std::string& k : columns)
@@ -308,8 +305,8 @@ Status RunList(const ListOptions& o, std::ostream& out) {
                                         std::to_string(p.frames),
                                         FpsText(p.fps),
                                         DurationText(p.frames, p.fps),
-                                        std::to_string(p.selected_keyframes),
-                                        copies};
+                                        std::to_string(p.selected_keyframes)};
+        if (any_copies) row.push_back(copies);
         if (unreadable > 0)
           row.push_back(p.unreadable() ? "unreadable since " +
                                              p.unreadable_since.substr(0, 10)
@@ -318,9 +315,13 @@ Status RunList(const ListOptions& o, std::ostream& out) {
           row.push_back(internal::FitWidth(MetadataValue(p.metadata, k), 24));
         rows.push_back(std::move(row));
       }
-      std::vector<std::string> header = {
-          "id", "path", "frames", "fps", "duration_s", "keyframes", "copies"};
-      std::vector<bool> numeric = {true, false, true, true, true, true, false};
+      std::vector<std::string> header = {"id",  "path",       "frames",
+                                         "fps", "duration_s", "keyframes"};
+      std::vector<bool> numeric = {true, false, true, true, true, true};
+      if (any_copies) {
+        header.push_back("copies");
+        numeric.push_back(false);
+      }
       if (unreadable > 0) {
         header.push_back("status");
         numeric.push_back(false);
@@ -551,10 +552,17 @@ Status RunSummary(const SummaryOptions& o, std::ostream& out) {
         internal::EscapeControl(p.unreadable_reason) +
         "), so its curve and key-frames were dropped; restore or fix the "
         "file and re-run kinesphere-index");
-  if (!o.svg_path.empty())
-    KINESPHERE_RETURN_IF_ERROR(WriteSummarySvg(
-        o.svg_path, SummaryPictureOf(p, *curve, summary->skeleton, *kfs,
-                                     o.svg_max_keyframes)));
+  if (!o.svg_path.empty()) {
+    const std::string svg = RenderSummarySvg(SummaryPictureOf(
+        p, *curve, summary->skeleton, *kfs, o.svg_max_keyframes));
+    // "-": the picture is the answer, on `out`.
+    if (o.svg_path == "-") {
+      out << svg;
+      return Status::Ok();
+    }
+    KINESPHERE_RETURN_IF_ERROR(
+        internal::WriteFileBytes(o.svg_path, svg, "SVG"));
+  }
 
   switch (o.format) {
     case OutputFormat::kJson:

@@ -19,14 +19,14 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
-#include "kinesphere/ingest.h"
 #include "kinesphere/pose_index.h"
 #include "kinesphere/read.h"
+#include "kinesphere/take.h"
 #include "search/pose_json.h"
 #include "search/row_sketch.h"
 #include "search/searcher.h"
-#include "util/content_hash.h"
 #include "util/file_io.h"
+#include "util/text_output.h"
 
 namespace kinesphere {
 namespace {
@@ -127,10 +127,13 @@ Result<int> ChooseVersion(Catalog& cat, PoseIndexCache* cache,
   for (const auto& [v, count] : *versions)
     if (v < version) older += count;
   if (older > 0)
-    notes->push_back(std::to_string(older) +
-                     " performances still have pose descriptors of an older "
-                     "version and were not searched: re-index them "
-                     "(kinesphere-index PATH...)");
+    notes->push_back(
+        internal::Count(older, "performance") +
+        (older == 1 ? " still has pose descriptors of an older version and "
+                      "was not searched: re-index it"
+                    : " still have pose descriptors of an older version and "
+                      "were not searched: re-index them") +
+        " (kinesphere-index PATH...)");
   if (version < kDescriptorVersion)
     notes->push_back(
         "this catalog's pose descriptors are version " +
@@ -155,17 +158,12 @@ Result<QueryTake> ReadQueryTake(const std::string& path,
   ReadOptions ro;
   ro.unit = unit;
   ro.up = up;
-  std::string bytes;
-  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &bytes));
-  std::vector<CompanionFile> companions;
-  for (const std::string& c : CompanionFiles(path, ro)) {
-    companions.push_back({c, {}});
-    KINESPHERE_RETURN_IF_ERROR(
-        internal::ReadFileBytes(c, &companions.back().bytes));
-  }
+  Result<TakeFiles> files = ReadTakeFiles(path, CompanionFiles(path, ro));
+  if (!files.ok()) return files.status();
   QueryTake t;
-  t.hash = internal::ContentHash(bytes, companions);
-  Result<Motion> m = ReadMotionFromBuffers(path, bytes, companions, ro);
+  t.hash = files->content_hash;
+  Result<Motion> m =
+      ReadMotionFromBuffers(path, files->bytes, files->companions, ro);
   if (!m.ok()) return m.status();
   if (m->frame_count == 0)
     return Status::InvalidArgument(path + ": the take has no frames");
