@@ -5,55 +5,14 @@
 // serves it does not exit; stop it with Ctrl-C (it writes nothing, so there
 // is nothing to lose).
 #include <CLI/CLI.hpp>
-#include <charconv>
 #include <cstdio>
 #include <iostream>
 #include <string>
 #include <vector>
 
+#include "cli/cli_errors.h"
 #include "kinesphere/serve.h"
 #include "kinesphere/version.h"
-
-namespace {
-
-// A whole number from lo to hi, said in the program's voice:
-// "--port: 'abc' is not a whole number", "... is not from 0 to 65535".
-CLI::Validator WholeNumber(long lo, long hi) {
-  return CLI::Validator(
-      [lo, hi](std::string& s) -> std::string {
-        long v = 0;
-        const auto [end, ec] =
-            std::from_chars(s.data(), s.data() + s.size(), v);
-        if (s.empty() || ec != std::errc() || end != s.data() + s.size())
-          return "'" + s + "' is not a whole number";
-        if (v < lo || v > hi)
-          return "'" + s + "' is not from " + std::to_string(lo) + " to " +
-                 std::to_string(hi);
-        return "";
-      },
-      "");
-}
-
-// CLI11's messages in the program's words: what was wrong, and where to
-// look.
-std::string UsageMessage(const CLI::ParseError& e,
-                         const std::vector<std::string>& extras) {
-  std::string m = e.what();
-  if (dynamic_cast<const CLI::ExtrasError*>(&e) != nullptr && !extras.empty()) {
-    const std::string& word = extras.front();
-    m = word.rfind("-", 0) == 0
-            ? "unknown option " + word
-            : "'" + word +
-                  "': kinesphere-serve takes no arguments; the catalog is "
-                  "--db FILE";
-  } else if (const std::size_t at = m.find(": 1 required");
-             at != std::string::npos) {
-    m = m.substr(0, at) + ": give a value";  // "--port: give a value"
-  }
-  return m + " (kinesphere-serve --help lists the options)";
-}
-
-}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{
@@ -112,20 +71,20 @@ int main(int argc, char** argv) {
                  "needed")
       ->capture_default_str();
   app.add_option("--port", o.port, "the TCP port (0: any free one)")
-      ->check(WholeNumber(0, 65535))
+      ->check(kinesphere::cli::WholeNumber(0, 65535))
       ->capture_default_str();
   app.add_option("--threads", o.threads,
                  "ordinary requests served at once (one read-only database "
                  "connection each)")
-      ->check(WholeNumber(1, 256))
+      ->check(kinesphere::cli::WholeNumber(1, 256))
       ->capture_default_str();
   app.add_option("--heavy-threads", o.heavy_threads,
                  "comparisons and similar performances served at once, apart "
                  "from the others (0: a quarter of --threads, at least 1)")
-      ->check(WholeNumber(0, 64))
+      ->check(kinesphere::cli::WholeNumber(0, 64))
       ->capture_default_str();
   app.add_option("--max-n", o.max_n, "the most results a request may ask")
-      ->check(WholeNumber(1, 1000))
+      ->check(kinesphere::cli::WholeNumber(1, 1000))
       ->capture_default_str();
   app.add_option("--allow-host", o.allowed_hosts,
                  "a host name the server also answers for (a name in the "
@@ -141,17 +100,17 @@ int main(int argc, char** argv) {
                "reach the port may browse the archive");
   app.add_option("--per-client", o.per_client_connections,
                  "connections one client address may hold at once")
-      ->check(WholeNumber(1, 1024))
+      ->check(kinesphere::cli::WholeNumber(1, 1024))
       ->capture_default_str();
   app.add_option("--max-query-keyframes", o.max_query_keyframes,
                  "similar performances: at most this many of the query's "
                  "key poses are compared (spread over its time)")
-      ->check(WholeNumber(1, 100000))
+      ->check(kinesphere::cli::WholeNumber(1, 100000))
       ->capture_default_str();
   app.add_option("--max-compare-frames", o.max_compare_frames,
                  "comparisons: takes of at most this many frames (each is "
                  "read again from its file)")
-      ->check(WholeNumber(2, 1000000000))
+      ->check(kinesphere::cli::WholeNumber(2, 1000000000))
       ->capture_default_str();
   bool quiet = false;
   app.add_flag("-q,--quiet", quiet,
@@ -160,10 +119,7 @@ int main(int argc, char** argv) {
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    if (e.get_exit_code() == 0) return app.exit(e);  // --help, --version
-    std::fprintf(stderr, "kinesphere-serve: %s\n",
-                 UsageMessage(e, app.remaining()).c_str());
-    return 2;
+    return kinesphere::cli::ReportParseError(app, e, argc, argv);
   }
   if (!quiet) o.log = &std::cerr;
   const kinesphere::Status st = kinesphere::Serve(o, std::cout);

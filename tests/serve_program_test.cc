@@ -40,22 +40,21 @@ TEST(KinesphereServe, HasVersionAndSpeaksInItsOwnVoice) {
   const testing::CommandResult v = RunProgram("kinesphere-serve", "--version");
   EXPECT_EQ(v.exit_code, 0);
   EXPECT_EQ(v.out.rfind("kinesphere-serve ", 0), 0u) << v.out;
+  // The programs' shared voice (cli/cli_errors.h).
   for (const auto& [args, says] :
        std::vector<std::pair<std::string, std::string>>{
            {"--port abc",
             "kinesphere-serve: --port: 'abc' is not a whole number"},
            {"--port 70000",
-            "kinesphere-serve: --port: '70000' is not from 0 to 65535"},
-           {"--threads 0", "kinesphere-serve: --threads: '0' is not from 1"},
-           {"--port", "kinesphere-serve: --port: give a value"},
-           {"--bogus", "kinesphere-serve: unknown option --bogus"},
+            "kinesphere-serve: --port: must be between 0 and 65535"},
+           {"--threads 0", "kinesphere-serve: --threads: must be between 1"},
+           {"--port", "kinesphere-serve: --port needs a value"},
+           {"--bogus", "kinesphere-serve: unknown option '--bogus'"},
            {"archive.db",
-            "kinesphere-serve: 'archive.db': kinesphere-serve takes no "
-            "arguments"}}) {
+            "kinesphere-serve: unexpected argument 'archive.db'"}}) {
     const testing::CommandResult r = RunProgram("kinesphere-serve", args);
     EXPECT_EQ(r.exit_code, 2) << args;
     EXPECT_EQ(r.err.rfind(says, 0), 0u) << args << ": " << r.err;
-    EXPECT_NE(r.err.find("--help"), std::string::npos) << args;
   }
 }
 
