@@ -3,8 +3,8 @@
 // kinesphere-query's, escaping, errors, the index following the catalog,
 // read-only-ness, and (when Chromium is installed) the rendered pages.
 // Set KINESPHERE_SCREENSHOT_DIR to keep the browser's screenshots.
-#include <gtest/gtest.h>
 #include <arpa/inet.h>
+#include <gtest/gtest.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -637,6 +637,16 @@ TEST(Server, TheArchivePageTakesWhereAndTagAsTheApiDoes) {
     ++listed;
   EXPECT_EQ(rows, listed);
   EXPECT_EQ(Get(*s, "/?where=style").status, 400);
+  // A column no take has is said, as list --where says it.
+  for (const char* t :
+       {"/?where=stlye=Noh", "/api/performances?where=stlye=Noh"}) {
+    const Got typo = Get(*s, t);
+    EXPECT_EQ(typo.status, 400) << t;
+    EXPECT_NE(typo.body.find("where=stlye=Noh: no take has a column"),
+              std::string::npos)
+        << typo.body;
+    EXPECT_NE(typo.body.find("did you mean"), std::string::npos) << typo.body;
+  }
 }
 
 // Regression (issue 19, 6): a parameter a page does not take was ignored
@@ -672,6 +682,15 @@ TEST(Server, EveryLinkOnEveryPageAnswers) {
   const std::string odd = a.dir.file("takes/no_body.bvh");
   testing::WriteFile(odd, UnmappableBvh());
   a.Index(a.dir.file("takes"));
+  // And a take whose file no longer reads (kept, marked unreadable).
+  testing::WriteFile(a.dir.file("takes/take2.bvh"), "not motion capture\n");
+  {
+    IngestOptions io;
+    io.db_path = a.db;
+    io.paths = {a.dir.file("takes")};
+    io.jobs = 1;
+    ASSERT_TRUE(Ingest(io).ok());
+  }
   auto s = StartOn(a.db);
   ASSERT_NE(s, nullptr);
   int pages = 0;
@@ -694,11 +713,22 @@ TEST(Server, EveryLinkOnEveryPageAnswers) {
   EXPECT_NE(g.body.find("did not recognise a human body"), std::string::npos);
   EXPECT_EQ(g.body.find(">similar poses</a>"), std::string::npos);
   EXPECT_EQ(g.body.find("class=\"similar-performances\""), std::string::npos);
+  std::int64_t broken = 0;
+  for (const auto& p : a.List())
+    if (p.unreadable()) broken = p.id;
+  ASSERT_NE(broken, 0) << "take2.bvh was not marked unreadable";
+  const Got gone = Get(*s, "/performances/" + std::to_string(broken));
+  EXPECT_NE(gone.body.find("file no longer reads"), std::string::npos);
+  EXPECT_EQ(gone.body.find(">similar poses</a>"), std::string::npos);
+  EXPECT_EQ(
+      Get(*s, "/api/performances/" + std::to_string(broken) + "/svg").status,
+      404);
   // The comparison form lists only takes that can be compared.
   const Got form = Get(*s, "/compare");
   EXPECT_EQ(form.body.find("no_body.bvh"), std::string::npos);
-  EXPECT_NE(form.body.find("1 take without pose descriptors is not listed"),
-            std::string::npos);
+  EXPECT_NE(form.body.find("2 takes without pose descriptors are not listed"),
+            std::string::npos)
+      << form.body;
 }
 
 // The same with a real take: c3dio's Dance.c3d has labels no marker set
@@ -1053,13 +1083,13 @@ TEST(Server, AnIpv6AddressIsWrittenInBrackets) {
   EXPECT_EQ(s->url(), "http://[::1]:" + std::to_string(s->port()) + "/");
 }
 
-
 // The README's recipe (issue 24, 2): kinesphere-serve on loopback behind
 // nginx with TLS and its own password, under the prefix /kinesphere/. The
 // pages' relative links work there; without the password nginx answers
 // 401. Skipped when nginx, openssl or curl is not installed.
 TEST(Server, BehindTheReadmesNginxRecipeWithAPathPrefix) {
-  for (const char* tool : {"/usr/sbin/nginx", "/usr/bin/openssl", "/usr/bin/curl"})
+  for (const char* tool :
+       {"/usr/sbin/nginx", "/usr/bin/openssl", "/usr/bin/curl"})
     if (::access(tool, X_OK) != 0)
       GTEST_SKIP() << tool
                    << " is not installed (apt-get install nginx-light "
@@ -1071,12 +1101,14 @@ TEST(Server, BehindTheReadmesNginxRecipeWithAPathPrefix) {
   const auto sh = [](const std::string& cmd) {
     return std::system(("{ " + cmd + "; } >/dev/null 2>&1").c_str());
   };
-  ASSERT_EQ(sh("openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj "
-               "/CN=localhost -keyout " + Quote(dir.file("key.pem")) +
-               " -out " + Quote(dir.file("cert.pem"))),
-            0);
+  ASSERT_EQ(
+      sh("openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj "
+         "/CN=localhost -keyout " +
+         Quote(dir.file("key.pem")) + " -out " + Quote(dir.file("cert.pem"))),
+      0);
   ASSERT_EQ(sh("printf 'archivist:%s\\n' \"$(openssl passwd -apr1 "
-               "s3cret)\" > " + Quote(dir.file("htpasswd"))),
+               "s3cret)\" > " +
+               Quote(dir.file("htpasswd"))),
             0);
   // A free port for nginx (bound and released: nginx takes it at once).
   int port = 0;
@@ -1094,31 +1126,48 @@ TEST(Server, BehindTheReadmesNginxRecipeWithAPathPrefix) {
   // The recipe's server block (README: "Behind a reverse proxy"), with the
   // paths of this test's folder.
   const std::string d = dir.path().string();
-  testing::WriteFile(
-      dir.file("nginx.conf"),
-      "daemon off; master_process off; pid " + d + "/nginx.pid;\n"
-      "error_log " + d + "/error.log;\nevents {}\nhttp {\n"
-      "  access_log " + d + "/access.log;\n"
-      "  client_body_temp_path " + d + "/body; proxy_temp_path " + d +
-          "/proxy;\n"
-      "  fastcgi_temp_path " + d + "/f; uwsgi_temp_path " + d +
-          "/u; scgi_temp_path " + d + "/s;\n"
-      "  server {\n"
-      "    listen 127.0.0.1:" + std::to_string(port) + " ssl;\n"
-      "    ssl_certificate " + d + "/cert.pem;\n"
-      "    ssl_certificate_key " + d + "/key.pem;\n"
-      "    location /kinesphere/ {\n"
-      "      auth_basic \"Dance archive\";\n"
-      "      auth_basic_user_file " + d + "/htpasswd;\n"
-      "      proxy_pass http://127.0.0.1:" + std::to_string(s->port()) + "/;\n"
-      "      proxy_set_header Authorization \"\";\n"
-      "      client_max_body_size 1k;\n"
-      "    }\n"
-      "  }\n}\n");
+  testing::WriteFile(dir.file("nginx.conf"),
+                     "daemon off; master_process off; pid " + d +
+                         "/nginx.pid;\n"
+                         "error_log " +
+                         d +
+                         "/error.log;\nevents {}\nhttp {\n"
+                         "  access_log " +
+                         d +
+                         "/access.log;\n"
+                         "  client_body_temp_path " +
+                         d + "/body; proxy_temp_path " + d +
+                         "/proxy;\n"
+                         "  fastcgi_temp_path " +
+                         d + "/f; uwsgi_temp_path " + d +
+                         "/u; scgi_temp_path " + d +
+                         "/s;\n"
+                         "  server {\n"
+                         "    listen 127.0.0.1:" +
+                         std::to_string(port) +
+                         " ssl;\n"
+                         "    ssl_certificate " +
+                         d +
+                         "/cert.pem;\n"
+                         "    ssl_certificate_key " +
+                         d +
+                         "/key.pem;\n"
+                         "    location /kinesphere/ {\n"
+                         "      auth_basic \"Dance archive\";\n"
+                         "      auth_basic_user_file " +
+                         d +
+                         "/htpasswd;\n"
+                         "      proxy_pass http://127.0.0.1:" +
+                         std::to_string(s->port()) +
+                         "/;\n"
+                         "      proxy_set_header Authorization \"\";\n"
+                         "      client_max_body_size 1k;\n"
+                         "    }\n"
+                         "  }\n}\n");
   testing::ServeProcess nginx;
-  ASSERT_TRUE(nginx.Spawn("/usr/sbin/nginx", {"-c", dir.file("nginx.conf"),
-                                              "-p", d, "-e",
-                                              d + "/error.log"}));
+  ASSERT_TRUE(nginx.Spawn(
+      "/usr/sbin/nginx",
+      {"-c", dir.file("nginx.conf"), "-p", d, "-e", d + "/error.log"}));
   const auto curl = [&](const std::string& args, const std::string& path) {
     const std::string out = dir.file("curl.out");
     std::string cmd = "curl -sk -o " + Quote(out) + " -w '%{http_code}' " +

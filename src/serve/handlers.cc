@@ -73,6 +73,21 @@ Result<std::vector<PerformanceRecord>> AllPerformances(RouteContext& c) {
   return c.catalog.List();
 }
 
+// When a filter keeps nothing of a non-empty archive: a where= KEY or a
+// tag= no take has (a typo) is a 400 naming the nearest column and the
+// columns there are, as `list --where` says it.
+Status FilterColumnsExist(const std::vector<PerformanceRecord>& all,
+                          const MetadataFilter& filter) {
+  if (filter.empty() || all.empty()) return Status::Ok();
+  std::vector<std::string> keys;
+  for (const PerformanceRecord& p : all) {
+    if (filter.Matches(p.metadata, p.path, p.format)) return Status::Ok();
+    for (const auto& [key, value] : p.metadata) keys.push_back(key);
+  }
+  return CheckFilterColumns(filter, OrderMetadataKeys(std::move(keys)),
+                            "where=", "tag=");
+}
+
 struct SummaryView {
   PerformanceSummary summary;
   Searchability search;
@@ -187,6 +202,8 @@ HttpResponse ServeArchivePage(RouteContext& c) {
   view.filter = *std::move(filter);
   Result<std::vector<PerformanceRecord>> all = AllPerformances(c);
   if (!all.ok()) return Fail(c, all.status());
+  if (Status st = FilterColumnsExist(*all, view.filter); !st.ok())
+    return Fail(c, st);
   return Reply(ArchivePage(c.page, c.settings.db_name,
                            ArchiveOf(std::move(all).value(), view), view),
                kHtml);
@@ -197,6 +214,8 @@ HttpResponse ServeListApi(RouteContext& c) {
   if (!filter.ok()) return Fail(c, filter.status());
   Result<std::vector<PerformanceRecord>> all = AllPerformances(c);
   if (!all.ok()) return Fail(c, all.status());
+  if (Status st = FilterColumnsExist(*all, *filter); !st.ok())
+    return Fail(c, st);
   return Reply(ListJson(*all, *filter), kJson);
 }
 
@@ -219,7 +238,10 @@ HttpResponse ServeSummaryPage(RouteContext& c) {
   if (!f.ok()) return Fail(c, f.status());
   Outcome<SummaryView> v = SummaryOf(c, false);
   if (!v.ok()) return Fail(c, v);
-  const std::string svg = SummarySvg(v.value->summary, f->drawn);
+  // An unreadable take has no curve to draw (its key-frames were dropped).
+  const std::string svg = v.value->summary.performance.unreadable()
+                              ? std::string()
+                              : SummarySvg(v.value->summary, f->drawn);
   f->drawn =
       std::min(f->drawn, v.value->summary.performance.selected_keyframes);
   return Reply(
@@ -242,6 +264,14 @@ HttpResponse ServeSummarySvg(RouteContext& c) {
   if (!all.ok()) return Fail(c, all.status());
   Outcome<SummaryView> v = SummaryOf(c, *all);
   if (!v.ok()) return Fail(c, v);
+  const PerformanceRecord& p = v.value->summary.performance;
+  if (p.unreadable())  // as `summary --svg` says it
+    return Fail(c, Status::NotFound(
+                       "performance " + std::to_string(p.id) +
+                       " has no picture: its file no longer reads (since " +
+                       p.unreadable_since + ": " + p.unreadable_reason +
+                       "), so its curve and key-frames were dropped; "
+                       "restore or fix the file and re-run kinesphere-index"));
   return Reply(SummarySvg(v.value->summary, f->drawn), kSvg);
 }
 
@@ -428,6 +458,14 @@ Searchability PoseSearchability(const PerformanceSummary& s,
                                 int searched_version) {
   Searchability out;
   const PerformanceRecord& p = s.performance;
+  if (p.unreadable()) {
+    out.searchable = false;
+    out.why = "Its file no longer reads (since " + p.unreadable_since +
+              "), so what was indexed from it is set aside until it reads "
+              "again: restore or fix the file and run kinesphere-index.";
+    out.detail = p.unreadable_reason;
+    return out;
+  }
   if (s.no_descriptors) {
     out.searchable = false;
     const std::string& note = *s.no_descriptors;

@@ -130,10 +130,6 @@ std::string RootOf(std::string_view path) {
   return root;
 }
 
-std::string Count(long long n, const char* one, const char* many) {
-  return std::to_string(n) + " " + (n == 1 ? one : many);
-}
-
 std::string ArchivePage(const PageContext& c, const std::string& db_name,
                         const ArchiveRows& a, const ArchiveView& v) {
   std::ostringstream s;
@@ -183,8 +179,8 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
     s << "<tr class=\"performance\"><td class=\"num\">" << p.id << "</td><td>"
       << PerfLink(c, p.id, p.path) << "</td><td>" << Html(p.format)
       << "</td><td class=\"num\">" << p.frames << "</td><td class=\"num\">"
-      << Fixed(p.fps, 2) << "</td><td class=\"num\">"
-      << Fixed(p.duration_s(), 2) << "</td><td class=\"num\">"
+      << FpsText(p.fps) << "</td><td class=\"num\">"
+      << DurationText(p.frames, p.fps) << "</td><td class=\"num\">"
       << p.selected_keyframes << "</td>";
     for (const std::string& key : a.columns) {
       auto it = p.metadata.find(key);
@@ -215,8 +211,8 @@ std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
   const std::string id = std::to_string(p.id);
   s << Head(c, p.path) << "<h1>" << Html(p.path) << "</h1>\n<p class=\"facts\">"
     << "performance " << id << ": " << Html(p.format) << ", "
-    << Count(p.frames, "frame", "frames") << " at " << Fixed(p.fps, 2)
-    << " fps (" << Fixed(p.duration_s(), 2) << " s), "
+    << Count(p.frames, "frame", "frames") << " at " << FpsText(p.fps)
+    << " fps (" << DurationText(p.frames, p.fps) << " s), "
     << Count(p.points, "body point", "body points") << "; unit " << Html(p.unit)
     << " (" << Html(p.unit_source) << "), up " << Html(p.up) << "; "
     << Count(p.selected_keyframes, "key-frame", "key-frames") << " selected of "
@@ -234,15 +230,18 @@ std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
   for (const std::string& w : p.warnings)
     s << "<p class=\"note\">warning: " << Html(w) << "</p>\n";
   if (!search.searchable) {
-    s << "<div class=\"no-descriptors\"><p><b>This take cannot be searched "
-         "by pose or compared.</b> "
-      << Html(search.why) << "</p>";
+    s << "<div class=\"no-descriptors\"><p><b>"
+      << (p.unreadable() ? "This take's file no longer reads."
+                         : "This take cannot be searched by pose or compared.")
+      << "</b> " << Html(search.why) << "</p>";
     if (!search.detail.empty())
       s << "<p class=\"facts\">The indexer's reason: " << Html(search.detail)
         << "</p>";
-    s << "<p class=\"facts\">Its volume curve and key-frames are shown "
-         "below; similar poses, other performances of this dance and "
-         "comparisons need pose descriptors.</p></div>\n";
+    if (!p.unreadable())
+      s << "<p class=\"facts\">Its volume curve and key-frames are shown "
+           "below; similar poses, other performances of this dance and "
+           "comparisons need pose descriptors.</p>";
+    s << "</div>\n";
   }
   s << "<p>";
   if (search.searchable)
@@ -252,20 +251,25 @@ std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
       << c.root << "compare?a=" << id
       << "\">Compare with another take</a> \xC2\xB7 ";
   s << "JSON: <a href=\"" << c.root << "api/performances/" << id
-    << "\">summary</a> \xC2\xB7 <a href=\"" << c.root << "api/performances/"
-    << id << "/svg?max=" << f.asked << "\">picture (SVG)</a></p>\n"
-    << "<form method=\"get\"><label>Figures drawn (0: all, at most " << f.cap
-    << "): <input type=\"number\" name=\"max\" min=\"0\" "
-    << "max=\"" << f.cap << "\" value=\"" << f.asked
-    << "\"></label> <button>Draw</button></form>\n";
-  if (f.drawn < p.selected_keyframes && (f.asked == 0 || f.asked > f.cap))
-    s << "<p class=\"note\">" << f.drawn << " of the " << p.selected_keyframes
-      << " key-frames drawn: the server draws at most " << f.cap
-      << " (kinesphere-query summary --svg --max 0 draws them all)</p>\n";
-  s << "<div class=\"picture\">\n";
-  // The SVG document without its XML declaration, inline.
-  const std::size_t at = svg.find("<svg");
-  s << (at == std::string::npos ? svg : svg.substr(at)) << "</div>\n";
+    << "\">summary</a>";
+  if (svg.empty()) {  // nothing to draw (an unreadable take)
+    s << "</p>\n";
+  } else {
+    s << " \xC2\xB7 <a href=\"" << c.root << "api/performances/" << id
+      << "/svg?max=" << f.asked << "\">picture (SVG)</a></p>\n"
+      << "<form method=\"get\"><label>Figures drawn (0: all, at most " << f.cap
+      << "): <input type=\"number\" name=\"max\" min=\"0\" "
+      << "max=\"" << f.cap << "\" value=\"" << f.asked
+      << "\"></label> <button>Draw</button></form>\n";
+    if (f.drawn < p.selected_keyframes && (f.asked == 0 || f.asked > f.cap))
+      s << "<p class=\"note\">" << f.drawn << " of the " << p.selected_keyframes
+        << " key-frames drawn: the server draws at most " << f.cap
+        << " (kinesphere-query summary --svg --max 0 draws them all)</p>\n";
+    // The SVG document without its XML declaration, inline.
+    const std::size_t at = svg.find("<svg");
+    s << "<div class=\"picture\">\n"
+      << (at == std::string::npos ? svg : svg.substr(at)) << "</div>\n";
+  }
   s << "<h2>Key-frames</h2>\n<table class=\"keyframes\">\n<thead><tr><th "
        "class=\"num\">id</th><th class=\"num\">frame</th><th "
        "class=\"num\">time (s)</th><th>kind</th><th class=\"num\">volume "

@@ -93,9 +93,6 @@ std::string CompareFormPage(const PageContext& c,
 std::string ErrorPage(const PageContext& c, int http_status,
                       const std::string& message);
 
-// "1 performance", "2 performances": `n` and the word, plural when n != 1.
-std::string Count(long long n, const char* one, const char* many);
-
 }  // namespace kinesphere::internal
 
 #endif  // KINESPHERE_SERVE_PAGES_H_
