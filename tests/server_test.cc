@@ -260,6 +260,16 @@ TEST(Server, FilteredApiIsTheFilteredQueryCommands) {
     EXPECT_NE(g.body.find("&amp;where=style~n&amp;tag=solo"), std::string::npos)
         << page;
   }
+  // A KEY no take has: the commands' error, as a 400.
+  for (const std::string& t : std::vector<std::string>{
+           "/api/keyframes/" + kf + "/similar?where=stlye=Noh",
+           "/api/performances/" + id + "/similar?where=stlye=Noh"}) {
+    const Got typo = Get(*s, t);
+    EXPECT_EQ(typo.status, 400) << t << ": " << typo.body;
+    EXPECT_NE(typo.body.find("where=stlye=Noh: no take has a column 'stlye'"),
+              std::string::npos)
+        << typo.body;
+  }
   const Got bad = Get(*s, "/api/performances?where=style");
   EXPECT_EQ(bad.status, 400);
   EXPECT_NE(bad.body.find("KEY=VALUE"), std::string::npos) << bad.body;

@@ -126,7 +126,29 @@ Outcome<PoseQueryOptions> PoseOptionsOf(RouteContext& c) {
   return o;
 }
 
-Outcome<PoseAnswer> PosesLike(const PoseQueryOptions& o) { return FindPose(o); }
+// A filter that kept no performance of a search: a 400 when that is
+// because no take has its KEY (or tags), as `pose` and `similar` say it.
+Status SearchFilterColumnsExist(Catalog& cat, const MetadataFilter& filter,
+                                int kept) {
+  if (filter.empty() || kept > 0) return Status::Ok();
+  Result<std::map<std::int64_t, Metadata>> all = cat.AllMetadata();
+  if (!all.ok()) return Status::Ok();  // the answer stands as it is
+  std::vector<std::string> keys;
+  for (const auto& [id, m] : *all)
+    for (const auto& [key, value] : m) keys.push_back(key);
+  return CheckFilterColumns(filter, OrderMetadataKeys(std::move(keys)),
+                            "where=", "tag=");
+}
+
+Outcome<PoseAnswer> PosesLike(const PoseQueryOptions& o) {
+  Result<PoseAnswer> a = FindPose(o);
+  if (!a.ok()) return a.status();
+  if (Status st = SearchFilterColumnsExist(*o.catalog, o.filter,
+                                           a->filter_performances);
+      !st.ok())
+    return st;
+  return std::move(a).value();
+}
 
 Outcome<SimilarOptions> SimilarOptionsOf(RouteContext& c) {
   SimilarOptions o;
@@ -148,7 +170,13 @@ Outcome<SimilarOptions> SimilarOptionsOf(RouteContext& c) {
 }
 
 Outcome<SimilarAnswer> PerformancesLike(const SimilarOptions& o) {
-  return FindSimilar(o);
+  Result<SimilarAnswer> a = FindSimilar(o);
+  if (!a.ok()) return a.status();
+  if (Status st = SearchFilterColumnsExist(*o.catalog, o.filter,
+                                           a->filter_performances);
+      !st.ok())
+    return st;
+  return std::move(a).value();
 }
 
 // ?a=ID&b=ID: both, or (the page only) none or one for the form.
