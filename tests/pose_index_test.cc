@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "search/searcher.h"
+#include "search/distance.h"
 #include "test_support.h"
 
 namespace kinesphere {

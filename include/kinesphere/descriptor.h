@@ -269,6 +269,26 @@ inline constexpr double kContextOffsetS = 0.7;
 inline constexpr int kDescriptorDim = kContextSamples * kPoseDim;  // 153
 inline constexpr double kTrunkBoneWeight = 0.5;
 
+// The forms of descriptor a pose search compares (pose_search.h: the answer
+// names the one searched).
+enum class PoseForm {
+  kContext,  // version 2, the pose with its context in time (153 floats)
+  kSingle,   // version 2, the single-pose form (51)
+  kV1,       // version 1 (an old catalog), joint positions (51)
+};
+// "context", "single", "v1".
+constexpr std::string_view PoseFormName(PoseForm form) {
+  switch (form) {
+    case PoseForm::kContext:
+      return "context";
+    case PoseForm::kSingle:
+      return "single";
+    case PoseForm::kV1:
+      break;
+  }
+  return "v1";
+}
+
 // The context form D(f) of frame `f` of `motion` (kDescriptorDim floats,
 // definition above). Errors (InvalidArgument) name the frame: out of range,
 // or a canonical joint without a present point at frame f.

@@ -3,16 +3,10 @@
 // (include/kinesphere/pose_index.h).
 #include "kinesphere/pose_index.h"
 
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
 #include <xxhash.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
-#include <cstdio>
 #include <cstring>
 #include <exception>
 #include <flann/flann.hpp>
@@ -25,6 +19,7 @@
 #include <vector>
 
 #include "search/kd_forest_format.h"
+#include "search/pose_index_file.h"
 
 namespace kinesphere {
 namespace {
@@ -34,159 +29,10 @@ using FlannIndex = flann::NNIndex<Distance>;
 using internal::CheckedBytes;
 using internal::KdNode;
 
-constexpr char kMagic[8] = {'K', 'S', 'P', 'O', 'S', 'E', 'I', 'X'};
-// 3: the k-d forest in FLANN's serialisation, checked, then loaded by FLANN.
-// 4: flat arrays used where they are mapped, block checksums.
-constexpr std::uint32_t kVersion = 4;
-constexpr std::uint64_t kHeader = 4096;  // the header's size
-// The checksummed blocks: small, as a search reads one row (612 bytes for
-// 153 floats) here and one node there, and checks all of each block it
-// touches; the table (8 bytes a KiB) is checked whole at load.
-constexpr std::uint64_t kBlock = 1024;
-constexpr std::uint64_t kTreesAt = 128;
-constexpr std::uint32_t kMaxSavedTrees = (kHeader - kTreesAt) / 8 - 1;
-constexpr std::uint64_t kMaxRows = std::uint64_t{1} << 31;
+using internal::index_file::kMaxRows;
 // Below this many rows approximate kinds are searched by brute force (FLANN
 // gains nothing there, and its k-means tree needs more points than branches).
 constexpr std::size_t kMinFlannRows = 256;
-
-template <typename T>
-void Put(unsigned char* p, T v) {
-  std::memcpy(p, &v, sizeof(T));  // little-endian hosts only (x86-64, arm64)
-}
-template <typename T>
-T Get(const unsigned char* p) {
-  T v;
-  std::memcpy(&v, p, sizeof(T));
-  return v;
-}
-
-std::uint64_t Align(std::uint64_t at, std::uint64_t to) {
-  return (at + to - 1) / to * to;
-}
-
-// Where each section of a file of this shape lies (pose_index.h).
-struct Layout {
-  std::uint64_t ids = 0, data = 0, nodes = 0, table = 0, blocks = 0, size = 0;
-};
-Layout MakeLayout(std::uint64_t rows, std::uint64_t dim, std::uint64_t nodes) {
-  Layout l;
-  l.ids = kHeader;
-  l.data = Align(l.ids + rows * sizeof(std::int64_t), 64);
-  l.nodes = Align(l.data + rows * dim * sizeof(float), 64);
-  l.table = Align(l.nodes + nodes * sizeof(KdNode), 8);
-  l.blocks = (l.table - kHeader + kBlock - 1) / kBlock;
-  l.size = l.table + l.blocks * 8;
-  return l;
-}
-
-struct Header {
-  std::uint32_t kind = 0;
-  std::uint64_t rows = 0;
-  std::uint64_t dim = 0;
-  std::uint64_t fingerprint = 0;
-  std::uint64_t file_size = 0;
-  std::uint64_t tag = 0;
-  std::uint32_t trees = 0;
-  std::uint32_t branching = 0;
-  Layout layout;
-  std::uint64_t table_hash = 0;
-  std::vector<std::uint64_t> tree_start;  // trees + 1, or empty
-};
-
-std::uint64_t HeaderHash(const unsigned char* page) {
-  unsigned char copy[kHeader];
-  std::memcpy(copy, page, kHeader);
-  std::memset(copy + 120, 0, 8);
-  return XXH3_64bits(copy, kHeader);
-}
-
-void EncodeHeader(const Header& h, unsigned char* out) {
-  std::memset(out, 0, kHeader);
-  std::memcpy(out, kMagic, 8);
-  Put<std::uint32_t>(out + 8, kVersion);
-  Put<std::uint32_t>(out + 12, h.kind);
-  Put<std::uint64_t>(out + 16, h.rows);
-  Put<std::uint64_t>(out + 24, h.dim);
-  Put<std::uint64_t>(out + 32, h.fingerprint);
-  Put<std::uint64_t>(out + 40, h.file_size);
-  Put<std::uint64_t>(out + 48, h.tag);
-  Put<std::uint32_t>(out + 56, h.trees);
-  Put<std::uint32_t>(out + 60, h.branching);
-  Put<std::uint64_t>(out + 64, kBlock);
-  Put<std::uint64_t>(out + 72, h.layout.ids);
-  Put<std::uint64_t>(out + 80, h.layout.data);
-  Put<std::uint64_t>(out + 88, h.layout.nodes);
-  Put<std::uint64_t>(out + 96, h.layout.table);
-  Put<std::uint64_t>(out + 104, h.table_hash);
-  for (std::size_t t = 0; t < h.tree_start.size(); ++t)
-    Put<std::uint64_t>(out + kTreesAt + 8 * t, h.tree_start[t]);
-  Put<std::uint64_t>(out + 120, HeaderHash(out));
-}
-
-std::string ErrnoText() { return std::strerror(errno); }
-
-struct FileCloser {
-  void operator()(std::FILE* f) const {
-    if (f) std::fclose(f);
-  }
-};
-using File = std::unique_ptr<std::FILE, FileCloser>;
-
-// A read-only mapping of a whole file.
-struct Mapping {
-  void* addr = MAP_FAILED;
-  std::size_t size = 0;
-  ~Mapping() {
-    if (addr != MAP_FAILED) ::munmap(addr, size);
-  }
-  const unsigned char* bytes() const {
-    return static_cast<const unsigned char*>(addr);
-  }
-};
-
-// The body (after the header) written in blocks of kBlock bytes, each
-// hashed for the block table.
-class BodyWriter {
- public:
-  explicit BodyWriter(std::FILE* f) : f_(f), buf_(kBlock) {}
-  void Put(const void* p, std::uint64_t n) {
-    const unsigned char* c = static_cast<const unsigned char*>(p);
-    while (n > 0 && ok_) {
-      const std::size_t take =
-          static_cast<std::size_t>(std::min<std::uint64_t>(n, kBlock - fill_));
-      std::memcpy(buf_.data() + fill_, c, take);
-      fill_ += take;
-      c += take;
-      n -= take;
-      at_ += take;
-      if (fill_ == kBlock) Flush();
-    }
-  }
-  void PadTo(std::uint64_t offset) {
-    static const unsigned char zeros[64] = {};
-    while (at_ < offset && ok_)
-      Put(zeros, std::min<std::uint64_t>(sizeof zeros, offset - at_));
-  }
-  void Finish() {
-    if (fill_ > 0) Flush();
-  }
-  bool ok() const { return ok_; }
-  const std::vector<std::uint64_t>& hashes() const { return hashes_; }
-
- private:
-  void Flush() {
-    hashes_.push_back(XXH3_64bits(buf_.data(), fill_));
-    if (std::fwrite(buf_.data(), 1, fill_, f_) != fill_) ok_ = false;
-    fill_ = 0;
-  }
-  std::FILE* f_;
-  std::vector<unsigned char> buf_;
-  std::size_t fill_ = 0;
-  std::uint64_t at_ = kHeader;  // file offset of the next byte
-  bool ok_ = true;
-  std::vector<std::uint64_t> hashes_;
-};
 
 bool UsesForest(PoseIndexOptions::Kind kind, std::size_t rows) {
   return kind != PoseIndexOptions::Kind::kExact && rows >= kMinFlannRows;
@@ -204,7 +50,7 @@ struct PoseIndex::Impl {
   std::vector<std::int64_t> own_ids;
   internal::FlatKdForest own_forest;
   // Loaded: the mapped file, checked block by block as it is read.
-  std::unique_ptr<Mapping> map;
+  std::unique_ptr<internal::index_file::Mapping> map;
   std::unique_ptr<CheckedBytes> checked;
   std::vector<std::uint64_t> tree_start;  // of a mapped forest
   // What is searched, in either.
@@ -217,6 +63,13 @@ struct PoseIndex::Impl {
   mutable int ascending = 0;
   std::unique_ptr<flann::KMeansIndex<Distance>> kmeans;  // kKMeans, built
 
+  // Searches the mapped file `mapped` of header `h` (its sections checked);
+  // with `given_*`, the caller's dataset instead of the file's copy.
+  void Use(internal::index_file::Header h,
+           std::unique_ptr<internal::index_file::Mapping> mapped,
+           std::vector<float>* given_descriptors,
+           std::vector<std::int64_t>* given_ids);
+
   // Row i's id, or nothing when its bytes do not match their checksum.
   bool Id(std::size_t i, std::int64_t* id) const {
     if (data_checked && !data_checked->Check(ids + i, sizeof(std::int64_t)))
@@ -225,6 +78,48 @@ struct PoseIndex::Impl {
     return true;
   }
 };
+
+void PoseIndex::Impl::Use(internal::index_file::Header h,
+                          std::unique_ptr<internal::index_file::Mapping> mapped,
+                          std::vector<float>* given_descriptors,
+                          std::vector<std::int64_t>* given_ids) {
+  using internal::index_file::kBlock;
+  using internal::index_file::kHeaderSize;
+  const unsigned char* base = mapped->bytes();
+  const auto* hashes =
+      reinterpret_cast<const std::uint64_t*>(base + h.layout.table);
+  options.kind = static_cast<PoseIndexOptions::Kind>(h.kind);
+  if (h.trees > 0) options.trees = static_cast<int>(h.trees);
+  if (h.branching >= 2 && h.branching < (1u << 16))
+    options.branching = static_cast<int>(h.branching);
+  dim = static_cast<int>(h.dim);
+  rows = h.rows;
+  fingerprint = h.fingerprint;
+  checked = std::make_unique<CheckedBytes>(
+      base + kHeaderSize, h.layout.table - kHeaderSize, hashes, kBlock);
+  tree_start = std::move(h.tree_start);
+  if (given_descriptors) {
+    own_data = std::move(*given_descriptors);
+    own_ids = std::move(*given_ids);
+    data = own_data.data();
+    ids = own_ids.data();
+  } else {
+    data = reinterpret_cast<const float*>(base + h.layout.data);
+    ids = reinterpret_cast<const std::int64_t*>(base + h.layout.ids);
+    data_checked = checked.get();
+  }
+  if (h.trees > 0) {
+    forest.nodes = reinterpret_cast<const KdNode*>(base + h.layout.nodes);
+    forest.tree_start = tree_start.data();
+    forest.trees = static_cast<int>(h.trees);
+    forest.data = data;
+    forest.rows = rows;
+    forest.dim = static_cast<std::size_t>(dim);
+    forest.node_bytes = checked.get();
+    forest.data_bytes = data_checked;
+  }
+  map = std::move(mapped);
+}
 
 PoseIndex::PoseIndex() : impl_(std::make_unique<Impl>()) {}
 PoseIndex::~PoseIndex() = default;
@@ -517,11 +412,12 @@ Status PoseIndex::Save(const std::string& path, std::uint64_t tag) const {
     if (!ok.ok()) return ok.WithContext(path);
   }
   const internal::KdForestView& f = impl.forest;
-  if (f.trees > static_cast<int>(kMaxSavedTrees))
-    return Status::Unsupported(path + ": at most " +
-                               std::to_string(kMaxSavedTrees) +
-                               " trees are saved");
-  Header h;
+  if (f.trees > static_cast<int>(internal::index_file::kMaxSavedTrees))
+    return Status::Unsupported(
+        path + ": at most " +
+        std::to_string(internal::index_file::kMaxSavedTrees) +
+        " trees are saved");
+  internal::index_file::Header h;
   h.kind = static_cast<std::uint32_t>(impl.options.kind);
   h.rows = impl.rows;
   h.dim = static_cast<std::uint64_t>(impl.dim);
@@ -531,50 +427,8 @@ Status PoseIndex::Save(const std::string& path, std::uint64_t tag) const {
   h.branching = static_cast<std::uint32_t>(impl.options.branching);
   if (f.trees > 0)
     h.tree_start.assign(f.tree_start, f.tree_start + f.trees + 1);
-  const std::uint64_t node_count = f.trees > 0 ? f.tree_start[f.trees] : 0;
-  h.layout = MakeLayout(h.rows, h.dim, node_count);
-  h.file_size = h.layout.size;
-
-  const std::string tmp = path + ".tmp";
-  File file(std::fopen(tmp.c_str(), "wb"));
-  if (!file) return Status::IOError(tmp + ": cannot create: " + ErrnoText());
-  std::vector<unsigned char> head(kHeader, 0);
-  bool ok = std::fwrite(head.data(), 1, kHeader, file.get()) == kHeader;
-  BodyWriter body(file.get());
-  if (ok) {
-    body.Put(impl.ids, h.rows * sizeof(std::int64_t));
-    body.PadTo(h.layout.data);
-    body.Put(impl.data, h.rows * h.dim * sizeof(float));
-    body.PadTo(h.layout.nodes);
-    body.Put(f.nodes, node_count * sizeof(KdNode));
-    body.PadTo(h.layout.table);
-    body.Finish();
-    ok = body.ok() && body.hashes().size() == h.layout.blocks;
-  }
-  if (ok && h.layout.blocks > 0) {
-    const std::vector<std::uint64_t>& hashes = body.hashes();
-    ok = std::fwrite(hashes.data(), 8, hashes.size(), file.get()) ==
-         hashes.size();
-    h.table_hash = XXH3_64bits(hashes.data(), hashes.size() * 8);
-  } else {
-    h.table_hash = XXH3_64bits(nullptr, 0);
-  }
-  EncodeHeader(h, head.data());
-  ok = ok && std::fseek(file.get(), 0, SEEK_SET) == 0 &&
-       std::fwrite(head.data(), 1, kHeader, file.get()) == kHeader;
-  ok = (std::fflush(file.get()) == 0) && ok;
-  const std::string err = ErrnoText();
-  if (std::fclose(file.release()) != 0) ok = false;
-  if (!ok) {
-    std::remove(tmp.c_str());
-    return Status::IOError(tmp + ": write failed: " + err);
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string e = ErrnoText();
-    std::remove(tmp.c_str());
-    return Status::IOError(path + ": cannot replace: " + e);
-  }
-  return Status::Ok();
+  return internal::index_file::Write(path, std::move(h), impl.ids, impl.data,
+                                     f.nodes);
 }
 
 // Maps and checks a file written by Save: the header by its checksum, the
@@ -593,76 +447,10 @@ Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
     Status shape = CheckShape(*given_descriptors, *given_ids, given_dim);
     if (!shape.ok()) return shape.WithContext(path);
   }
-  // Non-blocking, so that a FIFO at the path cannot hang the open; only a
-  // regular file is read.
-  const int fd = ::open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
-  if (fd < 0) {
-    if (errno == ENOENT)
-      return Status::NotFound(path + ": no such pose index file");
-    return Status::IOError(path + ": cannot open: " + ErrnoText());
-  }
-  struct FdCloser {
-    int fd;
-    ~FdCloser() { ::close(fd); }
-  } closer{fd};
-  struct stat st;
-  if (fstat(fd, &st) != 0)
-    return Status::IOError(path + ": cannot stat: " + ErrnoText());
-  if (!S_ISREG(st.st_mode))
-    return Status::InvalidArgument(
-        path + ": not a regular file (a pose index is one)");
-  const std::uint64_t file_size = static_cast<std::uint64_t>(st.st_size);
-  std::vector<unsigned char> head(kHeader);
-  auto read_at = [&](std::size_t n) {
-    std::size_t got = 0;
-    while (got < n) {
-      const ssize_t r =
-          ::pread(fd, head.data() + got, n - got, static_cast<off_t>(got));
-      if (r < 0 && errno == EINTR) continue;
-      if (r <= 0) return false;
-      got += static_cast<std::size_t>(r);
-    }
-    return true;
-  };
-  if (file_size < 12 || !read_at(12))
-    return Status::Corrupt(path + ": not a pose index (truncated header: " +
-                           std::to_string(file_size) + " bytes)");
-  if (std::memcmp(head.data(), kMagic, 8) != 0)
-    return Status::Corrupt(path + ": not a pose index (bad magic)");
-  const std::uint32_t version = Get<std::uint32_t>(head.data() + 8);
-  if (version != kVersion) {
-    return Status::Unsupported(path + ": pose index format version " +
-                               std::to_string(version) + ", expected " +
-                               std::to_string(kVersion) + "; rebuild it");
-  }
-  if (file_size < kHeader || !read_at(kHeader))
-    return Status::Corrupt(path + ": not a pose index (truncated header: " +
-                           std::to_string(file_size) + " bytes)");
-  const unsigned char* p = head.data();
-  if (Get<std::uint64_t>(p + 120) != HeaderHash(p))
-    return Status::Corrupt(path +
-                           ": pose index header is corrupted (checksum "
-                           "mismatch)");
-  Header h;
-  h.kind = Get<std::uint32_t>(p + 12);
-  h.rows = Get<std::uint64_t>(p + 16);
-  h.dim = Get<std::uint64_t>(p + 24);
-  h.fingerprint = Get<std::uint64_t>(p + 32);
-  h.file_size = Get<std::uint64_t>(p + 40);
-  h.tag = Get<std::uint64_t>(p + 48);
-  h.trees = Get<std::uint32_t>(p + 56);
-  h.branching = Get<std::uint32_t>(p + 60);
-  const std::uint64_t block = Get<std::uint64_t>(p + 64);
-  h.table_hash = Get<std::uint64_t>(p + 104);
-  // The header's checksum is public: everything it says is checked anyway.
-  if (h.kind > 2)
-    return Status::Corrupt(path + ": unknown index kind " +
-                           std::to_string(h.kind));
-  if (h.dim == 0 || h.dim > (1u << 16) || h.rows >= kMaxRows ||
-      block != kBlock || h.trees > kMaxSavedTrees)
-    return Status::Corrupt(
-        path + ": implausible shape " + std::to_string(h.rows) + " x " +
-        std::to_string(h.dim) + " (" + std::to_string(h.trees) + " trees)");
+  Result<internal::index_file::Reader> reader =
+      internal::index_file::Reader::Open(path);
+  if (!reader.ok()) return reader.status();
+  const internal::index_file::Header& h = reader->header();
   if (given) {
     if (h.rows != given_ids->size() ||
         h.dim != static_cast<std::uint64_t>(given_dim)) {
@@ -686,82 +474,12 @@ Result<PoseIndex> PoseIndex::ReadFile(const std::string& path,
         "rebuild the index");
   }
   const auto kind = static_cast<PoseIndexOptions::Kind>(h.kind);
-  if (kind == PoseIndexOptions::Kind::kKMeans)
-    return Status::Corrupt(path + ": a k-means tree (never saved)");
-  const std::uint64_t per_tree = h.rows == 0 ? 0 : 2 * h.rows - 1;
-  if ((h.trees > 0) != UsesForest(kind, h.rows))
-    return Status::Corrupt(path +
-                           ": pose index payload does not match its "
-                           "kind and size");
-  for (std::uint32_t t = 0; t <= h.trees && h.trees > 0; ++t) {
-    h.tree_start.push_back(Get<std::uint64_t>(p + kTreesAt + 8 * t));
-    if (h.tree_start.back() != t * per_tree)
-      return Status::Corrupt(path + ": tree " + std::to_string(t) +
-                             " is not a tree over the " +
-                             std::to_string(h.rows) + " points");
-  }
-  const std::uint64_t node_count = h.trees > 0 ? h.tree_start.back() : 0;
-  h.layout = MakeLayout(h.rows, h.dim, node_count);
-  if (Get<std::uint64_t>(p + 72) != h.layout.ids ||
-      Get<std::uint64_t>(p + 80) != h.layout.data ||
-      Get<std::uint64_t>(p + 88) != h.layout.nodes ||
-      Get<std::uint64_t>(p + 96) != h.layout.table ||
-      h.file_size != h.layout.size)
-    return Status::Corrupt(path +
-                           ": pose index sections do not match its shape");
-  if (file_size != h.layout.size) {
-    return Status::Corrupt(path + ": pose index is " +
-                           std::to_string(file_size) + " bytes, expected " +
-                           std::to_string(h.layout.size) +
-                           " (truncated or extended)");
-  }
-  auto map = std::make_unique<Mapping>();
-  map->size = static_cast<std::size_t>(file_size);
-  map->addr = ::mmap(nullptr, map->size, PROT_READ, MAP_SHARED, fd, 0);
-  if (map->addr == MAP_FAILED)
-    return Status::IOError(path + ": cannot map: " + ErrnoText());
-  const unsigned char* base = map->bytes();
-  const auto* hashes =
-      reinterpret_cast<const std::uint64_t*>(base + h.layout.table);
-  if (XXH3_64bits(hashes, h.layout.blocks * 8) != h.table_hash)
-    return Status::Corrupt(path +
-                           ": pose index block table is corrupted "
-                           "(checksum mismatch)");
-
+  KINESPHERE_RETURN_IF_ERROR(reader->CheckSections(UsesForest(kind, h.rows)));
+  Result<std::unique_ptr<internal::index_file::Mapping>> map = reader->Map();
+  if (!map.ok()) return map.status();
   PoseIndex index;
-  Impl& impl = *index.impl_;
-  impl.options.kind = kind;
-  if (h.trees > 0) impl.options.trees = static_cast<int>(h.trees);
-  if (h.branching >= 2 && h.branching < (1u << 16))
-    impl.options.branching = static_cast<int>(h.branching);
-  impl.dim = static_cast<int>(h.dim);
-  impl.rows = h.rows;
-  impl.fingerprint = h.fingerprint;
-  impl.checked = std::make_unique<CheckedBytes>(
-      base + kHeader, h.layout.table - kHeader, hashes, kBlock);
-  impl.tree_start = std::move(h.tree_start);
-  if (given) {
-    impl.own_data = std::move(*given_descriptors);
-    impl.own_ids = std::move(*given_ids);
-    impl.data = impl.own_data.data();
-    impl.ids = impl.own_ids.data();
-  } else {
-    impl.data = reinterpret_cast<const float*>(base + h.layout.data);
-    impl.ids = reinterpret_cast<const std::int64_t*>(base + h.layout.ids);
-    impl.data_checked = impl.checked.get();
-  }
-  internal::KdForestView& v = impl.forest;
-  if (h.trees > 0) {
-    v.nodes = reinterpret_cast<const KdNode*>(base + h.layout.nodes);
-    v.tree_start = impl.tree_start.data();
-    v.trees = static_cast<int>(h.trees);
-    v.data = impl.data;
-    v.rows = impl.rows;
-    v.dim = static_cast<std::size_t>(impl.dim);
-    v.node_bytes = impl.checked.get();
-    v.data_bytes = impl.data_checked;
-  }
-  impl.map = std::move(map);
+  index.impl_->Use(reader->header(), std::move(map).value(), given_descriptors,
+                   given_ids);
   if (given) {
     // The caller's dataset replaces the stored copy: the whole file must be
     // what was written for it.

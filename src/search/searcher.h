@@ -1,10 +1,11 @@
-// What a pose query searches for one state of the catalog (pose_search.cc):
-// the rows of one searched set (selected key-frames or all extrema, one
-// descriptor version and form) and an index over them.
+// What a pose query searches for one state of the catalog (find_pose.cc,
+// find_similar.cc): the rows of one searched set (selected key-frames or
+// all extrema, one descriptor version and form) and an index over them.
 //
 // A one-shot query makes its searcher from the index file beside the
-// catalog, or builds it. A long-running process (PoseIndexCache, for
-// kinesphere-serve) makes one per catalog state it meets: the first from
+// catalog, or builds it (OpenSearcher). A long-running process
+// (PoseIndexCache, index_cache.h, for kinesphere-serve) makes one per
+// catalog state it meets: the first from
 // the catalog; every later one from the last base index and the changes
 // since, found by comparing per-performance stamps (Catalog::KeyframeStamps):
 // the base rows of a changed or removed performance are left out of its
@@ -30,7 +31,6 @@
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
 #include "kinesphere/pose_index.h"
-#include "kinesphere/pose_search.h"
 #include "search/row_sketch.h"
 
 namespace kinesphere::internal {
@@ -83,7 +83,7 @@ struct ChangedRows {
   std::vector<float> values;               // dim per key-frame
 };
 
-// A neighbour of a query.
+// A neighbor of a query.
 struct Hit {
   std::int64_t keyframe = 0;
   std::int64_t performance = 0;  // 0: not known here (ask the catalog)
@@ -96,7 +96,7 @@ struct Searcher {
   bool rebuilt = false;  // the index was built (not loaded) for this query
   // Mapped from its file for one query and not verified as a whole: a
   // search may still find a corrupted block or node (Status kCorrupt, from
-  // Neighbours), and the query then rebuilds the index (pose_search.cc,
+  // Neighbors), and the query then rebuilds the index (query_flow.cc,
   // RetryOnFault).
   bool lazily_checked = false;
   std::string path;  // the index file's
@@ -118,8 +118,8 @@ struct Searcher {
   // without its dead rows (widened until k remain), merged with an exact
   // scan of the changed rows. A corrupted index file is kCorrupt naming it
   // (only for a lazily checked searcher).
-  Result<std::vector<Hit>> Neighbours(const std::vector<float>& query,
-                                      std::size_t k) const;
+  Result<std::vector<Hit>> Neighbors(const std::vector<float>& query,
+                                     std::size_t k) const;
 
   // Calls fn(row values, key-frame id) for each row of `performance`;
   // false when this searcher does not know them (read the catalog).
@@ -154,73 +154,39 @@ struct Searcher {
   std::set<std::int64_t> Performances() const;
 };
 
-// The searcher of `space` for the catalog's snapshot: from `cache` when
-// given (made once per catalog state, never saved; see above), else from
-// the index file beside the catalog, or built (and saved). `use_file`
-// false: not from the index file (it was found corrupted), built again.
-// An index file kept in memory is verified completely first (Verify).
-Result<std::shared_ptr<const Searcher>> GetSearcher(
-    const std::string& db_path, Catalog& cat, const Space& space, bool exact,
-    std::size_t exact_scan_below, std::ostream* notes, PoseIndexCache* cache,
-    bool use_file = true);
+// The index file of `space` beside the catalog at `db_path`:
+// `<db>.poses-selected-context.idx` and the like.
+std::string IndexPath(const std::string& db_path, const Space& space);
 
-// The catalog's descriptor versions (Catalog::DescriptorVersions), read
-// once per catalog state when `cache` is given.
-Result<std::map<int, int>> DescriptorVersions(Catalog& cat,
-                                              PoseIndexCache* cache);
+// A searcher's first rows, from the catalog's snapshot: the persisted
+// index when it was saved for this state of the catalog (unless `use_file`
+// is false: it was found corrupted); else, for a small set (fewer than
+// `exact_scan_below` rows) or `exact`, a scan of the catalog's rows; else
+// an index built from the catalog and (with `save`) saved for next time,
+// saying so in `notes`. Without `save` (kept in memory) the file is
+// verified completely and the rows' performances are always known. The
+// rows go to `*rows`, the rest of the searcher is returned.
+Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
+                              const Space& space, bool exact,
+                              std::size_t exact_scan_below, std::ostream* notes,
+                              bool save, bool use_file, IndexedRows* rows);
 
-// The catalog's performance briefs (Catalog::Briefs), read once per
-// catalog state when `cache` is given: they change only with a Put, Remove
-// or Touch, each of which gives the catalog a new state token.
-using Briefs = std::vector<Catalog::PerformanceBrief>;
-Result<std::shared_ptr<const Briefs>> BriefsOf(Catalog& cat,
-                                               PoseIndexCache* cache);
+// An exact scan over the key-frames of `performances` only, read from the
+// catalog (no index file is opened).
+Result<std::shared_ptr<const Searcher>> PrefilteredSearcher(
+    Catalog& cat, const Space& space,
+    const std::set<std::int64_t>& performances);
 
-// Whether the squared distance of `a` and `b` (dim floats) is surely above
-// `limit_squared`, quickly: a float sum over vector lanes (8 with AVX2,
-// else 4), checked every 16 values, that passes the limit by a margin of
-// 1e-4: far beyond its relative error (at most ~50 x 2^-24 for 153 values)
-// and that of the exact computations it stands in for (a float sum in
-// order, ~160 x 2^-24; a double sum), so that a row it rules out they rule
-// out too. False when unsure.
-bool SurelyFartherThan(const float* a, const float* b, int dim,
-                       double limit_squared);
-// The same for n rows at once: `maybe` gets the indices (into rows) of
-// those not surely farther from `q`, in order.
-void RowsNotSurelyFarther(const float* q, int dim, double limit_squared,
-                          const float* const* rows, std::size_t n,
-                          std::vector<std::uint32_t>* maybe);
-// The squared distance of `a` and `b` (dim floats) as a float sum in
-// vector lanes (8 with AVX2, else 4), in no particular order: within a
-// relative 1e-5 of the exact value (n non-negative terms summed in any
-// order err by at most (n - 1) x 2^-24 relatively; 153 values: 9e-6).
-// For ranking candidates quickly before an exact computation.
-float FastSquaredDistance(const float* a, const float* b, int dim);
-// The relative margin by which FastSquaredDistance values are compared so
-// that the exact order is kept: ten times its error.
-inline constexpr double kFastDistanceMargin = 1e-4;
-
-// The plain distance of two rows of dim floats, summed in double in
-// order: what match counts and similar's scores are made of.
-double RowDistance(const float* a, const float* b, int dim);
-
-// For each query key-frame (query[i].second, dim floats) its nearest of
-// `rows` (the first of equals, in row order; ids[r] is row r's key-frame)
-// and for each row its nearest query key-frame, by RowDistance: exactly
-// what comparing every pair by RowDistance gives. Every pair is compared
-// by FastSquaredDistance first (several times quicker), and RowDistance
-// computed only for the pairs within its margin of a minimum, which the
-// exact minima always are. rows and query not empty; `fast` is scratch.
-void NearestBothWays(
-    const std::vector<const float*>& rows, const std::vector<std::int64_t>& ids,
-    const std::vector<std::pair<int, std::vector<float>>>& query, int dim,
-    std::vector<float>* fast, std::vector<MatchedKeyframe>* best,
-    std::vector<double>* back);
-
-// The same for n consecutive rows from `block`.
-void BlockRowsNotSurelyFarther(const float* q, int dim, double limit_squared,
-                               const float* block, std::size_t n,
-                               std::vector<std::uint32_t>* maybe);
+// The rows of `perf` (pointers, ascending key-frame ids) and their ids:
+// the searcher's own when it maps rows to performances, else (an index
+// file loaded for one query, of this very state) the file's rows in the
+// take's key-frame id range, checked as they are read (Corrupt names the
+// file: the query rebuilds it), else read from the catalog into `*own`,
+// which the pointers then point into.
+Status RowsOf(Catalog& cat, const Space& space, const Searcher& s,
+              std::int64_t perf, std::vector<const float*>* rows,
+              std::vector<std::int64_t>* ids,
+              std::optional<Catalog::DescriptorSet>* own);
 
 }  // namespace kinesphere::internal
 

@@ -1,7 +1,7 @@
-// The searcher's scoring helpers (src/search/searcher.h): the quick float
+// The distances of descriptor rows (src/search/distance.h): the quick float
 // distance stays within its stated error, and NearestBothWays gives what
 // comparing every pair by RowDistance gives, ties included.
-#include "search/searcher.h"
+#include "search/distance.h"
 
 #include <gtest/gtest.h>
 
@@ -23,7 +23,7 @@ std::vector<float> Random(std::mt19937& rng, float spread) {
   return out;
 }
 
-TEST(Searcher, FastSquaredDistanceIsWithinItsError) {
+TEST(Distance, FastSquaredDistanceIsWithinItsError) {
   std::mt19937 rng(3);
   for (int i = 0; i < 2000; ++i) {
     const float spread = i % 3 == 0 ? 1e-3f : i % 3 == 1 ? 1.0f : 300.0f;
@@ -42,21 +42,19 @@ TEST(Searcher, FastSquaredDistanceIsWithinItsError) {
 // The all-pairs answer, as FindSimilar computed it before NearestBothWays.
 void AllPairs(const std::vector<const float*>& rows,
               const std::vector<std::int64_t>& ids,
-              const std::vector<std::pair<int, std::vector<float>>>& query,
-              std::vector<MatchedKeyframe>* best, std::vector<double>* back) {
+              const std::vector<const float*>& query,
+              std::vector<NearestRow>* best, std::vector<double>* back) {
   back->assign(rows.size(), HUGE_VAL);
-  best->assign(query.size(), MatchedKeyframe());
-  for (std::size_t qi = 0; qi < query.size(); ++qi) {
-    (*best)[qi].query_frame = query[qi].first;
+  best->assign(query.size(), NearestRow());
+  for (std::size_t qi = 0; qi < query.size(); ++qi)
     (*best)[qi].distance = HUGE_VAL;
-  }
   for (std::size_t r = 0; r < rows.size(); ++r)
     for (std::size_t qi = 0; qi < query.size(); ++qi) {
-      const double d = RowDistance(rows[r], query[qi].second.data(), kDim);
+      const double d = RowDistance(rows[r], query[qi], kDim);
       (*back)[r] = std::min((*back)[r], d);
       if (d < (*best)[qi].distance) {
         (*best)[qi].distance = d;
-        (*best)[qi].keyframe_id = ids[r];
+        (*best)[qi].id = ids[r];
       }
     }
 }
@@ -64,7 +62,7 @@ void AllPairs(const std::vector<const float*>& rows,
 // Random rows, exact copies (ties: the first row wins), copies one float
 // step apart (near ties the quick distance cannot tell apart), queries that
 // are rows: the same nearest rows, ids and distances, bit for bit.
-TEST(Searcher, NearestBothWaysIsTheAllPairsAnswer) {
+TEST(Distance, NearestBothWaysIsTheAllPairsAnswer) {
   std::mt19937 rng(11);
   for (int round = 0; round < 20; ++round) {
     const std::size_t nr = 5 + round * 7, nq = 3 + round * 3;
@@ -98,19 +96,19 @@ TEST(Searcher, NearestBothWaysIsTheAllPairsAnswer) {
       rows.push_back(data[r].data());
       ids.push_back(static_cast<std::int64_t>(100 + r));
     }
-    std::vector<std::pair<int, std::vector<float>>> query;
+    std::vector<std::vector<float>> poses;
     for (std::size_t qi = 0; qi < nq; ++qi)
-      query.emplace_back(static_cast<int>(qi * 10),
-                         qi % 2 ? data[(qi * 3) % nr] : Random(rng, 0.3f));
-    std::vector<MatchedKeyframe> want_best, got_best;
+      poses.push_back(qi % 2 ? data[(qi * 3) % nr] : Random(rng, 0.3f));
+    std::vector<const float*> query;
+    for (const std::vector<float>& p : poses) query.push_back(p.data());
+    std::vector<NearestRow> want_best, got_best;
     std::vector<double> want_back, got_back;
     std::vector<float> scratch;
     AllPairs(rows, ids, query, &want_best, &want_back);
     NearestBothWays(rows, ids, query, kDim, &scratch, &got_best, &got_back);
     ASSERT_EQ(got_best.size(), want_best.size());
     for (std::size_t qi = 0; qi < nq; ++qi) {
-      EXPECT_EQ(got_best[qi].query_frame, want_best[qi].query_frame);
-      EXPECT_EQ(got_best[qi].keyframe_id, want_best[qi].keyframe_id)
+      EXPECT_EQ(got_best[qi].id, want_best[qi].id)
           << "round " << round << " query " << qi;
       EXPECT_EQ(got_best[qi].distance, want_best[qi].distance);
     }
