@@ -147,7 +147,7 @@ TEST(PoseIndex, ExactKindMatchesBruteForce) {
       PoseIndex::Build(Clustered(n, kDim, 7), Ids(n), kDim, o);
   ASSERT_TRUE(index.ok());
   EXPECT_DOUBLE_EQ(Recall(*index, Clustered(20, kDim, 8), 10), 1.0);
-  // k larger than N returns N neighbours.
+  // k larger than N returns N neighbors.
   Result<PoseIndex> small =
       PoseIndex::Build(Clustered(5, kDim, 9), Ids(5), kDim);
   ASSERT_TRUE(small.ok());

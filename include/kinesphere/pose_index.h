@@ -1,4 +1,4 @@
-// PoseIndex: k-nearest-neighbour search over N pose descriptors of dimension
+// PoseIndex: k-nearest-neighbor search over N pose descriptors of dimension
 // D (float), approximate (a randomized k-d forest that FLANN builds, or a
 // FLANN k-means tree) or exact (brute force), with a save/load format that
 // refuses to pair an index file with a dataset it was not built from, and
@@ -99,7 +99,7 @@ struct PoseNeighbor {
 
 class PoseIndex {
  public:
-  PoseIndex();  // empty: N = 0, D = 0; Search returns no neighbours
+  PoseIndex();  // empty: N = 0, D = 0; Search returns no neighbors
   ~PoseIndex();
   PoseIndex(PoseIndex&&) noexcept;
   PoseIndex& operator=(PoseIndex&&) noexcept;

@@ -190,7 +190,7 @@ struct SimilarMatch {
   // performance, plus the same from this performance to the query, halved.
   // Lower is more similar; the unit is the descriptor's (context form).
   double score = 0;
-  // How many of the query's key-frames have their nearest neighbour in the
+  // How many of the query's key-frames have their nearest neighbor in the
   // archive (outside the query's own recording) in this performance.
   int votes = 0;
   bool far = false;                         // score beyond kNothingCloseContext

@@ -3,7 +3,7 @@
 // (one cache line). Made for the rows of an index kept in memory
 // (IndexedRows, searcher.h): match counting skips the full row (612 bytes
 // for 153 floats) of a row whose sketch is already too far. (Tried in the
-// k-d forest's leaves too: against the 200th neighbour's distance, the
+// k-d forest's leaves too: against the 200th neighbor's distance, the
 // bound of 64 of 153 values ruled out 4% of the leaves, too few to pay.)
 //
 // Value v of dimension j is code c = round((v - low[j]) / step[j]) in
