@@ -1,5 +1,6 @@
-// Tests of query by pose (src/search/pose_search.cc): sources, errors, the
-// persisted index, invariance, and retrieval quality on the Bandai takes.
+// Tests of query by pose (FindPose, FindSimilar: src/search/find_*.cc and
+// what they use): sources, errors, the persisted index, the in-memory
+// cache, invariance, and retrieval quality on the Bandai takes.
 #include "kinesphere/pose_search.h"
 
 #include <gtest/gtest.h>
