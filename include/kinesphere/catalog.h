@@ -9,6 +9,7 @@
 #define KINESPHERE_CATALOG_H_
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -411,6 +412,12 @@ class Catalog {
   Status CheckSchema(std::int64_t* version);
   // The write transaction of Open: check, migrate, identity, token.
   Status BringUpToDate();
+  // Open's first read: the schema version (CheckSchema) in one snapshot;
+  // `*rc` gets SQLite's primary result code when it fails.
+  Status ReadSchemaVersion(std::int64_t* version, int* rc);
+  // Open for writing: the connection's settings (foreign keys, the page
+  // size of a new file, WAL, synchronous), the codec functions, the schema.
+  Status SetUpForWriting();
   Status NewStateToken();
   Status Exec(const char* sql);
   Result<PerformanceRecord> GetPerformance(std::int64_t id, bool counts);
@@ -422,6 +429,11 @@ class Catalog {
   Status Error(const char* what) const;
   Status BumpGeneration(std::int64_t steps = 1);
   Status RecordLastIds();
+  // PutBatch's record of the largest ids it handed out; `fail` words an
+  // SQLite error.
+  Status RecordIds(std::int64_t last_performance_id,
+                   std::int64_t last_keyframe_id,
+                   const std::function<Status(const char*)>& fail);
   Result<std::int64_t> LastId(const char* table);
   // An integer of the meta table; `what` names the read in errors.
   Result<std::int64_t> MetaInt(const std::string& key, const char* what);

@@ -208,11 +208,13 @@ Status Catalog::BringUpToDate() {
   return Status::Ok();
 }
 
-Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
-                                               bool create) {
+namespace {
+
+// Whether `path` may be opened as a catalog: a regular file (or, to
+// create, an absent one). SQLite would block on a FIFO, and a directory,
+// a device or an empty file deserves a clear word.
+Status CheckCatalogFile(const std::string& path, bool create) {
   const std::string shown = internal::EscapeControl(path);
-  // Only regular files: SQLite would block on a FIFO, and a directory or a
-  // device deserves a clear word.
   struct stat st;
   const bool exists = ::stat(path.c_str(), &st) == 0;
   if (!exists && (errno == ENOENT && !create))
@@ -224,111 +226,123 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
         shown +
         ": is a directory, not a catalog file (give --db the path of "
         "the catalog's file)");
-  {
-    Status kind = create ? internal::CheckRegularOrAbsent(path)
-                         : internal::CheckRegularFile(path);
-    if (!kind.ok())
-      return kind.WithMessage(internal::EscapeControl(kind.message()) +
-                              " (a catalog is an SQLite file)");
-  }
+  Status kind = create ? internal::CheckRegularOrAbsent(path)
+                       : internal::CheckRegularFile(path);
+  if (!kind.ok())
+    return kind.WithMessage(internal::EscapeControl(kind.message()) +
+                            " (a catalog is an SQLite file)");
   if (!create && st.st_size == 0)
     return Status::InvalidArgument(
         shown +
         ": an empty file, not a Kinesphere catalog (kinesphere-index --db " +
         shown + " PATH... makes one; read commands never write)");
+  return Status::Ok();
+}
 
-  auto open = [&](const std::string& name, int flags) -> Result<sqlite3*> {
-    sqlite3* db = nullptr;
-    const int rc = sqlite3_open_v2(name.c_str(), &db, flags, nullptr);
-    if (rc != SQLITE_OK) {
-      std::string msg = shown + ": cannot open: " +
-                        (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
-      sqlite3_close_v2(db);
-      return Status::Database(msg);
-    }
-    sqlite3_busy_timeout(db, 5000);
-    sqlite3_extended_result_codes(db, 1);
-    return db;
-  };
-  const int flags = (create ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
-                            : SQLITE_OPEN_READONLY) |
-                    SQLITE_OPEN_NOMUTEX;
-  Result<sqlite3*> db = open(path, flags);
-  if (!db.ok()) return db.status();
-  std::unique_ptr<Catalog> c(new Catalog(*db, path, create));
-
-  // Reading the version is the first access: it tells a non-database file,
-  // and, reading, whether SQLite can use the file where it is. Version and
-  // tables are read in one snapshot.
-  std::int64_t version = 0;
-  int rc = SQLITE_OK;  // SQLite's code when the check fails
-  auto check = [&]() -> Status {
-    KINESPHERE_RETURN_IF_ERROR(c->Exec("BEGIN DEFERRED"));
-    Status st = c->CheckSchema(&version);
-    rc = sqlite3_extended_errcode(c->db_) & 0xff;
-    (void)c->Exec("COMMIT");
-    return st;
-  };
-  Status checked = check();
-  if (!checked.ok() && !create) {
-    if (rc == SQLITE_CANTOPEN || rc == SQLITE_READONLY || rc == SQLITE_IOERR) {
-      // Read-only media: no -shm file can be made beside a WAL catalog.
-      // Immutable: SQLite reads the file as it is, without locks.
-      Result<sqlite3*> imm =
-          open(FileUri(path) + "?immutable=1",
-               SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX);
-      if (!imm.ok()) return checked;
-      c.reset(new Catalog(*imm, path, false));
-      c->read_only_note_ =
-          shown +
-          ": read as an immutable file (it is on read-only media, or its "
-          "folder cannot be written): changes another process makes "
-          "meanwhile are not seen (" +
-          checked.message() + ")";
-      checked = check();
-    }
+// A connection to `name` (a path or a file: URI) with the catalog's
+// settings: a 5 s busy timeout, extended result codes.
+Result<sqlite3*> OpenConnection(const std::string& name, int flags,
+                                const std::string& shown) {
+  sqlite3* db = nullptr;
+  const int rc = sqlite3_open_v2(name.c_str(), &db, flags, nullptr);
+  if (rc != SQLITE_OK) {
+    std::string msg = shown + ": cannot open: " +
+                      (db ? sqlite3_errmsg(db) : sqlite3_errstr(rc));
+    sqlite3_close_v2(db);
+    return Status::Database(msg);
   }
-  if (!checked.ok()) return checked;
+  sqlite3_busy_timeout(db, 5000);
+  sqlite3_extended_result_codes(db, 1);
+  return db;
+}
 
-  if (!create) {
-    if (version == 0)
-      return Status::InvalidArgument(
-          shown +
-          ": an empty SQLite database, not a Kinesphere catalog yet "
-          "(kinesphere-index --db " +
-          shown + " PATH... makes one; read commands never write)");
-    if (version < SchemaVersion())
-      return Status::Database(
-          shown + ": catalog schema version " + std::to_string(version) +
-          " is older than this build's (" + std::to_string(SchemaVersion()) +
-          "); read commands never change a catalog: run kinesphere-index "
-          "--db " +
-          shown + " PATH... to upgrade it");
-    return c;
-  }
+}  // namespace
 
-  KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA foreign_keys = ON"));
+Status Catalog::ReadSchemaVersion(std::int64_t* version, int* rc) {
+  // Version and tables are read in one snapshot.
+  KINESPHERE_RETURN_IF_ERROR(Exec("BEGIN DEFERRED"));
+  Status st = CheckSchema(version);
+  *rc = sqlite3_extended_errcode(db_) & 0xff;
+  (void)Exec("COMMIT");
+  return st;
+}
+
+Status Catalog::SetUpForWriting() {
+  KINESPHERE_RETURN_IF_ERROR(Exec("PRAGMA foreign_keys = ON"));
   // 8 KiB pages for a new file (an existing one keeps its own): the curve
   // blobs of a take (12 bytes a frame) then mostly fit a page instead of
   // half-filling an overflow page, and the catalog of ../shared/mocap is
   // 3% smaller. Only takes effect before the first table is created.
-  KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA page_size = 8192"));
+  KINESPHERE_RETURN_IF_ERROR(Exec("PRAGMA page_size = 8192"));
   // Switching the journal mode needs the file to itself, and SQLite answers
   // "database is locked" at once, without its busy handler, while another
   // process holds a lock (two indexers creating one catalog): retry for as
   // long as the busy timeout.
   for (int attempt = 0;; ++attempt) {
-    Stmt s(c->db_, nullptr, "PRAGMA journal_mode = WAL");
+    Stmt s(db_, nullptr, "PRAGMA journal_mode = WAL");
     const int step = s.ok() ? s.Step() : SQLITE_ERROR;
     if (step == SQLITE_ROW) break;
     if ((step & 0xff) != SQLITE_BUSY || attempt >= 500)
-      return c->Error("cannot switch to WAL mode");
+      return Error("cannot switch to WAL mode");
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  KINESPHERE_RETURN_IF_ERROR(c->Exec("PRAGMA synchronous = NORMAL"));
-  if (Status st = internal::RegisterCodecFunctions(c->db_); !st.ok())
-    return st.WithContext(shown);
-  KINESPHERE_RETURN_IF_ERROR(c->BringUpToDate());
+  KINESPHERE_RETURN_IF_ERROR(Exec("PRAGMA synchronous = NORMAL"));
+  if (Status st = internal::RegisterCodecFunctions(db_); !st.ok())
+    return st.WithContext(shown_);
+  return BringUpToDate();
+}
+
+Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
+                                               bool create) {
+  const std::string shown = internal::EscapeControl(path);
+  KINESPHERE_RETURN_IF_ERROR(CheckCatalogFile(path, create));
+  const int flags = (create ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
+                            : SQLITE_OPEN_READONLY) |
+                    SQLITE_OPEN_NOMUTEX;
+  Result<sqlite3*> db = OpenConnection(path, flags, shown);
+  if (!db.ok()) return db.status();
+  std::unique_ptr<Catalog> c(new Catalog(*db, path, create));
+
+  // Reading the version is the first access: it tells a non-database file,
+  // and, reading, whether SQLite can use the file where it is.
+  std::int64_t version = 0;
+  int rc = SQLITE_OK;  // SQLite's code when the check fails
+  Status checked = c->ReadSchemaVersion(&version, &rc);
+  if (!checked.ok() && !create &&
+      (rc == SQLITE_CANTOPEN || rc == SQLITE_READONLY || rc == SQLITE_IOERR)) {
+    // Read-only media: no -shm file can be made beside a WAL catalog.
+    // Immutable: SQLite reads the file as it is, without locks.
+    Result<sqlite3*> imm = OpenConnection(
+        FileUri(path) + "?immutable=1",
+        SQLITE_OPEN_READONLY | SQLITE_OPEN_URI | SQLITE_OPEN_NOMUTEX, shown);
+    if (!imm.ok()) return checked;
+    c.reset(new Catalog(*imm, path, false));
+    c->read_only_note_ =
+        shown +
+        ": read as an immutable file (it is on read-only media, or its "
+        "folder cannot be written): changes another process makes "
+        "meanwhile are not seen (" +
+        checked.message() + ")";
+    checked = c->ReadSchemaVersion(&version, &rc);
+  }
+  if (!checked.ok()) return checked;
+  if (create) {
+    KINESPHERE_RETURN_IF_ERROR(c->SetUpForWriting());
+    return c;
+  }
+  if (version == 0)
+    return Status::InvalidArgument(
+        shown +
+        ": an empty SQLite database, not a Kinesphere catalog yet "
+        "(kinesphere-index --db " +
+        shown + " PATH... makes one; read commands never write)");
+  if (version < SchemaVersion())
+    return Status::Database(
+        shown + ": catalog schema version " + std::to_string(version) +
+        " is older than this build's (" + std::to_string(SchemaVersion()) +
+        "); read commands never change a catalog: run kinesphere-index "
+        "--db " +
+        shown + " PATH... to upgrade it");
   return c;
 }
 

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -141,6 +142,137 @@ Result<std::int64_t> Catalog::Put(const IndexedTake& take) {
   return ids->front();
 }
 
+namespace {
+
+// The statements of a batch of Puts, prepared once for the batch, and the
+// rows of one take written with them. Inside the caller's transaction.
+class TakeRows {
+ public:
+  using ErrorOf = std::function<Status(const char* what)>;
+  TakeRows(sqlite3* db, ErrorOf error)
+      : error_(std::move(error)),
+        find_(db, "SELECT id FROM performances WHERE path = ?"),
+        del_(db, "DELETE FROM performances WHERE id = ?"),
+        del_meta_(db,
+                  "DELETE FROM performance_metadata WHERE performance_id = ?"),
+        perf_(db,
+              "INSERT INTO performances (path, size, mtime_ns, content_hash, "
+              "format, frames, fps, points, unit, unit_source, up, up_source, "
+              "hull, selection, frames_with_gaps, warnings, descriptor_note, "
+              "id, descriptor_version) VALUES "
+              "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
+        skel_(db,
+              "INSERT INTO skeleton_points (performance_id, idx, name, "
+              "parent) VALUES (?,?,?,?)"),
+        curve_(db, "INSERT INTO curves (performance_id, curve) VALUES (?,?)"),
+        kfs_(db,
+             "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
+             "volume_l, area_m2, height_m, prominence_l, selected, points, "
+             "descriptor, id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)") {}
+
+  Status Prepared() {
+    if (!find_.ok() || !del_.ok() || !del_meta_.ok() || !perf_.ok() ||
+        !skel_.ok() || !curve_.ok() || !kfs_.ok())
+      return error_("preparing");
+    return Status::Ok();
+  }
+
+  // The id `take` gets, its old rows (and those of a performance at its
+  // path that it replaces) removed: the id of the entry at its path, if
+  // any, or that of the performance it moved from; else 0 (a new one).
+  Result<std::int64_t> ClearFor(const IndexedTake& take) {
+    std::int64_t path_id = 0;
+    find_.Bind(1, take.performance.path);
+    if (const int rc = find_.Step(); rc == SQLITE_ROW)
+      path_id = find_.Int(0);
+    else if (rc != SQLITE_DONE)
+      return error_("looking up the path");
+    find_.Reset();
+    const std::int64_t id =
+        take.moved_from_id != 0 ? take.moved_from_id : path_id;
+    // A move onto a path that had its own entry: that performance goes,
+    // with its metadata. The take's own old rows go (its metadata stays).
+    if (path_id != 0 && path_id != id) {
+      del_meta_.Bind(1, path_id);
+      if (del_meta_.Step() != SQLITE_DONE)
+        return error_("removing old metadata");
+      del_meta_.Reset();
+      KINESPHERE_RETURN_IF_ERROR(Delete(path_id));
+    }
+    if (id != 0) KINESPHERE_RETURN_IF_ERROR(Delete(id));
+    return id;
+  }
+
+  // The rows of `e` under performance `id`; its key-frames get the ids
+  // after *last_keyframe_id, which is advanced.
+  Status Insert(std::int64_t id, const EncodedTake& e,
+                std::int64_t* last_keyframe_id) {
+    KINESPHERE_RETURN_IF_ERROR(InsertPerformance(id, e));
+    const IndexedTake& take = e.take;
+    for (std::size_t i = 0; i < take.skeleton.size(); ++i) {
+      skel_.Bind(1, id)
+          .Bind(2, static_cast<int>(i))
+          .Bind(3, take.skeleton[i].name);
+      if (take.skeleton[i].parent >= 0)
+        skel_.Bind(4, take.skeleton[i].parent);
+      else
+        skel_.BindNull(4);
+      if (skel_.Step() != SQLITE_DONE) return error_("inserting the skeleton");
+      skel_.Reset();
+    }
+    curve_.Bind(1, id).BindBytes(2, e.curve, false, /*kept=*/true);
+    if (curve_.Step() != SQLITE_DONE)
+      return error_("inserting the volume curve");
+    curve_.Reset();
+    static const std::string kMax(ExtremumKindName(ExtremumKind::kMax)),
+        kMin(ExtremumKindName(ExtremumKind::kMin));
+    for (std::size_t i = 0; i < take.keyframes.size(); ++i) {
+      const KeyframeRecord& k = take.keyframes[i];
+      kfs_.Bind(12, ++*last_keyframe_id);
+      kfs_.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
+      kfs_.Bind(4, k.kind == ExtremumKind::kMax ? kMax : kMin);
+      kfs_.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
+      kfs_.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
+      kfs_.BindBytes(10, e.points[i], false, /*kept=*/true);
+      kfs_.BindBytes(11, e.descriptors[i], true, /*kept=*/true);
+      if (kfs_.Step() != SQLITE_DONE) return error_("inserting a key-frame");
+      kfs_.Reset();
+    }
+    return Status::Ok();
+  }
+
+ private:
+  Status Delete(std::int64_t id) {
+    del_.Bind(1, id);
+    if (del_.Step() != SQLITE_DONE) return error_("removing the old rows");
+    del_.Reset();
+    return Status::Ok();
+  }
+
+  Status InsertPerformance(std::int64_t id, const EncodedTake& e) {
+    const PerformanceRecord& p = e.take.performance;
+    perf_.Bind(18, id).Bind(19, p.descriptor_version);
+    perf_.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
+    perf_.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
+    perf_.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
+    perf_.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
+    perf_.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
+    perf_.Bind(16, e.warnings_json);
+    if (p.descriptor_note)
+      perf_.Bind(17, *p.descriptor_note);
+    else
+      perf_.BindNull(17);
+    if (perf_.Step() != SQLITE_DONE) return error_("inserting the performance");
+    perf_.Reset();
+    return Status::Ok();
+  }
+
+  ErrorOf error_;
+  Stmt find_, del_, del_meta_, perf_, skel_, curve_, kfs_;
+};
+
+}  // namespace
+
 Result<std::vector<std::int64_t>> Catalog::PutBatch(
     const std::vector<const EncodedTake*>& takes) {
   std::vector<std::int64_t> ids;
@@ -161,124 +293,24 @@ Result<std::vector<std::int64_t>> Catalog::PutBatch(
   ReadIdsFile(IdsFilePath(path_), &file_perf, &file_kf);
   std::int64_t next_perf = std::max(*last_perf, file_perf);
   std::int64_t next_kf = std::max(*last_kf, file_kf);
-  // Prepared once for the whole batch.
-  Stmt find(db_, "SELECT id FROM performances WHERE path = ?");
-  Stmt del(db_, "DELETE FROM performances WHERE id = ?");
-  Stmt del_meta(db_,
-                "DELETE FROM performance_metadata WHERE performance_id = ?");
-  Stmt perf(db_,
-            "INSERT INTO performances (path, size, mtime_ns, content_hash, "
-            "format, frames, fps, points, unit, unit_source, up, up_source, "
-            "hull, selection, frames_with_gaps, warnings, descriptor_note, "
-            "id, descriptor_version) VALUES "
-            "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
-  Stmt skel(db_,
-            "INSERT INTO skeleton_points (performance_id, idx, name, parent) "
-            "VALUES (?,?,?,?)");
-  Stmt curve(db_, "INSERT INTO curves (performance_id, curve) VALUES (?,?)");
-  Stmt kfs(db_,
-           "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
-           "volume_l, area_m2, height_m, prominence_l, selected, points, "
-           "descriptor, id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)");
-  if (!find.ok() || !del.ok() || !del_meta.ok() || !perf.ok() || !skel.ok() ||
-      !curve.ok() || !kfs.ok())
-    return fail("preparing");
-  std::int64_t keyframes = 0;
+  TakeRows rows(db_, fail);
+  KINESPHERE_RETURN_IF_ERROR(rows.Prepared());
   for (const EncodedTake* encoded : takes) {
-    const IndexedTake* take = &encoded->take;
-    const PerformanceRecord& p = take->performance;
-    failing = &p.path;
-    if (encoded->points.size() != take->keyframes.size() ||
-        encoded->descriptors.size() != take->keyframes.size()) {
+    const IndexedTake& take = encoded->take;
+    failing = &take.performance.path;
+    if (encoded->points.size() != take.keyframes.size() ||
+        encoded->descriptors.size() != take.keyframes.size())
       throw std::invalid_argument(  // the transaction rolls back
           "Catalog::PutBatch: a take not made by Catalog::Encode");
-    }
-    // The id of the entry at this path, if any, and the id the take gets:
-    // that one, or that of the performance it moved from.
-    std::int64_t path_id = 0;
-    find.Bind(1, p.path);
-    if (const int rc = find.Step(); rc == SQLITE_ROW)
-      path_id = find.Int(0);
-    else if (rc != SQLITE_DONE)
-      return fail("looking up the path");
-    find.Reset();
-    std::int64_t id = take->moved_from_id != 0 ? take->moved_from_id : path_id;
-    // A move onto a path that had its own entry: that performance goes,
-    // with its metadata. The take's own old rows go (its metadata stays).
-    if (path_id != 0 && path_id != id) {
-      del_meta.Bind(1, path_id);
-      if (del_meta.Step() != SQLITE_DONE) return fail("removing old metadata");
-      del_meta.Reset();
-      del.Bind(1, path_id);
-      if (del.Step() != SQLITE_DONE) return fail("removing the old rows");
-      del.Reset();
-    }
-    if (id != 0) {
-      del.Bind(1, id);
-      if (del.Step() != SQLITE_DONE) return fail("removing the old rows");
-      del.Reset();
-    }
-    if (id == 0) id = ++next_perf;
-    next_perf = std::max(next_perf, id);
-    perf.Bind(18, id).Bind(19, p.descriptor_version);
-    perf.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
-    perf.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
-    perf.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
-    perf.Bind(10, p.unit_source).Bind(11, p.up).Bind(12, p.up_source);
-    perf.Bind(13, p.hull).Bind(14, p.selection).Bind(15, p.frames_with_gaps);
-    perf.Bind(16, encoded->warnings_json);
-    if (p.descriptor_note)
-      perf.Bind(17, *p.descriptor_note);
-    else
-      perf.BindNull(17);
-    if (perf.Step() != SQLITE_DONE) return fail("inserting the performance");
-    perf.Reset();
-    for (std::size_t i = 0; i < take->skeleton.size(); ++i) {
-      skel.Bind(1, id)
-          .Bind(2, static_cast<int>(i))
-          .Bind(3, take->skeleton[i].name);
-      if (take->skeleton[i].parent >= 0)
-        skel.Bind(4, take->skeleton[i].parent);
-      else
-        skel.BindNull(4);
-      if (skel.Step() != SQLITE_DONE) return fail("inserting the skeleton");
-      skel.Reset();
-    }
-    curve.Bind(1, id).BindBytes(2, encoded->curve, false, /*kept=*/true);
-    if (curve.Step() != SQLITE_DONE) return fail("inserting the volume curve");
-    curve.Reset();
-    static const std::string kMax(ExtremumKindName(ExtremumKind::kMax)),
-        kMin(ExtremumKindName(ExtremumKind::kMin));
-    for (std::size_t i = 0; i < take->keyframes.size(); ++i) {
-      const KeyframeRecord& k = take->keyframes[i];
-      kfs.Bind(12, ++next_kf);
-      kfs.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
-      kfs.Bind(4, k.kind == ExtremumKind::kMax ? kMax : kMin);
-      kfs.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
-      kfs.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
-      kfs.BindBytes(10, encoded->points[i], false, /*kept=*/true);
-      kfs.BindBytes(11, encoded->descriptors[i], true, /*kept=*/true);
-      if (kfs.Step() != SQLITE_DONE) return fail("inserting a key-frame");
-      kfs.Reset();
-    }
-    keyframes += static_cast<std::int64_t>(take->keyframes.size());
-    ids.push_back(id);
+    Result<std::int64_t> id = rows.ClearFor(take);
+    if (!id.ok()) return id.status();
+    if (*id == 0) *id = ++next_perf;
+    next_perf = std::max(next_perf, *id);
+    KINESPHERE_RETURN_IF_ERROR(rows.Insert(*id, *encoded, &next_kf));
+    ids.push_back(*id);
   }
   failing = &takes.back()->take.performance.path;
-  // The largest ids handed out, which no later Put may hand out again:
-  // next_perf and next_kf started above the recorded ones.
-  {
-    Stmt record(db_, stmts_.get(),
-                "INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)");
-    if (!record.ok()) return fail("recording the last ids");
-    for (const auto& [key, value] : {std::pair<const char*, std::int64_t>{
-                                         "last_performances_id", next_perf},
-                                     {"last_keyframes_id", next_kf}}) {
-      record.Bind(1, std::string(key)).Bind(2, std::to_string(value));
-      if (record.Step() != SQLITE_DONE) return fail("recording the last ids");
-      record.Reset();
-    }
-  }
+  KINESPHERE_RETURN_IF_ERROR(RecordIds(next_perf, next_kf, fail));
   // One step of the generation per take, as if each were Put alone.
   KINESPHERE_RETURN_IF_ERROR(
       BumpGeneration(static_cast<std::int64_t>(takes.size())));
@@ -290,6 +322,25 @@ Result<std::vector<std::int64_t>> Catalog::PutBatch(
     return st.WithContext(shown_);
   KINESPHERE_RETURN_IF_ERROR(tx.Commit());
   return ids;
+}
+
+// The largest ids handed out, which no later Put may hand out again (the
+// batch's ids started above the recorded ones).
+Status Catalog::RecordIds(std::int64_t last_performance_id,
+                          std::int64_t last_keyframe_id,
+                          const std::function<Status(const char*)>& fail) {
+  Stmt record(db_, stmts_.get(),
+              "INSERT OR REPLACE INTO meta (key, value) VALUES (?, ?)");
+  if (!record.ok()) return fail("recording the last ids");
+  for (const auto& [key, value] :
+       {std::pair<const char*, std::int64_t>{"last_performances_id",
+                                             last_performance_id},
+        {"last_keyframes_id", last_keyframe_id}}) {
+    record.Bind(1, std::string(key)).Bind(2, std::to_string(value));
+    if (record.Step() != SQLITE_DONE) return fail("recording the last ids");
+    record.Reset();
+  }
+  return Status::Ok();
 }
 
 Status Catalog::Touch(std::int64_t id, std::int64_t size,
