@@ -1342,6 +1342,49 @@ TEST(Catalog, RegressionARestoredBackupRepeatsNeitherStateTokenNorIds) {
   EXPECT_GT(c->Keyframes(*id, false)->front().id, last_keyframe_after_backup);
 }
 
+// Regression (issue 19.13): a backup moved over the catalog while the old
+// file's write-ahead log was still beside it got that log's pages applied
+// by SQLite (the restored 1-take catalog read back as the old one, and the
+// next write folded them in). The ids file names the file it was written
+// for; a log beside another file is refused, saying what to do, and the
+// restored file reads as itself once the old log is gone.
+TEST(Catalog, RegressionARestoredBackupBesideTheOldFilesWalIsRefused) {
+  TempDir dir;
+  const std::string path = dir.file("k.db");
+  const std::string backup = dir.file("backup.db");
+  {
+    auto c = MustOpen(path);
+    ASSERT_TRUE(c);
+    ASSERT_TRUE(c->Put(MakeTake("/a.bvh")).ok());
+  }
+  fs::copy_file(path, backup);  // closed: the WAL is checkpointed
+  auto live = MustOpen(path);   // an indexer still writing
+  ASSERT_TRUE(live);
+  ASSERT_TRUE(live->Put(MakeTake("/b.bvh")).ok());
+  ASSERT_TRUE(live->Put(MakeTake("/c.bvh")).ok());
+  ASSERT_GT(fs::file_size(path + "-wal"), 0u);
+  // Its own log beside it (a crash, another reader) is no reason to refuse.
+  EXPECT_EQ(MustOpen(path, /*create=*/false)->List()->size(), 3u);
+  fs::rename(backup, path);  // the backup restored over it
+  for (bool create : {true, false}) {
+    Result<std::unique_ptr<Catalog>> c = Catalog::Open(path, create);
+    ASSERT_FALSE(c.ok()) << create;
+    EXPECT_NE(c.status().message().find("the catalog file was replaced"),
+              std::string::npos)
+        << c.status().message();
+    EXPECT_NE(c.status().message().find(path + "-wal"), std::string::npos);
+  }
+  // Still there once the old file's last connection closed; moved aside
+  // as the message says, the restored file reads as itself.
+  live.reset();
+  ASSERT_GT(fs::file_size(path + "-wal"), 0u);
+  fs::rename(path + "-wal", dir.file("old-wal"));
+  fs::rename(path + "-shm", dir.file("old-shm"));
+  auto restored = MustOpen(path);
+  ASSERT_TRUE(restored);
+  EXPECT_EQ(restored->List()->size(), 1u);
+}
+
 // Issue 9, fault 12: two indexers creating one new catalog raced; the one
 // that read user_version 0 before the other committed then saw tables and
 // called the file "not a Kinesphere catalog" (3 of 23 runs). Check and

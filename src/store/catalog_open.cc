@@ -21,6 +21,7 @@
 #include "kinesphere/catalog.h"
 #include "store/blob_codec.h"
 #include "store/checkpointer.h"
+#include "store/ids_file.h"
 #include "store/schema_sql.h"
 #include "store/sqlite_stmt.h"
 #include "store/write_transaction.h"
@@ -197,6 +198,13 @@ Status Catalog::BringUpToDate() {
                        "INSERT OR IGNORE INTO meta (key, value) VALUES "
                        "('state_token', lower(hex(randomblob(16))))");
   KINESPHERE_RETURN_IF_ERROR(st);
+  // The ids file names this file from now on (a restored backup moved over
+  // the catalog is another file: CheckWalBelongs). Under the write lock, as
+  // every write of it.
+  const internal::IdsFile ids = internal::ReadIdsFile(IdsFilePath(path_));
+  if (const std::string file = internal::FileIdentity(path_); ids.file != file)
+    KINESPHERE_RETURN_IF_ERROR(internal::WriteIdsFile(
+        IdsFilePath(path_), {ids.performances, ids.keyframes, file}));
   KINESPHERE_RETURN_IF_ERROR(tx.Commit());
   // Give the pages the compacting migration freed back to the file system.
   // Best effort: VACUUM needs the database to itself for a moment, and
@@ -296,6 +304,8 @@ Result<std::unique_ptr<Catalog>> Catalog::Open(const std::string& path,
                                                bool create) {
   const std::string shown = internal::EscapeControl(path);
   KINESPHERE_RETURN_IF_ERROR(CheckCatalogFile(path, create));
+  KINESPHERE_RETURN_IF_ERROR(
+      internal::CheckWalBelongs(path, IdsFilePath(path)));
   const int flags = (create ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE
                             : SQLITE_OPEN_READONLY) |
                     SQLITE_OPEN_NOMUTEX;

@@ -22,6 +22,7 @@
 #include "kinesphere/catalog.h"
 #include "store/blob_codec.h"
 #include "store/checkpointer.h"
+#include "store/ids_file.h"
 #include "store/schema_sql.h"
 #include "store/sqlite_stmt.h"
 #include "store/write_transaction.h"
@@ -58,51 +59,6 @@ Result<std::int64_t> Catalog::LastId(const char* table) {
 std::string Catalog::IdsFilePath(const std::string& catalog_path) {
   return catalog_path + "-ids";
 }
-
-namespace {
-
-// The ids file: "kinesphere last ids\nperformances N\nkeyframes M\n". One
-// that is absent, not a regular file or not of this form counts as 0s.
-void ReadIdsFile(const std::string& path, std::int64_t* perf,
-                 std::int64_t* kf) {
-  *perf = *kf = 0;
-  std::string text;
-  if (!internal::ReadFileBytes(path, &text, 4096).ok()) return;
-  long long p = 0, k = 0;
-  if (std::sscanf(text.c_str(),
-                  "kinesphere last ids\nperformances %lld\nkeyframes %lld", &p,
-                  &k) == 2 &&
-      p >= 0 && k >= 0) {
-    *perf = p;
-    *kf = k;
-  }
-}
-
-// Replaces the ids file (a new file renamed over it).
-Status WriteIdsFile(const std::string& path, std::int64_t perf,
-                    std::int64_t kf) {
-  const std::string tmp = path + ".tmp";
-  const std::string text = "kinesphere last ids\nperformances " +
-                           std::to_string(perf) + "\nkeyframes " +
-                           std::to_string(kf) + "\n";
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f)
-    return Status::IOError(
-        internal::EscapeControl(tmp) +
-        ": cannot record the last ids: " + std::strerror(errno));
-  const bool wrote = std::fwrite(text.data(), 1, text.size(), f) == text.size();
-  const bool closed = std::fclose(f) == 0;
-  if (!wrote || !closed || std::rename(tmp.c_str(), path.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp.c_str());
-    return Status::IOError(
-        internal::EscapeControl(path) +
-        ": cannot record the last ids: " + std::strerror(err));
-  }
-  return Status::Ok();
-}
-
-}  // namespace
 
 Result<EncodedTake> Catalog::Encode(IndexedTake take) {
   const PerformanceRecord& p = take.performance;
@@ -289,8 +245,9 @@ Result<std::vector<std::int64_t>> Catalog::PutBatch(
   if (!last_perf.ok() || !last_kf.ok()) return fail("reading the last ids");
   // Ids handed out by this file before it was restored from a backup are
   // in the ids file beside it (see IdsFilePath).
-  std::int64_t file_perf = 0, file_kf = 0;
-  ReadIdsFile(IdsFilePath(path_), &file_perf, &file_kf);
+  const internal::IdsFile file_ids = internal::ReadIdsFile(IdsFilePath(path_));
+  const std::int64_t file_perf = file_ids.performances;
+  const std::int64_t file_kf = file_ids.keyframes;
   std::int64_t next_perf = std::max(*last_perf, file_perf);
   std::int64_t next_kf = std::max(*last_kf, file_kf);
   TakeRows rows(db_, fail);
@@ -316,8 +273,9 @@ Result<std::vector<std::int64_t>> Catalog::PutBatch(
       BumpGeneration(static_cast<std::int64_t>(takes.size())));
   // Written under the write lock, before the commit: should the commit
   // fail, the ids are merely skipped.
-  if (Status st = WriteIdsFile(IdsFilePath(path_), next_perf,
-                               std::max(next_kf, file_kf));
+  if (Status st = internal::WriteIdsFile(IdsFilePath(path_),
+                                         {next_perf, std::max(next_kf, file_kf),
+                                          internal::FileIdentity(path_)});
       !st.ok())
     return st.WithContext(shown_);
   KINESPHERE_RETURN_IF_ERROR(tx.Commit());
