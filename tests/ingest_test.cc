@@ -1499,5 +1499,22 @@ TEST(Ingest, RegressionWarningsOfUnchangedTakesAreReported) {
       << SummaryLine(again);
 }
 
+// Regression: a manifest of 5,004 bad lines shows 100 warnings and a line
+// counting the rest; the summary line said "101 manifest warnings".
+TEST(Ingest, RegressionTheSummaryCountsManifestWarningsNotListed) {
+  Archive a;
+  std::string manifest = "path,style\n";
+  for (int i = 0; i < 250; ++i)
+    manifest += "missing" + std::to_string(i) + ".bvh,X\n";
+  for (int i = 0; i < 250; ++i) manifest += ",no path\n";
+  WriteFile(a.folder() + "/kinesphere.csv", manifest);
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  // 250 rows without a path (100 listed, a line for 150 more) and 250
+  // rows matching no take.
+  EXPECT_EQ(r.manifest_warnings.size(), 101u + 250u);
+  EXPECT_NE(SummaryLine(r).find("(500 manifest warnings)"), std::string::npos)
+      << SummaryLine(r);
+}
+
 }  // namespace
 }  // namespace kinesphere

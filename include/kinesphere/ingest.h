@@ -105,6 +105,9 @@ struct IngestReport {
   int metadata_changed = 0;
   int takes_with_metadata = 0;
   std::vector<std::string> manifest_warnings;
+  // Manifest warnings that were counted, not listed (a manifest's line
+  // "N more warnings ... are not shown" stands for N of them).
+  int manifest_warnings_not_listed = 0;
   // Said once per run, whether or not anything changed: values not applied
   // because another manifest wins ("A:LINE: KEY 'v' is not applied to ...:
   // B:LINE gives 'w' (why)"), the values kept from manifests no longer

@@ -82,8 +82,10 @@ struct Manifest {
   std::string folder;  // where relative row paths start (absolute)
   std::vector<std::string> columns;  // normalised, in file order, with path
   std::vector<ManifestRow> rows;
-  // "manifest:line: what is wrong and what was done about it".
+  // "manifest:line: what is wrong and what was done about it". At most
+  // kMaxManifestWarnings, then one line counting the rest.
   std::vector<std::string> warnings;
+  std::size_t warnings_not_shown = 0;  // counted by that last line
 };
 
 // Parses manifest text. `shown` names the manifest in warnings; `folder`

@@ -280,7 +280,8 @@ std::string MetadataPart(const IngestReport& r) {
   }
   if (!r.manifest_warnings.empty())
     s += " (" +
-         Count(static_cast<std::int64_t>(r.manifest_warnings.size()),
+         Count(static_cast<std::int64_t>(r.manifest_warnings.size()) +
+                   r.manifest_warnings_not_listed,
                "manifest warning", "manifest warnings") +
          ")";
   if (r.values_from_gone > 0)

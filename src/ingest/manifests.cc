@@ -373,6 +373,9 @@ Status ApplyManifests(
       if (m.ok()) {
         src.present = true;
         src.manifest = std::move(m).value();
+        if (src.manifest.warnings_not_shown > 0)
+          report->manifest_warnings_not_listed +=
+              static_cast<int>(src.manifest.warnings_not_shown) - 1;
         remember.push_back({path, hash, src.given, ""});
         if (auto it = old_hash.find(path);
             it != old_hash.end() && !it->second.empty() && it->second != hash)

@@ -387,6 +387,7 @@ Manifest ParseManifest(std::string_view text, const std::string& shown,
   // The count names the line of the last warning not shown, so that it
   // sorts after the others where warnings are ordered by line.
   auto finish = [&] {
+    m.warnings_not_shown = unshown;
     if (unshown > 0)
       m.warnings.push_back(
           shown + ":" + std::to_string(last_unshown) + ": " +
