@@ -114,24 +114,22 @@ Result<std::vector<std::pair<std::int64_t, Best>>> NearestPerformances(
     return !(o.exclude_self && self.count(perf)) &&
            !(only && !only->count(perf));
   };
+  std::map<std::int64_t, Best> best;  // per performance, of the last round
   const auto enough = [&](const std::vector<std::vector<Hit>>& hits) {
-    std::set<std::int64_t> met;
-    for (const std::vector<Hit>& h : hits)
-      for (const Hit& nb : h) met.insert(nb.performance);
-    return static_cast<int>(met.size()) >= o.n;
+    best.clear();
+    for (std::size_t qi = 0; qi < hits.size(); ++qi)
+      for (const Hit& nb : hits[qi]) {
+        auto it = best.find(nb.performance);
+        if (it == best.end() || nb.distance < it->second.distance)
+          best[nb.performance] = {nb.keyframe, nb.distance, qi == 1};
+      }
+    return static_cast<int>(best.size()) >= o.n;
   };
   const std::size_t k = std::min<std::size_t>(
       s.size(), std::max<std::size_t>(100, 20 * static_cast<std::size_t>(o.n)));
   std::vector<std::vector<Hit>> hits;
   KINESPHERE_RETURN_IF_ERROR(
       internal::NearestAccepted(s, perf_of, of, k, accept, enough, &hits));
-  std::map<std::int64_t, Best> best;  // per performance
-  for (std::size_t qi = 0; qi < hits.size(); ++qi)
-    for (const Hit& nb : hits[qi]) {
-      auto it = best.find(nb.performance);
-      if (it == best.end() || nb.distance < it->second.distance)
-        best[nb.performance] = {nb.keyframe, nb.distance, qi == 1};
-    }
   std::vector<std::pair<std::int64_t, Best>> ranked(best.begin(), best.end());
   std::sort(ranked.begin(), ranked.end(), [](const auto& a, const auto& b) {
     return a.second.distance < b.second.distance ||
@@ -199,6 +197,7 @@ Status Rank(Catalog& cat, const Space& space, const PoseQueryOptions& o,
   answer->match_radius = radius;
   answer->far_beyond = far;
   std::vector<internal::Ranked> ranked;
+  ranked.reserve(nearest->size());
   for (const auto& [perf, b] : *nearest) ranked.push_back({perf, b.distance});
   const auto make = [&](std::size_t i,
                         const PerformanceRecord& p) -> Result<PoseMatch> {

@@ -187,6 +187,7 @@ Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
   const double far = internal::NothingClose(space.form);
   answer->far_beyond = far;
   std::vector<internal::Ranked> ranked;
+  ranked.reserve(scored->size());
   for (const SimilarMatch& m : *scored)
     ranked.push_back({m.performance_id, m.score});
   const auto make = [&](std::size_t i,

@@ -129,7 +129,8 @@ class PerformanceOf {
 // through, nearest first (hits[i] for queries[i]): of each query's k
 // nearest rows (Searcher::Neighbors), k growing fourfold from `k` until
 // `enough(hits)` or k reaches every row (each round's hits replace the
-// last's).
+// last's; `enough` sees every round's, the last included, so it may keep
+// what it makes of them).
 Status NearestAccepted(
     const Searcher& s, PerformanceOf& perf_of,
     const std::vector<const std::vector<float>*>& queries, std::size_t k,
