@@ -304,6 +304,18 @@ CLI::Validator PositiveNumber(bool or_zero) {
       or_zero ? "NUMBER >= 0" : "NUMBER > 0");
 }
 
+CLI::Validator Id() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        const std::optional<long> n = internal::ParseInteger(v);
+        if (!n || *n < 1)
+          return "'" + internal::EscapeControl(v) +
+                 "' is not an id (a whole number, 1 or more)";
+        return "";
+      },
+      "ID");
+}
+
 CLI::Validator ExistingFile() {
   return CLI::Validator(
       [](std::string& v) -> std::string {

@@ -57,6 +57,11 @@ CLI::Validator WholeNumber(long long min, long long max);
 // is not a number", "--window: must be above 0".
 CLI::Validator PositiveNumber(bool or_zero = false);
 
+// An id of the catalog (a performance's or a key-frame's): a whole
+// number from 1, "--keyframe: '0' is not an id (a whole number, 1 or
+// more)"; a number too large for an id is refused as such, never read as
+// the largest one.
+CLI::Validator Id();
 // A regular file that exists (after following links): "--metadata:
 // notes.csv: no such file or directory", "...: is a FIFO (named pipe), not
 // a regular file".

@@ -266,6 +266,9 @@ int main(int argc, char** argv) {
     for (const std::string& f : r->ignored)
       std::fprintf(stderr, "ignored: %s\n", f.c_str());
   for (const std::string& step : r->plan) std::printf("%s\n", step.c_str());
+  if (!r->stopped.empty())
+    std::fprintf(stderr, "kinesphere-index: %s\n", r->stopped.c_str());
   std::printf("%s\n", kinesphere::SummaryLine(*r).c_str());
+  if (!r->stopped.empty()) return 2;
   return r->failed > 0 ? 1 : 0;
 }

@@ -201,12 +201,15 @@ Command AddSummaryCommand(CLI::App& app, SharedOptions& shared) {
 CLI::Validator Distance() {
   return CLI::Validator(
       [](std::string& v) -> std::string {
+        double r = 0;
         try {
-          const double r = std::stod(v);
-          if (r >= 0 && r < 1e9) return "";
+          r = std::stod(v);
         } catch (...) {
+          return "not a number";
         }
-        return "must be a distance >= 0";
+        if (!(r >= 0 && r < 1e9))
+          return "must be a distance from 0 to below 1e9";
+        return "";
       },
       "DISTANCE");
 }
@@ -253,7 +256,8 @@ Command AddPoseCommand(CLI::App& app, SharedOptions& shared) {
   AddUnitUp(cmd, "--file", "", file_opt, pose->unit_up);
   CLI::Option* keyframe_opt =
       cmd->add_option("--keyframe", pose->keyframe,
-                      "take the pose of this key-frame id (see summary)");
+                      "take the pose of this key-frame id (see summary)")
+          ->check(kinesphere::cli::Id());
   cmd->add_option("--pose-json", o.pose_json,
                   "take the pose from joint positions in a JSON file");
   AddCount(cmd, o.n);
@@ -422,6 +426,7 @@ Command AddPoseOfCommand(CLI::App& app, SharedOptions& shared) {
       "  kinesphere-query pose --pose-json pose.json\n"
       "Points missing at that frame (gaps) are left out.");
   cmd->add_option("KEYFRAME", pose_of->keyframe, "key-frame id (see summary)")
+      ->check(kinesphere::cli::Id())
       ->required();
   AddDb(cmd, shared);
   cmd->add_option("--format", *format,

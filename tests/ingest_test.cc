@@ -13,6 +13,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <csignal>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
@@ -1514,6 +1515,50 @@ TEST(Ingest, RegressionTheSummaryCountsManifestWarningsNotListed) {
   EXPECT_EQ(r.manifest_warnings.size(), 101u + 250u);
   EXPECT_NE(SummaryLine(r).find("(500 manifest warnings)"), std::string::npos)
       << SummaryLine(r);
+}
+
+// Regression (issue 24.8): when the disk filled up during a run, the
+// indexer ended with the database error alone, no summary. The report
+// says the run stopped, and counts what was written before.
+TEST(Ingest, RegressionARunStoppedByAFullDiskStillReports) {
+  TempDir dir;
+  const fs::path takes = dir.path() / "takes";
+  for (int i = 0; i < 200; ++i)
+    WriteTake(takes, "t" + std::to_string(i) + ".bvh", Synth(12 + i % 7, i));
+  const std::string db = dir.file("k.db");
+  MustIngest(Options(db, {(takes / "t0.bvh").string()}));
+  IngestOptions o = Options(db, {takes.string()}, 1);
+  ::fflush(nullptr);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // Files may grow to 1 MiB: the log of the batches soon passes it.
+    ::signal(SIGXFSZ, SIG_IGN);
+    rlimit lim;
+    lim.rlim_cur = lim.rlim_max = 1 << 20;
+    if (::setrlimit(RLIMIT_FSIZE, &lim) != 0) ::_exit(4);
+    Result<IngestReport> r = Ingest(o);
+    if (!r.ok()) {
+      std::fprintf(stderr, "%s\n", r.status().message().c_str());
+      ::_exit(5);
+    }
+    const std::string line = SummaryLine(*r);
+    const bool said = !r->stopped.empty() &&
+                      r->stopped.find(db) != std::string::npos &&
+                      line.rfind("stopped early by a catalog error", 0) == 0 &&
+                      r->indexed + r->unchanged < 200;
+    if (!said)
+      std::fprintf(stderr, "%s\n%s\n", r->stopped.c_str(), line.c_str());
+    ::_exit(said ? 0 : 6);
+  }
+  int wstatus = 0;
+  ASSERT_EQ(::waitpid(child, &wstatus, 0), child);
+  ASSERT_TRUE(WIFEXITED(wstatus)) << "signal " << WTERMSIG(wstatus);
+  EXPECT_EQ(WEXITSTATUS(wstatus), 0);
+  // What was written stays, and the catalog still opens.
+  auto c = OpenDb(db);
+  ASSERT_TRUE(c);
+  EXPECT_GE(c->List()->size(), 1u);
 }
 
 }  // namespace

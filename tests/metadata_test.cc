@@ -489,5 +489,21 @@ TEST(NormalKey, LowersTrimsAndJoinsWords) {
       (std::vector<std::string>{"performer", "date", "tags", "alpha", "zeta"}));
 }
 
+// Regression (issue 24.7): a manifest whose lines end in CR alone (a
+// spreadsheet's "CSV (Macintosh)" export) was one line, a header without
+// rows, and described nothing without a word.
+TEST(ParseManifest, RegressionLinesEndedByCrAloneAreLines) {
+  const Manifest m = ParseManifest(
+      "path,style,notes\rnoh/a.bvh,Noh,\"two\rlines\"\rfolk/,Folk,\r", "m.csv",
+      "/archive");
+  EXPECT_TRUE(m.warnings.empty()) << m.warnings.front();
+  ASSERT_EQ(m.rows.size(), 2u);
+  EXPECT_EQ(m.rows[0].pattern, "noh/a.bvh");
+  EXPECT_EQ(m.rows[0].values.at("style"), "Noh");
+  EXPECT_EQ(m.rows[0].values.at("notes"), "two\nlines");
+  EXPECT_EQ(m.rows[1].line, 4);
+  EXPECT_EQ(m.rows[1].values.at("style"), "Folk");
+}
+
 }  // namespace
 }  // namespace kinesphere

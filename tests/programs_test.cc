@@ -1332,7 +1332,12 @@ TEST(Programs, RegressionCountAndRadiusGetShortMessages) {
       {"similar 1 -n 0", "kinesphere-query: -n: must be between 1 and 1000"},
       {"similar 1 -n 2x", "kinesphere-query: -n: '2x' is not a whole number"},
       {"pose --keyframe 1 --radius -1",
-       "kinesphere-query: --radius: must be a distance >= 0"}};
+       "kinesphere-query: --radius: must be a distance from 0 to below 1e9"},
+      // Regression (issue 24.8): a number too large for an id was read as
+      // the largest one (9223372036854775807), and named as such.
+      {"pose --keyframe 99999999999999999999",
+       "kinesphere-query: --keyframe: '99999999999999999999' is not an id (a "
+       "whole number, 1 or more)"}};
   for (const auto& [args, message] : cases) {
     CommandResult r = Query(a.db(), args);
     EXPECT_EQ(r.exit_code, 2) << args << "\n" << Describe(r);
@@ -1349,7 +1354,8 @@ TEST(Programs, RegressionParseErrorsInTheProgramsVoice) {
   const std::string db = dir.file("k.db");
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"pose --keyframe abc",
-       "kinesphere-query: --keyframe: 'abc' is not a whole number\n"},
+       "kinesphere-query: --keyframe: 'abc' is not an id (a whole number, 1 "
+       "or more)\n"},
       {"list --format xml",
        "kinesphere-query: --format: 'xml' is not one of table, json, csv\n"},
       {"summary 3 --svg x.svg --max x",

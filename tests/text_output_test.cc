@@ -283,5 +283,14 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
   }
 }
 
+// Regression (issue 24.8): raw ESC bytes of a path or a manifest value
+// reached the CSV output.
+TEST(TextOutput, RegressionCsvControlBytesAreWrittenAsEscapes) {
+  EXPECT_EQ(CsvField("a\x1b[31mred"), "a\\x1b[31mred");
+  EXPECT_EQ(CsvField("x\x7f\x01"), "x\\x7f\\x01");
+  EXPECT_EQ(CsvField("two\nlines,\ttab"), "\"two\nlines,\ttab\"");
+  EXPECT_EQ(CsvField("plain"), "plain");
+}
+
 }  // namespace
 }  // namespace kinesphere::internal

@@ -75,6 +75,12 @@ struct IngestReport {
   std::int64_t frames = 0;  // frames of the indexed files
   std::int64_t bytes = 0;   // bytes of the indexed files
   double seconds = 0;
+  // Not empty when a catalog error (the disk full, say) stopped the run
+  // midway: the error, naming the catalog. What was written before it is
+  // counted above and stays in the catalog (each batch is one
+  // transaction); the files not written yet, pruning and metadata were
+  // not done.
+  std::string stopped;
   // One line per failed file: "path:line:col: reason" (or byte offset),
   // including each named PATH that is missing or not a regular file or
   // folder (the other PATHs are still indexed).

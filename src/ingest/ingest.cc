@@ -237,8 +237,15 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   catalog.CheckpointInBackground();
   // 3. Read, index and write.
   Moves moves(known);
-  KINESPHERE_RETURN_IF_ERROR(IndexFiles(options, known, plan.todo, catalog,
-                                        moves, &report, &plan.unchanged));
+  if (Status st = IndexFiles(options, known, plan.todo, catalog, moves, &report,
+                             &plan.unchanged);
+      !st.ok()) {
+    report.stopped = st.message();
+    report.seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start)
+            .count();
+    return report;
+  }
   // 4. Prune, then metadata, over the catalog as it is now.
   for (const PruneStep& step : PruneSteps(
            known, scope, ignored, moves.taken_over(), options.prune, &report))
@@ -329,6 +336,10 @@ std::string SummaryLine(const IngestReport& r) {
                 r.seconds > 0 ? r.frames / r.seconds : 0.0,
                 r.seconds > 0 ? mb / r.seconds : 0.0);
   std::string s = buf;
+  if (!r.stopped.empty())
+    s = "stopped early by a catalog error (above), after " + s +
+        "; the other files were not indexed, nothing was pruned and no "
+        "manifest was applied: free what the error names and run again";
   if (r.unreadable > 0)
     s += "; " + std::to_string(r.unreadable) +
          (r.unreadable == 1 ? " take that no longer reads is"

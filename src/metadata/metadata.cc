@@ -369,6 +369,15 @@ std::string NormalTags(std::string_view cell) {
 
 Manifest ParseManifest(std::string_view text, const std::string& shown,
                        const std::string& folder) {
+  // Lines ended by CR alone (a spreadsheet's "CSV (Macintosh)" export) read
+  // as lines: such a text has no LF at all.
+  std::string lf_text;
+  if (text.find('\r') != std::string_view::npos &&
+      text.find('\n') == std::string_view::npos) {
+    lf_text.assign(text);
+    std::replace(lf_text.begin(), lf_text.end(), '\r', '\n');
+    text = lf_text;
+  }
   Manifest m;
   m.path = shown;
   m.folder = folder;

@@ -48,7 +48,22 @@ nlohmann::json JsonNumber(double v) {
   return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
 }
 
-std::string CsvField(const std::string& s) {
+std::string CsvField(const std::string& raw) {
+  // Control characters but the line breaks and tabs a cell may hold (an
+  // ESC from a file name or a manifest would reach a terminal or a
+  // spreadsheet as it is) are written as \xNN.
+  std::string s;
+  s.reserve(raw.size());
+  for (char c : raw) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if ((u < 0x20 && c != '\n' && c != '\r' && c != '\t') || u == 0x7f) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "\\x%02x", u);
+      s += hex;
+    } else {
+      s += c;
+    }
+  }
   if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
   std::string q = "\"";
   for (char c : s) {

@@ -29,6 +29,8 @@ std::string FpsText(double fps);
 std::string DurationText(long long frames, double fps);
 
 // A CSV field, quoted (RFC 4180) when it holds a comma, quote or newline.
+// Control characters other than line breaks and tabs are written as \xNN
+// (a raw ESC would reach the terminal or spreadsheet that shows the CSV).
 std::string CsvField(const std::string& s);
 
 // The columns `s` takes in a terminal: 2 for each East Asian wide or
