@@ -59,14 +59,27 @@ add_custom_command(
   COMMENT "Embedding schema/*.sql"
   VERBATIM)
 
+# The layers of src/ (cmake/check_layers.cmake, DESIGN.md): checked before
+# anything is compiled, so that an include from a lower layer to a higher
+# one fails the build.
+add_custom_target(kinesphere_layers ALL
+  COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+          -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake
+  COMMENT "Checking the layers of src/ and include/"
+  VERBATIM)
+
+# The library (installed, exported as kinesphere::kinesphere): reading
+# motion files, the volume curve and key-frames, pose descriptors, the
+# catalog, takes, ingest, search and comparison. Not in it: the programs'
+# presentation (src/query, src/render: kinesphere_app), the web server
+# (src/serve: kinesphere_serve) and the synthetic takes of the tests and
+# benches (src/synth: kinesphere_synth).
 file(GLOB_RECURSE KINESPHERE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/*.cc)
-# The web server is its own library, so that only it links libmicrohttpd.
-list(FILTER KINESPHERE_SOURCES EXCLUDE REGEX "/src/serve/")
-file(GLOB KINESPHERE_SERVE_SOURCES CONFIGURE_DEPENDS
-     ${PROJECT_SOURCE_DIR}/src/serve/*.cc)
+list(FILTER KINESPHERE_SOURCES EXCLUDE REGEX "/src/(serve|query|render|synth)/")
 add_library(kinesphere STATIC ${KINESPHERE_SOURCES} ${KINESPHERE_SCHEMA_CC})
 add_library(kinesphere::kinesphere ALIAS kinesphere)
+add_dependencies(kinesphere kinesphere_layers)
 target_compile_features(kinesphere PUBLIC cxx_std_17)
 target_compile_options(kinesphere PRIVATE -Wall -Wextra)
 # Version() (include/kinesphere/version.h) and the programs' --version.
@@ -81,11 +94,35 @@ target_link_libraries(kinesphere
           Qhull::qhull_r PkgConfig::LZ4 PkgConfig::XXHASH Threads::Threads)
 set_target_properties(kinesphere PROPERTIES EXPORT_NAME kinesphere)
 
+# The programs' presentation: kinesphere-query's commands (query.h) and the
+# pictures (summary_svg.h, compare_svg.h). Not installed.
+file(GLOB KINESPHERE_APP_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/query/*.cc ${PROJECT_SOURCE_DIR}/src/render/*.cc)
+add_library(kinesphere_app STATIC ${KINESPHERE_APP_SOURCES})
+target_compile_options(kinesphere_app PRIVATE -Wall -Wextra)
+target_include_directories(kinesphere_app PRIVATE ${PROJECT_SOURCE_DIR}/src
+                           ${FLANN_INCLUDE_DIR})
+target_link_libraries(kinesphere_app PUBLIC kinesphere
+                      PRIVATE nlohmann_json::nlohmann_json)
+
+# The web server: only it links libmicrohttpd. Not installed.
+file(GLOB KINESPHERE_SERVE_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/serve/*.cc)
 add_library(kinesphere_serve STATIC ${KINESPHERE_SERVE_SOURCES})
 target_compile_options(kinesphere_serve PRIVATE -Wall -Wextra)
 target_include_directories(kinesphere_serve PRIVATE ${PROJECT_SOURCE_DIR}/src)
-target_link_libraries(kinesphere_serve PUBLIC kinesphere
-                      PRIVATE PkgConfig::MHD Threads::Threads)
+target_link_libraries(kinesphere_serve PUBLIC kinesphere_app
+                      PRIVATE PkgConfig::MHD Threads::Threads
+                              nlohmann_json::nlohmann_json)
+
+# Synthetic takes with known volume extrema, for the tests, the benches and
+# the fuzzers' seeds (and fixtures/generated). Not installed.
+file(GLOB KINESPHERE_SYNTH_SOURCES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/synth/*.cc)
+add_library(kinesphere_synth STATIC ${KINESPHERE_SYNTH_SOURCES})
+target_compile_options(kinesphere_synth PRIVATE -Wall -Wextra)
+target_include_directories(kinesphere_synth PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(kinesphere_synth PUBLIC kinesphere)
 
 # The programs' command-line errors (cli/cli_errors.h); its test needs it too.
 add_subdirectory(cli)
@@ -111,7 +148,10 @@ endif()
 
 install(TARGETS kinesphere EXPORT kinesphereTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/kinesphere DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The library's API, and nothing else: the programs' headers stay behind.
+install(DIRECTORY include/kinesphere DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+        PATTERN "query.h" EXCLUDE PATTERN "summary_svg.h" EXCLUDE
+        PATTERN "compare_svg.h" EXCLUDE PATTERN "serve.h" EXCLUDE)
 install(EXPORT kinesphereTargets NAMESPACE kinesphere::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/kinesphere)
 include(CMakePackageConfigHelpers)

@@ -5,7 +5,8 @@ file(GLOB KINESPHERE_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}
 foreach(src IN LISTS KINESPHERE_BENCH_SOURCES)
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE kinesphere benchmark::benchmark)
+  target_link_libraries(${name} PRIVATE kinesphere_app kinesphere_synth
+                        benchmark::benchmark)
   if(name STREQUAL "serve_bench")
     # The loopback client of the server's tests (tests/loopback_http.h).
     target_link_libraries(${name} PRIVATE kinesphere_serve)
@@ -17,5 +18,5 @@ endforeach()
 # Writes synthetic takes (for fixtures/generated and the whole-program
 # benchmark's archive).
 add_executable(kinesphere-synth synth_main.cc)
-target_link_libraries(kinesphere-synth PRIVATE kinesphere CLI11::CLI11)
+target_link_libraries(kinesphere-synth PRIVATE kinesphere_synth CLI11::CLI11)
 target_include_directories(kinesphere-synth PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -6,7 +6,8 @@ include(GoogleTest)
 # these definitions (the real data may be absent: tests then skip).
 file(GLOB KINESPHERE_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cc)
 add_library(kinesphere_test_support STATIC test_support.cc)
-target_link_libraries(kinesphere_test_support PUBLIC kinesphere GTest::gtest)
+target_link_libraries(kinesphere_test_support PUBLIC kinesphere_app kinesphere_synth
+                      GTest::gtest)
 target_include_directories(kinesphere_test_support PUBLIC ${PROJECT_SOURCE_DIR}/src
                            ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(kinesphere_test_support PUBLIC
@@ -32,3 +33,14 @@ foreach(src IN LISTS KINESPHERE_TEST_SOURCES)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
 endforeach()
+
+# The layer check (cmake/check_layers.cmake) on the tree, and on a fixture
+# with a store file reaching up into search and query: it must refuse that.
+add_test(NAME Layers.TheTreeKeepsItsLayers
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+add_test(NAME Layers.AnUpwardIncludeFailsTheBuild
+         COMMAND ${CMAKE_COMMAND} -DROOT=${PROJECT_SOURCE_DIR}/fixtures/layers/upward
+                 -P ${PROJECT_SOURCE_DIR}/cmake/check_layers.cmake)
+set_tests_properties(Layers.AnUpwardIncludeFailsTheBuild PROPERTIES
+  PASS_REGULAR_EXPRESSION "layer store may not use query.*layer store may not use search")
