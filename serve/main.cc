@@ -14,8 +14,11 @@
 #include "kinesphere/serve.h"
 #include "kinesphere/version.h"
 
-int main(int argc, char** argv) {
-  CLI::App app{
+namespace {
+
+// The program's description, examples, bounds and exit statuses (--help).
+void Describe(CLI::App& app) {
+  app.description(
       "Serve a Kinesphere catalog (made by kinesphere-index) to a web "
       "browser: the archive, each performance's summary picture and "
       "key-frames, poses like a key-frame and performances like a "
@@ -28,8 +31,7 @@ int main(int argc, char** argv) {
       "--public (anyone who can reach the port). Pages are answered only "
       "for this server's own names (IP addresses, localhost, --host, and "
       "--allow-host NAME), so that no other web site can read them through "
-      "a visitor's browser.",
-      "kinesphere-serve"};
+      "a visitor's browser.");
   app.footer(
       "Examples:\n"
       "  kinesphere-serve --db archive.db            # http://127.0.0.1:8080/\n"
@@ -58,64 +60,76 @@ int main(int argc, char** argv) {
       "work under a path prefix.\n\n"
       "Exit status: 2 usage error, missing or unusable catalog, bad token "
       "file, or an address that cannot be bound.");
+}
+
+// The options, into `o` (and -q into `quiet`).
+void AddOptions(CLI::App& app, kinesphere::ServeOptions* o, bool* quiet) {
   app.set_version_flag(
       "--version", "kinesphere-serve " + std::string(kinesphere::Version()));
-  kinesphere::ServeOptions o;
-  app.add_option("--db", o.db_path,
+  app.add_option("--db", o->db_path,
                  "the catalog (default: $KINESPHERE_DB, else kinesphere.db)")
       ->envname("KINESPHERE_DB");
-  app.add_option("--host", o.host,
+  app.add_option("--host", o->host,
                  "the address to listen on: 127.0.0.1 (this machine), "
                  "0.0.0.0 or :: (every network of this machine), or one "
                  "address; beyond loopback, --token-file or --public is "
                  "needed")
       ->capture_default_str();
-  app.add_option("--port", o.port, "the TCP port (0: any free one)")
+  app.add_option("--port", o->port, "the TCP port (0: any free one)")
       ->check(kinesphere::cli::WholeNumber(0, 65535))
       ->capture_default_str();
-  app.add_option("--threads", o.threads,
+  app.add_option("--threads", o->threads,
                  "ordinary requests served at once (one read-only database "
                  "connection each)")
       ->check(kinesphere::cli::WholeNumber(1, 256))
       ->capture_default_str();
-  app.add_option("--heavy-threads", o.heavy_threads,
+  app.add_option("--heavy-threads", o->heavy_threads,
                  "comparisons and similar performances served at once, apart "
                  "from the others (0: a quarter of --threads, at least 1)")
       ->check(kinesphere::cli::WholeNumber(0, 64))
       ->capture_default_str();
-  app.add_option("--max-n", o.max_n, "the most results a request may ask")
+  app.add_option("--max-n", o->max_n, "the most results a request may ask")
       ->check(kinesphere::cli::WholeNumber(1, 1000))
       ->capture_default_str();
-  app.add_option("--allow-host", o.allowed_hosts,
+  app.add_option("--allow-host", o->allowed_hosts,
                  "a host name the server also answers for (a name in the "
                  "URL visitors use, e.g. archive.example.edu); repeatable")
       ->allow_extra_args(false);
-  app.add_option("--token-file", o.token_file,
+  app.add_option("--token-file", o->token_file,
                  "a file holding the secret every request must carry (its "
                  "first line, at least 16 characters, readable by you "
                  "alone): 'Authorization: Bearer TOKEN', or the cookie a "
                  "one-time link sets");
-  app.add_flag("--public", o.open_to_network,
+  app.add_flag("--public", o->open_to_network,
                "with a network --host and no --token-file: anyone who can "
                "reach the port may browse the archive");
-  app.add_option("--per-client", o.per_client_connections,
+  app.add_option("--per-client", o->per_client_connections,
                  "connections one client address may hold at once")
       ->check(kinesphere::cli::WholeNumber(1, 1024))
       ->capture_default_str();
-  app.add_option("--max-query-keyframes", o.max_query_keyframes,
+  app.add_option("--max-query-keyframes", o->max_query_keyframes,
                  "similar performances: at most this many of the query's "
                  "key poses are compared (spread over its time)")
       ->check(kinesphere::cli::WholeNumber(1, 100000))
       ->capture_default_str();
-  app.add_option("--max-compare-frames", o.max_compare_frames,
+  app.add_option("--max-compare-frames", o->max_compare_frames,
                  "comparisons: takes of at most this many frames (each is "
                  "read again from its file)")
       ->check(kinesphere::cli::WholeNumber(2, 1000000000))
       ->capture_default_str();
-  bool quiet = false;
-  app.add_flag("-q,--quiet", quiet,
+  app.add_flag("-q,--quiet", *quiet,
                "no line per request on stderr (by default one per request, "
                "in the common log format with the duration in seconds)");
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"", "kinesphere-serve"};
+  Describe(app);
+  kinesphere::ServeOptions o;
+  bool quiet = false;
+  AddOptions(app, &o, &quiet);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
