@@ -133,54 +133,47 @@ struct Given {
   std::size_t source = 0;
 };
 
-}  // namespace
+// PlanMetadata's state: the takes, what the catalog holds, and the values
+// each take is to have, source by source in precedence order.
+class MetadataPlanner {
+ public:
+  using Take = std::pair<std::string, std::size_t>;  // path, index
+  using StoredValue =
+      std::tuple<std::size_t, std::string, const MetadataEntry*>;
 
-MetadataPlan PlanMetadata(
-    const std::vector<ManifestSource>& sources,
-    const std::vector<std::pair<std::int64_t, std::string>>& performances,
-    const MetadataEntries& current) {
-  MetadataPlan plan;
+  MetadataPlanner(
+      const std::vector<ManifestSource>& sources,
+      const std::vector<std::pair<std::int64_t, std::string>>& performances,
+      const MetadataEntries& current);
+
+  // Gives the values of sources_[si] (its rows, or, when gone, what it gave)
+  // and adds its warnings to the plan, in line order.
+  void PlanSource(std::size_t si);
+  // The plan's notes of overridden values, changes and counts.
+  MetadataPlan Finish();
+
+ private:
+  // Calls visit(Take) for the takes whose path is `dir` or lies below it.
+  template <typename Visit>
+  void Under(const std::string& dir, Visit&& visit) const;
+  const std::map<std::string, MetadataEntry>& Stored(std::size_t take) const;
+  // The stored values that `source` gave: (take, key, entry).
+  const std::vector<StoredValue>& ValuesOf(const std::string& source) const;
+  void Give(std::size_t take, const std::string& key, MetadataEntry e,
+            std::size_t source);
+  // Gives the values of one row of a present manifest; false when it
+  // matches no take.
+  bool PlanRow(std::size_t si, const ManifestRow& row,
+               std::set<std::pair<std::size_t, std::string>>* by_rows);
+
+  const std::vector<ManifestSource>& sources_;
+  const std::vector<std::pair<std::int64_t, std::string>>& performances_;
+  const MetadataEntries& current_;
   // Paths in sorted order, for the takes below a folder or a glob's fixed
   // prefix.
-  std::vector<std::pair<std::string, std::size_t>> sorted;
-  sorted.reserve(performances.size());
-  for (std::size_t i = 0; i < performances.size(); ++i)
-    sorted.emplace_back(performances[i].second, i);
-  std::sort(sorted.begin(), sorted.end());
-  // The takes whose path is `dir` or lies below it.
-  auto under = [&](const std::string& dir, auto&& visit) {
-    const std::string start = dir == "/" ? "/" : dir;
-    for (auto it = std::lower_bound(sorted.begin(), sorted.end(),
-                                    std::make_pair(start, std::size_t{0}));
-         it != sorted.end() && it->first.compare(0, start.size(), start) == 0;
-         ++it)
-      if (it->first == dir || HasPrefixDir(it->first, dir)) visit(*it);
-  };
-  static const std::map<std::string, MetadataEntry> kNone;
-  auto stored =
-      [&](std::size_t take) -> const std::map<std::string, MetadataEntry>& {
-    const std::int64_t id = performances[take].first;
-    auto it = id == 0 ? current.end() : current.find(id);
-    return it == current.end() ? kNone : it->second;
-  };
-
-  // The stored values of each source: (take, key, entry).
-  std::map<
-      std::string,
-      std::vector<std::tuple<std::size_t, std::string, const MetadataEntry*>>>
-      by_source;
-  for (std::size_t t = 0; t < performances.size(); ++t)
-    for (const auto& [key, e] : stored(t))
-      by_source[e.source].emplace_back(t, key, &e);
-  static const std::vector<
-      std::tuple<std::size_t, std::string, const MetadataEntry*>>
-      kNoValues;
-  auto values_of = [&](const std::string& source) -> const auto& {
-    auto it = by_source.find(source);
-    return it == by_source.end() ? kNoValues : it->second;
-  };
-
-  std::vector<std::map<std::string, Given>> desired(performances.size());
+  std::vector<Take> sorted_;
+  std::map<std::string, std::vector<StoredValue>> by_source_;
+  std::vector<std::map<std::string, Given>> desired_;
   // Overridden values: (loser source, line, key, value, winner source,
   // line, value) -> takes, first take.
   struct Lost {
@@ -190,116 +183,178 @@ MetadataPlan PlanMetadata(
   std::map<std::tuple<std::size_t, int, std::string, std::string, std::size_t,
                       int, std::string>,
            Lost>
-      lost;
-  auto give = [&](std::size_t take, const std::string& key, MetadataEntry e,
-                  std::size_t source) {
-    auto [it, fresh] = desired[take].try_emplace(key);
-    if (!fresh && it->second.source != source &&
-        it->second.entry.value != e.value) {
-      Lost& l = lost[{it->second.source, it->second.entry.source_line, key,
-                      it->second.entry.value, source, e.source_line, e.value}];
-      if (l.takes++ == 0) l.first = performances[take].second;
-    }
-    it->second = {std::move(e), source};
-  };
+      lost_;
+  MetadataPlan plan_;
+};
 
-  for (std::size_t si = 0; si < sources.size(); ++si) {
-    const ManifestSource& src = sources[si];
-    if (!src.present) {
-      // Gone: what it gave stands for it.
-      for (const auto& [t, key, e] : values_of(src.path)) give(t, key, *e, si);
-      continue;
-    }
-    const Manifest& m = src.manifest;
-    // This manifest's warnings in line order: its own, and rows that match
-    // nothing.
-    std::vector<std::pair<int, std::string>> warnings;
-    for (const std::string& w : m.warnings) {
-      // "manifest:LINE: ..." (a manifest-wide one has no line: first).
-      const std::size_t end = w.find(": ");
-      const std::size_t colon = end == std::string::npos || end == 0
-                                    ? std::string::npos
-                                    : w.rfind(':', end - 1);
-      int line = 0;
-      if (colon != std::string::npos) line = std::atoi(w.c_str() + colon + 1);
-      warnings.emplace_back(line, w);
-    }
-    std::set<std::pair<std::size_t, std::string>> by_rows;
-    for (const ManifestRow& row : m.rows) {
-      const std::string abs =
-          row.pattern[0] == '/'
-              ? fs::path(row.pattern).lexically_normal().string()
-              : (fs::path(m.folder) / row.pattern).lexically_normal().string();
-      bool matched = false;
-      auto apply = [&](const std::pair<std::string, std::size_t>& take) {
-        matched = true;
-        for (const auto& [key, value] : row.values) {
-          by_rows.emplace(take.second, key);
-          give(take.second, key, {value, src.path, row.line, take.first}, si);
-        }
-      };
-      if (!HasGlob(abs)) {
-        under(Canonical(abs), apply);
-      } else {
-        // The folder before the first glob character, with its links
-        // resolved as the stored paths' are.
-        const std::size_t glob = abs.find_first_of("*?[");
-        const std::size_t slash = abs.rfind('/', glob);
-        const std::string fixed =
-            Canonical(slash == 0 ? "/" : abs.substr(0, slash));
-        const std::string pattern =
-            (fixed == "/" ? "" : fixed) + abs.substr(slash);
-        under(fixed, [&](const auto& take) {
-          if (GlobMatch(pattern, take.first)) apply(take);
-        });
-      }
-      if (!matched)
-        warnings.emplace_back(
-            row.line,
-            EscapeControl(m.path) + ":" + std::to_string(row.line) + ": '" +
-                EscapeControl(row.pattern) +
-                "' matches no take in the catalog (a misspelt path, a file "
-                "that failed to index, or one not under the PATHs indexed)");
-    }
-    // A take that moved since this manifest described it keeps what it
-    // gave, until a row names the new path.
-    for (const auto& [t, key, e] : values_of(src.path))
-      if (e->applied_path != performances[t].second && !by_rows.count({t, key}))
-        give(t, key, *e, si);
-    std::stable_sort(
-        warnings.begin(), warnings.end(),
-        [](const auto& a, const auto& b) { return a.first < b.first; });
-    for (auto& [line, w] : warnings) plan.warnings.push_back(std::move(w));
+MetadataPlanner::MetadataPlanner(
+    const std::vector<ManifestSource>& sources,
+    const std::vector<std::pair<std::int64_t, std::string>>& performances,
+    const MetadataEntries& current)
+    : sources_(sources),
+      performances_(performances),
+      current_(current),
+      desired_(performances.size()) {
+  sorted_.reserve(performances.size());
+  for (std::size_t i = 0; i < performances.size(); ++i)
+    sorted_.emplace_back(performances[i].second, i);
+  std::sort(sorted_.begin(), sorted_.end());
+  for (std::size_t t = 0; t < performances.size(); ++t)
+    for (const auto& [key, e] : Stored(t))
+      by_source_[e.source].emplace_back(t, key, &e);
+}
+
+template <typename Visit>
+void MetadataPlanner::Under(const std::string& dir, Visit&& visit) const {
+  const std::string start = dir == "/" ? "/" : dir;
+  for (auto it = std::lower_bound(sorted_.begin(), sorted_.end(),
+                                  std::make_pair(start, std::size_t{0}));
+       it != sorted_.end() && it->first.compare(0, start.size(), start) == 0;
+       ++it)
+    if (it->first == dir || HasPrefixDir(it->first, dir)) visit(*it);
+}
+
+const std::map<std::string, MetadataEntry>& MetadataPlanner::Stored(
+    std::size_t take) const {
+  static const std::map<std::string, MetadataEntry> kNone;
+  const std::int64_t id = performances_[take].first;
+  auto it = id == 0 ? current_.end() : current_.find(id);
+  return it == current_.end() ? kNone : it->second;
+}
+
+const std::vector<MetadataPlanner::StoredValue>& MetadataPlanner::ValuesOf(
+    const std::string& source) const {
+  static const std::vector<StoredValue> kNoValues;
+  auto it = by_source_.find(source);
+  return it == by_source_.end() ? kNoValues : it->second;
+}
+
+void MetadataPlanner::Give(std::size_t take, const std::string& key,
+                           MetadataEntry e, std::size_t source) {
+  auto [it, fresh] = desired_[take].try_emplace(key);
+  if (!fresh && it->second.source != source &&
+      it->second.entry.value != e.value) {
+    Lost& l = lost_[{it->second.source, it->second.entry.source_line, key,
+                     it->second.entry.value, source, e.source_line, e.value}];
+    if (l.takes++ == 0) l.first = performances_[take].second;
   }
+  it->second = {std::move(e), source};
+}
 
-  for (const auto& [k, l] : lost) {
+bool MetadataPlanner::PlanRow(
+    std::size_t si, const ManifestRow& row,
+    std::set<std::pair<std::size_t, std::string>>* by_rows) {
+  const ManifestSource& src = sources_[si];
+  const Manifest& m = src.manifest;
+  const std::string abs =
+      row.pattern[0] == '/'
+          ? fs::path(row.pattern).lexically_normal().string()
+          : (fs::path(m.folder) / row.pattern).lexically_normal().string();
+  bool matched = false;
+  auto apply = [&](const Take& take) {
+    matched = true;
+    for (const auto& [key, value] : row.values) {
+      by_rows->emplace(take.second, key);
+      Give(take.second, key, {value, src.path, row.line, take.first}, si);
+    }
+  };
+  if (!HasGlob(abs)) {
+    Under(Canonical(abs), apply);
+  } else {
+    // The folder before the first glob character, with its links resolved
+    // as the stored paths' are.
+    const std::size_t glob = abs.find_first_of("*?[");
+    const std::size_t slash = abs.rfind('/', glob);
+    const std::string fixed =
+        Canonical(slash == 0 ? "/" : abs.substr(0, slash));
+    const std::string pattern = (fixed == "/" ? "" : fixed) + abs.substr(slash);
+    Under(fixed, [&](const Take& take) {
+      if (GlobMatch(pattern, take.first)) apply(take);
+    });
+  }
+  return matched;
+}
+
+void MetadataPlanner::PlanSource(std::size_t si) {
+  const ManifestSource& src = sources_[si];
+  if (!src.present) {
+    // Gone: what it gave stands for it.
+    for (const auto& [t, key, e] : ValuesOf(src.path)) Give(t, key, *e, si);
+    return;
+  }
+  const Manifest& m = src.manifest;
+  // This manifest's warnings in line order: its own, and rows that match
+  // nothing.
+  std::vector<std::pair<int, std::string>> warnings;
+  for (const std::string& w : m.warnings) {
+    // "manifest:LINE: ..." (a manifest-wide one has no line: first).
+    const std::size_t end = w.find(": ");
+    const std::size_t colon = end == std::string::npos || end == 0
+                                  ? std::string::npos
+                                  : w.rfind(':', end - 1);
+    int line = 0;
+    if (colon != std::string::npos) line = std::atoi(w.c_str() + colon + 1);
+    warnings.emplace_back(line, w);
+  }
+  std::set<std::pair<std::size_t, std::string>> by_rows;
+  for (const ManifestRow& row : m.rows)
+    if (!PlanRow(si, row, &by_rows))
+      warnings.emplace_back(
+          row.line,
+          EscapeControl(m.path) + ":" + std::to_string(row.line) + ": '" +
+              EscapeControl(row.pattern) +
+              "' matches no take in the catalog (a misspelt path, a file "
+              "that failed to index, or one not under the PATHs indexed)");
+  // A take that moved since this manifest described it keeps what it gave,
+  // until a row names the new path.
+  for (const auto& [t, key, e] : ValuesOf(src.path))
+    if (e->applied_path != performances_[t].second && !by_rows.count({t, key}))
+      Give(t, key, *e, si);
+  std::stable_sort(
+      warnings.begin(), warnings.end(),
+      [](const auto& a, const auto& b) { return a.first < b.first; });
+  for (auto& [line, w] : warnings) plan_.warnings.push_back(std::move(w));
+}
+
+MetadataPlan MetadataPlanner::Finish() {
+  for (const auto& [k, l] : lost_) {
     const auto& [loser, loser_line, key, loser_value, winner, winner_line,
                  winner_value] = k;
-    plan.overridden.push_back(
-        EscapeControl(sources[loser].path) + ":" + std::to_string(loser_line) +
+    plan_.overridden.push_back(
+        EscapeControl(sources_[loser].path) + ":" + std::to_string(loser_line) +
         ": " + key + " '" + EscapeControl(loser_value) +
         "' is not applied to " +
         (l.takes == 1 ? EscapeControl(l.first)
                       : std::to_string(l.takes) + " takes (" +
                             EscapeControl(l.first) + ", ...)") +
-        ": " + EscapeControl(sources[winner].path) + ":" +
+        ": " + EscapeControl(sources_[winner].path) + ":" +
         std::to_string(winner_line) + " gives '" + EscapeControl(winner_value) +
-        "' (" + WhyItWins(sources[winner], sources[loser]) + ")");
+        "' (" + WhyItWins(sources_[winner], sources_[loser]) + ")");
   }
-
-  for (std::size_t i = 0; i < performances.size(); ++i) {
-    for (const auto& [key, g] : desired[i])
-      if (!sources[g.source].present) ++plan.kept_from_gone[g.entry.source];
-    if (performances[i].first == 0) {
-      if (!desired[i].empty()) ++plan.takes_with_metadata;
+  for (std::size_t i = 0; i < performances_.size(); ++i) {
+    for (const auto& [key, g] : desired_[i])
+      if (!sources_[g.source].present) ++plan_.kept_from_gone[g.entry.source];
+    if (performances_[i].first == 0) {
+      if (!desired_[i].empty()) ++plan_.takes_with_metadata;
       continue;
     }
     std::map<std::string, MetadataEntry> next;
-    for (auto& [key, g] : desired[i]) next[key] = g.entry;
-    if (next != stored(i)) plan.changes[performances[i].first] = next;
-    if (!next.empty()) ++plan.takes_with_metadata;
+    for (auto& [key, g] : desired_[i]) next[key] = g.entry;
+    if (next != Stored(i)) plan_.changes[performances_[i].first] = next;
+    if (!next.empty()) ++plan_.takes_with_metadata;
   }
-  return plan;
+  return std::move(plan_);
+}
+
+}  // namespace
+
+MetadataPlan PlanMetadata(
+    const std::vector<ManifestSource>& sources,
+    const std::vector<std::pair<std::int64_t, std::string>>& performances,
+    const MetadataEntries& current) {
+  MetadataPlanner planner(sources, performances, current);
+  for (std::size_t si = 0; si < sources.size(); ++si) planner.PlanSource(si);
+  return planner.Finish();
 }
 
 namespace {
@@ -320,11 +375,19 @@ Result<Manifest> ReadManifestHashed(const std::string& path,
 
 }  // namespace
 
-Status ApplyManifests(
-    const IngestOptions& options, const std::vector<std::string>& walked,
-    Catalog* catalog,
-    const std::vector<std::pair<std::int64_t, std::string>>& takes,
-    IngestReport* report) {
+namespace {
+
+// The manifests of a run: the remembered ones, the folders' and the given
+// ones, less those to forget, each present one read, in precedence order.
+struct RunManifests {
+  std::vector<ManifestSource> sources;
+  std::vector<ManifestRecord> remember;  // every manifest read, with its hash
+  std::vector<std::string> forget;       // ManifestPath of each
+};
+
+Result<RunManifests> GatherManifests(const IngestOptions& options,
+                                     const std::vector<std::string>& walked,
+                                     Catalog* catalog, IngestReport* report) {
   std::vector<ManifestRecord> remembered;
   if (catalog) {
     Result<std::vector<ManifestRecord>> r = catalog->Manifests();
@@ -347,7 +410,7 @@ Status ApplyManifests(
     src.path = m;
     src.given = ++last_given;  // given now: the most recent
   }
-  std::vector<std::string> forget;
+  RunManifests run;
   for (const std::string& f : options.metadata_forget) {
     const std::string m = ManifestPath(f);
     if (!old_hash.count(m)) {
@@ -360,11 +423,9 @@ Status ApplyManifests(
           (known.empty() ? " (it remembers none)" : "; it remembers:" + known));
       continue;
     }
-    forget.push_back(m);
+    run.forget.push_back(m);
     by_path.erase(m);
   }
-  std::vector<ManifestSource> sources;
-  std::vector<ManifestRecord> remember;
   for (auto& [path, src] : by_path) {
     std::error_code ec;
     if (fs::exists(path, ec)) {
@@ -376,7 +437,7 @@ Status ApplyManifests(
         if (src.manifest.warnings_not_shown > 0)
           report->manifest_warnings_not_listed +=
               static_cast<int>(src.manifest.warnings_not_shown) - 1;
-        remember.push_back({path, hash, src.given, ""});
+        run.remember.push_back({path, hash, src.given, ""});
         if (auto it = old_hash.find(path);
             it != old_hash.end() && !it->second.empty() && it->second != hash)
           ++report->manifests_edited;
@@ -386,17 +447,16 @@ Status ApplyManifests(
             " (the manifest is not read; the values it gave are kept)");
       }
     }
-    sources.push_back(std::move(src));
+    run.sources.push_back(std::move(src));
   }
-  SortByPrecedence(&sources);
-  MetadataEntries current;
-  if (catalog) {
-    Result<MetadataEntries> c = catalog->AllMetadataEntries();
-    if (!c.ok()) return c.status();
-    current = std::move(c).value();
-  }
-  const MetadataPlan plan = PlanMetadata(sources, takes, current);
-  report->manifests = static_cast<int>(remember.size());
+  SortByPrecedence(&run.sources);
+  return run;
+}
+
+// The plan's counts, warnings and notes in the run's report.
+void ReportPlan(const IngestOptions& options, const MetadataPlan& plan,
+                const RunManifests& run, IngestReport* report) {
+  report->manifests = static_cast<int>(run.remember.size());
   report->metadata_changed = static_cast<int>(plan.changes.size());
   report->takes_with_metadata = plan.takes_with_metadata;
   report->manifest_warnings.insert(report->manifest_warnings.end(),
@@ -417,10 +477,29 @@ Status ApplyManifests(
         " from manifests no longer present, kept: " + which +
         "; kinesphere-index --metadata-forget FILE drops them");
   }
-  for (const std::string& f : forget)
+  for (const std::string& f : run.forget)
     report->metadata_notes.push_back(
         (options.dry_run ? "would forget " : "forgot ") + EscapeControl(f) +
         (options.dry_run ? "" : " (its values are dropped)"));
+}
+
+}  // namespace
+
+Status ApplyManifests(
+    const IngestOptions& options, const std::vector<std::string>& walked,
+    Catalog* catalog,
+    const std::vector<std::pair<std::int64_t, std::string>>& takes,
+    IngestReport* report) {
+  Result<RunManifests> run = GatherManifests(options, walked, catalog, report);
+  if (!run.ok()) return run.status();
+  MetadataEntries current;
+  if (catalog) {
+    Result<MetadataEntries> c = catalog->AllMetadataEntries();
+    if (!c.ok()) return c.status();
+    current = std::move(c).value();
+  }
+  const MetadataPlan plan = PlanMetadata(run->sources, takes, current);
+  ReportPlan(options, plan, *run, report);
   if (options.dry_run || !catalog) {
     std::map<std::int64_t, std::string> path_of(takes.begin(), takes.end());
     for (const auto& [id, keys] : plan.changes)
@@ -428,7 +507,7 @@ Status ApplyManifests(
                              std::to_string(keys.size()) + " values)");
     return Status::Ok();
   }
-  return catalog->UpdateMetadata(plan.changes, remember, forget);
+  return catalog->UpdateMetadata(plan.changes, run->remember, run->forget);
 }
 
 }  // namespace kinesphere::internal

@@ -367,8 +367,209 @@ std::string NormalTags(std::string_view cell) {
   return out;
 }
 
-Manifest ParseManifest(std::string_view text, const std::string& shown,
-                       const std::string& folder) {
+namespace {
+
+// One manifest's parse: the rows kept, and the warnings (at most
+// kMaxManifestWarnings kept, a file of a million bad lines would otherwise
+// make a million messages; the rest counted).
+class ManifestParser {
+ public:
+  ManifestParser(const std::string& shown, const std::string& folder) {
+    m_.path = shown;
+    m_.folder = folder;
+  }
+
+  Manifest Parse(std::string_view text);
+
+ private:
+  void Warn(int line, const std::string& what);
+  // The manifest read so far, with the count of the warnings not shown.
+  Manifest Finish();
+  // False (with a warning) for a text that is not UTF-8 at all.
+  bool ReadableText(std::string_view text);
+  // Reads the header row into the columns; false when the manifest is
+  // ignored for it (the warning says why).
+  bool ReadHeader(RecordReader* reader, Record* header);
+  void ReadRow(const Record& header, const Record& rec);
+  // False (with a warning) for a row with a cell that is not UTF-8.
+  bool Utf8Row(const Record& rec);
+
+  Manifest m_;
+  std::size_t unshown_ = 0;
+  int last_unshown_ = 0;
+  int path_col_ = -1;
+  std::vector<int> use_;  // per header cell: index into columns, or -1
+  std::map<std::string, int> line_of_pattern_;
+};
+
+void ManifestParser::Warn(int line, const std::string& what) {
+  if (m_.warnings.size() >= kMaxManifestWarnings) {
+    ++unshown_;
+    last_unshown_ = std::max(last_unshown_, line);
+    return;
+  }
+  m_.warnings.push_back(m_.path + ":" + std::to_string(line) + ": " + what);
+}
+
+// The count names the line of the last warning not shown, so that it sorts
+// after the others where warnings are ordered by line.
+Manifest ManifestParser::Finish() {
+  m_.warnings_not_shown = unshown_;
+  if (unshown_ > 0)
+    m_.warnings.push_back(
+        m_.path + ":" + std::to_string(last_unshown_) + ": " +
+        std::to_string(unshown_) +
+        " more warnings, up to this line, are not shown (the first " +
+        std::to_string(kMaxManifestWarnings) + " are)");
+  return std::move(m_);
+}
+
+bool ManifestParser::ReadableText(std::string_view text) {
+  if (text.size() >= 2 && ((text[0] == '\xff' && text[1] == '\xfe') ||
+                           (text[0] == '\xfe' && text[1] == '\xff'))) {
+    m_.warnings.push_back(m_.path +
+                          ": UTF-16 text, not UTF-8: the manifest is ignored "
+                          "(save it as \"CSV UTF-8\")");
+    return false;
+  }
+  if (text.find('\0') != std::string_view::npos) {
+    m_.warnings.push_back(m_.path +
+                          ": holds NUL bytes, so it is not UTF-8 text (UTF-16 "
+                          "without a byte-order mark?): the manifest is "
+                          "ignored (save it as \"CSV UTF-8\")");
+    return false;
+  }
+  return true;
+}
+
+bool ManifestParser::ReadHeader(RecordReader* reader, Record* header) {
+  bool any = false;
+  while ((any = reader->Next(kMaxManifestColumns, header)) &&
+         BlankRecord(*header)) {
+  }
+  if (!any) {
+    m_.warnings.push_back(m_.path + ": empty: no header row, no rows");
+    return false;
+  }
+  if (header->fields > kMaxManifestColumns)
+    Warn(header->line, "the header has " + std::to_string(header->fields) +
+                           " columns, more than " +
+                           std::to_string(kMaxManifestColumns) +
+                           "; only the first " +
+                           std::to_string(kMaxManifestColumns) + " are read");
+  for (const auto& [c, bytes] : header->too_long)
+    Warn(header->line, "column " + std::to_string(c + 1) + "'s name is " +
+                           std::to_string(bytes) + " bytes long, more than " +
+                           std::to_string(kMaxManifestCellBytes) +
+                           "; the column is ignored");
+  std::set<std::string> seen_columns;
+  for (std::size_t c = 0; c < header->cells.size(); ++c) {
+    if (FirstInvalidUtf8(header->cells[c]) != std::string_view::npos) {
+      Warn(header->line, "column " + std::to_string(c + 1) +
+                             "'s name is not UTF-8; the column is ignored");
+      use_.push_back(-1);
+      continue;
+    }
+    const std::string key = NormalKey(header->cells[c]);
+    if (key.empty()) {
+      use_.push_back(-1);
+      continue;
+    }
+    if (!seen_columns.insert(key).second) {
+      Warn(header->line, "column '" + key + "' appears twice; column " +
+                             std::to_string(c + 1) + " is ignored");
+      use_.push_back(-1);
+      continue;
+    }
+    if (key == "path") path_col_ = static_cast<int>(c);
+    use_.push_back(static_cast<int>(m_.columns.size()));
+    m_.columns.push_back(key);
+  }
+  if (path_col_ < 0) {
+    Warn(header->line,
+         "the header has no 'path' column (the first row must name the "
+         "columns, one of them path): the manifest is ignored");
+    m_.columns.clear();
+    return false;
+  }
+  return true;
+}
+
+bool ManifestParser::Utf8Row(const Record& rec) {
+  for (std::size_t c = 0; c < rec.cells.size(); ++c) {
+    const std::size_t bad = FirstInvalidUtf8(rec.cells[c]);
+    if (bad == std::string_view::npos) continue;
+    char hex[8];
+    std::snprintf(hex, sizeof hex, "0x%02x",
+                  static_cast<unsigned char>(rec.cells[c][bad]));
+    Warn(rec.line, std::string("not UTF-8 (byte ") + hex + " in column " +
+                       std::to_string(c + 1) +
+                       "; a spreadsheet's Latin-1 or Windows-1252 export?): "
+                       "the row is ignored (save the manifest as \"CSV "
+                       "UTF-8\")");
+    return false;
+  }
+  return true;
+}
+
+void ManifestParser::ReadRow(const Record& header, const Record& rec) {
+  if (BlankRecord(rec) && !rec.extra_text && rec.too_long.empty()) return;
+  if (!Utf8Row(rec)) return;
+  if (rec.fields > header.fields && rec.extra_text)
+    Warn(rec.line, std::to_string(rec.fields) +
+                       " fields where the header has " +
+                       std::to_string(header.fields) +
+                       " (an unquoted comma?); the extra fields are "
+                       "ignored");
+  bool long_path = false;
+  for (const auto& [c, bytes] : rec.too_long) {
+    if (static_cast<int>(c) == path_col_) long_path = true;
+    Warn(rec.line,
+         "column " + std::to_string(c + 1) +
+             (use_[c] >= 0 ? " (" + m_.columns[use_[c]] + ")" : std::string()) +
+             " holds " + std::to_string(bytes) + " bytes, more than the " +
+             std::to_string(kMaxManifestCellBytes) + "-byte limit; " +
+             (static_cast<int>(c) == path_col_ ? "the row is ignored"
+                                               : "the value is ignored"));
+  }
+  if (long_path) return;
+  const std::string pattern =
+      static_cast<std::size_t>(path_col_) < rec.cells.size()
+          ? NormalPattern(rec.cells[path_col_])
+          : std::string();
+  if (pattern.empty()) {
+    Warn(rec.line, "no path; the row is ignored");
+    return;
+  }
+  if (pattern.size() > kMaxManifestPathBytes) {
+    Warn(rec.line, "a path of " + std::to_string(pattern.size()) +
+                       " bytes, longer than any path can be (" +
+                       std::to_string(kMaxManifestPathBytes) +
+                       "); the row is ignored");
+    return;
+  }
+  ManifestRow row;
+  row.line = rec.line;
+  row.pattern = pattern;
+  for (std::size_t c = 0; c < rec.cells.size() && c < use_.size(); ++c) {
+    if (use_[c] < 0 || static_cast<int>(c) == path_col_) continue;
+    const std::string& key = m_.columns[use_[c]];
+    std::string value(Trim(rec.cells[c]));
+    if (key == "tags") value = NormalTags(value);
+    if (!value.empty()) row.values[key] = std::move(value);
+  }
+  auto [it, fresh] = line_of_pattern_.emplace(pattern, rec.line);
+  if (!fresh) {
+    Warn(rec.line, "repeats the path '" + internal::EscapeControl(pattern) +
+                       "' of line " + std::to_string(it->second) +
+                       "; where both give a column, this line's value is "
+                       "used");
+    it->second = rec.line;
+  }
+  m_.rows.push_back(std::move(row));
+}
+
+Manifest ManifestParser::Parse(std::string_view text) {
   // Lines ended by CR alone (a spreadsheet's "CSV (Macintosh)" export) read
   // as lines: such a text has no LF at all.
   std::string lf_text;
@@ -378,179 +579,24 @@ Manifest ParseManifest(std::string_view text, const std::string& shown,
     std::replace(lf_text.begin(), lf_text.end(), '\r', '\n');
     text = lf_text;
   }
-  Manifest m;
-  m.path = shown;
-  m.folder = folder;
-  // At most kMaxManifestWarnings are kept (a file of a million bad lines
-  // would otherwise make a million messages); the rest are counted.
-  std::size_t unshown = 0;
-  int last_unshown = 0;
-  auto warn = [&](int line, const std::string& what) {
-    if (m.warnings.size() >= kMaxManifestWarnings) {
-      ++unshown;
-      last_unshown = std::max(last_unshown, line);
-      return;
-    }
-    m.warnings.push_back(shown + ":" + std::to_string(line) + ": " + what);
-  };
-  // The count names the line of the last warning not shown, so that it
-  // sorts after the others where warnings are ordered by line.
-  auto finish = [&] {
-    m.warnings_not_shown = unshown;
-    if (unshown > 0)
-      m.warnings.push_back(
-          shown + ":" + std::to_string(last_unshown) + ": " +
-          std::to_string(unshown) +
-          " more warnings, up to this line, are not shown (the first " +
-          std::to_string(kMaxManifestWarnings) + " are)");
-  };
-  if (text.size() >= 2 && ((text[0] == '\xff' && text[1] == '\xfe') ||
-                           (text[0] == '\xfe' && text[1] == '\xff'))) {
-    m.warnings.push_back(shown +
-                         ": UTF-16 text, not UTF-8: the manifest is ignored "
-                         "(save it as \"CSV UTF-8\")");
-    return m;
-  }
-  if (text.find('\0') != std::string_view::npos) {
-    m.warnings.push_back(shown +
-                         ": holds NUL bytes, so it is not UTF-8 text (UTF-16 "
-                         "without a byte-order mark?): the manifest is "
-                         "ignored (save it as \"CSV UTF-8\")");
-    return m;
-  }
+  if (!ReadableText(text)) return std::move(m_);
   if (text.rfind("\xef\xbb\xbf", 0) == 0) text.remove_prefix(3);
   RecordReader reader(
-      text, [&](int line, std::string what) { warn(line, std::move(what)); });
+      text, [&](int line, std::string what) { Warn(line, std::move(what)); });
   Record header;
-  bool any = false;
-  while ((any = reader.Next(kMaxManifestColumns, &header)) &&
-         BlankRecord(header)) {
-  }
-  if (!any) {
-    m.warnings.push_back(shown + ": empty: no header row, no rows");
-    finish();
-    return m;
-  }
-  if (header.fields > kMaxManifestColumns)
-    warn(header.line, "the header has " + std::to_string(header.fields) +
-                          " columns, more than " +
-                          std::to_string(kMaxManifestColumns) +
-                          "; only the first " +
-                          std::to_string(kMaxManifestColumns) + " are read");
-  for (const auto& [c, bytes] : header.too_long)
-    warn(header.line, "column " + std::to_string(c + 1) + "'s name is " +
-                          std::to_string(bytes) + " bytes long, more than " +
-                          std::to_string(kMaxManifestCellBytes) +
-                          "; the column is ignored");
-  int path_col = -1;
-  std::set<std::string> seen_columns;
-  std::vector<int> use;  // per header cell: index into columns, or -1
-  for (std::size_t c = 0; c < header.cells.size(); ++c) {
-    if (FirstInvalidUtf8(header.cells[c]) != std::string_view::npos) {
-      warn(header.line, "column " + std::to_string(c + 1) +
-                            "'s name is not UTF-8; the column is ignored");
-      use.push_back(-1);
-      continue;
-    }
-    const std::string key = NormalKey(header.cells[c]);
-    if (key.empty()) {
-      use.push_back(-1);
-      continue;
-    }
-    if (!seen_columns.insert(key).second) {
-      warn(header.line, "column '" + key + "' appears twice; column " +
-                            std::to_string(c + 1) + " is ignored");
-      use.push_back(-1);
-      continue;
-    }
-    if (key == "path") path_col = static_cast<int>(c);
-    use.push_back(static_cast<int>(m.columns.size()));
-    m.columns.push_back(key);
-  }
-  if (path_col < 0) {
-    warn(header.line,
-         "the header has no 'path' column (the first row must name the "
-         "columns, one of them path): the manifest is ignored");
-    m.columns.clear();
-    finish();
-    return m;
-  }
-  std::map<std::string, int> line_of_pattern;
+  if (!ReadHeader(&reader, &header)) return Finish();
   // A row keeps no more cells than the header has (a line of a million
   // commas makes no million strings); the fields beyond are only counted.
   const std::size_t width = header.cells.size();
-  for (Record rec; reader.Next(width, &rec);) {
-    if (BlankRecord(rec) && !rec.extra_text && rec.too_long.empty()) continue;
-    bool bad_text = false;
-    for (std::size_t c = 0; c < rec.cells.size() && !bad_text; ++c) {
-      const std::size_t bad = FirstInvalidUtf8(rec.cells[c]);
-      if (bad == std::string_view::npos) continue;
-      char hex[8];
-      std::snprintf(hex, sizeof hex, "0x%02x",
-                    static_cast<unsigned char>(rec.cells[c][bad]));
-      warn(rec.line, std::string("not UTF-8 (byte ") + hex + " in column " +
-                         std::to_string(c + 1) +
-                         "; a spreadsheet's Latin-1 or Windows-1252 export?): "
-                         "the row is ignored (save the manifest as \"CSV "
-                         "UTF-8\")");
-      bad_text = true;
-    }
-    if (bad_text) continue;
-    if (rec.fields > header.fields && rec.extra_text)
-      warn(rec.line, std::to_string(rec.fields) +
-                         " fields where the header has " +
-                         std::to_string(header.fields) +
-                         " (an unquoted comma?); the extra fields are "
-                         "ignored");
-    bool long_path = false;
-    for (const auto& [c, bytes] : rec.too_long) {
-      if (static_cast<int>(c) == path_col) long_path = true;
-      warn(rec.line,
-           "column " + std::to_string(c + 1) +
-               (use[c] >= 0 ? " (" + m.columns[use[c]] + ")" : std::string()) +
-               " holds " + std::to_string(bytes) + " bytes, more than the " +
-               std::to_string(kMaxManifestCellBytes) + "-byte limit; " +
-               (static_cast<int>(c) == path_col ? "the row is ignored"
-                                                : "the value is ignored"));
-    }
-    if (long_path) continue;
-    const std::string pattern =
-        static_cast<std::size_t>(path_col) < rec.cells.size()
-            ? NormalPattern(rec.cells[path_col])
-            : std::string();
-    if (pattern.empty()) {
-      warn(rec.line, "no path; the row is ignored");
-      continue;
-    }
-    if (pattern.size() > kMaxManifestPathBytes) {
-      warn(rec.line, "a path of " + std::to_string(pattern.size()) +
-                         " bytes, longer than any path can be (" +
-                         std::to_string(kMaxManifestPathBytes) +
-                         "); the row is ignored");
-      continue;
-    }
-    ManifestRow row;
-    row.line = rec.line;
-    row.pattern = pattern;
-    for (std::size_t c = 0; c < rec.cells.size() && c < use.size(); ++c) {
-      if (use[c] < 0 || static_cast<int>(c) == path_col) continue;
-      const std::string& key = m.columns[use[c]];
-      std::string value(Trim(rec.cells[c]));
-      if (key == "tags") value = NormalTags(value);
-      if (!value.empty()) row.values[key] = std::move(value);
-    }
-    auto [it, fresh] = line_of_pattern.emplace(pattern, rec.line);
-    if (!fresh) {
-      warn(rec.line, "repeats the path '" + internal::EscapeControl(pattern) +
-                         "' of line " + std::to_string(it->second) +
-                         "; where both give a column, this line's value is "
-                         "used");
-      it->second = rec.line;
-    }
-    m.rows.push_back(std::move(row));
-  }
-  finish();
-  return m;
+  for (Record rec; reader.Next(width, &rec);) ReadRow(header, rec);
+  return Finish();
+}
+
+}  // namespace
+
+Manifest ParseManifest(std::string_view text, const std::string& shown,
+                       const std::string& folder) {
+  return ManifestParser(shown, folder).Parse(text);
 }
 
 Result<Manifest> ReadManifest(const std::string& path) {
