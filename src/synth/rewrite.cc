@@ -96,8 +96,75 @@ double CopyTime(const WarpKnots& knots, double source_s) {
   return knots.back().first;
 }
 
-std::string RewriteBvh(const std::string& source, const RewriteOptions& o,
-                       std::string* error) {
+namespace {
+
+// A BVH read for rewriting: the hierarchy's text (offsets already scaled),
+// its joints and channels, and the frames' values.
+struct SourceBvh {
+  std::string hierarchy;  // up to and including the MOTION line
+  std::vector<Joint> joints;
+  std::vector<Channel> channels;
+  std::vector<double> values;  // frames x channels
+  int frames = 0;
+  double frame_time = 0;
+};
+
+bool ReadHierarchy(const std::vector<std::string>& lines, double scale,
+                   std::size_t* li, SourceBvh* bvh, std::string* error) {
+  bool motion = false;
+  for (; *li < lines.size() && !motion; ++*li) {
+    const std::string& line = lines[*li];
+    std::istringstream ls(line);
+    std::string w;
+    ls >> w;
+    if (w == "ROOT" || w == "JOINT") {
+      bvh->joints.push_back({w == "ROOT", {}});
+    } else if (w == "OFFSET") {
+      double v[3];
+      if (!(ls >> v[0] >> v[1] >> v[2])) {
+        *error = "line " + std::to_string(*li + 1) + ": OFFSET needs 3 numbers";
+        return false;
+      }
+      bvh->hierarchy += line.substr(0, line.find_first_not_of(" \t")) +
+                        "OFFSET " + Format(v[0] * scale) + ' ' +
+                        Format(v[1] * scale) + ' ' + Format(v[2] * scale) +
+                        '\n';
+      continue;
+    } else if (w == "CHANNELS") {
+      int n = 0;
+      ls >> n;
+      if (bvh->joints.empty()) {
+        *error =
+            "line " + std::to_string(*li + 1) + ": CHANNELS outside a joint";
+        return false;
+      }
+      for (int c = 0; c < n; ++c) {
+        std::string name;
+        int kind = 0;
+        if (!(ls >> name) || !ChannelKind(name, &kind)) {
+          *error = "line " + std::to_string(*li + 1) + ": bad channel '" +
+                   name + "'";
+          return false;
+        }
+        bvh->joints.back().channels.push_back(
+            static_cast<int>(bvh->channels.size()));
+        bvh->channels.push_back(
+            {static_cast<int>(bvh->joints.size()) - 1, kind});
+      }
+    } else if (w == "MOTION") {
+      motion = true;
+    }
+    bvh->hierarchy += line + '\n';
+  }
+  if (!motion) {
+    *error = "no MOTION section with Frames: and Frame Time:";
+    return false;
+  }
+  return true;
+}
+
+bool ReadSource(const std::string& source, double scale, SourceBvh* bvh,
+                std::string* error) {
   std::vector<std::string> lines;
   {
     std::istringstream in(source);
@@ -106,114 +173,106 @@ std::string RewriteBvh(const std::string& source, const RewriteOptions& o,
       lines.push_back(l);
     }
   }
-  std::vector<Joint> joints;
-  std::vector<Channel> channels;
-  std::string out;
   std::size_t li = 0;
-  bool motion = false;
-  for (; li < lines.size() && !motion; ++li) {
-    const std::string& line = lines[li];
-    std::istringstream ls(line);
-    std::string w;
-    ls >> w;
-    if (w == "ROOT" || w == "JOINT") {
-      joints.push_back({w == "ROOT", {}});
-    } else if (w == "OFFSET") {
-      double v[3];
-      if (!(ls >> v[0] >> v[1] >> v[2])) {
-        *error = "line " + std::to_string(li + 1) + ": OFFSET needs 3 numbers";
-        return "";
-      }
-      out += line.substr(0, line.find_first_not_of(" \t")) + "OFFSET " +
-             Format(v[0] * o.scale) + ' ' + Format(v[1] * o.scale) + ' ' +
-             Format(v[2] * o.scale) + '\n';
-      continue;
-    } else if (w == "CHANNELS") {
-      int n = 0;
-      ls >> n;
-      if (joints.empty()) {
-        *error =
-            "line " + std::to_string(li + 1) + ": CHANNELS outside a joint";
-        return "";
-      }
-      for (int c = 0; c < n; ++c) {
-        std::string name;
-        int kind = 0;
-        if (!(ls >> name) || !ChannelKind(name, &kind)) {
-          *error =
-              "line " + std::to_string(li + 1) + ": bad channel '" + name + "'";
-          return "";
-        }
-        joints.back().channels.push_back(static_cast<int>(channels.size()));
-        channels.push_back({static_cast<int>(joints.size()) - 1, kind});
-      }
-    } else if (w == "MOTION") {
-      motion = true;
-    }
-    out += line + '\n';
-  }
-  double frames = 0, frame_time = 0;
-  if (!motion || li + 1 >= lines.size() ||
-      !NumberAfterColon(lines[li], &frames) ||
-      !NumberAfterColon(lines[li + 1], &frame_time) || !(frame_time > 0)) {
+  if (!ReadHierarchy(lines, scale, &li, bvh, error)) return false;
+  double frames = 0;
+  if (li + 1 >= lines.size() || !NumberAfterColon(lines[li], &frames) ||
+      !NumberAfterColon(lines[li + 1], &bvh->frame_time) ||
+      !(bvh->frame_time > 0)) {
     *error = "no MOTION section with Frames: and Frame Time:";
-    return "";
+    return false;
   }
   li += 2;
-  const std::size_t C = channels.size();
-  std::vector<double> values;
-  int n = 0;
+  const std::size_t C = bvh->channels.size();
   for (; li < lines.size(); ++li) {
     std::istringstream ls(lines[li]);
     std::size_t count = 0;
-    for (double v; ls >> v; ++count) values.push_back(v);
+    for (double v; ls >> v; ++count) bvh->values.push_back(v);
     if (count == 0) continue;
     if (count != C) {
       *error = "line " + std::to_string(li + 1) + ": " + std::to_string(count) +
                " values for " + std::to_string(C) + " channels";
-      return "";
+      return false;
     }
-    ++n;
+    ++bvh->frames;
   }
-  if (n == 0) {
+  if (bvh->frames == 0) {
     *error = "no frames";
-    return "";
+    return false;
   }
-  // Roots to move or turn: their 3 position and 3 rotation channels.
-  const bool place = o.yaw_deg != 0 || o.offset != std::array<double, 3>{};
-  struct Placed {
-    int pos[3] = {-1, -1, -1};
-    std::vector<int> rot;  // channel indices in order
-  };
-  std::vector<Placed> roots;
-  if (place) {
-    for (const Joint& j : joints) {
-      if (!j.root) continue;
-      Placed p;
-      for (int c : j.channels) {
-        if (channels[c].kind < 3)
-          p.pos[channels[c].kind] = c;
-        else
-          p.rot.push_back(c);
-      }
-      bool axes[3] = {false, false, false};
-      for (int c : p.rot) axes[channels[c].kind - 3] = true;
-      if (p.pos[0] < 0 || p.pos[1] < 0 || p.pos[2] < 0 || p.rot.size() != 3 ||
-          !axes[0] || !axes[1] || !axes[2]) {
-        *error =
-            "a ROOT without 3 position and 3 rotation channels cannot "
-            "be moved or turned";
-        return "";
-      }
-      roots.push_back(p);
+  return true;
+}
+
+// A root to move or turn: its 3 position and 3 rotation channels.
+struct Placed {
+  int pos[3] = {-1, -1, -1};
+  std::vector<int> rot;  // channel indices in order
+};
+
+bool PlacedRoots(const SourceBvh& bvh, std::vector<Placed>* roots,
+                 std::string* error) {
+  for (const Joint& j : bvh.joints) {
+    if (!j.root) continue;
+    Placed p;
+    for (int c : j.channels) {
+      if (bvh.channels[c].kind < 3)
+        p.pos[bvh.channels[c].kind] = c;
+      else
+        p.rot.push_back(c);
     }
+    bool axes[3] = {false, false, false};
+    for (int c : p.rot) axes[bvh.channels[c].kind - 3] = true;
+    if (p.pos[0] < 0 || p.pos[1] < 0 || p.pos[2] < 0 || p.rot.size() != 3 ||
+        !axes[0] || !axes[1] || !axes[2]) {
+      *error =
+          "a ROOT without 3 position and 3 rotation channels cannot "
+          "be moved or turned";
+      return false;
+    }
+    roots->push_back(p);
   }
-  const double src_fps = 1.0 / frame_time;
+  return true;
+}
+
+// Moves and turns each root of one frame's values `v` by o's offset and yaw.
+void Place(const std::vector<Placed>& roots,
+           const std::vector<Channel>& channels, const Mat3& yaw,
+           const RewriteOptions& o, std::vector<double>* v) {
+  for (const Placed& p : roots) {
+    double* f = v->data();
+    const double x = f[p.pos[0]], y = f[p.pos[1]], z = f[p.pos[2]];
+    for (int r = 0; r < 3; ++r)
+      f[p.pos[r]] = yaw[r * 3] * x + yaw[r * 3 + 1] * y + yaw[r * 3 + 2] * z +
+                    o.offset[r];
+    Mat3 rot = {1, 0, 0, 0, 1, 0, 0, 0, 1};
+    for (int c : p.rot)
+      rot = Mul(rot, AxisRotation(channels[c].kind - 3, f[c] * M_PI / 180));
+    const std::array<double, 3> e =
+        Decompose(Mul(yaw, rot), channels[p.rot[0]].kind - 3,
+                  channels[p.rot[1]].kind - 3, channels[p.rot[2]].kind - 3);
+    for (int r = 0; r < 3; ++r) f[p.rot[r]] = e[r] * 180 / M_PI;
+  }
+}
+
+}  // namespace
+
+std::string RewriteBvh(const std::string& source, const RewriteOptions& o,
+                       std::string* error) {
+  SourceBvh bvh;
+  if (!ReadSource(source, o.scale, &bvh, error)) return "";
+  const bool place = o.yaw_deg != 0 || o.offset != std::array<double, 3>{};
+  std::vector<Placed> roots;
+  if (place && !PlacedRoots(bvh, &roots, error)) return "";
+  const std::vector<Channel>& channels = bvh.channels;
+  const std::size_t C = channels.size();
+  const int n = bvh.frames;
+  const double src_fps = 1.0 / bvh.frame_time;
   const double fps = o.fps > 0 ? o.fps : src_fps;
   const double duration = CopyTime(o.knots, (n - 1) / src_fps);
   // (A "Frame Time" rounded to 7 digits must not lose the last frame.)
   const int count =
       static_cast<int>(std::floor(duration * fps * (1 + 2e-6) + 1e-3)) + 1;
+  std::string out = std::move(bvh.hierarchy);
   out += "Frames: " + std::to_string(count) + "\n";
   char ft[64];
   std::snprintf(ft, sizeof ft, "Frame Time: %.7f\n", 1.0 / fps);
@@ -226,27 +285,15 @@ std::string RewriteBvh(const std::string& source, const RewriteOptions& o,
     const int i0 = std::min(static_cast<int>(u), n - 1);
     const int i1 = std::min(i0 + 1, n - 1);
     const double a = u - i0;
-    const double* v0 = &values[static_cast<std::size_t>(i0) * C];
-    const double* v1 = &values[static_cast<std::size_t>(i1) * C];
+    const double* v0 = &bvh.values[static_cast<std::size_t>(i0) * C];
+    const double* v1 = &bvh.values[static_cast<std::size_t>(i1) * C];
     for (std::size_t c = 0; c < C; ++c) {
       if (channels[c].kind < 3)
         v[c] = (v0[c] + a * (v1[c] - v0[c])) * o.scale;
       else
         v[c] = v0[c] + a * WrapDegrees(v1[c] - v0[c]);
     }
-    for (const Placed& p : roots) {
-      const double x = v[p.pos[0]], y = v[p.pos[1]], z = v[p.pos[2]];
-      for (int r = 0; r < 3; ++r)
-        v[p.pos[r]] = yaw[r * 3] * x + yaw[r * 3 + 1] * y + yaw[r * 3 + 2] * z +
-                      o.offset[r];
-      Mat3 rot = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-      for (int c : p.rot)
-        rot = Mul(rot, AxisRotation(channels[c].kind - 3, v[c] * M_PI / 180));
-      const std::array<double, 3> e =
-          Decompose(Mul(yaw, rot), channels[p.rot[0]].kind - 3,
-                    channels[p.rot[1]].kind - 3, channels[p.rot[2]].kind - 3);
-      for (int r = 0; r < 3; ++r) v[p.rot[r]] = e[r] * 180 / M_PI;
-    }
+    Place(roots, channels, yaw, o, &v);
     for (std::size_t c = 0; c < C; ++c) {
       out += Format(v[c]);
       out += c + 1 < C ? ' ' : '\n';
