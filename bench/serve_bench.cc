@@ -4,7 +4,7 @@
 // key-frames (bench/synthetic_catalog.h: 100 takes of 1000), served by 8
 // worker threads with the pose index in memory.
 //
-//   steady:    a fixed number of requests; counters p50_ms, p99_ms, max_ms,
+//   steady:    a fixed number of requests; counters p50_ms, p90_ms, p99_ms, mean_ms, max_ms,
 //              rps, errors (non-200 answers or failed connections).
 //   reindex:   the same while an indexer re-indexes the archive: passes
 //              of 10 changed takes written again (one commit each, so the
@@ -203,7 +203,12 @@ void RunLoad(benchmark::State& state, bool reindex) {
                      static_cast<std::size_t>(p * latencies.size()))];
   };
   state.counters["p50_ms"] = q(0.50);
+  state.counters["p90_ms"] = q(0.90);
   state.counters["p99_ms"] = q(0.99);
+  double sum_ms = 0;
+  for (double l : latencies) sum_ms += l;
+  state.counters["mean_ms"] =
+      latencies.empty() ? 0 : sum_ms / latencies.size();
   state.counters["max_ms"] = latencies.empty() ? 0 : latencies.back();
   state.counters["rps"] = latencies.size() / std::max(wall_s, 1e-9);
   state.counters["errors"] = errors;
