@@ -339,7 +339,8 @@ struct HttpServer::Impl {
         HttpResponse now;
         const Work w = handler->Classify(c->request, &now);
         if (w == Work::kAnswered) return Queue(c, mc, std::move(now));
-        Pool& pool = w == Work::kHeavy ? *heavy : *cheap;
+        if (w != Work::kHeavy) return Queue(c, mc, SafeServe(c->request));
+        Pool& pool = *heavy;
         std::lock_guard<std::mutex> lock(c->mu);
         c->stage = Conn::Stage::kQueued;
         if (!pool.TryPush(c)) {
@@ -607,7 +608,7 @@ Result<std::unique_ptr<HttpServer>> HttpServer::Start(const HttpOptions& o,
       [raw](Conn* c) { raw->Run(c); });
 
   unsigned flags = MHD_USE_EPOLL_INTERNAL_THREAD | MHD_ALLOW_SUSPEND_RESUME |
-                   MHD_USE_ERROR_LOG | MHD_USE_TURBO;
+                   MHD_USE_ERROR_LOG | MHD_USE_TURBO | MHD_USE_ITC;
   if (family == AF_INET6) flags |= MHD_USE_IPv6;
   impl->daemon = MHD_start_daemon(
       flags, 0, nullptr, nullptr, &Impl::Access, raw,
@@ -620,6 +621,7 @@ Result<std::unique_ptr<HttpServer>> HttpServer::Start(const HttpOptions& o,
       MHD_OPTION_PER_IP_CONNECTION_LIMIT,
       static_cast<unsigned>(o.per_client_connections),
       MHD_OPTION_CONNECTION_TIMEOUT, static_cast<unsigned>(o.idle_timeout_s),
+      MHD_OPTION_THREAD_POOL_SIZE, static_cast<unsigned>(o.threads),
       MHD_OPTION_END);
   if (impl->daemon == nullptr) {
     impl->cheap->Stop();
