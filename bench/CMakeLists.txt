@@ -20,3 +20,8 @@ endforeach()
 add_executable(kinesphere-synth synth_main.cc)
 target_link_libraries(kinesphere-synth PRIVATE kinesphere_synth CLI11::CLI11)
 target_include_directories(kinesphere-synth PRIVATE ${PROJECT_SOURCE_DIR}/src)
+
+# Calibrates the comparison's verdict on the Bandai takes of ../shared/mocap
+# (bench/README.md, "compare_calibration").
+add_executable(compare_calibration compare_calibration.cc)
+target_link_libraries(compare_calibration PRIVATE kinesphere)

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -351,6 +352,11 @@ Command AddCompareCommand(CLI::App& app, SharedOptions& shared) {
       "(max/min) nearest its aligned time, within --window seconds; each "
       "key-frame of B is paired at most once. tempo_ratio is seconds of B "
       "per second of A (1.3: B is 1.3x slower).\n"
+      "The verdict says whether the two look like the same movement, "
+      "different movements, or that it cannot tell, from the alignment's "
+      "mean cost per sample against thresholds calibrated on the Bandai "
+      "motion dataset (same content in other styles against other "
+      "contents); a warp found between unrelated dances is not a finding.\n"
       "  kinesphere-query compare hagoromo_pro.bvh hagoromo_student.bvh\n"
       "  kinesphere-query compare 12 31 --format json\n"
       "  kinesphere-query compare 12 31 --svg pro_vs_student.svg");
@@ -366,6 +372,33 @@ Command AddCompareCommand(CLI::App& app, SharedOptions& shared) {
                   "seconds of B around a key-frame's aligned time in which "
                   "its partner may lie")
       ->check(kinesphere::cli::PositiveNumber())
+      ->capture_default_str();
+  const std::map<std::string, kinesphere::CompareBy> by = {
+      {"auto", kinesphere::CompareBy::kAuto},
+      {"pose", kinesphere::CompareBy::kPose},
+      {"volume", kinesphere::CompareBy::kVolume}};
+  cmd->add_option("--by", compare->params.by,
+                  "what is aligned: pose (the poses and the volume curves), "
+                  "volume (the volume curves only, the paper's own "
+                  "comparison: for takes without pose descriptors, such as "
+                  "unlabelled markers), or auto (pose when both takes have "
+                  "pose descriptors, else volume; the answer says which)")
+      ->transform(CLI::CheckedTransformer(by, CLI::ignore_case))
+      ->default_str("auto");
+  CLI::Option* sync = cmd->add_flag(
+      "--sync", compare->params.sync,
+      "no time warp, for takes recorded together (a couple, an ensemble, "
+      "the same capture exported twice): B's time is A's plus an offset, "
+      "found by correlating the volume curves within --max-offset, or "
+      "given with --offset; tempo 1 by construction");
+  cmd->add_option("--offset", compare->params.sync_offset_s,
+                  "with --sync: B's time minus A's, seconds (negative: B "
+                  "starts later in the movement)")
+      ->needs(sync);
+  cmd->add_option("--max-offset", compare->params.max_sync_offset_s,
+                  "with --sync: the largest offset searched, seconds")
+      ->check(CLI::NonNegativeNumber)
+      ->needs(sync)
       ->capture_default_str();
   AddFormat(cmd, shared);
   cmd->add_option(

@@ -98,14 +98,18 @@ TEST(CompareOutput, JsonHasTheIssuesShape) {
   ASSERT_EQ(r.exit_code, 0) << Describe(r);
   const json j = json::parse(r.out);
   EXPECT_EQ(Keys(j), (std::set<std::string>{"a", "b", "alignment", "pairs",
-                                            "unmatched_b"}));
+                                            "unmatched_b", "verdict"}));
+  EXPECT_EQ(Keys(j["verdict"]),
+            (std::set<std::string>{"kind", "score", "same_below",
+                                   "different_above"}));
   const std::set<std::string> perf = {"id",  "path",       "frames",
                                       "fps", "duration_s", "keyframe_count"};
   EXPECT_EQ(Keys(j["a"]), perf);
   EXPECT_EQ(Keys(j["b"]), perf);
   EXPECT_EQ(j["a"]["path"], a.path("master.bvh"));
   EXPECT_EQ(Keys(j["alignment"]),
-            (std::set<std::string>{"cost", "tempo_ratio", "segments"}));
+            (std::set<std::string>{"by", "by_reason", "sync", "cost",
+                                   "dtw_cost", "tempo_ratio", "segments"}));
   EXPECT_NEAR(j["alignment"]["tempo_ratio"].get<double>(), 1.2, 0.03);
   ASSERT_FALSE(j["alignment"]["segments"].empty());
   for (const json& s : j["alignment"]["segments"]) {
@@ -164,6 +168,58 @@ TEST(CompareOutput, TableCsvAndSvg) {
   EXPECT_GE(rows, 5);
 }
 
+// What was compared, the sync and the verdict, in every format: a take
+// without pose descriptors is compared by volume by default, saying why.
+TEST(CompareOutput, SaysWhatWasComparedAndTheVerdict) {
+  CompareArchive a;
+  CommandResult t = a.Compare("odd.bvh master.bvh");
+  ASSERT_EQ(t.exit_code, 0) << Describe(t);
+  EXPECT_NE(t.out.find("compared by volume ("), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("has no pose descriptors"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("; verdict: "), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("mean volume-feature distance"), std::string::npos)
+      << t.out;
+
+  CommandResult j = a.Compare("master.bvh x/student.bvh --format json");
+  ASSERT_EQ(j.exit_code, 0) << Describe(j);
+  const nlohmann::json doc = nlohmann::json::parse(j.out);
+  EXPECT_EQ(doc["alignment"]["by"], "pose");
+  EXPECT_TRUE(doc["alignment"]["by_reason"].is_null());
+  EXPECT_EQ(doc["alignment"]["sync"], false);
+  EXPECT_EQ(doc["verdict"]["kind"], "same movement") << doc["verdict"];
+  EXPECT_LT(doc["verdict"]["score"].get<double>(),
+            doc["verdict"]["same_below"].get<double>());
+
+  CommandResult s = a.Compare(
+      "master.bvh x/student.bvh --by volume --sync --offset 0.5 --format "
+      "json");
+  ASSERT_EQ(s.exit_code, 0) << Describe(s);
+  const nlohmann::json synced = nlohmann::json::parse(s.out);
+  EXPECT_EQ(synced["alignment"]["by"], "volume");
+  EXPECT_EQ(synced["alignment"]["sync"], true);
+  EXPECT_EQ(synced["alignment"]["sync_offset"], "given");
+  EXPECT_DOUBLE_EQ(synced["alignment"]["sync_offset_s"].get<double>(), 0.5);
+  EXPECT_DOUBLE_EQ(synced["alignment"]["tempo_ratio"].get<double>(), 1.0);
+
+  CommandResult table = a.Compare("master.bvh x/student.bvh --sync");
+  ASSERT_EQ(table.exit_code, 0) << Describe(table);
+  EXPECT_NE(table.out.find("alignment in sync (no warp): B's time is A's "),
+            std::string::npos)
+      << table.out;
+  EXPECT_NE(table.out.find("(found)"), std::string::npos) << table.out;
+
+  CommandResult picture = a.Compare("odd.bvh master.bvh --svg -");
+  ASSERT_EQ(picture.exit_code, 0) << Describe(picture);
+  EXPECT_NE(picture.out.find("compared by volume"), std::string::npos);
+
+  CommandResult lone = a.Compare("master.bvh x/student.bvh --offset 1");
+  EXPECT_EQ(lone.exit_code, 2) << Describe(lone);
+  EXPECT_NE(lone.err.find("--sync"), std::string::npos) << Describe(lone);
+  CommandResult bad = a.Compare("master.bvh x/student.bvh --by shape");
+  EXPECT_EQ(bad.exit_code, 2) << Describe(bad);
+  EXPECT_NE(bad.err.find("shape"), std::string::npos) << Describe(bad);
+}
+
 TEST(CompareOutput, BadInputIsOneClearLineAndExitTwo) {
   CompareArchive a;
   auto expect_error = [&](const std::string& args, const std::string& part) {
@@ -175,7 +231,7 @@ TEST(CompareOutput, BadInputIsOneClearLineAndExitTwo) {
   };
   expect_error("master.bvh nosuch.bvh", "no performance matches 'nosuch.bvh'");
   expect_error("master.bvh student.bvh", "'student.bvh' is ambiguous");
-  expect_error("odd.bvh master.bvh", "has no pose descriptors");
+  expect_error("odd.bvh master.bvh --by pose", "has no pose descriptors");
   expect_error("master.bvh one.bvh", "1 frame(s)");
   expect_error("master.bvh gone.bvh",
                a.path("gone.bvh") + ": the file is gone");

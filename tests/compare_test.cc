@@ -218,6 +218,110 @@ TEST(Compare, RecoversTheWarpOfARealDanceCopy) {
   ExpectTwoTempoSegments(r->comparison);
 }
 
+// The paper's own comparison, of the volume curves only: the warp of a
+// time-warped copy is recovered from V(t) alone.
+TEST(Compare, ByVolumeRecoversTheWarpOfATimeWarpedCopy) {
+  const std::string src = DanceBvh(40, 60);
+  synth::RewriteOptions o;
+  o.knots = SlowThenFast(40);
+  Archive a({{"a.bvh", src}, {"b.bvh", Rewrite(src, o)}});
+  CompareParams p;
+  p.by = CompareBy::kVolume;
+  Result<PerformanceComparison> r =
+      a.Compare(a.path("a.bvh"), a.path("b.bvh"), p);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const Comparison& c = r->comparison;
+  EXPECT_EQ(c.by, CompareBy::kVolume);
+  EXPECT_TRUE(c.by_reason.empty());
+  // The warp at every second of A within 3 samples at 30 Hz.
+  double worst = 0;
+  for (double t = 1; t < 39; t += 1)
+    worst = std::max(worst,
+                     std::abs(AlignedTime(c, t) - synth::CopyTime(o.knots, t)));
+  EXPECT_LT(worst, 3.0 / 30);
+  ExpectTwoTempoSegments(c);
+  EXPECT_EQ(c.verdict.kind, VerdictKind::kSame) << c.verdict.score;
+}
+
+// In sync: a copy whose time is shifted by 0.5 s (it starts half a second
+// into the movement) has its offset found, pairs by time, tempo 1.
+TEST(Compare, SyncFindsTheOffsetOfAShiftedCopy) {
+  const std::string src = DanceBvh(20, 60, 5);
+  synth::RewriteOptions o;
+  o.knots = {{0, 0.5}, {19.5, 20}};  // copy time 0 is source time 0.5
+  Archive a({{"a.bvh", src}, {"b.bvh", Rewrite(src, o)}});
+  for (CompareBy by : {CompareBy::kPose, CompareBy::kVolume}) {
+    CompareParams p;
+    p.by = by;
+    p.sync = true;
+    Result<PerformanceComparison> r =
+        a.Compare(a.path("a.bvh"), a.path("b.bvh"), p);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    const Comparison& c = r->comparison;
+    EXPECT_TRUE(c.synced);
+    EXPECT_TRUE(c.sync_offset_found);
+    // B's time = A's - 0.5 s.
+    EXPECT_NEAR(c.sync_offset_s, -0.5, 1e-9) << CompareByName(by);
+    EXPECT_EQ(c.tempo_ratio, 1.0);
+    ASSERT_EQ(c.segments.size(), 1u);
+    EXPECT_EQ(c.segments[0].tempo_ratio, 1.0);
+    for (const auto& [ta, tb] : c.path) EXPECT_NEAR(tb, ta - 0.5, 1e-9);
+    EXPECT_NEAR(AlignedTime(c, 10), 9.5, 1e-9);
+    EXPECT_GT(c.matched, 5);
+    EXPECT_EQ(c.verdict.kind, VerdictKind::kSame) << c.verdict.score;
+  }
+  // A given offset is used as given (to a sample at 30 Hz).
+  CompareParams given;
+  given.sync = true;
+  given.sync_offset_s = 1.0;
+  Result<PerformanceComparison> r =
+      a.Compare(a.path("a.bvh"), a.path("b.bvh"), given);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_FALSE(r->comparison.sync_offset_found);
+  EXPECT_NEAR(r->comparison.sync_offset_s, 1.0, 1e-9);
+  EXPECT_NEAR(AlignedTime(r->comparison, 5), 6.0, 1e-9);
+  // An offset that leaves nothing overlapping is an error saying so.
+  given.sync_offset_s = 100;
+  Result<PerformanceComparison> none =
+      a.Compare(a.path("a.bvh"), a.path("b.bvh"), given);
+  ASSERT_FALSE(none.ok());
+  EXPECT_NE(none.status().message().find("do not overlap"), std::string::npos)
+      << none.status().message();
+}
+
+// The verdict: a take against a warped copy of itself is the same
+// movement; two unrelated synthetic movements (the dance against the arm
+// wave) are not.
+TEST(Compare, VerdictTellsACopyFromAnotherMovement) {
+  const std::string src = DanceBvh(30, 60, 2);
+  synth::RewriteOptions o;
+  o.knots = SlowThenFast(30);
+  synth::SynthOptions wave;
+  wave.frames = 1800;
+  wave.fps = 60;
+  Archive a({{"a.bvh", src},
+             {"b.bvh", Rewrite(src, o)},
+             {"wave.bvh", synth::SynthesizeBvh(wave)}});
+  for (CompareBy by : {CompareBy::kPose, CompareBy::kVolume}) {
+    CompareParams p;
+    p.by = by;
+    Result<PerformanceComparison> copy =
+        a.Compare(a.path("a.bvh"), a.path("b.bvh"), p);
+    ASSERT_TRUE(copy.ok()) << copy.status().message();
+    const CompareVerdict& same = copy->comparison.verdict;
+    EXPECT_EQ(same.kind, VerdictKind::kSame)
+        << CompareByName(by) << " " << same.score;
+    Result<PerformanceComparison> other =
+        a.Compare(a.path("a.bvh"), a.path("wave.bvh"), p);
+    ASSERT_TRUE(other.ok()) << other.status().message();
+    const CompareVerdict& v = other->comparison.verdict;
+    EXPECT_NE(v.kind, VerdictKind::kSame)
+        << CompareByName(by) << " " << v.score;
+    EXPECT_GT(v.score, same.score) << CompareByName(by);
+    EXPECT_LT(v.same_below, v.different_above);
+  }
+}
+
 // A long still lead-in and tail on one take only: they are left out of the
 // alignment instead of being forced onto the other's first and last moments.
 TEST(Compare, StillEndsOfOneTakeAreNotForcedOntoTheOther) {
@@ -337,8 +441,10 @@ TEST(Compare, ErrorsSayWhatAndWhere) {
              {"odd.bvh", unmapped},
              {"gone.bvh", dance},
              {"edited.bvh", dance}});
+  CompareParams by_pose;
+  by_pose.by = CompareBy::kPose;
   auto error = [&](const std::string& x, const std::string& y) {
-    Result<PerformanceComparison> r = a.Compare(x, y);
+    Result<PerformanceComparison> r = a.Compare(x, y, by_pose);
     EXPECT_FALSE(r.ok()) << x << " vs " << y;
     return r.ok() ? std::string() : r.status().message();
   };
@@ -352,6 +458,14 @@ TEST(Compare, ErrorsSayWhatAndWhere) {
   const std::string odd = error("odd.bvh", ok);
   EXPECT_NE(odd.find(a.path("odd.bvh")), std::string::npos) << odd;
   EXPECT_NE(odd.find("no pose descriptors"), std::string::npos) << odd;
+  EXPECT_NE(odd.find("--by volume"), std::string::npos) << odd;
+  // By default such a take is compared by its volume curve, saying why.
+  Result<PerformanceComparison> by_volume = a.Compare("odd.bvh", ok);
+  ASSERT_TRUE(by_volume.ok()) << by_volume.status().message();
+  EXPECT_EQ(by_volume->comparison.by, CompareBy::kVolume);
+  EXPECT_NE(by_volume->comparison.by_reason.find("no pose descriptors"),
+            std::string::npos)
+      << by_volume->comparison.by_reason;
   fs::remove(a.path("gone.bvh"));
   const std::string gone = error(ok, "gone.bvh");
   EXPECT_NE(gone.find(a.path("gone.bvh") + ": the file is gone"),

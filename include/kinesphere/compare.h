@@ -43,6 +43,31 @@
 //     still part left out) the warp continues at slope 1, clamped to B's
 //     duration.
 //
+// By volume (CompareBy::kVolume, the paper's own comparison; the default
+// when either take has no pose descriptors): the same alignment, with each
+// sample's feature the pair (z, volume_slope_s * dz/dt) of the volume's
+// robust z-score z (1.) and its derivative per second after a Gaussian
+// smoothing of volume_smooth_s, instead of the pose; pair distances are
+// then distances between these (dimensionless) features.
+//
+// In sync (CompareParams::sync, for takes recorded together or exported
+// twice): no warp. B's time is A's plus an offset, given or found: the lag,
+// within max_sync_offset_s and with at least half the shorter take
+// overlapping, that maximises the correlation of the two volume z-scores
+// (in steps of 1 / rate_hz). The path is the diagonal over the overlap and
+// the tempo 1 by construction.
+//
+// The verdict (CompareVerdict): a score, the alignment's mean cell cost
+// (dtw_cost, the cost of 3. per sample, dimensionless) plus 0.3 times the
+// largest |ln tempo_ratio| of its tempo segments (a warp that must race
+// and crawl to fit is a sign of unrelated movements), against two
+// thresholds per kind of feature, calibrated on the Bandai takes of
+// ../shared/mocap (bench/compare_calibration.cc; bench/README.md has the
+// figures): below `same_below` (which 5% of the pairs of different
+// contents reach) the two look like the same movement; above
+// `different_above` (which 5% of the pairs of one content in two styles
+// pass) like different movements; in between it cannot tell.
+//
 // Thread safety: pure functions of their inputs.
 #ifndef KINESPHERE_COMPARE_H_
 #define KINESPHERE_COMPARE_H_
@@ -60,7 +85,26 @@
 
 namespace kinesphere {
 
+// What the alignment compares (see the top of this file).
+enum class CompareBy {
+  kAuto,    // the poses when both takes have pose descriptors, else volumes
+  kPose,    // the poses and the volumes
+  kVolume,  // the volume curves only
+};
+// "auto", "pose", "volume".
+const char* CompareByName(CompareBy by);
+
 struct CompareParams {
+  CompareBy by = CompareBy::kAuto;
+  // The volume feature (kVolume): the derivative's weight (seconds) and the
+  // smoothing before it is taken (Gaussian standard deviation, seconds).
+  double volume_slope_s = 0.25;
+  double volume_smooth_s = 0.1;
+  // No warp: B's time is A's plus sync_offset_s when given, else the offset
+  // found (see the top of this file), searched within +-max_sync_offset_s.
+  bool sync = false;
+  std::optional<double> sync_offset_s;
+  double max_sync_offset_s = 10;
   double rate_hz = 30;   // the internal rate of the alignment, > 0
   int band_radius = 16;  // samples at rate_hz round the coarse path, >= 1
   double volume_weight = 0.5;
@@ -92,6 +136,9 @@ struct CompareKeyframe {
 // One take as the comparison reads it.
 struct CompareInput {
   std::string name;  // names the take in error messages ("A" / "B" if empty)
+  // Set when the take's poses cannot be compared (the catalog's reason it
+  // has no pose descriptors): CompareBy::kAuto then compares volumes.
+  std::optional<std::string> no_pose;
   Motion motion;
   std::vector<double> volume_l;  // one per frame of `motion`, NaN = none
   std::vector<CompareKeyframe> keyframes;  // its selected key-frames
@@ -116,7 +163,29 @@ struct KeyframePair {
   double distance = 0;  // pose distance between a and b (NaN unmatched)
 };
 
+// Whether two takes look like the same movement (see the top of this
+// file).
+enum class VerdictKind { kSame, kDifferent, kCannotTell };
+// "same movement", "different movements", "cannot tell".
+const char* VerdictName(VerdictKind kind);
+
+struct CompareVerdict {
+  VerdictKind kind = VerdictKind::kCannotTell;
+  double score = 0;  // see the top of this file
+  // The thresholds of the features compared (pose or volume).
+  double same_below = 0, different_above = 0;
+};
+
 struct Comparison {
+  // What was compared: kPose or kVolume (never kAuto), and, when kAuto chose
+  // volumes, why (the take without poses and its reason).
+  CompareBy by = CompareBy::kPose;
+  std::string by_reason;
+  // In sync: B's time = A's + sync_offset_s, given or found.
+  bool synced = false;
+  double sync_offset_s = 0;
+  bool sync_offset_found = false;
+  CompareVerdict verdict;
   double duration_a_s = 0, duration_b_s = 0;  // (frames - 1) / fps
   double rate_hz = 30;
   // The mean pose distance between the paired samples along the alignment.
@@ -160,9 +229,12 @@ double AlignedTime(const Comparison& c, double a_s);
 
 // Compares two takes (see the top of this file). Errors (InvalidArgument,
 // prefixed with the take's name): a take with fewer than 2 frames or less than
-// 2 samples at rate_hz, a skeleton that does not map onto the canonical body,
-// no frame whose pose can be measured, a volume curve whose length is not the
-// frame count, a key-frame outside the take; parameters out of range.
+// 2 samples at rate_hz; comparing poses (kPose, or kAuto when both have
+// them): a skeleton that does not map onto the canonical body, no frame
+// whose pose can be measured; comparing volumes: no volume at any frame;
+// a volume curve whose length is not the frame count, a key-frame outside
+// the take; in sync, no offset with enough overlap; parameters out of
+// range.
 Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
                                 const CompareParams& params = {});
 
@@ -184,7 +256,8 @@ struct PerformanceComparison {
 // (or an AMC's ASF) is gone (NotFound: "... is gone since it was indexed")
 // or its content differs from what was indexed (InvalidArgument: "... has
 // changed since it was indexed (content hash ...)"); the take has no pose
-// descriptors (InvalidArgument, with the catalog's reason); and
+// descriptors and params.by is kPose (InvalidArgument, with the catalog's
+// reason); and
 // CompareTakes' errors, each prefixed with the file's path.
 Result<PerformanceComparison> ComparePerformances(
     Catalog& catalog, const std::string& spec_a, const std::string& spec_b,

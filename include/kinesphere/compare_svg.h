@@ -5,6 +5,7 @@
 #ifndef KINESPHERE_COMPARE_SVG_H_
 #define KINESPHERE_COMPARE_SVG_H_
 
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -35,8 +36,15 @@ struct ComparePicture {
   ComparePictureTake a, b;
   // The warp: (A time, B time) in seconds, in A's time order.
   std::vector<std::pair<double, double>> warp;
-  double tempo_ratio = 1;          // shown in the subtitle
-  double cost = 0;                 // mean pose distance, shown in the subtitle
+  double tempo_ratio = 1;  // shown in the subtitle
+  double cost = 0;         // mean pose distance, shown in the subtitle
+  // The subtitle's other words: what was compared ("" or "pose": the mean
+  // distance is a pose distance; "volume": of the volume features), the
+  // offset of a comparison in sync (nullopt: warped), and the verdict
+  // ("" when none).
+  std::string by;
+  std::optional<double> sync_offset_s;
+  std::string verdict;
   std::vector<ComparePair> pairs;  // the matched pairs, in A's time order
 };
 

@@ -168,8 +168,15 @@ Status RunCompare(const CompareQueryOptions& options, OutputFormat format,
                   std::ostream& out);
 // The JSON document of a comparison (what --format json prints):
 //   {"a": {performance}, "b": {performance},
-//    "alignment": {"cost", "tempo_ratio", "segments": [{"a_from_s",
-//                  "a_to_s", "b_from_s", "b_to_s", "tempo_ratio"}, ..]},
+//    "alignment": {"by": "pose" | "volume", "by_reason": why volume | null,
+//                  "sync": bool, "cost", "dtw_cost", "tempo_ratio",
+//                  "segments": [{"a_from_s", "a_to_s", "b_from_s",
+//                  "b_to_s", "tempo_ratio"}, ..]; in sync also
+//                  "sync_offset_s" (B's time - A's) and "sync_offset":
+//                  "found" | "given"},
+//    "verdict": {"kind": "same movement" | "different movements" |
+//                "cannot tell", "score" (= dtw_cost), "same_below",
+//                "different_above"},
 //    "pairs": [{"label", "a": {keyframe}, "b": {keyframe} | null,
 //               "b_aligned_time_s", "distance", "volume_a_l",
 //               "volume_b_l"}, ..],
@@ -177,9 +184,10 @@ Status RunCompare(const CompareQueryOptions& options, OutputFormat format,
 // performance: {"id", "path", "frames", "fps", "duration_s",
 // "keyframe_count"};
 // keyframe: {"id", "frame", "time_s", "kind", "volume_l"}. "cost" is the
-// mean pose distance along the alignment; "tempo_ratio" seconds of B per
-// second of A; an unmatched pair has "label", "b", "distance" and
-// "volume_b_l" null.
+// mean pose distance along the alignment (by volume: of the volume
+// features, as "distance"); "dtw_cost" the mean cell cost (compare.h);
+// "tempo_ratio" seconds of B per second of A; an unmatched pair has "label",
+// "b", "distance" and "volume_b_l" null.
 std::string CompareAnswerJson(const PerformanceComparison& comparison);
 // The picture `compare --svg` writes (RenderCompareSvg).
 std::string CompareSvg(const PerformanceComparison& comparison);

@@ -59,7 +59,9 @@ struct Prepared {
   internal::StillEnds still;
 };
 
-Result<Prepared> Prepare(const CompareInput& in, const CompareParams& p) {
+// `by`: kPose or kVolume.
+Result<Prepared> Prepare(const CompareInput& in, const CompareParams& p,
+                         CompareBy by) {
   const Motion& m = in.motion;
   if (m.frame_count < 2)
     return Status::InvalidArgument("the take has " +
@@ -77,7 +79,11 @@ Result<Prepared> Prepare(const CompareInput& in, const CompareParams& p) {
                                      std::to_string(k.frame) +
                                      " is outside the take's " +
                                      std::to_string(m.frame_count) + " frames");
-  Result<std::vector<std::vector<float>>> pose = internal::FramePoseFeatures(m);
+  Result<std::vector<std::vector<float>>> pose =
+      by == CompareBy::kVolume
+          ? internal::VolumeFrameFeatures(in.volume_l, m.fps, p.volume_slope_s,
+                                          p.volume_smooth_s)
+          : internal::FramePoseFeatures(m);
   if (!pose.ok()) return pose.status();
   Prepared out;
   out.pose = internal::FillPoseGaps(std::move(pose).value());
@@ -162,11 +168,14 @@ std::vector<int> Segment(const std::vector<double>& x,
 Status CheckParams(const CompareParams& p) {
   if (!(p.rate_hz > 0) || p.band_radius < 1 || p.max_segments < 1 ||
       !(p.match_window_s >= 0) || !(p.step_penalty >= 0) ||
-      !(p.volume_weight >= 0))
+      !(p.volume_weight >= 0) || !(p.volume_slope_s >= 0) ||
+      !(p.volume_smooth_s >= 0) || !(p.max_sync_offset_s >= 0) ||
+      (p.sync_offset_s && !std::isfinite(*p.sync_offset_s)))
     return Status::InvalidArgument(
         "comparison parameters: rate_hz must be > 0, band_radius and "
-        "max_segments >= 1, match_window_s, step_penalty and volume_weight "
-        ">= 0");
+        "max_segments >= 1, match_window_s, step_penalty, volume_weight, "
+        "volume_slope_s, volume_smooth_s and max_sync_offset_s >= 0, "
+        "sync_offset_s finite");
   return Status::Ok();
 }
 
@@ -174,20 +183,31 @@ Status CheckParams(const CompareParams& p) {
 struct Alignment {
   DtwSequence a, b;
   DtwPath path;
+  DtwCost cost;
   double step_penalty = 0;  // the cost of a step that holds one take still
 };
 
-// Aligns the prepared takes, whose tracks it moves into the sequences: the
-// cost of a cell scales the poses by their spread and counts the volumes
-// only when both takes have them; the still ends are left out.
-Alignment Align(Prepared* pa, Prepared* pb, const CompareParams& p) {
+// The cost of a cell: the features scaled by their spread, the volumes
+// counted beside poses when both takes have them.
+DtwCost CellCost(const Prepared& pa, const Prepared& pb, const CompareParams& p,
+                 CompareBy by) {
   DtwCost cost;
   cost.pose_scale =
-      std::max(0.5 * (PoseSpread(pa->track) + PoseSpread(pb->track)), 1e-9);
+      std::max(0.5 * (PoseSpread(pa.track) + PoseSpread(pb.track)), 1e-9);
   cost.volume_scale = 1;
   cost.volume_weight =
-      (pa->track.has_volume && pb->track.has_volume) ? p.volume_weight : 0;
+      by == CompareBy::kPose && pa.track.has_volume && pb.track.has_volume
+          ? p.volume_weight
+          : 0;
   cost.step_penalty = std::max(0.0, p.step_penalty);
+  return cost;
+}
+
+// Aligns the prepared takes, whose tracks it moves into the sequences (cost
+// as CellCost); the still ends are left out.
+Alignment Align(Prepared* pa, Prepared* pb, const CompareParams& p,
+                CompareBy by) {
+  const DtwCost cost = CellCost(*pa, *pb, p, by);
   DtwOptions opt;
   opt.a_lead = pa->still.lead;
   opt.a_tail = pa->still.tail;
@@ -195,10 +215,84 @@ Alignment Align(Prepared* pa, Prepared* pb, const CompareParams& p) {
   opt.b_tail = pb->still.tail;
   opt.radius = p.band_radius;
   Alignment al;
+  al.cost = cost;
   al.step_penalty = cost.step_penalty;
   al.a = ToSequence(std::move(pa->track));
   al.b = ToSequence(std::move(pb->track));
   al.path = AlignSequences(al.a, al.b, cost, opt);
+  return al;
+}
+
+// The lag (samples of B after A's) within +-max_lag, with an overlap of at
+// least half the shorter sequence, whose overlapping volumes correlate
+// best (Pearson; the smaller lag on a tie). Without volumes, the first
+// feature stands for them. nullopt when no lag overlaps enough.
+std::optional<int> BestLag(const DtwSequence& a, const DtwSequence& b,
+                           bool volumes, int max_lag) {
+  auto value = [&](const DtwSequence& s, int k) {
+    return volumes ? s.volume[k] : s.pose[static_cast<std::size_t>(k) * s.dim];
+  };
+  const int min_overlap = std::max(2, (std::min(a.n, b.n) + 1) / 2);
+  std::optional<int> best;
+  double best_r = -2;
+  for (int lag = -max_lag; lag <= max_lag; ++lag) {
+    const int i0 = std::max(0, -lag), i1 = std::min(a.n, b.n - lag);
+    if (i1 - i0 < min_overlap) continue;
+    double sx = 0, sy = 0, sxx = 0, syy = 0, sxy = 0;
+    for (int i = i0; i < i1; ++i) {
+      const double x = value(a, i), y = value(b, i + lag);
+      sx += x, sy += y, sxx += x * x, syy += y * y, sxy += x * y;
+    }
+    const double c = i1 - i0;
+    const double vx = sxx - sx * sx / c, vy = syy - sy * sy / c;
+    const double r =
+        vx > 1e-12 && vy > 1e-12 ? (sxy - sx * sy / c) / std::sqrt(vx * vy) : 0;
+    if (r > best_r + 1e-12 || (std::abs(r - best_r) <= 1e-12 && best &&
+                               std::abs(lag) < std::abs(*best))) {
+      best_r = r;
+      best = lag;
+    }
+  }
+  return best;
+}
+
+// In sync: the diagonal path over the overlap at B's lag behind A (the
+// offset given, rounded to a sample, or BestLag's), costed cell by cell as
+// a diagonal DTW path would be.
+Result<Alignment> SyncAlign(Prepared* pa, Prepared* pb, const CompareParams& p,
+                            CompareBy by, Comparison* c) {
+  const DtwCost cost = CellCost(*pa, *pb, p, by);
+  const bool volumes = pa->track.has_volume && pb->track.has_volume;
+  Alignment al;
+  al.cost = cost;
+  al.a = ToSequence(std::move(pa->track));
+  al.b = ToSequence(std::move(pb->track));
+  int lag = 0;
+  if (p.sync_offset_s) {
+    lag = static_cast<int>(std::lround(*p.sync_offset_s * p.rate_hz));
+  } else {
+    const std::optional<int> found =
+        BestLag(al.a, al.b, volumes,
+                static_cast<int>(std::floor(p.max_sync_offset_s * p.rate_hz)));
+    if (!found)
+      return Status::InvalidArgument(
+          "no offset within " + std::to_string(p.max_sync_offset_s) +
+          " s leaves half of the shorter take overlapping the other");
+    lag = *found;
+    c->sync_offset_found = true;
+  }
+  c->synced = true;
+  c->sync_offset_s = lag / p.rate_hz;
+  const int i0 = std::max(0, -lag), i1 = std::min(al.a.n, al.b.n - lag);
+  if (i1 - i0 < 1)
+    return Status::InvalidArgument(
+        "with B's time " + std::to_string(c->sync_offset_s) +
+        " s after A's, the two takes do not overlap");
+  for (int i = i0; i < i1; ++i) {
+    al.path.cells.emplace_back(i, i + lag);
+    al.path.total += 2 * internal::DtwCellCost(al.a, i, al.b, i + lag, cost);
+  }
+  al.path.window_cells = i1 - i0;
   return al;
 }
 
@@ -353,6 +447,30 @@ void PairKeyframes(const CompareInput& a, const CompareInput& b,
 
 }  // namespace
 
+const char* CompareByName(CompareBy by) {
+  switch (by) {
+    case CompareBy::kAuto:
+      return "auto";
+    case CompareBy::kPose:
+      return "pose";
+    case CompareBy::kVolume:
+      return "volume";
+  }
+  return "?";
+}
+
+const char* VerdictName(VerdictKind kind) {
+  switch (kind) {
+    case VerdictKind::kSame:
+      return "same movement";
+    case VerdictKind::kDifferent:
+      return "different movements";
+    case VerdictKind::kCannotTell:
+      return "cannot tell";
+  }
+  return "?";
+}
+
 double AlignedTime(const Comparison& c, double a_s) {
   if (c.warp.empty()) return a_s;
   const double u = a_s * c.rate_hz;
@@ -363,17 +481,82 @@ double AlignedTime(const Comparison& c, double a_s) {
   return c.warp[k] + (u - k) * (c.warp[k + 1] - c.warp[k]);
 }
 
+namespace {
+
+std::string NameOf(const CompareInput& in, const char* which) {
+  return in.name.empty() ? which : in.name;
+}
+
+// Both takes prepared for the features `params.by` asks for; kAuto compares
+// poses unless a take has none (its no_pose, or poses that cannot be
+// measured), then volumes, saying why in c->by_reason.
+Status PrepareBoth(const CompareInput& a, const CompareInput& b,
+                   const CompareParams& p, Prepared* pa, Prepared* pb,
+                   Comparison* c) {
+  c->by = p.by == CompareBy::kVolume ? CompareBy::kVolume : CompareBy::kPose;
+  if (p.by == CompareBy::kAuto)
+    for (const CompareInput* in : {&a, &b})
+      if (in->no_pose && c->by == CompareBy::kPose) {
+        c->by = CompareBy::kVolume;
+        c->by_reason = NameOf(*in, in == &a ? "A" : "B") +
+                       " has no pose descriptors (" + *in->no_pose + ")";
+      }
+  for (;;) {
+    Result<Prepared> ra = Prepare(a, p, c->by);
+    Result<Prepared> rb = ra.ok() ? Prepare(b, p, c->by) : ra.status();
+    const Status& failed = !ra.ok() ? ra.status() : rb.status();
+    const CompareInput& which = !ra.ok() ? a : b;
+    if (ra.ok() && rb.ok()) {
+      *pa = std::move(ra).value();
+      *pb = std::move(rb).value();
+      return Status::Ok();
+    }
+    // Poses that cannot be measured: kAuto compares volumes instead.
+    if (p.by != CompareBy::kAuto || c->by != CompareBy::kPose)
+      return failed.WithContext(NameOf(which, &which == &a ? "A" : "B"));
+    c->by = CompareBy::kVolume;
+    c->by_reason = NameOf(which, &which == &a ? "A" : "B") +
+                   "'s poses cannot be compared (" + failed.message() + ")";
+  }
+}
+
+// Calibrated on the Bandai takes of ../shared/mocap (bench/README.md,
+// "compare_calibration"): the mean cell cost below which two takes look
+// like the same movement, and above which like different ones.
+constexpr double kTempoWeight = 0.3;
+constexpr double kPoseSameBelow = 1.08, kPoseDifferentAbove = 2.91;
+constexpr double kVolumeSameBelow = 0.56, kVolumeDifferentAbove = 1.52;
+
+CompareVerdict Judge(const Comparison& c) {
+  CompareVerdict v;
+  double worst_tempo = 0;
+  for (const TempoSegment& s : c.segments)
+    worst_tempo = std::max(worst_tempo,
+                           std::abs(std::log(std::max(s.tempo_ratio, 1e-3))));
+  v.score = c.dtw_cost + kTempoWeight * worst_tempo;
+  const bool pose = c.by == CompareBy::kPose;
+  v.same_below = pose ? kPoseSameBelow : kVolumeSameBelow;
+  v.different_above = pose ? kPoseDifferentAbove : kVolumeDifferentAbove;
+  v.kind = v.score < v.same_below        ? VerdictKind::kSame
+           : v.score > v.different_above ? VerdictKind::kDifferent
+                                         : VerdictKind::kCannotTell;
+  return v;
+}
+
+}  // namespace
+
 Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
                                 const CompareParams& p) {
   KINESPHERE_RETURN_IF_ERROR(CheckParams(p));
-  Result<Prepared> pa = Prepare(a, p);
-  if (!pa.ok()) return pa.status().WithContext(a.name.empty() ? "A" : a.name);
-  Result<Prepared> pb = Prepare(b, p);
-  if (!pb.ok()) return pb.status().WithContext(b.name.empty() ? "B" : b.name);
+  Comparison c;
+  Prepared prepared_a, prepared_b;
+  KINESPHERE_RETURN_IF_ERROR(
+      PrepareBoth(a, b, p, &prepared_a, &prepared_b, &c));
+  Prepared* pa = &prepared_a;
+  Prepared* pb = &prepared_b;
   if (pa->track.dim != pb->track.dim)
     return Status::InvalidArgument(
         "the two takes' pose features differ in length");
-  Comparison c;
   c.rate_hz = p.rate_hz;
   c.duration_a_s = (a.motion.frame_count - 1) / a.motion.fps;
   c.duration_b_s = (b.motion.frame_count - 1) / b.motion.fps;
@@ -383,7 +566,14 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
   c.b_still_lead_s = pb->still.lead / p.rate_hz;
   c.b_still_tail_s = pb->still.tail / p.rate_hz;
 
-  const Alignment al = Align(&pa.value(), &pb.value(), p);
+  Alignment al;
+  if (p.sync) {
+    Result<Alignment> synced = SyncAlign(pa, pb, p, c.by, &c);
+    if (!synced.ok()) return synced.status();
+    al = std::move(synced).value();
+  } else {
+    al = Align(pa, pb, p, c.by);
+  }
   const DtwPath& path = al.path;
   c.dtw_cells = path.window_cells;
   c.dtw_window_bytes = path.largest_window;
@@ -391,8 +581,19 @@ Result<Comparison> CompareTakes(const CompareInput& a, const CompareInput& b,
   ReadPath(path, al.a, al.b, al.step_penalty, p.rate_hz, &c);
   const auto [lo, hi] =
       FindMovingPart(path, pa->still, pb->still, n, m, p.rate_hz, &c);
-  if (hi > lo) SegmentTempo(lo, hi, p.max_segments, p.rate_hz, &c);
+  if (p.sync) {
+    // One piece at tempo 1 over the overlap.
+    c.tempo_ratio = 1;
+    const double from = path.cells.front().first / p.rate_hz;
+    const double to = path.cells.back().first / p.rate_hz;
+    if (to > from)
+      c.segments.push_back(
+          {from, to, from + c.sync_offset_s, to + c.sync_offset_s, 1.0});
+  } else if (hi > lo) {
+    SegmentTempo(lo, hi, p.max_segments, p.rate_hz, &c);
+  }
   PairKeyframes(a, b, *pa, *pb, dim, p.match_window_s, &c);
+  c.verdict = Judge(c);
   return c;
 }
 

@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "kinesphere/descriptor.h"
+#include "kinesphere/selection.h"
 
 namespace kinesphere::internal {
 namespace {
@@ -21,6 +22,57 @@ double Quantile(std::vector<double> v, double q) {
 }
 
 }  // namespace
+
+std::vector<double> RobustVolumeZ(const std::vector<double>& volume_l) {
+  const int frames = static_cast<int>(volume_l.size());
+  std::vector<double> v(frames, std::numeric_limits<double>::quiet_NaN());
+  std::vector<double> finite;
+  for (int f = 0; f < frames; ++f)
+    if (std::isfinite(volume_l[f])) {
+      v[f] = volume_l[f];
+      finite.push_back(v[f]);
+    }
+  if (finite.empty()) return {};
+  const double median = Quantile(finite, 0.5);
+  double iqr = Quantile(finite, 0.75) - Quantile(finite, 0.25);
+  if (!(iqr > 0)) iqr = Quantile(finite, 1) - Quantile(finite, 0);
+  if (!(iqr > 0)) iqr = 1;
+  int prev = -1;
+  for (int f = 0; f <= frames; ++f) {
+    if (f < frames && !std::isfinite(v[f])) continue;
+    // Frames prev+1 .. f-1 are gaps.
+    for (int g = prev + 1; g < f; ++g) {
+      if (prev < 0)
+        v[g] = v[f];
+      else if (f == frames)
+        v[g] = v[prev];
+      else
+        v[g] = v[prev] + (v[f] - v[prev]) * (g - prev) / double(f - prev);
+    }
+    prev = f;
+  }
+  for (double& x : v) x = (x - median) / iqr;
+  return v;
+}
+
+Result<std::vector<std::vector<float>>> VolumeFrameFeatures(
+    const std::vector<double>& volume_l, double fps, double slope_s,
+    double smooth_s) {
+  const std::vector<double> z = RobustVolumeZ(volume_l);
+  if (z.empty())
+    return Status::InvalidArgument(
+        "no frame has a volume, so the volume curves cannot be compared");
+  const std::vector<double> smooth = SmoothCurve(z, smooth_s * fps);
+  const int n = static_cast<int>(z.size());
+  std::vector<std::vector<float>> out(n);
+  for (int f = 0; f < n; ++f) {
+    const int f0 = std::max(f - 1, 0), f1 = std::min(f + 1, n - 1);
+    const double slope =
+        f1 > f0 ? (smooth[f1] - smooth[f0]) * fps / (f1 - f0) : 0;
+    out[f] = {static_cast<float>(z[f]), static_cast<float>(slope_s * slope)};
+  }
+  return out;
+}
 
 Result<std::vector<std::vector<float>>> FramePoseFeatures(
     const Motion& motion) {
@@ -78,37 +130,11 @@ FeatureTrack ResampleTake(const std::vector<std::vector<float>>& raw_pose,
                          (frames - 1) / fps * rate_hz * (1 + 2e-6) + 1e-3)) +
                          1
                    : 0;
-  // The volume: NaN frames filled linearly (carried at the ends), then the
-  // robust z-score.
-  std::vector<double> v(frames, std::numeric_limits<double>::quiet_NaN());
-  std::vector<double> finite;
-  for (int f = 0; f < frames && f < static_cast<int>(volume_l.size()); ++f)
-    if (std::isfinite(volume_l[f])) {
-      v[f] = volume_l[f];
-      finite.push_back(v[f]);
-    }
-  t.has_volume = !finite.empty();
-  if (t.has_volume) {
-    const double median = Quantile(finite, 0.5);
-    double iqr = Quantile(finite, 0.75) - Quantile(finite, 0.25);
-    if (!(iqr > 0)) iqr = Quantile(finite, 1) - Quantile(finite, 0);
-    if (!(iqr > 0)) iqr = 1;
-    int prev = -1;
-    for (int f = 0; f <= frames; ++f) {
-      if (f < frames && !std::isfinite(v[f])) continue;
-      // Frames prev+1 .. f-1 are gaps.
-      for (int g = prev + 1; g < f; ++g) {
-        if (prev < 0)
-          v[g] = v[f];
-        else if (f == frames)
-          v[g] = v[prev];
-        else
-          v[g] = v[prev] + (v[f] - v[prev]) * (g - prev) / double(f - prev);
-      }
-      prev = f;
-    }
-    for (double& x : v) x = (x - median) / iqr;
-  }
+  std::vector<double> v = RobustVolumeZ(std::vector<double>(
+      volume_l.begin(),
+      volume_l.begin() + std::min<std::size_t>(volume_l.size(), frames)));
+  t.has_volume = !v.empty();
+  v.resize(frames, v.empty() ? 0 : v.back());
   t.pose.resize(static_cast<std::size_t>(t.n) * t.dim);
   t.volume.assign(t.n, 0.f);
   for (int k = 0; k < t.n; ++k) {

@@ -27,6 +27,19 @@ namespace kinesphere::internal {
 // or no frame can be measured.
 Result<std::vector<std::vector<float>>> FramePoseFeatures(const Motion& motion);
 
+// The volume of every frame as a robust z-score of the take's own curve,
+// (V - median) / IQR (the full range when the IQR is 0, else 1), NaN frames
+// filled linearly (held at the ends); empty when no frame has a volume.
+std::vector<double> RobustVolumeZ(const std::vector<double>& volume_l);
+
+// The volume feature of every frame (CompareBy::kVolume, compare.h): (z,
+// slope_s * dz/dt), z = RobustVolumeZ, its derivative per second taken by
+// central differences after a Gaussian smoothing of smooth_s seconds.
+// InvalidArgument when no frame has a volume.
+Result<std::vector<std::vector<float>>> VolumeFrameFeatures(
+    const std::vector<double>& volume_l, double fps, double slope_s,
+    double smooth_s);
+
 // One take at the comparison's rate: sample k is at k / rate_hz seconds.
 struct FeatureTrack {
   double rate_hz = 0;

@@ -17,16 +17,19 @@ struct Loaded {
   CompareInput input;
 };
 
-Result<Loaded> Load(Catalog& catalog, const std::string& spec) {
+// A take without pose descriptors loads for a comparison of volumes (`by`
+// not kPose), marked no_pose.
+Result<Loaded> Load(Catalog& catalog, const std::string& spec, CompareBy by) {
   Result<PerformanceRecord> rec = catalog.FindOne(spec);
   if (!rec.ok()) return rec.status();
   Loaded l;
   l.record = std::move(rec).value();
   const PerformanceRecord& p = l.record;
-  if (p.descriptor_note)
+  if (p.descriptor_note && by == CompareBy::kPose)
     return Status::InvalidArgument(
         p.path + ": the take has no pose descriptors (" + *p.descriptor_note +
-        "), so its poses cannot be compared");
+        "), so its poses cannot be compared (--by volume compares its "
+        "volume curve)");
   if (p.frames < 2)
     return Status::InvalidArgument(p.path + ": the take has " +
                                    std::to_string(p.frames) +
@@ -44,6 +47,7 @@ Result<Loaded> Load(Catalog& catalog, const std::string& spec) {
   if (!m.ok()) return m.status();
   l.input.motion = std::move(m).value();
   l.input.name = p.path;
+  if (p.descriptor_note) l.input.no_pose = *p.descriptor_note;
   l.input.volume_l = l.curve.volume_l;
   for (const KeyframeRecord& k : l.keyframes)
     l.input.keyframes.push_back({k.id, k.frame, k.time_s, k.kind, k.volume_l});
@@ -57,8 +61,8 @@ Result<PerformanceComparison> ComparePerformances(Catalog& catalog,
                                                   const std::string& spec_b,
                                                   const CompareParams& params) {
   KINESPHERE_RETURN_IF_ERROR(catalog.BeginRead());
-  Result<Loaded> a = Load(catalog, spec_a);
-  Result<Loaded> b = a.ok() ? Load(catalog, spec_b) : a.status();
+  Result<Loaded> a = Load(catalog, spec_a, params.by);
+  Result<Loaded> b = a.ok() ? Load(catalog, spec_b, params.by) : a.status();
   KINESPHERE_RETURN_IF_ERROR(catalog.EndRead());
   if (!a.ok()) return a.status();
   if (!b.ok()) return b.status();

@@ -83,6 +83,26 @@ const KeyframeRecord* FindRecord(const std::vector<KeyframeRecord>& kfs,
   return nullptr;
 }
 
+// "same movement (cost 0.41 < 0.55)", "cannot tell (cost 0.62: between
+// 0.55 and 0.80)", "different movements (cost 0.93 > 0.80)".
+std::string VerdictText(const CompareVerdict& v) {
+  std::string why;
+  switch (v.kind) {
+    case VerdictKind::kSame:
+      why = " < " + Fixed(v.same_below, 2);
+      break;
+    case VerdictKind::kDifferent:
+      why = " > " + Fixed(v.different_above, 2);
+      break;
+    case VerdictKind::kCannotTell:
+      why = ": between " + Fixed(v.same_below, 2) + " and " +
+            Fixed(v.different_above, 2);
+      break;
+  }
+  return std::string(VerdictName(v.kind)) + " (cost " + Fixed(v.score, 3) +
+         why + ")";
+}
+
 ComparePicture ComparePictureOf(const PerformanceComparison& pc) {
   const Comparison& c = pc.comparison;
   ComparePicture pic;
@@ -107,6 +127,9 @@ ComparePicture ComparePictureOf(const PerformanceComparison& pc) {
   pic.warp = c.path;
   pic.tempo_ratio = c.tempo_ratio;
   pic.cost = c.cost;
+  pic.by = CompareByName(c.by);
+  if (c.synced) pic.sync_offset_s = c.sync_offset_s;
+  pic.verdict = VerdictText(c.verdict);
   const internal::FigureBody body_a =
       internal::FigureBodyOf(pc.skeleton_a, pc.a.up);
   const internal::FigureBody body_b =
@@ -159,12 +182,26 @@ std::string CompareAnswerJson(const PerformanceComparison& pc) {
   json unmatched = json::array();
   for (const CompareKeyframe& k : c.unmatched_b)
     unmatched.push_back(KeyframeJson(k));
+  json alignment = {
+      {"by", CompareByName(c.by)},
+      {"by_reason", c.by_reason.empty() ? json(nullptr) : json(c.by_reason)},
+      {"sync", c.synced},
+      {"cost", c.cost},
+      {"dtw_cost", c.dtw_cost},
+      {"tempo_ratio", c.tempo_ratio},
+      {"segments", segments}};
+  if (c.synced) {
+    alignment["sync_offset_s"] = c.sync_offset_s;
+    alignment["sync_offset"] = c.sync_offset_found ? "found" : "given";
+  }
   json doc = {{"a", PerformanceJson(pc.a)},
               {"b", PerformanceJson(pc.b)},
-              {"alignment",
-               {{"cost", c.cost},
-                {"tempo_ratio", c.tempo_ratio},
-                {"segments", segments}}},
+              {"alignment", alignment},
+              {"verdict",
+               {{"kind", VerdictName(c.verdict.kind)},
+                {"score", c.verdict.score},
+                {"same_below", c.verdict.same_below},
+                {"different_above", c.verdict.different_above}}},
               {"pairs", pairs},
               {"unmatched_b", unmatched}};
   std::ostringstream out;
@@ -220,9 +257,21 @@ void WriteCompareTable(const PerformanceComparison& pc, double window_s,
   };
   take("A", pc.a, c.a_still_lead_s, c.a_still_tail_s);
   take("B", pc.b, c.b_still_lead_s, c.b_still_tail_s);
-  out << "\nalignment: mean pose distance " << Fixed(c.cost, 3) << "; B takes "
-      << Fixed(c.tempo_ratio, 3) << " s per second of A over A's moving part ("
-      << Fixed(c.moving_from_s, 2) << "-" << Fixed(c.moving_to_s, 2) << " s)\n";
+  out << "\ncompared by " << CompareByName(c.by);
+  if (!c.by_reason.empty()) out << " (" << c.by_reason << ")";
+  out << "; verdict: " << VerdictText(c.verdict) << '\n';
+  const char* measure = c.by == CompareBy::kVolume ? "volume-feature" : "pose";
+  if (c.synced)
+    out << "alignment in sync (no warp): B's time is A's "
+        << (c.sync_offset_s >= 0 ? "+" : "") << Fixed(c.sync_offset_s, 3)
+        << " s (" << (c.sync_offset_found ? "found" : "given") << "); mean "
+        << measure << " distance " << Fixed(c.cost, 3) << '\n';
+  else
+    out << "alignment: mean " << measure << " distance " << Fixed(c.cost, 3)
+        << "; B takes " << Fixed(c.tempo_ratio, 3)
+        << " s per second of A over A's moving part ("
+        << Fixed(c.moving_from_s, 2) << "-" << Fixed(c.moving_to_s, 2)
+        << " s)\n";
   std::vector<std::vector<std::string>> seg_rows;
   for (const TempoSegment& s : c.segments)
     seg_rows.push_back({Fixed(s.a_from_s, 2), Fixed(s.a_to_s, 2),

@@ -273,11 +273,20 @@ void WriteHeader(std::ostringstream& s, const ComparePicture& p,
     << "\" y=\"44\" font-size=\"15\" font-weight=\"bold\" fill=\"" << kColourB
     << "\">" << Escape(p.b.title) << "</text>\n";
   char buf[200];
-  std::snprintf(buf, sizeof buf,
-                "B takes %.3f s per second of A; mean pose distance %.3f; "
-                "%zu pairs of key-frames",
-                p.tempo_ratio, p.cost, p.pairs.size());
-  s << "<text x=\"" << kLeft << "\" y=\"64\" fill=\"#555\">" << buf
+  if (p.sync_offset_s)
+    std::snprintf(buf, sizeof buf, "in sync: B's time is A's %+.2f s (no warp)",
+                  *p.sync_offset_s);
+  else
+    std::snprintf(buf, sizeof buf, "B takes %.3f s per second of A",
+                  p.tempo_ratio);
+  std::string subtitle = buf;
+  std::snprintf(
+      buf, sizeof buf, "; mean %s distance %.3f; %zu pairs of key-frames",
+      p.by == "volume" ? "volume-feature" : "pose", p.cost, p.pairs.size());
+  subtitle += buf;
+  if (p.by == "volume") subtitle += "; compared by volume";
+  if (!p.verdict.empty()) subtitle += "; " + p.verdict;
+  s << "<text x=\"" << kLeft << "\" y=\"64\" fill=\"#555\">" << Escape(subtitle)
     << "</text>\n";
 }
 
