@@ -174,9 +174,9 @@ TEST(CompareOutput, SaysWhatWasComparedAndTheVerdict) {
   CompareArchive a;
   CommandResult t = a.Compare("odd.bvh master.bvh");
   ASSERT_EQ(t.exit_code, 0) << Describe(t);
-  EXPECT_NE(t.out.find("compared by volume ("), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("compared by volume: "), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("has no pose descriptors"), std::string::npos) << t.out;
-  EXPECT_NE(t.out.find("; verdict: "), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("\nverdict: "), std::string::npos) << t.out;
   EXPECT_NE(t.out.find("mean volume-feature distance"), std::string::npos)
       << t.out;
 

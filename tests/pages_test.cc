@@ -99,13 +99,16 @@ TEST(Pages, ATakeWithoutDescriptorsSaysWhyAndOffersNoSearch) {
   no.detail = "cannot map the points onto the canonical body: no joint for x";
   const std::string page =
       PerformancePage({"../"}, s, no, "<svg></svg>", {24, 1, 1000});
-  EXPECT_NE(page.find("cannot be searched by pose or compared"),
+  EXPECT_NE(page.find("cannot be searched by pose."), std::string::npos);
+  EXPECT_NE(page.find("compared with another take by their volume curves"),
             std::string::npos);
   EXPECT_NE(page.find("did not recognise a human body"), std::string::npos);
   EXPECT_NE(page.find("no joint for x"), std::string::npos);
   EXPECT_EQ(page.find(">similar poses</a>"), std::string::npos);
   EXPECT_EQ(page.find("/similar"), std::string::npos);
-  EXPECT_EQ(page.find("compare?a="), std::string::npos);
+  // Comparing works, by the volume curves (issue 22, 2).
+  EXPECT_NE(page.find("compare?a=3\">Compare with another take (by volume)"),
+            std::string::npos);
   // Searchable: the links, relative to /performances/3.
   s.keyframes[0].descriptor = {1.0f};
   const std::string yes = PerformancePage({"../"}, s, Searchability{},

@@ -718,7 +718,7 @@ TEST(Server, EveryLinkOnEveryPageAnswers) {
   const std::string page = "/performances/" + std::to_string(odd_id);
   EXPECT_EQ(seen.count(page), 1u);
   const Got g = Get(*s, page);
-  EXPECT_NE(g.body.find("This take cannot be searched by pose or compared"),
+  EXPECT_NE(g.body.find("This take cannot be searched by pose."),
             std::string::npos);
   EXPECT_NE(g.body.find("did not recognise a human body"), std::string::npos);
   EXPECT_EQ(g.body.find(">similar poses</a>"), std::string::npos);
@@ -733,12 +733,28 @@ TEST(Server, EveryLinkOnEveryPageAnswers) {
   EXPECT_EQ(
       Get(*s, "/api/performances/" + std::to_string(broken) + "/svg").status,
       404);
-  // The comparison form lists only takes that can be compared.
+  // The comparison form lists the takes that read, those without pose
+  // descriptors marked; they are compared by volume (issue 22, 2).
   const Got form = Get(*s, "/compare");
-  EXPECT_EQ(form.body.find("no_body.bvh"), std::string::npos);
-  EXPECT_NE(form.body.find("2 takes without pose descriptors are not listed"),
+  EXPECT_NE(form.body.find("no_body.bvh  (no pose descriptors: by volume)"),
             std::string::npos)
       << form.body;
+  EXPECT_EQ(form.body.find("take2.bvh"), std::string::npos) << form.body;
+  std::int64_t other = 0;
+  for (const auto& p : a.List())
+    if (p.id != odd_id && p.id != broken && !p.descriptor_note) other = p.id;
+  ASSERT_NE(other, 0);
+  const Got cmp = Get(*s, "/compare?a=" + std::to_string(odd_id) +
+                              "&b=" + std::to_string(other));
+  EXPECT_EQ(cmp.status, 200) << cmp.body.substr(0, 300);
+  EXPECT_NE(cmp.body.find("Compared by volume: "), std::string::npos)
+      << cmp.body.substr(0, 2000);
+  EXPECT_NE(cmp.body.find("class=\"verdict\""), std::string::npos);
+  const Got pose_only = Get(*s, "/api/compare?a=" + std::to_string(odd_id) +
+                                    "&b=" + std::to_string(other) + "&by=pose");
+  EXPECT_EQ(pose_only.status, 400) << pose_only.body;
+  EXPECT_EQ(Get(*s, "/api/compare?a=1&b=2&by=shape").status, 400);
+  EXPECT_EQ(Get(*s, "/api/compare?a=1&b=2&offset=1").status, 400);
 }
 
 // The same with a real take: c3dio's Dance.c3d has labels no marker set

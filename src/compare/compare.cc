@@ -499,7 +499,7 @@ Status PrepareBoth(const CompareInput& a, const CompareInput& b,
       if (in->no_pose && c->by == CompareBy::kPose) {
         c->by = CompareBy::kVolume;
         c->by_reason = NameOf(*in, in == &a ? "A" : "B") +
-                       " has no pose descriptors (" + *in->no_pose + ")";
+                       " has no pose descriptors: " + *in->no_pose;
       }
   for (;;) {
     Result<Prepared> ra = Prepare(a, p, c->by);
@@ -516,7 +516,7 @@ Status PrepareBoth(const CompareInput& a, const CompareInput& b,
       return failed.WithContext(NameOf(which, &which == &a ? "A" : "B"));
     c->by = CompareBy::kVolume;
     c->by_reason = NameOf(which, &which == &a ? "A" : "B") +
-                   "'s poses cannot be compared (" + failed.message() + ")";
+                   "'s poses cannot be compared: " + failed.message();
   }
 }
 

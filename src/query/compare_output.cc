@@ -258,8 +258,8 @@ void WriteCompareTable(const PerformanceComparison& pc, double window_s,
   take("A", pc.a, c.a_still_lead_s, c.a_still_tail_s);
   take("B", pc.b, c.b_still_lead_s, c.b_still_tail_s);
   out << "\ncompared by " << CompareByName(c.by);
-  if (!c.by_reason.empty()) out << " (" << c.by_reason << ")";
-  out << "; verdict: " << VerdictText(c.verdict) << '\n';
+  if (!c.by_reason.empty()) out << ": " << c.by_reason;
+  out << "\nverdict: " << VerdictText(c.verdict) << '\n';
   const char* measure = c.by == CompareBy::kVolume ? "volume-feature" : "pose";
   if (c.synced)
     out << "alignment in sync (no warp): B's time is A's "

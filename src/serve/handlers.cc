@@ -182,9 +182,13 @@ Outcome<SimilarAnswer> PerformancesLike(const SimilarOptions& o) {
 // ?a=ID&b=ID: both, or (the page only) none or one for the form.
 struct CompareIds {
   std::int64_t a = 0, b = 0;
+  CompareParams params;  // by, sync, offset
 };
 Outcome<CompareIds> CompareIdsOf(RouteContext& c) {
   CompareIds ids;
+  Result<CompareParams> params = CompareParamsOf(c.params);
+  if (!params.ok()) return params.status();
+  ids.params = *params;
   Result<std::int64_t> a = PerformanceIdParam(c.params, "a");
   if (!a.ok()) return a.status();
   Result<std::int64_t> b = PerformanceIdParam(c.params, "b");
@@ -208,7 +212,7 @@ Outcome<PerformanceComparison> ComparisonOf(RouteContext& c,
                        std::to_string(ids.a) + " " + std::to_string(ids.b)};
   }
   return ComparePerformances(c.catalog, std::to_string(ids.a),
-                             std::to_string(ids.b));
+                             std::to_string(ids.b), ids.params);
 }
 
 // ----- The routes.
@@ -357,19 +361,14 @@ HttpResponse ServeComparePage(RouteContext& c) {
   Outcome<CompareIds> ids = CompareIdsOf(c);
   if (!ids.ok()) return Fail(c, ids);
   if (ids.value->a == 0 || ids.value->b == 0) {
-    // The form: the takes that can be compared (they have descriptors).
+    // The form: every take that reads (those without pose descriptors
+    // are compared by their volume curves).
     Result<std::vector<PerformanceRecord>> all = AllPerformances(c);
     if (!all.ok()) return Fail(c, all.status());
     std::vector<PerformanceRecord> comparable;
-    int left_out = 0;
-    for (PerformanceRecord& p : *all) {
-      if (p.descriptor_note)
-        ++left_out;
-      else
-        comparable.push_back(std::move(p));
-    }
-    return Reply(CompareFormPage(c.page, comparable, left_out, ids.value->a),
-                 kHtml);
+    for (PerformanceRecord& p : *all)
+      if (!p.unreadable()) comparable.push_back(std::move(p));
+    return Reply(CompareFormPage(c.page, comparable, ids.value->a), kHtml);
   }
   Outcome<PerformanceComparison> pc = ComparisonOf(c, *ids.value);
   if (!pc.ok()) return Fail(c, pc);
@@ -402,8 +401,10 @@ constexpr Route kRoutes[] = {
      &ServeSimilarPage},
     {"/api/performances/#/similar", "performance", "n where tag", Work::kHeavy,
      &ServeSimilarApi},
-    {"/compare", nullptr, "a b", Work::kHeavy, &ServeComparePage},
-    {"/api/compare", nullptr, "a b", Work::kHeavy, &ServeCompareApi},
+    {"/compare", nullptr, "a b by sync offset", Work::kHeavy,
+     &ServeComparePage},
+    {"/api/compare", nullptr, "a b by sync offset", Work::kHeavy,
+     &ServeCompareApi},
 };
 
 // Whether `path` has the segments of `pattern` ('#': 1 to 20 digits).

@@ -232,24 +232,26 @@ std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
   if (!search.searchable) {
     s << "<div class=\"no-descriptors\"><p><b>"
       << (p.unreadable() ? "This take's file no longer reads."
-                         : "This take cannot be searched by pose or compared.")
+                         : "This take cannot be searched by pose.")
       << "</b> " << Html(search.why) << "</p>";
     if (!search.detail.empty())
       s << "<p class=\"facts\">The indexer's reason: " << Html(search.detail)
         << "</p>";
     if (!p.unreadable())
       s << "<p class=\"facts\">Its volume curve and key-frames are shown "
-           "below; similar poses, other performances of this dance and "
-           "comparisons need pose descriptors.</p>";
+           "below; similar poses and other performances of this dance need "
+           "pose descriptors. It can be compared with another take by their "
+           "volume curves.</p>";
     s << "</div>\n";
   }
   s << "<p>";
   if (search.searchable)
     s << "<a class=\"similar-performances\" href=\"" << id
-      << "/similar\">Other performances of this dance</a> \xC2\xB7 <a "
-         "class=\"compare\" href=\""
-      << c.root << "compare?a=" << id
-      << "\">Compare with another take</a> \xC2\xB7 ";
+      << "/similar\">Other performances of this dance</a> \xC2\xB7 ";
+  if (!p.unreadable())
+    s << "<a class=\"compare\" href=\"" << c.root << "compare?a=" << id
+      << "\">Compare with another take"
+      << (search.searchable ? "" : " (by volume)") << "</a> \xC2\xB7 ";
   s << "JSON: <a href=\"" << c.root << "api/performances/" << id
     << "\">summary</a>";
   if (svg.empty()) {  // nothing to draw (an unreadable take)
@@ -400,15 +402,42 @@ std::string ComparePage(const PageContext& c, const PerformanceComparison& pc,
     << "<h1>Comparing two performances</h1>\n"
     << "<p>A: " << PerfLink(c, pc.a.id, pc.a.path)
     << "<br>B: " << PerfLink(c, pc.b.id, pc.b.path)
-    << "</p>\n<p class=\"facts\">B takes " << Fixed(cmp.tempo_ratio, 2)
-    << " s per second of A over the moving part; "
-    << Count(cmp.matched, "key-frame", "key-frames") << " paired ("
-    << Fixed(100 * cmp.matched_share, 0)
-    << "%); mean pose distance along the alignment " << Fixed(cmp.cost, 3)
+    << "</p>\n<p class=\"verdict\"><b>" << Html(VerdictName(cmp.verdict.kind))
+    << "</b> (score " << Fixed(cmp.verdict.score, 3) << "; below "
+    << Fixed(cmp.verdict.same_below, 2) << " the same movement, above "
+    << Fixed(cmp.verdict.different_above, 2)
+    << " different movements, calibrated on the Bandai takes)</p>\n"
+    << "<p class=\"facts\">Compared by " << CompareByName(cmp.by);
+  if (!cmp.by_reason.empty()) s << ": " << Html(cmp.by_reason);
+  s << ". ";
+  if (cmp.synced)
+    s << "In sync (no warp): B's time is A's "
+      << (cmp.sync_offset_s >= 0 ? "+" : "") << Fixed(cmp.sync_offset_s, 2)
+      << " s (" << (cmp.sync_offset_found ? "found" : "given") << "); ";
+  else
+    s << "B takes " << Fixed(cmp.tempo_ratio, 2)
+      << " s per second of A over the moving part; ";
+  // The same comparison's other forms keep its by and sync.
+  std::string how;
+  if (cmp.by == CompareBy::kVolume) how += "&amp;by=volume";
+  if (cmp.synced) how += "&amp;sync=1";
+  s << Count(cmp.matched, "key-frame", "key-frames") << " paired ("
+    << Fixed(100 * cmp.matched_share, 0) << "%); mean "
+    << (cmp.by == CompareBy::kVolume ? "volume-feature" : "pose")
+    << " distance along the alignment " << Fixed(cmp.cost, 3)
     << ". JSON: <a href=\"" << c.root << "api/compare?a=" << a << "&amp;b=" << b
-    << "\">this comparison</a> \xC2\xB7 <a href=\"" << c.root
-    << "compare?a=" << b << "&amp;b=" << a
-    << "\">swap A and B</a></p>\n<div class=\"picture\">";
+    << how << "\">this comparison</a> \xC2\xB7 <a href=\"" << c.root
+    << "compare?a=" << b << "&amp;b=" << a << how
+    << "\">swap A and B</a> \xC2\xB7 <a href=\"" << c.root << "compare?a=" << a
+    << "&amp;b=" << b << (cmp.by == CompareBy::kVolume ? "" : "&amp;by=volume")
+    << (cmp.synced ? "&amp;sync=1" : "") << "\">"
+    << (cmp.by == CompareBy::kVolume ? "by pose (when both have poses)"
+                                     : "by volume")
+    << "</a> \xC2\xB7 <a href=\"" << c.root << "compare?a=" << a
+    << "&amp;b=" << b << (cmp.by == CompareBy::kVolume ? "&amp;by=volume" : "")
+    << (cmp.synced ? "" : "&amp;sync=1") << "\">"
+    << (cmp.synced ? "with a time warp" : "in sync") << "</a></p>\n"
+    << "<div class=\"picture\">";
   const std::size_t at = svg.find("<svg");
   s << (at == std::string::npos ? svg : svg.substr(at)) << "</div>\n";
   s << "<h2>Tempo</h2>\n<table class=\"segments\"><thead><tr><th "
@@ -445,15 +474,9 @@ std::string ComparePage(const PageContext& c, const PerformanceComparison& pc,
 
 std::string CompareFormPage(const PageContext& c,
                             const std::vector<PerformanceRecord>& comparable,
-                            int left_out, std::int64_t a) {
+                            std::int64_t a) {
   std::ostringstream s;
   s << Head(c, "Compare") << "<h1>Compare two performances</h1>\n";
-  if (left_out > 0)
-    s << "<p class=\"note\">"
-      << Count(left_out, "take without pose descriptors is",
-               "takes without pose descriptors are")
-      << " not listed: they cannot be compared (their summary pages say "
-         "why).</p>\n";
   if (comparable.size() < 2) {
     s << "<p class=\"note\">The archive has "
       << (comparable.empty() ? "no take" : "only one take")
@@ -468,10 +491,19 @@ std::string CompareFormPage(const PageContext& c,
     for (const PerformanceRecord& p : comparable)
       s << "<option value=\"" << p.id << "\""
         << (which[0] == 'a' && p.id == a ? " selected" : "") << ">" << p.id
-        << "  " << Html(p.path) << "</option>";
+        << "  " << Html(p.path)
+        << (p.descriptor_note ? "  (no pose descriptors: by volume)" : "")
+        << "</option>";
     s << "</select></label></p>\n";
   }
-  s << "<button>Compare</button></form>\n" << kTail;
+  s << "<p><label>By: <select name=\"by\"><option value=\"auto\" "
+       "selected>pose when both have pose descriptors, else volume</option>"
+       "<option value=\"pose\">pose</option><option value=\"volume\">the "
+       "volume curves only</option></select></label> <label><input "
+       "type=\"checkbox\" name=\"sync\" value=\"1\"> in sync (recorded "
+       "together: no time warp)</label></p>\n"
+    << "<button>Compare</button></form>\n"
+    << kTail;
   return s.str();
 }
 

@@ -83,11 +83,11 @@ std::string ComparePage(const PageContext& c,
                         const PerformanceComparison& comparison,
                         const std::string& svg);
 // The form that asks which two performances to compare (`a` preselected
-// as A when not 0): the takes that can be compared; `left_out` more that
-// cannot (no pose descriptors) are counted, not listed.
+// as A when not 0), and how (by, sync): the takes that can be compared
+// (those without pose descriptors marked: compared by volume).
 std::string CompareFormPage(const PageContext& c,
                             const std::vector<PerformanceRecord>& comparable,
-                            int left_out, std::int64_t a);
+                            std::int64_t a);
 
 // An error page: the HTTP status and what was wrong.
 std::string ErrorPage(const PageContext& c, int http_status,

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdlib>
 
 #include "serve/http_server.h"
 #include "util/text_util.h"
@@ -128,6 +130,31 @@ Result<std::int64_t> PerformanceIdParam(const QueryParams& q,
                                    " must be a performance id (a whole "
                                    "number from 1)");
   return id;
+}
+
+Result<CompareParams> CompareParamsOf(const QueryParams& q) {
+  CompareParams p;
+  const std::string by = q.Value("by");
+  if (by == "pose")
+    p.by = CompareBy::kPose;
+  else if (by == "volume")
+    p.by = CompareBy::kVolume;
+  else if (!by.empty() && by != "auto")
+    return Status::InvalidArgument("by must be auto, pose or volume");
+  Result<bool> sync = BoolParam(q, "sync");
+  if (!sync.ok()) return sync.status();
+  p.sync = *sync;
+  const std::string offset = q.Value("offset");
+  if (!offset.empty()) {
+    char* end = nullptr;
+    const double v = std::strtod(offset.c_str(), &end);
+    if (end != offset.c_str() + offset.size() || !(std::abs(v) <= 3600))
+      return Status::InvalidArgument(
+          "offset must be a number of seconds within -3600..3600");
+    if (!p.sync) return Status::InvalidArgument("offset is for sync=1 only");
+    p.sync_offset_s = v;
+  }
+  return p;
 }
 
 Result<MetadataFilter> FilterParam(const QueryParams& q) {

@@ -13,6 +13,7 @@
 #include <utility>
 #include <vector>
 
+#include "kinesphere/compare.h"
 #include "kinesphere/metadata.h"
 #include "kinesphere/status.h"
 
@@ -57,6 +58,10 @@ Result<std::int64_t> PerformanceIdParam(const QueryParams& q, const char* name);
 // ?where=KEY=VALUE|KEY~TEXT and ?tag=TAG, each repeatable (at most
 // kMaxFilterTerms in all), all must hold: the CLI's --where and --tag.
 Result<MetadataFilter> FilterParam(const QueryParams& q);
+
+// ?by=auto|pose|volume, ?sync=1, ?offset=S (seconds, with sync, within
+// +-3600): compare's --by, --sync and --offset.
+Result<CompareParams> CompareParamsOf(const QueryParams& q);
 
 // The id in a URL's path segment (digits only, as the route admits); one
 // too large for the catalog names nothing: NotFound "no WHAT with id ...".
