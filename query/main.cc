@@ -359,7 +359,9 @@ Command AddCompareCommand(CLI::App& app, SharedOptions& shared) {
       "contents); a warp found between unrelated dances is not a finding.\n"
       "  kinesphere-query compare hagoromo_pro.bvh hagoromo_student.bvh\n"
       "  kinesphere-query compare 12 31 --format json\n"
-      "  kinesphere-query compare 12 31 --svg pro_vs_student.svg");
+      "  kinesphere-query compare 12 31 --svg pro_vs_student.svg\n"
+      "  kinesphere-query compare Dance.c3d 31 --by volume\n"
+      "  kinesphere-query compare lead.c3d follow.c3d --sync");
   cmd->add_option("A", compare->a,
                   "the reference performance (id, path, or a unique file "
                   "name / path suffix)")
@@ -373,17 +375,20 @@ Command AddCompareCommand(CLI::App& app, SharedOptions& shared) {
                   "its partner may lie")
       ->check(kinesphere::cli::PositiveNumber())
       ->capture_default_str();
-  const std::map<std::string, kinesphere::CompareBy> by = {
-      {"auto", kinesphere::CompareBy::kAuto},
-      {"pose", kinesphere::CompareBy::kPose},
-      {"volume", kinesphere::CompareBy::kVolume}};
-  cmd->add_option("--by", compare->params.by,
-                  "what is aligned: pose (the poses and the volume curves), "
-                  "volume (the volume curves only, the paper's own "
-                  "comparison: for takes without pose descriptors, such as "
-                  "unlabelled markers), or auto (pose when both takes have "
-                  "pose descriptors, else volume; the answer says which)")
-      ->transform(CLI::CheckedTransformer(by, CLI::ignore_case))
+  cmd->add_option_function<std::string>(
+         "--by",
+         [compare](const std::string& v) {
+           compare->params.by = v == "pose"     ? kinesphere::CompareBy::kPose
+                                : v == "volume" ? kinesphere::CompareBy::kVolume
+                                                : kinesphere::CompareBy::kAuto;
+         },
+         "what is aligned: pose (the poses and the volume curves), volume "
+         "(the volume curves only, the paper's own comparison: for takes "
+         "without pose descriptors, such as unlabelled markers), or auto "
+         "(pose when both takes have pose descriptors, else volume; the "
+         "answer says which)")
+      ->check(CLI::IsMember({"auto", "pose", "volume"}).description(""))
+      ->type_name("auto|pose|volume")
       ->default_str("auto");
   CLI::Option* sync = cmd->add_flag(
       "--sync", compare->params.sync,
