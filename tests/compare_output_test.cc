@@ -217,7 +217,9 @@ TEST(CompareOutput, SaysWhatWasComparedAndTheVerdict) {
   EXPECT_NE(lone.err.find("--sync"), std::string::npos) << Describe(lone);
   CommandResult bad = a.Compare("master.bvh x/student.bvh --by shape");
   EXPECT_EQ(bad.exit_code, 2) << Describe(bad);
-  EXPECT_NE(bad.err.find("shape"), std::string::npos) << Describe(bad);
+  EXPECT_NE(bad.err.find("--by: 'shape' is not one of auto, pose, volume"),
+            std::string::npos)
+      << Describe(bad);
 }
 
 TEST(CompareOutput, BadInputIsOneClearLineAndExitTwo) {

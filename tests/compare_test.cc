@@ -319,6 +319,9 @@ TEST(Compare, VerdictTellsACopyFromAnotherMovement) {
         << CompareByName(by) << " " << v.score;
     EXPECT_GT(v.score, same.score) << CompareByName(by);
     EXPECT_LT(v.same_below, v.different_above);
+    std::printf("verdict by %s: copy %.3f (%s), dance against wave %.3f (%s)\n",
+                CompareByName(by), same.score, VerdictName(same.kind), v.score,
+                VerdictName(v.kind));
   }
 }
 
