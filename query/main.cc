@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <functional>
 #include <iostream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -351,9 +352,16 @@ Command AddCompareCommand(CLI::App& app, SharedOptions& shared) {
       "(max/min) nearest its aligned time, within --window seconds; each "
       "key-frame of B is paired at most once. tempo_ratio is seconds of B "
       "per second of A (1.3: B is 1.3x slower).\n"
+      "The verdict says whether the two look like the same movement, "
+      "different movements, or that it cannot tell, from the alignment's "
+      "mean cost per sample against thresholds calibrated on the Bandai "
+      "motion dataset (same content in other styles against other "
+      "contents); a warp found between unrelated dances is not a finding.\n"
       "  kinesphere-query compare hagoromo_pro.bvh hagoromo_student.bvh\n"
       "  kinesphere-query compare 12 31 --format json\n"
-      "  kinesphere-query compare 12 31 --svg pro_vs_student.svg");
+      "  kinesphere-query compare 12 31 --svg pro_vs_student.svg\n"
+      "  kinesphere-query compare Dance.c3d 31 --by volume\n"
+      "  kinesphere-query compare lead.c3d follow.c3d --sync");
   cmd->add_option("A", compare->a,
                   "the reference performance (id, path, or a unique file "
                   "name / path suffix)")
@@ -366,6 +374,36 @@ Command AddCompareCommand(CLI::App& app, SharedOptions& shared) {
                   "seconds of B around a key-frame's aligned time in which "
                   "its partner may lie")
       ->check(kinesphere::cli::PositiveNumber())
+      ->capture_default_str();
+  cmd->add_option_function<std::string>(
+         "--by",
+         [compare](const std::string& v) {
+           compare->params.by = v == "pose"     ? kinesphere::CompareBy::kPose
+                                : v == "volume" ? kinesphere::CompareBy::kVolume
+                                                : kinesphere::CompareBy::kAuto;
+         },
+         "what is aligned: pose (the poses and the volume curves), volume "
+         "(the volume curves only, the paper's own comparison: for takes "
+         "without pose descriptors, such as unlabelled markers), or auto "
+         "(pose when both takes have pose descriptors, else volume; the "
+         "answer says which)")
+      ->check(CLI::IsMember({"auto", "pose", "volume"}).description(""))
+      ->type_name("auto|pose|volume")
+      ->default_str("auto");
+  CLI::Option* sync = cmd->add_flag(
+      "--sync", compare->params.sync,
+      "no time warp, for takes recorded together (a couple, an ensemble, "
+      "the same capture exported twice): B's time is A's plus an offset, "
+      "found by correlating the volume curves within --max-offset, or "
+      "given with --offset; tempo 1 by construction");
+  cmd->add_option("--offset", compare->params.sync_offset_s,
+                  "with --sync: B's time minus A's, seconds (negative: B "
+                  "starts later in the movement)")
+      ->needs(sync);
+  cmd->add_option("--max-offset", compare->params.max_sync_offset_s,
+                  "with --sync: the largest offset searched, seconds")
+      ->check(CLI::NonNegativeNumber)
+      ->needs(sync)
       ->capture_default_str();
   AddFormat(cmd, shared);
   cmd->add_option(
