@@ -412,6 +412,47 @@ Command AddInfoCommand(CLI::App& app, SharedOptions& shared) {
           }};
 }
 
+Command AddCurveCommand(CLI::App& app, SharedOptions& shared) {
+  auto curve = std::make_shared<kinesphere::CurveOptions>();
+  auto unit_up = std::make_shared<UnitUp>();
+  CLI::App* cmd = app.add_subcommand(
+      "curve",
+      "export a take's volume curve frame by frame: time (s), volume "
+      "(litres), floor hull area S_c (m^2), height H_b (m), and whether the "
+      "frame is a raw volume extremum and a selected key-frame");
+  cmd->footer(
+      "PERF is answered from the catalog (its stored curve and extrema; the "
+      "file is not read). --file computes the curve of a motion file as "
+      "kinesphere-index would, without a catalog. The JSON holds one array "
+      "per column under \"curve\", so that pandas' "
+      "DataFrame(json.load(f)[\"curve\"]) or R's "
+      "as.data.frame(fromJSON(f)$curve) is the table.\n"
+      "  kinesphere-query curve 12 --format csv > 12.csv\n"
+      "  kinesphere-query curve hagoromo_pro.bvh --format json\n"
+      "  kinesphere-query curve --file new_take.bvh --format csv");
+  CLI::Option* perf_opt = cmd->add_option(
+      "PERF", curve->performance,
+      "performance id, path, or a unique file name / path suffix");
+  CLI::Option* file_opt = cmd->add_option(
+      "--file", curve->file, "a motion file (need not be in the catalog)");
+  perf_opt->excludes(file_opt);
+  AddUnitUp(cmd, "--file", "", file_opt, *unit_up);
+  cmd->add_option("--asf", curve->read.asf_path,
+                  "ASF skeleton of an .amc --file (default: the one beside "
+                  "it)")
+      ->needs(file_opt);
+  AddFormat(cmd, shared);
+  return {cmd, [curve, unit_up, perf_opt, file_opt](const Context& c) {
+            if (!*perf_opt && !*file_opt)
+              return Status::InvalidArgument(
+                  "curve: give a performance (PERF) or --file FILE");
+            curve->db_path = c.db;
+            curve->format = c.format;
+            unit_up->ApplyTo(curve->read.unit, curve->read.up);
+            return kinesphere::RunCurve(*curve, std::cout);
+          }};
+}
+
 Command AddPoseOfCommand(CLI::App& app, SharedOptions& shared) {
   auto pose_of = std::make_shared<kinesphere::PoseOfOptions>();
   // Its own --format, json by default (the others' default is table).
@@ -457,6 +498,7 @@ void DescribeProgram(CLI::App& app, SharedOptions& shared) {
       "  kinesphere-query --db archive.db pose --keyframe 1733 --exclude-self\n"
       "  kinesphere-query --db archive.db similar hagoromo_pro.bvh\n"
       "  kinesphere-query --db archive.db compare 12 31 --svg 12_vs_31.svg\n"
+      "  kinesphere-query --db archive.db curve 12 --format csv > 12.csv\n"
       "  kinesphere-query info take.bvh          # a file, no catalog needed\n"
       "  kinesphere-query pose-of 1733 > pose.json\n\n"
       "--db may also come after the subcommand; without it the catalog is "
@@ -482,8 +524,8 @@ int main(int argc, char** argv) {
   const std::vector<Command> commands = {
       AddListCommand(app, shared),    AddSummaryCommand(app, shared),
       AddPoseCommand(app, shared),    AddSimilarCommand(app, shared),
-      AddCompareCommand(app, shared), AddInfoCommand(app, shared),
-      AddPoseOfCommand(app, shared)};
+      AddCompareCommand(app, shared), AddCurveCommand(app, shared),
+      AddInfoCommand(app, shared),    AddPoseOfCommand(app, shared)};
 
   try {
     app.parse(argc, argv);

@@ -105,7 +105,8 @@ TEST(CompareOutput, JsonHasTheIssuesShape) {
   EXPECT_EQ(Keys(j["b"]), perf);
   EXPECT_EQ(j["a"]["path"], a.path("master.bvh"));
   EXPECT_EQ(Keys(j["alignment"]),
-            (std::set<std::string>{"cost", "tempo_ratio", "segments"}));
+            (std::set<std::string>{"cost", "tempo_ratio", "rate_hz", "path",
+                                   "segments"}));
   EXPECT_NEAR(j["alignment"]["tempo_ratio"].get<double>(), 1.2, 0.03);
   ASSERT_FALSE(j["alignment"]["segments"].empty());
   for (const json& s : j["alignment"]["segments"]) {
@@ -135,6 +136,45 @@ TEST(CompareOutput, JsonHasTheIssuesShape) {
   }
   EXPECT_GE(matched, 5);
   for (const json& k : j["unmatched_b"]) EXPECT_EQ(Keys(k), kf);
+}
+
+// Issue 23: the alignment path, one entry per sample of A at rate_hz, for
+// plotting: B's time follows A's at the 1.2x tempo, and the pose distance
+// is there (null only where the alignment leaves a still end out).
+TEST(CompareOutput, JsonHasTheAlignmentPathPerSampleOfA) {
+  CompareArchive a;
+  CommandResult r = a.Compare(Quote(a.path("master.bvh")) + " " +
+                              Quote(a.path("student.bvh")) + " --format json");
+  ASSERT_EQ(r.exit_code, 0) << Describe(r);
+  const json j = json::parse(r.out);
+  const json& al = j["alignment"];
+  const double rate = al["rate_hz"].get<double>();
+  EXPECT_EQ(rate, 30);
+  const json& path = al["path"];
+  // A: 601 frames at 30 fps, (601 - 1) / 30 s: 601 samples at 30 Hz.
+  ASSERT_EQ(path.size(), 601u);
+  int compared = 0;
+  double sum = 0, last_b = -1;
+  for (std::size_t k = 0; k < path.size(); ++k) {
+    const json& e = path[k];
+    ASSERT_EQ(Keys(e),
+              (std::set<std::string>{"a_time_s", "b_time_s", "distance"}));
+    EXPECT_NEAR(e["a_time_s"].get<double>(), k / rate, 1e-4);
+    const double b = e["b_time_s"].get<double>();
+    EXPECT_GE(b, last_b - 1e-9) << "B's time goes back at sample " << k;
+    last_b = b;
+    if (e["distance"].is_null()) continue;
+    ++compared;
+    sum += e["distance"].get<double>();
+    EXPECT_GE(e["distance"].get<double>(), 0);
+  }
+  EXPECT_GT(compared, 400);
+  // In the middle of the dance B is 1.2x slower: B's time ~ 1.2 A's.
+  EXPECT_NEAR(path[300]["b_time_s"].get<double>(), 1.2 * 10.0, 0.5);
+  // The cost is the mean distance over the path's cells; the per-sample
+  // means average to about the same.
+  EXPECT_NEAR(sum / compared, al["cost"].get<double>(),
+              0.25 * al["cost"].get<double>() + 1e-3);
 }
 
 TEST(CompareOutput, TableCsvAndSvg) {

@@ -1367,7 +1367,7 @@ TEST(Programs, RegressionParseErrorsInTheProgramsVoice) {
        "(kinesphere-query summary --help)\n"},
       {"lst",
        "kinesphere-query: unknown subcommand 'lst' (did you mean "
-       "'list'? one of: list, summary, pose, similar, compare, info, "
+       "'list'? one of: list, summary, pose, similar, compare, curve, info, "
        "pose-of; kinesphere-query --help describes them)\n"},
       {"list --formt json",
        "kinesphere-query: list: unknown option '--formt' (did you mean "

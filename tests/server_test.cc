@@ -163,6 +163,8 @@ TEST(Server, EveryPageAndApiAnswers) {
       {"/api/compare?a=" + id + "&b=" + std::to_string(perfs[1].id),
        "application/json", "\"alignment\""},
       {"/api/performances/" + id + "/svg", "image/svg+xml", "<svg"},
+      {"/api/performances/" + id + "/curve", "application/json",
+       "\"volume_l\""},
       {"/api/keyframes/" + kf + "/similar", "application/json", "\"results\""},
       {"/api/performances/" + id + "/similar", "application/json", "\"score\""},
   };
@@ -200,6 +202,7 @@ TEST(Server, ApiJsonIsTheQueryCommandsJson) {
        "similar " + id + " -n 2 --format json"},
       {"/api/compare?a=" + id + "&b=" + std::to_string(perfs[2].id),
        "compare " + id + " " + std::to_string(perfs[2].id) + " --format json"},
+      {"/api/performances/" + id + "/curve", "curve " + id + " --format json"},
   };
   ExpectTheCommandsJson(*s, db, pairs);
   const testing::CommandResult cli =

@@ -139,6 +139,10 @@ struct Comparison {
   // The warp: warp[k] is the B time (s) of A's time k / rate_hz, for every
   // A sample (continued at slope 1 outside the path, see above).
   std::vector<double> warp;
+  // Beside warp: warp_distance[k] is the mean pose distance of the path
+  // cells pairing A's sample k (the descriptor's units), NaN for a sample
+  // the path leaves out (a still end not compared).
+  std::vector<double> warp_distance;
   // Still ends found (seconds).
   double a_still_lead_s = 0, a_still_tail_s = 0;
   double b_still_lead_s = 0, b_still_tail_s = 0;

@@ -168,7 +168,8 @@ Status RunCompare(const CompareQueryOptions& options, OutputFormat format,
                   std::ostream& out);
 // The JSON document of a comparison (what --format json prints):
 //   {"a": {performance}, "b": {performance},
-//    "alignment": {"cost", "tempo_ratio", "segments": [{"a_from_s",
+//    "alignment": {"cost", "tempo_ratio", "rate_hz", "path": [{"a_time_s",
+//                  "b_time_s", "distance"}, ..], "segments": [{"a_from_s",
 //                  "a_to_s", "b_from_s", "b_to_s", "tempo_ratio"}, ..]},
 //    "pairs": [{"label", "a": {keyframe}, "b": {keyframe} | null,
 //               "b_aligned_time_s", "distance", "volume_a_l",
@@ -179,7 +180,10 @@ Status RunCompare(const CompareQueryOptions& options, OutputFormat format,
 // keyframe: {"id", "frame", "time_s", "kind", "volume_l"}. "cost" is the
 // mean pose distance along the alignment; "tempo_ratio" seconds of B per
 // second of A; an unmatched pair has "label", "b", "distance" and
-// "volume_b_l" null.
+// "volume_b_l" null. "path" has one entry per sample of A at "rate_hz"
+// (k / rate_hz seconds): B's aligned time (Comparison::warp) and the mean
+// pose distance there (warp_distance; null where the alignment leaves the
+// sample out), times and distances to 4 decimals.
 std::string CompareAnswerJson(const PerformanceComparison& comparison);
 // The picture `compare --svg` writes (RenderCompareSvg).
 std::string CompareSvg(const PerformanceComparison& comparison);
@@ -213,6 +217,55 @@ struct InfoOptions {
 //   table: the facts, then the points.
 // Errors: the file's read error (path:line:col), or the catalog's.
 Status RunInfo(const InfoOptions& options, std::ostream& out);
+
+// Exporting a take's volume curve, frame by frame (`kinesphere-query curve`).
+struct CurveOptions {
+  std::string db_path = "kinesphere.db";
+  // A performance of the catalog (an id, a path, or a unique suffix): its
+  // stored curve and raw extrema, no file read. Or, with `file` set
+  // instead, a motion file computed as kinesphere-index would (default
+  // settings; no catalog opened).
+  std::string performance;
+  std::string file;
+  ReadOptions read;  // --unit, --up, --asf of `file`
+  OutputFormat format = OutputFormat::kTable;
+};
+// One take's curve as exported: per frame (0-based) its time, V(t) =
+// S_c * H_b (litres), S_c (m^2), H_b (m), and the raw extrema of V with
+// whether each is a selected key-frame.
+struct CurveExport {
+  bool from_file = false;
+  std::int64_t id = 0;  // the performance (0 for a file)
+  std::string path;
+  double fps = 0;
+  VolumeCurve curve;
+  std::vector<KeyframeRecord> extrema;  // every raw extremum, by frame
+};
+// The export of catalogued performance `p` (its stored curve and
+// extrema). A take whose file no longer reads has none: NotFound, saying
+// so.
+Result<CurveExport> LoadCurveExport(Catalog& catalog,
+                                    const PerformanceRecord& p);
+// The JSON document (what `curve --format json` prints), columns of one
+// value per frame so that pandas' DataFrame(j["curve"]) or R's
+// as.data.frame(fromJSON(f)$curve) is the table:
+//   {"source": "catalog" | "file",
+//    "performance": {"id" (null for a file), "path", "frames", "fps",
+//                    "duration_s"},
+//    "curve": {"frame": [..], "time_s": [..], "volume_l": [..],
+//              "area_m2": [..], "height_m": [..],
+//              "extremum": ["max" | "min" | null, ..],
+//              "keyframe": [true when a selected key-frame, ..],
+//              "keyframe_id": [the extremum's id, or null, ..]}}
+// Two-space indentation, each column's values on one line; time_s with 4
+// decimals, volume_l 3, area_m2 and height_m 4; null where a frame has no
+// volume (fewer than 3 points present).
+std::string CurveJson(const CurveExport& curve);
+// Writes the curve as `format`: JSON (above), CSV (frame,time_s,volume_l,
+// area_m2,height_m,extremum,keyframe,keyframe_id; empty cells where there
+// is no value) or a table. Errors: the catalog's, FindOne's, an unreadable
+// take's (LoadCurveExport), the file's read error.
+Status RunCurve(const CurveOptions& options, std::ostream& out);
 
 // Exporting one key-frame's pose.
 struct PoseOfOptions {

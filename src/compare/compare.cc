@@ -212,15 +212,22 @@ void ReadPath(const DtwPath& path, const DtwSequence& sa, const DtwSequence& sb,
   const int j0 = path.cells.front().second, j1 = path.cells.back().second;
   std::vector<double> sum(n, 0);
   std::vector<int> count(n, 0);
+  c->warp_distance.assign(n, 0);
   double dist = 0;
   c->path.reserve(path.cells.size());
   for (const auto& [i, j] : path.cells) {
     c->path.emplace_back(i / rate_hz, j / rate_hz);
     sum[i] += j;
     ++count[i];
-    dist += L2(&sa.pose[static_cast<std::size_t>(i) * dim],
-               &sb.pose[static_cast<std::size_t>(j) * dim], dim);
+    const double d = L2(&sa.pose[static_cast<std::size_t>(i) * dim],
+                        &sb.pose[static_cast<std::size_t>(j) * dim], dim);
+    c->warp_distance[i] += d;
+    dist += d;
   }
+  for (int i = 0; i < n; ++i)
+    c->warp_distance[i] = count[i] > 0
+                              ? c->warp_distance[i] / count[i]
+                              : std::numeric_limits<double>::quiet_NaN();
   c->cost = dist / path.cells.size();
   int off_diagonal = 0;
   for (std::size_t k = 1; k < path.cells.size(); ++k)

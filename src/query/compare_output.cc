@@ -2,6 +2,7 @@
 // the picture (RunCompare, CompareAnswerJson in query.h).
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -159,11 +160,26 @@ std::string CompareAnswerJson(const PerformanceComparison& pc) {
   json unmatched = json::array();
   for (const CompareKeyframe& k : c.unmatched_b)
     unmatched.push_back(KeyframeJson(k));
+  // The alignment path: B's time and the pose distance for each of A's
+  // samples at rate_hz (distance null where the path leaves A's sample out).
+  const auto rounded = [](double v) {
+    return std::isfinite(v) ? json(std::round(v * 1e4) / 1e4) : json(nullptr);
+  };
+  json path = json::array();
+  for (std::size_t k = 0; k < c.warp.size(); ++k)
+    path.push_back({{"a_time_s", rounded(k / c.rate_hz)},
+                    {"b_time_s", rounded(c.warp[k])},
+                    {"distance",
+                     rounded(k < c.warp_distance.size()
+                                 ? c.warp_distance[k]
+                                 : std::numeric_limits<double>::quiet_NaN())}});
   json doc = {{"a", PerformanceJson(pc.a)},
               {"b", PerformanceJson(pc.b)},
               {"alignment",
                {{"cost", c.cost},
                 {"tempo_ratio", c.tempo_ratio},
+                {"rate_hz", c.rate_hz},
+                {"path", path},
                 {"segments", segments}}},
               {"pairs", pairs},
               {"unmatched_b", unmatched}};

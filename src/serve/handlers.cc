@@ -6,6 +6,7 @@
 //   /performances/#                ServeSummaryPage   SummaryOf
 //   /api/performances/#            ServeSummaryApi    SummaryOf
 //   /api/performances/#/svg        ServeSummarySvg    SummaryOf
+//   /api/performances/#/curve      ServeCurveApi      LoadCurveExport
 //   /keyframes/#/similar           ServePosePage      PosesLike
 //   /api/keyframes/#/similar       ServePoseApi       PosesLike
 //   /performances/#/similar        ServeSimilarPage   PerformancesLike
@@ -303,6 +304,24 @@ HttpResponse ServeSummarySvg(RouteContext& c) {
   return Reply(SummarySvg(v.value->summary, f->drawn), kSvg);
 }
 
+// The take's curve, frame by frame: `kinesphere-query curve ID --format
+// json` byte for byte. Its size grows with the take (about 60 bytes a
+// frame): at most max_curve_frames frames.
+HttpResponse ServeCurveApi(RouteContext& c) {
+  Result<PerformanceRecord> p = c.catalog.GetWithoutCounts(c.id);
+  if (!p.ok()) return Fail(c, p.status());
+  if (p->frames > c.settings.max_curve_frames)
+    return ErrorResponse(c.request, 413,
+                         p->path + " has " + std::to_string(p->frames) +
+                             " frames; the server exports curves of at most " +
+                             std::to_string(c.settings.max_curve_frames) +
+                             " frames: use kinesphere-query curve " +
+                             std::to_string(c.id) + " --format json");
+  Result<CurveExport> curve = LoadCurveExport(c.catalog, *p);
+  if (!curve.ok()) return Fail(c, curve.status());
+  return Reply(CurveJson(*curve), kJson);
+}
+
 HttpResponse ServePosePage(RouteContext& c) {
   Outcome<PoseQueryOptions> o = PoseOptionsOf(c);
   if (!o.ok()) return Fail(c, o);
@@ -394,6 +413,8 @@ constexpr Route kRoutes[] = {
      &ServeSummaryApi},
     {"/api/performances/#/svg", "performance", "max all", Work::kCheap,
      &ServeSummarySvg},
+    {"/api/performances/#/curve", "performance", "", Work::kCheap,
+     &ServeCurveApi},
     {"/keyframes/#/similar", "key-frame", "n mirror exclude_self where tag",
      Work::kCheap, &ServePosePage},
     {"/api/keyframes/#/similar", "key-frame", "n mirror exclude_self where tag",

@@ -34,6 +34,9 @@ struct ServeSettings {
   std::int64_t max_compare_frames = 200000;
   // The most figures one picture draws (?max=0 asks for all: this many).
   int max_figures = 1000;
+  // /api/performances/ID/curve answers takes of at most this many frames
+  // (about 60 bytes of JSON a frame: 30 MB at the bound).
+  std::int64_t max_curve_frames = 500000;
   std::function<void()> after_pose_search;  // ServeOptions' (tests)
 };
 
