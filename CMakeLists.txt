@@ -108,7 +108,22 @@ target_link_libraries(kinesphere_app PUBLIC kinesphere
 # The web server: only it links libmicrohttpd. Not installed.
 file(GLOB KINESPHERE_SERVE_SOURCES CONFIGURE_DEPENDS
      ${PROJECT_SOURCE_DIR}/src/serve/*.cc)
-add_library(kinesphere_serve STATIC ${KINESPHERE_SERVE_SOURCES})
+# Its scripts, compiled in (src/serve/static/*, served under /static/).
+file(GLOB KINESPHERE_STATIC_FILES CONFIGURE_DEPENDS
+     ${PROJECT_SOURCE_DIR}/src/serve/static/*)
+list(SORT KINESPHERE_STATIC_FILES)
+set(KINESPHERE_STATIC_CC ${PROJECT_BINARY_DIR}/generated/static_files.cc)
+string(REPLACE ";" "|" KINESPHERE_STATIC_FILE_LIST "${KINESPHERE_STATIC_FILES}")
+add_custom_command(
+  OUTPUT ${KINESPHERE_STATIC_CC}
+  COMMAND ${CMAKE_COMMAND} -DOUT=${KINESPHERE_STATIC_CC}
+          "-DFILES=${KINESPHERE_STATIC_FILE_LIST}"
+          -P ${PROJECT_SOURCE_DIR}/cmake/embed_static.cmake
+  DEPENDS ${KINESPHERE_STATIC_FILES} ${PROJECT_SOURCE_DIR}/cmake/embed_static.cmake
+  COMMENT "Embedding src/serve/static/*"
+  VERBATIM)
+add_library(kinesphere_serve STATIC ${KINESPHERE_SERVE_SOURCES}
+            ${KINESPHERE_STATIC_CC})
 target_compile_options(kinesphere_serve PRIVATE -Wall -Wextra)
 target_include_directories(kinesphere_serve PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(kinesphere_serve PUBLIC kinesphere_app

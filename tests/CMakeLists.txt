@@ -20,8 +20,8 @@ foreach(src IN LISTS KINESPHERE_TEST_SOURCES)
   target_link_libraries(${name} PRIVATE kinesphere_test_support GTest::gtest_main
                         nlohmann_json::nlohmann_json SQLite::SQLite3)
   target_include_directories(${name} PRIVATE ${FLANN_INCLUDE_DIR})
-  # The server's tests (server_test, pages_test, serve_*_test).
-  if(name MATCHES "^(server|pages|serve_.+)_test$")
+  # The server's tests (server_test, pages_test, serve_*_test, motion_data_test, player_test).
+  if(name MATCHES "^(server|pages|serve_.+|motion_data|player)_test$")
     target_link_libraries(${name} PRIVATE kinesphere_serve)
   endif()
   if(name STREQUAL "cli_errors_test")

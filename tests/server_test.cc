@@ -114,6 +114,14 @@ Got Get(const Server& s, const std::string& target,
   return g;
 }
 
+// A page without the one script it may hold, the server's own player
+// (issue 23: `<script src="../static/player.js" defer></script>`).
+std::string WithoutOwnScript(const std::string& html) {
+  static const std::regex own(
+      "<script src=\"(\\.\\./)*static/player\\.js\" defer></script>");
+  return std::regex_replace(html, own, "");
+}
+
 // An API target and the kinesphere-query arguments (after --db) whose
 // output it must equal, byte for byte.
 struct ApiAndCommand {
@@ -298,7 +306,8 @@ TEST(Server, AFileNamedLikeAScriptShowsAsText) {
            "/compare?a=" + id + "&b=" + id}) {
     const Got g = Get(*s, target);
     ASSERT_EQ(g.status, 200) << target << ": " << g.body;
-    EXPECT_EQ(g.body.find("<script"), std::string::npos) << target;
+    EXPECT_EQ(WithoutOwnScript(g.body).find("<script"), std::string::npos)
+        << target;
     EXPECT_NE(g.body.find("&lt;script&gt;alert(1)&lt;/script&gt;.bvh"),
               std::string::npos)
         << target;
@@ -561,7 +570,10 @@ std::vector<std::string> Links(const std::string& html) {
 }
 
 // `href` as the browser resolves it on the page at `target`.
-std::string Resolve(const std::string& target, const std::string& href) {
+std::string Resolve(const std::string& target, const std::string& raw) {
+  // A fragment ("#t=1.5", a moment of the player) names the same page.
+  const std::string href = raw.substr(0, raw.find('#'));
+  if (href.empty()) return target;
   const std::string path = target.substr(0, target.find('?'));
   if (!href.empty() && href[0] == '?') return path + href;
   std::string joined = !href.empty() && href[0] == '/'
@@ -1033,8 +1045,10 @@ TEST(Server, HostileManifestTextStaysTextOnEveryPage) {
     ++pages;
     EXPECT_EQ(g.status, 200) << t;
     if (g.type.rfind("text/html", 0) != 0) return;
-    for (const char* bad : {"<meta http-equiv", "<base", "<img", "<script"})
+    for (const char* bad : {"<meta http-equiv", "<base", "<img"})
       EXPECT_EQ(g.body.find(bad), std::string::npos) << t << ": " << bad;
+    EXPECT_EQ(WithoutOwnScript(g.body).find("<script"), std::string::npos)
+        << t << ": <script";
   });
   EXPECT_GT(pages, 10);
   const testing::HttpReply r = testing::HttpGet(s->port(), "/");

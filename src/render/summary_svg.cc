@@ -502,8 +502,9 @@ std::vector<Box> WriteMarkers(Page& page,
                   static_cast<long long>(k.id), ExtremumKindName(k.kind).data(),
                   k.frame, k.time_s, k.volume_l);
     s << "<polygon class=\"kf-marker " << (is_max ? "max" : "min")
-      << "\" points=\"" << Triangle(x, base, k.kind) << "\" fill=\""
-      << KindColour(k.kind) << "\"><title>" << tip << "</title></polygon>\n";
+      << "\" data-frame=\"" << k.frame << "\" points=\""
+      << Triangle(x, base, k.kind) << "\" fill=\"" << KindColour(k.kind)
+      << "\"><title>" << tip << "</title></polygon>\n";
   }
   return marker_boxes;
 }
@@ -713,8 +714,8 @@ void WriteFigures(Page& page, const SummaryPicture& p, const FigureGrid& g,
                   i + 1, static_cast<long long>(k.id),
                   ExtremumKindName(k.kind).data(), k.frame, k.time_s,
                   k.volume_l, k.area_m2, k.height_m);
-    s << "<g class=\"figure " << ExtremumKindName(k.kind) << "\">\n<title>"
-      << tip << "</title>\n"
+    s << "<g class=\"figure " << ExtremumKindName(k.kind) << "\" data-frame=\""
+      << k.frame << "\">\n<title>" << tip << "</title>\n"
       << "<rect x=\"" << SvgNum(x0) << "\" y=\"" << SvgNum(y0) << "\" width=\""
       << SvgNum(cell_w) << "\" height=\"" << SvgNum(cell_h)
       << "\" rx=\"4\" fill=\"#fafafa\" stroke=\"#e8e8e8\"/>\n";

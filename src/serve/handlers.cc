@@ -7,6 +7,7 @@
 //   /api/performances/#            ServeSummaryApi    SummaryOf
 //   /api/performances/#/svg        ServeSummarySvg    SummaryOf
 //   /api/performances/#/curve      ServeCurveApi      LoadCurveExport
+//   /api/performances/#/motion     ServeMotionApi     EncodeMotion
 //   /keyframes/#/similar           ServePosePage      PosesLike
 //   /api/keyframes/#/similar       ServePoseApi       PosesLike
 //   /performances/#/similar        ServeSimilarPage   PerformancesLike
@@ -19,8 +20,10 @@
 #include <optional>
 
 #include "kinesphere/compare.h"
+#include "kinesphere/descriptor.h"
 #include "kinesphere/query.h"
 #include "kinesphere/summary_svg.h"
+#include "kinesphere/take.h"
 #include "serve/archive.h"
 #include "util/json_writer.h"
 
@@ -273,9 +276,20 @@ HttpResponse ServeSummaryPage(RouteContext& c) {
                               : SummarySvg(v.value->summary, f->drawn);
   f->drawn =
       std::min(f->drawn, v.value->summary.performance.selected_keyframes);
-  return Reply(
-      PerformancePage(c.page, v.value->summary, v.value->search, svg, *f),
-      kHtml);
+  const PerformanceRecord& p = v.value->summary.performance;
+  PlayerView player;
+  player.shown = !p.unreadable() && p.frames > 0 &&
+                 p.frames <= c.settings.max_compare_frames;
+  // The take's own rate when its motion fits the budget, else a lower one.
+  const int points = std::max(p.points, kCanonicalJointCount);
+  const std::size_t full = MotionBytesAtLeast(p.frames, points, 0) +
+                           4 * 16 * static_cast<std::size_t>(p.frames);
+  if (full > c.settings.max_motion_bytes)
+    player.fps = std::max(
+        1, static_cast<int>(p.fps * c.settings.max_motion_bytes / full));
+  return Reply(PerformancePage(c.page, v.value->summary, v.value->search, svg,
+                               *f, player),
+               kHtml);
 }
 
 HttpResponse ServeSummaryApi(RouteContext& c) {
@@ -320,6 +334,67 @@ HttpResponse ServeCurveApi(RouteContext& c) {
   Result<CurveExport> curve = LoadCurveExport(c.catalog, *p);
   if (!curve.ok()) return Fail(c, curve.status());
   return Reply(CurveJson(*curve), kJson);
+}
+
+// The take's body for the player (serve/motion_data.h): read from its
+// file (a gone or changed file is said; the page's key-frame figures come
+// from the catalog and still show), at ?fps= (default the take's), the
+// canonical body or ?points=file the file's own points; cached.
+HttpResponse ServeMotionApi(RouteContext& c) {
+  Result<int> fps = IntParam(c.params, "fps", 0, 1, 100000);
+  if (!fps.ok()) return Fail(c, fps.status());
+  const std::string points = c.params.Value("points");
+  if (!points.empty() && points != "body" && points != "file")
+    return Fail(c, Status::InvalidArgument(
+                       "points must be body (the canonical body, the "
+                       "default) or file (the file's own points)"));
+  Result<PerformanceRecord> p = c.catalog.GetWithoutCounts(c.id);
+  if (!p.ok()) return Fail(c, p.status());
+  if (p->unreadable())
+    return ErrorResponse(c.request, 404,
+                         p->path + ": the file no longer reads (since " +
+                             p->unreadable_since + ": " + p->unreadable_reason +
+                             "), so its motion cannot be played");
+  MotionRequest r;
+  r.fps = *fps;
+  r.file_points = points == "file";
+  const MotionSampling at = SamplingOf(p->frames, p->fps, r);
+  const int sent = std::max(p->points, kCanonicalJointCount);
+  const std::size_t least = MotionBytesAtLeast(at.samples, sent, 0);
+  if (p->frames > c.settings.max_compare_frames ||
+      least > c.settings.max_motion_bytes)
+    return ErrorResponse(
+        c.request, 413,
+        p->path + " has " + std::to_string(p->frames) +
+            " frames; the server plays takes of at most " +
+            std::to_string(c.settings.max_compare_frames) +
+            " frames (it reads the whole file) and sends at most " +
+            std::to_string(c.settings.max_motion_bytes) +
+            " bytes of motion (ask a lower ?fps=)");
+  const std::string key = p->path + '\n' + p->content_hash + '\n' + p->unit +
+                          p->unit_source + p->up + p->up_source + '\n' +
+                          std::to_string(at.rate) + points;
+  std::shared_ptr<const std::string> bytes = c.motion_cache->Get(key);
+  if (bytes == nullptr) {
+    Result<Motion> m = RereadTake(*p);
+    if (!m.ok())
+      return ErrorResponse(
+          c.request, m.status().code() == Status::Code::kNotFound ? 404 : 409,
+          m.status().message() +
+              "; the key-frame figures on the performance's page are kept "
+              "in the catalog and still show");
+    Result<VolumeCurve> curve = c.catalog.Curve(p->id);
+    if (!curve.ok()) return Fail(c, curve.status());
+    Result<std::string> enc =
+        EncodeMotion(*m, curve->volume_l, r, c.settings.max_motion_bytes);
+    if (!enc.ok())
+      return ErrorResponse(
+          c.request, 413,
+          p->path + ": " + enc.status().message() + " (ask a lower ?fps=)");
+    bytes = std::make_shared<const std::string>(std::move(enc).value());
+    c.motion_cache->Put(key, bytes);
+  }
+  return Reply(*bytes, "application/octet-stream");
 }
 
 HttpResponse ServePosePage(RouteContext& c) {
@@ -415,6 +490,8 @@ constexpr Route kRoutes[] = {
      &ServeSummarySvg},
     {"/api/performances/#/curve", "performance", "", Work::kCheap,
      &ServeCurveApi},
+    {"/api/performances/#/motion", "performance", "fps points", Work::kHeavy,
+     &ServeMotionApi},
     {"/keyframes/#/similar", "key-frame", "n mirror exclude_self where tag",
      Work::kCheap, &ServePosePage},
     {"/api/keyframes/#/similar", "key-frame", "n mirror exclude_self where tag",
@@ -477,12 +554,15 @@ void AddCommonHeaders(HttpResponse* r) {
   r->headers.emplace_back("X-Content-Type-Options", "nosniff");
   r->headers.emplace_back("Cache-Control", "no-store");
   r->headers.emplace_back("Referrer-Policy", "no-referrer");
-  // No script runs on these pages, whatever a string in them says, and no
-  // injected <base> or form can send them elsewhere.
+  // No script runs on these pages but the server's own files (no inline
+  // script, whatever a string in them says; src/serve/static/), which may
+  // fetch from the server only; no injected <base> or form can send them
+  // elsewhere.
   r->headers.emplace_back(
       "Content-Security-Policy",
-      "default-src 'none'; style-src 'unsafe-inline'; img-src 'self'; "
-      "form-action 'self'; frame-ancestors 'none'; base-uri 'none'");
+      "default-src 'none'; script-src 'self'; connect-src 'self'; "
+      "style-src 'unsafe-inline'; img-src 'self'; form-action 'self'; "
+      "frame-ancestors 'none'; base-uri 'none'");
 }
 
 HttpResponse ErrorResponse(const HttpRequest& req, int status,

@@ -17,6 +17,7 @@
 #include "kinesphere/pose_search.h"
 #include "kinesphere/status.h"
 #include "serve/http_server.h"
+#include "serve/motion_data.h"
 #include "serve/pages.h"
 #include "serve/params.h"
 
@@ -37,6 +38,10 @@ struct ServeSettings {
   // /api/performances/ID/curve answers takes of at most this many frames
   // (about 60 bytes of JSON a frame: 30 MB at the bound).
   std::int64_t max_curve_frames = 500000;
+  // /api/performances/ID/motion reads the take's file (at most
+  // max_compare_frames frames, as a comparison) and sends at most this
+  // many bytes (a 10-minute take at 120 fps is about 11 MB).
+  std::size_t max_motion_bytes = 32u << 20;
   std::function<void()> after_pose_search;  // ServeOptions' (tests)
 };
 
@@ -48,6 +53,7 @@ struct RouteContext {
   const ServeSettings& settings;
   PoseIndexCache* cache = nullptr;
   Catalog& catalog;
+  MotionCache* motion_cache = nullptr;  // the motion API's answers
 };
 
 struct Route {

@@ -44,6 +44,27 @@ dl.metadata { display: grid; grid-template-columns: max-content auto;
               gap: 0.15em 1em; margin: 0.6em 0; }
 dl.metadata dt { color: #555; }
 dl.metadata dd { margin: 0; }
+.player { max-width: 880px; margin: 0.8em 0; }
+.player .stage { position: relative; border: 1px solid #e4e4e4;
+                 border-radius: 4px; background: #fcfcfc; }
+.player canvas { display: block; width: 100%; height: auto; }
+.player .body-view { cursor: grab; touch-action: none; }
+.player .readout { position: absolute; left: 10px; top: 8px; color: #333;
+                   font-variant-numeric: tabular-nums; }
+.player .player-message { position: absolute; left: 10px; bottom: 4px;
+                          margin: 0; }
+.player .controls { display: flex; flex-wrap: wrap; align-items: center;
+                    gap: 6px; margin: 6px 0; }
+.player .controls .scrubber { flex: 1; min-width: 200px; }
+.player .clock { font-variant-numeric: tabular-nums; min-width: 10em; }
+.player .views button { margin-left: 2px; }
+.player .curve { position: relative; border: 1px solid #e4e4e4;
+                 border-radius: 4px; cursor: pointer; }
+.player .cursor { position: absolute; top: 0; bottom: 0; width: 2px;
+                  margin-left: -1px; background: #e0621b;
+                  pointer-events: none; }
+.player-help { font-size: 0.85em; }
+.picture [data-frame] { cursor: pointer; }
 )";
 
 // The archive's address from the page.
@@ -203,9 +224,40 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
   return s.str();
 }
 
+namespace {
+
+// The player's element: what player.js needs in its data- attributes, and
+// what the page says without script.
+std::string PlayerSection(const PageContext& c, const PerformanceSummary& sum,
+                          const PlayerView& player) {
+  const PerformanceRecord& p = sum.performance;
+  std::ostringstream s;
+  s << "<section id=\"player\" class=\"player\" data-motion=\"" << c.root
+    << "api/performances/" << p.id << "/motion";
+  if (player.fps > 0) s << "?fps=" << player.fps;
+  s << "\" data-fps=\"" << FpsText(p.fps) << "\" data-frames=\"" << p.frames
+    << "\" data-frame=\"0\" data-keyframes=\"";
+  bool first = true;
+  for (const KeyframeRecord& k : sum.keyframes) {
+    if (!k.selected) continue;
+    s << (first ? "" : " ") << k.frame << ':' << ExtremumKindName(k.kind);
+    first = false;
+  }
+  s << "\"><p class=\"facts\">The player needs JavaScript; the key-frames "
+       "are drawn below.</p></section>\n<p class=\"facts player-help\">Drag "
+       "the figure to turn it. Keys: space plays and pauses, \xE2\x86\x90 "
+       "\xE2\x86\x92 step one frame, [ and ] go to the previous and next "
+       "key-frame; a click on the curve, a marker or a figure goes there. "
+       "Link a moment with #t=SECONDS (and &amp;play).</p>\n<script src=\""
+    << c.root << "static/player.js\" defer></script>\n";
+  return s.str();
+}
+
+}  // namespace
+
 std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
                             const Searchability& search, const std::string& svg,
-                            const Figures& f) {
+                            const Figures& f, const PlayerView& player) {
   const PerformanceRecord& p = sum.performance;
   std::ostringstream s;
   const std::string id = std::to_string(p.id);
@@ -265,6 +317,7 @@ std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
       s << "<p class=\"note\">" << f.drawn << " of the " << p.selected_keyframes
         << " key-frames drawn: the server draws at most " << f.cap
         << " (kinesphere-query summary --svg --max 0 draws them all)</p>\n";
+    if (player.shown) s << PlayerSection(c, sum, player);
     // The SVG document without its XML declaration, inline.
     const std::size_t at = svg.find("<svg");
     s << "<div class=\"picture\">\n"
@@ -278,8 +331,9 @@ std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
        "(L)</th><th></th></tr></thead>\n<tbody>\n";
   for (const KeyframeRecord& k : sum.keyframes) {
     s << "<tr class=\"keyframe\"><td class=\"num\">" << k.id
-      << "</td><td class=\"num\">" << k.frame << "</td><td class=\"num\">"
-      << Fixed(k.time_s, 3) << "</td><td>" << ExtremumKindName(k.kind)
+      << "</td><td class=\"num\">" << k.frame
+      << "</td><td class=\"num\"><a href=\"#t=" << Fixed(k.time_s, 3) << "\">"
+      << Fixed(k.time_s, 3) << "</a></td><td>" << ExtremumKindName(k.kind)
       << "</td><td class=\"num\">" << Fixed(k.volume_l, 1)
       << "</td><td class=\"num\">" << Fixed(k.area_m2, 3)
       << "</td><td class=\"num\">" << Fixed(k.height_m, 3)

@@ -56,10 +56,18 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
 struct Figures {
   int asked = 24, drawn = 24, cap = 1000;
 };
+// The player (src/serve/static/player.js) over the picture: shown for a
+// take that reads, playing /api/performances/ID/motion at ?fps=`fps` (0:
+// the take's own rate).
+struct PlayerView {
+  bool shown = false;
+  int fps = 0;
+};
 std::string PerformancePage(const PageContext& c,
                             const PerformanceSummary& summary,
                             const Searchability& search, const std::string& svg,
-                            const Figures& figures);
+                            const Figures& figures,
+                            const PlayerView& player = {});
 
 // One result of a pose query with its figure (RenderFigureSvg).
 struct PoseResultView {

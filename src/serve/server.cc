@@ -21,6 +21,7 @@
 #include "serve/handlers.h"
 #include "serve/http_server.h"
 #include "serve/params.h"
+#include "serve/static_files.h"
 
 namespace kinesphere {
 
@@ -39,6 +40,8 @@ struct Server::Impl : public internal::HttpHandler {
   internal::Access access;
   internal::CatalogPool pool;
   PoseIndexCache cache;
+  // The motion API's answers: a take read again costs tens of ms.
+  internal::MotionCache motion_cache{128u << 20};
   std::string url;
   std::mutex log_mu;
   std::unique_ptr<internal::HttpServer> http;
@@ -104,6 +107,14 @@ Work Server::Impl::Classify(const HttpRequest& r, HttpResponse* now) {
            "the token as 'Authorization: Bearer TOKEN'");
     now->headers.emplace_back("WWW-Authenticate",
                               "Bearer realm=\"kinesphere\"");
+    return Work::kAnswered;
+  }
+  if (const internal::StaticFile* f = internal::FindStaticFile(r.path)) {
+    if (!r.query.empty())
+      return refuse(400, Shown(r.path) + " takes no parameters");
+    now->content_type = "text/javascript; charset=utf-8";
+    now->body = std::string(f->text);
+    internal::AddCommonHeaders(now);
     return Work::kAnswered;
   }
   std::string_view id;
@@ -178,8 +189,8 @@ HttpResponse Server::Impl::Serve(const HttpRequest& r) {
     return internal::ErrorResponse(r, 503,
                                    "the server cannot read the catalog now: " +
                                        snapshot.status().message());
-  internal::RouteContext c{r,        params, id, {internal::RootOf(r.path)},
-                           settings, &cache, cat};
+  internal::RouteContext c{r,        params, id,  {internal::RootOf(r.path)},
+                           settings, &cache, cat, &motion_cache};
   return route->serve(c);
 }
 
