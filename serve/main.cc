@@ -4,6 +4,8 @@
 // or an address that cannot be bound (the message says which). While it
 // serves it does not exit; stop it with Ctrl-C (it writes nothing, so there
 // is nothing to lose).
+#include <malloc.h>
+
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <iostream>
@@ -45,9 +47,12 @@ void Describe(CLI::App& app) {
       "JSON (the documents of kinesphere-query ... --format json):\n"
       "/api/performances, /api/performances/ID, /api/performances/ID/svg,\n"
       "/api/keyframes/ID/similar?n=&mirror=&exclude_self=,\n"
-      "/api/performances/ID/similar?n=, /api/compare?a=&b=. The list and the\n"
-      "similar answers take where=KEY=VALUE, where=KEY~TEXT and tag=TAG\n"
-      "(repeatable), as --where and --tag: /api/performances?tag=solo.\n"
+      "/api/performances/ID/similar?n=, /api/compare?a=&b=,\n"
+      "/api/performances/ID/curve (curve ID). The player's data:\n"
+      "/api/performances/ID/motion?fps=&points= (binary, see the README).\n"
+      "The list and the similar answers take where=KEY=VALUE,\n"
+      "where=KEY~TEXT and tag=TAG (repeatable), as --where and --tag:\n"
+      "/api/performances?tag=solo.\n"
       "A parameter a page does not take is an error (400) naming it.\n\n"
       "Bounds: a connection silent for 5 s is closed, a request's head must "
       "arrive within 10 s and fit in 16 KiB, at most --per-client "
@@ -113,8 +118,8 @@ void AddOptions(CLI::App& app, kinesphere::ServeOptions* o, bool* quiet) {
       ->check(kinesphere::cli::WholeNumber(1, 100000))
       ->capture_default_str();
   app.add_option("--max-compare-frames", o->max_compare_frames,
-                 "comparisons: takes of at most this many frames (each is "
-                 "read again from its file)")
+                 "comparisons and the player's motion: takes of at most "
+                 "this many frames (each is read again from its file)")
       ->check(kinesphere::cli::WholeNumber(2, 1000000000))
       ->capture_default_str();
   app.add_flag("-q,--quiet", *quiet,
@@ -125,6 +130,15 @@ void AddOptions(CLI::App& app, kinesphere::ServeOptions* o, bool* quiet) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // A request that reads a take again (the player's motion, a comparison)
+  // allocates and frees its buffers (the file's bytes, the positions, the
+  // answer: tens of megabytes) once per request; kept in the heap rather
+  // than mmap'ed and unmapped each time, the next such request reuses the
+  // pages instead of faulting them in anew (as kinesphere-index does).
+#ifdef M_MMAP_THRESHOLD
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
   CLI::App app{"", "kinesphere-serve"};
   Describe(app);
   kinesphere::ServeOptions o;

@@ -275,6 +275,35 @@ TEST(Player, InChromiumTheFrameShownAtATimeIsTheApis) {
   }
 }
 
+// Issue 23 §2: on the compare page both takes play, B's frame following
+// A's through the alignment (the compare API's path).
+TEST(Player, InChromiumTheComparedTakeFollowsTheAlignment) {
+  SKIP_WITHOUT_CHROMIUM();
+  PlayerArchive a;
+  auto s = Start(a.db);
+  ASSERT_NE(s, nullptr);
+  const std::string ids = "a=" + std::to_string(a.takes[0].id) +
+                          "&b=" + std::to_string(a.takes[1].id);
+  const testing::HttpReply api =
+      testing::HttpGet(s->port(), "/api/compare?" + ids);
+  ASSERT_EQ(api.status, 200) << api.body;
+  const json path = json::parse(api.body)["alignment"]["path"];
+  std::string err;
+  const Browser b =
+      LoadWithVirtualTime("http://127.0.0.1:" + std::to_string(s->port()) +
+                              "/compare?" + ids + "#t=5",
+                          1500, &err);
+  ASSERT_FALSE(b.dom.empty()) << err;
+  EXPECT_TRUE(ConsoleLines(b.log).empty()) << ConsoleLines(b.log).front();
+  const std::string player = "section id=\"player\"";
+  EXPECT_EQ(Attr(b.dom, player, "data-frame"), "300");
+  // A's sample 150 (5 s at 30 Hz): B's aligned time, at B's 60 fps.
+  const double tb = path[150]["b_time_s"].get<double>();
+  const int want = static_cast<int>(std::lround(tb * 60));
+  const int got = std::stoi("0" + Attr(b.dom, player, "data-frame-b"));
+  EXPECT_NEAR(got, want, 1) << "B at " << tb << " s";
+}
+
 // Chromium driven through its DevTools protocol on a pipe
 // (--remote-debugging-pipe: it reads commands on fd 3 and writes on fd 4,
 // each message JSON ended by a NUL byte).

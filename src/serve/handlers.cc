@@ -265,6 +265,24 @@ Result<Figures> FiguresParam(const RouteContext& c) {
   return f;
 }
 
+// Whether the player is offered for `p`: its file read when last indexed,
+// and it is short enough to be read whole.
+bool Playable(const RouteContext& c, const PerformanceRecord& p) {
+  return !p.unreadable() && p.frames > 0 &&
+         p.frames <= c.settings.max_compare_frames;
+}
+// The ?fps= the player asks for `p`: 0 (the take's own rate) when its
+// motion fits the budget, else a lower rate that does (hulls of up to 16
+// vertices counted).
+int PlayerFps(const RouteContext& c, const PerformanceRecord& p) {
+  const int points = std::max(p.points, kCanonicalJointCount);
+  const std::size_t full = MotionBytesAtLeast(p.frames, points, 0) +
+                           4 * 16 * static_cast<std::size_t>(p.frames);
+  if (full <= c.settings.max_motion_bytes) return 0;
+  return std::max(1,
+                  static_cast<int>(p.fps * c.settings.max_motion_bytes / full));
+}
+
 HttpResponse ServeSummaryPage(RouteContext& c) {
   Result<Figures> f = FiguresParam(c);
   if (!f.ok()) return Fail(c, f.status());
@@ -278,15 +296,8 @@ HttpResponse ServeSummaryPage(RouteContext& c) {
       std::min(f->drawn, v.value->summary.performance.selected_keyframes);
   const PerformanceRecord& p = v.value->summary.performance;
   PlayerView player;
-  player.shown = !p.unreadable() && p.frames > 0 &&
-                 p.frames <= c.settings.max_compare_frames;
-  // The take's own rate when its motion fits the budget, else a lower one.
-  const int points = std::max(p.points, kCanonicalJointCount);
-  const std::size_t full = MotionBytesAtLeast(p.frames, points, 0) +
-                           4 * 16 * static_cast<std::size_t>(p.frames);
-  if (full > c.settings.max_motion_bytes)
-    player.fps = std::max(
-        1, static_cast<int>(p.fps * c.settings.max_motion_bytes / full));
+  player.shown = Playable(c, p);
+  player.fps = PlayerFps(c, p);
   return Reply(PerformancePage(c.page, v.value->summary, v.value->search, svg,
                                *f, player),
                kHtml);
@@ -394,7 +405,9 @@ HttpResponse ServeMotionApi(RouteContext& c) {
     bytes = std::make_shared<const std::string>(std::move(enc).value());
     c.motion_cache->Put(key, bytes);
   }
-  return Reply(*bytes, "application/octet-stream");
+  HttpResponse res = Reply(std::string(), "application/octet-stream");
+  res.shared_body = std::move(bytes);
+  return res;
 }
 
 HttpResponse ServePosePage(RouteContext& c) {
@@ -467,7 +480,12 @@ HttpResponse ServeComparePage(RouteContext& c) {
   }
   Outcome<PerformanceComparison> pc = ComparisonOf(c, *ids.value);
   if (!pc.ok()) return Fail(c, pc);
-  return Reply(ComparePage(c.page, *pc.value, CompareSvg(*pc.value)), kHtml);
+  ComparePlayerView player;
+  player.shown = Playable(c, pc.value->a) && Playable(c, pc.value->b);
+  player.fps_a = PlayerFps(c, pc.value->a);
+  player.fps_b = PlayerFps(c, pc.value->b);
+  return Reply(ComparePage(c.page, *pc.value, CompareSvg(*pc.value), player),
+               kHtml);
 }
 
 HttpResponse ServeCompareApi(RouteContext& c) {

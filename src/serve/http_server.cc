@@ -149,7 +149,9 @@ std::string AddressText(const sockaddr* a) {
   return buf;
 }
 
-void FreeString(void* cls) { delete static_cast<std::string*>(cls); }
+void FreeString(void* cls) {
+  delete static_cast<std::shared_ptr<const std::string>*>(cls);
+}
 
 // libmicrohttpd's own messages (a refused connection, a closed socket) are
 // not the operator's business: the request log says what happened.
@@ -369,11 +371,15 @@ struct HttpServer::Impl {
   }
 
   MHD_Result Queue(Conn* c, MHD_Connection* mc, HttpResponse r) {
-    auto body = std::make_unique<std::string>(std::move(r.body));
+    // The response owns the bytes (a string, or a share of a cached one).
+    auto body = std::make_unique<std::shared_ptr<const std::string>>(
+        r.shared_body ? std::move(r.shared_body)
+                      : std::make_shared<const std::string>(std::move(r.body)));
+    const std::string& bytes = **body;
     MHD_Response* res = MHD_create_response_from_buffer_with_free_callback_cls(
-        body->size(), body->data(), &FreeString, body.get());
+        bytes.size(), const_cast<char*>(bytes.data()), &FreeString, body.get());
     if (res == nullptr) return MHD_NO;
-    const std::size_t size = body->size();
+    const std::size_t size = bytes.size();
     body.release();  // the response owns it now
     if (!r.content_type.empty())
       MHD_add_response_header(res, "Content-Type", r.content_type.c_str());

@@ -58,6 +58,9 @@ struct HttpResponse {
   int status = 200;
   std::string content_type;
   std::string body;
+  // Instead of `body` when set: an answer shared with a cache, sent without
+  // a copy (held until it is sent).
+  std::shared_ptr<const std::string> shared_body;
   std::vector<std::pair<std::string, std::string>> headers;
 };
 

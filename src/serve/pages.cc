@@ -244,7 +244,9 @@ std::string PlayerSection(const PageContext& c, const PerformanceSummary& sum,
     first = false;
   }
   s << "\"><p class=\"facts\">The player needs JavaScript; the key-frames "
-       "are drawn below.</p></section>\n<p class=\"facts player-help\">Drag "
+       "are drawn below.</p></section>\n<p class=\"facts player-help\">Left "
+       "limbs blue, right limbs orange, the head yellow; the shaded polygon "
+       "is the floor hull S_c, the bar the height H_b. Drag "
        "the figure to turn it. Keys: space plays and pauses, \xE2\x86\x90 "
        "\xE2\x86\x92 step one frame, [ and ] go to the previous and next "
        "key-frame; a click on the curve, a marker or a figure goes there. "
@@ -445,8 +447,56 @@ std::string PerformanceSimilarPage(const PageContext& c, const SimilarAnswer& a,
   return s.str();
 }
 
+namespace {
+
+// Both takes side by side in the player, B driven through the alignment
+// (its warp: B's time per sample of A at the comparison's rate).
+std::string ComparePlayerSection(const PageContext& c,
+                                 const PerformanceComparison& pc,
+                                 const ComparePlayerView& player) {
+  const Comparison& cmp = pc.comparison;
+  std::ostringstream s;
+  const auto motion = [&](std::int64_t id, int fps) {
+    std::string u =
+        c.root + "api/performances/" + std::to_string(id) + "/motion";
+    if (fps > 0) u += "?fps=" + std::to_string(fps);
+    return u;
+  };
+  s << "<section id=\"player\" class=\"player compare\" data-motion=\""
+    << motion(pc.a.id, player.fps_a) << "\" data-motion-b=\""
+    << motion(pc.b.id, player.fps_b) << "\" data-fps=\"" << FpsText(pc.a.fps)
+    << "\" data-frames=\"" << pc.a.frames << "\" data-fps-b=\""
+    << FpsText(pc.b.fps) << "\" data-frame=\"0\" data-frame-b=\"0\" "
+    << "data-keyframes=\"";
+  bool first = true;
+  for (const KeyframeRecord& k : pc.keyframes_a) {
+    s << (first ? "" : " ") << k.frame << ':' << ExtremumKindName(k.kind);
+    first = false;
+  }
+  s << "\" data-pairs=\"";
+  first = true;
+  for (const KeyframePair& p : cmp.pairs) {
+    if (!p.b) continue;
+    s << (first ? "" : " ") << p.a.frame << ':' << Html(p.label);
+    first = false;
+  }
+  s << "\" data-warp-rate=\"" << FpsText(cmp.rate_hz) << "\" data-warp=\"";
+  for (std::size_t k = 0; k < cmp.warp.size(); ++k)
+    s << (k ? " " : "") << Fixed(cmp.warp[k], 3);
+  s << "\"><p class=\"facts\">The player needs JavaScript; the pairs are "
+       "drawn below.</p></section>\n<p class=\"facts player-help\">A on the "
+       "left, B on the right: B's time follows A's through the alignment (or "
+       "its own, with the B button); the pair passing is named above. Keys "
+       "as on a performance's page.</p>\n<script src=\""
+    << c.root << "static/player.js\" defer></script>\n";
+  return s.str();
+}
+
+}  // namespace
+
 std::string ComparePage(const PageContext& c, const PerformanceComparison& pc,
-                        const std::string& svg) {
+                        const std::string& svg,
+                        const ComparePlayerView& player) {
   const Comparison& cmp = pc.comparison;
   std::ostringstream s;
   const std::string a = std::to_string(pc.a.id), b = std::to_string(pc.b.id);
@@ -461,8 +511,9 @@ std::string ComparePage(const PageContext& c, const PerformanceComparison& pc,
     << "%); mean pose distance along the alignment " << Fixed(cmp.cost, 3)
     << ". JSON: <a href=\"" << c.root << "api/compare?a=" << a << "&amp;b=" << b
     << "\">this comparison</a> \xC2\xB7 <a href=\"" << c.root
-    << "compare?a=" << b << "&amp;b=" << a
-    << "\">swap A and B</a></p>\n<div class=\"picture\">";
+    << "compare?a=" << b << "&amp;b=" << a << "\">swap A and B</a></p>\n";
+  if (player.shown) s << ComparePlayerSection(c, pc, player);
+  s << "<div class=\"picture\">";
   const std::size_t at = svg.find("<svg");
   s << (at == std::string::npos ? svg : svg.substr(at)) << "</div>\n";
   s << "<h2>Tempo</h2>\n<table class=\"segments\"><thead><tr><th "

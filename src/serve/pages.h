@@ -86,10 +86,17 @@ std::string PerformanceSimilarPage(const PageContext& c,
                                    const SimilarAnswer& answer,
                                    const SimilarOptions& options, int max_n);
 
-// The comparison of two performances; `svg` is CompareSvg's picture.
+// The comparison of two performances; `svg` is CompareSvg's picture. With
+// `player.shown`, both takes play side by side (B through the alignment),
+// at ?fps= `fps_a` and `fps_b` (0: their own rates).
+struct ComparePlayerView {
+  bool shown = false;
+  int fps_a = 0, fps_b = 0;
+};
 std::string ComparePage(const PageContext& c,
                         const PerformanceComparison& comparison,
-                        const std::string& svg);
+                        const std::string& svg,
+                        const ComparePlayerView& player = {});
 // The form that asks which two performances to compare (`a` preselected
 // as A when not 0): the takes that can be compared; `left_out` more that
 // cannot (no pose descriptors) are counted, not listed.

@@ -20,6 +20,19 @@
         var p = s.split(':');
         return {frame: Number(p[0]), kind: p[1] || 'max'};
       });
+  // A comparison (the compare page): B's motion, its rate, and B's time for
+  // each of A's samples at data-warp-rate (the alignment); the pairs'
+  // labels at A's frames ("frame:label ...").
+  var MOTION_B = root.getAttribute('data-motion-b');
+  var FPS_B = Number(root.getAttribute('data-fps-b')) || FPS;
+  var WARP_RATE = Number(root.getAttribute('data-warp-rate')) || 30;
+  var WARP = (root.getAttribute('data-warp') || '').split(' ')
+      .filter(Boolean).map(Number);
+  var PAIRS = (root.getAttribute('data-pairs') || '').split(' ')
+      .filter(Boolean).map(function (s) {
+        var p = s.split(':');
+        return {frame: Number(p[0]), label: p[1]};
+      });
   var LEFT = '#1f6fb4', RIGHT = '#d0481f', MID = '#333', HULL = '#2a9d8f';
   // Canonical joints (descriptor.h): the left side's and the right side's.
   var LEFT_J = {4: 1, 5: 1, 6: 1, 10: 1, 11: 1, 12: 1, 13: 1};
@@ -71,6 +84,16 @@
     b.type = 'button'; b.title = 'view ' + v[1];
     b.addEventListener('click', function () { preset(v[0]); });
   });
+  if (MOTION_B) {
+    var sync = make('button', 'sync', bar, 'B: aligned to A');
+    sync.type = 'button';
+    sync.title = 'B follows A through the alignment, or plays at its own time';
+    sync.addEventListener('click', function () {
+      aligned = !aligned;
+      sync.textContent = aligned ? 'B: aligned to A' : 'B: its own time';
+      show(sample);
+    });
+  }
   var curveBox = make('div', 'curve', root);
   var curve = make('canvas', 'curve-view', curveBox);
   curve.width = 880; curve.height = 130;
@@ -80,9 +103,10 @@
 
   // ----- State.
   var m = null;          // the decoded motion
+  var mb = null, sampleB = 0, aligned = true, pairNow = '';  // B, compared
   var sample = 0;        // the sample shown
   var playing = false, last = 0, timer = 0, time = 0;
-  var yaw = 0, pitch = 0.12, front = 0;
+  var yaw = 0, pitch = 0.12, front = 0, frontB = 0;
 
   function frameOf(k) { return m ? m.frame[k] : 0; }
   function sampleAt(t) {
@@ -97,10 +121,32 @@
     root.setAttribute('data-frame', String(f));
     scrub.value = f;
     clock.textContent = (f / FPS).toFixed(2) + ' s \u00b7 frame ' + f;
+    if (mb) showB(f / FPS);
     draw();
     drawCursor();
   }
   function seekTime(t) { time = t; show(sampleAt(t)); }
+  // B's time for A's time t: through the alignment (the warp, linear
+  // between its samples, held at its ends), or B's own clock.
+  function timeB(t) {
+    var end = (mb.frame[mb.n - 1]) / FPS_B;
+    if (!aligned || !WARP.length) return Math.min(t, end);
+    var u = t * WARP_RATE, k = Math.floor(u);
+    if (k <= 0) return WARP[0];
+    if (k >= WARP.length - 1) return WARP[WARP.length - 1];
+    return WARP[k] + (u - k) * (WARP[k + 1] - WARP[k]);
+  }
+  function showB(t) {
+    var tb = timeB(t);
+    sampleB = Math.max(0, Math.min(mb.n - 1, Math.round(tb * mb.rate)));
+    root.setAttribute('data-frame-b', String(mb.frame[sampleB]));
+    var f = Math.round(t * FPS);
+    pairNow = '';
+    PAIRS.forEach(function (p) {
+      if (Math.abs(p.frame - f) <= Math.max(1, FPS * 0.15)) pairNow = p.label;
+    });
+    root.setAttribute('data-pair', pairNow);
+  }
   function step(d) {
     pause();
     if (m) { show(sample + d); time = frameOf(sample) / FPS; }
@@ -236,17 +282,18 @@
       if (o.volume[k] === o.volume[k]) o.vmax = Math.max(o.vmax, o.volume[k]);
     return o;
   }
-  function point(k, j) {
-    var i = 3 * (k * m.p + j);
-    if (m.pts[i] === -32768) return null;
-    return [m.origin[0] + m.step * m.pts[i], m.origin[1] + m.step * m.pts[i + 1],
-            m.origin[2] + m.step * m.pts[i + 2]];
+  function point(mm, k, j) {
+    var i = 3 * (k * mm.p + j);
+    if (mm.pts[i] === -32768) return null;
+    return [mm.origin[0] + mm.step * mm.pts[i], mm.origin[1] + mm.step * mm.pts[i + 1],
+            mm.origin[2] + mm.step * mm.pts[i + 2]];
   }
   // The performer's facing at the first sample with hips and shoulders.
-  function facing() {
-    if (!m.canonical) return 0;
-    for (var k = 0; k < m.n; k += Math.max(1, Math.floor(m.n / 50))) {
-      var lh = point(k, 10), rh = point(k, 14), ls = point(k, 4), rs = point(k, 7);
+  function facing(mm) {
+    if (!mm.canonical) return 0;
+    for (var k = 0; k < mm.n; k += Math.max(1, Math.floor(mm.n / 50))) {
+      var lh = point(mm, k, 10), rh = point(mm, k, 14), ls = point(mm, k, 4),
+          rs = point(mm, k, 7);
       if (!lh || !rh || !ls || !rs) continue;
       var hx = rh[0] - lh[0] + rs[0] - ls[0], hz = rh[2] - lh[2] + rs[2] - ls[2];
       if (hx * hx + hz * hz < 1e-12) continue;
@@ -260,48 +307,60 @@
     draw();
   }
 
-  // ----- Drawing.
-  function centre() {
-    var c = m.canonical ? point(sample, PELVIS) : null;
+  // ----- Drawing: each take round its own centre (A on the left and B on
+  // the right when there are two), one camera for both.
+  function centre(mm, k) {
+    var c = mm.canonical ? point(mm, k, PELVIS) : null;
     if (!c) {  // the mean of the points present
       var s = [0, 0, 0], n = 0;
-      for (var j = 0; j < m.p; ++j) {
-        var q = point(sample, j);
+      for (var j = 0; j < mm.p; ++j) {
+        var q = point(mm, k, j);
         if (q) { s[0] += q[0]; s[2] += q[2]; ++n; }
       }
       c = n ? [s[0] / n, 0, s[2] / n] : [0, 0, 0];
     }
-    return [c[0], m.floor + 0.9, c[2]];
+    return [c[0], mm.floor + 0.9, c[2]];
   }
-  function projector() {
-    var c = centre(), sy = Math.sin(yaw), cy = Math.cos(yaw);
+  function projector(c, dx, turn) {
+    var sy = Math.sin(yaw + turn), cy = Math.cos(yaw + turn);
     var sp = Math.sin(pitch), cp = Math.cos(pitch), dist = 7;
-    var scale = canvas.height * 0.36 * dist;
+    var scale = canvas.height * (mb ? 0.3 : 0.36) * dist;
     return function (p) {
       var x = p[0] - c[0], y = p[1] - c[1], z = p[2] - c[2];
       var sx = x * cy - z * sy;
       var up = -x * sy * sp + y * cp - z * cy * sp;
       var depth = x * sy * cp + y * sp + z * cy * cp;  // toward the viewer
       var f = scale / (dist - depth);
-      return [canvas.width / 2 + sx * f, canvas.height * 0.55 - up * f, depth];
+      return [canvas.width / 2 + dx + sx * f, canvas.height * 0.55 - up * f, depth];
     };
   }
   function draw() {
     if (!m) return;
-    var g = canvas.getContext('2d'), P = projector(), k = sample;
+    var g = canvas.getContext('2d');
     g.clearRect(0, 0, canvas.width, canvas.height);
-    // The floor: a 0.5 m grid round the body.
-    var c = centre(), x0 = Math.round(c[0] * 2) / 2, z0 = Math.round(c[2] * 2) / 2;
+    var a = drawTake(g, m, sample, mb ? -canvas.width / 4 : 0, mb ? 'A' : '');
+    if (!mb) { readout.textContent = a; return; }
+    var b = drawTake(g, mb, sampleB, canvas.width / 4, 'B');
+    readout.textContent = 'A: ' + a + '   \u00b7   B: ' + b +
+        (pairNow ? '   \u00b7   pair ' + pairNow : '');
+  }
+  // One take at sample k: its floor grid, hull, height bar and body; returns
+  // its V = S_c x H_b text.
+  function drawTake(g, mm, k, dx, label) {
+    // Each take turned by its own facing: the front view is each's front.
+    var turn = mm === mb ? frontB - front : 0;
+    var c = centre(mm, k), P = projector(c, dx, turn);
+    var x0 = Math.round(c[0] * 2) / 2, z0 = Math.round(c[2] * 2) / 2, i;
     g.strokeStyle = '#e3e3e3'; g.lineWidth = 1;
-    for (var i = -3; i <= 3; ++i) {
-      line(g, P([x0 + i / 2, m.floor, z0 - 1.5]), P([x0 + i / 2, m.floor, z0 + 1.5]));
-      line(g, P([x0 - 1.5, m.floor, z0 + i / 2]), P([x0 + 1.5, m.floor, z0 + i / 2]));
+    for (i = -3; i <= 3; ++i) {
+      line(g, P([x0 + i / 2, mm.floor, z0 - 1.5]), P([x0 + i / 2, mm.floor, z0 + 1.5]));
+      line(g, P([x0 - 1.5, mm.floor, z0 + i / 2]), P([x0 + 1.5, mm.floor, z0 + i / 2]));
     }
     // S_c: the floor hull, shaded.
-    var from = m.hullAt[k], n = m.hullN[k], hull = [];
+    var from = mm.hullAt[k], n = mm.hullN[k], hull = [];
     for (i = 0; i < n; ++i)
-      hull.push([m.origin[0] + m.step * m.hull[2 * (from + i)], m.floor,
-                 m.origin[2] + m.step * m.hull[2 * (from + i) + 1]]);
+      hull.push([mm.origin[0] + mm.step * mm.hull[2 * (from + i)], mm.floor,
+                 mm.origin[2] + mm.step * mm.hull[2 * (from + i) + 1]]);
     var area = 0;
     if (hull.length >= 3) {
       g.beginPath();
@@ -317,11 +376,11 @@
       area = Math.abs(area) / 2;
     }
     // H_b: the height bar beside the body.
-    var lo = m.ys[2 * k], hi = m.ys[2 * k + 1], height = NaN;
+    var lo = mm.ys[2 * k], hi = mm.ys[2 * k + 1], height = NaN;
     if (lo !== -32768) {
-      var ylo = m.origin[1] + m.step * lo, yhi = m.origin[1] + m.step * hi;
+      var ylo = mm.origin[1] + mm.step * lo, yhi = mm.origin[1] + mm.step * hi;
       height = yhi - ylo;
-      var side = [Math.cos(yaw) * 0.75, 0, -Math.sin(yaw) * 0.75];
+      var side = [Math.cos(yaw + turn) * 0.75, 0, -Math.sin(yaw + turn) * 0.75];
       var b0 = P([c[0] + side[0], ylo, c[2] + side[2]]);
       var b1 = P([c[0] + side[0], yhi, c[2] + side[2]]);
       g.strokeStyle = '#7a4fb5'; g.lineWidth = 5; line(g, b0, b1);
@@ -331,39 +390,43 @@
       g.fillStyle = '#7a4fb5'; g.font = '13px sans-serif';
       g.fillText('H_b ' + height.toFixed(2) + ' m', b1[0] + 10, (b0[1] + b1[1]) / 2);
     }
-    drawBody(g, P, k);
-    var v = m.volume[k];
-    readout.textContent = 'V ' + (v === v ? v.toFixed(0) + ' L' : '\u2013') +
+    drawBody(g, P, mm, k);
+    if (label) {
+      g.fillStyle = '#222'; g.font = 'bold 18px sans-serif';
+      g.fillText(label, canvas.width / 2 + dx - 6, 40);
+    }
+    var v = mm.volume[k];
+    return 'V ' + (v === v ? v.toFixed(0) + ' L' : '\u2013') +
         ' = S_c ' + (hull.length >= 3 ? area.toFixed(2) : '\u2013') +
         ' m\u00b2 \u00d7 H_b ' + (height === height ? height.toFixed(2) : '\u2013') + ' m';
   }
   function line(g, a, b) {
     g.beginPath(); g.moveTo(a[0], a[1]); g.lineTo(b[0], b[1]); g.stroke();
   }
-  function drawBody(g, P, k) {
+  function drawBody(g, P, mm, k) {
     var s = [];
-    for (var j = 0; j < m.p; ++j) {
-      var q = point(k, j);
+    for (var j = 0; j < mm.p; ++j) {
+      var q = point(mm, k, j);
       s.push(q ? P(q) : null);
     }
     var bones = [];
-    for (var i = 0; i < m.b; ++i) {
-      var a = s[m.bones[2 * i]], b = s[m.bones[2 * i + 1]];
-      if (a && b) bones.push([a, b, m.bones[2 * i + 1]]);
+    for (var i = 0; i < mm.b; ++i) {
+      var a = s[mm.bones[2 * i]], b = s[mm.bones[2 * i + 1]];
+      if (a && b) bones.push([a, b, mm.bones[2 * i + 1]]);
     }
     bones.sort(function (u, w) { return (u[0][2] + u[1][2]) - (w[0][2] + w[1][2]); });
     g.lineCap = 'round'; g.lineWidth = 4;
     bones.forEach(function (e) {
-      g.strokeStyle = !m.canonical ? MID : LEFT_J[e[2]] ? LEFT : RIGHT_J[e[2]] ? RIGHT : MID;
+      g.strokeStyle = !mm.canonical ? MID : LEFT_J[e[2]] ? LEFT : RIGHT_J[e[2]] ? RIGHT : MID;
       line(g, e[0], e[1]);
     });
-    if (!m.canonical || !m.b) {
+    if (!mm.canonical || !mm.b) {
       g.fillStyle = MID;
       s.forEach(function (q) {
         if (q) { g.beginPath(); g.arc(q[0], q[1], 2.5, 0, 7); g.fill(); }
       });
     }
-    if (m.canonical && s[HEAD]) {
+    if (mm.canonical && s[HEAD]) {
       g.fillStyle = '#f2c14e'; g.strokeStyle = MID; g.lineWidth = 1.5;
       g.beginPath(); g.arc(s[HEAD][0], s[HEAD][1], 9, 0, 7); g.fill(); g.stroke();
     }
@@ -406,15 +469,20 @@
     cursor.setAttribute('data-frame', String(f));
   }
 
-  fetch(root.getAttribute('data-motion'), {credentials: 'same-origin'})
-      .then(function (r) {
-        if (r.ok) return r.arrayBuffer();
-        return r.json().then(function (j) { throw new Error(j.error); },
-                             function () { throw new Error('HTTP ' + r.status); });
-      })
-      .then(function (buf) {
-        m = decode(buf);
-        front = facing();
+  function load(url) {
+    return fetch(url, {credentials: 'same-origin'}).then(function (r) {
+      if (r.ok) return r.arrayBuffer();
+      return r.json().then(function (j) { throw new Error(j.error); },
+                           function () { throw new Error('HTTP ' + r.status); });
+    });
+  }
+  Promise.all([load(root.getAttribute('data-motion')),
+               MOTION_B ? load(MOTION_B) : null])
+      .then(function (bufs) {
+        if (bufs[1]) mb = decode(bufs[1]);
+        m = decode(bufs[0]);
+        front = facing(m);
+        if (mb) frontB = facing(mb);
         message.remove();
         root.setAttribute('data-ready', '1');
         preset('front');
