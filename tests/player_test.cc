@@ -464,6 +464,33 @@ TEST(Player, InChromiumAKeyStepsAFrameAndBracketsGoToKeyFrames) {
   ASSERT_GT(next, 0);
   dt.Key("]", "BracketRight", 221);
   EXPECT_EQ(frame(), next);
+  // A click on the curve goes there; one on a key-frame's figure in the
+  // picture below goes to that key-frame.
+  const auto click_at = [&](const std::string& element) {
+    const json r = dt.Eval("(function () { var e = " + element +
+                           "; e.scrollIntoView({block: 'center'}); var r = "
+                           "e.getBoundingClientRect(); return [r.left + "
+                           "r.width / 2, r.top + r.height / 2]; })()");
+    if (!r.is_array()) return false;
+    for (const char* type : {"mousePressed", "mouseReleased"})
+      dt.Call("Input.dispatchMouseEvent", {{"type", type},
+                                           {"x", r[0]},
+                                           {"y", r[1]},
+                                           {"button", "left"},
+                                           {"clickCount", 1}});
+    return true;
+  };
+  ASSERT_TRUE(click_at("document.querySelector('canvas.curve-view')"));
+  // The middle of the curve, less its 8 px of padding each side: the
+  // take's middle frame (or a key-frame whose marker is within 6 px).
+  EXPECT_NEAR(frame(), 300, 5);
+  const json figure = dt.Eval(
+      "document.querySelector('.picture g.figure[data-frame]')"
+      ".getAttribute('data-frame')");
+  ASSERT_TRUE(figure.is_string());
+  ASSERT_TRUE(
+      click_at("document.querySelector('.picture g.figure[data-frame]')"));
+  EXPECT_EQ(frame(), std::stoi(figure.get<std::string>()));
   // No uncaught exception, no console error.
   for (const json& e : dt.events) {
     EXPECT_NE(e["method"], "Runtime.exceptionThrown") << e.dump();
