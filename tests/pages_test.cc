@@ -46,6 +46,24 @@ TEST(Pages, RootLeadsBackFromEachPage) {
   EXPECT_EQ(RootOf("/keyframes/5/similar"), "../../");
 }
 
+// Issue 23 §3: paths relative to the archive's folder, the whole path on
+// hover (escaped there too).
+TEST(Pages, ArchivePageShowsPathsAfterTheArchivesFolder) {
+  const std::string page =
+      ArchivePage({""}, "a.db",
+                  Rows({Perf(1, "/data/mocap/noh/a&b.bvh", 10, 1),
+                        Perf(2, "/data/mocap/ballet/c.bvh", 10, 1)},
+                       ArchiveView{}),
+                  ArchiveView{});
+  EXPECT_NE(page.find("paths below are in <span class=\"root\">/data/mocap/"),
+            std::string::npos);
+  EXPECT_NE(
+      page.find("<td class=\"path\" title=\"/data/mocap/noh/a&amp;b.bvh\">"
+                "<a href=\"performances/1\">noh/a&amp;b.bvh</a>"),
+      std::string::npos)
+      << page;
+}
+
 TEST(Pages, ArchivePageEscapesPathsAndTheFilterAndLinksRelatively) {
   const std::vector<PerformanceRecord> all = {
       Perf(7, "/x/<script>alert(1)</script>.bvh", 10, 1)};
@@ -60,8 +78,12 @@ TEST(Pages, ArchivePageEscapesPathsAndTheFilterAndLinksRelatively) {
   EXPECT_NE(page.find("q=%22%3E%3Cscript%3E"), std::string::npos);
   v.text.clear();
   const std::string listed = ArchivePage({}, "a.db", Rows(all, v), v);
-  EXPECT_NE(listed.find("<a href=\"performances/7\">/x/&lt;script&gt;"),
-            std::string::npos);
+  // The path after the archive's folder (its one take's own folder,
+  // "/x/<script>alert(1)<"), the whole of it on hover.
+  EXPECT_NE(
+      listed.find("title=\"/x/&lt;script&gt;alert(1)&lt;/script&gt;.bvh\">"
+                  "<a href=\"performances/7\">script&gt;.bvh</a>"),
+      std::string::npos);
   EXPECT_EQ(listed.find("href=\"/"), std::string::npos)
       << "an absolute link breaks behind a proxy's prefix";
 }

@@ -29,6 +29,28 @@ std::vector<std::int64_t> Ids(const ArchiveRows& a) {
   return ids;
 }
 
+// Issue 23 §3: the archive page shows paths after the folder every take
+// lies in (a whole folder: "/data/mocap-2019/" and "/data/mocap-2020/"
+// share "/data/", not "/data/mocap-20").
+TEST(ArchiveOf, TheCommonFolderIsAWholeFolder) {
+  EXPECT_EQ(CommonFolder({Perf(1, "/data/mocap-2019/a.bvh", 1, 0),
+                          Perf(2, "/data/mocap-2020/b/c.bvh", 1, 0)}),
+            "/data/");
+  EXPECT_EQ(CommonFolder({Perf(1, "/data/mocap/a.bvh", 1, 0),
+                          Perf(2, "/data/mocap/b/c.bvh", 1, 0)}),
+            "/data/mocap/");
+  EXPECT_EQ(CommonFolder({Perf(1, "/data/mocap/a.bvh", 1, 0)}), "/data/mocap/");
+  EXPECT_EQ(
+      CommonFolder({Perf(1, "/a/x.bvh", 1, 0), Perf(2, "/b/y.bvh", 1, 0)}),
+      "/");
+  EXPECT_EQ(CommonFolder({}), "");
+  ArchiveView v;
+  EXPECT_EQ(
+      ArchiveOf({Perf(1, "/m/a/x.bvh", 1, 0), Perf(2, "/m/b/y.bvh", 1, 0)}, v)
+          .common_root,
+      "/m/");
+}
+
 TEST(ArchiveOf, SortsByEachColumnAndFiltersOnPath) {
   const std::vector<PerformanceRecord> all = {
       Perf(1, "/a/Walk.bvh", 300, 5), Perf(2, "/b/dance.bvh", 100, 9),

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <string_view>
 
 #include "util/text_search.h"
 
@@ -34,10 +35,26 @@ Status CheckArchiveSort(const std::string& sort) {
       "keyframes, or meta.KEY for a metadata column");
 }
 
+std::string CommonFolder(const std::vector<PerformanceRecord>& all) {
+  if (all.empty()) return "";
+  std::string_view prefix = all.front().path;
+  for (const PerformanceRecord& p : all) {
+    std::size_t n = 0;
+    while (n < prefix.size() && n < p.path.size() && prefix[n] == p.path[n])
+      ++n;
+    prefix = prefix.substr(0, n);
+  }
+  const std::size_t slash = prefix.rfind('/');
+  return slash == std::string_view::npos
+             ? std::string()
+             : std::string(prefix.substr(0, slash + 1));
+}
+
 ArchiveRows ArchiveOf(std::vector<PerformanceRecord> all,
                       const ArchiveView& v) {
   ArchiveRows out;
   out.total = all.size();
+  out.common_root = CommonFolder(all);
   std::vector<std::string> keys;
   for (const PerformanceRecord& p : all)
     for (const auto& [key, value] : p.metadata)

@@ -38,7 +38,13 @@ struct ArchiveRows {
   // The metadata columns of the whole archive (notes left out: long),
   // in the usual order (OrderMetadataKeys).
   std::vector<std::string> columns;
+  // The folder every take of the archive lies in ("/data/mocap/", with its
+  // final '/'; "" when they share none): the page shows paths after it.
+  std::string common_root;
 };
+
+// The longest folder prefix (ending in '/') of every path in `all`.
+std::string CommonFolder(const std::vector<PerformanceRecord>& all);
 
 // `all` (the whole catalog, List's order) as `view` shows it. Sorting is
 // stable; takes without the metadata value sorted on come last.

@@ -40,6 +40,10 @@ form { margin: 0.8em 0; }
 .picture svg { max-width: 100%; height: auto; }
 td.meta { max-width: 16em; overflow: hidden; text-overflow: ellipsis;
           white-space: nowrap; }
+table.archive { font-size: 0.92em; }
+table.archive td.path { max-width: 30em; overflow: hidden;
+                        text-overflow: ellipsis; white-space: nowrap; }
+table.archive td.meta { max-width: 11em; }
 dl.metadata { display: grid; grid-template-columns: max-content auto;
               gap: 0.15em 1em; margin: 0.6em 0; }
 dl.metadata dt { color: #555; }
@@ -159,6 +163,9 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
     << "<p class=\"facts\">"
     << Count(static_cast<long long>(a.total), "performance", "performances");
   if (narrowed) s << ", " << a.rows.size() << " matching";
+  if (!a.common_root.empty() && a.common_root != "/")
+    s << "; paths below are in <span class=\"root\">" << Html(a.common_root)
+      << "</span>";
   s << ".</p>\n";
   if (!v.filter.empty())
     s << "<p class=\"note\">only the performances that match "
@@ -197,12 +204,18 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
     s << header("meta." + key, key, false);
   s << "</tr></thead>\n<tbody>\n";
   for (const PerformanceRecord& p : a.rows) {
-    s << "<tr class=\"performance\"><td class=\"num\">" << p.id << "</td><td>"
-      << PerfLink(c, p.id, p.path) << "</td><td>" << Html(p.format)
-      << "</td><td class=\"num\">" << p.frames << "</td><td class=\"num\">"
-      << FpsText(p.fps) << "</td><td class=\"num\">"
-      << DurationText(p.frames, p.fps) << "</td><td class=\"num\">"
-      << p.selected_keyframes << "</td>";
+    // The path after the archive's folder, the whole path on hover.
+    const std::size_t cut =
+        a.common_root.size() > 1 && p.path.size() > a.common_root.size()
+            ? a.common_root.size()
+            : 0;
+    s << "<tr class=\"performance\"><td class=\"num\">" << p.id
+      << "</td><td class=\"path\" title=\"" << Html(p.path) << "\"><a href=\""
+      << c.root << "performances/" << p.id << "\">" << Html(p.path.substr(cut))
+      << "</a></td><td>" << Html(p.format) << "</td><td class=\"num\">"
+      << p.frames << "</td><td class=\"num\">" << FpsText(p.fps)
+      << "</td><td class=\"num\">" << DurationText(p.frames, p.fps)
+      << "</td><td class=\"num\">" << p.selected_keyframes << "</td>";
     for (const std::string& key : a.columns) {
       auto it = p.metadata.find(key);
       s << "<td class=\"meta\">"
