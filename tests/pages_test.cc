@@ -64,6 +64,30 @@ TEST(Pages, ArchivePageShowsPathsAfterTheArchivesFolder) {
       << page;
 }
 
+TEST(Pages, ALongArchiveLinksItsOtherPagesKeepingTheView) {
+  std::vector<PerformanceRecord> all;
+  for (int i = 1; i <= 230; ++i)
+    all.push_back(Perf(i, "/m/t" + std::to_string(i) + ".bvh", 10, 1));
+  ArchiveView v;
+  v.sort = "path";
+  v.descending = true;
+  v.page = 2;
+  const std::string page = ArchivePage({""}, "a.db", Rows(all, v), v);
+  EXPECT_NE(page.find("rows 101\xE2\x80\x93"
+                      "200 (page 2 of 3)"),
+            std::string::npos);
+  EXPECT_NE(page.find("href=\"./?sort=path&amp;desc=1&amp;page=1\""),
+            std::string::npos)
+      << page.substr(page.find("class=\"pages\""), 400);
+  EXPECT_NE(page.find("href=\"./?sort=path&amp;desc=1&amp;page=3\""),
+            std::string::npos);
+  int rows = 0;
+  for (std::size_t at = page.find("class=\"performance\"");
+       at != std::string::npos; at = page.find("class=\"performance\"", at + 1))
+    ++rows;
+  EXPECT_EQ(rows, 100);
+}
+
 TEST(Pages, ArchivePageEscapesPathsAndTheFilterAndLinksRelatively) {
   const std::vector<PerformanceRecord> all = {
       Perf(7, "/x/<script>alert(1)</script>.bvh", 10, 1)};

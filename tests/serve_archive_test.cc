@@ -51,6 +51,34 @@ TEST(ArchiveOf, TheCommonFolderIsAWholeFolder) {
       "/m/");
 }
 
+// Issue 23 §3: a long archive is read page by page, in the view's order.
+TEST(ArchiveOf, ALongArchiveComesInPages) {
+  std::vector<PerformanceRecord> all;
+  for (int i = 1; i <= 250; ++i)
+    all.push_back(Perf(i, "/m/t" + std::to_string(i) + ".bvh", 1000 - i, 1));
+  ArchiveView v;
+  v.sort = "frames";  // ascending frames: ids 250, 249, ...
+  ArchiveRows a = ArchiveOf(all, v);
+  EXPECT_EQ(a.matching, 250u);
+  EXPECT_EQ(a.pages, 3);
+  ASSERT_EQ(a.rows.size(), kArchivePageRows);
+  EXPECT_EQ(a.rows.front().id, 250);
+  v.page = 3;
+  a = ArchiveOf(all, v);
+  ASSERT_EQ(a.rows.size(), 50u);
+  EXPECT_EQ(a.first, 200u);
+  EXPECT_EQ(a.rows.front().id, 50);
+  EXPECT_EQ(a.rows.back().id, 1);
+  v.page = 99;  // past the last: the last
+  EXPECT_EQ(ArchiveOf(all, v).page, 3);
+  v.text = "t2";  // t2, t20..t29, t200..t250: 62
+  v.page = 1;
+  a = ArchiveOf(all, v);
+  EXPECT_EQ(a.matching, 62u);
+  EXPECT_EQ(a.pages, 1);
+  EXPECT_EQ(a.rows.size(), 62u);
+}
+
 TEST(ArchiveOf, SortsByEachColumnAndFiltersOnPath) {
   const std::vector<PerformanceRecord> all = {
       Perf(1, "/a/Walk.bvh", 300, 5), Perf(2, "/b/dance.bvh", 100, 9),

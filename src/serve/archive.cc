@@ -91,6 +91,16 @@ ArchiveRows ArchiveOf(std::vector<PerformanceRecord> all,
                      }
                      return v.descending ? key_less(b, a) : key_less(a, b);
                    });
+  out.matching = out.rows.size();
+  out.pages = static_cast<int>(std::max<std::size_t>(
+      1, (out.matching + kArchivePageRows - 1) / kArchivePageRows));
+  out.page = std::clamp(v.page, 1, out.pages);
+  out.first = static_cast<std::size_t>(out.page - 1) * kArchivePageRows;
+  const std::size_t last = std::min(out.matching, out.first + kArchivePageRows);
+  out.rows.erase(out.rows.begin() + static_cast<std::ptrdiff_t>(last),
+                 out.rows.end());
+  out.rows.erase(out.rows.begin(),
+                 out.rows.begin() + static_cast<std::ptrdiff_t>(out.first));
   return out;
 }
 

@@ -24,17 +24,26 @@ struct ArchiveView {
   // id, path, format, frames, fps, duration, keyframes, or meta.KEY.
   std::string sort = "id";
   bool descending = false;
+  // ?page=N (1-based): the rows (page - 1) * kArchivePageRows on; a page
+  // past the last shows the last.
+  int page = 1;
 };
 
 inline constexpr std::size_t kMaxArchiveText = 200;
+// Rows on one page of the archive (a long archive is read page by page).
+inline constexpr std::size_t kArchivePageRows = 100;
 
 // InvalidArgument, listing what may be given, for a sort the page does not
 // have.
 Status CheckArchiveSort(const std::string& sort);
 
 struct ArchiveRows {
-  std::size_t total = 0;                // performances in the catalog
-  std::vector<PerformanceRecord> rows;  // those the view keeps, sorted
+  std::size_t total = 0;     // performances in the catalog
+  std::size_t matching = 0;  // those the view keeps
+  // Of those, sorted, the page's: at most kArchivePageRows from `first`.
+  std::vector<PerformanceRecord> rows;
+  std::size_t first = 0;
+  int page = 1, pages = 1;
   // The metadata columns of the whole archive (notes left out: long),
   // in the usual order (OrderMetadataKeys).
   std::vector<std::string> columns;

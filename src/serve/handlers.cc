@@ -229,6 +229,9 @@ HttpResponse ServeArchivePage(RouteContext& c) {
   Result<bool> desc = BoolParam(c.params, "desc");
   if (!desc.ok()) return Fail(c, desc.status());
   view.descending = *desc;
+  Result<int> page = IntParam(c.params, "page", 1, 1, 100000000);
+  if (!page.ok()) return Fail(c, page.status());
+  view.page = *page;
   Result<MetadataFilter> filter = FilterParam(c.params);
   if (!filter.ok()) return Fail(c, filter.status());
   view.filter = *std::move(filter);
@@ -499,7 +502,8 @@ HttpResponse ServeCompareApi(RouteContext& c) {
 }
 
 constexpr Route kRoutes[] = {
-    {"/", nullptr, "q sort desc where tag", Work::kCheap, &ServeArchivePage},
+    {"/", nullptr, "q sort desc where tag page", Work::kCheap,
+     &ServeArchivePage},
     {"/api/performances", nullptr, "where tag", Work::kCheap, &ServeListApi},
     {"/performances/#", "performance", "max", Work::kCheap, &ServeSummaryPage},
     {"/api/performances/#", "performance", "all", Work::kCheap,

@@ -162,7 +162,10 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
   s << Head(c, "Archive") << "<h1>Archive " << Html(db_name) << "</h1>\n"
     << "<p class=\"facts\">"
     << Count(static_cast<long long>(a.total), "performance", "performances");
-  if (narrowed) s << ", " << a.rows.size() << " matching";
+  if (narrowed) s << ", " << a.matching << " matching";
+  if (a.pages > 1)
+    s << "; rows " << a.first + 1 << "\xE2\x80\x93" << a.first + a.rows.size()
+      << " (page " << a.page << " of " << a.pages << ")";
   if (!a.common_root.empty() && a.common_root != "/")
     s << "; paths below are in <span class=\"root\">" << Html(a.common_root)
       << "</span>";
@@ -224,6 +227,21 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
     s << "</tr>\n";
   }
   s << "</tbody>\n</table>\n";
+  if (a.pages > 1) {  // the other pages, keeping the view
+    std::string view = "?sort=" + UrlEncode(v.sort) +
+                       (v.descending ? "&amp;desc=1" : "") + keep;
+    s << "<p class=\"pages\">";
+    if (a.page > 1)
+      s << "<a rel=\"prev\" href=\"" << Home(c) << view
+        << "&amp;page=" << a.page - 1 << "\">\xE2\x80\xB9 previous "
+        << kArchivePageRows << "</a> ";
+    s << "page " << a.page << " of " << a.pages;
+    if (a.page < a.pages)
+      s << " <a rel=\"next\" href=\"" << Home(c) << view
+        << "&amp;page=" << a.page + 1 << "\">next " << kArchivePageRows
+        << " \xE2\x80\xBA</a>";
+    s << "</p>\n";
+  }
   if (a.rows.empty())
     s << "<p class=\"note\">"
       << (a.total == 0 ? "The catalog holds no performances yet: index some "
