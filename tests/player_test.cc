@@ -141,10 +141,14 @@ TEST(Player, TheMotionApiAnswersAtARateAndSaysWhenTheFileIsGone) {
   EXPECT_EQ(testing::HttpGet(s->port(), api + "?fps=0").status, 400);
   EXPECT_EQ(testing::HttpGet(s->port(), "/api/performances/999/motion").status,
             404);
-  // The other take's file gone: said plainly; its page still shows its
-  // key-frame figures.
-  fs::remove(a.takes[1].path);
+  // The other take's file gone (after its motion was cached): said
+  // plainly; its page still shows its key-frame figures.
   const std::string other = std::to_string(a.takes[1].id);
+  ASSERT_EQ(
+      testing::HttpGet(s->port(), "/api/performances/" + other + "/motion")
+          .status,
+      200);
+  fs::remove(a.takes[1].path);
   const testing::HttpReply gone =
       testing::HttpGet(s->port(), "/api/performances/" + other + "/motion");
   EXPECT_EQ(gone.status, 404);

@@ -17,6 +17,7 @@
 #include "serve/handlers.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <optional>
 
 #include "kinesphere/compare.h"
@@ -389,6 +390,11 @@ HttpResponse ServeMotionApi(RouteContext& c) {
                           p->unit_source + p->up + p->up_source + '\n' +
                           std::to_string(at.rate) + points;
   std::shared_ptr<const std::string> bytes = c.motion_cache->Get(key);
+  // A cached answer is the file's only while the file is there (one stat);
+  // a changed file is a new key (its content hash, at the next index).
+  std::error_code ec;
+  if (bytes != nullptr && !std::filesystem::exists(p->path, ec))
+    bytes = nullptr;
   if (bytes == nullptr) {
     Result<Motion> m = RereadTake(*p);
     if (!m.ok())
