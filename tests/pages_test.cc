@@ -46,6 +46,48 @@ TEST(Pages, RootLeadsBackFromEachPage) {
   EXPECT_EQ(RootOf("/keyframes/5/similar"), "../../");
 }
 
+// Issue 23 §3: paths relative to the archive's folder, the whole path on
+// hover (escaped there too).
+TEST(Pages, ArchivePageShowsPathsAfterTheArchivesFolder) {
+  const std::string page =
+      ArchivePage({""}, "a.db",
+                  Rows({Perf(1, "/data/mocap/noh/a&b.bvh", 10, 1),
+                        Perf(2, "/data/mocap/ballet/c.bvh", 10, 1)},
+                       ArchiveView{}),
+                  ArchiveView{});
+  EXPECT_NE(page.find("paths below are in <span class=\"root\">/data/mocap/"),
+            std::string::npos);
+  EXPECT_NE(
+      page.find("<td class=\"path\" title=\"/data/mocap/noh/a&amp;b.bvh\">"
+                "<a href=\"performances/1\">noh/a&amp;b.bvh</a>"),
+      std::string::npos)
+      << page;
+}
+
+TEST(Pages, ALongArchiveLinksItsOtherPagesKeepingTheView) {
+  std::vector<PerformanceRecord> all;
+  for (int i = 1; i <= 230; ++i)
+    all.push_back(Perf(i, "/m/t" + std::to_string(i) + ".bvh", 10, 1));
+  ArchiveView v;
+  v.sort = "path";
+  v.descending = true;
+  v.page = 2;
+  const std::string page = ArchivePage({""}, "a.db", Rows(all, v), v);
+  EXPECT_NE(page.find("rows 101\xE2\x80\x93"
+                      "200 (page 2 of 3)"),
+            std::string::npos);
+  EXPECT_NE(page.find("href=\"./?sort=path&amp;desc=1&amp;page=1\""),
+            std::string::npos)
+      << page.substr(page.find("class=\"pages\""), 400);
+  EXPECT_NE(page.find("href=\"./?sort=path&amp;desc=1&amp;page=3\""),
+            std::string::npos);
+  int rows = 0;
+  for (std::size_t at = page.find("class=\"performance\"");
+       at != std::string::npos; at = page.find("class=\"performance\"", at + 1))
+    ++rows;
+  EXPECT_EQ(rows, 100);
+}
+
 TEST(Pages, ArchivePageEscapesPathsAndTheFilterAndLinksRelatively) {
   const std::vector<PerformanceRecord> all = {
       Perf(7, "/x/<script>alert(1)</script>.bvh", 10, 1)};
@@ -60,8 +102,12 @@ TEST(Pages, ArchivePageEscapesPathsAndTheFilterAndLinksRelatively) {
   EXPECT_NE(page.find("q=%22%3E%3Cscript%3E"), std::string::npos);
   v.text.clear();
   const std::string listed = ArchivePage({}, "a.db", Rows(all, v), v);
-  EXPECT_NE(listed.find("<a href=\"performances/7\">/x/&lt;script&gt;"),
-            std::string::npos);
+  // The path after the archive's folder (its one take's own folder,
+  // "/x/<script>alert(1)<"), the whole of it on hover.
+  EXPECT_NE(
+      listed.find("title=\"/x/&lt;script&gt;alert(1)&lt;/script&gt;.bvh\">"
+                  "<a href=\"performances/7\">script&gt;.bvh</a>"),
+      std::string::npos);
   EXPECT_EQ(listed.find("href=\"/"), std::string::npos)
       << "an absolute link breaks behind a proxy's prefix";
 }

@@ -17,6 +17,7 @@
 #include "serve/handlers.h"
 
 #include <algorithm>
+#include <filesystem>
 #include <optional>
 
 #include "kinesphere/compare.h"
@@ -233,6 +234,9 @@ HttpResponse ServeArchivePage(RouteContext& c) {
   Result<bool> desc = BoolParam(c.params, "desc");
   if (!desc.ok()) return Fail(c, desc.status());
   view.descending = *desc;
+  Result<int> page = IntParam(c.params, "page", 1, 1, 100000000);
+  if (!page.ok()) return Fail(c, page.status());
+  view.page = *page;
   Result<MetadataFilter> filter = FilterParam(c.params);
   if (!filter.ok()) return Fail(c, filter.status());
   view.filter = *std::move(filter);
@@ -390,6 +394,11 @@ HttpResponse ServeMotionApi(RouteContext& c) {
                           p->unit_source + p->up + p->up_source + '\n' +
                           std::to_string(at.rate) + points;
   std::shared_ptr<const std::string> bytes = c.motion_cache->Get(key);
+  // A cached answer is the file's only while the file is there (one stat);
+  // a changed file is a new key (its content hash, at the next index).
+  std::error_code ec;
+  if (bytes != nullptr && !std::filesystem::exists(p->path, ec))
+    bytes = nullptr;
   if (bytes == nullptr) {
     Result<Motion> m = RereadTake(*p);
     if (!m.ok())
@@ -498,7 +507,8 @@ HttpResponse ServeCompareApi(RouteContext& c) {
 }
 
 constexpr Route kRoutes[] = {
-    {"/", nullptr, "q sort desc where tag", Work::kCheap, &ServeArchivePage},
+    {"/", nullptr, "q sort desc where tag page", Work::kCheap,
+     &ServeArchivePage},
     {"/api/performances", nullptr, "where tag", Work::kCheap, &ServeListApi},
     {"/performances/#", "performance", "max", Work::kCheap, &ServeSummaryPage},
     {"/api/performances/#", "performance", "all", Work::kCheap,

@@ -40,6 +40,10 @@ form { margin: 0.8em 0; }
 .picture svg { max-width: 100%; height: auto; }
 td.meta { max-width: 16em; overflow: hidden; text-overflow: ellipsis;
           white-space: nowrap; }
+table.archive { font-size: 0.92em; }
+table.archive td.path { max-width: 30em; overflow: hidden;
+                        text-overflow: ellipsis; white-space: nowrap; }
+table.archive td.meta { max-width: 11em; }
 dl.metadata { display: grid; grid-template-columns: max-content auto;
               gap: 0.15em 1em; margin: 0.6em 0; }
 dl.metadata dt { color: #555; }
@@ -158,7 +162,13 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
   s << Head(c, "Archive") << "<h1>Archive " << Html(db_name) << "</h1>\n"
     << "<p class=\"facts\">"
     << Count(static_cast<long long>(a.total), "performance", "performances");
-  if (narrowed) s << ", " << a.rows.size() << " matching";
+  if (narrowed) s << ", " << a.matching << " matching";
+  if (a.pages > 1)
+    s << "; rows " << a.first + 1 << "\xE2\x80\x93" << a.first + a.rows.size()
+      << " (page " << a.page << " of " << a.pages << ")";
+  if (!a.common_root.empty() && a.common_root != "/")
+    s << "; paths below are in <span class=\"root\">" << Html(a.common_root)
+      << "</span>";
   s << ".</p>\n";
   if (!v.filter.empty())
     s << "<p class=\"note\">only the performances that match "
@@ -197,12 +207,18 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
     s << header("meta." + key, key, false);
   s << "</tr></thead>\n<tbody>\n";
   for (const PerformanceRecord& p : a.rows) {
-    s << "<tr class=\"performance\"><td class=\"num\">" << p.id << "</td><td>"
-      << PerfLink(c, p.id, p.path) << "</td><td>" << Html(p.format)
-      << "</td><td class=\"num\">" << p.frames << "</td><td class=\"num\">"
-      << FpsText(p.fps) << "</td><td class=\"num\">"
-      << DurationText(p.frames, p.fps) << "</td><td class=\"num\">"
-      << p.selected_keyframes << "</td>";
+    // The path after the archive's folder, the whole path on hover.
+    const std::size_t cut =
+        a.common_root.size() > 1 && p.path.size() > a.common_root.size()
+            ? a.common_root.size()
+            : 0;
+    s << "<tr class=\"performance\"><td class=\"num\">" << p.id
+      << "</td><td class=\"path\" title=\"" << Html(p.path) << "\"><a href=\""
+      << c.root << "performances/" << p.id << "\">" << Html(p.path.substr(cut))
+      << "</a></td><td>" << Html(p.format) << "</td><td class=\"num\">"
+      << p.frames << "</td><td class=\"num\">" << FpsText(p.fps)
+      << "</td><td class=\"num\">" << DurationText(p.frames, p.fps)
+      << "</td><td class=\"num\">" << p.selected_keyframes << "</td>";
     for (const std::string& key : a.columns) {
       auto it = p.metadata.find(key);
       s << "<td class=\"meta\">"
@@ -211,6 +227,21 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
     s << "</tr>\n";
   }
   s << "</tbody>\n</table>\n";
+  if (a.pages > 1) {  // the other pages, keeping the view
+    std::string view = "?sort=" + UrlEncode(v.sort) +
+                       (v.descending ? "&amp;desc=1" : "") + keep;
+    s << "<p class=\"pages\">";
+    if (a.page > 1)
+      s << "<a rel=\"prev\" href=\"" << Home(c) << view
+        << "&amp;page=" << a.page - 1 << "\">\xE2\x80\xB9 previous "
+        << kArchivePageRows << "</a> ";
+    s << "page " << a.page << " of " << a.pages;
+    if (a.page < a.pages)
+      s << " <a rel=\"next\" href=\"" << Home(c) << view
+        << "&amp;page=" << a.page + 1 << "\">next " << kArchivePageRows
+        << " \xE2\x80\xBA</a>";
+    s << "</p>\n";
+  }
   if (a.rows.empty())
     s << "<p class=\"note\">"
       << (a.total == 0 ? "The catalog holds no performances yet: index some "
