@@ -32,6 +32,7 @@
 #ifndef KINESPHERE_SELECTION_H_
 #define KINESPHERE_SELECTION_H_
 
+#include <cstdint>
 #include <vector>
 
 #include "kinesphere/keyframes.h"
@@ -74,6 +75,10 @@ struct SelectionOptions {
   double max_keyframes_per_s = 3.8;
   double min_keyframes_per_s = 0.3;
   double min_fill_prominence_l = 0.2;
+
+  // The selection before issue 22 (prominence against the whole take's
+  // range, no coverage fill), for comparisons.
+  static SelectionOptions Legacy();
 };
 
 // Sets `selected` on every element of `*extrema` (the raw extrema of
@@ -84,7 +89,8 @@ struct SelectionOptions {
 // whose frame lies outside the curve are deselected.
 void SelectKeyframes(const std::vector<double>& volume_l, double fps,
                      const SelectionOptions& opt,
-                     std::vector<Extremum>* extrema);
+                     std::vector<Extremum>* extrema,
+                     const std::vector<std::uint8_t>& moving = {});
 
 // Gaussian smoothing used by SelectKeyframes: standard deviation
 // `sigma_frames` (<= 0: a copy), kernel truncated at 3 sigma, renormalised

@@ -43,6 +43,8 @@ std::vector<double> SmoothCurve(const std::vector<double>& v,
   return out;
 }
 
+SelectionOptions SelectionOptions::Legacy() { return SelectionOptions(); }
+
 // Fill-up candidates need at least this fraction of the take's range, when
 // the range is at least kMotionOfLevel of the largest volume.
 constexpr double kFillFloorOfRange = 0.05;
@@ -50,7 +52,8 @@ constexpr double kMotionOfLevel = 0.02;
 
 void SelectKeyframes(const std::vector<double>& volume_l, double fps,
                      const SelectionOptions& opt,
-                     std::vector<Extremum>* extrema) {
+                     std::vector<Extremum>* extrema,
+                     const std::vector<std::uint8_t>& moving) {
   const int n = static_cast<int>(volume_l.size());
   if (opt.raw) {
     for (Extremum& e : *extrema) e.selected = e.frame >= 0 && e.frame < n;
