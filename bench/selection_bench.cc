@@ -40,7 +40,7 @@ struct TakeFigures {
   bool bandai = false;
   double seconds = 0, rate = 0;
   Coverage coverage;
-  int selected = 0, big = 0, big_covered = 0;
+  int selected = 0, slopes = 0, big = 0, big_covered = 0;
 };
 
 double Quantile(std::vector<double> v, double q) {
@@ -49,15 +49,43 @@ double Quantile(std::vector<double> v, double q) {
   return v[static_cast<std::size_t>(q * (v.size() - 1) + 0.5)];
 }
 
+// One take: its moving stretches, body speed, and every extremum with its
+// prominence (selected ones marked *).
+void PrintDetail(const std::string& name, const Motion& m,
+                 const std::vector<double>& v, const std::vector<Extremum>& ex,
+                 const FrameFlags& moving, const MovementOptions& mov) {
+  std::printf("%s: %d frames at %.0f fps\nmoving:", name.c_str(),
+              m.frame_count, m.fps);
+  for (int f = 0; f < static_cast<int>(moving.size()); ++f)
+    if (moving[f] && (f == 0 || !moving[f - 1])) {
+      int e = f;
+      while (e + 1 < static_cast<int>(moving.size()) && moving[e + 1]) ++e;
+      std::printf(" %.2f-%.2f s", f / m.fps, e / m.fps);
+    }
+  const std::vector<double> speed = BodySpeed(m, mov);
+  std::printf("\nbody speed (m/s) every 0.25 s:");
+  for (int f = 0; f < m.frame_count; f += std::max(1, (int)(m.fps / 4)))
+    std::printf(" %.2f", speed[f]);
+  std::printf("\nextrema (s kind L prominence):");
+  for (const Extremum& e : ex)
+    std::printf(" %s%.2f%s%.0f/%.2f", e.selected ? "*" : "", e.frame / m.fps,
+                e.kind == ExtremumKind::kMax ? "+" : "-", v[e.frame],
+                e.prominence);
+  std::printf("\n");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   std::string dir = "../shared/mocap";
+  std::string detail;  // --take NAME: that take's moving stretches, extrema
   bool per_take = false, legacy = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--takes")
       per_take = true;
+    else if (a == "--take" && i + 1 < argc)
+      detail = argv[++i];
     else if (a == "--legacy")
       legacy = true;
     else
@@ -85,7 +113,8 @@ int main(int argc, char** argv) {
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     int finite = 0;
     for (double x : v)
-      if (std::isfinite(x)) lo = std::min(lo, x), hi = std::max(hi, x), ++finite;
+      if (std::isfinite(x))
+        lo = std::min(lo, x), hi = std::max(hi, x), ++finite;
     if (finite < 2) continue;
     const std::vector<std::uint8_t> moving = MovingFrames(*m, mov);
     std::vector<Extremum> ex = FindExtrema(v);
@@ -98,6 +127,7 @@ int main(int argc, char** argv) {
     for (const Extremum& e : ex)
       if (e.selected) frames.push_back(e.frame);
     t.selected = static_cast<int>(frames.size());
+    for (const Extremum& e : ex) t.slopes += e.kind == ExtremumKind::kSlope;
     t.rate = t.selected / t.seconds;
     t.coverage = KeyframeCoverage(moving, m->fps, frames);
     for (const Extremum& e : ex) {
@@ -109,6 +139,8 @@ int main(int argc, char** argv) {
           break;
         }
     }
+    if (!detail.empty() && t.name.find(detail) != std::string::npos)
+      PrintDetail(t.name, *m, v, ex, moving, mov);
     takes.push_back(t);
   }
 
@@ -127,7 +159,7 @@ int main(int argc, char** argv) {
   }
   for (int bandai_only = 1; bandai_only >= 0; --bandai_only) {
     std::vector<double> cover, rates;
-    long big = 0, big_covered = 0;
+    long big = 0, big_covered = 0, selected = 0, slopes = 0;
     int below = 0, count = 0;
     std::string worst;
     double worst_share = 2;
@@ -136,6 +168,7 @@ int main(int argc, char** argv) {
       ++count;
       rates.push_back(t.rate);
       big += t.big, big_covered += t.big_covered;
+      selected += t.selected, slopes += t.slopes;
       if (!t.coverage.share) continue;
       cover.push_back(*t.coverage.share);
       below += *t.coverage.share < 0.9;
@@ -145,11 +178,11 @@ int main(int argc, char** argv) {
     std::printf(
         "%s: %d takes; coverage min %.3f p10 %.3f median %.3f, %d below 0.9 "
         "(worst %s); key-frames/s min %.2f median %.2f max %.2f; big extrema "
-        "%.1f%% of %ld\n",
+        "%.1f%% of %ld; %ld key-frames, %ld of them slopes\n",
         bandai_only ? "Bandai" : "all", count, Quantile(cover, 0),
         Quantile(cover, 0.1), Quantile(cover, 0.5), below, worst.c_str(),
         Quantile(rates, 0), Quantile(rates, 0.5), Quantile(rates, 1),
-        100.0 * big_covered / std::max(1L, big), big);
+        100.0 * big_covered / std::max(1L, big), big, selected, slopes);
   }
   return 0;
 }

@@ -1586,6 +1586,23 @@ TEST(Catalog, RegressionASchema3CatalogMigratesInPlaceAndAnswersTheSame) {
     raw.Exec("PRAGMA wal_checkpoint(TRUNCATE)");
   }
   EXPECT_LT(size_of(old_db), before);
+  // The coverage is measured when a take is indexed (schema 10): a migrated
+  // catalog has none until the next kinesphere-index re-indexes the take
+  // (tests/ingest_test.cc). It is copied here, so that everything else is
+  // compared.
+  {
+    RawDb raw(old_db);
+    for (const OldTake& o : old) {
+      const PerformanceRecord& p = o.take.performance;
+      ASSERT_TRUE(p.moving_s && p.covered_s);
+      char sql[200];
+      std::snprintf(sql, sizeof sql,
+                    "UPDATE performances SET moving_s = %.17g, covered_s = "
+                    "%.17g WHERE id = %lld",
+                    *p.moving_s, *p.covered_s, static_cast<long long>(o.id));
+      raw.Exec(sql);
+    }
+  }
 
   // Every answer, from both catalogs.
   const auto answers = [&](const std::string& db) {

@@ -185,7 +185,7 @@ TEST(Ingest, IndexesAFolderWithTheAnalyticExtrema) {
     EXPECT_EQ(p.unit, "cm");
     EXPECT_EQ(p.up, "y");
     EXPECT_EQ(p.hull, "prism");
-    EXPECT_EQ(p.selection, "default");
+    EXPECT_EQ(p.selection, "default v2");
     EXPECT_EQ(p.size, static_cast<std::int64_t>(fs::file_size(a.files[i])));
     EXPECT_EQ(p.mtime_ns, StatMtimeNs(a.files[i]));
     EXPECT_EQ(p.content_hash.size(), 16u);
@@ -533,6 +533,44 @@ TEST(Ingest, ChangedSettingsReindex) {
   PerformanceRecord p = ByPath(*c, a.files[0]);
   EXPECT_EQ(p.hull, "3d");
   EXPECT_EQ(p.unit_source, "user");
+}
+
+// Issue 22.4: takes whose key-frames were selected before the coverage step
+// (stored selection "default", no coverage) are re-indexed by the next run,
+// which says why (and the dry run before it); then they are unchanged.
+TEST(Ingest, AnOlderSelectionIsReindexedAndSaysWhy) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  {
+    testing::RawDb raw(a.db);
+    raw.Exec(
+        "UPDATE performances SET selection = 'default', moving_s = NULL, "
+        "covered_s = NULL");
+  }
+  EXPECT_FALSE(Stored(a.db, a.files[0]).coverage());
+  IngestOptions dry = Options(a.db, {a.folder()});
+  dry.dry_run = true;
+  IngestReport plan = MustIngest(dry);
+  ASSERT_EQ(plan.plan.size(), 3u);
+  for (const std::string& line : plan.plan)
+    EXPECT_NE(line.find("(older key-frame selection)"), std::string::npos)
+        << line;
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.indexed, 3);
+  EXPECT_EQ(r.selections_upgraded, 3);
+  EXPECT_NE(SummaryLine(r).find("3 re-indexed for the key-frame selection "
+                                "that covers every movement"),
+            std::string::npos)
+      << SummaryLine(r);
+  const PerformanceRecord p = Stored(a.db, a.files[0]);
+  EXPECT_EQ(p.selection, "default v2");
+  ASSERT_TRUE(p.coverage());
+  EXPECT_GT(*p.moving_s, 0);
+  EXPECT_EQ(MustIngest(Options(a.db, {a.folder()})).unchanged, 3);
+  // Switching to --raw is another option, not an older selection.
+  IngestOptions raw = Options(a.db, {a.folder()});
+  raw.take.raw = true;
+  EXPECT_EQ(MustIngest(raw).selections_upgraded, 0);
 }
 
 // Issue 11: --prune touches only the performances under the PATHs given

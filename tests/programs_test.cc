@@ -1043,7 +1043,7 @@ TEST(Programs, ManifestMetadataIsListedAndFilters) {
   r = Query(a.db(), "summary " + std::to_string(kabuki) + " --format csv");
   EXPECT_EQ(r.out.substr(0, r.out.find('\n')),
             "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
-            "prominence_l,selected,performer,piece,style,tags");
+            "prominence_l,selected,moving_s,coverage,performer,piece,style,tags");
   EXPECT_NE(r.out.find(",Ichikawa,Shakkyo,Kabuki,solo\n"), std::string::npos);
 
   r = Query(a.db(), "pose --keyframe " +

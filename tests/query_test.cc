@@ -16,8 +16,8 @@
 #include "kinesphere/ingest.h"
 #include "kinesphere/read.h"
 #include "synth/synth.h"
-#include "test_support.h"
 #include "take/content_hash.h"
+#include "test_support.h"
 
 namespace kinesphere {
 namespace {
@@ -88,6 +88,76 @@ TEST(Query, RegressionSummaryIsOneSnapshotWhileTheTakeIsReindexed) {
 
 // The same for compare: both takes are replaced over and over while they
 // are compared; each comparison must see both whole.
+// Issue 22.4: summary says how much of the take's movement its key-frames
+// cover, in the table, the JSON, the CSV and the picture's header, and that
+// a take indexed before it was measured has no figure.
+TEST(Query, SummaryReportsTheCoverageOfTheMovement) {
+  TempDir dir;
+  const std::string db = dir.file("k.db");
+  synth::SynthOptions so;
+  so.frames = 480;
+  so.fps = 60;
+  so.dance = true;
+  Result<Motion> m =
+      ReadMotionFromBuffer("/archive/dance.bvh", synth::SynthesizeBvh(so));
+  ASSERT_TRUE(m.ok()) << m.status().message();
+  IndexedTake take = BuildTake(*m, TakeOptions{});
+  take.performance.path = "/archive/dance.bvh";
+  take.performance.content_hash = "0123456789abcdef";
+  ASSERT_TRUE(take.performance.coverage());
+  const double moving = *take.performance.moving_s;
+  const double share = *take.performance.coverage();
+  EXPECT_GT(moving, 1.0);
+  EXPECT_GE(share, 0.9);
+  {
+    Result<std::unique_ptr<Catalog>> c = Catalog::Open(db, true);
+    ASSERT_TRUE(c.ok()) << c.status().message();
+    ASSERT_TRUE((*c)->Put(take).ok());
+  }
+  auto summary = [&](OutputFormat f) {
+    SummaryOptions o;
+    o.db_path = db;
+    o.performance = "dance.bvh";
+    o.format = f;
+    std::ostringstream out;
+    EXPECT_TRUE(RunSummary(o, out).ok());
+    return out.str();
+  };
+  const json perf = json::parse(summary(OutputFormat::kJson))["performance"];
+  EXPECT_NEAR(perf["moving_s"].get<double>(), moving, 1e-9);
+  EXPECT_NEAR(perf["coverage"].get<double>(), share, 1e-9);
+  const std::string table = summary(OutputFormat::kTable);
+  char want[64];
+  std::snprintf(want, sizeof want, "coverage: %.0f%% (", 100 * share);
+  EXPECT_NE(table.find(want), std::string::npos) << table;
+  const std::string csv = summary(OutputFormat::kCsv);
+  EXPECT_NE(csv.find(",moving_s,coverage"), std::string::npos) << csv;
+  std::snprintf(want, sizeof want, ",%.3f,%.4f", moving, share);
+  EXPECT_NE(csv.find(want), std::string::npos) << csv;
+  SummaryOptions svg;
+  svg.db_path = db;
+  svg.performance = "dance.bvh";
+  svg.svg_path = dir.file("s.svg");
+  std::ostringstream ignored;
+  ASSERT_TRUE(RunSummary(svg, ignored).ok());
+  std::snprintf(want, sizeof want, "coverage %.0f%% of %.1f s moving",
+                100 * share, moving);
+  EXPECT_NE(testing::ReadFile(svg.svg_path).find(want), std::string::npos);
+
+  take.performance.moving_s.reset();
+  take.performance.covered_s.reset();
+  {
+    Result<std::unique_ptr<Catalog>> c = Catalog::Open(db, true);
+    ASSERT_TRUE(c.ok());
+    ASSERT_TRUE((*c)->Put(take).ok());
+  }
+  EXPECT_TRUE(
+      json::parse(summary(OutputFormat::kJson))["performance"]["coverage"]
+          .is_null());
+  EXPECT_NE(summary(OutputFormat::kTable).find("coverage: not measured"),
+            std::string::npos);
+}
+
 TEST(Query, CompareIsOneSnapshotWhileTheTakesAreReindexed) {
   TempDir dir;
   const std::string db = dir.file("k.db");

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "kinesphere/keyframes.h"
+#include "kinesphere/movement.h"
 #include "kinesphere/read.h"
 #include "kinesphere/volume.h"
 #include "test_support.h"
@@ -263,7 +264,95 @@ TEST(Selection, SmoothCurveKeepsConstantsAndMeans) {
   for (int i = 10; i < 40; ++i) EXPECT_NEAR(s[i], i, 1e-9);  // symmetric kernel
 }
 
-// The targets on the real takes (BVH, C3D, TRC), with the default options:
+// Issue 22.4, bandai2/dataset-2_wave-both-hands_normal_001.bvh in small: a
+// 240 L peak early, then waves of 10 L for 6 s. Against the take's range
+// the waves are noise; with the take's moving frames given, every wave
+// stretch gets key-frames (coverage 1), and the big peak stays selected.
+std::vector<double> PeakThenWaves(double fps) {
+  std::vector<double> v;
+  for (int i = 0; i < static_cast<int>(7 * fps); ++i) {
+    const double t = i / fps;
+    v.push_back(150 + 90 * std::exp(-0.5 * std::pow((t - 0.3) / 0.12, 2)) +
+                (t > 1 ? 5 * std::sin(2 * M_PI * 1.5 * t) : 0.0));
+  }
+  return v;
+}
+
+TEST(Selection, EveryMovingStretchGetsAKeyframe) {
+  for (double fps : {30.0, 120.0}) {
+    SCOPED_TRACE(fps);
+    const std::vector<double> v = PeakThenWaves(fps);
+    const FrameFlags moving(v.size(), 1);
+    std::vector<Extremum> legacy = FindExtrema(v);
+    SelectKeyframes(v, fps, SelectionOptions::Legacy(), &legacy, moving);
+    std::vector<Extremum> ex = FindExtrema(v);
+    SelectKeyframes(v, fps, SelectionOptions(), &ex, moving);
+    auto frames = [](const std::vector<Extremum>& e) {
+      std::vector<int> f;
+      for (const Extremum& x : e)
+        if (x.selected) f.push_back(x.frame);
+      return f;
+    };
+    const Coverage before = KeyframeCoverage(moving, fps, frames(legacy));
+    const Coverage after = KeyframeCoverage(moving, fps, frames(ex));
+    EXPECT_LT(*before.share, 0.5);  // the waves were hidden by the peak
+    EXPECT_DOUBLE_EQ(*after.share, 1.0);
+    // The big peak is still there, and every key-frame is a raw extremum.
+    EXPECT_TRUE(std::any_of(ex.begin(), ex.end(), [&](const Extremum& e) {
+      return e.selected && std::abs(e.frame / fps - 0.3) < 0.02;
+    }));
+    for (const Extremum& e : ex) EXPECT_NE(e.kind, ExtremumKind::kSlope);
+    EXPECT_LE(frames(ex).size(), 3.8 * 7);
+    // Without moving frames (or with none moving), nothing is added.
+    std::vector<Extremum> still = FindExtrema(v);
+    SelectKeyframes(v, fps, SelectionOptions(), &still,
+                    FrameFlags(v.size(), 0));
+    EXPECT_EQ(frames(still), frames(legacy));
+  }
+}
+
+// A movement during which the volume only rises (an arm raised for 2 s)
+// has no extremum: its key-frame is a slope, at the steepest rise.
+TEST(Selection, AMovementWithoutAnExtremumGetsASlopeKeyframe) {
+  const double fps = 60;
+  std::vector<double> v;
+  FrameFlags moving;
+  for (int i = 0; i < 6 * 60; ++i) {
+    const double t = i / fps;
+    // Still, then a smooth rise from 1 s to 3 s (steepest at 2 s), a peak
+    // at 4 s, and down.
+    double x = 150 + 40 / (1 + std::exp(-(t - 2) * 4));
+    x += 30 * std::exp(-0.5 * std::pow((t - 4.5) / 0.3, 2));
+    v.push_back(x);
+    moving.push_back(t >= 1 && t < 3);
+  }
+  std::vector<Extremum> ex = FindExtrema(v);
+  SelectKeyframes(v, fps, SelectionOptions(), &ex, moving);
+  int slopes = 0;
+  for (std::size_t i = 0; i < ex.size(); ++i) {
+    if (i > 0) EXPECT_LE(ex[i - 1].frame, ex[i].frame);
+    if (ex[i].kind != ExtremumKind::kSlope) continue;
+    ++slopes;
+    EXPECT_TRUE(ex[i].selected);
+    EXPECT_EQ(ex[i].prominence, 0);
+    EXPECT_EQ(ex[i].value, v[ex[i].frame]);
+    EXPECT_TRUE(moving[ex[i].frame]);
+  }
+  EXPECT_GE(slopes, 1);
+  std::vector<int> frames;
+  for (const Extremum& e : ex)
+    if (e.selected) frames.push_back(e.frame);
+  EXPECT_DOUBLE_EQ(*KeyframeCoverage(moving, fps, frames).share, 1.0);
+  // The raw option adds none.
+  std::vector<Extremum> raw = FindExtrema(v);
+  SelectionOptions opt;
+  opt.raw = true;
+  SelectKeyframes(v, fps, opt, &raw, moving);
+  EXPECT_EQ(raw.size(), FindExtrema(v).size());
+}
+
+// The targets on the real takes (BVH, C3D, TRC), with the default options
+// and the takes' moving frames (movement.h):
 // every take with a volume curve gets 0.2-4 key-frames per second of motion,
 // the median is <= 2, and >= 95% of the raw extrema with a prominence of at
 // least 1/4 of their take's range are selected or have a selected key-frame
@@ -280,7 +369,9 @@ TEST(Selection, RealTakesMeetTheTargets) {
     const VolumeCurve curve = ComputeVolumeCurve(*motion);
     const std::vector<double>& v = curve.volume_l;
     std::vector<Extremum> ex = FindExtrema(v);
-    SelectKeyframes(v, motion->fps, SelectionOptions(), &ex);
+    // As kinesphere-index selects them (BuildTake), with the coverage step.
+    SelectKeyframes(v, motion->fps, SelectionOptions(), &ex,
+                    MovingFrames(*motion));
 
     double lo = std::numeric_limits<double>::infinity(), hi = -lo;
     int finite = 0;

@@ -154,8 +154,10 @@ TEST(Server, EveryPageAndApiAnswers) {
        "class=\"similar-performance"},
       {"/api/performances", "application/json", "\"performances\""},
       {"/api/performances/" + id, "application/json", "\"keyframes\""},
+      // Every raw extremum with its flag (of these noiseless waves every
+      // extremum is a key-frame: the selection covers every movement).
       {"/api/performances/" + id + "?all=1", "application/json",
-       "\"selected\": false"},
+       "\"selected\": true"},
       {"/compare", "text/html", "<select name=\"b\">"},
       {"/compare?a=" + id, "text/html", "selected"},
       {"/compare?a=" + id + "&b=" + std::to_string(perfs[1].id), "text/html",

@@ -48,6 +48,15 @@ struct PerformanceRecord {
   // The pose descriptor version (descriptor.h) its key-frames were
   // described with.
   int descriptor_version = 0;
+  // The seconds of the take's moving frames, and of those the seconds
+  // within the cover radius of a selected key-frame (movement.h); nullopt
+  // for a take indexed before they were measured.
+  std::optional<double> moving_s, covered_s;
+  // covered_s / moving_s; nullopt when not measured or nothing moves.
+  std::optional<double> coverage() const {
+    if (!moving_s || !covered_s || !(*moving_s > 0)) return std::nullopt;
+    return *covered_s / *moving_s;
+  }
   int keyframes = 0;           // filled by List(), Get(): all raw extrema
   int selected_keyframes = 0;  // filled by List(), Get()
   Metadata metadata;           // filled by List() (manifests, metadata.h)

@@ -72,6 +72,10 @@ struct IngestReport {
   // Of `indexed`: takes re-indexed because their pose descriptors were of
   // an older version (descriptor.h kDescriptorVersion).
   int descriptors_upgraded = 0;
+  // Of `indexed`: takes re-indexed because their key-frames were selected
+  // by an older selection (take.h SelectionName: "default" before the
+  // coverage step of issue 22).
+  int selections_upgraded = 0;
   std::int64_t frames = 0;  // frames of the indexed files
   std::int64_t bytes = 0;   // bytes of the indexed files
   double seconds = 0;

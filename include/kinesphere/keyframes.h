@@ -4,13 +4,21 @@
 #ifndef KINESPHERE_KEYFRAMES_H_
 #define KINESPHERE_KEYFRAMES_H_
 
+#include <optional>
 #include <string_view>
 #include <vector>
 
 namespace kinesphere {
 
-enum class ExtremumKind { kMax, kMin };
-std::string_view ExtremumKindName(ExtremumKind k);  // "max", "min"
+// kMax and kMin are extrema of the volume curve (FindExtrema). kSlope is a
+// key-frame of the selection's coverage step (selection.h, step 5) where a
+// movement has no extremum of the volume: the frame of its steepest rise or
+// fall (the largest |dV/dt| of the smoothed curve); it has no prominence (0).
+enum class ExtremumKind { kMax, kMin, kSlope };
+// "max", "min", "slope".
+std::string_view ExtremumKindName(ExtremumKind k);
+// The kind named (as ExtremumKindName writes it); nullopt when unknown.
+std::optional<ExtremumKind> ParseExtremumKind(std::string_view name);
 
 struct Extremum {
   int frame = 0;

@@ -21,11 +21,20 @@
 //     max_keyframes_per_s per second of motion. When fewer than
 //     min_keyframes_per_s per second pass step 2, weaker candidates (down to
 //     min_fill_prominence_l litres) fill up to that rate.
+//  5. Coverage (when the take's moving frames are given, movement.h): one
+//     big gesture must not hide the rest of the take. While a moving frame
+//     has no key-frame within `cover_radius_s`, the raw extremum within
+//     that radius of it that stands out most locally is added (a candidate
+//     of step 2 down to the fill-up floor, the most prominent on the
+//     smoothed curve; else the raw extremum of largest prominence); where
+//     the curve has no extremum near it (a volume rising for the whole of a
+//     gesture), a slope key-frame (ExtremumKind::kSlope): the frame within
+//     the radius after it where the smoothed volume changes fastest. Under
+//     the spacing rules and the max_keyframes_per_s bound of step 4.
 //
-// Tuned on the 193 BVH takes of shared/mocap (30-120 fps, 0.7-60 s): with the
-// defaults every take gets 0.3-3.8 key-frames per second (median 1.96), and
-// 96.8% of the raw extrema with a prominence of at least 1/4 of their take's
-// range are selected or have a selected key-frame within 0.15 s.
+// Tuned on the takes of shared/mocap (30-120 fps, 0.7-60 s); the figures
+// with the defaults are in README.md (Selection) and bench/README.md
+// (selection_bench).
 // Every parameter is in seconds or litres, or relative to the take, so the
 // defaults behave the same at 30 and at 240 fps and for takes of any length.
 // Frames are 0-based. Pure function of its inputs; thread-safe.
@@ -36,6 +45,7 @@
 #include <vector>
 
 #include "kinesphere/keyframes.h"
+#include "kinesphere/movement.h"
 
 namespace kinesphere {
 
@@ -75,22 +85,26 @@ struct SelectionOptions {
   double max_keyframes_per_s = 3.8;
   double min_keyframes_per_s = 0.3;
   double min_fill_prominence_l = 0.2;
+  // Step 5: every moving frame should have a key-frame within this many
+  // seconds (0 = no step 5).
+  double cover_radius_s = MovementOptions().coverage_radius_s;
 
-  // The selection before issue 22 (prominence against the whole take's
-  // range, no coverage fill), for comparisons.
+  // The selection before issue 22 (steps 1-4 only), for comparisons.
   static SelectionOptions Legacy();
 };
 
 // Sets `selected` on every element of `*extrema` (the raw extrema of
 // `volume_l`, as FindExtrema returns them, in frame order) and changes
-// nothing else: a selected extremum keeps its raw frame, value and
+// nothing else, but for the slope key-frames step 5 inserts (selected, in
+// frame order): a selected extremum keeps its raw frame, value and
 // prominence. `volume_l` is the volume curve in litres, one entry per frame,
 // NaN where a frame has no volume; `fps` > 0 is its frame rate. Extrema
-// whose frame lies outside the curve are deselected.
+// whose frame lies outside the curve are deselected. `moving` (MovingFrames,
+// one flag per frame) is what step 5 covers; empty: no step 5.
 void SelectKeyframes(const std::vector<double>& volume_l, double fps,
                      const SelectionOptions& opt,
                      std::vector<Extremum>* extrema,
-                     const std::vector<std::uint8_t>& moving = {});
+                     const FrameFlags& moving = {});
 
 // Gaussian smoothing used by SelectKeyframes: standard deviation
 // `sigma_frames` (<= 0: a copy), kernel truncated at 3 sigma, renormalised

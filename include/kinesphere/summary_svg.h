@@ -72,6 +72,9 @@ struct SummaryPicture {
   // joined by a nearest-neighbour tree (the same for every key-frame: the
   // shortest connections by their median length over the key-frames).
   std::string body_note;
+  // Appended to the header's facts when not empty: how much of the take's
+  // movement its key-frames cover (e.g. "coverage 100% of 6.7 s moving").
+  std::string coverage_note;
 };
 
 // A standalone SVG document (UTF-8, no external resources, 1200 px wide;

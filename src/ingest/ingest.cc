@@ -350,6 +350,12 @@ std::string SummaryLine(const IngestReport& r) {
     s += "; " + std::to_string(r.descriptors_upgraded) +
          " re-indexed for pose descriptor version " +
          std::to_string(kDescriptorVersion);
+  if (r.selections_upgraded > 0)
+    s += "; " + std::to_string(r.selections_upgraded) +
+         " re-indexed for the key-frame selection that covers every "
+         "movement (" +
+         (r.selections_upgraded == 1 ? "its" : "their") +
+         " key-frames were selected by an older one)";
   if (!r.moved.empty()) {
     s += "; " + std::to_string(r.moved.size()) + " moved, keeping " +
          (r.moved.size() == 1 ? "its id (" : "their ids (");

@@ -65,6 +65,13 @@ bool SettingsMatch(const FileState& s, const IngestOptions& o) {
   return true;
 }
 
+bool OlderSelection(const std::string& stored, const std::string& now) {
+  auto base = [](const std::string& name) {
+    return name.substr(0, name.find(' '));
+  };
+  return stored != now && base(stored) == base(now);
+}
+
 Scope::Scope(const std::vector<std::string>& paths,
              const std::vector<std::string>& walked_folders) {
   for (const std::string& p : paths) {
@@ -199,14 +206,16 @@ Result<IngestReport> DryRun(const IngestOptions& options,
       ++report.unchanged;
       continue;
     }
-    report.plan.push_back("re-index " + info.path +
-                          (options.force           ? " (--force)"
-                           : it->second.unreadable ? " (unreadable last time)"
-                           : it->second.content_hash != hash
-                               ? " (content changed)"
-                           : it->second.descriptor_version < kDescriptorVersion
-                               ? " (older pose descriptors)"
-                               : " (indexed with other options)"));
+    report.plan.push_back(
+        "re-index " + info.path +
+        (options.force                     ? " (--force)"
+         : it->second.unreadable           ? " (unreadable last time)"
+         : it->second.content_hash != hash ? " (content changed)"
+         : it->second.descriptor_version < kDescriptorVersion
+             ? " (older pose descriptors)"
+         : OlderSelection(it->second.selection, SelectionName(options.take))
+             ? " (older key-frame selection)"
+             : " (indexed with other options)"));
     ++report.indexed;
   }
   for (const PruneStep& step : PruneSteps(

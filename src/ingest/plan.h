@@ -41,6 +41,11 @@ Status StatFile(const std::string& path, const ReadOptions& read,
 // (hull, selection, descriptor version, a unit or up axis given by hand).
 bool SettingsMatch(const FileState& s, const IngestOptions& options);
 
+// Whether key-frames selected by `stored` (FileState::selection) were
+// selected by an older version of the selection named `now` (SelectionName):
+// "default" for "default v2", the same choice of --raw or not.
+bool OlderSelection(const std::string& stored, const std::string& now);
+
 // Whether `path` (as stored) lies under one of the PATHs given: a folder's
 // tree (with the real folders its symbolic links led the walk to), or the
 // file itself.

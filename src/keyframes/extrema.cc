@@ -40,7 +40,22 @@ double Prominence(const std::vector<double>& x, int peak) {
 }  // namespace
 
 std::string_view ExtremumKindName(ExtremumKind k) {
-  return k == ExtremumKind::kMax ? "max" : "min";
+  switch (k) {
+    case ExtremumKind::kMax:
+      return "max";
+    case ExtremumKind::kMin:
+      return "min";
+    case ExtremumKind::kSlope:
+      return "slope";
+  }
+  return "max";
+}
+
+std::optional<ExtremumKind> ParseExtremumKind(std::string_view name) {
+  for (ExtremumKind k :
+       {ExtremumKind::kMax, ExtremumKind::kMin, ExtremumKind::kSlope})
+    if (name == ExtremumKindName(k)) return k;
+  return std::nullopt;
 }
 
 std::vector<Extremum> FindExtrema(const std::vector<double>& v) {

@@ -1,4 +1,4 @@
-// MeanPointSpeed, MovingFrames and KeyframeCoverage (kinesphere/movement.h).
+// BodySpeed, MovingFrames and KeyframeCoverage (kinesphere/movement.h).
 #include "kinesphere/movement.h"
 
 #include <algorithm>
@@ -9,8 +9,8 @@
 
 namespace kinesphere {
 
-std::vector<double> MeanPointSpeed(const Motion& m, const MovementOptions& opt,
-                                   const std::vector<std::uint8_t>& excluded) {
+std::vector<double> BodySpeed(const Motion& m, const MovementOptions& opt,
+                              const FrameFlags& excluded) {
   const int n = m.frame_count;
   const std::size_t P = m.point_count();
   std::vector<double> speed(n, std::numeric_limits<double>::quiet_NaN());
@@ -18,43 +18,46 @@ std::vector<double> MeanPointSpeed(const Motion& m, const MovementOptions& opt,
   const int h =
       std::max(1, static_cast<int>(std::lround(opt.speed_step_s * m.fps)));
   const double metres = MetresPer(m.unit);
+  const double q = std::clamp(opt.point_quantile, 0.0, 1.0);
   auto usable = [&](int f) {
-    return excluded.empty() || static_cast<std::size_t>(f) >= excluded.size() ||
-           !excluded[f];
+    return static_cast<std::size_t>(f) >= excluded.size() || !excluded[f];
   };
+  std::vector<double> speeds;
+  speeds.reserve(P);
   for (int f = 0; f < n; ++f) {
     const int a = std::max(0, f - h), b = std::min(n - 1, f + h);
     if (a == b || !usable(a) || !usable(b)) continue;
     const double dt = (b - a) / m.fps;
     const double* xa = m.frame(a);
     const double* xb = m.frame(b);
-    double sum = 0;
-    int count = 0;
+    speeds.clear();
     for (std::size_t p = 0; p < P; ++p) {
       if (!m.is_present(a, p) || !m.is_present(b, p)) continue;
-      const double dx = xb[3 * p] - xa[3 * p], dy = xb[3 * p + 1] - xa[3 * p + 1],
+      const double dx = xb[3 * p] - xa[3 * p],
+                   dy = xb[3 * p + 1] - xa[3 * p + 1],
                    dz = xb[3 * p + 2] - xa[3 * p + 2];
       const double d = std::sqrt(dx * dx + dy * dy + dz * dz) * metres;
-      if (!std::isfinite(d)) continue;
-      sum += d / dt;
-      ++count;
+      if (std::isfinite(d)) speeds.push_back(d / dt);
     }
-    if (count > 0) speed[f] = sum / count;
+    if (speeds.empty()) continue;
+    const auto k = static_cast<std::ptrdiff_t>(
+        std::lround(q * static_cast<double>(speeds.size() - 1)));
+    std::nth_element(speeds.begin(), speeds.begin() + k, speeds.end());
+    speed[f] = speeds[k];
   }
   return SmoothCurve(speed, opt.smoothing_s * m.fps);
 }
 
-std::vector<std::uint8_t> MovingFrames(const Motion& m,
-                                       const MovementOptions& opt,
-                                       const std::vector<std::uint8_t>& excluded) {
-  const std::vector<double> speed = MeanPointSpeed(m, opt, excluded);
-  std::vector<std::uint8_t> moving(speed.size(), 0);
+FrameFlags MovingFrames(const Motion& m, const MovementOptions& opt,
+                        const FrameFlags& excluded) {
+  const std::vector<double> speed = BodySpeed(m, opt, excluded);
+  FrameFlags moving(speed.size(), 0);
   for (std::size_t f = 0; f < speed.size(); ++f)
     moving[f] = speed[f] >= opt.speed_threshold_m_s;
   return moving;
 }
 
-Coverage KeyframeCoverage(const std::vector<std::uint8_t>& moving, double fps,
+Coverage KeyframeCoverage(const FrameFlags& moving, double fps,
                           const std::vector<int>& keyframes, double radius_s) {
   Coverage c;
   if (!(fps > 0)) return c;

@@ -14,6 +14,7 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
+#include "kinesphere/movement.h"
 #include "kinesphere/summary_svg.h"
 #include "kinesphere/take.h"
 #include "query/figures.h"
@@ -65,6 +66,27 @@ std::string MetadataValue(const Metadata& m, const std::string& key) {
   return it == m.end() ? std::string() : it->second;
 }
 
+// How much of the take's movement its selected key-frames cover
+// (movement.h). `brief`: for the picture's header.
+std::string CoverageText(const PerformanceRecord& p, bool brief) {
+  const std::string radius = Fixed(MovementOptions().coverage_radius_s, 2);
+  if (!p.moving_s || !p.covered_s)
+    return brief ? std::string()
+                 : "coverage: not measured (indexed by an older "
+                   "kinesphere-index; run it again)";
+  if (!p.coverage())
+    return brief
+               ? "nothing moves"
+               : "coverage: nothing moves (no frame with a body speed of " +
+                     Fixed(MovementOptions().speed_threshold_m_s, 1) + " m/s)";
+  const std::string share = Fixed(100 * *p.coverage(), 0) + "%";
+  if (brief)
+    return "coverage " + share + " of " + Fixed(*p.moving_s, 1) + " s moving";
+  return "coverage: " + share + " (" + Fixed(*p.covered_s, 2) + " s of " +
+         Fixed(*p.moving_s, 2) + " s moving lie within " + radius +
+         " s of a key-frame)";
+}
+
 // Opens the catalog for reading only (never creating or changing it); says
 // on `notes` when it is read as an immutable file.
 Result<std::unique_ptr<Catalog>> OpenForReading(const std::string& db,
@@ -103,6 +125,7 @@ SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
   pic.fps = p.fps;
   pic.volume_l = curve.volume_l;
   pic.max_keyframes = max_keyframes;
+  pic.coverage_note = CoverageText(p, /*brief=*/true);
   const internal::FigureBody body = internal::FigureBodyOf(skeleton, p.up);
   pic.bones = body.bones;
   pic.markers = body.markers;
@@ -454,6 +477,9 @@ std::string SummaryJson(const PerformanceSummary& s) {
       {"frames_with_gaps", p.frames_with_gaps},
       {"raw_extrema_count", p.keyframes},
       {"keyframe_count", p.selected_keyframes},
+      {"moving_s", p.moving_s ? json(*p.moving_s) : json(nullptr)},
+      {"covered_s", p.covered_s ? json(*p.covered_s) : json(nullptr)},
+      {"coverage", p.coverage() ? json(*p.coverage()) : json(nullptr)},
       {"descriptor_count", s.descriptor_count},
       {"copies",
        [&] {
@@ -511,14 +537,17 @@ void WriteSummaryCsv(const PerformanceSummary& s, std::ostream& out) {
   const PerformanceRecord& p = s.performance;
   const std::vector<std::string> columns = MetadataColumns({p});
   out << "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
-         "prominence_l,selected";
+         "prominence_l,selected,moving_s,coverage";
   for (const std::string& key : columns) out << ',' << CsvField(key);
   out << '\n';
+  const std::string moving = p.moving_s ? Fixed(*p.moving_s, 3) : "";
+  const std::string coverage = p.coverage() ? Fixed(*p.coverage(), 4) : "";
   for (const auto& k : s.keyframes) {
     out << p.id << ',' << k.id << ',' << k.frame << ',' << Fixed(k.time_s, 4)
         << ',' << ExtremumKindName(k.kind) << ',' << Fixed(k.volume_l, 3) << ','
         << Fixed(k.area_m2, 4) << ',' << Fixed(k.height_m, 4) << ','
-        << Fixed(k.prominence_l, 3) << ',' << (k.selected ? 1 : 0);
+        << Fixed(k.prominence_l, 3) << ',' << (k.selected ? 1 : 0) << ','
+        << moving << ',' << coverage;
     for (const std::string& key : columns)
       out << ',' << CsvField(MetadataValue(p.metadata, key));
     out << '\n';
@@ -579,6 +608,7 @@ void WriteSummaryFacts(const PerformanceSummary& s, bool all,
         << *s.no_descriptors << '\n';
   }
   for (const auto& w : p.warnings) out << "  warning: " << w << '\n';
+  if (!p.unreadable()) out << "  " << CoverageText(p, /*brief=*/false) << '\n';
   out << "  " << Count(p.selected_keyframes, "key-frame") << " selected of "
       << Count(p.keyframes, "raw volume extremum", "raw volume extrema")
       << (all ? "; showing every raw extremum" : "") << "\n\n";

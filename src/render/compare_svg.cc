@@ -29,6 +29,7 @@ constexpr const char* kColourA = "#222";
 constexpr const char* kColourB = "#e6550d";
 constexpr const char* kMaxColour = "#d62728";
 constexpr const char* kMinColour = "#1f77b4";
+constexpr const char* kSlopeColour = "#2ca02c";
 
 // Catalog strings (paths, labels) as XML text: sanitized (invalid UTF-8,
 // control characters), then escaped, as the summary picture does.
@@ -43,10 +44,18 @@ std::string Num(double x) {
 }
 
 const char* KindColour(ExtremumKind k) {
-  return k == ExtremumKind::kMax ? kMaxColour : kMinColour;
+  return k == ExtremumKind::kMax   ? kMaxColour
+         : k == ExtremumKind::kMin ? kMinColour
+                                   : kSlopeColour;
 }
 
+// A triangle pointing up (max) or down (min) about (x, y); a diamond for a
+// slope.
 std::string Triangle(double x, double y, ExtremumKind k, double r) {
+  if (k == ExtremumKind::kSlope)
+    return Num(x) + "," + Num(y - r) + " " + Num(x + r * 0.7) + "," + Num(y) +
+           " " + Num(x) + "," + Num(y + r) + " " + Num(x - r * 0.7) + "," +
+           Num(y);
   const double d = k == ExtremumKind::kMax ? -1 : 1;
   return Num(x) + "," + Num(y + d * r) + " " + Num(x - r) + "," +
          Num(y - d * r * 0.6) + " " + Num(x + r) + "," + Num(y - d * r * 0.6);

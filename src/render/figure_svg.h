@@ -25,6 +25,7 @@ namespace kinesphere::internal {
 inline constexpr double kViewGap = 14;  // between the front and the side view
 inline constexpr const char* kMaxColour = "#d62728";
 inline constexpr const char* kMinColour = "#1f77b4";
+inline constexpr const char* kSlopeColour = "#2ca02c";
 
 // "%.1f" of `x`, 0.0 when |x| < 0.05 (never "-0.0"): every coordinate and
 // length the summary pictures write.
@@ -34,9 +35,11 @@ inline std::string SvgNum(double x) {
   return buf;
 }
 
-// Red for a maximum, blue for a minimum.
+// Red for a maximum, blue for a minimum, green for a slope.
 inline const char* KindColour(ExtremumKind k) {
-  return k == ExtremumKind::kMax ? kMaxColour : kMinColour;
+  return k == ExtremumKind::kMax   ? kMaxColour
+         : k == ExtremumKind::kMin ? kMinColour
+                                   : kSlopeColour;
 }
 
 // False for a missing point (a non-finite coordinate).

@@ -120,8 +120,14 @@ class Page {
   std::vector<Box> boxes_;
 };
 
-// Triangle pointing up (max) or down (min) with its base on y = base.
+// Triangle pointing up (max) or down (min) with its base on y = base; a
+// diamond below y = base for a slope.
 std::string Triangle(double x, double base, ExtremumKind k) {
+  if (k == ExtremumKind::kSlope)
+    return SvgNum(x) + "," + SvgNum(base) + " " + SvgNum(x + kMarkerHalf) +
+           "," + SvgNum(base + kMarkerHeight / 2) + " " + SvgNum(x) + "," +
+           SvgNum(base + kMarkerHeight) + " " + SvgNum(x - kMarkerHalf) + "," +
+           SvgNum(base + kMarkerHeight / 2);
   const double d = k == ExtremumKind::kMax ? -1 : 1;  // apex direction
   return SvgNum(x - kMarkerHalf) + "," + SvgNum(base) + " " +
          SvgNum(x + kMarkerHalf) + "," + SvgNum(base) + " " + SvgNum(x) + "," +
@@ -230,7 +236,7 @@ double BarMetres(double scale, double max_px) {
 // ----- Header: title, facts, legend.
 
 struct LegendItem {
-  const char* what;  // "max", "min" or "other"
+  const char* what;  // "max", "min", "slope" or "other"
   std::string text;
 };
 
@@ -266,8 +272,14 @@ HeaderLayout LayOutHeader(const SummaryPicture& p, const Chosen& chosen) {
                     chosen.drawn.size());
       h.facts += buf;
     }
+    if (!p.coverage_note.empty()) h.facts += "; " + p.coverage_note;
   }
   h.legend = {{"max", "maximum of volume"}, {"min", "minimum of volume"}};
+  if (std::any_of(chosen.all.begin(), chosen.all.end(),
+                  [](const SummaryKeyframe& k) {
+                    return k.kind == ExtremumKind::kSlope;
+                  }))
+    h.legend.push_back({"slope", "steepest change"});
   if (hidden > 0) h.legend.push_back({"other", "key-frame not drawn"});
   for (const LegendItem& it : h.legend) {
     h.legend_w += 16 + TextWidth(it.text, 12) + 18;
@@ -307,7 +319,7 @@ void WriteHeader(Page& page, const HeaderLayout& h, double height) {
         << "\"/>\n";
     } else {
       const ExtremumKind k =
-          what == "max" ? ExtremumKind::kMax : ExtremumKind::kMin;
+          ParseExtremumKind(what).value_or(ExtremumKind::kMin);
       const double base =
           k == ExtremumKind::kMax ? h.legend_y + 1 : h.legend_y - 9;
       s << "<polygon points=\"" << Triangle(x + 6, base, k) << "\" fill=\""
@@ -501,7 +513,7 @@ std::vector<Box> WriteMarkers(Page& page,
                   "#%zu, id %lld: %s at frame %d, %.2f s, %.1f L", j + 1,
                   static_cast<long long>(k.id), ExtremumKindName(k.kind).data(),
                   k.frame, k.time_s, k.volume_l);
-    s << "<polygon class=\"kf-marker " << (is_max ? "max" : "min")
+    s << "<polygon class=\"kf-marker " << ExtremumKindName(k.kind)
       << "\" points=\"" << Triangle(x, base, k.kind) << "\" fill=\""
       << KindColour(k.kind) << "\"><title>" << tip << "</title></polygon>\n";
   }

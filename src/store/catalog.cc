@@ -43,11 +43,12 @@ constexpr const char* kPerformanceColumns = KINESPHERE_PERFORMANCE_ROW
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id), "
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id AND "
     "k.selected), p.descriptor_version, p.unreadable_since, "
-    "p.unreadable_reason";
+    "p.unreadable_reason, p.moving_s, p.covered_s";
 // The same without the two counts (each visits every key-frame entry of
 // the performance in the index), which read 0.
 constexpr const char* kPerformanceRowColumns = KINESPHERE_PERFORMANCE_ROW
-    "0, 0, p.descriptor_version, p.unreadable_since, p.unreadable_reason";
+    "0, 0, p.descriptor_version, p.unreadable_since, p.unreadable_reason, "
+    "p.moving_s, p.covered_s";
 #undef KINESPHERE_PERFORMANCE_ROW
 
 PerformanceRecord ReadPerformance(const Stmt& s) {
@@ -83,6 +84,8 @@ PerformanceRecord ReadPerformance(const Stmt& s) {
     p.unreadable_since = s.Text(21);
     p.unreadable_reason = s.Text(22);
   }
+  if (!s.IsNull(23)) p.moving_s = s.Double(23);
+  if (!s.IsNull(24)) p.covered_s = s.Double(24);
   return p;
 }
 
@@ -96,7 +99,7 @@ KeyframeRecord ReadKeyframe(const Stmt& s) {
   k.performance_id = s.Int(1);
   k.frame = static_cast<int>(s.Int(2));
   k.time_s = s.Double(3);
-  k.kind = s.Text(4) == "min" ? ExtremumKind::kMin : ExtremumKind::kMax;
+  k.kind = ParseExtremumKind(s.Text(4)).value_or(ExtremumKind::kMax);
   k.volume_l = s.Double(5);
   k.area_m2 = s.Double(6);
   k.height_m = s.Double(7);

@@ -115,8 +115,8 @@ class TakeRows {
               "INSERT INTO performances (path, size, mtime_ns, content_hash, "
               "format, frames, fps, points, unit, unit_source, up, up_source, "
               "hull, selection, frames_with_gaps, warnings, descriptor_note, "
-              "id, descriptor_version) VALUES "
-              "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
+              "id, descriptor_version, moving_s, covered_s) VALUES "
+              "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
         skel_(db,
               "INSERT INTO skeleton_points (performance_id, idx, name, "
               "parent) VALUES (?,?,?,?)"),
@@ -180,13 +180,15 @@ class TakeRows {
     if (curve_.Step() != SQLITE_DONE)
       return error_("inserting the volume curve");
     curve_.Reset();
-    static const std::string kMax(ExtremumKindName(ExtremumKind::kMax)),
-        kMin(ExtremumKindName(ExtremumKind::kMin));
+    static const std::string kKinds[] = {
+        std::string(ExtremumKindName(ExtremumKind::kMax)),
+        std::string(ExtremumKindName(ExtremumKind::kMin)),
+        std::string(ExtremumKindName(ExtremumKind::kSlope))};
     for (std::size_t i = 0; i < take.keyframes.size(); ++i) {
       const KeyframeRecord& k = take.keyframes[i];
       kfs_.Bind(12, ++*last_keyframe_id);
       kfs_.Bind(1, id).Bind(2, k.frame).Bind(3, k.time_s);
-      kfs_.Bind(4, k.kind == ExtremumKind::kMax ? kMax : kMin);
+      kfs_.Bind(4, kKinds[static_cast<int>(k.kind)]);
       kfs_.Bind(5, k.volume_l).Bind(6, k.area_m2).Bind(7, k.height_m);
       kfs_.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
       kfs_.BindBytes(10, e.points[i], false, /*kept=*/true);
@@ -218,6 +220,14 @@ class TakeRows {
       perf_.Bind(17, *p.descriptor_note);
     else
       perf_.BindNull(17);
+    if (p.moving_s)
+      perf_.Bind(20, *p.moving_s);
+    else
+      perf_.BindNull(20);
+    if (p.covered_s)
+      perf_.Bind(21, *p.covered_s);
+    else
+      perf_.BindNull(21);
     if (perf_.Step() != SQLITE_DONE) return error_("inserting the performance");
     perf_.Reset();
     return Status::Ok();

@@ -7,6 +7,7 @@
 
 #include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
+#include "kinesphere/movement.h"
 #include "kinesphere/selection.h"
 #include "take/content_hash.h"
 #include "util/file_io.h"
@@ -94,7 +95,7 @@ Status FillKeyframePoints(const PerformanceRecord& p,
 }
 
 std::string SelectionName(const TakeOptions& options) {
-  return options.raw ? "raw" : "default";
+  return options.raw ? "raw" : "default v2";
 }
 
 IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
@@ -127,7 +128,14 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   std::vector<Extremum> extrema = FindExtrema(t.curve.volume_l);
   SelectionOptions sel = options.selection;
   sel.raw = options.raw;
-  SelectKeyframes(t.curve.volume_l, m.fps, sel, &extrema);
+  const FrameFlags moving = MovingFrames(m);
+  SelectKeyframes(t.curve.volume_l, m.fps, sel, &extrema, moving);
+  std::vector<int> selected;
+  for (const Extremum& e : extrema)
+    if (e.selected) selected.push_back(e.frame);
+  const Coverage coverage = KeyframeCoverage(moving, m.fps, selected);
+  p.moving_s = coverage.moving_s;
+  p.covered_s = coverage.covered_s;
   for (const Extremum& e : extrema) {
     KeyframeRecord k;
     k.frame = e.frame;
