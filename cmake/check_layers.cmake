@@ -22,7 +22,7 @@ set(KINESPHERE_LAYERS
   "util:status.h,version.h,motion.h"
   "formats:read.h,units.h"
   "geometry:volume.h"
-  "keyframes:keyframes.h,selection.h,movement.h"
+  "keyframes:keyframes.h,selection.h,movement.h,glitches.h"
   "pose:descriptor.h"
   "metadata:metadata.h"
   "store:catalog.h"

@@ -517,7 +517,7 @@ TEST(Ingest, ChangedSettingsReindex) {
     auto c = OpenDb(a.db);
     ASSERT_TRUE(c);
     PerformanceRecord p = ByPath(*c, a.files[0]);
-    EXPECT_EQ(p.selection, "raw");
+    EXPECT_EQ(p.selection, "raw v2");
     EXPECT_EQ(p.selected_keyframes, p.keyframes);
   }
   EXPECT_EQ(MustIngest(raw).unchanged, 3);

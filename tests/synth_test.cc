@@ -43,6 +43,14 @@ std::vector<Generated> GeneratedFixtures() {
   d.noise_deg = 0.5;
   d.seed = 7;
   g.push_back({"arms_wave_noisy_120fps.bvh", d});
+  synth::SynthOptions e;
+  e.frames = 600;
+  e.fps = 120;
+  e.period_frames = 240;
+  e.noise_deg = 0.5;
+  e.seed = 3;
+  e.flip_frames = {100, 300, 301};
+  g.push_back({"arms_wave_flip_120fps.bvh", e});
   return g;
 }
 

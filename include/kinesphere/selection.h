@@ -100,11 +100,14 @@ struct SelectionOptions {
 // prominence. `volume_l` is the volume curve in litres, one entry per frame,
 // NaN where a frame has no volume; `fps` > 0 is its frame rate. Extrema
 // whose frame lies outside the curve are deselected. `moving` (MovingFrames,
-// one flag per frame) is what step 5 covers; empty: no step 5.
+// one flag per frame) is what step 5 covers; empty: no step 5. No key-frame
+// is selected (or added) at a frame flagged in `excluded` (a glitch,
+// glitches.h), whatever the options, `raw` included.
 void SelectKeyframes(const std::vector<double>& volume_l, double fps,
                      const SelectionOptions& opt,
                      std::vector<Extremum>* extrema,
-                     const FrameFlags& moving = {});
+                     const FrameFlags& moving = {},
+                     const FrameFlags& excluded = {});
 
 // Gaussian smoothing used by SelectKeyframes: standard deviation
 // `sigma_frames` (<= 0: a copy), kernel truncated at 3 sigma, renormalised

@@ -48,16 +48,19 @@ struct TakeOptions {
   SelectionOptions selection;  // the selection's parameters (not `raw`)
 };
 
-// How key-frames are selected, as stored in the catalog: "raw", or
-// "default v2" (selection.h with its coverage step; "default" in catalogs
-// indexed before it). A take stored with another name is re-indexed
-// (SettingsMatch in src/ingest/plan.h).
+// How key-frames are selected, as stored in the catalog: "raw v2" or
+// "default v2" (selection.h with its coverage step, glitched frames left
+// out: glitches.h; "raw" and "default" in catalogs indexed before them). A take
+// stored with another name is re-indexed (SettingsMatch in src/ingest/plan.h).
 std::string SelectionName(const TakeOptions& options);
 
 // The catalog rows of one take read into `motion` (path, size, mtime and
 // hash are left for the caller): the volume curve, the key-frames selected
 // with the take's moving frames (movement.h), and their coverage
-// (PerformanceRecord::moving_s, covered_s). Pure; thread-safe.
+// (PerformanceRecord::moving_s, covered_s). Glitched frames (glitches.h)
+// get no key-frame (no raw extremum either) and their points are
+// interpolated for the descriptors; the curve keeps them; the take gets a
+// warning naming them. Pure; thread-safe.
 IndexedTake BuildTake(const Motion& motion, const TakeOptions& options);
 
 // The take of performance `p` read again from its file (and companion

@@ -127,12 +127,16 @@ std::vector<Pick> SnappedCandidates(const std::vector<double>& volume_l,
 
 // The key-frames kept so far, and the spacing rules of step 4 (a slope
 // key-frame keeps min_separation_s from another slope, min_gap_s from an
-// extremum).
+// extremum); an excluded frame is always too close.
 class Kept {
  public:
-  Kept(double fps, const SelectionOptions& opt)
-      : separation_(opt.min_separation_s * fps), gap_(opt.min_gap_s * fps) {}
+  Kept(double fps, const SelectionOptions& opt, const FrameFlags& excluded)
+      : separation_(opt.min_separation_s * fps),
+        gap_(opt.min_gap_s * fps),
+        excluded_(excluded) {}
   bool TooClose(int frame, ExtremumKind kind) const {
+    if (static_cast<std::size_t>(frame) < excluded_.size() && excluded_[frame])
+      return true;
     for (int k = 0; k < 3; ++k)
       for (int f : frames_[k])
         if (std::abs(f - frame) < (k == Index(kind) ? separation_ : gap_))
@@ -149,6 +153,7 @@ class Kept {
  private:
   static int Index(ExtremumKind k) { return static_cast<int>(k); }
   double separation_, gap_;
+  const FrameFlags& excluded_;
   std::vector<int> frames_[3];  // by kind
   int count_ = 0;
 };
@@ -262,10 +267,14 @@ void CoverMovement(const std::vector<double>& volume_l, double fps,
 
 void SelectKeyframes(const std::vector<double>& volume_l, double fps,
                      const SelectionOptions& opt,
-                     std::vector<Extremum>* extrema, const FrameFlags& moving) {
+                     std::vector<Extremum>* extrema, const FrameFlags& moving,
+                     const FrameFlags& excluded) {
   const int n = static_cast<int>(volume_l.size());
   if (opt.raw) {
-    for (Extremum& e : *extrema) e.selected = e.frame >= 0 && e.frame < n;
+    for (Extremum& e : *extrema)
+      e.selected = e.frame >= 0 && e.frame < n &&
+                   !(static_cast<std::size_t>(e.frame) < excluded.size() &&
+                     excluded[e.frame]);
     return;
   }
   for (Extremum& e : *extrema) e.selected = false;
@@ -292,7 +301,7 @@ void SelectKeyframes(const std::vector<double>& volume_l, double fps,
       static_cast<int>(std::ceil(opt.min_keyframes_per_s * seconds));
   const int max_count = std::max(
       1, static_cast<int>(std::floor(opt.max_keyframes_per_s * seconds)));
-  Kept kept(fps, opt);
+  Kept kept(fps, opt, excluded);
   for (const Pick& p : picks) {
     if (kept.count() >= max_count) break;
     if (!(p.prominence >= threshold) && kept.count() >= min_count) break;

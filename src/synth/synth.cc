@@ -1,5 +1,6 @@
 #include "synth/synth.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -52,6 +53,11 @@ void Values(std::string* out, double a, double b, double c) {
 
 // One frame of the dance (SynthOptions::dance), after any wrapping root's
 // channels: the Hips' 6 channels, then 3 (Z X Y) per joint in file order.
+bool Flipped(const SynthOptions& o, int f) {
+  return std::find(o.flip_frames.begin(), o.flip_frames.end(), f) !=
+         o.flip_frames.end();
+}
+
 void DanceFrame(const SynthOptions& o, const DanceWaves& w, int f,
                 std::string* h) {
   const double t = f / o.fps;
@@ -64,7 +70,9 @@ void DanceFrame(const SynthOptions& o, const DanceWaves& w, int f,
   Values(h, 0, 10 * w(8, t), 0);  // Head
   for (int side = 0; side < 2; ++side) {
     const double sign = side == 0 ? 1 : -1;
-    Values(h, sign * (45 + 40 * w(side * 3, t)), 35 * w(side * 3 + 1, t), 0);
+    const double flip = side == 0 && Flipped(o, f) ? 180 : 0;
+    Values(h, sign * (45 + 40 * w(side * 3, t)) + flip, 35 * w(side * 3 + 1, t),
+           0);
     Values(h, 0, -(45 + 45 * w(side * 3 + 2, t)), 0);  // ForeArm
     Values(h, 0, 0, 0);                                // Hand
   }
@@ -213,7 +221,8 @@ std::string SynthesizeBvh(const SynthOptions& o) {
       Value(&h, 0);
     }
     for (int side = 0; side < 2; ++side) {
-      Value(&h, side == 0 ? theta : -theta);  // arm abduction about z
+      const double flip = side == 0 && Flipped(o, f) ? 180 : 0;
+      Value(&h, side == 0 ? theta + flip : -theta);  // arm abduction about z
       Value(&h, 0);
       Value(&h, 0);
       for (int j = 0; j < 6; ++j) Value(&h, 0);  // forearm, hand

@@ -44,6 +44,12 @@ struct SynthOptions {
   // and `noise_deg` are ignored. With `travel`, the root moves 10 cm/s
   // along x and turns 6 degrees/s.
   bool dance = false;
+  // Frames (0-based) at which the left arm's joint flips: its abduction
+  // turned by 180 degrees for that frame alone, so that the arm points up
+  // through the body and the hand jumps more than a metre away and back (a
+  // solver's flip; glitches.h must find it). Consecutive frames make a
+  // longer flip. Out-of-range frames are ignored.
+  std::vector<int> flip_frames;
 };
 
 std::string SynthesizeBvh(const SynthOptions& options);

@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "kinesphere/descriptor.h"
+#include "kinesphere/glitches.h"
 #include "kinesphere/keyframes.h"
 #include "kinesphere/movement.h"
 #include "kinesphere/selection.h"
@@ -95,7 +96,7 @@ Status FillKeyframePoints(const PerformanceRecord& p,
 }
 
 std::string SelectionName(const TakeOptions& options) {
-  return options.raw ? "raw" : "default v2";
+  return options.raw ? "raw v2" : "default v2";
 }
 
 IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
@@ -125,11 +126,27 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
         {m.point_names[i], i < m.parents.size() ? m.parents[i] : -1});
   t.curve = ComputeVolumeCurve(m, options.hull);
   p.frames_with_gaps = t.curve.frames_with_gaps;
-  std::vector<Extremum> extrema = FindExtrema(t.curve.volume_l);
+  // Glitched frames (glitches.h): the stored curve keeps them; the
+  // selection reads it bridged over them and puts no key-frame there; the
+  // descriptors read the glitched points interpolated.
+  const std::vector<Glitch> glitches = FindGlitches(m);
+  const FrameFlags excluded = GlitchFrames(m, glitches);
+  if (!glitches.empty()) p.warnings.push_back(GlitchWarning(m, glitches));
+  const std::vector<double> volume =
+      glitches.empty() ? t.curve.volume_l
+                       : BridgeFrames(t.curve.volume_l, excluded);
+  std::vector<Extremum> extrema = FindExtrema(volume);
+  extrema.erase(
+      std::remove_if(extrema.begin(), extrema.end(),
+                     [&](const Extremum& e) { return excluded[e.frame] != 0; }),
+      extrema.end());
   SelectionOptions sel = options.selection;
   sel.raw = options.raw;
-  const FrameFlags moving = MovingFrames(m);
-  SelectKeyframes(t.curve.volume_l, m.fps, sel, &extrema, moving);
+  const FrameFlags moving = MovingFrames(m, {}, excluded);
+  SelectKeyframes(volume, m.fps, sel, &extrema, moving, excluded);
+  std::optional<Motion> repaired;
+  if (!glitches.empty()) repaired = WithoutGlitches(m, glitches);
+  const Motion& described = repaired ? *repaired : m;
   std::vector<int> selected;
   for (const Extremum& e : extrema)
     if (e.selected) selected.push_back(e.frame);
@@ -148,7 +165,7 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
     k.selected = e.selected;
     k.points = KeyframePoints(m, e.frame);
     if (map) {
-      Result<std::vector<float>> d = FrameDescriptor(m, *map, e.frame);
+      Result<std::vector<float>> d = FrameDescriptor(described, *map, e.frame);
       if (d.ok()) k.descriptor = std::move(d).value();
     }
     t.keyframes.push_back(std::move(k));
