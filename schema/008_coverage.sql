@@ -1,4 +1,4 @@
--- Kinesphere catalog, schema version 10 (issue 22.4: key-frames that cover
+-- Kinesphere catalog, schema version 8 (issue 22.4: key-frames that cover
 -- every movement).
 --
 -- 1. How much of a take's movement its selected key-frames cover
@@ -14,7 +14,7 @@ ALTER TABLE performances ADD COLUMN covered_s REAL;
 --    CHECK constraint in place: the table is made again, ids and rows as
 --    they were. No table refers to keyframes, so dropping it removes
 --    nothing else.
-CREATE TABLE keyframes_v10 (
+CREATE TABLE keyframes_v8 (
   id             INTEGER PRIMARY KEY,
   performance_id INTEGER NOT NULL REFERENCES performances(id) ON DELETE CASCADE,
   frame          INTEGER NOT NULL,
@@ -30,13 +30,13 @@ CREATE TABLE keyframes_v10 (
   -- The pose descriptor (blob_codec.h), NULL when there is none.
   descriptor     BLOB
 );
-INSERT INTO keyframes_v10 (id, performance_id, frame, time_s, kind, volume_l,
+INSERT INTO keyframes_v8 (id, performance_id, frame, time_s, kind, volume_l,
                            area_m2, height_m, prominence_l, selected, points,
                            descriptor)
   SELECT id, performance_id, frame, time_s, kind, volume_l, area_m2, height_m,
          prominence_l, selected, points, descriptor
   FROM keyframes;
 DROP TABLE keyframes;
-ALTER TABLE keyframes_v10 RENAME TO keyframes;
+ALTER TABLE keyframes_v8 RENAME TO keyframes;
 CREATE INDEX keyframes_by_performance ON keyframes (performance_id, frame);
 CREATE INDEX keyframes_by_selection ON keyframes (performance_id, selected);
