@@ -34,20 +34,27 @@
 #include <map>
 #include <sstream>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "kinesphere/descriptor.h"
 #include "kinesphere/ingest.h"
+#include "kinesphere/pose_track.h"
 #include "kinesphere/read.h"
+#include "search/sub_dtw.h"
 
 namespace fs = std::filesystem;
 using namespace kinesphere;
 
 namespace {
 
-enum Form { kV1 = 0, kContext = 1, kSingle = 2, kForms = 3 };
+enum Form { kV1 = 0, kContext = 1, kSingle = 2, kCentred = 3, kForms = 4 };
 const char* const kFormNames[kForms] = {"v1 joint positions (51)",
-                                        "v2 context (153)", "v2 single (51)"};
+                                        "v2 context (153)", "v2 single (51)",
+                                        "v2 context, centred (153)"};
+// Stage 2 of `similar` (find_similar.cc): the K best takes of the symmetric
+// score re-ranked by CSD over their 10 fps rows.
+constexpr int kRerankK = 10;
 
 struct Row {
   int take = 0;
@@ -59,6 +66,9 @@ struct Take {
   std::string name, content, style, group;
   int dataset = 0;
   std::vector<int> rows;  // indices into the rows
+  // The 10 fps rows (pose_track.h), as they are and centred.
+  std::vector<float> motion, centred_motion;
+  std::size_t motion_rows = 0;
 };
 
 std::string GroupOf(const std::string& c) {
@@ -101,6 +111,11 @@ bool Load(const std::string& root, std::vector<Take>* takes,
     t.style = parts[2];
     t.group = GroupOf(t.content);
     const IndexedTake it = BuildTake(*m, TakeOptions{});
+    t.motion = TrackRows(it.track);
+    t.motion_rows = it.track.size();
+    t.centred_motion = t.motion;
+    for (std::size_t i = 0; i < t.centred_motion.size(); ++i)
+      t.centred_motion[i] -= it.track.mean[i % kDescriptorDim];
     for (const KeyframeRecord& k : it.keyframes) {
       if (!k.selected) continue;
       Row r;
@@ -113,6 +128,9 @@ bool Load(const std::string& root, std::vector<Take>* takes,
       r.d[kV1] = *v1;
       r.d[kContext] = *v2;
       r.d[kSingle] = SinglePoseOf(*v2);
+      r.d[kCentred] = *v2;
+      for (int a = 0; a < kDescriptorDim; ++a)
+        r.d[kCentred][a] -= it.track.mean[a];
       t.rows.push_back(static_cast<int>(rows->size()));
       rows->push_back(std::move(r));
     }
@@ -125,6 +143,10 @@ struct Report {
   int queries = 0, bye = 0, d2 = 0, takes = 0;
   double c1 = 0, c5 = 0, g1 = 0, g5 = 0, bye_wave = 0, d2c1 = 0;
   double take_c1 = 0, take_g1 = 0, vote_c1 = 0, vote_g1 = 0;
+  // Re-ranked by CSD (context forms only: has_csd), and how often a take
+  // of the right content is within the re-ranked top 3.
+  bool has_csd = false;
+  double csd_c1 = 0, csd_g1 = 0, csd_c3 = 0;
   std::vector<double> same_content_best;  // leave-one-style-out only
 };
 
@@ -134,6 +156,30 @@ double Percentile(std::vector<double> v, double p) {
   const std::size_t i = std::min(
       v.size() - 1, static_cast<std::size_t>(std::ceil(p * v.size())) - 1);
   return v[i];
+}
+
+// Sorts `stage1` (symmetric score, take), keeps its best kRerankK and
+// re-ranks them by CSD over the 10 fps rows (centred or not), ties and
+// infinite scores by the first stage; returns the first.
+int Rerank(const std::vector<Take>& takes, int q, bool centred,
+           std::vector<std::pair<double, int>>* stage1) {
+  std::sort(stage1->begin(), stage1->end());
+  if (stage1->size() > static_cast<std::size_t>(kRerankK))
+    stage1->resize(kRerankK);
+  std::vector<float> scratch;
+  const auto rows = [&](int c) {
+    return centred ? takes[c].centred_motion.data() : takes[c].motion.data();
+  };
+  std::vector<std::tuple<double, double, int>> order;
+  for (const auto& [score, c] : *stage1)
+    order.emplace_back(internal::SymmetricSubDtw(rows(q), takes[q].motion_rows,
+                                                 rows(c), takes[c].motion_rows,
+                                                 kDescriptorDim, &scratch),
+                       score, c);
+  std::sort(order.begin(), order.end());
+  for (std::size_t i = 0; i < order.size(); ++i)
+    (*stage1)[i] = {std::get<1>(order[i]), std::get<2>(order[i])};
+  return std::get<2>(order.front());
 }
 
 Report Evaluate(const std::vector<Take>& takes, const std::vector<Row>& rows,
@@ -199,6 +245,7 @@ Report Evaluate(const std::vector<Take>& takes, const std::vector<Row>& rows,
     }
     int sym = -1, voted = -1;
     double sym_best = HUGE_VAL;
+    std::vector<std::pair<double, int>> stage1;
     for (int c = 0; c < n; ++c) {
       if (c == q || excluded(q, c) || takes[c].rows.empty()) continue;
       double fwd = 0, back = 0;
@@ -206,7 +253,18 @@ Report Evaluate(const std::vector<Take>& takes, const std::vector<Row>& rows,
       for (double d : best[c][q]) back += d;
       mean[c] = fwd / best[q][c].size();
       const double score = 0.5 * (mean[c] + back / best[c][q].size());
+      stage1.push_back({score, c});
       if (score < sym_best) sym_best = score, sym = c;
+    }
+    if (form == kContext || form == kCentred) {
+      const int re = Rerank(takes, q, form == kCentred, &stage1);
+      const auto right = [&](int c) { return takes[c].content == t.content; };
+      r.csd_c1 += right(re);
+      r.csd_g1 += takes[re].group == t.group;
+      bool in3 = false;
+      for (std::size_t i = 0; i < 3 && i < stage1.size(); ++i)
+        in3 = in3 || right(stage1[i].second);
+      r.csd_c3 += in3;
     }
     for (const auto& [c, v] : votes)
       if (voted < 0 || v > votes[voted] ||
@@ -224,6 +282,8 @@ Report Evaluate(const std::vector<Take>& takes, const std::vector<Row>& rows,
   r.d2c1 /= std::max(1, r.d2);
   const double tk = std::max(1, r.takes);
   r.take_c1 /= tk, r.take_g1 /= tk, r.vote_c1 /= tk, r.vote_g1 /= tk;
+  r.has_csd = form == kContext || form == kCentred;
+  r.csd_c1 /= tk, r.csd_g1 /= tk, r.csd_c3 /= tk;
   return r;
 }
 
@@ -248,16 +308,21 @@ int main(int argc, char** argv) {
     std::printf(
         "| descriptor | content p@1 | content p@5 | group p@1 | group p@5 | "
         "bye->waving p@1 | d2 content p@1 | take content p@1 | take group "
-        "p@1 | take by votes content / group |\n|---|---|---|---|---|---|---|"
-        "---|---|---|\n");
+        "p@1 | take by votes content / group | take re-ranked by CSD content "
+        "/ group p@1 | right content in re-ranked top 3 |\n|---|---|---|---|"
+        "---|---|---|---|---|---|---|---|\n");
     std::vector<Report> reports;
     for (int f = 0; f < kForms; ++f) {
       Report r = Evaluate(takes, rows, static_cast<Form>(f), style_out);
+      char csd[64] = "- | -";
+      if (r.has_csd)
+        std::snprintf(csd, sizeof csd, "%.3f / %.3f | %.3f", r.csd_c1, r.csd_g1,
+                      r.csd_c3);
       std::printf(
           "| %s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | "
-          "%.3f / %.3f |\n",
+          "%.3f / %.3f | %s |\n",
           kFormNames[f], r.c1, r.c5, r.g1, r.g5, r.bye_wave, r.d2c1, r.take_c1,
-          r.take_g1, r.vote_c1, r.vote_g1);
+          r.take_g1, r.vote_c1, r.vote_g1, csd);
       reports.push_back(std::move(r));
     }
     std::printf(

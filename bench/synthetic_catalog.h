@@ -15,6 +15,7 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
+#include "kinesphere/pose_track.h"
 #include "synthetic_descriptors.h"
 
 namespace kinesphere::bench {
@@ -63,6 +64,11 @@ inline Status WriteSyntheticTakes(Catalog& c, int takes, int per_take,
       take.keyframes[i].descriptor.assign(
           descriptors.begin() + static_cast<std::ptrdiff_t>(i) * kDim,
           descriptors.begin() + static_cast<std::ptrdiff_t>(i + 1) * kDim);
+    // The take mean that centred searches subtract (the mean of its 10 fps
+    // rows for a real take; of its key-frames here).
+    take.track.step = 6;
+    if (kDim == kDescriptorDim)
+      take.track.mean = RowsMean(descriptors.data(), per_take);
     Result<std::int64_t> put = c.Put(take);
     if (!put.ok()) return put.status();
   }

@@ -23,7 +23,7 @@ set(KINESPHERE_LAYERS
   "formats:read.h,units.h"
   "geometry:volume.h"
   "keyframes:keyframes.h,selection.h"
-  "pose:descriptor.h"
+  "pose:descriptor.h,pose_track.h"
   "metadata:metadata.h"
   "store:catalog.h"
   "take:take.h"

@@ -233,9 +233,13 @@ Command AddPoseCommand(CLI::App& app, SharedOptions& shared) {
       "The pose is compared by its descriptor: the directions of the body's "
       "17 bones at that moment and 0.7 s before and after it, turned to face "
       "one way, so where the dancer stands, which way they face, how tall "
-      "they are and how they lean do not matter much. A pose without time "
-      "around it (--pose-json, a one-frame take) is compared by the bone "
-      "directions alone. Results far beyond what the same movement scores "
+      "they are and how they lean do not matter much. A pose from a take "
+      "(--keyframe, --file) is compared centred: minus its take's mean "
+      "posture, against every key-frame minus its own take's, so a "
+      "performer's constant stoop or lean counts for nothing (--uncentred "
+      "compares them as they are). A pose without time around it "
+      "(--pose-json, a one-frame take) is compared by the bone directions "
+      "alone, uncentred. Results far beyond what the same movement scores "
       "across styles are marked 'far'.\n"
       "  kinesphere-query pose --file my_take.bvh --frame 412\n"
       "  kinesphere-query pose --keyframe 1733 --exclude-self\n"
@@ -272,12 +276,17 @@ Command AddPoseCommand(CLI::App& app, SharedOptions& shared) {
   cmd->add_flag("--exact", o.exact,
                 "brute-force scan instead of the FLANN index (small "
                 "catalogs are always scanned exactly)");
+  cmd->add_flag("--uncentred", o.uncentred,
+                "compare the descriptors as they are, not each minus its "
+                "take's mean posture (as before centring was added; "
+                "--pose-json is always uncentred)");
   CLI::Option* radius_opt =
       cmd->add_option("--radius", pose->radius,
                       "a performance's key-frames within this distance count "
                       "as its matches (default: the median distance of one "
-                      "movement across styles, 1.0 for key-frames and frames "
-                      "of a take, 0.75 for --pose-json)")
+                      "movement across styles: 0.65 for key-frames and "
+                      "frames of a take, compared centred; 1.0 with "
+                      "--uncentred; 0.75 for --pose-json)")
           ->check(Distance());
   AddFormat(cmd, shared);
   AddFilter(cmd, shared);
@@ -306,9 +315,13 @@ Command AddSimilarCommand(CLI::App& app, SharedOptions& shared) {
   cmd->footer(
       "Each take is compared by all its selected key-frames at once: the "
       "score is the mean distance from each key pose to the nearest key pose "
-      "of the other take, both ways (lower is more alike); votes count the "
-      "query's key poses whose nearest pose in the archive is in that take. "
-      "The query's own recording (and byte-identical copies) is left out.\n"
+      "of the other take, both ways (lower is more alike), each pose minus "
+      "its take's mean posture; votes count the query's key poses whose "
+      "nearest pose in the archive is in that take. The 10 best by score are "
+      "then ranked by their movement: the two takes' poses at 10 per second "
+      "matched in time (each take inside the other, at 1/3 to 2 times its "
+      "tempo), the mean distance of the matched poses. The query's own "
+      "recording (and byte-identical copies) is left out.\n"
       "  kinesphere-query similar hagoromo_pro.bvh\n"
       "  kinesphere-query similar 12 -n 5 --format json\n"
       "  kinesphere-query similar --file new_take.bvh");
@@ -323,6 +336,11 @@ Command AddSimilarCommand(CLI::App& app, SharedOptions& shared) {
   AddCount(cmd, similar->n);
   cmd->add_flag("--exact", similar->exact,
                 "brute-force scans instead of the FLANN index");
+  cmd->add_flag("--uncentred", similar->uncentred,
+                "compare key poses and movement as they are, not each minus "
+                "its take's mean posture");
+  cmd->add_flag("--no-rerank", similar->no_rerank,
+                "rank by the key poses alone (no second stage by movement)");
   AddFormat(cmd, shared);
   AddFilter(cmd, shared);
   return {cmd, [similar, unit_up](const Context& c) {

@@ -409,6 +409,53 @@ TEST(Catalog, MarkUnreadableKeepsTheRecordAndDropsTheContent) {
   EXPECT_EQ(c->MetadataOf(id)->at("performer"), "Kanze");
 }
 
+// Schema 9 (issue 21): a take's 10 fps rows and mean come back as Put
+// (within the codec's bounds), every mean at once, and none for a take
+// that has none or no longer reads.
+TEST(Catalog, TracksAndTakeMeansRoundTrip) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  IndexedTake take = MakeTake("/archive/a.bvh");
+  take.track.step = 3;
+  take.track.frames = {0, 3};
+  take.track.headings = {0.5f, -0.25f};
+  take.track.poses.assign(2 * kPoseDim, 0.f);
+  for (int b = 0; b < kBoneCount; ++b) {
+    const float w = b < 3 ? 0.5f : 1.f;
+    take.track.poses[3 * b + 1] = w;          // bone up
+    take.track.poses[kPoseDim + 3 * b] = -w;  // bone along -x
+  }
+  take.track.rows = {{0, 0, 1}, {0, 1, 1}};
+  const std::vector<float> rows = TrackRows(take.track);
+  take.track.mean = RowsMean(rows.data(), 2);
+  const std::int64_t id = *c->Put(take);
+  const std::int64_t bare = *c->Put(MakeTake("/archive/b.bvh"));
+  Result<PoseTrack> back = c->Track(id);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->frames, take.track.frames);
+  const std::vector<float> again = TrackRows(*back);
+  ASSERT_EQ(again.size(), rows.size());
+  for (std::size_t i = 0; i < rows.size(); ++i)
+    EXPECT_NEAR(again[i], rows[i], 5e-3) << i;
+  ASSERT_EQ(back->mean.size(), static_cast<std::size_t>(kDescriptorDim));
+  for (int a = 0; a < kDescriptorDim; ++a)
+    EXPECT_NEAR(back->mean[a], take.track.mean[a], 1e-4);
+  // The take without rows has a record (it was indexed by this build) but
+  // no mean.
+  Result<PoseTrack> none = c->Track(bare);
+  ASSERT_TRUE(none.ok()) << none.status().message();
+  EXPECT_EQ(none->size(), 0u);
+  EXPECT_TRUE(c->TakeMean(bare)->empty());
+  Result<std::map<std::int64_t, std::vector<float>>> means = c->TakeMeans();
+  ASSERT_TRUE(means.ok());
+  EXPECT_EQ(means->size(), 1u);
+  EXPECT_EQ(means->count(id), 1u);
+  ASSERT_TRUE(c->MarkUnreadable(id, "gone").ok());
+  EXPECT_EQ(c->Track(id).status().code(), Status::Code::kNotFound);
+  EXPECT_TRUE(c->TakeMeans()->empty());
+}
+
 // Schema 7 (issue 19.3): the manifests that gave a catalog its values are
 // remembered, a --metadata FILE (not named kinesphere.csv) keeping its rank
 // over the folders' manifests.
@@ -1623,6 +1670,10 @@ TEST(Catalog, RegressionASchema3CatalogMigratesInPlaceAndAnswersTheSame) {
       q.keyframe = kf;
       q.all_extrema = true;
       q.n = 10;
+      // A migrated catalog has no take means until kinesphere-index
+      // re-indexes its takes (Ingest.TakesWithoutMotionRowsAreReindexed...):
+      // both compared uncentred.
+      q.uncentred = true;
       st = RunPose(q, OutputFormat::kJson, out);
       EXPECT_TRUE(st.ok()) << st.message();
     }

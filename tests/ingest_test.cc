@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "kinesphere/catalog.h"
+#include "kinesphere/pose_track.h"
 #include "raw_db.h"
 #include "synth/synth.h"
 #include "test_support.h"
@@ -352,6 +354,43 @@ TEST(Ingest, IdsAreStableAcrossReindexing) {
   const std::string d = WriteTake(a.dir.path() / "takes", "d.bvh", Synth(50));
   MustIngest(Options(a.db, {a.folder()}));
   for (const auto& [f, id] : ids) EXPECT_GT(Stored(a.db, d).id, id);
+}
+
+// Issue 21: a catalog indexed before the 10 fps rows were stored (schema 9)
+// gets them on the next run, which re-indexes those takes and says so; the
+// run after that has nothing to do.
+TEST(Ingest, TakesWithoutMotionRowsAreReindexedAndTheRunSaysSo) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  {
+    testing::RawDb raw(a.db);
+    raw.Exec("DELETE FROM take_motion");
+  }
+  IngestOptions dry = Options(a.db, {a.folder()});
+  dry.dry_run = true;
+  IngestReport plan = MustIngest(dry);
+  ASSERT_EQ(plan.plan.size(), 3u);
+  EXPECT_NE(plan.plan[0].find("(no 10 fps movement rows yet)"),
+            std::string::npos)
+      << plan.plan[0];
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.indexed, 3);
+  EXPECT_EQ(r.motion_rows_added, 3);
+  EXPECT_NE(
+      SummaryLine(r).find("3 re-indexed to add their 10 fps movement rows"),
+      std::string::npos)
+      << SummaryLine(r);
+  auto c = Catalog::Open(a.db, false);
+  ASSERT_TRUE(c.ok());
+  const std::int64_t id = Stored(a.db, a.files[0]).id;
+  Result<PoseTrack> t = (*c)->Track(id);
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  EXPECT_EQ(t->step, RowStep(a.synth[0].fps));
+  EXPECT_EQ(t->size(), static_cast<std::size_t>(
+                           (a.synth[0].frames + t->step - 1) / t->step));
+  EXPECT_EQ(t->mean.size(), static_cast<std::size_t>(kDescriptorDim));
+  EXPECT_EQ(*(*c)->PerformancesWithoutMeans(kDescriptorVersion), 0);
+  EXPECT_EQ(MustIngest(Options(a.db, {a.folder()})).unchanged, 3);
 }
 
 // Issue 11: a file that disappears while a file with its content appears at

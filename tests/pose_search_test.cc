@@ -147,8 +147,8 @@ TEST(PoseSearch, AnIndexFileOfAnotherCatalogIsNotUsed) {
   o.exact_scan_below = 0;  // exercise the index on a small catalog
   o.keyframe = (*cb)->Descriptors(true, kDescriptorVersion)->keyframe_ids.at(0);
   ASSERT_TRUE(FindPose(o).ok());
-  fs::copy_file(b.db + ".poses-selected-context.idx",
-                a.db + ".poses-selected-context.idx",
+  fs::copy_file(b.db + ".poses-selected-context-centred.idx",
+                a.db + ".poses-selected-context-centred.idx",
                 fs::copy_options::overwrite_existing);
   o.db_path = a.db;
   o.keyframe = (*ca)->Descriptors(true, kDescriptorVersion)->keyframe_ids.at(0);
@@ -185,7 +185,7 @@ TEST(PoseSearch, ACorruptedOrTruncatedIndexFileIsRebuilt) {
   so.exact_scan_below = 0;
   Result<SimilarAnswer> sim_first = FindSimilar(so);
   ASSERT_TRUE(sim_first.ok()) << sim_first.status().message();
-  const std::string path = a.db + ".poses-selected-context.idx";
+  const std::string path = a.db + ".poses-selected-context-centred.idx";
   const std::string good = testing::ReadFile(path);
   ASSERT_GT(good.size(), 4096u);
   std::uint64_t data_at;
@@ -527,6 +527,120 @@ TEST(PoseSearch, ApproximateAnswersMatchExact) {
                   1e-6);
     }
   }
+}
+
+// Issue 21 §1: a key-frame query is centred by default: its distance to
+// every key-frame is that of the two descriptors, each minus its own take's
+// mean; --uncentred gives the plain distance; the index answers as the
+// exact scan (fixed seeds: the synthetic takes) in both forms.
+TEST(PoseSearch, CentredDistancesAreThoseOfTheCentredDescriptors) {
+  SynthArchive a;
+  auto cat = Catalog::Open(a.db, false);
+  ASSERT_TRUE(cat.ok());
+  auto set = (*cat)->Descriptors(true, kDescriptorVersion);
+  auto means = (*cat)->TakeMeans();
+  ASSERT_TRUE(set.ok() && means.ok());
+  ASSERT_EQ(means->size(), 4u);
+  const std::size_t d = kDescriptorDim;
+  const auto row = [&](std::size_t r, bool centred) {
+    std::vector<float> v(set->values.begin() + r * d,
+                         set->values.begin() + (r + 1) * d);
+    if (centred)
+      for (std::size_t k = 0; k < d; ++k)
+        v[k] -= means->at(set->performance_ids[r])[k];
+    return v;
+  };
+  for (std::size_t q = 0; q < set->keyframe_ids.size(); q += 7) {
+    for (bool centred : {true, false}) {
+      // The nearest distance per other performance, by hand.
+      std::map<std::int64_t, double> best;
+      for (std::size_t r = 0; r < set->keyframe_ids.size(); ++r) {
+        if (set->performance_ids[r] == set->performance_ids[q]) continue;
+        const double dist =
+            DescriptorDistance(row(q, centred), row(r, centred));
+        auto it = best.find(set->performance_ids[r]);
+        if (it == best.end() || dist < it->second)
+          best[set->performance_ids[r]] = dist;
+      }
+      for (bool exact : {true, false}) {
+        PoseQueryOptions o;
+        o.db_path = a.db;
+        o.keyframe = set->keyframe_ids[q];
+        o.exclude_self = true;
+        o.uncentred = !centred;
+        o.exact = exact;
+        o.exact_scan_below = 0;
+        Result<PoseAnswer> ans = FindPose(o);
+        ASSERT_TRUE(ans.ok()) << ans.status().message();
+        EXPECT_EQ(ans->centred, centred);
+        ASSERT_EQ(ans->results.size(), best.size());
+        for (const PoseMatch& m : ans->results)
+          EXPECT_NEAR(m.distance, best.at(m.performance_id), 1e-4)
+              << "query " << q << (centred ? " centred" : " uncentred")
+              << (exact ? " exact" : " index");
+        EXPECT_DOUBLE_EQ(ans->far_beyond,
+                         centred ? kNothingCloseCentred : kNothingCloseContext);
+      }
+    }
+  }
+}
+
+// Issue 21 §2: similar's best (at most kRerankTakes) come first ordered by
+// their movement score, the CSD of the two takes' centred 10 fps rows;
+// --no-rerank leaves the key-pose order.
+TEST(PoseSearch, SimilarReranksItsBestByMovement) {
+  SynthArchive a;
+  SimilarOptions o;
+  o.db_path = a.db;
+  o.file = a.dir.file("takes/take2.bvh");
+  Result<SimilarAnswer> re = FindSimilar(o);
+  ASSERT_TRUE(re.ok()) << re.status().message();
+  EXPECT_TRUE(re->centred);
+  ASSERT_EQ(re->results.size(), 3u);  // the query's recording left out
+  EXPECT_EQ(re->reranked, 3);
+  for (std::size_t i = 0; i < re->results.size(); ++i) {
+    ASSERT_TRUE(re->results[i].movement_score.has_value()) << i;
+    if (i > 0)
+      EXPECT_LE(*re->results[i - 1].movement_score,
+                *re->results[i].movement_score);
+  }
+  o.no_rerank = true;
+  Result<SimilarAnswer> plain = FindSimilar(o);
+  ASSERT_TRUE(plain.ok());
+  EXPECT_EQ(plain->reranked, 0);
+  for (std::size_t i = 1; i < plain->results.size(); ++i)
+    EXPECT_LE(plain->results[i - 1].score, plain->results[i].score);
+  for (const SimilarMatch& m : plain->results)
+    EXPECT_FALSE(m.movement_score.has_value());
+}
+
+// A single pose has no take: never centred, and the answer says so.
+TEST(PoseSearch, APoseInJsonIsSearchedUncentred) {
+  SynthArchive a;
+  Result<Motion> m = ReadMotion(a.dir.file("takes/take1.bvh"));
+  ASSERT_TRUE(m.ok());
+  std::string json = "{\"unit\": \"cm\", \"up\": \"y\", \"joints\": {";
+  for (std::size_t p = 0; p < m->point_count(); ++p) {
+    const double* x = m->frame(15) + 3 * p;
+    json += (p ? ", \"" : "\"") + m->point_names[p] + "\": [" +
+            std::to_string(x[0]) + ", " + std::to_string(x[1]) + ", " +
+            std::to_string(x[2]) + "]";
+  }
+  json += "}}";
+  testing::WriteFile(a.dir.file("pose.json"), json);
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.pose_json = a.dir.file("pose.json");
+  Result<PoseAnswer> ans = FindPose(o);
+  ASSERT_TRUE(ans.ok()) << ans.status().message();
+  EXPECT_FALSE(ans->centred);
+  EXPECT_EQ(ans->form, PoseForm::kSingle);
+  o.pose_json.clear();
+  o.file = a.dir.file("takes/take1.bvh");
+  o.frame = 15;
+  ans = FindPose(o);
+  ASSERT_TRUE(ans.ok()) << ans.status().message();
+  EXPECT_TRUE(ans->centred);
 }
 
 TEST(PoseSearch, FileFrameTimeAndJsonSources) {

@@ -1143,7 +1143,8 @@ TEST(Programs, SimilarEndToEnd) {
       Query(a.db(), "similar " + std::to_string(id) + " --format csv");
   ASSERT_EQ(csv.exit_code, 0) << Describe(csv);
   EXPECT_EQ(Lines(csv.out)[0],
-            "rank,performance_id,path,score,votes,far,matched_keyframes");
+            "rank,performance_id,path,score,votes,far,matched_keyframes,"
+            "movement_score");
   CommandResult table = Query(a.db(), "similar " + std::to_string(id));
   ASSERT_EQ(table.exit_code, 0) << Describe(table);
   EXPECT_NE(table.out.find("score"), std::string::npos) << table.out;

@@ -77,8 +77,8 @@ class RawDb {
 };
 
 // The tables whose rows belong to one performance.
-inline constexpr const char* kPerformanceTables[] = {"keyframes", "curves",
-                                                     "skeleton_points"};
+inline constexpr const char* kPerformanceTables[] = {
+    "keyframes", "curves", "take_motion", "skeleton_points"};
 
 inline std::int64_t CountFor(RawDb& raw, const char* table, std::int64_t id) {
   return raw.Int(std::string("SELECT count(*) FROM ") + table +

@@ -161,6 +161,7 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
     a.descriptor_version = 2;
     a.searched = 1234;
     a.exact = t % 2;
+    a.centred = t % 3 == 0;
     a.match_radius = x;
     a.far_beyond = 2.3;
     if (t % 2) {  // a metadata filter (--where/--tag)
@@ -202,6 +203,7 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
     json query = {{"pose", a.query},
                   {"form", std::string(PoseFormName(a.form))},
                   {"descriptor_version", a.descriptor_version},
+                  {"centred", a.centred},
                   {"n", o.n},
                   {"exclude_self", o.exclude_self},
                   {"mirror", o.mirror},
@@ -229,6 +231,7 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
     s.query_keyframes = 4;
     s.far_beyond = 2.3;
     s.descriptor_version = 2;
+    s.centred = t % 2 == 0;
     s.notes = a.notes;
     s.filter = a.filter;
     s.filter_performances = 2;
@@ -239,6 +242,7 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
       m.score = x;
       m.votes = r;
       m.far = r % 2;
+      if (r != 1) m.movement_score = 0.25 * r + x;
       for (int k = 0; k < r + 1; ++k)
         m.matched.push_back({k, 300 + k, 2 * k, 0.5 * k});
       if (r == 1) m.same_recording = {"/copy.bvh"};
@@ -262,11 +266,14 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
              {"vote_count", m.votes},
              {"far", m.far},
              {"matched_keyframes", matched},
+             {"movement_score", m.movement_score ? json(*m.movement_score)
+                                                 : json(nullptr)},
              {"same_recording", m.same_recording}});
       }
       json squery = {{"keyframe_count", s.query_keyframes},
                      {"form", std::string(PoseFormName(s.form))},
                      {"descriptor_version", s.descriptor_version},
+                     {"centred", s.centred},
                      {"n", so.n},
                      {"far_beyond", s.far_beyond},
                      {"self_performances", s.self},

@@ -18,6 +18,7 @@
 
 #include "kinesphere/keyframes.h"
 #include "kinesphere/metadata.h"
+#include "kinesphere/pose_track.h"
 #include "kinesphere/status.h"
 #include "kinesphere/volume.h"
 
@@ -113,6 +114,12 @@ struct IndexedTake {
   std::vector<SkeletonPoint> skeleton;
   VolumeCurve curve;
   std::vector<KeyframeRecord> keyframes;  // ids ignored
+  // The take's 10 fps rows and mean (pose_track.h); no rows when it has no
+  // descriptors. A take whose rows all lack a descriptor while some
+  // key-frames have one gets the mean of those key-frames' descriptors.
+  // Stored packed (src/store/track_codec.h: the rebuilt rows within 5e-3
+  // per component, about 42 bytes a row), the mean as int16 (within 1e-5).
+  PoseTrack track;
 };
 
 // A take as Put stores it: the CPU part of a Put (quantizing the points
@@ -128,6 +135,10 @@ struct EncodedTake {
   // Per key-frame of take.keyframes: its points (empty for an unselected
   // key-frame: only selected ones keep them) and its descriptor.
   std::vector<std::string> points, descriptors;
+  // The packed track (without its mean; take.track keeps only its step),
+  // its number of rows, and the mean.
+  std::string track, mean;
+  std::int64_t track_rows = 0;
 };
 
 // What the indexer needs to decide whether a file changed.
@@ -141,6 +152,9 @@ struct FileState {
   std::string unit, unit_source, up, up_source, hull, selection;
   int descriptor_version = 0;
   bool unreadable = false;  // PerformanceRecord::unreadable(): read it again
+  // Its 10 fps rows are stored (false: indexed by a build before schema 9,
+  // re-index it).
+  bool has_motion_rows = false;
 };
 
 // A manifest the catalog remembers (metadata.h: re-read on every run while
@@ -300,6 +314,19 @@ class Catalog {
   Result<DescriptorSet> Descriptors(
       bool selected_only, int version,
       std::optional<std::int64_t> performance_id = std::nullopt);
+  // The 10 fps rows of a performance, with its mean (pose_track.h; the
+  // rows rebuilt from the stored track, see IndexedTake::track). NotFound
+  // when the performance has none stored (indexed before schema 9, or
+  // unreadable).
+  Result<PoseTrack> Track(std::int64_t performance_id);
+  // The take mean of every performance that has one (a take without rows
+  // has none), by performance id.
+  Result<std::map<std::int64_t, std::vector<float>>> TakeMeans();
+  // One performance's take mean; empty when it has none.
+  Result<std::vector<float>> TakeMean(std::int64_t performance_id);
+  // How many performances with pose descriptors of `version` have no take
+  // mean stored (indexed before schema 9).
+  Result<int> PerformancesWithoutMeans(int version);
   // How many performances with pose descriptors each descriptor version
   // has.
   Result<std::map<int, int>> DescriptorVersions();

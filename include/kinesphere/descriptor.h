@@ -305,6 +305,19 @@ Result<std::vector<float>> PoseDescriptor(const double* frame,
                                           const SkeletonMap& map, Unit unit,
                                           UpAxis up);
 
+// The single-pose form P(f; f) of frame `f` of `motion` (kPoseDim floats)
+// and its heading angle theta = atan2(h_z, h_x) in radians (step 2 above;
+// 0 when the heading is degenerate): R_t turns a vector v into (v_x cos
+// theta + v_z sin theta, v_y, -v_x sin theta + v_z cos theta). What the 10
+// fps rows of a take are stored as (pose_track.h). Errors as for
+// FrameDescriptor.
+struct FramePose {
+  std::vector<float> pose;
+  double heading = 0;
+};
+Result<FramePose> FramePoseOf(const Motion& motion, const SkeletonMap& map,
+                              int f);
+
 // The single-pose form of a stored context descriptor (its middle third,
 // rescaled); `d` must have kDescriptorDim values (else it is returned
 // unchanged).

@@ -72,6 +72,9 @@ struct IngestReport {
   // Of `indexed`: takes re-indexed because their pose descriptors were of
   // an older version (descriptor.h kDescriptorVersion).
   int descriptors_upgraded = 0;
+  // Of `indexed`: takes re-indexed because they had no 10 fps movement
+  // rows (pose_track.h; indexed by a build before catalog schema 9).
+  int motion_rows_added = 0;
   std::int64_t frames = 0;  // frames of the indexed files
   std::int64_t bytes = 0;   // bytes of the indexed files
   double seconds = 0;

@@ -65,6 +65,15 @@ inline constexpr double kNothingCloseV1 = 0.19;
 inline constexpr double kMatchRadiusContext = 1.0;
 inline constexpr double kMatchRadiusSingle = 0.75;
 inline constexpr double kMatchRadiusV1 = 0.07;
+// The same two thresholds for centred context descriptors (each minus its
+// take's mean, see PoseQueryOptions::uncentred), measured the same way
+// (p99 1.77, median 0.66): centring brings one movement's key poses closer
+// across styles, so both thresholds are smaller than the uncentred ones.
+inline constexpr double kNothingCloseCentred = 1.8;
+inline constexpr double kMatchRadiusCentred = 0.65;
+// similar: the takes of the first stage (the symmetric key-pose score)
+// re-ranked by their movement (SimilarMatch::movement_score).
+inline constexpr int kRerankTakes = 10;
 
 struct PoseQueryOptions {
   std::string db_path = "kinesphere.db";
@@ -85,6 +94,14 @@ struct PoseQueryOptions {
   bool mirror = false;       // also match the left-right mirrored pose
   bool all_extrema = false;  // search every raw extremum, not the selection
   bool exact = false;        // brute-force scan instead of the index
+  // By default a pose with time around it (--keyframe, --file) is compared
+  // centred: its descriptor minus its own take's mean (the mean of the
+  // take's 10 fps rows) with every key-frame's minus its take's, so that a
+  // performer's constant posture (a stoop, a lean) counts for nothing. With
+  // `uncentred` the descriptors are compared as they are (the behaviour
+  // before issue 21). A single pose (--pose-json) has no take and is
+  // always compared uncentred; the answer says which (PoseAnswer::centred).
+  bool uncentred = false;
   // Sets smaller than this are scanned exactly; tests and benchmarks lower
   // it to exercise the index on small catalogs.
   std::size_t exact_scan_below = kExactScanBelow;
@@ -129,6 +146,7 @@ struct PoseAnswer {
   // whether or not they were excluded.
   std::vector<std::int64_t> self;
   PoseForm form = PoseForm::kContext;
+  bool centred = false;  // descriptors minus their take means (see uncentred)
   int descriptor_version = 0;
   int searched = 0;    // key-frames searched
   bool exact = false;  // the answer is exact (a scan, not the index)
@@ -162,6 +180,11 @@ struct SimilarOptions {
   std::optional<UpAxis> up;
   int n = 10;          // 1 to kMaxResults
   bool exact = false;  // brute-force scans instead of the index
+  // The key poses compared as they are, not centred (PoseQueryOptions).
+  bool uncentred = false;
+  // Leave the first stage's order (the key poses alone) as it is: no
+  // re-ranking of its best kRerankTakes by their movement.
+  bool no_rerank = false;
   std::size_t exact_scan_below = kExactScanBelow;  // as in PoseQueryOptions
   MetadataFilter filter;                           // as in PoseQueryOptions
   // At most this many of the query's selected key-frames are compared (0:
@@ -188,8 +211,18 @@ struct SimilarMatch {
   // The symmetric mean best distance: the mean, over the query's selected
   // key-frames, of the distance to the nearest key-frame of this
   // performance, plus the same from this performance to the query, halved.
-  // Lower is more similar; the unit is the descriptor's (context form).
+  // Lower is more similar; the unit is the descriptor's (context form,
+  // centred unless SimilarAnswer::centred is false).
   double score = 0;
+  // The movement score of the second stage, for the first stage's best
+  // kRerankTakes: CSD = (sub(Q in A) + sub(A in Q)) / 2 over the two takes'
+  // 10 fps rows (centred like `score`), sub being subsequence DTW in which
+  // every row of one take is matched once inside the other at 1/3 to 2
+  // times its tempo (src/search/sub_dtw.h); the mean distance of matched
+  // rows, in the descriptor's unit. Those takes come first, ordered by it;
+  // the others follow by `score`. Unset for the others, and when a take is
+  // too short to be matched inside the other at those tempi (infinite).
+  std::optional<double> movement_score;
   // How many of the query's key-frames have their nearest neighbor in the
   // archive (outside the query's own recording) in this performance.
   int votes = 0;
@@ -208,6 +241,8 @@ struct SimilarAnswer {
   int query_keyframes = 0;
   double far_beyond = 0;  // scores beyond this are `far`
   PoseForm form = PoseForm::kContext;
+  bool centred = false;  // key poses and rows minus their take means
+  int reranked = 0;      // results with a movement_score
   int descriptor_version = 0;
   bool index_rebuilt = false;
   std::vector<std::string> notes;

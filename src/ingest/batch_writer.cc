@@ -143,10 +143,12 @@ void BatchWriter::Flush() {
   } else {
     for (Outcome& b : batch_) {
       ++report_->indexed;
-      if (auto it = known_.find(b.info.path);
-          it != known_.end() &&
-          it->second.descriptor_version < kDescriptorVersion)
-        ++report_->descriptors_upgraded;
+      if (auto it = known_.find(b.info.path); it != known_.end()) {
+        if (it->second.descriptor_version < kDescriptorVersion)
+          ++report_->descriptors_upgraded;
+        else if (!it->second.has_motion_rows && !it->second.unreadable)
+          ++report_->motion_rows_added;
+      }
       report_->frames += b.frames;
       report_->bytes += b.info.size;
       for (const std::string& w : b.take.take.performance.warnings)

@@ -350,6 +350,9 @@ std::string SummaryLine(const IngestReport& r) {
     s += "; " + std::to_string(r.descriptors_upgraded) +
          " re-indexed for pose descriptor version " +
          std::to_string(kDescriptorVersion);
+  if (r.motion_rows_added > 0)
+    s += "; " + std::to_string(r.motion_rows_added) +
+         " re-indexed to add their 10 fps movement rows (catalog schema 9)";
   if (!r.moved.empty()) {
     s += "; " + std::to_string(r.moved.size()) + " moved, keeping " +
          (r.moved.size() == 1 ? "its id (" : "their ids (");

@@ -55,6 +55,7 @@ bool SettingsMatch(const FileState& s, const IngestOptions& o) {
   if (s.hull != HullKindName(o.take.hull)) return false;
   if (s.selection != SelectionName(o.take)) return false;
   if (s.descriptor_version != kDescriptorVersion) return false;
+  if (!s.has_motion_rows) return false;
   if (o.read.unit
           ? (s.unit_source != "user" || s.unit != UnitName(*o.read.unit))
           : s.unit_source == "user")
@@ -199,14 +200,15 @@ Result<IngestReport> DryRun(const IngestOptions& options,
       ++report.unchanged;
       continue;
     }
-    report.plan.push_back("re-index " + info.path +
-                          (options.force           ? " (--force)"
-                           : it->second.unreadable ? " (unreadable last time)"
-                           : it->second.content_hash != hash
-                               ? " (content changed)"
-                           : it->second.descriptor_version < kDescriptorVersion
-                               ? " (older pose descriptors)"
-                               : " (indexed with other options)"));
+    report.plan.push_back(
+        "re-index " + info.path +
+        (options.force                     ? " (--force)"
+         : it->second.unreadable           ? " (unreadable last time)"
+         : it->second.content_hash != hash ? " (content changed)"
+         : it->second.descriptor_version < kDescriptorVersion
+             ? " (older pose descriptors)"
+         : !it->second.has_motion_rows ? " (no 10 fps movement rows yet)"
+                                       : " (indexed with other options)"));
     ++report.indexed;
   }
   for (const PruneStep& step : PruneSteps(

@@ -204,6 +204,20 @@ Result<std::vector<float>> FrameDescriptor(const Motion& motion,
   return out;
 }
 
+Result<FramePose> FramePoseOf(const Motion& motion, const SkeletonMap& map,
+                              int f) {
+  KINESPHERE_RETURN_IF_ERROR(CheckFrame(motion, f));
+  Body body;
+  if (Status st = MotionBody(motion, map, f, &body); !st.ok())
+    return st.WithContext("frame " + std::to_string(f));
+  const Heading h = HeadingOf(body);
+  FramePose out;
+  out.pose.reserve(kPoseDim);
+  AppendBones(body, h, 1.0, &out.pose);
+  out.heading = std::atan2(h.s, h.c);
+  return out;
+}
+
 std::vector<float> SinglePoseOf(const std::vector<float>& d) {
   if (d.size() != static_cast<std::size_t>(kDescriptorDim)) return d;
   const float scale = std::sqrt(static_cast<float>(kContextSamples));

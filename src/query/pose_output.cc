@@ -50,6 +50,7 @@ std::string PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
   w.BeginObject();
   w.Key("query").BeginObject();
   w.Key("all_extrema").Bool(o.all_extrema);
+  w.Key("centred").Bool(a.centred);
   w.Key("descriptor_version").Int(a.descriptor_version);
   w.Key("exact").Bool(a.exact);
   w.Key("exclude_self").Bool(o.exclude_self);
@@ -92,6 +93,7 @@ std::string SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
   internal::JsonWriter w;
   w.BeginObject();
   w.Key("query").BeginObject();
+  w.Key("centred").Bool(a.centred);
   w.Key("descriptor_version").Int(a.descriptor_version);
   w.Key("far_beyond").Double(a.far_beyond);
   if (!o.file.empty()) w.Key("file").String(o.file);
@@ -122,6 +124,11 @@ std::string SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
       w.EndObject();
     }
     w.EndArray();
+    w.Key("movement_score");
+    if (m.movement_score)
+      w.Double(*m.movement_score);
+    else
+      w.Null();
     w.Key("performance").BeginObject();
     w.Key("id").Int(m.performance_id);
     w.Key("path").String(m.path);
@@ -265,12 +272,14 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
       out << SimilarJson(*a, o);
       break;
     case OutputFormat::kCsv:
-      out << "rank,performance_id,path,score,votes,far,matched_keyframes\n";
+      out << "rank,performance_id,path,score,votes,far,matched_keyframes,"
+             "movement_score\n";
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const SimilarMatch& m = a->results[i];
         out << i + 1 << ',' << m.performance_id << ',' << CsvField(m.path)
             << ',' << Fixed(m.score, 5) << ',' << m.votes << ','
-            << (m.far ? 1 : 0) << ',' << m.matched.size() << '\n';
+            << (m.far ? 1 : 0) << ',' << m.matched.size() << ','
+            << (m.movement_score ? Fixed(*m.movement_score, 5) : "") << '\n';
       }
       break;
     case OutputFormat::kTable: {
@@ -280,7 +289,7 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
         break;  // a filter nothing passes: the note says so
       out << "performances like " << a->query << ", by its "
           << Count(a->query_keyframes, "key pose") << " (" << FormText(a->form)
-          << ")";
+          << (a->centred ? ", centred" : ", uncentred") << ")";
       if (!a->filter.empty())
         out << ", among the " << Count(a->filter_performances, "performance")
             << " that match" << (a->filter_performances == 1 ? "es " : " ")
@@ -289,18 +298,23 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
       std::vector<std::vector<std::string>> rows;
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const SimilarMatch& m = a->results[i];
-        rows.push_back({std::to_string(i + 1), std::to_string(m.performance_id),
-                        ShownPath(m.path, m.same_recording),
-                        Fixed(m.score, 3) + (m.far ? " far" : ""),
-                        std::to_string(m.votes) + "/" +
-                            std::to_string(a->query_keyframes)});
+        rows.push_back(
+            {std::to_string(i + 1), std::to_string(m.performance_id),
+             ShownPath(m.path, m.same_recording),
+             Fixed(m.score, 3) + (m.far ? " far" : ""),
+             std::to_string(m.votes) + "/" + std::to_string(a->query_keyframes),
+             m.movement_score ? Fixed(*m.movement_score, 3) : "-"});
       }
-      PrintTable(out, {"rank", "id", "path", "score", "votes"}, rows,
-                 {true, true, false, true, true});
+      PrintTable(out, {"rank", "id", "path", "score", "votes", "movement"},
+                 rows, {true, true, false, true, true, true});
       out << "\nscore: mean distance between the two takes' key poses, each "
              "to its nearest in the other (lower is more alike); votes: the "
              "query's key poses whose nearest pose in the archive is in that "
-             "take\n";
+             "take; movement: the mean distance of the two takes' 10 fps "
+             "poses matched in time, each take inside the other at 1/3 to 2 "
+             "times its tempo (the "
+          << a->reranked
+          << " with one come first, ordered by it; - : not compared)\n";
       break;
     }
   }

@@ -11,6 +11,7 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/pose_search.h"
+#include "search/centring.h"
 #include "search/distance.h"
 #include "search/query_flow.h"
 #include "search/query_pose.h"
@@ -27,8 +28,9 @@ using internal::RowSketch;
 using internal::Searcher;
 using internal::Space;
 
-double DefaultRadius(PoseForm form) {
-  switch (form) {
+double DefaultRadius(const Space& space) {
+  if (space.centred) return kMatchRadiusCentred;
+  switch (space.form) {
     case PoseForm::kContext:
       return kMatchRadiusContext;
     case PoseForm::kSingle:
@@ -192,8 +194,9 @@ Status Rank(Catalog& cat, const Space& space, const PoseQueryOptions& o,
   Result<std::vector<std::pair<std::int64_t, Best>>> nearest =
       NearestPerformances(s, perf_of, queries, o, self, only);
   if (!nearest.ok()) return nearest.status();
-  const double far = internal::NothingClose(q.form);
-  const double radius = o.match_radius.value_or(DefaultRadius(q.form));
+  const double far =
+      space.centred ? kNothingCloseCentred : internal::NothingClose(q.form);
+  const double radius = o.match_radius.value_or(DefaultRadius(space));
   answer->match_radius = radius;
   answer->far_beyond = far;
   std::vector<internal::Ranked> ranked;
@@ -222,6 +225,28 @@ Status Rank(Catalog& cat, const Space& space, const PoseQueryOptions& o,
   return internal::OnePerRecording(cat, ranked, o.n, make, &answer->results);
 }
 
+// Centres the query pose with its take's mean unless it is not to be (see
+// PoseQueryOptions::uncentred) or cannot be (a note says why); whether it
+// was.
+Result<bool> CentreQuery(Catalog& cat, const PoseQueryOptions& o, int version,
+                         QueryPose* q, std::vector<std::string>* notes) {
+  if (o.uncentred || q->form != PoseForm::kContext) return false;
+  if (q->take_mean.empty()) {
+    notes->push_back(
+        "the query's take has no mean stored (indexed before catalog schema "
+        "9): searched uncentred; re-run kinesphere-index to centre");
+    return false;
+  }
+  Result<std::string> why = internal::CentringUnavailable(cat, version);
+  if (!why.ok()) return why.status();
+  if (!why->empty()) {
+    notes->push_back(*why);
+    return false;
+  }
+  KINESPHERE_RETURN_IF_ERROR(internal::Centre(q->take_mean, &q->descriptor));
+  return true;
+}
+
 }  // namespace
 
 Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
@@ -242,10 +267,14 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   answer.query = q->what;
   answer.self = q->self;
   answer.form = q->form;
+  Result<bool> centred = CentreQuery(cat, o, version, &*q, &answer.notes);
+  if (!centred.ok()) return centred.status();
+  answer.centred = *centred;
   Space space;
   space.selected = !o.all_extrema;
   space.version = version;
   space.form = q->form;
+  space.centred = *centred;
   Result<std::optional<internal::Allowed>> allowed =
       internal::FilterFor(cat, o.filter, version, o.index_cache, &answer);
   if (!allowed.ok()) return allowed.status();

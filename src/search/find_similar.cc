@@ -10,7 +10,9 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/pose_search.h"
+#include "search/centring.h"
 #include "search/distance.h"
+#include "search/movement_rerank.h"
 #include "search/query_flow.h"
 #include "search/query_pose.h"
 #include "search/searcher.h"
@@ -158,10 +160,12 @@ Result<std::vector<SimilarMatch>> Score(Catalog& cat, const Space& space,
 }
 
 // The query's answer from searcher `s` (run again with a rebuilt one when
-// the first found its index file corrupted).
+// the first found its index file corrupted); `rows`: the query's 10 fps
+// rows for the second stage (nullptr: none).
 Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
-            const KeyPoses& query, const std::set<std::int64_t>* only,
-            const Searcher& s, SimilarAnswer* answer) {
+            const KeyPoses& query, const internal::MovementRows* rows,
+            const std::set<std::int64_t>* only, const Searcher& s,
+            SimilarAnswer* answer) {
   answer->results.clear();
   answer->index_rebuilt = s.rebuilt;
   if (s.size() == 0 && only) {
@@ -184,16 +188,25 @@ Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
   Result<std::vector<SimilarMatch>> scored = Score(
       cat, space, s, *votes, Candidates(s, *votes, o.n, self, only), query);
   if (!scored.ok()) return scored.status();
-  const double far = internal::NothingClose(space.form);
+  const double far =
+      space.centred ? kNothingCloseCentred : internal::NothingClose(space.form);
   answer->far_beyond = far;
   std::vector<internal::Ranked> ranked;
-  ranked.reserve(scored->size());
-  for (const SimilarMatch& m : *scored)
-    ranked.push_back({m.performance_id, m.score});
+  if (rows) {
+    Result<std::vector<internal::Ranked>> re = internal::RerankByMovement(
+        cat, *rows, space.centred, kRerankTakes, &*scored);
+    if (!re.ok()) return re.status();
+    ranked = std::move(re).value();
+  } else {
+    ranked.reserve(scored->size());
+    for (const SimilarMatch& m : *scored)
+      ranked.push_back({m.performance_id, m.score});
+  }
   const auto make = [&](std::size_t i,
                         const PerformanceRecord& p) -> Result<SimilarMatch> {
     SimilarMatch m = std::move((*scored)[i]);
     m.path = p.path;
+    answer->reranked += m.movement_score.has_value();
     m.far = m.score > far;
     for (MatchedKeyframe& mk : m.matched) {
       Result<KeyframeRecord> kf = cat.KeyframeWithoutBlobs(mk.keyframe_id);
@@ -203,6 +216,29 @@ Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
     return m;
   };
   return internal::OnePerRecording(cat, ranked, o.n, make, &answer->results);
+}
+
+// Centres the query's key poses with its take's mean unless they are not to
+// be (--uncentred) or cannot be (a note says why); whether they were.
+Result<bool> CentreKeyPoses(Catalog& cat, const SimilarOptions& o, int version,
+                            const std::vector<float>& mean, KeyPoses* query,
+                            std::vector<std::string>* notes) {
+  if (o.uncentred || version < 2) return false;
+  if (mean.empty()) {
+    notes->push_back(
+        "the query's take has no mean stored (indexed before catalog schema "
+        "9): compared uncentred; re-run kinesphere-index to centre");
+    return false;
+  }
+  Result<std::string> why = internal::CentringUnavailable(cat, version);
+  if (!why.ok()) return why.status();
+  if (!why->empty()) {
+    notes->push_back(*why);
+    return false;
+  }
+  for (auto& [frame, d] : *query)
+    KINESPHERE_RETURN_IF_ERROR(internal::Centre(mean, &d));
+  return true;
 }
 
 }  // namespace
@@ -242,6 +278,13 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
         answer.query +
         " has no selected key-frames with pose descriptors to compare (too "
         "short or too still a take, or its key poses lack canonical joints)");
+  Result<bool> centred =
+      CentreKeyPoses(cat, o, version, q->track.mean, &query, &answer.notes);
+  if (!centred.ok()) return centred.status();
+  answer.centred = space.centred = *centred;
+  std::optional<internal::MovementRows> rows;
+  if (!o.no_rerank && q->track.size() > 0)
+    rows = internal::MovementRows::Of(q->track, *centred);
   Bound(o.max_query_keyframes, &query, &answer.notes);
   answer.query_keyframes = static_cast<int>(query.size());
 
@@ -253,7 +296,8 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   KINESPHERE_RETURN_IF_ERROR(internal::SearchFiltered(
       cat, space, *allowed, o.exact, o.exact_scan_below, o.notes, o.index_cache,
       [&](const Searcher& s) {
-        return Rank(cat, space, o, query, only, s, &answer);
+        return Rank(cat, space, o, query, rows ? &*rows : nullptr, only, s,
+                    &answer);
       }));
   return answer;
 }

@@ -280,9 +280,8 @@ Result<std::shared_ptr<const Searcher>> OneShotSearcher(
 std::string SlotName(const Space& space, bool exact,
                      std::size_t exact_scan_below) {
   return std::string(space.selected ? "selected" : "all") + "/v" +
-         std::to_string(space.version) + "/" +
-         std::string(PoseFormName(space.form)) + (exact ? "/exact" : "") + "/" +
-         std::to_string(exact_scan_below);
+         std::to_string(space.version) + "/" + space.Name() +
+         (exact ? "/exact" : "") + "/" + std::to_string(exact_scan_below);
 }
 
 // The searcher made for `state` in the slot, if any.

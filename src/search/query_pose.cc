@@ -112,6 +112,9 @@ Result<QueryPose> FromKeyframe(Catalog& cat, std::int64_t id, int version) {
   q.form = FormFor(version, true);
   q.what = "key-frame " + std::to_string(id) + " of " + p->path + " (frame " +
            std::to_string(k->frame) + ")";
+  Result<std::vector<float>> mean = cat.TakeMean(p->id);
+  if (!mean.ok()) return mean.status();
+  q.take_mean = std::move(mean).value();
   Result<std::vector<std::int64_t>> self =
       SelfOf(cat, p->content_hash, p->path);
   if (!self.ok()) return self.status();
@@ -159,6 +162,7 @@ Result<QueryPose> FromFile(Catalog& cat, const PoseQueryOptions& o,
       DescribeFrame(m, *map, frame, version, &q.form);
   if (!d.ok()) return d.status().WithContext(o.file);
   q.descriptor = std::move(d).value();
+  if (q.form == PoseForm::kContext) q.take_mean = MakePoseTrack(m, *map).mean;
   char when[64];
   std::snprintf(when, sizeof when, " frame %d (%.3f s)", frame, frame / m.fps);
   q.what = o.file + when;
@@ -208,6 +212,10 @@ Result<QueryKeyPoses> KeyPosesOfPerformance(Catalog& cat,
   for (KeyframeRecord& k : *kfs)
     if (!k.descriptor.empty())
       q.poses.emplace_back(k.frame, std::move(k.descriptor));
+  if (Result<PoseTrack> track = cat.Track(p.id); track.ok())
+    q.track = std::move(track).value();
+  else if (track.status().code() != Status::Code::kNotFound)
+    return track.status();
   Result<std::vector<std::int64_t>> self = SelfOf(cat, p.content_hash, p.path);
   if (!self.ok()) return self.status();
   q.self = std::move(self).value();
@@ -224,7 +232,8 @@ Result<QueryKeyPoses> KeyPosesOfFile(Catalog& cat, const std::string& path,
   q.what = path;
   Result<SkeletonMap> map = MapSkeleton(t->motion.point_names);
   if (!map.ok()) return map.status().WithContext(path);
-  const IndexedTake take = BuildTake(t->motion, TakeOptions{});
+  IndexedTake take = BuildTake(t->motion, TakeOptions{});
+  q.track = std::move(take.track);
   for (const KeyframeRecord& k : take.keyframes) {
     if (!k.selected) continue;
     PoseForm described;

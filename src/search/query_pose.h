@@ -16,6 +16,7 @@
 #include "kinesphere/descriptor.h"
 #include "kinesphere/motion.h"
 #include "kinesphere/pose_search.h"
+#include "kinesphere/pose_track.h"
 #include "kinesphere/status.h"
 
 namespace kinesphere::internal {
@@ -35,6 +36,10 @@ struct QueryPose {
   PoseForm form = PoseForm::kContext;
   std::string what;
   std::vector<std::int64_t> self;
+  // The mean of the query's take (search/centring.h): the key-frame's
+  // take's as stored, the file's computed; empty for a pose in JSON, a take
+  // of one frame, or a take indexed before the means were stored.
+  std::vector<float> take_mean;
 };
 // The pose of key-frame `id`, which must have a descriptor of `version`.
 Result<QueryPose> FromKeyframe(Catalog& cat, std::int64_t id, int version);
@@ -53,6 +58,9 @@ struct QueryKeyPoses {
   std::vector<std::int64_t> self;
   // (frame, descriptor) per selected key-frame with a descriptor.
   std::vector<std::pair<int, std::vector<float>>> poses;
+  // Its 10 fps rows and take mean (no rows, and no mean, for a take indexed
+  // before they were stored).
+  PoseTrack track;
 };
 // A performance of the catalog (an id, a path, or a unique suffix: what a
 // person typed), which must have descriptors of `version`.

@@ -8,6 +8,7 @@
 #include <queue>
 #include <utility>
 
+#include "search/centring.h"
 #include "search/distance.h"
 
 namespace kinesphere::internal {
@@ -16,6 +17,7 @@ Result<Catalog::DescriptorSet> SpaceDescriptors(
     Catalog& cat, const Space& s, std::optional<std::int64_t> performance) {
   Result<Catalog::DescriptorSet> set =
       cat.Descriptors(s.selected, s.version, performance);
+  if (set.ok() && s.centred) KINESPHERE_RETURN_IF_ERROR(CentreRows(cat, &*set));
   if (!set.ok() || s.form != PoseForm::kSingle) return set;
   if (set->dim != kDescriptorDim && !set->keyframe_ids.empty())
     return Status::Database(cat.path() + ": version-2 pose descriptors of " +
@@ -35,8 +37,8 @@ Result<Catalog::DescriptorSet> SpaceDescriptors(
 }
 
 std::string IndexPath(const std::string& db, const Space& s) {
-  return db + ".poses-" + (s.selected ? "selected-" : "all-") +
-         std::string(PoseFormName(s.form)) + ".idx";
+  return db + ".poses-" + (s.selected ? "selected-" : "all-") + s.Name() +
+         ".idx";
 }
 
 namespace {
@@ -57,8 +59,7 @@ Result<std::uint64_t> IndexTag(Catalog& cat, const Space& s) {
   if (!gen.ok()) return gen.status();
   const std::string name = *id + "/" + *token + "/" + std::to_string(*gen) +
                            "/" + (s.selected ? "selected" : "all") + "/v" +
-                           std::to_string(s.version) + "/" +
-                           std::string(PoseFormName(s.form));
+                           std::to_string(s.version) + "/" + s.Name();
   const std::uint64_t tag = XXH3_64bits(name.data(), name.size());
   return tag == 0 ? std::uint64_t{1} : tag;
 }

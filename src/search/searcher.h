@@ -40,6 +40,12 @@ struct Space {
   bool selected = true;  // selected key-frames, or every raw extremum
   int version = kDescriptorVersion;
   PoseForm form = PoseForm::kContext;
+  // Each row minus its take's mean (search/centring.h; context form only).
+  bool centred = false;
+  // "context", "context-centred", "single", "v1": in file and cache names.
+  std::string Name() const {
+    return std::string(PoseFormName(form)) + (centred ? "-centred" : "");
+  }
 };
 
 // The catalog's descriptors of `s`, in the form of `s` (one performance's

@@ -165,14 +165,16 @@ Result<std::vector<FileState>> Catalog::FileStates() {
   Stmt s(db_, stmts_.get(),
          "SELECT id, path, size, mtime_ns, content_hash, unit, unit_source, "
          "up, up_source, hull, selection, descriptor_version, "
-         "unreadable_since IS NOT NULL FROM performances");
+         "unreadable_since IS NOT NULL, EXISTS (SELECT 1 FROM take_motion m "
+         "WHERE m.performance_id = id) FROM performances");
   if (!s.ok()) return Error("reading file states");
   std::vector<FileState> out;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW)
     out.push_back({s.Int(0), s.Text(1), s.Int(2), s.Int(3), s.Text(4),
                    s.Text(5), s.Text(6), s.Text(7), s.Text(8), s.Text(9),
-                   s.Text(10), static_cast<int>(s.Int(11)), s.Int(12) != 0});
+                   s.Text(10), static_cast<int>(s.Int(11)), s.Int(12) != 0,
+                   s.Int(13) != 0});
   if (rc != SQLITE_DONE) return Error("reading file states");
   return out;
 }

@@ -25,6 +25,7 @@
 #include "store/ids_file.h"
 #include "store/schema_sql.h"
 #include "store/sqlite_stmt.h"
+#include "store/track_codec.h"
 #include "store/write_transaction.h"
 #include "util/file_io.h"
 #include "util/text_util.h"
@@ -75,6 +76,12 @@ Result<EncodedTake> Catalog::Encode(IndexedTake take) {
   e.warnings_json =
       w.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
   e.curve = internal::PackCurve(take.curve);
+  e.track = internal::PackTrack(take.track);
+  e.mean = internal::PackMean(take.track.mean);
+  e.track_rows = static_cast<std::int64_t>(take.track.rows.size());
+  const int step = take.track.step;
+  take.track = PoseTrack();
+  take.track.step = step;
   e.points.reserve(take.keyframes.size());
   e.descriptors.reserve(take.keyframes.size());
   for (KeyframeRecord& k : take.keyframes) {
@@ -121,6 +128,9 @@ class TakeRows {
               "INSERT INTO skeleton_points (performance_id, idx, name, "
               "parent) VALUES (?,?,?,?)"),
         curve_(db, "INSERT INTO curves (performance_id, curve) VALUES (?,?)"),
+        motion_(db,
+                "INSERT INTO take_motion (performance_id, step, rows, mean, "
+                "track) VALUES (?,?,?,?,?)"),
         kfs_(db,
              "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
              "volume_l, area_m2, height_m, prominence_l, selected, points, "
@@ -128,7 +138,7 @@ class TakeRows {
 
   Status Prepared() {
     if (!find_.ok() || !del_.ok() || !del_meta_.ok() || !perf_.ok() ||
-        !skel_.ok() || !curve_.ok() || !kfs_.ok())
+        !skel_.ok() || !curve_.ok() || !motion_.ok() || !kfs_.ok())
       return error_("preparing");
     return Status::Ok();
   }
@@ -180,6 +190,12 @@ class TakeRows {
     if (curve_.Step() != SQLITE_DONE)
       return error_("inserting the volume curve");
     curve_.Reset();
+    motion_.Bind(1, id).Bind(2, take.track.step).Bind(3, e.track_rows);
+    motion_.BindBytes(4, e.mean, false, /*kept=*/true);
+    motion_.BindBytes(5, e.track, false, /*kept=*/true);
+    if (motion_.Step() != SQLITE_DONE)
+      return error_("inserting the 10 fps rows");
+    motion_.Reset();
     static const std::string kMax(ExtremumKindName(ExtremumKind::kMax)),
         kMin(ExtremumKindName(ExtremumKind::kMin));
     for (std::size_t i = 0; i < take.keyframes.size(); ++i) {
@@ -224,7 +240,7 @@ class TakeRows {
   }
 
   ErrorOf error_;
-  Stmt find_, del_, del_meta_, perf_, skel_, curve_, kfs_;
+  Stmt find_, del_, del_meta_, perf_, skel_, curve_, motion_, kfs_;
 };
 
 }  // namespace
@@ -358,6 +374,7 @@ Status Catalog::MarkUnreadable(std::int64_t id, const std::string& reason) {
   for (const char* sql :
        {"DELETE FROM keyframes WHERE performance_id = ?",
         "DELETE FROM curves WHERE performance_id = ?",
+        "DELETE FROM take_motion WHERE performance_id = ?",
         "DELETE FROM skeleton_points WHERE performance_id = ?"}) {
     Stmt s(db_, stmts_.get(), sql);
     if (!s.ok() || (s.Bind(1, id), s.Step()) != SQLITE_DONE)

@@ -7,6 +7,7 @@
 
 #include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
+#include "kinesphere/pose_track.h"
 #include "kinesphere/selection.h"
 #include "take/content_hash.h"
 #include "util/file_io.h"
@@ -144,6 +145,20 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
       if (d.ok()) k.descriptor = std::move(d).value();
     }
     t.keyframes.push_back(std::move(k));
+  }
+  if (map)
+    t.track = MakePoseTrack(m, *map);
+  else
+    t.track.step = RowStep(m.fps);
+  // No 10 fps row has a descriptor (markers missing at every one) but some
+  // key-frames do: their mean stands for the take's, so that every take
+  // with descriptors is centred.
+  if (t.track.mean.empty()) {
+    std::vector<float> rows;
+    for (const KeyframeRecord& k : t.keyframes)
+      if (k.descriptor.size() == static_cast<std::size_t>(kDescriptorDim))
+        rows.insert(rows.end(), k.descriptor.begin(), k.descriptor.end());
+    t.track.mean = RowsMean(rows.data(), rows.size() / kDescriptorDim);
   }
   // Every key-frame lacked a canonical joint (markers missing there).
   if (map && !t.keyframes.empty() &&

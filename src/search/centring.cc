@@ -1,0 +1,71 @@
+// Per-take centring (src/search/centring.h).
+#include "search/centring.h"
+
+#include <algorithm>
+#include <map>
+#include <utility>
+
+namespace kinesphere::internal {
+
+Status Centre(const std::vector<float>& mean, std::vector<float>* d) {
+  if (mean.size() != static_cast<std::size_t>(kDescriptorDim) ||
+      d->size() != mean.size())
+    return Status::InvalidArgument(
+        "cannot centre a descriptor of " + std::to_string(d->size()) +
+        " values with a take mean of " + std::to_string(mean.size()));
+  for (std::size_t a = 0; a < mean.size(); ++a) (*d)[a] -= mean[a];
+  return Status::Ok();
+}
+
+Status CentreRows(Catalog& cat, Catalog::DescriptorSet* set) {
+  if (set->keyframe_ids.empty()) return Status::Ok();
+  if (set->dim != kDescriptorDim)
+    return Status::InvalidArgument(
+        "only context descriptors are centred (these have " +
+        std::to_string(set->dim) + " values)");
+  // One performance's rows (a changed take, a match count): its mean alone.
+  const bool one = std::all_of(
+      set->performance_ids.begin(), set->performance_ids.end(),
+      [&](std::int64_t p) { return p == set->performance_ids.front(); });
+  Result<std::map<std::int64_t, std::vector<float>>> means =
+      std::map<std::int64_t, std::vector<float>>();
+  if (one) {
+    Result<std::vector<float>> mean =
+        cat.TakeMean(set->performance_ids.front());
+    if (!mean.ok()) return mean.status();
+    if (!mean->empty())
+      (*means)[set->performance_ids.front()] = std::move(mean).value();
+  } else {
+    means = cat.TakeMeans();
+    if (!means.ok()) return means.status();
+  }
+  const std::size_t d = static_cast<std::size_t>(kDescriptorDim);
+  std::size_t kept = 0;
+  for (std::size_t r = 0; r < set->keyframe_ids.size(); ++r) {
+    auto m = means->find(set->performance_ids[r]);
+    if (m == means->end()) continue;
+    const float* from = set->values.data() + r * d;
+    float* to = set->values.data() + kept * d;
+    for (std::size_t a = 0; a < d; ++a) to[a] = from[a] - m->second[a];
+    set->keyframe_ids[kept] = set->keyframe_ids[r];
+    set->performance_ids[kept] = set->performance_ids[r];
+    ++kept;
+  }
+  set->keyframe_ids.resize(kept);
+  set->performance_ids.resize(kept);
+  set->values.resize(kept * d);
+  return Status::Ok();
+}
+
+Result<std::string> CentringUnavailable(Catalog& cat, int version) {
+  if (version < 2) return std::string("version-1 descriptors are not centred");
+  Result<int> missing = cat.PerformancesWithoutMeans(version);
+  if (!missing.ok()) return missing.status();
+  if (*missing == 0) return std::string();
+  return std::to_string(*missing) +
+         (*missing == 1 ? " performance has" : " performances have") +
+         " no take mean (indexed before catalog schema 9): searched "
+         "uncentred; re-run kinesphere-index to centre";
+}
+
+}  // namespace kinesphere::internal
