@@ -221,7 +221,9 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
       out << "poses like " << a->query
           << (o.mirror ? " (or its mirror image)" : "") << "\ncompared by "
           << FormText(a->form) << ", over " << Count(a->searched, "key-frame")
-          << (a->exact ? " (exact scan)" : "");
+          << (a->exact ? " (exact scan)" : "")
+          << (a->centred ? ", centred (each pose minus its take's mean)"
+                         : ", uncentred");
       if (!a->filter.empty())
         out << ", keeping the " << Count(a->filter_performances, "performance")
             << " that match" << (a->filter_performances == 1 ? "es " : " ")

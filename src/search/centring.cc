@@ -68,4 +68,23 @@ Result<std::string> CentringUnavailable(Catalog& cat, int version) {
          "uncentred; re-run kinesphere-index to centre";
 }
 
+Result<bool> ShouldCentre(Catalog& cat, bool uncentred, int version,
+                          const std::vector<float>& mean,
+                          std::vector<std::string>* notes) {
+  if (uncentred || version < 2) return false;
+  if (mean.empty()) {
+    notes->push_back(
+        "the query's take has no mean stored (indexed before catalog schema "
+        "9): searched uncentred; re-run kinesphere-index to centre");
+    return false;
+  }
+  Result<std::string> why = CentringUnavailable(cat, version);
+  if (!why.ok()) return why.status();
+  if (!why->empty()) {
+    notes->push_back(*why);
+    return false;
+  }
+  return true;
+}
+
 }  // namespace kinesphere::internal

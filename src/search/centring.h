@@ -34,6 +34,14 @@ Status CentreRows(Catalog& cat, Catalog::DescriptorSet* set);
 // that says why not (how many have none, and to re-run kinesphere-index).
 Result<std::string> CentringUnavailable(Catalog& cat, int version);
 
+// Whether a query whose take has `mean` (empty: none stored) is centred in
+// a search of descriptor `version`: not when `uncentred` (asked), else
+// when it has a mean and CentringUnavailable is empty; a note in `notes`
+// says why not otherwise.
+Result<bool> ShouldCentre(Catalog& cat, bool uncentred, int version,
+                          const std::vector<float>& mean,
+                          std::vector<std::string>* notes);
+
 }  // namespace kinesphere::internal
 
 #endif  // KINESPHERE_SEARCH_CENTRING_H_

@@ -230,19 +230,10 @@ Status Rank(Catalog& cat, const Space& space, const PoseQueryOptions& o,
 // was.
 Result<bool> CentreQuery(Catalog& cat, const PoseQueryOptions& o, int version,
                          QueryPose* q, std::vector<std::string>* notes) {
-  if (o.uncentred || q->form != PoseForm::kContext) return false;
-  if (q->take_mean.empty()) {
-    notes->push_back(
-        "the query's take has no mean stored (indexed before catalog schema "
-        "9): searched uncentred; re-run kinesphere-index to centre");
-    return false;
-  }
-  Result<std::string> why = internal::CentringUnavailable(cat, version);
-  if (!why.ok()) return why.status();
-  if (!why->empty()) {
-    notes->push_back(*why);
-    return false;
-  }
+  if (q->form != PoseForm::kContext) return false;
+  Result<bool> centre =
+      internal::ShouldCentre(cat, o.uncentred, version, q->take_mean, notes);
+  if (!centre.ok() || !*centre) return centre;
   KINESPHERE_RETURN_IF_ERROR(internal::Centre(q->take_mean, &q->descriptor));
   return true;
 }

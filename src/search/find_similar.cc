@@ -223,19 +223,9 @@ Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
 Result<bool> CentreKeyPoses(Catalog& cat, const SimilarOptions& o, int version,
                             const std::vector<float>& mean, KeyPoses* query,
                             std::vector<std::string>* notes) {
-  if (o.uncentred || version < 2) return false;
-  if (mean.empty()) {
-    notes->push_back(
-        "the query's take has no mean stored (indexed before catalog schema "
-        "9): compared uncentred; re-run kinesphere-index to centre");
-    return false;
-  }
-  Result<std::string> why = internal::CentringUnavailable(cat, version);
-  if (!why.ok()) return why.status();
-  if (!why->empty()) {
-    notes->push_back(*why);
-    return false;
-  }
+  Result<bool> centre =
+      internal::ShouldCentre(cat, o.uncentred, version, mean, notes);
+  if (!centre.ok() || !*centre) return centre;
   for (auto& [frame, d] : *query)
     KINESPHERE_RETURN_IF_ERROR(internal::Centre(mean, &d));
   return true;
