@@ -614,6 +614,39 @@ TEST(PoseSearch, SimilarReranksItsBestByMovement) {
     EXPECT_FALSE(m.movement_score.has_value());
 }
 
+// Two takes whose 10 fps rows make more than kRerankMaxPairs pairs are not
+// compared by movement (an hour-long query would cost minutes): the answer
+// says so and keeps their first-stage order.
+TEST(PoseSearch, SimilarDoesNotRerankTakesTooLongToCompare) {
+  TempDir dir;
+  fs::create_directory(dir.path() / "takes");
+  for (int i = 0; i < 2; ++i) {
+    synth::SynthOptions o;
+    o.fps = 30;
+    o.frames = 30 * 110;  // 1,100 rows: 1.21M pairs with the other
+    o.period_frames = 40 + 8 * i;
+    testing::WriteFile(dir.file("takes/long" + std::to_string(i) + ".bvh"),
+                       synth::SynthesizeBvh(o));
+  }
+  IngestOptions io;
+  io.db_path = dir.file("a.db");
+  io.paths = {dir.file("takes")};
+  ASSERT_TRUE(Ingest(io).ok());
+  SimilarOptions o;
+  o.db_path = io.db_path;
+  o.performance = "long0.bvh";
+  Result<SimilarAnswer> ans = FindSimilar(o);
+  ASSERT_TRUE(ans.ok()) << ans.status().message();
+  ASSERT_EQ(ans->results.size(), 1u);
+  EXPECT_FALSE(ans->results[0].movement_score.has_value());
+  EXPECT_EQ(ans->reranked, 0);
+  ASSERT_EQ(ans->notes.size(), 1u);
+  EXPECT_NE(ans->notes[0].find("1 of the 10 best takes were not compared by "
+                               "movement"),
+            std::string::npos)
+      << ans->notes[0];
+}
+
 // A single pose has no take: never centred, and the answer says so.
 TEST(PoseSearch, APoseInJsonIsSearchedUncentred) {
   SynthArchive a;

@@ -193,9 +193,21 @@ Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
   answer->far_beyond = far;
   std::vector<internal::Ranked> ranked;
   if (rows) {
+    int too_long = 0;
     Result<std::vector<internal::Ranked>> re = internal::RerankByMovement(
-        cat, *rows, space.centred, kRerankTakes, &*scored);
+        cat, *rows, space.centred, kRerankTakes, &*scored, &too_long);
     if (!re.ok()) return re.status();
+    const std::string note =
+        std::to_string(too_long) + " of the " + std::to_string(kRerankTakes) +
+        " best takes were not compared by movement: with the query they make "
+        "more than " +
+        std::to_string(internal::kRerankMaxPairs) +
+        " pairs of 10 fps rows (two takes of 100 s); they follow the "
+        "re-ranked ones by score";
+    // Once: a retry on a rebuilt index ranks again.
+    if (too_long > 0 && std::find(answer->notes.begin(), answer->notes.end(),
+                                  note) == answer->notes.end())
+      answer->notes.push_back(note);
     ranked = std::move(re).value();
   } else {
     ranked.reserve(scored->size());

@@ -19,9 +19,12 @@ MovementRows MovementRows::Of(const PoseTrack& track, bool centred) {
   return r;
 }
 
-Result<std::vector<Ranked>> RerankByMovement(
-    Catalog& cat, const MovementRows& query, bool centred, std::size_t k,
-    std::vector<SimilarMatch>* scored) {
+Result<std::vector<Ranked>> RerankByMovement(Catalog& cat,
+                                             const MovementRows& query,
+                                             bool centred, std::size_t k,
+                                             std::vector<SimilarMatch>* scored,
+                                             int* too_long) {
+  *too_long = 0;
   const std::size_t top = std::min(k, scored->size());
   std::vector<float> scratch;
   for (std::size_t i = 0; i < top; ++i) {
@@ -30,6 +33,10 @@ Result<std::vector<Ranked>> RerankByMovement(
     if (!track.ok()) {
       if (track.status().code() == Status::Code::kNotFound) continue;
       return track.status();
+    }
+    if (query.rows * track->size() > kRerankMaxPairs) {
+      ++*too_long;
+      continue;
     }
     const MovementRows rows = MovementRows::Of(*track, centred);
     const double csd =

@@ -23,17 +23,26 @@ struct MovementRows {
   static MovementRows Of(const PoseTrack& track, bool centred);
 };
 
+// The most row pairs one CSD compares (the cost matrix of 153-float rows
+// and both DP passes are linear in it; the 10 candidates of the longest
+// take of ../shared/mocap, 634 rows, cost about 30 ms in all): two takes of
+// 100 s at 10 fps. Longer pairs are not re-ranked (a note says so), so that
+// a query of an hour-long take costs what its first stage costs.
+inline constexpr std::size_t kRerankMaxPairs = 1000 * 1000;
+
 // `scored` is the first stage's ranking, best first. Its first `k` get
 // their movement_score (CSD of `query` and their rows from the catalog,
-// centred when `query` is; unset when a take has no rows stored or one take
-// cannot be matched inside the other) and are put first, ordered by it
-// (unset last, then by score, then performance id); the others stay in
-// order after them. Returns the keys OnePerRecording ranks by: increasing,
-// and equal for equal scores (copies of one recording).
+// centred when `query` is; unset when a take has no rows stored, one take
+// cannot be matched inside the other, or the two have more than
+// kRerankMaxPairs row pairs: `*too_long` counts those) and are put first,
+// ordered by it (unset last, then by score, then performance id); the
+// others stay in order after them. Returns the keys OnePerRecording ranks
+// by: increasing, and equal for equal scores (copies of one recording).
 Result<std::vector<Ranked>> RerankByMovement(Catalog& cat,
                                              const MovementRows& query,
                                              bool centred, std::size_t k,
-                                             std::vector<SimilarMatch>* scored);
+                                             std::vector<SimilarMatch>* scored,
+                                             int* too_long);
 
 }  // namespace kinesphere::internal
 
