@@ -28,6 +28,7 @@
 // key-frame of the same content in another style (percentiles), which sets
 // the "nothing close" thresholds of pose_search.h.
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -41,6 +42,7 @@
 #include "kinesphere/ingest.h"
 #include "kinesphere/pose_track.h"
 #include "kinesphere/read.h"
+#include "search/phrase_match.h"
 #include "search/sub_dtw.h"
 
 namespace fs = std::filesystem;
@@ -67,7 +69,7 @@ struct Take {
   int dataset = 0;
   std::vector<int> rows;  // indices into the rows
   // The 10 fps rows (pose_track.h), as they are and centred.
-  std::vector<float> motion, centred_motion;
+  std::vector<float> motion, centred_motion, mean;
   std::size_t motion_rows = 0;
 };
 
@@ -113,6 +115,7 @@ bool Load(const std::string& root, std::vector<Take>* takes,
     const IndexedTake it = BuildTake(*m, TakeOptions{});
     t.motion = TrackRows(it.track);
     t.motion_rows = it.track.size();
+    t.mean = it.track.mean;
     t.centred_motion = t.motion;
     for (std::size_t i = 0; i < t.centred_motion.size(); ++i)
       t.centred_motion[i] -= it.track.mean[i % kDescriptorDim];
@@ -287,6 +290,55 @@ Report Evaluate(const std::vector<Take>& takes, const std::vector<Row>& rows,
   return r;
 }
 
+// Phrase search (search/phrase_match.h, the seeded method) on windows of
+// `seconds` cut from every Bandai take (one after another from its start,
+// whole windows only), leave one style out: the archive is every take of
+// another style. The window's rows are the take's own 10 fps rows (their
+// context reaches 0.7 s outside the window, unlike the command's); only
+// takes whose content another style performs give windows. Prints
+// take-level content and group p@1 and the mean time per window.
+void PhraseBench(const std::vector<Take>& takes, double seconds) {
+  internal::ArchiveRows a;
+  a.dim = kDescriptorDim;
+  a.first.push_back(0);
+  for (const Take& t : takes) {
+    a.values.insert(a.values.end(), t.motion.begin(), t.motion.end());
+    a.first.push_back(a.values.size() / kDescriptorDim);
+    std::vector<float> m = t.mean;
+    m.resize(kDescriptorDim, 0.f);
+    a.means.insert(a.means.end(), m.begin(), m.end());
+  }
+  const std::size_t lq = static_cast<std::size_t>(std::lround(seconds * 10));
+  int windows = 0;
+  double content = 0, group = 0, ms = 0;
+  for (std::size_t q = 0; q < takes.size(); ++q) {
+    const Take& t = takes[q];
+    // Only windows whose content another style performs (as above).
+    bool answerable = false;
+    for (const Take& c : takes)
+      answerable |= c.style != t.style && c.content == t.content;
+    if (!answerable) continue;
+    for (std::size_t at = 0; at + lq <= t.motion_rows; at += lq) {
+      const auto other_style = [&](std::size_t c) {
+        return takes[c].style != t.style;
+      };
+      const auto start = std::chrono::steady_clock::now();
+      const std::vector<internal::PhraseHit> hits = internal::FindPhrase(
+          t.motion.data() + at * kDescriptorDim, lq, a, other_style);
+      ms += std::chrono::duration<double, std::milli>(
+                std::chrono::steady_clock::now() - start)
+                .count();
+      ++windows;
+      if (hits.empty()) continue;
+      content += takes[hits[0].take].content == t.content;
+      group += takes[hits[0].take].group == t.group;
+    }
+  }
+  const double n = std::max(1, windows);
+  std::printf("| %.0f s | %d | %.3f | %.3f | %.1f |\n", seconds, windows,
+              content / n, group / n, ms / n);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -342,5 +394,10 @@ int main(int argc, char** argv) {
     }
     std::printf("\n");
   }
+  std::printf(
+      "phrase search, seeded (leave one style out; take-level p@1 of the "
+      "first result)\n\n| window | windows | content p@1 | group p@1 | ms "
+      "per window |\n|---|---|---|---|---|\n");
+  for (double seconds : {2.0, 4.0}) PhraseBench(takes, seconds);
   return 0;
 }
