@@ -144,11 +144,15 @@ void BatchWriter::Flush() {
     for (Outcome& b : batch_) {
       ++report_->indexed;
       if (auto it = known_.find(b.info.path); it != known_.end()) {
-        if (it->second.descriptor_version < kDescriptorVersion)
-          ++report_->descriptors_upgraded;
-        if (OlderSelection(it->second.selection,
-                           b.take.take.performance.selection))
-          ++report_->selections_upgraded;
+        const bool older_descriptors =
+            it->second.descriptor_version < kDescriptorVersion;
+        const bool older_selection = OlderSelection(
+            it->second.selection, b.take.take.performance.selection);
+        if (older_descriptors) ++report_->descriptors_upgraded;
+        if (older_selection) ++report_->selections_upgraded;
+        if (!older_descriptors && !older_selection &&
+            !it->second.has_motion_rows && !it->second.unreadable)
+          ++report_->motion_rows_added;
       }
       report_->frames += b.frames;
       report_->bytes += b.info.size;

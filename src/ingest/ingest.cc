@@ -356,6 +356,9 @@ std::string SummaryLine(const IngestReport& r) {
          "movement and leaves glitches out (" +
          (r.selections_upgraded == 1 ? "its" : "their") +
          " key-frames were selected by an older one)";
+  if (r.motion_rows_added > 0)
+    s += "; " + std::to_string(r.motion_rows_added) +
+         " re-indexed to add their 10 fps movement rows (catalog schema 9)";
   if (!r.moved.empty()) {
     s += "; " + std::to_string(r.moved.size()) + " moved, keeping " +
          (r.moved.size() == 1 ? "its id (" : "their ids (");

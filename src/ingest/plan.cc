@@ -55,6 +55,7 @@ bool SettingsMatch(const FileState& s, const IngestOptions& o) {
   if (s.hull != HullKindName(o.take.hull)) return false;
   if (s.selection != SelectionName(o.take)) return false;
   if (s.descriptor_version != kDescriptorVersion) return false;
+  if (!s.has_motion_rows) return false;
   if (o.read.unit
           ? (s.unit_source != "user" || s.unit != UnitName(*o.read.unit))
           : s.unit_source == "user")
@@ -215,7 +216,8 @@ Result<IngestReport> DryRun(const IngestOptions& options,
              ? " (older pose descriptors)"
          : OlderSelection(it->second.selection, SelectionName(options.take))
              ? " (older key-frame selection)"
-             : " (indexed with other options)"));
+         : !it->second.has_motion_rows ? " (no 10 fps movement rows yet)"
+                                       : " (indexed with other options)"));
     ++report.indexed;
   }
   for (const PruneStep& step : PruneSteps(

@@ -10,7 +10,9 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/pose_search.h"
+#include "search/centring.h"
 #include "search/distance.h"
+#include "search/movement_rerank.h"
 #include "search/query_flow.h"
 #include "search/query_pose.h"
 #include "search/searcher.h"
@@ -158,10 +160,12 @@ Result<std::vector<SimilarMatch>> Score(Catalog& cat, const Space& space,
 }
 
 // The query's answer from searcher `s` (run again with a rebuilt one when
-// the first found its index file corrupted).
+// the first found its index file corrupted); `rows`: the query's 10 fps
+// rows for the second stage (nullptr: none).
 Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
-            const KeyPoses& query, const std::set<std::int64_t>* only,
-            const Searcher& s, SimilarAnswer* answer) {
+            const KeyPoses& query, const internal::MovementRows* rows,
+            const std::set<std::int64_t>* only, const Searcher& s,
+            SimilarAnswer* answer) {
   answer->results.clear();
   answer->index_rebuilt = s.rebuilt;
   if (s.size() == 0 && only) {
@@ -184,16 +188,37 @@ Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
   Result<std::vector<SimilarMatch>> scored = Score(
       cat, space, s, *votes, Candidates(s, *votes, o.n, self, only), query);
   if (!scored.ok()) return scored.status();
-  const double far = internal::NothingClose(space.form);
+  const double far =
+      space.centred ? kNothingCloseCentred : internal::NothingClose(space.form);
   answer->far_beyond = far;
   std::vector<internal::Ranked> ranked;
-  ranked.reserve(scored->size());
-  for (const SimilarMatch& m : *scored)
-    ranked.push_back({m.performance_id, m.score});
+  if (rows) {
+    int too_long = 0;
+    Result<std::vector<internal::Ranked>> re = internal::RerankByMovement(
+        cat, *rows, space.centred, kRerankTakes, &*scored, &too_long);
+    if (!re.ok()) return re.status();
+    const std::string note =
+        std::to_string(too_long) + " of the " + std::to_string(kRerankTakes) +
+        " best takes were not compared by movement: with the query they make "
+        "more than " +
+        std::to_string(internal::kRerankMaxPairs) +
+        " pairs of 10 fps rows (two takes of 100 s); they follow the "
+        "re-ranked ones by score";
+    // Once: a retry on a rebuilt index ranks again.
+    if (too_long > 0 && std::find(answer->notes.begin(), answer->notes.end(),
+                                  note) == answer->notes.end())
+      answer->notes.push_back(note);
+    ranked = std::move(re).value();
+  } else {
+    ranked.reserve(scored->size());
+    for (const SimilarMatch& m : *scored)
+      ranked.push_back({m.performance_id, m.score});
+  }
   const auto make = [&](std::size_t i,
                         const PerformanceRecord& p) -> Result<SimilarMatch> {
     SimilarMatch m = std::move((*scored)[i]);
     m.path = p.path;
+    answer->reranked += m.movement_score.has_value();
     m.far = m.score > far;
     for (MatchedKeyframe& mk : m.matched) {
       Result<KeyframeRecord> kf = cat.KeyframeWithoutBlobs(mk.keyframe_id);
@@ -203,6 +228,19 @@ Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
     return m;
   };
   return internal::OnePerRecording(cat, ranked, o.n, make, &answer->results);
+}
+
+// Centres the query's key poses with its take's mean unless they are not to
+// be (--uncentred) or cannot be (a note says why); whether they were.
+Result<bool> CentreKeyPoses(Catalog& cat, const SimilarOptions& o, int version,
+                            const std::vector<float>& mean, KeyPoses* query,
+                            std::vector<std::string>* notes) {
+  Result<bool> centre =
+      internal::ShouldCentre(cat, o.uncentred, version, mean, notes);
+  if (!centre.ok() || !*centre) return centre;
+  for (auto& [frame, d] : *query)
+    KINESPHERE_RETURN_IF_ERROR(internal::Centre(mean, &d));
+  return true;
 }
 
 }  // namespace
@@ -242,6 +280,13 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
         answer.query +
         " has no selected key-frames with pose descriptors to compare (too "
         "short or too still a take, or its key poses lack canonical joints)");
+  Result<bool> centred =
+      CentreKeyPoses(cat, o, version, q->track.mean, &query, &answer.notes);
+  if (!centred.ok()) return centred.status();
+  answer.centred = space.centred = *centred;
+  std::optional<internal::MovementRows> rows;
+  if (!o.no_rerank && q->track.size() > 0)
+    rows = internal::MovementRows::Of(q->track, *centred);
   Bound(o.max_query_keyframes, &query, &answer.notes);
   answer.query_keyframes = static_cast<int>(query.size());
 
@@ -253,7 +298,8 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   KINESPHERE_RETURN_IF_ERROR(internal::SearchFiltered(
       cat, space, *allowed, o.exact, o.exact_scan_below, o.notes, o.index_cache,
       [&](const Searcher& s) {
-        return Rank(cat, space, o, query, only, s, &answer);
+        return Rank(cat, space, o, query, rows ? &*rows : nullptr, only, s,
+                    &answer);
       }));
   return answer;
 }
