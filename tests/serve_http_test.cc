@@ -195,6 +195,9 @@ TEST(HttpServer, IdleAndSlowClientsDoNotDelayOthers) {
 TEST(HttpServer, AnEndlessHeaderOrUrlIsRefusedNotRead) {
   HttpOptions o = Small();
   o.max_head_bytes = 8192;
+  // The bound on size is under test, not the deadline: a loaded machine
+  // (the suite runs Chromium beside it) must not shut the heads first.
+  o.head_deadline_s = 10;
   Running r(o);
   ASSERT_TRUE(r.server);
   const int s = ConnectFrom("127.0.0.2", r.port());
