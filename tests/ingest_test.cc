@@ -24,6 +24,8 @@
 #include <string>
 #include <vector>
 
+#include "kinesphere/catalog.h"
+#include "kinesphere/pose_track.h"
 #include "raw_db.h"
 #include "synth/synth.h"
 #include "test_support.h"
@@ -185,7 +187,7 @@ TEST(Ingest, IndexesAFolderWithTheAnalyticExtrema) {
     EXPECT_EQ(p.unit, "cm");
     EXPECT_EQ(p.up, "y");
     EXPECT_EQ(p.hull, "prism");
-    EXPECT_EQ(p.selection, "default");
+    EXPECT_EQ(p.selection, "default v2");
     EXPECT_EQ(p.size, static_cast<std::int64_t>(fs::file_size(a.files[i])));
     EXPECT_EQ(p.mtime_ns, StatMtimeNs(a.files[i]));
     EXPECT_EQ(p.content_hash.size(), 16u);
@@ -354,6 +356,43 @@ TEST(Ingest, IdsAreStableAcrossReindexing) {
   for (const auto& [f, id] : ids) EXPECT_GT(Stored(a.db, d).id, id);
 }
 
+// Issue 21: a catalog indexed before the 10 fps rows were stored (schema 9)
+// gets them on the next run, which re-indexes those takes and says so; the
+// run after that has nothing to do.
+TEST(Ingest, TakesWithoutMotionRowsAreReindexedAndTheRunSaysSo) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  {
+    testing::RawDb raw(a.db);
+    raw.Exec("DELETE FROM take_motion");
+  }
+  IngestOptions dry = Options(a.db, {a.folder()});
+  dry.dry_run = true;
+  IngestReport plan = MustIngest(dry);
+  ASSERT_EQ(plan.plan.size(), 3u);
+  EXPECT_NE(plan.plan[0].find("(no 10 fps movement rows yet)"),
+            std::string::npos)
+      << plan.plan[0];
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.indexed, 3);
+  EXPECT_EQ(r.motion_rows_added, 3);
+  EXPECT_NE(
+      SummaryLine(r).find("3 re-indexed to add their 10 fps movement rows"),
+      std::string::npos)
+      << SummaryLine(r);
+  auto c = Catalog::Open(a.db, false);
+  ASSERT_TRUE(c.ok());
+  const std::int64_t id = Stored(a.db, a.files[0]).id;
+  Result<PoseTrack> t = (*c)->Track(id);
+  ASSERT_TRUE(t.ok()) << t.status().message();
+  EXPECT_EQ(t->step, RowStep(a.synth[0].fps));
+  EXPECT_EQ(t->size(), static_cast<std::size_t>(
+                           (a.synth[0].frames + t->step - 1) / t->step));
+  EXPECT_EQ(t->mean.size(), static_cast<std::size_t>(kDescriptorDim));
+  EXPECT_EQ(*(*c)->PerformancesWithoutMeans(kDescriptorVersion), 0);
+  EXPECT_EQ(MustIngest(Options(a.db, {a.folder()})).unchanged, 3);
+}
+
 // Issue 11: a file that disappears while a file with its content appears at
 // another path is a move: the new path takes over the id, the old entry is
 // gone, and the summary line says so.
@@ -517,7 +556,7 @@ TEST(Ingest, ChangedSettingsReindex) {
     auto c = OpenDb(a.db);
     ASSERT_TRUE(c);
     PerformanceRecord p = ByPath(*c, a.files[0]);
-    EXPECT_EQ(p.selection, "raw");
+    EXPECT_EQ(p.selection, "raw v2");
     EXPECT_EQ(p.selected_keyframes, p.keyframes);
   }
   EXPECT_EQ(MustIngest(raw).unchanged, 3);
@@ -533,6 +572,44 @@ TEST(Ingest, ChangedSettingsReindex) {
   PerformanceRecord p = ByPath(*c, a.files[0]);
   EXPECT_EQ(p.hull, "3d");
   EXPECT_EQ(p.unit_source, "user");
+}
+
+// Issue 22.4: takes whose key-frames were selected before the coverage step
+// (stored selection "default", no coverage) are re-indexed by the next run,
+// which says why (and the dry run before it); then they are unchanged.
+TEST(Ingest, AnOlderSelectionIsReindexedAndSaysWhy) {
+  Archive a;
+  MustIngest(Options(a.db, {a.folder()}));
+  {
+    testing::RawDb raw(a.db);
+    raw.Exec(
+        "UPDATE performances SET selection = 'default', moving_s = NULL, "
+        "covered_s = NULL");
+  }
+  EXPECT_FALSE(Stored(a.db, a.files[0]).coverage());
+  IngestOptions dry = Options(a.db, {a.folder()});
+  dry.dry_run = true;
+  IngestReport plan = MustIngest(dry);
+  ASSERT_EQ(plan.plan.size(), 3u);
+  for (const std::string& line : plan.plan)
+    EXPECT_NE(line.find("(older key-frame selection)"), std::string::npos)
+        << line;
+  IngestReport r = MustIngest(Options(a.db, {a.folder()}));
+  EXPECT_EQ(r.indexed, 3);
+  EXPECT_EQ(r.selections_upgraded, 3);
+  EXPECT_NE(SummaryLine(r).find("3 re-indexed for the key-frame selection "
+                                "that covers every movement"),
+            std::string::npos)
+      << SummaryLine(r);
+  const PerformanceRecord p = Stored(a.db, a.files[0]);
+  EXPECT_EQ(p.selection, "default v2");
+  ASSERT_TRUE(p.coverage());
+  EXPECT_GT(*p.moving_s, 0);
+  EXPECT_EQ(MustIngest(Options(a.db, {a.folder()})).unchanged, 3);
+  // Switching to --raw is another option, not an older selection.
+  IngestOptions raw = Options(a.db, {a.folder()});
+  raw.take.raw = true;
+  EXPECT_EQ(MustIngest(raw).selections_upgraded, 0);
 }
 
 // Issue 11: --prune touches only the performances under the PATHs given

@@ -1043,7 +1043,7 @@ TEST(Programs, ManifestMetadataIsListedAndFilters) {
   r = Query(a.db(), "summary " + std::to_string(kabuki) + " --format csv");
   EXPECT_EQ(r.out.substr(0, r.out.find('\n')),
             "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
-            "prominence_l,selected,performer,piece,style,tags");
+            "prominence_l,selected,moving_s,coverage,performer,piece,style,tags");
   EXPECT_NE(r.out.find(",Ichikawa,Shakkyo,Kabuki,solo\n"), std::string::npos);
 
   r = Query(a.db(), "pose --keyframe " +
@@ -1143,7 +1143,8 @@ TEST(Programs, SimilarEndToEnd) {
       Query(a.db(), "similar " + std::to_string(id) + " --format csv");
   ASSERT_EQ(csv.exit_code, 0) << Describe(csv);
   EXPECT_EQ(Lines(csv.out)[0],
-            "rank,performance_id,path,score,votes,far,matched_keyframes");
+            "rank,performance_id,path,score,votes,far,matched_keyframes,"
+            "movement_score");
   CommandResult table = Query(a.db(), "similar " + std::to_string(id));
   ASSERT_EQ(table.exit_code, 0) << Describe(table);
   EXPECT_NE(table.out.find("score"), std::string::npos) << table.out;
@@ -1367,7 +1368,7 @@ TEST(Programs, RegressionParseErrorsInTheProgramsVoice) {
        "(kinesphere-query summary --help)\n"},
       {"lst",
        "kinesphere-query: unknown subcommand 'lst' (did you mean "
-       "'list'? one of: list, summary, pose, similar, compare, info, "
+       "'list'? one of: list, summary, pose, similar, compare, curve, info, "
        "pose-of; kinesphere-query --help describes them)\n"},
       {"list --formt json",
        "kinesphere-query: list: unknown option '--formt' (did you mean "

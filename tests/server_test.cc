@@ -114,6 +114,14 @@ Got Get(const Server& s, const std::string& target,
   return g;
 }
 
+// A page without the one script it may hold, the server's own player
+// (issue 23: `<script src="../static/player.js" defer></script>`).
+std::string WithoutOwnScript(const std::string& html) {
+  static const std::regex own(
+      "<script src=\"(\\.\\./)*static/player\\.js\" defer></script>");
+  return std::regex_replace(html, own, "");
+}
+
 // An API target and the kinesphere-query arguments (after --db) whose
 // output it must equal, byte for byte.
 struct ApiAndCommand {
@@ -154,8 +162,10 @@ TEST(Server, EveryPageAndApiAnswers) {
        "class=\"similar-performance"},
       {"/api/performances", "application/json", "\"performances\""},
       {"/api/performances/" + id, "application/json", "\"keyframes\""},
+      // Every raw extremum with its flag (of these noiseless waves every
+      // extremum is a key-frame: the selection covers every movement).
       {"/api/performances/" + id + "?all=1", "application/json",
-       "\"selected\": false"},
+       "\"selected\": true"},
       {"/compare", "text/html", "<select name=\"b\">"},
       {"/compare?a=" + id, "text/html", "selected"},
       {"/compare?a=" + id + "&b=" + std::to_string(perfs[1].id), "text/html",
@@ -163,6 +173,8 @@ TEST(Server, EveryPageAndApiAnswers) {
       {"/api/compare?a=" + id + "&b=" + std::to_string(perfs[1].id),
        "application/json", "\"alignment\""},
       {"/api/performances/" + id + "/svg", "image/svg+xml", "<svg"},
+      {"/api/performances/" + id + "/curve", "application/json",
+       "\"volume_l\""},
       {"/api/keyframes/" + kf + "/similar", "application/json", "\"results\""},
       {"/api/performances/" + id + "/similar", "application/json", "\"score\""},
   };
@@ -200,6 +212,7 @@ TEST(Server, ApiJsonIsTheQueryCommandsJson) {
        "similar " + id + " -n 2 --format json"},
       {"/api/compare?a=" + id + "&b=" + std::to_string(perfs[2].id),
        "compare " + id + " " + std::to_string(perfs[2].id) + " --format json"},
+      {"/api/performances/" + id + "/curve", "curve " + id + " --format json"},
   };
   ExpectTheCommandsJson(*s, db, pairs);
   const testing::CommandResult cli =
@@ -295,7 +308,8 @@ TEST(Server, AFileNamedLikeAScriptShowsAsText) {
            "/compare?a=" + id + "&b=" + id}) {
     const Got g = Get(*s, target);
     ASSERT_EQ(g.status, 200) << target << ": " << g.body;
-    EXPECT_EQ(g.body.find("<script"), std::string::npos) << target;
+    EXPECT_EQ(WithoutOwnScript(g.body).find("<script"), std::string::npos)
+        << target;
     EXPECT_NE(g.body.find("&lt;script&gt;alert(1)&lt;/script&gt;.bvh"),
               std::string::npos)
         << target;
@@ -558,7 +572,10 @@ std::vector<std::string> Links(const std::string& html) {
 }
 
 // `href` as the browser resolves it on the page at `target`.
-std::string Resolve(const std::string& target, const std::string& href) {
+std::string Resolve(const std::string& target, const std::string& raw) {
+  // A fragment ("#t=1.5", a moment of the player) names the same page.
+  const std::string href = raw.substr(0, raw.find('#'));
+  if (href.empty()) return target;
   const std::string path = target.substr(0, target.find('?'));
   if (!href.empty() && href[0] == '?') return path + href;
   std::string joined = !href.empty() && href[0] == '/'
@@ -1046,8 +1063,10 @@ TEST(Server, HostileManifestTextStaysTextOnEveryPage) {
     ++pages;
     EXPECT_EQ(g.status, 200) << t;
     if (g.type.rfind("text/html", 0) != 0) return;
-    for (const char* bad : {"<meta http-equiv", "<base", "<img", "<script"})
+    for (const char* bad : {"<meta http-equiv", "<base", "<img"})
       EXPECT_EQ(g.body.find(bad), std::string::npos) << t << ": " << bad;
+    EXPECT_EQ(WithoutOwnScript(g.body).find("<script"), std::string::npos)
+        << t << ": <script";
   });
   EXPECT_GT(pages, 10);
   const testing::HttpReply r = testing::HttpGet(s->port(), "/");

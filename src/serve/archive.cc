@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <iterator>
+#include <string_view>
 
 #include "util/text_search.h"
 
@@ -34,10 +35,26 @@ Status CheckArchiveSort(const std::string& sort) {
       "keyframes, or meta.KEY for a metadata column");
 }
 
+std::string CommonFolder(const std::vector<PerformanceRecord>& all) {
+  if (all.empty()) return "";
+  std::string_view prefix = all.front().path;
+  for (const PerformanceRecord& p : all) {
+    std::size_t n = 0;
+    while (n < prefix.size() && n < p.path.size() && prefix[n] == p.path[n])
+      ++n;
+    prefix = prefix.substr(0, n);
+  }
+  const std::size_t slash = prefix.rfind('/');
+  return slash == std::string_view::npos
+             ? std::string()
+             : std::string(prefix.substr(0, slash + 1));
+}
+
 ArchiveRows ArchiveOf(std::vector<PerformanceRecord> all,
                       const ArchiveView& v) {
   ArchiveRows out;
   out.total = all.size();
+  out.common_root = CommonFolder(all);
   std::vector<std::string> keys;
   for (const PerformanceRecord& p : all)
     for (const auto& [key, value] : p.metadata)
@@ -74,6 +91,16 @@ ArchiveRows ArchiveOf(std::vector<PerformanceRecord> all,
                      }
                      return v.descending ? key_less(b, a) : key_less(a, b);
                    });
+  out.matching = out.rows.size();
+  out.pages = static_cast<int>(std::max<std::size_t>(
+      1, (out.matching + kArchivePageRows - 1) / kArchivePageRows));
+  out.page = std::clamp(v.page, 1, out.pages);
+  out.first = static_cast<std::size_t>(out.page - 1) * kArchivePageRows;
+  const std::size_t last = std::min(out.matching, out.first + kArchivePageRows);
+  out.rows.erase(out.rows.begin() + static_cast<std::ptrdiff_t>(last),
+                 out.rows.end());
+  out.rows.erase(out.rows.begin(),
+                 out.rows.begin() + static_cast<std::ptrdiff_t>(out.first));
   return out;
 }
 

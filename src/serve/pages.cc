@@ -40,10 +40,35 @@ form { margin: 0.8em 0; }
 .picture svg { max-width: 100%; height: auto; }
 td.meta { max-width: 16em; overflow: hidden; text-overflow: ellipsis;
           white-space: nowrap; }
+table.archive { font-size: 0.92em; }
+table.archive td.path { max-width: 30em; overflow: hidden;
+                        text-overflow: ellipsis; white-space: nowrap; }
+table.archive td.meta { max-width: 11em; }
 dl.metadata { display: grid; grid-template-columns: max-content auto;
               gap: 0.15em 1em; margin: 0.6em 0; }
 dl.metadata dt { color: #555; }
 dl.metadata dd { margin: 0; }
+.player { max-width: 880px; margin: 0.8em 0; }
+.player .stage { position: relative; border: 1px solid #e4e4e4;
+                 border-radius: 4px; background: #fcfcfc; }
+.player canvas { display: block; width: 100%; height: auto; }
+.player .body-view { cursor: grab; touch-action: none; }
+.player .readout { position: absolute; left: 10px; top: 8px; color: #333;
+                   font-variant-numeric: tabular-nums; }
+.player .player-message { position: absolute; left: 10px; bottom: 4px;
+                          margin: 0; }
+.player .controls { display: flex; flex-wrap: wrap; align-items: center;
+                    gap: 6px; margin: 6px 0; }
+.player .controls .scrubber { flex: 1; min-width: 200px; }
+.player .clock { font-variant-numeric: tabular-nums; min-width: 10em; }
+.player .views button { margin-left: 2px; }
+.player .curve { position: relative; border: 1px solid #e4e4e4;
+                 border-radius: 4px; cursor: pointer; }
+.player .cursor { position: absolute; top: 0; bottom: 0; width: 2px;
+                  margin-left: -1px; background: #e0621b;
+                  pointer-events: none; }
+.player-help { font-size: 0.85em; }
+.picture [data-frame] { cursor: pointer; }
 )";
 
 // The archive's address from the page.
@@ -137,7 +162,13 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
   s << Head(c, "Archive") << "<h1>Archive " << Html(db_name) << "</h1>\n"
     << "<p class=\"facts\">"
     << Count(static_cast<long long>(a.total), "performance", "performances");
-  if (narrowed) s << ", " << a.rows.size() << " matching";
+  if (narrowed) s << ", " << a.matching << " matching";
+  if (a.pages > 1)
+    s << "; rows " << a.first + 1 << "\xE2\x80\x93" << a.first + a.rows.size()
+      << " (page " << a.page << " of " << a.pages << ")";
+  if (!a.common_root.empty() && a.common_root != "/")
+    s << "; paths below are in <span class=\"root\">" << Html(a.common_root)
+      << "</span>";
   s << ".</p>\n";
   if (!v.filter.empty())
     s << "<p class=\"note\">only the performances that match "
@@ -176,12 +207,18 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
     s << header("meta." + key, key, false);
   s << "</tr></thead>\n<tbody>\n";
   for (const PerformanceRecord& p : a.rows) {
-    s << "<tr class=\"performance\"><td class=\"num\">" << p.id << "</td><td>"
-      << PerfLink(c, p.id, p.path) << "</td><td>" << Html(p.format)
-      << "</td><td class=\"num\">" << p.frames << "</td><td class=\"num\">"
-      << FpsText(p.fps) << "</td><td class=\"num\">"
-      << DurationText(p.frames, p.fps) << "</td><td class=\"num\">"
-      << p.selected_keyframes << "</td>";
+    // The path after the archive's folder, the whole path on hover.
+    const std::size_t cut =
+        a.common_root.size() > 1 && p.path.size() > a.common_root.size()
+            ? a.common_root.size()
+            : 0;
+    s << "<tr class=\"performance\"><td class=\"num\">" << p.id
+      << "</td><td class=\"path\" title=\"" << Html(p.path) << "\"><a href=\""
+      << c.root << "performances/" << p.id << "\">" << Html(p.path.substr(cut))
+      << "</a></td><td>" << Html(p.format) << "</td><td class=\"num\">"
+      << p.frames << "</td><td class=\"num\">" << FpsText(p.fps)
+      << "</td><td class=\"num\">" << DurationText(p.frames, p.fps)
+      << "</td><td class=\"num\">" << p.selected_keyframes << "</td>";
     for (const std::string& key : a.columns) {
       auto it = p.metadata.find(key);
       s << "<td class=\"meta\">"
@@ -190,6 +227,21 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
     s << "</tr>\n";
   }
   s << "</tbody>\n</table>\n";
+  if (a.pages > 1) {  // the other pages, keeping the view
+    std::string view = "?sort=" + UrlEncode(v.sort) +
+                       (v.descending ? "&amp;desc=1" : "") + keep;
+    s << "<p class=\"pages\">";
+    if (a.page > 1)
+      s << "<a rel=\"prev\" href=\"" << Home(c) << view
+        << "&amp;page=" << a.page - 1 << "\">\xE2\x80\xB9 previous "
+        << kArchivePageRows << "</a> ";
+    s << "page " << a.page << " of " << a.pages;
+    if (a.page < a.pages)
+      s << " <a rel=\"next\" href=\"" << Home(c) << view
+        << "&amp;page=" << a.page + 1 << "\">next " << kArchivePageRows
+        << " \xE2\x80\xBA</a>";
+    s << "</p>\n";
+  }
   if (a.rows.empty())
     s << "<p class=\"note\">"
       << (a.total == 0 ? "The catalog holds no performances yet: index some "
@@ -203,9 +255,42 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
   return s.str();
 }
 
+namespace {
+
+// The player's element: what player.js needs in its data- attributes, and
+// what the page says without script.
+std::string PlayerSection(const PageContext& c, const PerformanceSummary& sum,
+                          const PlayerView& player) {
+  const PerformanceRecord& p = sum.performance;
+  std::ostringstream s;
+  s << "<section id=\"player\" class=\"player\" data-motion=\"" << c.root
+    << "api/performances/" << p.id << "/motion";
+  if (player.fps > 0) s << "?fps=" << player.fps;
+  s << "\" data-fps=\"" << FpsText(p.fps) << "\" data-frames=\"" << p.frames
+    << "\" data-frame=\"0\" data-keyframes=\"";
+  bool first = true;
+  for (const KeyframeRecord& k : sum.keyframes) {
+    if (!k.selected) continue;
+    s << (first ? "" : " ") << k.frame << ':' << ExtremumKindName(k.kind);
+    first = false;
+  }
+  s << "\"><p class=\"facts\">The player needs JavaScript; the key-frames "
+       "are drawn below.</p></section>\n<p class=\"facts player-help\">Left "
+       "limbs blue, right limbs orange, the head yellow; the shaded polygon "
+       "is the floor hull S_c, the bar the height H_b. Drag "
+       "the figure to turn it. Keys: space plays and pauses, \xE2\x86\x90 "
+       "\xE2\x86\x92 step one frame, [ and ] go to the previous and next "
+       "key-frame; a click on the curve, a marker or a figure goes there. "
+       "Link a moment with #t=SECONDS (and &amp;play).</p>\n<script src=\""
+    << c.root << "static/player.js\" defer></script>\n";
+  return s.str();
+}
+
+}  // namespace
+
 std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
                             const Searchability& search, const std::string& svg,
-                            const Figures& f) {
+                            const Figures& f, const PlayerView& player) {
   const PerformanceRecord& p = sum.performance;
   std::ostringstream s;
   const std::string id = std::to_string(p.id);
@@ -267,6 +352,7 @@ std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
       s << "<p class=\"note\">" << f.drawn << " of the " << p.selected_keyframes
         << " key-frames drawn: the server draws at most " << f.cap
         << " (kinesphere-query summary --svg --max 0 draws them all)</p>\n";
+    if (player.shown) s << PlayerSection(c, sum, player);
     // The SVG document without its XML declaration, inline.
     const std::size_t at = svg.find("<svg");
     s << "<div class=\"picture\">\n"
@@ -280,8 +366,9 @@ std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
        "(L)</th><th></th></tr></thead>\n<tbody>\n";
   for (const KeyframeRecord& k : sum.keyframes) {
     s << "<tr class=\"keyframe\"><td class=\"num\">" << k.id
-      << "</td><td class=\"num\">" << k.frame << "</td><td class=\"num\">"
-      << Fixed(k.time_s, 3) << "</td><td>" << ExtremumKindName(k.kind)
+      << "</td><td class=\"num\">" << k.frame
+      << "</td><td class=\"num\"><a href=\"#t=" << Fixed(k.time_s, 3) << "\">"
+      << Fixed(k.time_s, 3) << "</a></td><td>" << ExtremumKindName(k.kind)
       << "</td><td class=\"num\">" << Fixed(k.volume_l, 1)
       << "</td><td class=\"num\">" << Fixed(k.area_m2, 3)
       << "</td><td class=\"num\">" << Fixed(k.height_m, 3)
@@ -393,8 +480,56 @@ std::string PerformanceSimilarPage(const PageContext& c, const SimilarAnswer& a,
   return s.str();
 }
 
+namespace {
+
+// Both takes side by side in the player, B driven through the alignment
+// (its warp: B's time per sample of A at the comparison's rate).
+std::string ComparePlayerSection(const PageContext& c,
+                                 const PerformanceComparison& pc,
+                                 const ComparePlayerView& player) {
+  const Comparison& cmp = pc.comparison;
+  std::ostringstream s;
+  const auto motion = [&](std::int64_t id, int fps) {
+    std::string u =
+        c.root + "api/performances/" + std::to_string(id) + "/motion";
+    if (fps > 0) u += "?fps=" + std::to_string(fps);
+    return u;
+  };
+  s << "<section id=\"player\" class=\"player compare\" data-motion=\""
+    << motion(pc.a.id, player.fps_a) << "\" data-motion-b=\""
+    << motion(pc.b.id, player.fps_b) << "\" data-fps=\"" << FpsText(pc.a.fps)
+    << "\" data-frames=\"" << pc.a.frames << "\" data-fps-b=\""
+    << FpsText(pc.b.fps) << "\" data-frame=\"0\" data-frame-b=\"0\" "
+    << "data-keyframes=\"";
+  bool first = true;
+  for (const KeyframeRecord& k : pc.keyframes_a) {
+    s << (first ? "" : " ") << k.frame << ':' << ExtremumKindName(k.kind);
+    first = false;
+  }
+  s << "\" data-pairs=\"";
+  first = true;
+  for (const KeyframePair& p : cmp.pairs) {
+    if (!p.b) continue;
+    s << (first ? "" : " ") << p.a.frame << ':' << Html(p.label);
+    first = false;
+  }
+  s << "\" data-warp-rate=\"" << FpsText(cmp.rate_hz) << "\" data-warp=\"";
+  for (std::size_t k = 0; k < cmp.warp.size(); ++k)
+    s << (k ? " " : "") << Fixed(cmp.warp[k], 3);
+  s << "\"><p class=\"facts\">The player needs JavaScript; the pairs are "
+       "drawn below.</p></section>\n<p class=\"facts player-help\">A on the "
+       "left, B on the right: B's time follows A's through the alignment (or "
+       "its own, with the B button); the pair passing is named above. Keys "
+       "as on a performance's page.</p>\n<script src=\""
+    << c.root << "static/player.js\" defer></script>\n";
+  return s.str();
+}
+
+}  // namespace
+
 std::string ComparePage(const PageContext& c, const PerformanceComparison& pc,
-                        const std::string& svg) {
+                        const std::string& svg,
+                        const ComparePlayerView& player) {
   const Comparison& cmp = pc.comparison;
   std::ostringstream s;
   const std::string a = std::to_string(pc.a.id), b = std::to_string(pc.b.id);
@@ -436,8 +571,9 @@ std::string ComparePage(const PageContext& c, const PerformanceComparison& pc,
     << "</a> \xC2\xB7 <a href=\"" << c.root << "compare?a=" << a
     << "&amp;b=" << b << (cmp.by == CompareBy::kVolume ? "&amp;by=volume" : "")
     << (cmp.synced ? "" : "&amp;sync=1") << "\">"
-    << (cmp.synced ? "with a time warp" : "in sync") << "</a></p>\n"
-    << "<div class=\"picture\">";
+    << (cmp.synced ? "with a time warp" : "in sync") << "</a></p>\n";
+  if (player.shown) s << ComparePlayerSection(c, pc, player);
+  s << "<div class=\"picture\">";
   const std::size_t at = svg.find("<svg");
   s << (at == std::string::npos ? svg : svg.substr(at)) << "</div>\n";
   s << "<h2>Tempo</h2>\n<table class=\"segments\"><thead><tr><th "

@@ -56,10 +56,18 @@ std::string ArchivePage(const PageContext& c, const std::string& db_name,
 struct Figures {
   int asked = 24, drawn = 24, cap = 1000;
 };
+// The player (src/serve/static/player.js) over the picture: shown for a
+// take that reads, playing /api/performances/ID/motion at ?fps=`fps` (0:
+// the take's own rate).
+struct PlayerView {
+  bool shown = false;
+  int fps = 0;
+};
 std::string PerformancePage(const PageContext& c,
                             const PerformanceSummary& summary,
                             const Searchability& search, const std::string& svg,
-                            const Figures& figures);
+                            const Figures& figures,
+                            const PlayerView& player = {});
 
 // One result of a pose query with its figure (RenderFigureSvg).
 struct PoseResultView {
@@ -78,10 +86,17 @@ std::string PerformanceSimilarPage(const PageContext& c,
                                    const SimilarAnswer& answer,
                                    const SimilarOptions& options, int max_n);
 
-// The comparison of two performances; `svg` is CompareSvg's picture.
+// The comparison of two performances; `svg` is CompareSvg's picture. With
+// `player.shown`, both takes play side by side (B through the alignment),
+// at ?fps= `fps_a` and `fps_b` (0: their own rates).
+struct ComparePlayerView {
+  bool shown = false;
+  int fps_a = 0, fps_b = 0;
+};
 std::string ComparePage(const PageContext& c,
                         const PerformanceComparison& comparison,
-                        const std::string& svg);
+                        const std::string& svg,
+                        const ComparePlayerView& player = {});
 // The form that asks which two performances to compare (`a` preselected
 // as A when not 0), and how (by, sync): the takes that can be compared
 // (those without pose descriptors marked: compared by volume).
