@@ -84,8 +84,9 @@ void AddOptions(CLI::App& app, kinesphere::ServeOptions* o, bool* quiet) {
       ->check(kinesphere::cli::WholeNumber(0, 65535))
       ->capture_default_str();
   app.add_option("--threads", o->threads,
-                 "ordinary requests served at once (one read-only database "
-                 "connection each)")
+                 "polling threads, each holding its share of the "
+                 "connections and answering their ordinary requests (one "
+                 "read-only database connection each)")
       ->check(kinesphere::cli::WholeNumber(1, 256))
       ->capture_default_str();
   app.add_option("--heavy-threads", o->heavy_threads,

@@ -1,10 +1,11 @@
 // The HTTP layer over libmicrohttpd (serve/http_server.h).
 //
 // A request's life: libmicrohttpd reads its line (UriSeen: the raw target
-// is kept) and its headers on the polling thread, then calls Access
+// is kept) and its headers on a polling thread, then calls Access
 // twice: once when the head is complete (the request is filled in), once
-// more when no body follows (Classify; a pool's queue; the connection
-// suspended). A worker serves it and resumes the connection; the third
+// more when no body follows (Classify). Cheap work is served there and
+// then; heavy work goes to the heavy pool's queue, the connection
+// suspended, and a worker serves it and resumes the connection; the third
 // call queues the answer. Answering in the first call would make
 // libmicrohttpd close the connection after it (an answer before the whole
 // request), so that is done only for a request announcing a body.
@@ -189,7 +190,7 @@ struct HttpServer::Impl {
   int listen_fd = -1;
   int port = 0;
   int max_connections = 0;
-  std::unique_ptr<Pool> cheap, heavy;
+  std::unique_ptr<Pool> heavy;
 
   std::mutex watch_mu;
   std::set<Conn*> conns;  // guarded by watch_mu
@@ -341,21 +342,18 @@ struct HttpServer::Impl {
         HttpResponse now;
         const Work w = handler->Classify(c->request, &now);
         if (w == Work::kAnswered) return Queue(c, mc, std::move(now));
+        // Cheap work on this polling thread; heavy work in its pool.
         if (w != Work::kHeavy) return Queue(c, mc, SafeServe(c->request));
-        Pool& pool = *heavy;
         std::lock_guard<std::mutex> lock(c->mu);
         c->stage = Conn::Stage::kQueued;
-        if (!pool.TryPush(c)) {
+        if (!heavy->TryPush(c)) {
           c->stage = Conn::Stage::kHead;
           return Queue(
               c, mc,
-              handler->Refusal(
-                  c->request, 503,
-                  w == Work::kHeavy
-                      ? "the server is busy with other long requests "
-                        "(comparisons, similar performances); try again in "
-                        "a moment"
-                      : "the server is busy; try again in a moment"));
+              handler->Refusal(c->request, 503,
+                               "the server is busy with other long requests "
+                               "(comparisons, similar performances); try again "
+                               "in a moment"));
         }
         MHD_suspend_connection(mc);
         return MHD_YES;
@@ -605,9 +603,6 @@ Result<std::unique_ptr<HttpServer>> HttpServer::Start(const HttpOptions& o,
   impl->max_connections = static_cast<int>(max_conn);
 
   Impl* raw = impl.get();
-  impl->cheap = std::make_unique<Pool>(
-      o.threads, static_cast<std::size_t>(o.threads) * o.queue_per_worker,
-      [raw](Conn* c) { raw->Run(c); });
   impl->heavy = std::make_unique<Pool>(
       o.heavy_threads,
       static_cast<std::size_t>(o.heavy_threads) * o.queue_per_worker,
@@ -630,7 +625,6 @@ Result<std::unique_ptr<HttpServer>> HttpServer::Start(const HttpOptions& o,
       MHD_OPTION_THREAD_POOL_SIZE, static_cast<unsigned>(o.threads),
       MHD_OPTION_END);
   if (impl->daemon == nullptr) {
-    impl->cheap->Stop();
     impl->heavy->Stop();
     ::close(impl->listen_fd);
     return Status::IOError("the HTTP server could not start (libmicrohttpd)");
@@ -649,7 +643,6 @@ void HttpServer::Stop() {
   // meanwhile finds the pools closed: 503), so that no connection is left
   // suspended when the daemon stops.
   MHD_quiesce_daemon(impl_->daemon);
-  impl_->cheap->Stop();
   impl_->heavy->Stop();
   MHD_stop_daemon(impl_->daemon);
   ::close(impl_->listen_fd);

@@ -1,8 +1,11 @@
 // The HTTP layer of kinesphere-serve, over libmicrohttpd: it knows nothing of
-// catalogs. One polling thread (epoll) holds every connection, so an idle
-// or slow client costs a socket and its buffer, never a worker; requests
-// whose head is complete go to one of two worker pools (cheap and heavy
-// work) and their connections wait, suspended, until the answer is ready.
+// catalogs. `threads` polling threads (libmicrohttpd's pool, epoll) hold
+// the connections, so an idle or slow client costs a socket and its
+// buffer, never a thread. A request whose head is complete is served on
+// its connection's polling thread when it is cheap (no hand-off: the
+// fewest wake-ups per request), or goes to the pool of heavy workers, its
+// connection suspended until the answer is ready, so that heavy work never
+// holds a polling thread.
 //
 // Bounds, each answered or enforced by the layer:
 //   - the request head (request line and headers) fits in
@@ -92,7 +95,7 @@ class HttpHandler {
 struct HttpOptions {
   std::string host = "127.0.0.1";  // a numeric address or a name
   int port = 8080;                 // 0: any free port
-  int threads = 4;                 // cheap workers
+  int threads = 4;                 // polling threads, which serve cheap work
   int heavy_threads = 1;           // heavy workers
   int queue_per_worker = 16;
   double max_queue_wait_s = 20;
