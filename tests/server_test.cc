@@ -1034,6 +1034,11 @@ TEST(Server, TheLogIsOneEscapedCommonFormatLinePerRequest) {
   std::istringstream in(text);
   for (std::string l; std::getline(in, l);) lines.push_back(l);
   ASSERT_EQ(lines.size(), 2u) << text;
+  // Lines are written as requests complete, and libmicrohttpd may finish the
+  // first connection on one polling thread after the second on another: the
+  // order of the two lines is not part of the contract.
+  if (lines[0].find("/api/performances") == std::string::npos)
+    std::swap(lines[0], lines[1]);
   EXPECT_TRUE(std::regex_match(
       lines[0], std::regex("127\\.0\\.0\\.1 - - \\[[0-9]{2}/[A-Z][a-z]{2}/"
                            "[0-9]{4}:[0-9:]{8} \\+0000\\] \"GET "
