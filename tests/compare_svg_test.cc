@@ -103,6 +103,26 @@ TEST(CompareSvg, FiguresOfAStandAboveThoseOfB) {
   EXPECT_LT(ground(a), ground(b));
 }
 
+// The legend names every marker kind drawn: a slope key-frame (the
+// coverage step's) gets its diamond there, and --sync says B is in sync.
+TEST(CompareSvg, TheLegendNamesSlopesWhenThereAreAnyAndSync) {
+  ComparePicture p = Picture();
+  std::string svg = RenderCompareSvg(p);
+  EXPECT_EQ(svg.find("slope (steepest change)"), std::string::npos);
+  EXPECT_NE(svg.find("B on A's time (through the warp)"), std::string::npos);
+  p.b.keyframes.push_back(Body(4.0, ExtremumKind::kSlope, 300, 0.3));
+  p.sync_offset_s = 0.5;
+  svg = RenderCompareSvg(p);
+  const std::size_t legend = svg.find("<g class=\"legend\">");
+  ASSERT_NE(legend, std::string::npos);
+  const std::string g = svg.substr(legend, svg.find("</g>", legend) - legend);
+  EXPECT_NE(g.find("slope (steepest change)"), std::string::npos) << g;
+  EXPECT_NE(g.find("#2ca02c"), std::string::npos) << g;
+  EXPECT_NE(g.find("B on A's time (in sync)"), std::string::npos) << g;
+  std::string why;
+  EXPECT_TRUE(testing::WellFormedXml(svg, &why)) << why;
+}
+
 TEST(CompareSvg, NoPairsAndEmptyCurvesStillGiveADocument) {
   ComparePicture p;
   const std::string svg = RenderCompareSvg(p);

@@ -14,6 +14,7 @@
 
 #include "kinesphere/read.h"
 #include "kinesphere/take.h"
+#include "kinesphere/volume.h"
 #include "synth/synth.h"
 #include "test_support.h"
 
@@ -112,6 +113,80 @@ TEST(Glitches, BridgeFramesDrawsTheLineAroundTheFlaggedRuns) {
   EXPECT_TRUE(std::isnan(BridgeFrames({kNaN, 3}, FrameFlags{0, 1})[1]));
 }
 
+TEST(Glitches, AVolumeSpikeIsOneThatLeavesAndComesBackAtOnce) {
+  // 30 fps: a 25% jump and back within 2 frames, up or down.
+  std::vector<double> v(40, 100);
+  for (int f = 0; f < 40; ++f) v[f] += f;  // a slow rise
+  v[10] = 200;                             // a 1-frame spike up
+  v[20] = v[21] = 50;                      // a 2-frame dip
+  std::vector<VolumeSpike> s = FindVolumeSpikes(v, 30, {});
+  ASSERT_EQ(s.size(), 2u);
+  EXPECT_EQ(s[0].first_frame, 10);
+  EXPECT_EQ(s[0].frames, 1);
+  EXPECT_NEAR(s[0].ratio, 200.0 / 109, 1e-9);
+  EXPECT_EQ(s[1].first_frame, 20);
+  EXPECT_EQ(s[1].frames, 2);
+  // A step that stays (the arms opened and held) is no spike.
+  std::vector<double> step(40, 100);
+  for (int f = 10; f < 40; ++f) step[f] = 200;
+  EXPECT_TRUE(FindVolumeSpikes(step, 30, {}).empty());
+  // 10% is movement at 120 fps, and a doubling over 3 frames too.
+  std::vector<double> soft(40, 100);
+  soft[10] = 110;
+  soft[20] = 150, soft[21] = 200, soft[22] = 150;
+  EXPECT_TRUE(FindVolumeSpikes(soft, 120, {}).empty());
+  // At 5 fps a 40% change a frame is within the rate (6.9/s: 1.38/frame).
+  std::vector<double> slow(40, 100);
+  slow[10] = 140;
+  EXPECT_TRUE(FindVolumeSpikes(slow, 5, {}).empty());
+  EXPECT_EQ(FindVolumeSpikes(slow, 30, {}).size(), 1u);
+  // Frames already flagged (a point's glitch) are not found again.
+  FrameFlags skip(40, 0);
+  skip[10] = 1;
+  s = FindVolumeSpikes(v, 30, skip);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_EQ(s[0].first_frame, 20);
+  // No volume (NaN) next to it: nothing said.
+  v[9] = kNaN;
+  EXPECT_EQ(FindVolumeSpikes(v, 30, {}).size(), 1u);
+}
+
+// Issue 22.3: a ghost marker, present for one frame only 2 m beside the
+// body, makes a volume spike no point's jump explains (FindGlitches cannot
+// see a point absent before and after); it is warned and no key-frame.
+TEST(Glitches, AGhostMarkersVolumeSpikeIsWarnedAndNotSelected) {
+  Motion m = Read(Wave120());
+  const IndexedTake clean = BuildTake(m, TakeOptions());
+  const std::size_t P = m.point_count();
+  Motion g = m;
+  g.point_names.push_back("Ghost");
+  g.parents.push_back(-1);
+  g.positions.clear();
+  g.present.clear();
+  constexpr int kGhost = 250;
+  for (int f = 0; f < m.frame_count; ++f) {
+    const double* row = m.frame(f);
+    g.positions.insert(g.positions.end(), row, row + 3 * P);
+    // 2 m to the side of the root, at hip height.
+    g.positions.insert(g.positions.end(), {row[0] + 200, row[1], row[2]});
+    for (std::size_t p = 0; p < P; ++p) g.present.push_back(1);
+    g.present.push_back(f == kGhost);
+  }
+  EXPECT_TRUE(FindGlitches(g).empty());
+  const IndexedTake t = BuildTake(g, TakeOptions());
+  EXPECT_GT(t.curve.volume_l[kGhost], 1.5 * clean.curve.volume_l[kGhost]);
+  ASSERT_EQ(t.performance.warnings.size(), 1u);
+  const std::string& w = t.performance.warnings[0];
+  EXPECT_NE(w.find("volume spike (the volume leaving"), std::string::npos) << w;
+  EXPECT_NE(w.find("at frame 250;"), std::string::npos) << w;
+  bool raw_extremum = false;
+  for (const Extremum& e : FindExtrema(t.curve.volume_l))
+    raw_extremum |= e.frame == kGhost;
+  EXPECT_TRUE(raw_extremum);
+  for (const KeyframeRecord& k : t.keyframes) EXPECT_NE(k.frame, kGhost);
+  EXPECT_EQ(t.curve.volume_l[kGhost - 5], clean.curve.volume_l[kGhost - 5]);
+}
+
 // Issue 22.3: a generated take with a known flip warns with the frames, has
 // no key-frame (nor raw extremum) there, keeps the spike in its stored
 // curve, and its key-frames and descriptors are those of the same take
@@ -144,7 +219,8 @@ TEST(Glitches, AFlippedTakeIsWarnedAndItsKeyframesAreTheCleanOnes) {
   int compared = 0, with_glitched_context = 0;
   for (const KeyframeRecord& k : t.keyframes) {
     EXPECT_TRUE(k.frame != 100 && k.frame != 300 && k.frame != 301);
-    if (std::abs(k.frame - 100) <= 12 || std::abs(k.frame - 300) <= 12) continue;
+    if (std::abs(k.frame - 100) <= 12 || std::abs(k.frame - 300) <= 12)
+      continue;
     auto it = clean_at.find(k.frame);
     ASSERT_NE(it, clean_at.end()) << k.frame;
     const KeyframeRecord& c = *it->second;
@@ -199,9 +275,12 @@ TEST(Glitches, RealTakesAreRarelyWarned) {
     if (!m.ok()) continue;
     ++takes;
     const std::vector<Glitch> g = FindGlitches(*m);
-    if (g.empty()) continue;
+    const std::vector<VolumeSpike> s = FindVolumeSpikes(
+        ComputeVolumeCurve(*m).volume_l, m->fps, GlitchFrames(*m, g));
+    if (g.empty() && s.empty()) continue;
     ++warned;
-    names += "\n  " + path + ": " + GlitchWarning(*m, g);
+    names += "\n  " + path + ": " + GlitchWarning(*m, g) + " " +
+             VolumeSpikeWarning(s);
   }
   std::printf("[ info ] %d of %d takes have glitches:%s\n", warned, takes,
               names.c_str());

@@ -187,7 +187,7 @@ TEST(Ingest, IndexesAFolderWithTheAnalyticExtrema) {
     EXPECT_EQ(p.unit, "cm");
     EXPECT_EQ(p.up, "y");
     EXPECT_EQ(p.hull, "prism");
-    EXPECT_EQ(p.selection, "default v2");
+    EXPECT_EQ(p.selection, "default v3");
     EXPECT_EQ(p.size, static_cast<std::int64_t>(fs::file_size(a.files[i])));
     EXPECT_EQ(p.mtime_ns, StatMtimeNs(a.files[i]));
     EXPECT_EQ(p.content_hash.size(), 16u);
@@ -556,7 +556,7 @@ TEST(Ingest, ChangedSettingsReindex) {
     auto c = OpenDb(a.db);
     ASSERT_TRUE(c);
     PerformanceRecord p = ByPath(*c, a.files[0]);
-    EXPECT_EQ(p.selection, "raw v2");
+    EXPECT_EQ(p.selection, "raw v3");
     EXPECT_EQ(p.selected_keyframes, p.keyframes);
   }
   EXPECT_EQ(MustIngest(raw).unchanged, 3);
@@ -585,6 +585,10 @@ TEST(Ingest, AnOlderSelectionIsReindexedAndSaysWhy) {
     raw.Exec(
         "UPDATE performances SET selection = 'default', moving_s = NULL, "
         "covered_s = NULL");
+    // v2: before volume spikes were left out.
+    raw.Exec(
+        "UPDATE performances SET selection = 'default v2' WHERE id = "
+        "(SELECT MAX(id) FROM performances)");
   }
   EXPECT_FALSE(Stored(a.db, a.files[0]).coverage());
   IngestOptions dry = Options(a.db, {a.folder()});
@@ -602,7 +606,7 @@ TEST(Ingest, AnOlderSelectionIsReindexedAndSaysWhy) {
             std::string::npos)
       << SummaryLine(r);
   const PerformanceRecord p = Stored(a.db, a.files[0]);
-  EXPECT_EQ(p.selection, "default v2");
+  EXPECT_EQ(p.selection, "default v3");
   ASSERT_TRUE(p.coverage());
   EXPECT_GT(*p.moving_s, 0);
   EXPECT_EQ(MustIngest(Options(a.db, {a.folder()})).unchanged, 3);

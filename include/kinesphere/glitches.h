@@ -40,6 +40,15 @@ namespace kinesphere {
 struct GlitchOptions {
   double speed_limit_m_s = 10;
   double return_share = 0.25;
+  // Volume spikes (FindVolumeSpikes): the least jump away and back, as a
+  // share of the volume left (0.25: 25%), and the least rate of |ln V| per
+  // second of both jumps (6.9/s, a doubling in 0.1 s: the larger bound
+  // below 31 fps, e.g. 100% in a frame at 7 fps).
+  double spike_share = 0.25;
+  double spike_rate_per_s = 6.9;
+  // ... and both jumps more than this many times the curve's own change
+  // over the frame before and the frame after the spike.
+  double spike_contrast = 3;
 };
 
 struct Glitch {
@@ -52,6 +61,34 @@ struct Glitch {
 // Every glitch of every point, ordered by first frame, then point.
 std::vector<Glitch> FindGlitches(const Motion& motion,
                                  const GlitchOptions& opt = {});
+
+// A spike of the volume curve that no point's jump explains: a point that
+// appears for one or two frames only (a ghost marker, a reflection), which
+// FindGlitches cannot see (it is absent before and after). Frames f ..
+// f+k-1 (k = 1 or 2) with a = f - 1 and b = f + k finite:
+//   |ln V(f) / V(a)| and |ln V(f+k-1) / V(b)| both > ln(1 + spike_share)
+//   and both > spike_rate_per_s / fps, in the same direction (up and
+//   down, or down and up), and within the spike every frame on that side,
+//   |ln V(b) / V(a)| <= return_share * the smaller of the two
+// (it comes back to where it was), and the smaller of the two more than
+// spike_contrast times |ln V(a) / V(a-1)| and |ln V(b+1) / V(b)| (the
+// curve around it is calm: a real dip is as steep on its way down).
+struct VolumeSpike {
+  int first_frame = 0;  // 0-based
+  int frames = 1;       // 1 or 2
+  double ratio = 1;     // V at the spike's extreme frame / V(a)
+};
+
+// The spikes of `volume_l` (litres, one per frame, NaN = none) at `fps`,
+// ordered by frame; frames flagged in `skip` (glitches already found) are
+// not looked at again.
+std::vector<VolumeSpike> FindVolumeSpikes(const std::vector<double>& volume_l,
+                                          double fps, const FrameFlags& skip,
+                                          const GlitchOptions& opt = {});
+
+// The warning for volume spikes (as GlitchWarning). "" without any.
+std::string VolumeSpikeWarning(const std::vector<VolumeSpike>& spikes,
+                               const GlitchOptions& opt = {});
 
 // One flag per frame of `motion`: 1 = some point is glitched there.
 FrameFlags GlitchFrames(const Motion& motion,

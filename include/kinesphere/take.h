@@ -48,10 +48,12 @@ struct TakeOptions {
   SelectionOptions selection;  // the selection's parameters (not `raw`)
 };
 
-// How key-frames are selected, as stored in the catalog: "raw v2" or
-// "default v2" (selection.h with its coverage step, glitched frames left
-// out: glitches.h; "raw" and "default" in catalogs indexed before them). A take
-// stored with another name is re-indexed (SettingsMatch in src/ingest/plan.h).
+// How key-frames are selected, as stored in the catalog: "raw v3" or
+// "default v3" (selection.h with its coverage step, glitched frames and
+// volume spikes left out: glitches.h; "v2" without the volume spikes, and
+// "raw" and "default" before the coverage step and glitches, in older
+// catalogs). A take stored with another name is re-indexed (SettingsMatch in
+// src/ingest/plan.h).
 std::string SelectionName(const TakeOptions& options);
 
 // The catalog rows of one take read into `motion` (path, size, mtime and

@@ -353,7 +353,7 @@ std::string SummaryLine(const IngestReport& r) {
   if (r.selections_upgraded > 0)
     s += "; " + std::to_string(r.selections_upgraded) +
          " re-indexed for the key-frame selection that covers every "
-         "movement and leaves glitches out (" +
+         "movement and leaves glitches and volume spikes out (" +
          (r.selections_upgraded == 1 ? "its" : "their") +
          " key-frames were selected by an older one)";
   if (r.motion_rows_added > 0)

@@ -43,7 +43,7 @@ bool SettingsMatch(const FileState& s, const IngestOptions& options);
 
 // Whether key-frames selected by `stored` (FileState::selection) were
 // selected by an older version of the selection named `now` (SelectionName):
-// "default" for "default v2", the same choice of --raw or not.
+// "default" or "default v2" for "default v3", the same choice of --raw or not.
 bool OlderSelection(const std::string& stored, const std::string& now);
 
 // Whether `path` (as stored) lies under one of the PATHs given: a folder's

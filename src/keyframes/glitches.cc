@@ -26,6 +26,28 @@ bool PresentThrough(const Motion& m, int a, int b, std::size_t p) {
   return true;
 }
 
+// "100, 300-301 and 4 more": the runs of `frames`, the first kShown.
+std::string FrameSpans(const std::set<int>& frames, int* runs = nullptr) {
+  std::vector<std::pair<int, int>> spans;  // [first, last]
+  for (int f : frames) {
+    if (!spans.empty() && spans.back().second + 1 == f)
+      spans.back().second = f;
+    else
+      spans.push_back({f, f});
+  }
+  constexpr std::size_t kShown = 12;
+  std::string out;
+  for (std::size_t i = 0; i < spans.size() && i < kShown; ++i) {
+    out += (i ? ", " : "") + std::to_string(spans[i].first);
+    if (spans[i].second != spans[i].first)
+      out += "-" + std::to_string(spans[i].second);
+  }
+  if (spans.size() > kShown)
+    out += " and " + std::to_string(spans.size() - kShown) + " more";
+  if (runs != nullptr) *runs = static_cast<int>(spans.size());
+  return out;
+}
+
 }  // namespace
 
 std::vector<Glitch> FindGlitches(const Motion& m, const GlitchOptions& opt) {
@@ -124,22 +146,9 @@ std::string GlitchWarning(const Motion& m, const std::vector<Glitch>& glitches,
   for (const Glitch& g : glitches)
     for (int f = g.first_frame; f < g.first_frame + g.frames; ++f)
       by_frame[f].insert(g.point);
-  std::vector<std::pair<int, int>> spans;  // [first, last]
-  for (const auto& [f, points] : by_frame) {
-    if (!spans.empty() && spans.back().second + 1 == f)
-      spans.back().second = f;
-    else
-      spans.push_back({f, f});
-  }
-  constexpr std::size_t kShown = 12;
-  std::string frames;
-  for (std::size_t i = 0; i < spans.size() && i < kShown; ++i) {
-    frames += (i ? ", " : "") + std::to_string(spans[i].first);
-    if (spans[i].second != spans[i].first)
-      frames += "-" + std::to_string(spans[i].second);
-  }
-  if (spans.size() > kShown)
-    frames += " and " + std::to_string(spans.size() - kShown) + " more";
+  std::set<int> glitched;
+  for (const auto& [f, points] : by_frame) glitched.insert(f);
+  const std::string frames = FrameSpans(glitched);
   std::string points;
   const std::set<int>& first = by_frame.begin()->second;
   int shown = 0;
@@ -158,10 +167,83 @@ std::string GlitchWarning(const Motion& m, const std::vector<Glitch>& glitches,
          " m/s and back within 2 frames: a joint flipping, markers "
          "swapped) at frame" +
          (count == 1 ? " " : "s ") + frames + " (at " +
-         std::to_string(spans.front().first) + ": " + points +
+         std::to_string(*glitched.begin()) + ": " + points +
          "); left out of the key-frames and pose descriptors, the volume "
          "curve keeps " +
          (count == 1 ? "it" : "them");
+}
+
+std::vector<VolumeSpike> FindVolumeSpikes(const std::vector<double>& v,
+                                          double fps, const FrameFlags& skip,
+                                          const GlitchOptions& opt) {
+  std::vector<VolumeSpike> out;
+  const int n = static_cast<int>(v.size());
+  if (n < 3 || !(fps > 0)) return out;
+  const double least =
+      std::max(std::log1p(opt.spike_share), opt.spike_rate_per_s / fps);
+  const auto usable = [&](int f) {
+    return std::isfinite(v[f]) && v[f] > 0 &&
+           !(static_cast<std::size_t>(f) < skip.size() && skip[f]);
+  };
+  for (int f = 1; f + 1 < n; ++f) {
+    for (int k = 1; k <= 2; ++k) {
+      const int a = f - 1, b = f + k;
+      if (b >= n) continue;
+      bool ok = usable(a) && usable(b);
+      for (int g = f; ok && g < b; ++g) ok = usable(g);
+      if (!ok) continue;
+      const double away = std::log(v[f] / v[a]);
+      const double back = std::log(v[f + k - 1] / v[b]);
+      if (!(std::abs(away) > least && std::abs(back) > least)) continue;
+      if ((away > 0) != (back > 0)) continue;
+      // Every frame of the spike on its side of both neighbours.
+      const double sign = away > 0 ? 1 : -1;
+      const double lo = std::min(v[a], v[b]), hi = std::max(v[a], v[b]);
+      bool inside = true;
+      double extreme = v[f];
+      for (int g = f; g < b; ++g) {
+        inside &= sign > 0 ? v[g] > hi : v[g] < lo;
+        if (sign * v[g] > sign * extreme) extreme = v[g];
+      }
+      if (!inside) continue;
+      // Isolated: the curve around it moves far less (a real dip, the
+      // feet passing each other in a dash, is as steep a frame before).
+      double around = 0;
+      if (a >= 1 && usable(a - 1))
+        around = std::max(around, std::abs(std::log(v[a] / v[a - 1])));
+      if (b + 1 < n && usable(b + 1))
+        around = std::max(around, std::abs(std::log(v[b + 1] / v[b])));
+      if (!(std::min(std::abs(away), std::abs(back)) >
+            opt.spike_contrast * around))
+        continue;
+      if (!(std::abs(std::log(v[b] / v[a])) <=
+            opt.return_share * std::min(std::abs(away), std::abs(back))))
+        continue;
+      out.push_back({f, k, extreme / v[a]});
+      f += k - 1;
+      break;
+    }
+  }
+  return out;
+}
+
+std::string VolumeSpikeWarning(const std::vector<VolumeSpike>& spikes,
+                               const GlitchOptions& opt) {
+  if (spikes.empty()) return "";
+  std::set<int> frames;
+  for (const VolumeSpike& s : spikes)
+    for (int f = s.first_frame; f < s.first_frame + s.frames; ++f)
+      frames.insert(f);
+  char share[32];
+  std::snprintf(share, sizeof share, "%g%%", 100 * opt.spike_share);
+  const bool one = frames.size() == 1;
+  return std::string("volume spike") + (one ? "" : "s") +
+         " (the volume leaving both neighbours by more than " + share +
+         " and back within 2 frames, no point's jump explaining it: a ghost "
+         "marker, a reflection) at frame" +
+         (one ? " " : "s ") + FrameSpans(frames) +
+         "; left out of the key-frames, the volume curve keeps " +
+         (one ? "it" : "them");
 }
 
 }  // namespace kinesphere

@@ -325,22 +325,38 @@ void WritePanels(std::ostringstream& s, const ComparePicture& p,
   Curve(s, ps.b, curve_b, "curve-b", kColourB, "");
 }
 
-void WriteLegend(std::ostringstream& s, const Panel& pa) {
+// A's and B's lines, then the markers' kinds (a slope's only when a
+// key-frame of either take is one).
+void WriteLegend(std::ostringstream& s, const ComparePicture& p,
+                 const Panel& pa) {
   const double lx = kLeft, ly = pa.top - 12;
+  const auto slope = [](const ComparePictureTake& t) {
+    return std::any_of(t.keyframes.begin(), t.keyframes.end(),
+                       [](const SummaryKeyframe& k) {
+                         return k.kind == ExtremumKind::kSlope;
+                       });
+  };
   s << "<g class=\"legend\"><line x1=\"" << lx << "\" y1=\"" << ly - 4
     << "\" x2=\"" << lx + 24 << "\" y2=\"" << ly - 4 << "\" stroke=\""
     << kColourA << "\" stroke-width=\"2\"/><text x=\"" << lx + 30 << "\" y=\""
     << ly << "\">A</text><line x1=\"" << lx + 50 << "\" y1=\"" << ly - 4
     << "\" x2=\"" << lx + 74 << "\" y2=\"" << ly - 4 << "\" stroke=\""
     << kColourB << "\" stroke-width=\"2\" stroke-dasharray=\"5 3\"/><text x=\""
-    << lx + 80 << "\" y=\"" << ly
-    << "\">B on A's time (through the warp)</text><polygon points=\""
+    << lx + 80 << "\" y=\"" << ly << "\">B on A's time ("
+    << (p.sync_offset_s ? "in sync" : "through the warp")
+    << ")</text><polygon points=\""
     << Triangle(lx + 300, ly - 4, ExtremumKind::kMax, 5) << "\" fill=\""
     << kMaxColour << "\"/><text x=\"" << lx + 310 << "\" y=\"" << ly
     << "\">max</text><polygon points=\""
     << Triangle(lx + 350, ly - 4, ExtremumKind::kMin, 5) << "\" fill=\""
     << kMinColour << "\"/><text x=\"" << lx + 360 << "\" y=\"" << ly
-    << "\">min (hollow: unpaired)</text></g>\n";
+    << "\">min (hollow: unpaired)</text>";
+  if (slope(p.a) || slope(p.b))
+    s << "<polygon points=\""
+      << Triangle(lx + 520, ly - 4, ExtremumKind::kSlope, 5) << "\" fill=\""
+      << kSlopeColour << "\"/><text x=\"" << lx + 530 << "\" y=\"" << ly
+      << "\">slope (steepest change)</text>";
+  s << "</g>\n";
 }
 
 // Lines joining aligned moments, every second of A (about 60 at most),
@@ -440,7 +456,7 @@ std::string RenderCompareSvg(const ComparePicture& p) {
   std::ostringstream s;
   WriteHeader(s, p, grid.height);
   WritePanels(s, p, panels);
-  WriteLegend(s, panels.a);
+  WriteLegend(s, p, panels.a);
   WriteWarpLines(s, p, panels);
   std::vector<std::pair<double, std::string>> la, lb;
   for (const ComparePair& pr : p.pairs) {

@@ -97,7 +97,7 @@ Status FillKeyframePoints(const PerformanceRecord& p,
 }
 
 std::string SelectionName(const TakeOptions& options) {
-  return options.raw ? "raw v2" : "default v2";
+  return options.raw ? "raw v3" : "default v3";
 }
 
 IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
@@ -130,12 +130,21 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   // Glitched frames (glitches.h): the stored curve keeps them; the
   // selection reads it bridged over them and puts no key-frame there; the
   // descriptors read the glitched points interpolated.
+  // Volume spikes no point's jump explains (a ghost marker) are left out
+  // of the selection the same way.
   const std::vector<Glitch> glitches = FindGlitches(m);
-  const FrameFlags excluded = GlitchFrames(m, glitches);
+  FrameFlags excluded = GlitchFrames(m, glitches);
   if (!glitches.empty()) p.warnings.push_back(GlitchWarning(m, glitches));
+  const std::vector<VolumeSpike> spikes =
+      FindVolumeSpikes(t.curve.volume_l, m.fps, excluded);
+  for (const VolumeSpike& sp : spikes)
+    for (int f = sp.first_frame; f < sp.first_frame + sp.frames; ++f)
+      excluded[f] = 1;
+  if (!spikes.empty()) p.warnings.push_back(VolumeSpikeWarning(spikes));
   const std::vector<double> volume =
-      glitches.empty() ? t.curve.volume_l
-                       : BridgeFrames(t.curve.volume_l, excluded);
+      glitches.empty() && spikes.empty()
+          ? t.curve.volume_l
+          : BridgeFrames(t.curve.volume_l, excluded);
   std::vector<Extremum> extrema = FindExtrema(volume);
   extrema.erase(
       std::remove_if(extrema.begin(), extrema.end(),
