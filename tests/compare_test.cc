@@ -156,6 +156,41 @@ TEST(Compare, TakeAgainstItselfIsTheIdentity) {
   EXPECT_EQ(c.pairs[1].label, "b");
 }
 
+// Regression: pairs were made closest first, each alone, so two of
+// different kinds could cross (A's min before its max paired with B's min
+// after B's max; seen comparing Bandai call_normal_002 with
+// guide_childish_001). The alignment is monotone; so are its pairs now.
+TEST(Compare, PairsKeepTheOrderOfTimeInBothTakes) {
+  Result<Motion> m = ReadMotionFromBuffer("d.bvh", DanceBvh(4, 30));
+  ASSERT_TRUE(m.ok()) << m.status().message();
+  CompareInput a, b;
+  a.motion = *m;
+  a.volume_l = ComputeVolumeCurve(*m).volume_l;
+  b = a;
+  // Identity warp; A: min at 1.0 s, max at 1.3 s; B: max at 0.9 s, min at
+  // 1.35 s. Closest first: A's min with B's min (0.35 s), then A's max with
+  // B's max (0.4 s) would cross it.
+  a.keyframes = {{1, 30, 1.0, ExtremumKind::kMin, 0},
+                 {2, 39, 1.3, ExtremumKind::kMax, 0}};
+  b.keyframes = {{3, 27, 0.9, ExtremumKind::kMax, 0},
+                 {4, 41, 41 / 30.0, ExtremumKind::kMin, 0}};
+  Result<Comparison> r = CompareTakes(a, b);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_EQ(r->pairs.size(), 2u);
+  int made = 0;
+  double last_b = -1;
+  for (const KeyframePair& p : r->pairs) {
+    if (!p.b) continue;
+    ++made;
+    EXPECT_GT(p.b->time_s, last_b) << "a pair crosses the one before";
+    last_b = p.b->time_s;
+  }
+  EXPECT_EQ(made, 1);
+  ASSERT_TRUE(r->pairs[0].b.has_value());
+  EXPECT_EQ(r->pairs[0].b->id, 4);
+  EXPECT_EQ(r->unmatched_b.size(), 1u);
+}
+
 TEST(Compare, RecoversTheWarpOfATimeWarpedCopy) {
   const std::string src = DanceBvh(40, 60);
   synth::RewriteOptions o;

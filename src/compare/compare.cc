@@ -399,7 +399,9 @@ void SegmentTempo(int lo, int hi, int max_segments, double rate_hz,
 }
 
 // Key-frame pairs: same kind, within the window of the aligned time,
-// closest first, each at most once (c->warp is set).
+// closest first, each at most once, and in the same order in both takes (a
+// pair that would cross one already made is not made: the alignment is
+// monotone, so must its pairs be) (c->warp is set).
 void PairKeyframes(const CompareInput& a, const CompareInput& b,
                    const Prepared& pa, const Prepared& pb, int dim,
                    double match_window_s, Comparison* c) {
@@ -428,8 +430,15 @@ void PairKeyframes(const CompareInput& a, const CompareInput& b,
       [](const Candidate& x, const Candidate& y) { return x.gap < y.gap; });
   std::vector<int> partner(ka.size(), -1);
   std::vector<bool> used(kb.size(), false);
+  const auto crosses = [&](const Candidate& cd) {
+    for (std::size_t ia = 0; ia < ka.size(); ++ia)
+      if (partner[ia] >= 0 &&
+          (static_cast<int>(ia) < cd.ia) != (partner[ia] < cd.ib))
+        return true;
+    return false;
+  };
   for (const Candidate& cd : cand)
-    if (partner[cd.ia] < 0 && !used[cd.ib]) {
+    if (partner[cd.ia] < 0 && !used[cd.ib] && !crosses(cd)) {
       partner[cd.ia] = cd.ib;
       used[cd.ib] = true;
     }
