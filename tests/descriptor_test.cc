@@ -361,8 +361,8 @@ Motion SwingTake(int frames, double fps) {
   return m;
 }
 
-TEST(Descriptor, Version2HasFixedLengths) {
-  EXPECT_EQ(kDescriptorVersion, 2);
+TEST(Descriptor, Version3HasFixedLengths) {
+  EXPECT_EQ(kDescriptorVersion, 3);
   EXPECT_EQ(kPoseDim, 51);
   EXPECT_EQ(kDescriptorDim, 153);
   EXPECT_EQ(Pose2(BasePose(1)).size(), 51u);
@@ -489,8 +489,9 @@ TEST(Descriptor, ContextIsClampedAtTheEndsAndScaledToTheFrameRate) {
 }
 
 // A context frame with a marker missing is replaced by the nearest frame
-// toward the key-frame that has every joint; a missing joint at the
-// key-frame itself is an error naming the frame.
+// toward the key-frame that has every bone the key-frame has; a joint
+// missing at the key-frame itself makes a partial descriptor (its bones
+// 0), and too many missing an error naming the frame and the bones.
 TEST(Descriptor, GapsInTheContextUseTheNearestMeasurableFrame) {
   Motion m = SwingTake(90, 30);
   const std::size_t P = m.point_count();
@@ -506,11 +507,81 @@ TEST(Descriptor, GapsInTheContextUseTheNearestMeasurableFrame) {
   Result<std::vector<float>> expected = FrameDescriptor(same, Map(), 45);
   ASSERT_TRUE(expected.ok());
   EXPECT_LT(DescriptorDistance(*gap, *expected), 1e-6);
+  Result<std::vector<float>> partial = FrameDescriptor(m, Map(), 66);
+  ASSERT_TRUE(partial.ok()) << partial.status().message();
+  const std::uint32_t mask = BoneMaskOf(partial->data(), partial->size());
+  EXPECT_EQ(mask, kAllBones & ~(1u << 5)) << MissingBonesText(mask);
+  EXPECT_EQ(MissingBonesText(mask), "l_elbow-l_wrist");
+  // Both forearms and hands gone: 2 + 2 bones, with the head 5.
+  for (int f = 63; f <= 70; ++f) m.present[f * P + 6] = 0;   // LeftForeArm
+  for (int f = 63; f <= 70; ++f) m.present[f * P + 11] = 0;  // RightHand
+  for (int f = 63; f <= 70; ++f) m.present[f * P + 10] = 0;  // RightForeArm
+  ASSERT_TRUE(FrameDescriptor(m, Map(), 66).ok());
+  for (int f = 63; f <= 70; ++f) m.present[f * P + 3] = 0;  // Head
   Result<std::vector<float>> bad = FrameDescriptor(m, Map(), 66);
   ASSERT_FALSE(bad.ok());
   EXPECT_NE(bad.status().message().find("frame 66"), std::string::npos)
       << bad.status().message();
-  EXPECT_NE(bad.status().message().find("l_wrist"), std::string::npos);
+  EXPECT_NE(bad.status().message().find("neck-head"), std::string::npos)
+      << bad.status().message();
+}
+
+// The distance over the bones both sides have is normalised to the whole
+// body: a partial descriptor of a pose is as far from another pose as the
+// whole one when the missing bone did not move, and 0 from itself.
+TEST(Descriptor, PartialDistanceSharesTheWholeScale) {
+  Pose a = BasePose(1), b = BasePose(1);
+  b[5 * 3 + 1] += 10;  // LeftArm (the shoulder) moved: the upper bones turn
+  b[6 * 3 + 1] += 10;
+  b[7 * 3 + 1] += 10;
+  std::vector<std::uint8_t> present(Names().size(), 1);
+  const auto pose = [&](const Pose& p, const std::uint8_t* pres) {
+    return *PoseDescriptor(p.data(), Names().size(), pres, Map(),
+                           Unit::kCentimetre, UpAxis::kY);
+  };
+  const std::vector<float> wa = pose(a, nullptr), wb = pose(b, nullptr);
+  present[19] = 0;  // RightToeBase: r_ankle-r_toe gone, unmoved anyway
+  const std::vector<float> pb = pose(b, present.data());
+  EXPECT_EQ(BoneMaskOf(pb.data(), pb.size()), kAllBones & ~(1u << 16));
+  const double whole = DescriptorDistance(wa, wb);
+  ASSERT_GT(whole, 0.1);
+  // Over 16 bones of weight 13.75 of 14.75: the same squared sum, scaled.
+  EXPECT_NEAR(DescriptorDistance(wa, pb), whole * std::sqrt(14.75 / 13.75),
+              1e-5);
+  EXPECT_NEAR(DescriptorDistance(pb, pb), 0.0, 1e-9);
+  EXPECT_NEAR(DescriptorDistance(pose(a, present.data()), pb),
+              DescriptorDistance(wa, pb), 1e-5);
+  // Whole pairs: exactly the plain L2 distance.
+  double s = 0;
+  for (std::size_t i = 0; i < wa.size(); ++i) {
+    const double d = static_cast<double>(wa[i]) - wb[i];
+    s += d * d;
+  }
+  EXPECT_EQ(MaskedDistance(wa.data(), wb.data(), wa.size()), std::sqrt(s));
+}
+
+// BridgeGaps fills short gaps linearly, leaves longer ones and those at the
+// ends, and the limit follows the frame rate.
+TEST(Descriptor, BridgeGapsFillsShortGapsOnly) {
+  EXPECT_EQ(MaxBridgedGap(120), 12);
+  EXPECT_EQ(MaxBridgedGap(30), 3);
+  EXPECT_EQ(MaxBridgedGap(10), kMinBridgedGapFrames);
+  Motion m = SwingTake(90, 30);
+  const std::size_t P = m.point_count();
+  m.present.assign(m.frame_count * P, 1);
+  for (int f = 40; f <= 42; ++f) m.present[f * P + 7] = 0;  // 3 frames
+  for (int f = 60; f <= 63; ++f) m.present[f * P + 7] = 0;  // 4 frames
+  for (int f = 0; f <= 1; ++f) m.present[f * P + 3] = 0;    // at the start
+  int bridged = 0;
+  const Motion b = BridgeGaps(m, 3, &bridged);
+  EXPECT_EQ(bridged, 1);
+  EXPECT_TRUE(b.is_present(41, 7));
+  EXPECT_FALSE(b.is_present(61, 7));
+  EXPECT_FALSE(b.is_present(0, 3));
+  for (int a = 0; a < 3; ++a)
+    EXPECT_NEAR(b.frame(41)[7 * 3 + a],
+                0.5 * (m.frame(39)[7 * 3 + a] + m.frame(43)[7 * 3 + a]), 1e-9);
+  EXPECT_EQ(m.frame(61)[7 * 3], b.frame(61)[7 * 3]);
 }
 
 TEST(Descriptor, Version2MirrorEqualsTheMirroredMotion) {

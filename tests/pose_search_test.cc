@@ -55,6 +55,118 @@ struct SynthArchive {
   }
 };
 
+// Marker takes (TRC) of four synthetic dances, and the second again
+// without its left wrist marker (the label gone from the file): partial
+// descriptors, searched beside the index (issue 22).
+struct MarkerArchive {
+  TempDir dir;
+  std::string db;
+  MarkerArchive() {
+    fs::create_directory(dir.path() / "takes");
+    for (int i = 0; i < 4; ++i) {
+      synth::SynthOptions o;
+      o.dance = true;
+      o.fps = 60;
+      o.frames = 600;
+      o.seed = 11 + i;
+      testing::WriteFile(dir.file("d.bvh"), synth::SynthesizeBvh(o));
+      Result<Motion> bvh = ReadMotion(dir.file("d.bvh"));
+      EXPECT_TRUE(bvh.ok());
+      Motion m = testing::MarkerTakeOf(*bvh);
+      testing::WriteFile(dir.file("takes/dance" + std::to_string(i) + ".trc"),
+                         testing::TrcText(m));
+      if (i != 1) continue;
+      const std::size_t P = m.point_count(), wrist = 6;  // LWRI
+      EXPECT_EQ(m.point_names[wrist], "LWRI");
+      Motion cut = m;
+      cut.point_names.erase(cut.point_names.begin() + wrist);
+      cut.positions.clear();
+      for (int f = 0; f < m.frame_count; ++f)
+        for (std::size_t p = 0; p < P; ++p)
+          if (p != wrist)
+            cut.positions.insert(cut.positions.end(), m.frame(f) + 3 * p,
+                                 m.frame(f) + 3 * p + 3);
+      testing::WriteFile(dir.file("takes/nowrist.trc"), testing::TrcText(cut));
+    }
+    db = dir.file("a.db");
+    IngestOptions io;
+    io.db_path = db;
+    io.paths = {dir.file("takes")};
+    Result<IngestReport> r = Ingest(io);
+    EXPECT_TRUE(r.ok()) << r.status().message();
+    EXPECT_EQ(r->indexed, 5) << SummaryLine(*r);
+    for (const std::string& f : r->failures) ADD_FAILURE() << f;
+  }
+  std::int64_t Id(const std::string& name) {
+    auto cat = Catalog::Open(db, false);
+    auto list = (*cat)->List();
+    for (const PerformanceRecord& p : *list)
+      if (fs::path(p.path).filename() == name) return p.id;
+    return 0;
+  }
+};
+
+TEST(PoseSearch, TheTakeWithoutAWristMarkerFindsTheOriginalFirst) {
+  MarkerArchive a;
+  const std::int64_t cut = a.Id("nowrist.trc"), original = a.Id("dance1.trc");
+  ASSERT_NE(cut, 0);
+  ASSERT_NE(original, 0);
+  for (bool exact : {true, false}) {
+    SimilarOptions so;
+    so.db_path = a.db;
+    so.performance = std::to_string(cut);
+    so.exact = exact;
+    so.exact_scan_below = 0;  // the index, beside the partial rows' scan
+    Result<SimilarAnswer> r = FindSimilar(so);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    ASSERT_EQ(r->results.size(), 4u);
+    EXPECT_EQ(r->results[0].performance_id, original) << "exact " << exact;
+    EXPECT_EQ(r->results[0].partial, r->query_keyframes);
+    // Its key-frames are not all the original's (the volume of 17 markers
+    // is another curve), so not 0; far nearer than any other dance.
+    EXPECT_LT(r->results[0].score, 0.5);
+    EXPECT_GT(r->results[1].score, 3 * r->results[0].score);
+    // And the other way round.
+    so.performance = std::to_string(original);
+    r = FindSimilar(so);
+    ASSERT_TRUE(r.ok()) << r.status().message();
+    EXPECT_EQ(r->results[0].performance_id, cut);
+  }
+}
+
+// The index over the whole rows with the partial rows scanned beside it
+// answers as a brute-force scan of everything, for whole and partial
+// queries (fixed seeds: the takes', FLANN's).
+TEST(PoseSearch, PartialRowsAnswerAsTheExactScan) {
+  MarkerArchive a;
+  auto cat = Catalog::Open(a.db, false);
+  ASSERT_TRUE(cat.ok());
+  auto set = (*cat)->Descriptors(true, kDescriptorVersion);
+  ASSERT_TRUE(set.ok());
+  int partial_queries = 0;
+  for (std::size_t i = 0; i < set->keyframe_ids.size(); i += 7) {
+    PoseQueryOptions o;
+    o.db_path = a.db;
+    o.keyframe = set->keyframe_ids[i];
+    o.n = 5;
+    o.mirror = i % 2 == 0;
+    o.exact_scan_below = 0;
+    Result<PoseAnswer> fast = FindPose(o);
+    o.exact = true;
+    Result<PoseAnswer> slow = FindPose(o);
+    ASSERT_TRUE(fast.ok() && slow.ok());
+    partial_queries += fast->query_bones != kAllBones;
+    ASSERT_EQ(fast->results.size(), slow->results.size());
+    for (std::size_t r = 0; r < fast->results.size(); ++r) {
+      EXPECT_EQ(fast->results[r].keyframe_id, slow->results[r].keyframe_id);
+      EXPECT_NEAR(fast->results[r].distance, slow->results[r].distance, 1e-5);
+      EXPECT_EQ(fast->results[r].matches, slow->results[r].matches);
+      EXPECT_EQ(fast->results[r].bones, slow->results[r].bones);
+    }
+  }
+  EXPECT_GT(partial_queries, 0);
+}
+
 TEST(PoseSearch, KeyframeQueryFindsItselfFirstAndExcludeSelfDropsIt) {
   SynthArchive a;
   auto cat = Catalog::Open(a.db, false);
@@ -891,9 +1003,9 @@ TEST(PoseSearch, OldDescriptorsAnswerUntilReindexed) {
   ASSERT_TRUE(rep.ok());
   EXPECT_EQ(rep->descriptors_upgraded, 4);
   EXPECT_EQ(rep->indexed, 4);
-  EXPECT_NE(
-      SummaryLine(*rep).find("4 re-indexed for pose descriptor version 2"),
-      std::string::npos)
+  EXPECT_NE(SummaryLine(*rep).find("4 re-indexed for pose descriptor version " +
+                                   std::to_string(kDescriptorVersion)),
+            std::string::npos)
       << SummaryLine(*rep);
   Result<PoseAnswer> now = FindPose(o);
   ASSERT_TRUE(now.ok());

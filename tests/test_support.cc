@@ -11,6 +11,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "kinesphere/descriptor.h"
+
 namespace kinesphere::testing {
 namespace fs = std::filesystem;
 
@@ -235,6 +237,57 @@ bool WellFormedXml(const std::string& x, std::string* why) {
     return false;
   }
   return root_seen;
+}
+
+Motion MarkerTakeOf(const Motion& skeleton) {
+  static const char* kLabels[kCanonicalJointCount] = {
+      "PELV", "STRN", "C7",   "HEAD", "LSHO", "LELB", "LWRI", "RSHO", "RELB",
+      "RWRI", "LHIP", "LKNE", "LANK", "LTOE", "RHIP", "RKNE", "RANK", "RTOE"};
+  Motion m;
+  m.format = "trc";
+  m.fps = skeleton.fps;
+  m.frame_count = skeleton.frame_count;
+  m.unit = Unit::kMetre;
+  m.unit_source = Provenance::kFile;
+  m.up = skeleton.up;
+  m.up_source = skeleton.up_source;
+  Result<SkeletonMap> map = MapSkeleton(skeleton.point_names);
+  if (!map.ok()) return m;
+  for (const char* l : kLabels) m.point_names.push_back(l);
+  for (int f = 0; f < skeleton.frame_count; ++f) {
+    auto joints =
+        CanonicalJointPositions(skeleton.frame(f), skeleton.point_count(),
+                                nullptr, *map, skeleton.unit);
+    for (const auto& j : *joints)
+      m.positions.insert(m.positions.end(), j.begin(), j.end());
+  }
+  return m;
+}
+
+std::string TrcText(const Motion& m) {
+  const std::size_t P = m.point_count();
+  std::ostringstream o;
+  o.precision(9);
+  o << "PathFileType\t4\t(X/Y/Z)\tmarkers.trc\n"
+    << "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\t"
+       "OrigDataStartFrame\tOrigNumFrames\n"
+    << m.fps << '\t' << m.fps << '\t' << m.frame_count << '\t' << P << "\tm\t"
+    << m.fps << "\t1\t" << m.frame_count << "\nFrame#\tTime";
+  for (const std::string& n : m.point_names) o << '\t' << n << "\t\t";
+  o << "\n\t";
+  for (std::size_t p = 0; p < P; ++p)
+    o << "\tX" << p + 1 << "\tY" << p + 1 << "\tZ" << p + 1;
+  o << "\n\n";
+  for (int f = 0; f < m.frame_count; ++f) {
+    o << f + 1 << '\t' << f / m.fps;
+    for (std::size_t p = 0; p < P; ++p)
+      for (int a = 0; a < 3; ++a) {
+        o << '\t';
+        if (m.is_present(f, p)) o << m.frame(f)[3 * p + a];
+      }
+    o << '\n';
+  }
+  return o.str();
 }
 
 }  // namespace kinesphere::testing

@@ -73,6 +73,16 @@ std::string AllWarnings(const Motion& m);
 // inside text or attributes; *why says what is wrong.
 bool WellFormedXml(const std::string& xml, std::string* why);
 
+// A marker take made from `skeleton` (a BVH take): one marker per canonical
+// joint, at the joint MapSkeleton finds, labelled as the built-in marker
+// rules know them (PELV, STRN, C7, HEAD, LSHO, LELB, LWRI, LHIP, LKNE,
+// LANK, LTOE, ...): the same body, seen as markers. Metres, the skeleton's
+// axes; format "trc".
+Motion MarkerTakeOf(const Motion& skeleton);
+// `m` as a TRC file (tab-separated, metres; a missing point is an empty
+// cell).
+std::string TrcText(const Motion& m);
+
 }  // namespace kinesphere::testing
 
 // Skips the current test, saying why, when ../shared/mocap is absent.

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
 #include "kinesphere/metadata.h"
 #include "kinesphere/status.h"
@@ -79,6 +80,10 @@ struct KeyframeRecord {
   // Empty when none. Stored as int16 with a float32 scale: read back, each
   // component is within max|component| / 65534 of what was Put.
   std::vector<float> descriptor;
+  // The bones the descriptor has (descriptor.h BoneMaskOf: bit b for
+  // CanonicalBones()[b]); kAllBones for a whole one and for none. Stored
+  // as NULL when whole (keyframes.bone_mask, schema 8).
+  std::uint32_t bone_mask = kAllBones;
 };
 
 // One stored metadata value of a performance, with where it came from.
@@ -289,8 +294,10 @@ class Catalog {
   Result<VolumeCurve> Curve(std::int64_t performance_id);
   // The pose descriptors of every key-frame that has one, of performances
   // described with descriptor `version` (only selected key-frames with
-  // `selected_only`; only `performance_id`'s when given), in key-frame id
-  // order.
+  // `selected_only`; only `performance_id`'s when given; only the whole or
+  // only the partial ones, KeyframeRecord::bone_mask, when `rows` says so),
+  // in key-frame id order.
+  enum class DescriptorRows { kAll, kWhole, kPartial };
   struct DescriptorSet {
     int dim = 0;
     std::vector<std::int64_t> keyframe_ids;
@@ -299,7 +306,8 @@ class Catalog {
   };
   Result<DescriptorSet> Descriptors(
       bool selected_only, int version,
-      std::optional<std::int64_t> performance_id = std::nullopt);
+      std::optional<std::int64_t> performance_id = std::nullopt,
+      DescriptorRows rows = DescriptorRows::kAll);
   // How many performances with pose descriptors each descriptor version
   // has.
   Result<std::map<int, int>> DescriptorVersions();

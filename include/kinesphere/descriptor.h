@@ -89,7 +89,8 @@ struct SkeletonMap {
   };
   Source source = Source::kSkeleton;
   // points[j]: indices into Motion::point_names whose centroid is canonical
-  // joint j. Never empty in a map returned by MapSkeleton. Derived and
+  // joint j; empty for a joint the take does not have (a partial map, see
+  // MapSkeleton). Derived and
   // estimated marker joints are weighted combinations written as integer
   // multiplicities: an index repeated k times weighs k, an entry -1-i
   // subtracts point i (weight -1), and the joint is the weighted sum divided
@@ -199,6 +200,13 @@ struct SkeletonMap {
 // Sets with no full body (a foot/shank/thigh/pelvis cluster set, one arm,
 // hands only, numbered channels, facial markers) do not map.
 //
+// A reading that misses a few joints still maps (a partial map: the
+// missing joints' lists are empty, and Describe calls them "-") when the
+// bones touching them are at most kMaxMissingBones and both hips or both
+// shoulders are there: a marker set without a wrist marker, a skeleton
+// without toes. Its descriptors are partial (below). A whole reading is
+// preferred to a partial one; of two partial ones, the one missing fewer.
+//
 // Errors: InvalidArgument naming the canonical joints that could not be found
 // by the reading that found the most (both when they tie; the marker reading
 // only when some markers matched), e.g. "cannot map the points onto the
@@ -208,7 +216,7 @@ struct SkeletonMap {
 Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names);
 
 // ---------------------------------------------------------------------------
-// The pose descriptor, version 2 (kDescriptorVersion).
+// The pose descriptor, version 3 (kDescriptorVersion).
 //
 // Chosen by measurement (bench/retrieval_bench.cc on the Bandai takes of
 // ../shared/mocap, see bench/README.md): a style that leans or twists the
@@ -242,17 +250,34 @@ Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names);
 //     d = max(1, round(kContextOffsetS * fps)) frames: kDescriptorDim = 153
 //     floats. Past the take's ends the context frame is clamped to the first
 //     or last frame (so a key-frame near the start compares its beginning
-//     with the take's first frame). A context frame whose canonical joints
-//     cannot all be formed (markers missing in a gap) is replaced by the
-//     nearest frame between it and t that has them, so a gap never puts
-//     garbage into the vector; frame t itself must have every canonical
-//     joint, else there is no descriptor.
+//     with the take's first frame). A context frame that lacks a bone frame
+//     t has (markers missing in a gap) is replaced by the nearest frame
+//     between it and t that has them all, so a gap never puts garbage into
+//     the vector.
+//  7. Missing bones (version 3). Before the descriptors are made, each
+//     point's gaps of at most MaxBridgedGap(fps) frames (kMaxBridgedGapS,
+//     at least kMinBridgedGapFrames) with the point present on both sides
+//     are bridged by linear interpolation (BridgeGaps; the volume curve is
+//     never bridged: it is of the points present). A bone whose joints
+//     cannot both be formed at frame t after that, or shorter than 1e-9 m,
+//     is missing: its three values are 0 in every sample (a present bone's
+//     are never all 0, being a unit vector times its weight), so the
+//     descriptor carries its own bone mask (BoneMaskOf). Frame t gets a
+//     partial descriptor with at most kMaxMissingBones bones missing and a
+//     heading (both hips or both shoulders: the pair present alone gives
+//     the heading then); with more missing, or no heading, it has none.
 //  The single-pose form of t is the middle third of D(t) times
 //  sqrt(kContextSamples) (SinglePoseOf): a pose that has no time around it
 //  (--pose-json, a take of one frame) is compared with the middle parts of
 //  the stored descriptors.
 //
-// The distance is plain L2 (DescriptorDistance). Its scale: for the single
+// The distance (DescriptorDistance) is plain L2 when both descriptors have
+// every bone. Otherwise it is taken over the bones both have, normalised to
+// the whole body's weight: d^2 = sum_{b in A and B} |x_b - y_b|^2 *
+// W / W_AB, with W = sum_b w_b^2 (14.75) and W_AB the same sum over the
+// shared bones, so that partial and whole descriptors share one scale (the
+// mean per unit of weight, as if the missing bones had moved as the rest).
+// No shared bone: +infinity. Its scale: for the single
 // form, sqrt(sum_b w_b^2 |u_b - u'_b|^2), where |u - u'| = 2 sin(angle / 2)
 // for two bone directions an angle apart: one limb bone turned by 60 degrees
 // is 1.0, by 90 degrees 1.41; the largest possible distance is
@@ -261,13 +286,42 @@ Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names);
 // same pose held still scores the same in both forms. What one content
 // scores across styles, and where "nothing close" begins, is measured in
 // bench/README.md (kNothingCloseDistance in pose_search.h).
-inline constexpr int kDescriptorVersion = 2;
+inline constexpr int kDescriptorVersion = 3;
 inline constexpr int kBoneCount = 17;
 inline constexpr int kPoseDim = kBoneCount * 3;  // 51: the single-pose form
 inline constexpr int kContextSamples = 3;
 inline constexpr double kContextOffsetS = 0.7;
 inline constexpr int kDescriptorDim = kContextSamples * kPoseDim;  // 153
 inline constexpr double kTrunkBoneWeight = 0.5;
+// A key-frame may miss this many of the 17 bones and keep a (partial)
+// descriptor: one canonical joint lost costs one to four bones (a wrist
+// one, a knee two, the pelvis three, the neck four).
+inline constexpr int kMaxMissingBones = 4;
+// Bit b: CanonicalBones()[b] is present.
+inline constexpr std::uint32_t kAllBones = (1u << kBoneCount) - 1;
+// Gaps bridged for the descriptors: at most this long (seconds; 12 frames
+// at 120 Hz), and never shorter than kMinBridgedGapFrames frames. As MoCap
+// Toolbox's mcfillgaps(d, maxfill) and Vicon Nexus' gap filling, short
+// dropouts are bridged and longer ones left missing: a linear bridge of
+// 0.1 s errs by at most a x (0.1 s)^2 / 8 for an acceleration a, 1.3 cm at
+// 10 m/s^2, a fast dancer's wrist.
+inline constexpr double kMaxBridgedGapS = 0.1;
+inline constexpr int kMinBridgedGapFrames = 3;
+// max(kMinBridgedGapFrames, round(kMaxBridgedGapS * fps)).
+int MaxBridgedGap(double fps);
+// `motion` with every gap of each point of at most `max_frames` frames that
+// has the point present on both sides filled by linear interpolation (and
+// marked present); *bridged (optional) gets the number of gaps filled.
+// Longer gaps and gaps at the take's ends stay missing. Pure.
+Motion BridgeGaps(const Motion& motion, int max_frames, int* bridged = nullptr);
+// The bones present in a version-2/3 descriptor of either form (kPoseDim or
+// kDescriptorDim values; the middle sample of the context form): bit b set
+// when bone b's values are not all 0. kAllBones for other sizes.
+std::uint32_t BoneMaskOf(const float* d, std::size_t dim);
+// The bones of `mask` missing, as "l_elbow-l_wrist, r_knee-r_ankle".
+std::string MissingBonesText(std::uint32_t mask);
+// "l_elbow-l_wrist".
+std::string BoneName(int bone);
 
 // The forms of descriptor a pose search compares (pose_search.h: the answer
 // names the one searched).
@@ -290,20 +344,23 @@ constexpr std::string_view PoseFormName(PoseForm form) {
 }
 
 // The context form D(f) of frame `f` of `motion` (kDescriptorDim floats,
-// definition above). Errors (InvalidArgument) name the frame: out of range,
-// or a canonical joint without a present point at frame f.
+// definition above; `motion` as read: its gaps are not bridged here, see
+// BridgeGaps). Errors (InvalidArgument) name the frame: out of range, more
+// than kMaxMissingBones bones missing at frame f (named), or no heading.
 Result<std::vector<float>> FrameDescriptor(const Motion& motion,
                                            const SkeletonMap& map, int f);
 
 // The single-pose form P(f; f) of one frame (kPoseDim floats): `frame`
 // holds point_count*3 values in `unit` and the axes of `up`; `present` is
-// point_count flags or nullptr (all present). Fails (InvalidArgument) when
-// a canonical joint has no present point.
+// point_count flags or nullptr (all present); a joint `map` leaves empty is
+// missing. Fails (InvalidArgument) when more than `max_missing` bones are
+// missing (named) or there is no heading.
 Result<std::vector<float>> PoseDescriptor(const double* frame,
                                           std::size_t point_count,
                                           const std::uint8_t* present,
                                           const SkeletonMap& map, Unit unit,
-                                          UpAxis up);
+                                          UpAxis up,
+                                          int max_missing = kMaxMissingBones);
 
 // The single-pose form of a stored context descriptor (its middle third,
 // rescaled); `d` must have kDescriptorDim values (else it is returned
@@ -316,9 +373,14 @@ std::vector<float> SinglePoseOf(const std::vector<float>& d);
 // motion. MirrorDescriptor(MirrorDescriptor(d)) == d.
 std::vector<float> MirrorDescriptor(const std::vector<float>& d);
 
-// Plain (not squared) L2 distance; sizes must match (else +infinity).
+// The distance above (plain L2 for two whole descriptors, else over the
+// shared bones, normalised); sizes must match (else +infinity). Not squared.
 float DescriptorDistance(const std::vector<float>& a,
                          const std::vector<float>& b);
+// The same for rows of `dim` floats, summed in double in bone order: when
+// both rows have every bone, exactly the plain L2 distance summed in
+// order. For dims other than kPoseDim and kDescriptorDim, plain L2.
+double MaskedDistance(const float* a, const float* b, std::size_t dim);
 
 // ---------------------------------------------------------------------------
 // Version 1 (catalogs indexed by builds before version 2 hold these; a query

@@ -118,6 +118,10 @@ struct PoseMatch {
   bool mirrored = false;  // the best match was with the mirrored pose
   bool far = false;       // beyond the form's kNothingClose* distance
   int matches = 0;        // key-frames of this performance within the radius
+  // The bones the distance was taken over (descriptor.h: bit b for
+  // CanonicalBones()[b]): those the query and the matched key-frame both
+  // have; kAllBones unless one of them is partial.
+  std::uint32_t bones = kAllBones;
   // Other performances of the same recording (byte-identical content at
   // other paths): answered once, here, by their paths.
   std::vector<std::string> same_recording;
@@ -129,6 +133,9 @@ struct PoseAnswer {
   // whether or not they were excluded.
   std::vector<std::int64_t> self;
   PoseForm form = PoseForm::kContext;
+  // The bones the query pose has (a partial pose: --pose-json with some
+  // joints, a key-frame with markers missing): the search is over these.
+  std::uint32_t query_bones = kAllBones;
   int descriptor_version = 0;
   int searched = 0;    // key-frames searched
   bool exact = false;  // the answer is exact (a scan, not the index)
@@ -180,6 +187,7 @@ struct MatchedKeyframe {
   std::int64_t keyframe_id = 0;  // its best match in the result
   int frame = 0;
   double distance = 0;
+  std::uint32_t bones = kAllBones;  // compared, as PoseMatch::bones
 };
 
 struct SimilarMatch {
@@ -193,6 +201,8 @@ struct SimilarMatch {
   // How many of the query's key-frames have their nearest neighbor in the
   // archive (outside the query's own recording) in this performance.
   int votes = 0;
+  // How many of `matched` were compared over fewer than all bones.
+  int partial = 0;
   bool far = false;                         // score beyond kNothingCloseContext
   std::vector<MatchedKeyframe> matched;     // one per query key-frame
   std::vector<std::string> same_recording;  // as in PoseMatch

@@ -21,12 +21,17 @@ using Body = std::array<Vec3, kCanonicalJointCount>;
 
 int Idx(J j) { return static_cast<int>(j); }
 
-// Centroids of the canonical joints in metres, file axes. An entry -1-i in
-// SkeletonMap::points subtracts point i (an estimated joint: every one of its
-// points must be present); repeated entries are weights.
-Status JointPositions(const double* frame, std::size_t point_count,
-                      const std::uint8_t* present, const SkeletonMap& map,
-                      Unit unit, Body* body) {
+using Have = std::array<bool, kCanonicalJointCount>;
+
+// Centroids of the canonical joints in metres, file axes; (*have)[j] false
+// for a joint that cannot be formed (no present point, an estimate missing
+// one of its points, or none in the map). An entry -1-i in
+// SkeletonMap::points subtracts point i (an estimated joint: every one of
+// its points must be present); repeated entries are weights. Errors only
+// for a map that does not fit the frame.
+Status FormJoints(const double* frame, std::size_t point_count,
+                  const std::uint8_t* present, const SkeletonMap& map,
+                  Unit unit, Body* body, Have* have) {
   const double scale = MetresPer(unit);
   for (int j = 0; j < kCanonicalJointCount; ++j) {
     Vec3 sum = {0, 0, 0};
@@ -53,17 +58,53 @@ Status JointPositions(const double* frame, std::size_t point_count,
       for (int a = 0; a < 3; ++a) sum[a] += w * v[a];
       n += w;
     }
-    if (n <= 0 || (estimated && incomplete)) {
-      return Status::InvalidArgument(
-          "no present point for canonical joint " +
-          std::string(CanonicalJointName(static_cast<J>(j))) +
-          (estimated && incomplete ? " (estimated from points of which some "
-                                     "are missing)"
-                                   : ""));
-    }
-    for (int a = 0; a < 3; ++a) (*body)[j][a] = sum[a] / n * scale;
+    (*have)[j] = n > 0 && !(estimated && incomplete);
+    if ((*have)[j])
+      for (int a = 0; a < 3; ++a) (*body)[j][a] = sum[a] / n * scale;
+    else
+      (*body)[j] = {0, 0, 0};
   }
   return Status::Ok();
+}
+
+// FormJoints, failing for the first canonical joint that cannot be formed.
+Status JointPositions(const double* frame, std::size_t point_count,
+                      const std::uint8_t* present, const SkeletonMap& map,
+                      Unit unit, Body* body) {
+  Have have;
+  KINESPHERE_RETURN_IF_ERROR(
+      FormJoints(frame, point_count, present, map, unit, body, &have));
+  for (int j = 0; j < kCanonicalJointCount; ++j) {
+    if (have[j]) continue;
+    const bool estimated =
+        std::any_of(map.points[j].begin(), map.points[j].end(),
+                    [](int e) { return e < 0; });
+    return Status::InvalidArgument(
+        "no present point for canonical joint " +
+        std::string(CanonicalJointName(static_cast<J>(j))) +
+        (estimated ? " (estimated from points of which some are missing)"
+                   : ""));
+  }
+  return Status::Ok();
+}
+
+// The bones of `body` present: both joints formed, at least 1e-9 m long.
+std::uint32_t BonesOf(const Body& body, const Have& have) {
+  std::uint32_t mask = 0;
+  int b = 0;
+  for (const auto& [parent, child] : CanonicalBones()) {
+    if (have[Idx(parent)] && have[Idx(child)] &&
+        Norm(Sub(body[Idx(child)], body[Idx(parent)])) >= 1e-9)
+      mask |= 1u << b;
+    ++b;
+  }
+  return mask;
+}
+
+int Popcount(std::uint32_t v) {
+  int n = 0;
+  for (; v; v &= v - 1) ++n;
+  return n;
 }
 
 double BoneSum(const Body& body) {
@@ -74,11 +115,16 @@ double BoneSum(const Body& body) {
 }
 
 // The heading on the floor (x-z, y-up): (right hip - left hip) + (right
-// shoulder - left shoulder), or the hips alone when that sum vanishes.
-std::array<double, 2> HeadingXZ(const Body& body) {
-  const Vec3 hips = Sub(body[Idx(J::kRightHip)], body[Idx(J::kLeftHip)]);
-  const Vec3 shoulders =
-      Sub(body[Idx(J::kRightShoulder)], body[Idx(J::kLeftShoulder)]);
+// shoulder - left shoulder), or the hips alone when that sum vanishes. A
+// pair that is not present (partial bodies; `have` nullptr: all present)
+// counts as zero.
+std::array<double, 2> HeadingXZ(const Body& body, const Have* have = nullptr) {
+  const auto pair = [&](J right, J left) -> Vec3 {
+    if (have && !((*have)[Idx(right)] && (*have)[Idx(left)])) return {0, 0, 0};
+    return Sub(body[Idx(right)], body[Idx(left)]);
+  };
+  const Vec3 hips = pair(J::kRightHip, J::kLeftHip);
+  const Vec3 shoulders = pair(J::kRightShoulder, J::kLeftShoulder);
   const double hx = hips[0] + shoulders[0];
   const double hz = hips[2] + shoulders[2];
   if (std::hypot(hx, hz) < 1e-9) return {hips[0], hips[2]};
@@ -95,8 +141,8 @@ struct Heading {
   }
 };
 
-Heading HeadingOf(const Body& body) {
-  const auto [hx, hz] = HeadingXZ(body);
+Heading HeadingOf(const Body& body, const Have* have = nullptr) {
+  const auto [hx, hz] = HeadingXZ(body, have);
   const double len = std::hypot(hx, hz);
   Heading h;
   if (len >= 1e-9) {
@@ -106,27 +152,54 @@ Heading HeadingOf(const Body& body) {
   return h;
 }
 
-// The canonical joints of `frame`, metres, y-up.
+// The canonical joints of `frame` that can be formed, metres, y-up, and
+// the bones present among them.
+struct PartialBody {
+  Body body;
+  Have have;
+  std::uint32_t bones = 0;
+};
 Status YUpBody(const double* frame, std::size_t point_count,
                const std::uint8_t* present, const SkeletonMap& map, Unit unit,
-               UpAxis up, Body* body) {
-  KINESPHERE_RETURN_IF_ERROR(
-      JointPositions(frame, point_count, present, map, unit, body));
-  for (Vec3& v : *body) v = ToYUp(v, up);
+               UpAxis up, PartialBody* out) {
+  KINESPHERE_RETURN_IF_ERROR(FormJoints(frame, point_count, present, map, unit,
+                                        &out->body, &out->have));
+  for (Vec3& v : out->body) v = ToYUp(v, up);
+  out->bones = BonesOf(out->body, out->have);
+  return Status::Ok();
+}
+
+// Whether `b` may be described: at most `max_missing` bones missing, and a
+// heading (both hips or both shoulders).
+Status Describable(const PartialBody& b, int max_missing) {
+  const std::uint32_t missing = kAllBones & ~b.bones;
+  if (Popcount(missing) > max_missing)
+    return Status::InvalidArgument(std::to_string(Popcount(missing)) +
+                                   " of the " + std::to_string(kBoneCount) +
+                                   " bones missing (" +
+                                   MissingBonesText(b.bones) + "; at most " +
+                                   std::to_string(max_missing) + " may be)");
+  const auto both = [&](J l, J r) { return b.have[Idx(l)] && b.have[Idx(r)]; };
+  if (!both(J::kLeftHip, J::kRightHip) &&
+      !both(J::kLeftShoulder, J::kRightShoulder))
+    return Status::InvalidArgument(
+        "no heading: neither both hips nor both shoulders are present");
   return Status::Ok();
 }
 
 // P(f; t) of descriptor.h: the weighted bone directions of `body` turned by
 // `h`, appended to `out` times `scale`.
-void AppendBones(const Body& body, const Heading& h, double scale,
-                 std::vector<float>* out) {
+// Bones outside `bones` are 0.
+void AppendBones(const Body& body, std::uint32_t bones, const Heading& h,
+                 double scale, std::vector<float>* out) {
   int b = 0;
   for (const auto& [parent, child] : CanonicalBones()) {
     const Vec3 v = h.Turn(Sub(body[Idx(child)], body[Idx(parent)]));
     const double len = Norm(v);
     const double w = (b < 3 ? kTrunkBoneWeight : 1.0) * scale;
+    const bool on = (bones >> b & 1u) != 0 && len >= 1e-9;
     for (int a = 0; a < 3; ++a)
-      out->push_back(len >= 1e-9 ? static_cast<float>(w * v[a] / len) : 0.f);
+      out->push_back(on ? static_cast<float>(w * v[a] / len) : 0.f);
     ++b;
   }
 }
@@ -140,7 +213,8 @@ Status CheckFrame(const Motion& motion, int f) {
   return Status::Ok();
 }
 
-Status MotionBody(const Motion& m, const SkeletonMap& map, int f, Body* body) {
+Status MotionBody(const Motion& m, const SkeletonMap& map, int f,
+                  PartialBody* body) {
   return YUpBody(m.frame(f), m.point_count(), m.present_row(f), map, m.unit,
                  m.up, body);
 }
@@ -167,23 +241,27 @@ Result<std::vector<float>> PoseDescriptor(const double* frame,
                                           std::size_t point_count,
                                           const std::uint8_t* present,
                                           const SkeletonMap& map, Unit unit,
-                                          UpAxis up) {
-  Body body;
+                                          UpAxis up, int max_missing) {
+  PartialBody body;
   KINESPHERE_RETURN_IF_ERROR(
       YUpBody(frame, point_count, present, map, unit, up, &body));
+  KINESPHERE_RETURN_IF_ERROR(Describable(body, max_missing));
   std::vector<float> out;
   out.reserve(kPoseDim);
-  AppendBones(body, HeadingOf(body), 1.0, &out);
+  AppendBones(body.body, body.bones, HeadingOf(body.body, &body.have), 1.0,
+              &out);
   return out;
 }
 
 Result<std::vector<float>> FrameDescriptor(const Motion& motion,
                                            const SkeletonMap& map, int f) {
   KINESPHERE_RETURN_IF_ERROR(CheckFrame(motion, f));
-  Body centre;
-  if (Status st = MotionBody(motion, map, f, &centre); !st.ok())
-    return st.WithContext("frame " + std::to_string(f));
-  const Heading h = HeadingOf(centre);
+  PartialBody centre;
+  Status st = MotionBody(motion, map, f, &centre);
+  if (st.ok()) st = Describable(centre, kMaxMissingBones);
+  if (!st.ok()) return st.WithContext("frame " + std::to_string(f));
+  const Heading h = HeadingOf(centre.body, &centre.have);
+  const std::uint32_t bones = centre.bones;
   const int d =
       std::max(1, static_cast<int>(std::lround(kContextOffsetS * motion.fps)));
   const double scale = 1.0 / std::sqrt(static_cast<double>(kContextSamples));
@@ -191,15 +269,17 @@ Result<std::vector<float>> FrameDescriptor(const Motion& motion,
   out.reserve(kDescriptorDim);
   for (int step : {-1, 0, 1}) {
     if (step == 0) {
-      AppendBones(centre, h, scale, &out);
+      AppendBones(centre.body, bones, h, scale, &out);
       continue;
     }
-    // Clamped to the take, then walked back toward f past frames that
-    // cannot be measured (f itself can).
+    // Clamped to the take, then walked back toward f past frames that lack
+    // a bone of f's.
     int g = std::clamp(f + step * d, 0, motion.frame_count - 1);
-    Body body;
-    while (g != f && !MotionBody(motion, map, g, &body).ok()) g -= step;
-    AppendBones(g == f ? centre : body, h, scale, &out);
+    PartialBody body;
+    while (g != f && !(MotionBody(motion, map, g, &body).ok() &&
+                       (body.bones & bones) == bones))
+      g -= step;
+    AppendBones(g == f ? centre.body : body.body, bones, h, scale, &out);
   }
   return out;
 }
@@ -348,12 +428,101 @@ std::vector<float> MirrorDescriptorV1(const std::vector<float>& d) {
 float DescriptorDistance(const std::vector<float>& a,
                          const std::vector<float>& b) {
   if (a.size() != b.size()) return std::numeric_limits<float>::infinity();
+  return static_cast<float>(MaskedDistance(a.data(), b.data(), a.size()));
+}
+
+double MaskedDistance(const float* a, const float* b, std::size_t dim) {
+  const std::uint32_t shared = BoneMaskOf(a, dim) & BoneMaskOf(b, dim);
   double s = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const double d = static_cast<double>(a[i]) - b[i];
-    s += d * d;
+  if (shared == kAllBones) {
+    for (std::size_t i = 0; i < dim; ++i) {
+      const double d = static_cast<double>(a[i]) - b[i];
+      s += d * d;
+    }
+    return std::sqrt(s);
   }
-  return static_cast<float>(std::sqrt(s));
+  if (shared == 0) return std::numeric_limits<double>::infinity();
+  double weight = 0, total = 0;
+  for (int bone = 0; bone < kBoneCount; ++bone) {
+    const double w = bone < 3 ? kTrunkBoneWeight * kTrunkBoneWeight : 1.0;
+    total += w;
+    if ((shared >> bone & 1u) == 0) continue;
+    weight += w;
+    for (std::size_t base = 0; base < dim; base += kPoseDim)
+      for (int c = 0; c < 3; ++c) {
+        const std::size_t i = base + static_cast<std::size_t>(bone) * 3 + c;
+        const double d = static_cast<double>(a[i]) - b[i];
+        s += d * d;
+      }
+  }
+  return std::sqrt(s * total / weight);
+}
+
+std::uint32_t BoneMaskOf(const float* d, std::size_t dim) {
+  if (dim != static_cast<std::size_t>(kPoseDim) &&
+      dim != static_cast<std::size_t>(kDescriptorDim))
+    return kAllBones;
+  const float* sample = dim == static_cast<std::size_t>(kPoseDim)
+                            ? d
+                            : d + kPoseDim;  // the middle one
+  std::uint32_t mask = 0;
+  for (int b = 0; b < kBoneCount; ++b)
+    if (sample[3 * b] != 0 || sample[3 * b + 1] != 0 || sample[3 * b + 2] != 0)
+      mask |= 1u << b;
+  return mask;
+}
+
+std::string BoneName(int bone) {
+  const auto& bones = CanonicalBones();
+  if (bone < 0 || bone >= static_cast<int>(bones.size())) return "?";
+  return std::string(CanonicalJointName(bones[bone].first)) + "-" +
+         std::string(CanonicalJointName(bones[bone].second));
+}
+
+std::string MissingBonesText(std::uint32_t mask) {
+  std::string out;
+  for (int b = 0; b < kBoneCount; ++b) {
+    if (mask >> b & 1u) continue;
+    if (!out.empty()) out += ", ";
+    out += BoneName(b);
+  }
+  return out;
+}
+
+int MaxBridgedGap(double fps) {
+  const double frames = std::round(kMaxBridgedGapS * fps);
+  return std::max(kMinBridgedGapFrames,
+                  frames > 1e6 ? 1000000 : static_cast<int>(frames));
+}
+
+Motion BridgeGaps(const Motion& m, int max_frames, int* bridged) {
+  Motion out = m;
+  int filled = 0;
+  const std::size_t P = m.point_count();
+  if (!m.present.empty() && max_frames > 0) {
+    for (std::size_t p = 0; p < P; ++p) {
+      int last = -1;  // the last frame with the point present
+      for (int f = 0; f < m.frame_count; ++f) {
+        if (!m.is_present(f, p)) continue;
+        const int gap = f - last - 1;
+        if (last >= 0 && gap > 0 && gap <= max_frames) {
+          const double* a = m.frame(last) + 3 * p;
+          const double* b = m.frame(f) + 3 * p;
+          for (int g = last + 1; g < f; ++g) {
+            const double t = static_cast<double>(g - last) / (f - last);
+            double* x = out.positions.data() +
+                        (static_cast<std::size_t>(g) * P + p) * 3;
+            for (int c = 0; c < 3; ++c) x[c] = a[c] + t * (b[c] - a[c]);
+            out.present[static_cast<std::size_t>(g) * P + p] = 1;
+          }
+          ++filled;
+        }
+        last = f;
+      }
+    }
+  }
+  if (bridged) *bridged = filled;
+  return out;
 }
 
 }  // namespace kinesphere

@@ -570,6 +570,19 @@ std::vector<std::string> MapAsMarkers(const std::vector<std::string>& names,
   return missing;
 }
 
+// Whether a map missing some joints still describes a body: at most
+// kMaxMissingBones bones touch a missing joint, and both hips or both
+// shoulders are there (the heading).
+bool PartialMapUsable(const SkeletonMap& m) {
+  const auto has = [&](J j) { return !m.points[static_cast<int>(j)].empty(); };
+  int missing = 0;
+  for (const auto& [parent, child] : CanonicalBones())
+    if (!has(parent) || !has(child)) ++missing;
+  return missing <= kMaxMissingBones &&
+         ((has(J::kLeftHip) && has(J::kRightHip)) ||
+          (has(J::kLeftShoulder) && has(J::kRightShoulder)));
+}
+
 std::string JoinNames(const std::vector<std::string>& v) {
   std::string out;
   for (std::size_t i = 0; i < v.size(); ++i) {
@@ -655,6 +668,7 @@ std::string SkeletonMap::DescribeJoint(
   std::string out;
   {
     const std::vector<int>& list = points[static_cast<int>(joint)];
+    if (list.empty()) return "-";
     bool plain = true;  // distinct, non-negative indices: a centroid
     bool estimated = false;
     for (std::size_t k = 0; k < list.size(); ++k) {
@@ -732,6 +746,14 @@ Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names) {
   std::vector<std::string> missing_markers =
       MapAsMarkers(point_names, &markers, &matched_any);
   if (missing_markers.empty()) return markers;
+  // Partial readings: the one missing fewer joints first.
+  const bool skeleton_first = missing_skeleton.size() <= missing_markers.size();
+  for (int pass = 0; pass < 2; ++pass) {
+    const bool use_skeleton = (pass == 0) == skeleton_first;
+    const SkeletonMap& m = use_skeleton ? skeleton : markers;
+    if (!use_skeleton && !matched_any) continue;
+    if (PartialMapUsable(m)) return m;
+  }
 
   // Name the missing joints of the reading(s) that found the most.
   const bool report_markers =

@@ -1,4 +1,5 @@
 // Presentation of query-by-pose and similar answers: table, JSON, CSV.
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -41,6 +42,20 @@ std::string ShownPath(const std::string& path,
                                      : " identical copies)");
 }
 
+// The names of the bones `mask` lacks ("l_elbow-l_wrist").
+std::vector<std::string> MissingBones(std::uint32_t mask) {
+  std::vector<std::string> out;
+  for (int b = 0; b < kBoneCount; ++b)
+    if (!(mask >> b & 1u)) out.push_back(BoneName(b));
+  return out;
+}
+
+int Popcount(std::uint32_t v) {
+  int n = 0;
+  for (; v; v &= v - 1) ++n;
+  return n;
+}
+
 // The JSON documents of pose and similar, written directly (they are made
 // for every request of kinesphere-serve); keys in ascending order, as
 // nlohmann's objects keep them, so the text is what dumping the same
@@ -58,6 +73,8 @@ std::string PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
   w.Key("form").String(std::string(PoseFormName(a.form)));
   w.Key("match_radius").Double(a.match_radius);
   w.Key("mirror").Bool(o.mirror);
+  if (a.query_bones != kAllBones)
+    w.Key("missing_bones").Strings(MissingBones(a.query_bones));
   w.Key("n").Int(o.n);
   w.Key("notes").Strings(a.notes);
   w.Key("pose").String(a.query);
@@ -76,6 +93,8 @@ std::string PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
     w.EndObject();
     w.Key("match_count").Int(m.matches);
     w.Key("mirrored").Bool(m.mirrored);
+    if (m.bones != kAllBones)
+      w.Key("missing_bones").Strings(MissingBones(m.bones));
     w.Key("performance").BeginObject();
     w.Key("id").Int(m.performance_id);
     w.Key("path").String(m.path);
@@ -118,10 +137,13 @@ std::string SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
       w.Key("distance").Double(k.distance);
       w.Key("frame").Int(k.frame);
       w.Key("keyframe_id").Int(k.keyframe_id);
+      if (k.bones != kAllBones)
+        w.Key("missing_bones").Strings(MissingBones(k.bones));
       w.Key("query_frame").Int(k.query_frame);
       w.EndObject();
     }
     w.EndArray();
+    if (m.partial > 0) w.Key("partial_count").Int(m.partial);
     w.Key("performance").BeginObject();
     w.Key("id").Int(m.performance_id);
     w.Key("path").String(m.path);
@@ -215,22 +237,28 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
           << (o.mirror ? " (or its mirror image)" : "") << "\ncompared by "
           << FormText(a->form) << ", over " << Count(a->searched, "key-frame")
           << (a->exact ? " (exact scan)" : "");
+      if (a->query_bones != kAllBones)
+        out << ",\nover the query's " << Popcount(a->query_bones) << " of "
+            << kBoneCount << " bones (it has no "
+            << MissingBonesText(a->query_bones) << ")";
       if (!a->filter.empty())
         out << ", keeping the " << Count(a->filter_performances, "performance")
             << " that match" << (a->filter_performances == 1 ? "es " : " ")
             << a->filter;
       out << ":\n\n";
       std::vector<std::vector<std::string>> rows;
-      bool any_far = false;
+      bool any_far = false, any_partial = false;
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const PoseMatch& m = a->results[i];
         any_far |= m.far;
+        const bool partial = m.bones != a->query_bones;
+        any_partial |= partial;
         rows.push_back({std::to_string(i + 1), std::to_string(m.performance_id),
                         ShownPath(m.path, m.same_recording),
                         std::to_string(m.keyframe_id), std::to_string(m.frame),
                         Fixed(m.time_s, 3),
                         Fixed(m.distance, 3) + (m.mirrored ? " (m)" : "") +
-                            (m.far ? " far" : ""),
+                            (partial ? " (p)" : "") + (m.far ? " far" : ""),
                         std::to_string(m.matches)});
       }
       PrintTable(out,
@@ -243,6 +271,14 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
                "styles)\n";
       else if (any_far)
         out << "\nfar: farther than the same movement scores across styles\n";
+      if (any_partial) {
+        out << "\n(p): partial, the key-frame lacks bones the query has, "
+               "compared over those both have:\n";
+        for (const PoseMatch& m : a->results)
+          if (m.bones != a->query_bones)
+            out << "  keyframe " << m.keyframe_id << ": no "
+                << MissingBonesText(m.bones | ~a->query_bones) << "\n";
+      }
       out << "\ndistance: bone directions compared (0 = the same pose; 1.0 is "
              "about one limb turned by 60 degrees); matches: key-frames within "
           << Fixed(a->match_radius, 3) << "; far: beyond "
@@ -289,14 +325,22 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
       std::vector<std::vector<std::string>> rows;
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const SimilarMatch& m = a->results[i];
-        rows.push_back({std::to_string(i + 1), std::to_string(m.performance_id),
-                        ShownPath(m.path, m.same_recording),
-                        Fixed(m.score, 3) + (m.far ? " far" : ""),
-                        std::to_string(m.votes) + "/" +
-                            std::to_string(a->query_keyframes)});
+        rows.push_back(
+            {std::to_string(i + 1), std::to_string(m.performance_id),
+             ShownPath(m.path, m.same_recording),
+             Fixed(m.score, 3) +
+                 (m.partial > 0 ? " (" + std::to_string(m.partial) + " partial)"
+                                : "") +
+                 (m.far ? " far" : ""),
+             std::to_string(m.votes) + "/" +
+                 std::to_string(a->query_keyframes)});
       }
       PrintTable(out, {"rank", "id", "path", "score", "votes"}, rows,
                  {true, true, false, true, true});
+      if (std::any_of(a->results.begin(), a->results.end(),
+                      [](const SimilarMatch& m) { return m.partial > 0; }))
+        out << "\npartial: key poses compared over the bones both have "
+               "(markers missing on one side)\n";
       out << "\nscore: mean distance between the two takes' key poses, each "
              "to its nearest in the other (lower is more alike); votes: the "
              "query's key poses whose nearest pose in the archive is in that "

@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "kinesphere/descriptor.h"
+
 namespace kinesphere::internal {
 namespace {
 
@@ -165,12 +167,7 @@ float FastSquaredDistance(const float* a, const float* b, int dim) {
 }
 
 double RowDistance(const float* a, const float* b, int dim) {
-  double s = 0;
-  for (int i = 0; i < dim; ++i) {
-    const double d = static_cast<double>(a[i]) - b[i];
-    s += d * d;
-  }
-  return std::sqrt(s);
+  return MaskedDistance(a, b, static_cast<std::size_t>(dim));
 }
 
 void NearestBothWays(const std::vector<const float*>& rows,
@@ -180,9 +177,23 @@ void NearestBothWays(const std::vector<const float*>& rows,
                      std::vector<double>* back) {
   const std::size_t nr = rows.size(), nq = query.size();
   fast->resize(nr * nq);
-  for (std::size_t r = 0; r < nr; ++r)
-    for (std::size_t qi = 0; qi < nq; ++qi)
-      (*fast)[r * nq + qi] = FastSquaredDistance(rows[r], query[qi], dim);
+  // A pair with a partial side has no fast sum: its exact square stands in.
+  std::vector<char> whole_query(nq);
+  for (std::size_t qi = 0; qi < nq; ++qi)
+    whole_query[qi] = BoneMaskOf(query[qi], dim) == kAllBones;
+  for (std::size_t r = 0; r < nr; ++r) {
+    const bool whole_row = BoneMaskOf(rows[r], dim) == kAllBones;
+    for (std::size_t qi = 0; qi < nq; ++qi) {
+      float& f = (*fast)[r * nq + qi];
+      if (whole_row && whole_query[qi]) {
+        f = FastSquaredDistance(rows[r], query[qi], dim);
+      } else {
+        const double m = RowDistance(rows[r], query[qi], dim);
+        f = std::isfinite(m) ? static_cast<float>(m * m)
+                             : std::numeric_limits<float>::max();
+      }
+    }
+  }
   const auto within = [](float f, float least) {
     return f <= least * (1 + kFastDistanceMargin) + 1e-30;
   };

@@ -40,8 +40,11 @@ float FastSquaredDistance(const float* a, const float* b, int dim);
 // that the exact order is kept: ten times its error.
 inline constexpr double kFastDistanceMargin = 1e-4;
 
-// The plain distance of two rows of dim floats, summed in double in
-// order: what match counts and similar's scores are made of.
+// The distance of two rows of dim floats (descriptor.h MaskedDistance):
+// for two whole rows the plain distance summed in double in order, else
+// over the bones both have, normalised (+infinity with none in common).
+// What match counts and similar's scores are made of. The fast bounds and
+// sums above are plain L2: only for two whole rows (WholeRow).
 double RowDistance(const float* a, const float* b, int dim);
 
 // A query's nearest row.
@@ -54,8 +57,9 @@ struct NearestRow {
 // query, by RowDistance: exactly what comparing every pair by RowDistance
 // gives. Every pair is compared by FastSquaredDistance first (several
 // times quicker), and RowDistance computed only for the pairs within its
-// margin of a minimum, which the exact minima always are. rows and query
-// not empty; `fast` is scratch.
+// margin of a minimum, which the exact minima always are (a pair with a
+// partial row or query is computed exactly at once). rows and query not
+// empty; `fast` is scratch.
 void NearestBothWays(const std::vector<const float*>& rows,
                      const std::vector<std::int64_t>& ids,
                      const std::vector<const float*>& query, int dim,

@@ -59,29 +59,40 @@ Status CheckOptions(const PoseQueryOptions& o) {
 
 // How many of n rows (row(i): dim floats) lie within `radius` of any of
 // the queries: exactly those whose RowDistance is <= radius. Most rows are
-// far: their sketches rule them out first when `sketch` is given (row i is
-// the sketch's row which[i]), then a quick float sum.
+// far: between whole rows and queries their sketches rule them out first
+// when `sketch` is given (row i is the sketch's row which[i]; every row is
+// whole then), then a quick float sum; a pair with a partial side is
+// computed exactly.
 template <typename Row>
 int CountWithin(std::size_t n, Row row, const RowSketch* sketch,
                 const std::uint32_t* which,
                 const std::vector<std::vector<float>>& queries, int dim,
                 double radius) {
-  std::vector<char> within(n, 0);
+  std::vector<char> within(n, 0), whole(n, 1);
+  if (!sketch)
+    for (std::size_t i = 0; i < n; ++i)
+      whole[i] = internal::WholeRow(row(i), dim);
   std::vector<std::uint32_t> near, maybe;
   std::vector<const float*> scanned;
   for (const std::vector<float>& q : queries) {
+    const bool whole_query = internal::WholeRow(q.data(), dim);
     scanned.clear();
-    if (sketch) {
+    near.clear();
+    if (sketch && whole_query) {
       sketch->NotSurelyFarther(sketch->Prepare(q.data()), radius * radius,
                                which, n, &near);
       for (std::uint32_t i : near) scanned.push_back(row(i));
     } else {
-      near.resize(n);
       for (std::size_t i = 0; i < n; ++i) {
-        near[i] = static_cast<std::uint32_t>(i);
-        scanned.push_back(row(i));
+        if (whole_query && whole[i]) {
+          near.push_back(static_cast<std::uint32_t>(i));
+          scanned.push_back(row(i));
+        } else if (!within[i] && RowDistance(row(i), q.data(), dim) <= radius) {
+          within[i] = 1;
+        }
       }
     }
+    if (!whole_query) continue;
     internal::RowsNotSurelyFarther(q.data(), dim, radius * radius,
                                    scanned.data(), scanned.size(), &maybe);
     for (std::uint32_t m : maybe) {
@@ -212,6 +223,8 @@ Status Rank(Catalog& cat, const Space& space, const PoseQueryOptions& o,
     m.time_s = kf->time_s;
     m.distance = b.distance;
     m.mirrored = b.mirrored;
+    m.bones = kf->bone_mask &
+              BoneMaskOf(queries[b.mirrored ? 1 : 0].data(), queries[0].size());
     m.far = b.distance > far;
     // Matches: this performance's key-frames within the radius.
     Result<int> matches = MatchCount(cat, space, s, perf, queries, radius);
@@ -242,6 +255,7 @@ Result<PoseAnswer> FindPose(const PoseQueryOptions& o) {
   answer.query = q->what;
   answer.self = q->self;
   answer.form = q->form;
+  answer.query_bones = BoneMaskOf(q->descriptor.data(), q->descriptor.size());
   Space space;
   space.selected = !o.all_extrema;
   space.version = version;

@@ -195,10 +195,14 @@ Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
     SimilarMatch m = std::move((*scored)[i]);
     m.path = p.path;
     m.far = m.score > far;
-    for (MatchedKeyframe& mk : m.matched) {
+    for (std::size_t qi = 0; qi < m.matched.size(); ++qi) {
+      MatchedKeyframe& mk = m.matched[qi];
       Result<KeyframeRecord> kf = cat.KeyframeWithoutBlobs(mk.keyframe_id);
       if (!kf.ok()) return kf.status();
       mk.frame = kf->frame;
+      const std::vector<float>& pose = query[qi].second;
+      mk.bones = kf->bone_mask & BoneMaskOf(pose.data(), pose.size());
+      if (mk.bones != kAllBones) ++m.partial;
     }
     return m;
   };

@@ -109,14 +109,21 @@ Result<std::shared_ptr<const Searcher>> Derive(
   s->exact = exact;
   s->path = path;
   s->stamps = stamps;
-  for (const auto& [perf, rows] : base->rows_of) {
+  const auto gone = [&](std::int64_t perf) {
     auto now = stamps->find(perf);
     auto then = base->stamps.find(perf);
-    if (now == stamps->end() || then == base->stamps.end() ||
-        now->second != then->second) {
-      s->dead.insert(perf);
-      s->dead_rows += rows.size();
-    }
+    return now == stamps->end() || then == base->stamps.end() ||
+           now->second != then->second;
+  };
+  for (const auto& [perf, rows] : base->rows_of) {
+    if (!gone(perf)) continue;
+    s->dead.insert(perf);
+    s->dead_rows += rows.size();
+  }
+  for (const auto& [perf, rows] : base->partial.rows_of) {
+    if (!gone(perf)) continue;
+    s->dead.insert(perf);
+    s->dead_partial += rows.size();
   }
   for (const auto& [perf, stamp] : *stamps) {
     auto then = base->stamps.find(perf);
@@ -155,6 +162,11 @@ Result<std::shared_ptr<const IndexedRows>> RebuildBase(const Searcher& s,
     if (s.dead_rows != 0 && s.dead.count(perf)) continue;
     rows.push_back({b.index.ids()[r], perf, b.index.descriptors() + r * d});
   }
+  for (std::size_t r = 0; r < b.partial.size(); ++r) {
+    const std::int64_t perf = b.partial.performance_ids[r];
+    if (s.dead.count(perf)) continue;
+    rows.push_back({b.partial.keyframe_ids[r], perf, b.partial.row(r)});
+  }
   for (const auto& [perf, c] : s.changed)
     for (std::size_t i = 0; i < c->keyframe_ids.size(); ++i)
       rows.push_back({c->keyframe_ids[i], perf, c->values.data() + i * d});
@@ -166,17 +178,28 @@ Result<std::shared_ptr<const IndexedRows>> RebuildBase(const Searcher& s,
   ids.reserve(rows.size());
   auto made = std::make_shared<IndexedRows>();
   made->performance_of_row.reserve(rows.size());
+  PartialRows& part = made->partial;
+  part.dim = d;
   for (const Row& r : rows) {
+    if (!WholeRow(r.v, d)) {
+      part.values.insert(part.values.end(), r.v, r.v + d);
+      part.keyframe_ids.push_back(r.id);
+      part.performance_ids.push_back(r.perf);
+      continue;
+    }
     values.insert(values.end(), r.v, r.v + d);
     ids.push_back(r.id);
     made->performance_of_row.push_back(r.perf);
   }
+  part.MapRows();
   PoseIndexOptions options;
   if (exact_kind) options.kind = PoseIndexOptions::Kind::kExact;
-  Result<PoseIndex> built =
-      PoseIndex::Build(std::move(values), std::move(ids), d, options);
-  if (!built.ok()) return built.status();
-  made->index = std::move(built).value();
+  if (!ids.empty()) {
+    Result<PoseIndex> built =
+        PoseIndex::Build(std::move(values), std::move(ids), d, options);
+    if (!built.ok()) return built.status();
+    made->index = std::move(built).value();
+  }
   made->MapRows(/*kept=*/true);
   made->catalog_id = b.catalog_id;
   made->stamps = *s.stamps;
@@ -419,11 +442,11 @@ Result<std::shared_ptr<const Searcher>> GetSearcher(
   }
   Result<std::shared_ptr<const StampMap>> stamps = StampsOf(cat);
   if (!stamps.ok()) return stamps.status();
-  if (m.base && m.base->catalog_id == catalog_id && m.base->index.size() > 0) {
+  if (m.base && m.base->catalog_id == catalog_id && m.base->size() > 0) {
     Result<std::shared_ptr<const Searcher>> d =
         Derive(m.base, m.base_exact, IndexPath(db_path, space), *stamps,
                newest ? &newest->changed : nullptr,
-               CatalogRows(cat, space, m.base->index.dim()));
+               CatalogRows(cat, space, m.base->dim()));
     if (!d.ok()) return d.status();
     m.searcher = std::move(d).value();
     m.derived = true;

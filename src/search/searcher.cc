@@ -8,14 +8,16 @@
 #include <queue>
 #include <utility>
 
+#include "kinesphere/descriptor.h"
 #include "search/distance.h"
 
 namespace kinesphere::internal {
 
 Result<Catalog::DescriptorSet> SpaceDescriptors(
-    Catalog& cat, const Space& s, std::optional<std::int64_t> performance) {
+    Catalog& cat, const Space& s, std::optional<std::int64_t> performance,
+    Catalog::DescriptorRows which) {
   Result<Catalog::DescriptorSet> set =
-      cat.Descriptors(s.selected, s.version, performance);
+      cat.Descriptors(s.selected, s.version, performance, which);
   if (!set.ok() || s.form != PoseForm::kSingle) return set;
   if (set->dim != kDescriptorDim && !set->keyframe_ids.empty())
     return Status::Database(cat.path() + ": version-2 pose descriptors of " +
@@ -75,6 +77,33 @@ struct Candidate {
   }
 };
 
+// The partial rows of `space` (all performances'), from the catalog.
+Status ReadPartial(Catalog& cat, const Space& space, PartialRows* out) {
+  Result<Catalog::DescriptorSet> set = SpaceDescriptors(
+      cat, space, std::nullopt, Catalog::DescriptorRows::kPartial);
+  if (!set.ok()) return set.status();
+  out->dim = set->dim;
+  out->keyframe_ids = std::move(set->keyframe_ids);
+  out->performance_ids = std::move(set->performance_ids);
+  out->values = std::move(set->values);
+  out->MapRows();
+  return Status::Ok();
+}
+
+// Offers the rows of `rows` (r, values, key-frame id, performance) not of a
+// dead performance to `consider`.
+template <typename F>
+void ForLivePartial(
+    const PartialRows& rows, const std::unordered_set<std::int64_t>& dead,
+    const std::map<std::int64_t, std::shared_ptr<const ChangedRows>>& changed,
+    F consider) {
+  for (std::size_t r = 0; r < rows.size(); ++r) {
+    const std::int64_t perf = rows.performance_ids[r];
+    if (dead.count(perf) || changed.count(perf)) continue;
+    consider(rows.row(r), rows.keyframe_ids[r], perf);
+  }
+}
+
 }  // namespace
 
 Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
@@ -85,6 +114,8 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
   s.path = IndexPath(db_path, space);
   Result<std::uint64_t> tag = IndexTag(cat, space);
   if (!tag.ok()) return tag.status();
+  KINESPHERE_RETURN_IF_ERROR(ReadPartial(cat, space, &rows->partial));
+  const auto whole = Catalog::DescriptorRows::kWhole;
   if (!exact && *tag != 0 && use_file) {
     Result<PoseIndex> loaded = PoseIndex::LoadStandalone(s.path, *tag);
     if (loaded.ok()) {
@@ -98,7 +129,8 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
       // performance learnt (the rows are the catalog's, in key-frame id
       // order, as the tag guarantees).
       Status verified = rows->index.Verify();
-      Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
+      Result<Catalog::DescriptorSet> set =
+          SpaceDescriptors(cat, space, std::nullopt, whole);
       if (!set.ok()) return set.status();
       if (verified.ok() && set->keyframe_ids.size() == rows->index.size() &&
           std::equal(set->keyframe_ids.begin(), set->keyframe_ids.end(),
@@ -113,9 +145,13 @@ Result<Searcher> OpenSearcher(const std::string& db_path, Catalog& cat,
       rows->index = PoseIndex();
     }
   }
-  Result<Catalog::DescriptorSet> set = SpaceDescriptors(cat, space);
+  Result<Catalog::DescriptorSet> set =
+      SpaceDescriptors(cat, space, std::nullopt, whole);
   if (!set.ok()) return set.status();
-  if (set->keyframe_ids.empty()) return s;
+  if (set->keyframe_ids.empty()) {
+    s.exact = true;  // partial rows alone, if any: a scan
+    return s;
+  }
   PoseIndexOptions options;
   if (exact || set->keyframe_ids.size() < exact_scan_below) {
     options.kind = PoseIndexOptions::Kind::kExact;
@@ -161,6 +197,8 @@ Result<std::vector<Hit>> Searcher::Neighbors(const std::vector<float>& query,
   if (k == 0 || !base) return std::vector<Hit>();
   const PoseIndex& index = base->index;
   const std::size_t total = index.size();
+  const int d = dim();
+  const bool whole_query = WholeRow(query.data(), d);
   if (total > dead_rows) {
     // Asked for more while some rows are dead, until k live ones are in.
     std::size_t kk = std::min(total, dead_rows == 0 ? k : 2 * k);
@@ -178,23 +216,40 @@ Result<std::vector<Hit>> Searcher::Neighbors(const std::vector<float>& query,
                                       ? 0
                                       : base->performance_of_row[h.row];
         if (dead_rows != 0 && dead.count(perf)) continue;
-        found.push_back({h.squared, index.ids()[h.row], perf});
+        float squared = h.squared;
+        if (!whole_query) {
+          const double m = MaskedDistance(
+              index.descriptors() + h.row * static_cast<std::size_t>(d),
+              query.data(), static_cast<std::size_t>(d));
+          squared = static_cast<float>(m * m);
+        }
+        found.push_back({squared, index.ids()[h.row], perf});
         if (found.size() == k) break;
       }
       if (found.size() >= k || kk >= total) break;
       kk = std::min(total, 2 * kk);
     }
   }
-  if (changed_rows != 0) {
-    // The changed rows, exactly; a row farther than the k-th best so far
-    // is ruled out early.
+  if (changed_rows != 0 || base->partial.size() != 0 || !whole_query) {
+    // The changed and partial rows, exactly; a whole row farther than the
+    // k-th best so far is ruled out early.
     std::priority_queue<Candidate> best(found.begin(), found.end());
-    const int d = dim();
-    std::vector<std::uint32_t> maybe;
     const auto consider = [&](const float* v, std::int64_t keyframe,
                               std::int64_t perf) {
-      const Candidate c{PoseIndex::SquaredDistance(v, query.data(), d),
-                        keyframe, perf};
+      const bool plain = whole_query && WholeRow(v, d);
+      if (plain && best.size() >= k &&
+          SurelyFartherThan(v, query.data(), d, best.top().squared))
+        return;
+      float squared;
+      if (plain) {
+        squared = PoseIndex::SquaredDistance(v, query.data(), d);
+      } else {
+        const double m =
+            MaskedDistance(v, query.data(), static_cast<std::size_t>(d));
+        if (!std::isfinite(m)) return;  // no bone in common
+        squared = static_cast<float>(m * m);
+      }
+      const Candidate c{squared, keyframe, perf};
       if (best.size() < k) {
         best.push(c);
       } else if (c < best.top()) {
@@ -202,20 +257,10 @@ Result<std::vector<Hit>> Searcher::Neighbors(const std::vector<float>& query,
         best.push(c);
       }
     };
-    for (const auto& [perf, rows] : changed) {
-      const std::size_t n = rows->keyframe_ids.size();
-      if (best.size() < k) {
-        for (std::size_t i = 0; i < n; ++i)
-          consider(rows->values.data() + i * d, rows->keyframe_ids[i], perf);
-        continue;
-      }
-      // The k-th best at the start of the block bounds it (it only gets
-      // better meanwhile).
-      BlockRowsNotSurelyFarther(query.data(), d, best.top().squared,
-                                rows->values.data(), n, &maybe);
-      for (std::uint32_t i : maybe)
+    for (const auto& [perf, rows] : changed)
+      for (std::size_t i = 0; i < rows->keyframe_ids.size(); ++i)
         consider(rows->values.data() + i * d, rows->keyframe_ids[i], perf);
-    }
+    ForLivePartial(base->partial, dead, changed, consider);
     found.resize(best.size());
     for (std::size_t r = best.size(); r-- > 0;) {
       found[r] = best.top();
@@ -234,6 +279,8 @@ std::set<std::int64_t> Searcher::Performances() const {
   if (!base) return all;
   for (std::int64_t p : base->performance_of_row)
     if (dead_rows == 0 || !dead.count(p)) all.insert(p);
+  for (const auto& [p, rows] : base->partial.rows_of)
+    if (!dead.count(p)) all.insert(p);
   for (const auto& [perf, rows] : changed)
     if (!rows->keyframe_ids.empty()) all.insert(perf);
   return all;
@@ -251,12 +298,19 @@ Result<std::shared_ptr<const Searcher>> PrefilteredSearcher(
     if (!own.ok()) return own.status();
     if (own->keyframe_ids.empty()) continue;
     dim = own->dim;
-    values.insert(values.end(), own->values.begin(), own->values.end());
-    ids.insert(ids.end(), own->keyframe_ids.begin(), own->keyframe_ids.end());
-    rows->performance_of_row.insert(rows->performance_of_row.end(),
-                                    own->performance_ids.begin(),
-                                    own->performance_ids.end());
+    PartialRows& part = rows->partial;
+    part.dim = dim;
+    for (std::size_t r = 0; r < own->keyframe_ids.size(); ++r) {
+      const float* v = own->values.data() + r * dim;
+      const bool whole = WholeRow(v, dim);
+      (whole ? values : part.values)
+          .insert((whole ? values : part.values).end(), v, v + dim);
+      (whole ? ids : part.keyframe_ids).push_back(own->keyframe_ids[r]);
+      (whole ? rows->performance_of_row : part.performance_ids)
+          .push_back(own->performance_ids[r]);
+    }
   }
+  rows->partial.MapRows();
   if (!ids.empty()) {
     PoseIndexOptions options;
     options.kind = PoseIndexOptions::Kind::kExact;
@@ -294,8 +348,15 @@ Status RowsOf(Catalog& cat, const Space& space, const Searcher& s,
                           : index.RowsWithIds(range->first, range->second);
     if (found.ok()) {
       const std::size_t dim = static_cast<std::size_t>(index.dim());
+      std::vector<std::pair<std::int64_t, const float*>> all;
       for (std::size_t r = found->first; r < found->second; ++r)
-        add(index.descriptors() + r * dim, index.ids()[r]);
+        all.emplace_back(index.ids()[r], index.descriptors() + r * dim);
+      const PartialRows& part = s.base->partial;
+      if (auto p = part.rows_of.find(perf); p != part.rows_of.end())
+        for (std::uint32_t r : p->second)
+          all.emplace_back(part.keyframe_ids[r], part.row(r));
+      std::sort(all.begin(), all.end());
+      for (const auto& [id, v] : all) add(v, id);
       return Status::Ok();
     }
     if (found.status().code() != Status::Code::kUnsupported)

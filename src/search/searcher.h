@@ -43,10 +43,38 @@ struct Space {
 };
 
 // The catalog's descriptors of `s`, in the form of `s` (one performance's
-// when given).
+// when given; whole, partial or all rows).
 Result<Catalog::DescriptorSet> SpaceDescriptors(
     Catalog& cat, const Space& s,
-    std::optional<std::int64_t> performance = std::nullopt);
+    std::optional<std::int64_t> performance = std::nullopt,
+    Catalog::DescriptorRows which = Catalog::DescriptorRows::kAll);
+
+// Partial descriptors (descriptor.h: some bones missing) are kept out of
+// the pose index, whose L2 distance is not theirs: they are few, and every
+// search scans them exactly by MaskedDistance beside the index (the seam:
+// the index and its fast bounds only ever compare two whole rows).
+struct PartialRows {
+  std::vector<std::int64_t> keyframe_ids;  // ascending
+  std::vector<std::int64_t> performance_ids;
+  std::vector<float> values;  // dim per row
+  int dim = 0;
+  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> rows_of;
+  std::size_t size() const { return keyframe_ids.size(); }
+  const float* row(std::size_t r) const {
+    return values.data() + r * static_cast<std::size_t>(dim);
+  }
+  void MapRows() {
+    rows_of.clear();
+    for (std::size_t r = 0; r < performance_ids.size(); ++r)
+      rows_of[performance_ids[r]].push_back(static_cast<std::uint32_t>(r));
+  }
+};
+
+// Whether a row of `dim` floats has every bone (and may be compared by
+// plain L2 with another such row).
+inline bool WholeRow(const float* v, int dim) {
+  return BoneMaskOf(v, static_cast<std::size_t>(dim)) == kAllBones;
+}
 
 using StampMap = std::unordered_map<std::int64_t, Catalog::KeyframeStamp>;
 
@@ -66,6 +94,12 @@ struct IndexedRows {
   // row, 0.05 s per 100k rows): match counting reads it instead of the
   // rows. Empty for rows of one query.
   RowSketch sketch;
+  // The partial rows of the same state (not in `index`; always with their
+  // performances).
+  PartialRows partial;
+
+  int dim() const { return index.size() > 0 ? index.dim() : partial.dim; }
+  std::size_t size() const { return index.size() + partial.size(); }
 
   // Fills rows_of from performance_of_row, and the sketch when `kept`.
   void MapRows(bool kept) {
@@ -107,22 +141,26 @@ struct Searcher {
   std::size_t dead_rows = 0;
   std::map<std::int64_t, std::shared_ptr<const ChangedRows>> changed;
   std::size_t changed_rows = 0;
+  std::size_t dead_partial = 0;  // base partial rows of dead performances
   std::shared_ptr<const StampMap> stamps;  // this state's
 
   std::size_t size() const {
-    return base ? base->index.size() - dead_rows + changed_rows : 0;
+    return base ? base->size() - dead_rows - dead_partial + changed_rows : 0;
   }
-  int dim() const { return base ? base->index.dim() : 0; }
+  int dim() const { return base ? base->dim() : 0; }
 
-  // The k nearest rows to `query`, nearest first: from the base index
-  // without its dead rows (widened until k remain), merged with an exact
-  // scan of the changed rows. A corrupted index file is kCorrupt naming it
-  // (only for a lazily checked searcher).
+  // The k nearest rows to `query` by MaskedDistance, nearest first: from
+  // the base index without its dead rows (widened until k remain; a partial
+  // query, zero where it has no bone, ranks the whole rows as the masked
+  // distance does, which is then computed for them), merged with exact
+  // scans of the base's partial rows and of the changed rows. A corrupted
+  // index file is kCorrupt naming it (only for a lazily checked searcher).
   Result<std::vector<Hit>> Neighbors(const std::vector<float>& query,
                                      std::size_t k) const;
 
-  // Calls fn(row values, key-frame id) for each row of `performance`;
-  // false when this searcher does not know them (read the catalog).
+  // Calls fn(row values, key-frame id) for each row of `performance`, in
+  // key-frame id order; false when this searcher does not know them (read
+  // the catalog).
   template <typename F>
   bool ForEachRow(std::int64_t performance, F fn) const {
     const int d = dim();
@@ -133,18 +171,39 @@ struct Searcher {
       return true;
     }
     if (dead.count(performance)) return true;  // it has none now
+    static const std::vector<std::uint32_t> kNone;
     auto rows = base->rows_of.find(performance);
-    if (rows == base->rows_of.end()) return false;
-    for (std::size_t r : rows->second)
-      fn(base->index.descriptors() + r * d, base->index.ids()[r]);
+    auto part = base->partial.rows_of.find(performance);
+    const bool whole_known =
+        base->index.size() == 0 || !base->performance_of_row.empty();
+    if (rows == base->rows_of.end() &&
+        (part == base->partial.rows_of.end() || !whole_known))
+      return false;
+    const std::vector<std::uint32_t>& w =
+        rows == base->rows_of.end() ? kNone : rows->second;
+    const std::vector<std::uint32_t>& p =
+        part == base->partial.rows_of.end() ? kNone : part->second;
+    std::size_t i = 0, j = 0;
+    while (i < w.size() || j < p.size()) {
+      if (j == p.size() ||
+          (i < w.size() &&
+           base->index.ids()[w[i]] < base->partial.keyframe_ids[p[j]])) {
+        fn(base->index.descriptors() + w[i] * d, base->index.ids()[w[i]]);
+        ++i;
+      } else {
+        fn(base->partial.row(p[j]), base->partial.keyframe_ids[p[j]]);
+        ++j;
+      }
+    }
     return true;
   }
 
   // The base rows of `performance` when they are all its rows in this
-  // state (it is neither changed nor dead, and the base knows it), else
-  // nullptr.
+  // state (it is neither changed nor dead, has no partial rows, and the
+  // base knows it), else nullptr.
   const std::vector<std::uint32_t>* BaseRows(std::int64_t performance) const {
-    if (!base || changed.count(performance) || dead.count(performance))
+    if (!base || changed.count(performance) || dead.count(performance) ||
+        base->partial.rows_of.count(performance))
       return nullptr;
     auto rows = base->rows_of.find(performance);
     return rows == base->rows_of.end() ? nullptr : &rows->second;

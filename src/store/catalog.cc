@@ -88,7 +88,7 @@ PerformanceRecord ReadPerformance(const Stmt& s) {
 
 constexpr const char* kKeyframeColumns =
     "id, performance_id, frame, time_s, kind, volume_l, area_m2, height_m, "
-    "prominence_l, selected, points, descriptor";
+    "prominence_l, selected, points, descriptor, bone_mask";
 
 KeyframeRecord ReadKeyframe(const Stmt& s) {
   KeyframeRecord k;
@@ -112,6 +112,8 @@ KeyframeRecord ReadKeyframe(const Stmt& s) {
     k.descriptor.resize(dim);
     internal::UnpackDescriptor(d, s.Bytes(11), k.descriptor.data());
   }
+  if (!s.IsNull(12))
+    k.bone_mask = static_cast<std::uint32_t>(s.Int(12)) & kAllBones;
   return k;
 }
 
@@ -373,10 +375,12 @@ Result<KeyframeRecord> Catalog::Keyframe(std::int64_t keyframe_id) {
 }
 
 Result<KeyframeRecord> Catalog::KeyframeWithoutBlobs(std::int64_t keyframe_id) {
-  Stmt s(db_, stmts_.get(),
-         "SELECT id, performance_id, frame, time_s, kind, volume_l, area_m2, "
-         "height_m, prominence_l, selected, NULL, NULL FROM keyframes WHERE id "
-         "= ?");
+  Stmt s(
+      db_, stmts_.get(),
+      "SELECT id, performance_id, frame, time_s, kind, volume_l, area_m2, "
+      "height_m, prominence_l, selected, NULL, NULL, bone_mask FROM keyframes "
+      "WHERE id "
+      "= ?");
   if (!s.ok()) return Error("reading a key-frame");
   s.Bind(1, keyframe_id);
   const int rc = s.Step();
@@ -421,8 +425,8 @@ Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
 }
 
 Result<Catalog::DescriptorSet> Catalog::Descriptors(
-    bool selected_only, int version,
-    std::optional<std::int64_t> performance_id) {
+    bool selected_only, int version, std::optional<std::int64_t> performance_id,
+    DescriptorRows which) {
   // Bound values, not written into the SQL: the statements are the
   // connection's, prepared once.
   const std::string where =
@@ -430,7 +434,10 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
           " FROM keyframes k JOIN performances p ON p.id = k.performance_id "
           "WHERE k.descriptor IS NOT NULL AND p.descriptor_version = ?1") +
       (selected_only ? " AND k.selected" : "") +
-      (performance_id ? " AND k.performance_id = ?2" : "");
+      (performance_id ? " AND k.performance_id = ?2" : "") +
+      (which == DescriptorRows::kWhole     ? " AND k.bone_mask IS NULL"
+       : which == DescriptorRows::kPartial ? " AND k.bone_mask IS NOT NULL"
+                                           : "");
   const auto bind = [&](Stmt& st) {
     st.Bind(1, version);
     if (performance_id) st.Bind(2, *performance_id);

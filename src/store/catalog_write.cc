@@ -124,7 +124,7 @@ class TakeRows {
         kfs_(db,
              "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
              "volume_l, area_m2, height_m, prominence_l, selected, points, "
-             "descriptor, id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)") {}
+             "descriptor, id, bone_mask) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)") {}
 
   Status Prepared() {
     if (!find_.ok() || !del_.ok() || !del_meta_.ok() || !perf_.ok() ||
@@ -191,6 +191,10 @@ class TakeRows {
       kfs_.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
       kfs_.BindBytes(10, e.points[i], false, /*kept=*/true);
       kfs_.BindBytes(11, e.descriptors[i], true, /*kept=*/true);
+      if (k.descriptor.empty() || k.bone_mask == kAllBones)
+        kfs_.BindNull(13);
+      else
+        kfs_.Bind(13, static_cast<std::int64_t>(k.bone_mask));
       if (kfs_.Step() != SQLITE_DONE) return error_("inserting a key-frame");
       kfs_.Reset();
     }

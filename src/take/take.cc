@@ -128,6 +128,12 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   SelectionOptions sel = options.selection;
   sel.raw = options.raw;
   SelectKeyframes(t.curve.volume_l, m.fps, sel, &extrema);
+  // The descriptors see short gaps bridged (descriptor.h); the curve and
+  // the stored points do not.
+  std::optional<Motion> bridged;
+  if (map && !m.present.empty()) bridged = BridgeGaps(m, MaxBridgedGap(m.fps));
+  const Motion& described = bridged ? *bridged : m;
+  std::string why_none;
   for (const Extremum& e : extrema) {
     KeyframeRecord k;
     k.frame = e.frame;
@@ -140,18 +146,25 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
     k.selected = e.selected;
     k.points = KeyframePoints(m, e.frame);
     if (map) {
-      Result<std::vector<float>> d = FrameDescriptor(m, *map, e.frame);
-      if (d.ok()) k.descriptor = std::move(d).value();
+      Result<std::vector<float>> d = FrameDescriptor(described, *map, e.frame);
+      if (d.ok()) {
+        k.descriptor = std::move(d).value();
+        k.bone_mask = BoneMaskOf(k.descriptor.data(), k.descriptor.size());
+      } else if (why_none.empty()) {
+        why_none = d.status().message();
+      }
     }
     t.keyframes.push_back(std::move(k));
   }
-  // Every key-frame lacked a canonical joint (markers missing there).
+  // Every key-frame lacked too many bones (markers missing there).
   if (map && !t.keyframes.empty() &&
       std::none_of(
           t.keyframes.begin(), t.keyframes.end(),
           [](const KeyframeRecord& k) { return !k.descriptor.empty(); }))
     p.descriptor_note =
-        "no key-frame has every canonical joint present (markers missing)";
+        "no key-frame has enough canonical joints present "
+        "(markers missing; the first: " +
+        why_none + ")";
   return t;
 }
 
