@@ -678,6 +678,73 @@ TEST(PoseSearch, FileFrameTimeAndJsonSources) {
   EXPECT_NEAR(byjson->results[0].distance, 0.0, 1e-3);
 }
 
+// --pose-json with some joints (the arms) searches over the bones they
+// form and says so; a name that forms nothing is named, with a guess;
+// broken JSON says where.
+TEST(PoseSearch, APartialPoseSearchesItsBones) {
+  SynthArchive a;
+  Result<Motion> m = ReadMotion(a.dir.file("takes/take1.bvh"));
+  ASSERT_TRUE(m.ok());
+  const double* x = m->frame(15);
+  const std::set<std::string> arms = {"Neck",     "LeftArm",  "LeftForeArm",
+                                      "LeftHand", "RightArm", "RightForeArm",
+                                      "RightHand"};
+  const auto write = [&](const std::string& extra) {
+    nlohmann::json joints = nlohmann::json::object();
+    for (std::size_t p = 0; p < m->point_count(); ++p)
+      if (arms.count(m->point_names[p]))
+        joints[m->point_names[p]] = {x[3 * p], x[3 * p + 1], x[3 * p + 2]};
+    if (!extra.empty()) joints[extra] = {0, 170, 0};
+    testing::WriteFile(
+        a.dir.file("arms.json"),
+        nlohmann::json{{"unit", "cm"}, {"joints", joints}}.dump(1));
+  };
+  write("");
+  PoseQueryOptions o;
+  o.db_path = a.db;
+  o.pose_json = a.dir.file("arms.json");
+  Result<PoseAnswer> r = FindPose(o);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r->form, PoseForm::kSingle);
+  EXPECT_EQ(MissingBonesText(r->query_bones),
+            "pelvis-chest, chest-neck, neck-head, pelvis-l_hip, l_hip-l_knee, "
+            "l_knee-l_ankle, l_ankle-l_toe, pelvis-r_hip, r_hip-r_knee, "
+            "r_knee-r_ankle, r_ankle-r_toe");
+  ASSERT_FALSE(r->results.empty());
+  EXPECT_NEAR(r->results[0].distance, 0.0, 1e-3);
+  EXPECT_EQ(r->results[0].bones, r->query_bones);
+  std::ostringstream table, json;
+  ASSERT_TRUE(RunPose(o, OutputFormat::kTable, table).ok());
+  EXPECT_NE(table.str().find("over the query's 6 of 17 bones"),
+            std::string::npos)
+      << table.str();
+  ASSERT_TRUE(RunPose(o, OutputFormat::kJson, json).ok());
+  EXPECT_NE(json.str().find("\"missing_bones\""), std::string::npos);
+
+  write("Haed");
+  r = FindPose(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find(
+                "'Haed' is not a joint name; did you mean 'Head'?"),
+            std::string::npos)
+      << r.status().message();
+  EXPECT_NE(r.status().message().find("LeftForeArm"), std::string::npos);
+  write("Noggin");
+  r = FindPose(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("'Noggin' is not a joint name"),
+            std::string::npos);
+
+  testing::WriteFile(a.dir.file("broken.json"),
+                     "{\n  \"unit\": \"cm\",\n  \"joints\": {,}\n}");
+  o.pose_json = a.dir.file("broken.json");
+  r = FindPose(o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("broken.json:3:14: not valid JSON"),
+            std::string::npos)
+      << r.status().message();
+}
+
 TEST(PoseSearch, BadInputIsAClearError) {
   SynthArchive a;
   auto err = [&](PoseQueryOptions o) {

@@ -215,6 +215,19 @@ struct SkeletonMap {
 // Motion Analysis, ISB, Xsens MVN, ART)".
 Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names);
 
+// For a pose given by some joints only (--pose-json with the arms, say):
+// MapSkeleton when that maps; else the reading (skeleton or markers) that
+// forms the most bones, with any number missing, as long as one bone and a
+// heading (both hips or both shoulders) are there. `unused` (optional)
+// gets, when the map is partial, the names that form no canonical joint.
+// Errors as MapSkeleton's, or naming the pair a heading needs.
+Result<SkeletonMap> MapPartialSkeleton(const std::vector<std::string>& names,
+                                       std::vector<std::string>* unused);
+// Joint names the skeleton reading knows, one per canonical joint, as a
+// BVH names them ("Hips", "Spine1", "Neck", "Head", "LeftArm", ...): for
+// "did you mean" and the lists of accepted names.
+const std::vector<std::string>& AcceptedJointNames();
+
 // ---------------------------------------------------------------------------
 // The pose descriptor, version 3 (kDescriptorVersion).
 //

@@ -774,3 +774,63 @@ Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names) {
 }
 
 }  // namespace kinesphere
+
+namespace kinesphere {
+namespace {
+
+int FormedBones(const SkeletonMap& m) {
+  int n = 0;
+  for (const auto& [parent, child] : CanonicalBones())
+    n += !m.points[static_cast<int>(parent)].empty() &&
+         !m.points[static_cast<int>(child)].empty();
+  return n;
+}
+
+bool HasHeading(const SkeletonMap& m) {
+  const auto has = [&](CanonicalJoint j) {
+    return !m.points[static_cast<int>(j)].empty();
+  };
+  return (has(CanonicalJoint::kLeftHip) && has(CanonicalJoint::kRightHip)) ||
+         (has(CanonicalJoint::kLeftShoulder) &&
+          has(CanonicalJoint::kRightShoulder));
+}
+
+}  // namespace
+
+const std::vector<std::string>& AcceptedJointNames() {
+  static const std::vector<std::string> names = {
+      "Hips",        "Spine1",    "Neck",        "Head",         "LeftArm",
+      "LeftForeArm", "LeftHand",  "RightArm",    "RightForeArm", "RightHand",
+      "LeftUpLeg",   "LeftLeg",   "LeftFoot",    "LeftToeBase",  "RightUpLeg",
+      "RightLeg",    "RightFoot", "RightToeBase"};
+  return names;
+}
+
+Result<SkeletonMap> MapPartialSkeleton(const std::vector<std::string>& names,
+                                       std::vector<std::string>* unused) {
+  Result<SkeletonMap> whole = MapSkeleton(names);
+  if (whole.ok() || names.empty()) return whole;
+  SkeletonMap skeleton, markers;
+  skeleton.source = SkeletonMap::Source::kSkeleton;
+  markers.source = SkeletonMap::Source::kMarkers;
+  MapAsSkeleton(names, &skeleton);
+  bool matched_any = false;
+  MapAsMarkers(names, &markers, &matched_any);
+  const SkeletonMap& best =
+      FormedBones(markers) > FormedBones(skeleton) ? markers : skeleton;
+  if (FormedBones(best) == 0) return whole.status();
+  if (!HasHeading(best))
+    return Status::InvalidArgument(
+        "the pose has no heading: give both hips or both shoulders (the "
+        "joints that say which way the body faces)");
+  if (unused) {
+    std::vector<bool> used(names.size(), false);
+    for (const std::vector<int>& list : best.points)
+      for (int e : list) used[e >= 0 ? e : -1 - e] = true;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (!used[i]) unused->push_back(names[i]);
+  }
+  return best;
+}
+
+}  // namespace kinesphere

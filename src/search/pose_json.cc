@@ -32,8 +32,33 @@ Result<Motion> ParsePoseJson(const std::string& text, const std::string& path) {
         return true;
       },
       false);
-  if (j.is_discarded())
-    return Status::InvalidArgument(path + ": not valid JSON");
+  if (j.is_discarded()) {
+    // Again with exceptions, for where it went wrong.
+    std::size_t byte = 0;
+    std::string what = "not valid JSON";
+    try {
+      const json again = json::parse(text);
+      (void)again;
+    } catch (const json::parse_error& e) {
+      byte = e.byte;
+      what = e.what();
+      if (const std::size_t at = what.find("syntax error");
+          at != std::string::npos)
+        what = what.substr(at);
+    }
+    int line = 1, column = 1;
+    for (std::size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
+      if (text[i] == '\n') {
+        ++line;
+        column = 1;
+      } else {
+        ++column;
+      }
+    }
+    return Status::InvalidArgument(path + ":" + std::to_string(line) + ":" +
+                                   std::to_string(column) +
+                                   ": not valid JSON (" + what + ")");
+  }
   if (!duplicate.empty())
     return Status::InvalidArgument(path + ": the key \"" + duplicate +
                                    "\" appears twice in one object");

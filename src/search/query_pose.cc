@@ -11,6 +11,7 @@
 #include "kinesphere/take.h"
 #include "search/pose_json.h"
 #include "util/file_io.h"
+#include "util/nearest_name.h"
 
 namespace kinesphere::internal {
 namespace {
@@ -173,10 +174,40 @@ Result<QueryPose> FromJson(const std::string& path, int version) {
   KINESPHERE_RETURN_IF_ERROR(ReadFileBytes(path, &text));
   Result<Motion> m = ParsePoseJson(text, path);
   if (!m.ok()) return m.status();
-  Result<SkeletonMap> map = MapSkeleton(m->point_names);
+  if (version < 2) {  // version 1 knows whole bodies only
+    Result<SkeletonMap> map = MapSkeleton(m->point_names);
+    if (!map.ok()) return map.status().WithContext(path);
+    QueryPose q;
+    Result<std::vector<float>> d = DescribeFrame(*m, *map, 0, version, &q.form);
+    if (!d.ok()) return d.status().WithContext(path);
+    q.descriptor = std::move(d).value();
+    q.what = "the pose in " + path;
+    return q;
+  }
+  std::vector<std::string> unused;
+  Result<SkeletonMap> map = MapPartialSkeleton(m->point_names, &unused);
   if (!map.ok()) return map.status().WithContext(path);
+  if (!unused.empty()) {
+    // A partial pose with a name that forms nothing: a slip, most likely.
+    std::vector<std::string> accepted = AcceptedJointNames();
+    for (int j = 0; j < kCanonicalJointCount; ++j)
+      accepted.emplace_back(CanonicalJointName(static_cast<CanonicalJoint>(j)));
+    const std::string near = NearestName(unused.front(), accepted);
+    std::string list;
+    for (std::size_t i = 0; i < AcceptedJointNames().size(); ++i)
+      list += (i ? ", " : "") + AcceptedJointNames()[i];
+    return Status::InvalidArgument(
+        path + ": '" + unused.front() + "' is not a joint name" +
+        (near.empty() ? "" : "; did you mean '" + near + "'?") +
+        " (accepted: the joint names of a BVH skeleton or the marker labels "
+        "kinesphere knows, e.g. " +
+        list + ")");
+  }
   QueryPose q;
-  Result<std::vector<float>> d = DescribeFrame(*m, *map, 0, version, &q.form);
+  q.form = FormFor(version, false);
+  Result<std::vector<float>> d =
+      PoseDescriptor(m->frame(0), m->point_count(), m->present_row(0), *map,
+                     m->unit, m->up, kBoneCount - 1);
   if (!d.ok()) return d.status().WithContext(path);
   q.descriptor = std::move(d).value();
   q.what = "the pose in " + path;
