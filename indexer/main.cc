@@ -60,7 +60,7 @@ class ProgressBar {
 // What the command line asks, besides the IngestOptions it fills.
 struct Args {
   kinesphere::IngestOptions ingest;
-  std::string unit, up, hull = "prism";
+  std::string unit, up, hull = "prism", markers;
   bool verbose = false;
   std::vector<std::string> remove;
   CLI::Option* remove_opt = nullptr;  // given: a removal, not a run
@@ -149,6 +149,14 @@ void AddOptions(CLI::App& app, Args* a) {
                  "3-D convex hull")
       ->check(CLI::IsMember({"prism", "3d"}))
       ->capture_default_str();
+  app.add_option("--markers", a->markers,
+                 "a marker map (CSV: label,joint[,weight]; joint a canonical "
+                 "joint: pelvis, chest, neck, head, l_shoulder, l_elbow, "
+                 "l_wrist, r_shoulder, r_elbow, r_wrist, l_hip, l_knee, "
+                 "l_ankle, l_toe, r_hip, r_knee, r_ankle, r_toe) for the "
+                 "marker takes (C3D, TRC) instead of the built-in marker "
+                 "rules; editing it re-indexes the takes")
+      ->check(kinesphere::cli::ExistingFile());
   app.add_flag("--raw", a->ingest.take.raw,
                "keep every raw volume extremum as a key-frame (the paper "
                "exactly)");
@@ -284,6 +292,14 @@ int main(int argc, char** argv) {
   if (!a.unit.empty()) o.read.unit = kinesphere::ParseUnit(a.unit);
   if (!a.up.empty()) o.read.up = kinesphere::ParseUpAxis(a.up);
   o.take.hull = *kinesphere::ParseHullKind(a.hull);
+  if (!a.markers.empty()) {
+    if (kinesphere::Status st = kinesphere::LoadMarkerMap(a.markers, &o.take);
+        !st.ok()) {
+      std::fprintf(stderr, "kinesphere-index: --markers: %s\n",
+                   st.message().c_str());
+      return 2;
+    }
+  }
   std::optional<ProgressBar> bar;
   if (isatty(STDERR_FILENO)) {
     bar.emplace(stderr);

@@ -403,6 +403,9 @@ Command AddInfoCommand(CLI::App& app, SharedOptions& shared) {
   cmd->add_option("--asf", info->read.asf_path,
                   "ASF skeleton of an .amc FILE (default: the one beside "
                   "it)");
+  cmd->add_option("--markers", info->markers,
+                  "a marker map for a marker FILE, as kinesphere-index "
+                  "--markers (CSV: label,joint[,weight])");
   AddFormat(cmd, shared);
   return {cmd, [info, unit_up](const Context& c) {
             info->db_path = c.db;

@@ -24,6 +24,9 @@
 #include <string>
 #include <vector>
 
+#include "kinesphere/catalog.h"
+#include "kinesphere/read.h"
+#include "kinesphere/take.h"
 #include "raw_db.h"
 #include "synth/synth.h"
 #include "test_support.h"
@@ -1559,6 +1562,59 @@ TEST(Ingest, RegressionARunStoppedByAFullDiskStillReports) {
   auto c = OpenDb(db);
   ASSERT_TRUE(c);
   EXPECT_GE(c->List()->size(), 1u);
+}
+
+}  // namespace
+}  // namespace kinesphere
+
+namespace kinesphere {
+namespace {
+
+// --markers: a take of ChannelNNN markers gets descriptors by the map; the
+// map is stored with its settings, so an unchanged run leaves it and an
+// edited map re-indexes it (issue 22).
+TEST(Ingest, AMarkerMapIsASettingThatReindexesWhenEdited) {
+  testing::TempDir dir;
+  synth::SynthOptions so;
+  so.dance = true;
+  so.frames = 300;
+  testing::WriteFile(dir.file("d.bvh"), synth::SynthesizeBvh(so));
+  Result<Motion> bvh = ReadMotion(dir.file("d.bvh"));
+  ASSERT_TRUE(bvh.ok());
+  Motion m = testing::MarkerTakeOf(*bvh);
+  std::string csv;
+  for (std::size_t p = 0; p < m.point_count(); ++p) {
+    const std::string channel = "Channel" + std::to_string(100 + p);
+    csv += channel + "," +
+           std::string(CanonicalJointName(static_cast<CanonicalJoint>(p))) +
+           "\n";
+    m.point_names[p] = channel;
+  }
+  fs::create_directory(dir.path() / "takes");
+  testing::WriteFile(dir.file("takes/channels.trc"), testing::TrcText(m));
+  testing::WriteFile(dir.file("map.csv"), csv);
+  IngestOptions o = Options(dir.file("k.db"), {dir.file("takes")});
+  ASSERT_TRUE(LoadMarkerMap(dir.file("map.csv"), &o.take).ok());
+  IngestReport r = MustIngest(o);
+  EXPECT_EQ(r.indexed, 1);
+  auto cat = Catalog::Open(dir.file("k.db"), false);
+  ASSERT_TRUE(cat.ok());
+  auto list = (*cat)->List();
+  ASSERT_EQ(list->size(), 1u);
+  EXPECT_FALSE(list->front().descriptor_note)
+      << list->front().descriptor_note.value_or("");
+  EXPECT_EQ(list->front().markers, o.take.markers_setting);
+  cat->reset();
+  r = MustIngest(o);
+  EXPECT_EQ(r.unchanged, 1);
+  testing::WriteFile(dir.file("map.csv"), csv + "# edited\n");
+  ASSERT_TRUE(LoadMarkerMap(dir.file("map.csv"), &o.take).ok());
+  r = MustIngest(o);
+  EXPECT_EQ(r.indexed, 1) << SummaryLine(r);
+  // Without the map: the built-in rules again, another setting.
+  IngestOptions plain = Options(dir.file("k.db"), {dir.file("takes")});
+  r = MustIngest(plain);
+  EXPECT_EQ(r.indexed, 1);
 }
 
 }  // namespace

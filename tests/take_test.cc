@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -136,6 +137,51 @@ TEST(Take, AMarkerMissingForTheWholeTakeKeepsEveryDescriptor) {
       EXPECT_EQ(k.bone_mask, kAllBones & ~(1u << 5));
     }
   }
+}
+
+// A labelled marker take relabelled to ChannelNNN, with a map saying which
+// channel is which, gives the original's descriptors (issue 22); the map's
+// slips are warnings naming its lines.
+TEST(Take, ChannelsAndAMarkerMapGiveTheLabelledDescriptors) {
+  testing::TempDir dir;
+  const Motion m = DanceMarkers(dir, 5);
+  const IndexedTake labelled = BuildTake(m, TakeOptions());
+  Motion channels = m;
+  std::string csv = "label,joint,weight\n";
+  for (std::size_t p = 0; p < m.point_count(); ++p) {
+    char name[16];
+    std::snprintf(name, sizeof name, "Channel%03zu", p + 1);
+    channels.point_names[p] = name;
+    Result<SkeletonMap> own = MapSkeleton(m.point_names);
+    ASSERT_TRUE(own.ok());
+    for (int j = 0; j < kCanonicalJointCount; ++j)
+      if (own->points[j] == std::vector<int>{static_cast<int>(p)})
+        csv += std::string(name) + "," +
+               std::string(CanonicalJointName(static_cast<CanonicalJoint>(j))) +
+               (p % 2 ? ",2\n" : "\n");  // one label a joint: any weight
+  }
+  csv += "Channel999,l_knee\nChannel001,elbow\n";
+  EXPECT_FALSE(MapSkeleton(channels.point_names).ok());
+  testing::WriteFile(dir.file("map.csv"), csv);
+  TakeOptions o;
+  ASSERT_TRUE(LoadMarkerMap(dir.file("map.csv"), &o).ok());
+  const IndexedTake mapped = BuildTake(channels, o);
+  ASSERT_EQ(mapped.keyframes.size(), labelled.keyframes.size());
+  for (std::size_t i = 0; i < mapped.keyframes.size(); ++i) {
+    ASSERT_FALSE(mapped.keyframes[i].descriptor.empty());
+    EXPECT_LT(DescriptorDistance(mapped.keyframes[i].descriptor,
+                                 labelled.keyframes[i].descriptor),
+              1e-6);
+  }
+  EXPECT_EQ(mapped.performance.markers.rfind(dir.file("map.csv") + "#", 0), 0u);
+  std::string warnings;
+  for (const std::string& w : mapped.performance.warnings) warnings += w + "\n";
+  EXPECT_NE(warnings.find("map.csv:20: no marker 'Channel999' in the file"),
+            std::string::npos)
+      << warnings;
+  EXPECT_NE(warnings.find("map.csv:21: 'elbow' is not a canonical joint name"),
+            std::string::npos)
+      << warnings;
 }
 
 // c3dio/sample_03/gait-raw.c3d said only "no key-frame has every canonical

@@ -43,6 +43,9 @@ struct PerformanceRecord {
   double fps = 0;
   int points = 0;
   std::string unit, unit_source, up, up_source, hull, selection;
+  // The marker map it was indexed with: "" for the built-in rules, else
+  // "PATH#HASH" (the map's path and the XXH3-64 of its bytes).
+  std::string markers;
   int frames_with_gaps = 0;
   std::vector<std::string> warnings;
   std::optional<std::string> descriptor_note;
@@ -144,6 +147,7 @@ struct FileState {
   std::string content_hash;
   // The settings it was indexed with, to tell when options changed.
   std::string unit, unit_source, up, up_source, hull, selection;
+  std::string markers;  // PerformanceRecord::markers
   int descriptor_version = 0;
   bool unreadable = false;  // PerformanceRecord::unreadable(): read it again
 };

@@ -229,6 +229,50 @@ Result<SkeletonMap> MapPartialSkeleton(const std::vector<std::string>& names,
 const std::vector<std::string>& AcceptedJointNames();
 
 // ---------------------------------------------------------------------------
+// Marker maps: for marker sets the built-in rules do not know (unlabelled
+// "ChannelNNN", a lab's own labels). A small CSV, one line per marker:
+//
+//   label,joint[,weight]
+//
+// `joint` a canonical joint name (CanonicalJointName: pelvis, chest, neck,
+// head, l_shoulder, l_elbow, l_wrist, r_shoulder, r_elbow, r_wrist, l_hip,
+// l_knee, l_ankle, l_toe, r_hip, r_knee, r_ankle, r_toe); the joint is the
+// weighted mean sum(w x) / sum(w) of its labels (weight 1 when omitted;
+// negative weights allowed for extrapolated points, as MoCap Toolbox's
+// m2jpar); labels compared as the built-in rules compare them (upper case,
+// without a "Subject:" prefix). A first line "label,joint[,weight]" is a
+// header; blank lines and lines starting with '#' are skipped. Weights are
+// kept as integer multiplicities (SkeletonMap::points) of their sum: any
+// with at most 3 decimals (a denominator up to 2520 after normalising).
+struct MarkerMapEntry {
+  std::string label;
+  CanonicalJoint joint = CanonicalJoint::kPelvis;
+  double weight = 1;
+  int line = 0;  // 1-based
+};
+struct MarkerMap {
+  std::string path;  // as given
+  std::vector<MarkerMapEntry> entries;
+  // Lines skipped with a reason ("MAP:7: 'elbow' is not a canonical joint
+  // name; did you mean 'l_elbow'?"): warnings, not errors.
+  std::vector<std::string> warnings;
+};
+// Parses a map; errors (InvalidArgument, "path:line: ...") for a line
+// without two fields or a weight that is not a number; unknown joint names
+// are warnings.
+Result<MarkerMap> ParseMarkerMap(const std::string& text,
+                                 const std::string& path);
+// The canonical body of `point_names` by `map` (Source::kMarkers). Joints
+// the map does not give are derived as MapSkeleton derives them (neck from
+// the shoulders, chest, an estimated head) when it can; labels of the map
+// absent from the names are warnings naming the map's line (appended to
+// `warnings`). The result may be partial as MapSkeleton's; an error when
+// the map gives no usable body.
+Result<SkeletonMap> ApplyMarkerMap(const MarkerMap& map,
+                                   const std::vector<std::string>& point_names,
+                                   std::vector<std::string>* warnings);
+
+// ---------------------------------------------------------------------------
 // The pose descriptor, version 3 (kDescriptorVersion).
 //
 // Chosen by measurement (bench/retrieval_bench.cc on the Bandai takes of

@@ -192,6 +192,9 @@ struct InfoOptions {
   std::string target;
   std::string db_path = "kinesphere.db";
   ReadOptions read;  // --unit, --up, --asf of a file
+  // A marker map for a marker FILE (descriptor.h MarkerMap), as
+  // kinesphere-index --markers.
+  std::string markers;
   OutputFormat format = OutputFormat::kTable;
 };
 // Writes what is known of the take to `out`: format, frames, fps,

@@ -10,10 +10,12 @@
 #define KINESPHERE_TAKE_H_
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "kinesphere/catalog.h"
+#include "kinesphere/descriptor.h"
 #include "kinesphere/motion.h"
 #include "kinesphere/read.h"
 #include "kinesphere/selection.h"
@@ -46,7 +48,16 @@ struct TakeOptions {
   // characteristic ones.
   bool raw = false;
   SelectionOptions selection;  // the selection's parameters (not `raw`)
+  // A marker map (--markers MAP) used instead of the built-in rules for
+  // marker takes (C3D, TRC), and its setting as stored
+  // (PerformanceRecord::markers: "PATH#HASH"). Null: the built-in rules.
+  std::shared_ptr<const MarkerMap> markers;
+  std::string markers_setting;
 };
+
+// Reads the marker map at `path` into `options` (markers and their
+// setting). Errors: reading it, or ParseMarkerMap's.
+Status LoadMarkerMap(const std::string& path, TakeOptions* options);
 
 // "raw" or "default": how key-frames are selected, as stored in the catalog.
 std::string SelectionName(const TakeOptions& options);

@@ -54,6 +54,7 @@ Status StatFile(const std::string& path, const ReadOptions& read,
 bool SettingsMatch(const FileState& s, const IngestOptions& o) {
   if (s.hull != HullKindName(o.take.hull)) return false;
   if (s.selection != SelectionName(o.take)) return false;
+  if (s.markers != o.take.markers_setting) return false;
   if (s.descriptor_version != kDescriptorVersion) return false;
   if (o.read.unit
           ? (s.unit_source != "user" || s.unit != UnitName(*o.read.unit))

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "kinesphere/descriptor.h"
+#include "pose/skeleton_map_internal.h"
 #include "util/text_util.h"
 
 namespace kinesphere {
@@ -478,6 +479,9 @@ std::vector<std::string> MarkerKeys(const std::string& name) {
   return keys;
 }
 
+std::vector<std::string> FinishMarkerJoints(
+    std::array<Weights, kCanonicalJointCount>* all, SkeletonMap* map);
+
 // Returns the missing joints (empty on success); *matched_any tells whether
 // any joint was found (i.e. the data looks like one of the marker sets).
 std::vector<std::string> MapAsMarkers(const std::vector<std::string>& names,
@@ -536,6 +540,14 @@ std::vector<std::string> MapAsMarkers(const std::vector<std::string>& names,
       }
     }
   }
+  return FinishMarkerJoints(&joints, map);
+}
+
+// Derives the joints a marker set lacks (neck, chest, an estimated head)
+// and writes the joints into `map`; returns the missing joints' names.
+std::vector<std::string> FinishMarkerJoints(
+    std::array<Weights, kCanonicalJointCount>* all, SkeletonMap* map) {
+  std::array<Weights, kCanonicalJointCount>& joints = *all;
   auto has = [&](J j) { return !joints[static_cast<int>(j)].empty(); };
   auto get = [&](J j) -> const Weights& { return joints[static_cast<int>(j)]; };
   // Derived joints: neck = the shoulders' midpoint; chest = the midpoint of
@@ -834,3 +846,18 @@ Result<SkeletonMap> MapPartialSkeleton(const std::vector<std::string>& names,
 }
 
 }  // namespace kinesphere
+
+namespace kinesphere::internal {
+
+std::vector<std::string> MarkerLabelKeys(const std::string& label) {
+  return MarkerKeys(label);
+}
+
+std::vector<std::string> FinishMarkerMap(
+    std::array<JointWeights, kCanonicalJointCount>* joints, SkeletonMap* map) {
+  return FinishMarkerJoints(joints, map);
+}
+
+bool UsablePartialMap(const SkeletonMap& map) { return PartialMapUsable(map); }
+
+}  // namespace kinesphere::internal

@@ -9,9 +9,9 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
-#include "kinesphere/take.h"
 #include "kinesphere/query.h"
 #include "kinesphere/read.h"
+#include "kinesphere/take.h"
 #include "kinesphere/units.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
@@ -148,9 +148,24 @@ Result<Info> FromFile(const InfoOptions& o) {
   info.up = {std::string(UpAxisName(m->up)),
              std::string(ProvenanceName(m->up_source)), ""};
   info.up.why = WhyUp(info.up.source);
-  MapPoints(&info);
   // What kinesphere-index would store, with its default options.
-  const IndexedTake take = BuildTake(*m, TakeOptions());
+  TakeOptions take_options;
+  if (!o.markers.empty()) {
+    KINESPHERE_RETURN_IF_ERROR(LoadMarkerMap(o.markers, &take_options));
+    Result<SkeletonMap> map =
+        ApplyMarkerMap(*take_options.markers, info.names, nullptr);
+    if (map.ok())
+      info.map = std::move(map).value();
+    else
+      info.mapping_error = map.status().message();
+  } else {
+    MapPoints(&info);
+  }
+  const IndexedTake take = BuildTake(*m, take_options);
+  for (const std::string& w : take.performance.warnings)
+    if (std::find(info.warnings.begin(), info.warnings.end(), w) ==
+        info.warnings.end())
+      info.warnings.push_back(w);
   for (const KeyframeRecord& k : take.keyframes) {
     ++info.raw_extrema;
     if (!k.selected) continue;

@@ -43,11 +43,12 @@ constexpr const char* kPerformanceColumns = KINESPHERE_PERFORMANCE_ROW
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id), "
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id AND "
     "k.selected), p.descriptor_version, p.unreadable_since, "
-    "p.unreadable_reason";
+    "p.unreadable_reason, p.markers";
 // The same without the two counts (each visits every key-frame entry of
 // the performance in the index), which read 0.
 constexpr const char* kPerformanceRowColumns = KINESPHERE_PERFORMANCE_ROW
-    "0, 0, p.descriptor_version, p.unreadable_since, p.unreadable_reason";
+    "0, 0, p.descriptor_version, p.unreadable_since, p.unreadable_reason, "
+    "p.markers";
 #undef KINESPHERE_PERFORMANCE_ROW
 
 PerformanceRecord ReadPerformance(const Stmt& s) {
@@ -83,6 +84,7 @@ PerformanceRecord ReadPerformance(const Stmt& s) {
     p.unreadable_since = s.Text(21);
     p.unreadable_reason = s.Text(22);
   }
+  p.markers = s.Text(23);
   return p;
 }
 
@@ -167,14 +169,15 @@ Result<std::vector<FileState>> Catalog::FileStates() {
   Stmt s(db_, stmts_.get(),
          "SELECT id, path, size, mtime_ns, content_hash, unit, unit_source, "
          "up, up_source, hull, selection, descriptor_version, "
-         "unreadable_since IS NOT NULL FROM performances");
+         "unreadable_since IS NOT NULL, markers FROM performances");
   if (!s.ok()) return Error("reading file states");
   std::vector<FileState> out;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW)
     out.push_back({s.Int(0), s.Text(1), s.Int(2), s.Int(3), s.Text(4),
                    s.Text(5), s.Text(6), s.Text(7), s.Text(8), s.Text(9),
-                   s.Text(10), static_cast<int>(s.Int(11)), s.Int(12) != 0});
+                   s.Text(10), s.Text(13), static_cast<int>(s.Int(11)),
+                   s.Int(12) != 0});
   if (rc != SQLITE_DONE) return Error("reading file states");
   return out;
 }

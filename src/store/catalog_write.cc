@@ -115,8 +115,8 @@ class TakeRows {
               "INSERT INTO performances (path, size, mtime_ns, content_hash, "
               "format, frames, fps, points, unit, unit_source, up, up_source, "
               "hull, selection, frames_with_gaps, warnings, descriptor_note, "
-              "id, descriptor_version) VALUES "
-              "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
+              "id, descriptor_version, markers) VALUES "
+              "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
         skel_(db,
               "INSERT INTO skeleton_points (performance_id, idx, name, "
               "parent) VALUES (?,?,?,?)"),
@@ -211,7 +211,7 @@ class TakeRows {
 
   Status InsertPerformance(std::int64_t id, const EncodedTake& e) {
     const PerformanceRecord& p = e.take.performance;
-    perf_.Bind(18, id).Bind(19, p.descriptor_version);
+    perf_.Bind(18, id).Bind(19, p.descriptor_version).Bind(20, p.markers);
     perf_.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
     perf_.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
     perf_.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);

@@ -93,6 +93,17 @@ Status FillKeyframePoints(const PerformanceRecord& p,
   return Status::Ok();
 }
 
+Status LoadMarkerMap(const std::string& path, TakeOptions* options) {
+  std::string bytes;
+  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &bytes));
+  Result<MarkerMap> map = ParseMarkerMap(bytes, path);
+  if (!map.ok()) return map.status();
+  options->markers = std::make_shared<const MarkerMap>(std::move(map).value());
+  options->markers_setting =
+      path + "#" + internal::ContentHash(bytes, std::vector<CompanionFile>());
+  return Status::Ok();
+}
+
 std::string SelectionName(const TakeOptions& options) {
   return options.raw ? "raw" : "default";
 }
@@ -115,7 +126,18 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   // Pose descriptors need the skeleton mapped onto the canonical body;
   // without it the take still has its key-frames.
   std::optional<SkeletonMap> map;
-  if (Result<SkeletonMap> r = MapSkeleton(m.point_names); !r.ok())
+  // The map applies to marker takes; every take of the run records it, so
+  // that editing it re-indexes the run's takes.
+  p.markers = options.markers_setting;
+  const bool by_map = options.markers && m.parents.empty();
+  if (by_map) {
+    for (const std::string& w : options.markers->warnings)
+      p.warnings.push_back(w);
+  }
+  if (Result<SkeletonMap> r =
+          by_map ? ApplyMarkerMap(*options.markers, m.point_names, &p.warnings)
+                 : MapSkeleton(m.point_names);
+      !r.ok())
     p.descriptor_note = r.status().message();
   else
     map = std::move(r).value();
