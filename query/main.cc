@@ -406,6 +406,10 @@ Command AddInfoCommand(CLI::App& app, SharedOptions& shared) {
   cmd->add_option("--markers", info->markers,
                   "a marker map for a marker FILE, as kinesphere-index "
                   "--markers (CSV: label,joint[,weight])");
+  cmd->add_option("--write-markers", info->write_markers,
+                  "write a template marker map of FILE here: every label "
+                  "with the canonical joint the marker rules chose, or "
+                  "blank for a person to fill in");
   AddFormat(cmd, shared);
   return {cmd, [info, unit_up](const Context& c) {
             info->db_path = c.db;

@@ -16,8 +16,8 @@
 #include "kinesphere/ingest.h"
 #include "kinesphere/read.h"
 #include "synth/synth.h"
-#include "test_support.h"
 #include "take/content_hash.h"
+#include "test_support.h"
 
 namespace kinesphere {
 namespace {
@@ -247,6 +247,55 @@ TEST(Query, RegressionIdenticalCopiesAreNamedByGroupAndCounted) {
   EXPECT_NE(st.message().find("--copies-of: no performance matches"),
             std::string::npos)
       << st.message();
+}
+
+}  // namespace
+}  // namespace kinesphere
+
+namespace kinesphere {
+namespace {
+
+// info FILE --write-markers writes every label with the joint the rules
+// chose; read back with --markers it gives the same body (issue 22).
+TEST(Query, InfoWritesATemplateMarkerMapThatMapsTheSame) {
+  testing::TempDir dir;
+  synth::SynthOptions so;
+  so.dance = true;
+  so.frames = 240;
+  testing::WriteFile(dir.file("d.bvh"), synth::SynthesizeBvh(so));
+  Result<Motion> bvh = ReadMotion(dir.file("d.bvh"));
+  ASSERT_TRUE(bvh.ok());
+  Motion m = testing::MarkerTakeOf(*bvh);
+  m.point_names.push_back("EXTRA");  // a label no rule uses
+  const std::vector<double> pos = m.positions;
+  m.positions.clear();
+  for (int f = 0; f < m.frame_count; ++f) {
+    m.positions.insert(m.positions.end(), pos.begin() + f * 54,
+                       pos.begin() + (f + 1) * 54);
+    m.positions.insert(m.positions.end(), {0.0, 0.0, 0.0});
+  }
+  testing::WriteFile(dir.file("m.trc"), testing::TrcText(m));
+  InfoOptions o;
+  o.target = dir.file("m.trc");
+  o.write_markers = dir.file("map.csv");
+  std::ostringstream plain;
+  ASSERT_TRUE(RunInfo(o, plain).ok());
+  const std::string map = testing::ReadFile(dir.file("map.csv"));
+  EXPECT_EQ(map.rfind("label,joint,weight\nPELV,pelvis\n", 0), 0u) << map;
+  EXPECT_NE(map.find("\nEXTRA,\n"), std::string::npos) << map;
+  o.write_markers.clear();
+  o.markers = dir.file("map.csv");
+  o.format = OutputFormat::kJson;
+  std::ostringstream mapped;
+  ASSERT_TRUE(RunInfo(o, mapped).ok());
+  o.markers.clear();
+  std::ostringstream rules;
+  ASSERT_TRUE(RunInfo(o, rules).ok());
+  const auto a = nlohmann::json::parse(mapped.str());
+  const auto b = nlohmann::json::parse(rules.str());
+  EXPECT_EQ(a["mapping"]["joints"], b["mapping"]["joints"]);
+  EXPECT_EQ(a["descriptor_count"], b["descriptor_count"]);
+  EXPECT_GT(a["descriptor_count"].get<int>(), 0) << mapped.str();
 }
 
 }  // namespace

@@ -195,6 +195,9 @@ struct InfoOptions {
   // A marker map for a marker FILE (descriptor.h MarkerMap), as
   // kinesphere-index --markers.
   std::string markers;
+  // Writes a template marker map of the file here: every label with the
+  // joint (and weight) the built-in rules (or `markers`) chose, or blank.
+  std::string write_markers;
   OutputFormat format = OutputFormat::kTable;
 };
 // Writes what is known of the take to `out`: format, frames, fps,

@@ -413,6 +413,37 @@ bool LooksLikeAPath(const std::string& target) {
 
 }  // namespace
 
+// A marker map of the take's labels: a line per label and joint it forms
+// (with its weight when not 1), a blank joint for a label in none.
+std::string TemplateMap(const Info& info) {
+  std::string out = "label,joint,weight\n";
+  std::vector<bool> used(info.names.size(), false);
+  if (info.map) {
+    for (int j = 0; j < kCanonicalJointCount; ++j) {
+      std::vector<std::pair<int, int>> counts;  // (point, multiplicity)
+      for (int e : info.map->points[j]) {
+        const int p = e >= 0 ? e : -1 - e;
+        auto it = std::find_if(counts.begin(), counts.end(),
+                               [&](const auto& c) { return c.first == p; });
+        if (it == counts.end())
+          counts.emplace_back(p, e >= 0 ? 1 : -1);
+        else
+          it->second += e >= 0 ? 1 : -1;
+      }
+      for (const auto& [p, k] : counts) {
+        if (k == 0 || p >= static_cast<int>(info.names.size())) continue;
+        used[p] = true;
+        out += internal::CsvField(info.names[p]) + "," +
+               std::string(CanonicalJointName(static_cast<CanonicalJoint>(j))) +
+               (k != 1 ? "," + std::to_string(k) : "") + "\n";
+      }
+    }
+  }
+  for (std::size_t p = 0; p < info.names.size(); ++p)
+    if (!used[p]) out += internal::CsvField(info.names[p]) + ",\n";
+  return out;
+}
+
 Status RunInfo(const InfoOptions& o, std::ostream& out) {
   // A file is read without the catalog; anything else names a performance.
   std::error_code ec;
@@ -437,6 +468,13 @@ Status RunInfo(const InfoOptions& o, std::ostream& out) {
                                       : std::string()));
   }
   if (!info.ok()) return info.status();
+  if (!o.write_markers.empty()) {
+    if (!is_file)
+      return Status::InvalidArgument(
+          "--write-markers needs a motion FILE (not a performance)");
+    KINESPHERE_RETURN_IF_ERROR(internal::WriteFileBytes(
+        o.write_markers, TemplateMap(*info), "the marker map"));
+  }
   switch (o.format) {
     case OutputFormat::kJson:
       WriteJson(*info, out);
