@@ -7,13 +7,33 @@
 
 namespace kinesphere::internal {
 
+namespace {
+
+// to = from - mean over the bones `from` has; a missing bone (descriptor.h:
+// its three values 0 in every sample) stays 0, so that the centred row keeps
+// its bone mask. `to` may be `from`.
+void CentrePresent(const float* mean, const float* from, float* to) {
+  for (std::size_t a = 0; a < static_cast<std::size_t>(kDescriptorDim);
+       a += 3) {
+    const bool missing = from[a] == 0 && from[a + 1] == 0 && from[a + 2] == 0;
+    for (std::size_t k = a; k < a + 3; ++k)
+      to[k] = missing ? 0.f : from[k] - mean[k];
+    // A present bone equal to the mean (a take of one pose held) is not
+    // taken for a missing one: a value far below any distance stands in.
+    if (!missing && to[a] == 0 && to[a + 1] == 0 && to[a + 2] == 0)
+      to[a] = 1e-30f;
+  }
+}
+
+}  // namespace
+
 Status Centre(const std::vector<float>& mean, std::vector<float>* d) {
   if (mean.size() != static_cast<std::size_t>(kDescriptorDim) ||
       d->size() != mean.size())
     return Status::InvalidArgument(
         "cannot centre a descriptor of " + std::to_string(d->size()) +
         " values with a take mean of " + std::to_string(mean.size()));
-  for (std::size_t a = 0; a < mean.size(); ++a) (*d)[a] -= mean[a];
+  CentrePresent(mean.data(), d->data(), d->data());
   return Status::Ok();
 }
 
@@ -46,7 +66,7 @@ Status CentreRows(Catalog& cat, Catalog::DescriptorSet* set) {
     if (m == means->end()) continue;
     const float* from = set->values.data() + r * d;
     float* to = set->values.data() + kept * d;
-    for (std::size_t a = 0; a < d; ++a) to[a] = from[a] - m->second[a];
+    CentrePresent(m->second.data(), from, to);
     set->keyframe_ids[kept] = set->keyframe_ids[r];
     set->performance_ids[kept] = set->performance_ids[r];
     ++kept;

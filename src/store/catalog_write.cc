@@ -122,8 +122,8 @@ class TakeRows {
               "INSERT INTO performances (path, size, mtime_ns, content_hash, "
               "format, frames, fps, points, unit, unit_source, up, up_source, "
               "hull, selection, frames_with_gaps, warnings, descriptor_note, "
-              "id, descriptor_version, moving_s, covered_s) VALUES "
-              "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
+              "id, descriptor_version, moving_s, covered_s, markers) VALUES "
+              "(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)"),
         skel_(db,
               "INSERT INTO skeleton_points (performance_id, idx, name, "
               "parent) VALUES (?,?,?,?)"),
@@ -134,7 +134,7 @@ class TakeRows {
         kfs_(db,
              "INSERT INTO keyframes (performance_id, frame, time_s, kind, "
              "volume_l, area_m2, height_m, prominence_l, selected, points, "
-             "descriptor, id) VALUES (?,?,?,?,?,?,?,?,?,?,?,?)") {}
+             "descriptor, id, bone_mask) VALUES (?,?,?,?,?,?,?,?,?,?,?,?,?)") {}
 
   Status Prepared() {
     if (!find_.ok() || !del_.ok() || !del_meta_.ok() || !perf_.ok() ||
@@ -209,6 +209,10 @@ class TakeRows {
       kfs_.Bind(8, k.prominence_l).Bind(9, k.selected ? 1 : 0);
       kfs_.BindBytes(10, e.points[i], false, /*kept=*/true);
       kfs_.BindBytes(11, e.descriptors[i], true, /*kept=*/true);
+      if (k.descriptor.empty() || k.bone_mask == kAllBones)
+        kfs_.BindNull(13);
+      else
+        kfs_.Bind(13, static_cast<std::int64_t>(k.bone_mask));
       if (kfs_.Step() != SQLITE_DONE) return error_("inserting a key-frame");
       kfs_.Reset();
     }
@@ -225,7 +229,7 @@ class TakeRows {
 
   Status InsertPerformance(std::int64_t id, const EncodedTake& e) {
     const PerformanceRecord& p = e.take.performance;
-    perf_.Bind(18, id).Bind(19, p.descriptor_version);
+    perf_.Bind(18, id).Bind(19, p.descriptor_version).Bind(22, p.markers);
     perf_.Bind(1, p.path).Bind(2, p.size).Bind(3, p.mtime_ns);
     perf_.Bind(4, p.content_hash).Bind(5, p.format).Bind(6, p.frames);
     perf_.Bind(7, p.fps).Bind(8, p.points).Bind(9, p.unit);
