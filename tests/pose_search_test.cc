@@ -23,6 +23,7 @@
 #include "kinesphere/query.h"
 #include "kinesphere/read.h"
 #include "raw_db.h"
+#include "search/centring.h"
 #include "store/blob_codec.h"
 #include "synth/synth.h"
 #include "test_support.h"
@@ -657,9 +658,11 @@ TEST(PoseSearch, CentredDistancesAreThoseOfTheCentredDescriptors) {
   const auto row = [&](std::size_t r, bool centred) {
     std::vector<float> v(set->values.begin() + r * d,
                          set->values.begin() + (r + 1) * d);
+    // Centred as the search centres (a missing bone stays 0, a present one
+    // never becomes 0: search/centring.h).
     if (centred)
-      for (std::size_t k = 0; k < d; ++k)
-        v[k] -= means->at(set->performance_ids[r])[k];
+      EXPECT_TRUE(
+          internal::Centre(means->at(set->performance_ids[r]), &v).ok());
     return v;
   };
   for (std::size_t q = 0; q < set->keyframe_ids.size(); q += 7) {

@@ -30,8 +30,12 @@ Motion Dance(double fps, double seconds) {
 void ExpectRowsAreDescriptors(const Motion& m, const PoseTrack& t) {
   const SkeletonMap map = MapSkeleton(m.point_names).value();
   std::vector<int> want;
-  for (int f = 0; f < m.frame_count; f += t.step)
-    if (FrameDescriptor(m, map, f).ok()) want.push_back(f);
+  for (int f = 0; f < m.frame_count; f += t.step) {
+    // Rows are of whole bodies (a partial descriptor has no row).
+    Result<std::vector<float>> d = FrameDescriptor(m, map, f);
+    if (d.ok() && BoneMaskOf(d->data(), d->size()) == kAllBones)
+      want.push_back(f);
+  }
   ASSERT_EQ(t.size(), want.size());
   std::vector<float> row(kDescriptorDim);
   for (std::size_t r = 0; r < t.size(); ++r) {

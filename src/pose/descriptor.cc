@@ -287,13 +287,18 @@ Result<std::vector<float>> FrameDescriptor(const Motion& motion,
 Result<FramePose> FramePoseOf(const Motion& motion, const SkeletonMap& map,
                               int f) {
   KINESPHERE_RETURN_IF_ERROR(CheckFrame(motion, f));
-  Body body;
-  if (Status st = MotionBody(motion, map, f, &body); !st.ok())
-    return st.WithContext("frame " + std::to_string(f));
-  const Heading h = HeadingOf(body);
+  // Whole bodies only: a row's bones are stored as unit directions
+  // (track_codec.h), which a missing bone has not.
+  PartialBody body;
+  Status st = MotionBody(motion, map, f, &body);
+  if (st.ok() && body.bones != kAllBones)
+    st = Status::InvalidArgument("bones missing: " +
+                                 MissingBonesText(body.bones));
+  if (!st.ok()) return st.WithContext("frame " + std::to_string(f));
+  const Heading h = HeadingOf(body.body, &body.have);
   FramePose out;
   out.pose.reserve(kPoseDim);
-  AppendBones(body, h, 1.0, &out.pose);
+  AppendBones(body.body, body.bones, h, 1.0, &out.pose);
   out.heading = std::atan2(h.s, h.c);
   return out;
 }
