@@ -135,6 +135,32 @@ TEST(PoseSearch, TheTakeWithoutAWristMarkerFindsTheOriginalFirst) {
   }
 }
 
+// Regression (issue 22): a take missing a marker throughout had no 10 fps
+// rows, so similar's second stage gave it no movement score and ranked it
+// after every take with one: the original's query found another dance
+// first. Its rows are partial now, compared over their shared bones.
+TEST(PoseSearch, ATakeMissingAMarkerThroughoutIsComparedByMovement) {
+  MarkerArchive a;
+  const std::int64_t cut = a.Id("nowrist.trc"), original = a.Id("dance1.trc");
+  auto cat = Catalog::Open(a.db, false);
+  ASSERT_TRUE(cat.ok());
+  Result<PoseTrack> track = (*cat)->Track(cut);
+  ASSERT_TRUE(track.ok()) << track.status().message();
+  EXPECT_GT(track->size(), 50u);
+  SimilarOptions so;
+  so.db_path = a.db;
+  so.performance = std::to_string(original);
+  Result<SimilarAnswer> r = FindSimilar(so);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  ASSERT_FALSE(r->results.empty());
+  EXPECT_EQ(r->results[0].performance_id, cut);
+  for (const SimilarMatch& m : r->results)
+    EXPECT_TRUE(m.movement_score.has_value()) << m.path;
+  // Centred as its key-frames are: far nearer than any other dance.
+  ASSERT_GT(r->results.size(), 1u);
+  EXPECT_LT(*r->results[0].movement_score, 0.5 * *r->results[1].movement_score);
+}
+
 // The index over the whole rows with the partial rows scanned beside it
 // answers as a brute-force scan of everything, for whole and partial
 // queries (fixed seeds: the takes', FLANN's).

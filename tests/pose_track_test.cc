@@ -2,6 +2,7 @@
 // frame, at any frame rate and across gaps; the mean is the rows' mean.
 #include "kinesphere/pose_track.h"
 
+#include <bitset>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -25,17 +26,13 @@ Motion Dance(double fps, double seconds) {
   return std::move(m).value();
 }
 
-// Every row equals FrameDescriptor of its frame, and the rows are the frames
-// k s that have a descriptor.
+// Every row equals FrameDescriptor of its frame (a partial one too, with
+// its bone mask), and the rows are the frames k s that have a descriptor.
 void ExpectRowsAreDescriptors(const Motion& m, const PoseTrack& t) {
   const SkeletonMap map = MapSkeleton(m.point_names).value();
   std::vector<int> want;
-  for (int f = 0; f < m.frame_count; f += t.step) {
-    // Rows are of whole bodies (a partial descriptor has no row).
-    Result<std::vector<float>> d = FrameDescriptor(m, map, f);
-    if (d.ok() && BoneMaskOf(d->data(), d->size()) == kAllBones)
-      want.push_back(f);
-  }
+  for (int f = 0; f < m.frame_count; f += t.step)
+    if (FrameDescriptor(m, map, f).ok()) want.push_back(f);
   ASSERT_EQ(t.size(), want.size());
   std::vector<float> row(kDescriptorDim);
   for (std::size_t r = 0; r < t.size(); ++r) {
@@ -44,7 +41,20 @@ void ExpectRowsAreDescriptors(const Motion& m, const PoseTrack& t) {
     const std::vector<float> d = FrameDescriptor(m, map, want[r]).value();
     for (int a = 0; a < kDescriptorDim; ++a)
       ASSERT_NEAR(row[a], d[a], 2e-6) << "row " << r << " component " << a;
+    ASSERT_EQ(BoneMaskOf(row.data(), row.size()),
+              BoneMaskOf(d.data(), d.size()))
+        << "row " << r;
   }
+}
+
+// `m` with canonical joint `j`'s point missing in frames [from, to].
+void Drop(Motion* m, const SkeletonMap& map, CanonicalJoint j, int from,
+          int to) {
+  const std::size_t P = m->point_count();
+  if (m->present.empty())
+    m->present.assign(static_cast<std::size_t>(m->frame_count) * P, 1);
+  for (int p : map.points[static_cast<int>(j)])
+    for (int f = from; f <= to; ++f) m->present[f * P + p] = 0;
 }
 
 TEST(PoseTrack, RowStepIsATenthOfASecond) {
@@ -78,18 +88,75 @@ TEST(PoseTrack, ARateWhoseContextIsNotARowFrameKeepsMorePoses) {
 
 TEST(PoseTrack, FramesWithoutADescriptorAreSkippedAndContextWalksBack) {
   Motion m = Dance(30, 3.0);
-  const std::size_t P = m.point_count();
-  m.present.assign(static_cast<std::size_t>(m.frame_count) * P, 1);
-  // The head is missing in frames 20..40: rows at 21 .. 39 have no
-  // descriptor, and the context of rows near them walks back.
+  // The head, both wrists and both toes (5 bones, more than
+  // kMaxMissingBones) are missing in frames 20..40: rows at 21 .. 39 have
+  // no descriptor, and the context of rows near them walks back.
   const SkeletonMap map = MapSkeleton(m.point_names).value();
-  const int head = map.points[static_cast<int>(CanonicalJoint::kHead)][0];
-  for (int f = 20; f <= 40; ++f) m.present[f * P + head] = 0;
+  using J = CanonicalJoint;
+  for (J j :
+       {J::kHead, J::kLeftWrist, J::kRightWrist, J::kLeftToe, J::kRightToe})
+    Drop(&m, map, j, 20, 40);
   const PoseTrack t = MakePoseTrack(m, map);
   ExpectRowsAreDescriptors(m, t);
   for (std::size_t r = 0; r < t.size(); ++r) {
     EXPECT_FALSE(t.RowFrame(r) >= 20 && t.RowFrame(r) <= 40);
   }
+}
+
+// Regression (issue 22): rows were of whole bodies only, so a take with a
+// marker missing throughout had no rows, and similar's re-rank by movement
+// put it after every take with rows, its original too.
+TEST(PoseTrack, FramesMissingABoneArePartialRows) {
+  Motion m = Dance(30, 3.0);
+  const SkeletonMap map = MapSkeleton(m.point_names).value();
+  // The left wrist throughout, the right one in frames 20..40: every row
+  // partial, those at 21..39 two bones short, and their neighbours' context
+  // walks back past the frames without the right wrist.
+  Drop(&m, map, CanonicalJoint::kLeftWrist, 0, m.frame_count - 1);
+  Drop(&m, map, CanonicalJoint::kRightWrist, 20, 40);
+  const PoseTrack t = MakePoseTrack(m, map);
+  ASSERT_EQ(t.size(), static_cast<std::size_t>((m.frame_count + 2) / 3));
+  ExpectRowsAreDescriptors(m, t);
+  std::vector<float> row(kDescriptorDim);
+  for (std::size_t r = 0; r < t.size(); ++r) {
+    TrackRow(t, r, row.data());
+    const int f = t.RowFrame(r);
+    EXPECT_EQ(kBoneCount -
+                  std::bitset<32>(BoneMaskOf(row.data(), row.size())).count(),
+              f >= 20 && f <= 40 ? 2u : 1u)
+        << f;
+  }
+}
+
+// A missing bone does not pull the mean toward 0: each bone's mean is over
+// the rows that have it.
+TEST(PoseTrack, TheMeanOfABoneIsOverTheRowsThatHaveIt) {
+  Motion m = Dance(30, 3.0);
+  const SkeletonMap map = MapSkeleton(m.point_names).value();
+  const PoseTrack whole = MakePoseTrack(m, map);
+  Drop(&m, map, CanonicalJoint::kRightWrist, 20, 40);
+  const PoseTrack t = MakePoseTrack(m, map);
+  const std::vector<float> rows = TrackRows(t);
+  ASSERT_EQ(t.mean.size(), static_cast<std::size_t>(kDescriptorDim));
+  int checked = 0;
+  for (int a = 0; a < kDescriptorDim; ++a) {
+    double s = 0;
+    int n = 0;
+    for (std::size_t r = 0; r < t.size(); ++r) {
+      const float* x = rows.data() + r * kDescriptorDim;
+      if ((BoneMaskOf(x, kDescriptorDim) >> (a % kPoseDim / 3) & 1u) == 0)
+        continue;
+      s += x[a];
+      ++n;
+    }
+    ASSERT_GT(n, 0);
+    EXPECT_NEAR(t.mean[a], s / n, 1e-6) << a;
+    checked += n < static_cast<int>(t.size());
+  }
+  EXPECT_EQ(checked, 9);  // one bone, three samples, three values
+  // A bone present throughout has the whole take's mean in the rows'
+  // centres (their context poses walk back near the gap).
+  EXPECT_NEAR(t.mean[kPoseDim], whole.mean[kPoseDim], 1e-6);
 }
 
 TEST(PoseTrack, TheMeanIsTheMeanOfTheRows) {

@@ -9,6 +9,8 @@
 #include <random>
 #include <vector>
 
+#include "kinesphere/descriptor.h"
+#include "search/distance.h"
 #include "test_support.h"
 
 namespace kinesphere::internal {
@@ -142,6 +144,33 @@ TEST(SubsequenceDtw, TheTransposedMatrixGivesTheOtherWay) {
   EXPECT_DOUBLE_EQ(SymmetricSubDtw(q.data(), 6, a.data(), 11, kDim, &scratch),
                    0.5 * (SubsequenceDtw(qa, 6, 11).score +
                           SubsequenceDtw(aq, 11, 6).score));
+}
+
+// Descriptor rows with a bone missing (a marker lost throughout) cost
+// their distance over the shared bones, normalised (RowDistance), not the
+// plain distance that counts the missing bone as far: a take against
+// itself without one bone scores 0.
+TEST(SubsequenceDtw, PartialDescriptorRowsCostTheirSharedBonesDistance) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> u(-1, 1);
+  const std::size_t n = 8, d = kDescriptorDim;
+  std::vector<float> a(n * d);
+  for (float& v : a) v = u(rng);
+  std::vector<float> b = a;
+  for (std::size_t r = 0; r < n; ++r)
+    for (std::size_t base = 0; base < d; base += kPoseDim)
+      for (int c = 0; c < 3; ++c) b[r * d + base + 3 * 6 + c] = 0;  // bone 6
+  std::vector<float> cost;
+  CostMatrix(a.data(), n, b.data(), n, kDescriptorDim, &cost);
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t j = 0; j < n; ++j)
+      EXPECT_FLOAT_EQ(cost[i * n + j],
+                      static_cast<float>(RowDistance(
+                          a.data() + i * d, b.data() + j * d, kDescriptorDim)));
+  std::vector<float> scratch;
+  EXPECT_NEAR(
+      SymmetricSubDtw(a.data(), n, b.data(), n, kDescriptorDim, &scratch), 0,
+      1e-6);
 }
 
 }  // namespace

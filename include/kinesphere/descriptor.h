@@ -423,8 +423,8 @@ Result<std::vector<float>> PoseDescriptor(const double* frame,
 // and its heading angle theta = atan2(h_z, h_x) in radians (step 2 above;
 // 0 when the heading is degenerate): R_t turns a vector v into (v_x cos
 // theta + v_z sin theta, v_y, -v_x sin theta + v_z cos theta). What the 10
-// fps rows of a take are stored as (pose_track.h). Errors as for
-// FrameDescriptor.
+// fps rows of a take are stored as (pose_track.h). Missing bones are 0 as
+// in FrameDescriptor (a partial pose). Errors as for FrameDescriptor.
 struct FramePose {
   std::vector<float> pose;
   double heading = 0;

@@ -287,13 +287,11 @@ Result<std::vector<float>> FrameDescriptor(const Motion& motion,
 Result<FramePose> FramePoseOf(const Motion& motion, const SkeletonMap& map,
                               int f) {
   KINESPHERE_RETURN_IF_ERROR(CheckFrame(motion, f));
-  // Whole bodies only: a row's bones are stored as unit directions
-  // (track_codec.h), which a missing bone has not.
+  // A missing bone is 0, as in FrameDescriptor (track_codec.h stores it as
+  // the zero direction).
   PartialBody body;
   Status st = MotionBody(motion, map, f, &body);
-  if (st.ok() && body.bones != kAllBones)
-    st = Status::InvalidArgument("bones missing: " +
-                                 MissingBonesText(body.bones));
+  if (st.ok()) st = Describable(body, kMaxMissingBones);
   if (!st.ok()) return st.WithContext("frame " + std::to_string(f));
   const Heading h = HeadingOf(body.body, &body.have);
   FramePose out;

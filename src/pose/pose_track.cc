@@ -18,30 +18,39 @@ namespace {
 class PoseCache {
  public:
   PoseCache(const Motion& m, const SkeletonMap& map) : m_(m), map_(map) {}
-  const FramePose* At(int f) {
-    auto it = poses_.find(f);
-    if (it == poses_.end()) {
-      Result<FramePose> p = FramePoseOf(m_, map_, f);
-      it = poses_
-               .emplace(f, p.ok() ? std::optional<FramePose>(std::move(*p))
-                                  : std::nullopt)
-               .first;
-    }
-    return it->second ? &*it->second : nullptr;
-  }
+  const FramePose* At(int f) { return Get(f).pose ? &*Get(f).pose : nullptr; }
+  // The bones of frame f's pose (0 without one).
+  std::uint32_t Bones(int f) { return Get(f).bones; }
 
  private:
+  struct Entry {
+    std::optional<FramePose> pose;
+    std::uint32_t bones = 0;
+  };
+  const Entry& Get(int f) {
+    auto it = poses_.find(f);
+    if (it == poses_.end()) {
+      Entry e;
+      if (Result<FramePose> p = FramePoseOf(m_, map_, f); p.ok()) {
+        e.bones = BoneMaskOf(p->pose.data(), p->pose.size());
+        e.pose = std::move(p).value();
+      }
+      it = poses_.emplace(f, std::move(e)).first;
+    }
+    return it->second;
+  }
   const Motion& m_;
   const SkeletonMap& map_;
-  std::unordered_map<int, std::optional<FramePose>> poses_;
+  std::unordered_map<int, Entry> poses_;
 };
 
 // The context frame FrameDescriptor uses for frame t on side `side`:
 // clamped to the take, then walked back toward t past frames without a
-// pose.
+// pose or lacking a bone of t's.
 int ContextFrame(PoseCache& cache, int t, int side, int d, int frames) {
+  const std::uint32_t bones = cache.Bones(t);
   int g = std::clamp(t + side * d, 0, frames - 1);
-  while (g != t && cache.At(g) == nullptr) g -= side;
+  while (g != t && (cache.Bones(g) & bones) != bones) g -= side;
   return g;
 }
 
@@ -91,6 +100,10 @@ void TrackRow(const PoseTrack& t, std::size_t r, float* out) {
   const double scale = 1.0 / std::sqrt(static_cast<double>(kContextSamples));
   const double centre = t.headings[row.centre];
   const std::uint32_t parts[3] = {row.before, row.centre, row.after};
+  // The context poses keep only the centre's bones (FrameDescriptor).
+  const std::uint32_t bones = BoneMaskOf(
+      t.poses.data() + static_cast<std::size_t>(row.centre) * kPoseDim,
+      kPoseDim);
   for (int part = 0; part < kContextSamples; ++part) {
     const std::uint32_t g = parts[part];
     const float* p = t.poses.data() + static_cast<std::size_t>(g) * kPoseDim;
@@ -98,6 +111,10 @@ void TrackRow(const PoseTrack& t, std::size_t r, float* out) {
     const double turn = centre - t.headings[g];
     const double c = std::cos(turn), s = std::sin(turn);
     for (int b = 0; b < kBoneCount; ++b) {
+      if ((bones >> b & 1u) == 0) {
+        o[3 * b] = o[3 * b + 1] = o[3 * b + 2] = 0.f;
+        continue;
+      }
       const double x = p[3 * b], y = p[3 * b + 1], z = p[3 * b + 2];
       o[3 * b] = static_cast<float>((x * c + z * s) * scale);
       o[3 * b + 1] = static_cast<float>(y * scale);
@@ -116,12 +133,23 @@ std::vector<float> TrackRows(const PoseTrack& t) {
 std::vector<float> RowsMean(const float* rows, std::size_t n) {
   if (n == 0) return {};
   std::vector<double> sum(kDescriptorDim, 0.0);
-  for (std::size_t r = 0; r < n; ++r)
-    for (int a = 0; a < kDescriptorDim; ++a)
-      sum[a] += rows[r * kDescriptorDim + a];
-  std::vector<float> mean(kDescriptorDim);
-  for (int a = 0; a < kDescriptorDim; ++a)
-    mean[a] = static_cast<float>(sum[a] / static_cast<double>(n));
+  std::vector<std::size_t> count(kBoneCount, 0);
+  for (std::size_t r = 0; r < n; ++r) {
+    const float* row = rows + r * kDescriptorDim;
+    const std::uint32_t bones = BoneMaskOf(row, kDescriptorDim);
+    for (int b = 0; b < kBoneCount; ++b) {
+      if ((bones >> b & 1u) == 0) continue;
+      ++count[b];
+      for (int base = 0; base < kDescriptorDim; base += kPoseDim)
+        for (int c = 0; c < 3; ++c)
+          sum[base + 3 * b + c] += row[base + 3 * b + c];
+    }
+  }
+  std::vector<float> mean(kDescriptorDim, 0.f);
+  for (int a = 0; a < kDescriptorDim; ++a) {
+    const std::size_t k = count[(a % kPoseDim) / 3];
+    if (k > 0) mean[a] = static_cast<float>(sum[a] / static_cast<double>(k));
+  }
   return mean;
 }
 

@@ -7,11 +7,6 @@
 
 namespace kinesphere::internal {
 
-namespace {
-
-// to = from - mean over the bones `from` has; a missing bone (descriptor.h:
-// its three values 0 in every sample) stays 0, so that the centred row keeps
-// its bone mask. `to` may be `from`.
 void CentrePresent(const float* mean, const float* from, float* to) {
   for (std::size_t a = 0; a < static_cast<std::size_t>(kDescriptorDim);
        a += 3) {
@@ -24,8 +19,6 @@ void CentrePresent(const float* mean, const float* from, float* to) {
       to[a] = 1e-30f;
   }
 }
-
-}  // namespace
 
 Status Centre(const std::vector<float>& mean, std::vector<float>* d) {
   if (mean.size() != static_cast<std::size_t>(kDescriptorDim) ||

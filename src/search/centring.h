@@ -22,7 +22,14 @@
 
 namespace kinesphere::internal {
 
-// `*d` - `mean` (both kDescriptorDim values; else InvalidArgument).
+// to = from - mean (kDescriptorDim floats each) over the bones `from` has:
+// a missing bone (descriptor.h: its three values 0) stays 0, and a present
+// bone equal to the mean becomes 1e-30 in its first value, so that the
+// centred row keeps its bone mask. `to` may be `from`.
+void CentrePresent(const float* mean, const float* from, float* to);
+
+// `*d` - `mean` as CentrePresent (both kDescriptorDim values; else
+// InvalidArgument).
 Status Centre(const std::vector<float>& mean, std::vector<float>* d);
 
 // Every row of `set` (context descriptors) minus its performance's take

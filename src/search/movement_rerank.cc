@@ -5,6 +5,7 @@
 #include <cmath>
 #include <tuple>
 
+#include "search/centring.h"
 #include "search/sub_dtw.h"
 
 namespace kinesphere::internal {
@@ -13,9 +14,12 @@ MovementRows MovementRows::Of(const PoseTrack& track, bool centred) {
   MovementRows r;
   r.values = TrackRows(track);
   r.rows = track.size();
+  // As the key-frames are centred: a missing bone stays 0 (centring.h).
   if (centred && track.mean.size() == static_cast<std::size_t>(kDescriptorDim))
-    for (std::size_t i = 0; i < r.values.size(); ++i)
-      r.values[i] -= track.mean[i % kDescriptorDim];
+    for (std::size_t i = 0; i < r.rows; ++i) {
+      float* row = r.values.data() + i * kDescriptorDim;
+      CentrePresent(track.mean.data(), row, row);
+    }
   return r;
 }
 

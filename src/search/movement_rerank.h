@@ -16,7 +16,8 @@
 namespace kinesphere::internal {
 
 // A take's 10 fps rows as a search compares them: kDescriptorDim floats a
-// row, minus the take mean when centred.
+// row, minus the take mean when centred (CentrePresent: a partial row keeps
+// its bone mask).
 struct MovementRows {
   std::vector<float> values;
   std::size_t rows = 0;

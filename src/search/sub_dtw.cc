@@ -5,6 +5,7 @@
 #include <array>
 #include <cmath>
 
+#include "kinesphere/descriptor.h"
 #include "search/distance.h"
 
 namespace kinesphere::internal {
@@ -26,10 +27,22 @@ using States = std::array<Cell, kStates>;
 void CostMatrix(const float* q, std::size_t lq, const float* a, std::size_t la,
                 int dim, std::vector<float>* cost) {
   cost->resize(lq * la);
+  const auto whole = [dim](const float* rows, std::size_t n) {
+    std::vector<char> w(n);
+    for (std::size_t r = 0; r < n; ++r)
+      w[r] = BoneMaskOf(rows + r * dim, static_cast<std::size_t>(dim)) ==
+             kAllBones;
+    return w;
+  };
+  const std::vector<char> wq = whole(q, lq), wa = whole(a, la);
   for (std::size_t i = 0; i < lq; ++i)
-    for (std::size_t j = 0; j < la; ++j)
-      (*cost)[i * la + j] =
-          std::sqrt(FastSquaredDistance(q + i * dim, a + j * dim, dim));
+    for (std::size_t j = 0; j < la; ++j) {
+      const float* x = q + i * dim;
+      const float* y = a + j * dim;
+      (*cost)[i * la + j] = wq[i] && wa[j]
+                                ? std::sqrt(FastSquaredDistance(x, y, dim))
+                                : static_cast<float>(RowDistance(x, y, dim));
+    }
 }
 
 SubMatch SubsequenceDtw(const std::vector<float>& cost, std::size_t lq,

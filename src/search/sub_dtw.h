@@ -10,9 +10,9 @@
 //     G(i, j, h) = c(i, j) + G(i-1, j, h-1) for h = 1, 2 (A holds, at most
 //                  twice in a row);
 //   sub = min over j, h of G(Lq-1, j, h) / Lq,
-// with c(i, j) the L2 distance of rows i of Q and j of A. So the part of A
-// that Q is matched to lasts from 1/3 (A three times faster) to 2 (A half
-// as fast) times Q's rows; infinity when no path exists (A too short).
+// with c(i, j) the L2 distance of rows i of Q and j of A (CostMatrix). So the
+// part of A that Q is matched to lasts from 1/3 (A three times faster) to 2 (A
+// half as fast) times Q's rows; infinity when no path exists (A too short).
 // CSD(Q, A) = (sub(Q in A) + sub(A in Q)) / 2, the symmetric form.
 //
 // Pure functions; thread-safe. Rows are `dim` floats, row-major.
@@ -38,7 +38,9 @@ struct SubMatch {
 };
 
 // c(i, j) = |q_i - a_j| for every pair: lq x la floats, row-major, to
-// `cost`.
+// `cost`; for a partial row (descriptor rows with a bone missing) the
+// distance over the bones both have, normalised (RowDistance; +infinity
+// with none in common).
 void CostMatrix(const float* q, std::size_t lq, const float* a, std::size_t la,
                 int dim, std::vector<float>* cost);
 

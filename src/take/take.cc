@@ -111,38 +111,6 @@ std::string SelectionName(const TakeOptions& options) {
   return options.raw ? "raw v2" : "default v2";
 }
 
-namespace {
-
-// The mean of a take's partial 10 fps rows (FrameDescriptor at every
-// RowStep-th frame), each value over the rows that have its bone (a missing
-// bone is 0 in a row, descriptor.h); 0 for a bone no row has. Empty when no
-// row has a descriptor.
-std::vector<float> PartialRowsMean(const Motion& m, const SkeletonMap& map) {
-  const std::size_t d = static_cast<std::size_t>(kDescriptorDim);
-  std::vector<double> sum(d, 0);
-  std::vector<int> count(d, 0);
-  int rows = 0;
-  for (int f = 0; f < m.frame_count; f += RowStep(m.fps)) {
-    Result<std::vector<float>> r = FrameDescriptor(m, map, f);
-    if (!r.ok() || r->size() != d) continue;
-    ++rows;
-    for (std::size_t a = 0; a < d; a += 3) {
-      if ((*r)[a] == 0 && (*r)[a + 1] == 0 && (*r)[a + 2] == 0) continue;
-      for (std::size_t k = a; k < a + 3; ++k) {
-        sum[k] += (*r)[k];
-        ++count[k];
-      }
-    }
-  }
-  if (rows == 0) return {};
-  std::vector<float> mean(d, 0.f);
-  for (std::size_t k = 0; k < d; ++k)
-    if (count[k] > 0) mean[k] = static_cast<float>(sum[k] / count[k]);
-  return mean;
-}
-
-}  // namespace
-
 IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   IndexedTake t;
   PerformanceRecord& p = t.performance;
@@ -239,12 +207,16 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
     t.track = MakePoseTrack(described, *map);
   else
     t.track.step = RowStep(m.fps);
-  // No 10 fps row has a whole body (a marker missing throughout) but some
-  // frames have partial descriptors: the take's mean is that of their
-  // partial rows, each value over the rows that have its bone, so that
-  // every take with descriptors is centred.
-  if (map && t.track.mean.empty())
-    t.track.mean = PartialRowsMean(described, *map);
+  // No 10 fps row has a descriptor (markers missing at every one) but some
+  // key-frames do: their mean (each bone over the key-frames that have it)
+  // stands for the take's, so that every take with descriptors is centred.
+  if (t.track.mean.empty()) {
+    std::vector<float> rows;
+    for (const KeyframeRecord& k : t.keyframes)
+      if (k.descriptor.size() == static_cast<std::size_t>(kDescriptorDim))
+        rows.insert(rows.end(), k.descriptor.begin(), k.descriptor.end());
+    t.track.mean = RowsMean(rows.data(), rows.size() / kDescriptorDim);
+  }
   // Every key-frame lacked too many bones (markers missing there).
   if (map && !t.keyframes.empty() &&
       std::none_of(
