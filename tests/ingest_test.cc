@@ -1693,5 +1693,90 @@ TEST(Ingest, AMarkerMapIsASettingThatReindexesWhenEdited) {
   EXPECT_EQ(r.indexed, 1);
 }
 
+// A manifest's `markers` column (a path relative to the manifest) gives a
+// take its map: stored with that take's settings, so an edited map
+// re-indexes the takes it applies to and no other; a map that cannot be
+// read is a warning naming the manifest's line (issue 22).
+TEST(Ingest, AManifestsMarkersColumnGivesATakeItsMap) {
+  testing::TempDir dir;
+  synth::SynthOptions so;
+  so.dance = true;
+  so.frames = 300;
+  testing::WriteFile(dir.file("d.bvh"), synth::SynthesizeBvh(so));
+  Result<Motion> bvh = ReadMotion(dir.file("d.bvh"));
+  ASSERT_TRUE(bvh.ok());
+  Motion m = testing::MarkerTakeOf(*bvh);
+  std::string csv;
+  for (std::size_t p = 0; p < m.point_count(); ++p) {
+    const std::string channel = "Channel" + std::to_string(100 + p);
+    csv += channel + "," +
+           std::string(CanonicalJointName(static_cast<CanonicalJoint>(p))) +
+           "\n";
+    m.point_names[p] = channel;
+  }
+  fs::create_directories(dir.path() / "archive" / "takes");
+  fs::create_directories(dir.path() / "archive" / "maps");
+  testing::WriteFile(dir.file("archive/takes/a.trc"), testing::TrcText(m));
+  testing::WriteFile(dir.file("archive/takes/b.trc"), testing::TrcText(m));
+  testing::WriteFile(dir.file("archive/maps/lab.csv"), csv);
+  testing::WriteFile(dir.file("archive/kinesphere.csv"),
+                     "path,markers,performer\ntakes/a.trc,maps/lab.csv,Ann\n");
+  const std::string db = dir.file("k.db");
+  const IngestOptions o = Options(db, {dir.file("archive")});
+  const auto described = [&](const std::string& name) {
+    return !Stored(db, dir.file("archive/takes/" + name)).descriptor_note;
+  };
+  IngestReport r = MustIngest(o);
+  EXPECT_EQ(r.indexed, 2) << SummaryLine(r);
+  EXPECT_TRUE(described("a.trc"));
+  EXPECT_FALSE(described("b.trc"));  // no map: ChannelNNN do not map
+  TakeOptions want;
+  ASSERT_TRUE(
+      LoadMarkerMap(
+          fs::weakly_canonical(dir.path() / "archive/maps/lab.csv").string(),
+          &want)
+          .ok());
+  EXPECT_EQ(Stored(db, dir.file("archive/takes/a.trc")).markers,
+            want.markers_setting);
+  EXPECT_EQ(Stored(db, dir.file("archive/takes/b.trc")).markers, "");
+  EXPECT_EQ(MustIngest(o).unchanged, 2);
+  // The map edited: the take it applies to is re-indexed, and says why in
+  // a dry run.
+  testing::WriteFile(dir.file("archive/maps/lab.csv"), csv + "# edited\n");
+  IngestOptions dry = o;
+  dry.dry_run = true;
+  r = MustIngest(dry);
+  ASSERT_EQ(r.plan.size(), 1u);
+  EXPECT_NE(r.plan[0].find("a.trc (another marker map"), std::string::npos)
+      << r.plan[0];
+  r = MustIngest(o);
+  EXPECT_EQ(r.indexed, 1) << SummaryLine(r);
+  EXPECT_EQ(r.unchanged, 1);
+  // A glob row gives both takes the map: b is re-indexed, a unchanged.
+  testing::WriteFile(dir.file("archive/kinesphere.csv"),
+                     "path,markers\ntakes/*.trc,maps/lab.csv\n");
+  r = MustIngest(o);
+  EXPECT_EQ(r.indexed, 1) << SummaryLine(r);
+  EXPECT_TRUE(described("b.trc"));
+  // A map that is not there: a warning naming the manifest's line, stored
+  // with the takes; the built-in rules meanwhile.
+  testing::WriteFile(dir.file("archive/kinesphere.csv"),
+                     "path,markers\ntakes/*.trc,maps/gone.csv\n");
+  r = MustIngest(o);
+  EXPECT_EQ(r.indexed, 2) << SummaryLine(r);
+  EXPECT_FALSE(described("a.trc"));
+  const PerformanceRecord a = Stored(db, dir.file("archive/takes/a.trc"));
+  bool warned = false;
+  for (const std::string& w : a.warnings)
+    warned |= w.find("kinesphere.csv:2: markers: ") != std::string::npos &&
+              w.find("gone.csv") != std::string::npos;
+  EXPECT_TRUE(warned);
+  EXPECT_EQ(MustIngest(o).unchanged, 2);
+  // Mended: the map applies again.
+  testing::WriteFile(dir.file("archive/maps/gone.csv"), csv);
+  EXPECT_EQ(MustIngest(o).indexed, 2);
+  EXPECT_TRUE(described("a.trc"));
+}
+
 }  // namespace
 }  // namespace kinesphere

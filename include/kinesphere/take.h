@@ -53,6 +53,9 @@ struct TakeOptions {
   // (PerformanceRecord::markers: "PATH#HASH"). Null: the built-in rules.
   std::shared_ptr<const MarkerMap> markers;
   std::string markers_setting;
+  // Stored among the take's warnings when not empty (a manifest's map that
+  // cannot be read: src/ingest/take_settings.h).
+  std::string markers_warning;
 };
 
 // Reads the marker map at `path` into `options` (markers and their

@@ -33,6 +33,7 @@ using internal::PruneStep;
 using internal::PruneSteps;
 using internal::Scope;
 using internal::SettingsMatch;
+using internal::TakeSettings;
 using internal::Walk;
 using internal::WalkResult;
 
@@ -89,8 +90,8 @@ Result<IngestReport> MetadataOnly(const IngestOptions& options,
 // What one file makes: `o.info` in, the rest filled in (kind kFailed and
 // `failure` when it fails). Throws only what the reader or the allocator
 // throws (the worker catches it).
-void ProcessFile(const IngestOptions& options, const KnownStates& known,
-                 Outcome& o) {
+void ProcessFile(const IngestOptions& options, const TakeOptions& take_options,
+                 const KnownStates& known, Outcome& o) {
   // The hash covers the companion files' bytes too (an AMC's ASF), which
   // the reader then takes as they are.
   Result<TakeFiles> files = ReadTakeFiles(o.info.path, o.info.companions);
@@ -103,7 +104,8 @@ void ProcessFile(const IngestOptions& options, const KnownStates& known,
   auto it = known.find(o.info.path);
   if (it != known.end()) o.existing_id = it->second.id;
   if (!options.force && it != known.end() && !it->second.unreadable &&
-      it->second.content_hash == hash && SettingsMatch(it->second, options)) {
+      it->second.content_hash == hash &&
+      SettingsMatch(it->second, options, take_options)) {
     o.kind = Outcome::kUnchanged;
     return;
   }
@@ -114,7 +116,7 @@ void ProcessFile(const IngestOptions& options, const KnownStates& known,
     return;
   }
   files = TakeFiles();  // the bytes are the take now
-  IndexedTake take = BuildTake(*m, options.take);
+  IndexedTake take = BuildTake(*m, take_options);
   PerformanceRecord& p = take.performance;
   p.path = o.info.path;
   p.size = o.info.size;
@@ -132,12 +134,13 @@ void ProcessFile(const IngestOptions& options, const KnownStates& known,
 
 // ProcessFile, letting no exception out: a file that fails in any way,
 // running out of memory included, fails alone.
-Outcome ProcessSafely(const IngestOptions& options, const KnownStates& known,
+Outcome ProcessSafely(const IngestOptions& options,
+                      const TakeSettings& settings, const KnownStates& known,
                       const FileInfo& info) {
   Outcome o;
   try {
     o.info = info;
-    ProcessFile(options, known, o);
+    ProcessFile(options, settings.For(info.path), known, o);
     return o;
   } catch (const std::bad_alloc&) {
     o = Outcome();
@@ -161,9 +164,9 @@ Outcome ProcessSafely(const IngestOptions& options, const KnownStates& known,
 
 // Reads and indexes `todo` on `jobs` threads (this one among them), each
 // writing in turn (BatchWriter).
-Status IndexFiles(const IngestOptions& options, const KnownStates& known,
-                  const std::vector<FileInfo>& todo, Catalog& catalog,
-                  Moves& moves, IngestReport* report,
+Status IndexFiles(const IngestOptions& options, const TakeSettings& settings,
+                  const KnownStates& known, const std::vector<FileInfo>& todo,
+                  Catalog& catalog, Moves& moves, IngestReport* report,
                   std::vector<std::string>* unchanged) {
   int jobs = options.jobs > 0
                  ? options.jobs
@@ -178,7 +181,7 @@ Status IndexFiles(const IngestOptions& options, const KnownStates& known,
     while (!writer.stopped()) {
       const std::size_t i = next++;
       if (i >= todo.size()) break;
-      writer.Add(ProcessSafely(options, known, todo[i]));
+      writer.Add(ProcessSafely(options, settings, known, todo[i]));
     }
     writer.Drain();
   };
@@ -187,6 +190,24 @@ Status IndexFiles(const IngestOptions& options, const KnownStates& known,
   worker();  // this thread is one of the jobs
   for (auto& t : threads) t.join();
   return writer.fatal();
+}
+
+// The take options of each file the walk found: the run's, with the map a
+// manifest's `markers` column names (the manifests read as the metadata
+// stage will read them).
+Result<TakeSettings> SettingsOf(const IngestOptions& options,
+                                const WalkResult& walk,
+                                const KnownStates& known, Catalog* catalog) {
+  std::vector<std::pair<std::int64_t, std::string>> takes;
+  takes.reserve(walk.files.size());
+  for (const std::string& f : walk.files) {
+    auto it = known.find(f);
+    takes.emplace_back(it == known.end() ? 0 : it->second.id, f);
+  }
+  Result<internal::MetadataPlan> plan =
+      internal::PlanRunMetadata(options, walk.manifests, catalog, takes);
+  if (!plan.ok()) return plan.status();
+  return TakeSettings::Make(options.take, walk.files, plan->values);
 }
 
 // The catalog a run uses: writable, or (a dry run) read-only, or none
@@ -227,18 +248,22 @@ Result<IngestReport> Ingest(const IngestOptions& options) {
   report.failures = walk.failures;
   report.skipped = walk.skipped;
   report.ignored = walk.ignored;
-  // 2. Plan: files whose size and mtime match (and settings) are skipped
-  // unread; a dry run says what the rest would do.
-  FilePlan plan = PlanFiles(walk.files, known, options, &report);
+  // 2. Plan: each file's marker map (a manifest's `markers` column), then
+  // files whose size and mtime match (and settings) are skipped unread; a
+  // dry run says what the rest would do.
+  Result<TakeSettings> settings =
+      SettingsOf(options, walk, known, opened->get());
+  if (!settings.ok()) return settings.status();
+  FilePlan plan = PlanFiles(walk.files, known, options, *settings, &report);
   if (options.dry_run)
-    return DryRun(options, plan.todo, known, walk, scope, ignored,
+    return DryRun(options, *settings, plan.todo, known, walk, scope, ignored,
                   opened->get(), std::move(report));
   Catalog& catalog = **opened;
   catalog.CheckpointInBackground();
   // 3. Read, index and write.
   Moves moves(known);
-  if (Status st = IndexFiles(options, known, plan.todo, catalog, moves, &report,
-                             &plan.unchanged);
+  if (Status st = IndexFiles(options, *settings, known, plan.todo, catalog,
+                             moves, &report, &plan.unchanged);
       !st.ok()) {
     report.stopped = st.message();
     report.seconds =

@@ -343,6 +343,12 @@ MetadataPlan MetadataPlanner::Finish() {
     if (next != Stored(i)) plan_.changes[performances_[i].first] = next;
     if (!next.empty()) ++plan_.takes_with_metadata;
   }
+  plan_.values.reserve(performances_.size());
+  for (const auto& d : desired_) {
+    std::map<std::string, MetadataEntry> v;
+    for (const auto& [key, g] : d) v[key] = g.entry;
+    plan_.values.push_back(std::move(v));
+  }
   return std::move(plan_);
 }
 
@@ -484,6 +490,23 @@ void ReportPlan(const IngestOptions& options, const MetadataPlan& plan,
 }
 
 }  // namespace
+
+Result<MetadataPlan> PlanRunMetadata(
+    const IngestOptions& options, const std::vector<std::string>& walked,
+    Catalog* catalog,
+    const std::vector<std::pair<std::int64_t, std::string>>& takes) {
+  IngestReport scratch;  // ApplyManifests reports the manifests
+  Result<RunManifests> run =
+      GatherManifests(options, walked, catalog, &scratch);
+  if (!run.ok()) return run.status();
+  MetadataEntries current;
+  if (catalog) {
+    Result<MetadataEntries> c = catalog->AllMetadataEntries();
+    if (!c.ok()) return c.status();
+    current = std::move(c).value();
+  }
+  return PlanMetadata(run->sources, takes, current);
+}
 
 Status ApplyManifests(
     const IngestOptions& options, const std::vector<std::string>& walked,

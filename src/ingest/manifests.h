@@ -59,6 +59,9 @@ struct MetadataPlan {
   // Per manifest no longer present (or not readable now): how many values
   // of the plan's metadata are still the ones it gave.
   std::map<std::string, int> kept_from_gone;
+  // Per performance given, in their order: all of its metadata after the
+  // plan (ids 0 included).
+  std::vector<std::map<std::string, MetadataEntry>> values;
 };
 
 // What `sources` (SortByPrecedence order) make of the metadata of
@@ -78,6 +81,15 @@ MetadataPlan PlanMetadata(
     const std::vector<ManifestSource>& sources,
     const std::vector<std::pair<std::int64_t, std::string>>& performances,
     const MetadataEntries& current);
+
+// What the manifests of a run (as ApplyManifests gathers them, without
+// reporting them: it does) make of the metadata of `takes`, before
+// anything is indexed: the stage that chooses each take's marker map
+// (take_settings.h) reads its `markers` from the plan's values.
+Result<MetadataPlan> PlanRunMetadata(
+    const IngestOptions& options, const std::vector<std::string>& walked,
+    Catalog* catalog,
+    const std::vector<std::pair<std::int64_t, std::string>>& takes);
 
 // The metadata stage of a run: the manifests of this run (kinesphere.csv
 // files the walk found, `walked`, and above the PATHs; --metadata) and those

@@ -51,10 +51,11 @@ Status StatFile(const std::string& path, const ReadOptions& read,
   return Status::Ok();
 }
 
-bool SettingsMatch(const FileState& s, const IngestOptions& o) {
-  if (s.hull != HullKindName(o.take.hull)) return false;
-  if (s.selection != SelectionName(o.take)) return false;
-  if (s.markers != o.take.markers_setting) return false;
+bool SettingsMatch(const FileState& s, const IngestOptions& o,
+                   const TakeOptions& take) {
+  if (s.hull != HullKindName(take.hull)) return false;
+  if (s.selection != SelectionName(take)) return false;
+  if (s.markers != take.markers_setting) return false;
   if (s.descriptor_version != kDescriptorVersion) return false;
   if (!s.has_motion_rows) return false;
   if (o.read.unit
@@ -129,7 +130,7 @@ const FileState* Moves::TakeOver(const std::string& path,
 
 FilePlan PlanFiles(const std::vector<std::string>& files,
                    const KnownStates& known, const IngestOptions& options,
-                   IngestReport* report) {
+                   const TakeSettings& settings, IngestReport* report) {
   FilePlan plan;
   for (const std::string& f : files) {
     FileInfo info;
@@ -142,7 +143,7 @@ FilePlan PlanFiles(const std::vector<std::string>& files,
     auto it = known.find(f);
     if (!options.force && it != known.end() && !it->second.unreadable &&
         it->second.size == info.size && it->second.mtime_ns == info.mtime_ns &&
-        SettingsMatch(it->second, options)) {
+        SettingsMatch(it->second, options, settings.For(f))) {
       ++report->unchanged;
       plan.unchanged.push_back(f);
       continue;
@@ -177,6 +178,7 @@ std::vector<PruneStep> PruneSteps(const KnownStates& known, const Scope& scope,
 }
 
 Result<IngestReport> DryRun(const IngestOptions& options,
+                            const TakeSettings& settings,
                             const std::vector<FileInfo>& todo,
                             const KnownStates& known, const WalkResult& walk,
                             const Scope& scope, const Ignored& ignored,
@@ -202,9 +204,10 @@ Result<IngestReport> DryRun(const IngestOptions& options,
       ++report.indexed;
       continue;
     }
-    const bool settings = SettingsMatch(it->second, options);
+    const TakeOptions& take = settings.For(info.path);
     if (!options.force && !it->second.unreadable &&
-        it->second.content_hash == hash && settings) {
+        it->second.content_hash == hash &&
+        SettingsMatch(it->second, options, take)) {
       ++report.unchanged;
       continue;
     }
@@ -215,8 +218,10 @@ Result<IngestReport> DryRun(const IngestOptions& options,
          : it->second.content_hash != hash ? " (content changed)"
          : it->second.descriptor_version < kDescriptorVersion
              ? " (older pose descriptors)"
-         : OlderSelection(it->second.selection, SelectionName(options.take))
+         : OlderSelection(it->second.selection, SelectionName(take))
              ? " (older key-frame selection)"
+         : it->second.markers != take.markers_setting
+             ? " (another marker map, or the map edited)"
          : !it->second.has_motion_rows ? " (no 10 fps movement rows yet)"
                                        : " (indexed with other options)"));
     ++report.indexed;

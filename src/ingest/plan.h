@@ -12,6 +12,7 @@
 #include <unordered_map>
 #include <vector>
 
+#include "ingest/take_settings.h"
 #include "ingest/walk.h"
 #include "kinesphere/catalog.h"
 #include "kinesphere/ingest.h"
@@ -38,8 +39,10 @@ Status StatFile(const std::string& path, const ReadOptions& read,
                 FileInfo* info);
 
 // Whether a performance was indexed with the settings `options` ask for
-// (hull, selection, descriptor version, a unit or up axis given by hand).
-bool SettingsMatch(const FileState& s, const IngestOptions& options);
+// (hull, selection, descriptor version, a unit or up axis given by hand)
+// and `take`, its take options (TakeSettings::For: the marker map).
+bool SettingsMatch(const FileState& s, const IngestOptions& options,
+                   const TakeOptions& take);
 
 // Whether key-frames selected by `stored` (FileState::selection) were
 // selected by an older version of the selection named `now` (SelectionName):
@@ -96,7 +99,7 @@ struct FilePlan {
 };
 FilePlan PlanFiles(const std::vector<std::string>& files,
                    const KnownStates& known, const IngestOptions& options,
-                   IngestReport* report);
+                   const TakeSettings& settings, IngestReport* report);
 
 // A performance a run drops, and why ("file gone", "ignored").
 struct PruneStep {
@@ -118,6 +121,7 @@ std::vector<PruneStep> PruneSteps(const KnownStates& known, const Scope& scope,
 // files but parsing nothing and changing nothing; the metadata stage too
 // (ApplyManifests with dry_run). `catalog` may be null (none yet).
 Result<IngestReport> DryRun(const IngestOptions& options,
+                            const TakeSettings& settings,
                             const std::vector<FileInfo>& todo,
                             const KnownStates& known, const WalkResult& walk,
                             const Scope& scope, const Ignored& ignored,

@@ -132,6 +132,8 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   // The map applies to marker takes; every take of the run records it, so
   // that editing it re-indexes the run's takes.
   p.markers = options.markers_setting;
+  if (!options.markers_warning.empty())
+    p.warnings.push_back(options.markers_warning);
   const bool by_map = options.markers && m.parents.empty();
   if (by_map) {
     for (const std::string& w : options.markers->warnings)
