@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "kinesphere/descriptor.h"
 #include "kinesphere/keyframes.h"
 #include "kinesphere/metadata.h"
 #include "kinesphere/pose_track.h"
@@ -43,6 +44,9 @@ struct PerformanceRecord {
   double fps = 0;
   int points = 0;
   std::string unit, unit_source, up, up_source, hull, selection;
+  // The marker map it was indexed with: "" for the built-in rules, else
+  // "PATH#HASH" (the map's path and the XXH3-64 of its bytes).
+  std::string markers;
   int frames_with_gaps = 0;
   std::vector<std::string> warnings;
   std::optional<std::string> descriptor_note;
@@ -89,6 +93,10 @@ struct KeyframeRecord {
   // Empty when none. Stored as int16 with a float32 scale: read back, each
   // component is within max|component| / 65534 of what was Put.
   std::vector<float> descriptor;
+  // The bones the descriptor has (descriptor.h BoneMaskOf: bit b for
+  // CanonicalBones()[b]); kAllBones for a whole one and for none. Stored
+  // as NULL when whole (keyframes.bone_mask, schema 10).
+  std::uint32_t bone_mask = kAllBones;
 };
 
 // One stored metadata value of a performance, with where it came from.
@@ -159,6 +167,7 @@ struct FileState {
   std::string content_hash;
   // The settings it was indexed with, to tell when options changed.
   std::string unit, unit_source, up, up_source, hull, selection;
+  std::string markers;  // PerformanceRecord::markers
   int descriptor_version = 0;
   bool unreadable = false;  // PerformanceRecord::unreadable(): read it again
   // Its 10 fps rows are stored (false: indexed by a build before schema 9,
@@ -312,8 +321,10 @@ class Catalog {
   Result<VolumeCurve> Curve(std::int64_t performance_id);
   // The pose descriptors of every key-frame that has one, of performances
   // described with descriptor `version` (only selected key-frames with
-  // `selected_only`; only `performance_id`'s when given), in key-frame id
-  // order.
+  // `selected_only`; only `performance_id`'s when given; only the whole or
+  // only the partial ones, KeyframeRecord::bone_mask, when `rows` says so),
+  // in key-frame id order.
+  enum class DescriptorRows { kAll, kWhole, kPartial };
   struct DescriptorSet {
     int dim = 0;
     std::vector<std::int64_t> keyframe_ids;
@@ -322,7 +333,8 @@ class Catalog {
   };
   Result<DescriptorSet> Descriptors(
       bool selected_only, int version,
-      std::optional<std::int64_t> performance_id = std::nullopt);
+      std::optional<std::int64_t> performance_id = std::nullopt,
+      DescriptorRows rows = DescriptorRows::kAll);
   // The 10 fps rows of a performance, with its mean (pose_track.h; the
   // rows rebuilt from the stored track, see IndexedTake::track). NotFound
   // when the performance has none stored (indexed before schema 9, or

@@ -10,10 +10,12 @@
 #define KINESPHERE_TAKE_H_
 
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "kinesphere/catalog.h"
+#include "kinesphere/descriptor.h"
 #include "kinesphere/motion.h"
 #include "kinesphere/read.h"
 #include "kinesphere/selection.h"
@@ -46,7 +48,19 @@ struct TakeOptions {
   // characteristic ones.
   bool raw = false;
   SelectionOptions selection;  // the selection's parameters (not `raw`)
+  // A marker map (--markers MAP) used instead of the built-in rules for
+  // marker takes (C3D, TRC), and its setting as stored
+  // (PerformanceRecord::markers: "PATH#HASH"). Null: the built-in rules.
+  std::shared_ptr<const MarkerMap> markers;
+  std::string markers_setting;
+  // Stored among the take's warnings when not empty (a manifest's map that
+  // cannot be read: src/ingest/take_settings.h).
+  std::string markers_warning;
 };
+
+// Reads the marker map at `path` into `options` (markers and their
+// setting). Errors: reading it, or ParseMarkerMap's.
+Status LoadMarkerMap(const std::string& path, TakeOptions* options);
 
 // How key-frames are selected, as stored in the catalog: "raw v3" or
 // "default v3" (selection.h with its coverage step, glitched frames and

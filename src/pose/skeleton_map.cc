@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "kinesphere/descriptor.h"
+#include "pose/skeleton_map_internal.h"
 #include "util/text_util.h"
 
 namespace kinesphere {
@@ -478,6 +479,9 @@ std::vector<std::string> MarkerKeys(const std::string& name) {
   return keys;
 }
 
+std::vector<std::string> FinishMarkerJoints(
+    std::array<Weights, kCanonicalJointCount>* all, SkeletonMap* map);
+
 // Returns the missing joints (empty on success); *matched_any tells whether
 // any joint was found (i.e. the data looks like one of the marker sets).
 std::vector<std::string> MapAsMarkers(const std::vector<std::string>& names,
@@ -536,6 +540,14 @@ std::vector<std::string> MapAsMarkers(const std::vector<std::string>& names,
       }
     }
   }
+  return FinishMarkerJoints(&joints, map);
+}
+
+// Derives the joints a marker set lacks (neck, chest, an estimated head)
+// and writes the joints into `map`; returns the missing joints' names.
+std::vector<std::string> FinishMarkerJoints(
+    std::array<Weights, kCanonicalJointCount>* all, SkeletonMap* map) {
+  std::array<Weights, kCanonicalJointCount>& joints = *all;
   auto has = [&](J j) { return !joints[static_cast<int>(j)].empty(); };
   auto get = [&](J j) -> const Weights& { return joints[static_cast<int>(j)]; };
   // Derived joints: neck = the shoulders' midpoint; chest = the midpoint of
@@ -568,6 +580,19 @@ std::vector<std::string> MapAsMarkers(const std::vector<std::string>& names,
     }
   }
   return missing;
+}
+
+// Whether a map missing some joints still describes a body: at most
+// kMaxMissingBones bones touch a missing joint, and both hips or both
+// shoulders are there (the heading).
+bool PartialMapUsable(const SkeletonMap& m) {
+  const auto has = [&](J j) { return !m.points[static_cast<int>(j)].empty(); };
+  int missing = 0;
+  for (const auto& [parent, child] : CanonicalBones())
+    if (!has(parent) || !has(child)) ++missing;
+  return missing <= kMaxMissingBones &&
+         ((has(J::kLeftHip) && has(J::kRightHip)) ||
+          (has(J::kLeftShoulder) && has(J::kRightShoulder)));
 }
 
 std::string JoinNames(const std::vector<std::string>& v) {
@@ -655,6 +680,7 @@ std::string SkeletonMap::DescribeJoint(
   std::string out;
   {
     const std::vector<int>& list = points[static_cast<int>(joint)];
+    if (list.empty()) return "-";
     bool plain = true;  // distinct, non-negative indices: a centroid
     bool estimated = false;
     for (std::size_t k = 0; k < list.size(); ++k) {
@@ -732,6 +758,14 @@ Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names) {
   std::vector<std::string> missing_markers =
       MapAsMarkers(point_names, &markers, &matched_any);
   if (missing_markers.empty()) return markers;
+  // Partial readings: the one missing fewer joints first.
+  const bool skeleton_first = missing_skeleton.size() <= missing_markers.size();
+  for (int pass = 0; pass < 2; ++pass) {
+    const bool use_skeleton = (pass == 0) == skeleton_first;
+    const SkeletonMap& m = use_skeleton ? skeleton : markers;
+    if (!use_skeleton && !matched_any) continue;
+    if (PartialMapUsable(m)) return m;
+  }
 
   // Name the missing joints of the reading(s) that found the most.
   const bool report_markers =
@@ -752,3 +786,78 @@ Result<SkeletonMap> MapSkeleton(const std::vector<std::string>& point_names) {
 }
 
 }  // namespace kinesphere
+
+namespace kinesphere {
+namespace {
+
+int FormedBones(const SkeletonMap& m) {
+  int n = 0;
+  for (const auto& [parent, child] : CanonicalBones())
+    n += !m.points[static_cast<int>(parent)].empty() &&
+         !m.points[static_cast<int>(child)].empty();
+  return n;
+}
+
+bool HasHeading(const SkeletonMap& m) {
+  const auto has = [&](CanonicalJoint j) {
+    return !m.points[static_cast<int>(j)].empty();
+  };
+  return (has(CanonicalJoint::kLeftHip) && has(CanonicalJoint::kRightHip)) ||
+         (has(CanonicalJoint::kLeftShoulder) &&
+          has(CanonicalJoint::kRightShoulder));
+}
+
+}  // namespace
+
+const std::vector<std::string>& AcceptedJointNames() {
+  static const std::vector<std::string> names = {
+      "Hips",        "Spine1",    "Neck",        "Head",         "LeftArm",
+      "LeftForeArm", "LeftHand",  "RightArm",    "RightForeArm", "RightHand",
+      "LeftUpLeg",   "LeftLeg",   "LeftFoot",    "LeftToeBase",  "RightUpLeg",
+      "RightLeg",    "RightFoot", "RightToeBase"};
+  return names;
+}
+
+Result<SkeletonMap> MapPartialSkeleton(const std::vector<std::string>& names,
+                                       std::vector<std::string>* unused) {
+  Result<SkeletonMap> whole = MapSkeleton(names);
+  if (whole.ok() || names.empty()) return whole;
+  SkeletonMap skeleton, markers;
+  skeleton.source = SkeletonMap::Source::kSkeleton;
+  markers.source = SkeletonMap::Source::kMarkers;
+  MapAsSkeleton(names, &skeleton);
+  bool matched_any = false;
+  MapAsMarkers(names, &markers, &matched_any);
+  const SkeletonMap& best =
+      FormedBones(markers) > FormedBones(skeleton) ? markers : skeleton;
+  if (FormedBones(best) == 0) return whole.status();
+  if (!HasHeading(best))
+    return Status::InvalidArgument(
+        "the pose has no heading: give both hips or both shoulders (the "
+        "joints that say which way the body faces)");
+  if (unused) {
+    std::vector<bool> used(names.size(), false);
+    for (const std::vector<int>& list : best.points)
+      for (int e : list) used[e >= 0 ? e : -1 - e] = true;
+    for (std::size_t i = 0; i < names.size(); ++i)
+      if (!used[i]) unused->push_back(names[i]);
+  }
+  return best;
+}
+
+}  // namespace kinesphere
+
+namespace kinesphere::internal {
+
+std::vector<std::string> MarkerLabelKeys(const std::string& label) {
+  return MarkerKeys(label);
+}
+
+std::vector<std::string> FinishMarkerMap(
+    std::array<JointWeights, kCanonicalJointCount>* joints, SkeletonMap* map) {
+  return FinishMarkerJoints(joints, map);
+}
+
+bool UsablePartialMap(const SkeletonMap& map) { return PartialMapUsable(map); }
+
+}  // namespace kinesphere::internal

@@ -9,9 +9,9 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
-#include "kinesphere/take.h"
 #include "kinesphere/query.h"
 #include "kinesphere/read.h"
+#include "kinesphere/take.h"
 #include "kinesphere/units.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
@@ -148,9 +148,24 @@ Result<Info> FromFile(const InfoOptions& o) {
   info.up = {std::string(UpAxisName(m->up)),
              std::string(ProvenanceName(m->up_source)), ""};
   info.up.why = WhyUp(info.up.source);
-  MapPoints(&info);
   // What kinesphere-index would store, with its default options.
-  const IndexedTake take = BuildTake(*m, TakeOptions());
+  TakeOptions take_options;
+  if (!o.markers.empty()) {
+    KINESPHERE_RETURN_IF_ERROR(LoadMarkerMap(o.markers, &take_options));
+    Result<SkeletonMap> map =
+        ApplyMarkerMap(*take_options.markers, info.names, nullptr);
+    if (map.ok())
+      info.map = std::move(map).value();
+    else
+      info.mapping_error = map.status().message();
+  } else {
+    MapPoints(&info);
+  }
+  const IndexedTake take = BuildTake(*m, take_options);
+  for (const std::string& w : take.performance.warnings)
+    if (std::find(info.warnings.begin(), info.warnings.end(), w) ==
+        info.warnings.end())
+      info.warnings.push_back(w);
   for (const KeyframeRecord& k : take.keyframes) {
     ++info.raw_extrema;
     if (!k.selected) continue;
@@ -398,6 +413,37 @@ bool LooksLikeAPath(const std::string& target) {
 
 }  // namespace
 
+// A marker map of the take's labels: a line per label and joint it forms
+// (with its weight when not 1), a blank joint for a label in none.
+std::string TemplateMap(const Info& info) {
+  std::string out = "label,joint,weight\n";
+  std::vector<bool> used(info.names.size(), false);
+  if (info.map) {
+    for (int j = 0; j < kCanonicalJointCount; ++j) {
+      std::vector<std::pair<int, int>> counts;  // (point, multiplicity)
+      for (int e : info.map->points[j]) {
+        const int p = e >= 0 ? e : -1 - e;
+        auto it = std::find_if(counts.begin(), counts.end(),
+                               [&](const auto& c) { return c.first == p; });
+        if (it == counts.end())
+          counts.emplace_back(p, e >= 0 ? 1 : -1);
+        else
+          it->second += e >= 0 ? 1 : -1;
+      }
+      for (const auto& [p, k] : counts) {
+        if (k == 0 || p >= static_cast<int>(info.names.size())) continue;
+        used[p] = true;
+        out += internal::CsvField(info.names[p]) + "," +
+               std::string(CanonicalJointName(static_cast<CanonicalJoint>(j))) +
+               (k != 1 ? "," + std::to_string(k) : "") + "\n";
+      }
+    }
+  }
+  for (std::size_t p = 0; p < info.names.size(); ++p)
+    if (!used[p]) out += internal::CsvField(info.names[p]) + ",\n";
+  return out;
+}
+
 Status RunInfo(const InfoOptions& o, std::ostream& out) {
   // A file is read without the catalog; anything else names a performance.
   std::error_code ec;
@@ -422,6 +468,13 @@ Status RunInfo(const InfoOptions& o, std::ostream& out) {
                                       : std::string()));
   }
   if (!info.ok()) return info.status();
+  if (!o.write_markers.empty()) {
+    if (!is_file)
+      return Status::InvalidArgument(
+          "--write-markers needs a motion FILE (not a performance)");
+    KINESPHERE_RETURN_IF_ERROR(internal::WriteFileBytes(
+        o.write_markers, TemplateMap(*info), "the marker map"));
+  }
   switch (o.format) {
     case OutputFormat::kJson:
       WriteJson(*info, out);

@@ -43,12 +43,12 @@ constexpr const char* kPerformanceColumns = KINESPHERE_PERFORMANCE_ROW
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id), "
     "(SELECT count(*) FROM keyframes k WHERE k.performance_id = p.id AND "
     "k.selected), p.descriptor_version, p.unreadable_since, "
-    "p.unreadable_reason, p.moving_s, p.covered_s";
+    "p.unreadable_reason, p.moving_s, p.covered_s, p.markers";
 // The same without the two counts (each visits every key-frame entry of
 // the performance in the index), which read 0.
 constexpr const char* kPerformanceRowColumns = KINESPHERE_PERFORMANCE_ROW
     "0, 0, p.descriptor_version, p.unreadable_since, p.unreadable_reason, "
-    "p.moving_s, p.covered_s";
+    "p.moving_s, p.covered_s, p.markers";
 #undef KINESPHERE_PERFORMANCE_ROW
 
 PerformanceRecord ReadPerformance(const Stmt& s) {
@@ -86,12 +86,13 @@ PerformanceRecord ReadPerformance(const Stmt& s) {
   }
   if (!s.IsNull(23)) p.moving_s = s.Double(23);
   if (!s.IsNull(24)) p.covered_s = s.Double(24);
+  p.markers = s.Text(25);
   return p;
 }
 
 constexpr const char* kKeyframeColumns =
     "id, performance_id, frame, time_s, kind, volume_l, area_m2, height_m, "
-    "prominence_l, selected, points, descriptor";
+    "prominence_l, selected, points, descriptor, bone_mask";
 
 KeyframeRecord ReadKeyframe(const Stmt& s) {
   KeyframeRecord k;
@@ -115,6 +116,8 @@ KeyframeRecord ReadKeyframe(const Stmt& s) {
     k.descriptor.resize(dim);
     internal::UnpackDescriptor(d, s.Bytes(11), k.descriptor.data());
   }
+  if (!s.IsNull(12))
+    k.bone_mask = static_cast<std::uint32_t>(s.Int(12)) & kAllBones;
   return k;
 }
 
@@ -169,15 +172,15 @@ Result<std::vector<FileState>> Catalog::FileStates() {
          "SELECT id, path, size, mtime_ns, content_hash, unit, unit_source, "
          "up, up_source, hull, selection, descriptor_version, "
          "unreadable_since IS NOT NULL, EXISTS (SELECT 1 FROM take_motion m "
-         "WHERE m.performance_id = id) FROM performances");
+         "WHERE m.performance_id = id), markers FROM performances");
   if (!s.ok()) return Error("reading file states");
   std::vector<FileState> out;
   int rc;
   while ((rc = s.Step()) == SQLITE_ROW)
     out.push_back({s.Int(0), s.Text(1), s.Int(2), s.Int(3), s.Text(4),
                    s.Text(5), s.Text(6), s.Text(7), s.Text(8), s.Text(9),
-                   s.Text(10), static_cast<int>(s.Int(11)), s.Int(12) != 0,
-                   s.Int(13) != 0});
+                   s.Text(10), s.Text(14), static_cast<int>(s.Int(11)),
+                   s.Int(12) != 0, s.Int(13) != 0});
   if (rc != SQLITE_DONE) return Error("reading file states");
   return out;
 }
@@ -378,10 +381,12 @@ Result<KeyframeRecord> Catalog::Keyframe(std::int64_t keyframe_id) {
 }
 
 Result<KeyframeRecord> Catalog::KeyframeWithoutBlobs(std::int64_t keyframe_id) {
-  Stmt s(db_, stmts_.get(),
-         "SELECT id, performance_id, frame, time_s, kind, volume_l, area_m2, "
-         "height_m, prominence_l, selected, NULL, NULL FROM keyframes WHERE id "
-         "= ?");
+  Stmt s(
+      db_, stmts_.get(),
+      "SELECT id, performance_id, frame, time_s, kind, volume_l, area_m2, "
+      "height_m, prominence_l, selected, NULL, NULL, bone_mask FROM keyframes "
+      "WHERE id "
+      "= ?");
   if (!s.ok()) return Error("reading a key-frame");
   s.Bind(1, keyframe_id);
   const int rc = s.Step();
@@ -426,8 +431,8 @@ Result<VolumeCurve> Catalog::Curve(std::int64_t performance_id) {
 }
 
 Result<Catalog::DescriptorSet> Catalog::Descriptors(
-    bool selected_only, int version,
-    std::optional<std::int64_t> performance_id) {
+    bool selected_only, int version, std::optional<std::int64_t> performance_id,
+    DescriptorRows which) {
   // Bound values, not written into the SQL: the statements are the
   // connection's, prepared once.
   const std::string where =
@@ -435,7 +440,10 @@ Result<Catalog::DescriptorSet> Catalog::Descriptors(
           " FROM keyframes k JOIN performances p ON p.id = k.performance_id "
           "WHERE k.descriptor IS NOT NULL AND p.descriptor_version = ?1") +
       (selected_only ? " AND k.selected" : "") +
-      (performance_id ? " AND k.performance_id = ?2" : "");
+      (performance_id ? " AND k.performance_id = ?2" : "") +
+      (which == DescriptorRows::kWhole     ? " AND k.bone_mask IS NULL"
+       : which == DescriptorRows::kPartial ? " AND k.bone_mask IS NOT NULL"
+                                           : "");
   const auto bind = [&](Stmt& st) {
     st.Bind(1, version);
     if (performance_id) st.Bind(2, *performance_id);

@@ -96,6 +96,17 @@ Status FillKeyframePoints(const PerformanceRecord& p,
   return Status::Ok();
 }
 
+Status LoadMarkerMap(const std::string& path, TakeOptions* options) {
+  std::string bytes;
+  KINESPHERE_RETURN_IF_ERROR(internal::ReadFileBytes(path, &bytes));
+  Result<MarkerMap> map = ParseMarkerMap(bytes, path);
+  if (!map.ok()) return map.status();
+  options->markers = std::make_shared<const MarkerMap>(std::move(map).value());
+  options->markers_setting =
+      path + "#" + internal::ContentHash(bytes, std::vector<CompanionFile>());
+  return Status::Ok();
+}
+
 std::string SelectionName(const TakeOptions& options) {
   return options.raw ? "raw v3" : "default v3";
 }
@@ -118,7 +129,20 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   // Pose descriptors need the skeleton mapped onto the canonical body;
   // without it the take still has its key-frames.
   std::optional<SkeletonMap> map;
-  if (Result<SkeletonMap> r = MapSkeleton(m.point_names); !r.ok())
+  // The map applies to marker takes; every take of the run records it, so
+  // that editing it re-indexes the run's takes.
+  p.markers = options.markers_setting;
+  if (!options.markers_warning.empty())
+    p.warnings.push_back(options.markers_warning);
+  const bool by_map = options.markers && m.parents.empty();
+  if (by_map) {
+    for (const std::string& w : options.markers->warnings)
+      p.warnings.push_back(w);
+  }
+  if (Result<SkeletonMap> r =
+          by_map ? ApplyMarkerMap(*options.markers, m.point_names, &p.warnings)
+                 : MapSkeleton(m.point_names);
+      !r.ok())
     p.descriptor_note = r.status().message();
   else
     map = std::move(r).value();
@@ -156,6 +180,10 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   SelectKeyframes(volume, m.fps, sel, &extrema, moving, excluded);
   std::optional<Motion> repaired;
   if (!glitches.empty()) repaired = WithoutGlitches(m, glitches);
+  // The descriptors see short gaps bridged (descriptor.h); the curve and
+  // the stored points do not.
+  if (map && !m.present.empty())
+    repaired = BridgeGaps(repaired ? *repaired : m, MaxBridgedGap(m.fps));
   const Motion& described = repaired ? *repaired : m;
   std::vector<int> selected;
   for (const Extremum& e : extrema)
@@ -163,6 +191,7 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   const Coverage coverage = KeyframeCoverage(moving, m.fps, selected);
   p.moving_s = coverage.moving_s;
   p.covered_s = coverage.covered_s;
+  std::string why_none;
   for (const Extremum& e : extrema) {
     KeyframeRecord k;
     k.frame = e.frame;
@@ -176,17 +205,22 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
     k.points = KeyframePoints(m, e.frame);
     if (map) {
       Result<std::vector<float>> d = FrameDescriptor(described, *map, e.frame);
-      if (d.ok()) k.descriptor = std::move(d).value();
+      if (d.ok()) {
+        k.descriptor = std::move(d).value();
+        k.bone_mask = BoneMaskOf(k.descriptor.data(), k.descriptor.size());
+      } else if (why_none.empty()) {
+        why_none = d.status().message();
+      }
     }
     t.keyframes.push_back(std::move(k));
   }
   if (map)
-    t.track = MakePoseTrack(m, *map);
+    t.track = MakePoseTrack(described, *map);
   else
     t.track.step = RowStep(m.fps);
   // No 10 fps row has a descriptor (markers missing at every one) but some
-  // key-frames do: their mean stands for the take's, so that every take
-  // with descriptors is centred.
+  // key-frames do: their mean (each bone over the key-frames that have it)
+  // stands for the take's, so that every take with descriptors is centred.
   if (t.track.mean.empty()) {
     std::vector<float> rows;
     for (const KeyframeRecord& k : t.keyframes)
@@ -194,13 +228,15 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
         rows.insert(rows.end(), k.descriptor.begin(), k.descriptor.end());
     t.track.mean = RowsMean(rows.data(), rows.size() / kDescriptorDim);
   }
-  // Every key-frame lacked a canonical joint (markers missing there).
+  // Every key-frame lacked too many bones (markers missing there).
   if (map && !t.keyframes.empty() &&
       std::none_of(
           t.keyframes.begin(), t.keyframes.end(),
           [](const KeyframeRecord& k) { return !k.descriptor.empty(); }))
     p.descriptor_note =
-        "no key-frame has every canonical joint present (markers missing)";
+        "no key-frame has enough canonical joints present "
+        "(markers missing; the first: " +
+        why_none + ")";
   return t;
 }
 
