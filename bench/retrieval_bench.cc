@@ -299,7 +299,7 @@ Report Evaluate(const std::vector<Take>& takes, const std::vector<Row>& rows,
 // take-level content and group p@1 and the mean time per window.
 void PhraseBench(const std::vector<Take>& takes, double seconds) {
   internal::ArchiveRows a;
-  a.dim = kDescriptorDim;
+  a.dim_ = kDescriptorDim;
   a.first.push_back(0);
   for (const Take& t : takes) {
     a.values.insert(a.values.end(), t.motion.begin(), t.motion.end());

@@ -28,7 +28,7 @@ set(KINESPHERE_LAYERS
   "store:catalog.h"
   "take:take.h"
   "compare:compare.h"
-  "search:pose_index.h,pose_search.h,pose_index_cache.h"
+  "search:pose_index.h,pose_search.h,pose_index_cache.h,phrase_search.h"
   "ingest:ingest.h"
   "synth:"
   "render:summary_svg.h,compare_svg.h"

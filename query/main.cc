@@ -15,6 +15,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cli/cli_errors.h"
@@ -353,6 +354,68 @@ Command AddSimilarCommand(CLI::App& app, SharedOptions& shared) {
           }};
 }
 
+Command AddPhraseCommand(CLI::App& app, SharedOptions& shared) {
+  auto phrase = std::make_shared<kinesphere::PhraseOptions>();
+  auto unit_up = std::make_shared<UnitUp>();
+  auto window = std::make_shared<std::pair<double, double>>();
+  CLI::App* cmd = app.add_subcommand(
+      "phrase",
+      "where else this phrase is danced: the stretch --from S --to E of a "
+      "take, found inside other takes (and elsewhere in its own), whoever "
+      "dances it and at whatever tempo");
+  cmd->footer(
+      "The phrase's poses at 10 per second are matched in time inside each "
+      "take (at 1/3 to 2 times the phrase's duration), as they are and each "
+      "side minus its own mean posture; the score is the mean distance of "
+      "the matched poses (lower is closer), tempo the seconds of the match "
+      "per second of the phrase. A take can hold several matches (a phrase "
+      "repeated) when their ranges do not overlap; the phrase's own window "
+      "is never a match. A phrase lasts 1 to 30 s. The first query after "
+      "the catalog changes builds the index of every take's rows "
+      "(<db>.phrase-rows.idx).\n"
+      "  kinesphere-query phrase dataset-2_bye-bye_normal_001.bvh --from 1 "
+      "--to 5\n"
+      "  kinesphere-query phrase 12 --from 12 --to 16 -n 5 --exclude-self "
+      "--format json\n"
+      "  kinesphere-query phrase --file new_take.bvh --from 0 --to 4 --tag "
+      "solo");
+  CLI::Option* perf_opt = cmd->add_option(
+      "PERF", phrase->performance,
+      "performance id, path, or a unique file name / path suffix");
+  CLI::Option* file_opt = cmd->add_option(
+      "--file", phrase->file,
+      "a motion file (need not be in the catalog) instead of PERF");
+  perf_opt->excludes(file_opt);
+  AddUnitUp(cmd, "--file", "", file_opt, *unit_up);
+  cmd->add_option("--from", window->first,
+                  "the phrase's start, seconds into the take")
+      ->required()
+      ->check(kinesphere::cli::PositiveNumber(/*or_zero=*/true));
+  cmd->add_option("--to", window->second,
+                  "the phrase's end, seconds into the take (1 to 30 s after "
+                  "--from)")
+      ->required()
+      ->check(kinesphere::cli::PositiveNumber());
+  AddCount(cmd, phrase->n);
+  cmd->add_flag("--exclude-self", phrase->exclude_self,
+                "leave out the query's whole recording (its take and "
+                "byte-identical copies), not only the phrase's own window");
+  cmd->add_flag("--exact", phrase->exact,
+                "find the seeds by a brute-force scan instead of the FLANN "
+                "index (small catalogs are always scanned exactly)");
+  AddFormat(cmd, shared);
+  AddFilter(cmd, shared);
+  return {cmd, [phrase, unit_up, window](const Context& c) {
+            phrase->db_path = c.db;
+            phrase->filter = c.filter;
+            phrase->from_s = window->first;
+            phrase->to_s = window->second;
+            unit_up->ApplyTo(phrase->unit, phrase->up);
+            phrase->notes = &std::cerr;
+            return kinesphere::RunPhrase(*phrase, c.format, std::cout);
+          }};
+}
+
 Command AddCompareCommand(CLI::App& app, SharedOptions& shared) {
   auto compare = std::make_shared<kinesphere::CompareQueryOptions>();
   CLI::App* cmd = app.add_subcommand(
@@ -553,6 +616,7 @@ void DescribeProgram(CLI::App& app, SharedOptions& shared) {
       "  kinesphere-query --db archive.db summary 12 --svg 12.svg --max 40\n"
       "  kinesphere-query --db archive.db pose --keyframe 1733 --exclude-self\n"
       "  kinesphere-query --db archive.db similar hagoromo_pro.bvh\n"
+      "  kinesphere-query --db archive.db phrase 12 --from 12 --to 16\n"
       "  kinesphere-query --db archive.db compare 12 31 --svg 12_vs_31.svg\n"
       "  kinesphere-query --db archive.db curve 12 --format csv > 12.csv\n"
       "  kinesphere-query info take.bvh          # a file, no catalog needed\n"
@@ -578,10 +642,11 @@ int main(int argc, char** argv) {
   DescribeProgram(app, shared);
   // In the order `--help` lists them.
   const std::vector<Command> commands = {
-      AddListCommand(app, shared),    AddSummaryCommand(app, shared),
-      AddPoseCommand(app, shared),    AddSimilarCommand(app, shared),
-      AddCompareCommand(app, shared), AddCurveCommand(app, shared),
-      AddInfoCommand(app, shared),    AddPoseOfCommand(app, shared)};
+      AddListCommand(app, shared),   AddSummaryCommand(app, shared),
+      AddPoseCommand(app, shared),   AddSimilarCommand(app, shared),
+      AddPhraseCommand(app, shared), AddCompareCommand(app, shared),
+      AddCurveCommand(app, shared),  AddInfoCommand(app, shared),
+      AddPoseOfCommand(app, shared)};
 
   try {
     app.parse(argc, argv);

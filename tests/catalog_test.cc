@@ -451,9 +451,17 @@ TEST(Catalog, TracksAndTakeMeansRoundTrip) {
   ASSERT_TRUE(means.ok());
   EXPECT_EQ(means->size(), 1u);
   EXPECT_EQ(means->count(id), 1u);
+  // Every track at once: only the take with rows, as Track reads it.
+  Result<std::vector<std::pair<std::int64_t, PoseTrack>>> all = c->Tracks();
+  ASSERT_TRUE(all.ok()) << all.status().message();
+  ASSERT_EQ(all->size(), 1u);
+  EXPECT_EQ(all->front().first, id);
+  EXPECT_EQ(TrackRows(all->front().second), again);
+  EXPECT_EQ(*c->TakesWithRows(), 1);
   ASSERT_TRUE(c->MarkUnreadable(id, "gone").ok());
   EXPECT_EQ(c->Track(id).status().code(), Status::Code::kNotFound);
   EXPECT_TRUE(c->TakeMeans()->empty());
+  EXPECT_TRUE(c->Tracks()->empty());
 }
 
 // Schema 7 (issue 19.3): the manifests that gave a catalog its values are

@@ -107,10 +107,10 @@ TEST(CompareOutput, JsonHasTheIssuesShape) {
   EXPECT_EQ(Keys(j["a"]), perf);
   EXPECT_EQ(Keys(j["b"]), perf);
   EXPECT_EQ(j["a"]["path"], a.path("master.bvh"));
-  EXPECT_EQ(Keys(j["alignment"]),
-            (std::set<std::string>{"by", "by_reason", "sync", "cost",
-                                   "dtw_cost", "tempo_ratio", "rate_hz",
-                                   "path", "segments"}));
+  EXPECT_EQ(
+      Keys(j["alignment"]),
+      (std::set<std::string>{"by", "by_reason", "sync", "cost", "dtw_cost",
+                             "tempo_ratio", "rate_hz", "path", "segments"}));
   EXPECT_NEAR(j["alignment"]["tempo_ratio"].get<double>(), 1.2, 0.03);
   ASSERT_FALSE(j["alignment"]["segments"].empty());
   for (const json& s : j["alignment"]["segments"]) {

@@ -144,7 +144,8 @@ TEST(Glitches, AFlippedTakeIsWarnedAndItsKeyframesAreTheCleanOnes) {
   int compared = 0, with_glitched_context = 0;
   for (const KeyframeRecord& k : t.keyframes) {
     EXPECT_TRUE(k.frame != 100 && k.frame != 300 && k.frame != 301);
-    if (std::abs(k.frame - 100) <= 12 || std::abs(k.frame - 300) <= 12) continue;
+    if (std::abs(k.frame - 100) <= 12 || std::abs(k.frame - 300) <= 12)
+      continue;
     auto it = clean_at.find(k.frame);
     ASSERT_NE(it, clean_at.end()) << k.frame;
     const KeyframeRecord& c = *it->second;

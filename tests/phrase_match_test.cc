@@ -3,6 +3,7 @@
 // of unrelated takes; refused takes get no seeds.
 #include "search/phrase_match.h"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -30,7 +31,7 @@ std::vector<float> Curve(std::size_t n, unsigned seed, double speed = 1) {
 
 ArchiveRows Archive(const std::vector<std::vector<float>>& takes) {
   ArchiveRows a;
-  a.dim = kDim;
+  a.dim_ = kDim;
   a.first.push_back(0);
   for (const std::vector<float>& t : takes) {
     a.values.insert(a.values.end(), t.begin(), t.end());
@@ -81,6 +82,90 @@ TEST(PhraseMatch, NothingToSearchIsNoHit) {
   EXPECT_TRUE(
       FindPhrase(q.data(), 10, a, [](std::size_t) { return false; }).empty());
   EXPECT_TRUE(FindPhrase(q.data(), 0, a).empty());
+}
+
+}  // namespace
+}  // namespace kinesphere::internal
+
+namespace kinesphere::internal {
+namespace {
+
+// A take that dances the phrase twice (a repetition) holds two distinct
+// matches, each at its place; a range excluded from a take is neither
+// seeded nor matched, while the take's other rows are.
+TEST(PhraseMatch, ARepeatedPhraseIsTwoDistinctMatches) {
+  const std::vector<float> source = Curve(200, 1);
+  const std::vector<float> other = Curve(120, 5);
+  // Take 1: 30 rows of other, source rows 70..109, 40 of other, the same
+  // phrase again, 30 more.
+  std::vector<float> twice;
+  const auto append = [&](const std::vector<float>& v, std::size_t from,
+                          std::size_t to) {
+    twice.insert(twice.end(), v.begin() + from * kDim, v.begin() + to * kDim);
+  };
+  append(other, 0, 30);
+  append(source, 70, 110);
+  append(other, 30, 70);
+  append(source, 70, 110);
+  append(other, 70, 100);
+  const ArchiveRows a = Archive({source, twice, Curve(150, 2)});
+  const std::vector<float> q(source.begin() + 70 * kDim,
+                             source.begin() + 110 * kDim);
+  PhraseScope scope;
+  scope.excluded = PhraseScope::Range{{0}, 70, 110};
+  std::vector<PhraseHit> hits;
+  ASSERT_TRUE(MatchPhrase(q.data(), 40, a, scope, &hits).ok());
+  std::vector<std::size_t> starts;
+  for (const PhraseHit& h : hits) {
+    // Raw, exactly the phrase (centred, Q minus its own mean against the
+    // take minus the take's: not 0).
+    if (h.take == 1 && h.raw.score < 0.01) starts.push_back(h.raw.first);
+    // The window inside its own take is excluded.
+    if (h.take == 0) EXPECT_TRUE(h.raw.last < 70 || h.raw.first >= 110);
+  }
+  std::sort(starts.begin(), starts.end());
+  ASSERT_EQ(starts.size(), 2u);
+  EXPECT_NEAR(static_cast<double>(starts[0]), 30, 1);
+  EXPECT_NEAR(static_cast<double>(starts[1]), 110, 1);
+  // Hits of one take never overlap.
+  for (const PhraseHit& x : hits)
+    for (const PhraseHit& y : hits)
+      if (&x != &y && x.take == y.take)
+        EXPECT_TRUE(x.raw.last < y.raw.first || y.raw.last < x.raw.first);
+}
+
+TEST(PhraseMatch, NearestTakesSkipsExcludedRowsAndRefusedTakes) {
+  const ArchiveRows a = Archive({Curve(50, 1), Curve(50, 2), Curve(50, 3)});
+  PhraseScope scope;
+  scope.accept = [](std::size_t t) { return t != 2; };
+  scope.excluded = PhraseScope::Range{{0}, 10, 11};
+  scope.separation = 20;
+  std::vector<NearRow> all;
+  ASSERT_TRUE(a.NearestTakes(a.row(10), 10, scope, &all).ok());
+  std::vector<NearRow> near;
+  for (const NearRow& n : all) {
+    if (n.primary) {
+      near.push_back(n);
+      continue;
+    }
+    // A secondary row is a window away from its take's nearest, and
+    // follows it.
+    ASSERT_FALSE(near.empty());
+    EXPECT_EQ(n.take, near.back().take);
+    EXPECT_GE(n.row > near.back().row ? n.row - near.back().row
+                                      : near.back().row - n.row,
+              20u);
+    EXPECT_GE(n.squared, near.back().squared);
+  }
+  ASSERT_EQ(near.size(), 2u);
+  for (const NearRow& n : near) {
+    EXPECT_NE(n.take, 2u);
+    if (n.take == 0) {
+      EXPECT_NE(n.row, 10u);
+      EXPECT_GT(n.squared, 0.f);
+    }
+  }
+  EXPECT_LE(near[0].squared, near[1].squared);
 }
 
 }  // namespace

@@ -1041,9 +1041,10 @@ TEST(Programs, ManifestMetadataIsListedAndFilters) {
   r = Query(a.db(), "summary " + std::to_string(noh) + " --format json");
   EXPECT_EQ(ParseJson(r)["performance"]["metadata"]["style"], "Noh");
   r = Query(a.db(), "summary " + std::to_string(kabuki) + " --format csv");
-  EXPECT_EQ(r.out.substr(0, r.out.find('\n')),
-            "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
-            "prominence_l,selected,moving_s,coverage,performer,piece,style,tags");
+  EXPECT_EQ(
+      r.out.substr(0, r.out.find('\n')),
+      "performance_id,id,frame,time_s,kind,volume_l,area_m2,height_m,"
+      "prominence_l,selected,moving_s,coverage,performer,piece,style,tags");
   EXPECT_NE(r.out.find(",Ichikawa,Shakkyo,Kabuki,solo\n"), std::string::npos);
 
   r = Query(a.db(), "pose --keyframe " +
@@ -1366,10 +1367,13 @@ TEST(Programs, RegressionParseErrorsInTheProgramsVoice) {
       {"summary",
        "kinesphere-query: summary: PERF is required "
        "(kinesphere-query summary --help)\n"},
+      {"phrase 3 --to 4",
+       "kinesphere-query: phrase: --from is required "
+       "(kinesphere-query phrase --help)\n"},
       {"lst",
        "kinesphere-query: unknown subcommand 'lst' (did you mean "
-       "'list'? one of: list, summary, pose, similar, compare, curve, info, "
-       "pose-of; kinesphere-query --help describes them)\n"},
+       "'list'? one of: list, summary, pose, similar, phrase, compare, curve, "
+       "info, pose-of; kinesphere-query --help describes them)\n"},
       {"list --formt json",
        "kinesphere-query: list: unknown option '--formt' (did you mean "
        "'--format'? kinesphere-query list --help lists the options)\n"}};

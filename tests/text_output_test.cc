@@ -266,8 +266,8 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
              {"vote_count", m.votes},
              {"far", m.far},
              {"matched_keyframes", matched},
-             {"movement_score", m.movement_score ? json(*m.movement_score)
-                                                 : json(nullptr)},
+             {"movement_score",
+              m.movement_score ? json(*m.movement_score) : json(nullptr)},
              {"same_recording", m.same_recording}});
       }
       json squery = {{"keyframe_count", s.query_keyframes},

@@ -14,6 +14,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "kinesphere/keyframes.h"
@@ -328,6 +329,11 @@ class Catalog {
   // when the performance has none stored (indexed before schema 9, or
   // unreadable).
   Result<PoseTrack> Track(std::int64_t performance_id);
+  // Every performance's 10 fps rows (those that have some), by ascending
+  // performance id; one read of the table.
+  Result<std::vector<std::pair<std::int64_t, PoseTrack>>> Tracks();
+  // How many performances have 10 fps rows stored.
+  Result<int> TakesWithRows();
   // The take mean of every performance that has one (a take without rows
   // has none), by performance id.
   Result<std::map<std::int64_t, std::vector<float>>> TakeMeans();

@@ -13,6 +13,7 @@
 #include "kinesphere/catalog.h"
 #include "kinesphere/compare.h"
 #include "kinesphere/metadata.h"
+#include "kinesphere/phrase_search.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/read.h"
 #include "kinesphere/status.h"
@@ -153,6 +154,23 @@ std::string PoseAnswerJson(const PoseAnswer& answer,
                            const PoseQueryOptions& options);
 std::string SimilarAnswerJson(const SimilarAnswer& answer,
                               const SimilarOptions& options);
+
+// Where else a phrase is danced (FindPhrase, phrase_search.h), written to
+// `out`; its JSON document (what --format json prints):
+//   {"query": {"performance": {"id", "path"} | "file", "from_s", "to_s",
+//              "rows", "rows_from_s", "rows_to_s" (the window's rows),
+//              "n", "exclude_self", "exact", "filter",
+//              "searched_row_count", "searched_take_count",
+//              "self_performances", "notes"},
+//    "results": [{"performance": {"id", "path", "frames", "fps",
+//                 "duration_s"}, "from_s", "to_s", "score", "raw_score",
+//                 "centred_score", "tempo_ratio", "seed_count",
+//                 "same_recording": [path, ..]}, ..]}
+// Seconds and scores to 4 decimals.
+Status RunPhrase(const PhraseOptions& options, OutputFormat format,
+                 std::ostream& out);
+std::string PhraseAnswerJson(const PhraseAnswer& answer,
+                             const PhraseOptions& options);
 
 // Comparing two performances of one dance (ComparePerformances in
 // compare.h): the alignment, the tempo segments and the paired key-frames.

@@ -10,6 +10,7 @@
 #include <thread>
 #include <utility>
 
+#include "search/phrase_rows.h"
 #include "util/thread_annotations.h"
 
 #ifdef __linux__
@@ -45,6 +46,11 @@ struct PoseIndexCache::Impl {
       GUARDED_BY(mu);
   std::vector<std::pair<std::string, std::shared_ptr<const internal::Briefs>>>
       briefs GUARDED_BY(mu);
+  // The phrase rows of the last kStates states (phrase_rows.h), by
+  // state and kind.
+  std::vector<
+      std::pair<std::string, std::shared_ptr<const internal::PhraseRows>>>
+      phrase GUARDED_BY(mu);
   std::atomic<int> made{0};
   std::atomic<int> bases{0};
   std::size_t min_rebuild_rows = PoseIndexCache::kMinRebuildRows;
@@ -259,6 +265,39 @@ Result<std::shared_ptr<const Briefs>> BriefsOf(Catalog& cat,
         if (!b.ok()) return b.status();
         return std::make_shared<const Briefs>(std::move(b).value());
       });
+}
+
+Result<std::shared_ptr<const PhraseRows>> PhraseRowsOf(
+    const std::string& db_path, Catalog& cat, bool exact,
+    std::size_t exact_scan_below, std::ostream* notes, PoseIndexCache* cache,
+    bool use_file) {
+  if (cache == nullptr)
+    return OpenPhraseRows(db_path, cat, exact, exact_scan_below, notes,
+                          /*save=*/true, use_file);
+  Result<std::pair<std::string, std::string>> state = StateOf(cat);
+  if (!state.ok()) return state.status();
+  const std::string key = state->second + "/" + (exact ? "exact" : "index") +
+                          "/" + std::to_string(exact_scan_below);
+  CacheImpl& c = PoseIndexCacheAccess::Of(*cache);
+  const auto cached = [&]() -> std::shared_ptr<const PhraseRows> {
+    std::lock_guard<std::mutex> lock(c.mu);
+    for (const auto& [s, rows] : c.phrase)
+      if (s == key) return rows;
+    return nullptr;
+  };
+  if (auto rows = cached()) return rows;
+  // One made at a time: the queries that need it meanwhile wait for it.
+  std::lock_guard<std::mutex> making(c.make_mu);
+  if (auto rows = cached()) return rows;
+  Result<std::shared_ptr<const PhraseRows>> rows =
+      OpenPhraseRows(db_path, cat, exact, exact_scan_below, notes,
+                     /*save=*/false, use_file);
+  if (!rows.ok()) return rows.status();
+  ++c.made;
+  std::lock_guard<std::mutex> lock(c.mu);
+  c.phrase.emplace_back(key, *rows);
+  if (c.phrase.size() > CacheImpl::kStates) c.phrase.erase(c.phrase.begin());
+  return rows;
 }
 
 namespace {

@@ -49,6 +49,16 @@ using Briefs = std::vector<Catalog::PerformanceBrief>;
 Result<std::shared_ptr<const Briefs>> BriefsOf(Catalog& cat,
                                                PoseIndexCache* cache);
 
+// Phrase search's rows (phrase_rows.h) for the catalog's snapshot: made
+// once per catalog state and kept (the last 3) when `cache` is given (one
+// made at a time; never saved), else OpenPhraseRows' file or build (and
+// save). `use_file` false: not from the file (it was found corrupted).
+struct PhraseRows;
+Result<std::shared_ptr<const PhraseRows>> PhraseRowsOf(
+    const std::string& db_path, Catalog& cat, bool exact,
+    std::size_t exact_scan_below, std::ostream* notes, PoseIndexCache* cache,
+    bool use_file = true);
+
 }  // namespace kinesphere::internal
 
 #endif  // KINESPHERE_SEARCH_INDEX_CACHE_H_

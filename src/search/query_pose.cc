@@ -248,4 +248,51 @@ Result<QueryKeyPoses> KeyPosesOfFile(Catalog& cat, const std::string& path,
   return q;
 }
 
+Result<QueryTrack> TrackOfPerformance(Catalog& cat, const std::string& spec) {
+  Result<PerformanceRecord> found = cat.FindOne(spec);
+  if (!found.ok()) return found.status();
+  const PerformanceRecord& p = *found;
+  QueryTrack q;
+  q.what = "performance " + std::to_string(p.id) + " (" + p.path + ")";
+  q.id = p.id;
+  q.path = p.path;
+  q.fps = p.fps;
+  q.frames = p.frames;
+  Result<PoseTrack> track = cat.Track(p.id);
+  if (!track.ok() && track.status().code() != Status::Code::kNotFound)
+    return track.status();
+  if (!track.ok() || track->size() == 0)
+    return Status::NotFound(
+        q.what +
+        " has no 10 fps rows stored: it was indexed by an older "
+        "kinesphere-index, or its file no longer reads, or no frame has every "
+        "canonical joint; re-index it (kinesphere-index " +
+        p.path + ")");
+  q.track = std::move(track).value();
+  Result<std::vector<std::int64_t>> self = SelfOf(cat, p.content_hash, p.path);
+  if (!self.ok()) return self.status();
+  q.self = std::move(self).value();
+  return q;
+}
+
+Result<QueryTrack> TrackOfFile(Catalog& cat, const std::string& path,
+                               std::optional<Unit> unit,
+                               std::optional<UpAxis> up) {
+  Result<QueryTake> t = ReadQueryTake(path, unit, up);
+  if (!t.ok()) return t.status();
+  QueryTrack q;
+  q.what = path;
+  q.fps = t->motion.fps;
+  q.frames = t->motion.frame_count;
+  Result<SkeletonMap> map = MapSkeleton(t->motion.point_names);
+  if (!map.ok()) return map.status().WithContext(path);
+  // As the indexer makes them (glitched points interpolated), so that a
+  // file and its catalog take give the same rows.
+  q.track = BuildTake(t->motion, TakeOptions{}).track;
+  Result<std::vector<std::int64_t>> self = SelfOf(cat, t->hash, t->real_path);
+  if (!self.ok()) return self.status();
+  q.self = std::move(self).value();
+  return q;
+}
+
 }  // namespace kinesphere::internal

@@ -74,6 +74,25 @@ Result<QueryKeyPoses> KeyPosesOfFile(Catalog& cat, const std::string& path,
                                      std::optional<UpAxis> up, int version,
                                      PoseForm form);
 
+// Phrase search's query take: its 10 fps rows, rate and length, and its
+// recording.
+struct QueryTrack {
+  std::string what;     // for people
+  std::int64_t id = 0;  // a performance of the catalog, or 0 (a file)
+  std::string path;     // its path ("" for a file)
+  double fps = 0;
+  int frames = 0;
+  std::vector<std::int64_t> self;
+  PoseTrack track;
+};
+// A performance of the catalog (what a person typed); NotFound when it has
+// no rows stored (indexed before they were, or its file no longer reads).
+Result<QueryTrack> TrackOfPerformance(Catalog& cat, const std::string& spec);
+// A motion file read, its rows made as the indexer would.
+Result<QueryTrack> TrackOfFile(Catalog& cat, const std::string& path,
+                               std::optional<Unit> unit,
+                               std::optional<UpAxis> up);
+
 }  // namespace kinesphere::internal
 
 #endif  // KINESPHERE_SEARCH_QUERY_POSE_H_

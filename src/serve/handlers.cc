@@ -12,6 +12,8 @@
 //   /api/keyframes/#/similar       ServePoseApi       PosesLike
 //   /performances/#/similar        ServeSimilarPage   PerformancesLike
 //   /api/performances/#/similar    ServeSimilarApi    PerformancesLike
+//   /performances/#/phrase         ServePhrasePage    PhrasesLike
+//   /api/performances/#/phrase     ServePhraseApi     PhrasesLike
 //   /compare                       ServeComparePage   ComparisonOf
 //   /api/compare                   ServeCompareApi    ComparisonOf
 #include "serve/handlers.h"
@@ -26,6 +28,7 @@
 #include "kinesphere/summary_svg.h"
 #include "kinesphere/take.h"
 #include "serve/archive.h"
+#include "serve/phrase_page.h"
 #include "util/json_writer.h"
 
 namespace kinesphere::internal {
@@ -473,6 +476,85 @@ HttpResponse ServeSimilarApi(RouteContext& c) {
   return Reply(SimilarAnswerJson(*a.value, *o.value), kJson);
 }
 
+Outcome<PhraseOptions> PhraseOptionsOf(RouteContext& c) {
+  PhraseOptions o;
+  Result<int> n = IntParam(c.params, "n", 10, 1, c.settings.max_n);
+  if (!n.ok()) return n.status();
+  Result<MetadataFilter> filter = FilterParam(c.params);
+  if (!filter.ok()) return filter.status();
+  Result<bool> exclude = BoolParam(c.params, "exclude_self");
+  if (!exclude.ok()) return exclude.status();
+  Result<std::optional<double>> from = SecondsParam(c.params, "from");
+  if (!from.ok()) return from.status();
+  Result<std::optional<double>> to = SecondsParam(c.params, "to");
+  if (!to.ok()) return to.status();
+  // Checked first, so that an unknown id is a 404 (as similar's).
+  Result<PerformanceRecord> p = c.catalog.GetWithoutCounts(c.id);
+  if (!p.ok()) return p.status();
+  o.filter = *std::move(filter);
+  o.performance = std::to_string(c.id);
+  o.from_s = *from;
+  o.to_s = *to;
+  o.n = *n;
+  o.exclude_self = *exclude;
+  o.catalog = &c.catalog;
+  o.index_cache = c.cache;
+  return o;
+}
+
+Outcome<PhraseAnswer> PhrasesLike(const PhraseOptions& o) {
+  Result<PhraseAnswer> a = FindPhrase(o);
+  if (!a.ok()) return a.status();
+  if (Status st = SearchFilterColumnsExist(*o.catalog, o.filter,
+                                           a->filter_performances);
+      !st.ok())
+    return st;
+  return std::move(a).value();
+}
+
+HttpResponse ServePhrasePage(RouteContext& c) {
+  Outcome<PhraseOptions> o = PhraseOptionsOf(c);
+  if (!o.ok()) return Fail(c, o);
+  Result<PerformanceRecord> q = c.catalog.GetWithoutCounts(c.id);
+  if (!q.ok()) return Fail(c, q.status());
+  const double duration = q->fps > 0 ? q->frames / q->fps : 0;
+  if (!o.value->from_s && !o.value->to_s)  // the form alone
+    return Reply(PhrasePage(c.page, q->id, q->path, duration, nullptr, *o.value,
+                            {}, {}, c.settings.max_n),
+                 kHtml);
+  Outcome<PhraseAnswer> a = PhrasesLike(*o.value);
+  if (!a.ok()) return Fail(c, a);
+  // Each take's curve about its match (and the query's about its window),
+  // in the search's snapshot.
+  constexpr double kPadS = 1.0;
+  const auto slice = [&](std::int64_t id, double fps, double from,
+                         double to) -> Result<CurveSlice> {
+    Result<VolumeCurve> curve = c.catalog.Curve(id);
+    if (!curve.ok()) return curve.status();
+    return SliceOf(curve->volume_l, fps, from, to, kPadS);
+  };
+  const PhraseAnswer& ans = *a.value;
+  Result<CurveSlice> qs = slice(q->id, q->fps, ans.rows_from_s, ans.rows_to_s);
+  if (!qs.ok()) return Fail(c, qs.status());
+  std::vector<PhraseResultView> results;
+  for (const PhraseMatch& m : ans.results) {
+    Result<CurveSlice> ms = slice(m.performance_id, m.fps, m.from_s, m.to_s);
+    if (!ms.ok()) return Fail(c, ms.status());
+    results.push_back({m, std::move(ms).value()});
+  }
+  return Reply(PhrasePage(c.page, q->id, q->path, duration, &ans, *o.value, *qs,
+                          results, c.settings.max_n),
+               kHtml);
+}
+
+HttpResponse ServePhraseApi(RouteContext& c) {
+  Outcome<PhraseOptions> o = PhraseOptionsOf(c);
+  if (!o.ok()) return Fail(c, o);
+  Outcome<PhraseAnswer> a = PhrasesLike(*o.value);
+  if (!a.ok()) return Fail(c, a);
+  return Reply(PhraseAnswerJson(*a.value, *o.value), kJson);
+}
+
 HttpResponse ServeComparePage(RouteContext& c) {
   Outcome<CompareIds> ids = CompareIdsOf(c);
   if (!ids.ok()) return Fail(c, ids);
@@ -527,6 +609,10 @@ constexpr Route kRoutes[] = {
      &ServeSimilarPage},
     {"/api/performances/#/similar", "performance", "n where tag", Work::kHeavy,
      &ServeSimilarApi},
+    {"/performances/#/phrase", "performance",
+     "from to n exclude_self where tag", Work::kHeavy, &ServePhrasePage},
+    {"/api/performances/#/phrase", "performance",
+     "from to n exclude_self where tag", Work::kHeavy, &ServePhraseApi},
     {"/compare", nullptr, "a b by sync offset", Work::kHeavy,
      &ServeComparePage},
     {"/api/compare", nullptr, "a b by sync offset", Work::kHeavy,

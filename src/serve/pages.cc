@@ -10,6 +10,7 @@
 
 #include "kinesphere/keyframes.h"
 #include "kinesphere/metadata.h"
+#include "serve/phrase_page.h"
 #include "util/text_output.h"
 #include "util/xml_text.h"
 
@@ -76,6 +77,8 @@ std::string Home(const PageContext& c) {
   return c.root.empty() ? "./" : c.root;
 }
 
+}  // namespace
+
 std::string Head(const PageContext& c, const std::string& title) {
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta "
          "charset=\"utf-8\">\n<meta name=\"viewport\" "
@@ -84,8 +87,6 @@ std::string Head(const PageContext& c, const std::string& title) {
          "</style>\n</head>\n<body>\n<nav><a href=\"" + Home(c) +
          "\">Archive</a></nav>\n";
 }
-
-constexpr const char* kTail = "</body>\n</html>\n";
 
 std::string PerfLink(const PageContext& c, std::int64_t id,
                      const std::string& path) {
@@ -128,8 +129,6 @@ std::string FilterQuery(const MetadataFilter& f) {
     out += "&amp;" + name + "=" + UrlEncode(value);
   return out;
 }
-
-}  // namespace
 
 std::string Html(std::string_view s) { return EscapeXml(SanitizeText(s)); }
 
@@ -329,6 +328,9 @@ std::string PerformancePage(const PageContext& c, const PerformanceSummary& sum,
            "volume curves.</p>";
     s << "</div>\n";
   }
+  if (search.searchable && !p.unreadable() && p.fps > 0)
+    s << PhraseFormSection(c, p.id, p.frames / p.fps, 0,
+                           std::min(4.0, p.frames / p.fps));
   s << "<p>";
   if (search.searchable)
     s << "<a class=\"similar-performances\" href=\"" << id

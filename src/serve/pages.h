@@ -16,6 +16,7 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "kinesphere/catalog.h"
@@ -38,6 +39,22 @@ struct PageContext {
 };
 // The root of the page at `path` (its '/'s after the first, as "../").
 std::string RootOf(std::string_view path);
+
+// Parts of every page, for the pages written in their own files
+// (phrase_page.cc): the head (title, style, the archive link) and tail, a
+// performance's link, a checkbox's attribute, and a search's metadata
+// filter as hidden form fields, as the note of what it kept, and as a
+// link's query ("&amp;where=..").
+std::string Head(const PageContext& c, const std::string& title);
+inline constexpr const char* kTail = "</body>\n</html>\n";
+std::string PerfLink(const PageContext& c, std::int64_t id,
+                     const std::string& path);
+std::string Checked(bool b);
+std::vector<std::pair<std::string, std::string>> FilterTerms(
+    const MetadataFilter& f);
+std::string FilterFields(const MetadataFilter& f);
+std::string FilterNote(const std::string& described, int performances);
+std::string FilterQuery(const MetadataFilter& f);
 
 // Whether a take's poses can be searched and compared, and when not, why,
 // in words a person reads (PoseSearchability in handlers.h).

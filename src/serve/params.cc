@@ -109,6 +109,18 @@ Result<int> IntParam(const QueryParams& q, const char* name, int def, int lo,
   return n;
 }
 
+Result<std::optional<double>> SecondsParam(const QueryParams& q,
+                                           const char* name) {
+  const std::string v = q.Value(name);
+  if (v.empty()) return std::optional<double>();
+  char* end = nullptr;
+  const double s = std::strtod(v.c_str(), &end);
+  if (end != v.c_str() + v.size() || !(s >= 0 && s <= 1e6))
+    return Status::InvalidArgument(std::string(name) +
+                                   " must be a number of seconds from 0");
+  return std::optional<double>(s);
+}
+
 Result<bool> BoolParam(const QueryParams& q, const char* name) {
   if (!q.Has(name)) return false;
   const std::string v = q.Value(name);

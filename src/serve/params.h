@@ -8,6 +8,7 @@
 #define KINESPHERE_SERVE_PARAMS_H_
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <utility>
@@ -51,6 +52,10 @@ class QueryParams {
 // ?name=N, whole, in [lo, hi]; absent or empty: `def`.
 Result<int> IntParam(const QueryParams& q, const char* name, int def, int lo,
                      int hi);
+// ?name=S, seconds (a finite number from 0 to 10^6); absent or empty:
+// nullopt.
+Result<std::optional<double>> SecondsParam(const QueryParams& q,
+                                           const char* name);
 // ?name=1|0|true|false|on|off|yes|no; absent: false.
 Result<bool> BoolParam(const QueryParams& q, const char* name);
 // ?name=ID, a performance id (a whole number from 1); absent or empty: 0.

@@ -37,6 +37,40 @@ Result<PoseTrack> Catalog::Track(std::int64_t performance_id) {
   return t;
 }
 
+Result<std::vector<std::pair<std::int64_t, PoseTrack>>> Catalog::Tracks() {
+  Stmt s(db_, stmts_.get(),
+         "SELECT performance_id, track, mean FROM take_motion ORDER BY "
+         "performance_id");
+  if (!s.ok()) return Error("reading the 10 fps rows");
+  std::vector<std::pair<std::int64_t, PoseTrack>> out;
+  int rc;
+  while ((rc = s.Step()) == SQLITE_ROW) {
+    PoseTrack t;
+    const void* blob = s.Blob(1);
+    Status st =
+        internal::UnpackTrack(blob, static_cast<std::size_t>(s.Bytes(1)), &t);
+    if (st.ok()) {
+      const void* mean = s.Blob(2);
+      st = internal::UnpackMean(mean, static_cast<std::size_t>(s.Bytes(2)),
+                                &t.mean);
+    }
+    if (!st.ok())
+      return st.WithContext(path_ + ": performance " +
+                            std::to_string(s.Int(0)));
+    if (t.size() > 0) out.emplace_back(s.Int(0), std::move(t));
+  }
+  if (rc != SQLITE_DONE) return Error("reading the 10 fps rows");
+  return out;
+}
+
+Result<int> Catalog::TakesWithRows() {
+  Stmt s(db_, stmts_.get(),
+         "SELECT count(*) FROM take_motion WHERE length(mean) > 0");
+  if (!s.ok() || s.Step() != SQLITE_ROW)
+    return Error("counting the 10 fps rows");
+  return static_cast<int>(s.Int(0));
+}
+
 Result<std::map<std::int64_t, std::vector<float>>> Catalog::TakeMeans() {
   Stmt s(db_, stmts_.get(),
          "SELECT performance_id, mean FROM take_motion WHERE length(mean) > 0");
