@@ -23,8 +23,9 @@ void Describe(CLI::App& app) {
   app.description(
       "Serve a Kinesphere catalog (made by kinesphere-index) to a web "
       "browser: the archive, each performance's summary picture and "
-      "key-frames, poses like a key-frame and performances like a "
-      "performance, and the same answers as JSON under /api/. Read-only: "
+      "key-frames, poses like a key-frame, performances like a "
+      "performance and where else a phrase of a take is danced, and the "
+      "same answers as JSON under /api/. Read-only: "
       "it never writes the catalog or any other file.\n\n"
       "Who can see the archive: by default only this machine (127.0.0.1). "
       "Beyond it (--host 0.0.0.0 or an address of the network) you must "

@@ -235,3 +235,42 @@ TEST(FindPhrase, ATakeWithoutRowsSaysReindex) {
 
 }  // namespace
 }  // namespace kinesphere
+
+namespace kinesphere {
+namespace {
+
+// A damaged index file (a byte of every KiB of its rows flipped, the
+// header and block table intact, so that it maps and fails only when a
+// search reads it) is rebuilt by the query that finds it, which answers as
+// from a sound one.
+TEST(FindPhrase, ADamagedIndexFileIsRebuiltAndTheAnswerStands) {
+  PhraseArchive& a = Shared();
+  TempDir dir;
+  const std::string db = dir.file("copy.db");
+  fs::copy_file(a.db, db);
+  PhraseOptions o = a.Options();
+  o.db_path = db;
+  o.exact_scan_below = 0;
+  std::ostringstream notes;
+  o.notes = &notes;
+  Result<PhraseAnswer> sound = FindPhrase(o);
+  ASSERT_TRUE(sound.ok()) << sound.status().message();
+  const std::string idx = db + ".phrase-rows.idx";
+  ASSERT_TRUE(fs::exists(idx)) << notes.str();
+  std::string bytes = testing::ReadFile(idx);
+  const std::size_t rows = static_cast<std::size_t>(sound->searched_rows);
+  for (std::size_t at = 4096; at < 4096 + rows * (8 + 612); at += 1024)
+    bytes[at] = static_cast<char>(bytes[at] ^ 0x5a);
+  testing::WriteFile(idx, bytes);
+  notes.str("");
+  Result<PhraseAnswer> again = FindPhrase(o);
+  ASSERT_TRUE(again.ok()) << again.status().message();
+  EXPECT_NE(notes.str().find("rebuilding"), std::string::npos) << notes.str();
+  ASSERT_EQ(again->results.size(), sound->results.size());
+  EXPECT_EQ(again->results[0].performance_id,
+            sound->results[0].performance_id);
+  EXPECT_NE(testing::ReadFile(idx), bytes);  // saved over the bad file
+}
+
+}  // namespace
+}  // namespace kinesphere

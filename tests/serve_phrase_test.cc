@@ -146,6 +146,9 @@ TEST(ServePhrase, ThePageShowsEachMatchWithItsCurve) {
     ++curves;
   EXPECT_EQ(curves, 4u);
   EXPECT_NE(page.body.find("<polyline"), std::string::npos);
+  // Key poses of the matches drawn (the query's too).
+  EXPECT_NE(page.body.find("<div class=\"figure\">"), std::string::npos);
+  EXPECT_NE(page.body.find("the key pose at "), std::string::npos);
   EXPECT_NE(page.body.find("../../performances/" + std::to_string(a.planted)),
             std::string::npos);
   EXPECT_NE(page.body.find("api/performances/" + id +

@@ -19,6 +19,7 @@
 #include "serve/handlers.h"
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <optional>
 
@@ -520,7 +521,7 @@ HttpResponse ServePhrasePage(RouteContext& c) {
   const double duration = q->fps > 0 ? q->frames / q->fps : 0;
   if (!o.value->from_s && !o.value->to_s)  // the form alone
     return Reply(PhrasePage(c.page, q->id, q->path, duration, nullptr, *o.value,
-                            {}, {}, c.settings.max_n),
+                            PhraseResultView{}, {}, c.settings.max_n),
                  kHtml);
   Outcome<PhraseAnswer> a = PhrasesLike(*o.value);
   if (!a.ok()) return Fail(c, a);
@@ -533,16 +534,42 @@ HttpResponse ServePhrasePage(RouteContext& c) {
     if (!curve.ok()) return curve.status();
     return SliceOf(curve->volume_l, fps, from, to, kPadS);
   };
+  // ... and the figure of its selected key-frame nearest the middle.
+  const auto view = [&](std::int64_t id, double fps, double from,
+                        double to) -> Result<PhraseResultView> {
+    PhraseResultView v;
+    Result<CurveSlice> curve = slice(id, fps, from, to);
+    if (!curve.ok()) return curve.status();
+    v.curve = std::move(curve).value();
+    Result<std::vector<KeyframeRecord>> kfs = c.catalog.Keyframes(id, true);
+    if (!kfs.ok()) return kfs.status();
+    const double mid = (from + to) / 2;
+    const KeyframeRecord* best = nullptr;
+    for (const KeyframeRecord& k : *kfs)
+      if (k.time_s >= from && k.time_s < to &&
+          (!best || std::abs(k.time_s - mid) < std::abs(best->time_s - mid)))
+        best = &k;
+    if (best) {
+      Result<std::string> fig = KeyframeFigureSvg(c.catalog, best->id);
+      if (!fig.ok()) return fig.status();
+      v.figure_svg = std::move(fig).value();
+      v.figure_time_s = best->time_s;
+    }
+    return v;
+  };
   const PhraseAnswer& ans = *a.value;
-  Result<CurveSlice> qs = slice(q->id, q->fps, ans.rows_from_s, ans.rows_to_s);
-  if (!qs.ok()) return Fail(c, qs.status());
+  Result<PhraseResultView> qv =
+      view(q->id, q->fps, ans.rows_from_s, ans.rows_to_s);
+  if (!qv.ok()) return Fail(c, qv.status());
   std::vector<PhraseResultView> results;
   for (const PhraseMatch& m : ans.results) {
-    Result<CurveSlice> ms = slice(m.performance_id, m.fps, m.from_s, m.to_s);
-    if (!ms.ok()) return Fail(c, ms.status());
-    results.push_back({m, std::move(ms).value()});
+    Result<PhraseResultView> mv =
+        view(m.performance_id, m.fps, m.from_s, m.to_s);
+    if (!mv.ok()) return Fail(c, mv.status());
+    mv->match = m;
+    results.push_back(std::move(mv).value());
   }
-  return Reply(PhrasePage(c.page, q->id, q->path, duration, &ans, *o.value, *qs,
+  return Reply(PhrasePage(c.page, q->id, q->path, duration, &ans, *o.value, *qv,
                           results, c.settings.max_n),
                kHtml);
 }

@@ -57,6 +57,16 @@ std::string SliceSvg(const CurveSlice& s, double from_s, double to_s) {
   return o.str();
 }
 
+// A result's figure, inline, with when it is.
+std::string Figure(const PhraseResultView& r) {
+  if (r.figure_svg.empty()) return "";
+  const std::size_t at = r.figure_svg.find("<svg");
+  return "<div class=\"figure\">" +
+         (at == std::string::npos ? r.figure_svg : r.figure_svg.substr(at)) +
+         "<p class=\"facts\">the key pose at " + Fixed(r.figure_time_s, 2) +
+         " s</p></div>";
+}
+
 std::string WindowUrl(const PageContext& c, std::int64_t id, bool api,
                       const PhraseAnswer& a, const PhraseOptions& o) {
   return c.root + (api ? "api/" : "") + "performances/" + std::to_string(id) +
@@ -103,7 +113,7 @@ std::string PhraseFormSection(const PageContext& c, std::int64_t id,
 std::string PhrasePage(const PageContext& c, std::int64_t id,
                        const std::string& path, double duration_s,
                        const PhraseAnswer* a, const PhraseOptions& o,
-                       const CurveSlice& query_curve,
+                       const PhraseResultView& query,
                        const std::vector<PhraseResultView>& results,
                        int max_n) {
   std::ostringstream s;
@@ -120,7 +130,8 @@ std::string PhrasePage(const PageContext& c, std::int64_t id,
     << "<div class=\"query\"><p>the phrase: " << Fixed(a->rows_from_s, 2)
     << " to " << Fixed(a->rows_to_s, 2) << " s (" << a->rows
     << " poses at 10 per second), searched in " << a->searched_takes
-    << " takes</p>" << SliceSvg(query_curve, a->rows_from_s, a->rows_to_s)
+    << " takes</p>" << Figure(query)
+    << SliceSvg(query.curve, a->rows_from_s, a->rows_to_s)
     << "</div>\n<form method=\"get\"><input type=\"hidden\" name=\"from\" "
        "value=\""
     << Fixed(a->from_s, 3) << "\"><input type=\"hidden\" name=\"to\" value=\""
@@ -145,11 +156,11 @@ std::string PhrasePage(const PageContext& c, std::int64_t id,
       s << "<p class=\"facts\">and " << m.same_recording.size()
         << " identical cop" << (m.same_recording.size() == 1 ? "y" : "ies")
         << "</p>";
-    s << SliceSvg(r.curve, m.from_s, m.to_s) << "<p><a href=\"" << c.root
-      << "performances/" << m.performance_id << "#t=" << Fixed(m.from_s, 2)
-      << "\">play from " << Fixed(m.from_s, 2) << " s</a> \xC2\xB7 <a href=\""
+    s << Figure(r) << SliceSvg(r.curve, m.from_s, m.to_s) << "<p><a href=\""
       << c.root << "performances/" << m.performance_id
-      << "/phrase?from=" << Fixed(m.from_s, 2)
+      << "#t=" << Fixed(m.from_s, 2) << "\">play from " << Fixed(m.from_s, 2)
+      << " s</a> \xC2\xB7 <a href=\"" << c.root << "performances/"
+      << m.performance_id << "/phrase?from=" << Fixed(m.from_s, 2)
       << "&amp;to=" << Fixed(std::min(m.to_s, m.from_s + kPhraseMaxSeconds), 2)
       << "\">its phrase</a></p></div>\n";
   }

@@ -35,14 +35,19 @@ std::string PhraseFormSection(const PageContext& c, std::int64_t id,
 struct PhraseResultView {
   PhraseMatch match;
   CurveSlice curve;  // its curve about the match
+  // The stick figure (KeyframeFigureSvg) of its selected key-frame nearest
+  // the middle of the match, when one lies in it ("" for none), and when.
+  std::string figure_svg;
+  double figure_time_s = 0;
 };
-// The answer's page; `query_curve` is the query's curve about its window.
+// The answer's page; `query` is the query's curve about its window (and
+// its figure); `results` one per match of `answer`.
 // Without a window asked (no from/to), `answer` is empty and the page is
 // the form alone (`duration_s` of the query take).
 std::string PhrasePage(const PageContext& c, std::int64_t id,
                        const std::string& path, double duration_s,
                        const PhraseAnswer* answer, const PhraseOptions& options,
-                       const CurveSlice& query_curve,
+                       const PhraseResultView& query,
                        const std::vector<PhraseResultView>& results, int max_n);
 
 }  // namespace kinesphere::internal
