@@ -362,6 +362,67 @@ TEST(Catalog, MetadataSurvivesReindexingAndGoesWithRemove) {
   EXPECT_TRUE(c->AllMetadata()->empty());
 }
 
+// Issue 23 §3: the archive page's facet counts. Each value's count is the
+// number of takes a filter on it keeps (case merged as the filter compares,
+// each tag on its own), of all takes or of a set; a metadata column named
+// `format` gives way to the takes' own format.
+TEST(Catalog, ValueCountsAreWhatAFilterOnEachValueKeeps) {
+  TempDir dir;
+  auto c = MustOpen(dir.file("k.db"));
+  ASSERT_TRUE(c);
+  const char* styles[] = {"Noh", "noh", "folk", "Ballet"};
+  const char* tags[] = {"solo;mask", "Solo", "group;MASK", "", "mask;solo"};
+  MetadataEntries e;
+  std::vector<std::int64_t> ids;
+  for (int i = 0; i < 13; ++i) {
+    const std::string path = "/archive/t" + std::to_string(i) + ".bvh";
+    const std::int64_t id = *c->Put(MakeTake(path));
+    ids.push_back(id);
+    e[id]["style"] = {styles[i % 4], "/archive/k.csv", i + 2, path};
+    if (*tags[i % 5])
+      e[id]["tags"] = {tags[i % 5], "/archive/k.csv", i + 2, path};
+    if (i % 3 == 0) e[id]["format"] = {"mocap", "/archive/k.csv", i + 2, path};
+  }
+  ASSERT_TRUE(c->ReplaceMetadata(e).ok());
+  Result<std::vector<PerformanceRecord>> list = c->List();
+  ASSERT_TRUE(list.ok());
+  const std::vector<std::int64_t> some(ids.begin() + 3, ids.begin() + 10);
+  for (const std::vector<std::int64_t>* among :
+       {static_cast<const std::vector<std::int64_t>*>(nullptr), &some}) {
+    Result<std::vector<Catalog::ValueCount>> counts = c->ValueCounts(among);
+    ASSERT_TRUE(counts.ok()) << counts.status().message();
+    int total_style = 0;
+    for (const Catalog::ValueCount& v : *counts) {
+      // Brute force: the takes of the set a filter on the value keeps.
+      Result<MetadataFilter> f = v.key == "tags"
+                                     ? MakeFilter({}, {v.value})
+                                     : MakeFilter({v.key + "=" + v.value}, {});
+      ASSERT_TRUE(f.ok());
+      int kept = 0;
+      for (const PerformanceRecord& p : *list)
+        if ((!among || std::count(among->begin(), among->end(), p.id)) &&
+            f->Matches(p.metadata, p.path, p.format))
+          ++kept;
+      EXPECT_EQ(v.count, kept) << v.key << "=" << v.value;
+      if (v.key == "style") total_style += v.count;
+      EXPECT_NE(v.value, "mocap") << "the take's own format wins";
+    }
+    EXPECT_EQ(total_style, among ? 7 : 13);
+    // Noh and noh are one value, shown as the smallest spelling, first.
+    ASSERT_FALSE(counts->empty());
+    const auto noh = std::find_if(
+        counts->begin(), counts->end(),
+        [](const Catalog::ValueCount& v) { return v.key == "style"; });
+    ASSERT_NE(noh, counts->end());
+    EXPECT_EQ(noh->value, "Noh");
+    EXPECT_EQ(noh->count, among ? 4 : 7);
+  }
+  const std::vector<std::int64_t> empty;
+  Result<std::vector<Catalog::ValueCount>> none = c->ValueCounts(&empty);
+  ASSERT_TRUE(none.ok());
+  EXPECT_TRUE(none->empty());
+}
+
 // Issue 19.4: a take whose file no longer reads keeps its record, id and
 // metadata, loses its key-frames, curve and skeleton (nothing is answered
 // from content the file no longer has), and a Put of its path brings it

@@ -57,9 +57,11 @@ TEST(Pages, ArchivePageShowsPathsAfterTheArchivesFolder) {
                   ArchiveView{});
   EXPECT_NE(page.find("paths below are in <span class=\"root\">/data/mocap/"),
             std::string::npos);
+  // The file's name, its folder under it.
   EXPECT_NE(
       page.find("<td class=\"path\" title=\"/data/mocap/noh/a&amp;b.bvh\">"
-                "<a href=\"performances/1\">noh/a&amp;b.bvh</a>"),
+                "<a href=\"performances/1\">a&amp;b.bvh</a><span "
+                "class=\"facts\">noh/ \xC2\xB7 bvh"),
       std::string::npos)
       << page;
 }

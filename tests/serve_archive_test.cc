@@ -1,8 +1,10 @@
 // Tests of the archive page's rows (src/serve/archive.cc): sorting by each
-// column and by metadata, the free-text filter, and where/tag as the API
-// applies them.
+// column and by metadata, the free-text filter, where/tag as the API
+// applies them, the facets, the thumbnails' parts, the compare form's
+// choice.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -133,6 +135,113 @@ TEST(ArchiveOf, AppliesWhereAndTagAsTheApiDoes) {
   f = MakeFilter({"path~y"}, {});
   v.filter = *f;
   EXPECT_EQ(Ids(ArchiveOf(all, v)), (std::vector<std::int64_t>{2}));
+}
+
+// Issue 23 §3: the facets come in the columns' order (notes left out, the
+// format last), their values as counted, those the filter asks for marked.
+TEST(FacetsOf, OrdersTheColumnsAndMarksWhatTheFilterAsks) {
+  const std::vector<Catalog::ValueCount> counts = {
+      {"format", "bvh", 3}, {"notes", "long text", 1}, {"piece", "Giselle", 2},
+      {"style", "Noh", 2},  {"style", "folk", 1},      {"tags", "solo", 2},
+      {"tags", "mask", 1}};
+  Result<MetadataFilter> f = MakeFilter({"style=noh", "piece~gis"}, {"MASK"});
+  ASSERT_TRUE(f.ok());
+  const std::vector<Facet> facets =
+      FacetsOf(counts, {"piece", "style", "tags", "notes"}, *f);
+  std::vector<std::string> keys;
+  for (const Facet& x : facets) keys.push_back(x.key);
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{"piece", "style", "tags", "format"}));
+  ASSERT_EQ(facets[1].values.size(), 2u);
+  EXPECT_EQ(facets[1].values[0].value, "Noh");
+  EXPECT_EQ(facets[1].values[0].count, 2);
+  EXPECT_TRUE(facets[1].values[0].active);  // style=noh, case ignored
+  EXPECT_FALSE(facets[1].values[1].active);
+  EXPECT_FALSE(facets[0].values[0].active);  // piece~gis is not a value
+  EXPECT_FALSE(facets[2].values[0].active);
+  EXPECT_TRUE(facets[2].values[1].active);  // tag MASK
+  // A column of many values keeps the most counted.
+  std::vector<Catalog::ValueCount> many;
+  for (std::size_t i = 0; i < kMaxFacetValues + 5; ++i)
+    many.push_back({"date", "d" + std::to_string(i), 1});
+  const std::vector<Facet> dates = FacetsOf(many, {"date"}, {});
+  ASSERT_EQ(dates.size(), 1u);
+  EXPECT_EQ(dates[0].values.size(), kMaxFacetValues);
+  EXPECT_EQ(dates[0].more, 5);
+}
+
+// The sparkline's spans hold each part's least and greatest volume; a part
+// without volume is NaN (the band breaks there).
+TEST(SketchCurve, KeepsEachSpansExtremesAndItsGaps) {
+  std::vector<double> v(640);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = 100 + (i % 10);
+  v[5] = 500;  // one frame's peak is kept, not averaged away
+  for (std::size_t i = 20; i < 30; ++i) v[i] = std::nan("");
+  ArchiveThumb t;
+  SketchCurve(v, &t);
+  ASSERT_EQ(t.lo.size(), kSparkBuckets);
+  EXPECT_EQ(t.hi[0], 500);
+  EXPECT_EQ(t.lo[1], 100);
+  EXPECT_EQ(t.hi[1], 109);
+  EXPECT_TRUE(std::isnan(t.lo[2]));
+  EXPECT_EQ(t.peak_l, 500);
+  SketchCurve({1, 2, 3}, &t);  // fewer frames than spans
+  EXPECT_EQ(t.lo.size(), 3u);
+  SketchCurve({}, &t);
+  EXPECT_TRUE(t.lo.empty());
+}
+
+// The key pose is the selected maximum of the greatest volume.
+TEST(KeyPoseOf, IsTheMostOpenSelectedMaximum) {
+  std::vector<KeyframeRecord> k(4);
+  k[0].kind = ExtremumKind::kMin, k[0].volume_l = 900;
+  k[1].kind = ExtremumKind::kMax, k[1].volume_l = 300;
+  k[2].kind = ExtremumKind::kMax, k[2].volume_l = 800, k[2].selected = false;
+  k[3].kind = ExtremumKind::kMax, k[3].volume_l = 400;
+  EXPECT_EQ(KeyPoseOf(k), &k[3]);
+  k[1].kind = k[3].kind = ExtremumKind::kMin;
+  EXPECT_EQ(KeyPoseOf(k), &k[0]);  // no selected maximum: the greatest
+  for (KeyframeRecord& x : k) x.selected = false;
+  EXPECT_EQ(KeyPoseOf(k), nullptr);
+}
+
+std::vector<std::int64_t> GroupIds(const PickGroup& g) {
+  std::vector<std::int64_t> ids;
+  for (const PerformanceRecord* p : g.takes) ids.push_back(p->id);
+  return ids;
+}
+
+// Issue 23 §3: the compare form offers takes of the same piece first, then
+// of the same performer, then style; B is preset only to one of the same
+// piece.
+TEST(PickFor, OffersTheSamePieceFirstAndPresetsNothingUnrelated) {
+  std::vector<PerformanceRecord> all;
+  for (int i = 1; i <= 6; ++i)
+    all.push_back(Perf(i, "/m/t" + std::to_string(i) + ".bvh", 10, 1));
+  all[0].metadata = {{"piece", "Hagoromo"}, {"performer", "Kanze"}};
+  all[1].metadata = {{"performer", "kanze"}};
+  all[2].metadata = {{"piece", "hagoromo"}, {"style", "Noh"}};
+  all[3].metadata = {{"style", "Noh"}};
+  all[5].metadata = {{"piece", "Hagoromo"}, {"performer", "Kanze"}};
+  ComparePick p = PickFor(all, 1);
+  ASSERT_EQ(p.groups.size(), 3u);
+  EXPECT_EQ(p.groups[0].label, "Same piece: Hagoromo");
+  // The same piece and performer before the same piece alone.
+  EXPECT_EQ(GroupIds(p.groups[0]), (std::vector<std::int64_t>{6, 3}));
+  EXPECT_EQ(GroupIds(p.groups[1]), (std::vector<std::int64_t>{2}));
+  EXPECT_EQ(p.groups[2].label, "Other takes");
+  EXPECT_EQ(GroupIds(p.groups[2]), (std::vector<std::int64_t>{4, 5}));
+  EXPECT_EQ(p.preset_b, 6);
+  // A take of no piece: nothing preset; its style's takes come first.
+  p = PickFor(all, 4);
+  EXPECT_EQ(p.preset_b, 0);
+  EXPECT_EQ(p.groups[0].label, "Same style: Noh");
+  EXPECT_EQ(GroupIds(p.groups[0]), (std::vector<std::int64_t>{3}));
+  // No A: one group of every take.
+  p = PickFor(all, 0);
+  ASSERT_EQ(p.groups.size(), 1u);
+  EXPECT_EQ(p.groups[0].takes.size(), 6u);
+  EXPECT_EQ(p.preset_b, 0);
 }
 
 TEST(CheckArchiveSort, NamesWhatMayBeGiven) {

@@ -118,7 +118,7 @@ Got Get(const Server& s, const std::string& target,
 // (issue 23: `<script src="../static/player.js" defer></script>`).
 std::string WithoutOwnScript(const std::string& html) {
   static const std::regex own(
-      "<script src=\"(\\.\\./)*static/player\\.js\" defer></script>");
+      "<script src=\"(\\.\\./)*static/(player|picker)\\.js\" defer></script>");
   return std::regex_replace(html, own, "");
 }
 
@@ -166,7 +166,7 @@ TEST(Server, EveryPageAndApiAnswers) {
       // extremum is a key-frame: the selection covers every movement).
       {"/api/performances/" + id + "?all=1", "application/json",
        "\"selected\": true"},
-      {"/compare", "text/html", "<select name=\"b\">"},
+      {"/compare", "text/html", "<select name=\"b\""},
       {"/compare?a=" + id, "text/html", "selected"},
       {"/compare?a=" + id + "&b=" + std::to_string(perfs[1].id), "text/html",
        "class=\"pair\""},
@@ -640,7 +640,9 @@ TEST(Server, TheArchivePageTakesWhereAndTagAsTheApiDoes) {
   EXPECT_NE(solo.body.find("take0.bvh"), std::string::npos);
   EXPECT_NE(solo.body.find("take1.bvh"), std::string::npos);
   EXPECT_EQ(solo.body.find("take2.bvh"), std::string::npos);
-  EXPECT_NE(solo.body.find("only the performances that match tag solo"),
+  // The filter shown as a chip whose link removes it.
+  EXPECT_NE(solo.body.find("<a class=\"chip\" href=\"./?sort=id\" "
+                           "title=\"remove this filter\">tag solo"),
             std::string::npos);
   // The sort links and the form keep the filter.
   EXPECT_NE(solo.body.find("?sort=path&amp;tag=solo"), std::string::npos);

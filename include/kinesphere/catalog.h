@@ -353,6 +353,19 @@ class Catalog {
   Result<Metadata> MetadataOf(std::int64_t performance_id);
   Result<std::map<std::int64_t, Metadata>> AllMetadata();
   Result<MetadataEntries> AllMetadataEntries();
+  // How many performances have each value of each metadata column (the
+  // archive page's facets), counted as a filter (metadata.h) keeps them:
+  // values that differ only in ASCII case are one (shown as the smallest
+  // spelling), and `tags` counts each tag of a cell on its own; the take's
+  // own format comes as the key "format". Of the performances `among` only
+  // (ids not in the catalog ignored), or of all when it is nullptr. Sorted
+  // by key, then count (most first), then value.
+  struct ValueCount {
+    std::string key, value;
+    int count = 0;
+  };
+  Result<std::vector<ValueCount>> ValueCounts(
+      const std::vector<std::int64_t>* among = nullptr);
   // For each performance in `entries`, replaces all of its metadata by its
   // entries there (an empty map clears it), in one transaction. Entries of
   // ids that are not in the catalog are ignored.

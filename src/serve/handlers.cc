@@ -1,7 +1,8 @@
 // kinesphere-serve's routes (serve/handlers.h).
 //
 //   route                          page / API twin    shared answer
-//   /                              ServeArchivePage   AllPerformances
+//   /                              ServeArchivePage   AllPerformances,
+//                                                     LoadArchive
 //   /api/performances              ServeListApi       AllPerformances
 //   /performances/#                ServeSummaryPage   SummaryOf
 //   /api/performances/#            ServeSummaryApi    SummaryOf
@@ -244,9 +245,10 @@ HttpResponse ServeArchivePage(RouteContext& c) {
   if (!all.ok()) return Fail(c, all.status());
   if (Status st = FilterColumnsExist(*all, view.filter); !st.ok())
     return Fail(c, st);
-  return Reply(ArchivePage(c.page, c.settings.db_name,
-                           ArchiveOf(std::move(all).value(), view), view),
-               kHtml);
+  Result<ArchiveRows> rows =
+      LoadArchive(c.catalog, std::move(all).value(), view);
+  if (!rows.ok()) return Fail(c, rows.status());
+  return Reply(ArchivePage(c.page, c.settings.db_name, *rows, view), kHtml);
 }
 
 HttpResponse ServeListApi(RouteContext& c) {

@@ -76,13 +76,14 @@ std::string Home(const PageContext& c) {
   return c.root.empty() ? "./" : c.root;
 }
 
-std::string Head(const PageContext& c, const std::string& title) {
+std::string Head(const PageContext& c, const std::string& title,
+                 std::string_view style = "") {
   return "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta "
          "charset=\"utf-8\">\n<meta name=\"viewport\" "
          "content=\"width=device-width, initial-scale=1\">\n<title>" +
          Html(title) + " \xE2\x80\x94 Kinesphere</title>\n<style>" + kStyle +
-         "</style>\n</head>\n<body>\n<nav><a href=\"" + Home(c) +
-         "\">Archive</a></nav>\n";
+         std::string(style) + "</style>\n</head>\n<body>\n<nav><a href=\"" +
+         Home(c) + "\">Archive</a></nav>\n";
 }
 
 constexpr const char* kTail = "</body>\n</html>\n";
@@ -155,105 +156,14 @@ std::string RootOf(std::string_view path) {
   return root;
 }
 
-std::string ArchivePage(const PageContext& c, const std::string& db_name,
-                        const ArchiveRows& a, const ArchiveView& v) {
-  std::ostringstream s;
-  const bool narrowed = !v.text.empty() || !v.filter.empty();
-  s << Head(c, "Archive") << "<h1>Archive " << Html(db_name) << "</h1>\n"
-    << "<p class=\"facts\">"
-    << Count(static_cast<long long>(a.total), "performance", "performances");
-  if (narrowed) s << ", " << a.matching << " matching";
-  if (a.pages > 1)
-    s << "; rows " << a.first + 1 << "\xE2\x80\x93" << a.first + a.rows.size()
-      << " (page " << a.page << " of " << a.pages << ")";
-  if (!a.common_root.empty() && a.common_root != "/")
-    s << "; paths below are in <span class=\"root\">" << Html(a.common_root)
-      << "</span>";
-  s << ".</p>\n";
-  if (!v.filter.empty())
-    s << "<p class=\"note\">only the performances that match "
-      << Html(v.filter.Describe()) << "</p>\n";
-  // The form keeps the sort and the where/tag terms of the view.
-  s << "<form method=\"get\" action=\"" << Home(c)
-    << "\"><label>Filter on path, format and metadata: <input "
-       "type=\"search\" name=\"q\" maxlength=\""
-    << kMaxArchiveText << "\" value=\"" << Html(v.text)
-    << "\"></label> <input type=\"hidden\" name=\"sort\" value=\""
-    << Html(v.sort) << "\">" << FilterFields(v.filter)
-    << "<button>Filter</button></form>\n";
-  // What a link keeps of the view besides its sort.
-  std::string keep;
-  if (!v.text.empty()) keep += "&amp;q=" + UrlEncode(v.text);
-  keep += FilterQuery(v.filter);
-  // Sort links: a column's link sorts by it, ascending, or descending when
-  // it is already the ascending sort.
-  const auto header = [&](const std::string& key, const std::string& label,
-                          bool num) {
-    const bool current = v.sort == key;
-    std::string href = Home(c) + "?sort=" + UrlEncode(key);
-    if (current && !v.descending) href += "&amp;desc=1";
-    href += keep;
-    std::string arrow;
-    if (current) arrow = v.descending ? " \xE2\x96\xBC" : " \xE2\x96\xB2";
-    return std::string("<th") + (num ? " class=\"num\"" : "") + "><a href=\"" +
-           href + "\">" + Html(label) + arrow + "</a></th>";
-  };
-  s << "<table class=\"archive\">\n<thead><tr>" << header("id", "id", true)
-    << header("path", "path", false) << header("format", "format", false)
-    << header("frames", "frames", true) << header("fps", "fps", true)
-    << header("duration", "duration (s)", true)
-    << header("keyframes", "key-frames", true);
-  for (const std::string& key : a.columns)
-    s << header("meta." + key, key, false);
-  s << "</tr></thead>\n<tbody>\n";
-  for (const PerformanceRecord& p : a.rows) {
-    // The path after the archive's folder, the whole path on hover.
-    const std::size_t cut =
-        a.common_root.size() > 1 && p.path.size() > a.common_root.size()
-            ? a.common_root.size()
-            : 0;
-    s << "<tr class=\"performance\"><td class=\"num\">" << p.id
-      << "</td><td class=\"path\" title=\"" << Html(p.path) << "\"><a href=\""
-      << c.root << "performances/" << p.id << "\">" << Html(p.path.substr(cut))
-      << "</a></td><td>" << Html(p.format) << "</td><td class=\"num\">"
-      << p.frames << "</td><td class=\"num\">" << FpsText(p.fps)
-      << "</td><td class=\"num\">" << DurationText(p.frames, p.fps)
-      << "</td><td class=\"num\">" << p.selected_keyframes << "</td>";
-    for (const std::string& key : a.columns) {
-      auto it = p.metadata.find(key);
-      s << "<td class=\"meta\">"
-        << (it == p.metadata.end() ? "" : Html(it->second)) << "</td>";
-    }
-    s << "</tr>\n";
-  }
-  s << "</tbody>\n</table>\n";
-  if (a.pages > 1) {  // the other pages, keeping the view
-    std::string view = "?sort=" + UrlEncode(v.sort) +
-                       (v.descending ? "&amp;desc=1" : "") + keep;
-    s << "<p class=\"pages\">";
-    if (a.page > 1)
-      s << "<a rel=\"prev\" href=\"" << Home(c) << view
-        << "&amp;page=" << a.page - 1 << "\">\xE2\x80\xB9 previous "
-        << kArchivePageRows << "</a> ";
-    s << "page " << a.page << " of " << a.pages;
-    if (a.page < a.pages)
-      s << " <a rel=\"next\" href=\"" << Home(c) << view
-        << "&amp;page=" << a.page + 1 << "\">next " << kArchivePageRows
-        << " \xE2\x80\xBA</a>";
-    s << "</p>\n";
-  }
-  if (a.rows.empty())
-    s << "<p class=\"note\">"
-      << (a.total == 0 ? "The catalog holds no performances yet: index some "
-                         "with kinesphere-index."
-                       : "No performance matches this filter.")
-      << "</p>\n";
-  s << "<p class=\"facts\">JSON: <a href=\"" << c.root << "api/performances";
-  const std::string filter_query = FilterQuery(v.filter);
-  if (!filter_query.empty()) s << "?" << filter_query.substr(5);  // "&amp;"
-  s << "\">the list</a></p>\n" << kTail;
-  return s.str();
+std::string PageHead(const PageContext& c, const std::string& title,
+                     std::string_view style) {
+  return Head(c, title, style);
 }
+
+std::string PageTail() { return kTail; }
+
+std::string HomeOf(const PageContext& c) { return Home(c); }
 
 namespace {
 
@@ -605,41 +515,6 @@ std::string ComparePage(const PageContext& c, const PerformanceComparison& pc,
       << "</td></tr>\n";
   }
   s << "</tbody></table>\n" << kTail;
-  return s.str();
-}
-
-std::string CompareFormPage(const PageContext& c,
-                            const std::vector<PerformanceRecord>& comparable,
-                            std::int64_t a) {
-  std::ostringstream s;
-  s << Head(c, "Compare") << "<h1>Compare two performances</h1>\n";
-  if (comparable.size() < 2) {
-    s << "<p class=\"note\">The archive has "
-      << (comparable.empty() ? "no take" : "only one take")
-      << " that can be compared.</p>\n"
-      << kTail;
-    return s.str();
-  }
-  s << "<form method=\"get\" action=\"" << c.root << "compare\">";
-  for (const char* which : {"a", "b"}) {
-    s << "<p><label>" << (which[0] == 'a' ? "A" : "B") << ": <select name=\""
-      << which << "\">";
-    for (const PerformanceRecord& p : comparable)
-      s << "<option value=\"" << p.id << "\""
-        << (which[0] == 'a' && p.id == a ? " selected" : "") << ">" << p.id
-        << "  " << Html(p.path)
-        << (p.descriptor_note ? "  (no pose descriptors: by volume)" : "")
-        << "</option>";
-    s << "</select></label></p>\n";
-  }
-  s << "<p><label>By: <select name=\"by\"><option value=\"auto\" "
-       "selected>pose when both have pose descriptors, else volume</option>"
-       "<option value=\"pose\">pose</option><option value=\"volume\">the "
-       "volume curves only</option></select></label> <label><input "
-       "type=\"checkbox\" name=\"sync\" value=\"1\"> in sync (recorded "
-       "together: no time warp)</label></p>\n"
-    << "<button>Compare</button></form>\n"
-    << kTail;
   return s.str();
 }
 

@@ -47,6 +47,18 @@ struct Searchability {
   std::string detail;  // the catalog's own reason, when there is one
 };
 
+// What every page shares (pages.cc): the document's head (the common style
+// with `style` added) and navigation, its end, and the archive's address
+// from the page.
+std::string PageHead(const PageContext& c, const std::string& title,
+                     std::string_view style = "");
+std::string PageTail();
+std::string HomeOf(const PageContext& c);
+
+// The archive page (archive_page.cc): the facets with their counts, the
+// active filter as chips that remove it, the rows with their thumbnails
+// (rows.facets and rows.thumbs as LoadArchive fills them; without them, no
+// facets and no thumbnails), the pages.
 std::string ArchivePage(const PageContext& c, const std::string& db_name,
                         const ArchiveRows& rows, const ArchiveView& view);
 
@@ -99,7 +111,11 @@ std::string ComparePage(const PageContext& c,
                         const ComparePlayerView& player = {});
 // The form that asks which two performances to compare (`a` preselected
 // as A when not 0), and how (by, sync): the takes that can be compared
-// (those without pose descriptors marked: compared by volume).
+// (those without pose descriptors marked: compared by volume), B's choice
+// grouped by PickFor (same piece first; preset only to a take of the same
+// piece), each choice with a field that filters it as one types
+// (static/picker.js; without script the lists work as they are).
+// archive_page.cc.
 std::string CompareFormPage(const PageContext& c,
                             const std::vector<PerformanceRecord>& comparable,
                             std::int64_t a);
