@@ -4,7 +4,8 @@
 // link removes its filter; each row has its thumbnail; the compare form
 // offers the same piece first with its filtering script. In headless
 // Chromium (skipped when it is absent): a filtered page lists exactly the
-// API's takes, and a chip followed there removes its filter. Set
+// API's takes, a chip followed there removes its filter, and typing filters
+// the compare picker. Set
 // KINESPHERE_SCREENSHOT_DIR to keep screenshots.
 #include <gtest/gtest.h>
 
@@ -15,8 +16,10 @@
 #include <regex>
 #include <set>
 #include <string>
+#include <thread>
 #include <vector>
 
+#include "devtools_pipe.h"
 #include "kinesphere/catalog.h"
 #include "kinesphere/ingest.h"
 #include "kinesphere/serve.h"
@@ -329,6 +332,72 @@ TEST(Library, InChromiumAFilteredPageListsTheApisTakesAndAChipRemovesAFilter) {
   const std::vector<std::int64_t> api_left = ApiIds(s->port(), left);
   EXPECT_EQ(Sorted(RowIds(after)), api_left);
   EXPECT_GT(api_left.size(), api.size());
+}
+
+// The compare picker in Chromium: its field shows (the script ran), and
+// typing a piece's name keeps only the takes whose label has it, B's
+// choice among them.
+TEST(Library, InChromiumTypingFiltersTheComparePicker) {
+  if (NoChromium())
+    GTEST_SKIP() << "chromium is not installed (scripts/install-deps.sh "
+                    "installs it): browser test skipped";
+  Library lib;
+  auto s = Start(lib.db);
+  ASSERT_NE(s, nullptr);
+  TempDir tmp;
+  testing::DevTools dt;
+  std::string err;
+  ASSERT_TRUE(dt.Start(tmp.file("profile"), &err)) << err;
+  const json target = dt.Call("Target.createTarget", {{"url", "about:blank"}});
+  ASSERT_TRUE(target.is_object() && target.contains("targetId"))
+      << "no DevTools answer from chromium";
+  const json attached =
+      dt.Call("Target.attachToTarget",
+              {{"targetId", target["targetId"]}, {"flatten", true}});
+  ASSERT_TRUE(attached.is_object() && attached.contains("sessionId"));
+  dt.session = attached["sessionId"].get<std::string>();
+  dt.Call("Runtime.enable", json::object());
+  // A take of Kagura as A; B's list filtered to "bolero".
+  const PerformanceRecord* a = nullptr;
+  int bolero = 0;
+  for (const PerformanceRecord& p : lib.takes) {
+    if (a == nullptr && p.metadata.at("piece") == "Kagura") a = &p;
+    bolero += p.metadata.at("piece") == "Bolero";
+  }
+  ASSERT_NE(a, nullptr);
+  dt.Call("Page.navigate",
+          {{"url", "http://127.0.0.1:" + std::to_string(s->port()) +
+                       "/compare?a=" + std::to_string(a->id)}});
+  const std::string field = "document.querySelector('[data-for=pick-b]')";
+  const std::string list = "document.getElementById('pick-b')";
+  json shown;
+  for (int i = 0; i < 100 && !shown.is_string(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    shown = dt.Eval(list + " && " + list + ".getAttribute('data-shown')");
+  }
+  ASSERT_TRUE(shown.is_string()) << "the picker's script did not run";
+  EXPECT_EQ(shown.get<std::string>(), std::to_string(lib.takes.size() - 1));
+  EXPECT_EQ(dt.Eval(field + ".hidden"), false);
+  const std::string preset =
+      dt.Eval(list + ".value").get<std::string>();  // same piece
+  EXPECT_FALSE(preset.empty());
+  dt.Eval(field + ".focus()");
+  dt.Call("Input.insertText", {{"text", "BOLERO"}});
+  EXPECT_EQ(dt.Eval(list + ".getAttribute('data-shown')"),
+            std::to_string(bolero));
+  // The choice gave way to a take of Bolero.
+  const json chosen =
+      dt.Eval(list + ".options[" + list + ".selectedIndex].textContent");
+  ASSERT_TRUE(chosen.is_string());
+  EXPECT_NE(chosen.get<std::string>().find("Bolero"), std::string::npos)
+      << chosen;
+  const json visible = dt.Eval(
+      "Array.from(" + list +
+      ".options).filter(o => !o.hidden && o.value).map(o => o.textContent)");
+  ASSERT_TRUE(visible.is_array());
+  EXPECT_EQ(static_cast<int>(visible.size()), bolero);
+  for (const json& v : visible)
+    EXPECT_NE(v.get<std::string>().find("Bolero"), std::string::npos) << v;
 }
 
 }  // namespace
