@@ -136,6 +136,9 @@ std::string SummarySvg(const PerformanceSummary& summary, int max_keyframes);
 // unknown id.
 Result<std::string> KeyframeFigureSvg(Catalog& catalog,
                                       std::int64_t keyframe_id);
+// The same key-frame as a list's thumbnail (RenderPoseThumbSvg).
+Result<std::string> KeyframeThumbSvg(Catalog& catalog, std::int64_t keyframe_id,
+                                     double height_px = 42);
 
 // The JSON documents of the answers (what --format json prints):
 //   pose:    {"query": {"pose", "form", "descriptor_version", "n",

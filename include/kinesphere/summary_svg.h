@@ -112,6 +112,14 @@ std::string RenderSummarySvg(const SummaryPicture& p);
 // picture's curve and max_keyframes are ignored.
 std::string RenderFigureSvg(const SummaryPicture& p, double height_px = 120);
 
+// The body at the picture's first key-frame (in time order) as a thumbnail
+// for a list: an inline <svg class="pose-figure pose-thumb max|min">, the
+// front view alone seen from 15 degrees above, `height_px` tall, on its
+// shaded floor hull, the bones as two paths (those behind the body's middle
+// lighter; a body without bones as its points), in the kind's colour;
+// about a tenth of RenderFigureSvg's bytes. Its <title> as there.
+std::string RenderPoseThumbSvg(const SummaryPicture& p, double height_px = 42);
+
 }  // namespace kinesphere
 
 #endif  // KINESPHERE_SUMMARY_SVG_H_

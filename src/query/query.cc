@@ -518,15 +518,32 @@ std::string SummarySvg(const PerformanceSummary& s, int max_keyframes) {
                                            s.keyframes, max_keyframes));
 }
 
-Result<std::string> KeyframeFigureSvg(Catalog& cat, std::int64_t keyframe_id) {
+namespace {
+
+// The picture of one key-frame alone (no curve).
+Result<SummaryPicture> KeyframePicture(Catalog& cat, std::int64_t keyframe_id) {
   Result<KeyframeRecord> k = cat.Keyframe(keyframe_id);
   if (!k.ok()) return k.status();
-  Result<PerformanceRecord> p = cat.Get(k->performance_id);
+  Result<PerformanceRecord> p = cat.GetWithoutCounts(k->performance_id);
   if (!p.ok()) return p.status();
   Result<std::vector<SkeletonPoint>> skel = cat.Skeleton(p->id);
   if (!skel.ok()) return skel.status();
-  return RenderFigureSvg(
-      SummaryPictureOf(*p, VolumeCurve{}, *skel, {*k}, /*max_keyframes=*/0));
+  return SummaryPictureOf(*p, VolumeCurve{}, *skel, {*k}, /*max_keyframes=*/0);
+}
+
+}  // namespace
+
+Result<std::string> KeyframeFigureSvg(Catalog& cat, std::int64_t keyframe_id) {
+  Result<SummaryPicture> pic = KeyframePicture(cat, keyframe_id);
+  if (!pic.ok()) return pic.status();
+  return RenderFigureSvg(*pic);
+}
+
+Result<std::string> KeyframeThumbSvg(Catalog& cat, std::int64_t keyframe_id,
+                                     double height_px) {
+  Result<SummaryPicture> pic = KeyframePicture(cat, keyframe_id);
+  if (!pic.ok()) return pic.status();
+  return RenderPoseThumbSvg(*pic, height_px);
 }
 
 namespace {

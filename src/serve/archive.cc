@@ -203,7 +203,7 @@ Result<ArchiveThumb> ThumbOf(Catalog& catalog, const PerformanceRecord& p) {
       catalog.Keyframes(p.id, /*selected_only=*/true);
   if (!kfs.ok()) return kfs.status();
   if (const KeyframeRecord* k = KeyPoseOf(*kfs)) {
-    Result<std::string> svg = KeyframeFigureSvg(catalog, k->id);
+    Result<std::string> svg = KeyframeThumbSvg(catalog, k->id);
     if (!svg.ok()) return svg.status();
     t.pose_svg = *std::move(svg);
     t.pose_time_s = k->time_s;

@@ -64,7 +64,7 @@ struct ArchiveThumb {
   std::vector<float> lo, hi;
   double peak_l = 0;  // the greatest volume of the take
   // The key pose: an inline <svg class="pose-figure ..."> of one selected
-  // key-frame (KeyframeFigureSvg), at `pose_time_s` of the take (0-based
+  // key-frame (KeyframeThumbSvg), at `pose_time_s` of the take (0-based
   // `pose_frame`); empty when the take has no selected key-frame.
   std::string pose_svg;
   double pose_time_s = 0;

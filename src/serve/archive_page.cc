@@ -48,7 +48,6 @@ table.archive th { vertical-align: bottom; }
 table.archive td { vertical-align: middle; }
 table.archive td.thumb { padding: 1px 4px; white-space: nowrap; }
 table.archive td.thumb a { display: inline-block; vertical-align: middle; }
-table.archive td.thumb svg.pose-figure { height: 42px; width: auto; }
 svg.spark { display: inline-block; vertical-align: middle; }
 svg.spark .band { fill: #c9d9ec; stroke: #4a78a8; stroke-width: 0.8; }
 svg.spark .pose-at { stroke: #d62728; stroke-width: 1.2; }
@@ -220,7 +219,8 @@ std::string Sparkline(const ArchiveThumb& t, const PerformanceRecord& p) {
   const auto y = [&](float v) {
     return kH - kPad - (kH - 2 * kPad) * (v - lo) / range;
   };
-  // One closed band per run of spans with a volume.
+  // One closed band per run of spans with a volume (whole pixels: a
+  // sparkline needs no finer).
   for (std::size_t i = 0; i < n;) {
     if (!std::isfinite(t.lo[i])) {
       ++i;
@@ -230,9 +230,9 @@ std::string Sparkline(const ArchiveThumb& t, const PerformanceRecord& p) {
     while (end < n && std::isfinite(t.lo[end])) ++end;
     s << "<path class=\"band\" d=\"M";
     for (std::size_t k = i; k < end; ++k)
-      s << Fixed(x(k), 1) << ',' << Fixed(y(t.hi[k]), 1) << ' ';
+      s << Fixed(x(k), 0) << ',' << Fixed(y(t.hi[k]), 0) << ' ';
     for (std::size_t k = end; k-- > i;)
-      s << Fixed(x(k), 1) << ',' << Fixed(y(t.lo[k]) + 0.6, 1) << ' ';
+      s << Fixed(x(k), 0) << ',' << Fixed(y(t.lo[k]) + 0.6, 0) << ' ';
     s << "Z\"/>";
     i = end;
   }
