@@ -41,11 +41,13 @@ struct PageContext {
 std::string RootOf(std::string_view path);
 
 // Parts of every page, for the pages written in their own files
-// (phrase_page.cc): the head (title, style, the archive link) and tail, a
+// (phrase_page.cc, archive_page.cc): the head (title, the common style
+// with `style` added, the archive link) and tail, a
 // performance's link, a checkbox's attribute, and a search's metadata
 // filter as hidden form fields, as the note of what it kept, and as a
 // link's query ("&amp;where=..").
-std::string Head(const PageContext& c, const std::string& title);
+std::string Head(const PageContext& c, const std::string& title,
+                 std::string_view style = "");
 inline constexpr const char* kTail = "</body>\n</html>\n";
 std::string PerfLink(const PageContext& c, std::int64_t id,
                      const std::string& path);
@@ -64,6 +66,13 @@ struct Searchability {
   std::string detail;  // the catalog's own reason, when there is one
 };
 
+// The archive's address from the page (pages.cc).
+std::string HomeOf(const PageContext& c);
+
+// The archive page (archive_page.cc): the facets with their counts, the
+// active filter as chips that remove it, the rows with their thumbnails
+// (rows.facets and rows.thumbs as LoadArchive fills them; without them, no
+// facets and no thumbnails), the pages.
 std::string ArchivePage(const PageContext& c, const std::string& db_name,
                         const ArchiveRows& rows, const ArchiveView& view);
 
@@ -116,7 +125,11 @@ std::string ComparePage(const PageContext& c,
                         const ComparePlayerView& player = {});
 // The form that asks which two performances to compare (`a` preselected
 // as A when not 0), and how (by, sync): the takes that can be compared
-// (those without pose descriptors marked: compared by volume).
+// (those without pose descriptors marked: compared by volume), B's choice
+// grouped by PickFor (same piece first; preset only to a take of the same
+// piece), each choice with a field that filters it as one types
+// (static/picker.js; without script the lists work as they are).
+// archive_page.cc.
 std::string CompareFormPage(const PageContext& c,
                             const std::vector<PerformanceRecord>& comparable,
                             std::int64_t a);
