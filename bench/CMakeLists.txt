@@ -7,7 +7,7 @@ foreach(src IN LISTS KINESPHERE_BENCH_SOURCES)
   add_executable(${name} ${src})
   target_link_libraries(${name} PRIVATE kinesphere_app kinesphere_synth
                         benchmark::benchmark)
-  if(name STREQUAL "serve_bench")
+  if(name STREQUAL "serve_bench" OR name STREQUAL "motion_api_bench")
     # The loopback client of the server's tests (tests/loopback_http.h).
     target_link_libraries(${name} PRIVATE kinesphere_serve)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)

@@ -41,33 +41,35 @@ T At(const std::string& b, std::size_t off) {
 // The answer decoded section by section, as player.js reads it.
 struct Decoded {
   std::uint32_t n, p, b, v, flags;
-  float rate, fps, step, origin[3];
-  std::vector<float> volume;
+  float rate, fps;
+  std::vector<float> volume, grid;
   std::vector<std::uint32_t> frame;
   std::vector<std::int16_t> pts, ys, hull;
   std::vector<std::uint8_t> hull_n;
-  double Coord(std::int16_t q, int axis) const {
-    return origin[axis] + static_cast<double>(step) * q;
+  // Coordinate q on `axis` of sample k.
+  double Coord(std::uint32_t k, std::int16_t q, int axis) const {
+    return grid[4 * k + axis] + static_cast<double>(Step(k)) * q;
   }
+  float Step(std::uint32_t k) const { return grid[4 * k + 3]; }
 };
 Decoded Decode(const std::string& b) {
   Decoded d;
   EXPECT_EQ(b.substr(0, 4), "KSMO");
-  EXPECT_EQ(At<std::uint32_t>(b, 4), 1u);
+  EXPECT_EQ(At<std::uint32_t>(b, 4), 2u);
   d.n = At<std::uint32_t>(b, 8);
   d.p = At<std::uint32_t>(b, 12);
   d.b = At<std::uint32_t>(b, 16);
   d.v = At<std::uint32_t>(b, 20);
   d.rate = At<float>(b, 24);
   d.fps = At<float>(b, 28);
-  d.step = At<float>(b, 32);
-  for (int a = 0; a < 3; ++a) d.origin[a] = At<float>(b, 36 + 4 * a);
   d.flags = At<std::uint32_t>(b, 48);
   std::size_t at = kMotionHeaderBytes + 4 * d.b;
   for (std::uint32_t k = 0; k < d.n; ++k, at += 4)
     d.volume.push_back(At<float>(b, at));
   for (std::uint32_t k = 0; k < d.n; ++k, at += 4)
     d.frame.push_back(At<std::uint32_t>(b, at));
+  for (std::uint32_t k = 0; k < 4 * d.n; ++k, at += 4)
+    d.grid.push_back(At<float>(b, at));
   for (std::size_t k = 0; k < 3ull * d.n * d.p; ++k, at += 2)
     d.pts.push_back(At<std::int16_t>(b, at));
   for (std::uint32_t k = 0; k < 2 * d.n; ++k, at += 2)
@@ -103,18 +105,20 @@ TEST(MotionData, TheCanonicalBodyTheHullAndTheHeightOfEveryFrame) {
     for (int j = 0; j < kCanonicalJointCount; ++j) {
       const auto want = ToYUp((*joints)[j], m.up);
       for (int a = 0; a < 3; ++a)
-        EXPECT_NEAR(d.Coord(d.pts[3 * (k * d.p + j) + a], a), want[a], d.step)
+        EXPECT_NEAR(d.Coord(k, d.pts[3 * (k * d.p + j) + a], a), want[a],
+                    d.Step(k))
             << "frame " << k << " joint " << j << " axis " << a;
     }
     // H_b and S_c as the volume curve has them.
-    EXPECT_NEAR(d.Coord(d.ys[2 * k + 1], 1) - d.Coord(d.ys[2 * k], 1),
-                curve.height_m[k], 2 * d.step);
+    EXPECT_NEAR(d.Coord(k, d.ys[2 * k + 1], 1) - d.Coord(k, d.ys[2 * k], 1),
+                curve.height_m[k], 2 * d.Step(k));
+    EXPECT_LT(d.Step(k), 1e-4) << "a body's own grid: under 0.1 mm a step";
     double area = 0;
     const std::uint32_t n = d.hull_n[k];
     for (std::uint32_t i = 0; i < n; ++i) {
       const std::uint32_t a = hull_at + i, b = hull_at + (i + 1) % n;
-      area += d.Coord(d.hull[2 * a], 0) * d.Coord(d.hull[2 * b + 1], 2) -
-              d.Coord(d.hull[2 * b], 0) * d.Coord(d.hull[2 * a + 1], 2);
+      area += d.Coord(k, d.hull[2 * a], 0) * d.Coord(k, d.hull[2 * b + 1], 2) -
+              d.Coord(k, d.hull[2 * b], 0) * d.Coord(k, d.hull[2 * a + 1], 2);
     }
     hull_at += n;
     EXPECT_NEAR(std::abs(area) / 2, curve.area_m2[k],
@@ -157,6 +161,89 @@ TEST(MotionData, TheFilesOwnPointsOnRequestAndAMissingPointIsMarked) {
   EXPECT_EQ(d.b, m.edges.size());
   EXPECT_EQ(d.pts[3 * (5 * d.p + 2)], -32768);
   EXPECT_NE(d.pts[3 * (4 * d.p + 2)], -32768);
+}
+
+// A BVH take encoded as it is parsed (no Motion held) gives the answer of
+// the take read whole, byte for byte: at its rate and a lower one, the
+// body and the file's points, y-up and z-up under a reference root.
+TEST(MotionData, ABvhTakeEncodedAsItIsReadIsTheWholeTakesAnswer) {
+  for (const bool z_up : {false, true}) {
+    synth::SynthOptions so;
+    so.frames = 241;
+    so.fps = 120;
+    so.dance = true;
+    so.z_up = z_up;
+    const std::string text = synth::SynthesizeBvh(so);
+    Result<Motion> m = ReadMotionFromBuffer("/archive/take.bvh", text);
+    ASSERT_TRUE(m.ok()) << m.status().message();
+    ASSERT_EQ(m->up, z_up ? UpAxis::kZ : UpAxis::kY);
+    const VolumeCurve curve = ComputeVolumeCurve(*m);
+    for (const int fps : {0, 30})
+      for (const bool file : {false, true}) {
+        MotionRequest r;
+        r.fps = fps;
+        r.file_points = file;
+        Result<std::string> whole =
+            EncodeMotion(*m, curve.volume_l, r, 1u << 24);
+        Result<std::string> streamed =
+            EncodeBvhMotion("/archive/take.bvh", text, m->frame_count, m->unit,
+                            m->up, curve.volume_l, r, 1u << 24);
+        ASSERT_TRUE(whole.ok() && streamed.ok()) << streamed.status().message();
+        EXPECT_TRUE(*whole == *streamed)
+            << "z-up " << z_up << ", fps " << fps << ", file points " << file;
+      }
+  }
+}
+
+// Which roots are reference roots is decided from the first frame: one
+// that moves later is refused (kUnsupported), and EncodeTakeMotion then
+// reads the take whole, where it is a body point.
+TEST(MotionData, AReferenceRootThatMovesLaterIsReadWhole) {
+  synth::SynthOptions so;
+  so.frames = 60;
+  so.fps = 30;
+  so.dance = true;
+  so.reference_root = true;
+  std::string text = synth::SynthesizeBvh(so);
+  const std::size_t last = text.rfind('\n', text.size() - 2) + 1;
+  text.replace(last, text.find(' ', last) - last, "12.5");  // Zrotation
+  Result<Motion> m = ReadMotionFromBuffer("/archive/take.bvh", text);
+  ASSERT_TRUE(m.ok());
+  ASSERT_EQ(m->point_names.front(), "Reference") << "a body point now";
+  Result<std::string> streamed =
+      EncodeBvhMotion("/archive/take.bvh", text, m->frame_count, m->unit, m->up,
+                      {}, {}, 1u << 24);
+  ASSERT_FALSE(streamed.ok());
+  EXPECT_EQ(streamed.status().code(), Status::Code::kUnsupported);
+  PerformanceRecord p;
+  p.path = "/archive/take.bvh";
+  p.format = "bvh";
+  p.frames = m->frame_count;
+  p.unit = std::string(UnitName(m->unit));
+  p.up = std::string(UpAxisName(m->up));
+  TakeFiles files;
+  files.bytes = text;
+  Result<std::string> enc = EncodeTakeMotion(p, files, {}, {}, 1u << 24);
+  ASSERT_TRUE(enc.ok()) << enc.status().message();
+  EXPECT_TRUE(*enc == *EncodeMotion(*m, {}, {}, 1u << 24));
+}
+
+// A file that reads as another number of frames than indexed is said,
+// whichever way it is read.
+TEST(MotionData, AFileOfOtherFramesThanIndexedIsRefused) {
+  synth::SynthOptions so;
+  so.frames = 50;
+  so.dance = true;
+  const std::string text = synth::SynthesizeBvh(so);
+  Result<std::string> enc =
+      EncodeBvhMotion("/archive/take.bvh", text, 60, Unit::kCentimetre,
+                      UpAxis::kY, {}, {}, 1u << 24);
+  ASSERT_FALSE(enc.ok());
+  EXPECT_EQ(enc.status().code(), Status::Code::kCorrupt);
+  EXPECT_NE(enc.status().message().find("reads as 50 frames but was indexed "
+                                        "with 60"),
+            std::string::npos)
+      << enc.status().message();
 }
 
 TEST(MotionData, AnAnswerPastTheBoundIsRefusedSayingItsSize) {

@@ -70,6 +70,13 @@ IndexedTake BuildTake(const Motion& motion, const TakeOptions& options);
 // kinesphere-index). Thread-safe.
 Result<Motion> RereadTake(const PerformanceRecord& p);
 
+// RereadTake's first half: the take's files read again and checked (gone:
+// NotFound; another content hash: InvalidArgument), not parsed. With
+// RereadOptions(p), the options its file is to be read with (the user's
+// unit and up axis when the take was indexed with them). Thread-safe.
+Result<TakeFiles> RereadTakeFiles(const PerformanceRecord& p);
+ReadOptions RereadOptions(const PerformanceRecord& p);
+
 // The body points of one frame as BuildTake stores them: 3 floats per point
 // (x, y, z), metres, the file's axes, NaN for a missing point.
 std::vector<float> KeyframePoints(const Motion& motion, int frame);

@@ -29,6 +29,7 @@
 
 #include "formats/readers.h"
 #include "formats/text_position.h"
+#include "util/huge_pages.h"
 #include "util/mat3.h"
 #include "util/text_util.h"
 
@@ -65,15 +66,33 @@ class BvhParser {
       : path_(path), text_(text), max_take_bytes_(max_take_bytes) {}
 
   Result<Motion> Parse() {
+    KINESPHERE_RETURN_IF_ERROR(ParseAll());
+    return BuildMotion();
+  }
+
+  // StreamBvh: the frames to `sink`, none kept.
+  Result<int> Stream(BvhFrameSink* sink) {
+    sink_ = sink;
+    KINESPHERE_RETURN_IF_ERROR(ParseAll());
+    if (data_frames_ == 0) return 0;
+    for (std::size_t j = 0; j < joints_.size(); ++j)
+      if (joints_[j].parent == -1 &&
+          IsReferenceRoot(static_cast<int>(j)) != (point_of_[j] < 0))
+        return Status::Unsupported(
+            path_ + ": root '" + joints_[j].name +
+            "' is still in the first frame and moves later");
+    return static_cast<int>(data_frames_);
+  }
+
+ private:
+  Status ParseAll() {
     // A UTF-8 byte order mark is tolerated.
     if (text_.substr(0, 3) == "\xEF\xBB\xBF") pos_ = 3;
     KINESPHERE_RETURN_IF_ERROR(ParseHierarchy());
     KINESPHERE_RETURN_IF_ERROR(ParseMotionHeader());
-    KINESPHERE_RETURN_IF_ERROR(ParseFrames());
-    return BuildMotion();
+    return ParseFrames();
   }
 
- private:
   Status Error(std::size_t offset, const std::string& what) const {
     return Status::Corrupt(Where(path_, text_, offset) + ": " + what);
   }
@@ -409,8 +428,12 @@ class BvhParser {
     const std::size_t max_frames = MaxTakeFrames(J, max_take_bytes_);
     const double cap =
         static_cast<double>(std::min(remaining / (2 * C) + 1, max_frames));
-    positions_.reserve(
-        static_cast<std::size_t>(std::min(declared_frames_, cap)) * J3);
+    if (sink_ == nullptr) {
+      positions_.reserve(
+          static_cast<std::size_t>(std::min(declared_frames_, cap)) * J3);
+      AdviseHugePages(positions_.data(),
+                      positions_.capacity() * sizeof(double));
+    }
     std::vector<double> frame(C);  // the current line's values
     first_frame_.assign(C, 0);
     root_channel_changed_.assign(C, false);
@@ -450,13 +473,18 @@ class BvhParser {
                               max_frames, max_take_bytes_, text_.size());
         if (data_frames_ == 0) {
           first_frame_ = frame;
+          if (sink_ != nullptr) KINESPHERE_RETURN_IF_ERROR(BeginStream());
         } else {
           for (std::size_t k : root_channels)
             if (frame[k] != first_frame_[k]) root_channel_changed_[k] = true;
         }
-        const std::size_t base = positions_.size();
-        positions_.resize(base + J3);
-        Kinematics(frame.data(), positions_.data() + base, rot.data());
+        if (sink_ == nullptr) {
+          const std::size_t base = positions_.size();
+          positions_.resize(base + J3);
+          Kinematics(frame.data(), positions_.data() + base, rot.data());
+        } else {
+          StreamFrame(frame.data(), rot.data());
+        }
         ++data_frames_;
       } else if (n != 0) {
         KINESPHERE_RETURN_IF_ERROR(CheckShortLine(eol, line, n));
@@ -543,44 +571,70 @@ class BvhParser {
     return true;
   }
 
-  Result<Motion> BuildMotion() {
+  // The take without its positions: rate, defaults, warnings, and its
+  // points (point_of_: each joint's point, -1 for a reference root).
+  Motion Header() {
     Motion m;
     m.format = "bvh";
     double fps = 1.0 / frame_time_;
     const double rounded = std::round(fps);
     if (rounded > 0 && std::abs(fps - rounded) <= 5e-4 * rounded) fps = rounded;
     m.fps = fps;
-    if (data_frames_ >
-        static_cast<std::size_t>(std::numeric_limits<int>::max()))
-      return Status::Corrupt(path_ + ": too many frames");
-    m.frame_count = static_cast<int>(data_frames_);
     m.unit = Unit::kCentimetre;
     m.unit_source = Provenance::kDefault;
     m.up = UpAxis::kY;
     m.up_source = Provenance::kDefault;
-    m.warnings = std::move(warnings_);
-
+    m.warnings = warnings_;
     const std::size_t J = joints_.size();
-    std::vector<bool> dropped(J, false);
-    for (std::size_t r = 0; r < J; ++r) {
-      if (joints_[r].parent == -1 && IsReferenceRoot(static_cast<int>(r))) {
-        dropped[r] = true;
+    point_of_.assign(J, -1);
+    for (std::size_t j = 0; j < J; ++j) {
+      if (joints_[j].parent == -1 && IsReferenceRoot(static_cast<int>(j))) {
         m.notes.push_back(
-            "'" + joints_[r].name +
+            "'" + joints_[j].name +
             "' is a static reference root (zero OFFSET, constant channels): "
             "not counted as a body point");
+        continue;
       }
-    }
-    std::vector<int> point_of(J, -1);
-    for (std::size_t j = 0; j < J; ++j) {
-      if (dropped[j]) continue;
-      point_of[j] = static_cast<int>(m.point_names.size());
+      point_of_[j] = static_cast<int>(m.point_names.size());
       m.point_names.push_back(joints_[j].name);
       int parent = joints_[j].parent;
-      int pp = parent >= 0 ? point_of[parent] : -1;
+      int pp = parent >= 0 ? point_of_[parent] : -1;
       m.parents.push_back(pp);
-      if (pp >= 0) m.edges.emplace_back(pp, point_of[j]);
+      if (pp >= 0) m.edges.emplace_back(pp, point_of_[j]);
     }
+    return m;
+  }
+
+  Status BeginStream() {
+    frame_joints_.resize(3 * joints_.size());
+    return sink_->Begin(Header());
+  }
+
+  // Frame data_frames_'s body points to sink_, when it wants them.
+  void StreamFrame(const double* values, Mat3* rot) {
+    const int f = static_cast<int>(data_frames_);
+    if (!sink_->Wants(f)) return;
+    double* x = frame_joints_.data();
+    Kinematics(values, x, rot);
+    std::size_t o = 0;
+    for (std::size_t j = 0; j < joints_.size(); ++j)
+      if (point_of_[j] >= 0) {
+        x[o] = x[3 * j];
+        x[o + 1] = x[3 * j + 1];
+        x[o + 2] = x[3 * j + 2];
+        o += 3;
+      }
+    sink_->Frame(f, x);
+  }
+
+  Result<Motion> BuildMotion() {
+    if (data_frames_ >
+        static_cast<std::size_t>(std::numeric_limits<int>::max()))
+      return Status::Corrupt(path_ + ": too many frames");
+    Motion m = Header();
+    m.frame_count = static_cast<int>(data_frames_);
+    const std::size_t J = joints_.size();
+    const std::vector<int>& point_of = point_of_;
     // positions_ holds every joint; drop the reference roots' columns.
     const std::size_t P = m.point_names.size();
     if (P != J) {
@@ -625,6 +679,9 @@ class BvhParser {
   // only; false for the others).
   std::vector<bool> root_channel_changed_;
   std::vector<std::string> warnings_;
+  BvhFrameSink* sink_ = nullptr;      // StreamBvh's, else nullptr
+  std::vector<int> point_of_;         // Header()'s
+  std::vector<double> frame_joints_;  // StreamFrame's scratch
 };
 
 }  // namespace
@@ -633,6 +690,12 @@ Result<Motion> ReadBvh(const std::string& path, std::string_view text,
                        const ReadLimits& limits) {
   BvhParser parser(path, text, limits.For(text.size()));
   return parser.Parse();
+}
+
+Result<int> StreamBvh(const std::string& path, std::string_view text,
+                      BvhFrameSink* sink, const ReadLimits& limits) {
+  BvhParser parser(path, text, limits.For(text.size()));
+  return parser.Stream(sink);
 }
 
 }  // namespace kinesphere::internal

@@ -26,6 +26,33 @@ namespace kinesphere::internal {
 
 Result<Motion> ReadBvh(const std::string& path, std::string_view text,
                        const ReadLimits& limits = {});
+
+// A BVH take's frames handed over one at a time, for a reader that keeps
+// none of them (the server's motion API): no positions are held, so the
+// memory is that of one frame, whatever the take's length.
+class BvhFrameSink {
+ public:
+  virtual ~BvhFrameSink() = default;
+  // Once, after the first frame's line was read: the take as ReadBvh's
+  // Motion would hold it, without positions (frame_count 0; unit and up
+  // the format's defaults: the caller knows better). An error stops the
+  // reading and is returned.
+  virtual Status Begin(const Motion& header) = 0;
+  // Whether frame `f` (0-based) is wanted: frames not wanted are parsed
+  // but their positions are not computed.
+  virtual bool Wants(int f) const = 0;
+  // Frame f's body points, 3 values each (x, y, z) in the file's units and
+  // axes, in header.point_names' order; valid during the call only.
+  virtual void Frame(int f, const double* points) = 0;
+};
+
+// Reads `text` as ReadBvh does, handing the frames to `sink` instead of
+// keeping them; returns the frames read. Which roots are static reference
+// roots (ReadBvh's Motion leaves them out) is decided from the first
+// frame; kUnsupported when a later frame moves one of them (the take must
+// then be read with ReadBvh). Errors otherwise as ReadBvh's.
+Result<int> StreamBvh(const std::string& path, std::string_view text,
+                      BvhFrameSink* sink, const ReadLimits& limits = {});
 Result<Motion> ReadC3d(const std::string& path, std::string_view bytes,
                        const ReadLimits& limits = {});
 Result<Motion> ReadTrc(const std::string& path, std::string_view text,

@@ -400,17 +400,20 @@ HttpResponse ServeMotionApi(RouteContext& c) {
   if (bytes != nullptr && !std::filesystem::exists(p->path, ec))
     bytes = nullptr;
   if (bytes == nullptr) {
-    Result<Motion> m = RereadTake(*p);
-    if (!m.ok())
-      return ErrorResponse(
-          c.request, m.status().code() == Status::Code::kNotFound ? 404 : 409,
-          m.status().message() +
-              "; the key-frame figures on the performance's page are kept "
-              "in the catalog and still show");
     Result<VolumeCurve> curve = c.catalog.Curve(p->id);
     if (!curve.ok()) return Fail(c, curve.status());
+    Result<TakeFiles> files = RereadTakeFiles(*p);
     Result<std::string> enc =
-        EncodeMotion(*m, curve->volume_l, r, c.settings.max_motion_bytes);
+        files.ok() ? EncodeTakeMotion(*p, *files, curve->volume_l, r,
+                                      c.settings.max_motion_bytes)
+                   : Result<std::string>(files.status());
+    if (!files.ok() ||
+        (!enc.ok() && enc.status().code() != Status::Code::kInvalidArgument))
+      return ErrorResponse(
+          c.request, enc.status().code() == Status::Code::kNotFound ? 404 : 409,
+          enc.status().message() +
+              "; the key-frame figures on the performance's page are kept "
+              "in the catalog and still show");
     if (!enc.ok())
       return ErrorResponse(
           c.request, 413,

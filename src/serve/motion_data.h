@@ -2,20 +2,19 @@
 // frame by frame, compact enough for a browser to play, and the cache of
 // such answers.
 //
-// Layout (version 1; every number little-endian; sections in this order,
+// Layout (version 2; every number little-endian; sections in this order,
 // each starting at a multiple of its element size):
 //
 //   header, 64 bytes:
 //     0  char[4]  "KSMO"
-//     4  uint32   version (1)
+//     4  uint32   version (2)
 //     8  uint32   N, the samples (frames sent)
 //    12  uint32   P, the points per sample
 //    16  uint32   B, the bones
 //    20  uint32   V, the floor hull vertices of all samples together
 //    24  float32  the samples' rate (Hz)
 //    28  float32  the take's own rate (fps)
-//    32  float32  step: metres per unit of the int16 coordinates
-//    36  float32  origin x, y, z (metres): coordinate = origin + step * q
+//    32  16 bytes zero (version 1's one grid for all samples)
 //    48  uint32   flags: bit 0 set when the points are the canonical body
 //                 (CanonicalJoint order, descriptor.h), clear when they are
 //                 the file's own points (a body that does not map, or
@@ -24,6 +23,10 @@
 //   bones:    B x (uint16 parent, uint16 child), indices into the points
 //   volume:   N x float32, V(t) of the catalog's curve (litres; NaN none)
 //   frame:    N x uint32, the take's frame (0-based) of each sample
+//   grid:     N x 4 float32 (origin x, y, z, step), metres: each sample's
+//             own, so that a coordinate q of sample k is origin + step * q
+//             (the grid covers the sample's points: a take is encoded as it
+//             is read, never held whole)
 //   points:   N x P x 3 int16 (x, y, z): metres, y up, the file's own
 //             horizontal axes (ToYUp); -32768 in x: the point is missing
 //   height:   N x 2 int16, the y of the lowest and the highest body point
@@ -43,16 +46,20 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <string_view>
 #include <unordered_map>
 #include <vector>
 
+#include "kinesphere/catalog.h"
 #include "kinesphere/motion.h"
 #include "kinesphere/status.h"
+#include "kinesphere/take.h"
 #include "util/thread_annotations.h"
 
 namespace kinesphere::internal {
 
 inline constexpr std::size_t kMotionHeaderBytes = 64;
+inline constexpr std::uint32_t kMotionVersion = 2;
 
 struct MotionRequest {
   double fps = 0;            // the samples' rate; 0 or above the take's: its
@@ -78,6 +85,32 @@ Result<std::string> EncodeMotion(const Motion& motion,
                                  const std::vector<double>& volume_l,
                                  const MotionRequest& request,
                                  std::size_t max_bytes);
+
+// The same answer for a BVH take read from its text `text` as it is
+// parsed (formats/readers.h, StreamBvh): no positions are held, so the
+// memory is the answer's and one frame's. `frames` is the take's count as
+// indexed, `unit` and `up` its own as indexed (the catalog's). Errors:
+// EncodeMotion's; the file's (Corrupt, ...); InvalidArgument when it reads
+// as another number of frames; Unsupported when a root still in the first
+// frame moves later (read the take whole then: EncodeMotion).
+Result<std::string> EncodeBvhMotion(const std::string& path,
+                                    std::string_view text, int frames,
+                                    Unit unit, UpAxis up,
+                                    const std::vector<double>& volume_l,
+                                    const MotionRequest& request,
+                                    std::size_t max_bytes);
+
+// The answer for performance `p` from its files as read again
+// (RereadTakeFiles): a BVH take as it is parsed (EncodeBvhMotion), others
+// (and a BVH take whose reference root moves) read whole first. Errors:
+// InvalidArgument only for an answer past `max_bytes`; the file's reading
+// (Corrupt, ...), and Corrupt when it reads as another number of frames
+// than `p` was indexed with.
+Result<std::string> EncodeTakeMotion(const PerformanceRecord& p,
+                                     const TakeFiles& files,
+                                     const std::vector<double>& volume_l,
+                                     const MotionRequest& request,
+                                     std::size_t max_bytes);
 
 // Encoded answers by key (the take's path, content hash and the request),
 // the least recently used dropped beyond `budget_bytes` in all.

@@ -46,11 +46,16 @@ std::vector<float> KeyframePoints(const Motion& m, int frame) {
   return pts;
 }
 
-Result<Motion> RereadTake(const PerformanceRecord& p) {
+ReadOptions RereadOptions(const PerformanceRecord& p) {
   ReadOptions read;
   if (p.unit_source == "user") read.unit = ParseUnit(p.unit);
   if (p.up_source == "user") read.up = ParseUpAxis(p.up);
-  const std::vector<std::string> companion_paths = CompanionFiles(p.path, read);
+  return read;
+}
+
+Result<TakeFiles> RereadTakeFiles(const PerformanceRecord& p) {
+  const std::vector<std::string> companion_paths =
+      CompanionFiles(p.path, RereadOptions(p));
   std::vector<std::string> all = companion_paths;
   all.insert(all.begin(), p.path);
   for (const std::string& path : all) {
@@ -64,15 +69,20 @@ Result<Motion> RereadTake(const PerformanceRecord& p) {
   Result<TakeFiles> files = ReadTakeFiles(p.path, companion_paths);
   if (!files.ok()) return files.status();
   const std::string& hash = files->content_hash;
-  const std::string& bytes = files->bytes;
-  const std::vector<CompanionFile>& companions = files->companions;
   if (hash != p.content_hash)
     return Status::InvalidArgument(
         internal::EscapeControl(p.path) +
         ": the file has changed since it was indexed (content hash " + hash +
         ", catalog " + p.content_hash +
         "); re-run kinesphere-index to use what it holds now");
-  Result<Motion> m = ReadMotionFromBuffers(p.path, bytes, companions, read);
+  return files;
+}
+
+Result<Motion> RereadTake(const PerformanceRecord& p) {
+  Result<TakeFiles> files = RereadTakeFiles(p);
+  if (!files.ok()) return files.status();
+  Result<Motion> m = ReadMotionFromBuffers(p.path, files->bytes,
+                                           files->companions, RereadOptions(p));
   if (!m.ok()) return m.status();
   if (m->frame_count != p.frames)
     return Status::InvalidArgument(

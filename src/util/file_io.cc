@@ -7,6 +7,8 @@
 #include <cerrno>
 #include <cstring>
 
+#include "util/huge_pages.h"
+
 namespace kinesphere::internal {
 namespace {
 
@@ -118,6 +120,7 @@ Status ReadFileBytes(const std::string& path, std::string* out,
   };
   if (size > max_bytes) return too_big(size, false);
   out->reserve(static_cast<std::size_t>(size));
+  AdviseHugePages(out->data(), out->capacity());
   char buf[1 << 16];
   for (;;) {
     const ssize_t n = ::read(fd->get(), buf, sizeof buf);

@@ -254,18 +254,17 @@
     var dv = new DataView(buf);
     var magic = String.fromCharCode(dv.getUint8(0), dv.getUint8(1),
                                     dv.getUint8(2), dv.getUint8(3));
-    if (magic !== 'KSMO' || dv.getUint32(4, true) !== 1)
-      throw new Error('not a motion of version 1');
+    if (magic !== 'KSMO' || dv.getUint32(4, true) !== 2)
+      throw new Error('not a motion of version 2');
     var o = {n: dv.getUint32(8, true), p: dv.getUint32(12, true),
              b: dv.getUint32(16, true), v: dv.getUint32(20, true),
-             rate: dv.getFloat32(24, true), step: dv.getFloat32(32, true),
-             origin: [dv.getFloat32(36, true), dv.getFloat32(40, true),
-                      dv.getFloat32(44, true)],
+             rate: dv.getFloat32(24, true),
              canonical: (dv.getUint32(48, true) & 1) === 1};
     var at = 64;
     o.bones = new Uint16Array(buf, at, 2 * o.b); at += 4 * o.b;
     o.volume = new Float32Array(buf, at, o.n); at += 4 * o.n;
     o.frame = new Uint32Array(buf, at, o.n); at += 4 * o.n;
+    o.grid = new Float32Array(buf, at, 4 * o.n); at += 16 * o.n;
     o.pts = new Int16Array(buf, at, 3 * o.n * o.p); at += 6 * o.n * o.p;
     o.ys = new Int16Array(buf, at, 2 * o.n); at += 4 * o.n;
     o.hull = new Int16Array(buf, at, 2 * o.v); at += 4 * o.v;
@@ -275,18 +274,22 @@
     // The floor: the lowest body point of the take.
     var lo = Infinity;
     for (k = 0; k < o.n; ++k)
-      if (o.ys[2 * k] !== -32768) lo = Math.min(lo, o.ys[2 * k]);
-    o.floor = isFinite(lo) ? o.origin[1] + o.step * lo : 0;
+      if (o.ys[2 * k] !== -32768) lo = Math.min(lo, coord(o, k, 1, o.ys[2 * k]));
+    o.floor = isFinite(lo) ? lo : 0;
     o.vmax = 0;
     for (k = 0; k < o.n; ++k)
       if (o.volume[k] === o.volume[k]) o.vmax = Math.max(o.vmax, o.volume[k]);
     return o;
   }
+  // Coordinate q on axis a of sample k: each sample has its own grid.
+  function coord(mm, k, a, q) {
+    return mm.grid[4 * k + a] + mm.grid[4 * k + 3] * q;
+  }
   function point(mm, k, j) {
     var i = 3 * (k * mm.p + j);
     if (mm.pts[i] === -32768) return null;
-    return [mm.origin[0] + mm.step * mm.pts[i], mm.origin[1] + mm.step * mm.pts[i + 1],
-            mm.origin[2] + mm.step * mm.pts[i + 2]];
+    return [coord(mm, k, 0, mm.pts[i]), coord(mm, k, 1, mm.pts[i + 1]),
+            coord(mm, k, 2, mm.pts[i + 2])];
   }
   // The performer's facing at the first sample with hips and shoulders.
   function facing(mm) {
@@ -359,8 +362,8 @@
     // S_c: the floor hull, shaded.
     var from = mm.hullAt[k], n = mm.hullN[k], hull = [];
     for (i = 0; i < n; ++i)
-      hull.push([mm.origin[0] + mm.step * mm.hull[2 * (from + i)], mm.floor,
-                 mm.origin[2] + mm.step * mm.hull[2 * (from + i) + 1]]);
+      hull.push([coord(mm, k, 0, mm.hull[2 * (from + i)]), mm.floor,
+                 coord(mm, k, 2, mm.hull[2 * (from + i) + 1])]);
     var area = 0;
     if (hull.length >= 3) {
       g.beginPath();
@@ -378,7 +381,7 @@
     // H_b: the height bar beside the body.
     var lo = mm.ys[2 * k], hi = mm.ys[2 * k + 1], height = NaN;
     if (lo !== -32768) {
-      var ylo = mm.origin[1] + mm.step * lo, yhi = mm.origin[1] + mm.step * hi;
+      var ylo = coord(mm, k, 1, lo), yhi = coord(mm, k, 1, hi);
       height = yhi - ylo;
       var side = [Math.cos(yaw + turn) * 0.75, 0, -Math.sin(yaw + turn) * 0.75];
       var b0 = P([c[0] + side[0], ylo, c[2] + side[2]]);
