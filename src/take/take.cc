@@ -121,9 +121,11 @@ std::string SelectionName(const TakeOptions& options) {
   return options.raw ? "raw v3" : "default v3";
 }
 
-IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
-  IndexedTake t;
-  PerformanceRecord& p = t.performance;
+namespace {
+
+// The take's facts and the settings it is indexed with.
+PerformanceRecord RecordOf(const Motion& m, const TakeOptions& options) {
+  PerformanceRecord p;
   p.format = m.format;
   p.frames = m.frame_count;
   p.fps = m.fps;
@@ -136,49 +138,62 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
   p.selection = SelectionName(options);
   p.warnings = m.warnings;
   p.descriptor_version = kDescriptorVersion;
-  // Pose descriptors need the skeleton mapped onto the canonical body;
-  // without it the take still has its key-frames.
-  std::optional<SkeletonMap> map;
   // The map applies to marker takes; every take of the run records it, so
   // that editing it re-indexes the run's takes.
   p.markers = options.markers_setting;
   if (!options.markers_warning.empty())
     p.warnings.push_back(options.markers_warning);
+  return p;
+}
+
+// The skeleton (or the marker map's joints) mapped onto the canonical body,
+// which pose descriptors need; without it the take still has its
+// key-frames, and p->descriptor_note says why.
+std::optional<SkeletonMap> CanonicalBody(const Motion& m,
+                                         const TakeOptions& options,
+                                         PerformanceRecord* p) {
   const bool by_map = options.markers && m.parents.empty();
-  if (by_map) {
+  if (by_map)
     for (const std::string& w : options.markers->warnings)
-      p.warnings.push_back(w);
+      p->warnings.push_back(w);
+  Result<SkeletonMap> r =
+      by_map ? ApplyMarkerMap(*options.markers, m.point_names, &p->warnings)
+             : MapSkeleton(m.point_names);
+  if (!r.ok()) {
+    p->descriptor_note = r.status().message();
+    return std::nullopt;
   }
-  if (Result<SkeletonMap> r =
-          by_map ? ApplyMarkerMap(*options.markers, m.point_names, &p.warnings)
-                 : MapSkeleton(m.point_names);
-      !r.ok())
-    p.descriptor_note = r.status().message();
-  else
-    map = std::move(r).value();
-  for (std::size_t i = 0; i < m.point_count(); ++i)
-    t.skeleton.push_back(
-        {m.point_names[i], i < m.parents.size() ? m.parents[i] : -1});
-  t.curve = ComputeVolumeCurve(m, options.hull);
-  p.frames_with_gaps = t.curve.frames_with_gaps;
-  // Glitched frames (glitches.h): the stored curve keeps them; the
-  // selection reads it bridged over them and puts no key-frame there; the
-  // descriptors read the glitched points interpolated.
-  // Volume spikes no point's jump explains (a ghost marker) are left out
-  // of the selection the same way.
-  const std::vector<Glitch> glitches = FindGlitches(m);
-  FrameFlags excluded = GlitchFrames(m, glitches);
-  if (!glitches.empty()) p.warnings.push_back(GlitchWarning(m, glitches));
+  return std::move(r).value();
+}
+
+// The frames the selection leaves out (glitches.h), each kind warned: the
+// points' glitches (in *glitches) and the volume spikes no point's jump
+// explains (a ghost marker).
+FrameFlags ExcludedFrames(const Motion& m, const VolumeCurve& curve,
+                          std::vector<Glitch>* glitches,
+                          std::vector<std::string>* warnings) {
+  *glitches = FindGlitches(m);
+  FrameFlags excluded = GlitchFrames(m, *glitches);
+  if (!glitches->empty()) warnings->push_back(GlitchWarning(m, *glitches));
   const std::vector<VolumeSpike> spikes =
-      FindVolumeSpikes(t.curve.volume_l, m.fps, excluded);
+      FindVolumeSpikes(curve.volume_l, m.fps, excluded);
   for (const VolumeSpike& sp : spikes)
     for (int f = sp.first_frame; f < sp.first_frame + sp.frames; ++f)
       excluded[f] = 1;
-  if (!spikes.empty()) p.warnings.push_back(VolumeSpikeWarning(spikes));
+  if (!spikes.empty()) warnings->push_back(VolumeSpikeWarning(spikes));
+  return excluded;
+}
+
+// The extrema of the curve bridged over the excluded frames (none there),
+// selected.
+std::vector<Extremum> SelectedExtrema(const Motion& m, const VolumeCurve& curve,
+                                      const FrameFlags& excluded,
+                                      const FrameFlags& moving,
+                                      const TakeOptions& options) {
+  const bool any = std::any_of(excluded.begin(), excluded.end(),
+                               [](std::uint8_t f) { return f != 0; });
   const std::vector<double> volume =
-      glitches.empty() && spikes.empty()
-          ? t.curve.volume_l
-          : BridgeFrames(t.curve.volume_l, excluded);
+      any ? BridgeFrames(curve.volume_l, excluded) : curve.volume_l;
   std::vector<Extremum> extrema = FindExtrema(volume);
   extrema.erase(
       std::remove_if(extrema.begin(), extrema.end(),
@@ -186,30 +201,38 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
       extrema.end());
   SelectionOptions sel = options.selection;
   sel.raw = options.raw;
-  const FrameFlags moving = MovingFrames(m, {}, excluded);
   SelectKeyframes(volume, m.fps, sel, &extrema, moving, excluded);
+  return extrema;
+}
+
+// What the descriptors read: glitched points interpolated and short gaps
+// bridged (descriptor.h); the curve and the stored points keep them. Empty
+// when `m` itself serves.
+std::optional<Motion> DescribedMotion(const Motion& m,
+                                      const std::vector<Glitch>& glitches,
+                                      bool mapped) {
   std::optional<Motion> repaired;
   if (!glitches.empty()) repaired = WithoutGlitches(m, glitches);
-  // The descriptors see short gaps bridged (descriptor.h); the curve and
-  // the stored points do not.
-  if (map && !m.present.empty())
+  if (mapped && !m.present.empty())
     repaired = BridgeGaps(repaired ? *repaired : m, MaxBridgedGap(m.fps));
-  const Motion& described = repaired ? *repaired : m;
-  std::vector<int> selected;
-  for (const Extremum& e : extrema)
-    if (e.selected) selected.push_back(e.frame);
-  const Coverage coverage = KeyframeCoverage(moving, m.fps, selected);
-  p.moving_s = coverage.moving_s;
-  p.covered_s = coverage.covered_s;
-  std::string why_none;
+  return repaired;
+}
+
+// One record per extremum, with its descriptor when `map` gives one;
+// *why_none is the first reason a descriptor could not be made.
+std::vector<KeyframeRecord> KeyframeRecords(
+    const Motion& m, const Motion& described,
+    const std::optional<SkeletonMap>& map, const VolumeCurve& curve,
+    const std::vector<Extremum>& extrema, std::string* why_none) {
+  std::vector<KeyframeRecord> out;
   for (const Extremum& e : extrema) {
     KeyframeRecord k;
     k.frame = e.frame;
     k.time_s = e.frame / m.fps;
     k.kind = e.kind;
     k.volume_l = e.value;
-    k.area_m2 = t.curve.area_m2[e.frame];
-    k.height_m = t.curve.height_m[e.frame];
+    k.area_m2 = curve.area_m2[e.frame];
+    k.height_m = curve.height_m[e.frame];
     k.prominence_l = e.prominence;
     k.selected = e.selected;
     k.points = KeyframePoints(m, e.frame);
@@ -218,12 +241,46 @@ IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
       if (d.ok()) {
         k.descriptor = std::move(d).value();
         k.bone_mask = BoneMaskOf(k.descriptor.data(), k.descriptor.size());
-      } else if (why_none.empty()) {
-        why_none = d.status().message();
+      } else if (why_none->empty()) {
+        *why_none = d.status().message();
       }
     }
-    t.keyframes.push_back(std::move(k));
+    out.push_back(std::move(k));
   }
+  return out;
+}
+
+}  // namespace
+
+IndexedTake BuildTake(const Motion& m, const TakeOptions& options) {
+  IndexedTake t;
+  PerformanceRecord& p = t.performance;
+  p = RecordOf(m, options);
+  const std::optional<SkeletonMap> map = CanonicalBody(m, options, &p);
+  for (std::size_t i = 0; i < m.point_count(); ++i)
+    t.skeleton.push_back(
+        {m.point_names[i], i < m.parents.size() ? m.parents[i] : -1});
+  t.curve = ComputeVolumeCurve(m, options.hull);
+  p.frames_with_gaps = t.curve.frames_with_gaps;
+  // Excluded frames: the stored curve keeps them; the selection reads it
+  // bridged over them and puts no key-frame there.
+  std::vector<Glitch> glitches;
+  const FrameFlags excluded =
+      ExcludedFrames(m, t.curve, &glitches, &p.warnings);
+  const FrameFlags moving = MovingFrames(m, {}, excluded);
+  const std::vector<Extremum> extrema =
+      SelectedExtrema(m, t.curve, excluded, moving, options);
+  std::vector<int> selected;
+  for (const Extremum& e : extrema)
+    if (e.selected) selected.push_back(e.frame);
+  const Coverage coverage = KeyframeCoverage(moving, m.fps, selected);
+  p.moving_s = coverage.moving_s;
+  p.covered_s = coverage.covered_s;
+  const std::optional<Motion> repaired =
+      DescribedMotion(m, glitches, map.has_value());
+  const Motion& described = repaired ? *repaired : m;
+  std::string why_none;
+  t.keyframes = KeyframeRecords(m, described, map, t.curve, extrema, &why_none);
   if (map)
     t.track = MakePoseTrack(described, *map);
   else
