@@ -281,6 +281,14 @@ TEST(Library, TheComparePickerOffersTheSamePieceFirst) {
       testing::HttpGet(s->port(), "/static/picker.js");
   EXPECT_EQ(js.status, 200);
   EXPECT_NE(js.body.find("pick-filter"), std::string::npos);
+  // A comparison's page leads back to the form with A kept.
+  const testing::HttpReply compared = testing::HttpGet(
+      s->port(), "/compare?a=" + std::to_string(a.id) +
+                     "&b=" + std::to_string(preset_id) + "&by=volume");
+  ASSERT_EQ(compared.status, 200) << compared.body;
+  EXPECT_NE(compared.body.find("<a class=\"other-b\" href=\"compare?a=" +
+                               std::to_string(a.id) + "\">"),
+            std::string::npos);
   // Without A: neither is preset (both lists ask).
   const testing::HttpReply bare = testing::HttpGet(s->port(), "/compare");
   ASSERT_EQ(bare.status, 200);

@@ -357,8 +357,9 @@ class Catalog {
   // archive page's facets), counted as a filter (metadata.h) keeps them:
   // values that differ only in ASCII case are one (shown as the smallest
   // spelling), and `tags` counts each tag of a cell on its own; the take's
-  // own format comes as the key "format". Of the performances `among` only
-  // (ids not in the catalog ignored), or of all when it is nullptr. Sorted
+  // own format comes as the key "format" (a metadata column of that name is
+  // left out: a filter's format=X is the take's). Of the performances `among`
+  // only (ids not in the catalog ignored), or of all when it is nullptr. Sorted
   // by key, then count (most first), then value.
   struct ValueCount {
     std::string key, value;

@@ -17,11 +17,11 @@
 namespace kinesphere::internal {
 namespace {
 
-// Fits 1400 px: the facets in a column of 13em, the table in the rest
+// Fits 1400 px: the facets in a column of 12.5em, the table in the rest
 // (its path and metadata cells cut with an ellipsis, whole on hover).
 constexpr const char* kArchiveStyle = R"(
-.library { display: flex; align-items: flex-start; gap: 1.2em; }
-.facets { flex: 0 0 13em; font-size: 0.88em; }
+.library { display: flex; align-items: flex-start; gap: 0.8em; }
+.facets { flex: 0 0 12.5em; font-size: 0.88em; }
 .facets h2 { font-size: 1em; margin: 0.3em 0; }
 .facet h3 { font-size: 0.95em; margin: 0.9em 0 0.2em; color: #555;
             text-transform: capitalize; }
@@ -51,11 +51,11 @@ table.archive td.thumb a { display: inline-block; vertical-align: middle; }
 svg.spark { display: inline-block; vertical-align: middle; }
 svg.spark .band { fill: #c9d9ec; stroke: #4a78a8; stroke-width: 0.8; }
 svg.spark .pose-at { stroke: #d62728; stroke-width: 1.2; }
-table.archive td.path { max-width: 15em; }
+table.archive td.path { max-width: 14em; }
 table.archive td.path .facts { font-size: 0.85em; }
 table.archive td.path a, table.archive td.path .facts { display: block;
   overflow: hidden; text-overflow: ellipsis; white-space: nowrap; }
-table.archive td.meta { max-width: 7.5em; }
+table.archive td.meta { max-width: 7em; }
 table.archive td.meta a { color: inherit; text-decoration: none; }
 table.archive td.meta a:hover { text-decoration: underline; }
 table.archive .tag { display: inline-block; background: #f0f0f0;

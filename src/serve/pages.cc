@@ -473,8 +473,10 @@ std::string ComparePage(const PageContext& c, const PerformanceComparison& pc,
     << ". JSON: <a href=\"" << c.root << "api/compare?a=" << a << "&amp;b=" << b
     << how << "\">this comparison</a> \xC2\xB7 <a href=\"" << c.root
     << "compare?a=" << b << "&amp;b=" << a << how
-    << "\">swap A and B</a> \xC2\xB7 <a href=\"" << c.root << "compare?a=" << a
-    << "&amp;b=" << b << (cmp.by == CompareBy::kVolume ? "" : "&amp;by=volume")
+    << "\">swap A and B</a> \xC2\xB7 <a class=\"other-b\" href=\"" << c.root
+    << "compare?a=" << a << "\">A with another take</a> \xC2\xB7 <a href=\""
+    << c.root << "compare?a=" << a << "&amp;b=" << b
+    << (cmp.by == CompareBy::kVolume ? "" : "&amp;by=volume")
     << (cmp.synced ? "&amp;sync=1" : "") << "\">"
     << (cmp.by == CompareBy::kVolume ? "by pose (when both have poses)"
                                      : "by volume")
