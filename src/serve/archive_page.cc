@@ -43,7 +43,7 @@ constexpr const char* kArchiveStyle = R"(
 .chip:hover { background: #dce9f7; }
 .chip .x { margin-left: 6px; color: #777; }
 table.archive { width: 100%; font-size: 0.88em; }
-table.archive th, table.archive td { padding: 0.2em 0.45em; }
+table.archive th, table.archive td { padding: 0.2em 0.35em; }
 table.archive th { vertical-align: bottom; }
 table.archive td { vertical-align: middle; }
 table.archive td.thumb { padding: 1px 4px; white-space: nowrap; }
