@@ -102,15 +102,16 @@ TEST(CompareOutput, JsonHasTheIssuesShape) {
   EXPECT_EQ(Keys(j["verdict"]),
             (std::set<std::string>{"kind", "score", "same_below",
                                    "different_above"}));
-  const std::set<std::string> perf = {"id",  "path",       "frames",
-                                      "fps", "duration_s", "keyframe_count"};
+  const std::set<std::string> perf = {"id",      "path",       "frames",
+                                      "fps",     "duration_s", "keyframe_count",
+                                      "metadata"};
   EXPECT_EQ(Keys(j["a"]), perf);
   EXPECT_EQ(Keys(j["b"]), perf);
   EXPECT_EQ(j["a"]["path"], a.path("master.bvh"));
-  EXPECT_EQ(Keys(j["alignment"]),
-            (std::set<std::string>{"by", "by_reason", "sync", "cost",
-                                   "dtw_cost", "tempo_ratio", "rate_hz",
-                                   "path", "segments"}));
+  EXPECT_EQ(
+      Keys(j["alignment"]),
+      (std::set<std::string>{"by", "by_reason", "sync", "cost", "dtw_cost",
+                             "tempo_ratio", "rate_hz", "path", "segments"}));
   EXPECT_NEAR(j["alignment"]["tempo_ratio"].get<double>(), 1.2, 0.03);
   ASSERT_FALSE(j["alignment"]["segments"].empty());
   for (const json& s : j["alignment"]["segments"]) {

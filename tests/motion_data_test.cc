@@ -147,6 +147,28 @@ TEST(MotionData, ALowerRateSamplesTheTakesFrames) {
   EXPECT_EQ(SamplingOf(m.frame_count, m.fps, r).samples, 241);
 }
 
+// A window (the pose results' 0.7 s either side): the frames within it.
+TEST(MotionData, AWindowSamplesItsFramesOnly) {
+  const Motion m = SynthTake(241, 120);
+  MotionRequest r;
+  r.fps = 30;
+  r.from_s = 0.5;
+  r.to_s = 1.2;
+  const MotionSampling at = SamplingOf(m.frame_count, m.fps, r);
+  EXPECT_EQ(at.first, 60);
+  EXPECT_EQ(at.samples, 22);  // frames 60, 64, ..., 144
+  Result<std::string> enc = EncodeMotion(m, {}, r, 1u << 24);
+  ASSERT_TRUE(enc.ok());
+  const Decoded d = Decode(*enc);
+  ASSERT_EQ(d.n, 22u);
+  for (std::uint32_t k = 0; k < d.n; ++k) EXPECT_EQ(d.frame[k], 60 + 4 * k);
+  r.from_s = 5;  // past the take's end: nothing
+  EXPECT_EQ(SamplingOf(m.frame_count, m.fps, r).samples, 0);
+  r.from_s = 1.9;  // clipped at its last frame
+  r.to_s = 9;
+  EXPECT_EQ(SamplingOf(m.frame_count, m.fps, r).samples, 4);  // 228 ... 240
+}
+
 TEST(MotionData, TheFilesOwnPointsOnRequestAndAMissingPointIsMarked) {
   Motion m = SynthTake(20, 30);
   m.present.assign(m.frame_count * m.point_count(), 1);

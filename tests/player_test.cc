@@ -505,5 +505,50 @@ TEST(Player, InChromiumAKeyStepsAFrameAndBracketsGoToKeyFrames) {
   dt.Call("Browser.close", json::object(), 2);
 }
 
+// Each pose result plays the 1.4 s its descriptor compares (pose_loop.js):
+// a canvas whose data-frame advances within the window round the result's
+// key-frame under virtual time, with no console error; without script the
+// result keeps its still figure (the SVG is in the page).
+TEST(Player, InChromiumEachPoseResultLoopsItsWindow) {
+  SKIP_WITHOUT_CHROMIUM();
+  PlayerArchive a;
+  auto s = Start(a.db);
+  ASSERT_NE(s, nullptr);
+  auto c = Catalog::Open(a.db, false);
+  ASSERT_TRUE(c.ok());
+  Result<std::vector<KeyframeRecord>> kfs =
+      (*c)->Keyframes(a.takes[0].id, false);
+  ASSERT_TRUE(kfs.ok() && !kfs->empty());
+  const KeyframeRecord& q = (*kfs)[kfs->size() / 2];
+  const std::string page = "http://127.0.0.1:" + std::to_string(s->port()) +
+                           "/keyframes/" + std::to_string(q.id) +
+                           "/similar?n=2";
+  const testing::HttpReply plain =
+      testing::HttpGet(s->port(), page.substr(page.find("/keyframes")));
+  ASSERT_EQ(plain.status, 200);
+  EXPECT_NE(plain.body.find("static/pose_loop.js"), std::string::npos);
+  EXPECT_NE(plain.body.find("<svg"), std::string::npos) << "the still figure";
+  const std::string key = Attr(
+      plain.body, "div class=\"result( far)?\" data-motion", "data-key-frame");
+  ASSERT_FALSE(key.empty()) << plain.body.substr(0, 3000);
+  const char* keep = std::getenv("KINESPHERE_SCREENSHOT_DIR");
+  std::string err;
+  const Browser early = LoadWithVirtualTime(page, 300, &err);
+  const Browser later = LoadWithVirtualTime(
+      page, 900, &err,
+      keep ? std::string(keep) + "/pose_loop.png" : std::string());
+  ASSERT_FALSE(later.dom.empty()) << err;
+  EXPECT_TRUE(ConsoleLines(later.log).empty())
+      << "console: " << ConsoleLines(later.log).front();
+  const std::string f0 =
+      Attr(early.dom, "canvas class=\"pose-loop\"", "data-frame");
+  const std::string f1 =
+      Attr(later.dom, "canvas class=\"pose-loop\"", "data-frame");
+  ASSERT_FALSE(f0.empty() || f1.empty()) << later.dom.substr(0, 3000);
+  EXPECT_NE(f0, f1) << "the loop advances";
+  // Within 0.7 s (42 frames at 60 fps) of the key-frame.
+  EXPECT_LE(std::abs(std::stoi(f1) - std::stoi(key)), 42);
+}
+
 }  // namespace
 }  // namespace kinesphere

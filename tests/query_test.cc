@@ -321,3 +321,69 @@ TEST(Query, RegressionIdenticalCopiesAreNamedByGroupAndCounted) {
 
 }  // namespace
 }  // namespace kinesphere
+
+namespace kinesphere {
+namespace {
+
+// Metadata wherever a take is named (issue 23): the pose and similar
+// tables get performer, piece and style columns only when some result has
+// them, their JSON a "metadata" per performance, info PERF its columns.
+TEST(Query, PoseSimilarAndInfoNameTheTakesByTheirManifest) {
+  TempDir dir;
+  for (int i = 0; i < 3; ++i) {
+    synth::SynthOptions o;
+    o.frames = 600;
+    o.fps = 60;
+    o.dance = true;
+    o.seed = 3 + i;
+    testing::WriteFile(dir.file("take" + std::to_string(i) + ".bvh"),
+                       synth::SynthesizeBvh(o));
+  }
+  IngestOptions io;
+  io.db_path = dir.file("k.db");
+  io.paths = {dir.path().string()};
+  io.jobs = 1;
+  ASSERT_TRUE(Ingest(io).ok());
+  std::ostringstream plain;
+  SimilarOptions so;
+  so.db_path = io.db_path;
+  so.performance = "1";
+  so.n = 2;
+  ASSERT_TRUE(RunSimilar(so, OutputFormat::kTable, plain).ok());
+  EXPECT_EQ(plain.str().find("performer"), std::string::npos)
+      << "no column when no result has it";
+  testing::WriteFile(dir.file("kinesphere.csv"),
+                     "path,performer,piece,style\n"
+                     "take0.bvh,Ana Ruiz,Bolero,flamenco\n"
+                     "take1.bvh,Ben Ito,,noh\n"
+                     "take2.bvh,Cy Doe,Hagoromo,\n");
+  ASSERT_TRUE(Ingest(io).ok());
+  std::ostringstream table, js;
+  ASSERT_TRUE(RunSimilar(so, OutputFormat::kTable, table).ok());
+  EXPECT_NE(table.str().find("performer"), std::string::npos) << table.str();
+  EXPECT_NE(table.str().find("style"), std::string::npos) << table.str();
+  ASSERT_TRUE(RunSimilar(so, OutputFormat::kJson, js).ok());
+  const json j = json::parse(js.str());
+  ASSERT_FALSE(j["results"].empty());
+  for (const json& r : j["results"])
+    EXPECT_TRUE(r["performance"]["metadata"].contains("performer")) << r;
+  EXPECT_TRUE(j["query"]["performance"]["metadata"].is_object());
+  PoseQueryOptions po;
+  po.db_path = io.db_path;
+  po.keyframe = 1;
+  po.n = 3;
+  std::ostringstream pose;
+  ASSERT_TRUE(RunPose(po, OutputFormat::kCsv, pose).ok());
+  EXPECT_EQ(pose.str().substr(0, pose.str().find('\n')),
+            "rank,performance_id,path,performer,piece,style,keyframe_id,"
+            "frame,time_s,distance,mirrored,far,match_count");
+  InfoOptions info;
+  info.db_path = io.db_path;
+  info.target = "1";
+  std::ostringstream it;
+  ASSERT_TRUE(RunInfo(info, it).ok());
+  EXPECT_NE(it.str().find("performer:"), std::string::npos) << it.str();
+}
+
+}  // namespace
+}  // namespace kinesphere

@@ -118,7 +118,8 @@ Got Get(const Server& s, const std::string& target,
 // (issue 23: `<script src="../static/player.js" defer></script>`).
 std::string WithoutOwnScript(const std::string& html) {
   static const std::regex own(
-      "<script src=\"(\\.\\./)*static/player\\.js\" defer></script>");
+      "<script src=\"(\\.\\./)*static/(player|pose_loop)\\.js\" "
+      "defer></script>");
   return std::regex_replace(html, own, "");
 }
 

@@ -149,6 +149,14 @@ TEST(TextOutput, JsonWriterWritesWhatPrintJsonWrites) {
 // PoseAnswerJson and SimilarAnswerJson (written directly) are the text of
 // the documents they stood for when built with nlohmann (the JSON of
 // kinesphere-query pose/similar and of the server's /api/.../similar).
+// A performance's metadata as the documents carry it: tags as an array.
+nlohmann::json MetaJson(const Metadata& m) {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& [k, v] : m)
+    j[k] = k == "tags" ? nlohmann::json(SplitTags(v)) : nlohmann::json(v);
+  return j;
+}
+
 TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
   using nlohmann::json;
   for (std::size_t t = 0; t < kAwkwardStrings.size(); ++t) {
@@ -174,6 +182,7 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
       PoseMatch m;
       m.performance_id = 7 + r;
       m.path = text;
+      if (r == 0) m.metadata = {{"performer", text}, {"tags", "a;b"}};
       m.keyframe_id = 100 + r;
       m.frame = 12;
       m.time_s = x;
@@ -192,7 +201,10 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
     json results = json::array();
     for (const PoseMatch& m : a.results)
       results.push_back(
-          {{"performance", {{"id", m.performance_id}, {"path", m.path}}},
+          {{"performance",
+            {{"id", m.performance_id},
+             {"metadata", MetaJson(m.metadata)},
+             {"path", m.path}}},
            {"keyframe",
             {{"id", m.keyframe_id}, {"frame", m.frame}, {"time_s", m.time_s}}},
            {"distance", m.distance},
@@ -261,13 +273,16 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
                              {"frame", k.frame},
                              {"distance", k.distance}});
         sresults.push_back(
-            {{"performance", {{"id", m.performance_id}, {"path", m.path}}},
+            {{"performance",
+              {{"id", m.performance_id},
+               {"metadata", MetaJson(m.metadata)},
+               {"path", m.path}}},
              {"score", m.score},
              {"vote_count", m.votes},
              {"far", m.far},
              {"matched_keyframes", matched},
-             {"movement_score", m.movement_score ? json(*m.movement_score)
-                                                 : json(nullptr)},
+             {"movement_score",
+              m.movement_score ? json(*m.movement_score) : json(nullptr)},
              {"same_recording", m.same_recording}});
       }
       json squery = {{"keyframe_count", s.query_keyframes},
@@ -280,7 +295,9 @@ TEST(TextOutput, PoseAndSimilarJsonAreTheDocumentsDumped) {
                      {"notes", s.notes}};
       add_filter(&squery, s.filter, s.filter_performances);
       if (so.file.empty())
-        squery["performance"] = {{"id", s.query_id}, {"path", s.query_path}};
+        squery["performance"] = {{"id", s.query_id},
+                                 {"metadata", MetaJson(s.query_metadata)},
+                                 {"path", s.query_path}};
       else
         squery["file"] = so.file;
       EXPECT_EQ(SimilarAnswerJson(s, so),

@@ -17,6 +17,7 @@ namespace kinesphere {
 
 struct ComparePictureTake {
   std::string title;             // e.g. "A: 12 /archive/hagoromo_pro.bvh"
+  std::string names;             // after the title, lighter (NamingText)
   double fps = 0;                // frame rate of `volume_l`, > 0
   std::vector<double> volume_l;  // litres per frame, NaN = no volume
   // Its selected key-frames (frame, time, kind, volume; `points` and

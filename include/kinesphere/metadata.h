@@ -61,6 +61,18 @@ inline constexpr std::string_view kUsualMetadataKeys[] = {
 // the others alphabetically.
 std::vector<std::string> OrderMetadataKeys(std::vector<std::string> keys);
 
+// The columns that name a take wherever it is shown (result tables, info,
+// picture headers, pages), in this order.
+inline constexpr std::string_view kNamingMetadataKeys[] = {"performer", "piece",
+                                                           "style"};
+// The naming columns that at least one of `takes` has (a table shows only
+// those), in kNamingMetadataKeys order.
+std::vector<std::string> NamingColumns(
+    const std::vector<const Metadata*>& takes);
+// "performer Ana · piece Bolero · style flamenco": the naming columns
+// `m` has ("" when none), for a line under a take's title.
+std::string NamingText(const Metadata& m);
+
 // "Performer Name " -> "performer_name": trimmed, ASCII lower case, runs of
 // white space as one '_'.
 std::string NormalKey(std::string_view column);

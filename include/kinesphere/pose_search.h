@@ -138,6 +138,7 @@ struct PoseMatch {
   // Other performances of the same recording (byte-identical content at
   // other paths): answered once, here, by their paths.
   std::vector<std::string> same_recording;
+  Metadata metadata;  // the performance's (manifests, metadata.h)
 };
 
 struct PoseAnswer {
@@ -229,6 +230,7 @@ struct SimilarMatch {
   bool far = false;                         // score beyond kNothingCloseContext
   std::vector<MatchedKeyframe> matched;     // one per query key-frame
   std::vector<std::string> same_recording;  // as in PoseMatch
+  Metadata metadata;                        // as in PoseMatch
 };
 
 struct SimilarAnswer {
@@ -237,6 +239,7 @@ struct SimilarAnswer {
   // for --file).
   std::int64_t query_id = 0;
   std::string query_path;
+  Metadata query_metadata;         // the query performance's (none for --file)
   std::vector<std::int64_t> self;  // the query's recording, excluded
   int query_keyframes = 0;
   double far_beyond = 0;  // scores beyond this are `far`

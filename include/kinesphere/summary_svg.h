@@ -50,7 +50,10 @@ struct SummaryKeyframe {
 
 struct SummaryPicture {
   std::string title;  // shown at the top, e.g. the performance's path
-  double fps = 0;     // frame rate of `volume_l`, > 0
+  // What names the take besides ("performer Ana · piece Bolero", metadata.h
+  // NamingText): the header's facts start with it when not empty.
+  std::string names;
+  double fps = 0;  // frame rate of `volume_l`, > 0
   // The volume curve, litres, one entry per frame; NaN = no volume at that
   // frame (the line is broken there).
   std::vector<double> volume_l;

@@ -34,6 +34,9 @@ Result<Loaded> Load(Catalog& catalog, const std::string& spec, CompareBy by) {
     return Status::InvalidArgument(p.path + ": the take has " +
                                    std::to_string(p.frames) +
                                    " frame(s); a comparison needs at least 2");
+  Result<Metadata> meta = catalog.MetadataOf(p.id);
+  if (!meta.ok()) return meta.status();
+  l.record.metadata = std::move(meta).value();
   Result<VolumeCurve> curve = catalog.Curve(p.id);
   if (!curve.ok()) return curve.status();
   l.curve = std::move(curve).value();

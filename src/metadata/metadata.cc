@@ -328,6 +328,29 @@ std::vector<std::string> OrderMetadataKeys(std::vector<std::string> keys) {
   return keys;
 }
 
+std::vector<std::string> NamingColumns(
+    const std::vector<const Metadata*>& takes) {
+  std::vector<std::string> out;
+  for (std::string_view key : kNamingMetadataKeys)
+    for (const Metadata* m : takes)
+      if (m != nullptr && m->count(std::string(key)) > 0) {
+        out.emplace_back(key);
+        break;
+      }
+  return out;
+}
+
+std::string NamingText(const Metadata& m) {
+  std::string out;
+  for (std::string_view key : kNamingMetadataKeys) {
+    auto it = m.find(std::string(key));
+    if (it == m.end()) continue;
+    if (!out.empty()) out += " \u00b7 ";
+    out += std::string(key) + ' ' + it->second;
+  }
+  return out;
+}
+
 std::string NormalKey(std::string_view column) {
   std::string out;
   bool space = false;

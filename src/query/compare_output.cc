@@ -12,6 +12,7 @@
 #include "kinesphere/descriptor.h"
 #include "kinesphere/query.h"
 #include "query/figures.h"
+#include "query/metadata_json.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
 
@@ -33,7 +34,8 @@ json PerformanceJson(const PerformanceRecord& p) {
           {"frames", p.frames},
           {"fps", p.fps},
           {"duration_s", p.duration_s()},
-          {"keyframe_count", p.selected_keyframes}};
+          {"keyframe_count", p.selected_keyframes},
+          {"metadata", internal::MetadataJson(p.metadata)}};
 }
 
 json KeyframeJson(const CompareKeyframe& k) {
@@ -111,6 +113,7 @@ ComparePicture ComparePictureOf(const PerformanceComparison& pc) {
                  const std::vector<KeyframeRecord>& kfs, const char* which) {
     ComparePictureTake t;
     t.title = std::string(which) + ": " + std::to_string(p.id) + "  " + p.path;
+    t.names = NamingText(p.metadata);
     t.fps = p.fps;
     t.volume_l = curve.volume_l;
     for (const KeyframeRecord& k : kfs) {

@@ -9,10 +9,12 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/descriptor.h"
-#include "kinesphere/take.h"
+#include "kinesphere/metadata.h"
 #include "kinesphere/query.h"
 #include "kinesphere/read.h"
+#include "kinesphere/take.h"
 #include "kinesphere/units.h"
+#include "query/metadata_json.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
 #include "util/text_util.h"
@@ -52,6 +54,7 @@ struct Info {
   int frames_with_gaps = 0;
   std::optional<std::string> descriptor_note;
   std::vector<std::string> warnings, notes;
+  Metadata metadata;  // catalog only: the manifests'
   double duration_s() const { return fps > 0 ? frames / fps : 0; }
 };
 
@@ -182,7 +185,10 @@ Result<Info> FromCatalog(const InfoOptions& o, bool* opened) {
   if (!kfs.ok()) return kfs.status();
   Result<VolumeCurve> curve = cat.Curve(p->id);
   if (!curve.ok()) return curve.status();
+  Result<Metadata> meta = cat.MetadataOf(p->id);
+  if (!meta.ok()) return meta.status();
   Info info;
+  info.metadata = std::move(meta).value();
   info.from_file = false;
   info.id = p->id;
   info.path = p->path;
@@ -273,6 +279,8 @@ void WriteJson(const Info& info, std::ostream& out) {
       {"source", info.from_file ? "file" : "catalog"},
       {"id", info.from_file ? json(nullptr) : json(info.id)},
       {"path", info.path},
+      {"metadata",
+       info.from_file ? json(nullptr) : internal::MetadataJson(info.metadata)},
       {"format", info.format},
       {"frames", info.frames},
       {"fps", info.fps},
@@ -314,6 +322,19 @@ void WriteTable(const Info& info, std::ostream& out) {
   else
     out << "performance " << info.id << ": " << info.path << '\n';
   std::vector<std::vector<std::string>> facts;
+  // The manifests' columns, the usual ones first (tags as a list).
+  std::vector<std::string> keys;
+  for (const auto& [key, value] : info.metadata) keys.push_back(key);
+  for (const std::string& key : OrderMetadataKeys(std::move(keys))) {
+    std::string value = info.metadata.at(key);
+    if (key == "tags") {
+      value.clear();
+      for (const std::string& t : SplitTags(info.metadata.at(key)))
+        value += (value.empty() ? "" : ", ") + t;
+    }
+    facts.push_back(
+        {internal::EscapeControl(key), internal::EscapeControl(value)});
+  }
   facts.push_back({"format", info.format});
   facts.push_back({"frames", std::to_string(info.frames) + " at " +
                                  FpsText(info.fps) + " fps (" +
@@ -353,7 +374,10 @@ void WriteTable(const Info& info, std::ostream& out) {
   facts.push_back({"descriptors", descriptors});
   for (const auto& f : facts) {
     std::string label = f[0] + ":";
-    label.resize(13, ' ');
+    if (label.size() < 13)
+      label.resize(13, ' ');
+    else
+      label += ' ';
     out << "  " << label << f[1] << '\n';
   }
   for (const std::string& n : info.notes) out << "  note: " << n << '\n';

@@ -41,6 +41,38 @@ std::string ShownPath(const std::string& path,
                                      : " identical copies)");
 }
 
+// "metadata": the performance's columns (tags as an array), as list and
+// summary write them.
+void AddMetadata(internal::JsonWriter& w, const Metadata& m) {
+  w.Key("metadata").BeginObject();
+  for (const auto& [key, value] : m) {
+    w.Key(key);
+    if (key == "tags")
+      w.Strings(SplitTags(value));
+    else
+      w.String(value);
+  }
+  w.EndObject();
+}
+
+// The naming columns (performer, piece, style) some result has, and each
+// result's cells in them ("" where it has none).
+template <typename Match>
+std::vector<std::string> NamingColumnsOf(const std::vector<Match>& results) {
+  std::vector<const Metadata*> all;
+  for (const Match& m : results) all.push_back(&m.metadata);
+  return NamingColumns(all);
+}
+std::vector<std::string> Cells(const Metadata& m,
+                               const std::vector<std::string>& columns) {
+  std::vector<std::string> out;
+  for (const std::string& c : columns) {
+    auto it = m.find(c);
+    out.push_back(it == m.end() ? "" : it->second);
+  }
+  return out;
+}
+
 // The JSON documents of pose and similar, written directly (they are made
 // for every request of kinesphere-serve); keys in ascending order, as
 // nlohmann's objects keep them, so the text is what dumping the same
@@ -79,6 +111,7 @@ std::string PoseJson(const PoseAnswer& a, const PoseQueryOptions& o) {
     w.Key("mirrored").Bool(m.mirrored);
     w.Key("performance").BeginObject();
     w.Key("id").Int(m.performance_id);
+    AddMetadata(w, m.metadata);
     w.Key("path").String(m.path);
     w.EndObject();
     w.Key("same_recording").Strings(m.same_recording);
@@ -105,6 +138,7 @@ std::string SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
   if (o.file.empty()) {
     w.Key("performance").BeginObject();
     w.Key("id").Int(a.query_id);
+    AddMetadata(w, a.query_metadata);
     w.Key("path").String(a.query_path);
     w.EndObject();
   }
@@ -131,6 +165,7 @@ std::string SimilarJson(const SimilarAnswer& a, const SimilarOptions& o) {
       w.Null();
     w.Key("performance").BeginObject();
     w.Key("id").Int(m.performance_id);
+    AddMetadata(w, m.metadata);
     w.Key("path").String(m.path);
     w.EndObject();
     w.Key("same_recording").Strings(m.same_recording);
@@ -202,18 +237,23 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
     case OutputFormat::kJson:
       out << PoseJson(*a, o);
       break;
-    case OutputFormat::kCsv:
-      out << "rank,performance_id,path,keyframe_id,frame,time_s,distance,"
-             "mirrored,far,match_count\n";
+    case OutputFormat::kCsv: {
+      const std::vector<std::string> naming = NamingColumnsOf(a->results);
+      out << "rank,performance_id,path,";
+      for (const std::string& c : naming) out << CsvField(c) << ',';
+      out << "keyframe_id,frame,time_s,distance,mirrored,far,match_count\n";
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const PoseMatch& m = a->results[i];
         out << i + 1 << ',' << m.performance_id << ',' << CsvField(m.path)
-            << ',' << m.keyframe_id << ',' << m.frame << ','
-            << Fixed(m.time_s, 4) << ',' << Fixed(m.distance, 5) << ','
-            << (m.mirrored ? 1 : 0) << ',' << (m.far ? 1 : 0) << ','
-            << m.matches << '\n';
+            << ',';
+        for (const std::string& cell : Cells(m.metadata, naming))
+          out << CsvField(cell) << ',';
+        out << m.keyframe_id << ',' << m.frame << ',' << Fixed(m.time_s, 4)
+            << ',' << Fixed(m.distance, 5) << ',' << (m.mirrored ? 1 : 0) << ','
+            << (m.far ? 1 : 0) << ',' << m.matches << '\n';
       }
       break;
+    }
     case OutputFormat::kTable: {
       PrintNotes(out, a->notes);
       // A filter that left nothing to search: the note says why.
@@ -229,23 +269,35 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
             << " that match" << (a->filter_performances == 1 ? "es " : " ")
             << a->filter;
       out << ":\n\n";
+      const std::vector<std::string> naming = NamingColumnsOf(a->results);
       std::vector<std::vector<std::string>> rows;
       bool any_far = false;
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const PoseMatch& m = a->results[i];
         any_far |= m.far;
-        rows.push_back({std::to_string(i + 1), std::to_string(m.performance_id),
-                        ShownPath(m.path, m.same_recording),
-                        std::to_string(m.keyframe_id), std::to_string(m.frame),
-                        Fixed(m.time_s, 3),
-                        Fixed(m.distance, 3) + (m.mirrored ? " (m)" : "") +
-                            (m.far ? " far" : ""),
-                        std::to_string(m.matches)});
+        std::vector<std::string> row = {std::to_string(i + 1),
+                                        std::to_string(m.performance_id),
+                                        ShownPath(m.path, m.same_recording)};
+        for (std::string& cell : Cells(m.metadata, naming))
+          row.push_back(std::move(cell));
+        for (std::string cell :
+             {std::to_string(m.keyframe_id), std::to_string(m.frame),
+              Fixed(m.time_s, 3),
+              Fixed(m.distance, 3) + (m.mirrored ? " (m)" : "") +
+                  (m.far ? " far" : ""),
+              std::to_string(m.matches)})
+          row.push_back(std::move(cell));
+        rows.push_back(std::move(row));
       }
-      PrintTable(out,
-                 {"rank", "id", "path", "keyframe", "frame", "time_s",
-                  "distance", "matches"},
-                 rows, {true, true, false, true, true, true, true, true});
+      std::vector<std::string> header = {"rank", "id", "path"};
+      header.insert(header.end(), naming.begin(), naming.end());
+      for (const char* h :
+           {"keyframe", "frame", "time_s", "distance", "matches"})
+        header.push_back(h);
+      std::vector<bool> numeric = {true, true, false};
+      numeric.insert(numeric.end(), naming.size(), false);
+      numeric.insert(numeric.end(), 5, true);
+      PrintTable(out, header, rows, numeric);
       if (!a->results.empty() && a->results.front().far)
         out << "\nnothing close: no pose in the archive is like this one (the "
                "best is farther than the same movement scores across "
@@ -273,17 +325,23 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
     case OutputFormat::kJson:
       out << SimilarJson(*a, o);
       break;
-    case OutputFormat::kCsv:
-      out << "rank,performance_id,path,score,votes,far,matched_keyframes,"
-             "movement_score\n";
+    case OutputFormat::kCsv: {
+      const std::vector<std::string> naming = NamingColumnsOf(a->results);
+      out << "rank,performance_id,path,";
+      for (const std::string& c : naming) out << CsvField(c) << ',';
+      out << "score,votes,far,matched_keyframes,movement_score\n";
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const SimilarMatch& m = a->results[i];
         out << i + 1 << ',' << m.performance_id << ',' << CsvField(m.path)
-            << ',' << Fixed(m.score, 5) << ',' << m.votes << ','
-            << (m.far ? 1 : 0) << ',' << m.matched.size() << ','
+            << ',';
+        for (const std::string& cell : Cells(m.metadata, naming))
+          out << CsvField(cell) << ',';
+        out << Fixed(m.score, 5) << ',' << m.votes << ',' << (m.far ? 1 : 0)
+            << ',' << m.matched.size() << ','
             << (m.movement_score ? Fixed(*m.movement_score, 5) : "") << '\n';
       }
       break;
+    }
     case OutputFormat::kTable: {
       PrintNotes(out, a->notes);
       if (!a->filter.empty() && a->results.empty() &&
@@ -297,18 +355,30 @@ Status RunSimilar(const SimilarOptions& o, OutputFormat format,
             << " that match" << (a->filter_performances == 1 ? "es " : " ")
             << a->filter;
       out << ":\n\n";
+      const std::vector<std::string> naming = NamingColumnsOf(a->results);
       std::vector<std::vector<std::string>> rows;
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const SimilarMatch& m = a->results[i];
-        rows.push_back(
-            {std::to_string(i + 1), std::to_string(m.performance_id),
-             ShownPath(m.path, m.same_recording),
-             Fixed(m.score, 3) + (m.far ? " far" : ""),
-             std::to_string(m.votes) + "/" + std::to_string(a->query_keyframes),
-             m.movement_score ? Fixed(*m.movement_score, 3) : "-"});
+        std::vector<std::string> row = {std::to_string(i + 1),
+                                        std::to_string(m.performance_id),
+                                        ShownPath(m.path, m.same_recording)};
+        for (std::string& cell : Cells(m.metadata, naming))
+          row.push_back(std::move(cell));
+        for (std::string cell :
+             {Fixed(m.score, 3) + (m.far ? " far" : ""),
+              std::to_string(m.votes) + "/" +
+                  std::to_string(a->query_keyframes),
+              m.movement_score ? Fixed(*m.movement_score, 3) : "-"})
+          row.push_back(std::move(cell));
+        rows.push_back(std::move(row));
       }
-      PrintTable(out, {"rank", "id", "path", "score", "votes", "movement"},
-                 rows, {true, true, false, true, true, true});
+      std::vector<std::string> header = {"rank", "id", "path"};
+      header.insert(header.end(), naming.begin(), naming.end());
+      for (const char* h : {"score", "votes", "movement"}) header.push_back(h);
+      std::vector<bool> numeric = {true, true, false};
+      numeric.insert(numeric.end(), naming.size(), false);
+      numeric.insert(numeric.end(), 3, true);
+      PrintTable(out, header, rows, numeric);
       out << "\nscore: mean distance between the two takes' key poses, each "
              "to its nearest in the other (lower is more alike); votes: the "
              "query's key poses whose nearest pose in the archive is in that "

@@ -18,6 +18,7 @@
 #include "kinesphere/summary_svg.h"
 #include "kinesphere/take.h"
 #include "query/figures.h"
+#include "query/metadata_json.h"
 #include "util/file_io.h"
 #include "util/text_output.h"
 #include "util/text_util.h"
@@ -44,13 +45,7 @@ std::vector<PerformanceRecord> Passing(
   return kept;
 }
 
-// Metadata as JSON: each column's text; tags as an array.
-json MetadataJson(const Metadata& m) {
-  json j = json::object();
-  for (const auto& [key, value] : m)
-    j[key] = key == "tags" ? json(SplitTags(value)) : json(value);
-  return j;
-}
+using internal::MetadataJson;
 
 // The metadata columns the takes of `list` have, in the usual order.
 std::vector<std::string> MetadataColumns(
@@ -122,6 +117,7 @@ SummaryPicture SummaryPictureOf(const PerformanceRecord& p,
   const std::vector<KeyframeRecord>& kfs = *use;
   SummaryPicture pic;
   pic.title = p.path;
+  pic.names = NamingText(p.metadata);
   pic.fps = p.fps;
   pic.volume_l = curve.volume_l;
   pic.max_keyframes = max_keyframes;

@@ -267,6 +267,14 @@ PairGrid LayOutPairs(const ComparePicture& p, const Panels& ps) {
   return g;
 }
 
+// A take's names after its title, lighter ("" when none).
+std::string Names(const ComparePictureTake& t) {
+  if (t.names.empty()) return "";
+  return "<tspan class=\"names\" font-weight=\"normal\" fill=\"#555\" "
+         "font-size=\"13\">   " +
+         Escape(t.names) + "</tspan>";
+}
+
 // The document's start, both titles and the subtitle.
 void WriteHeader(std::ostringstream& s, const ComparePicture& p,
                  double height) {
@@ -277,10 +285,10 @@ void WriteHeader(std::ostringstream& s, const ComparePicture& p,
     << "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
   s << "<text class=\"title\" x=\"" << kLeft
     << "\" y=\"24\" font-size=\"15\" font-weight=\"bold\" fill=\"" << kColourA
-    << "\">" << Escape(p.a.title) << "</text>\n"
+    << "\">" << Escape(p.a.title) << Names(p.a) << "</text>\n"
     << "<text class=\"title\" x=\"" << kLeft
     << "\" y=\"44\" font-size=\"15\" font-weight=\"bold\" fill=\"" << kColourB
-    << "\">" << Escape(p.b.title) << "</text>\n";
+    << "\">" << Escape(p.b.title) << Names(p.b) << "</text>\n";
   char buf[200];
   if (p.sync_offset_s)
     std::snprintf(buf, sizeof buf, "in sync: B's time is A's %+.2f s (no warp)",

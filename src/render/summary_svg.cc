@@ -273,6 +273,7 @@ HeaderLayout LayOutHeader(const SummaryPicture& p, const Chosen& chosen) {
       h.facts += buf;
     }
     if (!p.coverage_note.empty()) h.facts += "; " + p.coverage_note;
+    if (!p.names.empty()) h.facts = SanitizeText(p.names) + "; " + h.facts;
   }
   h.legend = {{"max", "maximum of volume"}, {"min", "minimum of volume"}};
   if (std::any_of(chosen.all.begin(), chosen.all.end(),

@@ -220,6 +220,9 @@ Status Rank(Catalog& cat, const Space& space, const PoseQueryOptions& o,
     Result<int> matches = MatchCount(cat, space, s, perf, queries, radius);
     if (!matches.ok()) return matches.status();
     m.matches = *matches;
+    Result<Metadata> meta = cat.MetadataOf(perf);
+    if (!meta.ok()) return meta.status();
+    m.metadata = std::move(meta).value();
     return m;
   };
   return internal::OnePerRecording(cat, ranked, o.n, make, &answer->results);

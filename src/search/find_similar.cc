@@ -225,6 +225,9 @@ Status Rank(Catalog& cat, const Space& space, const SimilarOptions& o,
       if (!kf.ok()) return kf.status();
       mk.frame = kf->frame;
     }
+    Result<Metadata> meta = cat.MetadataOf(m.performance_id);
+    if (!meta.ok()) return meta.status();
+    m.metadata = std::move(meta).value();
     return m;
   };
   return internal::OnePerRecording(cat, ranked, o.n, make, &answer->results);
@@ -273,6 +276,11 @@ Result<SimilarAnswer> FindSimilar(const SimilarOptions& o) {
   answer.query = q->what;
   answer.query_id = q->id;
   answer.query_path = q->path;
+  if (q->id != 0) {
+    Result<Metadata> meta = cat.MetadataOf(q->id);
+    if (!meta.ok()) return meta.status();
+    answer.query_metadata = std::move(meta).value();
+  }
   answer.self = q->self;
   KeyPoses& query = q->poses;
   if (query.empty())

@@ -27,6 +27,7 @@
 #include "kinesphere/take.h"
 #include "serve/archive.h"
 #include "util/json_writer.h"
+#include "util/text_output.h"
 
 namespace kinesphere::internal {
 namespace {
@@ -362,6 +363,10 @@ HttpResponse ServeCurveApi(RouteContext& c) {
 HttpResponse ServeMotionApi(RouteContext& c) {
   Result<int> fps = IntParam(c.params, "fps", 0, 1, 100000);
   if (!fps.ok()) return Fail(c, fps.status());
+  Result<double> from = SecondsParam(c.params, "from", 0);
+  if (!from.ok()) return Fail(c, from.status());
+  Result<double> to = SecondsParam(c.params, "to", -1);
+  if (!to.ok()) return Fail(c, to.status());
   const std::string points = c.params.Value("points");
   if (!points.empty() && points != "body" && points != "file")
     return Fail(c, Status::InvalidArgument(
@@ -377,7 +382,14 @@ HttpResponse ServeMotionApi(RouteContext& c) {
   MotionRequest r;
   r.fps = *fps;
   r.file_points = points == "file";
+  r.from_s = *from;
+  r.to_s = *to;
   const MotionSampling at = SamplingOf(p->frames, p->fps, r);
+  if (at.samples <= 0)
+    return Fail(
+        c, Status::InvalidArgument("from and to leave no frame of the take (" +
+                                   std::to_string(p->frames) + " frames at " +
+                                   FpsText(p->fps) + " fps)"));
   const int sent = std::max(p->points, kCanonicalJointCount);
   const std::size_t least = MotionBytesAtLeast(at.samples, sent, 0);
   if (p->frames > c.settings.max_compare_frames ||
@@ -390,9 +402,10 @@ HttpResponse ServeMotionApi(RouteContext& c) {
             " frames (it reads the whole file) and sends at most " +
             std::to_string(c.settings.max_motion_bytes) +
             " bytes of motion (ask a lower ?fps=)");
-  const std::string key = p->path + '\n' + p->content_hash + '\n' + p->unit +
-                          p->unit_source + p->up + p->up_source + '\n' +
-                          std::to_string(at.rate) + points;
+  const std::string key =
+      p->path + '\n' + p->content_hash + '\n' + p->unit + p->unit_source +
+      p->up + p->up_source + '\n' + std::to_string(at.rate) + points + '\n' +
+      std::to_string(at.first) + '+' + std::to_string(at.samples);
   std::shared_ptr<const std::string> bytes = c.motion_cache->Get(key);
   // A cached answer is the file's only while the file is there (one stat);
   // a changed file is a new key (its content hash, at the next index).
@@ -520,8 +533,8 @@ constexpr Route kRoutes[] = {
      &ServeSummarySvg},
     {"/api/performances/#/curve", "performance", "", Work::kCheap,
      &ServeCurveApi},
-    {"/api/performances/#/motion", "performance", "fps points", Work::kHeavy,
-     &ServeMotionApi},
+    {"/api/performances/#/motion", "performance", "fps points from to",
+     Work::kHeavy, &ServeMotionApi},
     {"/keyframes/#/similar", "key-frame", "n mirror exclude_self where tag",
      Work::kCheap, &ServePosePage},
     {"/api/keyframes/#/similar", "key-frame", "n mirror exclude_self where tag",

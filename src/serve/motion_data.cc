@@ -147,7 +147,8 @@ Result<Layout> LayoutOf(const Motion& header, int frames,
   l.frames.resize(l.N);
   for (std::size_t k = 0; k < l.N; ++k)
     l.frames[k] = std::min(
-        frames - 1, static_cast<int>(std::lround(k * header.fps / l.at.rate)));
+        frames - 1,
+        l.at.first + static_cast<int>(std::lround(k * header.fps / l.at.rate)));
   l.vol = kMotionHeaderBytes + 4 * l.bones.size();
   l.frame = l.vol + 4 * l.N;
   l.grid = l.frame + 4 * l.N;
@@ -408,9 +409,15 @@ MotionSampling SamplingOf(int frames, double fps, const MotionRequest& r) {
   MotionSampling s;
   s.rate = r.fps > 0 && r.fps < fps ? r.fps : fps;
   if (frames <= 0 || !(fps > 0)) return s;
-  // Samples k / rate for every k whose time is within the take.
+  const double from = std::ceil(std::max(0.0, r.from_s) * fps - 1e-9);
+  const double to =
+      r.to_s < 0 ? frames - 1.0
+                 : std::min(frames - 1.0, std::floor(r.to_s * fps + 1e-9));
+  if (!(from <= to)) return s;  // an empty window: no samples
+  s.first = static_cast<int>(from);
+  // Samples k / rate after the first for every k within the window.
   s.samples =
-      1 + static_cast<int>(std::floor((frames - 1) * s.rate / fps + 1e-9));
+      1 + static_cast<int>(std::floor((to - from) * s.rate / fps + 1e-9));
   return s;
 }
 

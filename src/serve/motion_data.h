@@ -64,13 +64,18 @@ inline constexpr std::uint32_t kMotionVersion = 2;
 struct MotionRequest {
   double fps = 0;            // the samples' rate; 0 or above the take's: its
   bool file_points = false;  // the file's own points, not the canonical body
+  // A window of the take (seconds; the pose results' 0.7 s either side of
+  // a key-frame): the frames from ceil(from_s * fps) to floor(to_s * fps),
+  // clipped to the take. to_s < 0: to the end.
+  double from_s = 0, to_s = -1;
 };
 
 // The samples' rate and count `request` gives for a take of `frames` at
-// `fps`: sample k is the take's frame round(k * fps / rate).
+// `fps`: sample k is the take's frame first + round(k * fps / rate).
 struct MotionSampling {
   double rate = 0;
   int samples = 0;
+  int first = 0;  // the window's first frame
 };
 MotionSampling SamplingOf(int frames, double fps, const MotionRequest& request);
 

@@ -133,6 +133,15 @@ std::string FilterQuery(const MetadataFilter& f) {
 
 std::string Html(std::string_view s) { return EscapeXml(SanitizeText(s)); }
 
+// A result's performer, piece and style (metadata.h NamingText) as a line
+// of its own, or "" when the manifest gives none.
+std::string NamesLine(const Metadata& m) {
+  const std::string names = NamingText(m);
+  return names.empty() ? ""
+                       : "<p class=\"names\" style=\"color:#555\">" +
+                             Html(names) + "</p>";
+}
+
 std::string UrlEncode(std::string_view v) {
   static const char kHex[] = "0123456789ABCDEF";
   std::string out;
@@ -416,14 +425,20 @@ std::string KeyframeSimilarPage(const PageContext& c, const KeyframeRecord& q,
   int rank = 0;
   for (const PoseResultView& r : results) {
     const PoseMatch& m = r.match;
-    s << "<div class=\"result" << (m.far ? " far" : "") << "\">" << r.figure_svg
-      << "<p><b>" << ++rank << ".</b> distance " << Fixed(m.distance, 3)
+    // The 0.7 s either side the descriptor compares, played by
+    // pose_loop.js (the figure stays still without it).
+    s << "<div class=\"result" << (m.far ? " far" : "") << "\" data-motion=\""
+      << c.root << "api/performances/" << m.performance_id
+      << "/motion?fps=30&amp;from=" << Fixed(std::max(0.0, m.time_s - 0.7), 3)
+      << "&amp;to=" << Fixed(m.time_s + 0.7, 3) << "\" data-key-frame=\""
+      << m.frame << "\">" << r.figure_svg << "<p><b>" << ++rank
+      << ".</b> distance " << Fixed(m.distance, 3)
       << (m.mirrored ? " (mirrored)" : "")
       << (m.far ? " (far: nothing close)" : "") << "</p><p>"
-      << PerfLink(c, m.performance_id, m.path) << "</p><p>key-frame <a href=\""
-      << c.root << "keyframes/" << m.keyframe_id << "/similar\">"
-      << m.keyframe_id << "</a>, frame " << m.frame << ", "
-      << Fixed(m.time_s, 2) << " s; "
+      << PerfLink(c, m.performance_id, m.path) << "</p>"
+      << NamesLine(m.metadata) << "<p>key-frame <a href=\"" << c.root
+      << "keyframes/" << m.keyframe_id << "/similar\">" << m.keyframe_id
+      << "</a>, frame " << m.frame << ", " << Fixed(m.time_s, 2) << " s; "
       << Count(m.matches, "close key-frame", "close key-frames")
       << "</p></div>\n";
   }
@@ -437,7 +452,8 @@ std::string KeyframeSimilarPage(const PageContext& c, const KeyframeRecord& q,
     << "). JSON: <a href=\"" << c.root << "api/keyframes/" << id
     << "/similar?n=" << o.n << "&amp;mirror=" << (o.mirror ? 1 : 0)
     << "&amp;exclude_self=" << (o.exclude_self ? 1 : 0) << FilterQuery(o.filter)
-    << "\">this answer</a></p>\n"
+    << "\">this answer</a></p>\n<script src=\"" << c.root
+    << "static/pose_loop.js\" defer></script>\n"
     << kTail;
   return s.str();
 }
@@ -449,7 +465,8 @@ std::string PerformanceSimilarPage(const PageContext& c, const SimilarAnswer& a,
   s << Head(c, "Performances like " + a.query_path)
     << "<h1>Other performances of this dance</h1>\n<p>like "
     << PerfLink(c, a.query_id, a.query_path) << ", judged by its "
-    << Count(a.query_keyframes, "key pose", "key poses") << "</p>\n";
+    << Count(a.query_keyframes, "key pose", "key poses") << "</p>\n"
+    << NamesLine(a.query_metadata);
   for (const std::string& n : a.notes)
     s << "<p class=\"note\">" << Html(n) << "</p>\n";
   s << FilterNote(a.filter, a.filter_performances) << "<form method=\"get\">"
@@ -459,15 +476,26 @@ std::string PerformanceSimilarPage(const PageContext& c, const SimilarAnswer& a,
     << max_n << "\" value=\"" << o.n
     << "\"></label> <button>Search</button></form>\n"
     << "<table class=\"similar\">\n<thead><tr><th class=\"num\">rank</th>"
-       "<th>performance</th><th class=\"num\">score</th><th "
+       "<th>performance</th>";
+  // The naming columns only when some result has them.
+  std::vector<const Metadata*> metas;
+  for (const SimilarMatch& m : a.results) metas.push_back(&m.metadata);
+  const std::vector<std::string> naming = NamingColumns(metas);
+  for (const std::string& col : naming) s << "<th>" << Html(col) << "</th>";
+  s << "<th class=\"num\">score</th><th "
        "class=\"num\">votes</th><th></th></tr></thead>\n<tbody>\n";
   int rank = 0;
   for (const SimilarMatch& m : a.results) {
     s << "<tr class=\"similar-performance" << (m.far ? " far" : "")
       << "\"><td class=\"num\">" << ++rank << "</td><td>"
-      << PerfLink(c, m.performance_id, m.path) << "</td><td class=\"num\">"
-      << Fixed(m.score, 3) << "</td><td class=\"num\">" << m.votes
-      << "</td><td><a class=\"compare\" href=\"" << c.root
+      << PerfLink(c, m.performance_id, m.path) << "</td>";
+    for (const std::string& col : naming) {
+      auto it = m.metadata.find(col);
+      s << "<td>" << (it == m.metadata.end() ? "" : Html(it->second))
+        << "</td>";
+    }
+    s << "<td class=\"num\">" << Fixed(m.score, 3) << "</td><td class=\"num\">"
+      << m.votes << "</td><td><a class=\"compare\" href=\"" << c.root
       << "compare?a=" << a.query_id << "&amp;b=" << m.performance_id
       << "\">compare</a>" << (m.far ? " (far: nothing close)" : "")
       << "</td></tr>\n";

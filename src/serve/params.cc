@@ -109,6 +109,20 @@ Result<int> IntParam(const QueryParams& q, const char* name, int def, int lo,
   return n;
 }
 
+Result<double> SecondsParam(const QueryParams& q, const char* name,
+                            double def) {
+  const std::string v = q.Value(name);
+  if (v.empty()) return def;
+  double s = 0;
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), s,
+                                         std::chars_format::fixed);
+  if (ec != std::errc() || end != v.data() + v.size() || !(s >= 0) || s > 1e6)
+    return Status::InvalidArgument(std::string(name) +
+                                   " must be a time in seconds from 0 to "
+                                   "1000000, e.g. 12.5");
+  return s;
+}
+
 Result<bool> BoolParam(const QueryParams& q, const char* name) {
   if (!q.Has(name)) return false;
   const std::string v = q.Value(name);

@@ -49,6 +49,9 @@ class QueryParams {
 };
 
 // ?name=N, whole, in [lo, hi]; absent or empty: `def`.
+// A time in seconds (a decimal number from 0 to 1e6, e.g. "12.5"), `def`
+// when absent.
+Result<double> SecondsParam(const QueryParams& q, const char* name, double def);
 Result<int> IntParam(const QueryParams& q, const char* name, int def, int lo,
                      int hi);
 // ?name=1|0|true|false|on|off|yes|no; absent: false.

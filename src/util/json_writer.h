@@ -32,6 +32,13 @@ class JsonWriter {
     keyed_ = true;
     return *this;
   }
+  // The next member's name, any text (escaped as String escapes it).
+  JsonWriter& Key(const std::string& key) {
+    String(key);
+    out_ += ": ";
+    keyed_ = true;
+    return *this;
+  }
   JsonWriter& Null() {
     Element();
     out_ += "null";
