@@ -102,8 +102,9 @@ TEST(CompareOutput, JsonHasTheIssuesShape) {
   EXPECT_EQ(Keys(j["verdict"]),
             (std::set<std::string>{"kind", "score", "same_below",
                                    "different_above"}));
-  const std::set<std::string> perf = {"id",  "path",       "frames",
-                                      "fps", "duration_s", "keyframe_count"};
+  const std::set<std::string> perf = {"id",      "path",       "frames",
+                                      "fps",     "duration_s", "keyframe_count",
+                                      "metadata"};
   EXPECT_EQ(Keys(j["a"]), perf);
   EXPECT_EQ(Keys(j["b"]), perf);
   EXPECT_EQ(j["a"]["path"], a.path("master.bvh"));

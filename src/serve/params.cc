@@ -113,12 +113,21 @@ Result<std::optional<double>> SecondsParam(const QueryParams& q,
                                            const char* name) {
   const std::string v = q.Value(name);
   if (v.empty()) return std::optional<double>();
-  char* end = nullptr;
-  const double s = std::strtod(v.c_str(), &end);
-  if (end != v.c_str() + v.size() || !(s >= 0 && s <= 1e6))
+  double s = 0;
+  const auto [end, ec] = std::from_chars(v.data(), v.data() + v.size(), s,
+                                         std::chars_format::fixed);
+  if (ec != std::errc() || end != v.data() + v.size() || !(s >= 0) || s > 1e6)
     return Status::InvalidArgument(std::string(name) +
-                                   " must be a number of seconds from 0");
+                                   " must be a time in seconds from 0 to "
+                                   "1000000, e.g. 12.5");
   return std::optional<double>(s);
+}
+
+Result<double> SecondsParam(const QueryParams& q, const char* name,
+                            double def) {
+  Result<std::optional<double>> s = SecondsParam(q, name);
+  if (!s.ok()) return s.status();
+  return s->value_or(def);
 }
 
 Result<bool> BoolParam(const QueryParams& q, const char* name) {

@@ -52,10 +52,11 @@ class QueryParams {
 // ?name=N, whole, in [lo, hi]; absent or empty: `def`.
 Result<int> IntParam(const QueryParams& q, const char* name, int def, int lo,
                      int hi);
-// ?name=S, seconds (a finite number from 0 to 10^6); absent or empty:
-// nullopt.
+// ?name=S, a time in seconds (a decimal number from 0 to 10^6, e.g.
+// "12.5"); absent or empty: nullopt, or `def`.
 Result<std::optional<double>> SecondsParam(const QueryParams& q,
                                            const char* name);
+Result<double> SecondsParam(const QueryParams& q, const char* name, double def);
 // ?name=1|0|true|false|on|off|yes|no; absent: false.
 Result<bool> BoolParam(const QueryParams& q, const char* name);
 // ?name=ID, a performance id (a whole number from 1); absent or empty: 0.
