@@ -169,7 +169,7 @@ TEST(ServePhrase, BadRequestsSayWhy) {
       {base + "/phrase?from=6&to=2", 400, "must be before --to"},
       {base + "/phrase?from=2&to=2.5", 400, "1 s to 30 s long"},
       {base + "/phrase?from=2&to=60", 400, "is outside"},
-      {base + "/phrase?from=abc&to=3", 400, "from must be a number"},
+      {base + "/phrase?from=abc&to=3", 400, "from must be a time in seconds"},
       {base + "/phrase?to=3", 400, "--from S --to E"},
       {base + "/phrase?from=1&to=3&bogus=1", 400, "bogus"},
       {"/api/performances/999999/phrase?from=1&to=3", 404, "999999"},
