@@ -110,8 +110,9 @@ void AddUnitUp(CLI::App* cmd, const std::string& what,
 }
 
 // -n: a short message instead of CLI11's range text.
-void AddCount(CLI::App* cmd, int& n) {
-  cmd->add_option("-n", n, "how many performances to return")
+void AddCount(CLI::App* cmd, int& n,
+              const char* what = "how many performances to return") {
+  cmd->add_option("-n", n, what)
       ->check(kinesphere::cli::WholeNumber(1, kinesphere::kMaxResults))
       ->capture_default_str();
 }
@@ -373,8 +374,8 @@ Command AddPhraseCommand(CLI::App& app, SharedOptions& shared) {
       "is never a match. A phrase lasts 1 to 30 s. The first query after "
       "the catalog changes builds the index of every take's rows "
       "(<db>.phrase-rows.idx).\n"
-      "  kinesphere-query phrase dataset-2_bye-bye_normal_001.bvh --from 1 "
-      "--to 5\n"
+      "  kinesphere-query phrase dataset-2_wave-both-hands_normal_001.bvh "
+      "--from 1 --to 5\n"
       "  kinesphere-query phrase 12 --from 12 --to 16 -n 5 --exclude-self "
       "--format json\n"
       "  kinesphere-query phrase --file new_take.bvh --from 0 --to 4 --tag "
@@ -396,7 +397,8 @@ Command AddPhraseCommand(CLI::App& app, SharedOptions& shared) {
                   "--from)")
       ->required()
       ->check(kinesphere::cli::PositiveNumber());
-  AddCount(cmd, phrase->n);
+  AddCount(cmd, phrase->n,
+           "how many matches to return (several may be of one take)");
   cmd->add_flag("--exclude-self", phrase->exclude_self,
                 "leave out the query's whole recording (its take and "
                 "byte-identical copies), not only the phrase's own window");

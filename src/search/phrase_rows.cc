@@ -148,7 +148,7 @@ Status IndexedPhraseSource::NearestTakes(const float* x, std::size_t k,
   const std::size_t total = rows_.index.size();
   if (total == 0) return Status::Ok();
   query_.assign(x, x + dim());
-  std::size_t ask = std::min(total, std::max(kPhraseFirstRows, 8 * k));
+  std::size_t ask = std::min(total, std::max(kPhraseFirstRows, 32 * k));
   for (;;) {
     Result<std::vector<PoseIndex::RowHit>> hits =
         rows_.index.SearchRows(query_, static_cast<int>(ask), kPhraseChecks);

@@ -38,7 +38,7 @@ inline constexpr std::int64_t kPhraseFrameMask =
 // The leaves one seed search visits (FLANN checks), and the rows it asks
 // for first (widened fourfold until kSeedTakes takes are met).
 inline constexpr int kPhraseChecks = 512;
-inline constexpr std::size_t kPhraseFirstRows = 64;
+inline constexpr std::size_t kPhraseFirstRows = 256;
 
 struct PhraseRows {
   PoseIndex index;
