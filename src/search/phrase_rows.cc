@@ -1,13 +1,12 @@
 // The rows phrase search seeds and verifies on (src/search/phrase_rows.h).
 #include "search/phrase_rows.h"
 
-#include <xxhash.h>
-
 #include <algorithm>
 #include <cmath>
 
 #include "kinesphere/descriptor.h"
 #include "kinesphere/pose_track.h"
+#include "search/searcher.h"
 
 namespace kinesphere::internal {
 namespace {
@@ -15,21 +14,8 @@ namespace {
 // Of the file format: a change of the rows' meaning gets a new name.
 constexpr const char* kRowsName = "phrase-rows/v1";
 
-// The tag of the catalog's state (as the pose index's, searcher.cc): 0 when
-// it has no identity or token (no file is then used or saved).
-Result<std::uint64_t> RowsTag(Catalog& cat) {
-  Result<std::string> id = cat.Id();
-  if (!id.ok()) return id.status();
-  Result<std::string> token = cat.StateToken();
-  if (!token.ok()) return token.status();
-  if (id->empty() || token->empty()) return std::uint64_t{0};
-  Result<std::int64_t> gen = cat.Generation();
-  if (!gen.ok()) return gen.status();
-  const std::string name =
-      *id + "/" + *token + "/" + std::to_string(*gen) + "/" + kRowsName;
-  const std::uint64_t tag = XXH3_64bits(name.data(), name.size());
-  return tag == 0 ? std::uint64_t{1} : tag;
-}
+// The tag of the catalog's state (as the pose index's, searcher.h).
+Result<std::uint64_t> RowsTag(Catalog& cat) { return StateTag(cat, kRowsName); }
 
 // Every take's rows from the catalog, in id order, and (when `means`) the
 // take means.

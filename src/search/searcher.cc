@@ -41,15 +41,7 @@ std::string IndexPath(const std::string& db, const Space& s) {
          ".idx";
 }
 
-namespace {
-
-// The tag naming one state of one catalog's descriptors of `s`: its id and
-// the random token of its last commit (a restored backup written again
-// gets a new token, so it never meets an index of the original's later
-// state), with the generation for good measure. 0 when the catalog has no
-// identity or token (an old one on a read-only file): no index file is
-// then used or saved.
-Result<std::uint64_t> IndexTag(Catalog& cat, const Space& s) {
+Result<std::uint64_t> StateTag(Catalog& cat, const std::string& what) {
   Result<std::string> id = cat.Id();
   if (!id.ok()) return id.status();
   Result<std::string> token = cat.StateToken();
@@ -57,11 +49,18 @@ Result<std::uint64_t> IndexTag(Catalog& cat, const Space& s) {
   if (id->empty() || token->empty()) return std::uint64_t{0};
   Result<std::int64_t> gen = cat.Generation();
   if (!gen.ok()) return gen.status();
-  const std::string name = *id + "/" + *token + "/" + std::to_string(*gen) +
-                           "/" + (s.selected ? "selected" : "all") + "/v" +
-                           std::to_string(s.version) + "/" + s.Name();
+  const std::string name =
+      *id + "/" + *token + "/" + std::to_string(*gen) + "/" + what;
   const std::uint64_t tag = XXH3_64bits(name.data(), name.size());
   return tag == 0 ? std::uint64_t{1} : tag;
+}
+
+namespace {
+
+// The tag naming one state of one catalog's descriptors of `s`.
+Result<std::uint64_t> IndexTag(Catalog& cat, const Space& s) {
+  return StateTag(cat, std::string(s.selected ? "selected" : "all") + "/v" +
+                           std::to_string(s.version) + "/" + s.Name());
 }
 
 // A candidate neighbor: ordered by squared distance, then key-frame id

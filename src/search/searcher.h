@@ -160,6 +160,14 @@ struct Searcher {
   std::set<std::int64_t> Performances() const;
 };
 
+// The tag naming one state of one catalog's index of `what` (a name of
+// the indexed set): XXH3 of the catalog's id, the random token of its last
+// commit (a restored backup written again gets a new token, so it never
+// meets an index of the original's later state), its generation and
+// `what`; 0 when the catalog has no identity or token (an old one on a
+// read-only file): no index file is then used or saved.
+Result<std::uint64_t> StateTag(Catalog& cat, const std::string& what);
+
 // The index file of `space` beside the catalog at `db_path`:
 // `<db>.poses-selected-context.idx` and the like.
 std::string IndexPath(const std::string& db_path, const Space& space);
