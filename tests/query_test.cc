@@ -14,6 +14,7 @@
 
 #include "kinesphere/catalog.h"
 #include "kinesphere/ingest.h"
+#include "kinesphere/phrase_search.h"
 #include "kinesphere/read.h"
 #include "synth/synth.h"
 #include "take/content_hash.h"
@@ -420,6 +421,23 @@ TEST(Query, PoseSimilarAndInfoNameTheTakesByTheirManifest) {
   EXPECT_EQ(pose.str().substr(0, pose.str().find('\n')),
             "rank,performance_id,path,performer,piece,style,keyframe_id,"
             "frame,time_s,distance,mirrored,far,match_count");
+  // phrase: the same columns in its table and CSV, its results' metadata.
+  PhraseOptions ph;
+  ph.db_path = io.db_path;
+  ph.performance = "1";
+  ph.from_s = 2;
+  ph.to_s = 6;
+  ph.n = 3;
+  std::ostringstream phrase_csv, phrase_js;
+  ASSERT_TRUE(RunPhrase(ph, OutputFormat::kCsv, phrase_csv).ok());
+  EXPECT_EQ(phrase_csv.str().substr(0, phrase_csv.str().find('\n')),
+            "rank,performance_id,path,performer,piece,style,from_s,to_s,"
+            "score,raw_score,centred_score,tempo_ratio,seed_count");
+  ASSERT_TRUE(RunPhrase(ph, OutputFormat::kJson, phrase_js).ok());
+  const json pj = json::parse(phrase_js.str());
+  ASSERT_FALSE(pj["results"].empty()) << phrase_js.str();
+  for (const json& r : pj["results"])
+    EXPECT_TRUE(r["performance"]["metadata"].contains("performer")) << r;
   InfoOptions info;
   info.db_path = io.db_path;
   info.target = "1";

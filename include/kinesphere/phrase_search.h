@@ -88,6 +88,9 @@ struct PhraseMatch {
   // Other performances of the same recording (byte-identical content)
   // matched at the same place: answered once, here, by their paths.
   std::vector<std::string> same_recording;
+  // The take's manifest columns (metadata.h), as pose's and similar's
+  // results carry them.
+  Metadata metadata;
 };
 
 struct PhraseAnswer {

@@ -4,15 +4,19 @@
 
 #include "kinesphere/phrase_search.h"
 #include "kinesphere/query.h"
+#include "query/naming.h"
 #include "util/json_writer.h"
 #include "util/text_output.h"
 
 namespace kinesphere {
 namespace {
 
+using internal::AddMetadata;
+using internal::Cells;
 using internal::Count;
 using internal::CsvField;
 using internal::Fixed;
+using internal::NamingColumnsOf;
 using internal::PrintTable;
 
 // Seconds and scores to 4 decimals, as compare's times.
@@ -64,6 +68,7 @@ std::string PhraseJson(const PhraseAnswer& a, const PhraseOptions& o) {
     w.Key("fps").Double(m.fps);
     w.Key("frames").Int(m.frames);
     w.Key("id").Int(m.performance_id);
+    AddMetadata(w, m.metadata);
     w.Key("path").String(m.path);
     w.EndObject();
     w.Key("raw_score").Double(Round4(m.raw_score));
@@ -100,15 +105,27 @@ void WriteTable(const PhraseAnswer& a, std::ostream& out) {
         << " that match" << (a.filter_performances == 1 ? "es " : " ")
         << a.filter;
   out << ":\n\n";
+  const std::vector<std::string> naming = NamingColumnsOf(a.results);
   std::vector<std::vector<std::string>> rows;
   for (std::size_t i = 0; i < a.results.size(); ++i) {
     const PhraseMatch& m = a.results[i];
-    rows.push_back({std::to_string(i + 1), std::to_string(m.performance_id),
-                    ShownPath(m), Fixed(m.from_s, 2), Fixed(m.to_s, 2),
-                    Fixed(m.score, 3), Fixed(m.tempo_ratio, 2)});
+    std::vector<std::string> row = {
+        std::to_string(i + 1), std::to_string(m.performance_id), ShownPath(m)};
+    for (std::string& cell : Cells(m.metadata, naming))
+      row.push_back(std::move(cell));
+    for (std::string cell : {Fixed(m.from_s, 2), Fixed(m.to_s, 2),
+                             Fixed(m.score, 3), Fixed(m.tempo_ratio, 2)})
+      row.push_back(std::move(cell));
+    rows.push_back(std::move(row));
   }
-  PrintTable(out, {"rank", "id", "path", "from_s", "to_s", "score", "tempo"},
-             rows, {true, true, false, true, true, true, true});
+  std::vector<std::string> header = {"rank", "id", "path"};
+  header.insert(header.end(), naming.begin(), naming.end());
+  for (const char* h : {"from_s", "to_s", "score", "tempo"})
+    header.push_back(h);
+  std::vector<bool> numeric = {true, true, false};
+  numeric.insert(numeric.end(), naming.size(), false);
+  numeric.insert(numeric.end(), 4, true);
+  PrintTable(out, header, rows, numeric);
   if (a.results.empty()) out << "(no match)\n";
   out << "\nscore: the mean distance of the phrase's poses to those they are "
          "matched with in time, as they are plus each side minus its own "
@@ -131,18 +148,25 @@ Status RunPhrase(const PhraseOptions& o, OutputFormat format,
     case OutputFormat::kJson:
       out << PhraseJson(*a, o);
       break;
-    case OutputFormat::kCsv:
-      out << "rank,performance_id,path,from_s,to_s,score,raw_score,"
-             "centred_score,tempo_ratio,seed_count\n";
+    case OutputFormat::kCsv: {
+      const std::vector<std::string> naming = NamingColumnsOf(a->results);
+      out << "rank,performance_id,path,";
+      for (const std::string& c : naming) out << CsvField(c) << ',';
+      out << "from_s,to_s,score,raw_score,centred_score,tempo_ratio,"
+             "seed_count\n";
       for (std::size_t i = 0; i < a->results.size(); ++i) {
         const PhraseMatch& m = a->results[i];
         out << i + 1 << ',' << m.performance_id << ',' << CsvField(m.path)
-            << ',' << Fixed(m.from_s, 4) << ',' << Fixed(m.to_s, 4) << ','
+            << ',';
+        for (const std::string& cell : Cells(m.metadata, naming))
+          out << CsvField(cell) << ',';
+        out << Fixed(m.from_s, 4) << ',' << Fixed(m.to_s, 4) << ','
             << Fixed(m.score, 5) << ',' << Fixed(m.raw_score, 5) << ','
             << Fixed(m.centred_score, 5) << ',' << Fixed(m.tempo_ratio, 4)
             << ',' << m.seeds << '\n';
       }
       break;
+    }
     case OutputFormat::kTable:
       WriteTable(*a, out);
       break;

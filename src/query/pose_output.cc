@@ -9,6 +9,7 @@
 #include "kinesphere/metadata.h"
 #include "kinesphere/pose_search.h"
 #include "kinesphere/query.h"
+#include "query/naming.h"
 #include "util/json_writer.h"
 #include "util/text_output.h"
 
@@ -56,37 +57,9 @@ int Popcount(std::uint32_t v) {
   return n;
 }
 
-// "metadata": the performance's columns (tags as an array), as list and
-// summary write them.
-void AddMetadata(internal::JsonWriter& w, const Metadata& m) {
-  w.Key("metadata").BeginObject();
-  for (const auto& [key, value] : m) {
-    w.Key(key);
-    if (key == "tags")
-      w.Strings(SplitTags(value));
-    else
-      w.String(value);
-  }
-  w.EndObject();
-}
-
-// The naming columns (performer, piece, style) some result has, and each
-// result's cells in them ("" where it has none).
-template <typename Match>
-std::vector<std::string> NamingColumnsOf(const std::vector<Match>& results) {
-  std::vector<const Metadata*> all;
-  for (const Match& m : results) all.push_back(&m.metadata);
-  return NamingColumns(all);
-}
-std::vector<std::string> Cells(const Metadata& m,
-                               const std::vector<std::string>& columns) {
-  std::vector<std::string> out;
-  for (const std::string& c : columns) {
-    auto it = m.find(c);
-    out.push_back(it == m.end() ? "" : it->second);
-  }
-  return out;
-}
+using internal::AddMetadata;
+using internal::Cells;
+using internal::NamingColumnsOf;
 
 // The JSON documents of pose and similar, written directly (they are made
 // for every request of kinesphere-serve); keys in ascending order, as

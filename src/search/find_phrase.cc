@@ -136,6 +136,9 @@ Status Report(Catalog& cat, const internal::IndexedPhraseSource& source,
     m.centred_score = h.centred.score;
     m.tempo_ratio = query_seconds > 0 ? (to - from) / query_seconds : 1;
     m.seeds = static_cast<int>(h.seeds);
+    Result<Metadata> meta = cat.MetadataOf(perf);
+    if (!meta.ok()) return meta.status();
+    m.metadata = std::move(meta).value();
     answer->results.push_back(std::move(m));
     hashes.push_back(p.content_hash);
     last = h.score;
