@@ -394,6 +394,72 @@ TEST(Player, InChromiumAKeyStepsAFrameAndBracketsGoToKeyFrames) {
   ASSERT_TRUE(
       click_at("document.querySelector('.picture g.figure[data-frame]')"));
   EXPECT_EQ(frame(), std::stoi(figure.get<std::string>()));
+  // A range dragged on the curve (from a quarter to 60% of its width) is a
+  // phrase query: the phrase form gets its times, a link under the curve
+  // searches it, and following it opens the phrase page for that range.
+  const json box = dt.Eval(
+      "(function () { var e = document.querySelector('canvas.curve-view'); "
+      "e.scrollIntoView({block: 'center'}); var r = "
+      "e.getBoundingClientRect(); return [r.left, r.width, r.top + r.height "
+      "/ 2, e.width]; })()");
+  ASSERT_TRUE(box.is_array());
+  const double left = box[0], width = box[1], y = box[2];
+  const double x0 = left + 0.25 * width, x1 = left + 0.6 * width;
+  dt.Call("Input.dispatchMouseEvent", {{"type", "mousePressed"},
+                                       {"x", x0},
+                                       {"y", y},
+                                       {"button", "left"},
+                                       {"clickCount", 1}});
+  for (int i = 1; i <= 5; ++i)
+    dt.Call("Input.dispatchMouseEvent", {{"type", "mouseMoved"},
+                                         {"x", x0 + (x1 - x0) * i / 5},
+                                         {"y", y},
+                                         {"button", "left"},
+                                         {"buttons", 1}});
+  dt.Call("Input.dispatchMouseEvent", {{"type", "mouseReleased"},
+                                       {"x", x1},
+                                       {"y", y},
+                                       {"button", "left"},
+                                       {"clickCount", 1}});
+  const int after_drag = frame();
+  const json range =
+      dt.Eval("document.getElementById('player').getAttribute('data-range')");
+  ASSERT_TRUE(range.is_string()) << "no range after a drag";
+  const std::string r = range.get<std::string>();
+  const double from = std::stod(r.substr(0, r.find('-')));
+  const double to = std::stod(r.substr(r.find('-') + 1));
+  // The curve spans frames 0..frames-1 less 8 canvas px of padding a side.
+  const double span_s = (a.takes[0].frames - 1) / a.takes[0].fps;
+  const double pad = 8.0 / box[3].get<double>();
+  const double want_from = (0.25 - pad) / (1 - 2 * pad) * span_s;
+  const double want_to = (0.6 - pad) / (1 - 2 * pad) * span_s;
+  EXPECT_NEAR(from, want_from, 0.15) << r;
+  EXPECT_NEAR(to, want_to, 0.15) << r;
+  EXPECT_EQ(dt.Eval("document.querySelector('form.phrase').elements.from"
+                    ".value"),
+            r.substr(0, r.find('-')));
+  EXPECT_EQ(after_drag, std::stoi(figure.get<std::string>()))
+      << "the end of a drag is not a click that moves the player";
+  const json href =
+      dt.Eval("document.querySelector('.phrase-link a').getAttribute('href')");
+  ASSERT_TRUE(href.is_string());
+  EXPECT_NE(
+      href.get<std::string>().find("/phrase?from=" + r.substr(0, r.find('-')) +
+                                   "&to=" + r.substr(r.find('-') + 1)),
+      std::string::npos)
+      << href;
+  ASSERT_TRUE(click_at("document.querySelector('.phrase-link a')"));
+  json heading;
+  for (int i = 0;
+       i < 100 && !(heading.is_string() && heading.get<std::string>().find(
+                                               "phrase") != std::string::npos);
+       ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    heading = dt.Eval("(document.querySelector('h1') || {}).textContent");
+  }
+  EXPECT_EQ(heading, "Where else is this phrase danced?");
+  EXPECT_NE(dt.Eval("location.search").get<std::string>().find("from="),
+            std::string::npos);
   // No uncaught exception, no console error.
   for (const json& e : dt.events) {
     EXPECT_NE(e["method"], "Runtime.exceptionThrown") << e.dump();

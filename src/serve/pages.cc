@@ -68,6 +68,9 @@ dl.metadata dd { margin: 0; }
 .player .cursor { position: absolute; top: 0; bottom: 0; width: 2px;
                   margin-left: -1px; background: #e0621b;
                   pointer-events: none; }
+.player .range { position: absolute; top: 0; bottom: 0;
+                 background: rgba(224, 98, 27, 0.18); pointer-events: none; }
+.player .phrase-link { margin: 4px 0; }
 .player-help { font-size: 0.85em; }
 .picture [data-frame] { cursor: pointer; }
 )";
@@ -191,7 +194,8 @@ std::string PlayerSection(const PageContext& c, const PerformanceSummary& sum,
        "is the floor hull S_c, the bar the height H_b. Drag "
        "the figure to turn it. Keys: space plays and pauses, \xE2\x86\x90 "
        "\xE2\x86\x92 step one frame, [ and ] go to the previous and next "
-       "key-frame; a click on the curve, a marker or a figure goes there. "
+       "key-frame; a click on the curve, a marker or a figure goes there; "
+       "a range dragged on the curve is a phrase to search for. "
        "Link a moment with #t=SECONDS (and &amp;play).</p>\n<script src=\""
     << c.root << "static/player.js\" defer></script>\n";
   return s.str();

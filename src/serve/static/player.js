@@ -7,7 +7,8 @@
 //
 // The element #player carries data-motion (the motion's URL), data-fps (the
 // take's rate), data-frames, data-keyframes ("frame:kind ..."), and, kept up
-// to date, data-frame: the take's frame shown (0-based). The clock is
+// to date, data-frame: the take's frame shown (0-based), and data-range
+// ("FROM-TO" seconds) once a range is dragged on the curve. The clock is
 // setTimeout and performance.now, so Chromium's virtual time drives it.
 (function () {
   'use strict';
@@ -97,7 +98,7 @@
   var curveBox = make('div', 'curve', root);
   var curve = make('canvas', 'curve-view', curveBox);
   curve.width = 880; curve.height = 130;
-  curve.title = 'the volume V = S_c \u00d7 H_b; click to go there';
+  curve.title = 'the volume V = S_c \u00d7 H_b; click to go there, drag a range to search for it as a phrase';
   var cursor = make('div', 'cursor', curveBox);
   cursor.setAttribute('data-frame', '0');
 
@@ -229,7 +230,59 @@
     draw();
   });
   canvas.addEventListener('pointerup', function () { drag = null; });
+  // A range dragged on the curve is a phrase query: the page's phrase form
+  // (form.phrase, when the take can be searched) gets its times, and a link
+  // under the curve searches it; root's data-range is "FROM-TO" seconds.
+  var form = document.querySelector('form.phrase');
+  var range = null, rangeBox = null, rangeLink = null, dragged = false;
+  function curveX(e) {
+    var r = curve.getBoundingClientRect();
+    return (e.clientX - r.left) * curve.width / (r.width || 1);
+  }
+  function showRange(x0, x1) {
+    var r = curve.getBoundingClientRect(), k = r.width / curve.width;
+    if (!rangeBox) rangeBox = make('div', 'range', curveBox);
+    rangeBox.style.left = (Math.min(x0, x1) * k).toFixed(1) + 'px';
+    rangeBox.style.width = (Math.abs(x1 - x0) * k).toFixed(1) + 'px';
+  }
+  function choosePhrase(x0, x1) {
+    var a = Math.round(xToFrame(Math.min(x0, x1)) / FPS * 10) / 10;
+    var b = Math.round(xToFrame(Math.max(x0, x1)) / FPS * 10) / 10;
+    root.setAttribute('data-range', a.toFixed(1) + '-' + b.toFixed(1));
+    form.elements.from.value = a.toFixed(1);
+    form.elements.to.value = b.toFixed(1);
+    if (!rangeLink) {
+      rangeLink = make('p', 'phrase-link');
+      root.insertBefore(rangeLink, curveBox.nextSibling);
+    }
+    rangeLink.textContent = '';
+    var link = make('a', '', rangeLink,
+        'Where else is ' + a.toFixed(1) + '\u2013' + b.toFixed(1) +
+        ' s danced?');
+    link.href = form.getAttribute('action') + '?from=' + a.toFixed(1) +
+        '&to=' + b.toFixed(1);
+    make('span', 'facts', rangeLink,
+        b - a < 1 ? ' (a phrase is 1 s at least: drag a longer range)' : '');
+  }
+  curve.addEventListener('pointerdown', function (e) {
+    if (!form) return;
+    range = {x0: curveX(e)};
+    dragged = false;
+    if (curve.setPointerCapture) curve.setPointerCapture(e.pointerId);
+  });
+  curve.addEventListener('pointermove', function (e) {
+    if (!range) return;
+    var x = curveX(e);
+    if (Math.abs(x - range.x0) > 5) dragged = true;
+    if (dragged) showRange(range.x0, x);
+  });
+  curve.addEventListener('pointerup', function (e) {
+    if (!range) return;
+    if (dragged) choosePhrase(range.x0, curveX(e));
+    range = null;
+  });
   curve.addEventListener('click', function (e) {
+    if (dragged) { dragged = false; return; }  // the end of a range
     var r = curve.getBoundingClientRect();
     var x = (e.clientX - r.left) * curve.width / r.width;
     var f = Math.round(xToFrame(x));
