@@ -46,6 +46,10 @@ struct Archive {
       testing::WriteFile(dir.file("takes/d" + std::to_string(seed) + ".bvh"),
                          synth::SynthesizeBvh(o));
     }
+    // The planted copy is named by a manifest (its names on the page).
+    testing::WriteFile(dir.file("takes/kinesphere.csv"),
+                       "path,performer,piece,style\n"
+                       "planted.bvh,Ana Ruiz,Bolero,flamenco\n");
     db = dir.file("a.db");
     IngestOptions io;
     io.db_path = db;
@@ -132,6 +136,11 @@ TEST(ServePhrase, ThePageShowsEachMatchWithItsCurve) {
         testing::WellFormedXml(page.body.substr(at, end + 6 - at), &why))
         << why;
   }
+  // The planted copy is a match, named by its manifest's columns.
+  EXPECT_NE(page.body.find("performer Ana Ruiz \xC2\xB7 piece Bolero \xC2\xB7 "
+                           "style flamenco"),
+            std::string::npos)
+      << page.body;
   std::size_t matches = 0;
   for (std::size_t at = page.body.find("class=\"result phrase-match\"");
        at != std::string::npos;

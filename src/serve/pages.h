@@ -51,6 +51,9 @@ std::string Head(const PageContext& c, const std::string& title,
 inline constexpr const char* kTail = "</body>\n</html>\n";
 std::string PerfLink(const PageContext& c, std::int64_t id,
                      const std::string& path);
+// A result's performer, piece and style (NamingText, metadata.h) as a
+// line of its own, or "" when the manifest gives none.
+std::string NamesLine(const Metadata& m);
 std::string Checked(bool b);
 std::vector<std::pair<std::string, std::string>> FilterTerms(
     const MetadataFilter& f);

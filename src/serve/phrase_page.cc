@@ -148,10 +148,10 @@ std::string PhrasePage(const PageContext& c, std::int64_t id,
   for (const PhraseResultView& r : results) {
     const PhraseMatch& m = r.match;
     s << "<div class=\"result phrase-match\"><p><b>" << ++rank << ".</b> "
-      << PerfLink(c, m.performance_id, m.path) << "</p><p>"
-      << Fixed(m.from_s, 2) << " to " << Fixed(m.to_s, 2)
-      << " s \xC2\xB7 score " << Fixed(m.score, 3) << " \xC2\xB7 tempo "
-      << Fixed(m.tempo_ratio, 2) << "</p>";
+      << PerfLink(c, m.performance_id, m.path) << "</p>"
+      << NamesLine(m.metadata) << "<p>" << Fixed(m.from_s, 2) << " to "
+      << Fixed(m.to_s, 2) << " s \xC2\xB7 score " << Fixed(m.score, 3)
+      << " \xC2\xB7 tempo " << Fixed(m.tempo_ratio, 2) << "</p>";
     if (!m.same_recording.empty())
       s << "<p class=\"facts\">and " << m.same_recording.size()
         << " identical cop" << (m.same_recording.size() == 1 ? "y" : "ies")
