@@ -601,7 +601,8 @@ Result<std::vector<Catalog::PerformanceBrief>> Catalog::Briefs() {
 }
 
 Result<Metadata> Catalog::MetadataOf(std::int64_t performance_id) {
-  Stmt s(db_,
+  // Cached: every pose, similar and phrase result reads its take's.
+  Stmt s(db_, stmts_.get(),
          "SELECT key, value FROM performance_metadata WHERE performance_id "
          "= ?");
   if (!s.ok()) return Error("reading metadata");
