@@ -117,6 +117,19 @@ void AddCount(CLI::App* cmd, int& n,
       ->capture_default_str();
 }
 
+// The query take: PERF of the catalog, or --file (with its --unit and --up).
+void AddTakeSource(CLI::App* cmd, std::string& performance, std::string& file,
+                   UnitUp& unit_up) {
+  CLI::Option* perf_opt = cmd->add_option(
+      "PERF", performance,
+      "performance id, path, or a unique file name / path suffix");
+  CLI::Option* file_opt = cmd->add_option(
+      "--file", file,
+      "a motion file (need not be in the catalog) instead of PERF");
+  perf_opt->excludes(file_opt);
+  AddUnitUp(cmd, "--file", "", file_opt, unit_up);
+}
+
 // --svg -: the picture is the output; a --format would have nowhere to go.
 Status CheckSvgToOutput(const CLI::App& cmd) {
   if (cmd.get_option("--svg")->as<std::string>() == "-" &&
@@ -328,14 +341,7 @@ Command AddSimilarCommand(CLI::App& app, SharedOptions& shared) {
       "  kinesphere-query similar hagoromo_pro.bvh\n"
       "  kinesphere-query similar 12 -n 5 --format json\n"
       "  kinesphere-query similar --file new_take.bvh");
-  CLI::Option* perf_opt = cmd->add_option(
-      "PERF", similar->performance,
-      "performance id, path, or a unique file name / path suffix");
-  CLI::Option* file_opt = cmd->add_option(
-      "--file", similar->file,
-      "a motion file (need not be in the catalog) instead of PERF");
-  perf_opt->excludes(file_opt);
-  AddUnitUp(cmd, "--file", "", file_opt, *unit_up);
+  AddTakeSource(cmd, similar->performance, similar->file, *unit_up);
   AddCount(cmd, similar->n);
   cmd->add_flag("--exact", similar->exact,
                 "brute-force scans instead of the FLANN index");
@@ -380,14 +386,7 @@ Command AddPhraseCommand(CLI::App& app, SharedOptions& shared) {
       "--format json\n"
       "  kinesphere-query phrase --file new_take.bvh --from 0 --to 4 --tag "
       "solo");
-  CLI::Option* perf_opt = cmd->add_option(
-      "PERF", phrase->performance,
-      "performance id, path, or a unique file name / path suffix");
-  CLI::Option* file_opt = cmd->add_option(
-      "--file", phrase->file,
-      "a motion file (need not be in the catalog) instead of PERF");
-  perf_opt->excludes(file_opt);
-  AddUnitUp(cmd, "--file", "", file_opt, *unit_up);
+  AddTakeSource(cmd, phrase->performance, phrase->file, *unit_up);
   cmd->add_option("--from", window->first,
                   "the phrase's start, seconds into the take")
       ->required()

@@ -151,14 +151,20 @@ Status SearchFilterColumnsExist(Catalog& cat, const MetadataFilter& filter,
                             "where=", "tag=");
 }
 
-Outcome<PoseAnswer> PosesLike(const PoseQueryOptions& o) {
-  Result<PoseAnswer> a = FindPose(o);
+// A search's answer, or its error; a filter that kept no performance is
+// SearchFilterColumnsExist's 400 when no take has the filter's columns.
+template <typename Answer, typename Options>
+Outcome<Answer> Searched(Result<Answer> a, const Options& o) {
   if (!a.ok()) return a.status();
   if (Status st = SearchFilterColumnsExist(*o.catalog, o.filter,
                                            a->filter_performances);
       !st.ok())
     return st;
   return std::move(a).value();
+}
+
+Outcome<PoseAnswer> PosesLike(const PoseQueryOptions& o) {
+  return Searched(FindPose(o), o);
 }
 
 Outcome<SimilarOptions> SimilarOptionsOf(RouteContext& c) {
@@ -181,13 +187,7 @@ Outcome<SimilarOptions> SimilarOptionsOf(RouteContext& c) {
 }
 
 Outcome<SimilarAnswer> PerformancesLike(const SimilarOptions& o) {
-  Result<SimilarAnswer> a = FindSimilar(o);
-  if (!a.ok()) return a.status();
-  if (Status st = SearchFilterColumnsExist(*o.catalog, o.filter,
-                                           a->filter_performances);
-      !st.ok())
-    return st;
-  return std::move(a).value();
+  return Searched(FindSimilar(o), o);
 }
 
 // ?a=ID&b=ID: both, or (the page only) none or one for the form.
@@ -522,13 +522,7 @@ Outcome<PhraseOptions> PhraseOptionsOf(RouteContext& c) {
 }
 
 Outcome<PhraseAnswer> PhrasesLike(const PhraseOptions& o) {
-  Result<PhraseAnswer> a = FindPhrase(o);
-  if (!a.ok()) return a.status();
-  if (Status st = SearchFilterColumnsExist(*o.catalog, o.filter,
-                                           a->filter_performances);
-      !st.ok())
-    return st;
-  return std::move(a).value();
+  return Searched(FindPhrase(o), o);
 }
 
 HttpResponse ServePhrasePage(RouteContext& c) {
