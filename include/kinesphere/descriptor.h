@@ -375,6 +375,8 @@ Motion BridgeGaps(const Motion& motion, int max_frames, int* bridged = nullptr);
 // kDescriptorDim values; the middle sample of the context form): bit b set
 // when bone b's values are not all 0. kAllBones for other sizes.
 std::uint32_t BoneMaskOf(const float* d, std::size_t dim);
+// How many bones `mask` has (its bits set).
+int BonesIn(std::uint32_t mask);
 // The bones of `mask` missing, as "l_elbow-l_wrist, r_knee-r_ankle".
 std::string MissingBonesText(std::uint32_t mask);
 // "l_elbow-l_wrist".

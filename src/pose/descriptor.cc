@@ -101,12 +101,6 @@ std::uint32_t BonesOf(const Body& body, const Have& have) {
   return mask;
 }
 
-int Popcount(std::uint32_t v) {
-  int n = 0;
-  for (; v; v &= v - 1) ++n;
-  return n;
-}
-
 double BoneSum(const Body& body) {
   double s = 0;
   for (const auto& bone : CanonicalBones())
@@ -173,8 +167,8 @@ Status YUpBody(const double* frame, std::size_t point_count,
 // heading (both hips or both shoulders).
 Status Describable(const PartialBody& b, int max_missing) {
   const std::uint32_t missing = kAllBones & ~b.bones;
-  if (Popcount(missing) > max_missing)
-    return Status::InvalidArgument(std::to_string(Popcount(missing)) +
+  if (BonesIn(missing) > max_missing)
+    return Status::InvalidArgument(std::to_string(BonesIn(missing)) +
                                    " of the " + std::to_string(kBoneCount) +
                                    " bones missing (" +
                                    MissingBonesText(b.bones) + "; at most " +
@@ -540,6 +534,12 @@ Motion BridgeGaps(const Motion& m, int max_frames, int* bridged) {
   }
   if (bridged) *bridged = filled;
   return out;
+}
+
+int BonesIn(std::uint32_t mask) {
+  int n = 0;
+  for (; mask; mask &= mask - 1) ++n;
+  return n;
 }
 
 }  // namespace kinesphere

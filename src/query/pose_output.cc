@@ -51,12 +51,6 @@ std::vector<std::string> MissingBones(std::uint32_t mask) {
   return out;
 }
 
-int Popcount(std::uint32_t v) {
-  int n = 0;
-  for (; v; v &= v - 1) ++n;
-  return n;
-}
-
 using internal::AddMetadata;
 using internal::Cells;
 using internal::NamingColumnsOf;
@@ -260,7 +254,7 @@ Status RunPose(const PoseQueryOptions& o, OutputFormat format,
           << (a->centred ? ", centred (each pose minus its take's mean)"
                          : ", uncentred");
       if (a->query_bones != kAllBones)
-        out << ",\nover the query's " << Popcount(a->query_bones) << " of "
+        out << ",\nover the query's " << BonesIn(a->query_bones) << " of "
             << kBoneCount << " bones (it has no "
             << MissingBonesText(a->query_bones) << ")";
       if (!a->filter.empty())
